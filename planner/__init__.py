@@ -15,12 +15,14 @@ from planner.errors import (
     InvalidMapError,
     InvalidPointError,
     MapTooLargeError,
+    PlanningCancelledError,
     PlanningError,
     PlanningTimeoutError,
     PointInMarginError,
     PointInObstacleError,
     PointOutOfBoundsError,
 )
+from planner.deadline import Deadline
 from planner.maps import PlanningMap, build_map
 from planner.planning import astar_grid, plan, warm_up
 from planner.types import Bounds, Metrics, Obstacle, ObstacleKind, PlanResult, PlanStatus
@@ -29,6 +31,7 @@ __all__ = [
     "APFConfig",
     "Algorithm",
     "Bounds",
+    "Deadline",
     "GoalUnreachableError",
     "InvalidMapError",
     "InvalidPointError",
@@ -39,6 +42,7 @@ __all__ = [
     "PlanResult",
     "PlanStatus",
     "PlannerConfig",
+    "PlanningCancelledError",
     "PlanningError",
     "PlanningMap",
     "PlanningTimeoutError",

@@ -9,9 +9,14 @@ __all__ = ["Algorithm", "APFConfig", "PlannerConfig", "UAVConfig"]
 
 
 class Algorithm(StrEnum):
-    """The planners on offer: the hybrid and its two baselines."""
+    """The planners on offer: the hybrid and its baselines.
+
+    ``astar_smooth`` is plain A* with the same clearance-keeping shortcuts as ``astar_apf``: the
+    any-angle baseline a user would pick instead, and the one headline ratios are taken against.
+    """
 
     ASTAR_APF = "astar_apf"
+    ASTAR_SMOOTH = "astar_smooth"
     ASTAR = "astar"
     APF = "apf"
 

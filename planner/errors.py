@@ -10,7 +10,8 @@
     │   ├── PointInObstacleError
     │   └── PointInMarginError   outside the obstacle but closer than the required clearance
     ├── GoalUnreachableError     no collision-free path joins start and goal
-    └── PlanningTimeoutError     the deadline passed before a path was found
+    ├── PlanningTimeoutError     the deadline passed before a path was found
+    └── PlanningCancelledError   the caller cancelled the work (went away, shutting down)
 
 Outcomes that are not errors (an APF run that stops in a local minimum) are
 :class:`planner.types.PlanStatus` values instead.
@@ -23,6 +24,7 @@ __all__ = [
     "InvalidMapError",
     "InvalidPointError",
     "MapTooLargeError",
+    "PlanningCancelledError",
     "PlanningError",
     "PlanningTimeoutError",
     "PointInMarginError",
@@ -116,10 +118,23 @@ class GoalUnreachableError(PlanningError):
 
 
 class PlanningTimeoutError(PlanningError):
-    """The planning deadline passed; ``deadline_s`` is the budget that was given."""
+    """The planning deadline passed; ``deadline_s`` is the budget, ``stage`` where it stopped."""
 
     code = "planning_timeout"
 
-    def __init__(self, deadline_s: float) -> None:
-        super().__init__(f"planning took longer than the deadline of {deadline_s:g} s")
+    def __init__(self, deadline_s: float, *, stage: str | None = None) -> None:
+        where = f" (during {stage})" if stage else ""
+        super().__init__(f"planning took longer than the deadline of {deadline_s:g} s{where}")
         self.deadline_s = deadline_s
+        self.stage = stage
+
+
+class PlanningCancelledError(PlanningError):
+    """The work was cancelled by its caller; ``stage`` says where it stopped."""
+
+    code = "cancelled"
+
+    def __init__(self, stage: str | None = None) -> None:
+        where = f" (during {stage})" if stage else ""
+        super().__init__(f"planning was cancelled{where}")
+        self.stage = stage

@@ -20,7 +20,7 @@ from planner.sampling import segment_clearance
 from planner.smoothing import shortcut
 from planner.types import PlanStatus
 
-__all__ = ["RawPlan", "plan_apf", "plan_astar", "plan_astar_apf"]
+__all__ = ["RawPlan", "plan_apf", "plan_astar", "plan_astar_apf", "plan_astar_smooth"]
 
 _WEIGHT_HALVINGS = 7  # fallback weights w, w/2, ..., w/64, then 0
 
@@ -175,6 +175,15 @@ def _hybrid_once(
         threshold = max(required_m, min(bottleneck, config.apf.danger_distance_m) - slack)
         points = shortcut(city, points, threshold).points
     return RawPlan(_without_collinear(points), PlanStatus.REACHED, expanded, tried, kept)
+
+
+def plan_astar_smooth(
+    city: PlanningMap, start: Point, goal: Point, config: PlannerConfig, required_m: float,
+    deadline_s: float,
+) -> RawPlan:  # fmt: skip
+    """Plain A* (no potential, no detours) with the same clearance-keeping shortcuts."""
+    plain = replace(config, local_detours=False)
+    return _hybrid_once(city, start, goal, plain, required_m, 0.0, deadline_s)
 
 
 def _fallbacks(config: PlannerConfig) -> list[tuple[PlannerConfig, float]]:

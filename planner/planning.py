@@ -19,7 +19,7 @@ from planner.errors import (
     PointInObstacleError,
     PointOutOfBoundsError,
 )
-from planner.hybrid import RawPlan, plan_apf, plan_astar, plan_astar_apf
+from planner.hybrid import RawPlan, plan_apf, plan_astar, plan_astar_apf, plan_astar_smooth
 from planner.maps import PlanningMap, build_map
 from planner.metrics import measure
 from planner.types import Bounds, PlanResult
@@ -31,6 +31,7 @@ _PLANNERS = {
     Algorithm.ASTAR: plan_astar,
     Algorithm.APF: plan_apf,
     Algorithm.ASTAR_APF: plan_astar_apf,
+    Algorithm.ASTAR_SMOOTH: plan_astar_smooth,
 }
 
 

@@ -62,7 +62,7 @@ DEMO_MAP_ID = "demo"
 MAP_ID_PATTERN = r"^(demo|[0-9a-f]{64})$"
 _COORD_LIMIT = 1e7  # metres: 10,000 km either way of the origin is plenty for a city
 
-AlgorithmName = Literal["astar_apf", "astar", "apf"]
+AlgorithmName = Literal["astar_apf", "astar_smooth", "astar", "apf"]
 OutputFormat = Literal["json", "geojson", "qgc_plan", "wpl"]
 PlanStatusName = Literal["reached", "local_minimum", "oscillation", "iteration_limit", "collision"]
 FrameName = Literal["local", "wgs84"]

@@ -1,0 +1,41 @@
+"""The planning problem: one object that carries map, endpoints, vehicle, tuning and deadline."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from planner.config import PlannerConfig, UAVConfig
+from planner.deadline import Deadline
+from planner.maps import PlanningMap
+
+__all__ = ["PlanningProblem", "Point"]
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class PlanningProblem:
+    """What one plan needs, passed down every stage instead of long argument lists.
+
+    ``start`` and ``goal`` are checked world points (metres); ``deadline`` bounds the whole call.
+    """
+
+    map: PlanningMap
+    start: Point
+    goal: Point
+    uav: UAVConfig = UAVConfig()
+    config: PlannerConfig = PlannerConfig()
+    deadline: Deadline = field(default_factory=Deadline.never)
+
+    @property
+    def required_clearance_m(self) -> float:
+        """Smallest allowed distance from the UAV's centre to a static obstacle."""
+        return self.uav.required_clearance_m
+
+    def between(self, start: Point, goal: Point) -> PlanningProblem:
+        """The same problem between other endpoints (a local detour, a replan)."""
+        return replace(self, start=start, goal=goal)
+
+    def with_config(self, config: PlannerConfig) -> PlanningProblem:
+        """The same problem with other tuning (a fallback pass)."""
+        return replace(self, config=config)
