@@ -10,6 +10,7 @@ Pure numpy, scipy, shapely and numba: no web, no I/O, no printing.
 """
 
 from planner.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
+from planner.deadline import Deadline
 from planner.errors import (
     GoalUnreachableError,
     InvalidMapError,
@@ -22,7 +23,6 @@ from planner.errors import (
     PointInObstacleError,
     PointOutOfBoundsError,
 )
-from planner.deadline import Deadline
 from planner.maps import PlanningMap, build_map
 from planner.planning import astar_grid, plan, warm_up
 from planner.types import Bounds, Metrics, Obstacle, ObstacleKind, PlanResult, PlanStatus

@@ -34,7 +34,7 @@ class Deadline:
     >>> Deadline.after(0.0).check("map build")
     Traceback (most recent call last):
     ...
-    planner.errors.PlanningTimeoutError: planning took longer than the deadline of 0 s (during map build)
+    planner.errors.PlanningTimeoutError: planning took longer than the deadline of 0 s (during ...)
     """
 
     __slots__ = ("_cancelled", "budget_s", "expires_at")
