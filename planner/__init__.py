@@ -15,7 +15,9 @@ from planner.errors import (
     GoalUnreachableError,
     InvalidMapError,
     InvalidPointError,
+    InvalidTrackError,
     MapTooLargeError,
+    NoSafePlanError,
     PlanningCancelledError,
     PlanningError,
     PlanningTimeoutError,
@@ -25,7 +27,16 @@ from planner.errors import (
 )
 from planner.maps import PlanningMap, build_map
 from planner.planning import astar_grid, plan, warm_up
-from planner.types import Bounds, Metrics, Obstacle, ObstacleKind, PlanResult, PlanStatus
+from planner.tracks import Track
+from planner.types import (
+    Bounds,
+    Metrics,
+    Obstacle,
+    ObstacleKind,
+    PlanResult,
+    PlanStatus,
+    Separation,
+)
 
 __all__ = [
     "APFConfig",
@@ -35,8 +46,10 @@ __all__ = [
     "GoalUnreachableError",
     "InvalidMapError",
     "InvalidPointError",
+    "InvalidTrackError",
     "MapTooLargeError",
     "Metrics",
+    "NoSafePlanError",
     "Obstacle",
     "ObstacleKind",
     "PlanResult",
@@ -49,6 +62,8 @@ __all__ = [
     "PointInMarginError",
     "PointInObstacleError",
     "PointOutOfBoundsError",
+    "Separation",
+    "Track",
     "UAVConfig",
     "astar_grid",
     "build_map",

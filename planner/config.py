@@ -25,7 +25,9 @@ class Algorithm(StrEnum):
 class UAVConfig:
     """The vehicle: its radius, cruise speed and the extra safety distance it keeps.
 
-    The required clearance from every obstacle is ``radius_m + safety_distance_m``.
+    The required clearance from every obstacle is ``radius_m + safety_distance_m``; from a
+    moving obstacle the centres must stay ``radius_m + safety_distance_m`` plus its radius
+    apart. ``can_hover`` (a multirotor) lets a time-aware plan wait in place.
 
     >>> UAVConfig().required_clearance_m
     1.1
@@ -34,6 +36,7 @@ class UAVConfig:
     radius_m: float = 0.5
     speed_mps: float = 4.0
     safety_distance_m: float = 0.6
+    can_hover: bool = True
 
     @property
     def required_clearance_m(self) -> float:

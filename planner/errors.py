@@ -9,7 +9,9 @@
     │   ├── PointOutOfBoundsError
     │   ├── PointInObstacleError
     │   └── PointInMarginError   outside the obstacle but closer than the required clearance
+    ├── InvalidTrackError        a moving obstacle's track that cannot be used
     ├── GoalUnreachableError     no collision-free path joins start and goal
+    ├── NoSafePlanError          no plan within the horizon keeps the separation from a mover
     ├── PlanningTimeoutError     the deadline passed before a path was found
     └── PlanningCancelledError   the caller cancelled the work (went away, shutting down)
 
@@ -23,7 +25,9 @@ __all__ = [
     "GoalUnreachableError",
     "InvalidMapError",
     "InvalidPointError",
+    "InvalidTrackError",
     "MapTooLargeError",
+    "NoSafePlanError",
     "PlanningCancelledError",
     "PlanningError",
     "PlanningTimeoutError",
@@ -109,6 +113,36 @@ class PointInMarginError(InvalidPointError):
         super().__init__(message, which=which, point=point)
         self.clearance_m = clearance_m
         self.required_m = required_m
+
+
+class InvalidTrackError(PlanningError):
+    """A moving obstacle's track is unusable; ``obstacle_id`` names it, ``reason`` says why.
+
+    ``reason`` is one of ``"empty"``, ``"times_not_increasing"``, ``"not_finite"``,
+    ``"radius_not_positive"`` and ``"bad_shape"``.
+    """
+
+    code = "invalid_track"
+
+    def __init__(self, message: str, *, obstacle_id: str, reason: str) -> None:
+        super().__init__(message)
+        self.obstacle_id = obstacle_id
+        self.reason = reason
+
+
+class NoSafePlanError(PlanningError):
+    """No plan within the horizon keeps the separation from the moving obstacles.
+
+    ``obstacle_id`` and ``time_s`` (seconds from departure) name the conflict that could not be
+    avoided: the mover that blocked the best partial plan and when.
+    """
+
+    code = "no_safe_plan"
+
+    def __init__(self, message: str, *, obstacle_id: str | None, time_s: float | None) -> None:
+        super().__init__(message)
+        self.obstacle_id = obstacle_id
+        self.time_s = time_s
 
 
 class GoalUnreachableError(PlanningError):

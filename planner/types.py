@@ -2,13 +2,22 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
 import shapely
 
-__all__ = ["Bounds", "Metrics", "Obstacle", "ObstacleKind", "PlanResult", "PlanStatus"]
+__all__ = [
+    "Bounds",
+    "Metrics",
+    "Obstacle",
+    "ObstacleKind",
+    "PlanResult",
+    "PlanStatus",
+    "Separation",
+]
 
 
 @dataclass(frozen=True)
@@ -66,10 +75,27 @@ class PlanStatus(StrEnum):
 
 
 @dataclass(frozen=True)
+class Separation:
+    """The closest a path comes to one moving obstacle: centre-to-centre metres, and when.
+
+    ``time_s`` is seconds from departure. The required separation is the UAV's radius plus the
+    obstacle's radius plus the safety distance.
+    """
+
+    obstacle_id: str
+    distance_m: float
+    time_s: float
+
+
+@dataclass(frozen=True)
 class Metrics:
     """Figures of a path, measured exactly on the final polyline against the polygons.
 
-    Clearances are distances from the UAV's centre to the nearest obstacle, in metres.
+    Clearances are distances from the UAV's centre to the nearest obstacle, in metres. With
+    moving obstacles, ``separations`` holds the closest approach to each (centre to centre) and
+    ``min_separation_m`` the smallest of them (``inf`` without movers); ``wait_s`` is the time
+    spent hovering and ``arrival_s`` the arrival time from departure (``flight_time_s +
+    wait_s`` unless given).
     """
 
     length_m: float
@@ -82,6 +108,14 @@ class Metrics:
     expanded_nodes: int
     detours_tried: int = 0
     detours_kept: int = 0
+    min_separation_m: float = math.inf
+    separations: tuple[Separation, ...] = ()
+    wait_s: float = 0.0
+    arrival_s: float = math.nan
+
+    def __post_init__(self) -> None:
+        if math.isnan(self.arrival_s):
+            object.__setattr__(self, "arrival_s", self.flight_time_s + self.wait_s)
 
 
 @dataclass(frozen=True)
