@@ -11,7 +11,14 @@ does. Both missions fly the same items::
     takeoff  (MAV_CMD_NAV_TAKEOFF, 22)      at the first point, climbing to altitude_m
     speed    (MAV_CMD_DO_CHANGE_SPEED, 178) ground speed speed_mps from then on
     waypoint (MAV_CMD_NAV_WAYPOINT, 16)     at every point between the first and the last
+    loiter   (MAV_CMD_NAV_LOITER_TIME, 19)  instead of a waypoint where the plan waits:
+                                            fly there and hold param1 seconds
     land     (MAV_CMD_NAV_LAND, 21)         at the last point
+
+A wait is two consecutive points at one position with different times (how the planner writes
+"hover here for 6 s, then cross"). Given ``times_s``, the missions fold each such run into one
+point with a hold time: a loiter item there (after the takeoff for a wait at the start, before the
+landing for one at the goal). Without ``times_s`` every point is a plain waypoint.
 
 Altitudes are metres above home (frame 3, MAV_FRAME_GLOBAL_RELATIVE_ALT); the speed change is a
 command without a position (frame 2, MAV_FRAME_MISSION). A yaw of NaN ("keep the vehicle's yaw
@@ -28,9 +35,10 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["geojson_feature", "qgc_plan", "qgc_wpl"]
+__all__ = ["geojson_feature", "hold_times", "qgc_plan", "qgc_wpl"]
 
 MAV_CMD_NAV_WAYPOINT = 16
+MAV_CMD_NAV_LOITER_TIME = 19
 MAV_CMD_NAV_LAND = 21
 MAV_CMD_NAV_TAKEOFF = 22
 MAV_CMD_DO_CHANGE_SPEED = 178
@@ -43,6 +51,7 @@ _SPEED_TYPE_GROUND = 1.0
 _THROTTLE_UNCHANGED = -1.0
 _QGC_ALTITUDE_MODE_RELATIVE = 1
 _YAW_UNCHANGED = math.nan
+_SAME_POSITION_DEG = 1e-9  # about 0.1 mm: two points this close are one position (a wait)
 
 
 class _MissionItem(NamedTuple):
@@ -127,6 +136,7 @@ def qgc_plan(
     altitude_m: float,
     speed_mps: float,
     *,
+    times_s: npt.ArrayLike | None = None,
     firmware_type: int = MAV_AUTOPILOT_PX4,
     vehicle_type: int = MAV_TYPE_QUADROTOR,
 ) -> dict[str, Any]:
@@ -140,6 +150,9 @@ def qgc_plan(
         Cruise altitude above home, metres (> 0).
     speed_mps : float
         Ground speed, metres per second (> 0); also the plan's cruise and hover speed.
+    times_s : array_like, shape (N,), optional
+        Seconds from departure at each point; where two consecutive points share a position
+        the vehicle waits there (a loiter item, see :func:`hold_times`).
     firmware_type : int, optional
         MAV_AUTOPILOT value the plan is made for; PX4 (12) by default, ArduPilot is 3.
     vehicle_type : int, optional
@@ -158,7 +171,8 @@ def qgc_plan(
     ------
     ValueError
         If ``lon`` and ``lat`` differ in length, hold fewer than two points, a value is not
-        finite or out of range, or the altitude or speed is not positive.
+        finite or out of range, the altitude or speed is not positive, or ``times_s`` is
+        not one finite, non-decreasing time per point.
 
     Examples
     --------
@@ -169,13 +183,20 @@ def qgc_plan(
     [0.0, 0.0, 0.0, None, 53.56, 10.0, 30.0]
     >>> plan["mission"]["plannedHomePosition"]
     [53.55, 9.99, 0.0]
+
+    A wait of 6 s at the middle point is a loiter item there:
+
+    >>> lon, lat, times = [9.99, 10.0, 10.0, 10.01], [53.55, 53.56, 53.56, 53.55], [0, 5, 11, 16]
+    >>> items = qgc_plan(lon, lat, 30.0, 5.0, times_s=times)["mission"]["items"]
+    >>> [item["command"] for item in items], items[2]["params"][:3]
+    ([22, 178, 19, 21], [6.0, 0.0, 0.0])
     >>> qgc_plan([9.99, 10.0], [53.55, 91.0], 30.0, 5.0)
     Traceback (most recent call last):
     ...
     ValueError: lat must lie within [-90, 90] degrees
     """
     lons, lats = _lonlat(lon, lat)
-    items = _mission_items(lons, lats, altitude_m, speed_mps)
+    items = _mission_items(lons, lats, altitude_m, speed_mps, times_s)
     return {
         "fileType": "Plan",
         "version": 1,
@@ -195,7 +216,14 @@ def qgc_plan(
     }
 
 
-def qgc_wpl(lon: npt.ArrayLike, lat: npt.ArrayLike, altitude_m: float, speed_mps: float) -> str:
+def qgc_wpl(
+    lon: npt.ArrayLike,
+    lat: npt.ArrayLike,
+    altitude_m: float,
+    speed_mps: float,
+    *,
+    times_s: npt.ArrayLike | None = None,
+) -> str:
     """Return a MAVLink ``QGC WPL 110`` text mission that flies the path.
 
     The first line is ``QGC WPL 110``; each further line is one item, tab-separated:
@@ -211,6 +239,8 @@ def qgc_wpl(lon: npt.ArrayLike, lat: npt.ArrayLike, altitude_m: float, speed_mps
         Cruise altitude above home, metres (> 0).
     speed_mps : float
         Ground speed, metres per second (> 0).
+    times_s : array_like, shape (N,), optional
+        Seconds from departure at each point; waits become loiter items, as in :func:`qgc_plan`.
 
     Returns
     -------
@@ -240,7 +270,7 @@ def qgc_wpl(lon: npt.ArrayLike, lat: npt.ArrayLike, altitude_m: float, speed_mps
     home = _MissionItem(
         MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, (0.0, 0.0, 0.0, 0.0, lats[0], lons[0], 0.0)
     )
-    items = [home, *_mission_items(lons, lats, altitude_m, speed_mps)]
+    items = [home, *_mission_items(lons, lats, altitude_m, speed_mps, times_s)]
     lines = ["QGC WPL 110"]
     for index, item in enumerate(items):
         current = 1 if index == 0 else 0
@@ -252,26 +282,72 @@ def qgc_wpl(lon: npt.ArrayLike, lat: npt.ArrayLike, altitude_m: float, speed_mps
     return "\n".join(lines) + "\n"
 
 
+def hold_times(
+    lon: npt.ArrayLike, lat: npt.ArrayLike, times_s: npt.ArrayLike
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fold each run of consecutive points at one position into one point with a hold time.
+
+    Returns the kept longitudes, latitudes and the seconds to hold at each (0 for a plain
+    waypoint). Points closer than about 0.1 mm (1e-9 degrees) are one position.
+
+    >>> lon, lat, hold = hold_times([1, 2, 2, 2, 3], [5, 6, 6, 6, 7], [0, 1, 4, 5.5, 7])
+    >>> lon.tolist(), lat.tolist(), hold.tolist()
+    ([1.0, 2.0, 3.0], [5.0, 6.0, 7.0], [0.0, 4.5, 0.0])
+    """
+    lons, lats = _vector(lon, "lon"), _vector(lat, "lat")
+    times = _vector(times_s, "times_s")
+    if len(times) != len(lons) or len(lats) != len(lons):
+        raise ValueError(f"times_s must have one time per point: {len(times)} for {len(lons)}")
+    _check_finite(times, "times_s")
+    if np.any(np.diff(times) < 0):
+        raise ValueError("times_s must be non-decreasing")
+    steps = np.hypot(np.diff(lons), np.diff(lats))
+    same = np.concatenate([[False], steps <= _SAME_POSITION_DEG])
+    run = np.cumsum(~same) - 1  # index of the kept point each point folds into
+    kept = ~same
+    hold = np.zeros(int(kept.sum()))
+    np.add.at(hold, run[1:][same[1:]], np.diff(times)[same[1:]])
+    return lons[kept], lats[kept], hold
+
+
 def _mission_items(
-    lons: np.ndarray, lats: np.ndarray, altitude_m: float, speed_mps: float
+    lons: np.ndarray,
+    lats: np.ndarray,
+    altitude_m: float,
+    speed_mps: float,
+    times_s: npt.ArrayLike | None,
 ) -> list[_MissionItem]:
-    """Takeoff at the first point, a speed change, waypoints between, land at the last."""
+    """Takeoff at the first point, a speed change, waypoints (or loiters) between, land."""
     altitude = _positive(altitude_m, "altitude_m")
     speed = _positive(speed_mps, "speed_mps")
-    points = list(zip(lats.tolist(), lons.tolist(), strict=True))
-    first_lat, first_lon = points[0]
-    last_lat, last_lon = points[-1]
+    hold = np.zeros(len(lons))
+    if times_s is not None:
+        lons, lats, hold = hold_times(lons, lats, times_s)
+        if len(lons) < 2:  # the whole plan is one wait: take off, hold, land where it began
+            lons, lats, hold = np.repeat(lons, 2), np.repeat(lats, 2), np.append(hold, 0.0)
+    points = list(zip(lats.tolist(), lons.tolist(), hold.tolist(), strict=True))
+    first_lat, first_lon, first_hold = points[0]
+    last_lat, last_lon, last_hold = points[-1]
     yaw = _YAW_UNCHANGED
     relative = MAV_FRAME_GLOBAL_RELATIVE_ALT
+
+    def visit(y: float, x: float, hold_s: float) -> _MissionItem:
+        if hold_s > 0:
+            return _MissionItem(
+                MAV_CMD_NAV_LOITER_TIME, relative, (hold_s, 0.0, 0.0, yaw, y, x, altitude)
+            )
+        return _MissionItem(MAV_CMD_NAV_WAYPOINT, relative, (0.0, 0.0, 0.0, yaw, y, x, altitude))
+
     takeoff = (0.0, 0.0, 0.0, yaw, first_lat, first_lon, altitude)
     change_speed = (_SPEED_TYPE_GROUND, speed, _THROTTLE_UNCHANGED, 0.0, 0.0, 0.0, 0.0)
+    start_wait = [visit(first_lat, first_lon, first_hold)] if first_hold > 0 else []
+    goal_wait = [visit(last_lat, last_lon, last_hold)] if last_hold > 0 else []
     return [
         _MissionItem(MAV_CMD_NAV_TAKEOFF, relative, takeoff),
         _MissionItem(MAV_CMD_DO_CHANGE_SPEED, MAV_FRAME_MISSION, change_speed),
-        *(
-            _MissionItem(MAV_CMD_NAV_WAYPOINT, relative, (0.0, 0.0, 0.0, yaw, y, x, altitude))
-            for y, x in points[1:-1]
-        ),
+        *start_wait,
+        *(visit(y, x, hold_s) for y, x, hold_s in points[1:-1]),
+        *goal_wait,
         _MissionItem(MAV_CMD_NAV_LAND, relative, (0.0, 0.0, 0.0, yaw, last_lat, last_lon, 0.0)),
     ]
 

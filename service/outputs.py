@@ -82,10 +82,12 @@ def plan_response(outcome: PlanOutcome, map_id: str) -> PlanResponse:
 
 def _mission(outcome: PlanOutcome, uav: UAVSettings, format: OutputFormat) -> Response:
     lon, lat = convert.lonlat_of(outcome.entry, outcome.result.waypoints)
+    times = outcome.result.times_s  # waits (one position twice) become loiter items
+    altitude, speed = uav.cruise_altitude_m, uav.speed_mps
     if format == "qgc_plan":
-        document = formats.qgc_plan(lon, lat, uav.cruise_altitude_m, uav.speed_mps)
+        document = formats.qgc_plan(lon, lat, altitude, speed, times_s=times)
         return Response(json.dumps(document), media_type="application/json")
-    text = formats.qgc_wpl(lon, lat, uav.cruise_altitude_m, uav.speed_mps)
+    text = formats.qgc_wpl(lon, lat, altitude, speed, times_s=times)
     return Response(text, media_type=WPL_MEDIA_TYPE)
 
 
