@@ -1,7 +1,7 @@
 """The per-app runtime and the ``Annotated`` dependencies that routes take.
 
-A :class:`Runtime` holds the settings, the map cache, the metrics, the worker-thread limiter
-and the readiness flag of one app.
+A :class:`Runtime` holds the settings, the map cache, the state store, the metrics, the
+worker-thread limiter and the readiness flag of one app.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from service.errors import NotReadyError, UnauthorizedError, UnknownMapError
 from service.metrics import ServiceMetrics
 from service.schemas import DEMO_MAP_ID
 from service.settings import Settings
+from service.store import StateStore, open_store
 
 __all__ = ["ApiKey", "Runtime", "RuntimeDep", "get_runtime", "require_api_key"]
 
@@ -33,6 +34,8 @@ class Runtime:
     def __init__(self, settings: Settings) -> None:
         self.settings = settings
         self.cache = MapCache(settings.cache_bytes)
+        redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
+        self.store: StateStore = open_store(settings.state_dir, redis_url)
         self.metrics = ServiceMetrics(
             cache_bytes=lambda: self.cache.current_bytes, cache_entries=lambda: len(self.cache)
         )

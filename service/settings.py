@@ -1,8 +1,10 @@
-"""The service's settings: limits, deadline, cache size and API keys, read from ``SKYROUTE_*``."""
+"""The service's settings: limits, deadline, cache, API keys, state store (``SKYROUTE_*``)."""
 
 from __future__ import annotations
 
 import os
+import tempfile
+from pathlib import Path
 from typing import Annotated
 
 from pydantic import Field, SecretStr, field_validator
@@ -13,6 +15,10 @@ __all__ = ["Settings"]
 
 def _default_threads() -> int:
     return max(1, os.cpu_count() or 1)
+
+
+def _default_state_dir() -> Path:
+    return Path(tempfile.gettempdir()) / "skyroute"
 
 
 class Settings(BaseSettings):
@@ -47,6 +53,17 @@ class Settings(BaseSettings):
         (), description="Accepted API keys; empty means no authentication."
     )
     demo_map: bool = Field(True, description="Register the built-in demo district as 'demo'.")
+    state_dir: Path = Field(
+        default_factory=_default_state_dir,
+        description="Folder of the embedded state store (SQLite), shared by every worker "
+        "process of one machine; unused when redis_url is set.",
+    )
+    redis_url: SecretStr | None = Field(
+        None, description="redis://host:port/db of the state store shared by many replicas."
+    )
+    intent_margin_s: float = Field(
+        30.0, ge=0, description="How long an airspace intent stays active after its arrival."
+    )
 
     @field_validator("api_keys", mode="before")
     @classmethod

@@ -1,0 +1,161 @@
+"""The state store: one test module for both implementations (SQLite file and real Redis)."""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+import uuid
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+
+import pytest
+
+from service.store import (
+    IntentRecord,
+    RedisStore,
+    SQLiteStore,
+    StateStore,
+    StoreUnavailableError,
+    open_store,
+)
+
+StoreFactory = Callable[[], StateStore]
+
+
+@pytest.fixture(params=["sqlite", "redis"])
+def new_store(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[StoreFactory]:
+    """Opens connections to one fresh store (several of them act like several processes)."""
+    opened: list[StateStore] = []
+    if request.param == "sqlite":
+        path = tmp_path / "state" / "state.sqlite3"
+
+        def make() -> StateStore:
+            opened.append(SQLiteStore(path))
+            return opened[-1]
+    else:
+        url = request.getfixturevalue("redis_url")
+        prefix = f"test-{uuid.uuid4().hex}:"
+
+        def make() -> StateStore:
+            opened.append(RedisStore(url, prefix=prefix))
+            return opened[-1]
+
+    yield make
+    for store in opened:
+        store.close()
+
+
+def _record(intent_id: str, expires_at_s: float = 1e12) -> IntentRecord:
+    return IntentRecord(intent_id, expires_at_s, f'{{"id":"{intent_id}"}}'.encode())
+
+
+def _never(active: Sequence[IntentRecord]) -> IntentRecord | None:
+    return None
+
+
+def _always(active: Sequence[IntentRecord]) -> IntentRecord | None:
+    return active[0] if active else None
+
+
+def test_maps_round_trip_and_stay_first_written(new_store):
+    store = new_store()
+    assert store.get_map("a" * 64) is None
+    store.put_map("a" * 64, b'{"bounds":[0,0,1,1]}')
+    store.put_map("a" * 64, b"ignored: content ids never change")
+    assert new_store().get_map("a" * 64) == b'{"bounds":[0,0,1,1]}'
+
+
+def test_accept_list_release(new_store):
+    store = new_store()
+    assert store.accept_intent("m", _record("b"), _never, now_s=0.0) is None
+    assert store.accept_intent("m", _record("a"), _never, now_s=0.0) is None
+    assert store.accept_intent("other", _record("c"), _never, now_s=0.0) is None
+    assert [r.intent_id for r in new_store().active_intents("m", 0.0)] == ["a", "b"]
+    assert store.active_intents("m", 0.0)[0] == _record("a")
+    assert store.release_intent("m", "a") is True
+    assert store.release_intent("m", "a") is False
+    assert [r.intent_id for r in store.active_intents("m", 0.0)] == ["b"]
+    assert [r.intent_id for r in store.active_intents("other", 0.0)] == ["c"]
+
+
+def test_a_conflict_is_named_and_nothing_is_written(new_store):
+    store = new_store()
+    store.accept_intent("m", _record("first"), _never, now_s=0.0)
+    seen: list[list[str]] = []
+
+    def conflict(active: Sequence[IntentRecord]) -> IntentRecord | None:
+        seen.append([r.intent_id for r in active])
+        return active[0]
+
+    assert store.accept_intent("m", _record("second"), conflict, now_s=0.0) == _record("first")
+    assert seen == [["first"]]
+    assert [r.intent_id for r in store.active_intents("m", 0.0)] == ["first"]
+
+
+def test_expired_intents_are_gone_and_never_conflict(new_store):
+    store = new_store()
+    store.accept_intent("m", _record("old", expires_at_s=100.0), _never, now_s=0.0)
+    store.accept_intent("m", _record("new", expires_at_s=300.0), _never, now_s=0.0)
+    assert [r.intent_id for r in store.active_intents("m", 99.0)] == ["new", "old"]
+    assert [r.intent_id for r in store.active_intents("m", 100.0)] == ["new"]
+    assert store.accept_intent("m", _record("late"), _always, now_s=400.0) is None
+    assert [r.intent_id for r in store.active_intents("m", 0.0)] == ["late"]
+
+
+@pytest.mark.parametrize(("conflicting", "expected"), [(True, 1), (False, 12)])
+def test_racing_accepts_are_atomic(new_store, conflicting, expected):
+    """12 connections accept at once; a slow check widens the race window."""
+    stores = [new_store() for _ in range(12)]
+    barrier = threading.Barrier(len(stores))
+    won: list[str] = []
+
+    def check(active: Sequence[IntentRecord]) -> IntentRecord | None:
+        time.sleep(0.01)
+        return active[0] if conflicting and active else None
+
+    def accept(index: int) -> None:
+        barrier.wait()
+        if stores[index].accept_intent("m", _record(f"i{index:02d}"), check, now_s=0.0) is None:
+            won.append(f"i{index:02d}")
+
+    threads = [threading.Thread(target=accept, args=(i,)) for i in range(len(stores))]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(timeout=60)
+    assert len(won) == expected
+    assert sorted(won) == [r.intent_id for r in stores[0].active_intents("m", 0.0)]
+
+
+def test_open_store_follows_the_settings(tmp_path, redis_url):
+    embedded = open_store(tmp_path, None)
+    shared = open_store(tmp_path, redis_url)
+    try:
+        assert isinstance(embedded, SQLiteStore) and embedded.path.parent == tmp_path
+        assert isinstance(shared, RedisStore)
+        shared.ping()
+        embedded.ping()
+    finally:
+        embedded.close()
+        shared.close()
+
+
+def test_unreachable_stores_raise_a_typed_error(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    with pytest.raises(StoreUnavailableError):
+        SQLiteStore(blocker / "state.sqlite3")
+    store = RedisStore(f"redis://127.0.0.1:{_closed_port()}/0")
+    with pytest.raises(StoreUnavailableError):
+        store.ping()
+    with pytest.raises(StoreUnavailableError):
+        store.accept_intent("m", _record("x"), _never, now_s=0.0)
+    store.close()
+
+
+def _closed_port() -> int:
+    """A loopback port that nothing listens on (bound, then released)."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
