@@ -1,64 +1,34 @@
-"""The one place that knows both the HTTP schemas and the planner's types, both ways.
+"""The schema <-> planner mapping, both ways: points, settings, metrics and waypoints.
 
-Maps in (local or GeoJSON) become built :class:`~service.cache.MapEntry` objects; points in the
-request's frame become local metres; plan results become response models in the request's frame.
+Points in the request's frame become local metres; the request's vehicle and planner settings
+become the planner's config objects; plan results become response models in the request's
+frame. Building maps is :mod:`service.maps`.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
-import shapely
 
-from planner import (
-    APFConfig,
-    Metrics,
-    Obstacle,
-    ObstacleKind,
-    PlannerConfig,
-    PlanResult,
-    UAVConfig,
-    build_map,
-)
-from planner.demo_city import DEMO_BOUNDS, demo_city
-from planner.errors import InvalidMapError, MapTooLargeError
-from planner.geo import LocalFrame, obstacles_from_geojson
+from planner import APFConfig, Metrics, PlannerConfig, PlanResult, UAVConfig
+from planner.geo import LocalFrame
 from service.cache import MapEntry
-from service.errors import (
-    GeoreferenceNeededError,
-    TooManyObstaclesError,
-    TooManyVerticesError,
-)
+from service.errors import GeoreferenceNeededError
 from service.schemas import (
-    Feature,
-    GeoJSONMap,
     GeoPoint,
     GridInfo,
-    LocalMap,
     MapSummary,
-    MultiPolygonGeometry,
-    ObstacleIn,
     PlanMetrics,
     PlannerSettings,
-    PolygonGeometry,
     UAVSettings,
     Waypoint,
 )
-from service.settings import Settings
 
 __all__ = [
-    "build_entry",
-    "canonical_json",
-    "check_limits",
-    "demo_map",
     "from_local",
     "lonlat_of",
-    "map_id_of",
     "map_summary",
     "metrics_out",
     "planner_config",
@@ -68,208 +38,19 @@ __all__ = [
     "waypoints_out",
 ]
 
-MapModel = LocalMap | GeoJSONMap
-
-
-def _ring(coords: Any) -> list[tuple[float, float]]:
-    return [(float(x), float(y)) for x, y in np.asarray(coords)[:-1, :2]]
-
-
-def demo_map() -> LocalMap:
-    """The built-in demo district (``planner.demo_city``) as a local map."""
-    obstacles = []
-    for obstacle in demo_city():
-        for part in shapely.get_parts(obstacle.geometry):
-            obstacles.append(
-                ObstacleIn(
-                    id=obstacle.id if shapely.get_num_geometries(obstacle.geometry) == 1 else None,
-                    kind=obstacle.kind.value,
-                    polygon=_ring(part.exterior.coords),
-                    holes=[_ring(hole.coords) for hole in part.interiors],
-                )
-            )
-    return LocalMap(bounds=DEMO_BOUNDS, resolution_m=1.0, obstacles=obstacles)
-
-
-def canonical_json(map_in: MapModel) -> bytes:
-    """The map's canonical JSON: defaults filled in, nulls dropped, keys sorted, compact.
-
-    >>> a = LocalMap.model_validate({"bounds": [0, 0, 10, 10]})
-    >>> b = LocalMap.model_validate({"bounds": [0, 0, 10.0, 10], "resolution_m": 1})
-    >>> canonical_json(a) == canonical_json(b)
-    True
-    >>> canonical_json(a)
-    b'{"bounds":[0.0,0.0,10.0,10.0],"obstacles":[],"resolution_m":1.0}'
-    """
-    content = map_in.model_dump(mode="json", exclude_none=True)
-    text = json.dumps(
-        content, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False
-    )
-    return text.encode()
-
-
-def map_id_of(document: bytes) -> str:
-    """The map id: sha256 of the canonical JSON, in hex."""
-    return hashlib.sha256(document).hexdigest()
-
-
-def _is_building(feature: Feature) -> bool:
-    properties = feature.properties or {}
-    building = properties.get("building")
-    return building not in (None, False, "", "no") or properties.get("kind") == "no_fly"
-
-
-def _obstacle_features(map_in: GeoJSONMap) -> list[tuple[int, Feature]]:
-    """The features that become obstacles, with their index in the collection."""
-    return [
-        (index, feature)
-        for index, feature in enumerate(map_in.features)
-        if isinstance(feature.geometry, PolygonGeometry | MultiPolygonGeometry)
-        and (not map_in.only_buildings or _is_building(feature))
-    ]
-
-
-def _vertex_count(map_in: MapModel) -> tuple[int, int]:
-    """``(obstacles, vertices)`` of a map, counted on the request before anything is built."""
-    if isinstance(map_in, LocalMap):
-        vertices = sum(len(o.polygon) + sum(len(h) for h in o.holes) for o in map_in.obstacles)
-        return len(map_in.obstacles), vertices
-    kept = _obstacle_features(map_in)
-    vertices = 0
-    for _, feature in kept:
-        geometry = feature.geometry
-        if isinstance(geometry, PolygonGeometry):
-            vertices += sum(len(ring) for ring in geometry.coordinates)
-        elif isinstance(geometry, MultiPolygonGeometry):
-            vertices += sum(len(ring) for polygon in geometry.coordinates for ring in polygon)
-    return len(kept), vertices
-
-
-def check_limits(map_in: MapModel, settings: Settings) -> tuple[int, int]:
-    """Raise if the map has more obstacles or vertices than allowed; returns both counts."""
-    obstacles, vertices = _vertex_count(map_in)
-    if obstacles > settings.max_obstacles:
-        raise TooManyObstaclesError(
-            "obstacles in the map", obstacles, settings.max_obstacles, field="map"
-        )
-    if vertices > settings.max_vertices:
-        raise TooManyVerticesError(
-            "polygon vertices in the map", vertices, settings.max_vertices, field="map"
-        )
-    return obstacles, vertices
-
-
-def _check_cells(bounds: Sequence[float], resolution_m: float, max_cells: int | None) -> None:
-    """Raise :class:`MapTooLargeError` before building a grid that would be too large."""
-    if max_cells is None:
-        return
-    min_x, min_y, max_x, max_y = bounds
-    cells = math.ceil((max_x - min_x) / resolution_m) * math.ceil((max_y - min_y) / resolution_m)
-    if cells > max_cells:
-        raise MapTooLargeError(cells, max_cells)
-
-
-def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
-    obstacles = []
-    for index, item in enumerate(map_in.obstacles):
-        try:
-            polygon = shapely.Polygon(item.polygon, item.holes)
-        except (ValueError, shapely.errors.GEOSException) as error:
-            name = item.id or str(index)
-            raise InvalidMapError(
-                f"obstacle {name!r} is not a valid polygon", obstacle_id=name
-            ) from error
-        obstacles.append(Obstacle(item.id or str(index), polygon, ObstacleKind(item.kind)))
-    return obstacles
-
-
-def _build_local(map_in: LocalMap, map_id: str, document: bytes, max_cells: int | None) -> MapEntry:
-    _check_cells(map_in.bounds, map_in.resolution_m, max_cells)
-    obstacles = _local_obstacles(map_in)
-    city = build_map(
-        obstacles,
-        bounds=map_in.bounds,
-        resolution=map_in.resolution_m,
-        max_cells=max_cells,
-    )
-    frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
-    _, vertices = _vertex_count(map_in)
-    return MapEntry(map_id, city, frame, False, document, len(obstacles), vertices)
-
-
-def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
-    """A kept feature as the planner reads it, named by its id or its index in the request."""
-    properties = feature.properties or {}
-    name = feature.id if feature.id is not None else properties.get("@id", properties.get("id"))
-    geometry = feature.geometry
-    if isinstance(geometry, PolygonGeometry):
-        coordinates: list[Any] = [[p[:2] for p in ring] for ring in geometry.coordinates]
-    else:
-        assert isinstance(geometry, MultiPolygonGeometry)
-        coordinates = [[[p[:2] for p in ring] for ring in poly] for poly in geometry.coordinates]
-    return {
-        "type": "Feature",
-        "id": str(name) if name not in (None, "") else str(index),
-        "properties": {"kind": properties.get("kind")},
-        "geometry": {"type": geometry.type, "coordinates": coordinates},
-    }
-
-
-def _local_box(frame: LocalFrame, bbox: Sequence[float]) -> tuple[float, float, float, float]:
-    """The local extent of a lon/lat box (corners and edge midpoints)."""
-    min_lon, min_lat, max_lon, max_lat = bbox
-    mid_lon, mid_lat = 0.5 * (min_lon + max_lon), 0.5 * (min_lat + max_lat)
-    lon = np.array([min_lon, mid_lon, max_lon, min_lon, max_lon, min_lon, mid_lon, max_lon])
-    lat = np.array([min_lat, min_lat, min_lat, mid_lat, mid_lat, max_lat, max_lat, max_lat])
-    x, y = frame.to_local(lon, lat)
-    return float(np.min(x)), float(np.min(y)), float(np.max(x)), float(np.max(y))
-
-
-def _build_geojson(
-    map_in: GeoJSONMap, map_id: str, document: bytes, max_cells: int | None
-) -> MapEntry:
-    kept = _obstacle_features(map_in)
-    collection = {"type": "FeatureCollection", "features": [_feature_dict(*k) for k in kept]}
-    frame = LocalFrame.centred_on(map_in.bbox) if map_in.bbox is not None else None
-    obstacles, frame = obstacles_from_geojson(collection, frame)
-    if map_in.bbox is not None:
-        bounds = _local_box(frame, map_in.bbox)
-    else:
-        min_x, min_y, max_x, max_y = shapely.total_bounds([o.geometry for o in obstacles])
-        margin = map_in.margin_m
-        bounds = (min_x - margin, min_y - margin, max_x + margin, max_y + margin)
-    if not np.isfinite(bounds).all():
-        raise InvalidMapError("the map's extent cannot be projected to a local frame")
-    _check_cells(bounds, map_in.resolution_m, max_cells)
-    city = build_map(obstacles, bounds=bounds, resolution=map_in.resolution_m, max_cells=max_cells)
-    _, vertices = _vertex_count(map_in)
-    return MapEntry(map_id, city, frame, True, document, len(obstacles), vertices)
-
-
-def build_entry(map_in: MapModel, map_id: str, document: bytes, max_cells: int | None) -> MapEntry:
-    """Build the grid and fields of a map (the expensive step the cache saves).
-
-    ``max_cells`` is checked before any polygon is rasterised (None: no limit).
-    """
-    if isinstance(map_in, LocalMap):
-        return _build_local(map_in, map_id, document, max_cells)
-    return _build_geojson(map_in, map_id, document, max_cells)
-
 
 def to_local(entry: MapEntry, point: Sequence[float]) -> tuple[float, float]:
     """A request point (in the map's frame) in local metres."""
-    if not entry.geographic:
+    if not entry.geographic or entry.frame is None:
         return float(point[0]), float(point[1])
-    assert entry.frame is not None
     x, y = entry.frame.to_local(np.asarray(float(point[0])), np.asarray(float(point[1])))
     return float(x), float(y)
 
 
 def from_local(entry: MapEntry, points: np.ndarray) -> np.ndarray:
     """Local points (N x 2, metres) in the map's frame: lon/lat for GeoJSON maps."""
-    if not entry.geographic or len(points) == 0:
+    if not entry.geographic or entry.frame is None or len(points) == 0:
         return np.asarray(points, dtype=float)
-    assert entry.frame is not None
     lon, lat = entry.frame.to_lonlat(points[:, 0], points[:, 1])
     return np.column_stack([lon, lat])
 

@@ -17,10 +17,11 @@ from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
 import planner
-from service import convert, planning
-from service.errors import document_problems, install_error_handlers
+from service import maps as map_building
+from service.handlers import install_error_handlers
 from service.metrics import RequestMetricsMiddleware
 from service.middleware import BodyLimitMiddleware
+from service.problems import document_problems
 from service.routes import batch, health, maps, metrics, plan
 from service.runtime import Runtime
 from service.settings import Settings
@@ -41,7 +42,7 @@ stable `code`. The built-in demo district is registered as map id `demo`.
 
 def _register_demo_map(runtime: Runtime) -> None:
     """Build the demo district (no kernels involved: tens of milliseconds) and pin it."""
-    entry, _ = planning.register_map(runtime, convert.demo_map(), limited=False)
+    entry, _ = map_building.register_map(runtime, map_building.demo_map(), limited=False)
     runtime.cache.put(entry, pinned=True)
     runtime.demo_map_id = entry.map_id
 

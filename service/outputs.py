@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import json
-from typing import Any, cast
+from typing import Any
 
 from fastapi import Response
 
 from planner import PlanningError, PlanResult
 from service import convert, formats
 from service.cache import MapEntry
-from service.errors import problem_for
 from service.planning import PlanOutcome
+from service.problems import problem_for
 from service.schemas import (
     AlgorithmName,
     BaselineResult,
@@ -22,7 +22,6 @@ from service.schemas import (
     OutputFormat,
     PlanRequest,
     PlanResponse,
-    PlanStatusName,
     QGCPlanDocument,
     UAVSettings,
 )
@@ -54,12 +53,12 @@ def plan_responses() -> dict[int | str, dict[str, Any]]:
 
 
 def _baseline(algorithm: str, outcome: PlanResult | PlanningError) -> BaselineResult:
-    name = cast(AlgorithmName, algorithm)
+    name = AlgorithmName(algorithm)
     if isinstance(outcome, PlanningError):
         return BaselineResult(algorithm=name, reached=False, error=problem_for(outcome))
     return BaselineResult(
         algorithm=name,
-        status=cast(PlanStatusName, outcome.status.value),
+        status=outcome.status,
         reached=outcome.reached,
         metrics=convert.metrics_out(outcome.metrics),
     )
@@ -71,8 +70,8 @@ def plan_response(outcome: PlanOutcome, map_id: str) -> PlanResponse:
     return PlanResponse(
         map_id=map_id,
         frame="wgs84" if outcome.entry.geographic else "local",
-        algorithm=cast(AlgorithmName, result.algorithm),
-        status=cast(PlanStatusName, result.status.value),
+        algorithm=AlgorithmName(result.algorithm),
+        status=result.status,
         reached=result.reached,
         waypoints=convert.waypoints_out(outcome.entry, result),
         metrics=convert.metrics_out(result.metrics),
@@ -118,7 +117,7 @@ def batch_response(
             BatchItem(
                 index=index,
                 id=pair.id,
-                status=cast(PlanStatusName, outcome.status.value),
+                status=outcome.status,
                 reached=outcome.reached,
                 waypoints=convert.waypoints_out(entry, outcome),
                 metrics=convert.metrics_out(outcome.metrics),

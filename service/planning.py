@@ -11,18 +11,18 @@ from dataclasses import dataclass
 from planner import PlanningError, PlanningTimeoutError, PlanResult, plan
 from service import convert
 from service.cache import MapEntry
+from service.maps import resolve_map
 from service.runtime import Runtime
 from service.schemas import (
     AlgorithmName,
     BatchPair,
     BatchRequest,
-    MapIn,
     PlannerSettings,
     PlanRequest,
     UAVSettings,
 )
 
-__all__ = ["PlanOutcome", "plan_pair", "register_map", "resolve_map", "run_plan"]
+__all__ = ["PlanOutcome", "plan_pair", "run_plan"]
 
 
 @dataclass(frozen=True)
@@ -33,31 +33,6 @@ class PlanOutcome:
     result: PlanResult
     baselines: dict[str, PlanResult | PlanningError]
     plan_call_ms: float  # the main plan's planner call, measuring included
-
-
-def register_map(runtime: Runtime, map_in: MapIn, *, limited: bool = True) -> tuple[MapEntry, bool]:
-    """The built map (from the cache, or built now); the flag says whether it was built.
-
-    The settings' limits apply unless ``limited`` is false (the built-in demo map).
-    """
-    if limited:
-        convert.check_limits(map_in, runtime.settings)
-    document = convert.canonical_json(map_in)
-    map_id = convert.map_id_of(document)
-    max_cells = runtime.settings.max_cells if limited else None
-    entry, built = runtime.cache.get_or_build(
-        map_id, lambda: convert.build_entry(map_in, map_id, document, max_cells)
-    )
-    runtime.metrics.cache_lookups.labels(result="miss" if built else "hit").inc()
-    return entry, built
-
-
-def resolve_map(runtime: Runtime, map_in: MapIn | None, map_id: str | None) -> MapEntry:
-    """The map a request refers to, inline or by id."""
-    if map_in is not None:
-        return register_map(runtime, map_in)[0]
-    assert map_id is not None
-    return runtime.lookup(map_id)
 
 
 def _plan_once(

@@ -6,8 +6,9 @@ import anyio
 from fastapi import APIRouter
 
 from planner import PlanningError, PlanResult
-from service import outputs, planning
-from service.errors import BatchTooLargeError, problem_responses
+from service import maps, outputs, planning
+from service.errors import BatchTooLargeError
+from service.problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas import BatchRequest, BatchResponse
 
@@ -30,7 +31,7 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep) -> BatchResponse:
     limit = runtime.settings.max_batch_size
     if len(body.pairs) > limit:
         raise BatchTooLargeError("pairs in the batch", len(body.pairs), limit, field="pairs")
-    entry = await runtime.run(planning.resolve_map, runtime, body.map, body.map_id)
+    entry = await runtime.run(maps.resolve_map, runtime, body.map, body.map_id)
     outcomes: list[PlanResult | PlanningError | None] = [None] * len(body.pairs)
 
     async def plan_one(index: int) -> None:

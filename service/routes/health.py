@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-from service.errors import NotReadyError, problem_responses
+from service.errors import NotReadyError
+from service.problems import problem_responses
 from service.runtime import RuntimeDep
 from service.schemas import Health, Readiness
 

@@ -6,8 +6,8 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Path, Response
 
-from service import convert, planning
-from service.errors import problem_responses
+from service import convert, maps
+from service.problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas import MapDocument, MapIn, MapSummary
 
@@ -45,7 +45,7 @@ async def register_map(body: MapBody, runtime: RuntimeDep, response: Response) -
     201 when built now, 200 when this replica already had it. An evicted or unknown id gives
     404 later: register the map again (the same map always gets the same id).
     """
-    entry, built = await runtime.run(planning.register_map, runtime, body)
+    entry, built = await runtime.run(maps.register_map, runtime, body)
     response.status_code = 201 if built else 200
     response.headers["Location"] = f"/v1/maps/{entry.map_id}"
     return convert.map_summary(entry)

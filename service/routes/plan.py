@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Response
 
 from service import outputs, planning
-from service.errors import problem_responses
+from service.problems import problem_responses
 from service.runtime import ApiKey, Runtime, RuntimeDep
 from service.schemas import PlanRequest
 

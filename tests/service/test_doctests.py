@@ -7,7 +7,13 @@ import importlib
 
 import pytest
 
-MODULES = ["service.cache", "service.convert", "service.errors", "service.settings"]
+MODULES = [
+    "service.cache",
+    "service.handlers",
+    "service.maps",
+    "service.problems",
+    "service.settings",
+]
 
 
 @pytest.mark.parametrize("name", MODULES)

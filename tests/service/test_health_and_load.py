@@ -11,7 +11,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 import planner
-from service import convert, planning
+from service import maps, planning
 from service.main import create_app
 from service.settings import Settings
 
@@ -70,7 +70,7 @@ def anyio_backend():
 @pytest.mark.anyio
 async def test_livez_answers_while_a_big_plan_is_in_flight(monkeypatch):
     started, finished = threading.Event(), threading.Event()
-    real_build, real_plan = convert.build_entry, planning.plan
+    real_build, real_plan = maps.build_entry, planning.plan
 
     def observed_build(*args, **kwargs):
         started.set()
@@ -82,9 +82,9 @@ async def test_livez_answers_while_a_big_plan_is_in_flight(monkeypatch):
         finally:
             finished.set()
 
-    monkeypatch.setattr(convert, "build_entry", observed_build)
+    monkeypatch.setattr(maps, "build_entry", observed_build)
     monkeypatch.setattr(planning, "plan", observed_plan)
-    city = convert.demo_map().model_dump(mode="json")
+    city = maps.demo_map().model_dump(mode="json")
     city["resolution_m"] = 0.25  # 1600 x 1600 cells: grid, fields and plan take a while
     body = {"map": city, "start": [8, 8], "goal": [392, 388]}
     app = create_app(Settings(demo_map=False))

@@ -1,0 +1,261 @@
+"""The one table of problem codes: which error or HTTP condition answers with which status and code.
+
+Every problem+json answer, every handler (:mod:`service.handlers`) and the OpenAPI description
+of every error response are made from :data:`KINDS`; nothing else lists codes.
+
+How to add a code
+-----------------
+* A new planner error (a subclass of ``planner.PlanningError`` with its own ``code`` class
+  attribute) needs no edit: it answers 422 with its ``code``, its docstring's first line as the
+  title, and its ``obstacle_id`` if it has one; it is documented under 422 automatically.
+* For another status, a title of its own, a ``field`` or ``Retry-After``, add one
+  :class:`ProblemKind` row to :data:`KINDS` naming the class (``error=``). Rows are looked up
+  along the error's MRO, so a row for a subclass wins over its base class's.
+* A new service error: subclass ``service.errors.ServiceError`` and add its row here.
+* A condition that is not an exception (an HTTP status Starlette raises) is a row with
+  ``error=None``; :func:`kind_for_status` finds it by status.
+
+>>> kind_for(PlanningCancelledError()).code, kind_for(PlanningCancelledError()).status
+('cancelled', 503)
+>>> kind_named("invalid_map").status
+422
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from planner.errors import (
+    GoalUnreachableError,
+    InvalidMapError,
+    InvalidPointError,
+    MapTooLargeError,
+    PlanningCancelledError,
+    PlanningError,
+    PlanningTimeoutError,
+    PointInMarginError,
+    PointInObstacleError,
+    PointOutOfBoundsError,
+)
+from service.errors import (
+    BatchTooLargeError,
+    BodyTooLargeError,
+    GeoreferenceNeededError,
+    NotReadyError,
+    OverloadedError,
+    ServiceError,
+    ShuttingDownError,
+    TooManyObstaclesError,
+    TooManyVerticesError,
+    UnauthorizedError,
+    UnknownMapError,
+)
+from service.schemas.problems import Problem
+
+__all__ = [
+    "KINDS",
+    "PROBLEM_MEDIA_TYPE",
+    "TYPE_PREFIX",
+    "ProblemKind",
+    "document_problems",
+    "documented_kinds",
+    "internal_problem",
+    "kind_for",
+    "kind_for_status",
+    "kind_named",
+    "problem_for",
+    "problem_responses",
+]
+
+PROBLEM_MEDIA_TYPE = "application/problem+json"
+TYPE_PREFIX = "urn:skyroute:problem:"
+_WHICH = ("start", "goal")
+
+
+@dataclass(frozen=True)
+class ProblemKind:
+    """One row: a stable ``code`` (``{which}`` stands for start or goal), status and title.
+
+    ``error`` is the exception class it answers (None: an HTTP condition or a validation
+    outcome); ``field`` the request field it names by default (``{which}`` allowed);
+    ``retry_after_s`` a ``Retry-After`` header for the client.
+    """
+
+    code: str
+    status: int
+    title: str
+    error: type[Exception] | None = None
+    field: str | None = None
+    retry_after_s: int | None = None
+
+    def codes(self) -> list[str]:
+        """The concrete codes of this row (both start_ and goal_ forms of a ``{which}`` row)."""
+        if "{which}" not in self.code:
+            return [self.code]
+        return [self.code.format(which=which) for which in _WHICH]
+
+
+KINDS: tuple[ProblemKind, ...] = (
+    # Request form (no exception class: decided by the handlers).
+    ProblemKind("malformed_json", 400, "Malformed JSON"),
+    ProblemKind("unsupported_media_type", 415, "Unsupported media type"),
+    ProblemKind("validation_error", 422, "Invalid request"),
+    ProblemKind("non_finite_number", 422, "Invalid request"),
+    ProblemKind("not_found", 404, "Not found"),
+    ProblemKind("method_not_allowed", 405, "Method not allowed"),
+    ProblemKind("body_too_large", 413, "Request body too large", BodyTooLargeError),
+    ProblemKind("internal_error", 500, "Internal error"),
+    ProblemKind("unauthorized", 401, "Unauthorized", UnauthorizedError),
+    # The planner's errors.
+    ProblemKind(
+        "{which}_out_of_bounds", 422, "Point outside the map", PointOutOfBoundsError, "{which}"
+    ),
+    ProblemKind(
+        "{which}_in_obstacle", 422, "Point inside an obstacle", PointInObstacleError, "{which}"
+    ),
+    ProblemKind(
+        "{which}_in_margin", 422, "Point too close to an obstacle", PointInMarginError, "{which}"
+    ),
+    ProblemKind("invalid_{which}", 422, "Invalid point", InvalidPointError, "{which}"),
+    ProblemKind("goal_unreachable", 422, "Goal unreachable", GoalUnreachableError, "goal"),
+    ProblemKind("map_too_large", 422, "Map too large", MapTooLargeError, "map"),
+    ProblemKind("invalid_map", 422, "Invalid map", InvalidMapError, "map"),
+    ProblemKind("planning_timeout", 422, "Planning deadline exceeded", PlanningTimeoutError),
+    ProblemKind("cancelled", 503, "Planning cancelled", PlanningCancelledError, None, 1),
+    ProblemKind("planning_failed", 422, "Planning failed", PlanningError),
+    # The service's own errors.
+    ProblemKind("unknown_map", 404, "Unknown map", UnknownMapError),
+    ProblemKind("too_many_obstacles", 422, "Too many obstacles", TooManyObstaclesError),
+    ProblemKind("too_many_vertices", 422, "Too many vertices", TooManyVerticesError),
+    ProblemKind("batch_too_large", 422, "Batch too large", BatchTooLargeError),
+    ProblemKind("format_needs_georeference", 422, "Map not georeferenced", GeoreferenceNeededError),
+    ProblemKind("not_ready", 503, "Not ready", NotReadyError, None, 1),
+    ProblemKind("overloaded", 503, "Overloaded", OverloadedError, None, 1),
+    ProblemKind("shutting_down", 503, "Shutting down", ShuttingDownError, None, 5),
+)
+
+_BY_CLASS = {kind.error: kind for kind in KINDS if kind.error is not None}
+_BY_CODE = {kind.code: kind for kind in KINDS}
+_INTERNAL = _BY_CODE["internal_error"]
+
+
+def _generic_kind(cls: type[PlanningError]) -> ProblemKind:
+    """The row of a planner error that has its own ``code`` but no row: 422, its docstring."""
+    title = (cls.__doc__ or cls.__name__).strip().splitlines()[0].rstrip(".")
+    return ProblemKind(cls.code, 422, title[:80], cls)
+
+
+def kind_for(error: Exception) -> ProblemKind:
+    """The row that answers an error: its class's, a base class's, or ``internal_error``."""
+    for cls in type(error).__mro__:
+        kind = _BY_CLASS.get(cls)
+        if kind is not None:
+            if cls is PlanningError and isinstance(error, PlanningError):
+                if error.code != PlanningError.code:  # a planner error with no row of its own
+                    return _generic_kind(type(error))
+            return kind
+    return _INTERNAL
+
+
+def kind_named(code: str) -> ProblemKind:
+    """The row of a code (``KeyError`` if there is none: codes are fixed at import)."""
+    return _BY_CODE[code]
+
+
+def kind_for_status(status: int) -> ProblemKind:
+    """The row of an HTTP condition by status (``http_<status>`` if the table has none)."""
+    for kind in KINDS:  # HTTP conditions come first in the table
+        if kind.status == status:
+            return kind
+    return ProblemKind(f"http_{status}", status, "HTTP error")
+
+
+def _prefixed(prefix: str, field: str | None) -> str | None:
+    if field is None:
+        return prefix or None
+    return f"{prefix}.{field}" if prefix else field
+
+
+def problem_for(
+    error: Exception, *, field_prefix: str = "", instance: str | None = None
+) -> Problem:
+    """The problem of a planner or service error; fields are prefixed (``pairs[3]``) if given.
+
+    Anything without a row is ``internal_error`` with a fixed detail: never the exception's text.
+    """
+    kind = kind_for(error)
+    if kind is _INTERNAL:
+        return internal_problem(instance)
+    which = getattr(error, "which", "point")
+    code = kind.code.format(which=which)
+    field = error.field if isinstance(error, ServiceError) else kind.field
+    return Problem(
+        type=TYPE_PREFIX + code,
+        title=kind.title,
+        status=kind.status,
+        detail=str(error),
+        code=code,
+        field=_prefixed(field_prefix, field.format(which=which) if field else None),
+        instance=instance,
+        obstacle_id=getattr(error, "obstacle_id", None),
+    )
+
+
+def internal_problem(instance: str | None = None) -> Problem:
+    """The 500 problem: a fixed detail, the failure itself is only logged."""
+    return Problem(
+        type=TYPE_PREFIX + "internal_error",
+        title="Internal error",
+        status=500,
+        detail="The service failed to handle this request; the failure has been logged.",
+        code="internal_error",
+        instance=instance,
+    )
+
+
+def _planner_errors_without_row(cls: type[PlanningError] = PlanningError) -> Iterator[type]:
+    for sub in cls.__subclasses__():
+        if sub not in _BY_CLASS and sub.code != cls.code:
+            yield sub
+        yield from _planner_errors_without_row(sub)
+
+
+def documented_kinds() -> list[ProblemKind]:
+    """Every row, and a generic row for each planner error class that has none (at call time)."""
+    return [*KINDS, *(_generic_kind(cls) for cls in _planner_errors_without_row())]
+
+
+def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI ``responses`` entries for problem answers, listing each status's codes.
+
+    >>> problem_responses(404)[404]["description"]
+    'Problem (application/problem+json) with code: not_found, unknown_map.'
+    """
+    kinds = documented_kinds()
+    entries: dict[int | str, dict[str, Any]] = {}
+    for status in statuses:
+        codes = [code for kind in kinds if kind.status == status for code in kind.codes()]
+        entries[status] = {
+            "description": f"Problem (application/problem+json) with code: {', '.join(codes)}."
+        }
+    return entries
+
+
+def document_problems(openapi: dict[str, Any]) -> dict[str, Any]:
+    """Declare every non-2xx response of an OpenAPI document as application/problem+json."""
+    reference = {"$ref": "#/components/schemas/Problem"}
+    for operations in openapi.get("paths", {}).values():
+        for operation in operations.values():
+            for status, response in operation.get("responses", {}).items():
+                if not str(status).startswith("2"):
+                    response["content"] = {PROBLEM_MEDIA_TYPE: {"schema": reference}}
+    schemas = openapi.setdefault("components", {}).setdefault("schemas", {})
+    if "Problem" not in schemas:
+        schema = Problem.model_json_schema(ref_template="#/components/schemas/{model}")
+        schemas.update(schema.pop("$defs", {}))
+        codes = sorted({code for kind in documented_kinds() for code in kind.codes()})
+        schema["properties"]["code"]["description"] += " One of: " + ", ".join(codes) + "."
+        schemas["Problem"] = schema
+    return openapi

@@ -1,0 +1,93 @@
+"""Request and response models of HTTP API v1, one module per resource, with limits and examples.
+
+Frames: a *local* map is in metres (x east, y north); a *GeoJSON* map is a FeatureCollection in
+WGS84 lon/lat (RFC 7946). Points in a request (start, goal) and in an answer (waypoints) are in
+the frame of the map they refer to: ``[x, y]`` metres for local maps, ``[lon, lat]`` degrees for
+GeoJSON maps. Every number must be finite: NaN and infinities are rejected.
+
+Modules: :mod:`~service.schemas.common` (field types, names), :mod:`~service.schemas.maps`
+(maps and GeoJSON), :mod:`~service.schemas.plan`, :mod:`~service.schemas.batch`,
+:mod:`~service.schemas.problems` (problem+json) and :mod:`~service.schemas.health`. Every name is
+also importable from ``service.schemas`` itself.
+"""
+
+from service.schemas.batch import BatchItem, BatchPair, BatchRequest, BatchResponse
+from service.schemas.common import (
+    DEMO_MAP_ID,
+    MAP_ID_PATTERN,
+    AlgorithmName,
+    FrameName,
+    OutputFormat,
+    PlanStatusName,
+    Point,
+    StrictModel,
+)
+from service.schemas.health import Health, Readiness
+from service.schemas.maps import (
+    Feature,
+    GeoJSONMap,
+    GeoPoint,
+    GridInfo,
+    LocalMap,
+    MapDocument,
+    MapIn,
+    MapReference,
+    MapSummary,
+    MultiPolygonGeometry,
+    ObstacleIn,
+    OtherGeometry,
+    PolygonGeometry,
+)
+from service.schemas.plan import (
+    BaselineResult,
+    LineStringFeature,
+    PlanMetrics,
+    PlannerSettings,
+    PlanRequest,
+    PlanResponse,
+    QGCPlanDocument,
+    UAVSettings,
+    Waypoint,
+)
+from service.schemas.problems import FieldError, Problem
+
+__all__ = [
+    "DEMO_MAP_ID",
+    "MAP_ID_PATTERN",
+    "AlgorithmName",
+    "BaselineResult",
+    "BatchItem",
+    "BatchPair",
+    "BatchRequest",
+    "BatchResponse",
+    "Feature",
+    "FieldError",
+    "FrameName",
+    "GeoJSONMap",
+    "GeoPoint",
+    "GridInfo",
+    "Health",
+    "LineStringFeature",
+    "LocalMap",
+    "MapDocument",
+    "MapIn",
+    "MapReference",
+    "MapSummary",
+    "MultiPolygonGeometry",
+    "ObstacleIn",
+    "OtherGeometry",
+    "OutputFormat",
+    "PlanMetrics",
+    "PlanRequest",
+    "PlanResponse",
+    "PlanStatusName",
+    "PlannerSettings",
+    "Point",
+    "PolygonGeometry",
+    "Problem",
+    "QGCPlanDocument",
+    "Readiness",
+    "StrictModel",
+    "UAVSettings",
+    "Waypoint",
+]

@@ -1,0 +1,218 @@
+"""POST /v1/plan: the vehicle and planner settings, the request, and the answer in each format."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from planner import Algorithm, APFConfig, PlannerConfig, UAVConfig
+from service.schemas.common import (
+    AlgorithmName,
+    Flag,
+    FrameName,
+    Number,
+    OutputFormat,
+    PlanStatusName,
+    Point,
+    StrictModel,
+)
+from service.schemas.maps import MapReference
+from service.schemas.problems import Problem
+
+__all__ = [
+    "BaselineResult",
+    "LineStringFeature",
+    "PlanMetrics",
+    "PlanRequest",
+    "PlanResponse",
+    "PlannerSettings",
+    "QGCPlanDocument",
+    "UAVSettings",
+    "Waypoint",
+]
+
+_UAV, _APF, _PLANNER = UAVConfig(), APFConfig(), PlannerConfig()  # defaults come from the planner
+
+
+class UAVSettings(StrictModel):
+    """The vehicle; the required clearance from obstacles is radius_m + safety_distance_m."""
+
+    radius_m: Number = Field(
+        _UAV.radius_m, gt=0, le=50, description="UAV radius in metres.", examples=[0.5]
+    )
+    speed_mps: Number = Field(
+        _UAV.speed_mps,
+        ge=0.1,
+        le=100,
+        description="Cruise speed in metres per second.",
+        examples=[4.0],
+    )
+    safety_distance_m: Number = Field(
+        _UAV.safety_distance_m,
+        ge=0,
+        le=100,
+        description="Extra distance kept from obstacles, in metres.",
+        examples=[0.6],
+    )
+    cruise_altitude_m: Number = Field(
+        30.0,
+        gt=0,
+        le=10_000,
+        description="Flight altitude above the take-off point, in metres (mission formats).",
+        examples=[30.0],
+    )
+
+
+class PlannerSettings(StrictModel):
+    """How the plan is made; defaults are the paper's."""
+
+    algorithm: AlgorithmName = Field(
+        _PLANNER.algorithm,
+        description="astar_apf (A* on an APF cost, APF detours, smoothing), astar_smooth (plain "
+        "A* with the same clearance-keeping shortcuts), astar or apf.",
+        examples=[Algorithm.ASTAR_APF.value],
+    )
+    attraction_gain: Number = Field(
+        _APF.attraction_gain,
+        gt=0,
+        le=1_000,
+        description="APF attraction gain (unitless).",
+        examples=[_APF.attraction_gain],
+    )
+    repulsion_gain: Number = Field(
+        _APF.repulsion_gain,
+        ge=0,
+        le=10_000,
+        description="APF repulsion gain (unitless).",
+        examples=[_APF.repulsion_gain],
+    )
+    danger_distance_m: Number = Field(
+        _APF.danger_distance_m,
+        gt=0,
+        le=500,
+        description="Distance within which obstacles repel, in metres.",
+        examples=[_APF.danger_distance_m],
+    )
+    potential_weight: Number = Field(
+        _PLANNER.potential_weight,
+        ge=0,
+        le=10_000,
+        description="Weight of the repulsive potential in the A* step cost (0: plain A*).",
+        examples=[_PLANNER.potential_weight],
+    )
+    smoothing: Flag = Field(
+        _PLANNER.smoothing, description="Any-angle shortcutting of the grid path.", examples=[True]
+    )
+    local_detours: Flag = Field(
+        _PLANNER.local_detours,
+        description="APF detours near obstacles (astar_apf).",
+        examples=[True],
+    )
+
+
+_PLAN_EXAMPLE: dict[str, Any] = {
+    "map_id": "demo",
+    "start": [8, 8],
+    "goal": [392, 388],
+    "compare": ["astar"],
+}
+
+
+class PlanRequest(MapReference):
+    """One plan from start to goal, with optional baseline comparison and output format."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [_PLAN_EXAMPLE]})
+    start: Point
+    goal: Point
+    uav: UAVSettings = Field(
+        default_factory=UAVSettings, description="The vehicle.", examples=[{"radius_m": 0.5}]
+    )
+    planner: PlannerSettings = Field(
+        default_factory=PlannerSettings,
+        description="Algorithm and tuning.",
+        examples=[{"algorithm": "astar_apf"}],
+    )
+    compare: list[AlgorithmName] = Field(
+        default_factory=list,
+        max_length=3,
+        description="Baseline algorithms whose metrics come back beside the main plan.",
+        examples=[["astar", "apf"]],
+    )
+    format: OutputFormat = Field(
+        "json",
+        description="json (this schema), geojson (Feature LineString with per-point times), "
+        "qgc_plan (QGroundControl .plan) or wpl (MAVLink QGC WPL 110 text).",
+        examples=["json"],
+    )
+
+
+class Waypoint(BaseModel):
+    """A point of the path with its arrival time."""
+
+    x: float = Field(description="x in metres (local map) or longitude in degrees (GeoJSON map).")
+    y: float = Field(description="y in metres (local map) or latitude in degrees (GeoJSON map).")
+    t: float = Field(description="Arrival time in seconds after the start, at cruise speed.")
+
+
+class PlanMetrics(BaseModel):
+    """Figures of the final path, measured exactly against the polygons."""
+
+    length_m: float = Field(description="Path length in metres.", examples=[555.0])
+    min_clearance_m: float | None = Field(
+        description="Smallest distance from the path to an obstacle, metres; null if none.",
+        examples=[2.97],
+    )
+    mean_clearance_m: float | None = Field(
+        description="Mean distance along the path to the nearest obstacle, metres; null if none.",
+        examples=[15.2],
+    )
+    waypoint_count: int = Field(description="Number of waypoints.", examples=[8])
+    max_turn_deg: float = Field(description="Largest heading change at a waypoint, degrees.")
+    flight_time_s: float = Field(description="Flight time at cruise speed, seconds.")
+    planning_ms: float = Field(description="The planner's own time, milliseconds.")
+    expanded_nodes: int = Field(description="Search nodes expanded (A*) or APF steps.")
+    detours_tried: int = Field(description="APF local detours attempted.")
+    detours_kept: int = Field(description="APF local detours kept (valid and clearer).")
+
+
+class BaselineResult(BaseModel):
+    """A baseline planner's outcome on the same problem: its metrics or its error."""
+
+    algorithm: AlgorithmName = Field(description="The baseline algorithm.")
+    status: PlanStatusName | None = Field(None, description="How the run ended.")
+    reached: bool = Field(description="Whether the baseline reached the goal.")
+    metrics: PlanMetrics | None = Field(None, description="Its figures, if it produced a path.")
+    error: Problem | None = Field(None, description="Why it failed, if it did.")
+
+
+class PlanResponse(BaseModel):
+    """A plan: time-stamped waypoints in the request's frame, metrics, baselines."""
+
+    map_id: str = Field(description="The map's id, usable as map_id in later requests.")
+    frame: FrameName = Field(description="local (metres) or wgs84 (lon/lat degrees).")
+    algorithm: AlgorithmName = Field(description="The algorithm that made the plan.")
+    status: PlanStatusName = Field(description="How the run ended; 'reached' is success.")
+    reached: bool = Field(description="Whether the path ends at the goal.")
+    waypoints: list[Waypoint] = Field(description="The path from start to goal, timed.")
+    metrics: PlanMetrics = Field(description="Figures of the path.")
+    baselines: dict[str, BaselineResult] = Field(
+        default_factory=dict, description="Per requested baseline algorithm."
+    )
+
+
+class LineStringFeature(BaseModel):
+    """The plan as a GeoJSON Feature with a LineString (format=geojson)."""
+
+    model_config = ConfigDict(extra="allow")
+    type: Literal["Feature"]
+    geometry: dict[str, Any]
+    properties: dict[str, Any]
+
+
+class QGCPlanDocument(BaseModel):
+    """A QGroundControl .plan file (format=qgc_plan)."""
+
+    model_config = ConfigDict(extra="allow")
+    fileType: Literal["Plan"] = Field(description="Always 'Plan'.")  # noqa: N815 (QGC's key)
+    mission: dict[str, Any] = Field(description="The mission: items, speeds, home position.")

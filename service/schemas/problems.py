@@ -1,0 +1,31 @@
+"""The error body: application/problem+json (RFC 9457) with a stable code and field errors."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, Field
+
+__all__ = ["FieldError", "Problem"]
+
+
+class FieldError(BaseModel):
+    """One validation failure."""
+
+    field: str = Field(description="Where, as a path into the request body.", examples=["start"])
+    message: str = Field(description="What is wrong.")
+    type: str = Field(description="Kind of failure (pydantic's error type).")
+
+
+class Problem(BaseModel):
+    """An error, as application/problem+json (RFC 9457), with a stable code."""
+
+    type: str = Field(
+        description="URI of the problem type.", examples=["urn:skyroute:problem:start_in_obstacle"]
+    )
+    title: str = Field(description="Short summary of the problem type.")
+    status: int = Field(description="HTTP status code.", examples=[422])
+    detail: str = Field(description="What happened in this case.")
+    code: str = Field(description="Stable machine-readable code.", examples=["start_in_obstacle"])
+    field: str | None = Field(None, description="The offending request field, if one is.")
+    instance: str | None = Field(None, description="The request path.")
+    obstacle_id: str | None = Field(None, description="The obstacle involved, if one is.")
+    errors: list[FieldError] | None = Field(None, description="All validation failures.")
