@@ -31,7 +31,9 @@ from planner.errors import (
     GoalUnreachableError,
     InvalidMapError,
     InvalidPointError,
+    InvalidTrackError,
     MapTooLargeError,
+    NoSafePlanError,
     PlanningCancelledError,
     PlanningError,
     PlanningTimeoutError,
@@ -122,6 +124,8 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind("goal_unreachable", 422, "Goal unreachable", GoalUnreachableError, "goal"),
     ProblemKind("map_too_large", 422, "Map too large", MapTooLargeError, "map"),
     ProblemKind("invalid_map", 422, "Invalid map", InvalidMapError, "map"),
+    ProblemKind("invalid_track", 422, "Invalid track", InvalidTrackError, "moving_obstacles"),
+    ProblemKind("no_safe_plan", 422, "No safe plan", NoSafePlanError),
     ProblemKind("planning_timeout", 422, "Planning deadline exceeded", PlanningTimeoutError),
     ProblemKind("cancelled", 503, "Planning cancelled", PlanningCancelledError, None, 1),
     ProblemKind("planning_failed", 422, "Planning failed", PlanningError),
@@ -200,6 +204,7 @@ def problem_for(
         field=_prefixed(field_prefix, field.format(which=which) if field else None),
         instance=instance,
         obstacle_id=getattr(error, "obstacle_id", None),
+        time_s=getattr(error, "time_s", None),
     )
 
 

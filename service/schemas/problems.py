@@ -28,4 +28,7 @@ class Problem(BaseModel):
     field: str | None = Field(None, description="The offending request field, if one is.")
     instance: str | None = Field(None, description="The request path.")
     obstacle_id: str | None = Field(None, description="The obstacle involved, if one is.")
+    time_s: float | None = Field(
+        None, description="When the conflict happens, seconds from departure, if it is timed."
+    )
     errors: list[FieldError] | None = Field(None, description="All validation failures.")

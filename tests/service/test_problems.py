@@ -96,3 +96,16 @@ def test_astar_smooth_is_accepted_as_an_algorithm_and_a_baseline(client):
     response = client.post("/v1/plan", json=body)
     assert response.status_code == 200, response.text
     assert response.json()["algorithm"] == "astar_smooth"
+
+
+def test_moving_obstacle_errors_have_their_rows():
+    from planner.errors import InvalidTrackError, NoSafePlanError
+
+    track = problem_for(InvalidTrackError("bad", obstacle_id="bus", reason="empty"))
+    assert (track.code, track.field, track.obstacle_id) == (
+        "invalid_track",
+        "moving_obstacles",
+        "bus",
+    )
+    unsafe = problem_for(NoSafePlanError("no", obstacle_id="uav-2", time_s=12.5))
+    assert (unsafe.code, unsafe.status, unsafe.time_s) == ("no_safe_plan", 422, 12.5)
