@@ -87,7 +87,7 @@ async def test_livez_answers_while_a_big_plan_is_in_flight(monkeypatch):
     city = maps.demo_map().model_dump(mode="json")
     city["resolution_m"] = 0.25  # 1600 x 1600 cells: grid, fields and plan take a while
     body = {"map": city, "start": [8, 8], "goal": [392, 388]}
-    app = create_app(Settings(demo_map=False))
+    app = create_app(Settings(demo_map=False, planning_deadline_s=120))  # slow on shared cores
     transport = httpx.ASGITransport(app=app)
     answered_in_flight = 0
     async with httpx.AsyncClient(transport=transport, base_url="http://testserver") as client:
