@@ -9,7 +9,7 @@ The facade::
 Pure numpy, scipy, shapely and numba: no web, no I/O, no printing.
 """
 
-from planner.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
+from planner.config import Algorithm, APFConfig, PlannerConfig, ShortcutKeep, UAVConfig
 from planner.deadline import Deadline
 from planner.errors import (
     GoalUnreachableError,
@@ -63,6 +63,7 @@ __all__ = [
     "PointInObstacleError",
     "PointOutOfBoundsError",
     "Separation",
+    "ShortcutKeep",
     "Track",
     "UAVConfig",
     "astar_grid",

@@ -22,6 +22,7 @@ import numba
 import numpy as np
 
 from planner.config import APFConfig
+from planner.deadline import Deadline
 from planner.maps import PlanningMap
 from planner.sampling import gradient, guaranteed_clearance
 from planner.types import PlanStatus
@@ -46,21 +47,29 @@ class APFRun:
     iterations: int
 
 
+_RUNNING = -1
+_CHUNK = 4_000  # descent steps between two deadline checks
+
+
 @numba.njit(nogil=True, cache=True)
-def _descend(field, min_x, min_y, res, start, target, gains, required, max_iter, window, out):  # noqa: E501
+def _descend(field, min_x, min_y, res, target, gains, required, max_iter, window, out, state, best):  # noqa: E501
+    """Run up to ``_CHUNK`` steps from ``state = (points so far, best step, step)``.
+
+    ``best[0]`` is the smallest distance to the target so far. Returns the status code, or
+    ``_RUNNING`` when the chunk ended first.
+    """
     k_att, k_rep, rho, n, step = gains[0], gains[1], gains[2], gains[3], gains[4]
-    px, py = start[0], start[1]
+    count, best_at, first = state[0], state[1], state[2]
+    px, py = out[count - 1, 0], out[count - 1, 1]
     tx, ty = target[0], target[1]
-    out[0, 0], out[0, 1] = px, py
-    count = 1
-    best = math.hypot(tx - px, ty - py)
-    best_at = 0
-    for it in range(max_iter):
+    for it in range(first, min(max_iter, first + _CHUNK)):
+        state[0], state[1], state[2] = count, best_at, it
         dx, dy = tx - px, ty - py
         dist = math.hypot(dx, dy)
         if dist <= step:
             out[count, 0], out[count, 1] = tx, ty
-            return count + 1, 0, it
+            state[0] = count + 1
+            return 0
         fx, fy = k_att * dx, k_att * dy
         d = max(guaranteed_clearance(field, min_x, min_y, res, px, py), 1e-6)
         if d < rho:
@@ -72,20 +81,23 @@ def _descend(field, min_x, min_y, res, start, target, gains, required, max_iter,
             fy += push * gy + pull * dy
         norm = math.hypot(fx, fy)
         if norm < 1e-12:
-            return count, 1, it
+            return 1
         nx, ny = px + step * fx / norm, py + step * fy / norm
         if guaranteed_clearance(field, min_x, min_y, res, nx, ny) - 0.5 * step < required:
-            return count, 4, it
+            return 4
         px, py = nx, ny
         out[count, 0], out[count, 1] = px, py
         count += 1
+        state[0] = count
         dist = math.hypot(tx - px, ty - py)
-        if dist < best - 0.5 * step:
-            best, best_at = dist, it
+        if dist < best[0] - 0.5 * step:
+            best[0], best_at = dist, it
+            state[1] = it
         elif it - best_at > window:
             span = math.hypot(px - out[count - window, 0], py - out[count - window, 1])
-            return count, 1 if span < 2 * step else 2, it
-    return count, 3, max_iter
+            return 1 if span < 2 * step else 2
+    state[2] = min(max_iter, first + _CHUNK)
+    return 3 if state[2] >= max_iter else _RUNNING
 
 
 def apf_descend(
@@ -95,10 +107,12 @@ def apf_descend(
     config: APFConfig,
     required_m: float,
     max_iterations: int | None = None,
+    deadline: Deadline | None = None,
 ) -> APFRun:
     """Descend the potential from ``start`` to ``target`` on the map's clearance field.
 
-    The iteration bound is ``config.max_iterations`` unless ``max_iterations`` is smaller.
+    The iteration bound is ``config.max_iterations`` unless ``max_iterations`` is smaller; the
+    descent runs in chunks of ``_CHUNK`` steps with a ``deadline`` check between them.
 
     >>> from planner.maps import build_map
     >>> wall = [(9, 2), (11, 2), (11, 18), (9, 18)]
@@ -124,9 +138,16 @@ def apf_descend(
         ]
     )
     grid = city.grid
-    count, status, iterations = _descend(
-        city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
-        np.asarray(start, dtype=float), np.asarray(target, dtype=float), gains,
-        required_m, limit, config.oscillation_window, out,
-    )  # fmt: skip
-    return APFRun(out[:count].copy(), _STATUSES[status], int(iterations))
+    deadline = deadline or Deadline.never()
+    out[0] = start
+    state = np.array([1, 0, 0], dtype=np.int64)
+    best = np.array([math.hypot(target[0] - start[0], target[1] - start[1])])
+    status = _RUNNING
+    while status == _RUNNING:
+        deadline.check("APF descent")
+        status = _descend(
+            city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
+            np.asarray(target, dtype=float), gains, required_m, limit,
+            config.oscillation_window, out, state, best,
+        )  # fmt: skip
+    return APFRun(out[: state[0]].copy(), _STATUSES[status], int(state[2]))

@@ -8,18 +8,13 @@ a deadline can stop it between chunks. It releases the GIL.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
-from planner.errors import (
-    GoalUnreachableError,
-    PlanningTimeoutError,
-    PointInObstacleError,
-    PointOutOfBoundsError,
-)
+from planner.deadline import Deadline
+from planner.errors import GoalUnreachableError, PointInObstacleError, PointOutOfBoundsError
 
 __all__ = ["GridPath", "astar_search"]
 
@@ -175,13 +170,13 @@ def astar_search(
     start: tuple[int, int],
     goal: tuple[int, int],
     cost_multiplier: np.ndarray | None = None,
-    deadline_s: float | None = None,
+    deadline: Deadline | None = None,
 ) -> GridPath:
     """Shortest 8-connected path over the ``free`` cells without cutting corners.
 
     ``cost_multiplier`` (one factor >= 1 per cell) weights each step by the mean factor of its
     two cells; without it the cost is the octile length. Raises :class:`GoalUnreachableError`
-    when no path exists and :class:`PlanningTimeoutError` past ``deadline_s`` seconds.
+    when no path exists; ``deadline`` is checked between chunks of expansions.
 
     >>> free = np.ones((3, 4), dtype=bool)
     >>> free[0:2, 1] = False
@@ -191,7 +186,7 @@ def astar_search(
     >>> round(path.length_cells, 6)
     6.414214
     """
-    started = time.perf_counter()
+    deadline = deadline or Deadline.never()
     start_index = _check_cell(free, start, "start")
     goal_index = _check_cell(free, goal, "goal")
     padded = np.zeros((free.shape[0] + 2, free.shape[1] + 2), dtype=np.bool_)
@@ -216,8 +211,7 @@ def astar_search(
     heap[0], key[0], slot[start_index] = start_index, 0.0, 1
     state = np.array([1, 0, _BUDGET], dtype=np.int64)
     while state[2] == _BUDGET:
-        if deadline_s is not None and time.perf_counter() - started > deadline_s:
-            raise PlanningTimeoutError(deadline_s)
+        deadline.check("A* search")
         _expand(
             padded.ravel(), cost.ravel(), use_cost, cols, goal_index,
             g, parent, heap, key, slot, state, _CHUNK_EXPANSIONS,

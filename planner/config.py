@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-__all__ = ["Algorithm", "APFConfig", "PlannerConfig", "UAVConfig"]
+__all__ = ["Algorithm", "APFConfig", "PlannerConfig", "ShortcutKeep", "UAVConfig"]
 
 
 class Algorithm(StrEnum):
@@ -62,6 +62,13 @@ class APFConfig:
     oscillation_window: int = 40
 
 
+class ShortcutKeep(StrEnum):
+    """What a shortcut must keep: each stretch's own clearance, or only the path's bottleneck."""
+
+    STRETCH = "stretch"
+    BOTTLENECK = "bottleneck"
+
+
 @dataclass(frozen=True)
 class PlannerConfig:
     """How a plan is made.
@@ -69,11 +76,12 @@ class PlannerConfig:
     ``potential_weight`` scales the repulsive potential in the A* step cost
     ``length * (1 + potential_weight * 0.5 * (1/d - 1/rho)**2)``; 0 makes it plain A*.
     An APF detour is kept when it is at most ``detour_max_stretch`` times as long as the
-    stretch it replaces and raises its clearance by ``detour_min_gain_m``. Shortcuts may come
-    ``shortcut_slack_cells`` of a cell below the path's bottleneck bound (the bound is loose
-    between cell centres), never below the required clearance. With ``no_longer_than_astar``
-    the path is never longer than plain A*'s: where it would be, the potential is weakened
-    (one more, unweighted, A* search gives that length). ``deadline_s`` bounds the plan.
+    stretch it replaces and raises its clearance by ``detour_min_gain_m``. A shortcut keeps
+    the clearance of the stretch it replaces (``shortcut_keeps``), capped at the danger
+    distance, and never less than the required clearance. With ``max_length_ratio`` the path
+    is at most that many times as long as ``astar_smooth``'s (one more search gives that
+    length); where it would be longer, detours are dropped and the potential weakened.
+    ``deadline_s`` bounds the whole plan when the caller gives no deadline of its own.
     """
 
     algorithm: Algorithm = Algorithm.ASTAR_APF
@@ -83,6 +91,6 @@ class PlannerConfig:
     local_detours: bool = True
     detour_max_stretch: float = 1.25
     detour_min_gain_m: float = 0.05
-    shortcut_slack_cells: float = 0.0
-    no_longer_than_astar: bool = True
+    shortcut_keeps: ShortcutKeep = ShortcutKeep.STRETCH
+    max_length_ratio: float | None = None
     deadline_s: float = 10.0

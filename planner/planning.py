@@ -10,18 +10,21 @@ from dataclasses import replace
 import numpy as np
 
 from planner.astar import astar_search
+from planner.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
+from planner.deadline import Deadline
 from planner.errors import (
     InvalidMapError,
     InvalidPointError,
-    PlanningTimeoutError,
     PointInMarginError,
     PointInObstacleError,
     PointOutOfBoundsError,
 )
-from planner.hybrid import RawPlan, plan_apf, plan_astar, plan_astar_apf, plan_astar_smooth
+from planner.hybrid import plan_astar_apf
 from planner.maps import PlanningMap, build_map
 from planner.metrics import measure
+from planner.problem import PlanningProblem
+from planner.route import RawPlan
 from planner.types import Bounds, PlanResult
 from planner.world import ObstacleLike
 
@@ -87,12 +90,16 @@ def plan(
     uav: UAVConfig | None = None,
     config: PlannerConfig | None = None,
     apf: APFConfig | None = None,
+    deadline: Deadline | None = None,
 ) -> PlanResult:
     """Plan a path from ``start`` to ``goal`` (metres) and measure it exactly.
 
     Give the obstacles with ``bounds`` (the map is built for this plan), or a map from
     :func:`planner.build_map` to reuse it. ``algorithm`` is ``astar_apf``, ``astar`` or
-    ``apf``; ``config`` and ``apf`` carry the tuning and ``uav`` the vehicle.
+    ``apf`` (or ``astar_smooth``); ``config`` and ``apf`` carry the tuning and ``uav`` the
+    vehicle. ``deadline`` (else one of ``config.deadline_s`` from now) bounds the whole call,
+    checks and metrics included; past it the call raises :class:`planner.PlanningTimeoutError`,
+    and once it is cancelled :class:`planner.PlanningCancelledError`.
 
     >>> block = [(8, 4), (12, 4), (12, 16), (8, 16)]
     >>> result = plan([block], (2, 10), (18, 10), bounds=(0, 0, 20, 20))
@@ -106,19 +113,22 @@ def plan(
     planner.errors.PointInObstacleError: start (10, 10) is inside obstacle '0'
     """
     started = time.perf_counter()
-    uav = uav or UAVConfig()
     config = config or PlannerConfig()
     if apf is not None:
         config = replace(config, apf=apf)
+    deadline = deadline if deadline is not None else Deadline.after(config.deadline_s)
     chosen = Algorithm(algorithm)
     city = _as_map(obstacles_or_map, bounds, resolution)
-    required = uav.required_clearance_m
-    begin = check_endpoint(city, start, "start", required)
-    end = check_endpoint(city, goal, "goal", required)
-    raw: RawPlan = _PLANNERS[chosen](city, begin, end, config, required, config.deadline_s)
+    uav = uav or UAVConfig()
+    problem = PlanningProblem(
+        city,
+        check_endpoint(city, start, "start", uav.required_clearance_m),
+        check_endpoint(city, goal, "goal", uav.required_clearance_m),
+        uav, config, deadline,
+    )  # fmt: skip
+    raw: RawPlan = _PLANNERS[chosen](problem)
     planning_ms = (time.perf_counter() - started) * 1e3
-    if planning_ms > config.deadline_s * 1e3:
-        raise PlanningTimeoutError(config.deadline_s)
+    deadline.check("measuring")
     metrics = measure(
         city.world, raw.points, speed_mps=uav.speed_mps, planning_ms=planning_ms,
         expanded_nodes=raw.expanded_nodes, detours=(raw.detours_tried, raw.detours_kept),

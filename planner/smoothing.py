@@ -1,4 +1,12 @@
-"""Any-angle shortcutting of a polyline over the clearance field, never below a threshold."""
+"""Any-angle shortcutting of a polyline over the clearance field, keeping each stretch's clearance.
+
+A shortcut replaces a run of segments by one straight segment. It is taken only when the new
+segment keeps the clearance of the stretch it replaces (the smallest guaranteed clearance of
+those segments, capped at ``cap_m``) and never less than ``floor_m`` (the required clearance): a
+path that keeps 3 m where the streets allow it keeps 3 m there, even if it must come down to
+1.5 m in one narrow passage. With ``keep="bottleneck"`` every shortcut may come down to the
+path's single smallest clearance instead (the older, shorter and less clear rule; for ablations).
+"""
 
 from __future__ import annotations
 
@@ -7,10 +15,13 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from planner.deadline import Deadline
 from planner.maps import PlanningMap
 from planner.sampling import segment_clearance
 
-__all__ = ["SmoothingResult", "shortcut"]
+__all__ = ["SmoothingResult", "segment_clearances", "shortcut"]
+
+_CHECKS_PER_CHUNK = 2_000  # segment checks between two deadline checks
 
 
 @dataclass(frozen=True)
@@ -22,34 +33,75 @@ class SmoothingResult:
 
 
 @numba.njit(nogil=True, cache=True)
-def _shortcut(field, min_x, min_y, res, points, threshold):
-    """Indices of the points kept by greedy line-of-sight shortcutting."""
+def _segment_clearances(field, min_x, min_y, res, points):
+    """Guaranteed clearance of each segment of a polyline."""
+    out = np.empty(points.shape[0] - 1)
+    for i in range(points.shape[0] - 1):
+        out[i] = segment_clearance(
+            field, min_x, min_y, res,
+            points[i, 0], points[i, 1], points[i + 1, 0], points[i + 1, 1], -np.inf,
+        )  # fmt: skip
+    return out
+
+
+@numba.njit(nogil=True, cache=True)
+def _shortcut(field, min_x, min_y, res, points, needed, state, kept, budget):
+    """Greedy line-of-sight shortcutting from ``state = (anchor, kept count)``, ``budget`` checks.
+
+    ``needed[i]`` is what segment ``i`` must keep; a shortcut over segments ``a..b`` must keep
+    ``min(needed[a..b])``.
+    """
     n = points.shape[0]
-    kept = np.empty(n, dtype=np.int64)
-    kept[0] = 0
-    count = 1
-    anchor = 0
-    while anchor < n - 1:
+    anchor, count = state[0], state[1]
+    checks = 0
+    while anchor < n - 1 and checks < budget:
         reach = anchor + 1
+        threshold = needed[anchor]
         while reach + 1 < n:
+            threshold = min(threshold, needed[reach])
             bound = segment_clearance(
                 field, min_x, min_y, res,
                 points[anchor, 0], points[anchor, 1],
                 points[reach + 1, 0], points[reach + 1, 1], threshold,
             )  # fmt: skip
+            checks += 1
             if bound < threshold:
                 break
             reach += 1
         kept[count] = reach
         count += 1
         anchor = reach
-    return kept[:count]
+    state[0], state[1] = anchor, count
 
 
-def shortcut(city: PlanningMap, points: np.ndarray, threshold_m: float) -> SmoothingResult:
-    """Replace runs of points by straight segments whose clearance stays >= ``threshold_m``.
+def segment_clearances(city: PlanningMap, points: np.ndarray) -> np.ndarray:
+    """Guaranteed clearance (m) of each segment of a polyline, one value per segment.
+
+    >>> from planner.maps import build_map
+    >>> city = build_map([[(4, 0), (6, 0), (6, 4), (4, 4)]], bounds=(0, 0, 10, 10))
+    >>> segment_clearances(city, np.array([[0.5, 8.5], [9.5, 8.5]])).round(1).tolist()
+    [3.8]
+    """
+    grid = city.grid
+    return _segment_clearances(
+        city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
+        np.ascontiguousarray(points, dtype=float),
+    )  # fmt: skip
+
+
+def shortcut(
+    city: PlanningMap,
+    points: np.ndarray,
+    floor_m: float,
+    cap_m: float = np.inf,
+    *,
+    keep: str = "stretch",
+    deadline: Deadline | None = None,
+) -> SmoothingResult:
+    """Replace runs of points by straight segments that keep their stretch's clearance.
 
     Clearance is the field's guaranteed lower bound, so the real clearance is never smaller.
+    ``floor_m`` is never given up; ``cap_m`` caps what a stretch must keep (the danger distance).
 
     >>> from planner.maps import build_map
     >>> city = build_map([], bounds=(0, 0, 10, 10))
@@ -59,9 +111,20 @@ def shortcut(city: PlanningMap, points: np.ndarray, threshold_m: float) -> Smoot
     """
     if len(points) < 3:
         return SmoothingResult(points, False)
+    deadline = deadline or Deadline.never()
+    points = np.ascontiguousarray(points, dtype=float)
+    own = segment_clearances(city, points)
+    if keep == "bottleneck":
+        own = np.full_like(own, own.min())
+    needed = np.maximum(np.minimum(own, cap_m), floor_m)
     grid = city.grid
-    kept = _shortcut(
-        city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
-        np.ascontiguousarray(points, dtype=float), float(threshold_m),
-    )  # fmt: skip
+    kept = np.zeros(len(points), dtype=np.int64)
+    state = np.array([0, 1], dtype=np.int64)
+    while state[0] < len(points) - 1:
+        deadline.check("shortcutting")
+        _shortcut(
+            city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
+            points, needed, state, kept, _CHECKS_PER_CHUNK,
+        )  # fmt: skip
+    kept = kept[: state[1]]
     return SmoothingResult(points[kept], len(kept) < len(points))

@@ -43,12 +43,24 @@ def test_paths_join_the_endpoints_without_touching_a_block(town, algorithm):
     )
 
 
-def test_hybrid_is_shorter_and_clearer_than_plain_astar(town):
+def test_hybrid_is_clearer_than_smoothed_astar_and_hardly_longer(town):
     plain = plan(town, (4.0, 4.0), (90.0, 92.0), algorithm="astar").metrics
+    smooth = plan(town, (4.0, 4.0), (90.0, 92.0), algorithm="astar_smooth").metrics
     hybrid = plan(town, (4.0, 4.0), (90.0, 92.0), algorithm="astar_apf").metrics
-    assert hybrid.length_m < plain.length_m
-    assert hybrid.min_clearance_m > plain.min_clearance_m
+    assert smooth.length_m < plain.length_m
+    assert hybrid.min_clearance_m >= 1.4 * smooth.min_clearance_m
+    assert hybrid.mean_clearance_m > smooth.mean_clearance_m
     assert hybrid.waypoint_count < plain.waypoint_count
+
+
+def test_the_length_rule_trades_clearance_for_length_when_it_must(town):
+    # 10 m streets under a 6 m danger distance: the free hybrid keeps to the street middles
+    smooth = plan(town, (4.0, 4.0), (90.0, 92.0), algorithm="astar_smooth").metrics
+    free = plan(town, (4.0, 4.0), (90.0, 92.0)).metrics
+    ruled = plan(town, (4.0, 4.0), (90.0, 92.0), config=PlannerConfig(max_length_ratio=1.02))
+    assert free.length_m > 1.02 * smooth.length_m  # so the rule has work to do here
+    assert ruled.metrics.length_m <= 1.02 * smooth.length_m + 1e-9
+    assert ruled.metrics.min_clearance_m >= smooth.min_clearance_m
 
 
 def test_metrics_of_a_straight_flight_are_exact():
@@ -142,13 +154,31 @@ def test_deadline_is_a_typed_error(town):
         plan(town, (4.0, 4.0), (90.0, 92.0), config=PlannerConfig(deadline_s=0.0))
 
 
-def test_the_map_is_reused_between_plans(town):
+def test_the_map_is_reused_between_plans_without_rebuilding_its_fields(town):
     first = plan(town, (4.0, 4.0), (90.0, 92.0))
+    fields = dict(town._derived)
     second = plan(town, (4.0, 4.0), (90.0, 92.0))
     assert np.array_equal(first.waypoints, second.waypoints)
+    assert town._derived.keys() == fields.keys()
+    assert all(town._derived[key] is array for key, array in fields.items())
 
 
 def test_astar_grid_matches_the_octile_length_on_an_open_grid():
     cells, length = astar_grid(np.zeros((3, 8), dtype=bool), (0, 0), (2, 7))
     assert length == pytest.approx(5 + 2 * math.sqrt(2))
     assert len(cells) == 8
+
+
+def test_kept_detours_are_clearer_and_not_much_longer(town):
+    from planner.detours import local_detours
+    from planner.metrics import path_length
+    from planner.problem import PlanningProblem
+    from planner.route import grid_route
+    from planner.smoothing import segment_clearances
+
+    problem = PlanningProblem(town, (4.0, 4.0), (90.0, 92.0))
+    points, _ = grid_route(problem, 0.0)
+    outcome = local_detours(problem, points)
+    assert outcome.tried >= outcome.kept >= 1
+    assert segment_clearances(town, outcome.points).min() > segment_clearances(town, points).min()
+    assert path_length(outcome.points) <= 1.25 * path_length(points)

@@ -5,7 +5,7 @@ import pytest
 import shapely
 
 from bench.datasets import HAMBURG_DATASETS, load_footprints, load_movingai, movingai_maps
-from planner import astar_grid, build_map, plan
+from planner import GoalUnreachableError, astar_grid, build_map, plan
 
 SCENARIOS_PER_MAP = 12
 
@@ -40,8 +40,7 @@ def test_hybrid_paths_on_hamburg_are_collision_free_with_clearance(bench_data, d
         start, goal = city.grid.centers_of(open_cells[rng.integers(len(open_cells), size=2)])
         try:
             result = plan(city, start, goal, algorithm="astar_apf")
-        except Exception as error:  # an enclosed courtyard may be unreachable: that's all
-            assert type(error).__name__ == "GoalUnreachableError", error
+        except GoalUnreachableError:  # an enclosed courtyard may be unreachable: that's all
             continue
         planned += 1
         line = shapely.LineString(result.waypoints)

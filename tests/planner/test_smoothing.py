@@ -1,8 +1,9 @@
 import numpy as np
 import shapely
 
-from planner import build_map
-from planner.smoothing import shortcut
+from planner import build_map, plan
+from planner.metrics import resample
+from planner.smoothing import segment_clearances, shortcut
 
 
 def test_straightens_a_zigzag_in_open_space_and_reports_the_change():
@@ -19,11 +20,46 @@ def test_leaves_a_straight_segment_alone():
     assert not result.changed
 
 
-def test_never_cuts_closer_than_the_threshold():
+def test_never_cuts_closer_than_the_floor():
     block = shapely.box(4, 0, 6, 6)
     city = build_map([block], bounds=(0, 0, 10, 10), resolution=0.5)
     around = np.array([[1.0, 1.0], [2.0, 8.0], [5.0, 9.0], [8.0, 8.0], [9.0, 1.0]])
-    for threshold in (1.1, 2.0):
-        result = shortcut(city, around, threshold)
-        assert city.world.polyline_clearance(result.points) >= threshold
-    assert len(shortcut(city, around, 1.1).points) < len(around)
+    for floor in (1.1, 2.0):
+        result = shortcut(city, around, floor, floor)
+        assert city.world.polyline_clearance(result.points) >= floor
+    assert len(shortcut(city, around, 1.1, 1.1).points) < len(around)
+
+
+BLOCKS = [shapely.box(x, y, x + 14, y + 14) for x in range(10, 80, 24) for y in range(10, 80, 24)]
+
+
+def _town_path():
+    city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
+    return city, plan(city, (4.0, 4.0), (90.0, 92.0), algorithm="astar").waypoints
+
+
+def test_a_shortcut_keeps_the_clearance_of_the_stretch_it_replaces():
+    city, path = _town_path()
+    own = segment_clearances(city, path)
+    result = shortcut(city, path, 1.1, 6.0, keep="stretch").points
+    kept = [int(np.flatnonzero((path == point).all(axis=1))[0]) for point in result]
+    assert len(kept) < len(path)
+    for a, b in zip(kept[:-1], kept[1:], strict=True):
+        needed = max(1.1, min(own[a:b].min(), 6.0))
+        assert segment_clearances(city, path[[a, b]])[0] >= needed - 1e-9
+
+
+def test_keeping_each_stretch_buys_clearance_over_the_bottleneck_rule():
+    city, path = _town_path()
+    stretch = shortcut(city, path, 1.1, 6.0, keep="stretch").points
+    bottleneck = shortcut(city, path, 1.1, 6.0, keep="bottleneck").points
+    assert plan_length(bottleneck) < plan_length(stretch)
+    assert mean_clearance(city, stretch) > mean_clearance(city, bottleneck)
+
+
+def plan_length(points):
+    return float(np.hypot(*np.diff(points, axis=0).T).sum())
+
+
+def mean_clearance(city, points):
+    return float(city.world.distances(resample(points, 0.5)).mean())

@@ -1,0 +1,42 @@
+"""The baselines beside ``astar_apf``: plain grid A*, A* with shortcuts, and pure APF."""
+
+from __future__ import annotations
+
+from planner.apf import apf_descend
+from planner.problem import PlanningProblem
+from planner.route import RawPlan, grid_route, without_collinear
+from planner.smoothing import shortcut
+from planner.types import PlanStatus
+
+__all__ = ["plan_apf", "plan_astar", "plan_astar_smooth", "smoothed"]
+
+
+def smoothed(problem: PlanningProblem, raw: RawPlan) -> RawPlan:
+    """The plan with its clearance-keeping shortcuts taken (see :mod:`planner.smoothing`)."""
+    config = problem.config
+    points = shortcut(
+        problem.map, without_collinear(raw.points), problem.required_clearance_m,
+        config.apf.danger_distance_m, keep=config.shortcut_keeps, deadline=problem.deadline,
+    ).points  # fmt: skip
+    return RawPlan(without_collinear(points), raw.status, raw.expanded_nodes,
+                   raw.detours_tried, raw.detours_kept)  # fmt: skip
+
+
+def plan_astar(problem: PlanningProblem) -> RawPlan:
+    """Plain 8-connected A* through cell centres (straight runs merged), no smoothing."""
+    points, expanded = grid_route(problem, 0.0)
+    return RawPlan(without_collinear(points), PlanStatus.REACHED, expanded)
+
+
+def plan_astar_smooth(problem: PlanningProblem) -> RawPlan:
+    """Plain A* (no potential, no detours) with the same clearance-keeping shortcuts."""
+    return smoothed(problem, plan_astar(problem))
+
+
+def plan_apf(problem: PlanningProblem) -> RawPlan:
+    """Pure potential-field descent from start to goal; it may stop in a local minimum."""
+    run = apf_descend(
+        problem.map, problem.start, problem.goal, problem.config.apf,
+        problem.required_clearance_m, deadline=problem.deadline,
+    )  # fmt: skip
+    return RawPlan(run.points, run.status, run.iterations)
