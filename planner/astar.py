@@ -16,7 +16,7 @@ import numpy as np
 from planner.deadline import Deadline
 from planner.errors import GoalUnreachableError, PointInObstacleError, PointOutOfBoundsError
 
-__all__ = ["GridPath", "astar_search"]
+__all__ = ["GridPath", "SearchGrid", "astar_search"]
 
 _SQRT2 = math.sqrt(2.0)
 _ROW_STEP = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
@@ -35,6 +35,41 @@ class GridPath:
     cost: float
     length_cells: float
     expanded_nodes: int
+
+
+@dataclass(frozen=True, eq=False)
+class SearchGrid:
+    """The free cells and step-cost factors, padded with a blocked border, ready for the kernel.
+
+    Made once per (map, clearance, potential) and reused by every search on it.
+    """
+
+    free: np.ndarray  # flat bool, (rows + 2) * (cols + 2)
+    cost: np.ndarray  # flat float32 of the same size, or one element when unused
+    use_cost: bool
+    rows: int
+    cols: int
+
+    @classmethod
+    def of(cls, free: np.ndarray, cost_multiplier: np.ndarray | None = None) -> SearchGrid:
+        """Pad ``free`` (and the cost factors, when given) with one blocked cell all round."""
+        rows, cols = free.shape
+        padded = np.zeros((rows + 2, cols + 2), dtype=np.bool_)
+        padded[1:-1, 1:-1] = free
+        cost = np.ones(1, dtype=np.float32)
+        if cost_multiplier is not None:
+            cost = np.ones(padded.shape, dtype=np.float32)
+            cost[1:-1, 1:-1] = cost_multiplier
+        return cls(padded.ravel(), cost.ravel(), cost_multiplier is not None, rows, cols)
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held by the padded arrays."""
+        return int(self.free.nbytes + self.cost.nbytes)
+
+    def is_free(self, row: int, col: int) -> bool:
+        """Whether an (unpadded) cell is free."""
+        return bool(self.free[(row + 1) * (self.cols + 2) + col + 1])
 
 
 @numba.njit(nogil=True, cache=True)
@@ -151,22 +186,23 @@ def _trace(parent, start, goal, cols):
     return cells, length
 
 
-def _check_cell(free: np.ndarray, cell: tuple[int, int], which: str) -> int:
+def _check_cell(grid: SearchGrid, cell: tuple[int, int], which: str) -> int:
+    """The padded flat index of a free cell, or the typed error that says why it is not one."""
     row, col = int(cell[0]), int(cell[1])
-    rows, cols = free.shape
-    if not (0 <= row < rows and 0 <= col < cols):
+    if not (0 <= row < grid.rows and 0 <= col < grid.cols):
         raise PointOutOfBoundsError(
-            f"{which} cell {cell} is outside the {rows} x {cols} grid", which=which, point=cell
-        )
-    if not free[row, col]:
+            f"{which} cell {cell} is outside the {grid.rows} x {grid.cols} grid",
+            which=which, point=cell,
+        )  # fmt: skip
+    if not grid.is_free(row, col):
         raise PointInObstacleError(
             f"{which} cell {cell} is blocked", which=which, point=cell, obstacle_id="grid"
         )
-    return row * cols + col
+    return (row + 1) * (grid.cols + 2) + col + 1
 
 
 def astar_search(
-    free: np.ndarray,
+    free: np.ndarray | SearchGrid,
     start: tuple[int, int],
     goal: tuple[int, int],
     cost_multiplier: np.ndarray | None = None,
@@ -174,9 +210,10 @@ def astar_search(
 ) -> GridPath:
     """Shortest 8-connected path over the ``free`` cells without cutting corners.
 
-    ``cost_multiplier`` (one factor >= 1 per cell) weights each step by the mean factor of its
-    two cells; without it the cost is the octile length. Raises :class:`GoalUnreachableError`
-    when no path exists; ``deadline`` is checked between chunks of expansions.
+    ``free`` is a boolean grid or a prepared :class:`SearchGrid` (which carries its own cost
+    factors). ``cost_multiplier`` (one factor >= 1 per cell) weights each step by the mean
+    factor of its two cells; without it the cost is the octile length. Raises
+    :class:`GoalUnreachableError` when no path exists; ``deadline`` is checked between chunks.
 
     >>> free = np.ones((3, 4), dtype=bool)
     >>> free[0:2, 1] = False
@@ -187,19 +224,10 @@ def astar_search(
     6.414214
     """
     deadline = deadline or Deadline.never()
-    start_index = _check_cell(free, start, "start")
-    goal_index = _check_cell(free, goal, "goal")
-    padded = np.zeros((free.shape[0] + 2, free.shape[1] + 2), dtype=np.bool_)
-    padded[1:-1, 1:-1] = free
-    cols = padded.shape[1]
-    start_index += cols + 1 + 2 * (start_index // free.shape[1])
-    goal_index += cols + 1 + 2 * (goal_index // free.shape[1])
-    use_cost = cost_multiplier is not None
-    cost = np.ones(1, dtype=np.float32)
-    if cost_multiplier is not None:
-        cost = np.ones(padded.shape, dtype=np.float32)
-        cost[1:-1, 1:-1] = cost_multiplier
-    cells = padded.size
+    grid = free if isinstance(free, SearchGrid) else SearchGrid.of(free, cost_multiplier)
+    start_index = _check_cell(grid, start, "start")
+    goal_index = _check_cell(grid, goal, "goal")
+    cols, cells = grid.cols + 2, grid.free.size
     # Only cells the search reaches are touched: zeroed pages cost nothing until written.
     g = np.empty(cells)
     parent = np.empty(cells, dtype=np.int32)
@@ -213,7 +241,7 @@ def astar_search(
     while state[2] == _BUDGET:
         deadline.check("A* search")
         _expand(
-            padded.ravel(), cost.ravel(), use_cost, cols, goal_index,
+            grid.free, grid.cost, grid.use_cost, cols, goal_index,
             g, parent, heap, key, slot, state, _CHUNK_EXPANSIONS,
         )  # fmt: skip
     if state[2] == _EXHAUSTED:

@@ -86,7 +86,7 @@ class PlannerConfig:
 
     algorithm: Algorithm = Algorithm.ASTAR_APF
     apf: APFConfig = APFConfig()
-    potential_weight: float = 20.0
+    potential_weight: float = 40.0
     smoothing: bool = True
     local_detours: bool = True
     detour_max_stretch: float = 1.25

@@ -7,9 +7,11 @@ import threading
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from planner.astar import SearchGrid
 from planner.fields import clearance_field, step_cost_multiplier
 from planner.grid import Grid, boundary_samples, rasterise
 from planner.types import Bounds
@@ -34,14 +36,14 @@ class PlanningMap:
     grid: Grid
     clearance_m: np.ndarray
     build_ms: float
-    _derived: dict[tuple[object, ...], np.ndarray] = field(default_factory=dict, repr=False)
+    _derived: dict[tuple[object, ...], Any] = field(default_factory=dict, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     @property
     def nbytes(self) -> int:
         """Memory held by the grid fields (the clearance field and the derived ones)."""
         with self._lock:
-            derived = sum(array.nbytes for array in self._derived.values())
+            derived = sum(item.nbytes for item in self._derived.values())
         return int(self.clearance_m.nbytes + derived)
 
     @property
@@ -61,6 +63,15 @@ class PlanningMap:
         return self._derive(
             ("cost", danger_m, floor_m, weight),
             lambda: step_cost_multiplier(self.clearance_m, danger_m, floor_m, weight),
+        )
+
+    def search_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
+        """The padded A* grid at a clearance, weighted by ``cost = (danger, floor, weight)``."""
+        return self._derive(
+            ("search", required_m, cost),
+            lambda: SearchGrid.of(
+                self.free_mask(required_m), None if cost is None else self.cost_multiplier(*cost)
+            ),
         )
 
     def _derive(self, key: tuple[object, ...], make):

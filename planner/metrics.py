@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from planner.types import Metrics
@@ -12,13 +13,21 @@ from planner.world import World
 __all__ = ["measure", "path_length", "resample", "turn_angles_deg"]
 
 
+@numba.njit(nogil=True, cache=True)
+def _length(points):
+    total = 0.0
+    for i in range(points.shape[0] - 1):
+        total += math.hypot(points[i + 1, 0] - points[i, 0], points[i + 1, 1] - points[i, 1])
+    return total
+
+
 def path_length(points: np.ndarray) -> float:
     """Total length of a polyline (m).
 
     >>> path_length(np.array([[0, 0], [3, 4], [3, 5]]))
     6.0
     """
-    return float(np.hypot(*np.diff(points, axis=0).T).sum()) if len(points) > 1 else 0.0
+    return float(_length(np.ascontiguousarray(points, dtype=float))) if len(points) > 1 else 0.0
 
 
 def resample(points: np.ndarray, spacing_m: float) -> np.ndarray:
@@ -27,12 +36,16 @@ def resample(points: np.ndarray, spacing_m: float) -> np.ndarray:
     >>> resample(np.array([[0.0, 0.0], [2.0, 0.0]]), 0.5).tolist()
     [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.5, 0.0], [2.0, 0.0]]
     """
-    pieces = [points[:1]]
-    for a, b in zip(points[:-1], points[1:], strict=True):
-        count = max(1, math.ceil(float(np.hypot(*(b - a))) / spacing_m))
-        t = np.arange(1, count + 1)[:, None] / count
-        pieces.append(a + t * (b - a))
-    return np.vstack(pieces)
+    points = np.asarray(points, dtype=float)
+    if len(points) < 2:
+        return points.copy()
+    steps = np.diff(points, axis=0)
+    counts = np.maximum(1, np.ceil(np.hypot(*steps.T) / spacing_m).astype(np.int64))
+    segment = np.repeat(np.arange(len(steps)), counts)
+    fraction = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts) + 1
+    fraction = fraction / counts[segment]
+    inner = points[segment] + fraction[:, None] * steps[segment]
+    return np.vstack([points[:1], inner])
 
 
 def turn_angles_deg(points: np.ndarray) -> np.ndarray:
@@ -50,6 +63,16 @@ def turn_angles_deg(points: np.ndarray) -> np.ndarray:
     return np.degrees(turns)
 
 
+def _clearance_profile(
+    world: World, points: np.ndarray, spacing_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Exact clearance at the middle of each piece of the resampled path, and the piece lengths."""
+    samples = resample(points, spacing_m)
+    pieces = np.hypot(*np.diff(samples, axis=0).T)
+    middles = 0.5 * (samples[1:] + samples[:-1])
+    return world.outside_distances(middles), pieces
+
+
 def measure(
     world: World,
     points: np.ndarray,
@@ -57,17 +80,32 @@ def measure(
     speed_mps: float,
     planning_ms: float,
     expanded_nodes: int,
-    sample_spacing_m: float = 1.0,
+    danger_m: float = 6.0,
+    sample_spacing_m: float = 0.5,
     detours: tuple[int, int] = (0, 0),
 ) -> Metrics:
-    """The metrics of a polyline: exact minimum clearance, mean over points every metre."""
+    """The metrics of a polyline: exact length and minimum clearance (to the polygons' edges).
+
+    The mean clearance and the share of length within ``danger_m`` are weighted by length over
+    pieces of at most ``sample_spacing_m``, each at the exact clearance of its middle.
+    """
     length = path_length(points)
     turns = turn_angles_deg(points)
-    mean_clearance = float(np.mean(world.distances(resample(points, sample_spacing_m))))
+    mean_clearance = min_clearance = math.inf
+    danger_share = 0.0
+    if length > 0 and world.obstacles:
+        clearance, pieces = _clearance_profile(world, points, sample_spacing_m)
+        mean_clearance = float((clearance * pieces).sum() / length)
+        danger_share = float(pieces[clearance < danger_m].sum() / length)
+        min_clearance = world.edges.polyline_distance(points, float(clearance.min()))
+    elif world.obstacles:
+        mean_clearance = min_clearance = float(world.outside_distances(points[:1])[0])
+        danger_share = float(mean_clearance < danger_m)
     return Metrics(
         length_m=length,
-        min_clearance_m=world.polyline_clearance(points),
+        min_clearance_m=min_clearance,
         mean_clearance_m=mean_clearance,
+        danger_share=danger_share,
         waypoint_count=len(points),
         max_turn_deg=float(turns.max()) if len(turns) else 0.0,
         flight_time_s=length / speed_mps,

@@ -131,7 +131,8 @@ def plan(
     deadline.check("measuring")
     metrics = measure(
         city.world, raw.points, speed_mps=uav.speed_mps, planning_ms=planning_ms,
-        expanded_nodes=raw.expanded_nodes, detours=(raw.detours_tried, raw.detours_kept),
+        expanded_nodes=raw.expanded_nodes, danger_m=config.apf.danger_distance_m,
+        detours=(raw.detours_tried, raw.detours_kept),
     )  # fmt: skip
     times = _arrival_times(raw.points, uav.speed_mps)
     return PlanResult(raw.points, times, metrics, raw.status, chosen.value)
@@ -168,5 +169,5 @@ def warm_up() -> float:
     started = time.perf_counter()
     city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 12, 12), resolution=0.5)
     for algorithm in Algorithm:
-        plan(city, (1.5, 1.5), (10.5, 10.5), algorithm=algorithm)
+        plan(city, (1.5, 1.5), (10.5, 10.5), algorithm=algorithm, deadline=Deadline.never())
     return (time.perf_counter() - started) * 1e3

@@ -51,14 +51,11 @@ def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.nd
     required = problem.required_clearance_m
     cost = None
     if potential_weight > 0:
-        cost = city.cost_multiplier(
-            config.apf.danger_distance_m, max(required, 0.1), potential_weight
-        )
+        cost = (config.apf.danger_distance_m, max(required, 0.1), potential_weight)
     path = astar_search(
-        city.free_mask(required),
+        city.search_grid(required, cost),
         city.grid.cell_of(*problem.start),
         city.grid.cell_of(*problem.goal),
-        cost_multiplier=cost,
         deadline=problem.deadline,
     )
     centres = city.grid.centers_of(path.cells)

@@ -91,7 +91,8 @@ class Separation:
 class Metrics:
     """Figures of a path, measured exactly on the final polyline against the polygons.
 
-    Clearances are distances from the UAV's centre to the nearest obstacle, in metres. With
+    Clearances are distances from the UAV's centre to the nearest obstacle, in metres;
+    ``danger_share`` is the share of the length closer than the danger distance. With
     moving obstacles, ``separations`` holds the closest approach to each (centre to centre) and
     ``min_separation_m`` the smallest of them (``inf`` without movers); ``wait_s`` is the time
     spent hovering and ``arrival_s`` the arrival time from departure (``flight_time_s +
@@ -108,6 +109,7 @@ class Metrics:
     expanded_nodes: int
     detours_tried: int = 0
     detours_kept: int = 0
+    danger_share: float = 0.0
     min_separation_m: float = math.inf
     separations: tuple[Separation, ...] = ()
     wait_s: float = 0.0

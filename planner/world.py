@@ -9,6 +9,7 @@ from typing import Any, TypeAlias
 import numpy as np
 import shapely
 
+from planner.edges import EdgeIndex
 from planner.errors import InvalidMapError
 from planner.types import Bounds, Obstacle, ObstacleKind
 
@@ -111,18 +112,32 @@ def as_obstacles(items: Iterable[ObstacleLike]) -> tuple[Obstacle, ...]:
 
 @dataclass(frozen=True, eq=False)
 class World:
-    """Bounds and obstacles, with a spatial index for exact distance queries."""
+    """Bounds and obstacles, with spatial indexes for exact distance queries.
+
+    ``tree`` indexes the polygons (shapely), ``edges`` their ring edges for fast exact distances
+    from many points outside them.
+    """
 
     bounds: Bounds
     obstacles: tuple[Obstacle, ...]
     tree: Any
+    edges: EdgeIndex
 
     @classmethod
     def create(cls, obstacles: Iterable[ObstacleLike], bounds: Bounds | Sequence[float]) -> World:
         """Validate the inputs and index the obstacles."""
         checked = as_obstacles(obstacles)
-        tree = shapely.STRtree([o.geometry for o in checked])
-        return cls(as_bounds(bounds), checked, tree)
+        geometries = [o.geometry for o in checked]
+        extent = as_bounds(bounds)
+        return cls(extent, checked, shapely.STRtree(geometries), EdgeIndex.over(geometries, extent))
+
+    def outside_distances(self, points: np.ndarray) -> np.ndarray:
+        """Exact distance (m) from each point (N x 2) outside every obstacle to the nearest one.
+
+        As :meth:`distances` for such points (a path's), at a small part of its cost; a point
+        inside an obstacle gets its distance to the boundary instead of 0.
+        """
+        return self.edges.distances(points)
 
     def distances(self, points: np.ndarray) -> np.ndarray:
         """Exact distance (m) from each point (N x 2) to the nearest obstacle; inf if none."""

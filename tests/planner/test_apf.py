@@ -37,10 +37,13 @@ def test_iteration_bound_is_a_status_not_a_hang():
     assert len(run.points) == 11
 
 
-def test_oscillation_between_two_obstacles_is_detected():
-    # a narrow slot facing the target: repulsion from both sides and the target beyond
-    walls = [[(9, 0), (11, 0), (11, 9.2), (9, 9.2)], [(9, 10.8), (11, 10.8), (11, 20), (9, 20)]]
+def test_oscillation_in_front_of_a_slot_is_detected_as_such():
+    # the target lies beyond a 2 m slot, off its axis: the UAV bounces back and forth
+    walls = [[(9, 0), (11, 0), (11, 9), (9, 9)], [(9, 11), (11, 11), (11, 20), (9, 20)]]
     city = build_map(walls, bounds=(0, 0, 20, 20), resolution=0.5)
-    run = apf_descend(city, (4.0, 3.0), (16.0, 10.0), APFConfig(), 1.1)
-    assert run.status in (PlanStatus.LOCAL_MINIMUM, PlanStatus.OSCILLATION)
-    assert run.iterations <= APFConfig().max_iterations
+    run = apf_descend(city, (4.0, 6.0), (16.0, 14.0), APFConfig(), 1.1)
+    assert run.status is PlanStatus.OSCILLATION
+    window = run.points[-(APFConfig().oscillation_window + 1) :]
+    travelled = np.hypot(*np.diff(window, axis=0).T).sum()
+    assert travelled > 5 * np.hypot(*(window[-1] - window[0]))  # moving, getting nowhere
+    assert run.points[:, 0].max() < 9.0
