@@ -52,11 +52,20 @@ class PlanningMap:
         return self.grid.resolution_m * math.sqrt(0.5)
 
     def free_mask(self, required_m: float) -> np.ndarray:
-        """Cells whose whole square keeps at least ``required_m`` from every obstacle."""
-        return self._derive(
-            ("free", required_m),
-            lambda: self.clearance_m - self.cell_half_diagonal_m >= required_m,
-        )
+        """Cells whose whole square keeps ``required_m`` from every obstacle, centre in bounds.
+
+        The last row and column may overhang the bounds; a path never runs through a centre
+        outside them.
+        """
+        return self._derive(("free", required_m), lambda: self._free(required_m))
+
+    def _free(self, required_m: float) -> np.ndarray:
+        free = self.clearance_m - self.cell_half_diagonal_m >= required_m
+        grid, bounds = self.grid, self.world.bounds
+        res = grid.resolution_m
+        free[:, grid.min_x + (np.arange(grid.cols) + 0.5) * res > bounds.max_x] = False
+        free[grid.min_y + (np.arange(grid.rows) + 0.5) * res > bounds.max_y, :] = False
+        return free
 
     def cost_multiplier(self, danger_m: float, floor_m: float, weight: float) -> np.ndarray:
         """The A* step-cost factor ``1 + weight * potential`` of every cell."""

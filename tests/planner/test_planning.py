@@ -182,3 +182,10 @@ def test_kept_detours_are_clearer_and_not_much_longer(town):
     assert outcome.tried >= outcome.kept >= 1
     assert segment_clearances(town, outcome.points).min() > segment_clearances(town, points).min()
     assert path_length(outcome.points) <= 1.25 * path_length(points)
+
+
+def test_no_path_runs_through_a_cell_centre_outside_the_bounds():
+    city = build_map([], bounds=(0, 0, 10.4, 10.4), resolution=1.0)  # 11 x 11 cells
+    free = city.free_mask(1.1)
+    assert not free[:, 10].any() and not free[10, :].any()
+    assert free[5, 9]
