@@ -1,17 +1,21 @@
-"""Hamburg 1 km2: map build time, and astar / apf / astar_apf on seeded start-goal pairs.
+"""Hamburg maps: build time, and astar_apf against astar_smooth, astar and apf on seeded pairs.
 
-The OpenStreetMap footprints are projected to metres and rasterised on a 1 m grid. Pairs are
+Each footprint set's OpenStreetMap buildings are projected to metres and rasterised on a 1 m
+grid. Pairs are
 drawn from the free cells of the largest connected part of the free space (at the UAV's
 required clearance), so that every pair is joined by some path; two samplings are reported:
 anywhere in that free space, and in the open (clearance >= the 6 m danger distance: depots and
-drop points in streets and yards). For each pair the three planners run one after the other
-(warm), and each path that reaches the goal is measured exactly (length, minimum clearance)
-and compared with the shortest path that keeps the same minimum clearance (the "gap"), found by
-:mod:`bench.visibility`.
+drop points in streets and yards). For each pair the four planners run one after the other
+(warm), and each path that reaches the goal is measured exactly (length, minimum clearance),
+with its length-weighted clearance profile (:mod:`bench.path_profile`), and, for ``astar_apf`` and
+``astar_smooth``, compared with the shortest path that keeps the same minimum clearance (the
+"gap"), found by :mod:`bench.visibility`. The headline ratios are against ``astar_smooth``:
+plain A* with the same clearance-keeping shortcuts, the baseline a user would pick instead.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -21,7 +25,8 @@ import numpy as np
 import shapely
 from scipy import ndimage
 
-from bench.datasets import Footprints, load_footprints
+from bench.datasets import HAMBURG_DATASETS, Footprints, load_footprints
+from bench.path_profile import clearance_profile
 from bench.timing import fraction, median, median_ratio, percentile, timed
 from bench.visibility import (
     ellipse_polygon,
@@ -36,6 +41,7 @@ __all__ = [
     "AlgorithmRow",
     "BottleneckRow",
     "BuildRow",
+    "GAP_ALGORITHMS",
     "CrossCheckRow",
     "HamburgResults",
     "PairOutcome",
@@ -45,11 +51,15 @@ __all__ = [
     "plan_pairs",
     "ratios",
     "run",
+    "run_dataset",
     "sample_pairs",
     "summarise",
 ]
 
-ALGORITHMS = (Algorithm.ASTAR, Algorithm.APF, Algorithm.ASTAR_APF)
+ALGORITHMS = (Algorithm.ASTAR, Algorithm.APF, Algorithm.ASTAR_SMOOTH, Algorithm.ASTAR_APF)
+BASELINE = Algorithm.ASTAR_SMOOTH.value
+# the gap is the costly measure (a visibility graph per path): only where a target needs it
+GAP_ALGORITHMS = (Algorithm.ASTAR_APF.value, Algorithm.ASTAR_SMOOTH.value)
 OPEN_SPACE_M = 6.0  # the paper's danger distance
 Point = tuple[float, float]
 Log = Callable[[str], None]
@@ -80,6 +90,9 @@ class PairOutcome:
     length_m: float = math.nan
     min_clearance_m: float = math.nan
     planning_ms: float = math.nan
+    call_ms: float = math.nan
+    mean_clearance_m: float = math.nan
+    danger_share: float = math.nan
     expanded_nodes: int = 0
     endpoint_clearance_m: float = math.nan
     shortest_m: float = math.nan
@@ -110,6 +123,10 @@ class AlgorithmRow:
     median_min_clearance_m: float
     median_planning_ms: float
     p90_planning_ms: float
+    median_call_ms: float
+    p90_call_ms: float
+    median_mean_clearance_m: float
+    median_danger_share: float
     median_expanded: float
     endpoint_capped: float
     checked: int
@@ -135,7 +152,9 @@ class RatioRow:
     pairs: int
     length_ratio: float
     min_clearance_ratio: float
+    mean_clearance_ratio: float
     planning_time_ratio: float
+    call_time_ratio: float
     longer_share: float
     less_clear_share: float
     min_clearance_ratio_p10: float
@@ -232,13 +251,14 @@ def plan_pairs(
         endpoints = float(city.world.distances(np.array([start, goal])).min())
         for algorithm in algorithms:
             try:
-                result = plan(city, start, goal, algorithm=algorithm, uav=uav)
+                result, call_ms = timed(plan, city, start, goal, algorithm=algorithm, uav=uav)
             except PlanningError as error:
                 outcomes.append(
                     PairOutcome(sampling, index, algorithm.value, start, goal, error.code)
                 )
                 continue
             metrics = result.metrics
+            profile = clearance_profile(city.world, result.waypoints, within_m=OPEN_SPACE_M)
             outcomes.append(
                 PairOutcome(
                     sampling,
@@ -250,6 +270,9 @@ def plan_pairs(
                     length_m=metrics.length_m,
                     min_clearance_m=metrics.min_clearance_m,
                     planning_ms=metrics.planning_ms,
+                    call_ms=call_ms,
+                    mean_clearance_m=profile.mean_clearance_m,
+                    danger_share=profile.share_within,
                     expanded_nodes=metrics.expanded_nodes,
                     endpoint_clearance_m=endpoints,
                     waypoints=result.waypoints,
@@ -280,13 +303,17 @@ class _Footprints:
 
 
 def measure_gaps(
-    footprints: Footprints, outcomes: Sequence[PairOutcome], *, tolerance_m: float = 0.02
+    footprints: Footprints,
+    outcomes: Sequence[PairOutcome],
+    *,
+    tolerance_m: float = 0.02,
+    algorithms: Sequence[str] = GAP_ALGORITHMS,
 ) -> list[PairOutcome]:
-    """Fill ``shortest_m`` for each reached path: the shortest length at its own clearance."""
+    """Fill ``shortest_m`` (the shortest length at its clearance) for reached ``algorithms``."""
     index = _Footprints(footprints)
     measured = []
     for outcome in outcomes:
-        if outcome.reached and outcome.min_clearance_m > 0:
+        if outcome.reached and outcome.min_clearance_m > 0 and outcome.algorithm in algorithms:
             obstacles = index.inflated_near(outcome, tolerance_m, quad_segs=16)
             found = shortest_path(
                 obstacles, outcome.start, outcome.goal, upper_bound_m=outcome.length_m
@@ -339,6 +366,10 @@ def summarise(outcomes: Sequence[PairOutcome], required_m: float) -> list[Algori
                 median_min_clearance_m=median([o.min_clearance_m for o in ok]),
                 median_planning_ms=median([o.planning_ms for o in ok]),
                 p90_planning_ms=percentile([o.planning_ms for o in ok], 90),
+                median_call_ms=median([o.call_ms for o in ok]),
+                p90_call_ms=percentile([o.call_ms for o in ok], 90),
+                median_mean_clearance_m=median([o.mean_clearance_m for o in ok]),
+                median_danger_share=median([o.danger_share for o in ok]),
                 median_expanded=median([float(o.expanded_nodes) for o in ok]),
                 endpoint_capped=fraction(
                     [o.min_clearance_m >= o.endpoint_clearance_m - 1e-6 for o in ok]
@@ -365,10 +396,15 @@ def _reached_by_pair(
     return by_pair
 
 
+def _per_pair(ours: Sequence[PairOutcome], theirs: Sequence[PairOutcome], field: str) -> float:
+    """The median over pairs of ``ours.field / theirs.field``."""
+    return median_ratio([getattr(o, field) for o in ours], [getattr(o, field) for o in theirs])
+
+
 def ratios(
-    outcomes: Sequence[PairOutcome], algorithm: str, baseline: str = "astar"
+    outcomes: Sequence[PairOutcome], algorithm: str, baseline: str = BASELINE
 ) -> list[RatioRow]:
-    """Per-pair ratios ``algorithm / baseline`` (length, minimum clearance, plan time)."""
+    """Per-pair ratios ``algorithm / baseline`` (length, clearances, search and call time)."""
     rows = []
     for sampling in dict.fromkeys(o.sampling for o in outcomes):
         by_pair = _reached_by_pair(outcomes, sampling)
@@ -384,9 +420,9 @@ def ratios(
                 pairs=len(both),
                 length_ratio=median(length),
                 min_clearance_ratio=median(clear),
-                planning_time_ratio=median_ratio(
-                    [o.planning_ms for o in ours], [o.planning_ms for o in theirs]
-                ),
+                mean_clearance_ratio=_per_pair(ours, theirs, "mean_clearance_m"),
+                planning_time_ratio=_per_pair(ours, theirs, "planning_ms"),
+                call_time_ratio=_per_pair(ours, theirs, "call_ms"),
                 longer_share=fraction([r > 1.0 for r in length]),
                 less_clear_share=fraction([r < 1.0 for r in clear]),
                 min_clearance_ratio_p10=percentile(clear, 10),
@@ -430,13 +466,16 @@ class _Bottlenecks:
 def bottlenecks(
     city: PlanningMap, outcomes: Sequence[PairOutcome], required_m: float, target: float = 1.5
 ) -> list[BottleneckRow]:
-    """Per sampling: median bottleneck, astar_apf's share of it, and where 1.5 x is possible."""
+    """Per sampling: median bottleneck, astar_apf's share of it, where 1.5 x is possible.
+
+    The 1.5 x is taken against the baseline's (``astar_smooth``) minimum clearance.
+    """
     finder = _Bottlenecks(city, required_m)
     rows = []
     for sampling in dict.fromkeys(o.sampling for o in outcomes):
         by_pair = _reached_by_pair(outcomes, sampling)
-        both = [p for p in by_pair.values() if "astar" in p and "astar_apf" in p]
-        widest = [finder.of(p["astar"].start, p["astar"].goal) for p in both]
+        both = [p for p in by_pair.values() if BASELINE in p and "astar_apf" in p]
+        widest = [finder.of(p[BASELINE].start, p[BASELINE].goal) for p in both]
         rows.append(
             BottleneckRow(
                 sampling=sampling,
@@ -447,7 +486,7 @@ def bottlenecks(
                 ),
                 share_allowing_target=fraction(
                     [
-                        w >= target * p["astar"].min_clearance_m
+                        w >= target * p[BASELINE].min_clearance_m
                         for w, p in zip(widest, both, strict=True)
                     ]
                 ),
@@ -472,21 +511,42 @@ def run(
     root: Path,
     *,
     quick: bool = False,
+    pairs: int = 100,
+    datasets: Sequence[str] = tuple(HAMBURG_DATASETS),
+    log: Log = lambda message: None,
+) -> list[HamburgResults]:
+    """The suite on every footprint set; ``quick``: 4 pairs per sampling, 1 km2 and Stellingen.
+
+    The cross-check with extremitypathfinder runs on the first map only.
+    """
+    if quick:
+        datasets = [d for d in datasets if d in ("hamburg_1km2", "hamburg_stellingen")]
+    return [
+        run_dataset(root, dataset=name, quick=quick, pairs=pairs, log=log,
+                    crosscheck_paths=10 if index == 0 else 0)
+        for index, name in enumerate(datasets)
+    ]  # fmt: skip
+
+
+def run_dataset(
+    root: Path,
+    *,
+    quick: bool = False,
     seed: int = 7,
-    pairs: int = 200,
+    pairs: int = 100,
     builds: int = 5,
     crosscheck_paths: int = 10,
     dataset: str = "hamburg_1km2",
     log: Log = lambda message: None,
 ) -> HamburgResults:
-    """The whole Hamburg suite; ``quick`` plans 6 pairs per sampling and checks 1 path."""
+    """The suite on one map; ``quick`` plans 4 pairs per sampling and checks at most 1 path."""
     if quick:
-        pairs, builds, crosscheck_paths = 6, 2, 1
+        pairs, builds, crosscheck_paths = 4, 2, min(crosscheck_paths, 1)
     uav = UAVConfig()
     required = uav.required_clearance_m
     footprints = load_footprints(root, dataset)
     city, build = _build(footprints, builds)
-    log(f"hamburg build: median {build.median_ms:.0f} ms over {builds} builds")
+    log(f"hamburg {dataset} build: median {build.median_ms:.0f} ms over {builds} builds")
     warm_up()
     samplings = {
         "anywhere": sample_pairs(city, pairs, seed, required_m=required, open_space=False),
@@ -496,12 +556,16 @@ def run(
     outcomes: list[PairOutcome] = []
     for name, chosen in samplings.items():
         outcomes += plan_pairs(city, chosen, name, uav=uav)
-        log(f"hamburg {name}: {len(chosen)} pairs planned")
+        log(f"hamburg {dataset} {name}: {len(chosen)} pairs planned")
     outcomes = measure_gaps(footprints, outcomes)
-    log("hamburg: gaps measured")
+    log(f"hamburg {dataset}: gaps measured")
     reached = [o for o in outcomes if o.reached and o.algorithm == Algorithm.ASTAR_APF.value]
-    check = cross_check(footprints, reached[:crosscheck_paths]) if crosscheck_paths else None
-    log("hamburg: cross-check with extremitypathfinder done")
+    can_check = importlib.util.find_spec("extremitypathfinder") is not None
+    check = (
+        cross_check(footprints, reached[:crosscheck_paths])
+        if crosscheck_paths and can_check
+        else None
+    )
     straight = {
         name: median([math.dist(a, b) for a, b in chosen]) for name, chosen in samplings.items()
     }
@@ -511,6 +575,8 @@ def run(
         build=build,
         rows=summarise(outcomes, required),
         ratio_rows=ratios(outcomes, Algorithm.ASTAR_APF.value)
+        + ratios(outcomes, Algorithm.ASTAR_APF.value, Algorithm.ASTAR.value)
+        + ratios(outcomes, BASELINE, Algorithm.ASTAR.value)
         + ratios(outcomes, Algorithm.APF.value),
         bottleneck_rows=bottlenecks(city, outcomes, required),
         crosscheck=check,

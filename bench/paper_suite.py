@@ -5,8 +5,12 @@ that the straight line of every one of the five pairs is blocked: a 7 x 3 m rect
 circle of radius 2.5 m (a regular 24-gon through the circle's points). The map is rasterised at
 0.1 m; the UAV is small for the map (radius 0.2 m, safety distance 0.6 m: 0.8 m required
 clearance); the APF settings are the paper's defaults (attraction gain 5, danger distance 6 m).
-Table 1 is the minimum obstacle distance, Table 2 the path length, ``astar`` against
-``astar_apf``; ``apf`` runs beside them. Each row also gives the shortest possible length at the
+Table 1 is the minimum obstacle distance, Table 2 the path length: ``astar_apf`` against
+``astar_smooth`` (plain A* with the same shortcuts, the baseline a user would pick instead) and
+plain ``astar``; ``apf`` runs beside them, and so does ``astar_apf`` with the length rule
+(``max_length_ratio=1.02`` against ``astar_smooth``), with the fallback it took
+(:mod:`bench.length_rule`: the planner does not report it, so the chain is re-planned beside
+it). Each row also gives the shortest possible length at the
 required clearance and at ``astar_apf``'s own minimum clearance (:mod:`bench.visibility`), to
 tell the length that clearance costs from the length a planner wastes.
 """
@@ -15,11 +19,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
 
+from bench.length_rule import BASELINE, NOT_FIRED, RuleOutcome, explain_length_rule
 from bench.timing import median_ratio
 from bench.visibility import inflated_obstacles, shortest_path
 from planner import Algorithm, APFConfig, PlannerConfig, UAVConfig, build_map, plan
@@ -27,6 +32,7 @@ from planner import Algorithm, APFConfig, PlannerConfig, UAVConfig, build_map, p
 __all__ = [
     "BOUNDS",
     "OBSTACLES",
+    "LENGTH_RULE_RATIO",
     "PAIRS",
     "RESOLUTION_M",
     "UAV",
@@ -39,6 +45,7 @@ __all__ = [
 BOUNDS = (0.0, 0.0, 21.0, 21.0)
 RESOLUTION_M = 0.1
 UAV = UAVConfig(radius_m=0.2, safety_distance_m=0.6)
+LENGTH_RULE_RATIO = 1.02
 RECTANGLE = (4.0, 8.0, 11.0, 11.0)  # min x, min y, max x, max y
 CIRCLE = ((13.0, 14.0), 2.5, 24)  # centre, radius, vertices
 PAIRS: tuple[tuple[tuple[float, float], tuple[float, float]], ...] = (
@@ -68,9 +75,14 @@ class PaperRow:
     start: tuple[float, float]
     goal: tuple[float, float]
     astar_clearance_m: float
+    smooth_clearance_m: float
     hybrid_clearance_m: float
     astar_length_m: float
+    smooth_length_m: float
     hybrid_length_m: float
+    ruled_clearance_m: float
+    ruled_length_m: float
+    rule: RuleOutcome
     apf_status: str
     apf_clearance_m: float
     apf_length_m: float
@@ -79,12 +91,22 @@ class PaperRow:
 
     @property
     def clearance_ratio(self) -> float:
-        """``astar_apf`` minimum distance over ``astar``'s."""
-        return self.hybrid_clearance_m / self.astar_clearance_m
+        """``astar_apf`` minimum distance over ``astar_smooth``'s."""
+        return self.hybrid_clearance_m / self.smooth_clearance_m
 
     @property
     def length_ratio(self) -> float:
-        """``astar_apf`` length over ``astar``'s."""
+        """``astar_apf`` length over ``astar_smooth``'s."""
+        return self.hybrid_length_m / self.smooth_length_m
+
+    @property
+    def clearance_ratio_astar(self) -> float:
+        """``astar_apf`` minimum distance over plain ``astar``'s."""
+        return self.hybrid_clearance_m / self.astar_clearance_m
+
+    @property
+    def length_ratio_astar(self) -> float:
+        """``astar_apf`` length over plain ``astar``'s."""
         return self.hybrid_length_m / self.astar_length_m
 
     @property
@@ -95,13 +117,19 @@ class PaperRow:
 
 @dataclass(frozen=True)
 class PaperResults:
-    """The rows and the medians, for one danger distance."""
+    """The rows and the medians of per-pair ratios against ``astar_smooth``, per danger distance."""
 
     danger_distance_m: float
     rows: list[PaperRow]
     median_clearance_ratio: float
     median_length_ratio: float
     violations: int
+    paths: int
+
+    @property
+    def rule_fired(self) -> int:
+        """On how many pairs the length rule changed ``astar_apf``'s plan."""
+        return sum(r.rule.fired for r in self.rows)
 
 
 def _shortest(
@@ -120,17 +148,27 @@ def run_pairs(
     """Plan every pair with the three planners on the reconstructed map."""
     city = build_map(OBSTACLES, bounds=BOUNDS, resolution=RESOLUTION_M)
     config = PlannerConfig(apf=APFConfig(danger_distance_m=danger_distance_m))
+    ruled_config = replace(config, max_length_ratio=LENGTH_RULE_RATIO)
     rows = []
-    violations = 0
+    violations = paths = 0
     for start, goal in pairs:
         results = {
             algorithm: plan(city, start, goal, algorithm=algorithm, uav=UAV, config=config)
-            for algorithm in (Algorithm.ASTAR, Algorithm.ASTAR_APF, Algorithm.APF)
+            for algorithm in Algorithm
         }
+        ruled = plan(city, start, goal, algorithm=Algorithm.ASTAR_APF, uav=UAV, config=ruled_config)
+        paths += len(results) + 1
         violations += sum(
-            r.metrics.min_clearance_m < UAV.required_clearance_m - 1e-9 for r in results.values()
+            r.metrics.min_clearance_m < UAV.required_clearance_m - 1e-9
+            for r in [*results.values(), ruled]
         )
+        rule = explain_length_rule(
+            city, start, goal, ruled=ruled, config=ruled_config, uav=UAV,
+            known={NOT_FIRED: results[Algorithm.ASTAR_APF],
+                   BASELINE: results[Algorithm.ASTAR_SMOOTH]},
+        )  # fmt: skip
         astar = results[Algorithm.ASTAR].metrics
+        smooth = results[Algorithm.ASTAR_SMOOTH].metrics
         hybrid = results[Algorithm.ASTAR_APF].metrics
         apf = results[Algorithm.APF].metrics
         rows.append(
@@ -138,9 +176,14 @@ def run_pairs(
                 start,
                 goal,
                 astar.min_clearance_m,
+                smooth.min_clearance_m,
                 hybrid.min_clearance_m,
                 astar.length_m,
+                smooth.length_m,
                 hybrid.length_m,
+                ruled.metrics.min_clearance_m,
+                ruled.metrics.length_m,
+                rule,
                 results[Algorithm.APF].status.value,
                 apf.min_clearance_m,
                 apf.length_m,
@@ -151,9 +194,10 @@ def run_pairs(
     return PaperResults(
         danger_distance_m,
         rows,
-        median_ratio([r.hybrid_clearance_m for r in rows], [r.astar_clearance_m for r in rows]),
-        median_ratio([r.hybrid_length_m for r in rows], [r.astar_length_m for r in rows]),
+        median_ratio([r.hybrid_clearance_m for r in rows], [r.smooth_clearance_m for r in rows]),
+        median_ratio([r.hybrid_length_m for r in rows], [r.smooth_length_m for r in rows]),
         violations,
+        paths,
     )
 
 

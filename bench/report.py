@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from bench.hamburg_suite import AlgorithmRow, HamburgResults, RatioRow
+from bench.ablation_suite import AblationResults
+from bench.completeness_suite import CompletenessResults
+from bench.hamburg_suite import HamburgResults
+from bench.markdown import num as _num
+from bench.markdown import pct as _pct
+from bench.markdown import table as _table
+from bench.markdown import verdict as _verdict
 from bench.movingai_suite import MovingAIResults, PeerRow
-from bench.paper_suite import BOUNDS, CIRCLE, RECTANGLE, RESOLUTION_M, UAV, PaperResults
+from bench.paper_suite import PaperResults
+from bench.report_hamburg import hamburg_section, paper_section
+from bench.report_quality import ablation_section, completeness_section
+from bench.report_targets import targets_section
 from bench.service_suite import SMALL_BOUNDS, ServiceResults
 
 __all__ = ["RunInfo", "render"]
@@ -24,144 +32,6 @@ class RunInfo:
     versions: list[tuple[str, str]]
     seconds: dict[str, float]
     quick: bool
-
-
-def _num(value: float, digits: int = 2) -> str:
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return "n/a"
-    if isinstance(value, float) and math.isinf(value):
-        return "inf"
-    return f"{value:.{digits}f}"
-
-
-def _pct(value: float, digits: int = 1) -> str:
-    return "n/a" if math.isnan(value) else f"{100 * value:.{digits}f} %"
-
-
-def _table(headers: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
-    lines = ["| " + " | ".join(headers) + " |"]
-    lines.append("|" + "|".join("---" if i == 0 else "---:" for i in range(len(headers))) + "|")
-    lines += ["| " + " | ".join(row) + " |" for row in rows]
-    return lines + [""]
-
-
-def _verdict(met: bool | None) -> str:
-    return "n/a" if met is None else ("met" if met else "**missed**")
-
-
-def _targets(
-    movingai: MovingAIResults | None,
-    hamburg: HamburgResults | None,
-    paper: list[PaperResults] | None,
-) -> list[str]:
-    rows: list[list[str]] = []
-    if movingai:
-        total = sum(r.scenarios for r in movingai.exactness)
-        exact = sum(r.exact for r in movingai.exactness)
-        rows.append(
-            [
-                "A* length = optimum on Moving AI",
-                "100 %",
-                f"{exact} / {total}",
-                _verdict(exact == total),
-            ]
-        )
-        overall = movingai.pyastar2d[-1]
-        rows.append(
-            [
-                "A* time / pyastar2d, 1024 maps (median of per-query ratios)",
-                "<= 1.0",
-                _num(overall.ratio),
-                _verdict(overall.ratio <= 1.0),
-            ]
-        )
-    if hamburg:
-        rows.append(
-            [
-                "Hamburg map build (rasterise + fields), median",
-                "<= 1000 ms",
-                f"{_num(hamburg.build.median_ms, 0)} ms",
-                _verdict(hamburg.build.median_ms <= 1000),
-            ]
-        )
-        for row in hamburg.rows:
-            if row.algorithm == "astar_apf":
-                rows.append(
-                    [
-                        f"Hamburg ({row.sampling}) astar_apf warm plan, median",
-                        "<= 50 ms",
-                        f"{_num(row.median_planning_ms, 1)} ms",
-                        _verdict(row.median_planning_ms <= 50),
-                    ]
-                )
-        for ratio in hamburg.ratio_rows:
-            if ratio.algorithm != "astar_apf":
-                continue
-            rows.append(
-                [
-                    f"Hamburg ({ratio.sampling}) min clearance astar_apf / astar",
-                    ">= 1.5",
-                    _num(ratio.min_clearance_ratio),
-                    _verdict(ratio.min_clearance_ratio >= 1.5),
-                ]
-            )
-            rows.append(
-                [
-                    f"Hamburg ({ratio.sampling}) length astar_apf / astar",
-                    "<= 1.0",
-                    _num(ratio.length_ratio, 3),
-                    _verdict(ratio.length_ratio <= 1.0),
-                ]
-            )
-        for row in hamburg.rows:
-            if row.algorithm == "astar_apf":
-                rows.append(
-                    [
-                        f"Hamburg ({row.sampling}) astar_apf gap to shortest at same clearance",
-                        "<= 3 %",
-                        _pct(row.gap_median, 2),
-                        _verdict(row.gap_median <= 0.03),
-                    ]
-                )
-        violations = sum(r.violations for r in hamburg.rows)
-        paths = sum(r.checked for r in hamburg.rows)
-        rows.append(
-            [
-                "Hamburg paths below the required clearance (all planners)",
-                "0",
-                f"{violations} (of {paths} paths)",
-                _verdict(violations == 0),
-            ]
-        )
-    if paper:
-        main = paper[0]
-        rows.append(
-            [
-                "Paper case min clearance astar_apf / astar (median)",
-                ">= 1.5",
-                _num(main.median_clearance_ratio),
-                _verdict(main.median_clearance_ratio >= 1.5),
-            ]
-        )
-        rows.append(
-            [
-                "Paper case length astar_apf / astar (median)",
-                "<= 1.0",
-                _num(main.median_length_ratio, 3),
-                _verdict(main.median_length_ratio <= 1.0),
-            ]
-        )
-        rows.append(
-            [
-                "Paper case paths below the required clearance",
-                "0",
-                str(main.violations),
-                _verdict(main.violations == 0),
-            ]
-        )
-    return ['## Targets (issue 2, "What it must reach")', ""] + _table(
-        ["target", "bar", "measured", "verdict"], rows
-    )
 
 
 def _service_targets(results: ServiceResults) -> list[str]:
@@ -409,269 +279,14 @@ def _movingai(results: MovingAIResults) -> list[str]:
     return lines
 
 
-def _algorithm_rows(rows: Sequence[AlgorithmRow]) -> list[list[str]]:
-    return [
-        [
-            r.algorithm,
-            f"{r.reached} / {r.pairs} ({_num(r.success_percent, 1)} %)",
-            _num(r.median_length_m, 1),
-            _num(r.median_min_clearance_m, 2),
-            _num(r.median_planning_ms, 1),
-            _num(r.p90_planning_ms, 1),
-            _num(r.median_expanded, 0),
-            _pct(r.endpoint_capped, 0),
-            f"{r.violations} / {r.checked}",
-            f"{r.gap_paths}" + (f" ({r.gap_missing} without reference)" if r.gap_missing else ""),
-            _pct(r.gap_median, 2),
-            _pct(r.gap_p90, 2),
-        ]
-        for r in rows
-    ]
-
-
-def _ratio_rows(rows: Sequence[RatioRow]) -> list[list[str]]:
-    return [
-        [
-            f"{r.algorithm} / {r.baseline}",
-            str(r.pairs),
-            _num(r.length_ratio, 3),
-            _num(r.min_clearance_ratio, 3),
-            _num(r.planning_time_ratio, 2),
-            _pct(r.longer_share),
-            _pct(r.less_clear_share),
-            f"{_num(r.min_clearance_ratio_p10)} / {_num(r.min_clearance_ratio_p90)}",
-        ]
-        for r in rows
-    ]
-
-
-def _hamburg(results: HamburgResults) -> list[str]:
-    build = results.build
-    lines = [
-        "## 2. Hamburg 1 km2 (OpenStreetMap footprints)",
-        "",
-        f"`{results.dataset}`: {build.obstacles} building polygons projected to metres, a 1 m grid "
-        f"of {build.cells[0]} x {build.cells[1]} cells. Map build (`planner.build_map`: "
-        f"validation, rasterisation, clearance field): median **{_num(build.median_ms, 0)} ms** "
-        f"over {build.builds} builds (min {_num(build.min_ms, 0)}, max {_num(build.max_ms, 0)}).",
-        "",
-        f"{results.pairs_per_sampling} seeded start-goal pairs per sampling, at cell centres of "
-        "the largest connected free region at the required clearance "
-        f"({_num(results.required_clearance_m, 1)} m: UAV radius 0.5 m + safety distance 0.6 m). "
-        "The region is 4-connected (`scipy.ndimage.label` default), not 8-connected: our A* never "
-        "cuts a corner, so cells that touch only diagonally are not joined by a step. The largest "
-        f"4-connected region has {results.region_cells[0]:,} cells, the largest 8-connected one "
-        f"{results.region_cells[1]:,}; pairs drawn from the latter could be unreachable.",
-        "",
-        "- **anywhere**: any free cell of that region (median straight-line distance "
-        f"{_num(results.median_straight_m.get('anywhere', math.nan), 0)} m). A start or goal may "
-        "sit in a narrow passage, where no path can keep much clearance near it.",
-        "- **open space**: cells with clearance >= the 6 m danger distance (depots and drop "
-        "points in streets and yards; median straight-line distance "
-        f"{_num(results.median_straight_m.get('open space', math.nan), 0)} m).",
-        "",
-        "For each pair `astar`, `apf`, `astar_apf` run one after the other (`planner.plan` on the",
-        "built map, warm: kernels compiled and the map's derived fields cached). Medians are over",
-        "the paths that reached the goal; the plan time is `metrics.planning_ms`; the minimum",
-        "clearance is `metrics.min_clearance_m` (exact, shapely). Violations count every returned",
-        "path (also apf's partial ones) whose exact minimum clearance is below the required.",
-        '"Min clearance at an endpoint" is the share of reached paths whose minimum clearance',
-        "is that of the start or the goal: no planner can do better on those.",
-        "",
-    ]
-    headers = [
-        "planner",
-        "reached",
-        "length m",
-        "min clearance m",
-        "plan ms",
-        "plan ms p90",
-        "expanded",
-        "min clearance at an endpoint",
-        "violations / paths",
-        "gap paths",
-        "gap median",
-        "gap p90",
-    ]
-    for sampling in dict.fromkeys(r.sampling for r in results.rows):
-        lines += [f"### Sampling: {sampling}", ""]
-        lines += _table(
-            headers, _algorithm_rows([r for r in results.rows if r.sampling == sampling])
-        )
-        lines += ["Per-pair ratios over the pairs both planners reached:", ""]
-        lines += _table(
-            [
-                "ratio",
-                "pairs",
-                "length (median)",
-                "min clearance (median)",
-                "plan time (median)",
-                "pairs longer than astar",
-                "pairs less clear than astar",
-                "min clearance ratio p10 / p90",
-            ],
-            _ratio_rows([r for r in results.ratio_rows if r.sampling == sampling]),
-        )
-    lines += [
-        "### How much clearance the pairs allow",
-        "",
-        "The bottleneck clearance of a pair is the largest clearance c (0.1 m steps) at which its",
-        "start and goal cells stay 4-connected through cells whose centre keeps c: a grid",
-        "estimate (within about a cell) of the best minimum clearance any path could keep. It",
-        "tells whether the 1.5 x target is reachable at all on a pair, and how much of the",
-        "available clearance astar_apf takes (it also trades clearance for length, by design).",
-        "",
-    ]
-    lines += _table(
-        [
-            "sampling",
-            "pairs",
-            "bottleneck m (median)",
-            "astar_apf min clearance / bottleneck (median)",
-            "pairs whose bottleneck >= 1.5 x astar's clearance",
-        ],
-        [
-            [
-                r.sampling,
-                str(r.pairs),
-                _num(r.median_bottleneck_m, 1),
-                _num(r.median_share_taken, 2),
-                _pct(r.share_allowing_target),
-            ]
-            for r in results.bottleneck_rows
-        ],
-    )
-    lines += [
-        "### The gap: length over the shortest length at the same clearance",
-        "",
-        "For every path that reached the goal, with minimum clearance c, the reference is the",
-        "Euclidean shortest path from start to goal that keeps c from every building: the shortest",
-        "path around the footprints buffered by c (merged with a union, courtyard holes kept,",
-        "within the map bounds). It is solved exactly by `bench/visibility.py`: A* over the",
-        "visibility graph of the buffers' convex corners, edges built lazily along bitangent lines",
-        "only, and only corners inside the ellipse of paths no longer than the planner's own path",
-        "(a known feasible path, so the optimum lies inside: no clipping box is needed). The",
-        "buffers are taken at c - 0.02 m - 1 mm, with 16 segments per quarter circle (vertices on",
-        "the arc, chords inside it) and simplified with a 0.02 m tolerance, so they lie inside the",
-        "true c-buffer and outside the (c - 0.05 m)-buffer: the reference is never longer than the",
-        "true one, so the gap is never understated (by construction it may be overstated by the",
-        "length those few centimetres buy). Gap = length / reference - 1.",
-        "",
-    ]
-    check = results.crosscheck
-    if check is not None:
-        lines += [
-            f"Cross-check: on {check.paths} astar_apf paths, extremitypathfinder "
-            "(`PolygonEnvironment.store(boundary, holes)` on the free part of the same ellipse, "
-            "`find_shortest_path`) and our visibility graph, on the same (coarser: 0.1 m, 8 "
-            "segments) buffers, differ by at most "
-            f"{check.max_abs_difference_m:.1e} m; median time {_num(check.ours_median_ms, 0)} ms "
-            f"(ours) against {_num(check.extremitypathfinder_median_ms, 0)} ms "
-            "(extremitypathfinder builds the whole visibility graph first), which is why the gap "
-            "runs on our solver for every path.",
-            "",
-        ]
-    return lines
-
-
-def _paper(results: list[PaperResults]) -> list[str]:
-    (cx, cy), radius, sides = CIRCLE
-    lines = [
-        "## 3. The paper's case (our reconstruction)",
-        "",
-        "The paper's figure is not available to us; this is our reconstruction, chosen so that the",
-        "straight line of each of the five pairs is blocked:",
-        "",
-        f"- bounds {BOUNDS} m, grid resolution {RESOLUTION_M} m;",
-        f"- obstacle 1: the rectangle x in [{RECTANGLE[0]}, {RECTANGLE[2]}], "
-        f"y in [{RECTANGLE[1]}, {RECTANGLE[3]}];",
-        f"- obstacle 2: a regular {sides}-gon with its vertices on the circle of centre "
-        f"({cx}, {cy}) and radius {radius};",
-        f"- UAV radius {UAV.radius_m} m, safety distance {UAV.safety_distance_m} m (required "
-        f"clearance {UAV.required_clearance_m} m), speed {UAV.speed_mps} m/s;",
-        "- planner defaults otherwise (attraction gain 5, danger distance 6 m as in the paper).",
-        "",
-        "Beside each figure: the shortest length possible at the required clearance, and at",
-        "astar_apf's own minimum clearance (exact, `bench/visibility.py`), to tell the length",
-        "that clearance costs from the length the planner wastes.",
-        "",
-    ]
-    for result in results:
-        title = (
-            "the paper's settings"
-            if result is results[0]
-            else "sensitivity check, not the paper's settings"
-        )
-        lines += [f"### Danger distance {result.danger_distance_m:g} m ({title})", ""]
-        lines += ["Table 1: minimum obstacle distance (m)", ""]
-        rows = [
-            [
-                f"{r.start} -> {r.goal}",
-                _num(r.astar_clearance_m, 3),
-                _num(r.hybrid_clearance_m, 3),
-                _num(r.clearance_ratio, 2),
-                f"{_num(r.apf_clearance_m, 3)} ({r.apf_status})",
-            ]
-            for r in result.rows
-        ]
-        rows.append(["median ratio", "", "", _num(result.median_clearance_ratio, 2), ""])
-        lines += _table(["pair", "astar", "astar_apf", "astar_apf / astar", "apf"], rows)
-        lines += ["Table 2: path length (m)", ""]
-        rows = [
-            [
-                f"{r.start} -> {r.goal}",
-                _num(r.astar_length_m, 2),
-                _num(r.hybrid_length_m, 2),
-                _num(r.length_ratio, 3),
-                f"{_num(r.apf_length_m, 2)} ({r.apf_status})",
-                _num(r.shortest_at_required_m, 2),
-                _num(r.shortest_at_hybrid_clearance_m, 2),
-                _pct(r.hybrid_gap, 2),
-            ]
-            for r in result.rows
-        ]
-        rows.append(["median ratio", "", "", _num(result.median_length_ratio, 3), "", "", "", ""])
-        costly = sum(r.shortest_at_hybrid_clearance_m > r.astar_length_m for r in result.rows)
-        gaps = sorted(r.hybrid_gap for r in result.rows)
-        median_gap = _pct(gaps[len(gaps) // 2], 2)
-        if costly:
-            note = [
-                f"In {costly} of {len(result.rows)} pairs even the shortest path that keeps "
-                "astar_apf's minimum clearance is longer than astar's path: there a length ratio "
-                "above 1 is the price of that clearance, not a detour; astar_apf's own gap to that "
-                f"shortest path is {median_gap} (median).",
-                "",
-            ]
-        else:
-            note = [
-                "In every pair the shortest path that keeps astar_apf's minimum clearance is no "
-                "longer than astar's path; astar_apf's own gap to that shortest path is "
-                f"{median_gap} (median).",
-                "",
-            ]
-        lines += _table(
-            [
-                "pair",
-                "astar",
-                "astar_apf",
-                "astar_apf / astar",
-                "apf",
-                "shortest at required clearance",
-                "shortest at astar_apf's clearance",
-                "astar_apf gap",
-            ],
-            rows,
-        )
-        lines += note
-    return lines
-
-
 def render(
     info: RunInfo,
     movingai: MovingAIResults | None,
-    hamburg: HamburgResults | None,
+    hamburg: Sequence[HamburgResults] | None,
     paper: list[PaperResults] | None,
     service: ServiceResults | None = None,
+    ablation: AblationResults | None = None,
+    completeness: CompletenessResults | None = None,
 ) -> str:
     """The whole BENCHMARKS.md text."""
     lines = ["# skyroute benchmarks", ""]
@@ -686,8 +301,9 @@ def render(
         info.command,
         "```",
         "",
-        "(`--quick` for a smoke run of about a minute, `--only movingai|hamburg|paper|service`",
-        "for one suite; those print to stdout unless `--output` is given.)",
+        "(`--quick` for a smoke run of a few minutes, `--only "
+        "movingai|hamburg|paper|service|ablation|completeness` for one suite; those print to "
+        "stdout unless `--output` is given.)",
         "",
         f"Date: {info.date}. Wall time: "
         + ", ".join(f"{name} {seconds / 60:.1f} min" for name, seconds in info.seconds.items())
@@ -697,22 +313,27 @@ def render(
     lines += _table(["machine", ""], [[k, v] for k, v in info.machine])
     lines += _table(["package", "version"], [[k, v] for k, v in info.versions])
     lines += [
-        "**Load caveat**: the machine has 2 cores shared with other engineers' work, so absolute",
-        "times are noisy. Every comparison is therefore made side by side within one run, query",
-        "by query (ours, then the peer; the three planners one after the other on each pair), and",
-        "reported as a median of per-query ratios, which load affects far less than the times.",
+        "**Load caveat**: timings were taken on 2 cores shared with other work (other engineers'",
+        "builds, tests and benchmarks ran at the same time), so absolute times are noisy and",
+        "likely higher than on an idle machine. Every comparison is therefore made side by side",
+        "within one run, query by query (ours, then the peer; the planners or variants one after",
+        "the other on each pair), and reported as a median of per-query ratios, which load",
+        "affects far less than the times.",
         "",
     ]
-    if movingai or hamburg or paper:
-        lines += _targets(movingai, hamburg, paper)
+    lines += targets_section(movingai, hamburg or [], paper, ablation, completeness)
     if service:
         lines += _service_targets(service)
     if movingai:
         lines += _movingai(movingai)
     if hamburg:
-        lines += _hamburg(hamburg)
+        lines += hamburg_section(hamburg)
     if paper:
-        lines += _paper(paper)
+        lines += paper_section(paper)
     if service:
         lines += _service(service)
+    if ablation:
+        lines += ablation_section(ablation)
+    if completeness:
+        lines += completeness_section(completeness)
     return "\n".join(lines).rstrip("\n") + "\n"

@@ -6,6 +6,8 @@
     python -m bench.run --quick               # smoke run (about a minute) -> stdout
     python -m bench.run --only hamburg        # one suite (repeat --only for more) -> stdout
     python -m bench.run --only service        # the HTTP service: overhead and wrk throughput
+    python -m bench.run --only ablation       # which part of astar_apf buys what
+    python -m bench.run --only completeness   # solved share of exactly joined pairs
     python -m bench.run --quick --output x.md # anything, to a file
 
 Only the full run of every suite writes BENCHMARKS.md by default, so that a smoke run never
@@ -24,14 +26,22 @@ import time
 from importlib import metadata
 from pathlib import Path
 
-from bench import hamburg_suite, movingai_suite, paper_suite, service_suite
+from bench import (
+    ablation_suite,
+    completeness_suite,
+    hamburg_suite,
+    movingai_suite,
+    paper_suite,
+    service_suite,
+)
 from bench.datasets import data_root
 from bench.report import RunInfo, render
 
 __all__ = ["main"]
 
 PROJECT = Path(__file__).resolve().parent.parent
-SUITES = ("movingai", "hamburg", "paper", "service")
+SUITES = ("movingai", "hamburg", "paper", "service", "ablation", "completeness")
+NEEDS_DATA = {"movingai", "hamburg", "ablation", "completeness"}
 PACKAGES = (
     "numpy",
     "numba",
@@ -102,7 +112,7 @@ def _versions() -> list[tuple[str, str]]:
 
 def _parse(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m bench.run", description=__doc__.split("\n")[0])
-    parser.add_argument("--quick", action="store_true", help="small samples, about a minute")
+    parser.add_argument("--quick", action="store_true", help="small samples, a few minutes")
     parser.add_argument(
         "--only", action="append", choices=SUITES, help="run only this suite (repeatable)"
     )
@@ -117,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parse(argv)
     chosen = tuple(args.only) if args.only else SUITES
     root = data_root()
-    if root is None and {"movingai", "hamburg"} & set(chosen):
+    if root is None and NEEDS_DATA & set(chosen):
         print(
             "benchmark data not found: put it at ../shared/benchmarks or set SKYROUTE_BENCH_DATA",
             file=sys.stderr,
@@ -133,7 +143,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[{time.perf_counter() - started:7.1f} s] {message}", file=sys.stderr, flush=True)
 
     seconds: dict[str, float] = {}
-    movingai = hamburg = paper = service = None
+    movingai = paper = service = ablation = completeness = None
+    hamburg: list[hamburg_suite.HamburgResults] = []
     if "movingai" in chosen and root is not None:
         begun = time.perf_counter()
         movingai = movingai_suite.run(root, quick=args.quick, log=log)
@@ -151,6 +162,14 @@ def main(argv: list[str] | None = None) -> int:
         begun = time.perf_counter()
         service = service_suite.run(root, quick=args.quick, log=log)
         seconds["service"] = time.perf_counter() - begun
+    if "ablation" in chosen and root is not None:
+        begun = time.perf_counter()
+        ablation = ablation_suite.run(root, quick=args.quick, log=log)
+        seconds["ablation"] = time.perf_counter() - begun
+    if "completeness" in chosen and root is not None:
+        begun = time.perf_counter()
+        completeness = completeness_suite.run(root, quick=args.quick, log=log)
+        seconds["completeness"] = time.perf_counter() - begun
     seconds["total"] = time.perf_counter() - started
     command = "python -m bench.run" + (" --quick" if args.quick else "")
     command += "".join(f" --only {name}" for name in args.only or ())
@@ -162,7 +181,7 @@ def main(argv: list[str] | None = None) -> int:
         seconds=seconds,
         quick=args.quick,
     )
-    text = render(info, movingai, hamburg, paper, service)
+    text = render(info, movingai, hamburg, paper, service, ablation, completeness)
     if output == "-":
         sys.stdout.write(text)
     else:

@@ -62,6 +62,11 @@ def test_paper_case_with_one_pair():
     assert straight < row.shortest_at_required_m <= row.astar_length_m + 1e-9
     assert row.shortest_at_hybrid_clearance_m <= row.hybrid_length_m + 1e-9
     assert row.hybrid_gap >= -1e-9
+    # the length rule keeps astar_apf within 1.02 x astar_smooth, and the bench's replay of its
+    # fallback chain lands on the planner's own path
+    assert row.ruled_length_m <= paper_suite.LENGTH_RULE_RATIO * row.smooth_length_m + 1e-9
+    assert row.rule.matches_planner and row.rule.length_m == pytest.approx(row.ruled_length_m)
+    assert result.paths == 5 and result.rule_fired == int(row.rule.fired)
     assert result.median_clearance_ratio == pytest.approx(row.clearance_ratio)
     assert result.median_length_ratio == pytest.approx(row.length_ratio)
     info = RunInfo("python -m bench.run --only paper", "today", [("nproc", "2")], [], {}, True)
@@ -83,10 +88,12 @@ def test_hamburg_two_pairs_without_the_gap(bench_data):
         if open_space:
             assert all(city.world.distances(list(pair)).min() >= 6.0 for pair in pairs)
         outcomes += hamburg_suite.plan_pairs(city, pairs, sampling)
-    assert len(outcomes) == 2 * 2 * 3
+    assert len(outcomes) == 2 * 2 * 4
     rows = hamburg_suite.summarise(outcomes, required)
     assert {(r.sampling, r.algorithm) for r in rows} == {
-        (s, a) for s in ("anywhere", "open space") for a in ("astar", "apf", "astar_apf")
+        (s, a)
+        for s in ("anywhere", "open space")
+        for a in ("astar", "apf", "astar_smooth", "astar_apf")
     }
     for row in rows:
         assert row.pairs == 2 and row.violations == 0
@@ -94,8 +101,18 @@ def test_hamburg_two_pairs_without_the_gap(bench_data):
             assert row.reached == 2
             assert row.median_min_clearance_m >= required
             assert row.median_length_m > 0 and row.median_planning_ms > 0
+            assert row.median_call_ms >= row.median_planning_ms
+            assert row.median_mean_clearance_m >= row.median_min_clearance_m
+            assert 0 <= row.median_danger_share <= 1
         assert math.isnan(row.gap_median) and row.gap_paths == 0
     (hybrid,) = [
         r for r in hamburg_suite.ratios(outcomes, "astar_apf") if r.sampling == "open space"
     ]
+    assert hybrid.baseline == "astar_smooth"
     assert hybrid.pairs == 2 and hybrid.length_ratio > 0 and hybrid.min_clearance_ratio > 0
+    (same,) = [
+        r
+        for r in hamburg_suite.ratios(outcomes, "astar_smooth", "astar_smooth")
+        if r.sampling == "anywhere"
+    ]
+    assert same.length_ratio == 1.0 and same.mean_clearance_ratio == 1.0

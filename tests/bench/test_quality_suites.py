@@ -1,0 +1,122 @@
+"""The ablation, the completeness suite and the length rule's replay, on tiny hand-made maps."""
+
+import math
+
+import pytest
+import shapely
+
+from bench import ablation_suite, completeness_suite, paper_suite
+from bench.datasets import Footprints
+from bench.length_rule import BASELINE, NOT_FIRED, explain_length_rule
+from bench.report import RunInfo, render
+from planner import Algorithm, PlannerConfig, UAVConfig, build_map, plan
+from planner.geo import LocalFrame
+from planner.types import Obstacle
+
+UAV = UAVConfig()
+BOUNDS = (0.0, 0.0, 30.0, 20.0)
+GAP_Y = (8.0, 11.0)  # a 3 m door in the wall: joined at 1.1 m (needs 2.2), not at 2.1 (4.2)
+
+
+def _walls() -> list[Obstacle]:
+    lower = shapely.box(14.0, 0.0, 16.0, GAP_Y[0])
+    upper = shapely.box(14.0, GAP_Y[1], 16.0, 20.0)
+    # a courtyard joined to nothing else
+    courtyard = shapely.box(1.0, 2.0, 9.0, 18.0).difference(shapely.box(2.5, 4.0, 7.5, 16.0))
+    return [Obstacle("lower", lower), Obstacle("upper", upper), Obstacle("yard", courtyard)]
+
+
+@pytest.fixture(scope="module")
+def walled():
+    obstacles = _walls()
+    footprints = Footprints("walled", obstacles, BOUNDS, LocalFrame(0.0, 0.0))
+    city = build_map(obstacles, bounds=BOUNDS, resolution=1.0)
+    required = UAV.required_clearance_m
+    spaces = (
+        completeness_suite.free_space(footprints, required),
+        completeness_suite.free_space(footprints, required + 1.0),
+    )
+    return city, spaces
+
+
+def test_free_space_decides_the_door_and_the_courtyard(walled):
+    _, (at_required, at_cell) = walled
+    west, east, yard = (11.5, 10.0), (25.0, 10.0), (5.0, 10.0)
+    assert at_required.joined(west, east) and not at_cell.joined(west, east)
+    assert at_required.joined(west, (11.5, 2.5)) and at_cell.joined(west, (11.5, 2.5))
+    assert not at_required.joined(yard, west) and not at_required.joined(yard, east)
+    assert at_required.joined(yard, (5.0, 12.0)) and at_cell.joined(yard, (5.0, 12.0))
+    assert at_required.part_of((15.0, 4.0)) is None  # inside the wall
+
+
+def test_solve_pairs_counts_solved_and_unjoined(walled):
+    city, spaces = walled
+    pairs = [((11.5, 10.0), (25.0, 10.0)), ((11.5, 2.5), (11.5, 17.5)), ((5.0, 10.0), (25.0, 3.0))]
+    cases = completeness_suite.solve_pairs(
+        city, pairs, spaces, dataset="walled", uav=UAV, algorithms=(Algorithm.ASTAR_APF,)
+    )
+    assert [(c.joined_required, c.joined_cell) for c in cases] == [
+        (True, False),
+        (True, True),
+        (False, False),
+    ]
+    assert cases[1].solved("astar_apf")
+    assert not cases[2].solved("astar_apf") and cases[2].outcomes["astar_apf"] == "goal_unreachable"
+    rows, misses = completeness_suite.summarise(cases)
+    (row,) = rows
+    assert (row.joined_required, row.joined_cell, row.solved_not_joined) == (2, 1, 0)
+    assert row.solved_cell == 1 and misses == []
+
+
+def test_sample_points_keep_the_required_clearance(walled):
+    city, _ = walled
+    points = completeness_suite.sample_points(city, 20, seed=1, required_m=1.1)
+    assert len(points) == 20 and len(set(points)) == 20
+    assert city.world.distances(points).min() >= 1.1
+
+
+def test_length_rule_replay_names_the_fallback():
+    city = build_map(paper_suite.OBSTACLES, bounds=paper_suite.BOUNDS, resolution=0.1)
+    start, goal = paper_suite.PAIRS[0]
+    uav = paper_suite.UAV
+    results = {}
+    for ratio in (1.02, 2.0):
+        config = PlannerConfig(max_length_ratio=ratio)
+        ruled = plan(city, start, goal, uav=uav, config=config)
+        results[ratio] = explain_length_rule(city, start, goal, ruled=ruled, config=config, uav=uav)
+        assert results[ratio].matches_planner
+        assert ruled.metrics.length_m <= results[ratio].budget_m
+    assert results[2.0].action == NOT_FIRED and not results[2.0].fired
+    # on the paper's pair the full astar_apf is ~20 % longer than astar_smooth: the rule fires
+    assert results[1.02].fired
+    with pytest.raises(ValueError):
+        explain_length_rule(city, start, goal, ruled=ruled, config=PlannerConfig(), uav=uav)
+
+
+def test_ablation_variants_side_by_side(walled):
+    city, _ = walled
+    pairs = [((11.5, 2.5), (11.5, 17.5))]
+    outcomes = ablation_suite.plan_variants(city, pairs, dataset="walled", sampling="any", uav=UAV)
+    assert [o.variant for o in outcomes] == [v.name for v in ablation_suite.VARIANTS]
+    assert all(o.reached and o.call_ms >= o.planning_ms for o in outcomes)
+    (ruled,) = [o for o in outcomes if o.variant == ablation_suite.RULE_NAME]
+    assert ruled.rule_action and ruled.rule_matches
+    rows = ablation_suite.summarise(outcomes, UAV.required_clearance_m)
+    base = rows[0]
+    assert base.variant == "astar_smooth" and base.length_ratio == 1.0
+    assert base.min_clearance_ratio == 1.0 and base.detours_kept_mean == 0.0
+    assert all(r.violations == 0 and 0 <= r.danger_share_pooled <= 1 for r in rows)
+    (rule_row,) = [r for r in rows if r.variant == ablation_suite.RULE_NAME]
+    assert rule_row.length_ratio <= ablation_suite.LENGTH_RULE_RATIO + 1e-9
+    assert sum(rule_row.rule_actions.values()) == 1 and rule_row.rule_mismatches == 0
+    results = ablation_suite.AblationResults(rows, 1, ["walled"], UAV.required_clearance_m)
+    cases = completeness_suite.solve_pairs(
+        city, pairs, walled[1], dataset="walled", uav=UAV, algorithms=(Algorithm.ASTAR_APF,)
+    )
+    c_rows, misses = completeness_suite.summarise(cases)
+    completeness = completeness_suite.CompletenessResults(c_rows, misses, 1, 1.1, 1.0, ["walled"])
+    info = RunInfo("python -m bench.run --only ablation", "today", [], [], {}, True)
+    text = render(info, None, None, None, None, results, completeness)
+    assert "## 5. Ablation" in text and "`walled`, any" in text
+    assert "## 6. Completeness" in text and "pairs joined at 2.1 m solved by astar_apf" in text
+    assert not math.isnan(base.call_ms) and BASELINE == "baseline taken"
