@@ -4,11 +4,11 @@ On the same seeded pairs as the Hamburg suite (anywhere, and in the open), each 
 by six variants one after the other: smoothed A* (``astar_smooth``, the baseline); + the
 potential cost (``astar_apf`` without local detours); + the APF detours (``astar_apf``); + the
 length rule (``max_length_ratio=1.02``); and the second and third again with the old
-"bottleneck" shortcut rule. Each path is measured exactly (length, minimum clearance), with its
-length-weighted clearance profile (:mod:`bench.path_profile`: mean clearance, share of length
-inside the 6 m danger distance), its search time (``metrics.planning_ms``), the whole call
-(time around ``planner.plan``) and the detours kept; for the length rule, which fallback it
-took (:mod:`bench.length_rule`).
+"bottleneck" shortcut rule. Each path is measured exactly (length, minimum clearance, checked
+again with shapely), with its length-weighted mean clearance and share of length inside the 6 m
+danger distance (the planner's metrics), its search time (``metrics.planning_ms``), the whole
+call (time around ``planner.plan``) and the detours kept; for the length rule, which fallback
+it took (:mod:`bench.length_rule`).
 """
 
 from __future__ import annotations
@@ -21,9 +21,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from bench.datasets import HAMBURG_DATASETS, load_footprints
-from bench.hamburg_suite import OPEN_SPACE_M, sample_pairs
+from bench.hamburg_suite import sample_pairs
 from bench.length_rule import BASELINE, DETOURS_DROPPED, NOT_FIRED, explain_length_rule
-from bench.path_profile import clearance_profile
 from bench.timing import fraction, median, median_ratio, percentile
 from planner import (
     Algorithm,
@@ -151,14 +150,15 @@ def _outcome(
     city: PlanningMap, result: PlanResult, call_ms: float, key: tuple[str, str, int, str]
 ) -> AblationOutcome:
     metrics = result.metrics
-    profile = clearance_profile(city.world, result.waypoints, within_m=OPEN_SPACE_M)
     return AblationOutcome(
         *key,
         status=result.status.value,
         length_m=metrics.length_m,
-        min_clearance_m=metrics.min_clearance_m,
-        mean_clearance_m=profile.mean_clearance_m,
-        danger_share=profile.share_within,
+        min_clearance_m=min(
+            metrics.min_clearance_m, city.world.polyline_clearance(result.waypoints)
+        ),
+        mean_clearance_m=metrics.mean_clearance_m,
+        danger_share=metrics.danger_share,
         planning_ms=metrics.planning_ms,
         call_ms=call_ms,
         detours_kept=metrics.detours_kept,

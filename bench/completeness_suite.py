@@ -6,7 +6,8 @@ clearance ``c``: the bounds minus the buildings grown by ``c``, cut into its con
 a pair is joined when one part covers both points. That is decided at ``c`` = the required
 clearance (1.1 m) and at the required clearance plus one grid cell (2.1 m on the 1 m grid),
 where a planner on that grid has no excuse. Then each planner plans the pair; it solves it when
-it reaches the goal with a path that keeps the required clearance (exact, ``metrics``).
+it reaches the goal with a path that keeps the required clearance (exact: the planner's metric
+and shapely's distance both).
 
 The grown buildings are round-cornered buffers drawn as polygons with 16 segments a quarter
 circle, at a radius ``c / cos(pi / 64)`` so that each chord lies outside the true arc: the grown
@@ -119,7 +120,8 @@ def _outcome(
         return error.code
     if not result.reached:
         return result.status.value
-    if result.metrics.min_clearance_m < uav.required_clearance_m - 1e-9:
+    checked = min(result.metrics.min_clearance_m, city.world.polyline_clearance(result.waypoints))
+    if checked < uav.required_clearance_m - 1e-9:
         return BELOW
     return "solved"
 

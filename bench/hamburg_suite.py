@@ -7,10 +7,12 @@ required clearance), so that every pair is joined by some path; two samplings ar
 anywhere in that free space, and in the open (clearance >= the 6 m danger distance: depots and
 drop points in streets and yards). For each pair the four planners run one after the other
 (warm), and each path that reaches the goal is measured exactly (length, minimum clearance),
-with its length-weighted clearance profile (:mod:`bench.path_profile`), and, for ``astar_apf`` and
-``astar_smooth``, compared with the shortest path that keeps the same minimum clearance (the
-"gap"), found by :mod:`bench.visibility`. The headline ratios are against ``astar_smooth``:
-plain A* with the same clearance-keeping shortcuts, the baseline a user would pick instead.
+with its length-weighted mean clearance and share of length inside the danger distance (the
+planner's metrics), its minimum clearance checked independently with shapely, and, for
+``astar_apf`` and ``astar_smooth``, compared with the shortest path that keeps the same
+minimum clearance (the "gap"), found by :mod:`bench.visibility`. The headline ratios are
+against ``astar_smooth``: plain A* with the same clearance-keeping shortcuts, the baseline a
+user would pick instead.
 """
 
 from __future__ import annotations
@@ -26,7 +28,6 @@ import shapely
 from scipy import ndimage
 
 from bench.datasets import HAMBURG_DATASETS, Footprints, load_footprints
-from bench.path_profile import clearance_profile
 from bench.timing import fraction, median, median_ratio, percentile, timed
 from bench.visibility import (
     ellipse_polygon,
@@ -93,6 +94,7 @@ class PairOutcome:
     call_ms: float = math.nan
     mean_clearance_m: float = math.nan
     danger_share: float = math.nan
+    shapely_clearance_m: float = math.nan
     expanded_nodes: int = 0
     endpoint_clearance_m: float = math.nan
     shortest_m: float = math.nan
@@ -131,6 +133,7 @@ class AlgorithmRow:
     endpoint_capped: float
     checked: int
     violations: int
+    clearance_disagreement_m: float
     gap_paths: int
     gap_missing: int
     gap_median: float
@@ -258,7 +261,6 @@ def plan_pairs(
                 )
                 continue
             metrics = result.metrics
-            profile = clearance_profile(city.world, result.waypoints, within_m=OPEN_SPACE_M)
             outcomes.append(
                 PairOutcome(
                     sampling,
@@ -271,8 +273,9 @@ def plan_pairs(
                     min_clearance_m=metrics.min_clearance_m,
                     planning_ms=metrics.planning_ms,
                     call_ms=call_ms,
-                    mean_clearance_m=profile.mean_clearance_m,
-                    danger_share=profile.share_within,
+                    mean_clearance_m=metrics.mean_clearance_m,
+                    danger_share=metrics.danger_share,
+                    shapely_clearance_m=city.world.polyline_clearance(result.waypoints),
                     expanded_nodes=metrics.expanded_nodes,
                     endpoint_clearance_m=endpoints,
                     waypoints=result.waypoints,
@@ -375,7 +378,14 @@ def summarise(outcomes: Sequence[PairOutcome], required_m: float) -> list[Algori
                     [o.min_clearance_m >= o.endpoint_clearance_m - 1e-6 for o in ok]
                 ),
                 checked=len(with_path),
-                violations=sum(o.min_clearance_m < required_m - 1e-9 for o in with_path),
+                violations=sum(
+                    min(o.min_clearance_m, o.shapely_clearance_m) < required_m - 1e-9
+                    for o in with_path
+                ),
+                clearance_disagreement_m=max(
+                    (abs(o.min_clearance_m - o.shapely_clearance_m) for o in with_path),
+                    default=math.nan,
+                ),
                 gap_paths=len(gaps),
                 gap_missing=len(tried) - len(gaps),
                 gap_median=median(gaps),

@@ -33,6 +33,7 @@ _ALGORITHM_HEADERS = [
     "expanded",
     "min clearance at an endpoint",
     "violations / paths",
+    "clearance check m",
     "gap paths",
     "gap median",
     "gap p90",
@@ -67,6 +68,7 @@ def _algorithm_rows(rows: Sequence[AlgorithmRow]) -> list[list[str]]:
             num(r.median_expanded, 0),
             pct(r.endpoint_capped, 0),
             f"{r.violations} / {r.checked}",
+            f"{r.clearance_disagreement_m:.1e}",
             f"{r.gap_paths}" + (f" ({r.gap_missing} without reference)" if r.gap_missing else ""),
             pct(r.gap_median, 2),
             pct(r.gap_p90, 2),
@@ -120,10 +122,14 @@ def _method(first: HamburgResults, datasets: int) -> list[str]:
         "are over the paths that reached the goal. **search ms** is `metrics.planning_ms` (the "
         "planner's time before measuring); **call ms** is the wall time around `planner.plan` "
         "as a user times it (endpoint checks and exact metrics included). Minimum clearance is "
-        "`metrics.min_clearance_m` (exact, shapely). **Mean clearance** and **length within "
-        "6 m** are length-weighted (`bench/path_profile.py`: pieces <= 0.25 m, exact distance "
-        "at each midpoint). Violations count every returned path (also apf's partial ones) "
-        'below the required clearance. "Min clearance at an endpoint" is the share of reached '
+        "`metrics.min_clearance_m` (the planner's exact edge index); the bench checks it "
+        "independently with shapely (`World.polyline_clearance`, 0 for a path that crosses a "
+        "building): **clearance check** is the largest difference between the two. **Mean "
+        "clearance** and **length within 6 m** are the planner's length-weighted "
+        "`metrics.mean_clearance_m` and `metrics.danger_share` (pieces <= 0.5 m, exact distance "
+        "at each middle). Violations count every returned path (also apf's partial ones) whose "
+        "smaller of the two minimum clearances is below the required. "
+        '"Min clearance at an endpoint" is the share of reached '
         "paths whose minimum clearance is that of the start or the goal: no planner can do "
         "better on those.",
         "",

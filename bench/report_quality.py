@@ -55,8 +55,9 @@ def ablation_section(results: AblationResults) -> list[str]:
         'clearance, instead of each stretch\'s own, the default "stretch").',
         "",
         "Ratios are medians of per-pair ratios against astar_smooth on the pairs both reached. "
-        "Mean clearance and the share of length within the 6 m danger distance are "
-        "length-weighted (`bench/path_profile.py`); the share is given as the median over paths "
+        "Mean clearance and the share of length within the 6 m danger distance are the "
+        "planner's length-weighted metrics; minimum clearance is the smaller of the planner's "
+        "and shapely's; the share is given as the median over paths "
         "and pooled over all paths' length. Times: median / p90 of the search "
         "(`metrics.planning_ms`) and of the whole call (wall time around `planner.plan`). "
         f"For **{RULE_NAME}** the last column says what the rule did on each pair "

@@ -97,6 +97,7 @@ def test_hamburg_two_pairs_without_the_gap(bench_data):
     }
     for row in rows:
         assert row.pairs == 2 and row.violations == 0
+        assert row.clearance_disagreement_m < 1e-6  # the planner's edge index agrees with shapely
         if row.algorithm != "apf":
             assert row.reached == 2
             assert row.median_min_clearance_m >= required
