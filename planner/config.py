@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-__all__ = ["Algorithm", "APFConfig", "PlannerConfig", "ShortcutKeep", "UAVConfig"]
+__all__ = ["Algorithm", "APFConfig", "PlannerConfig", "ShortcutKeep", "TimeAwareConfig", "UAVConfig"]
 
 
 class Algorithm(StrEnum):
@@ -70,6 +70,29 @@ class ShortcutKeep(StrEnum):
 
 
 @dataclass(frozen=True)
+class TimeAwareConfig:
+    """Tuning of the time-aware planner used when moving obstacles are given.
+
+    The step cost is the A* cost times ``1 + U``, with ``U`` the velocity-aware repulsion of
+    the movers (Ge and Cui): ``repulsion_gain * (1/g - 1/danger_distance_m)`` where ``g`` is
+    the gap beyond the required separation less the braking distance
+    ``v_closing**2 / (2 * max_deceleration_mps2)`` (held at ``repulsion_floor_m``), and 0
+    when the mover is not closing. Waiting costs ``wait_weight`` times the flight of the same
+    duration. A departure whose edge loses separation is retried ``retry_step_s`` later, at
+    most ``max_retries`` times; ``horizon_s`` bounds how late a plan may arrive.
+    """
+
+    wait_weight: float = 1.0
+    repulsion_gain: float = 2.0
+    danger_distance_m: float = 6.0
+    max_deceleration_mps2: float = 3.0
+    repulsion_floor_m: float = 0.25
+    retry_step_s: float = 0.25
+    max_retries: int = 24
+    horizon_s: float = 3600.0
+
+
+@dataclass(frozen=True)
 class PlannerConfig:
     """How a plan is made.
 
@@ -94,3 +117,4 @@ class PlannerConfig:
     shortcut_keeps: ShortcutKeep = ShortcutKeep.STRETCH
     max_length_ratio: float | None = None
     deadline_s: float = 10.0
+    time_aware: TimeAwareConfig = TimeAwareConfig()

@@ -1,0 +1,137 @@
+"""The time-aware pipeline: plan around moving obstacles, smooth in time, measure exactly.
+
+``astar_apf`` with movers: SIPP over the potential-weighted A* cost with the movers'
+velocity-aware repulsion (:mod:`planner.timed_search`), then timed shortcuts that keep both
+the static clearance and the separation (:mod:`planner.timed_smoothing`), then the exact
+figures: static metrics against the polygons, and the closest approach to every mover in
+closed form. ``astar_smooth`` and ``astar`` use no potential (and ``astar`` no smoothing).
+The plan departs at ``t = 0``; waits are two waypoints at one position.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import replace
+
+import numpy as np
+
+from planner.config import Algorithm
+from planner.errors import NoSafePlanError
+from planner.metrics import measure
+from planner.movers import MoverPack
+from planner.problem import PlanningProblem
+from planner.separation import min_separation, separations
+from planner.timed_search import TimedPath, timed_search
+from planner.timed_smoothing import drop_straight, segment_clearances, timed_shortcut
+from planner.tracks import Track
+from planner.types import PlanResult, PlanStatus, Separation
+
+__all__ = ["plan_timed", "timed_route", "wait_seconds"]
+
+_TOLERANCE_M = 1e-6
+
+
+def wait_seconds(points: np.ndarray, times: np.ndarray) -> float:
+    """Time spent on zero-length segments (hovering).
+
+    >>> wait_seconds(np.array([[0.0, 0], [0, 0], [1, 0]]), np.array([0.0, 2.5, 3.0]))
+    2.5
+    """
+    if len(points) < 2:
+        return 0.0
+    still = np.hypot(*np.diff(points, axis=0).T) == 0
+    return float(np.diff(times)[still].sum())
+
+
+def _uses_potential(algorithm: Algorithm) -> bool:
+    return algorithm is Algorithm.ASTAR_APF
+
+
+def timed_route(
+    problem: PlanningProblem, tracks: Sequence[Track], t0_s: float = 0.0
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """The smoothed timed path (points, times) and the search's expansions.
+
+    Raises :class:`NoSafePlanError` where no plan keeps the separation.
+    """
+    city, uav, config = problem.map, problem.uav, problem.config
+    required = uav.required_clearance_m
+    potential = _uses_potential(config.algorithm) and config.potential_weight > 0
+    cost = None
+    if potential:
+        cost = city.cost_multiplier(
+            config.apf.danger_distance_m, max(required, 0.1), config.potential_weight
+        )
+    found: TimedPath = timed_search(
+        city, problem.start, problem.goal, tracks,
+        required_m=required, speed_mps=uav.speed_mps, can_hover=uav.can_hover, cost=cost,
+        config=config.time_aware, deadline=problem.deadline, t0_s=t0_s,
+    )  # fmt: skip
+    points, times = drop_straight(found.points, found.times_s)
+    if config.smoothing and config.algorithm is not Algorithm.ASTAR:
+        problem.deadline.check("timed smoothing")
+        bottleneck = float(segment_clearances(city, points).min()) if len(points) > 1 else 0.0
+        slack = config.shortcut_slack_cells * city.grid.resolution_m
+        threshold = max(required, min(bottleneck, config.apf.danger_distance_m) - slack)
+        smooth_p, smooth_t = timed_shortcut(
+            city, points, times, threshold_m=threshold,
+            movers=MoverPack.of(tracks, required), speed_mps=uav.speed_mps,
+            can_hover=uav.can_hover,
+        )  # fmt: skip
+        if _keeps_separation(smooth_t, smooth_p, tracks, required):
+            points, times = drop_straight(smooth_p, smooth_t)
+    if not _keeps_separation(times, points, tracks, required):
+        worst = _worst(times, points, tracks, required)
+        raise NoSafePlanError(
+            "the time-aware path failed its exact separation check",
+            obstacle_id=worst.obstacle_id,
+            time_s=worst.time_s,
+        )
+    return points, times, found.expanded_nodes
+
+
+def _worst(
+    times: np.ndarray, points: np.ndarray, tracks: Sequence[Track], required_m: float
+) -> Separation:
+    found = separations(times, points, tracks)
+    margins = [s.distance_m - required_m - t.radius_m for s, t in zip(found, tracks, strict=True)]
+    return found[int(np.argmin(margins))]
+
+
+def _keeps_separation(
+    times: np.ndarray, points: np.ndarray, tracks: Sequence[Track], required_m: float
+) -> bool:
+    if not tracks:
+        return True
+    worst = _worst(times, points, tracks, required_m)
+    track = next(t for t in tracks if t.id == worst.obstacle_id)
+    return worst.distance_m >= required_m + track.radius_m - _TOLERANCE_M
+
+
+def plan_timed(problem: PlanningProblem, tracks: Sequence[Track]) -> PlanResult:
+    """Plan from ``problem.start`` at t = 0 around ``tracks`` and measure it exactly.
+
+    >>> from planner.maps import build_map
+    >>> city = build_map([], bounds=(0, 0, 30, 10))
+    >>> crossing = Track.constant_velocity("c", 1.0, 0.0, (15.5, -6.0), (0.0, 4.0))
+    >>> result = plan_timed(PlanningProblem(city, (2.5, 5.5), (27.5, 5.5)), [crossing])
+    >>> result.metrics.min_separation_m >= 1.1 + 1.0, result.reached
+    (True, True)
+    """
+    started = time.perf_counter()
+    points, times, expanded = timed_route(problem, tracks)
+    planning_ms = (time.perf_counter() - started) * 1e3
+    metrics = measure(
+        problem.map.world, points, speed_mps=problem.uav.speed_mps, planning_ms=planning_ms,
+        expanded_nodes=expanded,
+    )  # fmt: skip
+    found = separations(times, points, tracks)
+    metrics = replace(
+        metrics,
+        min_separation_m=min_separation(found),
+        separations=found,
+        wait_s=wait_seconds(points, times),
+        arrival_s=float(times[-1]),
+    )
+    return PlanResult(points, times, metrics, PlanStatus.REACHED, problem.config.algorithm.value)

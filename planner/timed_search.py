@@ -1,0 +1,198 @@
+"""The time-aware grid search: SIPP between two world points, its timed polyline, its failure.
+
+Builds what the kernel of :mod:`planner.sipp` needs (the padded free mask and potential cost
+the static A* uses, the movers' safe intervals, the legs that join the exact start and goal
+to the grid) and runs it in chunks, checking the deadline between them. Where no plan keeps
+the separation, :class:`~planner.errors.NoSafePlanError` names the mover that blocks the
+static route and when.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.astar import astar_search
+from planner.config import TimeAwareConfig
+from planner.deadline import Deadline
+from planner.errors import NoSafePlanError
+from planner.grid import Grid
+from planner.intervals import SafeIntervals, safe_intervals
+from planner.maps import PlanningMap
+from planner.movers import MoverPack
+from planner.separation import first_loss
+from planner.sipp import BUDGET, EXHAUSTED, NEAR, expand, pack_params, trace
+from planner.tracks import Track
+
+__all__ = ["TimedPath", "timed_search"]
+
+_CHUNK_EXPANSIONS = 100_000
+_WAIT_EPS_S = 1e-9
+_NEIGHBOURS = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)]
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class TimedPath:
+    """A timed polyline (waits are repeated points), its grid cells and the search's work."""
+
+    points: np.ndarray
+    times_s: np.ndarray
+    cells: np.ndarray
+    cost: float
+    expanded_nodes: int
+
+
+@dataclass(frozen=True)
+class SearchInputs:
+    """The static side of a search: padded free mask and cost (flat) and the grid."""
+
+    free: np.ndarray
+    cost: np.ndarray
+    use_cost: bool
+    grid: Grid
+
+    @classmethod
+    def of(cls, city: PlanningMap, required_m: float, cost: np.ndarray | None) -> SearchInputs:
+        """Pad the map's free mask (and the cost) with a blocked border as the A* kernel does."""
+        free = city.free_mask(required_m)
+        padded = np.zeros((free.shape[0] + 2, free.shape[1] + 2), dtype=np.uint8)
+        padded[1:-1, 1:-1] = free  # FREE where free
+        weights = np.ones(1, dtype=np.float32)
+        if cost is not None:
+            weights = np.ones(padded.shape, dtype=np.float32)
+            weights[1:-1, 1:-1] = cost
+        return cls(padded.ravel(), weights.ravel(), cost is not None, city.grid)
+
+    def cell_id(self, point: Point) -> int:
+        """The padded flat index of the cell that holds a world point."""
+        row, col = self.grid.cell_of(*point)
+        return (row + 1) * (self.grid.cols + 2) + col + 1
+
+    def around(self, cell: int) -> np.ndarray:
+        """The cell and its free neighbours reachable without cutting a corner."""
+        pc = self.grid.cols + 2
+        found = [cell]
+        for d_row, d_col in _NEIGHBOURS:
+            other = cell + d_row * pc + d_col
+            corners = self.free[cell + d_col] != 0 and self.free[cell + d_row * pc] != 0
+            if self.free[other] != 0 and (d_row == 0 or d_col == 0 or corners):
+                found.append(other)
+        return np.array(found, dtype=np.int64)
+
+
+def _ends(inputs: SearchInputs, intervals: SafeIntervals, point: Point) -> np.ndarray:
+    """Cells a leg from or to ``point`` may use: its own, or all around it near a mover."""
+    cell = inputs.cell_id(point)
+    if inputs.free[cell] != NEAR:
+        return np.array([cell], dtype=np.int64)
+    return inputs.around(cell)
+
+
+def timed_search(
+    city: PlanningMap,
+    start: Point,
+    goal: Point,
+    tracks: Sequence[Track],
+    *,
+    required_m: float,
+    speed_mps: float,
+    can_hover: bool,
+    cost: np.ndarray | None,
+    config: TimeAwareConfig,
+    deadline: Deadline,
+    t0_s: float = 0.0,
+) -> TimedPath:
+    """The cheapest timed path from ``start`` at ``t0_s`` to ``goal`` that keeps separation.
+
+    Raises :class:`NoSafePlanError` where none exists within ``config.horizon_s``.
+    """
+    inputs = SearchInputs.of(city, required_m, cost)
+    movers = MoverPack.of(tracks, required_m)
+    intervals = safe_intervals(movers, city.grid, t0_s, config.danger_distance_m, inputs.free)
+    deadline.check("time-aware search")
+    start_cells, goal_cells = _ends(inputs, intervals, start), _ends(inputs, intervals, goal)
+    states = inputs.free.size + intervals.count + 2
+    start_state, goal_state = states - 2, states - 1
+    g, arrive = np.empty(states), np.empty(states)
+    parent = np.empty(states, dtype=np.int32)
+    slot = np.zeros(states, dtype=np.int32)
+    heap = np.empty(states, dtype=np.int32)
+    key = np.empty(states)
+    g[start_state], arrive[start_state] = 0.0, t0_s
+    parent[start_state] = start_state
+    heap[0], key[0], slot[start_state] = start_state, 0.0, 1
+    state = np.array([1, 0, BUDGET], dtype=np.int64)
+    params = pack_params(
+        speed_mps=speed_mps, can_hover=can_hover, config=config, start=start, goal=goal,
+        t0_s=t0_s,
+    )  # fmt: skip
+    grid = city.grid
+    geometry = (grid.min_x, grid.min_y, grid.resolution_m)
+    packed = (
+        intervals.slot, intervals.offsets, intervals.lower, intervals.upper,
+        intervals.cells, intervals.edge_movers, intervals.near_movers,
+    )  # fmt: skip
+    ends = (start_cells, goal_cells, inputs.cell_id(goal))
+    search = (g, arrive, parent, heap, key, slot)
+    while state[2] == BUDGET:
+        deadline.check("time-aware search")
+        expand(
+            inputs.free, inputs.cost, inputs.use_cost, grid.cols + 2, geometry, packed,
+            movers.arrays(), ends, params, search, state, _CHUNK_EXPANSIONS,
+        )  # fmt: skip
+    if state[2] == EXHAUSTED:
+        raise _no_safe_plan(city, start, goal, tracks, required_m, speed_mps, t0_s)
+    path = trace(parent, start_state, goal_state)
+    cells = path[1:-1].copy()
+    stored = cells >= inputs.free.size  # interval states: ids above the padded grid
+    cells[stored] = intervals.cells[cells[stored] - inputs.free.size]
+    timed = _timed_path(path, cells, inputs.grid, start, goal, arrive[path], speed_mps)
+    return TimedPath(*timed, float(g[goal_state]), int(state[1]))
+
+
+def _timed_path(path, cells, grid, start, goal, arrivals, speed_mps):
+    """Points and times along the states (a repeated point for each wait), and the cells.
+
+    A state is left ``step / speed`` before the next one is reached; any time before that
+    since reaching it is a wait.
+    """
+    pc = grid.cols + 2
+    cells_rc = np.column_stack([cells // pc - 1, cells % pc - 1]).astype(np.int64)
+    centres = grid.centers_of(cells_rc) if len(cells) else np.zeros((0, 2))
+    positions = np.vstack([start, centres, goal])
+    flights = np.hypot(*np.diff(positions, axis=0).T) / speed_mps
+    points, times = [positions[0]], [float(arrivals[0])]
+    for i in range(1, len(path)):
+        departure = float(arrivals[i]) - flights[i - 1]
+        if departure > times[-1] + _WAIT_EPS_S:
+            points.append(positions[i - 1])
+            times.append(departure)
+        points.append(positions[i])
+        times.append(float(arrivals[i]))
+    return np.array(points), np.array(times), cells_rc
+
+
+def _no_safe_plan(city, start, goal, tracks, required_m, speed_mps, t0_s) -> NoSafePlanError:
+    """The error that names the mover blocking the static route first (and when)."""
+    free = city.free_mask(required_m)
+    route = astar_search(free, city.grid.cell_of(*start), city.grid.cell_of(*goal))
+    points = np.vstack([start, city.grid.centers_of(route.cells), goal])
+    steps = np.hypot(*np.diff(points, axis=0).T)
+    times = t0_s + np.concatenate([[0.0], np.cumsum(steps)]) / speed_mps
+    conflicts = []
+    for track in tracks:
+        when = first_loss(times, points, track, required_m + track.radius_m)
+        if when is not None:
+            conflicts.append((when, track.id))
+    when, obstacle = min(conflicts) if conflicts else (math.nan, None)
+    where = f" ({obstacle!r} at t = {when:.1f} s on the direct route)" if obstacle else ""
+    return NoSafePlanError(
+        f"no plan keeps the separation from the moving obstacles{where}",
+        obstacle_id=obstacle,
+        time_s=None if obstacle is None else float(when),
+    )

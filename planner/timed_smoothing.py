@@ -1,0 +1,117 @@
+"""Shortcuts of a timed path that keep its static clearance and its separation from movers.
+
+Greedy line of sight, as :mod:`planner.smoothing` does for static paths, but a shortcut from
+point ``i`` to ``j`` is a timed segment: it is taken only if the segment keeps the clearance
+threshold (the field's guaranteed bound) and one of three timings keeps the separation from
+every mover, checked exactly (:func:`planner.movers.path_margin`): the rest of the path moved
+earlier by the time saved; or (a hovering UAV) arriving early and waiting at ``j``; or waiting
+at ``i`` and arriving at ``j``'s old time. Every accepted state of the path is valid, so the
+result is too.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.maps import PlanningMap
+from planner.movers import MoverPack, path_margin
+from planner.sampling import segment_clearance
+
+__all__ = ["drop_straight", "segment_clearances", "timed_shortcut"]
+
+
+def drop_straight(points: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Drop interior points where the path goes straight on at one speed (waits are kept).
+
+    >>> p = np.array([[0.0, 0], [1, 0], [2, 0], [2, 0], [3, 0]])
+    >>> drop_straight(p, np.array([0.0, 1, 2, 5, 6]))[1].tolist()
+    [0.0, 2.0, 5.0, 6.0]
+    """
+    if len(points) < 3:
+        return points, times
+    steps = np.diff(points, axis=0)
+    cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
+    dot = (steps[:-1] * steps[1:]).sum(axis=1)
+    spans = np.diff(times)
+    lengths = np.hypot(*steps.T)
+    speeds = np.divide(lengths, spans, out=np.zeros_like(lengths), where=spans > 0)
+    straight = (np.abs(cross) <= 1e-9) & (dot > 0) & np.isclose(speeds[:-1], speeds[1:])
+    keep = np.concatenate([[True], ~straight, [True]])
+    return points[keep], times[keep]
+
+
+def segment_clearances(city: PlanningMap, points: np.ndarray) -> np.ndarray:
+    """The guaranteed static clearance of each segment of a polyline."""
+    grid = city.grid
+    return np.array(
+        [
+            segment_clearance(
+                city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
+                a[0], a[1], b[0], b[1], -np.inf,
+            )  # fmt: skip
+            for a, b in zip(points[:-1], points[1:], strict=True)
+        ]
+    )
+
+
+def _safe(movers: MoverPack, times: np.ndarray, points: np.ndarray) -> bool:
+    if movers.count == 0:
+        return True
+    margin, _, _ = path_margin(*movers.arrays(), times, points, 0, len(times) - 1)
+    return bool(margin >= 0)
+
+
+def _timings(
+    points: np.ndarray, times: np.ndarray, i: int, j: int, speed_mps: float, can_hover: bool
+):
+    """Candidate timed pieces for the shortcut i -> j: (piece times, piece points, shift)."""
+    fly = float(np.hypot(*(points[j] - points[i]))) / speed_mps
+    saved = times[j] - times[i] - fly
+    yield np.array([times[i], times[i] + fly]), points[[i, j]], saved
+    if can_hover and saved > 1e-9:
+        yield np.array([times[i], times[i] + fly, times[j]]), points[[i, j, j]], 0.0
+        yield np.array([times[i], times[j] - fly, times[j]]), points[[i, i, j]], 0.0
+
+
+def timed_shortcut(
+    city: PlanningMap,
+    points: np.ndarray,
+    times: np.ndarray,
+    *,
+    threshold_m: float,
+    movers: MoverPack,
+    speed_mps: float,
+    can_hover: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Shorten a valid timed path by shortcuts that stay valid; returns (points, times)."""
+    grid = city.grid
+    points, times = np.array(points, dtype=float), np.array(times, dtype=float)
+    anchor = 0
+    while anchor < len(points) - 2:
+        best = None
+        for j in range(anchor + 2, len(points)):
+            a, b = points[anchor], points[j]
+            bound = segment_clearance(
+                city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
+                a[0], a[1], b[0], b[1], threshold_m,
+            )  # fmt: skip
+            if bound < threshold_m:
+                break
+            found = None
+            for piece_t, piece_p, shift in _timings(points, times, anchor, j, speed_mps, can_hover):
+                cand_t = np.concatenate([piece_t, times[j + 1 :] - shift])
+                cand_p = np.vstack([piece_p, points[j + 1 :]])
+                checked = len(cand_t) if shift > 0 else len(piece_t)  # else the rest is as it was
+                if _safe(movers, cand_t[:checked], cand_p[:checked]):
+                    found = (cand_t, cand_p, len(piece_t))
+                    break
+            if found is None:
+                break
+            best = found
+        if best is None:
+            anchor += 1
+            continue
+        points = np.vstack([points[:anchor], best[1]])
+        times = np.concatenate([times[:anchor], best[0]])
+        anchor += best[2] - 1
+    return points, times
