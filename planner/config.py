@@ -5,7 +5,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-__all__ = ["Algorithm", "APFConfig", "PlannerConfig", "ShortcutKeep", "TimeAwareConfig", "UAVConfig"]
+__all__ = [
+    "Algorithm",
+    "APFConfig",
+    "PlannerConfig",
+    "ShortcutKeep",
+    "TimeAwareConfig",
+    "UAVConfig",
+]
 
 
 class Algorithm(StrEnum):

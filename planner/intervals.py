@@ -124,7 +124,9 @@ def _sweep(movers, rows, cols, min_x, min_y, res, t0, edge_reach, danger, stamp,
         reach = req + max(edge_reach, danger)
         box = (min_x - reach, min_y - reach, min_x + cols * res + reach, min_y + rows * res + reach)
         for p in range(-1, offsets[k + 1] - offsets[k]):
-            ok, ta, tb, px, py, wx, wy = _piece(times, positions, offsets, velocities, k, p, t0, box)
+            ok, ta, tb, px, py, wx, wy = _piece(
+                times, positions, offsets, velocities, k, p, t0, box
+            )
             if not ok:
                 continue
             uid += 1

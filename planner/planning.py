@@ -25,6 +25,8 @@ from planner.maps import PlanningMap, build_map
 from planner.metrics import measure
 from planner.problem import PlanningProblem
 from planner.route import RawPlan
+from planner.timed import plan_timed
+from planner.tracks import Track
 from planner.types import Bounds, PlanResult
 from planner.world import ObstacleLike
 
@@ -91,6 +93,7 @@ def plan(
     config: PlannerConfig | None = None,
     apf: APFConfig | None = None,
     deadline: Deadline | None = None,
+    moving_obstacles: Sequence[Track] = (),
 ) -> PlanResult:
     """Plan a path from ``start`` to ``goal`` (metres) and measure it exactly.
 
@@ -100,6 +103,13 @@ def plan(
     vehicle. ``deadline`` (else one of ``config.deadline_s`` from now) bounds the whole call,
     checks and metrics included; past it the call raises :class:`planner.PlanningTimeoutError`,
     and once it is cancelled :class:`planner.PlanningCancelledError`.
+
+    With ``moving_obstacles`` (:class:`planner.tracks.Track`, on a clock where the UAV departs
+    at t = 0) the plan is time-aware (:mod:`planner.timed`): it keeps the separation from every
+    track at every instant, may wait (``uav.can_hover``), and its metrics carry the
+    separations; it raises :class:`planner.NoSafePlanError` where no plan keeps them. The
+    grid algorithms take it (``astar_apf`` with the potential, ``astar_smooth`` without,
+    ``astar`` without shortcuts); ``apf`` is the reactive, velocity-aware descent.
 
     >>> block = [(8, 4), (12, 4), (12, 16), (8, 16)]
     >>> result = plan([block], (2, 10), (18, 10), bounds=(0, 0, 20, 20))
@@ -124,8 +134,12 @@ def plan(
         city,
         check_endpoint(city, start, "start", uav.required_clearance_m),
         check_endpoint(city, goal, "goal", uav.required_clearance_m),
-        uav, config, deadline,
+        uav, config, deadline, tuple(moving_obstacles),
     )  # fmt: skip
+    if problem.moving_obstacles:
+        timed = plan_timed(problem.with_config(replace(config, algorithm=chosen)))
+        planning_ms = (time.perf_counter() - started) * 1e3
+        return replace(timed, metrics=replace(timed.metrics, planning_ms=planning_ms))
     raw: RawPlan = _PLANNERS[chosen](problem)
     planning_ms = (time.perf_counter() - started) * 1e3
     deadline.check("measuring")
@@ -168,6 +182,12 @@ def warm_up() -> float:
     """
     started = time.perf_counter()
     city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 12, 12), resolution=0.5)
+    crossing = (Track.constant_velocity("warm-up", 0.5, 0.0, (6.0, 0.0), (0.0, 2.0)),)
     for algorithm in Algorithm:
         plan(city, (1.5, 1.5), (10.5, 10.5), algorithm=algorithm, deadline=Deadline.never())
+        if algorithm is not Algorithm.APF:
+            plan(
+                city, (1.5, 1.5), (10.5, 10.5), algorithm=algorithm, deadline=Deadline.never(),
+                moving_obstacles=crossing,
+            )  # fmt: skip
     return (time.perf_counter() - started) * 1e3

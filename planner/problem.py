@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 from planner.config import PlannerConfig, UAVConfig
 from planner.deadline import Deadline
 from planner.maps import PlanningMap
+from planner.tracks import Track
 
 __all__ = ["PlanningProblem", "Point"]
 
@@ -18,6 +19,8 @@ class PlanningProblem:
     """What one plan needs, passed down every stage instead of long argument lists.
 
     ``start`` and ``goal`` are checked world points (metres); ``deadline`` bounds the whole call.
+    ``moving_obstacles`` are the tracks a time-aware plan keeps its separation from (the plan
+    departs at t = 0 on their clock).
     """
 
     map: PlanningMap
@@ -26,6 +29,7 @@ class PlanningProblem:
     uav: UAVConfig = UAVConfig()
     config: PlannerConfig = PlannerConfig()
     deadline: Deadline = field(default_factory=Deadline.never)
+    moving_obstacles: tuple[Track, ...] = ()
 
     @property
     def required_clearance_m(self) -> float:

@@ -27,7 +27,17 @@ from planner.config import TimeAwareConfig
 from planner.intervals import mover_bit
 from planner.movers import mover_at, segment_margin
 
-__all__ = ["BUDGET", "EXHAUSTED", "FOUND", "FREE", "NEAR", "PARAMS", "expand", "pack_params", "trace"]
+__all__ = [
+    "BUDGET",
+    "EXHAUSTED",
+    "FOUND",
+    "FREE",
+    "NEAR",
+    "PARAMS",
+    "expand",
+    "pack_params",
+    "trace",
+]
 
 _SQRT2 = math.sqrt(2.0)
 _ROW_STEP = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
@@ -42,6 +52,14 @@ _TIE = 1e-9
 _P_SPEED, _P_WAIT, _P_HOVER, _P_GAIN, _P_DANGER, _P_DECEL, _P_FLOOR = 0, 1, 2, 3, 4, 5, 6
 _P_RETRY, _P_RETRIES, _P_SX, _P_SY, _P_GX, _P_GY, _P_T0, _P_LATEST = 7, 8, 9, 10, 11, 12, 13, 14
 PARAMS = 15
+
+
+@numba.njit(inline="always")
+def _bounds(state, n_cells, t0, lower, upper):
+    """The safe interval of a state: ``[t0, inf)`` for a cell no mover comes near."""
+    if state < n_cells:
+        return t0, np.inf
+    return lower[state - n_cells], upper[state - n_cells]
 
 
 @numba.njit(inline="always")
@@ -61,8 +79,9 @@ def _clear(movers, which, ax, ay, bx, by, t_from, t_depart, tau):
             continue
         if t_from >= 0 and t_depart > t_from:
             hold, _ = segment_margin(
-                times, positions, offsets, velocities, required, k, ax, ay, t_from, ax, ay, t_depart
-            )
+                times, positions, offsets, velocities, required, k,
+                ax, ay, t_from, ax, ay, t_depart,
+            )  # fmt: skip
             if hold < 0:
                 return False
         fly, _ = segment_margin(
@@ -133,15 +152,17 @@ def _relax(node, succ, new_g, t_arr, h, g, arrive, parent, heap, key, slot, size
 
 
 @numba.njit(nogil=True, cache=True)
-def expand(free, cost, use_cost, pc, geometry, intervals, movers, ends, params, search, state, budget):  # noqa: E501
+def expand(
+    free, cost, use_cost, pc, geometry, intervals, movers, ends, params, search, state, budget
+):  # noqa: E501
     """Run up to ``budget`` expansions; ``state`` holds (heap size, expanded, status).
 
     ``free`` (uint8, padded, flat) is 0 where blocked, :data:`NEAR` where a mover has a bit in
     a mask or the cell stores intervals (only those cells' masks and intervals are read), else
-    :data:`FREE`.
-    ``geometry`` is (min_x, min_y, resolution); ``intervals`` (slot, offsets, lower, upper,
-    cells, edge movers, near movers); ``ends`` (start cells, goal cells, goal cell); ``search`` the arrays
-    (g, arrive, parent, heap, key, slot); a state's departure is its arrival less the step. States: padded cells, then ``N + q`` for
+    :data:`FREE`. ``geometry`` is (min_x, min_y, resolution); ``intervals`` (slot, offsets,
+    lower, upper, cells, edge movers, near movers); ``ends`` (start cells, goal cells, goal
+    cell); ``search`` the arrays (g, arrive, parent, heap, key, slot). A state is left one
+    step's flight before its successor's arrival. States: padded cells, then ``N + q`` for
     stored interval ``q``, then start ``N + Q`` and goal ``N + Q + 1``.
     """
     min_x, min_y, res = geometry
@@ -180,7 +201,7 @@ def expand(free, cost, use_cost, pc, geometry, intervals, movers, ends, params, 
         else:
             a = node if node < n_cells else iv_cell[node - n_cells]
             ax, ay = _centre(a, pc, min_x, min_y, res)
-            lo_i, hi_i = (t0, np.inf) if node < n_cells else (iv_lo[node - n_cells], iv_hi[node - n_cells])
+            lo_i, hi_i = _bounds(node, n_cells, t0, iv_lo, iv_hi)
         row, col = a // pc, a % pc
         count = start_cells.shape[0] if a < 0 else 8
         for k in range(count):
@@ -223,7 +244,7 @@ def expand(free, cost, use_cost, pc, geometry, intervals, movers, ends, params, 
                 first = n_cells + iv_off[iv_slot[b] - 1]
                 last = n_cells + iv_off[iv_slot[b]]
             for succ in range(first, last):
-                lo_j, hi_j = (t0, np.inf) if succ < n_cells else (iv_lo[succ - n_cells], iv_hi[succ - n_cells])
+                lo_j, hi_j = _bounds(succ, n_cells, t0, iv_lo, iv_hi)
                 if lo_j > hi_i + tau:
                     break
                 if slot[succ] == _CLOSED:
@@ -238,8 +259,8 @@ def expand(free, cost, use_cost, pc, geometry, intervals, movers, ends, params, 
                 cost_b = step
                 if near_movers[b] != 0:
                     ux, uy = (bx - ax) / tau, (by - ay) / tau
-                    repulsion = _repulsion(movers, near_movers[b], params, bx, by, ux, uy, t_dep + tau)
-                    cost_b *= 1.0 + repulsion
+                    t_b = t_dep + tau
+                    cost_b *= 1.0 + _repulsion(movers, near_movers[b], params, bx, by, ux, uy, t_b)
                 new_g = g_node + cost_b + wait_per_s * (t_dep - t_a)
                 size = _relax(node, succ, new_g, t_dep + tau, h, g, arrive, parent,
                               heap, key, slot, size)  # fmt: skip

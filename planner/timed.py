@@ -23,7 +23,7 @@ from planner.movers import MoverPack
 from planner.problem import PlanningProblem
 from planner.separation import min_separation, separations
 from planner.timed_search import TimedPath, timed_search
-from planner.timed_smoothing import drop_straight, segment_clearances, timed_shortcut
+from planner.timed_smoothing import drop_straight, timed_shortcut
 from planner.tracks import Track
 from planner.types import PlanResult, PlanStatus, Separation
 
@@ -48,14 +48,13 @@ def _uses_potential(algorithm: Algorithm) -> bool:
     return algorithm is Algorithm.ASTAR_APF
 
 
-def timed_route(
-    problem: PlanningProblem, tracks: Sequence[Track], t0_s: float = 0.0
-) -> tuple[np.ndarray, np.ndarray, int]:
+def timed_route(problem: PlanningProblem) -> tuple[np.ndarray, np.ndarray, int]:
     """The smoothed timed path (points, times) and the search's expansions.
 
     Raises :class:`NoSafePlanError` where no plan keeps the separation.
     """
     city, uav, config = problem.map, problem.uav, problem.config
+    tracks = problem.moving_obstacles
     required = uav.required_clearance_m
     potential = _uses_potential(config.algorithm) and config.potential_weight > 0
     cost = None
@@ -66,18 +65,14 @@ def timed_route(
     found: TimedPath = timed_search(
         city, problem.start, problem.goal, tracks,
         required_m=required, speed_mps=uav.speed_mps, can_hover=uav.can_hover, cost=cost,
-        config=config.time_aware, deadline=problem.deadline, t0_s=t0_s,
+        config=config.time_aware, deadline=problem.deadline,
     )  # fmt: skip
     points, times = drop_straight(found.points, found.times_s)
     if config.smoothing and config.algorithm is not Algorithm.ASTAR:
-        problem.deadline.check("timed smoothing")
-        bottleneck = float(segment_clearances(city, points).min()) if len(points) > 1 else 0.0
-        slack = config.shortcut_slack_cells * city.grid.resolution_m
-        threshold = max(required, min(bottleneck, config.apf.danger_distance_m) - slack)
         smooth_p, smooth_t = timed_shortcut(
-            city, points, times, threshold_m=threshold,
-            movers=MoverPack.of(tracks, required), speed_mps=uav.speed_mps,
-            can_hover=uav.can_hover,
+            city, points, times, floor_m=required, cap_m=config.apf.danger_distance_m,
+            keep=config.shortcut_keeps, movers=MoverPack.of(tracks, required),
+            speed_mps=uav.speed_mps, can_hover=uav.can_hover, deadline=problem.deadline,
         )  # fmt: skip
         if _keeps_separation(smooth_t, smooth_p, tracks, required):
             points, times = drop_straight(smooth_p, smooth_t)
@@ -109,19 +104,22 @@ def _keeps_separation(
     return worst.distance_m >= required_m + track.radius_m - _TOLERANCE_M
 
 
-def plan_timed(problem: PlanningProblem, tracks: Sequence[Track]) -> PlanResult:
-    """Plan from ``problem.start`` at t = 0 around ``tracks`` and measure it exactly.
+def plan_timed(problem: PlanningProblem) -> PlanResult:
+    """Plan from ``problem.start`` at t = 0 around its moving obstacles; measure it exactly.
 
     >>> from planner.maps import build_map
     >>> city = build_map([], bounds=(0, 0, 30, 10))
     >>> crossing = Track.constant_velocity("c", 1.0, 0.0, (15.5, -6.0), (0.0, 4.0))
-    >>> result = plan_timed(PlanningProblem(city, (2.5, 5.5), (27.5, 5.5)), [crossing])
+    >>> problem = PlanningProblem(city, (2.5, 5.5), (27.5, 5.5), moving_obstacles=(crossing,))
+    >>> result = plan_timed(problem)
     >>> result.metrics.min_separation_m >= 1.1 + 1.0, result.reached
     (True, True)
     """
     started = time.perf_counter()
-    points, times, expanded = timed_route(problem, tracks)
+    points, times, expanded = timed_route(problem)
+    tracks = problem.moving_obstacles
     planning_ms = (time.perf_counter() - started) * 1e3
+    problem.deadline.check("measuring")
     metrics = measure(
         problem.map.world, points, speed_mps=problem.uav.speed_mps, planning_ms=planning_ms,
         expanded_nodes=expanded,

@@ -151,8 +151,10 @@ def timed_search(
     cells = path[1:-1].copy()
     stored = cells >= inputs.free.size  # interval states: ids above the padded grid
     cells[stored] = intervals.cells[cells[stored] - inputs.free.size]
-    timed = _timed_path(path, cells, inputs.grid, start, goal, arrive[path], speed_mps)
-    return TimedPath(*timed, float(g[goal_state]), int(state[1]))
+    points, times, cells_rc = _timed_path(
+        path, cells, inputs.grid, start, goal, arrive[path], speed_mps
+    )
+    return TimedPath(points, times, cells_rc, float(g[goal_state]), int(state[1]))
 
 
 def _timed_path(path, cells, grid, start, goal, arrivals, speed_mps):

@@ -1,23 +1,26 @@
 """Shortcuts of a timed path that keep its static clearance and its separation from movers.
 
-Greedy line of sight, as :mod:`planner.smoothing` does for static paths, but a shortcut from
-point ``i`` to ``j`` is a timed segment: it is taken only if the segment keeps the clearance
-threshold (the field's guaranteed bound) and one of three timings keeps the separation from
-every mover, checked exactly (:func:`planner.movers.path_margin`): the rest of the path moved
-earlier by the time saved; or (a hovering UAV) arriving early and waiting at ``j``; or waiting
-at ``i`` and arriving at ``j``'s old time. Every accepted state of the path is valid, so the
-result is too.
+Greedy line of sight, as :mod:`planner.smoothing` does for static paths (the same rule: a
+shortcut keeps the clearance of the stretch it replaces, capped at ``cap_m`` and never below
+``floor_m``), but a shortcut from point ``i`` to ``j`` is a timed segment: it is taken only if
+it keeps that clearance (the field's guaranteed bound) and one of three timings keeps the
+separation from every mover, checked exactly (:func:`planner.movers.path_margin`): the rest of
+the path moved earlier by the time saved; or (a hovering UAV) arriving early and waiting at
+``j``; or waiting at ``i`` and arriving at ``j``'s old time. Every accepted state of the path
+is valid, so the result is too.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from planner.deadline import Deadline
 from planner.maps import PlanningMap
 from planner.movers import MoverPack, path_margin
 from planner.sampling import segment_clearance
+from planner.smoothing import segment_clearances
 
-__all__ = ["drop_straight", "segment_clearances", "timed_shortcut"]
+__all__ = ["drop_straight", "timed_shortcut"]
 
 
 def drop_straight(points: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -38,20 +41,6 @@ def drop_straight(points: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np
     straight = (np.abs(cross) <= 1e-9) & (dot > 0) & np.isclose(speeds[:-1], speeds[1:])
     keep = np.concatenate([[True], ~straight, [True]])
     return points[keep], times[keep]
-
-
-def segment_clearances(city: PlanningMap, points: np.ndarray) -> np.ndarray:
-    """The guaranteed static clearance of each segment of a polyline."""
-    grid = city.grid
-    return np.array(
-        [
-            segment_clearance(
-                city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
-                a[0], a[1], b[0], b[1], -np.inf,
-            )  # fmt: skip
-            for a, b in zip(points[:-1], points[1:], strict=True)
-        ]
-    )
 
 
 def _safe(movers: MoverPack, times: np.ndarray, points: np.ndarray) -> bool:
@@ -78,18 +67,33 @@ def timed_shortcut(
     points: np.ndarray,
     times: np.ndarray,
     *,
-    threshold_m: float,
+    floor_m: float,
+    cap_m: float,
+    keep: str,
     movers: MoverPack,
     speed_mps: float,
     can_hover: bool,
+    deadline: Deadline,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Shorten a valid timed path by shortcuts that stay valid; returns (points, times)."""
+    """Shorten a valid timed path by shortcuts that stay valid; returns (points, times).
+
+    ``keep`` is ``"stretch"`` or ``"bottleneck"`` as in :func:`planner.smoothing.shortcut`.
+    """
     grid = city.grid
     points, times = np.array(points, dtype=float), np.array(times, dtype=float)
+    if len(points) < 3:
+        return points, times
+    own = segment_clearances(city, points)
+    if keep == "bottleneck":
+        own = np.full_like(own, own.min())
+    needed = np.maximum(np.minimum(own, cap_m), floor_m)
     anchor = 0
     while anchor < len(points) - 2:
+        deadline.check("timed smoothing")
         best = None
+        threshold_m = needed[anchor]
         for j in range(anchor + 2, len(points)):
+            threshold_m = min(threshold_m, needed[j - 1])
             a, b = points[anchor], points[j]
             bound = segment_clearance(
                 city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
@@ -103,7 +107,7 @@ def timed_shortcut(
                 cand_p = np.vstack([piece_p, points[j + 1 :]])
                 checked = len(cand_t) if shift > 0 else len(piece_t)  # else the rest is as it was
                 if _safe(movers, cand_t[:checked], cand_p[:checked]):
-                    found = (cand_t, cand_p, len(piece_t))
+                    found = (cand_t, cand_p, len(piece_t), j, threshold_m)
                     break
             if found is None:
                 break
@@ -113,5 +117,8 @@ def timed_shortcut(
             continue
         points = np.vstack([points[:anchor], best[1]])
         times = np.concatenate([times[:anchor], best[0]])
-        anchor += best[2] - 1
+        piece, end, kept_m = best[2], best[3], best[4]
+        # the piece's segments keep what the stretch they replace needed
+        needed = np.concatenate([needed[:anchor], np.full(piece - 1, kept_m), needed[end:]])
+        anchor += piece - 1
     return points, times

@@ -1,0 +1,207 @@
+import math
+
+import numpy as np
+import pytest
+
+from planner import NoSafePlanError, PlannerConfig, Track, UAVConfig, build_map, plan
+from planner.astar import astar_search
+from planner.config import Algorithm, TimeAwareConfig
+from planner.deadline import Deadline
+from planner.errors import PlanningTimeoutError
+from planner.movers import MoverPack, path_margin
+from planner.problem import PlanningProblem
+from planner.separation import closest_approach
+from planner.timed import plan_timed
+from planner.timed_search import timed_search
+
+UAV = UAVConfig()
+REQUIRED = UAV.required_clearance_m
+CORRIDOR = [[(0, 0), (40, 0), (40, 2), (0, 2)], [(0, 9), (40, 9), (40, 11), (0, 11)]]
+
+
+def _search(city, start, goal, tracks, cost=None, can_hover=True):
+    return timed_search(
+        city, start, goal, tracks, required_m=REQUIRED, speed_mps=UAV.speed_mps,
+        can_hover=can_hover, cost=cost, config=TimeAwareConfig(), deadline=Deadline.never(),
+    )  # fmt: skip
+
+
+def _assert_valid(result, city, tracks, uav=UAV):
+    """Separation at every instant (exact), static clearance, legal timing and waits."""
+    times, points = result.times_s, result.waypoints
+    assert np.all(np.diff(times) >= 0)
+    steps = np.hypot(*np.diff(points, axis=0).T)
+    spans = np.diff(times)
+    moving = steps > 0
+    assert np.all(steps[moving] <= uav.speed_mps * spans[moving] + 1e-9)
+    if not uav.can_hover:
+        assert np.all(moving)
+    assert result.metrics.min_clearance_m >= uav.required_clearance_m - 1e-9
+    for track in tracks:
+        distance, _ = closest_approach(times, points, track)
+        assert distance >= uav.required_clearance_m + track.radius_m - 1e-6
+        dense = np.linspace(times[0], times[-1], 4001)
+        path = np.column_stack([np.interp(dense, times, points[:, i]) for i in range(2)])
+        sampled = np.hypot(*(path - track.position_at(dense)).T).min()
+        assert sampled >= distance - 1e-9
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("weighted", [False, True])
+def test_without_movers_it_is_the_static_astar(seed, weighted):
+    rng = np.random.default_rng(seed)
+    blocks = []
+    for _ in range(8):
+        x, y = rng.uniform(2, 26, 2)
+        w, h = rng.uniform(1, 5, 2)
+        blocks.append([(x, y), (x + w, y), (x + w, y + h), (x, y + h)])
+    city = build_map(blocks, bounds=(0, 0, 30, 30), resolution=0.5)
+    free = city.free_mask(REQUIRED)
+    cells = np.argwhere(free)
+    a, b = cells[rng.choice(len(cells), 2, replace=False)]
+    start, goal = city.grid.centers_of(np.array([a, b]))
+    cost = city.cost_multiplier(6.0, REQUIRED, 20.0) if weighted else None
+    static = astar_search(free, tuple(a), tuple(b), cost_multiplier=cost)
+    timed = _search(city, tuple(start), tuple(goal), [], cost=cost)
+    assert timed.cells.tolist() == static.cells.tolist()
+    assert timed.cost == static.cost
+    length = np.hypot(*np.diff(timed.points, axis=0).T).sum()
+    assert timed.times_s[-1] == pytest.approx(length / UAV.speed_mps)
+
+
+def test_head_on_in_a_corridor_steps_aside_and_waits():
+    city = build_map(CORRIDOR, bounds=(0, 0, 40, 11), resolution=0.5)
+    oncoming = Track.constant_velocity("h", 0.5, 0.0, (38.0, 5.5), (-2.0, 0.0))
+    problem = PlanningProblem(city, (2.0, 5.5), (38.0, 5.5), moving_obstacles=(oncoming,))
+    result = plan_timed(problem)
+    _assert_valid(result, city, [oncoming])
+    assert result.reached
+    assert result.metrics.wait_s > 0
+    assert result.metrics.separations[0].obstacle_id == "h"
+    assert result.metrics.min_separation_m == result.metrics.separations[0].distance_m
+    assert result.metrics.arrival_s == result.times_s[-1]
+    # ignoring it would have hit it head-on
+    static = plan(city, (2.0, 5.5), (38.0, 5.5))
+    assert closest_approach(static.times_s, static.waypoints, oncoming)[0] < 0.5
+
+
+def test_a_crossing_mover_in_a_narrow_gap_is_waited_for():
+    # a wall at x in [19, 22] with a 4 m gap; a mover sits in the gap until t = 6, then leaves
+    walls = [[(19, 0), (22, 0), (22, 7.5), (19, 7.5)], [(19, 11.5), (22, 11.5), (22, 20), (19, 20)]]
+    city = build_map(walls, bounds=(0, 0, 40, 20), resolution=0.5)
+    blocker = Track.from_samples("b", 1.0, [(6.0, (20.5, 9.5)), (8.0, (20.5, -10.0))])
+    result = plan(city, (2.0, 9.5), (38.0, 9.5), moving_obstacles=[blocker])
+    _assert_valid(result, city, [blocker])
+    assert result.metrics.wait_s > 0
+    assert result.metrics.arrival_s > 36.0 / UAV.speed_mps + 1.0
+
+
+def test_without_hovering_there_are_no_waits():
+    city = build_map([], bounds=(0, 0, 40, 20), resolution=0.5)
+    crossing = Track.constant_velocity("c", 1.0, 0.0, (20.0, -5.0), (0.0, 2.0))
+    uav = UAVConfig(can_hover=False)
+    result = plan(city, (2.0, 10.0), (38.0, 10.0), uav=uav, moving_obstacles=[crossing])
+    _assert_valid(result, city, [crossing], uav)
+    assert result.metrics.wait_s == 0
+
+
+def test_a_mover_parked_on_the_goal_is_no_safe_plan():
+    city = build_map([], bounds=(0, 0, 30, 10), resolution=1.0)
+    samples = [(0.0, (25.5, 5.5)), (10.0, (27.5, 5.5)), (11.0, (27.5, 5.5))]  # then holds
+    parked = Track.from_samples("parked", 1.0, samples)
+    with pytest.raises(NoSafePlanError) as caught:
+        plan(city, (2.5, 5.5), (27.5, 5.5), moving_obstacles=[parked])
+    assert caught.value.obstacle_id == "parked"
+    assert caught.value.time_s is not None
+    assert caught.value.code == "no_safe_plan"
+
+
+def test_deadline_stops_the_time_aware_search():
+    city = build_map([], bounds=(0, 0, 30, 10), resolution=1.0)
+    mover = Track.constant_velocity("m", 1.0, 0.0, (15.0, 0.0), (0.0, 1.0))
+    with pytest.raises(PlanningTimeoutError):
+        plan(city, (2.5, 5.5), (27.5, 5.5), moving_obstacles=[mover], deadline=Deadline.after(0))
+
+
+def test_deterministic():
+    city = build_map(CORRIDOR, bounds=(0, 0, 40, 11), resolution=0.5)
+    tracks = [
+        Track.constant_velocity("a", 0.5, 0.0, (38.0, 5.5), (-2.0, 0.0)),
+        Track.constant_velocity("b", 0.5, 3.0, (10.0, 3.5), (1.0, 0.5)),
+    ]
+    first = plan(city, (2.0, 5.5), (38.0, 5.5), moving_obstacles=tracks)
+    second = plan(city, (2.0, 5.5), (38.0, 5.5), moving_obstacles=tracks)
+    assert first.waypoints.tolist() == second.waypoints.tolist()
+    assert first.times_s.tolist() == second.times_s.tolist()
+
+
+@pytest.mark.parametrize(
+    "algorithm", [Algorithm.ASTAR_APF, Algorithm.ASTAR_SMOOTH, Algorithm.ASTAR]
+)
+@pytest.mark.parametrize("seed", range(8))
+def test_random_movers_keep_separation(seed, algorithm):
+    rng = np.random.default_rng(100 + seed)
+    blocks = [[(12, 4), (16, 4), (16, 10), (12, 10)], [(24, 12), (28, 12), (28, 18), (24, 18)]]
+    city = build_map(blocks, bounds=(0, 0, 40, 22), resolution=0.5)
+    tracks = []
+    for k in range(int(rng.integers(1, 8))):
+        start = rng.uniform((0, 0), (40, 22))
+        velocity = rng.uniform(-6, 6, 2)
+        if k % 3 == 0:
+            turn = start + velocity * 3.0
+            samples = [(0.0, start), (3.0, turn), (6.0, turn + rng.uniform(-15, 15, 2))]
+            tracks.append(Track.from_samples(f"t{k}", 0.5, samples))
+        else:
+            tracks.append(Track.constant_velocity(f"c{k}", 0.5, 0.0, start, velocity))
+    config = PlannerConfig(algorithm=algorithm)
+    try:
+        result = plan(city, (2.0, 11.0), (38.0, 11.0), config=config, moving_obstacles=tracks)
+    except NoSafePlanError:
+        return
+    _assert_valid(result, city, tracks)
+
+
+def test_kernel_margin_matches_the_closed_form():
+    rng = np.random.default_rng(3)
+    for _ in range(100):
+        times = np.cumsum(rng.uniform(0.0, 2.0, 5))
+        points = rng.uniform(-10, 10, (5, 2))
+        samples = [
+            (float(t), p)
+            for t, p in zip(
+                np.cumsum(rng.uniform(0.1, 3.0, 3)) - 1.0, rng.uniform(-10, 10, (3, 2)), strict=True
+            )
+        ]
+        track = Track.from_samples("r", 0.7, samples)
+        pack = MoverPack.of([track], 1.1)
+        margin, k, _ = path_margin(*pack.arrays(), times, points, 0, len(times) - 1)
+        distance, _ = closest_approach(times, points, track)
+        assert k == 0
+        assert margin == pytest.approx(distance - 1.8, abs=1e-9)
+
+
+def test_metrics_defaults_without_movers():
+    city = build_map([], bounds=(0, 0, 10, 10))
+    result = plan(city, (1.5, 1.5), (8.5, 8.5))
+    assert result.metrics.min_separation_m == math.inf
+    assert result.metrics.separations == ()
+    assert result.metrics.wait_s == 0
+    assert result.metrics.arrival_s == pytest.approx(result.times_s[-1])
+
+
+def test_safe_intervals_are_exact_on_a_tiny_grid():
+    from planner.grid import Grid
+    from planner.intervals import safe_intervals
+    from planner.types import Bounds
+
+    grid = Grid.over(Bounds(0, 0, 3, 1), 1.0)
+    # along y = 0.5 at 1 m/s from x = -5: centre (1.5, 0.5) is within 1.6 m for |x - 1.5| < 1.6
+    mover = Track.constant_velocity("m", 0.5, 0.0, (-5.0, 0.5), (1.0, 0.0))
+    free = np.ones(3 * 5, dtype=np.uint8)
+    found = safe_intervals(MoverPack.of([mover], REQUIRED), grid, 0.0, 0.0, free)
+    cell = 1 * 5 + 2  # padded (1, 2): the middle cell
+    slot = found.slot[cell]
+    lo, hi = found.offsets[slot - 1], found.offsets[slot]
+    assert found.lower[lo:hi].tolist() == pytest.approx([0.0, 6.5 + 1.6], abs=1e-5)
+    assert found.upper[lo:hi].tolist() == pytest.approx([6.5 - 1.6, math.inf], abs=1e-5)
+    assert free.reshape(3, 5)[1, 1:4].tolist() == [2, 2, 2]
