@@ -59,9 +59,7 @@ def timed_route(problem: PlanningProblem) -> tuple[np.ndarray, np.ndarray, int]:
     potential = _uses_potential(config.algorithm) and config.potential_weight > 0
     cost = None
     if potential:
-        cost = city.cost_multiplier(
-            config.apf.danger_distance_m, max(required, 0.1), config.potential_weight
-        )
+        cost = (config.apf.danger_distance_m, max(required, 0.1), config.potential_weight)
     found: TimedPath = timed_search(
         city, problem.start, problem.goal, tracks,
         required_m=required, speed_mps=uav.speed_mps, can_hover=uav.can_hover, cost=cost,

@@ -57,16 +57,14 @@ class SearchInputs:
     grid: Grid
 
     @classmethod
-    def of(cls, city: PlanningMap, required_m: float, cost: np.ndarray | None) -> SearchInputs:
-        """Pad the map's free mask (and the cost) with a blocked border as the A* kernel does."""
-        free = city.free_mask(required_m)
-        padded = np.zeros((free.shape[0] + 2, free.shape[1] + 2), dtype=np.uint8)
-        padded[1:-1, 1:-1] = free  # FREE where free
-        weights = np.ones(1, dtype=np.float32)
-        if cost is not None:
-            weights = np.ones(padded.shape, dtype=np.float32)
-            weights[1:-1, 1:-1] = cost
-        return cls(padded.ravel(), weights.ravel(), cost is not None, city.grid)
+    def of(
+        cls, city: PlanningMap, required_m: float, cost: tuple[float, float, float] | None,
+        *, writable: bool,
+    ) -> SearchInputs:  # fmt: skip
+        """The map's cached padded A* grid; its free mask as uint8, copied if ``writable``."""
+        grid = city.search_grid(required_m, cost)
+        free = grid.free.view(np.uint8)  # FREE (1) where free
+        return cls(free.copy() if writable else free, grid.cost, grid.use_cost, city.grid)
 
     def cell_id(self, point: Point) -> int:
         """The padded flat index of the cell that holds a world point."""
@@ -102,16 +100,18 @@ def timed_search(
     required_m: float,
     speed_mps: float,
     can_hover: bool,
-    cost: np.ndarray | None,
+    cost: tuple[float, float, float] | None,
     config: TimeAwareConfig,
     deadline: Deadline,
     t0_s: float = 0.0,
 ) -> TimedPath:
     """The cheapest timed path from ``start`` at ``t0_s`` to ``goal`` that keeps separation.
 
+    ``cost`` is the potential ``(danger, floor, weight)`` of the A* cost, or ``None``.
+
     Raises :class:`NoSafePlanError` where none exists within ``config.horizon_s``.
     """
-    inputs = SearchInputs.of(city, required_m, cost)
+    inputs = SearchInputs.of(city, required_m, cost, writable=bool(tracks))
     movers = MoverPack.of(tracks, required_m)
     intervals = safe_intervals(movers, city.grid, t0_s, config.danger_distance_m, inputs.free)
     deadline.check("time-aware search")

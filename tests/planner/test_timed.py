@@ -60,8 +60,9 @@ def test_without_movers_it_is_the_static_astar(seed, weighted):
     cells = np.argwhere(free)
     a, b = cells[rng.choice(len(cells), 2, replace=False)]
     start, goal = city.grid.centers_of(np.array([a, b]))
-    cost = city.cost_multiplier(6.0, REQUIRED, 20.0) if weighted else None
-    static = astar_search(free, tuple(a), tuple(b), cost_multiplier=cost)
+    cost = (6.0, REQUIRED, 20.0) if weighted else None
+    multiplier = city.cost_multiplier(*cost) if cost else None
+    static = astar_search(free, tuple(a), tuple(b), cost_multiplier=multiplier)
     timed = _search(city, tuple(start), tuple(goal), [], cost=cost)
     assert timed.cells.tolist() == static.cells.tolist()
     assert timed.cost == static.cost
