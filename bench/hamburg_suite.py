@@ -19,8 +19,11 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import multiprocessing
 from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -202,6 +205,7 @@ class HamburgResults:
     bottleneck_rows: list[BottleneckRow]
     crosscheck: CrossCheckRow | None
     pairs_per_sampling: int
+    gap_pairs: int
     median_straight_m: dict[str, float]
     region_cells: tuple[int, int]
 
@@ -305,24 +309,57 @@ class _Footprints:
         )  # fmt: skip
 
 
+def _shortest_lengths(
+    footprints: Footprints, outcomes: Sequence[PairOutcome], tolerance_m: float
+) -> list[float]:
+    """The shortest length at each outcome's own minimum clearance (one process's share)."""
+    index = _Footprints(footprints)
+    lengths = []
+    for outcome in outcomes:
+        obstacles = index.inflated_near(outcome, tolerance_m, quad_segs=16)
+        found = shortest_path(
+            obstacles, outcome.start, outcome.goal, upper_bound_m=outcome.length_m
+        )
+        lengths.append(found.length_m)
+    return lengths
+
+
 def measure_gaps(
     footprints: Footprints,
     outcomes: Sequence[PairOutcome],
     *,
     tolerance_m: float = 0.02,
     algorithms: Sequence[str] = GAP_ALGORITHMS,
+    pairs: int | None = None,
+    workers: int = 1,
 ) -> list[PairOutcome]:
-    """Fill ``shortest_m`` (the shortest length at its clearance) for reached ``algorithms``."""
-    index = _Footprints(footprints)
-    measured = []
-    for outcome in outcomes:
-        if outcome.reached and outcome.min_clearance_m > 0 and outcome.algorithm in algorithms:
-            obstacles = index.inflated_near(outcome, tolerance_m, quad_segs=16)
-            found = shortest_path(
-                obstacles, outcome.start, outcome.goal, upper_bound_m=outcome.length_m
+    """Fill ``shortest_m`` (the shortest length at its clearance) for reached ``algorithms``.
+
+    Only the first ``pairs`` pairs of each sampling are measured when it is given; ``workers``
+    processes share the work (the references are independent, and no timing is taken here).
+    """
+    wanted = [
+        i
+        for i, o in enumerate(outcomes)
+        if o.reached and o.min_clearance_m > 0 and o.algorithm in algorithms
+        and (pairs is None or o.pair < pairs)
+    ]  # fmt: skip
+    chosen = [outcomes[i] for i in wanted]
+    if workers > 1 and len(chosen) > 1:
+        shares = [chosen[k::workers] for k in range(workers)]
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(workers, mp_context=context) as pool:
+            done = list(
+                pool.map(partial(_shortest_lengths, footprints, tolerance_m=tolerance_m), shares)
             )
-            outcome = replace(outcome, shortest_m=found.length_m)
-        measured.append(outcome)
+        lengths = [0.0] * len(chosen)
+        for k, share in enumerate(done):
+            lengths[k::workers] = share
+    else:
+        lengths = _shortest_lengths(footprints, chosen, tolerance_m)
+    measured = list(outcomes)
+    for i, length in zip(wanted, lengths, strict=True):
+        measured[i] = replace(outcomes[i], shortest_m=length)
     return measured
 
 
@@ -521,7 +558,8 @@ def run(
     root: Path,
     *,
     quick: bool = False,
-    pairs: int = 100,
+    pairs: int = 50,
+    gap_pairs: int | None = 20,
     datasets: Sequence[str] = tuple(HAMBURG_DATASETS),
     log: Log = lambda message: None,
 ) -> list[HamburgResults]:
@@ -532,7 +570,7 @@ def run(
     if quick:
         datasets = [d for d in datasets if d in ("hamburg_1km2", "hamburg_stellingen")]
     return [
-        run_dataset(root, dataset=name, quick=quick, pairs=pairs, log=log,
+        run_dataset(root, dataset=name, quick=quick, pairs=pairs, gap_pairs=gap_pairs, log=log,
                     crosscheck_paths=10 if index == 0 else 0)
         for index, name in enumerate(datasets)
     ]  # fmt: skip
@@ -547,6 +585,8 @@ def run_dataset(
     builds: int = 5,
     crosscheck_paths: int = 10,
     dataset: str = "hamburg_1km2",
+    gap_pairs: int | None = 20,
+    gap_workers: int = 2,
     log: Log = lambda message: None,
 ) -> HamburgResults:
     """The suite on one map; ``quick`` plans 4 pairs per sampling and checks at most 1 path."""
@@ -567,7 +607,7 @@ def run_dataset(
     for name, chosen in samplings.items():
         outcomes += plan_pairs(city, chosen, name, uav=uav)
         log(f"hamburg {dataset} {name}: {len(chosen)} pairs planned")
-    outcomes = measure_gaps(footprints, outcomes)
+    outcomes = measure_gaps(footprints, outcomes, pairs=gap_pairs, workers=gap_workers)
     log(f"hamburg {dataset}: gaps measured")
     reached = [o for o in outcomes if o.reached and o.algorithm == Algorithm.ASTAR_APF.value]
     can_check = importlib.util.find_spec("extremitypathfinder") is not None
@@ -591,6 +631,7 @@ def run_dataset(
         bottleneck_rows=bottlenecks(city, outcomes, required),
         crosscheck=check,
         pairs_per_sampling=pairs,
+        gap_pairs=pairs if gap_pairs is None else min(pairs, gap_pairs),
         median_straight_m=straight,
         region_cells=(_largest_region(city, required, 4), _largest_region(city, required, 8)),
     )

@@ -146,6 +146,8 @@ def _gap_note(results: Sequence[HamburgResults]) -> list[str]:
         "within the map bounds). It is solved exactly by `bench/visibility.py`: A* over the",
         "visibility graph of the buffers' convex corners, edges built lazily along bitangent lines",
         "only, and only corners inside the ellipse of paths no longer than the planner's own path.",
+        "The gap is the costly measure, so it is taken for astar_apf and astar_smooth only, on",
+        f"the first {results[0].gap_pairs} pairs of each sampling and map.",
         "The buffers are taken at c - 0.02 m - 1 mm, 16 segments per quarter circle, simplified",
         "with a 0.02 m tolerance, so they lie inside the true c-buffer: the reference is never",
         "longer than the true one and the gap is never understated. Gap = length / reference - 1.",
