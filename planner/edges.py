@@ -1,6 +1,6 @@
 """Exact distances from many points to polygon boundaries, over edges bucketed on a coarse grid.
 
-Every ring edge of every obstacle is registered in the square buckets its bounding box touches.
+Every ring edge of every obstacle is registered in the square buckets it passes through.
 A query searches rings of buckets around the point's bucket, outwards, and stops once no bucket
 left can hold an edge closer than the best found: the answer is the exact point-to-segment
 distance, as shapely's, at a small part of its cost for thousands of points.
@@ -16,6 +16,8 @@ import numba
 import numpy as np
 import shapely
 
+from planner.grid import Grid
+from planner.raster import Edges, index_edges
 from planner.types import Bounds
 
 __all__ = ["EdgeIndex"]
@@ -118,19 +120,13 @@ class EdgeIndex:
         cols = max(1, math.ceil(bounds.width_m / bucket_m))
         rows = max(1, math.ceil(bounds.height_m / bucket_m))
         origin = np.array([bounds.min_x, bounds.min_y])
-        low = np.minimum(edges[:, :2], edges[:, 2:])
-        high = np.maximum(edges[:, :2], edges[:, 2:])
-        c0, r0 = _bucket_of(low, origin, bucket_m, rows, cols)
-        c1, r1 = _bucket_of(high, origin, bucket_m, rows, cols)
-        counts = (c1 - c0 + 1) * (r1 - r0 + 1)
-        owner = np.repeat(np.arange(len(edges)), counts)
-        offset = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-        width = np.repeat(c1 - c0 + 1, counts)
-        buckets = (np.repeat(r0, counts) + offset // width) * cols + np.repeat(c0, counts)
-        buckets += offset % width
-        order = np.argsort(buckets, kind="stable")
-        starts = np.searchsorted(buckets[order], np.arange(rows * cols + 1))
-        return cls(edges, starts, owner[order], origin, float(bucket_m), rows, cols)
+        buckets = Grid(bounds.min_x, bounds.min_y, float(bucket_m), rows, cols)
+        in_cells = (edges - np.tile(origin, 2)) / bucket_m  # the buckets an edge crosses only
+        sign = np.ones(len(edges), dtype=np.int8)
+        starts, members = index_edges(
+            buckets, Edges(in_cells[:, 0], in_cells[:, 1], in_cells[:, 2], in_cells[:, 3], sign)
+        )
+        return cls(edges, starts, members, origin, float(bucket_m), rows, cols)
 
     @property
     def nbytes(self) -> int:
@@ -186,11 +182,3 @@ def _ring_edges(geometries: Sequence[shapely.Geometry]) -> np.ndarray:
     coords, ring_of = shapely.get_coordinates(rings, return_index=True)
     same_ring = ring_of[:-1] == ring_of[1:]
     return np.hstack([coords[:-1][same_ring], coords[1:][same_ring]])
-
-
-def _bucket_of(
-    xy: np.ndarray, origin: np.ndarray, bucket_m: float, rows: int, cols: int
-) -> tuple[np.ndarray, np.ndarray]:
-    cols_of = np.clip(np.floor((xy[:, 0] - origin[0]) / bucket_m), 0, cols - 1).astype(np.int64)
-    rows_of = np.clip(np.floor((xy[:, 1] - origin[1]) / bucket_m), 0, rows - 1).astype(np.int64)
-    return cols_of, rows_of

@@ -4,7 +4,8 @@
 
     PlanningError
     ├── InvalidMapError          bounds, resolution or a polygon that cannot be repaired
-    │   └── MapTooLargeError     the grid would exceed the allowed number of cells
+    │   ├── MapTooLargeError     the grid would exceed the allowed number of cells
+    │   └── MapTooComplexError   the polygons' edges would cross too many cells to rasterise
     ├── InvalidPointError        a start or goal that cannot be flown from or to
     │   ├── PointOutOfBoundsError
     │   ├── PointInObstacleError
@@ -26,6 +27,7 @@ __all__ = [
     "InvalidMapError",
     "InvalidPointError",
     "InvalidTrackError",
+    "MapTooComplexError",
     "MapTooLargeError",
     "NoSafePlanError",
     "PlanningCancelledError",
@@ -65,6 +67,20 @@ class MapTooLargeError(InvalidMapError):
         super().__init__(f"the map needs {cells} grid cells, more than the limit of {max_cells}")
         self.cells = cells
         self.max_cells = max_cells
+
+
+class MapTooComplexError(InvalidMapError):
+    """The obstacles' edges (cut to the map) would cross more grid cells than allowed."""
+
+    code = "map_too_complex"
+
+    def __init__(self, edge_cells: int, max_edge_cells: int) -> None:
+        super().__init__(
+            f"the obstacles' edges cross {edge_cells} grid cells, more than the limit of "
+            f"{max_edge_cells}: simplify the polygons or use a coarser resolution"
+        )
+        self.edge_cells = edge_cells
+        self.max_edge_cells = max_edge_cells
 
 
 class InvalidPointError(PlanningError):

@@ -1,4 +1,4 @@
-"""The grid: world <-> cell conversion and conservative rasterisation of polygons."""
+"""The grid: world <-> cell conversion (rasterising polygons onto it is :mod:`planner.raster`)."""
 
 from __future__ import annotations
 
@@ -7,12 +7,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import shapely
 
 from planner.errors import InvalidMapError, MapTooLargeError
 from planner.types import Bounds
 
-__all__ = ["Grid", "boundary_samples", "rasterise"]
+__all__ = ["Bounds", "Grid"]
 
 
 @dataclass(frozen=True)
@@ -49,6 +48,18 @@ class Grid:
             raise MapTooLargeError(rows * cols, max_cells)
         return cls(bounds.min_x, bounds.min_y, float(resolution_m), rows, cols)
 
+    def padded(self, cells: int) -> Grid:
+        """The same grid grown by ``cells`` on every side (cell (cells, cells) is our (0, 0)).
+
+        >>> Grid.over(Bounds(0, 0, 10, 4), resolution_m=1.0).padded(2).shape
+        (8, 14)
+        """
+        res = self.resolution_m
+        return Grid(
+            self.min_x - cells * res, self.min_y - cells * res, res,
+            self.rows + 2 * cells, self.cols + 2 * cells,
+        )  # fmt: skip
+
     @property
     def shape(self) -> tuple[int, int]:
         """``(rows, cols)``."""
@@ -83,57 +94,3 @@ class Grid:
         row0 = max(0, math.floor((min_y - margin_m - self.min_y) / res - 0.5))
         row1 = min(self.rows, math.ceil((max_y + margin_m - self.min_y) / res + 0.5))
         return slice(row0, max(row0, row1)), slice(col0, max(col0, col1))
-
-
-def boundary_samples(geometries: Sequence[shapely.Geometry], spacing_m: float) -> np.ndarray:
-    """Points (N x 2) along every polygon ring, consecutive ones at most ``spacing_m`` apart.
-
-    Every point of a boundary lies within ``spacing_m / 2`` of a sample.
-
-    >>> boundary_samples([shapely.box(0, 0, 1, 1)], 0.5).shape
-    (9, 2)
-    """
-    if not geometries:
-        return np.zeros((0, 2))
-    rings = shapely.segmentize(shapely.boundary(np.asarray(geometries, dtype=object)), spacing_m)
-    return shapely.get_coordinates(rings)
-
-
-def rasterise(
-    grid: Grid, geometries: Sequence[shapely.Geometry], boundary: np.ndarray
-) -> np.ndarray:
-    """Boolean (rows x cols) mask of the cells that a polygon touches, conservatively.
-
-    A cell is blocked when its centre lies inside a polygon (vectorised ``contains_xy`` over
-    each polygon's bounding window) or a boundary sample lies in it. A cell that holds part of
-    a polygon but neither is only clipped at a corner, within half a sample spacing of a
-    blocked cell.
-
-    >>> grid = Grid.over(Bounds(0, 0, 6, 4), resolution_m=1.0)
-    >>> box = shapely.box(2.0, 1.0, 3.0, 2.2)
-    >>> rasterise(grid, [box], boundary_samples([box], 0.25)).astype(int)
-    array([[0, 0, 0, 0, 0, 0],
-           [0, 0, 1, 1, 0, 0],
-           [0, 0, 1, 1, 0, 0],
-           [0, 0, 0, 0, 0, 0]])
-    """
-    blocked = np.zeros(grid.shape, dtype=bool)
-    for geometry in geometries:
-        rows, cols = grid.window(geometry.bounds, 0.0)
-        if rows.start == rows.stop or cols.start == cols.stop:
-            continue
-        xs = grid.min_x + (np.arange(cols.start, cols.stop) + 0.5) * grid.resolution_m
-        ys = grid.min_y + (np.arange(rows.start, rows.stop) + 0.5) * grid.resolution_m
-        mesh_x, mesh_y = np.meshgrid(xs, ys)
-        shapely.prepare(geometry)
-        blocked[rows, cols] |= shapely.contains_xy(geometry, mesh_x, mesh_y)
-    sample_cols = np.floor((boundary[:, 0] - grid.min_x) / grid.resolution_m).astype(np.int64)
-    sample_rows = np.floor((boundary[:, 1] - grid.min_y) / grid.resolution_m).astype(np.int64)
-    inside = (
-        (sample_rows >= 0)
-        & (sample_rows < grid.rows)
-        & (sample_cols >= 0)
-        & (sample_cols < grid.cols)
-    )
-    blocked[sample_rows[inside], sample_cols[inside]] = True
-    return blocked

@@ -12,15 +12,19 @@ from typing import Any
 import numpy as np
 
 from planner.astar import SearchGrid
+from planner.config import APFConfig
+from planner.deadline import Deadline
+from planner.errors import MapTooComplexError
 from planner.fields import clearance_field, step_cost_multiplier
-from planner.grid import Grid, boundary_samples, rasterise
+from planner.grid import Grid
+from planner.raster import edge_work, polygon_edges, rasterise_edges
 from planner.types import Bounds
 from planner.world import ObstacleLike, World, as_bounds
 
 __all__ = ["PlanningMap", "build_map"]
 
 _MAX_CACHED_FIELDS = 8
-_BOUNDARY_SPACING = 0.2  # boundary samples per cell size: refines the field to 0.1 cells
+DEFAULT_MARGIN_M = APFConfig().danger_distance_m
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,22 +105,56 @@ def build_map(
     bounds: Bounds | Sequence[float],
     resolution: float = 1.0,
     max_cells: int | None = None,
+    max_edge_cells: int | None = None,
+    margin_m: float = DEFAULT_MARGIN_M,
+    deadline: Deadline | None = None,
 ) -> PlanningMap:
-    """Validate the obstacles, rasterise them and compute the clearance field.
+    """Validate the obstacles, cut them to the map, rasterise them and compute the clearance field.
+
+    Obstacles are cut to the bounds widened by ``margin_m`` (the danger distance by default)
+    before anything else, so the work never follows a polygon beyond the map: it is about the
+    grid's cells plus the cells the cut edges cross. ``max_cells`` bounds the grid and
+    ``max_edge_cells`` those crossings (:class:`MapTooComplexError`), both checked before the
+    work they bound; ``deadline`` is checked between the stages.
 
     >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
     >>> city.grid.shape
     (10, 10)
     >>> bool(city.free_mask(1.1)[0, 0]), bool(city.free_mask(1.1)[5, 5])
     (True, False)
+    >>> huge = [[(-1e7, -1e7), (1e7, -1e7), (0, 1e7)]]  # cut to the map, not rasterised whole
+    >>> bool(build_map(huge, bounds=(0, 0, 100, 100)).clearance_m.max() < 0)
+    True
     """
     started = time.perf_counter()
+    deadline = deadline or Deadline.never()
     checked_bounds = as_bounds(bounds)
     grid = Grid.over(checked_bounds, resolution, max_cells)  # before any work on the polygons
-    world = World.create(obstacles, checked_bounds)
+    deadline.check("map build")
+    pad = math.ceil(max(margin_m, 0.0) / grid.resolution_m)
+    world = World.create(obstacles, checked_bounds, clip_margin_m=pad * grid.resolution_m)
+    deadline.check("map build")
+    padded = grid.padded(pad)
     geometries = [o.geometry for o in world.obstacles]
-    spacing = _BOUNDARY_SPACING * grid.resolution_m
-    boundary = boundary_samples(geometries, spacing)
-    blocked = rasterise(grid, geometries, boundary)
-    clearance = clearance_field(blocked, grid, boundary, spacing)
+    edges = polygon_edges(padded, geometries)
+    work = edge_work(padded, edges)
+    if max_edge_cells is not None and work > max_edge_cells:
+        raise MapTooComplexError(work, max_edge_cells)
+    raster = rasterise_edges(padded, edges)
+    deadline.check("map build")
+    field = clearance_field(raster, padded)[pad : pad + grid.rows, pad : pad + grid.cols]
+    if world.clipped:  # what was cut away lies beyond the clip box
+        field = np.minimum(field, _distance_to_outside(grid, world.clip_box))
+    deadline.check("map build")
+    clearance = np.ascontiguousarray(field, dtype=np.float32)
     return PlanningMap(world, grid, clearance, (time.perf_counter() - started) * 1e3)
+
+
+def _distance_to_outside(grid: Grid, box: Bounds) -> np.ndarray:
+    """Distance (m, float32) from each cell centre to the nearest point outside ``box``."""
+    res = grid.resolution_m
+    ys = grid.min_y + (np.arange(grid.rows) + 0.5) * res
+    xs = grid.min_x + (np.arange(grid.cols) + 0.5) * res
+    along_y = np.minimum(ys - box.min_y, box.max_y - ys).astype(np.float32)
+    along_x = np.minimum(xs - box.min_x, box.max_x - xs).astype(np.float32)
+    return np.maximum(np.minimum.outer(along_y, along_x), 0.0)

@@ -13,7 +13,7 @@ from planner.edges import EdgeIndex
 from planner.errors import InvalidMapError
 from planner.types import Bounds, Obstacle, ObstacleKind
 
-__all__ = ["World", "as_bounds", "as_obstacles"]
+__all__ = ["World", "as_bounds", "as_obstacles", "clip_obstacles"]
 
 ObstacleLike: TypeAlias = Obstacle | shapely.Geometry | Sequence[Sequence[float]]
 
@@ -41,8 +41,26 @@ def as_bounds(bounds: Bounds | Sequence[float]) -> Bounds:
     return Bounds(min_x, min_y, max_x, max_y)
 
 
+def _check_holes(geometry: shapely.Geometry, obstacle_id: str) -> None:
+    """Refuse a polygon whose hole lies (partly) outside its exterior: it is no courtyard."""
+    for part in shapely.get_parts(geometry):
+        if not isinstance(part, shapely.Polygon) or not part.interiors:
+            continue
+        shell = shapely.Polygon(part.exterior)
+        for index, ring in enumerate(part.interiors):
+            if not shell.covers(shapely.Polygon(ring)):
+                raise InvalidMapError(
+                    f"obstacle {obstacle_id!r}: hole {index} lies outside its polygon "
+                    "(a hole must be inside the exterior ring)",
+                    obstacle_id=obstacle_id,
+                )
+
+
 def _repaired(geometry: shapely.Geometry, obstacle_id: str) -> shapely.Geometry:
-    """Return the polygonal part of a geometry, repaired with ``make_valid`` if needed."""
+    """Return the polygonal part of a geometry, repaired with ``make_valid`` if needed.
+
+    A hole outside its exterior is refused rather than repaired into an obstacle of its own.
+    """
     if geometry.is_empty:
         raise InvalidMapError(f"obstacle {obstacle_id!r} is empty", obstacle_id=obstacle_id)
     coords = shapely.get_coordinates(geometry)
@@ -52,6 +70,7 @@ def _repaired(geometry: shapely.Geometry, obstacle_id: str) -> shapely.Geometry:
             obstacle_id=obstacle_id,
         )
     if not geometry.is_valid:
+        _check_holes(geometry, obstacle_id)
         try:
             geometry = shapely.make_valid(geometry)
         except shapely.errors.GEOSException as error:
@@ -110,26 +129,78 @@ def as_obstacles(items: Iterable[ObstacleLike]) -> tuple[Obstacle, ...]:
     return tuple(_as_obstacle(item, index) for index, item in enumerate(items))
 
 
+def clip_obstacles(obstacles: Sequence[Obstacle], box: Bounds) -> tuple[tuple[Obstacle, ...], bool]:
+    """The obstacles cut to ``box`` (those wholly outside dropped); the flag says if any was cut.
+
+    >>> far = Obstacle("wall", shapely.box(-1e6, 2, 1e6, 3))
+    >>> clipped, cut = clip_obstacles([far], Bounds(0, 0, 10, 10))
+    >>> clipped[0].geometry.bounds, cut
+    ((0.0, 2.0, 10.0, 3.0), True)
+    """
+    if not obstacles:
+        return (), False
+    geometries = np.asarray([o.geometry for o in obstacles], dtype=object)
+    extents = shapely.bounds(geometries)
+    inside = (
+        (extents[:, 0] >= box.min_x)
+        & (extents[:, 1] >= box.min_y)
+        & (extents[:, 2] <= box.max_x)
+        & (extents[:, 3] <= box.max_y)
+    )
+    if inside.all():
+        return tuple(obstacles), False
+    window = shapely.box(box.min_x, box.min_y, box.max_x, box.max_y)
+    cut = geometries.copy()
+    cut[~inside] = shapely.intersection(geometries[~inside], window)
+    kept = []
+    for obstacle, geometry in zip(obstacles, cut, strict=True):
+        polygonal = [
+            part
+            for part in shapely.get_parts(geometry)
+            if isinstance(part, shapely.Polygon) and part.area > 0
+        ]
+        if polygonal:
+            merged = polygonal[0] if len(polygonal) == 1 else shapely.MultiPolygon(polygonal)
+            kept.append(Obstacle(obstacle.id, merged, obstacle.kind))
+    return tuple(kept), True
+
+
 @dataclass(frozen=True, eq=False)
 class World:
     """Bounds and obstacles, with spatial indexes for exact distance queries.
 
     ``tree`` indexes the polygons (shapely), ``edges`` their ring edges for fast exact distances
-    from many points outside them.
+    from many points outside them. Obstacles are kept as cut to ``clip_box`` (the bounds
+    widened by a margin): distances from points inside the bounds are exact up to that margin
+    (and at least the margin beyond it). ``clipped`` says whether any obstacle reached past it.
     """
 
     bounds: Bounds
     obstacles: tuple[Obstacle, ...]
     tree: Any
     edges: EdgeIndex
+    clip_box: Bounds
+    clipped: bool = False
 
     @classmethod
-    def create(cls, obstacles: Iterable[ObstacleLike], bounds: Bounds | Sequence[float]) -> World:
-        """Validate the inputs and index the obstacles."""
-        checked = as_obstacles(obstacles)
-        geometries = [o.geometry for o in checked]
+    def create(
+        cls,
+        obstacles: Iterable[ObstacleLike],
+        bounds: Bounds | Sequence[float],
+        clip_margin_m: float = 6.0,
+    ) -> World:
+        """Validate the inputs, cut them to the bounds plus ``clip_margin_m`` and index them."""
         extent = as_bounds(bounds)
-        return cls(extent, checked, shapely.STRtree(geometries), EdgeIndex.over(geometries, extent))
+        box = Bounds(
+            extent.min_x - clip_margin_m,
+            extent.min_y - clip_margin_m,
+            extent.max_x + clip_margin_m,
+            extent.max_y + clip_margin_m,
+        )
+        kept, clipped = clip_obstacles(as_obstacles(obstacles), box)
+        geometries = [o.geometry for o in kept]
+        tree = shapely.STRtree(geometries)
+        return cls(extent, kept, tree, EdgeIndex.over(geometries, box), box, clipped)
 
     def outside_distances(self, points: np.ndarray) -> np.ndarray:
         """Exact distance (m) from each point (N x 2) outside every obstacle to the nearest one.

@@ -11,12 +11,13 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import shapely
 
-from planner import Obstacle, ObstacleKind, build_map
+from planner import Obstacle, ObstacleKind, PlanningMap, build_map
 from planner.demo_city import DEMO_BOUNDS, demo_city
 from planner.errors import InvalidMapError
 from planner.geo import LocalFrame, obstacles_from_geojson
@@ -37,6 +38,7 @@ from service.schemas import (
 from service.settings import Settings
 
 __all__ = [
+    "BuildLimits",
     "build_entry",
     "canonical_json",
     "check_limits",
@@ -156,12 +158,35 @@ def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
     return obstacles
 
 
-def _build_local(map_in: LocalMap, map_id: str, document: bytes, max_cells: int | None) -> MapEntry:
-    _check_cells(map_in.bounds, map_in.resolution_m, max_cells)
-    obstacles = _local_obstacles(map_in)
-    city = build_map(
-        obstacles, bounds=map_in.bounds, resolution=map_in.resolution_m, max_cells=max_cells
+@dataclass(frozen=True)
+class BuildLimits:
+    """What one map build may cost: grid cells and edge-crossed cells (None: no limit)."""
+
+    max_cells: int | None = None
+    max_edge_cells: int | None = None
+
+    @classmethod
+    def of(cls, settings: Settings) -> BuildLimits:
+        """The limits the settings give."""
+        return cls(settings.max_cells, settings.max_edge_cells)
+
+
+def _build(
+    obstacles: list[Obstacle], bounds: Sequence[float], resolution_m: float, limits: BuildLimits
+) -> PlanningMap:
+    return build_map(
+        obstacles,
+        bounds=bounds,
+        resolution=resolution_m,
+        max_cells=limits.max_cells,
+        max_edge_cells=limits.max_edge_cells,
     )
+
+
+def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
+    _check_cells(map_in.bounds, map_in.resolution_m, limits.max_cells)
+    obstacles = _local_obstacles(map_in)
+    city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits)
     frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
     _, vertices = _counts(map_in)
     return MapEntry(map_id, city, frame, False, document, len(obstacles), vertices)
@@ -179,12 +204,30 @@ def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
         coordinates = [[[p[:2] for p in ring] for ring in poly] for poly in geometry.coordinates]
     else:  # _obstacle_features keeps polygonal features only
         raise InvalidMapError(f"feature {index} is not a polygon", obstacle_id=str(index))
+    obstacle_id = str(name) if name not in (None, "") else str(index)
+    _check_antimeridian(geometry, obstacle_id)
     return {
         "type": "Feature",
-        "id": str(name) if name not in (None, "") else str(index),
+        "id": obstacle_id,
         "properties": {"kind": properties.get("kind")},
         "geometry": {"type": geometry.type, "coordinates": coordinates},
     }
+
+
+def _check_antimeridian(geometry: PolygonGeometry | MultiPolygonGeometry, name: str) -> None:
+    """Refuse a ring with a step of more than 180 degrees of longitude (RFC 7946, 3.1.9)."""
+    polygons = (
+        [geometry.coordinates] if isinstance(geometry, PolygonGeometry) else geometry.coordinates
+    )
+    for polygon in polygons:
+        for ring in polygon:
+            lon = np.array([p[0] for p in ring])
+            if len(lon) > 1 and np.abs(np.diff(lon)).max() > 180:
+                raise InvalidMapError(
+                    f"obstacle {name!r} crosses the antimeridian (a step of more than 180 degrees "
+                    "of longitude): split it at 180 degrees into two polygons (RFC 7946, 3.1.9)",
+                    obstacle_id=name,
+                )
 
 
 def _local_box(frame: LocalFrame, bbox: Sequence[float]) -> tuple[float, float, float, float]:
@@ -198,7 +241,7 @@ def _local_box(frame: LocalFrame, bbox: Sequence[float]) -> tuple[float, float, 
 
 
 def _build_geojson(
-    map_in: GeoJSONMap, map_id: str, document: bytes, max_cells: int | None
+    map_in: GeoJSONMap, map_id: str, document: bytes, limits: BuildLimits
 ) -> MapEntry:
     kept = _obstacle_features(map_in)
     collection = {"type": "FeatureCollection", "features": [_feature_dict(*k) for k in kept]}
@@ -212,20 +255,20 @@ def _build_geojson(
         bounds = (min_x - margin, min_y - margin, max_x + margin, max_y + margin)
     if not np.isfinite(bounds).all():
         raise InvalidMapError("the map's extent cannot be projected to a local frame")
-    _check_cells(bounds, map_in.resolution_m, max_cells)
-    city = build_map(obstacles, bounds=bounds, resolution=map_in.resolution_m, max_cells=max_cells)
+    _check_cells(bounds, map_in.resolution_m, limits.max_cells)
+    city = _build(obstacles, bounds, map_in.resolution_m, limits)
     _, vertices = _counts(map_in)
     return MapEntry(map_id, city, frame, True, document, len(obstacles), vertices)
 
 
-def build_entry(map_in: MapModel, map_id: str, document: bytes, max_cells: int | None) -> MapEntry:
+def build_entry(map_in: MapModel, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
     """Build the grid and fields of a map (the expensive step the cache saves).
 
-    ``max_cells`` is checked before any polygon is rasterised (None: no limit).
+    The grid size is checked before any polygon is touched, the edges' work before any cell.
     """
     if isinstance(map_in, LocalMap):
-        return _build_local(map_in, map_id, document, max_cells)
-    return _build_geojson(map_in, map_id, document, max_cells)
+        return _build_local(map_in, map_id, document, limits)
+    return _build_geojson(map_in, map_id, document, limits)
 
 
 def register_map(runtime: Runtime, map_in: MapIn, *, limited: bool = True) -> tuple[MapEntry, bool]:
@@ -237,9 +280,9 @@ def register_map(runtime: Runtime, map_in: MapIn, *, limited: bool = True) -> tu
         check_limits(map_in, runtime.settings)
     document = canonical_json(map_in)
     map_id = map_id_of(document)
-    max_cells = runtime.settings.max_cells if limited else None
+    limits = BuildLimits.of(runtime.settings) if limited else BuildLimits()
     entry, built = runtime.cache.get_or_build(
-        map_id, lambda: build_entry(map_in, map_id, document, max_cells)
+        map_id, lambda: build_entry(map_in, map_id, document, limits)
     )
     runtime.metrics.cache_lookups.labels(result="miss" if built else "hit").inc()
     return entry, built

@@ -32,6 +32,7 @@ from planner.errors import (
     InvalidMapError,
     InvalidPointError,
     InvalidTrackError,
+    MapTooComplexError,
     MapTooLargeError,
     NoSafePlanError,
     PlanningCancelledError,
@@ -123,6 +124,7 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind("invalid_{which}", 422, "Invalid point", InvalidPointError, "{which}"),
     ProblemKind("goal_unreachable", 422, "Goal unreachable", GoalUnreachableError, "goal"),
     ProblemKind("map_too_large", 422, "Map too large", MapTooLargeError, "map"),
+    ProblemKind("map_too_complex", 422, "Map too complex", MapTooComplexError, "map"),
     ProblemKind("invalid_map", 422, "Invalid map", InvalidMapError, "map"),
     ProblemKind("invalid_track", 422, "Invalid track", InvalidTrackError, "moving_obstacles"),
     ProblemKind("no_safe_plan", 422, "No safe plan", NoSafePlanError),
@@ -260,7 +262,8 @@ def document_problems(openapi: dict[str, Any]) -> dict[str, Any]:
     if "Problem" not in schemas:
         schema = Problem.model_json_schema(ref_template="#/components/schemas/{model}")
         schemas.update(schema.pop("$defs", {}))
-        codes = sorted({code for kind in documented_kinds() for code in kind.codes()})
-        schema["properties"]["code"]["description"] += " One of: " + ", ".join(codes) + "."
         schemas["Problem"] = schema
+    codes = sorted({code for kind in documented_kinds() for code in kind.codes()})
+    code_field = schemas["Problem"]["properties"]["code"]
+    code_field["description"] = "Stable machine-readable code, one of: " + ", ".join(codes) + "."
     return openapi

@@ -36,6 +36,12 @@ class Settings(BaseSettings):
     model_config = SettingsConfigDict(env_prefix="SKYROUTE_", frozen=True, extra="ignore")
 
     max_cells: int = Field(4_000_000, gt=0, description="Largest grid (rows x cols) of a map.")
+    max_edge_cells: int = Field(
+        4_000_000,
+        gt=0,
+        description="Most grid cells the obstacles' edges (cut to the map) may cross: the "
+        "rasterising work, bounded before it starts.",
+    )
     max_obstacles: int = Field(20_000, gt=0, description="Most obstacles in one map.")
     max_vertices: int = Field(1_000_000, gt=0, description="Most polygon vertices in one map.")
     max_batch_size: int = Field(100, gt=0, description="Most start/goal pairs in one batch.")

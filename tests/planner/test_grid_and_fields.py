@@ -3,12 +3,13 @@ import pytest
 import shapely
 
 from planner import build_map
-from planner.grid import Bounds, Grid, boundary_samples, rasterise
+from planner.grid import Bounds, Grid
+from planner.raster import rasterise
 
 
 def _mask(bounds, resolution, polygons):
     grid = Grid.over(Bounds(*bounds), resolution)
-    return rasterise(grid, polygons, boundary_samples(polygons, 0.2 * resolution))
+    return rasterise(grid, polygons).blocked
 
 
 def test_square_blocks_the_cells_it_covers_and_its_upper_edge_cells():
