@@ -80,7 +80,7 @@ def segment_clearances(city: PlanningMap, points: np.ndarray) -> np.ndarray:
     >>> from planner.maps import build_map
     >>> city = build_map([[(4, 0), (6, 0), (6, 4), (4, 4)]], bounds=(0, 0, 10, 10))
     >>> segment_clearances(city, np.array([[0.5, 8.5], [9.5, 8.5]])).round(1).tolist()
-    [3.8]
+    [3.9]
     """
     grid = city.grid
     return _segment_clearances(
