@@ -262,10 +262,10 @@ def index_edges(grid: Grid, edges: Edges) -> tuple[np.ndarray, np.ndarray]:
 
     >>> from planner import Bounds
     >>> grid = Grid.over(Bounds(0, 0, 4, 4), resolution_m=1.0)
-    >>> diagonal = Edges(*(np.array([v]) for v in (0.5, 0.5, 3.5, 3.5)), np.ones(1, np.int8))
-    >>> starts, ids = index_edges(grid, diagonal)
-    >>> np.flatnonzero(np.diff(starts)).tolist()
-    [0, 5, 10, 15]
+    >>> wall = Edges(*(np.array([v]) for v in (0.5, 1.5, 3.5, 1.5)), np.ones(1, np.int8))
+    >>> starts, ids = index_edges(grid, wall)
+    >>> np.flatnonzero(np.diff(starts)).tolist(), ids.tolist()
+    ([4, 5, 6, 7], [0, 0, 0, 0])
     """
     _, cell_start, edge_ids = _rasterise(
         edges.u0, edges.v0, edges.u1, edges.v1, edges.winding.astype(np.int32),

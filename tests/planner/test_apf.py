@@ -41,7 +41,7 @@ def test_oscillation_in_front_of_a_slot_is_detected_as_such():
     # the target lies beyond a 2 m slot, off its axis: the UAV bounces back and forth
     walls = [[(9, 0), (11, 0), (11, 9), (9, 9)], [(9, 11), (11, 11), (11, 20), (9, 20)]]
     city = build_map(walls, bounds=(0, 0, 20, 20), resolution=0.5)
-    run = apf_descend(city, (4.0, 6.0), (16.0, 14.0), APFConfig(), 1.1)
+    run = apf_descend(city, (4.0, 5.0), (16.0, 15.0), APFConfig(), 1.1)
     assert run.status is PlanStatus.OSCILLATION
     window = run.points[-(APFConfig().oscillation_window + 1) :]
     travelled = np.hypot(*np.diff(window, axis=0).T).sum()
