@@ -28,6 +28,17 @@ from planner.errors import (
 )
 from planner.maps import PlanningMap, build_map
 from planner.planning import astar_grid, plan, warm_up
+from planner.replanning import (
+    DoneEvent,
+    FlightMetrics,
+    PlanEvent,
+    ProgressEvent,
+    ReplanEvent,
+    ReplanReason,
+    ReplanSession,
+    SimulationConfig,
+    simulate,
+)
 from planner.tracks import Track
 from planner.types import (
     Bounds,
@@ -44,6 +55,8 @@ __all__ = [
     "Algorithm",
     "Bounds",
     "Deadline",
+    "DoneEvent",
+    "FlightMetrics",
     "GoalUnreachableError",
     "InvalidMapError",
     "InvalidPointError",
@@ -54,6 +67,7 @@ __all__ = [
     "NoSafePlanError",
     "Obstacle",
     "ObstacleKind",
+    "PlanEvent",
     "PlanResult",
     "PlanStatus",
     "PlannerConfig",
@@ -64,12 +78,18 @@ __all__ = [
     "PointInMarginError",
     "PointInObstacleError",
     "PointOutOfBoundsError",
+    "ProgressEvent",
+    "ReplanEvent",
+    "ReplanReason",
+    "ReplanSession",
     "Separation",
+    "SimulationConfig",
     "ShortcutKeep",
     "Track",
     "UAVConfig",
     "astar_grid",
     "build_map",
     "plan",
+    "simulate",
     "warm_up",
 ]

@@ -24,6 +24,7 @@ from planner.hybrid import plan_astar_apf
 from planner.maps import PlanningMap, build_map
 from planner.metrics import measure
 from planner.problem import PlanningProblem
+from planner.replanning import SimulationConfig, simulate
 from planner.route import RawPlan
 from planner.timed import plan_timed
 from planner.tracks import Track
@@ -174,6 +175,15 @@ def astar_grid(
     return path.cells, path.length_cells
 
 
+def _warm_up_replanning(city: PlanningMap, mover: Track) -> None:
+    """Compile the closed loop's kernels (the moving APF detour among them)."""
+    problem = PlanningProblem(city, (1.5, 1.5), (10.5, 10.5))
+    turning = Track.from_samples("warm-up", 0.5, [(-1.0, (6.0, 0.0)), (1.0, (6.0, 2.0)),
+                                                 (2.0, (1.5, 6.0))])  # fmt: skip
+    for _ in simulate(problem, [mover, turning], SimulationConfig(max_steps=40)):
+        pass
+
+
 def warm_up() -> float:
     """Compile every numba kernel (or load it from the cache) with a tiny plan; returns ms.
 
@@ -190,4 +200,5 @@ def warm_up() -> float:
                 city, (1.5, 1.5), (10.5, 10.5), algorithm=algorithm, deadline=Deadline.never(),
                 moving_obstacles=crossing,
             )  # fmt: skip
+    _warm_up_replanning(city, crossing[0])
     return (time.perf_counter() - started) * 1e3

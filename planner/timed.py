@@ -27,7 +27,7 @@ from planner.timed_smoothing import drop_straight, timed_shortcut
 from planner.tracks import Track
 from planner.types import PlanResult, PlanStatus, Separation
 
-__all__ = ["plan_timed", "timed_route", "wait_seconds"]
+__all__ = ["plan_timed", "timed_result", "timed_route", "wait_seconds"]
 
 _TOLERANCE_M = 1e-6
 
@@ -115,12 +115,23 @@ def plan_timed(problem: PlanningProblem) -> PlanResult:
     """
     started = time.perf_counter()
     points, times, expanded = timed_route(problem)
-    tracks = problem.moving_obstacles
     planning_ms = (time.perf_counter() - started) * 1e3
+    return timed_result(problem, points, times, expanded, planning_ms)
+
+
+def timed_result(
+    problem: PlanningProblem,
+    points: np.ndarray,
+    times: np.ndarray,
+    expanded_nodes: int,
+    planning_ms: float,
+) -> PlanResult:
+    """A timed path as a reached plan with its exact metrics (separations on its own clock)."""
     problem.deadline.check("measuring")
+    tracks = problem.moving_obstacles
     metrics = measure(
         problem.map.world, points, speed_mps=problem.uav.speed_mps, planning_ms=planning_ms,
-        expanded_nodes=expanded,
+        expanded_nodes=expanded_nodes,
     )  # fmt: skip
     found = separations(times, points, tracks)
     metrics = replace(

@@ -18,20 +18,20 @@ import numpy as np
 from planner.astar import astar_search
 from planner.config import TimeAwareConfig
 from planner.deadline import Deadline
-from planner.errors import NoSafePlanError
+from planner.errors import NoSafePlanError, PlanningError
 from planner.grid import Grid
-from planner.intervals import SafeIntervals, safe_intervals
+from planner.intervals import safe_intervals
 from planner.maps import PlanningMap
 from planner.movers import MoverPack
 from planner.separation import first_loss
-from planner.sipp import BUDGET, EXHAUSTED, NEAR, expand, pack_params, trace
+from planner.sipp import BUDGET, EXHAUSTED, FREE, expand, pack_params, trace
+from planner.smoothing import segment_clearances
 from planner.tracks import Track
 
 __all__ = ["TimedPath", "timed_search"]
 
 _CHUNK_EXPANSIONS = 100_000
 _WAIT_EPS_S = 1e-9
-_NEIGHBOURS = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)]
 
 Point = tuple[float, float]
 
@@ -71,24 +71,28 @@ class SearchInputs:
         row, col = self.grid.cell_of(*point)
         return (row + 1) * (self.grid.cols + 2) + col + 1
 
-    def around(self, cell: int) -> np.ndarray:
-        """The cell and its free neighbours reachable without cutting a corner."""
-        pc = self.grid.cols + 2
-        found = [cell]
-        for d_row, d_col in _NEIGHBOURS:
-            other = cell + d_row * pc + d_col
-            corners = self.free[cell + d_col] != 0 and self.free[cell + d_row * pc] != 0
-            if self.free[other] != 0 and (d_row == 0 or d_col == 0 or corners):
-                found.append(other)
-        return np.array(found, dtype=np.int64)
 
+def _ends(inputs: SearchInputs, city: PlanningMap, point: Point, required_m: float) -> np.ndarray:
+    """Cells a leg from or to ``point`` may use: its own, or those around whose leg keeps clear.
 
-def _ends(inputs: SearchInputs, intervals: SafeIntervals, point: Point) -> np.ndarray:
-    """Cells a leg from or to ``point`` may use: its own, or all around it near a mover."""
+    Its own free cell alone where no mover comes near; else (near a mover, or a point whose
+    cell is not free: a replan from the middle of a path) the free cells of the 3 x 3 block
+    whose straight leg from the point keeps the required clearance (guaranteed bound).
+    """
     cell = inputs.cell_id(point)
-    if inputs.free[cell] != NEAR:
+    if inputs.free[cell] == FREE:
         return np.array([cell], dtype=np.int64)
-    return inputs.around(cell)
+    pc = inputs.grid.cols + 2
+    block = [cell + d_row * pc + d_col for d_row in (-1, 0, 1) for d_col in (-1, 0, 1)]
+    free = [c for c in block if inputs.free[c] != 0]
+    if not free:
+        return np.zeros(0, dtype=np.int64)
+    rows = np.array([c // pc - 1 for c in free])
+    cols = np.array([c % pc - 1 for c in free])
+    centres = inputs.grid.centers_of(np.column_stack([rows, cols]))
+    legs = np.stack([np.broadcast_to(point, centres.shape), centres], axis=1)
+    clear = [float(segment_clearances(city, leg)[0]) >= required_m for leg in legs]
+    return np.array([c for c, ok in zip(free, clear, strict=True) if ok], dtype=np.int64)
 
 
 def timed_search(
@@ -115,7 +119,8 @@ def timed_search(
     movers = MoverPack.of(tracks, required_m)
     intervals = safe_intervals(movers, city.grid, t0_s, config.danger_distance_m, inputs.free)
     deadline.check("time-aware search")
-    start_cells, goal_cells = _ends(inputs, intervals, start), _ends(inputs, intervals, goal)
+    start_cells = _ends(inputs, city, start, required_m)
+    goal_cells = _ends(inputs, city, goal, required_m)
     states = inputs.free.size + intervals.count + 2
     start_state, goal_state = states - 2, states - 1
     g, arrive = np.empty(states), np.empty(states)
@@ -182,7 +187,12 @@ def _timed_path(path, cells, grid, start, goal, arrivals, speed_mps):
 def _no_safe_plan(city, start, goal, tracks, required_m, speed_mps, t0_s) -> NoSafePlanError:
     """The error that names the mover blocking the static route first (and when)."""
     free = city.free_mask(required_m)
-    route = astar_search(free, city.grid.cell_of(*start), city.grid.cell_of(*goal))
+    try:
+        route = astar_search(free, city.grid.cell_of(*start), city.grid.cell_of(*goal))
+    except PlanningError:  # the start is off the free grid (a replan mid-path): no route
+        return NoSafePlanError(
+            "no plan keeps the separation from the moving obstacles", obstacle_id=None, time_s=None
+        )
     points = np.vstack([start, city.grid.centers_of(route.cells), goal])
     steps = np.hypot(*np.diff(points, axis=0).T)
     times = t0_s + np.concatenate([[0.0], np.cumsum(steps)]) / speed_mps

@@ -1,0 +1,287 @@
+"""The closed loop: fly a plan while obstacles move, observe, predict, and replan when needed.
+
+:func:`simulate` flies the current plan in steps of ``dt_s``. At each step the vehicle observes
+the obstacles (``"history"``: what it has seen up to now, predicted at constant velocity from
+the last two observations; ``"full"``: the true tracks), checks the rest of its plan within
+``horizon_s`` for a predicted loss of separation (exact), and if there is one replans (an APF
+detour first, else a fresh time-aware plan; :mod:`planner.replan_step`). It yields typed
+events, checks ``problem.deadline`` every step, and ends with a :class:`DoneEvent` whose
+status is ``reached``, ``no_safe_plan`` or ``timeout`` (the step limit). The same input gives
+the same events. :class:`ReplanSession` is the same decision for a live session fed with
+observations as they come.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner.errors import NoSafePlanError
+from planner.metrics import path_length
+from planner.movers import MoverPack
+from planner.problem import PlanningProblem
+from planner.replan_step import Conflict, ReplanReason, find_conflict, fix_conflict
+from planner.separation import motion_between, separations
+from planner.tracks import Track
+from planner.types import PlanResult, Separation
+
+__all__ = [
+    "DoneEvent",
+    "FlightMetrics",
+    "PlanEvent",
+    "ProgressEvent",
+    "ReplanEvent",
+    "ReplanReason",
+    "ReplanSession",
+    "SimulationConfig",
+    "simulate",
+]
+
+_OBSERVE = ("history", "full")
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    """The loop's clock and limits: step, look-ahead, what is seen, and bounds.
+
+    ``progress_every`` steps a :class:`ProgressEvent` is sent (0: never).
+    """
+
+    dt_s: float = 0.5
+    horizon_s: float = 30.0
+    observe: str = "history"
+    max_steps: int = 4000
+    progress_every: int = 10
+
+    def __post_init__(self) -> None:
+        if self.observe not in _OBSERVE:
+            raise ValueError(f"observe must be one of {_OBSERVE}, got {self.observe!r}")
+        if not (self.dt_s > 0 and self.horizon_s > 0 and self.max_steps > 0):
+            raise ValueError("dt_s, horizon_s and max_steps must be positive")
+
+
+@dataclass(frozen=True)
+class PlanEvent:
+    """The first plan (times on the simulation's clock)."""
+
+    plan: PlanResult
+
+
+@dataclass(frozen=True)
+class ReplanEvent:
+    """A new plan from the current position and time, and why."""
+
+    plan: PlanResult
+    reason: ReplanReason
+
+
+@dataclass(frozen=True)
+class ProgressEvent:
+    """Where the vehicle is at a step."""
+
+    step: int
+    time_s: float
+    position: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class FlightMetrics:
+    """Figures of the flown path against the true tracks (exact).
+
+    ``collisions`` counts obstacles it came closer to than the sum of the radii;
+    ``separation_losses`` those closer than the required separation.
+    """
+
+    length_m: float
+    min_clearance_m: float
+    min_separation_m: float
+    separations: tuple[Separation, ...]
+    replans: int
+    arrival_s: float | None
+    collisions: int
+    separation_losses: int
+    steps: int
+
+
+@dataclass(frozen=True)
+class DoneEvent:
+    """How the flight ended, the flown path (times, points) and its figures."""
+
+    status: str
+    times_s: np.ndarray
+    points: np.ndarray
+    metrics: FlightMetrics
+    detail: str = ""
+
+
+Event = PlanEvent | ReplanEvent | ProgressEvent | DoneEvent
+
+
+def _observed(tracks: Sequence[Track], now_s: float, observe: str) -> tuple[Track, ...]:
+    if observe == "full":
+        return tuple(tracks)
+    return tuple(track.observed_until(now_s) for track in tracks)
+
+
+@dataclass
+class _Flight:
+    """The flown path so far (times and points), growing as the loop steps."""
+
+    times: list[float] = field(default_factory=list)
+    points: list[np.ndarray] = field(default_factory=list)
+
+    def fly(self, plan: PlanResult, until_s: float) -> np.ndarray:
+        """Follow ``plan`` from the last time to ``until_s``; returns the position there."""
+        since = self.times[-1]
+        cut_t, cut_p = motion_between(plan.times_s, plan.waypoints, since, until_s)
+        self.times += [float(t) for t in cut_t[1:]]
+        self.points += list(cut_p[1:])
+        return cut_p[-1]
+
+
+def _done(
+    problem: PlanningProblem,
+    flight: _Flight,
+    tracks: Sequence[Track],
+    status: str,
+    replans: int,
+    steps: int,
+    detail: str = "",
+) -> DoneEvent:
+    times, points = np.array(flight.times), np.array(flight.points)
+    found = separations(times, points, tracks)
+    radius, required = problem.uav.radius_m, problem.uav.required_clearance_m
+    by_id = {track.id: track for track in tracks}
+    collisions = sum(s.distance_m < radius + by_id[s.obstacle_id].radius_m for s in found)
+    losses = sum(s.distance_m < required + by_id[s.obstacle_id].radius_m - 1e-6 for s in found)
+    metrics = FlightMetrics(
+        length_m=path_length(points),
+        min_clearance_m=problem.map.world.polyline_clearance(points),
+        min_separation_m=min((s.distance_m for s in found), default=math.inf),
+        separations=found,
+        replans=replans,
+        arrival_s=float(times[-1]) if status == "reached" else None,
+        collisions=int(collisions),
+        separation_losses=int(losses),
+        steps=steps,
+    )
+    return DoneEvent(status, times, points, metrics, detail)
+
+
+def _imminent(conflict: Conflict, now_s: float, dt_s: float) -> bool:
+    return conflict.time_s <= now_s + dt_s
+
+
+def simulate(
+    problem: PlanningProblem, true_tracks: Sequence[Track], sim: SimulationConfig
+) -> Iterator[Event]:
+    """Fly ``problem`` among ``true_tracks``; yields the events of the closed loop.
+
+    ``problem.moving_obstacles`` is ignored: what the vehicle knows comes from observing
+    ``true_tracks`` as ``sim.observe`` says.
+    """
+    flight = _Flight([0.0], [np.asarray(problem.start, dtype=float)])
+    seen = _observed(true_tracks, 0.0, sim.observe)
+    try:
+        plan, _ = fix_conflict(problem, None, None, problem.start, 0.0, seen, sim.horizon_s)
+    except NoSafePlanError as error:
+        yield _done(problem, flight, true_tracks, "no_safe_plan", 0, 0, str(error))
+        return
+    yield PlanEvent(plan)
+    replans, now = 0, 0.0
+    for step in range(1, sim.max_steps + 1):
+        problem.deadline.check("simulation")
+        now = min(step * sim.dt_s, float(plan.times_s[-1]))
+        position = flight.fly(plan, now)
+        if now >= plan.times_s[-1]:
+            yield _done(problem, flight, true_tracks, "reached", replans, step)
+            return
+        if sim.progress_every and step % sim.progress_every == 0:
+            yield ProgressEvent(step, now, (float(position[0]), float(position[1])))
+        seen = _observed(true_tracks, now, sim.observe)
+        pack = MoverPack.of(seen, problem.uav.required_clearance_m)
+        conflict = find_conflict(plan.times_s, plan.waypoints, seen, pack, now, sim.horizon_s)
+        if conflict is None:
+            continue
+        try:
+            plan, reason = fix_conflict(problem, plan, conflict, position, now, seen, sim.horizon_s)
+        except NoSafePlanError as error:
+            if _imminent(conflict, now, sim.dt_s):
+                yield _done(problem, flight, true_tracks, "no_safe_plan", replans, step, str(error))
+                return
+            continue  # keep the plan: the conflict is not here yet, try again next step
+        replans += 1
+        yield ReplanEvent(plan, reason)
+    yield _done(problem, flight, true_tracks, "timeout", replans, sim.max_steps)
+
+
+class ReplanSession:
+    """A live replanning session: feed it observations and the vehicle's pose as they come.
+
+    The first plan is made on construction (:attr:`plan`, raising the planner's errors); each
+    :meth:`observe` or :meth:`update_uav` returns a :class:`ReplanEvent` when the plan changed,
+    else ``None``. Observations of one obstacle must come in increasing time; only the last two
+    are kept (the prediction needs no more).
+    """
+
+    def __init__(self, problem: PlanningProblem, sim: SimulationConfig | None = None) -> None:
+        self.problem = problem
+        self.sim = sim or SimulationConfig()
+        self.time_s = 0.0
+        self.position = np.asarray(problem.start, dtype=float)
+        self._samples: dict[str, list[tuple[float, tuple[float, float]]]] = {}
+        self._radii: dict[str, float] = {}
+        known = problem.moving_obstacles
+        self.plan, _ = fix_conflict(problem, None, None, problem.start, 0.0, known, 1.0)
+
+    @property
+    def tracks(self) -> tuple[Track, ...]:
+        """The predicted tracks: the problem's known ones and those observed."""
+        observed = tuple(
+            Track.from_samples(obstacle, self._radii[obstacle], samples)
+            for obstacle, samples in self._samples.items()
+        )
+        return tuple(self.problem.moving_obstacles) + observed
+
+    def observe(
+        self, obstacle_id: str, radius_m: float, t_s: float, position: Sequence[float]
+    ) -> ReplanEvent | None:
+        """Record where an obstacle was at ``t_s``; raises ``InvalidTrackError`` if bad."""
+        samples = self._samples.get(obstacle_id, [])
+        candidate = [*samples[-1:], (float(t_s), (float(position[0]), float(position[1])))]
+        Track.from_samples(obstacle_id, radius_m, candidate)  # validates before it is kept
+        self._samples[obstacle_id] = candidate
+        self._radii[obstacle_id] = float(radius_m)
+        return self._check()
+
+    def update_uav(self, t_s: float, position: Sequence[float]) -> ReplanEvent | None:
+        """Record the vehicle's pose; replans if it left its plan or a conflict lies ahead."""
+        self.time_s = float(t_s)
+        self.position = np.asarray(position, dtype=float)
+        expected = np.array(
+            [np.interp(self.time_s, self.plan.times_s, self.plan.waypoints[:, i]) for i in (0, 1)]
+        )
+        if (
+            float(np.hypot(*(expected - self.position)))
+            > self.sim.dt_s * self.problem.uav.speed_mps
+        ):
+            return self._replan(None)
+        return self._check()
+
+    def _check(self) -> ReplanEvent | None:
+        tracks = self.tracks
+        pack = MoverPack.of(tracks, self.problem.uav.required_clearance_m)
+        conflict = find_conflict(
+            self.plan.times_s, self.plan.waypoints, tracks, pack, self.time_s, self.sim.horizon_s
+        )
+        return None if conflict is None else self._replan(conflict)
+
+    def _replan(self, conflict: Conflict | None) -> ReplanEvent:
+        self.plan, reason = fix_conflict(
+            self.problem, self.plan, conflict, self.position, self.time_s, self.tracks,
+            self.sim.horizon_s,
+        )  # fmt: skip
+        return ReplanEvent(self.plan, reason)
