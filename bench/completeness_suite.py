@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +32,7 @@ from planner import Algorithm, PlanningError, PlanningMap, UAVConfig, build_map,
 __all__ = [
     "ALGORITHMS",
     "BELOW",
+    "Bottlenecks",
     "CompletenessResults",
     "CompletenessRow",
     "FreeSpace",
@@ -77,6 +78,30 @@ class FreeSpace:
 def free_space(footprints: Footprints, clearance_m: float) -> FreeSpace:
     """The exact free space at a clearance, in connected parts."""
     return FreeSpace(footprints, clearance_m)
+
+
+class Bottlenecks:
+    """The exact bottleneck clearance of pairs: the largest ``c`` at which they stay joined."""
+
+    def __init__(self, footprints: Footprints, low_m: float, high_m: float, step_m: float = 0.05):
+        self.footprints = footprints
+        self.levels = np.round(np.arange(low_m, high_m + step_m / 2, step_m), 6)
+        self.spaces: dict[int, FreeSpace] = {}
+
+    def _joined(self, level: int, start: Point, goal: Point) -> bool:
+        if level not in self.spaces:
+            self.spaces[level] = free_space(self.footprints, float(self.levels[level]))
+        return self.spaces[level].joined(start, goal)
+
+    def of(self, start: Point, goal: Point) -> float:
+        """The largest level that joins the pair (NaN if even the lowest does not)."""
+        low, high = 0, len(self.levels) - 1
+        if not self._joined(low, start, goal):
+            return math.nan
+        while low < high:  # bounded: halves the range each turn
+            middle = (low + high + 1) // 2
+            low, high = (middle, high) if self._joined(middle, start, goal) else (low, middle - 1)
+        return float(self.levels[low])
 
 
 def sample_points(city: PlanningMap, count: int, seed: int, required_m: float) -> list[Point]:
@@ -162,6 +187,8 @@ class Miss:
     start: Point
     goal: Point
     outcome: str
+    endpoint_clearance_m: float = math.nan  # the smaller exact clearance of start and goal
+    bottleneck_m: float = math.nan  # the largest clearance (0.05 m steps) that still joins them
 
 
 @dataclass(frozen=True)
@@ -252,13 +279,30 @@ def run(
     required, cell_m = uav.required_clearance_m, 1.0
     warm_up()
     cases: list[PairCase] = []
+    found: dict[tuple[str, Point, Point], tuple[float, float]] = {}
     for dataset in datasets:
         footprints = load_footprints(root, dataset)
         city = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=cell_m)
         spaces = (free_space(footprints, required), free_space(footprints, required + cell_m))
         points = sample_points(city, 2 * pairs, seed, required)
         chosen = list(zip(points[::2], points[1::2], strict=True))
-        cases += solve_pairs(city, chosen, spaces, dataset=dataset, uav=uav)
+        mine = solve_pairs(city, chosen, spaces, dataset=dataset, uav=uav)
+        cases += mine
         log(f"completeness {dataset}: {len(chosen)} pairs decided and planned")
+        missed = [c for c in mine if c.joined_cell and not c.solved(Algorithm.ASTAR_APF.value)]
+        if missed:
+            finder = Bottlenecks(footprints, required + cell_m, required + 3 * cell_m)
+            for case in missed:
+                found[(dataset, case.start, case.goal)] = (
+                    float(city.world.distances(np.array([case.start, case.goal])).min()),
+                    finder.of(case.start, case.goal),
+                )
+            log(f"completeness {dataset}: {len(missed)} misses diagnosed")
     rows, misses = summarise(cases)
+    misses = [
+        replace(m, endpoint_clearance_m=found[key][0], bottleneck_m=found[key][1])
+        if (key := (m.dataset, m.start, m.goal)) in found
+        else m
+        for m in misses
+    ]
     return CompletenessResults(rows, misses, pairs, required, cell_m, list(datasets))

@@ -135,9 +135,24 @@ def completeness_section(results: CompletenessResults) -> list[str]:
         rows,
     )
     if results.misses:
-        lines += [f"Pairs joined at {num(cell, 1)} m that a grid planner did not solve:", ""]
+        lines += [
+            f"Pairs joined at {num(cell, 1)} m that a grid planner did not solve (coordinates in "
+            "the local metric frame of `bench.datasets.load_footprints`; endpoint clearance: the "
+            "smaller exact clearance of start and goal; bottleneck: the largest clearance, in "
+            f"0.05 m steps up to {num(cell + 2 * results.cell_m, 1)} m, at which shapely still "
+            "joins them, diagnosed for astar_apf's misses):",
+            "",
+        ]
         lines += table(
-            ["map", "planner", "start (x, y) m", "goal (x, y) m", "outcome"],
+            [
+                "map",
+                "planner",
+                "start (x, y) m",
+                "goal (x, y) m",
+                "outcome",
+                "endpoint clearance m",
+                "bottleneck m",
+            ],
             [
                 [
                     f"`{m.dataset}`",
@@ -145,6 +160,8 @@ def completeness_section(results: CompletenessResults) -> list[str]:
                     f"({m.start[0]:.2f}, {m.start[1]:.2f})",
                     f"({m.goal[0]:.2f}, {m.goal[1]:.2f})",
                     m.outcome,
+                    num(m.endpoint_clearance_m, 2),
+                    num(m.bottleneck_m, 2),
                 ]
                 for m in results.misses
             ],

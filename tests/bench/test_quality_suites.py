@@ -135,3 +135,11 @@ def test_gaps_in_two_processes_equal_one(walled):
     }
     assert [o.shortest_m for o in one] == pytest.approx([o.shortest_m for o in two], nan_ok=True)
     assert all(o.gap >= -1e-9 for o in measured)
+
+
+def test_exact_bottleneck_is_half_the_door():
+    footprints = Footprints("walled", _walls(), BOUNDS, LocalFrame(0.0, 0.0))
+    finder = completeness_suite.Bottlenecks(footprints, 1.1, 2.1)
+    door = (GAP_Y[1] - GAP_Y[0]) / 2  # 1.5 m: the grown walls close the door just at 1.5 m
+    assert finder.of((11.5, 10.0), (25.0, 10.0)) == pytest.approx(door - 0.05)
+    assert math.isnan(finder.of((5.0, 10.0), (25.0, 10.0)))  # the courtyard joins nothing
