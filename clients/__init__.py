@@ -1,1 +1,49 @@
-"""Clients of skyroute: the command-line demo (and, later, the Python client and viewer)."""
+"""The Python client of skyroute (sync and async over one base); the CLI lives in ``clients.cli``.
+
+Importing ``clients`` needs only httpx: it never imports the service or the planner, so a fleet
+system can depend on the client alone.
+"""
+
+from clients.aio import AsyncSkyrouteClient
+from clients.errors import (
+    ConnectError,
+    ProblemError,
+    RequestTimeoutError,
+    ResponseError,
+    SkyrouteError,
+    TransportError,
+)
+from clients.results import (
+    Baseline,
+    BatchItem,
+    BatchResult,
+    Export,
+    MapDocument,
+    MapSummary,
+    Metrics,
+    Plan,
+    Problem,
+    Waypoint,
+)
+from clients.sync import SkyrouteClient
+
+__all__ = [
+    "AsyncSkyrouteClient",
+    "Baseline",
+    "BatchItem",
+    "BatchResult",
+    "ConnectError",
+    "Export",
+    "MapDocument",
+    "MapSummary",
+    "Metrics",
+    "Plan",
+    "Problem",
+    "ProblemError",
+    "RequestTimeoutError",
+    "ResponseError",
+    "SkyrouteError",
+    "SkyrouteClient",
+    "TransportError",
+    "Waypoint",
+]

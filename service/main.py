@@ -1,6 +1,6 @@
 """Wires the FastAPI app: settings, runtime, routers, middleware, error handlers, lifespan.
 
-Run it with ``uvicorn --factory service.main:create_app`` (or ``skyroute-serve``).
+Run it with ``uvicorn --factory service.main:create_app`` (or ``skyroute serve``).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The ``skyroute-serve`` command: run the service with uvicorn (the demo map included)."""
+"""``skyroute serve``: run the service with uvicorn (the demo map included)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ __all__ = ["main"]
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Serve on ``--host``/``--port`` (or ``PORT``) with ``--workers`` (or ``WEB_CONCURRENCY``)."""
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = argparse.ArgumentParser(prog="skyroute serve", description=__doc__)
     parser.add_argument("--host", default=os.environ.get("HOST", "127.0.0.1"), help="bind address")
     parser.add_argument("--port", type=int, default=int(os.environ.get("PORT", "8000")))
     parser.add_argument(

@@ -1,4 +1,4 @@
-from clients.demo import main
+from clients.cli.demo import main
 
 
 def test_demo_prints_a_row_per_algorithm(capsys):

@@ -1,4 +1,4 @@
-"""Command-line demo: plan across the built-in city district and print each planner's figures."""
+"""``skyroute demo``: plan across the built-in city district and print each planner's figures."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ def _cell(value: float) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Plan from the demo start to the demo goal with each algorithm and print a table."""
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = argparse.ArgumentParser(prog="skyroute demo", description=__doc__)
     parser.add_argument("--resolution", type=float, default=1.0, help="grid cell size in metres")
     args = parser.parse_args(argv)
     city = build_map(demo_city(), bounds=DEMO_BOUNDS, resolution=args.resolution)

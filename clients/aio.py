@@ -1,0 +1,100 @@
+"""The asyncio client, :class:`AsyncSkyrouteClient`: the same calls as the blocking one, awaited.
+
+>>> async def main():  # doctest: +SKIP
+...     async with AsyncSkyrouteClient("http://127.0.0.1:8000") as client:
+...         return await client.plan((8, 8), (392, 388), map_id="demo")
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from types import TracebackType
+from typing import Any, TypeVar
+
+import anyio
+import httpx
+
+from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
+from clients.results import BatchResult, Export, MapDocument, MapSummary, Plan
+
+__all__ = ["AsyncSkyrouteClient"]
+
+T = TypeVar("T")
+
+
+class AsyncSkyrouteClient(BaseClient):
+    """An async client of the skyroute service; parameters as :class:`~clients.SkyrouteClient`.
+
+    ``transport`` is an ``httpx.AsyncBaseTransport``, e.g. ``httpx.ASGITransport(app)``.
+    """
+
+    def __init__(
+        self,
+        base_url: str,
+        api_key: str | None = None,
+        timeout: float | httpx.Timeout = DEFAULT_TIMEOUT,
+        *,
+        retries: int = DEFAULT_RETRIES,
+        transport: httpx.AsyncBaseTransport | None = None,
+    ) -> None:
+        super().__init__(base_url, api_key, timeout, retries=retries)
+        self._http = httpx.AsyncClient(
+            base_url=self.base_url,
+            headers=self.headers(),
+            timeout=self.timeout,
+            transport=transport,
+        )
+
+    async def __aenter__(self) -> AsyncSkyrouteClient:
+        return self
+
+    async def __aexit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        trace: TracebackType | None,
+    ) -> None:
+        await self.aclose()
+
+    async def aclose(self) -> None:
+        """Close the connections."""
+        await self._http.aclose()
+
+    async def send(self, call: Call[T]) -> T:
+        """Send one call, retrying failures to connect; its typed result or typed error."""
+        attempt = 0
+        while True:
+            try:
+                response = await self._http.request(call.method, call.path, json=call.body)
+                break
+            except httpx.TransportError as error:
+                delay_s = self.retry_delay_s(error, attempt)
+                if delay_s is None:
+                    raise self.transport_error(error) from error
+                await anyio.sleep(delay_s)
+                attempt += 1
+        return self.read_answer(call, response)
+
+    async def plan(self, start: Point, goal: Point, **options: Any) -> Plan:
+        """Plan from ``start`` to ``goal`` (options as :meth:`SkyrouteClient.plan`)."""
+        return await self.send(self.plan_call(start, goal, **options))
+
+    async def export(self, format: str, start: Point, goal: Point, **options: Any) -> Export:
+        """Plan and answer as ``geojson``, ``qgc_plan`` (QGroundControl) or ``wpl`` (MAVLink)."""
+        return await self.send(self.export_call(format, start, goal, **options))
+
+    async def batch(self, pairs: Iterable[Any], **options: Any) -> BatchResult:
+        """Plan many ``(start, goal)`` pairs on one map (``map_id=`` or ``map=``)."""
+        return await self.send(self.batch_call(pairs, **options))
+
+    async def register_map(self, map: Mapping[str, Any]) -> MapSummary:
+        """Register a map (local or GeoJSON) once; plan on it by its ``map_id``."""
+        return await self.send(self.register_map_call(map))
+
+    async def get_map(self, map_id: str) -> MapDocument:
+        """A registered map's summary and canonical content."""
+        return await self.send(self.get_map_call(map_id))
+
+    async def ready(self) -> bool:
+        """Whether the service is ready (its planner kernels warm)."""
+        return await self.send(self.ready_call())

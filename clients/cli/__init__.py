@@ -1,0 +1,1 @@
+"""The ``skyroute`` command line: serve, plan, batch, replay and demo (see ``skyroute --help``)."""

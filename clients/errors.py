@@ -1,0 +1,252 @@
+"""The client's exceptions: transport failures apart from the problems the service answers.
+
+Every exception the client raises on purpose derives from :class:`SkyrouteError`::
+
+    SkyrouteError
+    ├── TransportError            the request did not complete; the httpx error is __cause__
+    │   ├── ConnectError          no connection (after the retries on connection errors)
+    │   ├── RequestTimeoutError   connect, read, write or pool timeout (never retried)
+    │   └── StreamBrokenError     a stream ended before its ``done`` event (resume it)
+    ├── ResponseError             an answer that is not the documented shape (not problem+json)
+    └── ProblemError              the service answered application/problem+json (.code, .problem)
+        ├── InvalidRequestError   malformed_json, unsupported_media_type, validation_error,
+        │                         non_finite_number
+        ├── AuthError             unauthorized
+        ├── UnknownResourceError  unknown_map, not_found, method_not_allowed
+        ├── PointError            start_/goal_ out_of_bounds, in_obstacle, in_margin; invalid_
+        ├── LimitError            body_too_large, map_too_large, too_many_obstacles,
+        │                         too_many_vertices, too_many_tracks, batch_too_large
+        ├── UnplannableError      goal_unreachable, invalid_map, invalid_track, no_safe_plan,
+        │                         planning_timeout, planning_failed, format_needs_georeference
+        └── ServiceUnavailableError  not_ready, overloaded, internal_error
+
+Each stable problem ``code`` has its own class (``start_in_obstacle`` ->
+:class:`StartInObstacleError`), made from the one table :data:`PROBLEM_CODES`; a code the
+client does not know yet raises the plain :class:`ProblemError` of its status group.
+
+>>> error = error_for_problem(Problem.from_json({"status": 422, "code": "start_in_obstacle",
+...     "title": "Point inside an obstacle", "detail": "start (50, 50) is inside 'b1'",
+...     "field": "start", "obstacle_id": "b1"}))
+>>> type(error).__name__, isinstance(error, PointError), error.code, error.problem.obstacle_id
+('StartInObstacleError', True, 'start_in_obstacle', 'b1')
+>>> str(error)
+"start_in_obstacle (422): start (50, 50) is inside 'b1' [start]"
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from types import MappingProxyType
+from typing import TypeVar
+
+from clients.results import Problem
+
+__all__ = [
+    "PROBLEM_CODES",
+    "AuthError",
+    "BatchTooLargeError",
+    "BodyTooLargeError",
+    "ConnectError",
+    "FormatNeedsGeoreferenceError",
+    "GoalInMarginError",
+    "GoalInObstacleError",
+    "GoalOutOfBoundsError",
+    "GoalUnreachableError",
+    "InternalError",
+    "InvalidGoalError",
+    "InvalidMapError",
+    "InvalidRequestError",
+    "InvalidStartError",
+    "InvalidTrackError",
+    "LimitError",
+    "MalformedJsonError",
+    "MapTooLargeError",
+    "MethodNotAllowedError",
+    "NoSafePlanError",
+    "NonFiniteNumberError",
+    "NotFoundError",
+    "NotReadyError",
+    "OverloadedError",
+    "PlanningFailedError",
+    "PlanningTimeoutError",
+    "PointError",
+    "ProblemError",
+    "RequestTimeoutError",
+    "ResponseError",
+    "ServiceUnavailableError",
+    "SkyrouteError",
+    "StartInMarginError",
+    "StartInObstacleError",
+    "StartOutOfBoundsError",
+    "StreamBrokenError",
+    "TooManyObstaclesError",
+    "TooManyTracksError",
+    "TooManyVerticesError",
+    "TransportError",
+    "UnauthorizedError",
+    "UnknownMapError",
+    "UnknownResourceError",
+    "UnplannableError",
+    "UnsupportedMediaTypeError",
+    "ValidationError",
+    "error_for_problem",
+    "problem_class",
+]
+
+
+class SkyrouteError(Exception):
+    """Base of every error the client raises on purpose."""
+
+
+class TransportError(SkyrouteError):
+    """The request did not complete: no connection, a timeout, a stream cut short."""
+
+
+class ConnectError(TransportError):
+    """No connection could be made to the service (retried first, see ``retries``)."""
+
+
+class RequestTimeoutError(TransportError):
+    """A connect, read, write or pool timeout (``timeout`` of the client); never retried."""
+
+
+class StreamBrokenError(TransportError):
+    """A stream ended before its ``done`` event; ``last_event_id`` says where to resume."""
+
+    def __init__(self, message: str, last_event_id: str | None) -> None:
+        super().__init__(message)
+        self.last_event_id = last_event_id
+
+
+class ResponseError(SkyrouteError):
+    """The service answered something the client cannot read (status ``status``)."""
+
+    def __init__(self, message: str, status: int) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+class ProblemError(SkyrouteError):
+    """The service answered a problem (RFC 9457): ``.code``, ``.status`` and ``.problem``."""
+
+    def __init__(self, problem: Problem) -> None:
+        where = f" [{problem.field}]" if problem.field else ""
+        super().__init__(f"{problem.code} ({problem.status}): {problem.detail}{where}")
+        self.problem = problem
+
+    @property
+    def code(self) -> str:
+        """The problem's stable code, e.g. ``start_in_obstacle``."""
+        return self.problem.code
+
+    @property
+    def status(self) -> int:
+        """The HTTP status of the answer."""
+        return self.problem.status
+
+
+class InvalidRequestError(ProblemError):
+    """The request itself is wrong: not JSON, not JSON content, or a field fails validation."""
+
+
+class AuthError(ProblemError):
+    """The API key is missing or wrong."""
+
+
+class UnknownResourceError(ProblemError):
+    """The map (or path) is not there: register the map again, the same map gets the same id."""
+
+
+class PointError(ProblemError):
+    """The start or the goal cannot be flown from or to (``problem.field`` says which)."""
+
+
+class LimitError(ProblemError):
+    """A limit of the service was exceeded before any work started."""
+
+
+class UnplannableError(ProblemError):
+    """The problem is well formed but has no answer in the asked form."""
+
+
+class ServiceUnavailableError(ProblemError):
+    """The service cannot answer now (warming up, overloaded) or failed; try again later."""
+
+
+G = TypeVar("G", bound=ProblemError)
+_CLASSES: dict[str, type[ProblemError]] = {}
+
+
+def _problem(code: str, group: type[G]) -> type[G]:
+    """A new class for one problem code under its group, registered in :data:`PROBLEM_CODES`."""
+    name = "".join(part.capitalize() for part in code.removesuffix("_error").split("_")) + "Error"
+    doc = f"The service answered the problem ``{code}`` ({group.__name__} group)."
+    cls = type(name, (group,), {"__doc__": doc, "__module__": __name__})
+    _CLASSES[code] = cls
+    return cls
+
+
+# The one table: every problem code the service documents, each with its group.
+MalformedJsonError = _problem("malformed_json", InvalidRequestError)
+UnsupportedMediaTypeError = _problem("unsupported_media_type", InvalidRequestError)
+ValidationError = _problem("validation_error", InvalidRequestError)
+NonFiniteNumberError = _problem("non_finite_number", InvalidRequestError)
+UnauthorizedError = _problem("unauthorized", AuthError)
+UnknownMapError = _problem("unknown_map", UnknownResourceError)
+NotFoundError = _problem("not_found", UnknownResourceError)
+MethodNotAllowedError = _problem("method_not_allowed", UnknownResourceError)
+StartOutOfBoundsError = _problem("start_out_of_bounds", PointError)
+GoalOutOfBoundsError = _problem("goal_out_of_bounds", PointError)
+StartInObstacleError = _problem("start_in_obstacle", PointError)
+GoalInObstacleError = _problem("goal_in_obstacle", PointError)
+StartInMarginError = _problem("start_in_margin", PointError)
+GoalInMarginError = _problem("goal_in_margin", PointError)
+InvalidStartError = _problem("invalid_start", PointError)
+InvalidGoalError = _problem("invalid_goal", PointError)
+BodyTooLargeError = _problem("body_too_large", LimitError)
+MapTooLargeError = _problem("map_too_large", LimitError)
+TooManyObstaclesError = _problem("too_many_obstacles", LimitError)
+TooManyVerticesError = _problem("too_many_vertices", LimitError)
+TooManyTracksError = _problem("too_many_tracks", LimitError)
+BatchTooLargeError = _problem("batch_too_large", LimitError)
+GoalUnreachableError = _problem("goal_unreachable", UnplannableError)
+InvalidMapError = _problem("invalid_map", UnplannableError)
+InvalidTrackError = _problem("invalid_track", UnplannableError)
+NoSafePlanError = _problem("no_safe_plan", UnplannableError)
+PlanningTimeoutError = _problem("planning_timeout", UnplannableError)
+PlanningFailedError = _problem("planning_failed", UnplannableError)
+FormatNeedsGeoreferenceError = _problem("format_needs_georeference", UnplannableError)
+NotReadyError = _problem("not_ready", ServiceUnavailableError)
+OverloadedError = _problem("overloaded", ServiceUnavailableError)
+InternalError = _problem("internal_error", ServiceUnavailableError)
+
+PROBLEM_CODES: Mapping[str, type[ProblemError]] = MappingProxyType(_CLASSES)
+
+_GROUP_BY_STATUS: Mapping[int, type[ProblemError]] = {
+    400: InvalidRequestError,
+    401: AuthError,
+    404: UnknownResourceError,
+    413: LimitError,
+    415: InvalidRequestError,
+    422: UnplannableError,
+    429: ServiceUnavailableError,
+    500: ServiceUnavailableError,
+    503: ServiceUnavailableError,
+}
+
+
+def problem_class(code: str) -> type[ProblemError]:
+    """The class raised for a problem code (``KeyError`` if the table does not know it).
+
+    >>> problem_class("unknown_map").__name__, problem_class("unknown_map").__mro__[1].__name__
+    ('UnknownMapError', 'UnknownResourceError')
+    """
+    return _CLASSES[code]
+
+
+def error_for_problem(problem: Problem) -> ProblemError:
+    """The exception for a problem answer: its code's class, else its status group's."""
+    cls = _CLASSES.get(problem.code)
+    if cls is None:
+        cls = _GROUP_BY_STATUS.get(problem.status, ProblemError)
+    return cls(problem)

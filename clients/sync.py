@@ -1,0 +1,117 @@
+"""The blocking client, :class:`SkyrouteClient`: one method per endpoint over ``httpx.Client``.
+
+>>> with SkyrouteClient("http://127.0.0.1:8000") as client:  # doctest: +SKIP
+...     plan = client.plan((8, 8), (392, 388), map_id="demo", compare=["astar"])
+...     plan.metrics.length_m, plan.baselines["astar"].metrics.length_m
+(552.0..., 569.7...)
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Mapping
+from types import TracebackType
+from typing import Any, TypeVar
+
+import httpx
+
+from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
+from clients.results import BatchResult, Export, MapDocument, MapSummary, Plan
+
+__all__ = ["SkyrouteClient"]
+
+T = TypeVar("T")
+
+
+class SkyrouteClient(BaseClient):
+    """A blocking client of the skyroute service.
+
+    Parameters
+    ----------
+    base_url
+        Where the service answers, e.g. ``http://127.0.0.1:8000``.
+    api_key
+        Sent as ``X-API-Key`` when the service requires one.
+    timeout
+        Seconds, or an ``httpx.Timeout`` (default: 60 s to read, 5 s to connect).
+    retries
+        How often a failure to connect is tried again (never a timeout, never an answer).
+    transport
+        An ``httpx.BaseTransport`` to talk through instead of the network (tests, in-process).
+    """
+
+    def __init__(
+        self,
+        base_url: str,
+        api_key: str | None = None,
+        timeout: float | httpx.Timeout = DEFAULT_TIMEOUT,
+        *,
+        retries: int = DEFAULT_RETRIES,
+        transport: httpx.BaseTransport | None = None,
+    ) -> None:
+        super().__init__(base_url, api_key, timeout, retries=retries)
+        self._http = httpx.Client(
+            base_url=self.base_url,
+            headers=self.headers(),
+            timeout=self.timeout,
+            transport=transport,
+        )
+
+    def __enter__(self) -> SkyrouteClient:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        trace: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Close the connections."""
+        self._http.close()
+
+    def send(self, call: Call[T]) -> T:
+        """Send one call, retrying failures to connect; its typed result or typed error."""
+        attempt = 0
+        while True:
+            try:
+                response = self._http.request(call.method, call.path, json=call.body)
+                break
+            except httpx.TransportError as error:
+                delay_s = self.retry_delay_s(error, attempt)
+                if delay_s is None:
+                    raise self.transport_error(error) from error
+                time.sleep(delay_s)
+                attempt += 1
+        return self.read_answer(call, response)
+
+    def plan(self, start: Point, goal: Point, **options: Any) -> Plan:
+        """Plan from ``start`` to ``goal``.
+
+        ``options``: ``map_id=`` or ``map=`` (one of them), ``algorithm``, ``compare``
+        (baseline names), ``uav`` and ``planner`` (dicts of the service's fields),
+        ``moving_obstacles`` (tracks).
+        """
+        return self.send(self.plan_call(start, goal, **options))
+
+    def export(self, format: str, start: Point, goal: Point, **options: Any) -> Export:
+        """Plan and answer as ``geojson``, ``qgc_plan`` (QGroundControl) or ``wpl`` (MAVLink)."""
+        return self.send(self.export_call(format, start, goal, **options))
+
+    def batch(self, pairs: Iterable[Any], **options: Any) -> BatchResult:
+        """Plan many ``(start, goal)`` pairs on one map (``map_id=`` or ``map=``)."""
+        return self.send(self.batch_call(pairs, **options))
+
+    def register_map(self, map: Mapping[str, Any]) -> MapSummary:
+        """Register a map (local or GeoJSON) once; plan on it by its ``map_id``."""
+        return self.send(self.register_map_call(map))
+
+    def get_map(self, map_id: str) -> MapDocument:
+        """A registered map's summary and canonical content."""
+        return self.send(self.get_map_call(map_id))
+
+    def ready(self) -> bool:
+        """Whether the service is ready (its planner kernels warm)."""
+        return self.send(self.ready_call())

@@ -1,0 +1,33 @@
+"""The Python client over real HTTP against uvicorn on 127.0.0.1."""
+
+from __future__ import annotations
+
+import socket
+
+import pytest
+
+from clients import SkyrouteClient
+from clients import errors as e
+
+
+def test_the_client_plans_registers_and_reports_problems_over_http(server):
+    with SkyrouteClient(server) as client:
+        assert client.ready()
+        plan = client.plan((8, 8), (392, 388), map_id="demo", compare=["astar"])
+        assert plan.reached and plan.baselines["astar"].reached
+        summary = client.register_map({"bounds": [0, 0, 60, 60], "origin": {"lon": 10, "lat": 53}})
+        assert client.get_map(summary.map_id).summary.map_id == summary.map_id
+        mission = client.export("qgc_plan", (2, 2), (58, 58), map_id=summary.map_id)
+        assert mission.json()["fileType"] == "Plan"
+        with pytest.raises(e.StartInObstacleError):
+            client.plan((50, 50), (392, 388), map_id="demo")
+
+
+def test_a_closed_port_is_a_connect_error_after_retries():
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]  # bound but never listening: connections are refused
+        with SkyrouteClient(f"http://127.0.0.1:{port}", retries=1) as client:
+            client.backoff_s = 0.0
+            with pytest.raises(e.ConnectError):
+                client.ready()
