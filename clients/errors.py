@@ -15,10 +15,11 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         ├── UnknownResourceError  unknown_map, not_found, method_not_allowed
         ├── PointError            start_/goal_ out_of_bounds, in_obstacle, in_margin; invalid_
         ├── LimitError            body_too_large, map_too_large, too_many_obstacles,
-        │                         too_many_vertices, too_many_tracks, batch_too_large
+        │                         too_many_vertices, batch_too_large
         ├── UnplannableError      goal_unreachable, invalid_map, invalid_track, no_safe_plan,
         │                         planning_timeout, planning_failed, format_needs_georeference
-        └── ServiceUnavailableError  not_ready, overloaded, internal_error
+        └── ServiceUnavailableError  not_ready, overloaded, shutting_down, cancelled,
+                                     internal_error
 
 Each stable problem ``code`` has its own class (``start_in_obstacle`` ->
 :class:`StartInObstacleError`), made from the one table :data:`PROBLEM_CODES`; a code the
@@ -46,6 +47,7 @@ __all__ = [
     "AuthError",
     "BatchTooLargeError",
     "BodyTooLargeError",
+    "CancelledError",
     "ConnectError",
     "FormatNeedsGeoreferenceError",
     "GoalInMarginError",
@@ -74,13 +76,13 @@ __all__ = [
     "RequestTimeoutError",
     "ResponseError",
     "ServiceUnavailableError",
+    "ShuttingDownError",
     "SkyrouteError",
     "StartInMarginError",
     "StartInObstacleError",
     "StartOutOfBoundsError",
     "StreamBrokenError",
     "TooManyObstaclesError",
-    "TooManyTracksError",
     "TooManyVerticesError",
     "TransportError",
     "UnauthorizedError",
@@ -207,7 +209,6 @@ BodyTooLargeError = _problem("body_too_large", LimitError)
 MapTooLargeError = _problem("map_too_large", LimitError)
 TooManyObstaclesError = _problem("too_many_obstacles", LimitError)
 TooManyVerticesError = _problem("too_many_vertices", LimitError)
-TooManyTracksError = _problem("too_many_tracks", LimitError)
 BatchTooLargeError = _problem("batch_too_large", LimitError)
 GoalUnreachableError = _problem("goal_unreachable", UnplannableError)
 InvalidMapError = _problem("invalid_map", UnplannableError)
@@ -218,6 +219,8 @@ PlanningFailedError = _problem("planning_failed", UnplannableError)
 FormatNeedsGeoreferenceError = _problem("format_needs_georeference", UnplannableError)
 NotReadyError = _problem("not_ready", ServiceUnavailableError)
 OverloadedError = _problem("overloaded", ServiceUnavailableError)
+ShuttingDownError = _problem("shutting_down", ServiceUnavailableError)
+CancelledError = _problem("cancelled", ServiceUnavailableError)
 InternalError = _problem("internal_error", ServiceUnavailableError)
 
 PROBLEM_CODES: Mapping[str, type[ProblemError]] = MappingProxyType(_CLASSES)

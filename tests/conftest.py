@@ -1,12 +1,25 @@
-"""Shared fixtures: the benchmark data folder (skips when absent) and a real redis-server."""
+"""Shared fixtures: the benchmark data folder (skips when absent), a real redis-server, the app
+in this process (``inprocess``, ``sky_client``), and uvicorn on 127.0.0.1 (``server``)."""
 
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
+import httpx
 import pytest
 
 from bench.datasets import data_root
 from bench.redis_server import redis_available, start_redis
+from clients import SkyrouteClient
+from clients.cli.inprocess import InProcessService
 
 
 @pytest.fixture(scope="session")
@@ -28,3 +41,74 @@ def redis_url() -> Iterator[str]:
         pytest.skip(missing)
     with start_redis() as url:
         yield url
+
+
+STARTUP_TIMEOUT_S = 120.0  # a cold numba cache compiles every kernel before /readyz
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+@pytest.fixture(scope="module")
+def server() -> Iterator[str]:
+    port = _free_port()
+    command = [
+        sys.executable,
+        "-m",
+        "uvicorn",
+        "service.main:app",
+        "--host",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        "--log-level",
+        "warning",
+    ]
+    env = {**os.environ, "SKYROUTE_API_KEYS": ""}
+    process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + STARTUP_TIMEOUT_S
+        while True:
+            assert process.poll() is None, process.stdout.read().decode() if process.stdout else ""
+            assert time.monotonic() < deadline, "uvicorn did not become ready"
+            try:
+                if httpx.get(f"{base}/readyz", timeout=2).status_code == 200:
+                    break
+            except httpx.TransportError:
+                pass
+            time.sleep(0.1)
+        yield base
+    finally:
+        process.send_signal(signal.SIGTERM)
+        try:
+            process.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(timeout=10)
+
+
+@pytest.fixture(scope="session")
+def inprocess() -> Iterator[InProcessService]:
+    with InProcessService(api_keys="") as running:
+        running.wait_ready()
+        yield running
+
+
+@pytest.fixture
+def sky_client(inprocess: InProcessService) -> Iterator[SkyrouteClient]:
+    with inprocess.client() as ready:
+        yield ready
+
+
+@pytest.fixture
+def tower_map() -> dict[str, Any]:
+    """100 m x 100 m, one 20 m tower in the middle, georeferenced in Hamburg."""
+    return {
+        "bounds": [0, 0, 100, 100],
+        "obstacles": [{"id": "tower", "polygon": [[40, 40], [60, 40], [60, 60], [40, 60]]}],
+        "origin": {"lon": 9.9937, "lat": 53.5511},
+    }

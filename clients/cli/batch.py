@@ -21,8 +21,8 @@ def add_parser(commands: Any) -> None:
     parser = commands.add_parser(
         "batch",
         help="plan many start/goal pairs on one map",
-        description="Plan every pair of PAIRS (a JSON list of {\"start\": [x, y], \"goal\": "
-        "[x, y], \"id\": ...}) on MAP, CHUNK pairs per request, with a progress bar.",
+        description='Plan every pair of PAIRS (a JSON list of {"start": [x, y], "goal": '
+        '[x, y], "id": ...}) on MAP, CHUNK pairs per request, with a progress bar.',
     )
     parser.add_argument("map", metavar="MAP", help="map file (.geojson/.json) or map id")
     parser.add_argument("pairs", metavar="PAIRS", type=Path, help="JSON file of the pairs")
@@ -49,7 +49,7 @@ def load_pairs(path: Path) -> list[dict[str, Any]]:
             isinstance(pair.get(key), list) and len(pair[key]) == 2 for key in ("start", "goal")
         )
         if not ok:
-            raise CliError(f"{path}: pair [{index}] needs \"start\": [x, y] and \"goal\": [x, y]")
+            raise CliError(f'{path}: pair [{index}] needs "start": [x, y] and "goal": [x, y]')
     return content
 
 

@@ -5,7 +5,7 @@ Exit codes (the same for every subcommand)::
     0  done (for plan: the path reaches the goal)
     1  a plan came back that does not reach the goal
     2  bad arguments
-    3  a file is missing, unreadable, not JSON, or not a map
+    3  a file is missing, unreadable, not JSON, or not a valid map
     4  the service rejected the problem (start inside a building, unreachable goal, ...)
     5  the service could not be reached or did not answer in time
 """
@@ -17,7 +17,14 @@ import sys
 from collections.abc import Sequence
 
 from clients.cli import batch, demo, plan
-from clients.cli.inputs import EXIT_PROBLEM, EXIT_SERVICE, EXIT_USAGE, CliError, MapInput
+from clients.cli.inputs import (
+    EXIT_INPUT,
+    EXIT_PROBLEM,
+    EXIT_SERVICE,
+    EXIT_USAGE,
+    CliError,
+    MapInput,
+)
 from clients.errors import ProblemError, SkyrouteError, TransportError
 
 __all__ = ["main", "parser"]
@@ -55,6 +62,21 @@ def parser() -> argparse.ArgumentParser:
     return top
 
 
+def _about_the_map_file(error: ProblemError, source: MapInput | None) -> bool:
+    """Whether the service found the map file itself malformed (not the problem on it)."""
+    in_file = source is not None and source.path is not None
+    return (
+        in_file
+        and (error.problem.field or "").startswith("map")
+        and error.code
+        in (
+            "validation_error",
+            "non_finite_number",
+            "invalid_map",
+        )
+    )
+
+
 def _problem_message(error: ProblemError, source: MapInput | None) -> str:
     problem = error.problem
     field = problem.field or ""
@@ -82,7 +104,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ProblemError as error:
         source = getattr(args, "source", None)
         print(f"skyroute: {_problem_message(error, source)}", file=sys.stderr)
-        return EXIT_PROBLEM
+        return EXIT_INPUT if _about_the_map_file(error, source) else EXIT_PROBLEM
     except TransportError as error:
         print(f"skyroute: {getattr(args, 'url', None) or 'service'}: {error}", file=sys.stderr)
         return EXIT_SERVICE

@@ -14,13 +14,21 @@ from clients.cli.inputs import EXIT_NOT_REACHED, EXIT_OK, CliError, MapInput, lo
 from clients.cli.table import table
 from clients.errors import ProblemError
 from clients.picture import plan_scene, render_svg, shapes_from_document
-from clients.results import Plan
+from clients.results import Metrics, Plan
 from clients.sync import SkyrouteClient
 
 __all__ = ["add_parser", "run"]
 
 ALGORITHMS = ("astar_apf", "astar_smooth", "astar", "apf")
 FORMATS = ("json", "geojson", "qgc_plan", "wpl")
+
+
+def point_argument(text: str) -> tuple[float, float]:
+    """An argparse ``type``: ``X,Y`` (negative values as ``--start=-0.12,51.5``)."""
+    try:
+        return parse_point(text)
+    except CliError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 def _algorithms(text: str) -> list[str]:
@@ -40,11 +48,12 @@ def add_parser(commands: Any) -> None:
         help="plan one path on a map file or a registered map",
         description="Plan from --start to --goal on MAP: a GeoJSON FeatureCollection (lon/lat) "
         "or a local map file (metres), or the id of a registered map ('demo' is built in). "
-        "Points are X,Y in the map's frame: metres for local maps, lon,lat for GeoJSON.",
+        "Points are X,Y in the map's frame: metres for local maps, lon,lat for GeoJSON "
+        "(write a negative value as --start=-0.12,51.5).",
     )
     parser.add_argument("map", metavar="MAP", help="map file (.geojson/.json) or map id")
-    parser.add_argument("--start", required=True, type=parse_point, metavar="X,Y")
-    parser.add_argument("--goal", required=True, type=parse_point, metavar="X,Y")
+    parser.add_argument("--start", required=True, type=point_argument, metavar="X,Y")
+    parser.add_argument("--goal", required=True, type=point_argument, metavar="X,Y")
     parser.add_argument("--algorithm", choices=ALGORITHMS, default="astar_apf")
     parser.add_argument(
         "--compare",
@@ -105,8 +114,8 @@ def _write(path: Path, content: bytes) -> None:
         raise CliError(f"{path}: cannot write it ({error.strerror})") from None
 
 
-def _rows(plan: Plan) -> list[tuple[str, str, Any]]:
-    rows = [(plan.algorithm, plan.status, plan.metrics)]
+def _rows(plan: Plan) -> list[tuple[str, str, Metrics | None]]:
+    rows: list[tuple[str, str, Metrics | None]] = [(plan.algorithm, plan.status, plan.metrics)]
     for name, baseline in plan.baselines.items():
         status = baseline.status or (baseline.error.code if baseline.error else "failed")
         rows.append((name, status, baseline.metrics))

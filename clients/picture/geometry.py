@@ -130,14 +130,23 @@ def shapes_from_document(document: Mapping[str, Any]) -> MapShapes:
 def _closest_on_segment(p: XY, a: XY, b: XY) -> XY:
     dx, dy = b[0] - a[0], b[1] - a[1]
     length2 = dx * dx + dy * dy
-    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2))
+    t = (
+        0.0
+        if length2 == 0
+        else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2))
+    )
     return a[0] + t * dx, a[1] + t * dy
 
 
 def _segments_closest(a: XY, b: XY, c: XY, d: XY) -> tuple[float, XY, XY]:
     """Distance between segments ab and cd (not crossing) and the two closest points."""
     candidates = []
-    for p, q0, q1, p_on_first in ((a, c, d, True), (b, c, d, True), (c, a, b, False), (d, a, b, False)):
+    for p, q0, q1, p_on_first in (
+        (a, c, d, True),
+        (b, c, d, True),
+        (c, a, b, False),
+        (d, a, b, False),
+    ):
         q = _closest_on_segment(p, q0, q1)
         on_path, on_obstacle = (p, q) if p_on_first else (q, p)
         candidates.append((math.dist(p, q), on_path, on_obstacle))
@@ -155,7 +164,12 @@ def closest_approach(shapes: MapShapes, path_m: Sequence[XY]) -> Approach | None
     best: Approach | None = None
     segments = list(zip(path_m[:-1], path_m[1:], strict=True)) or [(path_m[0], path_m[0])]
     for start, end in segments:
-        seg_box = (min(start[0], end[0]), min(start[1], end[1]), max(start[0], end[0]), max(start[1], end[1]))
+        seg_box = (
+            min(start[0], end[0]),
+            min(start[1], end[1]),
+            max(start[0], end[0]),
+            max(start[1], end[1]),
+        )
         for obstacle in shapes.obstacles:
             if best is not None and _box_gap(seg_box, obstacle.bbox) >= best.distance_m:
                 continue

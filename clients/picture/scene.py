@@ -15,7 +15,15 @@ from clients.results import Plan
 
 __all__ = [
     "BACKGROUND",
-    "PATH_COLOURS", "Label", "Line", "Marker", "Scene", "Shape", "nice_length_m", "plan_scene"]
+    "PATH_COLOURS",
+    "Label",
+    "Line",
+    "Marker",
+    "Scene",
+    "Shape",
+    "nice_length_m",
+    "plan_scene",
+]
 
 BACKGROUND = "#f7f7f4"
 BUILDING = "#b9b4aa"
@@ -109,7 +117,10 @@ class _Canvas:
         self.map_h = (max_y - min_y) * self.scale
 
     def px(self, point: XY) -> XY:
-        return ((point[0] - self.min_x) * self.scale, self.top + (self.max_y - point[1]) * self.scale)
+        return (
+            (point[0] - self.min_x) * self.scale,
+            self.top + (self.max_y - point[1]) * self.scale,
+        )
 
 
 def _figures(plan: Plan) -> str:
@@ -120,7 +131,9 @@ def _figures(plan: Plan) -> str:
     return f"{metrics.length_m:.0f} m, min clearance {clearance}"
 
 
-def _legend(canvas: _Canvas, entries: Sequence[tuple[str, str, str]], width: int) -> tuple[list[Line], list[Marker], list[Label], tuple[float, float, float, float]]:
+def _legend(
+    canvas: _Canvas, entries: Sequence[tuple[str, str, str]], width: int
+) -> tuple[list[Line], list[Marker], list[Label], tuple[float, float, float, float]]:
     x0 = canvas.map_w + 16
     y = canvas.top + 8
     lines: list[Line] = []
@@ -148,7 +161,9 @@ def _scale_bar(
 ) -> tuple[list[Line], list[Label], tuple[float, float, float, float]]:
     """A round length (about a quarter of the map's width) below the legend."""
     x0 = canvas.map_w + 16
-    length_m = nice_length_m(min(canvas.map_w / canvas.scale / 4, (width_px - x0 - 40) / canvas.scale))
+    length_m = nice_length_m(
+        min(canvas.map_w / canvas.scale / 4, (width_px - x0 - 40) / canvas.scale)
+    )
     length_px = length_m * canvas.scale
     left, y0 = x0 + 12, top_px + 40
     ticks = [Line(((x, y0 - 5), (x, y0 + 5)), TEXT, 1.5) for x in (left, left + length_px)]
@@ -209,12 +224,16 @@ def plan_scene(
         markers.append(Marker(to_px(approach.on_path), 4, "#c5221f", ring_px=11))
         shown = plan.metrics.min_clearance_m
         figure = approach.distance_m if shown is None else shown
-        entries.append(("ring", "#c5221f", f"smallest clearance {figure:.2f} m ({approach.obstacle_id})"))
+        entries.append(
+            ("ring", "#c5221f", f"smallest clearance {figure:.2f} m ({approach.obstacle_id})")
+        )
     legend_lines, legend_markers, legend_labels, legend_panel = _legend(canvas, entries, width)
     bar_top = legend_panel[1] + legend_panel[3] + 10
     bar_lines, bar_labels, bar_panel = _scale_bar(canvas, bar_top, width)
     status = "" if plan.reached else f" ({plan.status}: goal not reached)"
-    heading = Label((12, 28), (title or f"skyroute plan on {plan.map_id[:12]}") + status, 17, bold=True)
+    heading = Label(
+        (12, 28), (title or f"skyroute plan on {plan.map_id[:12]}") + status, 17, bold=True
+    )
     return Scene(
         width_px=width,
         height_px=int(max(top + canvas.map_h, bar_panel[1] + bar_panel[3]) + 8),

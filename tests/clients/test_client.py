@@ -12,8 +12,8 @@ from clients import errors as e
 from clients.cli.inprocess import INPROCESS_URL, InProcessService
 
 
-def test_plan_is_typed_and_frozen(client):
-    plan = client.plan((8, 8), (392, 388), map_id="demo", compare=["astar"])
+def test_plan_is_typed_and_frozen(sky_client):
+    plan = sky_client.plan((8, 8), (392, 388), map_id="demo", compare=["astar"])
     assert isinstance(plan, Plan) and plan.reached and plan.frame == "local"
     assert plan.points[0] == (8, 8) and plan.points[-1] == (392, 388)
     times = [w.t_s for w in plan.waypoints]
@@ -26,62 +26,64 @@ def test_plan_is_typed_and_frozen(client):
         plan.reached = False  # type: ignore[misc]
 
 
-def test_algorithm_and_uav_options_reach_the_service(client):
-    plan = client.plan((8, 8), (392, 388), map_id="demo", algorithm="astar", uav={"speed_mps": 8})
+def test_algorithm_and_uav_options_reach_the_service(sky_client):
+    plan = sky_client.plan(
+        (8, 8), (392, 388), map_id="demo", algorithm="astar", uav={"speed_mps": 8}
+    )
     assert plan.algorithm == "astar"
     assert plan.metrics.flight_time_s == pytest.approx(plan.metrics.length_m / 8)
 
 
-def test_each_export_format(client, square_map):
-    options = {"map": square_map}
-    geojson = client.export("geojson", (5, 5), (95, 95), **options).json()
+def test_each_export_format(sky_client, tower_map):
+    options = {"map": tower_map}
+    geojson = sky_client.export("geojson", (5, 5), (95, 95), **options).json()
     assert geojson["type"] == "Feature" and geojson["geometry"]["type"] == "LineString"
-    qgc = client.export("qgc_plan", (5, 5), (95, 95), **options)
+    qgc = sky_client.export("qgc_plan", (5, 5), (95, 95), **options)
     assert qgc.media_type == "application/json" and qgc.json()["fileType"] == "Plan"
-    wpl = client.export("wpl", (5, 5), (95, 95), **options)
+    wpl = sky_client.export("wpl", (5, 5), (95, 95), **options)
     assert wpl.media_type == "text/plain" and wpl.text.startswith("QGC WPL 110")
     with pytest.raises(ValueError, match="format must be one of"):
-        client.export("kml", (5, 5), (95, 95), **options)
+        sky_client.export("kml", (5, 5), (95, 95), **options)
 
 
-def test_export_of_an_unreferenced_map_is_a_typed_problem(client):
+def test_export_of_an_unreferenced_map_is_a_typed_problem(sky_client):
     with pytest.raises(e.FormatNeedsGeoreferenceError) as caught:
-        client.export("wpl", (8, 8), (392, 388), map_id="demo")
+        sky_client.export("wpl", (8, 8), (392, 388), map_id="demo")
     assert isinstance(caught.value, e.UnplannableError) and caught.value.status == 422
 
 
-def test_register_then_get_then_plan_by_id(client, square_map):
-    first = client.register_map(square_map)
-    again = client.register_map(square_map)
+def test_register_then_get_then_plan_by_id(sky_client, tower_map):
+    first = sky_client.register_map(tower_map)
+    again = sky_client.register_map(tower_map)
     assert len(first.map_id) == 64 and first.map_id == again.map_id and not again.created
     assert first.grid_rows == 100 and first.obstacle_count == 1
-    document = client.get_map(first.map_id)
+    document = sky_client.get_map(first.map_id)
     assert document.summary.map_id == first.map_id
     assert document.map["obstacles"][0]["id"] == "tower"
-    assert client.plan((5, 5), (95, 95), map_id=first.map_id).reached
+    assert sky_client.plan((5, 5), (95, 95), map_id=first.map_id).reached
 
 
-def test_batch_gives_each_pair_its_plan_or_problem(client, square_map):
+def test_batch_gives_each_pair_its_plan_or_problem(sky_client, tower_map):
     pairs = [((5, 5), (95, 95)), {"id": "bad", "start": [50, 50], "goal": [95, 5]}]
-    result = client.batch(pairs, map=square_map)
+    result = sky_client.batch(pairs, map=tower_map)
     assert (result.succeeded, result.failed) == (1, 1)
     good, bad = result.results
     assert good.reached and good.waypoints[-1].x == 95 and good.metrics is not None
     assert bad.id == "bad" and bad.error is not None and bad.error.code == "start_in_obstacle"
 
 
-def test_problems_become_their_code_classes(client):
+def test_problems_become_their_code_classes(sky_client):
     with pytest.raises(e.StartInObstacleError) as caught:
-        client.plan((50, 50), (392, 388), map_id="demo")
+        sky_client.plan((50, 50), (392, 388), map_id="demo")
     error = caught.value
     assert isinstance(error, e.PointError) and isinstance(error, e.ProblemError)
     assert error.code == "start_in_obstacle" and error.problem.field == "start"
     assert error.problem.obstacle_id
     with pytest.raises(e.UnknownMapError) as missing:
-        client.get_map("0" * 64)
+        sky_client.get_map("0" * 64)
     assert missing.value.status == 404
     with pytest.raises(e.ValidationError) as invalid:
-        client.plan((8, 8), (392, 388), map_id="demo", uav={"speed_mps": -1})
+        sky_client.plan((8, 8), (392, 388), map_id="demo", uav={"speed_mps": -1})
     assert invalid.value.problem.errors[0].field == "uav.speed_mps"
 
 
@@ -93,9 +95,9 @@ def test_the_api_key_is_sent():
             assert keyed.plan((8, 8), (392, 388), map_id="demo", algorithm="astar").reached
 
 
-def test_the_async_client_shares_the_calls(service):
+def test_the_async_client_shares_the_calls(inprocess):
     async def scenario() -> tuple[Plan, e.ProblemError]:
-        transport = httpx.ASGITransport(app=service.app)
+        transport = httpx.ASGITransport(app=inprocess.app)
         async with AsyncSkyrouteClient(INPROCESS_URL, transport=transport) as client:
             assert await client.ready()
             plan = await client.plan((8, 8), (392, 388), map_id="demo", compare=["apf"])
@@ -109,8 +111,8 @@ def test_the_async_client_shares_the_calls(service):
                 return plan, error
             raise AssertionError("no problem raised")
 
-    assert service.portal is not None
-    plan, error = service.portal.call(scenario)
+    assert inprocess.portal is not None
+    plan, error = inprocess.portal.call(scenario)
     assert plan.reached and "apf" in plan.baselines
     assert isinstance(error, e.GoalOutOfBoundsError) and error.problem.field == "goal"
 

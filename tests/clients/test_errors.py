@@ -27,3 +27,10 @@ def test_transport_errors_are_apart_from_problems():
     assert issubclass(e.ProblemError, e.SkyrouteError) and issubclass(
         e.TransportError, e.SkyrouteError
     )
+
+
+def test_the_client_knows_exactly_the_codes_the_service_answers():
+    from service.problems import documented_kinds
+
+    service_codes = {code for kind in documented_kinds() for code in kind.codes()}
+    assert set(e.PROBLEM_CODES) == service_codes

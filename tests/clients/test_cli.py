@@ -1,0 +1,194 @@
+"""The ``skyroute`` command line, in this process (the app in-process, or uvicorn via --url)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from clients.cli.main import main
+
+ROOT = Path(__file__).resolve().parents[2]
+DISTRICT = ROOT / "docs" / "district.geojson"
+START, GOAL = "9.990181,53.545109", "9.993961,53.547261"
+
+
+def _run(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_the_console_script_is_skyroute():
+    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
+    assert scripts == {"skyroute": "clients.cli.main:main"}
+
+
+def test_plan_a_geojson_map_to_a_plan_file_and_pictures(capsys, tmp_path):
+    plan_file, svg, png = tmp_path / "route.plan", tmp_path / "route.svg", tmp_path / "route.png"
+    code, out, err = _run(
+        capsys,
+        "plan",
+        str(DISTRICT),
+        "--start",
+        START,
+        "--goal",
+        GOAL,
+        "--compare",
+        "astar",
+        "--format",
+        "qgc_plan",
+        "-o",
+        str(plan_file),
+        "--svg",
+        str(svg),
+        "--png",
+        str(png),
+    )
+    assert code == 0, err
+    rows = {line.split()[0]: line.split() for line in out.splitlines()[1:3]}
+    assert rows["astar_apf"][1] == "reached" and rows["astar"][1] == "reached"
+    mission = json.loads(plan_file.read_text())
+    assert mission["fileType"] == "Plan"
+    home = mission["mission"]["plannedHomePosition"]
+    assert home[:2] == pytest.approx([53.545109, 9.990181])
+    picture = svg.read_text()
+    assert picture.startswith("<svg") and picture.count("<polyline") >= 3
+    assert "smallest clearance" in picture and "astar:" in picture and " m</text>" in picture
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plan_json_to_stdout_reads_back_as_the_answer(capsys):
+    code, out, err = _run(
+        capsys,
+        "plan",
+        "demo",
+        "--start",
+        "8,8",
+        "--goal",
+        "392,388",
+        "--algorithm",
+        "astar",
+        "--format",
+        "json",
+    )
+    assert code == 0
+    answer = json.loads(out)
+    assert answer["algorithm"] == "astar" and answer["waypoints"][-1]["x"] == 392
+    assert "astar" in err  # the figures go to stderr when the document goes to stdout
+
+
+@pytest.mark.parametrize(
+    ("argv", "code", "message"),
+    [
+        (
+            ["plan", "missing.geojson", "--start", "1,1", "--goal", "2,2"],
+            3,
+            "missing.geojson: no such file",
+        ),
+        (["plan", "demo", "--start", "50,50", "--goal", "392,388"], 4, "(start_in_obstacle)"),
+        (["plan", "demo", "--start", "8,8", "--goal", "9000,9000"], 4, "(goal_out_of_bounds)"),
+    ],
+)
+def test_bad_input_is_one_line_and_an_exit_code(capsys, argv, code, message):
+    status, out, err = _run(capsys, *argv)
+    assert status == code
+    assert err.count("\n") == 1 and err.startswith("skyroute: ") and message in err
+    assert "Traceback" not in err
+
+
+def test_a_bad_point_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as caught:
+        main(["plan", "demo", "--start", "8", "--goal", "392,388"])
+    assert caught.value.code == 2
+    assert "'8' is not a point" in capsys.readouterr().err
+
+
+def test_malformed_files_say_what_and_where(capsys, tmp_path):
+    broken = tmp_path / "broken.geojson"
+    broken.write_text('{"type": "FeatureCollection",\n "features": [}\n')
+    code, _, err = _run(capsys, "plan", str(broken), "--start", "1,1", "--goal", "2,2")
+    assert code == 3 and f"{broken}:2:15: not valid JSON" in err
+    wrong = tmp_path / "wrong.geojson"
+    feature = {
+        "type": "Feature",
+        "properties": {},
+        "geometry": {"type": "Polygon", "coordinates": [[[9.99, 53.5], [9.991, 53.5]]]},
+    }
+    wrong.write_text(json.dumps({"type": "FeatureCollection", "features": [feature]}))
+    code, _, err = _run(capsys, "plan", str(wrong), "--start", "9.99,53.5", "--goal", "9.991,53.5")
+    assert code == 3
+    assert f"{wrong}: features[0].geometry.coordinates[0]: " in err and "(validation_error)" in err
+    point = tmp_path / "point.geojson"
+    point.write_text('{"type": "Feature"}')
+    code, _, err = _run(capsys, "plan", str(point), "--start", "1,1", "--goal", "2,2")
+    assert code == 3 and "a GeoJSON map is a FeatureCollection, not a Feature" in err
+
+
+def test_batch_plans_every_pair_with_a_progress_bar(capsys, tmp_path):
+    pairs = tmp_path / "pairs.json"
+    pairs.write_text(
+        json.dumps(
+            [
+                {"id": "a", "start": [8, 8], "goal": [392, 388]},
+                {"id": "b", "start": [50, 50], "goal": [392, 388]},
+                {"id": "c", "start": [392, 388], "goal": [8, 8]},
+            ]
+        )
+    )
+    results = tmp_path / "results.json"
+    code, out, err = _run(
+        capsys, "batch", "demo", str(pairs), "--chunk", "2", "--progress", "-o", str(results)
+    )
+    assert code == 0
+    assert "[###" in err and "3/3 pairs" in err
+    lines = out.splitlines()
+    assert lines[0].startswith("a ") and "start_in_obstacle" in lines[1]
+    assert lines[-1] == "2 planned, 1 failed"
+    rows = json.loads(results.read_text())
+    assert [row["index"] for row in rows] == [0, 1, 2] and rows[2]["reached"]
+
+
+def test_demo_and_serve_are_subcommands(capsys):
+    assert main(["demo"]) == 0
+    assert "astar_apf" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as caught:
+        main(["serve", "--help"])
+    assert caught.value.code == 0 and "--workers" in capsys.readouterr().out
+
+
+def test_an_unreachable_url_is_exit_code_5(capsys):
+    code, _, err = _run(
+        capsys, "plan", "demo", "--start", "8,8", "--goal", "392,388", "--url", "http://127.0.0.1:9"
+    )
+    assert code == 5 and "could not connect" in err
+
+
+def test_the_installed_command_runs_as_a_program(tmp_path):
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "clients.cli.main",
+            "plan",
+            "demo",
+            "--start",
+            "8,8",
+            "--goal",
+            "392,388",
+            "--algorithm",
+            "astar",
+            "--svg",
+            str(tmp_path / "p.svg"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "p.svg").read_text().startswith("<svg")
