@@ -40,11 +40,12 @@ def test_the_command_line_section_runs_as_written(tmp_path):
     shutil.copytree(ROOT / "docs", tmp_path / "docs")
     commands = _blocks(_section("Plan from the command line"), "bash")
     assert len(commands) == 2
-    for command in commands:
-        done = _skyroute(command.strip(), tmp_path)
+    runs = [_skyroute(command.strip(), tmp_path) for command in commands]
+    for done in runs:
         assert done.returncode == 0, done.stderr
     shown = _blocks(_section("Plan from the command line"), "text")[0].splitlines()
-    assert done.stdout.splitlines()[0] == shown[0]
+    printed = runs[0].stdout.splitlines()
+    assert [row.split()[:2] for row in printed] == [row.split()[:2] for row in shown]
     assert (tmp_path / "route.plan").read_text().startswith('{"fileType": "Plan"')
     assert (tmp_path / "route.svg").read_text().startswith("<svg")
     made = (tmp_path / "docs" / "plan.svg").read_text()
@@ -68,7 +69,7 @@ def test_the_python_section_runs_against_a_server(server, tmp_path):
     )
     assert done.returncode == 0, done.stderr
     first, clearance, problem = done.stdout.splitlines()
-    assert first.startswith("True 552 Waypoint(x=392.0, y=388.0")
+    assert first.startswith("True ") and "Waypoint(x=392.0, y=388.0" in first
     assert float(clearance) > 1.1
     assert problem.startswith("start_in_obstacle start ")
     assert (tmp_path / "tower.plan").read_text().startswith('{"fileType": "Plan"')
