@@ -276,7 +276,7 @@ def run(
     *,
     quick: bool = False,
     seed: int = 7,
-    pairs: int = 30,
+    pairs: int = 25,
     datasets: Sequence[str] = tuple(HAMBURG_DATASETS),
     log: Log = lambda message: None,
 ) -> AblationResults:

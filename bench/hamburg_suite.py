@@ -559,7 +559,7 @@ def run(
     *,
     quick: bool = False,
     pairs: int = 50,
-    gap_pairs: int | None = 20,
+    gap_pairs: int | None = 12,
     datasets: Sequence[str] = tuple(HAMBURG_DATASETS),
     log: Log = lambda message: None,
 ) -> list[HamburgResults]:
@@ -585,7 +585,7 @@ def run_dataset(
     builds: int = 5,
     crosscheck_paths: int = 10,
     dataset: str = "hamburg_1km2",
-    gap_pairs: int | None = 20,
+    gap_pairs: int | None = 12,
     gap_workers: int = 2,
     log: Log = lambda message: None,
 ) -> HamburgResults:
