@@ -3,7 +3,7 @@
 ::
 
     ServiceError
-    ├── UnknownMapError            map_id not registered here (or evicted): register it again
+    ├── UnknownMapError            map_id never registered with the state store
     ├── LimitError                 a configured limit, checked before work starts
     │   ├── TooManyObstaclesError
     │   ├── TooManyVerticesError
@@ -12,7 +12,10 @@
     ├── UnauthorizedError          missing or wrong API key
     ├── NotReadyError              the service is still warming up
     ├── OverloadedError            the queue of planning work is full: retry later
-    └── ShuttingDownError          the service is stopping: retry on another replica
+    ├── ShuttingDownError          the service is stopping: retry on another replica
+    ├── StoreUnavailableError      the state store (SQLite file, Redis) cannot be used now
+    ├── IntentConflictError        an airspace intent meets an accepted one (named)
+    └── UnknownIntentError         no active intent of that id on the map
     BodyTooLargeError              the request body is over max_body_bytes (an HTTP exception)
 
 Which status and code each answers with is :data:`service.problems.KINDS`, the one table.
@@ -26,14 +29,17 @@ __all__ = [
     "BatchTooLargeError",
     "BodyTooLargeError",
     "GeoreferenceNeededError",
+    "IntentConflictError",
     "LimitError",
     "NotReadyError",
     "OverloadedError",
     "ServiceError",
     "ShuttingDownError",
+    "StoreUnavailableError",
     "TooManyObstaclesError",
     "TooManyVerticesError",
     "UnauthorizedError",
+    "UnknownIntentError",
     "UnknownMapError",
 ]
 
@@ -47,11 +53,11 @@ class ServiceError(Exception):
 
 
 class UnknownMapError(ServiceError):
-    """The map id is not registered on this replica (never, or evicted from the cache)."""
+    """The map id was never registered with this service's state store."""
 
     def __init__(self, map_id: str, *, field: str = "map_id") -> None:
         super().__init__(
-            f"map {map_id!r} is not registered here; register it with POST /v1/maps "
+            f"map {map_id!r} is not registered; register it with POST /v1/maps "
             "(or send it inline) and use the id that comes back",
             field=field,
         )
@@ -97,6 +103,26 @@ class OverloadedError(ServiceError):
 
 class ShuttingDownError(ServiceError):
     """The service is stopping and takes no new work (or cancelled this work to stop)."""
+
+
+class StoreUnavailableError(ServiceError):
+    """The state store cannot be reached, or stayed too contended to commit: retry later."""
+
+
+class IntentConflictError(ServiceError):
+    """The intent comes closer to an accepted intent than their separation allows.
+
+    ``obstacle_id`` is the accepted intent's id, ``time_s`` when (UNIX seconds).
+    """
+
+    def __init__(self, message: str, *, obstacle_id: str, time_s: float) -> None:
+        super().__init__(message, field="waypoints")
+        self.obstacle_id = obstacle_id
+        self.time_s = time_s
+
+
+class UnknownIntentError(ServiceError):
+    """No active intent of that id on the map (never accepted, released, or expired)."""
 
 
 class BodyTooLargeError(StarletteHTTPException):

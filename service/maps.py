@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import shapely
+from pydantic import TypeAdapter
 
 from planner import Obstacle, ObstacleKind, PlanningMap, build_map
 from planner.demo_city import DEMO_BOUNDS, demo_city
@@ -24,9 +25,10 @@ from planner.geo import LocalFrame, obstacles_from_geojson
 from planner.grid import Grid
 from planner.world import as_bounds
 from service.cache import MapEntry
-from service.errors import TooManyObstaclesError, TooManyVerticesError
+from service.errors import TooManyObstaclesError, TooManyVerticesError, UnknownMapError
 from service.runtime import Runtime
 from service.schemas import (
+    DEMO_MAP_ID,
     Feature,
     GeoJSONMap,
     LocalMap,
@@ -43,12 +45,14 @@ __all__ = [
     "canonical_json",
     "check_limits",
     "demo_map",
+    "lookup_map",
     "map_id_of",
     "register_map",
     "resolve_map",
 ]
 
 MapModel = LocalMap | GeoJSONMap
+_MAP_ADAPTER: TypeAdapter[MapModel] = TypeAdapter(MapIn)
 
 
 def _ring(coords: Any) -> list[tuple[float, float]]:
@@ -285,11 +289,36 @@ def register_map(runtime: Runtime, map_in: MapIn, *, limited: bool = True) -> tu
         map_id, lambda: build_entry(map_in, map_id, document, limits)
     )
     runtime.metrics.cache_lookups.labels(result="miss" if built else "hit").inc()
+    if limited:  # every worker and replica can build it from the store from now on
+        runtime.store.put_map(map_id, document)
     return entry, built
+
+
+def lookup_map(runtime: Runtime, map_id: str, field: str = "map_id") -> MapEntry:
+    """A registered map by id: this process's cache, else built once from the state store.
+
+    Another worker or replica may have registered it: its canonical JSON is in the store, and
+    the grids built from it stay in this process's cache. Unknown everywhere: 404.
+    """
+    try:
+        return runtime.lookup(map_id, field)
+    except UnknownMapError:
+        if map_id == DEMO_MAP_ID:
+            raise
+    document = runtime.store.get_map(map_id)
+    if document is None or map_id_of(document) != map_id:
+        raise UnknownMapError(map_id, field=field)
+    map_in = _MAP_ADAPTER.validate_json(document)
+    check_limits(map_in, runtime.settings)
+    limits = BuildLimits.of(runtime.settings)
+    entry, _ = runtime.cache.get_or_build(
+        map_id, lambda: build_entry(map_in, map_id, document, limits)
+    )
+    return entry
 
 
 def resolve_map(runtime: Runtime, map_in: MapIn | None, map_id: str | None) -> MapEntry:
     """The map a request refers to: inline (built or cached) or by id."""
     if map_in is not None:
         return register_map(runtime, map_in)[0]
-    return runtime.lookup(map_id or "")
+    return lookup_map(runtime, map_id or "")

@@ -46,13 +46,16 @@ from service.errors import (
     BatchTooLargeError,
     BodyTooLargeError,
     GeoreferenceNeededError,
+    IntentConflictError,
     NotReadyError,
     OverloadedError,
     ServiceError,
     ShuttingDownError,
+    StoreUnavailableError,
     TooManyObstaclesError,
     TooManyVerticesError,
     UnauthorizedError,
+    UnknownIntentError,
     UnknownMapError,
 )
 from service.schemas.problems import Problem
@@ -140,6 +143,11 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind("not_ready", 503, "Not ready", NotReadyError, None, 1),
     ProblemKind("overloaded", 503, "Overloaded", OverloadedError, None, 1),
     ProblemKind("shutting_down", 503, "Shutting down", ShuttingDownError, None, 5),
+    ProblemKind(
+        "store_unavailable", 503, "State store unavailable", StoreUnavailableError, None, 2
+    ),
+    ProblemKind("intent_conflict", 409, "Intent in conflict", IntentConflictError),
+    ProblemKind("unknown_intent", 404, "Unknown intent", UnknownIntentError),
 )
 
 _BY_CLASS = {kind.error: kind for kind in KINDS if kind.error is not None}

@@ -42,8 +42,9 @@ MapIdPath = Annotated[
 async def register_map(body: MapBody, runtime: RuntimeDep, response: Response) -> MapSummary:
     """Build the map's grid and fields and keep them; the id is the hash of the canonical map.
 
-    201 when built now, 200 when this replica already had it. An evicted or unknown id gives
-    404 later: register the map again (the same map always gets the same id).
+    201 when built now, 200 when this process already had it. The canonical map goes to the
+    state store, so every worker process and replica plans on the id from then on (each
+    builds its own grids from the stored map at its first request).
     """
     entry, built = await runtime.run(maps.register_map, runtime, body)
     response.status_code = 201 if built else 200
@@ -59,7 +60,7 @@ async def register_map(body: MapBody, runtime: RuntimeDep, response: Response) -
 )
 async def get_map(map_id: MapIdPath, runtime: RuntimeDep) -> Response:
     """The summary of a registered map and its canonical content."""
-    entry = runtime.lookup(map_id, field="map_id")
+    entry = await runtime.run(maps.lookup_map, runtime, map_id, "map_id")
     summary = convert.map_summary(entry, map_id).model_dump_json()
     # The document is stored as canonical JSON: splice it in rather than parse it again.
     content = summary[:-1].encode() + b',"map":' + entry.document + b"}"

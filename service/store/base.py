@@ -12,6 +12,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
+from service.errors import StoreUnavailableError
+
 __all__ = ["ConflictCheck", "IntentRecord", "StateStore", "StoreUnavailableError"]
 
 
@@ -26,10 +28,6 @@ class IntentRecord:
 
 ConflictCheck = Callable[[Sequence[IntentRecord]], "IntentRecord | None"]
 """Given the active intents, the one the candidate conflicts with, or None."""
-
-
-class StoreUnavailableError(Exception):
-    """The store cannot be reached, or stayed too contended to commit (the caller may retry)."""
 
 
 class StateStore(Protocol):

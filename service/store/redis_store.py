@@ -69,8 +69,10 @@ class RedisStore:
                     except redis.WatchError:
                         continue
         except redis.RedisError as error:
-            raise StoreUnavailableError(f"redis failed: {error}") from error
-        raise StoreUnavailableError(f"intents of map {map_id} stayed too contended to commit")
+            raise StoreUnavailableError("the redis state store does not answer") from error
+        raise StoreUnavailableError(
+            f"the intents of map {map_id} stayed too contended to commit; retry"
+        )
 
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
         """The map's intents not expired at ``now_s``."""
@@ -126,4 +128,4 @@ class RedisStore:
         try:
             return work()
         except redis.RedisError as error:
-            raise StoreUnavailableError(f"redis failed: {error}") from error
+            raise StoreUnavailableError("the redis state store does not answer") from error

@@ -52,7 +52,7 @@ class SQLiteStore:
             for statement in _SCHEMA:
                 self._db.execute(statement)
         except (OSError, sqlite3.Error) as error:
-            raise StoreUnavailableError(f"cannot open the state file {path}: {error}") from error
+            raise StoreUnavailableError("the state file cannot be opened") from error
         self._lock = threading.Lock()
 
     def put_map(self, map_id: str, document: bytes) -> None:
@@ -92,7 +92,7 @@ class SQLiteStore:
                     raise
                 self._db.execute("COMMIT")
             except sqlite3.Error as error:
-                raise StoreUnavailableError(f"the state file failed: {error}") from error
+                raise StoreUnavailableError("the state file cannot be read or written") from error
         return found
 
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
@@ -101,7 +101,7 @@ class SQLiteStore:
             try:
                 return self._active(map_id, now_s)
             except sqlite3.Error as error:
-                raise StoreUnavailableError(f"the state file failed: {error}") from error
+                raise StoreUnavailableError("the state file cannot be read or written") from error
 
     def release_intent(self, map_id: str, intent_id: str) -> bool:
         """Delete an intent; whether it was there."""
@@ -111,7 +111,7 @@ class SQLiteStore:
                     "DELETE FROM intents WHERE map_id = ? AND intent_id = ?", (map_id, intent_id)
                 )
             except sqlite3.Error as error:
-                raise StoreUnavailableError(f"the state file failed: {error}") from error
+                raise StoreUnavailableError("the state file cannot be read or written") from error
         return cursor.rowcount > 0
 
     def ping(self) -> None:
@@ -136,4 +136,4 @@ class SQLiteStore:
             try:
                 return self._db.execute(sql, parameters).fetchall()
             except sqlite3.Error as error:
-                raise StoreUnavailableError(f"the state file failed: {error}") from error
+                raise StoreUnavailableError("the state file cannot be read or written") from error

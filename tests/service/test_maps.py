@@ -76,14 +76,18 @@ def test_the_demo_map_can_be_switched_off(make_client):
         assert client.get("/v1/maps/demo").status_code == 404
 
 
-def test_the_cache_evicts_the_least_recently_used_map(make_client, square_map):
+def test_the_cache_evicts_the_least_recently_used_map(make_client, square_map, tmp_path):
     # 100 x 100 cells: about 90 kB of fields per map, so only one map fits in 150 kB.
-    with make_client(cache_bytes=150_000, demo_map=False) as client:
+    with make_client(cache_bytes=150_000, demo_map=False, state_dir=tmp_path) as client:
+        cache = client.app.state.runtime.cache
         first = _register(client, square_map()).json()["map_id"]
         second = _register(client, square_map(obstacles=[])).json()["map_id"]
+        assert cache.keys() == [second]
         assert client.get(f"/v1/maps/{second}").status_code == 200
-        assert client.get(f"/v1/maps/{first}").status_code == 404
-        assert _register(client, square_map()).status_code == 201  # rebuilt from the map
+        # evicted here, still in the state store: built again from the stored map
+        assert client.get(f"/v1/maps/{first}").status_code == 200
+        assert cache.keys() == [first]
+        assert _register(client, square_map(obstacles=[])).status_code == 201
 
 
 def test_holes_are_free_space(client, courtyard_map):

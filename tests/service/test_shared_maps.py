@@ -1,0 +1,58 @@
+"""A map registered on one app plans on another sharing its state store, from the first request."""
+
+from __future__ import annotations
+
+import pytest
+
+
+@pytest.fixture(params=["sqlite", "redis"])
+def store_settings(request, tmp_path):
+    if request.param == "sqlite":
+        return {"state_dir": tmp_path / "state"}
+    return {"redis_url": request.getfixturevalue("redis_url"), "state_dir": tmp_path / "unused"}
+
+
+def test_a_map_registered_on_one_app_plans_on_the_other(make_client, square_map, store_settings):
+    body = square_map(resolution_m=0.5)
+    with make_client(**store_settings) as first, make_client(**store_settings) as second:
+        map_id = first.post("/v1/maps", json=body).json()["map_id"]
+        assert second.app.state.runtime.cache.get(map_id) is None
+        planned = second.post(
+            "/v1/plan", json={"map_id": map_id, "start": [5, 5], "goal": [95, 90]}
+        )
+        assert planned.status_code == 200 and planned.json()["reached"]
+        assert second.get(f"/v1/maps/{map_id}").json()["grid"]["resolution_m"] == 0.5
+        # the second app built it once and keeps it; registering it there builds nothing
+        assert second.post("/v1/maps", json=body).status_code == 200
+
+
+def test_an_app_on_another_store_does_not_know_it(make_client, square_map, tmp_path):
+    with (
+        make_client(state_dir=tmp_path / "a") as first,
+        make_client(state_dir=tmp_path / "b") as other,
+    ):
+        map_id = first.post("/v1/maps", json=square_map()).json()["map_id"]
+        assert other.get(f"/v1/maps/{map_id}").json()["code"] == "unknown_map"
+
+
+def test_a_tampered_stored_map_is_not_trusted(make_client, square_map, tmp_path):
+    with make_client(state_dir=tmp_path) as client:
+        store = client.app.state.runtime.store
+        fake_id = "f" * 64
+        store.put_map(fake_id, b'{"bounds":[0.0,0.0,10.0,10.0],"obstacles":[],"resolution_m":1.0}')
+        assert client.get(f"/v1/maps/{fake_id}").status_code == 404
+
+
+def test_the_store_being_down_is_a_503_problem(make_client, square_map, tmp_path):
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    with make_client(redis_url=f"redis://127.0.0.1:{port}/0", state_dir=tmp_path) as client:
+        response = client.post("/v1/maps", json=square_map())
+        assert response.status_code == 503
+        problem = response.json()
+        assert problem["code"] == "store_unavailable"
+        assert str(port) not in problem["detail"]
+        assert response.headers["retry-after"] == "2"
