@@ -68,13 +68,10 @@ async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
     runtime: Runtime = app.state.runtime
     if runtime.settings.demo_map:  # before serving: 'demo' works from the first request
         await anyio.to_thread.run_sync(_register_demo_map, runtime)
-    try:
-        async with anyio.create_task_group() as group:
-            group.start_soon(_warm_up_in_background, runtime)
-            yield
-            group.cancel_scope.cancel()
-    finally:
-        runtime.store.close()
+    async with anyio.create_task_group() as group:
+        group.start_soon(_warm_up_in_background, runtime)
+        yield
+        group.cancel_scope.cancel()
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -53,6 +54,7 @@ __all__ = [
 
 MapModel = LocalMap | GeoJSONMap
 _MAP_ADAPTER: TypeAdapter[MapModel] = TypeAdapter(MapIn)
+_CONTENT_ID = re.compile(r"[0-9a-f]{64}")
 
 
 def _ring(coords: Any) -> list[tuple[float, float]]:
@@ -305,7 +307,7 @@ def lookup_map(runtime: Runtime, map_id: str, field: str = "map_id") -> MapEntry
     except UnknownMapError:
         if map_id == DEMO_MAP_ID:
             raise
-    document = runtime.store.get_map(map_id)
+    document = runtime.store.get_map(map_id) if _CONTENT_ID.fullmatch(map_id) else None
     if document is None or map_id_of(document) != map_id:
         raise UnknownMapError(map_id, field=field)
     map_in = _MAP_ADAPTER.validate_json(document)

@@ -246,7 +246,7 @@ def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
     """OpenAPI ``responses`` entries for problem answers, listing each status's codes.
 
     >>> problem_responses(404)[404]["description"]
-    'Problem (application/problem+json) with code: not_found, unknown_map.'
+    'Problem (application/problem+json) with code: not_found, unknown_map, unknown_intent.'
     """
     kinds = documented_kinds()
     entries: dict[int | str, dict[str, Any]] = {}

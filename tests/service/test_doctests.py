@@ -13,6 +13,7 @@ MODULES = [
     "service.maps",
     "service.problems",
     "service.settings",
+    "service.store.sqlite_store",
 ]
 
 

@@ -56,3 +56,12 @@ def test_the_store_being_down_is_a_503_problem(make_client, square_map, tmp_path
         assert problem["code"] == "store_unavailable"
         assert str(port) not in problem["detail"]
         assert response.headers["retry-after"] == "2"
+
+
+def test_ids_that_are_no_content_hash_never_reach_the_store(client):
+    for odd in ("%ED%A0%80" * 3, "%FF%FE", "x" * 64, "A" * 64, "demo2"):
+        response = client.get(f"/v1/maps/{odd}")
+        assert response.status_code in (404, 422) and response.json()["code"] in (
+            "unknown_map",
+            "validation_error",
+        ), odd
