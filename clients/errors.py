@@ -14,8 +14,8 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         ├── AuthError             unauthorized
         ├── UnknownResourceError  unknown_map, not_found, method_not_allowed
         ├── PointError            start_/goal_ out_of_bounds, in_obstacle, in_margin; invalid_
-        ├── LimitError            body_too_large, map_too_large, too_many_obstacles,
-        │                         too_many_vertices, batch_too_large
+        ├── LimitError            body_too_large, map_too_large, map_too_complex,
+        │                         too_many_obstacles, too_many_vertices, batch_too_large
         ├── UnplannableError      goal_unreachable, invalid_map, invalid_track, no_safe_plan,
         │                         planning_timeout, planning_failed, format_needs_georeference
         └── ServiceUnavailableError  not_ready, overloaded, shutting_down, cancelled,
@@ -62,6 +62,7 @@ __all__ = [
     "InvalidTrackError",
     "LimitError",
     "MalformedJsonError",
+    "MapTooComplexError",
     "MapTooLargeError",
     "MethodNotAllowedError",
     "NoSafePlanError",
@@ -207,6 +208,7 @@ InvalidStartError = _problem("invalid_start", PointError)
 InvalidGoalError = _problem("invalid_goal", PointError)
 BodyTooLargeError = _problem("body_too_large", LimitError)
 MapTooLargeError = _problem("map_too_large", LimitError)
+MapTooComplexError = _problem("map_too_complex", LimitError)
 TooManyObstaclesError = _problem("too_many_obstacles", LimitError)
 TooManyVerticesError = _problem("too_many_vertices", LimitError)
 BatchTooLargeError = _problem("batch_too_large", LimitError)
