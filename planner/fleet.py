@@ -16,7 +16,6 @@ intents) would have conflicted.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
@@ -28,6 +27,7 @@ from planner.deadline import Deadline
 from planner.errors import NoSafePlanError, PlanningError
 from planner.maps import PlanningMap
 from planner.planning import plan
+from planner.tracks import Track
 from planner.types import PlanResult
 
 __all__ = [
@@ -58,11 +58,13 @@ class FleetConfig:
     """How the fleet is deconflicted.
 
     A plan holds at its goal for ``hold_s`` after arrival (it occupies the airspace until
-    then). A ground delay is searched in steps of ``delay_step_s`` up to ``max_delay_s`` (the
+    then). With ``time_aware`` a conflicting mission is planned around the airspace's motions
+    first; a ground delay is searched in steps of ``delay_step_s`` up to ``max_delay_s`` (the
     horizon of a mission).
     """
 
     algorithm: Algorithm = Algorithm.ASTAR_APF
+    time_aware: bool = True
     hold_s: float = 30.0
     delay_step_s: float = 1.0
     max_delay_s: float = 120.0
@@ -159,7 +161,7 @@ def plan_fleet(problem: FleetProblem) -> FleetResult:
         problem.deadline.check("fleet")
         mission = missions[index]
         try:
-            solo = _plan_solo(problem, mission)
+            solo = _plan(problem, mission)
         except PlanningError as error:
             problem.deadline.check("fleet")  # a timeout or cancel ends the fleet, not the mission
             outcomes[index] = MissionFailure(mission, error)
@@ -177,19 +179,38 @@ def plan_fleet(problem: FleetProblem) -> FleetResult:
     return FleetResult(done, solo_count, tuple(check))
 
 
-def _plan_solo(problem: FleetProblem, mission: Mission) -> PlanResult:
-    remaining = problem.deadline.remaining_s()
-    config = problem.config
-    if math.isfinite(remaining):
-        config = replace(config, deadline_s=max(remaining, 1e-3))
+def _plan(
+    problem: FleetProblem, mission: Mission, moving_obstacles: Sequence[Track] = ()
+) -> PlanResult:
     return plan(
         problem.map,
         mission.start,
         mission.goal,
         algorithm=problem.fleet.algorithm,
         uav=mission.uav,
-        config=config,
+        config=problem.config,
+        deadline=problem.deadline.within(problem.config.deadline_s),
+        moving_obstacles=moving_obstacles,
     )
+
+
+def _plan_around(
+    problem: FleetProblem, mission: Mission, airspace: Sequence[Motion]
+) -> MissionPlan | None:
+    """The time-aware plan around the airspace, if the planner finds one and it checks out."""
+    tracks = [
+        motion.track_for(mission.departure_s, mission.uav.safety_distance_m)
+        for motion in airspace
+        if motion.end_s >= mission.departure_s  # gone before departure: not in the way
+    ]
+    try:
+        result = _plan(problem, mission, tracks)
+    except NoSafePlanError:
+        return None
+    motion = _motion(problem, mission, result)
+    if not result.reached or first_conflict(motion, airspace) is not None:
+        return None
+    return MissionPlan(mission, result, motion, result, "time_aware")
 
 
 def _motion(problem: FleetProblem, mission: Mission, result: PlanResult) -> Motion:
@@ -214,6 +235,9 @@ def _deconflict(
     conflict = first_conflict(solo_motion, airspace)
     if conflict is None:
         return MissionPlan(mission, solo, solo_motion, solo, "solo")
+    around = _plan_around(problem, mission, airspace) if problem.fleet.time_aware else None
+    if around is not None:
+        return replace(around, solo=solo)
     step, horizon = problem.fleet.delay_step_s, problem.fleet.max_delay_s
     for k in range(1, int(horizon // step) + 1):  # bounded by the horizon
         problem.deadline.check("fleet ground delay")

@@ -36,7 +36,7 @@ def test_two_crossing_missions_are_deconflicted():
     first, second = result.outcomes
     assert isinstance(first, MissionPlan) and isinstance(second, MissionPlan)
     assert first.method == "solo" and first.delay_s == 0 and first.extra_length_m == 0
-    assert second.method != "solo" and second.delay_s > 0
+    assert second.method == "time_aware" and second.delay_s > 0
     assert first_conflict(second.motion, [first.motion]) is None
     assert conflicting_pairs([first.motion, second.motion]) == []
     # the answer starts and ends where the mission does, and its times start at departure
@@ -44,6 +44,18 @@ def test_two_crossing_missions_are_deconflicted():
     assert second.result.waypoints[-1].tolist() == [50.0, 90.0]
     assert second.result.times_s[0] == 0.0
     assert result.makespan_s == pytest.approx(second.result.metrics.arrival_s)
+
+
+def test_without_time_aware_planning_the_later_one_waits_on_the_ground():
+    result = plan_fleet(FleetProblem(OPEN, _cross(), fleet=FleetConfig(time_aware=False)))
+    first, second = result.outcomes
+    assert isinstance(first, MissionPlan) and isinstance(second, MissionPlan)
+    assert second.method == "ground_delay" and second.extra_length_m == 0
+    wait = second.result.times_s[1]
+    assert wait > 0 and second.delay_s == pytest.approx(wait)
+    assert second.result.waypoints[0].tolist() == second.result.waypoints[1].tolist()
+    assert second.result.metrics.wait_s == pytest.approx(wait)
+    assert result.conflicts == ()
 
 
 def test_priority_decides_who_goes_first():
