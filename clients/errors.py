@@ -12,14 +12,15 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         ├── InvalidRequestError   malformed_json, unsupported_media_type, validation_error,
         │                         non_finite_number
         ├── AuthError             unauthorized
-        ├── UnknownResourceError  unknown_map, not_found, method_not_allowed
+        ├── UnknownResourceError  unknown_map, unknown_intent, not_found, method_not_allowed
         ├── PointError            start_/goal_ out_of_bounds, in_obstacle, in_margin; invalid_
         ├── LimitError            body_too_large, map_too_large, map_too_complex,
         │                         too_many_obstacles, too_many_vertices, batch_too_large
         ├── UnplannableError      goal_unreachable, invalid_map, invalid_track, no_safe_plan,
-        │                         planning_timeout, planning_failed, format_needs_georeference
+        │                         planning_timeout, planning_failed, format_needs_georeference,
+        │                         intent_conflict
         └── ServiceUnavailableError  not_ready, overloaded, shutting_down, cancelled,
-                                     internal_error
+                                     store_unavailable, internal_error
 
 Each stable problem ``code`` has its own class (``start_in_obstacle`` ->
 :class:`StartInObstacleError`), made from the one table :data:`PROBLEM_CODES`; a code the
@@ -54,6 +55,7 @@ __all__ = [
     "GoalInObstacleError",
     "GoalOutOfBoundsError",
     "GoalUnreachableError",
+    "IntentConflictError",
     "InternalError",
     "InvalidGoalError",
     "InvalidMapError",
@@ -82,11 +84,13 @@ __all__ = [
     "StartInMarginError",
     "StartInObstacleError",
     "StartOutOfBoundsError",
+    "StoreUnavailableError",
     "StreamBrokenError",
     "TooManyObstaclesError",
     "TooManyVerticesError",
     "TransportError",
     "UnauthorizedError",
+    "UnknownIntentError",
     "UnknownMapError",
     "UnknownResourceError",
     "UnplannableError",
@@ -197,6 +201,7 @@ NonFiniteNumberError = _problem("non_finite_number", InvalidRequestError)
 UnauthorizedError = _problem("unauthorized", AuthError)
 UnknownMapError = _problem("unknown_map", UnknownResourceError)
 NotFoundError = _problem("not_found", UnknownResourceError)
+UnknownIntentError = _problem("unknown_intent", UnknownResourceError)
 MethodNotAllowedError = _problem("method_not_allowed", UnknownResourceError)
 StartOutOfBoundsError = _problem("start_out_of_bounds", PointError)
 GoalOutOfBoundsError = _problem("goal_out_of_bounds", PointError)
@@ -219,10 +224,12 @@ NoSafePlanError = _problem("no_safe_plan", UnplannableError)
 PlanningTimeoutError = _problem("planning_timeout", UnplannableError)
 PlanningFailedError = _problem("planning_failed", UnplannableError)
 FormatNeedsGeoreferenceError = _problem("format_needs_georeference", UnplannableError)
+IntentConflictError = _problem("intent_conflict", UnplannableError)
 NotReadyError = _problem("not_ready", ServiceUnavailableError)
 OverloadedError = _problem("overloaded", ServiceUnavailableError)
 ShuttingDownError = _problem("shutting_down", ServiceUnavailableError)
 CancelledError = _problem("cancelled", ServiceUnavailableError)
+StoreUnavailableError = _problem("store_unavailable", ServiceUnavailableError)
 InternalError = _problem("internal_error", ServiceUnavailableError)
 
 PROBLEM_CODES: Mapping[str, type[ProblemError]] = MappingProxyType(_CLASSES)
@@ -232,6 +239,7 @@ _GROUP_BY_STATUS: Mapping[int, type[ProblemError]] = {
     401: AuthError,
     404: UnknownResourceError,
     413: LimitError,
+    409: UnplannableError,
     415: InvalidRequestError,
     422: UnplannableError,
     429: ServiceUnavailableError,

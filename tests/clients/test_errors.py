@@ -33,4 +33,6 @@ def test_the_client_knows_exactly_the_codes_the_service_answers():
     from service.problems import documented_kinds
 
     service_codes = {code for kind in documented_kinds() for code in kind.codes()}
-    assert set(e.PROBLEM_CODES) == service_codes
+    missing, stale = service_codes - set(e.PROBLEM_CODES), set(e.PROBLEM_CODES) - service_codes
+    assert not missing, f"add a line for {sorted(missing)} to the table in clients/errors.py"
+    assert not stale, f"the service no longer answers {sorted(stale)}"
