@@ -1,0 +1,71 @@
+"""POST, GET /v1/airspace/{map_id}/intents and DELETE .../{intent_id}: strategic deconfliction."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Path, Response
+
+from service import airspace
+from service.problems import problem_responses
+from service.runtime import ApiKey, RuntimeDep
+from service.schemas.airspace import IntentList, IntentRequest, IntentResponse
+
+__all__ = ["router"]
+
+router = APIRouter(prefix="/v1/airspace", tags=["airspace"], dependencies=[ApiKey])
+
+MapIdPath = Annotated[
+    str,
+    Path(max_length=100, description="A registered map id, or 'demo'.", examples=["demo"]),
+]
+IntentIdPath = Annotated[
+    str, Path(max_length=100, description="An intent id from POST.", examples=["3f2a..."])
+]
+
+
+@router.post(
+    "/{map_id}/intents",
+    status_code=201,
+    response_model=IntentResponse,
+    summary="Reserve a 4D path in the map's airspace",
+    responses=problem_responses(400, 401, 404, 409, 413, 415, 422, 500, 503),
+)
+async def accept_intent(
+    map_id: MapIdPath, body: IntentRequest, runtime: RuntimeDep, response: Response
+) -> IntentResponse:
+    """Accept the intent, or refuse it (409 ``intent_conflict``) naming the intent it meets.
+
+    Two intents conflict when at some instant both are in the airspace (departure until
+    arrival plus the service's margin) and their centres come closer than the sum of their
+    radii plus the larger safety distance, checked exactly. Accepting is atomic across every
+    process and replica that shares the state store.
+    """
+    accepted = await runtime.run(airspace.accept_intent, runtime, map_id, body)
+    response.headers["Location"] = f"/v1/airspace/{map_id}/intents/{accepted.intent_id}"
+    return accepted
+
+
+@router.get(
+    "/{map_id}/intents",
+    response_model=IntentList,
+    summary="The active intents of a map",
+    responses=problem_responses(401, 404, 422, 500, 503),
+)
+async def list_intents(map_id: MapIdPath, runtime: RuntimeDep) -> IntentList:
+    """Every intent not yet expired, ordered by id."""
+    return await runtime.run(airspace.list_intents, runtime, map_id)
+
+
+@router.delete(
+    "/{map_id}/intents/{intent_id}",
+    status_code=204,
+    summary="Release an intent",
+    responses=problem_responses(401, 404, 422, 500, 503),
+)
+async def release_intent(
+    map_id: MapIdPath, intent_id: IntentIdPath, runtime: RuntimeDep
+) -> Response:
+    """Remove the intent from the airspace (404 ``unknown_intent`` if it is not active)."""
+    await runtime.run(airspace.release_intent, runtime, map_id, intent_id)
+    return Response(status_code=204)

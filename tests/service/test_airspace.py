@@ -1,0 +1,104 @@
+"""Airspace intents over HTTP: accept or refuse (naming the conflict), list, release, expire."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+
+@pytest.fixture
+def airspace(make_client, square_map, tmp_path):
+    """A client on a fresh state folder, and the id of a 100 m map with a tower."""
+    with make_client(state_dir=tmp_path, intent_margin_s=5.0) as client:
+        map_id = client.post("/v1/maps", json=square_map()).json()["map_id"]
+        yield client, map_id
+
+
+def _intent(path, departure_at, **uav):
+    points = [{"x": x, "y": y, "t": t} for x, y, t in path]
+    return {"waypoints": points, "departure_at": departure_at, "uav": uav}
+
+
+EAST = [(5, 20, 0), (95, 20, 22.5)]  # 4 m/s along y = 20
+NORTH = [(20, 5, 0), (20, 95, 22.5)]  # crosses EAST at (20, 20) when both are 3.75 s out
+
+
+def test_accept_list_and_release(airspace):
+    client, map_id = airspace
+    now = time.time()
+    accepted = client.post(f"/v1/airspace/{map_id}/intents", json=_intent(EAST, now + 60))
+    assert accepted.status_code == 201, accepted.text
+    intent = accepted.json()
+    assert accepted.headers["location"] == f"/v1/airspace/{map_id}/intents/{intent['intent_id']}"
+    assert intent["arrival_at"] == pytest.approx(now + 60 + 22.5)
+    assert intent["expires_at"] == pytest.approx(now + 60 + 22.5 + 5.0)
+    assert [(w["x"], w["y"], w["t"]) for w in intent["waypoints"]] == EAST
+    listed = client.get(f"/v1/airspace/{map_id}/intents").json()
+    assert listed == {"map_id": map_id, "intents": [intent]}
+    url = f"/v1/airspace/{map_id}/intents/{intent['intent_id']}"
+    assert client.delete(url).status_code == 204
+    assert client.get(f"/v1/airspace/{map_id}/intents").json()["intents"] == []
+    gone = client.delete(url)
+    assert gone.status_code == 404 and gone.json()["code"] == "unknown_intent"
+
+
+def test_a_conflicting_intent_is_refused_and_names_the_accepted_one(airspace):
+    client, map_id = airspace
+    now = time.time() + 60
+    first = client.post(f"/v1/airspace/{map_id}/intents", json=_intent(EAST, now)).json()
+    refused = client.post(f"/v1/airspace/{map_id}/intents", json=_intent(NORTH, now))
+    assert refused.status_code == 409
+    problem = refused.json()
+    assert problem["code"] == "intent_conflict"
+    assert problem["obstacle_id"] == first["intent_id"]
+    assert problem["time_s"] == pytest.approx(now + 3.75)
+    # the same path a minute later, or a wide berth, is fine
+    later = client.post(f"/v1/airspace/{map_id}/intents", json=_intent(NORTH, now + 60))
+    assert later.status_code == 201
+    far = [(80, 5, 0), (80, 95, 22.5)]
+    assert client.post(f"/v1/airspace/{map_id}/intents", json=_intent(far, now)).status_code == 201
+    assert len(client.get(f"/v1/airspace/{map_id}/intents").json()["intents"]) == 3
+
+
+def test_the_separation_is_both_radii_and_the_larger_safety_distance(airspace):
+    client, map_id = airspace
+    now = time.time() + 60
+    assert (
+        client.post(
+            f"/v1/airspace/{map_id}/intents", json=_intent([(5, 20, 0), (95, 20, 22.5)], now)
+        ).status_code
+        == 201
+    )
+    beside = [(5, 24, 0), (95, 24, 22.5)]  # 4 m apart all along
+    wide = _intent(beside, now, radius_m=1.0, safety_distance_m=3.0)  # 0.5 + 1 + 3 > 4
+    assert client.post(f"/v1/airspace/{map_id}/intents", json=wide).status_code == 409
+    narrow = _intent(beside, now, radius_m=1.0, safety_distance_m=2.0)  # 0.5 + 1 + 2 < 4
+    assert client.post(f"/v1/airspace/{map_id}/intents", json=narrow).status_code == 201
+
+
+def test_intents_expire_after_arrival_and_margin(make_client, square_map, tmp_path):
+    with make_client(state_dir=tmp_path, intent_margin_s=0.5) as client:
+        map_id = client.post("/v1/maps", json=square_map()).json()["map_id"]
+        short = [(5, 20, 0), (9, 20, 1.0)]
+        now = time.time()
+        assert (
+            client.post(f"/v1/airspace/{map_id}/intents", json=_intent(short, now)).status_code
+            == 201
+        )
+        assert (
+            client.post(f"/v1/airspace/{map_id}/intents", json=_intent(short, now)).status_code
+            == 409
+        )
+        time.sleep(max(0.0, now + 1.6 - time.time()))
+        assert client.get(f"/v1/airspace/{map_id}/intents").json()["intents"] == []
+        later = _intent(short, time.time())
+        assert client.post(f"/v1/airspace/{map_id}/intents", json=later).status_code == 201
+
+
+def test_bad_intents_and_unknown_maps(airspace):
+    client, map_id = airspace
+    backwards = _intent([(5, 20, 5), (95, 20, 1)], time.time())
+    assert client.post(f"/v1/airspace/{map_id}/intents", json=backwards).status_code == 422
+    unknown = client.get(f"/v1/airspace/{'0' * 64}/intents")
+    assert unknown.status_code == 404 and unknown.json()["code"] == "unknown_map"
