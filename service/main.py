@@ -22,7 +22,7 @@ from service.handlers import install_error_handlers
 from service.metrics import RequestMetricsMiddleware
 from service.middleware import BodyLimitMiddleware
 from service.problems import document_problems
-from service.routes import airspace, batch, health, maps, metrics, plan
+from service.routes import airspace, batch, fleet, health, maps, metrics, plan
 from service.runtime import Runtime
 from service.settings import Settings
 
@@ -87,7 +87,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.runtime = runtime
     install_error_handlers(app)
-    for module in (plan, batch, maps, airspace, health, metrics):
+    for module in (plan, batch, fleet, maps, airspace, health, metrics):
         app.include_router(module.router)
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     app.add_middleware(RequestMetricsMiddleware, metrics=runtime.metrics)

@@ -67,6 +67,9 @@ class Settings(BaseSettings):
     redis_url: SecretStr | None = Field(
         None, description="redis://host:port/db of the state store shared by many replicas."
     )
+    fleet_deadline_s: float = Field(
+        120.0, gt=0, description="Wall-clock budget of one fleet plan (every mission)."
+    )
     intent_margin_s: float = Field(
         30.0, ge=0, description="How long an airspace intent stays active after its arrival."
     )

@@ -1,0 +1,93 @@
+"""The work behind POST /v1/fleet/plan: missions and intents in, deconflicted plans out.
+
+The planning itself is :func:`planner.fleet.plan_fleet`; this module converts frames and
+clocks (the fleet's clock is UNIX ``departure_at`` plus seconds) and builds the answer.
+"""
+
+from __future__ import annotations
+
+import time
+
+from planner import Deadline
+from planner.fleet import FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
+from service import airspace, convert
+from service.cache import MapEntry
+from service.errors import BatchTooLargeError
+from service.maps import resolve_map
+from service.problems import problem_for
+from service.runtime import Runtime
+from service.schemas.fleet import FleetPlanItem, FleetRequest, FleetResponse
+
+__all__ = ["run_fleet"]
+
+
+def _missions(entry: MapEntry, body: FleetRequest) -> tuple[Mission, ...]:
+    return tuple(
+        Mission(
+            m.id,
+            convert.to_local(entry, m.start),
+            convert.to_local(entry, m.goal),
+            m.departure_s,
+            m.priority,
+            convert.uav_config(m.uav),
+        )
+        for m in body.missions
+    )
+
+
+def run_fleet(runtime: Runtime, body: FleetRequest) -> FleetResponse:
+    """Plan the fleet within the fleet deadline; each mission's failure is its own answer."""
+    settings = runtime.settings
+    if len(body.missions) > settings.max_batch_size:
+        raise BatchTooLargeError(
+            "missions in the fleet", len(body.missions), settings.max_batch_size, field="missions"
+        )
+    started = time.perf_counter()
+    deadline = Deadline.after(settings.fleet_deadline_s)
+    entry = resolve_map(runtime, body.map, body.map_id)
+    epoch = body.departure_at if body.departure_at is not None else time.time()
+    intents = tuple(airspace.active_motions(runtime, entry, epoch)) if body.avoid_intents else ()
+    problem = FleetProblem(
+        entry.city,
+        _missions(entry, body),
+        intents,
+        config=convert.planner_config(body.planner, settings.planning_deadline_s),
+        fleet=FleetConfig(algorithm=body.planner.algorithm, hold_s=settings.intent_margin_s),
+        deadline=deadline,
+    )
+    result = plan_fleet(problem)
+    items = []
+    for index, outcome in enumerate(result.outcomes):
+        mission = outcome.mission
+        item = FleetPlanItem(index=index, id=mission.id, departure_s=mission.departure_s)
+        if isinstance(outcome, MissionPlan):
+            plan = outcome.result
+            item = item.model_copy(
+                update={
+                    "method": outcome.method,
+                    "status": plan.status,
+                    "reached": plan.reached,
+                    "waypoints": convert.waypoints_out(entry, plan),
+                    "metrics": convert.metrics_out(plan.metrics),
+                    "delay_s": outcome.delay_s,
+                    "extra_length_m": outcome.extra_length_m,
+                }
+            )
+        else:
+            problem_out = problem_for(outcome.error, field_prefix=f"missions[{index}]")
+            item = item.model_copy(update={"error": problem_out})
+        items.append(item)
+    planned = len(result.plans)
+    return FleetResponse(
+        map_id=body.map_id or entry.map_id,
+        frame="wgs84" if entry.geographic else "local",
+        departure_at=epoch,
+        planned=planned,
+        failed=len(items) - planned,
+        makespan_s=result.makespan_s,
+        solo_conflicts=result.solo_conflicts,
+        conflicts=len(result.conflicts),
+        intents_avoided=len(intents),
+        planning_ms=(time.perf_counter() - started) * 1e3,
+        plans=items,
+    )

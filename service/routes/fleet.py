@@ -1,0 +1,33 @@
+"""POST /v1/fleet/plan: deconflicted plans for many missions on one map."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from service import fleet
+from service.problems import problem_responses
+from service.runtime import ApiKey, RuntimeDep
+from service.schemas.fleet import FleetRequest, FleetResponse
+
+__all__ = ["router"]
+
+router = APIRouter(prefix="/v1", tags=["fleet"], dependencies=[ApiKey])
+
+
+@router.post(
+    "/fleet/plan",
+    response_model=FleetResponse,
+    summary="Plan a fleet: every mission clear of the others and of the airspace's intents",
+    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
+)
+async def plan_fleet(body: FleetRequest, runtime: RuntimeDep) -> FleetResponse:
+    """Prioritized planning: highest priority first, each around the plans before it.
+
+    A mission whose solo plan is clear keeps it; else it is planned time-aware around the
+    others' tracks (waits and detours), or flown later after a wait at its start, within
+    its horizon. The guarantee, checked exactly: no two returned plans, and no plan and an
+    active intent, come closer than the sum of their radii plus the larger safety distance
+    while both are in the airspace (departure until arrival plus the intent margin). A
+    mission that cannot be planned or deconflicted gets its problem; the others still plan.
+    """
+    return await runtime.run(fleet.run_fleet, runtime, body)

@@ -1,0 +1,123 @@
+"""POST /v1/fleet/plan: many missions on one map, deconflicted in priority order.
+
+Times: a mission's ``departure_s`` is seconds on the fleet's clock, whose zero is
+``departure_at`` (UNIX seconds, default now); each plan's waypoint ``t`` is seconds after its
+own mission's departure, as in a plan's answer.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from service.schemas.common import Flag, FrameName, Number, PlanStatusName, Point, StrictModel
+from service.schemas.maps import MapReference
+from service.schemas.plan import PlanMetrics, PlannerSettings, UAVSettings, Waypoint
+from service.schemas.problems import Problem
+
+__all__ = ["FleetPlanItem", "FleetRequest", "FleetResponse", "MissionIn"]
+
+MethodName = Literal["solo", "time_aware", "ground_delay"]
+
+
+class MissionIn(StrictModel):
+    """One UAV's trip."""
+
+    id: str = Field(
+        min_length=1, max_length=200, description="Unique in the fleet.", examples=["d1"]
+    )
+    start: Point
+    goal: Point
+    departure_s: Number = Field(
+        0.0, ge=0, le=86_400, description="Departure on the fleet's clock, seconds.", examples=[0]
+    )
+    priority: int = Field(
+        0,
+        strict=True,
+        ge=-1_000_000,
+        le=1_000_000,
+        description="Higher plans first (ties: request order); the first keeps its solo plan.",
+        examples=[1],
+    )
+    uav: UAVSettings = Field(
+        default_factory=UAVSettings, description="The vehicle.", examples=[{"radius_m": 0.5}]
+    )
+
+
+_MISSIONS: list[dict[str, Any]] = [
+    {"id": "east", "start": [8, 200], "goal": [392, 200]},
+    {"id": "north", "start": [200, 8], "goal": [200, 392], "departure_s": 2},
+]
+_EXAMPLE: dict[str, Any] = {"map_id": "demo", "missions": _MISSIONS}
+
+
+class FleetRequest(MapReference):
+    """The missions of a fleet on one map, and how to plan them."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [_EXAMPLE]})
+    missions: list[MissionIn] = Field(
+        min_length=1,
+        max_length=10_000,
+        description="The missions (the service's max_batch_size setting caps their number).",
+        examples=[_MISSIONS],
+    )
+    planner: PlannerSettings = Field(
+        default_factory=PlannerSettings,
+        description="Algorithm and tuning, for every mission.",
+        examples=[{"algorithm": "astar_apf"}],
+    )
+    departure_at: Number | None = Field(
+        None, ge=0, description="UNIX seconds of the fleet clock's zero; defaults to now."
+    )
+    avoid_intents: Flag = Field(
+        True, description="Plan around the map's active airspace intents too.", examples=[True]
+    )
+
+    @model_validator(mode="after")
+    def _unique_ids(self) -> FleetRequest:
+        ids = [mission.id for mission in self.missions]
+        if len(set(ids)) != len(ids):
+            raise ValueError("mission ids must be unique")
+        return self
+
+
+class FleetPlanItem(BaseModel):
+    """One mission's deconflicted plan (in a plan answer's shape), or its problem."""
+
+    index: int = Field(description="Position of the mission in the request.")
+    id: str = Field(description="The mission's id.")
+    departure_s: float = Field(description="Its departure on the fleet's clock, seconds.")
+    method: MethodName | None = Field(
+        None,
+        description="solo (its solo plan was clear), time_aware (planned around the others' "
+        "tracks) or ground_delay (its solo path, flown later after a wait at the start).",
+    )
+    status: PlanStatusName | None = Field(None, description="How the run ended (if planned).")
+    reached: bool = Field(False, description="Whether the path ends at the goal.")
+    waypoints: list[Waypoint] | None = Field(None, description="The timed path (if planned).")
+    metrics: PlanMetrics | None = Field(None, description="Figures of the path (if planned).")
+    delay_s: float | None = Field(None, description="Arrival later than its solo plan's, s.")
+    extra_length_m: float | None = Field(None, description="Length beyond its solo plan's, m.")
+    error: Problem | None = Field(None, description="Why it has no plan (if it has none).")
+
+
+class FleetResponse(BaseModel):
+    """Every mission's outcome, and the fleet's figures."""
+
+    map_id: str = Field(description="The map's id.")
+    frame: FrameName = Field(description="local (metres) or wgs84 (lon/lat degrees).")
+    departure_at: float = Field(description="UNIX seconds of the fleet clock's zero.")
+    planned: int = Field(description="Missions with a deconflicted plan.")
+    failed: int = Field(description="Missions with a problem instead.")
+    makespan_s: float = Field(description="Earliest departure to latest arrival, seconds.")
+    solo_conflicts: int = Field(
+        description="Conflicting pairs among the solo plans (and solo plans and intents)."
+    )
+    conflicts: int = Field(
+        description="Conflicting pairs among the returned plans and the intents, checked "
+        "exactly (closest approach below both radii plus the larger safety distance): 0."
+    )
+    intents_avoided: int = Field(description="Active airspace intents planned around.")
+    planning_ms: float = Field(description="Time to plan the whole fleet, milliseconds.")
+    plans: list[FleetPlanItem] = Field(description="One per mission, in request order.")
