@@ -12,9 +12,11 @@ from bench.markdown import num as _num
 from bench.markdown import pct as _pct
 from bench.markdown import table as _table
 from bench.markdown import verdict as _verdict
+from bench.moving_suite import MovingResults
 from bench.movingai_suite import MovingAIResults, PeerRow
 from bench.paper_suite import PaperResults
 from bench.report_hamburg import hamburg_section, paper_section
+from bench.report_moving import moving_section, moving_targets
 from bench.report_quality import ablation_section, completeness_section
 from bench.report_targets import targets_section
 from bench.service_suite import SMALL_BOUNDS, ServiceResults
@@ -287,6 +289,7 @@ def render(
     service: ServiceResults | None = None,
     ablation: AblationResults | None = None,
     completeness: CompletenessResults | None = None,
+    moving: MovingResults | None = None,
 ) -> str:
     """The whole BENCHMARKS.md text."""
     lines = ["# skyroute benchmarks", ""]
@@ -302,8 +305,8 @@ def render(
         "```",
         "",
         "(`--quick` for a smoke run of a few minutes, `--only "
-        "movingai|hamburg|paper|service|ablation|completeness` for one suite; those print to "
-        "stdout unless `--output` is given.)",
+        "movingai|hamburg|paper|service|ablation|completeness|moving` for one suite; those "
+        "print to stdout unless `--output` is given.)",
         "",
         f"Date: {info.date}. Wall time: "
         + ", ".join(f"{name} {seconds / 60:.1f} min" for name, seconds in info.seconds.items())
@@ -324,6 +327,9 @@ def render(
     lines += targets_section(movingai, hamburg or [], paper, ablation, completeness)
     if service:
         lines += _service_targets(service)
+    if moving:
+        lines += ['## Targets (issue 6, "What it must reach")', ""]
+        lines += _table(["target", "bar", "measured", "verdict"], moving_targets(moving))
     if movingai:
         lines += _movingai(movingai)
     if hamburg:
@@ -336,4 +342,6 @@ def render(
         lines += ablation_section(ablation)
     if completeness:
         lines += completeness_section(completeness)
+    if moving:
+        lines += moving_section(moving)
     return "\n".join(lines).rstrip("\n") + "\n"

@@ -8,6 +8,7 @@
     python -m bench.run --only service        # the HTTP service: overhead and wrk throughput
     python -m bench.run --only ablation       # which part of astar_apf buys what
     python -m bench.run --only completeness   # solved share of exactly joined pairs
+    python -m bench.run --only moving         # moving obstacles: scenario suite, plan times
     python -m bench.run --quick --output x.md # anything, to a file
 
 Only the full run of every suite writes BENCHMARKS.md by default, so that a smoke run never
@@ -30,6 +31,7 @@ from bench import (
     ablation_suite,
     completeness_suite,
     hamburg_suite,
+    moving_suite,
     movingai_suite,
     paper_suite,
     service_suite,
@@ -40,8 +42,8 @@ from bench.report import RunInfo, render
 __all__ = ["main"]
 
 PROJECT = Path(__file__).resolve().parent.parent
-SUITES = ("movingai", "hamburg", "paper", "service", "ablation", "completeness")
-NEEDS_DATA = {"movingai", "hamburg", "ablation", "completeness"}
+SUITES = ("movingai", "hamburg", "paper", "service", "ablation", "completeness", "moving")
+NEEDS_DATA = {"movingai", "hamburg", "ablation", "completeness", "moving"}
 PACKAGES = (
     "numpy",
     "numba",
@@ -170,6 +172,11 @@ def main(argv: list[str] | None = None) -> int:
         begun = time.perf_counter()
         completeness = completeness_suite.run(root, quick=args.quick, log=log)
         seconds["completeness"] = time.perf_counter() - begun
+    moving = None
+    if "moving" in chosen and root is not None:
+        begun = time.perf_counter()
+        moving = moving_suite.run(root, quick=args.quick, log=log)
+        seconds["moving"] = time.perf_counter() - begun
     seconds["total"] = time.perf_counter() - started
     command = "python -m bench.run" + (" --quick" if args.quick else "")
     command += "".join(f" --only {name}" for name in args.only or ())
@@ -181,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
         seconds=seconds,
         quick=args.quick,
     )
-    text = render(info, movingai, hamburg, paper, service, ablation, completeness)
+    text = render(info, movingai, hamburg, paper, service, ablation, completeness, moving)
     if output == "-":
         sys.stdout.write(text)
     else:

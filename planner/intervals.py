@@ -76,6 +76,20 @@ def _exit(value, speed, low, high):
     return np.inf
 
 
+@numba.njit(inline="always")
+def _inside(ox, oy, wx, wy, radius):
+    """When ``|o + w s| < radius`` (``s`` from the piece's start): the roots, or (0, -1)."""
+    a = wx * wx + wy * wy
+    if a == 0:
+        return (0.0, np.inf) if ox * ox + oy * oy < radius * radius else (0.0, -1.0)
+    b = 2 * (ox * wx + oy * wy)
+    disc = b * b - 4 * a * (ox * ox + oy * oy - radius * radius)
+    if disc <= 0:
+        return 0.0, -1.0
+    root = math.sqrt(disc)
+    return (-b - root) / (2 * a), (-b + root) / (2 * a)
+
+
 @numba.njit(nogil=True, cache=True)
 def _piece(times, positions, offsets, velocities, k, p, t0, box):
     """Piece ``p`` of track ``k`` from ``t0`` on: (ok, ta, tb, px, py, wx, wy)."""
@@ -110,9 +124,18 @@ def _piece(times, positions, offsets, velocities, k, p, t0, box):
 
 
 @numba.njit(nogil=True, cache=True)
-def _sweep(movers, rows, cols, min_x, min_y, res, t0, edge_reach, danger, stamp, masks, free):
-    """Unsafe (cell, from, to) triples of every piece of every track."""
+def _sweep(
+    movers, rows, cols, min_x, min_y, res, t0, edge_reach, danger, origin, stamp, masks, free
+):  # noqa: E501
+    """Unsafe (cell, from, to) triples of every piece of every track.
+
+    ``origin`` is (x, y, speed): a cell ``c`` cannot be entered before
+    ``t0 + |c - origin| / speed``, nor an edge into it left one step earlier, so a piece that
+    is within reach of ``c`` only before then is skipped there.
+    """
     times, positions, offsets, velocities, required = movers
+    ox0, oy0, speed = origin
+    step_s = edge_reach / speed
     near = np.uint8(2)
     pc = cols + 2
     cap = 1024
@@ -135,9 +158,16 @@ def _sweep(movers, rows, cols, min_x, min_y, res, t0, edge_reach, danger, stamp,
             spacing = max(res, reach)
             samples = int(math.ceil(math.hypot(qx - px, qy - py) / spacing)) + 1
             win = reach + 0.5 * spacing
+            mover_speed = math.hypot(wx, wy)
             for si in range(samples):
                 f = si / (samples - 1) if samples > 1 else 0.0
                 sx, sy = px + f * (qx - px), py + f * (qy - py)
+                if mover_speed > 0:  # skip the window if the mover left it before the UAV can come
+                    passes = ta + f * span
+                    leaves = passes + (win + reach) / mover_speed
+                    nearest = math.hypot(sx - ox0, sy - oy0) - win
+                    if leaves < t0 + nearest / speed - step_s:
+                        continue
                 c0 = max(0, int(math.floor((sx - win - min_x) / res)))
                 c1 = min(cols - 1, int(math.floor((sx + win - min_x) / res)))
                 r0 = max(0, int(math.floor((sy - win - min_y) / res)))
@@ -152,6 +182,11 @@ def _sweep(movers, rows, cols, min_x, min_y, res, t0, edge_reach, danger, stamp,
                         dist = _point_segment(cx, cy, px, py, qx, qy)
                         if dist > reach:
                             continue
+                        ox, oy = px - cx, py - cy
+                        _, leaves = _inside(ox, oy, wx, wy, reach)
+                        earliest = t0 + math.hypot(cx - ox0, cy - oy0) / speed - step_s
+                        if min(tb, ta + leaves) < earliest:
+                            continue  # gone before the UAV can be near
                         if free[cid] != 0:
                             free[cid] = near
                         if dist <= req + edge_reach:
@@ -160,18 +195,7 @@ def _sweep(movers, rows, cols, min_x, min_y, res, t0, edge_reach, danger, stamp,
                             masks[1, cid] |= mover_bit(k)
                         if dist >= req:
                             continue
-                        # |c - p - w s| < req for s in (s1, s2): the smaller and larger roots
-                        ox, oy = px - cx, py - cy
-                        a = wx * wx + wy * wy
-                        if a == 0:
-                            s1, s2 = 0.0, np.inf
-                        else:
-                            b = 2 * (ox * wx + oy * wy)
-                            disc = b * b - 4 * a * (ox * ox + oy * oy - req * req)
-                            if disc <= 0:
-                                continue
-                            root = math.sqrt(disc)
-                            s1, s2 = (-b - root) / (2 * a), (-b + root) / (2 * a)
+                        s1, s2 = _inside(ox, oy, wx, wy, req)
                         lo, hi = max(ta, ta + s1), min(tb, ta + s2)
                         if hi <= lo:
                             continue
@@ -236,13 +260,19 @@ def _grow2(lower, upper, count):
 
 
 def safe_intervals(
-    movers: MoverPack, grid: Grid, t0_s: float, danger_m: float, free: np.ndarray
+    movers: MoverPack,
+    grid: Grid,
+    t0_s: float,
+    danger_m: float,
+    free: np.ndarray,
+    origin: tuple[float, float, float] = (0.0, 0.0, math.inf),
 ) -> SafeIntervals:
     """The safe intervals of every cell from ``t0_s`` on, and the mover masks.
 
     ``free`` (the padded uint8 mask the search uses, flat) is marked in place: 2 on every free
     cell a mover comes near (where masks or intervals may be non-zero). Without movers the
-    arrays are placeholders the search never reads.
+    arrays are placeholders the search never reads. ``origin`` (start x, y and cruise speed)
+    lets cells skip the movers gone before the UAV could get near them.
 
     >>> from planner.tracks import Track
     >>> from planner.types import Bounds
@@ -266,7 +296,8 @@ def safe_intervals(
     slot = np.zeros(size, dtype=np.int32)
     cells, t_in, t_out = _sweep(
         movers.arrays(), grid.rows, grid.cols, grid.min_x, grid.min_y, grid.resolution_m,
-        float(t0_s), grid.resolution_m * math.sqrt(2.0), float(danger_m), stamp, masks, free,
+        float(t0_s), grid.resolution_m * math.sqrt(2.0), float(danger_m), origin, stamp, masks,
+        free,
     )  # fmt: skip
     offsets, lower, upper, interval_cells = _complement(cells, t_in, t_out, float(t0_s), slot)
     return SafeIntervals(slot, offsets, lower, upper, interval_cells, masks[0], masks[1])

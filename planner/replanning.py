@@ -2,11 +2,13 @@
 
 :func:`simulate` flies the current plan in steps of ``dt_s``. At each step the vehicle observes
 the obstacles (``"history"``: what it has seen up to now, predicted at constant velocity from
-the last two observations; ``"full"``: the true tracks), checks the rest of its plan within
+the last two observations; ``"full"``: the true tracks; ``"snapshot"``, a baseline: each
+obstacle as a disc held where it is now, the usual approach), checks the rest of its plan within
 ``horizon_s`` for a predicted loss of separation (exact), and if there is one replans (an APF
 detour first, else a fresh time-aware plan; :mod:`planner.replan_step`). It yields typed
 events, checks ``problem.deadline`` every step, and ends with a :class:`DoneEvent` whose
-status is ``reached``, ``no_safe_plan`` or ``timeout`` (the step limit). The same input gives
+status is ``reached``, ``no_safe_plan`` or ``timeout`` (the step limit). With no safe first
+plan a vehicle that can hover waits at its start and tries again each step. The same input gives
 the same events. :class:`ReplanSession` is the same decision for a live session fed with
 observations as they come.
 """
@@ -40,14 +42,15 @@ __all__ = [
     "simulate",
 ]
 
-_OBSERVE = ("history", "full")
+_OBSERVE = ("history", "full", "snapshot")
 
 
 @dataclass(frozen=True)
 class SimulationConfig:
     """The loop's clock and limits: step, look-ahead, what is seen, and bounds.
 
-    ``progress_every`` steps a :class:`ProgressEvent` is sent (0: never).
+    ``progress_every`` steps a :class:`ProgressEvent` is sent (0: never). Without a safe first
+    plan a vehicle that can hover waits at its start and retries for ``wait_for_plan_s``.
     """
 
     dt_s: float = 0.5
@@ -55,6 +58,7 @@ class SimulationConfig:
     observe: str = "history"
     max_steps: int = 4000
     progress_every: int = 10
+    wait_for_plan_s: float = 10.0
 
     def __post_init__(self) -> None:
         if self.observe not in _OBSERVE:
@@ -123,6 +127,11 @@ Event = PlanEvent | ReplanEvent | ProgressEvent | DoneEvent
 def _observed(tracks: Sequence[Track], now_s: float, observe: str) -> tuple[Track, ...]:
     if observe == "full":
         return tuple(tracks)
+    if observe == "snapshot":
+        return tuple(
+            Track.from_samples(t.id, t.radius_m, [(now_s, tuple(t.position_at(now_s)))])
+            for t in tracks
+        )
     return tuple(track.observed_until(now_s) for track in tracks)
 
 
@@ -132,6 +141,13 @@ class _Flight:
 
     times: list[float] = field(default_factory=list)
     points: list[np.ndarray] = field(default_factory=list)
+
+    def hold(self, until_s: float) -> np.ndarray:
+        """Hover where it is until ``until_s``; returns the position."""
+        if until_s > self.times[-1]:
+            self.times.append(until_s)
+            self.points.append(self.points[-1])
+        return self.points[-1]
 
     def fly(self, plan: PlanResult, until_s: float) -> np.ndarray:
         """Follow ``plan`` from the last time to ``until_s``; returns the position there."""
@@ -184,38 +200,45 @@ def simulate(
     ``true_tracks`` as ``sim.observe`` says.
     """
     flight = _Flight([0.0], [np.asarray(problem.start, dtype=float)])
-    seen = _observed(true_tracks, 0.0, sim.observe)
-    try:
-        plan, _ = fix_conflict(problem, None, None, problem.start, 0.0, seen, sim.horizon_s)
-    except NoSafePlanError as error:
-        yield _done(problem, flight, true_tracks, "no_safe_plan", 0, 0, str(error))
-        return
-    yield PlanEvent(plan)
-    replans, now = 0, 0.0
-    for step in range(1, sim.max_steps + 1):
+    plan: PlanResult | None = None
+    replans, failure = 0, ""
+    for step in range(sim.max_steps + 1):
         problem.deadline.check("simulation")
-        now = min(step * sim.dt_s, float(plan.times_s[-1]))
-        position = flight.fly(plan, now)
-        if now >= plan.times_s[-1]:
+        now = step * sim.dt_s if plan is None else min(step * sim.dt_s, float(plan.times_s[-1]))
+        position = flight.hold(now) if plan is None else flight.fly(plan, now)
+        if plan is not None and now >= plan.times_s[-1]:
             yield _done(problem, flight, true_tracks, "reached", replans, step)
             return
-        if sim.progress_every and step % sim.progress_every == 0:
+        if step and sim.progress_every and step % sim.progress_every == 0:
             yield ProgressEvent(step, now, (float(position[0]), float(position[1])))
         seen = _observed(true_tracks, now, sim.observe)
         pack = MoverPack.of(seen, problem.uav.required_clearance_m)
-        conflict = find_conflict(plan.times_s, plan.waypoints, seen, pack, now, sim.horizon_s)
-        if conflict is None:
-            continue
+        conflict = None
+        if plan is not None:
+            conflict = find_conflict(plan.times_s, plan.waypoints, seen, pack, now, sim.horizon_s)
+            if conflict is None:
+                continue
         try:
-            plan, reason = fix_conflict(problem, plan, conflict, position, now, seen, sim.horizon_s)
+            fresh, reason = fix_conflict(
+                problem, plan, conflict, position, now, seen, sim.horizon_s
+            )
         except NoSafePlanError as error:
-            if _imminent(conflict, now, sim.dt_s):
-                yield _done(problem, flight, true_tracks, "no_safe_plan", replans, step, str(error))
-                return
-            continue  # keep the plan: the conflict is not here yet, try again next step
-        replans += 1
-        yield ReplanEvent(plan, reason)
-    yield _done(problem, flight, true_tracks, "timeout", replans, sim.max_steps)
+            failure = str(error)
+            if plan is None and not (problem.uav.can_hover and now < sim.wait_for_plan_s):
+                break  # no first plan, and no (more) waiting for one
+            if conflict is not None and _imminent(conflict, now, sim.dt_s):
+                break
+            continue  # hover (no plan yet) or keep the plan; try again at the next step
+        if plan is None:
+            yield PlanEvent(fresh)
+        else:
+            replans += 1
+            yield ReplanEvent(fresh, reason)
+        plan = fresh
+    else:
+        yield _done(problem, flight, true_tracks, "timeout", replans, sim.max_steps)
+        return
+    yield _done(problem, flight, true_tracks, "no_safe_plan", replans, step, failure)
 
 
 class ReplanSession:

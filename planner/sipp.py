@@ -258,7 +258,9 @@ def expand(
                     continue
                 cost_b = step
                 if near_movers[b] != 0:
-                    ux, uy = (bx - ax) / tau, (by - ay) / tau
+                    ux, uy = 0.0, 0.0
+                    if tau > 0:  # a leg from a start point at its cell's centre is empty
+                        ux, uy = (bx - ax) / tau, (by - ay) / tau
                     t_b = t_dep + tau
                     cost_b *= 1.0 + _repulsion(movers, near_movers[b], params, bx, by, ux, uy, t_b)
                 new_g = g_node + cost_b + wait_per_s * (t_dep - t_a)

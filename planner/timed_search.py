@@ -117,7 +117,10 @@ def timed_search(
     """
     inputs = SearchInputs.of(city, required_m, cost, writable=bool(tracks))
     movers = MoverPack.of(tracks, required_m)
-    intervals = safe_intervals(movers, city.grid, t0_s, config.danger_distance_m, inputs.free)
+    intervals = safe_intervals(
+        movers, city.grid, t0_s, config.danger_distance_m, inputs.free,
+        (start[0], start[1], speed_mps),
+    )  # fmt: skip
     deadline.check("time-aware search")
     start_cells = _ends(inputs, city, start, required_m)
     goal_cells = _ends(inputs, city, goal, required_m)

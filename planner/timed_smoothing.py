@@ -3,11 +3,12 @@
 Greedy line of sight, as :mod:`planner.smoothing` does for static paths (the same rule: a
 shortcut keeps the clearance of the stretch it replaces, capped at ``cap_m`` and never below
 ``floor_m``), but a shortcut from point ``i`` to ``j`` is a timed segment: it is taken only if
-it keeps that clearance (the field's guaranteed bound) and one of three timings keeps the
-separation from every mover, checked exactly (:func:`planner.movers.path_margin`): the rest of
-the path moved earlier by the time saved; or (a hovering UAV) arriving early and waiting at
-``j``; or waiting at ``i`` and arriving at ``j``'s old time. Every accepted state of the path
-is valid, so the result is too.
+it keeps that clearance (the field's guaranteed bound) and a timing keeps the separation from
+every mover, checked exactly (:func:`planner.movers.path_margin`). A UAV that can hover keeps
+the rest of its schedule (it arrives early at ``j`` and waits, or waits at ``i`` and arrives on
+time), so only the new piece is checked; a last pass then drops each wait whose removal (the
+rest of the path earlier) keeps the separation. Otherwise the rest moves earlier by the time
+saved and is checked whole. Every accepted state of the path is valid, so the result is too.
 """
 
 from __future__ import annotations
@@ -50,16 +51,36 @@ def _safe(movers: MoverPack, times: np.ndarray, points: np.ndarray) -> bool:
     return bool(margin >= 0)
 
 
-def _timings(
-    points: np.ndarray, times: np.ndarray, i: int, j: int, speed_mps: float, can_hover: bool
-):
-    """Candidate timed pieces for the shortcut i -> j: (piece times, piece points, shift)."""
+def _timings(points: np.ndarray, times: np.ndarray, i: int, j: int, speed_mps: float, hover: bool):
+    """Candidate timed pieces for the shortcut i -> j: (piece times, piece points, shift).
+
+    With ``hover`` the rest keeps its times (arrive early and wait, or wait and go), which
+    needs only the piece checked; else the rest moves earlier by the time saved.
+    """
     fly = float(np.hypot(*(points[j] - points[i]))) / speed_mps
     saved = times[j] - times[i] - fly
-    yield np.array([times[i], times[i] + fly]), points[[i, j]], saved
-    if can_hover and saved > 1e-9:
-        yield np.array([times[i], times[i] + fly, times[j]]), points[[i, j, j]], 0.0
-        yield np.array([times[i], times[j] - fly, times[j]]), points[[i, i, j]], 0.0
+    if not hover or saved <= 1e-9:
+        yield np.array([times[i], times[i] + fly]), points[[i, j]], saved
+        return
+    yield np.array([times[i], times[i] + fly, times[j]]), points[[i, j, j]], 0.0
+    yield np.array([times[i], times[j] - fly, times[j]]), points[[i, i, j]], 0.0
+
+
+def _compress_waits(
+    movers: MoverPack, points: np.ndarray, times: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Drop each wait whose removal (the rest of the path earlier) keeps the separation."""
+    i = 0
+    while i < len(points) - 1:
+        wait = times[i + 1] - times[i]
+        if wait > 0 and np.array_equal(points[i], points[i + 1]):
+            moved = np.concatenate([times[: i + 1], times[i + 2 :] - wait])
+            kept = np.delete(points, i + 1, axis=0)
+            if _safe(movers, moved[i:], kept[i:]):
+                points, times = kept, moved
+                continue
+        i += 1
+    return points, times
 
 
 def timed_shortcut(
@@ -102,7 +123,8 @@ def timed_shortcut(
             if bound < threshold_m:
                 break
             found = None
-            for piece_t, piece_p, shift in _timings(points, times, anchor, j, speed_mps, can_hover):
+            hover = can_hover and movers.count > 0
+            for piece_t, piece_p, shift in _timings(points, times, anchor, j, speed_mps, hover):
                 cand_t = np.concatenate([piece_t, times[j + 1 :] - shift])
                 cand_p = np.vstack([piece_p, points[j + 1 :]])
                 checked = len(cand_t) if shift > 0 else len(piece_t)  # else the rest is as it was
@@ -121,4 +143,7 @@ def timed_shortcut(
         # the piece's segments keep what the stretch they replace needed
         needed = np.concatenate([needed[:anchor], np.full(piece - 1, kept_m), needed[end:]])
         anchor += piece - 1
+    if can_hover and movers.count:
+        deadline.check("timed smoothing")
+        points, times = _compress_waits(movers, points, times)
     return points, times

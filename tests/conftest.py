@@ -112,3 +112,11 @@ def tower_map() -> dict[str, Any]:
         "obstacles": [{"id": "tower", "polygon": [[40, 40], [60, 40], [60, 60], [40, 60]]}],
         "origin": {"lon": 9.9937, "lat": 53.5511},
     }
+
+
+@pytest.fixture(scope="session")
+def compiled_kernels() -> None:
+    """Compile (or load) every numba kernel once, outside any planning deadline."""
+    import planner
+
+    planner.warm_up()

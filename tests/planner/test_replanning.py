@@ -16,6 +16,8 @@ from planner.replanning import (
 )
 from planner.separation import closest_approach
 
+pytestmark = pytest.mark.usefixtures("compiled_kernels")  # no compile under a deadline
+
 WALLS = [[(0, 0), (60, 0), (60, 2), (0, 2)], [(0, 12), (60, 12), (60, 14), (0, 14)]]
 
 
@@ -101,8 +103,10 @@ def test_bounded_by_steps_and_deadline(street):
 
 def test_no_safe_plan_when_the_goal_is_taken(street):
     parked = Track.from_samples("parked", 1.0, [(-1.0, (58.0, 7.0)), (0.0, (58.0, 7.0))])
-    events = _run(street, [parked], "full")
+    events = _run(street, [parked], "full", wait_for_plan_s=2.0, progress_every=0)
     assert len(events) == 1 and events[0].status == "no_safe_plan"
+    assert events[0].times_s[-1] == 2.0  # it hovered at the start, trying again
+    assert np.all(events[0].points == np.array([2.0, 7.0]))
 
 
 def test_session_replans_on_a_threatening_observation(street):

@@ -14,6 +14,8 @@ from planner.separation import closest_approach
 from planner.timed import plan_timed
 from planner.timed_search import timed_search
 
+pytestmark = pytest.mark.usefixtures("compiled_kernels")  # no compile under a deadline
+
 UAV = UAVConfig()
 REQUIRED = UAV.required_clearance_m
 CORRIDOR = [[(0, 0), (40, 0), (40, 2), (0, 2)], [(0, 9), (40, 9), (40, 11), (0, 11)]]
@@ -206,3 +208,10 @@ def test_safe_intervals_are_exact_on_a_tiny_grid():
     assert found.lower[lo:hi].tolist() == pytest.approx([0.0, 6.5 + 1.6], abs=1e-5)
     assert found.upper[lo:hi].tolist() == pytest.approx([6.5 - 1.6, math.inf], abs=1e-5)
     assert free.reshape(3, 5)[1, 1:4].tolist() == [2, 2, 2]
+
+
+def test_start_at_a_cell_centre_next_to_a_mover():
+    city = build_map([], bounds=(0, 0, 30, 10), resolution=1.0)
+    mover = Track.constant_velocity("m", 0.5, 0.0, (5.5, 0.5), (0.0, 0.5))
+    result = plan(city, (2.5, 5.5), (27.5, 5.5), moving_obstacles=[mover])
+    _assert_valid(result, city, [mover])

@@ -1,0 +1,43 @@
+"""The moving-obstacle suite's core on a tiny generated map: rows, rates and the report."""
+
+import pytest
+
+from bench import moving_suite
+from bench.moving_scenarios import KINDS, make_scenario
+from bench.report_moving import moving_section, moving_targets
+from planner import plan
+from planner.replanning import SimulationConfig
+
+pytestmark = pytest.mark.usefixtures("compiled_kernels")
+
+
+@pytest.fixture(scope="module")
+def city():
+    return moving_suite.generated_map(3, size_m=120.0, blocks=8)
+
+
+def test_every_kind_runs_every_method(city):
+    import numpy as np
+
+    rng = np.random.default_rng(5)
+    base = plan(city, (8.5, 8.5), (110.5, 110.5), uav=moving_suite.UAV)
+    results = moving_suite.MovingResults(sim=SimulationConfig(max_steps=400))
+    for i, kind in enumerate(KINDS):
+        scenario = make_scenario(rng, i, "tiny", kind, base, moving_suite.UAV.speed_mps)
+        assert scenario.tracks and all(t.start_s == -5.0 for t in scenario.tracks)
+        avoidable = moving_suite._avoidable(city, scenario)
+        outcomes = moving_suite.run_scenario(city, scenario, results.sim, avoidable)
+        assert [o.method for o in outcomes] == ["static", "apf", "snapshot", "ours_full",
+                                                "ours_history"]  # fmt: skip
+        ours = {o.method: o for o in outcomes}
+        assert ours["static"].reached and ours["static"].length_m == base.metrics.length_m
+        if avoidable:
+            assert not ours["ours_full"].separation_loss
+        assert not ours["ours_history"].collision
+        assert ours["ours_history"].step_ms
+        results.outcomes += outcomes
+        results.scenarios += 1
+    text = "\n".join(moving_section(results))
+    assert "ours, closed loop, observe history" in text
+    targets = moving_targets(results)
+    assert targets[0][0].startswith("observe full")
