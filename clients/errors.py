@@ -15,10 +15,13 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         ├── UnknownResourceError  unknown_map, unknown_intent, not_found, method_not_allowed
         ├── PointError            start_/goal_ out_of_bounds, in_obstacle, in_margin; invalid_
         ├── LimitError            body_too_large, map_too_large, map_too_complex,
-        │                         too_many_obstacles, too_many_vertices, batch_too_large
+        │                         too_many_obstacles, too_many_vertices, batch_too_large,
+        │                         too_many_tracks, too_many_track_samples, track_too_fast
         ├── UnplannableError      goal_unreachable, invalid_map, invalid_track, no_safe_plan,
         │                         planning_timeout, planning_failed, format_needs_georeference,
-        │                         intent_conflict
+        │                         intent_conflict, track_times_not_increasing,
+        │                         track_radius_not_positive, track_not_finite,
+        │                         track_outside_map, duplicate_track_id
         └── ServiceUnavailableError  not_ready, overloaded, shutting_down, cancelled,
                                      store_unavailable, internal_error
 
@@ -50,6 +53,7 @@ __all__ = [
     "BodyTooLargeError",
     "CancelledError",
     "ConnectError",
+    "DuplicateTrackIdError",
     "FormatNeedsGeoreferenceError",
     "GoalInMarginError",
     "GoalInObstacleError",
@@ -87,7 +91,14 @@ __all__ = [
     "StoreUnavailableError",
     "StreamBrokenError",
     "TooManyObstaclesError",
+    "TooManyTrackSamplesError",
+    "TooManyTracksError",
     "TooManyVerticesError",
+    "TrackNotFiniteError",
+    "TrackOutsideMapError",
+    "TrackRadiusNotPositiveError",
+    "TrackTimesNotIncreasingError",
+    "TrackTooFastError",
     "TransportError",
     "UnauthorizedError",
     "UnknownIntentError",
@@ -217,6 +228,9 @@ MapTooComplexError = _problem("map_too_complex", LimitError)
 TooManyObstaclesError = _problem("too_many_obstacles", LimitError)
 TooManyVerticesError = _problem("too_many_vertices", LimitError)
 BatchTooLargeError = _problem("batch_too_large", LimitError)
+TooManyTracksError = _problem("too_many_tracks", LimitError)
+TooManyTrackSamplesError = _problem("too_many_track_samples", LimitError)
+TrackTooFastError = _problem("track_too_fast", LimitError)
 GoalUnreachableError = _problem("goal_unreachable", UnplannableError)
 InvalidMapError = _problem("invalid_map", UnplannableError)
 InvalidTrackError = _problem("invalid_track", UnplannableError)
@@ -225,6 +239,11 @@ PlanningTimeoutError = _problem("planning_timeout", UnplannableError)
 PlanningFailedError = _problem("planning_failed", UnplannableError)
 FormatNeedsGeoreferenceError = _problem("format_needs_georeference", UnplannableError)
 IntentConflictError = _problem("intent_conflict", UnplannableError)
+TrackTimesNotIncreasingError = _problem("track_times_not_increasing", UnplannableError)
+TrackRadiusNotPositiveError = _problem("track_radius_not_positive", UnplannableError)
+TrackNotFiniteError = _problem("track_not_finite", UnplannableError)
+TrackOutsideMapError = _problem("track_outside_map", UnplannableError)
+DuplicateTrackIdError = _problem("duplicate_track_id", UnplannableError)
 NotReadyError = _problem("not_ready", ServiceUnavailableError)
 OverloadedError = _problem("overloaded", ServiceUnavailableError)
 ShuttingDownError = _problem("shutting_down", ServiceUnavailableError)

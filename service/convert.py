@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner import APFConfig, Metrics, PlannerConfig, PlanResult, UAVConfig
+from planner import APFConfig, Metrics, PlannerConfig, PlanResult, Separation, UAVConfig
 from planner.geo import LocalFrame
 from service.cache import MapEntry
 from service.errors import GeoreferenceNeededError
@@ -22,6 +22,7 @@ from service.schemas import (
     MapSummary,
     PlanMetrics,
     PlannerSettings,
+    SeparationOut,
     UAVSettings,
     Waypoint,
 )
@@ -31,6 +32,7 @@ __all__ = [
     "lonlat_of",
     "map_summary",
     "metrics_out",
+    "separations_out",
     "planner_config",
     "require_georeference",
     "to_local",
@@ -75,7 +77,10 @@ def lonlat_of(entry: MapEntry, points: np.ndarray) -> tuple[np.ndarray, np.ndarr
 def uav_config(uav: UAVSettings) -> UAVConfig:
     """The planner's vehicle."""
     return UAVConfig(
-        radius_m=uav.radius_m, speed_mps=uav.speed_mps, safety_distance_m=uav.safety_distance_m
+        radius_m=uav.radius_m,
+        speed_mps=uav.speed_mps,
+        safety_distance_m=uav.safety_distance_m,
+        can_hover=uav.can_hover,
     )
 
 
@@ -95,12 +100,20 @@ def planner_config(settings: PlannerSettings, deadline_s: float) -> PlannerConfi
     )
 
 
-def _finite_or_none(value: float) -> float | None:
-    return value if math.isfinite(value) else None
+def _finite_or_none(value: float | None) -> float | None:
+    return value if value is not None and math.isfinite(value) else None
+
+
+def separations_out(found: Sequence[Separation]) -> list[SeparationOut]:
+    """The planner's closest approach to each moving obstacle, as response models."""
+    return [
+        SeparationOut(obstacle_id=s.obstacle_id, distance_m=s.distance_m, time_s=s.time_s)
+        for s in found
+    ]
 
 
 def metrics_out(metrics: Metrics) -> PlanMetrics:
-    """The planner's metrics as the response model (infinite clearances become null)."""
+    """The planner's metrics as the response model (infinite distances become null)."""
     return PlanMetrics(
         length_m=metrics.length_m,
         min_clearance_m=_finite_or_none(metrics.min_clearance_m),
@@ -112,6 +125,10 @@ def metrics_out(metrics: Metrics) -> PlanMetrics:
         expanded_nodes=metrics.expanded_nodes,
         detours_tried=metrics.detours_tried,
         detours_kept=metrics.detours_kept,
+        min_separation_m=_finite_or_none(metrics.min_separation_m),
+        separations=separations_out(metrics.separations),
+        wait_s=metrics.wait_s,
+        arrival_s=_finite_or_none(metrics.arrival_s),
     )
 
 

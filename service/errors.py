@@ -7,7 +7,16 @@
     ├── LimitError                 a configured limit, checked before work starts
     │   ├── TooManyObstaclesError
     │   ├── TooManyVerticesError
-    │   └── BatchTooLargeError
+    │   ├── BatchTooLargeError
+    │   ├── TooManyTracksError
+    │   └── TooManyTrackSamplesError
+    ├── TrackError                 a moving obstacle's track the service does not accept
+    │   ├── TrackTimesNotIncreasingError
+    │   ├── TrackRadiusNotPositiveError
+    │   ├── TrackNotFiniteError
+    │   ├── TrackTooFastError      faster than max_track_speed_mps
+    │   ├── TrackOutsideMapError   farther outside the map than track_extent_margin_m
+    │   └── DuplicateTrackIdError
     ├── GeoreferenceNeededError    a mission format asked of a local map without an origin
     ├── UnauthorizedError          missing or wrong API key
     ├── NotReadyError              the service is still warming up
@@ -28,6 +37,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 __all__ = [
     "BatchTooLargeError",
     "BodyTooLargeError",
+    "DuplicateTrackIdError",
     "GeoreferenceNeededError",
     "IntentConflictError",
     "LimitError",
@@ -37,7 +47,15 @@ __all__ = [
     "ShuttingDownError",
     "StoreUnavailableError",
     "TooManyObstaclesError",
+    "TooManyTrackSamplesError",
+    "TooManyTracksError",
     "TooManyVerticesError",
+    "TrackError",
+    "TrackNotFiniteError",
+    "TrackOutsideMapError",
+    "TrackRadiusNotPositiveError",
+    "TrackTimesNotIncreasingError",
+    "TrackTooFastError",
     "UnauthorizedError",
     "UnknownIntentError",
     "UnknownMapError",
@@ -83,6 +101,46 @@ class TooManyVerticesError(LimitError):
 
 class BatchTooLargeError(LimitError):
     """The batch has more pairs than ``max_batch_size``."""
+
+
+class TooManyTracksError(LimitError):
+    """More moving obstacles than ``max_tracks``."""
+
+
+class TooManyTrackSamplesError(LimitError):
+    """A track with more samples than ``max_track_samples``."""
+
+
+class TrackError(ServiceError):
+    """A moving obstacle's track the service does not accept; ``obstacle_id`` names it."""
+
+    def __init__(self, message: str, *, obstacle_id: str, field: str) -> None:
+        super().__init__(message, field=field)
+        self.obstacle_id = obstacle_id
+
+
+class TrackTimesNotIncreasingError(TrackError):
+    """A track's sample times are not strictly increasing."""
+
+
+class TrackRadiusNotPositiveError(TrackError):
+    """A track's radius is zero or negative."""
+
+
+class TrackNotFiniteError(TrackError):
+    """A track holds a NaN or infinite value."""
+
+
+class TrackTooFastError(TrackError):
+    """A track moves faster than ``max_track_speed_mps``."""
+
+
+class TrackOutsideMapError(TrackError):
+    """A track sample lies outside the map by more than ``track_extent_margin_m``."""
+
+
+class DuplicateTrackIdError(TrackError):
+    """Two moving obstacles of one request share an id."""
 
 
 class GeoreferenceNeededError(ServiceError):

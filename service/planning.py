@@ -8,7 +8,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from planner import PlanningError, PlanningTimeoutError, PlanResult, plan
+from planner import PlanningError, PlanningTimeoutError, PlanResult, Track, plan
 from service import convert
 from service.cache import MapEntry
 from service.maps import resolve_map
@@ -21,6 +21,7 @@ from service.schemas import (
     PlanRequest,
     UAVSettings,
 )
+from service.tracks import tracks_in
 
 __all__ = ["PlanOutcome", "plan_pair", "run_plan"]
 
@@ -44,6 +45,7 @@ def _plan_once(
     settings: PlannerSettings,
     algorithm: AlgorithmName,
     deadline_at: float,
+    tracks: tuple[Track, ...],
 ) -> PlanResult:
     budget_s = runtime.settings.planning_deadline_s
     remaining = deadline_at - time.monotonic()
@@ -57,6 +59,7 @@ def _plan_once(
             algorithm=algorithm,
             uav=convert.uav_config(uav),
             config=convert.planner_config(settings, remaining),
+            moving_obstacles=tracks,
         )
     except PlanningTimeoutError:
         runtime.metrics.plans.labels(algorithm=algorithm, outcome="planning_timeout").inc()
@@ -75,10 +78,19 @@ def run_plan(runtime: Runtime, request: PlanRequest) -> PlanOutcome:
     entry = resolve_map(runtime, request.map, request.map_id)
     if request.format in ("qgc_plan", "wpl"):
         convert.require_georeference(entry)
+    tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
     main = request.planner.algorithm
     started = time.perf_counter()
     result = _plan_once(
-        runtime, entry, request.start, request.goal, request.uav, request.planner, main, deadline_at
+        runtime,
+        entry,
+        request.start,
+        request.goal,
+        request.uav,
+        request.planner,
+        main,
+        deadline_at,
+        tracks,
     )
     plan_call_ms = (time.perf_counter() - started) * 1e3
     baselines: dict[str, PlanResult | PlanningError] = {}
@@ -93,6 +105,7 @@ def run_plan(runtime: Runtime, request: PlanRequest) -> PlanOutcome:
                 request.planner,
                 algorithm,
                 deadline_at,
+                tracks,
             )
         except PlanningError as error:  # a failed baseline is part of the comparison
             baselines[algorithm] = error
@@ -100,9 +113,16 @@ def run_plan(runtime: Runtime, request: PlanRequest) -> PlanOutcome:
 
 
 def plan_pair(
-    runtime: Runtime, entry: MapEntry, pair: BatchPair, request: BatchRequest
+    runtime: Runtime,
+    entry: MapEntry,
+    pair: BatchPair,
+    request: BatchRequest,
+    tracks: tuple[Track, ...] = (),
 ) -> PlanResult | PlanningError:
-    """One batch pair, with its own deadline; its planning error is its answer."""
+    """One batch pair, with its own deadline; its planning error is its answer.
+
+    ``tracks`` are the batch's moving obstacles, converted once for all pairs.
+    """
     deadline_at = time.monotonic() + runtime.settings.planning_deadline_s
     try:
         return _plan_once(
@@ -114,6 +134,7 @@ def plan_pair(
             request.planner,
             request.planner.algorithm,
             deadline_at,
+            tracks,
         )
     except PlanningError as error:  # one bad pair never fails the rest
         return error

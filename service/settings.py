@@ -73,6 +73,14 @@ class Settings(BaseSettings):
     intent_margin_s: float = Field(
         30.0, ge=0, description="How long an airspace intent stays active after its arrival."
     )
+    max_tracks: int = Field(100, gt=0, description="Most moving obstacles in one request.")
+    max_track_samples: int = Field(1_000, gt=0, description="Most samples in one track.")
+    max_track_speed_mps: float = Field(
+        150.0, gt=0, description="Fastest a moving obstacle may move, metres per second."
+    )
+    track_extent_margin_m: float = Field(
+        1_000.0, ge=0, description="How far outside the map a track sample may lie, metres."
+    )
 
     @field_validator("api_keys", mode="before")
     @classmethod

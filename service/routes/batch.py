@@ -11,6 +11,7 @@ from service.errors import BatchTooLargeError
 from service.problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas import BatchRequest, BatchResponse
+from service.tracks import tracks_in
 
 __all__ = ["router"]
 
@@ -32,11 +33,12 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep) -> BatchResponse:
     if len(body.pairs) > limit:
         raise BatchTooLargeError("pairs in the batch", len(body.pairs), limit, field="pairs")
     entry = await runtime.run(maps.resolve_map, runtime, body.map, body.map_id)
+    tracks = await runtime.run(tracks_in, entry, body.moving_obstacles, runtime.settings)
     outcomes: list[PlanResult | PlanningError | None] = [None] * len(body.pairs)
 
     async def plan_one(index: int) -> None:
         pair = body.pairs[index]
-        outcomes[index] = await runtime.run(planning.plan_pair, runtime, entry, pair, body)
+        outcomes[index] = await runtime.run(planning.plan_pair, runtime, entry, pair, body, tracks)
 
     async with anyio.create_task_group() as group:
         for index in range(len(body.pairs)):

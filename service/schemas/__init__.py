@@ -7,8 +7,9 @@ GeoJSON maps. Every number must be finite: NaN and infinities are rejected.
 
 Modules: :mod:`~service.schemas.common` (field types, names), :mod:`~service.schemas.maps`
 (maps and GeoJSON), :mod:`~service.schemas.plan`, :mod:`~service.schemas.batch`,
-:mod:`~service.schemas.problems` (problem+json) and :mod:`~service.schemas.health`. Every name is
-also importable from ``service.schemas`` itself.
+:mod:`~service.schemas.problems` (problem+json), :mod:`~service.schemas.health` and
+:mod:`~service.schemas.tracks` (moving obstacles). Every name is also importable from
+``service.schemas`` itself.
 """
 
 from service.schemas.batch import BatchItem, BatchPair, BatchRequest, BatchResponse
@@ -50,6 +51,7 @@ from service.schemas.plan import (
     Waypoint,
 )
 from service.schemas.problems import FieldError, Problem
+from service.schemas.tracks import MovingObstacleIn, SeparationOut, TrackSample
 
 __all__ = [
     "DEMO_MAP_ID",
@@ -73,6 +75,7 @@ __all__ = [
     "MapIn",
     "MapReference",
     "MapSummary",
+    "MovingObstacleIn",
     "MultiPolygonGeometry",
     "ObstacleIn",
     "OtherGeometry",
@@ -87,7 +90,9 @@ __all__ = [
     "Problem",
     "QGCPlanDocument",
     "Readiness",
+    "SeparationOut",
     "StrictModel",
+    "TrackSample",
     "UAVSettings",
     "Waypoint",
 ]

@@ -8,6 +8,7 @@ from service.schemas.common import FrameName, PlanStatusName, Point, StrictModel
 from service.schemas.maps import MapReference
 from service.schemas.plan import PlanMetrics, PlannerSettings, UAVSettings, Waypoint
 from service.schemas.problems import Problem
+from service.schemas.tracks import MovingObstacleIn
 
 __all__ = ["BatchItem", "BatchPair", "BatchRequest", "BatchResponse"]
 
@@ -45,6 +46,12 @@ class BatchRequest(MapReference):
         default_factory=PlannerSettings,
         description="Algorithm and tuning.",
         examples=[{"algorithm": "astar_apf"}],
+    )
+    moving_obstacles: list[MovingObstacleIn] = Field(
+        default_factory=list,
+        max_length=10_000,
+        description="Moving obstacles every pair's plan keeps its separation from (pairs are "
+        "planned independently: they do not avoid each other; see /v1/fleet for that).",
     )
 
 

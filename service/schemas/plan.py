@@ -19,6 +19,7 @@ from service.schemas.common import (
 )
 from service.schemas.maps import MapReference
 from service.schemas.problems import Problem
+from service.schemas.tracks import MovingObstacleIn, SeparationOut
 
 __all__ = [
     "BaselineResult",
@@ -61,6 +62,12 @@ class UAVSettings(StrictModel):
         le=10_000,
         description="Flight altitude above the take-off point, in metres (mission formats).",
         examples=[30.0],
+    )
+    can_hover: Flag = Field(
+        _UAV.can_hover,
+        description="Whether the vehicle may hold still (a multirotor): a plan around moving "
+        "obstacles may then wait in place.",
+        examples=[True],
     )
 
 
@@ -139,6 +146,24 @@ class PlanRequest(MapReference):
         description="Baseline algorithms whose metrics come back beside the main plan.",
         examples=[["astar", "apf"]],
     )
+    moving_obstacles: list[MovingObstacleIn] = Field(
+        default_factory=list,
+        max_length=10_000,
+        description="Obstacles that move (other UAVs, helicopters, cranes): the plan keeps its "
+        "separation from each at every instant (the service's max_tracks setting caps their "
+        "number).",
+        examples=[
+            [
+                {
+                    "id": "uav-7",
+                    "radius_m": 0.5,
+                    "t": 0.0,
+                    "position": [300.0, 80.0],
+                    "velocity": [-4.0, 0.0],
+                },
+            ]
+        ],  # fmt: skip
+    )
     format: OutputFormat = Field(
         "json",
         description="json (this schema), geojson (Feature LineString with per-point times), "
@@ -148,11 +173,11 @@ class PlanRequest(MapReference):
 
 
 class Waypoint(BaseModel):
-    """A point of the path with its arrival time."""
+    """A point of the path with its time; a wait is two waypoints at one position."""
 
     x: float = Field(description="x in metres (local map) or longitude in degrees (GeoJSON map).")
     y: float = Field(description="y in metres (local map) or latitude in degrees (GeoJSON map).")
-    t: float = Field(description="Arrival time in seconds after the start, at cruise speed.")
+    t: float = Field(description="Time at this point, seconds from departure (t = 0).")
 
 
 class PlanMetrics(BaseModel):
@@ -174,6 +199,19 @@ class PlanMetrics(BaseModel):
     expanded_nodes: int = Field(description="Search nodes expanded (A*) or APF steps.")
     detours_tried: int = Field(description="APF local detours attempted.")
     detours_kept: int = Field(description="APF local detours kept (valid and clearer).")
+    min_separation_m: float | None = Field(
+        None,
+        description="Smallest centre-to-centre distance to any moving obstacle, metres; null "
+        "without moving obstacles.",
+        examples=[7.4],
+    )
+    separations: list[SeparationOut] = Field(
+        default_factory=list, description="The closest approach to each moving obstacle."
+    )
+    wait_s: float = Field(0.0, description="Time spent waiting in place, seconds.")
+    arrival_s: float | None = Field(
+        None, description="Arrival time at the goal, seconds from departure.", examples=[142.5]
+    )
 
 
 class BaselineResult(BaseModel):

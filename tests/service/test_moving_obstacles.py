@@ -1,0 +1,331 @@
+"""Moving obstacles in POST /v1/plan and /v1/plan/batch: the track contract, limits and answers."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from planner import Track
+from planner.geo import LocalFrame
+from planner.separation import closest_approach
+
+ORIGIN = {"lon": 9.99, "lat": 53.55}
+OPEN_MAP = {"bounds": [0, 0, 200, 100], "resolution_m": 1.0, "obstacles": []}
+START, GOAL = [10.0, 50.0], [190.0, 50.0]
+
+
+def _body(*obstacles, **extra):
+    return {"map": OPEN_MAP, "start": START, "goal": GOAL, "moving_obstacles": list(obstacles)}
+
+
+def _problem(client, body, status=422, path="/v1/plan"):
+    response = client.post(path, json=body)
+    assert response.status_code == status, response.text
+    assert response.headers["content-type"] == "application/problem+json"
+    return response.json()
+
+
+# --- bad tracks: one stable code each, never a 500 -------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("obstacle", "code", "field"),
+    [
+        (
+            {"id": "a", "radius_m": 1.0, "samples": [
+                {"t": 0.0, "position": [50, 50]}, {"t": 0.0, "position": [60, 50]}]},
+            "track_times_not_increasing",
+            "moving_obstacles[0].samples",
+        ),
+        (
+            {"id": "a", "radius_m": 1.0, "samples": [
+                {"t": 5.0, "position": [50, 50]}, {"t": 2.0, "position": [60, 50]}]},
+            "track_times_not_increasing",
+            "moving_obstacles[0].samples",
+        ),
+        (
+            {"id": "a", "radius_m": 0.0, "position": [50, 50], "velocity": [1, 0]},
+            "track_radius_not_positive",
+            "moving_obstacles[0].radius_m",
+        ),
+        (
+            {"id": "a", "radius_m": -2.0, "samples": [{"t": 0.0, "position": [50, 50]}]},
+            "track_radius_not_positive",
+            "moving_obstacles[0].radius_m",
+        ),
+        (
+            {"id": "a", "radius_m": 1.0, "position": [50, 50], "velocity": [151.0, 0.0]},
+            "track_too_fast",
+            "moving_obstacles[0]",
+        ),
+        (
+            {"id": "a", "radius_m": 1.0, "samples": [
+                {"t": 0.0, "position": [0, 50]}, {"t": 1.0, "position": [200, 50]}]},
+            "track_too_fast",
+            "moving_obstacles[0]",
+        ),
+        (
+            {"id": "a", "radius_m": 1.0, "samples": [
+                {"t": 0.0, "position": [50, 50]}, {"t": 100.0, "position": [1250, 50]}]},
+            "track_outside_map",
+            "moving_obstacles[0].samples[1].position",
+        ),
+        (
+            {"id": "a", "radius_m": 1.0, "position": [50, -1001], "velocity": [0, 0]},
+            "track_outside_map",
+            "moving_obstacles[0].position",
+        ),
+    ],
+)  # fmt: skip
+def test_a_bad_track_is_a_problem_with_its_own_code(client, obstacle, code, field):
+    problem = _problem(client, _body(obstacle))
+    assert (problem["code"], problem["field"], problem["obstacle_id"]) == (code, field, "a")
+    assert problem["status"] == 422 and problem["type"].endswith(code)
+
+
+@pytest.mark.parametrize(
+    ("obstacle", "message"),
+    [
+        ({"id": "a", "radius_m": 1.0}, "either 'samples' or"),
+        ({"id": "a", "radius_m": 1.0, "position": [5, 5]}, "needs both"),
+        ({"id": "a", "radius_m": 1.0, "velocity": [5, 5]}, "needs both"),
+        (
+            {"id": "a", "radius_m": 1.0, "samples": [{"t": 0, "position": [5, 5]}],
+             "velocity": [1, 1]},
+            "either 'samples' or",
+        ),
+        ({"id": "a", "radius_m": 1.0, "samples": []}, "at least 1"),
+        ({"id": "", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0]}, "at least 1"),
+        ({"id": "a", "radius_m": "1", "position": [5, 5], "velocity": [0, 0]}, "valid number"),
+    ],
+)  # fmt: skip
+def test_a_malformed_track_is_a_validation_problem(client, obstacle, message):
+    problem = _problem(client, _body(obstacle))
+    assert problem["code"] == "validation_error"
+    assert problem["field"].startswith("moving_obstacles[0]")
+    assert message in problem["detail"]
+
+
+@pytest.mark.parametrize(
+    "raw",
+    [
+        '{"id": "a", "radius_m": NaN, "position": [5, 5], "velocity": [0, 0]}',
+        '{"id": "a", "radius_m": 1, "position": [5, 5], "velocity": [Infinity, 0]}',
+        '{"id": "a", "radius_m": 1, "samples": [{"t": -Infinity, "position": [5, 5]}]}',
+    ],
+)
+def test_non_finite_track_values_are_rejected(client, raw):
+    text = (
+        '{"map": {"bounds": [0, 0, 200, 100]}, "start": [10, 50], "goal": [190, 50], '
+        f'"moving_obstacles": [{raw}]}}'
+    )
+    response = client.post("/v1/plan", content=text, headers={"content-type": "application/json"})
+    assert response.status_code == 422, response.text
+    assert response.json()["code"] == "non_finite_number"
+    assert response.json()["field"].startswith("moving_obstacles[0]")
+
+
+def test_limits_come_from_the_settings(make_client):
+    still = {"radius_m": 1.0, "position": [50, 50], "velocity": [0, 0]}
+    samples = [{"t": float(t), "position": [50 + t, 50]} for t in range(4)]
+    with make_client(max_tracks=2, max_track_samples=3, max_track_speed_mps=5.0) as small:
+        problem = _problem(small, _body(*({"id": f"m{i}", **still} for i in range(3))))
+        assert (problem["code"], problem["field"]) == ("too_many_tracks", "moving_obstacles")
+        assert "3, more than the limit of 2" in problem["detail"]
+        problem = _problem(small, _body({"id": "long", "radius_m": 1.0, "samples": samples}))
+        assert problem["code"] == "too_many_track_samples"
+        assert problem["field"] == "moving_obstacles[0].samples"
+        fast = {"id": "f", "radius_m": 1.0, "position": [50, 50], "velocity": [3.0, 4.01]}
+        assert _problem(small, _body(fast))["code"] == "track_too_fast"
+    with make_client(track_extent_margin_m=0.0) as strict:
+        outside = {"id": "o", "radius_m": 1.0, "position": [200.5, 50], "velocity": [0, 0]}
+        assert _problem(strict, _body(outside))["code"] == "track_outside_map"
+
+
+def test_duplicate_ids_are_refused(client):
+    still = {"radius_m": 1.0, "position": [50, 50], "velocity": [0, 0]}
+    problem = _problem(client, _body({"id": "x", **still}, {"id": "x", **still}))
+    assert (problem["code"], problem["field"]) == ("duplicate_track_id", "moving_obstacles[1].id")
+
+
+def test_a_batch_with_a_bad_track_is_refused_before_any_pair_is_planned(client):
+    body = {
+        "map": OPEN_MAP,
+        "pairs": [{"start": START, "goal": GOAL}],
+        "moving_obstacles": [{"id": "a", "radius_m": 0.0, "position": [5, 5], "velocity": [0, 0]}],
+    }
+    problem = _problem(client, body, path="/v1/plan/batch")
+    assert problem["code"] == "track_radius_not_positive"
+
+
+def test_the_openapi_documents_the_track_codes(client):
+    spec = client.get("/openapi.json").json()
+    described = spec["paths"]["/v1/plan"]["post"]["responses"]["422"]["description"]
+    for code in ("track_times_not_increasing", "track_too_fast", "track_outside_map"):
+        assert code in described
+    request = spec["components"]["schemas"]["MovingObstacleIn"]
+    assert {"id", "radius_m", "samples", "position", "velocity", "t"} <= set(request["properties"])
+
+
+# --- plans that keep their separation --------------------------------------------------------
+
+CROSSING = {
+    "id": "heli-1",
+    "radius_m": 3.0,
+    "samples": [{"t": 0.0, "position": [100.0, 0.0]}, {"t": 25.0, "position": [100.0, 100.0]}],
+}
+HEAD_ON = {"id": "uav-7", "radius_m": 0.5, "t": 0.0, "position": [190.0, 52.0],
+           "velocity": [-4.0, 0.0]}  # fmt: skip
+
+
+def _track(obstacle, frame=None):
+    if "samples" in obstacle:
+        samples = [(s["t"], s["position"]) for s in obstacle["samples"]]
+        return Track.from_samples(obstacle["id"], obstacle["radius_m"], samples)
+    return Track.constant_velocity(
+        obstacle["id"], obstacle["radius_m"], obstacle["t"], obstacle["position"],
+        obstacle["velocity"],
+    )  # fmt: skip
+
+
+def test_a_plan_keeps_its_separation_from_every_mover_at_every_instant(client):
+    answer = client.post("/v1/plan", json=_body(CROSSING, HEAD_ON))
+    assert answer.status_code == 200, answer.text
+    plan = answer.json()
+    assert plan["reached"]
+    times = np.array([w["t"] for w in plan["waypoints"]])
+    points = np.array([[w["x"], w["y"]] for w in plan["waypoints"]])
+    assert times[0] == 0 and np.all(np.diff(times) >= 0)
+    metrics = plan["metrics"]
+    by_id = {s["obstacle_id"]: s for s in metrics["separations"]}
+    assert set(by_id) == {"heli-1", "uav-7"}
+    for obstacle in (CROSSING, HEAD_ON):
+        distance, when = closest_approach(times, points, _track(obstacle))
+        required = 0.5 + obstacle["radius_m"] + 0.6
+        assert distance >= required - 1e-6
+        assert by_id[obstacle["id"]]["distance_m"] == pytest.approx(distance)
+        assert by_id[obstacle["id"]]["time_s"] == pytest.approx(when)
+    assert metrics["min_separation_m"] == pytest.approx(
+        min(s["distance_m"] for s in by_id.values())
+    )
+    assert metrics["arrival_s"] == pytest.approx(times[-1])
+    waits = [
+        b - a
+        for a, b, p, q in zip(times[:-1], times[1:], points[:-1], points[1:], strict=True)
+        if (p == q).all()
+    ]
+    assert metrics["wait_s"] == pytest.approx(sum(waits))
+
+
+def test_without_movers_the_separation_is_null_and_nothing_waits(client):
+    plan = client.post("/v1/plan", json=_body()).json()
+    assert plan["metrics"]["min_separation_m"] is None
+    assert plan["metrics"]["separations"] == [] and plan["metrics"]["wait_s"] == 0
+
+
+def test_a_wait_is_two_waypoints_at_one_position_and_a_loiter_item_in_missions(client):
+    """A mover parks in the only corridor for 40 s, too wide to pass: the UAV waits, then goes."""
+    walls = [
+        {"id": "north", "polygon": [[60, 54], [140, 54], [140, 100], [60, 100]]},
+        {"id": "south", "polygon": [[60, 0], [140, 0], [140, 46], [60, 46]]},
+    ]
+    body = {
+        "map": {"bounds": [0, 0, 200, 100], "obstacles": walls, "origin": ORIGIN},
+        "start": START,
+        "goal": GOAL,
+        "moving_obstacles": [
+            {"id": "parked", "radius_m": 2.5, "samples": [
+                {"t": 0.0, "position": [100.0, 50.0]}, {"t": 40.0, "position": [100.0, 50.0]},
+                {"t": 50.0, "position": [300.0, 50.0]}]},
+        ],
+    }  # fmt: skip
+    response = client.post("/v1/plan", json=body)
+    assert response.status_code == 200, response.text
+    plan = response.json()
+    points = [(w["x"], w["y"]) for w in plan["waypoints"]]
+    times = [w["t"] for w in plan["waypoints"]]
+    waits = [(points[i], times[i + 1] - times[i]) for i in range(len(points) - 1)
+             if points[i] == points[i + 1]]  # fmt: skip
+    assert waits and all(duration > 0 for _, duration in waits)
+    assert plan["metrics"]["wait_s"] == pytest.approx(sum(d for _, d in waits))
+    holds, run = [], 0.0  # consecutive waits at one position fly as one loiter
+    for index in range(len(points) - 1):
+        if points[index] == points[index + 1]:
+            run += times[index + 1] - times[index]
+        elif run:
+            holds, run = [*holds, run], 0.0
+    holds += [run] if run else []
+    mission = client.post("/v1/plan", json={**body, "format": "qgc_plan"}).json()
+    loiters = [i for i in mission["mission"]["items"] if i["command"] == 19]
+    assert [i["params"][0] for i in loiters] == pytest.approx(holds)
+    feature = client.post("/v1/plan", json={**body, "format": "geojson"}).json()
+    assert feature["properties"]["times"] == pytest.approx(times)
+    wpl = client.post("/v1/plan", json={**body, "format": "wpl"}).text
+    assert sum(line.split("\t")[3] == "19" for line in wpl.splitlines()[1:]) == len(loiters)
+
+
+def test_a_vehicle_that_cannot_hover_never_waits(client):
+    body = {**_body(CROSSING), "uav": {"can_hover": False}}
+    response = client.post("/v1/plan", json=body)
+    if response.status_code == 200:
+        plan = response.json()
+        assert plan["metrics"]["wait_s"] == 0
+        points = [(w["x"], w["y"]) for w in plan["waypoints"]]
+        assert all(a != b for a, b in itertools.pairwise(points))
+    else:
+        assert response.json()["code"] == "no_safe_plan"
+
+
+def test_an_unavoidable_conflict_is_no_safe_plan_with_the_obstacle_and_time(client):
+    """A mover sits on the goal for ever: no plan can keep the separation."""
+    squatter = {"id": "squatter", "radius_m": 2.0, "position": GOAL, "velocity": [0.0, 0.0]}
+    problem = _problem(client, _body(squatter))
+    assert problem["code"] == "no_safe_plan"
+    assert problem["obstacle_id"] == "squatter"
+    assert problem["time_s"] is not None and math.isfinite(problem["time_s"])
+
+
+def test_positions_on_geojson_maps_are_lon_lat_and_velocities_metres_per_second(client):
+    bbox = [9.9890, 53.5490, 9.9920, 53.5510]
+    frame = LocalFrame.centred_on(bbox)
+    start_lonlat = frame.to_lonlat(np.array(-80.0), np.array(0.0))
+    goal_lonlat = frame.to_lonlat(np.array(80.0), np.array(0.0))
+    heli_lonlat = frame.to_lonlat(np.array(0.0), np.array(-60.0))
+    body = {
+        "map": {"type": "FeatureCollection", "bbox": bbox, "features": []},
+        "start": [float(v) for v in start_lonlat],
+        "goal": [float(v) for v in goal_lonlat],
+        "moving_obstacles": [
+            {"id": "heli", "radius_m": 3.0, "t": 0.0,
+             "position": [float(v) for v in heli_lonlat], "velocity": [0.0, 3.0]},
+        ],
+    }  # fmt: skip
+    response = client.post("/v1/plan", json=body)
+    assert response.status_code == 200, response.text
+    plan = response.json()
+    lon = np.array([w["x"] for w in plan["waypoints"]])
+    lat = np.array([w["y"] for w in plan["waypoints"]])
+    x, y = frame.to_local(lon, lat)
+    times = np.array([w["t"] for w in plan["waypoints"]])
+    heli = Track.constant_velocity("heli", 3.0, 0.0, (0.0, -60.0), (0.0, 3.0))
+    distance, _ = closest_approach(times, np.column_stack([x, y]), heli)
+    assert distance >= 0.5 + 3.0 + 0.6 - 1e-3
+    assert plan["metrics"]["separations"][0]["distance_m"] == pytest.approx(distance, abs=1e-3)
+
+
+def test_a_batch_plans_every_pair_around_the_movers(client):
+    body = {
+        "map": OPEN_MAP,
+        "pairs": [{"start": START, "goal": GOAL}, {"start": [10.0, 20.0], "goal": [190.0, 80.0]}],
+        "moving_obstacles": [CROSSING],
+    }
+    response = client.post("/v1/plan/batch", json=body)
+    assert response.status_code == 200, response.text
+    for item in response.json()["results"]:
+        assert item["reached"]
+        separation = item["metrics"]["separations"][0]
+        assert separation["obstacle_id"] == "heli-1"
+        assert separation["distance_m"] >= 0.5 + 3.0 + 0.6 - 1e-6
