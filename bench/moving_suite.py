@@ -43,7 +43,7 @@ from planner.apf_moving import apf_among_movers
 from planner.config import APFConfig, TimeAwareConfig
 from planner.movers import MoverPack
 from planner.problem import PlanningProblem
-from planner.replanning import DoneEvent, ReplanEvent
+from planner.replanning import DoneEvent, ProgressEvent, ReplanEvent
 from planner.separation import closest_approach
 from planner.timed import plan_timed
 
@@ -114,18 +114,20 @@ def _flown(city: PlanningMap, scenario: Scenario, observe: str, sim: SimulationC
     quiet: list[float] = []
     loop = simulate(problem, scenario.tracks, SimulationConfig(
         dt_s=sim.dt_s, horizon_s=sim.horizon_s, observe=observe, max_steps=sim.max_steps,
-        progress_every=0,
+        progress_every=1,
     ))  # fmt: skip
+    # With an event every step, each call of the generator is one step's work: the check of
+    # one step (and its replan, which yields a ReplanEvent) or the flight to the next.
     while True:
         began = time.perf_counter()
         event = next(loop)
         took = (time.perf_counter() - began) * 1e3
         if isinstance(event, DoneEvent):
-            if event.metrics.steps:
-                steps.append(took)
             return event, steps, quiet
-        steps.append(took)
-        if not isinstance(event, ReplanEvent):
+        if isinstance(event, ReplanEvent):
+            steps.append(took)
+        elif isinstance(event, ProgressEvent):
+            steps.append(took)
             quiet.append(took)
 
 
@@ -215,12 +217,13 @@ def _speed(city: PlanningMap, map_name: str, pairs: int, seed: int) -> SpeedRow:
     static_ms, zero_ms, ten_ms, failed = [], [], [], 0
     for start, goal in sample_pairs(city, pairs, seed, required_m=UAV.required_clearance_m,
                                     open_space=False):  # fmt: skip
+        began = time.perf_counter()
         base = plan(city, start, goal, uav=UAV)
+        static_ms.append((time.perf_counter() - began) * 1e3)
         movers = tuple(
             make_scenario(rng, 0, map_name, "crossing", base, UAV.speed_mps).tracks[0]
             for _ in range(10)
         )
-        static_ms.append(base.metrics.planning_ms)
         began = time.perf_counter()
         plan_timed(PlanningProblem(city, start, goal, UAV))
         zero_ms.append((time.perf_counter() - began) * 1e3)

@@ -76,10 +76,11 @@ def _speed_lines(results: MovingResults) -> list[str]:
         lines += [
             f"Plan time on `{row.map_name}` (1 m grid), {row.pairs} seeded pairs anywhere in the "
             "largest free region, warm, one after the other on each pair: the static `astar_apf` "
-            "plan (`planner.plan`, its `planning_ms`), the time-aware pipeline with no movers "
+            "plan (`planner.plan`), the time-aware pipeline with no movers "
             "(`planner.timed.plan_timed`: SIPP, timed shortcuts, exact metrics), and "
             "`planner.plan(..., moving_obstacles=10 tracks)` with 10 movers crossing the static "
-            f"route at 0.5-2 x the UAV's speed ({row.no_safe_plan_10} of them had no safe plan).",
+            f"route at 0.5-2 x the UAV's speed ({row.no_safe_plan_10} of them had no safe plan). "
+            "Each is the wall time of the whole call, exact metrics included.",
             "",
         ]
         lines += table(
@@ -122,8 +123,9 @@ def moving_section(results: MovingResults) -> list[str]:
         "radii; separation loss: closer than the required separation (UAV radius + obstacle "
         "radius + safety distance), both from the exact closest approach of the flown path to "
         "each true track. Extra length and arrival: median over reached scenarios of "
-        "method / static - 1. A step is one call of the loop generator (observe, check, "
-        "maybe replan); a quiet step is one that did not replan.",
+        "method / static - 1. Step latency: the loops run with an event every step, so each "
+        "call of the generator is one step's work (observe, predict, check; or the replan, "
+        "which yields the replan event); a quiet step is one that did not replan.",
         "",
     ]
     lines += table(

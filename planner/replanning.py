@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -51,6 +51,9 @@ class SimulationConfig:
 
     ``progress_every`` steps a :class:`ProgressEvent` is sent (0: never). Without a safe first
     plan a vehicle that can hover waits at its start and retries for ``wait_for_plan_s``.
+    With ``observe="history"`` every predicted obstacle is ``prediction_margin_m`` wider than
+    it is: the prediction is a guess, so the plan keeps that much more from it (where that
+    leaves no plan, the fix is made without the margin).
     """
 
     dt_s: float = 0.5
@@ -59,6 +62,7 @@ class SimulationConfig:
     max_steps: int = 4000
     progress_every: int = 10
     wait_for_plan_s: float = 10.0
+    prediction_margin_m: float = 1.0
 
     def __post_init__(self) -> None:
         if self.observe not in _OBSERVE:
@@ -124,7 +128,9 @@ class DoneEvent:
 Event = PlanEvent | ReplanEvent | ProgressEvent | DoneEvent
 
 
-def _observed(tracks: Sequence[Track], now_s: float, observe: str) -> tuple[Track, ...]:
+def _observed(
+    tracks: Sequence[Track], now_s: float, observe: str, margin_m: float = 0.0
+) -> tuple[Track, ...]:
     if observe == "full":
         return tuple(tracks)
     if observe == "snapshot":
@@ -132,7 +138,8 @@ def _observed(tracks: Sequence[Track], now_s: float, observe: str) -> tuple[Trac
             Track.from_samples(t.id, t.radius_m, [(now_s, tuple(t.position_at(now_s)))])
             for t in tracks
         )
-    return tuple(track.observed_until(now_s) for track in tracks)
+    seen = (track.observed_until(now_s) for track in tracks)
+    return tuple(replace(t, radius_m=t.radius_m + margin_m) if margin_m else t for t in seen)
 
 
 @dataclass
@@ -187,6 +194,17 @@ def _done(
     return DoneEvent(status, times, points, metrics, detail)
 
 
+def _fix(problem, plan, conflict, position, now_s, seen, sim):
+    """Fix the conflict around the predictions; where their margin leaves no plan, without it."""
+    try:
+        return fix_conflict(problem, plan, conflict, position, now_s, seen, sim.horizon_s)
+    except NoSafePlanError:
+        if not (sim.observe == "history" and sim.prediction_margin_m > 0):
+            raise
+    bare = tuple(replace(t, radius_m=t.radius_m - sim.prediction_margin_m) for t in seen)
+    return fix_conflict(problem, plan, conflict, position, now_s, bare, sim.horizon_s)
+
+
 def _imminent(conflict: Conflict, now_s: float, dt_s: float) -> bool:
     return conflict.time_s <= now_s + dt_s
 
@@ -211,7 +229,7 @@ def simulate(
             return
         if step and sim.progress_every and step % sim.progress_every == 0:
             yield ProgressEvent(step, now, (float(position[0]), float(position[1])))
-        seen = _observed(true_tracks, now, sim.observe)
+        seen = _observed(true_tracks, now, sim.observe, sim.prediction_margin_m)
         pack = MoverPack.of(seen, problem.uav.required_clearance_m)
         conflict = None
         if plan is not None:
@@ -219,9 +237,7 @@ def simulate(
             if conflict is None:
                 continue
         try:
-            fresh, reason = fix_conflict(
-                problem, plan, conflict, position, now, seen, sim.horizon_s
-            )
+            fresh, reason = _fix(problem, plan, conflict, position, now, seen, sim)
         except NoSafePlanError as error:
             failure = str(error)
             if plan is None and not (problem.uav.can_hover and now < sim.wait_for_plan_s):

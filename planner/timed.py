@@ -21,7 +21,9 @@ from planner.errors import NoSafePlanError
 from planner.metrics import measure
 from planner.movers import MoverPack
 from planner.problem import PlanningProblem
+from planner.route import without_collinear
 from planner.separation import min_separation, separations
+from planner.smoothing import shortcut
 from planner.timed_search import TimedPath, timed_search
 from planner.timed_smoothing import drop_straight, timed_shortcut
 from planner.tracks import Track
@@ -66,7 +68,16 @@ def timed_route(problem: PlanningProblem) -> tuple[np.ndarray, np.ndarray, int]:
         config=config.time_aware, deadline=problem.deadline,
     )  # fmt: skip
     points, times = drop_straight(found.points, found.times_s)
-    if config.smoothing and config.algorithm is not Algorithm.ASTAR:
+    if not tracks and config.smoothing and config.algorithm is not Algorithm.ASTAR:
+        # nothing moves: the static shortcuts (a numba kernel), flown at cruise speed
+        straight = shortcut(
+            city, points, required, config.apf.danger_distance_m, keep=config.shortcut_keeps,
+            deadline=problem.deadline,
+        ).points  # fmt: skip
+        points = without_collinear(straight)
+        steps = np.hypot(*np.diff(points, axis=0).T)
+        times = np.concatenate([[0.0], np.cumsum(steps)]) / uav.speed_mps
+    elif config.smoothing and config.algorithm is not Algorithm.ASTAR:
         smooth_p, smooth_t = timed_shortcut(
             city, points, times, floor_m=required, cap_m=config.apf.danger_distance_m,
             keep=config.shortcut_keeps, movers=MoverPack.of(tracks, required),
