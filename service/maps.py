@@ -19,7 +19,7 @@ import numpy as np
 import shapely
 from pydantic import TypeAdapter
 
-from planner import Obstacle, ObstacleKind, PlanningMap, build_map
+from planner import Deadline, Obstacle, ObstacleKind, PlanningMap, build_map
 from planner.demo_city import DEMO_BOUNDS, demo_city
 from planner.errors import InvalidMapError
 from planner.geo import LocalFrame, obstacles_from_geojson
@@ -166,15 +166,16 @@ def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
 
 @dataclass(frozen=True)
 class BuildLimits:
-    """What one map build may cost: grid cells and edge-crossed cells (None: no limit)."""
+    """What one map build may cost: grid cells, edge-crossed cells (None: no limit), time."""
 
     max_cells: int | None = None
     max_edge_cells: int | None = None
+    deadline: Deadline | None = None
 
     @classmethod
-    def of(cls, settings: Settings) -> BuildLimits:
-        """The limits the settings give."""
-        return cls(settings.max_cells, settings.max_edge_cells)
+    def of(cls, settings: Settings, deadline: Deadline | None = None) -> BuildLimits:
+        """The limits the settings give, and the request's deadline."""
+        return cls(settings.max_cells, settings.max_edge_cells, deadline)
 
 
 def _build(
@@ -186,6 +187,7 @@ def _build(
         resolution=resolution_m,
         max_cells=limits.max_cells,
         max_edge_cells=limits.max_edge_cells,
+        deadline=limits.deadline,
     )
 
 
@@ -277,16 +279,19 @@ def build_entry(map_in: MapModel, map_id: str, document: bytes, limits: BuildLim
     return _build_geojson(map_in, map_id, document, limits)
 
 
-def register_map(runtime: Runtime, map_in: MapIn, *, limited: bool = True) -> tuple[MapEntry, bool]:
+def register_map(
+    runtime: Runtime, map_in: MapIn, *, limited: bool = True, deadline: Deadline | None = None
+) -> tuple[MapEntry, bool]:
     """The built map (from the cache, or built now); the flag says whether it was built.
 
-    The settings' limits apply unless ``limited`` is false (the built-in demo map).
+    The settings' limits apply unless ``limited`` is false (the built-in demo map); the build
+    stops at ``deadline``.
     """
     if limited:
         check_limits(map_in, runtime.settings)
     document = canonical_json(map_in)
     map_id = map_id_of(document)
-    limits = BuildLimits.of(runtime.settings) if limited else BuildLimits()
+    limits = BuildLimits.of(runtime.settings, deadline) if limited else BuildLimits()
     entry, built = runtime.cache.get_or_build(
         map_id, lambda: build_entry(map_in, map_id, document, limits)
     )
@@ -296,7 +301,9 @@ def register_map(runtime: Runtime, map_in: MapIn, *, limited: bool = True) -> tu
     return entry, built
 
 
-def lookup_map(runtime: Runtime, map_id: str, field: str = "map_id") -> MapEntry:
+def lookup_map(
+    runtime: Runtime, map_id: str, field: str = "map_id", deadline: Deadline | None = None
+) -> MapEntry:
     """A registered map by id: this process's cache, else built once from the state store.
 
     Another worker or replica may have registered it: its canonical JSON is in the store, and
@@ -312,15 +319,17 @@ def lookup_map(runtime: Runtime, map_id: str, field: str = "map_id") -> MapEntry
         raise UnknownMapError(map_id, field=field)
     map_in = _MAP_ADAPTER.validate_json(document)
     check_limits(map_in, runtime.settings)
-    limits = BuildLimits.of(runtime.settings)
+    limits = BuildLimits.of(runtime.settings, deadline)
     entry, _ = runtime.cache.get_or_build(
         map_id, lambda: build_entry(map_in, map_id, document, limits)
     )
     return entry
 
 
-def resolve_map(runtime: Runtime, map_in: MapIn | None, map_id: str | None) -> MapEntry:
-    """The map a request refers to: inline (built or cached) or by id."""
+def resolve_map(
+    runtime: Runtime, map_in: MapIn | None, map_id: str | None, deadline: Deadline | None = None
+) -> MapEntry:
+    """The map a request refers to: inline or by id, built (or found cached) by ``deadline``."""
     if map_in is not None:
-        return register_map(runtime, map_in)[0]
-    return lookup_map(runtime, map_id or "")
+        return register_map(runtime, map_in, deadline=deadline)[0]
+    return lookup_map(runtime, map_id or "", deadline=deadline)

@@ -17,7 +17,10 @@ class ServiceMetrics:
     """The metrics one app exports at ``/metrics``; each app has its own registry."""
 
     def __init__(
-        self, cache_bytes: Callable[[], float], cache_entries: Callable[[], float]
+        self,
+        cache_bytes: Callable[[], float],
+        cache_entries: Callable[[], float],
+        work_in_flight: Callable[[], float] = lambda: 0.0,
     ) -> None:
         self.registry = CollectorRegistry()
         self.requests = Counter(
@@ -68,6 +71,13 @@ class ServiceMetrics:
             "skyroute_map_cache_entries", "Maps held by the map cache.", registry=self.registry
         )
         gauge_entries.set_function(cache_entries)
+        gauge_work = Gauge(
+            "skyroute_planning_in_flight",
+            "Requests with planning work admitted and not yet answered (running or queued); "
+            'refusals beyond the queue are skyroute_rejections{code="overloaded"}.',
+            registry=self.registry,
+        )
+        gauge_work.set_function(work_in_flight)
 
 
 class RequestMetricsMiddleware:

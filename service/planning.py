@@ -1,6 +1,9 @@
 """The work behind the routes, run on worker threads: resolve maps, plan within the deadline.
 
-A request's deadline covers its main plan and its baselines; each batch pair has its own.
+One :class:`~planner.Deadline` per request, made at its arrival, covers everything here: the
+map build, the main plan, every baseline, and every pair of a batch. Past it the planner stops
+at its next check (``planning_timeout``); a cancelled deadline (the client went away, the
+service is stopping) stops it the same way (``cancelled``).
 """
 
 from __future__ import annotations
@@ -8,7 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from planner import PlanningError, PlanningTimeoutError, PlanResult, Track, plan
+from planner import Deadline, PlanningCancelledError, PlanningError, PlanResult, Track, plan
 from service import convert
 from service.cache import MapEntry
 from service.maps import resolve_map
@@ -19,6 +22,7 @@ from service.schemas import (
     BatchRequest,
     PlannerSettings,
     PlanRequest,
+    Point,
     UAVSettings,
 )
 from service.tracks import tracks_in
@@ -36,77 +40,55 @@ class PlanOutcome:
     plan_call_ms: float  # the main plan's planner call, measuring included
 
 
-def _plan_once(
-    runtime: Runtime,
-    entry: MapEntry,
-    start: tuple[float, float],
-    goal: tuple[float, float],
-    uav: UAVSettings,
-    settings: PlannerSettings,
-    algorithm: AlgorithmName,
-    deadline_at: float,
-    tracks: tuple[Track, ...],
-) -> PlanResult:
-    budget_s = runtime.settings.planning_deadline_s
-    remaining = deadline_at - time.monotonic()
-    try:
-        if remaining <= 0:
-            raise PlanningTimeoutError(budget_s)
-        result = plan(
-            entry.city,
-            convert.to_local(entry, start),
-            convert.to_local(entry, goal),
-            algorithm=algorithm,
-            uav=convert.uav_config(uav),
-            config=convert.planner_config(settings, remaining),
-            moving_obstacles=tracks,
-        )
-    except PlanningTimeoutError:
-        runtime.metrics.plans.labels(algorithm=algorithm, outcome="planning_timeout").inc()
-        raise PlanningTimeoutError(budget_s) from None
-    except PlanningError as error:
-        runtime.metrics.plans.labels(algorithm=algorithm, outcome=error.code).inc()
-        raise
-    runtime.metrics.plans.labels(algorithm=algorithm, outcome=result.status.value).inc()
-    runtime.metrics.plan_time.labels(algorithm=algorithm).observe(result.metrics.planning_ms / 1e3)
-    return result
+@dataclass(frozen=True)
+class _Job:
+    """What every plan of one request shares: map, vehicle, tuning, movers and the deadline."""
+
+    runtime: Runtime
+    entry: MapEntry
+    uav: UAVSettings
+    settings: PlannerSettings
+    deadline: Deadline
+    tracks: tuple[Track, ...] = ()
+
+    def plan(self, start: Point, goal: Point, algorithm: AlgorithmName) -> PlanResult:
+        """One planner call, counted in the metrics by outcome."""
+        metrics = self.runtime.metrics
+        try:
+            result = plan(
+                self.entry.city,
+                convert.to_local(self.entry, start),
+                convert.to_local(self.entry, goal),
+                algorithm=algorithm,
+                uav=convert.uav_config(self.uav),
+                config=convert.planner_config(self.settings, self.deadline.budget_s or 0.0),
+                deadline=self.deadline,
+                moving_obstacles=self.tracks,
+            )
+        except PlanningError as error:
+            metrics.plans.labels(algorithm=algorithm, outcome=error.code).inc()
+            raise
+        metrics.plans.labels(algorithm=algorithm, outcome=result.status.value).inc()
+        metrics.plan_time.labels(algorithm=algorithm).observe(result.metrics.planning_ms / 1e3)
+        return result
 
 
-def run_plan(runtime: Runtime, request: PlanRequest) -> PlanOutcome:
-    """Plan the request's main algorithm, then each baseline, all within one deadline."""
-    deadline_at = time.monotonic() + runtime.settings.planning_deadline_s
-    entry = resolve_map(runtime, request.map, request.map_id)
+def run_plan(runtime: Runtime, request: PlanRequest, deadline: Deadline) -> PlanOutcome:
+    """Build or find the map, plan the main algorithm, then each baseline, all by ``deadline``."""
+    entry = resolve_map(runtime, request.map, request.map_id, deadline)
     if request.format in ("qgc_plan", "wpl"):
         convert.require_georeference(entry)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
-    main = request.planner.algorithm
+    job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks)
     started = time.perf_counter()
-    result = _plan_once(
-        runtime,
-        entry,
-        request.start,
-        request.goal,
-        request.uav,
-        request.planner,
-        main,
-        deadline_at,
-        tracks,
-    )
+    result = job.plan(request.start, request.goal, request.planner.algorithm)
     plan_call_ms = (time.perf_counter() - started) * 1e3
     baselines: dict[str, PlanResult | PlanningError] = {}
     for algorithm in dict.fromkeys(request.compare):
         try:
-            baselines[algorithm] = _plan_once(
-                runtime,
-                entry,
-                request.start,
-                request.goal,
-                request.uav,
-                request.planner,
-                algorithm,
-                deadline_at,
-                tracks,
-            )
+            baselines[algorithm] = job.plan(request.start, request.goal, algorithm)
+        except PlanningCancelledError:
+            raise
         except PlanningError as error:  # a failed baseline is part of the comparison
             baselines[algorithm] = error
     return PlanOutcome(entry, result, baselines, plan_call_ms)
@@ -117,24 +99,17 @@ def plan_pair(
     entry: MapEntry,
     pair: BatchPair,
     request: BatchRequest,
+    deadline: Deadline,
     tracks: tuple[Track, ...] = (),
 ) -> PlanResult | PlanningError:
-    """One batch pair, with its own deadline; its planning error is its answer.
+    """One batch pair within the batch's deadline; its planning error is its answer.
 
     ``tracks`` are the batch's moving obstacles, converted once for all pairs.
     """
-    deadline_at = time.monotonic() + runtime.settings.planning_deadline_s
+    job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks)
     try:
-        return _plan_once(
-            runtime,
-            entry,
-            pair.start,
-            pair.goal,
-            request.uav,
-            request.planner,
-            request.planner.algorithm,
-            deadline_at,
-            tracks,
-        )
+        return job.plan(pair.start, pair.goal, request.planner.algorithm)
+    except PlanningCancelledError:
+        raise
     except PlanningError as error:  # one bad pair never fails the rest
         return error

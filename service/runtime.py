@@ -22,8 +22,16 @@ from service.metrics import ServiceMetrics
 from service.schemas import DEMO_MAP_ID
 from service.settings import Settings
 from service.store import StateStore, open_store
+from service.work import WorkGate
 
-__all__ = ["ApiKey", "Runtime", "RuntimeDep", "get_runtime", "require_api_key"]
+__all__ = [
+    "ApiKey",
+    "Runtime",
+    "RuntimeDep",
+    "check_api_key",
+    "get_runtime",
+    "require_api_key",
+]
 
 T = TypeVar("T")
 
@@ -36,16 +44,24 @@ class Runtime:
         self.cache = MapCache(settings.cache_bytes)
         redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
         self.store: StateStore = open_store(settings.state_dir, redis_url)
+        self.work = WorkGate(settings)
         self.metrics = ServiceMetrics(
-            cache_bytes=lambda: self.cache.current_bytes, cache_entries=lambda: len(self.cache)
+            cache_bytes=lambda: self.cache.current_bytes,
+            cache_entries=lambda: len(self.cache),
+            work_in_flight=lambda: self.work.in_flight,
         )
         self.limiter = anyio.CapacityLimiter(settings.planning_threads)
         self.ready = threading.Event()
         self.warm_up_ms = 0.0
+        self.warm_up_failures = 0
         self.demo_map_id: str | None = None
 
     async def run(self, work: Callable[..., T], *args: object) -> T:
-        """Run CPU-bound work on a worker thread (the kernels release the GIL)."""
+        """Run short CPU-bound work (rendering an answer) on a worker thread.
+
+        Planning and map building go through :attr:`work` instead: admission, deadline,
+        cancellation.
+        """
         return await anyio.to_thread.run_sync(work, *args, limiter=self.limiter)
 
     def lookup(self, map_id: str, field: str = "map_id") -> MapEntry:
@@ -78,16 +94,15 @@ _api_key_header = APIKeyHeader(
 _bearer = HTTPBearer(auto_error=False, description="An API key as a bearer token.")
 
 
-def require_api_key(
-    runtime: RuntimeDep,
-    api_key: Annotated[str | None, Security(_api_key_header)],
-    bearer: Annotated[HTTPAuthorizationCredentials | None, Security(_bearer)],
-) -> None:
-    """Pass when authentication is off or the key matches one configured key (constant time)."""
-    keys = runtime.settings.api_keys
+def check_api_key(settings: Settings, given: str | None) -> None:
+    """Raise :class:`UnauthorizedError` unless auth is off or ``given`` is a configured key.
+
+    Compared in constant time against every key. The ASGI guard calls it before the body is
+    read; the route dependency below only documents the schemes in OpenAPI and checks again.
+    """
+    keys = settings.api_keys
     if not keys:
         return
-    given = api_key if api_key is not None else (bearer.credentials if bearer else None)
     if given is None:
         raise UnauthorizedError("an API key is required (X-API-Key header or Bearer token)")
     offered = given.encode()
@@ -96,6 +111,16 @@ def require_api_key(
         matched |= hmac.compare_digest(offered, key.get_secret_value().encode())
     if not matched:
         raise UnauthorizedError("the API key is not valid")
+
+
+def require_api_key(
+    runtime: RuntimeDep,
+    api_key: Annotated[str | None, Security(_api_key_header)],
+    bearer: Annotated[HTTPAuthorizationCredentials | None, Security(_bearer)],
+) -> None:
+    """Pass when authentication is off or the key matches one configured key."""
+    given = api_key if api_key is not None else (bearer.credentials if bearer else None)
+    check_api_key(runtime.settings, given)
 
 
 ApiKey = Depends(require_api_key)

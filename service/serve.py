@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
 from collections.abc import Sequence
 
 import uvicorn
+
+from service.settings import Settings
 
 __all__ = ["main"]
 
@@ -20,12 +23,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--workers", type=int, default=int(os.environ.get("WEB_CONCURRENCY", "1")), help="processes"
     )
     args = parser.parse_args(argv)
+    grace_s = Settings().shutdown_grace_s  # the app cancels its work after it; this is a backstop
     uvicorn.run(
         "service.main:create_app",
         factory=True,
         host=args.host,
         port=args.port,
         workers=args.workers,
+        timeout_graceful_shutdown=math.ceil(grace_s + 2),
     )
     return 0
 

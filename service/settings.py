@@ -47,7 +47,23 @@ class Settings(BaseSettings):
     max_batch_size: int = Field(100, gt=0, description="Most start/goal pairs in one batch.")
     max_body_bytes: int = Field(8 * 1024 * 1024, gt=0, description="Largest request body.")
     planning_deadline_s: float = Field(
-        10.0, gt=0, description="Wall-clock budget of one plan request (main plan + baselines)."
+        10.0,
+        gt=0,
+        description="Wall-clock budget of one request from its arrival: waiting for a thread, "
+        "map building, the main plan and baselines, or a whole batch.",
+    )
+    planning_queue: int = Field(
+        8,
+        ge=0,
+        description="Requests that may wait for a planning thread; beyond the running and "
+        "waiting ones a request is answered 503 overloaded at once.",
+    )
+    shutdown_grace_s: float = Field(
+        5.0,
+        ge=0,
+        lt=60,
+        description="On SIGTERM, how long work in flight may go on before it is cancelled and "
+        "answered 503 shutting_down (under Docker's 10 s stop timeout by default).",
     )
     cache_bytes: int = Field(
         512 * 1024 * 1024, ge=0, description="Memory budget of the built-map cache (estimated)."

@@ -5,6 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from service.errors import NotReadyError
+from service.lifecycle import not_ready_reason
 from service.problems import problem_responses
 from service.runtime import RuntimeDep
 from service.schemas import Health, Readiness
@@ -27,7 +28,12 @@ async def livez() -> Health:
     responses=problem_responses(503),
 )
 async def readyz(runtime: RuntimeDep) -> Readiness:
-    """200 once the planner's kernels are compiled and warm; 503 (not_ready) until then."""
-    if not runtime.ready.is_set():
-        raise NotReadyError("the planner's kernels are still warming up")
+    """200 when the service can take planning work now; 503 (not_ready) saying why not.
+
+    Not ready while the kernels warm up (retried until they work), before the demo map is
+    registered, while shutting down, and while every planning thread and queue place is taken.
+    """
+    reason = not_ready_reason(runtime)
+    if reason is not None:
+        raise NotReadyError(reason)
     return Readiness(status="ready", warm_up_ms=runtime.warm_up_ms)

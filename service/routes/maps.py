@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Body, Path, Response
+from fastapi import APIRouter, Body, Path, Request, Response
 
 from service import convert, maps
 from service.problems import problem_responses
@@ -39,14 +39,20 @@ MapIdPath = Annotated[
         **problem_responses(400, 401, 413, 415, 422, 500),
     },
 )
-async def register_map(body: MapBody, runtime: RuntimeDep, response: Response) -> MapSummary:
+async def register_map(
+    body: MapBody, runtime: RuntimeDep, request: Request, response: Response
+) -> MapSummary:
     """Build the map's grid and fields and keep them; the id is the hash of the canonical map.
 
     201 when built now, 200 when this process already had it. The canonical map goes to the
     state store, so every worker process and replica plans on the id from then on (each
     builds its own grids from the stored map at its first request).
     """
-    entry, built = await runtime.run(maps.register_map, runtime, body)
+    deadline = runtime.work.deadline_for(request)
+    with runtime.work.admitted(deadline):
+        entry, built = await runtime.work.run(
+            request, deadline, lambda: maps.register_map(runtime, body, deadline=deadline)
+        )
     response.status_code = 201 if built else 200
     response.headers["Location"] = f"/v1/maps/{entry.map_id}"
     return convert.map_summary(entry)
@@ -58,9 +64,17 @@ async def register_map(body: MapBody, runtime: RuntimeDep, response: Response) -
     summary="A registered map and what was built from it",
     responses=problem_responses(401, 404, 422, 500, 503),
 )
-async def get_map(map_id: MapIdPath, runtime: RuntimeDep) -> Response:
-    """The summary of a registered map and its canonical content."""
-    entry = await runtime.run(maps.lookup_map, runtime, map_id, "map_id")
+async def get_map(map_id: MapIdPath, runtime: RuntimeDep, request: Request) -> Response:
+    """The summary of a registered map and its canonical content.
+
+    A map registered by another worker or replica is built here from the state store first,
+    as planning work (queue and deadline).
+    """
+    deadline = runtime.work.deadline_for(request)
+    with runtime.work.admitted(deadline):
+        entry = await runtime.work.run(
+            request, deadline, maps.lookup_map, runtime, map_id, "map_id", deadline
+        )
     summary = convert.map_summary(entry, map_id).model_dump_json()
     # The document is stored as canonical JSON: splice it in rather than parse it again.
     content = summary[:-1].encode() + b',"map":' + entry.document + b"}"

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Request, Response
 
+from planner import Deadline
 from service import outputs, planning
 from service.problems import problem_responses
 from service.runtime import ApiKey, Runtime, RuntimeDep
@@ -14,8 +15,8 @@ __all__ = ["router"]
 router = APIRouter(prefix="/v1", tags=["plan"], dependencies=[ApiKey])
 
 
-def _plan_and_render(runtime: Runtime, body: PlanRequest) -> Response:
-    outcome = planning.run_plan(runtime, body)
+def _plan_and_render(runtime: Runtime, body: PlanRequest, deadline: Deadline) -> Response:
+    outcome = planning.run_plan(runtime, body, deadline)
     response = outputs.render_plan(outcome, body, body.map_id or outcome.entry.map_id)
     response.headers["Server-Timing"] = (
         f'plan;dur={outcome.plan_call_ms:.3f};desc="planner call with metrics", '
@@ -33,7 +34,7 @@ def _plan_and_render(runtime: Runtime, body: PlanRequest) -> Response:
         **problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
     },
 )
-async def create_plan(body: PlanRequest, runtime: RuntimeDep) -> Response:
+async def create_plan(body: PlanRequest, runtime: RuntimeDep, request: Request) -> Response:
     """Plan on an inline map or a registered one (``map_id``), answer in the map's frame.
 
     ``compare`` adds the metrics of baseline algorithms on the same problem. A plan that ends
@@ -41,4 +42,6 @@ async def create_plan(body: PlanRequest, runtime: RuntimeDep) -> Response:
     not an error. ``Server-Timing`` gives the main plan's planner call (``plan``, exact
     metrics included) and its search time (``search``, the metrics' ``planning_ms``).
     """
-    return await runtime.run(_plan_and_render, runtime, body)
+    deadline = runtime.work.deadline_for(request)
+    with runtime.work.admitted(deadline):
+        return await runtime.work.run(request, deadline, _plan_and_render, runtime, body, deadline)

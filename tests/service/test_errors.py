@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from planner import PlanningTimeoutError
 from service import planning
 
 SQUARE = {
@@ -181,7 +182,7 @@ def test_a_baseline_that_fails_is_reported_beside_the_plan(make_client, monkeypa
 
     def slow_apf(*args, **kwargs):
         if kwargs.get("algorithm") == "apf":
-            raise planning.PlanningTimeoutError(0.5)
+            raise PlanningTimeoutError(0.5)
         return real_plan(*args, **kwargs)
 
     monkeypatch.setattr(planning, "plan", slow_apf)

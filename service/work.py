@@ -1,0 +1,187 @@
+"""Bounded planning work: a bounded queue, one deadline per request, cancellation on disconnect.
+
+Every request that plans or builds a map goes through one :class:`WorkGate`:
+
+* **admission**: at most ``planning_threads + planning_queue`` such requests are in flight
+  (running or waiting for a thread); beyond that :class:`~service.errors.OverloadedError` at
+  once (503 with ``Retry-After``), and :class:`~service.errors.ShuttingDownError` once the
+  service is stopping;
+* **one deadline** per request from its arrival (:func:`arrival_of`), so time spent waiting
+  for a thread counts; it is passed to every map build and planning pass of the request, a
+  batch included;
+* **cancellation**: while a worker thread runs, the client's connection is watched and the
+  deadline cancelled when it goes away; a shutdown cancels what is still running after the
+  grace period (:meth:`WorkGate.stop`).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any, TypeVar
+
+import anyio
+import anyio.to_thread
+from starlette.requests import Request
+from starlette.types import ASGIApp, Receive, Scope, Send
+
+from planner import Deadline, PlanningCancelledError, PlanningTimeoutError
+from service.errors import OverloadedError, ShuttingDownError
+from service.settings import Settings
+
+__all__ = ["ArrivalMiddleware", "WorkGate", "arrival_of"]
+
+T = TypeVar("T")
+_WATCH_EVERY_S = 0.05  # how often a running request's connection is checked
+
+
+class ArrivalMiddleware:
+    """Stamp each request with its arrival time (``time.monotonic``), before anything else."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Record the arrival in the request's state and pass the request on."""
+        if scope["type"] == "http":
+            scope.setdefault("state", {})["arrived_at"] = time.monotonic()
+        await self.app(scope, receive, send)
+
+
+def arrival_of(request: Request) -> float:
+    """When the request arrived (now, if no :class:`ArrivalMiddleware` stamped it)."""
+    return float(request.scope.get("state", {}).get("arrived_at", time.monotonic()))
+
+
+class WorkGate:
+    """Admission, thread slots, deadlines and cancellation of one app's planning work."""
+
+    def __init__(self, settings: Settings) -> None:
+        self.settings = settings
+        self.capacity = settings.planning_threads + settings.planning_queue
+        self._threads = anyio.CapacityLimiter(settings.planning_threads)
+        self._runner = anyio.CapacityLimiter(settings.planning_threads)
+        self._lock = threading.Lock()
+        self._active: set[Deadline] = set()
+        self._stopping = False
+        self._stop_timer: threading.Timer | None = None
+
+    @property
+    def in_flight(self) -> int:
+        """Requests admitted and not yet answered (running or waiting for a thread)."""
+        with self._lock:
+            return len(self._active)
+
+    @property
+    def stopping(self) -> bool:
+        """Whether the service has begun to shut down."""
+        return self._stopping
+
+    @property
+    def full(self) -> bool:
+        """Whether a new request would be refused as overloaded."""
+        return self.in_flight >= self.capacity
+
+    def deadline_for(self, request: Request) -> Deadline:
+        """The request's deadline: ``planning_deadline_s`` after its arrival."""
+        return Deadline.after(self.settings.planning_deadline_s, started_at=arrival_of(request))
+
+    def admit(self, deadline: Deadline) -> None:
+        """Take a place in the queue for this deadline's work, or refuse at once."""
+        with self._lock:
+            if self._stopping:
+                raise ShuttingDownError("the service is shutting down; retry on another replica")
+            if len(self._active) >= self.capacity:
+                raise OverloadedError(
+                    f"all {self.settings.planning_threads} planning threads are busy and "
+                    f"{self.settings.planning_queue} requests are waiting; retry shortly"
+                )
+            self._active.add(deadline)
+
+    def release(self, deadline: Deadline) -> None:
+        """Give the place back (the request is answered)."""
+        with self._lock:
+            self._active.discard(deadline)
+
+    @contextmanager
+    def admitted(self, deadline: Deadline) -> Iterator[Deadline]:
+        """:meth:`admit` for the block, :meth:`release` after it."""
+        self.admit(deadline)
+        try:
+            yield deadline
+        finally:
+            self.release(deadline)
+
+    async def run(
+        self, request: Request | None, deadline: Deadline, work: Callable[..., T], *args: Any
+    ) -> T:
+        """Run ``work(*args)`` on a planning thread for an admitted request.
+
+        Waiting for the thread counts against ``deadline``; the client's going away cancels it.
+        A cancellation by :meth:`stop` is answered as :class:`ShuttingDownError`.
+        """
+        with anyio.move_on_after(max(deadline.remaining_s(), 0.0)) as waiting:
+            await self._threads.acquire()
+        if waiting.cancelled_caught:
+            raise PlanningTimeoutError(deadline.budget_s or 0.0, stage="waiting for a thread")
+        try:
+            return await self._watched(request, deadline, work, args)
+        except PlanningCancelledError:
+            if self._stopping:
+                raise ShuttingDownError(
+                    "the service shut down before this work finished "
+                    f"(grace period {self.settings.shutdown_grace_s:g} s); retry on another replica"
+                ) from None
+            raise
+        finally:
+            self._threads.release()
+
+    async def _watched(
+        self, request: Request | None, deadline: Deadline, work: Callable[..., T], args: Any
+    ) -> T:
+        done = anyio.Event()
+
+        async def watch() -> None:
+            while not done.is_set():
+                if request is not None and await request.is_disconnected():
+                    deadline.cancel()
+                    return
+                with anyio.move_on_after(_WATCH_EVERY_S):
+                    await done.wait()
+
+        failure: BaseException | None = None
+        result: Any = None
+        async with anyio.create_task_group() as group:
+            group.start_soon(watch)
+            try:
+                result = await anyio.to_thread.run_sync(work, *args, limiter=self._runner)
+            except BaseException as error:  # re-raised below, outside the task group
+                failure = error
+            finally:
+                done.set()
+                group.cancel_scope.cancel()
+        if failure is not None:
+            raise failure
+        return result
+
+    def stop(self, grace_s: float | None = None) -> None:
+        """Refuse new work now; cancel what still runs after the grace period.
+
+        Lock-free, so that a signal handler may call it in the middle of :meth:`admit`.
+        """
+        if self._stopping:
+            return
+        self._stopping = True
+        grace = self.settings.shutdown_grace_s if grace_s is None else grace_s
+        self._stop_timer = threading.Timer(grace, self.cancel_all)
+        self._stop_timer.daemon = True
+        self._stop_timer.start()
+
+    def cancel_all(self) -> None:
+        """Cancel every admitted request's work at its next deadline check."""
+        with self._lock:
+            active = list(self._active)
+        for deadline in active:
+            deadline.cancel()

@@ -1,0 +1,145 @@
+"""Bounded work: a bounded queue, one deadline from arrival, shutdown, truthful readiness."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+from fastapi.testclient import TestClient
+
+import planner
+from planner import build_map
+from planner.deadline import Deadline
+from planner.errors import PlanningTimeoutError
+from service import planning
+from service.main import create_app
+from service.settings import Settings
+
+PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
+
+
+def _held_plan(monkeypatch, release: threading.Event, started: threading.Event):
+    """Make every plan wait for ``release`` (checking its deadline), then plan for real."""
+    real_plan = planning.plan
+
+    def held(*args, deadline, **kwargs):
+        started.set()
+        while not release.wait(0.01):
+            deadline.check("held")
+        return real_plan(*args, deadline=deadline, **kwargs)
+
+    monkeypatch.setattr(planning, "plan", held)
+
+
+def _in_background(client, path, body):
+    answers = []
+    thread = threading.Thread(target=lambda: answers.append(client.post(path, json=body)))
+    thread.start()
+    return thread, answers
+
+
+def test_beyond_the_queue_the_answer_is_503_overloaded_with_retry_after(make_client, monkeypatch):
+    release, started = threading.Event(), threading.Event()
+    _held_plan(monkeypatch, release, started)
+    with make_client(planning_threads=1, planning_queue=0, planning_deadline_s=60) as client:
+        thread, answers = _in_background(client, "/v1/plan", PLAN)
+        assert started.wait(30)
+        refused = client.post("/v1/plan", json=PLAN)
+        assert refused.status_code == 503, refused.text
+        assert refused.json()["code"] == "overloaded" and refused.headers["Retry-After"] == "1"
+        assert client.get("/readyz").status_code == 503
+        assert client.post("/v1/maps", json={"bounds": [0, 0, 10, 10]}).status_code == 503
+        release.set()
+        thread.join(60)
+        assert answers[0].status_code == 200
+        metrics = client.get("/metrics").text
+        assert 'skyroute_rejections_total{code="overloaded"} 2.0' in metrics
+        assert "skyroute_planning_in_flight 0.0" in metrics
+        assert client.get("/readyz").status_code == 200
+
+
+def test_time_waiting_for_a_thread_counts_against_the_deadline(make_client, monkeypatch):
+    release, started = threading.Event(), threading.Event()
+    _held_plan(monkeypatch, release, started)
+    with make_client(planning_threads=1, planning_queue=1, planning_deadline_s=0.5) as client:
+        thread, answers = _in_background(client, "/v1/plan", PLAN)
+        assert started.wait(30)
+        waited = client.post("/v1/plan", json=PLAN)  # the only thread is held past 0.5 s
+        problem = waited.json()
+        assert (waited.status_code, problem["code"]) == (422, "planning_timeout")
+        assert "waiting for a thread" in problem["detail"]
+        thread.join(60)
+        assert answers[0].json()["code"] == "planning_timeout"  # held past its own deadline
+        release.set()
+
+
+def test_one_deadline_covers_the_whole_batch(make_client, monkeypatch):
+    real_plan = planning.plan
+
+    def slow(*args, deadline, **kwargs):
+        time.sleep(0.2)
+        deadline.check("slow search")
+        return real_plan(*args, deadline=deadline, **kwargs)
+
+    monkeypatch.setattr(planning, "plan", slow)
+    pairs = [{"start": [8, 8], "goal": [392, 388]} for _ in range(12)]
+    with make_client(planning_threads=2, planning_deadline_s=0.5) as client:
+        answer = client.post("/v1/plan/batch", json={"map_id": "demo", "pairs": pairs}).json()
+    codes = [item["error"]["code"] for item in answer["results"] if item["error"]]
+    assert answer["failed"] >= 6 and set(codes) == {"planning_timeout"}
+
+
+def test_shutdown_refuses_new_work_and_cancels_work_past_the_grace_period(make_client, monkeypatch):
+    release, started = threading.Event(), threading.Event()
+    _held_plan(monkeypatch, release, started)
+    with make_client(planning_deadline_s=60) as client:
+        thread, answers = _in_background(client, "/v1/plan", PLAN)
+        assert started.wait(30)
+        client.app.state.runtime.work.stop(grace_s=0.2)
+        thread.join(30)
+        assert not thread.is_alive()
+        stopped = answers[0]
+        assert stopped.status_code == 503 and stopped.json()["code"] == "shutting_down"
+        assert "grace period" in stopped.json()["detail"]
+        assert client.post("/v1/plan", json=PLAN).json()["code"] == "shutting_down"
+        assert client.get("/readyz").json()["detail"] == "the service is shutting down"
+        release.set()
+
+
+def test_a_failed_warm_up_is_retried_until_ready(monkeypatch):
+    real_warm_up, calls = planner.warm_up, []
+
+    def flaky() -> float:
+        calls.append(1)
+        if len(calls) == 1:
+            raise PlanningTimeoutError(10.0, stage="warm-up")
+        return real_warm_up()
+
+    monkeypatch.setattr(planner, "warm_up", flaky)
+    with TestClient(create_app(Settings())) as client:
+        until = time.monotonic() + 120
+        while client.get("/readyz").status_code != 200:
+            assert time.monotonic() < until, client.get("/readyz").text
+            time.sleep(0.05)
+        assert client.app.state.runtime.warm_up_failures == 1 and len(calls) == 2
+
+
+def test_map_building_stops_at_its_deadline():
+    with pytest.raises(PlanningTimeoutError, match="map build"):
+        build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10),
+                  deadline=Deadline.after(0.0))  # fmt: skip
+
+
+def test_without_a_key_the_answer_is_401_whatever_the_body(make_client):
+    with make_client(api_keys="k1", max_body_bytes=1000) as client:
+        headers = {"Content-Type": "application/json"}
+        malformed = client.post("/v1/plan", content=b"{not json", headers=headers)
+        assert (malformed.status_code, malformed.json()["code"]) == (401, "unauthorized")
+        huge = client.post("/v1/maps", content=b"x" * 5000, headers=headers)
+        assert (huge.status_code, huge.json()["code"]) == (401, "unauthorized")
+        assert huge.headers["WWW-Authenticate"].startswith("Bearer")
+        keyed = client.post("/v1/plan", content=b"{not json", headers=headers | {"X-API-Key": "k1"})
+        assert keyed.status_code == 400
+        bearer = {"Authorization": "Bearer k1"} | headers
+        assert client.post("/v1/maps", content=b"x" * 5000, headers=bearer).status_code == 413
