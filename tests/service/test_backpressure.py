@@ -19,14 +19,15 @@ from service.settings import Settings
 PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
 
 
-def _held_plan(monkeypatch, release: threading.Event, started: threading.Event):
-    """Make every plan wait for ``release`` (checking its deadline), then plan for real."""
+def _held_plan(monkeypatch, release: threading.Event, started: threading.Event, check=True):
+    """Make every plan wait for ``release`` (checking its deadline if told), then plan."""
     real_plan = planning.plan
 
     def held(*args, deadline, **kwargs):
         started.set()
         while not release.wait(0.01):
-            deadline.check("held")
+            if check:
+                deadline.check("held")
         return real_plan(*args, deadline=deadline, **kwargs)
 
     monkeypatch.setattr(planning, "plan", held)
@@ -61,7 +62,7 @@ def test_beyond_the_queue_the_answer_is_503_overloaded_with_retry_after(make_cli
 
 def test_time_waiting_for_a_thread_counts_against_the_deadline(make_client, monkeypatch):
     release, started = threading.Event(), threading.Event()
-    _held_plan(monkeypatch, release, started)
+    _held_plan(monkeypatch, release, started, check=False)  # holds the only thread
     with make_client(planning_threads=1, planning_queue=1, planning_deadline_s=0.5) as client:
         thread, answers = _in_background(client, "/v1/plan", PLAN)
         assert started.wait(30)
@@ -69,9 +70,9 @@ def test_time_waiting_for_a_thread_counts_against_the_deadline(make_client, monk
         problem = waited.json()
         assert (waited.status_code, problem["code"]) == (422, "planning_timeout")
         assert "waiting for a thread" in problem["detail"]
+        release.set()
         thread.join(60)
         assert answers[0].json()["code"] == "planning_timeout"  # held past its own deadline
-        release.set()
 
 
 def test_one_deadline_covers_the_whole_batch(make_client, monkeypatch):
