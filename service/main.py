@@ -16,7 +16,7 @@ from service.lifecycle import lifespan
 from service.metrics import RequestMetricsMiddleware
 from service.middleware import BodyLimitMiddleware
 from service.problems import document_problems
-from service.routes import airspace, batch, fleet, health, maps, metrics, plan
+from service.routes import airspace, batch, fleet, health, maps, metrics, plan, viewer
 from service.runtime import Runtime
 from service.settings import Settings
 from service.work import ArrivalMiddleware
@@ -49,6 +49,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_error_handlers(app)
     for module in (plan, batch, fleet, maps, airspace, health, metrics):
         app.include_router(module.router)
+    viewer.mount_viewer(app)
     # The last added runs first: arrival stamp, metrics, guard (key, admission), body limit.
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     app.add_middleware(GuardMiddleware, runtime=runtime)

@@ -1,0 +1,273 @@
+// skyroute viewer: draws a map, plans between two clicked points, shows the path, the compared
+// baselines, the point of smallest clearance and the metrics; plays a replanning run from the
+// service's event stream. Plain JavaScript on Leaflet; every request goes to this service.
+"use strict";
+
+(() => {
+  const COLOURS = { astar_apf: "#1a5fd0", astar: "#e8710a", apf: "#9334e6", astar_smooth: "#188038" };
+  const BUILDING = { color: "#8c867b", weight: 1, fillColor: "#b9b4aa", fillOpacity: 1 };
+  const NO_FLY = { color: "#e06666", weight: 1, fillColor: "#e06666", fillOpacity: 0.3 };
+  const EARTH_RADIUS_M = 6371008.8;
+  const $ = (id) => document.getElementById(id);
+  const state = {
+    leaflet: null, ref: null, doc: null, geographic: false, edges: [], project: null,
+    start: null, goal: null, layers: null, plan: null, uploads: 0, replaying: null,
+  };
+
+  // --- talking to the service ------------------------------------------------------------
+  function headers() {
+    const result = { "Content-Type": "application/json", Accept: "application/json, application/problem+json" };
+    const key = $("api-key").value;
+    if (key) result["X-API-Key"] = key;
+    return result;
+  }
+
+  async function api(method, path, body) {
+    const response = await fetch(path, { method, headers: headers(), body: body ? JSON.stringify(body) : undefined });
+    const data = await response.json().catch(() => null);
+    if (!response.ok) {
+      const problem = data || {};
+      const error = new Error(`${problem.detail || response.statusText} (${problem.code || response.status})`);
+      error.problem = problem;
+      throw error;
+    }
+    return data;
+  }
+
+  function say(text, isError = false) {
+    const status = $("status");
+    status.textContent = text;
+    status.classList.toggle("error", isError);
+  }
+
+  // --- the map ---------------------------------------------------------------------------
+  const toLatLng = (point) => L.latLng(point[1], point[0]); // local: (y, x); GeoJSON: (lat, lon)
+  const fromLatLng = (latlng) => [latlng.lng, latlng.lat];
+
+  function projection(doc, geographic) {
+    if (!geographic) return { forward: (p) => [p[0], p[1]], inverse: (p) => [p[0], p[1]] };
+    const lons = [], lats = [];
+    for (const f of doc.features) forEachRing(f.geometry, (ring) => ring.forEach((p) => { lons.push(p[0]); lats.push(p[1]); }));
+    const lon0 = (Math.min(...lons) + Math.max(...lons)) / 2, lat0 = (Math.min(...lats) + Math.max(...lats)) / 2;
+    const kx = (Math.PI / 180) * EARTH_RADIUS_M * Math.cos((lat0 * Math.PI) / 180), ky = (Math.PI / 180) * EARTH_RADIUS_M;
+    return { forward: (p) => [(p[0] - lon0) * kx, (p[1] - lat0) * ky], inverse: (p) => [p[0] / kx + lon0, p[1] / ky + lat0] };
+  }
+
+  function forEachRing(geometry, visit) {
+    if (!geometry) return;
+    if (geometry.type === "Polygon") geometry.coordinates.forEach(visit);
+    if (geometry.type === "MultiPolygon") geometry.coordinates.forEach((poly) => poly.forEach(visit));
+  }
+
+  function obstacleRings(doc, geographic) {
+    // [{id, kind, rings: [[x, y], ...][]}] in the map's frame
+    if (!geographic) return (doc.obstacles || []).map((o, i) => ({ id: o.id ?? String(i), kind: o.kind || "building", rings: [o.polygon, ...(o.holes || [])] }));
+    const result = [];
+    doc.features.forEach((f, i) => {
+      const rings = [];
+      forEachRing(f.geometry, (ring) => rings.push(ring));
+      if (rings.length) result.push({ id: String(f.id ?? i), kind: (f.properties || {}).kind === "no_fly" ? "no_fly" : "building", rings });
+    });
+    return result;
+  }
+
+  function areaBounds(doc, obstacles) {
+    if (!state.geographic) {
+      const [x0, y0, x1, y1] = doc.bounds;
+      return L.latLngBounds([y0, x0], [y1, x1]);
+    }
+    if (doc.bbox) return L.latLngBounds([doc.bbox[1], doc.bbox[0]], [doc.bbox[3], doc.bbox[2]]);
+    const points = obstacles.flatMap((o) => o.rings[0]);
+    return L.latLngBounds(points.map(toLatLng));
+  }
+
+  function show(doc, ref) {
+    state.doc = doc;
+    state.ref = ref;
+    state.geographic = doc.type === "FeatureCollection";
+    state.project = projection(doc, state.geographic);
+    if (state.leaflet) state.leaflet.remove();
+    const crs = state.geographic ? L.CRS.EPSG3857 : L.CRS.Simple;
+    const map = L.map("map", { crs, minZoom: -6, maxZoom: 22, zoomSnap: 0.25, attributionControl: false });
+    state.leaflet = map;
+    const obstacles = obstacleRings(doc, state.geographic);
+    map.fitBounds(areaBounds(doc, obstacles), { padding: [12, 12] }); // a view before any layer
+    if (!state.geographic) {
+      L.rectangle(areaBounds(doc, obstacles), { color: "#9aa0a6", weight: 1, fill: false, interactive: false }).addTo(map);
+    }
+    state.edges = [];
+    const drawn = L.featureGroup().addTo(map);
+    for (const o of obstacles) {
+      L.polygon(o.rings.map((ring) => ring.map(toLatLng)), { ...(o.kind === "no_fly" ? NO_FLY : BUILDING), className: `sky-obstacle sky-${o.kind}` })
+        .bindTooltip(`${o.kind === "no_fly" ? "no-fly zone" : "building"} ${o.id}`).addTo(drawn);
+      for (const ring of o.rings) {
+        const metres = ring.map(state.project.forward);
+        for (let k = 0; k < metres.length; k++) state.edges.push([metres[k], metres[(k + 1) % metres.length], o.id]);
+      }
+    }
+    map.on("click", (event) => pick(fromLatLng(event.latlng)));
+    state.layers = L.layerGroup().addTo(map);
+    state.start = state.goal = state.plan = null;
+    $("metrics").hidden = true;
+    $("events").hidden = true;
+    $("replay").disabled = true;
+    say(`${obstacles.length} obstacles. Click a start, then a goal.`);
+  }
+
+  async function loadDemo() {
+    try {
+      const document_ = await api("GET", "/v1/maps/demo");
+      show(document_.map, { map_id: "demo" });
+    } catch (error) {
+      say(`Could not load the demo map: ${error.message}`, true);
+    }
+  }
+
+  async function upload(file) {
+    let doc;
+    try {
+      doc = JSON.parse(await file.text());
+    } catch (error) {
+      say(`${file.name}: not valid JSON (${error.message})`, true);
+      return;
+    }
+    try {
+      const summary = await api("POST", "/v1/maps", doc);
+      const choice = $("map-choice");
+      const option = new Option(file.name, summary.map_id, true, true);
+      choice.add(option);
+      state.uploads += 1;
+      uploaded[summary.map_id] = doc;
+      show(doc, { map_id: summary.map_id });
+    } catch (error) {
+      say(`${file.name}: ${error.message}`, true);
+    }
+  }
+  const uploaded = {};
+
+  // --- planning --------------------------------------------------------------------------
+  function pick(point) {
+    if (state.replaying) return;
+    if (!state.start || state.goal) {
+      state.start = point;
+      state.goal = null;
+      state.layers.clearLayers();
+      marker(point, "#188038", "start");
+      say("Now click a goal.");
+      return;
+    }
+    state.goal = point;
+    marker(point, "#c5221f", "goal");
+    plan();
+  }
+
+  function marker(point, colour, label) {
+    L.circleMarker(toLatLng(point), { radius: 7, color: "#fff", weight: 2, fillColor: colour, fillOpacity: 1, className: `sky-${label}` })
+      .bindTooltip(label).addTo(state.layers);
+  }
+
+  const compared = () => [...document.querySelectorAll("#compare input:checked")].map((box) => box.value).filter((name) => name !== $("algorithm").value);
+
+  async function plan() {
+    const algorithm = $("algorithm").value;
+    const base = { ...state.ref, start: state.start, goal: state.goal };
+    say(`Planning with ${algorithm}...`);
+    try {
+      const result = await api("POST", "/v1/plan", { ...base, planner: { algorithm }, compare: compared() });
+      const paths = {};
+      for (const name of Object.keys(result.baselines)) {
+        paths[name] = await api("POST", "/v1/plan", { ...base, planner: { algorithm: name } }).catch(() => null);
+      }
+      state.plan = result;
+      draw(result, paths);
+      table(result);
+      $("replay").disabled = false;
+      say(result.reached ? "Planned. Click a new start to plan again." : `The plan stopped: ${result.status}.`);
+    } catch (error) {
+      say(error.message, true);
+    }
+  }
+
+  function line(points, colour, options = {}) {
+    return L.polyline(points.map(toLatLng), { color: colour, weight: 4, opacity: 0.95, ...options }).addTo(state.layers);
+  }
+
+  function draw(result, paths) {
+    for (const [name, other] of Object.entries(paths)) {
+      if (other) line(other.waypoints.map((w) => [w.x, w.y]), COLOURS[name] || "#5f6368", { weight: 2.5, dashArray: "7 5", className: `sky-baseline sky-baseline-${name}` })
+        .bindTooltip(`${name}: ${other.metrics.length_m.toFixed(0)} m`);
+    }
+    const points = result.waypoints.map((w) => [w.x, w.y]);
+    line(points, COLOURS[result.algorithm] || "#1a5fd0", { className: "sky-path" })
+      .bindTooltip(`${result.algorithm}: ${result.metrics.length_m.toFixed(0)} m`);
+    const approach = closestApproach(points.map(state.project.forward));
+    if (approach) {
+      const onPath = state.project.inverse(approach.onPath), onObstacle = state.project.inverse(approach.onObstacle);
+      const clearance = result.metrics.min_clearance_m ?? approach.distance;
+      line([onPath, onObstacle], "#c5221f", { weight: 2, className: "sky-clearance-line" });
+      L.circle(toLatLng(onPath), { radius: clearance, color: "#c5221f", weight: 2, fill: false, className: "sky-clearance" }).addTo(state.layers)
+        .bindTooltip(`smallest clearance ${clearance.toFixed(2)} m (${approach.obstacleId})`, { permanent: true, direction: "auto", className: "sky-label" });
+    }
+    marker(state.start, "#188038", "start");
+    marker(state.goal, "#c5221f", "goal");
+  }
+
+  function closestOnSegment(p, a, b) {
+    const dx = b[0] - a[0], dy = b[1] - a[1], length2 = dx * dx + dy * dy;
+    const t = length2 === 0 ? 0 : Math.max(0, Math.min(1, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2));
+    return [a[0] + t * dx, a[1] + t * dy];
+  }
+
+  function closestApproach(path) {
+    let best = null;
+    const consider = (onPath, onObstacle, id) => {
+      const distance = Math.hypot(onPath[0] - onObstacle[0], onPath[1] - onObstacle[1]);
+      if (!best || distance < best.distance) best = { distance, onPath, onObstacle, obstacleId: id };
+    };
+    for (let i = 0; i + 1 < path.length; i++) {
+      const a = path[i], b = path[i + 1];
+      for (const [c, d, id] of state.edges) {
+        consider(a, closestOnSegment(a, c, d), id);
+        consider(b, closestOnSegment(b, c, d), id);
+        consider(closestOnSegment(c, a, b), c, id);
+        consider(closestOnSegment(d, a, b), d, id);
+      }
+    }
+    return best;
+  }
+
+  const figure = (value, digits = 2) => (value === null || value === undefined ? "-" : Number(value).toFixed(digits));
+
+  function table(result) {
+    const rows = [[result.algorithm, result.status, result.metrics]];
+    for (const [name, baseline] of Object.entries(result.baselines)) rows.push([name, baseline.status || (baseline.error ? baseline.error.code : "failed"), baseline.metrics]);
+    const body = $("metrics").querySelector("tbody");
+    body.replaceChildren(...rows.map(([name, status, m]) => {
+      const row = document.createElement("tr");
+      row.dataset.algorithm = name;
+      const cells = m ? [figure(m.length_m), figure(m.min_clearance_m), figure(m.mean_clearance_m), m.waypoint_count, figure(m.flight_time_s, 1), figure(m.planning_ms, 1)] : ["-", "-", "-", "-", "-", "-"];
+      row.innerHTML = `<td><span class="swatch" style="background:${COLOURS[name] || "#5f6368"}"></span>${name}</td><td>${status}</td>` + cells.map((c) => `<td>${c}</td>`).join("");
+      return row;
+    }));
+    $("metrics").hidden = false;
+  }
+
+  // --- wiring ----------------------------------------------------------------------------
+  $("map-choice").addEventListener("change", async (event) => {
+    const id = event.target.value;
+    if (id === "demo") return loadDemo();
+    show(uploaded[id], { map_id: id });
+  });
+  $("upload").addEventListener("change", (event) => event.target.files[0] && upload(event.target.files[0]));
+
+  window.skyrouteViewer = {
+    state,
+    // where a point of the map's frame is on the page (for tests and for people who script it)
+    pagePoint(point) {
+      const inner = state.leaflet.latLngToContainerPoint(toLatLng(point));
+      const box = $("map").getBoundingClientRect();
+      return { x: box.left + inner.x, y: box.top + inner.y };
+    },
+  };
+  loadDemo();
+})();
