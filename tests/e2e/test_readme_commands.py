@@ -32,8 +32,9 @@ def _skyroute(command: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 def _texts(svg: str) -> list[str]:
-    """The picture's words without its figures (which a planner change may move)."""
-    return [re.sub(r"[\d.]+", "#", text) for text in re.findall(r"<text[^>]*>([^<]*)</text>", svg)]
+    """The picture's words without figures and obstacle names (which a planner change moves)."""
+    texts = re.findall(r"<text[^>]*>([^<]*)</text>", svg)
+    return [re.sub(r"[\d.]+", "#", re.sub(r"\(.*?\)$", "(...)", text)) for text in texts]
 
 
 def test_the_command_line_section_runs_as_written(tmp_path):
