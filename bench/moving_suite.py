@@ -43,7 +43,7 @@ from planner.apf_moving import apf_among_movers
 from planner.config import APFConfig, TimeAwareConfig
 from planner.movers import MoverPack
 from planner.problem import PlanningProblem
-from planner.replanning import DoneEvent, ProgressEvent, ReplanEvent
+from planner.replanning import DoneEvent
 from planner.separation import closest_approach
 from planner.timed import plan_timed
 
@@ -109,26 +109,16 @@ def _judge(times, points, tracks: Sequence[Track]) -> tuple[bool, bool]:
 
 
 def _flown(city: PlanningMap, scenario: Scenario, observe: str, sim: SimulationConfig):
+    """The closed loop's done event, its steps' decision times and those without a replan."""
     problem = PlanningProblem(city, scenario.start, scenario.goal, UAV)
-    steps: list[float] = []
-    quiet: list[float] = []
     loop = simulate(problem, scenario.tracks, SimulationConfig(
         dt_s=sim.dt_s, horizon_s=sim.horizon_s, observe=observe, max_steps=sim.max_steps,
-        progress_every=1,
+        progress_every=0,
     ))  # fmt: skip
-    # With an event every step, each call of the generator is one step's work: the check of
-    # one step (and its replan, which yields a ReplanEvent) or the flight to the next.
-    while True:
-        began = time.perf_counter()
-        event = next(loop)
-        took = (time.perf_counter() - began) * 1e3
-        if isinstance(event, DoneEvent):
-            return event, steps, quiet
-        if isinstance(event, ReplanEvent):
-            steps.append(took)
-        elif isinstance(event, ProgressEvent):
-            steps.append(took)
-            quiet.append(took)
+    done = [event for event in loop if isinstance(event, DoneEvent)][0]
+    steps = list(done.metrics.step_ms)
+    quiet = [ms for ms, tried in zip(steps, done.metrics.replanned, strict=True) if not tried]
+    return done, steps, quiet
 
 
 def run_scenario(

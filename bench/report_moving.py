@@ -123,9 +123,9 @@ def moving_section(results: MovingResults) -> list[str]:
         "radii; separation loss: closer than the required separation (UAV radius + obstacle "
         "radius + safety distance), both from the exact closest approach of the flown path to "
         "each true track. Extra length and arrival: median over reached scenarios of "
-        "method / static - 1. Step latency: the loops run with an event every step, so each "
-        "call of the generator is one step's work (observe, predict, check; or the replan, "
-        "which yields the replan event); a quiet step is one that did not replan.",
+        "method / static - 1. Step latency: the loop's own wall time of each step's decision "
+        "(`FlightMetrics.step_ms`: observe, predict, check the plan within the horizon, and any "
+        "replan tried, successful or not); a quiet step is one that tried no replan.",
         "",
     ]
     lines += table(

@@ -125,13 +125,27 @@ def _piece(times, positions, offsets, velocities, k, p, t0, box):
 
 @numba.njit(nogil=True, cache=True)
 def _sweep(
-    movers, rows, cols, min_x, min_y, res, t0, edge_reach, danger, origin, stamp, masks, free
+    movers,
+    rows,
+    cols,
+    min_x,
+    min_y,
+    res,
+    t0,
+    edge_reach,
+    danger,
+    origin,
+    limits,
+    stamp,
+    masks,
+    free,
 ):  # noqa: E501
     """Unsafe (cell, from, to) triples of every piece of every track.
 
     ``origin`` is (x, y, speed): a cell ``c`` cannot be entered before
     ``t0 + |c - origin| / speed``, nor an edge into it left one step earlier, so a piece that
-    is within reach of ``c`` only before then is skipped there.
+    is within reach of ``c`` only before then is skipped there. Only cells in ``limits``
+    (first row, end row, first column, end column) are visited.
     """
     times, positions, offsets, velocities, required = movers
     ox0, oy0, speed = origin
@@ -168,10 +182,10 @@ def _sweep(
                     nearest = math.hypot(sx - ox0, sy - oy0) - win
                     if leaves < t0 + nearest / speed - step_s:
                         continue
-                c0 = max(0, int(math.floor((sx - win - min_x) / res)))
-                c1 = min(cols - 1, int(math.floor((sx + win - min_x) / res)))
-                r0 = max(0, int(math.floor((sy - win - min_y) / res)))
-                r1 = min(rows - 1, int(math.floor((sy + win - min_y) / res)))
+                c0 = max(limits[2], int(math.floor((sx - win - min_x) / res)))
+                c1 = min(limits[3] - 1, int(math.floor((sx + win - min_x) / res)))
+                r0 = max(limits[0], int(math.floor((sy - win - min_y) / res)))
+                r1 = min(limits[1] - 1, int(math.floor((sy + win - min_y) / res)))
                 for r in range(r0, r1 + 1):
                     for c in range(c0, c1 + 1):
                         cid = (r + 1) * pc + c + 1
@@ -266,13 +280,15 @@ def safe_intervals(
     danger_m: float,
     free: np.ndarray,
     origin: tuple[float, float, float] = (0.0, 0.0, math.inf),
+    limits: tuple[int, int, int, int] | None = None,
 ) -> SafeIntervals:
     """The safe intervals of every cell from ``t0_s`` on, and the mover masks.
 
     ``free`` (the padded uint8 mask the search uses, flat) is marked in place: 2 on every free
     cell a mover comes near (where masks or intervals may be non-zero). Without movers the
     arrays are placeholders the search never reads. ``origin`` (start x, y and cruise speed)
-    lets cells skip the movers gone before the UAV could get near them.
+    lets cells skip the movers gone before the UAV could get near them; ``limits`` (rows and
+    columns, end excluded) bound the cells computed (a search kept inside them).
 
     >>> from planner.tracks import Track
     >>> from planner.types import Bounds
@@ -296,8 +312,8 @@ def safe_intervals(
     slot = np.zeros(size, dtype=np.int32)
     cells, t_in, t_out = _sweep(
         movers.arrays(), grid.rows, grid.cols, grid.min_x, grid.min_y, grid.resolution_m,
-        float(t0_s), grid.resolution_m * math.sqrt(2.0), float(danger_m), origin, stamp, masks,
-        free,
+        float(t0_s), grid.resolution_m * math.sqrt(2.0), float(danger_m), origin,
+        limits or (0, grid.rows, 0, grid.cols), stamp, masks, free,
     )  # fmt: skip
     offsets, lower, upper, interval_cells = _complement(cells, t_in, t_out, float(t0_s), slot)
     return SafeIntervals(slot, offsets, lower, upper, interval_cells, masks[0], masks[1])

@@ -4,8 +4,10 @@ A plan here is a timed path on the simulation's clock (absolute seconds). The ch
 part of it within the horizon against the predicted tracks (exact, closed form). A fix is
 first a local APF detour among the movers (:mod:`planner.apf_moving`) that rejoins the plan
 after the conflict, accepted only if it keeps the static clearance and, over the horizon, the
-separation (both checked exactly); else a fresh time-aware plan from the current position and
-time (:mod:`planner.timed`).
+separation (both checked exactly); else a time-aware plan (:mod:`planner.timed`) from the
+current position and time to the plan's point a little past the conflict, searched in a window
+around that stretch, then the plan's rest (checked the same way); else a fresh time-aware plan
+to the goal.
 """
 
 from __future__ import annotations
@@ -18,11 +20,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from planner.apf_moving import apf_among_movers
+from planner.errors import NoSafePlanError
 from planner.movers import MoverPack, path_margin
 from planner.problem import PlanningProblem
 from planner.separation import closest_approach, first_loss, motion_between
 from planner.smoothing import segment_clearances
-from planner.timed import plan_timed, timed_result
+from planner.timed import plan_timed, timed_result, timed_route
 from planner.timed_smoothing import drop_straight, timed_shortcut
 from planner.tracks import Track
 from planner.types import PlanResult, PlanStatus
@@ -30,6 +33,8 @@ from planner.types import PlanResult, PlanStatus
 __all__ = ["Conflict", "ReplanReason", "find_conflict", "fix_conflict", "rebased"]
 
 _MIN_REJOIN_S = 4.0
+_LOCAL_AHEAD_S = 12.0  # a local replan rejoins the plan this long after the conflict
+_LOCAL_MARGIN_M = 40.0  # and searches this far around the stretch it replaces
 
 
 @dataclass(frozen=True)
@@ -112,17 +117,7 @@ def _detour(
         return None
     if segment_clearances(problem.map, run.points).min() < required:
         return None
-    later = times > rejoin_t
-    arrive = float(run.times_s[-1])
-    rest_t, rest_p = times[later], points[later]
-    pieces_t, pieces_p = [run.times_s], [run.points]
-    if arrive <= rejoin_t and uav.can_hover:
-        pieces_t.append(np.array([rejoin_t]))
-        pieces_p.append(target[None, :])
-    else:
-        rest_t = rest_t + (arrive - rejoin_t)
-    new_t = np.concatenate([*pieces_t, rest_t])
-    new_p = np.vstack([*pieces_p, rest_p])
+    new_t, new_p = _rejoined(times, points, run.times_s, run.points, rejoin_t, uav.can_hover)
     window_t, window_p = motion_between(new_t, new_p, now_s, now_s + horizon_s)
     margin, _, _ = path_margin(*pack.arrays(), window_t, window_p, 0, len(window_t) - 1)
     if margin < 0:
@@ -133,6 +128,71 @@ def _detour(
         can_hover=uav.can_hover, deadline=problem.deadline,
     )  # fmt: skip
     return drop_straight(new_p, new_t)
+
+
+def _rejoined(
+    times: np.ndarray,
+    points: np.ndarray,
+    piece_t: np.ndarray,
+    piece_p: np.ndarray,
+    rejoin_t: float,
+    can_hover: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A new piece that ends on the plan at its point of ``rejoin_t``, then the plan's rest.
+
+    Early, a hovering vehicle waits there for the plan's time; late, the rest moves later.
+    """
+    later = times > rejoin_t
+    arrive = float(piece_t[-1])
+    rest_t, rest_p = times[later], points[later]
+    pieces_t, pieces_p = [piece_t], [piece_p]
+    if arrive <= rejoin_t and can_hover:
+        pieces_t.append(np.array([rejoin_t]))
+        pieces_p.append(piece_p[-1:])
+    else:
+        rest_t = rest_t + (arrive - rejoin_t)
+    return np.concatenate([*pieces_t, rest_t]), np.vstack([*pieces_p, rest_p])
+
+
+def _local_replan(
+    problem: PlanningProblem,
+    times: np.ndarray,
+    points: np.ndarray,
+    conflict: Conflict,
+    position: np.ndarray,
+    now_s: float,
+    tracks: Sequence[Track],
+    pack: MoverPack,
+    horizon_s: float,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """A time-aware plan to a point of the plan past the conflict, then the plan's rest.
+
+    The search stays in a window around the stretch it replaces; None if it finds nothing or
+    the result loses separation within the horizon.
+    """
+    rejoin_t = min(conflict.time_s + _LOCAL_AHEAD_S, float(times[-1]))
+    _, span_p = motion_between(times, points, now_s, rejoin_t)
+    target = span_p[-1]
+    grid = problem.map.grid
+    low = np.minimum(span_p.min(axis=0), position) - _LOCAL_MARGIN_M
+    high = np.maximum(span_p.max(axis=0), position) + _LOCAL_MARGIN_M
+    first, last = grid.cell_of(*low), grid.cell_of(*high)
+    window = (first[0], last[0] + 1, first[1], last[1] + 1)
+    shifted = tuple(track.shifted(-now_s) for track in tracks)
+    local = replace(
+        problem, start=(float(position[0]), float(position[1])),
+        goal=(float(target[0]), float(target[1])), moving_obstacles=shifted,
+    )  # fmt: skip
+    try:
+        piece_p, piece_t, _ = timed_route(local, window)
+    except NoSafePlanError:
+        return None
+    new_t, new_p = _rejoined(
+        times, points, piece_t + now_s, piece_p, rejoin_t, problem.uav.can_hover
+    )
+    window_t, window_p = motion_between(new_t, new_p, now_s, now_s + horizon_s)
+    margin, _, _ = path_margin(*pack.arrays(), window_t, window_p, 0, len(window_t) - 1)
+    return (new_p, new_t) if margin >= 0 else None
 
 
 def fix_conflict(
@@ -146,8 +206,9 @@ def fix_conflict(
 ) -> tuple[PlanResult, ReplanReason]:
     """A new plan from ``position`` at ``now_s`` and why; raises ``NoSafePlanError``.
 
-    The APF detour is tried first when there is a conflict; a fresh time-aware plan (around
-    ``tracks`` moved onto its clock) otherwise or where the detour fails.
+    With a conflict: the APF detour, else the local time-aware replan; else (or with no
+    conflict: a first plan, a vehicle off its plan) a fresh time-aware plan to the goal around
+    ``tracks`` moved onto its clock.
     """
     started = time.perf_counter()
     here = np.asarray(position, dtype=float)
@@ -157,12 +218,17 @@ def fix_conflict(
         found = _detour(
             problem, plan.times_s, plan.waypoints, conflict, here, now_s, pack, horizon_s
         )
+    method = "apf_detour"
+    if conflict is not None and plan is not None and found is None:
+        found = _local_replan(
+            problem, plan.times_s, plan.waypoints, conflict, here, now_s, tracks, pack, horizon_s
+        )
+        method = "replan"
     if found is not None:
         points, times = found
         on_clock = replace(problem, moving_obstacles=tuple(tracks))
         took = (time.perf_counter() - started) * 1e3
         fresh = timed_result(on_clock, points, times, 0, took)
-        method = "apf_detour"
     else:
         shifted = tuple(track.shifted(-now_s) for track in tracks)
         local = replace(problem, start=(float(here[0]), float(here[1])), moving_obstacles=shifted)

@@ -16,6 +16,7 @@ observations as they come.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, replace
 
@@ -100,7 +101,9 @@ class FlightMetrics:
     """Figures of the flown path against the true tracks (exact).
 
     ``collisions`` counts obstacles it came closer to than the sum of the radii;
-    ``separation_losses`` those closer than the required separation.
+    ``separation_losses`` those closer than the required separation. ``step_ms`` is the wall
+    time of each step's decision (observe, predict, check, and any replan tried, which
+    ``replanned`` marks).
     """
 
     length_m: float
@@ -112,6 +115,8 @@ class FlightMetrics:
     collisions: int
     separation_losses: int
     steps: int
+    step_ms: tuple[float, ...] = ()
+    replanned: tuple[bool, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -144,10 +149,17 @@ def _observed(
 
 @dataclass
 class _Flight:
-    """The flown path so far (times and points), growing as the loop steps."""
+    """The flown path so far (times and points), growing as the loop steps, and step times."""
 
     times: list[float] = field(default_factory=list)
     points: list[np.ndarray] = field(default_factory=list)
+    step_ms: list[float] = field(default_factory=list)
+    replanned: list[bool] = field(default_factory=list)
+
+    def timed(self, began: float, replanned: bool) -> None:
+        """Record one step's decision time since ``began`` (``time.perf_counter``)."""
+        self.step_ms.append((time.perf_counter() - began) * 1e3)
+        self.replanned.append(replanned)
 
     def hold(self, until_s: float) -> np.ndarray:
         """Hover where it is until ``until_s``; returns the position."""
@@ -190,6 +202,8 @@ def _done(
         collisions=int(collisions),
         separation_losses=int(losses),
         steps=steps,
+        step_ms=tuple(flight.step_ms),
+        replanned=tuple(flight.replanned),
     )
     return DoneEvent(status, times, points, metrics, detail)
 
@@ -229,16 +243,20 @@ def simulate(
             return
         if step and sim.progress_every and step % sim.progress_every == 0:
             yield ProgressEvent(step, now, (float(position[0]), float(position[1])))
+        began = time.perf_counter()
         seen = _observed(true_tracks, now, sim.observe, sim.prediction_margin_m)
         pack = MoverPack.of(seen, problem.uav.required_clearance_m)
         conflict = None
         if plan is not None:
             conflict = find_conflict(plan.times_s, plan.waypoints, seen, pack, now, sim.horizon_s)
             if conflict is None:
+                flight.timed(began, False)
                 continue
         try:
             fresh, reason = _fix(problem, plan, conflict, position, now, seen, sim)
+            flight.timed(began, True)
         except NoSafePlanError as error:
+            flight.timed(began, True)
             failure = str(error)
             if plan is None and not (problem.uav.can_hover and now < sim.wait_for_plan_s):
                 break  # no first plan, and no (more) waiting for one

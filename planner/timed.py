@@ -50,8 +50,12 @@ def _uses_potential(algorithm: Algorithm) -> bool:
     return algorithm is Algorithm.ASTAR_APF
 
 
-def timed_route(problem: PlanningProblem) -> tuple[np.ndarray, np.ndarray, int]:
+def timed_route(
+    problem: PlanningProblem, window: tuple[int, int, int, int] | None = None
+) -> tuple[np.ndarray, np.ndarray, int]:
     """The smoothed timed path (points, times) and the search's expansions.
+
+    ``window`` keeps the search inside those cells (see :func:`timed_search`).
 
     Raises :class:`NoSafePlanError` where no plan keeps the separation.
     """
@@ -65,7 +69,7 @@ def timed_route(problem: PlanningProblem) -> tuple[np.ndarray, np.ndarray, int]:
     found: TimedPath = timed_search(
         city, problem.start, problem.goal, tracks,
         required_m=required, speed_mps=uav.speed_mps, can_hover=uav.can_hover, cost=cost,
-        config=config.time_aware, deadline=problem.deadline,
+        config=config.time_aware, deadline=problem.deadline, window=window,
     )  # fmt: skip
     points, times = drop_straight(found.points, found.times_s)
     if not tracks and config.smoothing and config.algorithm is not Algorithm.ASTAR:
@@ -113,8 +117,12 @@ def _keeps_separation(
     return worst.distance_m >= required_m + track.radius_m - _TOLERANCE_M
 
 
-def plan_timed(problem: PlanningProblem) -> PlanResult:
+def plan_timed(
+    problem: PlanningProblem, window: tuple[int, int, int, int] | None = None
+) -> PlanResult:
     """Plan from ``problem.start`` at t = 0 around its moving obstacles; measure it exactly.
+
+    ``window`` (rows and columns of the grid, end excluded) keeps the search inside it.
 
     >>> from planner.maps import build_map
     >>> city = build_map([], bounds=(0, 0, 30, 10))
@@ -125,7 +133,7 @@ def plan_timed(problem: PlanningProblem) -> PlanResult:
     (True, True)
     """
     started = time.perf_counter()
-    points, times, expanded = timed_route(problem)
+    points, times, expanded = timed_route(problem, window)
     planning_ms = (time.perf_counter() - started) * 1e3
     return timed_result(problem, points, times, expanded, planning_ms)
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -66,6 +66,16 @@ class SearchInputs:
         free = grid.free.view(np.uint8)  # FREE (1) where free
         return cls(free.copy() if writable else free, grid.cost, grid.use_cost, city.grid)
 
+    def within(self, window: tuple[int, int, int, int]) -> SearchInputs:
+        """A copy whose free cells are only those in ``window`` (rows and columns, end out)."""
+        row0, row1, col0, col1 = window
+        padded = self.free.reshape(self.grid.rows + 2, self.grid.cols + 2)
+        kept = np.zeros_like(padded)
+        kept[row0 + 1 : row1 + 1, col0 + 1 : col1 + 1] = padded[
+            row0 + 1 : row1 + 1, col0 + 1 : col1 + 1
+        ]
+        return replace(self, free=kept.ravel())
+
     def cell_id(self, point: Point) -> int:
         """The padded flat index of the cell that holds a world point."""
         row, col = self.grid.cell_of(*point)
@@ -108,18 +118,23 @@ def timed_search(
     config: TimeAwareConfig,
     deadline: Deadline,
     t0_s: float = 0.0,
+    window: tuple[int, int, int, int] | None = None,
 ) -> TimedPath:
     """The cheapest timed path from ``start`` at ``t0_s`` to ``goal`` that keeps separation.
 
     ``cost`` is the potential ``(danger, floor, weight)`` of the A* cost, or ``None``.
+    ``window`` (first row, end row, first column, end column) keeps the search inside those
+    cells (a local replan); the error then names no obstacle.
 
     Raises :class:`NoSafePlanError` where none exists within ``config.horizon_s``.
     """
     inputs = SearchInputs.of(city, required_m, cost, writable=bool(tracks))
+    if window is not None:
+        inputs = inputs.within(window)
     movers = MoverPack.of(tracks, required_m)
     intervals = safe_intervals(
         movers, city.grid, t0_s, config.danger_distance_m, inputs.free,
-        (start[0], start[1], speed_mps),
+        (start[0], start[1], speed_mps), window,
     )  # fmt: skip
     deadline.check("time-aware search")
     start_cells = _ends(inputs, city, start, required_m)
@@ -153,6 +168,9 @@ def timed_search(
             inputs.free, inputs.cost, inputs.use_cost, grid.cols + 2, geometry, packed,
             movers.arrays(), ends, params, search, state, _CHUNK_EXPANSIONS,
         )  # fmt: skip
+    if state[2] == EXHAUSTED and window is not None:
+        raise NoSafePlanError("no plan in the window keeps the separation", obstacle_id=None,
+                              time_s=None)  # fmt: skip
     if state[2] == EXHAUSTED:
         raise _no_safe_plan(city, start, goal, tracks, required_m, speed_mps, t0_s)
     path = trace(parent, start_state, goal_state)
