@@ -24,6 +24,8 @@ from planner.world import ObstacleLike, World, as_bounds
 __all__ = ["PlanningMap", "build_map"]
 
 _MAX_CACHED_FIELDS = 8
+_DERIVED_BYTES_PER_CELL = 24  # about two sets of (free mask, cost factors, padded A* grid)
+_DERIVED_SLACK_BYTES = 64 * 1024  # so that one padded grid of a tiny map always fits
 DEFAULT_MARGIN_M = APFConfig().danger_distance_m
 
 
@@ -33,7 +35,8 @@ class PlanningMap:
 
     ``clearance_m`` is a lower bound on the distance from each cell centre to an obstacle.
     Derived fields (the free mask for a clearance, the A* cost for a potential) are computed on
-    first use and kept, a few at a time.
+    first use and kept, a few at a time and within :attr:`derived_budget_bytes` (the oldest
+    go first), so that :attr:`max_nbytes` bounds what the map can ever hold.
     """
 
     world: World
@@ -45,10 +48,27 @@ class PlanningMap:
 
     @property
     def nbytes(self) -> int:
-        """Memory held by the grid fields (the clearance field and the derived ones)."""
+        """Memory held now: the clearance field, the edge index and the derived fields."""
         with self._lock:
             derived = sum(item.nbytes for item in self._derived.values())
-        return int(self.clearance_m.nbytes + derived)
+        return int(self.clearance_m.nbytes + self.world.edges.nbytes + derived)
+
+    @property
+    def derived_budget_bytes(self) -> int:
+        """Most memory the derived fields may hold together."""
+        return self.clearance_m.size * _DERIVED_BYTES_PER_CELL + _DERIVED_SLACK_BYTES
+
+    @property
+    def max_nbytes(self) -> int:
+        """Most memory the map's arrays can hold, derived fields at their budget.
+
+        >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
+        >>> for weight in range(20):
+        ...     _ = city.search_grid(1.1, (6.0, 0.5, float(weight)))
+        >>> city.nbytes <= city.max_nbytes
+        True
+        """
+        return int(self.clearance_m.nbytes + self.world.edges.nbytes + self.derived_budget_bytes)
 
     @property
     def cell_half_diagonal_m(self) -> float:
@@ -93,10 +113,18 @@ class PlanningMap:
         if cached is None:
             cached = make()  # outside the lock: two threads may both make it, both get it right
             with self._lock:
-                if len(self._derived) >= _MAX_CACHED_FIELDS:
-                    self._derived.pop(next(iter(self._derived)))
                 self._derived[key] = cached
+                self._evict_beyond_budget(key)
         return cached
+
+    def _evict_beyond_budget(self, newest: tuple[object, ...]) -> None:
+        """Drop the oldest derived fields (never ``newest``) past the count or byte budget."""
+        held = sum(item.nbytes for item in self._derived.values())
+        for key in list(self._derived):
+            if len(self._derived) <= _MAX_CACHED_FIELDS and held <= self.derived_budget_bytes:
+                break
+            if key != newest:
+                held -= self._derived.pop(key).nbytes
 
 
 def build_map(

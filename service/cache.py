@@ -21,19 +21,18 @@ _BYTES_PER_VERTEX = 64  # coordinates, GEOS overhead and the spatial index, roug
 
 
 def estimate_bytes(city: PlanningMap, vertex_count: int, document_bytes: int) -> int:
-    """Memory held by a cached map: its fields, geometry and the stored document.
+    """Memory a cached map can hold: every array at its bound, geometry and the document.
 
-    Counts the clearance field, one A* cost field and one free mask (what plans with one set
-    of settings derive), the polygons, and the canonical document kept for ``GET``.
+    Counts the clearance field, the edge index and the derived fields at their budget (so a
+    map's size never grows past what the cache charged for it when later plans derive cost
+    fields), the polygons, and the canonical document kept for ``GET``.
 
     >>> from planner import build_map
     >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
-    >>> city.clearance_m.nbytes, estimate_bytes(city, 4, 100)
-    (400, 1256)
+    >>> estimate_bytes(city, 4, 100) == city.max_nbytes + 4 * _BYTES_PER_VERTEX + 100
+    True
     """
-    cells = city.clearance_m.size
-    fields = city.clearance_m.nbytes * 2 + cells  # clearance + cost (same dtype) + mask (bool)
-    return int(fields + vertex_count * _BYTES_PER_VERTEX + document_bytes)
+    return int(city.max_nbytes + vertex_count * _BYTES_PER_VERTEX + document_bytes)
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,7 +66,8 @@ class MapCache:
 
     >>> from planner import build_map
     >>> city = build_map([], bounds=(0, 0, 10, 10))
-    >>> cache = MapCache(max_bytes=2_000)
+    >>> size = MapEntry("a", city, None, False, b"{}", 0, 0).nbytes
+    >>> cache = MapCache(max_bytes=2 * size)
     >>> for name in "abc":
     ...     _ = cache.get_or_build(name, lambda: MapEntry(name, city, None, False, b"{}", 0, 0))
     >>> cache.keys(), cache.get("a") is None

@@ -10,7 +10,15 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    field_validator,
+    model_validator,
+)
 
 from service.schemas.common import (
     Coordinate,
@@ -232,6 +240,26 @@ class GeoJSONMap(BaseModel):
         "raw OpenStreetMap extracts.",
         examples=[True],
     )
+    crs: FreeJSON = Field(
+        None,
+        exclude=True,
+        description="Pre-RFC 7946 CRS member: absent, or CRS84 (WGS84 lon/lat); any other CRS is "
+        "refused (reproject the map to lon/lat first).",
+        examples=[{"type": "name", "properties": {"name": "urn:ogc:def:crs:OGC:1.3:CRS84"}}],
+    )
+
+    @field_validator("crs")
+    @classmethod
+    def _only_crs84(cls, crs: Any) -> Any:
+        if crs is None:
+            return crs
+        name = crs.get("properties", {}).get("name") if isinstance(crs, dict) else None
+        if name not in _CRS84_NAMES:
+            raise ValueError(
+                f"the map's crs {name or crs!r} is not WGS84 lon/lat (CRS84): RFC 7946 GeoJSON "
+                "is always lon/lat; reproject the map and drop the crs member"
+            )
+        return crs
 
     @model_validator(mode="after")
     def _check(self) -> GeoJSONMap:
@@ -240,6 +268,15 @@ class GeoJSONMap(BaseModel):
             if not (min_lon < max_lon and min_lat < max_lat):
                 raise ValueError("bbox must be [min_lon, min_lat, max_lon, max_lat] with min < max")
         return self
+
+
+_CRS84_NAMES = {
+    "urn:ogc:def:crs:OGC:1.3:CRS84",
+    "urn:ogc:def:crs:OGC::CRS84",
+    "http://www.opengis.net/def/crs/OGC/1.3/CRS84",
+    "OGC:CRS84",
+    "CRS84",
+}
 
 
 def _map_kind(value: Any) -> str:

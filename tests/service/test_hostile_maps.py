@@ -80,3 +80,23 @@ def test_a_hole_outside_its_polygon_is_an_invalid_map(client):
     problem = _problem(client.post("/v1/maps", json=body), 422)
     assert problem["code"] == "invalid_map" and problem["obstacle_id"] == "yard"
     assert "hole 0 lies outside" in problem["detail"]
+
+
+def _square_collection(**extra):
+    ring = [[9.99, 53.55], [9.991, 53.55], [9.991, 53.551], [9.99, 53.551], [9.99, 53.55]]
+    feature = {
+        "type": "Feature",
+        "properties": {},
+        "geometry": {"type": "Polygon", "coordinates": [ring]},
+    }
+    return {"type": "FeatureCollection", "features": [feature], **extra}
+
+
+def test_a_crs_other_than_crs84_is_refused_and_crs84_accepted(client):
+    utm = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::25832"}}
+    problem = _problem(client.post("/v1/maps", json=_square_collection(crs=utm)), 422)
+    assert problem["field"] == "crs" and "not WGS84 lon/lat" in problem["detail"]
+    crs84 = {"type": "name", "properties": {"name": "urn:ogc:def:crs:OGC:1.3:CRS84"}}
+    plain = client.post("/v1/maps", json=_square_collection()).json()["map_id"]
+    same = client.post("/v1/maps", json=_square_collection(crs=crs84))
+    assert same.status_code == 200 and same.json()["map_id"] == plain

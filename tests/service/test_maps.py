@@ -77,8 +77,9 @@ def test_the_demo_map_can_be_switched_off(make_client):
 
 
 def test_the_cache_evicts_the_least_recently_used_map(make_client, square_map, tmp_path):
-    # 100 x 100 cells: about 90 kB of fields per map, so only one map fits in 150 kB.
-    with make_client(cache_bytes=150_000, demo_map=False, state_dir=tmp_path) as client:
+    # 100 x 100 cells: about 350 kB per map with its derived fields at their budget, so only
+    # one map fits in 500 kB.
+    with make_client(cache_bytes=500_000, demo_map=False, state_dir=tmp_path) as client:
         cache = client.app.state.runtime.cache
         first = _register(client, square_map()).json()["map_id"]
         second = _register(client, square_map(obstacles=[])).json()["map_id"]
@@ -155,3 +156,36 @@ def test_no_fly_zones_and_multipolygons_with_holes(client):
     assert client.post("/v1/plan", json=inside).json()["reached"]
     escape = client.post("/v1/plan", json={**inside, "goal": [9.9985, 53.5485]})
     assert escape.json()["code"] == "goal_unreachable"
+
+
+def _arrays(item, seen=None):
+    """Every numpy array reachable from a planning map (fields, derived fields, indexes)."""
+    import dataclasses
+
+    import numpy as np
+
+    seen = set() if seen is None else seen
+    if id(item) in seen:
+        return []
+    seen.add(id(item))
+    if isinstance(item, np.ndarray):
+        return [item]
+    if isinstance(item, dict):
+        return [a for value in item.values() for a in _arrays(value, seen)]
+    if dataclasses.is_dataclass(item) and not isinstance(item, type):
+        return [a for f in dataclasses.fields(item) for a in _arrays(getattr(item, f.name), seen)]
+    return []
+
+
+def test_the_cache_counts_every_array_a_map_holds_and_derived_fields_are_bounded(client):
+    body = {"map_id": "demo", "start": [8, 8], "goal": [392, 388], "planner": {}}
+    runtime = client.app.state.runtime
+    entry = runtime.lookup("demo")
+    for weight in (1, 2, 5, 10, 20, 40, 80):  # seven potential weights, each its own fields
+        body["planner"] = {"potential_weight": weight}
+        assert client.post("/v1/plan", json=body).status_code == 200
+    held = sum(array.nbytes for array in _arrays(entry.city))
+    assert held <= entry.city.max_nbytes <= entry.nbytes
+    assert held > entry.city.clearance_m.nbytes * 3  # the derived fields are counted...
+    assert entry.city.nbytes - entry.city.clearance_m.nbytes <= entry.city.derived_budget_bytes
+    assert runtime.cache.current_bytes >= entry.nbytes  # ...and the cache charges the bound
