@@ -3,8 +3,9 @@
 Missions are planned one at a time, highest ``priority`` first (ties in the given order). Each
 is planned alone first (its *solo* plan); if that plan conflicts with a motion already in the
 airspace (the accepted plans of the missions before it and the intents given with the
-problem), it is planned again around them, and failing that flown later from the ground (a
-wait at its start) by the smallest delay, in steps, that clears them within the horizon. Every
+problem), it is planned again around them (time-aware, as moving obstacles), and failing that
+it takes off later (waiting on the ground, out of the airspace) by the smallest delay, in steps,
+that clears them within the horizon. Every
 accepted plan is checked exactly against the airspace (:func:`planner.airspace.first_conflict`)
 before it joins it; a mission that cannot be deconflicted gets its error and the others still
 plan.
@@ -18,8 +19,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-
-import numpy as np
 
 from planner.airspace import Conflict, Motion, conflicting_pairs, first_conflict, motion_of_plan
 from planner.config import Algorithm, PlannerConfig, UAVConfig
@@ -86,8 +85,9 @@ class FleetProblem:
 class MissionPlan:
     """A mission's accepted plan (times from its departure) and how it compares with solo.
 
-    ``method`` is ``solo`` (the solo plan was clear), ``ground_delay`` (flown later by
-    ``delay_s``, waiting at the start) or ``time_aware`` (planned around the moving obstacles).
+    ``method`` is ``solo`` (the solo plan was clear), ``ground_delay`` (the solo path, taking
+    off ``delay_s`` later: its first time is the delay) or ``time_aware`` (planned around the
+    moving obstacles: waits and detours in the air).
     """
 
     mission: Mission
@@ -241,11 +241,11 @@ def _deconflict(
     step, horizon = problem.fleet.delay_step_s, problem.fleet.max_delay_s
     for k in range(1, int(horizon // step) + 1):  # bounded by the horizon
         problem.deadline.check("fleet ground delay")
-        waited = _with_wait(solo, k * step)
-        motion = _motion(problem, mission, waited)
+        later = _later(solo, k * step)
+        motion = _motion(problem, mission, later)
         blocking = first_conflict(motion, airspace)
         if blocking is None:
-            return MissionPlan(mission, waited, motion, solo, "ground_delay")
+            return MissionPlan(mission, later, motion, solo, "ground_delay")
         conflict = blocking
     error = NoSafePlanError(
         f"mission {mission.id!r} stays in conflict with {conflict.second_id!r} within "
@@ -256,17 +256,10 @@ def _deconflict(
     return MissionFailure(mission, error)
 
 
-def _with_wait(result: PlanResult, wait_s: float) -> PlanResult:
-    """The plan flown ``wait_s`` later: a wait at the start, then the same path."""
-    points = np.vstack([result.waypoints[:1], result.waypoints])
-    times = np.concatenate([[0.0], result.times_s + wait_s])
-    metrics = replace(
-        result.metrics,
-        waypoint_count=result.metrics.waypoint_count + 1,
-        wait_s=result.metrics.wait_s + wait_s,
-        arrival_s=result.metrics.arrival_s + wait_s,
-    )
-    return replace(result, waypoints=points, times_s=times, metrics=metrics)
+def _later(result: PlanResult, delay_s: float) -> PlanResult:
+    """The plan taking off ``delay_s`` later (on the ground until then: not in the airspace)."""
+    metrics = replace(result.metrics, arrival_s=result.metrics.arrival_s + delay_s)
+    return replace(result, times_s=result.times_s + delay_s, metrics=metrics)
 
 
 def _cross(motions: Sequence[Motion], intents: Sequence[Motion]) -> list[Conflict]:

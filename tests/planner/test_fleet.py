@@ -51,10 +51,10 @@ def test_without_time_aware_planning_the_later_one_waits_on_the_ground():
     first, second = result.outcomes
     assert isinstance(first, MissionPlan) and isinstance(second, MissionPlan)
     assert second.method == "ground_delay" and second.extra_length_m == 0
-    wait = second.result.times_s[1]
-    assert wait > 0 and second.delay_s == pytest.approx(wait)
-    assert second.result.waypoints[0].tolist() == second.result.waypoints[1].tolist()
-    assert second.result.metrics.wait_s == pytest.approx(wait)
+    takeoff = second.result.times_s[0]
+    assert takeoff > 0 and second.delay_s == pytest.approx(takeoff)
+    assert np.array_equal(second.result.waypoints, second.solo.waypoints)
+    assert second.motion.start_s == pytest.approx(takeoff)  # on the ground until then
     assert result.conflicts == ()
 
 

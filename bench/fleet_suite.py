@@ -1,0 +1,300 @@
+"""Fleets on Hamburg, and two replicas racing for one airspace.
+
+- **Fleet.** Crossing missions on the Hamburg 1 km2 map (seeded, between eight depots on a
+  ring around the centre, so that routes share and cross corridors), departures within 60 s, are
+  planned alone (the *solo* plans) and as a fleet with :func:`planner.fleet.plan_fleet`.
+  The benchmark checks both sets itself, exactly (closest approach of the piecewise-linear
+  motions while both are in the airspace, against both radii plus the larger safety distance):
+  conflicting pairs among the solo plans, and among the fleet's plans (the target is 0). It
+  reports the fleet's planning time (total, and the median per mission), each mission's delay
+  and extra length over its solo plan, and how the conflicting missions were resolved.
+- **Replicas.** Two uvicorn replicas on one throwaway redis-server (loopback): a map
+  registered on one is planned on the other at its first request, then 20 pairwise-conflicting
+  intents are posted at once, split across the two; the accepted set must have no conflict and
+  lose nothing (every 201 listed by both replicas). Skipped with a note without redis-server.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import threading
+import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import httpx
+import numpy as np
+
+from bench.datasets import load_footprints
+from bench.hamburg_suite import sample_pairs
+from bench.redis_server import redis_available, start_redis
+from bench.service_suite import Server, start_server
+from planner import UAVConfig, build_map, warm_up
+from planner.airspace import Motion, conflicting_pairs, motion_of_plan
+from planner.fleet import FleetConfig, FleetProblem, Mission, plan_fleet
+
+__all__ = [
+    "FleetRow",
+    "FleetSuiteResults",
+    "RaceRow",
+    "crossing_missions",
+    "race_intents",
+    "radial_intent",
+    "run",
+    "run_fleet",
+]
+
+Log = Callable[[str], None]
+DEPARTURE_WINDOW_S = 60.0
+DEPOTS = 8
+DEPOT_RADIUS_M = 25.0
+ENDPOINT_SPACING_M = 5.0
+TIMEOUT_S = 120.0
+
+
+@dataclass(frozen=True)
+class FleetRow:
+    """One fleet plan and the benchmark's own exact checks of it."""
+
+    dataset: str
+    missions: int
+    planned: int
+    failed: int
+    solo_conflicts: int  # recomputed here from the solo plans
+    fleet_conflicts: int  # recomputed here from the returned plans
+    methods: dict[str, int]
+    total_s: float
+    per_mission_ms: float  # median planning time per mission (solo plan included)
+    solo_total_s: float
+    delay_s: tuple[float, float]  # median, max over planned missions
+    extra_length_m: tuple[float, float]
+    makespan_s: float
+    seed: int
+
+
+@dataclass(frozen=True)
+class RaceRow:
+    """Two replicas on one redis-server racing for the airspace."""
+
+    intents: int
+    accepted: int
+    refused: int
+    errors: int
+    lost: int  # accepted but not listed by a replica
+    accepted_conflicts: int
+    first_request_status: int  # the other replica's first answer for a map registered on one
+    first_request_ms: float
+
+
+@dataclass(frozen=True)
+class FleetSuiteResults:
+    """What the fleet suite measured, and why a part was skipped (None if it ran)."""
+
+    fleet: FleetRow
+    race: RaceRow | None
+    race_skipped: str | None
+
+
+def crossing_missions(city: Any, count: int, seed: int, uav: UAVConfig) -> list[Mission]:
+    """Seeded missions between depots on a ring around the map's centre, crossing its middle.
+
+    Eight depots sit on a circle of 0.4 times the map's width (each moved to the nearest free
+    point; a depot with too little free space around it is left out); each mission flies from one
+    depot to another (never its own), starting and ending at free points within
+    ``DEPOT_RADIUS_M`` of them (no two endpoints closer than ``ENDPOINT_SPACING_M``), so
+    routes share and cross corridors, head-on too.
+    """
+    bounds = city.world.bounds
+    centre = np.array([(bounds.min_x + bounds.max_x) / 2, (bounds.min_y + bounds.max_y) / 2])
+    ring = 0.4 * min(bounds.width_m, bounds.height_m)
+    angles = np.arange(DEPOTS) * 2 * math.pi / DEPOTS
+    depots = centre + ring * np.column_stack([np.cos(angles), np.sin(angles)])
+    pairs = sample_pairs(city, 40_000, seed, required_m=uav.required_clearance_m, open_space=False)
+    pool = np.array([p for pair in pairs for p in pair])
+    depots = np.array([pool[np.argmin(np.hypot(*(pool - depot).T))] for depot in depots])
+    near = [pool[np.hypot(*(pool - depot).T) <= DEPOT_RADIUS_M] for depot in depots]
+    usable = [k for k, points in enumerate(near) if len(points) >= 4 * count / DEPOTS]
+    rng = np.random.default_rng(seed)
+    departures = np.sort(rng.uniform(0.0, DEPARTURE_WINDOW_S, count))
+    taken: list[list[np.ndarray]] = [[] for _ in depots]
+    missions = []
+    for k in range(count):
+        a, b = rng.choice(usable, size=2, replace=False)
+        start, goal = _spaced(near[a], taken[a], rng), _spaced(near[b], taken[b], rng)
+        missions.append(
+            Mission(
+                f"m{k:02d}",
+                (float(start[0]), float(start[1])),
+                (float(goal[0]), float(goal[1])),
+                float(departures[k]),
+                0,
+                uav,
+            )
+        )
+    return missions
+
+
+def _spaced(points: np.ndarray, taken: list[np.ndarray], rng: np.random.Generator) -> np.ndarray:
+    """A point of ``points`` at least ``ENDPOINT_SPACING_M`` from every one already taken.
+
+    Two UAVs cannot share a landing spot: a plan holds at its goal after arrival.
+    """
+    order = rng.permutation(len(points))
+    for index in order:  # bounded by the points near the depot
+        point = points[index]
+        if all(math.dist(point, other) >= ENDPOINT_SPACING_M for other in taken):
+            taken.append(point)
+            return point
+    raise RuntimeError("a depot ran out of spaced endpoints: fewer missions, or a wider depot")
+
+
+def _median_max(values: list[float]) -> tuple[float, float]:
+    if not values:
+        return math.nan, math.nan
+    return float(statistics.median(values)), float(max(values))
+
+
+def run_fleet(
+    city: Any, missions: list[Mission], dataset: str, seed: int, fleet: FleetConfig
+) -> FleetRow:
+    """Plan the fleet, then check its plans and the solo plans exactly, here."""
+    started = time.perf_counter()
+    result = plan_fleet(FleetProblem(city, tuple(missions), fleet=fleet))
+    total_s = time.perf_counter() - started
+    plans = result.plans
+    hold = fleet.hold_s
+    solo = [
+        motion_of_plan(p.mission.id, p.solo, p.mission.departure_s, 0.5, 0.6, hold) for p in plans
+    ]
+    solo = [_as_uav(m, p.mission.uav) for m, p in zip(solo, plans, strict=True)]
+    accepted = [p.motion for p in plans]
+    methods: dict[str, int] = {}
+    for p in plans:
+        methods[p.method] = methods.get(p.method, 0) + 1
+    times = [p.result.metrics.planning_ms + p.solo.metrics.planning_ms for p in plans]
+    for p in plans:
+        if p.method == "solo":
+            times[plans.index(p)] = p.solo.metrics.planning_ms
+    return FleetRow(
+        dataset=dataset,
+        missions=len(missions),
+        planned=len(plans),
+        failed=len(missions) - len(plans),
+        solo_conflicts=len(conflicting_pairs(solo)),
+        fleet_conflicts=len(conflicting_pairs(accepted)),
+        methods=methods,
+        total_s=total_s,
+        per_mission_ms=float(statistics.median(times)) if times else math.nan,
+        solo_total_s=sum(p.solo.metrics.planning_ms for p in plans) / 1e3,
+        delay_s=_median_max([p.delay_s for p in plans]),
+        extra_length_m=_median_max([p.extra_length_m for p in plans]),
+        makespan_s=result.makespan_s,
+        seed=seed,
+    )
+
+
+def _as_uav(motion: Motion, uav: UAVConfig) -> Motion:
+    return Motion(motion.id, uav.radius_m, uav.safety_distance_m, motion.times_s, motion.points_m)
+
+
+CENTRE, ARM_M, CROSS_S = (100.0, 100.0), 80.0, 10.0
+
+
+def radial_intent(angle: float, departure_at: float) -> dict[str, Any]:
+    """A straight flight through the centre of a 200 m map, there CROSS_S after departure."""
+    dx, dy = ARM_M * math.cos(angle), ARM_M * math.sin(angle)
+    start = {"x": CENTRE[0] - dx, "y": CENTRE[1] - dy, "t": 0.0}
+    end = {"x": CENTRE[0] + dx, "y": CENTRE[1] + dy, "t": 2 * CROSS_S}
+    return {"waypoints": [start, end], "departure_at": departure_at}
+
+
+def _url(server: Server) -> str:
+    return f"http://{server.host}:{server.port}"
+
+
+def post_all(targets: list[tuple[Server, str, dict[str, Any]]]) -> list[httpx.Response]:
+    """Post every intent at once (one thread each, released together), each to its replica."""
+    barrier = threading.Barrier(len(targets))
+
+    def send(target: tuple[Server, str, dict[str, Any]]) -> httpx.Response:
+        server, map_id, body = target
+        barrier.wait()
+        return httpx.post(
+            f"{_url(server)}/v1/airspace/{map_id}/intents", json=body, timeout=TIMEOUT_S
+        )
+
+    with ThreadPoolExecutor(len(targets)) as pool:
+        return list(pool.map(send, targets))
+
+
+def listed_motions(listed: dict[str, Any], epoch_s: float) -> list[Motion]:
+    """The intents of a GET answer as motions (their stored paths, without the hold)."""
+    return [
+        Motion(
+            i["intent_id"],
+            i["radius_m"],
+            i["safety_distance_m"],
+            np.array([i["departure_at"] + w["t"] - epoch_s for w in i["waypoints"]]),
+            np.array([[w["x"], w["y"]] for w in i["waypoints"]]),
+        )
+        for i in listed["intents"]
+    ]
+
+
+def race_intents(first: Server, second: Server, count: int = 20) -> RaceRow:
+    """A map registered on one replica, planned on the other; then ``count`` racing intents."""
+    open_map = {"bounds": [0, 0, 200, 200], "obstacles": []}
+    registered = httpx.post(f"{_url(first)}/v1/maps", json=open_map, timeout=TIMEOUT_S)
+    map_id = registered.json()["map_id"]
+    started = time.perf_counter()
+    body = {"map_id": map_id, "start": [5, 5], "goal": [195, 190]}
+    planned = httpx.post(f"{_url(second)}/v1/plan", json=body, timeout=TIMEOUT_S)
+    first_ms = (time.perf_counter() - started) * 1e3
+    departure = time.time() + 3600
+    bodies = [radial_intent(math.pi * k / count, departure) for k in range(count)]
+    replicas = (first, second)
+    answers = post_all([(replicas[k % 2], map_id, b) for k, b in enumerate(bodies)])
+    accepted = {a.json()["intent_id"] for a in answers if a.status_code == 201}
+    lost = 0
+    conflicts = 0
+    for server in replicas:
+        listed = httpx.get(f"{_url(server)}/v1/airspace/{map_id}/intents", timeout=TIMEOUT_S)
+        ids = {i["intent_id"] for i in listed.json()["intents"]}
+        lost = max(lost, len(accepted - ids))
+        conflicts = max(conflicts, len(conflicting_pairs(listed_motions(listed.json(), departure))))
+    return RaceRow(
+        intents=count,
+        accepted=len(accepted),
+        refused=sum(a.status_code == 409 for a in answers),
+        errors=sum(a.status_code not in (201, 409) for a in answers),
+        lost=lost,
+        accepted_conflicts=conflicts,
+        first_request_status=planned.status_code,
+        first_request_ms=first_ms,
+    )
+
+
+def run(root: Path, *, quick: bool = False, log: Log = lambda _: None) -> FleetSuiteResults:
+    """The fleet on Hamburg 1 km2, then the two-replica race (when redis-server is here)."""
+    warm_up()
+    footprints = load_footprints(root, "hamburg_1km2")
+    city = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
+    seed = 11
+    uav = UAVConfig()
+    missions = crossing_missions(city, 12 if quick else 50, seed, uav)
+    log(f"fleet: {len(missions)} crossing missions on hamburg_1km2")
+    fleet = run_fleet(city, missions, "hamburg_1km2", seed, FleetConfig())
+    log(f"fleet: planned in {fleet.total_s:.1f} s, {fleet.fleet_conflicts} conflicts")
+    missing = redis_available()
+    if missing is not None:
+        return FleetSuiteResults(fleet, None, missing)
+    with start_redis() as url:
+        env = {"SKYROUTE_REDIS_URL": url}
+        with start_server(1, env) as first, start_server(1, env) as second:
+            race = race_intents(first, second)
+    log(f"race: {race.accepted} of {race.intents} accepted, {race.lost} lost")
+    return FleetSuiteResults(fleet, race, None)
