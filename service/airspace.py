@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from planner.airspace import Motion, conflict_between
+from planner.tracks import Track
 from service import convert
 from service.cache import MapEntry
 from service.errors import IntentConflictError, UnknownIntentError
@@ -27,7 +28,7 @@ from service.schemas.airspace import IntentList, IntentRequest, IntentResponse
 from service.schemas.plan import Waypoint
 from service.store import IntentRecord
 
-__all__ = ["accept_intent", "active_motions", "list_intents", "release_intent"]
+__all__ = ["accept_intent", "active_motions", "intent_tracks", "list_intents", "release_intent"]
 
 
 def _document(
@@ -128,3 +129,15 @@ def active_motions(runtime: Runtime, entry: MapEntry, epoch_s: float) -> list[Mo
     """The map's active intents as motions on a clock whose zero is ``epoch_s`` (UNIX)."""
     records = runtime.store.active_intents(entry.map_id, time.time())
     return [_motion(json.loads(record.document), epoch_s) for record in records]
+
+
+def intent_tracks(
+    runtime: Runtime, entry: MapEntry, departure_at: float | None, safety_distance_m: float
+) -> tuple[Track, ...]:
+    """The active intents as moving obstacles for a UAV departing at ``departure_at`` (UNIX).
+
+    Defaults to now; intents that have left the airspace by then are left out.
+    """
+    epoch = departure_at if departure_at is not None else time.time()
+    motions = active_motions(runtime, entry, epoch)
+    return tuple(m.track_for(0.0, safety_distance_m) for m in motions if m.end_s >= 0.0)

@@ -12,7 +12,7 @@ import time
 from dataclasses import dataclass
 
 from planner import Deadline, PlanningCancelledError, PlanningError, PlanResult, Track, plan
-from service import convert
+from service import airspace, convert
 from service.cache import MapEntry
 from service.maps import resolve_map
 from service.runtime import Runtime
@@ -79,6 +79,9 @@ def run_plan(runtime: Runtime, request: PlanRequest, deadline: Deadline) -> Plan
     if request.format in ("qgc_plan", "wpl"):
         convert.require_georeference(entry)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
+    if request.deconflict:
+        safety_m = request.uav.safety_distance_m
+        tracks += airspace.intent_tracks(runtime, entry, request.departure_at, safety_m)
     job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks)
     started = time.perf_counter()
     result = job.plan(request.start, request.goal, request.planner.algorithm)

@@ -170,6 +170,18 @@ class PlanRequest(MapReference):
         "qgc_plan (QGroundControl .plan) or wpl (MAVLink QGC WPL 110 text).",
         examples=["json"],
     )
+    deconflict: Flag = Field(
+        False,
+        description="Plan around every active airspace intent of the map, as moving obstacles.",
+        examples=[True],
+    )
+    departure_at: Number | None = Field(
+        None,
+        ge=0,
+        description="Departure in UNIX seconds (default now): where the intents are on the "
+        "plan's clock when deconflict is set.",
+        examples=[1_800_000_000.0],
+    )
 
 
 class Waypoint(BaseModel):

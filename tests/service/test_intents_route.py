@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pytest
+
+from planner.airspace import Motion, conflict_between
 
 
 @pytest.fixture
@@ -102,3 +105,36 @@ def test_bad_intents_and_unknown_maps(airspace):
     assert client.post(f"/v1/airspace/{map_id}/intents", json=backwards).status_code == 422
     unknown = client.get(f"/v1/airspace/{'0' * 64}/intents")
     assert unknown.status_code == 404 and unknown.json()["code"] == "unknown_map"
+
+
+def _motion_of(answer, departure_s=0.0):
+    times = [departure_s + w["t"] for w in answer["waypoints"]]
+    points = [[w["x"], w["y"]] for w in answer["waypoints"]]
+    return Motion("plan", 0.5, 0.6, np.array(times), np.array(points))
+
+
+def test_deconflict_plans_around_every_active_intent(airspace):
+    client, map_id = airspace
+    now = time.time() + 120
+    intent = client.post(f"/v1/airspace/{map_id}/intents", json=_intent(NORTH, now)).json()
+    request = {"map_id": map_id, "start": [5, 20], "goal": [95, 20], "departure_at": now}
+    blind = client.post("/v1/plan", json=request).json()
+    seen = client.post("/v1/plan", json={**request, "deconflict": True})
+    assert seen.status_code == 200, seen.text
+    answer = seen.json()
+    waypoints = intent["waypoints"]
+    reserved = Motion(
+        intent["intent_id"],
+        0.5,
+        0.6,
+        np.array([w["t"] for w in waypoints] + [waypoints[-1]["t"] + 5.0]),
+        np.array(
+            [[w["x"], w["y"]] for w in waypoints] + [[waypoints[-1]["x"], waypoints[-1]["y"]]]
+        ),
+    )
+    assert conflict_between(_motion_of(blind), reserved) is not None  # the straight line meets it
+    assert conflict_between(_motion_of(answer), reserved) is None
+    assert [s["obstacle_id"] for s in answer["metrics"]["separations"]] == [intent["intent_id"]]
+    assert answer["metrics"]["min_separation_m"] >= 1.6
+    later = client.post("/v1/plan", json={**request, "departure_at": now + 600, "deconflict": True})
+    assert later.json()["metrics"]["separations"] == []  # that intent is long gone by then
