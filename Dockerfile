@@ -4,7 +4,9 @@
 #   docker run -p 8000:8000 skyroute
 #
 # Environment: PORT (default 8000), WEB_CONCURRENCY (uvicorn workers, default 1),
-# SKYROUTE_* (the service's settings), NUMBA_CACHE_DIR (compiled kernels; must stay writable).
+# SKYROUTE_* (the service's settings; SKYROUTE_STATE_DIR, default /var/lib/skyroute, holds the
+# embedded state store, SKYROUTE_REDIS_URL replaces it with Redis), NUMBA_CACHE_DIR (compiled
+# kernels; must stay writable).
 
 ARG PYTHON_IMAGE=python:3.11-slim-bookworm
 
@@ -35,14 +37,15 @@ ENV PATH=/opt/venv/bin:$PATH \
     PYTHONUNBUFFERED=1 \
     PYTHONDONTWRITEBYTECODE=1 \
     NUMBA_CACHE_DIR=/var/cache/skyroute/numba \
+    SKYROUTE_STATE_DIR=/var/lib/skyroute \
     PORT=8000 \
     WEB_CONCURRENCY=1
 
 RUN groupadd --system --gid 10001 skyroute \
     && useradd --system --no-log-init --uid 10001 --gid skyroute \
         --create-home --home-dir /home/skyroute --shell /usr/sbin/nologin skyroute \
-    && mkdir -p "$NUMBA_CACHE_DIR" \
-    && chown -R skyroute:skyroute /var/cache/skyroute
+    && mkdir -p "$NUMBA_CACHE_DIR" "$SKYROUTE_STATE_DIR" \
+    && chown -R skyroute:skyroute /var/cache/skyroute "$SKYROUTE_STATE_DIR"
 
 COPY --from=builder /opt/venv /opt/venv
 
