@@ -227,7 +227,7 @@ def expand(
                 step = length
                 if use_cost:
                     step *= 0.5 * (cost[a] + cost[b])
-                bx, by = _centre(b, pc, min_x, min_y, res)
+                bx, by = ax + d_col * res, ay + d_row * res
                 which, t_hold = none, -1.0
                 if free_b == _NEAR and free[a] == _NEAR:
                     which = edge_movers[a] & edge_movers[b]
