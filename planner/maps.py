@@ -19,7 +19,7 @@ from planner.fields import clearance_field, step_cost_multiplier
 from planner.grid import Grid
 from planner.raster import edge_work, polygon_edges, rasterise_edges
 from planner.types import Bounds
-from planner.world import ObstacleLike, World, as_bounds
+from planner.world import ObstacleLike, World, as_bounds, as_obstacles, clip_obstacles
 
 __all__ = ["PlanningMap", "build_map"]
 
@@ -160,14 +160,21 @@ def build_map(
     grid = Grid.over(checked_bounds, resolution, max_cells)  # before any work on the polygons
     deadline.check("map build")
     pad = math.ceil(max(margin_m, 0.0) / grid.resolution_m)
-    world = World.create(obstacles, checked_bounds, clip_margin_m=pad * grid.resolution_m)
-    deadline.check("map build")
     padded = grid.padded(pad)
-    geometries = [o.geometry for o in world.obstacles]
+    margin = pad * grid.resolution_m
+    box = Bounds(
+        checked_bounds.min_x - margin, checked_bounds.min_y - margin,
+        checked_bounds.max_x + margin, checked_bounds.max_y + margin,
+    )  # fmt: skip
+    kept, clipped = clip_obstacles(as_obstacles(obstacles), box)
+    deadline.check("map build")
+    geometries = [o.geometry for o in kept]
     edges = polygon_edges(padded, geometries)
     work = edge_work(padded, edges)
-    if max_edge_cells is not None and work > max_edge_cells:
+    if max_edge_cells is not None and work > max_edge_cells:  # before any index or raster
         raise MapTooComplexError(work, max_edge_cells)
+    world = World.indexed(checked_bounds, kept, box, clipped)
+    deadline.check("map build")
     raster = rasterise_edges(padded, edges)
     deadline.check("map build")
     field = clearance_field(raster, padded)[pad : pad + grid.rows, pad : pad + grid.cols]

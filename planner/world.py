@@ -126,7 +126,35 @@ def as_obstacles(items: Iterable[ObstacleLike]) -> tuple[Obstacle, ...]:
     ...
     planner.errors.InvalidMapError: obstacle '0' has no area and cannot be repaired into a polygon
     """
-    return tuple(_as_obstacle(item, index) for index, item in enumerate(items))
+    items = list(items)
+    ready = _ready_polygons(items)
+    return tuple(
+        item if ready[index] and isinstance(item, Obstacle) else _as_obstacle(item, index)
+        for index, item in enumerate(items)
+    )
+
+
+def _ready_polygons(items: Sequence[ObstacleLike]) -> np.ndarray:
+    """Which items are already valid, finite Polygon obstacles with area (checked vectorised)."""
+    ready = np.zeros(len(items), dtype=bool)
+    given = [i for i, item in enumerate(items) if isinstance(item, Obstacle)]
+    if not given:
+        return ready
+    shapes = [item.geometry for item in items if isinstance(item, Obstacle)]
+    geometries = np.empty(len(shapes), dtype=object)
+    geometries[:] = shapes
+    coords, owner = shapely.get_coordinates(geometries, return_index=True)
+    finite = np.ones(len(given), dtype=bool)
+    finite[owner[~np.isfinite(coords).all(axis=1)]] = False
+    ok = (
+        finite
+        & (shapely.get_type_id(geometries) == shapely.GeometryType.POLYGON)
+        & ~shapely.is_empty(geometries)
+        & shapely.is_valid(geometries)
+        & (shapely.area(geometries) > 0)
+    )
+    ready[np.asarray(given)[ok]] = True
+    return ready
 
 
 def clip_obstacles(obstacles: Sequence[Obstacle], box: Bounds) -> tuple[tuple[Obstacle, ...], bool]:
@@ -198,9 +226,16 @@ class World:
             extent.max_y + clip_margin_m,
         )
         kept, clipped = clip_obstacles(as_obstacles(obstacles), box)
-        geometries = [o.geometry for o in kept]
+        return cls.indexed(extent, kept, box, clipped)
+
+    @classmethod
+    def indexed(
+        cls, bounds: Bounds, obstacles: tuple[Obstacle, ...], box: Bounds, clipped: bool
+    ) -> World:
+        """The world of obstacles already checked and cut to ``box``: index them."""
+        geometries = [o.geometry for o in obstacles]
         tree = shapely.STRtree(geometries)
-        return cls(extent, kept, tree, EdgeIndex.over(geometries, box), box, clipped)
+        return cls(bounds, obstacles, tree, EdgeIndex.over(geometries, box), box, clipped)
 
     def outside_distances(self, points: np.ndarray) -> np.ndarray:
         """Exact distance (m) from each point (N x 2) outside every obstacle to the nearest one.

@@ -87,7 +87,7 @@ def canonical_json(map_in: MapModel) -> bytes:
     >>> canonical_json(a)
     b'{"bounds":[0.0,0.0,10.0,10.0],"obstacles":[],"resolution_m":1.0}'
     """
-    content = map_in.model_dump(mode="json", exclude_none=True)
+    content = json.loads(map_in.model_dump_json(exclude_none=True))  # much faster than model_dump
     text = json.dumps(
         content, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False
     )
@@ -151,17 +151,30 @@ def _check_cells(bounds: Sequence[float], resolution_m: float, max_cells: int | 
 
 
 def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
-    obstacles = []
-    for index, item in enumerate(map_in.obstacles):
-        name = item.id or str(index)
+    """The map's obstacles as polygons; those without holes are made in one vectorised call."""
+    items = map_in.obstacles
+    names = [item.id or str(index) for index, item in enumerate(items)]
+    plain = [index for index, item in enumerate(items) if not item.holes]
+    polygons: list[Any] = [None] * len(items)
+    if plain:
+        coords = np.concatenate([np.asarray(items[i].polygon, dtype=float) for i in plain])
+        owner = np.repeat(np.arange(len(plain)), [len(items[i].polygon) for i in plain])
+        rings = shapely.linearrings(coords, indices=owner)
+        for index, polygon in zip(plain, shapely.polygons(rings), strict=True):
+            polygons[index] = polygon
+    for index, item in enumerate(items):
+        if polygons[index] is not None:
+            continue
         try:
-            polygon = shapely.Polygon(item.polygon, item.holes)
+            polygons[index] = shapely.Polygon(item.polygon, item.holes)
         except (ValueError, shapely.errors.GEOSException) as error:
             raise InvalidMapError(
-                f"obstacle {name!r} is not a valid polygon", obstacle_id=name
+                f"obstacle {names[index]!r} is not a valid polygon", obstacle_id=names[index]
             ) from error
-        obstacles.append(Obstacle(name, polygon, ObstacleKind(item.kind)))
-    return obstacles
+    return [
+        Obstacle(name, polygon, ObstacleKind(item.kind))
+        for name, polygon, item in zip(names, polygons, items, strict=True)
+    ]
 
 
 @dataclass(frozen=True)

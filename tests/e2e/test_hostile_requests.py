@@ -1,0 +1,160 @@
+"""The issue's hostile requests against uvicorn under a memory limit: bounded memory and time.
+
+The server runs with an address-space limit (RLIMIT_AS) as a safety net, a 64 MiB cache and a
+3 s deadline. Each request must be answered (never a 500, never a dropped connection) within
+its deadline plus a margin, and the server's peak RSS must stay within the cache budget plus
+512 MiB of its RSS after warm-up. A client that goes away has its work cancelled.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+CACHE_BYTES = 64 * 1024 * 1024
+DEADLINE_S = 3.0
+# The issue's bound is deadline + 1 s (bench/service_suite.py measures it); here a loose bound
+# that catches a request the deadline does not stop, on two cores shared with other work.
+MARGIN_S = 5.0
+ADDRESS_SPACE = 12 * 1024**3  # numba and BLAS reserve a lot of address space; RSS is checked
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+def _limit_memory() -> None:
+    resource.setrlimit(resource.RLIMIT_AS, (ADDRESS_SPACE, ADDRESS_SPACE))
+
+
+def _status_kib(pid: int, field: str) -> int:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1])
+    raise AssertionError(f"{field} not in /proc/{pid}/status")
+
+
+@pytest.fixture(scope="module")
+def limited_server() -> Iterator[tuple[str, subprocess.Popen[bytes]]]:
+    port = _free_port()
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(ROOT),
+        "SKYROUTE_API_KEYS": "",
+        "SKYROUTE_CACHE_BYTES": str(CACHE_BYTES),
+        "SKYROUTE_PLANNING_DEADLINE_S": str(DEADLINE_S),
+        "SKYROUTE_PLANNING_THREADS": "2",
+    }
+    command = [sys.executable, "-m", "uvicorn", "service.main:app", "--host", "127.0.0.1",
+               "--port", str(port), "--log-level", "warning"]  # fmt: skip
+    process = subprocess.Popen(command, env=env, preexec_fn=_limit_memory)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        until = time.monotonic() + 180
+        while True:
+            assert process.poll() is None, "uvicorn exited"
+            assert time.monotonic() < until, "uvicorn did not become ready"
+            try:
+                if httpx.get(f"{base}/readyz", timeout=2).status_code == 200:
+                    break
+            except httpx.TransportError:
+                pass
+            time.sleep(0.2)
+        yield base, process
+    finally:
+        process.send_signal(signal.SIGTERM)
+        try:
+            process.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(timeout=10)
+
+
+def _triangle(size_m: float) -> list[list[float]]:
+    return [[-size_m, -size_m], [size_m, -size_m], [0, size_m]]
+
+
+def _hostile_requests() -> list[tuple[str, str, dict]]:
+    world = [[-170, -80], [0, -80], [170, -80], [170, 80], [0, 80], [-170, 80], [-170, -80]]
+    slivers_40 = [{"polygon": [[0, 50 * i], [2000, 50 * i + 20], [2000, 50 * i + 20.05]]}
+                  for i in range(40)]  # fmt: skip
+    slivers_20k = [{"polygon": [[0, i * 0.1], [2000, i * 0.1 + 1], [2000, i * 0.1 + 1.01]]}
+                   for i in range(20_000)]  # fmt: skip
+    walls = [{"polygon": [[x, 0 if k % 2 else 8], [x + 2, 0 if k % 2 else 8],
+                          [x + 2, 1992 if k % 2 else 2000], [x, 1992 if k % 2 else 2000]]}
+             for k, x in enumerate(range(20, 1980, 20))]  # fmt: skip
+    maze = {"bounds": [0, 0, 2000, 2000], "obstacles": walls}
+    return [
+        ("triangle 1e6 m", "/v1/maps",
+         {"bounds": [0, 0, 100, 100], "obstacles": [{"polygon": _triangle(1e6)}]}),
+        ("triangle 1e7 m at 0.1 m", "/v1/maps",
+         {"bounds": [0, 0, 100, 100], "resolution_m": 0.1,
+          "obstacles": [{"polygon": _triangle(1e7)}]}),
+        ("tiny bbox, world polygon", "/v1/maps",
+         {"type": "FeatureCollection", "bbox": [9.99, 53.55, 9.992, 53.552],
+          "features": [{"type": "Feature", "properties": {},
+                        "geometry": {"type": "Polygon", "coordinates": [world]}}]}),
+        ("40 slivers over 2 km", "/v1/maps",
+         {"bounds": [0, 0, 2000, 2000], "obstacles": slivers_40}),
+        ("20,000 slivers", "/v1/maps", {"bounds": [0, 0, 2000, 2000], "obstacles": slivers_20k}),
+        ("2 km maze", "/v1/plan", {"map": maze, "start": [5, 5], "goal": [1995, 1995],
+                                  "compare": ["astar", "apf"]}),
+        ("batch of 100 on the maze", "/v1/plan/batch",
+         {"map": maze, "pairs": [{"start": [5, 5], "goal": [1995, 1995 - i]} for i in range(100)]}),
+    ]  # fmt: skip
+
+
+def test_hostile_requests_are_answered_in_time_within_memory(limited_server):
+    base, process = limited_server
+    baseline_kib = _status_kib(process.pid, "VmRSS")
+    with httpx.Client(base_url=base, timeout=60) as client:
+        for name, path, body in _hostile_requests():
+            started = time.monotonic()
+            response = client.post(path, json=body)
+            elapsed = time.monotonic() - started
+            assert response.status_code < 500 or response.json()["code"] == "overloaded", (
+                name, response.text[:300])  # fmt: skip
+            assert elapsed <= DEADLINE_S + MARGIN_S, (name, elapsed, response.text[:200])
+            print(f"{name}: {response.status_code} in {elapsed:.2f} s")  # shown with -s
+        assert client.get("/livez").status_code == 200
+    peak_kib = _status_kib(process.pid, "VmHWM")
+    growth = (peak_kib - baseline_kib) * 1024
+    print(f"peak RSS {peak_kib / 1024:.0f} MiB, {growth / 2**20:.0f} MiB over the warm server")
+    assert growth <= CACHE_BYTES + 512 * 1024**2, f"RSS grew by {growth / 2**20:.0f} MiB"
+
+
+def test_a_client_that_goes_away_has_its_work_cancelled(limited_server):
+    base, _ = limited_server
+    port = int(base.rsplit(":", 1)[1])
+    body = (b'{"map": {"bounds": [0, 0, 1000, 1000], "resolution_m": 0.5, "obstacles": '
+            b'[{"polygon": [[100, 100], [900, 100], [900, 110], [100, 110]]}]}, '
+            b'"start": [5, 5], "goal": [995, 995], "compare": ["astar", "apf"]}')  # fmt: skip
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as connection:
+        connection.sendall(
+            b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+            + f"Content-Length: {len(body)}\r\n\r\n".encode()
+            + body
+        )
+        time.sleep(0.3)
+    until = time.monotonic() + DEADLINE_S + MARGIN_S
+    while time.monotonic() < until:
+        metrics = httpx.get(f"{base}/metrics", timeout=10).text
+        if 'skyroute_rejections_total{code="cancelled"}' in metrics:
+            break
+        time.sleep(0.1)
+    else:
+        raise AssertionError("the work of a client that went away was not cancelled")
+    assert "skyroute_planning_in_flight 0.0" in httpx.get(f"{base}/metrics", timeout=10).text
