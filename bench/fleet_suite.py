@@ -33,7 +33,7 @@ from bench.datasets import load_footprints
 from bench.hamburg_suite import sample_pairs
 from bench.redis_server import redis_available, start_redis
 from bench.service_suite import Server, start_server
-from planner import UAVConfig, build_map, warm_up
+from planner import PlanningError, UAVConfig, build_map, plan, warm_up
 from planner.airspace import Motion, conflicting_pairs, motion_of_plan
 from planner.fleet import FleetConfig, FleetProblem, Mission, plan_fleet
 
@@ -68,8 +68,8 @@ class FleetRow:
     fleet_conflicts: int  # recomputed here from the returned plans
     methods: dict[str, int]
     total_s: float
-    per_mission_ms: float  # median planning time per mission (solo plan included)
-    solo_total_s: float
+    per_mission_ms: float  # median planner time per mission: solo plan, plus a time-aware replan
+    solo_total_s: float  # the planner's time of the solo plans of the planned missions
     delay_s: tuple[float, float]  # median, max over planned missions
     extra_length_m: tuple[float, float]
     makespan_s: float
@@ -158,6 +158,26 @@ def _median_max(values: list[float]) -> tuple[float, float]:
     return float(statistics.median(values)), float(max(values))
 
 
+def _solo_motions(city: Any, missions: list[Mission], fleet: FleetConfig) -> list[Motion]:
+    """Each mission planned alone (no other UAV), as a motion: the benchmark's own baseline."""
+    motions = []
+    for mission in missions:
+        try:
+            result = plan(
+                city, mission.start, mission.goal, algorithm=fleet.algorithm, uav=mission.uav
+            )
+        except PlanningError:
+            continue
+        uav = mission.uav
+        motions.append(
+            motion_of_plan(
+                mission.id, result, mission.departure_s, uav.radius_m, uav.safety_distance_m,
+                fleet.hold_s,
+            )
+        )  # fmt: skip
+    return motions
+
+
 def run_fleet(
     city: Any, missions: list[Mission], dataset: str, seed: int, fleet: FleetConfig
 ) -> FleetRow:
@@ -166,19 +186,16 @@ def run_fleet(
     result = plan_fleet(FleetProblem(city, tuple(missions), fleet=fleet))
     total_s = time.perf_counter() - started
     plans = result.plans
-    hold = fleet.hold_s
-    solo = [
-        motion_of_plan(p.mission.id, p.solo, p.mission.departure_s, 0.5, 0.6, hold) for p in plans
-    ]
-    solo = [_as_uav(m, p.mission.uav) for m, p in zip(solo, plans, strict=True)]
+    solo = _solo_motions(city, missions, fleet)
     accepted = [p.motion for p in plans]
     methods: dict[str, int] = {}
     for p in plans:
         methods[p.method] = methods.get(p.method, 0) + 1
-    times = [p.result.metrics.planning_ms + p.solo.metrics.planning_ms for p in plans]
-    for p in plans:
-        if p.method == "solo":
-            times[plans.index(p)] = p.solo.metrics.planning_ms
+    per_mission = [
+        p.solo.metrics.planning_ms
+        + (p.result.metrics.planning_ms if p.method == "time_aware" else 0.0)
+        for p in plans
+    ]
     return FleetRow(
         dataset=dataset,
         missions=len(missions),
@@ -188,17 +205,13 @@ def run_fleet(
         fleet_conflicts=len(conflicting_pairs(accepted)),
         methods=methods,
         total_s=total_s,
-        per_mission_ms=float(statistics.median(times)) if times else math.nan,
+        per_mission_ms=float(statistics.median(per_mission)) if per_mission else math.nan,
         solo_total_s=sum(p.solo.metrics.planning_ms for p in plans) / 1e3,
         delay_s=_median_max([p.delay_s for p in plans]),
         extra_length_m=_median_max([p.extra_length_m for p in plans]),
         makespan_s=result.makespan_s,
         seed=seed,
     )
-
-
-def _as_uav(motion: Motion, uav: UAVConfig) -> Motion:
-    return Motion(motion.id, uav.radius_m, uav.safety_distance_m, motion.times_s, motion.points_m)
 
 
 CENTRE, ARM_M, CROSS_S = (100.0, 100.0), 80.0, 10.0

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from bench.ablation_suite import AblationResults
 from bench.completeness_suite import CompletenessResults
+from bench.fleet_suite import FleetSuiteResults
 from bench.hamburg_suite import HamburgResults
 from bench.markdown import num as _num
 from bench.markdown import pct as _pct
@@ -15,6 +16,7 @@ from bench.markdown import verdict as _verdict
 from bench.moving_suite import MovingResults
 from bench.movingai_suite import MovingAIResults, PeerRow
 from bench.paper_suite import PaperResults
+from bench.report_fleet import fleet_section, fleet_targets
 from bench.report_hamburg import hamburg_section, paper_section
 from bench.report_moving import moving_section, moving_targets
 from bench.report_quality import ablation_section, completeness_section
@@ -290,6 +292,7 @@ def render(
     ablation: AblationResults | None = None,
     completeness: CompletenessResults | None = None,
     moving: MovingResults | None = None,
+    fleet: FleetSuiteResults | None = None,
 ) -> str:
     """The whole BENCHMARKS.md text."""
     lines = ["# skyroute benchmarks", ""]
@@ -305,7 +308,7 @@ def render(
         "```",
         "",
         "(`--quick` for a smoke run of a few minutes, `--only "
-        "movingai|hamburg|paper|service|ablation|completeness|moving` for one suite; those "
+        "movingai|hamburg|paper|service|ablation|completeness|moving|fleet` for one suite; those "
         "print to stdout unless `--output` is given.)",
         "",
         f"Date: {info.date}. Wall time: "
@@ -330,6 +333,9 @@ def render(
     if moving:
         lines += ['## Targets (issue 6, "What it must reach")', ""]
         lines += _table(["target", "bar", "measured", "verdict"], moving_targets(moving))
+    if fleet:
+        lines += ['## Targets (issue 10, "What it must reach")', ""]
+        lines += _table(["target", "bar", "measured", "verdict"], fleet_targets(fleet))
     if movingai:
         lines += _movingai(movingai)
     if hamburg:
@@ -344,4 +350,6 @@ def render(
         lines += completeness_section(completeness)
     if moving:
         lines += moving_section(moving)
+    if fleet:
+        lines += fleet_section(fleet)
     return "\n".join(lines).rstrip("\n") + "\n"

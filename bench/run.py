@@ -9,6 +9,7 @@
     python -m bench.run --only ablation       # which part of astar_apf buys what
     python -m bench.run --only completeness   # solved share of exactly joined pairs
     python -m bench.run --only moving         # moving obstacles: scenario suite, plan times
+    python -m bench.run --only fleet          # fleets on Hamburg, two replicas racing on Redis
     python -m bench.run --quick --output x.md # anything, to a file
 
 Only the full run of every suite writes BENCHMARKS.md by default, so that a smoke run never
@@ -30,6 +31,7 @@ from pathlib import Path
 from bench import (
     ablation_suite,
     completeness_suite,
+    fleet_suite,
     hamburg_suite,
     moving_suite,
     movingai_suite,
@@ -42,8 +44,10 @@ from bench.report import RunInfo, render
 __all__ = ["main"]
 
 PROJECT = Path(__file__).resolve().parent.parent
-SUITES = ("movingai", "hamburg", "paper", "service", "ablation", "completeness", "moving")
-NEEDS_DATA = {"movingai", "hamburg", "ablation", "completeness", "moving"}
+SUITES = (
+    "movingai", "hamburg", "paper", "service", "ablation", "completeness", "moving", "fleet",
+)  # fmt: skip
+NEEDS_DATA = {"movingai", "hamburg", "ablation", "completeness", "moving", "fleet"}
 PACKAGES = (
     "numpy",
     "numba",
@@ -177,6 +181,11 @@ def main(argv: list[str] | None = None) -> int:
         begun = time.perf_counter()
         moving = moving_suite.run(root, quick=args.quick, log=log)
         seconds["moving"] = time.perf_counter() - begun
+    fleet = None
+    if "fleet" in chosen and root is not None:
+        begun = time.perf_counter()
+        fleet = fleet_suite.run(root, quick=args.quick, log=log)
+        seconds["fleet"] = time.perf_counter() - begun
     seconds["total"] = time.perf_counter() - started
     command = "python -m bench.run" + (" --quick" if args.quick else "")
     command += "".join(f" --only {name}" for name in args.only or ())
@@ -188,7 +197,7 @@ def main(argv: list[str] | None = None) -> int:
         seconds=seconds,
         quick=args.quick,
     )
-    text = render(info, movingai, hamburg, paper, service, ablation, completeness, moving)
+    text = render(info, movingai, hamburg, paper, service, ablation, completeness, moving, fleet)
     if output == "-":
         sys.stdout.write(text)
     else:

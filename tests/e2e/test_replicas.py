@@ -8,16 +8,14 @@ is lost, and stopping one replica mid-run leaves the other serving.
 from __future__ import annotations
 
 import math
-import threading
 import time
 from collections.abc import Iterator
-from concurrent.futures import ThreadPoolExecutor
 from contextlib import ExitStack
 
 import httpx
-import numpy as np
 import pytest
 
+from bench.fleet_suite import listed_motions, post_all, radial_intent
 from bench.service_suite import Server, start_server
 from planner.airspace import Motion, conflicting_pairs
 
@@ -92,42 +90,9 @@ def test_a_map_registered_on_one_replica_plans_on_the_other_at_once(replicas):
 
 # --- airspace intents raced across the two replicas -------------------------------------------
 
-CENTRE, ARM_M, CROSS_S = (100.0, 100.0), 80.0, 10.0
-
-
-def _radial(angle: float, departure_at: float) -> dict:
-    """A straight flight through the centre of a 200 m map, there CROSS_S after departure."""
-    dx, dy = ARM_M * math.cos(angle), ARM_M * math.sin(angle)
-    start = {"x": CENTRE[0] - dx, "y": CENTRE[1] - dy, "t": 0.0}
-    end = {"x": CENTRE[0] + dx, "y": CENTRE[1] + dy, "t": 2 * CROSS_S}
-    return {"waypoints": [start, end], "departure_at": departure_at}
-
-
-def _post_all(targets: list[tuple[Server, str, dict]]) -> list[httpx.Response]:
-    """Send every intent at once (one thread each), each to its replica."""
-    barrier = threading.Barrier(len(targets))
-
-    def send(target: tuple[Server, str, dict]) -> httpx.Response:
-        server, map_id, body = target
-        barrier.wait()
-        url = f"{_url(server)}/v1/airspace/{map_id}/intents"
-        return httpx.post(url, json=body, timeout=TIMEOUT_S)
-
-    with ThreadPoolExecutor(len(targets)) as pool:
-        return list(pool.map(send, targets))
-
 
 def _motions(listed: dict) -> list[Motion]:
-    return [
-        Motion(
-            i["intent_id"],
-            i["radius_m"],
-            i["safety_distance_m"],
-            np.array([i["departure_at"] + w["t"] for w in i["waypoints"]]) - 1.8e9,
-            np.array([[w["x"], w["y"]] for w in i["waypoints"]]),
-        )
-        for i in listed["intents"]
-    ]
+    return listed_motions(listed, epoch_s=1.8e9)
 
 
 def _register_open_map(server: Server) -> str:
@@ -141,8 +106,10 @@ def test_racing_replicas_accept_one_of_twenty_pairwise_conflicting_intents(repli
     first, second = replicas
     map_id = _register_open_map(first)
     departure = time.time() + 600
-    bodies = [_radial(math.pi * k / 20, departure) for k in range(20)]  # all meet at the centre
-    answers = _post_all([(replicas[k % 2], map_id, body) for k, body in enumerate(bodies)])
+    bodies = [
+        radial_intent(math.pi * k / 20, departure) for k in range(20)
+    ]  # all meet at the centre
+    answers = post_all([(replicas[k % 2], map_id, body) for k, body in enumerate(bodies)])
     statuses = sorted(a.status_code for a in answers)
     assert statuses == [201] + [409] * 19
     accepted = [a.json()["intent_id"] for a in answers if a.status_code == 201]
@@ -159,8 +126,8 @@ def test_racing_replicas_keep_one_intent_of_each_conflicting_pair(replicas):
     bodies = []
     for pair in range(10):  # pairs 100 s apart never meet; the two of a pair always do
         for angle in (0.0, math.pi / 2):
-            bodies.append(_radial(angle, base + 100 * pair))
-    answers = _post_all([(replicas[k % 2], map_id, body) for k, body in enumerate(bodies)])
+            bodies.append(radial_intent(angle, base + 100 * pair))
+    answers = post_all([(replicas[k % 2], map_id, body) for k, body in enumerate(bodies)])
     accepted = {a.json()["intent_id"] for a in answers if a.status_code == 201}
     assert len(accepted) == 10 and sum(a.status_code == 409 for a in answers) == 10
     for server in replicas:
@@ -177,13 +144,13 @@ def test_one_replica_stops_mid_run_and_the_other_goes_on(redis_url):
         victim = doomed.enter_context(start_server(1, env))
         map_id = _register_open_map(victim)
         base = time.time() + 1800
-        bodies = [_radial(math.pi * k / 20, base + 100 * (k // 2)) for k in range(20)]
+        bodies = [radial_intent(math.pi * k / 20, base + 100 * (k // 2)) for k in range(20)]
         split = zip([victim, survivor] * 5, bodies[:10], strict=True)
-        before = _post_all([(server, map_id, body) for server, body in split])
+        before = post_all([(server, map_id, body) for server, body in split])
         doomed.close()  # SIGTERM: the victim stops serving
         with pytest.raises(httpx.TransportError):
             httpx.get(f"{_url(victim)}/livez", timeout=5)
-        after = _post_all([(survivor, map_id, body) for body in bodies[10:]])
+        after = post_all([(survivor, map_id, body) for body in bodies[10:]])
         accepted = {a.json()["intent_id"] for a in before + after if a.status_code == 201}
         assert len(accepted) == 10  # one of each pair, before and after the stop
         assert all(a.status_code in (201, 409) for a in before + after)

@@ -1,0 +1,46 @@
+"""The fleet suite's core on a small fleet: its missions, its exact checks and its report."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from bench import fleet_suite
+from bench.datasets import load_footprints
+from bench.report_fleet import fleet_section, fleet_targets
+from planner import UAVConfig, build_map
+from planner.fleet import FleetConfig
+
+
+@pytest.fixture(scope="module")
+def hamburg(bench_data):
+    footprints = load_footprints(bench_data, "hamburg_1km2")
+    return build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
+
+
+@pytest.mark.shared_data
+def test_crossing_missions_are_seeded_spaced_and_depart_within_a_minute(hamburg):
+    missions = fleet_suite.crossing_missions(hamburg, 16, 3, UAVConfig())
+    again = fleet_suite.crossing_missions(hamburg, 16, 3, UAVConfig())
+    assert missions == again and len({m.id for m in missions}) == 16
+    assert all(0 <= m.departure_s <= fleet_suite.DEPARTURE_WINDOW_S for m in missions)
+    ends = [m.start for m in missions] + [m.goal for m in missions]
+    closest = min(math.dist(a, b) for i, a in enumerate(ends) for b in ends[i + 1 :])
+    assert closest >= fleet_suite.ENDPOINT_SPACING_M
+    assert all(math.dist(m.start, m.goal) > 100 for m in missions)  # depots are far apart
+
+
+@pytest.mark.shared_data
+def test_a_small_fleet_comes_back_without_conflicts_and_renders(hamburg):
+    missions = fleet_suite.crossing_missions(hamburg, 8, 5, UAVConfig())
+    row = fleet_suite.run_fleet(hamburg, missions, "hamburg_1km2", 5, FleetConfig())
+    assert row.missions == 8 and row.planned + row.failed == 8
+    assert row.fleet_conflicts == 0
+    assert sum(row.methods.values()) == row.planned
+    assert row.total_s > 0 and row.per_mission_ms > 0
+    results = fleet_suite.FleetSuiteResults(row, None, "redis-server is not installed")
+    targets = fleet_targets(results)
+    assert targets[0][3] == "met" and targets[1][3] == "n/a"
+    text = "\n".join(fleet_section(results))
+    assert "python -m bench.run --only fleet" in text and "race not run" in text
