@@ -10,7 +10,7 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
     ├── ResponseError             an answer that is not the documented shape (not problem+json)
     └── ProblemError              the service answered application/problem+json (.code, .problem)
         ├── InvalidRequestError   malformed_json, unsupported_media_type, validation_error,
-        │                         non_finite_number
+        │                         non_finite_number, session_not_started, session_started
         ├── AuthError             unauthorized
         ├── UnknownResourceError  unknown_map, unknown_intent, not_found, method_not_allowed
         ├── PointError            start_/goal_ out_of_bounds, in_obstacle, in_margin; invalid_
@@ -83,6 +83,8 @@ __all__ = [
     "RequestTimeoutError",
     "ResponseError",
     "ServiceUnavailableError",
+    "SessionNotStartedError",
+    "SessionStartedError",
     "ShuttingDownError",
     "SkyrouteError",
     "StartInMarginError",
@@ -209,6 +211,8 @@ MalformedJsonError = _problem("malformed_json", InvalidRequestError)
 UnsupportedMediaTypeError = _problem("unsupported_media_type", InvalidRequestError)
 ValidationError = _problem("validation_error", InvalidRequestError)
 NonFiniteNumberError = _problem("non_finite_number", InvalidRequestError)
+SessionNotStartedError = _problem("session_not_started", InvalidRequestError)
+SessionStartedError = _problem("session_started", InvalidRequestError)
 UnauthorizedError = _problem("unauthorized", AuthError)
 UnknownMapError = _problem("unknown_map", UnknownResourceError)
 NotFoundError = _problem("not_found", UnknownResourceError)

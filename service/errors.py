@@ -17,6 +17,9 @@
     │   ├── TrackTooFastError      faster than max_track_speed_mps
     │   ├── TrackOutsideMapError   farther outside the map than track_extent_margin_m
     │   └── DuplicateTrackIdError
+    ├── SessionError               a WebSocket message out of order
+    │   ├── SessionNotStartedError an observation or position before 'start'
+    │   └── SessionStartedError    a second 'start'
     ├── GeoreferenceNeededError    a mission format asked of a local map without an origin
     ├── UnauthorizedError          missing or wrong API key
     ├── NotReadyError              the service is still warming up
@@ -44,6 +47,9 @@ __all__ = [
     "NotReadyError",
     "OverloadedError",
     "ServiceError",
+    "SessionError",
+    "SessionNotStartedError",
+    "SessionStartedError",
     "ShuttingDownError",
     "StoreUnavailableError",
     "TooManyObstaclesError",
@@ -141,6 +147,18 @@ class TrackOutsideMapError(TrackError):
 
 class DuplicateTrackIdError(TrackError):
     """Two moving obstacles of one request share an id."""
+
+
+class SessionError(ServiceError):
+    """A WebSocket session message that does not fit the session's state."""
+
+
+class SessionNotStartedError(SessionError):
+    """An observation or position came before the session's ``start`` message."""
+
+
+class SessionStartedError(SessionError):
+    """A second ``start`` message in one session."""
 
 
 class GeoreferenceNeededError(ServiceError):

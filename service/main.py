@@ -16,7 +16,18 @@ from service.lifecycle import lifespan
 from service.metrics import RequestMetricsMiddleware
 from service.middleware import BodyLimitMiddleware
 from service.problems import document_problems
-from service.routes import airspace, batch, fleet, health, maps, metrics, plan, viewer
+from service.routes import (
+    airspace,
+    batch,
+    fleet,
+    health,
+    maps,
+    metrics,
+    plan,
+    replan,
+    replan_ws,
+    viewer,
+)
 from service.runtime import Runtime
 from service.settings import Settings
 from service.work import ArrivalMiddleware
@@ -47,7 +58,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.runtime = runtime
     install_error_handlers(app)
-    for module in (plan, batch, fleet, maps, airspace, health, metrics):
+    for module in (plan, batch, fleet, maps, airspace, health, metrics, replan, replan_ws):
         app.include_router(module.router)
     viewer.mount_viewer(app)
     # The last added runs first: arrival stamp, metrics, guard (key, admission), body limit.
@@ -65,7 +76,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 description=app.description,
                 routes=app.routes,
             )
-            app.openapi_schema = document_problems(schema)
+            app.openapi_schema = replan.document_stream_events(document_problems(schema))
         return app.openapi_schema
 
     app.openapi = openapi  # type: ignore[method-assign]

@@ -61,6 +61,23 @@ class ServiceMetrics:
             ["code"],
             registry=self.registry,
         )
+        self.replan_events = Counter(
+            "skyroute_replan_events",
+            "Events the closed loop produced (streams and WebSocket sessions), by event name.",
+            ["event"],
+            registry=self.registry,
+        )
+        self.replan_work = Gauge(
+            "skyroute_replan_work_in_progress",
+            "Simulation or session steps running on worker threads right now.",
+            registry=self.registry,
+        )
+        self.replan_streams = Counter(
+            "skyroute_replan_streams",
+            "Replanning streams ended, by outcome (done, error, disconnected).",
+            ["outcome"],
+            registry=self.registry,
+        )
         gauge_bytes = Gauge(
             "skyroute_map_cache_bytes",
             "Estimated bytes held by the map cache.",

@@ -97,6 +97,12 @@ class Settings(BaseSettings):
     track_extent_margin_m: float = Field(
         1_000.0, ge=0, description="How far outside the map a track sample may lie, metres."
     )
+    stream_deadline_s: float = Field(
+        600.0, gt=0, description="Wall-clock budget of one replanning stream or session."
+    )
+    ws_idle_timeout_s: float = Field(
+        60.0, gt=0, description="A WebSocket session with no message for this long is closed."
+    )
 
     @field_validator("api_keys", mode="before")
     @classmethod

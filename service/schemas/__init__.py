@@ -7,9 +7,10 @@ GeoJSON maps. Every number must be finite: NaN and infinities are rejected.
 
 Modules: :mod:`~service.schemas.common` (field types, names), :mod:`~service.schemas.maps`
 (maps and GeoJSON), :mod:`~service.schemas.plan`, :mod:`~service.schemas.batch`,
-:mod:`~service.schemas.problems` (problem+json), :mod:`~service.schemas.health` and
-:mod:`~service.schemas.tracks` (moving obstacles). Every name is also importable from
-``service.schemas`` itself.
+:mod:`~service.schemas.problems` (problem+json), :mod:`~service.schemas.health`,
+:mod:`~service.schemas.tracks` (moving obstacles) and :mod:`~service.schemas.streaming`
+(the replanning stream and session). Every name is
+also importable from ``service.schemas`` itself.
 """
 
 from service.schemas.batch import BatchItem, BatchPair, BatchRequest, BatchResponse
@@ -51,19 +52,38 @@ from service.schemas.plan import (
     Waypoint,
 )
 from service.schemas.problems import FieldError, Problem
+from service.schemas.streaming import (
+    STREAM_EVENTS,
+    DoneData,
+    FlightMetrics,
+    ObservationMessage,
+    PingMessage,
+    PlanData,
+    PositionMessage,
+    ProgressData,
+    ReplanData,
+    ReplanReasonOut,
+    ReplanStreamRequest,
+    SessionStart,
+    SimulationSettings,
+    TimedPlan,
+)
 from service.schemas.tracks import MovingObstacleIn, SeparationOut, TrackSample
 
 __all__ = [
     "DEMO_MAP_ID",
     "MAP_ID_PATTERN",
+    "STREAM_EVENTS",
     "AlgorithmName",
     "BaselineResult",
     "BatchItem",
     "BatchPair",
     "BatchRequest",
     "BatchResponse",
+    "DoneData",
     "Feature",
     "FieldError",
+    "FlightMetrics",
     "FrameName",
     "GeoJSONMap",
     "GeoPoint",
@@ -77,9 +97,12 @@ __all__ = [
     "MapSummary",
     "MovingObstacleIn",
     "MultiPolygonGeometry",
+    "ObservationMessage",
     "ObstacleIn",
     "OtherGeometry",
     "OutputFormat",
+    "PingMessage",
+    "PlanData",
     "PlanMetrics",
     "PlanRequest",
     "PlanResponse",
@@ -87,11 +110,19 @@ __all__ = [
     "PlannerSettings",
     "Point",
     "PolygonGeometry",
+    "PositionMessage",
     "Problem",
+    "ProgressData",
     "QGCPlanDocument",
     "Readiness",
+    "ReplanData",
+    "ReplanReasonOut",
+    "ReplanStreamRequest",
     "SeparationOut",
+    "SessionStart",
+    "SimulationSettings",
     "StrictModel",
+    "TimedPlan",
     "TrackSample",
     "UAVSettings",
     "Waypoint",

@@ -1,0 +1,94 @@
+"""POST /v1/replan/stream: the closed loop over the given tracks, as Server-Sent Events."""
+
+from __future__ import annotations
+
+from collections.abc import AsyncIterator
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Depends, Header
+from fastapi.sse import EventSourceResponse, ServerSentEvent
+
+from service import streaming
+from service.problems import problem_responses
+from service.runtime import ApiKey, RuntimeDep
+from service.schemas.streaming import STREAM_EVENTS, ReplanStreamRequest
+
+__all__ = ["STREAM_PATH", "document_stream_events", "router"]
+
+STREAM_PATH = "/v1/replan/stream"
+router = APIRouter(prefix="/v1", tags=["replan"], dependencies=[ApiKey])
+
+
+async def _prepared(body: ReplanStreamRequest, runtime: RuntimeDep) -> streaming.Flight:
+    """The flight, prepared before the stream starts: a bad request is a problem answer."""
+    return await runtime.run(streaming.prepare_flight, runtime, body)
+
+
+FlightDep = Annotated[streaming.Flight, Depends(_prepared)]
+LastEventId = Annotated[
+    str | None,
+    Header(
+        alias="Last-Event-ID",
+        pattern=r"^[0-9]{1,9}$",
+        description="Resume after this event id (the same request body re-runs the same "
+        "deterministic flight; events up to this id are skipped).",
+    ),
+]
+
+
+@router.post(
+    "/replan/stream",
+    response_class=EventSourceResponse,
+    summary="Fly the plan while obstacles move, replanning, as Server-Sent Events",
+    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
+)
+async def replan_stream(
+    flight: FlightDep, runtime: RuntimeDep, last_event_id: LastEventId = None
+) -> AsyncIterator[ServerSentEvent]:
+    """Simulate the flight step by step and stream what happens.
+
+    Events (``event:`` name, ``id:`` sequence number from 0, ``data:`` JSON): ``plan`` (the
+    first plan), ``replan`` (each new plan, with the reason), ``progress`` (position and time
+    every ``simulation.progress_every`` steps), then ``done`` (the flown path with times and its
+    metrics) or ``error`` (problem details). ``simulation.realtime`` paces the events at the
+    simulation's clock. Closing the connection stops the simulation.
+    """
+    resume_after = int(last_event_id) if last_event_id is not None else None
+    async for event in streaming.flight_events(runtime, flight, resume_after):
+        yield event
+
+
+def document_stream_events(openapi: dict[str, Any]) -> dict[str, Any]:
+    """Give the stream's 200 answer one item schema per event name, each with its data model."""
+    operation = openapi.get("paths", {}).get(STREAM_PATH, {}).get("post")
+    if operation is None:
+        return openapi
+    schemas = openapi.setdefault("components", {}).setdefault("schemas", {})
+    variants = []
+    for name, model in STREAM_EVENTS.items():
+        schema = model.model_json_schema(ref_template="#/components/schemas/{model}")
+        for key, value in schema.pop("$defs", {}).items():
+            schemas.setdefault(key, value)
+        schemas.setdefault(model.__name__, schema)
+        variants.append(
+            {
+                "type": "object",
+                "title": f"{name} event",
+                "required": ["event", "id", "data"],
+                "properties": {
+                    "event": {"const": name},
+                    "id": {"type": "string", "pattern": "^[0-9]+$"},
+                    "data": {
+                        "type": "string",
+                        "contentMediaType": "application/json",
+                        "contentSchema": {"$ref": f"#/components/schemas/{model.__name__}"},
+                    },
+                },
+            }
+        )
+    content = operation["responses"]["200"].setdefault("content", {})
+    content["text/event-stream"] = {"itemSchema": {"oneOf": variants}}
+    operation["responses"]["200"]["description"] = (
+        "A text/event-stream of plan, replan, progress, then done or error events."
+    )
+    return openapi

@@ -1,0 +1,175 @@
+"""WS /v1/replan/ws: a live replanning session over a WebSocket, one JSON message at a time.
+
+The client opens with ``{"type": "start", ...}`` (the problem: map or map_id, start, goal, uav,
+planner, moving_obstacles known so far) and is answered with ``{"type": "plan", ...}``. Then it
+sends ``{"type": "observation", "obstacle_id", "radius_m", "t", "position"}`` and
+``{"type": "position", "t", "position"}`` as they come; whenever the plan changes the server
+sends ``{"type": "replan", "time_s", "plan", "reason"}``. ``{"type": "ping"}`` is answered with
+``{"type": "pong"}``. A malformed or unplannable message is answered with
+``{"type": "error", "problem": {...}}`` and the session stays open.
+
+Close codes (fatal conditions): 4401 missing or wrong API key; 4408 no message for
+``ws_idle_timeout_s``; 1009 a message larger than ``max_body_bytes``; 1011 an internal error.
+
+The API key is accepted as the ``X-API-Key`` header, a bearer token, the ``api_key`` query
+parameter, or a subprotocol ``key.<KEY>`` offered beside ``skyroute.v1`` (browsers cannot set
+headers on a WebSocket).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+import anyio
+from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+from pydantic import Field, TypeAdapter, ValidationError
+
+from planner import PlanningError
+from service import sessions
+from service.errors import ServiceError, UnauthorizedError
+from service.handlers import field_path
+from service.problems import TYPE_PREFIX, kind_named, problem_for
+from service.runtime import Runtime, check_api_key
+from service.schemas import FieldError, Problem
+from service.schemas.streaming import (
+    ObservationMessage,
+    PingMessage,
+    PositionMessage,
+    SessionStart,
+)
+
+__all__ = [
+    "CLOSE_IDLE",
+    "CLOSE_TOO_BIG",
+    "CLOSE_UNAUTHORIZED",
+    "SUBPROTOCOL",
+    "router",
+]
+
+SUBPROTOCOL = "skyroute.v1"
+CLOSE_UNAUTHORIZED = 4401
+CLOSE_IDLE = 4408
+CLOSE_TOO_BIG = 1009
+_KEY_PREFIX = "key."
+
+router = APIRouter(prefix="/v1", tags=["replan"])
+
+ClientMessage = Annotated[
+    SessionStart | ObservationMessage | PositionMessage | PingMessage,
+    Field(discriminator="type"),
+]
+_MESSAGES: TypeAdapter[Any] = TypeAdapter(ClientMessage)
+
+
+def _offered_key(websocket: WebSocket, offered: list[str]) -> str | None:
+    """The API key from the header, a bearer token, the query or a ``key.`` subprotocol."""
+    header = websocket.headers.get("x-api-key")
+    if header:
+        return header
+    authorization = websocket.headers.get("authorization", "")
+    if authorization.lower().startswith("bearer "):
+        return authorization[7:].strip()
+    query = websocket.query_params.get("api_key")
+    if query:
+        return query
+    for protocol in offered:
+        if protocol.startswith(_KEY_PREFIX):
+            return protocol[len(_KEY_PREFIX) :]
+    return None
+
+
+def _authorised(runtime: Runtime, key: str | None) -> bool:
+    try:
+        check_api_key(runtime.settings, key)
+    except UnauthorizedError:
+        return False
+    return True
+
+
+_VALIDATION_CODES = {"json_invalid": "malformed_json", "finite_number": "non_finite_number"}
+
+
+def _validation_problem(error: ValidationError) -> Problem:
+    """The problem of a message that is not JSON or not one of the session's messages."""
+    fields = [
+        FieldError(
+            field=field_path(("body", *f.get("loc", ()))),
+            message=str(f.get("msg", "invalid")),
+            type=str(f.get("type", "value_error")),
+        )
+        for f in error.errors(include_url=False)
+    ]
+    first = fields[0]
+    code = _VALIDATION_CODES.get(first.type, "validation_error")
+    kind = kind_named(code)
+    return Problem(
+        type=TYPE_PREFIX + code,
+        title=kind.title,
+        status=kind.status,
+        detail=f"{first.field}: {first.message}" if first.field != "body" else first.message,
+        code=code,
+        field=None if first.field == "body" else first.field,
+        errors=fields[:50],
+    )
+
+
+async def _send(websocket: WebSocket, message: dict[str, Any]) -> None:
+    await websocket.send_json(message)
+
+
+async def _error(websocket: WebSocket, problem: Problem) -> None:
+    await _send(websocket, {"type": "error", "problem": problem.model_dump(exclude_none=True)})
+
+
+async def _handle(
+    websocket: WebSocket, runtime: Runtime, state: sessions.SessionState, text: str
+) -> None:
+    """Answer one client message (errors are answered, never raised)."""
+    try:
+        message = _MESSAGES.validate_json(text)
+    except ValidationError as error:
+        await _error(websocket, _validation_problem(error))
+        return
+    if isinstance(message, PingMessage):
+        await _send(websocket, {"type": "pong"})
+        return
+    try:
+        reply = await runtime.run(sessions.handle, runtime, state, message)
+    except (PlanningError, ServiceError) as error:
+        await _error(websocket, problem_for(error))
+        return
+    if reply is not None:
+        await _send(websocket, reply)
+
+
+@router.websocket("/replan/ws")
+async def replan_session(websocket: WebSocket) -> None:
+    """A live replanning session (see the module docstring for the messages and close codes)."""
+    runtime: Runtime = websocket.app.state.runtime
+    offered = list(websocket.scope.get("subprotocols", []))
+    await websocket.accept(subprotocol=SUBPROTOCOL if SUBPROTOCOL in offered else None)
+    if not _authorised(runtime, _offered_key(websocket, offered)):
+        await websocket.close(CLOSE_UNAUTHORIZED, "an API key is required, or it is not valid")
+        return
+    state = sessions.SessionState()
+    limit = runtime.settings.max_body_bytes
+    try:  # an unexpected failure propagates: the server logs it and closes with 1011
+        while True:
+            with anyio.move_on_after(runtime.settings.ws_idle_timeout_s) as idle:
+                message = await websocket.receive()
+            if idle.cancelled_caught:
+                await websocket.close(CLOSE_IDLE, "idle timeout")
+                return
+            if message["type"] == "websocket.disconnect":
+                return
+            data = message.get("text")
+            if data is None:
+                data = (message.get("bytes") or b"").decode("utf-8", errors="replace")
+            if len(data) > limit:
+                await websocket.close(CLOSE_TOO_BIG, f"messages are limited to {limit} bytes")
+                return
+            await _handle(websocket, runtime, state, data)
+    except WebSocketDisconnect:
+        return
+    finally:
+        state.cancel()  # a step still running on a worker thread stops at its next check

@@ -1,0 +1,204 @@
+"""The replanning endpoints: the stream's request, its events, and the WebSocket messages.
+
+``POST /v1/replan/stream`` answers ``text/event-stream``; each event has a name (``plan``,
+``replan``, ``progress``, ``done``, ``error``), an id (its sequence number from 0, for
+``Last-Event-ID``) and JSON data of the model named after it here. ``WS /v1/replan/ws`` speaks
+JSON messages with a ``type``: the client sends ``start``, ``observation``, ``position`` and
+``ping``; the server sends ``plan``, ``replan``, ``error`` and ``pong``.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, Field
+
+from service.schemas.common import Flag, Point, StrictModel
+from service.schemas.maps import MapReference
+from service.schemas.plan import PlanMetrics, PlannerSettings, UAVSettings, Waypoint
+from service.schemas.problems import Problem
+from service.schemas.tracks import MovingObstacleIn, SeparationOut
+
+__all__ = [
+    "STREAM_EVENTS",
+    "DoneData",
+    "FlightMetrics",
+    "ObservationMessage",
+    "PingMessage",
+    "PlanData",
+    "PositionMessage",
+    "ProgressData",
+    "ReplanData",
+    "ReplanReasonOut",
+    "ReplanStreamRequest",
+    "SessionStart",
+    "SimulationSettings",
+    "TimedPlan",
+]
+
+Seconds = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+ReplanMethod = Literal["apf_detour", "replan"]
+FlightStatus = Literal["reached", "no_safe_plan", "timeout"]
+
+
+class SimulationSettings(StrictModel):
+    """How the closed loop is flown."""
+
+    dt_s: Seconds = Field(0.5, ge=0.05, le=10, description="Simulation step, seconds.")
+    horizon_s: Seconds = Field(
+        30.0, gt=0, le=600, description="How far ahead each step checks the plan, seconds."
+    )
+    observe: Literal["history", "full"] = Field(
+        "history",
+        description="history: the UAV sees the samples up to now and predicts by constant "
+        "velocity from the last two; full: it knows the true tracks.",
+    )
+    realtime: Flag = Field(
+        False, description="Pace the events at the simulation's clock (demos); else at once."
+    )
+    progress_every: int = Field(
+        10, ge=1, le=10_000, description="Steps between two progress events."
+    )
+    max_steps: int = Field(
+        5_000, ge=1, le=100_000, description="Step limit; past it the flight ends as timeout."
+    )
+
+
+class ReplanStreamRequest(MapReference):
+    """A plan request plus the obstacles' true tracks and how to simulate the flight."""
+
+    start: Point
+    goal: Point
+    uav: UAVSettings = Field(default_factory=UAVSettings, description="The vehicle.")
+    planner: PlannerSettings = Field(
+        default_factory=PlannerSettings, description="Algorithm and tuning."
+    )
+    moving_obstacles: list[MovingObstacleIn] = Field(
+        default_factory=list,
+        max_length=10_000,
+        description="The true tracks (what the obstacles really do); the UAV sees them as "
+        "'simulation.observe' says.",
+    )
+    simulation: SimulationSettings = Field(
+        default_factory=SimulationSettings, description="Step, horizon, observation, pacing."
+    )
+
+
+class TimedPlan(BaseModel):
+    """A plan: waypoints with absolute times (seconds from departure) and its figures."""
+
+    waypoints: list[Waypoint] = Field(description="The path, timed; a wait is two waypoints.")
+    metrics: PlanMetrics = Field(description="Figures of the plan.")
+
+
+class ReplanReasonOut(BaseModel):
+    """Why the plan changed: the predicted conflict, and what fixed it."""
+
+    obstacle_id: str | None = Field(description="The obstacle of the predicted conflict.")
+    conflict_time_s: float | None = Field(description="When the conflict was predicted, s.")
+    predicted_distance_m: float | None = Field(description="The predicted separation then, metres.")
+    method: str = Field(description="apf_detour (a local detour) or replan (a fresh plan).")
+    took_ms: float = Field(description="Time the replanning step took, milliseconds.")
+
+
+class PlanData(BaseModel):
+    """Event ``plan``: the first plan, made at departure."""
+
+    time_s: float = Field(description="Simulation time, seconds from departure.")
+    plan: TimedPlan
+
+
+class ReplanData(BaseModel):
+    """Event ``replan``: a new plan from the UAV's position at ``time_s``, and why."""
+
+    time_s: float = Field(description="Simulation time of the replan, seconds.")
+    plan: TimedPlan
+    reason: ReplanReasonOut
+
+
+class ProgressData(BaseModel):
+    """Event ``progress``: where the UAV is (every ``progress_every`` steps)."""
+
+    step: int = Field(description="Simulation step.")
+    time_s: float = Field(description="Simulation time, seconds.")
+    position: tuple[float, float] = Field(description="UAV position in the map's frame.")
+
+
+class FlightMetrics(BaseModel):
+    """Figures of the flown path."""
+
+    length_m: float = Field(description="Flown length, metres.")
+    min_clearance_m: float | None = Field(description="Closest to a static obstacle, metres.")
+    min_separation_m: float | None = Field(description="Closest to any mover, metres.")
+    separations: list[SeparationOut] = Field(description="Closest approach to each mover.")
+    replans: int = Field(description="Plan changes during the flight.")
+    arrival_s: float | None = Field(description="Arrival time at the goal, seconds (if any).")
+    collisions: int = Field(description="Movers it came closer to than the sum of the radii.")
+    separation_losses: int = Field(
+        description="Movers it came closer to than the required separation (UAV radius + "
+        "obstacle radius + safety distance)."
+    )
+    steps: int = Field(description="Simulation steps flown.")
+
+
+class DoneData(BaseModel):
+    """Event ``done``: how the flight ended, its path with times, and its figures."""
+
+    status: FlightStatus = Field(
+        description="reached, no_safe_plan (no plan keeps the separation from a conflict that "
+        "is imminent) or timeout (the step limit)."
+    )
+    detail: str | None = Field(None, description="Why the flight ended so, if not reached.")
+    waypoints: list[Waypoint] = Field(description="The flown path, timed.")
+    metrics: FlightMetrics
+
+
+STREAM_EVENTS: dict[str, type[BaseModel]] = {
+    "plan": PlanData,
+    "replan": ReplanData,
+    "progress": ProgressData,
+    "done": DoneData,
+    "error": Problem,
+}
+
+
+# --- WebSocket session messages --------------------------------------------------------------
+
+
+class SessionStart(MapReference):
+    """Client message ``start``: the problem of the session (answered with ``plan``)."""
+
+    type: Literal["start"]
+    start: Point
+    goal: Point
+    uav: UAVSettings = Field(default_factory=UAVSettings, description="The vehicle.")
+    planner: PlannerSettings = Field(
+        default_factory=PlannerSettings, description="Algorithm and tuning."
+    )
+    moving_obstacles: list[MovingObstacleIn] = Field(
+        default_factory=list, max_length=10_000, description="Tracks known at the start."
+    )
+
+
+class ObservationMessage(StrictModel):
+    """Client message ``observation``: where an obstacle was seen, and when."""
+
+    type: Literal["observation"]
+    obstacle_id: str = Field(min_length=1, max_length=200, description="The obstacle.")
+    radius_m: float = Field(strict=True, allow_inf_nan=False, gt=0, le=10_000)
+    t: Seconds = Field(description="Seconds from departure.")
+    position: Point
+
+
+class PositionMessage(StrictModel):
+    """Client message ``position``: where the UAV is, and when."""
+
+    type: Literal["position"]
+    t: Seconds = Field(description="Seconds from departure.")
+    position: Point
+
+
+class PingMessage(StrictModel):
+    """Client message ``ping``: answered with ``pong`` (liveness, or a sync point in tests)."""
+
+    type: Literal["ping"]

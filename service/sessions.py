@@ -1,0 +1,84 @@
+"""The work of one live replanning session (WebSocket), run on worker threads, message by message.
+
+A :class:`SessionState` holds the session's map and :class:`planner.replanning.ReplanSession`;
+:func:`handle` applies one validated client message to it and returns the reply to send, or
+None when the plan did not change.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+from planner import Deadline
+from planner.replanning import ReplanEvent, ReplanSession
+from service import convert, replan_events
+from service.cache import MapEntry
+from service.errors import SessionNotStartedError, SessionStartedError
+from service.maps import resolve_map
+from service.runtime import Runtime
+from service.schemas.streaming import (
+    ObservationMessage,
+    PlanData,
+    PositionMessage,
+    ReplanData,
+    SessionStart,
+)
+from service.streaming import problem_of
+from service.tracks import tracks_in
+
+__all__ = ["SessionState", "handle"]
+
+
+class SessionState:
+    """One WebSocket's session: its map, the planner's session, and the deadline to cancel."""
+
+    def __init__(self) -> None:
+        self.entry: MapEntry | None = None
+        self.session: ReplanSession | None = None
+        self.deadline = Deadline.never()
+
+    def cancel(self) -> None:
+        """Stop any work of this session (the client went away)."""
+        self.deadline.cancel()
+
+
+def _start(runtime: Runtime, state: SessionState, message: SessionStart) -> dict[str, Any]:
+    if state.session is not None:
+        raise SessionStartedError("the session has started; open a new one for a new problem")
+    entry = resolve_map(runtime, message.map, message.map_id)
+    tracks = tracks_in(entry, message.moving_obstacles, runtime.settings)
+    state.deadline = Deadline.after(runtime.settings.stream_deadline_s)
+    problem = problem_of(
+        runtime, entry, (message.start, message.goal), message.uav, message.planner, state.deadline
+    )
+    session = ReplanSession(replace(problem, moving_obstacles=tracks))
+    state.entry, state.session = entry, session
+    plan = replan_events.timed_plan(entry, session.plan)
+    data = PlanData(time_s=float(session.plan.times_s[0]), plan=plan)
+    return {"type": "plan", **data.model_dump(mode="json")}
+
+
+def handle(
+    runtime: Runtime,
+    state: SessionState,
+    message: SessionStart | ObservationMessage | PositionMessage,
+) -> dict[str, Any] | None:
+    """Apply one message; the reply (``plan`` or ``replan``) or None if the plan is unchanged."""
+    if isinstance(message, SessionStart):
+        return _start(runtime, state, message)
+    if state.session is None or state.entry is None:
+        raise SessionNotStartedError("send a 'start' message first", field="type")
+    entry, session = state.entry, state.session
+    event: ReplanEvent | None
+    if isinstance(message, ObservationMessage):
+        position = convert.to_local(entry, message.position)
+        event = session.observe(message.obstacle_id, message.radius_m, message.t, position)
+    else:
+        event = session.update_uav(message.t, convert.to_local(entry, message.position))
+    if event is None:
+        return None
+    name, data = replan_events.event_out(entry, event)
+    assert isinstance(data, ReplanData) and name == "replan"
+    runtime.metrics.replan_events.labels(event=name).inc()
+    return {"type": "replan", **data.model_dump(mode="json")}

@@ -1,0 +1,157 @@
+"""The closed loop as a stream: the flight of a request, and its events pulled off the event loop.
+
+:func:`prepare_flight` turns a request into the planner's problem and true tracks (on a worker
+thread, every limit checked, so a bad request is a problem+json answer before any event).
+:func:`flight_events` is the one async generator behind ``POST /v1/replan/stream``: it pulls the
+next event of :func:`planner.replanning.simulate` on a worker thread, one at a time, so the work
+runs only as far ahead of the client as the response's buffers hold; when the client goes away
+the pull is abandoned and the flight's :class:`~planner.Deadline` cancelled, which stops the
+simulation at its next check.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import AsyncIterator, Iterator
+from dataclasses import dataclass, replace
+
+import anyio
+import anyio.to_thread
+from fastapi.sse import ServerSentEvent
+from pydantic import BaseModel
+
+from planner import Algorithm, Deadline, PlanningError, Track
+from planner.planning import check_endpoint
+from planner.problem import PlanningProblem
+from planner.replanning import SimulationConfig, simulate
+from service import convert, replan_events
+from service.cache import MapEntry
+from service.maps import resolve_map
+from service.problems import problem_for
+from service.runtime import Runtime
+from service.schemas import PlannerSettings, UAVSettings
+from service.schemas.streaming import ReplanStreamRequest
+from service.tracks import tracks_in
+
+__all__ = ["Flight", "flight_events", "prepare_flight", "problem_of"]
+
+
+@dataclass(frozen=True)
+class Flight:
+    """A prepared closed loop: the problem, the true tracks, how to simulate, how to pace."""
+
+    entry: MapEntry
+    problem: PlanningProblem
+    true_tracks: tuple[Track, ...]
+    simulation: SimulationConfig
+    realtime: bool
+
+
+def problem_of(
+    runtime: Runtime,
+    entry: MapEntry,
+    endpoints: tuple[tuple[float, float], tuple[float, float]],
+    uav: UAVSettings,
+    settings: PlannerSettings,
+    deadline: Deadline,
+) -> PlanningProblem:
+    """The planner's problem for a request's endpoints (checked), vehicle and tuning."""
+    vehicle = convert.uav_config(uav)
+    start, goal = (convert.to_local(entry, point) for point in endpoints)
+    required = vehicle.required_clearance_m
+    config = convert.planner_config(settings, runtime.settings.planning_deadline_s)
+    return PlanningProblem(
+        map=entry.city,
+        start=check_endpoint(entry.city, start, "start", required),
+        goal=check_endpoint(entry.city, goal, "goal", required),
+        uav=vehicle,
+        config=replace(config, algorithm=Algorithm(settings.algorithm)),
+        deadline=deadline,
+    )
+
+
+def prepare_flight(runtime: Runtime, request: ReplanStreamRequest) -> Flight:
+    """Resolve the map, check the endpoints and tracks; raises the errors that become 4xx."""
+    entry = resolve_map(runtime, request.map, request.map_id)
+    tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
+    deadline = Deadline.after(runtime.settings.stream_deadline_s)
+    problem = problem_of(
+        runtime, entry, (request.start, request.goal), request.uav, request.planner, deadline
+    )
+    sim = request.simulation
+    config = SimulationConfig(
+        dt_s=sim.dt_s,
+        horizon_s=sim.horizon_s,
+        observe=sim.observe,
+        max_steps=sim.max_steps,
+        progress_every=sim.progress_every,
+    )
+    return Flight(entry, problem, tracks, config, sim.realtime)
+
+
+_END = object()
+
+
+def _pull(
+    runtime: Runtime, flight: Flight, events: Iterator[object]
+) -> tuple[str, BaseModel] | object:
+    """The next event as (name, data), or ``_END``; runs on a worker thread."""
+    runtime.metrics.replan_work.inc()
+    try:
+        event = next(events, _END)
+        if event is _END:
+            return _END
+        name, data = replan_events.event_out(flight.entry, event)
+        runtime.metrics.replan_events.labels(event=name).inc()
+        return name, data
+    finally:
+        runtime.metrics.replan_work.dec()
+
+
+async def _paced(time_s: float, clock: list[float]) -> None:
+    """Sleep until ``time_s`` of simulation time has passed on the wall clock since the first."""
+    if not clock:
+        clock.extend((time.monotonic(), time_s))
+        return
+    wall_start, sim_start = clock
+    await anyio.sleep(max(0.0, wall_start + (time_s - sim_start) - time.monotonic()))
+
+
+async def flight_events(
+    runtime: Runtime, flight: Flight, resume_after: int | None = None
+) -> AsyncIterator[ServerSentEvent]:
+    """The flight's events with ids 0, 1, ...; those up to ``resume_after`` are skipped.
+
+    The simulation is deterministic, so a resumed stream re-runs it and skips what the client
+    has (stateless: any worker or replica can resume a stream). A planning error ends the
+    stream with an ``error`` event; the client going away cancels the flight's deadline.
+    """
+    events = simulate(flight.problem, flight.true_tracks, flight.simulation)
+    clock: list[float] = []
+    outcome = "disconnected"
+    sequence = 0
+    try:
+        while True:
+            try:
+                item = await anyio.to_thread.run_sync(
+                    _pull, runtime, flight, events, limiter=runtime.limiter, abandon_on_cancel=True
+                )
+            except PlanningError as error:
+                outcome = "error"
+                problem = problem_for(error)
+                runtime.metrics.replan_events.labels(event="error").inc()
+                yield ServerSentEvent(event="error", id=str(sequence), data=problem)
+                return
+            if item is _END:
+                outcome = "done"
+                return
+            assert isinstance(item, tuple)
+            name, data = item
+            if resume_after is None or sequence > resume_after:
+                if flight.realtime:
+                    await _paced(replan_events.time_of(data), clock)
+                yield ServerSentEvent(event=name, id=str(sequence), data=data)
+            sequence += 1
+    finally:
+        flight.problem.deadline.cancel()  # stops a pull still running on its thread
+        runtime.metrics.replan_streams.labels(outcome=outcome).inc()

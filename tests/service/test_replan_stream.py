@@ -1,0 +1,217 @@
+"""POST /v1/replan/stream on the real app, read with a real SSE client (httpx-sse)."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import re
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from httpx_sse import connect_sse
+
+from service.schemas import STREAM_EVENTS
+
+OPEN_MAP = {"bounds": [0, 0, 200, 100], "resolution_m": 1.0, "obstacles": []}
+START, GOAL = [10.0, 50.0], [190.0, 50.0]
+# Stands still 30 m beside the line until t = 19 s, then crosses it northwards at 5 m/s, right
+# where the UAV (4 m/s) is at t = 25 s: a UAV that sees only the history learns of the motion
+# at 19 s and must replan.
+LURKER = {
+    "id": "lurker",
+    "radius_m": 2.0,
+    "samples": [
+        {"t": 0.0, "position": [110.0, 20.0]},
+        {"t": 19.0, "position": [110.0, 20.0]},
+        {"t": 35.0, "position": [110.0, 100.0]},
+    ],
+}
+REQUIRED_M = 0.5 + 2.0 + 0.6
+TIMING_KEYS = {"took_ms", "planning_ms"}
+
+
+def _body(**extra: Any) -> dict[str, Any]:
+    return {
+        "map": OPEN_MAP,
+        "start": START,
+        "goal": GOAL,
+        "moving_obstacles": [LURKER],
+        "simulation": {"dt_s": 0.5, "progress_every": 4},
+        **extra,
+    }
+
+
+def _events(client, body, headers=None) -> list[tuple[str, str, dict[str, Any]]]:
+    with connect_sse(
+        client, "POST", "/v1/replan/stream", json=body, headers=dict(headers or {})
+    ) as source:
+        assert source.response.status_code == 200, source.response.read()
+        assert source.response.headers["content-type"].startswith("text/event-stream")
+        return [(event.event, event.id, event.json()) for event in source.iter_sse()]
+
+
+def _untimed(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _untimed(v) for k, v in value.items() if k not in TIMING_KEYS}
+    if isinstance(value, list | tuple):
+        return [_untimed(v) for v in value]
+    return value
+
+
+@pytest.fixture(scope="module")
+def history_events(client):
+    return _events(client, _body())
+
+
+def test_every_event_has_a_name_an_id_and_data_of_its_schema(history_events):
+    names = [name for name, _, _ in history_events]
+    assert names[0] == "plan" and names[-1] == "done"
+    assert set(names) <= set(STREAM_EVENTS) and "error" not in names
+    assert [event_id for _, event_id, _ in history_events] == [
+        str(i) for i in range(len(history_events))
+    ]
+    for name, _, data in history_events:
+        STREAM_EVENTS[name].model_validate(data)
+    progress = [data for name, _, data in history_events if name == "progress"]
+    assert progress and all(b["time_s"] > a["time_s"] for a, b in itertools.pairwise(progress))
+    assert all(b["step"] - a["step"] == 4 for a, b in itertools.pairwise(progress))
+
+
+def test_a_mover_that_starts_late_is_met_with_a_replan_that_says_why(history_events):
+    replans = [data for name, _, data in history_events if name == "replan"]
+    assert replans, "the history-only UAV never replanned for the lurker"
+    reason = replans[0]["reason"]
+    assert reason["obstacle_id"] == "lurker"
+    assert reason["method"] in ("apf_detour", "replan")
+    assert reason["took_ms"] >= 0 and reason["conflict_time_s"] >= replans[0]["time_s"]
+    assert replans[0]["time_s"] >= 19.0  # it could not know before the lurker moved
+    first = replans[0]["plan"]["waypoints"][0]
+    assert first["t"] == pytest.approx(replans[0]["time_s"])
+
+
+def test_done_gives_the_flown_path_and_its_figures(history_events):
+    name, _, done = history_events[-1]
+    assert name == "done" and done["status"] == "reached"
+    path = done["waypoints"]
+    assert [path[0]["x"], path[0]["y"]] == pytest.approx(START)
+    assert [path[-1]["x"], path[-1]["y"]] == pytest.approx(GOAL, abs=1e-6)
+    assert all(b["t"] >= a["t"] for a, b in itertools.pairwise(path))
+    metrics = done["metrics"]
+    assert metrics["collisions"] == 0
+    assert metrics["replans"] == sum(n == "replan" for n, _, _ in history_events)
+    assert metrics["arrival_s"] == pytest.approx(path[-1]["t"])
+    assert metrics["length_m"] >= 180.0
+    (separation,) = metrics["separations"]
+    assert separation["obstacle_id"] == "lurker" and separation["distance_m"] > 2.5
+    assert metrics["min_separation_m"] == pytest.approx(separation["distance_m"])
+
+
+def test_full_knowledge_keeps_the_required_separation(client):
+    events = _events(client, _body(simulation={"observe": "full", "progress_every": 50}))
+    name, _, done = events[-1]
+    assert name == "done" and done["status"] == "reached"
+    assert done["metrics"]["min_separation_m"] >= REQUIRED_M - 1e-6
+
+
+def test_the_same_request_is_the_same_flight_and_resumes_after_last_event_id(
+    client, history_events
+):
+    again = _events(client, _body())
+    assert _untimed(again) == _untimed(history_events)
+    resumed = _events(client, _body(), headers={"Last-Event-ID": "2"})
+    assert _untimed(resumed) == _untimed(history_events[3:])
+    assert resumed[0][1] == "3"
+
+
+def test_realtime_paces_the_events_at_the_simulation_clock(client):
+    body = _body(
+        start=[100.0, 50.0],
+        goal=[106.0, 50.0],  # 6 m at 4 m/s: a 1.5 s flight
+        moving_obstacles=[],
+        simulation={"realtime": True, "progress_every": 1},
+    )
+    started = time.monotonic()
+    events = _events(client, body)
+    elapsed = time.monotonic() - started
+    flight_s = events[-1][2]["waypoints"][-1]["t"]
+    assert flight_s == pytest.approx(1.5, abs=0.5)
+    assert elapsed >= 0.8 * flight_s  # paced: not sent at once
+
+
+def test_a_planning_error_ends_the_stream_with_an_error_event(make_client):
+    """The stream's own deadline passes before the first step: a planning_timeout event."""
+    with make_client(stream_deadline_s=1e-9) as hurried:
+        events = _events(hurried, _body())
+    assert [(name, event_id) for name, event_id, _ in events] == [("error", "0")]
+    problem = events[0][2]
+    assert (problem["code"], problem["status"]) == ("planning_timeout", 422)
+
+
+def test_a_goal_no_plan_can_reach_ends_the_flight_as_no_safe_plan(client):
+    """The goal sits in a closed courtyard: the UAV hovers, finds no plan, and says so."""
+    ring = {
+        "id": "ring",
+        "polygon": [[150, 30], [180, 30], [180, 70], [150, 70]],
+        "holes": [[[155, 35], [175, 35], [175, 65], [155, 65]]],
+    }
+    body = _body(map={**OPEN_MAP, "obstacles": [ring]}, goal=[165.0, 50.0], moving_obstacles=[])
+    events = _events(client, body)
+    names = [name for name, _, _ in events]
+    assert "plan" not in names and names[-1] == "done"
+    done = events[-1][2]
+    assert done["status"] == "no_safe_plan" and done["detail"]
+    assert {(w["x"], w["y"]) for w in done["waypoints"]} == {(10.0, 50.0)}  # it never left
+
+
+@pytest.mark.parametrize(
+    ("change", "status", "code"),
+    [
+        ({"map_id": "f" * 64, "map": None}, 404, "unknown_map"),
+        ({"start": [-5.0, 50.0]}, 422, "start_out_of_bounds"),
+        ({"moving_obstacles": [{**LURKER, "radius_m": 0.0}]}, 422, "track_radius_not_positive"),
+        ({"simulation": {"dt_s": 0.0}}, 422, "validation_error"),
+        ({"simulation": {"observe": "psychic"}}, 422, "validation_error"),
+    ],
+)
+def test_a_bad_request_is_a_problem_before_any_event(client, change, status, code):
+    body = {key: value for key, value in {**_body(), **change}.items() if value is not None}
+    response = client.post("/v1/replan/stream", json=body)
+    assert response.status_code == status, response.text
+    assert response.headers["content-type"] == "application/problem+json"
+    assert response.json()["code"] == code
+
+
+def test_a_last_event_id_that_is_not_a_number_is_refused(client):
+    response = client.post("/v1/replan/stream", json=_body(), headers={"Last-Event-ID": "x"})
+    assert response.status_code == 422
+    assert response.json()["code"] == "validation_error"
+
+
+def test_the_openapi_documents_every_event_and_its_schema(client):
+    spec = client.get("/openapi.json").json()
+    operation = spec["paths"]["/v1/replan/stream"]["post"]
+    stream = operation["responses"]["200"]["content"]["text/event-stream"]
+    variants = stream["itemSchema"]["oneOf"]
+    names = [v["properties"]["event"]["const"] for v in variants]
+    assert names == ["plan", "replan", "progress", "done", "error"]
+    schemas = spec["components"]["schemas"]
+    for variant in variants:
+        reference = variant["properties"]["data"]["contentSchema"]["$ref"]
+        assert reference.split("/")[-1] in schemas
+    assert "Last-Event-ID" in [p["name"] for p in operation["parameters"]]
+    assert "422" in operation["responses"] and "404" in operation["responses"]
+
+
+def _readme_example() -> dict[str, Any]:
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    block = re.search(r"curl -N [^\n]*/v1/replan/stream.*?-d '(\{.*?\})'", text, re.S)
+    assert block, "the README has no curl -N example of /v1/replan/stream"
+    return json.loads(block.group(1))
+
+
+def test_the_readme_curl_example_streams_a_whole_flight(client):
+    events = _events(client, _readme_example())
+    assert events[0][0] == "plan" and events[-1][0] == "done"
+    assert events[-1][2]["status"] == "reached"

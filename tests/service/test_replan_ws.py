@@ -1,0 +1,123 @@
+"""WS /v1/replan/ws on the real app: a live session, malformed messages, close codes, API keys."""
+
+from __future__ import annotations
+
+import pytest
+from starlette.websockets import WebSocketDisconnect
+
+from service.routes.replan_ws import CLOSE_IDLE, CLOSE_TOO_BIG, CLOSE_UNAUTHORIZED, SUBPROTOCOL
+from service.schemas import PlanData, ReplanData
+
+OPEN_MAP = {"bounds": [0, 0, 200, 100], "resolution_m": 1.0, "obstacles": []}
+START_MESSAGE = {"type": "start", "map": OPEN_MAP, "start": [10.0, 50.0], "goal": [190.0, 50.0]}
+
+
+def _start(ws):
+    ws.send_json(START_MESSAGE)
+    reply = ws.receive_json()
+    assert reply["type"] == "plan", reply
+    PlanData.model_validate({k: v for k, v in reply.items() if k != "type"})
+    return reply
+
+
+def test_a_session_plans_then_replans_when_an_observed_mover_threatens_the_plan(client):
+    with client.websocket_connect("/v1/replan/ws") as ws:
+        first = _start(ws)
+        waypoints = first["plan"]["waypoints"]
+        assert [waypoints[0]["x"], waypoints[0]["y"]] == [10.0, 50.0]
+        # A mover seen twice, coming down the line head-on at 4 m/s.
+        for t, x in ((0.0, 150.0), (1.0, 146.0)):
+            ws.send_json(
+                {"type": "observation", "obstacle_id": "uav-9", "radius_m": 1.0, "t": t,
+                 "position": [x, 50.0]}
+            )  # fmt: skip
+        replies = []
+        ws.send_json({"type": "ping"})
+        while (reply := ws.receive_json())["type"] != "pong":
+            replies.append(reply)
+        assert replies and replies[-1]["type"] == "replan"
+        replan = ReplanData.model_validate({k: v for k, v in replies[-1].items() if k != "type"})
+        assert replan.reason.obstacle_id == "uav-9"
+        assert replan.reason.method in ("apf_detour", "replan")
+        ws.send_json({"type": "position", "t": 2.0, "position": [18.0, 50.0]})
+        ws.send_json({"type": "ping"})
+        while (reply := ws.receive_json())["type"] != "pong":
+            assert reply["type"] == "replan"
+
+
+@pytest.mark.parametrize(
+    ("text", "code"),
+    [
+        ("{not json", "malformed_json"),
+        ('{"type": "teleport"}', "validation_error"),
+        ('{"type": "position", "t": "soon", "position": [1, 1]}', "validation_error"),
+        ('{"type": "position", "t": NaN, "position": [1, 1]}', "non_finite_number"),
+        ('{"type": "observation", "obstacle_id": "a", "t": 0, "position": [1, 1]}',
+         "validation_error"),
+    ],
+)  # fmt: skip
+def test_a_malformed_message_is_answered_and_the_session_stays_open(client, text, code):
+    with client.websocket_connect("/v1/replan/ws") as ws:
+        ws.send_text(text)
+        reply = ws.receive_json()
+        assert reply["type"] == "error" and reply["problem"]["code"] == code
+        _start(ws)  # still open, and still usable
+
+
+def test_messages_out_of_order_are_errors_not_closes(client):
+    with client.websocket_connect("/v1/replan/ws") as ws:
+        ws.send_json({"type": "position", "t": 0.0, "position": [10.0, 50.0]})
+        assert ws.receive_json()["problem"]["code"] == "session_not_started"
+        _start(ws)
+        ws.send_json(START_MESSAGE)
+        assert ws.receive_json()["problem"]["code"] == "session_started"
+        ws.send_json({"type": "ping"})
+        assert ws.receive_json() == {"type": "pong"}
+
+
+def test_an_unplannable_start_is_an_error_and_another_start_may_follow(client):
+    with client.websocket_connect("/v1/replan/ws") as ws:
+        ws.send_json({**START_MESSAGE, "goal": [500.0, 50.0]})
+        problem = ws.receive_json()["problem"]
+        assert (problem["code"], problem["field"]) == ("goal_out_of_bounds", "goal")
+        ws.send_json({**START_MESSAGE, "map_id": "f" * 64, "map": None})
+        assert ws.receive_json()["problem"]["code"] == "unknown_map"
+        _start(ws)
+
+
+def test_an_idle_session_is_closed_with_its_code(make_client):
+    with make_client(ws_idle_timeout_s=0.3) as quick:
+        with quick.websocket_connect("/v1/replan/ws") as ws:
+            with pytest.raises(WebSocketDisconnect) as closed:
+                ws.receive_json()
+    assert closed.value.code == CLOSE_IDLE
+
+
+def test_a_message_over_the_body_limit_closes_the_session(make_client):
+    with make_client(max_body_bytes=1_000) as small:
+        with small.websocket_connect("/v1/replan/ws") as ws:
+            ws.send_text("x" * 2_000)
+            with pytest.raises(WebSocketDisconnect) as closed:
+                ws.receive_json()
+    assert closed.value.code == CLOSE_TOO_BIG
+
+
+def test_the_api_key_works_as_query_parameter_subprotocol_or_header(make_client):
+    with make_client(api_keys="sesame") as locked:
+        with locked.websocket_connect("/v1/replan/ws") as ws:
+            with pytest.raises(WebSocketDisconnect) as closed:
+                ws.receive_json()
+        assert closed.value.code == CLOSE_UNAUTHORIZED
+        with locked.websocket_connect("/v1/replan/ws?api_key=wrong") as ws:
+            with pytest.raises(WebSocketDisconnect) as closed:
+                ws.receive_json()
+        assert closed.value.code == CLOSE_UNAUTHORIZED
+        with locked.websocket_connect("/v1/replan/ws?api_key=sesame") as ws:
+            _start(ws)
+        with locked.websocket_connect(
+            "/v1/replan/ws", subprotocols=[SUBPROTOCOL, "key.sesame"]
+        ) as ws:
+            assert ws.accepted_subprotocol == SUBPROTOCOL
+            _start(ws)
+        with locked.websocket_connect("/v1/replan/ws", headers={"X-API-Key": "sesame"}) as ws:
+            _start(ws)
