@@ -20,6 +20,7 @@ from bench.report_fleet import fleet_section, fleet_targets
 from bench.report_hamburg import hamburg_section, paper_section
 from bench.report_moving import moving_section, moving_targets
 from bench.report_quality import ablation_section, completeness_section
+from bench.report_stream import stream_section, stream_target
 from bench.report_targets import targets_section
 from bench.service_suite import SMALL_BOUNDS, ServiceResults
 
@@ -61,6 +62,7 @@ def _service_targets(results: ServiceResults) -> list[str]:
                 "n/a",
             ]
         )
+    rows.append(stream_target(results))
     two = [r for r in results.load if r.workers == 2]
     if two:
         row = two[0]
@@ -136,6 +138,7 @@ def _service(results: ServiceResults) -> list[str]:
         )
         if overhead.failed:
             lines += [f"{overhead.failed} requests did not answer 200 and are left out.", ""]
+    lines += stream_section(results)
     lines += ["### Throughput under load", ""]
     width = SMALL_BOUNDS[2] - SMALL_BOUNDS[0]
     height = SMALL_BOUNDS[3] - SMALL_BOUNDS[1]

@@ -9,6 +9,10 @@ a subprocess on 127.0.0.1 (a free port; nothing leaves the loopback):
   request the client's wall time is set against the planner's own time for that same request,
   read from the response's ``Server-Timing`` header (``plan``: the whole planner call, exact
   metrics included); the difference is what HTTP, validation, conversion and JSON cost.
+- **First plan event.** On the same registered Hamburg map, each pair is sent as a
+  ``POST /v1/replan/stream`` (with three movers crossing its start-goal line, as lon/lat and
+  m/s); the time from sending the request to the end of the first ``plan`` event's data is the
+  figure. The client then closes the connection, which stops that simulation.
 - **Throughput.** A 200 m x 200 m slice of the demo district (1 m grid) is registered on every
   worker, then ``wrk`` drives ``POST /v1/plan`` on a few rotating pairs for a fixed time with a
   fixed number of connections, once with 1 worker and once with 2. When ``wrk`` is not
@@ -49,6 +53,9 @@ __all__ = [
     "OverheadRow",
     "Server",
     "ServiceResults",
+    "StreamRow",
+    "crossing_movers",
+    "measure_first_plan_event",
     "measure_overhead",
     "parse_server_timing",
     "parse_wrk",
@@ -84,6 +91,17 @@ class OverheadRow:
 
 
 @dataclass(frozen=True)
+class StreamRow:
+    """``POST /v1/replan/stream`` on a registered map: time to the first ``plan`` event."""
+
+    requests: int
+    failed: int
+    movers: int
+    first_plan_ms: tuple[float, float, float]  # median, p90, max
+    within_100ms: int
+
+
+@dataclass(frozen=True)
 class LoadRow:
     """One ``wrk`` run against the service with a given number of workers."""
 
@@ -111,6 +129,7 @@ class ServiceResults:
     load_tool: str
     small_map_obstacles: int
     small_map_pairs: int
+    stream: StreamRow | None = None
 
 
 @dataclass(frozen=True)
@@ -272,7 +291,94 @@ def measure_overhead(
     return failed, samples
 
 
-def _hamburg_overhead(root: Path, pairs: int, seed: int, log: Log) -> OverheadRow:
+def crossing_movers(start: Point, goal: Point, count: int = 3) -> list[dict[str, Any]]:
+    """Movers (local metres) that cross the start-goal line at 4 m/s, one after another.
+
+    >>> [m["id"] for m in crossing_movers((0.0, 0.0), (100.0, 0.0), 2)]
+    ['m0', 'm1']
+    """
+    direction = np.subtract(goal, start) / max(math.dist(start, goal), 1e-9)
+    normal = np.array([-direction[1], direction[0]])
+    movers = []
+    for index in range(count):
+        meet = np.asarray(start) + (index + 1) / (count + 1) * np.subtract(goal, start)
+        begin = meet - 40.0 * normal
+        movers.append(
+            {"id": f"m{index}", "radius_m": 1.0, "t": 0.0, "position": begin.tolist(),
+             "velocity": (4.0 * normal).tolist()}
+        )  # fmt: skip
+    return movers
+
+
+def _first_plan_ms(server: Server, body: bytes) -> float | None:
+    """Send one stream request; milliseconds until the first ``plan`` event ends (None: none)."""
+    conn = http.client.HTTPConnection(server.host, server.port, REQUEST_TIMEOUT_S)
+    try:
+        started = time.perf_counter()
+        conn.request(
+            "POST", "/v1/replan/stream", body=body, headers={"Content-Type": "application/json"}
+        )
+        response = conn.getresponse()
+        if response.status != 200:
+            return None
+        event = None
+        for _ in range(10_000):  # lines; the first event comes long before
+            line = response.readline()
+            if not line:
+                return None
+            text = line.decode().rstrip("\r\n")
+            if text.startswith("event:"):
+                event = text[6:].strip()
+            elif text.startswith("data:") and event is not None and event != "plan":
+                return None
+            elif text.startswith("data:") and event == "plan":
+                return (time.perf_counter() - started) * 1e3
+        return None
+    finally:
+        conn.close()  # the service stops the simulation when the client goes away
+
+
+def measure_first_plan_event(
+    server: Server, bodies: Sequence[bytes], warm: int = 2
+) -> tuple[int, list[float]]:
+    """Time to the first ``plan`` event of each stream request; (failed, [ms])."""
+    for body in bodies[:warm]:
+        _first_plan_ms(server, body)
+    failed, samples = 0, []
+    for body in bodies:
+        elapsed = _first_plan_ms(server, body)
+        if elapsed is None:
+            failed += 1
+        else:
+            samples.append(elapsed)
+    return failed, samples
+
+
+def _stream_bodies(
+    map_id: str, frame: Any, local: Sequence[tuple[Point, Point]], movers: int
+) -> list[bytes]:
+    """Stream requests by map_id with lon/lat endpoints and movers (velocities in m/s)."""
+    bodies = []
+    for start, goal in local:
+        tracks = crossing_movers(start, goal, movers)
+        for track in tracks:
+            lon, lat = frame.to_lonlat(
+                np.array(track["position"][0]), np.array(track["position"][1])
+            )
+            track["position"] = [float(lon), float(lat)]
+        ends = [frame.to_lonlat(np.array(p[0]), np.array(p[1])) for p in (start, goal)]
+        body = {
+            "map_id": map_id,
+            "start": [float(v) for v in ends[0]],
+            "goal": [float(v) for v in ends[1]],
+            "moving_obstacles": tracks,
+            "simulation": {"max_steps": 2_000},
+        }
+        bodies.append(json.dumps(body).encode())
+    return bodies
+
+
+def _hamburg_overhead(root: Path, pairs: int, seed: int, log: Log) -> tuple[OverheadRow, StreamRow]:
     dataset = "hamburg_1km2"
     footprints = load_footprints(root, dataset)
     city = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
@@ -296,12 +402,23 @@ def _hamburg_overhead(root: Path, pairs: int, seed: int, log: Log) -> OverheadRo
         )
         log(f"service: Hamburg registered in {register_ms:.0f} ms (frame matches: {frame_matches})")
         failed, samples = measure_overhead(server, summary["map_id"], lonlat_pairs)
+        movers = 3
+        bodies = _stream_bodies(summary["map_id"], footprints.frame, local, movers)
+        stream_failed, first_plan = measure_first_plan_event(server, bodies)
     log(f"service: {len(samples)} Hamburg plans timed over HTTP ({failed} failed)")
+    log(f"service: {len(first_plan)} first plan events timed ({stream_failed} failed)")
+    stream = StreamRow(
+        requests=len(bodies),
+        failed=stream_failed,
+        movers=movers,
+        first_plan_ms=(median(first_plan), percentile(first_plan, 90), max(first_plan, default=0)),
+        within_100ms=sum(ms <= 100.0 for ms in first_plan),
+    )
     latency = [s[0] for s in samples]
     planner = [s[1] for s in samples]
     overhead = [a - b for a, b in samples]
     grid = summary["grid"]
-    return OverheadRow(
+    row = OverheadRow(
         dataset=dataset,
         cells=(int(grid["rows"]), int(grid["cols"])),
         obstacles=int(summary["obstacle_count"]),
@@ -313,6 +430,7 @@ def _hamburg_overhead(root: Path, pairs: int, seed: int, log: Log) -> OverheadRo
         planner_ms=(median(planner), percentile(planner, 90)),
         overhead_ms=(median(overhead), percentile(overhead, 90)),
     )
+    return row, stream
 
 
 def small_map() -> tuple[dict[str, Any], list[shapely.Geometry]]:
@@ -486,11 +604,11 @@ def run(
     """The whole service suite; ``quick`` plans 10 Hamburg pairs and loads for 5 s."""
     if quick:
         pairs, duration_s = 10, 5
-    overhead, overhead_skipped = None, None
+    overhead, overhead_skipped, stream = None, None, None
     if root is None:
         overhead_skipped = "the benchmark data (Hamburg footprints) was not found"
     else:
-        overhead = _hamburg_overhead(root, pairs, seed, log)
+        overhead, stream = _hamburg_overhead(root, pairs, seed, log)
     map_body, shapes = small_map()
     local_pairs = _small_pairs(shapes, load_pairs, seed)
 
@@ -517,4 +635,5 @@ def run(
         load_tool=tool,
         small_map_obstacles=len(shapes),
         small_map_pairs=len(local_pairs),
+        stream=stream,
     )

@@ -1,5 +1,7 @@
 """The service suite's core on a tiny map: a real uvicorn, two timed plans, and the report."""
 
+import json
+
 import pytest
 
 from bench import service_suite
@@ -44,3 +46,33 @@ def test_report_section_with_load_skipped():
     assert target in text
     assert "not measured: wrk is not installed | n/a |" in text
     assert "Not measured: wrk is not installed." in text
+
+
+def test_first_plan_event_of_two_streams_over_http():
+    with service_suite.start_server(workers=1, env={"SKYROUTE_DEMO_MAP": "false"}) as server:
+        summary = service_suite.register_everywhere(server, TINY_MAP)
+        bodies = [
+            json.dumps(
+                {"map_id": summary["map_id"], "start": list(start), "goal": list(goal),
+                 "moving_obstacles": service_suite.crossing_movers(start, goal, 2)}
+            ).encode()
+            for start, goal in PAIRS
+        ]  # fmt: skip
+        failed, samples = service_suite.measure_first_plan_event(server, bodies, warm=1)
+    assert failed == 0 and len(samples) == 2
+    assert all(0 < ms < 30_000 for ms in samples)
+
+
+def test_report_gives_the_stream_target():
+    stream = service_suite.StreamRow(10, 0, 3, (20.0, 40.0, 120.0), 9)
+    results = service_suite.ServiceResults(
+        None, "no data", [], "no wrk", "wrk", small_map_obstacles=5, small_map_pairs=4,
+        stream=stream,
+    )  # fmt: skip
+    info = RunInfo("python -m bench.run --only service", "today", [("nproc", "2")], [], {}, True)
+    text = render(info, None, None, None, results)
+    assert (
+        "first `plan` event, max | <= 100 ms | 120.00 ms (median 20.00, p90 40.00; 9 of 10" in text
+    )
+    assert "within 100 ms) | **missed** |" in text
+    assert "### First `plan` event of a replanning stream" in text
