@@ -72,6 +72,8 @@ class FleetRow:
     solo_total_s: float  # the planner's time of the solo plans of the planned missions
     delay_s: tuple[float, float]  # median, max over planned missions
     extra_length_m: tuple[float, float]
+    moved_delay_s: float  # median over the missions that did not keep their solo plan
+    moved_extra_length_m: float
     makespan_s: float
     seed: int
 
@@ -188,6 +190,7 @@ def run_fleet(
     plans = result.plans
     solo = _solo_motions(city, missions, fleet)
     accepted = [p.motion for p in plans]
+    moved = [p for p in plans if p.method != "solo"]
     methods: dict[str, int] = {}
     for p in plans:
         methods[p.method] = methods.get(p.method, 0) + 1
@@ -209,6 +212,8 @@ def run_fleet(
         solo_total_s=sum(p.solo.metrics.planning_ms for p in plans) / 1e3,
         delay_s=_median_max([p.delay_s for p in plans]),
         extra_length_m=_median_max([p.extra_length_m for p in plans]),
+        moved_delay_s=_median_max([p.delay_s for p in moved])[0],
+        moved_extra_length_m=_median_max([p.extra_length_m for p in moved])[0],
         makespan_s=result.makespan_s,
         seed=seed,
     )

@@ -80,6 +80,8 @@ def fleet_section(results: FleetSuiteResults) -> list[str]:
              f"{num(fleet.delay_s[1])} s"],
             ["extra length over the solo plan, median / max", f"{num(fleet.extra_length_m[0])} / "
              f"{num(fleet.extra_length_m[1])} m"],
+            ["the same, median over the missions that did not keep their solo plan",
+             f"{num(fleet.moved_delay_s)} s, {num(fleet.moved_extra_length_m)} m"],
             ["makespan (first departure to last arrival)", f"{num(fleet.makespan_s, 1)} s"],
         ],
     )  # fmt: skip

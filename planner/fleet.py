@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, replace
 from planner.airspace import Conflict, Motion, conflicting_pairs, first_conflict, motion_of_plan
 from planner.config import Algorithm, PlannerConfig, UAVConfig
 from planner.deadline import Deadline
-from planner.errors import NoSafePlanError, PlanningError
+from planner.errors import NoSafePlanError, PlanningError, PlanningTimeoutError
 from planner.maps import PlanningMap
 from planner.planning import plan
 from planner.tracks import Track
@@ -206,6 +206,9 @@ def _plan_around(
     try:
         result = _plan(problem, mission, tracks)
     except NoSafePlanError:
+        return None
+    except PlanningTimeoutError:  # this plan's own budget: a ground delay may still do
+        problem.deadline.check("fleet")  # the fleet's budget ends the fleet
         return None
     motion = _motion(problem, mission, result)
     if not result.reached or first_conflict(motion, airspace) is not None:

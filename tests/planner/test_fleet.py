@@ -125,3 +125,17 @@ def test_the_deadline_ends_the_fleet():
     east, north = _cross()
     with pytest.raises(PlanningTimeoutError):
         plan_fleet(FleetProblem(OPEN, (east, north), deadline=Deadline.after(0.0)))
+
+
+def test_a_plan_over_its_own_budget_fails_its_mission_not_the_fleet():
+    from dataclasses import replace
+
+    from planner import PlannerConfig
+
+    # far too little time for any plan, no limit for the fleet as a whole
+    tight = replace(PlannerConfig(), deadline_s=1e-9)
+    east, north = _cross()
+    problem = FleetProblem(OPEN, (east, north), config=tight)
+    result = plan_fleet(problem)
+    assert [type(o) for o in result.outcomes] == [MissionFailure, MissionFailure]
+    assert all(isinstance(o.error, PlanningTimeoutError) for o in result.outcomes)
