@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from planner import Deadline, PlanningCancelledError, PlanningError, PlanResult, Track, plan
 from service import airspace, convert
 from service.cache import MapEntry
+from service.callers_terms import restate
 from service.maps import resolve_map
 from service.runtime import Runtime
 from service.schemas import (
@@ -67,7 +68,10 @@ class _Job:
             )
         except PlanningError as error:
             metrics.plans.labels(algorithm=algorithm, outcome=error.code).inc()
-            raise
+            restated = restate(self.entry, error, start, goal)
+            if restated is error:
+                raise
+            raise restated from None
         metrics.plans.labels(algorithm=algorithm, outcome=result.status.value).inc()
         metrics.plan_time.labels(algorithm=algorithm).observe(result.metrics.planning_ms / 1e3)
         return result

@@ -100,3 +100,27 @@ def test_a_crs_other_than_crs84_is_refused_and_crs84_accepted(client):
     plain = client.post("/v1/maps", json=_square_collection()).json()["map_id"]
     same = client.post("/v1/maps", json=_square_collection(crs=crs84))
     assert same.status_code == 200 and same.json()["map_id"] == plain
+
+
+def _geo_map():
+    ring = [[9.99, 53.55], [9.991, 53.55], [9.991, 53.551], [9.99, 53.551], [9.99, 53.55]]
+    feature = {"type": "Feature", "id": "A", "properties": {},
+               "geometry": {"type": "Polygon", "coordinates": [ring]}}  # fmt: skip
+    return {
+        "type": "FeatureCollection",
+        "bbox": [9.989, 53.549, 9.992, 53.552],
+        "features": [feature],
+    }
+
+
+def test_point_errors_on_a_geojson_map_speak_lon_lat(client):
+    inside = {"map": _geo_map(), "start": [9.9889, 53.5495], "goal": [9.9905, 53.5505]}
+    inside["start"] = [9.9895, 53.5495]
+    problem = _problem(client.post("/v1/plan", json=inside), 422)
+    assert problem["code"] == "goal_in_obstacle"
+    assert problem["detail"] == "goal (9.9905, 53.5505) is inside obstacle 'A'"
+    swapped = {**inside, "goal": [53.5505, 9.9905]}
+    problem = _problem(client.post("/v1/plan", json=swapped), 422)
+    assert problem["code"] == "goal_out_of_bounds"
+    assert "spans lon 9.989" in problem["detail"] and "looks like [lat, lon]" in problem["detail"]
+    assert "send [9.9905, 53.5505]" in problem["detail"]
