@@ -32,6 +32,7 @@ from service.schemas import (
     DEMO_MAP_ID,
     Feature,
     GeoJSONMap,
+    GeoPoint,
     LocalMap,
     MapIn,
     MultiPolygonGeometry,
@@ -61,8 +62,11 @@ def _ring(coords: Any) -> list[tuple[float, float]]:
     return [(float(x), float(y)) for x, y in np.asarray(coords)[:-1, :2]]
 
 
+DEMO_ORIGIN = (9.9937, 53.5511)  # lon, lat of the demo's local (0, 0): central Hamburg
+
+
 def demo_map() -> LocalMap:
-    """The built-in demo district (``planner.demo_city``) as a local map."""
+    """The built-in demo district (``planner.demo_city``) as a local map, georeferenced."""
     obstacles = []
     for obstacle in demo_city():
         for part in shapely.get_parts(obstacle.geometry):
@@ -74,7 +78,8 @@ def demo_map() -> LocalMap:
                     holes=[_ring(hole.coords) for hole in part.interiors],
                 )
             )
-    return LocalMap(bounds=DEMO_BOUNDS, resolution_m=1.0, obstacles=obstacles)
+    origin = GeoPoint(lon=DEMO_ORIGIN[0], lat=DEMO_ORIGIN[1])  # so every output format works
+    return LocalMap(bounds=DEMO_BOUNDS, resolution_m=1.0, obstacles=obstacles, origin=origin)
 
 
 def canonical_json(map_in: MapModel) -> bytes:

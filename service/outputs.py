@@ -85,9 +85,15 @@ def _mission(outcome: PlanOutcome, uav: UAVSettings, format: OutputFormat) -> Re
     altitude, speed = uav.cruise_altitude_m, uav.speed_mps
     if format == "qgc_plan":
         document = formats.qgc_plan(lon, lat, altitude, speed, times_s=times)
-        return Response(json.dumps(document), media_type="application/json")
+        return _download(json.dumps(document), "application/json", "skyroute.plan")
     text = formats.qgc_wpl(lon, lat, altitude, speed, times_s=times)
-    return Response(text, media_type=WPL_MEDIA_TYPE)
+    return _download(text, WPL_MEDIA_TYPE, "skyroute.waypoints")
+
+
+def _download(content: str, media_type: str, filename: str) -> Response:
+    """A mission file, with the name a browser or ``curl -OJ`` saves it under."""
+    headers = {"Content-Disposition": f'attachment; filename="{filename}"'}
+    return Response(content, media_type=media_type, headers=headers)
 
 
 def render_plan(outcome: PlanOutcome, request: PlanRequest, map_id: str) -> Response:
@@ -100,7 +106,7 @@ def render_plan(outcome: PlanOutcome, request: PlanRequest, map_id: str) -> Resp
     coords = convert.from_local(outcome.entry, outcome.result.waypoints)
     properties = answer.model_dump(mode="json", exclude={"waypoints"})
     feature = formats.geojson_feature(coords, outcome.result.times_s, properties)
-    return Response(json.dumps(feature), media_type=GEOJSON_MEDIA_TYPE)
+    return _download(json.dumps(feature), GEOJSON_MEDIA_TYPE, "skyroute.geojson")
 
 
 def batch_response(

@@ -209,3 +209,14 @@ def test_json_body_round_trips_through_the_openapi_example(client):
     headers = {"content-type": "application/json"}
     response = client.post("/v1/plan", content=json.dumps(example), headers=headers)
     assert response.status_code == 200, response.text
+
+
+@pytest.mark.parametrize(
+    ("output", "filename"),
+    [("qgc_plan", "skyroute.plan"), ("wpl", "skyroute.waypoints"), ("geojson", "skyroute.geojson")],
+)
+def test_every_format_works_on_the_demo_map_and_downloads_name_a_file(client, output, filename):
+    body = {"map_id": "demo", "start": [8, 8], "goal": [392, 388], "format": output}
+    response = client.post("/v1/plan", json=body)
+    assert response.status_code == 200, response.text
+    assert response.headers["Content-Disposition"] == f'attachment; filename="{filename}"'
