@@ -189,6 +189,7 @@ def main(argv: list[str] | None = None) -> int:
     seconds["total"] = time.perf_counter() - started
     command = "python -m bench.run" + (" --quick" if args.quick else "")
     command += "".join(f" --only {name}" for name in args.only or ())
+    command += f" --output {args.output}" if args.output else ""
     info = RunInfo(
         command=command,
         date=dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
