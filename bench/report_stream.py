@@ -38,7 +38,8 @@ def stream_section(results: ServiceResults) -> list[str]:
         "start-goal line at 4 m/s (lon/lat positions, m/s velocities), each on a new "
         "connection after 2 untimed warm-up streams. The figure is the client's time from "
         "sending the request to the end of the first `plan` event's `data:` line; the client "
-        "then closes the connection, which cancels that simulation.",
+        "then closes the connection, which cancels that simulation. Beside it, the planner's "
+        "own time for that first plan (its `metrics.planning_ms`): the rest is the service.",
         "",
     ]
     lines += table(
@@ -50,7 +51,14 @@ def stream_section(results: ServiceResults) -> list[str]:
                 num(stream.first_plan_ms[1]),
                 num(stream.first_plan_ms[2]),
                 f"{stream.within_100ms} of {stream.requests - stream.failed}",
-            ]
+            ],
+            [
+                "its planner time (`planning_ms`)",
+                num(stream.planner_ms[0]),
+                num(stream.planner_ms[1]),
+                "",
+                "",
+            ],
         ],
     )
     if stream.failed:

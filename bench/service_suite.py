@@ -99,6 +99,7 @@ class StreamRow:
     movers: int
     first_plan_ms: tuple[float, float, float]  # median, p90, max
     within_100ms: int
+    planner_ms: tuple[float, float] = (math.nan, math.nan)  # the first plan's planning_ms
 
 
 @dataclass(frozen=True)
@@ -310,8 +311,8 @@ def crossing_movers(start: Point, goal: Point, count: int = 3) -> list[dict[str,
     return movers
 
 
-def _first_plan_ms(server: Server, body: bytes) -> float | None:
-    """Send one stream request; milliseconds until the first ``plan`` event ends (None: none)."""
+def _first_plan_ms(server: Server, body: bytes) -> tuple[float, float] | None:
+    """One stream request: ms until the first ``plan`` event ends, and its ``planning_ms``."""
     conn = http.client.HTTPConnection(server.host, server.port, REQUEST_TIMEOUT_S)
     try:
         started = time.perf_counter()
@@ -332,7 +333,8 @@ def _first_plan_ms(server: Server, body: bytes) -> float | None:
             elif text.startswith("data:") and event is not None and event != "plan":
                 return None
             elif text.startswith("data:") and event == "plan":
-                return (time.perf_counter() - started) * 1e3
+                elapsed = (time.perf_counter() - started) * 1e3
+                return elapsed, float(json.loads(text[5:])["plan"]["metrics"]["planning_ms"])
         return None
     finally:
         conn.close()  # the service stops the simulation when the client goes away
@@ -340,8 +342,11 @@ def _first_plan_ms(server: Server, body: bytes) -> float | None:
 
 def measure_first_plan_event(
     server: Server, bodies: Sequence[bytes], warm: int = 2
-) -> tuple[int, list[float]]:
-    """Time to the first ``plan`` event of each stream request; (failed, [ms])."""
+) -> tuple[int, list[tuple[float, float]]]:
+    """Each stream request's time to its first ``plan`` event and that plan's planner time.
+
+    Returns (failed, [(latency ms, planning_ms)]).
+    """
     for body in bodies[:warm]:
         _first_plan_ms(server, body)
     failed, samples = 0, []
@@ -407,12 +412,15 @@ def _hamburg_overhead(root: Path, pairs: int, seed: int, log: Log) -> tuple[Over
         stream_failed, first_plan = measure_first_plan_event(server, bodies)
     log(f"service: {len(samples)} Hamburg plans timed over HTTP ({failed} failed)")
     log(f"service: {len(first_plan)} first plan events timed ({stream_failed} failed)")
+    latencies = [ms for ms, _ in first_plan]
+    planner = [ms for _, ms in first_plan]
     stream = StreamRow(
         requests=len(bodies),
         failed=stream_failed,
         movers=movers,
-        first_plan_ms=(median(first_plan), percentile(first_plan, 90), max(first_plan, default=0)),
-        within_100ms=sum(ms <= 100.0 for ms in first_plan),
+        first_plan_ms=(median(latencies), percentile(latencies, 90), max(latencies, default=0)),
+        within_100ms=sum(ms <= 100.0 for ms in latencies),
+        planner_ms=(median(planner), percentile(planner, 90)),
     )
     latency = [s[0] for s in samples]
     planner = [s[1] for s in samples]

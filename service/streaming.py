@@ -12,7 +12,8 @@ simulation at its next check.
 from __future__ import annotations
 
 import time
-from collections.abc import AsyncIterator, Iterator
+from collections.abc import AsyncGenerator, AsyncIterator, Iterator
+from contextlib import aclosing
 from dataclasses import dataclass, replace
 
 import anyio
@@ -26,6 +27,7 @@ from planner.problem import PlanningProblem
 from planner.replanning import SimulationConfig, simulate
 from service import convert, replan_events
 from service.cache import MapEntry
+from service.errors import ServiceError
 from service.maps import resolve_map
 from service.problems import problem_for
 from service.runtime import Runtime
@@ -70,11 +72,13 @@ def problem_of(
     )
 
 
-def prepare_flight(runtime: Runtime, request: ReplanStreamRequest) -> Flight:
-    """Resolve the map, check the endpoints and tracks; raises the errors that become 4xx."""
+def prepare_flight(runtime: Runtime, request: ReplanStreamRequest, deadline: Deadline) -> Flight:
+    """Resolve the map, check the endpoints and tracks; raises the errors that become 4xx.
+
+    ``deadline`` bounds the whole flight (``stream_deadline_s``); cancelling it stops it.
+    """
     entry = resolve_map(runtime, request.map, request.map_id)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
-    deadline = Deadline.after(runtime.settings.stream_deadline_s)
     problem = problem_of(
         runtime, entry, (request.start, request.goal), request.uav, request.planner, deadline
     )
@@ -124,8 +128,28 @@ async def flight_events(
 
     The simulation is deterministic, so a resumed stream re-runs it and skips what the client
     has (stateless: any worker or replica can resume a stream). A planning error ends the
-    stream with an ``error`` event; the client going away cancels the flight's deadline.
+    stream with an ``error`` event; the client going away cancels the flight's deadline. The
+    flight is admitted planning work for as long as it runs (a shutdown cancels it); admission
+    is taken here, where the ``finally`` that gives it back is sure to run.
     """
+    deadline = flight.problem.deadline
+    try:
+        runtime.work.admit(deadline)
+    except ServiceError as error:  # filled up since the guard let the request in
+        yield ServerSentEvent(event="error", id="0", data=problem_for(error))
+        return
+    try:
+        async with aclosing(_events(runtime, flight, resume_after)) as events:
+            async for event in events:
+                yield event
+    finally:
+        deadline.cancel()  # stops a pull still running on its thread
+        runtime.work.release(deadline)
+
+
+async def _events(
+    runtime: Runtime, flight: Flight, resume_after: int | None
+) -> AsyncGenerator[ServerSentEvent]:
     events = simulate(flight.problem, flight.true_tracks, flight.simulation)
     clock: list[float] = []
     outcome = "disconnected"
@@ -153,5 +177,4 @@ async def flight_events(
                 yield ServerSentEvent(event=name, id=str(sequence), data=data)
             sequence += 1
     finally:
-        flight.problem.deadline.cancel()  # stops a pull still running on its thread
         runtime.metrics.replan_streams.labels(outcome=outcome).inc()

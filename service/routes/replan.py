@@ -5,13 +5,15 @@ from __future__ import annotations
 from collections.abc import AsyncIterator
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Depends, Header
+from fastapi import APIRouter, Depends, Header, Request
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
+from planner import Deadline
 from service import streaming
 from service.problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas.streaming import STREAM_EVENTS, ReplanStreamRequest
+from service.work import arrival_of
 
 __all__ = ["STREAM_PATH", "document_stream_events", "router"]
 
@@ -19,9 +21,21 @@ STREAM_PATH = "/v1/replan/stream"
 router = APIRouter(prefix="/v1", tags=["replan"], dependencies=[ApiKey])
 
 
-async def _prepared(body: ReplanStreamRequest, runtime: RuntimeDep) -> streaming.Flight:
-    """The flight, prepared before the stream starts: a bad request is a problem answer."""
-    return await runtime.run(streaming.prepare_flight, runtime, body)
+async def _prepared(
+    body: ReplanStreamRequest, runtime: RuntimeDep, request: Request
+) -> streaming.Flight:
+    """The flight, prepared before the stream starts: a bad request is a problem answer.
+
+    Preparing (a map build, perhaps) is admitted planning work; the flight's deadline is
+    ``stream_deadline_s`` from the request's arrival.
+    """
+    work = runtime.work
+    deadline = Deadline.after(runtime.settings.stream_deadline_s, started_at=arrival_of(request))
+    with work.admitted(deadline):
+        flight = await work.run(
+            request, deadline, streaming.prepare_flight, runtime, body, deadline
+        )
+        return flight
 
 
 FlightDep = Annotated[streaming.Flight, Depends(_prepared)]

@@ -60,7 +60,7 @@ def test_first_plan_event_of_two_streams_over_http():
         ]  # fmt: skip
         failed, samples = service_suite.measure_first_plan_event(server, bodies, warm=1)
     assert failed == 0 and len(samples) == 2
-    assert all(0 < ms < 30_000 for ms in samples)
+    assert all(0 < planner_ms < ms < 30_000 for ms, planner_ms in samples)
 
 
 def test_report_gives_the_stream_target():

@@ -77,7 +77,11 @@ def test_a_client_that_goes_away_stops_the_simulation(server):
             assert first.event == "plan"
     disconnected = 'skyroute_replan_streams_total{outcome="disconnected"}'
     deadline = time.monotonic() + 30
-    while _metric(server, disconnected) < 1 or _metric(server, "skyroute_replan_work_in_progress"):
+    while (
+        _metric(server, disconnected) < 1
+        or _metric(server, "skyroute_replan_work_in_progress")
+        or _metric(server, "skyroute_planning_in_flight")
+    ):
         assert time.monotonic() < deadline, "the stream went on after the client left"
         time.sleep(0.05)
     settled = _metric(server, f'{events}{{event="progress"}}')

@@ -9,10 +9,13 @@ import time
 from pathlib import Path
 from typing import Any
 
+import anyio
 import pytest
 from httpx_sse import connect_sse
 
-from service.schemas import STREAM_EVENTS
+from planner import Deadline
+from service import streaming
+from service.schemas import STREAM_EVENTS, ReplanStreamRequest
 
 OPEN_MAP = {"bounds": [0, 0, 200, 100], "resolution_m": 1.0, "obstacles": []}
 START, GOAL = [10.0, 50.0], [190.0, 50.0]
@@ -140,13 +143,27 @@ def test_realtime_paces_the_events_at_the_simulation_clock(client):
     assert elapsed >= 0.8 * flight_s  # paced: not sent at once
 
 
-def test_a_planning_error_ends_the_stream_with_an_error_event(make_client):
-    """The stream's own deadline passes before the first step: a planning_timeout event."""
+def test_a_stream_whose_deadline_passes_before_it_starts_is_a_problem(make_client):
     with make_client(stream_deadline_s=1e-9) as hurried:
-        events = _events(hurried, _body())
-    assert [(name, event_id) for name, event_id, _ in events] == [("error", "0")]
-    problem = events[0][2]
-    assert (problem["code"], problem["status"]) == ("planning_timeout", 422)
+        response = hurried.post("/v1/replan/stream", json=_body())
+    assert response.status_code == 422 and response.json()["code"] == "planning_timeout"
+
+
+def test_a_planning_error_mid_flight_ends_the_stream_with_an_error_event(client):
+    """The flight is cancelled (as a shutdown does) after it was prepared: an error event."""
+    runtime = client.app.state.runtime
+    request = ReplanStreamRequest.model_validate(_body())
+    deadline = Deadline.after(60.0)
+    flight = streaming.prepare_flight(runtime, request, deadline)
+    deadline.cancel()
+
+    async def collect():
+        return [event async for event in streaming.flight_events(runtime, flight)]
+
+    events = anyio.run(collect)
+    assert [(e.event, e.id) for e in events] == [("error", "0")]
+    assert (events[0].data.code, events[0].data.status) == ("cancelled", 503)
+    assert runtime.work.in_flight == 0
 
 
 def test_a_goal_no_plan_can_reach_ends_the_flight_as_no_safe_plan(client):
@@ -181,6 +198,21 @@ def test_a_bad_request_is_a_problem_before_any_event(client, change, status, cod
     assert response.status_code == status, response.text
     assert response.headers["content-type"] == "application/problem+json"
     assert response.json()["code"] == code
+
+
+def test_a_stream_gives_its_planning_place_back_when_it_ends(client):
+    work = client.app.state.runtime.work
+    _events(client, _body(simulation={"progress_every": 100}))
+    client.post("/v1/replan/stream", json={**_body(), "start": [-5.0, 50.0]})
+    assert work.in_flight == 0
+
+
+def test_a_full_service_refuses_a_stream_with_503(make_client):
+    with make_client(planning_threads=1, planning_queue=0) as small:
+        work = small.app.state.runtime.work
+        with work.admitted(Deadline.never()):  # the one place is taken
+            response = small.post("/v1/replan/stream", json=_body())
+    assert response.status_code == 503 and response.json()["code"] == "overloaded"
 
 
 def test_a_last_event_id_that_is_not_a_number_is_refused(client):
