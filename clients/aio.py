@@ -7,15 +7,28 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import AsyncIterator, Iterable, Mapping
 from types import TracebackType
 from typing import Any, TypeVar
 
 import anyio
 import httpx
 
-from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
+from clients.base import (
+    DEFAULT_RETRIES,
+    DEFAULT_TIMEOUT,
+    STREAM_PATH,
+    BaseClient,
+    Call,
+    Point,
+    StreamState,
+    session_start,
+    session_url,
+    stream_body,
+)
+from clients.events import StreamEvent
 from clients.results import BatchResult, Export, MapDocument, MapSummary, Plan
+from clients.session import AsyncReplanSession
 
 __all__ = ["AsyncSkyrouteClient"]
 
@@ -98,3 +111,37 @@ class AsyncSkyrouteClient(BaseClient):
     async def ready(self) -> bool:
         """Whether the service is ready (its planner kernels warm)."""
         return await self.send(self.ready_call())
+
+    async def replan_stream(
+        self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any
+    ) -> AsyncIterator[StreamEvent]:
+        """The typed events of ``POST /v1/replan/stream`` (see ``SkyrouteClient.replan_stream``)."""
+        body = stream_body(start, goal, **options)
+        state = StreamState(self, last_event_id)
+        while True:
+            error: httpx.TransportError | None = None
+            try:
+                headers = state.request_headers()
+                async with self._http.stream(
+                    "POST", STREAM_PATH, json=body, headers=headers
+                ) as answer:
+                    if not answer.is_success:
+                        await answer.aread()
+                        self.raise_for_answer(answer)
+                    async for line in answer.aiter_lines():
+                        event = state.take(line)
+                        if event is not None:
+                            yield event
+                        if state.done:
+                            return
+            except httpx.TransportError as broken:
+                error = broken
+            await anyio.sleep(state.delay_after_break(error))
+
+    async def replan_session(self, start: Point, goal: Point, **options: Any) -> AsyncReplanSession:
+        """A live session on ``WS /v1/replan/ws`` (options as :meth:`plan`)."""
+        timeout_s = self.timeout.connect or 10.0
+        message = session_start(start, goal, **options)
+        return await AsyncReplanSession.open(
+            session_url(self.base_url), message, self.headers(), timeout_s
+        )

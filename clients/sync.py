@@ -9,14 +9,27 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from types import TracebackType
 from typing import Any, TypeVar
 
 import httpx
 
-from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
+from clients.base import (
+    DEFAULT_RETRIES,
+    DEFAULT_TIMEOUT,
+    STREAM_PATH,
+    BaseClient,
+    Call,
+    Point,
+    StreamState,
+    session_start,
+    session_url,
+    stream_body,
+)
+from clients.events import StreamEvent
 from clients.results import BatchResult, Export, MapDocument, MapSummary, Plan
+from clients.session import ReplanSession
 
 __all__ = ["SkyrouteClient"]
 
@@ -115,3 +128,39 @@ class SkyrouteClient(BaseClient):
     def ready(self) -> bool:
         """Whether the service is ready (its planner kernels warm)."""
         return self.send(self.ready_call())
+
+    def replan_stream(
+        self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any
+    ) -> Iterator[StreamEvent]:
+        """Fly the plan while obstacles move: the typed events of ``POST /v1/replan/stream``.
+
+        ``options``: those of :meth:`plan`, ``moving_obstacles`` (the true tracks) and
+        ``simulation`` (``dt_s``, ``horizon_s``, ``observe``, ``realtime``, ...). Ends after
+        the ``done`` event; an ``error`` event raises its typed problem. A broken connection
+        is resumed with ``Last-Event-ID`` (``last_event_id`` starts after that event).
+        """
+        body = stream_body(start, goal, **options)
+        state = StreamState(self, last_event_id)
+        while True:
+            error: httpx.TransportError | None = None
+            try:
+                headers = state.request_headers()
+                with self._http.stream("POST", STREAM_PATH, json=body, headers=headers) as answer:
+                    if not answer.is_success:
+                        answer.read()
+                        self.raise_for_answer(answer)
+                    for line in answer.iter_lines():
+                        event = state.take(line)
+                        if event is not None:
+                            yield event
+                        if state.done:
+                            return
+            except httpx.TransportError as broken:
+                error = broken
+            time.sleep(state.delay_after_break(error))
+
+    def replan_session(self, start: Point, goal: Point, **options: Any) -> ReplanSession:
+        """A live session on ``WS /v1/replan/ws`` (options as :meth:`plan`); ``.plan`` is set."""
+        timeout_s = self.timeout.connect or 10.0
+        message = session_start(start, goal, **options)
+        return ReplanSession(session_url(self.base_url), message, self.headers(), timeout_s)

@@ -10,7 +10,10 @@ True
 
 from __future__ import annotations
 
+import concurrent.futures
+import queue
 import time
+from collections.abc import Iterator
 from contextlib import AbstractContextManager, ExitStack
 from types import TracebackType
 from typing import Any
@@ -25,21 +28,95 @@ __all__ = ["INPROCESS_URL", "InProcessService", "PortalTransport"]
 INPROCESS_URL = "http://skyroute.inprocess"
 
 
+class _QueueStream(httpx.SyncByteStream):
+    """The body of an in-process answer, chunk by chunk as the app sends it."""
+
+    def __init__(self, chunks: queue.Queue[bytes | BaseException | None], close: Any) -> None:
+        self._chunks = chunks
+        self._close = close
+
+    def __iter__(self) -> Iterator[bytes]:
+        while (chunk := self._chunks.get()) is not None:
+            if isinstance(chunk, BaseException):
+                raise httpx.ReadError(f"the in-process app failed: {chunk!r}") from chunk
+            yield chunk
+
+    def close(self) -> None:
+        """Tell the app the client went away (it stops a stream's work)."""
+        self._close()
+
+
 class PortalTransport(httpx.BaseTransport):
-    """A sync httpx transport that hands each request to an ASGI app on a portal's event loop."""
+    """A sync httpx transport that runs each request through an ASGI app on a portal's loop.
+
+    The answer streams: its body arrives chunk by chunk (Server-Sent Events as they are made),
+    and closing it is a disconnect for the app.
+    """
 
     def __init__(self, portal: anyio.from_thread.BlockingPortal, app: Any) -> None:
         self._portal = portal
-        self._asgi = httpx.ASGITransport(app=app)
+        self._app = app
 
-    async def _roundtrip(self, request: httpx.Request) -> httpx.Response:
-        response = await self._asgi.handle_async_request(request)
-        content = await response.aread()
-        return httpx.Response(response.status_code, headers=response.headers, content=content)
+    def _scope(self, request: httpx.Request) -> dict[str, Any]:
+        return {
+            "type": "http",
+            "asgi": {"version": "3.0"},
+            "http_version": "1.1",
+            "method": request.method,
+            "scheme": request.url.scheme,
+            "path": request.url.path,
+            "raw_path": request.url.raw_path.split(b"?")[0],
+            "query_string": request.url.query,
+            "root_path": "",
+            "headers": [(k.lower(), v) for k, v in request.headers.raw],
+            "client": ("127.0.0.1", 0),
+            "server": (request.url.host, request.url.port or 80),
+        }
 
     def handle_request(self, request: httpx.Request) -> httpx.Response:
-        """Send ``request`` to the app and wait for its whole answer."""
-        return self._portal.call(self._roundtrip, request)
+        """Start the app on ``request``; return as soon as it starts its answer."""
+        body = request.read()
+        chunks: queue.Queue[bytes | BaseException | None] = queue.Queue()
+        started: concurrent.futures.Future[tuple[int, list[tuple[bytes, bytes]]]] = (
+            concurrent.futures.Future()
+        )
+        events: dict[str, Any] = {}  # "sent": the body was received; "gone": the disconnect
+
+        async def receive() -> dict[str, Any]:
+            if not events.get("sent"):
+                events["sent"] = True
+                return {"type": "http.request", "body": body, "more_body": False}
+            await events["gone"].wait()
+            return {"type": "http.disconnect"}
+
+        async def send(message: dict[str, Any]) -> None:
+            if message["type"] == "http.response.start":
+                started.set_result((message["status"], list(message.get("headers", []))))
+            elif message["type"] == "http.response.body":
+                if message.get("body"):
+                    chunks.put(message["body"])
+                if not message.get("more_body", False):
+                    chunks.put(None)
+
+        async def run() -> None:
+            events["gone"] = anyio.Event()
+            try:
+                await self._app(self._scope(request), receive, send)
+            except BaseException as error:  # noqa: BLE001 (handed to the reader, not swallowed)
+                if not started.done():
+                    started.set_exception(error)
+                chunks.put(error)
+                raise
+            finally:
+                chunks.put(None)
+
+        def close() -> None:
+            if "gone" in events:
+                self._portal.call(events["gone"].set)
+
+        self._portal.start_task_soon(run)
+        status, headers = started.result()
+        return httpx.Response(status, headers=headers, stream=_QueueStream(chunks, close))
 
 
 class InProcessService(AbstractContextManager["InProcessService"]):

@@ -16,7 +16,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from clients.cli import batch, demo, plan
+from clients.cli import batch, demo, plan, replay
 from clients.cli.inputs import (
     EXIT_INPUT,
     EXIT_PROBLEM,
@@ -55,6 +55,7 @@ def parser() -> argparse.ArgumentParser:
     serve.set_defaults(command=_serve)
     plan.add_parser(commands)
     batch.add_parser(commands)
+    replay.add_parser(commands)
     show = commands.add_parser(
         "demo", help="plan the built-in demo district with each algorithm", add_help=False
     )

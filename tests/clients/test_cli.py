@@ -192,3 +192,20 @@ def test_the_installed_command_runs_as_a_program(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "p.svg").read_text().startswith("<svg")
+
+
+def test_replay_prints_each_event_and_the_outcome(capsys):
+    code, out, err = _run(capsys, "replay", str(ROOT / "docs" / "crossing.json"), "--progress")
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[0].split()[2] == "plan" and lines[-1].startswith("  done    reached: flew ")
+    replans = [line for line in lines if line.split()[2:3] == ["replan"]]
+    assert replans and "courier: predicted" in replans[0] and "-> apf_detour" in replans[0]
+    assert "s flown" in err  # the progress bar
+
+
+def test_replay_of_a_bad_scenario_is_one_line(capsys, tmp_path):
+    scenario = tmp_path / "bad.json"
+    scenario.write_text('{"map_id": "demo", "start": [8, 8]}')
+    code, _, err = _run(capsys, "replay", str(scenario))
+    assert code == 3 and err.strip() == f"skyroute: {scenario}: 'goal' must be [x, y]"

@@ -39,7 +39,7 @@ def _texts(svg: str) -> list[str]:
 
 def test_the_command_line_section_runs_as_written(tmp_path):
     shutil.copytree(ROOT / "docs", tmp_path / "docs")
-    commands = _blocks(_section("Plan from the command line"), "bash")
+    commands = [c for c in _blocks(_section("Plan from the command line"), "bash") if " plan " in c]
     assert len(commands) == 2
     runs = [_skyroute(command.strip(), tmp_path) for command in commands]
     for done in runs:
@@ -74,3 +74,18 @@ def test_the_python_section_runs_against_a_server(server, tmp_path):
     assert float(clearance) > 1.1
     assert problem.startswith("start_in_obstacle start ")
     assert (tmp_path / "tower.plan").read_text().startswith('{"fileType": "Plan"')
+
+
+def test_the_replay_command_runs_as_written(tmp_path):
+    shutil.copytree(ROOT / "docs", tmp_path / "docs")
+    (command,) = [
+        c for c in _blocks(_section("Plan from the command line"), "bash") if "replay" in c
+    ]
+    done = _skyroute(command.strip(), tmp_path)
+    assert done.returncode == 0, done.stderr
+    shown = _blocks(_section("Plan from the command line"), "text")[1].splitlines()
+    printed = done.stdout.splitlines()
+    assert [line.split()[2] if line.split()[0] != "done" else "done" for line in printed] == [
+        line.split()[2] if line.split()[0] != "done" else "done" for line in shown
+    ]
+    assert printed[-1].startswith("  done    reached")

@@ -81,6 +81,20 @@ def test_plan_on_the_demo_map_by_clicking(page, tmp_path):
     page.screenshot(path=str(shot))
     assert shot.stat().st_size > 10_000
     print(f"screenshot: {shot}")
+    page.click("#replay")  # a replanning run from the stream, played back
+    page.wait_for_selector("#events li.done")
+    assert page.locator("#events li.plan").count() == 1
+    replans = page.locator("#events li.replan")
+    assert replans.count() >= 1 and " for courier " in replans.first.inner_text()
+    assert page.locator("path.sky-replan").count() == replans.count()
+    assert "done: reached" in page.locator("#events li.done").inner_text()
+    page.wait_for_function(
+        "document.getElementById('status').textContent.startsWith('Replanning run')"
+    )
+    assert page.locator("path.sky-mover").count() == 2 and page.locator("path.sky-uav").count() == 1
+    shot = tmp_path / "viewer-replay.png"
+    page.screenshot(path=str(shot))
+    print(f"screenshot: {shot}")
 
 
 def test_upload_a_geojson_map_and_plan_in_lon_lat(page, tmp_path):
