@@ -46,9 +46,10 @@ def test_each_export_format(sky_client, tower_map):
         sky_client.export("kml", (5, 5), (95, 95), **options)
 
 
-def test_export_of_an_unreferenced_map_is_a_typed_problem(sky_client):
+def test_export_of_an_unreferenced_map_is_a_typed_problem(sky_client, tower_map):
+    local = {key: value for key, value in tower_map.items() if key != "origin"}
     with pytest.raises(e.FormatNeedsGeoreferenceError) as caught:
-        sky_client.export("wpl", (8, 8), (392, 388), map_id="demo")
+        sky_client.export("wpl", (5, 5), (95, 95), map=local)
     assert isinstance(caught.value, e.UnplannableError) and caught.value.status == 422
 
 
