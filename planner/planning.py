@@ -26,7 +26,7 @@ from planner.metrics import measure
 from planner.problem import PlanningProblem
 from planner.replanning import SimulationConfig, simulate
 from planner.route import RawPlan
-from planner.timed import plan_timed
+from planner.timed import plan_reactive, plan_timed
 from planner.tracks import Track
 from planner.types import Bounds, PlanResult
 from planner.world import ObstacleLike
@@ -138,7 +138,11 @@ def plan(
         uav, config, deadline, tuple(moving_obstacles),
     )  # fmt: skip
     if problem.moving_obstacles:
-        timed = plan_timed(problem.with_config(replace(config, algorithm=chosen)))
+        chosen_problem = problem.with_config(replace(config, algorithm=chosen))
+        if chosen is Algorithm.APF:
+            timed = plan_reactive(chosen_problem)
+        else:
+            timed = plan_timed(chosen_problem)
         planning_ms = (time.perf_counter() - started) * 1e3
         return replace(timed, metrics=replace(timed.metrics, planning_ms=planning_ms))
     raw: RawPlan = _PLANNERS[chosen](problem)
@@ -195,10 +199,9 @@ def warm_up() -> float:
     crossing = (Track.constant_velocity("warm-up", 0.5, 0.0, (6.0, 0.0), (0.0, 2.0)),)
     for algorithm in Algorithm:
         plan(city, (1.5, 1.5), (10.5, 10.5), algorithm=algorithm, deadline=Deadline.never())
-        if algorithm is not Algorithm.APF:
-            plan(
-                city, (1.5, 1.5), (10.5, 10.5), algorithm=algorithm, deadline=Deadline.never(),
-                moving_obstacles=crossing,
-            )  # fmt: skip
+        plan(
+            city, (1.5, 1.5), (10.5, 10.5), algorithm=algorithm, deadline=Deadline.never(),
+            moving_obstacles=crossing,
+        )  # fmt: skip
     _warm_up_replanning(city, crossing[0])
     return (time.perf_counter() - started) * 1e3

@@ -16,6 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from planner.apf_moving import apf_among_movers
 from planner.config import Algorithm
 from planner.errors import NoSafePlanError
 from planner.metrics import measure
@@ -29,7 +30,7 @@ from planner.timed_smoothing import drop_straight, timed_shortcut
 from planner.tracks import Track
 from planner.types import PlanResult, PlanStatus, Separation
 
-__all__ = ["plan_timed", "timed_result", "timed_route", "wait_seconds"]
+__all__ = ["plan_reactive", "plan_timed", "timed_result", "timed_route", "wait_seconds"]
 
 _TOLERANCE_M = 1e-6
 
@@ -144,8 +145,9 @@ def timed_result(
     times: np.ndarray,
     expanded_nodes: int,
     planning_ms: float,
+    status: PlanStatus = PlanStatus.REACHED,
 ) -> PlanResult:
-    """A timed path as a reached plan with its exact metrics (separations on its own clock)."""
+    """A timed path as a plan with its exact metrics (separations on its own clock)."""
     problem.deadline.check("measuring")
     tracks = problem.moving_obstacles
     metrics = measure(
@@ -160,4 +162,23 @@ def timed_result(
         wait_s=wait_seconds(points, times),
         arrival_s=float(times[-1]),
     )
-    return PlanResult(points, times, metrics, PlanStatus.REACHED, problem.config.algorithm.value)
+    return PlanResult(points, times, metrics, status, problem.config.algorithm.value)
+
+
+def plan_reactive(problem: PlanningProblem) -> PlanResult:
+    """``apf`` among movers: the velocity-aware APF descent, reactive, with no guarantee.
+
+    It may stop short (a local minimum) and its separations are measured, not promised.
+    """
+    started = time.perf_counter()
+    config, uav = problem.config, problem.uav
+    required = uav.required_clearance_m
+    straight = float(np.hypot(*np.subtract(problem.goal, problem.start)))
+    run = apf_among_movers(
+        problem.map, problem.start, 0.0, problem.goal,
+        MoverPack.of(problem.moving_obstacles, required), apf=config.apf,
+        time_aware=config.time_aware, required_m=required, speed_mps=uav.speed_mps,
+        max_steps=min(config.apf.max_iterations, int(3 * straight / config.apf.step_m) + 200),
+    )  # fmt: skip
+    planning_ms = (time.perf_counter() - started) * 1e3
+    return timed_result(problem, run.points, run.times_s, len(run.points), planning_ms, run.status)

@@ -215,3 +215,14 @@ def test_start_at_a_cell_centre_next_to_a_mover():
     mover = Track.constant_velocity("m", 0.5, 0.0, (5.5, 0.5), (0.0, 0.5))
     result = plan(city, (2.5, 5.5), (27.5, 5.5), moving_obstacles=[mover])
     _assert_valid(result, city, [mover])
+
+
+def test_apf_among_movers_is_reactive_and_measured():
+    city = build_map([], bounds=(0, 0, 40, 20), resolution=0.5)
+    oncoming = Track.constant_velocity("o", 0.5, 0.0, (35.0, 10.0), (-3.0, 0.0))
+    result = plan(city, (5.0, 10.0), (35.0, 10.0), algorithm="apf", moving_obstacles=[oncoming])
+    assert result.algorithm == "apf"
+    assert result.status.value == "reached"
+    distance, when = closest_approach(result.times_s, result.waypoints, oncoming)
+    assert result.metrics.separations[0].distance_m == pytest.approx(distance)
+    assert distance > 0.5 + 0.5  # it steered round the oncoming mover (no guarantee beyond)
