@@ -123,5 +123,6 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
             yield
             group.cancel_scope.cancel()
     finally:
+        # The state store lives as long as the app, not one lifespan: ASGI callers that run a
+        # lifespan per request (schemathesis, test clients) must find it open the next time.
         restore()
-        runtime.store.close()

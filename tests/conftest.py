@@ -8,6 +8,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,6 +21,12 @@ from bench.datasets import data_root
 from bench.redis_server import redis_available, start_redis
 from clients import SkyrouteClient
 from clients.cli.inprocess import InProcessService
+
+# Every app this test run builds, and every uvicorn it starts (they inherit the environment),
+# keeps its embedded state in this run's own folder: never in the machine-wide default, where
+# other runs and servers would share (and race for) one SQLite file.
+_STATE_DIR = tempfile.TemporaryDirectory(prefix="skyroute-test-state-")
+os.environ["SKYROUTE_STATE_DIR"] = _STATE_DIR.name
 
 
 @pytest.fixture(scope="session")

@@ -34,12 +34,14 @@ CHECKS = [
 
 @pytest.fixture(scope="module", autouse=True)
 def ready():
-    # /readyz is 503 until the kernels are warm, as documented; fuzz the warm service.
+    # /readyz is 503 until the kernels are warm, as documented; fuzz the warm service. The app's
+    # lifespan (its state store among the rest) stays up while the cases run.
     with asgi.get_client(APP) as client:
         deadline = time.monotonic() + 120
         while client.get("/readyz").status_code != 200:
             assert time.monotonic() < deadline
             time.sleep(0.02)
+        yield
 
 
 @schema.parametrize()
