@@ -15,7 +15,7 @@ def smoothed(problem: PlanningProblem, raw: RawPlan) -> RawPlan:
     """The plan with its clearance-keeping shortcuts taken (see :mod:`planner.smoothing`)."""
     config = problem.config
     points = shortcut(
-        problem.map, without_collinear(raw.points), problem.required_clearance_m,
+        problem.city, without_collinear(raw.points), problem.required_clearance_m,
         config.apf.danger_distance_m, keep=config.shortcut_keeps, deadline=problem.deadline,
     ).points  # fmt: skip
     return RawPlan(without_collinear(points), raw.status, raw.expanded_nodes,
@@ -36,7 +36,7 @@ def plan_astar_smooth(problem: PlanningProblem) -> RawPlan:
 def plan_apf(problem: PlanningProblem) -> RawPlan:
     """Pure potential-field descent from start to goal; it may stop in a local minimum."""
     run = apf_descend(
-        problem.map, problem.start, problem.goal, problem.config.apf,
+        problem.city, problem.start, problem.goal, problem.config.apf,
         problem.required_clearance_m, deadline=problem.deadline,
     )  # fmt: skip
     return RawPlan(run.points, run.status, run.iterations)

@@ -42,7 +42,7 @@ def danger_runs(clearance: np.ndarray, danger_m: float) -> list[tuple[int, int]]
 
 def _detour(problem: PlanningProblem, original: np.ndarray, clearance: float) -> np.ndarray | None:
     """An APF detour for one danger run, or None when it is not worth keeping."""
-    config, city = problem.config, problem.map
+    config, city = problem.config, problem.city
     required = problem.required_clearance_m
     length = path_length(original)
     budget = int(config.detour_max_stretch * length / config.apf.step_m) + 10
@@ -62,7 +62,7 @@ def _detour(problem: PlanningProblem, original: np.ndarray, clearance: float) ->
 
 def local_detours(problem: PlanningProblem, points: np.ndarray) -> DetourOutcome:
     """Replace danger-zone stretches by APF detours that are valid, clearer and not much longer."""
-    clearance = segment_clearances(problem.map, points)
+    clearance = segment_clearances(problem.city, points)
     pieces: list[np.ndarray] = []
     done = tried = kept = 0
     for entry, exit_ in danger_runs(clearance, problem.config.apf.danger_distance_m):

@@ -73,7 +73,7 @@ class FleetConfig:
 class FleetProblem:
     """The map, the missions, the motions already in the airspace (intents) and the tuning."""
 
-    map: PlanningMap
+    city: PlanningMap
     missions: tuple[Mission, ...]
     airspace: tuple[Motion, ...] = ()
     config: PlannerConfig = PlannerConfig()
@@ -183,7 +183,7 @@ def _plan(
     problem: FleetProblem, mission: Mission, moving_obstacles: Sequence[Track] = ()
 ) -> PlanResult:
     return plan(
-        problem.map,
+        problem.city,
         mission.start,
         mission.goal,
         algorithm=problem.fleet.algorithm,

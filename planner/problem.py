@@ -18,12 +18,13 @@ Point = tuple[float, float]
 class PlanningProblem:
     """What one plan needs, passed down every stage instead of long argument lists.
 
+    ``city`` is the built map (a :class:`planner.PlanningMap` is called ``city`` everywhere);
     ``start`` and ``goal`` are checked world points (metres); ``deadline`` bounds the whole call.
     ``moving_obstacles`` are the tracks a time-aware plan keeps its separation from (the plan
     departs at t = 0 on their clock).
     """
 
-    map: PlanningMap
+    city: PlanningMap
     start: Point
     goal: Point
     uav: UAVConfig = UAVConfig()

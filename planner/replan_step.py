@@ -109,13 +109,13 @@ def _detour(
     if straight < config.apf.step_m:
         return None
     run = apf_among_movers(
-        problem.map, tuple(position), now_s, tuple(target), pack,
+        problem.city, tuple(position), now_s, tuple(target), pack,
         apf=config.apf, time_aware=config.time_aware, required_m=required,
         speed_mps=uav.speed_mps, max_steps=int(3 * straight / config.apf.step_m) + 40,
     )  # fmt: skip
     if run.status is not PlanStatus.REACHED:
         return None
-    if segment_clearances(problem.map, run.points).min() < required:
+    if segment_clearances(problem.city, run.points).min() < required:
         return None
     new_t, new_p = _rejoined(times, points, run.times_s, run.points, rejoin_t, uav.can_hover)
     window_t, window_p = motion_between(new_t, new_p, now_s, now_s + horizon_s)
@@ -123,7 +123,7 @@ def _detour(
     if margin < 0:
         return None
     new_p, new_t = timed_shortcut(
-        problem.map, new_p, new_t, floor_m=required, cap_m=config.apf.danger_distance_m,
+        problem.city, new_p, new_t, floor_m=required, cap_m=config.apf.danger_distance_m,
         keep=config.shortcut_keeps, movers=pack, speed_mps=uav.speed_mps,
         can_hover=uav.can_hover, deadline=problem.deadline,
     )  # fmt: skip
@@ -173,7 +173,7 @@ def _local_replan(
     rejoin_t = min(conflict.time_s + _LOCAL_AHEAD_S, float(times[-1]))
     _, span_p = motion_between(times, points, now_s, rejoin_t)
     target = span_p[-1]
-    grid = problem.map.grid
+    grid = problem.city.grid
     low = np.minimum(span_p.min(axis=0), position) - _LOCAL_MARGIN_M
     high = np.maximum(span_p.max(axis=0), position) + _LOCAL_MARGIN_M
     first, last = grid.cell_of(*low), grid.cell_of(*high)

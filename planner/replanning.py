@@ -194,7 +194,7 @@ def _done(
     losses = sum(s.distance_m < required + by_id[s.obstacle_id].radius_m - 1e-6 for s in found)
     metrics = FlightMetrics(
         length_m=path_length(points),
-        min_clearance_m=problem.map.world.polyline_clearance(points),
+        min_clearance_m=problem.city.world.polyline_clearance(points),
         min_separation_m=min((s.distance_m for s in found), default=math.inf),
         separations=found,
         replans=replans,

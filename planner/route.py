@@ -47,7 +47,7 @@ def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.nd
     ``potential_weight`` of 0 is plain A* on the octile length; above 0 each step is weighted by
     ``1 + weight * potential`` of its two cells.
     """
-    city, config = problem.map, problem.config
+    city, config = problem.city, problem.config
     required = problem.required_clearance_m
     cost = None
     if potential_weight > 0:

@@ -60,7 +60,7 @@ def timed_route(
 
     Raises :class:`NoSafePlanError` where no plan keeps the separation.
     """
-    city, uav, config = problem.map, problem.uav, problem.config
+    city, uav, config = problem.city, problem.uav, problem.config
     tracks = problem.moving_obstacles
     required = uav.required_clearance_m
     potential = _uses_potential(config.algorithm) and config.potential_weight > 0
@@ -151,7 +151,7 @@ def timed_result(
     problem.deadline.check("measuring")
     tracks = problem.moving_obstacles
     metrics = measure(
-        problem.map.world, points, speed_mps=problem.uav.speed_mps, planning_ms=planning_ms,
+        problem.city.world, points, speed_mps=problem.uav.speed_mps, planning_ms=planning_ms,
         expanded_nodes=expanded_nodes,
     )  # fmt: skip
     found = separations(times, points, tracks)
@@ -175,7 +175,7 @@ def plan_reactive(problem: PlanningProblem) -> PlanResult:
     required = uav.required_clearance_m
     straight = float(np.hypot(*np.subtract(problem.goal, problem.start)))
     run = apf_among_movers(
-        problem.map, problem.start, 0.0, problem.goal,
+        problem.city, problem.start, 0.0, problem.goal,
         MoverPack.of(problem.moving_obstacles, required), apf=config.apf,
         time_aware=config.time_aware, required_m=required, speed_mps=uav.speed_mps,
         max_steps=min(config.apf.max_iterations, int(3 * straight / config.apf.step_m) + 200),

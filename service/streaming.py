@@ -63,7 +63,7 @@ def problem_of(
     required = vehicle.required_clearance_m
     config = convert.planner_config(settings, runtime.settings.planning_deadline_s)
     return PlanningProblem(
-        map=entry.city,
+        city=entry.city,
         start=check_endpoint(entry.city, start, "start", required),
         goal=check_endpoint(entry.city, goal, "goal", required),
         uav=vehicle,
