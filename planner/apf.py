@@ -27,7 +27,7 @@ from planner.maps import PlanningMap
 from planner.sampling import gradient, guaranteed_clearance
 from planner.types import PlanStatus
 
-__all__ = ["APFRun", "apf_descend"]
+__all__ = ["APFRun", "apf_descend", "static_force"]
 
 _STATUSES = (
     PlanStatus.REACHED,
@@ -47,6 +47,24 @@ class APFRun:
     iterations: int
 
 
+@numba.njit(nogil=True, cache=True, inline="always")
+def static_force(field, min_x, min_y, res, px, py, tx, ty, gains):
+    """The attraction and the goal-aware static repulsion at ``p`` towards target ``T``."""
+    k_att, k_rep, rho, n = gains[0], gains[1], gains[2], gains[3]
+    dx, dy = tx - px, ty - py
+    dist = math.hypot(dx, dy)
+    fx, fy = k_att * dx, k_att * dy
+    d = max(guaranteed_clearance(field, min_x, min_y, res, px, py), 1e-6)
+    if d < rho and dist > 0:
+        gx, gy = gradient(field, min_x, min_y, res, px, py)
+        a = 1.0 / d - 1.0 / rho
+        push = k_rep * a / (d * d) * dist**n
+        pull = 0.5 * n * k_rep * a * a * dist ** (n - 1) / dist
+        fx += push * gx + pull * dx
+        fy += push * gy + pull * dy
+    return fx, fy
+
+
 _RUNNING = -1
 _CHUNK = 4_000  # descent steps between two deadline checks
 
@@ -58,7 +76,7 @@ def _descend(field, min_x, min_y, res, target, gains, required, max_iter, window
     ``best[0]`` is the smallest distance to the target so far. Returns the status code, or
     ``_RUNNING`` when the chunk ended first.
     """
-    k_att, k_rep, rho, n, step = gains[0], gains[1], gains[2], gains[3], gains[4]
+    step = gains[4]
     count, best_at, first = state[0], state[1], state[2]
     px, py = out[count - 1, 0], out[count - 1, 1]
     tx, ty = target[0], target[1]
@@ -70,15 +88,7 @@ def _descend(field, min_x, min_y, res, target, gains, required, max_iter, window
             out[count, 0], out[count, 1] = tx, ty
             state[0] = count + 1
             return 0
-        fx, fy = k_att * dx, k_att * dy
-        d = max(guaranteed_clearance(field, min_x, min_y, res, px, py), 1e-6)
-        if d < rho:
-            gx, gy = gradient(field, min_x, min_y, res, px, py)
-            a = 1.0 / d - 1.0 / rho
-            push = k_rep * a / (d * d) * dist**n
-            pull = 0.5 * n * k_rep * a * a * dist ** (n - 1) / dist
-            fx += push * gx + pull * dx
-            fy += push * gy + pull * dy
+        fx, fy = static_force(field, min_x, min_y, res, px, py, tx, ty, gains)
         norm = math.hypot(fx, fy)
         if norm < 1e-12:
             return 1

@@ -22,10 +22,11 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from planner.apf import static_force
 from planner.config import APFConfig, TimeAwareConfig
 from planner.maps import PlanningMap
 from planner.movers import MoverPack, mover_at
-from planner.sampling import gradient, guaranteed_clearance
+from planner.sampling import guaranteed_clearance
 from planner.types import PlanStatus
 
 __all__ = ["MovingAPFRun", "apf_among_movers"]
@@ -79,7 +80,7 @@ def _dynamic_force(movers, k, px, py, ux, uy, t, dist_n, eta, rho, a_max, floor)
 def _descend(field, geometry, movers, start, t0, target, gains, required, speed, limit, out):
     """Fill ``out`` with the visited points; returns (count, status code)."""
     min_x, min_y, res = geometry
-    k_att, k_rep, rho, n, step = gains[0], gains[1], gains[2], gains[3], gains[4]
+    n, step = gains[3], gains[4]
     eta, rho_m, a_max, floor = gains[5], gains[6], gains[7], gains[8]
     px, py, tx, ty = start[0], start[1], target[0], target[1]
     out[0, 0], out[0, 1] = px, py
@@ -93,15 +94,7 @@ def _descend(field, geometry, movers, start, t0, target, gains, required, speed,
         if dist <= step:
             out[count, 0], out[count, 1] = tx, ty
             return count + 1, 0
-        fx, fy = k_att * dx, k_att * dy
-        d = max(guaranteed_clearance(field, min_x, min_y, res, px, py), 1e-6)
-        if d < rho:
-            gx, gy = gradient(field, min_x, min_y, res, px, py)
-            a = 1.0 / d - 1.0 / rho
-            push = k_rep * a / (d * d) * dist**n
-            pull = 0.5 * n * k_rep * a * a * dist ** (n - 1) / dist
-            fx += push * gx + pull * dx
-            fy += push * gy + pull * dy
+        fx, fy = static_force(field, min_x, min_y, res, px, py, tx, ty, gains)
         t = t0 + it * step / speed
         for k in range(movers[2].shape[0] - 1):
             mfx, mfy = _dynamic_force(
