@@ -35,15 +35,14 @@ def _missions(entry: MapEntry, body: FleetRequest) -> tuple[Mission, ...]:
     )
 
 
-def run_fleet(runtime: Runtime, body: FleetRequest) -> FleetResponse:
-    """Plan the fleet within the fleet deadline; each mission's failure is its own answer."""
+def run_fleet(runtime: Runtime, body: FleetRequest, deadline: Deadline) -> FleetResponse:
+    """Plan the fleet within its deadline; each mission's failure is its own answer."""
     settings = runtime.settings
     if len(body.missions) > settings.max_batch_size:
         raise BatchTooLargeError(
             "missions in the fleet", len(body.missions), settings.max_batch_size, field="missions"
         )
     started = time.perf_counter()
-    deadline = Deadline.after(settings.fleet_deadline_s)
     entry = resolve_map(runtime, body.map, body.map_id)
     epoch = body.departure_at if body.departure_at is not None else time.time()
     intents = tuple(airspace.active_motions(runtime, entry, epoch)) if body.avoid_intents else ()

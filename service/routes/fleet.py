@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 
+from planner import Deadline
 from service import fleet
 from service.problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas.fleet import FleetRequest, FleetResponse
+from service.work import arrival_of
 
 __all__ = ["router"]
 
@@ -20,7 +22,7 @@ router = APIRouter(prefix="/v1", tags=["fleet"], dependencies=[ApiKey])
     summary="Plan a fleet: every mission clear of the others and of the airspace's intents",
     responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
 )
-async def plan_fleet(body: FleetRequest, runtime: RuntimeDep) -> FleetResponse:
+async def plan_fleet(body: FleetRequest, runtime: RuntimeDep, request: Request) -> FleetResponse:
     """Prioritized planning: highest priority first, each around the plans before it.
 
     A mission whose solo plan is clear keeps it; else it is planned time-aware around the
@@ -29,5 +31,10 @@ async def plan_fleet(body: FleetRequest, runtime: RuntimeDep) -> FleetResponse:
     active intent, come closer than the sum of their radii plus the larger safety distance
     while both are in the airspace (departure until arrival plus the intent margin). A
     mission that cannot be planned or deconflicted gets its problem; the others still plan.
+    The fleet deadline counts from the request's arrival; it takes one place in the planning
+    queue (503 ``overloaded`` beyond it), and a client that goes away cancels it.
     """
-    return await runtime.run(fleet.run_fleet, runtime, body)
+    work = runtime.work
+    deadline = Deadline.after(runtime.settings.fleet_deadline_s, started_at=arrival_of(request))
+    with work.admitted(deadline):
+        return await work.run(request, deadline, fleet.run_fleet, runtime, body, deadline)
