@@ -16,7 +16,9 @@ def smoothed(problem: PlanningProblem, raw: RawPlan) -> RawPlan:
     config = problem.config
     points = shortcut(
         problem.city, without_collinear(raw.points), problem.required_clearance_m,
-        config.apf.danger_distance_m, keep=config.shortcut_keeps, deadline=problem.deadline,
+        config.apf.danger_distance_m, keep=config.shortcut_keeps,
+        slack_m=config.shortcut_slack_cells * problem.city.grid.resolution_m,
+        deadline=problem.deadline,
     ).points  # fmt: skip
     return RawPlan(without_collinear(points), raw.status, raw.expanded_nodes,
                    raw.detours_tried, raw.detours_kept)  # fmt: skip

@@ -108,9 +108,11 @@ class PlannerConfig:
     An APF detour is kept when it is at most ``detour_max_stretch`` times as long as the
     stretch it replaces and raises its clearance by ``detour_min_gain_m``. A shortcut keeps
     the clearance of the stretch it replaces (``shortcut_keeps``), capped at the danger
-    distance, and never less than the required clearance. With ``max_length_ratio`` the path
-    is at most that many times as long as ``astar_smooth``'s (one more search gives that
-    length); where it would be longer, detours are dropped and the potential weakened.
+    distance, less ``shortcut_slack_cells`` of a cell (it straightens the grid's half-cell
+    wiggles: 50 waypoints become 11 on the demo plan), and never less than the required
+    clearance. With ``max_length_ratio`` the path is at most that many times as long as
+    ``astar_smooth``'s (one more search gives that length); where it would be longer, detours
+    are dropped and the potential weakened.
     ``deadline_s`` bounds the whole plan when the caller gives no deadline of its own.
     """
 
@@ -122,6 +124,7 @@ class PlannerConfig:
     detour_max_stretch: float = 1.25
     detour_min_gain_m: float = 0.05
     shortcut_keeps: ShortcutKeep = ShortcutKeep.STRETCH
+    shortcut_slack_cells: float = 0.5
     max_length_ratio: float | None = None
     deadline_s: float = 10.0
     time_aware: TimeAwareConfig = TimeAwareConfig()

@@ -96,12 +96,15 @@ def shortcut(
     cap_m: float = np.inf,
     *,
     keep: str = "stretch",
+    slack_m: float = 0.0,
     deadline: Deadline | None = None,
 ) -> SmoothingResult:
     """Replace runs of points by straight segments that keep their stretch's clearance.
 
     Clearance is the field's guaranteed lower bound, so the real clearance is never smaller.
-    ``floor_m`` is never given up; ``cap_m`` caps what a stretch must keep (the danger distance).
+    ``floor_m`` is never given up; ``cap_m`` caps what a stretch must keep (the danger distance);
+    a shortcut may come ``slack_m`` below the stretch's clearance (never below the floor), which
+    straightens the half-cell wiggles of a grid path that follows a ridge of the potential.
 
     >>> from planner.maps import build_map
     >>> city = build_map([], bounds=(0, 0, 10, 10))
@@ -116,7 +119,7 @@ def shortcut(
     own = segment_clearances(city, points)
     if keep == "bottleneck":
         own = np.full_like(own, own.min())
-    needed = np.maximum(np.minimum(own, cap_m), floor_m)
+    needed = np.maximum(np.minimum(own, cap_m) - slack_m, floor_m)
     grid = city.grid
     kept = np.zeros(len(points), dtype=np.int64)
     state = np.array([0, 1], dtype=np.int64)

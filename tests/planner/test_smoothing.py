@@ -41,11 +41,11 @@ def _town_path():
 def test_a_shortcut_keeps_the_clearance_of_the_stretch_it_replaces():
     city, path = _town_path()
     own = segment_clearances(city, path)
-    result = shortcut(city, path, 1.1, 6.0, keep="stretch").points
+    result = shortcut(city, path, 1.1, 6.0, keep="stretch", slack_m=0.5).points
     kept = [int(np.flatnonzero((path == point).all(axis=1))[0]) for point in result]
     assert len(kept) < len(path)
     for a, b in zip(kept[:-1], kept[1:], strict=True):
-        needed = max(1.1, min(own[a:b].min(), 6.0))
+        needed = max(1.1, min(own[a:b].min(), 6.0) - 0.5)
         assert segment_clearances(city, path[[a, b]])[0] >= needed - 1e-9
 
 
