@@ -35,6 +35,8 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from service.format_inputs import check_count, check_finite, float_array, lonlat, positive, vector
+
 __all__ = ["geojson_feature", "hold_times", "qgc_plan", "qgc_wpl"]
 
 MAV_CMD_NAV_WAYPOINT = 16
@@ -110,15 +112,15 @@ def geojson_feature(
     ...
     ValueError: coords must hold at least 2 points, got 1
     """
-    points = _array(coords, "coords")
+    points = float_array(coords, "coords")
     if points.ndim != 2 or points.shape[1] != 2:
         raise ValueError(f"coords must have shape (N, 2), got {points.shape}")
-    _check_count(len(points), "coords")
-    _check_finite(points, "coords")
-    times = _vector(times_s, "times_s")
+    check_count(len(points), "coords")
+    check_finite(points, "coords")
+    times = vector(times_s, "times_s")
     if len(times) != len(points):
         raise ValueError(f"times_s must have one time per point: {len(times)} for {len(points)}")
-    _check_finite(times, "times_s")
+    check_finite(times, "times_s")
     if times[0] < 0 or np.any(np.diff(times) < 0):
         raise ValueError("times_s must be non-negative and non-decreasing")
     if "times" in properties:
@@ -195,7 +197,7 @@ def qgc_plan(
     ...
     ValueError: lat must lie within [-90, 90] degrees
     """
-    lons, lats = _lonlat(lon, lat)
+    lons, lats = lonlat(lon, lat)
     items = _mission_items(lons, lats, altitude_m, speed_mps, times_s)
     return {
         "fileType": "Plan",
@@ -266,7 +268,7 @@ def qgc_wpl(
     ...
     ValueError: lon and lat must have the same length, got 3 and 2
     """
-    lons, lats = _lonlat(lon, lat)
+    lons, lats = lonlat(lon, lat)
     home = _MissionItem(
         MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, (0.0, 0.0, 0.0, 0.0, lats[0], lons[0], 0.0)
     )
@@ -294,11 +296,11 @@ def hold_times(
     >>> lon.tolist(), lat.tolist(), hold.tolist()
     ([1.0, 2.0, 3.0], [5.0, 6.0, 7.0], [0.0, 4.5, 0.0])
     """
-    lons, lats = _vector(lon, "lon"), _vector(lat, "lat")
-    times = _vector(times_s, "times_s")
+    lons, lats = vector(lon, "lon"), vector(lat, "lat")
+    times = vector(times_s, "times_s")
     if len(times) != len(lons) or len(lats) != len(lons):
         raise ValueError(f"times_s must have one time per point: {len(times)} for {len(lons)}")
-    _check_finite(times, "times_s")
+    check_finite(times, "times_s")
     if np.any(np.diff(times) < 0):
         raise ValueError("times_s must be non-decreasing")
     steps = np.hypot(np.diff(lons), np.diff(lats))
@@ -318,8 +320,8 @@ def _mission_items(
     times_s: npt.ArrayLike | None,
 ) -> list[_MissionItem]:
     """Takeoff at the first point, a speed change, waypoints (or loiters) between, land."""
-    altitude = _positive(altitude_m, "altitude_m")
-    speed = _positive(speed_mps, "speed_mps")
+    altitude = positive(altitude_m, "altitude_m")
+    speed = positive(speed_mps, "speed_mps")
     hold = np.zeros(len(lons))
     if times_s is not None:
         lons, lats, hold = hold_times(lons, lats, times_s)
@@ -367,54 +369,3 @@ def _plan_item(item: _MissionItem, jump_id: int) -> dict[str, Any]:
         entry["AltitudeMode"] = _QGC_ALTITUDE_MODE_RELATIVE
         entry["AMSLAltAboveTerrain"] = None
     return entry
-
-
-def _lonlat(lon: npt.ArrayLike, lat: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    """Validated WGS84 longitude and latitude vectors of one path."""
-    lons, lats = _vector(lon, "lon"), _vector(lat, "lat")
-    if len(lons) != len(lats):
-        raise ValueError(f"lon and lat must have the same length, got {len(lons)} and {len(lats)}")
-    _check_count(len(lons), "lon and lat")
-    _check_finite(lons, "lon")
-    _check_finite(lats, "lat")
-    if np.any(np.abs(lats) > 90.0):
-        raise ValueError("lat must lie within [-90, 90] degrees")
-    if np.any(np.abs(lons) > 180.0):
-        raise ValueError("lon must lie within [-180, 180] degrees")
-    return lons, lats
-
-
-def _array(values: npt.ArrayLike, name: str) -> np.ndarray:
-    """``values`` as a float64 array, or a ValueError naming the argument."""
-    try:
-        return np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{name} must be an array of numbers") from error
-
-
-def _vector(values: npt.ArrayLike, name: str) -> np.ndarray:
-    """``values`` as a one-dimensional float64 array."""
-    array = _array(values, name)
-    if array.ndim != 1:
-        raise ValueError(f"{name} must be one-dimensional, got shape {array.shape}")
-    return array
-
-
-def _check_count(count: int, name: str) -> None:
-    if count < 2:
-        raise ValueError(f"{name} must hold at least 2 points, got {count}")
-
-
-def _check_finite(array: np.ndarray, name: str) -> None:
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite (no NaN or infinity)")
-
-
-def _positive(value: float, name: str) -> float:
-    try:
-        number = float(value)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{name} must be a number") from error
-    if not math.isfinite(number) or number <= 0:
-        raise ValueError(f"{name} must be a finite number above 0, got {value!r}")
-    return number
