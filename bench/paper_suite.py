@@ -18,8 +18,9 @@ tell the length that clearance costs from the length a planner wastes.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 import shapely
@@ -201,7 +202,12 @@ def run_pairs(
     )
 
 
-def run(*, quick: bool = False) -> list[PaperResults]:
-    """The paper's settings (danger distance 6 m), and 3 m beside them as a sensitivity check."""
+def run(
+    root: Path | None = None, *, quick: bool = False, log: Callable[[str], None] = print
+) -> list[PaperResults]:
+    """The paper's settings (danger distance 6 m), and 3 m beside them as a sensitivity check.
+
+    ``root`` and ``log`` are not used (the case is built in): the signature every suite shares.
+    """
     pairs = PAIRS[:2] if quick else PAIRS
     return [run_pairs(pairs), run_pairs(pairs, danger_distance_m=3.0)]

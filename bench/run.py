@@ -27,6 +27,7 @@ import sys
 import time
 from importlib import metadata
 from pathlib import Path
+from typing import Any
 
 from bench import (
     ablation_suite,
@@ -48,6 +49,17 @@ SUITES = (
     "movingai", "hamburg", "paper", "service", "ablation", "completeness", "moving", "fleet",
 )  # fmt: skip
 NEEDS_DATA = {"movingai", "hamburg", "ablation", "completeness", "moving", "fleet"}
+# suite -> (its label in the report's wall times, its module: run(root, quick=, log=))
+RUNNERS: dict[str, tuple[str, Any]] = {
+    "movingai": ("Moving AI", movingai_suite),
+    "hamburg": ("Hamburg", hamburg_suite),
+    "paper": ("paper case", paper_suite),
+    "service": ("service", service_suite),
+    "ablation": ("ablation", ablation_suite),
+    "completeness": ("completeness", completeness_suite),
+    "moving": ("moving", moving_suite),
+    "fleet": ("fleet", fleet_suite),
+}
 PACKAGES = (
     "numpy",
     "numba",
@@ -149,43 +161,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[{time.perf_counter() - started:7.1f} s] {message}", file=sys.stderr, flush=True)
 
     seconds: dict[str, float] = {}
-    movingai = paper = service = ablation = completeness = None
-    hamburg: list[hamburg_suite.HamburgResults] = []
-    if "movingai" in chosen and root is not None:
+    results: dict[str, Any] = {}
+    for suite in chosen:
+        label, module = RUNNERS[suite]
         begun = time.perf_counter()
-        movingai = movingai_suite.run(root, quick=args.quick, log=log)
-        seconds["Moving AI"] = time.perf_counter() - begun
-    if "hamburg" in chosen and root is not None:
-        begun = time.perf_counter()
-        hamburg = hamburg_suite.run(root, quick=args.quick, log=log)
-        seconds["Hamburg"] = time.perf_counter() - begun
-    if "paper" in chosen:
-        begun = time.perf_counter()
-        paper = paper_suite.run(quick=args.quick)
-        log("paper case done")
-        seconds["paper case"] = time.perf_counter() - begun
-    if "service" in chosen:
-        begun = time.perf_counter()
-        service = service_suite.run(root, quick=args.quick, log=log)
-        seconds["service"] = time.perf_counter() - begun
-    if "ablation" in chosen and root is not None:
-        begun = time.perf_counter()
-        ablation = ablation_suite.run(root, quick=args.quick, log=log)
-        seconds["ablation"] = time.perf_counter() - begun
-    if "completeness" in chosen and root is not None:
-        begun = time.perf_counter()
-        completeness = completeness_suite.run(root, quick=args.quick, log=log)
-        seconds["completeness"] = time.perf_counter() - begun
-    moving = None
-    if "moving" in chosen and root is not None:
-        begun = time.perf_counter()
-        moving = moving_suite.run(root, quick=args.quick, log=log)
-        seconds["moving"] = time.perf_counter() - begun
-    fleet = None
-    if "fleet" in chosen and root is not None:
-        begun = time.perf_counter()
-        fleet = fleet_suite.run(root, quick=args.quick, log=log)
-        seconds["fleet"] = time.perf_counter() - begun
+        results[suite] = module.run(root, quick=args.quick, log=log)
+        log(f"{label} done")
+        seconds[label] = time.perf_counter() - begun
     seconds["total"] = time.perf_counter() - started
     command = "python -m bench.run" + (" --quick" if args.quick else "")
     command += "".join(f" --only {name}" for name in args.only or ())
@@ -198,7 +180,17 @@ def main(argv: list[str] | None = None) -> int:
         seconds=seconds,
         quick=args.quick,
     )
-    text = render(info, movingai, hamburg, paper, service, ablation, completeness, moving, fleet)
+    text = render(
+        info,
+        results.get("movingai"),
+        results.get("hamburg", []),
+        results.get("paper"),
+        results.get("service"),
+        results.get("ablation"),
+        results.get("completeness"),
+        results.get("moving"),
+        results.get("fleet"),
+    )
     if output == "-":
         sys.stdout.write(text)
     else:
