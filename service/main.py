@@ -19,6 +19,7 @@ from service.problems import document_problems
 from service.routes import (
     airspace,
     batch,
+    docs,
     fleet,
     health,
     maps,
@@ -55,12 +56,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         summary="Path planning for UAVs over cities.",
         description=_DESCRIPTION,
         lifespan=lifespan,
+        docs_url=None,  # /docs and /redoc come from service.routes.docs, with local assets
+        redoc_url=None,
     )
     app.state.runtime = runtime
     install_error_handlers(app)
     for module in (plan, batch, fleet, maps, airspace, health, metrics, replan, replan_ws):
         app.include_router(module.router)
     viewer.mount_viewer(app)
+    docs.mount_docs(app)
     # The last added runs first: arrival stamp, metrics, guard (key, admission), body limit.
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     app.add_middleware(GuardMiddleware, runtime=runtime)

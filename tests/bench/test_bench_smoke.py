@@ -27,7 +27,6 @@ def test_astar_is_exact_on_two_scenarios(street):
 
 @pytest.mark.shared_data
 def test_pyastar2d_comparison_rows(street):
-    pytest.importorskip("pyastar2d")
     street, scenarios = street
     timings = movingai_suite.compare_pyastar2d(street, scenarios)
     assert [t.optimal_length for t in timings] == [s.optimal_length for s in scenarios]
@@ -42,7 +41,6 @@ def test_pyastar2d_comparison_rows(street):
 
 @pytest.mark.shared_data
 def test_mcp_comparison_rows(street):
-    pytest.importorskip("skimage")
     street, scenarios = street
     timings = movingai_suite.compare_mcp(street, scenarios)
     assert len(timings) == 2

@@ -1,6 +1,7 @@
 """The gap's shortest-path reference: exact answers on hand-made obstacles, and a cross-check."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,6 +17,17 @@ from bench.visibility import (
     shortest_path,
 )
 from planner import Obstacle
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+# extremitypathfinder pins numpy 1.26, so it is in the bench extra only, in a venv of its own.
+BENCH_VENV_COMMAND = (
+    "python3 -m venv .venv-bench && . .venv-bench/bin/activate && "
+    "pip install -e '.[test,bench]' && pytest tests/bench/test_visibility.py"
+)
+NEEDS_EXTREMITYPATHFINDER = (
+    "needs extremitypathfinder (the bench extra; it pins numpy 1.26, so it is not in the test "
+    f"extra): run it in a virtualenv of its own with: {BENCH_VENV_COMMAND}"
+)
 
 
 def test_shortest_path_bends_round_the_convex_corners():
@@ -72,7 +84,7 @@ def test_ellipse_polygon_holds_every_short_enough_path():
 
 
 def test_extremitypathfinder_agrees_on_a_small_city():
-    pytest.importorskip("extremitypathfinder")
+    pytest.importorskip("extremitypathfinder", reason=NEEDS_EXTREMITYPATHFINDER)
     rng = np.random.default_rng(5)
     blocks = [shapely.box(x, y, x + 3, y + 2) for x in range(0, 30, 6) for y in range(0, 20, 5)]
     jitter = [shapely.affinity.rotate(b, float(rng.uniform(-20, 20))) for b in blocks]
@@ -103,3 +115,8 @@ def test_measure_gaps_never_finds_a_reference_longer_than_the_path():
     true_shortest = 2 * (tangent + clearance * arc) + 10
     assert true_shortest - 0.1 < measured.shortest_m <= true_shortest
     assert measured.gap == pytest.approx(line.length / measured.shortest_m - 1)
+
+
+def test_readme_gives_the_command_of_the_skip_reason():
+    # A newcomer who sees the skip finds the same command in the README, and the other way round.
+    assert BENCH_VENV_COMMAND in README.read_text()
