@@ -21,8 +21,8 @@ def clearance_field(raster: Raster, grid: Grid, refine_below_m: float = 4.0) -> 
     First from the grid: the raster is conservative (every obstacle point lies in a blocked
     cell, see :mod:`planner.raster`), so the distance between centres minus half a cell
     diagonal never overestimates. Free cells whose bound is below ``refine_below_m`` then get
-    their exact distance to the polygons' edges, searched outwards cell by cell through the
-    raster's cell -> edge index until no nearer edge can remain. Blocked cells get a negative
+    their exact distance to the polygons' edges, found edge by edge over the cells near each
+    edge (:func:`_nearest_edges`). Blocked cells get a negative
     value; with no obstacle at all the field is ``inf``.
 
     >>> import shapely
@@ -38,12 +38,16 @@ def clearance_field(raster: Raster, grid: Grid, refine_below_m: float = 4.0) -> 
         return np.full(blocked.shape, np.inf, dtype=np.float32)
     res = grid.resolution_m
     field = np.sqrt(_squared_distance_cells(blocked)) * res - res * math.sqrt(0.5)
-    reach_cells = refine_below_m / res + 2.5  # the nearest edge of a cell to refine is closer
-    offsets = _offsets_by_distance(math.ceil(reach_cells))
+    # A refined cell's nearest blocked centre is within refine_below_m / res + half a diagonal
+    # (cells), and an edge passes within half a diagonal of that centre: this reach finds it.
+    reach_cells = refine_below_m / res + 1.5
+    best_sq = np.where(blocked | (field >= refine_below_m), -1.0, np.inf)
+    best_edge = np.full(blocked.shape, -1, dtype=np.int32)
     edges = raster.edges
+    _nearest_edges(best_sq, best_edge, edges.u0, edges.v0, edges.u1, edges.v1, reach_cells)
     _refine(
-        field, blocked, raster.cell_start, raster.edge_ids,
-        edges.u0, edges.v0, edges.u1, edges.v1, *offsets, refine_below_m, res, _SAFETY_M,
+        field, best_sq, best_edge, edges.u0, edges.v0, edges.u1, edges.v1,
+        reach_cells, res, _SAFETY_M,
     )  # fmt: skip
     return field.astype(np.float32)
 
@@ -107,16 +111,6 @@ def _squared_distance_cells(blocked):
     return out
 
 
-def _offsets_by_distance(radius: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Cell offsets (rows, cols) within ``radius`` cells, nearest first, with their distance."""
-    span = np.arange(-radius, radius + 1)
-    rows, cols = (a.ravel() for a in np.meshgrid(span, span, indexing="ij"))
-    distance = np.hypot(rows, cols)
-    keep = distance <= radius
-    order = np.argsort(distance[keep], kind="stable")
-    return rows[keep][order], cols[keep][order], distance[keep][order]
-
-
 @numba.njit(nogil=True, cache=True)
 def _segment_distance(x, y, u0, v0, u1, v1):
     du, dv = u1 - u0, v1 - v0
@@ -126,35 +120,60 @@ def _segment_distance(x, y, u0, v0, u1, v1):
 
 
 @numba.njit(nogil=True, cache=True)
-def _nearest_edge(r, c, cell_start, edge_ids, u0, v0, u1, v1, off_r, off_c, off_d, rows, cols):
-    """Distance (cells) from the centre of (r, c) to the nearest indexed edge, or a lower bound."""
-    half = math.sqrt(0.5)
-    x, y = c + 0.5, r + 0.5
-    best = np.inf
-    for k in range(len(off_d)):
-        if off_d[k] - half >= best:  # every edge point in the rest is at least this far
-            return best
-        rr, cc = r + off_r[k], c + off_c[k]
-        if rr < 0 or rr >= rows or cc < 0 or cc >= cols:
-            continue
-        cell = rr * cols + cc
-        for j in range(cell_start[cell], cell_start[cell + 1]):
-            e = edge_ids[j]
-            best = min(best, _segment_distance(x, y, u0[e], v0[e], u1[e], v1[e]))
-    return min(best, off_d[-1] - half)
+def _nearest_edges(best_sq, best_edge, u0, v0, u1, v1, reach):
+    """Per cell to refine (``best_sq`` finite), the nearest edge within ``reach`` cells.
+
+    Edge by edge, row by row over the cells whose centres may lie within ``reach`` of it: the
+    work is about the edges' length times the reach, not the refined cells times the cells
+    around each. ``best_sq`` holds squared distances (cells), ``best_edge`` the edges.
+    """
+    rows, cols = best_sq.shape
+    for e in range(len(u0)):
+        a_u, a_v, b_u, b_v = u0[e], v0[e], u1[e], v1[e]
+        du, dv = b_u - a_u, b_v - a_v
+        length2 = du * du + dv * dv
+        inverse = 1.0 / length2 if length2 > 0.0 else 0.0
+        r0 = max(int(math.floor(min(a_v, b_v) - reach)), 0)
+        r1 = min(int(math.floor(max(a_v, b_v) + reach)), rows - 1)
+        for r in range(r0, r1 + 1):
+            y = r + 0.5
+            t_lo, t_hi = 0.0, 1.0
+            if dv != 0.0:  # the part of the edge within ``reach`` of this row's centre line
+                t_a, t_b = (y - reach - a_v) / dv, (y + reach - a_v) / dv
+                t_lo, t_hi = max(min(t_a, t_b), 0.0), min(max(t_a, t_b), 1.0)
+            elif abs(a_v - y) > reach:
+                continue
+            if t_lo > t_hi:
+                continue
+            u_lo, u_hi = a_u + t_lo * du, a_u + t_hi * du
+            c0 = max(int(math.floor(min(u_lo, u_hi) - reach)), 0)
+            c1 = min(int(math.floor(max(u_lo, u_hi) + reach)), cols - 1)
+            for c in range(c0, c1 + 1):
+                held = best_sq[r, c]
+                if held < 0.0:  # not refined
+                    continue
+                x = c + 0.5
+                t = min(max(((x - a_u) * du + (y - a_v) * dv) * inverse, 0.0), 1.0)
+                dx, dy = x - (a_u + t * du), y - (a_v + t * dv)
+                d2 = dx * dx + dy * dy
+                if d2 < held:
+                    best_sq[r, c] = d2
+                    best_edge[r, c] = e
 
 
 @numba.njit(nogil=True, cache=True)
-def _refine(field, blocked, cell_start, edge_ids, u0, v0, u1, v1, off_r, off_c, off_d,
-            below_m, res, safety_m):  # fmt: skip
-    rows, cols = blocked.shape
+def _refine(field, best_sq, best_edge, u0, v0, u1, v1, cap_cells, res, safety_m):
+    """Raise each refined cell's bound to its exact edge distance (at most ``cap_cells``)."""
+    rows, cols = field.shape
     for r in range(rows):
         for c in range(cols):
-            if blocked[r, c] or field[r, c] >= below_m:
+            if best_sq[r, c] < 0.0:
                 continue
-            nearest = _nearest_edge(
-                r, c, cell_start, edge_ids, u0, v0, u1, v1, off_r, off_c, off_d, rows, cols
-            )
+            nearest = cap_cells
+            e = best_edge[r, c]
+            if e >= 0:
+                d = _segment_distance(c + 0.5, r + 0.5, u0[e], v0[e], u1[e], v1[e])
+                nearest = min(d, cap_cells)
             field[r, c] = max(field[r, c], nearest * res - safety_m)
 
 

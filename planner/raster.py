@@ -1,4 +1,4 @@
-"""Conservative rasterisation of polygons in one pass over their edges, with a cell -> edge index.
+"""Conservative rasterisation of polygons in one pass over their edges; a cell -> edge index.
 
 The cost is about the grid's cells plus the cells the (clipped) edges cross, whatever the
 polygons' shape or their bounding boxes: every edge marks the cells it passes through (a
@@ -53,14 +53,9 @@ class Edges:
 
 @dataclass(frozen=True)
 class Raster:
-    """The blocked mask and, per cell, the edges that pass through it (CSR arrays).
-
-    The edges of cell ``k = row * cols + col`` are ``edge_ids[cell_start[k]:cell_start[k + 1]]``.
-    """
+    """The blocked mask and the edges (in the grid's cell units) that made it."""
 
     blocked: np.ndarray
-    cell_start: np.ndarray
-    edge_ids: np.ndarray
     edges: Edges
 
 
@@ -139,8 +134,11 @@ def _clip(u0, v0, u1, v1, cols, rows):
 
 
 @numba.njit(nogil=True, cache=True)
-def _mark(u0, v0, u1, v1, rows, cols, blocked, pair_cell, pair_edge, edge, count):
-    """Mark the cells segment ``edge`` passes through; record (cell, edge) pairs from ``count``."""
+def _mark(u0, v0, u1, v1, rows, cols, blocked, pair_cell, pair_edge, edge, count, record):
+    """Mark the cells segment ``edge`` passes through; with ``record``, the (cell, edge) pairs.
+
+    Pairs are written from ``count`` on; the new count is returned.
+    """
     t0, t1 = _clip(u0, v0, u1, v1, cols, rows)
     if t0 > t1:
         return count
@@ -166,12 +164,13 @@ def _mark(u0, v0, u1, v1, rows, cols, blocked, pair_cell, pair_edge, edge, count
         r0 = min(max(int(np.floor(min(va, vb))), 0), rows - 1)
         r1 = min(max(int(np.floor(max(va, vb))), 0), rows - 1)
         for r in range(r0, r1 + 1):
-            if count >= len(pair_cell):  # edge_work bounds the count; never write past it
-                return count
             blocked[r, c] = True
-            pair_cell[count] = r * cols + c
-            pair_edge[count] = edge
-            count += 1
+            if record:
+                if count >= len(pair_cell):  # edge_work bounds the count; never write past it
+                    return count
+                pair_cell[count] = r * cols + c
+                pair_edge[count] = edge
+                count += 1
     return count
 
 
@@ -209,14 +208,16 @@ def _index(pair_cell, pair_edge, count, cells):
 
 @numba.njit(nogil=True, cache=True)
 def _rasterise(u0, v0, u1, v1, sign, rows, cols, capacity, fill):
+    """The blocked mask (interiors filled with ``fill``); else the cell -> edge pairs as CSR."""
     blocked = np.zeros((rows, cols), dtype=np.bool_)
     winding = np.zeros((rows, cols + 1 if fill else 1), dtype=np.int32)
-    pair_cell = np.empty(capacity, dtype=np.int64)
-    pair_edge = np.empty(capacity, dtype=np.int32)
+    record = not fill
+    pair_cell = np.empty(capacity if record else 0, dtype=np.int64)
+    pair_edge = np.empty(capacity if record else 0, dtype=np.int32)
     count = 0
     for e in range(len(u0)):
         count = _mark(
-            u0[e], v0[e], u1[e], v1[e], rows, cols, blocked, pair_cell, pair_edge, e, count
+            u0[e], v0[e], u1[e], v1[e], rows, cols, blocked, pair_cell, pair_edge, e, count, record
         )
         if fill:
             _cross(u0[e], v0[e], u1[e], v1[e], sign[e], rows, cols, winding)
@@ -227,12 +228,12 @@ def _rasterise(u0, v0, u1, v1, sign, rows, cols, capacity, fill):
                 total += winding[r, c]
                 if total != 0:
                     blocked[r, c] = True
-    cell_start, edge_ids = _index(pair_cell, pair_edge, count, rows * cols)
+    cell_start, edge_ids = _index(pair_cell, pair_edge, count, rows * cols if record else 0)
     return blocked, cell_start, edge_ids
 
 
 def rasterise(grid: Grid, geometries: Sequence[shapely.Geometry]) -> Raster:
-    """The cells that any polygon touches (conservatively), and which edges cross each cell.
+    """The cells that any polygon touches (conservatively), with the edges in cell units.
 
     >>> from planner import Bounds
     >>> grid = Grid.over(Bounds(0, 0, 6, 4), resolution_m=1.0)
@@ -247,12 +248,11 @@ def rasterise(grid: Grid, geometries: Sequence[shapely.Geometry]) -> Raster:
 
 def rasterise_edges(grid: Grid, edges: Edges) -> Raster:
     """:func:`rasterise` on edges already in the grid's cell units (see :func:`edge_work`)."""
-    capacity = edge_work(grid, edges)
-    blocked, cell_start, edge_ids = _rasterise(
+    blocked, _, _ = _rasterise(
         edges.u0, edges.v0, edges.u1, edges.v1, edges.winding.astype(np.int32),
-        grid.rows, grid.cols, capacity, True,
+        grid.rows, grid.cols, 0, True,
     )  # fmt: skip
-    return Raster(blocked, cell_start, edge_ids, edges)
+    return Raster(blocked, edges)
 
 
 def index_edges(grid: Grid, edges: Edges) -> tuple[np.ndarray, np.ndarray]:

@@ -3,6 +3,7 @@ import pytest
 import shapely
 
 from planner import build_map
+from planner.fields import clearance_field
 from planner.grid import Bounds, Grid
 from planner.raster import rasterise
 
@@ -57,6 +58,28 @@ def test_clearance_field_never_overestimates_the_true_distance():
     assert (field <= exact + 1e-6).all()
     near = field < 4.0
     assert np.median(exact[near] - field[near]) < 0.15  # refined near walls
+
+
+@pytest.mark.parametrize("resolution", [0.5, 1.0, 2.0])
+def test_clearance_field_is_exact_where_the_grid_bound_is_below_the_refine_distance(resolution):
+    rng = np.random.default_rng(11)
+    polygons = [
+        shapely.Point(rng.uniform(5, 45), rng.uniform(5, 45)).buffer(rng.uniform(0.3, 4), 3)
+        for _ in range(15)
+    ]
+    polygons.append(shapely.Polygon([(10, 40), (30, 41), (12, 44)]))  # long thin edges
+    grid = Grid.over(Bounds(0, 0, 50, 50), resolution)
+    raster = rasterise(grid, polygons)
+    coarse = clearance_field(raster, grid, refine_below_m=0.0)
+    refined = clearance_field(raster, grid, refine_below_m=4.0)
+    rows, cols = np.nonzero((coarse >= 0) & (coarse < 4.0))
+    exact = shapely.distance(
+        shapely.union_all(polygons), shapely.points(grid.centers_of(np.column_stack([rows, cols])))
+    )
+    assert len(exact) > 100 and exact.max() > 4.5  # the refined cells reach beyond 4 m
+    assert np.abs(refined[rows, cols] - exact).max() < 1e-5
+    untouched = (coarse >= 4.0) | (coarse < 0)
+    assert np.array_equal(refined[untouched], coarse[untouched])
 
 
 @pytest.mark.parametrize("resolution", [0.5, 1.0, 2.0])
