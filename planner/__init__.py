@@ -24,6 +24,7 @@ from planner.errors import (
     PlanningTimeoutError,
     PointInMarginError,
     PointInObstacleError,
+    PointNotJoinedError,
     PointOutOfBoundsError,
 )
 from planner.maps import PlanningMap, build_map
@@ -76,6 +77,7 @@ __all__ = [
     "PlanningMap",
     "PlanningTimeoutError",
     "PointInMarginError",
+    "PointNotJoinedError",
     "PointInObstacleError",
     "PointOutOfBoundsError",
     "ProgressEvent",

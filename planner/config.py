@@ -114,6 +114,8 @@ class PlannerConfig:
     ``astar_smooth``'s (one more search gives that length); where it would be longer, detours
     are dropped and the potential weakened.
     ``deadline_s`` bounds the whole plan when the caller gives no deadline of its own.
+    An endpoint whose own cell is not free joins the grid by a straight leg (checked exactly)
+    to a free cell centre at most ``join_radius_cells`` cells away.
     """
 
     algorithm: Algorithm = Algorithm.ASTAR_APF
@@ -127,4 +129,5 @@ class PlannerConfig:
     shortcut_slack_cells: float = 0.5
     max_length_ratio: float | None = None
     deadline_s: float = 10.0
+    join_radius_cells: float = 3.0
     time_aware: TimeAwareConfig = TimeAwareConfig()

@@ -9,7 +9,8 @@
     ├── InvalidPointError        a start or goal that cannot be flown from or to
     │   ├── PointOutOfBoundsError
     │   ├── PointInObstacleError
-    │   └── PointInMarginError   outside the obstacle but closer than the required clearance
+    │   ├── PointInMarginError   outside the obstacle but closer than the required clearance
+    │   └── PointNotJoinedError  valid, but no leg that keeps the clearance reaches the grid
     ├── InvalidTrackError        a moving obstacle's track that cannot be used
     ├── GoalUnreachableError     no collision-free path joins start and goal
     ├── NoSafePlanError          no plan within the horizon keeps the separation from a mover
@@ -35,6 +36,7 @@ __all__ = [
     "PlanningTimeoutError",
     "PointInMarginError",
     "PointInObstacleError",
+    "PointNotJoinedError",
     "PointOutOfBoundsError",
 ]
 
@@ -129,6 +131,34 @@ class PointInMarginError(InvalidPointError):
         super().__init__(message, which=which, point=point)
         self.clearance_m = clearance_m
         self.required_m = required_m
+
+
+class PointNotJoinedError(InvalidPointError):
+    """The point keeps the required clearance, but no leg that keeps it reaches a grid node.
+
+    The point is valid; the grid is too coarse around it: no straight leg from it to a cell
+    centre within ``radius_m`` keeps ``required_m`` (exact distances), so a finer
+    ``resolution_m`` would join it. ``clearance_m`` is the point's own exact clearance.
+    """
+
+    code = "point_not_joined"
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        which: str,
+        point: tuple[float, float],
+        clearance_m: float,
+        required_m: float,
+        radius_m: float,
+        resolution_m: float,
+    ) -> None:
+        super().__init__(message, which=which, point=point)
+        self.clearance_m = clearance_m
+        self.required_m = required_m
+        self.radius_m = radius_m
+        self.resolution_m = resolution_m
 
 
 class InvalidTrackError(PlanningError):

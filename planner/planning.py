@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import replace
@@ -13,13 +12,8 @@ from planner.astar import astar_search
 from planner.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
 from planner.deadline import Deadline
-from planner.errors import (
-    InvalidMapError,
-    InvalidPointError,
-    PointInMarginError,
-    PointInObstacleError,
-    PointOutOfBoundsError,
-)
+from planner.endpoints import check_endpoint
+from planner.errors import InvalidMapError
 from planner.hybrid import plan_astar_apf
 from planner.maps import PlanningMap, build_map
 from planner.metrics import measure
@@ -31,7 +25,7 @@ from planner.tracks import Track
 from planner.types import Bounds, PlanResult
 from planner.world import ObstacleLike
 
-__all__ = ["astar_grid", "check_endpoint", "plan", "warm_up"]
+__all__ = ["astar_grid", "plan", "warm_up"]
 
 _PLANNERS = {
     Algorithm.ASTAR: plan_astar,
@@ -39,35 +33,6 @@ _PLANNERS = {
     Algorithm.ASTAR_APF: plan_astar_apf,
     Algorithm.ASTAR_SMOOTH: plan_astar_smooth,
 }
-
-
-def check_endpoint(
-    city: PlanningMap, point: Sequence[float], which: str, required_m: float
-) -> tuple[float, float]:
-    """Return the point as floats, or raise the typed error that says why it cannot be used."""
-    if len(point) != 2 or not all(math.isfinite(float(v)) for v in point):
-        raise InvalidPointError(f"{which} must be two finite numbers", which=which, point=(0, 0))
-    x, y = float(point[0]), float(point[1])
-    if not city.world.bounds.contains(x, y):
-        raise PointOutOfBoundsError(
-            f"{which} ({x:g}, {y:g}) is outside the map bounds", which=which, point=(x, y)
-        )
-    inside = city.world.obstacle_containing(x, y)
-    if inside is not None:
-        raise PointInObstacleError(
-            f"{which} ({x:g}, {y:g}) is inside obstacle {inside.id!r}",
-            which=which, point=(x, y), obstacle_id=inside.id,
-        )  # fmt: skip
-    clearance = float(city.world.distances(np.array([[x, y]]))[0])
-    cell_free = city.free_mask(required_m)[city.grid.cell_of(x, y)]
-    if clearance < required_m or not cell_free:
-        where = "" if clearance < required_m else f" as rasterised at {city.grid.resolution_m:g} m"
-        raise PointInMarginError(
-            f"{which} ({x:g}, {y:g}) is {clearance:.2f} m from the nearest obstacle{where}; "
-            f"the UAV needs {required_m:g} m",
-            which=which, point=(x, y), clearance_m=clearance, required_m=required_m,
-        )  # fmt: skip
-    return (x, y)
 
 
 def _as_map(

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.astar import astar_search
+from planner.endpoints import join_cell
 from planner.problem import PlanningProblem
 from planner.types import PlanStatus
 
@@ -41,7 +42,10 @@ def without_collinear(points: np.ndarray) -> np.ndarray:
 
 
 def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.ndarray, int]:
-    """A* between the cells of start and goal; the polyline runs from start to goal exactly.
+    """A* between the cells start and goal join; the polyline runs from start to goal exactly.
+
+    Each endpoint joins the grid at its own cell, or where that is not free by a straight leg
+    that keeps the required clearance (:func:`planner.endpoints.join_cell`).
 
     Every cell centre is a point (the detours mark entry and exit nodes on them). A
     ``potential_weight`` of 0 is plain A* on the octile length; above 0 each step is weighted by
@@ -52,10 +56,11 @@ def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.nd
     cost = None
     if potential_weight > 0:
         cost = (config.apf.danger_distance_m, max(required, 0.1), potential_weight)
+    free, radius = city.free_mask(required), config.join_radius_cells
     path = astar_search(
         city.search_grid(required, cost),
-        city.grid.cell_of(*problem.start),
-        city.grid.cell_of(*problem.goal),
+        join_cell(city, problem.start, "start", free, required, radius),
+        join_cell(city, problem.goal, "goal", free, required, radius),
         deadline=problem.deadline,
     )
     centres = city.grid.centers_of(path.cells)

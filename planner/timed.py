@@ -71,6 +71,7 @@ def timed_route(
         city, problem.start, problem.goal, tracks,
         required_m=required, speed_mps=uav.speed_mps, can_hover=uav.can_hover, cost=cost,
         config=config.time_aware, deadline=problem.deadline, window=window,
+        join_radius_cells=config.join_radius_cells,
     )  # fmt: skip
     points, times = drop_straight(found.points, found.times_s)
     if not tracks and config.smoothing and config.algorithm is not Algorithm.ASTAR:

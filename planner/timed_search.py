@@ -18,6 +18,7 @@ import numpy as np
 from planner.astar import astar_search
 from planner.config import TimeAwareConfig
 from planner.deadline import Deadline
+from planner.endpoints import joining_cells
 from planner.errors import NoSafePlanError, PlanningError
 from planner.grid import Grid
 from planner.intervals import safe_intervals
@@ -25,7 +26,6 @@ from planner.maps import PlanningMap
 from planner.movers import MoverPack
 from planner.separation import first_loss
 from planner.sipp import BUDGET, EXHAUSTED, FREE, expand, pack_params, trace
-from planner.smoothing import segment_clearances
 from planner.tracks import Track
 
 __all__ = ["TimedPath", "timed_search"]
@@ -82,27 +82,22 @@ class SearchInputs:
         return (row + 1) * (self.grid.cols + 2) + col + 1
 
 
-def _ends(inputs: SearchInputs, city: PlanningMap, point: Point, required_m: float) -> np.ndarray:
-    """Cells a leg from or to ``point`` may use: its own, or those around whose leg keeps clear.
+def _ends(
+    inputs: SearchInputs, city: PlanningMap, point: Point, required_m: float, radius_cells: float
+) -> np.ndarray:
+    """Cells a leg from or to ``point`` may use: its own when free, else those a clear leg reaches.
 
-    Its own free cell alone where no mover comes near; else (near a mover, or a point whose
-    cell is not free: a replan from the middle of a path) the free cells of the 3 x 3 block
-    whose straight leg from the point keeps the required clearance (guaranteed bound).
+    A point whose cell is not free (a valid endpoint near a wall, a replan from the middle of a
+    path) joins the free cells whose straight leg from it keeps the required clearance, exact
+    (:func:`planner.endpoints.joining_cells`), within ``radius_cells``.
     """
     cell = inputs.cell_id(point)
     if inputs.free[cell] == FREE:
         return np.array([cell], dtype=np.int64)
     pc = inputs.grid.cols + 2
-    block = [cell + d_row * pc + d_col for d_row in (-1, 0, 1) for d_col in (-1, 0, 1)]
-    free = [c for c in block if inputs.free[c] != 0]
-    if not free:
-        return np.zeros(0, dtype=np.int64)
-    rows = np.array([c // pc - 1 for c in free])
-    cols = np.array([c % pc - 1 for c in free])
-    centres = inputs.grid.centers_of(np.column_stack([rows, cols]))
-    legs = np.stack([np.broadcast_to(point, centres.shape), centres], axis=1)
-    clear = [float(segment_clearances(city, leg)[0]) >= required_m for leg in legs]
-    return np.array([c for c, ok in zip(free, clear, strict=True) if ok], dtype=np.int64)
+    free = inputs.free.reshape(inputs.grid.rows + 2, pc)[1:-1, 1:-1] != 0
+    cells = joining_cells(city, point, free, required_m, radius_cells)
+    return ((cells[:, 0] + 1) * pc + cells[:, 1] + 1).astype(np.int64)
 
 
 def timed_search(
@@ -119,6 +114,7 @@ def timed_search(
     deadline: Deadline,
     t0_s: float = 0.0,
     window: tuple[int, int, int, int] | None = None,
+    join_radius_cells: float = 3.0,
 ) -> TimedPath:
     """The cheapest timed path from ``start`` at ``t0_s`` to ``goal`` that keeps separation.
 
@@ -137,8 +133,8 @@ def timed_search(
         (start[0], start[1], speed_mps), window,
     )  # fmt: skip
     deadline.check("time-aware search")
-    start_cells = _ends(inputs, city, start, required_m)
-    goal_cells = _ends(inputs, city, goal, required_m)
+    start_cells = _ends(inputs, city, start, required_m, join_radius_cells)
+    goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells)
     states = inputs.free.size + intervals.count + 2
     start_state, goal_state = states - 2, states - 1
     g, arrive = np.empty(states), np.empty(states)

@@ -16,6 +16,7 @@ from planner.errors import (
     PlanningError,
     PointInMarginError,
     PointInObstacleError,
+    PointNotJoinedError,
     PointOutOfBoundsError,
 )
 from service.cache import MapEntry
@@ -69,6 +70,12 @@ def restate(entry: MapEntry, error: PlanningError, start: Point, goal: Point) ->
             message = (f"{error.which} {_shown(point)} is {error.clearance_m:.2f} m from the "
                        f"nearest obstacle; the UAV needs {error.required_m:g} m "
                        "(its radius plus the safety distance)")  # fmt: skip
+        elif isinstance(error, PointNotJoinedError):
+            message = (f"{error.which} {_shown(point)} keeps {error.clearance_m:.2f} m from "
+                       f"every obstacle ({error.required_m:g} m needed), but no straight leg "
+                       f"that keeps {error.required_m:g} m reaches the planning grid within "
+                       f"{error.radius_m:g} m at its {error.resolution_m:g} m resolution: a "
+                       "finer resolution would join it")  # fmt: skip
         else:
             message = f"{error.which} {_shown(point)} cannot be used: {error}"
     elif isinstance(error, GoalUnreachableError):

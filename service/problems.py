@@ -40,6 +40,7 @@ from planner.errors import (
     PlanningTimeoutError,
     PointInMarginError,
     PointInObstacleError,
+    PointNotJoinedError,
     PointOutOfBoundsError,
 )
 from service.errors import (
@@ -133,6 +134,13 @@ KINDS: tuple[ProblemKind, ...] = (
     ),
     ProblemKind(
         "{which}_in_margin", 422, "Point too close to an obstacle", PointInMarginError, "{which}"
+    ),
+    ProblemKind(
+        "{which}_not_joined",
+        422,
+        "Point valid but not joined to the grid",
+        PointNotJoinedError,
+        "{which}",
     ),
     ProblemKind("invalid_{which}", 422, "Invalid point", InvalidPointError, "{which}"),
     ProblemKind("goal_unreachable", 422, "Goal unreachable", GoalUnreachableError, "goal"),

@@ -22,7 +22,7 @@ from fastapi.sse import ServerSentEvent
 from pydantic import BaseModel
 
 from planner import Algorithm, Deadline, PlanningError, Track
-from planner.planning import check_endpoint
+from planner.endpoints import check_endpoint
 from planner.problem import PlanningProblem
 from planner.replanning import SimulationConfig, simulate
 from service import convert, replan_events

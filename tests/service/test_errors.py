@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from planner import PlanningTimeoutError
+from planner import PlanningTimeoutError, PointNotJoinedError
 from service import planning
+from service.problems import problem_for
 
 SQUARE = {
     "bounds": [0, 0, 100, 100],
@@ -82,6 +83,24 @@ def test_each_bad_request_has_its_code_and_field(client, case):
         assert problem["code"] == code
     if field is not None:
         assert problem["field"] == field
+
+
+def test_a_start_that_keeps_the_clearance_beside_the_tower_is_planned(client):
+    # 1.2 m from the tower: its 1 m cell is not free, a checked leg joins it to the grid
+    answer = client.post("/v1/plan", json=_body(start=[38.8, 50]))
+    assert answer.status_code == 200, answer.text
+    plan = answer.json()
+    assert plan["reached"] and plan["metrics"]["min_clearance_m"] >= 1.1
+    assert [plan["waypoints"][0]["x"], plan["waypoints"][0]["y"]] == [38.8, 50]
+
+
+def test_a_valid_point_the_grid_cannot_join_has_its_own_code():
+    error = PointNotJoinedError(
+        "not joined", which="goal", point=(1.0, 2.0), clearance_m=1.2, required_m=1.1,
+        radius_m=3.0, resolution_m=1.0,
+    )  # fmt: skip
+    problem = problem_for(error)
+    assert (problem.status, problem.code, problem.field) == (422, "goal_not_joined", "goal")
 
 
 def test_a_repaired_polygon_is_planned_around(client):

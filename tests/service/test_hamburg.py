@@ -36,6 +36,8 @@ def test_raw_osm_footprints_register_and_plan_in_lon_lat(bench_data, client):
     for pair, result in zip(pairs, answer["results"], strict=True):
         if result["error"] is not None:
             assert result["error"]["code"] in {"start_in_margin", "goal_in_margin"} | {
+                "start_not_joined",
+                "goal_not_joined",
                 "start_in_obstacle",
                 "goal_in_obstacle",
                 "goal_unreachable",
