@@ -1,9 +1,11 @@
 """The ASGI guard in front of the body: API key first, then planning admission, then the app.
 
 A request to ``/v1`` without a valid key is answered 401 before a byte of its body is read
-(whatever the body: malformed, huge, streamed), and a planning request is answered 503
-``overloaded`` or ``shutting_down`` at once when the queue is full or the service is stopping.
-The routes check both again (the admission for real); this only keeps refused work cheap.
+(whatever the body: malformed, huge, streamed). A planning request then takes its place in the
+planning queue (:meth:`service.work.WorkGate.admit`) here, before its body is read or
+validated, and holds it until its answer (a stream included) is sent: when the queue is full or
+the service is stopping it is answered 503 ``overloaded`` or ``shutting_down`` at once, at the
+cost of its headers only.
 """
 
 from __future__ import annotations
@@ -11,15 +13,30 @@ from __future__ import annotations
 from starlette.datastructures import Headers
 from starlette.types import ASGIApp, Receive, Scope, Send
 
-from service.errors import OverloadedError, ServiceError, ShuttingDownError, UnauthorizedError
+from service.errors import ServiceError
 from service.handlers import problem_response
 from service.problems import problem_for
 from service.runtime import Runtime, check_api_key
+from service.work import PLACE_KEY, Place
 
-__all__ = ["GuardMiddleware", "PLANNING_PREFIXES"]
+__all__ = ["PLANNING_PREFIXES", "GuardMiddleware", "is_planning"]
 
 PROTECTED_PREFIX = "/v1/"
 PLANNING_PREFIXES = ("/v1/plan", "/v1/maps", "/v1/replan", "/v1/fleet")
+_MAP_DOCUMENT_PREFIX = "/v1/maps/"  # GET builds a map another worker registered
+
+
+def is_planning(method: str, path: str) -> bool:
+    """Whether a request is planning work (it takes a place in the planning queue).
+
+    >>> is_planning("POST", "/v1/plan/batch"), is_planning("GET", "/v1/maps/abc")
+    (True, True)
+    >>> is_planning("GET", "/v1/airspace/abc/intents"), is_planning("POST", "/v1/airspace/a")
+    (False, False)
+    """
+    if method == "POST":
+        return path.startswith(PLANNING_PREFIXES)
+    return method == "GET" and path.startswith(_MAP_DOCUMENT_PREFIX)
 
 
 def _offered_key(headers: Headers) -> str | None:
@@ -38,26 +55,37 @@ class GuardMiddleware:
         self.runtime = runtime
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        """Answer the refusal as problem+json, or pass the request on untouched."""
+        """Answer the refusal as problem+json, or pass the request on (admitted if planning)."""
         path = scope.get("path", "") if scope["type"] == "http" else ""
-        refusal = self._refusal(scope, path) if path.startswith(PROTECTED_PREFIX) else None
-        if refusal is None:
+        if not path.startswith(PROTECTED_PREFIX):
             await self.app(scope, receive, send)
             return
+        try:
+            place = self._admit(scope, path)
+        except ServiceError as refusal:
+            await self._refuse(refusal, path, scope, receive, send)
+            return
+        if place is None:
+            await self.app(scope, receive, send)
+            return
+        try:
+            await self.app(scope, receive, send)
+        finally:
+            self.runtime.work.release(place)
+
+    def _admit(self, scope: Scope, path: str) -> Place | None:
+        """Check the key; admit planning work (its place, left in the request's state)."""
+        check_api_key(self.runtime.settings, _offered_key(Headers(scope=scope)))
+        if not is_planning(scope.get("method", ""), path):
+            return None
+        state = scope.setdefault("state", {})
+        place = self.runtime.work.admit(state.get("arrived_at"))
+        state[PLACE_KEY] = place
+        return place
+
+    async def _refuse(
+        self, refusal: ServiceError, path: str, scope: Scope, receive: Receive, send: Send
+    ) -> None:
         problem = problem_for(refusal, instance=path)
         self.runtime.metrics.rejections.labels(code=problem.code).inc()
         await problem_response(problem)(scope, receive, send)
-
-    def _refusal(self, scope: Scope, path: str) -> ServiceError | None:
-        try:
-            check_api_key(self.runtime.settings, _offered_key(Headers(scope=scope)))
-        except UnauthorizedError as error:
-            return error
-        if scope.get("method") != "POST" or not path.startswith(PLANNING_PREFIXES):
-            return None
-        work = self.runtime.work
-        if work.stopping:
-            return ShuttingDownError("the service is shutting down; retry on another replica")
-        if work.full:
-            return OverloadedError("the planning queue is full; retry shortly")
-        return None

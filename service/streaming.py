@@ -27,7 +27,6 @@ from planner.problem import PlanningProblem
 from planner.replanning import SimulationConfig, simulate
 from service import convert, replan_events
 from service.cache import MapEntry
-from service.errors import ServiceError
 from service.maps import resolve_map
 from service.problems import problem_for
 from service.runtime import Runtime
@@ -129,22 +128,15 @@ async def flight_events(
     The simulation is deterministic, so a resumed stream re-runs it and skips what the client
     has (stateless: any worker or replica can resume a stream). A planning error ends the
     stream with an ``error`` event; the client going away cancels the flight's deadline. The
-    flight is admitted planning work for as long as it runs (a shutdown cancels it); admission
-    is taken here, where the ``finally`` that gives it back is sure to run.
+    flight holds the place in the planning queue that the guard admitted its request to for as
+    long as it runs (a shutdown cancels it).
     """
-    deadline = flight.problem.deadline
-    try:
-        runtime.work.admit(deadline)
-    except ServiceError as error:  # filled up since the guard let the request in
-        yield ServerSentEvent(event="error", id="0", data=problem_for(error))
-        return
     try:
         async with aclosing(_events(runtime, flight, resume_after)) as events:
             async for event in events:
                 yield event
     finally:
-        deadline.cancel()  # stops a pull still running on its thread
-        runtime.work.release(deadline)
+        flight.problem.deadline.cancel()  # stops a pull still running on its thread
 
 
 async def _events(

@@ -5,10 +5,12 @@ Every request that plans or builds a map goes through one :class:`WorkGate`:
 * **admission**: at most ``planning_threads + planning_queue`` such requests are in flight
   (running or waiting for a thread); beyond that :class:`~service.errors.OverloadedError` at
   once (503 with ``Retry-After``), and :class:`~service.errors.ShuttingDownError` once the
-  service is stopping;
+  service is stopping. The ASGI guard admits an HTTP request before a byte of its body is
+  read and holds its :class:`Place` until the answer is sent; routes take their deadline
+  from that place (:meth:`WorkGate.deadline_for`);
 * **one deadline** per request from its arrival (:func:`arrival_of`), so time spent waiting
-  for a thread counts; it is passed to every map build and planning pass of the request, a
-  batch included;
+  for a thread (and reading and validating the body) counts; it is passed to every map build
+  and planning pass of the request, a batch included;
 * **cancellation**: while a worker thread runs, the client's connection is watched and the
   deadline cancelled when it goes away; a shutdown cancels what is still running after the
   grace period (:meth:`WorkGate.stop`).
@@ -20,6 +22,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 import anyio
@@ -31,10 +34,11 @@ from planner import Deadline, PlanningCancelledError, PlanningTimeoutError
 from service.errors import OverloadedError, ShuttingDownError
 from service.settings import Settings
 
-__all__ = ["ArrivalMiddleware", "WorkGate", "arrival_of"]
+__all__ = ["PLACE_KEY", "ArrivalMiddleware", "Place", "WorkGate", "arrival_of"]
 
 T = TypeVar("T")
 _WATCH_EVERY_S = 0.05  # how often a running request's connection is checked
+PLACE_KEY = "work_place"  # where the guard leaves the admitted place in the request's state
 
 
 class ArrivalMiddleware:
@@ -55,6 +59,22 @@ def arrival_of(request: Request) -> float:
     return float(request.scope.get("state", {}).get("arrived_at", time.monotonic()))
 
 
+@dataclass(frozen=True, eq=False)
+class Place:
+    """One admitted request's place in the queue: its arrival, and the cancel flag it shares.
+
+    Every deadline of the request (:meth:`deadline`) counts from the arrival and shares the
+    one cancel flag, so a shutdown or a client that goes away stops all of its work.
+    """
+
+    arrived_at: float
+    cancelled: threading.Event = field(default_factory=threading.Event)
+
+    def deadline(self, budget_s: float) -> Deadline:
+        """The deadline ``budget_s`` seconds after the arrival, sharing the cancel flag."""
+        return Deadline(self.arrived_at + budget_s, budget_s, self.cancelled)
+
+
 class WorkGate:
     """Admission, thread slots, deadlines and cancellation of one app's planning work."""
 
@@ -64,7 +84,7 @@ class WorkGate:
         self._threads = anyio.CapacityLimiter(settings.planning_threads)
         self._runner = anyio.CapacityLimiter(settings.planning_threads)
         self._lock = threading.Lock()
-        self._active: set[Deadline] = set()
+        self._active: set[Place] = set()
         self._stopping = False
         self._stop_timer: threading.Timer | None = None
 
@@ -84,12 +104,8 @@ class WorkGate:
         """Whether a new request would be refused as overloaded."""
         return self.in_flight >= self.capacity
 
-    def deadline_for(self, request: Request) -> Deadline:
-        """The request's deadline: ``planning_deadline_s`` after its arrival."""
-        return Deadline.after(self.settings.planning_deadline_s, started_at=arrival_of(request))
-
-    def admit(self, deadline: Deadline) -> None:
-        """Take a place in the queue for this deadline's work, or refuse at once."""
+    def admit(self, arrived_at: float | None = None) -> Place:
+        """A place in the queue for work that arrived then (default now), or refuse at once."""
         with self._lock:
             if self._stopping:
                 raise ShuttingDownError("the service is shutting down; retry on another replica")
@@ -98,21 +114,40 @@ class WorkGate:
                     f"all {self.settings.planning_threads} planning threads are busy and "
                     f"{self.settings.planning_queue} requests are waiting; retry shortly"
                 )
-            self._active.add(deadline)
+            place = Place(time.monotonic() if arrived_at is None else arrived_at)
+            self._active.add(place)
+            return place
 
-    def release(self, deadline: Deadline) -> None:
+    def release(self, place: Place) -> None:
         """Give the place back (the request is answered)."""
         with self._lock:
-            self._active.discard(deadline)
+            self._active.discard(place)
 
     @contextmanager
-    def admitted(self, deadline: Deadline) -> Iterator[Deadline]:
+    def admitted(self, arrived_at: float | None = None) -> Iterator[Place]:
         """:meth:`admit` for the block, :meth:`release` after it."""
-        self.admit(deadline)
+        place = self.admit(arrived_at)
         try:
-            yield deadline
+            yield place
         finally:
-            self.release(deadline)
+            self.release(place)
+
+    @staticmethod
+    def place_of(request: Request) -> Place:
+        """The place the guard (:class:`service.guard.GuardMiddleware`) admitted the request to."""
+        place = request.scope.get("state", {}).get(PLACE_KEY)
+        if not isinstance(place, Place):
+            raise RuntimeError(f"{request.url.path} is planning work the guard did not admit")
+        return place
+
+    def deadline_for(self, request: Request, budget_s: float | None = None) -> Deadline:
+        """The admitted request's deadline, ``budget_s`` after its arrival.
+
+        ``budget_s`` defaults to ``planning_deadline_s``; the deadline is cancelled with the
+        request's place.
+        """
+        budget = self.settings.planning_deadline_s if budget_s is None else budget_s
+        return self.place_of(request).deadline(budget)
 
     async def run(
         self, request: Request | None, deadline: Deadline, work: Callable[..., T], *args: Any
@@ -183,5 +218,5 @@ class WorkGate:
         """Cancel every admitted request's work at its next deadline check."""
         with self._lock:
             active = list(self._active)
-        for deadline in active:
-            deadline.cancel()
+        for place in active:
+            place.cancelled.set()

@@ -36,29 +36,28 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) 
         raise BatchTooLargeError("pairs in the batch", len(body.pairs), limit, field="pairs")
     work = runtime.work
     deadline = work.deadline_for(request)
-    with work.admitted(deadline):
-        entry = await work.run(
-            request, deadline, maps.resolve_map, runtime, body.map, body.map_id, deadline
-        )
-        tracks = await runtime.run(tracks_in, entry, body.moving_obstacles, runtime.settings)
-        outcomes: list[PlanResult | PlanningError | None] = [None] * len(body.pairs)
-        stopped: list[Exception] = []
+    entry = await work.run(
+        request, deadline, maps.resolve_map, runtime, body.map, body.map_id, deadline
+    )
+    tracks = await runtime.run(tracks_in, entry, body.moving_obstacles, runtime.settings)
+    outcomes: list[PlanResult | PlanningError | None] = [None] * len(body.pairs)
+    stopped: list[Exception] = []
 
-        async def plan_one(index: int) -> None:
-            pair = body.pairs[index]
-            try:
-                outcomes[index] = await work.run(
-                    request, deadline, planning.plan_pair, runtime, entry, pair, body, deadline,
-                    tracks,
-                )  # fmt: skip
-            except (PlanningCancelledError, ShuttingDownError) as error:
-                stopped.append(error)
-            except PlanningError as error:  # timed out waiting for a thread
-                outcomes[index] = error
+    async def plan_one(index: int) -> None:
+        pair = body.pairs[index]
+        try:
+            outcomes[index] = await work.run(
+                request, deadline, planning.plan_pair, runtime, entry, pair, body, deadline,
+                tracks,
+            )  # fmt: skip
+        except (PlanningCancelledError, ShuttingDownError) as error:
+            stopped.append(error)
+        except PlanningError as error:  # timed out waiting for a thread
+            outcomes[index] = error
 
-        async with anyio.create_task_group() as group:
-            for index in range(len(body.pairs)):
-                group.start_soon(plan_one, index)
+    async with anyio.create_task_group() as group:
+        for index in range(len(body.pairs)):
+            group.start_soon(plan_one, index)
     if stopped:
         raise stopped[0]
     done = [outcome for outcome in outcomes if outcome is not None]

@@ -4,12 +4,10 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request
 
-from planner import Deadline
 from service import fleet
 from service.problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas.fleet import FleetRequest, FleetResponse
-from service.work import arrival_of
 
 __all__ = ["router"]
 
@@ -35,6 +33,5 @@ async def plan_fleet(body: FleetRequest, runtime: RuntimeDep, request: Request) 
     queue (503 ``overloaded`` beyond it), and a client that goes away cancels it.
     """
     work = runtime.work
-    deadline = Deadline.after(runtime.settings.fleet_deadline_s, started_at=arrival_of(request))
-    with work.admitted(deadline):
-        return await work.run(request, deadline, fleet.run_fleet, runtime, body, deadline)
+    deadline = work.deadline_for(request, runtime.settings.fleet_deadline_s)
+    return await work.run(request, deadline, fleet.run_fleet, runtime, body, deadline)

@@ -49,10 +49,9 @@ async def register_map(
     builds its own grids from the stored map at its first request).
     """
     deadline = runtime.work.deadline_for(request)
-    with runtime.work.admitted(deadline):
-        entry, built = await runtime.work.run(
-            request, deadline, lambda: maps.register_map(runtime, body, deadline=deadline)
-        )
+    entry, built = await runtime.work.run(
+        request, deadline, lambda: maps.register_map(runtime, body, deadline=deadline)
+    )
     response.status_code = 201 if built else 200
     response.headers["Location"] = f"/v1/maps/{entry.map_id}"
     return convert.map_summary(entry)
@@ -71,10 +70,9 @@ async def get_map(map_id: MapIdPath, runtime: RuntimeDep, request: Request) -> R
     as planning work (queue and deadline).
     """
     deadline = runtime.work.deadline_for(request)
-    with runtime.work.admitted(deadline):
-        entry = await runtime.work.run(
-            request, deadline, maps.lookup_map, runtime, map_id, "map_id", deadline
-        )
+    entry = await runtime.work.run(
+        request, deadline, maps.lookup_map, runtime, map_id, "map_id", deadline
+    )
     summary = convert.map_summary(entry, map_id).model_dump_json()
     # The document is stored as canonical JSON: splice it in rather than parse it again.
     content = summary[:-1].encode() + b',"map":' + entry.document + b"}"

@@ -43,5 +43,4 @@ async def create_plan(body: PlanRequest, runtime: RuntimeDep, request: Request) 
     metrics included) and its search time (``search``, the metrics' ``planning_ms``).
     """
     deadline = runtime.work.deadline_for(request)
-    with runtime.work.admitted(deadline):
-        return await runtime.work.run(request, deadline, _plan_and_render, runtime, body, deadline)
+    return await runtime.work.run(request, deadline, _plan_and_render, runtime, body, deadline)

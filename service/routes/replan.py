@@ -8,12 +8,10 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Depends, Header, Request
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
-from planner import Deadline
 from service import streaming
 from service.problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas.streaming import STREAM_EVENTS, ReplanStreamRequest
-from service.work import arrival_of
 
 __all__ = ["STREAM_PATH", "document_stream_events", "router"]
 
@@ -30,12 +28,8 @@ async def _prepared(
     ``stream_deadline_s`` from the request's arrival.
     """
     work = runtime.work
-    deadline = Deadline.after(runtime.settings.stream_deadline_s, started_at=arrival_of(request))
-    with work.admitted(deadline):
-        flight = await work.run(
-            request, deadline, streaming.prepare_flight, runtime, body, deadline
-        )
-        return flight
+    deadline = work.deadline_for(request, runtime.settings.stream_deadline_s)
+    return await work.run(request, deadline, streaming.prepare_flight, runtime, body, deadline)
 
 
 FlightDep = Annotated[streaming.Flight, Depends(_prepared)]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import threading
 import time
 
+import anyio
 import pytest
 from fastapi.testclient import TestClient
 
@@ -17,6 +18,7 @@ from service.main import create_app
 from service.settings import Settings
 
 PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
+JSON_HEADERS = {"Content-Type": "application/json"}
 
 
 def _held_plan(monkeypatch, release: threading.Event, started: threading.Event, check=True):
@@ -58,6 +60,78 @@ def test_beyond_the_queue_the_answer_is_503_overloaded_with_retry_after(make_cli
         assert 'skyroute_rejections_total{code="overloaded"} 2.0' in metrics
         assert "skyroute_planning_in_flight 0.0" in metrics
         assert client.get("/readyz").status_code == 200
+
+
+def test_a_full_queue_refuses_before_the_body_is_read_or_validated(make_client):
+    """Malformed JSON, a body that is not a plan: still 503, so nothing of it was parsed."""
+    with make_client(planning_threads=1, planning_queue=0) as client:
+        work = client.app.state.runtime.work
+        with work.admitted():  # the one place is taken
+            for path in ("/v1/plan", "/v1/plan/batch", "/v1/maps", "/v1/replan/stream"):
+                refused = client.post(path, content=b"{not json", headers=JSON_HEADERS)
+                assert refused.status_code == 503, (path, refused.text)
+                assert refused.json()["code"] == "overloaded"
+            assert client.get("/v1/maps/" + "f" * 64).json()["code"] == "overloaded"
+            assert client.get("/livez").status_code == 200
+        assert (
+            client.post("/v1/plan", content=b"{not json", headers=JSON_HEADERS).status_code == 400
+        )
+        assert work.in_flight == 0
+
+
+def _asgi_post(path: str) -> dict:
+    headers = [(b"content-type", b"application/json"), (b"content-length", b"100")]
+    return {"type": "http", "method": "POST", "path": path, "raw_path": path.encode(),
+            "query_string": b"", "headers": headers, "http_version": "1.1", "scheme": "http",
+            "server": ("test", 80), "client": ("test", 1), "root_path": ""}  # fmt: skip
+
+
+def test_a_request_whose_body_is_still_coming_already_holds_its_place():
+    """The place is taken at the headers: a second request is refused while the first's
+    body has not arrived, and its own body is never asked for."""
+    app = create_app(Settings(planning_threads=1, planning_queue=0, demo_map=False))
+    work = app.state.runtime.work
+    body_arrives = anyio.Event()
+    asked: list[str] = []
+    answers: dict[str, int] = {}
+
+    def receiver(name: str):
+        async def receive() -> dict:
+            asked.append(name)
+            await body_arrives.wait()
+            return {"type": "http.disconnect"}
+
+        return receive
+
+    def sender(name: str):
+        async def send(message: dict) -> None:
+            if message["type"] == "http.response.start":
+                answers[name] = message["status"]
+
+        return send
+
+    async def scenario() -> None:
+        async with anyio.create_task_group() as group:
+            group.start_soon(app, _asgi_post("/v1/plan"), receiver("first"), sender("first"))
+            while "first" not in asked:
+                await anyio.sleep(0.01)
+            assert work.in_flight == 1
+            await app(_asgi_post("/v1/maps"), receiver("second"), sender("second"))
+            body_arrives.set()
+
+    anyio.run(scenario)
+    assert answers["second"] == 503 and asked == ["first"]
+    assert work.in_flight == 0
+
+
+def test_every_deadline_of_a_request_shares_its_place_s_cancel_flag(make_client):
+    with make_client(planning_threads=1, planning_queue=0) as client:
+        work = client.app.state.runtime.work
+        with work.admitted(arrived_at=100.0) as place:
+            short, long = place.deadline(1.0), place.deadline(600.0)
+            assert (short.expires_at, long.expires_at, long.budget_s) == (101.0, 700.0, 600.0)
+            work.cancel_all()
+            assert short.cancelled and long.cancelled
 
 
 def test_time_waiting_for_a_thread_counts_against_the_deadline(make_client, monkeypatch):

@@ -210,7 +210,7 @@ def test_a_stream_gives_its_planning_place_back_when_it_ends(client):
 def test_a_full_service_refuses_a_stream_with_503(make_client):
     with make_client(planning_threads=1, planning_queue=0) as small:
         work = small.app.state.runtime.work
-        with work.admitted(Deadline.never()):  # the one place is taken
+        with work.admitted():  # the one place is taken
             response = small.post("/v1/replan/stream", json=_body())
     assert response.status_code == 503 and response.json()["code"] == "overloaded"
 
