@@ -72,7 +72,7 @@ class Settings(BaseSettings):
         default_factory=_default_threads, gt=0, description="Plans that may run at once."
     )
     switch_interval_s: float = Field(
-        0.0005,
+        0.005,
         gt=0,
         le=0.1,
         description="The interpreter's thread switch interval while the app serves "
