@@ -19,7 +19,7 @@ from planner.astar import astar_search
 from planner.config import TimeAwareConfig
 from planner.deadline import Deadline
 from planner.endpoints import joining_cells
-from planner.errors import NoSafePlanError, PlanningError
+from planner.errors import GoalUnreachableError, NoSafePlanError, PlanningError
 from planner.grid import Grid
 from planner.intervals import safe_intervals
 from planner.maps import PlanningMap
@@ -201,11 +201,17 @@ def _timed_path(path, cells, grid, start, goal, arrivals, speed_mps):
     return np.array(points), np.array(times), cells_rc
 
 
-def _no_safe_plan(city, start, goal, tracks, required_m, speed_mps, t0_s) -> NoSafePlanError:
-    """The error that names the mover blocking the static route first (and when)."""
+def _no_safe_plan(city, start, goal, tracks, required_m, speed_mps, t0_s) -> PlanningError:
+    """The error that names the mover blocking the static route first (and when).
+
+    Where no static route exists at all, the movers are not the cause: the goal is
+    unreachable (:class:`GoalUnreachableError`), whatever moves.
+    """
     free = city.free_mask(required_m)
     try:
         route = astar_search(free, city.grid.cell_of(*start), city.grid.cell_of(*goal))
+    except GoalUnreachableError as error:
+        return error
     except PlanningError:  # the start is off the free grid (a replan mid-path): no route
         return NoSafePlanError(
             "no plan keeps the separation from the moving obstacles", obstacle_id=None, time_s=None

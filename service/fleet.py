@@ -12,6 +12,7 @@ from planner import Deadline
 from planner.fleet import FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
 from service import airspace, convert
 from service.cache import MapEntry
+from service.callers_terms import restate
 from service.errors import BatchTooLargeError
 from service.maps import resolve_map
 from service.problems import problem_for
@@ -73,7 +74,9 @@ def run_fleet(runtime: Runtime, body: FleetRequest, deadline: Deadline) -> Fleet
                 }
             )
         else:
-            problem_out = problem_for(outcome.error, field_prefix=f"missions[{index}]")
+            sent = body.missions[index]
+            error = restate(entry, outcome.error, sent.start, sent.goal)
+            problem_out = problem_for(error, field_prefix=f"missions[{index}]")
             item = item.model_copy(update={"error": problem_out})
         items.append(item)
     planned = len(result.plans)

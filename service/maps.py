@@ -21,11 +21,12 @@ from pydantic import TypeAdapter
 
 from planner import Deadline, Obstacle, ObstacleKind, PlanningMap, build_map
 from planner.demo_city import DEMO_BOUNDS, demo_city
-from planner.errors import InvalidMapError
+from planner.errors import InvalidMapError, MapTooComplexError, MapTooLargeError
 from planner.geo import LocalFrame, obstacles_from_geojson
 from planner.grid import Grid
 from planner.world import as_bounds
 from service.cache import MapEntry
+from service.callers_terms import extent_text, lonlat_text, restate_build
 from service.errors import TooManyObstaclesError, TooManyVerticesError, UnknownMapError
 from service.runtime import Runtime
 from service.schemas import (
@@ -281,8 +282,13 @@ def _build_geojson(
         bounds = (min_x - margin, min_y - margin, max_x + margin, max_y + margin)
     if not np.isfinite(bounds).all():
         raise InvalidMapError("the map's extent cannot be projected to a local frame")
-    _check_cells(bounds, map_in.resolution_m, limits.max_cells)
-    city = _build(obstacles, bounds, map_in.resolution_m, limits)
+    try:
+        _check_cells(bounds, map_in.resolution_m, limits.max_cells)
+        city = _build(obstacles, bounds, map_in.resolution_m, limits)
+    except (MapTooLargeError, MapTooComplexError) as error:  # say the extent in lon/lat
+        local = as_bounds(bounds)
+        extent = lonlat_text(map_in.bbox) if map_in.bbox else extent_text(frame, True, local)
+        raise restate_build(error, extent, local) from None
     _, vertices = _counts(map_in)
     return MapEntry(map_id, city, frame, True, document, len(obstacles), vertices)
 

@@ -10,10 +10,11 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Any
 
-from planner import Deadline
+from planner import Deadline, PlanningError
 from planner.replanning import ReplanEvent, ReplanSession
 from service import convert, replan_events
 from service.cache import MapEntry
+from service.callers_terms import restate
 from service.errors import SessionNotStartedError, SessionStartedError
 from service.maps import resolve_map
 from service.runtime import Runtime
@@ -52,7 +53,10 @@ def _start(runtime: Runtime, state: SessionState, message: SessionStart) -> dict
     problem = problem_of(
         runtime, entry, (message.start, message.goal), message.uav, message.planner, state.deadline
     )
-    session = ReplanSession(replace(problem, moving_obstacles=tracks))
+    try:
+        session = ReplanSession(replace(problem, moving_obstacles=tracks))
+    except PlanningError as error:  # the first plan: said in the caller's frame
+        raise restate(entry, error, message.start, message.goal) from None
     state.entry, state.session = entry, session
     plan = replan_events.timed_plan(entry, session.plan)
     data = PlanData(time_s=float(session.plan.times_s[0]), plan=plan)

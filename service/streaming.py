@@ -27,6 +27,7 @@ from planner.problem import PlanningProblem
 from planner.replanning import SimulationConfig, simulate
 from service import convert, replan_events
 from service.cache import MapEntry
+from service.callers_terms import restate
 from service.maps import resolve_map
 from service.problems import problem_for
 from service.runtime import Runtime
@@ -46,6 +47,7 @@ class Flight:
     true_tracks: tuple[Track, ...]
     simulation: SimulationConfig
     realtime: bool
+    endpoints: tuple[tuple[float, float], tuple[float, float]]  # start and goal as sent
 
 
 def problem_of(
@@ -61,10 +63,17 @@ def problem_of(
     start, goal = (convert.to_local(entry, point) for point in endpoints)
     required = vehicle.required_clearance_m
     config = convert.planner_config(settings, runtime.settings.planning_deadline_s)
+    try:
+        checked = (
+            check_endpoint(entry.city, start, "start", required),
+            check_endpoint(entry.city, goal, "goal", required),
+        )
+    except PlanningError as error:
+        raise restate(entry, error, *endpoints) from None
     return PlanningProblem(
         city=entry.city,
-        start=check_endpoint(entry.city, start, "start", required),
-        goal=check_endpoint(entry.city, goal, "goal", required),
+        start=checked[0],
+        goal=checked[1],
         uav=vehicle,
         config=replace(config, algorithm=Algorithm(settings.algorithm)),
         deadline=deadline,
@@ -89,7 +98,7 @@ def prepare_flight(runtime: Runtime, request: ReplanStreamRequest, deadline: Dea
         max_steps=sim.max_steps,
         progress_every=sim.progress_every,
     )
-    return Flight(entry, problem, tracks, config, sim.realtime)
+    return Flight(entry, problem, tracks, config, sim.realtime, (request.start, request.goal))
 
 
 _END = object()
@@ -154,7 +163,7 @@ async def _events(
                 )
             except PlanningError as error:
                 outcome = "error"
-                problem = problem_for(error)
+                problem = problem_for(restate(flight.entry, error, *flight.endpoints))
                 runtime.metrics.replan_events.labels(event="error").inc()
                 yield ServerSentEvent(event="error", id=str(sequence), data=problem)
                 return

@@ -16,6 +16,7 @@ import numpy as np
 
 from planner import InvalidTrackError, Track
 from service.cache import MapEntry
+from service.callers_terms import map_extent_text
 from service.errors import (
     DuplicateTrackIdError,
     TooManyTrackSamplesError,
@@ -79,7 +80,8 @@ def _check_extent(track: Track, entry: MapEntry, margin_m: float, field: str) ->
         index = int(np.flatnonzero(outside)[0])
         where = f"{field}.samples[{index}].position" if len(x) > 1 else f"{field}.position"
         raise TrackOutsideMapError(
-            f"track {track.id!r} is more than {margin_m:g} m outside the map",
+            f"track {track.id!r} is more than {margin_m:g} m outside the map's extent "
+            f"{map_extent_text(entry)}",
             obstacle_id=track.id,
             field=where,
         )

@@ -2,12 +2,13 @@ import math
 
 import numpy as np
 import pytest
+import shapely
 
 from planner import NoSafePlanError, PlannerConfig, Track, UAVConfig, build_map, plan
 from planner.astar import astar_search
 from planner.config import Algorithm, TimeAwareConfig
 from planner.deadline import Deadline
-from planner.errors import PlanningTimeoutError
+from planner.errors import GoalUnreachableError, PlanningTimeoutError
 from planner.movers import MoverPack, path_margin
 from planner.problem import PlanningProblem
 from planner.separation import closest_approach
@@ -226,3 +227,14 @@ def test_apf_among_movers_is_reactive_and_measured():
     distance, when = closest_approach(result.times_s, result.waypoints, oncoming)
     assert result.metrics.separations[0].distance_m == pytest.approx(distance)
     assert distance > 0.5 + 0.5  # it steered round the oncoming mover (no guarantee beyond)
+
+
+def test_a_goal_closed_in_by_static_obstacles_is_unreachable_not_unsafe():
+    # A courtyard with no way in: the movers are not why no plan exists, so the error says so.
+    court = shapely.Polygon(
+        [(10, 10), (30, 10), (30, 30), (10, 30)], [[(15, 15), (25, 15), (25, 25), (15, 25)]]
+    )
+    city = build_map([court], bounds=(0, 0, 40, 40), resolution=0.5)
+    mover = Track.constant_velocity("far", 1.0, 0.0, (38.0, 38.0), (0.0, 0.0))
+    with pytest.raises(GoalUnreachableError):
+        plan(city, (2.0, 2.0), (20.0, 20.0), moving_obstacles=[mover], deadline=Deadline.after(30))

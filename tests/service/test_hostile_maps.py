@@ -122,5 +122,5 @@ def test_point_errors_on_a_geojson_map_speak_lon_lat(client):
     swapped = {**inside, "goal": [53.5505, 9.9905]}
     problem = _problem(client.post("/v1/plan", json=swapped), 422)
     assert problem["code"] == "goal_out_of_bounds"
-    assert "spans lon 9.989" in problem["detail"] and "looks like [lat, lon]" in problem["detail"]
+    assert "extent lon 9.989" in problem["detail"] and "looks like [lat, lon]" in problem["detail"]
     assert "send [9.9905, 53.5505]" in problem["detail"]

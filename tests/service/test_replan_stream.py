@@ -166,8 +166,12 @@ def test_a_planning_error_mid_flight_ends_the_stream_with_an_error_event(client)
     assert runtime.work.in_flight == 0
 
 
-def test_a_goal_no_plan_can_reach_ends_the_flight_as_no_safe_plan(client):
-    """The goal sits in a closed courtyard: the UAV hovers, finds no plan, and says so."""
+def test_a_goal_no_plan_can_reach_ends_the_stream_as_goal_unreachable(client):
+    """The goal sits in a closed courtyard: no mover is to blame, and no waiting helps.
+
+    The stream says what POST /v1/plan says of the same problem (goal_unreachable, between
+    the points as sent), not no_safe_plan.
+    """
     ring = {
         "id": "ring",
         "polygon": [[150, 30], [180, 30], [180, 70], [150, 70]],
@@ -175,11 +179,12 @@ def test_a_goal_no_plan_can_reach_ends_the_flight_as_no_safe_plan(client):
     }
     body = _body(map={**OPEN_MAP, "obstacles": [ring]}, goal=[165.0, 50.0], moving_obstacles=[])
     events = _events(client, body)
-    names = [name for name, _, _ in events]
-    assert "plan" not in names and names[-1] == "done"
-    done = events[-1][2]
-    assert done["status"] == "no_safe_plan" and done["detail"]
-    assert {(w["x"], w["y"]) for w in done["waypoints"]} == {(10.0, 50.0)}  # it never left
+    assert [name for name, _, _ in events] == ["error"]
+    problem = events[0][2]
+    assert problem["code"] == "goal_unreachable"
+    assert "start (10, 50) to goal (165, 50)" in problem["detail"]
+    plan_body = {key: body[key] for key in ("map", "start", "goal")}
+    assert client.post("/v1/plan", json=plan_body).json()["code"] == "goal_unreachable"
 
 
 @pytest.mark.parametrize(
