@@ -15,6 +15,7 @@ import numpy as np
 
 from planner.deadline import Deadline
 from planner.errors import GoalUnreachableError, PointInObstacleError, PointOutOfBoundsError
+from planner.search_scratch import ScratchPool
 
 __all__ = ["GridPath", "SearchGrid", "astar_search"]
 
@@ -41,7 +42,8 @@ class GridPath:
 class SearchGrid:
     """The free cells and step-cost factors, padded with a blocked border, ready for the kernel.
 
-    Made once per (map, clearance, potential) and reused by every search on it.
+    Made once per (map, clearance, potential) and reused by every search on it. ``scratch``
+    lends the searches their working arrays; grids of one map share one pool.
     """
 
     free: np.ndarray  # flat bool, (rows + 2) * (cols + 2)
@@ -49,10 +51,20 @@ class SearchGrid:
     use_cost: bool
     rows: int
     cols: int
+    scratch: ScratchPool
 
     @classmethod
-    def of(cls, free: np.ndarray, cost_multiplier: np.ndarray | None = None) -> SearchGrid:
-        """Pad ``free`` (and the cost factors, when given) with one blocked cell all round."""
+    def of(
+        cls,
+        free: np.ndarray,
+        cost_multiplier: np.ndarray | None = None,
+        scratch: ScratchPool | None = None,
+    ) -> SearchGrid:
+        """Pad ``free`` (and the cost factors, when given) with one blocked cell all round.
+
+        ``scratch`` is the pool to draw working arrays from (one of the padded size), else a
+        new one.
+        """
         rows, cols = free.shape
         padded = np.zeros((rows + 2, cols + 2), dtype=np.bool_)
         padded[1:-1, 1:-1] = free
@@ -60,11 +72,18 @@ class SearchGrid:
         if cost_multiplier is not None:
             cost = np.ones(padded.shape, dtype=np.float32)
             cost[1:-1, 1:-1] = cost_multiplier
-        return cls(padded.ravel(), cost.ravel(), cost_multiplier is not None, rows, cols)
+        if scratch is None or scratch.cells != padded.size:
+            scratch = ScratchPool(padded.size)
+        return cls(padded.ravel(), cost.ravel(), cost_multiplier is not None, rows, cols, scratch)
+
+    @staticmethod
+    def padded_cells(shape: tuple[int, int]) -> int:
+        """How many cells the padded grid of an unpadded ``shape`` has."""
+        return (shape[0] + 2) * (shape[1] + 2)
 
     @property
     def nbytes(self) -> int:
-        """Memory held by the padded arrays."""
+        """Memory held by the padded arrays (not the scratch pool, which the map counts)."""
         return int(self.free.nbytes + self.cost.nbytes)
 
     def is_free(self, row: int, col: int) -> bool:
@@ -72,35 +91,36 @@ class SearchGrid:
         return bool(self.free[(row + 1) * (self.cols + 2) + col + 1])
 
 
-@numba.njit(nogil=True, cache=True)
-def _sift_up(heap, key, slot, i):
-    node, node_key = heap[i], key[i]
+@numba.njit(nogil=True, cache=True, inline="always")
+def _sift_up(heap, slot, i, node, node_key):
+    """Place ``node`` (key ``node_key``) at heap position ``i`` or above."""
     while i > 0:
         parent = (i - 1) >> 1
-        if key[parent] <= node_key:
+        if heap[parent, 0] <= node_key:
             break
-        heap[i], key[i] = heap[parent], key[parent]
-        slot[heap[i]] = i + 1
+        heap[i, 0], heap[i, 1] = heap[parent, 0], heap[parent, 1]
+        slot[int(heap[i, 1])] = i + 1
         i = parent
-    heap[i], key[i] = node, node_key
+    heap[i, 0], heap[i, 1] = node_key, node
     slot[node] = i + 1
 
 
-@numba.njit(nogil=True, cache=True)
-def _sift_down(heap, key, slot, i, size):
-    node, node_key = heap[i], key[i]
+@numba.njit(nogil=True, cache=True, inline="always")
+def _sift_down(heap, slot, size, node, node_key):
+    """Place ``node`` (key ``node_key``) at the root or below, in a heap of ``size``."""
+    i = 0
     while True:
         child = 2 * i + 1
         if child >= size:
             break
-        if child + 1 < size and key[child + 1] < key[child]:
+        if child + 1 < size and heap[child + 1, 0] < heap[child, 0]:
             child += 1
-        if key[child] >= node_key:
+        if heap[child, 0] >= node_key:
             break
-        heap[i], key[i] = heap[child], key[child]
-        slot[heap[i]] = i + 1
+        heap[i, 0], heap[i, 1] = heap[child, 0], heap[child, 1]
+        slot[int(heap[i, 1])] = i + 1
         i = child
-    heap[i], key[i] = node, node_key
+    heap[i, 0], heap[i, 1] = node_key, node
     slot[node] = i + 1
 
 
@@ -112,12 +132,13 @@ def _octile(row: int, col: int, goal_row: int, goal_col: int) -> float:
 
 
 @numba.njit(nogil=True, cache=True)
-def _expand(free, cost, use_cost, cols, goal, g, parent, heap, key, slot, state, budget):  # noqa: E501
+def _expand(free, cost, use_cost, cols, goal, weight, g, parent, slot, closed, heap, state, budget):  # noqa: E501
     """Run up to ``budget`` expansions; ``state`` holds (heap size, expanded, status).
 
     ``free`` is the grid padded with a blocked border, so neighbours need no bounds check.
-    The heap key is ``f - _TIE * g``: ties in ``f`` go to the deeper node; ``_TIE * g`` stays
-    far below the smallest difference between two distinct octile lengths of such grids.
+    The heap key is ``g + weight * h - _TIE * g``: ties in ``f`` go to the deeper node;
+    ``_TIE * g`` stays far below the smallest difference between two distinct octile lengths
+    of such grids. Expanded cells are listed in ``closed`` (see :mod:`planner.search_scratch`).
     """
     goal_row, goal_col = goal // cols, goal % cols
     size, expanded = state[0], state[1]
@@ -125,12 +146,12 @@ def _expand(free, cost, use_cost, cols, goal, g, parent, heap, key, slot, state,
         if size == 0:
             state[0], state[1], state[2] = size, expanded, _EXHAUSTED
             return
-        node = heap[0]
+        node = int(heap[0, 1])
         size -= 1
         if size > 0:
-            heap[0], key[0] = heap[size], key[size]
-            _sift_down(heap, key, slot, 0, size)
+            _sift_down(heap, slot, size, int(heap[size, 1]), heap[size, 0])
         slot[node] = _CLOSED
+        closed[expanded] = node
         expanded += 1
         if node == goal:
             state[0], state[1], state[2] = size, expanded, _FOUND
@@ -155,14 +176,13 @@ def _expand(free, cost, use_cost, cols, goal, g, parent, heap, key, slot, state,
             if seen == _UNSEEN or new_g < g[nb]:
                 g[nb] = new_g
                 parent[nb] = node
-                new_key = new_g + _octile(row + d_row, col + d_col, goal_row, goal_col)
+                new_key = new_g + weight * _octile(row + d_row, col + d_col, goal_row, goal_col)
                 new_key -= _TIE * new_g
                 position = seen - 1
                 if seen == _UNSEEN:
                     position = size
                     size += 1
-                heap[position], key[position] = nb, new_key
-                _sift_up(heap, key, slot, position)
+                _sift_up(heap, slot, position, nb, new_key)
     state[0], state[1], state[2] = size, expanded, _BUDGET
 
 
@@ -207,6 +227,7 @@ def astar_search(
     goal: tuple[int, int],
     cost_multiplier: np.ndarray | None = None,
     deadline: Deadline | None = None,
+    heuristic_weight: float = 1.0,
 ) -> GridPath:
     """Shortest 8-connected path over the ``free`` cells without cutting corners.
 
@@ -214,6 +235,8 @@ def astar_search(
     factors). ``cost_multiplier`` (one factor >= 1 per cell) weights each step by the mean
     factor of its two cells; without it the cost is the octile length. Raises
     :class:`GoalUnreachableError` when no path exists; ``deadline`` is checked between chunks.
+    A ``heuristic_weight`` w > 1 is weighted A*: the path's cost is at most w times the
+    optimum, usually after far fewer expansions (1, the default, is exact A*).
 
     >>> free = np.ones((3, 4), dtype=bool)
     >>> free[0:2, 1] = False
@@ -227,24 +250,24 @@ def astar_search(
     grid = free if isinstance(free, SearchGrid) else SearchGrid.of(free, cost_multiplier)
     start_index = _check_cell(grid, start, "start")
     goal_index = _check_cell(grid, goal, "goal")
-    cols, cells = grid.cols + 2, grid.free.size
-    # Only cells the search reaches are touched: zeroed pages cost nothing until written.
-    g = np.empty(cells)
-    parent = np.empty(cells, dtype=np.int32)
-    slot = np.zeros(cells, dtype=np.int32)
-    heap = np.empty(cells, dtype=np.int32)
-    key = np.empty(cells)
-    g[start_index] = 0.0
-    parent[start_index] = start_index
-    heap[0], key[0], slot[start_index] = start_index, 0.0, 1
-    state = np.array([1, 0, _BUDGET], dtype=np.int64)
-    while state[2] == _BUDGET:
-        deadline.check("A* search")
-        _expand(
-            grid.free, grid.cost, grid.use_cost, cols, goal_index,
-            g, parent, heap, key, slot, state, _CHUNK_EXPANSIONS,
-        )  # fmt: skip
-    if state[2] == _EXHAUSTED:
-        raise GoalUnreachableError(f"no free path joins cell {start} and cell {goal}")
-    path_cells, length = _trace(parent, start_index, goal_index, cols)
-    return GridPath(path_cells - 1, float(g[goal_index]), float(length), int(state[1]))
+    cols = grid.cols + 2
+    with grid.scratch.lend() as scratch:
+        scratch.g[start_index] = 0.0
+        scratch.parent[start_index] = start_index
+        scratch.heap[0, 0], scratch.heap[0, 1] = 0.0, start_index
+        scratch.slot[start_index] = 1
+        state = scratch.state
+        state[:] = (1, 0, _BUDGET)
+        while state[2] == _BUDGET:
+            deadline.check("A* search")
+            _expand(
+                grid.free, grid.cost, grid.use_cost, cols, goal_index, float(heuristic_weight),
+                scratch.g, scratch.parent, scratch.slot, scratch.closed, scratch.heap, state,
+                _CHUNK_EXPANSIONS,
+            )  # fmt: skip
+        if state[2] == _EXHAUSTED:
+            raise GoalUnreachableError(f"no free path joins cell {start} and cell {goal}")
+        path_cells, length = _trace(scratch.parent, start_index, goal_index, cols)
+        cost = float(scratch.g[goal_index])
+        expanded = int(state[1])
+    return GridPath(path_cells - 1, cost, float(length), expanded)

@@ -18,6 +18,7 @@ from planner.errors import MapTooComplexError
 from planner.fields import clearance_field, step_cost_multiplier
 from planner.grid import Grid
 from planner.raster import edge_work, polygon_edges, rasterise_edges
+from planner.search_scratch import ScratchPool
 from planner.types import Bounds
 from planner.world import ObstacleLike, World, as_bounds, as_obstacles, clip_obstacles
 
@@ -45,13 +46,24 @@ class PlanningMap:
     build_ms: float
     _derived: dict[tuple[object, ...], Any] = field(default_factory=dict, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+    _scratch: ScratchPool = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        cells = SearchGrid.padded_cells(self.clearance_m.shape)
+        object.__setattr__(self, "_scratch", ScratchPool(cells))
 
     @property
     def nbytes(self) -> int:
-        """Memory held now: the clearance field, the edge index and the derived fields."""
+        """Memory held now: clearance field, edge index, derived fields, A* working arrays."""
         with self._lock:
             derived = sum(item.nbytes for item in self._derived.values())
-        return int(self.clearance_m.nbytes + self.world.edges.nbytes + derived)
+        fixed = self.clearance_m.nbytes + self.world.edges.nbytes + self.scratch_nbytes
+        return int(fixed + derived)
+
+    @property
+    def scratch_nbytes(self) -> int:
+        """Most memory the A* working arrays kept between searches hold (see ScratchPool)."""
+        return self._scratch.nbytes
 
     @property
     def derived_budget_bytes(self) -> int:
@@ -68,7 +80,8 @@ class PlanningMap:
         >>> city.nbytes <= city.max_nbytes
         True
         """
-        return int(self.clearance_m.nbytes + self.world.edges.nbytes + self.derived_budget_bytes)
+        fixed = self.clearance_m.nbytes + self.world.edges.nbytes + self.scratch_nbytes
+        return int(fixed + self.derived_budget_bytes)
 
     @property
     def cell_half_diagonal_m(self) -> float:
@@ -103,7 +116,9 @@ class PlanningMap:
         return self._derive(
             ("search", required_m, cost),
             lambda: SearchGrid.of(
-                self.free_mask(required_m), None if cost is None else self.cost_multiplier(*cost)
+                self.free_mask(required_m),
+                None if cost is None else self.cost_multiplier(*cost),
+                self._scratch,
             ),
         )
 

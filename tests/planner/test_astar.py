@@ -1,10 +1,19 @@
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
 
-from planner import GoalUnreachableError, PointInObstacleError, PointOutOfBoundsError, astar_grid
-from planner.astar import astar_search
+from planner import (
+    Deadline,
+    GoalUnreachableError,
+    PlanningTimeoutError,
+    PointInObstacleError,
+    PointOutOfBoundsError,
+    astar,
+    astar_grid,
+)
+from planner.astar import SearchGrid, astar_search
 
 
 def test_exact_path_around_a_wall_without_cutting_corners():
@@ -70,3 +79,101 @@ def test_potential_cost_steers_away_from_costly_cells():
     assert plain.cells[:, 0].tolist() == [2] * 9
     assert 2 not in weighted.cells[1:-1, 0].tolist()
     assert weighted.length_cells > plain.length_cells
+
+
+def _random_free(seed, shape=(70, 90), blocked_share=0.3):
+    free = np.random.default_rng(seed).random(shape) >= blocked_share
+    free[0, 0] = free[-1, -1] = True
+    return free
+
+
+def _free_cells(free, count, seed):
+    rows, cols = np.nonzero(free)
+    picked = np.random.default_rng(seed).choice(len(rows), size=count, replace=False)
+    return [(int(rows[i]), int(cols[i])) for i in picked]
+
+
+def test_searches_that_reuse_the_working_arrays_match_fresh_ones():
+    free = _random_free(1)
+    cost = (1.0 + 3.0 * np.random.default_rng(2).random(free.shape)).astype(np.float32)
+    shared = SearchGrid.of(free, cost)
+    cells = _free_cells(free, 24, 3)
+    for start, goal in zip(cells[::2], cells[1::2], strict=True):
+        try:
+            fresh = astar_search(SearchGrid.of(free, cost), start, goal)
+        except GoalUnreachableError:
+            with pytest.raises(GoalUnreachableError):
+                astar_search(shared, start, goal)
+            continue
+        reused = astar_search(shared, start, goal)
+        assert np.array_equal(reused.cells, fresh.cells)
+        assert (reused.cost, reused.expanded_nodes) == (fresh.cost, fresh.expanded_nodes)
+
+
+class _ExpiresAfter(Deadline):
+    """A deadline that passes at its ``checks``-th check."""
+
+    def __init__(self, checks):
+        super().__init__()
+        self.left = checks
+
+    def check(self, stage):
+        self.left -= 1
+        if self.left <= 0:
+            raise PlanningTimeoutError(0.0, stage=stage)
+
+
+def test_a_search_stopped_by_its_deadline_or_without_a_path_leaves_clean_arrays(monkeypatch):
+    monkeypatch.setattr(astar, "_CHUNK_EXPANSIONS", 5)
+    free = np.ones((60, 60), dtype=bool)
+    grid = SearchGrid.of(free)
+    with pytest.raises(PlanningTimeoutError):
+        astar_search(grid, (0, 0), (59, 59), deadline=_ExpiresAfter(3))
+    walled = free.copy()
+    walled[:, 30] = False
+    walled_grid = SearchGrid.of(walled, scratch=grid.scratch)
+    with pytest.raises(GoalUnreachableError):
+        astar_search(walled_grid, (0, 0), (0, 59))
+    with grid.scratch.lend() as scratch:
+        assert not scratch.slot.any() and not scratch.state[:2].any()
+    again = astar_search(grid, (0, 0), (59, 59))
+    assert np.array_equal(again.cells, astar_search(free, (0, 0), (59, 59)).cells)
+
+
+def test_concurrent_searches_on_one_grid_each_get_their_own_arrays():
+    free = _random_free(4, shape=(150, 150), blocked_share=0.2)
+    grid = SearchGrid.of(free)
+    cells = _free_cells(free, 16, 5)
+    pairs = list(zip(cells[::2], cells[1::2], strict=True))
+
+    def lengths(_):
+        out = []
+        for start, goal in pairs:
+            try:
+                out.append(astar_search(grid, start, goal).length_cells)
+            except GoalUnreachableError:
+                out.append(math.inf)
+        return out
+
+    with ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(lengths, range(8)))
+    assert all(result == results[0] for result in results)
+    assert results[0] == lengths(None)
+
+
+@pytest.mark.parametrize("weight", [1.5, 2.0, 3.0])
+def test_weighted_search_stays_within_its_bound(weight):
+    free = _random_free(6, shape=(80, 80), blocked_share=0.25)
+    cost = (1.0 + 5.0 * np.random.default_rng(7).random(free.shape)).astype(np.float32)
+    grid = SearchGrid.of(free, cost)
+    cells = _free_cells(free, 30, 8)
+    fewer = 0
+    for start, goal in zip(cells[::2], cells[1::2], strict=True):
+        try:
+            exact = astar_search(grid, start, goal)
+        except GoalUnreachableError:
+            continue
+        bounded = astar_search(grid, start, goal, heuristic_weight=weight)
+        assert exact.cost <= bounded.cost <= weight * exact.cost + 1e-9
+        fewer += bounded.expanded_nodes < exact.expanded_nodes
+    assert fewer >= 5  # and it is there to expand fewer cells

@@ -77,9 +77,9 @@ def test_the_demo_map_can_be_switched_off(make_client):
 
 
 def test_the_cache_evicts_the_least_recently_used_map(make_client, square_map, tmp_path):
-    # 100 x 100 cells: about 350 kB per map with its derived fields at their budget, so only
-    # one map fits in 500 kB.
-    with make_client(cache_bytes=500_000, demo_map=False, state_dir=tmp_path) as client:
+    # 100 x 100 cells: about 730 kB per map with its derived fields at their budget and its
+    # A* working arrays, so only one map fits in 1 MB.
+    with make_client(cache_bytes=1_000_000, demo_map=False, state_dir=tmp_path) as client:
         cache = client.app.state.runtime.cache
         first = _register(client, square_map()).json()["map_id"]
         second = _register(client, square_map(obstacles=[])).json()["map_id"]
@@ -187,5 +187,6 @@ def test_the_cache_counts_every_array_a_map_holds_and_derived_fields_are_bounded
     held = sum(array.nbytes for array in _arrays(entry.city))
     assert held <= entry.city.max_nbytes <= entry.nbytes
     assert held > entry.city.clearance_m.nbytes * 3  # the derived fields are counted...
-    assert entry.city.nbytes - entry.city.clearance_m.nbytes <= entry.city.derived_budget_bytes
+    fixed = entry.city.clearance_m.nbytes + entry.city.scratch_nbytes
+    assert entry.city.nbytes - fixed <= entry.city.derived_budget_bytes
     assert runtime.cache.current_bytes >= entry.nbytes  # ...and the cache charges the bound
