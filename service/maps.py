@@ -162,8 +162,8 @@ def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
     names = [item.id or str(index) for index, item in enumerate(items)]
     plain = [index for index, item in enumerate(items) if not item.holes]
     polygons: list[Any] = [None] * len(items)
-    if plain:
-        coords = np.concatenate([np.asarray(items[i].polygon, dtype=float) for i in plain])
+    if plain:  # one array of every vertex: no per-obstacle array
+        coords = np.array([point for i in plain for point in items[i].polygon], dtype=float)
         owner = np.repeat(np.arange(len(plain)), [len(items[i].polygon) for i in plain])
         rings = shapely.linearrings(coords, indices=owner)
         for index, polygon in zip(plain, shapely.polygons(rings), strict=True):
@@ -213,6 +213,8 @@ def _build(
 def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
     _check_cells(map_in.bounds, map_in.resolution_m, limits.max_cells)
     obstacles = _local_obstacles(map_in)
+    if limits.deadline is not None:
+        limits.deadline.check("map polygons")
     city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits)
     frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
     _, vertices = _counts(map_in)
@@ -311,9 +313,12 @@ def register_map(
     The settings' limits apply unless ``limited`` is false (the built-in demo map); the build
     stops at ``deadline``.
     """
+    stage = deadline or Deadline.never()
     if limited:
         check_limits(map_in, runtime.settings)
+        stage.check("map limits")
     document = canonical_json(map_in)
+    stage.check("canonical map")
     map_id = map_id_of(document)
     limits = BuildLimits.of(runtime.settings, deadline) if limited else BuildLimits()
     entry, built = runtime.cache.get_or_build(

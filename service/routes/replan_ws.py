@@ -8,8 +8,15 @@ sends ``{"type": "replan", "time_s", "plan", "reason"}``. ``{"type": "ping"}`` i
 ``{"type": "pong"}``. A malformed or unplannable message is answered with
 ``{"type": "error", "problem": {...}}`` and the session stays open.
 
+Every planning step (``start``, ``observation``, ``position``) takes a place in the service's
+planning queue for as long as it runs and runs on a planning thread, like an HTTP plan: a step
+that finds the queue full is answered ``{"type": "error", "problem": {"code": "overloaded"}}``
+and the session stays open (send it again later). ``ping`` takes no place.
+
 Close codes (fatal conditions): 4401 missing or wrong API key; 4408 no message for
-``ws_idle_timeout_s``; 1009 a message larger than ``max_body_bytes``; 1011 an internal error.
+``ws_idle_timeout_s``; 1009 a message larger than ``max_body_bytes``; 1013 (try again later)
+the planning queue is full when the session opens; 1012 (service restart) the service is
+shutting down; 1011 an internal error.
 
 The API key is accepted as the ``X-API-Key`` header, a bearer token, the ``api_key`` query
 parameter, or a subprotocol ``key.<KEY>`` offered beside ``skyroute.v1`` (browsers cannot set
@@ -26,7 +33,7 @@ from pydantic import Field, TypeAdapter, ValidationError
 
 from planner import PlanningError
 from service import sessions
-from service.errors import ServiceError, UnauthorizedError
+from service.errors import ServiceError, ShuttingDownError, UnauthorizedError
 from service.handlers import field_path
 from service.problems import TYPE_PREFIX, kind_named, problem_for
 from service.runtime import Runtime, check_api_key
@@ -40,6 +47,8 @@ from service.schemas.streaming import (
 
 __all__ = [
     "CLOSE_IDLE",
+    "CLOSE_OVERLOADED",
+    "CLOSE_SHUTTING_DOWN",
     "CLOSE_TOO_BIG",
     "CLOSE_UNAUTHORIZED",
     "SUBPROTOCOL",
@@ -50,6 +59,8 @@ SUBPROTOCOL = "skyroute.v1"
 CLOSE_UNAUTHORIZED = 4401
 CLOSE_IDLE = 4408
 CLOSE_TOO_BIG = 1009
+CLOSE_SHUTTING_DOWN = 1012
+CLOSE_OVERLOADED = 1013
 _KEY_PREFIX = "key."
 
 router = APIRouter(prefix="/v1", tags=["replan"])
@@ -133,13 +144,29 @@ async def _handle(
     if isinstance(message, PingMessage):
         await _send(websocket, {"type": "pong"})
         return
+    work = runtime.work
     try:
-        reply = await runtime.run(sessions.handle, runtime, state, message)
+        with work.admitted() as place:
+            waiting = place.deadline(runtime.settings.planning_deadline_s)  # for a thread
+            reply = await work.run(None, waiting, sessions.handle, runtime, state, message)
+    except ShuttingDownError:
+        raise
     except (PlanningError, ServiceError) as error:
         await _error(websocket, problem_for(error))
         return
     if reply is not None:
         await _send(websocket, reply)
+
+
+def _opening_refusal(runtime: Runtime, key: str | None) -> tuple[int, str] | None:
+    """The close code and reason for a session that may not open, or None."""
+    if not _authorised(runtime, key):
+        return CLOSE_UNAUTHORIZED, "an API key is required, or it is not valid"
+    if runtime.work.stopping:
+        return CLOSE_SHUTTING_DOWN, "the service is shutting down; retry on another replica"
+    if runtime.work.full:
+        return CLOSE_OVERLOADED, "the planning queue is full; retry shortly"
+    return None
 
 
 @router.websocket("/replan/ws")
@@ -148,8 +175,9 @@ async def replan_session(websocket: WebSocket) -> None:
     runtime: Runtime = websocket.app.state.runtime
     offered = list(websocket.scope.get("subprotocols", []))
     await websocket.accept(subprotocol=SUBPROTOCOL if SUBPROTOCOL in offered else None)
-    if not _authorised(runtime, _offered_key(websocket, offered)):
-        await websocket.close(CLOSE_UNAUTHORIZED, "an API key is required, or it is not valid")
+    refusal = _opening_refusal(runtime, _offered_key(websocket, offered))
+    if refusal is not None:
+        await websocket.close(*refusal)
         return
     state = sessions.SessionState()
     limit = runtime.settings.max_body_bytes
@@ -171,5 +199,7 @@ async def replan_session(websocket: WebSocket) -> None:
             await _handle(websocket, runtime, state, data)
     except WebSocketDisconnect:
         return
+    except ShuttingDownError as error:
+        await websocket.close(CLOSE_SHUTTING_DOWN, str(error)[:120])
     finally:
         state.cancel()  # a step still running on a worker thread stops at its next check

@@ -2,10 +2,19 @@
 
 from __future__ import annotations
 
+import threading
+
 import pytest
 from starlette.websockets import WebSocketDisconnect
 
-from service.routes.replan_ws import CLOSE_IDLE, CLOSE_TOO_BIG, CLOSE_UNAUTHORIZED, SUBPROTOCOL
+from service import sessions
+from service.routes.replan_ws import (
+    CLOSE_IDLE,
+    CLOSE_OVERLOADED,
+    CLOSE_TOO_BIG,
+    CLOSE_UNAUTHORIZED,
+    SUBPROTOCOL,
+)
 from service.schemas import PlanData, ReplanData
 
 OPEN_MAP = {"bounds": [0, 0, 200, 100], "resolution_m": 1.0, "obstacles": []}
@@ -121,3 +130,45 @@ def test_the_api_key_works_as_query_parameter_subprotocol_or_header(make_client)
             _start(ws)
         with locked.websocket_connect("/v1/replan/ws", headers={"X-API-Key": "sesame"}) as ws:
             _start(ws)
+
+
+def test_a_session_does_not_open_when_the_planning_queue_is_full(make_client):
+    with make_client(planning_threads=1, planning_queue=0) as small:
+        with small.app.state.runtime.work.admitted():  # the one place is taken
+            with small.websocket_connect("/v1/replan/ws") as ws:
+                with pytest.raises(WebSocketDisconnect) as closed:
+                    ws.receive_json()
+    assert closed.value.code == CLOSE_OVERLOADED
+
+
+def test_a_step_takes_a_planning_place_and_is_refused_when_none_is_free(make_client, monkeypatch):
+    held, release, seen = threading.Event(), threading.Event(), []
+    real_handle = sessions.handle
+
+    def holding(runtime, state, message):
+        seen.append(runtime.work.in_flight)
+        held.set()
+        assert release.wait(30)
+        return real_handle(runtime, state, message)
+
+    monkeypatch.setattr(sessions, "handle", holding)
+    with make_client(planning_threads=1, planning_queue=0) as small:
+        work = small.app.state.runtime.work
+        with small.websocket_connect("/v1/replan/ws") as ws:
+            ws.send_json(START_MESSAGE)
+            assert held.wait(30)
+            assert work.full  # the running step holds the one place
+            with small.websocket_connect("/v1/replan/ws") as other:
+                with pytest.raises(WebSocketDisconnect) as closed:
+                    other.receive_json()
+            assert closed.value.code == CLOSE_OVERLOADED
+            release.set()
+            assert ws.receive_json()["type"] == "plan"
+            assert work.in_flight == 0  # given back after the step
+            with work.admitted():  # someone else holds the place now
+                ws.send_json({"type": "position", "t": 1.0, "position": [12.0, 50.0]})
+                refused = ws.receive_json()
+            assert refused["type"] == "error" and refused["problem"]["code"] == "overloaded"
+            ws.send_json({"type": "ping"})
+            assert ws.receive_json() == {"type": "pong"}  # the session stays open
+    assert seen == [1]
