@@ -27,17 +27,30 @@ import numpy as np
 import shapely
 
 from bench.datasets import HAMBURG_DATASETS, Footprints, load_footprints
-from planner import Algorithm, PlanningError, PlanningMap, UAVConfig, build_map, plan, warm_up
+from planner import (
+    Algorithm,
+    PlannerConfig,
+    PlanningError,
+    PlanningMap,
+    UAVConfig,
+    build_map,
+    plan,
+    warm_up,
+)
+from planner.endpoints import check_endpoint, join_cell
 
 __all__ = [
     "ALGORITHMS",
     "BELOW",
+    "GRID_ALGORITHMS",
     "Bottlenecks",
     "CompletenessResults",
     "CompletenessRow",
+    "EndpointRow",
     "FreeSpace",
     "Miss",
     "PairCase",
+    "endpoint_row",
     "free_space",
     "run",
     "sample_points",
@@ -46,6 +59,7 @@ __all__ = [
 ]
 
 ALGORITHMS = (Algorithm.ASTAR_APF, Algorithm.ASTAR_SMOOTH, Algorithm.ASTAR, Algorithm.APF)
+GRID_ALGORITHMS = tuple(a.value for a in ALGORITHMS if a is not Algorithm.APF)
 QUAD_SEGS = 16
 BELOW = "below_required_clearance"  # a reached path that does not keep the required clearance
 Point = tuple[float, float]
@@ -252,8 +266,38 @@ def summarise(cases: Sequence[PairCase]) -> tuple[list[CompletenessRow], list[Mi
 
 
 @dataclass(frozen=True)
+class EndpointRow:
+    """Of the sampled points (all valid: exact clearance), how many the grid refused, then and now.
+
+    ``refused_before``: the point's own cell is not free on the whole-square grid (the rule
+    that answered ``point_in_margin`` before endpoints joined the grid by checked legs);
+    ``refused_now``: the planner refuses it (no clear leg joins it: ``point_not_joined``).
+    """
+
+    dataset: str
+    points: int
+    refused_before: int
+    refused_now: int
+
+
+def endpoint_row(dataset: str, city: PlanningMap, points: Sequence[Point], required_m: float):
+    """Count the valid points the old cell rule refused and the points the planner refuses now."""
+    free, nodes = city.free_mask(required_m), city.node_mask(required_m)
+    radius = PlannerConfig().join_radius_cells
+    before = now = 0
+    for point in points:
+        before += not free[city.grid.cell_of(*point)]
+        try:
+            join_cell(city, check_endpoint(city, point, "start", required_m), "start", nodes,
+                      required_m, radius)  # fmt: skip
+        except PlanningError:
+            now += 1
+    return EndpointRow(dataset, len(points), before, now)
+
+
+@dataclass(frozen=True)
 class CompletenessResults:
-    """The rows, the misses, and how the run was made."""
+    """The rows, the misses, the endpoint counts, and how the run was made."""
 
     rows: list[CompletenessRow]
     misses: list[Miss]
@@ -261,6 +305,7 @@ class CompletenessResults:
     required_clearance_m: float
     cell_m: float
     datasets: list[str]
+    endpoints: list[EndpointRow]
 
 
 def run(
@@ -279,6 +324,7 @@ def run(
     required, cell_m = uav.required_clearance_m, 1.0
     warm_up()
     cases: list[PairCase] = []
+    endpoints: list[EndpointRow] = []
     found: dict[tuple[str, Point, Point], tuple[float, float]] = {}
     for dataset in datasets:
         footprints = load_footprints(root, dataset)
@@ -286,10 +332,13 @@ def run(
         spaces = (free_space(footprints, required), free_space(footprints, required + cell_m))
         points = sample_points(city, 2 * pairs, seed, required)
         chosen = list(zip(points[::2], points[1::2], strict=True))
+        endpoints.append(endpoint_row(dataset, city, points, required))
         mine = solve_pairs(city, chosen, spaces, dataset=dataset, uav=uav)
         cases += mine
         log(f"completeness {dataset}: {len(chosen)} pairs decided and planned")
-        missed = [c for c in mine if c.joined_cell and not c.solved(Algorithm.ASTAR_APF.value)]
+        missed = [
+            c for c in mine if c.joined_cell and not all(c.solved(a) for a in GRID_ALGORITHMS)
+        ]
         if missed:
             finder = Bottlenecks(footprints, required + cell_m, required + 3 * cell_m)
             for case in missed:
@@ -305,4 +354,4 @@ def run(
         else m
         for m in misses
     ]
-    return CompletenessResults(rows, misses, pairs, required, cell_m, list(datasets))
+    return CompletenessResults(rows, misses, pairs, required, cell_m, list(datasets), endpoints)

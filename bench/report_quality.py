@@ -89,6 +89,41 @@ def ablation_section(results: AblationResults) -> list[str]:
     return lines
 
 
+def _endpoint_lines(results: CompletenessResults) -> list[str]:
+    """The valid endpoints the grid refused before checked legs joined them, and now."""
+    if not results.endpoints:
+        return []
+    lines = [
+        "Endpoints (all the sampled points above, each valid: exact clearance >= "
+        f"{num(results.required_clearance_m, 1)} m, inside the bounds): refused before = its "
+        "own cell is not free on the whole-square grid (what answered `point_in_margin` "
+        "before); refused now = no straight leg that keeps the clearance joins it to a node of "
+        "the move grid within 3 cells (`point_not_joined`).",
+        "",
+    ]
+    rows = [
+        [
+            f"`{e.dataset}`",
+            str(e.points),
+            f"{e.refused_before} ({pct(e.refused_before / e.points)})",
+            f"{e.refused_now} ({pct(e.refused_now / e.points)})",
+        ]
+        for e in results.endpoints
+    ]
+    total = [sum(e.points for e in results.endpoints)]
+    total += [sum(e.refused_before for e in results.endpoints)]
+    total += [sum(e.refused_now for e in results.endpoints)]
+    rows.append(
+        [
+            "all maps",
+            str(total[0]),
+            f"{total[1]} ({pct(total[1] / total[0])})",
+            f"{total[2]} ({pct(total[2] / total[0])})",
+        ]
+    )
+    return lines + table(["map", "valid endpoints", "refused before", "refused now"], rows)
+
+
 def completeness_section(results: CompletenessResults) -> list[str]:
     """Section: the share of exactly joined pairs each planner solves, and the misses."""
     required = results.required_clearance_m
@@ -106,8 +141,12 @@ def completeness_section(results: CompletenessResults) -> list[str]:
         f"clearance ({num(required, 1)} m) and the required clearance plus one grid cell "
         f"({num(cell, 1)} m on the {num(results.cell_m, 0)} m grid). A planner solves a pair "
         "when it reaches the goal with a path that keeps the required clearance (exact). "
-        "Unsolved pairs are counted by outcome (a status or the error code; `point_in_margin`: "
-        "the point keeps the clearance but its grid cell does not).",
+        "Unsolved pairs are counted by outcome (a status or the error code; `point_not_joined`: "
+        "the point keeps the clearance but no straight leg that keeps it reaches a grid node "
+        "within 3 cells). The grid planners search the move grid (`planner/moves.py`): nodes "
+        "are cell centres that keep the required clearance, moves the steps between them whose "
+        "segment provably keeps it, so every pair joined at the required clearance plus 0.82 "
+        "of a cell is joined on the grid too.",
         "",
     ]
     rows = [
@@ -140,7 +179,7 @@ def completeness_section(results: CompletenessResults) -> list[str]:
             "the local metric frame of `bench.datasets.load_footprints`; endpoint clearance: the "
             "smaller exact clearance of start and goal; bottleneck: the largest clearance, in "
             f"0.05 m steps up to {num(cell + 2 * results.cell_m, 1)} m, at which shapely still "
-            "joins them, diagnosed for astar_apf's misses):",
+            "joins them, diagnosed where any grid planner missed):",
             "",
         ]
         lines += table(
@@ -172,4 +211,4 @@ def completeness_section(results: CompletenessResults) -> list[str]:
             "astar on every map.",
             "",
         ]
-    return lines
+    return lines + _endpoint_lines(results)

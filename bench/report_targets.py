@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from bench.ablation_suite import AblationResults
-from bench.completeness_suite import BELOW, CompletenessResults
+from bench.completeness_suite import BELOW, GRID_ALGORITHMS, CompletenessResults
 from bench.hamburg_suite import HamburgResults
 from bench.markdown import num, pct, table, verdict
 from bench.movingai_suite import MovingAIResults
@@ -137,17 +137,21 @@ def _violations(
 
 
 def _completeness(results: CompletenessResults) -> list[Row]:
+    """Per map: the pairs joined at required + one cell that each grid planner solved."""
     cell = results.required_clearance_m + results.cell_m
-    return [
-        [
-            f"`{r.dataset}` pairs joined at {num(cell, 1)} m solved by astar_apf",
-            "100 %",
-            f"{r.solved_cell} / {r.joined_cell}",
-            verdict(r.solved_cell == r.joined_cell),
-        ]
-        for r in results.rows
-        if r.algorithm == "astar_apf"
-    ]
+    rows: list[Row] = []
+    for dataset in results.datasets:
+        mine = [r for r in results.rows if r.dataset == dataset and r.algorithm in GRID_ALGORITHMS]
+        rows.append(
+            [
+                f"`{dataset}` pairs joined at {num(cell, 1)} m solved by "
+                + " / ".join(r.algorithm for r in mine),
+                "100 %",
+                ", ".join(f"{r.solved_cell}/{r.joined_cell}" for r in mine),
+                verdict(all(r.solved_cell == r.joined_cell for r in mine)),
+            ]
+        )
+    return rows
 
 
 def targets_section(

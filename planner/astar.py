@@ -8,7 +8,7 @@ a deadline can stop it between chunks. It releases the GIL.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numba
 import numpy as np
@@ -17,11 +17,12 @@ from planner.deadline import Deadline
 from planner.errors import GoalUnreachableError, PointInObstacleError, PointOutOfBoundsError
 from planner.search_scratch import ScratchPool
 
-__all__ = ["GridPath", "SearchGrid", "astar_search"]
+__all__ = ["MOVE_STEPS", "GridPath", "SearchGrid", "astar_search"]
 
 _SQRT2 = math.sqrt(2.0)
 _ROW_STEP = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
 _COL_STEP = np.array([0, 0, -1, 1, -1, 1, -1, 1], dtype=np.int64)
+MOVE_STEPS = np.column_stack([_ROW_STEP, _COL_STEP])  # (row, col) of step k: bit k of a move mask
 _UNSEEN, _CLOSED = 0, -1  # else a heap slot is stored as position + 1
 _FOUND, _EXHAUSTED, _BUDGET = 0, 1, 2
 _CHUNK_EXPANSIONS = 200_000
@@ -43,7 +44,10 @@ class SearchGrid:
     """The free cells and step-cost factors, padded with a blocked border, ready for the kernel.
 
     Made once per (map, clearance, potential) and reused by every search on it. ``scratch``
-    lends the searches their working arrays; grids of one map share one pool.
+    lends the searches their working arrays; grids of one map share one pool. Without
+    ``moves`` a step joins two free cells, a diagonal one only where both cells beside it are
+    free (no corner cutting); with ``moves`` (a bit per step of :data:`MOVE_STEPS` for each
+    padded cell, see :mod:`planner.moves`) exactly the steps whose bit is set are taken.
     """
 
     free: np.ndarray  # flat bool, (rows + 2) * (cols + 2)
@@ -52,6 +56,8 @@ class SearchGrid:
     rows: int
     cols: int
     scratch: ScratchPool
+    moves: np.ndarray = field(default_factory=lambda: np.zeros(1, dtype=np.uint8))
+    use_moves: bool = False
 
     @classmethod
     def of(
@@ -59,11 +65,12 @@ class SearchGrid:
         free: np.ndarray,
         cost_multiplier: np.ndarray | None = None,
         scratch: ScratchPool | None = None,
+        moves: np.ndarray | None = None,
     ) -> SearchGrid:
         """Pad ``free`` (and the cost factors, when given) with one blocked cell all round.
 
         ``scratch`` is the pool to draw working arrays from (one of the padded size), else a
-        new one.
+        new one. ``moves`` is already padded and flat (:func:`planner.moves.centre_moves`).
         """
         rows, cols = free.shape
         padded = np.zeros((rows + 2, cols + 2), dtype=np.bool_)
@@ -74,7 +81,10 @@ class SearchGrid:
             cost[1:-1, 1:-1] = cost_multiplier
         if scratch is None or scratch.cells != padded.size:
             scratch = ScratchPool(padded.size)
-        return cls(padded.ravel(), cost.ravel(), cost_multiplier is not None, rows, cols, scratch)
+        grid = cls(padded.ravel(), cost.ravel(), cost_multiplier is not None, rows, cols, scratch)
+        if moves is None:
+            return grid
+        return replace(grid, moves=np.ascontiguousarray(moves, dtype=np.uint8), use_moves=True)
 
     @staticmethod
     def padded_cells(shape: tuple[int, int]) -> int:
@@ -84,7 +94,7 @@ class SearchGrid:
     @property
     def nbytes(self) -> int:
         """Memory held by the padded arrays (not the scratch pool, which the map counts)."""
-        return int(self.free.nbytes + self.cost.nbytes)
+        return int(self.free.nbytes + self.cost.nbytes + self.moves.nbytes)
 
     def is_free(self, row: int, col: int) -> bool:
         """Whether an (unpadded) cell is free."""
@@ -132,10 +142,27 @@ def _octile(row: int, col: int, goal_row: int, goal_col: int) -> float:
 
 
 @numba.njit(nogil=True, cache=True)
-def _expand(free, cost, use_cost, cols, goal, weight, g, parent, slot, closed, heap, state, budget):  # noqa: E501
+def _expand(
+    free,
+    moves,
+    use_moves,
+    cost,
+    use_cost,
+    cols,
+    goal,
+    weight,
+    g,
+    parent,
+    slot,
+    closed,
+    heap,
+    state,
+    budget,
+):  # noqa: E501
     """Run up to ``budget`` expansions; ``state`` holds (heap size, expanded, status).
 
-    ``free`` is the grid padded with a blocked border, so neighbours need no bounds check.
+    ``free`` is the grid padded with a blocked border, so neighbours need no bounds check;
+    with ``use_moves`` the step bits in ``moves`` decide instead (blank on the border).
     The heap key is ``g + weight * h - _TIE * g``: ties in ``f`` go to the deeper node;
     ``_TIE * g`` stays far below the smallest difference between two distinct octile lengths
     of such grids. Expanded cells are listed in ``closed`` (see :mod:`planner.search_scratch`).
@@ -158,18 +185,21 @@ def _expand(free, cost, use_cost, cols, goal, weight, g, parent, slot, closed, h
             return
         row, col = node // cols, node % cols
         g_node = g[node]
+        allowed = moves[node] if use_moves else 0
         for k in range(8):
             d_row, d_col = _ROW_STEP[k], _COL_STEP[k]
             nb = node + d_row * cols + d_col
             seen = slot[nb]
-            if not free[nb] or seen == _CLOSED:
+            if seen == _CLOSED:
                 continue
-            if k >= 4:
-                if not free[node + d_col] or not free[node + d_row * cols]:
+            if use_moves:
+                if not (allowed >> k) & 1:
                     continue
-                step = _SQRT2
-            else:
-                step = 1.0
+            elif not free[nb]:
+                continue
+            elif k >= 4 and (not free[node + d_col] or not free[node + d_row * cols]):
+                continue
+            step = _SQRT2 if k >= 4 else 1.0
             if use_cost:
                 step *= 0.5 * (cost[node] + cost[nb])
             new_g = g_node + step
@@ -261,7 +291,8 @@ def astar_search(
         while state[2] == _BUDGET:
             deadline.check("A* search")
             _expand(
-                grid.free, grid.cost, grid.use_cost, cols, goal_index, float(heuristic_weight),
+                grid.free, grid.moves, grid.use_moves, grid.cost, grid.use_cost, cols, goal_index,
+                float(heuristic_weight),
                 scratch.g, scratch.parent, scratch.slot, scratch.closed, scratch.heap, state,
                 _CHUNK_EXPANSIONS,
             )  # fmt: skip

@@ -69,6 +69,30 @@ def check_endpoint(
     return (x, y)
 
 
+def _candidates(
+    city: PlanningMap, point: tuple[float, float], free: np.ndarray, radius_cells: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Free cells within ``radius_cells`` of the point and their centres, nearest first."""
+    grid = city.grid
+    row, col = grid.cell_of(*point)
+    reach = math.ceil(radius_cells)
+    rows = np.arange(max(row - reach, 0), min(row + reach, grid.rows - 1) + 1)
+    cols = np.arange(max(col - reach, 0), min(col + reach, grid.cols - 1) + 1)
+    block_r, block_c = (a.ravel() for a in np.meshgrid(rows, cols, indexing="ij"))
+    keep = free[block_r, block_c]
+    cells = np.column_stack([block_r[keep], block_c[keep]])
+    centres = grid.centers_of(cells) if len(cells) else np.zeros((0, 2))
+    distance = np.hypot(centres[:, 0] - point[0], centres[:, 1] - point[1])
+    near = distance <= radius_cells * grid.resolution_m
+    order = np.argsort(distance[near], kind="stable")[:_MAX_CANDIDATES]
+    return cells[near][order], centres[near][order]
+
+
+def _leg_clear(city: PlanningMap, point: tuple[float, float], centre: np.ndarray, need: float):
+    """Whether the straight leg from the point to a centre keeps ``need`` (exact)."""
+    return city.world.edges.polyline_distance(np.array([point, centre])) >= need
+
+
 def joining_cells(
     city: PlanningMap,
     point: tuple[float, float],
@@ -86,21 +110,8 @@ def joining_cells(
     >>> joining_cells(city, (5.2, 4.15), city.free_mask(1.1), 1.1, 2.0).tolist()
     [[5, 5], [5, 4], [5, 6]]
     """
-    grid = city.grid
-    row, col = grid.cell_of(*point)
-    reach = math.ceil(radius_cells)
-    rows = np.arange(max(row - reach, 0), min(row + reach, grid.rows - 1) + 1)
-    cols = np.arange(max(col - reach, 0), min(col + reach, grid.cols - 1) + 1)
-    block_r, block_c = (a.ravel() for a in np.meshgrid(rows, cols, indexing="ij"))
-    keep = free[block_r, block_c]
-    cells = np.column_stack([block_r[keep], block_c[keep]])
-    centres = grid.centers_of(cells) if len(cells) else np.zeros((0, 2))
-    distance = np.hypot(centres[:, 0] - point[0], centres[:, 1] - point[1])
-    near = distance <= radius_cells * grid.resolution_m
-    order = np.argsort(distance[near], kind="stable")[:_MAX_CANDIDATES]
-    cells, centres = cells[near][order], centres[near][order]
-    edges = city.world.edges
-    clear = [edges.polyline_distance(np.array([point, centre])) >= required_m for centre in centres]
+    cells, centres = _candidates(city, point, free, radius_cells)
+    clear = [_leg_clear(city, point, centre, required_m) for centre in centres]
     return cells[np.asarray(clear, dtype=bool)] if len(cells) else cells
 
 
@@ -112,10 +123,9 @@ def join_cell(
     required_m: float,
     radius_cells: float,
 ) -> tuple[int, int]:
-    """The free cell a valid endpoint is joined to: its own when free, else the nearest reached.
+    """The free cell a valid endpoint joins: the nearest whose straight leg keeps the clearance.
 
-    ``free`` is the search's free mask (cells whose whole square keeps ``required_m``, so a
-    leg inside the point's own free cell keeps it too). Raises
+    ``free`` is the search's free mask (its nodes). Raises
     :class:`~planner.errors.PointNotJoinedError` when no leg within ``radius_cells`` keeps
     the clearance.
 
@@ -126,12 +136,10 @@ def join_cell(
     >>> join_cell(city, (5.2, 6.7), "goal", city.free_mask(1.1), 1.1, 3.0)
     (6, 5)
     """
-    own = city.grid.cell_of(*point)
-    if free[own]:
-        return own
-    cells = joining_cells(city, point, free, required_m, radius_cells)
-    if len(cells):
-        return (int(cells[0, 0]), int(cells[0, 1]))
+    cells, centres = _candidates(city, point, free, radius_cells)
+    for cell, centre in zip(cells, centres, strict=True):
+        if _leg_clear(city, point, centre, required_m):
+            return (int(cell[0]), int(cell[1]))
     clearance = float(city.world.distances(np.array([point]))[0])
     resolution = city.grid.resolution_m
     radius_m = radius_cells * resolution

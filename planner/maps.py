@@ -17,6 +17,7 @@ from planner.deadline import Deadline
 from planner.errors import MapTooComplexError
 from planner.fields import clearance_field, step_cost_multiplier
 from planner.grid import Grid
+from planner.moves import centre_moves, centre_nodes
 from planner.raster import edge_work, polygon_edges, rasterise_edges
 from planner.search_scratch import ScratchPool
 from planner.types import Bounds
@@ -97,12 +98,28 @@ class PlanningMap:
         return self._derive(("free", required_m), lambda: self._free(required_m))
 
     def _free(self, required_m: float) -> np.ndarray:
-        free = self.clearance_m - self.cell_half_diagonal_m >= required_m
+        return (self.clearance_m - self.cell_half_diagonal_m >= required_m) & self._inside()
+
+    def _inside(self) -> np.ndarray:
+        """Cells whose centre lies inside the bounds (the last row and column may overhang)."""
         grid, bounds = self.grid, self.world.bounds
         res = grid.resolution_m
-        free[:, grid.min_x + (np.arange(grid.cols) + 0.5) * res > bounds.max_x] = False
-        free[grid.min_y + (np.arange(grid.rows) + 0.5) * res > bounds.max_y, :] = False
-        return free
+        inside = np.ones(grid.shape, dtype=bool)
+        inside[:, grid.min_x + (np.arange(grid.cols) + 0.5) * res > bounds.max_x] = False
+        inside[grid.min_y + (np.arange(grid.rows) + 0.5) * res > bounds.max_y, :] = False
+        return inside
+
+    def node_mask(self, required_m: float) -> np.ndarray:
+        """The nodes of :meth:`move_grid`: cells whose centre keeps ``required_m``, in the bounds.
+
+        >>> city = build_map([[(0, 0), (10, 0), (10, 3), (0, 3)]], bounds=(0, 0, 10, 10))
+        >>> bool(city.node_mask(1.1)[4, 5]), bool(city.free_mask(1.1)[4, 5])  # centre 1.5 m up
+        (True, False)
+        """
+        return self._derive(
+            ("nodes", required_m),
+            lambda: centre_nodes(self.clearance_m, required_m, self._inside()),
+        )
 
     def cost_multiplier(self, danger_m: float, floor_m: float, weight: float) -> np.ndarray:
         """The A* step-cost factor ``1 + weight * potential`` of every cell."""
@@ -121,6 +138,28 @@ class PlanningMap:
                 self._scratch,
             ),
         )
+
+    def move_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
+        """The A* grid over cell centres that keep ``required_m`` and the steps that keep it.
+
+        Finer than :meth:`search_grid` (whose cells keep the clearance over their whole square):
+        a passage is open when a chain of centres and the segments between them keep the
+        clearance (:mod:`planner.moves`), so every passage of the required clearance plus
+        0.82 of a cell (1 m cells, 1.1 m required) is open.
+        """
+        return self._derive(("moves", required_m, cost), lambda: self._move_grid(required_m, cost))
+
+    def _move_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
+        factors = None if cost is None else self.cost_multiplier(*cost)
+        nodes, bits = self.node_mask(required_m), self._move_bits(required_m)
+        return SearchGrid.of(nodes, factors, self._scratch, bits)
+
+    def _move_bits(self, required_m: float) -> np.ndarray:
+        """The padded move bits at a clearance, shared by the move grids of every potential."""
+        nodes = self.node_mask(required_m)
+        res = self.grid.resolution_m
+        make = lambda: centre_moves(self.clearance_m, res, required_m, nodes)  # noqa: E731
+        return self._derive(("move bits", required_m), make)
 
     def _derive(self, key: tuple[object, ...], make):
         with self._lock:

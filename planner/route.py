@@ -47,7 +47,9 @@ def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.nd
     Each endpoint joins the grid at its own cell, or where that is not free by a straight leg
     that keeps the required clearance (:func:`planner.endpoints.join_cell`).
 
-    Every cell centre is a point (the detours mark entry and exit nodes on them). A
+    The search runs over cell centres that keep the required clearance and the steps between
+    them that keep it (:meth:`planner.PlanningMap.move_grid`); every cell centre is a point
+    (the detours mark entry and exit nodes on them). A
     ``potential_weight`` of 0 is plain A* on the octile length; above 0 each step is weighted by
     ``1 + weight * potential`` of its two cells.
     """
@@ -56,9 +58,9 @@ def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.nd
     cost = None
     if potential_weight > 0:
         cost = (config.apf.danger_distance_m, max(required, 0.1), potential_weight)
-    free, radius = city.free_mask(required), config.join_radius_cells
+    free, radius = city.node_mask(required), config.join_radius_cells
     path = astar_search(
-        city.search_grid(required, cost),
+        city.move_grid(required, cost),
         join_cell(city, problem.start, "start", free, required, radius),
         join_cell(city, problem.goal, "goal", free, required, radius),
         deadline=problem.deadline,

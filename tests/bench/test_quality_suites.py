@@ -75,6 +75,14 @@ def test_sample_points_keep_the_required_clearance(walled):
     assert city.world.distances(points).min() >= 1.1
 
 
+def test_endpoints_the_cell_rule_refused_are_counted_and_now_joined(walled):
+    city, _ = walled
+    beside_the_wall = (12.8, 5.0)  # 1.2 m from the lower wall: its cell is not free
+    assert not city.free_mask(1.1)[city.grid.cell_of(*beside_the_wall)]
+    row = completeness_suite.endpoint_row("walled", city, [beside_the_wall, (11.5, 2.5)], 1.1)
+    assert (row.points, row.refused_before, row.refused_now) == (2, 1, 0)
+
+
 def test_length_rule_replay_names_the_fallback():
     city = build_map(paper_suite.OBSTACLES, bounds=paper_suite.BOUNDS, resolution=0.1)
     start, goal = paper_suite.PAIRS[0]
@@ -114,11 +122,15 @@ def test_ablation_variants_side_by_side(walled):
         city, pairs, walled[1], dataset="walled", uav=UAV, algorithms=(Algorithm.ASTAR_APF,)
     )
     c_rows, misses = completeness_suite.summarise(cases)
-    completeness = completeness_suite.CompletenessResults(c_rows, misses, 1, 1.1, 1.0, ["walled"])
+    endpoints = [completeness_suite.endpoint_row("walled", city, [(12.8, 5.0), (11.5, 2.5)], 1.1)]
+    completeness = completeness_suite.CompletenessResults(
+        c_rows, misses, 1, 1.1, 1.0, ["walled"], endpoints
+    )
     info = RunInfo("python -m bench.run --only ablation", "today", [], [], {}, True)
     text = render(info, None, None, None, None, results, completeness)
     assert "## 5. Ablation" in text and "`walled`, any" in text
     assert "## 6. Completeness" in text and "pairs joined at 2.1 m solved by astar_apf" in text
+    assert "| `walled` | 2 | 1 (50.0 %) | 0 (0.0 %) |" in text
     assert not math.isnan(base.call_ms) and BASELINE == "baseline taken"
 
 

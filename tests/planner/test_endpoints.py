@@ -97,11 +97,11 @@ def test_a_nearer_centre_whose_leg_crosses_an_obstacle_is_not_taken():
 
 
 def test_a_valid_point_out_of_reach_of_the_grid_is_a_typed_error(walled):
-    config = PlannerConfig(join_radius_cells=0.5)  # no free centre within 0.5 m of it
+    config = PlannerConfig(join_radius_cells=0.2)  # no node within 0.2 m of it
     with pytest.raises(PointNotJoinedError) as raised:
         plan(walled, (2.3, NEAR), (36.5, 15.5), config=config)
     error = raised.value
     assert error.code == "point_not_joined" and error.which == "start"
     assert error.clearance_m == pytest.approx(REQUIRED + 0.1)
-    assert (error.required_m, error.radius_m, error.resolution_m) == (REQUIRED, 0.5, 1.0)
+    assert (error.required_m, error.radius_m, error.resolution_m) == (REQUIRED, 0.2, 1.0)
     assert "finer resolution" in str(error)

@@ -45,6 +45,9 @@ def test_a_shortcut_keeps_the_clearance_of_the_stretch_it_replaces():
     kept = [int(np.flatnonzero((path == point).all(axis=1))[0]) for point in result]
     assert len(kept) < len(path)
     for a, b in zip(kept[:-1], kept[1:], strict=True):
+        if b == a + 1:  # an A* step kept as it was: the move grid keeps it clear (exact)
+            assert city.world.polyline_clearance(path[[a, b]]) >= 1.1
+            continue
         needed = max(1.1, min(own[a:b].min(), 6.0) - 0.5)
         assert segment_clearances(city, path[[a, b]])[0] >= needed - 1e-9
 
