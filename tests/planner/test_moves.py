@@ -126,9 +126,9 @@ def test_a_search_takes_exactly_the_steps_its_move_bits_allow():
     moves[1, 1] = 1 << north_east  # (0, 0) -> (1, 1)
     moves[2, 2] = 1 << south_east  # (1, 1) -> (0, 2)
     moves[1, 2] = 1 << east  # never reached
-    path = astar_search(SearchGrid.of(free, None, moves.ravel()), (0, 0), (0, 2))
+    path = astar_search(SearchGrid.of(free, None, moves=moves.ravel()), (0, 0), (0, 2))
     assert path.cells.tolist() == [[0, 0], [1, 1], [0, 2]]
     assert path.length_cells == pytest.approx(2 * math.sqrt(2))
     moves[2, 2] = 0
     with pytest.raises(GoalUnreachableError):
-        astar_search(SearchGrid.of(free, None, moves.ravel()), (0, 0), (0, 2))
+        astar_search(SearchGrid.of(free, None, moves=moves.ravel()), (0, 0), (0, 2))
