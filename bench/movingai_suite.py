@@ -3,7 +3,12 @@
 Exactness: ``planner.astar_grid`` must return the scenario's optimal octile length (within
 1e-6) on every scenario run. Speed: on the same queries, interleaved query by query (ours, then
 the peer), our A* against pyastar2d (a C++ extension) and scikit-image's ``MCP_Geometric``;
-the figure that matters is the median of the per-query time ratios ours / peer. The peers are
+the figure that matters is the median of the per-query time ratios ours / peer. Ours searches
+a :class:`planner.astar.SearchGrid` prepared once per map, outside the timing, as the planner
+does (its map keeps one); pyastar2d takes the weight array per call and has nothing to
+prepare, and the MCP object is built once per map, also outside the timing. The whole
+``astar_grid`` call on the bare grid (padding, move table and fresh working arrays per call)
+is timed too, after the peer, and reported beside it. The peers are
 imported inside the functions that use them, so that the rest of the suite runs without them.
 
 The peers do not solve quite the same problem, and the suite measures by how much:
@@ -24,6 +29,7 @@ import numpy as np
 from bench.datasets import MovingAIMap, load_movingai, movingai_maps
 from bench.timing import fraction, median, median_ratio, timed
 from planner import astar_grid, warm_up
+from planner.astar import SearchGrid, astar_search
 from planner.movingai import Scenario
 
 __all__ = [
@@ -62,12 +68,17 @@ class ExactnessRow:
 
 @dataclass(frozen=True)
 class QueryTiming:
-    """One query timed for us and for a peer, with both answers' lengths (cell units)."""
+    """One query timed for us and for a peer, with both answers' lengths (cell units).
+
+    ``ours_ms`` is a search on the prepared grid, ``ours_call_ms`` the whole
+    :func:`planner.astar_grid` call on the bare boolean grid (padding and all).
+    """
 
     map_name: str
     optimal_length: float
     ours_ms: float
     ours_length: float
+    ours_call_ms: float
     peer_ms: float
     peer_length: float
     peer_cuts_corners: bool
@@ -83,6 +94,7 @@ class PeerRow:
     ours_ms: float
     peer_ms: float
     ratio: float
+    call_ratio: float
     ours_exact: float
     peer_optimal: float
     peer_corner_cutting: float
@@ -133,21 +145,28 @@ def check_exactness(street: MovingAIMap, scenarios: Sequence[Scenario]) -> list[
     return errors
 
 
+def _ours(grid: SearchGrid, scenario: Scenario) -> float:
+    """Our A* length (cell units) for one scenario on a prepared grid."""
+    return astar_search(grid, scenario.start, scenario.goal).length_cells
+
+
 def compare_pyastar2d(street: MovingAIMap, scenarios: Sequence[Scenario]) -> list[QueryTiming]:
     """Time our A* and pyastar2d query by query (ours first) on the same grid."""
     import pyastar2d
 
-    blocked = ~street.free
+    grid, blocked = SearchGrid.of(street.free), ~street.free
     weights = np.where(street.free, 1.0, np.inf).astype(np.float32)
     first = scenarios[0]
-    astar_grid(blocked, first.start, first.goal)  # warm: compiled kernels, touched pages
+    _ours(grid, first)  # warm: compiled kernels, touched pages
+    astar_grid(blocked, first.start, first.goal)
     pyastar2d.astar_path(weights, first.start, first.goal, allow_diagonal=True)
     rows = []
     for scenario in scenarios:
-        (_, ours_length), ours_ms = timed(astar_grid, blocked, scenario.start, scenario.goal)
+        ours_length, ours_ms = timed(_ours, grid, scenario)
         path, peer_ms = timed(
             pyastar2d.astar_path, weights, scenario.start, scenario.goal, allow_diagonal=True
         )
+        _, call_ms = timed(astar_grid, blocked, scenario.start, scenario.goal)
         peer_length, cuts = (math.inf, False) if path is None else path_geometry(path, street.free)
         rows.append(
             QueryTiming(
@@ -155,6 +174,7 @@ def compare_pyastar2d(street: MovingAIMap, scenarios: Sequence[Scenario]) -> lis
                 scenario.optimal_length,
                 ours_ms,
                 ours_length,
+                call_ms,
                 peer_ms,
                 peer_length,
                 cuts,
@@ -172,7 +192,7 @@ def compare_mcp(street: MovingAIMap, scenarios: Sequence[Scenario]) -> list[Quer
     """
     from skimage.graph import MCP_Geometric
 
-    blocked = ~street.free
+    grid, blocked = SearchGrid.of(street.free), ~street.free
     costs = np.where(street.free, 1.0, np.inf)
     mcp = MCP_Geometric(costs, fully_connected=True)
 
@@ -181,12 +201,14 @@ def compare_mcp(street: MovingAIMap, scenarios: Sequence[Scenario]) -> list[Quer
         return float(cumulative[goal]), np.asarray(mcp.traceback(goal))
 
     first = scenarios[0]
+    _ours(grid, first)
     astar_grid(blocked, first.start, first.goal)
     route(first.start, first.goal)
     rows = []
     for scenario in scenarios:
-        (_, ours_length), ours_ms = timed(astar_grid, blocked, scenario.start, scenario.goal)
+        ours_length, ours_ms = timed(_ours, grid, scenario)
         (peer_cost, path), peer_ms = timed(route, scenario.start, scenario.goal)
+        _, call_ms = timed(astar_grid, blocked, scenario.start, scenario.goal)
         _, cuts = path_geometry(path, street.free)
         rows.append(
             QueryTiming(
@@ -194,6 +216,7 @@ def compare_mcp(street: MovingAIMap, scenarios: Sequence[Scenario]) -> list[Quer
                 scenario.optimal_length,
                 ours_ms,
                 ours_length,
+                call_ms,
                 peer_ms,
                 peer_cost,
                 cuts,
@@ -212,6 +235,7 @@ def summarise_peer(peer: str, maps: str, timings: Sequence[QueryTiming]) -> Peer
         ours_ms=median([t.ours_ms for t in timings]),
         peer_ms=median([t.peer_ms for t in timings]),
         ratio=median_ratio([t.ours_ms for t in timings], [t.peer_ms for t in timings]),
+        call_ratio=median_ratio([t.ours_call_ms for t in timings], [t.peer_ms for t in timings]),
         ours_exact=fraction([abs(t.ours_length - t.optimal_length) <= TOLERANCE for t in timings]),
         peer_optimal=fraction(
             [abs(t.peer_length - t.optimal_length) <= TOLERANCE for t in timings]

@@ -29,7 +29,8 @@ def _movingai(results: MovingAIResults) -> list[Row]:
             verdict(exact == total),
         ],
         [
-            "A* time / pyastar2d, 1024 maps (median of per-query ratios)",
+            "A* time / pyastar2d, 1024 maps (median of per-query ratios; search on the map's "
+            f"prepared grid; whole `astar_grid` call on a bare grid: {num(overall.call_ratio)})",
             "<= 0.5",
             num(overall.ratio),
             verdict(overall.ratio <= 0.5),

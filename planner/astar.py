@@ -1,14 +1,15 @@
 """Grid A*: 8-connected, octile heuristic, no corner cutting, optional potential-weighted cost.
 
-The search is a numba kernel over flat cell indices with an indexed binary heap (each cell is
-in the heap at most once, keyed by ``f`` then by larger ``g``), run in bounded chunks so that
-a deadline can stop it between chunks. It releases the GIL.
+The search is a numba kernel over flat cell indices with an indexed 4-ary heap (each cell is
+in the heap at most once, keyed by ``f`` then by larger ``g``) and a per-cell table of allowed
+steps, run in bounded chunks so that a deadline can stop it between chunks. It releases the
+GIL, and takes its working arrays from the grid's pool (:mod:`planner.search_scratch`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -44,20 +45,19 @@ class SearchGrid:
     """The free cells and step-cost factors, padded with a blocked border, ready for the kernel.
 
     Made once per (map, clearance, potential) and reused by every search on it. ``scratch``
-    lends the searches their working arrays; grids of one map share one pool. Without
-    ``moves`` a step joins two free cells, a diagonal one only where both cells beside it are
-    free (no corner cutting); with ``moves`` (a bit per step of :data:`MOVE_STEPS` for each
-    padded cell, see :mod:`planner.moves`) exactly the steps whose bit is set are taken.
+    lends the searches their working arrays; grids of one map share one pool. ``moves`` holds
+    a bit per step of :data:`MOVE_STEPS` for each padded cell, and the kernel takes exactly
+    the steps whose bit is set: by default a step joins two free cells, a diagonal one only
+    where both cells beside it are free (no corner cutting); :mod:`planner.moves` gives others.
     """
 
     free: np.ndarray  # flat bool, (rows + 2) * (cols + 2)
+    moves: np.ndarray  # flat uint8 of the same size: bit k set where step k is allowed
     cost: np.ndarray  # flat float32 of the same size, or one element when unused
     use_cost: bool
     rows: int
     cols: int
     scratch: ScratchPool
-    moves: np.ndarray = field(default_factory=lambda: np.zeros(1, dtype=np.uint8))
-    use_moves: bool = False
 
     @classmethod
     def of(
@@ -70,7 +70,8 @@ class SearchGrid:
         """Pad ``free`` (and the cost factors, when given) with one blocked cell all round.
 
         ``scratch`` is the pool to draw working arrays from (one of the padded size), else a
-        new one. ``moves`` is already padded and flat (:func:`planner.moves.centre_moves`).
+        new one. ``moves``, when given, is already padded and flat
+        (:func:`planner.moves.centre_moves`); else it is made from ``free``.
         """
         rows, cols = free.shape
         padded = np.zeros((rows + 2, cols + 2), dtype=np.bool_)
@@ -81,10 +82,11 @@ class SearchGrid:
             cost[1:-1, 1:-1] = cost_multiplier
         if scratch is None or scratch.cells != padded.size:
             scratch = ScratchPool(padded.size)
-        grid = cls(padded.ravel(), cost.ravel(), cost_multiplier is not None, rows, cols, scratch)
         if moves is None:
-            return grid
-        return replace(grid, moves=np.ascontiguousarray(moves, dtype=np.uint8), use_moves=True)
+            moves = _allowed_moves(padded).ravel()
+        moves = np.ascontiguousarray(moves, dtype=np.uint8)
+        flat = padded.ravel()
+        return cls(flat, moves, cost.ravel(), cost_multiplier is not None, rows, cols, scratch)
 
     @staticmethod
     def padded_cells(shape: tuple[int, int]) -> int:
@@ -94,18 +96,49 @@ class SearchGrid:
     @property
     def nbytes(self) -> int:
         """Memory held by the padded arrays (not the scratch pool, which the map counts)."""
-        return int(self.free.nbytes + self.cost.nbytes + self.moves.nbytes)
+        return int(self.free.nbytes + self.moves.nbytes + self.cost.nbytes)
 
     def is_free(self, row: int, col: int) -> bool:
         """Whether an (unpadded) cell is free."""
         return bool(self.free[(row + 1) * (self.cols + 2) + col + 1])
 
 
+@numba.njit(nogil=True, cache=True)
+def _allowed_moves(padded):
+    """Per cell, bit k set where step k (``_ROW_STEP[k]``, ``_COL_STEP[k]``) is allowed.
+
+    A step needs a free cell and a free target; a diagonal one also both cells beside it (no
+    corner cutting). ``padded`` has a blocked border, so no step leaves the grid.
+
+    >>> free = np.zeros((4, 4), dtype=bool)
+    >>> free[1:3, 1:3] = True
+    >>> free[2, 2] = False
+    >>> int(_allowed_moves(free)[1, 1]) == (1 << 1) | (1 << 3)  # down and right only
+    True
+    """
+    rows, cols = padded.shape
+    moves = np.zeros((rows, cols), dtype=np.uint8)
+    for r in range(1, rows - 1):
+        for c in range(1, cols - 1):
+            if not padded[r, c]:
+                continue
+            bits = 0
+            for k in range(8):
+                d_row, d_col = _ROW_STEP[k], _COL_STEP[k]
+                if not padded[r + d_row, c + d_col]:
+                    continue
+                if k >= 4 and not (padded[r + d_row, c] and padded[r, c + d_col]):
+                    continue
+                bits |= 1 << k
+            moves[r, c] = bits
+    return moves
+
+
 @numba.njit(nogil=True, cache=True, inline="always")
 def _sift_up(heap, slot, i, node, node_key):
-    """Place ``node`` (key ``node_key``) at heap position ``i`` or above."""
+    """Place ``node`` (key ``node_key``) at heap position ``i`` or above (a 4-ary heap)."""
     while i > 0:
-        parent = (i - 1) >> 1
+        parent = (i - 1) >> 2
         if heap[parent, 0] <= node_key:
             break
         heap[i, 0], heap[i, 1] = heap[parent, 0], heap[parent, 1]
@@ -117,17 +150,19 @@ def _sift_up(heap, slot, i, node, node_key):
 
 @numba.njit(nogil=True, cache=True, inline="always")
 def _sift_down(heap, slot, size, node, node_key):
-    """Place ``node`` (key ``node_key``) at the root or below, in a heap of ``size``."""
+    """Place ``node`` (key ``node_key``) at the root or below, in a 4-ary heap of ``size``."""
     i = 0
     while True:
-        child = 2 * i + 1
-        if child >= size:
+        first = 4 * i + 1
+        if first >= size:
             break
-        if child + 1 < size and heap[child + 1, 0] < heap[child, 0]:
-            child += 1
-        if heap[child, 0] >= node_key:
+        child, child_key = first, heap[first, 0]
+        for other in range(first + 1, min(first + 4, size)):
+            if heap[other, 0] < child_key:
+                child, child_key = other, heap[other, 0]
+        if child_key >= node_key:
             break
-        heap[i, 0], heap[i, 1] = heap[child, 0], heap[child, 1]
+        heap[i, 0], heap[i, 1] = child_key, heap[child, 1]
         slot[int(heap[i, 1])] = i + 1
         i = child
     heap[i, 0], heap[i, 1] = node_key, node
@@ -142,28 +177,12 @@ def _octile(row: int, col: int, goal_row: int, goal_col: int) -> float:
 
 
 @numba.njit(nogil=True, cache=True)
-def _expand(
-    free,
-    moves,
-    use_moves,
-    cost,
-    use_cost,
-    cols,
-    goal,
-    weight,
-    g,
-    parent,
-    slot,
-    closed,
-    heap,
-    state,
-    budget,
-):  # noqa: E501
+def _expand(moves, cost, use_cost, cols, goal, g, parent, slot, closed, heap, state, budget):
     """Run up to ``budget`` expansions; ``state`` holds (heap size, expanded, status).
 
-    ``free`` is the grid padded with a blocked border, so neighbours need no bounds check;
-    with ``use_moves`` the step bits in ``moves`` decide instead (blank on the border).
-    The heap key is ``g + weight * h - _TIE * g``: ties in ``f`` go to the deeper node;
+    ``moves`` holds, per cell of the padded grid, one bit per allowed step (see
+    :func:`_allowed_moves`), so the kernel reads no neighbour to know where it may go.
+    The heap key is ``f - _TIE * g``: ties in ``f`` go to the deeper node;
     ``_TIE * g`` stays far below the smallest difference between two distinct octile lengths
     of such grids. Expanded cells are listed in ``closed`` (see :mod:`planner.search_scratch`).
     """
@@ -185,19 +204,14 @@ def _expand(
             return
         row, col = node // cols, node % cols
         g_node = g[node]
-        allowed = moves[node] if use_moves else 0
+        allowed = moves[node]
         for k in range(8):
+            if not (allowed >> k) & 1:
+                continue
             d_row, d_col = _ROW_STEP[k], _COL_STEP[k]
             nb = node + d_row * cols + d_col
             seen = slot[nb]
             if seen == _CLOSED:
-                continue
-            if use_moves:
-                if not (allowed >> k) & 1:
-                    continue
-            elif not free[nb]:
-                continue
-            elif k >= 4 and (not free[node + d_col] or not free[node + d_row * cols]):
                 continue
             step = _SQRT2 if k >= 4 else 1.0
             if use_cost:
@@ -206,7 +220,7 @@ def _expand(
             if seen == _UNSEEN or new_g < g[nb]:
                 g[nb] = new_g
                 parent[nb] = node
-                new_key = new_g + weight * _octile(row + d_row, col + d_col, goal_row, goal_col)
+                new_key = new_g + _octile(row + d_row, col + d_col, goal_row, goal_col)
                 new_key -= _TIE * new_g
                 position = seen - 1
                 if seen == _UNSEEN:
@@ -257,7 +271,6 @@ def astar_search(
     goal: tuple[int, int],
     cost_multiplier: np.ndarray | None = None,
     deadline: Deadline | None = None,
-    heuristic_weight: float = 1.0,
 ) -> GridPath:
     """Shortest 8-connected path over the ``free`` cells without cutting corners.
 
@@ -265,8 +278,6 @@ def astar_search(
     factors). ``cost_multiplier`` (one factor >= 1 per cell) weights each step by the mean
     factor of its two cells; without it the cost is the octile length. Raises
     :class:`GoalUnreachableError` when no path exists; ``deadline`` is checked between chunks.
-    A ``heuristic_weight`` w > 1 is weighted A*: the path's cost is at most w times the
-    optimum, usually after far fewer expansions (1, the default, is exact A*).
 
     >>> free = np.ones((3, 4), dtype=bool)
     >>> free[0:2, 1] = False
@@ -291,10 +302,8 @@ def astar_search(
         while state[2] == _BUDGET:
             deadline.check("A* search")
             _expand(
-                grid.free, grid.moves, grid.use_moves, grid.cost, grid.use_cost, cols, goal_index,
-                float(heuristic_weight),
-                scratch.g, scratch.parent, scratch.slot, scratch.closed, scratch.heap, state,
-                _CHUNK_EXPANSIONS,
+                grid.moves, grid.cost, grid.use_cost, cols, goal_index, scratch.g, scratch.parent,
+                scratch.slot, scratch.closed, scratch.heap, state, _CHUNK_EXPANSIONS,
             )  # fmt: skip
         if state[2] == _EXHAUSTED:
             raise GoalUnreachableError(f"no free path joins cell {start} and cell {goal}")

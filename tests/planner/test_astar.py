@@ -159,21 +159,3 @@ def test_concurrent_searches_on_one_grid_each_get_their_own_arrays():
         results = list(pool.map(lengths, range(8)))
     assert all(result == results[0] for result in results)
     assert results[0] == lengths(None)
-
-
-@pytest.mark.parametrize("weight", [1.5, 2.0, 3.0])
-def test_weighted_search_stays_within_its_bound(weight):
-    free = _random_free(6, shape=(80, 80), blocked_share=0.25)
-    cost = (1.0 + 5.0 * np.random.default_rng(7).random(free.shape)).astype(np.float32)
-    grid = SearchGrid.of(free, cost)
-    cells = _free_cells(free, 30, 8)
-    fewer = 0
-    for start, goal in zip(cells[::2], cells[1::2], strict=True):
-        try:
-            exact = astar_search(grid, start, goal)
-        except GoalUnreachableError:
-            continue
-        bounded = astar_search(grid, start, goal, heuristic_weight=weight)
-        assert exact.cost <= bounded.cost <= weight * exact.cost + 1e-9
-        fewer += bounded.expanded_nodes < exact.expanded_nodes
-    assert fewer >= 5  # and it is there to expand fewer cells
