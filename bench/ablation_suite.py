@@ -8,7 +8,7 @@ length rule (``max_length_ratio=1.02``); and the second and third again with the
 again with shapely), with its length-weighted mean clearance and share of length inside the 6 m
 danger distance (the planner's metrics), its search time (``metrics.planning_ms``), the whole
 call (time around ``planner.plan``) and the detours kept; for the length rule, which fallback
-it took (:mod:`bench.length_rule`).
+it took (``metrics.length_rule``, as the planner reports it).
 """
 
 from __future__ import annotations
@@ -17,15 +17,15 @@ import math
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from bench.datasets import HAMBURG_DATASETS, load_footprints
 from bench.hamburg_suite import sample_pairs
-from bench.length_rule import BASELINE, DETOURS_DROPPED, NOT_FIRED, explain_length_rule
 from bench.timing import fraction, median, median_ratio, percentile
 from planner import (
     Algorithm,
+    LengthRule,
     PlannerConfig,
     PlanningError,
     PlanningMap,
@@ -81,8 +81,6 @@ VARIANTS = (
         PlannerConfig(shortcut_keeps=_BOTTLENECK),
     ),
 )
-# the plans the length rule's explanation can reuse, by its action
-_REUSE = {NOT_FIRED: VARIANTS[2].name, DETOURS_DROPPED: VARIANTS[1].name, BASELINE: BASELINE_NAME}
 
 
 @dataclass(frozen=True)
@@ -102,7 +100,6 @@ class AblationOutcome:
     call_ms: float = math.nan
     detours_kept: int = 0
     rule_action: str = ""
-    rule_matches: bool = True
 
     @property
     def reached(self) -> bool:
@@ -133,7 +130,6 @@ class AblationRow:
     detours_kept_mean: float
     violations: int
     rule_actions: dict[str, int]
-    rule_mismatches: int
 
 
 @dataclass(frozen=True)
@@ -162,6 +158,7 @@ def _outcome(
         planning_ms=metrics.planning_ms,
         call_ms=call_ms,
         detours_kept=metrics.detours_kept,
+        rule_action="" if metrics.length_rule is LengthRule.OFF else metrics.length_rule.value,
     )
 
 
@@ -177,7 +174,6 @@ def plan_variants(
     """Every variant on every pair, one after the other on each pair."""
     outcomes = []
     for index, (start, goal) in enumerate(pairs):
-        results: dict[str, PlanResult] = {}
         for variant in variants:
             key = (dataset, sampling, index, variant.name)
             started = time.perf_counter()
@@ -189,17 +185,7 @@ def plan_variants(
                 outcomes.append(AblationOutcome(*key, status=error.code))
                 continue
             call_ms = (time.perf_counter() - started) * 1e3
-            results[variant.name] = result
-            outcome = _outcome(city, result, call_ms, key)
-            if variant.config.max_length_ratio is not None:
-                known = {a: results[n] for a, n in _REUSE.items() if n in results}
-                rule = explain_length_rule(
-                    city, start, goal, ruled=result, config=variant.config, uav=uav, known=known
-                )
-                outcome = replace(
-                    outcome, rule_action=rule.action, rule_matches=rule.matches_planner
-                )
-            outcomes.append(outcome)
+            outcomes.append(_outcome(city, result, call_ms, key))
     return outcomes
 
 
@@ -237,7 +223,6 @@ def _row(
         detours_kept_mean=float(sum(o.detours_kept for o in ok) / len(ok)) if ok else math.nan,
         violations=sum(o.min_clearance_m < required_m - 1e-9 for o in ok),
         rule_actions=dict(Counter(o.rule_action for o in ok if o.rule_action)),
-        rule_mismatches=sum(not o.rule_matches for o in ok),
     )
 
 
@@ -255,7 +240,7 @@ def summarise(outcomes: Sequence[AblationOutcome], required_m: float) -> list[Ab
 
 def share_fired(row: AblationRow) -> float:
     """The share of the reached pairs on which the length rule changed the plan."""
-    fired = sum(n for action, n in row.rule_actions.items() if action != NOT_FIRED)
+    fired = sum(n for action, n in row.rule_actions.items() if action != LengthRule.NOT_FIRED)
     return fraction([True] * fired + [False] * (row.reached - fired))
 
 

@@ -8,9 +8,8 @@ clearance); the APF settings are the paper's defaults (attraction gain 5, danger
 Table 1 is the minimum obstacle distance, Table 2 the path length: ``astar_apf`` against
 ``astar_smooth`` (plain A* with the same shortcuts, the baseline a user would pick instead) and
 plain ``astar``; ``apf`` runs beside them, and so does ``astar_apf`` with the length rule
-(``max_length_ratio=1.02`` against ``astar_smooth``), with the fallback it took
-(:mod:`bench.length_rule`: the planner does not report it, so the chain is re-planned beside
-it). Each row also gives the shortest possible length at the
+(``max_length_ratio=1.02`` against ``astar_smooth``), with the fallback it took (the planner
+reports it: ``metrics.length_rule``). Each row also gives the shortest possible length at the
 required clearance and at ``astar_apf``'s own minimum clearance (:mod:`bench.visibility`), to
 tell the length that clearance costs from the length a planner wastes.
 """
@@ -25,10 +24,9 @@ from pathlib import Path
 import numpy as np
 import shapely
 
-from bench.length_rule import BASELINE, NOT_FIRED, RuleOutcome, explain_length_rule
 from bench.timing import median_ratio
 from bench.visibility import inflated_obstacles, shortest_path
-from planner import Algorithm, APFConfig, PlannerConfig, UAVConfig, build_map, plan
+from planner import Algorithm, APFConfig, LengthRule, PlannerConfig, UAVConfig, build_map, plan
 
 __all__ = [
     "BOUNDS",
@@ -83,7 +81,7 @@ class PaperRow:
     hybrid_length_m: float
     ruled_clearance_m: float
     ruled_length_m: float
-    rule: RuleOutcome
+    rule: LengthRule
     apf_status: str
     apf_clearance_m: float
     apf_length_m: float
@@ -130,7 +128,7 @@ class PaperResults:
     @property
     def rule_fired(self) -> int:
         """On how many pairs the length rule changed ``astar_apf``'s plan."""
-        return sum(r.rule.fired for r in self.rows)
+        return sum(r.rule is not LengthRule.NOT_FIRED for r in self.rows)
 
 
 def _shortest(
@@ -163,11 +161,6 @@ def run_pairs(
             r.metrics.min_clearance_m < UAV.required_clearance_m - 1e-9
             for r in [*results.values(), ruled]
         )
-        rule = explain_length_rule(
-            city, start, goal, ruled=ruled, config=ruled_config, uav=UAV,
-            known={NOT_FIRED: results[Algorithm.ASTAR_APF],
-                   BASELINE: results[Algorithm.ASTAR_SMOOTH]},
-        )  # fmt: skip
         astar = results[Algorithm.ASTAR].metrics
         smooth = results[Algorithm.ASTAR_SMOOTH].metrics
         hybrid = results[Algorithm.ASTAR_APF].metrics
@@ -184,7 +177,7 @@ def run_pairs(
                 hybrid.length_m,
                 ruled.metrics.min_clearance_m,
                 ruled.metrics.length_m,
-                rule,
+                ruled.metrics.length_rule,
                 results[Algorithm.APF].status.value,
                 apf.min_clearance_m,
                 apf.length_m,

@@ -269,8 +269,7 @@ def _paper_length_rows(result: PaperResults) -> list[list[str]]:
             num(r.shortest_at_required_m, 2),
             num(r.shortest_at_hybrid_clearance_m, 2),
             pct(r.hybrid_gap, 2),
-            f"{num(r.ruled_length_m, 2)}: {r.rule.action}"
-            + ("" if r.rule.matches_planner else " (**planner differs**)"),
+            f"{num(r.ruled_length_m, 2)}: {r.rule.value}",
         ]
         for r in result.rows
     ]
@@ -299,10 +298,9 @@ def _paper_intro() -> list[str]:
         "Ratios are against `astar_smooth` (the baseline a user would pick instead), with plain",
         "`astar` beside. The last column is `astar_apf` **with the length rule**",
         f"(`max_length_ratio={LENGTH_RULE_RATIO}` against `astar_smooth`) and the fallback it took",
-        "on that pair: the planner does not report it, so `bench/length_rule.py` re-plans its",
-        "chain (full; no detours; potential at 1/4; at 1/16; else the baseline) beside it, each",
-        "as a configuration of its own, and checks that the planner's path has the length of the",
-        "fallback the chain picks. Beside each length: the shortest length possible at the",
+        "on that pair, as the planner reports it (`metrics.length_rule`; the chain: full; no",
+        "detours; potential at 1/4; at 1/16; else the baseline). Beside each length: the",
+        "shortest length possible at the",
         "required clearance and at astar_apf's own minimum clearance (exact,",
         "`bench/visibility.py`).",
         "",
@@ -355,7 +353,7 @@ def paper_section(results: list[PaperResults]) -> list[str]:
             "pairs: "
             + ", ".join(
                 f"{action} {count}"
-                for action, count in Counter(r.rule.action for r in result.rows).items()
+                for action, count in Counter(r.rule.value for r in result.rows).items()
             )
             + ".",
             "",

@@ -12,10 +12,7 @@ __all__ = ["ablation_section", "completeness_section"]
 def _rule_note(row: AblationRow) -> str:
     if not row.rule_actions:
         return ""
-    text = ", ".join(f"{action} {count}" for action, count in sorted(row.rule_actions.items()))
-    return text + (
-        f"; **{row.rule_mismatches} differ from the planner**" if row.rule_mismatches else ""
-    )
+    return ", ".join(f"{action} {count}" for action, count in sorted(row.rule_actions.items()))
 
 
 def _ablation_rows(rows: list[AblationRow]) -> list[list[str]]:
@@ -60,9 +57,8 @@ def ablation_section(results: AblationResults) -> list[str]:
         "and shapely's; the share is given as the median over paths "
         "and pooled over all paths' length. Times: median / p90 of the search "
         "(`metrics.planning_ms`) and of the whole call (wall time around `planner.plan`). "
-        f"For **{RULE_NAME}** the last column says what the rule did on each pair "
-        "(`bench/length_rule.py` re-plans its fallback chain beside it, since the planner does "
-        "not report it).",
+        f"For **{RULE_NAME}** the last column says what the rule did on each pair, as the "
+        "planner reports it (`metrics.length_rule`).",
         "",
     ]
     headers = [

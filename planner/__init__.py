@@ -9,7 +9,14 @@ The facade::
 Pure numpy, scipy, shapely and numba: no web, no I/O, no printing.
 """
 
-from planner.config import Algorithm, APFConfig, PlannerConfig, ShortcutKeep, UAVConfig
+from planner.config import (
+    Algorithm,
+    APFConfig,
+    PlannerConfig,
+    ShortcutKeep,
+    TautConfig,
+    UAVConfig,
+)
 from planner.deadline import Deadline
 from planner.errors import (
     GoalUnreachableError,
@@ -43,6 +50,7 @@ from planner.replanning import (
 from planner.tracks import Track
 from planner.types import (
     Bounds,
+    LengthRule,
     Metrics,
     Obstacle,
     ObstacleKind,
@@ -59,6 +67,7 @@ __all__ = [
     "DoneEvent",
     "FlightMetrics",
     "GoalUnreachableError",
+    "LengthRule",
     "InvalidMapError",
     "InvalidPointError",
     "InvalidTrackError",
@@ -87,6 +96,7 @@ __all__ = [
     "Separation",
     "SimulationConfig",
     "ShortcutKeep",
+    "TautConfig",
     "Track",
     "UAVConfig",
     "astar_grid",

@@ -2,26 +2,37 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from planner.apf import apf_descend
 from planner.problem import PlanningProblem
 from planner.route import RawPlan, grid_route, without_collinear
 from planner.smoothing import shortcut
+from planner.tautening import tauten
 from planner.types import PlanStatus
 
 __all__ = ["plan_apf", "plan_astar", "plan_astar_smooth", "smoothed"]
 
 
 def smoothed(problem: PlanningProblem, raw: RawPlan) -> RawPlan:
-    """The plan with its clearance-keeping shortcuts taken (see :mod:`planner.smoothing`)."""
+    """The plan with its clearance-keeping shortcuts taken (see :mod:`planner.smoothing`).
+
+    With ``config.tautening`` the shortcuts' vertices then leave the cell centres
+    (:mod:`planner.tautening`), each segment keeping what its shortcut had to keep.
+    """
     config = problem.config
-    points = shortcut(
+    cut = shortcut(
         problem.city, without_collinear(raw.points), problem.required_clearance_m,
         config.apf.danger_distance_m, keep=config.shortcut_keeps,
         slack_m=config.shortcut_slack_cells * problem.city.grid.resolution_m,
         deadline=problem.deadline,
-    ).points  # fmt: skip
-    return RawPlan(without_collinear(points), raw.status, raw.expanded_nodes,
-                   raw.detours_tried, raw.detours_kept)  # fmt: skip
+    )  # fmt: skip
+    points = cut.points
+    if config.tautening:
+        points = tauten(
+            problem.city.world.edges, points, cut.floors_m, config.taut, deadline=problem.deadline
+        ).points
+    return replace(raw, points=without_collinear(points))
 
 
 def plan_astar(problem: PlanningProblem) -> RawPlan:

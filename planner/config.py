@@ -10,6 +10,7 @@ __all__ = [
     "APFConfig",
     "PlannerConfig",
     "ShortcutKeep",
+    "TautConfig",
     "TimeAwareConfig",
     "UAVConfig",
 ]
@@ -77,6 +78,19 @@ class ShortcutKeep(StrEnum):
 
 
 @dataclass(frozen=True)
+class TautConfig:
+    """Bounds of the taut pass (:mod:`planner.tautening`) that follows the shortcuts.
+
+    The vertices are relaxed for at most ``sweeps`` sweeps, until none moves the length by
+    more than ``tolerance_m``; a move is found by ``bisection_steps`` halvings.
+    """
+
+    sweeps: int = 12
+    bisection_steps: int = 8
+    tolerance_m: float = 1e-3
+
+
+@dataclass(frozen=True)
 class TimeAwareConfig:
     """Tuning of the time-aware planner used when moving obstacles are given.
 
@@ -110,7 +124,9 @@ class PlannerConfig:
     the clearance of the stretch it replaces (``shortcut_keeps``), capped at the danger
     distance, less ``shortcut_slack_cells`` of a cell (it straightens the grid's half-cell
     wiggles: 50 waypoints become 11 on the demo plan), and never less than the required
-    clearance. With ``max_length_ratio`` the path is at most that many times as long as
+    clearance. ``tautening`` then slides the vertices off the cell centres (``taut`` bounds it),
+    each segment keeping exactly what its shortcut had to keep (checked on the polygons' edges).
+    With ``max_length_ratio`` the path is at most that many times as long as
     ``astar_smooth``'s (one more search gives that length); where it would be longer, detours
     are dropped and the potential weakened.
     ``deadline_s`` bounds the whole plan when the caller gives no deadline of its own.
@@ -127,6 +143,8 @@ class PlannerConfig:
     detour_min_gain_m: float = 0.05
     shortcut_keeps: ShortcutKeep = ShortcutKeep.STRETCH
     shortcut_slack_cells: float = 0.5
+    tautening: bool = True
+    taut: TautConfig = TautConfig()
     max_length_ratio: float | None = None
     deadline_s: float = 10.0
     join_radius_cells: float = 3.0

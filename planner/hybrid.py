@@ -15,11 +15,12 @@ from planner.detours import local_detours
 from planner.metrics import path_length
 from planner.problem import PlanningProblem
 from planner.route import RawPlan, grid_route
-from planner.types import PlanStatus
+from planner.types import LengthRule, PlanStatus
 
 __all__ = ["plan_astar_apf"]
 
-_WEIGHT_STEPS = (0.25, 0.0625)  # fallback potential weights, as fractions of the configured one
+# fallback potential weights, as fractions of the configured one
+_WEIGHT_STEPS = ((LengthRule.POTENTIAL_QUARTER, 0.25), (LengthRule.POTENTIAL_SIXTEENTH, 0.0625))
 
 
 def _pass(problem: PlanningProblem, potential_weight: float) -> RawPlan:
@@ -33,16 +34,20 @@ def _pass(problem: PlanningProblem, potential_weight: float) -> RawPlan:
     return smoothed(problem, raw) if problem.config.smoothing else raw
 
 
-def _fallbacks(problem: PlanningProblem) -> list[tuple[PlanningProblem, float]]:
-    """Ever shorter variants: no detours, then a weaker potential."""
+def _fallbacks(problem: PlanningProblem) -> list[tuple[LengthRule, PlanningProblem, float]]:
+    """Ever shorter variants, each with its name: no detours, then a weaker potential."""
     config = problem.config
     plain = problem.with_config(replace(config, local_detours=False))
-    variants = [(plain, config.potential_weight)] if config.local_detours else []
-    return variants + [(plain, config.potential_weight * k) for k in _WEIGHT_STEPS]
+    dropped = (LengthRule.DETOURS_DROPPED, plain, config.potential_weight)
+    variants = [dropped] if config.local_detours else []
+    return variants + [(name, plain, config.potential_weight * k) for name, k in _WEIGHT_STEPS]
 
 
 def plan_astar_apf(problem: PlanningProblem) -> RawPlan:
-    """The hybrid, within the length budget of ``astar_smooth`` when one is configured."""
+    """The hybrid, within the length budget of ``astar_smooth`` when one is configured.
+
+    The result's ``length_rule`` says which fallback made it (:class:`planner.LengthRule`).
+    """
     result = _pass(problem, problem.config.potential_weight)
     ratio = problem.config.max_length_ratio
     if ratio is None:
@@ -50,11 +55,13 @@ def plan_astar_apf(problem: PlanningProblem) -> RawPlan:
     baseline = plan_astar_smooth(problem)
     budget = ratio * path_length(baseline.points) + 1e-9
     expanded = result.expanded_nodes + baseline.expanded_nodes
-    for variant, weight in _fallbacks(problem):
+    action = LengthRule.NOT_FIRED
+    for name, variant, weight in _fallbacks(problem):
         if path_length(result.points) <= budget:
-            return replace(result, expanded_nodes=expanded)
+            return replace(result, expanded_nodes=expanded, length_rule=action)
         result = _pass(variant, weight)
         expanded += result.expanded_nodes
+        action = name
     if path_length(result.points) > budget:
-        result = baseline
-    return replace(result, expanded_nodes=expanded)
+        result, action = baseline, LengthRule.BASELINE
+    return replace(result, expanded_nodes=expanded, length_rule=action)

@@ -7,7 +7,7 @@ import math
 import numba
 import numpy as np
 
-from planner.types import Metrics
+from planner.types import LengthRule, Metrics
 from planner.world import World
 
 __all__ = ["measure", "path_length", "resample", "turn_angles_deg"]
@@ -83,6 +83,7 @@ def measure(
     danger_m: float = 6.0,
     sample_spacing_m: float = 0.5,
     detours: tuple[int, int] = (0, 0),
+    length_rule: LengthRule = LengthRule.OFF,
 ) -> Metrics:
     """The metrics of a polyline: exact length and minimum clearance (to the polygons' edges).
 
@@ -113,4 +114,5 @@ def measure(
         expanded_nodes=expanded_nodes,
         detours_tried=detours[0],
         detours_kept=detours[1],
+        length_rule=length_rule,
     )

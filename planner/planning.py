@@ -116,7 +116,7 @@ def plan(
     metrics = measure(
         city.world, raw.points, speed_mps=uav.speed_mps, planning_ms=planning_ms,
         expanded_nodes=raw.expanded_nodes, danger_m=config.apf.danger_distance_m,
-        detours=(raw.detours_tried, raw.detours_kept),
+        detours=(raw.detours_tried, raw.detours_kept), length_rule=raw.length_rule,
     )  # fmt: skip
     times = _arrival_times(raw.points, uav.speed_mps)
     return PlanResult(raw.points, times, metrics, raw.status, chosen.value)

@@ -9,20 +9,21 @@ import numpy as np
 from planner.astar import astar_search
 from planner.endpoints import join_cell
 from planner.problem import PlanningProblem
-from planner.types import PlanStatus
+from planner.types import LengthRule, PlanStatus
 
 __all__ = ["RawPlan", "grid_route", "without_collinear"]
 
 
 @dataclass(frozen=True)
 class RawPlan:
-    """A planner's polyline before metrics, how it ended and the work it took."""
+    """A planner's polyline before metrics, how it ended, the work it took, the rule's action."""
 
     points: np.ndarray
     status: PlanStatus
     expanded_nodes: int = 0
     detours_tried: int = 0
     detours_kept: int = 0
+    length_rule: LengthRule = LengthRule.OFF
 
 
 def without_collinear(points: np.ndarray) -> np.ndarray:

@@ -26,10 +26,15 @@ _CHECKS_PER_CHUNK = 2_000  # segment checks between two deadline checks
 
 @dataclass(frozen=True)
 class SmoothingResult:
-    """The shortened polyline and whether anything changed."""
+    """The shortened polyline, what each of its segments had to keep (m), whether it changed.
+
+    ``floors_m[i]`` is the clearance segment ``i`` was checked to keep: the smallest of what
+    the stretches it replaced had to keep (see :func:`shortcut`).
+    """
 
     points: np.ndarray
     changed: bool
+    floors_m: np.ndarray
 
 
 @numba.njit(nogil=True, cache=True)
@@ -45,20 +50,20 @@ def _segment_clearances(field, min_x, min_y, res, points):
 
 
 @numba.njit(nogil=True, cache=True)
-def _shortcut(field, min_x, min_y, res, points, needed, state, kept, budget):
+def _shortcut(field, min_x, min_y, res, points, needed, state, kept, floors, budget):
     """Greedy line-of-sight shortcutting from ``state = (anchor, kept count)``, ``budget`` checks.
 
     ``needed[i]`` is what segment ``i`` must keep; a shortcut over segments ``a..b`` must keep
-    ``min(needed[a..b])``.
+    ``min(needed[a..b])``, which goes to ``floors`` for the kept segment.
     """
     n = points.shape[0]
     anchor, count = state[0], state[1]
     checks = 0
     while anchor < n - 1 and checks < budget:
         reach = anchor + 1
-        threshold = needed[anchor]
+        floor = needed[anchor]
         while reach + 1 < n:
-            threshold = min(threshold, needed[reach])
+            threshold = min(floor, needed[reach])
             bound = segment_clearance(
                 field, min_x, min_y, res,
                 points[anchor, 0], points[anchor, 1],
@@ -67,8 +72,10 @@ def _shortcut(field, min_x, min_y, res, points, needed, state, kept, budget):
             checks += 1
             if bound < threshold:
                 break
+            floor = threshold
             reach += 1
         kept[count] = reach
+        floors[count - 1] = floor
         count += 1
         anchor = reach
     state[0], state[1] = anchor, count
@@ -113,7 +120,8 @@ def shortcut(
     [[0.5, 0.5], [9.5, 2.5]]
     """
     if len(points) < 3:
-        return SmoothingResult(points, False)
+        floors = np.full(max(len(points) - 1, 0), float(floor_m))
+        return SmoothingResult(points, False, floors)
     deadline = deadline or Deadline.never()
     points = np.ascontiguousarray(points, dtype=float)
     own = segment_clearances(city, points)
@@ -122,12 +130,13 @@ def shortcut(
     needed = np.maximum(np.minimum(own, cap_m) - slack_m, floor_m)
     grid = city.grid
     kept = np.zeros(len(points), dtype=np.int64)
+    floors = np.zeros(len(points) - 1)
     state = np.array([0, 1], dtype=np.int64)
     while state[0] < len(points) - 1:
         deadline.check("shortcutting")
         _shortcut(
             city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
-            points, needed, state, kept, _CHECKS_PER_CHUNK,
+            points, needed, state, kept, floors, _CHECKS_PER_CHUNK,
         )  # fmt: skip
     kept = kept[: state[1]]
-    return SmoothingResult(points[kept], len(kept) < len(points))
+    return SmoothingResult(points[kept], len(kept) < len(points), floors[: len(kept) - 1])

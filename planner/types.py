@@ -11,6 +11,7 @@ import shapely
 
 __all__ = [
     "Bounds",
+    "LengthRule",
     "Metrics",
     "Obstacle",
     "ObstacleKind",
@@ -74,6 +75,23 @@ class PlanStatus(StrEnum):
     COLLISION = "collision"
 
 
+class LengthRule(StrEnum):
+    """What ``PlannerConfig.max_length_ratio`` did to an ``astar_apf`` plan.
+
+    ``off``: no rule configured (or another algorithm); ``not fired``: the full hybrid was
+    within the budget; else the first fallback that was: the APF detours left out, the
+    potential weakened to 1/4 or 1/16 of its weight (without detours), or at last the
+    ``astar_smooth`` baseline itself.
+    """
+
+    OFF = "off"
+    NOT_FIRED = "not fired"
+    DETOURS_DROPPED = "detours dropped"
+    POTENTIAL_QUARTER = "potential weakened to 1/4"
+    POTENTIAL_SIXTEENTH = "potential weakened to 1/16"
+    BASELINE = "baseline taken"
+
+
 @dataclass(frozen=True)
 class Separation:
     """The closest a path comes to one moving obstacle: centre-to-centre metres, and when.
@@ -96,7 +114,8 @@ class Metrics:
     moving obstacles, ``separations`` holds the closest approach to each (centre to centre) and
     ``min_separation_m`` the smallest of them (``inf`` without movers); ``wait_s`` is the time
     spent hovering and ``arrival_s`` the arrival time from departure (``flight_time_s +
-    wait_s`` unless given).
+    wait_s`` unless given). ``length_rule`` says which fallback of the length rule, if any,
+    made the path (:class:`LengthRule`).
     """
 
     length_m: float
@@ -114,6 +133,7 @@ class Metrics:
     separations: tuple[Separation, ...] = ()
     wait_s: float = 0.0
     arrival_s: float = math.nan
+    length_rule: LengthRule = LengthRule.OFF
 
     def __post_init__(self) -> None:
         if math.isnan(self.arrival_s):

@@ -7,7 +7,7 @@ import pytest
 from bench import hamburg_suite, movingai_suite, paper_suite
 from bench.datasets import load_footprints, load_movingai, movingai_maps
 from bench.report import RunInfo, render
-from planner import UAVConfig, build_map
+from planner import LengthRule, UAVConfig, build_map
 
 
 @pytest.fixture(scope="module")
@@ -60,11 +60,11 @@ def test_paper_case_with_one_pair():
     assert straight < row.shortest_at_required_m <= row.astar_length_m + 1e-9
     assert row.shortest_at_hybrid_clearance_m <= row.hybrid_length_m + 1e-9
     assert row.hybrid_gap >= -1e-9
-    # the length rule keeps astar_apf within 1.02 x astar_smooth, and the bench's replay of its
-    # fallback chain lands on the planner's own path
+    # the length rule keeps astar_apf within 1.02 x astar_smooth, and the row carries the
+    # fallback the planner reports
     assert row.ruled_length_m <= paper_suite.LENGTH_RULE_RATIO * row.smooth_length_m + 1e-9
-    assert row.rule.matches_planner and row.rule.length_m == pytest.approx(row.ruled_length_m)
-    assert result.paths == 5 and result.rule_fired == int(row.rule.fired)
+    assert row.rule is not LengthRule.OFF
+    assert result.paths == 5 and result.rule_fired == int(row.rule is not LengthRule.NOT_FIRED)
     assert result.median_clearance_ratio == pytest.approx(row.clearance_ratio)
     assert result.median_length_ratio == pytest.approx(row.length_ratio)
     info = RunInfo("python -m bench.run --only paper", "today", [("nproc", "2")], [], {}, True)

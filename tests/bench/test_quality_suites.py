@@ -1,4 +1,4 @@
-"""The ablation, the completeness suite and the length rule's replay, on tiny hand-made maps."""
+"""The ablation, the completeness suite and the paper case's length rule, on tiny hand-made maps."""
 
 import math
 
@@ -7,9 +7,8 @@ import shapely
 
 from bench import ablation_suite, completeness_suite, hamburg_suite, paper_suite
 from bench.datasets import Footprints
-from bench.length_rule import BASELINE, NOT_FIRED, explain_length_rule
 from bench.report import RunInfo, render
-from planner import Algorithm, PlannerConfig, UAVConfig, build_map, plan
+from planner import Algorithm, LengthRule, PlannerConfig, UAVConfig, build_map, plan
 from planner.geo import LocalFrame
 from planner.types import Obstacle
 
@@ -83,22 +82,16 @@ def test_endpoints_the_cell_rule_refused_are_counted_and_now_joined(walled):
     assert (row.points, row.refused_before, row.refused_now) == (2, 1, 0)
 
 
-def test_length_rule_replay_names_the_fallback():
+def test_the_paper_case_reports_the_length_rule_from_the_planner():
     city = build_map(paper_suite.OBSTACLES, bounds=paper_suite.BOUNDS, resolution=0.1)
     start, goal = paper_suite.PAIRS[0]
-    uav = paper_suite.UAV
-    results = {}
+    actions = {}
     for ratio in (1.02, 2.0):
         config = PlannerConfig(max_length_ratio=ratio)
-        ruled = plan(city, start, goal, uav=uav, config=config)
-        results[ratio] = explain_length_rule(city, start, goal, ruled=ruled, config=config, uav=uav)
-        assert results[ratio].matches_planner
-        assert ruled.metrics.length_m <= results[ratio].budget_m
-    assert results[2.0].action == NOT_FIRED and not results[2.0].fired
+        actions[ratio] = plan(city, start, goal, uav=paper_suite.UAV, config=config).metrics
+    assert actions[2.0].length_rule is LengthRule.NOT_FIRED
     # on the paper's pair the full astar_apf is ~20 % longer than astar_smooth: the rule fires
-    assert results[1.02].fired
-    with pytest.raises(ValueError):
-        explain_length_rule(city, start, goal, ruled=ruled, config=PlannerConfig(), uav=uav)
+    assert actions[1.02].length_rule not in (LengthRule.OFF, LengthRule.NOT_FIRED)
 
 
 def test_ablation_variants_side_by_side(walled):
@@ -108,7 +101,8 @@ def test_ablation_variants_side_by_side(walled):
     assert [o.variant for o in outcomes] == [v.name for v in ablation_suite.VARIANTS]
     assert all(o.reached and o.call_ms >= o.planning_ms for o in outcomes)
     (ruled,) = [o for o in outcomes if o.variant == ablation_suite.RULE_NAME]
-    assert ruled.rule_action and ruled.rule_matches
+    assert ruled.rule_action in {rule.value for rule in LengthRule} - {"off"}
+    assert all(not o.rule_action for o in outcomes if o.variant != ablation_suite.RULE_NAME)
     rows = ablation_suite.summarise(outcomes, UAV.required_clearance_m)
     base = rows[0]
     assert base.variant == "astar_smooth" and base.length_ratio == 1.0
@@ -116,7 +110,7 @@ def test_ablation_variants_side_by_side(walled):
     assert all(r.violations == 0 and 0 <= r.danger_share_pooled <= 1 for r in rows)
     (rule_row,) = [r for r in rows if r.variant == ablation_suite.RULE_NAME]
     assert rule_row.length_ratio <= ablation_suite.LENGTH_RULE_RATIO + 1e-9
-    assert sum(rule_row.rule_actions.values()) == 1 and rule_row.rule_mismatches == 0
+    assert sum(rule_row.rule_actions.values()) == 1
     results = ablation_suite.AblationResults(rows, 1, ["walled"], UAV.required_clearance_m)
     cases = completeness_suite.solve_pairs(
         city, pairs, walled[1], dataset="walled", uav=UAV, algorithms=(Algorithm.ASTAR_APF,)
@@ -131,7 +125,7 @@ def test_ablation_variants_side_by_side(walled):
     assert "## 5. Ablation" in text and "`walled`, any" in text
     assert "## 6. Completeness" in text and "pairs joined at 2.1 m solved by astar_apf" in text
     assert "| `walled` | 2 | 1 (50.0 %) | 0 (0.0 %) |" in text
-    assert not math.isnan(base.call_ms) and BASELINE == "baseline taken"
+    assert not math.isnan(base.call_ms)
 
 
 def test_gaps_in_two_processes_equal_one(walled):

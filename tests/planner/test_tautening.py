@@ -1,0 +1,123 @@
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from planner import PlannerConfig, build_map, plan
+from planner.deadline import Deadline
+from planner.edges import EdgeIndex
+from planner.errors import PlanningCancelledError
+from planner.metrics import path_length
+from planner.smoothing import shortcut
+from planner.tautening import tauten
+from planner.types import Bounds
+
+BLOCKS = [shapely.box(x, y, x + 14, y + 14) for x in range(10, 80, 24) for y in range(10, 80, 24)]
+BOX = shapely.box(4, 0, 6, 4)
+
+
+def _segment_clearances(geometries, points):
+    union = shapely.union_all(geometries)
+    return [shapely.distance(shapely.LineString(points[i : i + 2]), union)
+            for i in range(len(points) - 1)]  # fmt: skip
+
+
+def _shortest_over_box(floor):
+    """Shortest path from (0.5, 2) to (9.5, 2) keeping ``floor`` from BOX: tangent, arc, top.
+
+    The case is symmetric about x = 5: twice (tangent to the corner (4, 4)'s circle, arc to
+    the circle's top), plus the 2 m along the top.
+    """
+    distance = math.dist((0.5, 2.0), (4.0, 4.0))
+    towards_start = math.pi + math.atan2(2.0, 3.5)  # the angle of the start seen from the corner
+    touching = towards_start - math.acos(floor / distance)
+    arc = floor * (touching - math.pi / 2)
+    return 2 * (math.sqrt(distance**2 - floor**2) + arc) + 2.0
+
+
+def test_tautens_a_bend_to_its_floor_and_close_to_the_shortest_path():
+    index = EdgeIndex.over([BOX], Bounds(0, 0, 10, 10))
+    bent = np.array([[0.5, 2.0], [2.0, 6.5], [5.0, 7.0], [8.0, 6.5], [9.5, 2.0]])
+    result = tauten(index, bent, np.full(4, 1.0))
+    assert result.points[[0, -1]].tolist() == [[0.5, 2.0], [9.5, 2.0]]
+    assert min(_segment_clearances([BOX], result.points)) == pytest.approx(1.0, abs=0.01)
+    shortest = _shortest_over_box(1.0)
+    # local moves, one vertex per bend (no arcs): here it stops 3.7 % above the optimum
+    assert shortest <= path_length(result.points) <= 1.05 * shortest
+    assert result.saved_m == pytest.approx(path_length(bent) - path_length(result.points))
+
+
+def test_never_brings_a_segment_below_its_own_floor_and_only_shortens():
+    city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
+    for goal in ((90.0, 92.0), (92.0, 40.0), (40.0, 93.0)):
+        path = plan(city, (4.0, 4.0), goal, algorithm="astar").waypoints
+        cut = shortcut(city, path, 1.1, 6.0, slack_m=0.5)
+        result = tauten(city.world.edges, cut.points, cut.floors_m)
+        assert len(result.floors_m) == len(result.points) - 1
+        clearances = _segment_clearances(BLOCKS, result.points)
+        assert all(c >= f - 1e-9 for c, f in zip(clearances, result.floors_m, strict=True))
+        assert result.floors_m.min() >= cut.floors_m.min()
+        assert min(clearances) >= 1.1
+        assert path_length(result.points) < path_length(cut.points)
+
+
+def test_each_segment_keeps_the_floor_of_the_stretches_it_covers():
+    # a high floor on the right half: the tautened path must keep it there, not the left's
+    index = EdgeIndex.over([BOX], Bounds(0, 0, 10, 10))
+    bent = np.array([[0.5, 2.0], [2.0, 7.5], [5.0, 7.5], [8.0, 7.5], [9.5, 2.0]])
+    floors = np.array([1.0, 1.0, 2.5, 2.5])
+    assert all(c >= f for c, f in zip(_segment_clearances([BOX], bent), floors, strict=True))
+    result = tauten(index, bent, floors)
+    clearances = _segment_clearances([BOX], result.points)
+    assert all(c >= f - 1e-9 for c, f in zip(clearances, result.floors_m, strict=True))
+    assert result.floors_m.tolist() == [1.0, 2.5, 2.5]  # the right half still has to keep 2.5 m
+    assert min(clearances[1:]) >= 2.5 - 1e-9 and clearances[0] < 2.5
+
+
+def test_is_deterministic():
+    city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
+    path = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm="astar").waypoints
+    cut = shortcut(city, path, 1.1, 6.0, slack_m=0.5)
+    first = tauten(city.world.edges, cut.points, cut.floors_m)
+    second = tauten(city.world.edges, cut.points.copy(), cut.floors_m.copy())
+    assert np.array_equal(first.points, second.points)
+    assert np.array_equal(first.floors_m, second.floors_m)
+
+
+def test_in_open_space_the_path_becomes_its_chord():
+    index = EdgeIndex.over([], Bounds(0, 0, 10, 10))
+    zigzag = np.array([[0.5, 0.5], [3.0, 4.0], [6.0, 1.0], [9.5, 9.5]])
+    result = tauten(index, zigzag, np.array([2.0, 1.5, 3.0]))
+    assert result.points.tolist() == [[0.5, 0.5], [9.5, 9.5]]
+    assert result.floors_m.tolist() == [1.5]
+
+
+def test_a_vertex_that_leaves_merges_its_floors_into_the_smaller():
+    index = EdgeIndex.over([BOX], Bounds(0, 0, 10, 10))
+    wiggle = np.array([[0.5, 8.0], [3.0, 8.5], [9.5, 8.0]])  # far above the box: goes straight
+    result = tauten(index, wiggle, np.array([2.5, 1.5]))
+    assert result.points.tolist() == [[0.5, 8.0], [9.5, 8.0]]
+    assert result.floors_m.tolist() == [1.5]
+
+
+def test_a_cancelled_deadline_stops_it():
+    city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
+    path = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm="astar").waypoints
+    cut = shortcut(city, path, 1.1, 6.0, slack_m=0.5)
+    deadline = Deadline.never()
+    deadline.cancel()
+    with pytest.raises(PlanningCancelledError):
+        tauten(city.world.edges, cut.points, cut.floors_m, deadline=deadline)
+
+
+@pytest.mark.parametrize("algorithm", ["astar_smooth", "astar_apf"])
+def test_the_planners_come_out_shorter_with_it_and_keep_the_required_clearance(algorithm):
+    city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
+    taut = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm=algorithm)
+    loose = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm=algorithm,
+                 config=PlannerConfig(tautening=False))  # fmt: skip
+    assert taut.metrics.length_m < loose.metrics.length_m
+    assert taut.metrics.min_clearance_m >= 1.1
+    line = shapely.LineString(taut.waypoints)
+    assert shapely.distance(line, shapely.union_all(BLOCKS)) >= 1.1
