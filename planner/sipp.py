@@ -22,7 +22,7 @@ import math
 import numba
 import numpy as np
 
-from planner.astar import _octile, _sift_down, _sift_up
+from planner.astar import _octile
 from planner.config import TimeAwareConfig
 from planner.intervals import mover_bit
 from planner.movers import mover_at, segment_margin
@@ -134,6 +134,40 @@ def _depart(movers, which, params, ax, ay, bx, by, t_hold, t_earliest, tau, late
             return -1.0
         t_depart += params[_P_RETRY]
     return -1.0
+
+
+@numba.njit(nogil=True, cache=True)
+def _sift_up(heap, key, slot, i):
+    """Move the state at heap position ``i`` up to its place (``heap`` states, ``key`` keys)."""
+    node, node_key = heap[i], key[i]
+    while i > 0:
+        parent = (i - 1) >> 1
+        if key[parent] <= node_key:
+            break
+        heap[i], key[i] = heap[parent], key[parent]
+        slot[heap[i]] = i + 1
+        i = parent
+    heap[i], key[i] = node, node_key
+    slot[node] = i + 1
+
+
+@numba.njit(nogil=True, cache=True)
+def _sift_down(heap, key, slot, i, size):
+    """Move the state at heap position ``i`` down to its place in a heap of ``size``."""
+    node, node_key = heap[i], key[i]
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and key[child + 1] < key[child]:
+            child += 1
+        if key[child] >= node_key:
+            break
+        heap[i], key[i] = heap[child], key[child]
+        slot[heap[i]] = i + 1
+        i = child
+    heap[i], key[i] = node, node_key
+    slot[node] = i + 1
 
 
 @numba.njit(nogil=True, cache=True)
