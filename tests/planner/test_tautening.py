@@ -15,6 +15,7 @@ from planner.types import Bounds
 
 BLOCKS = [shapely.box(x, y, x + 14, y + 14) for x in range(10, 80, 24) for y in range(10, 80, 24)]
 BOX = shapely.box(4, 0, 6, 4)
+NO_DEADLINE = Deadline.never()  # no timing in tests: a loaded machine must not fail them
 
 
 def _segment_clearances(geometries, points):
@@ -51,7 +52,7 @@ def test_tautens_a_bend_to_its_floor_and_close_to_the_shortest_path():
 def test_never_brings_a_segment_below_its_own_floor_and_only_shortens():
     city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
     for goal in ((90.0, 92.0), (92.0, 40.0), (40.0, 93.0)):
-        path = plan(city, (4.0, 4.0), goal, algorithm="astar").waypoints
+        path = plan(city, (4.0, 4.0), goal, algorithm="astar", deadline=NO_DEADLINE).waypoints
         cut = shortcut(city, path, 1.1, 6.0, slack_m=0.5)
         result = tauten(city.world.edges, cut.points, cut.floors_m)
         assert len(result.floors_m) == len(result.points) - 1
@@ -77,7 +78,7 @@ def test_each_segment_keeps_the_floor_of_the_stretches_it_covers():
 
 def test_is_deterministic():
     city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
-    path = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm="astar").waypoints
+    path = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm="astar", deadline=NO_DEADLINE).waypoints
     cut = shortcut(city, path, 1.1, 6.0, slack_m=0.5)
     first = tauten(city.world.edges, cut.points, cut.floors_m)
     second = tauten(city.world.edges, cut.points.copy(), cut.floors_m.copy())
@@ -103,7 +104,7 @@ def test_a_vertex_that_leaves_merges_its_floors_into_the_smaller():
 
 def test_a_cancelled_deadline_stops_it():
     city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
-    path = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm="astar").waypoints
+    path = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm="astar", deadline=NO_DEADLINE).waypoints
     cut = shortcut(city, path, 1.1, 6.0, slack_m=0.5)
     deadline = Deadline.never()
     deadline.cancel()
@@ -114,8 +115,8 @@ def test_a_cancelled_deadline_stops_it():
 @pytest.mark.parametrize("algorithm", ["astar_smooth", "astar_apf"])
 def test_the_planners_come_out_shorter_with_it_and_keep_the_required_clearance(algorithm):
     city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
-    taut = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm=algorithm)
-    loose = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm=algorithm,
+    taut = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm=algorithm, deadline=NO_DEADLINE)
+    loose = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm=algorithm, deadline=NO_DEADLINE,
                  config=PlannerConfig(tautening=False))  # fmt: skip
     assert taut.metrics.length_m < loose.metrics.length_m
     assert taut.metrics.min_clearance_m >= 1.1
