@@ -1,7 +1,9 @@
 """The closed loop as a stream: the flight of a request, and its events pulled off the event loop.
 
 :func:`prepare_flight` turns a request into the planner's problem and true tracks (on a worker
-thread, every limit checked, so a bad request is a problem+json answer before any event).
+thread, every limit checked, so a bad request is a problem+json answer before any event), starts
+the simulation and pulls its first event (the first plan) in the same thread hop, so that the
+answer's headers and the first event leave together as soon as that plan is made.
 :func:`flight_events` is the one async generator behind ``POST /v1/replan/stream``: it pulls the
 next event of :func:`planner.replanning.simulate` on a worker thread, one at a time, so the work
 runs only as far ahead of the client as the response's buffers hold; when the client goes away
@@ -48,6 +50,8 @@ class Flight:
     simulation: SimulationConfig
     realtime: bool
     endpoints: tuple[tuple[float, float], tuple[float, float]]  # start and goal as sent
+    events: Iterator[object]  # the simulation, started
+    first: tuple[str, BaseModel] | PlanningError | object  # its first event, error, or _END
 
 
 def problem_of(
@@ -98,7 +102,14 @@ def prepare_flight(runtime: Runtime, request: ReplanStreamRequest, deadline: Dea
         max_steps=sim.max_steps,
         progress_every=sim.progress_every,
     )
-    return Flight(entry, problem, tracks, config, sim.realtime, (request.start, request.goal))
+    events = simulate(problem, tracks, config)
+    endpoints = (request.start, request.goal)
+    flight = Flight(entry, problem, tracks, config, sim.realtime, endpoints, events, _END)
+    try:
+        first = _pull(runtime, flight, events)
+    except PlanningError as error:  # the stream's first event will say it
+        first = error
+    return replace(flight, first=first)
 
 
 _END = object()
@@ -151,19 +162,15 @@ async def flight_events(
 async def _events(
     runtime: Runtime, flight: Flight, resume_after: int | None
 ) -> AsyncGenerator[ServerSentEvent]:
-    events = simulate(flight.problem, flight.true_tracks, flight.simulation)
     clock: list[float] = []
     outcome = "disconnected"
     sequence = 0
+    item = flight.first
     try:
         while True:
-            try:
-                item = await anyio.to_thread.run_sync(
-                    _pull, runtime, flight, events, limiter=runtime.limiter, abandon_on_cancel=True
-                )
-            except PlanningError as error:
+            if isinstance(item, PlanningError):
                 outcome = "error"
-                problem = problem_for(restate(flight.entry, error, *flight.endpoints))
+                problem = problem_for(restate(flight.entry, item, *flight.endpoints))
                 runtime.metrics.replan_events.labels(event="error").inc()
                 yield ServerSentEvent(event="error", id=str(sequence), data=problem)
                 return
@@ -177,5 +184,12 @@ async def _events(
                     await _paced(replan_events.time_of(data), clock)
                 yield ServerSentEvent(event=name, id=str(sequence), data=data)
             sequence += 1
+            try:
+                item = await anyio.to_thread.run_sync(
+                    _pull, runtime, flight, flight.events, limiter=runtime.limiter,
+                    abandon_on_cancel=True,
+                )  # fmt: skip
+            except PlanningError as error:
+                item = error
     finally:
         runtime.metrics.replan_streams.labels(outcome=outcome).inc()

@@ -6,6 +6,7 @@ import itertools
 import json
 import re
 import time
+from contextlib import aclosing
 from pathlib import Path
 from typing import Any
 
@@ -149,8 +150,24 @@ def test_a_stream_whose_deadline_passes_before_it_starts_is_a_problem(make_clien
     assert response.status_code == 422 and response.json()["code"] == "planning_timeout"
 
 
+def test_the_preparation_makes_the_first_plan_so_it_leaves_with_the_headers(client):
+    """One thread hop makes the flight and its first plan; the stream starts with that plan."""
+    runtime = client.app.state.runtime
+    request = ReplanStreamRequest.model_validate(_body())
+    flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0))
+    assert isinstance(flight.first, tuple) and flight.first[0] == "plan"
+    first_plan = flight.first[1]
+
+    async def first_event():
+        async with aclosing(streaming.flight_events(runtime, flight)) as events:
+            return await anext(events)
+
+    event = anyio.run(first_event)
+    assert (event.event, event.id) == ("plan", "0") and event.data is first_plan
+
+
 def test_a_planning_error_mid_flight_ends_the_stream_with_an_error_event(client):
-    """The flight is cancelled (as a shutdown does) after it was prepared: an error event."""
+    """The flight is cancelled (as a shutdown does) after its first plan: an error event."""
     runtime = client.app.state.runtime
     request = ReplanStreamRequest.model_validate(_body())
     deadline = Deadline.after(60.0)
@@ -161,8 +178,8 @@ def test_a_planning_error_mid_flight_ends_the_stream_with_an_error_event(client)
         return [event async for event in streaming.flight_events(runtime, flight)]
 
     events = anyio.run(collect)
-    assert [(e.event, e.id) for e in events] == [("error", "0")]
-    assert (events[0].data.code, events[0].data.status) == ("cancelled", 503)
+    assert [(e.event, e.id) for e in events] == [("plan", "0"), ("error", "1")]
+    assert (events[1].data.code, events[1].data.status) == ("cancelled", 503)
     assert runtime.work.in_flight == 0
 
 
