@@ -57,12 +57,20 @@ def from_local(entry: MapEntry, points: np.ndarray) -> np.ndarray:
     return np.column_stack([lon, lat])
 
 
-def require_georeference(entry: MapEntry) -> LocalFrame:
-    """The map's lon/lat frame, or the error that says a mission format needs one."""
+_NEEDS_LONLAT = {
+    "geojson": "GeoJSON output is WGS84 lon/lat (RFC 7946)",
+    "qgc_plan": "a QGroundControl mission is in lat/lon",
+    "wpl": "a QGC WPL 110 mission is in lat/lon",
+}
+
+
+def require_georeference(entry: MapEntry, format: str = "qgc_plan") -> LocalFrame:
+    """The map's lon/lat frame, or the error that says the output ``format`` needs one."""
     if entry.frame is None:
+        why = _NEEDS_LONLAT.get(format, "this format needs lon/lat")
         raise GeoreferenceNeededError(
-            "this format needs lon/lat: give the local map an 'origin' {lon, lat}, "
-            "or send the map as GeoJSON",
+            f"{why}, and this local map has no georeference: give it an 'origin' {{lon, lat}} "
+            "(the lon/lat of its (0, 0)), or send the map as GeoJSON",
             field="format",
         )
     return entry.frame

@@ -20,7 +20,7 @@
     ├── SessionError               a WebSocket message out of order
     │   ├── SessionNotStartedError an observation or position before 'start'
     │   └── SessionStartedError    a second 'start'
-    ├── GeoreferenceNeededError    a mission format asked of a local map without an origin
+    ├── GeoreferenceNeededError    lon/lat output (GeoJSON, missions) of a local map without origin
     ├── UnauthorizedError          missing or wrong API key
     ├── NotReadyError              the service is still warming up
     ├── OverloadedError            the queue of planning work is full: retry later
@@ -162,7 +162,7 @@ class SessionStartedError(SessionError):
 
 
 class GeoreferenceNeededError(ServiceError):
-    """A mission format needs lon/lat, and the local map has no ``origin``."""
+    """An output in lon/lat (GeoJSON, the mission formats) of a local map without ``origin``."""
 
 
 class UnauthorizedError(ServiceError):

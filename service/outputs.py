@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from typing import Any
 
+import numpy as np
 from fastapi import Response
 
 from planner import PlanningError, PlanResult
@@ -103,8 +104,9 @@ def render_plan(outcome: PlanOutcome, request: PlanRequest, map_id: str) -> Resp
     answer = plan_response(outcome, map_id)
     if request.format == "json":
         return Response(answer.model_dump_json(), media_type="application/json")
-    coords = convert.from_local(outcome.entry, outcome.result.waypoints)
-    properties = answer.model_dump(mode="json", exclude={"waypoints"})
+    lon, lat = convert.lonlat_of(outcome.entry, outcome.result.waypoints)  # RFC 7946: WGS84
+    properties = {**answer.model_dump(mode="json", exclude={"waypoints"}), "frame": "wgs84"}
+    coords = np.column_stack([lon, lat])
     feature = formats.geojson_feature(coords, outcome.result.times_s, properties)
     return _download(json.dumps(feature), GEOJSON_MEDIA_TYPE, "skyroute.geojson")
 

@@ -80,8 +80,8 @@ class _Job:
 def run_plan(runtime: Runtime, request: PlanRequest, deadline: Deadline) -> PlanOutcome:
     """Build or find the map, plan the main algorithm, then each baseline, all by ``deadline``."""
     entry = resolve_map(runtime, request.map, request.map_id, deadline)
-    if request.format in ("qgc_plan", "wpl"):
-        convert.require_georeference(entry)
+    if request.format in ("geojson", "qgc_plan", "wpl"):  # all in lon/lat, refused before work
+        convert.require_georeference(entry, request.format)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
     if request.deconflict:
         safety_m = request.uav.safety_distance_m

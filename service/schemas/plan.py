@@ -166,8 +166,10 @@ class PlanRequest(MapReference):
     )
     format: OutputFormat = Field(
         "json",
-        description="json (this schema), geojson (Feature LineString with per-point times), "
-        "qgc_plan (QGroundControl .plan) or wpl (MAVLink QGC WPL 110 text).",
+        description="json (this schema), geojson (Feature LineString with per-point times, "
+        "always WGS84 lon/lat as RFC 7946 requires), qgc_plan (QGroundControl .plan) or wpl "
+        "(MAVLink QGC WPL 110 text). The last three need lon/lat: on a local map without an "
+        "origin they are refused (422 format_needs_georeference) before any planning.",
         examples=["json"],
     )
     deconflict: Flag = Field(
@@ -252,7 +254,11 @@ class PlanResponse(BaseModel):
 
 
 class LineStringFeature(BaseModel):
-    """The plan as a GeoJSON Feature with a LineString (format=geojson)."""
+    """The plan as a GeoJSON Feature with a LineString (format=geojson), in WGS84 lon/lat.
+
+    Coordinates are ``[lon, lat]`` on every map (RFC 7946): a local map is georeferenced by
+    its ``origin``. ``properties.times`` holds the seconds from departure of each point.
+    """
 
     model_config = ConfigDict(extra="allow")
     type: Literal["Feature"]

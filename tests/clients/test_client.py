@@ -48,9 +48,10 @@ def test_each_export_format(sky_client, tower_map):
 
 def test_export_of_an_unreferenced_map_is_a_typed_problem(sky_client, tower_map):
     local = {key: value for key, value in tower_map.items() if key != "origin"}
-    with pytest.raises(e.FormatNeedsGeoreferenceError) as caught:
-        sky_client.export("wpl", (5, 5), (95, 95), map=local)
-    assert isinstance(caught.value, e.UnplannableError) and caught.value.status == 422
+    for output in ("wpl", "qgc_plan", "geojson"):  # GeoJSON is WGS84 lon/lat too (RFC 7946)
+        with pytest.raises(e.FormatNeedsGeoreferenceError) as caught:
+            sky_client.export(output, (5, 5), (95, 95), map=local)
+        assert isinstance(caught.value, e.UnplannableError) and caught.value.status == 422
 
 
 def test_register_then_get_then_plan_by_id(sky_client, tower_map):
@@ -102,7 +103,8 @@ def test_the_async_client_shares_the_calls(inprocess):
         async with AsyncSkyrouteClient(INPROCESS_URL, transport=transport) as client:
             assert await client.ready()
             plan = await client.plan((8, 8), (392, 388), map_id="demo", compare=["apf"])
-            summary = await client.register_map({"bounds": [0, 0, 50, 50]})
+            origin = {"lon": 9.99, "lat": 53.55}  # GeoJSON output is lon/lat: georeferenced
+            summary = await client.register_map({"bounds": [0, 0, 50, 50], "origin": origin})
             assert (await client.get_map(summary.map_id)).summary.map_id == summary.map_id
             assert (await client.batch([((1, 1), (49, 49))], map_id=summary.map_id)).succeeded
             assert (await client.export("geojson", (1, 1), (9, 9), map_id=summary.map_id)).json()

@@ -98,16 +98,35 @@ def test_server_timing_gives_the_planners_time(client, square_map):
     assert timings["plan"] >= timings["search"]
 
 
-def test_geojson_format_is_a_linestring_feature_with_times(client, square_map):
-    body = {"map": square_map(), "start": [10, 10], "goal": [90, 90]}
+def test_geojson_format_is_a_wgs84_linestring_feature_with_times(client, square_map):
+    body = {"map": square_map(origin=ORIGIN), "start": [10, 10], "goal": [90, 90]}
     answer = _plan(client, **body).json()
     response = _plan(client, **body, format="geojson")
     assert response.headers["content-type"] == "application/geo+json"
     feature = response.json()
     assert feature["type"] == "Feature" and feature["geometry"]["type"] == "LineString"
-    assert feature["geometry"]["coordinates"] == [[w["x"], w["y"]] for w in answer["waypoints"]]
+    lon, lat = _expected_lonlat(answer)  # a local map's answer is georeferenced by its origin
+    assert feature["geometry"]["coordinates"] == pytest.approx(np.column_stack([lon, lat]))
+    assert feature["properties"]["frame"] == "wgs84"
     assert feature["properties"]["times"] == [w["t"] for w in answer["waypoints"]]
     assert feature["properties"]["metrics"]["length_m"] == answer["metrics"]["length_m"]
+
+
+def test_geojson_of_a_local_map_without_origin_is_refused_before_planning(client, square_map):
+    body = {"map": square_map(), "start": [10, 10], "goal": [90, 90], "format": "geojson"}
+    before = _plans_run(client)
+    response = client.post("/v1/plan", json=body)
+    assert response.status_code == 422
+    assert response.headers["content-type"] == "application/problem+json"
+    problem = response.json()
+    assert (problem["code"], problem["field"]) == ("format_needs_georeference", "format")
+    assert "RFC 7946" in problem["detail"] and "'origin'" in problem["detail"]
+    assert _plans_run(client) == before  # refused before any planning
+
+
+def _plans_run(client) -> float:
+    lines = client.get("/metrics").text.splitlines()
+    return sum(float(line.split()[-1]) for line in lines if line.startswith("skyroute_plans_total"))
 
 
 def _expected_lonlat(answer):
@@ -150,14 +169,14 @@ def test_wpl_loads_with_pymavlink(client, square_map, tmp_path):
 
 @pytest.mark.parametrize("output", ["qgc_plan", "wpl"])
 def test_missions_need_a_georeference_and_fail_before_planning(client, square_map, output):
-    before = client.get("/metrics").text.count('outcome="reached"')
+    before = _plans_run(client)
     body = {"map": square_map(), "start": [10, 10], "goal": [90, 90], "format": output}
     response = client.post("/v1/plan", json=body)
     assert response.status_code == 422
     assert response.headers["content-type"] == "application/problem+json"
     problem = response.json()
     assert (problem["code"], problem["field"]) == ("format_needs_georeference", "format")
-    assert client.get("/metrics").text.count('outcome="reached"') == before
+    assert _plans_run(client) == before
 
 
 def _lonlat_square(lon, lat, half_deg):
