@@ -47,7 +47,7 @@ class MovingAPFRun:
     status: PlanStatus
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _dynamic_force(movers, k, px, py, ux, uy, t, dist_n, eta, rho, a_max, floor):
     times, positions, offsets, velocities, required = movers
     mx, my, wx, wy = mover_at(times, positions, offsets, velocities, k, t)
@@ -76,7 +76,7 @@ def _dynamic_force(movers, k, px, py, ux, uy, t, dist_n, eta, rho, a_max, floor)
     return -away * nx + side * sx, -away * ny + side * sy
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _descend(field, geometry, movers, start, t0, target, gains, required, speed, limit, out):
     """Fill ``out`` with the visited points; returns (count, status code)."""
     min_x, min_y, res = geometry

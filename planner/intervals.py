@@ -1,14 +1,17 @@
-"""Safe intervals of grid cells: when each cell centre keeps the separation from every mover.
+"""Safe intervals of grid cells, computed lazily: when each cell centre keeps the separation.
 
 Each track is cut into linear pieces from the departure time ``t0`` on (the hold before its
 first sample, the segments between samples, and the constant-velocity ray after the last,
-clipped where it leaves the map for good). Cells near a piece are visited by sweeping a window
-along it; for each, the times its centre is closer than the required separation are the roots
-of a quadratic (exact). A cell's safe intervals are the complement of the union of those
-times in ``[t0, inf)``; cells no piece comes near have the single interval ``[t0, inf)`` and
-are not stored. Two bit masks per cell name the movers (bit ``k % 64``) that ever come within
-the longest grid step of the separation (edges there are checked exactly against them) and
-within the repulsion's danger distance.
+clipped where it leaves the map for good). A coarse mask of blocks of ``BLOCK`` x ``BLOCK``
+cells names the movers (bit ``k % 64``) whose pieces may come within reach of a block; it is
+built once per search by sweeping each piece, so a cell in a block no mover reaches costs the
+search nothing. A cell in a reached block is resolved when the search first touches it
+(:func:`resolve`): for each piece of the movers its block names, the times its centre is closer
+than the required separation are the roots of a quadratic (exact), and its safe intervals are
+the complement of their union in ``[t0, inf)``. Two bit masks per resolved cell name the
+movers that come within the longest grid step of the separation (edges there are checked
+exactly against them) and within the repulsion's danger distance. A piece gone before the UAV
+could get near a cell (at cruise speed from its start) is skipped there.
 """
 
 from __future__ import annotations
@@ -20,42 +23,98 @@ import numba
 import numpy as np
 
 from planner.grid import Grid
-from planner.movers import MoverPack
+from planner.movers import HOT_KERNEL, MoverPack
 
-__all__ = ["SafeIntervals", "mover_bit", "safe_intervals"]
+__all__ = [
+    "BLOCK",
+    "CLEAR",
+    "SafeIntervals",
+    "block_index",
+    "mover_bit",
+    "resolve",
+    "safe_intervals",
+]
 
+BLOCK = 8  # cells per side of a block of the coarse mask (a power of two)
+_SHIFT = 3
+CLEAR = -1  # status of a resolved cell no mover comes near
 _SHRINK_S = 1e-6  # safe intervals are narrowed by this much at each end (float safety)
+# scalars: min_x, min_y, resolution, t0, edge reach, danger, origin x, origin y, speed
+_S_MIN_X, _S_MIN_Y, _S_RES, _S_T0, _S_EDGE, _S_DANGER, _S_OX, _S_OY, _S_SPEED = range(9)
+# pieces: mover, from, to, start x, y, end x, y, velocity x, y
+_PIECE = 9
 
 
 @dataclass(frozen=True, eq=False)
 class SafeIntervals:
-    """Safe intervals on the padded grid (a blocked border, as the A* kernel uses).
+    """The lazily filled safe intervals of one search (padded grid, blocked border).
 
-    ``slot[cell]`` is 0 for a cell that is always safe, else ``1 + i`` where the cell's
-    intervals are ``lower[offsets[i]:offsets[i + 1]]`` to ``upper[...]`` (``cells`` names
-    the cell of each interval); ``edge_movers`` and ``near_movers`` are the per-cell bit masks
-    of the movers that come within a grid step of the separation and within the danger
-    distance.
+    ``status[cell]`` is 0 while unresolved, :data:`CLEAR` for a cell no mover comes near, else
+    ``1 + r`` for record ``r``: its intervals are ``lower[records[r, 0]:records[r, 1]]`` to
+    ``upper[...]`` (``cells`` names the cell of each), ``masks[r]`` its edge and near movers.
+    ``counts`` holds the records and intervals used; :meth:`grown` makes room for more.
     """
 
-    slot: np.ndarray
-    offsets: np.ndarray
+    scalars: np.ndarray
+    pieces: np.ndarray
+    piece_offsets: np.ndarray
+    required_m: np.ndarray
+    blocks: np.ndarray
+    block_cols: int
+    status: np.ndarray
+    records: np.ndarray
+    masks: np.ndarray
     lower: np.ndarray
     upper: np.ndarray
     cells: np.ndarray
-    edge_movers: np.ndarray
-    near_movers: np.ndarray
+    counts: np.ndarray
+    scratch: np.ndarray
 
     @property
     def count(self) -> int:
         """Number of stored intervals."""
-        return len(self.lower)
+        return int(self.counts[1])
+
+    @property
+    def per_cell(self) -> int:
+        """The most intervals one cell can have (one more than its pieces)."""
+        return len(self.pieces) + 1
+
+    def arrays(self) -> tuple:
+        """The arrays in the order :func:`resolve` and the search kernel take them."""
+        return (
+            self.scalars, self.pieces, self.piece_offsets, self.required_m, self.blocks,
+            self.block_cols, self.status, self.records, self.masks, self.lower, self.upper,
+            self.cells, self.counts, self.scratch,
+        )  # fmt: skip
+
+    def grown(self) -> SafeIntervals:
+        """A copy with twice the room for records and intervals (the used part kept)."""
+        records = np.zeros((2 * len(self.records), 2), dtype=np.int64)
+        masks = np.zeros((2 * len(self.masks), 2), dtype=np.uint64)
+        records[: len(self.records)], masks[: len(self.masks)] = self.records, self.masks
+        size = 2 * len(self.lower)
+        lower, upper, cells = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
+        used = self.count
+        lower[:used], upper[:used], cells[:used] = self.lower[:used], self.upper[:used], \
+            self.cells[:used]  # fmt: skip
+        return SafeIntervals(
+            self.scalars, self.pieces, self.piece_offsets, self.required_m, self.blocks,
+            self.block_cols, self.status, records, masks, lower, upper, cells, self.counts,
+            self.scratch,
+        )  # fmt: skip
 
 
 @numba.njit(inline="always")
 def mover_bit(k):
     """The bit of mover ``k`` in the masks (movers beyond 64 share bits: a superset)."""
     return np.uint64(1) << np.uint64(k % 64)
+
+
+@numba.njit(inline="always")
+def block_index(row, col, block_cols):
+    """The coarse block of an unpadded cell."""
+    return (row >> _SHIFT) * block_cols + (col >> _SHIFT)
 
 
 @numba.njit(inline="always")
@@ -90,7 +149,7 @@ def _inside(ox, oy, wx, wy, radius):
     return (-b - root) / (2 * a), (-b + root) / (2 * a)
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _piece(times, positions, offsets, velocities, k, p, t0, box):
     """Piece ``p`` of track ``k`` from ``t0`` on: (ok, ta, tb, px, py, wx, wy)."""
     lo, hi = offsets[k], offsets[k + 1]
@@ -123,42 +182,17 @@ def _piece(times, positions, offsets, velocities, k, p, t0, box):
     return True, start, start + exit_s, px, py, wx, wy
 
 
-@numba.njit(nogil=True, cache=True)
-def _sweep(
-    movers,
-    rows,
-    cols,
-    min_x,
-    min_y,
-    res,
-    t0,
-    edge_reach,
-    danger,
-    origin,
-    limits,
-    stamp,
-    masks,
-    free,
-):  # noqa: E501
-    """Unsafe (cell, from, to) triples of every piece of every track.
-
-    ``origin`` is (x, y, speed): a cell ``c`` cannot be entered before
-    ``t0 + |c - origin| / speed``, nor an edge into it left one step earlier, so a piece that
-    is within reach of ``c`` only before then is skipped there. Only cells in ``limits``
-    (first row, end row, first column, end column) are visited.
-    """
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _pieces(movers, rows, cols, scalars):
+    """Every track's pieces from ``t0`` (rows of :data:`_PIECE`) and each track's offsets."""
     times, positions, offsets, velocities, required = movers
-    ox0, oy0, speed = origin
-    step_s = edge_reach / speed
-    near = np.uint8(2)
-    pc = cols + 2
-    cap = 1024
-    cells = np.empty(cap, dtype=np.int64)
-    t_in, t_out = np.empty(cap), np.empty(cap)
-    n, uid = 0, 0
-    for k in range(offsets.shape[0] - 1):
-        req = required[k]
-        reach = req + max(edge_reach, danger)
+    min_x, min_y, res, t0 = scalars[_S_MIN_X], scalars[_S_MIN_Y], scalars[_S_RES], scalars[_S_T0]
+    count = offsets.shape[0] - 1
+    table = np.empty((offsets[count] + count, _PIECE))
+    starts = np.zeros(count + 1, dtype=np.int64)
+    n = 0
+    for k in range(count):
+        reach = required[k] + max(scalars[_S_EDGE], scalars[_S_DANGER])
         box = (min_x - reach, min_y - reach, min_x + cols * res + reach, min_y + rows * res + reach)
         for p in range(-1, offsets[k + 1] - offsets[k]):
             ok, ta, tb, px, py, wx, wy = _piece(
@@ -166,111 +200,132 @@ def _sweep(
             )
             if not ok:
                 continue
-            uid += 1
             span = 0.0 if tb == np.inf else tb - ta
-            qx, qy = px + wx * span, py + wy * span
-            spacing = max(res, reach)
-            samples = int(math.ceil(math.hypot(qx - px, qy - py) / spacing)) + 1
-            win = reach + 0.5 * spacing
-            mover_speed = math.hypot(wx, wy)
-            for si in range(samples):
-                f = si / (samples - 1) if samples > 1 else 0.0
-                sx, sy = px + f * (qx - px), py + f * (qy - py)
-                if mover_speed > 0:  # skip the window if the mover left it before the UAV can come
-                    passes = ta + f * span
-                    leaves = passes + (win + reach) / mover_speed
-                    nearest = math.hypot(sx - ox0, sy - oy0) - win
-                    if leaves < t0 + nearest / speed - step_s:
-                        continue
-                c0 = max(limits[2], int(math.floor((sx - win - min_x) / res)))
-                c1 = min(limits[3] - 1, int(math.floor((sx + win - min_x) / res)))
-                r0 = max(limits[0], int(math.floor((sy - win - min_y) / res)))
-                r1 = min(limits[1] - 1, int(math.floor((sy + win - min_y) / res)))
-                for r in range(r0, r1 + 1):
-                    for c in range(c0, c1 + 1):
-                        cid = (r + 1) * pc + c + 1
-                        if stamp[cid] == uid:
-                            continue
-                        stamp[cid] = uid
-                        cx, cy = min_x + (c + 0.5) * res, min_y + (r + 0.5) * res
-                        dist = _point_segment(cx, cy, px, py, qx, qy)
-                        if dist > reach:
-                            continue
-                        ox, oy = px - cx, py - cy
-                        _, leaves = _inside(ox, oy, wx, wy, reach)
-                        earliest = t0 + math.hypot(cx - ox0, cy - oy0) / speed - step_s
-                        if min(tb, ta + leaves) < earliest:
-                            continue  # gone before the UAV can be near
-                        if free[cid] != 0:
-                            free[cid] = near
-                        if dist <= req + edge_reach:
-                            masks[0, cid] |= mover_bit(k)
-                        if dist <= req + danger:
-                            masks[1, cid] |= mover_bit(k)
-                        if dist >= req:
-                            continue
-                        s1, s2 = _inside(ox, oy, wx, wy, req)
-                        lo, hi = max(ta, ta + s1), min(tb, ta + s2)
-                        if hi <= lo:
-                            continue
-                        if n == cap:
-                            cap *= 2
-                            cells, t_in, t_out = _grow(cells, t_in, t_out, n, cap)
-                        cells[n], t_in[n], t_out[n] = cid, lo, hi
-                        n += 1
-    return cells[:n], t_in[:n], t_out[:n]
+            table[n, 0], table[n, 1], table[n, 2] = k, ta, tb
+            table[n, 3], table[n, 4] = px, py
+            table[n, 5], table[n, 6] = px + wx * span, py + wy * span
+            table[n, 7], table[n, 8] = wx, wy
+            n += 1
+        starts[k + 1] = n
+    return table[:n].copy(), starts
 
 
-@numba.njit(nogil=True, cache=True)
-def _grow(cells, t_in, t_out, n, cap):
-    new_cells = np.empty(cap, dtype=np.int64)
-    new_in, new_out = np.empty(cap), np.empty(cap)
-    new_cells[:n], new_in[:n], new_out[:n] = cells[:n], t_in[:n], t_out[:n]
-    return new_cells, new_in, new_out
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _mark_blocks(pieces, required, rows, cols, scalars, blocks, block_cols):
+    """Set each block's bit of every mover that may come within reach of one of its cells.
+
+    A window sweeps each piece in steps of a block; a window the mover has left before the UAV
+    could come near it (at cruise speed from the origin) is skipped.
+    """
+    min_x, min_y, res, t0 = scalars[_S_MIN_X], scalars[_S_MIN_Y], scalars[_S_RES], scalars[_S_T0]
+    ox0, oy0, speed = scalars[_S_OX], scalars[_S_OY], scalars[_S_SPEED]
+    step_s = scalars[_S_EDGE] / speed
+    block_m = BLOCK * res
+    block_rows = blocks.shape[0] // block_cols
+    for n in range(pieces.shape[0]):
+        k = int(pieces[n, 0])
+        ta, tb, px, py = pieces[n, 1], pieces[n, 2], pieces[n, 3], pieces[n, 4]
+        qx, qy, wx, wy = pieces[n, 5], pieces[n, 6], pieces[n, 7], pieces[n, 8]
+        reach = required[k] + max(scalars[_S_EDGE], scalars[_S_DANGER])
+        span = 0.0 if tb == np.inf else tb - ta
+        samples = int(math.ceil(math.hypot(qx - px, qy - py) / block_m)) + 1
+        win = reach + 0.5 * block_m
+        mover_speed = math.hypot(wx, wy)
+        bit = mover_bit(k)
+        for si in range(samples):
+            f = si / (samples - 1) if samples > 1 else 0.0
+            sx, sy = px + f * (qx - px), py + f * (qy - py)
+            if mover_speed > 0:
+                leaves = ta + f * span + (win + reach) / mover_speed
+                nearest = math.hypot(sx - ox0, sy - oy0) - win
+                if leaves < t0 + nearest / speed - step_s:
+                    continue
+            c0 = max(0, int(math.floor((sx - win - min_x) / res)))
+            c1 = min(cols - 1, int(math.floor((sx + win - min_x) / res)))
+            r0 = max(0, int(math.floor((sy - win - min_y) / res)))
+            r1 = min(rows - 1, int(math.floor((sy + win - min_y) / res)))
+            if c1 < c0 or r1 < r0:
+                continue
+            for br in range(r0 >> _SHIFT, min(r1 >> _SHIFT, block_rows - 1) + 1):
+                for bc in range(c0 >> _SHIFT, min(c1 >> _SHIFT, block_cols - 1) + 1):
+                    blocks[br * block_cols + bc] |= bit
 
 
-@numba.njit(nogil=True, cache=True)
-def _complement(cells, t_in, t_out, t0, slot):
-    """Safe intervals per cell from its unsafe ones; fills ``slot``, returns the CSR arrays."""
-    by_time = np.argsort(t_in)
-    order = by_time[np.argsort(cells[by_time], kind="mergesort")]
-    n = len(order)
-    offsets = np.zeros(n + 1, dtype=np.int64)
-    lower, upper = np.empty(n + 1), np.empty(n + 1)
-    group_cells = np.empty(n, dtype=np.int64)
-    groups, count, i = 0, 0, 0
-    while i < n:
-        cell = cells[order[i]]
-        group_cells[groups] = cell
-        groups += 1
-        slot[cell] = groups
-        free_from = t0
-        while i < n and cells[order[i]] == cell:
-            lo, hi = t_in[order[i]], t_out[order[i]]
-            if lo - _SHRINK_S > free_from + _SHRINK_S:
-                lower[count], upper[count] = free_from + _SHRINK_S, lo - _SHRINK_S
-                count += 1
-                if count == lower.shape[0]:
-                    lower, upper = _grow2(lower, upper, count)
-            free_from = max(free_from, hi)
-            i += 1
-        if free_from < np.inf:
-            lower[count], upper[count] = free_from + _SHRINK_S, np.inf
-            count += 1
-            if count == lower.shape[0]:
-                lower, upper = _grow2(lower, upper, count)
-        offsets[groups] = count
-    interval_cells = np.empty(count, dtype=np.int64)
-    for group in range(groups):
-        interval_cells[offsets[group] : offsets[group + 1]] = group_cells[group]
-    return offsets[: groups + 1].copy(), lower[:count].copy(), upper[:count].copy(), interval_cells
+@numba.njit(**HOT_KERNEL)
+def resolve(cell, row, col, lazy):
+    """Resolve a padded cell at unpadded ``(row, col)``: its status (:data:`CLEAR` or ``1 + r``).
 
-
-@numba.njit(nogil=True, cache=True)
-def _grow2(lower, upper, count):
-    new_lower, new_upper = np.empty(2 * count), np.empty(2 * count)
-    new_lower[:count], new_upper[:count] = lower[:count], upper[:count]
-    return new_lower, new_upper
+    The caller makes sure there is room for one more record and :attr:`SafeIntervals.per_cell`
+    more intervals.
+    """
+    scalars, pieces, piece_offsets, required, blocks, block_cols, status, records, masks, \
+        lower, upper, cells, counts, scratch = lazy  # fmt: skip
+    bits = blocks[block_index(row, col, block_cols)]
+    if bits == 0:
+        status[cell] = CLEAR
+        return CLEAR
+    res, t0, speed = scalars[_S_RES], scalars[_S_T0], scalars[_S_SPEED]
+    edge_reach, danger = scalars[_S_EDGE], scalars[_S_DANGER]
+    cx = scalars[_S_MIN_X] + (col + 0.5) * res
+    cy = scalars[_S_MIN_Y] + (row + 0.5) * res
+    from_origin = math.hypot(cx - scalars[_S_OX], cy - scalars[_S_OY])
+    earliest = t0 + (from_origin - edge_reach) / speed
+    edge, near = np.uint64(0), np.uint64(0)
+    unsafe = 0
+    for k in range(piece_offsets.shape[0] - 1):
+        bit = mover_bit(k)
+        if (bits & bit) == 0:
+            continue
+        req = required[k]
+        reach = req + max(edge_reach, danger)
+        for n in range(piece_offsets[k], piece_offsets[k + 1]):
+            ta, tb, px, py = pieces[n, 1], pieces[n, 2], pieces[n, 3], pieces[n, 4]
+            dist = _point_segment(cx, cy, px, py, pieces[n, 5], pieces[n, 6])
+            if dist > reach:
+                continue
+            ox, oy, wx, wy = px - cx, py - cy, pieces[n, 7], pieces[n, 8]
+            _, leaves = _inside(ox, oy, wx, wy, reach)
+            if min(tb, ta + leaves) < earliest:
+                continue  # gone before the UAV can be near
+            if dist <= req + edge_reach:
+                edge |= bit
+            if dist <= req + danger:
+                near |= bit
+            if dist >= req:
+                continue
+            s1, s2 = _inside(ox, oy, wx, wy, req)
+            lo, hi = max(ta, ta + s1), min(tb, ta + s2)
+            if hi <= lo:
+                continue
+            i = unsafe  # insertion by start time
+            while i > 0 and scratch[0, i - 1] > lo:
+                scratch[0, i], scratch[1, i] = scratch[0, i - 1], scratch[1, i - 1]
+                i -= 1
+            scratch[0, i], scratch[1, i] = lo, hi
+            unsafe += 1
+    if edge == 0 and near == 0:
+        status[cell] = CLEAR
+        return CLEAR
+    r, q = counts[0], counts[1]
+    records[r, 0] = q
+    masks[r, 0], masks[r, 1] = edge, near
+    if unsafe == 0:
+        lower[q], upper[q], cells[q] = t0, np.inf, cell
+        q += 1
+    free_from = t0
+    for i in range(unsafe):
+        lo, hi = scratch[0, i], scratch[1, i]
+        if lo - _SHRINK_S > free_from + _SHRINK_S:
+            lower[q], upper[q], cells[q] = free_from + _SHRINK_S, lo - _SHRINK_S, cell
+            q += 1
+        free_from = max(free_from, hi)
+    if unsafe and free_from < np.inf:
+        lower[q], upper[q], cells[q] = free_from + _SHRINK_S, np.inf, cell
+        q += 1
+    records[r, 1] = q
+    counts[0], counts[1] = r + 1, q
+    status[cell] = r + 1
+    return r + 1
 
 
 def safe_intervals(
@@ -278,42 +333,41 @@ def safe_intervals(
     grid: Grid,
     t0_s: float,
     danger_m: float,
-    free: np.ndarray,
     origin: tuple[float, float, float] = (0.0, 0.0, math.inf),
-    limits: tuple[int, int, int, int] | None = None,
+    room: int = 1 << 14,
 ) -> SafeIntervals:
-    """The safe intervals of every cell from ``t0_s`` on, and the mover masks.
+    """The lazy safe intervals of every cell from ``t0_s`` on (none resolved yet).
 
-    ``free`` (the padded uint8 mask the search uses, flat) is marked in place: 2 on every free
-    cell a mover comes near (where masks or intervals may be non-zero). Without movers the
-    arrays are placeholders the search never reads. ``origin`` (start x, y and cruise speed)
-    lets cells skip the movers gone before the UAV could get near them; ``limits`` (rows and
-    columns, end excluded) bound the cells computed (a search kept inside them).
+    ``origin`` (start x, y and cruise speed) lets cells skip the movers gone before the UAV
+    could get near them; ``room`` is the first number of records kept room for.
 
     >>> from planner.tracks import Track
     >>> from planner.types import Bounds
     >>> grid = Grid.over(Bounds(0, 0, 5, 1), 1.0)
     >>> still = Track.from_samples("pole", 0.4, [(0.0, (2.5, 0.5)), (4.0, (2.5, 0.5))])
-    >>> free = np.ones(21, dtype=np.uint8)
-    >>> found = safe_intervals(MoverPack.of([still], 0.5), grid, 0.0, 0.0, free)
-    >>> found.slot.reshape(3, 7)[1].tolist()  # padded row 1: cells within 0.9 m
-    [0, 0, 0, 1, 0, 0, 0]
-    >>> found.lower.tolist(), found.upper.tolist()  # held forever: never safe again
-    ([], [])
+    >>> found = safe_intervals(MoverPack.of([still], 0.5), grid, 0.0, 0.0)
+    >>> [int(resolve(8 + c, 0, c, found.arrays())) for c in range(5)]  # all near it: records
+    [1, 2, 3, 4, 5]
+    >>> [int(end - first) for first, end in found.records[:5]]  # safe intervals: none at (0, 2)
+    [1, 1, 0, 1, 1]
+    >>> found.lower[:4].tolist(), found.upper[:4].tolist()  # the others are always safe
+    ([0.0, 0.0, 0.0, 0.0], [inf, inf, inf, inf])
     """
-    if movers.count == 0:
-        empty = np.zeros(1, dtype=np.uint64)
-        none = np.zeros(0)
-        return SafeIntervals(np.zeros(1, np.int32), np.zeros(1, np.int64), none, none,
-                             np.zeros(0, np.int64), empty, empty)  # fmt: skip
+    scalars = np.array([
+        grid.min_x, grid.min_y, grid.resolution_m, t0_s, grid.resolution_m * math.sqrt(2.0),
+        danger_m, *origin,
+    ], dtype=float)  # fmt: skip
+    pieces, piece_offsets = _pieces(movers.arrays(), grid.rows, grid.cols, scalars)
+    block_cols = -(-grid.cols // BLOCK)
+    blocks = np.zeros(block_cols * -(-grid.rows // BLOCK), dtype=np.uint64)
+    if movers.count:
+        _mark_blocks(pieces, movers.required_m, grid.rows, grid.cols, scalars, blocks, block_cols)
     size = (grid.rows + 2) * (grid.cols + 2)
-    stamp = np.zeros(size, dtype=np.int32)
-    masks = np.zeros((2, size), dtype=np.uint64)
-    slot = np.zeros(size, dtype=np.int32)
-    cells, t_in, t_out = _sweep(
-        movers.arrays(), grid.rows, grid.cols, grid.min_x, grid.min_y, grid.resolution_m,
-        float(t0_s), grid.resolution_m * math.sqrt(2.0), float(danger_m), origin,
-        limits or (0, grid.rows, 0, grid.cols), stamp, masks, free,
+    per_cell = len(pieces) + 1
+    return SafeIntervals(
+        scalars, pieces, piece_offsets, movers.required_m, blocks, block_cols,
+        np.zeros(size, dtype=np.int32), np.zeros((room, 2), dtype=np.int64),
+        np.zeros((room, 2), dtype=np.uint64), np.empty(room * 2), np.empty(room * 2),
+        np.empty(room * 2, dtype=np.int64), np.zeros(2, dtype=np.int64),
+        np.empty((2, per_cell)),
     )  # fmt: skip
-    offsets, lower, upper, interval_cells = _complement(cells, t_in, t_out, float(t0_s), slot)
-    return SafeIntervals(slot, offsets, lower, upper, interval_cells, masks[0], masks[1])

@@ -14,13 +14,20 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
 
 from planner.tracks import Track
 
-__all__ = ["MoverPack", "mover_at", "path_margin", "segment_margin"]
+__all__ = ["HOT_KERNEL", "MoverPack", "mover_at", "path_margin", "segment_margin"]
+
+# numba options of kernels called per edge or per segment: they allocate nothing, so they run
+# without reference counting (every array argument of a call that is not inlined costs two
+# atomic operations, which measured several times the arithmetic) and without Python's
+# division checks (each division is guarded)
+HOT_KERNEL: dict[str, Any] = {"nogil": True, "cache": True, "error_model": "numpy", "_nrt": False}
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,7 +79,7 @@ class MoverPack:
         )
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**HOT_KERNEL)
 def mover_at(times, positions, offsets, velocities, k, t):
     """Position and velocity ``(x, y, vx, vy)`` of track ``k`` at time ``t``."""
     lo, hi = offsets[k], offsets[k + 1]
@@ -90,7 +97,7 @@ def mover_at(times, positions, offsets, velocities, k, t):
     return positions[i, 0] + vx * dt, positions[i, 1] + vy * dt, vx, vy
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**HOT_KERNEL)
 def _next_break(times, offsets, k, t):
     """The first sample time of track ``k`` strictly after ``t`` (``inf`` if none)."""
     lo, hi = offsets[k], offsets[k + 1]
@@ -98,7 +105,7 @@ def _next_break(times, offsets, k, t):
     return times[i] if i < hi else np.inf
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**HOT_KERNEL)
 def segment_margin(times, positions, offsets, velocities, required, k, ax, ay, ta, bx, by, tb):
     """Smallest ``distance - required[k]`` over the timed segment, and the time it happens."""
     span = tb - ta
@@ -126,7 +133,7 @@ def segment_margin(times, positions, offsets, velocities, required, k, ax, ay, t
         cur, rx0, ry0 = nxt, rx1, ry1
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**HOT_KERNEL)
 def path_margin(times, positions, offsets, velocities, required, path_t, path_xy, first, last):
     """Smallest margin over path segments ``first..last-1`` and all tracks: (margin, k, t).
 

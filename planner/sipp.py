@@ -5,7 +5,7 @@ comes near has one state, so with no movers this is the A* of :mod:`planner.asta
 cost, heuristic, tie-break and heap: the same path). Moving from ``a`` to ``b`` takes
 ``step * resolution / speed`` seconds; where the UAV can hover it may wait at ``a`` inside
 ``a``'s interval and arrives as early as ``b``'s interval allows. Edges between two cells a
-mover ever comes near are checked exactly (:func:`planner.movers.segment_margin`); if one
+mover ever comes near are checked exactly (closed form, piece by piece of its track); if one
 fails, later departures are tried in ``retry_step_s`` steps. The exact start and goal points
 are joined to their cells (or, with a mover near, to the cells around them) by legs checked
 the same way. The cost is the A* cost (potential-weighted length, in cells) times ``1 + U``
@@ -24,16 +24,17 @@ import numpy as np
 
 from planner.astar import _octile
 from planner.config import TimeAwareConfig
-from planner.intervals import mover_bit
-from planner.movers import mover_at, segment_margin
+from planner.intervals import CLEAR, block_index, mover_bit, resolve
+from planner.movers import HOT_KERNEL
 
 __all__ = [
     "BUDGET",
     "EXHAUSTED",
     "FOUND",
-    "FREE",
-    "NEAR",
+    "GOAL",
+    "GROW",
     "PARAMS",
+    "START",
     "expand",
     "pack_params",
     "trace",
@@ -43,9 +44,8 @@ _SQRT2 = math.sqrt(2.0)
 _ROW_STEP = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
 _COL_STEP = np.array([0, 0, -1, 1, -1, 1, -1, 1], dtype=np.int64)
 _UNSEEN, _CLOSED = 0, -1
-FREE, NEAR = 1, 2  # free cells; free cells a mover comes near (0: blocked)
-_NEAR = NEAR
-FOUND, EXHAUSTED, BUDGET = 0, 1, 2
+FOUND, EXHAUSTED, BUDGET, GROW = 0, 1, 2, 3
+START, GOAL = 0, 1  # the exact start and goal points' states (border cells: never free)
 _TIE = 1e-9
 # params: speed, wait weight, can hover, repulsion gain, danger, deceleration, floor,
 # retry step, retries, start x, start y, goal x, goal y, t0, latest arrival
@@ -55,55 +55,76 @@ PARAMS = 15
 
 
 @numba.njit(inline="always")
-def _bounds(state, n_cells, t0, lower, upper):
-    """The safe interval of a state: ``[t0, inf)`` for a cell no mover comes near."""
-    if state < n_cells:
-        return t0, np.inf
-    return lower[state - n_cells], upper[state - n_cells]
-
-
-@numba.njit(inline="always")
 def _centre(cell, pc, min_x, min_y, res):
     return min_x + (cell % pc - 0.5) * res, min_y + (cell // pc - 0.5) * res
 
 
-@numba.njit(nogil=True, cache=True)
-def _clear(movers, which, ax, ay, bx, by, t_from, t_depart, tau):
+@numba.njit(inline="always")
+def _piece_margin(pieces, n, req, ax, ay, ta, ux, uy, t_from, t_to):
+    """Smallest ``distance - req`` between piece ``n`` and the UAV at ``a + u (t - ta)``.
+
+    Over ``[t_from, t_to]`` cut to the piece's span; ``inf`` where they do not overlap.
+    """
+    lo, hi = max(t_from, pieces[n, 1]), min(t_to, pieces[n, 2])
+    if hi < lo:
+        return np.inf
+    wx, wy = pieces[n, 7], pieces[n, 8]
+    rx = ax + ux * (lo - ta) - pieces[n, 3] - wx * (lo - pieces[n, 1])
+    ry = ay + uy * (lo - ta) - pieces[n, 4] - wy * (lo - pieces[n, 1])
+    vx, vy = ux - wx, uy - wy
+    vv = vx * vx + vy * vy
+    s = 0.0
+    if vv > 0:
+        s = min(max(-(rx * vx + ry * vy) / vv, 0.0), hi - lo)
+    return math.hypot(rx + s * vx, ry + s * vy) - req
+
+
+@numba.njit(**HOT_KERNEL)
+def _clear(lazy, which, ax, ay, bx, by, t_from, t_depart, tau):
     """Whether holding at ``a`` over [t_from, t_depart] then flying to ``b`` keeps separation.
 
-    Only movers whose bit is in ``which`` are checked; the hold only if ``t_from >= 0``.
+    Only movers whose bit is in ``which`` are checked (exactly, piece by piece); the hold only
+    if ``t_from >= 0``.
     """
-    times, positions, offsets, velocities, required = movers
-    for k in range(offsets.shape[0] - 1):
+    pieces, piece_offsets, required = lazy[1], lazy[2], lazy[3]
+    ux, uy = 0.0, 0.0
+    if tau > 0:
+        ux, uy = (bx - ax) / tau, (by - ay) / tau
+    t_arrive = t_depart + tau
+    hold = t_from >= 0 and t_depart > t_from
+    for k in range(piece_offsets.shape[0] - 1):
         if (which & mover_bit(k)) == 0:
             continue
-        if t_from >= 0 and t_depart > t_from:
-            hold, _ = segment_margin(
-                times, positions, offsets, velocities, required, k,
-                ax, ay, t_from, ax, ay, t_depart,
-            )  # fmt: skip
-            if hold < 0:
+        req = required[k]
+        for n in range(piece_offsets[k], piece_offsets[k + 1]):
+            if pieces[n, 1] > t_arrive:
+                break
+            if hold and _piece_margin(pieces, n, req, ax, ay, t_from, 0.0, 0.0, t_from,
+                                      t_depart) < 0:  # fmt: skip
                 return False
-        fly, _ = segment_margin(
-            times, positions, offsets, velocities, required, k,
-            ax, ay, t_depart, bx, by, t_depart + tau,
-        )  # fmt: skip
-        if fly < 0:
-            return False
+            if _piece_margin(pieces, n, req, ax, ay, t_depart, ux, uy, t_depart, t_arrive) < 0:
+                return False
     return True
 
 
-@numba.njit(nogil=True, cache=True)
-def _repulsion(movers, which, params, bx, by, ux, uy, t):
+@numba.njit(**HOT_KERNEL)
+def _repulsion(lazy, which, params, bx, by, ux, uy, t):
     """Velocity-aware repulsion at ``b`` at time ``t`` for velocity ``u`` (movers in ``which``)."""
-    times, positions, offsets, velocities, required = movers
+    pieces, piece_offsets, required = lazy[1], lazy[2], lazy[3]
     gain, danger = params[_P_GAIN], params[_P_DANGER]
     total = 0.0
-    for k in range(offsets.shape[0] - 1):
+    for k in range(piece_offsets.shape[0] - 1):
         if (which & mover_bit(k)) == 0:
             continue
-        mx, my, wx, wy = mover_at(times, positions, offsets, velocities, k, t)
-        dx, dy = mx - bx, my - by
+        n = piece_offsets[k]
+        last = piece_offsets[k + 1]
+        while n < last and pieces[n, 2] < t:
+            n += 1
+        if n == last or pieces[n, 1] > t:
+            continue  # gone from the map (or not yet on it)
+        wx, wy = pieces[n, 7], pieces[n, 8]
+        dx = pieces[n, 3] + wx * (t - pieces[n, 1]) - bx
+        dy = pieces[n, 4] + wy * (t - pieces[n, 1]) - by
         dist = math.hypot(dx, dy)
         gap = dist - required[k]
         if gap >= danger or dist == 0:
@@ -117,8 +138,8 @@ def _repulsion(movers, which, params, bx, by, ux, uy, t):
     return total
 
 
-@numba.njit(nogil=True, cache=True)
-def _depart(movers, which, params, ax, ay, bx, by, t_hold, t_earliest, tau, latest):
+@numba.njit(**HOT_KERNEL)
+def _depart(lazy, which, params, ax, ay, bx, by, t_hold, t_earliest, tau, latest):
     """The first safe departure at or after ``t_earliest`` (by retry steps), or -1.
 
     The hold from ``t_hold`` is checked too unless ``t_hold`` is negative.
@@ -128,7 +149,7 @@ def _depart(movers, which, params, ax, ay, bx, by, t_hold, t_earliest, tau, late
     for _ in range(int(params[_P_RETRIES]) + 1):
         if t_depart > latest:
             return -1.0
-        if which == 0 or _clear(movers, which, ax, ay, bx, by, t_hold, t_depart, tau):
+        if which == 0 or _clear(lazy, which, ax, ay, bx, by, t_hold, t_depart, tau):
             return t_depart
         if params[_P_HOVER] == 0:
             return -1.0
@@ -136,7 +157,7 @@ def _depart(movers, which, params, ax, ay, bx, by, t_hold, t_earliest, tau, late
     return -1.0
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**HOT_KERNEL)
 def _sift_up(heap, key, slot, i):
     """Move the state at heap position ``i`` up to its place (``heap`` states, ``key`` keys)."""
     node, node_key = heap[i], key[i]
@@ -151,7 +172,7 @@ def _sift_up(heap, key, slot, i):
     slot[node] = i + 1
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**HOT_KERNEL)
 def _sift_down(heap, key, slot, i, size):
     """Move the state at heap position ``i`` down to its place in a heap of ``size``."""
     node, node_key = heap[i], key[i]
@@ -170,7 +191,7 @@ def _sift_down(heap, key, slot, i, size):
     slot[node] = i + 1
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**HOT_KERNEL)
 def _relax(node, succ, new_g, t_arr, h, g, arrive, parent, heap, key, slot, size):
     seen = slot[succ]
     if seen == _CLOSED or not (seen == _UNSEEN or new_g < g[succ]):
@@ -185,32 +206,30 @@ def _relax(node, succ, new_g, t_arr, h, g, arrive, parent, heap, key, slot, size
     return size
 
 
-@numba.njit(nogil=True, cache=True)
-def expand(
-    free, cost, use_cost, pc, geometry, intervals, movers, ends, params, search, state, budget
-):  # noqa: E501
+@numba.njit(**HOT_KERNEL)
+def expand(free, cost, use_cost, pc, geometry, lazy, ends, params, search, state, budget):
     """Run up to ``budget`` expansions; ``state`` holds (heap size, expanded, status).
 
-    ``free`` (uint8, padded, flat) is 0 where blocked, :data:`NEAR` where a mover has a bit in
-    a mask or the cell stores intervals (only those cells' masks and intervals are read), else
-    :data:`FREE`. ``geometry`` is (min_x, min_y, resolution); ``intervals`` (slot, offsets,
-    lower, upper, cells, edge movers, near movers); ``ends`` (start cells, goal cells, goal
-    cell); ``search`` the arrays (g, arrive, parent, heap, key, slot). A state is left one
-    step's flight before its successor's arrival. States: padded cells, then ``N + q`` for
-    stored interval ``q``, then start ``N + Q`` and goal ``N + Q + 1``.
+    ``free`` (uint8, padded, flat) is 0 where blocked. ``geometry`` is (min_x, min_y,
+    resolution); ``lazy`` the arrays of :class:`planner.intervals.SafeIntervals` (cells are
+    resolved as they are first touched); ``ends`` (start cells, goal cells, goal cell);
+    ``search`` the arrays (g, arrive, parent, heap, key, slot). A state is left one step's
+    flight before its successor's arrival. States: :data:`START`, :data:`GOAL` (two border
+    cells, never free), padded cells no mover comes near, then ``N + q`` for interval ``q``.
+    Where the intervals may run out of room the status is :data:`GROW` before an expansion.
     """
     min_x, min_y, res = geometry
-    iv_slot, iv_off, iv_lo, iv_hi, iv_cell, edge_movers, near_movers = intervals
+    (_, pieces, piece_offsets, _, blocks, block_cols, status, records, masks,
+     iv_lo, iv_hi, iv_cell, counts, _) = lazy  # fmt: skip
+    room = 9 * (pieces.shape[0] + 1)
     every = ~np.uint64(0)
     none = np.uint64(0)
     start_cells, goal_cells, goal = ends
     g, arrive, parent, heap, key, slot = search
     n_cells = free.shape[0]
-    start_state = n_cells + iv_lo.shape[0]
-    goal_state = start_state + 1
     speed, t0 = params[_P_SPEED], params[_P_T0]
     wait_per_s = params[_P_WAIT] * speed / res
-    all_movers = every if movers[2].shape[0] > 1 else none
+    all_movers = every if piece_offsets.shape[0] > 1 else none
     goal_row, goal_col = goal // pc, goal % pc
     gx, gy = params[_P_GX], params[_P_GY]
     latest_arrival = params[_P_LATEST]
@@ -219,6 +238,9 @@ def expand(
         if size == 0:
             state[0], state[1], state[2] = size, expanded, EXHAUSTED
             return
+        if counts[0] + 9 > records.shape[0] or counts[1] + room > iv_lo.shape[0]:
+            state[0], state[1], state[2] = size, expanded, GROW
+            return
         node = heap[0]
         size -= 1
         if size > 0:
@@ -226,22 +248,27 @@ def expand(
             _sift_down(heap, key, slot, 0, size)
         slot[node] = _CLOSED
         expanded += 1
-        if node == goal_state:
+        if node == GOAL:
             state[0], state[1], state[2] = size, expanded, FOUND
             return
         t_a, g_node = arrive[node], g[node]
-        if node == start_state:
-            ax, ay, lo_i, hi_i, a = params[_P_SX], params[_P_SY], t0, np.inf, -1
+        a, hi_i = node, np.inf  # the end of the node's safe interval
+        if node == START:
+            ax, ay, a = params[_P_SX], params[_P_SY], -1
         else:
-            a = node if node < n_cells else iv_cell[node - n_cells]
+            if node >= n_cells:
+                a = iv_cell[node - n_cells]
+                hi_i = iv_hi[node - n_cells]
             ax, ay = _centre(a, pc, min_x, min_y, res)
-            lo_i, hi_i = _bounds(node, n_cells, t0, iv_lo, iv_hi)
         row, col = a // pc, a % pc
+        edge_a = none
+        if a >= 0 and status[a] > 0:
+            edge_a = masks[status[a] - 1, 0]
         count = start_cells.shape[0] if a < 0 else 8
         for k in range(count):
             if a < 0:
                 b = start_cells[k]
-                free_b = free[b]
+                b_row, b_col = b // pc, b % pc
                 bx, by = _centre(b, pc, min_x, min_y, res)
                 length = math.hypot(bx - ax, by - ay) / res
                 step = 0.0 if count == 1 else length
@@ -249,8 +276,7 @@ def expand(
             else:
                 d_row, d_col = _ROW_STEP[k], _COL_STEP[k]
                 b = a + d_row * pc + d_col
-                free_b = free[b]
-                if free_b == 0:
+                if free[b] == 0:
                     continue
                 if k >= 4:
                     if free[a + d_col] == 0 or free[a + d_row * pc] == 0:
@@ -261,24 +287,33 @@ def expand(
                 step = length
                 if use_cost:
                     step *= 0.5 * (cost[a] + cost[b])
+                b_row, b_col = row + d_row, col + d_col
                 bx, by = ax + d_col * res, ay + d_row * res
                 which, t_hold = none, -1.0
-                if free_b == _NEAR and free[a] == _NEAR:
-                    which = edge_movers[a] & edge_movers[b]
+            st_b = status[b]
+            if st_b == 0:
+                if blocks[block_index(b_row - 1, b_col - 1, block_cols)] == 0:
+                    st_b = CLEAR
+                else:
+                    st_b = resolve(b, b_row - 1, b_col - 1, lazy)
             tau = length * res / speed
-            if free_b != _NEAR and (a >= 0 or all_movers == none):  # no mover near b: A*'s step
+            h = _octile(b_row, b_col, goal_row, goal_col)
+            if st_b < 0 and (a >= 0 or all_movers == none):  # no mover near b: A*'s step
                 if slot[b] != _CLOSED and t_a + tau <= latest_arrival:
-                    h = _octile(b // pc, b % pc, goal_row, goal_col)
                     size = _relax(node, b, g_node + step, t_a + tau, h, g, arrive, parent,
                                   heap, key, slot, size)  # fmt: skip
                 continue
-            h = _octile(b // pc, b % pc, goal_row, goal_col)
-            first, last = b, b + 1
-            if iv_slot[b] != 0:
-                first = n_cells + iv_off[iv_slot[b] - 1]
-                last = n_cells + iv_off[iv_slot[b]]
+            first, last, near_b = b, b + 1, none
+            if st_b > 0:
+                first = n_cells + records[st_b - 1, 0]
+                last = n_cells + records[st_b - 1, 1]
+                near_b = masks[st_b - 1, 1]
+                if a >= 0:
+                    which = edge_a & masks[st_b - 1, 0]
             for succ in range(first, last):
-                lo_j, hi_j = _bounds(succ, n_cells, t0, iv_lo, iv_hi)
+                lo_j, hi_j = t0, np.inf
+                if succ >= n_cells:
+                    lo_j, hi_j = iv_lo[succ - n_cells], iv_hi[succ - n_cells]
                 if lo_j > hi_i + tau:
                     break
                 if slot[succ] == _CLOSED:
@@ -287,16 +322,16 @@ def expand(
                 latest = min(hi_i, hi_j - tau)
                 if params[_P_HOVER] == 0 and t_dep > t_a:
                     continue
-                t_dep = _depart(movers, which, params, ax, ay, bx, by, t_hold, t_dep, tau, latest)
+                t_dep = _depart(lazy, which, params, ax, ay, bx, by, t_hold, t_dep, tau, latest)
                 if t_dep < 0:
                     continue
                 cost_b = step
-                if near_movers[b] != 0:
+                if near_b != 0:
                     ux, uy = 0.0, 0.0
                     if tau > 0:  # a leg from a start point at its cell's centre is empty
                         ux, uy = (bx - ax) / tau, (by - ay) / tau
                     t_b = t_dep + tau
-                    cost_b *= 1.0 + _repulsion(movers, near_movers[b], params, bx, by, ux, uy, t_b)
+                    cost_b *= 1.0 + _repulsion(lazy, near_b, params, bx, by, ux, uy, t_b)
                 new_g = g_node + cost_b + wait_per_s * (t_dep - t_a)
                 size = _relax(node, succ, new_g, t_dep + tau, h, g, arrive, parent,
                               heap, key, slot, size)  # fmt: skip
@@ -306,16 +341,16 @@ def expand(
                     continue
                 length = math.hypot(gx - ax, gy - ay) / res
                 tau = length * res / speed
-                t_dep = _depart(movers, all_movers, params, ax, ay, gx, gy, -1.0, t_a, tau, hi_i)
+                t_dep = _depart(lazy, all_movers, params, ax, ay, gx, gy, -1.0, t_a, tau, hi_i)
                 if t_dep >= 0:
                     step = 0.0 if goal_cells.shape[0] == 1 else length
                     new_g = g_node + step + wait_per_s * (t_dep - t_a)
-                    size = _relax(node, goal_state, new_g, t_dep + tau, 0.0, g, arrive, parent,
+                    size = _relax(node, GOAL, new_g, t_dep + tau, 0.0, g, arrive, parent,
                                   heap, key, slot, size)  # fmt: skip
     state[0], state[1], state[2] = size, expanded, BUDGET
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def trace(parent, start_state, goal_state):
     """State ids from start to goal along the parent links."""
     count = 1

@@ -21,11 +21,11 @@ from planner.deadline import Deadline
 from planner.endpoints import joining_cells
 from planner.errors import GoalUnreachableError, NoSafePlanError, PlanningError
 from planner.grid import Grid
-from planner.intervals import safe_intervals
+from planner.intervals import CLEAR, SafeIntervals, resolve, safe_intervals
 from planner.maps import PlanningMap
 from planner.movers import MoverPack
 from planner.separation import first_loss
-from planner.sipp import BUDGET, EXHAUSTED, FREE, expand, pack_params, trace
+from planner.sipp import BUDGET, EXHAUSTED, GOAL, GROW, START, expand, pack_params, trace
 from planner.tracks import Track
 
 __all__ = ["TimedPath", "timed_search"]
@@ -58,13 +58,11 @@ class SearchInputs:
 
     @classmethod
     def of(
-        cls, city: PlanningMap, required_m: float, cost: tuple[float, float, float] | None,
-        *, writable: bool,
-    ) -> SearchInputs:  # fmt: skip
-        """The map's cached padded A* grid; its free mask as uint8, copied if ``writable``."""
+        cls, city: PlanningMap, required_m: float, cost: tuple[float, float, float] | None
+    ) -> SearchInputs:
+        """The map's cached padded A* grid, its free mask as uint8 (1 where free)."""
         grid = city.search_grid(required_m, cost)
-        free = grid.free.view(np.uint8)  # FREE (1) where free
-        return cls(free.copy() if writable else free, grid.cost, grid.use_cost, city.grid)
+        return cls(grid.free.view(np.uint8), grid.cost, grid.use_cost, city.grid)
 
     def within(self, window: tuple[int, int, int, int]) -> SearchInputs:
         """A copy whose free cells are only those in ``window`` (rows and columns, end out)."""
@@ -82,17 +80,56 @@ class SearchInputs:
         return (row + 1) * (self.grid.cols + 2) + col + 1
 
 
+@dataclass(frozen=True)
+class _SearchArrays:
+    """The search's per-state arrays (g, arrival, parent, heap, heap keys, heap slots)."""
+
+    g: np.ndarray
+    arrive: np.ndarray
+    parent: np.ndarray
+    heap: np.ndarray
+    key: np.ndarray
+    slot: np.ndarray
+
+    @classmethod
+    def of(cls, states: int, t0_s: float) -> _SearchArrays:
+        """Room for ``states`` states, the start state in the heap."""
+        found = cls(
+            np.empty(states), np.empty(states), np.empty(states, dtype=np.int32),
+            np.empty(states, dtype=np.int32), np.empty(states), np.zeros(states, dtype=np.int32),
+        )  # fmt: skip
+        found.g[START], found.arrive[START], found.parent[START] = 0.0, t0_s, START
+        found.heap[0], found.key[0], found.slot[START] = START, 0.0, 1
+        return found
+
+    def grown(self, states: int) -> _SearchArrays:
+        """A copy with room for ``states`` states (unseen beyond the old ones)."""
+        arrays = []
+        for old in self.arrays():
+            new = np.zeros(states, dtype=old.dtype)
+            new[: len(old)] = old
+            arrays.append(new)
+        return _SearchArrays(*arrays)
+
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """In the order the kernel takes them."""
+        return (self.g, self.arrive, self.parent, self.heap, self.key, self.slot)
+
+
 def _ends(
-    inputs: SearchInputs, city: PlanningMap, point: Point, required_m: float, radius_cells: float
-) -> np.ndarray:
+    inputs: SearchInputs, city: PlanningMap, point: Point, required_m: float,
+    radius_cells: float, intervals: SafeIntervals,
+) -> np.ndarray:  # fmt: skip
     """Cells a leg from or to ``point`` may use: its own when free, else those a clear leg reaches.
 
     A point whose cell is not free (a valid endpoint near a wall, a replan from the middle of a
-    path) joins the free cells whose straight leg from it keeps the required clearance, exact
-    (:func:`planner.endpoints.joining_cells`), within ``radius_cells``.
+    path) or near a mover joins the free cells whose straight leg from it keeps the required
+    clearance, exact (:func:`planner.endpoints.joining_cells`), within ``radius_cells``.
     """
     cell = inputs.cell_id(point)
-    if inputs.free[cell] == FREE:
+    row, col = city.grid.cell_of(*point)
+    status = intervals.status[cell] or resolve(cell, row, col, intervals.arrays())
+    if inputs.free[cell] and status == CLEAR:
         return np.array([cell], dtype=np.int64)
     pc = inputs.grid.cols + 2
     free = inputs.free.reshape(inputs.grid.rows + 2, pc)[1:-1, 1:-1] != 0
@@ -124,27 +161,17 @@ def timed_search(
 
     Raises :class:`NoSafePlanError` where none exists within ``config.horizon_s``.
     """
-    inputs = SearchInputs.of(city, required_m, cost, writable=bool(tracks))
+    inputs = SearchInputs.of(city, required_m, cost)
     if window is not None:
         inputs = inputs.within(window)
     movers = MoverPack.of(tracks, required_m)
     intervals = safe_intervals(
-        movers, city.grid, t0_s, config.danger_distance_m, inputs.free,
-        (start[0], start[1], speed_mps), window,
-    )  # fmt: skip
+        movers, city.grid, t0_s, config.danger_distance_m, (start[0], start[1], speed_mps)
+    )
     deadline.check("time-aware search")
-    start_cells = _ends(inputs, city, start, required_m, join_radius_cells)
-    goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells)
-    states = inputs.free.size + intervals.count + 2
-    start_state, goal_state = states - 2, states - 1
-    g, arrive = np.empty(states), np.empty(states)
-    parent = np.empty(states, dtype=np.int32)
-    slot = np.zeros(states, dtype=np.int32)
-    heap = np.empty(states, dtype=np.int32)
-    key = np.empty(states)
-    g[start_state], arrive[start_state] = 0.0, t0_s
-    parent[start_state] = start_state
-    heap[0], key[0], slot[start_state] = start_state, 0.0, 1
+    start_cells = _ends(inputs, city, start, required_m, join_radius_cells, intervals)
+    goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells, intervals)
+    search = _SearchArrays.of(inputs.free.size + len(intervals.lower), t0_s)
     state = np.array([1, 0, BUDGET], dtype=np.int64)
     params = pack_params(
         speed_mps=speed_mps, can_hover=can_hover, config=config, start=start, goal=goal,
@@ -152,31 +179,30 @@ def timed_search(
     )  # fmt: skip
     grid = city.grid
     geometry = (grid.min_x, grid.min_y, grid.resolution_m)
-    packed = (
-        intervals.slot, intervals.offsets, intervals.lower, intervals.upper,
-        intervals.cells, intervals.edge_movers, intervals.near_movers,
-    )  # fmt: skip
     ends = (start_cells, goal_cells, inputs.cell_id(goal))
-    search = (g, arrive, parent, heap, key, slot)
-    while state[2] == BUDGET:
+    while state[2] in (BUDGET, GROW):
         deadline.check("time-aware search")
+        if state[2] == GROW:
+            intervals = intervals.grown()
+            search = search.grown(inputs.free.size + len(intervals.lower))
+        state[2] = BUDGET
         expand(
-            inputs.free, inputs.cost, inputs.use_cost, grid.cols + 2, geometry, packed,
-            movers.arrays(), ends, params, search, state, _CHUNK_EXPANSIONS,
+            inputs.free, inputs.cost, inputs.use_cost, grid.cols + 2, geometry,
+            intervals.arrays(), ends, params, search.arrays(), state, _CHUNK_EXPANSIONS,
         )  # fmt: skip
     if state[2] == EXHAUSTED and window is not None:
         raise NoSafePlanError("no plan in the window keeps the separation", obstacle_id=None,
                               time_s=None)  # fmt: skip
     if state[2] == EXHAUSTED:
         raise _no_safe_plan(city, start, goal, tracks, required_m, speed_mps, t0_s)
-    path = trace(parent, start_state, goal_state)
+    path = trace(search.parent, START, GOAL)
     cells = path[1:-1].copy()
     stored = cells >= inputs.free.size  # interval states: ids above the padded grid
     cells[stored] = intervals.cells[cells[stored] - inputs.free.size]
     points, times, cells_rc = _timed_path(
-        path, cells, inputs.grid, start, goal, arrive[path], speed_mps
+        path, cells, inputs.grid, start, goal, search.arrive[path], speed_mps
     )
-    return TimedPath(points, times, cells_rc, float(g[goal_state]), int(state[1]))
+    return TimedPath(points, times, cells_rc, float(search.g[GOAL]), int(state[1]))
 
 
 def _timed_path(path, cells, grid, start, goal, arrivals, speed_mps):

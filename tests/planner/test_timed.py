@@ -195,20 +195,59 @@ def test_metrics_defaults_without_movers():
 
 def test_safe_intervals_are_exact_on_a_tiny_grid():
     from planner.grid import Grid
-    from planner.intervals import safe_intervals
+    from planner.intervals import resolve, safe_intervals
     from planner.types import Bounds
 
     grid = Grid.over(Bounds(0, 0, 3, 1), 1.0)
     # along y = 0.5 at 1 m/s from x = -5: centre (1.5, 0.5) is within 1.6 m for |x - 1.5| < 1.6
     mover = Track.constant_velocity("m", 0.5, 0.0, (-5.0, 0.5), (1.0, 0.0))
-    free = np.ones(3 * 5, dtype=np.uint8)
-    found = safe_intervals(MoverPack.of([mover], REQUIRED), grid, 0.0, 0.0, free)
+    found = safe_intervals(MoverPack.of([mover], REQUIRED), grid, 0.0, 0.0)
     cell = 1 * 5 + 2  # padded (1, 2): the middle cell
-    slot = found.slot[cell]
-    lo, hi = found.offsets[slot - 1], found.offsets[slot]
+    assert found.status.tolist() == [0] * 15  # nothing is computed before it is asked for
+    status = resolve(cell, 0, 1, found.arrays())
+    assert status == 1 and found.status[cell] == 1
+    lo, hi = found.records[status - 1]
     assert found.lower[lo:hi].tolist() == pytest.approx([0.0, 6.5 + 1.6], abs=1e-5)
     assert found.upper[lo:hi].tolist() == pytest.approx([6.5 - 1.6, math.inf], abs=1e-5)
-    assert free.reshape(3, 5)[1, 1:4].tolist() == [2, 2, 2]
+    assert found.cells[lo:hi].tolist() == [cell, cell]
+    assert found.masks[status - 1].tolist() == [1, 1]  # it passes through: edge and near mover
+    assert found.status.tolist().count(0) == 14  # only that cell was resolved
+
+
+def test_cells_far_from_every_swept_path_are_clear_without_work():
+    from planner.grid import Grid
+    from planner.intervals import BLOCK, CLEAR, resolve, safe_intervals
+    from planner.types import Bounds
+
+    grid = Grid.over(Bounds(0, 0, 64, 64), 1.0)
+    # along y = 4.5 for 20 s: it never comes near the top half of the map
+    mover = Track.from_samples("m", 0.5, [(0.0, (0.0, 4.5)), (20.0, (60.0, 4.5))])
+    found = safe_intervals(MoverPack.of([mover], REQUIRED), grid, 0.0, 6.0)
+    blocks = found.blocks.reshape(64 // BLOCK, 64 // BLOCK)
+    assert blocks[:2].all() and not blocks[4:].any()
+    far = (40 + 1) * 66 + 10 + 1
+    assert resolve(far, 40, 10, found.arrays()) == CLEAR
+    assert found.count == 0
+    near = (4 + 1) * 66 + 30 + 1
+    assert resolve(near, 4, 30, found.arrays()) == 1  # on its path: intervals
+    assert found.count == 2
+
+
+def test_a_search_that_outgrows_its_interval_room_finds_the_same_path(monkeypatch):
+    import functools
+
+    import planner.timed_search
+
+    city = build_map(CORRIDOR, bounds=(0, 0, 40, 11), resolution=0.5)
+    tracks = [Track.constant_velocity(f"m{k}", 0.5, 0.0, (8.0 + 6 * k, -2.0), (0.0, 1.0 + k / 3))
+              for k in range(5)]  # fmt: skip
+    roomy = _search(city, (2.0, 5.5), (38.0, 5.5), tracks)
+    cramped = functools.partial(planner.timed_search.safe_intervals, room=2)
+    monkeypatch.setattr(planner.timed_search, "safe_intervals", cramped)
+    tight = _search(city, (2.0, 5.5), (38.0, 5.5), tracks)
+    assert tight.points.tolist() == roomy.points.tolist()
+    assert tight.times_s.tolist() == roomy.times_s.tolist()
+    assert tight.expanded_nodes == roomy.expanded_nodes
 
 
 def test_start_at_a_cell_centre_next_to_a_mover():
