@@ -20,8 +20,16 @@ import numba
 import numpy as np
 
 from planner.tracks import Track
+from planner.types import Separation
 
-__all__ = ["HOT_KERNEL", "MoverPack", "mover_at", "path_margin", "segment_margin"]
+__all__ = [
+    "HOT_KERNEL",
+    "MoverPack",
+    "mover_at",
+    "path_margin",
+    "segment_margin",
+    "track_margins",
+]
 
 # numba options of kernels called per edge or per segment: they allocate nothing, so they run
 # without reference counting (every array argument of a call that is not inlined costs two
@@ -67,6 +75,26 @@ class MoverPack:
     def count(self) -> int:
         """Number of tracks."""
         return len(self.ids)
+
+    def separations(self, times: np.ndarray, points: np.ndarray) -> tuple[Separation, ...]:
+        """The closest approach of a timed path to each track, exact, in a kernel.
+
+        The same figures as :func:`planner.separation.separations` (tests cross-check them).
+
+        >>> pack = MoverPack.of([Track.from_samples("pole", 1.0, [(0.0, (5.0, 3.0))])], 1.1)
+        >>> pack.separations(np.array([0.0, 5.0]), np.array([[0.0, 0.0], [10.0, 0.0]]))
+        (Separation(obstacle_id='pole', distance_m=3.0, time_s=2.5),)
+        """
+        out = np.empty((self.count, 2))
+        times = np.ascontiguousarray(times, dtype=float)
+        points = np.ascontiguousarray(points, dtype=float)
+        track_margins(*self.arrays(), times, points, out)
+        return tuple(
+            Separation(obstacle, float(margin + required), float(when))
+            for obstacle, (margin, when), required in zip(
+                self.ids, out, self.required_m, strict=True
+            )
+        )
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The arrays in the order the kernels take them."""
@@ -131,6 +159,24 @@ def segment_margin(times, positions, offsets, velocities, required, k, ax, ay, t
         if nxt >= tb:
             return best, best_t
         cur, rx0, ry0 = nxt, rx1, ry1
+
+
+@numba.njit(**HOT_KERNEL)
+def track_margins(times, positions, offsets, velocities, required, path_t, path_xy, out):
+    """Fill ``out`` (K x 2) with each track's smallest margin over the path and its time."""
+    last = path_t.shape[0] - 1
+    for k in range(offsets.shape[0] - 1):
+        best, best_t = np.inf, np.nan
+        for i in range(0, max(last, 1)):
+            j = min(i + 1, last)
+            margin, when = segment_margin(
+                times, positions, offsets, velocities, required, k,
+                path_xy[i, 0], path_xy[i, 1], path_t[i],
+                path_xy[j, 0], path_xy[j, 1], path_t[j],
+            )  # fmt: skip
+            if margin < best:
+                best, best_t = margin, when
+        out[k, 0], out[k, 1] = best, best_t
 
 
 @numba.njit(**HOT_KERNEL)

@@ -20,7 +20,7 @@ from planner.apf_moving import apf_among_movers
 from planner.config import Algorithm
 from planner.errors import NoSafePlanError
 from planner.metrics import measure
-from planner.movers import MoverPack
+from planner.movers import MoverPack, path_margin
 from planner.problem import PlanningProblem
 from planner.route import without_collinear
 from planner.separation import min_separation, separations
@@ -74,6 +74,7 @@ def timed_route(
         join_radius_cells=config.join_radius_cells,
     )  # fmt: skip
     points, times = drop_straight(found.points, found.times_s)
+    pack = MoverPack.of(tracks, required)
     if not tracks and config.smoothing and config.algorithm is not Algorithm.ASTAR:
         # nothing moves: the static shortcuts (a numba kernel), flown at cruise speed
         straight = shortcut(
@@ -86,12 +87,12 @@ def timed_route(
     elif config.smoothing and config.algorithm is not Algorithm.ASTAR:
         smooth_p, smooth_t = timed_shortcut(
             city, points, times, floor_m=required, cap_m=config.apf.danger_distance_m,
-            keep=config.shortcut_keeps, movers=MoverPack.of(tracks, required),
+            keep=config.shortcut_keeps, movers=pack,
             speed_mps=uav.speed_mps, can_hover=uav.can_hover, deadline=problem.deadline,
         )  # fmt: skip
-        if _keeps_separation(smooth_t, smooth_p, tracks, required):
+        if _keeps_separation(smooth_t, smooth_p, pack):
             points, times = drop_straight(smooth_p, smooth_t)
-    if not _keeps_separation(times, points, tracks, required):
+    if not _keeps_separation(times, points, pack):
         worst = _worst(times, points, tracks, required)
         raise NoSafePlanError(
             "the time-aware path failed its exact separation check",
@@ -109,14 +110,12 @@ def _worst(
     return found[int(np.argmin(margins))]
 
 
-def _keeps_separation(
-    times: np.ndarray, points: np.ndarray, tracks: Sequence[Track], required_m: float
-) -> bool:
-    if not tracks:
+def _keeps_separation(times: np.ndarray, points: np.ndarray, pack: MoverPack) -> bool:
+    """Whether the path keeps each track's required separation (exact, in a kernel)."""
+    if pack.count == 0:
         return True
-    worst = _worst(times, points, tracks, required_m)
-    track = next(t for t in tracks if t.id == worst.obstacle_id)
-    return worst.distance_m >= required_m + track.radius_m - _TOLERANCE_M
+    margin, _, _ = path_margin(*pack.arrays(), times, points, 0, len(times) - 1)
+    return bool(margin >= -_TOLERANCE_M)
 
 
 def plan_timed(
@@ -155,7 +154,7 @@ def timed_result(
         problem.city.world, points, speed_mps=problem.uav.speed_mps, planning_ms=planning_ms,
         expanded_nodes=expanded_nodes,
     )  # fmt: skip
-    found = separations(times, points, tracks)
+    found = MoverPack.of(tracks, problem.uav.required_clearance_m).separations(times, points)
     metrics = replace(
         metrics,
         min_separation_m=min_separation(found),

@@ -184,6 +184,27 @@ def test_kernel_margin_matches_the_closed_form():
         assert margin == pytest.approx(distance - 1.8, abs=1e-9)
 
 
+def test_kernel_separations_match_the_closed_form():
+    from planner.separation import separations
+
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        times = np.cumsum(rng.uniform(0.0, 2.0, int(rng.integers(1, 6))))
+        points = rng.uniform(-10, 10, (len(times), 2))
+        tracks = [
+            Track.from_samples(f"r{k}", 0.7, [(float(t), p) for t, p in zip(
+                np.cumsum(rng.uniform(0.1, 3.0, 3)) - 1.0, rng.uniform(-10, 10, (3, 2)),
+                strict=True,
+            )])
+            for k in range(3)
+        ]  # fmt: skip
+        kernel = MoverPack.of(tracks, 1.1).separations(times, points)
+        reference = separations(times, points, tracks)
+        for ours, theirs in zip(kernel, reference, strict=True):
+            assert ours.obstacle_id == theirs.obstacle_id
+            assert ours.distance_m == pytest.approx(theirs.distance_m, abs=1e-9)
+
+
 def test_metrics_defaults_without_movers():
     city = build_map([], bounds=(0, 0, 10, 10))
     result = plan(city, (1.5, 1.5), (8.5, 8.5))
