@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import logging
 import signal
-import sys
 import threading
 import time
 from collections.abc import AsyncIterator, Callable
@@ -118,8 +117,6 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         except Exception:  # the warm-up loop tries again; /readyz says so meanwhile
             _log.exception("the demo map could not be registered; retrying in the background")
     restore = _stop_on_signals(runtime)
-    switch_interval = sys.getswitchinterval()
-    sys.setswitchinterval(runtime.settings.switch_interval_s)
     try:
         async with anyio.create_task_group() as group:
             group.start_soon(warm_up_until_ready, runtime)
@@ -129,4 +126,3 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         # The state store lives as long as the app, not one lifespan: ASGI callers that run a
         # lifespan per request (schemathesis, test clients) must find it open the next time.
         restore()
-        sys.setswitchinterval(switch_interval)

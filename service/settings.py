@@ -71,14 +71,6 @@ class Settings(BaseSettings):
     planning_threads: int = Field(
         default_factory=_default_threads, gt=0, description="Plans that may run at once."
     )
-    switch_interval_s: float = Field(
-        0.005,
-        gt=0,
-        le=0.1,
-        description="The interpreter's thread switch interval while the app serves "
-        "(sys.setswitchinterval; Python's default is 0.005): how long a planning thread may "
-        "hold the GIL while the event loop waits to answer /livez or a refusal.",
-    )
     api_keys: Annotated[tuple[SecretStr, ...], NoDecode] = Field(
         (), description="Accepted API keys; empty means no authentication."
     )
