@@ -12,8 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.apf import apf_descend
+from planner.maps import PlanningMap
 from planner.metrics import path_length
 from planner.problem import PlanningProblem
+from planner.sampling import guaranteed_clearance
 from planner.smoothing import segment_clearances
 from planner.types import PlanStatus
 
@@ -40,22 +42,43 @@ def danger_runs(clearance: np.ndarray, danger_m: float) -> list[tuple[int, int]]
     return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True)]
 
 
+def _cannot_gain(city: PlanningMap, original: np.ndarray, needed_m: float) -> bool:
+    """Whether the run's entry or exit is already closer than ``needed_m``.
+
+    Every detour starts at the entry and ends at the exit, so its clearance is at most theirs.
+    """
+    grid = city.grid
+    return any(
+        guaranteed_clearance(city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
+                             float(x), float(y)) < needed_m
+        for x, y in (original[0], original[-1])
+    )  # fmt: skip
+
+
 def _detour(problem: PlanningProblem, original: np.ndarray, clearance: float) -> np.ndarray | None:
-    """An APF detour for one danger run, or None when it is not worth keeping."""
+    """An APF detour for one danger run, or None when it is not worth keeping.
+
+    A detour is kept only if it keeps ``needed`` (the run's clearance plus the gain), so every
+    point of it must: the descent stops as soon as a point comes closer (its own margin is half
+    a step), and it is not tried where the run's entry or exit is closer already.
+    """
     config, city = problem.config, problem.city
     required = problem.required_clearance_m
+    needed = max(required, clearance + config.detour_min_gain_m)
+    if _cannot_gain(city, original, needed):
+        return None
     length = path_length(original)
     budget = int(config.detour_max_stretch * length / config.apf.step_m) + 10
+    stop_below = max(required, needed - 0.5 * config.apf.step_m)
     run = apf_descend(
-        city, tuple(original[0]), tuple(original[-1]), config.apf, required, budget,
+        city, tuple(original[0]), tuple(original[-1]), config.apf, stop_below, budget,
         deadline=problem.deadline,
     )  # fmt: skip
     if run.status is not PlanStatus.REACHED:
         return None
     if path_length(run.points) > config.detour_max_stretch * length:
         return None
-    detour_clearance = segment_clearances(city, run.points).min()
-    if detour_clearance < max(required, clearance + config.detour_min_gain_m):
+    if segment_clearances(city, run.points).min() < needed:
         return None
     return run.points
 
