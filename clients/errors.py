@@ -56,6 +56,7 @@ __all__ = [
     "DuplicateTrackIdError",
     "FormatNeedsGeoreferenceError",
     "GoalInMarginError",
+    "GoalNotJoinedError",
     "GoalInObstacleError",
     "GoalOutOfBoundsError",
     "GoalUnreachableError",
@@ -88,6 +89,7 @@ __all__ = [
     "ShuttingDownError",
     "SkyrouteError",
     "StartInMarginError",
+    "StartNotJoinedError",
     "StartInObstacleError",
     "StartOutOfBoundsError",
     "StoreUnavailableError",
@@ -224,6 +226,8 @@ StartInObstacleError = _problem("start_in_obstacle", PointError)
 GoalInObstacleError = _problem("goal_in_obstacle", PointError)
 StartInMarginError = _problem("start_in_margin", PointError)
 GoalInMarginError = _problem("goal_in_margin", PointError)
+StartNotJoinedError = _problem("start_not_joined", PointError)
+GoalNotJoinedError = _problem("goal_not_joined", PointError)
 InvalidStartError = _problem("invalid_start", PointError)
 InvalidGoalError = _problem("invalid_goal", PointError)
 BodyTooLargeError = _problem("body_too_large", LimitError)
