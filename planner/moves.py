@@ -46,25 +46,28 @@ def _segment_bound_squared(a2, b2, length2):
 
 
 @numba.njit(nogil=True, cache=True)
-def _move_bits(clearance, nodes, steps, resolution, need, bits):
-    """Set bit ``k`` of each padded node whose step ``k`` joins a node and keeps ``need``."""
-    rows, cols = nodes.shape
-    padded_cols = cols + 2
-    for r in range(rows):
-        for c in range(cols):
-            if not nodes[r, c]:
+def _move_bits(squared, nodes, offsets, length2, need, bits):
+    """Set bit ``k`` of each node whose step ``k`` joins a node and keeps ``need`` (squared).
+
+    All arrays are padded and flat (a blank border, so no bounds checks). Steps between
+    centres that both keep ``need + L^2 / 4`` pass without the bound (most of the map).
+    """
+    for i in range(squared.size):
+        if not nodes[i]:
+            continue
+        here = squared[i]
+        mask = 0
+        for k in range(8):
+            j = i + offsets[k]
+            if not nodes[j]:
                 continue
-            here = min(clearance[r, c], _FINITE_M) ** 2
-            mask = 0
-            for k in range(steps.shape[0]):
-                rr, cc = r + steps[k, 0], c + steps[k, 1]
-                if rr < 0 or rr >= rows or cc < 0 or cc >= cols or not nodes[rr, cc]:
-                    continue
-                length2 = (steps[k, 0] ** 2 + steps[k, 1] ** 2) * resolution * resolution
-                there = min(clearance[rr, cc], _FINITE_M) ** 2
-                if _segment_bound_squared(here, there, length2) >= need:
-                    mask |= 1 << k
-            bits[(r + 1) * padded_cols + c + 1] = mask
+            there = squared[j]
+            easy = need + 0.25 * length2[k]
+            if (here >= easy and there >= easy) or _segment_bound_squared(
+                here, there, length2[k]
+            ) >= need:
+                mask |= 1 << k
+        bits[i] = mask
 
 
 def centre_moves(
@@ -88,8 +91,13 @@ def centre_moves(
     step up, down, diagonal or along the upper row is allowed.
     """
     rows, cols = nodes.shape
-    bits = np.zeros((rows + 2) * (cols + 2), dtype=np.uint8)
-    _move_bits(
-        clearance_m, nodes, MOVE_STEPS, float(resolution_m), float(required_m) ** 2, bits
-    )  # fmt: skip
+    squared = np.zeros((rows + 2, cols + 2))
+    squared[1:-1, 1:-1] = np.minimum(clearance_m, _FINITE_M)
+    squared *= squared
+    padded = np.zeros((rows + 2, cols + 2), dtype=np.bool_)
+    padded[1:-1, 1:-1] = nodes
+    offsets = MOVE_STEPS[:, 0] * (cols + 2) + MOVE_STEPS[:, 1]
+    length2 = (MOVE_STEPS**2).sum(axis=1) * float(resolution_m) ** 2
+    bits = np.zeros(padded.size, dtype=np.uint8)
+    _move_bits(squared.ravel(), padded.ravel(), offsets, length2, float(required_m) ** 2, bits)
     return bits

@@ -6,8 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.astar import astar_search
+from planner.astar import GridPath, SearchGrid, astar_search
 from planner.endpoints import join_cell
+from planner.errors import GoalUnreachableError, PointNotJoinedError
 from planner.problem import PlanningProblem
 from planner.types import LengthRule, PlanStatus
 
@@ -45,27 +46,41 @@ def without_collinear(points: np.ndarray) -> np.ndarray:
 def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.ndarray, int]:
     """A* between the cells start and goal join; the polyline runs from start to goal exactly.
 
-    Each endpoint joins the grid at its own cell, or where that is not free by a straight leg
-    that keeps the required clearance (:func:`planner.endpoints.join_cell`).
-
-    The search runs over cell centres that keep the required clearance and the steps between
-    them that keep it (:meth:`planner.PlanningMap.move_grid`); every cell centre is a point
-    (the detours mark entry and exit nodes on them). A
-    ``potential_weight`` of 0 is plain A* on the octile length; above 0 each step is weighted by
-    ``1 + weight * potential`` of its two cells.
+    The search runs first over the cells whose whole square keeps the required clearance
+    (:meth:`planner.PlanningMap.search_grid`: the margin of half a cell diagonal that it
+    keeps is why it comes first), and where that grid has no path, or cannot join an endpoint,
+    over the finer move grid (:meth:`planner.PlanningMap.move_grid`: cell centres and steps
+    that provably keep the clearance), which joins every pair free space joins at the required
+    clearance plus 0.82 of a cell. Each endpoint joins a grid by a straight leg checked
+    exactly (:func:`planner.endpoints.join_cell`). Every cell centre is a point (the detours
+    mark entry and exit nodes on them). A ``potential_weight`` of 0 is plain A* on the
+    octile length; above 0 each step is weighted by ``1 + weight * potential`` of its two
+    cells. The expansions returned are those of the search that found the path.
     """
     city, config = problem.city, problem.config
     required = problem.required_clearance_m
     cost = None
     if potential_weight > 0:
         cost = (config.apf.danger_distance_m, max(required, 0.1), potential_weight)
-    free, radius = city.node_mask(required), config.join_radius_cells
-    path = astar_search(
-        city.move_grid(required, cost),
-        join_cell(city, problem.start, "start", free, required, radius),
-        join_cell(city, problem.goal, "goal", free, required, radius),
-        deadline=problem.deadline,
-    )
+    try:
+        path = _search(problem, city.free_mask(required), city.search_grid(required, cost))
+    except _NO_ROUTE:
+        path = _search(problem, city.node_mask(required), city.move_grid(required, cost))
     centres = city.grid.centers_of(path.cells)
     points = np.vstack([problem.start, centres, problem.goal])
     return points, path.expanded_nodes
+
+
+_NO_ROUTE = (GoalUnreachableError, PointNotJoinedError)
+
+
+def _search(problem: PlanningProblem, nodes: np.ndarray, grid: SearchGrid) -> GridPath:
+    """Join both endpoints to ``nodes`` and search ``grid`` between their cells."""
+    city, required = problem.city, problem.required_clearance_m
+    radius = problem.config.join_radius_cells
+    return astar_search(
+        grid,
+        join_cell(city, problem.start, "start", nodes, required, radius),
+        join_cell(city, problem.goal, "goal", nodes, required, radius),
+        deadline=problem.deadline,
+    )
