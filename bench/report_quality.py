@@ -139,10 +139,11 @@ def completeness_section(results: CompletenessResults) -> list[str]:
         "when it reaches the goal with a path that keeps the required clearance (exact). "
         "Unsolved pairs are counted by outcome (a status or the error code; `point_not_joined`: "
         "the point keeps the clearance but no straight leg that keeps it reaches a grid node "
-        "within 3 cells). The grid planners search the move grid (`planner/moves.py`): nodes "
-        "are cell centres that keep the required clearance, moves the steps between them whose "
-        "segment provably keeps it, so every pair joined at the required clearance plus 0.82 "
-        "of a cell is joined on the grid too.",
+        "within 3 cells). The grid planners search the cells whose whole square keeps the "
+        "required clearance first and, where those hold no path, the move grid "
+        "(`planner/moves.py`: cell centres that keep the required clearance, and the steps "
+        "between them whose segment provably keeps it), on which every pair joined at the "
+        "required clearance plus 0.82 of a cell is joined.",
         "",
     ]
     rows = [
