@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,7 @@ from planner import (
     NoSafePlanError,
     PlanningError,
     PlanningMap,
+    PlanResult,
     SimulationConfig,
     Track,
     UAVConfig,
@@ -73,11 +75,13 @@ class Outcome:
     replans: int
     step_ms: tuple[float, ...] = ()
     quiet_step_ms: tuple[float, ...] = ()
+    step_cpu_ms: tuple[float, ...] = ()
+    quiet_step_cpu_ms: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
 class SpeedRow:
-    """Time-aware plan times on one map (ms, warm, per pair side by side)."""
+    """Time-aware plan times on one map (ms, warm, per pair side by side; wall and CPU)."""
 
     map_name: str
     pairs: int
@@ -85,6 +89,9 @@ class SpeedRow:
     timed_0_ms: list[float]
     timed_10_ms: list[float]
     no_safe_plan_10: int
+    static_cpu_ms: list[float] = field(default_factory=list)
+    timed_0_cpu_ms: list[float] = field(default_factory=list)
+    timed_10_cpu_ms: list[float] = field(default_factory=list)
 
 
 @dataclass
@@ -109,16 +116,20 @@ def _judge(times, points, tracks: Sequence[Track]) -> tuple[bool, bool]:
 
 
 def _flown(city: PlanningMap, scenario: Scenario, observe: str, sim: SimulationConfig):
-    """The closed loop's done event, its steps' decision times and those without a replan."""
+    """The closed loop's done event, its steps' decision times and those without a replan.
+
+    Times are wall and CPU (thread time): (done, steps, quiet, CPU steps, CPU quiet).
+    """
     problem = PlanningProblem(city, scenario.start, scenario.goal, UAV)
     loop = simulate(problem, scenario.tracks, SimulationConfig(
         dt_s=sim.dt_s, horizon_s=sim.horizon_s, observe=observe, max_steps=sim.max_steps,
         progress_every=0,
     ))  # fmt: skip
     done = [event for event in loop if isinstance(event, DoneEvent)][0]
-    steps = list(done.metrics.step_ms)
+    steps, cpu = list(done.metrics.step_ms), list(done.metrics.step_cpu_ms)
     quiet = [ms for ms, tried in zip(steps, done.metrics.replanned, strict=True) if not tried]
-    return done, steps, quiet
+    quiet_cpu = [ms for ms, tried in zip(cpu, done.metrics.replanned, strict=True) if not tried]
+    return done, steps, quiet, cpu, quiet_cpu
 
 
 def run_scenario(
@@ -150,7 +161,7 @@ def run_scenario(
                             arrival_s=float(run.times_s[-1]), replans=0, **base))  # fmt: skip
     for method, observe in (("snapshot", "snapshot"), ("ours_full", "full"),
                             ("ours_history", "history")):  # fmt: skip
-        done, steps, quiet = _flown(city, scenario, observe, sim)
+        done, steps, quiet, cpu, quiet_cpu = _flown(city, scenario, observe, sim)
         collision, loss = (False, False)
         if len(done.times_s) > 1:
             collision = done.metrics.collisions > 0
@@ -159,7 +170,8 @@ def run_scenario(
             method=method, reached=done.status == "reached", collision=collision,
             separation_loss=loss, length_m=done.metrics.length_m,
             arrival_s=done.metrics.arrival_s or float("nan"), replans=done.metrics.replans,
-            step_ms=tuple(steps), quiet_step_ms=tuple(quiet), **base,
+            step_ms=tuple(steps), quiet_step_ms=tuple(quiet), step_cpu_ms=tuple(cpu),
+            quiet_step_cpu_ms=tuple(quiet_cpu), **base,
         ))  # fmt: skip
     return outcomes
 
@@ -202,28 +214,34 @@ def generated_map(seed: int, size_m: float = 300.0, blocks: int = 45) -> Plannin
     return build_map(polygons, bounds=(0, 0, size_m, size_m), resolution=1.0)
 
 
+def _timed(call: Callable[[], PlanResult], wall: list[float], cpu: list[float]) -> PlanResult:
+    """Run ``call``, appending its wall and CPU (thread) time in ms (also when it raises)."""
+    began, began_cpu = time.perf_counter(), time.thread_time()
+    try:
+        return call()
+    finally:
+        wall.append((time.perf_counter() - began) * 1e3)
+        cpu.append((time.thread_time() - began_cpu) * 1e3)
+
+
 def _speed(city: PlanningMap, map_name: str, pairs: int, seed: int) -> SpeedRow:
     rng = np.random.default_rng(seed)
-    static_ms, zero_ms, ten_ms, failed = [], [], [], 0
+    row = SpeedRow(map_name, pairs, [], [], [], 0)
     for start, goal in sample_pairs(city, pairs, seed, required_m=UAV.required_clearance_m,
                                     open_space=False):  # fmt: skip
-        began = time.perf_counter()
-        base = plan(city, start, goal, uav=UAV)
-        static_ms.append((time.perf_counter() - began) * 1e3)
+        static = partial(plan, city, start, goal, uav=UAV)
+        base = _timed(static, row.static_ms, row.static_cpu_ms)
         movers = tuple(
             make_scenario(rng, 0, map_name, "crossing", base, UAV.speed_mps).tracks[0]
             for _ in range(10)
         )
-        began = time.perf_counter()
-        plan_timed(PlanningProblem(city, start, goal, UAV))
-        zero_ms.append((time.perf_counter() - began) * 1e3)
-        began = time.perf_counter()
+        problem = PlanningProblem(city, start, goal, UAV)
+        _timed(partial(plan_timed, problem), row.timed_0_ms, row.timed_0_cpu_ms)
         try:
-            plan(city, start, goal, uav=UAV, moving_obstacles=movers)
+            _timed(partial(static, moving_obstacles=movers), row.timed_10_ms, row.timed_10_cpu_ms)
         except NoSafePlanError:
-            failed += 1
-        ten_ms.append((time.perf_counter() - began) * 1e3)
-    return SpeedRow(map_name, pairs, static_ms, zero_ms, ten_ms, failed)
+            row = replace(row, no_safe_plan_10=row.no_safe_plan_10 + 1)
+    return row
 
 
 def run(

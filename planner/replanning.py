@@ -103,7 +103,8 @@ class FlightMetrics:
     ``collisions`` counts obstacles it came closer to than the sum of the radii;
     ``separation_losses`` those closer than the required separation. ``step_ms`` is the wall
     time of each step's decision (observe, predict, check, and any replan tried, which
-    ``replanned`` marks).
+    ``replanned`` marks), ``step_cpu_ms`` the thread's CPU time of the same (what it costs,
+    without the waits of a shared machine).
     """
 
     length_m: float
@@ -117,6 +118,7 @@ class FlightMetrics:
     steps: int
     step_ms: tuple[float, ...] = ()
     replanned: tuple[bool, ...] = ()
+    step_cpu_ms: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -155,10 +157,12 @@ class _Flight:
     points: list[np.ndarray] = field(default_factory=list)
     step_ms: list[float] = field(default_factory=list)
     replanned: list[bool] = field(default_factory=list)
+    step_cpu_ms: list[float] = field(default_factory=list)
 
-    def timed(self, began: float, replanned: bool) -> None:
-        """Record one step's decision time since ``began`` (``time.perf_counter``)."""
-        self.step_ms.append((time.perf_counter() - began) * 1e3)
+    def timed(self, began: tuple[float, float], replanned: bool) -> None:
+        """Record one step's decision time since ``began`` (perf counter, thread time)."""
+        self.step_ms.append((time.perf_counter() - began[0]) * 1e3)
+        self.step_cpu_ms.append((time.thread_time() - began[1]) * 1e3)
         self.replanned.append(replanned)
 
     def hold(self, until_s: float) -> np.ndarray:
@@ -204,6 +208,7 @@ def _done(
         steps=steps,
         step_ms=tuple(flight.step_ms),
         replanned=tuple(flight.replanned),
+        step_cpu_ms=tuple(flight.step_cpu_ms),
     )
     return DoneEvent(status, times, points, metrics, detail)
 
@@ -219,6 +224,50 @@ def _fix(problem, plan, conflict, position, now_s, seen, sim):
     return fix_conflict(problem, plan, conflict, position, now_s, bare, sim.horizon_s)
 
 
+@dataclass
+class _Predictions:
+    """What the vehicle predicts of the obstacles, remade only when an observation changes it.
+
+    Under ``"history"`` a track's prediction from now on is the line through its last sample
+    before now: it changes only when the vehicle passes one of the true track's sample times
+    (``keys``: how many lie before now, per track). Under ``"full"`` it never changes; a
+    ``"snapshot"`` changes every step. ``checked_until_s`` is how far the current plan has been
+    checked against these predictions, so a step where nothing changed checks only the new
+    stretch of its horizon.
+    """
+
+    keys: tuple[int, ...] | None = None
+    seen: tuple[Track, ...] = ()
+    pack: MoverPack | None = None
+    checked_until_s: float = -math.inf
+
+    def observe(
+        self, tracks: Sequence[Track], now_s: float, sim: SimulationConfig, required_m: float
+    ) -> None:
+        """Bring the predictions to ``now_s``; forget what was checked if they changed."""
+        keys: tuple[int, ...] | None
+        if sim.observe == "history":
+            keys = tuple(int(np.searchsorted(t.times_s, now_s, side="left")) for t in tracks)
+        else:
+            keys = (-1,) if sim.observe == "full" else None
+        if keys is not None and keys == self.keys and self.pack is not None:
+            return
+        self.keys = keys
+        self.seen = _observed(tracks, now_s, sim.observe, sim.prediction_margin_m)
+        self.pack = MoverPack.of(self.seen, required_m)
+        self.checked_until_s = -math.inf
+
+    def conflict(self, plan: PlanResult, now_s: float, horizon_s: float) -> Conflict | None:
+        """The predicted conflict on the plan's horizon not yet checked, if any."""
+        assert self.pack is not None
+        since = max(now_s, self.checked_until_s)
+        end = now_s + horizon_s
+        found = find_conflict(plan.times_s, plan.waypoints, self.seen, self.pack, since,
+                              end - since)  # fmt: skip
+        self.checked_until_s = since if found is not None else end
+        return found
+
+
 def _imminent(conflict: Conflict, now_s: float, dt_s: float) -> bool:
     return conflict.time_s <= now_s + dt_s
 
@@ -232,6 +281,7 @@ def simulate(
     ``true_tracks`` as ``sim.observe`` says.
     """
     flight = _Flight([0.0], [np.asarray(problem.start, dtype=float)])
+    predictions = _Predictions()
     plan: PlanResult | None = None
     replans, failure = 0, ""
     for step in range(sim.max_steps + 1):
@@ -243,12 +293,12 @@ def simulate(
             return
         if step and sim.progress_every and step % sim.progress_every == 0:
             yield ProgressEvent(step, now, (float(position[0]), float(position[1])))
-        began = time.perf_counter()
-        seen = _observed(true_tracks, now, sim.observe, sim.prediction_margin_m)
-        pack = MoverPack.of(seen, problem.uav.required_clearance_m)
+        began = (time.perf_counter(), time.thread_time())
+        predictions.observe(true_tracks, now, sim, problem.uav.required_clearance_m)
+        seen = predictions.seen
         conflict = None
         if plan is not None:
-            conflict = find_conflict(plan.times_s, plan.waypoints, seen, pack, now, sim.horizon_s)
+            conflict = predictions.conflict(plan, now, sim.horizon_s)
             if conflict is None:
                 flight.timed(began, False)
                 continue
@@ -269,6 +319,7 @@ def simulate(
             replans += 1
             yield ReplanEvent(fresh, reason)
         plan = fresh
+        predictions.checked_until_s = -math.inf  # a new plan is checked whole
     else:
         yield _done(problem, flight, true_tracks, "timeout", replans, sim.max_steps)
         return

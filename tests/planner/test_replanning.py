@@ -128,3 +128,41 @@ def test_session_replans_on_a_threatening_observation(street):
     assert isinstance(pushed, ReplanEvent) and pushed.reason.obstacle_id is None
     assert pushed.plan.waypoints[0].tolist() == [on_plan[0], on_plan[1] + 2.0]
     assert pushed.plan.times_s[0] == 1.5
+
+
+@pytest.mark.parametrize("observe", ["history", "full"])
+def test_quiet_steps_check_only_the_new_stretch_and_decide_the_same(street, monkeypatch, observe):
+    import planner.replanning as replanning
+
+    tracks = [
+        _turner(),
+        Track.constant_velocity("h", 0.5, -5.0, (90.0, 6.0), (-2.5, 0.0)),
+        Track.from_samples("s", 0.5, [(-5.0, (40.0, 2.5)), (3.0, (40.0, 6.0)), (9.0, (40.0, 6.5))]),
+    ]
+    windows = []
+    checked = replanning.find_conflict
+
+    def spy(times, points, seen, pack, now_s, horizon_s):
+        windows.append(horizon_s)
+        return checked(times, points, seen, pack, now_s, horizon_s)
+
+    monkeypatch.setattr(replanning, "find_conflict", spy)
+    incremental = _run(street, tracks, observe)
+    assert min(windows) < 1.0  # most steps checked only the stretch the horizon gained
+    monkeypatch.setattr(replanning._Predictions, "keys", None)
+
+    def always_new(self, tracks_, now_s, sim, required_m):
+        self.seen = replanning._observed(tracks_, now_s, sim.observe, sim.prediction_margin_m)
+        self.pack = replanning.MoverPack.of(self.seen, required_m)
+        self.checked_until_s = -np.inf
+
+    monkeypatch.setattr(replanning._Predictions, "observe", always_new)
+    windows.clear()
+    whole = _run(street, tracks, observe)
+    assert min(windows) == 30.0  # the reference checks the whole horizon every step
+    assert [type(e) for e in incremental] == [type(e) for e in whole]
+    done, reference = incremental[-1], whole[-1]
+    assert done.status == reference.status
+    assert done.times_s.tolist() == reference.times_s.tolist()
+    assert done.points.tolist() == reference.points.tolist()
+    assert len(done.metrics.step_cpu_ms) == len(done.metrics.step_ms) == done.metrics.steps
