@@ -5,7 +5,8 @@ thread, every limit checked, so a bad request is a problem+json answer before an
 the simulation and pulls its first event (the first plan) in the same thread hop, so that the
 answer's headers and the first event leave together as soon as that plan is made.
 :func:`flight_events` is the one async generator behind ``POST /v1/replan/stream``: it pulls the
-next event of :func:`planner.replanning.simulate` on a worker thread, one at a time, so the work
+next event of :func:`planner.replanning.simulate` on a planning thread (shared with every other
+planning request: :meth:`service.work.WorkGate.run_step`), one at a time, so the work
 runs only as far ahead of the client as the response's buffers hold; when the client goes away
 the pull is abandoned and the flight's :class:`~planner.Deadline` cancelled, which stops the
 simulation at its next check.
@@ -19,7 +20,6 @@ from contextlib import aclosing
 from dataclasses import dataclass, replace
 
 import anyio
-import anyio.to_thread
 from fastapi.sse import ServerSentEvent
 from pydantic import BaseModel
 
@@ -184,11 +184,10 @@ async def _events(
                     await _paced(replan_events.time_of(data), clock)
                 yield ServerSentEvent(event=name, id=str(sequence), data=data)
             sequence += 1
-            try:
-                item = await anyio.to_thread.run_sync(
-                    _pull, runtime, flight, flight.events, limiter=runtime.limiter,
-                    abandon_on_cancel=True,
-                )  # fmt: skip
+            try:  # each step on a planning thread, shared with every other planning request
+                item = await runtime.work.run_step(
+                    flight.problem.deadline, _pull, runtime, flight, flight.events
+                )
             except PlanningError as error:
                 item = error
     finally:

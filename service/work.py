@@ -157,10 +157,7 @@ class WorkGate:
         Waiting for the thread counts against ``deadline``; the client's going away cancels it.
         A cancellation by :meth:`stop` is answered as :class:`ShuttingDownError`.
         """
-        with anyio.move_on_after(max(deadline.remaining_s(), 0.0)) as waiting:
-            await self._threads.acquire()
-        if waiting.cancelled_caught:
-            raise PlanningTimeoutError(deadline.budget_s or 0.0, stage="waiting for a thread")
+        await self._acquire_thread(deadline)
         try:
             return await self._watched(request, deadline, work, args)
         except PlanningCancelledError:
@@ -172,6 +169,31 @@ class WorkGate:
             raise
         finally:
             self._threads.release()
+
+    async def run_step(self, deadline: Deadline, work: Callable[..., T], *args: Any) -> T:
+        """Run one step of a long flow (a stream's next event) on a planning thread.
+
+        The step shares the planning threads with every other request. Cancelled while it
+        runs (the client went away), the thread is abandoned and ``deadline`` cancelled, so
+        the step stops at its next check; until then it still holds its thread's runner slot.
+        """
+        await self._acquire_thread(deadline)
+        try:
+            return await anyio.to_thread.run_sync(
+                work, *args, limiter=self._runner, abandon_on_cancel=True
+            )
+        except anyio.get_cancelled_exc_class():
+            deadline.cancel()
+            raise
+        finally:
+            self._threads.release()
+
+    async def _acquire_thread(self, deadline: Deadline) -> None:
+        """A planning thread's slot; the wait counts against ``deadline``."""
+        with anyio.move_on_after(max(deadline.remaining_s(), 0.0)) as waiting:
+            await self._threads.acquire()
+        if waiting.cancelled_caught:
+            raise PlanningTimeoutError(deadline.budget_s or 0.0, stage="waiting for a thread")
 
     async def _watched(
         self, request: Request | None, deadline: Deadline, work: Callable[..., T], args: Any

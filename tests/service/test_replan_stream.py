@@ -269,3 +269,39 @@ def test_the_readme_curl_example_streams_a_whole_flight(client):
     events = _events(client, _readme_example())
     assert events[0][0] == "plan" and events[-1][0] == "done"
     assert events[-1][2]["status"] == "reached"
+
+
+def test_a_stream_s_steps_wait_for_a_planning_thread(make_client, monkeypatch):
+    """Steps run on the planning threads: while the only one is taken, no step starts."""
+    steps: list[int] = []
+    real_pull = streaming._pull
+
+    def counted(*args):
+        steps.append(1)
+        return real_pull(*args)
+
+    monkeypatch.setattr(streaming, "_pull", counted)
+    with make_client(planning_threads=1) as small:
+        runtime = small.app.state.runtime
+        request = ReplanStreamRequest.model_validate(_body())
+        flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0))
+        steps.clear()  # the first event was made by the preparation
+
+        async def two_events(hold: bool) -> list[str]:
+            names = []
+            async with aclosing(streaming.flight_events(runtime, flight)) as events:
+                holder = object()  # what a plan running on the only thread does
+                if hold:
+                    await runtime.work._threads.acquire_on_behalf_of(holder)
+                with anyio.move_on_after(1.0):
+                    async for event in events:
+                        names.append(event.event)
+                        if len(names) == 2:
+                            break
+                if hold:
+                    runtime.work._threads.release_on_behalf_of(holder)
+            return names
+
+        assert anyio.run(two_events, True) == ["plan"] and steps == []
+        flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0))
+        assert len(anyio.run(two_events, False)) == 2 and steps
