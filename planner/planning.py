@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import replace
@@ -33,6 +34,10 @@ _PLANNERS = {
     Algorithm.ASTAR_APF: plan_astar_apf,
     Algorithm.ASTAR_SMOOTH: plan_astar_smooth,
 }
+
+# Set once the kernels are compiled (or loaded from numba's cache): compiling takes seconds
+# and must never count against a plan's deadline, so the first plan of a process waits for it.
+_KERNELS_READY = threading.Event()
 
 
 def _as_map(
@@ -68,7 +73,8 @@ def plan(
     ``apf`` (or ``astar_smooth``); ``config`` and ``apf`` carry the tuning and ``uav`` the
     vehicle. ``deadline`` (else one of ``config.deadline_s`` from now) bounds the whole call,
     checks and metrics included; past it the call raises :class:`planner.PlanningTimeoutError`,
-    and once it is cancelled :class:`planner.PlanningCancelledError`.
+    and once it is cancelled :class:`planner.PlanningCancelledError`. The first call of a process
+    compiles the kernels first (:func:`warm_up`, seconds): a default deadline starts after that.
 
     With ``moving_obstacles`` (:class:`planner.tracks.Track`, on a clock where the UAV departs
     at t = 0) the plan is time-aware (:mod:`planner.timed`): it keeps the separation from every
@@ -88,6 +94,8 @@ def plan(
     ...
     planner.errors.PointInObstacleError: start (10, 10) is inside obstacle '0'
     """
+    if not _KERNELS_READY.is_set():
+        warm_up()
     started = time.perf_counter()
     config = config or PlannerConfig()
     if apf is not None:
@@ -160,6 +168,7 @@ def warm_up() -> float:
     True
     """
     started = time.perf_counter()
+    _KERNELS_READY.set()  # the plans below compile what they run, outside any deadline
     city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 12, 12), resolution=0.5)
     crossing = (Track.constant_velocity("warm-up", 0.5, 0.0, (6.0, 0.0), (0.0, 2.0)),)
     for algorithm in Algorithm:

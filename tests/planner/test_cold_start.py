@@ -1,0 +1,31 @@
+"""The first plan of a process compiles the kernels before its own deadline starts."""
+
+import time
+
+import pytest
+
+from planner import PlannerConfig, plan, planning
+
+pytestmark = pytest.mark.usefixtures("compiled_kernels")
+
+
+def test_the_first_plan_compiles_before_its_default_deadline_starts(monkeypatch):
+    compiled = []
+
+    def slow_compile() -> float:  # stands for numba compiling: longer than the deadline below
+        time.sleep(0.3)
+        planning._KERNELS_READY.set()
+        compiled.append(True)
+        return 300.0
+
+    monkeypatch.setattr(planning, "_KERNELS_READY", type(planning._KERNELS_READY)())
+    monkeypatch.setattr(planning, "warm_up", slow_compile)
+    square = [[(4, 4), (6, 4), (6, 6), (4, 6)]]
+    first = plan(
+        square, (1, 1), (11, 11), bounds=(0, 0, 12, 12), config=PlannerConfig(deadline_s=0.2)
+    )
+    again = plan(
+        square, (1, 1), (11, 11), bounds=(0, 0, 12, 12), config=PlannerConfig(deadline_s=0.2)
+    )
+    assert compiled == [True]  # once per process
+    assert first.status == again.status == "reached"
