@@ -68,9 +68,14 @@ def tower_map() -> dict[str, Any]:
     }
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="session", autouse=True)
 def compiled_kernels() -> None:
-    """Compile (or load) every numba kernel once, outside any planning deadline."""
+    """Compile (or load) every numba kernel once, before any test, outside any deadline.
+
+    On a cold numba cache (a fresh clone) compiling takes minutes on a loaded machine; done
+    here first, it fills the cache that every uvicorn the tests start then loads in seconds,
+    so no server's warm-up runs into the fixtures' wait for ``/readyz``.
+    """
     import planner
 
     planner.warm_up()

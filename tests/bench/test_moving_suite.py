@@ -8,8 +8,6 @@ from bench.report_moving import moving_section, moving_targets
 from planner import plan
 from planner.replanning import SimulationConfig
 
-pytestmark = pytest.mark.usefixtures("compiled_kernels")
-
 
 @pytest.fixture(scope="module")
 def city():

@@ -2,11 +2,7 @@
 
 import time
 
-import pytest
-
 from planner import PlannerConfig, plan, planning
-
-pytestmark = pytest.mark.usefixtures("compiled_kernels")
 
 
 def test_the_first_plan_compiles_before_its_default_deadline_starts(monkeypatch):

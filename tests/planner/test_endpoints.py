@@ -17,8 +17,6 @@ from planner import (
 )
 from planner.endpoints import join_cell, joining_cells
 
-pytestmark = pytest.mark.usefixtures("compiled_kernels")  # compile outside any deadline
-
 REQUIRED = UAVConfig().required_clearance_m
 WALL = shapely.box(0.0, 0.0, 40.0, 3.0)  # its top edge at y = 3, along the grid lines
 NEAR = 3.0 + REQUIRED + 0.1  # 0.1 m above the required clearance: its cell is not free

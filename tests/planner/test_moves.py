@@ -12,8 +12,6 @@ from planner import GoalUnreachableError, PointNotJoinedError, UAVConfig, build_
 from planner.astar import MOVE_STEPS, SearchGrid, astar_search
 from planner.endpoints import join_cell
 
-pytestmark = pytest.mark.usefixtures("compiled_kernels")  # compile outside any deadline
-
 REQUIRED = UAVConfig().required_clearance_m
 GRID_ALGORITHMS = ["astar", "astar_smooth", "astar_apf"]
 

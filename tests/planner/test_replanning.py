@@ -16,8 +16,6 @@ from planner.replanning import (
 )
 from planner.separation import closest_approach
 
-pytestmark = pytest.mark.usefixtures("compiled_kernels")  # no compile under a deadline
-
 WALLS = [[(0, 0), (60, 0), (60, 2), (0, 2)], [(0, 12), (60, 12), (60, 14), (0, 14)]]
 
 

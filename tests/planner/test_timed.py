@@ -15,8 +15,6 @@ from planner.separation import closest_approach
 from planner.timed import plan_timed
 from planner.timed_search import timed_search
 
-pytestmark = pytest.mark.usefixtures("compiled_kernels")  # no compile under a deadline
-
 UAV = UAVConfig()
 REQUIRED = UAV.required_clearance_m
 CORRIDOR = [[(0, 0), (40, 0), (40, 2), (0, 2)], [(0, 9), (40, 9), (40, 11), (0, 11)]]
