@@ -1,6 +1,7 @@
 """Overload and refusals: 64 concurrent heavy plans, and 401s whatever the body, beside /livez.
 
-Run ``python -m bench.overload_suite`` (about a minute). Two measurements against one uvicorn
+Run ``python -m bench.run --only overload`` (about a minute; ``python -m bench.overload_suite``
+prints the tables alone). Two measurements against one uvicorn
 worker started in a subprocess on 127.0.0.1:
 
 - **Burst.** 2 planning threads, a queue of 8, a 10 s deadline. 64 connections are opened
@@ -27,14 +28,24 @@ import json
 import multiprocessing
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from multiprocessing.synchronize import Event as EventType
+from pathlib import Path
 from typing import Any
 
 from bench.service_suite import start_server
 from bench.timing import median, percentile
 
-__all__ = ["OverloadRow", "RefusalRow", "measure_overload", "measure_refusals", "render"]
+__all__ = [
+    "OverloadResults",
+    "OverloadRow",
+    "RefusalRow",
+    "measure_overload",
+    "measure_refusals",
+    "render",
+    "run",
+]
 
 SETTINGS = {
     "SKYROUTE_PLANNING_THREADS": "2",
@@ -218,6 +229,24 @@ def measure_refusals(repeats: int = 30) -> list[RefusalRow]:
             asyncio.run(_refusals(server.host, server.port, size, repeats))
             for size in REFUSAL_SIZES
         ]
+
+
+@dataclass(frozen=True)
+class OverloadResults:
+    """The burst and the refusals of one run."""
+
+    burst: OverloadRow
+    refusals: list[RefusalRow]
+
+
+def run(
+    root: Path | None = None, *, quick: bool = False, log: Callable[[str], None] = print
+) -> OverloadResults:
+    """Both measurements (``root`` is not used: the demo district is built in)."""
+    log("overload: the burst of concurrent plans")
+    burst = measure_overload(16 if quick else 64)
+    log("overload: refusals without a key")
+    return OverloadResults(burst, measure_refusals(5 if quick else 30))
 
 
 def render(row: OverloadRow, refusals: list[RefusalRow]) -> str:

@@ -15,10 +15,12 @@ from bench.markdown import table as _table
 from bench.markdown import verdict as _verdict
 from bench.moving_suite import MovingResults
 from bench.movingai_suite import MovingAIResults, PeerRow
+from bench.overload_suite import OverloadResults
 from bench.paper_suite import PaperResults
 from bench.report_fleet import fleet_section, fleet_targets
 from bench.report_hamburg import hamburg_section, paper_section
 from bench.report_moving import moving_section, moving_targets
+from bench.report_overload import overload_section, overload_targets
 from bench.report_quality import ablation_section, completeness_section
 from bench.report_stream import stream_section, stream_target
 from bench.report_targets import targets_section
@@ -301,6 +303,7 @@ def render(
     completeness: CompletenessResults | None = None,
     moving: MovingResults | None = None,
     fleet: FleetSuiteResults | None = None,
+    overload: OverloadResults | None = None,
 ) -> str:
     """The whole BENCHMARKS.md text."""
     lines = ["# skyroute benchmarks", ""]
@@ -316,8 +319,8 @@ def render(
         "```",
         "",
         "(`--quick` for a smoke run of a few minutes, `--only "
-        "movingai|hamburg|paper|service|ablation|completeness|moving|fleet` for one suite; those "
-        "print to stdout unless `--output` is given.)",
+        "movingai|hamburg|paper|service|overload|ablation|completeness|moving|fleet` for one "
+        "suite; those print to stdout unless `--output` is given.)",
         "",
         f"Date: {info.date}. Wall time: "
         + ", ".join(f"{name} {seconds / 60:.1f} min" for name, seconds in info.seconds.items())
@@ -341,6 +344,9 @@ def render(
     if moving:
         lines += ['## Targets (issue 6, "What it must reach")', ""]
         lines += _table(["target", "bar", "measured", "verdict"], moving_targets(moving))
+    if overload:
+        lines += ['## Targets (issue 9, "What it must reach")', ""]
+        lines += _table(["target", "bar", "measured", "verdict"], overload_targets(overload))
     if fleet:
         lines += ['## Targets (issue 10, "What it must reach")', ""]
         lines += _table(["target", "bar", "measured", "verdict"], fleet_targets(fleet))
@@ -356,6 +362,8 @@ def render(
         lines += ablation_section(ablation)
     if completeness:
         lines += completeness_section(completeness)
+    if overload:
+        lines += overload_section(overload)
     if moving:
         lines += moving_section(moving)
     if fleet:

@@ -6,6 +6,7 @@
     python -m bench.run --quick               # smoke run (about a minute) -> stdout
     python -m bench.run --only hamburg        # one suite (repeat --only for more) -> stdout
     python -m bench.run --only service        # the HTTP service: overhead and wrk throughput
+    python -m bench.run --only overload       # 64 concurrent heavy plans; 401s beside /livez
     python -m bench.run --only ablation       # which part of astar_apf buys what
     python -m bench.run --only completeness   # solved share of exactly joined pairs
     python -m bench.run --only moving         # moving obstacles: scenario suite, plan times
@@ -36,6 +37,7 @@ from bench import (
     hamburg_suite,
     moving_suite,
     movingai_suite,
+    overload_suite,
     paper_suite,
     service_suite,
 )
@@ -46,7 +48,8 @@ __all__ = ["main"]
 
 PROJECT = Path(__file__).resolve().parent.parent
 SUITES = (
-    "movingai", "hamburg", "paper", "service", "ablation", "completeness", "moving", "fleet",
+    "movingai", "hamburg", "paper", "service", "overload", "ablation", "completeness", "moving",
+    "fleet",
 )  # fmt: skip
 NEEDS_DATA = {"movingai", "hamburg", "ablation", "completeness", "moving", "fleet"}
 # suite -> (its label in the report's wall times, its module: run(root, quick=, log=))
@@ -55,6 +58,7 @@ RUNNERS: dict[str, tuple[str, Any]] = {
     "hamburg": ("Hamburg", hamburg_suite),
     "paper": ("paper case", paper_suite),
     "service": ("service", service_suite),
+    "overload": ("overload", overload_suite),
     "ablation": ("ablation", ablation_suite),
     "completeness": ("completeness", completeness_suite),
     "moving": ("moving", moving_suite),
@@ -190,6 +194,7 @@ def main(argv: list[str] | None = None) -> int:
         results.get("completeness"),
         results.get("moving"),
         results.get("fleet"),
+        results.get("overload"),
     )
     if output == "-":
         sys.stdout.write(text)

@@ -1,0 +1,30 @@
+"""Section 7 and its target rows come from the overload suite's results."""
+
+from bench.overload_suite import OverloadResults, OverloadRow, RefusalRow
+from bench.report_overload import overload_section, overload_targets
+
+
+def _results(refused_p99_ms: float, lost: int) -> OverloadResults:
+    burst = OverloadRow(
+        sent=64, answered=64 - lost, statuses={200: 10, 503: 54 - lost}, connect_ms=20.0,
+        overloaded_p50_ms=20.0, overloaded_p99_ms=refused_p99_ms, plan_p50_ms=900.0,
+        livez_p50_ms=3.0, livez_p99_ms=12.0, livez_probes=40,
+    )  # fmt: skip
+    refusals = [
+        RefusalRow(size, 30, {401: 30}, 2.0 + size / 1e7, 9.0, 2.0, 8.0) for size in (0, 8 << 20)
+    ]
+    return OverloadResults(burst, refusals)
+
+
+def test_each_target_row_says_met_or_missed_from_the_figures():
+    good = [row[-1] for row in overload_targets(_results(30.0, lost=0))]
+    assert good == ["met"] * 4
+    bad = overload_targets(_results(120.0, lost=1))
+    assert [row[-1] for row in bad[:2]] == ["**missed**", "**missed**"]
+    assert "8,388,608 B" in bad[3][2]  # the slowest body size is the one reported
+
+
+def test_the_section_carries_its_command_and_both_tables():
+    text = "\n".join(overload_section(_results(30.0, lost=0)))
+    assert "python -m bench.run --only overload" in text
+    assert "| 64 | 64 | 200: 10, 503: 54 |" in text and "| 0 B | 30 | 401: 30 |" in text
