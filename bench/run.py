@@ -26,6 +26,7 @@ import platform
 import subprocess
 import sys
 import time
+import traceback
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -166,10 +167,15 @@ def main(argv: list[str] | None = None) -> int:
 
     seconds: dict[str, float] = {}
     results: dict[str, Any] = {}
+    failed: list[str] = []
     for suite in chosen:
         label, module = RUNNERS[suite]
         begun = time.perf_counter()
-        results[suite] = module.run(root, quick=args.quick, log=log)
+        try:
+            results[suite] = module.run(root, quick=args.quick, log=log)
+        except Exception:  # one suite's failure must not lose the figures of the others
+            log(f"{label} FAILED, left out of the report:\n{traceback.format_exc()}")
+            failed.append(label)
         log(f"{label} done")
         seconds[label] = time.perf_counter() - begun
     seconds["total"] = time.perf_counter() - started
@@ -202,7 +208,9 @@ def main(argv: list[str] | None = None) -> int:
         target = Path(output)
         target.write_text(text)
         log(f"wrote {target}")
-    return 0
+    if failed:
+        log(f"failed suites (not in the report): {', '.join(failed)}")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

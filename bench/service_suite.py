@@ -230,7 +230,10 @@ def register_everywhere(server: Server, map_body: Any, attempts: int = 200) -> d
     """POST the map on fresh connections until every worker has built it (201 once each).
 
     Each worker keeps its own cache, and a registration reaches one of them; 201 means built
-    now, 200 already held, so ``workers`` answers of 201 mean every worker holds the map.
+    now, 200 already known, so ``workers`` answers of 201 mean every worker holds the map. Since
+    the workers share a state store, a worker may answer 200 for a map another one registered
+    (it builds it at its first plan): a 200 after the first 201 ends the loop too, and the
+    caller's warm-up plans build it in the other workers.
     """
     document = json.dumps(map_body).encode()
     built = 0
@@ -241,7 +244,7 @@ def register_everywhere(server: Server, map_body: Any, attempts: int = 200) -> d
             raise RuntimeError(f"POST /v1/maps answered {status}: {content[:500]!r}")
         summary = json.loads(content)
         built += status == 201
-        if built >= server.workers:
+        if built >= server.workers or (built and status == 200):
             return summary
     raise RuntimeError(f"the map reached {built} of {server.workers} workers in {attempts} tries")
 
