@@ -11,6 +11,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
@@ -26,8 +27,14 @@ def _free_port() -> int:
 
 
 @contextmanager
-def uvicorn_server(**env: str) -> Iterator[str]:
-    """The base URL of a ready uvicorn serving ``service.main:app`` with these SKYROUTE_ vars."""
+def uvicorn_process(
+    env: dict[str, str], preexec_fn: Callable[[], None] | None = None
+) -> Iterator[tuple[str, subprocess.Popen[bytes]]]:
+    """The base URL and process of a ready uvicorn serving ``service.main:app``.
+
+    ``env`` adds SKYROUTE_ variables; ``preexec_fn`` runs in the child before uvicorn starts
+    (a memory limit, say). The server is stopped with SIGTERM at the end, killed if it hangs.
+    """
     port = _free_port()
     command = [
         sys.executable, "-m", "uvicorn", "service.main:app", "--host", "127.0.0.1",
@@ -36,8 +43,9 @@ def uvicorn_server(**env: str) -> Iterator[str]:
     path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
     environment = {**os.environ, "PYTHONPATH": path, "SKYROUTE_API_KEYS": "", **env}
     process = subprocess.Popen(
-        command, env=environment, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, cwd=ROOT
-    )
+        command, env=environment, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, cwd=ROOT,
+        preexec_fn=preexec_fn,
+    )  # fmt: skip
     base = f"http://127.0.0.1:{port}"
     try:
         deadline = time.monotonic() + STARTUP_TIMEOUT_S
@@ -50,7 +58,7 @@ def uvicorn_server(**env: str) -> Iterator[str]:
             except httpx.TransportError:
                 pass
             time.sleep(0.1)
-        yield base
+        yield base, process
     finally:
         process.send_signal(signal.SIGTERM)
         try:
@@ -60,10 +68,23 @@ def uvicorn_server(**env: str) -> Iterator[str]:
             process.wait(timeout=10)
 
 
+@contextmanager
+def uvicorn_server(**env: str) -> Iterator[str]:
+    """The base URL of a ready uvicorn serving ``service.main:app`` with these SKYROUTE_ vars."""
+    with uvicorn_process(env) as (base, _):
+        yield base
+
+
 @pytest.fixture(scope="session")
 def start_uvicorn() -> Callable[..., AbstractContextManager[str]]:
     """:func:`uvicorn_server`, for modules that need a server with their own settings."""
     return uvicorn_server
+
+
+@pytest.fixture(scope="session")
+def start_uvicorn_process() -> Callable[..., AbstractContextManager[tuple[str, Any]]]:
+    """:func:`uvicorn_process`, for tests that need the process too (its pid, a memory limit)."""
+    return uvicorn_process
 
 
 @pytest.fixture(scope="module")

@@ -8,12 +8,9 @@ its deadline plus a margin, and the server's peak RSS must stay within the cache
 
 from __future__ import annotations
 
-import os
 import resource
-import signal
 import socket
 import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -21,19 +18,12 @@ from pathlib import Path
 import httpx
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
 CACHE_BYTES = 64 * 1024 * 1024
 DEADLINE_S = 3.0
 # The bound is deadline + 1 s (bench/service_suite.py measures it); here a loose bound
 # that catches a request the deadline does not stop, on two cores shared with other work.
 MARGIN_S = 5.0
 ADDRESS_SPACE = 12 * 1024**3  # numba and BLAS reserve a lot of address space; RSS is checked
-
-
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
 
 
 def _limit_memory() -> None:
@@ -48,39 +38,14 @@ def _status_kib(pid: int, field: str) -> int:
 
 
 @pytest.fixture(scope="module")
-def limited_server() -> Iterator[tuple[str, subprocess.Popen[bytes]]]:
-    port = _free_port()
+def limited_server(start_uvicorn_process) -> Iterator[tuple[str, subprocess.Popen[bytes]]]:
     env = {
-        **os.environ,
-        "PYTHONPATH": str(ROOT),
-        "SKYROUTE_API_KEYS": "",
         "SKYROUTE_CACHE_BYTES": str(CACHE_BYTES),
         "SKYROUTE_PLANNING_DEADLINE_S": str(DEADLINE_S),
         "SKYROUTE_PLANNING_THREADS": "2",
     }
-    command = [sys.executable, "-m", "uvicorn", "service.main:app", "--host", "127.0.0.1",
-               "--port", str(port), "--log-level", "warning"]  # fmt: skip
-    process = subprocess.Popen(command, env=env, preexec_fn=_limit_memory)
-    base = f"http://127.0.0.1:{port}"
-    try:
-        until = time.monotonic() + 180
-        while True:
-            assert process.poll() is None, "uvicorn exited"
-            assert time.monotonic() < until, "uvicorn did not become ready"
-            try:
-                if httpx.get(f"{base}/readyz", timeout=2).status_code == 200:
-                    break
-            except httpx.TransportError:
-                pass
-            time.sleep(0.2)
+    with start_uvicorn_process(env, preexec_fn=_limit_memory) as (base, process):
         yield base, process
-    finally:
-        process.send_signal(signal.SIGTERM)
-        try:
-            process.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(timeout=10)
 
 
 def _triangle(size_m: float) -> list[list[float]]:
