@@ -146,10 +146,11 @@ def _service(results: ServiceResults) -> list[str]:
     height = SMALL_BOUNDS[3] - SMALL_BOUNDS[1]
     lines += [
         f"The demo district's {results.small_map_obstacles} buildings that lie inside its "
-        f"south-west {width:g} m x {height:g} m, on a 1 m grid, registered on every worker "
-        f"(`POST /v1/maps` until each worker has built it). {results.small_map_pairs} seeded "
-        "pairs in the open (clearance >= 6 m) are planned in turn by `map_id`; each was checked "
-        "to answer 200 before the load.",
+        f"south-west {width:g} m x {height:g} m, on a 1 m grid, registered once with "
+        "`POST /v1/maps` (the workers share the state store; a worker that did not build it "
+        f"builds it at its first plan). {results.small_map_pairs} seeded pairs in the open "
+        "(clearance >= 6 m) are planned in turn by `map_id`; before the load, 8 requests per "
+        "worker on fresh connections checked that each answers 200.",
         "",
     ]
     if not results.load:

@@ -80,8 +80,8 @@ class Runtime:
         return entry
 
 
-def get_runtime(request: Request) -> Runtime:
-    """The runtime of the app serving this request."""
+async def get_runtime(request: Request) -> Runtime:
+    """The runtime of the app serving this request (async: no thread hop for a lookup)."""
     runtime: Runtime = request.app.state.runtime
     return runtime
 
@@ -113,12 +113,15 @@ def check_api_key(settings: Settings, given: str | None) -> None:
         raise UnauthorizedError("the API key is not valid")
 
 
-def require_api_key(
+async def require_api_key(
     runtime: RuntimeDep,
     api_key: Annotated[str | None, Security(_api_key_header)],
     bearer: Annotated[HTTPAuthorizationCredentials | None, Security(_bearer)],
 ) -> None:
-    """Pass when authentication is off or the key matches one configured key."""
+    """Pass when authentication is off or the key matches one configured key.
+
+    Async, like :func:`get_runtime`: a sync dependency would cost a thread-pool hop per request.
+    """
     given = api_key if api_key is not None else (bearer.credentials if bearer else None)
     check_api_key(runtime.settings, given)
 
