@@ -174,6 +174,7 @@ def _service(results: ServiceResults) -> list[str]:
             "non-2xx",
             "socket errors",
             "planner ms (median, unloaded)",
+            "wrk connections per worker",
         ],
         [
             [
@@ -185,6 +186,7 @@ def _service(results: ServiceResults) -> list[str]:
                 str(r.non_2xx),
                 str(r.socket_errors),
                 _num(r.planner_median_ms, 2),
+                " / ".join(map(str, r.connections_per_worker)) or "n/a",
             ]
             for r in results.load
         ],
@@ -193,6 +195,15 @@ def _service(results: ServiceResults) -> list[str]:
     if 1 in by_workers and 2 in by_workers and by_workers[1].requests_per_s > 0:
         scaling = by_workers[2].requests_per_s / by_workers[1].requests_per_s
         lines += [f"2 workers / 1 worker: {_num(scaling, 2)} x the requests per second.", ""]
+    lines += [
+        "The last column counts wrk's connections held by each worker 2 s into the run "
+        "(`/proc`; `bench/connection_spread.py`). uvicorn's workers share one listening socket "
+        "and a kept-alive connection stays with the worker that accepted it, so a few "
+        "connections opened together may all land on one worker, and a second worker then "
+        "adds nothing: that is a property of the deployment (put a proxy that balances "
+        "requests in front), not of the planner.",
+        "",
+    ]
     return lines
 
 

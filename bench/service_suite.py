@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 import shapely
 
+from bench.connection_spread import connections_per_worker
 from bench.datasets import HAMBURG_DATASETS, load_footprints
 from bench.hamburg_suite import sample_pairs
 from bench.timing import median, percentile
@@ -117,6 +118,7 @@ class LoadRow:
     non_2xx: int
     socket_errors: int
     planner_median_ms: float = math.nan  # the planner's time on these pairs, before the load
+    connections_per_worker: tuple[int, ...] = ()  # wrk's connections held by each worker
 
 
 @dataclass(frozen=True)
@@ -135,11 +137,12 @@ class ServiceResults:
 
 @dataclass(frozen=True)
 class Server:
-    """A running service: its base address and worker count."""
+    """A running service: its base address, worker count and (once started) the server's pid."""
 
     host: str
     port: int
     workers: int
+    pid: int = 0
 
 
 def _free_port() -> int:
@@ -219,6 +222,7 @@ def start_server(workers: int = 1, env: Mapping[str, str] | None = None) -> Iter
                 stderr=subprocess.STDOUT,
                 start_new_session=True,
             )
+            server = replace(server, pid=process.pid)
             try:
                 _wait_ready(server, process, log_path)
                 yield server
@@ -537,12 +541,20 @@ def run_wrk(
             wrk, "--latency", "--timeout", "10s", "-t", str(threads), "-c", str(connections),
             "-d", f"{duration_s}s", "-s", str(script), f"http://{server.host}:{server.port}",
         ]  # fmt: skip
-        done = subprocess.run(
-            command, capture_output=True, text=True, timeout=duration_s + 30, check=False
-        )
-    if done.returncode != 0:
-        raise RuntimeError(f"wrk failed ({done.returncode}): {done.stderr[-1000:]}")
-    return parse_wrk(done.stdout, server.workers, connections, threads)
+        with subprocess.Popen(
+            command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        ) as load:
+            time.sleep(min(2.0, duration_s / 4))  # wrk has opened its connections by then
+            spread = connections_per_worker(server.pid, server.port) if server.pid else ()
+            try:
+                stdout, stderr = load.communicate(timeout=duration_s + 30)
+            except subprocess.TimeoutExpired:
+                load.kill()
+                raise
+    if load.returncode != 0:
+        raise RuntimeError(f"wrk failed ({load.returncode}): {stderr[-1000:]}")
+    row = parse_wrk(stdout, server.workers, connections, threads)
+    return replace(row, connections_per_worker=spread)
 
 
 def _check_plans(server: Server, bodies: Sequence[bytes], tries: int) -> list[float]:
