@@ -6,19 +6,8 @@ offending argument, and the service maps it to a problem response.
 
 Coordinate order: GeoJSON keeps the caller's ``(x, y)``, i.e. ``(lon, lat)`` as RFC 7946 wants,
 or local metres (east, north). The two mission formats put latitude before longitude, as MAVLink
-does. Both missions fly the same items::
-
-    takeoff  (MAV_CMD_NAV_TAKEOFF, 22)      at the first point, climbing to altitude_m
-    speed    (MAV_CMD_DO_CHANGE_SPEED, 178) ground speed speed_mps from then on
-    waypoint (MAV_CMD_NAV_WAYPOINT, 16)     at every point between the first and the last
-    loiter   (MAV_CMD_NAV_LOITER_TIME, 19)  instead of a waypoint where the plan waits:
-                                            fly there and hold param1 seconds
-    land     (MAV_CMD_NAV_LAND, 21)         at the last point
-
-A wait is two consecutive points at one position with different times (how the planner writes
-"hover here for 6 s, then cross"). Given ``times_s``, the missions fold each such run into one
-point with a hold time: a loiter item there (after the takeoff for a wait at the start, before the
-landing for one at the goal). Without ``times_s`` every point is a plain waypoint.
+does, and fly the same items (:mod:`service.mission_items`: takeoff, speed, a waypoint or a
+loiter per point, land; a wait becomes a loiter with its hold time).
 
 Altitudes are metres above home (frame 3, MAV_FRAME_GLOBAL_RELATIVE_ALT); the speed change is a
 command without a position (frame 2, MAV_FRAME_MISSION). A yaw of NaN ("keep the vehicle's yaw
@@ -30,42 +19,24 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from service.format_inputs import check_count, check_finite, float_array, lonlat, positive, vector
+from service.format_inputs import check_count, check_finite, float_array, lonlat, vector
+from service.mission_items import (
+    MAV_CMD_NAV_WAYPOINT,
+    MAV_FRAME_GLOBAL,
+    MissionItem,
+    mission_items,
+)
 
-__all__ = ["geojson_feature", "hold_times", "qgc_plan", "qgc_wpl"]
+__all__ = ["geojson_feature", "qgc_plan", "qgc_wpl"]
 
-MAV_CMD_NAV_WAYPOINT = 16
-MAV_CMD_NAV_LOITER_TIME = 19
-MAV_CMD_NAV_LAND = 21
-MAV_CMD_NAV_TAKEOFF = 22
-MAV_CMD_DO_CHANGE_SPEED = 178
-MAV_FRAME_GLOBAL = 0
-MAV_FRAME_MISSION = 2
-MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
 MAV_AUTOPILOT_PX4 = 12
 MAV_TYPE_QUADROTOR = 2
-_SPEED_TYPE_GROUND = 1.0
-_THROTTLE_UNCHANGED = -1.0
 _QGC_ALTITUDE_MODE_RELATIVE = 1
-_YAW_UNCHANGED = math.nan
-_SAME_POSITION_DEG = 1e-9  # about 0.1 mm: two points this close are one position (a wait)
-
-
-class _MissionItem(NamedTuple):
-    """One MAVLink mission item: command, frame and its seven params (lat, lon, alt last)."""
-
-    command: int
-    frame: int
-    params: tuple[float, float, float, float, float, float, float]
-
-    @property
-    def has_position(self) -> bool:
-        return self.frame != MAV_FRAME_MISSION
 
 
 def geojson_feature(
@@ -198,7 +169,7 @@ def qgc_plan(
     ValueError: lat must lie within [-90, 90] degrees
     """
     lons, lats = lonlat(lon, lat)
-    items = _mission_items(lons, lats, altitude_m, speed_mps, times_s)
+    items = mission_items(lons, lats, altitude_m, speed_mps, times_s)
     return {
         "fileType": "Plan",
         "version": 1,
@@ -269,10 +240,10 @@ def qgc_wpl(
     ValueError: lon and lat must have the same length, got 3 and 2
     """
     lons, lats = lonlat(lon, lat)
-    home = _MissionItem(
+    home = MissionItem(
         MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, (0.0, 0.0, 0.0, 0.0, lats[0], lons[0], 0.0)
     )
-    items = [home, *_mission_items(lons, lats, altitude_m, speed_mps, times_s)]
+    items = [home, *mission_items(lons, lats, altitude_m, speed_mps, times_s)]
     lines = ["QGC WPL 110"]
     for index, item in enumerate(items):
         current = 1 if index == 0 else 0
@@ -284,77 +255,7 @@ def qgc_wpl(
     return "\n".join(lines) + "\n"
 
 
-def hold_times(
-    lon: npt.ArrayLike, lat: npt.ArrayLike, times_s: npt.ArrayLike
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Fold each run of consecutive points at one position into one point with a hold time.
-
-    Returns the kept longitudes, latitudes and the seconds to hold at each (0 for a plain
-    waypoint). Points closer than about 0.1 mm (1e-9 degrees) are one position.
-
-    >>> lon, lat, hold = hold_times([1, 2, 2, 2, 3], [5, 6, 6, 6, 7], [0, 1, 4, 5.5, 7])
-    >>> lon.tolist(), lat.tolist(), hold.tolist()
-    ([1.0, 2.0, 3.0], [5.0, 6.0, 7.0], [0.0, 4.5, 0.0])
-    """
-    lons, lats = vector(lon, "lon"), vector(lat, "lat")
-    times = vector(times_s, "times_s")
-    if len(times) != len(lons) or len(lats) != len(lons):
-        raise ValueError(f"times_s must have one time per point: {len(times)} for {len(lons)}")
-    check_finite(times, "times_s")
-    if np.any(np.diff(times) < 0):
-        raise ValueError("times_s must be non-decreasing")
-    steps = np.hypot(np.diff(lons), np.diff(lats))
-    same = np.concatenate([[False], steps <= _SAME_POSITION_DEG])
-    run = np.cumsum(~same) - 1  # index of the kept point each point folds into
-    kept = ~same
-    hold = np.zeros(int(kept.sum()))
-    np.add.at(hold, run[1:][same[1:]], np.diff(times)[same[1:]])
-    return lons[kept], lats[kept], hold
-
-
-def _mission_items(
-    lons: np.ndarray,
-    lats: np.ndarray,
-    altitude_m: float,
-    speed_mps: float,
-    times_s: npt.ArrayLike | None,
-) -> list[_MissionItem]:
-    """Takeoff at the first point, a speed change, waypoints (or loiters) between, land."""
-    altitude = positive(altitude_m, "altitude_m")
-    speed = positive(speed_mps, "speed_mps")
-    hold = np.zeros(len(lons))
-    if times_s is not None:
-        lons, lats, hold = hold_times(lons, lats, times_s)
-        if len(lons) < 2:  # the whole plan is one wait: take off, hold, land where it began
-            lons, lats, hold = np.repeat(lons, 2), np.repeat(lats, 2), np.append(hold, 0.0)
-    points = list(zip(lats.tolist(), lons.tolist(), hold.tolist(), strict=True))
-    first_lat, first_lon, first_hold = points[0]
-    last_lat, last_lon, last_hold = points[-1]
-    yaw = _YAW_UNCHANGED
-    relative = MAV_FRAME_GLOBAL_RELATIVE_ALT
-
-    def visit(y: float, x: float, hold_s: float) -> _MissionItem:
-        if hold_s > 0:
-            return _MissionItem(
-                MAV_CMD_NAV_LOITER_TIME, relative, (hold_s, 0.0, 0.0, yaw, y, x, altitude)
-            )
-        return _MissionItem(MAV_CMD_NAV_WAYPOINT, relative, (0.0, 0.0, 0.0, yaw, y, x, altitude))
-
-    takeoff = (0.0, 0.0, 0.0, yaw, first_lat, first_lon, altitude)
-    change_speed = (_SPEED_TYPE_GROUND, speed, _THROTTLE_UNCHANGED, 0.0, 0.0, 0.0, 0.0)
-    start_wait = [visit(first_lat, first_lon, first_hold)] if first_hold > 0 else []
-    goal_wait = [visit(last_lat, last_lon, last_hold)] if last_hold > 0 else []
-    return [
-        _MissionItem(MAV_CMD_NAV_TAKEOFF, relative, takeoff),
-        _MissionItem(MAV_CMD_DO_CHANGE_SPEED, MAV_FRAME_MISSION, change_speed),
-        *start_wait,
-        *(visit(y, x, hold_s) for y, x, hold_s in points[1:-1]),
-        *goal_wait,
-        _MissionItem(MAV_CMD_NAV_LAND, relative, (0.0, 0.0, 0.0, yaw, last_lat, last_lon, 0.0)),
-    ]
-
-
-def _plan_item(item: _MissionItem, jump_id: int) -> dict[str, Any]:
+def _plan_item(item: MissionItem, jump_id: int) -> dict[str, Any]:
     """One ``SimpleItem`` of a ``.plan``; NaN params become ``null`` as QGroundControl writes."""
     entry: dict[str, Any] = {
         "type": "SimpleItem",

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from pymavlink import mavwp
 
-from service import formats
+from service import formats, mission_items
 from service.formats import geojson_feature, qgc_plan, qgc_wpl
 
 # Three points in Hamburg: lon east, lat north.
@@ -26,9 +26,10 @@ TAKEOFF, SPEED, WAYPOINT, LAND = 22, 178, 16, 21
 def test_doctests_pass() -> None:
     # pytest's testpaths do not cover service/, so the examples are run here.
     flags = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
-    result = doctest.testmod(formats, optionflags=flags)
-    assert result.attempted > 0
-    assert result.failed == 0
+    for module in (formats, mission_items):
+        result = doctest.testmod(module, optionflags=flags)
+        assert result.attempted > 0, module.__name__
+        assert result.failed == 0, module.__name__
 
 
 # --- GeoJSON ---------------------------------------------------------------------------------
@@ -256,11 +257,11 @@ WAIT_TIMES = np.array([0.0, 5.0, 11.0, 16.0, 18.5])
 
 
 def test_hold_times_fold_runs_and_sum_their_durations() -> None:
-    lon, lat, hold = formats.hold_times(WAIT_LON, WAIT_LAT, WAIT_TIMES)
+    lon, lat, hold = mission_items.hold_times(WAIT_LON, WAIT_LAT, WAIT_TIMES)
     assert lon.tolist() == [9.99, 10.0, 10.01]
     assert lat.tolist() == [53.55, 53.56, 53.555]
     assert hold.tolist() == [0.0, 6.0, 2.5]
-    none = formats.hold_times(LON, LAT, [0.0, 1.0, 2.0])[2]
+    none = mission_items.hold_times(LON, LAT, [0.0, 1.0, 2.0])[2]
     assert none.tolist() == [0.0, 0.0, 0.0]
 
 
