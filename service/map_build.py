@@ -1,0 +1,236 @@
+"""Map limits and building: counts checked on the request, then polygons, extent, grid, fields.
+
+A map in a request (local or GeoJSON) becomes a :class:`~service.cache.MapEntry`. The settings'
+limits on obstacles and vertices are checked on the request before anything is built, and the
+grid size with the planner's own :class:`~planner.grid.Grid` before any polygon is touched.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import shapely
+
+from planner import Deadline, Obstacle, ObstacleKind, PlanningMap, build_map
+from planner.errors import InvalidMapError, MapTooComplexError, MapTooLargeError
+from planner.geo import LocalFrame, obstacles_from_geojson
+from planner.grid import Grid
+from planner.world import as_bounds
+from service.cache import MapEntry
+from service.callers_terms import extent_text, lonlat_text, restate_build
+from service.errors import TooManyObstaclesError, TooManyVerticesError
+from service.schemas import (
+    Feature,
+    GeoJSONMap,
+    LocalMap,
+    MultiPolygonGeometry,
+    PolygonGeometry,
+)
+from service.settings import Settings
+
+__all__ = ["BuildLimits", "MapModel", "build_entry", "check_limits"]
+
+MapModel = LocalMap | GeoJSONMap
+
+
+def _is_building(feature: Feature) -> bool:
+    properties = feature.properties or {}
+    building = properties.get("building")
+    return building not in (None, False, "", "no") or properties.get("kind") == "no_fly"
+
+
+def _obstacle_features(map_in: GeoJSONMap) -> list[tuple[int, Feature]]:
+    """The features that become obstacles, with their index in the collection."""
+    return [
+        (index, feature)
+        for index, feature in enumerate(map_in.features)
+        if isinstance(feature.geometry, PolygonGeometry | MultiPolygonGeometry)
+        and (not map_in.only_buildings or _is_building(feature))
+    ]
+
+
+def _counts(map_in: MapModel) -> tuple[int, int]:
+    """``(obstacles, vertices)`` of a map, counted on the request before anything is built."""
+    if isinstance(map_in, LocalMap):
+        vertices = sum(len(o.polygon) + sum(len(h) for h in o.holes) for o in map_in.obstacles)
+        return len(map_in.obstacles), vertices
+    kept = _obstacle_features(map_in)
+    vertices = 0
+    for _, feature in kept:
+        geometry = feature.geometry
+        if isinstance(geometry, PolygonGeometry):
+            vertices += sum(len(ring) for ring in geometry.coordinates)
+        elif isinstance(geometry, MultiPolygonGeometry):
+            vertices += sum(len(ring) for polygon in geometry.coordinates for ring in polygon)
+    return len(kept), vertices
+
+
+def check_limits(map_in: MapModel, settings: Settings) -> tuple[int, int]:
+    """Raise if the map has more obstacles or vertices than allowed; returns both counts."""
+    obstacles, vertices = _counts(map_in)
+    if obstacles > settings.max_obstacles:
+        raise TooManyObstaclesError(
+            "obstacles in the map", obstacles, settings.max_obstacles, field="map"
+        )
+    if vertices > settings.max_vertices:
+        raise TooManyVerticesError(
+            "polygon vertices in the map", vertices, settings.max_vertices, field="map"
+        )
+    return obstacles, vertices
+
+
+def _check_cells(bounds: Sequence[float], resolution_m: float, max_cells: int | None) -> None:
+    """Raise ``MapTooLargeError`` before any polygon work, with the planner's own grid rule."""
+    Grid.over(as_bounds(bounds), resolution_m, max_cells)
+
+
+def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
+    """The map's obstacles as polygons; those without holes are made in one vectorised call."""
+    items = map_in.obstacles
+    names = [item.id or str(index) for index, item in enumerate(items)]
+    plain = [index for index, item in enumerate(items) if not item.holes]
+    polygons: list[Any] = [None] * len(items)
+    if plain:  # one array of every vertex: no per-obstacle array
+        coords = np.array([point for i in plain for point in items[i].polygon], dtype=float)
+        owner = np.repeat(np.arange(len(plain)), [len(items[i].polygon) for i in plain])
+        rings = shapely.linearrings(coords, indices=owner)
+        for index, polygon in zip(plain, shapely.polygons(rings), strict=True):
+            polygons[index] = polygon
+    for index, item in enumerate(items):
+        if polygons[index] is not None:
+            continue
+        try:
+            polygons[index] = shapely.Polygon(item.polygon, item.holes)
+        except (ValueError, shapely.errors.GEOSException) as error:
+            raise InvalidMapError(
+                f"obstacle {names[index]!r} is not a valid polygon", obstacle_id=names[index]
+            ) from error
+    return [
+        Obstacle(name, polygon, ObstacleKind(item.kind))
+        for name, polygon, item in zip(names, polygons, items, strict=True)
+    ]
+
+
+@dataclass(frozen=True)
+class BuildLimits:
+    """What one map build may cost: grid cells, edge-crossed cells (None: no limit), time."""
+
+    max_cells: int | None = None
+    max_edge_cells: int | None = None
+    deadline: Deadline | None = None
+
+    @classmethod
+    def of(cls, settings: Settings, deadline: Deadline | None = None) -> BuildLimits:
+        """The limits the settings give, and the request's deadline."""
+        return cls(settings.max_cells, settings.max_edge_cells, deadline)
+
+
+def _build(
+    obstacles: list[Obstacle], bounds: Sequence[float], resolution_m: float, limits: BuildLimits
+) -> PlanningMap:
+    return build_map(
+        obstacles,
+        bounds=bounds,
+        resolution=resolution_m,
+        max_cells=limits.max_cells,
+        max_edge_cells=limits.max_edge_cells,
+        deadline=limits.deadline,
+    )
+
+
+def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
+    _check_cells(map_in.bounds, map_in.resolution_m, limits.max_cells)
+    obstacles = _local_obstacles(map_in)
+    if limits.deadline is not None:
+        limits.deadline.check("map polygons")
+    city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits)
+    frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
+    _, vertices = _counts(map_in)
+    return MapEntry(map_id, city, frame, False, document, len(obstacles), vertices)
+
+
+def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
+    """A kept feature as the planner reads it, named by its id or its index in the request."""
+    properties = feature.properties or {}
+    name = feature.id if feature.id is not None else properties.get("@id", properties.get("id"))
+    geometry = feature.geometry
+    coordinates: list[Any]
+    if isinstance(geometry, PolygonGeometry):
+        coordinates = [[p[:2] for p in ring] for ring in geometry.coordinates]
+    elif isinstance(geometry, MultiPolygonGeometry):
+        coordinates = [[[p[:2] for p in ring] for ring in poly] for poly in geometry.coordinates]
+    else:  # _obstacle_features keeps polygonal features only
+        raise InvalidMapError(f"feature {index} is not a polygon", obstacle_id=str(index))
+    obstacle_id = str(name) if name not in (None, "") else str(index)
+    _check_antimeridian(geometry, obstacle_id)
+    return {
+        "type": "Feature",
+        "id": obstacle_id,
+        "properties": {"kind": properties.get("kind")},
+        "geometry": {"type": geometry.type, "coordinates": coordinates},
+    }
+
+
+def _check_antimeridian(geometry: PolygonGeometry | MultiPolygonGeometry, name: str) -> None:
+    """Refuse a ring with a step of more than 180 degrees of longitude (RFC 7946, 3.1.9)."""
+    polygons = (
+        [geometry.coordinates] if isinstance(geometry, PolygonGeometry) else geometry.coordinates
+    )
+    for polygon in polygons:
+        for ring in polygon:
+            lon = np.array([p[0] for p in ring])
+            if len(lon) > 1 and np.abs(np.diff(lon)).max() > 180:
+                raise InvalidMapError(
+                    f"obstacle {name!r} crosses the antimeridian (a step of more than 180 degrees "
+                    "of longitude): split it at 180 degrees into two polygons (RFC 7946, 3.1.9)",
+                    obstacle_id=name,
+                )
+
+
+def _local_box(frame: LocalFrame, bbox: Sequence[float]) -> tuple[float, float, float, float]:
+    """The local extent of a lon/lat box (corners and edge midpoints)."""
+    min_lon, min_lat, max_lon, max_lat = bbox
+    mid_lon, mid_lat = 0.5 * (min_lon + max_lon), 0.5 * (min_lat + max_lat)
+    lon = np.array([min_lon, mid_lon, max_lon, min_lon, max_lon, min_lon, mid_lon, max_lon])
+    lat = np.array([min_lat, min_lat, min_lat, mid_lat, mid_lat, max_lat, max_lat, max_lat])
+    x, y = frame.to_local(lon, lat)
+    return float(np.min(x)), float(np.min(y)), float(np.max(x)), float(np.max(y))
+
+
+def _build_geojson(
+    map_in: GeoJSONMap, map_id: str, document: bytes, limits: BuildLimits
+) -> MapEntry:
+    kept = _obstacle_features(map_in)
+    collection = {"type": "FeatureCollection", "features": [_feature_dict(*k) for k in kept]}
+    frame = LocalFrame.centred_on(map_in.bbox) if map_in.bbox is not None else None
+    obstacles, frame = obstacles_from_geojson(collection, frame)
+    if map_in.bbox is not None:
+        bounds = _local_box(frame, map_in.bbox)
+    else:
+        min_x, min_y, max_x, max_y = shapely.total_bounds([o.geometry for o in obstacles])
+        margin = map_in.margin_m
+        bounds = (min_x - margin, min_y - margin, max_x + margin, max_y + margin)
+    if not np.isfinite(bounds).all():
+        raise InvalidMapError("the map's extent cannot be projected to a local frame")
+    try:
+        _check_cells(bounds, map_in.resolution_m, limits.max_cells)
+        city = _build(obstacles, bounds, map_in.resolution_m, limits)
+    except (MapTooLargeError, MapTooComplexError) as error:  # say the extent in lon/lat
+        local = as_bounds(bounds)
+        extent = lonlat_text(map_in.bbox) if map_in.bbox else extent_text(frame, True, local)
+        raise restate_build(error, extent, local) from None
+    _, vertices = _counts(map_in)
+    return MapEntry(map_id, city, frame, True, document, len(obstacles), vertices)
+
+
+def build_entry(map_in: MapModel, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
+    """Build the grid and fields of a map (the expensive step the cache saves).
+
+    The grid size is checked before any polygon is touched, the edges' work before any cell.
+    """
+    if isinstance(map_in, LocalMap):
+        return _build_local(map_in, map_id, document, limits)
+    return _build_geojson(map_in, map_id, document, limits)
