@@ -32,7 +32,7 @@ import numpy as np
 from bench.datasets import load_footprints
 from bench.hamburg_suite import sample_pairs
 from bench.redis_server import redis_available, start_redis
-from bench.service_suite import Server, start_server
+from bench.service_process import Server, start_server
 from planner import PlanningError, UAVConfig, build_map, plan, warm_up
 from planner.airspace import Motion, conflicting_pairs, motion_of_plan
 from planner.fleet import FleetConfig, FleetProblem, Mission, plan_fleet

@@ -34,7 +34,7 @@ from multiprocessing.synchronize import Event as EventType
 from pathlib import Path
 from typing import Any
 
-from bench.service_suite import start_server
+from bench.service_process import start_server
 from bench.timing import median, percentile
 
 __all__ = [

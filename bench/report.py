@@ -24,7 +24,8 @@ from bench.report_overload import overload_section, overload_targets
 from bench.report_quality import ablation_section, completeness_section
 from bench.report_stream import stream_section, stream_target
 from bench.report_targets import targets_section
-from bench.service_suite import SMALL_BOUNDS, ServiceResults
+from bench.service_suite import ServiceResults
+from bench.throughput import SMALL_BOUNDS
 
 __all__ = ["RunInfo", "render"]
 

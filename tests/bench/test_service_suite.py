@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from bench import service_suite
+from bench import service_process, service_suite, throughput
 from bench.report import RunInfo, render
 
 TINY_MAP = {
@@ -17,8 +17,8 @@ PAIRS = [((5.5, 5.5), (34.5, 34.5)), ((5.5, 34.5), (34.5, 5.5))]
 
 def test_overhead_of_two_plans_over_http():
     pytest.importorskip("uvicorn")
-    with service_suite.start_server(workers=1, env={"SKYROUTE_DEMO_MAP": "false"}) as server:
-        summary = service_suite.register_everywhere(server, TINY_MAP)
+    with service_process.start_server(workers=1, env={"SKYROUTE_DEMO_MAP": "false"}) as server:
+        summary = service_process.register_everywhere(server, TINY_MAP)
         assert summary["grid"] == {"rows": 40, "cols": 40, "resolution_m": 1.0}
         failed, samples = service_suite.measure_overhead(server, summary["map_id"], PAIRS, warm=1)
     assert failed == 0 and len(samples) == 2
@@ -27,7 +27,7 @@ def test_overhead_of_two_plans_over_http():
 
 
 def test_small_map_keeps_only_whole_buildings_inside():
-    body, shapes = service_suite.small_map()
+    body, shapes = throughput.small_map()
     assert body["bounds"] == [0.0, 0.0, 200.0, 200.0] and len(body["obstacles"]) == len(shapes)
     assert shapes and all(0 <= v <= 200 for shape in shapes for v in shape.bounds)
 
@@ -49,8 +49,8 @@ def test_report_section_with_load_skipped():
 
 
 def test_first_plan_event_of_two_streams_over_http():
-    with service_suite.start_server(workers=1, env={"SKYROUTE_DEMO_MAP": "false"}) as server:
-        summary = service_suite.register_everywhere(server, TINY_MAP)
+    with service_process.start_server(workers=1, env={"SKYROUTE_DEMO_MAP": "false"}) as server:
+        summary = service_process.register_everywhere(server, TINY_MAP)
         bodies = [
             json.dumps(
                 {"map_id": summary["map_id"], "start": list(start), "goal": list(goal),

@@ -16,7 +16,7 @@ import httpx
 import pytest
 
 from bench.fleet_suite import listed_motions, post_all, radial_intent
-from bench.service_suite import Server, start_server
+from bench.service_process import Server, start_server
 from planner.airspace import Motion, conflicting_pairs
 
 TIMEOUT_S = 60.0
