@@ -8,7 +8,8 @@ cruise speed), and times its movers against that plan so that they really interf
 * ``head_on``: a mover flies the plan backwards and meets the UAV mid-way (plus 0-2 crossers);
 * ``overtaking``: a mover flies the plan ahead of the UAV at half its speed;
 * ``junction``: at the plan's sharpest turn (a street junction) a mover comes down the street
-  the UAV turns into, timed to meet it in the junction;
+  the UAV turns into, timed to meet it in the junction (a plan with no turn: mid-way, down
+  the street ahead);
 * ``stop``: a mover heads across the plan and stops on it a few seconds before the UAV comes
   (the ``history`` prediction expects it to go on across);
 * ``turn``: a mover flies beside the plan and turns into it shortly before the UAV passes.
@@ -89,11 +90,23 @@ def _along(plan: PlanResult, name: str, radius: float, speed: float, s0: float, 
     return Track.from_samples(name, radius, samples)
 
 
-def _sharpest_turn(plan: PlanResult) -> int:
-    steps = np.diff(plan.waypoints, axis=0)
+def _junction(plan: PlanResult) -> tuple[np.ndarray, float, np.ndarray]:
+    """The plan's sharpest turn: its corner, when the UAV is there, the unit way out.
+
+    A plan with no interior waypoint (one straight leg) has no turn: its junction is the
+    middle of the leg and the way out is straight on, so the mover comes down the street
+    ahead (never a mover parked on the goal, which no plan could avoid).
+    """
+    points = plan.waypoints
+    if len(points) < 3:
+        when = 0.5 * float(plan.times_s[-1])
+        return _at(plan, when), when, _heading(plan, when)
+    steps = np.diff(points, axis=0)
     headings = np.arctan2(steps[:, 1], steps[:, 0])
     turns = np.abs((np.diff(headings) + np.pi) % (2 * np.pi) - np.pi)
-    return int(np.argmax(turns)) + 1 if len(turns) else len(plan.waypoints) // 2
+    k = int(np.argmax(turns)) + 1
+    out = points[k + 1] - points[k]
+    return points[k], float(plan.times_s[k]), out / (float(np.hypot(*out)) or 1.0)
 
 
 def make_scenario(
@@ -139,11 +152,8 @@ def make_scenario(
             )
         )  # noqa: E501
     elif kind == "junction":
-        k = _sharpest_turn(plan)
-        corner, when = plan.waypoints[k], float(plan.times_s[k])
-        out = plan.waypoints[min(k + 1, len(plan.waypoints) - 1)] - corner
-        norm = float(np.hypot(*out)) or 1.0
-        velocity = -out / norm * speed_mps * rng.uniform(0.5, 2.0)
+        corner, when, out = _junction(plan)
+        velocity = -out * speed_mps * rng.uniform(0.5, 2.0)
         origin = corner - velocity * (when + _LEAD_S)
         tracks.append(
             Track.constant_velocity("junction", rng.uniform(0.3, 1.5), -_LEAD_S, origin, velocity)

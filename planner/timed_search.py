@@ -2,9 +2,13 @@
 
 Builds what the kernel of :mod:`planner.sipp` needs (the padded free mask and potential cost
 the static A* uses, the movers' safe intervals, the legs that join the exact start and goal
-to the grid) and runs it in chunks, checking the deadline between them. Where no plan keeps
-the separation, :class:`~planner.errors.NoSafePlanError` names the mover that blocks the
-static route and when.
+to the grid) and runs it in chunks, checking the deadline between them. Where no mover can
+come near any cell before the UAV could (no block of the intervals' coarse mask is marked)
+and both endpoints sit in free cells of their own, every cell has the one interval
+``[t0, inf)`` and SIPP is A* on the same cost, heuristic and tie-break: the static A* kernel
+(:func:`planner.astar.astar_search`, on the same cached grid) runs it, and the path is flown
+at cruise speed. Where no plan keeps the separation,
+:class:`~planner.errors.NoSafePlanError` names the mover that blocks the static route and when.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planner.astar import astar_search
+from planner.astar import SearchGrid, astar_search
 from planner.config import TimeAwareConfig
 from planner.deadline import Deadline
 from planner.endpoints import joining_cells
@@ -49,12 +53,13 @@ class TimedPath:
 
 @dataclass(frozen=True)
 class SearchInputs:
-    """The static side of a search: padded free mask and cost (flat) and the grid."""
+    """The static side of a search: padded free mask and cost (flat), the grid, the A* grid."""
 
     free: np.ndarray
     cost: np.ndarray
     use_cost: bool
     grid: Grid
+    search: SearchGrid
 
     @classmethod
     def of(
@@ -62,7 +67,7 @@ class SearchInputs:
     ) -> SearchInputs:
         """The map's cached padded A* grid, its free mask as uint8 (1 where free)."""
         grid = city.search_grid(required_m, cost)
-        return cls(grid.free.view(np.uint8), grid.cost, grid.use_cost, city.grid)
+        return cls(grid.free.view(np.uint8), grid.cost, grid.use_cost, city.grid, grid)
 
     def within(self, window: tuple[int, int, int, int]) -> SearchInputs:
         """A copy whose free cells are only those in ``window`` (rows and columns, end out)."""
@@ -171,6 +176,11 @@ def timed_search(
     deadline.check("time-aware search")
     start_cells = _ends(inputs, city, start, required_m, join_radius_cells, intervals)
     goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells, intervals)
+    if window is None and not intervals.blocks.any() and len(start_cells) == len(goal_cells) == 1:
+        found = _static_search(inputs, start, goal, start_cells[0], goal_cells[0], speed_mps,
+                               t0_s, deadline)  # fmt: skip
+        if found.times_s[-1] <= t0_s + config.horizon_s:
+            return found
     search = _SearchArrays.of(inputs.free.size + len(intervals.lower), t0_s)
     state = np.array([1, 0, BUDGET], dtype=np.int64)
     params = pack_params(
@@ -205,26 +215,50 @@ def timed_search(
     return TimedPath(points, times, cells_rc, float(search.g[GOAL]), int(state[1]))
 
 
+def _static_search(
+    inputs: SearchInputs, start: Point, goal: Point, start_cell: int, goal_cell: int,
+    speed_mps: float, t0_s: float, deadline: Deadline,
+) -> TimedPath:  # fmt: skip
+    """SIPP where no mover can matter: the static A* between the endpoints' cells, no waits.
+
+    Raises :class:`GoalUnreachableError` where no path joins them (as SIPP's failure would).
+    """
+    pc = inputs.grid.cols + 2
+    cells = [(cell // pc - 1, cell % pc - 1) for cell in (start_cell, goal_cell)]
+    path = astar_search(inputs.search, cells[0], cells[1], deadline=deadline)
+    positions = np.vstack([start, inputs.grid.centers_of(path.cells), goal])
+    flights = np.hypot(*np.diff(positions, axis=0).T) / speed_mps
+    times = t0_s + np.concatenate([[0.0], np.cumsum(flights)])
+    return TimedPath(positions, times, path.cells, path.cost, path.expanded_nodes)
+
+
 def _timed_path(path, cells, grid, start, goal, arrivals, speed_mps):
     """Points and times along the states (a repeated point for each wait), and the cells.
 
     A state is left ``step / speed`` before the next one is reached; any time before that
     since reaching it is a wait.
+
+    >>> from planner.types import Bounds
+    >>> grid = Grid.over(Bounds(0, 0, 3, 1), 1.0)
+    >>> cells = np.array([6, 7])  # padded cells of (0, 0) and (0, 1)
+    >>> arrivals = np.array([0.0, 0.0, 3.0, 3.0])  # a wait at (0.5, 0.5) until 2.75 s
+    >>> points, times, _ = _timed_path(None, cells, grid, (0.5, 0.5), (1.5, 0.5), arrivals, 4.0)
+    >>> points[:, 0].tolist(), times.tolist()
+    ([0.5, 0.5, 0.5, 1.5, 1.5], [0.0, 0.0, 2.75, 3.0, 3.0])
     """
     pc = grid.cols + 2
     cells_rc = np.column_stack([cells // pc - 1, cells % pc - 1]).astype(np.int64)
     centres = grid.centers_of(cells_rc) if len(cells) else np.zeros((0, 2))
     positions = np.vstack([start, centres, goal])
-    flights = np.hypot(*np.diff(positions, axis=0).T) / speed_mps
-    points, times = [positions[0]], [float(arrivals[0])]
-    for i in range(1, len(path)):
-        departure = float(arrivals[i]) - flights[i - 1]
-        if departure > times[-1] + _WAIT_EPS_S:
-            points.append(positions[i - 1])
-            times.append(departure)
-        points.append(positions[i])
-        times.append(float(arrivals[i]))
-    return np.array(points), np.array(times), cells_rc
+    arrivals = np.asarray(arrivals, dtype=float)
+    departures = arrivals[1:] - np.hypot(*np.diff(positions, axis=0).T) / speed_mps
+    waits = np.append(departures > arrivals[:-1] + _WAIT_EPS_S, False)
+    copies = 1 + waits.astype(np.int64)  # a state that is waited at appears twice
+    points = np.repeat(positions, copies, axis=0)
+    times = np.repeat(arrivals, copies)
+    first = np.concatenate([[0], np.cumsum(copies)[:-1]])
+    times[first[waits] + 1] = departures[waits[:-1]]
+    return points, times, cells_rc
 
 
 def _no_safe_plan(city, start, goal, tracks, required_m, speed_mps, t0_s) -> PlanningError:

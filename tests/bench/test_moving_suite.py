@@ -39,3 +39,20 @@ def test_every_kind_runs_every_method(city):
     assert "ours, closed loop, observe history" in text
     targets = moving_targets(results)
     assert targets[0][0].startswith("observe full")
+
+
+def test_a_junction_on_a_straight_plan_moves_down_the_street_ahead():
+    """A plan with no turn has its junction mid-way; the mover is never parked on the goal."""
+    import numpy as np
+
+    open_map = moving_suite.generated_map(3, size_m=120.0, blocks=0)
+    straight = plan(open_map, (10.5, 60.5), (110.5, 60.5), uav=moving_suite.UAV)
+    assert len(straight.waypoints) == 2
+    rng = np.random.default_rng(2)
+    scenario = make_scenario(rng, 0, "open", "junction", straight, moving_suite.UAV.speed_mps)
+    mover = scenario.tracks[0]
+    velocity = np.diff(mover.position_at(np.array([0.0, 1.0])), axis=0)[0]
+    assert velocity[0] < 0 and velocity[1] == 0  # down the street ahead, towards the UAV
+    arrival = float(straight.times_s[-1])
+    assert np.hypot(*(mover.position_at(arrival / 2) - (60.5, 60.5))) < 1e-6  # meets it mid-way
+    assert moving_suite._avoidable(open_map, scenario)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import shapely
 
+import planner.timed_search
 from planner import NoSafePlanError, PlannerConfig, Track, UAVConfig, build_map, plan
 from planner.astar import astar_search
 from planner.config import Algorithm, TimeAwareConfig
@@ -49,14 +50,18 @@ def _assert_valid(result, city, tracks, uav=UAV):
 
 @pytest.mark.parametrize("seed", range(6))
 @pytest.mark.parametrize("weighted", [False, True])
-def test_without_movers_it_is_the_static_astar(seed, weighted):
+@pytest.mark.parametrize("walled_in_mover", [False, True])
+def test_without_movers_near_it_is_the_static_astar(seed, weighted, walled_in_mover, monkeypatch):
+    """No movers: the static A* itself runs; a mover that reaches no free cell: SIPP's kernel
+    runs (the static shortcut is made to fail) and finds the same path at the same cost."""
     rng = np.random.default_rng(seed)
-    blocks = []
-    for _ in range(8):
-        x, y = rng.uniform(2, 26, 2)
+    blocks = [[(16, 16), (34, 16), (34, 34), (16, 34)]]  # a mover in it reaches no free cell
+    while len(blocks) < 9:
+        x, y = rng.uniform(2, 44, 2)
         w, h = rng.uniform(1, 5, 2)
-        blocks.append([(x, y), (x + w, y), (x + w, y + h), (x, y + h)])
-    city = build_map(blocks, bounds=(0, 0, 30, 30), resolution=0.5)
+        if x + w < 14 or x > 36 or y + h < 14 or y > 36:
+            blocks.append([(x, y), (x + w, y), (x + w, y + h), (x, y + h)])
+    city = build_map(blocks, bounds=(0, 0, 50, 50), resolution=0.5)
     free = city.free_mask(REQUIRED)
     cells = np.argwhere(free)
     a, b = cells[rng.choice(len(cells), 2, replace=False)]
@@ -64,7 +69,11 @@ def test_without_movers_it_is_the_static_astar(seed, weighted):
     cost = (6.0, REQUIRED, 20.0) if weighted else None
     multiplier = city.cost_multiplier(*cost) if cost else None
     static = astar_search(free, tuple(a), tuple(b), cost_multiplier=multiplier)
-    timed = _search(city, tuple(start), tuple(goal), [], cost=cost)
+    movers = []
+    if walled_in_mover:
+        movers = [Track.constant_velocity("walled", 0.5, 0.0, (25.0, 25.0), (0.0, 0.0))]
+        monkeypatch.setattr(planner.timed_search, "_static_search", None)
+    timed = _search(city, tuple(start), tuple(goal), movers, cost=cost)
     assert timed.cells.tolist() == static.cells.tolist()
     assert timed.cost == static.cost
     length = np.hypot(*np.diff(timed.points, axis=0).T).sum()
