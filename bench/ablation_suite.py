@@ -1,14 +1,16 @@
 """Ablation on the Hamburg maps: which part of ``astar_apf`` buys what, side by side in one run.
 
 On the same seeded pairs as the Hamburg suite (anywhere, and in the open), each pair is planned
-by six variants one after the other: smoothed A* (``astar_smooth``, the baseline); + the
+by eight variants one after the other: smoothed A* (``astar_smooth``, the baseline); + the
 potential cost (``astar_apf`` without local detours); + the APF detours (``astar_apf``); + the
-length rule (``max_length_ratio=1.02``); and the second and third again with the old
-"bottleneck" shortcut rule. Each path is measured exactly (length, minimum clearance, checked
-again with shapely), with its length-weighted mean clearance and share of length inside the 6 m
-danger distance (the planner's metrics), its search time (``metrics.planning_ms``), the whole
-call (time around ``planner.plan``) and the detours kept; for the length rule, which fallback
-it took (``metrics.length_rule``, as the planner reports it).
+length rule (``max_length_ratio=1.02``); the second and third again with the old
+"bottleneck" shortcut rule; and the baseline and ``astar_apf`` with exact A* over the whole
+grid (``grid_search="full"``) instead of the default corridor search. Each path is measured
+exactly (length, minimum clearance, checked again with shapely), with its length-weighted
+mean clearance and share of length inside the 6 m danger distance (the planner's metrics), its
+search time (``metrics.planning_ms``), the whole call (time around ``planner.plan``) and the
+detours kept; for the length rule, which fallback it took (``metrics.length_rule``, as the
+planner reports it).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from bench.hamburg_suite import sample_pairs
 from bench.timing import fraction, median, median_ratio, percentile
 from planner import (
     Algorithm,
+    GridSearch,
     LengthRule,
     PlannerConfig,
     PlanningError,
@@ -65,6 +68,7 @@ class Variant:
 BASELINE_NAME = "astar_smooth"
 RULE_NAME = "+ length rule (1.02)"
 _BOTTLENECK = ShortcutKeep.BOTTLENECK
+_FULL = GridSearch.FULL
 VARIANTS = (
     Variant(BASELINE_NAME, Algorithm.ASTAR_SMOOTH, PlannerConfig()),
     Variant("+ potential", Algorithm.ASTAR_APF, PlannerConfig(local_detours=False)),
@@ -80,6 +84,8 @@ VARIANTS = (
         Algorithm.ASTAR_APF,
         PlannerConfig(shortcut_keeps=_BOTTLENECK),
     ),
+    Variant("astar_smooth, full search", Algorithm.ASTAR_SMOOTH, PlannerConfig(grid_search=_FULL)),
+    Variant("+ detours, full search", Algorithm.ASTAR_APF, PlannerConfig(grid_search=_FULL)),
 )
 
 

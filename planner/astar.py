@@ -18,7 +18,7 @@ from planner.deadline import Deadline
 from planner.errors import GoalUnreachableError, PointInObstacleError, PointOutOfBoundsError
 from planner.search_scratch import ScratchPool
 
-__all__ = ["MOVE_STEPS", "GridPath", "SearchGrid", "astar_search"]
+__all__ = ["MOVE_STEPS", "Band", "GridPath", "SearchGrid", "astar_search"]
 
 _SQRT2 = math.sqrt(2.0)
 _ROW_STEP = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
@@ -38,6 +38,22 @@ class GridPath:
     cost: float
     length_cells: float
     expanded_nodes: int
+
+
+@dataclass(frozen=True, eq=False)
+class Band:
+    """The cells a search may enter: those whose block, in a grid of blocks, is marked.
+
+    ``marked`` holds a flag per block (flat); the block of padded cell ``(row, col)`` is
+    ``row_block[row] + col_block[col]`` (:mod:`planner.corridor` makes them).
+    """
+
+    marked: np.ndarray  # flat uint8 per block
+    row_block: np.ndarray  # int64 per padded row: the flat index of its row of blocks
+    col_block: np.ndarray  # int64 per padded column: its column of blocks
+
+
+_NO_BAND = Band(np.zeros(1, np.uint8), np.zeros(1, np.int64), np.zeros(1, np.int64))
 
 
 @dataclass(frozen=True, eq=False)
@@ -177,15 +193,19 @@ def _octile(row: int, col: int, goal_row: int, goal_col: int) -> float:
 
 
 @numba.njit(nogil=True, cache=True)
-def _expand(moves, cost, use_cost, cols, goal, g, parent, slot, closed, heap, state, budget):
+def _expand(grid_arrays, band_arrays, cols, goal, g, parent, slot, closed, heap, state, budget):
     """Run up to ``budget`` expansions; ``state`` holds (heap size, expanded, status).
 
-    ``moves`` holds, per cell of the padded grid, one bit per allowed step (see
+    ``grid_arrays`` are the :class:`SearchGrid`'s ``(moves, cost, use_cost)``: ``moves``
+    holds, per cell of the padded grid, one bit per allowed step (see
     :func:`_allowed_moves`), so the kernel reads no neighbour to know where it may go.
+    ``band_arrays`` are a :class:`Band`'s arrays and whether to keep to it.
     The heap key is ``f - _TIE * g``: ties in ``f`` go to the deeper node;
     ``_TIE * g`` stays far below the smallest difference between two distinct octile lengths
     of such grids. Expanded cells are listed in ``closed`` (see :mod:`planner.search_scratch`).
     """
+    moves, cost, use_cost = grid_arrays
+    marked, row_block, col_block, use_band = band_arrays
     goal_row, goal_col = goal // cols, goal % cols
     size, expanded = state[0], state[1]
     for _ in range(budget):
@@ -212,6 +232,8 @@ def _expand(moves, cost, use_cost, cols, goal, g, parent, slot, closed, heap, st
             nb = node + d_row * cols + d_col
             seen = slot[nb]
             if seen == _CLOSED:
+                continue
+            if use_band and not marked[row_block[row + d_row] + col_block[col + d_col]]:
                 continue
             step = _SQRT2 if k >= 4 else 1.0
             if use_cost:
@@ -271,12 +293,14 @@ def astar_search(
     goal: tuple[int, int],
     cost_multiplier: np.ndarray | None = None,
     deadline: Deadline | None = None,
+    band: Band | None = None,
 ) -> GridPath:
     """Shortest 8-connected path over the ``free`` cells without cutting corners.
 
     ``free`` is a boolean grid or a prepared :class:`SearchGrid` (which carries its own cost
     factors). ``cost_multiplier`` (one factor >= 1 per cell) weights each step by the mean
-    factor of its two cells; without it the cost is the octile length. Raises
+    factor of its two cells; without it the cost is the octile length. With ``band`` the
+    search enters only the band's cells (the shortest path among them). Raises
     :class:`GoalUnreachableError` when no path exists; ``deadline`` is checked between chunks.
 
     >>> free = np.ones((3, 4), dtype=bool)
@@ -292,6 +316,8 @@ def astar_search(
     start_index = _check_cell(grid, start, "start")
     goal_index = _check_cell(grid, goal, "goal")
     cols = grid.cols + 2
+    fence = band or _NO_BAND
+    within = (fence.marked, fence.row_block, fence.col_block, band is not None)
     with grid.scratch.lend() as scratch:
         scratch.g[start_index] = 0.0
         scratch.parent[start_index] = start_index
@@ -302,8 +328,9 @@ def astar_search(
         while state[2] == _BUDGET:
             deadline.check("A* search")
             _expand(
-                grid.moves, grid.cost, grid.use_cost, cols, goal_index, scratch.g, scratch.parent,
-                scratch.slot, scratch.closed, scratch.heap, state, _CHUNK_EXPANSIONS,
+                (grid.moves, grid.cost, grid.use_cost), within, cols, goal_index, scratch.g,
+                scratch.parent, scratch.slot, scratch.closed, scratch.heap, state,
+                _CHUNK_EXPANSIONS,
             )  # fmt: skip
         if state[2] == _EXHAUSTED:
             raise GoalUnreachableError(f"no free path joins cell {start} and cell {goal}")

@@ -8,6 +8,8 @@ from enum import StrEnum
 __all__ = [
     "Algorithm",
     "APFConfig",
+    "CorridorConfig",
+    "GridSearch",
     "PlannerConfig",
     "ShortcutKeep",
     "TautConfig",
@@ -113,6 +115,31 @@ class TimeAwareConfig:
     horizon_s: float = 3600.0
 
 
+class GridSearch(StrEnum):
+    """How the grid planners search: through a corridor of blocks first, or the whole grid.
+
+    ``corridor`` (:mod:`planner.corridor`) routes over blocks of cells, then searches the
+    cells in a band around that route (the whole grid where the band holds no path): same
+    cells and steps, a fraction of the work, a path whose cost may exceed the grid optimum
+    where the best path leaves the band. ``full`` is exact A* on the whole grid.
+    """
+
+    CORRIDOR = "corridor"
+    FULL = "full"
+
+
+@dataclass(frozen=True)
+class CorridorConfig:
+    """The corridor search's blocks (``block_cells`` cells a side) and band (blocks each side).
+
+    >>> CorridorConfig().block_cells, CorridorConfig().band_blocks
+    (4, 1)
+    """
+
+    block_cells: int = 4
+    band_blocks: int = 1
+
+
 @dataclass(frozen=True)
 class PlannerConfig:
     """How a plan is made.
@@ -131,7 +158,8 @@ class PlannerConfig:
     are dropped and the potential weakened.
     ``deadline_s`` bounds the whole plan when the caller gives no deadline of its own.
     An endpoint whose own cell is not free joins the grid by a straight leg (checked exactly)
-    to a free cell centre at most ``join_radius_cells`` cells away.
+    to a free cell centre at most ``join_radius_cells`` cells away. ``grid_search`` says how
+    the grid planners search (:class:`GridSearch`; ``corridor`` tuned by ``corridor``).
     """
 
     algorithm: Algorithm = Algorithm.ASTAR_APF
@@ -148,4 +176,6 @@ class PlannerConfig:
     max_length_ratio: float | None = None
     deadline_s: float = 10.0
     join_radius_cells: float = 3.0
+    grid_search: GridSearch = GridSearch.CORRIDOR
+    corridor: CorridorConfig = CorridorConfig()
     time_aware: TimeAwareConfig = TimeAwareConfig()

@@ -13,6 +13,7 @@ import numpy as np
 
 from planner.astar import SearchGrid
 from planner.config import APFConfig
+from planner.corridor import BlockGrid
 from planner.deadline import Deadline
 from planner.errors import MapTooComplexError
 from planner.fields import clearance_field, step_cost_multiplier
@@ -148,6 +149,24 @@ class PlanningMap:
         0.82 of a cell (1 m cells, 1.1 m required) is open.
         """
         return self._derive(("moves", required_m, cost), lambda: self._move_grid(required_m, cost))
+
+    def search_blocks(
+        self, required_m: float, cost: tuple[float, float, float] | None, block_cells: int
+    ) -> BlockGrid:
+        """The blocks over :meth:`search_grid` for the corridor search (:mod:`planner.corridor`)."""
+        return self._derive(
+            ("search blocks", required_m, cost, block_cells),
+            lambda: BlockGrid.of(self.search_grid(required_m, cost), block_cells),
+        )
+
+    def move_blocks(
+        self, required_m: float, cost: tuple[float, float, float] | None, block_cells: int
+    ) -> BlockGrid:
+        """The blocks over :meth:`move_grid` for the corridor search (:mod:`planner.corridor`)."""
+        return self._derive(
+            ("move blocks", required_m, cost, block_cells),
+            lambda: BlockGrid.of(self.move_grid(required_m, cost), block_cells),
+        )
 
     def _move_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
         factors = None if cost is None else self.cost_multiplier(*cost)

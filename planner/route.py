@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from planner.astar import GridPath, SearchGrid, astar_search
+from planner.config import GridSearch
+from planner.corridor import BlockGrid, corridor_search
 from planner.endpoints import join_cell
 from planner.errors import GoalUnreachableError, PointNotJoinedError
 from planner.problem import PlanningProblem
@@ -55,7 +58,9 @@ def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.nd
     exactly (:func:`planner.endpoints.join_cell`). Every cell centre is a point (the detours
     mark entry and exit nodes on them). A ``potential_weight`` of 0 is plain A* on the
     octile length; above 0 each step is weighted by ``1 + weight * potential`` of its two
-    cells. The expansions returned are those of the search that found the path.
+    cells. On each grid the search is ``config.grid_search``: a corridor search
+    (:mod:`planner.corridor`, the default) or A* over the whole grid. The expansions returned
+    are those of the search that found the path (its block search included).
     """
     city, config = problem.city, problem.config
     required = problem.required_clearance_m
@@ -63,9 +68,15 @@ def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.nd
     if potential_weight > 0:
         cost = (config.apf.danger_distance_m, max(required, 0.1), potential_weight)
     try:
-        path = _search(problem, city.free_mask(required), city.search_grid(required, cost))
+        path = _search(
+            problem, city.free_mask(required), city.search_grid(required, cost),
+            lambda block_cells: city.search_blocks(required, cost, block_cells),
+        )  # fmt: skip
     except _NO_ROUTE:
-        path = _search(problem, city.node_mask(required), city.move_grid(required, cost))
+        path = _search(
+            problem, city.node_mask(required), city.move_grid(required, cost),
+            lambda block_cells: city.move_blocks(required, cost, block_cells),
+        )  # fmt: skip
     centres = city.grid.centers_of(path.cells)
     points = np.vstack([problem.start, centres, problem.goal])
     return points, path.expanded_nodes
@@ -74,13 +85,20 @@ def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.nd
 _NO_ROUTE = (GoalUnreachableError, PointNotJoinedError)
 
 
-def _search(problem: PlanningProblem, nodes: np.ndarray, grid: SearchGrid) -> GridPath:
-    """Join both endpoints to ``nodes`` and search ``grid`` between their cells."""
-    city, required = problem.city, problem.required_clearance_m
-    radius = problem.config.join_radius_cells
-    return astar_search(
-        grid,
-        join_cell(city, problem.start, "start", nodes, required, radius),
-        join_cell(city, problem.goal, "goal", nodes, required, radius),
-        deadline=problem.deadline,
-    )
+def _search(
+    problem: PlanningProblem,
+    nodes: np.ndarray,
+    grid: SearchGrid,
+    blocks: Callable[[int], BlockGrid],
+) -> GridPath:
+    """Join both endpoints to ``nodes`` and search ``grid`` (``blocks``: its block grids)."""
+    city, required, config = problem.city, problem.required_clearance_m, problem.config
+    radius = config.join_radius_cells
+    start = join_cell(city, problem.start, "start", nodes, required, radius)
+    goal = join_cell(city, problem.goal, "goal", nodes, required, radius)
+    if config.grid_search is GridSearch.FULL:
+        return astar_search(grid, start, goal, deadline=problem.deadline)
+    corridor = config.corridor
+    return corridor_search(
+        grid, blocks(corridor.block_cells), start, goal, corridor.band_blocks, problem.deadline
+    ).path
