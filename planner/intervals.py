@@ -10,8 +10,11 @@ search nothing. A cell in a reached block is resolved when the search first touc
 than the required separation are the roots of a quadratic (exact), and its safe intervals are
 the complement of their union in ``[t0, inf)``. Two bit masks per resolved cell name the
 movers that come within the longest grid step of the separation (edges there are checked
-exactly against them) and within the repulsion's danger distance. A piece gone before the UAV
-could get near a cell (at cruise speed from its start) is skipped there.
+exactly against them) and within the repulsion's danger distance, and two time windows (the
+hull of the times any of them is that near, exact roots too) say when: a step into the cell
+outside its edge window keeps the separation (every point of a step is within the longest
+step of the centre), and outside its danger window the repulsion there is zero. A piece gone
+before the UAV could get near a cell (at cruise speed from its start) is skipped there.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import numpy as np
 
 from planner.grid import Grid
 from planner.movers import HOT_KERNEL, MoverPack
+from planner.timed_scratch import interval_room
 
 __all__ = [
     "BLOCK",
@@ -51,7 +55,8 @@ class SafeIntervals:
 
     ``status[cell]`` is 0 while unresolved, :data:`CLEAR` for a cell no mover comes near, else
     ``1 + r`` for record ``r``: its intervals are ``lower[records[r, 0]:records[r, 1]]`` to
-    ``upper[...]`` (``cells`` names the cell of each), ``masks[r]`` its edge and near movers.
+    ``upper[...]`` (``cells`` names the cell of each), ``masks[r]`` its edge and near movers,
+    ``windows[r]`` when they are that near (edge from, to, danger from, to; empty as inf, -inf).
     ``counts`` holds the records and intervals used; :meth:`grown` makes room for more.
     """
 
@@ -69,6 +74,7 @@ class SafeIntervals:
     cells: np.ndarray
     counts: np.ndarray
     scratch: np.ndarray
+    windows: np.ndarray
 
     @property
     def count(self) -> int:
@@ -85,7 +91,7 @@ class SafeIntervals:
         return (
             self.scalars, self.pieces, self.piece_offsets, self.required_m, self.blocks,
             self.block_cols, self.status, self.records, self.masks, self.lower, self.upper,
-            self.cells, self.counts, self.scratch,
+            self.cells, self.counts, self.scratch, self.windows,
         )  # fmt: skip
 
     def grown(self) -> SafeIntervals:
@@ -93,6 +99,8 @@ class SafeIntervals:
         records = np.zeros((2 * len(self.records), 2), dtype=np.int64)
         masks = np.zeros((2 * len(self.masks), 2), dtype=np.uint64)
         records[: len(self.records)], masks[: len(self.masks)] = self.records, self.masks
+        windows = np.empty((2 * len(self.windows), 4))
+        windows[: len(self.windows)] = self.windows
         size = 2 * len(self.lower)
         lower, upper, cells = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
         used = self.count
@@ -101,7 +109,7 @@ class SafeIntervals:
         return SafeIntervals(
             self.scalars, self.pieces, self.piece_offsets, self.required_m, self.blocks,
             self.block_cols, self.status, records, masks, lower, upper, cells, self.counts,
-            self.scratch,
+            self.scratch, windows,
         )  # fmt: skip
 
 
@@ -259,7 +267,7 @@ def resolve(cell, row, col, lazy):
     more intervals.
     """
     scalars, pieces, piece_offsets, required, blocks, block_cols, status, records, masks, \
-        lower, upper, cells, counts, scratch = lazy  # fmt: skip
+        lower, upper, cells, counts, scratch, windows = lazy  # fmt: skip
     bits = blocks[block_index(row, col, block_cols)]
     if bits == 0:
         status[cell] = CLEAR
@@ -271,6 +279,7 @@ def resolve(cell, row, col, lazy):
     from_origin = math.hypot(cx - scalars[_S_OX], cy - scalars[_S_OY])
     earliest = t0 + (from_origin - edge_reach) / speed
     edge, near = np.uint64(0), np.uint64(0)
+    edge_lo, edge_hi, near_lo, near_hi = np.inf, -np.inf, np.inf, -np.inf
     unsafe = 0
     for k in range(piece_offsets.shape[0] - 1):
         bit = mover_bit(k)
@@ -289,8 +298,12 @@ def resolve(cell, row, col, lazy):
                 continue  # gone before the UAV can be near
             if dist <= req + edge_reach:
                 edge |= bit
+                s1, s2 = _inside(ox, oy, wx, wy, req + edge_reach)
+                edge_lo, edge_hi = min(edge_lo, ta + s1), max(edge_hi, min(tb, ta + s2))
             if dist <= req + danger:
                 near |= bit
+                s1, s2 = _inside(ox, oy, wx, wy, req + danger)
+                near_lo, near_hi = min(near_lo, ta + s1), max(near_hi, min(tb, ta + s2))
             if dist >= req:
                 continue
             s1, s2 = _inside(ox, oy, wx, wy, req)
@@ -309,6 +322,7 @@ def resolve(cell, row, col, lazy):
     r, q = counts[0], counts[1]
     records[r, 0] = q
     masks[r, 0], masks[r, 1] = edge, near
+    windows[r, 0], windows[r, 1], windows[r, 2], windows[r, 3] = edge_lo, edge_hi, near_lo, near_hi
     if unsafe == 0:
         lower[q], upper[q], cells[q] = t0, np.inf, cell
         q += 1
@@ -334,12 +348,15 @@ def safe_intervals(
     t0_s: float,
     danger_m: float,
     origin: tuple[float, float, float] = (0.0, 0.0, math.inf),
-    room: int = 1 << 14,
+    room: int | None = None,
+    status: np.ndarray | None = None,
 ) -> SafeIntervals:
     """The lazy safe intervals of every cell from ``t0_s`` on (none resolved yet).
 
     ``origin`` (start x, y and cruise speed) lets cells skip the movers gone before the UAV
-    could get near them; ``room`` is the first number of records kept room for.
+    could get near them; ``room`` is the first number of records kept room for (by default
+    :func:`planner.timed_scratch.interval_room` of the padded grid's cells); ``status``
+    (zero, one per padded cell) is the array to fill (a pool's), else a new one.
 
     >>> from planner.tracks import Track
     >>> from planner.types import Bounds
@@ -363,11 +380,13 @@ def safe_intervals(
     if movers.count:
         _mark_blocks(pieces, movers.required_m, grid.rows, grid.cols, scalars, blocks, block_cols)
     size = (grid.rows + 2) * (grid.cols + 2)
+    room = interval_room(size) if room is None else room
     per_cell = len(pieces) + 1
     return SafeIntervals(
         scalars, pieces, piece_offsets, movers.required_m, blocks, block_cols,
-        np.zeros(size, dtype=np.int32), np.zeros((room, 2), dtype=np.int64),
+        np.zeros(size, dtype=np.int32) if status is None else status,
+        np.zeros((room, 2), dtype=np.int64),
         np.zeros((room, 2), dtype=np.uint64), np.empty(room * 2), np.empty(room * 2),
         np.empty(room * 2, dtype=np.int64), np.zeros(2, dtype=np.int64),
-        np.empty((2, per_cell)),
+        np.empty((2, per_cell)), np.empty((room, 4)),
     )  # fmt: skip

@@ -21,6 +21,7 @@ from planner.grid import Grid
 from planner.moves import centre_moves, centre_nodes
 from planner.raster import edge_work, polygon_edges, rasterise_edges
 from planner.search_scratch import ScratchPool
+from planner.timed_scratch import TimedScratchPool
 from planner.types import Bounds
 from planner.world import ObstacleLike, World, as_bounds, as_obstacles, clip_obstacles
 
@@ -49,10 +50,17 @@ class PlanningMap:
     _derived: dict[tuple[object, ...], Any] = field(default_factory=dict, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
     _scratch: ScratchPool = field(init=False, repr=False)
+    _timed_scratch: TimedScratchPool = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         cells = SearchGrid.padded_cells(self.clearance_m.shape)
         object.__setattr__(self, "_scratch", ScratchPool(cells))
+        object.__setattr__(self, "_timed_scratch", TimedScratchPool(cells))
+
+    @property
+    def timed_scratch(self) -> TimedScratchPool:
+        """The working arrays the time-aware searches on this map borrow."""
+        return self._timed_scratch
 
     @property
     def nbytes(self) -> int:
@@ -64,8 +72,8 @@ class PlanningMap:
 
     @property
     def scratch_nbytes(self) -> int:
-        """Most memory the A* working arrays kept between searches hold (see ScratchPool)."""
-        return self._scratch.nbytes
+        """Most memory the search working arrays kept between searches hold (A*, time-aware)."""
+        return self._scratch.nbytes + self._timed_scratch.nbytes
 
     @property
     def derived_budget_bytes(self) -> int:

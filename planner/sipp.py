@@ -47,6 +47,7 @@ _UNSEEN, _CLOSED = 0, -1
 FOUND, EXHAUSTED, BUDGET, GROW = 0, 1, 2, 3
 START, GOAL = 0, 1  # the exact start and goal points' states (border cells: never free)
 _TIE = 1e-9
+_WINDOW_S = 1e-6  # the cells' near windows are widened by this much (float safety)
 # params: speed, wait weight, can hover, repulsion gain, danger, deceleration, floor,
 # retry step, retries, start x, start y, goal x, goal y, t0, latest arrival
 _P_SPEED, _P_WAIT, _P_HOVER, _P_GAIN, _P_DANGER, _P_DECEL, _P_FLOOR = 0, 1, 2, 3, 4, 5, 6
@@ -139,17 +140,22 @@ def _repulsion(lazy, which, params, bx, by, ux, uy, t):
 
 
 @numba.njit(**HOT_KERNEL)
-def _depart(lazy, which, params, ax, ay, bx, by, t_hold, t_earliest, tau, latest):
+def _depart(lazy, which, params, ax, ay, bx, by, t_hold, t_earliest, tau, latest, near_from,
+            near_to):  # fmt: skip
     """The first safe departure at or after ``t_earliest`` (by retry steps), or -1.
 
-    The hold from ``t_hold`` is checked too unless ``t_hold`` is negative.
+    The hold from ``t_hold`` is checked too unless ``t_hold`` is negative. A flight that
+    arrives before ``near_from`` or leaves after ``near_to`` (when the movers are near
+    enough to matter) needs no check.
     """
     t_depart = t_earliest
     latest = min(latest, params[_P_LATEST] - tau)
     for _ in range(int(params[_P_RETRIES]) + 1):
         if t_depart > latest:
             return -1.0
-        if which == 0 or _clear(lazy, which, ax, ay, bx, by, t_hold, t_depart, tau):
+        if which == 0 or t_depart > near_to or t_depart + tau < near_from:
+            return t_depart
+        if _clear(lazy, which, ax, ay, bx, by, t_hold, t_depart, tau):
             return t_depart
         if params[_P_HOVER] == 0:
             return -1.0
@@ -207,10 +213,11 @@ def _relax(node, succ, new_g, t_arr, h, g, arrive, parent, heap, key, slot, size
 
 
 @numba.njit(**HOT_KERNEL)
-def expand(free, cost, use_cost, pc, geometry, lazy, ends, params, search, state, budget):
+def expand(moves, cost, use_cost, pc, geometry, lazy, ends, params, search, state, budget):
     """Run up to ``budget`` expansions; ``state`` holds (heap size, expanded, status).
 
-    ``free`` (uint8, padded, flat) is 0 where blocked. ``geometry`` is (min_x, min_y,
+    ``moves`` (uint8, padded, flat) has bit ``k`` set where step ``k`` is allowed (as
+    :mod:`planner.astar` takes it). ``geometry`` is (min_x, min_y,
     resolution); ``lazy`` the arrays of :class:`planner.intervals.SafeIntervals` (cells are
     resolved as they are first touched); ``ends`` (start cells, goal cells, goal cell);
     ``search`` the arrays (g, arrive, parent, heap, key, slot). A state is left one step's
@@ -220,13 +227,13 @@ def expand(free, cost, use_cost, pc, geometry, lazy, ends, params, search, state
     """
     min_x, min_y, res = geometry
     (_, pieces, piece_offsets, _, blocks, block_cols, status, records, masks,
-     iv_lo, iv_hi, iv_cell, counts, _) = lazy  # fmt: skip
+     iv_lo, iv_hi, iv_cell, counts, _, windows) = lazy  # fmt: skip
     room = 9 * (pieces.shape[0] + 1)
     every = ~np.uint64(0)
     none = np.uint64(0)
     start_cells, goal_cells, goal = ends
     g, arrive, parent, heap, key, slot = search
-    n_cells = free.shape[0]
+    n_cells = moves.shape[0]
     speed, t0 = params[_P_SPEED], params[_P_T0]
     wait_per_s = params[_P_WAIT] * speed / res
     all_movers = every if piece_offsets.shape[0] > 1 else none
@@ -261,9 +268,11 @@ def expand(free, cost, use_cost, pc, geometry, lazy, ends, params, search, state
                 hi_i = iv_hi[node - n_cells]
             ax, ay = _centre(a, pc, min_x, min_y, res)
         row, col = a // pc, a % pc
-        edge_a = none
-        if a >= 0 and status[a] > 0:
-            edge_a = masks[status[a] - 1, 0]
+        edge_a, allowed = none, 0
+        if a >= 0:
+            allowed = moves[a]
+            if status[a] > 0:
+                edge_a = masks[status[a] - 1, 0]
         count = start_cells.shape[0] if a < 0 else 8
         for k in range(count):
             if a < 0:
@@ -274,27 +283,22 @@ def expand(free, cost, use_cost, pc, geometry, lazy, ends, params, search, state
                 step = 0.0 if count == 1 else length
                 which, t_hold = all_movers, t0
             else:
+                if not (allowed >> k) & 1:
+                    continue
                 d_row, d_col = _ROW_STEP[k], _COL_STEP[k]
                 b = a + d_row * pc + d_col
-                if free[b] == 0:
-                    continue
-                if k >= 4:
-                    if free[a + d_col] == 0 or free[a + d_row * pc] == 0:
-                        continue
-                    length = _SQRT2
-                else:
-                    length = 1.0
+                length = _SQRT2 if k >= 4 else 1.0
                 step = length
                 if use_cost:
                     step *= 0.5 * (cost[a] + cost[b])
                 b_row, b_col = row + d_row, col + d_col
                 bx, by = ax + d_col * res, ay + d_row * res
                 which, t_hold = none, -1.0
-            st_b = status[b]
-            if st_b == 0:
-                if blocks[block_index(b_row - 1, b_col - 1, block_cols)] == 0:
-                    st_b = CLEAR
-                else:
+            if blocks[block_index(b_row - 1, b_col - 1, block_cols)] == 0:
+                st_b = CLEAR  # no mover reaches the block: no status to read
+            else:
+                st_b = status[b]
+                if st_b == 0:
                     st_b = resolve(b, b_row - 1, b_col - 1, lazy)
             tau = length * res / speed
             h = _octile(b_row, b_col, goal_row, goal_col)
@@ -304,12 +308,21 @@ def expand(free, cost, use_cost, pc, geometry, lazy, ends, params, search, state
                                   heap, key, slot, size)  # fmt: skip
                 continue
             first, last, near_b = b, b + 1, none
+            edge_from, edge_to, near_from, near_to = -np.inf, np.inf, -np.inf, np.inf
             if st_b > 0:
                 first = n_cells + records[st_b - 1, 0]
                 last = n_cells + records[st_b - 1, 1]
                 near_b = masks[st_b - 1, 1]
+                near_from, near_to = (
+                    windows[st_b - 1, 2] - _WINDOW_S,
+                    windows[st_b - 1, 3] + _WINDOW_S,
+                )
                 if a >= 0:
                     which = edge_a & masks[st_b - 1, 0]
+                    edge_from, edge_to = (
+                        windows[st_b - 1, 0] - _WINDOW_S,
+                        windows[st_b - 1, 1] + _WINDOW_S,
+                    )
             for succ in range(first, last):
                 lo_j, hi_j = t0, np.inf
                 if succ >= n_cells:
@@ -322,11 +335,12 @@ def expand(free, cost, use_cost, pc, geometry, lazy, ends, params, search, state
                 latest = min(hi_i, hi_j - tau)
                 if params[_P_HOVER] == 0 and t_dep > t_a:
                     continue
-                t_dep = _depart(lazy, which, params, ax, ay, bx, by, t_hold, t_dep, tau, latest)
+                t_dep = _depart(lazy, which, params, ax, ay, bx, by, t_hold, t_dep, tau, latest,
+                                edge_from, edge_to)  # fmt: skip
                 if t_dep < 0:
                     continue
                 cost_b = step
-                if near_b != 0:
+                if near_b != 0 and near_from <= t_dep + tau <= near_to:
                     ux, uy = 0.0, 0.0
                     if tau > 0:  # a leg from a start point at its cell's centre is empty
                         ux, uy = (bx - ax) / tau, (by - ay) / tau
@@ -341,7 +355,8 @@ def expand(free, cost, use_cost, pc, geometry, lazy, ends, params, search, state
                     continue
                 length = math.hypot(gx - ax, gy - ay) / res
                 tau = length * res / speed
-                t_dep = _depart(lazy, all_movers, params, ax, ay, gx, gy, -1.0, t_a, tau, hi_i)
+                t_dep = _depart(lazy, all_movers, params, ax, ay, gx, gy, -1.0, t_a, tau, hi_i,
+                                -np.inf, np.inf)  # fmt: skip
                 if t_dep >= 0:
                     step = 0.0 if goal_cells.shape[0] == 1 else length
                     new_g = g_node + step + wait_per_s * (t_dep - t_a)

@@ -19,7 +19,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planner.astar import SearchGrid, astar_search
+from planner.astar import MOVE_STEPS, SearchGrid, astar_search
 from planner.config import TimeAwareConfig
 from planner.deadline import Deadline
 from planner.endpoints import joining_cells
@@ -30,6 +30,7 @@ from planner.maps import PlanningMap
 from planner.movers import MoverPack
 from planner.separation import first_loss
 from planner.sipp import BUDGET, EXHAUSTED, GOAL, GROW, START, expand, pack_params, trace
+from planner.timed_scratch import TimedScratch
 from planner.tracks import Track
 
 __all__ = ["TimedPath", "timed_search"]
@@ -53,9 +54,14 @@ class TimedPath:
 
 @dataclass(frozen=True)
 class SearchInputs:
-    """The static side of a search: padded free mask and cost (flat), the grid, the A* grid."""
+    """The static side of a search: the padded free mask, allowed steps and cost (flat), the grid.
+
+    ``moves`` holds the A* grid's bit per allowed step of each padded cell
+    (:data:`planner.astar.MOVE_STEPS`); ``search`` is that A* grid itself.
+    """
 
     free: np.ndarray
+    moves: np.ndarray
     cost: np.ndarray
     use_cost: bool
     grid: Grid
@@ -67,17 +73,24 @@ class SearchInputs:
     ) -> SearchInputs:
         """The map's cached padded A* grid, its free mask as uint8 (1 where free)."""
         grid = city.search_grid(required_m, cost)
-        return cls(grid.free.view(np.uint8), grid.cost, grid.use_cost, city.grid, grid)
+        return cls(grid.free.view(np.uint8), grid.moves, grid.cost, grid.use_cost, city.grid, grid)
 
     def within(self, window: tuple[int, int, int, int]) -> SearchInputs:
-        """A copy whose free cells are only those in ``window`` (rows and columns, end out)."""
-        row0, row1, col0, col1 = window
-        padded = self.free.reshape(self.grid.rows + 2, self.grid.cols + 2)
-        kept = np.zeros_like(padded)
-        kept[row0 + 1 : row1 + 1, col0 + 1 : col1 + 1] = padded[
-            row0 + 1 : row1 + 1, col0 + 1 : col1 + 1
-        ]
-        return replace(self, free=kept.ravel())
+        """A copy whose free cells and steps are those in ``window`` (rows, columns; end out)."""
+        row0, row1, col0, col1 = (index + 1 for index in window)  # padded
+        shape = (self.grid.rows + 2, self.grid.cols + 2)
+        inside = (slice(row0, row1), slice(col0, col1))
+        free, moves = np.zeros(shape, dtype=np.uint8), np.zeros(shape, dtype=np.uint8)
+        free[inside] = self.free.reshape(shape)[inside]
+        moves[inside] = self.moves.reshape(shape)[inside]
+        rows, cols = moves[row0:row1], moves[:, col0:col1]  # views
+        edges = {(-1, 0): rows[0, col0:col1], (1, 0): rows[-1, col0:col1],
+                 (0, -1): cols[row0:row1, 0], (0, 1): cols[row0:row1, -1]}  # fmt: skip
+        for k, (d_row, d_col) in enumerate(MOVE_STEPS.tolist()):
+            for way in ((d_row, 0), (0, d_col)):
+                if way != (0, 0):  # no step leaves the window
+                    edges[way] &= np.uint8(0xFF ^ (1 << k))
+        return replace(self, free=free.ravel(), moves=moves.ravel())
 
     def cell_id(self, point: Point) -> int:
         """The padded flat index of the cell that holds a world point."""
@@ -97,18 +110,18 @@ class _SearchArrays:
     slot: np.ndarray
 
     @classmethod
-    def of(cls, states: int, t0_s: float) -> _SearchArrays:
-        """Room for ``states`` states, the start state in the heap."""
-        found = cls(
-            np.empty(states), np.empty(states), np.empty(states, dtype=np.int32),
-            np.empty(states, dtype=np.int32), np.empty(states), np.zeros(states, dtype=np.int32),
-        )  # fmt: skip
+    def lent(cls, scratch: TimedScratch, t0_s: float) -> _SearchArrays:
+        """The pool's clean arrays, the start state in the heap."""
+        found = cls(scratch.g, scratch.arrive, scratch.parent, scratch.heap, scratch.key,
+                    scratch.slot)  # fmt: skip
         found.g[START], found.arrive[START], found.parent[START] = 0.0, t0_s, START
         found.heap[0], found.key[0], found.slot[START] = START, 0.0, 1
         return found
 
     def grown(self, states: int) -> _SearchArrays:
-        """A copy with room for ``states`` states (unseen beyond the old ones)."""
+        """A copy with room for ``states`` states (unseen beyond the old ones), or itself."""
+        if states <= len(self.g):
+            return self
         arrays = []
         for old in self.arrays():
             new = np.zeros(states, dtype=old.dtype)
@@ -174,14 +187,31 @@ def timed_search(
         movers, city.grid, t0_s, config.danger_distance_m, (start[0], start[1], speed_mps)
     )
     deadline.check("time-aware search")
+    if window is None and not intervals.blocks.any():
+        start_cells = _ends(inputs, city, start, required_m, join_radius_cells, intervals)
+        goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells, intervals)
+        if len(start_cells) == len(goal_cells) == 1:
+            found = _static_search(inputs, start, goal, start_cells[0], goal_cells[0], speed_mps,
+                                   t0_s, deadline)  # fmt: skip
+            if found.times_s[-1] <= t0_s + config.horizon_s:
+                return found
+    with city.timed_scratch.lend() as scratch:
+        lent = replace(intervals, status=scratch.status)
+        return _sipp(city, inputs, lent, scratch, start, goal, tracks, required_m=required_m,
+                     speed_mps=speed_mps, can_hover=can_hover, config=config, deadline=deadline,
+                     t0_s=t0_s, window=window, join_radius_cells=join_radius_cells)  # fmt: skip
+
+
+def _sipp(
+    city: PlanningMap, inputs: SearchInputs, intervals: SafeIntervals, scratch: TimedScratch,
+    start: Point, goal: Point, tracks: Sequence[Track], *, required_m: float, speed_mps: float,
+    can_hover: bool, config: TimeAwareConfig, deadline: Deadline, t0_s: float,
+    window: tuple[int, int, int, int] | None, join_radius_cells: float,
+) -> TimedPath:  # fmt: skip
+    """The SIPP kernel's search on the pool's arrays (see :func:`timed_search`)."""
     start_cells = _ends(inputs, city, start, required_m, join_radius_cells, intervals)
     goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells, intervals)
-    if window is None and not intervals.blocks.any() and len(start_cells) == len(goal_cells) == 1:
-        found = _static_search(inputs, start, goal, start_cells[0], goal_cells[0], speed_mps,
-                               t0_s, deadline)  # fmt: skip
-        if found.times_s[-1] <= t0_s + config.horizon_s:
-            return found
-    search = _SearchArrays.of(inputs.free.size + len(intervals.lower), t0_s)
+    search = _SearchArrays.lent(scratch, t0_s)
     state = np.array([1, 0, BUDGET], dtype=np.int64)
     params = pack_params(
         speed_mps=speed_mps, can_hover=can_hover, config=config, start=start, goal=goal,
@@ -197,7 +227,7 @@ def timed_search(
             search = search.grown(inputs.free.size + len(intervals.lower))
         state[2] = BUDGET
         expand(
-            inputs.free, inputs.cost, inputs.use_cost, grid.cols + 2, geometry,
+            inputs.moves, inputs.cost, inputs.use_cost, grid.cols + 2, geometry,
             intervals.arrays(), ends, params, search.arrays(), state, _CHUNK_EXPANSIONS,
         )  # fmt: skip
     if state[2] == EXHAUSTED and window is not None:

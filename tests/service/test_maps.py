@@ -77,9 +77,9 @@ def test_the_demo_map_can_be_switched_off(make_client):
 
 
 def test_the_cache_evicts_the_least_recently_used_map(make_client, square_map, tmp_path):
-    # 100 x 100 cells: about 730 kB per map with its derived fields at their budget and its
-    # A* working arrays, so only one map fits in 1 MB.
-    with make_client(cache_bytes=1_000_000, demo_map=False, state_dir=tmp_path) as client:
+    # 100 x 100 cells: about 1.2 MB per map with its derived fields at their budget and its
+    # A* and time-aware working arrays, so only one map fits in 1.5 MB.
+    with make_client(cache_bytes=1_500_000, demo_map=False, state_dir=tmp_path) as client:
         cache = client.app.state.runtime.cache
         first = _register(client, square_map()).json()["map_id"]
         second = _register(client, square_map(obstacles=[])).json()["map_id"]
