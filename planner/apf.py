@@ -27,7 +27,7 @@ from planner.maps import PlanningMap
 from planner.sampling import gradient, guaranteed_clearance
 from planner.types import PlanStatus
 
-__all__ = ["APFRun", "apf_descend", "static_force"]
+__all__ = ["APFRun", "apf_descend", "descend_whole", "descent_gains", "static_force"]
 
 _STATUSES = (
     PlanStatus.REACHED,
@@ -110,6 +110,25 @@ def _descend(field, min_x, min_y, res, target, gains, required, max_iter, window
     return 3 if state[2] >= max_iter else _RUNNING
 
 
+@numba.njit(nogil=True, cache=True)
+def descend_whole(field, min_x, min_y, res, start, target, gains, required, limit, window, out):
+    """The whole descent of :func:`apf_descend` in one kernel call: (status code, points, steps).
+
+    For kernels that bound their own work: ``limit`` bounds the steps, ``out`` (at least
+    ``limit + 2`` rows) receives the points. The chunks are those of :func:`apf_descend`,
+    so the points are the same.
+    """
+    out[0, 0], out[0, 1] = start[0], start[1]
+    state = np.array([1, 0, 0], dtype=np.int64)
+    best = np.array([math.hypot(target[0] - start[0], target[1] - start[1])])
+    status = _RUNNING
+    while status == _RUNNING:
+        status = _descend(
+            field, min_x, min_y, res, target, gains, required, limit, window, out, state, best
+        )
+    return status, state[0], state[2]
+
+
 def apf_descend(
     city: PlanningMap,
     start: tuple[float, float],
@@ -138,15 +157,7 @@ def apf_descend(
         else min(max_iterations, config.max_iterations)
     )
     out = np.empty((limit + 2, 2))
-    gains = np.array(
-        [
-            config.attraction_gain,
-            config.repulsion_gain,
-            config.danger_distance_m,
-            config.goal_exponent,
-            config.step_m,
-        ]
-    )
+    gains = descent_gains(config)
     grid = city.grid
     deadline = deadline or Deadline.never()
     out[0] = start
@@ -161,3 +172,16 @@ def apf_descend(
             config.oscillation_window, out, state, best,
         )  # fmt: skip
     return APFRun(out[: state[0]].copy(), _STATUSES[status], int(state[2]))
+
+
+def descent_gains(config: APFConfig) -> np.ndarray:
+    """The gains the kernels read: attraction, repulsion, danger distance, exponent, step."""
+    return np.array(
+        [
+            config.attraction_gain,
+            config.repulsion_gain,
+            config.danger_distance_m,
+            config.goal_exponent,
+            config.step_m,
+        ]
+    )

@@ -20,6 +20,7 @@ from planner.fields import clearance_field, step_cost_multiplier
 from planner.grid import Grid
 from planner.moves import centre_moves, centre_nodes
 from planner.raster import edge_work, polygon_edges, rasterise_edges
+from planner.sampling import BLOCK_CELLS, block_minimum
 from planner.search_scratch import ScratchPool
 from planner.timed_scratch import TimedScratchPool
 from planner.types import Bounds
@@ -37,7 +38,9 @@ DEFAULT_MARGIN_M = APFConfig().danger_distance_m
 class PlanningMap:
     """A map ready for planning; share it between plans (and threads) freely.
 
-    ``clearance_m`` is a lower bound on the distance from each cell centre to an obstacle.
+    ``clearance_m`` is a lower bound on the distance from each cell centre to an obstacle;
+    ``clearance_blocks`` its smallest value over blocks of cells (for line-of-sight checks,
+    :func:`planner.sampling.segment_keeps`).
     Derived fields (the free mask for a clearance, the A* cost for a potential) are computed on
     first use and kept, a few at a time and within :attr:`derived_budget_bytes` (the oldest
     go first), so that :attr:`max_nbytes` bounds what the map can ever hold.
@@ -51,11 +54,14 @@ class PlanningMap:
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
     _scratch: ScratchPool = field(init=False, repr=False)
     _timed_scratch: TimedScratchPool = field(init=False, repr=False)
+    clearance_blocks: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         cells = SearchGrid.padded_cells(self.clearance_m.shape)
         object.__setattr__(self, "_scratch", ScratchPool(cells))
         object.__setattr__(self, "_timed_scratch", TimedScratchPool(cells))
+        blocks = block_minimum(self.clearance_m, BLOCK_CELLS)
+        object.__setattr__(self, "clearance_blocks", blocks)
 
     @property
     def timed_scratch(self) -> TimedScratchPool:
@@ -67,8 +73,7 @@ class PlanningMap:
         """Memory held now: clearance field, edge index, derived fields, A* working arrays."""
         with self._lock:
             derived = sum(item.nbytes for item in self._derived.values())
-        fixed = self.clearance_m.nbytes + self.world.edges.nbytes + self.scratch_nbytes
-        return int(fixed + derived)
+        return int(self._fixed_nbytes + derived)
 
     @property
     def scratch_nbytes(self) -> int:
@@ -90,8 +95,13 @@ class PlanningMap:
         >>> city.nbytes <= city.max_nbytes
         True
         """
-        fixed = self.clearance_m.nbytes + self.world.edges.nbytes + self.scratch_nbytes
-        return int(fixed + self.derived_budget_bytes)
+        return int(self._fixed_nbytes + self.derived_budget_bytes)
+
+    @property
+    def _fixed_nbytes(self) -> int:
+        """The arrays every map holds: the fields, the edge index, the A* working arrays."""
+        fields = self.clearance_m.nbytes + self.clearance_blocks.nbytes
+        return int(fields + self.world.edges.nbytes + self.scratch_nbytes)
 
     @property
     def cell_half_diagonal_m(self) -> float:

@@ -10,11 +10,12 @@ import numpy as np
 from planner.types import LengthRule, Metrics
 from planner.world import World
 
-__all__ = ["measure", "path_length", "resample", "turn_angles_deg"]
+__all__ = ["measure", "path_length", "polyline_length", "resample", "turn_angles_deg"]
 
 
 @numba.njit(nogil=True, cache=True)
-def _length(points):
+def polyline_length(points):
+    """Total length of a polyline (N x 2 float array) in a kernel; see :func:`path_length`."""
     total = 0.0
     for i in range(points.shape[0] - 1):
         total += math.hypot(points[i + 1, 0] - points[i, 0], points[i + 1, 1] - points[i, 1])
@@ -27,7 +28,11 @@ def path_length(points: np.ndarray) -> float:
     >>> path_length(np.array([[0, 0], [3, 4], [3, 5]]))
     6.0
     """
-    return float(_length(np.ascontiguousarray(points, dtype=float))) if len(points) > 1 else 0.0
+    return (
+        float(polyline_length(np.ascontiguousarray(points, dtype=float)))
+        if len(points) > 1
+        else 0.0
+    )
 
 
 def resample(points: np.ndarray, spacing_m: float) -> np.ndarray:

@@ -17,7 +17,7 @@ import numpy as np
 
 from planner.deadline import Deadline
 from planner.maps import PlanningMap
-from planner.sampling import segment_clearance
+from planner.sampling import segment_clearance, segment_clearance_below, segment_keeps
 
 __all__ = ["SmoothingResult", "segment_clearances", "shortcut"]
 
@@ -38,23 +38,25 @@ class SmoothingResult:
 
 
 @numba.njit(nogil=True, cache=True)
-def _segment_clearances(field, min_x, min_y, res, points):
-    """Guaranteed clearance of each segment of a polyline."""
+def _segment_clearances(field, blocks, min_x, min_y, res, points, cap):
+    """Guaranteed clearance of each segment of a polyline, capped at ``cap``."""
     out = np.empty(points.shape[0] - 1)
     for i in range(points.shape[0] - 1):
-        out[i] = segment_clearance(
-            field, min_x, min_y, res,
-            points[i, 0], points[i, 1], points[i + 1, 0], points[i + 1, 1], -np.inf,
-        )  # fmt: skip
+        ax, ay, bx, by = points[i, 0], points[i, 1], points[i + 1, 0], points[i + 1, 1]
+        if cap == np.inf:
+            out[i] = segment_clearance(field, min_x, min_y, res, ax, ay, bx, by, -np.inf)
+        else:
+            out[i] = segment_clearance_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap)
     return out
 
 
 @numba.njit(nogil=True, cache=True)
-def _shortcut(field, min_x, min_y, res, points, needed, state, kept, floors, budget):
+def _shortcut(field, blocks, min_x, min_y, res, points, needed, state, kept, floors, budget):
     """Greedy line-of-sight shortcutting from ``state = (anchor, kept count)``, ``budget`` checks.
 
     ``needed[i]`` is what segment ``i`` must keep; a shortcut over segments ``a..b`` must keep
-    ``min(needed[a..b])``, which goes to ``floors`` for the kept segment.
+    ``min(needed[a..b])``, which goes to ``floors`` for the kept segment. Each check is
+    :func:`planner.sampling.segment_keeps` (``blocks`` is the field's block minimum).
     """
     n = points.shape[0]
     anchor, count = state[0], state[1]
@@ -64,13 +66,13 @@ def _shortcut(field, min_x, min_y, res, points, needed, state, kept, floors, bud
         floor = needed[anchor]
         while reach + 1 < n:
             threshold = min(floor, needed[reach])
-            bound = segment_clearance(
-                field, min_x, min_y, res,
+            keeps = segment_keeps(
+                field, blocks, min_x, min_y, res,
                 points[anchor, 0], points[anchor, 1],
                 points[reach + 1, 0], points[reach + 1, 1], threshold,
             )  # fmt: skip
             checks += 1
-            if bound < threshold:
+            if not keeps:
                 break
             floor = threshold
             reach += 1
@@ -81,18 +83,23 @@ def _shortcut(field, min_x, min_y, res, points, needed, state, kept, floors, bud
     state[0], state[1] = anchor, count
 
 
-def segment_clearances(city: PlanningMap, points: np.ndarray) -> np.ndarray:
+def segment_clearances(city: PlanningMap, points: np.ndarray, cap_m: float = np.inf) -> np.ndarray:
     """Guaranteed clearance (m) of each segment of a polyline, one value per segment.
+
+    With ``cap_m`` each value is ``min(clearance, cap_m)``, exactly, at a small part of the
+    cost where the segments keep ``cap_m``.
 
     >>> from planner.maps import build_map
     >>> city = build_map([[(4, 0), (6, 0), (6, 4), (4, 4)]], bounds=(0, 0, 10, 10))
     >>> segment_clearances(city, np.array([[0.5, 8.5], [9.5, 8.5]])).round(1).tolist()
     [3.9]
+    >>> segment_clearances(city, np.array([[0.5, 8.5], [9.5, 8.5]]), 2.0).tolist()
+    [2.0]
     """
     grid = city.grid
     return _segment_clearances(
-        city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
-        np.ascontiguousarray(points, dtype=float),
+        city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
+        np.ascontiguousarray(points, dtype=float), float(cap_m),
     )  # fmt: skip
 
 
@@ -124,7 +131,7 @@ def shortcut(
         return SmoothingResult(points, False, floors)
     deadline = deadline or Deadline.never()
     points = np.ascontiguousarray(points, dtype=float)
-    own = segment_clearances(city, points)
+    own = segment_clearances(city, points, cap_m)  # only min(own, cap) counts below
     if keep == "bottleneck":
         own = np.full_like(own, own.min())
     needed = np.maximum(np.minimum(own, cap_m) - slack_m, floor_m)
@@ -135,7 +142,7 @@ def shortcut(
     while state[0] < len(points) - 1:
         deadline.check("shortcutting")
         _shortcut(
-            city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
+            city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
             points, needed, state, kept, floors, _CHECKS_PER_CHUNK,
         )  # fmt: skip
     kept = kept[: state[1]]

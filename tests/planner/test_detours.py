@@ -3,10 +3,10 @@ import pytest
 import shapely
 
 from planner import PlannerConfig, build_map
-from planner import detours as detours_module
 from planner.apf import apf_descend
 from planner.deadline import Deadline
-from planner.detours import danger_runs, local_detours
+from planner.detours import CANNOT_GAIN, KEPT, danger_runs, local_detours
+from planner.errors import PlanningError
 from planner.metrics import path_length
 from planner.problem import PlanningProblem
 from planner.route import grid_route
@@ -54,12 +54,37 @@ def test_stopping_a_descent_early_keeps_exactly_the_detours_a_full_one_keeps(tow
     assert np.array_equal(outcome.points, _full_descent_detours(problem, points))
 
 
-def test_a_run_whose_entry_is_too_close_is_not_descended(town, monkeypatch):
+def test_a_run_whose_entry_is_too_close_is_not_descended(town):
     problem = PlanningProblem(town, (4.0, 4.0), (90.0, 92.0), deadline=Deadline.never())
     run = np.array([[8.5, 12.0], [7.0, 13.0], [8.5, 14.0]])  # entry 1.5 m from a block
+    outcome = local_detours(problem, run)
+    assert outcome.outcomes.tolist() == [CANNOT_GAIN]
+    assert (outcome.tried, outcome.kept, outcome.descended) == (1, 0, 0)
+    assert np.array_equal(outcome.points, run)
 
-    def refuse(*args, **kwargs):
-        raise AssertionError("descended although no detour could be kept")
 
-    monkeypatch.setattr(detours_module, "apf_descend", refuse)
-    assert detours_module._detour(problem, run, clearance=2.5) is None
+def _random_town(seed):
+    rng = np.random.default_rng(seed)
+    corners = rng.uniform(0, 110, size=(30, 2))
+    sizes = rng.uniform(3, 14, size=(30, 2))
+    boxes = [shapely.box(x, y, x + w, y + h) for (x, y), (w, h) in zip(corners, sizes, strict=True)]
+    return build_map(boxes, bounds=(0, 0, 120, 120), resolution=1.0), rng
+
+
+def test_the_kernel_keeps_exactly_the_detours_judging_each_full_descent_keeps():
+    """Seeded towns: the kernel keeps what a full descent and a full check of each run keep."""
+    seen = set()
+    for seed in range(5):
+        city, rng = _random_town(seed)
+        free = np.argwhere(city.free_mask(1.1))
+        for _ in range(3):
+            start, goal = city.grid.centers_of(free[rng.choice(len(free), size=2)])
+            problem = PlanningProblem(city, tuple(start), tuple(goal), deadline=Deadline.never())
+            try:
+                points, _ = grid_route(problem, 40.0)
+            except PlanningError:
+                continue
+            outcome = local_detours(problem, points)
+            assert np.array_equal(outcome.points, _full_descent_detours(problem, points))
+            seen.update(outcome.outcomes.tolist())
+    assert KEPT in seen and len(seen) > 1  # detours kept and detours refused
