@@ -213,19 +213,23 @@ def _relax(node, succ, new_g, t_arr, h, g, arrive, parent, heap, key, slot, size
 
 
 @numba.njit(**HOT_KERNEL)
-def expand(moves, cost, use_cost, pc, geometry, lazy, ends, params, search, state, budget):
+def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, params, search, state,
+           budget):  # fmt: skip
     """Run up to ``budget`` expansions; ``state`` holds (heap size, expanded, status).
 
     ``moves`` (uint8, padded, flat) has bit ``k`` set where step ``k`` is allowed (as
-    :mod:`planner.astar` takes it). ``geometry`` is (min_x, min_y,
-    resolution); ``lazy`` the arrays of :class:`planner.intervals.SafeIntervals` (cells are
-    resolved as they are first touched); ``ends`` (start cells, goal cells, goal cell);
-    ``search`` the arrays (g, arrive, parent, heap, key, slot). A state is left one step's
+    :mod:`planner.astar` takes it); with ``use_band`` only the cells of ``band`` (marked
+    blocks, the block of each padded row and column: :class:`planner.astar.Band`) are entered.
+    ``geometry`` is (min_x, min_y, resolution); ``lazy`` the arrays of
+    :class:`planner.intervals.SafeIntervals` (cells are resolved as they are first touched);
+    ``ends`` (start cells, goal cells, goal cell); ``search`` the arrays (g, arrive, parent,
+    heap, key, slot). A state is left one step's
     flight before its successor's arrival. States: :data:`START`, :data:`GOAL` (two border
     cells, never free), padded cells no mover comes near, then ``N + q`` for interval ``q``.
     Where the intervals may run out of room the status is :data:`GROW` before an expansion.
     """
     min_x, min_y, res = geometry
+    marked, row_block, col_block = band
     (_, pieces, piece_offsets, _, blocks, block_cols, status, records, masks,
      iv_lo, iv_hi, iv_cell, counts, _, windows) = lazy  # fmt: skip
     room = 9 * (pieces.shape[0] + 1)
@@ -286,12 +290,14 @@ def expand(moves, cost, use_cost, pc, geometry, lazy, ends, params, search, stat
                 if not (allowed >> k) & 1:
                     continue
                 d_row, d_col = _ROW_STEP[k], _COL_STEP[k]
+                b_row, b_col = row + d_row, col + d_col
+                if use_band and marked[row_block[b_row] + col_block[b_col]] == 0:
+                    continue
                 b = a + d_row * pc + d_col
                 length = _SQRT2 if k >= 4 else 1.0
                 step = length
                 if use_cost:
                     step *= 0.5 * (cost[a] + cost[b])
-                b_row, b_col = row + d_row, col + d_col
                 bx, by = ax + d_col * res, ay + d_row * res
                 which, t_hold = none, -1.0
             if blocks[block_index(b_row - 1, b_col - 1, block_cols)] == 0:

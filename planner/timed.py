@@ -17,7 +17,7 @@ from dataclasses import replace
 import numpy as np
 
 from planner.apf_moving import apf_among_movers
-from planner.config import Algorithm
+from planner.config import Algorithm, GridSearch
 from planner.errors import NoSafePlanError
 from planner.metrics import measure
 from planner.movers import MoverPack, path_margin
@@ -72,6 +72,7 @@ def timed_route(
         required_m=required, speed_mps=uav.speed_mps, can_hover=uav.can_hover, cost=cost,
         config=config.time_aware, deadline=problem.deadline, window=window,
         join_radius_cells=config.join_radius_cells,
+        corridor=config.corridor if config.grid_search is GridSearch.CORRIDOR else None,
     )  # fmt: skip
     points, times = drop_straight(found.points, found.times_s)
     pack = MoverPack.of(tracks, required)

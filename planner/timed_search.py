@@ -19,8 +19,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planner.astar import MOVE_STEPS, SearchGrid, astar_search
-from planner.config import TimeAwareConfig
+from planner.astar import MOVE_STEPS, Band, SearchGrid, astar_search
+from planner.config import CorridorConfig, TimeAwareConfig
+from planner.corridor import BlockGrid, corridor_search
 from planner.deadline import Deadline
 from planner.endpoints import joining_cells
 from planner.errors import GoalUnreachableError, NoSafePlanError, PlanningError
@@ -37,6 +38,7 @@ __all__ = ["TimedPath", "timed_search"]
 
 _CHUNK_EXPANSIONS = 100_000
 _WAIT_EPS_S = 1e-9
+_WHOLE_GRID = Band(np.zeros(1, np.uint8), np.zeros(1, np.int64), np.zeros(1, np.int64))
 
 Point = tuple[float, float]
 
@@ -170,12 +172,16 @@ def timed_search(
     t0_s: float = 0.0,
     window: tuple[int, int, int, int] | None = None,
     join_radius_cells: float = 3.0,
+    corridor: CorridorConfig | None = None,
 ) -> TimedPath:
     """The cheapest timed path from ``start`` at ``t0_s`` to ``goal`` that keeps separation.
 
     ``cost`` is the potential ``(danger, floor, weight)`` of the A* cost, or ``None``.
     ``window`` (first row, end row, first column, end column) keeps the search inside those
-    cells (a local replan); the error then names no obstacle.
+    cells (a local replan); the error then names no obstacle. With ``corridor`` (and no
+    window) SIPP runs first in the band of blocks around the static block route, as the
+    static corridor search does (:mod:`planner.corridor`), and over the whole grid where the
+    band holds no plan: the plan may then cost a little more than the optimum.
 
     Raises :class:`NoSafePlanError` where none exists within ``config.horizon_s``.
     """
@@ -191,24 +197,30 @@ def timed_search(
         start_cells = _ends(inputs, city, start, required_m, join_radius_cells, intervals)
         goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells, intervals)
         if len(start_cells) == len(goal_cells) == 1:
+            blocks = None
+            if corridor is not None:
+                blocks = (city.search_blocks(required_m, cost, corridor.block_cells),
+                          corridor.band_blocks)  # fmt: skip
             found = _static_search(inputs, start, goal, start_cells[0], goal_cells[0], speed_mps,
-                                   t0_s, deadline)  # fmt: skip
+                                   t0_s, deadline, blocks)  # fmt: skip
             if found.times_s[-1] <= t0_s + config.horizon_s:
                 return found
     with city.timed_scratch.lend() as scratch:
         lent = replace(intervals, status=scratch.status)
         return _sipp(city, inputs, lent, scratch, start, goal, tracks, required_m=required_m,
                      speed_mps=speed_mps, can_hover=can_hover, config=config, deadline=deadline,
-                     t0_s=t0_s, window=window, join_radius_cells=join_radius_cells)  # fmt: skip
+                     t0_s=t0_s, window=window, join_radius_cells=join_radius_cells,
+                     band=None if corridor is None or window is not None else
+                     _band(city, required_m, cost, corridor, start, goal))  # fmt: skip
 
 
 def _sipp(
     city: PlanningMap, inputs: SearchInputs, intervals: SafeIntervals, scratch: TimedScratch,
     start: Point, goal: Point, tracks: Sequence[Track], *, required_m: float, speed_mps: float,
     can_hover: bool, config: TimeAwareConfig, deadline: Deadline, t0_s: float,
-    window: tuple[int, int, int, int] | None, join_radius_cells: float,
+    window: tuple[int, int, int, int] | None, join_radius_cells: float, band: Band | None,
 ) -> TimedPath:  # fmt: skip
-    """The SIPP kernel's search on the pool's arrays (see :func:`timed_search`)."""
+    """SIPP on the pool's arrays, in ``band`` first (see :func:`timed_search`)."""
     start_cells = _ends(inputs, city, start, required_m, join_radius_cells, intervals)
     goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells, intervals)
     search = _SearchArrays.lent(scratch, t0_s)
@@ -220,16 +232,26 @@ def _sipp(
     grid = city.grid
     geometry = (grid.min_x, grid.min_y, grid.resolution_m)
     ends = (start_cells, goal_cells, inputs.cell_id(goal))
-    while state[2] in (BUDGET, GROW):
-        deadline.check("time-aware search")
-        if state[2] == GROW:
-            intervals = intervals.grown()
-            search = search.grown(inputs.free.size + len(intervals.lower))
-        state[2] = BUDGET
-        expand(
-            inputs.moves, inputs.cost, inputs.use_cost, grid.cols + 2, geometry,
-            intervals.arrays(), ends, params, search.arrays(), state, _CHUNK_EXPANSIONS,
-        )  # fmt: skip
+    for inside in (band, None) if band is not None else (None,):
+        if state[1]:  # the band held no plan: again, over the whole grid
+            scratch.slot.fill(0)
+            search = _SearchArrays.lent(scratch, t0_s)
+            state[:] = (1, 0, BUDGET)
+        use = inside or _WHOLE_GRID
+        while state[2] in (BUDGET, GROW):
+            deadline.check("time-aware search")
+            if state[2] == GROW:
+                intervals = intervals.grown()
+                search = search.grown(inputs.free.size + len(intervals.lower))
+            state[2] = BUDGET
+            expand(
+                inputs.moves, inputs.cost, inputs.use_cost,
+                (use.marked, use.row_block, use.col_block), inside is not None, grid.cols + 2,
+                geometry, intervals.arrays(), ends, params, search.arrays(), state,
+                _CHUNK_EXPANSIONS,
+            )  # fmt: skip
+        if state[2] != EXHAUSTED:
+            break
     if state[2] == EXHAUSTED and window is not None:
         raise NoSafePlanError("no plan in the window keeps the separation", obstacle_id=None,
                               time_s=None)  # fmt: skip
@@ -245,17 +267,37 @@ def _sipp(
     return TimedPath(points, times, cells_rc, float(search.g[GOAL]), int(state[1]))
 
 
+def _band(
+    city: PlanningMap, required_m: float, cost: tuple[float, float, float] | None,
+    corridor: CorridorConfig, start: Point, goal: Point,
+) -> Band | None:  # fmt: skip
+    """The static corridor's band between the endpoints' cells, or None without a block route."""
+    blocks = city.search_blocks(required_m, cost, corridor.block_cells)
+    ends = [blocks.block_of(city.grid.cell_of(*point)) for point in (start, goal)]
+    try:
+        route = astar_search(blocks.coarse, ends[0], ends[1])
+    except PlanningError:  # no block route (or an end off the blocks): SIPP says why
+        return None
+    return blocks.band(route.cells, corridor.band_blocks)
+
+
 def _static_search(
     inputs: SearchInputs, start: Point, goal: Point, start_cell: int, goal_cell: int,
-    speed_mps: float, t0_s: float, deadline: Deadline,
+    speed_mps: float, t0_s: float, deadline: Deadline, blocks: tuple[BlockGrid, int] | None,
 ) -> TimedPath:  # fmt: skip
     """SIPP where no mover can matter: the static A* between the endpoints' cells, no waits.
 
-    Raises :class:`GoalUnreachableError` where no path joins them (as SIPP's failure would).
+    With ``blocks`` (the block grid and the band's width) it is the static corridor search,
+    which is SIPP's band first, then whole grid, when nothing moves. Raises
+    :class:`GoalUnreachableError` where no path joins them (as SIPP's failure would).
     """
     pc = inputs.grid.cols + 2
     cells = [(cell // pc - 1, cell % pc - 1) for cell in (start_cell, goal_cell)]
-    path = astar_search(inputs.search, cells[0], cells[1], deadline=deadline)
+    if blocks is None:
+        path = astar_search(inputs.search, cells[0], cells[1], deadline=deadline)
+    else:
+        path = corridor_search(inputs.search, blocks[0], cells[0], cells[1], blocks[1],
+                               deadline).path  # fmt: skip
     positions = np.vstack([start, inputs.grid.centers_of(path.cells), goal])
     flights = np.hypot(*np.diff(positions, axis=0).T) / speed_mps
     times = t0_s + np.concatenate([[0.0], np.cumsum(flights)])

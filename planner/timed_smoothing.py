@@ -13,6 +13,9 @@ saved and is checked whole. Every accepted state of the path is valid, so the re
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
 from planner.deadline import Deadline
@@ -22,6 +25,8 @@ from planner.sampling import segment_clearance
 from planner.smoothing import segment_clearances
 
 __all__ = ["drop_straight", "timed_shortcut"]
+
+_ANCHORS_PER_CHUNK = 64  # anchors shortcut between two deadline checks
 
 
 def drop_straight(points: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -51,21 +56,6 @@ def _safe(movers: MoverPack, times: np.ndarray, points: np.ndarray) -> bool:
     return bool(margin >= 0)
 
 
-def _timings(points: np.ndarray, times: np.ndarray, i: int, j: int, speed_mps: float, hover: bool):
-    """Candidate timed pieces for the shortcut i -> j: (piece times, piece points, shift).
-
-    With ``hover`` the rest keeps its times (arrive early and wait, or wait and go), which
-    needs only the piece checked; else the rest moves earlier by the time saved.
-    """
-    fly = float(np.hypot(*(points[j] - points[i]))) / speed_mps
-    saved = times[j] - times[i] - fly
-    if not hover or saved <= 1e-9:
-        yield np.array([times[i], times[i] + fly]), points[[i, j]], saved
-        return
-    yield np.array([times[i], times[i] + fly, times[j]]), points[[i, j, j]], 0.0
-    yield np.array([times[i], times[j] - fly, times[j]]), points[[i, i, j]], 0.0
-
-
 def _compress_waits(
     movers: MoverPack, points: np.ndarray, times: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -73,7 +63,8 @@ def _compress_waits(
     i = 0
     while i < len(points) - 1:
         wait = times[i + 1] - times[i]
-        if wait > 0 and np.array_equal(points[i], points[i + 1]):
+        same = points[i, 0] == points[i + 1, 0] and points[i, 1] == points[i + 1, 1]
+        if wait > 0 and same:
             moved = np.concatenate([times[: i + 1], times[i + 2 :] - wait])
             kept = np.delete(points, i + 1, axis=0)
             if _safe(movers, moved[i:], kept[i:]):
@@ -81,6 +72,127 @@ def _compress_waits(
                 continue
         i += 1
     return points, times
+
+
+@numba.njit(nogil=True, cache=True)
+def _margin_ok(movers, has_movers, path_t, path_xy):
+    """Whether the timed polyline keeps every mover's separation (exact)."""
+    if not has_movers:
+        return True
+    times, positions, offsets, velocities, required = movers
+    margin, _, _ = path_margin(
+        times, positions, offsets, velocities, required, path_t, path_xy, 0, path_t.shape[0] - 1
+    )
+    return margin >= 0
+
+
+@numba.njit(nogil=True, cache=True)
+def _piece(kind, ax, ay, bx, by, t_i, t_j, fly):
+    """The timed piece of a shortcut of kind 0, 1 or 2: (times, points).
+
+    0: fly at once (2 points); 1: arrive early and wait at the far end; 2: wait at the near
+    end and arrive on time (3 points each).
+    """
+    count = 2 if kind == 0 else 3
+    piece_t, piece_p = np.empty(count), np.empty((count, 2))
+    piece_t[0], piece_p[0, 0], piece_p[0, 1] = t_i, ax, ay
+    piece_p[count - 1, 0], piece_p[count - 1, 1] = bx, by
+    if kind == 0:
+        piece_t[1] = t_i + fly
+    elif kind == 1:
+        piece_t[1], piece_t[2] = t_i + fly, t_j
+        piece_p[1, 0], piece_p[1, 1] = bx, by
+    else:
+        piece_t[1], piece_t[2] = t_j - fly, t_j
+        piece_p[1, 0], piece_p[1, 1] = ax, ay
+    return piece_t, piece_p
+
+
+@numba.njit(nogil=True, cache=True)
+def _with_rest(piece_t, piece_p, times, points, j, shift):
+    """The piece, then the path after point ``j`` moved ``shift`` earlier."""
+    rest = points.shape[0] - j - 1
+    count = piece_t.shape[0]
+    out_t, out_p = np.empty(count + rest), np.empty((count + rest, 2))
+    out_t[:count], out_p[:count] = piece_t, piece_p
+    out_t[count:], out_p[count:] = times[j + 1 :] - shift, points[j + 1 :]
+    return out_t, out_p
+
+
+@numba.njit(nogil=True, cache=True)
+def _longest_shortcut(field, geometry, points, times, needed, anchor, movers, has_movers,
+                      speed_mps, hover):  # fmt: skip
+    """The farthest valid shortcut from ``anchor``: (j, piece kind, shift, kept m), j -1 if none.
+
+    Greedy: it goes on while each next point can be reached by a segment that keeps the
+    clearance and a timing that keeps the separation, and stops at the first that cannot.
+    With ``hover`` the rest keeps its times (arrive early and wait, or wait and go), which
+    needs only the piece checked; else the rest moves earlier by the time saved (checked
+    whole).
+    """
+    min_x, min_y, res = geometry
+    best_j, best_kind, best_shift, best_m = -1, -1, 0.0, 0.0
+    threshold_m = needed[anchor]
+    ax, ay, t_i = points[anchor, 0], points[anchor, 1], times[anchor]
+    for j in range(anchor + 2, points.shape[0]):
+        threshold_m = min(threshold_m, needed[j - 1])
+        bx, by, t_j = points[j, 0], points[j, 1], times[j]
+        if segment_clearance(field, min_x, min_y, res, ax, ay, bx, by, threshold_m) < threshold_m:
+            break
+        fly = math.hypot(bx - ax, by - ay) / speed_mps
+        saved = t_j - t_i - fly
+        found, shift = -1, 0.0
+        if not hover or saved <= 1e-9:
+            piece_t, piece_p = _piece(0, ax, ay, bx, by, t_i, t_j, fly)
+            shift = saved
+            if shift > 0:  # the rest moves earlier: checked whole
+                piece_t, piece_p = _with_rest(piece_t, piece_p, times, points, j, shift)
+            if _margin_ok(movers, has_movers, piece_t, piece_p):
+                found = 0
+        else:
+            for kind in (1, 2):
+                piece_t, piece_p = _piece(kind, ax, ay, bx, by, t_i, t_j, fly)
+                if _margin_ok(movers, has_movers, piece_t, piece_p):
+                    found = kind
+                    break
+        if found < 0:
+            break
+        best_j, best_kind, best_shift, best_m = j, found, shift, threshold_m
+    return best_j, best_kind, best_shift, best_m
+
+
+@numba.njit(nogil=True, cache=True)
+def _shortcut_run(field, geometry, points, times, needed, anchor, movers, has_movers,
+                  speed_mps, hover, budget):  # fmt: skip
+    """Take the longest shortcut from each anchor on, at most ``budget`` anchors.
+
+    Returns the path (points, times), what each segment must keep, and the next anchor.
+    """
+    for _ in range(budget):
+        if anchor >= points.shape[0] - 2:
+            break
+        end, kind, shift, kept_m = _longest_shortcut(
+            field, geometry, points, times, needed, anchor, movers, has_movers, speed_mps, hover
+        )
+        if end < 0:
+            anchor += 1
+            continue
+        ax, ay, bx, by = points[anchor, 0], points[anchor, 1], points[end, 0], points[end, 1]
+        fly = math.hypot(bx - ax, by - ay) / speed_mps
+        piece_t, piece_p = _piece(kind, ax, ay, bx, by, times[anchor], times[end], fly)
+        new_t, new_p = _with_rest(piece_t, piece_p, times, points, end, shift)
+        count = anchor + new_t.shape[0]
+        joined_t, joined_p = np.empty(count), np.empty((count, 2))
+        joined_t[:anchor], joined_p[:anchor] = times[:anchor], points[:anchor]
+        joined_t[anchor:], joined_p[anchor:] = new_t, new_p
+        piece = piece_t.shape[0]
+        # the piece's segments keep what the stretch they replace needed
+        kept = np.empty(anchor + piece - 1 + needed.shape[0] - end)
+        kept[:anchor], kept[anchor : anchor + piece - 1] = needed[:anchor], kept_m
+        kept[anchor + piece - 1 :] = needed[end:]
+        points, times, needed = joined_p, joined_t, kept
+        anchor += piece - 1
+    return points, times, needed, anchor
 
 
 def timed_shortcut(
@@ -100,7 +212,6 @@ def timed_shortcut(
 
     ``keep`` is ``"stretch"`` or ``"bottleneck"`` as in :func:`planner.smoothing.shortcut`.
     """
-    grid = city.grid
     points, times = np.array(points, dtype=float), np.array(times, dtype=float)
     if len(points) < 3:
         return points, times
@@ -108,41 +219,16 @@ def timed_shortcut(
     if keep == "bottleneck":
         own = np.full_like(own, own.min())
     needed = np.maximum(np.minimum(own, cap_m), floor_m)
+    hover = can_hover and movers.count > 0
+    grid = city.grid
+    geometry = (grid.min_x, grid.min_y, grid.resolution_m)
     anchor = 0
     while anchor < len(points) - 2:
         deadline.check("timed smoothing")
-        best = None
-        threshold_m = needed[anchor]
-        for j in range(anchor + 2, len(points)):
-            threshold_m = min(threshold_m, needed[j - 1])
-            a, b = points[anchor], points[j]
-            bound = segment_clearance(
-                city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
-                a[0], a[1], b[0], b[1], threshold_m,
-            )  # fmt: skip
-            if bound < threshold_m:
-                break
-            found = None
-            hover = can_hover and movers.count > 0
-            for piece_t, piece_p, shift in _timings(points, times, anchor, j, speed_mps, hover):
-                cand_t = np.concatenate([piece_t, times[j + 1 :] - shift])
-                cand_p = np.vstack([piece_p, points[j + 1 :]])
-                checked = len(cand_t) if shift > 0 else len(piece_t)  # else the rest is as it was
-                if _safe(movers, cand_t[:checked], cand_p[:checked]):
-                    found = (cand_t, cand_p, len(piece_t), j, threshold_m)
-                    break
-            if found is None:
-                break
-            best = found
-        if best is None:
-            anchor += 1
-            continue
-        points = np.vstack([points[:anchor], best[1]])
-        times = np.concatenate([times[:anchor], best[0]])
-        piece, end, kept_m = best[2], best[3], best[4]
-        # the piece's segments keep what the stretch they replace needed
-        needed = np.concatenate([needed[:anchor], np.full(piece - 1, kept_m), needed[end:]])
-        anchor += piece - 1
+        points, times, needed, anchor = _shortcut_run(
+            city.clearance_m, geometry, points, times, needed, anchor, movers.arrays(),
+            movers.count > 0, speed_mps, hover, _ANCHORS_PER_CHUNK,
+        )  # fmt: skip
     if can_hover and movers.count:
         deadline.check("timed smoothing")
         points, times = _compress_waits(movers, points, times)

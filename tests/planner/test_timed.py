@@ -7,7 +7,8 @@ import shapely
 import planner.timed_search
 from planner import NoSafePlanError, PlannerConfig, Track, UAVConfig, build_map, plan
 from planner.astar import astar_search
-from planner.config import Algorithm, TimeAwareConfig
+from planner.config import Algorithm, CorridorConfig, TimeAwareConfig
+from planner.corridor import corridor_search
 from planner.deadline import Deadline
 from planner.errors import GoalUnreachableError, PlanningTimeoutError
 from planner.movers import MoverPack, path_margin
@@ -21,10 +22,11 @@ REQUIRED = UAV.required_clearance_m
 CORRIDOR = [[(0, 0), (40, 0), (40, 2), (0, 2)], [(0, 9), (40, 9), (40, 11), (0, 11)]]
 
 
-def _search(city, start, goal, tracks, cost=None, can_hover=True):
+def _search(city, start, goal, tracks, cost=None, can_hover=True, corridor=None):
     return timed_search(
         city, start, goal, tracks, required_m=REQUIRED, speed_mps=UAV.speed_mps,
         can_hover=can_hover, cost=cost, config=TimeAwareConfig(), deadline=Deadline.never(),
+        corridor=corridor,
     )  # fmt: skip
 
 
@@ -51,9 +53,13 @@ def _assert_valid(result, city, tracks, uav=UAV):
 @pytest.mark.parametrize("seed", range(6))
 @pytest.mark.parametrize("weighted", [False, True])
 @pytest.mark.parametrize("walled_in_mover", [False, True])
-def test_without_movers_near_it_is_the_static_astar(seed, weighted, walled_in_mover, monkeypatch):
+@pytest.mark.parametrize("corridor", [None, CorridorConfig()])
+def test_without_movers_near_it_is_the_static_astar(
+    seed, weighted, walled_in_mover, corridor, monkeypatch
+):
     """No movers: the static A* itself runs; a mover that reaches no free cell: SIPP's kernel
-    runs (the static shortcut is made to fail) and finds the same path at the same cost."""
+    runs (the static shortcut is made to fail) and finds the same path at the same cost. With
+    a corridor both search its band first, as the static corridor search does."""
     rng = np.random.default_rng(seed)
     blocks = [[(16, 16), (34, 16), (34, 34), (16, 34)]]  # a mover in it reaches no free cell
     while len(blocks) < 9:
@@ -69,11 +75,17 @@ def test_without_movers_near_it_is_the_static_astar(seed, weighted, walled_in_mo
     cost = (6.0, REQUIRED, 20.0) if weighted else None
     multiplier = city.cost_multiplier(*cost) if cost else None
     static = astar_search(free, tuple(a), tuple(b), cost_multiplier=multiplier)
+    if corridor is not None:
+        grid, blocks = (
+            city.search_grid(REQUIRED, cost),
+            city.search_blocks(REQUIRED, cost, corridor.block_cells),
+        )
+        static = corridor_search(grid, blocks, tuple(a), tuple(b), corridor.band_blocks).path
     movers = []
     if walled_in_mover:
         movers = [Track.constant_velocity("walled", 0.5, 0.0, (25.0, 25.0), (0.0, 0.0))]
         monkeypatch.setattr(planner.timed_search, "_static_search", None)
-    timed = _search(city, tuple(start), tuple(goal), movers, cost=cost)
+    timed = _search(city, tuple(start), tuple(goal), movers, cost=cost, corridor=corridor)
     assert timed.cells.tolist() == static.cells.tolist()
     assert timed.cost == static.cost
     length = np.hypot(*np.diff(timed.points, axis=0).T).sum()
