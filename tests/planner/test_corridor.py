@@ -141,3 +141,28 @@ def test_on_hamburg_the_corridor_expands_a_fraction_of_the_cells(bench_data):
     full = PlannerConfig(grid_search=GridSearch.FULL)  # the planner's default is the corridor
     default = plan(city, start, goal, algorithm="astar").metrics.expanded_nodes
     assert default < plan(city, start, goal, algorithm="astar", config=full).metrics.expanded_nodes
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_on_random_grids_the_corridor_finds_a_path_exactly_where_a_star_does(seed):
+    rng = np.random.default_rng(seed)
+    free = rng.random((48, 52)) > 0.3
+    fine = SearchGrid.of(free)
+    blocks = BlockGrid.of(fine, 4)
+    cells = np.argwhere(free)
+    outcomes = set()
+    for _ in range(30):
+        start, goal = (tuple(int(v) for v in cells[i]) for i in rng.choice(len(cells), 2))
+        try:
+            exact = astar_search(fine, start, goal)
+        except GoalUnreachableError:
+            with pytest.raises(GoalUnreachableError):
+                corridor_search(fine, blocks, start, goal, 1)
+            continue
+        found = corridor_search(fine, blocks, start, goal, 1)
+        outcomes.add(found.outcome)
+        assert _is_path_of(fine, found.path.cells)
+        assert found.path.cells[0].tolist() == list(start)
+        assert found.path.cells[-1].tolist() == list(goal)
+        assert found.path.cost >= exact.cost - 1e-9
+    assert CorridorOutcome.BAND in outcomes
