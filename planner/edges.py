@@ -56,6 +56,74 @@ def _distances(edges, starts, members, origin, bucket, rows, cols, points, out):
         out[i] = best
 
 
+_WINDOW_POINTS = 8  # points of a path that share one gathering of nearby edges
+
+
+@numba.njit(nogil=True, cache=True)
+def _window_bounds(points, i, n, ref_x, ref_y, ref_d):
+    """The next window ``[i, j)`` of points, its box, and a radius holding each one's nearest edge.
+
+    Distance is 1-Lipschitz, so each point's distance is at most the reference's plus the way
+    to it (widened for rounding).
+    """
+    j = min(n, i + _WINDOW_POINTS)
+    x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
+    far = 0.0
+    for k in range(i, j):
+        x, y = points[k, 0], points[k, 1]
+        x0, y0, x1, y1 = min(x0, x), min(y0, y), max(x1, x), max(y1, y)
+        far = max(far, math.hypot(x - ref_x, y - ref_y))
+    radius = (ref_d + far) * (1.0 + 1e-9) + 1e-9
+    return j, x0, y0, x1, y1, radius
+
+
+@numba.njit(nogil=True, cache=True)
+def _path_distances(edges, starts, members, origin, bucket, rows, cols, points, out, stamp, cands):
+    """Exact distances of points along a path: each window of points reads the edges near it.
+
+    The first point is searched ring by ring (:func:`_distances`); each later window takes the
+    edges within the radius of :func:`_window_bounds` of its box (one gathering, deduplicated
+    by ``stamp``), which holds every point's nearest edge: the values are those of
+    :func:`_distances`, the minimum of the same distances over a set that holds the nearest.
+    """
+    n = points.shape[0]
+    _distances(edges, starts, members, origin, bucket, rows, cols, points[:1], out[:1])
+    i, mark = 1, 0
+    while i < n:
+        ref_x, ref_y, ref_d = points[i - 1, 0], points[i - 1, 1], out[i - 1]
+        j, x0, y0, x1, y1, radius = _window_bounds(points, i, n, ref_x, ref_y, ref_d)
+        c0 = min(max(int(math.floor((x0 - radius - origin[0]) / bucket)), 0), cols - 1)
+        c1 = min(max(int(math.floor((x1 + radius - origin[0]) / bucket)), 0), cols - 1)
+        r0 = min(max(int(math.floor((y0 - radius - origin[1]) / bucket)), 0), rows - 1)
+        r1 = min(max(int(math.floor((y1 + radius - origin[1]) / bucket)), 0), rows - 1)
+        mark += 1
+        count = 0
+        for r in range(r0, r1 + 1):
+            for c in range(c0, c1 + 1):
+                b = r * cols + c
+                for k in range(starts[b], starts[b + 1]):
+                    e = members[k]
+                    if stamp[e] == mark:
+                        continue
+                    stamp[e] = mark
+                    if (min(edges[e, 0], edges[e, 2]) - x1 > radius
+                            or x0 - max(edges[e, 0], edges[e, 2]) > radius
+                            or min(edges[e, 1], edges[e, 3]) - y1 > radius
+                            or y0 - max(edges[e, 1], edges[e, 3]) > radius):  # fmt: skip
+                        continue
+                    cands[count] = e
+                    count += 1
+        for k in range(i, j):
+            px, py = points[k, 0], points[k, 1]
+            best = np.inf
+            for q in range(count):
+                e = cands[q]
+                ax, ay, bx, by = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+                best = min(best, _segment_distance(px, py, ax, ay, bx, by))
+            out[k] = best
+        i = j
+
+
 @numba.njit(nogil=True, cache=True, inline="always")
 def _crosses(ax, ay, bx, by, cx, cy, dx, dy):
     """Whether segments a-b and c-d properly cross (touching is found by the distances)."""
@@ -141,6 +209,27 @@ class EdgeIndex:
             _distances(
                 self.edges, self.starts, self.members, self.origin, self.bucket_m,
                 self.rows, self.cols, points, out,
+            )  # fmt: skip
+        return out
+
+    def path_distances(self, points: np.ndarray) -> np.ndarray:
+        """As :meth:`distances`, the same values, for points in order along a path.
+
+        Neighbours share their search: cheap for many points close together (a resampled path).
+
+        >>> index = EdgeIndex.over([shapely.box(0, 0, 2, 2)], Bounds(-5, -5, 5, 5), bucket_m=2.0)
+        >>> path = np.array([[4.0, 1.0], [3.0, 5.0], [1.0, 1.5]])
+        >>> bool((index.path_distances(path) == index.distances(path)).all())
+        True
+        """
+        points = np.ascontiguousarray(np.atleast_2d(points), dtype=float)
+        out = np.full(len(points), np.inf)
+        if len(self.edges) and len(points):
+            stamp = np.zeros(len(self.edges), dtype=np.int64)
+            cands = np.empty(len(self.edges), dtype=np.int64)
+            _path_distances(
+                self.edges, self.starts, self.members, self.origin, self.bucket_m,
+                self.rows, self.cols, points, out, stamp, cands,
             )  # fmt: skip
         return out
 

@@ -7,6 +7,10 @@ straight leg: to the centre of its own cell when that cell is free, else to the 
 cell centre within a bounded radius whose leg keeps the required clearance (exact distance to
 the polygons' edges). Where no such leg exists the point is valid but not reachable at this
 resolution: :class:`~planner.errors.PointNotJoinedError` says so, with the distances.
+
+Both checks first ask the clearance field, a proven lower bound on the distance: where it
+already keeps the required clearance (nearly always), the exact answer is the same and is not
+computed; elsewhere it is.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
 from planner.errors import (
@@ -24,6 +29,7 @@ from planner.errors import (
     PointOutOfBoundsError,
 )
 from planner.maps import PlanningMap
+from planner.sampling import guaranteed_clearance, segment_keeps
 
 __all__ = ["check_endpoint", "join_cell", "joining_cells"]
 
@@ -53,6 +59,8 @@ def check_endpoint(
         raise PointOutOfBoundsError(
             f"{which} ({x:g}, {y:g}) is outside the map bounds", which=which, point=(x, y)
         )
+    if _field_keeps(city, x, y, required_m):  # then no obstacle is within required_m of it
+        return (x, y)
     inside = city.world.obstacle_containing(x, y)
     if inside is not None:
         raise PointInObstacleError(
@@ -67,6 +75,66 @@ def check_endpoint(
             which=which, point=(x, y), clearance_m=clearance, required_m=required_m,
         )  # fmt: skip
     return (x, y)
+
+
+def _field_keeps(city: PlanningMap, x: float, y: float, required_m: float) -> bool:
+    """Whether the field's lower bound at the point keeps ``required_m``."""
+    grid = city.grid
+    bound = guaranteed_clearance(
+        city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m, float(x), float(y)
+    )
+    return bool(bound >= required_m)
+
+
+@numba.njit(nogil=True, cache=True)
+def _nearest_free(free, min_x, min_y, res, row, col, px, py, radius_cells):
+    """The free cell whose centre is nearest within the radius, ``(-1, -1)`` if none or a tie."""
+    rows, cols = free.shape
+    reach = int(math.ceil(radius_cells))
+    best, second = np.inf, np.inf
+    best_row, best_col = -1, -1
+    for r in range(max(row - reach, 0), min(row + reach, rows - 1) + 1):
+        for c in range(max(col - reach, 0), min(col + reach, cols - 1) + 1):
+            if not free[r, c]:
+                continue
+            d = math.hypot(min_x + (c + 0.5) * res - px, min_y + (r + 0.5) * res - py)
+            if d > radius_cells * res:
+                continue
+            if d < best:
+                best, second, best_row, best_col = d, best, r, c
+            else:
+                second = min(second, d)
+    if second - best < 1e-9:  # a tie: the exact search orders them
+        return -1, -1
+    return best_row, best_col
+
+
+def _nearest_leg_by_field(
+    city: PlanningMap,
+    point: tuple[float, float],
+    free: np.ndarray,
+    required_m: float,
+    radius_cells: float,
+) -> tuple[int, int] | None:
+    """The nearest free cell when the field proves its leg keeps ``required_m``, else None.
+
+    It is the first candidate of :func:`_candidates`, and a leg the field proves clear is
+    clear exactly: :func:`join_cell`'s answer.
+    """
+    grid = city.grid
+    row, col = grid.cell_of(*point)
+    nearest = _nearest_free(
+        free, grid.min_x, grid.min_y, grid.resolution_m, row, col,
+        float(point[0]), float(point[1]), float(radius_cells),
+    )  # fmt: skip
+    if nearest[0] < 0:
+        return None
+    cx, cy = grid.center_of(*nearest)
+    keeps = segment_keeps(
+        city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
+        float(point[0]), float(point[1]), cx, cy, float(required_m),
+    )  # fmt: skip
+    return (int(nearest[0]), int(nearest[1])) if keeps else None
 
 
 def _candidates(
@@ -136,6 +204,9 @@ def join_cell(
     >>> join_cell(city, (5.2, 6.7), "goal", city.free_mask(1.1), 1.1, 3.0)
     (6, 5)
     """
+    proven = _nearest_leg_by_field(city, point, free, required_m, radius_cells)
+    if proven is not None:
+        return proven
     cells, centres = _candidates(city, point, free, radius_cells)
     for cell, centre in zip(cells, centres, strict=True):
         if _leg_clear(city, point, centre, required_m):

@@ -68,14 +68,35 @@ def turn_angles_deg(points: np.ndarray) -> np.ndarray:
     return np.degrees(turns)
 
 
+@numba.njit(nogil=True, cache=True)
+def _pieces(points, spacing):
+    """The middles and lengths of the pieces of :func:`resample` (the same values), in a kernel."""
+    counts = np.empty(points.shape[0] - 1, dtype=np.int64)
+    for i in range(points.shape[0] - 1):
+        step = math.hypot(points[i + 1, 0] - points[i, 0], points[i + 1, 1] - points[i, 1])
+        counts[i] = max(1, int(math.ceil(step / spacing)))
+    middles = np.empty((counts.sum(), 2))
+    lengths = np.empty(counts.sum())
+    px, py = points[0, 0], points[0, 1]
+    m = 0
+    for i in range(points.shape[0] - 1):
+        dx, dy = points[i + 1, 0] - points[i, 0], points[i + 1, 1] - points[i, 1]
+        for k in range(1, counts[i] + 1):
+            fraction = k / counts[i]
+            x, y = points[i, 0] + fraction * dx, points[i, 1] + fraction * dy
+            lengths[m] = math.hypot(x - px, y - py)
+            middles[m, 0], middles[m, 1] = 0.5 * (x + px), 0.5 * (y + py)
+            px, py = x, y
+            m += 1
+    return middles, lengths
+
+
 def _clearance_profile(
     world: World, points: np.ndarray, spacing_m: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Exact clearance at the middle of each piece of the resampled path, and the piece lengths."""
-    samples = resample(points, spacing_m)
-    pieces = np.hypot(*np.diff(samples, axis=0).T)
-    middles = 0.5 * (samples[1:] + samples[:-1])
-    return world.outside_distances(middles), pieces
+    middles, pieces = _pieces(np.ascontiguousarray(points, dtype=float), float(spacing_m))
+    return world.edges.path_distances(middles), pieces
 
 
 def measure(

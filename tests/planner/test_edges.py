@@ -54,3 +54,18 @@ def test_polyline_distance_equals_shapely_and_is_zero_across_an_edge():
         assert world.edges.polyline_distance(line) == pytest.approx(expected, abs=1e-9)
     crossing = np.array([[0.0, 50.0], [100.0, 50.0]])
     assert world.edges.polyline_distance(crossing) == 0.0
+
+
+def test_distances_along_a_path_are_those_of_the_ring_search():
+    from planner.metrics import _pieces, resample
+
+    rng = np.random.default_rng(5)
+    boxes = [shapely.box(x, y, x + 6, y + 4) for x, y in rng.uniform(0, 90, size=(40, 2))]
+    index = EdgeIndex.over(boxes, Bounds(0, 0, 100, 100))
+    for _ in range(20):
+        corners = rng.uniform(0, 100, size=(rng.integers(2, 8), 2))
+        middles, pieces = _pieces(corners, 0.5)
+        samples = resample(corners, 0.5)
+        assert np.array_equal(middles, 0.5 * (samples[1:] + samples[:-1]))
+        assert np.array_equal(pieces, np.hypot(*np.diff(samples, axis=0).T))
+        assert np.array_equal(index.path_distances(middles), index.distances(middles))

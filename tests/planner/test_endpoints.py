@@ -105,3 +105,39 @@ def test_a_valid_point_out_of_reach_of_the_grid_is_a_typed_error(walled):
     assert error.clearance_m == pytest.approx(REQUIRED + 0.1)
     assert (error.required_m, error.radius_m, error.resolution_m) == (REQUIRED, 0.2, 1.0)
     assert "finer resolution" in str(error)
+
+
+def _random_town(seed):
+    rng = np.random.default_rng(seed)
+    corners = rng.uniform(0, 45, size=(12, 2))
+    sizes = rng.uniform(1, 8, size=(12, 2))
+    boxes = [shapely.box(x, y, x + w, y + h) for (x, y), (w, h) in zip(corners, sizes, strict=True)]
+    return build_map(boxes, bounds=(0, 0, 50, 50), resolution=1.0), rng
+
+
+def test_the_field_shortcut_gives_the_exact_answer_for_every_endpoint():
+    """Valid exactly when shapely says so; joined to the first candidate whose leg is clear."""
+    from planner.endpoints import check_endpoint
+    from planner.errors import PlanningError
+
+    for seed in range(4):
+        city, rng = _random_town(seed)
+        free = city.free_mask(REQUIRED)
+        points = np.vstack([rng.uniform(0, 50, size=(150, 2)), rng.integers(0, 50, (50, 2))])
+        for x, y in points:
+            exact = city.world.distances(np.array([[x, y]]))[0]
+            inside = city.world.obstacle_containing(x, y) is not None
+            try:
+                check_endpoint(city, (x, y), "start", REQUIRED)
+                valid = True
+            except PlanningError:
+                valid = False
+            assert valid == (exact >= REQUIRED and not inside), (seed, x, y)
+            if not valid:
+                continue
+            clear = joining_cells(city, (x, y), free, REQUIRED, 3.0)
+            if len(clear):
+                assert join_cell(city, (x, y), "start", free, REQUIRED, 3.0) == tuple(clear[0])
+            else:
+                with pytest.raises(PointNotJoinedError):
+                    join_cell(city, (x, y), "start", free, REQUIRED, 3.0)
