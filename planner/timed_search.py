@@ -234,8 +234,10 @@ def _sipp(
     ends = (start_cells, goal_cells, inputs.cell_id(goal))
     for inside in (band, None) if band is not None else (None,):
         if state[1]:  # the band held no plan: again, over the whole grid
-            scratch.slot.fill(0)
-            search = _SearchArrays.lent(scratch, t0_s)
+            scratch.slot.fill(0)  # (grown arrays, if any, are replaced by clean ones)
+            search = _SearchArrays.lent(scratch, t0_s).grown(
+                inputs.free.size + len(intervals.lower)
+            )
             state[:] = (1, 0, BUDGET)
         use = inside or _WHOLE_GRID
         while state[2] in (BUDGET, GROW):
