@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from bench.datasets import HAMBURG_DATASETS, load_footprints
-from bench.hamburg_suite import sample_pairs
+from bench.hamburg_pairs import sample_pairs
 from bench.timing import fraction, median, median_ratio, percentile
 from planner import (
     Algorithm,

@@ -30,7 +30,7 @@ import httpx
 import numpy as np
 
 from bench.datasets import load_footprints
-from bench.hamburg_suite import sample_pairs
+from bench.hamburg_pairs import sample_pairs
 from bench.redis_server import redis_available, start_redis
 from bench.service_process import Server, start_server
 from planner import PlanningError, UAVConfig, build_map, plan, warm_up

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from bench.datasets import load_footprints
-from bench.hamburg_suite import sample_pairs
+from bench.hamburg_pairs import sample_pairs
 from bench.moving_scenarios import KINDS, Scenario, make_scenario
 from planner import (
     NoSafePlanError,

@@ -5,7 +5,8 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Sequence
 
-from bench.hamburg_suite import AlgorithmRow, HamburgResults, RatioRow
+from bench.hamburg_suite import HamburgResults
+from bench.hamburg_summary import AlgorithmRow, RatioRow
 from bench.markdown import num, pct, table
 from bench.paper_suite import (
     BOUNDS,

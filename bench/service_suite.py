@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from bench.datasets import HAMBURG_DATASETS, load_footprints
-from bench.hamburg_suite import sample_pairs
+from bench.hamburg_pairs import sample_pairs
 from bench.service_process import (
     REQUEST_TIMEOUT_S,
     Server,

@@ -24,7 +24,7 @@ import numpy as np
 import shapely
 
 from bench.connection_spread import connections_per_worker
-from bench.hamburg_suite import sample_pairs
+from bench.hamburg_pairs import sample_pairs
 from bench.service_process import (
     Server,
     call,

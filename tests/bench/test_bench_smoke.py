@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from bench import hamburg_suite, movingai_suite, paper_suite
+from bench import hamburg_pairs, hamburg_summary, movingai_suite, paper_suite
 from bench.datasets import load_footprints, load_movingai, movingai_maps
 from bench.report import RunInfo, render
 from planner import LengthRule, UAVConfig, build_map
@@ -79,15 +79,15 @@ def test_hamburg_two_pairs_without_the_gap(bench_data):
     required = UAVConfig().required_clearance_m
     outcomes = []
     for sampling, open_space in (("anywhere", False), ("open space", True)):
-        pairs = hamburg_suite.sample_pairs(
+        pairs = hamburg_pairs.sample_pairs(
             city, 2, seed=3, required_m=required, open_space=open_space
         )
         assert len(pairs) == 2 and all(a != b for a, b in pairs)
         if open_space:
             assert all(city.world.distances(list(pair)).min() >= 6.0 for pair in pairs)
-        outcomes += hamburg_suite.plan_pairs(city, pairs, sampling)
+        outcomes += hamburg_pairs.plan_pairs(city, pairs, sampling)
     assert len(outcomes) == 2 * 2 * 4
-    rows = hamburg_suite.summarise(outcomes, required)
+    rows = hamburg_summary.summarise(outcomes, required)
     assert {(r.sampling, r.algorithm) for r in rows} == {
         (s, a)
         for s in ("anywhere", "open space")
@@ -105,13 +105,13 @@ def test_hamburg_two_pairs_without_the_gap(bench_data):
             assert 0 <= row.median_danger_share <= 1
         assert math.isnan(row.gap_median) and row.gap_paths == 0
     (hybrid,) = [
-        r for r in hamburg_suite.ratios(outcomes, "astar_apf") if r.sampling == "open space"
+        r for r in hamburg_summary.ratios(outcomes, "astar_apf") if r.sampling == "open space"
     ]
     assert hybrid.baseline == "astar_smooth"
     assert hybrid.pairs == 2 and hybrid.length_ratio > 0 and hybrid.min_clearance_ratio > 0
     (same,) = [
         r
-        for r in hamburg_suite.ratios(outcomes, "astar_smooth", "astar_smooth")
+        for r in hamburg_summary.ratios(outcomes, "astar_smooth", "astar_smooth")
         if r.sampling == "anywhere"
     ]
     assert same.length_ratio == 1.0 and same.mean_clearance_ratio == 1.0

@@ -5,7 +5,7 @@ import math
 import pytest
 import shapely
 
-from bench import ablation_suite, completeness_suite, hamburg_suite, paper_suite
+from bench import ablation_suite, completeness_suite, hamburg_gaps, hamburg_pairs, paper_suite
 from bench.datasets import Footprints
 from bench.report import RunInfo, render
 from planner import Algorithm, LengthRule, PlannerConfig, UAVConfig, build_map, plan
@@ -132,12 +132,12 @@ def test_gaps_in_two_processes_equal_one(walled):
     city, _ = walled
     footprints = Footprints("walled", _walls(), BOUNDS, LocalFrame(0.0, 0.0))
     pairs = [((11.5, 2.5), (11.5, 17.5)), ((20.0, 2.0), (28.0, 18.0)), ((12.0, 3.0), (12.0, 16.0))]
-    outcomes = hamburg_suite.plan_pairs(city, pairs, "any", uav=UAV)
-    one = hamburg_suite.measure_gaps(footprints, outcomes, pairs=2)
-    two = hamburg_suite.measure_gaps(footprints, outcomes, pairs=2, workers=2)
+    outcomes = hamburg_pairs.plan_pairs(city, pairs, "any", uav=UAV)
+    one = hamburg_gaps.measure_gaps(footprints, outcomes, pairs=2)
+    two = hamburg_gaps.measure_gaps(footprints, outcomes, pairs=2, workers=2)
     measured = [o for o in one if not math.isnan(o.shortest_m)]
     assert {(o.pair, o.algorithm) for o in measured} == {
-        (p, a) for p in (0, 1) for a in hamburg_suite.GAP_ALGORITHMS
+        (p, a) for p in (0, 1) for a in hamburg_gaps.GAP_ALGORITHMS
     }
     assert [o.shortest_m for o in one] == pytest.approx([o.shortest_m for o in two], nan_ok=True)
     assert all(o.gap >= -1e-9 for o in measured)

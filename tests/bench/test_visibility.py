@@ -8,7 +8,8 @@ import pytest
 import shapely
 
 from bench.datasets import Footprints
-from bench.hamburg_suite import PairOutcome, measure_gaps
+from bench.hamburg_gaps import measure_gaps
+from bench.hamburg_pairs import PairOutcome
 from bench.visibility import (
     convex_corners,
     ellipse_polygon,

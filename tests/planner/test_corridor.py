@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bench.datasets import load_footprints
-from bench.hamburg_suite import sample_pairs
+from bench.hamburg_pairs import sample_pairs
 from planner import (
     CorridorConfig,
     Deadline,
