@@ -343,11 +343,12 @@ def render(
     lines += _table(["machine", ""], [[k, v] for k, v in info.machine])
     lines += _table(["package", "version"], [[k, v] for k, v in info.versions])
     lines += [
-        "**Load caveat**: timings were taken on 2 cores shared with other work (other engineers'",
-        "builds, tests and benchmarks ran at the same time), so absolute times are noisy and",
-        "likely higher than on an idle machine. Every comparison is therefore made side by side",
-        "within one run, query by query (ours, then the peer; the planners or variants one after",
-        "the other on each pair), and reported as a median of per-query ratios, which load",
+        "**Load caveat**: timings come from 2 cores, with the load average at the start and the",
+        "end in the table above; anything else running on the machine then (another build or",
+        "test run) raises absolute times, and two full runs on the same idle machine differ by",
+        "up to about 20 % in the medians of a few ms. Every comparison is therefore made side by",
+        "side within one run, query by query (ours, then the peer; the planners or variants one",
+        "after the other on each pair), and reported as a median of per-query ratios, which load",
         "affects far less than the times.",
         "",
     ]
