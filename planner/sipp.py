@@ -23,9 +23,21 @@ import numba
 import numpy as np
 
 from planner.astar import _octile
-from planner.config import TimeAwareConfig
-from planner.intervals import CLEAR, block_index, mover_bit, resolve
+from planner.intervals import CLEAR, block_index, resolve
 from planner.movers import HOT_KERNEL
+from planner.sipp_steps import (
+    P_GX,
+    P_GY,
+    P_HOVER,
+    P_LATEST,
+    P_SPEED,
+    P_SX,
+    P_SY,
+    P_T0,
+    P_WAIT,
+    depart,
+    repulsion,
+)
 
 __all__ = [
     "BUDGET",
@@ -33,10 +45,8 @@ __all__ = [
     "FOUND",
     "GOAL",
     "GROW",
-    "PARAMS",
     "START",
     "expand",
-    "pack_params",
     "trace",
 ]
 
@@ -48,119 +58,11 @@ FOUND, EXHAUSTED, BUDGET, GROW = 0, 1, 2, 3
 START, GOAL = 0, 1  # the exact start and goal points' states (border cells: never free)
 _TIE = 1e-9
 _WINDOW_S = 1e-6  # the cells' near windows are widened by this much (float safety)
-# params: speed, wait weight, can hover, repulsion gain, danger, deceleration, floor,
-# retry step, retries, start x, start y, goal x, goal y, t0, latest arrival
-_P_SPEED, _P_WAIT, _P_HOVER, _P_GAIN, _P_DANGER, _P_DECEL, _P_FLOOR = 0, 1, 2, 3, 4, 5, 6
-_P_RETRY, _P_RETRIES, _P_SX, _P_SY, _P_GX, _P_GY, _P_T0, _P_LATEST = 7, 8, 9, 10, 11, 12, 13, 14
-PARAMS = 15
 
 
 @numba.njit(inline="always")
 def _centre(cell, pc, min_x, min_y, res):
     return min_x + (cell % pc - 0.5) * res, min_y + (cell // pc - 0.5) * res
-
-
-@numba.njit(inline="always")
-def _piece_margin(pieces, n, req, ax, ay, ta, ux, uy, t_from, t_to):
-    """Smallest ``distance - req`` between piece ``n`` and the UAV at ``a + u (t - ta)``.
-
-    Over ``[t_from, t_to]`` cut to the piece's span; ``inf`` where they do not overlap.
-    """
-    lo, hi = max(t_from, pieces[n, 1]), min(t_to, pieces[n, 2])
-    if hi < lo:
-        return np.inf
-    wx, wy = pieces[n, 7], pieces[n, 8]
-    rx = ax + ux * (lo - ta) - pieces[n, 3] - wx * (lo - pieces[n, 1])
-    ry = ay + uy * (lo - ta) - pieces[n, 4] - wy * (lo - pieces[n, 1])
-    vx, vy = ux - wx, uy - wy
-    vv = vx * vx + vy * vy
-    s = 0.0
-    if vv > 0:
-        s = min(max(-(rx * vx + ry * vy) / vv, 0.0), hi - lo)
-    return math.hypot(rx + s * vx, ry + s * vy) - req
-
-
-@numba.njit(**HOT_KERNEL)
-def _clear(lazy, which, ax, ay, bx, by, t_from, t_depart, tau):
-    """Whether holding at ``a`` over [t_from, t_depart] then flying to ``b`` keeps separation.
-
-    Only movers whose bit is in ``which`` are checked (exactly, piece by piece); the hold only
-    if ``t_from >= 0``.
-    """
-    pieces, piece_offsets, required = lazy[1], lazy[2], lazy[3]
-    ux, uy = 0.0, 0.0
-    if tau > 0:
-        ux, uy = (bx - ax) / tau, (by - ay) / tau
-    t_arrive = t_depart + tau
-    hold = t_from >= 0 and t_depart > t_from
-    for k in range(piece_offsets.shape[0] - 1):
-        if (which & mover_bit(k)) == 0:
-            continue
-        req = required[k]
-        for n in range(piece_offsets[k], piece_offsets[k + 1]):
-            if pieces[n, 1] > t_arrive:
-                break
-            if hold and _piece_margin(pieces, n, req, ax, ay, t_from, 0.0, 0.0, t_from,
-                                      t_depart) < 0:  # fmt: skip
-                return False
-            if _piece_margin(pieces, n, req, ax, ay, t_depart, ux, uy, t_depart, t_arrive) < 0:
-                return False
-    return True
-
-
-@numba.njit(**HOT_KERNEL)
-def _repulsion(lazy, which, params, bx, by, ux, uy, t):
-    """Velocity-aware repulsion at ``b`` at time ``t`` for velocity ``u`` (movers in ``which``)."""
-    pieces, piece_offsets, required = lazy[1], lazy[2], lazy[3]
-    gain, danger = params[_P_GAIN], params[_P_DANGER]
-    total = 0.0
-    for k in range(piece_offsets.shape[0] - 1):
-        if (which & mover_bit(k)) == 0:
-            continue
-        n = piece_offsets[k]
-        last = piece_offsets[k + 1]
-        while n < last and pieces[n, 2] < t:
-            n += 1
-        if n == last or pieces[n, 1] > t:
-            continue  # gone from the map (or not yet on it)
-        wx, wy = pieces[n, 7], pieces[n, 8]
-        dx = pieces[n, 3] + wx * (t - pieces[n, 1]) - bx
-        dy = pieces[n, 4] + wy * (t - pieces[n, 1]) - by
-        dist = math.hypot(dx, dy)
-        gap = dist - required[k]
-        if gap >= danger or dist == 0:
-            continue
-        closing = ((ux - wx) * dx + (uy - wy) * dy) / dist
-        if closing <= 0:
-            continue
-        effective = max(gap - closing * closing / (2 * params[_P_DECEL]), params[_P_FLOOR])
-        if effective < danger:
-            total += gain * (1.0 / effective - 1.0 / danger)
-    return total
-
-
-@numba.njit(**HOT_KERNEL)
-def _depart(lazy, which, params, ax, ay, bx, by, t_hold, t_earliest, tau, latest, near_from,
-            near_to):  # fmt: skip
-    """The first safe departure at or after ``t_earliest`` (by retry steps), or -1.
-
-    The hold from ``t_hold`` is checked too unless ``t_hold`` is negative. A flight that
-    arrives before ``near_from`` or leaves after ``near_to`` (when the movers are near
-    enough to matter) needs no check.
-    """
-    t_depart = t_earliest
-    latest = min(latest, params[_P_LATEST] - tau)
-    for _ in range(int(params[_P_RETRIES]) + 1):
-        if t_depart > latest:
-            return -1.0
-        if which == 0 or t_depart > near_to or t_depart + tau < near_from:
-            return t_depart
-        if _clear(lazy, which, ax, ay, bx, by, t_hold, t_depart, tau):
-            return t_depart
-        if params[_P_HOVER] == 0:
-            return -1.0
-        t_depart += params[_P_RETRY]
-    return -1.0
 
 
 @numba.njit(**HOT_KERNEL)
@@ -238,12 +140,12 @@ def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, para
     start_cells, goal_cells, goal = ends
     g, arrive, parent, heap, key, slot = search
     n_cells = moves.shape[0]
-    speed, t0 = params[_P_SPEED], params[_P_T0]
-    wait_per_s = params[_P_WAIT] * speed / res
+    speed, t0 = params[P_SPEED], params[P_T0]
+    wait_per_s = params[P_WAIT] * speed / res
     all_movers = every if piece_offsets.shape[0] > 1 else none
     goal_row, goal_col = goal // pc, goal % pc
-    gx, gy = params[_P_GX], params[_P_GY]
-    latest_arrival = params[_P_LATEST]
+    gx, gy = params[P_GX], params[P_GY]
+    latest_arrival = params[P_LATEST]
     size, expanded = state[0], state[1]
     for _ in range(budget):
         if size == 0:
@@ -265,7 +167,7 @@ def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, para
         t_a, g_node = arrive[node], g[node]
         a, hi_i = node, np.inf  # the end of the node's safe interval
         if node == START:
-            ax, ay, a = params[_P_SX], params[_P_SY], -1
+            ax, ay, a = params[P_SX], params[P_SY], -1
         else:
             if node >= n_cells:
                 a = iv_cell[node - n_cells]
@@ -339,9 +241,9 @@ def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, para
                     continue
                 t_dep = max(t_a, lo_j - tau)
                 latest = min(hi_i, hi_j - tau)
-                if params[_P_HOVER] == 0 and t_dep > t_a:
+                if params[P_HOVER] == 0 and t_dep > t_a:
                     continue
-                t_dep = _depart(lazy, which, params, ax, ay, bx, by, t_hold, t_dep, tau, latest,
+                t_dep = depart(lazy, which, params, ax, ay, bx, by, t_hold, t_dep, tau, latest,
                                 edge_from, edge_to)  # fmt: skip
                 if t_dep < 0:
                     continue
@@ -351,7 +253,7 @@ def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, para
                     if tau > 0:  # a leg from a start point at its cell's centre is empty
                         ux, uy = (bx - ax) / tau, (by - ay) / tau
                     t_b = t_dep + tau
-                    cost_b *= 1.0 + _repulsion(lazy, near_b, params, bx, by, ux, uy, t_b)
+                    cost_b *= 1.0 + repulsion(lazy, near_b, params, bx, by, ux, uy, t_b)
                 new_g = g_node + cost_b + wait_per_s * (t_dep - t_a)
                 size = _relax(node, succ, new_g, t_dep + tau, h, g, arrive, parent,
                               heap, key, slot, size)  # fmt: skip
@@ -361,7 +263,7 @@ def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, para
                     continue
                 length = math.hypot(gx - ax, gy - ay) / res
                 tau = length * res / speed
-                t_dep = _depart(lazy, all_movers, params, ax, ay, gx, gy, -1.0, t_a, tau, hi_i,
+                t_dep = depart(lazy, all_movers, params, ax, ay, gx, gy, -1.0, t_a, tau, hi_i,
                                 -np.inf, np.inf)  # fmt: skip
                 if t_dep >= 0:
                     step = 0.0 if goal_cells.shape[0] == 1 else length
@@ -385,23 +287,3 @@ def trace(parent, start_state, goal_state):
         states[i] = node
         node = parent[node]
     return states
-
-
-def pack_params(
-    *,
-    speed_mps: float,
-    can_hover: bool,
-    config: TimeAwareConfig,
-    start: tuple[float, float],
-    goal: tuple[float, float],
-    t0_s: float,
-) -> np.ndarray:
-    """The kernel's scalar parameters in their fixed order."""
-    params = np.empty(PARAMS)
-    params[_P_SPEED], params[_P_WAIT], params[_P_HOVER] = speed_mps, config.wait_weight, can_hover
-    params[_P_GAIN], params[_P_DANGER] = config.repulsion_gain, config.danger_distance_m
-    params[_P_DECEL], params[_P_FLOOR] = config.max_deceleration_mps2, config.repulsion_floor_m
-    params[_P_RETRY], params[_P_RETRIES] = config.retry_step_s, config.max_retries
-    params[_P_SX], params[_P_SY], params[_P_GX], params[_P_GY] = (*start, *goal)
-    params[_P_T0], params[_P_LATEST] = t0_s, t0_s + config.horizon_s
-    return params

@@ -30,7 +30,8 @@ from planner.intervals import CLEAR, SafeIntervals, resolve, safe_intervals
 from planner.maps import PlanningMap
 from planner.movers import MoverPack
 from planner.separation import first_loss
-from planner.sipp import BUDGET, EXHAUSTED, GOAL, GROW, START, expand, pack_params, trace
+from planner.sipp import BUDGET, EXHAUSTED, GOAL, GROW, START, expand, trace
+from planner.sipp_steps import pack_params
 from planner.timed_scratch import TimedScratch
 from planner.tracks import Track
 
