@@ -7,7 +7,9 @@ worker started in a subprocess on 127.0.0.1:
 - **Burst.** 2 planning threads, a queue of 8, a 10 s deadline. 64 connections are opened
   first (the time to open them is reported apart), then each sends one heavy ``POST /v1/plan``
   (the demo district with the astar and apf baselines) at once, while a probe in another
-  process asks ``/livez`` every 20 ms on its own connection. Reported: how many plans got an
+  process asks ``/livez`` every 20 ms on its own connection. The burst is sent 8 times, one
+  after the other (each once the last is answered), so that the p99s rest on some hundred
+  probes and hundreds of 503s, not on the 15 probes one burst lasts. Reported: how many plans got an
   answer (none may be lost), by status; the latency of the 503 ``overloaded`` answers, from
   sending the request to the last byte of the answer; the plans' latency; ``/livez`` latency
   during the burst (median and p99). The clients are raw asyncio streams, so that the figure
@@ -60,8 +62,10 @@ NAN = float("nan")
 
 @dataclass(frozen=True)
 class OverloadRow:
-    """What one burst measured (latencies in milliseconds)."""
+    """What the bursts measured (latencies in milliseconds, pooled over the bursts)."""
 
+    clients: int
+    bursts: int
     sent: int
     answered: int
     statuses: dict[int, int]
@@ -168,8 +172,8 @@ def _summary(values: list[float]) -> tuple[float, float]:
     return (median(values), percentile(values, 99)) if values else (NAN, NAN)
 
 
-def measure_overload(clients: int = 64) -> OverloadRow:
-    """Start the service with the bounded queue and send the burst beside the /livez probe."""
+def measure_overload(clients: int = 64, bursts: int = 8) -> OverloadRow:
+    """Start the service with the bounded queue and send the bursts beside the /livez probe."""
     context = multiprocessing.get_context("spawn")
     with start_server(workers=1, env=SETTINGS) as server:
         running, stop, out = context.Event(), context.Event(), context.Queue()
@@ -179,14 +183,19 @@ def measure_overload(clients: int = 64) -> OverloadRow:
         if not running.wait(timeout=120):
             raise RuntimeError("the /livez probe did not start")
         time.sleep(0.1)
-        answers, connect_ms = asyncio.run(_burst(server.host, server.port, clients))
+        answers, connect_ms = [], 0.0
+        for _ in range(bursts):
+            answered, opened_ms = asyncio.run(_burst(server.host, server.port, clients))
+            answers, connect_ms = answers + answered, max(connect_ms, opened_ms)
         stop.set()
         livez: list[float] = out.get(timeout=60)
         prober.join(timeout=30)
     refused = _summary([ms for status, ms in answers if status == 503])
     livez_p50, livez_p99 = _summary(livez)
     return OverloadRow(
-        sent=clients,
+        clients=clients,
+        bursts=bursts,
+        sent=clients * bursts,
         answered=sum(1 for status, _ in answers if status != 0),
         statuses=_statuses(answers),
         connect_ms=connect_ms,
@@ -244,7 +253,7 @@ def run(
 ) -> OverloadResults:
     """Both measurements (``root`` is not used: the demo district is built in)."""
     log("overload: the burst of concurrent plans")
-    burst = measure_overload(16 if quick else 64)
+    burst = measure_overload(16, 2) if quick else measure_overload()
     log("overload: refusals without a key")
     return OverloadResults(burst, measure_refusals(5 if quick else 30))
 
@@ -252,15 +261,15 @@ def run(
 def render(row: OverloadRow, refusals: list[RefusalRow]) -> str:
     """Both measurements as Markdown tables."""
     lines = [
-        "| plans sent | answered | by status | 503 p50 / p99 | 200 p50 | /livez p50 / p99 |",
+        "| bursts x plans | answered | by status | 503 p50 / p99 | 200 p50 | /livez p50 / p99 |",
         "|---:|---:|---|---:|---:|---:|",
-        f"| {row.sent} | {row.answered} | "
+        f"| {row.bursts} x {row.clients} | {row.answered} | "
         + ", ".join(f"{status}: {count}" for status, count in row.statuses.items())
         + f" | {row.overloaded_p50_ms:.1f} / {row.overloaded_p99_ms:.1f} ms"
         f" | {row.plan_p50_ms:.0f} ms"
         f" | {row.livez_p50_ms:.1f} / {row.livez_p99_ms:.1f} ms ({row.livez_probes} probes) |",
         "",
-        f"Opening the {row.sent} connections before the burst: {row.connect_ms:.1f} ms.",
+        f"Opening the {row.clients} connections before a burst: {row.connect_ms:.1f} ms at most.",
         "",
         "| body | requests | by status | 401 p50 / p99 | beside it: /livez p50 / p99 |",
         "|---:|---:|---|---:|---:|",

@@ -18,7 +18,7 @@ def overload_targets(results: OverloadResults) -> list[Row]:
     slowest = max(results.refusals, key=lambda r: r.refused_p50_ms)
     return [
         [
-            f"{burst.sent} concurrent heavy plans: answered (none lost)",
+            f"{burst.clients} concurrent heavy plans, {burst.bursts} bursts: answered (none lost)",
             f"{burst.sent}",
             f"{burst.answered}",
             verdict(burst.answered == burst.sent),
@@ -51,9 +51,10 @@ def overload_section(results: OverloadResults) -> list[str]:
         "## 7. Bounded work under overload (issue 9)",
         "",
         "`python -m bench.run --only overload`, against one uvicorn worker in a subprocess on",
-        "127.0.0.1 with 2 planning threads, a queue of 8 and a 10 s deadline. The burst opens",
-        f"{results.burst.sent} connections first, then each sends the demo plan with the astar and",
-        "apf baselines at once, while a probe in another process asks `/livez` every 20 ms. The",
+        "127.0.0.1 with 2 planning threads, a queue of 8 and a 10 s deadline. A burst opens",
+        f"{results.burst.clients} connections first, then each sends the demo plan with the astar",
+        "and apf baselines at once, while a probe in another process asks `/livez` every 20 ms;",
+        f"{results.burst.bursts} bursts are sent one after the other and the latencies pooled. The",
         "clients are raw asyncio streams (an HTTP client library would measure itself too); the",
         "load generator shares the 2 cores with the server, so the latencies are an upper bound.",
         "The guard takes each planning request's place in the queue at its headers and holds it",

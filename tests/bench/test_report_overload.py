@@ -6,7 +6,8 @@ from bench.report_overload import overload_section, overload_targets
 
 def _results(refused_p99_ms: float, lost: int) -> OverloadResults:
     burst = OverloadRow(
-        sent=64, answered=64 - lost, statuses={200: 10, 503: 54 - lost}, connect_ms=20.0,
+        clients=64, bursts=1, sent=64, answered=64 - lost, statuses={200: 10, 503: 54 - lost},
+        connect_ms=20.0,
         overloaded_p50_ms=20.0, overloaded_p99_ms=refused_p99_ms, plan_p50_ms=900.0,
         livez_p50_ms=3.0, livez_p99_ms=12.0, livez_probes=40,
     )  # fmt: skip
@@ -27,4 +28,4 @@ def test_each_target_row_says_met_or_missed_from_the_figures():
 def test_the_section_carries_its_command_and_both_tables():
     text = "\n".join(overload_section(_results(30.0, lost=0)))
     assert "python -m bench.run --only overload" in text
-    assert "| 64 | 64 | 200: 10, 503: 54 |" in text and "| 0 B | 30 | 401: 30 |" in text
+    assert "| 1 x 64 | 64 | 200: 10, 503: 54 |" in text and "| 0 B | 30 | 401: 30 |" in text
