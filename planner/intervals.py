@@ -47,6 +47,9 @@ _SHRINK_S = 1e-6  # safe intervals are narrowed by this much at each end (float 
 _S_MIN_X, _S_MIN_Y, _S_RES, _S_T0, _S_EDGE, _S_DANGER, _S_OX, _S_OY, _S_SPEED = range(9)
 # pieces: mover, from, to, start x, y, end x, y, velocity x, y
 _PIECE = 9
+# cells resolved before the search kernel first checks its room: start and goal, twice (the
+# static shortcut of planner.timed_search resolves them, then SIPP again on the pool's status)
+_ENDPOINT_RESOLVES = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -355,7 +358,9 @@ def safe_intervals(
 
     ``origin`` (start x, y and cruise speed) lets cells skip the movers gone before the UAV
     could get near them; ``room`` is the first number of records kept room for (by default
-    :func:`planner.timed_scratch.interval_room` of the padded grid's cells); ``status``
+    :func:`planner.timed_scratch.interval_room` of the padded grid's cells; never less than
+    the endpoints' cells need, however many intervals they have, since they are resolved
+    before the search checks its room); ``status``
     (zero, one per padded cell) is the array to fill (a pool's), else a new one.
 
     >>> from planner.tracks import Track
@@ -380,13 +385,14 @@ def safe_intervals(
     if movers.count:
         _mark_blocks(pieces, movers.required_m, grid.rows, grid.cols, scalars, blocks, block_cols)
     size = (grid.rows + 2) * (grid.cols + 2)
-    room = interval_room(size) if room is None else room
+    room = max(interval_room(size) if room is None else room, _ENDPOINT_RESOLVES)
     per_cell = len(pieces) + 1
+    stored = max(2 * room, _ENDPOINT_RESOLVES * per_cell)  # intervals: room for the endpoints
     return SafeIntervals(
         scalars, pieces, piece_offsets, movers.required_m, blocks, block_cols,
         np.zeros(size, dtype=np.int32) if status is None else status,
         np.zeros((room, 2), dtype=np.int64),
-        np.zeros((room, 2), dtype=np.uint64), np.empty(room * 2), np.empty(room * 2),
-        np.empty(room * 2, dtype=np.int64), np.zeros(2, dtype=np.int64),
+        np.zeros((room, 2), dtype=np.uint64), np.empty(stored), np.empty(stored),
+        np.empty(stored, dtype=np.int64), np.zeros(2, dtype=np.int64),
         np.empty((2, per_cell)), np.empty((room, 4)),
     )  # fmt: skip

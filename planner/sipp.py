@@ -134,10 +134,12 @@ def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, para
     marked, row_block, col_block = band
     (_, pieces, piece_offsets, _, blocks, block_cols, status, records, masks,
      iv_lo, iv_hi, iv_cell, counts, _, windows) = lazy  # fmt: skip
-    room = 9 * (pieces.shape[0] + 1)
+    start_cells, goal_cells, goal = ends
+    # records one expansion may add: its 8 steps, or the start's legs to every cell it joins
+    most = max(9, start_cells.shape[0] + 1)
+    room = most * (pieces.shape[0] + 1)
     every = ~np.uint64(0)
     none = np.uint64(0)
-    start_cells, goal_cells, goal = ends
     g, arrive, parent, heap, key, slot = search
     n_cells = moves.shape[0]
     speed, t0 = params[P_SPEED], params[P_T0]
@@ -151,7 +153,7 @@ def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, para
         if size == 0:
             state[0], state[1], state[2] = size, expanded, EXHAUSTED
             return
-        if counts[0] + 9 > records.shape[0] or counts[1] + room > iv_lo.shape[0]:
+        if counts[0] + most > records.shape[0] or counts[1] + room > iv_lo.shape[0]:
             state[0], state[1], state[2] = size, expanded, GROW
             return
         node = heap[0]

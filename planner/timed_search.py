@@ -224,7 +224,7 @@ def _sipp(
     """SIPP on the pool's arrays, in ``band`` first (see :func:`timed_search`)."""
     start_cells = _ends(inputs, city, start, required_m, join_radius_cells, intervals)
     goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells, intervals)
-    search = _SearchArrays.lent(scratch, t0_s)
+    search = _SearchArrays.lent(scratch, t0_s).grown(inputs.free.size + len(intervals.lower))
     state = np.array([1, 0, BUDGET], dtype=np.int64)
     params = pack_params(
         speed_mps=speed_mps, can_hover=can_hover, config=config, start=start, goal=goal,

@@ -317,3 +317,39 @@ def test_a_goal_closed_in_by_static_obstacles_is_unreachable_not_unsafe():
     mover = Track.constant_velocity("far", 1.0, 0.0, (38.0, 38.0), (0.0, 0.0))
     with pytest.raises(GoalUnreachableError):
         plan(city, (2.0, 2.0), (20.0, 20.0), moving_obstacles=[mover], deadline=Deadline.after(30))
+
+
+def test_the_endpoint_cells_fit_however_many_intervals_they_have():
+    """The endpoints are resolved before the kernel checks its room: even a tiny room holds them.
+
+    A mover that passes the start cell again and again gives that cell one safe interval per
+    pass: 600 here, more than a room of 2 records (4 intervals) or the default room's 2048.
+    """
+    from planner.grid import Grid
+    from planner.intervals import resolve, safe_intervals
+    from planner.types import Bounds
+
+    grid = Grid.over(Bounds(0, 0, 20, 20), 1.0)
+    samples = [(0.1 * k, (2.5 + (8.0 if k % 2 else 0.0), 2.5)) for k in range(1200)]
+    pacer = Track.from_samples("pacer", 0.5, samples)
+    for room in (2, None):
+        found = safe_intervals(MoverPack.of([pacer], 0.5), grid, 0.0, 0.0, room=room)
+        start = 3 * 22 + 3  # cell (2, 2), padded
+        for _ in range(4):  # start and goal, twice: as planner.timed_search resolves them
+            found.status[start] = 0
+            resolve(start, 2, 2, found.arrays())
+            assert found.count <= len(found.lower)
+        assert found.records[int(found.counts[0]) - 1, 1] - found.records[
+            int(found.counts[0]) - 1, 0] >= 500  # fmt: skip
+
+
+def test_a_plan_from_a_cell_with_many_safe_intervals():
+    """The endpoint's intervals outnumber the pool's first room; the search arrays grow to them."""
+    city = build_map([], bounds=(0, 0, 20, 20), resolution=1.0)
+    samples = [(0.1 * k, (2.5 + (8.0 if k % 2 else 0.0), 2.5)) for k in range(1200)]
+    pacer = Track.from_samples("pacer", 0.5, samples)
+    try:
+        result = plan(city, (2.5, 2.5), (17.5, 17.5), moving_obstacles=[pacer])
+    except NoSafePlanError:
+        return  # the pacer may leave the start no safe departure: a typed answer, no corruption
+    _assert_valid(result, city, [pacer])
