@@ -93,7 +93,9 @@ def test_the_whole_square_grid_closes_a_diagonal_street_that_the_move_grid_opens
 
 def _joined(shapes, bounds, clearance_m, start, goal) -> bool:
     """Whether one part of (bounds minus the shapes grown by the clearance) covers both points."""
-    grown = shapely.union_all(shapely.buffer(shapes, clearance_m / math.cos(math.pi / 64), 16))
+    grown = shapely.union_all(
+        shapely.buffer(shapes, clearance_m / math.cos(math.pi / 64), quad_segs=16)
+    )
     parts = shapely.get_parts(shapely.box(*bounds).difference(grown))
     return any(p.covers(shapely.Point(start)) and p.covers(shapely.Point(goal)) for p in parts)
 
