@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["TimedScratch", "TimedScratchPool", "interval_room"]
+__all__ = ["SearchArrays", "TimedScratch", "TimedScratchPool", "interval_room"]
 
 _MIN_ROOM, _MAX_ROOM = 1 << 10, 1 << 16
 
@@ -37,12 +37,11 @@ def interval_room(cells: int) -> int:
 
 
 @dataclass(frozen=True, eq=False)
-class TimedScratch:
-    """The search's per-state arrays for ``states`` states and the per-cell status.
+class SearchArrays:
+    """The search's per-state arrays: cost so far, arrival, parent, heap, heap keys, heap slots.
 
     ``heap`` holds states and ``key`` their keys; ``slot`` is 0 for an unseen state, -1 for a
-    closed one, else its heap position + 1; ``status`` is that of
-    :class:`planner.intervals.SafeIntervals`.
+    closed one, else its heap position + 1.
     """
 
     g: np.ndarray
@@ -51,15 +50,13 @@ class TimedScratch:
     heap: np.ndarray
     key: np.ndarray
     slot: np.ndarray
-    status: np.ndarray
 
     @classmethod
-    def of_size(cls, cells: int, states: int) -> TimedScratch:
-        """Arrays for ``states`` states on ``cells`` cells (untouched pages cost nothing)."""
+    def of_size(cls, states: int) -> SearchArrays:
+        """Arrays for ``states`` states, all unseen (untouched pages cost nothing)."""
         return cls(
             np.empty(states), np.empty(states), np.empty(states, dtype=np.int32),
             np.empty(states, dtype=np.int32), np.empty(states), np.zeros(states, dtype=np.int32),
-            np.zeros(cells, dtype=np.int32),
         )  # fmt: skip
 
     @property
@@ -67,9 +64,51 @@ class TimedScratch:
         """How many states the arrays hold."""
         return int(self.slot.size)
 
+    def started(self, start: int, t0_s: float) -> SearchArrays:
+        """These arrays (all unseen) with state ``start`` at ``t0_s`` alone in the heap."""
+        self.g[start], self.arrive[start], self.parent[start] = 0.0, t0_s, start
+        self.heap[0], self.key[0], self.slot[start] = start, 0.0, 1
+        return self
+
+    def grown(self, states: int) -> SearchArrays:
+        """A copy with room for ``states`` states (unseen beyond the old ones), or itself."""
+        if states <= self.states:
+            return self
+        arrays = []
+        for old in self.arrays():
+            new = np.zeros(states, dtype=old.dtype)
+            new[: len(old)] = old
+            arrays.append(new)
+        return SearchArrays(*arrays)
+
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """In the order the kernel takes them."""
+        return (self.g, self.arrive, self.parent, self.heap, self.key, self.slot)
+
+
+@dataclass(frozen=True, eq=False)
+class TimedScratch:
+    """One search's :class:`SearchArrays` and the per-cell interval status.
+
+    ``status`` is that of :class:`planner.intervals.SafeIntervals`.
+    """
+
+    search: SearchArrays
+    status: np.ndarray
+
+    @classmethod
+    def of_size(cls, cells: int, states: int) -> TimedScratch:
+        """Arrays for ``states`` states on ``cells`` cells."""
+        return cls(SearchArrays.of_size(states), np.zeros(cells, dtype=np.int32))
+
+    @property
+    def states(self) -> int:
+        """How many states the arrays hold."""
+        return self.search.states
+
     def clean(self) -> None:
         """Zero what a search leaves behind (slots and statuses)."""
-        self.slot.fill(0)
+        self.search.slot.fill(0)
         self.status.fill(0)
 
 
@@ -83,7 +122,7 @@ class TimedScratchPool:
     ...     scratch.states, scratch.status.size
     (2148, 100)
     >>> with pool.lend() as again:
-    ...     again is scratch, int(again.slot.max())
+    ...     again is scratch, int(again.search.slot.max())
     (True, 0)
     """
 

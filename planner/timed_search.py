@@ -101,42 +101,6 @@ class SearchInputs:
         return (row + 1) * (self.grid.cols + 2) + col + 1
 
 
-@dataclass(frozen=True)
-class _SearchArrays:
-    """The search's per-state arrays (g, arrival, parent, heap, heap keys, heap slots)."""
-
-    g: np.ndarray
-    arrive: np.ndarray
-    parent: np.ndarray
-    heap: np.ndarray
-    key: np.ndarray
-    slot: np.ndarray
-
-    @classmethod
-    def lent(cls, scratch: TimedScratch, t0_s: float) -> _SearchArrays:
-        """The pool's clean arrays, the start state in the heap."""
-        found = cls(scratch.g, scratch.arrive, scratch.parent, scratch.heap, scratch.key,
-                    scratch.slot)  # fmt: skip
-        found.g[START], found.arrive[START], found.parent[START] = 0.0, t0_s, START
-        found.heap[0], found.key[0], found.slot[START] = START, 0.0, 1
-        return found
-
-    def grown(self, states: int) -> _SearchArrays:
-        """A copy with room for ``states`` states (unseen beyond the old ones), or itself."""
-        if states <= len(self.g):
-            return self
-        arrays = []
-        for old in self.arrays():
-            new = np.zeros(states, dtype=old.dtype)
-            new[: len(old)] = old
-            arrays.append(new)
-        return _SearchArrays(*arrays)
-
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """In the order the kernel takes them."""
-        return (self.g, self.arrive, self.parent, self.heap, self.key, self.slot)
-
-
 def _ends(
     inputs: SearchInputs, city: PlanningMap, point: Point, required_m: float,
     radius_cells: float, intervals: SafeIntervals,
@@ -224,7 +188,7 @@ def _sipp(
     """SIPP on the pool's arrays, in ``band`` first (see :func:`timed_search`)."""
     start_cells = _ends(inputs, city, start, required_m, join_radius_cells, intervals)
     goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells, intervals)
-    search = _SearchArrays.lent(scratch, t0_s).grown(inputs.free.size + len(intervals.lower))
+    search = scratch.search.started(START, t0_s).grown(inputs.free.size + len(intervals.lower))
     state = np.array([1, 0, BUDGET], dtype=np.int64)
     params = pack_params(
         speed_mps=speed_mps, can_hover=can_hover, config=config, start=start, goal=goal,
@@ -235,8 +199,8 @@ def _sipp(
     ends = (start_cells, goal_cells, inputs.cell_id(goal))
     for inside in (band, None) if band is not None else (None,):
         if state[1]:  # the band held no plan: again, over the whole grid
-            scratch.slot.fill(0)  # (grown arrays, if any, are replaced by clean ones)
-            search = _SearchArrays.lent(scratch, t0_s).grown(
+            scratch.search.slot.fill(0)  # (grown arrays, if any, are replaced by clean ones)
+            search = scratch.search.started(START, t0_s).grown(
                 inputs.free.size + len(intervals.lower)
             )
             state[:] = (1, 0, BUDGET)
