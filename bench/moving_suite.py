@@ -43,9 +43,9 @@ from planner import (
 )
 from planner.apf_moving import apf_among_movers
 from planner.config import APFConfig, TimeAwareConfig
+from planner.flight_events import DoneEvent
 from planner.movers import MoverPack
 from planner.problem import PlanningProblem
-from planner.replanning import DoneEvent
 from planner.separation import closest_approach
 from planner.timed import plan_timed
 

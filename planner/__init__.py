@@ -36,19 +36,18 @@ from planner.errors import (
     PointNotJoinedError,
     PointOutOfBoundsError,
 )
-from planner.maps import PlanningMap, build_map
-from planner.planning import astar_grid, plan, warm_up
-from planner.replanning import (
+from planner.flight_events import (
     DoneEvent,
     FlightMetrics,
     PlanEvent,
     ProgressEvent,
     ReplanEvent,
-    ReplanReason,
-    ReplanSession,
     SimulationConfig,
-    simulate,
 )
+from planner.maps import PlanningMap, build_map
+from planner.planning import astar_grid, plan, warm_up
+from planner.replan_step import ReplanReason
+from planner.replanning import ReplanSession, simulate
 from planner.tracks import Track
 from planner.types import (
     Bounds,

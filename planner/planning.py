@@ -15,11 +15,12 @@ from planner.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
 from planner.deadline import Deadline
 from planner.endpoints import check_endpoint
 from planner.errors import InvalidMapError
+from planner.flight_events import SimulationConfig
 from planner.hybrid import plan_astar_apf
 from planner.maps import PlanningMap, build_map
 from planner.metrics import measure
 from planner.problem import PlanningProblem
-from planner.replanning import SimulationConfig, simulate
+from planner.replanning import simulate
 from planner.route import RawPlan
 from planner.timed import plan_reactive, plan_timed
 from planner.tracks import Track

@@ -13,7 +13,7 @@ import numpy as np
 from pydantic import BaseModel
 
 from planner import PlanResult
-from planner.replanning import DoneEvent, PlanEvent, ProgressEvent, ReplanEvent
+from planner.flight_events import DoneEvent, PlanEvent, ProgressEvent, ReplanEvent
 from service import convert
 from service.cache import MapEntry
 from service.schemas import Waypoint

@@ -11,7 +11,8 @@ from dataclasses import replace
 from typing import Any
 
 from planner import Deadline, PlanningError
-from planner.replanning import ReplanEvent, ReplanSession
+from planner.flight_events import ReplanEvent
+from planner.replanning import ReplanSession
 from service import convert, replan_events
 from service.cache import MapEntry
 from service.callers_terms import restate

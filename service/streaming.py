@@ -25,8 +25,9 @@ from pydantic import BaseModel
 
 from planner import Algorithm, Deadline, PlanningError, Track
 from planner.endpoints import check_endpoint
+from planner.flight_events import SimulationConfig
 from planner.problem import PlanningProblem
-from planner.replanning import SimulationConfig, simulate
+from planner.replanning import simulate
 from service import convert, replan_events
 from service.cache import MapEntry
 from service.callers_terms import restate
