@@ -1,20 +1,18 @@
 """Safe intervals of grid cells, computed lazily: when each cell centre keeps the separation.
 
-Each track is cut into linear pieces from the departure time ``t0`` on (the hold before its
-first sample, the segments between samples, and the constant-velocity ray after the last,
-clipped where it leaves the map for good). A coarse mask of blocks of ``BLOCK`` x ``BLOCK``
-cells names the movers (bit ``k % 64``) whose pieces may come within reach of a block; it is
-built once per search by sweeping each piece, so a cell in a block no mover reaches costs the
-search nothing. A cell in a reached block is resolved when the search first touches it
-(:func:`resolve`): for each piece of the movers its block names, the times its centre is closer
-than the required separation are the roots of a quadratic (exact), and its safe intervals are
-the complement of their union in ``[t0, inf)``. Two bit masks per resolved cell name the
-movers that come within the longest grid step of the separation (edges there are checked
-exactly against them) and within the repulsion's danger distance, and two time windows (the
-hull of the times any of them is that near, exact roots too) say when: a step into the cell
-outside its edge window keeps the separation (every point of a step is within the longest
-step of the centre), and outside its danger window the repulsion there is zero. A piece gone
-before the UAV could get near a cell (at cruise speed from its start) is skipped there.
+Each track is cut into linear pieces from the departure time ``t0`` on, and a coarse mask of
+blocks names the movers whose pieces may come within reach of each block
+(:mod:`planner.mover_pieces`); it is built once per search, so a cell in a block no mover
+reaches costs the search nothing. A cell in a reached block is resolved when the search first
+touches it (:func:`resolve`): for each piece of the movers its block names, the times its centre
+is closer than the required separation are the roots of a quadratic (exact), and its safe
+intervals are the complement of their union in ``[t0, inf)``. Two bit masks per resolved cell
+name the movers that come within the longest grid step of the separation (edges there are
+checked exactly against them) and within the repulsion's danger distance, and two time windows
+(the hull of the times any of them is that near, exact roots too) say when: a step into the cell
+outside its edge window keeps the separation (every point of a step is within the longest step
+of the centre), and outside its danger window the repulsion there is zero. A piece gone before
+the UAV could get near a cell (at cruise speed from its start) is skipped there.
 """
 
 from __future__ import annotations
@@ -26,27 +24,29 @@ import numba
 import numpy as np
 
 from planner.grid import Grid
+from planner.mover_pieces import (
+    BLOCK,
+    S_DANGER,
+    S_EDGE,
+    S_MIN_X,
+    S_MIN_Y,
+    S_OX,
+    S_OY,
+    S_RES,
+    S_SPEED,
+    S_T0,
+    block_index,
+    cut_pieces,
+    mark_blocks,
+    mover_bit,
+)
 from planner.movers import HOT_KERNEL, MoverPack
 from planner.timed_scratch import interval_room
 
-__all__ = [
-    "BLOCK",
-    "CLEAR",
-    "SafeIntervals",
-    "block_index",
-    "mover_bit",
-    "resolve",
-    "safe_intervals",
-]
+__all__ = ["CLEAR", "SafeIntervals", "resolve", "safe_intervals"]
 
-BLOCK = 8  # cells per side of a block of the coarse mask (a power of two)
-_SHIFT = 3
 CLEAR = -1  # status of a resolved cell no mover comes near
 _SHRINK_S = 1e-6  # safe intervals are narrowed by this much at each end (float safety)
-# scalars: min_x, min_y, resolution, t0, edge reach, danger, origin x, origin y, speed
-_S_MIN_X, _S_MIN_Y, _S_RES, _S_T0, _S_EDGE, _S_DANGER, _S_OX, _S_OY, _S_SPEED = range(9)
-# pieces: mover, from, to, start x, y, end x, y, velocity x, y
-_PIECE = 9
 # cells resolved before the search kernel first checks its room: start and goal, twice (the
 # static shortcut of planner.timed_search resolves them, then SIPP again on the pool's status)
 _ENDPOINT_RESOLVES = 4
@@ -117,33 +117,11 @@ class SafeIntervals:
 
 
 @numba.njit(inline="always")
-def mover_bit(k):
-    """The bit of mover ``k`` in the masks (movers beyond 64 share bits: a superset)."""
-    return np.uint64(1) << np.uint64(k % 64)
-
-
-@numba.njit(inline="always")
-def block_index(row, col, block_cols):
-    """The coarse block of an unpadded cell."""
-    return (row >> _SHIFT) * block_cols + (col >> _SHIFT)
-
-
-@numba.njit(inline="always")
 def _point_segment(cx, cy, px, py, qx, qy):
     dx, dy = qx - px, qy - py
     dd = dx * dx + dy * dy
     s = 0.0 if dd == 0 else min(max(((cx - px) * dx + (cy - py) * dy) / dd, 0.0), 1.0)
     return math.hypot(cx - px - s * dx, cy - py - s * dy)
-
-
-@numba.njit(inline="always")
-def _exit(value, speed, low, high):
-    """Time until a coordinate moving at ``speed`` leaves ``[low, high]`` for good."""
-    if speed > 0:
-        return (high - value) / speed
-    if speed < 0:
-        return (low - value) / speed
-    return np.inf
 
 
 @numba.njit(inline="always")
@@ -160,108 +138,6 @@ def _inside(ox, oy, wx, wy, radius):
     return (-b - root) / (2 * a), (-b + root) / (2 * a)
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
-def _piece(times, positions, offsets, velocities, k, p, t0, box):
-    """Piece ``p`` of track ``k`` from ``t0`` on: (ok, ta, tb, px, py, wx, wy)."""
-    lo, hi = offsets[k], offsets[k + 1]
-    last = hi - lo - 1
-    if p == -1:  # held at the first position until the first sample
-        if times[lo] <= t0:
-            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        return True, t0, times[lo], positions[lo, 0], positions[lo, 1], 0.0, 0.0
-    if p < last:
-        i = lo + p
-        ta, tb = times[i], times[i + 1]
-        if tb <= t0:
-            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        wx = (positions[i + 1, 0] - positions[i, 0]) / (tb - ta)
-        wy = (positions[i + 1, 1] - positions[i, 1]) / (tb - ta)
-        start = max(ta, t0)
-        px = positions[i, 0] + wx * (start - ta)
-        py = positions[i, 1] + wy * (start - ta)
-        return True, start, tb, px, py, wx, wy
-    i = hi - 1
-    start = max(times[i], t0)
-    wx, wy = velocities[k, 0], velocities[k, 1]
-    px = positions[i, 0] + wx * (start - times[i])
-    py = positions[i, 1] + wy * (start - times[i])
-    if wx == 0 and wy == 0:
-        return True, start, np.inf, px, py, 0.0, 0.0
-    exit_s = min(_exit(px, wx, box[0], box[2]), _exit(py, wy, box[1], box[3]))
-    if exit_s <= 0:
-        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    return True, start, start + exit_s, px, py, wx, wy
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy")
-def _pieces(movers, rows, cols, scalars):
-    """Every track's pieces from ``t0`` (rows of :data:`_PIECE`) and each track's offsets."""
-    times, positions, offsets, velocities, required = movers
-    min_x, min_y, res, t0 = scalars[_S_MIN_X], scalars[_S_MIN_Y], scalars[_S_RES], scalars[_S_T0]
-    count = offsets.shape[0] - 1
-    table = np.empty((offsets[count] + count, _PIECE))
-    starts = np.zeros(count + 1, dtype=np.int64)
-    n = 0
-    for k in range(count):
-        reach = required[k] + max(scalars[_S_EDGE], scalars[_S_DANGER])
-        box = (min_x - reach, min_y - reach, min_x + cols * res + reach, min_y + rows * res + reach)
-        for p in range(-1, offsets[k + 1] - offsets[k]):
-            ok, ta, tb, px, py, wx, wy = _piece(
-                times, positions, offsets, velocities, k, p, t0, box
-            )
-            if not ok:
-                continue
-            span = 0.0 if tb == np.inf else tb - ta
-            table[n, 0], table[n, 1], table[n, 2] = k, ta, tb
-            table[n, 3], table[n, 4] = px, py
-            table[n, 5], table[n, 6] = px + wx * span, py + wy * span
-            table[n, 7], table[n, 8] = wx, wy
-            n += 1
-        starts[k + 1] = n
-    return table[:n].copy(), starts
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy")
-def _mark_blocks(pieces, required, rows, cols, scalars, blocks, block_cols):
-    """Set each block's bit of every mover that may come within reach of one of its cells.
-
-    A window sweeps each piece in steps of a block; a window the mover has left before the UAV
-    could come near it (at cruise speed from the origin) is skipped.
-    """
-    min_x, min_y, res, t0 = scalars[_S_MIN_X], scalars[_S_MIN_Y], scalars[_S_RES], scalars[_S_T0]
-    ox0, oy0, speed = scalars[_S_OX], scalars[_S_OY], scalars[_S_SPEED]
-    step_s = scalars[_S_EDGE] / speed
-    block_m = BLOCK * res
-    block_rows = blocks.shape[0] // block_cols
-    for n in range(pieces.shape[0]):
-        k = int(pieces[n, 0])
-        ta, tb, px, py = pieces[n, 1], pieces[n, 2], pieces[n, 3], pieces[n, 4]
-        qx, qy, wx, wy = pieces[n, 5], pieces[n, 6], pieces[n, 7], pieces[n, 8]
-        reach = required[k] + max(scalars[_S_EDGE], scalars[_S_DANGER])
-        span = 0.0 if tb == np.inf else tb - ta
-        samples = int(math.ceil(math.hypot(qx - px, qy - py) / block_m)) + 1
-        win = reach + 0.5 * block_m
-        mover_speed = math.hypot(wx, wy)
-        bit = mover_bit(k)
-        for si in range(samples):
-            f = si / (samples - 1) if samples > 1 else 0.0
-            sx, sy = px + f * (qx - px), py + f * (qy - py)
-            if mover_speed > 0:
-                leaves = ta + f * span + (win + reach) / mover_speed
-                nearest = math.hypot(sx - ox0, sy - oy0) - win
-                if leaves < t0 + nearest / speed - step_s:
-                    continue
-            c0 = max(0, int(math.floor((sx - win - min_x) / res)))
-            c1 = min(cols - 1, int(math.floor((sx + win - min_x) / res)))
-            r0 = max(0, int(math.floor((sy - win - min_y) / res)))
-            r1 = min(rows - 1, int(math.floor((sy + win - min_y) / res)))
-            if c1 < c0 or r1 < r0:
-                continue
-            for br in range(r0 >> _SHIFT, min(r1 >> _SHIFT, block_rows - 1) + 1):
-                for bc in range(c0 >> _SHIFT, min(c1 >> _SHIFT, block_cols - 1) + 1):
-                    blocks[br * block_cols + bc] |= bit
-
-
 @numba.njit(**HOT_KERNEL)
 def resolve(cell, row, col, lazy):
     """Resolve a padded cell at unpadded ``(row, col)``: its status (:data:`CLEAR` or ``1 + r``).
@@ -275,11 +151,11 @@ def resolve(cell, row, col, lazy):
     if bits == 0:
         status[cell] = CLEAR
         return CLEAR
-    res, t0, speed = scalars[_S_RES], scalars[_S_T0], scalars[_S_SPEED]
-    edge_reach, danger = scalars[_S_EDGE], scalars[_S_DANGER]
-    cx = scalars[_S_MIN_X] + (col + 0.5) * res
-    cy = scalars[_S_MIN_Y] + (row + 0.5) * res
-    from_origin = math.hypot(cx - scalars[_S_OX], cy - scalars[_S_OY])
+    res, t0, speed = scalars[S_RES], scalars[S_T0], scalars[S_SPEED]
+    edge_reach, danger = scalars[S_EDGE], scalars[S_DANGER]
+    cx = scalars[S_MIN_X] + (col + 0.5) * res
+    cy = scalars[S_MIN_Y] + (row + 0.5) * res
+    from_origin = math.hypot(cx - scalars[S_OX], cy - scalars[S_OY])
     earliest = t0 + (from_origin - edge_reach) / speed
     edge, near = np.uint64(0), np.uint64(0)
     edge_lo, edge_hi, near_lo, near_hi = np.inf, -np.inf, np.inf, -np.inf
@@ -379,11 +255,11 @@ def safe_intervals(
         grid.min_x, grid.min_y, grid.resolution_m, t0_s, grid.resolution_m * math.sqrt(2.0),
         danger_m, *origin,
     ], dtype=float)  # fmt: skip
-    pieces, piece_offsets = _pieces(movers.arrays(), grid.rows, grid.cols, scalars)
+    pieces, piece_offsets = cut_pieces(movers.arrays(), grid.rows, grid.cols, scalars)
     block_cols = -(-grid.cols // BLOCK)
     blocks = np.zeros(block_cols * -(-grid.rows // BLOCK), dtype=np.uint64)
     if movers.count:
-        _mark_blocks(pieces, movers.required_m, grid.rows, grid.cols, scalars, blocks, block_cols)
+        mark_blocks(pieces, movers.required_m, grid.rows, grid.cols, scalars, blocks, block_cols)
     size = (grid.rows + 2) * (grid.cols + 2)
     room = max(interval_room(size) if room is None else room, _ENDPOINT_RESOLVES)
     per_cell = len(pieces) + 1

@@ -23,7 +23,8 @@ import numba
 import numpy as np
 
 from planner.astar import _octile
-from planner.intervals import CLEAR, block_index, resolve
+from planner.intervals import CLEAR, resolve
+from planner.mover_pieces import block_index
 from planner.movers import HOT_KERNEL
 from planner.sipp_steps import (
     P_GX,

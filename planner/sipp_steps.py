@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from planner.config import TimeAwareConfig
-from planner.intervals import mover_bit
+from planner.mover_pieces import mover_bit
 from planner.movers import HOT_KERNEL
 
 __all__ = ["PARAMS", "depart", "pack_params", "repulsion"]

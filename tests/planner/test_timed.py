@@ -256,7 +256,8 @@ def test_safe_intervals_are_exact_on_a_tiny_grid():
 
 def test_cells_far_from_every_swept_path_are_clear_without_work():
     from planner.grid import Grid
-    from planner.intervals import BLOCK, CLEAR, resolve, safe_intervals
+    from planner.intervals import CLEAR, resolve, safe_intervals
+    from planner.mover_pieces import BLOCK
     from planner.types import Bounds
 
     grid = Grid.over(Bounds(0, 0, 64, 64), 1.0)
