@@ -19,19 +19,18 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planner.astar import MOVE_STEPS, Band, SearchGrid, astar_search
+from planner.astar import Band, astar_search
 from planner.config import CorridorConfig, TimeAwareConfig
 from planner.corridor import BlockGrid, corridor_search
 from planner.deadline import Deadline
-from planner.endpoints import joining_cells
 from planner.errors import GoalUnreachableError, NoSafePlanError, PlanningError
-from planner.grid import Grid
-from planner.intervals import CLEAR, SafeIntervals, resolve, safe_intervals
+from planner.intervals import SafeIntervals, safe_intervals
 from planner.maps import PlanningMap
 from planner.movers import MoverPack
 from planner.separation import first_loss
 from planner.sipp import BUDGET, EXHAUSTED, GOAL, GROW, START, expand, trace
 from planner.sipp_steps import pack_params
+from planner.timed_inputs import SearchInputs, end_cells
 from planner.timed_scratch import TimedScratch
 from planner.tracks import Track
 
@@ -53,73 +52,6 @@ class TimedPath:
     cells: np.ndarray
     cost: float
     expanded_nodes: int
-
-
-@dataclass(frozen=True)
-class SearchInputs:
-    """The static side of a search: the padded free mask, allowed steps and cost (flat), the grid.
-
-    ``moves`` holds the A* grid's bit per allowed step of each padded cell
-    (:data:`planner.astar.MOVE_STEPS`); ``search`` is that A* grid itself.
-    """
-
-    free: np.ndarray
-    moves: np.ndarray
-    cost: np.ndarray
-    use_cost: bool
-    grid: Grid
-    search: SearchGrid
-
-    @classmethod
-    def of(
-        cls, city: PlanningMap, required_m: float, cost: tuple[float, float, float] | None
-    ) -> SearchInputs:
-        """The map's cached padded A* grid, its free mask as uint8 (1 where free)."""
-        grid = city.search_grid(required_m, cost)
-        return cls(grid.free.view(np.uint8), grid.moves, grid.cost, grid.use_cost, city.grid, grid)
-
-    def within(self, window: tuple[int, int, int, int]) -> SearchInputs:
-        """A copy whose free cells and steps are those in ``window`` (rows, columns; end out)."""
-        row0, row1, col0, col1 = (index + 1 for index in window)  # padded
-        shape = (self.grid.rows + 2, self.grid.cols + 2)
-        inside = (slice(row0, row1), slice(col0, col1))
-        free, moves = np.zeros(shape, dtype=np.uint8), np.zeros(shape, dtype=np.uint8)
-        free[inside] = self.free.reshape(shape)[inside]
-        moves[inside] = self.moves.reshape(shape)[inside]
-        rows, cols = moves[row0:row1], moves[:, col0:col1]  # views
-        edges = {(-1, 0): rows[0, col0:col1], (1, 0): rows[-1, col0:col1],
-                 (0, -1): cols[row0:row1, 0], (0, 1): cols[row0:row1, -1]}  # fmt: skip
-        for k, (d_row, d_col) in enumerate(MOVE_STEPS.tolist()):
-            for way in ((d_row, 0), (0, d_col)):
-                if way != (0, 0):  # no step leaves the window
-                    edges[way] &= np.uint8(0xFF ^ (1 << k))
-        return replace(self, free=free.ravel(), moves=moves.ravel())
-
-    def cell_id(self, point: Point) -> int:
-        """The padded flat index of the cell that holds a world point."""
-        row, col = self.grid.cell_of(*point)
-        return (row + 1) * (self.grid.cols + 2) + col + 1
-
-
-def _ends(
-    inputs: SearchInputs, city: PlanningMap, point: Point, required_m: float,
-    radius_cells: float, intervals: SafeIntervals,
-) -> np.ndarray:  # fmt: skip
-    """Cells a leg from or to ``point`` may use: its own when free, else those a clear leg reaches.
-
-    A point whose cell is not free (a valid endpoint near a wall, a replan from the middle of a
-    path) or near a mover joins the free cells whose straight leg from it keeps the required
-    clearance, exact (:func:`planner.endpoints.joining_cells`), within ``radius_cells``.
-    """
-    cell = inputs.cell_id(point)
-    row, col = city.grid.cell_of(*point)
-    status = intervals.status[cell] or resolve(cell, row, col, intervals.arrays())
-    if inputs.free[cell] and status == CLEAR:
-        return np.array([cell], dtype=np.int64)
-    pc = inputs.grid.cols + 2
-    free = inputs.free.reshape(inputs.grid.rows + 2, pc)[1:-1, 1:-1] != 0
-    cells = joining_cells(city, point, free, required_m, radius_cells)
-    return ((cells[:, 0] + 1) * pc + cells[:, 1] + 1).astype(np.int64)
 
 
 def timed_search(
@@ -148,35 +80,69 @@ def timed_search(
     static corridor search does (:mod:`planner.corridor`), and over the whole grid where the
     band holds no plan: the plan may then cost a little more than the optimum.
 
+    The search runs on the map's search grid first; where that grid cannot join an endpoint
+    or holds no block route between them (and there is no ``window``), it runs again on the
+    finer move grid, as the static route does (:func:`planner.route.grid_route`).
+
     Raises :class:`NoSafePlanError` where none exists within ``config.horizon_s``.
     """
-    inputs = SearchInputs.of(city, required_m, cost)
-    if window is not None:
-        inputs = inputs.within(window)
     movers = MoverPack.of(tracks, required_m)
-    intervals = safe_intervals(
-        movers, city.grid, t0_s, config.danger_distance_m, (start[0], start[1], speed_mps)
-    )
-    deadline.check("time-aware search")
-    if window is None and not intervals.blocks.any():
-        start_cells = _ends(inputs, city, start, required_m, join_radius_cells, intervals)
-        goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells, intervals)
-        if len(start_cells) == len(goal_cells) == 1:
-            blocks = None
-            if corridor is not None:
-                blocks = (city.search_blocks(required_m, cost, corridor.block_cells),
-                          corridor.band_blocks)  # fmt: skip
-            found = _static_search(inputs, start, goal, start_cells[0], goal_cells[0], speed_mps,
-                                   t0_s, deadline, blocks)  # fmt: skip
-            if found.times_s[-1] <= t0_s + config.horizon_s:
-                return found
-    with city.timed_scratch.lend() as scratch:
-        lent = replace(intervals, status=scratch.status)
-        return _sipp(city, inputs, lent, scratch, start, goal, tracks, required_m=required_m,
-                     speed_mps=speed_mps, can_hover=can_hover, config=config, deadline=deadline,
-                     t0_s=t0_s, window=window, join_radius_cells=join_radius_cells,
-                     band=None if corridor is None or window is not None else
-                     _band(city, required_m, cost, corridor, start, goal))  # fmt: skip
+
+    def attempt(inputs: SearchInputs) -> TimedPath:
+        if window is not None:
+            inputs = inputs.within(window)
+        intervals = safe_intervals(
+            movers, city.grid, t0_s, config.danger_distance_m, (start[0], start[1], speed_mps)
+        )
+        deadline.check("time-aware search")
+        if window is None and not intervals.blocks.any():
+            start_cells = end_cells(inputs, city, start, required_m, join_radius_cells, intervals)
+            goal_cells = end_cells(inputs, city, goal, required_m, join_radius_cells, intervals)
+            if len(start_cells) == len(goal_cells) == 1:
+                blocks = None
+                if corridor is not None:
+                    blocks = (inputs.blocks(city, required_m, cost, corridor.block_cells),
+                              corridor.band_blocks)  # fmt: skip
+                found = _static_search(inputs, start, goal, start_cells[0], goal_cells[0],
+                                       speed_mps, t0_s, deadline, blocks)  # fmt: skip
+                if found.times_s[-1] <= t0_s + config.horizon_s:
+                    return found
+        with city.timed_scratch.lend() as scratch:
+            lent = replace(intervals, status=scratch.status)
+            return _sipp(city, inputs, lent, scratch, start, goal, tracks, required_m=required_m,
+                         speed_mps=speed_mps, can_hover=can_hover, config=config,
+                         deadline=deadline, t0_s=t0_s, window=window,
+                         join_radius_cells=join_radius_cells,
+                         band=None if corridor is None or window is not None else
+                         _band(inputs, city, required_m, cost, corridor, start, goal))  # fmt: skip
+
+    coarse = SearchInputs.of(city, required_m, cost)
+    try:
+        return attempt(coarse)
+    except (NoSafePlanError, GoalUnreachableError):
+        ends = (start, goal)
+        if window is not None or _routed(coarse, city, ends, required_m, cost, join_radius_cells):
+            raise
+    return attempt(SearchInputs.of(city, required_m, cost, fine=True))
+
+
+def _routed(
+    inputs: SearchInputs, city: PlanningMap, ends: tuple[Point, Point], required_m: float,
+    cost: tuple[float, float, float] | None, radius_cells: float,
+) -> bool:  # fmt: skip
+    """Whether both endpoints join the inputs' grid and a route of its 4 x 4 blocks joins them.
+
+    Where they do not, the grid (not the movers) is what failed: a finer grid may succeed.
+    """
+    if not all(inputs.joins(city, point, required_m, radius_cells) for point in ends):
+        return False
+    blocks = inputs.blocks(city, required_m, cost, CorridorConfig().block_cells)
+    cells = [blocks.block_of(city.grid.cell_of(*point)) for point in ends]
+    try:
+        astar_search(blocks.coarse, cells[0], cells[1])
+    except PlanningError:
+        return False
+    return True
 
 
 def _sipp(
@@ -186,8 +152,8 @@ def _sipp(
     window: tuple[int, int, int, int] | None, join_radius_cells: float, band: Band | None,
 ) -> TimedPath:  # fmt: skip
     """SIPP on the pool's arrays, in ``band`` first (see :func:`timed_search`)."""
-    start_cells = _ends(inputs, city, start, required_m, join_radius_cells, intervals)
-    goal_cells = _ends(inputs, city, goal, required_m, join_radius_cells, intervals)
+    start_cells = end_cells(inputs, city, start, required_m, join_radius_cells, intervals)
+    goal_cells = end_cells(inputs, city, goal, required_m, join_radius_cells, intervals)
     search = scratch.search.started(START, t0_s).grown(inputs.free.size + len(intervals.lower))
     state = np.array([1, 0, BUDGET], dtype=np.int64)
     params = pack_params(
@@ -235,11 +201,11 @@ def _sipp(
 
 
 def _band(
-    city: PlanningMap, required_m: float, cost: tuple[float, float, float] | None,
-    corridor: CorridorConfig, start: Point, goal: Point,
+    inputs: SearchInputs, city: PlanningMap, required_m: float,
+    cost: tuple[float, float, float] | None, corridor: CorridorConfig, start: Point, goal: Point,
 ) -> Band | None:  # fmt: skip
     """The static corridor's band between the endpoints' cells, or None without a block route."""
-    blocks = city.search_blocks(required_m, cost, corridor.block_cells)
+    blocks = inputs.blocks(city, required_m, cost, corridor.block_cells)
     ends = [blocks.block_of(city.grid.cell_of(*point)) for point in (start, goal)]
     try:
         route = astar_search(blocks.coarse, ends[0], ends[1])
@@ -277,6 +243,7 @@ def _timed_path(path, cells, grid, start, goal, arrivals, speed_mps):
     A state is left ``step / speed`` before the next one is reached; any time before that
     since reaching it is a wait.
 
+    >>> from planner.grid import Grid
     >>> from planner.types import Bounds
     >>> grid = Grid.over(Bounds(0, 0, 3, 1), 1.0)
     >>> cells = np.array([6, 7])  # padded cells of (0, 0) and (0, 1)

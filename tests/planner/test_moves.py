@@ -91,6 +91,23 @@ def test_the_whole_square_grid_closes_a_diagonal_street_that_the_move_grid_opens
     assert path.length_cells == pytest.approx(44.0, abs=2.0)
 
 
+@pytest.mark.parametrize("algorithm", GRID_ALGORITHMS)
+def test_a_time_aware_plan_takes_the_street_only_the_move_grid_opens(algorithm):
+    """Among movers the plan runs on the finer move grid where the search grid has no route."""
+    from planner import Track
+    from planner.separation import closest_approach
+
+    blocks, start, goal = _street(REQUIRED + 1.02, 45.0, 0.5)
+    city = build_map(blocks, bounds=(0, 0, 60, 60), resolution=1.0)
+    crossing = Track.constant_velocity("crossing", 0.5, 0.0, (40.0, 10.0), (0.0, 2.0))
+    result = plan(city, start, goal, algorithm=algorithm, moving_obstacles=[crossing])
+    assert result.reached
+    union = shapely.union_all(blocks)
+    assert shapely.distance(shapely.LineString(result.waypoints), union) >= REQUIRED - 1e-9
+    distance, _ = closest_approach(result.times_s, result.waypoints, crossing)
+    assert distance >= REQUIRED + crossing.radius_m - 1e-6
+
+
 def _joined(shapes, bounds, clearance_m, start, goal) -> bool:
     """Whether one part of (bounds minus the shapes grown by the clearance) covers both points."""
     grown = shapely.union_all(
