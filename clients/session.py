@@ -14,6 +14,7 @@ returns the events that came before its ``pong``: every answer to what was sent 
 
 from __future__ import annotations
 
+import inspect
 import json
 from collections.abc import Mapping
 from types import TracebackType
@@ -69,11 +70,16 @@ class ReplanSession:
     ) -> None:
         from websockets.sync.client import connect
 
-        self._socket = connect(
+        # websockets 17 deprecates a connect() outside a with block unless legacy=True says
+        # so; older releases have no such flag and connect directly.
+        legacy = {"legacy": True} if "legacy" in inspect.signature(connect).parameters else {}
+        connecting: Any = connect  # (its overloads turn on the flag's literal value)
+        self._socket = connecting(
             url,
             additional_headers=headers,
-            subprotocols=[SESSION_SUBPROTOCOL],  # type: ignore[list-item]
+            subprotocols=[SESSION_SUBPROTOCOL],
             open_timeout=open_timeout_s,
+            **legacy,
         )
         self._socket.send(json.dumps(dict(start_message)))
         self.plan = _first_plan(_event(self._socket.recv()))
