@@ -1,33 +1,31 @@
 """Grid A*: 8-connected, octile heuristic, no corner cutting, optional potential-weighted cost.
 
-The search is a numba kernel over flat cell indices with an indexed 4-ary heap (each cell is
-in the heap at most once, keyed by ``f`` then by larger ``g``) and a per-cell table of allowed
-steps, run in bounded chunks so that a deadline can stop it between chunks. It releases the
-GIL, and takes its working arrays from the grid's pool (:mod:`planner.search_scratch`).
+The search is a numba kernel (:mod:`planner.astar_kernel`) over flat cell indices with an
+indexed 4-ary heap (:mod:`planner.open_heap`: each cell is in the heap at most once, keyed by
+``f`` then by larger ``g``) and a per-cell table of allowed steps, run in bounded chunks so
+that a deadline can stop it between chunks. It releases the GIL, and takes its working arrays
+from the grid's pool (:mod:`planner.search_scratch`). Here are the grid, the band a search
+may keep to, and the facade.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
+from planner.astar_kernel import BUDGET, EXHAUSTED, expand, trace
 from planner.deadline import Deadline
 from planner.errors import GoalUnreachableError, PointInObstacleError, PointOutOfBoundsError
 from planner.search_scratch import ScratchPool
 
 __all__ = ["MOVE_STEPS", "Band", "GridPath", "SearchGrid", "astar_search"]
 
-_SQRT2 = math.sqrt(2.0)
 _ROW_STEP = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
 _COL_STEP = np.array([0, 0, -1, 1, -1, 1, -1, 1], dtype=np.int64)
 MOVE_STEPS = np.column_stack([_ROW_STEP, _COL_STEP])  # (row, col) of step k: bit k of a move mask
-_UNSEEN, _CLOSED = 0, -1  # else a heap slot is stored as position + 1
-_FOUND, _EXHAUSTED, _BUDGET = 0, 1, 2
 _CHUNK_EXPANSIONS = 200_000
-_TIE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -150,128 +148,6 @@ def _allowed_moves(padded):
     return moves
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
-def _sift_up(heap, slot, i, node, node_key):
-    """Place ``node`` (key ``node_key``) at heap position ``i`` or above (a 4-ary heap)."""
-    while i > 0:
-        parent = (i - 1) >> 2
-        if heap[parent, 0] <= node_key:
-            break
-        heap[i, 0], heap[i, 1] = heap[parent, 0], heap[parent, 1]
-        slot[int(heap[i, 1])] = i + 1
-        i = parent
-    heap[i, 0], heap[i, 1] = node_key, node
-    slot[node] = i + 1
-
-
-@numba.njit(nogil=True, cache=True, inline="always")
-def _sift_down(heap, slot, size, node, node_key):
-    """Place ``node`` (key ``node_key``) at the root or below, in a 4-ary heap of ``size``."""
-    i = 0
-    while True:
-        first = 4 * i + 1
-        if first >= size:
-            break
-        child, child_key = first, heap[first, 0]
-        for other in range(first + 1, min(first + 4, size)):
-            if heap[other, 0] < child_key:
-                child, child_key = other, heap[other, 0]
-        if child_key >= node_key:
-            break
-        heap[i, 0], heap[i, 1] = child_key, heap[child, 1]
-        slot[int(heap[i, 1])] = i + 1
-        i = child
-    heap[i, 0], heap[i, 1] = node_key, node
-    slot[node] = i + 1
-
-
-@numba.njit(inline="always")
-def _octile(row: int, col: int, goal_row: int, goal_col: int) -> float:
-    dr = abs(row - goal_row)
-    dc = abs(col - goal_col)
-    return max(dr, dc) + (_SQRT2 - 1.0) * min(dr, dc)
-
-
-@numba.njit(nogil=True, cache=True)
-def _expand(grid_arrays, band_arrays, cols, goal, g, parent, slot, closed, heap, state, budget):
-    """Run up to ``budget`` expansions; ``state`` holds (heap size, expanded, status).
-
-    ``grid_arrays`` are the :class:`SearchGrid`'s ``(moves, cost, use_cost)``: ``moves``
-    holds, per cell of the padded grid, one bit per allowed step (see
-    :func:`_allowed_moves`), so the kernel reads no neighbour to know where it may go.
-    ``band_arrays`` are a :class:`Band`'s arrays and whether to keep to it.
-    The heap key is ``f - _TIE * g``: ties in ``f`` go to the deeper node;
-    ``_TIE * g`` stays far below the smallest difference between two distinct octile lengths
-    of such grids. Expanded cells are listed in ``closed`` (see :mod:`planner.search_scratch`).
-    """
-    moves, cost, use_cost = grid_arrays
-    marked, row_block, col_block, use_band = band_arrays
-    goal_row, goal_col = goal // cols, goal % cols
-    size, expanded = state[0], state[1]
-    for _ in range(budget):
-        if size == 0:
-            state[0], state[1], state[2] = size, expanded, _EXHAUSTED
-            return
-        node = int(heap[0, 1])
-        size -= 1
-        if size > 0:
-            _sift_down(heap, slot, size, int(heap[size, 1]), heap[size, 0])
-        slot[node] = _CLOSED
-        closed[expanded] = node
-        expanded += 1
-        if node == goal:
-            state[0], state[1], state[2] = size, expanded, _FOUND
-            return
-        row, col = node // cols, node % cols
-        g_node = g[node]
-        allowed = moves[node]
-        for k in range(8):
-            if not (allowed >> k) & 1:
-                continue
-            d_row, d_col = _ROW_STEP[k], _COL_STEP[k]
-            nb = node + d_row * cols + d_col
-            seen = slot[nb]
-            if seen == _CLOSED:
-                continue
-            if use_band and not marked[row_block[row + d_row] + col_block[col + d_col]]:
-                continue
-            step = _SQRT2 if k >= 4 else 1.0
-            if use_cost:
-                step *= 0.5 * (cost[node] + cost[nb])
-            new_g = g_node + step
-            if seen == _UNSEEN or new_g < g[nb]:
-                g[nb] = new_g
-                parent[nb] = node
-                new_key = new_g + _octile(row + d_row, col + d_col, goal_row, goal_col)
-                new_key -= _TIE * new_g
-                position = seen - 1
-                if seen == _UNSEEN:
-                    position = size
-                    size += 1
-                _sift_up(heap, slot, position, nb, new_key)
-    state[0], state[1], state[2] = size, expanded, _BUDGET
-
-
-@numba.njit(nogil=True, cache=True)
-def _trace(parent, start, goal, cols):
-    """Cells (N x 2) from start to goal along the parent links, and the octile length."""
-    count = 1
-    node = goal
-    while node != start:
-        node = parent[node]
-        count += 1
-    cells = np.empty((count, 2), dtype=np.int64)  # in padded coordinates
-    node = goal
-    length = 0.0
-    for i in range(count - 1, -1, -1):
-        cells[i, 0], cells[i, 1] = node // cols, node % cols
-        if i < count - 1:
-            diagonal = cells[i, 0] != cells[i + 1, 0] and cells[i, 1] != cells[i + 1, 1]
-            length += _SQRT2 if diagonal else 1.0
-        node = parent[node]
-    return cells, length
-
-
 def _check_cell(grid: SearchGrid, cell: tuple[int, int], which: str) -> int:
     """The padded flat index of a free cell, or the typed error that says why it is not one."""
     row, col = int(cell[0]), int(cell[1])
@@ -321,20 +197,19 @@ def astar_search(
     with grid.scratch.lend() as scratch:
         scratch.g[start_index] = 0.0
         scratch.parent[start_index] = start_index
-        scratch.heap[0, 0], scratch.heap[0, 1] = 0.0, start_index
+        scratch.heap[0], scratch.key[0] = start_index, 0.0
         scratch.slot[start_index] = 1
         state = scratch.state
-        state[:] = (1, 0, _BUDGET)
-        while state[2] == _BUDGET:
+        state[:] = (1, 0, BUDGET)
+        while state[2] == BUDGET:
             deadline.check("A* search")
-            _expand(
-                (grid.moves, grid.cost, grid.use_cost), within, cols, goal_index, scratch.g,
-                scratch.parent, scratch.slot, scratch.closed, scratch.heap, state,
-                _CHUNK_EXPANSIONS,
+            expand(
+                grid.moves, grid.cost, grid.use_cost, within, cols, goal_index, scratch.arrays,
+                state, _CHUNK_EXPANSIONS,
             )  # fmt: skip
-        if state[2] == _EXHAUSTED:
+        if state[2] == EXHAUSTED:
             raise GoalUnreachableError(f"no free path joins cell {start} and cell {goal}")
-        path_cells, length = _trace(scratch.parent, start_index, goal_index, cols)
+        path_cells, length = trace(scratch.parent, start_index, goal_index, cols)
         cost = float(scratch.g[goal_index])
         expanded = int(state[1])
     return GridPath(path_cells - 1, cost, float(length), expanded)

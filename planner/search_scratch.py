@@ -21,16 +21,16 @@ import numpy as np
 __all__ = ["ScratchPool", "SearchScratch"]
 
 _IDLE_SETS = 1  # sets kept between searches; more concurrent searches get fresh ones
-_BYTES_PER_CELL = 4 + 8 + 4 + 4 + 16  # slot, g, parent, closed, heap row
+_BYTES_PER_CELL = 4 + 8 + 4 + 4 + 4 + 8  # slot, g, parent, closed, heap, key
 
 
 @dataclass(frozen=True, eq=False)
 class SearchScratch:
     """The kernel's arrays for grids of ``cells`` cells (padded); see the module docstring.
 
-    ``heap`` holds (key, cell) rows, ``slot`` is 0 for an unseen cell, -1 for a closed one,
-    else the cell's heap position + 1. ``state`` is the kernel's (heap size, cells closed,
-    status): what :meth:`reset` needs to undo.
+    ``heap`` holds cells and ``key`` their keys (:mod:`planner.open_heap`), ``slot`` is 0 for
+    an unseen cell, -1 for a closed one, else the cell's heap position + 1. ``state`` is the
+    kernel's (heap size, cells closed, status): what :meth:`reset` needs to undo.
     """
 
     slot: np.ndarray
@@ -38,6 +38,7 @@ class SearchScratch:
     parent: np.ndarray
     closed: np.ndarray
     heap: np.ndarray
+    key: np.ndarray
     state: np.ndarray
 
     @classmethod
@@ -48,9 +49,15 @@ class SearchScratch:
             np.empty(cells),
             np.empty(cells, dtype=np.int32),
             np.empty(cells, dtype=np.int32),
-            np.empty((cells, 2)),
+            np.empty(cells, dtype=np.int32),
+            np.empty(cells),
             np.zeros(3, dtype=np.int64),
         )
+
+    @property
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """``(g, parent, slot, closed, heap, key)``, as the kernel takes them."""
+        return (self.g, self.parent, self.slot, self.closed, self.heap, self.key)
 
     @property
     def cells(self) -> int:
@@ -67,7 +74,7 @@ def _reset(slot, closed, heap, state):
     for i in range(state[1]):
         slot[closed[i]] = 0
     for i in range(state[0]):
-        slot[int(heap[i, 1])] = 0
+        slot[heap[i]] = 0
     state[0] = state[1] = 0
 
 

@@ -22,7 +22,7 @@ import math
 import numba
 import numpy as np
 
-from planner.astar import _octile
+from planner.astar_kernel import octile as _octile
 from planner.intervals import CLEAR, resolve
 from planner.mover_pieces import block_index
 from planner.movers import HOT_KERNEL
