@@ -47,7 +47,7 @@ class APFRun:
     iterations: int
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
 def static_force(field, min_x, min_y, res, px, py, tx, ty, gains):
     """The attraction and the goal-aware static repulsion at ``p`` towards target ``T``."""
     k_att, k_rep, rho, n = gains[0], gains[1], gains[2], gains[3]
@@ -69,7 +69,7 @@ _RUNNING = -1
 _CHUNK = 4_000  # descent steps between two deadline checks
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _descend(field, min_x, min_y, res, target, gains, required, max_iter, window, out, state, best):  # noqa: E501
     """Run up to ``_CHUNK`` steps from ``state = (points so far, best step, step)``.
 
@@ -110,7 +110,7 @@ def _descend(field, min_x, min_y, res, target, gains, required, max_iter, window
     return 3 if state[2] >= max_iter else _RUNNING
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def descend_whole(field, min_x, min_y, res, start, target, gains, required, limit, window, out):
     """The whole descent of :func:`apf_descend` in one kernel call: (status code, points, steps).
 

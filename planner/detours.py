@@ -57,12 +57,29 @@ def danger_runs(clearance: np.ndarray, danger_m: float) -> np.ndarray:
     >>> danger_runs(np.array([9.0, 2.0, 3.0, 9.0, 1.0]), 6.0).tolist()
     [[1, 3], [4, 5]]
     """
-    inside = np.concatenate([[False], clearance < danger_m, [False]])
-    edges = np.flatnonzero(np.diff(inside.astype(np.int8)))
-    return edges.reshape(-1, 2).astype(np.int64)
+    clearance = np.ascontiguousarray(clearance, dtype=float)
+    runs = np.empty((clearance.size // 2 + 1, 2), dtype=np.int64)
+    return runs[: _runs_below(clearance, float(danger_m), runs)]
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _runs_below(clearance, danger, runs):
+    """Write the ``(entry, exit)`` of each run of values below ``danger`` to ``runs``; count."""
+    count, entry = 0, -1
+    for i in range(clearance.size):
+        if clearance[i] < danger:
+            if entry < 0:
+                entry = i
+        elif entry >= 0:
+            runs[count, 0], runs[count, 1] = entry, i
+            count, entry = count + 1, -1
+    if entry >= 0:
+        runs[count, 0], runs[count, 1] = entry, clearance.size
+        count += 1
+    return count
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _judge(field, blocks, grid, points, entry, exit_, needed, params, gains, window, scratch):
     """What becomes of one run, and the detour's point count and descent steps."""
     min_x, min_y, res = grid[0], grid[1], grid[2]
@@ -88,7 +105,7 @@ def _judge(field, blocks, grid, points, entry, exit_, needed, params, gains, win
     return KEPT, count, steps
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _judge_runs(
     field,
     blocks,
@@ -128,12 +145,17 @@ def _judge_runs(
         state[0] += 1
 
 
-def _capacity(points: np.ndarray, runs: np.ndarray, stretch: float, step: float, limit: int) -> int:
-    """Rows enough for the path with every run replaced by its longest possible detour."""
-    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
-    lengths = along[runs[:, 1]] - along[runs[:, 0]]
-    longest = np.minimum((stretch * lengths / step).astype(np.int64) + 11, limit) + 3
-    return int(len(points) + longest.sum())
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _capacity(points, runs, stretch, step, limit):
+    """Rows enough for the path with every run replaced by its longest possible detour.
+
+    A run's detour has at most :func:`_judge`'s step limit (from the same length) + 2 points.
+    """
+    rows = points.shape[0]
+    for r in range(runs.shape[0]):
+        length = polyline_length(points[runs[r, 0] : runs[r, 1] + 1])
+        rows += min(int(stretch * length / step) + 11, limit) + 3
+    return rows
 
 
 def local_detours(problem: PlanningProblem, points: np.ndarray) -> DetourOutcome:
@@ -152,8 +174,8 @@ def local_detours(problem: PlanningProblem, points: np.ndarray) -> DetourOutcome
     ])  # fmt: skip
     grid = city.grid
     scratch = np.empty((apf.max_iterations + 2, 2))
-    out = np.empty((_capacity(points, runs, config.detour_max_stretch, apf.step_m,
-                              apf.max_iterations), 2))  # fmt: skip
+    rows = _capacity(points, runs, config.detour_max_stretch, apf.step_m, apf.max_iterations)
+    out = np.empty((rows, 2))
     state = np.zeros(3, dtype=np.int64)
     while state[0] < len(runs):
         problem.deadline.check("APF descent")

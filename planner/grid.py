@@ -67,9 +67,9 @@ class Grid:
 
     def cell_of(self, x: float, y: float) -> tuple[int, int]:
         """The cell that contains a world point (clamped to the grid)."""
-        col = int(np.clip(math.floor((x - self.min_x) / self.resolution_m), 0, self.cols - 1))
-        row = int(np.clip(math.floor((y - self.min_y) / self.resolution_m), 0, self.rows - 1))
-        return (row, col)
+        col = min(max(math.floor((x - self.min_x) / self.resolution_m), 0), self.cols - 1)
+        row = min(max(math.floor((y - self.min_y) / self.resolution_m), 0), self.rows - 1)
+        return (int(row), int(col))
 
     def center_of(self, row: int, col: int) -> tuple[float, float]:
         """The world point at the centre of a cell."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from planner.astar import GridPath, SearchGrid, astar_search
@@ -38,12 +39,20 @@ def without_collinear(points: np.ndarray) -> np.ndarray:
     """
     if len(points) < 3:
         return points
-    steps = np.diff(points, axis=0)
-    cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
-    dot = (steps[:-1] * steps[1:]).sum(axis=1)
-    turning = (np.abs(cross) > 1e-9) | (dot <= 0)
-    keep = np.concatenate([[True], turning, [True]])
-    return points[keep]
+    return points[_turning(points)]
+
+
+@numba.njit(nogil=True, cache=True)
+def _turning(points):
+    """Per point, whether it is kept: the ends, and where the path turns or goes back."""
+    n = points.shape[0]
+    keep = np.ones(n, dtype=np.bool_)
+    for i in range(1, n - 1):
+        ax, ay = points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]
+        bx, by = points[i + 1, 0] - points[i, 0], points[i + 1, 1] - points[i, 1]
+        cross = ax * by - ay * bx
+        keep[i] = abs(cross) > 1e-9 or ax * bx + ay * by <= 0
+    return keep
 
 
 def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.ndarray, int]:

@@ -35,7 +35,7 @@ BLOCK_CELLS = 8  # side of the blocks of :func:`block_minimum`, in cells
 _NEAREST_CENTRE_CELLS = 0.70711
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _corner(field, min_x, min_y, res, x, y):
     """Lower-left surrounding centre (row, col), clamped, and the fractions towards the next."""
     rows, cols = field.shape
@@ -46,7 +46,7 @@ def _corner(field, min_x, min_y, res, x, y):
     return row, col, u - col, v - row
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def bilinear(field, min_x, min_y, res, x, y):
     """Bilinear interpolation of the field at a world point (clamped to the grid)."""
     row, col, fu, fv = _corner(field, min_x, min_y, res, x, y)
@@ -59,7 +59,7 @@ def bilinear(field, min_x, min_y, res, x, y):
     return low * (1 - fv) + high * fv
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def gradient(field, min_x, min_y, res, x, y):
     """Central-difference gradient (d/dx, d/dy) of the interpolated field."""
     h = 0.5 * res
@@ -68,7 +68,7 @@ def gradient(field, min_x, min_y, res, x, y):
     return gx / (2 * h), gy / (2 * h)
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def guaranteed_clearance(field, min_x, min_y, res, x, y):
     """A lower bound on the true clearance at a world point: max of ``L(c) - |x - c|``."""
     row, col, _, _ = _corner(field, min_x, min_y, res, x, y)
@@ -84,7 +84,7 @@ def guaranteed_clearance(field, min_x, min_y, res, x, y):
     return best
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def segment_clearance(field, min_x, min_y, res, ax, ay, bx, by, stop_below):  # noqa: E501
     """A lower bound on the clearance of every point of segment a-b.
 
@@ -107,7 +107,7 @@ def segment_clearance(field, min_x, min_y, res, ax, ay, bx, by, stop_below):  # 
     return lowest
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def block_minimum(field, block):
     """The smallest field value over each ``block`` x ``block`` cells.
 
@@ -123,7 +123,7 @@ def block_minimum(field, block):
     return out
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
 def _exit(a, d, low, high):
     """The parameter at which ``a + t d`` leaves ``[low, high)`` along one axis (inf if never)."""
     if d > 0:
@@ -133,13 +133,13 @@ def _exit(a, d, low, high):
     return np.inf
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
 def _cell(value, low, res, count):
     """The index of the cell that holds a coordinate, clamped to ``[0, count)``."""
     return min(max(int(math.floor((value - low) / res)), 0), count - 1)
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _past_square(i, samples, ax, ay, dx, dy, col, row, grid, side):
     """The first sample after ``i`` that does not lie in square ``(row, col)`` of ``side`` cells.
 
@@ -161,7 +161,7 @@ def _past_square(i, samples, ax, ay, dx, dy, col, row, grid, side):
     return last + 1
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _lowest_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap, stop_early):
     """``min(cap, segment_clearance(..., -inf))`` read with the blocks; see :func:`segment_keeps`.
 
@@ -203,7 +203,7 @@ def _lowest_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap, stop_ea
     return lowest
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def segment_keeps(field, blocks, min_x, min_y, res, ax, ay, bx, by, needed):
     """Whether ``segment_clearance(..., needed) >= needed``: the same samples, the same answer.
 
@@ -217,7 +217,7 @@ def segment_keeps(field, blocks, min_x, min_y, res, ax, ay, bx, by, needed):
     return low >= needed
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def segment_clearance_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap):
     """``min(cap, segment_clearance(..., -inf))`` exactly, reading only the samples below ``cap``.
 

@@ -37,7 +37,7 @@ class SmoothingResult:
     floors_m: np.ndarray
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _segment_clearances(field, blocks, min_x, min_y, res, points, cap):
     """Guaranteed clearance of each segment of a polyline, capped at ``cap``."""
     out = np.empty(points.shape[0] - 1)
@@ -50,7 +50,7 @@ def _segment_clearances(field, blocks, min_x, min_y, res, points, cap):
     return out
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _shortcut(field, blocks, min_x, min_y, res, points, needed, state, kept, floors, budget):
     """Greedy line-of-sight shortcutting from ``state = (anchor, kept count)``, ``budget`` checks.
 
