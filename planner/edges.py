@@ -115,13 +115,31 @@ def _path_distances(edges, starts, members, origin, bucket, rows, cols, points, 
                     count += 1
         for k in range(i, j):
             px, py = points[k, 0], points[k, 1]
-            best = np.inf
-            for q in range(count):
-                e = cands[q]
-                ax, ay, bx, by = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
-                best = min(best, _segment_distance(px, py, ax, ay, bx, by))
-            out[k] = best
+            guess = out[k - 1] + math.hypot(px - points[k - 1, 0], py - points[k - 1, 1])
+            out[k] = _nearest_of(edges, cands, count, px, py, guess)
         i = j
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _nearest_of(edges, cands, count, px, py, guess):
+    """The least distance from a point to the candidate edges; ``guess`` bounds it from above.
+
+    The guess is the previous point's distance plus the way from it (distance is 1-Lipschitz).
+
+    An edge whose box is farther than the best so far (with room for rounding) cannot hold
+    a smaller distance and is not measured: the minimum is that over all the candidates.
+    """
+    best, bound = np.inf, guess * (1.0 + 1e-9) + 1e-9
+    for q in range(count):
+        e = cands[q]
+        ax, ay, bx, by = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+        dx = max(min(ax, bx) - px, px - max(ax, bx), 0.0)
+        dy = max(min(ay, by) - py, py - max(ay, by), 0.0)
+        if dx > bound or dy > bound or dx * dx + dy * dy > bound * bound:
+            continue
+        best = min(best, _segment_distance(px, py, ax, ay, bx, by))
+        bound = min(bound, best * (1.0 + 1e-9) + 1e-9)
+    return best
 
 
 @numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
