@@ -84,12 +84,15 @@ class TautConfig:
     """Bounds of the taut pass (:mod:`planner.tautening`) that follows the shortcuts.
 
     The vertices are relaxed for at most ``sweeps`` sweeps, until none moves the length by
-    more than ``tolerance_m``; a move is found by ``bisection_steps`` halvings.
+    more than ``tolerance_m``; a move is found by ``bisection_steps`` halvings. Then, for
+    ``bend_splits`` rounds, each bend gets two more vertices where that shortens (an arc round
+    a corner), and the sweeps run again.
     """
 
     sweeps: int = 12
     bisection_steps: int = 8
     tolerance_m: float = 1e-3
+    bend_splits: int = 1
 
 
 @dataclass(frozen=True)

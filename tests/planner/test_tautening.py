@@ -5,6 +5,7 @@ import pytest
 import shapely
 
 from planner import PlannerConfig, build_map, plan
+from planner.config import TautConfig
 from planner.deadline import Deadline
 from planner.edges import EdgeIndex
 from planner.errors import PlanningCancelledError
@@ -44,9 +45,22 @@ def test_tautens_a_bend_to_its_floor_and_close_to_the_shortest_path():
     assert result.points[[0, -1]].tolist() == [[0.5, 2.0], [9.5, 2.0]]
     assert min(_segment_clearances([BOX], result.points)) == pytest.approx(1.0, abs=0.01)
     shortest = _shortest_over_box(1.0)
-    # local moves, one vertex per bend (no arcs): here it stops 3.7 % above the optimum
-    assert shortest <= path_length(result.points) <= 1.05 * shortest
+    # local moves, each bend split once round its corner: here it stops 1.3 % above the optimum
+    assert shortest <= path_length(result.points) <= 1.015 * shortest
     assert result.saved_m == pytest.approx(path_length(bent) - path_length(result.points))
+
+
+@pytest.mark.parametrize(("splits", "above"), [(0, 0.037), (1, 0.0126), (2, 0.0044)])
+def test_each_round_of_bend_splits_brings_the_bend_closer_to_the_arc(splits, above):
+    # one vertex per bend stops 3.7 % above the shortest path (tangents and arcs); each round
+    # of splits gives the bends round the box's corners more vertices on the arc
+    index = EdgeIndex.over([BOX], Bounds(0, 0, 10, 10))
+    bent = np.array([[0.5, 2.0], [2.0, 6.5], [5.0, 7.0], [8.0, 6.5], [9.5, 2.0]])
+    result = tauten(index, bent, np.full(4, 1.0), TautConfig(bend_splits=splits))
+    above_shortest = path_length(result.points) / _shortest_over_box(1.0) - 1
+    assert above_shortest == pytest.approx(above, abs=5e-4)
+    assert min(_segment_clearances([BOX], result.points)) >= 1.0 - 1e-9
+    assert len(result.points) == 4 + splits
 
 
 def test_never_brings_a_segment_below_its_own_floor_and_only_shortens():
@@ -55,6 +69,8 @@ def test_never_brings_a_segment_below_its_own_floor_and_only_shortens():
         path = plan(city, (4.0, 4.0), goal, algorithm="astar", deadline=NO_DEADLINE).waypoints
         cut = shortcut(city, path, 1.1, 6.0, slack_m=0.5)
         result = tauten(city.world.edges, cut.points, cut.floors_m)
+        unsplit = tauten(city.world.edges, cut.points, cut.floors_m, TautConfig(bend_splits=0))
+        assert path_length(result.points) <= path_length(unsplit.points) + 1e-9
         assert len(result.floors_m) == len(result.points) - 1
         clearances = _segment_clearances(BLOCKS, result.points)
         assert all(c >= f - 1e-9 for c, f in zip(clearances, result.floors_m, strict=True))
@@ -69,11 +85,15 @@ def test_each_segment_keeps_the_floor_of_the_stretches_it_covers():
     bent = np.array([[0.5, 2.0], [2.0, 7.5], [5.0, 7.5], [8.0, 7.5], [9.5, 2.0]])
     floors = np.array([1.0, 1.0, 2.5, 2.5])
     assert all(c >= f for c, f in zip(_segment_clearances([BOX], bent), floors, strict=True))
-    result = tauten(index, bent, floors)
-    clearances = _segment_clearances([BOX], result.points)
-    assert all(c >= f - 1e-9 for c, f in zip(clearances, result.floors_m, strict=True))
-    assert result.floors_m.tolist() == [1.0, 2.5, 2.5]  # the right half still has to keep 2.5 m
-    assert min(clearances[1:]) >= 2.5 - 1e-9 and clearances[0] < 2.5
+    for splits in (0, 1, 2):
+        result = tauten(index, bent, floors, TautConfig(bend_splits=splits))
+        clearances = _segment_clearances([BOX], result.points)
+        assert all(c >= f - 1e-9 for c, f in zip(clearances, result.floors_m, strict=True))
+        # the right half still has to keep 2.5 m: a split bend's new parts keep the larger
+        # floor, so the 1 m stretch never spreads over it (it ends left of x = 5.5)
+        assert result.floors_m.tolist() == [1.0] + [2.5] * (len(result.points) - 2)
+        assert result.points[1, 0] < 5.5
+        assert min(clearances[1:]) >= 2.5 - 1e-9 and clearances[0] < 2.5
 
 
 def test_is_deterministic():

@@ -1,0 +1,178 @@
+"""The local moves of the taut pass: a vertex leaves the path or slides; a bend is split.
+
+A vertex ``v`` between ``a`` and ``b`` (:func:`relax`) leaves the path where the chord ``a-b``
+keeps the smaller of its two floors, else slides towards the chord, towards ``a`` or towards
+``b`` as far as a bisection finds both its segments keep their floors, taking the move that
+saves most. A bend (:func:`split_bends`) gets two more vertices at the tangent points of the arc
+the shortest path would follow round the corner; the parts next to the bend keep the larger of
+its floors, so a low floor never spreads past the bend. The floors are ``floors[i]`` for the
+segment from vertex ``i`` to ``nxt[i]``; the vertices are a linked list (``prev``, ``nxt``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from planner.taut_geometry import gather, keeps
+
+__all__ = ["relax", "split_bends"]
+
+
+@numba.njit(nogil=True, cache=True)
+def _furthest(v, target, ends, floors, edges, cands, count, steps):
+    """Largest ``t`` in [0, 1) (bisected) at which ``w = v + t (target - v)`` keeps both floors.
+
+    ``ends`` is (ax, ay, bx, by) and ``floors`` those of a-w and w-b. A move towards ``a``
+    keeps a-w on a-v (no check needed), and a move towards ``b`` keeps w-b on v-b.
+    """
+    ax, ay, bx, by = ends[0], ends[1], ends[2], ends[3]
+    vx, vy, tx, ty = v[0], v[1], target[0], target[1]
+    check_a = not (tx == ax and ty == ay)
+    check_b = not (tx == bx and ty == by)
+    lo, hi = 0.0, 1.0
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        wx, wy = vx + mid * (tx - vx), vy + mid * (ty - vy)
+        ok = not check_a or keeps(ax, ay, wx, wy, floors[0], edges, cands, count)
+        if ok and check_b:
+            ok = keeps(wx, wy, bx, by, floors[1], edges, cands, count)
+        if ok:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@numba.njit(nogil=True, cache=True)
+def relax(index, points, floors, prev, nxt, i, steps, stamp, mark, cands, tri):
+    """One visit of vertex ``i``: leave the path, or make the move that shortens it most.
+
+    Returns the length saved (m), or ``-1.0`` when the vertex left the path.
+    """
+    edges = index[0]
+    a, b = prev[i], nxt[i]
+    ax, ay, vx, vy = points[a, 0], points[a, 1], points[i, 0], points[i, 1]
+    bx, by = points[b, 0], points[b, 1]
+    fa, fb = floors[a], floors[i]
+    tri[0, 0], tri[0, 1], tri[1, 0], tri[1, 1] = ax, ay, vx, vy
+    tri[2, 0], tri[2, 1] = bx, by
+    count = gather(index, tri, max(fa, fb), stamp, mark, cands)
+    if count < 0:
+        return 0.0
+    if keeps(ax, ay, bx, by, min(fa, fb), edges, cands, count):
+        nxt[a], prev[b] = b, a
+        floors[a] = min(fa, fb)
+        return -1.0
+    before = math.hypot(vx - ax, vy - ay) + math.hypot(bx - vx, by - vy)
+    dx, dy = bx - ax, by - ay
+    span = dx * dx + dy * dy
+    t = 0.0 if span == 0.0 else min(1.0, max(0.0, ((vx - ax) * dx + (vy - ay) * dy) / span))
+    v = np.array([vx, vy])
+    ends = np.array([ax, ay, bx, by])
+    pair = np.array([fa, fb])
+    targets = np.array([[ax + t * dx, ay + t * dy], [ax, ay], [bx, by]])
+    best, best_x, best_y = 0.0, vx, vy
+    for k in range(3):
+        s = _furthest(v, targets[k], ends, pair, edges, cands, count, steps)
+        wx, wy = vx + s * (targets[k, 0] - vx), vy + s * (targets[k, 1] - vy)
+        saved = before - math.hypot(wx - ax, wy - ay) - math.hypot(bx - wx, by - wy)
+        if saved > best:
+            best, best_x, best_y = saved, wx, wy
+    points[i, 0], points[i, 1] = best_x, best_y
+    return best
+
+
+@numba.njit(nogil=True, cache=True)
+def _arc_saving(ax, ay, vx, vy, bx, by, floor):
+    """What the bend a-v-b would save as three vertices round a corner ``floor`` away (m).
+
+    Also returns how far from ``v`` the new vertices go: the arc's tangent points.
+    """
+    ux, uy, wx, wy = vx - ax, vy - ay, bx - vx, by - vy
+    turn = abs(math.atan2(ux * wy - uy * wx, ux * wx + uy * wy))
+    if turn >= 0.5 * math.pi:  # sharper bends are rare and not arcs round one corner
+        turn = 0.5 * math.pi
+    saving = floor * (2.0 * math.tan(0.5 * turn) - 4.0 * math.tan(0.25 * turn))
+    return saving, floor * math.tan(0.5 * turn)
+
+
+@numba.njit(nogil=True, cache=True)
+def _place_split(index, points, i, a, b, reach, floor, first, second, steps, stamp, mark, cands,
+                 tri):  # fmt: skip
+    """Put ``first`` on ``i-a`` and ``second`` on ``i-b``: both parts next to ``i`` keep ``floor``.
+
+    They go ``reach`` from ``i``, halved until the parts keep it. Returns (placed, next mark).
+    """
+    vx, vy = points[i, 0], points[i, 1]
+    to_a = math.hypot(points[a, 0] - vx, points[a, 1] - vy)
+    to_b = math.hypot(points[b, 0] - vx, points[b, 1] - vy)
+    for _ in range(steps):
+        along_a, along_b = reach / to_a, reach / to_b
+        points[first, 0] = vx + (points[a, 0] - vx) * along_a
+        points[first, 1] = vy + (points[a, 1] - vy) * along_a
+        points[second, 0] = vx + (points[b, 0] - vx) * along_b
+        points[second, 1] = vy + (points[b, 1] - vy) * along_b
+        tri[0], tri[1], tri[2] = points[first], points[i], points[second]
+        mark += 1
+        count = gather(index, tri, floor, stamp, mark, cands)
+        if (
+            count >= 0
+            and keeps(points[first, 0], points[first, 1], vx, vy, floor, index[0], cands, count)
+            and keeps(vx, vy, points[second, 0], points[second, 1], floor, index[0], cands, count)
+        ):
+            return True, mark  # fmt: skip
+        reach *= 0.5
+    return False, mark
+
+
+@numba.njit(nogil=True, cache=True)
+def split_bends(index, points, floors, prev, nxt, goal, size, steps, tolerance, stamp, mark,
+                 cands, active):  # fmt: skip
+    """Give each bend two more vertices, one on each of its segments, where that shortens.
+
+    The new vertices split the bend's segments at the arc's tangent points; the parts next to
+    the bend keep the larger of its two floors (a low floor never spreads past the bend), the
+    outer parts their segment's. Then the bend's vertex moves between them; a split that saves
+    no more than ``tolerance`` is undone. Returns (saved m, the vertices now in use, next mark).
+    """
+    tri = np.empty((3, 2))
+    saved = 0.0
+    i = nxt[0]
+    while i != goal and size + 2 <= points.shape[0]:
+        a, b = prev[i], nxt[i]
+        ax, ay, vx, vy = points[a, 0], points[a, 1], points[i, 0], points[i, 1]
+        bx, by = points[b, 0], points[b, 1]
+        fa, fb = floors[a], floors[i]
+        expected, reach = _arc_saving(ax, ay, vx, vy, bx, by, max(fa, fb))
+        reach = min(reach, 0.5 * math.hypot(ax - vx, ay - vy), 0.5 * math.hypot(bx - vx, by - vy))
+        if expected <= 10.0 * tolerance or reach <= 0.0:
+            i = b
+            continue
+        first, second = size, size + 1
+        placed, mark = _place_split(
+            index, points, i, a, b, reach, max(fa, fb), first, second, steps, stamp, mark,
+            cands, tri,
+        )  # fmt: skip
+        if not placed:
+            i = b
+            continue
+        floors[first], floors[i], floors[second] = max(fa, fb), max(fa, fb), fb
+        nxt[a], prev[first], nxt[first], prev[i] = first, a, i, first
+        nxt[i], prev[second], nxt[second], prev[b] = second, i, b, second
+        mark += 1
+        gain = relax(index, points, floors, prev, nxt, i, steps, stamp, mark, cands, tri)
+        if 0.0 <= gain <= tolerance:  # undo: the bend stays one vertex where it was
+            points[i, 0], points[i, 1] = vx, vy
+            floors[i] = fb
+            nxt[a], prev[i], nxt[i], prev[b] = i, a, b, i
+        else:
+            saved += max(gain, 0.0)
+            size += 2
+            active[a] = active[first] = active[second] = active[b] = True
+            active[i] = gain > 0.0
+        i = b
+    active[0] = active[goal] = False
+    return saved, size, mark
