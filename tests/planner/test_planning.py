@@ -19,6 +19,7 @@ from planner import (
     build_map,
     plan,
 )
+from planner.config import TautConfig
 from planner.planning import astar_grid
 
 BLOCKS = [shapely.box(x, y, x + 14, y + 14) for x in range(10, 80, 24) for y in range(10, 80, 24)]
@@ -50,7 +51,12 @@ def test_hybrid_is_clearer_than_smoothed_astar_and_hardly_longer(town):
     assert smooth.length_m < plain.length_m
     assert hybrid.min_clearance_m >= 1.4 * smooth.min_clearance_m
     assert hybrid.mean_clearance_m > smooth.mean_clearance_m
-    assert hybrid.waypoint_count < plain.waypoint_count
+    # the bend splits put vertices on the arcs round corners (17 here); without them the
+    # hybrid has fewer waypoints than plain A*, and with them it is shorter
+    unsplit = plan(town, (4.0, 4.0), (90.0, 92.0), algorithm="astar_apf",
+                   config=PlannerConfig(taut=TautConfig(bend_splits=0))).metrics  # fmt: skip
+    assert unsplit.waypoint_count < plain.waypoint_count
+    assert hybrid.length_m < unsplit.length_m
 
 
 def test_the_length_rule_trades_clearance_for_length_when_it_must(town):
