@@ -10,10 +10,12 @@ obstacles' edges (:mod:`planner.taut_geometry` over :class:`planner.edges.EdgeIn
 segment comes to exactly its floor where it bends round a corner and never below it.
 Where the shortest path would follow an arc round a corner, one vertex is a poor stand-in: so
 for ``TautConfig.bend_splits`` rounds each bend gets two more vertices, one on each of its
-segments at the arc's tangent points (each part keeps its segment's floor), the bend's vertex
-moves between them, and the sweeps run again; a split that saves nothing is undone. On the
-Hamburg pairs two rounds take about a sixth off the gap to the shortest path at the same
-clearance (Stellingen, open space: 1.26 % to 0.99 %) for about 3 % more time per plan.
+segments at the arc's tangent points (the outer parts keep their segment's floor), the bend's
+vertex moves between them, and the sweeps run again; a split that saves nothing is undone. The
+parts next to a bend keep the larger of its two floors, so a low floor never spreads past it. On
+the Hamburg pairs one round lowers the median gap to the shortest path at the same clearance by
+0.04 to 0.16 points (Stellingen, open space: 1.26 % to 1.20 %) for 1 to 2 % more time per plan
+and about a third more waypoints.
 
 Each segment has its own floor (what the shortcut that made it had to keep: its stretch's
 clearance, capped and less the slack, never less than the required clearance); a vertex that
