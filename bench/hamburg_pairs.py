@@ -17,7 +17,7 @@ import numpy as np
 from scipy import ndimage
 
 from bench.timing import timed
-from planner import Algorithm, PlanningError, PlanningMap, UAVConfig, plan
+from planner import Algorithm, PlannerConfig, PlanningError, PlanningMap, UAVConfig, plan
 
 __all__ = [
     "ALGORITHMS",
@@ -116,14 +116,20 @@ def plan_pairs(
     *,
     uav: UAVConfig | None = None,
     algorithms: Sequence[Algorithm] = ALGORITHMS,
+    config: PlannerConfig | None = None,
 ) -> list[PairOutcome]:
-    """Run every planner on every pair, interleaved pair by pair so that load hits them alike."""
+    """Run every planner on every pair, interleaved pair by pair so that load hits them alike.
+
+    ``config`` (else the defaults) is every planner's tuning.
+    """
     outcomes = []
     for index, (start, goal) in enumerate(pairs):
         endpoints = float(city.world.distances(np.array([start, goal])).min())
         for algorithm in algorithms:
             try:
-                result, call_ms = timed(plan, city, start, goal, algorithm=algorithm, uav=uav)
+                result, call_ms = timed(
+                    plan, city, start, goal, algorithm=algorithm, uav=uav, config=config
+                )
             except PlanningError as error:
                 outcomes.append(
                     PairOutcome(sampling, index, algorithm.value, start, goal, error.code)

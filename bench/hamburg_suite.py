@@ -30,7 +30,7 @@ from bench.hamburg_summary import (
     summarise,
 )
 from bench.timing import median, timed
-from planner import Algorithm, PlanningMap, UAVConfig, build_map, warm_up
+from planner import Algorithm, PlannerConfig, PlanningMap, UAVConfig, build_map, warm_up
 
 __all__ = ["BuildRow", "HamburgResults", "run", "run_dataset"]
 
@@ -113,8 +113,12 @@ def run_dataset(
     gap_pairs: int | None = 12,
     gap_workers: int = 2,
     log: Log = lambda message: None,
+    config: PlannerConfig | None = None,
 ) -> HamburgResults:
-    """The suite on one map; ``quick`` plans 4 pairs per sampling and checks at most 1 path."""
+    """The suite on one map; ``quick`` plans 4 pairs per sampling and checks at most 1 path.
+
+    ``config`` (else the defaults) is every planner's tuning.
+    """
     if quick:
         pairs, builds, crosscheck_paths = 4, 2, min(crosscheck_paths, 1)
     uav = UAVConfig()
@@ -127,10 +131,11 @@ def run_dataset(
         "anywhere": sample_pairs(city, pairs, seed, required_m=required, open_space=False),
         "open space": sample_pairs(city, pairs, seed + 1, required_m=required, open_space=True),
     }
-    plan_pairs(city, samplings["open space"][:1], "warm-up", uav=uav)  # derived fields cached
+    warm = samplings["open space"][:1]
+    plan_pairs(city, warm, "warm-up", uav=uav, config=config)  # derived fields cached
     outcomes: list[PairOutcome] = []
     for name, chosen in samplings.items():
-        outcomes += plan_pairs(city, chosen, name, uav=uav)
+        outcomes += plan_pairs(city, chosen, name, uav=uav, config=config)
         log(f"hamburg {dataset} {name}: {len(chosen)} pairs planned")
     outcomes = measure_gaps(footprints, outcomes, pairs=gap_pairs, workers=gap_workers)
     log(f"hamburg {dataset}: gaps measured")

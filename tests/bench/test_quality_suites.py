@@ -149,3 +149,18 @@ def test_exact_bottleneck_is_half_the_door():
     door = (GAP_Y[1] - GAP_Y[0]) / 2  # 1.5 m: the grown walls close the door just at 1.5 m
     assert finder.of((11.5, 10.0), (25.0, 10.0)) == pytest.approx(door - 0.05)
     assert math.isnan(finder.of((5.0, 10.0), (25.0, 10.0)))  # the courtyard joins nothing
+
+
+def test_the_pairs_are_planned_with_the_given_tuning():
+    """astar_apf with no potential and no detours plans what astar_smooth does (a sweep's knob)."""
+    from planner.demo_city import demo_city
+
+    city = build_map(demo_city(), bounds=(0, 0, 400, 400), resolution=1.0)
+    pairs = hamburg_pairs.sample_pairs(city, 4, 3, required_m=1.1, open_space=False)
+    plain = PlannerConfig(potential_weight=0.0, local_detours=False)
+    tuned = hamburg_pairs.plan_pairs(city, pairs, "x", algorithms=[Algorithm.ASTAR_APF],
+                                     config=plain)  # fmt: skip
+    default = hamburg_pairs.plan_pairs(city, pairs, "x", algorithms=[Algorithm.ASTAR_APF])
+    smooth = hamburg_pairs.plan_pairs(city, pairs, "x", algorithms=[Algorithm.ASTAR_SMOOTH])
+    assert [o.length_m for o in tuned] == [o.length_m for o in smooth]
+    assert [o.length_m for o in tuned] != [o.length_m for o in default]
