@@ -121,22 +121,24 @@ def timed_search(
         return attempt(coarse)
     except (NoSafePlanError, GoalUnreachableError):
         ends = (start, goal)
-        if window is not None or _routed(coarse, city, ends, required_m, cost, join_radius_cells):
+        blocks = (corridor or CorridorConfig()).block_cells
+        if window is not None or _routed(coarse, city, ends, required_m, cost, join_radius_cells,
+                                         blocks):  # fmt: skip
             raise
     return attempt(SearchInputs.of(city, required_m, cost, fine=True))
 
 
 def _routed(
     inputs: SearchInputs, city: PlanningMap, ends: tuple[Point, Point], required_m: float,
-    cost: tuple[float, float, float] | None, radius_cells: float,
+    cost: tuple[float, float, float] | None, radius_cells: float, block_cells: int,
 ) -> bool:  # fmt: skip
-    """Whether both endpoints join the inputs' grid and a route of its 4 x 4 blocks joins them.
+    """Whether both endpoints join the inputs' grid and a route of its blocks joins them.
 
     Where they do not, the grid (not the movers) is what failed: a finer grid may succeed.
     """
     if not all(inputs.joins(city, point, required_m, radius_cells) for point in ends):
         return False
-    blocks = inputs.blocks(city, required_m, cost, CorridorConfig().block_cells)
+    blocks = inputs.blocks(city, required_m, cost, block_cells)
     cells = [blocks.block_of(city.grid.cell_of(*point)) for point in ends]
     try:
         astar_search(blocks.coarse, cells[0], cells[1])

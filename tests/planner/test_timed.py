@@ -345,12 +345,14 @@ def test_the_endpoint_cells_fit_however_many_intervals_they_have():
 
 
 def test_a_plan_from_a_cell_with_many_safe_intervals():
-    """The endpoint's intervals outnumber the pool's first room; the search arrays grow to them."""
+    """The endpoint's intervals outnumber the pool's first room; the search arrays grow to them.
+
+    The pacer is on the start at departure, so the answer is the typed error naming it (with
+    the old room checks the search wrote past its arrays instead).
+    """
     city = build_map([], bounds=(0, 0, 20, 20), resolution=1.0)
     samples = [(0.1 * k, (2.5 + (8.0 if k % 2 else 0.0), 2.5)) for k in range(1200)]
     pacer = Track.from_samples("pacer", 0.5, samples)
-    try:
-        result = plan(city, (2.5, 2.5), (17.5, 17.5), moving_obstacles=[pacer])
-    except NoSafePlanError:
-        return  # the pacer may leave the start no safe departure: a typed answer, no corruption
-    _assert_valid(result, city, [pacer])
+    with pytest.raises(NoSafePlanError) as raised:
+        plan(city, (2.5, 2.5), (17.5, 17.5), moving_obstacles=[pacer])
+    assert raised.value.obstacle_id == "pacer"
