@@ -46,8 +46,9 @@ from planner.flight_events import (
 )
 from planner.maps import PlanningMap, build_map
 from planner.planning import astar_grid, plan, warm_up
+from planner.replan_session import ReplanSession
 from planner.replan_step import ReplanReason
-from planner.replanning import ReplanSession, simulate
+from planner.replanning import simulate
 from planner.tracks import Track
 from planner.types import (
     Bounds,

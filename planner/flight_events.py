@@ -1,6 +1,6 @@
 """The closed loop's settings and typed events: its clock and limits, each plan, progress, the end.
 
-:func:`planner.replanning.simulate` yields these and :class:`planner.replanning.ReplanSession`
+:func:`planner.replanning.simulate` yields these and :class:`planner.replan_session.ReplanSession`
 returns them; the service turns them into its stream's events.
 """
 

@@ -8,12 +8,12 @@ and both endpoints sit in free cells of their own, every cell has the one interv
 ``[t0, inf)`` and SIPP is A* on the same cost, heuristic and tie-break: the static A* kernel
 (:func:`planner.astar.astar_search`, on the same cached grid) runs it, and the path is flown
 at cruise speed. Where no plan keeps the separation,
-:class:`~planner.errors.NoSafePlanError` names the mover that blocks the static route and when.
+:class:`~planner.errors.NoSafePlanError` names the mover that blocks the static route and when
+(:mod:`planner.no_safe_plan`).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -27,7 +27,7 @@ from planner.errors import GoalUnreachableError, NoSafePlanError, PlanningError
 from planner.intervals import SafeIntervals, safe_intervals
 from planner.maps import PlanningMap
 from planner.movers import MoverPack
-from planner.separation import first_loss
+from planner.no_safe_plan import no_safe_plan_error
 from planner.sipp import BUDGET, EXHAUSTED, GOAL, GROW, START, expand, trace
 from planner.sipp_steps import pack_params
 from planner.timed_inputs import SearchInputs, end_cells
@@ -191,7 +191,7 @@ def _sipp(
         raise NoSafePlanError("no plan in the window keeps the separation", obstacle_id=None,
                               time_s=None)  # fmt: skip
     if state[2] == EXHAUSTED:
-        raise _no_safe_plan(city, start, goal, tracks, required_m, speed_mps, t0_s)
+        raise no_safe_plan_error(city, start, goal, tracks, required_m, speed_mps, t0_s)
     path = trace(search.parent, START, GOAL)
     cells = path[1:-1].copy()
     stored = cells >= inputs.free.size  # interval states: ids above the padded grid
@@ -267,35 +267,3 @@ def _timed_path(path, cells, grid, start, goal, arrivals, speed_mps):
     first = np.concatenate([[0], np.cumsum(copies)[:-1]])
     times[first[waits] + 1] = departures[waits[:-1]]
     return points, times, cells_rc
-
-
-def _no_safe_plan(city, start, goal, tracks, required_m, speed_mps, t0_s) -> PlanningError:
-    """The error that names the mover blocking the static route first (and when).
-
-    Where no static route exists at all, the movers are not the cause: the goal is
-    unreachable (:class:`GoalUnreachableError`), whatever moves.
-    """
-    free = city.free_mask(required_m)
-    try:
-        route = astar_search(free, city.grid.cell_of(*start), city.grid.cell_of(*goal))
-    except GoalUnreachableError as error:
-        return error
-    except PlanningError:  # the start is off the free grid (a replan mid-path): no route
-        return NoSafePlanError(
-            "no plan keeps the separation from the moving obstacles", obstacle_id=None, time_s=None
-        )
-    points = np.vstack([start, city.grid.centers_of(route.cells), goal])
-    steps = np.hypot(*np.diff(points, axis=0).T)
-    times = t0_s + np.concatenate([[0.0], np.cumsum(steps)]) / speed_mps
-    conflicts = []
-    for track in tracks:
-        when = first_loss(times, points, track, required_m + track.radius_m)
-        if when is not None:
-            conflicts.append((when, track.id))
-    when, obstacle = min(conflicts) if conflicts else (math.nan, None)
-    where = f" ({obstacle!r} at t = {when:.1f} s on the direct route)" if obstacle else ""
-    return NoSafePlanError(
-        f"no plan keeps the separation from the moving obstacles{where}",
-        obstacle_id=obstacle,
-        time_s=None if obstacle is None else float(when),
-    )

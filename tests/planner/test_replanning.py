@@ -6,7 +6,8 @@ from planner.deadline import Deadline
 from planner.errors import InvalidTrackError, PlanningCancelledError
 from planner.flight_events import DoneEvent, PlanEvent, ProgressEvent, ReplanEvent, SimulationConfig
 from planner.problem import PlanningProblem
-from planner.replanning import ReplanSession, simulate
+from planner.replan_session import ReplanSession
+from planner.replanning import simulate
 from planner.separation import closest_approach
 
 WALLS = [[(0, 0), (60, 0), (60, 2), (0, 2)], [(0, 12), (60, 12), (60, 14), (0, 14)]]
