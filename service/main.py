@@ -15,7 +15,7 @@ from service.handlers import install_error_handlers
 from service.lifecycle import lifespan
 from service.metrics import RequestMetricsMiddleware
 from service.middleware import BodyLimitMiddleware
-from service.problems import document_problems
+from service.openapi_problems import document_problems
 from service.routes import (
     airspace,
     batch,

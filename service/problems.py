@@ -1,7 +1,8 @@
 """The one table of problem codes: which error or HTTP condition answers with which status and code.
 
 Every problem+json answer, every handler (:mod:`service.handlers`) and the OpenAPI description
-of every error response are made from :data:`KINDS`; nothing else lists codes.
+of every error response (:mod:`service.openapi_problems`) are made from :data:`KINDS`; nothing
+else lists codes.
 
 How to add a code
 -----------------
@@ -25,7 +26,6 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
 
 from planner.errors import (
     GoalUnreachableError,
@@ -76,14 +76,12 @@ __all__ = [
     "PROBLEM_MEDIA_TYPE",
     "TYPE_PREFIX",
     "ProblemKind",
-    "document_problems",
     "documented_kinds",
     "internal_problem",
     "kind_for",
     "kind_for_status",
     "kind_named",
     "problem_for",
-    "problem_responses",
 ]
 
 PROBLEM_MEDIA_TYPE = "application/problem+json"
@@ -275,38 +273,3 @@ def _planner_errors_without_row(cls: type[PlanningError] = PlanningError) -> Ite
 def documented_kinds() -> list[ProblemKind]:
     """Every row, and a generic row for each planner error class that has none (at call time)."""
     return [*KINDS, *(_generic_kind(cls) for cls in _planner_errors_without_row())]
-
-
-def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
-    """OpenAPI ``responses`` entries for problem answers, listing each status's codes.
-
-    >>> problem_responses(404)[404]["description"]
-    'Problem (application/problem+json) with code: not_found, unknown_map, unknown_intent.'
-    """
-    kinds = documented_kinds()
-    entries: dict[int | str, dict[str, Any]] = {}
-    for status in statuses:
-        codes = [code for kind in kinds if kind.status == status for code in kind.codes()]
-        entries[status] = {
-            "description": f"Problem (application/problem+json) with code: {', '.join(codes)}."
-        }
-    return entries
-
-
-def document_problems(openapi: dict[str, Any]) -> dict[str, Any]:
-    """Declare every non-2xx response of an OpenAPI document as application/problem+json."""
-    reference = {"$ref": "#/components/schemas/Problem"}
-    for operations in openapi.get("paths", {}).values():
-        for operation in operations.values():
-            for status, response in operation.get("responses", {}).items():
-                if not str(status).startswith("2"):
-                    response["content"] = {PROBLEM_MEDIA_TYPE: {"schema": reference}}
-    schemas = openapi.setdefault("components", {}).setdefault("schemas", {})
-    if "Problem" not in schemas:
-        schema = Problem.model_json_schema(ref_template="#/components/schemas/{model}")
-        schemas.update(schema.pop("$defs", {}))
-        schemas["Problem"] = schema
-    codes = sorted({code for kind in documented_kinds() for code in kind.codes()})
-    code_field = schemas["Problem"]["properties"]["code"]
-    code_field["description"] = "Stable machine-readable code, one of: " + ", ".join(codes) + "."
-    return openapi

@@ -7,7 +7,7 @@ from typing import Annotated
 from fastapi import APIRouter, Path, Response
 
 from service import airspace
-from service.problems import problem_responses
+from service.openapi_problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas.airspace import IntentList, IntentRequest, IntentResponse
 

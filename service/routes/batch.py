@@ -8,7 +8,7 @@ from fastapi import APIRouter, Request
 from planner import PlanningCancelledError, PlanningError, PlanResult
 from service import maps, outputs, planning
 from service.errors import BatchTooLargeError, ShuttingDownError
-from service.problems import problem_responses
+from service.openapi_problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas import BatchRequest, BatchResponse
 from service.tracks import tracks_in

@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Request
 
 from service import fleet
-from service.problems import problem_responses
+from service.openapi_problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas.fleet import FleetRequest, FleetResponse
 

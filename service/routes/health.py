@@ -6,7 +6,7 @@ from fastapi import APIRouter
 
 from service.errors import NotReadyError
 from service.lifecycle import not_ready_reason
-from service.problems import problem_responses
+from service.openapi_problems import problem_responses
 from service.runtime import RuntimeDep
 from service.schemas import Health, Readiness
 

@@ -7,7 +7,7 @@ from typing import Annotated
 from fastapi import APIRouter, Body, Path, Request, Response
 
 from service import convert, maps
-from service.problems import problem_responses
+from service.openapi_problems import problem_responses
 from service.runtime import ApiKey, RuntimeDep
 from service.schemas import MapDocument, MapIn, MapSummary
 

@@ -6,7 +6,7 @@ from fastapi import APIRouter, Request, Response
 
 from planner import Deadline
 from service import outputs, planning
-from service.problems import problem_responses
+from service.openapi_problems import problem_responses
 from service.runtime import ApiKey, Runtime, RuntimeDep
 from service.schemas import PlanRequest
 

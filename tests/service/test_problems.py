@@ -9,7 +9,8 @@ import pytest
 import service.errors
 from planner import Algorithm, PlanningCancelledError, PlanningError, PlanStatus
 from service import problems
-from service.problems import KINDS, kind_for, problem_for, problem_responses
+from service.openapi_problems import problem_responses
+from service.problems import KINDS, kind_for, problem_for
 
 
 def test_every_code_of_the_table_is_documented_in_the_openapi_document(client):
