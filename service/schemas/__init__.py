@@ -6,11 +6,11 @@ the frame of the map they refer to: ``[x, y]`` metres for local maps, ``[lon, la
 GeoJSON maps. Every number must be finite: NaN and infinities are rejected.
 
 Modules: :mod:`~service.schemas.common` (field types, names), :mod:`~service.schemas.maps`
-(maps and GeoJSON), :mod:`~service.schemas.plan`, :mod:`~service.schemas.batch`,
-:mod:`~service.schemas.problems` (problem+json), :mod:`~service.schemas.health`,
-:mod:`~service.schemas.tracks` (moving obstacles) and :mod:`~service.schemas.streaming`
-(the replanning stream and session). Every name is
-also importable from ``service.schemas`` itself.
+(maps), :mod:`~service.schemas.geojson` (GeoJSON maps), :mod:`~service.schemas.plan`,
+:mod:`~service.schemas.batch`, :mod:`~service.schemas.problems` (problem+json),
+:mod:`~service.schemas.health`, :mod:`~service.schemas.tracks` (moving obstacles) and
+:mod:`~service.schemas.streaming` (the replanning stream and session). Every name is also
+importable from ``service.schemas`` itself.
 """
 
 from service.schemas.batch import BatchItem, BatchPair, BatchRequest, BatchResponse
@@ -24,10 +24,15 @@ from service.schemas.common import (
     Point,
     StrictModel,
 )
-from service.schemas.health import Health, Readiness
-from service.schemas.maps import (
+from service.schemas.geojson import (
     Feature,
     GeoJSONMap,
+    MultiPolygonGeometry,
+    OtherGeometry,
+    PolygonGeometry,
+)
+from service.schemas.health import Health, Readiness
+from service.schemas.maps import (
     GeoPoint,
     GridInfo,
     LocalMap,
@@ -35,10 +40,7 @@ from service.schemas.maps import (
     MapIn,
     MapReference,
     MapSummary,
-    MultiPolygonGeometry,
     ObstacleIn,
-    OtherGeometry,
-    PolygonGeometry,
 )
 from service.schemas.plan import (
     BaselineResult,
