@@ -20,11 +20,9 @@ from clients.errors import (
     ConnectError,
     RequestTimeoutError,
     ResponseError,
-    StreamBrokenError,
     TransportError,
     error_for_problem,
 )
-from clients.events import DoneEvent, ErrorEvent, SSEReader, StreamEvent
 from clients.results import BatchResult, Export, MapDocument, MapSummary, Plan, Problem
 
 __all__ = [
@@ -34,11 +32,7 @@ __all__ = [
     "BaseClient",
     "Call",
     "Point",
-    "StreamState",
     "plan_body",
-    "session_start",
-    "session_url",
-    "stream_body",
 ]
 
 T = TypeVar("T")
@@ -247,90 +241,3 @@ class BaseClient:
     def ready_call(self) -> Call[bool]:
         """``GET /readyz``: True once the service's kernels are warm, False while not yet."""
         return Call("GET", "/readyz", lambda r: r.status_code == 200, also_ok=(503,))
-
-
-# --- the replanning stream: what both clients' loops share -------------------------------------
-
-STREAM_PATH = "/v1/replan/stream"
-SESSION_PATH = "/v1/replan/ws"
-_RESUMABLE = (httpx.ConnectError, httpx.ConnectTimeout, httpx.ReadError, httpx.RemoteProtocolError)
-
-
-def stream_body(
-    start: Point,
-    goal: Point,
-    *,
-    moving_obstacles: Sequence[Mapping[str, Any]] = (),
-    simulation: Mapping[str, Any] | None = None,
-    **options: Any,
-) -> dict[str, Any]:
-    """The body of ``POST /v1/replan/stream``: a plan request, the true tracks, the simulation."""
-    body = plan_body(start, goal, **options)
-    body["moving_obstacles"] = [dict(track) for track in moving_obstacles]
-    if simulation:
-        body["simulation"] = dict(simulation)
-    return body
-
-
-class StreamState:
-    """One replanning stream across its reconnections: the events seen, where to resume.
-
-    A connection that breaks (or ends) before ``done`` is opened again with ``Last-Event-ID``
-    (the service re-runs the same deterministic flight and skips what was sent), at most
-    ``retries`` times; then :class:`~clients.errors.StreamBrokenError`.
-    """
-
-    def __init__(self, client: BaseClient, last_event_id: str | None) -> None:
-        self.client = client
-        self.last_event_id = last_event_id
-        self.done = False
-        self.breaks = 0
-        self.reader = SSEReader()
-
-    def request_headers(self) -> dict[str, str]:
-        """Headers of the next connection (a new reader starts with it)."""
-        self.reader = SSEReader()
-        self.reader.last_event_id = self.last_event_id
-        headers = {"Accept": "text/event-stream"}
-        if self.last_event_id is not None:
-            headers["Last-Event-ID"] = self.last_event_id
-        return headers
-
-    def take(self, line: str) -> StreamEvent | None:
-        """The event a line completes (an ``error`` event raises its typed problem)."""
-        event = self.reader.feed(line)
-        if event is None:
-            return None
-        self.last_event_id = self.reader.last_event_id
-        if isinstance(event, ErrorEvent):
-            raise error_for_problem(event.problem)
-        self.done = isinstance(event, DoneEvent)
-        return event
-
-    def delay_after_break(self, error: httpx.TransportError | None) -> float:
-        """Seconds to wait before resuming, or raise: the stream broke (``error``) or ended."""
-        if error is not None and not isinstance(error, _RESUMABLE):
-            raise self.client.transport_error(error) from error
-        if self.breaks >= self.client.retries:
-            why = f"{type(error).__name__}: {error}" if error else "it ended before 'done'"
-            raise StreamBrokenError(
-                f"the replanning stream broke ({why}) after event {self.last_event_id}",
-                self.last_event_id,
-            ) from error
-        self.breaks += 1
-        return float(self.client.backoff_s * 2 ** (self.breaks - 1))
-
-
-def session_url(base_url: str) -> str:
-    """The WebSocket URL of the replanning session (``ws://`` or ``wss://``).
-
-    >>> session_url("https://sky.example/api")
-    'wss://sky.example/api/v1/replan/ws'
-    """
-    scheme, _, rest = base_url.partition("://")
-    return f"{'wss' if scheme == 'https' else 'ws'}://{rest}{SESSION_PATH}"
-
-
-def session_start(start: Point, goal: Point, **options: Any) -> dict[str, Any]:
-    """The session's first message: the problem (as a plan request) with ``type: start``."""
-    return {"type": "start", **plan_body(start, goal, **options)}

@@ -15,19 +15,9 @@ from typing import Any, TypeVar
 
 import httpx
 
-from clients.base import (
-    DEFAULT_RETRIES,
-    DEFAULT_TIMEOUT,
-    STREAM_PATH,
-    BaseClient,
-    Call,
-    Point,
-    StreamState,
-    session_start,
-    session_url,
-    stream_body,
-)
+from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
 from clients.events import StreamEvent
+from clients.replan_stream import STREAM_PATH, StreamState, session_start, session_url, stream_body
 from clients.results import BatchResult, Export, MapDocument, MapSummary, Plan
 from clients.session import ReplanSession
 
