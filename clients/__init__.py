@@ -13,13 +13,12 @@ from clients.errors import (
     SkyrouteError,
     TransportError,
 )
+from clients.exports import Export
+from clients.map_results import MapDocument, MapSummary
 from clients.results import (
     Baseline,
     BatchItem,
     BatchResult,
-    Export,
-    MapDocument,
-    MapSummary,
     Metrics,
     Plan,
     Problem,

@@ -16,8 +16,10 @@ import httpx
 
 from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
 from clients.events import StreamEvent
+from clients.exports import Export
+from clients.map_results import MapDocument, MapSummary
 from clients.replan_stream import STREAM_PATH, StreamState, session_start, session_url, stream_body
-from clients.results import BatchResult, Export, MapDocument, MapSummary, Plan
+from clients.results import BatchResult, Plan
 from clients.session import AsyncReplanSession
 
 __all__ = ["AsyncSkyrouteClient"]

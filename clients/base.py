@@ -23,7 +23,9 @@ from clients.errors import (
     TransportError,
     error_for_problem,
 )
-from clients.results import BatchResult, Export, MapDocument, MapSummary, Plan, Problem
+from clients.exports import Export
+from clients.map_results import MapDocument, MapSummary
+from clients.results import BatchResult, Plan, Problem
 
 __all__ = [
     "DEFAULT_RETRIES",

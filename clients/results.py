@@ -15,10 +15,8 @@ after departure. Figures the client does not know yet (a newer service) are kept
 from __future__ import annotations
 
 import dataclasses
-import json
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
@@ -26,10 +24,7 @@ __all__ = [
     "Baseline",
     "BatchItem",
     "BatchResult",
-    "Export",
     "FieldError",
-    "MapDocument",
-    "MapSummary",
     "Metrics",
     "Plan",
     "Problem",
@@ -274,76 +269,3 @@ class BatchResult:
             failed=int(data["failed"]),
             results=tuple(BatchItem.from_json(item) for item in data["results"]),
         )
-
-
-@dataclass(frozen=True)
-class MapSummary:
-    """A registered map: its id and what the service built from it (``created``: built now)."""
-
-    map_id: str
-    frame: str
-    bounds_m: tuple[float, float, float, float]
-    grid_rows: int
-    grid_cols: int
-    resolution_m: float
-    obstacle_count: int
-    vertex_count: int
-    build_ms: float
-    origin_lonlat: tuple[float, float] | None = None
-    created: bool = False
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any], *, created: bool = False) -> MapSummary:
-        """Read the answer of ``POST /v1/maps`` (or the summary part of ``GET``)."""
-        origin = data.get("origin")
-        min_x, min_y, max_x, max_y = (float(v) for v in data["bounds_m"])
-        return cls(
-            map_id=str(data["map_id"]),
-            frame=str(data["frame"]),
-            bounds_m=(min_x, min_y, max_x, max_y),
-            grid_rows=int(data["grid"]["rows"]),
-            grid_cols=int(data["grid"]["cols"]),
-            resolution_m=float(data["grid"]["resolution_m"]),
-            obstacle_count=int(data["obstacle_count"]),
-            vertex_count=int(data["vertex_count"]),
-            build_ms=float(data["build_ms"]),
-            origin_lonlat=(float(origin["lon"]), float(origin["lat"])) if origin else None,
-            created=created,
-        )
-
-
-@dataclass(frozen=True)
-class MapDocument:
-    """A registered map's summary and its canonical content (local map or GeoJSON)."""
-
-    summary: MapSummary
-    map: Mapping[str, Any] = dataclasses.field(default_factory=dict)
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> MapDocument:
-        """Read the answer of ``GET /v1/maps/{map_id}``."""
-        return cls(MapSummary.from_json(data), data["map"])
-
-
-@dataclass(frozen=True)
-class Export:
-    """A plan in an export format: ``geojson``, ``qgc_plan`` (a .plan file) or ``wpl``."""
-
-    format: str
-    media_type: str
-    content: bytes
-
-    @property
-    def text(self) -> str:
-        """The content as text (every format is UTF-8 text)."""
-        return self.content.decode()
-
-    def json(self) -> Any:
-        """The content parsed as JSON (``geojson`` and ``qgc_plan``)."""
-        return json.loads(self.content)
-
-    def save(self, path: str | Path) -> Path:
-        """Write the content to ``path`` and return it."""
-        target = Path(path)
-        target.write_bytes(self.content)
-        return target
