@@ -13,7 +13,8 @@ from bench.markdown import num as _num
 from bench.markdown import pct as _pct
 from bench.markdown import table as _table
 from bench.moving_suite import MovingResults
-from bench.movingai_suite import MovingAIResults, PeerRow
+from bench.movingai_peers import PeerRow
+from bench.movingai_suite import MovingAIResults
 from bench.overload_suite import OverloadResults
 from bench.paper_suite import PaperResults
 from bench.report_fleet import fleet_section, fleet_targets

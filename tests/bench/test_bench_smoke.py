@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from bench import hamburg_pairs, hamburg_summary, movingai_suite, paper_suite
+from bench import hamburg_pairs, hamburg_summary, movingai_peers, movingai_suite, paper_suite
 from bench.datasets import load_footprints, load_movingai, movingai_maps
 from bench.report import RunInfo, render
 from planner import LengthRule, UAVConfig, build_map
@@ -22,19 +22,19 @@ def test_astar_is_exact_on_two_scenarios(street):
     street, scenarios = street
     errors = movingai_suite.check_exactness(street, scenarios)
     assert len(errors) == 2
-    assert max(errors) <= movingai_suite.TOLERANCE
+    assert max(errors) <= movingai_peers.TOLERANCE
 
 
 @pytest.mark.shared_data
 def test_pyastar2d_comparison_rows(street):
     street, scenarios = street
-    timings = movingai_suite.compare_pyastar2d(street, scenarios)
+    timings = movingai_peers.compare_pyastar2d(street, scenarios)
     assert [t.optimal_length for t in timings] == [s.optimal_length for s in scenarios]
     for t in timings:
         assert t.ours_ms > 0 and t.peer_ms > 0
-        assert abs(t.ours_length - t.optimal_length) <= movingai_suite.TOLERANCE
+        assert abs(t.ours_length - t.optimal_length) <= movingai_peers.TOLERANCE
         assert math.isfinite(t.peer_length) and t.peer_length > 0
-    row = movingai_suite.summarise_peer("pyastar2d", street.name, timings)
+    row = movingai_peers.summarise_peer("pyastar2d", street.name, timings)
     assert row.queries == 2 and row.ours_exact == 1.0
     assert row.ratio > 0 and 0 <= row.peer_optimal <= 1 and 0 <= row.peer_corner_cutting <= 1
 
@@ -42,11 +42,11 @@ def test_pyastar2d_comparison_rows(street):
 @pytest.mark.shared_data
 def test_mcp_comparison_rows(street):
     street, scenarios = street
-    timings = movingai_suite.compare_mcp(street, scenarios)
+    timings = movingai_peers.compare_mcp(street, scenarios)
     assert len(timings) == 2
     for t in timings:
         # MCP may cut corners, so its cost is never above the no-corner-cutting optimum.
-        assert 0 < t.peer_length <= t.optimal_length + movingai_suite.TOLERANCE
+        assert 0 < t.peer_length <= t.optimal_length + movingai_peers.TOLERANCE
         assert t.peer_ms > 0
 
 
