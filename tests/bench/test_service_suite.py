@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from bench import service_process, service_suite, throughput
+from bench import service_process, service_stream, service_suite, throughput
 from bench.report import RunInfo, render
 
 TINY_MAP = {
@@ -54,17 +54,17 @@ def test_first_plan_event_of_two_streams_over_http():
         bodies = [
             json.dumps(
                 {"map_id": summary["map_id"], "start": list(start), "goal": list(goal),
-                 "moving_obstacles": service_suite.crossing_movers(start, goal, 2)}
+                 "moving_obstacles": service_stream.crossing_movers(start, goal, 2)}
             ).encode()
             for start, goal in PAIRS
         ]  # fmt: skip
-        failed, samples = service_suite.measure_first_plan_event(server, bodies, warm=1)
+        failed, samples = service_stream.measure_first_plan_event(server, bodies, warm=1)
     assert failed == 0 and len(samples) == 2
     assert all(0 < planner_ms < ms < 30_000 for ms, planner_ms in samples)
 
 
 def test_report_gives_the_stream_target():
-    stream = service_suite.StreamRow(10, 0, 3, (20.0, 40.0, 120.0), 9)
+    stream = service_stream.StreamRow(10, 0, 3, (20.0, 40.0, 120.0), 9)
     results = service_suite.ServiceResults(
         None, "no data", [], "no wrk", "wrk", small_map_obstacles=5, small_map_pairs=4,
         stream=stream,
