@@ -8,31 +8,27 @@
   conflicting pairs among the solo plans, and among the fleet's plans (the target is 0). It
   reports the fleet's planning time (total, and the median per mission), each mission's delay
   and extra length over its solo plan, and how the conflicting missions were resolved.
-- **Replicas.** Two uvicorn replicas on one throwaway redis-server (loopback): a map
-  registered on one is planned on the other at its first request, then 20 pairwise-conflicting
-  intents are posted at once, split across the two; the accepted set must have no conflict and
-  lose nothing (every 201 listed by both replicas). Skipped with a note without redis-server.
+- **Replicas.** Two uvicorn replicas on one throwaway redis-server (loopback), racing for one
+  airspace (:mod:`bench.replica_race`). Skipped with a note without redis-server.
 """
 
 from __future__ import annotations
 
 import math
 import statistics
-import threading
 import time
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import httpx
 import numpy as np
 
 from bench.datasets import load_footprints
 from bench.hamburg_pairs import sample_pairs
 from bench.redis_server import redis_available, start_redis
-from bench.service_process import Server, start_server
+from bench.replica_race import RaceRow, race_intents
+from bench.service_process import start_server
 from planner import PlanningError, UAVConfig, build_map, plan, warm_up
 from planner.airspace import Motion, conflicting_pairs, motion_of_plan
 from planner.fleet import FleetConfig, FleetProblem, Mission, plan_fleet
@@ -40,10 +36,7 @@ from planner.fleet import FleetConfig, FleetProblem, Mission, plan_fleet
 __all__ = [
     "FleetRow",
     "FleetSuiteResults",
-    "RaceRow",
     "crossing_missions",
-    "race_intents",
-    "radial_intent",
     "run",
     "run_fleet",
 ]
@@ -53,7 +46,6 @@ DEPARTURE_WINDOW_S = 60.0
 DEPOTS = 8
 DEPOT_RADIUS_M = 25.0
 ENDPOINT_SPACING_M = 5.0
-TIMEOUT_S = 120.0
 
 
 @dataclass(frozen=True)
@@ -76,20 +68,6 @@ class FleetRow:
     moved_extra_length_m: float
     makespan_s: float
     seed: int
-
-
-@dataclass(frozen=True)
-class RaceRow:
-    """Two replicas on one redis-server racing for the airspace."""
-
-    intents: int
-    accepted: int
-    refused: int
-    errors: int
-    lost: int  # accepted but not listed by a replica
-    accepted_conflicts: int
-    first_request_status: int  # the other replica's first answer for a map registered on one
-    first_request_ms: float
 
 
 @dataclass(frozen=True)
@@ -216,83 +194,6 @@ def run_fleet(
         moved_extra_length_m=_median_max([p.extra_length_m for p in moved])[0],
         makespan_s=result.makespan_s,
         seed=seed,
-    )
-
-
-CENTRE, ARM_M, CROSS_S = (100.0, 100.0), 80.0, 10.0
-
-
-def radial_intent(angle: float, departure_at: float) -> dict[str, Any]:
-    """A straight flight through the centre of a 200 m map, there CROSS_S after departure."""
-    dx, dy = ARM_M * math.cos(angle), ARM_M * math.sin(angle)
-    start = {"x": CENTRE[0] - dx, "y": CENTRE[1] - dy, "t": 0.0}
-    end = {"x": CENTRE[0] + dx, "y": CENTRE[1] + dy, "t": 2 * CROSS_S}
-    return {"waypoints": [start, end], "departure_at": departure_at}
-
-
-def _url(server: Server) -> str:
-    return f"http://{server.host}:{server.port}"
-
-
-def post_all(targets: list[tuple[Server, str, dict[str, Any]]]) -> list[httpx.Response]:
-    """Post every intent at once (one thread each, released together), each to its replica."""
-    barrier = threading.Barrier(len(targets))
-
-    def send(target: tuple[Server, str, dict[str, Any]]) -> httpx.Response:
-        server, map_id, body = target
-        barrier.wait()
-        return httpx.post(
-            f"{_url(server)}/v1/airspace/{map_id}/intents", json=body, timeout=TIMEOUT_S
-        )
-
-    with ThreadPoolExecutor(len(targets)) as pool:
-        return list(pool.map(send, targets))
-
-
-def listed_motions(listed: dict[str, Any], epoch_s: float) -> list[Motion]:
-    """The intents of a GET answer as motions (their stored paths, without the hold)."""
-    return [
-        Motion(
-            i["intent_id"],
-            i["radius_m"],
-            i["safety_distance_m"],
-            np.array([i["departure_at"] + w["t"] - epoch_s for w in i["waypoints"]]),
-            np.array([[w["x"], w["y"]] for w in i["waypoints"]]),
-        )
-        for i in listed["intents"]
-    ]
-
-
-def race_intents(first: Server, second: Server, count: int = 20) -> RaceRow:
-    """A map registered on one replica, planned on the other; then ``count`` racing intents."""
-    open_map = {"bounds": [0, 0, 200, 200], "obstacles": []}
-    registered = httpx.post(f"{_url(first)}/v1/maps", json=open_map, timeout=TIMEOUT_S)
-    map_id = registered.json()["map_id"]
-    started = time.perf_counter()
-    body = {"map_id": map_id, "start": [5, 5], "goal": [195, 190]}
-    planned = httpx.post(f"{_url(second)}/v1/plan", json=body, timeout=TIMEOUT_S)
-    first_ms = (time.perf_counter() - started) * 1e3
-    departure = time.time() + 3600
-    bodies = [radial_intent(math.pi * k / count, departure) for k in range(count)]
-    replicas = (first, second)
-    answers = post_all([(replicas[k % 2], map_id, b) for k, b in enumerate(bodies)])
-    accepted = {a.json()["intent_id"] for a in answers if a.status_code == 201}
-    lost = 0
-    conflicts = 0
-    for server in replicas:
-        listed = httpx.get(f"{_url(server)}/v1/airspace/{map_id}/intents", timeout=TIMEOUT_S)
-        ids = {i["intent_id"] for i in listed.json()["intents"]}
-        lost = max(lost, len(accepted - ids))
-        conflicts = max(conflicts, len(conflicting_pairs(listed_motions(listed.json(), departure))))
-    return RaceRow(
-        intents=count,
-        accepted=len(accepted),
-        refused=sum(a.status_code == 409 for a in answers),
-        errors=sum(a.status_code not in (201, 409) for a in answers),
-        lost=lost,
-        accepted_conflicts=conflicts,
-        first_request_status=planned.status_code,
-        first_request_ms=first_ms,
     )
 
 

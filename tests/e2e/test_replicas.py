@@ -15,7 +15,7 @@ from contextlib import ExitStack
 import httpx
 import pytest
 
-from bench.fleet_suite import listed_motions, post_all, radial_intent
+from bench.replica_race import listed_motions, post_all, radial_intent
 from bench.service_process import Server, start_server
 from planner.airspace import Motion, conflicting_pairs
 
