@@ -5,7 +5,14 @@ import math
 import pytest
 import shapely
 
-from bench import ablation_suite, completeness_suite, hamburg_gaps, hamburg_pairs, paper_suite
+from bench import (
+    ablation_suite,
+    completeness_suite,
+    free_space,
+    hamburg_gaps,
+    hamburg_pairs,
+    paper_suite,
+)
 from bench.datasets import Footprints
 from bench.report import RunInfo, render
 from planner import Algorithm, LengthRule, PlannerConfig, UAVConfig, build_map, plan
@@ -32,8 +39,8 @@ def walled():
     city = build_map(obstacles, bounds=BOUNDS, resolution=1.0)
     required = UAV.required_clearance_m
     spaces = (
-        completeness_suite.free_space(footprints, required),
-        completeness_suite.free_space(footprints, required + 1.0),
+        free_space.free_space(footprints, required),
+        free_space.free_space(footprints, required + 1.0),
     )
     return city, spaces
 
@@ -145,7 +152,7 @@ def test_gaps_in_two_processes_equal_one(walled):
 
 def test_exact_bottleneck_is_half_the_door():
     footprints = Footprints("walled", _walls(), BOUNDS, LocalFrame(0.0, 0.0))
-    finder = completeness_suite.Bottlenecks(footprints, 1.1, 2.1)
+    finder = free_space.Bottlenecks(footprints, 1.1, 2.1)
     door = (GAP_Y[1] - GAP_Y[0]) / 2  # 1.5 m: the grown walls close the door just at 1.5 m
     assert finder.of((11.5, 10.0), (25.0, 10.0)) == pytest.approx(door - 0.05)
     assert math.isnan(finder.of((5.0, 10.0), (25.0, 10.0)))  # the courtyard joins nothing
