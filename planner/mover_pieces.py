@@ -14,6 +14,8 @@ import math
 import numba
 import numpy as np
 
+from planner.sampling import axis_exit
+
 __all__ = ["BLOCK", "PIECE", "block_index", "cut_pieces", "mark_blocks", "mover_bit"]
 
 BLOCK = 8  # cells per side of a block of the coarse mask (a power of two)
@@ -34,16 +36,6 @@ def mover_bit(k):
 def block_index(row, col, block_cols):
     """The coarse block of an unpadded cell."""
     return (row >> _SHIFT) * block_cols + (col >> _SHIFT)
-
-
-@numba.njit(inline="always")
-def _exit(value, speed, low, high):
-    """Time until a coordinate moving at ``speed`` leaves ``[low, high]`` for good."""
-    if speed > 0:
-        return (high - value) / speed
-    if speed < 0:
-        return (low - value) / speed
-    return np.inf
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
@@ -73,7 +65,7 @@ def _piece(times, positions, offsets, velocities, k, p, t0, box):
     py = positions[i, 1] + wy * (start - times[i])
     if wx == 0 and wy == 0:
         return True, start, np.inf, px, py, 0.0, 0.0
-    exit_s = min(_exit(px, wx, box[0], box[2]), _exit(py, wy, box[1], box[3]))
+    exit_s = min(axis_exit(px, wx, box[0], box[2]), axis_exit(py, wy, box[1], box[3]))
     if exit_s <= 0:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     return True, start, start + exit_s, px, py, wx, wy

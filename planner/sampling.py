@@ -20,6 +20,7 @@ import numpy as np
 
 __all__ = [
     "BLOCK_CELLS",
+    "axis_exit",
     "bilinear",
     "block_minimum",
     "gradient",
@@ -124,8 +125,15 @@ def block_minimum(field, block):
 
 
 @numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
-def _exit(a, d, low, high):
-    """The parameter at which ``a + t d`` leaves ``[low, high)`` along one axis (inf if never)."""
+def axis_exit(a, d, low, high):
+    """The parameter at which ``a + t d`` leaves ``[low, high)`` along one axis (inf if never).
+
+    With ``t`` a time and ``d`` a speed, it is the time until a moving coordinate leaves the
+    interval for good (:mod:`planner.mover_pieces`).
+
+    >>> axis_exit(1.0, 2.0, 0.0, 5.0), axis_exit(1.0, -0.5, 0.0, 5.0), axis_exit(1.0, 0.0, 0.0, 5.0)
+    (2.0, 2.0, inf)
+    """
     if d > 0:
         return (high - a) / d
     if d < 0:
@@ -150,7 +158,7 @@ def _past_square(i, samples, ax, ay, dx, dy, col, row, grid, side):
     min_x, min_y, res, rows, cols = grid
     low_x, low_y = min_x + col * side * res, min_y + row * side * res
     span = side * res
-    leave = min(1.0, _exit(ax, dx, low_x, low_x + span), _exit(ay, dy, low_y, low_y + span))
+    leave = min(1.0, axis_exit(ax, dx, low_x, low_x + span), axis_exit(ay, dy, low_y, low_y + span))
     last = max(i, min(samples, int(math.floor(leave * samples))))
     while last > i:
         t = last / samples
