@@ -31,7 +31,7 @@ from planner.errors import (
 from planner.maps import PlanningMap
 from planner.sampling import guaranteed_clearance, segment_keeps
 
-__all__ = ["check_endpoint", "join_cell", "joining_cells"]
+__all__ = ["check_endpoint", "join_cell", "joining_cells", "not_joined_error"]
 
 _MAX_CANDIDATES = 64  # legs checked exactly per endpoint, nearest first (a 9 x 9 block is 81)
 
@@ -211,10 +211,18 @@ def join_cell(
     for cell, centre in zip(cells, centres, strict=True):
         if _leg_clear(city, point, centre, required_m):
             return (int(cell[0]), int(cell[1]))
+    raise not_joined_error(city, point, which, required_m, radius_cells)
+
+
+def not_joined_error(
+    city: PlanningMap, point: tuple[float, float], which: str, required_m: float,
+    radius_cells: float,
+) -> PointNotJoinedError:  # fmt: skip
+    """The error of a valid endpoint no leg joins to the grid, with its distances."""
     clearance = float(city.world.distances(np.array([point]))[0])
     resolution = city.grid.resolution_m
     radius_m = radius_cells * resolution
-    raise PointNotJoinedError(
+    return PointNotJoinedError(
         f"{which} ({point[0]:g}, {point[1]:g}) keeps {clearance:.2f} m from every obstacle "
         f"({required_m:g} m needed), but no straight leg that keeps {required_m:g} m reaches a "
         f"free cell centre within {radius_m:g} m on the {resolution:g} m grid: a finer "

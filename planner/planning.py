@@ -22,7 +22,7 @@ from planner.metrics import measure
 from planner.problem import PlanningProblem
 from planner.replanning import simulate
 from planner.route import RawPlan
-from planner.timed import plan_reactive, plan_timed
+from planner.timed import check_ends_join, plan_reactive, plan_timed
 from planner.tracks import Track
 from planner.types import Bounds, PlanResult
 from planner.world import ObstacleLike
@@ -80,9 +80,10 @@ def plan(
     With ``moving_obstacles`` (:class:`planner.tracks.Track`, on a clock where the UAV departs
     at t = 0) the plan is time-aware (:mod:`planner.timed`): it keeps the separation from every
     track at every instant, may wait (``uav.can_hover``), and its metrics carry the
-    separations; it raises :class:`planner.NoSafePlanError` where no plan keeps them. The
-    grid algorithms take it (``astar_apf`` with the potential, ``astar_smooth`` without,
-    ``astar`` without shortcuts); ``apf`` is the reactive, velocity-aware descent.
+    separations; it raises :class:`planner.NoSafePlanError` where no plan keeps them (an
+    endpoint that no grid joins raises :class:`planner.PointNotJoinedError` first, as without
+    movers). The grid algorithms take it (``astar_apf`` with the potential, ``astar_smooth``
+    without, ``astar`` without shortcuts); ``apf`` is the reactive, velocity-aware descent.
 
     >>> block = [(8, 4), (12, 4), (12, 16), (8, 16)]
     >>> result = plan([block], (2, 10), (18, 10), bounds=(0, 0, 20, 20))
@@ -116,6 +117,7 @@ def plan(
         if chosen is Algorithm.APF:
             timed = plan_reactive(chosen_problem)
         else:
+            check_ends_join(chosen_problem)  # the static route's error, not no_safe_plan
             timed = plan_timed(chosen_problem)
         planning_ms = (time.perf_counter() - started) * 1e3
         return replace(timed, metrics=replace(timed.metrics, planning_ms=planning_ms))

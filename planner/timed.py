@@ -25,12 +25,20 @@ from planner.problem import PlanningProblem
 from planner.route import without_collinear
 from planner.separation import min_separation, separations
 from planner.smoothing import shortcut
+from planner.timed_inputs import check_joined
 from planner.timed_search import TimedPath, timed_search
 from planner.timed_smoothing import drop_straight, timed_shortcut
 from planner.tracks import Track
 from planner.types import PlanResult, PlanStatus, Separation
 
-__all__ = ["plan_reactive", "plan_timed", "timed_result", "timed_route", "wait_seconds"]
+__all__ = [
+    "check_ends_join",
+    "plan_reactive",
+    "plan_timed",
+    "timed_result",
+    "timed_route",
+    "wait_seconds",
+]
 
 _TOLERANCE_M = 1e-6
 
@@ -51,6 +59,26 @@ def _uses_potential(algorithm: Algorithm) -> bool:
     return algorithm is Algorithm.ASTAR_APF
 
 
+def _cost(problem: PlanningProblem) -> tuple[float, float, float] | None:
+    """The potential ``(danger, floor, weight)`` of the search's cost, or None without one."""
+    config = problem.config
+    if not (_uses_potential(config.algorithm) and config.potential_weight > 0):
+        return None
+    required = problem.uav.required_clearance_m
+    return (config.apf.danger_distance_m, max(required, 0.1), config.potential_weight)
+
+
+def check_ends_join(problem: PlanningProblem) -> None:
+    """Raise :class:`~planner.errors.PointNotJoinedError` where no grid joins start or goal.
+
+    Checked before a first plan, so that such an endpoint has the static route's answer, not
+    :class:`NoSafePlanError`; a replan from mid-path (:mod:`planner.replan_step`) does not ask.
+    """
+    required, radius = problem.uav.required_clearance_m, problem.config.join_radius_cells
+    for point, which in ((problem.start, "start"), (problem.goal, "goal")):
+        check_joined(problem.city, point, which, required, _cost(problem), radius)
+
+
 def timed_route(
     problem: PlanningProblem, window: tuple[int, int, int, int] | None = None
 ) -> tuple[np.ndarray, np.ndarray, int]:
@@ -63,10 +91,7 @@ def timed_route(
     city, uav, config = problem.city, problem.uav, problem.config
     tracks = problem.moving_obstacles
     required = uav.required_clearance_m
-    potential = _uses_potential(config.algorithm) and config.potential_weight > 0
-    cost = None
-    if potential:
-        cost = (config.apf.danger_distance_m, max(required, 0.1), config.potential_weight)
+    cost = _cost(problem)
     found: TimedPath = timed_search(
         city, problem.start, problem.goal, tracks,
         required_m=required, speed_mps=uav.speed_mps, can_hover=uav.can_hover, cost=cost,

@@ -2,7 +2,7 @@
 
 :class:`SearchInputs` is the search grid (or the finer move grid) of a map as the SIPP kernel
 (:mod:`planner.sipp`) takes it, padded and flat; :func:`end_cells` the cells a leg from or to
-an endpoint may use.
+an endpoint may use, and :func:`check_joined` the typed error of an endpoint neither grid joins.
 """
 
 from __future__ import annotations
@@ -13,12 +13,12 @@ import numpy as np
 
 from planner.astar import MOVE_STEPS, SearchGrid
 from planner.corridor import BlockGrid
-from planner.endpoints import joining_cells
+from planner.endpoints import joining_cells, not_joined_error
 from planner.grid import Grid
 from planner.intervals import CLEAR, SafeIntervals, resolve
 from planner.maps import PlanningMap
 
-__all__ = ["SearchInputs", "end_cells"]
+__all__ = ["SearchInputs", "check_joined", "end_cells"]
 
 Point = tuple[float, float]
 
@@ -108,3 +108,21 @@ def end_cells(
     free = inputs.free.reshape(inputs.grid.rows + 2, pc)[1:-1, 1:-1] != 0
     cells = joining_cells(city, point, free, required_m, radius_cells)
     return ((cells[:, 0] + 1) * pc + cells[:, 1] + 1).astype(np.int64)
+
+
+def check_joined(
+    city: PlanningMap, point: Point, which: str, required_m: float,
+    cost: tuple[float, float, float] | None, radius_cells: float,
+) -> None:  # fmt: skip
+    """Raise :class:`~planner.errors.PointNotJoinedError` where neither grid joins ``point``.
+
+    Neither the search grid nor the finer move grid holds its cell or a clear leg to one within
+    ``radius_cells`` (:meth:`SearchInputs.joins`): no search from or to it can start, whatever
+    moves, and the answer is the static route's (:func:`planner.endpoints.join_cell`).
+    """
+    for fine in (False, True):
+        if SearchInputs.of(city, required_m, cost, fine).joins(
+            city, point, required_m, radius_cells
+        ):
+            return
+    raise not_joined_error(city, point, which, required_m, radius_cells)

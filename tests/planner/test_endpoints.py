@@ -107,6 +107,22 @@ def test_a_valid_point_out_of_reach_of_the_grid_is_a_typed_error(walled):
     assert "finer resolution" in str(error)
 
 
+@pytest.mark.parametrize("algorithm", GRID_ALGORITHMS)
+@pytest.mark.parametrize("which", ["start", "goal"])
+def test_with_moving_obstacles_a_point_no_grid_joins_is_the_same_typed_error(algorithm, which):
+    # the wall's top at y = 3.5, off the grid lines: the point keeps 1.15 m, its cell centre
+    # (y = 4.5) 1.0 m, so neither grid holds its cell, and no other centre is within 0.5 m
+    city = build_map([shapely.box(0.0, 0.0, 40.0, 3.5)], bounds=(0, 0, 40, 20), resolution=1.0)
+    parked = Track.constant_velocity("parked", 0.5, 0.0, (20.0, 18.0), (0.0, 0.0))
+    config = PlannerConfig(join_radius_cells=0.5)
+    ends = [(2.3, 3.5 + REQUIRED + 0.05), (36.5, 15.5)][:: 1 if which == "start" else -1]
+    for moving in ((), (parked,)):  # static, then time-aware: the same answer
+        with pytest.raises(PointNotJoinedError) as raised:
+            plan(city, *ends, algorithm=algorithm, config=config, moving_obstacles=moving)
+        assert raised.value.which == which
+        assert raised.value.clearance_m == pytest.approx(REQUIRED + 0.05)
+
+
 def _random_town(seed):
     rng = np.random.default_rng(seed)
     corners = rng.uniform(0, 45, size=(12, 2))

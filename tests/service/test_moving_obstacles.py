@@ -329,3 +329,26 @@ def test_a_batch_plans_every_pair_around_the_movers(client):
         separation = item["metrics"]["separations"][0]
         assert separation["obstacle_id"] == "heli-1"
         assert separation["distance_m"] >= 0.5 + 3.0 + 0.6 - 1e-6
+
+
+# --- an endpoint no grid joins: the static route's code, not no_safe_plan ---------------------
+
+COURTYARD = [[10.5, 10.5], [12.9, 10.5], [12.9, 12.9], [10.5, 12.9]]  # no centre keeps 1.1 m
+YARD_MAP = {
+    "bounds": [0, 0, 40, 40],
+    "resolution_m": 1.0,
+    "obstacles": [{"polygon": [[5, 5], [20, 5], [20, 20], [5, 20]], "holes": [COURTYARD]}],
+}
+
+
+@pytest.mark.parametrize("which", ["start", "goal"])
+@pytest.mark.parametrize("moving", [False, True])
+def test_a_point_in_a_courtyard_no_grid_reaches_is_not_joined(client, which, moving):
+    yard, open_end = [11.7, 11.7], [35.0, 35.0]  # the yard point keeps 1.2 m from its walls
+    ends = (
+        {"start": yard, "goal": open_end} if which == "start" else {"start": open_end, "goal": yard}
+    )
+    crossing = {"id": "c", "radius_m": 1.0, "position": [30.0, 0.0], "velocity": [0.0, 2.0]}
+    body = {"map": YARD_MAP, **ends, "moving_obstacles": [crossing] if moving else []}
+    problem = _problem(client, body)
+    assert (problem["code"], problem["field"]) == (f"{which}_not_joined", which)
