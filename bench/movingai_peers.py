@@ -19,8 +19,10 @@ and the Moving AI optima forbid.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
+from typing import Any
 
 import numpy as np
 
@@ -110,33 +112,13 @@ def compare_pyastar2d(street: MovingAIMap, scenarios: Sequence[Scenario]) -> lis
     """Time our A* and pyastar2d query by query (ours first) on the same grid."""
     import pyastar2d
 
-    grid, blocked = SearchGrid.of(street.free), ~street.free
     weights = np.where(street.free, 1.0, np.inf).astype(np.float32)
-    first = scenarios[0]
-    _ours(grid, first)  # warm: compiled kernels, touched pages
-    astar_grid(blocked, first.start, first.goal)
-    pyastar2d.astar_path(weights, first.start, first.goal, allow_diagonal=True)
-    rows = []
-    for scenario in scenarios:
-        ours_length, ours_ms = timed(_ours, grid, scenario)
-        path, peer_ms = timed(
-            pyastar2d.astar_path, weights, scenario.start, scenario.goal, allow_diagonal=True
-        )
-        _, call_ms = timed(astar_grid, blocked, scenario.start, scenario.goal)
-        peer_length, cuts = (math.inf, False) if path is None else path_geometry(path, street.free)
-        rows.append(
-            QueryTiming(
-                street.name,
-                scenario.optimal_length,
-                ours_ms,
-                ours_length,
-                call_ms,
-                peer_ms,
-                peer_length,
-                cuts,
-            )  # fmt: skip
-        )
-    return rows
+    query = partial(pyastar2d.astar_path, weights, allow_diagonal=True)
+
+    def measure(path: np.ndarray | None) -> tuple[float, bool]:
+        return (math.inf, False) if path is None else path_geometry(path, street.free)
+
+    return _interleaved(street, scenarios, query, measure)
 
 
 def compare_mcp(street: MovingAIMap, scenarios: Sequence[Scenario]) -> list[QueryTiming]:
@@ -148,7 +130,6 @@ def compare_mcp(street: MovingAIMap, scenarios: Sequence[Scenario]) -> list[Quer
     """
     from skimage.graph import MCP_Geometric
 
-    grid, blocked = SearchGrid.of(street.free), ~street.free
     costs = np.where(street.free, 1.0, np.inf)
     mcp = MCP_Geometric(costs, fully_connected=True)
 
@@ -156,16 +137,33 @@ def compare_mcp(street: MovingAIMap, scenarios: Sequence[Scenario]) -> list[Quer
         cumulative, _ = mcp.find_costs(starts=[start], ends=[goal], find_all_ends=True)
         return float(cumulative[goal]), np.asarray(mcp.traceback(goal))
 
+    def measure(answer: tuple[float, np.ndarray]) -> tuple[float, bool]:
+        return answer[0], path_geometry(answer[1], street.free)[1]
+
+    return _interleaved(street, scenarios, route, measure)
+
+
+def _interleaved(
+    street: MovingAIMap,
+    scenarios: Sequence[Scenario],
+    peer: Callable[[tuple[int, int], tuple[int, int]], Any],
+    measure: Callable[[Any], tuple[float, bool]],
+) -> list[QueryTiming]:
+    """Per query: our search, the peer's ``peer(start, goal)``, our whole call; all warmed first.
+
+    ``measure`` reads the peer's answer (its length, whether it cuts corners), outside the timing.
+    """
+    grid, blocked = SearchGrid.of(street.free), ~street.free
     first = scenarios[0]
-    _ours(grid, first)
+    _ours(grid, first)  # warm: compiled kernels, touched pages
     astar_grid(blocked, first.start, first.goal)
-    route(first.start, first.goal)
+    peer(first.start, first.goal)
     rows = []
     for scenario in scenarios:
         ours_length, ours_ms = timed(_ours, grid, scenario)
-        (peer_cost, path), peer_ms = timed(route, scenario.start, scenario.goal)
+        answer, peer_ms = timed(peer, scenario.start, scenario.goal)
         _, call_ms = timed(astar_grid, blocked, scenario.start, scenario.goal)
-        _, cuts = path_geometry(path, street.free)
+        peer_length, cuts = measure(answer)
         rows.append(
             QueryTiming(
                 street.name,
@@ -174,9 +172,9 @@ def compare_mcp(street: MovingAIMap, scenarios: Sequence[Scenario]) -> list[Quer
                 ours_length,
                 call_ms,
                 peer_ms,
-                peer_cost,
+                peer_length,
                 cuts,
-            )  # fmt: skip
+            )
         )
     return rows
 
