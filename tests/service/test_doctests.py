@@ -11,6 +11,7 @@ MODULES = [
     "service.cache",
     "service.handlers",
     "service.maps",
+    "service.openapi_problems",
     "service.problems",
     "service.settings",
     "service.store.sqlite_store",
