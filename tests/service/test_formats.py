@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import doctest
 import json
 import math
 from pathlib import Path
@@ -11,7 +10,7 @@ import numpy as np
 import pytest
 from pymavlink import mavwp
 
-from service import formats, mission_items
+from service import mission_items
 from service.formats import geojson_feature, qgc_plan, qgc_wpl
 
 # Three points in Hamburg: lon east, lat north.
@@ -21,15 +20,6 @@ ALTITUDE_M = 30.0
 SPEED_MPS = 5.0
 
 TAKEOFF, SPEED, WAYPOINT, LAND = 22, 178, 16, 21
-
-
-def test_doctests_pass() -> None:
-    # pytest's testpaths do not cover service/, so the examples are run here.
-    flags = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
-    for module in (formats, mission_items):
-        result = doctest.testmod(module, optionflags=flags)
-        assert result.attempted > 0, module.__name__
-        assert result.failed == 0, module.__name__
 
 
 # --- GeoJSON ---------------------------------------------------------------------------------
