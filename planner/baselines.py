@@ -4,14 +4,27 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
+
 from planner.apf import apf_descend
 from planner.problem import PlanningProblem
 from planner.route import RawPlan, grid_route, without_collinear
-from planner.smoothing import shortcut
+from planner.smoothing import SmoothingResult, shortcut
 from planner.tautening import tauten
 from planner.types import PlanStatus
 
-__all__ = ["plan_apf", "plan_astar", "plan_astar_smooth", "smoothed"]
+__all__ = ["plan_apf", "plan_astar", "plan_astar_smooth", "shortcuts", "smoothed"]
+
+
+def shortcuts(problem: PlanningProblem, points: np.ndarray) -> SmoothingResult:
+    """The grid path ``points`` with the problem's clearance-keeping shortcuts, and the floors."""
+    config = problem.config
+    return shortcut(
+        problem.city, without_collinear(points), problem.required_clearance_m,
+        config.apf.danger_distance_m, keep=config.shortcut_keeps,
+        slack_m=config.shortcut_slack_cells * problem.city.grid.resolution_m,
+        deadline=problem.deadline,
+    )  # fmt: skip
 
 
 def smoothed(problem: PlanningProblem, raw: RawPlan) -> RawPlan:
@@ -21,12 +34,7 @@ def smoothed(problem: PlanningProblem, raw: RawPlan) -> RawPlan:
     (:mod:`planner.tautening`), each segment keeping what its shortcut had to keep.
     """
     config = problem.config
-    cut = shortcut(
-        problem.city, without_collinear(raw.points), problem.required_clearance_m,
-        config.apf.danger_distance_m, keep=config.shortcut_keeps,
-        slack_m=config.shortcut_slack_cells * problem.city.grid.resolution_m,
-        deadline=problem.deadline,
-    )  # fmt: skip
+    cut = shortcuts(problem, raw.points)
     points = cut.points
     if config.tautening:
         points = tauten(
