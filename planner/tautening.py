@@ -45,6 +45,7 @@ __all__ = ["TautResult", "tauten"]
 
 _CANDIDATE_CAPACITY = 4_096  # edges near one vertex's triangle; more and the vertex stays put
 _PIECE_M = 1.0  # walls keep their floors in pieces this long (see planner.taut_walls)
+_POOL = 16_384  # piece floors kept for the walls whose pieces differ
 
 
 @dataclass(frozen=True)
@@ -116,8 +117,11 @@ def _relax_all(
     kernel = (index.edges, index.starts, index.members, index.origin, index.bucket_m,
               index.rows, index.cols)  # fmt: skip
     low, high = np.full(len(index.edges), np.nan), np.full(len(index.edges), np.nan)
+    start = np.full(len(index.edges), -1, dtype=np.int64)
+    pool, used = np.empty(_POOL), np.zeros(1, dtype=np.int64)
+    owners = np.zeros(n - 1, dtype=np.bool_)
     walls = (points[:n].copy(), floors[: n - 1].copy(), low, high, _PIECE_M,
-             float(floors[: n - 1].max()))  # fmt: skip
+             float(floors[: n - 1].max()), start, pool, used, owners)  # fmt: skip
     mark, size = 0, n
     for split in range(config.bend_splits + 1):
         if split:

@@ -1,0 +1,124 @@
+"""A/B of the taut pass: a git revision's against the working tree's, on the Hamburg pairs.
+
+``python -m bench.taut_ab REV [dataset ...] [--pairs N]`` loads the taut pass of ``REV``
+(``planner/taut*.py`` from ``git show``, as a package of its own) beside the working tree's, and
+plans the Hamburg suite's pairs (both samplings, its seeds) with ``astar_apf`` and
+``astar_smooth`` under each, interleaved pair by pair in one process (the order alternating),
+so that load hits them alike. It prints, per map, sampling and planner, the median gap to the
+shortest path at the same minimum clearance (:mod:`bench.hamburg_gaps`) under each, the median
+of the per-pair length ratios and the median of the per-pair call-time ratios (new over old).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import subprocess
+import sys
+import tempfile
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from bench.datasets import HAMBURG_DATASETS, data_root, load_footprints
+from bench.hamburg_gaps import measure_gaps
+from bench.hamburg_pairs import PairOutcome, plan_pairs, sample_pairs
+from bench.timing import median
+from planner import Algorithm, UAVConfig, baselines, build_map, warm_up
+from planner.tautening import tauten
+
+__all__ = ["main", "tauten_at"]
+
+_ALGORITHMS = (Algorithm.ASTAR_APF, Algorithm.ASTAR_SMOOTH)
+
+
+def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
+    """The ``tauten`` of ``revision``, its ``planner/taut*.py`` copied into ``folder``."""
+    root = Path(__file__).resolve().parent.parent
+    listed = subprocess.run(
+        ["git", "ls-tree", "--name-only", revision, "planner/"],
+        cwd=root, check=True, capture_output=True, text=True,
+    ).stdout.split()  # fmt: skip
+    package = folder / "taut_old"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    for name in (n for n in listed if Path(n).name.startswith("taut")):
+        text = subprocess.run(
+            ["git", "show", f"{revision}:{name}"], cwd=root, check=True, capture_output=True,
+            text=True,
+        ).stdout  # fmt: skip
+        (package / Path(name).name).write_text(text.replace("planner.taut", "taut_old.taut"))
+    sys.path.insert(0, str(folder))
+    return importlib.import_module("taut_old.tautening").tauten  # type: ignore[no-any-return]
+
+
+def _plan(city: Any, start: Any, goal: Any, sampling: str, k: int) -> list[PairOutcome]:
+    outcomes = plan_pairs(city, [(start, goal)], sampling, algorithms=_ALGORITHMS)
+    return [replace(o, pair=k) for o in outcomes]
+
+
+def _dataset(name: str, pairs: int, variants: dict[str, Callable[..., Any]]) -> None:
+    """Plan, measure and print one map's rows."""
+    root = data_root()
+    assert root is not None, "no benchmark data"
+    footprints = load_footprints(root, name)
+    city = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
+    required = UAVConfig().required_clearance_m
+    samplings = {
+        "anywhere": sample_pairs(city, pairs, 7, required_m=required, open_space=False),
+        "open space": sample_pairs(city, pairs, 8, required_m=required, open_space=True),
+    }
+    outcomes: dict[str, list[PairOutcome]] = {v: [] for v in variants}
+    start, goal = samplings["open space"][0]
+    for function in variants.values():  # warm: kernels compiled, fields cached
+        baselines.tauten = function
+        _plan(city, start, goal, "warm-up", 0)
+    for sampling, chosen in samplings.items():
+        for k, (start, goal) in enumerate(chosen):
+            order = list(variants) if k % 2 == 0 else list(variants)[::-1]
+            for variant in order:
+                baselines.tauten = variants[variant]
+                outcomes[variant] += _plan(city, start, goal, sampling, k)
+    baselines.tauten = tauten
+    for variant in variants:
+        outcomes[variant] = measure_gaps(footprints, outcomes[variant], workers=2)
+    old, new = outcomes["old"], outcomes["new"]
+    for sampling in samplings:
+        for algorithm in (a.value for a in _ALGORITHMS):
+            pick = [
+                (o, n)
+                for o, n in zip(old, new, strict=True)
+                if o.sampling == sampling and o.algorithm == algorithm and o.reached and n.reached
+            ]
+            gaps = [median([x.gap * 100 for x, _ in pick]), median([y.gap * 100 for _, y in pick])]
+            length = median([n.length_m / o.length_m for o, n in pick])
+            call = median([n.call_ms / o.call_ms for o, n in pick])
+            clear = [median([x.min_clearance_m for x, _ in pick]),
+                     median([y.min_clearance_m for _, y in pick])]  # fmt: skip
+            print(
+                f"| {name} | {sampling} | {algorithm} | {len(pick)} | {gaps[0]:.2f} | "
+                f"{gaps[1]:.2f} | {length:.4f} | {call:.3f} | {clear[0]:.2f} | {clear[1]:.2f} |",
+                flush=True,
+            )
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Print the A/B table for the given maps."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("revision")
+    parser.add_argument("datasets", nargs="*", default=list(HAMBURG_DATASETS))
+    parser.add_argument("--pairs", type=int, default=50)
+    args = parser.parse_args(argv)
+    with tempfile.TemporaryDirectory() as folder:
+        variants = {"old": tauten_at(args.revision, Path(folder)), "new": tauten}
+        warm_up()
+        print("| map | sampling | planner | paths | gap old % | gap new % | length new/old |"
+              " call new/old | min clear old m | min clear new m |")  # fmt: skip
+        print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
+        for name in args.datasets:
+            _dataset(name, args.pairs, variants)
+
+
+if __name__ == "__main__":
+    main()
