@@ -50,7 +50,7 @@ def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
         ).stdout  # fmt: skip
         (package / Path(name).name).write_text(text.replace("planner.taut", "taut_old.taut"))
     sys.path.insert(0, str(folder))
-    return importlib.import_module("taut_old.tautening").tauten  # type: ignore[no-any-return]
+    return importlib.import_module("taut_old.tautening").tauten
 
 
 def _plan(city: Any, start: Any, goal: Any, sampling: str, k: int) -> list[PairOutcome]:
