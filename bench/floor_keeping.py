@@ -87,7 +87,8 @@ def check_floors(
 ) -> FloorCheck:
     """Check that ``after`` keeps from every piece of wall what ``before`` had to keep there.
 
-    ``reach_m`` bounds the floors (the danger distance): only walls nearer ``after`` matter.
+    ``reach_m`` bounds the floors (the shortcut cap, by default the danger distance): only
+    walls nearer ``after`` matter.
 
     >>> box = shapely.box(4, 0, 6, 4)
     >>> world = World.create([box], (0, 0, 10, 10))
@@ -135,7 +136,7 @@ def stage_paths(problem: PlanningProblem, stage: str) -> tuple[np.ndarray, np.nd
         taut = tauten(city.world.edges, cut.points, cut.floors_m, config.taut)
         return cut.points, cut.floors_m, taut.points
     grid = without_collinear(points)
-    cap = config.apf.danger_distance_m
+    cap = config.shortcut_keeps_at_most_m
     slack = config.shortcut_slack_cells * city.grid.resolution_m
     own = segment_clearances(city, grid, cap)
     needed = np.maximum(np.minimum(own, cap) - slack, problem.required_clearance_m)
@@ -173,7 +174,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                     before, floors, after = stage_paths(problem, args.stage)
                 except PlanningError:
                     continue
-                reach = problem.config.apf.danger_distance_m
+                reach = problem.config.shortcut_keeps_at_most_m
                 checks.append(check_floors(city.world, before, floors, after, reach_m=reach))
             bad = [c for c in checks if c.violations]
             worst = max((c.shortfall_m for c in checks), default=math.nan)

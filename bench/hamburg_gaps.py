@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from functools import partial
+from multiprocessing.connection import Connection
 
 import numpy as np
 import shapely
@@ -36,9 +37,15 @@ GAP_ALGORITHMS = (Algorithm.ASTAR_APF.value, Algorithm.ASTAR_SMOOTH.value)
 
 @dataclass(frozen=True)
 class CrossCheckRow:
-    """Our visibility-graph length against extremitypathfinder's, on the same obstacles."""
+    """Our visibility-graph length against extremitypathfinder's, on the same obstacles.
+
+    ``paths`` were tried; on ``over_budget`` of them extremitypathfinder took longer than
+    ``budget_s`` and was stopped; the figures are over the others.
+    """
 
     paths: int
+    over_budget: int
+    budget_s: float
     max_abs_difference_m: float
     ours_median_ms: float
     extremitypathfinder_median_ms: float
@@ -119,24 +126,59 @@ def measure_gaps(
     return measured
 
 
+def _solve_in_child(sender: Connection, obstacles: shapely.Geometry, outcome: PairOutcome) -> None:
+    """Send extremitypathfinder's length and time (ms) back to the parent."""
+    length, ms = timed(
+        extremitypathfinder_length, obstacles, outcome.start, outcome.goal,
+        upper_bound_m=outcome.length_m,
+    )  # fmt: skip
+    sender.send((length, ms))
+
+
+def _extremitypathfinder_within(
+    budget_s: float, obstacles: shapely.Geometry, outcome: PairOutcome
+) -> tuple[float, float] | None:
+    """The length and time (ms) by extremitypathfinder in a child process, stopped at budget.
+
+    ``None`` when it was stopped (its time grows fast with the corners in the ellipse).
+    """
+    context = multiprocessing.get_context("spawn")
+    receiver, sender = context.Pipe(duplex=False)
+    child = context.Process(target=_solve_in_child, args=(sender, obstacles, outcome))
+    child.start()
+    sender.close()
+    answer = receiver.recv() if receiver.poll(budget_s) else None
+    if answer is None:
+        child.terminate()
+    child.join()
+    return answer
+
+
 def cross_check(
-    footprints: Footprints, outcomes: Sequence[PairOutcome], *, tolerance_m: float = 0.1
+    footprints: Footprints,
+    outcomes: Sequence[PairOutcome],
+    *,
+    tolerance_m: float = 0.1,
+    budget_s: float = 60.0,
 ) -> CrossCheckRow:
-    """Solve the gap's shortest paths with both solvers on the same (coarser) obstacles."""
+    """Solve the gap's shortest paths with both solvers on the same (coarser) obstacles.
+
+    extremitypathfinder gets ``budget_s`` per path (a process start included).
+    """
     index = _Footprints(footprints)
     differences, ours_ms, theirs_ms = [], [], []
     for outcome in outcomes:
         obstacles = index.inflated_near(outcome, tolerance_m, quad_segs=8)
+        answer = _extremitypathfinder_within(budget_s, obstacles, outcome)
+        if answer is None:
+            continue
         ours, ms = timed(
             shortest_path, obstacles, outcome.start, outcome.goal, upper_bound_m=outcome.length_m
         )
         ours_ms.append(ms)
-        theirs, ms = timed(
-            extremitypathfinder_length, obstacles, outcome.start, outcome.goal,
-            upper_bound_m=outcome.length_m,
-        )  # fmt: skip
-        theirs_ms.append(ms)
-        differences.append(abs(ours.length_m - theirs))
+        theirs_ms.append(answer[1])
+        differences.append(abs(ours.length_m - answer[0]))
     return CrossCheckRow(
-        len(outcomes), max(differences, default=math.nan), median(ours_ms), median(theirs_ms)
-    )
+        len(outcomes), len(outcomes) - len(differences), budget_s,
+        max(differences, default=math.nan), median(ours_ms), median(theirs_ms),
+    )  # fmt: skip

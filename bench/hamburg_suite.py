@@ -84,7 +84,7 @@ def run(
     *,
     quick: bool = False,
     pairs: int = 50,
-    gap_pairs: int | None = 12,
+    gap_pairs: int | None = None,
     datasets: Sequence[str] = tuple(HAMBURG_DATASETS),
     log: Log = lambda message: None,
 ) -> list[HamburgResults]:
@@ -101,6 +101,10 @@ def run(
     ]  # fmt: skip
 
 
+def _length(outcome: PairOutcome) -> float:
+    return outcome.length_m
+
+
 def run_dataset(
     root: Path,
     *,
@@ -110,14 +114,17 @@ def run_dataset(
     builds: int = 5,
     crosscheck_paths: int = 10,
     dataset: str = "hamburg_1km2",
-    gap_pairs: int | None = 12,
+    gap_pairs: int | None = None,
     gap_workers: int = 2,
     log: Log = lambda message: None,
     config: PlannerConfig | None = None,
 ) -> HamburgResults:
     """The suite on one map; ``quick`` plans 4 pairs per sampling and checks at most 1 path.
 
-    ``config`` (else the defaults) is every planner's tuning.
+    The gap is measured on the first ``gap_pairs`` pairs of each sampling (all by default);
+    the cross-check takes the ``crosscheck_paths`` shortest astar_apf paths (its solver's time
+    grows fast with the obstacles in a path's ellipse). ``config`` (else the defaults) is every
+    planner's tuning.
     """
     if quick:
         pairs, builds, crosscheck_paths = 4, 2, min(crosscheck_paths, 1)
@@ -142,7 +149,7 @@ def run_dataset(
     reached = [o for o in outcomes if o.reached and o.algorithm == Algorithm.ASTAR_APF.value]
     can_check = importlib.util.find_spec("extremitypathfinder") is not None
     check = (
-        cross_check(footprints, reached[:crosscheck_paths])
+        cross_check(footprints, sorted(reached, key=_length)[:crosscheck_paths])
         if crosscheck_paths and can_check
         else None
     )

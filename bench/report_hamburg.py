@@ -165,10 +165,12 @@ def _gap_note(results: Sequence[HamburgResults]) -> list[str]:
         check = checks[0].crosscheck
         assert check is not None
         lines += [
-            f"Cross-check on `{checks[0].dataset}`: on {check.paths} astar_apf paths, "
-            "extremitypathfinder (`PolygonEnvironment.store(boundary, holes)` on the free part of "
-            "the same ellipse, `find_shortest_path`) and our visibility graph, on the same "
-            "(coarser: 0.1 m, 8 segments) buffers, differ by at most "
+            f"Cross-check on `{checks[0].dataset}`: on the {check.paths} shortest astar_apf paths "
+            f"({check.over_budget} of them stopped past extremitypathfinder's budget of "
+            f"{num(check.budget_s, 0)} s; its time grows fast with the corners in a path's "
+            "ellipse), extremitypathfinder (`PolygonEnvironment.store(boundary, holes)` on the "
+            "free part of the same ellipse, `find_shortest_path`) and our visibility graph, on "
+            "the same (coarser: 0.1 m, 8 segments) buffers, differ by at most "
             f"{check.max_abs_difference_m:.1e} m; median time {num(check.ours_median_ms, 0)} ms "
             f"(ours) against {num(check.extremitypathfinder_median_ms, 0)} ms.",
             "",

@@ -21,7 +21,7 @@ def shortcuts(problem: PlanningProblem, points: np.ndarray) -> SmoothingResult:
     config = problem.config
     return shortcut(
         problem.city, without_collinear(points), problem.required_clearance_m,
-        config.apf.danger_distance_m, keep=config.shortcut_keeps,
+        config.shortcut_keeps_at_most_m, keep=config.shortcut_keeps,
         slack_m=config.shortcut_slack_cells * problem.city.grid.resolution_m,
         deadline=problem.deadline,
     )  # fmt: skip

@@ -151,11 +151,12 @@ class PlannerConfig:
     ``length * (1 + potential_weight * 0.5 * (1/d - 1/rho)**2)``; 0 makes it plain A*.
     An APF detour is kept when it is at most ``detour_max_stretch`` times as long as the
     stretch it replaces and raises its clearance by ``detour_min_gain_m``. A shortcut keeps
-    the clearance of the stretch it replaces (``shortcut_keeps``), capped at the danger
-    distance, less ``shortcut_slack_cells`` of a cell (it straightens the grid's half-cell
-    wiggles: 50 waypoints become 11 on the demo plan), and never less than the required
-    clearance. ``tautening`` then slides the vertices off the cell centres (``taut`` bounds it),
-    each segment keeping exactly what its shortcut had to keep (checked on the polygons' edges).
+    the clearance of the stretch it replaces (``shortcut_keeps``), capped at
+    ``shortcut_cap_m`` (``None``: the danger distance), less ``shortcut_slack_cells`` of a
+    cell (it straightens the grid's half-cell wiggles: 50 waypoints become 11 on the demo
+    plan), and never less than the required clearance. ``tautening`` then slides the vertices
+    off the cell centres (``taut`` bounds it); each metre of wall keeps the floor of the
+    shortcut that passed it (checked exactly on the polygons' edges).
     With ``max_length_ratio`` the path is at most that many times as long as
     ``astar_smooth``'s (one more search gives that length); where it would be longer, detours
     are dropped and the potential weakened.
@@ -173,6 +174,7 @@ class PlannerConfig:
     detour_max_stretch: float = 1.25
     detour_min_gain_m: float = 0.05
     shortcut_keeps: ShortcutKeep = ShortcutKeep.STRETCH
+    shortcut_cap_m: float | None = None
     shortcut_slack_cells: float = 0.5
     tautening: bool = True
     taut: TautConfig = TautConfig()
@@ -182,3 +184,16 @@ class PlannerConfig:
     grid_search: GridSearch = GridSearch.CORRIDOR
     corridor: CorridorConfig = CorridorConfig()
     time_aware: TimeAwareConfig = TimeAwareConfig()
+
+    @property
+    def shortcut_keeps_at_most_m(self) -> float:
+        """The most a shortcut keeps of its stretch's clearance: the cap, else the danger distance.
+
+        >>> PlannerConfig().shortcut_keeps_at_most_m
+        6.0
+        >>> PlannerConfig(shortcut_cap_m=3.0).shortcut_keeps_at_most_m
+        3.0
+        """
+        if self.shortcut_cap_m is None:
+            return self.apf.danger_distance_m
+        return self.shortcut_cap_m

@@ -123,7 +123,7 @@ def _detour(
     if margin < 0:
         return None
     new_p, new_t = timed_shortcut(
-        problem.city, new_p, new_t, floor_m=required, cap_m=config.apf.danger_distance_m,
+        problem.city, new_p, new_t, floor_m=required, cap_m=config.shortcut_keeps_at_most_m,
         keep=config.shortcut_keeps, movers=pack, speed_mps=uav.speed_mps,
         can_hover=uav.can_hover, deadline=problem.deadline,
     )  # fmt: skip

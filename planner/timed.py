@@ -104,7 +104,7 @@ def timed_route(
     if not tracks and config.smoothing and config.algorithm is not Algorithm.ASTAR:
         # nothing moves: the static shortcuts (a numba kernel), flown at cruise speed
         straight = shortcut(
-            city, points, required, config.apf.danger_distance_m, keep=config.shortcut_keeps,
+            city, points, required, config.shortcut_keeps_at_most_m, keep=config.shortcut_keeps,
             deadline=problem.deadline,
         ).points  # fmt: skip
         points = without_collinear(straight)
@@ -112,7 +112,7 @@ def timed_route(
         times = np.concatenate([[0.0], np.cumsum(steps)]) / uav.speed_mps
     elif config.smoothing and config.algorithm is not Algorithm.ASTAR:
         smooth_p, smooth_t = timed_shortcut(
-            city, points, times, floor_m=required, cap_m=config.apf.danger_distance_m,
+            city, points, times, floor_m=required, cap_m=config.shortcut_keeps_at_most_m,
             keep=config.shortcut_keeps, movers=pack,
             speed_mps=uav.speed_mps, can_hover=uav.can_hover, deadline=problem.deadline,
         )  # fmt: skip

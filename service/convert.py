@@ -102,6 +102,7 @@ def planner_config(settings: PlannerSettings, deadline_s: float) -> PlannerConfi
     return PlannerConfig(
         apf=apf,
         potential_weight=settings.potential_weight,
+        shortcut_cap_m=settings.shortcut_cap_m,
         smoothing=settings.smoothing,
         local_detours=settings.local_detours,
         deadline_s=deadline_s,

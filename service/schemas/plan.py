@@ -108,6 +108,17 @@ class PlannerSettings(StrictModel):
         description="Weight of the repulsive potential in the A* step cost (0: plain A*).",
         examples=[_PLANNER.potential_weight],
     )
+    shortcut_cap_m: Number | None = Field(
+        _PLANNER.shortcut_cap_m,
+        gt=0,
+        le=500,
+        description=(
+            "The most a shortcut keeps of the clearance its stretch had, in metres "
+            "(null: the danger distance). Lower keeps less where the streets are wide and "
+            "gives shorter paths."
+        ),
+        examples=[None, 3.0],
+    )
     smoothing: Flag = Field(
         _PLANNER.smoothing, description="Any-angle shortcutting of the grid path.", examples=[True]
     )

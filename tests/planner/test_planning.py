@@ -69,6 +69,16 @@ def test_the_length_rule_trades_clearance_for_length_when_it_must(town):
     assert ruled.metrics.min_clearance_m >= smooth.min_clearance_m
 
 
+def test_a_lower_shortcut_cap_keeps_less_in_the_wide_streets_and_is_shorter(town):
+    default = plan(town, (4.0, 4.0), (90.0, 92.0)).metrics
+    capped = plan(town, (4.0, 4.0), (90.0, 92.0), config=PlannerConfig(shortcut_cap_m=2.0))
+    assert capped.metrics.length_m < default.length_m - 1.0
+    assert capped.metrics.mean_clearance_m < default.mean_clearance_m
+    # what a shortcut keeps: its stretch's clearance up to the cap, less half a cell of slack
+    assert capped.metrics.min_clearance_m >= 2.0 - 0.5 - 1e-9
+    assert capped.metrics.min_clearance_m < default.min_clearance_m
+
+
 def test_metrics_of_a_straight_flight_are_exact():
     city = build_map([shapely.box(0, 18, 30, 20)], bounds=(0, 0, 30, 20))
     result = plan(city, (2.5, 3.5), (27.5, 3.5), algorithm="astar_apf")

@@ -9,7 +9,7 @@ import pytest
 import shapely
 from pymavlink import mavwp
 
-from planner import build_map, plan
+from planner import PlannerConfig, build_map, plan
 from planner.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
 from planner.geo import LocalFrame
 
@@ -47,6 +47,22 @@ def test_the_answer_is_the_planners_own(client):
     assert points == direct.waypoints.tolist()
     assert answer["metrics"]["length_m"] == direct.metrics.length_m
     assert answer["map_id"] == "demo"
+
+
+def test_the_shortcut_cap_reaches_the_planner_and_is_checked(client):
+    body = {"map_id": "demo", "start": list(DEMO_START), "goal": list(DEMO_GOAL)}
+    default = _plan(client, **body).json()
+    body["planner"] = {"shortcut_cap_m": 2.5}
+    capped = _plan(client, **body).json()
+    city = build_map(demo_city(), bounds=DEMO_BOUNDS)
+    direct = plan(city, DEMO_START, DEMO_GOAL, config=PlannerConfig(shortcut_cap_m=2.5))
+    assert [[w["x"], w["y"]] for w in capped["waypoints"]] == direct.waypoints.tolist()
+    assert capped["metrics"]["length_m"] < default["metrics"]["length_m"]
+    for bad in (0, -1, "wide"):
+        body["planner"] = {"shortcut_cap_m": bad}
+        answer = client.post("/v1/plan", json=body)
+        assert answer.status_code == 422, answer.text
+        assert "shortcut_cap_m" in answer.text
 
 
 def test_vehicle_and_planner_settings_reach_the_planner(client, square_map):
