@@ -1,9 +1,9 @@
 """Two of astar_apf's settings against issue 8's quality rows: what clearance the gap costs.
 
 ``python -m bench.quality_sweep --weights 40 20 --caps 6 3`` runs the Hamburg suite's pairs
-(50 per sampling, the gap on all of them, no cross-check) on every footprint set once per
-A* potential weight and shortcut cap (what a shortcut keeps at most of its stretch's
-clearance; 6 m is the danger distance, the default), and prints for each map and sampling
+(50 per sampling, the gap on all of them, no cross-check) on every footprint set (or the
+``--maps`` given) once per A* potential weight and shortcut cap (what a shortcut keeps at
+most of its stretch's clearance; 6 m is the danger distance, the default), and prints for each map and sampling
 astar_apf's minimum-clearance, mean-clearance and length ratios against astar_smooth (medians
 of per-pair ratios, both planners with the same settings), its share of length inside the
 danger distance and its median gap to the shortest path at the same minimum clearance.
@@ -52,10 +52,13 @@ def main(argv: list[str] | None = None) -> None:
                         help="A* potential weights (default 40)")  # fmt: skip
     parser.add_argument("--caps", nargs="+", type=float, default=[6.0],
                         help="shortcut caps, m (default 6, the danger distance)")  # fmt: skip
+    maps = list(HAMBURG_DATASETS)
+    parser.add_argument("--maps", nargs="+", choices=maps, default=maps,
+                        help="footprint sets (default all)")  # fmt: skip
     args = parser.parse_args(argv)
     for weight, cap in itertools.product(args.weights, args.caps):
         config = PlannerConfig(potential_weight=weight, shortcut_cap_m=cap)
-        for dataset in HAMBURG_DATASETS:
+        for dataset in args.maps:
             for line in sweep_lines(config, dataset):
                 print(line, flush=True)
 
