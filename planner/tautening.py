@@ -11,9 +11,9 @@ segment comes to exactly its floor where it bends round a corner and never below
 Where the shortest path would follow an arc round a corner, one vertex is a poor stand-in: so
 for ``TautConfig.bend_splits`` rounds each bend gets two more vertices, one on each of its
 segments at the arc's tangent points, the bend's vertex moves between them, and the sweeps run
-again; a split that saves nothing is undone. On the Hamburg pairs one round lowered the median
-gap to the shortest path at the same clearance by 0.04 to 0.16 points (Stellingen, open space:
-1.26 % to 1.20 %) for 1 to 2 % more time per plan and about a third more waypoints.
+again; a split that saves nothing is undone. When it came (with per-segment floors, below),
+one round lowered the Hamburg pairs' median gap to the shortest path at the same clearance by
+0.04 to 0.16 points for 1 to 2 % more time per plan and about a third more waypoints.
 
 The floors belong to the walls, not to the moving segments (:mod:`planner.taut_walls`, the
 issue's item 2): each 1 m piece of wall keeps the floor of the input's segment nearest to it
