@@ -3,10 +3,11 @@
 ``python -m bench.quality_sweep --weights 40 20 --caps 6 3`` runs the Hamburg suite's pairs
 (50 per sampling, the gap on all of them, no cross-check) on every footprint set (or the
 ``--maps`` given) once per A* potential weight and shortcut cap (what a shortcut keeps at
-most of its stretch's clearance; 6 m is the danger distance, the default), and prints for each map and sampling
-astar_apf's minimum-clearance, mean-clearance and length ratios against astar_smooth (medians
-of per-pair ratios, both planners with the same settings), its share of length inside the
-danger distance and its median gap to the shortest path at the same minimum clearance.
+most of its stretch's clearance; 6 m is the danger distance, the default), and prints for
+each map and sampling astar_apf's minimum-clearance, mean-clearance and length ratios against
+astar_smooth (medians of per-pair ratios, both planners with the same settings), its share
+of length inside the danger distance and its median gap to the shortest path at the same
+minimum clearance.
 Quality only: the times of these runs are not reported.
 """
 
