@@ -155,8 +155,8 @@ class PlannerConfig:
     ``shortcut_cap_m`` (``None``: the danger distance), less ``shortcut_slack_cells`` of a
     cell (it straightens the grid's half-cell wiggles: 50 waypoints become 11 on the demo
     plan), and never less than the required clearance. ``tautening`` then slides the vertices
-    off the cell centres (``taut`` bounds it); each metre of wall keeps the floor of the
-    shortcut that passed it (checked exactly on the polygons' edges).
+    off the cell centres (``taut`` bounds it), each segment keeping exactly what its shortcut
+    had to keep (checked on the polygons' edges).
     With ``max_length_ratio`` the path is at most that many times as long as
     ``astar_smooth``'s (one more search gives that length); where it would be longer, detours
     are dropped and the potential weakened.

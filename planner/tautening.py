@@ -5,26 +5,21 @@ against the grid's clearance field, a lower bound that is up to about a cell too
 taut pass moves the vertices continuously: each interior vertex ``v`` between ``a`` and ``b``
 tries to leave the path (the chord ``a-b``), else to slide towards the chord, towards ``a`` or
 towards ``b`` (each move never lengthens ``a-v-b``), as far as a bisection finds that both its
-segments keep the floors (:mod:`planner.taut_moves`). Clearance is checked exactly against the
+segments keep their floors (:mod:`planner.taut_moves`). Clearance is checked exactly against the
 obstacles' edges (:mod:`planner.taut_geometry` over :class:`planner.edges.EdgeIndex`), so a
 segment comes to exactly its floor where it bends round a corner and never below it.
 Where the shortest path would follow an arc round a corner, one vertex is a poor stand-in: so
 for ``TautConfig.bend_splits`` rounds each bend gets two more vertices, one on each of its
-segments at the arc's tangent points, the bend's vertex moves between them, and the sweeps run
-again; a split that saves nothing is undone. When it came (with per-segment floors, below),
-one round lowered the Hamburg pairs' median gap to the shortest path at the same clearance by
-0.04 to 0.16 points for 1 to 2 % more time per plan and about a third more waypoints.
+segments at the arc's tangent points (the outer parts keep their segment's floor), the bend's
+vertex moves between them, and the sweeps run again; a split that saves nothing is undone. The
+parts next to a bend keep the larger of its two floors, so a low floor never spreads past it. On
+the Hamburg pairs one round lowers the median gap to the shortest path at the same clearance by
+0.04 to 0.16 points (Stellingen, open space: 1.26 % to 1.20 %) for 1 to 2 % more time per plan
+and about a third more waypoints.
 
-The floors belong to the walls, not to the moving segments (:mod:`planner.taut_walls`, the
-issue's item 2): each 1 m piece of wall keeps the floor of the input's segment nearest to it
-(what the shortcut that made it had to keep: its stretch's clearance, capped and less the
-slack, never less than the required clearance). So a narrow passage's low floor stays with the
-passage's walls: no vertex that leaves or slides lets it reach a wall the path passed higher.
-(Per-segment floors, merged into the smaller when a vertex left, let it: on the Hamburg pairs
-about 80 % of the paths came closer to some wall than the stretch that passed it had to keep,
-by up to 3.7 m; see :mod:`bench.floor_keeping`.) The output's ``floors_m`` are still the stretches'
-floors (the smaller of two that merge), for the record: a segment may pass another stretch's
-wall closer than its own, down to that wall's floor.
+Each segment has its own floor (what the shortcut that made it had to keep: its stretch's
+clearance, capped and less the slack, never less than the required clearance); a vertex that
+leaves the path merges two floors into the smaller, as a shortcut over both stretches would.
 The pass is deterministic, bounded by ``TautConfig.sweeps`` and the deadline, and
 only ever shortens.
 """
@@ -44,8 +39,6 @@ from planner.taut_moves import relax, split_bends
 __all__ = ["TautResult", "tauten"]
 
 _CANDIDATE_CAPACITY = 4_096  # edges near one vertex's triangle; more and the vertex stays put
-_PIECE_M = 1.0  # walls keep their floors in pieces this long (see planner.taut_walls)
-_POOL = 16_384  # piece floors kept for the walls whose pieces differ
 
 
 @dataclass(frozen=True)
@@ -58,8 +51,7 @@ class TautResult:
 
 
 @numba.njit(nogil=True, cache=True)
-def _sweep(index, walls, points, floors, prev, nxt, goal, active, steps, tolerance, stamp, mark,
-           cands):  # fmt: skip
+def _sweep(index, points, floors, prev, nxt, goal, active, steps, tolerance, stamp, mark, cands):
     """Visit every active interior vertex once, in order; returns (saved m, visits, next mark)."""
     tri = np.empty((3, 2))
     saved = 0.0
@@ -71,8 +63,7 @@ def _sweep(index, walls, points, floors, prev, nxt, goal, active, steps, toleran
         if active[i]:
             mark += 1
             visits += 1
-            gain = relax(index, walls, points, floors, prev, nxt, i, steps, stamp, mark, cands,
-                         tri)  # fmt: skip
+            gain = relax(index, points, floors, prev, nxt, i, steps, stamp, mark, cands, tri)
             if gain < 0.0 or gain > tolerance:
                 touched[prev[i]] = touched[following] = True
                 touched[i] = gain >= 0.0
@@ -116,24 +107,18 @@ def _relax_all(
     stamp = np.zeros(len(index.edges), dtype=np.int64)  # the last visit that saw each edge
     kernel = (index.edges, index.starts, index.members, index.origin, index.bucket_m,
               index.rows, index.cols)  # fmt: skip
-    low, high = np.full(len(index.edges), np.nan), np.full(len(index.edges), np.nan)
-    start = np.full(len(index.edges), -1, dtype=np.int64)
-    pool, used = np.empty(_POOL), np.zeros(1, dtype=np.int64)
-    owners = np.zeros(n - 1, dtype=np.bool_)
-    walls = (points[:n].copy(), floors[: n - 1].copy(), low, high, _PIECE_M,
-             float(floors[: n - 1].max()), start, pool, used, owners)  # fmt: skip
     mark, size = 0, n
     for split in range(config.bend_splits + 1):
         if split:
             deadline.check("tautening")
             _, size, mark = split_bends(
-                kernel, walls, points, floors, prev, nxt, goal, size, config.bisection_steps,
+                kernel, points, floors, prev, nxt, goal, size, config.bisection_steps,
                 config.tolerance_m, stamp, mark, cands, active,
             )  # fmt: skip
         for _ in range(config.sweeps):
             deadline.check("tautening")
             _, visits, mark = _sweep(
-                kernel, walls, points, floors, prev, nxt, goal, active, config.bisection_steps,
+                kernel, points, floors, prev, nxt, goal, active, config.bisection_steps,
                 config.tolerance_m, stamp, mark, cands,
             )  # fmt: skip
             if not active.any() or visits == 0:
@@ -150,11 +135,10 @@ def tauten(
     *,
     deadline: Deadline | None = None,
 ) -> TautResult:
-    """Shorten ``points`` by moving its interior vertices; the walls keep the input's floors.
+    """Shorten ``points`` by moving its interior vertices; segment ``i`` keeps ``floors_m[i]``.
 
-    Every segment ``i`` of the input must keep ``floors_m[i]`` (the shortcuts' output does,
-    checked more cautiously); the output keeps from each piece of wall the floor of the input's
-    segment nearest to it, checked exactly against ``index``.
+    Every segment of the input must keep its floor (the shortcuts' output does, checked more
+    cautiously); so does every segment of the output, checked exactly against ``index``.
 
     >>> import shapely
     >>> from planner.types import Bounds
