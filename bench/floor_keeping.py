@@ -33,7 +33,7 @@ from planner.baselines import shortcuts
 from planner.detours import local_detours
 from planner.problem import PlanningProblem
 from planner.route import grid_route, without_collinear
-from planner.smoothing import segment_clearances
+from planner.smoothing import stretch_floors
 from planner.tautening import tauten
 from planner.world import World
 
@@ -136,10 +136,10 @@ def stage_paths(problem: PlanningProblem, stage: str) -> tuple[np.ndarray, np.nd
         taut = tauten(city.world.edges, cut.points, cut.floors_m, config.taut)
         return cut.points, cut.floors_m, taut.points
     grid = without_collinear(points)
-    cap = config.shortcut_keeps_at_most_m
-    slack = config.shortcut_slack_cells * city.grid.resolution_m
-    own = segment_clearances(city, grid, cap)
-    needed = np.maximum(np.minimum(own, cap) - slack, problem.required_clearance_m)
+    needed = stretch_floors(
+        city, grid, problem.required_clearance_m, config.shortcut_keeps_at_most_m,
+        config.shortcut_slack_cells * city.grid.resolution_m, keep=config.shortcut_keeps,
+    )  # fmt: skip
     return grid, needed, cut.points
 
 

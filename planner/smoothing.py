@@ -19,7 +19,7 @@ from planner.deadline import Deadline
 from planner.maps import PlanningMap
 from planner.sampling import segment_clearance, segment_clearance_below, segment_keeps
 
-__all__ = ["SmoothingResult", "segment_clearances", "shortcut"]
+__all__ = ["SmoothingResult", "segment_clearances", "shortcut", "stretch_floors"]
 
 _CHECKS_PER_CHUNK = 2_000  # segment checks between two deadline checks
 
@@ -103,6 +103,22 @@ def segment_clearances(city: PlanningMap, points: np.ndarray, cap_m: float = np.
     )  # fmt: skip
 
 
+def stretch_floors(
+    city: PlanningMap,
+    points: np.ndarray,
+    floor_m: float,
+    cap_m: float,
+    slack_m: float,
+    *,
+    keep: str = "stretch",
+) -> np.ndarray:
+    """What each segment of ``points`` must keep: its clearance capped, less slack, >= floor."""
+    own = segment_clearances(city, points, cap_m)  # only min(own, cap) counts below
+    if keep == "bottleneck":
+        own = np.full_like(own, own.min())
+    return np.maximum(np.minimum(own, cap_m) - slack_m, floor_m)
+
+
 def shortcut(
     city: PlanningMap,
     points: np.ndarray,
@@ -131,10 +147,7 @@ def shortcut(
         return SmoothingResult(points, False, floors)
     deadline = deadline or Deadline.never()
     points = np.ascontiguousarray(points, dtype=float)
-    own = segment_clearances(city, points, cap_m)  # only min(own, cap) counts below
-    if keep == "bottleneck":
-        own = np.full_like(own, own.min())
-    needed = np.maximum(np.minimum(own, cap_m) - slack_m, floor_m)
+    needed = stretch_floors(city, points, floor_m, cap_m, slack_m, keep=keep)
     grid = city.grid
     kept = np.zeros(len(points), dtype=np.int64)
     floors = np.zeros(len(points) - 1)
