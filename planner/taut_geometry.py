@@ -1,10 +1,11 @@
-"""Exact clearance tests for the taut pass: does a segment keep a floor from the edges near it.
+"""Exact clearance tests for the taut pass: which edges are near a move, is one closer than a limit.
 
 A vertex's move is tried against the obstacle edges that can matter to it: those closer than
-the larger floor to the triangle spanned by the vertex and its two neighbours (every position
+the largest floor to the triangle spanned by the vertex and its two neighbours (every position
 the vertex slides to lies in it, so every segment tried does too). :func:`gather` collects them
-from the :class:`planner.edges.EdgeIndex` buckets; :func:`keeps` tests a segment against them
-exactly (distance to each edge's segment, crossings included).
+from the :class:`planner.edges.EdgeIndex` buckets; :func:`closer_than` tests a segment against
+one exactly (distance to the edge's segment, crossings included), and
+:mod:`planner.taut_walls` says what each edge's limit is.
 """
 
 from __future__ import annotations
@@ -16,11 +17,11 @@ import numpy as np
 
 from planner.edges import _crosses
 
-__all__ = ["gather", "keeps"]
+__all__ = ["closer_than", "gather", "point_segment_sq"]
 
 
 @numba.njit(nogil=True, cache=True, inline="always")
-def _point_segment_sq(px, py, ax, ay, bx, by):
+def point_segment_sq(px, py, ax, ay, bx, by):
     """Squared distance from point p to segment a-b."""
     dx, dy = bx - ax, by - ay
     span = dx * dx + dy * dy
@@ -30,9 +31,8 @@ def _point_segment_sq(px, py, ax, ay, bx, by):
 
 
 @numba.njit(nogil=True, cache=True, inline="always")
-def _closer_than(ax, ay, bx, by, edges, e, limit):
-    """Whether segment a-b comes closer than ``limit`` to edge ``e`` (touching or crossing it)."""
-    cx, cy, dx, dy = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+def closer_than(ax, ay, bx, by, cx, cy, dx, dy, limit):
+    """Whether segment a-b comes closer than ``limit`` to segment c-d (touching or crossing it)."""
     if (
         min(cx, dx) - max(ax, bx) >= limit
         or min(ax, bx) - max(cx, dx) >= limit
@@ -44,20 +44,11 @@ def _closer_than(ax, ay, bx, by, edges, e, limit):
         return True
     square = limit * limit
     return (
-        _point_segment_sq(ax, ay, cx, cy, dx, dy) < square
-        or _point_segment_sq(bx, by, cx, cy, dx, dy) < square
-        or _point_segment_sq(cx, cy, ax, ay, bx, by) < square
-        or _point_segment_sq(dx, dy, ax, ay, bx, by) < square
+        point_segment_sq(ax, ay, cx, cy, dx, dy) < square
+        or point_segment_sq(bx, by, cx, cy, dx, dy) < square
+        or point_segment_sq(cx, cy, ax, ay, bx, by) < square
+        or point_segment_sq(dx, dy, ax, ay, bx, by) < square
     )
-
-
-@numba.njit(nogil=True, cache=True)
-def keeps(ax, ay, bx, by, floor, edges, cands, count):
-    """Whether segment a-b keeps ``floor`` from every candidate edge."""
-    for k in range(count):
-        if _closer_than(ax, ay, bx, by, edges, cands[k], floor):
-            return False
-    return True
 
 
 @numba.njit(nogil=True, cache=True)
@@ -82,8 +73,16 @@ def _band_span(tri, low, high):
 def _near_triangle(edges, e, tri, margin):
     """Whether edge ``e`` comes closer than ``margin`` to the (filled) triangle ``tri``."""
     for k in range(3):
-        if _closer_than(
-            tri[k, 0], tri[k, 1], tri[(k + 1) % 3, 0], tri[(k + 1) % 3, 1], edges, e, margin
+        if closer_than(
+            tri[k, 0],
+            tri[k, 1],
+            tri[(k + 1) % 3, 0],
+            tri[(k + 1) % 3, 1],
+            edges[e, 0],
+            edges[e, 1],
+            edges[e, 2],
+            edges[e, 3],
+            margin,
         ):
             return True  # fmt: skip
     px, py = edges[e, 0], edges[e, 1]  # else it is near only if wholly inside

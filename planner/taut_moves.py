@@ -1,12 +1,15 @@
 """The local moves of the taut pass: a vertex leaves the path or slides; a bend is split.
 
-A vertex ``v`` between ``a`` and ``b`` (:func:`relax`) leaves the path where the chord ``a-b``
-keeps the smaller of its two floors, else slides towards the chord, towards ``a`` or towards
-``b`` as far as a bisection finds both its segments keep their floors, taking the move that
-saves most. A bend (:func:`split_bends`) gets two more vertices at the tangent points of the arc
-the shortest path would follow round the corner; the parts next to the bend keep the larger of
-its floors, so a low floor never spreads past the bend. The floors are ``floors[i]`` for the
-segment from vertex ``i`` to ``nxt[i]``; the vertices are a linked list (``prev``, ``nxt``).
+Every segment tried must keep each nearby wall's own floor (``walls``, see
+:mod:`planner.taut_walls`: what the path before the pass had to keep from that wall), so no
+move lets a low floor reach a wall the path passed higher. A vertex ``v`` between ``a`` and
+``b`` (:func:`relax`) leaves the path where the chord ``a-b`` keeps them, else slides towards
+the chord, towards ``a`` or towards ``b`` as far as a bisection finds both its segments keep
+them, taking the move that saves most. A bend (:func:`split_bends`) gets two more vertices at
+the tangent points of the arc the shortest path would follow round the corner (its radius
+guessed from the larger floor of the bend's segments). ``floors[i]`` is the floor of the
+stretch from vertex ``i`` to ``nxt[i]`` (the smaller of two that merge); the vertices are a
+linked list (``prev``, ``nxt``).
 """
 
 from __future__ import annotations
@@ -16,17 +19,18 @@ import math
 import numba
 import numpy as np
 
-from planner.taut_geometry import gather, keeps
+from planner.taut_geometry import gather
+from planner.taut_walls import keeps
 
 __all__ = ["relax", "split_bends"]
 
 
 @numba.njit(nogil=True, cache=True)
-def _furthest(v, target, ends, floors, edges, cands, count, steps):
-    """Largest ``t`` in [0, 1) (bisected) at which ``w = v + t (target - v)`` keeps both floors.
+def _furthest(v, target, ends, walls, edges, cands, count, steps):
+    """Largest ``t`` in [0, 1) (bisected) at which ``w = v + t (target - v)`` keeps the floors.
 
-    ``ends`` is (ax, ay, bx, by) and ``floors`` those of a-w and w-b. A move towards ``a``
-    keeps a-w on a-v (no check needed), and a move towards ``b`` keeps w-b on v-b.
+    ``ends`` is (ax, ay, bx, by); both a-w and w-b keep the ``walls``' floors. A move towards
+    ``a`` keeps a-w on a-v (no check needed), and a move towards ``b`` keeps w-b on v-b.
     """
     ax, ay, bx, by = ends[0], ends[1], ends[2], ends[3]
     vx, vy, tx, ty = v[0], v[1], target[0], target[1]
@@ -36,9 +40,9 @@ def _furthest(v, target, ends, floors, edges, cands, count, steps):
     for _ in range(steps):
         mid = 0.5 * (lo + hi)
         wx, wy = vx + mid * (tx - vx), vy + mid * (ty - vy)
-        ok = not check_a or keeps(ax, ay, wx, wy, floors[0], edges, cands, count)
+        ok = not check_a or keeps(ax, ay, wx, wy, walls, edges, cands, count)
         if ok and check_b:
-            ok = keeps(wx, wy, bx, by, floors[1], edges, cands, count)
+            ok = keeps(wx, wy, bx, by, walls, edges, cands, count)
         if ok:
             lo = mid
         else:
@@ -47,7 +51,7 @@ def _furthest(v, target, ends, floors, edges, cands, count, steps):
 
 
 @numba.njit(nogil=True, cache=True)
-def relax(index, points, floors, prev, nxt, i, steps, stamp, mark, cands, tri):
+def relax(index, walls, points, floors, prev, nxt, i, steps, stamp, mark, cands, tri):
     """One visit of vertex ``i``: leave the path, or make the move that shortens it most.
 
     Returns the length saved (m), or ``-1.0`` when the vertex left the path.
@@ -59,10 +63,10 @@ def relax(index, points, floors, prev, nxt, i, steps, stamp, mark, cands, tri):
     fa, fb = floors[a], floors[i]
     tri[0, 0], tri[0, 1], tri[1, 0], tri[1, 1] = ax, ay, vx, vy
     tri[2, 0], tri[2, 1] = bx, by
-    count = gather(index, tri, max(fa, fb), stamp, mark, cands)
+    count = gather(index, tri, walls.margin, stamp, mark, cands)
     if count < 0:
         return 0.0
-    if keeps(ax, ay, bx, by, min(fa, fb), edges, cands, count):
+    if keeps(ax, ay, bx, by, walls, edges, cands, count):
         nxt[a], prev[b] = b, a
         floors[a] = min(fa, fb)
         return -1.0
@@ -72,11 +76,10 @@ def relax(index, points, floors, prev, nxt, i, steps, stamp, mark, cands, tri):
     t = 0.0 if span == 0.0 else min(1.0, max(0.0, ((vx - ax) * dx + (vy - ay) * dy) / span))
     v = np.array([vx, vy])
     ends = np.array([ax, ay, bx, by])
-    pair = np.array([fa, fb])
     targets = np.array([[ax + t * dx, ay + t * dy], [ax, ay], [bx, by]])
     best, best_x, best_y = 0.0, vx, vy
     for k in range(3):
-        s = _furthest(v, targets[k], ends, pair, edges, cands, count, steps)
+        s = _furthest(v, targets[k], ends, walls, edges, cands, count, steps)
         wx, wy = vx + s * (targets[k, 0] - vx), vy + s * (targets[k, 1] - vy)
         saved = before - math.hypot(wx - ax, wy - ay) - math.hypot(bx - wx, by - wy)
         if saved > best:
@@ -100,9 +103,9 @@ def _arc_saving(ax, ay, vx, vy, bx, by, floor):
 
 
 @numba.njit(nogil=True, cache=True)
-def _place_split(index, points, i, a, b, reach, floor, first, second, steps, stamp, mark, cands,
+def _place_split(index, walls, points, i, a, b, reach, first, second, steps, stamp, mark, cands,
                  tri):  # fmt: skip
-    """Put ``first`` on ``i-a`` and ``second`` on ``i-b``: both parts next to ``i`` keep ``floor``.
+    """Put ``first`` on ``i-a`` and ``second`` on ``i-b``: both parts next to ``i`` keep the floors.
 
     They go ``reach`` from ``i``, halved until the parts keep it. Returns (placed, next mark).
     """
@@ -117,11 +120,11 @@ def _place_split(index, points, i, a, b, reach, floor, first, second, steps, sta
         points[second, 1] = vy + (points[b, 1] - vy) * along_b
         tri[0], tri[1], tri[2] = points[first], points[i], points[second]
         mark += 1
-        count = gather(index, tri, floor, stamp, mark, cands)
+        count = gather(index, tri, walls.margin, stamp, mark, cands)
         if (
             count >= 0
-            and keeps(points[first, 0], points[first, 1], vx, vy, floor, index[0], cands, count)
-            and keeps(vx, vy, points[second, 0], points[second, 1], floor, index[0], cands, count)
+            and keeps(points[first, 0], points[first, 1], vx, vy, walls, index[0], cands, count)
+            and keeps(vx, vy, points[second, 0], points[second, 1], walls, index[0], cands, count)
         ):
             return True, mark  # fmt: skip
         reach *= 0.5
@@ -129,19 +132,20 @@ def _place_split(index, points, i, a, b, reach, floor, first, second, steps, sta
 
 
 @numba.njit(nogil=True, cache=True)
-def split_bends(index, points, floors, prev, nxt, goal, size, steps, tolerance, stamp, mark,
-                 cands, active):  # fmt: skip
+def split_bends(index, walls, points, floors, prev, nxt, goal, size, i, budget, steps, tolerance,
+                stamp, mark, cands, active):  # fmt: skip
     """Give each bend two more vertices, one on each of its segments, where that shortens.
 
     The new vertices split the bend's segments at the arc's tangent points; the parts next to
-    the bend keep the larger of its two floors (a low floor never spreads past the bend), the
-    outer parts their segment's. Then the bend's vertex moves between them; a split that saves
-    no more than ``tolerance`` is undone. Returns (saved m, the vertices now in use, next mark).
+    the bend count as the stretch of the larger of its two floors, the outer parts as their
+    segment's. Then the bend's vertex moves between them; a split that saves no more than
+    ``tolerance`` is undone. Goes from vertex ``i`` on, at most ``budget`` bends. Returns (the
+    vertices now in use, next mark, the vertex to go on from: ``goal`` when all are done).
     """
     tri = np.empty((3, 2))
-    saved = 0.0
-    i = nxt[0]
-    while i != goal and size + 2 <= points.shape[0]:
+    for _ in range(budget):
+        if i == goal or size + 2 > points.shape[0]:
+            return size, mark, goal
         a, b = prev[i], nxt[i]
         ax, ay, vx, vy = points[a, 0], points[a, 1], points[i, 0], points[i, 1]
         bx, by = points[b, 0], points[b, 1]
@@ -153,9 +157,8 @@ def split_bends(index, points, floors, prev, nxt, goal, size, steps, tolerance, 
             continue
         first, second = size, size + 1
         placed, mark = _place_split(
-            index, points, i, a, b, reach, max(fa, fb), first, second, steps, stamp, mark,
-            cands, tri,
-        )  # fmt: skip
+            index, walls, points, i, a, b, reach, first, second, steps, stamp, mark, cands, tri
+        )
         if not placed:
             i = b
             continue
@@ -163,16 +166,14 @@ def split_bends(index, points, floors, prev, nxt, goal, size, steps, tolerance, 
         nxt[a], prev[first], nxt[first], prev[i] = first, a, i, first
         nxt[i], prev[second], nxt[second], prev[b] = second, i, b, second
         mark += 1
-        gain = relax(index, points, floors, prev, nxt, i, steps, stamp, mark, cands, tri)
+        gain = relax(index, walls, points, floors, prev, nxt, i, steps, stamp, mark, cands, tri)
         if 0.0 <= gain <= tolerance:  # undo: the bend stays one vertex where it was
             points[i, 0], points[i, 1] = vx, vy
             floors[i] = fb
             nxt[a], prev[i], nxt[i], prev[b] = i, a, b, i
         else:
-            saved += max(gain, 0.0)
             size += 2
             active[a] = active[first] = active[second] = active[b] = True
             active[i] = gain > 0.0
         i = b
-    active[0] = active[goal] = False
-    return saved, size, mark
+    return size, mark, i
