@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from bench.markdown import num, table, verdict
 from bench.report_stream import stream_section, stream_target
-from bench.service_suite import ServiceResults
+from bench.service_suite import OverheadRow, ServiceResults
 from bench.throughput import SMALL_BOUNDS
 
 __all__ = ["service_section", "service_targets"]
@@ -61,6 +61,22 @@ def service_targets(results: ServiceResults) -> list[str]:
     )
 
 
+def _pairs_sent(overhead: OverheadRow) -> str:
+    """How many pairs were sent how often, as the sentence says it."""
+    pairs = overhead.pairs or overhead.requests
+    passes = overhead.requests // pairs if pairs else 1
+    sent = (
+        f"are sent as lon/lat by `map_id` in {passes} passes (each pair once per pass, "
+        f"{overhead.requests} timed requests),"
+        if passes > 1
+        else "are sent as lon/lat by `map_id`,"
+    )
+    return (
+        f"{pairs} seeded start-goal pairs (`sample_pairs`, anywhere in the largest free region) "
+        + sent
+    )
+
+
 def service_section(results: ServiceResults) -> list[str]:
     lines = [
         "## 4. The service over HTTP",
@@ -86,9 +102,9 @@ def service_section(results: ServiceResults) -> list[str]:
             f'`POST /v1/maps` (`"only_buildings": true`; {overhead.obstacles} buildings, a 1 m '
             f"grid of {overhead.cells[0]} x {overhead.cells[1]} cells, "
             f"{num(overhead.register_ms, 0)} ms for the request); the service built it in "
-            f"{frame}. {overhead.requests} seeded start-goal pairs (`sample_pairs`, anywhere in "
-            "the largest free region) are sent as lon/lat by `map_id`, one request at a time on "
-            "a kept-alive connection (`astar_apf`, defaults), after 3 untimed warm-up requests. "
+            f"{frame}. {_pairs_sent(overhead)} "
+            "one request at a time on a kept-alive connection (`astar_apf`, defaults), after 3 "
+            "untimed warm-up requests. "
             "Latency is the client's wall time from sending the request to the last byte of the "
             "answer; the planner's time is the same request's `Server-Timing` `plan` (the "
             "whole planner call, exact metrics included); overhead = latency - planner time, "

@@ -74,16 +74,18 @@ def call(
             conn.close()
 
 
-def _wait_ready(server: Server, process: subprocess.Popen[bytes], log_path: Path) -> None:
+def _wait_ready(
+    server: Server, process: subprocess.Popen[bytes], log_path: Path, timeout_s: float
+) -> None:
     """Until /readyz answers 200 on a few fresh connections in a row (so on every worker)."""
-    deadline = time.monotonic() + STARTUP_TIMEOUT_S
+    deadline = time.monotonic() + timeout_s
     streak = 0
     while streak < 4 * server.workers:
         if process.poll() is not None:
             tail = log_path.read_text(errors="replace")[-2000:]
             raise RuntimeError(f"the service exited with {process.returncode}: {tail}")
         if time.monotonic() > deadline:
-            raise RuntimeError(f"the service was not ready within {STARTUP_TIMEOUT_S:.0f} s")
+            raise RuntimeError(f"the service was not ready within {timeout_s:.0f} s")
         try:
             status, _, _ = call(server, "GET", "/readyz")
         except OSError:
@@ -105,28 +107,44 @@ def _stop(process: subprocess.Popen[bytes]) -> None:
 
 
 @contextmanager
-def start_server(workers: int = 1, env: Mapping[str, str] | None = None) -> Iterator[Server]:
-    """Run ``uvicorn service.main:app`` on 127.0.0.1 (a free port) until the block ends."""
+def start_server(
+    workers: int = 1,
+    env: Mapping[str, str] | None = None,
+    *,
+    tree: Path | None = None,
+    startup_timeout_s: float = STARTUP_TIMEOUT_S,
+) -> Iterator[Server]:
+    """Run ``uvicorn service.main:app`` on 127.0.0.1 (a free port) until the block ends.
+
+    ``tree`` is the project folder whose service runs (default: this one); another is put
+    first on the server's ``PYTHONPATH``, so that it imports its own ``service`` and
+    ``planner``.
+    """
     server = Server(HOST, _free_port(), workers)
+    folder_served = tree or Path(__file__).resolve().parent.parent
     command = [
         sys.executable, "-m", "uvicorn", "service.main:app", "--host", HOST,
         "--port", str(server.port), "--workers", str(workers), "--log-level", "warning",
     ]  # fmt: skip
     environment = {**os.environ, "SKYROUTE_API_KEYS": "", **(env or {})}
+    if tree is not None:
+        environment["PYTHONPATH"] = os.pathsep.join(
+            [str(tree), *filter(None, [environment.get("PYTHONPATH")])]
+        )
     with tempfile.TemporaryDirectory(prefix="skyroute-bench-") as folder:
         log_path = Path(folder) / "server.log"
         with log_path.open("wb") as log_file:
             process = subprocess.Popen(
                 command,
                 env=environment,
-                cwd=Path(__file__).resolve().parent.parent,
+                cwd=folder_served,
                 stdout=log_file,
                 stderr=subprocess.STDOUT,
                 start_new_session=True,
             )
             server = replace(server, pid=process.pid)
             try:
-                _wait_ready(server, process, log_path)
+                _wait_ready(server, process, log_path, startup_timeout_s)
                 yield server
             finally:
                 _stop(process)

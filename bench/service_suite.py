@@ -27,10 +27,11 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from bench.datasets import HAMBURG_DATASETS, load_footprints
+from bench.datasets import HAMBURG_DATASETS, Footprints, load_footprints
 from bench.hamburg_pairs import sample_pairs
 from bench.service_process import (
     REQUEST_TIMEOUT_S,
@@ -54,6 +55,7 @@ __all__ = [
 ]
 
 Point = tuple[float, float]
+OVERHEAD_DATASET = "hamburg_1km2"
 Log = Callable[[str], None]
 
 
@@ -71,6 +73,7 @@ class OverheadRow:
     latency_ms: tuple[float, float]  # median, p90
     planner_ms: tuple[float, float]
     overhead_ms: tuple[float, float]
+    pairs: int = 0  # the timed requests are each pair's, over one or more passes
 
 
 @dataclass(frozen=True)
@@ -87,12 +90,33 @@ class ServiceResults:
     stream: StreamRow | None = None
 
 
+def timed_plan(
+    server: Server, body: bytes, conn: http.client.HTTPConnection | None = None
+) -> tuple[float, float, bytes] | None:
+    """One ``POST /v1/plan``: (client latency ms, ``Server-Timing`` plan ms, body), or None.
+
+    None when the answer is not 200 or carries no ``plan`` timing.
+    """
+    started = time.perf_counter()
+    status, headers, content = call(server, "POST", "/v1/plan", body, conn)
+    latency = (time.perf_counter() - started) * 1e3
+    timing = parse_server_timing(headers.get("server-timing", ""))
+    if status != 200 or "plan" not in timing:
+        return None
+    return latency, timing["plan"], content
+
+
 def measure_overhead(
-    server: Server, map_id: str, pairs: Sequence[tuple[Point, Point]], warm: int = 3
+    server: Server,
+    map_id: str,
+    pairs: Sequence[tuple[Point, Point]],
+    warm: int = 3,
+    passes: int = 1,
 ) -> tuple[int, list[tuple[float, float]]]:
     """Plan each pair on one kept-alive connection; (failed, [(latency ms, planner ms)]).
 
-    The first ``warm`` pairs are planned once untimed first (connection, map fields, kernels).
+    The first ``warm`` pairs are planned once untimed first (connection, map fields, kernels);
+    then every pair ``passes`` times, one pass over all pairs after the other.
     """
     bodies = [plan_body(map_id, start, goal) for start, goal in pairs]
     conn = http.client.HTTPConnection(server.host, server.port, REQUEST_TIMEOUT_S)
@@ -100,23 +124,30 @@ def measure_overhead(
     try:
         for body in bodies[:warm]:
             call(server, "POST", "/v1/plan", body, conn)
-        for body in bodies:
-            started = time.perf_counter()
-            status, headers, _ = call(server, "POST", "/v1/plan", body, conn)
-            latency = (time.perf_counter() - started) * 1e3
-            timing = parse_server_timing(headers.get("server-timing", ""))
-            if status != 200 or "plan" not in timing:
+        for body in bodies * passes:
+            timed = timed_plan(server, body, conn)
+            if timed is None:
                 failed += 1
                 continue
-            samples.append((latency, timing["plan"]))
+            samples.append((timed[0], timed[1]))
     finally:
         conn.close()
     return failed, samples
 
 
-def _hamburg_overhead(root: Path, pairs: int, seed: int, log: Log) -> tuple[OverheadRow, StreamRow]:
-    dataset = "hamburg_1km2"
-    footprints = load_footprints(root, dataset)
+@dataclass(frozen=True)
+class HamburgRequests:
+    """What the overhead measurement sends: the map to register and the pairs, in lon/lat."""
+
+    footprints: Footprints
+    map_body: dict[str, Any]
+    local_pairs: list[tuple[Point, Point]]
+    lonlat_pairs: list[tuple[Point, Point]]
+
+
+def hamburg_requests(root: Path, pairs: int, seed: int) -> HamburgRequests:
+    """The raw Hamburg 1 km2 file as a map body, and ``pairs`` seeded pairs on its local build."""
+    footprints = load_footprints(root, OVERHEAD_DATASET)
     city = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
     required = UAVConfig().required_clearance_m
     local = sample_pairs(city, pairs, seed, required_m=required, open_space=False)
@@ -124,11 +155,18 @@ def _hamburg_overhead(root: Path, pairs: int, seed: int, log: Log) -> tuple[Over
     lon, lat = footprints.frame.to_lonlat(flat[:, 0], flat[:, 1])
     points = [(float(x), float(y)) for x, y in zip(lon, lat, strict=True)]
     lonlat_pairs = list(zip(points[0::2], points[1::2], strict=True))
-    raw = json.loads((root / HAMBURG_DATASETS[dataset]).read_text())
-    map_body = {**raw, "only_buildings": True}
+    raw = json.loads((root / HAMBURG_DATASETS[OVERHEAD_DATASET]).read_text())
+    return HamburgRequests(footprints, {**raw, "only_buildings": True}, local, lonlat_pairs)
+
+
+def _hamburg_overhead(
+    root: Path, pairs: int, passes: int, seed: int, log: Log
+) -> tuple[OverheadRow, StreamRow]:
+    requests = hamburg_requests(root, pairs, seed)
+    footprints, local = requests.footprints, requests.local_pairs
     with start_server(workers=1) as server:
         started = time.perf_counter()
-        summary = register_everywhere(server, map_body)
+        summary = register_everywhere(server, requests.map_body)
         register_ms = (time.perf_counter() - started) * 1e3
         origin = summary.get("origin") or {}
         frame_matches = bool(
@@ -137,7 +175,8 @@ def _hamburg_overhead(root: Path, pairs: int, seed: int, log: Log) -> tuple[Over
             and np.allclose(summary["bounds_m"], footprints.bounds, atol=1e-6)
         )
         log(f"service: Hamburg registered in {register_ms:.0f} ms (frame matches: {frame_matches})")
-        failed, samples = measure_overhead(server, summary["map_id"], lonlat_pairs)
+        lonlat = requests.lonlat_pairs
+        failed, samples = measure_overhead(server, summary["map_id"], lonlat, passes=passes)
         movers = 3
         bodies = stream_bodies(summary["map_id"], footprints.frame, local, movers)
         stream_failed, first_plan = measure_first_plan_event(server, bodies)
@@ -149,16 +188,17 @@ def _hamburg_overhead(root: Path, pairs: int, seed: int, log: Log) -> tuple[Over
     overhead = [a - b for a, b in samples]
     grid = summary["grid"]
     row = OverheadRow(
-        dataset=dataset,
+        dataset=OVERHEAD_DATASET,
         cells=(int(grid["rows"]), int(grid["cols"])),
         obstacles=int(summary["obstacle_count"]),
         frame_matches=frame_matches,
         register_ms=register_ms,
-        requests=len(lonlat_pairs),
+        requests=len(lonlat) * passes,
         failed=failed,
         latency_ms=(median(latency), percentile(latency, 90)),
         planner_ms=(median(planner), percentile(planner, 90)),
         overhead_ms=(median(overhead), percentile(overhead, 90)),
+        pairs=len(lonlat),
     )
     return row, stream
 
@@ -169,20 +209,25 @@ def run(
     quick: bool = False,
     seed: int = 11,
     pairs: int = 60,
+    passes: int = 3,
     load_pairs: int = 4,
     duration_s: int = 20,
     connections: int = 8,
     threads: int = 2,
     log: Log = lambda message: None,
 ) -> ServiceResults:
-    """The whole service suite; ``quick`` plans 10 Hamburg pairs and loads for 5 s."""
+    """The whole service suite; ``quick`` plans 10 Hamburg pairs once and loads for 5 s.
+
+    The overhead is timed on ``passes`` passes over the ``pairs`` pairs (each pair once per
+    pass), so that its median spans a few seconds of the machine rather than one.
+    """
     if quick:
-        pairs, duration_s = 10, 5
+        pairs, passes, duration_s = 10, 1, 5
     overhead, overhead_skipped, stream = None, None, None
     if root is None:
         overhead_skipped = "the benchmark data (Hamburg footprints) was not found"
     else:
-        overhead, stream = _hamburg_overhead(root, pairs, seed, log)
+        overhead, stream = _hamburg_overhead(root, pairs, passes, seed, log)
     throughput = measure_throughput(
         seed=seed, pairs=load_pairs, duration_s=duration_s, connections=connections,
         threads=threads, log=log,

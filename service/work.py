@@ -37,7 +37,7 @@ from service.settings import Settings
 __all__ = ["PLACE_KEY", "ArrivalMiddleware", "Place", "WorkGate", "arrival_of"]
 
 T = TypeVar("T")
-_WATCH_EVERY_S = 0.05  # how often a running request's connection is checked
+_WATCH_EVERY_S = 0.05  # how often a running request's connection is checked (first after that)
 PLACE_KEY = "work_place"  # where the guard leaves the admitted place in the request's state
 
 
@@ -189,8 +189,15 @@ class WorkGate:
             self._threads.release()
 
     async def _acquire_thread(self, deadline: Deadline) -> None:
-        """A planning thread's slot; the wait counts against ``deadline``."""
-        with anyio.move_on_after(max(deadline.remaining_s(), 0.0)) as waiting:
+        """A planning thread's slot; the wait counts against ``deadline`` (past it: none)."""
+        remaining_s = max(deadline.remaining_s(), 0.0)
+        if remaining_s > 0:
+            try:  # a free slot at once: no timer, no trip through the event loop
+                self._threads.acquire_nowait()
+                return
+            except anyio.WouldBlock:
+                pass
+        with anyio.move_on_after(remaining_s) as waiting:
             await self._threads.acquire()
         if waiting.cancelled_caught:
             raise PlanningTimeoutError(deadline.budget_s or 0.0, stage="waiting for a thread")
@@ -200,13 +207,15 @@ class WorkGate:
     ) -> T:
         done = anyio.Event()
 
-        async def watch() -> None:
-            while not done.is_set():
+        async def watch() -> None:  # ends when the work is done: no cancel needed to stop it
+            while True:
+                with anyio.move_on_after(_WATCH_EVERY_S):
+                    await done.wait()
+                if done.is_set():
+                    return
                 if request is not None and await request.is_disconnected():
                     deadline.cancel()
                     return
-                with anyio.move_on_after(_WATCH_EVERY_S):
-                    await done.wait()
 
         failure: BaseException | None = None
         result: Any = None
@@ -218,7 +227,6 @@ class WorkGate:
                 failure = error
             finally:
                 done.set()
-                group.cancel_scope.cancel()
         if failure is not None:
             raise failure
         return result

@@ -20,8 +20,10 @@ def test_overhead_of_two_plans_over_http():
     with service_process.start_server(workers=1, env={"SKYROUTE_DEMO_MAP": "false"}) as server:
         summary = service_process.register_everywhere(server, TINY_MAP)
         assert summary["grid"] == {"rows": 40, "cols": 40, "resolution_m": 1.0}
-        failed, samples = service_suite.measure_overhead(server, summary["map_id"], PAIRS, warm=1)
-    assert failed == 0 and len(samples) == 2
+        failed, samples = service_suite.measure_overhead(
+            server, summary["map_id"], PAIRS, warm=1, passes=2
+        )
+    assert failed == 0 and len(samples) == 4  # each pair once per pass
     for latency_ms, planner_ms in samples:
         assert 0 < planner_ms < latency_ms < 30_000
 
@@ -34,8 +36,9 @@ def test_small_map_keeps_only_whole_buildings_inside():
 
 def test_report_section_with_load_skipped():
     overhead = service_suite.OverheadRow(
-        "hamburg_1km2", (10, 10), 3, True, 5.0, 4, 0, (12.0, 15.0), (10.0, 12.0), (2.0, 3.0)
-    )
+        "hamburg_1km2", (10, 10), 3, True, 5.0, 12, 0, (12.0, 15.0), (10.0, 12.0), (2.0, 3.0),
+        pairs=4,
+    )  # fmt: skip
     results = service_suite.ServiceResults(
         overhead, None, [], "wrk is not installed", "wrk", small_map_obstacles=5, small_map_pairs=4
     )
@@ -44,6 +47,8 @@ def test_report_section_with_load_skipped():
     assert "## 4. The service over HTTP" in text
     target = "HTTP overhead, median | <= 5 ms | 2.00 ms | met |"
     assert target in text
+    assert "4 seeded start-goal pairs" in text
+    assert "in 3 passes (each pair once per pass, 12 timed requests)" in text
     assert "not measured: wrk is not installed | n/a |" in text
     assert "Not measured: wrk is not installed." in text
 
