@@ -18,9 +18,10 @@ from bench.movingai_suite import MovingAIResults
 from bench.overload_suite import OverloadResults
 from bench.paper_suite import PaperResults
 from bench.report_fleet import fleet_section, fleet_targets
-from bench.report_hamburg import hamburg_section, paper_section
+from bench.report_hamburg import hamburg_section
 from bench.report_moving import moving_section, moving_targets
 from bench.report_overload import overload_section, overload_targets
+from bench.report_paper import paper_section
 from bench.report_quality import ablation_section, completeness_section
 from bench.report_service import service_section, service_targets
 from bench.report_targets import targets_section

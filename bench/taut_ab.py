@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
+import re
 import subprocess
 import sys
 import tempfile
@@ -34,7 +36,12 @@ _ALGORITHMS = (Algorithm.ASTAR_APF, Algorithm.ASTAR_SMOOTH)
 
 
 def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
-    """The ``tauten`` of ``revision``, its ``planner/taut*.py`` copied into ``folder``."""
+    """The ``tauten`` of ``revision``, its ``planner/taut*.py`` copied into ``folder``.
+
+    The copy's ``Walls`` named tuple is renamed ``OldWalls``: numba types two named-tuple
+    classes of one name alike, so each kernel call of the copy fell back to the slow
+    dispatch (about 8 ms more per plan; the same code on both sides read 0.23x).
+    """
     root = Path(__file__).resolve().parent.parent
     listed = subprocess.run(
         ["git", "ls-tree", "--name-only", revision, "planner/"],
@@ -48,7 +55,8 @@ def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
             ["git", "show", f"{revision}:{name}"], cwd=root, check=True, capture_output=True,
             text=True,
         ).stdout  # fmt: skip
-        (package / Path(name).name).write_text(text.replace("planner.taut", "taut_old.taut"))
+        text = re.sub(r"\bWalls\b", "OldWalls", text.replace("planner.taut", "taut_old.taut"))
+        (package / Path(name).name).write_text(text)
     sys.path.insert(0, str(folder))
     return importlib.import_module("taut_old.tautening").tauten
 
@@ -58,7 +66,9 @@ def _plan(city: Any, start: Any, goal: Any, sampling: str, k: int) -> list[PairO
     return [replace(o, pair=k) for o in outcomes]
 
 
-def _dataset(name: str, pairs: int, variants: dict[str, Callable[..., Any]]) -> None:
+def _dataset(
+    name: str, pairs: int, variants: dict[str, Callable[..., Any]], *, gaps: bool = True
+) -> None:
     """Plan, measure and print one map's rows."""
     root = data_root()
     assert root is not None, "no benchmark data"
@@ -81,7 +91,7 @@ def _dataset(name: str, pairs: int, variants: dict[str, Callable[..., Any]]) -> 
                 baselines.tauten = variants[variant]
                 outcomes[variant] += _plan(city, start, goal, sampling, k)
     baselines.tauten = tauten
-    for variant in variants:
+    for variant in variants if gaps else ():
         outcomes[variant] = measure_gaps(footprints, outcomes[variant], workers=2)
     old, new = outcomes["old"], outcomes["new"]
     for sampling in samplings:
@@ -91,16 +101,22 @@ def _dataset(name: str, pairs: int, variants: dict[str, Callable[..., Any]]) -> 
                 for o, n in zip(old, new, strict=True)
                 if o.sampling == sampling and o.algorithm == algorithm and o.reached and n.reached
             ]
-            gaps = [median([x.gap * 100 for x, _ in pick]), median([y.gap * 100 for _, y in pick])]
+            gap = [_gap(x for x, _ in pick), _gap(y for _, y in pick)]
             length = median([n.length_m / o.length_m for o, n in pick])
             call = median([n.call_ms / o.call_ms for o, n in pick])
             clear = [median([x.min_clearance_m for x, _ in pick]),
                      median([y.min_clearance_m for _, y in pick])]  # fmt: skip
             print(
-                f"| {name} | {sampling} | {algorithm} | {len(pick)} | {gaps[0]:.2f} | "
-                f"{gaps[1]:.2f} | {length:.4f} | {call:.3f} | {clear[0]:.2f} | {clear[1]:.2f} |",
+                f"| {name} | {sampling} | {algorithm} | {len(pick)} | {gap[0]} | "
+                f"{gap[1]} | {length:.4f} | {call:.3f} | {clear[0]:.2f} | {clear[1]:.2f} |",
                 flush=True,
             )
+
+
+def _gap(outcomes: Any) -> str:
+    """The median gap (%) of ``outcomes``, or a dash where it was not measured."""
+    values = [o.gap * 100 for o in outcomes if not math.isnan(o.gap)]
+    return f"{median(values):.2f}" if values else "-"
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -109,6 +125,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("revision")
     parser.add_argument("datasets", nargs="*", default=list(HAMBURG_DATASETS))
     parser.add_argument("--pairs", type=int, default=50)
+    parser.add_argument("--no-gaps", action="store_true", help="length and call time only")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as folder:
         variants = {"old": tauten_at(args.revision, Path(folder)), "new": tauten}
@@ -117,7 +134,7 @@ def main(argv: Sequence[str] | None = None) -> None:
               " call new/old | min clear old m | min clear new m |")  # fmt: skip
         print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
         for name in args.datasets:
-            _dataset(name, args.pairs, variants)
+            _dataset(name, args.pairs, variants, gaps=not args.no_gaps)
 
 
 if __name__ == "__main__":

@@ -1,4 +1,6 @@
-"""Every clients module's docstring examples, one test per module (testpaths skip clients/).
+"""Every clients and service module's docstring examples, one test per module.
+
+pytest's testpaths collect neither clients/ nor service/, so their examples run here.
 
 The modules are found by walking the package, so a new module's examples run without editing
 this file. planner/ and bench/ examples are collected by ``--doctest-modules`` instead (they are
@@ -16,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-PACKAGE = "clients"
+PACKAGES = ("clients", "service")
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
 
@@ -40,11 +42,12 @@ def _has_examples(name: str) -> bool:
     return ">>>" in Path(spec.origin).read_text(encoding="utf-8")
 
 
-MODULES = [name for name in _module_names(PACKAGE) if _has_examples(name)]
+MODULES = [name for package in PACKAGES for name in _module_names(package) if _has_examples(name)]
 
 
 def test_the_walk_finds_modules_in_subpackages():
     assert {"clients.errors", "clients.cli.table", "clients.picture.geometry"} <= set(MODULES)
+    assert {"service.formats", "service.store.sqlite_store"} <= set(MODULES)
 
 
 @pytest.mark.parametrize("name", MODULES)
