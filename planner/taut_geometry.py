@@ -17,7 +17,7 @@ import numpy as np
 
 from planner.edges import _crosses
 
-__all__ = ["closer_than", "gather", "point_segment_sq"]
+__all__ = ["closer_than", "gather", "near_triangle", "point_segment_sq"]
 
 
 @numba.njit(nogil=True, cache=True, inline="always")
@@ -70,22 +70,14 @@ def _band_span(tri, low, high):
 
 
 @numba.njit(nogil=True, cache=True)
-def _near_triangle(edges, e, tri, margin):
-    """Whether edge ``e`` comes closer than ``margin`` to the (filled) triangle ``tri``."""
+def near_triangle(cx, cy, dx, dy, tri, margin):
+    """Whether segment c-d comes closer than ``margin`` to the (filled) triangle ``tri``."""
     for k in range(3):
-        if closer_than(
-            tri[k, 0],
-            tri[k, 1],
-            tri[(k + 1) % 3, 0],
-            tri[(k + 1) % 3, 1],
-            edges[e, 0],
-            edges[e, 1],
-            edges[e, 2],
-            edges[e, 3],
-            margin,
-        ):
-            return True  # fmt: skip
-    px, py = edges[e, 0], edges[e, 1]  # else it is near only if wholly inside
+        ax, ay = tri[k, 0], tri[k, 1]
+        bx, by = tri[(k + 1) % 3, 0], tri[(k + 1) % 3, 1]
+        if closer_than(ax, ay, bx, by, cx, cy, dx, dy, margin):
+            return True
+    px, py = cx, cy  # else it is near only if wholly inside
     inside = 0
     for k in range(3):
         ax, ay = tri[k, 0], tri[k, 1]
@@ -157,7 +149,7 @@ def gather(index, tri, margin, stamp, mark, cands):
                 stamp[e] = mark
                 if _beyond_a_side(edges, e, sides, margin):
                     continue
-                if _near_triangle(edges, e, tri, margin):
+                if near_triangle(edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3], tri, margin):
                     if count == cands.shape[0]:
                         return -1
                     cands[count] = e

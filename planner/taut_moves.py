@@ -2,7 +2,9 @@
 
 Every segment tried must keep each nearby wall's own floor (``walls``, see
 :mod:`planner.taut_walls`: what the path before the pass had to keep from that wall), so no
-move lets a low floor reach a wall the path passed higher. A vertex ``v`` between ``a`` and
+move lets a low floor reach a wall the path passed higher. Before a vertex's moves are tried,
+the floors they can need are found (:func:`planner.taut_walls.prepare`); the bisections then
+only read them (:func:`planner.taut_keeps.keeps`). A vertex ``v`` between ``a`` and
 ``b`` (:func:`relax`) leaves the path where the chord ``a-b`` keeps them, else slides towards
 the chord, towards ``a`` or towards ``b`` as far as a bisection finds both its segments keep
 them, taking the move that saves most. A bend (:func:`split_bends`) gets two more vertices at
@@ -20,17 +22,19 @@ import numba
 import numpy as np
 
 from planner.taut_geometry import gather
-from planner.taut_walls import keeps
+from planner.taut_keeps import keeps
+from planner.taut_walls import prepare
 
 __all__ = ["relax", "split_bends"]
 
 
 @numba.njit(nogil=True, cache=True)
-def _furthest(v, target, ends, walls, edges, cands, count, steps):
+def _furthest(v, target, ends, edges, cands, count, steps, edge_floors, pool):
     """Largest ``t`` in [0, 1) (bisected) at which ``w = v + t (target - v)`` keeps the floors.
 
-    ``ends`` is (ax, ay, bx, by); both a-w and w-b keep the ``walls``' floors. A move towards
-    ``a`` keeps a-w on a-v (no check needed), and a move towards ``b`` keeps w-b on v-b.
+    ``ends`` is (ax, ay, bx, by); both a-w and w-b keep the walls' floors (``edge_floors``,
+    ``pool``). A move towards ``a`` keeps a-w on a-v (no check needed), and a move towards ``b``
+    keeps w-b on v-b.
     """
     ax, ay, bx, by = ends[0], ends[1], ends[2], ends[3]
     vx, vy, tx, ty = v[0], v[1], target[0], target[1]
@@ -40,9 +44,9 @@ def _furthest(v, target, ends, walls, edges, cands, count, steps):
     for _ in range(steps):
         mid = 0.5 * (lo + hi)
         wx, wy = vx + mid * (tx - vx), vy + mid * (ty - vy)
-        ok = not check_a or keeps(ax, ay, wx, wy, walls, edges, cands, count)
+        ok = not check_a or keeps(ax, ay, wx, wy, edges, cands, count, edge_floors, pool)
         if ok and check_b:
-            ok = keeps(wx, wy, bx, by, walls, edges, cands, count)
+            ok = keeps(wx, wy, bx, by, edges, cands, count, edge_floors, pool)
         if ok:
             lo = mid
         else:
@@ -66,7 +70,9 @@ def relax(index, walls, points, floors, prev, nxt, i, steps, stamp, mark, cands,
     count = gather(index, tri, walls.margin, stamp, mark, cands)
     if count < 0:
         return 0.0
-    if keeps(ax, ay, bx, by, walls, edges, cands, count):
+    prepare(walls, edges, cands, count, tri)
+    edge_floors, pool = walls.edge_floors, walls.pool
+    if keeps(ax, ay, bx, by, edges, cands, count, edge_floors, pool):
         nxt[a], prev[b] = b, a
         floors[a] = min(fa, fb)
         return -1.0
@@ -79,7 +85,7 @@ def relax(index, walls, points, floors, prev, nxt, i, steps, stamp, mark, cands,
     targets = np.array([[ax + t * dx, ay + t * dy], [ax, ay], [bx, by]])
     best, best_x, best_y = 0.0, vx, vy
     for k in range(3):
-        s = _furthest(v, targets[k], ends, walls, edges, cands, count, steps)
+        s = _furthest(v, targets[k], ends, edges, cands, count, steps, edge_floors, pool)
         wx, wy = vx + s * (targets[k, 0] - vx), vy + s * (targets[k, 1] - vy)
         saved = before - math.hypot(wx - ax, wy - ay) - math.hypot(bx - wx, by - wy)
         if saved > best:
@@ -121,12 +127,15 @@ def _place_split(index, walls, points, i, a, b, reach, first, second, steps, sta
         tri[0], tri[1], tri[2] = points[first], points[i], points[second]
         mark += 1
         count = gather(index, tri, walls.margin, stamp, mark, cands)
-        if (
-            count >= 0
-            and keeps(points[first, 0], points[first, 1], vx, vy, walls, index[0], cands, count)
-            and keeps(vx, vy, points[second, 0], points[second, 1], walls, index[0], cands, count)
-        ):
-            return True, mark  # fmt: skip
+        if count >= 0:
+            prepare(walls, index[0], cands, count, tri)
+            edges, edge_floors, pool = index[0], walls.edge_floors, walls.pool
+            fx, fy = points[first, 0], points[first, 1]
+            sx, sy = points[second, 0], points[second, 1]
+            if keeps(fx, fy, vx, vy, edges, cands, count, edge_floors, pool) and keeps(
+                vx, vy, sx, sy, edges, cands, count, edge_floors, pool
+            ):
+                return True, mark
         reach *= 0.5
     return False, mark
 

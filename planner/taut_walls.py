@@ -4,16 +4,18 @@ Every obstacle edge is cut into pieces no longer than :data:`PIECE_M`. A piece b
 segment of the path before the pass (the shortcuts' output) nearest to it, or, where two
 segments meet at the vertex nearest to it, to the one with the larger floor; its floor is that
 segment's, or the path's distance to the piece if that is less (the path always keeps it). A
-segment the pass tries must keep every nearby piece's floor (:func:`keeps`): a low floor stays
-with the walls of the narrow passage that set it and never reaches a wall the path passed
-higher, whichever way the vertices move or leave.
+segment the pass tries must keep every nearby piece's floor (:func:`planner.taut_keeps.keeps`):
+a low floor stays with the walls of the narrow passage that set it and never reaches a wall
+the path passed higher, whichever way the vertices move or leave.
 
-The work is bounded by what is near the path. An edge's range of floors (:attr:`Walls.low`,
-:attr:`Walls.high`) is found once, the first time a move comes within the largest floor of it;
-where it is one floor, the edge is tested whole. Otherwise only the pieces within that range
-of the tried segment are tested, and their floors are found a chunk of :data:`CHUNK` pieces
-at a time, among the few segments near that chunk, and kept in :attr:`Walls.pool` (a chunk
-that finds the pool full is found again when next needed).
+This module finds the floors; the checks only read them. Before a vertex's moves are tried,
+:func:`prepare` finds what they can need, near the triangle the moves stay in: each nearby
+edge's range of floors (:attr:`Walls.edge_floors`: smallest, largest, where its pieces are kept),
+and where that is more than one floor, the floors of its chunks of :data:`CHUNK` pieces that
+come within the largest of it, each found among the few path segments near that chunk and kept
+in :attr:`Walls.pool` with the chunk's own smallest and largest. The work is bounded by what is
+near the path. (The checks take plain arrays, not the named tuple: numba counts a reference to
+each of its arrays on every call that takes it, which made the pass about three times slower.)
 """
 
 from __future__ import annotations
@@ -25,15 +27,19 @@ import numba
 import numpy as np
 
 from planner.edges import _crosses
-from planner.taut_geometry import closer_than, point_segment_sq
+from planner.taut_geometry import near_triangle, point_segment_sq
 
-__all__ = ["CHUNK", "PIECE_M", "Walls", "keeps", "piece_floor", "walls_of"]
+__all__ = ["CHUNK", "HIGH", "LOW", "PIECE_M", "PIECES", "RECORD", "START", "Walls", "clip",
+           "piece_floor", "point", "prepare", "walls_of"]  # fmt: skip
 
 PIECE_M = 1.0  # walls keep their floors in pieces this long
 CHUNK = 16  # piece floors are found and kept this many at a time
+RECORD = CHUNK + 2  # a chunk in the pool: its smallest floor (NaN until found), largest, floors
 _EXACT_CHUNKS = 4  # an edge this many chunks long or less has its exact floor range found
-_POOL = 1 << 20  # piece floors kept per pass (8 MB)
+_POOL = 1 << 20  # pool entries per pass (8 MB)
 _TIE_M = 1e-9  # two segments this close to a piece meet at the vertex nearest to it
+LOW, HIGH, START, PIECES = 0, 1, 2, 3  # the columns of ``Walls.edge_floors``
+_UNKNOWN, _POOL_FULL = -1.0, -2.0  # a start before an edge's range is found; where none is kept
 
 
 class Walls(NamedTuple):
@@ -41,11 +47,8 @@ class Walls(NamedTuple):
 
     path: np.ndarray  # the path before the pass, (n, 2)
     floors: np.ndarray  # its segments' floors, (n - 1,)
-    low: np.ndarray  # each edge's smallest piece floor (NaN until first needed)
-    high: np.ndarray  # and its largest
-    start: np.ndarray  # where its piece floors start in ``pool`` (-1: not yet; -2: pool full)
-    pool: np.ndarray  # kept piece floors
-    filled: np.ndarray  # whether the chunk starting at that place of ``pool`` is found
+    edge_floors: np.ndarray  # per edge: smallest, largest floor (NaN until found), start, pieces
+    pool: np.ndarray  # the chunks' records, each edge's one after another from its start
     used: np.ndarray  # ``used[0]``: how much of ``pool`` is taken
     margin: float  # the largest floor: no edge further from a move can matter to it
     owners: np.ndarray  # room to list the segments near one chunk
@@ -53,14 +56,13 @@ class Walls(NamedTuple):
 
 def walls_of(path: np.ndarray, floors: np.ndarray, edge_count: int) -> Walls:
     """The walls' floors of ``path`` (segment ``k`` keeping ``floors[k]``), none found yet."""
+    edge_floors = np.full((edge_count, 4), np.nan)
+    edge_floors[:, START] = _UNKNOWN
     return Walls(
         path=np.ascontiguousarray(path, dtype=float),
         floors=np.ascontiguousarray(floors, dtype=float),
-        low=np.full(edge_count, np.nan),
-        high=np.full(edge_count, np.nan),
-        start=np.full(edge_count, -1, dtype=np.int64),
+        edge_floors=edge_floors,
         pool=np.empty(_POOL),
-        filled=np.zeros(_POOL, dtype=np.bool_),
         used=np.zeros(1, dtype=np.int64),
         margin=float(floors.max()),
         owners=np.empty(len(floors), dtype=np.int64),
@@ -145,7 +147,7 @@ def _pieces(edges, e):
 
 
 @numba.njit(nogil=True, cache=True, inline="always")
-def _point(edges, e, t):
+def point(edges, e, t):
     """The point a fraction ``t`` along edge ``e``."""
     return (edges[e, 0] + t * (edges[e, 2] - edges[e, 0]),
             edges[e, 1] + t * (edges[e, 3] - edges[e, 1]))  # fmt: skip
@@ -153,10 +155,11 @@ def _point(edges, e, t):
 
 @numba.njit(nogil=True, cache=True)
 def _range(edges, e, walls):
-    """Find edge ``e``'s smallest and largest piece floor.
+    """Find edge ``e``'s smallest and largest piece floor, and room for its chunks.
 
     Bounds over its possible owners; exact, from its pieces, for an edge of at most
     :data:`_EXACT_CHUNKS` chunks whose owners differ (most such edges turn out to have one).
+    Where the pool is full, the edge keeps its largest floor whole (more than it must).
     """
     cx, cy, dx, dy = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
     count, nearest = _near(walls.path, cx, cy, dx, dy, walls.owners)
@@ -164,45 +167,52 @@ def _range(edges, e, walls):
     for j in range(count):
         floor = walls.floors[walls.owners[j]]
         lo, hi = min(lo, floor), max(hi, floor)
-    walls.low[e], walls.high[e] = min(lo, nearest), hi  # the path keeps its floors: lo <= nearest
-    if walls.low[e] == walls.high[e]:
+    row = walls.edge_floors[e]
+    row[LOW], row[HIGH] = min(lo, nearest), hi  # the path keeps its floors: lo <= nearest
+    if row[LOW] == row[HIGH]:
         return
-    pieces = _pieces(edges, e)
-    if walls.used[0] + pieces <= walls.pool.shape[0]:  # its pieces differ: room for their floors
-        walls.start[e] = walls.used[0]
-        walls.used[0] += pieces
-    else:
-        walls.start[e] = -2
-    chunks = (pieces + CHUNK - 1) // CHUNK
+    row[PIECES] = _pieces(edges, e)
+    chunks = (int(row[PIECES]) + CHUNK - 1) // CHUNK
+    if walls.used[0] + chunks * RECORD > walls.pool.shape[0]:
+        row[LOW], row[START] = row[HIGH], _POOL_FULL
+        return
+    row[START] = walls.used[0]
+    walls.used[0] += chunks * RECORD
+    for chunk in range(chunks):
+        walls.pool[int(row[START]) + chunk * RECORD] = np.nan
     if chunks > _EXACT_CHUNKS:
         return
     lo, hi = np.inf, -np.inf
-    scratch = np.empty(CHUNK)
     for chunk in range(chunks):
-        out, at = _chunk(edges, e, chunk, walls, scratch)
-        for p in range(chunk * CHUNK, min(pieces, (chunk + 1) * CHUNK)):
-            lo, hi = min(lo, out[at + p - chunk * CHUNK]), max(hi, out[at + p - chunk * CHUNK])
-    walls.low[e], walls.high[e] = lo, hi
+        at = _fill(edges, e, chunk, walls)
+        lo, hi = min(lo, walls.pool[at]), max(hi, walls.pool[at + 1])
+    row[LOW], row[HIGH] = lo, hi
 
 
 @numba.njit(nogil=True, cache=True)
-def _chunk_floors(edges, e, chunk, out, at, walls):
-    """Write the floors of the pieces of chunk ``chunk`` of edge ``e`` into ``out`` from ``at``."""
-    pieces = _pieces(edges, e)
-    first, last = chunk * CHUNK, min(pieces, (chunk + 1) * CHUNK)
-    cx, cy = _point(edges, e, first / pieces)
-    dx, dy = _point(edges, e, last / pieces)
-    count, _ = _near(walls.path, cx, cy, dx, dy, walls.owners)
+def _fill(edges, e, chunk, walls):
+    """Find the floors of chunk ``chunk`` of edge ``e`` into its record; returns where it is."""
+    at = int(walls.edge_floors[e, START]) + chunk * RECORD
+    if not np.isnan(walls.pool[at]):
+        return at
+    count = int(walls.edge_floors[e, PIECES])
+    first, last = chunk * CHUNK, min(count, (chunk + 1) * CHUNK)
+    cx, cy = point(edges, e, first / count)
+    dx, dy = point(edges, e, last / count)
+    near, _ = _near(walls.path, cx, cy, dx, dy, walls.owners)
+    lo, hi = np.inf, -np.inf
     for p in range(first, last):
-        px, py = _point(edges, e, p / pieces)
-        qx, qy = _point(edges, e, (p + 1) / pieces)
-        out[at + p - first] = piece_floor(
-            walls.path, walls.floors, walls.owners, count, px, py, qx, qy
-        )
+        px, py = point(edges, e, p / count)
+        qx, qy = point(edges, e, (p + 1) / count)
+        floor = piece_floor(walls.path, walls.floors, walls.owners, near, px, py, qx, qy)
+        walls.pool[at + 2 + p - first] = floor
+        lo, hi = min(lo, floor), max(hi, floor)
+    walls.pool[at + 1], walls.pool[at] = hi, lo  # the smallest last: it says the record is found
+    return at
 
 
 @numba.njit(nogil=True, cache=True, inline="always")
-def _clip(lo, hi, line, low, high):
+def clip(lo, hi, line, low, high):
     """Narrow ``[lo, hi]`` to the ``t`` with ``base + rate t`` in ``[low, high]`` (``line``)."""
     base, rate = line
     if rate == 0.0:
@@ -212,73 +222,38 @@ def _clip(lo, hi, line, low, high):
 
 
 @numba.njit(nogil=True, cache=True)
-def _chunk(edges, e, chunk, walls, scratch):
-    """The floors of chunk ``chunk`` of edge ``e``: (array, where they start in it).
-
-    Kept in the pool where the edge has room there, else found into ``scratch``.
-    """
-    start = walls.start[e]
-    if start < 0:  # the pool was full: found again each time
-        _chunk_floors(edges, e, chunk, scratch, 0, walls)
-        return scratch, 0
-    at = start + chunk * CHUNK
-    if not walls.filled[at]:
-        _chunk_floors(edges, e, chunk, walls.pool, at, walls)
-        walls.filled[at] = True
-    return walls.pool, at
-
-
-@numba.njit(nogil=True, cache=True)
-def _span(ax, ay, bx, by, edges, e, limit):
-    """The pieces (first, last + 1) of edge ``e`` that may come within ``limit`` of a-b.
-
-    The box round a-b widened by ``limit`` along and across it holds every such point.
-    """
+def _fill_near(edges, e, tri, box, limit, walls):
+    """Find the chunks of edge ``e`` that come within ``limit`` of triangle ``tri`` (in ``box``)."""
     cx, cy, ux, uy = edges[e, 0], edges[e, 1], edges[e, 2] - edges[e, 0], edges[e, 3] - edges[e, 1]
-    length = math.hypot(bx - ax, by - ay)
-    wx, wy = ((bx - ax) / length, (by - ay) / length) if length > 0.0 else (1.0, 0.0)
-    along = (cx - ax) * wx + (cy - ay) * wy, ux * wx + uy * wy
-    across = (cx - ax) * -wy + (cy - ay) * wx, ux * -wy + uy * wx
-    lo, hi = _clip(0.0, 1.0, along, -limit, length + limit)
-    lo, hi = _clip(lo, hi, across, -limit, limit)
+    lo, hi = clip(0.0, 1.0, (cx, ux), box[0] - limit, box[1] + limit)
+    lo, hi = clip(lo, hi, (cy, uy), box[2] - limit, box[3] + limit)
     if lo > hi:
-        return 0, 0
-    pieces = _pieces(edges, e)
-    return min(pieces - 1, int(lo * pieces)), min(pieces, int(hi * pieces) + 1)
-
-
-@numba.njit(nogil=True, cache=True)
-def _keeps_pieces(ax, ay, bx, by, edges, e, walls):
-    """Whether segment a-b keeps the floor of each piece of edge ``e`` near it."""
-    first, last = _span(ax, ay, bx, by, edges, e, walls.high[e])
-    pieces = _pieces(edges, e)
-    scratch = np.empty(CHUNK)
+        return
+    count = int(walls.edge_floors[e, PIECES])
+    first, last = min(count - 1, int(lo * count)), min(count, int(hi * count) + 1)
     for chunk in range(first // CHUNK, (last + CHUNK - 1) // CHUNK):
-        base = chunk * CHUNK
-        out, at = _chunk(edges, e, chunk, walls, scratch)
-        for p in range(max(first, base), min(last, base + CHUNK)):
-            cx, cy = _point(edges, e, p / pieces)
-            dx, dy = _point(edges, e, (p + 1) / pieces)
-            if closer_than(ax, ay, bx, by, cx, cy, dx, dy, out[at + p - base]):
-                return False
-    return True
+        at = int(walls.edge_floors[e, START]) + chunk * RECORD
+        if not np.isnan(walls.pool[at]):
+            continue
+        sx, sy = point(edges, e, chunk * CHUNK / count)
+        tx, ty = point(edges, e, min(count, (chunk + 1) * CHUNK) / count)
+        if near_triangle(sx, sy, tx, ty, tri, limit):
+            _fill(edges, e, chunk, walls)
 
 
 @numba.njit(nogil=True, cache=True)
-def keeps(ax, ay, bx, by, walls, edges, cands, count):
-    """Whether segment a-b keeps every candidate edge's pieces' floors."""
-    low, high, margin = walls.low, walls.high, walls.margin
+def prepare(walls, edges, cands, count, tri):
+    """Find the floors that segments inside triangle ``tri`` can need of the candidate edges.
+
+    Every candidate is within :attr:`Walls.margin` of ``tri``: its range is found, and where it
+    has more than one floor, its chunks within the largest of them.
+    """
+    box = (min(tri[0, 0], tri[1, 0], tri[2, 0]), max(tri[0, 0], tri[1, 0], tri[2, 0]),
+           min(tri[0, 1], tri[1, 1], tri[2, 1]), max(tri[0, 1], tri[1, 1], tri[2, 1]))  # fmt: skip
+    floors = walls.edge_floors
     for k in range(count):
         e = cands[k]
-        cx, cy, dx, dy = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
-        if np.isnan(low[e]):
-            if not closer_than(ax, ay, bx, by, cx, cy, dx, dy, margin):
-                continue  # no floor is larger: no need to find this one's yet
+        if np.isnan(floors[e, LOW]):
             _range(edges, e, walls)
-        if not closer_than(ax, ay, bx, by, cx, cy, dx, dy, high[e]):
-            continue
-        if low[e] == high[e] or closer_than(ax, ay, bx, by, cx, cy, dx, dy, low[e]):
-            return False
-        if not _keeps_pieces(ax, ay, bx, by, edges, e, walls):
-            return False
-    return True
+        if floors[e, LOW] != floors[e, HIGH] and floors[e, START] >= 0.0:
+            _fill_near(edges, e, tri, box, floors[e, HIGH], walls)
