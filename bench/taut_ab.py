@@ -6,7 +6,9 @@ plans the Hamburg suite's pairs (both samplings, its seeds) with ``astar_apf`` a
 ``astar_smooth`` under each, interleaved pair by pair in one process (the order alternating),
 so that load hits them alike. It prints, per map, sampling and planner, the median gap to the
 shortest path at the same minimum clearance (:mod:`bench.hamburg_gaps`) under each, the median
-of the per-pair length ratios and the median of the per-pair call-time ratios (new over old).
+of the per-pair length ratios, and the medians of the per-pair ratios (new over old) of the
+whole call's time and of the taut pass's own (every ``tauten`` call of the plan, timed round it),
+with the taut pass's median time under each.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import re
 import subprocess
 import sys
 import tempfile
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -61,9 +64,30 @@ def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
     return importlib.import_module("taut_old.tautening").tauten
 
 
-def _plan(city: Any, start: Any, goal: Any, sampling: str, k: int) -> list[PairOutcome]:
-    outcomes = plan_pairs(city, [(start, goal)], sampling, algorithms=_ALGORITHMS)
-    return [replace(o, pair=k) for o in outcomes]
+_Key = tuple[str, int, str]  # sampling, pair, planner
+
+
+def _plan(
+    city: Any, pair: tuple[Any, Any], sampling: str, k: int, taut: Callable[..., Any]
+) -> list[tuple[PairOutcome, float]]:
+    """Plan ``pair`` with each planner, ``taut`` as the taut pass: (outcome, taut pass ms)."""
+    spent = [0.0]
+
+    def timed_taut(*args: Any, **kwargs: Any) -> Any:
+        started = time.perf_counter()
+        try:
+            return taut(*args, **kwargs)
+        finally:
+            spent[0] += (time.perf_counter() - started) * 1e3
+
+    baselines.tauten = timed_taut
+    planned = []
+    for algorithm in _ALGORITHMS:
+        spent[0] = 0.0
+        (outcome,) = plan_pairs(city, [pair], sampling, algorithms=(algorithm,))
+        planned.append((replace(outcome, pair=k), spent[0]))
+    baselines.tauten = tauten
+    return planned
 
 
 def _dataset(
@@ -80,17 +104,16 @@ def _dataset(
         "open space": sample_pairs(city, pairs, 8, required_m=required, open_space=True),
     }
     outcomes: dict[str, list[PairOutcome]] = {v: [] for v in variants}
-    start, goal = samplings["open space"][0]
+    taut_ms: dict[str, dict[_Key, float]] = {v: {} for v in variants}
     for function in variants.values():  # warm: kernels compiled, fields cached
-        baselines.tauten = function
-        _plan(city, start, goal, "warm-up", 0)
+        _plan(city, samplings["open space"][0], "warm-up", 0, function)
     for sampling, chosen in samplings.items():
-        for k, (start, goal) in enumerate(chosen):
+        for k, pair in enumerate(chosen):
             order = list(variants) if k % 2 == 0 else list(variants)[::-1]
             for variant in order:
-                baselines.tauten = variants[variant]
-                outcomes[variant] += _plan(city, start, goal, sampling, k)
-    baselines.tauten = tauten
+                for outcome, spent in _plan(city, pair, sampling, k, variants[variant]):
+                    outcomes[variant].append(outcome)
+                    taut_ms[variant][(sampling, k, outcome.algorithm)] = spent
     for variant in variants if gaps else ():
         outcomes[variant] = measure_gaps(footprints, outcomes[variant], workers=2)
     old, new = outcomes["old"], outcomes["new"]
@@ -104,11 +127,15 @@ def _dataset(
             gap = [_gap(x for x, _ in pick), _gap(y for _, y in pick)]
             length = median([n.length_m / o.length_m for o, n in pick])
             call = median([n.call_ms / o.call_ms for o, n in pick])
+            keys = [(sampling, o.pair, algorithm) for o, _ in pick]
+            taut = [median([taut_ms[v][key] for key in keys]) for v in ("old", "new")]
+            taut_ratio = median([taut_ms["new"][key] / taut_ms["old"][key] for key in keys])
             clear = [median([x.min_clearance_m for x, _ in pick]),
                      median([y.min_clearance_m for _, y in pick])]  # fmt: skip
             print(
                 f"| {name} | {sampling} | {algorithm} | {len(pick)} | {gap[0]} | "
-                f"{gap[1]} | {length:.4f} | {call:.3f} | {clear[0]:.2f} | {clear[1]:.2f} |",
+                f"{gap[1]} | {length:.4f} | {call:.3f} | {taut[0]:.3f} | {taut[1]:.3f} | "
+                f"{taut_ratio:.3f} | {clear[0]:.2f} | {clear[1]:.2f} |",
                 flush=True,
             )
 
@@ -131,8 +158,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         variants = {"old": tauten_at(args.revision, Path(folder)), "new": tauten}
         warm_up()
         print("| map | sampling | planner | paths | gap old % | gap new % | length new/old |"
-              " call new/old | min clear old m | min clear new m |")  # fmt: skip
-        print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
+              " call new/old | taut old ms | taut new ms | taut new/old | min clear old m |"
+              " min clear new m |")  # fmt: skip
+        print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         for name in args.datasets:
             _dataset(name, args.pairs, variants, gaps=not args.no_gaps)
 
