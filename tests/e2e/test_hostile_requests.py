@@ -8,6 +8,7 @@ its deadline plus a margin, and the server's peak RSS must stay within the cache
 
 from __future__ import annotations
 
+import json
 import resource
 import socket
 import subprocess
@@ -52,16 +53,21 @@ def _triangle(size_m: float) -> list[list[float]]:
     return [[-size_m, -size_m], [size_m, -size_m], [0, size_m]]
 
 
+def _maze(first_x: int = 20) -> dict:
+    """98 walls of 2 km, alternately open at the bottom and the top: a 194 km path."""
+    walls = [{"polygon": [[x, 0 if k % 2 else 8], [x + 2, 0 if k % 2 else 8],
+                          [x + 2, 1992 if k % 2 else 2000], [x, 1992 if k % 2 else 2000]]}
+             for k, x in enumerate(range(first_x, first_x + 1960, 20))]  # fmt: skip
+    return {"bounds": [0, 0, 2000, 2000], "obstacles": walls}
+
+
 def _hostile_requests() -> list[tuple[str, str, dict]]:
     world = [[-170, -80], [0, -80], [170, -80], [170, 80], [0, 80], [-170, 80], [-170, -80]]
     slivers_40 = [{"polygon": [[0, 50 * i], [2000, 50 * i + 20], [2000, 50 * i + 20.05]]}
                   for i in range(40)]  # fmt: skip
     slivers_20k = [{"polygon": [[0, i * 0.1], [2000, i * 0.1 + 1], [2000, i * 0.1 + 1.01]]}
                    for i in range(20_000)]  # fmt: skip
-    walls = [{"polygon": [[x, 0 if k % 2 else 8], [x + 2, 0 if k % 2 else 8],
-                          [x + 2, 1992 if k % 2 else 2000], [x, 1992 if k % 2 else 2000]]}
-             for k, x in enumerate(range(20, 1980, 20))]  # fmt: skip
-    maze = {"bounds": [0, 0, 2000, 2000], "obstacles": walls}
+    maze = _maze()
     return [
         ("triangle 1e6 m", "/v1/maps",
          {"bounds": [0, 0, 100, 100], "obstacles": [{"polygon": _triangle(1e6)}]}),
@@ -101,19 +107,27 @@ def test_hostile_requests_are_answered_in_time_within_memory(limited_server):
     assert growth <= CACHE_BYTES + 512 * 1024**2, f"RSS grew by {growth / 2**20:.0f} MiB"
 
 
+def _planning_in_flight(base: str) -> bool:
+    return "skyroute_planning_in_flight 1.0" in httpx.get(f"{base}/metrics", timeout=10).text
+
+
 def test_a_client_that_goes_away_has_its_work_cancelled(limited_server):
     base, _ = limited_server
     port = int(base.rsplit(":", 1)[1])
-    body = (b'{"map": {"bounds": [0, 0, 1000, 1000], "resolution_m": 0.5, "obstacles": '
-            b'[{"polygon": [[100, 100], [900, 100], [900, 110], [100, 110]]}]}, '
-            b'"start": [5, 5], "goal": [995, 995], "compare": ["astar", "apf"]}')  # fmt: skip
+    # a maze no other test has cached: about a second of work on this kind of machine, and the
+    # client leaves only once it is seen in flight (a plan done first could not be cancelled)
+    body = json.dumps({"map": _maze(first_x=30), "start": [5, 5], "goal": [1995, 1995],
+                       "compare": ["astar", "apf"]}).encode()  # fmt: skip
     with socket.create_connection(("127.0.0.1", port), timeout=10) as connection:
         connection.sendall(
             b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
             + f"Content-Length: {len(body)}\r\n\r\n".encode()
             + body
         )
-        time.sleep(0.3)
+        started = time.monotonic() + DEADLINE_S
+        while not _planning_in_flight(base):
+            assert time.monotonic() < started, "the plan was never seen in flight"
+            time.sleep(0.01)
     until = time.monotonic() + DEADLINE_S + MARGIN_S
     while time.monotonic() < until:
         metrics = httpx.get(f"{base}/metrics", timeout=10).text
