@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from planner.taut_geometry import closer_than
-from planner.taut_walls import CHUNK, HIGH, LOW, PIECES, RECORD, START, clip, point
+from planner.taut_walls import CHUNK, HIGH, LOW, PIECES, RECORD, START, clip, piece_span, point
 
 __all__ = ["keeps"]
 
@@ -38,7 +38,7 @@ def _span(ax, ay, bx, by, edges, e, limit, count):
     lo, hi = clip(lo, hi, across, -limit, limit)
     if lo > hi:
         return 0, 0
-    return min(count - 1, int(lo * count)), min(count, int(hi * count) + 1)
+    return piece_span(lo, hi, count)
 
 
 @numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")

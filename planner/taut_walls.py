@@ -15,7 +15,8 @@ and where that is more than one floor, the floors of its chunks of :data:`CHUNK`
 come within the largest of it, each found among the few path segments near that chunk and kept
 in :attr:`Walls.pool` with the chunk's own smallest and largest. The work is bounded by what is
 near the path. (The checks take plain arrays, not the named tuple: numba counts a reference to
-each of its arrays on every call that takes it, which made the pass about three times slower.)
+each of its arrays on every call that takes it, which cost the pass a fifth to a quarter of its
+time; ``python -m bench.taut_ab``.)
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from planner.edges import _crosses
 from planner.taut_geometry import near_triangle, point_segment_sq
 
 __all__ = ["CHUNK", "HIGH", "LOW", "PIECE_M", "PIECES", "RECORD", "START", "Walls", "clip",
-           "piece_floor", "point", "prepare", "walls_of"]  # fmt: skip
+           "piece_floor", "piece_span", "point", "prepare", "walls_of"]  # fmt: skip
 
 PIECE_M = 1.0  # walls keep their floors in pieces this long
 CHUNK = 16  # piece floors are found and kept this many at a time
@@ -212,6 +213,12 @@ def _fill(edges, e, chunk, walls):
 
 
 @numba.njit(nogil=True, cache=True, inline="always")
+def piece_span(lo, hi, count):
+    """The pieces (first, last + 1) of an edge of ``count`` pieces that hold ``t`` in [lo, hi]."""
+    return min(count - 1, int(lo * count)), min(count, int(hi * count) + 1)
+
+
+@numba.njit(nogil=True, cache=True, inline="always")
 def clip(lo, hi, line, low, high):
     """Narrow ``[lo, hi]`` to the ``t`` with ``base + rate t`` in ``[low, high]`` (``line``)."""
     base, rate = line
@@ -230,7 +237,7 @@ def _fill_near(edges, e, tri, box, limit, walls):
     if lo > hi:
         return
     count = int(walls.edge_floors[e, PIECES])
-    first, last = min(count - 1, int(lo * count)), min(count, int(hi * count) + 1)
+    first, last = piece_span(lo, hi, count)
     for chunk in range(first // CHUNK, (last + CHUNK - 1) // CHUNK):
         at = int(walls.edge_floors[e, START]) + chunk * RECORD
         if not np.isnan(walls.pool[at]):
