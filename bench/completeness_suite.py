@@ -33,7 +33,7 @@ from planner import (
     plan,
     warm_up,
 )
-from planner.endpoints import check_endpoint, join_cell
+from planner.problem.endpoints import check_endpoint, join_cell
 
 __all__ = [
     "ALGORITHMS",

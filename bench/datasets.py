@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 import shapely
 
-from planner.geo import LocalFrame, obstacles_from_geojson
-from planner.movingai import Scenario, parse_map, parse_scenarios
-from planner.types import Obstacle
+from planner.core.types import Obstacle
+from planner.datasets.movingai import Scenario, parse_map, parse_scenarios
+from planner.geometry.geo import LocalFrame, obstacles_from_geojson
 
 __all__ = [
     "HAMBURG_DATASETS",

@@ -2,7 +2,7 @@
 
 - **Fleet.** Crossing missions on the Hamburg 1 km2 map (seeded, between eight depots on a
   ring around the centre, so that routes share and cross corridors), departures within 60 s, are
-  planned alone (the *solo* plans) and as a fleet with :func:`planner.fleet.plan_fleet`.
+  planned alone (the *solo* plans) and as a fleet with :func:`planner.fleet.prioritized.plan_fleet`.
   The benchmark checks both sets itself, exactly (closest approach of the piecewise-linear
   motions while both are in the airspace, against both radii plus the larger safety distance):
   conflicting pairs among the solo plans, and among the fleet's plans (the target is 0). It
@@ -30,8 +30,8 @@ from bench.redis_server import redis_available, start_redis
 from bench.replica_race import RaceRow, race_intents
 from bench.service_process import start_server
 from planner import PlanningError, UAVConfig, build_map, plan, warm_up
-from planner.airspace import Motion, conflicting_pairs, motion_of_plan
-from planner.fleet import FleetConfig, FleetProblem, Mission, plan_fleet
+from planner.fleet.airspace import Motion, conflicting_pairs, motion_of_plan
+from planner.fleet.prioritized import FleetConfig, FleetProblem, Mission, plan_fleet
 
 __all__ = [
     "FleetRow",

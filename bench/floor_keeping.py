@@ -29,13 +29,13 @@ import shapely
 from bench.datasets import HAMBURG_DATASETS, data_root, load_footprints
 from bench.hamburg_pairs import sample_pairs
 from planner import PlanningError, PlanningMap, UAVConfig, build_map
-from planner.baselines import shortcuts
-from planner.detours import local_detours
-from planner.problem import PlanningProblem
-from planner.route import grid_route, without_collinear
-from planner.smoothing import stretch_floors
-from planner.tautening import tauten
-from planner.world import World
+from planner.geometry.world import World
+from planner.problem.problem import PlanningProblem
+from planner.problem.route import grid_route, without_collinear
+from planner.static.baselines import shortcuts
+from planner.static.detours import local_detours
+from planner.static.smoothing import stretch_floors
+from planner.static.taut.tautening import tauten
 
 __all__ = ["FloorCheck", "check_floors", "stage_paths"]
 

@@ -41,13 +41,13 @@ from planner import (
     simulate,
     warm_up,
 )
-from planner.apf_moving import apf_among_movers
-from planner.config import APFConfig, TimeAwareConfig
-from planner.flight_events import DoneEvent
-from planner.movers import MoverPack
-from planner.problem import PlanningProblem
-from planner.separation import closest_approach
-from planner.timed import plan_timed
+from planner.core.config import APFConfig, TimeAwareConfig
+from planner.moving.movers import MoverPack
+from planner.moving.separation import closest_approach
+from planner.problem.problem import PlanningProblem
+from planner.replan.events import DoneEvent
+from planner.timed.apf_moving import apf_among_movers
+from planner.timed.pipeline import plan_timed
 
 __all__ = ["METHODS", "MovingResults", "Outcome", "SpeedRow", "run", "run_scenario"]
 

@@ -3,7 +3,7 @@
 On the same queries, interleaved query by query (ours, then the peer), our A* against
 pyastar2d (a C++ extension) and scikit-image's ``MCP_Geometric``; the figure that matters is
 the median of the per-query time ratios ours / peer. Ours searches a
-:class:`planner.astar.SearchGrid` prepared once per map, outside the timing, as the planner
+:class:`planner.search.astar.SearchGrid` prepared once per map, outside the timing, as the planner
 does (its map keeps one); pyastar2d takes the weight array per call and has nothing to
 prepare, and the MCP object is built once per map, also outside the timing. The whole
 ``astar_grid`` call on the bare grid (padding, move table and fresh working arrays per call)
@@ -29,8 +29,8 @@ import numpy as np
 from bench.datasets import MovingAIMap
 from bench.timing import fraction, median, median_ratio, timed
 from planner import astar_grid
-from planner.astar import SearchGrid, astar_search
-from planner.movingai import Scenario
+from planner.datasets.movingai import Scenario
+from planner.search.astar import SearchGrid, astar_search
 
 __all__ = [
     "TOLERANCE",

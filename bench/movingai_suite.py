@@ -26,7 +26,7 @@ from bench.movingai_peers import (
     summarise_peer,
 )
 from planner import astar_grid, warm_up
-from planner.movingai import Scenario
+from planner.datasets.movingai import Scenario
 
 __all__ = [
     "ExactnessRow",

@@ -19,7 +19,7 @@ import httpx
 import numpy as np
 
 from bench.service_process import Server
-from planner.airspace import Motion, conflicting_pairs
+from planner.fleet.airspace import Motion, conflicting_pairs
 
 __all__ = ["RaceRow", "listed_motions", "post_all", "race_intents", "radial_intent"]
 

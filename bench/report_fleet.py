@@ -60,7 +60,8 @@ def fleet_section(results: FleetSuiteResults) -> list[str]:
         "a ring around the map's centre (endpoints at least 5 m apart), departures drawn within "
         "60 s, default UAV (radius 0.5 m, safety 0.6 m, 4 m/s), `astar_apf`. Each is planned "
         "alone (the solo plans, by the benchmark itself) and the fleet by "
-        "`planner.fleet.plan_fleet` (priority order, each around the accepted plans before it; "
+        "`planner.fleet.prioritized.plan_fleet` (priority order, each around the accepted plans "
+        "before it; "
         "a plan occupies the airspace from departure to arrival plus a 30 s hold at its goal). "
         "Conflicts are counted by the benchmark with the exact closest approach of the "
         "piecewise-linear motions (both radii plus the larger safety distance).",

@@ -51,7 +51,8 @@ def ablation_section(results: AblationResults) -> list[str]:
         '(`shortcut_keeps="bottleneck"`: a shortcut need only keep the whole path\'s minimum '
         'clearance, instead of each stretch\'s own, the default "stretch"); and **astar_smooth** '
         'and **+ detours** again with **full search** (`grid_search="full"`: exact A* over '
-        "the whole grid instead of the default corridor search, `planner/corridor.py`: a route "
+        "the whole grid instead of the default corridor search, `planner/search/corridor.py`: "
+        "a route "
         "over 4 x 4 blocks first, then A* in the cells of the blocks within one block of it), "
         "which says what the corridor costs in path quality.",
         "",
@@ -145,7 +146,7 @@ def completeness_section(results: CompletenessResults) -> list[str]:
         "the point keeps the clearance but no straight leg that keeps it reaches a grid node "
         "within 3 cells). The grid planners search the cells whose whole square keeps the "
         "required clearance first and, where those hold no path, the move grid "
-        "(`planner/moves.py`: cell centres that keep the required clearance, and the steps "
+        "(`planner/search/moves.py`: cell centres that keep the required clearance, and the steps "
         "between them whose segment provably keeps it), on which every pair joined at the "
         "required clearance plus 0.82 of a cell is joined.",
         "",

@@ -30,8 +30,9 @@ from bench.datasets import HAMBURG_DATASETS, data_root, load_footprints
 from bench.hamburg_gaps import measure_gaps
 from bench.hamburg_pairs import PairOutcome, plan_pairs, sample_pairs
 from bench.timing import median
-from planner import Algorithm, UAVConfig, baselines, build_map, warm_up
-from planner.tautening import tauten
+from planner import Algorithm, UAVConfig, build_map, warm_up
+from planner.static import baselines
+from planner.static.taut.tautening import tauten
 
 __all__ = ["main", "tauten_at"]
 
@@ -39,7 +40,7 @@ _ALGORITHMS = (Algorithm.ASTAR_APF, Algorithm.ASTAR_SMOOTH)
 
 
 def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
-    """The ``tauten`` of ``revision``, its ``planner/taut*.py`` copied into ``folder``.
+    """The ``tauten`` of ``revision``, its taut pass's modules copied into ``folder``.
 
     The copy's ``Walls`` named tuple is renamed ``OldWalls``: numba types two named-tuple
     classes of one name alike, so each kernel call of the copy fell back to the slow
@@ -47,18 +48,22 @@ def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
     """
     root = Path(__file__).resolve().parent.parent
     listed = subprocess.run(
-        ["git", "ls-tree", "--name-only", revision, "planner/"],
+        ["git", "ls-tree", "-r", "--name-only", revision, "planner/"],
         cwd=root, check=True, capture_output=True, text=True,
     ).stdout.split()  # fmt: skip
     package = folder / "taut_old"
     package.mkdir()
     (package / "__init__.py").write_text("")
-    for name in (n for n in listed if Path(n).name.startswith("taut")):
+    # Since the floor plan the pass is planner/static/taut/; before it, planner/taut*.py.
+    layered = [n for n in listed if n.startswith("planner/static/taut/")]
+    names = layered or [n for n in listed if n.count("/") == 1 and Path(n).name.startswith("taut")]
+    prefix, local = ("planner.static.taut.", "taut_old.") if layered else ("planner.taut", "taut_old.taut")
+    for name in names:
         text = subprocess.run(
             ["git", "show", f"{revision}:{name}"], cwd=root, check=True, capture_output=True,
             text=True,
         ).stdout  # fmt: skip
-        text = re.sub(r"\bWalls\b", "OldWalls", text.replace("planner.taut", "taut_old.taut"))
+        text = re.sub(r"\bWalls\b", "OldWalls", text.replace(prefix, local))
         (package / Path(name).name).write_text(text)
     sys.path.insert(0, str(folder))
     return importlib.import_module("taut_old.tautening").tauten

@@ -35,7 +35,7 @@ from bench.service_process import (
 )
 from bench.timing import median
 from planner import Obstacle, UAVConfig, build_map
-from planner.demo_city import demo_city
+from planner.datasets.demo_city import demo_city
 
 __all__ = ["LoadRow", "Throughput", "measure_throughput", "parse_wrk", "run_wrk", "small_map"]
 

@@ -9,7 +9,7 @@ The facade::
 Pure numpy, scipy, shapely and numba: no web, no I/O, no printing.
 """
 
-from planner.config import (
+from planner.core.config import (
     Algorithm,
     APFConfig,
     CorridorConfig,
@@ -19,8 +19,8 @@ from planner.config import (
     TautConfig,
     UAVConfig,
 )
-from planner.deadline import Deadline
-from planner.errors import (
+from planner.core.deadline import Deadline
+from planner.core.errors import (
     GoalUnreachableError,
     InvalidMapError,
     InvalidPointError,
@@ -36,21 +36,7 @@ from planner.errors import (
     PointNotJoinedError,
     PointOutOfBoundsError,
 )
-from planner.flight_events import (
-    DoneEvent,
-    FlightMetrics,
-    PlanEvent,
-    ProgressEvent,
-    ReplanEvent,
-    SimulationConfig,
-)
-from planner.maps import PlanningMap, build_map
-from planner.planning import astar_grid, plan, warm_up
-from planner.replan_session import ReplanSession
-from planner.replan_step import ReplanReason
-from planner.replanning import simulate
-from planner.tracks import Track
-from planner.types import (
+from planner.core.types import (
     Bounds,
     LengthRule,
     Metrics,
@@ -60,24 +46,56 @@ from planner.types import (
     PlanStatus,
     Separation,
 )
+from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
+from planner.fleet.airspace import Motion, conflict_between
+from planner.fleet.prioritized import FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
+from planner.geometry.geo import LocalFrame, obstacles_from_geojson
+from planner.geometry.grid import Grid
+from planner.geometry.world import as_bounds
+from planner.moving.tracks import Track
+from planner.planning import astar_grid, plan, warm_up
+from planner.problem.endpoints import check_endpoint
+from planner.problem.maps import PlanningMap, build_map
+from planner.problem.problem import PlanningProblem
+from planner.replan.events import (
+    DoneEvent,
+    FlightMetrics,
+    PlanEvent,
+    ProgressEvent,
+    ReplanEvent,
+    SimulationConfig,
+)
+from planner.replan.loop import simulate
+from planner.replan.session import ReplanSession
+from planner.replan.step import ReplanReason
 
 __all__ = [
     "APFConfig",
     "Algorithm",
     "Bounds",
     "CorridorConfig",
+    "DEMO_BOUNDS",
+    "DEMO_GOAL",
+    "DEMO_START",
     "Deadline",
     "DoneEvent",
+    "FleetConfig",
+    "FleetProblem",
     "FlightMetrics",
     "GoalUnreachableError",
+    "Grid",
     "GridSearch",
-    "LengthRule",
     "InvalidMapError",
     "InvalidPointError",
     "InvalidTrackError",
+    "LengthRule",
+    "LocalFrame",
     "MapTooComplexError",
     "MapTooLargeError",
     "Metrics",
+    "Mission",
+    "MissionPlan",
+    "Motion",
     "NoSafePlanError",
     "Obstacle",
     "ObstacleKind",
@@ -88,24 +106,31 @@ __all__ = [
     "PlanningCancelledError",
     "PlanningError",
     "PlanningMap",
+    "PlanningProblem",
     "PlanningTimeoutError",
     "PointInMarginError",
-    "PointNotJoinedError",
     "PointInObstacleError",
+    "PointNotJoinedError",
     "PointOutOfBoundsError",
     "ProgressEvent",
     "ReplanEvent",
     "ReplanReason",
     "ReplanSession",
     "Separation",
-    "SimulationConfig",
     "ShortcutKeep",
+    "SimulationConfig",
     "TautConfig",
     "Track",
     "UAVConfig",
+    "as_bounds",
     "astar_grid",
     "build_map",
+    "check_endpoint",
+    "conflict_between",
+    "demo_city",
+    "obstacles_from_geojson",
     "plan",
+    "plan_fleet",
     "simulate",
     "warm_up",
 ]

@@ -9,23 +9,23 @@ from dataclasses import replace
 
 import numpy as np
 
-from planner.astar import astar_search
-from planner.baselines import plan_apf, plan_astar, plan_astar_smooth
-from planner.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
-from planner.deadline import Deadline
-from planner.endpoints import check_endpoint
-from planner.errors import InvalidMapError
-from planner.flight_events import SimulationConfig
-from planner.hybrid import plan_astar_apf
-from planner.maps import PlanningMap, build_map
-from planner.metrics import measure
-from planner.problem import PlanningProblem
-from planner.replanning import simulate
-from planner.route import RawPlan
-from planner.timed import check_ends_join, plan_reactive, plan_timed
-from planner.tracks import Track
-from planner.types import Bounds, PlanResult
-from planner.world import ObstacleLike
+from planner.core.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
+from planner.core.deadline import Deadline
+from planner.core.errors import InvalidMapError
+from planner.core.types import Bounds, PlanResult
+from planner.geometry.metrics import measure
+from planner.geometry.world import ObstacleLike
+from planner.moving.tracks import Track
+from planner.problem.endpoints import check_endpoint
+from planner.problem.maps import PlanningMap, build_map
+from planner.problem.problem import PlanningProblem
+from planner.problem.route import RawPlan
+from planner.replan.events import SimulationConfig
+from planner.replan.loop import simulate
+from planner.search.astar import astar_search
+from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
+from planner.static.hybrid import plan_astar_apf
+from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 
 __all__ = ["astar_grid", "plan", "warm_up"]
 
@@ -77,8 +77,9 @@ def plan(
     and once it is cancelled :class:`planner.PlanningCancelledError`. The first call of a process
     compiles the kernels first (:func:`warm_up`, seconds): a default deadline starts after that.
 
-    With ``moving_obstacles`` (:class:`planner.tracks.Track`, on a clock where the UAV departs
-    at t = 0) the plan is time-aware (:mod:`planner.timed`): it keeps the separation from every
+    With ``moving_obstacles`` (:class:`planner.moving.tracks.Track`, on a clock where the UAV
+    departs at t = 0) the plan is time-aware (:mod:`planner.timed.pipeline`): it keeps the
+    separation from every
     track at every instant, may wait (``uav.can_hover``), and its metrics carry the
     separations; it raises :class:`planner.NoSafePlanError` where no plan keeps them (an
     endpoint that no grid joins raises :class:`planner.PointNotJoinedError` first, as without
@@ -94,7 +95,7 @@ def plan(
     >>> plan([block], (10, 10), (18, 10), bounds=(0, 0, 20, 20))
     Traceback (most recent call last):
     ...
-    planner.errors.PointInObstacleError: start (10, 10) is inside obstacle '0'
+    planner.core.errors.PointInObstacleError: start (10, 10) is inside obstacle '0'
     """
     if not _KERNELS_READY.is_set():
         warm_up()

@@ -4,7 +4,7 @@ An intent is stored as JSON (local metres, seconds after its departure, departur
 seconds) under the map's content id, so every replica sharing the store sees it. It occupies
 the airspace from departure until arrival plus ``intent_margin_s`` (holding at its last
 waypoint), and expires then. Accepting runs the exact conflict check
-(:func:`planner.airspace.conflict_between`) inside the store's transaction.
+(:func:`planner.fleet.airspace.conflict_between`) inside the store's transaction.
 """
 
 from __future__ import annotations
@@ -17,8 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from planner.airspace import Motion, conflict_between
-from planner.tracks import Track
+from planner import Motion, Track, conflict_between
 from service import convert
 from service.cache import MapEntry
 from service.errors import IntentConflictError, UnknownIntentError

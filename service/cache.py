@@ -12,8 +12,7 @@ from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from planner.geo import LocalFrame
-from planner.maps import PlanningMap
+from planner import LocalFrame, PlanningMap
 
 __all__ = ["MapCache", "MapEntry", "estimate_bytes"]
 

@@ -7,7 +7,7 @@ points (never grid cells), and a map too large or too complex to build gets its 
 lon/lat. Every route that plans or builds goes through :func:`restate` or
 :func:`restate_build`.
 
->>> from planner.types import Bounds
+>>> from planner import Bounds
 >>> extent_text(None, False, Bounds(0, 0, 100, 50))
 'x 0..100 m, y 0..50 m'
 """
@@ -18,9 +18,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner.errors import (
+from planner import (
+    Bounds,
     GoalUnreachableError,
     InvalidPointError,
+    LocalFrame,
     MapTooComplexError,
     MapTooLargeError,
     PlanningError,
@@ -29,8 +31,6 @@ from planner.errors import (
     PointNotJoinedError,
     PointOutOfBoundsError,
 )
-from planner.geo import LocalFrame
-from planner.types import Bounds
 from service.cache import MapEntry
 
 __all__ = ["extent_text", "lonlat_text", "map_extent_text", "restate", "restate_build"]

@@ -12,8 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner import APFConfig, Metrics, PlannerConfig, PlanResult, Separation, UAVConfig
-from planner.geo import LocalFrame
+from planner import APFConfig, LocalFrame, Metrics, PlannerConfig, PlanResult, Separation, UAVConfig
 from service.cache import MapEntry
 from service.errors import GeoreferenceNeededError
 from service.schemas import (

@@ -1,4 +1,4 @@
-"""The errors the service raises itself, beside the planner's (``planner.errors``).
+"""The errors the service raises itself, beside the planner's (``planner.core.errors``).
 
 ::
 

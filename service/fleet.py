@@ -1,6 +1,6 @@
 """The work behind POST /v1/fleet/plan: missions and intents in, deconflicted plans out.
 
-The planning itself is :func:`planner.fleet.plan_fleet`; this module converts frames and
+The planning itself is :func:`planner.fleet.prioritized.plan_fleet`; this module converts frames and
 clocks (the fleet's clock is UNIX ``departure_at`` plus seconds) and builds the answer.
 """
 
@@ -8,8 +8,7 @@ from __future__ import annotations
 
 import time
 
-from planner import Deadline
-from planner.fleet import FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
+from planner import Deadline, FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
 from service import airspace, convert
 from service.cache import MapEntry
 from service.callers_terms import restate

@@ -15,7 +15,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from planner.errors import PlanningError
+from planner import PlanningError
 from service.errors import ServiceError
 from service.problems import (
     PROBLEM_MEDIA_TYPE,

@@ -2,7 +2,7 @@
 
 A map in a request (local or GeoJSON) becomes a :class:`~service.cache.MapEntry`. The settings'
 limits on obstacles and vertices are checked on the request before anything is built, and the
-grid size with the planner's own :class:`~planner.grid.Grid` before any polygon is touched.
+grid size with the planner's own :class:`~planner.geometry.grid.Grid` before any polygon is touched.
 """
 
 from __future__ import annotations
@@ -14,11 +14,20 @@ from typing import Any
 import numpy as np
 import shapely
 
-from planner import Deadline, Obstacle, ObstacleKind, PlanningMap, build_map
-from planner.errors import InvalidMapError, MapTooComplexError, MapTooLargeError
-from planner.geo import LocalFrame, obstacles_from_geojson
-from planner.grid import Grid
-from planner.world import as_bounds
+from planner import (
+    Deadline,
+    Grid,
+    InvalidMapError,
+    LocalFrame,
+    MapTooComplexError,
+    MapTooLargeError,
+    Obstacle,
+    ObstacleKind,
+    PlanningMap,
+    as_bounds,
+    build_map,
+    obstacles_from_geojson,
+)
 from service.cache import MapEntry
 from service.callers_terms import extent_text, lonlat_text, restate_build
 from service.errors import TooManyObstaclesError, TooManyVerticesError

@@ -16,8 +16,7 @@ import numpy as np
 import shapely
 from pydantic import TypeAdapter
 
-from planner import Deadline
-from planner.demo_city import DEMO_BOUNDS, demo_city
+from planner import DEMO_BOUNDS, Deadline, demo_city
 from service.cache import MapEntry
 from service.errors import UnknownMapError
 from service.map_build import BuildLimits, MapModel, build_entry, check_limits
@@ -51,7 +50,7 @@ DEMO_ORIGIN = (9.9937, 53.5511)  # lon, lat of the demo's local (0, 0): central 
 
 
 def demo_map() -> LocalMap:
-    """The built-in demo district (``planner.demo_city``) as a local map, georeferenced."""
+    """The built-in demo district (``planner.datasets.demo_city``) as a local map, georeferenced."""
     obstacles = []
     for obstacle in demo_city():
         for part in shapely.get_parts(obstacle.geometry):

@@ -27,7 +27,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from planner.errors import (
+from planner import (
     GoalUnreachableError,
     InvalidMapError,
     InvalidPointError,

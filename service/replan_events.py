@@ -1,4 +1,4 @@
-"""The closed loop's events (``planner.replanning``) as the response models of the stream.
+"""The closed loop's events (``planner.replan.loop``) as the response models of the stream.
 
 One function per direction of the conversion, beside :mod:`service.convert` (plans, maps) and
 :mod:`service.tracks` (tracks): positions come back in the map's frame, infinite distances as
@@ -12,8 +12,7 @@ import math
 import numpy as np
 from pydantic import BaseModel
 
-from planner import PlanResult
-from planner.flight_events import DoneEvent, PlanEvent, ProgressEvent, ReplanEvent
+from planner import DoneEvent, PlanEvent, PlanResult, ProgressEvent, ReplanEvent
 from service import convert
 from service.cache import MapEntry
 from service.schemas import Waypoint

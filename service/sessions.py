@@ -1,6 +1,6 @@
 """The work of one live replanning session (WebSocket), run on worker threads, message by message.
 
-A :class:`SessionState` holds the session's map and :class:`planner.replan_session.ReplanSession`;
+A :class:`SessionState` holds the session's map and :class:`planner.replan.session.ReplanSession`;
 :func:`handle` applies one validated client message to it and returns the reply to send, or
 None when the plan did not change.
 """
@@ -10,9 +10,7 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Any
 
-from planner import Deadline, PlanningError
-from planner.flight_events import ReplanEvent
-from planner.replan_session import ReplanSession
+from planner import Deadline, PlanningError, ReplanEvent, ReplanSession
 from service import convert, replan_events
 from service.cache import MapEntry
 from service.callers_terms import restate

@@ -5,7 +5,7 @@ thread, every limit checked, so a bad request is a problem+json answer before an
 the simulation and pulls its first event (the first plan) in the same thread hop, so that the
 answer's headers and the first event leave together as soon as that plan is made.
 :func:`flight_events` is the one async generator behind ``POST /v1/replan/stream``: it pulls the
-next event of :func:`planner.replanning.simulate` on a planning thread (shared with every other
+next event of :func:`planner.replan.loop.simulate` on a planning thread (shared with every other
 planning request: :meth:`service.work.WorkGate.run_step`), one at a time, so the work
 runs only as far ahead of the client as the response's buffers hold; when the client goes away
 the pull is abandoned and the flight's :class:`~planner.Deadline` cancelled, which stops the
@@ -23,11 +23,16 @@ import anyio
 from fastapi.sse import ServerSentEvent
 from pydantic import BaseModel
 
-from planner import Algorithm, Deadline, PlanningError, Track
-from planner.endpoints import check_endpoint
-from planner.flight_events import SimulationConfig
-from planner.problem import PlanningProblem
-from planner.replanning import simulate
+from planner import (
+    Algorithm,
+    Deadline,
+    PlanningError,
+    PlanningProblem,
+    SimulationConfig,
+    Track,
+    check_endpoint,
+    simulate,
+)
 from service import convert, replan_events
 from service.cache import MapEntry
 from service.callers_terms import restate

@@ -1,10 +1,10 @@
-"""Moving obstacles from requests into :class:`planner.tracks.Track`, within the settings' limits.
+"""Moving obstacles from requests into :class:`planner.Track`, within the settings' limits.
 
 The conversion layer for tracks (beside :mod:`service.convert` for maps and plans): positions
 in the map's frame become local metres (lon/lat projected with the map's frame), and every
 limit of the settings is checked before any planning starts. The planner's own track checks
 (strictly increasing times, finite values, a positive radius) are reused, not repeated: its
-:class:`~planner.errors.InvalidTrackError` becomes the service's error of its reason, naming
+:class:`~planner.core.errors.InvalidTrackError` becomes the service's error of its reason, naming
 the field (a reason without one stays the planner's ``invalid_track``).
 """
 

@@ -5,8 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
-from planner import build_map, plan
-from planner.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
+from planner import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, build_map, demo_city, plan
 
 __all__ = ["main"]
 

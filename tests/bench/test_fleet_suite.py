@@ -10,7 +10,7 @@ from bench import fleet_suite
 from bench.datasets import load_footprints
 from bench.report_fleet import fleet_section, fleet_targets
 from planner import UAVConfig, build_map
-from planner.fleet import FleetConfig
+from planner.fleet.prioritized import FleetConfig
 
 
 @pytest.fixture(scope="module")

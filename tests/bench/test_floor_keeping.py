@@ -2,7 +2,7 @@ import numpy as np
 import shapely
 
 from bench.floor_keeping import check_floors
-from planner.world import World
+from planner.geometry.world import World
 
 # a 3 m stretch over a box, then a 1 m stretch that passes the box no nearer than 4.2 m
 WORLD = World.create([shapely.box(1, 0, 3, 5)], (0, 0, 12, 12))

@@ -6,7 +6,7 @@ from bench import moving_suite
 from bench.moving_scenarios import KINDS, make_scenario
 from bench.report_moving import moving_section, moving_targets
 from planner import plan
-from planner.flight_events import SimulationConfig
+from planner.replan.events import SimulationConfig
 
 
 @pytest.fixture(scope="module")

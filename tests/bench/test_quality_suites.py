@@ -16,8 +16,8 @@ from bench import (
 from bench.datasets import Footprints
 from bench.report import RunInfo, render
 from planner import Algorithm, LengthRule, PlannerConfig, UAVConfig, build_map, plan
-from planner.geo import LocalFrame
-from planner.types import Obstacle
+from planner.core.types import Obstacle
+from planner.geometry.geo import LocalFrame
 
 UAV = UAVConfig()
 BOUNDS = (0.0, 0.0, 30.0, 20.0)
@@ -160,7 +160,7 @@ def test_exact_bottleneck_is_half_the_door():
 
 def test_the_pairs_are_planned_with_the_given_tuning():
     """astar_apf with no potential and no detours plans what astar_smooth does (a sweep's knob)."""
-    from planner.demo_city import demo_city
+    from planner.datasets.demo_city import demo_city
 
     city = build_map(demo_city(), bounds=(0, 0, 400, 400), resolution=1.0)
     pairs = hamburg_pairs.sample_pairs(city, 4, 3, required_m=1.1, open_space=False)

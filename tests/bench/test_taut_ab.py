@@ -4,15 +4,15 @@ import numpy as np
 import shapely
 
 from bench.taut_ab import main, tauten_at
-from planner.edges import EdgeIndex
-from planner.tautening import tauten
-from planner.types import Bounds
+from planner.core.types import Bounds
+from planner.geometry.edges import EdgeIndex
+from planner.static.taut.tautening import tauten
 
 
 def test_a_revisions_taut_pass_loads_beside_the_working_trees(tmp_path):
     old = tauten_at("HEAD", tmp_path)
     assert old.__module__ == "taut_old.tautening"  # not the working tree's module
-    walls = importlib.import_module("taut_old.taut_walls")
+    walls = importlib.import_module("taut_old.walls")
     assert hasattr(walls, "OldWalls") and not hasattr(walls, "Walls")  # no name numba confuses
     index = EdgeIndex.over([shapely.box(4, 0, 6, 4)], Bounds(0, 0, 10, 10))
     bent = np.array([[0.5, 2.0], [5.0, 6.5], [9.5, 2.0]])

@@ -17,7 +17,7 @@ import pytest
 
 from bench.replica_race import listed_motions, post_all, radial_intent
 from bench.service_process import Server, start_server
-from planner.airspace import Motion, conflicting_pairs
+from planner.fleet.airspace import Motion, conflicting_pairs
 
 TIMEOUT_S = 60.0
 

@@ -7,7 +7,9 @@ PLANNER = Path(__file__).resolve().parents[2] / "planner"
 FORBIDDEN = {"fastapi", "pydantic", "httpx", "matplotlib", "starlette", "uvicorn"}
 
 
-@pytest.mark.parametrize("module", sorted(PLANNER.glob("*.py")), ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "module", sorted(PLANNER.rglob("*.py")), ids=lambda p: str(p.relative_to(PLANNER))
+)
 def test_planner_stays_free_of_web_and_plotting_and_never_prints(module):
     tree = ast.parse(module.read_text())
     for node in ast.walk(tree):

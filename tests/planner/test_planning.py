@@ -19,7 +19,7 @@ from planner import (
     build_map,
     plan,
 )
-from planner.config import TautConfig
+from planner.core.config import TautConfig
 from planner.planning import astar_grid
 
 BLOCKS = [shapely.box(x, y, x + 14, y + 14) for x in range(10, 80, 24) for y in range(10, 80, 24)]
@@ -186,11 +186,11 @@ def test_astar_grid_matches_the_octile_length_on_an_open_grid():
 
 
 def test_kept_detours_are_clearer_and_not_much_longer(town):
-    from planner.detours import local_detours
-    from planner.metrics import path_length
-    from planner.problem import PlanningProblem
-    from planner.route import grid_route
-    from planner.smoothing import segment_clearances
+    from planner.geometry.metrics import path_length
+    from planner.problem.problem import PlanningProblem
+    from planner.problem.route import grid_route
+    from planner.static.detours import local_detours
+    from planner.static.smoothing import segment_clearances
 
     problem = PlanningProblem(town, (4.0, 4.0), (90.0, 92.0))
     points, _ = grid_route(problem, 0.0)

@@ -11,8 +11,8 @@ from fastapi.testclient import TestClient
 
 import planner
 from planner import build_map
-from planner.deadline import Deadline
-from planner.errors import PlanningTimeoutError
+from planner.core.deadline import Deadline
+from planner.core.errors import PlanningTimeoutError
 from service import planning
 from service.main import create_app
 from service.settings import Settings

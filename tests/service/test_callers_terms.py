@@ -12,7 +12,7 @@ from typing import Any
 
 import pytest
 
-from planner.errors import InvalidPointError, PointNotJoinedError
+from planner.core.errors import InvalidPointError, PointNotJoinedError
 from service.callers_terms import restate
 from service.maps import register_map
 from service.problems import documented_kinds

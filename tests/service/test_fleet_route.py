@@ -7,7 +7,7 @@ import time
 import numpy as np
 import pytest
 
-from planner.airspace import Motion, conflicting_pairs
+from planner.fleet.airspace import Motion, conflicting_pairs
 from service.schemas.fleet import FleetRequest
 
 OPEN = {"bounds": [0, 0, 100, 100], "obstacles": []}

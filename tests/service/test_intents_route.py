@@ -7,7 +7,7 @@ import time
 import numpy as np
 import pytest
 
-from planner.airspace import Motion, conflict_between
+from planner.fleet.airspace import Motion, conflict_between
 
 
 @pytest.fixture

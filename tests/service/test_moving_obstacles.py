@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from planner import Track
-from planner.geo import LocalFrame
-from planner.separation import closest_approach
+from planner.geometry.geo import LocalFrame
+from planner.moving.separation import closest_approach
 
 ORIGIN = {"lon": 9.99, "lat": 53.55}
 OPEN_MAP = {"bounds": [0, 0, 200, 100], "resolution_m": 1.0, "obstacles": []}

@@ -10,8 +10,8 @@ import shapely
 from pymavlink import mavwp
 
 from planner import PlannerConfig, build_map, plan
-from planner.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
-from planner.geo import LocalFrame
+from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
+from planner.geometry.geo import LocalFrame
 
 ORIGIN = {"lon": 9.99, "lat": 53.55}
 TOWER = shapely.box(40, 40, 60, 60)

@@ -1,0 +1,282 @@
+"""Prioritized planning of a fleet: each mission around the accepted plans before it.
+
+Missions are planned one at a time, highest ``priority`` first (ties in the given order). Each
+is planned alone first (its *solo* plan); if that plan conflicts with a motion already in the
+airspace (the accepted plans of the missions before it and the intents given with the
+problem), it is planned again around them (time-aware, as moving obstacles), and failing that
+it takes off later (waiting on the ground, out of the airspace) by the smallest delay, in steps,
+that clears them within the horizon. Every
+accepted plan is checked exactly against the airspace
+(:func:`planner.fleet.airspace.first_conflict`)
+before it joins it; a mission that cannot be deconflicted gets its error and the others still
+plan.
+
+The figures of the answer come from the solo plans: each mission's delay (arrival later than
+its solo arrival) and extra length, and how many pairs of solo plans (and solo plans and given
+intents) would have conflicted.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+
+from planner.core.config import Algorithm, PlannerConfig, UAVConfig
+from planner.core.deadline import Deadline
+from planner.core.errors import NoSafePlanError, PlanningError, PlanningTimeoutError
+from planner.core.types import PlanResult
+from planner.fleet.airspace import (
+    Conflict,
+    Motion,
+    conflicting_pairs,
+    first_conflict,
+    motion_of_plan,
+)
+from planner.moving.tracks import Track
+from planner.planning import plan
+from planner.problem.maps import PlanningMap
+
+__all__ = [
+    "FleetConfig",
+    "FleetProblem",
+    "FleetResult",
+    "Mission",
+    "MissionFailure",
+    "MissionPlan",
+    "plan_fleet",
+]
+
+
+@dataclass(frozen=True)
+class Mission:
+    """One UAV's trip: ``departure_s`` on the fleet's clock; higher ``priority`` plans first."""
+
+    id: str
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    departure_s: float = 0.0
+    priority: int = 0
+    uav: UAVConfig = UAVConfig()
+
+
+@dataclass(frozen=True)
+class FleetConfig:
+    """How the fleet is deconflicted.
+
+    A plan holds at its goal for ``hold_s`` after arrival (it occupies the airspace until
+    then). With ``time_aware`` a conflicting mission is planned around the airspace's motions
+    first; a ground delay is searched in steps of ``delay_step_s`` up to ``max_delay_s`` (the
+    horizon of a mission).
+    """
+
+    algorithm: Algorithm = Algorithm.ASTAR_APF
+    time_aware: bool = True
+    hold_s: float = 30.0
+    delay_step_s: float = 1.0
+    max_delay_s: float = 120.0
+
+
+@dataclass(frozen=True)
+class FleetProblem:
+    """The map, the missions, the motions already in the airspace (intents) and the tuning."""
+
+    city: PlanningMap
+    missions: tuple[Mission, ...]
+    airspace: tuple[Motion, ...] = ()
+    config: PlannerConfig = PlannerConfig()
+    fleet: FleetConfig = FleetConfig()
+    deadline: Deadline = field(default_factory=Deadline.never)
+
+
+@dataclass(frozen=True)
+class MissionPlan:
+    """A mission's accepted plan (times from its departure) and how it compares with solo.
+
+    ``method`` is ``solo`` (the solo plan was clear), ``ground_delay`` (the solo path, taking
+    off ``delay_s`` later: its first time is the delay) or ``time_aware`` (planned around the
+    moving obstacles: waits and detours in the air).
+    """
+
+    mission: Mission
+    result: PlanResult
+    motion: Motion
+    solo: PlanResult
+    method: str
+
+    @property
+    def delay_s(self) -> float:
+        """Arrival later than the solo plan's, seconds."""
+        return float(self.result.metrics.arrival_s - self.solo.metrics.arrival_s)
+
+    @property
+    def extra_length_m(self) -> float:
+        """Path length beyond the solo plan's, metres."""
+        return float(self.result.metrics.length_m - self.solo.metrics.length_m)
+
+
+@dataclass(frozen=True)
+class MissionFailure:
+    """A mission that could not be planned or deconflicted, and why."""
+
+    mission: Mission
+    error: PlanningError
+
+
+@dataclass(frozen=True)
+class FleetResult:
+    """One outcome per mission (in the problem's order), and the fleet's figures.
+
+    ``makespan_s`` runs from the earliest departure to the latest arrival (fleet clock);
+    ``solo_conflicts`` counts the conflicting pairs the solo plans would have had;
+    ``conflicts`` is the exact check of the accepted plans against each other and the intents
+    (empty unless something is wrong).
+    """
+
+    outcomes: tuple[MissionPlan | MissionFailure, ...]
+    solo_conflicts: int
+    conflicts: tuple[Conflict, ...]
+
+    @property
+    def plans(self) -> list[MissionPlan]:
+        """The accepted plans."""
+        return [o for o in self.outcomes if isinstance(o, MissionPlan)]
+
+    @property
+    def makespan_s(self) -> float:
+        """Latest arrival minus earliest departure of the accepted plans (0 without any)."""
+        plans = self.plans
+        if not plans:
+            return 0.0
+        first = min(p.mission.departure_s for p in plans)
+        last = max(p.mission.departure_s + p.result.metrics.arrival_s for p in plans)
+        return float(last - first)
+
+
+def plan_fleet(problem: FleetProblem) -> FleetResult:
+    """Plan every mission in priority order, each clear of the airspace before it.
+
+    Raises only :class:`~planner.core.errors.PlanningTimeoutError` or
+    :class:`~planner.core.errors.PlanningCancelledError` (the problem's deadline); any other
+    planning error is that mission's outcome.
+    """
+    missions = problem.missions
+    order = sorted(range(len(missions)), key=lambda i: (-missions[i].priority, i))
+    outcomes: list[MissionPlan | MissionFailure | None] = [None] * len(missions)
+    airspace = list(problem.airspace)
+    solo_motions: list[Motion] = []
+    for index in order:
+        problem.deadline.check("fleet")
+        mission = missions[index]
+        try:
+            solo = _plan(problem, mission)
+        except PlanningError as error:
+            problem.deadline.check("fleet")  # a timeout or cancel ends the fleet, not the mission
+            outcomes[index] = MissionFailure(mission, error)
+            continue
+        solo_motion = _motion(problem, mission, solo)
+        solo_motions.append(solo_motion)
+        outcome = _deconflict(problem, mission, solo, solo_motion, airspace)
+        if isinstance(outcome, MissionPlan):
+            airspace.append(outcome.motion)
+        outcomes[index] = outcome
+    accepted = [o.motion for o in outcomes if isinstance(o, MissionPlan)]
+    solo_count = len(conflicting_pairs(solo_motions) + _cross(solo_motions, problem.airspace))
+    check = conflicting_pairs(accepted) + _cross(accepted, problem.airspace)
+    done = tuple(o for o in outcomes if o is not None)
+    return FleetResult(done, solo_count, tuple(check))
+
+
+def _plan(
+    problem: FleetProblem, mission: Mission, moving_obstacles: Sequence[Track] = ()
+) -> PlanResult:
+    return plan(
+        problem.city,
+        mission.start,
+        mission.goal,
+        algorithm=problem.fleet.algorithm,
+        uav=mission.uav,
+        config=problem.config,
+        deadline=problem.deadline.within(problem.config.deadline_s),
+        moving_obstacles=moving_obstacles,
+    )
+
+
+def _plan_around(
+    problem: FleetProblem, mission: Mission, airspace: Sequence[Motion]
+) -> MissionPlan | None:
+    """The time-aware plan around the airspace, if the planner finds one and it checks out."""
+    tracks = [
+        motion.track_for(mission.departure_s, mission.uav.safety_distance_m)
+        for motion in airspace
+        if motion.end_s >= mission.departure_s  # gone before departure: not in the way
+    ]
+    try:
+        result = _plan(problem, mission, tracks)
+    except NoSafePlanError:
+        return None
+    except PlanningTimeoutError:  # this plan's own budget: a ground delay may still do
+        problem.deadline.check("fleet")  # the fleet's budget ends the fleet
+        return None
+    motion = _motion(problem, mission, result)
+    if not result.reached or first_conflict(motion, airspace) is not None:
+        return None
+    return MissionPlan(mission, result, motion, result, "time_aware")
+
+
+def _motion(problem: FleetProblem, mission: Mission, result: PlanResult) -> Motion:
+    uav = mission.uav
+    return motion_of_plan(
+        mission.id,
+        result,
+        mission.departure_s,
+        uav.radius_m,
+        uav.safety_distance_m,
+        problem.fleet.hold_s,
+    )
+
+
+def _deconflict(
+    problem: FleetProblem,
+    mission: Mission,
+    solo: PlanResult,
+    solo_motion: Motion,
+    airspace: Sequence[Motion],
+) -> MissionPlan | MissionFailure:
+    conflict = first_conflict(solo_motion, airspace)
+    if conflict is None:
+        return MissionPlan(mission, solo, solo_motion, solo, "solo")
+    around = _plan_around(problem, mission, airspace) if problem.fleet.time_aware else None
+    if around is not None:
+        return replace(around, solo=solo)
+    step, horizon = problem.fleet.delay_step_s, problem.fleet.max_delay_s
+    for k in range(1, int(horizon // step) + 1):  # bounded by the horizon
+        problem.deadline.check("fleet ground delay")
+        later = _later(solo, k * step)
+        motion = _motion(problem, mission, later)
+        blocking = first_conflict(motion, airspace)
+        if blocking is None:
+            return MissionPlan(mission, later, motion, solo, "ground_delay")
+        conflict = blocking
+    error = NoSafePlanError(
+        f"mission {mission.id!r} stays in conflict with {conflict.second_id!r} within "
+        f"{horizon:g} s of delay",
+        obstacle_id=conflict.second_id,
+        time_s=conflict.time_s - mission.departure_s,
+    )
+    return MissionFailure(mission, error)
+
+
+def _later(result: PlanResult, delay_s: float) -> PlanResult:
+    """The plan taking off ``delay_s`` later (on the ground until then: not in the airspace)."""
+    metrics = replace(result.metrics, arrival_s=result.metrics.arrival_s + delay_s)
+    return replace(result, times_s=result.times_s + delay_s, metrics=metrics)
+
+
+def _cross(motions: Sequence[Motion], intents: Sequence[Motion]) -> list[Conflict]:
+    found = []
+    for motion in motions:
+        for intent in intents:
+            conflict = first_conflict(motion, [intent])
+            if conflict is not None:
+                found.append(conflict)
+    return found

@@ -1,0 +1,272 @@
+"""The world: map bounds and polygon obstacles, validated and repaired, with exact distances."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any, TypeAlias
+
+import numpy as np
+import shapely
+
+from planner.core.errors import InvalidMapError
+from planner.core.types import Bounds, Obstacle, ObstacleKind
+from planner.geometry.edges import EdgeIndex
+
+__all__ = ["World", "as_bounds", "as_obstacles", "clip_obstacles"]
+
+ObstacleLike: TypeAlias = Obstacle | shapely.Geometry | Sequence[Sequence[float]]
+
+
+def as_bounds(bounds: Bounds | Sequence[float]) -> Bounds:
+    """Read bounds given as :class:`Bounds` or ``(min_x, min_y, max_x, max_y)``.
+
+    >>> as_bounds((0, 0, 10, 5))
+    Bounds(min_x=0.0, min_y=0.0, max_x=10.0, max_y=5.0)
+    >>> as_bounds((0, 0, 0, 5))
+    Traceback (most recent call last):
+    ...
+    planner.core.errors.InvalidMapError: bounds must have min < max on both axes, ...
+    """
+    if isinstance(bounds, Bounds):
+        bounds = (bounds.min_x, bounds.min_y, bounds.max_x, bounds.max_y)
+    if len(bounds) != 4:
+        raise InvalidMapError("bounds must be (min_x, min_y, max_x, max_y)")
+    values = tuple(float(v) for v in bounds)
+    if not all(np.isfinite(values)):
+        raise InvalidMapError(f"bounds must be finite numbers, got {values}")
+    min_x, min_y, max_x, max_y = values
+    if not (min_x < max_x and min_y < max_y):
+        raise InvalidMapError(f"bounds must have min < max on both axes, got {values}")
+    return Bounds(min_x, min_y, max_x, max_y)
+
+
+def _check_holes(geometry: shapely.Geometry, obstacle_id: str) -> None:
+    """Refuse a polygon whose hole lies (partly) outside its exterior: it is no courtyard."""
+    for part in shapely.get_parts(geometry):
+        if not isinstance(part, shapely.Polygon) or not part.interiors:
+            continue
+        shell = shapely.Polygon(part.exterior)
+        for index, ring in enumerate(part.interiors):
+            if not shell.covers(shapely.Polygon(ring)):
+                raise InvalidMapError(
+                    f"obstacle {obstacle_id!r}: hole {index} lies outside its polygon "
+                    "(a hole must be inside the exterior ring)",
+                    obstacle_id=obstacle_id,
+                )
+
+
+def _repaired(geometry: shapely.Geometry, obstacle_id: str) -> shapely.Geometry:
+    """Return the polygonal part of a geometry, repaired with ``make_valid`` if needed.
+
+    A hole outside its exterior is refused rather than repaired into an obstacle of its own.
+    """
+    if geometry.is_empty:
+        raise InvalidMapError(f"obstacle {obstacle_id!r} is empty", obstacle_id=obstacle_id)
+    coords = shapely.get_coordinates(geometry)
+    if not np.isfinite(coords).all():
+        raise InvalidMapError(
+            f"obstacle {obstacle_id!r} has a coordinate that is not a finite number",
+            obstacle_id=obstacle_id,
+        )
+    if not geometry.is_valid:
+        _check_holes(geometry, obstacle_id)
+        try:
+            geometry = shapely.make_valid(geometry)
+        except shapely.errors.GEOSException as error:
+            raise InvalidMapError(
+                f"obstacle {obstacle_id!r} is an invalid polygon that cannot be repaired",
+                obstacle_id=obstacle_id,
+            ) from error
+    polygons = [
+        part
+        for part in shapely.get_parts(geometry)
+        if isinstance(part, shapely.Polygon | shapely.MultiPolygon) and part.area > 0
+    ]
+    if not polygons:
+        raise InvalidMapError(
+            f"obstacle {obstacle_id!r} has no area and cannot be repaired into a polygon",
+            obstacle_id=obstacle_id,
+        )
+    return polygons[0] if len(polygons) == 1 else shapely.union_all(polygons)
+
+
+def _as_obstacle(item: ObstacleLike, index: int) -> Obstacle:
+    if isinstance(item, Obstacle):
+        return Obstacle(item.id, _repaired(item.geometry, item.id), item.kind)
+    obstacle_id = str(index)
+    if isinstance(item, shapely.Geometry):
+        return Obstacle(obstacle_id, _repaired(item, obstacle_id))
+    try:
+        coords = np.asarray(item, dtype=float)
+        if not np.isfinite(coords).all():
+            raise InvalidMapError(
+                f"obstacle {obstacle_id!r} has a coordinate that is not a finite number",
+                obstacle_id=obstacle_id,
+            )
+        polygon = shapely.Polygon(coords)
+    except (ValueError, TypeError) as error:
+        raise InvalidMapError(
+            f"obstacle {obstacle_id!r} is not a list of at least three (x, y) points",
+            obstacle_id=obstacle_id,
+        ) from error
+    return Obstacle(obstacle_id, _repaired(polygon, obstacle_id), ObstacleKind.BUILDING)
+
+
+def as_obstacles(items: Iterable[ObstacleLike]) -> tuple[Obstacle, ...]:
+    """Read obstacles given as :class:`Obstacle`, shapely geometries or coordinate lists.
+
+    Self-intersecting polygons are repaired; degenerate ones are rejected.
+
+    >>> bowtie = [(0, 0), (2, 2), (2, 0), (0, 2)]
+    >>> round(as_obstacles([bowtie])[0].geometry.area, 6)
+    2.0
+    >>> as_obstacles([[(0, 0), (1, 1), (2, 2)]])
+    Traceback (most recent call last):
+    ...
+    planner.core.errors.InvalidMapError: obstacle '0' has no area and cannot be ...
+    """
+    items = list(items)
+    ready = _ready_polygons(items)
+    return tuple(
+        item if ready[index] and isinstance(item, Obstacle) else _as_obstacle(item, index)
+        for index, item in enumerate(items)
+    )
+
+
+def _ready_polygons(items: Sequence[ObstacleLike]) -> np.ndarray:
+    """Which items are already valid, finite Polygon obstacles with area (checked vectorised)."""
+    ready = np.zeros(len(items), dtype=bool)
+    given = [i for i, item in enumerate(items) if isinstance(item, Obstacle)]
+    if not given:
+        return ready
+    shapes = [item.geometry for item in items if isinstance(item, Obstacle)]
+    geometries = np.empty(len(shapes), dtype=object)
+    geometries[:] = shapes
+    coords, owner = shapely.get_coordinates(geometries, return_index=True)
+    finite = np.ones(len(given), dtype=bool)
+    finite[owner[~np.isfinite(coords).all(axis=1)]] = False
+    ok = (
+        finite
+        & (shapely.get_type_id(geometries) == shapely.GeometryType.POLYGON)
+        & ~shapely.is_empty(geometries)
+        & shapely.is_valid(geometries)
+        & (shapely.area(geometries) > 0)
+    )
+    ready[np.asarray(given)[ok]] = True
+    return ready
+
+
+def clip_obstacles(obstacles: Sequence[Obstacle], box: Bounds) -> tuple[tuple[Obstacle, ...], bool]:
+    """The obstacles cut to ``box`` (those wholly outside dropped); the flag says if any was cut.
+
+    >>> far = Obstacle("wall", shapely.box(-1e6, 2, 1e6, 3))
+    >>> clipped, cut = clip_obstacles([far], Bounds(0, 0, 10, 10))
+    >>> clipped[0].geometry.bounds, cut
+    ((0.0, 2.0, 10.0, 3.0), True)
+    """
+    if not obstacles:
+        return (), False
+    geometries = np.asarray([o.geometry for o in obstacles], dtype=object)
+    extents = shapely.bounds(geometries)
+    inside = (
+        (extents[:, 0] >= box.min_x)
+        & (extents[:, 1] >= box.min_y)
+        & (extents[:, 2] <= box.max_x)
+        & (extents[:, 3] <= box.max_y)
+    )
+    if inside.all():
+        return tuple(obstacles), False
+    window = shapely.box(box.min_x, box.min_y, box.max_x, box.max_y)
+    cut = geometries.copy()
+    cut[~inside] = shapely.intersection(geometries[~inside], window)
+    kept = []
+    for obstacle, geometry in zip(obstacles, cut, strict=True):
+        polygonal = [
+            part
+            for part in shapely.get_parts(geometry)
+            if isinstance(part, shapely.Polygon) and part.area > 0
+        ]
+        if polygonal:
+            merged = polygonal[0] if len(polygonal) == 1 else shapely.MultiPolygon(polygonal)
+            kept.append(Obstacle(obstacle.id, merged, obstacle.kind))
+    return tuple(kept), True
+
+
+@dataclass(frozen=True, eq=False)
+class World:
+    """Bounds and obstacles, with spatial indexes for exact distance queries.
+
+    ``tree`` indexes the polygons (shapely), ``edges`` their ring edges for fast exact distances
+    from many points outside them. Obstacles are kept as cut to ``clip_box`` (the bounds
+    widened by a margin): distances from points inside the bounds are exact up to that margin
+    (and at least the margin beyond it). ``clipped`` says whether any obstacle reached past it.
+    """
+
+    bounds: Bounds
+    obstacles: tuple[Obstacle, ...]
+    tree: Any
+    edges: EdgeIndex
+    clip_box: Bounds
+    clipped: bool = False
+
+    @classmethod
+    def create(
+        cls,
+        obstacles: Iterable[ObstacleLike],
+        bounds: Bounds | Sequence[float],
+        clip_margin_m: float = 6.0,
+    ) -> World:
+        """Validate the inputs, cut them to the bounds plus ``clip_margin_m`` and index them."""
+        extent = as_bounds(bounds)
+        box = Bounds(
+            extent.min_x - clip_margin_m,
+            extent.min_y - clip_margin_m,
+            extent.max_x + clip_margin_m,
+            extent.max_y + clip_margin_m,
+        )
+        kept, clipped = clip_obstacles(as_obstacles(obstacles), box)
+        return cls.indexed(extent, kept, box, clipped)
+
+    @classmethod
+    def indexed(
+        cls, bounds: Bounds, obstacles: tuple[Obstacle, ...], box: Bounds, clipped: bool
+    ) -> World:
+        """The world of obstacles already checked and cut to ``box``: index them."""
+        geometries = [o.geometry for o in obstacles]
+        tree = shapely.STRtree(geometries)
+        return cls(bounds, obstacles, tree, EdgeIndex.over(geometries, box), box, clipped)
+
+    def outside_distances(self, points: np.ndarray) -> np.ndarray:
+        """Exact distance (m) from each point (N x 2) outside every obstacle to the nearest one.
+
+        As :meth:`distances` for such points (a path's), at a small part of its cost; a point
+        inside an obstacle gets its distance to the boundary instead of 0.
+        """
+        return self.edges.distances(points)
+
+    def distances(self, points: np.ndarray) -> np.ndarray:
+        """Exact distance (m) from each point (N x 2) to the nearest obstacle; inf if none."""
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        if not self.obstacles:
+            return np.full(len(points), np.inf)
+        geoms = shapely.points(points)
+        (point_index, _), dist = self.tree.query_nearest(
+            geoms, return_distance=True, all_matches=False
+        )
+        result = np.full(len(points), np.inf)
+        result[point_index] = dist
+        return result
+
+    def obstacle_containing(self, x: float, y: float) -> Obstacle | None:
+        """The obstacle that contains or touches the point, if any."""
+        hits = self.tree.query(shapely.Point(x, y), predicate="intersects")
+        return self.obstacles[int(hits[0])] if len(hits) else None
+
+    def polyline_clearance(self, waypoints: np.ndarray) -> float:
+        """Exact minimum distance (m) from a polyline to any obstacle."""
+        if not self.obstacles:
+            return float("inf")
+        line = shapely.LineString(waypoints) if len(waypoints) > 1 else shapely.Point(waypoints[0])
+        _, dist = self.tree.query_nearest(line, return_distance=True, all_matches=False)
+        return float(dist[0]) if len(dist) else float("inf")

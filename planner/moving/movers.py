@@ -1,0 +1,200 @@
+"""Moving obstacles packed for numba kernels: exact separation margins of timed segments.
+
+:class:`MoverPack` lays tracks out as flat arrays (samples of track ``k`` are
+``offsets[k]:offsets[k + 1]``), with the separation each one requires of the UAV's centre.
+The kernels compute, in closed form, the smallest ``distance - required`` over a timed segment
+(the UAV moving linearly from ``a`` at ``ta`` to ``b`` at ``tb``, or holding if ``a == b``):
+the time span is cut at the track's sample times and on each piece the relative motion is
+linear, so its closest approach is ``s* = clamp(-r0.v / v.v, 0, 1)``. These are the same
+formulas as :mod:`planner.moving.separation` (which serves Python callers); tests cross-check them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numba
+import numpy as np
+
+from planner.core.types import Separation
+from planner.moving.tracks import Track
+
+__all__ = [
+    "HOT_KERNEL",
+    "MoverPack",
+    "mover_at",
+    "path_margin",
+    "segment_margin",
+    "track_margins",
+]
+
+# numba options of kernels called per edge or per segment: they allocate nothing, so they run
+# without reference counting (every array argument of a call that is not inlined costs two
+# atomic operations, which measured several times the arithmetic) and without Python's
+# division checks (each division is guarded)
+HOT_KERNEL: dict[str, Any] = {"nogil": True, "cache": True, "error_model": "numpy", "_nrt": False}
+
+
+@dataclass(frozen=True, eq=False)
+class MoverPack:
+    """Tracks as flat arrays, with ``required_m`` = UAV clearance + each obstacle's radius.
+
+    >>> pack = MoverPack.of([Track.constant_velocity("a", 1.0, 0.0, (0, 0), (1, 0))], 1.1)
+    >>> pack.count, pack.required_m.tolist(), pack.offsets.tolist()
+    (1, [2.1], [0, 1])
+    """
+
+    ids: tuple[str, ...]
+    times_s: np.ndarray
+    positions_m: np.ndarray
+    offsets: np.ndarray
+    velocities_mps: np.ndarray
+    required_m: np.ndarray
+
+    @classmethod
+    def of(cls, tracks: Sequence[Track], clearance_m: float) -> MoverPack:
+        """Pack ``tracks`` for a UAV that keeps ``clearance_m`` (radius + safety distance)."""
+        counts = [len(t.times_s) for t in tracks]
+        return cls(
+            ids=tuple(t.id for t in tracks),
+            times_s=np.concatenate([t.times_s for t in tracks]) if tracks else np.zeros(0),
+            positions_m=(
+                np.vstack([t.positions_m for t in tracks]) if tracks else np.zeros((0, 2))
+            ),
+            offsets=np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
+            velocities_mps=(
+                np.vstack([t.velocity_after_mps for t in tracks]) if tracks else np.zeros((0, 2))
+            ),
+            required_m=np.array([clearance_m + t.radius_m for t in tracks], dtype=float),
+        )
+
+    @property
+    def count(self) -> int:
+        """Number of tracks."""
+        return len(self.ids)
+
+    def separations(self, times: np.ndarray, points: np.ndarray) -> tuple[Separation, ...]:
+        """The closest approach of a timed path to each track, exact, in a kernel.
+
+        The same figures as :func:`planner.moving.separation.separations` (tests cross-check them).
+
+        >>> pack = MoverPack.of([Track.from_samples("pole", 1.0, [(0.0, (5.0, 3.0))])], 1.1)
+        >>> pack.separations(np.array([0.0, 5.0]), np.array([[0.0, 0.0], [10.0, 0.0]]))
+        (Separation(obstacle_id='pole', distance_m=3.0, time_s=2.5),)
+        """
+        out = np.empty((self.count, 2))
+        times = np.ascontiguousarray(times, dtype=float)
+        points = np.ascontiguousarray(points, dtype=float)
+        track_margins(*self.arrays(), times, points, out)
+        return tuple(
+            Separation(obstacle, float(margin + required), float(when))
+            for obstacle, (margin, when), required in zip(
+                self.ids, out, self.required_m, strict=True
+            )
+        )
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The arrays in the order the kernels take them."""
+        return (
+            self.times_s,
+            self.positions_m,
+            self.offsets,
+            self.velocities_mps,
+            self.required_m,
+        )
+
+
+@numba.njit(**HOT_KERNEL)
+def mover_at(times, positions, offsets, velocities, k, t):
+    """Position and velocity ``(x, y, vx, vy)`` of track ``k`` at time ``t``."""
+    lo, hi = offsets[k], offsets[k + 1]
+    if t <= times[lo]:
+        return positions[lo, 0], positions[lo, 1], 0.0, 0.0
+    if t >= times[hi - 1]:
+        vx, vy = velocities[k, 0], velocities[k, 1]
+        dt = t - times[hi - 1]
+        return positions[hi - 1, 0] + vx * dt, positions[hi - 1, 1] + vy * dt, vx, vy
+    i = lo + np.searchsorted(times[lo:hi], t, side="right") - 1
+    span = times[i + 1] - times[i]
+    vx = (positions[i + 1, 0] - positions[i, 0]) / span
+    vy = (positions[i + 1, 1] - positions[i, 1]) / span
+    dt = t - times[i]
+    return positions[i, 0] + vx * dt, positions[i, 1] + vy * dt, vx, vy
+
+
+@numba.njit(**HOT_KERNEL)
+def _next_break(times, offsets, k, t):
+    """The first sample time of track ``k`` strictly after ``t`` (``inf`` if none)."""
+    lo, hi = offsets[k], offsets[k + 1]
+    i = lo + np.searchsorted(times[lo:hi], t, side="right")
+    return times[i] if i < hi else np.inf
+
+
+@numba.njit(**HOT_KERNEL)
+def segment_margin(times, positions, offsets, velocities, required, k, ax, ay, ta, bx, by, tb):
+    """Smallest ``distance - required[k]`` over the timed segment, and the time it happens."""
+    span = tb - ta
+    ux = (bx - ax) / span if span > 0 else 0.0
+    uy = (by - ay) / span if span > 0 else 0.0
+    best, best_t = np.inf, ta
+    cur = ta
+    mx, my, _, _ = mover_at(times, positions, offsets, velocities, k, cur)
+    rx0, ry0 = ax - mx, ay - my
+    while True:
+        nxt = min(tb, _next_break(times, offsets, k, cur))
+        mx, my, _, _ = mover_at(times, positions, offsets, velocities, k, nxt)
+        px, py = ax + ux * (nxt - ta), ay + uy * (nxt - ta)
+        rx1, ry1 = px - mx, py - my
+        vx, vy = rx1 - rx0, ry1 - ry0
+        vv = vx * vx + vy * vy
+        s = 0.0
+        if vv > 0:
+            s = min(max(-(rx0 * vx + ry0 * vy) / vv, 0.0), 1.0)
+        d = math.hypot(rx0 + s * vx, ry0 + s * vy) - required[k]
+        if d < best:
+            best, best_t = d, cur + s * (nxt - cur)
+        if nxt >= tb:
+            return best, best_t
+        cur, rx0, ry0 = nxt, rx1, ry1
+
+
+@numba.njit(**HOT_KERNEL)
+def track_margins(times, positions, offsets, velocities, required, path_t, path_xy, out):
+    """Fill ``out`` (K x 2) with each track's smallest margin over the path and its time."""
+    last = path_t.shape[0] - 1
+    for k in range(offsets.shape[0] - 1):
+        best, best_t = np.inf, np.nan
+        for i in range(0, max(last, 1)):
+            j = min(i + 1, last)
+            margin, when = segment_margin(
+                times, positions, offsets, velocities, required, k,
+                path_xy[i, 0], path_xy[i, 1], path_t[i],
+                path_xy[j, 0], path_xy[j, 1], path_t[j],
+            )  # fmt: skip
+            if margin < best:
+                best, best_t = margin, when
+        out[k, 0], out[k, 1] = best, best_t
+
+
+@numba.njit(**HOT_KERNEL)
+def path_margin(times, positions, offsets, velocities, required, path_t, path_xy, first, last):
+    """Smallest margin over path segments ``first..last-1`` and all tracks: (margin, k, t).
+
+    A path of one point (``first == last``) is checked at that point and instant.
+    """
+    best, best_k, best_t = np.inf, -1, np.nan
+    count = offsets.shape[0] - 1
+    for k in range(count):
+        for i in range(first, max(last, first + 1)):
+            j = min(i + 1, last)
+            margin, when = segment_margin(
+                times, positions, offsets, velocities, required, k,
+                path_xy[i, 0], path_xy[i, 1], path_t[i],
+                path_xy[j, 0], path_xy[j, 1], path_t[j],
+            )  # fmt: skip
+            if margin < best:
+                best, best_k, best_t = margin, k, when
+    return best, best_k, best_t

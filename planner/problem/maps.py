@@ -1,0 +1,286 @@
+"""The reusable planning map: world, grid and clearance field, built once per map."""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from planner.core.config import APFConfig
+from planner.core.deadline import Deadline
+from planner.core.errors import MapTooComplexError
+from planner.core.types import Bounds
+from planner.geometry.fields import clearance_field, step_cost_multiplier
+from planner.geometry.grid import Grid
+from planner.geometry.raster import edge_work, polygon_edges, rasterise_edges
+from planner.geometry.sampling import BLOCK_CELLS, block_minimum
+from planner.geometry.world import ObstacleLike, World, as_bounds, as_obstacles, clip_obstacles
+from planner.search.astar import SearchGrid
+from planner.search.corridor import BlockGrid
+from planner.search.moves import centre_moves, centre_nodes
+from planner.search.scratch import ScratchPool
+from planner.search.timed_scratch import TimedScratchPool
+
+__all__ = ["PlanningMap", "build_map"]
+
+_MAX_CACHED_FIELDS = 8
+_DERIVED_BYTES_PER_CELL = 24  # about two sets of (free mask, cost factors, padded A* grid)
+_DERIVED_SLACK_BYTES = 64 * 1024  # so that one padded grid of a tiny map always fits
+DEFAULT_MARGIN_M = APFConfig().danger_distance_m
+
+
+@dataclass(frozen=True, eq=False)
+class PlanningMap:
+    """A map ready for planning; share it between plans (and threads) freely.
+
+    ``clearance_m`` is a lower bound on the distance from each cell centre to an obstacle;
+    ``clearance_blocks`` its smallest value over blocks of cells (for line-of-sight checks,
+    :func:`planner.geometry.sampling.segment_keeps`).
+    Derived fields (the free mask for a clearance, the A* cost for a potential) are computed on
+    first use and kept, a few at a time and within :attr:`derived_budget_bytes` (the oldest
+    go first), so that :attr:`max_nbytes` bounds what the map can ever hold.
+    """
+
+    world: World
+    grid: Grid
+    clearance_m: np.ndarray
+    build_ms: float
+    _derived: dict[tuple[object, ...], Any] = field(default_factory=dict, repr=False)
+    _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+    _scratch: ScratchPool = field(init=False, repr=False)
+    _timed_scratch: TimedScratchPool = field(init=False, repr=False)
+    clearance_blocks: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        cells = SearchGrid.padded_cells(self.clearance_m.shape)
+        object.__setattr__(self, "_scratch", ScratchPool(cells))
+        object.__setattr__(self, "_timed_scratch", TimedScratchPool(cells))
+        blocks = block_minimum(self.clearance_m, BLOCK_CELLS)
+        object.__setattr__(self, "clearance_blocks", blocks)
+
+    @property
+    def timed_scratch(self) -> TimedScratchPool:
+        """The working arrays the time-aware searches on this map borrow."""
+        return self._timed_scratch
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held now: clearance field, edge index, derived fields, A* working arrays."""
+        with self._lock:
+            derived = sum(item.nbytes for item in self._derived.values())
+        return int(self._fixed_nbytes + derived)
+
+    @property
+    def scratch_nbytes(self) -> int:
+        """Most memory the search working arrays kept between searches hold (A*, time-aware)."""
+        return self._scratch.nbytes + self._timed_scratch.nbytes
+
+    @property
+    def derived_budget_bytes(self) -> int:
+        """Most memory the derived fields may hold together."""
+        return self.clearance_m.size * _DERIVED_BYTES_PER_CELL + _DERIVED_SLACK_BYTES
+
+    @property
+    def max_nbytes(self) -> int:
+        """Most memory the map's arrays can hold, derived fields at their budget.
+
+        >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
+        >>> for weight in range(20):
+        ...     _ = city.search_grid(1.1, (6.0, 0.5, float(weight)))
+        >>> city.nbytes <= city.max_nbytes
+        True
+        """
+        return int(self._fixed_nbytes + self.derived_budget_bytes)
+
+    @property
+    def _fixed_nbytes(self) -> int:
+        """The arrays every map holds: the fields, the edge index, the A* working arrays."""
+        fields = self.clearance_m.nbytes + self.clearance_blocks.nbytes
+        return int(fields + self.world.edges.nbytes + self.scratch_nbytes)
+
+    @property
+    def cell_half_diagonal_m(self) -> float:
+        """Largest distance from a point of a cell to its centre."""
+        return self.grid.resolution_m * math.sqrt(0.5)
+
+    def free_mask(self, required_m: float) -> np.ndarray:
+        """Cells whose whole square keeps ``required_m`` from every obstacle, centre in bounds.
+
+        The last row and column may overhang the bounds; a path never runs through a centre
+        outside them.
+        """
+        return self._derive(("free", required_m), lambda: self._free(required_m))
+
+    def _free(self, required_m: float) -> np.ndarray:
+        return (self.clearance_m - self.cell_half_diagonal_m >= required_m) & self._inside()
+
+    def _inside(self) -> np.ndarray:
+        """Cells whose centre lies inside the bounds (the last row and column may overhang)."""
+        grid, bounds = self.grid, self.world.bounds
+        res = grid.resolution_m
+        inside = np.ones(grid.shape, dtype=bool)
+        inside[:, grid.min_x + (np.arange(grid.cols) + 0.5) * res > bounds.max_x] = False
+        inside[grid.min_y + (np.arange(grid.rows) + 0.5) * res > bounds.max_y, :] = False
+        return inside
+
+    def node_mask(self, required_m: float) -> np.ndarray:
+        """The nodes of :meth:`move_grid`: cells whose centre keeps ``required_m``, in the bounds.
+
+        >>> city = build_map([[(0, 0), (10, 0), (10, 3), (0, 3)]], bounds=(0, 0, 10, 10))
+        >>> bool(city.node_mask(1.1)[4, 5]), bool(city.free_mask(1.1)[4, 5])  # centre 1.5 m up
+        (True, False)
+        """
+        return self._derive(
+            ("nodes", required_m),
+            lambda: centre_nodes(self.clearance_m, required_m, self._inside()),
+        )
+
+    def cost_multiplier(self, danger_m: float, floor_m: float, weight: float) -> np.ndarray:
+        """The A* step-cost factor ``1 + weight * potential`` of every cell."""
+        return self._derive(
+            ("cost", danger_m, floor_m, weight),
+            lambda: step_cost_multiplier(self.clearance_m, danger_m, floor_m, weight),
+        )
+
+    def search_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
+        """The padded A* grid at a clearance, weighted by ``cost = (danger, floor, weight)``."""
+        return self._derive(
+            ("search", required_m, cost),
+            lambda: SearchGrid.of(
+                self.free_mask(required_m),
+                None if cost is None else self.cost_multiplier(*cost),
+                self._scratch,
+            ),
+        )
+
+    def move_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
+        """The A* grid over cell centres that keep ``required_m`` and the steps that keep it.
+
+        Finer than :meth:`search_grid` (whose cells keep the clearance over their whole square):
+        a passage is open when a chain of centres and the segments between them keep the
+        clearance (:mod:`planner.search.moves`), so every passage of the required clearance plus
+        0.82 of a cell (1 m cells, 1.1 m required) is open.
+        """
+        return self._derive(("moves", required_m, cost), lambda: self._move_grid(required_m, cost))
+
+    def search_blocks(
+        self, required_m: float, cost: tuple[float, float, float] | None, block_cells: int
+    ) -> BlockGrid:
+        """The blocks over :meth:`search_grid` for the corridor search (``search.corridor``)."""
+        return self._derive(
+            ("search blocks", required_m, cost, block_cells),
+            lambda: BlockGrid.of(self.search_grid(required_m, cost), block_cells),
+        )
+
+    def move_blocks(
+        self, required_m: float, cost: tuple[float, float, float] | None, block_cells: int
+    ) -> BlockGrid:
+        """The blocks over :meth:`move_grid` for the corridor search (``search.corridor``)."""
+        return self._derive(
+            ("move blocks", required_m, cost, block_cells),
+            lambda: BlockGrid.of(self.move_grid(required_m, cost), block_cells),
+        )
+
+    def _move_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
+        factors = None if cost is None else self.cost_multiplier(*cost)
+        nodes, bits = self.node_mask(required_m), self._move_bits(required_m)
+        return SearchGrid.of(nodes, factors, self._scratch, bits)
+
+    def _move_bits(self, required_m: float) -> np.ndarray:
+        """The padded move bits at a clearance, shared by the move grids of every potential."""
+        nodes = self.node_mask(required_m)
+        res = self.grid.resolution_m
+        make = lambda: centre_moves(self.clearance_m, res, required_m, nodes)  # noqa: E731
+        return self._derive(("move bits", required_m), make)
+
+    def _derive(self, key: tuple[object, ...], make):
+        with self._lock:
+            cached = self._derived.get(key)
+        if cached is None:
+            cached = make()  # outside the lock: two threads may both make it, both get it right
+            with self._lock:
+                self._derived[key] = cached
+                self._evict_beyond_budget(key)
+        return cached
+
+    def _evict_beyond_budget(self, newest: tuple[object, ...]) -> None:
+        """Drop the oldest derived fields (never ``newest``) past the count or byte budget."""
+        held = sum(item.nbytes for item in self._derived.values())
+        for key in list(self._derived):
+            if len(self._derived) <= _MAX_CACHED_FIELDS and held <= self.derived_budget_bytes:
+                break
+            if key != newest:
+                held -= self._derived.pop(key).nbytes
+
+
+def build_map(
+    obstacles: Iterable[ObstacleLike],
+    *,
+    bounds: Bounds | Sequence[float],
+    resolution: float = 1.0,
+    max_cells: int | None = None,
+    max_edge_cells: int | None = None,
+    margin_m: float = DEFAULT_MARGIN_M,
+    deadline: Deadline | None = None,
+) -> PlanningMap:
+    """Validate the obstacles, cut them to the map, rasterise them and compute the clearance field.
+
+    Obstacles are cut to the bounds widened by ``margin_m`` (the danger distance by default)
+    before anything else, so the work never follows a polygon beyond the map: it is about the
+    grid's cells plus the cells the cut edges cross. ``max_cells`` bounds the grid and
+    ``max_edge_cells`` those crossings (:class:`MapTooComplexError`), both checked before the
+    work they bound; ``deadline`` is checked between the stages.
+
+    >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
+    >>> city.grid.shape
+    (10, 10)
+    >>> bool(city.free_mask(1.1)[0, 0]), bool(city.free_mask(1.1)[5, 5])
+    (True, False)
+    >>> huge = [[(-1e7, -1e7), (1e7, -1e7), (0, 1e7)]]  # cut to the map, not rasterised whole
+    >>> bool(build_map(huge, bounds=(0, 0, 100, 100)).clearance_m.max() < 0)
+    True
+    """
+    started = time.perf_counter()
+    deadline = deadline or Deadline.never()
+    checked_bounds = as_bounds(bounds)
+    grid = Grid.over(checked_bounds, resolution, max_cells)  # before any work on the polygons
+    deadline.check("map build")
+    pad = math.ceil(max(margin_m, 0.0) / grid.resolution_m)
+    padded = grid.padded(pad)
+    margin = pad * grid.resolution_m
+    box = Bounds(
+        checked_bounds.min_x - margin, checked_bounds.min_y - margin,
+        checked_bounds.max_x + margin, checked_bounds.max_y + margin,
+    )  # fmt: skip
+    kept, clipped = clip_obstacles(as_obstacles(obstacles), box)
+    deadline.check("map build")
+    geometries = [o.geometry for o in kept]
+    edges = polygon_edges(padded, geometries)
+    work = edge_work(padded, edges)
+    if max_edge_cells is not None and work > max_edge_cells:  # before any index or raster
+        raise MapTooComplexError(work, max_edge_cells)
+    world = World.indexed(checked_bounds, kept, box, clipped)
+    deadline.check("map build")
+    raster = rasterise_edges(padded, edges)
+    deadline.check("map build")
+    field = clearance_field(raster, padded)[pad : pad + grid.rows, pad : pad + grid.cols]
+    if world.clipped:  # what was cut away lies beyond the clip box
+        field = np.minimum(field, _distance_to_outside(grid, world.clip_box))
+    deadline.check("map build")
+    clearance = np.ascontiguousarray(field, dtype=np.float32)
+    return PlanningMap(world, grid, clearance, (time.perf_counter() - started) * 1e3)
+
+
+def _distance_to_outside(grid: Grid, box: Bounds) -> np.ndarray:
+    """Distance (m, float32) from each cell centre to the nearest point outside ``box``."""
+    res = grid.resolution_m
+    ys = grid.min_y + (np.arange(grid.rows) + 0.5) * res
+    xs = grid.min_x + (np.arange(grid.cols) + 0.5) * res
+    along_y = np.minimum(ys - box.min_y, box.max_y - ys).astype(np.float32)
+    along_x = np.minimum(xs - box.min_x, box.max_x - xs).astype(np.float32)
+    return np.maximum(np.minimum.outer(along_y, along_x), 0.0)

@@ -1,0 +1,234 @@
+"""The closed loop: fly a plan while obstacles move, observe, predict, and replan when needed.
+
+:func:`simulate` flies the current plan in steps of ``dt_s``. At each step the vehicle observes
+the obstacles (``"history"``: what it has seen up to now, predicted at constant velocity from
+the last two observations; ``"full"``: the true tracks; ``"snapshot"``, a baseline: each
+obstacle as a disc held where it is now, the usual approach), checks the rest of its plan within
+``horizon_s`` for a predicted loss of separation (exact), and if there is one replans (an APF
+detour first, else a fresh time-aware plan; :mod:`planner.replan.step`). It yields typed
+events, checks ``problem.deadline`` every step, and ends with a :class:`DoneEvent` whose
+status is ``reached``, ``no_safe_plan`` or ``timeout`` (the step limit). With no safe first
+plan a vehicle that can hover waits at its start and tries again each step. The same input gives
+the same events. :class:`planner.replan.session.ReplanSession` is the same decision for a live
+session fed with observations as they come.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from planner.core.errors import NoSafePlanError
+from planner.core.types import PlanResult
+from planner.geometry.metrics import path_length
+from planner.moving.movers import MoverPack
+from planner.moving.separation import motion_between, separations
+from planner.moving.tracks import Track
+from planner.problem.problem import PlanningProblem
+from planner.replan.events import (
+    DoneEvent,
+    Event,
+    FlightMetrics,
+    PlanEvent,
+    ProgressEvent,
+    ReplanEvent,
+    SimulationConfig,
+)
+from planner.replan.step import Conflict, find_conflict, fix_conflict
+
+__all__ = ["simulate"]
+
+
+def _observed(
+    tracks: Sequence[Track], now_s: float, observe: str, margin_m: float = 0.0
+) -> tuple[Track, ...]:
+    if observe == "full":
+        return tuple(tracks)
+    if observe == "snapshot":
+        return tuple(
+            Track.from_samples(t.id, t.radius_m, [(now_s, tuple(t.position_at(now_s)))])
+            for t in tracks
+        )
+    seen = (track.observed_until(now_s) for track in tracks)
+    return tuple(replace(t, radius_m=t.radius_m + margin_m) if margin_m else t for t in seen)
+
+
+@dataclass
+class _Flight:
+    """The flown path so far (times and points), growing as the loop steps, and step times."""
+
+    times: list[float] = field(default_factory=list)
+    points: list[np.ndarray] = field(default_factory=list)
+    step_ms: list[float] = field(default_factory=list)
+    replanned: list[bool] = field(default_factory=list)
+    step_cpu_ms: list[float] = field(default_factory=list)
+
+    def timed(self, began: tuple[float, float], replanned: bool) -> None:
+        """Record one step's decision time since ``began`` (perf counter, thread time)."""
+        self.step_ms.append((time.perf_counter() - began[0]) * 1e3)
+        self.step_cpu_ms.append((time.thread_time() - began[1]) * 1e3)
+        self.replanned.append(replanned)
+
+    def hold(self, until_s: float) -> np.ndarray:
+        """Hover where it is until ``until_s``; returns the position."""
+        if until_s > self.times[-1]:
+            self.times.append(until_s)
+            self.points.append(self.points[-1])
+        return self.points[-1]
+
+    def fly(self, plan: PlanResult, until_s: float) -> np.ndarray:
+        """Follow ``plan`` from the last time to ``until_s``; returns the position there."""
+        since = self.times[-1]
+        cut_t, cut_p = motion_between(plan.times_s, plan.waypoints, since, until_s)
+        self.times += [float(t) for t in cut_t[1:]]
+        self.points += list(cut_p[1:])
+        return cut_p[-1]
+
+
+def _done(
+    problem: PlanningProblem,
+    flight: _Flight,
+    tracks: Sequence[Track],
+    status: str,
+    replans: int,
+    steps: int,
+    detail: str = "",
+) -> DoneEvent:
+    times, points = np.array(flight.times), np.array(flight.points)
+    found = separations(times, points, tracks)
+    radius, required = problem.uav.radius_m, problem.uav.required_clearance_m
+    by_id = {track.id: track for track in tracks}
+    collisions = sum(s.distance_m < radius + by_id[s.obstacle_id].radius_m for s in found)
+    losses = sum(s.distance_m < required + by_id[s.obstacle_id].radius_m - 1e-6 for s in found)
+    metrics = FlightMetrics(
+        length_m=path_length(points),
+        min_clearance_m=problem.city.world.polyline_clearance(points),
+        min_separation_m=min((s.distance_m for s in found), default=math.inf),
+        separations=found,
+        replans=replans,
+        arrival_s=float(times[-1]) if status == "reached" else None,
+        collisions=int(collisions),
+        separation_losses=int(losses),
+        steps=steps,
+        step_ms=tuple(flight.step_ms),
+        replanned=tuple(flight.replanned),
+        step_cpu_ms=tuple(flight.step_cpu_ms),
+    )
+    return DoneEvent(status, times, points, metrics, detail)
+
+
+def _fix(problem, plan, conflict, position, now_s, seen, sim):
+    """Fix the conflict around the predictions; where their margin leaves no plan, without it."""
+    try:
+        return fix_conflict(problem, plan, conflict, position, now_s, seen, sim.horizon_s)
+    except NoSafePlanError:
+        if not (sim.observe == "history" and sim.prediction_margin_m > 0):
+            raise
+    bare = tuple(replace(t, radius_m=t.radius_m - sim.prediction_margin_m) for t in seen)
+    return fix_conflict(problem, plan, conflict, position, now_s, bare, sim.horizon_s)
+
+
+@dataclass
+class _Predictions:
+    """What the vehicle predicts of the obstacles, remade only when an observation changes it.
+
+    Under ``"history"`` a track's prediction from now on is the line through its last sample
+    before now: it changes only when the vehicle passes one of the true track's sample times
+    (``keys``: how many lie before now, per track). Under ``"full"`` it never changes; a
+    ``"snapshot"`` changes every step. ``checked_until_s`` is how far the current plan has been
+    checked against these predictions, so a step where nothing changed checks only the new
+    stretch of its horizon.
+    """
+
+    keys: tuple[int, ...] | None = None
+    seen: tuple[Track, ...] = ()
+    pack: MoverPack | None = None
+    checked_until_s: float = -math.inf
+
+    def observe(
+        self, tracks: Sequence[Track], now_s: float, sim: SimulationConfig, required_m: float
+    ) -> None:
+        """Bring the predictions to ``now_s``; forget what was checked if they changed."""
+        keys: tuple[int, ...] | None
+        if sim.observe == "history":
+            keys = tuple(int(np.searchsorted(t.times_s, now_s, side="left")) for t in tracks)
+        else:
+            keys = (-1,) if sim.observe == "full" else None
+        if keys is not None and keys == self.keys and self.pack is not None:
+            return
+        self.keys = keys
+        self.seen = _observed(tracks, now_s, sim.observe, sim.prediction_margin_m)
+        self.pack = MoverPack.of(self.seen, required_m)
+        self.checked_until_s = -math.inf
+
+    def conflict(self, plan: PlanResult, now_s: float, horizon_s: float) -> Conflict | None:
+        """The predicted conflict on the plan's horizon not yet checked, if any."""
+        assert self.pack is not None
+        since = max(now_s, self.checked_until_s)
+        end = now_s + horizon_s
+        found = find_conflict(plan.times_s, plan.waypoints, self.seen, self.pack, since,
+                              end - since)  # fmt: skip
+        self.checked_until_s = since if found is not None else end
+        return found
+
+
+def _imminent(conflict: Conflict, now_s: float, dt_s: float) -> bool:
+    return conflict.time_s <= now_s + dt_s
+
+
+def simulate(
+    problem: PlanningProblem, true_tracks: Sequence[Track], sim: SimulationConfig
+) -> Iterator[Event]:
+    """Fly ``problem`` among ``true_tracks``; yields the events of the closed loop.
+
+    ``problem.moving_obstacles`` is ignored: what the vehicle knows comes from observing
+    ``true_tracks`` as ``sim.observe`` says.
+    """
+    flight = _Flight([0.0], [np.asarray(problem.start, dtype=float)])
+    predictions = _Predictions()
+    plan: PlanResult | None = None
+    replans, failure = 0, ""
+    for step in range(sim.max_steps + 1):
+        problem.deadline.check("simulation")
+        now = step * sim.dt_s if plan is None else min(step * sim.dt_s, float(plan.times_s[-1]))
+        position = flight.hold(now) if plan is None else flight.fly(plan, now)
+        if plan is not None and now >= plan.times_s[-1]:
+            yield _done(problem, flight, true_tracks, "reached", replans, step)
+            return
+        if step and sim.progress_every and step % sim.progress_every == 0:
+            yield ProgressEvent(step, now, (float(position[0]), float(position[1])))
+        began = (time.perf_counter(), time.thread_time())
+        predictions.observe(true_tracks, now, sim, problem.uav.required_clearance_m)
+        seen = predictions.seen
+        conflict = None
+        if plan is not None:
+            conflict = predictions.conflict(plan, now, sim.horizon_s)
+            if conflict is None:
+                flight.timed(began, False)
+                continue
+        try:
+            fresh, reason = _fix(problem, plan, conflict, position, now, seen, sim)
+            flight.timed(began, True)
+        except NoSafePlanError as error:
+            flight.timed(began, True)
+            failure = str(error)
+            if plan is None and not (problem.uav.can_hover and now < sim.wait_for_plan_s):
+                break  # no first plan, and no (more) waiting for one
+            if conflict is not None and _imminent(conflict, now, sim.dt_s):
+                break
+            continue  # hover (no plan yet) or keep the plan; try again at the next step
+        if plan is None:
+            yield PlanEvent(fresh)
+        else:
+            replans += 1
+            yield ReplanEvent(fresh, reason)
+        plan = fresh
+        predictions.checked_until_s = -math.inf  # a new plan is checked whole
+    else:
+        yield _done(problem, flight, true_tracks, "timeout", replans, sim.max_steps)
+        return
+    yield _done(problem, flight, true_tracks, "no_safe_plan", replans, step, failure)

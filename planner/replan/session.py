@@ -1,0 +1,90 @@
+"""A live replanning session: the closed loop's decision, fed observations as they come.
+
+Where :func:`planner.replan.loop.simulate` flies a plan among known true tracks,
+:class:`ReplanSession` keeps the last two observations of each obstacle and the vehicle's
+reported pose, and replans (:mod:`planner.replan.step`) when a conflict lies ahead on the
+predicted tracks or the vehicle has left its plan.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from planner.moving.movers import MoverPack
+from planner.moving.tracks import Track
+from planner.problem.problem import PlanningProblem
+from planner.replan.events import ReplanEvent, SimulationConfig
+from planner.replan.step import Conflict, find_conflict, fix_conflict
+
+__all__ = ["ReplanSession"]
+
+
+class ReplanSession:
+    """A live replanning session: feed it observations and the vehicle's pose as they come.
+
+    The first plan is made on construction (:attr:`plan`, raising the planner's errors); each
+    :meth:`observe` or :meth:`update_uav` returns a :class:`ReplanEvent` when the plan changed,
+    else ``None``. Observations of one obstacle must come in increasing time; only the last two
+    are kept (the prediction needs no more).
+    """
+
+    def __init__(self, problem: PlanningProblem, sim: SimulationConfig | None = None) -> None:
+        self.problem = problem
+        self.sim = sim or SimulationConfig()
+        self.time_s = 0.0
+        self.position = np.asarray(problem.start, dtype=float)
+        self._samples: dict[str, list[tuple[float, tuple[float, float]]]] = {}
+        self._radii: dict[str, float] = {}
+        known = problem.moving_obstacles
+        self.plan, _ = fix_conflict(problem, None, None, problem.start, 0.0, known, 1.0)
+
+    @property
+    def tracks(self) -> tuple[Track, ...]:
+        """The predicted tracks: the problem's known ones and those observed."""
+        observed = tuple(
+            Track.from_samples(obstacle, self._radii[obstacle], samples)
+            for obstacle, samples in self._samples.items()
+        )
+        return tuple(self.problem.moving_obstacles) + observed
+
+    def observe(
+        self, obstacle_id: str, radius_m: float, t_s: float, position: Sequence[float]
+    ) -> ReplanEvent | None:
+        """Record where an obstacle was at ``t_s``; raises ``InvalidTrackError`` if bad."""
+        samples = self._samples.get(obstacle_id, [])
+        candidate = [*samples[-1:], (float(t_s), (float(position[0]), float(position[1])))]
+        Track.from_samples(obstacle_id, radius_m, candidate)  # validates before it is kept
+        self._samples[obstacle_id] = candidate
+        self._radii[obstacle_id] = float(radius_m)
+        return self._check()
+
+    def update_uav(self, t_s: float, position: Sequence[float]) -> ReplanEvent | None:
+        """Record the vehicle's pose; replans if it left its plan or a conflict lies ahead."""
+        self.time_s = float(t_s)
+        self.position = np.asarray(position, dtype=float)
+        expected = np.array(
+            [np.interp(self.time_s, self.plan.times_s, self.plan.waypoints[:, i]) for i in (0, 1)]
+        )
+        if (
+            float(np.hypot(*(expected - self.position)))
+            > self.sim.dt_s * self.problem.uav.speed_mps
+        ):
+            return self._replan(None)
+        return self._check()
+
+    def _check(self) -> ReplanEvent | None:
+        tracks = self.tracks
+        pack = MoverPack.of(tracks, self.problem.uav.required_clearance_m)
+        conflict = find_conflict(
+            self.plan.times_s, self.plan.waypoints, tracks, pack, self.time_s, self.sim.horizon_s
+        )
+        return None if conflict is None else self._replan(conflict)
+
+    def _replan(self, conflict: Conflict | None) -> ReplanEvent:
+        self.plan, reason = fix_conflict(
+            self.problem, self.plan, conflict, self.position, self.time_s, self.tracks,
+            self.sim.horizon_s,
+        )  # fmt: skip
+        return ReplanEvent(self.plan, reason)

@@ -1,0 +1,67 @@
+"""The ``astar_apf`` pipeline: potential-weighted A*, APF local detours, clearance-keeping cuts.
+
+With ``config.max_length_ratio`` set, the path is at most that many times as long as the
+``astar_smooth`` baseline's on the same problem: while it is longer, clearance is traded for
+length, first by leaving out the APF detours, then by weakening the potential, at last by
+taking the baseline itself. Every pass shares the problem's one deadline.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from planner.core.types import LengthRule, PlanStatus
+from planner.geometry.metrics import path_length
+from planner.problem.problem import PlanningProblem
+from planner.problem.route import RawPlan, grid_route
+from planner.static.baselines import plan_astar_smooth, smoothed
+from planner.static.detours import local_detours
+
+__all__ = ["plan_astar_apf"]
+
+# fallback potential weights, as fractions of the configured one
+_WEIGHT_STEPS = ((LengthRule.POTENTIAL_QUARTER, 0.25), (LengthRule.POTENTIAL_SIXTEENTH, 0.0625))
+
+
+def _pass(problem: PlanningProblem, potential_weight: float) -> RawPlan:
+    """One pass of the pipeline with the given potential weight."""
+    points, expanded = grid_route(problem, potential_weight)
+    tried = kept = 0
+    if problem.config.local_detours:
+        outcome = local_detours(problem, points)
+        points, tried, kept = outcome.points, outcome.tried, outcome.kept
+    raw = RawPlan(points, PlanStatus.REACHED, expanded, tried, kept)
+    return smoothed(problem, raw) if problem.config.smoothing else raw
+
+
+def _fallbacks(problem: PlanningProblem) -> list[tuple[LengthRule, PlanningProblem, float]]:
+    """Ever shorter variants, each with its name: no detours, then a weaker potential."""
+    config = problem.config
+    plain = problem.with_config(replace(config, local_detours=False))
+    dropped = (LengthRule.DETOURS_DROPPED, plain, config.potential_weight)
+    variants = [dropped] if config.local_detours else []
+    return variants + [(name, plain, config.potential_weight * k) for name, k in _WEIGHT_STEPS]
+
+
+def plan_astar_apf(problem: PlanningProblem) -> RawPlan:
+    """The hybrid, within the length budget of ``astar_smooth`` when one is configured.
+
+    The result's ``length_rule`` says which fallback made it (:class:`planner.LengthRule`).
+    """
+    result = _pass(problem, problem.config.potential_weight)
+    ratio = problem.config.max_length_ratio
+    if ratio is None:
+        return result
+    baseline = plan_astar_smooth(problem)
+    budget = ratio * path_length(baseline.points) + 1e-9
+    expanded = result.expanded_nodes + baseline.expanded_nodes
+    action = LengthRule.NOT_FIRED
+    for name, variant, weight in _fallbacks(problem):
+        if path_length(result.points) <= budget:
+            return replace(result, expanded_nodes=expanded, length_rule=action)
+        result = _pass(variant, weight)
+        expanded += result.expanded_nodes
+        action = name
+    if path_length(result.points) > budget:
+        result, action = baseline, LengthRule.BASELINE
+    return replace(result, expanded_nodes=expanded, length_rule=action)

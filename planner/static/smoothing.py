@@ -1,0 +1,162 @@
+"""Any-angle shortcutting of a polyline over the clearance field, keeping each stretch's clearance.
+
+A shortcut replaces a run of segments by one straight segment. It is taken only when the new
+segment keeps the clearance of the stretch it replaces (the smallest guaranteed clearance of
+those segments, capped at ``cap_m``) and never less than ``floor_m`` (the required clearance): a
+path that keeps 3 m where the streets allow it keeps 3 m there, even if it must come down to
+1.5 m in one narrow passage. With ``keep="bottleneck"`` every shortcut may come down to the
+path's single smallest clearance instead (the older, shorter and less clear rule; for ablations).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from planner.core.deadline import Deadline
+from planner.geometry.sampling import segment_clearance, segment_clearance_below, segment_keeps
+from planner.problem.maps import PlanningMap
+
+__all__ = ["SmoothingResult", "segment_clearances", "shortcut", "stretch_floors"]
+
+_CHECKS_PER_CHUNK = 2_000  # segment checks between two deadline checks
+
+
+@dataclass(frozen=True)
+class SmoothingResult:
+    """The shortened polyline, what each of its segments had to keep (m), whether it changed.
+
+    ``floors_m[i]`` is the clearance segment ``i`` was checked to keep: the smallest of what
+    the stretches it replaced had to keep (see :func:`shortcut`).
+    """
+
+    points: np.ndarray
+    changed: bool
+    floors_m: np.ndarray
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _segment_clearances(field, blocks, min_x, min_y, res, points, cap):
+    """Guaranteed clearance of each segment of a polyline, capped at ``cap``."""
+    out = np.empty(points.shape[0] - 1)
+    for i in range(points.shape[0] - 1):
+        ax, ay, bx, by = points[i, 0], points[i, 1], points[i + 1, 0], points[i + 1, 1]
+        if cap == np.inf:
+            out[i] = segment_clearance(field, min_x, min_y, res, ax, ay, bx, by, -np.inf)
+        else:
+            out[i] = segment_clearance_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap)
+    return out
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _shortcut(field, blocks, min_x, min_y, res, points, needed, state, kept, floors, budget):
+    """Greedy line-of-sight shortcutting from ``state = (anchor, kept count)``, ``budget`` checks.
+
+    ``needed[i]`` is what segment ``i`` must keep; a shortcut over segments ``a..b`` must keep
+    ``min(needed[a..b])``, which goes to ``floors`` for the kept segment. Each check is
+    :func:`planner.geometry.sampling.segment_keeps` (``blocks`` is the field's block minimum).
+    """
+    n = points.shape[0]
+    anchor, count = state[0], state[1]
+    checks = 0
+    while anchor < n - 1 and checks < budget:
+        reach = anchor + 1
+        floor = needed[anchor]
+        while reach + 1 < n:
+            threshold = min(floor, needed[reach])
+            keeps = segment_keeps(
+                field, blocks, min_x, min_y, res,
+                points[anchor, 0], points[anchor, 1],
+                points[reach + 1, 0], points[reach + 1, 1], threshold,
+            )  # fmt: skip
+            checks += 1
+            if not keeps:
+                break
+            floor = threshold
+            reach += 1
+        kept[count] = reach
+        floors[count - 1] = floor
+        count += 1
+        anchor = reach
+    state[0], state[1] = anchor, count
+
+
+def segment_clearances(city: PlanningMap, points: np.ndarray, cap_m: float = np.inf) -> np.ndarray:
+    """Guaranteed clearance (m) of each segment of a polyline, one value per segment.
+
+    With ``cap_m`` each value is ``min(clearance, cap_m)``, exactly, at a small part of the
+    cost where the segments keep ``cap_m``.
+
+    >>> from planner.problem.maps import build_map
+    >>> city = build_map([[(4, 0), (6, 0), (6, 4), (4, 4)]], bounds=(0, 0, 10, 10))
+    >>> segment_clearances(city, np.array([[0.5, 8.5], [9.5, 8.5]])).round(1).tolist()
+    [3.9]
+    >>> segment_clearances(city, np.array([[0.5, 8.5], [9.5, 8.5]]), 2.0).tolist()
+    [2.0]
+    """
+    grid = city.grid
+    return _segment_clearances(
+        city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
+        np.ascontiguousarray(points, dtype=float), float(cap_m),
+    )  # fmt: skip
+
+
+def stretch_floors(
+    city: PlanningMap,
+    points: np.ndarray,
+    floor_m: float,
+    cap_m: float,
+    slack_m: float,
+    *,
+    keep: str = "stretch",
+) -> np.ndarray:
+    """What each segment of ``points`` must keep: its clearance capped, less slack, >= floor."""
+    own = segment_clearances(city, points, cap_m)  # only min(own, cap) counts below
+    if keep == "bottleneck":
+        own = np.full_like(own, own.min())
+    return np.maximum(np.minimum(own, cap_m) - slack_m, floor_m)
+
+
+def shortcut(
+    city: PlanningMap,
+    points: np.ndarray,
+    floor_m: float,
+    cap_m: float = np.inf,
+    *,
+    keep: str = "stretch",
+    slack_m: float = 0.0,
+    deadline: Deadline | None = None,
+) -> SmoothingResult:
+    """Replace runs of points by straight segments that keep their stretch's clearance.
+
+    Clearance is the field's guaranteed lower bound, so the real clearance is never smaller.
+    ``floor_m`` is never given up; ``cap_m`` caps what a stretch must keep (the danger distance);
+    a shortcut may come ``slack_m`` below the stretch's clearance (never below the floor), which
+    straightens the half-cell wiggles of a grid path that follows a ridge of the potential.
+
+    >>> from planner.problem.maps import build_map
+    >>> city = build_map([], bounds=(0, 0, 10, 10))
+    >>> zigzag = np.array([[0.5, 0.5], [1.5, 1.5], [2.5, 1.5], [3.5, 2.5], [9.5, 2.5]])
+    >>> shortcut(city, zigzag, 1.1).points.tolist()
+    [[0.5, 0.5], [9.5, 2.5]]
+    """
+    if len(points) < 3:
+        floors = np.full(max(len(points) - 1, 0), float(floor_m))
+        return SmoothingResult(points, False, floors)
+    deadline = deadline or Deadline.never()
+    points = np.ascontiguousarray(points, dtype=float)
+    needed = stretch_floors(city, points, floor_m, cap_m, slack_m, keep=keep)
+    grid = city.grid
+    kept = np.zeros(len(points), dtype=np.int64)
+    floors = np.zeros(len(points) - 1)
+    state = np.array([0, 1], dtype=np.int64)
+    while state[0] < len(points) - 1:
+        deadline.check("shortcutting")
+        _shortcut(
+            city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
+            points, needed, state, kept, floors, _CHECKS_PER_CHUNK,
+        )  # fmt: skip
+    kept = kept[: state[1]]
+    return SmoothingResult(points[kept], len(kept) < len(points), floors[: len(kept) - 1])

@@ -1,0 +1,93 @@
+import numpy as np
+import pytest
+import shapely
+
+from planner import build_map
+from planner.geometry.fields import clearance_field
+from planner.geometry.grid import Bounds, Grid
+from planner.geometry.raster import rasterise
+
+
+def _mask(bounds, resolution, polygons):
+    grid = Grid.over(Bounds(*bounds), resolution)
+    return rasterise(grid, polygons).blocked
+
+
+def test_square_blocks_the_cells_it_covers_and_its_upper_edge_cells():
+    mask = _mask((0, 0, 6, 6), 1.0, [shapely.box(1.0, 2.0, 4.0, 3.0)])
+    expected = np.zeros((6, 6), dtype=bool)
+    expected[2, 1:4] = True  # centres inside the box
+    # edges on cell borders: a boundary point at x = 4 or y = 3 counts in the cell above it
+    expected[2:4, 1:5] = True
+    assert np.array_equal(mask, expected)
+
+
+def test_thin_sliver_between_centres_is_still_blocked():
+    sliver = shapely.box(2.05, 0.0, 2.15, 5.0)  # no cell centre inside it
+    mask = _mask((0, 0, 5, 5), 1.0, [sliver])
+    assert mask[:, 2].all()
+    assert mask.sum() == 5
+
+
+def test_hole_is_left_free():
+    ring = shapely.box(0, 0, 10, 10).difference(shapely.box(3, 3, 7, 7))
+    mask = _mask((0, 0, 10, 10), 1.0, [ring])
+    assert not mask[4:6, 4:6].any()
+    assert mask[0, 0] and mask[9, 9]
+
+
+def test_cell_conversions_round_trip():
+    grid = Grid.over(Bounds(-5, 10, 5, 20), 0.5)
+    cells = np.array([[0, 0], [19, 19], [7, 3]])
+    centres = grid.centers_of(cells)
+    assert [grid.cell_of(x, y) for x, y in centres] == [tuple(c) for c in cells]
+
+
+def test_clearance_field_never_overestimates_the_true_distance():
+    rng = np.random.default_rng(3)
+    polygons = [
+        shapely.Point(rng.uniform(5, 45), rng.uniform(5, 45)).buffer(rng.uniform(0.3, 4))
+        for _ in range(12)
+    ]
+    polygons.append(shapely.Polygon([(10, 40), (30, 41), (12, 44)]))
+    city = build_map(polygons, bounds=(0, 0, 50, 50), resolution=1.0)
+    rows, cols = np.nonzero(city.clearance_m >= 0)
+    centres = city.grid.centers_of(np.column_stack([rows, cols]))
+    exact = city.world.distances(centres)
+    field = city.clearance_m[rows, cols]
+    assert (field <= exact + 1e-6).all()
+    near = field < 4.0
+    assert np.median(exact[near] - field[near]) < 0.15  # refined near walls
+
+
+@pytest.mark.parametrize("resolution", [0.5, 1.0, 2.0])
+def test_clearance_field_is_exact_where_the_grid_bound_is_below_the_refine_distance(resolution):
+    rng = np.random.default_rng(11)
+    polygons = [
+        shapely.Point(rng.uniform(5, 45), rng.uniform(5, 45)).buffer(rng.uniform(0.3, 4), 3)
+        for _ in range(15)
+    ]
+    polygons.append(shapely.Polygon([(10, 40), (30, 41), (12, 44)]))  # long thin edges
+    grid = Grid.over(Bounds(0, 0, 50, 50), resolution)
+    raster = rasterise(grid, polygons)
+    coarse = clearance_field(raster, grid, refine_below_m=0.0)
+    refined = clearance_field(raster, grid, refine_below_m=4.0)
+    rows, cols = np.nonzero((coarse >= 0) & (coarse < 4.0))
+    exact = shapely.distance(
+        shapely.union_all(polygons), shapely.points(grid.centers_of(np.column_stack([rows, cols])))
+    )
+    assert len(exact) > 100 and exact.max() > 4.5  # the refined cells reach beyond 4 m
+    assert np.abs(refined[rows, cols] - exact).max() < 1e-5
+    untouched = (coarse >= 4.0) | (coarse < 0)
+    assert np.array_equal(refined[untouched], coarse[untouched])
+
+
+@pytest.mark.parametrize("resolution", [0.5, 1.0, 2.0])
+def test_free_mask_cells_are_clear_over_their_whole_square(resolution):
+    city = build_map([shapely.box(10, 10, 20, 14)], bounds=(0, 0, 30, 30), resolution=resolution)
+    free = city.free_mask(1.1)
+    rows, cols = np.nonzero(free)
+    centres = city.grid.centers_of(np.column_stack([rows, cols]))
+    half = 0.5 * resolution
+    corners = np.vstack([centres + [dx, dy] for dx in (-half, half) for dy in (-half, half)])
+    assert city.world.distances(corners).min() >= 1.1 - 1e-9
