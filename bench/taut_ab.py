@@ -57,7 +57,9 @@ def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
     # Since the floor plan the pass is planner/static/taut/; before it, planner/taut*.py.
     layered = [n for n in listed if n.startswith("planner/static/taut/")]
     names = layered or [n for n in listed if n.count("/") == 1 and Path(n).name.startswith("taut")]
-    prefix, local = ("planner.static.taut.", "taut_old.") if layered else ("planner.taut", "taut_old.taut")
+    prefix, local = (
+        ("planner.static.taut.", "taut_old.") if layered else ("planner.taut", "taut_old.taut")
+    )
     for name in names:
         text = subprocess.run(
             ["git", "show", f"{revision}:{name}"], cwd=root, check=True, capture_output=True,

@@ -10,12 +10,15 @@ from typing import Any
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
-from service.guard import GuardMiddleware
-from service.handlers import install_error_handlers
-from service.lifecycle import lifespan
-from service.metrics import RequestMetricsMiddleware
-from service.middleware import BodyLimitMiddleware
-from service.openapi_problems import document_problems
+from service.app.lifecycle import lifespan
+from service.app.runtime import Runtime
+from service.app.settings import Settings
+from service.app.work import ArrivalMiddleware
+from service.http.guard import GuardMiddleware
+from service.http.metrics import RequestMetricsMiddleware
+from service.http.middleware import BodyLimitMiddleware
+from service.problems.handlers import install_error_handlers
+from service.problems.openapi import document_problems
 from service.routes import (
     airspace,
     batch,
@@ -29,9 +32,6 @@ from service.routes import (
     replan_ws,
     viewer,
 )
-from service.runtime import Runtime
-from service.settings import Settings
-from service.work import ArrivalMiddleware
 
 __all__ = ["create_app"]
 

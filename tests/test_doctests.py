@@ -47,7 +47,7 @@ MODULES = [name for package in PACKAGES for name in _module_names(package) if _h
 
 def test_the_walk_finds_modules_in_subpackages():
     assert {"clients.errors", "clients.cli.table", "clients.picture.geometry"} <= set(MODULES)
-    assert {"service.formats", "service.store.sqlite_store"} <= set(MODULES)
+    assert {"service.exports.formats", "service.store.sqlite_store"} <= set(MODULES)
 
 
 @pytest.mark.parametrize("name", MODULES)

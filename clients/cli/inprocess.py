@@ -122,7 +122,7 @@ class PortalTransport(httpx.BaseTransport):
 class InProcessService(AbstractContextManager["InProcessService"]):
     """A new app (``service.main.create_app``) with its lifespan running, for this process only.
 
-    ``settings`` are keyword arguments of ``service.settings.Settings``.
+    ``settings`` are keyword arguments of ``service.app.settings.Settings``.
     """
 
     def __init__(self, **settings: Any) -> None:
@@ -132,8 +132,8 @@ class InProcessService(AbstractContextManager["InProcessService"]):
         self.portal: anyio.from_thread.BlockingPortal | None = None
 
     def __enter__(self) -> InProcessService:
+        from service.app.settings import Settings
         from service.main import create_app  # the one place the CLI reaches into the service
-        from service.settings import Settings
 
         self.app = create_app(Settings(**self._settings))
         self.portal = self._stack.enter_context(anyio.from_thread.start_blocking_portal())

@@ -31,7 +31,7 @@ __all__ = ["main", "parser"]
 
 
 def _serve(args: argparse.Namespace) -> int:
-    from service.serve import main as serve_main
+    from service.app.serve import main as serve_main
 
     return serve_main(args.serve_args)
 

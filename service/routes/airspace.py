@@ -6,9 +6,9 @@ from typing import Annotated
 
 from fastapi import APIRouter, Path, Response
 
-from service import airspace
-from service.openapi_problems import problem_responses
-from service.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep
+from service.flows import airspace
+from service.problems.openapi import problem_responses
 from service.schemas.airspace import IntentList, IntentRequest, IntentResponse
 
 __all__ = ["router"]

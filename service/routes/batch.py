@@ -6,12 +6,14 @@ import anyio
 from fastapi import APIRouter, Request
 
 from planner import PlanningCancelledError, PlanningError, PlanResult
-from service import maps, outputs, planning
-from service.errors import BatchTooLargeError, ShuttingDownError
-from service.openapi_problems import problem_responses
-from service.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep
+from service.exports import outputs
+from service.flows import planning
+from service.flows.tracks import tracks_in
+from service.maps import registry as maps
+from service.problems.errors import BatchTooLargeError, ShuttingDownError
+from service.problems.openapi import problem_responses
 from service.schemas import BatchRequest, BatchResponse
-from service.tracks import tracks_in
 
 __all__ = ["router"]
 

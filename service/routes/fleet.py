@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request
 
-from service import fleet
-from service.openapi_problems import problem_responses
-from service.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep
+from service.flows import fleet
+from service.problems.openapi import problem_responses
 from service.schemas.fleet import FleetRequest, FleetResponse
 
 __all__ = ["router"]

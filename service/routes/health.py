@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-from service.errors import NotReadyError
-from service.lifecycle import not_ready_reason
-from service.openapi_problems import problem_responses
-from service.runtime import RuntimeDep
+from service.app.lifecycle import not_ready_reason
+from service.app.runtime import RuntimeDep
+from service.problems.errors import NotReadyError
+from service.problems.openapi import problem_responses
 from service.schemas import Health, Readiness
 
 __all__ = ["router"]

@@ -6,9 +6,10 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Path, Request, Response
 
-from service import convert, maps
-from service.openapi_problems import problem_responses
-from service.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep
+from service.flows import convert
+from service.maps import registry as maps
+from service.problems.openapi import problem_responses
 from service.schemas import MapDocument, MapIn, MapSummary
 
 __all__ = ["router"]

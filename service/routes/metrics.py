@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Response
 from prometheus_client import CONTENT_TYPE_LATEST, generate_latest
 
-from service.runtime import RuntimeDep
+from service.app.runtime import RuntimeDep
 
 __all__ = ["router"]
 

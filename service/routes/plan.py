@@ -5,9 +5,10 @@ from __future__ import annotations
 from fastapi import APIRouter, Request, Response
 
 from planner import Deadline
-from service import outputs, planning
-from service.openapi_problems import problem_responses
-from service.runtime import ApiKey, Runtime, RuntimeDep
+from service.app.runtime import ApiKey, Runtime, RuntimeDep
+from service.exports import outputs
+from service.flows import planning
+from service.problems.openapi import problem_responses
 from service.schemas import PlanRequest
 
 __all__ = ["router"]

@@ -8,9 +8,9 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Depends, Header, Request
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
-from service import streaming
-from service.openapi_problems import problem_responses
-from service.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep
+from service.flows import streaming
+from service.problems.openapi import problem_responses
 from service.schemas.streaming import STREAM_EVENTS, ReplanStreamRequest
 
 __all__ = ["STREAM_PATH", "document_stream_events", "router"]

@@ -32,11 +32,11 @@ from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from pydantic import Field, TypeAdapter, ValidationError
 
 from planner import PlanningError
-from service import sessions
-from service.errors import ServiceError, ShuttingDownError, UnauthorizedError
-from service.handlers import field_path
-from service.problems import TYPE_PREFIX, kind_named, problem_for
-from service.runtime import Runtime, check_api_key
+from service.app.runtime import Runtime, check_api_key
+from service.flows import sessions
+from service.problems.errors import ServiceError, ShuttingDownError, UnauthorizedError
+from service.problems.handlers import field_path
+from service.problems.table import TYPE_PREFIX, kind_named, problem_for
 from service.schemas import FieldError, Problem
 from service.schemas.streaming import (
     ObservationMessage,

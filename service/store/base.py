@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from service.errors import StoreUnavailableError
+from service.problems.errors import StoreUnavailableError
 
 __all__ = ["ConflictCheck", "IntentRecord", "StateStore", "StoreUnavailableError"]
 

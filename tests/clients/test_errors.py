@@ -30,7 +30,7 @@ def test_transport_errors_are_apart_from_problems():
 
 
 def test_the_client_knows_exactly_the_codes_the_service_answers():
-    from service.problems import documented_kinds
+    from service.problems.table import documented_kinds
 
     service_codes = {code for kind in documented_kinds() for code in kind.codes()}
     missing, stale = service_codes - set(e.PROBLEM_CODES), set(e.PROBLEM_CODES) - service_codes

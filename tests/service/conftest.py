@@ -10,8 +10,8 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 
+from service.app.settings import Settings
 from service.main import create_app
-from service.settings import Settings
 
 READY_TIMEOUT_S = 120.0  # a cold numba cache compiles every kernel first
 

@@ -13,9 +13,9 @@ import planner
 from planner import build_map
 from planner.core.deadline import Deadline
 from planner.core.errors import PlanningTimeoutError
-from service import planning
+from service.app.settings import Settings
+from service.flows import planning
 from service.main import create_app
-from service.settings import Settings
 
 PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
 JSON_HEADERS = {"Content-Type": "application/json"}

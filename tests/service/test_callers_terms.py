@@ -13,9 +13,9 @@ from typing import Any
 import pytest
 
 from planner.core.errors import InvalidPointError, PointNotJoinedError
-from service.callers_terms import restate
-from service.maps import register_map
-from service.problems import documented_kinds
+from service.maps.registry import register_map
+from service.problems.callers_terms import restate
+from service.problems.table import documented_kinds
 from service.schemas import GeoJSONMap
 
 LON0, LAT0 = 9.99, 53.55

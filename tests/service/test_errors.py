@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from planner import PlanningTimeoutError, PointNotJoinedError
-from service import planning
-from service.problems import problem_for
+from service.flows import planning
+from service.problems.table import problem_for
 
 SQUARE = {
     "bounds": [0, 0, 100, 100],

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from pymavlink import mavwp
 
-from service import mission_items
-from service.formats import geojson_feature, qgc_plan, qgc_wpl
+from service.exports import mission_items
+from service.exports.formats import geojson_feature, qgc_plan, qgc_wpl
 
 # Three points in Hamburg: lon east, lat north.
 LON = np.array([9.99, 10.0, 10.01])

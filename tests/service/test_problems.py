@@ -6,11 +6,11 @@ import inspect
 
 import pytest
 
-import service.errors
+import service.problems.errors
 from planner import Algorithm, PlanningCancelledError, PlanningError, PlanStatus
-from service import problems
-from service.openapi_problems import problem_responses
-from service.problems import KINDS, kind_for, problem_for
+from service.problems import table as problems
+from service.problems.openapi import problem_responses
+from service.problems.table import KINDS, kind_for, problem_for
 
 
 def test_every_code_of_the_table_is_documented_in_the_openapi_document(client):
@@ -62,10 +62,10 @@ def test_an_unknown_exception_is_an_internal_error_without_its_text():
 
 
 def test_errors_module_holds_exception_classes_only():
-    public = [getattr(service.errors, name) for name in service.errors.__all__]
+    public = [getattr(service.problems.errors, name) for name in service.problems.errors.__all__]
     assert all(inspect.isclass(item) and issubclass(item, Exception) for item in public)
-    assert not hasattr(service.errors, "problem_for")
-    assert problems.KINDS  # the table lives in service.problems
+    assert not hasattr(service.problems.errors, "problem_for")
+    assert problems.KINDS  # the table lives in service.problems.table
 
 
 def test_algorithm_and_status_names_are_the_planners(client):

@@ -15,7 +15,7 @@ import pytest
 from httpx_sse import connect_sse
 
 from planner import Deadline
-from service import streaming
+from service.flows import streaming
 from service.schemas import STREAM_EVENTS, ReplanStreamRequest
 
 OPEN_MAP = {"bounds": [0, 0, 200, 100], "resolution_m": 1.0, "obstacles": []}

@@ -7,7 +7,7 @@ import threading
 import pytest
 from starlette.websockets import WebSocketDisconnect
 
-from service import sessions
+from service.flows import sessions
 from service.routes.replan_ws import (
     CLOSE_IDLE,
     CLOSE_OVERLOADED,

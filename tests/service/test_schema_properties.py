@@ -15,8 +15,8 @@ from schemathesis.specs.openapi.checks import (
     status_code_conformance,
 )
 
+from service.app.settings import Settings
 from service.main import create_app
-from service.settings import Settings
 
 # Small limits keep generated maps cheap; the checks are about answers, not about scale.
 APP = create_app(

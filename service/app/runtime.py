@@ -16,13 +16,13 @@ import anyio.to_thread
 from fastapi import Depends, Request, Security
 from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBearer
 
-from service.cache import MapCache, MapEntry
-from service.errors import NotReadyError, UnauthorizedError, UnknownMapError
-from service.metrics import ServiceMetrics
+from service.app.settings import Settings
+from service.app.work import WorkGate
+from service.http.metrics import ServiceMetrics
+from service.maps.cache import MapCache, MapEntry
+from service.problems.errors import NotReadyError, UnauthorizedError, UnknownMapError
 from service.schemas import DEMO_MAP_ID
-from service.settings import Settings
 from service.store import StateStore, open_store
-from service.work import WorkGate
 
 __all__ = [
     "ApiKey",

@@ -1,6 +1,6 @@
 """The MAVLink mission items a planned path flies: takeoff, speed, waypoints or loiters, land.
 
-Every mission format (:mod:`service.formats`) writes the same items::
+Every mission format (:mod:`service.exports.formats`) writes the same items::
 
     takeoff  (MAV_CMD_NAV_TAKEOFF, 22)      at the first point, climbing to altitude_m
     speed    (MAV_CMD_DO_CHANGE_SPEED, 178) ground speed speed_mps from then on
@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from service.format_inputs import check_finite, positive, vector
+from service.exports.inputs import check_finite, positive, vector
 
 __all__ = ["MissionItem", "hold_times", "mission_items"]
 

@@ -11,12 +11,14 @@ from dataclasses import replace
 from typing import Any
 
 from planner import Deadline, PlanningError, ReplanEvent, ReplanSession
-from service import convert, replan_events
-from service.cache import MapEntry
-from service.callers_terms import restate
-from service.errors import SessionNotStartedError, SessionStartedError
-from service.maps import resolve_map
-from service.runtime import Runtime
+from service.app.runtime import Runtime
+from service.flows import convert, replan_events
+from service.flows.streaming import problem_of
+from service.flows.tracks import tracks_in
+from service.maps.cache import MapEntry
+from service.maps.registry import resolve_map
+from service.problems.callers_terms import restate
+from service.problems.errors import SessionNotStartedError, SessionStartedError
 from service.schemas.streaming import (
     ObservationMessage,
     PlanData,
@@ -24,8 +26,6 @@ from service.schemas.streaming import (
     ReplanData,
     SessionStart,
 )
-from service.streaming import problem_of
-from service.tracks import tracks_in
 
 __all__ = ["SessionState", "handle"]
 

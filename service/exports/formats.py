@@ -6,7 +6,7 @@ offending argument, and the service maps it to a problem response.
 
 Coordinate order: GeoJSON keeps the caller's ``(x, y)``, i.e. ``(lon, lat)`` as RFC 7946 wants,
 or local metres (east, north). The two mission formats put latitude before longitude, as MAVLink
-does, and fly the same items (:mod:`service.mission_items`: takeoff, speed, a waypoint or a
+does, and fly the same items (:mod:`service.exports.mission_items`: takeoff, speed, a waypoint or a
 loiter per point, land; a wait becomes a loiter with its hold time).
 
 Altitudes are metres above home (frame 3, MAV_FRAME_GLOBAL_RELATIVE_ALT); the speed change is a
@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from service.format_inputs import check_count, check_finite, float_array, lonlat, vector
-from service.mission_items import (
+from service.exports.inputs import check_count, check_finite, float_array, lonlat, vector
+from service.exports.mission_items import (
     MAV_CMD_NAV_WAYPOINT,
     MAV_FRAME_GLOBAL,
     MissionItem,

@@ -1,6 +1,6 @@
 """Moving obstacles from requests into :class:`planner.Track`, within the settings' limits.
 
-The conversion layer for tracks (beside :mod:`service.convert` for maps and plans): positions
+The conversion layer for tracks (beside :mod:`service.flows.convert` for maps and plans): positions
 in the map's frame become local metres (lon/lat projected with the map's frame), and every
 limit of the settings is checked before any planning starts. The planner's own track checks
 (strictly increasing times, finite values, a positive radius) are reused, not repeated: its
@@ -15,9 +15,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from planner import InvalidTrackError, Track
-from service.cache import MapEntry
-from service.callers_terms import map_extent_text
-from service.errors import (
+from service.app.settings import Settings
+from service.maps.cache import MapEntry
+from service.problems.callers_terms import map_extent_text
+from service.problems.errors import (
     DuplicateTrackIdError,
     TooManyTrackSamplesError,
     TooManyTracksError,
@@ -29,7 +30,6 @@ from service.errors import (
     TrackTooFastError,
 )
 from service.schemas.tracks import MovingObstacleIn
-from service.settings import Settings
 
 __all__ = ["tracks_in"]
 

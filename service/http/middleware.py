@@ -5,7 +5,7 @@ from __future__ import annotations
 from starlette.datastructures import Headers
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from service.errors import BodyTooLargeError
+from service.problems.errors import BodyTooLargeError
 
 __all__ = ["BodyLimitMiddleware"]
 

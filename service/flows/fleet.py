@@ -9,13 +9,13 @@ from __future__ import annotations
 import time
 
 from planner import Deadline, FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
-from service import airspace, convert
-from service.cache import MapEntry
-from service.callers_terms import restate
-from service.errors import BatchTooLargeError
-from service.maps import resolve_map
-from service.problems import problem_for
-from service.runtime import Runtime
+from service.app.runtime import Runtime
+from service.flows import airspace, convert
+from service.maps.cache import MapEntry
+from service.maps.registry import resolve_map
+from service.problems.callers_terms import restate
+from service.problems.errors import BatchTooLargeError
+from service.problems.table import problem_for
 from service.schemas.fleet import FleetPlanItem, FleetRequest, FleetResponse
 
 __all__ = ["run_fleet"]

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import uvicorn
 
-from service.settings import Settings
+from service.app.settings import Settings
 
 __all__ = ["main"]
 

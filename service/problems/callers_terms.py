@@ -31,7 +31,7 @@ from planner import (
     PointNotJoinedError,
     PointOutOfBoundsError,
 )
-from service.cache import MapEntry
+from service.maps.cache import MapEntry
 
 __all__ = ["extent_text", "lonlat_text", "map_extent_text", "restate", "restate_build"]
 

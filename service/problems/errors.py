@@ -30,7 +30,7 @@
     └── UnknownIntentError         no active intent of that id on the map
     BodyTooLargeError              the request body is over max_body_bytes (an HTTP exception)
 
-Which status and code each answers with is :data:`service.problems.KINDS`, the one table.
+Which status and code each answers with is :data:`service.problems.table.KINDS`, the one table.
 """
 
 from __future__ import annotations

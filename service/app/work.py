@@ -3,9 +3,9 @@
 Every request that plans or builds a map goes through one :class:`WorkGate`:
 
 * **admission**: at most ``planning_threads + planning_queue`` such requests are in flight
-  (running or waiting for a thread); beyond that :class:`~service.errors.OverloadedError` at
-  once (503 with ``Retry-After``), and :class:`~service.errors.ShuttingDownError` once the
-  service is stopping. The ASGI guard admits an HTTP request before a byte of its body is
+  (running or waiting for a thread); beyond that :class:`~service.problems.errors.OverloadedError`
+  at once (503 with ``Retry-After``), and :class:`~service.problems.errors.ShuttingDownError` once
+  the service is stopping. The ASGI guard admits an HTTP request before a byte of its body is
   read and holds its :class:`Place` until the answer is sent; routes take their deadline
   from that place (:meth:`WorkGate.deadline_for`);
 * **one deadline** per request from its arrival (:func:`arrival_of`), so time spent waiting
@@ -31,8 +31,8 @@ from starlette.requests import Request
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from planner import Deadline, PlanningCancelledError, PlanningTimeoutError
-from service.errors import OverloadedError, ShuttingDownError
-from service.settings import Settings
+from service.app.settings import Settings
+from service.problems.errors import OverloadedError, ShuttingDownError
 
 __all__ = ["PLACE_KEY", "ArrivalMiddleware", "Place", "WorkGate", "arrival_of"]
 
@@ -134,7 +134,7 @@ class WorkGate:
 
     @staticmethod
     def place_of(request: Request) -> Place:
-        """The place the guard (:class:`service.guard.GuardMiddleware`) admitted the request to."""
+        """The place the guard (``http.guard.GuardMiddleware``) admitted the request to."""
         place = request.scope.get("state", {}).get(PLACE_KEY)
         if not isinstance(place, Place):
             raise RuntimeError(f"{request.url.path} is planning work the guard did not admit")

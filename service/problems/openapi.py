@@ -1,14 +1,14 @@
 """The OpenAPI side of the problem table: each route's error responses, the Problem schema's codes.
 
-Both are made from :func:`service.problems.documented_kinds`, so the document lists exactly the
-codes the service answers with.
+Both are made from :func:`service.problems.table.documented_kinds`, so the document lists exactly
+the codes the service answers with.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from service.problems import PROBLEM_MEDIA_TYPE, documented_kinds
+from service.problems.table import PROBLEM_MEDIA_TYPE, documented_kinds
 from service.schemas.problems import Problem
 
 __all__ = ["document_problems", "problem_responses"]

@@ -1,6 +1,6 @@
 """Map limits and building: counts checked on the request, then polygons, extent, grid, fields.
 
-A map in a request (local or GeoJSON) becomes a :class:`~service.cache.MapEntry`. The settings'
+A map in a request (local or GeoJSON) becomes a :class:`~service.maps.cache.MapEntry`. The settings'
 limits on obstacles and vertices are checked on the request before anything is built, and the
 grid size with the planner's own :class:`~planner.geometry.grid.Grid` before any polygon is touched.
 """
@@ -28,9 +28,10 @@ from planner import (
     build_map,
     obstacles_from_geojson,
 )
-from service.cache import MapEntry
-from service.callers_terms import extent_text, lonlat_text, restate_build
-from service.errors import TooManyObstaclesError, TooManyVerticesError
+from service.app.settings import Settings
+from service.maps.cache import MapEntry
+from service.problems.callers_terms import extent_text, lonlat_text, restate_build
+from service.problems.errors import TooManyObstaclesError, TooManyVerticesError
 from service.schemas import (
     Feature,
     GeoJSONMap,
@@ -38,7 +39,6 @@ from service.schemas import (
     MultiPolygonGeometry,
     PolygonGeometry,
 )
-from service.settings import Settings
 
 __all__ = ["BuildLimits", "MapModel", "build_entry", "check_limits"]
 

@@ -6,7 +6,7 @@ the simulation and pulls its first event (the first plan) in the same thread hop
 answer's headers and the first event leave together as soon as that plan is made.
 :func:`flight_events` is the one async generator behind ``POST /v1/replan/stream``: it pulls the
 next event of :func:`planner.replan.loop.simulate` on a planning thread (shared with every other
-planning request: :meth:`service.work.WorkGate.run_step`), one at a time, so the work
+planning request: :meth:`service.app.work.WorkGate.run_step`), one at a time, so the work
 runs only as far ahead of the client as the response's buffers hold; when the client goes away
 the pull is abandoned and the flight's :class:`~planner.Deadline` cancelled, which stops the
 simulation at its next check.
@@ -33,15 +33,15 @@ from planner import (
     check_endpoint,
     simulate,
 )
-from service import convert, replan_events
-from service.cache import MapEntry
-from service.callers_terms import restate
-from service.maps import resolve_map
-from service.problems import problem_for
-from service.runtime import Runtime
+from service.app.runtime import Runtime
+from service.flows import convert, replan_events
+from service.flows.tracks import tracks_in
+from service.maps.cache import MapEntry
+from service.maps.registry import resolve_map
+from service.problems.callers_terms import restate
+from service.problems.table import problem_for
 from service.schemas import PlannerSettings, UAVSettings
 from service.schemas.streaming import ReplanStreamRequest
-from service.tracks import tracks_in
 
 __all__ = ["Flight", "flight_events", "prepare_flight", "problem_of"]
 

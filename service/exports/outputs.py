@@ -9,10 +9,11 @@ import numpy as np
 from fastapi import Response
 
 from planner import PlanningError, PlanResult
-from service import convert, formats
-from service.cache import MapEntry
-from service.planning import PlanOutcome
-from service.problems import problem_for
+from service.exports import formats
+from service.flows import convert
+from service.flows.planning import PlanOutcome
+from service.maps.cache import MapEntry
+from service.problems.table import problem_for
 from service.schemas import (
     AlgorithmName,
     BaselineResult,

@@ -1,8 +1,8 @@
 """The one table of problem codes: which error or HTTP condition answers with which status and code.
 
-Every problem+json answer, every handler (:mod:`service.handlers`) and the OpenAPI description
-of every error response (:mod:`service.openapi_problems`) are made from :data:`KINDS`; nothing
-else lists codes.
+Every problem+json answer, every handler (:mod:`service.problems.handlers`) and the OpenAPI
+description of every error response (:mod:`service.problems.openapi`) are made from :data:`KINDS`;
+nothing else lists codes.
 
 How to add a code
 -----------------
@@ -12,7 +12,7 @@ How to add a code
 * For another status, a title of its own, a ``field`` or ``Retry-After``, add one
   :class:`ProblemKind` row to :data:`KINDS` naming the class (``error=``). Rows are looked up
   along the error's MRO, so a row for a subclass wins over its base class's.
-* A new service error: subclass ``service.errors.ServiceError`` and add its row here.
+* A new service error: subclass ``service.problems.errors.ServiceError`` and add its row here.
 * A condition that is not an exception (an HTTP status Starlette raises) is a row with
   ``error=None``; :func:`kind_for_status` finds it by status.
 
@@ -43,7 +43,7 @@ from planner import (
     PointNotJoinedError,
     PointOutOfBoundsError,
 )
-from service.errors import (
+from service.problems.errors import (
     BatchTooLargeError,
     BodyTooLargeError,
     DuplicateTrackIdError,

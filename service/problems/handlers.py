@@ -1,6 +1,6 @@
 """Exception handlers: every error of the app answered as problem+json, from the one table.
 
-Codes, statuses and titles come from :data:`service.problems.KINDS`. A 500 never shows an
+Codes, statuses and titles come from :data:`service.problems.table.KINDS`. A 500 never shows an
 exception's text: its detail is fixed and the exception is logged.
 """
 
@@ -16,8 +16,8 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from planner import PlanningError
-from service.errors import ServiceError
-from service.problems import (
+from service.problems.errors import ServiceError
+from service.problems.table import (
     PROBLEM_MEDIA_TYPE,
     TYPE_PREFIX,
     internal_problem,

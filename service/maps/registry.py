@@ -1,7 +1,7 @@
 """Map identity and registration: canonical JSON, content id, the cache and the state store.
 
 A map's canonical JSON is its identity (``map_id`` is the sha256 of it); registering checks the
-limits and builds it once per process (:mod:`service.map_build`), and puts the document in the
+limits and builds it once per process (:mod:`service.maps.build`), and puts the document in the
 state store so that every worker and replica can build it from there.
 """
 
@@ -17,10 +17,10 @@ import shapely
 from pydantic import TypeAdapter
 
 from planner import DEMO_BOUNDS, Deadline, demo_city
-from service.cache import MapEntry
-from service.errors import UnknownMapError
-from service.map_build import BuildLimits, MapModel, build_entry, check_limits
-from service.runtime import Runtime
+from service.app.runtime import Runtime
+from service.maps.build import BuildLimits, MapModel, build_entry, check_limits
+from service.maps.cache import MapEntry
+from service.problems.errors import UnknownMapError
 from service.schemas import (
     DEMO_MAP_ID,
     GeoPoint,

@@ -1,7 +1,7 @@
 """The closed loop's events (``planner.replan.loop``) as the response models of the stream.
 
-One function per direction of the conversion, beside :mod:`service.convert` (plans, maps) and
-:mod:`service.tracks` (tracks): positions come back in the map's frame, infinite distances as
+One function per direction of the conversion, beside :mod:`service.flows.convert` (plans, maps) and
+:mod:`service.flows.tracks` (tracks): positions come back in the map's frame, infinite distances as
 null.
 """
 
@@ -13,8 +13,8 @@ import numpy as np
 from pydantic import BaseModel
 
 from planner import DoneEvent, PlanEvent, PlanResult, ProgressEvent, ReplanEvent
-from service import convert
-from service.cache import MapEntry
+from service.flows import convert
+from service.maps.cache import MapEntry
 from service.schemas import Waypoint
 from service.schemas.streaming import (
     DoneData,

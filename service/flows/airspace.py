@@ -18,11 +18,11 @@ from typing import Any
 import numpy as np
 
 from planner import Motion, Track, conflict_between
-from service import convert
-from service.cache import MapEntry
-from service.errors import IntentConflictError, UnknownIntentError
-from service.maps import lookup_map
-from service.runtime import Runtime
+from service.app.runtime import Runtime
+from service.flows import convert
+from service.maps.cache import MapEntry
+from service.maps.registry import lookup_map
+from service.problems.errors import IntentConflictError, UnknownIntentError
 from service.schemas.airspace import IntentList, IntentRequest, IntentResponse
 from service.schemas.plan import Waypoint
 from service.store import IntentRecord

@@ -2,7 +2,7 @@
 
 A request to ``/v1`` without a valid key is answered 401 before a byte of its body is read
 (whatever the body: malformed, huge, streamed). A planning request then takes its place in the
-planning queue (:meth:`service.work.WorkGate.admit`) here, before its body is read or
+planning queue (:meth:`service.app.work.WorkGate.admit`) here, before its body is read or
 validated, and holds it until its answer (a stream included) is sent: when the queue is full or
 the service is stopping it is answered 503 ``overloaded`` or ``shutting_down`` at once, at the
 cost of its headers only.
@@ -13,11 +13,11 @@ from __future__ import annotations
 from starlette.datastructures import Headers
 from starlette.types import ASGIApp, Receive, Scope, Send
 
-from service.errors import ServiceError
-from service.handlers import problem_response
-from service.problems import problem_for
-from service.runtime import Runtime, check_api_key
-from service.work import PLACE_KEY, Place
+from service.app.runtime import Runtime, check_api_key
+from service.app.work import PLACE_KEY, Place
+from service.problems.errors import ServiceError
+from service.problems.handlers import problem_response
+from service.problems.table import problem_for
 
 __all__ = ["PLANNING_PREFIXES", "GuardMiddleware", "is_planning"]
 

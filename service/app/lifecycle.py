@@ -27,8 +27,8 @@ import anyio.to_thread
 from fastapi import FastAPI
 
 import planner
-from service import maps as map_building
-from service.runtime import Runtime
+from service.app.runtime import Runtime
+from service.maps import registry as map_building
 
 __all__ = ["lifespan", "not_ready_reason"]
 

@@ -12,11 +12,12 @@ import time
 from dataclasses import dataclass
 
 from planner import Deadline, PlanningCancelledError, PlanningError, PlanResult, Track, plan
-from service import airspace, convert
-from service.cache import MapEntry
-from service.callers_terms import restate
-from service.maps import resolve_map
-from service.runtime import Runtime
+from service.app.runtime import Runtime
+from service.flows import airspace, convert
+from service.flows.tracks import tracks_in
+from service.maps.cache import MapEntry
+from service.maps.registry import resolve_map
+from service.problems.callers_terms import restate
 from service.schemas import (
     AlgorithmName,
     BatchPair,
@@ -26,7 +27,6 @@ from service.schemas import (
     Point,
     UAVSettings,
 )
-from service.tracks import tracks_in
 
 __all__ = ["PlanOutcome", "plan_pair", "run_plan"]
 

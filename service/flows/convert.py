@@ -2,7 +2,7 @@
 
 Points in the request's frame become local metres; the request's vehicle and planner settings
 become the planner's config objects; plan results become response models in the request's
-frame. Building maps is :mod:`service.maps`.
+frame. Building maps is :mod:`service.maps.registry`.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from planner import APFConfig, LocalFrame, Metrics, PlannerConfig, PlanResult, Separation, UAVConfig
-from service.cache import MapEntry
-from service.errors import GeoreferenceNeededError
+from service.maps.cache import MapEntry
+from service.problems.errors import GeoreferenceNeededError
 from service.schemas import (
     GeoPoint,
     GridInfo,
