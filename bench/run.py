@@ -31,19 +31,17 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from bench import (
-    ablation_suite,
-    completeness_suite,
-    fleet_suite,
-    hamburg_suite,
-    moving_suite,
-    movingai_suite,
-    overload_suite,
-    paper_suite,
-    service_suite,
-)
-from bench.datasets import data_root
-from bench.report import RunInfo, render
+from bench.common.datasets import data_root
+from bench.reports.document import RunInfo, render
+from bench.suites import ablation as ablation_suite
+from bench.suites import completeness as completeness_suite
+from bench.suites import fleet as fleet_suite
+from bench.suites import hamburg as hamburg_suite
+from bench.suites import moving as moving_suite
+from bench.suites import movingai as movingai_suite
+from bench.suites import overload as overload_suite
+from bench.suites import paper as paper_suite
+from bench.suites import service as service_suite
 
 __all__ = ["main"]
 

@@ -12,8 +12,8 @@ from typing import Any
 
 import pytest
 
-from bench.datasets import data_root
-from bench.redis_server import redis_available, start_redis
+from bench.common.datasets import data_root
+from bench.common.redis_server import redis_available, start_redis
 from clients import SkyrouteClient
 from clients.cli.inprocess import InProcessService
 

@@ -4,9 +4,12 @@ import math
 
 import pytest
 
-from bench import hamburg_pairs, hamburg_summary, movingai_peers, movingai_suite, paper_suite
-from bench.datasets import load_footprints, load_movingai, movingai_maps
-from bench.report import RunInfo, render
+from bench.common.datasets import load_footprints, load_movingai, movingai_maps
+from bench.reports.document import RunInfo, render
+from bench.scenarios import hamburg_pairs
+from bench.suites import hamburg_summary, movingai_peers
+from bench.suites import movingai as movingai_suite
+from bench.suites import paper as paper_suite
 from planner import LengthRule, UAVConfig, build_map
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.connection_spread import connections_per_worker, worker_pids
+from bench.common.connection_spread import connections_per_worker, worker_pids
 
 pytestmark = pytest.mark.skipif(
     not Path("/proc/net/tcp").exists(), reason="needs Linux /proc/net/tcp"

@@ -6,9 +6,9 @@ import math
 
 import pytest
 
-from bench import fleet_suite
-from bench.datasets import load_footprints
-from bench.report_fleet import fleet_section, fleet_targets
+from bench.common.datasets import load_footprints
+from bench.reports.fleet import fleet_section, fleet_targets
+from bench.suites import fleet as fleet_suite
 from planner import UAVConfig, build_map
 from planner.fleet.prioritized import FleetConfig
 

@@ -1,7 +1,7 @@
 import numpy as np
 import shapely
 
-from bench.floor_keeping import check_floors
+from bench.ab.floor_keeping import check_floors
 from planner.geometry.world import World
 
 # a 3 m stretch over a box, then a 1 m stretch that passes the box no nearer than 4.2 m

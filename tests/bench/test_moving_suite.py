@@ -2,9 +2,9 @@
 
 import pytest
 
-from bench import moving_suite
-from bench.moving_scenarios import KINDS, make_scenario
-from bench.report_moving import moving_section, moving_targets
+from bench.reports.moving import moving_section, moving_targets
+from bench.scenarios.moving import KINDS, make_scenario
+from bench.suites import moving as moving_suite
 from planner import plan
 from planner.replan.events import SimulationConfig
 

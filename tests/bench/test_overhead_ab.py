@@ -1,10 +1,10 @@
-"""bench.overhead_ab: the exported tree, and the per-pass table of interleaved samples."""
+"""bench.ab.overhead: the exported tree, and the per-pass table of interleaved samples."""
 
 import subprocess
 from pathlib import Path
 
-from bench import overhead_ab
-from bench.overhead_ab import Sample
+from bench.ab import overhead as overhead_ab
+from bench.ab.overhead import Sample
 
 
 def test_export_tree_holds_the_revisions_files(tmp_path):

@@ -5,16 +5,14 @@ import math
 import pytest
 import shapely
 
-from bench import (
-    ablation_suite,
-    completeness_suite,
-    free_space,
-    hamburg_gaps,
-    hamburg_pairs,
-    paper_suite,
-)
-from bench.datasets import Footprints
-from bench.report import RunInfo, render
+from bench.common.datasets import Footprints
+from bench.references import free_space
+from bench.reports.document import RunInfo, render
+from bench.scenarios import hamburg_pairs
+from bench.suites import ablation as ablation_suite
+from bench.suites import completeness as completeness_suite
+from bench.suites import hamburg_gaps
+from bench.suites import paper as paper_suite
 from planner import Algorithm, LengthRule, PlannerConfig, UAVConfig, build_map, plan
 from planner.core.types import Obstacle
 from planner.geometry.geo import LocalFrame

@@ -1,7 +1,7 @@
 """Section 7 and its target rows come from the overload suite's results."""
 
-from bench.overload_suite import OverloadResults, OverloadRow, RefusalRow
-from bench.report_overload import overload_section, overload_targets
+from bench.reports.overload import overload_section, overload_targets
+from bench.suites.overload import OverloadResults, OverloadRow, RefusalRow
 
 
 def _results(refused_p99_ms: float, lost: int) -> OverloadResults:

@@ -4,8 +4,10 @@ import json
 
 import pytest
 
-from bench import service_process, service_stream, service_suite, throughput
-from bench.report import RunInfo, render
+from bench.common import service_process
+from bench.reports.document import RunInfo, render
+from bench.suites import service as service_suite
+from bench.suites import service_stream, throughput
 
 TINY_MAP = {
     "bounds": [0, 0, 40, 40],

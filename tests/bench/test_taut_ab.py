@@ -3,7 +3,7 @@ import importlib
 import numpy as np
 import shapely
 
-from bench.taut_ab import main, tauten_at
+from bench.ab.taut import main, tauten_at
 from planner.core.types import Bounds
 from planner.geometry.edges import EdgeIndex
 from planner.static.taut.tautening import tauten

@@ -7,16 +7,16 @@ import numpy as np
 import pytest
 import shapely
 
-from bench.datasets import Footprints
-from bench.hamburg_gaps import measure_gaps
-from bench.hamburg_pairs import PairOutcome
-from bench.visibility import (
+from bench.common.datasets import Footprints
+from bench.references.visibility import (
     convex_corners,
     ellipse_polygon,
     extremitypathfinder_length,
     inflated_obstacles,
     shortest_path,
 )
+from bench.scenarios.hamburg_pairs import PairOutcome
+from bench.suites.hamburg_gaps import measure_gaps
 from planner import Obstacle
 
 README = Path(__file__).resolve().parents[2] / "README.md"

@@ -21,7 +21,7 @@ import pytest
 
 CACHE_BYTES = 64 * 1024 * 1024
 DEADLINE_S = 3.0
-# The bound is deadline + 1 s (bench/service_suite.py measures it); here a loose bound
+# The bound is deadline + 1 s (bench/suites/service.py measures it); here a loose bound
 # that catches a request the deadline does not stop, on two cores shared with other work.
 MARGIN_S = 5.0
 ADDRESS_SPACE = 12 * 1024**3  # numba and BLAS reserve a lot of address space; RSS is checked

@@ -15,8 +15,8 @@ from contextlib import ExitStack
 import httpx
 import pytest
 
-from bench.replica_race import listed_motions, post_all, radial_intent
-from bench.service_process import Server, start_server
+from bench.common.service_process import Server, start_server
+from bench.suites.replica_race import listed_motions, post_all, radial_intent
 from planner.fleet.airspace import Motion, conflicting_pairs
 
 TIMEOUT_S = 60.0

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import shapely
 
-from bench.datasets import HAMBURG_DATASETS, load_footprints, load_movingai, movingai_maps
+from bench.common.datasets import HAMBURG_DATASETS, load_footprints, load_movingai, movingai_maps
 from planner import GoalUnreachableError, astar_grid, build_map, plan
 
 SCENARIOS_PER_MAP = 12

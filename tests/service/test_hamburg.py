@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import shapely
 
-from bench.datasets import HAMBURG_DATASETS, load_footprints
+from bench.common.datasets import HAMBURG_DATASETS, load_footprints
 
 
 @pytest.mark.shared_data

@@ -21,7 +21,7 @@ slack, never less than the required clearance). So a narrow passage's low floor 
 passage's walls: no vertex that leaves or slides lets it reach a wall the path passed higher.
 (Per-segment floors, merged into the smaller when a vertex left, let it: on the Hamburg pairs
 most paths came closer to some wall than the stretch that passed it had to keep, by up to
-3.7 m; see :mod:`bench.floor_keeping`.) The output's ``floors_m`` are still the stretches'
+3.7 m; see :mod:`bench.ab.floor_keeping`.) The output's ``floors_m`` are still the stretches'
 floors (the smaller of two that merge), for the record: a segment may pass another stretch's
 wall closer than its own, down to that wall's floor.
 

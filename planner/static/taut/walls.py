@@ -17,7 +17,7 @@ come within the largest of it, each found among the few path segments near that 
 in :attr:`Walls.pool` with the chunk's own smallest and largest. The work is bounded by what is
 near the path. (The checks take plain arrays, not the named tuple: numba counts a reference to
 each of its arrays on every call that takes it, which cost the pass a fifth to a quarter of its
-time; ``python -m bench.taut_ab``.)
+time; ``python -m bench.ab.taut``.)
 """
 
 from __future__ import annotations

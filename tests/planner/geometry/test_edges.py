@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import shapely
 
-from bench.datasets import load_footprints
+from bench.common.datasets import load_footprints
 from planner.core.types import Bounds
 from planner.geometry.edges import EdgeIndex
 from planner.geometry.world import World

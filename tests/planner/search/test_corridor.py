@@ -5,8 +5,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from bench.datasets import load_footprints
-from bench.hamburg_pairs import sample_pairs
+from bench.common.datasets import load_footprints
+from bench.scenarios.hamburg_pairs import sample_pairs
 from planner import (
     CorridorConfig,
     Deadline,

@@ -29,7 +29,7 @@ def _wall_shortfall(geometries, before, floors, after):
     """By how much ``after`` passes a 1 m piece of wall closer than ``before`` had to keep.
 
     A piece owes the floor of ``before``'s nearest segment (the larger of two that tie), or
-    ``before``'s distance if less (as :mod:`bench.floor_keeping` measures, with shapely).
+    ``before``'s distance if less (as :mod:`bench.ab.floor_keeping` measures, with shapely).
     """
     segments = [shapely.LineString(before[k : k + 2]) for k in range(len(before) - 1)]
     line, worst = shapely.LineString(after), 0.0

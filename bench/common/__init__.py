@@ -1,0 +1,4 @@
+"""What every benchmark shares: the shared data, timing, Markdown, servers in subprocesses.
+
+No measurement lives here.
+"""

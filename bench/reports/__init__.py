@@ -1,0 +1,4 @@
+"""BENCHMARKS.md from the suites' results: one module a section, the targets table, the document.
+
+:mod:`bench.reports.document` puts the sections together.
+"""
