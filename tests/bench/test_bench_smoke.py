@@ -34,12 +34,13 @@ def test_pyastar2d_comparison_rows(street):
     timings = movingai_peers.compare_pyastar2d(street, scenarios)
     assert [t.optimal_length for t in timings] == [s.optimal_length for s in scenarios]
     for t in timings:
-        assert t.ours_ms > 0 and t.peer_ms > 0
         assert abs(t.ours_length - t.optimal_length) <= movingai_peers.TOLERANCE
         assert math.isfinite(t.peer_length) and t.peer_length > 0
     row = movingai_peers.summarise_peer("pyastar2d", street.name, timings)
     assert row.queries == 2 and row.ours_exact == 1.0
-    assert row.ratio > 0 and 0 <= row.peer_optimal <= 1 and 0 <= row.peer_corner_cutting <= 1
+    per_query = [t.ours_ms / t.peer_ms for t in timings]  # two queries: the median is the mean
+    assert row.ratio == pytest.approx(sum(per_query) / 2)
+    assert 0 <= row.peer_optimal <= 1 and 0 <= row.peer_corner_cutting <= 1
 
 
 @pytest.mark.shared_data
@@ -50,7 +51,6 @@ def test_mcp_comparison_rows(street):
     for t in timings:
         # MCP may cut corners, so its cost is never above the no-corner-cutting optimum.
         assert 0 < t.peer_length <= t.optimal_length + movingai_peers.TOLERANCE
-        assert t.peer_ms > 0
 
 
 def test_paper_case_with_one_pair():

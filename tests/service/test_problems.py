@@ -82,7 +82,7 @@ def test_algorithm_and_status_names_are_the_planners(client):
 def test_schema_names_are_importable_from_the_package(name):
     import service.schemas
 
-    assert getattr(service.schemas, name) is not None
+    assert name in service.schemas.__all__ and hasattr(service.schemas, name)
 
 
 def test_an_empty_body_is_a_400_like_malformed_json(client):

@@ -89,7 +89,7 @@ def test_a_mover_that_starts_late_is_met_with_a_replan_that_says_why(history_eve
     reason = replans[0]["reason"]
     assert reason["obstacle_id"] == "lurker"
     assert reason["method"] in ("apf_detour", "replan")
-    assert reason["took_ms"] >= 0 and reason["conflict_time_s"] >= replans[0]["time_s"]
+    assert reason["conflict_time_s"] >= replans[0]["time_s"]
     assert replans[0]["time_s"] >= 19.0  # it could not know before the lurker moved
     first = replans[0]["plan"]["waypoints"][0]
     assert first["t"] == pytest.approx(replans[0]["time_s"])

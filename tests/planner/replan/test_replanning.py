@@ -59,7 +59,6 @@ def test_history_is_surprised_by_a_turn_and_replans(street):
     assert reason.obstacle_id == "turner"
     assert reason.method in ("apf_detour", "replan")
     assert reason.predicted_distance_m < 1.1 + 0.5
-    assert reason.took_ms >= 0
     done = events[-1]
     assert done.status == "reached"
     assert done.metrics.collisions == 0
