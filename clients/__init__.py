@@ -14,6 +14,8 @@ from clients.errors import (
     TransportError,
 )
 from clients.exports import Export
+from clients.fleet_calls import Mission
+from clients.fleet_results import FleetItem, FleetResult, Intent
 from clients.map_results import MapDocument, MapSummary
 from clients.results import (
     Baseline,
@@ -33,9 +35,13 @@ __all__ = [
     "BatchResult",
     "ConnectError",
     "Export",
+    "FleetItem",
+    "FleetResult",
+    "Intent",
     "MapDocument",
     "MapSummary",
     "Metrics",
+    "Mission",
     "Plan",
     "Problem",
     "ProblemError",

@@ -17,9 +17,17 @@ import httpx
 from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
 from clients.events import StreamEvent
 from clients.exports import Export
+from clients.fleet_calls import (
+    Mission,
+    create_intent_call,
+    delete_intent_call,
+    fleet_plan_call,
+    list_intents_call,
+)
+from clients.fleet_results import FleetResult, Intent
 from clients.map_results import MapDocument, MapSummary
 from clients.replan_stream import STREAM_PATH, StreamState, session_start, session_url, stream_body
-from clients.results import BatchResult, Plan
+from clients.results import BatchResult, Plan, Waypoint
 from clients.session import AsyncReplanSession
 
 __all__ = ["AsyncSkyrouteClient"]
@@ -103,6 +111,26 @@ class AsyncSkyrouteClient(BaseClient):
     async def ready(self) -> bool:
         """Whether the service is ready (its planner kernels warm)."""
         return await self.send(self.ready_call())
+
+    async def fleet_plan(
+        self, missions: Iterable[Mission | Mapping[str, Any]], **options: Any
+    ) -> FleetResult:
+        """Plan a fleet on one map (options as :meth:`SkyrouteClient.fleet_plan`)."""
+        return await self.send(fleet_plan_call(missions, **options))
+
+    async def create_intent(
+        self, map_id: str, waypoints: Iterable[Waypoint | Mapping[str, Any]], **options: Any
+    ) -> Intent:
+        """Reserve a 4D path in the map's airspace (see :meth:`SkyrouteClient.create_intent`)."""
+        return await self.send(create_intent_call(map_id, waypoints, **options))
+
+    async def list_intents(self, map_id: str) -> tuple[Intent, ...]:
+        """The map's active intents, ordered by id."""
+        return await self.send(list_intents_call(map_id))
+
+    async def delete_intent(self, map_id: str, intent_id: str) -> None:
+        """Release an intent (:class:`~clients.errors.UnknownIntentError` if it is not active)."""
+        await self.send(delete_intent_call(map_id, intent_id))
 
     async def replan_stream(
         self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any

@@ -34,7 +34,11 @@ __all__ = [
     "BaseClient",
     "Call",
     "Point",
+    "answer_json",
+    "map_reference",
     "plan_body",
+    "planner_settings",
+    "point_json",
 ]
 
 T = TypeVar("T")
@@ -58,19 +62,22 @@ class Call(Generic[T]):
     also_ok: tuple[int, ...] = ()  # statuses read as answers, not raised (503 of /readyz)
 
 
-def _point(value: Point, name: str) -> list[float]:
+def point_json(value: Point, name: str) -> list[float]:
+    """``value`` as two floats; ``name`` says which point a ValueError is about."""
     if len(value) != 2:
         raise ValueError(f"{name} must be two numbers (x, y) or (lon, lat), not {value!r}")
     return [float(value[0]), float(value[1])]
 
 
-def _map_reference(map: Mapping[str, Any] | None, map_id: str | None) -> dict[str, Any]:
+def map_reference(map: Mapping[str, Any] | None, map_id: str | None) -> dict[str, Any]:
+    """``{"map": ...}`` or ``{"map_id": ...}``: exactly one of them must be given."""
     if (map is None) == (map_id is None):
         raise ValueError("give exactly one of map= (a map document) and map_id= (a registered id)")
     return {"map": dict(map)} if map is not None else {"map_id": map_id}
 
 
-def _planner(algorithm: str | None, planner: Mapping[str, Any] | None) -> dict[str, Any]:
+def planner_settings(algorithm: str | None, planner: Mapping[str, Any] | None) -> dict[str, Any]:
+    """``{"planner": ...}`` with the algorithm in it, or nothing when both are unset."""
     settings = dict(planner or {})
     if algorithm is not None:
         settings["algorithm"] = algorithm
@@ -95,9 +102,9 @@ def plan_body(
     >>> plan_body((8, 8), (392, 388), map_id="demo", compare=["astar"])
     {'map_id': 'demo', 'start': [8.0, 8.0], 'goal': [392.0, 388.0], 'compare': ['astar']}
     """
-    body = _map_reference(map, map_id)
-    body.update(start=_point(start, "start"), goal=_point(goal, "goal"))
-    body.update(_planner(algorithm, planner))
+    body = map_reference(map, map_id)
+    body.update(start=point_json(start, "start"), goal=point_json(goal, "goal"))
+    body.update(planner_settings(algorithm, planner))
     if uav:
         body["uav"] = dict(uav)
     if compare:
@@ -109,7 +116,8 @@ def plan_body(
     return body
 
 
-def _json(response: httpx.Response) -> Any:
+def answer_json(response: httpx.Response) -> Any:
+    """The JSON body of an answer; a body that is not JSON is a ResponseError."""
     try:
         return response.json()
     except ValueError as error:
@@ -172,7 +180,7 @@ class BaseClient:
             return
         media_type = response.headers.get("content-type", "").split(";")[0].strip()
         if media_type in _PROBLEM_TYPES:
-            data = _json(response)
+            data = answer_json(response)
             if isinstance(data, dict) and "code" in data:
                 raise error_for_problem(Problem.from_json({"status": response.status_code, **data}))
         raise ResponseError(
@@ -191,7 +199,7 @@ class BaseClient:
     def plan_call(self, start: Point, goal: Point, **options: Any) -> Call[Plan]:
         """``POST /v1/plan`` with the JSON answer (``options``: those of :func:`plan_body`)."""
         body = plan_body(start, goal, **options)
-        return Call("POST", "/v1/plan", lambda r: Plan.from_json(_json(r)), body)
+        return Call("POST", "/v1/plan", lambda r: Plan.from_json(answer_json(r)), body)
 
     def export_call(self, format: str, start: Point, goal: Point, **options: Any) -> Call[Export]:
         """``POST /v1/plan`` answered in an export format."""
@@ -216,29 +224,29 @@ class BaseClient:
         planner: Mapping[str, Any] | None = None,
     ) -> Call[BatchResult]:
         """``POST /v1/plan/batch``; a pair is ``(start, goal)`` or ``{"start", "goal", "id"}``."""
-        body = _map_reference(map, map_id)
+        body = map_reference(map, map_id)
         body["pairs"] = [
             dict(pair)
             if isinstance(pair, Mapping)
-            else {"start": _point(pair[0], "start"), "goal": _point(pair[1], "goal")}
+            else {"start": point_json(pair[0], "start"), "goal": point_json(pair[1], "goal")}
             for pair in pairs
         ]
-        body.update(_planner(algorithm, planner))
+        body.update(planner_settings(algorithm, planner))
         if uav:
             body["uav"] = dict(uav)
-        return Call("POST", "/v1/plan/batch", lambda r: BatchResult.from_json(_json(r)), body)
+        return Call("POST", "/v1/plan/batch", lambda r: BatchResult.from_json(answer_json(r)), body)
 
     def register_map_call(self, map: Mapping[str, Any]) -> Call[MapSummary]:
         """``POST /v1/maps``: ``created`` tells a new map (201) from a known one (200)."""
 
         def read(response: httpx.Response) -> MapSummary:
-            return MapSummary.from_json(_json(response), created=response.status_code == 201)
+            return MapSummary.from_json(answer_json(response), created=response.status_code == 201)
 
         return Call("POST", "/v1/maps", read, dict(map))
 
     def get_map_call(self, map_id: str) -> Call[MapDocument]:
         """``GET /v1/maps/{map_id}``."""
-        return Call("GET", f"/v1/maps/{map_id}", lambda r: MapDocument.from_json(_json(r)))
+        return Call("GET", f"/v1/maps/{map_id}", lambda r: MapDocument.from_json(answer_json(r)))
 
     def ready_call(self) -> Call[bool]:
         """``GET /readyz``: True once the service's kernels are warm, False while not yet."""

@@ -2,7 +2,8 @@
 
 Points are in the frame of the map they belong to: ``x``, ``y`` in metres on a local map,
 longitude and latitude in degrees on a GeoJSON map (``frame == "wgs84"``). Times are seconds
-after departure. Figures the client does not know yet (a newer service) are kept in ``extra``.
+after departure (the JSON's ``t`` is :attr:`Waypoint.t_s`). Figures the client does not know yet
+(a newer service) are kept in ``extra``.
 
 >>> plan = Plan.from_json({"map_id": "demo", "frame": "local", "algorithm": "astar",
 ...     "status": "reached", "reached": True,
@@ -92,7 +93,15 @@ class Problem:
 
 @dataclass(frozen=True)
 class Waypoint:
-    """A point of the path and its arrival time ``t_s`` (seconds after departure)."""
+    """A point of the path and its arrival time ``t_s`` (seconds after departure).
+
+    The JSON member ``t`` is the attribute ``t_s`` here, named with its unit like every
+    figure of the client; :meth:`from_json` and :meth:`to_json` map one to the other.
+
+    >>> waypoint = Waypoint.from_json({"x": 3, "y": 4, "t": 1.25})
+    >>> waypoint.t_s, waypoint.to_json()
+    (1.25, {'x': 3.0, 'y': 4.0, 't': 1.25})
+    """
 
     x: float
     y: float
@@ -102,6 +111,10 @@ class Waypoint:
     def from_json(cls, data: Mapping[str, Any]) -> Waypoint:
         """Read ``{"x", "y", "t"}``."""
         return cls(float(data["x"]), float(data["y"]), float(data["t"]))
+
+    def to_json(self) -> dict[str, float]:
+        """``{"x", "y", "t"}``, as the service writes it and reads it (an intent's waypoints)."""
+        return {"x": self.x, "y": self.y, "t": self.t_s}
 
 
 @dataclass(frozen=True)
@@ -189,7 +202,7 @@ class Plan:
             "algorithm": self.algorithm,
             "status": self.status,
             "reached": self.reached,
-            "waypoints": [{"x": w.x, "y": w.y, "t": w.t_s} for w in self.waypoints],
+            "waypoints": [w.to_json() for w in self.waypoints],
             "metrics": self.metrics.to_json(),
             "baselines": {
                 name: {

@@ -18,9 +18,17 @@ import httpx
 from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
 from clients.events import StreamEvent
 from clients.exports import Export
+from clients.fleet_calls import (
+    Mission,
+    create_intent_call,
+    delete_intent_call,
+    fleet_plan_call,
+    list_intents_call,
+)
+from clients.fleet_results import FleetResult, Intent
 from clients.map_results import MapDocument, MapSummary
 from clients.replan_stream import STREAM_PATH, StreamState, session_start, session_url, stream_body
-from clients.results import BatchResult, Plan
+from clients.results import BatchResult, Plan, Waypoint
 from clients.session import ReplanSession
 
 __all__ = ["SkyrouteClient"]
@@ -120,6 +128,36 @@ class SkyrouteClient(BaseClient):
     def ready(self) -> bool:
         """Whether the service is ready (its planner kernels warm)."""
         return self.send(self.ready_call())
+
+    def fleet_plan(
+        self, missions: Iterable[Mission | Mapping[str, Any]], **options: Any
+    ) -> FleetResult:
+        """Plan many missions on one map, each clear of the others and of the active intents.
+
+        ``options``: ``map_id=`` or ``map=`` (one of them), ``algorithm``, ``planner``,
+        ``departure_at`` (UNIX seconds of the fleet clock's zero, default now) and
+        ``avoid_intents`` (default True).
+        """
+        return self.send(fleet_plan_call(missions, **options))
+
+    def create_intent(
+        self, map_id: str, waypoints: Iterable[Waypoint | Mapping[str, Any]], **options: Any
+    ) -> Intent:
+        """Reserve a 4D path (e.g. a plan's ``waypoints``) in the map's airspace.
+
+        ``options``: ``uav`` (its ``radius_m`` and ``safety_distance_m`` set the separation) and
+        ``departure_at`` (UNIX seconds, default now). A conflict with an accepted intent raises
+        :class:`~clients.errors.IntentConflictError` (``.problem.obstacle_id`` names it).
+        """
+        return self.send(create_intent_call(map_id, waypoints, **options))
+
+    def list_intents(self, map_id: str) -> tuple[Intent, ...]:
+        """The map's active intents, ordered by id."""
+        return self.send(list_intents_call(map_id))
+
+    def delete_intent(self, map_id: str, intent_id: str) -> None:
+        """Release an intent (:class:`~clients.errors.UnknownIntentError` if it is not active)."""
+        self.send(delete_intent_call(map_id, intent_id))
 
     def replan_stream(
         self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any

@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
                 "id": item.id,
                 "status": item.status,
                 "reached": item.reached,
-                "waypoints": [{"x": w.x, "y": w.y, "t": w.t_s} for w in item.waypoints],
+                "waypoints": [w.to_json() for w in item.waypoints],
                 "metrics": item.metrics.to_json() if item.metrics else None,
                 "error": dict(item.error.raw) if item.error else None,
             }

@@ -6,7 +6,7 @@ import socket
 
 import pytest
 
-from clients import SkyrouteClient
+from clients import Mission, SkyrouteClient
 from clients import errors as e
 
 
@@ -21,6 +21,22 @@ def test_the_client_plans_registers_and_reports_problems_over_http(server):
         assert mission.json()["fileType"] == "Plan"
         with pytest.raises(e.StartInObstacleError):
             client.plan((50, 50), (392, 388), map_id="demo")
+
+
+def test_the_client_plans_a_fleet_and_keeps_an_intent_over_http(server):
+    square = {"bounds": [0, 0, 90, 70]}  # a map of this test alone: its airspace starts empty
+    with SkyrouteClient(server) as client:
+        map_id = client.register_map(square).map_id
+        crossing = [Mission("a", (5, 35), (85, 35)), Mission("b", (85, 35), (5, 35), priority=1)]
+        fleet = client.fleet_plan(crossing, map_id=map_id)
+        assert (fleet.planned, fleet.solo_conflicts, fleet.conflicts) == (2, 1, 0)
+        assert fleet.by_id["b"].method == "solo" and fleet.by_id["a"].method != "solo"
+        intent = client.create_intent(map_id, fleet.by_id["b"].waypoints)
+        assert [i.intent_id for i in client.list_intents(map_id)] == [intent.intent_id]
+        with pytest.raises(e.IntentConflictError):
+            client.create_intent(map_id, fleet.by_id["b"].waypoints)
+        client.delete_intent(map_id, intent.intent_id)
+        assert client.list_intents(map_id) == ()
 
 
 def test_a_closed_port_is_a_connect_error_after_retries():
