@@ -1,32 +1,43 @@
 """The Python client of skyroute (sync and async over one base); the CLI lives in ``clients.cli``.
 
 Importing ``clients`` needs only httpx: it never imports the service or the planner, so a fleet
-system can depend on the client alone.
+system can depend on the client alone. The names below load on first use (PEP 562), so that
+``clients.cli`` can answer ``skyroute --help`` without importing httpx.
+
+>>> import clients
+>>> clients.Waypoint(3.0, 4.0, 1.25).to_json()
+{'x': 3.0, 'y': 4.0, 't': 1.25}
 """
 
-from clients.aio import AsyncSkyrouteClient
-from clients.errors import (
-    ConnectError,
-    ProblemError,
-    RequestTimeoutError,
-    ResponseError,
-    SkyrouteError,
-    TransportError,
-)
-from clients.exports import Export
-from clients.fleet_calls import Mission
-from clients.fleet_results import FleetItem, FleetResult, Intent
-from clients.map_results import MapDocument, MapSummary
-from clients.results import (
-    Baseline,
-    BatchItem,
-    BatchResult,
-    Metrics,
-    Plan,
-    Problem,
-    Waypoint,
-)
-from clients.sync import SkyrouteClient
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from clients.aio import AsyncSkyrouteClient
+    from clients.errors import (
+        ConnectError,
+        ProblemError,
+        RequestTimeoutError,
+        ResponseError,
+        SkyrouteError,
+        TransportError,
+    )
+    from clients.exports import Export
+    from clients.fleet_calls import Mission
+    from clients.fleet_results import FleetItem, FleetResult, Intent
+    from clients.map_results import MapDocument, MapSummary
+    from clients.results import (
+        Baseline,
+        BatchItem,
+        BatchResult,
+        Metrics,
+        Plan,
+        Problem,
+        Waypoint,
+    )
+    from clients.sync import SkyrouteClient
 
 __all__ = [
     "AsyncSkyrouteClient",
@@ -52,3 +63,44 @@ __all__ = [
     "TransportError",
     "Waypoint",
 ]
+
+_HOMES = {
+    "clients.aio": ("AsyncSkyrouteClient",),
+    "clients.errors": (
+        "ConnectError",
+        "ProblemError",
+        "RequestTimeoutError",
+        "ResponseError",
+        "SkyrouteError",
+        "TransportError",
+    ),
+    "clients.exports": ("Export",),
+    "clients.fleet_calls": ("Mission",),
+    "clients.fleet_results": ("FleetItem", "FleetResult", "Intent"),
+    "clients.map_results": ("MapDocument", "MapSummary"),
+    "clients.results": (
+        "Baseline",
+        "BatchItem",
+        "BatchResult",
+        "Metrics",
+        "Plan",
+        "Problem",
+        "Waypoint",
+    ),
+    "clients.sync": ("SkyrouteClient",),
+}
+_MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name's module on first use and keep the name here."""
+    module = _MODULE_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module 'clients' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from clients.cli.connect import add_connection_arguments, connect
-from clients.cli.inputs import EXIT_OK, CliError, load_json, load_map
+from clients.cli.inputs import EXIT_OK, CliError, check_output_folders, load_json, load_map
 from clients.cli.plan import ALGORITHMS
 from clients.cli.progress import ProgressBar
 from clients.results import BatchItem
@@ -69,9 +69,10 @@ def run(args: argparse.Namespace) -> int:
         raise CliError("--chunk must be at least 1", 2)
     args.source = source = load_map(args.map)
     pairs = load_pairs(args.pairs)
+    check_output_folders(args.output)
     items: list[BatchItem] = []
     bar = ProgressBar(len(pairs), "pairs", enabled=args.progress)
-    with connect(args) as client:
+    with connect(args, demo_map=source.map_id == "demo") as client:
         reference = source.reference
         if source.document is not None:  # register once, then refer to it by id
             reference = {"map_id": client.register_map(source.document).map_id}

@@ -6,9 +6,12 @@ import argparse
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import TYPE_CHECKING
 
-from clients.cli.inputs import EXIT_USAGE, CliError
-from clients.sync import SkyrouteClient
+from clients.cli.installed import require_planner
+
+if TYPE_CHECKING:
+    from clients.sync import SkyrouteClient
 
 __all__ = ["add_connection_arguments", "connect"]
 
@@ -27,25 +30,20 @@ def add_connection_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 @contextmanager
-def connect(args: argparse.Namespace) -> Iterator[SkyrouteClient]:
-    """A client of ``args.url``, or of a new in-process app when no URL is given."""
+def connect(args: argparse.Namespace, *, demo_map: bool = True) -> Iterator[SkyrouteClient]:
+    """A client of ``args.url``, or of a new in-process app when no URL is given.
+
+    The in-process app registers the demo map only when ``demo_map`` (building it takes a
+    while); without the planner installed, planning in this process is a :class:`CliError`.
+    """
     if args.url:
+        from clients.sync import SkyrouteClient
+
         with SkyrouteClient(args.url, api_key=args.api_key) as client:
             yield client
         return
+    require_planner("planning in this process (without --url)", "give --url of a running service")
     from clients.cli.inprocess import InProcessService
 
-    try:
-        service = InProcessService(api_keys="")
-        service.__enter__()
-    except ImportError:
-        raise CliError(
-            "planning in this process needs the full skyroute package (pip install skyroute); "
-            "or give --url of a running service",
-            EXIT_USAGE,
-        ) from None
-    try:
-        with service.client() as client:
-            yield client
-    finally:
-        service.__exit__(None, None, None)
+    with InProcessService(api_keys="", demo_map=demo_map) as service, service.client() as client:
+        yield client

@@ -22,6 +22,7 @@ from typing import Any
 
 __all__ = [
     "EXIT_INPUT",
+    "EXIT_NOT_INSTALLED",
     "EXIT_NOT_REACHED",
     "EXIT_OK",
     "EXIT_PROBLEM",
@@ -29,6 +30,7 @@ __all__ = [
     "EXIT_USAGE",
     "CliError",
     "MapInput",
+    "check_output_folders",
     "load_json",
     "load_map",
     "parse_point",
@@ -40,6 +42,7 @@ EXIT_USAGE = 2  # bad arguments (argparse's own code)
 EXIT_INPUT = 3  # a file is missing, unreadable, not JSON, or not a map
 EXIT_PROBLEM = 4  # the service rejected the problem (start inside a building, unreachable goal)
 EXIT_SERVICE = 5  # the service could not be reached or did not answer in time
+EXIT_NOT_INSTALLED = 6  # a part the command needs is not installed (the planner; Pillow for --png)
 
 _MAP_ID = re.compile(r"^(demo|[0-9a-f]{64})$")
 
@@ -123,3 +126,10 @@ def load_map(argument: str) -> MapInput:
         _check_map_shape(path, content)
         return MapInput(document=content, path=path)
     return MapInput(map_id=argument)
+
+
+def check_output_folders(*paths: Path | None) -> None:
+    """Each output file's folder exists (checked before any planning, which takes a while)."""
+    for path in paths:
+        if path is not None and not path.parent.is_dir():
+            raise CliError(f"{path}: cannot write it (no folder {path.parent})")

@@ -8,6 +8,7 @@ Exit codes (the same for every subcommand)::
     3  a file is missing, unreadable, not JSON, or not a valid map
     4  the service rejected the problem (start inside a building, unreachable goal, ...)
     5  the service could not be reached or did not answer in time
+    6  a part the command needs is not installed (the planner; Pillow for --png)
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from clients.cli import batch, demo, plan, replay
+from clients.cli import batch, plan, replay
 from clients.cli.inputs import (
     EXIT_INPUT,
     EXIT_PROBLEM,
@@ -25,18 +26,23 @@ from clients.cli.inputs import (
     CliError,
     MapInput,
 )
+from clients.cli.installed import require_planner
 from clients.errors import ProblemError, SkyrouteError, TransportError
 
 __all__ = ["main", "parser"]
 
 
 def _serve(args: argparse.Namespace) -> int:
+    require_planner("skyroute serve")
     from service.app.serve import main as serve_main
 
     return serve_main(args.serve_args)
 
 
 def _demo(args: argparse.Namespace) -> int:
+    require_planner("skyroute demo")
+    from clients.cli import demo
+
     return demo.main(args.demo_args)
 
 

@@ -7,15 +7,25 @@ import json
 import sys
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from clients.cli.connect import add_connection_arguments, connect
-from clients.cli.inputs import EXIT_NOT_REACHED, EXIT_OK, CliError, MapInput, load_map, parse_point
+from clients.cli.inputs import (
+    EXIT_NOT_INSTALLED,
+    EXIT_NOT_REACHED,
+    EXIT_OK,
+    CliError,
+    MapInput,
+    check_output_folders,
+    load_map,
+    parse_point,
+)
 from clients.cli.table import table
 from clients.errors import ProblemError
-from clients.picture import plan_scene, render_svg, shapes_from_document
 from clients.results import Metrics, Plan
-from clients.sync import SkyrouteClient
+
+if TYPE_CHECKING:
+    from clients.sync import SkyrouteClient
 
 __all__ = ["add_parser", "run"]
 
@@ -90,21 +100,27 @@ def _baseline_plans(
     return plans
 
 
-def _draw(client: SkyrouteClient, args: argparse.Namespace, source: MapInput, plan: Plan) -> None:
+def _draw(
+    client: SkyrouteClient, args: argparse.Namespace, source: MapInput, plan: Plan
+) -> str | None:
+    """Write the pictures asked for; what is missing when the PNG needs Pillow, else None."""
+    from clients.picture import plan_scene, render_svg, shapes_from_document
+
     shapes = shapes_from_document(_map_document(client, source))
     title = f"{Path(source.label).name}: {plan.algorithm} from {args.start} to {args.goal}"
     scene = plan_scene(shapes, plan, _baseline_plans(client, args, source), title=title)
     if args.svg:
         _write(args.svg, render_svg(scene, title).encode())
     if args.png:
-        from clients.picture.png import PNG_NEEDS, write_png
+        from clients.picture.png import write_png
 
         try:
             write_png(scene, args.png)
-        except ImportError:
-            raise CliError(PNG_NEEDS) from None
+        except ImportError as missing:  # Pillow: the only import write_png makes
+            return str(missing)
         except OSError as error:
             raise CliError(f"{args.png}: cannot write it ({error.strerror})") from None
+    return None
 
 
 def _write(path: Path, content: bytes) -> None:
@@ -122,30 +138,43 @@ def _rows(plan: Plan) -> list[tuple[str, str, Metrics | None]]:
     return rows
 
 
+def _report(args: argparse.Namespace, plan: Plan, document: bytes, drawn: list[Path]) -> None:
+    """Write the document, print the figures and what was drawn (stderr when stdout is data)."""
+    figures = table(_rows(plan))
+    to_stdout = bool(args.format) and not args.output
+    if args.output:
+        _write(args.output, document)
+        print(figures)
+        print(f"wrote {args.output} ({args.format or 'json'})")
+    elif to_stdout:
+        sys.stdout.buffer.write(document)
+        print(figures, file=sys.stderr)
+    else:
+        print(figures)
+    for picture in drawn:
+        print(f"drew {picture}", file=sys.stderr if to_stdout else None)
+
+
 def run(args: argparse.Namespace) -> int:
-    """Plan, print the figures, write the file and the pictures; 0 if the goal is reached."""
+    """Plan, print the figures, write the file and the pictures; 0 if the goal is reached.
+
+    Without Pillow, ``--png`` is exit code 6 after everything else is written (the SVG too).
+    """
     args.source = source = load_map(args.map)
+    check_output_folders(args.output, args.svg, args.png)
     options = {"algorithm": args.algorithm, **source.reference}
     format = args.format or "json"
-    with connect(args) as client:
+    png_missing = None
+    with connect(args, demo_map=source.map_id == "demo") as client:
         plan = client.plan(args.start, args.goal, compare=args.compare, **options)
         if format == "json":
             document = (json.dumps(plan.to_json(), indent=2) + "\n").encode()
         else:
             document = client.export(format, args.start, args.goal, **options).content
         if args.svg or args.png:
-            _draw(client, args, source, plan)
-    figures = table(_rows(plan))
-    if args.output:
-        _write(args.output, document)
-        print(figures)
-        print(f"wrote {args.output} ({format})")
-    elif args.format:
-        sys.stdout.buffer.write(document)
-        print(figures, file=sys.stderr)
-    else:
-        print(figures)
-    for picture in (args.svg, args.png):
-        if picture:
-            print(f"drew {picture}", file=sys.stderr if args.format and not args.output else None)
+            png_missing = _draw(client, args, source, plan)
+    drawn = [picture for picture in (args.svg, None if png_missing else args.png) if picture]
+    _report(args, plan, document, drawn)
+    if png_missing:
+        raise CliError(f"{args.png}: not drawn: {png_missing}", EXIT_NOT_INSTALLED)
     return EXIT_OK if plan.reached else EXIT_NOT_REACHED

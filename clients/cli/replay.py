@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     start, goal = scenario.pop("start"), scenario.pop("goal")
     bar: ProgressBar | None = None
     status = "none"
-    with connect(args) as client:
+    with connect(args, demo_map=scenario.get("map_id") == "demo") as client:
         for event in client.replan_stream(start, goal, **scenario):
             if isinstance(event, PlanEvent):
                 total = round(event.plan.waypoints[-1].t_s)

@@ -13,7 +13,11 @@ from clients.picture.scene import BACKGROUND, Line, Marker, Scene
 
 __all__ = ["PNG_NEEDS", "write_png"]
 
-PNG_NEEDS = "PNG pictures need Pillow: pip install 'skyroute[png]' (or pip install pillow)"
+PNG_NEEDS = (
+    "PNG pictures need Pillow, which is not installed: pip install 'skyroute[png]' "
+    "(in a checkout of skyroute: pip install -e '.[png]'; beside the client alone: "
+    "pip install pillow)"
+)
 _SUPERSAMPLE = 2
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import subprocess
 import sys
@@ -24,8 +25,9 @@ def _run(capsys, *argv: str) -> tuple[int, str, str]:
 
 
 def test_the_console_script_is_skyroute():
-    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
-    assert scripts == {"skyroute": "clients.cli.main:main"}
+    for project in (ROOT / "pyproject.toml", ROOT / "clients" / "pyproject.toml"):
+        scripts = tomllib.loads(project.read_text())["project"]["scripts"]
+        assert scripts == {"skyroute": "clients.cli.main:main"}, project
 
 
 def test_plan_a_geojson_map_to_a_plan_file_and_pictures(capsys, tmp_path):
@@ -209,3 +211,60 @@ def test_replay_of_a_bad_scenario_is_one_line(capsys, tmp_path):
     scenario.write_text('{"map_id": "demo", "start": [8, 8]}')
     code, _, err = _run(capsys, "replay", str(scenario))
     assert code == 3 and err.strip() == f"skyroute: {scenario}: 'goal' must be [x, y]"
+
+
+def test_png_without_pillow_keeps_the_svg_and_says_how_to_install_it(capsys, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "PIL", None)  # import PIL fails as when it is not installed
+    svg, png, plan_file = tmp_path / "p.svg", tmp_path / "p.png", tmp_path / "p.json"
+    code, out, err = _run(
+        capsys, "plan", "demo", "--start", "8,8", "--goal", "392,388", "--algorithm", "astar",
+        "-o", str(plan_file), "--svg", str(svg), "--png", str(png),
+    )  # fmt: skip
+    assert code == 6 and not png.exists()
+    assert svg.read_text().startswith("<svg") and json.loads(plan_file.read_text())["reached"]
+    assert out.splitlines()[1].split()[:2] == ["astar", "reached"] and f"drew {svg}" in out
+    assert f"drew {png}" not in out and err.count("\n") == 1
+    assert err.startswith(f"skyroute: {png}: not drawn: PNG pictures need Pillow, which is not")
+    assert "pip install 'skyroute[png]'" in err and "pip install -e '.[png]'" in err
+
+
+def test_outputs_are_checked_before_planning(capsys, tmp_path, monkeypatch):
+    def never(*args, **kwargs):
+        raise AssertionError("planned before checking the outputs")
+
+    monkeypatch.setattr("clients.cli.plan.connect", never)
+    monkeypatch.setattr("clients.cli.batch.connect", never)
+    missing = tmp_path / "no-such-folder" / "route.svg"
+    code, _, err = _run(
+        capsys, "plan", "demo", "--start", "8,8", "--goal", "9,9", "--svg", str(missing)
+    )
+    assert (
+        code == 3 and err == f"skyroute: {missing}: cannot write it (no folder {missing.parent})\n"
+    )
+    pairs = tmp_path / "pairs.json"
+    pairs.write_text(json.dumps([{"start": [8, 8], "goal": [9, 9]}]))
+    code, _, err = _run(capsys, "batch", "demo", str(pairs), "-o", str(missing))
+    assert code == 3 and "no folder" in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "doing"),
+    [
+        (["demo"], "skyroute demo"),
+        (["serve"], "skyroute serve"),
+        (["plan", "demo", "--start", "8,8", "--goal", "9,9"], "planning in this process"),
+        (["replay", str(ROOT / "docs" / "crossing.json")], "planning in this process"),
+    ],
+)
+def test_without_the_planner_the_commands_that_need_it_say_how_to_install_it(
+    capsys, monkeypatch, argv, doing
+):
+    real_find_spec = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util,
+        "find_spec",
+        lambda name, *rest: None if name in ("planner", "service") else real_find_spec(name, *rest),
+    )
+    code, out, err = _run(capsys, *argv)
+    assert code == 6 and out == "" and err.startswith(f"skyroute: {doing}")
+    assert "needs the full skyroute package" in err and "pip install skyroute" in err

@@ -1,4 +1,8 @@
-"""clients/pyproject.toml builds a wheel of the client alone, which needs only httpx."""
+"""clients/pyproject.toml builds a wheel of the client alone, which needs only httpx.
+
+tests/e2e/test_cli_over_http.py installs that wheel in a clean virtualenv and runs its
+``skyroute`` command against uvicorn (the one place that starts uvicorn is tests/e2e).
+"""
 
 from __future__ import annotations
 
@@ -19,7 +23,9 @@ def test_the_client_wheel_holds_the_client_and_requires_only_httpx(tmp_path):
     (wheel,) = tmp_path.glob("skyroute_client-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert "clients/__init__.py" in names and "clients/sync.py" in names
-    assert "clients/cli/main.py" in names
+    assert {"clients/cli/main.py", "clients/cli/installed.py", "clients/fleet_calls.py"} <= set(
+        names
+    )
     assert not [n for n in names if n.startswith(("planner/", "service/", "tests/"))]
     metadata = next(n for n in names if n.endswith("METADATA"))
     requires = [

@@ -40,3 +40,35 @@ def test_importing_the_client_loads_neither_service_nor_planner():
         env={"PYTHONPATH": root, "PATH": ""},
     )
     assert out.stdout.strip() == "[]"
+
+
+def test_help_imports_neither_the_planner_nor_httpx():
+    # `skyroute --help` answers at once: no numpy, numba, planner, service, nor even httpx.
+    heavy = FORBIDDEN | {"numba", "httpx", "anyio"}
+    probe = (
+        "import sys\n"
+        "from clients.cli.main import main\n"
+        "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+        f"print(sorted({{m.split('.')[0] for m in sys.modules}} & {heavy!r}), file=sys.stderr)"
+    )
+    root = str(CLIENTS.parent)
+    out = subprocess.run(
+        [sys.executable, "-c", probe],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=root,
+        env={"PYTHONPATH": root, "PATH": ""},
+    )
+    assert "usage: skyroute" in out.stdout and out.stderr.strip() == "[]"
+
+
+def test_every_public_name_of_the_client_loads_on_first_use():
+    import clients
+
+    for name in clients.__all__:
+        value = getattr(clients, name)
+        assert value.__name__ == name and value.__module__.startswith("clients."), name
+    assert set(clients.__all__) <= set(dir(clients))
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        clients.nothing  # noqa: B018
