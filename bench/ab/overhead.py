@@ -64,7 +64,7 @@ class Sample:
 
 def export_tree(revision: str, folder: Path) -> Path:
     """The project's files at ``revision``, unpacked into ``folder`` (``git archive``)."""
-    project = Path(__file__).resolve().parent.parent
+    project = Path(__file__).resolve().parents[2]
     archive = folder / "tree.tar"
     subprocess.run(
         ["git", "archive", "--format=tar", f"--output={archive}", revision],

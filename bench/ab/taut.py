@@ -46,7 +46,7 @@ def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
     classes of one name alike, so each kernel call of the copy fell back to the slow
     dispatch (about 8 ms more per plan; the same code on both sides read 0.23x).
     """
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]
     listed = subprocess.run(
         ["git", "ls-tree", "-r", "--name-only", revision, "planner/"],
         cwd=root, check=True, capture_output=True, text=True,

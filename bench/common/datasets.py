@@ -44,7 +44,7 @@ def data_root() -> Path | None:
     root = (
         Path(configured)
         if configured
-        else Path(__file__).resolve().parent.parent.parent / "shared" / "benchmarks"
+        else Path(__file__).resolve().parents[3] / "shared" / "benchmarks"
     )
     return root if root.is_dir() else None
 

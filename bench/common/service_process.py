@@ -121,7 +121,7 @@ def start_server(
     ``planner``.
     """
     server = Server(HOST, _free_port(), workers)
-    folder_served = tree or Path(__file__).resolve().parent.parent
+    folder_served = tree or Path(__file__).resolve().parents[2]
     command = [
         sys.executable, "-m", "uvicorn", "service.main:app", "--host", HOST,
         "--port", str(server.port), "--workers", str(workers), "--log-level", "warning",

@@ -11,7 +11,7 @@ def test_export_tree_holds_the_revisions_files(tmp_path):
     tree = overhead_ab.export_tree("HEAD", tmp_path)
     listed = subprocess.run(
         ["git", "ls-tree", "--name-only", "HEAD", "service/"],
-        cwd=Path(overhead_ab.__file__).resolve().parent.parent,
+        cwd=Path(overhead_ab.__file__).resolve().parents[2],
         check=True, capture_output=True, text=True,
     ).stdout.split()  # fmt: skip
     assert (tree / "service" / "main.py").is_file()
