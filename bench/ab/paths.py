@@ -37,7 +37,17 @@ from bench.scenarios.hamburg_pairs import sample_pairs
 from bench.suites import paper
 from planner import UAVConfig, build_map
 
-__all__ = ["ALGORITHMS", "PAPER", "GroupRow", "compare", "hamburg_case", "main", "paper_case"]
+__all__ = [
+    "ALGORITHMS",
+    "PAPER",
+    "GroupRow",
+    "compare",
+    "hamburg_case",
+    "main",
+    "paired",
+    "paper_case",
+    "plan_differs",
+]
 
 ALGORITHMS = ("astar_apf", "astar_smooth", "astar", "apf")
 PAPER = "paper"
@@ -47,6 +57,7 @@ _CHILD = Path(__file__).with_name("plan_cases.py")
 _DEADLINE_S = 300.0  # per plan: far beyond any bench pair, so no side times out under load
 
 Point = tuple[float, float]
+Row = dict[str, Any]  # one plan of one side: bench.ab.plan_cases's row
 
 
 def _changed(uav: UAVConfig) -> dict[str, Any]:
@@ -130,20 +141,36 @@ def _difference(a: float | None, b: float | None) -> float:
     return math.inf if math.isnan(gap) else gap
 
 
-def compare(
-    old: Sequence[dict[str, Any]], new: Sequence[dict[str, Any]], tolerance_m: float = TOLERANCE_M
-) -> list[GroupRow]:
-    """The two sides' rows (:mod:`bench.ab.plan_cases`), plan by plan, grouped."""
+def paired(old: Sequence[Row], new: Sequence[Row]) -> list[tuple[Row, Row]]:
+    """Each plan of the old side beside the same (map, sampling, pair, algorithm) of the new."""
     ours = {(r["case"], r["sampling"], r["pair"], r["algorithm"]): r for r in new}
-    groups: dict[tuple[str, str, str], list[tuple[dict[str, Any], dict[str, Any]]]] = {}
+    both = []
     for row in old:
-        case, sampling, algorithm = row["case"], row["sampling"], row["algorithm"]
-        theirs = ours.pop((case, sampling, row["pair"], algorithm), None)
+        theirs = ours.pop((row["case"], row["sampling"], row["pair"], row["algorithm"]), None)
         if theirs is None:
             raise ValueError(f"a plan of the old side only: {row}")
-        groups.setdefault((case, sampling, algorithm), []).append((row, theirs))
+        both.append((row, theirs))
     if ours:
         raise ValueError(f"plans of the new side only: {sorted(ours)[:3]}")
+    return both
+
+
+def plan_differs(old: Row, new: Row, tolerance_m: float = TOLERANCE_M) -> bool:
+    """Whether two plans differ in status, or in length or min clearance beyond the tolerance."""
+    return (
+        old["status"] != new["status"]
+        or _difference(old["length_m"], new["length_m"]) > tolerance_m
+        or _difference(old["min_clearance_m"], new["min_clearance_m"]) > tolerance_m
+    )
+
+
+def compare(
+    old: Sequence[Row], new: Sequence[Row], tolerance_m: float = TOLERANCE_M
+) -> list[GroupRow]:
+    """The two sides' rows (:mod:`bench.ab.plan_cases`), plan by plan, grouped."""
+    groups: dict[tuple[str, str, str], list[tuple[Row, Row]]] = {}
+    for o, n in paired(old, new):
+        groups.setdefault((o["case"], o["sampling"], o["algorithm"]), []).append((o, n))
     rows = []
     for (case, sampling, algorithm), both in groups.items():
         lengths = [_difference(o["length_m"], n["length_m"]) for o, n in both]
@@ -158,7 +185,14 @@ def compare(
     return rows
 
 
-def _plan_on(tree: Path, job: Path, folder: Path, side: str) -> list[dict[str, Any]]:
+def _described(old: Row, new: Row) -> str:
+    sides = [f"{r['status']}, {r['length_m']} m long, {r['min_clearance_m']} m clear"
+             for r in (old, new)]  # fmt: skip
+    return (f"{old['case']}, {old['sampling']}, pair {old['pair']}, {old['algorithm']}: "
+            f"old {sides[0]}; new {sides[1]}")  # fmt: skip
+
+
+def _plan_on(tree: Path, job: Path, folder: Path, side: str) -> list[Row]:
     out = folder / f"{side}.json"
     run_in(tree, [str(_CHILD), str(job), str(out)])
     done = json.loads(out.read_text())
@@ -210,6 +244,9 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"{r.max_clearance_diff_m:.2e} |")  # fmt: skip
     differing = sum(r.differs for r in rows)
     print(f"groups that differ: {differing} of {len(rows)}")
+    for o, n in paired(old, new):
+        if plan_differs(o, n):
+            print(_described(o, n))
     return 1 if differing else 0
 
 

@@ -2,10 +2,10 @@
 
 ``python -P bench/ab/plan_cases.py CASES.json OUT.json``, run by :mod:`bench.ab.paths` with the
 working directory and ``PYTHONPATH`` at the tree under test. It imports nothing of the project
-but the facade's long-standing names (``build_map``, ``plan``, ``UAVConfig``, ``Deadline``,
-``PlanningError``), so it runs on revisions of any layout. Each case is obstacles (GeoJSON
-geometries in metres), bounds, a resolution, the vehicle's settings and named pairs; each
-algorithm plans every pair. ``OUT.json`` holds the planner's ``__file__`` (which tree was
+but the facade's long-standing names (``build_map``, ``plan``, ``warm_up``, ``UAVConfig``,
+``Deadline``, ``PlanningError``), so it runs on revisions of any layout. Each case is obstacles
+(GeoJSON geometries in metres), bounds, a resolution, the vehicle's settings and named pairs;
+each algorithm plans every pair. ``OUT.json`` holds the planner's ``__file__`` (which tree was
 measured) and one row per plan: status (or error code), length and minimum clearance.
 """
 
@@ -52,6 +52,10 @@ def main(argv: list[str]) -> None:
     """Read the cases, plan them, write the rows and the planner's file."""
     source, target = argv
     job = json.loads(Path(source).read_text())
+    # Compile (or load) the kernels first: inside the first plan, compiling on a cold cache
+    # counts against that plan's deadline (under load, minutes: in one run the very first
+    # plan of the exported tree came back with another status than the working tree's).
+    planner.warm_up()
     rows = []
     for case in job["cases"]:
         rows += plan_case(case, job["algorithms"], job["deadline_s"])

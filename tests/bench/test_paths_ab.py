@@ -25,6 +25,9 @@ def test_the_comparison_sees_an_injected_difference():
     assert astar.max_clearance_diff_m == pytest.approx(0.0004)
     assert astar.differs
     assert apf.statuses_differ == 1 and math.isinf(apf.max_length_diff_m) and apf.differs
+    both = paths.paired(old, new)
+    listed = [(o["algorithm"], o["pair"]) for o, n in both if paths.plan_differs(o, n)]
+    assert listed == [("astar", 1), ("apf", 0)]
 
 
 def test_equal_plans_do_not_differ():
