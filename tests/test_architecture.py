@@ -1,0 +1,47 @@
+"""ARCHITECTURE.md's chart is what ``python docs/floorplan.py`` draws from the code today."""
+
+from itertools import pairwise
+
+from docs import floorplan
+
+
+def test_the_chart_in_architecture_md_is_the_commands_output():
+    document = floorplan.ARCHITECTURE.read_text()
+    drawn = floorplan.floor_plan()
+    assert floorplan.spliced(document, drawn) == document, "run: python docs/floorplan.py --write"
+
+
+def test_the_chart_has_every_layer_and_the_planners_chain():
+    drawn = floorplan.floor_plan()
+    for folder in ("core", "geometry", "datasets", "search", "moving", "problem", "static",
+                   "timed", "replan", "fleet", "routes", "flows", "store"):  # fmt: skip
+        assert f'["{folder}"]' in drawn
+    chain = ["fleet", "planning", "replan", "timed", "static", "problem", "moving", "geometry"]
+    for upper, lower in pairwise(chain):
+        assert f"planner_{upper} --> planner_{lower}\n" in drawn
+    assert "clients -. excepted .-> service_main" in drawn  # the CLI's in-process mode
+
+
+def test_implied_arrows_go_and_arrows_in_a_cycle_stay():
+    layered = {("a", "b"), ("b", "c"), ("a", "c"), ("c", "d"), ("a", "d")}
+    assert floorplan.reduced(layered) == {("a", "b"), ("b", "c"), ("c", "d")}
+    knot = {("x", "y"), ("y", "x"), ("x", "z"), ("y", "z"), ("w", "x"), ("w", "y")}
+    # x and y import each other: both their arrows stay, and w keeps its arrow to each;
+    # z below the knot is reached from either, so both arrows to it stay too
+    assert floorplan.reduced(knot) == knot
+
+
+def test_folders_and_the_contracts_exceptions():
+    assert floorplan.folder_of("planner.static.taut.tautening") == "planner.static"
+    assert floorplan.folder_of("service.main") == "service.main"
+    assert floorplan.folder_of("clients.cli.inprocess") == "clients"
+    assert ("clients.cli.inprocess", "service.main") in floorplan.excepted_imports()
+
+
+def test_splicing_replaces_only_the_marked_block():
+    document = f"intro\n{floorplan.BEGIN}\nold chart\n{floorplan.END}\noutro\n"
+    spliced = floorplan.spliced(document, "flowchart TD\n")
+    assert (
+        spliced
+        == f"intro\n{floorplan.BEGIN}\n```mermaid\nflowchart TD\n```\n{floorplan.END}\noutro\n"
+    )
