@@ -16,7 +16,6 @@ importable from ``service.schemas`` itself.
 from service.schemas.batch import BatchItem, BatchPair, BatchRequest, BatchResponse
 from service.schemas.common import (
     DEMO_MAP_ID,
-    MAP_ID_PATTERN,
     AlgorithmName,
     FrameName,
     OutputFormat,
@@ -74,7 +73,6 @@ from service.schemas.tracks import MovingObstacleIn, SeparationOut, TrackSample
 
 __all__ = [
     "DEMO_MAP_ID",
-    "MAP_ID_PATTERN",
     "STREAM_EVENTS",
     "AlgorithmName",
     "BaselineResult",

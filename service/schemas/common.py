@@ -17,7 +17,6 @@ from planner import Algorithm, PlanStatus
 
 __all__ = [
     "DEMO_MAP_ID",
-    "MAP_ID_PATTERN",
     "AlgorithmName",
     "Coordinate",
     "Finite",
@@ -37,7 +36,6 @@ __all__ = [
 ]
 
 DEMO_MAP_ID = "demo"
-MAP_ID_PATTERN = r"^(demo|[0-9a-f]{64})$"
 _COORD_LIMIT = 1e7  # metres: 10,000 km either way of the origin is plenty for a city
 
 AlgorithmName = Algorithm  # the planner's names: astar_apf, astar_smooth, astar, apf
@@ -61,12 +59,14 @@ Point = Annotated[
     ),
 ]
 GeoPosition = tuple[Longitude, Latitude] | tuple[Longitude, Latitude, Finite]
+# No pattern: an id that names no map, well-formed or not, is 404 unknown_map on every route
+# (the path parameters' rule too), never a validation error; the length bounds the echo.
 MapId = Annotated[
     str,
     Field(
-        pattern=MAP_ID_PATTERN,
-        description="Content hash of a registered map (sha256 of its canonical JSON), "
-        "or 'demo' for the built-in demo district.",
+        max_length=100,
+        description="Content hash of a registered map (sha256 of its canonical JSON, 64 hex "
+        "digits), or 'demo' for the built-in demo district; any other id is 404 unknown_map.",
         examples=["demo"],
     ),
 ]

@@ -71,7 +71,12 @@ CASES = {
         "unknown_map",
         "map_id",
     ),
-    "bad map id": ({"map_id": "city", "start": [1, 1], "goal": [2, 2]}, 422, None, "map_id"),
+    "malformed map id": (
+        {"map_id": "city", "start": [1, 1], "goal": [2, 2]},
+        404,
+        "unknown_map",
+        "map_id",
+    ),
 }
 
 

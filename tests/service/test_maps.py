@@ -190,3 +190,49 @@ def test_the_cache_counts_every_array_a_map_holds_and_derived_fields_are_bounded
     fixed = entry.city.clearance_m.nbytes + entry.city.scratch_nbytes
     assert entry.city.nbytes - fixed <= entry.city.derived_budget_bytes
     assert runtime.cache.current_bytes >= entry.nbytes  # ...and the cache charges the bound
+
+
+UNKNOWN_IDS = {"well-formed": "0" * 64, "malformed": "city", "upper-case hex": "F" * 64}
+_POINTS = {"start": [8, 8], "goal": [20, 8]}
+_BODIES = {
+    "POST /v1/plan": _POINTS,
+    "POST /v1/plan/batch": {"pairs": [_POINTS]},
+    "POST /v1/fleet/plan": {"missions": [{"id": "a", **_POINTS}]},
+    "POST /v1/replan/stream": _POINTS,
+}
+
+
+def _ask(client, route, map_id):
+    """The problem a route answers for ``map_id`` (the ws session's error message's problem)."""
+    if route == "WS /v1/replan/ws":
+        with client.websocket_connect("/v1/replan/ws") as ws:
+            ws.send_json({"type": "start", "map_id": map_id, **_POINTS})
+            return 404, ws.receive_json()["problem"]
+    if route in _BODIES:
+        response = client.post(route.split()[1], json={"map_id": map_id, **_BODIES[route]})
+    else:
+        method, path = route.split()
+        intent = {"waypoints": [{"x": 8, "y": 8, "t": 0}, {"x": 20, "y": 8, "t": 3}]}
+        body = {"json": intent} if method == "POST" else {}
+        response = client.request(method, path.format(map_id=map_id), **body)
+    return response.status_code, response.json()
+
+
+@pytest.mark.parametrize("kind", sorted(UNKNOWN_IDS))
+@pytest.mark.parametrize(
+    "route",
+    [
+        *_BODIES,
+        "WS /v1/replan/ws",
+        "GET /v1/maps/{map_id}",
+        "GET /v1/airspace/{map_id}/intents",
+        "POST /v1/airspace/{map_id}/intents",
+        "DELETE /v1/airspace/{map_id}/intents/abc",
+    ],
+)
+def test_an_unknown_map_id_is_404_unknown_map_on_every_route_well_formed_or_not(
+    client, route, kind
+):
+    status, problem = _ask(client, route, UNKNOWN_IDS[kind])
+    assert (status, problem["code"], problem["status"]) == (404, "unknown_map", 404), problem
+    assert problem["field"] == "map_id"
