@@ -101,8 +101,9 @@ def accept_intent(runtime: Runtime, map_id: str, body: IntentRequest) -> IntentR
         raise IntentConflictError(
             f"the intent comes {distance:.2f} m from accepted intent {other!r} "
             f"(at least {required:g} m required)",
-            obstacle_id=other,
-            time_s=now + when,
+            intent_id=other,
+            time_s=now + when - document["departure_at"],
+            conflict_at=now + when,
         )
     return _response(entry, map_id, document)
 

@@ -188,13 +188,16 @@ class StoreUnavailableError(ServiceError):
 class IntentConflictError(ServiceError):
     """The intent comes closer to an accepted intent than their separation allows.
 
-    ``obstacle_id`` is the accepted intent's id, ``time_s`` when (UNIX seconds).
+    ``intent_id`` is the accepted intent's id; ``time_s`` is when, in seconds after the
+    refused intent's departure (its waypoints' clock), and ``conflict_at`` the same moment in
+    UNIX seconds (the clock of ``departure_at``).
     """
 
-    def __init__(self, message: str, *, obstacle_id: str, time_s: float) -> None:
+    def __init__(self, message: str, *, intent_id: str, time_s: float, conflict_at: float) -> None:
         super().__init__(message, field="waypoints")
-        self.obstacle_id = obstacle_id
+        self.intent_id = intent_id
         self.time_s = time_s
+        self.conflict_at = conflict_at
 
 
 class UnknownIntentError(ServiceError):

@@ -247,7 +247,9 @@ def problem_for(
         field=_prefixed(field_prefix, field.format(which=which) if field else None),
         instance=instance,
         obstacle_id=getattr(error, "obstacle_id", None),
+        intent_id=getattr(error, "intent_id", None),
         time_s=getattr(error, "time_s", None),
+        conflict_at=getattr(error, "conflict_at", None),
     )
 
 

@@ -28,7 +28,17 @@ class Problem(BaseModel):
     field: str | None = Field(None, description="The offending request field, if one is.")
     instance: str | None = Field(None, description="The request path.")
     obstacle_id: str | None = Field(None, description="The obstacle involved, if one is.")
+    intent_id: str | None = Field(
+        None, description="The accepted airspace intent it conflicts with (intent_conflict)."
+    )
     time_s: float | None = Field(
-        None, description="When the conflict happens, seconds from departure, if it is timed."
+        None,
+        description="When the conflict happens, seconds after the request's departure (the "
+        "clock of its waypoints' t), if it is timed.",
+    )
+    conflict_at: float | None = Field(
+        None,
+        description="When the conflict happens, UNIX seconds (intent_conflict: the clock of "
+        "departure_at).",
     )
     errors: list[FieldError] | None = Field(None, description="All validation failures.")

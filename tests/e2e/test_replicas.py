@@ -113,7 +113,7 @@ def test_racing_replicas_accept_one_of_twenty_pairwise_conflicting_intents(repli
     statuses = sorted(a.status_code for a in answers)
     assert statuses == [201] + [409] * 19
     accepted = [a.json()["intent_id"] for a in answers if a.status_code == 201]
-    refused = {a.json()["obstacle_id"] for a in answers if a.status_code == 409}
+    refused = {a.json()["intent_id"] for a in answers if a.status_code == 409}
     assert refused == set(accepted)  # every refusal names the one that won
     for server in replicas:
         listed = httpx.get(f"{_url(server)}/v1/airspace/{map_id}/intents", timeout=TIMEOUT_S)

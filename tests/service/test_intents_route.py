@@ -50,12 +50,15 @@ def test_a_conflicting_intent_is_refused_and_names_the_accepted_one(airspace):
     client, map_id = airspace
     now = time.time() + 60
     first = client.post(f"/v1/airspace/{map_id}/intents", json=_intent(EAST, now)).json()
-    refused = client.post(f"/v1/airspace/{map_id}/intents", json=_intent(NORTH, now))
+    # NORTH from 4 m further back, departing 1 s earlier: it still crosses at now + 3.75
+    earlier = [(20, 1, 0), (20, 95, 23.5)]
+    refused = client.post(f"/v1/airspace/{map_id}/intents", json=_intent(earlier, now - 1))
     assert refused.status_code == 409
     problem = refused.json()
     assert problem["code"] == "intent_conflict"
-    assert problem["obstacle_id"] == first["intent_id"]
-    assert problem["time_s"] == pytest.approx(now + 3.75)
+    assert problem["intent_id"] == first["intent_id"] and "obstacle_id" not in problem
+    assert problem["time_s"] == pytest.approx(4.75)  # the request's clock: after its departure
+    assert problem["conflict_at"] == pytest.approx(now + 3.75)  # UNIX seconds, as departure_at
     # the same path a minute later, or a wide berth, is fine
     later = client.post(f"/v1/airspace/{map_id}/intents", json=_intent(NORTH, now + 60))
     assert later.status_code == 201
