@@ -113,8 +113,10 @@ class Metrics:
     ``danger_share`` is the share of the length closer than the danger distance. With
     moving obstacles, ``separations`` holds the closest approach to each (centre to centre) and
     ``min_separation_m`` the smallest of them (``inf`` without movers); ``wait_s`` is the time
-    spent hovering and ``arrival_s`` the arrival time from departure (``flight_time_s +
-    wait_s`` unless given). ``length_rule`` says which fallback of the length rule, if any,
+    spent hovering and ``arrival_s`` the time of the path's end from departure (``flight_time_s +
+    wait_s`` unless given). The figures are of the path as it is: where it stops short of the
+    goal (``apf``), they are of the part it went, and the end is no arrival (the service answers
+    ``arrival_s`` null there). ``length_rule`` says which fallback of the length rule, if any,
     made the path (:class:`LengthRule`).
     """
 

@@ -62,7 +62,7 @@ def _baseline(algorithm: str, outcome: PlanResult | PlanningError) -> BaselineRe
         algorithm=name,
         status=outcome.status,
         reached=outcome.reached,
-        metrics=convert.metrics_out(outcome.metrics),
+        metrics=convert.metrics_out(outcome),
     )
 
 
@@ -76,7 +76,7 @@ def plan_response(outcome: PlanOutcome, map_id: str) -> PlanResponse:
         status=result.status,
         reached=result.reached,
         waypoints=convert.waypoints_out(outcome.entry, result),
-        metrics=convert.metrics_out(result.metrics),
+        metrics=convert.metrics_out(result),
         baselines={name: _baseline(name, b) for name, b in outcome.baselines.items()},
     )
 
@@ -129,7 +129,7 @@ def batch_response(
                 status=outcome.status,
                 reached=outcome.reached,
                 waypoints=convert.waypoints_out(entry, outcome),
-                metrics=convert.metrics_out(outcome.metrics),
+                metrics=convert.metrics_out(outcome),
             )
         )
     failed = sum(item.error is not None for item in results)

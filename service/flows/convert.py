@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner import APFConfig, LocalFrame, Metrics, PlannerConfig, PlanResult, Separation, UAVConfig
+from planner import APFConfig, LocalFrame, PlannerConfig, PlanResult, Separation, UAVConfig
 from service.maps.cache import MapEntry
 from service.problems.errors import GeoreferenceNeededError
 from service.schemas import (
@@ -120,8 +120,13 @@ def separations_out(found: Sequence[Separation]) -> list[SeparationOut]:
     ]
 
 
-def metrics_out(metrics: Metrics) -> PlanMetrics:
-    """The planner's metrics as the response model (infinite distances become null)."""
+def metrics_out(result: PlanResult) -> PlanMetrics:
+    """A plan's metrics as the response model (infinite distances become null).
+
+    A plan that stops short of the goal (``apf`` in a local minimum) has no arrival: its
+    ``arrival_s`` is null, and its length and flight time are those of the part it flew.
+    """
+    metrics = result.metrics
     return PlanMetrics(
         length_m=metrics.length_m,
         min_clearance_m=_finite_or_none(metrics.min_clearance_m),
@@ -136,7 +141,7 @@ def metrics_out(metrics: Metrics) -> PlanMetrics:
         min_separation_m=_finite_or_none(metrics.min_separation_m),
         separations=separations_out(metrics.separations),
         wait_s=metrics.wait_s,
-        arrival_s=_finite_or_none(metrics.arrival_s),
+        arrival_s=_finite_or_none(metrics.arrival_s) if result.reached else None,
     )
 
 

@@ -67,7 +67,7 @@ def run_fleet(runtime: Runtime, body: FleetRequest, deadline: Deadline) -> Fleet
                     "status": plan.status,
                     "reached": plan.reached,
                     "waypoints": convert.waypoints_out(entry, plan),
-                    "metrics": convert.metrics_out(plan.metrics),
+                    "metrics": convert.metrics_out(plan),
                     "delay_s": outcome.delay_s,
                     "extra_length_m": outcome.extra_length_m,
                 }

@@ -36,7 +36,7 @@ def _finite_or_none(value: float | None) -> float | None:
 def timed_plan(entry: MapEntry, plan: PlanResult) -> TimedPlan:
     """A plan with its absolute times and metrics, in the map's frame."""
     return TimedPlan(
-        waypoints=convert.waypoints_out(entry, plan), metrics=convert.metrics_out(plan.metrics)
+        waypoints=convert.waypoints_out(entry, plan), metrics=convert.metrics_out(plan)
     )
 
 

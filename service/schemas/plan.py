@@ -206,9 +206,17 @@ class Waypoint(BaseModel):
 
 
 class PlanMetrics(BaseModel):
-    """Figures of the final path, measured exactly against the polygons."""
+    """Figures of the final path, measured exactly against the polygons.
 
-    length_m: float = Field(description="Path length in metres.", examples=[555.0])
+    A path that stops short of the goal (reached false: apf in a local minimum) is measured as
+    far as it goes: its length and flight time are of that part, and arrival_s is null.
+    """
+
+    length_m: float = Field(
+        description="Path length in metres; where reached is false, of the part before the run "
+        "stopped short of the goal, not of a flight to it.",
+        examples=[555.0],
+    )
     min_clearance_m: float | None = Field(
         description="Smallest distance from the path to an obstacle, metres; null if none.",
         examples=[2.97],
@@ -219,7 +227,10 @@ class PlanMetrics(BaseModel):
     )
     waypoint_count: int = Field(description="Number of waypoints.", examples=[8])
     max_turn_deg: float = Field(description="Largest heading change at a waypoint, degrees.")
-    flight_time_s: float = Field(description="Flight time at cruise speed, seconds.")
+    flight_time_s: float = Field(
+        description="Time to fly the path at cruise speed, seconds; where reached is false, of "
+        "the part before the run stopped (no arrival: see arrival_s)."
+    )
     planning_ms: float = Field(description="The planner's own time, milliseconds.")
     expanded_nodes: int = Field(description="Search nodes expanded (A*) or APF steps.")
     detours_tried: int = Field(description="APF local detours attempted.")
@@ -235,7 +246,10 @@ class PlanMetrics(BaseModel):
     )
     wait_s: float = Field(0.0, description="Time spent waiting in place, seconds.")
     arrival_s: float | None = Field(
-        None, description="Arrival time at the goal, seconds from departure.", examples=[142.5]
+        None,
+        description="Arrival time at the goal, seconds from departure; null where the path does "
+        "not reach the goal.",
+        examples=[142.5],
     )
 
 
@@ -257,7 +271,10 @@ class PlanResponse(BaseModel):
     algorithm: AlgorithmName = Field(description="The algorithm that made the plan.")
     status: PlanStatusName = Field(description="How the run ended; 'reached' is success.")
     reached: bool = Field(description="Whether the path ends at the goal.")
-    waypoints: list[Waypoint] = Field(description="The path from start to goal, timed.")
+    waypoints: list[Waypoint] = Field(
+        description="The path from the start to the goal, timed (where reached is false, to "
+        "where the run stopped)."
+    )
     metrics: PlanMetrics = Field(description="Figures of the path.")
     baselines: dict[str, BaselineResult] = Field(
         default_factory=dict, description="Per requested baseline algorithm."

@@ -183,7 +183,7 @@
       draw(result, paths);
       table(result);
       $("replay").disabled = false;
-      say(result.reached ? "Planned. Click a new start to plan again." : `The plan stopped: ${result.status}.`);
+      say(result.reached ? "Planned. Click a new start to plan again." : `The plan stopped short of the goal (${result.status}) after ${result.metrics.length_m.toFixed(0)} m.`);
     } catch (error) {
       say(error.message, true);
     }
@@ -246,7 +246,9 @@
     body.replaceChildren(...rows.map(([name, status, m]) => {
       const row = document.createElement("tr");
       row.dataset.algorithm = name;
-      const cells = m ? [figure(m.length_m), figure(m.min_clearance_m), figure(m.mean_clearance_m), m.waypoint_count, figure(m.flight_time_s, 1), figure(m.planning_ms, 1)] : ["-", "-", "-", "-", "-", "-"];
+      // a run that stops short (apf in a local minimum) has no length or flight time to the goal
+      const toGoal = (value, digits) => (status === "reached" ? figure(value, digits) : "-");
+      const cells = m ? [toGoal(m.length_m), figure(m.min_clearance_m), figure(m.mean_clearance_m), m.waypoint_count, toGoal(m.flight_time_s, 1), figure(m.planning_ms, 1)] : ["-", "-", "-", "-", "-", "-"];
       row.innerHTML = `<td><span class="swatch" style="background:${COLOURS[name] || "#5f6368"}"></span>${name}</td><td>${status}</td>` + cells.map((c) => `<td>${c}</td>`).join("");
       return row;
     }));

@@ -62,6 +62,20 @@ def test_plan_a_geojson_map_to_a_plan_file_and_pictures(capsys, tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_a_plan_that_stops_short_shows_no_flight_to_the_goal(capsys):
+    # apf oscillates on the district: the exit code says it, and its row has no length or
+    # flight time to compare with the others'; a note says how far it went
+    code, out, err = _run(
+        capsys, "plan", str(DISTRICT), "--start", START, "--goal", GOAL, "--algorithm", "apf",
+        "--compare", "astar",
+    )  # fmt: skip
+    assert code == 1, err
+    header, short, reached, note = out.splitlines()
+    assert short.split()[:3] == ["apf", "oscillation", "-"] and short.split()[-2] == "-"
+    assert reached.split()[:2] == ["astar", "reached"] and "-" not in reached.split()
+    assert note.startswith("apf stopped short of the goal (oscillation) after ")
+
+
 def test_plan_json_to_stdout_reads_back_as_the_answer(capsys):
     code, out, err = _run(
         capsys,

@@ -103,6 +103,24 @@ def test_a_run_that_stops_short_is_an_answer_not_an_error(client):
     assert answer["status"] == "local_minimum" and answer["reached"] is False
 
 
+def test_a_run_that_stops_short_claims_no_arrival(client):
+    # apf stops in a local minimum on the demo: its figures are of the part it flew, and
+    # nothing says it arrived (arrival_s is null, as in a stream's flight that did not reach)
+    body = {"map_id": "demo", "start": list(DEMO_START), "goal": list(DEMO_GOAL)}
+    answer = _plan(client, **body, planner={"algorithm": "apf"}, compare=["apf", "astar"]).json()
+    points = np.array([[w["x"], w["y"]] for w in answer["waypoints"]])
+    flown = float(np.hypot(*np.diff(points, axis=0).T).sum())
+    assert np.hypot(*(points[-1] - DEMO_GOAL)) > 1.0  # it stopped short
+    metrics = answer["metrics"]
+    assert metrics["length_m"] == pytest.approx(flown, abs=1e-6)
+    assert metrics["flight_time_s"] == pytest.approx(answer["waypoints"][-1]["t"])
+    assert metrics["arrival_s"] is None
+    assert answer["baselines"]["apf"]["reached"] is False
+    assert answer["baselines"]["apf"]["metrics"]["arrival_s"] is None
+    reached = answer["baselines"]["astar"]["metrics"]
+    assert reached["arrival_s"] == pytest.approx(reached["flight_time_s"])
+
+
 def test_server_timing_gives_the_planners_time(client, square_map):
     response = _plan(client, map=square_map(), start=[10, 10], goal=[90, 90])
     timings = {}
