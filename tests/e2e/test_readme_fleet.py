@@ -10,7 +10,12 @@ from pathlib import Path
 
 import pytest
 
+from docs.figure_checks import differences
+from docs.figure_text import fleet_answer, json_block
+from docs.readme_figures import regions
+
 README = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+REGIONS = {region.name: region for region in regions(README)}
 
 
 def _section(title: str) -> str:
@@ -33,7 +38,6 @@ def test_the_fleet_curl_example_runs(server):
         timeout=300,
     )
     assert done.returncode == 0, done.stderr
-    answer = json.loads(done.stdout)
-    assert (answer["planned"], answer["solo_conflicts"], answer["conflicts"]) == (3, 1, 0)
-    methods = {plan["id"]: plan["method"] for plan in answer["plans"]}
-    assert methods["west"] == "solo" and methods["east"] != "solo"
+    # over HTTP, from curl, the answer is the one the README shows (timings and clock aside)
+    shown = REGIONS["fleet"].shown
+    assert differences(shown, json_block(fleet_answer(json.loads(done.stdout)))) == []
