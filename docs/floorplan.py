@@ -68,7 +68,8 @@ def folder_edges(
 
     First the pairs joined by ordinary imports, then those joined only by ``excepted`` ones.
     """
-    edges, exceptions = set(), set()
+    edges: set[tuple[str, str]] = set()
+    exceptions: set[tuple[str, str]] = set()
     for module in graph.modules:
         for imported in graph.find_modules_directly_imported_by(module):
             pair = (folder_of(module), folder_of(imported))
