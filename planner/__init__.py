@@ -4,21 +4,14 @@ The facade::
 
     city = build_map(obstacles, bounds=(min_x, min_y, max_x, max_y), resolution=1.0)
     result = plan(city, start, goal, algorithm="astar_apf")
-    cells, length = astar_grid(blocked, (row, col), (row, col))
+    result.path.points, result.path.times_s  # a TimedPath: waypoints and their times
 
-Pure numpy, scipy, shapely and numba: no web, no I/O, no printing.
+It exports exactly what the service and the clients import; everything else (``astar_grid``
+and the tuning types among them) is imported from its module. Pure numpy, scipy, shapely and
+numba: no web, no I/O, no printing.
 """
 
-from planner.core.config import (
-    Algorithm,
-    APFConfig,
-    CorridorConfig,
-    GridSearch,
-    PlannerConfig,
-    ShortcutKeep,
-    TautConfig,
-    UAVConfig,
-)
+from planner.core.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import (
     GoalUnreachableError,
@@ -38,13 +31,13 @@ from planner.core.errors import (
 )
 from planner.core.types import (
     Bounds,
-    LengthRule,
     Metrics,
     Obstacle,
     ObstacleKind,
     PlanResult,
     PlanStatus,
     Separation,
+    TimedPath,
 )
 from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
 from planner.fleet.airspace import Motion, conflict_between
@@ -53,13 +46,11 @@ from planner.geometry.geo import LocalFrame, obstacles_from_geojson
 from planner.geometry.grid import Grid
 from planner.geometry.world import as_bounds
 from planner.moving.tracks import Track
-from planner.planning import astar_grid, plan, warm_up
-from planner.problem.endpoints import check_endpoint
+from planner.planning import plan, warm_up
 from planner.problem.maps import PlanningMap, build_map
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import (
     DoneEvent,
-    FlightMetrics,
     PlanEvent,
     ProgressEvent,
     ReplanEvent,
@@ -67,13 +58,11 @@ from planner.replan.events import (
 )
 from planner.replan.loop import simulate
 from planner.replan.session import ReplanSession
-from planner.replan.step import ReplanReason
 
 __all__ = [
     "APFConfig",
     "Algorithm",
     "Bounds",
-    "CorridorConfig",
     "DEMO_BOUNDS",
     "DEMO_GOAL",
     "DEMO_START",
@@ -81,14 +70,11 @@ __all__ = [
     "DoneEvent",
     "FleetConfig",
     "FleetProblem",
-    "FlightMetrics",
     "GoalUnreachableError",
     "Grid",
-    "GridSearch",
     "InvalidMapError",
     "InvalidPointError",
     "InvalidTrackError",
-    "LengthRule",
     "LocalFrame",
     "MapTooComplexError",
     "MapTooLargeError",
@@ -114,18 +100,14 @@ __all__ = [
     "PointOutOfBoundsError",
     "ProgressEvent",
     "ReplanEvent",
-    "ReplanReason",
     "ReplanSession",
     "Separation",
-    "ShortcutKeep",
     "SimulationConfig",
-    "TautConfig",
+    "TimedPath",
     "Track",
     "UAVConfig",
     "as_bounds",
-    "astar_grid",
     "build_map",
-    "check_endpoint",
     "conflict_between",
     "demo_city",
     "obstacles_from_geojson",

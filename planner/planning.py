@@ -1,4 +1,8 @@
-"""The public facade: ``plan`` a path on obstacles or a built map, ``astar_grid`` on a bare grid."""
+"""The public facade: ``plan`` a path on obstacles or a built map, ``astar_grid`` on a bare grid.
+
+:func:`plan` takes loose arguments and checks them into a
+:class:`~planner.problem.problem.PlanningProblem`; :func:`plan_problem` plans a problem.
+"""
 
 from __future__ import annotations
 
@@ -12,11 +16,10 @@ import numpy as np
 from planner.core.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import InvalidMapError
-from planner.core.types import Bounds, PlanResult
+from planner.core.types import Bounds, PlanResult, TimedPath
 from planner.geometry.metrics import measure
 from planner.geometry.world import ObstacleLike
 from planner.moving.tracks import Track
-from planner.problem.endpoints import check_endpoint
 from planner.problem.maps import PlanningMap, build_map
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan
@@ -27,7 +30,7 @@ from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.static.hybrid import plan_astar_apf
 from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 
-__all__ = ["astar_grid", "plan", "warm_up"]
+__all__ = ["astar_grid", "plan", "plan_problem", "warm_up"]
 
 _PLANNERS = {
     Algorithm.ASTAR: plan_astar,
@@ -104,39 +107,49 @@ def plan(
     if apf is not None:
         config = replace(config, apf=apf)
     deadline = deadline if deadline is not None else Deadline.after(config.deadline_s)
-    chosen = Algorithm(algorithm)
+    config = replace(config, algorithm=Algorithm(algorithm))
     city = _as_map(obstacles_or_map, bounds, resolution)
-    uav = uav or UAVConfig()
-    problem = PlanningProblem(
-        city,
-        check_endpoint(city, start, "start", uav.required_clearance_m),
-        check_endpoint(city, goal, "goal", uav.required_clearance_m),
-        uav, config, deadline, tuple(moving_obstacles),
-    )  # fmt: skip
+    problem = PlanningProblem.checked(
+        city, start, goal, uav or UAVConfig(), config, deadline, moving_obstacles
+    )
+    return plan_problem(problem, started)
+
+
+def plan_problem(problem: PlanningProblem, started: float | None = None) -> PlanResult:
+    """Plan a checked problem with ``problem.config.algorithm`` and measure it exactly.
+
+    As :func:`plan` does once it has the problem (time-aware with moving obstacles).
+    ``started`` is the :func:`time.perf_counter` reading that ``planning_ms`` counts from (by
+    default this call's start).
+    """
+    if not _KERNELS_READY.is_set():
+        warm_up()
+    started = time.perf_counter() if started is None else started
+    config, uav = problem.config, problem.uav
     if problem.moving_obstacles:
-        chosen_problem = problem.with_config(replace(config, algorithm=chosen))
-        if chosen is Algorithm.APF:
-            timed = plan_reactive(chosen_problem)
+        movers = problem.packed_movers()
+        if config.algorithm is Algorithm.APF:
+            timed = plan_reactive(problem, movers)
         else:
-            check_ends_join(chosen_problem)  # the static route's error, not no_safe_plan
-            timed = plan_timed(chosen_problem)
+            check_ends_join(problem)  # the static route's error, not no_safe_plan
+            timed = plan_timed(problem, movers)
         planning_ms = (time.perf_counter() - started) * 1e3
         return replace(timed, metrics=replace(timed.metrics, planning_ms=planning_ms))
-    raw: RawPlan = _PLANNERS[chosen](problem)
+    raw: RawPlan = _PLANNERS[config.algorithm](problem)
     planning_ms = (time.perf_counter() - started) * 1e3
-    deadline.check("measuring")
+    problem.deadline.check("measuring")
     metrics = measure(
-        city.world, raw.points, speed_mps=uav.speed_mps, planning_ms=planning_ms,
-        expanded_nodes=raw.expanded_nodes, danger_m=config.apf.danger_distance_m,
-        detours=(raw.detours_tried, raw.detours_kept), length_rule=raw.length_rule,
-    )  # fmt: skip
-    times = _arrival_times(raw.points, uav.speed_mps)
-    return PlanResult(raw.points, times, metrics, raw.status, chosen.value)
-
-
-def _arrival_times(points: np.ndarray, speed_mps: float) -> np.ndarray:
-    steps = np.hypot(*np.diff(points, axis=0).T) if len(points) > 1 else np.zeros(0)
-    return np.concatenate([[0.0], np.cumsum(steps)]) / speed_mps
+        problem.city.world,
+        raw.points,
+        speed_mps=uav.speed_mps,
+        planning_ms=planning_ms,
+        expanded_nodes=raw.expanded_nodes,
+        danger_m=config.apf.danger_distance_m,
+        detours=(raw.detours_tried, raw.detours_kept),
+        length_rule=raw.length_rule,
+    )
+    path = TimedPath.flown(raw.points, uav.speed_mps)
+    return PlanResult(path, metrics, raw.status, config.algorithm.value)
 
 
 def astar_grid(
@@ -159,8 +172,8 @@ def astar_grid(
 def _warm_up_replanning(city: PlanningMap, mover: Track) -> None:
     """Compile the closed loop's kernels (the moving APF detour among them)."""
     problem = PlanningProblem(city, (1.5, 1.5), (10.5, 10.5))
-    turning = Track.from_samples("warm-up", 0.5, [(-1.0, (6.0, 0.0)), (1.0, (6.0, 2.0)),
-                                                 (2.0, (1.5, 6.0))])  # fmt: skip
+    samples = [(-1.0, (6.0, 0.0)), (1.0, (6.0, 2.0)), (2.0, (1.5, 6.0))]
+    turning = Track.from_samples("warm-up", 0.5, samples)
     for _ in simulate(problem, [mover, turning], SimulationConfig(max_steps=40)):
         pass
 
@@ -175,11 +188,10 @@ def warm_up() -> float:
     _KERNELS_READY.set()  # the plans below compile what they run, outside any deadline
     city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 12, 12), resolution=0.5)
     crossing = (Track.constant_velocity("warm-up", 0.5, 0.0, (6.0, 0.0), (0.0, 2.0)),)
+    ends = ((1.5, 1.5), (10.5, 10.5))
     for algorithm in Algorithm:
-        plan(city, (1.5, 1.5), (10.5, 10.5), algorithm=algorithm, deadline=Deadline.never())
-        plan(
-            city, (1.5, 1.5), (10.5, 10.5), algorithm=algorithm, deadline=Deadline.never(),
-            moving_obstacles=crossing,
-        )  # fmt: skip
+        for movers in ((), crossing):
+            never = Deadline.never()
+            plan(city, *ends, algorithm=algorithm, deadline=never, moving_obstacles=movers)
     _warm_up_replanning(city, crossing[0])
     return (time.perf_counter() - started) * 1e3

@@ -63,8 +63,8 @@ def _peer_rows(rows: Sequence[PeerRow]) -> list[list[str]]:
 def _movingai(results: MovingAIResults) -> list[str]:
     lines = ["## 1. Moving AI street maps", ""]
     lines += [
-        "A* exactness: `planner.astar_grid(~free, start, goal)` against each scenario's optimal",
-        "octile length (last column of the `.scen` file), within 1e-6.",
+        "A* exactness: `planner.planning.astar_grid(~free, start, goal)` against each scenario's",
+        "optimal octile length (last column of the `.scen` file), within 1e-6.",
         "",
     ]
     lines += _table(
@@ -101,8 +101,8 @@ def _movingai(results: MovingAIResults) -> list[str]:
         "`allow_diagonal=True`); both were warmed on the map first. Ours is a search on the",
         "grid prepared once per map (`SearchGrid.of(free)`, outside the timing), as the planner",
         "searches its map; pyastar2d has nothing to prepare and is timed as its whole call. The",
-        "whole `planner.astar_grid(blocked, ...)` call on the bare grid (padding, move table and",
-        "fresh working arrays every call) is timed as well, in its own column.",
+        "whole `planner.planning.astar_grid(blocked, ...)` call on the bare grid (padding, move",
+        "table and fresh working arrays every call) is timed as well, in its own column.",
         "",
     ]
     lines += _table(headers, _peer_rows(results.pyastar2d))

@@ -34,6 +34,7 @@ from planner import (
     PlanningMap,
     PlanResult,
     SimulationConfig,
+    TimedPath,
     Track,
     UAVConfig,
     build_map,
@@ -41,7 +42,7 @@ from planner import (
     simulate,
     warm_up,
 )
-from planner.core.config import APFConfig, TimeAwareConfig
+from planner.core.config import APFConfig
 from planner.moving.movers import MoverPack
 from planner.moving.separation import closest_approach
 from planner.problem.problem import PlanningProblem
@@ -105,11 +106,11 @@ class MovingResults:
     sim: SimulationConfig = SimulationConfig()
 
 
-def _judge(times, points, tracks: Sequence[Track]) -> tuple[bool, bool]:
+def _judge(path: TimedPath, tracks: Sequence[Track]) -> tuple[bool, bool]:
     """Collision (below the sum of radii) and separation loss (below the required), exact."""
     collision = loss = False
     for track in tracks:
-        distance, _ = closest_approach(times, points, track)
+        distance, _ = closest_approach(path, track)
         collision |= distance < UAV.radius_m + track.radius_m
         loss |= distance < UAV.required_clearance_m + track.radius_m - 1e-6
     return collision, loss
@@ -142,28 +143,25 @@ def run_scenario(
         avoidable=avoidable, static_length_m=static.metrics.length_m,
         static_arrival_s=float(static.times_s[-1]),
     )  # fmt: skip
-    collision, loss = _judge(static.times_s, static.waypoints, scenario.tracks)
+    collision, loss = _judge(static.path, scenario.tracks)
     outcomes = [Outcome(method="static", reached=True, collision=collision, separation_loss=loss,
                         length_m=static.metrics.length_m, arrival_s=float(static.times_s[-1]),
                         replans=0, **base)]  # fmt: skip
     required = UAV.required_clearance_m
     budget = int(3 * static.metrics.length_m / APFConfig().step_m) + 200
-    run = apf_among_movers(
-        city, scenario.start, 0.0, scenario.goal, MoverPack.of(scenario.tracks, required),
-        apf=APFConfig(), time_aware=TimeAwareConfig(), required_m=required,
-        speed_mps=UAV.speed_mps, max_steps=budget,
-    )  # fmt: skip
-    collision, loss = _judge(run.times_s, run.points, scenario.tracks)
+    problem = PlanningProblem(city, scenario.start, scenario.goal, UAV)  # the default gains
+    run = apf_among_movers(problem, MoverPack.of(scenario.tracks, required), 0.0, budget)
+    collision, loss = _judge(run.path, scenario.tracks)
     reached = run.status.value == "reached"
-    length = float(np.hypot(*np.diff(run.points, axis=0).T).sum())
+    length = float(np.hypot(*np.diff(run.path.points, axis=0).T).sum())
     outcomes.append(Outcome(method="apf", reached=reached, collision=collision,
                             separation_loss=loss, length_m=length,
-                            arrival_s=float(run.times_s[-1]), replans=0, **base))  # fmt: skip
+                            arrival_s=run.path.end_s, replans=0, **base))  # fmt: skip
     for method, observe in (("snapshot", "snapshot"), ("ours_full", "full"),
                             ("ours_history", "history")):  # fmt: skip
         done, steps, quiet, cpu, quiet_cpu = _flown(city, scenario, observe, sim)
         collision, loss = (False, False)
-        if len(done.times_s) > 1:
+        if len(done.path.times_s) > 1:
             collision = done.metrics.collisions > 0
             loss = done.metrics.separation_losses > 0
         outcomes.append(Outcome(

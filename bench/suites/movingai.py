@@ -1,7 +1,7 @@
 """Moving AI street maps: A* exactness against the scenario optima, and A* speed against peers.
 
-Exactness: ``planner.astar_grid`` must return the scenario's optimal octile length (within
-1e-6) on every scenario run. Speed: on the same queries, interleaved query by query, our A*
+Exactness: ``planner.planning.astar_grid`` must return the scenario's optimal octile length
+(within 1e-6) on every scenario run. Speed: on the same queries, interleaved query by query, our A*
 against pyastar2d and scikit-image's ``MCP_Geometric`` (:mod:`bench.suites.movingai_peers`, which
 says how they are timed and how their answers differ); the figure that matters is the median of
 the per-query time ratios ours / peer.
@@ -25,8 +25,9 @@ from bench.suites.movingai_peers import (
     compare_pyastar2d,
     summarise_peer,
 )
-from planner import astar_grid, warm_up
+from planner import warm_up
 from planner.datasets.movingai import Scenario
+from planner.planning import astar_grid
 
 __all__ = [
     "ExactnessRow",

@@ -28,8 +28,8 @@ import numpy as np
 
 from bench.common.datasets import MovingAIMap
 from bench.common.timing import fraction, median, median_ratio, timed
-from planner import astar_grid
 from planner.datasets.movingai import Scenario
+from planner.planning import astar_grid
 from planner.search.astar import SearchGrid, astar_search
 
 __all__ = [
@@ -50,7 +50,7 @@ class QueryTiming:
     """One query timed for us and for a peer, with both answers' lengths (cell units).
 
     ``ours_ms`` is a search on the prepared grid, ``ours_call_ms`` the whole
-    :func:`planner.astar_grid` call on the bare boolean grid (padding and all).
+    :func:`planner.planning.astar_grid` call on the bare boolean grid (padding and all).
     """
 
     map_name: str

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import httpx
-import numpy as np
 
 from bench.common.service_process import Server
+from planner import TimedPath
 from planner.fleet.airspace import Motion, conflicting_pairs
 
 __all__ = ["RaceRow", "listed_motions", "post_all", "race_intents", "radial_intent"]
@@ -77,8 +77,10 @@ def listed_motions(listed: dict[str, Any], epoch_s: float) -> list[Motion]:
             i["intent_id"],
             i["radius_m"],
             i["safety_distance_m"],
-            np.array([i["departure_at"] + w["t"] - epoch_s for w in i["waypoints"]]),
-            np.array([[w["x"], w["y"]] for w in i["waypoints"]]),
+            TimedPath(
+                [[w["x"], w["y"]] for w in i["waypoints"]],
+                [i["departure_at"] + w["t"] - epoch_s for w in i["waypoints"]],
+            ),
         )
         for i in listed["intents"]
     ]

@@ -9,8 +9,8 @@ radii plus the larger of their safety distances: the closest approach of the two
 piecewise-linear motions over the common span, in closed form
 (:func:`planner.moving.separation.closest_approach`), never sampled.
 
->>> a = Motion("a", 0.5, 0.5, np.array([0.0, 10.0]), np.array([[0.0, 0.0], [40.0, 0.0]]))
->>> b = Motion("b", 0.5, 0.5, np.array([0.0, 10.0]), np.array([[20.0, -20.0], [20.0, 20.0]]))
+>>> a = Motion("a", 0.5, 0.5, TimedPath([[0.0, 0.0], [40.0, 0.0]], [0.0, 10.0]))
+>>> b = Motion("b", 0.5, 0.5, TimedPath([[20.0, -20.0], [20.0, 20.0]], [0.0, 10.0]))
 >>> conflict_between(a, b)
 Conflict(first_id='a', second_id='b', distance_m=0.0, time_s=5.0, required_m=1.5)
 >>> conflict_between(a, b.delayed(3.0)) is None
@@ -20,12 +20,12 @@ True
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planner.core.types import PlanResult
-from planner.moving.separation import closest_approach, motion_between
+from planner.core.types import PlanResult, TimedPath
+from planner.moving.separation import closest_approach
 from planner.moving.tracks import Track
 
 __all__ = [
@@ -40,7 +40,7 @@ __all__ = [
 
 @dataclass(frozen=True, eq=False)
 class Motion:
-    """A UAV's timed path on the shared clock: ``times_s`` (N, increasing), ``points_m`` (N x 2).
+    """A UAV's timed path on the shared clock (times increasing, metres in the map frame).
 
     ``radius_m`` is the UAV's radius and ``safety_distance_m`` the extra distance it keeps.
     """
@@ -48,24 +48,21 @@ class Motion:
     id: str
     radius_m: float
     safety_distance_m: float
-    times_s: np.ndarray
-    points_m: np.ndarray
+    path: TimedPath
 
     @property
     def start_s(self) -> float:
         """When it enters the airspace (departure)."""
-        return float(self.times_s[0])
+        return self.path.start_s
 
     @property
     def end_s(self) -> float:
         """When it leaves the airspace (arrival plus any hold at the goal)."""
-        return float(self.times_s[-1])
+        return self.path.end_s
 
     def delayed(self, dt_s: float) -> Motion:
         """The same path flown ``dt_s`` seconds later."""
-        return Motion(
-            self.id, self.radius_m, self.safety_distance_m, self.times_s + dt_s, self.points_m
-        )
+        return replace(self, path=self.path.shifted(dt_s))
 
     def track_for(self, departure_s: float, safety_distance_m: float) -> Track:
         """The motion as a moving obstacle for a UAV departing at ``departure_s``.
@@ -105,15 +102,13 @@ def motion_of_plan(
     >>> from planner import plan
     >>> result = plan([], (1, 1), (9, 1), bounds=(0, 0, 10, 10))
     >>> motion = motion_of_plan("u", result, 100.0, 0.5, 0.6, hold_s=30.0)
-    >>> motion.start_s, motion.end_s, motion.points_m[-1].tolist()
+    >>> motion.start_s, motion.end_s, motion.path.points[-1].tolist()
     (100.0, 132.0, [9.0, 1.0])
     """
-    times = departure_s + np.asarray(result.times_s, dtype=float)
-    points = np.asarray(result.waypoints, dtype=float)
+    flown = result.path.shifted(departure_s)
     if hold_s > 0:
-        times = np.append(times, times[-1] + hold_s)
-        points = np.vstack([points, points[-1]])
-    return Motion(str(id), float(radius_m), float(safety_distance_m), times, points)
+        flown = flown.held_until(flown.times_s[-1] + hold_s)
+    return Motion(str(id), float(radius_m), float(safety_distance_m), flown)
 
 
 def conflict_between(a: Motion, b: Motion) -> Conflict | None:
@@ -121,9 +116,9 @@ def conflict_between(a: Motion, b: Motion) -> Conflict | None:
     start, end = max(a.start_s, b.start_s), min(a.end_s, b.end_s)
     if start > end:
         return None
-    times, points = motion_between(a.times_s, a.points_m, start, end)
+    common = a.path.between(start, end)
     other = Track.from_samples(b.id, b.radius_m, _samples(b), velocity_after_mps=(0.0, 0.0))
-    distance, when = closest_approach(times, points, other)
+    distance, when = closest_approach(common, other)
     required = a.radius_m + b.radius_m + max(a.safety_distance_m, b.safety_distance_m)
     if distance < required:
         return Conflict(a.id, b.id, distance, when, required)
@@ -151,8 +146,9 @@ def conflicting_pairs(motions: Sequence[Motion]) -> list[Conflict]:
 
 
 def _samples(motion: Motion) -> list[tuple[float, tuple[float, float]]]:
-    keep = np.concatenate([[True], np.diff(motion.times_s) > 0])
+    times, points = motion.path.times_s, motion.path.points
+    keep = np.concatenate([[True], np.diff(times) > 0])
     return [
         (float(t), (float(x), float(y)))
-        for t, (x, y) in zip(motion.times_s[keep], motion.points_m[keep], strict=True)
+        for t, (x, y) in zip(times[keep], points[keep], strict=True)
     ]

@@ -33,8 +33,9 @@ from planner.fleet.airspace import (
     motion_of_plan,
 )
 from planner.moving.tracks import Track
-from planner.planning import plan
+from planner.planning import plan_problem
 from planner.problem.maps import PlanningMap
+from planner.problem.problem import PlanningProblem
 
 __all__ = [
     "FleetConfig",
@@ -189,16 +190,12 @@ def plan_fleet(problem: FleetProblem) -> FleetResult:
 def _plan(
     problem: FleetProblem, mission: Mission, moving_obstacles: Sequence[Track] = ()
 ) -> PlanResult:
-    return plan(
-        problem.city,
-        mission.start,
-        mission.goal,
-        algorithm=problem.fleet.algorithm,
-        uav=mission.uav,
-        config=problem.config,
-        deadline=problem.deadline.within(problem.config.deadline_s),
-        moving_obstacles=moving_obstacles,
+    config = replace(problem.config, algorithm=Algorithm(problem.fleet.algorithm))
+    deadline = problem.deadline.within(problem.config.deadline_s)
+    checked = PlanningProblem.checked(
+        problem.city, mission.start, mission.goal, mission.uav, config, deadline, moving_obstacles
     )
+    return plan_problem(checked)
 
 
 def _plan_around(
@@ -269,7 +266,7 @@ def _deconflict(
 def _later(result: PlanResult, delay_s: float) -> PlanResult:
     """The plan taking off ``delay_s`` later (on the ground until then: not in the airspace)."""
     metrics = replace(result.metrics, arrival_s=result.metrics.arrival_s + delay_s)
-    return replace(result, times_s=result.times_s + delay_s, metrics=metrics)
+    return replace(result, path=result.path.shifted(delay_s), metrics=metrics)
 
 
 def _cross(motions: Sequence[Motion], intents: Sequence[Motion]) -> list[Conflict]:

@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numba
 import numpy as np
 
-from planner.core.types import Separation
+from planner.core.types import Separation, TimedPath
 from planner.moving.tracks import Track
 
 __all__ = [
@@ -42,12 +42,17 @@ HOT_KERNEL: dict[str, Any] = {"nogil": True, "cache": True, "error_model": "nump
 class MoverPack:
     """Tracks as flat arrays, with ``required_m`` = UAV clearance + each obstacle's radius.
 
+    ``tracks`` are the tracks packed (kernel index ``k`` is ``tracks[k]``). Packing copies every
+    sample: a plan or a replanning decision packs its tracks once and passes the pack down.
+
     >>> pack = MoverPack.of([Track.constant_velocity("a", 1.0, 0.0, (0, 0), (1, 0))], 1.1)
     >>> pack.count, pack.required_m.tolist(), pack.offsets.tolist()
     (1, [2.1], [0, 1])
+    >>> pack.shifted(-2.0).times_s.tolist(), pack.shifted(-2.0).tracks[0].times_s.tolist()
+    ([-2.0], [-2.0])
     """
 
-    ids: tuple[str, ...]
+    tracks: tuple[Track, ...]
     times_s: np.ndarray
     positions_m: np.ndarray
     offsets: np.ndarray
@@ -59,7 +64,7 @@ class MoverPack:
         """Pack ``tracks`` for a UAV that keeps ``clearance_m`` (radius + safety distance)."""
         counts = [len(t.times_s) for t in tracks]
         return cls(
-            ids=tuple(t.id for t in tracks),
+            tracks=tuple(tracks),
             times_s=np.concatenate([t.times_s for t in tracks]) if tracks else np.zeros(0),
             positions_m=(
                 np.vstack([t.positions_m for t in tracks]) if tracks else np.zeros((0, 2))
@@ -74,27 +79,46 @@ class MoverPack:
     @property
     def count(self) -> int:
         """Number of tracks."""
-        return len(self.ids)
+        return len(self.tracks)
 
-    def separations(self, times: np.ndarray, points: np.ndarray) -> tuple[Separation, ...]:
+    def shifted(self, dt_s: float) -> MoverPack:
+        """The same pack on a clock ``dt_s`` later: each track's :meth:`Track.shifted`."""
+        shifted = tuple(track.shifted(dt_s) for track in self.tracks)
+        return replace(self, tracks=shifted, times_s=self.times_s + dt_s)
+
+    def separations(self, path: TimedPath) -> tuple[Separation, ...]:
         """The closest approach of a timed path to each track, exact, in a kernel.
 
         The same figures as :func:`planner.moving.separation.separations` (tests cross-check them).
 
         >>> pack = MoverPack.of([Track.from_samples("pole", 1.0, [(0.0, (5.0, 3.0))])], 1.1)
-        >>> pack.separations(np.array([0.0, 5.0]), np.array([[0.0, 0.0], [10.0, 0.0]]))
+        >>> pack.separations(TimedPath([[0.0, 0.0], [10.0, 0.0]], [0.0, 5.0]))
         (Separation(obstacle_id='pole', distance_m=3.0, time_s=2.5),)
         """
         out = np.empty((self.count, 2))
-        times = np.ascontiguousarray(times, dtype=float)
-        points = np.ascontiguousarray(points, dtype=float)
+        times = np.ascontiguousarray(path.times_s)
+        points = np.ascontiguousarray(path.points)
         track_margins(*self.arrays(), times, points, out)
         return tuple(
-            Separation(obstacle, float(margin + required), float(when))
-            for obstacle, (margin, when), required in zip(
-                self.ids, out, self.required_m, strict=True
+            Separation(track.id, float(margin + required), float(when))
+            for track, (margin, when), required in zip(
+                self.tracks, out, self.required_m, strict=True
             )
         )
+
+    def margin(self, path: TimedPath) -> tuple[float, int, float]:
+        """The smallest ``distance - required`` over the path and every track: (margin, k, t).
+
+        ``k`` is the track's index (-1 and ``inf`` without tracks), ``t`` when it happens.
+
+        >>> pack = MoverPack.of([Track.from_samples("pole", 1.0, [(0.0, (5.0, 3.0))])], 1.1)
+        >>> margin, k, t = pack.margin(TimedPath([[0.0, 0.0], [10.0, 0.0]], [0.0, 5.0]))
+        >>> round(margin, 6), k, t
+        (0.9, 0, 2.5)
+        """
+        last = len(path.times_s) - 1
+        margin, k, when = path_margin(*self.arrays(), path.times_s, path.points, 0, last)
+        return float(margin), int(k), float(when)
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The arrays in the order the kernels take them."""

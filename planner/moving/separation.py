@@ -1,9 +1,9 @@
 """Exact separation between a timed path and moving obstacles: closest approach in closed form.
 
-A timed path is waypoints (N x 2, metres) with non-decreasing times (N, seconds); it moves
-linearly between them (a wait is two waypoints at one position) and holds its first and last
-points outside its time span. A :class:`~planner.moving.tracks.Track` is piecewise linear too, so on
-every interval between consecutive breakpoints of either motion the relative position
+A :class:`~planner.core.types.TimedPath` moves linearly between its waypoints (a wait is two
+waypoints at one position) and holds its first and last points outside its time span. A
+:class:`~planner.moving.tracks.Track` is piecewise linear too, so on every interval between
+consecutive breakpoints of either motion the relative position
 ``r(s) = r0 + s v`` (``s`` in [0, 1]) is linear and its smallest norm is at
 ``s* = clamp(-r0.v / v.v, 0, 1)``: no sampling, every instant of the path's time span.
 """
@@ -15,26 +15,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner.core.types import Separation
+from planner.core.types import Separation, TimedPath
 from planner.moving.tracks import Track
 
-__all__ = [
-    "closest_approach",
-    "first_loss",
-    "min_separation",
-    "motion_between",
-    "separations",
-]
+__all__ = ["closest_approach", "first_loss", "min_separation", "separations"]
 
 
-def _pieces(
-    times: np.ndarray, points: np.ndarray, track: Track
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _pieces(path: TimedPath, track: Track) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Breakpoints (K,) of both motions over the path's span and the relative positions there."""
-    times = np.asarray(times, dtype=float)
-    points = np.asarray(points, dtype=float)
-    if len(times) == 0 or points.shape != (len(times), 2):
-        raise ValueError("a timed path needs N times and N x 2 points, N >= 1")
+    times, points = path.times_s, path.points
     if np.any(np.diff(times) < 0):
         raise ValueError("path times must be non-decreasing")
     inner = track.times_s[(track.times_s > times[0]) & (track.times_s < times[-1])]
@@ -46,18 +35,18 @@ def _pieces(
     return breaks, relative[:-1], relative[1:]
 
 
-def closest_approach(times: np.ndarray, points: np.ndarray, track: Track) -> tuple[float, float]:
+def closest_approach(path: TimedPath, track: Track) -> tuple[float, float]:
     """The smallest centre-to-centre distance (m) between path and track, and when (s).
 
     Head-on along the x axis at 2 m/s each, passing 1 m apart at t = 5:
 
     >>> heading = Track.constant_velocity("b", 0.5, 0.0, (20.0, 1.0), (-2.0, 0.0))
-    >>> closest_approach(np.array([0.0, 10.0]), np.array([[0.0, 0.0], [20.0, 0.0]]), heading)
+    >>> closest_approach(TimedPath([[0.0, 0.0], [20.0, 0.0]], [0.0, 10.0]), heading)
     (1.0, 5.0)
     """
-    breaks, r0, r1 = _pieces(times, points, track)
+    breaks, r0, r1 = _pieces(path, track)
     if len(breaks) == 1:
-        start = np.hypot(*(np.asarray(points, dtype=float)[0] - track.position_at(breaks[0])))
+        start = np.hypot(*(path.points[0] - track.position_at(breaks[0])))
         return float(start), float(breaks[0])
     v = r1 - r0
     vv = np.einsum("ij,ij->i", v, v)
@@ -69,22 +58,20 @@ def closest_approach(times: np.ndarray, points: np.ndarray, track: Track) -> tup
     return float(distance[k]), float(when)
 
 
-def first_loss(
-    times: np.ndarray, points: np.ndarray, track: Track, required_m: float
-) -> float | None:
+def first_loss(path: TimedPath, track: Track, required_m: float) -> float | None:
     """The first time (s) the distance drops below ``required_m``, or ``None`` if it never does.
 
     Solves ``|r0 + s v|^2 = required^2`` on each interval (the smaller root).
 
     >>> heading = Track.constant_velocity("b", 0.5, 0.0, (20.0, 0.0), (-2.0, 0.0))
-    >>> first_loss(np.array([0.0, 10.0]), np.array([[0.0, 0.0], [20.0, 0.0]]), heading, 4.0)
+    >>> first_loss(TimedPath([[0.0, 0.0], [20.0, 0.0]], [0.0, 10.0]), heading, 4.0)
     4.0
-    >>> first_loss(np.array([0.0, 1.0]), np.array([[0.0, 0.0], [2.0, 0.0]]), heading, 4.0) is None
+    >>> first_loss(TimedPath([[0.0, 0.0], [2.0, 0.0]], [0.0, 1.0]), heading, 4.0) is None
     True
     """
-    breaks, r0, r1 = _pieces(times, points, track)
+    breaks, r0, r1 = _pieces(path, track)
     if len(breaks) == 1:
-        distance, when = closest_approach(times, points, track)
+        distance, when = closest_approach(path, track)
         return when if distance < required_m else None
     v = r1 - r0
     a = np.einsum("ij,ij->i", v, v)
@@ -104,18 +91,16 @@ def first_loss(
     return float(breaks[k] + s[k] * (breaks[k + 1] - breaks[k]))
 
 
-def separations(
-    times: np.ndarray, points: np.ndarray, tracks: Sequence[Track]
-) -> tuple[Separation, ...]:
+def separations(path: TimedPath, tracks: Sequence[Track]) -> tuple[Separation, ...]:
     """The closest approach to each track, in the order given.
 
     >>> still = Track.from_samples("pole", 1.0, [(0.0, (5.0, 3.0))])
-    >>> separations(np.array([0.0, 5.0]), np.array([[0.0, 0.0], [10.0, 0.0]]), [still])
+    >>> separations(TimedPath([[0.0, 0.0], [10.0, 0.0]], [0.0, 5.0]), [still])
     (Separation(obstacle_id='pole', distance_m=3.0, time_s=2.5),)
     """
     result = []
     for track in tracks:
-        distance, when = closest_approach(times, points, track)
+        distance, when = closest_approach(path, track)
         result.append(Separation(track.id, distance, when))
     return tuple(result)
 
@@ -123,22 +108,3 @@ def separations(
 def min_separation(found: Sequence[Separation]) -> float:
     """The smallest distance of a summary (``inf`` when there are no movers)."""
     return min((s.distance_m for s in found), default=math.inf)
-
-
-def motion_between(
-    times: np.ndarray, points: np.ndarray, start_s: float, end_s: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The part of a timed path between two times (clipped to its span, held beyond it).
-
-    >>> t, p = motion_between(np.array([0.0, 10.0]), np.array([[0.0, 0.0], [10.0, 0.0]]), 2, 5)
-    >>> t.tolist(), p.tolist()
-    ([2.0, 5.0], [[2.0, 0.0], [5.0, 0.0]])
-    """
-    times = np.asarray(times, dtype=float)
-    points = np.asarray(points, dtype=float)
-    inside = (times > start_s) & (times < end_s)
-    cut = np.concatenate([[start_s], times[inside], [end_s]]) if end_s > start_s else [start_s]
-    cut = np.asarray(cut, dtype=float)
-    xs = np.interp(cut, times, points[:, 0])
-    ys = np.interp(cut, times, points[:, 1])
-    return cut, np.column_stack([xs, ys])

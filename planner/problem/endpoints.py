@@ -65,15 +65,20 @@ def check_endpoint(
     if inside is not None:
         raise PointInObstacleError(
             f"{which} ({x:g}, {y:g}) is inside obstacle {inside.id!r}",
-            which=which, point=(x, y), obstacle_id=inside.id,
-        )  # fmt: skip
+            which=which,
+            point=(x, y),
+            obstacle_id=inside.id,
+        )
     clearance = float(city.world.distances(np.array([[x, y]]))[0])
     if clearance < required_m:
         raise PointInMarginError(
             f"{which} ({x:g}, {y:g}) is {clearance:.2f} m from the nearest obstacle; "
             f"the UAV needs {required_m:g} m",
-            which=which, point=(x, y), clearance_m=clearance, required_m=required_m,
-        )  # fmt: skip
+            which=which,
+            point=(x, y),
+            clearance_m=clearance,
+            required_m=required_m,
+        )
     return (x, y)
 
 
@@ -215,9 +220,12 @@ def join_cell(
 
 
 def not_joined_error(
-    city: PlanningMap, point: tuple[float, float], which: str, required_m: float,
+    city: PlanningMap,
+    point: tuple[float, float],
+    which: str,
+    required_m: float,
     radius_cells: float,
-) -> PointNotJoinedError:  # fmt: skip
+) -> PointNotJoinedError:
     """The error of a valid endpoint no leg joins to the grid, with its distances."""
     clearance = float(city.world.distances(np.array([point]))[0])
     resolution = city.grid.resolution_m
@@ -227,6 +235,10 @@ def not_joined_error(
         f"({required_m:g} m needed), but no straight leg that keeps {required_m:g} m reaches a "
         f"free cell centre within {radius_m:g} m on the {resolution:g} m grid: a finer "
         "resolution would join it",
-        which=which, point=point, clearance_m=clearance, required_m=required_m,
-        radius_m=radius_m, resolution_m=resolution,
-    )  # fmt: skip
+        which=which,
+        point=point,
+        clearance_m=clearance,
+        required_m=required_m,
+        radius_m=radius_m,
+        resolution_m=resolution,
+    )

@@ -254,9 +254,11 @@ def build_map(
     padded = grid.padded(pad)
     margin = pad * grid.resolution_m
     box = Bounds(
-        checked_bounds.min_x - margin, checked_bounds.min_y - margin,
-        checked_bounds.max_x + margin, checked_bounds.max_y + margin,
-    )  # fmt: skip
+        checked_bounds.min_x - margin,
+        checked_bounds.min_y - margin,
+        checked_bounds.max_x + margin,
+        checked_bounds.max_y + margin,
+    )
     kept, clipped = clip_obstacles(as_obstacles(obstacles), box)
     deadline.check("map build")
     geometries = [o.geometry for o in kept]

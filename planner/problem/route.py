@@ -78,14 +78,18 @@ def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.nd
         cost = (config.apf.danger_distance_m, max(required, 0.1), potential_weight)
     try:
         path = _search(
-            problem, city.free_mask(required), city.search_grid(required, cost),
+            problem,
+            city.free_mask(required),
+            city.search_grid(required, cost),
             lambda block_cells: city.search_blocks(required, cost, block_cells),
-        )  # fmt: skip
+        )
     except _NO_ROUTE:
         path = _search(
-            problem, city.node_mask(required), city.move_grid(required, cost),
+            problem,
+            city.node_mask(required),
+            city.move_grid(required, cost),
             lambda block_cells: city.move_blocks(required, cost, block_cells),
-        )  # fmt: skip
+        )
     centres = city.grid.centers_of(path.cells)
     points = np.vstack([problem.start, centres, problem.goal])
     return points, path.expanded_nodes

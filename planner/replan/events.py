@@ -8,9 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from planner.core.types import PlanResult, Separation
+from planner.core.types import PlanResult, Separation, TimedPath
 from planner.replan.step import ReplanReason
 
 __all__ = [
@@ -103,11 +101,10 @@ class FlightMetrics:
 
 @dataclass(frozen=True)
 class DoneEvent:
-    """How the flight ended, the flown path (times, points) and its figures."""
+    """How the flight ended, the flown path and its figures."""
 
     status: str
-    times_s: np.ndarray
-    points: np.ndarray
+    path: TimedPath
     metrics: FlightMetrics
     detail: str = ""
 

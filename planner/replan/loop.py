@@ -23,10 +23,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from planner.core.errors import NoSafePlanError
-from planner.core.types import PlanResult
+from planner.core.types import PlanResult, TimedPath
 from planner.geometry.metrics import path_length
 from planner.moving.movers import MoverPack
-from planner.moving.separation import motion_between, separations
+from planner.moving.separation import separations
 from planner.moving.tracks import Track
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import (
@@ -38,7 +38,7 @@ from planner.replan.events import (
     ReplanEvent,
     SimulationConfig,
 )
-from planner.replan.step import Conflict, find_conflict, fix_conflict
+from planner.replan.step import Conflict, ReplanReason, Situation, find_conflict, fix_conflict
 
 __all__ = ["simulate"]
 
@@ -59,10 +59,11 @@ def _observed(
 
 @dataclass
 class _Flight:
-    """The flown path so far (times and points), growing as the loop steps, and step times."""
+    """The flown path so far (times and points), growing as the loop steps; replans, step times."""
 
     times: list[float] = field(default_factory=list)
     points: list[np.ndarray] = field(default_factory=list)
+    replans: int = 0
     step_ms: list[float] = field(default_factory=list)
     replanned: list[bool] = field(default_factory=list)
     step_cpu_ms: list[float] = field(default_factory=list)
@@ -82,11 +83,14 @@ class _Flight:
 
     def fly(self, plan: PlanResult, until_s: float) -> np.ndarray:
         """Follow ``plan`` from the last time to ``until_s``; returns the position there."""
-        since = self.times[-1]
-        cut_t, cut_p = motion_between(plan.times_s, plan.waypoints, since, until_s)
-        self.times += [float(t) for t in cut_t[1:]]
-        self.points += list(cut_p[1:])
-        return cut_p[-1]
+        cut = plan.path.between(self.times[-1], until_s)
+        self.times += [float(t) for t in cut.times_s[1:]]
+        self.points += list(cut.points[1:])
+        return cut.points[-1]
+
+    def path(self) -> TimedPath:
+        """The path flown so far."""
+        return TimedPath(np.array(self.points), np.array(self.times))
 
 
 def _done(
@@ -94,23 +98,22 @@ def _done(
     flight: _Flight,
     tracks: Sequence[Track],
     status: str,
-    replans: int,
     steps: int,
     detail: str = "",
 ) -> DoneEvent:
-    times, points = np.array(flight.times), np.array(flight.points)
-    found = separations(times, points, tracks)
+    path = flight.path()
+    found = separations(path, tracks)
     radius, required = problem.uav.radius_m, problem.uav.required_clearance_m
     by_id = {track.id: track for track in tracks}
     collisions = sum(s.distance_m < radius + by_id[s.obstacle_id].radius_m for s in found)
     losses = sum(s.distance_m < required + by_id[s.obstacle_id].radius_m - 1e-6 for s in found)
     metrics = FlightMetrics(
-        length_m=path_length(points),
-        min_clearance_m=problem.city.world.polyline_clearance(points),
+        length_m=path_length(path.points),
+        min_clearance_m=problem.city.world.polyline_clearance(path.points),
         min_separation_m=min((s.distance_m for s in found), default=math.inf),
         separations=found,
-        replans=replans,
-        arrival_s=float(times[-1]) if status == "reached" else None,
+        replans=flight.replans,
+        arrival_s=path.end_s if status == "reached" else None,
         collisions=int(collisions),
         separation_losses=int(losses),
         steps=steps,
@@ -118,18 +121,26 @@ def _done(
         replanned=tuple(flight.replanned),
         step_cpu_ms=tuple(flight.step_cpu_ms),
     )
-    return DoneEvent(status, times, points, metrics, detail)
+    return DoneEvent(status, path, metrics, detail)
 
 
-def _fix(problem, plan, conflict, position, now_s, seen, sim):
+def _fix(
+    problem: PlanningProblem,
+    plan: PlanResult | None,
+    conflict: Conflict | None,
+    situation: Situation,
+    sim: SimulationConfig,
+) -> tuple[PlanResult, ReplanReason]:
     """Fix the conflict around the predictions; where their margin leaves no plan, without it."""
     try:
-        return fix_conflict(problem, plan, conflict, position, now_s, seen, sim.horizon_s)
+        return fix_conflict(problem, plan, conflict, situation)
     except NoSafePlanError:
         if not (sim.observe == "history" and sim.prediction_margin_m > 0):
             raise
-    bare = tuple(replace(t, radius_m=t.radius_m - sim.prediction_margin_m) for t in seen)
-    return fix_conflict(problem, plan, conflict, position, now_s, bare, sim.horizon_s)
+    margin = sim.prediction_margin_m
+    bare = tuple(replace(t, radius_m=t.radius_m - margin) for t in situation.movers.tracks)
+    unwidened = MoverPack.of(bare, problem.required_clearance_m)
+    return fix_conflict(problem, plan, conflict, replace(situation, movers=unwidened))
 
 
 @dataclass
@@ -145,7 +156,6 @@ class _Predictions:
     """
 
     keys: tuple[int, ...] | None = None
-    seen: tuple[Track, ...] = ()
     pack: MoverPack | None = None
     checked_until_s: float = -math.inf
 
@@ -161,8 +171,8 @@ class _Predictions:
         if keys is not None and keys == self.keys and self.pack is not None:
             return
         self.keys = keys
-        self.seen = _observed(tracks, now_s, sim.observe, sim.prediction_margin_m)
-        self.pack = MoverPack.of(self.seen, required_m)
+        seen = _observed(tracks, now_s, sim.observe, sim.prediction_margin_m)
+        self.pack = MoverPack.of(seen, required_m)
         self.checked_until_s = -math.inf
 
     def conflict(self, plan: PlanResult, now_s: float, horizon_s: float) -> Conflict | None:
@@ -170,8 +180,7 @@ class _Predictions:
         assert self.pack is not None
         since = max(now_s, self.checked_until_s)
         end = now_s + horizon_s
-        found = find_conflict(plan.times_s, plan.waypoints, self.seen, self.pack, since,
-                              end - since)  # fmt: skip
+        found = find_conflict(plan.path, self.pack, since, end - since)
         self.checked_until_s = since if found is not None else end
         return found
 
@@ -191,27 +200,28 @@ def simulate(
     flight = _Flight([0.0], [np.asarray(problem.start, dtype=float)])
     predictions = _Predictions()
     plan: PlanResult | None = None
-    replans, failure = 0, ""
+    failure = ""
     for step in range(sim.max_steps + 1):
         problem.deadline.check("simulation")
         now = step * sim.dt_s if plan is None else min(step * sim.dt_s, float(plan.times_s[-1]))
         position = flight.hold(now) if plan is None else flight.fly(plan, now)
         if plan is not None and now >= plan.times_s[-1]:
-            yield _done(problem, flight, true_tracks, "reached", replans, step)
+            yield _done(problem, flight, true_tracks, "reached", step)
             return
         if step and sim.progress_every and step % sim.progress_every == 0:
             yield ProgressEvent(step, now, (float(position[0]), float(position[1])))
         began = (time.perf_counter(), time.thread_time())
         predictions.observe(true_tracks, now, sim, problem.uav.required_clearance_m)
-        seen = predictions.seen
+        assert predictions.pack is not None
         conflict = None
         if plan is not None:
             conflict = predictions.conflict(plan, now, sim.horizon_s)
             if conflict is None:
                 flight.timed(began, False)
                 continue
+        situation = Situation(position, now, predictions.pack, sim.horizon_s)
         try:
-            fresh, reason = _fix(problem, plan, conflict, position, now, seen, sim)
+            fresh, reason = _fix(problem, plan, conflict, situation, sim)
             flight.timed(began, True)
         except NoSafePlanError as error:
             flight.timed(began, True)
@@ -224,11 +234,11 @@ def simulate(
         if plan is None:
             yield PlanEvent(fresh)
         else:
-            replans += 1
+            flight.replans += 1
             yield ReplanEvent(fresh, reason)
         plan = fresh
         predictions.checked_until_s = -math.inf  # a new plan is checked whole
     else:
-        yield _done(problem, flight, true_tracks, "timeout", replans, sim.max_steps)
+        yield _done(problem, flight, true_tracks, "timeout", sim.max_steps)
         return
-    yield _done(problem, flight, true_tracks, "no_safe_plan", replans, step, failure)
+    yield _done(problem, flight, true_tracks, "no_safe_plan", step, failure)

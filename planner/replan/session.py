@@ -16,7 +16,7 @@ from planner.moving.movers import MoverPack
 from planner.moving.tracks import Track
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import ReplanEvent, SimulationConfig
-from planner.replan.step import Conflict, find_conflict, fix_conflict
+from planner.replan.step import Conflict, Situation, find_conflict, fix_conflict
 
 __all__ = ["ReplanSession"]
 
@@ -37,8 +37,8 @@ class ReplanSession:
         self.position = np.asarray(problem.start, dtype=float)
         self._samples: dict[str, list[tuple[float, tuple[float, float]]]] = {}
         self._radii: dict[str, float] = {}
-        known = problem.moving_obstacles
-        self.plan, _ = fix_conflict(problem, None, None, problem.start, 0.0, known, 1.0)
+        first = Situation(self.position, 0.0, problem.packed_movers(), 1.0)
+        self.plan, _ = fix_conflict(problem, None, None, first)
 
     @property
     def tracks(self) -> tuple[Track, ...]:
@@ -64,27 +64,22 @@ class ReplanSession:
         """Record the vehicle's pose; replans if it left its plan or a conflict lies ahead."""
         self.time_s = float(t_s)
         self.position = np.asarray(position, dtype=float)
-        expected = np.array(
-            [np.interp(self.time_s, self.plan.times_s, self.plan.waypoints[:, i]) for i in (0, 1)]
-        )
-        if (
-            float(np.hypot(*(expected - self.position)))
-            > self.sim.dt_s * self.problem.uav.speed_mps
-        ):
-            return self._replan(None)
+        expected = self.plan.path.position_at(self.time_s)
+        off_by_m = float(np.hypot(*(expected - self.position)))
+        if off_by_m > self.sim.dt_s * self.problem.uav.speed_mps:
+            return self._replan(None, self._packed())
         return self._check()
 
-    def _check(self) -> ReplanEvent | None:
-        tracks = self.tracks
-        pack = MoverPack.of(tracks, self.problem.uav.required_clearance_m)
-        conflict = find_conflict(
-            self.plan.times_s, self.plan.waypoints, tracks, pack, self.time_s, self.sim.horizon_s
-        )
-        return None if conflict is None else self._replan(conflict)
+    def _packed(self) -> MoverPack:
+        """The predicted tracks packed (once per decision)."""
+        return MoverPack.of(self.tracks, self.problem.uav.required_clearance_m)
 
-    def _replan(self, conflict: Conflict | None) -> ReplanEvent:
-        self.plan, reason = fix_conflict(
-            self.problem, self.plan, conflict, self.position, self.time_s, self.tracks,
-            self.sim.horizon_s,
-        )  # fmt: skip
+    def _check(self) -> ReplanEvent | None:
+        movers = self._packed()
+        conflict = find_conflict(self.plan.path, movers, self.time_s, self.sim.horizon_s)
+        return None if conflict is None else self._replan(conflict, movers)
+
+    def _replan(self, conflict: Conflict | None, movers: MoverPack) -> ReplanEvent:
+        situation = Situation(self.position, self.time_s, movers, self.sim.horizon_s)
+        self.plan, reason = fix_conflict(self.problem, self.plan, conflict, situation)
         return ReplanEvent(self.plan, reason)

@@ -14,23 +14,21 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from planner.core.errors import NoSafePlanError
-from planner.core.types import PlanResult, PlanStatus
-from planner.moving.movers import MoverPack, path_margin
-from planner.moving.separation import closest_approach, first_loss, motion_between
-from planner.moving.tracks import Track
+from planner.core.types import PlanResult, PlanStatus, TimedPath
+from planner.moving.movers import MoverPack
+from planner.moving.separation import closest_approach, first_loss
 from planner.problem.problem import PlanningProblem
 from planner.static.smoothing import segment_clearances
 from planner.timed.apf_moving import apf_among_movers
 from planner.timed.pipeline import plan_timed, timed_result, timed_route
 from planner.timed.smoothing import drop_straight, timed_shortcut
 
-__all__ = ["Conflict", "ReplanReason", "find_conflict", "fix_conflict", "rebased"]
+__all__ = ["Conflict", "ReplanReason", "Situation", "find_conflict", "fix_conflict", "rebased"]
 
 _MIN_REJOIN_S = 4.0
 _LOCAL_AHEAD_S = 12.0  # a local replan rejoins the plan this long after the conflict
@@ -60,25 +58,44 @@ class ReplanReason:
     took_ms: float
 
 
+@dataclass(frozen=True, eq=False)
+class Situation:
+    """What one decision knows: where the vehicle is at ``now_s``, the movers, the horizon.
+
+    ``movers`` are the predicted tracks on the simulation's clock, packed once for the whole
+    decision; ``horizon_s`` is how far ahead a new plan must keep the separation from them.
+    """
+
+    position: np.ndarray
+    now_s: float
+    movers: MoverPack
+    horizon_s: float
+
+    @property
+    def ahead(self) -> tuple[float, float]:
+        """The span a new plan is checked over: ``now_s`` to the horizon."""
+        return self.now_s, self.now_s + self.horizon_s
+
+    def keeps_separation(self, path: TimedPath) -> bool:
+        """Whether ``path`` keeps every mover's separation over the horizon (exact)."""
+        margin, _, _ = self.movers.margin(path.between(*self.ahead))
+        return margin >= 0
+
+
 def find_conflict(
-    times: np.ndarray,
-    points: np.ndarray,
-    tracks: Sequence[Track],
-    pack: MoverPack,
-    now_s: float,
-    horizon_s: float,
+    path: TimedPath, movers: MoverPack, now_s: float, horizon_s: float
 ) -> Conflict | None:
     """The worst predicted loss of separation on the plan within ``[now, now + horizon]``."""
-    if not tracks:
+    if not movers.count:
         return None
-    window_t, window_p = motion_between(times, points, now_s, now_s + horizon_s)
-    margin, k, _ = path_margin(*pack.arrays(), window_t, window_p, 0, len(window_t) - 1)
+    window = path.between(now_s, now_s + horizon_s)
+    margin, k, _ = movers.margin(window)
     if margin >= 0:
         return None
-    track = tracks[k]
-    required = float(pack.required_m[k])
-    start = first_loss(window_t, window_p, track, required)
-    distance, when = closest_approach(window_t, window_p, track)
+    track = movers.tracks[k]
+    required = float(movers.required_m[k])
+    start = first_loss(window, track, required)
+    distance, when = closest_approach(window, track)
     return Conflict(track.id, when if start is None else start, distance)
 
 
@@ -86,153 +103,107 @@ def rebased(result: PlanResult, now_s: float) -> PlanResult:
     """A plan made from t = 0 moved onto the clock at ``now_s``."""
     moved = tuple(replace(s, time_s=s.time_s + now_s) for s in result.metrics.separations)
     metrics = replace(result.metrics, arrival_s=result.metrics.arrival_s + now_s, separations=moved)
-    return replace(result, times_s=result.times_s + now_s, metrics=metrics)
+    return replace(result, path=result.path.shifted(now_s), metrics=metrics)
 
 
 def _detour(
-    problem: PlanningProblem,
-    times: np.ndarray,
-    points: np.ndarray,
-    conflict: Conflict,
-    position: np.ndarray,
-    now_s: float,
-    pack: MoverPack,
-    horizon_s: float,
-) -> tuple[np.ndarray, np.ndarray] | None:
+    problem: PlanningProblem, plan: TimedPath, conflict: Conflict, situation: Situation
+) -> TimedPath | None:
     """An APF detour that rejoins the plan after the conflict, if it is valid; else None."""
     uav, config = problem.uav, problem.config
-    required = uav.required_clearance_m
     rejoin_s = max(_MIN_REJOIN_S, 2 * config.time_aware.danger_distance_m / uav.speed_mps)
-    rejoin_t = min(conflict.time_s + rejoin_s, float(times[-1]))
-    target = np.array([np.interp(rejoin_t, times, points[:, i]) for i in range(2)])
+    rejoin_t = min(conflict.time_s + rejoin_s, plan.end_s)
+    position, target = situation.position, plan.position_at(rejoin_t)
     straight = float(np.hypot(*(target - position)))
     if straight < config.apf.step_m:
         return None
-    run = apf_among_movers(
-        problem.city, tuple(position), now_s, tuple(target), pack,
-        apf=config.apf, time_aware=config.time_aware, required_m=required,
-        speed_mps=uav.speed_mps, max_steps=int(3 * straight / config.apf.step_m) + 40,
-    )  # fmt: skip
+    budget = int(3 * straight / config.apf.step_m) + 40
+    leg = problem.between(tuple(position), tuple(target))
+    run = apf_among_movers(leg, situation.movers, situation.now_s, budget)
     if run.status is not PlanStatus.REACHED:
         return None
-    if segment_clearances(problem.city, run.points).min() < required:
+    if segment_clearances(problem.city, run.path.points).min() < uav.required_clearance_m:
         return None
-    new_t, new_p = _rejoined(times, points, run.times_s, run.points, rejoin_t, uav.can_hover)
-    window_t, window_p = motion_between(new_t, new_p, now_s, now_s + horizon_s)
-    margin, _, _ = path_margin(*pack.arrays(), window_t, window_p, 0, len(window_t) - 1)
-    if margin < 0:
+    rejoined = _rejoined(plan, run.path, rejoin_t, uav.can_hover)
+    if not situation.keeps_separation(rejoined):
         return None
-    new_p, new_t = timed_shortcut(
-        problem.city, new_p, new_t, floor_m=required, cap_m=config.shortcut_keeps_at_most_m,
-        keep=config.shortcut_keeps, movers=pack, speed_mps=uav.speed_mps,
-        can_hover=uav.can_hover, deadline=problem.deadline,
-    )  # fmt: skip
-    return drop_straight(new_p, new_t)
+    return drop_straight(timed_shortcut(problem, situation.movers, rejoined))
 
 
-def _rejoined(
-    times: np.ndarray,
-    points: np.ndarray,
-    piece_t: np.ndarray,
-    piece_p: np.ndarray,
-    rejoin_t: float,
-    can_hover: bool,
-) -> tuple[np.ndarray, np.ndarray]:
+def _rejoined(plan: TimedPath, piece: TimedPath, rejoin_t: float, can_hover: bool) -> TimedPath:
     """A new piece that ends on the plan at its point of ``rejoin_t``, then the plan's rest.
 
     Early, a hovering vehicle waits there for the plan's time; late, the rest moves later.
     """
-    later = times > rejoin_t
-    arrive = float(piece_t[-1])
-    rest_t, rest_p = times[later], points[later]
-    pieces_t, pieces_p = [piece_t], [piece_p]
+    later = plan.times_s > rejoin_t
+    arrive = piece.end_s
+    rest_t, rest_p = plan.times_s[later], plan.points[later]
+    pieces_t, pieces_p = [piece.times_s], [piece.points]
     if arrive <= rejoin_t and can_hover:
         pieces_t.append(np.array([rejoin_t]))
-        pieces_p.append(piece_p[-1:])
+        pieces_p.append(piece.points[-1:])
     else:
         rest_t = rest_t + (arrive - rejoin_t)
-    return np.concatenate([*pieces_t, rest_t]), np.vstack([*pieces_p, rest_p])
+    return TimedPath(np.vstack([*pieces_p, rest_p]), np.concatenate([*pieces_t, rest_t]))
 
 
 def _local_replan(
-    problem: PlanningProblem,
-    times: np.ndarray,
-    points: np.ndarray,
-    conflict: Conflict,
-    position: np.ndarray,
-    now_s: float,
-    tracks: Sequence[Track],
-    pack: MoverPack,
-    horizon_s: float,
-) -> tuple[np.ndarray, np.ndarray] | None:
+    problem: PlanningProblem, plan: TimedPath, conflict: Conflict, situation: Situation
+) -> TimedPath | None:
     """A time-aware plan to a point of the plan past the conflict, then the plan's rest.
 
     The search stays in a window around the stretch it replaces; None if it finds nothing or
     the result loses separation within the horizon.
     """
-    rejoin_t = min(conflict.time_s + _LOCAL_AHEAD_S, float(times[-1]))
-    _, span_p = motion_between(times, points, now_s, rejoin_t)
+    now_s, position = situation.now_s, situation.position
+    rejoin_t = min(conflict.time_s + _LOCAL_AHEAD_S, plan.end_s)
+    span_p = plan.between(now_s, rejoin_t).points
     target = span_p[-1]
     grid = problem.city.grid
     low = np.minimum(span_p.min(axis=0), position) - _LOCAL_MARGIN_M
     high = np.maximum(span_p.max(axis=0), position) + _LOCAL_MARGIN_M
     first, last = grid.cell_of(*low), grid.cell_of(*high)
     window = (first[0], last[0] + 1, first[1], last[1] + 1)
-    shifted = tuple(track.shifted(-now_s) for track in tracks)
-    local = replace(
-        problem, start=(float(position[0]), float(position[1])),
-        goal=(float(target[0]), float(target[1])), moving_obstacles=shifted,
-    )  # fmt: skip
+    movers = situation.movers.shifted(-now_s)
+    ends = (float(position[0]), float(position[1])), (float(target[0]), float(target[1]))
+    local = replace(problem.between(*ends), moving_obstacles=movers.tracks)
     try:
-        piece_p, piece_t, _ = timed_route(local, window)
+        piece, _ = timed_route(local, movers, window)
     except NoSafePlanError:
         return None
-    new_t, new_p = _rejoined(
-        times, points, piece_t + now_s, piece_p, rejoin_t, problem.uav.can_hover
-    )
-    window_t, window_p = motion_between(new_t, new_p, now_s, now_s + horizon_s)
-    margin, _, _ = path_margin(*pack.arrays(), window_t, window_p, 0, len(window_t) - 1)
-    return (new_p, new_t) if margin >= 0 else None
+    rejoined = _rejoined(plan, piece.shifted(now_s), rejoin_t, problem.uav.can_hover)
+    return rejoined if situation.keeps_separation(rejoined) else None
 
 
 def fix_conflict(
     problem: PlanningProblem,
     plan: PlanResult | None,
     conflict: Conflict | None,
-    position: Sequence[float] | np.ndarray,
-    now_s: float,
-    tracks: Sequence[Track],
-    horizon_s: float,
+    situation: Situation,
 ) -> tuple[PlanResult, ReplanReason]:
-    """A new plan from ``position`` at ``now_s`` and why; raises ``NoSafePlanError``.
+    """A new plan from the situation's position and time, and why; raises ``NoSafePlanError``.
 
     With a conflict: the APF detour, else the local time-aware replan; else (or with no
     conflict: a first plan, a vehicle off its plan) a fresh time-aware plan to the goal around
-    ``tracks`` moved onto its clock.
+    the situation's movers moved onto its clock.
     """
     started = time.perf_counter()
-    here = np.asarray(position, dtype=float)
-    pack = MoverPack.of(tracks, problem.uav.required_clearance_m)
     found = None
     if conflict is not None and plan is not None:
-        found = _detour(
-            problem, plan.times_s, plan.waypoints, conflict, here, now_s, pack, horizon_s
-        )
+        found = _detour(problem, plan.path, conflict, situation)
     method = "apf_detour"
     if conflict is not None and plan is not None and found is None:
-        found = _local_replan(
-            problem, plan.times_s, plan.waypoints, conflict, here, now_s, tracks, pack, horizon_s
-        )
+        found = _local_replan(problem, plan.path, conflict, situation)
         method = "replan"
     if found is not None:
-        points, times = found
-        on_clock = replace(problem, moving_obstacles=tuple(tracks))
         took = (time.perf_counter() - started) * 1e3
-        fresh = timed_result(on_clock, points, times, 0, took)
+        fresh = timed_result(problem, situation.movers, found, 0, took)
     else:
-        shifted = tuple(track.shifted(-now_s) for track in tracks)
-        local = replace(problem, start=(float(here[0]), float(here[1])), moving_obstacles=shifted)
-        fresh = rebased(plan_timed(local), now_s)
+        here, now_s = situation.position, situation.now_s
+        movers = situation.movers.shifted(-now_s)
+        start = (float(here[0]), float(here[1]))
+        local = replace(problem, start=start, moving_obstacles=movers.tracks)
+        fresh = rebased(plan_timed(local, movers), now_s)
         method = "replan"
     took_ms = (time.perf_counter() - started) * 1e3
     reason = ReplanReason(

@@ -22,17 +22,20 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from planner.core.config import APFConfig, TimeAwareConfig
-from planner.core.types import PlanStatus
+from planner.core.types import PlanStatus, TimedPath
 from planner.geometry.sampling import guaranteed_clearance
 from planner.moving.movers import MoverPack, mover_at
-from planner.problem.maps import PlanningMap
+from planner.problem.problem import PlanningProblem
 from planner.static.apf import static_force
 
 __all__ = ["MovingAPFRun", "apf_among_movers"]
 
-_STATUSES = (PlanStatus.REACHED, PlanStatus.LOCAL_MINIMUM, PlanStatus.ITERATION_LIMIT,
-             PlanStatus.COLLISION)  # fmt: skip
+_STATUSES = (
+    PlanStatus.REACHED,
+    PlanStatus.LOCAL_MINIMUM,
+    PlanStatus.ITERATION_LIMIT,
+    PlanStatus.COLLISION,
+)
 
 
 _HEAD_ON = 0.25  # below this ratio of perpendicular to closing speed, steer right
@@ -40,10 +43,9 @@ _HEAD_ON = 0.25  # below this ratio of perpendicular to closing speed, steer rig
 
 @dataclass(frozen=True)
 class MovingAPFRun:
-    """Points (N x 2) and their times (N), how the run ended."""
+    """The timed path flown and how the run ended."""
 
-    points: np.ndarray
-    times_s: np.ndarray
+    path: TimedPath
     status: PlanStatus
 
 
@@ -121,43 +123,45 @@ def _descend(field, geometry, movers, start, t0, target, gains, required, speed,
 
 
 def apf_among_movers(
-    city: PlanningMap,
-    start: tuple[float, float],
-    t0_s: float,
-    target: tuple[float, float],
-    movers: MoverPack,
-    *,
-    apf: APFConfig,
-    time_aware: TimeAwareConfig,
-    required_m: float,
-    speed_mps: float,
-    max_steps: int,
+    problem: PlanningProblem, movers: MoverPack, t0_s: float, max_steps: int
 ) -> MovingAPFRun:
-    """Fly the velocity-aware potential from ``start`` at ``t0_s`` towards ``target``.
+    """Fly the velocity-aware potential from ``problem.start`` at ``t0_s`` towards its goal.
+
+    The map, the vehicle (required clearance, cruise speed) and the gains
+    (``config.apf``, ``config.time_aware``) are the problem's; ``movers`` are the tracks on the
+    clock of ``t0_s``; at most ``max_steps`` steps.
 
     >>> from planner.problem.maps import build_map
     >>> from planner.moving.tracks import Track
     >>> city = build_map([], bounds=(0, 0, 40, 20))
     >>> oncoming = Track.constant_velocity("o", 0.5, 0.0, (30.0, 10.0), (-3.0, 0.0))
-    >>> run = apf_among_movers(city, (5.0, 10.0), 0.0, (35.0, 10.0), MoverPack.of([oncoming], 1.1),
-    ...     apf=APFConfig(), time_aware=TimeAwareConfig(), required_m=1.1, speed_mps=4.0,
-    ...     max_steps=400)
-    >>> run.status.value, bool(abs(run.points[:, 1] - 10.0).max() > 1.0)
+    >>> problem = PlanningProblem(city, (5.0, 10.0), (35.0, 10.0))
+    >>> run = apf_among_movers(problem, MoverPack.of([oncoming], 1.1), 0.0, max_steps=400)
+    >>> run.status.value, bool(abs(run.path.points[:, 1] - 10.0).max() > 1.0)
     ('reached', True)
     """
+    apf, time_aware = problem.config.apf, problem.config.time_aware
+    speed_mps = problem.uav.speed_mps
     out = np.empty((max_steps + 2, 2))
-    gains = np.array([
-        apf.attraction_gain, apf.repulsion_gain, apf.danger_distance_m, apf.goal_exponent,
-        apf.step_m, apf.repulsion_gain, time_aware.danger_distance_m,
-        time_aware.max_deceleration_mps2, time_aware.repulsion_floor_m,
-    ])  # fmt: skip
-    grid = city.grid
+    gains = np.array(
+        [
+            apf.attraction_gain,
+            apf.repulsion_gain,
+            apf.danger_distance_m,
+            apf.goal_exponent,
+            apf.step_m,
+            apf.repulsion_gain,
+            time_aware.danger_distance_m,
+            time_aware.max_deceleration_mps2,
+            time_aware.repulsion_floor_m,
+        ]
+    )
+    grid = problem.city.grid
     count, status = _descend(
-        city.clearance_m, (grid.min_x, grid.min_y, grid.resolution_m), movers.arrays(),
-        np.asarray(start, dtype=float), float(t0_s), np.asarray(target, dtype=float), gains,
-        required_m, speed_mps, max_steps, out,
+        problem.city.clearance_m, (grid.min_x, grid.min_y, grid.resolution_m), movers.arrays(),
+        np.asarray(problem.start, dtype=float), float(t0_s),
+        np.asarray(problem.goal, dtype=float), gains, problem.uav.required_clearance_m,
+        speed_mps, max_steps, out,
     )  # fmt: skip
     points = out[:count].copy()
-    steps = np.hypot(*np.diff(points, axis=0).T) if count > 1 else np.zeros(0)
-    times = t0_s + np.concatenate([[0.0], np.cumsum(steps)]) / speed_mps
-    return MovingAPFRun(points, times, _STATUSES[status])
+    return MovingAPFRun(TimedPath.flown(points, speed_mps, t0_s), _STATUSES[status])

@@ -1,8 +1,9 @@
 """The static side of a time-aware search: its grid's free mask, steps and cost, and its ends.
 
-:class:`SearchInputs` is the search grid (or the finer move grid) of a map as the SIPP kernel
-(:mod:`planner.timed.sipp`) takes it, padded and flat; :func:`end_cells` the cells a leg from or to
-an endpoint may use, and :func:`check_joined` the typed error of an endpoint neither grid joins.
+:class:`SearchInputs` is the search grid (or the finer move grid) of a problem's map as the SIPP
+kernel (:mod:`planner.timed.sipp`) takes it, padded and flat, over the potential cost of
+:func:`potential_cost`; :func:`end_cells` the cells a leg from or to an endpoint may use, and
+:func:`check_joined` the typed error of an endpoint neither grid joins.
 """
 
 from __future__ import annotations
@@ -11,16 +12,29 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from planner.core.config import Algorithm
 from planner.geometry.grid import Grid
 from planner.problem.endpoints import joining_cells, not_joined_error
-from planner.problem.maps import PlanningMap
+from planner.problem.problem import PlanningProblem
 from planner.search.astar import MOVE_STEPS, SearchGrid
 from planner.search.corridor import BlockGrid
 from planner.timed.intervals import CLEAR, SafeIntervals, resolve
 
-__all__ = ["SearchInputs", "check_joined", "end_cells"]
+__all__ = ["SearchInputs", "check_joined", "end_cells", "potential_cost"]
 
 Point = tuple[float, float]
+
+
+def potential_cost(problem: PlanningProblem) -> tuple[float, float, float] | None:
+    """The potential ``(danger, floor, weight)`` of the search's cost, or None without one.
+
+    Only ``astar_apf`` weights its steps by the potential (and only with a positive weight).
+    """
+    config = problem.config
+    if not (config.algorithm is Algorithm.ASTAR_APF and config.potential_weight > 0):
+        return None
+    floor_m = max(problem.required_clearance_m, 0.1)
+    return (config.apf.danger_distance_m, floor_m, config.potential_weight)
 
 
 @dataclass(frozen=True)
@@ -42,29 +56,27 @@ class SearchInputs:
     fine: bool = False
 
     @classmethod
-    def of(
-        cls, city: PlanningMap, required_m: float, cost: tuple[float, float, float] | None,
-        fine: bool = False,
-    ) -> SearchInputs:  # fmt: skip
+    def of(cls, problem: PlanningProblem, fine: bool = False) -> SearchInputs:
         """The map's cached padded A* grid, its free mask as uint8 (1 where free)."""
-        grid = (city.move_grid if fine else city.search_grid)(required_m, cost)
-        return cls(grid.free.view(np.uint8), grid.moves, grid.cost, grid.use_cost, city.grid, grid,
-                   fine)  # fmt: skip
+        city = problem.city
+        make = city.move_grid if fine else city.search_grid
+        grid = make(problem.required_clearance_m, potential_cost(problem))
+        free = grid.free.view(np.uint8)
+        return cls(free, grid.moves, grid.cost, grid.use_cost, city.grid, grid, fine)
 
-    def blocks(
-        self, city: PlanningMap, required_m: float, cost: tuple[float, float, float] | None,
-        block_cells: int,
-    ) -> BlockGrid:  # fmt: skip
+    def blocks(self, problem: PlanningProblem, block_cells: int) -> BlockGrid:
         """The corridor's block grid over the same A* grid."""
+        city = problem.city
         make = city.move_blocks if self.fine else city.search_blocks
-        return make(required_m, cost, block_cells)
+        return make(problem.required_clearance_m, potential_cost(problem), block_cells)
 
-    def joins(self, city: PlanningMap, point: Point, required_m: float, radius: float) -> bool:
+    def joins(self, problem: PlanningProblem, point: Point) -> bool:
         """Whether ``point`` sits in a free cell or a clear straight leg reaches one."""
         if self.free[self.cell_id(point)]:
             return True
         free = self.free.reshape(self.grid.rows + 2, self.grid.cols + 2)[1:-1, 1:-1] != 0
-        return len(joining_cells(city, point, free, required_m, radius)) > 0
+        required, radius = problem.required_clearance_m, problem.config.join_radius_cells
+        return len(joining_cells(problem.city, point, free, required, radius)) > 0
 
     def within(self, window: tuple[int, int, int, int]) -> SearchInputs:
         """A copy whose free cells and steps are those in ``window`` (rows, columns; end out)."""
@@ -75,8 +87,12 @@ class SearchInputs:
         free[inside] = self.free.reshape(shape)[inside]
         moves[inside] = self.moves.reshape(shape)[inside]
         rows, cols = moves[row0:row1], moves[:, col0:col1]  # views
-        edges = {(-1, 0): rows[0, col0:col1], (1, 0): rows[-1, col0:col1],
-                 (0, -1): cols[row0:row1, 0], (0, 1): cols[row0:row1, -1]}  # fmt: skip
+        edges = {
+            (-1, 0): rows[0, col0:col1],
+            (1, 0): rows[-1, col0:col1],
+            (0, -1): cols[row0:row1, 0],
+            (0, 1): cols[row0:row1, -1],
+        }
         for k, (d_row, d_col) in enumerate(MOVE_STEPS.tolist()):
             for way in ((d_row, 0), (0, d_col)):
                 if way != (0, 0):  # no step leaves the window
@@ -90,15 +106,16 @@ class SearchInputs:
 
 
 def end_cells(
-    inputs: SearchInputs, city: PlanningMap, point: Point, required_m: float,
-    radius_cells: float, intervals: SafeIntervals,
-) -> np.ndarray:  # fmt: skip
+    inputs: SearchInputs, problem: PlanningProblem, point: Point, intervals: SafeIntervals
+) -> np.ndarray:
     """Cells a leg from or to ``point`` may use: its own when free, else those a clear leg reaches.
 
     A point whose cell is not free (a valid endpoint near a wall, a replan from the middle of a
     path) or near a mover joins the free cells whose straight leg from it keeps the required
-    clearance, exact (:func:`planner.problem.endpoints.joining_cells`), within ``radius_cells``.
+    clearance, exact (:func:`planner.problem.endpoints.joining_cells`), within
+    ``config.join_radius_cells``.
     """
+    city = problem.city
     cell = inputs.cell_id(point)
     row, col = city.grid.cell_of(*point)
     status = intervals.status[cell] or resolve(cell, row, col, intervals.arrays())
@@ -106,23 +123,21 @@ def end_cells(
         return np.array([cell], dtype=np.int64)
     pc = inputs.grid.cols + 2
     free = inputs.free.reshape(inputs.grid.rows + 2, pc)[1:-1, 1:-1] != 0
-    cells = joining_cells(city, point, free, required_m, radius_cells)
+    required, radius = problem.required_clearance_m, problem.config.join_radius_cells
+    cells = joining_cells(city, point, free, required, radius)
     return ((cells[:, 0] + 1) * pc + cells[:, 1] + 1).astype(np.int64)
 
 
-def check_joined(
-    city: PlanningMap, point: Point, which: str, required_m: float,
-    cost: tuple[float, float, float] | None, radius_cells: float,
-) -> None:  # fmt: skip
+def check_joined(problem: PlanningProblem, point: Point, which: str) -> None:
     """Raise :class:`~planner.core.errors.PointNotJoinedError` where neither grid joins ``point``.
 
     Neither the search grid nor the finer move grid holds its cell or a clear leg to one within
-    ``radius_cells`` (:meth:`SearchInputs.joins`): no search from or to it can start, whatever
-    moves, and the answer is the static route's (:func:`planner.problem.endpoints.join_cell`).
+    ``config.join_radius_cells`` (:meth:`SearchInputs.joins`): no search from or to it can
+    start, whatever moves, and the answer is the static route's
+    (:func:`planner.problem.endpoints.join_cell`).
     """
     for fine in (False, True):
-        if SearchInputs.of(city, required_m, cost, fine).joins(
-            city, point, required_m, radius_cells
-        ):
+        if SearchInputs.of(problem, fine).joins(problem, point):
             return
-    raise not_joined_error(city, point, which, required_m, radius_cells)
+    required, radius = problem.required_clearance_m, problem.config.join_radius_cells
+    raise not_joined_error(problem.city, point, which, required, radius)

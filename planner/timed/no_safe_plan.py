@@ -1,37 +1,34 @@
 """Why a time-aware search found no plan: the mover that blocks the static route first, and when.
 
-:func:`no_safe_plan_error` flies the static A* route (no movers) at cruise speed from ``t0_s``
-and names the first track that comes closer than its separation along it; where no static route
-exists at all the movers are not the cause and the error is the grid's own.
+:func:`no_safe_plan_error` flies the static A* route (no movers) at cruise speed from t = 0 (the
+problem's departure) and names the first track that comes closer than its separation along it;
+where no static route exists at all the movers are not the cause and the error is the grid's own.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
 
 from planner.core.errors import GoalUnreachableError, NoSafePlanError, PlanningError
+from planner.core.types import TimedPath
+from planner.moving.movers import MoverPack
 from planner.moving.separation import first_loss
-from planner.moving.tracks import Track
-from planner.problem.maps import PlanningMap
+from planner.problem.problem import PlanningProblem
 from planner.search.astar import astar_search
 
 __all__ = ["no_safe_plan_error"]
 
-Point = tuple[float, float]
 
-
-def no_safe_plan_error(
-    city: PlanningMap, start: Point, goal: Point, tracks: Sequence[Track], required_m: float,
-    speed_mps: float, t0_s: float,
-) -> PlanningError:  # fmt: skip
+def no_safe_plan_error(problem: PlanningProblem, movers: MoverPack) -> PlanningError:
     """The error that names the mover blocking the static route first (and when).
 
     Where no static route exists at all, the movers are not the cause: the goal is
     unreachable (:class:`GoalUnreachableError`), whatever moves.
     """
+    city, start, goal = problem.city, problem.start, problem.goal
+    required_m = problem.required_clearance_m
     free = city.free_mask(required_m)
     try:
         route = astar_search(free, city.grid.cell_of(*start), city.grid.cell_of(*goal))
@@ -42,11 +39,10 @@ def no_safe_plan_error(
             "no plan keeps the separation from the moving obstacles", obstacle_id=None, time_s=None
         )
     points = np.vstack([start, city.grid.centers_of(route.cells), goal])
-    steps = np.hypot(*np.diff(points, axis=0).T)
-    times = t0_s + np.concatenate([[0.0], np.cumsum(steps)]) / speed_mps
+    flown = TimedPath.flown(points, problem.uav.speed_mps)
     conflicts = []
-    for track in tracks:
-        when = first_loss(times, points, track, required_m + track.radius_m)
+    for track in movers.tracks:
+        when = first_loss(flown, track, required_m + track.radius_m)
         if when is not None:
             conflicts.append((when, track.id))
     when, obstacle = min(conflicts) if conflicts else (math.nan, None)

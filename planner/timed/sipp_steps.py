@@ -13,9 +13,9 @@ import math
 import numba
 import numpy as np
 
-from planner.core.config import TimeAwareConfig
 from planner.moving.movers import HOT_KERNEL
 from planner.moving.pieces import mover_bit
+from planner.problem.problem import PlanningProblem
 
 __all__ = ["PARAMS", "depart", "pack_params", "repulsion"]
 
@@ -129,21 +129,15 @@ def depart(lazy, which, params, ax, ay, bx, by, t_hold, t_earliest, tau, latest,
     return -1.0
 
 
-def pack_params(
-    *,
-    speed_mps: float,
-    can_hover: bool,
-    config: TimeAwareConfig,
-    start: tuple[float, float],
-    goal: tuple[float, float],
-    t0_s: float,
-) -> np.ndarray:
-    """The kernel's scalar parameters in their fixed order."""
+def pack_params(problem: PlanningProblem, t0_s: float) -> np.ndarray:
+    """The kernel's scalar parameters in their fixed order, for a search departing at ``t0_s``."""
+    uav, config = problem.uav, problem.config.time_aware
     params = np.empty(PARAMS)
-    params[P_SPEED], params[P_WAIT], params[P_HOVER] = speed_mps, config.wait_weight, can_hover
+    params[P_SPEED], params[P_HOVER] = uav.speed_mps, uav.can_hover
+    params[P_WAIT] = config.wait_weight
     params[P_GAIN], params[P_DANGER] = config.repulsion_gain, config.danger_distance_m
     params[P_DECEL], params[P_FLOOR] = config.max_deceleration_mps2, config.repulsion_floor_m
     params[P_RETRY], params[P_RETRIES] = config.retry_step_s, config.max_retries
-    params[P_SX], params[P_SY], params[P_GX], params[P_GY] = (*start, *goal)
+    params[P_SX], params[P_SY], params[P_GX], params[P_GY] = (*problem.start, *problem.goal)
     params[P_T0], params[P_LATEST] = t0_s, t0_s + config.horizon_s
     return params

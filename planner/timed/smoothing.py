@@ -18,10 +18,10 @@ import math
 import numba
 import numpy as np
 
-from planner.core.deadline import Deadline
+from planner.core.types import TimedPath
 from planner.geometry.sampling import segment_clearance
 from planner.moving.movers import MoverPack, path_margin
-from planner.problem.maps import PlanningMap
+from planner.problem.problem import PlanningProblem
 from planner.static.smoothing import segment_clearances
 
 __all__ = ["drop_straight", "timed_shortcut"]
@@ -29,15 +29,16 @@ __all__ = ["drop_straight", "timed_shortcut"]
 _ANCHORS_PER_CHUNK = 64  # anchors shortcut between two deadline checks
 
 
-def drop_straight(points: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def drop_straight(path: TimedPath) -> TimedPath:
     """Drop interior points where the path goes straight on at one speed (waits are kept).
 
     >>> p = np.array([[0.0, 0], [1, 0], [2, 0], [2, 0], [3, 0]])
-    >>> drop_straight(p, np.array([0.0, 1, 2, 5, 6]))[1].tolist()
+    >>> drop_straight(TimedPath(p, np.array([0.0, 1, 2, 5, 6]))).times_s.tolist()
     [0.0, 2.0, 5.0, 6.0]
     """
+    points, times = path.points, path.times_s
     if len(points) < 3:
-        return points, times
+        return path
     steps = np.diff(points, axis=0)
     cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
     dot = (steps[:-1] * steps[1:]).sum(axis=1)
@@ -46,20 +47,12 @@ def drop_straight(points: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np
     speeds = np.divide(lengths, spans, out=np.zeros_like(lengths), where=spans > 0)
     straight = (np.abs(cross) <= 1e-9) & (dot > 0) & np.isclose(speeds[:-1], speeds[1:])
     keep = np.concatenate([[True], ~straight, [True]])
-    return points[keep], times[keep]
+    return TimedPath(points[keep], times[keep])
 
 
-def _safe(movers: MoverPack, times: np.ndarray, points: np.ndarray) -> bool:
-    if movers.count == 0:
-        return True
-    margin, _, _ = path_margin(*movers.arrays(), times, points, 0, len(times) - 1)
-    return bool(margin >= 0)
-
-
-def _compress_waits(
-    movers: MoverPack, points: np.ndarray, times: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+def _compress_waits(movers: MoverPack, path: TimedPath) -> TimedPath:
     """Drop each wait whose removal (the rest of the path earlier) keeps the separation."""
+    points, times = path.points, path.times_s
     i = 0
     while i < len(points) - 1:
         wait = times[i + 1] - times[i]
@@ -67,11 +60,11 @@ def _compress_waits(
         if wait > 0 and same:
             moved = np.concatenate([times[: i + 1], times[i + 2 :] - wait])
             kept = np.delete(points, i + 1, axis=0)
-            if _safe(movers, moved[i:], kept[i:]):
+            if movers.margin(TimedPath(kept[i:], moved[i:]))[0] >= 0:
                 points, times = kept, moved
                 continue
         i += 1
-    return points, times
+    return TimedPath(points, times)
 
 
 @numba.njit(nogil=True, cache=True)
@@ -195,41 +188,33 @@ def _shortcut_run(field, geometry, points, times, needed, anchor, movers, has_mo
     return points, times, needed, anchor
 
 
-def timed_shortcut(
-    city: PlanningMap,
-    points: np.ndarray,
-    times: np.ndarray,
-    *,
-    floor_m: float,
-    cap_m: float,
-    keep: str,
-    movers: MoverPack,
-    speed_mps: float,
-    can_hover: bool,
-    deadline: Deadline,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Shorten a valid timed path by shortcuts that stay valid; returns (points, times).
+def timed_shortcut(problem: PlanningProblem, movers: MoverPack, path: TimedPath) -> TimedPath:
+    """Shorten a valid timed path by shortcuts that stay valid.
 
-    ``keep`` is ``"stretch"`` or ``"bottleneck"`` as in :func:`planner.static.smoothing.shortcut`.
+    Each shortcut keeps the clearance of the stretch it replaces, at least the required
+    clearance and at most ``config.shortcut_keeps_at_most_m`` (``config.shortcut_keeps``:
+    ``"stretch"`` or ``"bottleneck"`` as in :func:`planner.static.smoothing.shortcut`), and the
+    separation from ``movers``; the vehicle's speed and hovering are the problem's.
     """
-    points, times = np.array(points, dtype=float), np.array(times, dtype=float)
+    city, config, uav = problem.city, problem.config, problem.uav
+    points, times = np.array(path.points, dtype=float), np.array(path.times_s, dtype=float)
     if len(points) < 3:
-        return points, times
+        return TimedPath(points, times)
     own = segment_clearances(city, points)
-    if keep == "bottleneck":
+    if config.shortcut_keeps == "bottleneck":
         own = np.full_like(own, own.min())
-    needed = np.maximum(np.minimum(own, cap_m), floor_m)
-    hover = can_hover and movers.count > 0
+    needed = np.maximum(np.minimum(own, config.shortcut_keeps_at_most_m), uav.required_clearance_m)
+    hover = uav.can_hover and movers.count > 0
     grid = city.grid
     geometry = (grid.min_x, grid.min_y, grid.resolution_m)
     anchor = 0
     while anchor < len(points) - 2:
-        deadline.check("timed smoothing")
+        problem.deadline.check("timed smoothing")
         points, times, needed, anchor = _shortcut_run(
             city.clearance_m, geometry, points, times, needed, anchor, movers.arrays(),
-            movers.count > 0, speed_mps, hover, _ANCHORS_PER_CHUNK,
+            movers.count > 0, uav.speed_mps, hover, _ANCHORS_PER_CHUNK,
         )  # fmt: skip
-    if can_hover and movers.count:
-        deadline.check("timed smoothing")
-        points, times = _compress_waits(movers, points, times)
-    return points, times
+    if uav.can_hover and movers.count:
+        problem.deadline.check("timed smoothing")
+        return _compress_waits(movers, TimedPath(points, times))
+    return TimedPath(points, times)

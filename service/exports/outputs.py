@@ -75,15 +75,16 @@ def plan_response(outcome: PlanOutcome, map_id: str) -> PlanResponse:
         algorithm=AlgorithmName(result.algorithm),
         status=result.status,
         reached=result.reached,
-        waypoints=convert.waypoints_out(outcome.entry, result),
+        waypoints=convert.waypoints_out(outcome.entry, result.path),
         metrics=convert.metrics_out(result),
         baselines={name: _baseline(name, b) for name, b in outcome.baselines.items()},
     )
 
 
 def _mission(outcome: PlanOutcome, uav: UAVSettings, format: OutputFormat) -> Response:
-    lon, lat = convert.lonlat_of(outcome.entry, outcome.result.waypoints)
-    times = outcome.result.times_s  # waits (one position twice) become loiter items
+    path = outcome.result.path
+    lon, lat = convert.lonlat_of(outcome.entry, path.points)
+    times = path.times_s  # waits (one position twice) become loiter items
     altitude, speed = uav.cruise_altitude_m, uav.speed_mps
     if format == "qgc_plan":
         document = formats.qgc_plan(lon, lat, altitude, speed, times_s=times)
@@ -105,10 +106,11 @@ def render_plan(outcome: PlanOutcome, request: PlanRequest, map_id: str) -> Resp
     answer = plan_response(outcome, map_id)
     if request.format == "json":
         return Response(answer.model_dump_json(), media_type="application/json")
-    lon, lat = convert.lonlat_of(outcome.entry, outcome.result.waypoints)  # RFC 7946: WGS84
+    path = outcome.result.path
+    lon, lat = convert.lonlat_of(outcome.entry, path.points)  # RFC 7946: WGS84
     properties = {**answer.model_dump(mode="json", exclude={"waypoints"}), "frame": "wgs84"}
     coords = np.column_stack([lon, lat])
-    feature = formats.geojson_feature(coords, outcome.result.times_s, properties)
+    feature = formats.geojson_feature(coords, path.times_s, properties)
     return _download(json.dumps(feature), GEOJSON_MEDIA_TYPE, "skyroute.geojson")
 
 
@@ -128,7 +130,7 @@ def batch_response(
                 id=pair.id,
                 status=outcome.status,
                 reached=outcome.reached,
-                waypoints=convert.waypoints_out(entry, outcome),
+                waypoints=convert.waypoints_out(entry, outcome.path),
                 metrics=convert.metrics_out(outcome),
             )
         )

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from planner import Motion, Track, conflict_between
+from planner import Motion, TimedPath, Track, conflict_between
 from service.app.runtime import Runtime
 from service.flows import convert
 from service.maps.cache import MapEntry
@@ -49,13 +49,11 @@ def _document(
 
 def _motion(document: dict[str, Any], epoch_s: float) -> Motion:
     """The intent on a clock whose zero is ``epoch_s`` (UNIX), holding at its end until expiry."""
-    times = np.asarray(document["times_s"], dtype=float) + (document["departure_at"] - epoch_s)
-    points = np.asarray(document["points_m"], dtype=float)
-    hold_until = document["expires_at"] - epoch_s
-    if hold_until > times[-1]:
-        times, points = np.append(times, hold_until), np.vstack([points, points[-1]])
+    flown = TimedPath(document["points_m"], document["times_s"])
+    path = flown.shifted(document["departure_at"] - epoch_s)
+    held = path.held_until(document["expires_at"] - epoch_s)
     radius, safety = document["radius_m"], document["safety_distance_m"]
-    return Motion(document["intent_id"], radius, safety, times, points)
+    return Motion(document["intent_id"], radius, safety, held)
 
 
 def _response(entry: MapEntry, map_id: str, document: dict[str, Any]) -> IntentResponse:

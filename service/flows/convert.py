@@ -12,7 +12,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner import APFConfig, LocalFrame, PlannerConfig, PlanResult, Separation, UAVConfig
+from planner import (
+    APFConfig,
+    LocalFrame,
+    PlannerConfig,
+    PlanResult,
+    Separation,
+    TimedPath,
+    UAVConfig,
+)
 from service.maps.cache import MapEntry
 from service.problems.errors import GeoreferenceNeededError
 from service.schemas import (
@@ -145,12 +153,12 @@ def metrics_out(result: PlanResult) -> PlanMetrics:
     )
 
 
-def waypoints_out(entry: MapEntry, result: PlanResult) -> list[Waypoint]:
-    """The plan's waypoints with their times, in the map's frame."""
-    coords = from_local(entry, result.waypoints)
+def waypoints_out(entry: MapEntry, path: TimedPath) -> list[Waypoint]:
+    """A timed path's waypoints with their times, in the map's frame."""
+    coords = from_local(entry, path.points)
     return [
         Waypoint(x=float(x), y=float(y), t=float(t))
-        for (x, y), t in zip(coords.tolist(), result.times_s.tolist(), strict=True)
+        for (x, y), t in zip(coords.tolist(), path.times_s.tolist(), strict=True)
     ]
 
 

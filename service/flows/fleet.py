@@ -66,7 +66,7 @@ def run_fleet(runtime: Runtime, body: FleetRequest, deadline: Deadline) -> Fleet
                     "method": outcome.method,
                     "status": plan.status,
                     "reached": plan.reached,
-                    "waypoints": convert.waypoints_out(entry, plan),
+                    "waypoints": convert.waypoints_out(entry, plan.path),
                     "metrics": convert.metrics_out(plan),
                     "delay_s": outcome.delay_s,
                     "extra_length_m": outcome.extra_length_m,

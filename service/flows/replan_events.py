@@ -15,7 +15,6 @@ from pydantic import BaseModel
 from planner import DoneEvent, PlanEvent, PlanResult, ProgressEvent, ReplanEvent
 from service.flows import convert
 from service.maps.cache import MapEntry
-from service.schemas import Waypoint
 from service.schemas.streaming import (
     DoneData,
     FlightMetrics,
@@ -36,16 +35,8 @@ def _finite_or_none(value: float | None) -> float | None:
 def timed_plan(entry: MapEntry, plan: PlanResult) -> TimedPlan:
     """A plan with its absolute times and metrics, in the map's frame."""
     return TimedPlan(
-        waypoints=convert.waypoints_out(entry, plan), metrics=convert.metrics_out(plan)
+        waypoints=convert.waypoints_out(entry, plan.path), metrics=convert.metrics_out(plan)
     )
-
-
-def _waypoints(entry: MapEntry, times_s: np.ndarray, points: np.ndarray) -> list[Waypoint]:
-    coords = convert.from_local(entry, np.asarray(points, dtype=float).reshape(-1, 2))
-    return [
-        Waypoint(x=float(x), y=float(y), t=float(t))
-        for (x, y), t in zip(coords.tolist(), np.asarray(times_s).tolist(), strict=True)
-    ]
 
 
 def _done(entry: MapEntry, event: DoneEvent) -> DoneData:
@@ -53,7 +44,7 @@ def _done(entry: MapEntry, event: DoneEvent) -> DoneData:
     return DoneData(
         status=event.status,
         detail=event.detail or None,
-        waypoints=_waypoints(entry, event.times_s, event.points),
+        waypoints=convert.waypoints_out(entry, event.path),
         metrics=FlightMetrics(
             length_m=metrics.length_m,
             min_clearance_m=_finite_or_none(metrics.min_clearance_m),

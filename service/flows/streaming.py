@@ -30,7 +30,6 @@ from planner import (
     PlanningProblem,
     SimulationConfig,
     Track,
-    check_endpoint,
     simulate,
 )
 from service.app.runtime import Runtime
@@ -68,26 +67,19 @@ def problem_of(
     settings: PlannerSettings,
     deadline: Deadline,
 ) -> PlanningProblem:
-    """The planner's problem for a request's endpoints (checked), vehicle and tuning."""
-    vehicle = convert.uav_config(uav)
+    """The planner's problem for a request's endpoints (checked), vehicle and tuning.
+
+    An endpoint's error is said in the caller's frame.
+    """
     start, goal = (convert.to_local(entry, point) for point in endpoints)
-    required = vehicle.required_clearance_m
     config = convert.planner_config(settings, runtime.settings.planning_deadline_s)
+    config = replace(config, algorithm=Algorithm(settings.algorithm))
     try:
-        checked = (
-            check_endpoint(entry.city, start, "start", required),
-            check_endpoint(entry.city, goal, "goal", required),
+        return PlanningProblem.checked(
+            entry.city, start, goal, convert.uav_config(uav), config, deadline
         )
     except PlanningError as error:
         raise restate(entry, error, *endpoints) from None
-    return PlanningProblem(
-        city=entry.city,
-        start=checked[0],
-        goal=checked[1],
-        uav=vehicle,
-        config=replace(config, algorithm=Algorithm(settings.algorithm)),
-        deadline=deadline,
-    )
 
 
 def prepare_flight(runtime: Runtime, request: ReplanStreamRequest, deadline: Deadline) -> Flight:

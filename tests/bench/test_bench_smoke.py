@@ -10,7 +10,8 @@ from bench.scenarios import hamburg_pairs
 from bench.suites import hamburg_summary, movingai_peers
 from bench.suites import movingai as movingai_suite
 from bench.suites import paper as paper_suite
-from planner import LengthRule, UAVConfig, build_map
+from planner import UAVConfig, build_map
+from planner.core.types import LengthRule
 
 
 @pytest.fixture(scope="module")

@@ -13,8 +13,8 @@ from bench.suites import ablation as ablation_suite
 from bench.suites import completeness as completeness_suite
 from bench.suites import hamburg_gaps
 from bench.suites import paper as paper_suite
-from planner import Algorithm, LengthRule, PlannerConfig, UAVConfig, build_map, plan
-from planner.core.types import Obstacle
+from planner import Algorithm, PlannerConfig, UAVConfig, build_map, plan
+from planner.core.types import LengthRule, Obstacle
 from planner.geometry.geo import LocalFrame
 
 UAV = UAVConfig()

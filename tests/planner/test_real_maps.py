@@ -5,7 +5,8 @@ import pytest
 import shapely
 
 from bench.common.datasets import HAMBURG_DATASETS, load_footprints, load_movingai, movingai_maps
-from planner import GoalUnreachableError, astar_grid, build_map, plan
+from planner import GoalUnreachableError, build_map, plan
+from planner.planning import astar_grid
 
 SCENARIOS_PER_MAP = 12
 

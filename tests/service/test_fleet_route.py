@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 import pytest
 
+from planner import TimedPath
 from planner.fleet.airspace import Motion, conflicting_pairs
 from service.schemas.fleet import FleetRequest
 
@@ -29,9 +29,8 @@ def _motions(answer, hold_s):
             continue
         times = [item["departure_s"] + w["t"] for w in item["waypoints"]]
         points = [[w["x"], w["y"]] for w in item["waypoints"]]
-        times.append(times[-1] + hold_s)
-        points.append(points[-1])
-        motions.append(Motion(item["id"], 0.5, 0.6, np.array(times), np.array(points)))
+        held = TimedPath(points, times).held_until(times[-1] + hold_s)
+        motions.append(Motion(item["id"], 0.5, 0.6, held))
     return motions
 
 
@@ -64,9 +63,7 @@ def test_active_intents_are_planned_around(fleet_client):
     assert body["intents_avoided"] == 1 and body["solo_conflicts"] == 1
     (east,) = body["plans"]
     assert east["method"] != "solo" and body["conflicts"] == 0
-    intent = Motion(
-        "i", 0.5, 0.6, np.array([0.0, 20.0, 30.0]), np.array([[50, 90], [50, 10], [50, 10]])
-    )
+    intent = Motion("i", 0.5, 0.6, TimedPath([[50, 90], [50, 10], [50, 10]], [0.0, 20.0, 30.0]))
     assert conflicting_pairs([*_motions(body, hold_s=10.0), intent]) == []
     ignoring = fleet_client.post("/v1/fleet/plan", json={**request, "avoid_intents": False})
     assert ignoring.json()["intents_avoided"] == 0

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 import pytest
 
+from planner import TimedPath
 from planner.fleet.airspace import Motion, conflict_between
 
 
@@ -113,7 +113,7 @@ def test_bad_intents_and_unknown_maps(airspace):
 def _motion_of(answer, departure_s=0.0):
     times = [departure_s + w["t"] for w in answer["waypoints"]]
     points = [[w["x"], w["y"]] for w in answer["waypoints"]]
-    return Motion("plan", 0.5, 0.6, np.array(times), np.array(points))
+    return Motion("plan", 0.5, 0.6, TimedPath(points, times))
 
 
 def test_deconflict_plans_around_every_active_intent(airspace):
@@ -126,15 +126,8 @@ def test_deconflict_plans_around_every_active_intent(airspace):
     assert seen.status_code == 200, seen.text
     answer = seen.json()
     waypoints = intent["waypoints"]
-    reserved = Motion(
-        intent["intent_id"],
-        0.5,
-        0.6,
-        np.array([w["t"] for w in waypoints] + [waypoints[-1]["t"] + 5.0]),
-        np.array(
-            [[w["x"], w["y"]] for w in waypoints] + [[waypoints[-1]["x"], waypoints[-1]["y"]]]
-        ),
-    )
+    flown = TimedPath([[w["x"], w["y"]] for w in waypoints], [w["t"] for w in waypoints])
+    reserved = Motion(intent["intent_id"], 0.5, 0.6, flown.held_until(flown.end_s + 5.0))
     assert conflict_between(_motion_of(blind), reserved) is not None  # the straight line meets it
     assert conflict_between(_motion_of(answer), reserved) is None
     assert [s["obstacle_id"] for s in answer["metrics"]["separations"]] == [intent["intent_id"]]

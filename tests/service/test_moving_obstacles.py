@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from planner import Track
+from planner import TimedPath, Track
 from planner.geometry.geo import LocalFrame
 from planner.moving.separation import closest_approach
 
@@ -203,7 +203,7 @@ def test_a_plan_keeps_its_separation_from_every_mover_at_every_instant(client):
     by_id = {s["obstacle_id"]: s for s in metrics["separations"]}
     assert set(by_id) == {"heli-1", "uav-7"}
     for obstacle in (CROSSING, HEAD_ON):
-        distance, when = closest_approach(times, points, _track(obstacle))
+        distance, when = closest_approach(TimedPath(points, times), _track(obstacle))
         required = 0.5 + obstacle["radius_m"] + 0.6
         assert distance >= required - 1e-6
         assert by_id[obstacle["id"]]["distance_m"] == pytest.approx(distance)
@@ -311,7 +311,7 @@ def test_positions_on_geojson_maps_are_lon_lat_and_velocities_metres_per_second(
     x, y = frame.to_local(lon, lat)
     times = np.array([w["t"] for w in plan["waypoints"]])
     heli = Track.constant_velocity("heli", 3.0, 0.0, (0.0, -60.0), (0.0, 3.0))
-    distance, _ = closest_approach(times, np.column_stack([x, y]), heli)
+    distance, _ = closest_approach(TimedPath(np.column_stack([x, y]), times), heli)
     assert distance >= 0.5 + 3.0 + 0.6 - 1e-3
     assert plan["metrics"]["separations"][0]["distance_m"] == pytest.approx(distance, abs=1e-3)
 

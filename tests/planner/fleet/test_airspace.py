@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from planner import plan
+from planner import TimedPath, plan
 from planner.fleet.airspace import (
     Motion,
     conflict_between,
@@ -19,7 +19,7 @@ from planner.moving.separation import closest_approach
 
 
 def _line(id, start, end, t0, t1, radius=0.5, safety=0.5):
-    return Motion(id, radius, safety, np.array([t0, t1], float), np.array([start, end], float))
+    return Motion(id, radius, safety, TimedPath([start, end], [t0, t1]))
 
 
 def test_crossing_at_right_angles_is_found_exactly():
@@ -63,15 +63,17 @@ def test_motions_conflict_only_while_both_are_in_the_airspace():
 def test_the_check_agrees_both_ways_and_with_dense_sampling():
     rng = np.random.default_rng(7)
     for _ in range(30):
-        a = Motion("a", 0.5, 0.5, np.cumsum(rng.uniform(0.5, 3, 6)), rng.uniform(0, 30, (6, 2)))
-        b = Motion("b", 0.5, 0.5, np.cumsum(rng.uniform(0.5, 3, 5)), rng.uniform(0, 30, (5, 2)))
+        a_times, a_points = np.cumsum(rng.uniform(0.5, 3, 6)), rng.uniform(0, 30, (6, 2))
+        b_times, b_points = np.cumsum(rng.uniform(0.5, 3, 5)), rng.uniform(0, 30, (5, 2))
+        a = Motion("a", 0.5, 0.5, TimedPath(a_points, a_times))
+        b = Motion("b", 0.5, 0.5, TimedPath(b_points, b_times))
         start, end = max(a.start_s, b.start_s), min(a.end_s, b.end_s)
         if start >= end:
             continue
         t = np.linspace(start, end, 20_001)
         gap = np.hypot(
-            np.interp(t, a.times_s, a.points_m[:, 0]) - np.interp(t, b.times_s, b.points_m[:, 0]),
-            np.interp(t, a.times_s, a.points_m[:, 1]) - np.interp(t, b.times_s, b.points_m[:, 1]),
+            np.interp(t, a_times, a_points[:, 0]) - np.interp(t, b_times, b_points[:, 0]),
+            np.interp(t, a_times, a_points[:, 1]) - np.interp(t, b_times, b_points[:, 1]),
         )
         ab = conflict_between(Motion(**{**a.__dict__, "radius_m": 1e3}), b)
         ba = conflict_between(b, Motion(**{**a.__dict__, "radius_m": 1e3}))
@@ -88,15 +90,15 @@ def test_a_motion_as_a_track_for_another_uav():
     assert track.position_at(5.0).tolist() == [20.0, 0.0]
     assert track.position_at(50.0).tolist() == [40.0, 0.0]  # held after its span
     assert track.position_at(-5.0).tolist() == [0.0, 0.0]  # and before it
-    path_t, path_p = np.array([0.0, 10.0]), np.array([[20.0, -20.0], [20.0, 20.0]])
-    assert closest_approach(path_t, path_p, track) == pytest.approx((0.0, 5.0))
+    north = TimedPath([[20.0, -20.0], [20.0, 20.0]], [0.0, 10.0])
+    assert closest_approach(north, track) == pytest.approx((0.0, 5.0))
 
 
 def test_a_plan_becomes_a_motion_that_holds_at_its_goal():
     result = plan([], (1, 1), (9, 1), bounds=(0, 0, 10, 10))
     motion = motion_of_plan("u", result, 50.0, 0.5, 0.6, hold_s=10.0)
-    assert motion.times_s.tolist() == [50.0, 52.0, 62.0]
-    assert motion.points_m.tolist() == [[1, 1], [9, 1], [9, 1]]
+    assert motion.path.times_s.tolist() == [50.0, 52.0, 62.0]
+    assert motion.path.points.tolist() == [[1, 1], [9, 1], [9, 1]]
     assert motion_of_plan("u", result, 0.0, 0.5, 0.6, hold_s=0.0).end_s == 2.0
 
 

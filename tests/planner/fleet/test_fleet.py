@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner import Deadline, PlanningTimeoutError, UAVConfig, build_map
+from planner import Deadline, PlanningTimeoutError, TimedPath, UAVConfig, build_map
 from planner.core.errors import NoSafePlanError, PointInObstacleError
 from planner.fleet.airspace import Motion, conflicting_pairs, first_conflict
 from planner.fleet.prioritized import (
@@ -88,9 +88,7 @@ def test_a_bad_mission_fails_alone():
 
 def test_intents_in_the_airspace_are_avoided_and_counted():
     east, north = _cross()
-    intent = Motion(
-        "intent-1", 0.5, 0.6, np.array([0.0, 20.0]), np.array([[50.0, 90.0], [50.0, 10.0]])
-    )
+    intent = Motion("intent-1", 0.5, 0.6, TimedPath([[50.0, 90.0], [50.0, 10.0]], [0.0, 20.0]))
     result = plan_fleet(FleetProblem(OPEN, (east,), airspace=(intent,)))
     (only,) = result.outcomes
     assert isinstance(only, MissionPlan) and only.method != "solo"
@@ -101,9 +99,8 @@ def test_intents_in_the_airspace_are_avoided_and_counted():
 
 def test_a_mission_that_cannot_be_cleared_within_its_horizon_names_the_blocker():
     east, north = _cross()
-    parked = Motion(  # hovers over east's goal for ten minutes
-        "parked", 0.5, 0.6, np.array([0.0, 600.0]), np.array([[90.0, 50.0], [90.0, 50.0]])
-    )
+    hover = TimedPath([[90.0, 50.0], [90.0, 50.0]], [0.0, 600.0])
+    parked = Motion("parked", 0.5, 0.6, hover)  # hovers over east's goal for ten minutes
     fleet = FleetConfig(max_delay_s=20.0)
     result = plan_fleet(FleetProblem(OPEN, (east, north), airspace=(parked,), fleet=fleet))
     failed, planned = result.outcomes

@@ -31,9 +31,9 @@ def _run(city, tracks, observe, **kw):
 
 
 def _check_flight(done: DoneEvent, tracks):
-    assert np.all(np.diff(done.times_s) >= 0)
+    assert np.all(np.diff(done.path.times_s) >= 0)
     for track in tracks:
-        distance, _ = closest_approach(done.times_s, done.points, track)
+        distance, _ = closest_approach(done.path, track)
         found = next(s for s in done.metrics.separations if s.obstacle_id == track.id)
         assert found.distance_m == pytest.approx(distance)
 
@@ -47,7 +47,7 @@ def test_events_are_typed_and_ordered(street):
     done = events[-1]
     assert done.status == "reached"
     assert done.metrics.collisions == 0 and done.metrics.separation_losses == 0
-    assert done.points[-1].tolist() == [58.0, 7.0]
+    assert done.path.points[-1].tolist() == [58.0, 7.0]
     _check_flight(done, [head_on])
 
 
@@ -76,8 +76,8 @@ def test_deterministic(street):
     first = _run(street, [_turner()], "history")
     second = _run(street, [_turner()], "history")
     assert len(first) == len(second)
-    assert first[-1].times_s.tolist() == second[-1].times_s.tolist()
-    assert first[-1].points.tolist() == second[-1].points.tolist()
+    assert first[-1].path.times_s.tolist() == second[-1].path.times_s.tolist()
+    assert first[-1].path.points.tolist() == second[-1].path.points.tolist()
 
 
 def test_bounded_by_steps_and_deadline(street):
@@ -96,8 +96,8 @@ def test_no_safe_plan_when_the_goal_is_taken(street):
     parked = Track.from_samples("parked", 1.0, [(-1.0, (58.0, 7.0)), (0.0, (58.0, 7.0))])
     events = _run(street, [parked], "full", wait_for_plan_s=2.0, progress_every=0)
     assert len(events) == 1 and events[0].status == "no_safe_plan"
-    assert events[0].times_s[-1] == 2.0  # it hovered at the start, trying again
-    assert np.all(events[0].points == np.array([2.0, 7.0]))
+    assert events[0].path.end_s == 2.0  # it hovered at the start, trying again
+    assert np.all(events[0].path.points == np.array([2.0, 7.0]))
 
 
 def test_session_replans_on_a_threatening_observation(street):
@@ -108,12 +108,11 @@ def test_session_replans_on_a_threatening_observation(street):
     assert isinstance(first, ReplanEvent) and first.reason.obstacle_id == "bird"
     session.observe("bird", 0.3, 1.0, (38.0, 7.0))  # now seen coming head-on at 2 m/s
     bird = Track.from_samples("bird", 0.3, [(0.0, (40.0, 7.0)), (1.0, (38.0, 7.0))])
-    distance, _ = closest_approach(session.plan.times_s, session.plan.waypoints, bird)
+    distance, _ = closest_approach(session.plan.path, bird)
     assert distance >= 1.1 + 0.3 - 1e-6
     with pytest.raises(InvalidTrackError):
         session.observe("bird", 0.3, 0.5, (37.0, 7.0))
-    on_plan = [float(np.interp(1.0, session.plan.times_s, session.plan.waypoints[:, i]))
-               for i in (0, 1)]  # fmt: skip
+    on_plan = session.plan.path.position_at(1.0).tolist()
     assert session.update_uav(1.0, on_plan) is None
     pushed = session.update_uav(1.5, (on_plan[0], on_plan[1] + 2.0))  # blown off its plan
     assert isinstance(pushed, ReplanEvent) and pushed.reason.obstacle_id is None
@@ -133,9 +132,9 @@ def test_quiet_steps_check_only_the_new_stretch_and_decide_the_same(street, monk
     windows = []
     checked = replanning.find_conflict
 
-    def spy(times, points, seen, pack, now_s, horizon_s):
+    def spy(path, pack, now_s, horizon_s):
         windows.append(horizon_s)
-        return checked(times, points, seen, pack, now_s, horizon_s)
+        return checked(path, pack, now_s, horizon_s)
 
     monkeypatch.setattr(replanning, "find_conflict", spy)
     incremental = _run(street, tracks, observe)
@@ -143,8 +142,8 @@ def test_quiet_steps_check_only_the_new_stretch_and_decide_the_same(street, monk
     monkeypatch.setattr(replanning._Predictions, "keys", None)
 
     def always_new(self, tracks_, now_s, sim, required_m):
-        self.seen = replanning._observed(tracks_, now_s, sim.observe, sim.prediction_margin_m)
-        self.pack = replanning.MoverPack.of(self.seen, required_m)
+        seen = replanning._observed(tracks_, now_s, sim.observe, sim.prediction_margin_m)
+        self.pack = replanning.MoverPack.of(seen, required_m)
         self.checked_until_s = -np.inf
 
     monkeypatch.setattr(replanning._Predictions, "observe", always_new)
@@ -154,6 +153,6 @@ def test_quiet_steps_check_only_the_new_stretch_and_decide_the_same(street, monk
     assert [type(e) for e in incremental] == [type(e) for e in whole]
     done, reference = incremental[-1], whole[-1]
     assert done.status == reference.status
-    assert done.times_s.tolist() == reference.times_s.tolist()
-    assert done.points.tolist() == reference.points.tolist()
+    assert done.path.times_s.tolist() == reference.path.times_s.tolist()
+    assert done.path.points.tolist() == reference.path.points.tolist()
     assert len(done.metrics.step_cpu_ms) == len(done.metrics.step_ms) == done.metrics.steps

@@ -10,8 +10,8 @@ from planner import (
     PlanningTimeoutError,
     PointInObstacleError,
     PointOutOfBoundsError,
-    astar_grid,
 )
+from planner.planning import astar_grid
 from planner.search import astar
 from planner.search.astar import SearchGrid, astar_search
 

@@ -8,15 +8,14 @@ import pytest
 from bench.common.datasets import load_footprints
 from bench.scenarios.hamburg_pairs import sample_pairs
 from planner import (
-    CorridorConfig,
     Deadline,
     GoalUnreachableError,
-    GridSearch,
     PlannerConfig,
     PlanningTimeoutError,
     build_map,
     plan,
 )
+from planner.core.config import CorridorConfig, GridSearch
 from planner.search.astar import MOVE_STEPS, Band, SearchGrid, astar_search
 from planner.search.corridor import BlockGrid, CorridorOutcome, corridor_search
 

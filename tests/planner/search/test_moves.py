@@ -104,7 +104,7 @@ def test_a_time_aware_plan_takes_the_street_only_the_move_grid_opens(algorithm):
     assert result.reached
     union = shapely.union_all(blocks)
     assert shapely.distance(shapely.LineString(result.waypoints), union) >= REQUIRED - 1e-9
-    distance, _ = closest_approach(result.times_s, result.waypoints, crossing)
+    distance, _ = closest_approach(result.path, crossing)
     assert distance >= REQUIRED + crossing.radius_m - 1e-6
 
 

@@ -3,7 +3,8 @@ from dataclasses import replace
 import pytest
 import shapely
 
-from planner import LengthRule, PlannerConfig, build_map, plan
+from planner import PlannerConfig, build_map, plan
+from planner.core.types import LengthRule
 
 BLOCKS = [shapely.box(x, y, x + 14, y + 14) for x in range(10, 80, 24) for y in range(10, 80, 24)]
 START, GOAL = (4.0, 4.0), (90.0, 92.0)

@@ -5,8 +5,8 @@ import pytest
 import shapely
 
 import planner.timed.search
-from planner import NoSafePlanError, PlannerConfig, Track, UAVConfig, build_map, plan
-from planner.core.config import Algorithm, CorridorConfig, TimeAwareConfig
+from planner import NoSafePlanError, PlannerConfig, TimedPath, Track, UAVConfig, build_map, plan
+from planner.core.config import Algorithm, CorridorConfig, GridSearch
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError, PlanningTimeoutError
 from planner.moving.movers import MoverPack, path_margin
@@ -22,17 +22,21 @@ REQUIRED = UAV.required_clearance_m
 CORRIDOR = [[(0, 0), (40, 0), (40, 2), (0, 2)], [(0, 9), (40, 9), (40, 11), (0, 11)]]
 
 
-def _search(city, start, goal, tracks, cost=None, can_hover=True, corridor=None):
-    return timed_search(
-        city, start, goal, tracks, required_m=REQUIRED, speed_mps=UAV.speed_mps,
-        can_hover=can_hover, cost=cost, config=TimeAwareConfig(), deadline=Deadline.never(),
-        corridor=corridor,
-    )  # fmt: skip
+def _search(city, start, goal, tracks, weight=None, corridor=None):
+    """The search alone; ``weight`` the potential's (``astar_apf``), else none (``astar``)."""
+    config = PlannerConfig(
+        algorithm=Algorithm.ASTAR if weight is None else Algorithm.ASTAR_APF,
+        potential_weight=weight or 0.0,
+        grid_search=GridSearch.FULL if corridor is None else GridSearch.CORRIDOR,
+        corridor=corridor or CorridorConfig(),
+    )
+    problem = PlanningProblem(city, start, goal, UAV, config, moving_obstacles=tuple(tracks))
+    return timed_search(problem, problem.packed_movers())
 
 
 def _assert_valid(result, city, tracks, uav=UAV):
     """Separation at every instant (exact), static clearance, legal timing and waits."""
-    times, points = result.times_s, result.waypoints
+    times, points = result.path.times_s, result.path.points
     assert np.all(np.diff(times) >= 0)
     steps = np.hypot(*np.diff(points, axis=0).T)
     spans = np.diff(times)
@@ -42,7 +46,7 @@ def _assert_valid(result, city, tracks, uav=UAV):
         assert np.all(moving)
     assert result.metrics.min_clearance_m >= uav.required_clearance_m - 1e-9
     for track in tracks:
-        distance, _ = closest_approach(times, points, track)
+        distance, _ = closest_approach(result.path, track)
         assert distance >= uav.required_clearance_m + track.radius_m - 1e-6
         dense = np.linspace(times[0], times[-1], 4001)
         path = np.column_stack([np.interp(dense, times, points[:, i]) for i in range(2)])
@@ -72,7 +76,7 @@ def test_without_movers_near_it_is_the_static_astar(
     cells = np.argwhere(free)
     a, b = cells[rng.choice(len(cells), 2, replace=False)]
     start, goal = city.grid.centers_of(np.array([a, b]))
-    cost = (6.0, REQUIRED, 20.0) if weighted else None
+    cost = (6.0, REQUIRED, 20.0) if weighted else None  # the potential of a weight of 20
     multiplier = city.cost_multiplier(*cost) if cost else None
     static = astar_search(free, tuple(a), tuple(b), cost_multiplier=multiplier)
     if corridor is not None:
@@ -85,11 +89,12 @@ def test_without_movers_near_it_is_the_static_astar(
     if walled_in_mover:
         movers = [Track.constant_velocity("walled", 0.5, 0.0, (25.0, 25.0), (0.0, 0.0))]
         monkeypatch.setattr(planner.timed.search, "_static_search", None)
-    timed = _search(city, tuple(start), tuple(goal), movers, cost=cost, corridor=corridor)
+    weight = 20.0 if weighted else None
+    timed = _search(city, tuple(start), tuple(goal), movers, weight, corridor=corridor)
     assert timed.cells.tolist() == static.cells.tolist()
     assert timed.cost == static.cost
-    length = np.hypot(*np.diff(timed.points, axis=0).T).sum()
-    assert timed.times_s[-1] == pytest.approx(length / UAV.speed_mps)
+    length = np.hypot(*np.diff(timed.path.points, axis=0).T).sum()
+    assert timed.path.end_s == pytest.approx(length / UAV.speed_mps)
 
 
 def test_head_on_in_a_corridor_steps_aside_and_waits():
@@ -105,7 +110,7 @@ def test_head_on_in_a_corridor_steps_aside_and_waits():
     assert result.metrics.arrival_s == result.times_s[-1]
     # ignoring it would have hit it head-on
     static = plan(city, (2.0, 5.5), (38.0, 5.5))
-    assert closest_approach(static.times_s, static.waypoints, oncoming)[0] < 0.5
+    assert closest_approach(static.path, oncoming)[0] < 0.5
 
 
 def test_a_crossing_mover_in_a_narrow_gap_is_waited_for():
@@ -197,8 +202,9 @@ def test_kernel_margin_matches_the_closed_form():
         ]
         track = Track.from_samples("r", 0.7, samples)
         pack = MoverPack.of([track], 1.1)
-        margin, k, _ = path_margin(*pack.arrays(), times, points, 0, len(times) - 1)
-        distance, _ = closest_approach(times, points, track)
+        margin, k, when = path_margin(*pack.arrays(), times, points, 0, len(times) - 1)
+        assert pack.margin(TimedPath(points, times)) == (margin, k, when)
+        distance, _ = closest_approach(TimedPath(points, times), track)
         assert k == 0
         assert margin == pytest.approx(distance - 1.8, abs=1e-9)
 
@@ -217,8 +223,9 @@ def test_kernel_separations_match_the_closed_form():
             )])
             for k in range(3)
         ]  # fmt: skip
-        kernel = MoverPack.of(tracks, 1.1).separations(times, points)
-        reference = separations(times, points, tracks)
+        path = TimedPath(points, times)
+        kernel = MoverPack.of(tracks, 1.1).separations(path)
+        reference = separations(path, tracks)
         for ours, theirs in zip(kernel, reference, strict=True):
             assert ours.obstacle_id == theirs.obstacle_id
             assert ours.distance_m == pytest.approx(theirs.distance_m, abs=1e-9)
@@ -286,8 +293,8 @@ def test_a_search_that_outgrows_its_interval_room_finds_the_same_path(monkeypatc
     cramped = functools.partial(planner.timed.search.safe_intervals, room=2)
     monkeypatch.setattr(planner.timed.search, "safe_intervals", cramped)
     tight = _search(city, (2.0, 5.5), (38.0, 5.5), tracks)
-    assert tight.points.tolist() == roomy.points.tolist()
-    assert tight.times_s.tolist() == roomy.times_s.tolist()
+    assert tight.path.points.tolist() == roomy.path.points.tolist()
+    assert tight.path.times_s.tolist() == roomy.path.times_s.tolist()
     assert tight.expanded_nodes == roomy.expanded_nodes
 
 
@@ -304,7 +311,7 @@ def test_apf_among_movers_is_reactive_and_measured():
     result = plan(city, (5.0, 10.0), (35.0, 10.0), algorithm="apf", moving_obstacles=[oncoming])
     assert result.algorithm == "apf"
     assert result.status.value == "reached"
-    distance, when = closest_approach(result.times_s, result.waypoints, oncoming)
+    distance, when = closest_approach(result.path, oncoming)
     assert result.metrics.separations[0].distance_m == pytest.approx(distance)
     assert distance > 0.5 + 0.5  # it steered round the oncoming mover (no guarantee beyond)
 
