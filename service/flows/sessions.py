@@ -19,6 +19,7 @@ from service.maps.cache import MapEntry
 from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
 from service.problems.errors import SessionNotStartedError, SessionStartedError
+from service.schemas import Point
 from service.schemas.streaming import (
     ObservationMessage,
     PlanData,
@@ -31,11 +32,15 @@ __all__ = ["SessionState", "handle"]
 
 
 class SessionState:
-    """One WebSocket's session: its map, the planner's session, and the deadline to cancel."""
+    """One WebSocket's session: its map, the planner's session, and the deadline to cancel.
+
+    ``endpoints`` are start and goal as the client sent them (its errors are said in them).
+    """
 
     def __init__(self) -> None:
         self.entry: MapEntry | None = None
         self.session: ReplanSession | None = None
+        self.endpoints: tuple[Point, Point] | None = None
         self.deadline = Deadline.never()
 
     def cancel(self) -> None:
@@ -57,6 +62,7 @@ def _start(runtime: Runtime, state: SessionState, message: SessionStart) -> dict
     except PlanningError as error:  # the first plan: said in the caller's frame
         raise restate(entry, error, message.start, message.goal) from None
     state.entry, state.session = entry, session
+    state.endpoints = (message.start, message.goal)
     plan = replan_events.timed_plan(entry, session.plan)
     data = PlanData(time_s=float(session.plan.times_s[0]), plan=plan)
     return {"type": "plan", **data.model_dump(mode="json")}
@@ -70,15 +76,21 @@ def handle(
     """Apply one message; the reply (``plan`` or ``replan``) or None if the plan is unchanged."""
     if isinstance(message, SessionStart):
         return _start(runtime, state, message)
-    if state.session is None or state.entry is None:
+    if state.session is None or state.entry is None or state.endpoints is None:
         raise SessionNotStartedError("send a 'start' message first", field="type")
     entry, session = state.entry, state.session
     event: ReplanEvent | None
-    if isinstance(message, ObservationMessage):
-        position = convert.to_local(entry, message.position)
-        event = session.observe(message.obstacle_id, message.radius_m, message.t, position)
-    else:
-        event = session.update_uav(message.t, convert.to_local(entry, message.position))
+    position = convert.to_local(entry, message.position)
+    try:
+        if isinstance(message, ObservationMessage):
+            event = session.observe(message.obstacle_id, message.radius_m, message.t, position)
+        else:
+            event = session.update_uav(message.t, position)
+    except PlanningError as error:  # a replan's error, said as the stream says it
+        restated = restate(entry, error, *state.endpoints)
+        if restated is error:
+            raise
+        raise restated from None
     if event is None:
         return None
     name, data = replan_events.event_out(entry, event)

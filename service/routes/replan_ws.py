@@ -6,7 +6,8 @@ sends ``{"type": "observation", "obstacle_id", "radius_m", "t", "position"}`` an
 ``{"type": "position", "t", "position"}`` as they come; whenever the plan changes the server
 sends ``{"type": "replan", "time_s", "plan", "reason"}``. ``{"type": "ping"}`` is answered with
 ``{"type": "pong"}``. A malformed or unplannable message is answered with
-``{"type": "error", "problem": {...}}`` and the session stays open.
+``{"type": "error", "problem": {...}}`` and the session stays open; a malformed one gets the
+problem an HTTP body of the same text gets (same codes, details and field paths).
 
 Every planning step (``start``, ``observation``, ``position``) takes a place in the service's
 planning queue for as long as it runs and runs on a planning thread, like an HTTP plan: a step
@@ -25,19 +26,21 @@ headers on a WebSocket).
 
 from __future__ import annotations
 
+import json
 from typing import Annotated, Any
 
 import anyio
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+from fastapi.exceptions import RequestValidationError
 from pydantic import Field, TypeAdapter, ValidationError
 
 from planner import PlanningError
 from service.app.runtime import Runtime, check_api_key
 from service.flows import sessions
 from service.problems.errors import ServiceError, ShuttingDownError, UnauthorizedError
-from service.problems.handlers import field_path
-from service.problems.table import TYPE_PREFIX, kind_named, problem_for
-from service.schemas import FieldError, Problem
+from service.problems.handlers import validation_problem
+from service.problems.table import problem_for
+from service.schemas import Problem
 from service.schemas.streaming import (
     ObservationMessage,
     PingMessage,
@@ -97,31 +100,36 @@ def _authorised(runtime: Runtime, key: str | None) -> bool:
     return True
 
 
-_VALIDATION_CODES = {"json_invalid": "malformed_json", "finite_number": "non_finite_number"}
+def _message(text: str) -> Any:
+    """The client message, parsed and validated as the HTTP routes parse and validate a body.
 
-
-def _validation_problem(error: ValidationError) -> Problem:
-    """The problem of a message that is not JSON or not one of the session's messages."""
-    fields = [
-        FieldError(
-            field=field_path(("body", *f.get("loc", ()))),
-            message=str(f.get("msg", "invalid")),
-            type=str(f.get("type", "value_error")),
-        )
-        for f in error.errors(include_url=False)
-    ]
-    first = fields[0]
-    code = _VALIDATION_CODES.get(first.type, "validation_error")
-    kind = kind_named(code)
-    return Problem(
-        type=TYPE_PREFIX + code,
-        title=kind.title,
-        status=kind.status,
-        detail=f"{first.field}: {first.message}" if first.field != "body" else first.message,
-        code=code,
-        field=None if first.field == "body" else first.field,
-        errors=fields[:50],
-    )
+    Raises :class:`RequestValidationError` with the failures FastAPI gives a body (an empty
+    message is a missing body, bad JSON its decode error, locations under ``body``, the
+    message's type tag left out), so that :func:`validation_problem` words them as it does
+    for HTTP.
+    """
+    if not text:
+        missing = {"type": "missing", "loc": ("body",), "msg": "Field required", "input": None}
+        raise RequestValidationError([missing], body=text)
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        invalid = {
+            "type": "json_invalid",
+            "loc": ("body", error.pos),
+            "msg": "JSON decode error",
+            "input": {},
+            "ctx": {"error": error.msg},
+        }
+        raise RequestValidationError([invalid], body=text) from None
+    try:
+        return _MESSAGES.validate_python(data)
+    except ValidationError as error:  # inside a message, locations start with its type tag
+        failures = [
+            {**failure, "loc": ("body", *failure["loc"][1:])}
+            for failure in error.errors(include_url=False)
+        ]
+        raise RequestValidationError(failures, body=data) from None
 
 
 async def _send(websocket: WebSocket, message: dict[str, Any]) -> None:
@@ -137,9 +145,9 @@ async def _handle(
 ) -> None:
     """Answer one client message (errors are answered, never raised)."""
     try:
-        message = _MESSAGES.validate_json(text)
-    except ValidationError as error:
-        await _error(websocket, _validation_problem(error))
+        message = _message(text)
+    except RequestValidationError as error:
+        await _error(websocket, validation_problem(error, None))
         return
     if isinstance(message, PingMessage):
         await _send(websocket, {"type": "pong"})

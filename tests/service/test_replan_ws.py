@@ -73,6 +73,38 @@ def test_a_malformed_message_is_answered_and_the_session_stays_open(client, text
         _start(ws)  # still open, and still usable
 
 
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"start": [10.0, "x"]},
+        {"goal": "b", "start": "a"},
+        {"map": {**OPEN_MAP, "obstacles": [{"id": "a", "polygon": [[0, 0]]}]}},
+        {"uav": {"radius_m": -1}},
+        {"bogus": 1},
+    ],
+)
+def test_a_bad_start_is_the_problem_the_stream_s_http_answer_gives(client, change):
+    """The same body is the same problem, field paths and all (no message tag in them)."""
+    body = {k: v for k, v in START_MESSAGE.items() if k != "type"}
+    http = client.post("/v1/replan/stream", json={**body, **change}).json()
+    with client.websocket_connect("/v1/replan/ws") as ws:
+        ws.send_json({**START_MESSAGE, **change})
+        problem = ws.receive_json()["problem"]
+    assert {k: problem.get(k) for k in http if k != "instance"} == {
+        k: v for k, v in http.items() if k != "instance"
+    }
+
+
+@pytest.mark.parametrize("text", ["{not json", ""])
+def test_bad_json_is_the_problem_an_http_body_of_it_gives(client, text):
+    headers = {"content-type": "application/json"}
+    http = client.post("/v1/replan/stream", content=text, headers=headers).json()
+    with client.websocket_connect("/v1/replan/ws") as ws:
+        ws.send_text(text)
+        problem = ws.receive_json()["problem"]
+    assert (problem["code"], problem["detail"]) == (http["code"], http["detail"])
+
+
 def test_messages_out_of_order_are_errors_not_closes(client):
     with client.websocket_connect("/v1/replan/ws") as ws:
         ws.send_json({"type": "position", "t": 0.0, "position": [10.0, 50.0]})
