@@ -31,7 +31,6 @@ from planner.core.errors import (
 )
 from planner.core.types import (
     Bounds,
-    Metrics,
     Obstacle,
     ObstacleKind,
     PlanResult,
@@ -78,7 +77,6 @@ __all__ = [
     "LocalFrame",
     "MapTooComplexError",
     "MapTooLargeError",
-    "Metrics",
     "Mission",
     "MissionPlan",
     "Motion",
