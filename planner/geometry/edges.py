@@ -16,6 +16,7 @@ import numba
 import numpy as np
 import shapely
 
+from planner.core.jit import IEEE_KERNEL, INLINE
 from planner.core.types import Bounds
 from planner.geometry.grid import Grid
 from planner.geometry.raster import Edges, index_edges
@@ -23,7 +24,7 @@ from planner.geometry.raster import Edges, index_edges
 __all__ = ["EdgeIndex"]
 
 
-@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
+@numba.njit(**INLINE)
 def _segment_distance(px, py, ax, ay, bx, by):
     dx, dy = bx - ax, by - ay
     span = dx * dx + dy * dy
@@ -31,7 +32,7 @@ def _segment_distance(px, py, ax, ay, bx, by):
     return math.hypot(px - ax - t * dx, py - ay - t * dy)
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _distances(edges, starts, members, origin, bucket, rows, cols, points, out):
     for i in range(points.shape[0]):
         px, py = points[i, 0], points[i, 1]
@@ -59,7 +60,7 @@ def _distances(edges, starts, members, origin, bucket, rows, cols, points, out):
 _WINDOW_POINTS = 8  # points of a path that share one gathering of nearby edges
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _window_bounds(points, i, n, ref_x, ref_y, ref_d):
     """The next window ``[i, j)`` of points, its box, and a radius holding each one's nearest edge.
 
@@ -77,7 +78,7 @@ def _window_bounds(points, i, n, ref_x, ref_y, ref_d):
     return j, x0, y0, x1, y1, radius
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _path_distances(edges, starts, members, origin, bucket, rows, cols, points, out, stamp, cands):
     """Exact distances of points along a path: each window of points reads the edges near it.
 
@@ -120,7 +121,7 @@ def _path_distances(edges, starts, members, origin, bucket, rows, cols, points, 
         i = j
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _nearest_of(edges, cands, count, px, py, guess):
     """The least distance from a point to the candidate edges; ``guess`` bounds it from above.
 
@@ -142,7 +143,7 @@ def _nearest_of(edges, cands, count, px, py, guess):
     return best
 
 
-@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
+@numba.njit(**INLINE)
 def _crosses(ax, ay, bx, by, cx, cy, dx, dy):
     """Whether segments a-b and c-d properly cross (touching is found by the distances)."""
     d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
@@ -152,7 +153,7 @@ def _crosses(ax, ay, bx, by, cx, cy, dx, dy):
     return d1 * d2 < 0 and d3 * d4 < 0
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _polyline_distance(edges, starts, members, origin, bucket, rows, cols, points, bound):
     """Smallest distance from a polyline to any edge, given an upper ``bound`` on it."""
     best = bound

@@ -7,6 +7,7 @@ import math
 import numba
 import numpy as np
 
+from planner.core.jit import KERNEL
 from planner.geometry.grid import Grid
 from planner.geometry.raster import Raster
 
@@ -52,7 +53,7 @@ def clearance_field(raster: Raster, grid: Grid, refine_below_m: float = 4.0) -> 
     return field.astype(np.float32)
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _squared_distance_cells(blocked):
     """Squared distance (cells) from each centre to the nearest blocked centre (exact EDT).
 
@@ -111,7 +112,7 @@ def _squared_distance_cells(blocked):
     return out
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _segment_distance(x, y, u0, v0, u1, v1):
     du, dv = u1 - u0, v1 - v0
     length2 = du * du + dv * dv
@@ -119,7 +120,7 @@ def _segment_distance(x, y, u0, v0, u1, v1):
     return math.hypot(x - (u0 + t * du), y - (v0 + t * dv))
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _nearest_edges(best_sq, best_edge, u0, v0, u1, v1, reach):
     """Per cell to refine (``best_sq`` finite), the nearest edge within ``reach`` cells.
 
@@ -161,7 +162,7 @@ def _nearest_edges(best_sq, best_edge, u0, v0, u1, v1, reach):
                     best_edge[r, c] = e
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _refine(field, best_sq, best_edge, u0, v0, u1, v1, cap_cells, res, safety_m):
     """Raise each refined cell's bound to its exact edge distance (at most ``cap_cells``)."""
     rows, cols = field.shape

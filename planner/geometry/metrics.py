@@ -7,13 +7,14 @@ import math
 import numba
 import numpy as np
 
+from planner.core.jit import IEEE_KERNEL
 from planner.core.types import LengthRule, Metrics
 from planner.geometry.world import World
 
 __all__ = ["measure", "path_length", "polyline_length", "resample", "turn_angles_deg"]
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def polyline_length(points):
     """Total length of a polyline (N x 2 float array) in a kernel; see :func:`path_length`."""
     total = 0.0
@@ -68,7 +69,7 @@ def turn_angles_deg(points: np.ndarray) -> np.ndarray:
     return np.degrees(turns)
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _pieces(points, spacing):
     """The middles and lengths of the pieces of :func:`resample` (the same values), in a kernel."""
     counts = np.empty(points.shape[0] - 1, dtype=np.int64)

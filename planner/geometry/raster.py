@@ -20,6 +20,7 @@ import numba
 import numpy as np
 import shapely
 
+from planner.core.jit import KERNEL
 from planner.geometry.grid import Grid
 
 __all__ = [
@@ -115,7 +116,7 @@ def edge_work(grid: Grid, edges: Edges) -> int:
     return int(np.sum(np.where(outside, 0, work)))
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _clip(u0, v0, u1, v1, cols, rows):
     """Liang-Barsky: the parameter range [t0, t1] of the segment inside [0, cols] x [0, rows]."""
     t0, t1 = 0.0, 1.0
@@ -133,7 +134,7 @@ def _clip(u0, v0, u1, v1, cols, rows):
     return t0, t1
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _mark(u0, v0, u1, v1, rows, cols, blocked, pair_cell, pair_edge, edge, count, record):
     """Mark the cells segment ``edge`` passes through; with ``record``, the (cell, edge) pairs.
 
@@ -174,7 +175,7 @@ def _mark(u0, v0, u1, v1, rows, cols, blocked, pair_cell, pair_edge, edge, count
     return count
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _cross(u0, v0, u1, v1, sign, rows, cols, winding):
     """Add the segment's crossings of row centre lines to the per-row winding differences."""
     if v0 == v1:
@@ -190,7 +191,7 @@ def _cross(u0, v0, u1, v1, sign, rows, cols, winding):
         winding[r, col] += direction
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _index(pair_cell, pair_edge, count, cells):
     """CSR arrays (cell_start, edge_ids) from the first ``count`` (cell, edge) pairs."""
     cell_start = np.zeros(cells + 1, dtype=np.int64)
@@ -206,7 +207,7 @@ def _index(pair_cell, pair_edge, count, cells):
     return cell_start, edge_ids
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _rasterise(u0, v0, u1, v1, sign, rows, cols, capacity, fill):
     """The blocked mask (interiors filled with ``fill``); else the cell -> edge pairs as CSR."""
     blocked = np.zeros((rows, cols), dtype=np.bool_)

@@ -18,6 +18,8 @@ import math
 import numba
 import numpy as np
 
+from planner.core.jit import IEEE_KERNEL, INLINE
+
 __all__ = [
     "BLOCK_CELLS",
     "axis_exit",
@@ -36,7 +38,7 @@ BLOCK_CELLS = 8  # side of the blocks of :func:`block_minimum`, in cells
 _NEAREST_CENTRE_CELLS = 0.70711
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _corner(field, min_x, min_y, res, x, y):
     """Lower-left surrounding centre (row, col), clamped, and the fractions towards the next."""
     rows, cols = field.shape
@@ -47,7 +49,7 @@ def _corner(field, min_x, min_y, res, x, y):
     return row, col, u - col, v - row
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def bilinear(field, min_x, min_y, res, x, y):
     """Bilinear interpolation of the field at a world point (clamped to the grid)."""
     row, col, fu, fv = _corner(field, min_x, min_y, res, x, y)
@@ -60,7 +62,7 @@ def bilinear(field, min_x, min_y, res, x, y):
     return low * (1 - fv) + high * fv
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def gradient(field, min_x, min_y, res, x, y):
     """Central-difference gradient (d/dx, d/dy) of the interpolated field."""
     h = 0.5 * res
@@ -69,7 +71,7 @@ def gradient(field, min_x, min_y, res, x, y):
     return gx / (2 * h), gy / (2 * h)
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def guaranteed_clearance(field, min_x, min_y, res, x, y):
     """A lower bound on the true clearance at a world point: max of ``L(c) - |x - c|``."""
     row, col, _, _ = _corner(field, min_x, min_y, res, x, y)
@@ -85,7 +87,7 @@ def guaranteed_clearance(field, min_x, min_y, res, x, y):
     return best
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def segment_clearance(field, min_x, min_y, res, ax, ay, bx, by, stop_below):  # noqa: E501
     """A lower bound on the clearance of every point of segment a-b.
 
@@ -108,7 +110,7 @@ def segment_clearance(field, min_x, min_y, res, ax, ay, bx, by, stop_below):  # 
     return lowest
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def block_minimum(field, block):
     """The smallest field value over each ``block`` x ``block`` cells.
 
@@ -124,7 +126,7 @@ def block_minimum(field, block):
     return out
 
 
-@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
+@numba.njit(**INLINE)
 def axis_exit(a, d, low, high):
     """The parameter at which ``a + t d`` leaves ``[low, high)`` along one axis (inf if never).
 
@@ -141,13 +143,13 @@ def axis_exit(a, d, low, high):
     return np.inf
 
 
-@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
+@numba.njit(**INLINE)
 def _cell(value, low, res, count):
     """The index of the cell that holds a coordinate, clamped to ``[0, count)``."""
     return min(max(int(math.floor((value - low) / res)), 0), count - 1)
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _past_square(i, samples, ax, ay, dx, dy, col, row, grid, side):
     """The first sample after ``i`` that does not lie in square ``(row, col)`` of ``side`` cells.
 
@@ -169,7 +171,7 @@ def _past_square(i, samples, ax, ay, dx, dy, col, row, grid, side):
     return last + 1
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _lowest_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap, stop_early):
     """``min(cap, segment_clearance(..., -inf))`` read with the blocks; see :func:`segment_keeps`.
 
@@ -211,7 +213,7 @@ def _lowest_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap, stop_ea
     return lowest
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def segment_keeps(field, blocks, min_x, min_y, res, ax, ay, bx, by, needed):
     """Whether ``segment_clearance(..., needed) >= needed``: the same samples, the same answer.
 
@@ -225,7 +227,7 @@ def segment_keeps(field, blocks, min_x, min_y, res, ax, ay, bx, by, needed):
     return low >= needed
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def segment_clearance_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap):
     """``min(cap, segment_clearance(..., -inf))`` exactly, reading only the samples below ``cap``.
 

@@ -14,28 +14,21 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numba
 import numpy as np
 
+from planner.core.jit import HOT_KERNEL
 from planner.core.types import Separation
 from planner.moving.tracks import Track
 
 __all__ = [
-    "HOT_KERNEL",
     "MoverPack",
     "mover_at",
     "path_margin",
     "segment_margin",
     "track_margins",
 ]
-
-# numba options of kernels called per edge or per segment: they allocate nothing, so they run
-# without reference counting (every array argument of a call that is not inlined costs two
-# atomic operations, which measured several times the arithmetic) and without Python's
-# division checks (each division is guarded)
-HOT_KERNEL: dict[str, Any] = {"nogil": True, "cache": True, "error_model": "numpy", "_nrt": False}
 
 
 @dataclass(frozen=True, eq=False)

@@ -14,6 +14,7 @@ import math
 import numba
 import numpy as np
 
+from planner.core.jit import IEEE_KERNEL, INLINE
 from planner.geometry.sampling import axis_exit
 
 __all__ = ["BLOCK", "PIECE", "block_index", "cut_pieces", "mark_blocks", "mover_bit"]
@@ -26,19 +27,19 @@ S_MIN_X, S_MIN_Y, S_RES, S_T0, S_EDGE, S_DANGER, S_OX, S_OY, S_SPEED = range(9)
 PIECE = 9
 
 
-@numba.njit(inline="always")
+@numba.njit(**INLINE)
 def mover_bit(k):
     """The bit of mover ``k`` in the masks (movers beyond 64 share bits: a superset)."""
     return np.uint64(1) << np.uint64(k % 64)
 
 
-@numba.njit(inline="always")
+@numba.njit(**INLINE)
 def block_index(row, col, block_cols):
     """The coarse block of an unpadded cell."""
     return (row >> _SHIFT) * block_cols + (col >> _SHIFT)
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _piece(times, positions, offsets, velocities, k, p, t0, box):
     """Piece ``p`` of track ``k`` from ``t0`` on: (ok, ta, tb, px, py, wx, wy)."""
     lo, hi = offsets[k], offsets[k + 1]
@@ -71,7 +72,7 @@ def _piece(times, positions, offsets, velocities, k, p, t0, box):
     return True, start, start + exit_s, px, py, wx, wy
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def cut_pieces(movers, rows, cols, scalars):
     """Every track's pieces from ``t0`` (rows of :data:`PIECE`) and each track's offsets."""
     times, positions, offsets, velocities, required = movers
@@ -99,7 +100,7 @@ def cut_pieces(movers, rows, cols, scalars):
     return table[:n].copy(), starts
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def mark_blocks(pieces, required, rows, cols, scalars, blocks, block_cols):
     """Set each block's bit of every mover that may come within reach of one of its cells.
 

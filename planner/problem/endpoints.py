@@ -28,6 +28,7 @@ from planner.core.errors import (
     PointNotJoinedError,
     PointOutOfBoundsError,
 )
+from planner.core.jit import KERNEL
 from planner.geometry.sampling import guaranteed_clearance, segment_keeps
 from planner.problem.maps import PlanningMap
 
@@ -86,7 +87,7 @@ def _field_keeps(city: PlanningMap, x: float, y: float, required_m: float) -> bo
     return bool(bound >= required_m)
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _nearest_free(free, min_x, min_y, res, row, col, px, py, radius_cells):
     """The free cell whose centre is nearest within the radius, ``(-1, -1)`` if none or a tie."""
     rows, cols = free.shape

@@ -10,6 +10,7 @@ import numpy as np
 
 from planner.core.config import GridSearch
 from planner.core.errors import GoalUnreachableError, PointNotJoinedError
+from planner.core.jit import KERNEL
 from planner.core.types import LengthRule, PlanStatus
 from planner.problem.endpoints import join_cell
 from planner.problem.problem import PlanningProblem
@@ -42,7 +43,7 @@ def without_collinear(points: np.ndarray) -> np.ndarray:
     return points[_turning(points)]
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _turning(points):
     """Per point, whether it is kept: the ends, and where the path turns or goes back."""
     n = points.shape[0]

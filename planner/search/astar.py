@@ -17,6 +17,7 @@ import numpy as np
 
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError, PointInObstacleError, PointOutOfBoundsError
+from planner.core.jit import KERNEL
 from planner.search.astar_kernel import BUDGET, EXHAUSTED, expand, trace
 from planner.search.scratch import ScratchPool
 
@@ -118,7 +119,7 @@ class SearchGrid:
         return bool(self.free[(row + 1) * (self.cols + 2) + col + 1])
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _allowed_moves(padded):
     """Per cell, bit k set where step k (``_ROW_STEP[k]``, ``_COL_STEP[k]``) is allowed.
 

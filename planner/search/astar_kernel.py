@@ -13,7 +13,8 @@ import math
 import numba
 import numpy as np
 
-from planner.search.heap import INLINE, KERNEL, pop, sift_up
+from planner.core.jit import HOT_KERNEL, INLINE, KERNEL
+from planner.search.heap import pop, sift_up
 
 __all__ = ["BUDGET", "EXHAUSTED", "FOUND", "expand", "octile", "trace"]
 
@@ -23,7 +24,7 @@ FOUND, EXHAUSTED, BUDGET = 0, 1, 2  # how a chunk of expansions ended
 _TIE = 1e-9
 
 
-@numba.njit(inline="always")
+@numba.njit(**INLINE)
 def octile(row: int, col: int, goal_row: int, goal_col: int) -> float:
     """The octile distance between two cells: the heuristic, exact on an open grid."""
     dr = abs(row - goal_row)
@@ -59,7 +60,7 @@ def _relax(node, nb, length, inside, row, col, g_node, c_node, arrays, goal, siz
     return size
 
 
-@numba.njit(**KERNEL)
+@numba.njit(**HOT_KERNEL)
 def expand(moves, cost, use_cost, band, cols, goal, search, state, budget):
     """Run up to ``budget`` expansions; ``state`` holds (heap size, expanded, status).
 
@@ -133,7 +134,7 @@ def expand(moves, cost, use_cost, band, cols, goal, search, state, budget):
     state[0], state[1], state[2] = size, expanded, BUDGET
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def trace(parent, start, goal, cols):
     """Cells (N x 2) from start to goal along the parent links, and the octile length."""
     count = 1

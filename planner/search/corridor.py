@@ -23,6 +23,7 @@ import numpy as np
 
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError
+from planner.core.jit import KERNEL
 from planner.search.astar import MOVE_STEPS, Band, GridPath, SearchGrid, astar_search
 
 __all__ = ["BlockGrid", "CorridorOutcome", "CorridorPath", "corridor_search"]
@@ -48,7 +49,7 @@ class CorridorPath:
     outcome: CorridorOutcome
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _block_fields(free, cost, use_cost, rows, cols, block):
     """Per padded block (flat): whether it holds a free cell, and its crossing factor.
 
@@ -113,7 +114,7 @@ def _exit_table() -> np.ndarray:
 _EXITS = _exit_table()
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _block_steps(moves, exits, row_side, col_side, block, block_cols, size):
     """Per padded block (flat), bit k set where a fine step leads from it to its k-th neighbour.
 
@@ -202,7 +203,7 @@ class BlockGrid:
         return Band(marked, self.row_block, self.col_block)
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _mark_around(route, padded_cols, reach, marked):
     """Mark the padded blocks within ``reach`` of each route block (clipped to the grid)."""
     padded_rows = marked.size // padded_cols

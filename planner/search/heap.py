@@ -5,8 +5,9 @@ cell's position + 1 while it is in the heap (0 for an unseen cell, -1 for a clos
 the search writes). Each cell is in the heap at most once: a better key moves it up in place
 (decrease-key). Of equal keys the one already higher stays higher, and of a node's equal
 children the first is taken, so the order of the pops, ties included, depends only on the
-sequence of pushes and pops. The routines are inlined into the search kernels, without
-reference counting (``_nrt=False``).
+sequence of pushes and pops. The routines are inlined into the search kernels
+(:data:`planner.core.jit.INLINE`), which run without reference counting
+(:data:`planner.core.jit.HOT_KERNEL`).
 
 >>> import numpy as np
 >>> heap, key, slot = np.zeros(4, np.int32), np.zeros(4), np.zeros(10, np.int32)
@@ -18,16 +19,11 @@ reference counting (``_nrt=False``).
 
 from __future__ import annotations
 
-from typing import Any
-
 import numba
 
-__all__ = ["INLINE", "KERNEL", "pop", "sift_down", "sift_up"]
+from planner.core.jit import INLINE
 
-# options of these routines, and of the kernels that inline them: no reference counting (which
-# inlined array arguments would otherwise pay for on every call), no Python error checks
-INLINE: dict[str, Any] = {"inline": "always", "error_model": "numpy", "_nrt": False}
-KERNEL: dict[str, Any] = {"nogil": True, "cache": True, "error_model": "numpy", "_nrt": False}
+__all__ = ["pop", "sift_down", "sift_up"]
 
 
 @numba.njit(**INLINE)

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from planner.core.jit import INLINE, KERNEL
 from planner.search.astar import MOVE_STEPS
 
 __all__ = ["centre_nodes", "centre_moves"]
@@ -38,14 +39,14 @@ def centre_nodes(clearance_m: np.ndarray, required_m: float, inside: np.ndarray)
     return (clearance_m >= required_m) & inside
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(**INLINE)
 def _segment_bound_squared(a2, b2, length2):
     """Smallest squared clearance the segment can have, given squared clearances at its ends."""
     s = min(max((length2 + a2 - b2) / (2.0 * length2), 0.0), 1.0)
     return (1.0 - s) * a2 + s * b2 - s * (1.0 - s) * length2
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _move_bits(squared, nodes, offsets, length2, need, bits):
     """Set bit ``k`` of each node whose step ``k`` joins a node and keeps ``need`` (squared).
 

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from planner.core.jit import KERNEL
+
 __all__ = ["ScratchPool", "SearchScratch"]
 
 _IDLE_SETS = 1  # sets kept between searches; more concurrent searches get fresh ones
@@ -69,7 +71,7 @@ class SearchScratch:
         _reset(self.slot, self.closed, self.heap, self.state)
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _reset(slot, closed, heap, state):
     for i in range(state[1]):
         slot[closed[i]] = 0

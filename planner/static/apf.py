@@ -23,6 +23,7 @@ import numpy as np
 
 from planner.core.config import APFConfig
 from planner.core.deadline import Deadline
+from planner.core.jit import IEEE_KERNEL, INLINE
 from planner.core.types import PlanStatus
 from planner.geometry.sampling import gradient, guaranteed_clearance
 from planner.problem.maps import PlanningMap
@@ -47,7 +48,7 @@ class APFRun:
     iterations: int
 
 
-@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
+@numba.njit(**INLINE)
 def static_force(field, min_x, min_y, res, px, py, tx, ty, gains):
     """The attraction and the goal-aware static repulsion at ``p`` towards target ``T``."""
     k_att, k_rep, rho, n = gains[0], gains[1], gains[2], gains[3]
@@ -69,7 +70,7 @@ _RUNNING = -1
 _CHUNK = 4_000  # descent steps between two deadline checks
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _descend(field, min_x, min_y, res, target, gains, required, max_iter, window, out, state, best):  # noqa: E501
     """Run up to ``_CHUNK`` steps from ``state = (points so far, best step, step)``.
 
@@ -110,7 +111,7 @@ def _descend(field, min_x, min_y, res, target, gains, required, max_iter, window
     return 3 if state[2] >= max_iter else _RUNNING
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def descend_whole(field, min_x, min_y, res, start, target, gains, required, limit, window, out):
     """The whole descent of :func:`apf_descend` in one kernel call: (status code, points, steps).
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from planner.core.jit import IEEE_KERNEL
 from planner.geometry.metrics import polyline_length
 from planner.geometry.sampling import guaranteed_clearance, segment_keeps
 from planner.problem.problem import PlanningProblem
@@ -62,7 +63,7 @@ def danger_runs(clearance: np.ndarray, danger_m: float) -> np.ndarray:
     return runs[: _runs_below(clearance, float(danger_m), runs)]
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _runs_below(clearance, danger, runs):
     """Write the ``(entry, exit)`` of each run of values below ``danger`` to ``runs``; count."""
     count, entry = 0, -1
@@ -79,7 +80,7 @@ def _runs_below(clearance, danger, runs):
     return count
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _judge(field, blocks, grid, points, entry, exit_, needed, params, gains, window, scratch):
     """What becomes of one run, and the detour's point count and descent steps."""
     min_x, min_y, res = grid[0], grid[1], grid[2]
@@ -105,7 +106,7 @@ def _judge(field, blocks, grid, points, entry, exit_, needed, params, gains, win
     return KEPT, count, steps
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _judge_runs(
     field,
     blocks,
@@ -145,7 +146,7 @@ def _judge_runs(
         state[0] += 1
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _capacity(points, runs, stretch, step, limit):
     """Rows enough for the path with every run replaced by its longest possible detour.
 

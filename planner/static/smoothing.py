@@ -16,6 +16,7 @@ import numba
 import numpy as np
 
 from planner.core.deadline import Deadline
+from planner.core.jit import IEEE_KERNEL
 from planner.geometry.sampling import segment_clearance, segment_clearance_below, segment_keeps
 from planner.problem.maps import PlanningMap
 
@@ -37,7 +38,7 @@ class SmoothingResult:
     floors_m: np.ndarray
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _segment_clearances(field, blocks, min_x, min_y, res, points, cap):
     """Guaranteed clearance of each segment of a polyline, capped at ``cap``."""
     out = np.empty(points.shape[0] - 1)
@@ -50,7 +51,7 @@ def _segment_clearances(field, blocks, min_x, min_y, res, points, cap):
     return out
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _shortcut(field, blocks, min_x, min_y, res, points, needed, state, kept, floors, budget):
     """Greedy line-of-sight shortcutting from ``state = (anchor, kept count)``, ``budget`` checks.
 

@@ -23,6 +23,7 @@ import numba
 import numpy as np
 
 from planner.core.config import APFConfig, TimeAwareConfig
+from planner.core.jit import IEEE_KERNEL
 from planner.core.types import PlanStatus
 from planner.geometry.sampling import guaranteed_clearance
 from planner.moving.movers import MoverPack, mover_at
@@ -47,7 +48,7 @@ class MovingAPFRun:
     status: PlanStatus
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _dynamic_force(movers, k, px, py, ux, uy, t, dist_n, eta, rho, a_max, floor):
     times, positions, offsets, velocities, required = movers
     mx, my, wx, wy = mover_at(times, positions, offsets, velocities, k, t)
@@ -76,7 +77,7 @@ def _dynamic_force(movers, k, px, py, ux, uy, t, dist_n, eta, rho, a_max, floor)
     return -away * nx + side * sx, -away * ny + side * sy
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _descend(field, geometry, movers, start, t0, target, gains, required, speed, limit, out):
     """Fill ``out`` with the visited points; returns (count, status code)."""
     min_x, min_y, res = geometry

@@ -23,8 +23,9 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from planner.core.jit import HOT_KERNEL, INLINE
 from planner.geometry.grid import Grid
-from planner.moving.movers import HOT_KERNEL, MoverPack
+from planner.moving.movers import MoverPack
 from planner.moving.pieces import (
     BLOCK,
     S_DANGER,
@@ -116,7 +117,7 @@ class SafeIntervals:
         )  # fmt: skip
 
 
-@numba.njit(inline="always")
+@numba.njit(**INLINE)
 def _point_segment(cx, cy, px, py, qx, qy):
     dx, dy = qx - px, qy - py
     dd = dx * dx + dy * dy
@@ -124,7 +125,7 @@ def _point_segment(cx, cy, px, py, qx, qy):
     return math.hypot(cx - px - s * dx, cy - py - s * dy)
 
 
-@numba.njit(inline="always")
+@numba.njit(**INLINE)
 def _inside(ox, oy, wx, wy, radius):
     """When ``|o + w s| < radius`` (``s`` from the piece's start): the roots, or (0, -1)."""
     a = wx * wx + wy * wy

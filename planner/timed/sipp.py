@@ -22,7 +22,7 @@ import math
 import numba
 import numpy as np
 
-from planner.moving.movers import HOT_KERNEL
+from planner.core.jit import HOT_KERNEL, IEEE_KERNEL, INLINE
 from planner.moving.pieces import block_index
 from planner.search.astar_kernel import octile as _octile
 from planner.timed.intervals import CLEAR, resolve
@@ -61,7 +61,7 @@ _TIE = 1e-9
 _WINDOW_S = 1e-6  # the cells' near windows are widened by this much (float safety)
 
 
-@numba.njit(inline="always")
+@numba.njit(**INLINE)
 def _centre(cell, pc, min_x, min_y, res):
     return min_x + (cell % pc - 0.5) * res, min_y + (cell // pc - 0.5) * res
 
@@ -277,7 +277,7 @@ def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, para
     state[0], state[1], state[2] = size, expanded, BUDGET
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def trace(parent, start_state, goal_state):
     """State ids from start to goal along the parent links."""
     count = 1

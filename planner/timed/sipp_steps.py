@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from planner.core.config import TimeAwareConfig
-from planner.moving.movers import HOT_KERNEL
+from planner.core.jit import HOT_KERNEL, INLINE
 from planner.moving.pieces import mover_bit
 
 __all__ = ["PARAMS", "depart", "pack_params", "repulsion"]
@@ -26,7 +26,7 @@ P_RETRY, P_RETRIES, P_SX, P_SY, P_GX, P_GY, P_T0, P_LATEST = 7, 8, 9, 10, 11, 12
 PARAMS = 15
 
 
-@numba.njit(inline="always")
+@numba.njit(**INLINE)
 def _piece_margin(pieces, n, req, ax, ay, ta, ux, uy, t_from, t_to):
     """Smallest ``distance - req`` between piece ``n`` and the UAV at ``a + u (t - ta)``.
 

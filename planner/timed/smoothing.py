@@ -19,6 +19,7 @@ import numba
 import numpy as np
 
 from planner.core.deadline import Deadline
+from planner.core.jit import KERNEL
 from planner.geometry.sampling import segment_clearance
 from planner.moving.movers import MoverPack, path_margin
 from planner.problem.maps import PlanningMap
@@ -74,7 +75,7 @@ def _compress_waits(
     return points, times
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _margin_ok(movers, has_movers, path_t, path_xy):
     """Whether the timed polyline keeps every mover's separation (exact)."""
     if not has_movers:
@@ -86,7 +87,7 @@ def _margin_ok(movers, has_movers, path_t, path_xy):
     return margin >= 0
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _piece(kind, ax, ay, bx, by, t_i, t_j, fly):
     """The timed piece of a shortcut of kind 0, 1 or 2: (times, points).
 
@@ -108,7 +109,7 @@ def _piece(kind, ax, ay, bx, by, t_i, t_j, fly):
     return piece_t, piece_p
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _with_rest(piece_t, piece_p, times, points, j, shift):
     """The piece, then the path after point ``j`` moved ``shift`` earlier."""
     rest = points.shape[0] - j - 1
@@ -119,7 +120,7 @@ def _with_rest(piece_t, piece_p, times, points, j, shift):
     return out_t, out_p
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _longest_shortcut(field, geometry, points, times, needed, anchor, movers, has_movers,
                       speed_mps, hover):  # fmt: skip
     """The farthest valid shortcut from ``anchor``: (j, piece kind, shift, kept m), j -1 if none.
@@ -161,7 +162,7 @@ def _longest_shortcut(field, geometry, points, times, needed, anchor, movers, ha
     return best_j, best_kind, best_shift, best_m
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _shortcut_run(field, geometry, points, times, needed, anchor, movers, has_movers,
                   speed_mps, hover, budget):  # fmt: skip
     """Take the longest shortcut from each anchor on, at most ``budget`` anchors.

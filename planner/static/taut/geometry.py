@@ -16,12 +16,13 @@ import math
 import numba
 import numpy as np
 
+from planner.core.jit import INLINE, KERNEL
 from planner.geometry.edges import _crosses
 
 __all__ = ["closer_than", "gather", "near_triangle", "point_segment_sq"]
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(**INLINE)
 def point_segment_sq(px, py, ax, ay, bx, by):
     """Squared distance from point p to segment a-b."""
     dx, dy = bx - ax, by - ay
@@ -31,7 +32,7 @@ def point_segment_sq(px, py, ax, ay, bx, by):
     return ex * ex + ey * ey
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(**INLINE)
 def closer_than(ax, ay, bx, by, cx, cy, dx, dy, limit):
     """Whether segment a-b comes closer than ``limit`` to segment c-d (touching or crossing it)."""
     if (
@@ -52,7 +53,7 @@ def closer_than(ax, ay, bx, by, cx, cy, dx, dy, limit):
     )
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _band_span(tri, low, high):
     """The x-range of triangle ``tri`` (3 x 2) within the band ``low <= y <= high``."""
     x0, x1 = np.inf, -np.inf
@@ -70,7 +71,7 @@ def _band_span(tri, low, high):
     return x0, x1
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def near_triangle(cx, cy, dx, dy, tri, margin):
     """Whether segment c-d comes closer than ``margin`` to the (filled) triangle ``tri``."""
     for k in range(3):
@@ -88,7 +89,7 @@ def near_triangle(cx, cy, dx, dy, tri, margin):
     return abs(inside) == 3
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _outward_sides(tri):
     """Each side of ``tri`` as (nx, ny, c): ``nx x + ny y - c`` is the distance outside it."""
     orientation = (tri[1, 0] - tri[0, 0]) * (tri[2, 1] - tri[0, 1]) - (tri[1, 1] - tri[0, 1]) * (
@@ -108,7 +109,7 @@ def _outward_sides(tri):
     return sides
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(**INLINE)
 def _beyond_a_side(edges, e, sides, margin):
     """Whether both ends of edge ``e`` lie more than ``margin`` outside one side."""
     for k in range(3):
@@ -121,7 +122,7 @@ def _beyond_a_side(edges, e, sides, margin):
     return False
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def gather(index, tri, margin, stamp, mark, cands):
     """Edges closer than ``margin`` to triangle ``tri``, into ``cands``; their count.
 

@@ -16,6 +16,7 @@ import math
 import numba
 import numpy as np
 
+from planner.core.jit import IEEE_KERNEL, INLINE
 from planner.static.taut.geometry import closer_than
 from planner.static.taut.walls import (
     CHUNK,
@@ -32,7 +33,7 @@ from planner.static.taut.walls import (
 __all__ = ["keeps"]
 
 
-@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
+@numba.njit(**INLINE)
 def _span(ax, ay, bx, by, edges, e, limit, count):
     """The pieces (first, last + 1) of edge ``e`` that may come within ``limit`` of a-b.
 
@@ -51,7 +52,7 @@ def _span(ax, ay, bx, by, edges, e, limit, count):
     return piece_span(lo, hi, count)
 
 
-@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
+@numba.njit(**INLINE)
 def _keeps_pieces(ax, ay, bx, by, edges, e, edge_floors, pool):
     """Whether segment a-b keeps the floor of each piece of edge ``e`` near it."""
     high, count = edge_floors[e, HIGH], int(edge_floors[e, PIECES])
@@ -75,7 +76,7 @@ def _keeps_pieces(ax, ay, bx, by, edges, e, edge_floors, pool):
     return True
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def keeps(ax, ay, bx, by, edges, cands, count, edge_floors, pool):
     """Whether segment a-b keeps every candidate edge's pieces' floors (prepared for them)."""
     for k in range(count):

@@ -21,6 +21,7 @@ import math
 import numba
 import numpy as np
 
+from planner.core.jit import KERNEL
 from planner.static.taut.geometry import gather
 from planner.static.taut.keeps import keeps
 from planner.static.taut.walls import prepare
@@ -28,7 +29,7 @@ from planner.static.taut.walls import prepare
 __all__ = ["relax", "split_bends"]
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _furthest(v, target, ends, edges, cands, count, steps, edge_floors, pool):
     """Largest ``t`` in [0, 1) (bisected) at which ``w = v + t (target - v)`` keeps the floors.
 
@@ -54,7 +55,7 @@ def _furthest(v, target, ends, edges, cands, count, steps, edge_floors, pool):
     return lo
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def relax(index, walls, points, floors, prev, nxt, i, steps, stamp, mark, cands, tri):
     """One visit of vertex ``i``: leave the path, or make the move that shortens it most.
 
@@ -94,7 +95,7 @@ def relax(index, walls, points, floors, prev, nxt, i, steps, stamp, mark, cands,
     return best
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _arc_saving(ax, ay, vx, vy, bx, by, floor):
     """What the bend a-v-b would save as three vertices round a corner ``floor`` away (m).
 
@@ -108,7 +109,7 @@ def _arc_saving(ax, ay, vx, vy, bx, by, floor):
     return saving, floor * math.tan(0.5 * turn)
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _place_split(index, walls, points, i, a, b, reach, first, second, steps, stamp, mark, cands,
                  tri):  # fmt: skip
     """Put ``first`` on ``i-a`` and ``second`` on ``i-b``: both parts next to ``i`` keep the floors.
@@ -140,7 +141,7 @@ def _place_split(index, walls, points, i, a, b, reach, first, second, steps, sta
     return False, mark
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def split_bends(index, walls, points, floors, prev, nxt, goal, size, i, budget, steps, tolerance,
                 stamp, mark, cands, active):  # fmt: skip
     """Give each bend two more vertices, one on each of its segments, where that shortens.

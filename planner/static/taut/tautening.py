@@ -38,6 +38,7 @@ import numpy as np
 
 from planner.core.config import TautConfig
 from planner.core.deadline import Deadline
+from planner.core.jit import KERNEL
 from planner.geometry.edges import EdgeIndex
 from planner.static.taut.moves import relax, split_bends
 from planner.static.taut.walls import Walls, walls_of
@@ -57,7 +58,7 @@ class TautResult:
     saved_m: float
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _sweep(index, walls, points, floors, prev, nxt, goal, active, touched, i, budget, steps,
            tolerance, stamp, mark, cands):  # fmt: skip
     """Visit the active interior vertices from ``i`` on, in order, at most ``budget`` of them.

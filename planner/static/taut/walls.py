@@ -28,6 +28,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from planner.core.jit import INLINE, KERNEL
 from planner.geometry.edges import _crosses
 from planner.static.taut.geometry import near_triangle, point_segment_sq
 
@@ -71,7 +72,7 @@ def walls_of(path: np.ndarray, floors: np.ndarray, edge_count: int) -> Walls:
     )
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _segments_distance(ax, ay, bx, by, cx, cy, dx, dy):
     """Distance between segments a-b and c-d (0 where they cross)."""
     if _crosses(ax, ay, bx, by, cx, cy, dx, dy):
@@ -86,7 +87,7 @@ def _segments_distance(ax, ay, bx, by, cx, cy, dx, dy):
     )
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(**INLINE)
 def _box_gap(path, k, cx, cy, dx, dy):
     """A lower bound on the distance from segment ``k`` of ``path`` to segment c-d (box gap)."""
     ax, ay, bx, by = path[k, 0], path[k, 1], path[k + 1, 0], path[k + 1, 1]
@@ -94,7 +95,7 @@ def _box_gap(path, k, cx, cy, dx, dy):
                min(cy, dy) - max(ay, by), min(ay, by) - max(cy, dy))  # fmt: skip
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(**INLINE)
 def _distance_to(path, k, cx, cy, dx, dy):
     """Distance from segment ``k`` of ``path`` to segment c-d."""
     return _segments_distance(
@@ -102,7 +103,7 @@ def _distance_to(path, k, cx, cy, dx, dy):
     )  # fmt: skip
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _near(path, cx, cy, dx, dy, owners):
     """List in ``owners`` the segments that can be nearest to some point of c-d.
 
@@ -124,7 +125,7 @@ def _near(path, cx, cy, dx, dy, owners):
     return count, nearest
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def piece_floor(path, floors, owners, count, cx, cy, dx, dy):
     """What ``path`` (segment ``k`` keeping ``floors[k]``) had to keep from the piece c-d (m).
 
@@ -141,21 +142,21 @@ def piece_floor(path, floors, owners, count, cx, cy, dx, dy):
     return min(floor, nearest)
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(**INLINE)
 def _pieces(edges, e):
     """How many pieces edge ``e`` is cut into."""
     length = math.hypot(edges[e, 2] - edges[e, 0], edges[e, 3] - edges[e, 1])
     return max(1, int(math.ceil(length / PIECE_M)))
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(**INLINE)
 def point(edges, e, t):
     """The point a fraction ``t`` along edge ``e``."""
     return (edges[e, 0] + t * (edges[e, 2] - edges[e, 0]),
             edges[e, 1] + t * (edges[e, 3] - edges[e, 1]))  # fmt: skip
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _range(edges, e, walls):
     """Find edge ``e``'s smallest and largest piece floor, and room for its chunks.
 
@@ -191,7 +192,7 @@ def _range(edges, e, walls):
     row[LOW], row[HIGH] = lo, hi
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _fill(edges, e, chunk, walls):
     """Find the floors of chunk ``chunk`` of edge ``e`` into its record; returns where it is."""
     at = int(walls.edge_floors[e, START]) + chunk * RECORD
@@ -213,13 +214,13 @@ def _fill(edges, e, chunk, walls):
     return at
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(**INLINE)
 def piece_span(lo, hi, count):
     """The pieces (first, last + 1) of an edge of ``count`` pieces that hold ``t`` in [lo, hi]."""
     return min(count - 1, int(lo * count)), min(count, int(hi * count) + 1)
 
 
-@numba.njit(nogil=True, cache=True, inline="always")
+@numba.njit(**INLINE)
 def clip(lo, hi, line, low, high):
     """Narrow ``[lo, hi]`` to the ``t`` with ``base + rate t`` in ``[low, high]`` (``line``)."""
     base, rate = line
@@ -229,7 +230,7 @@ def clip(lo, hi, line, low, high):
     return max(lo, min(t0, t1)), min(hi, max(t0, t1))
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def _fill_near(edges, e, tri, box, limit, walls):
     """Find the chunks of edge ``e`` that come within ``limit`` of triangle ``tri`` (in ``box``)."""
     cx, cy, ux, uy = edges[e, 0], edges[e, 1], edges[e, 2] - edges[e, 0], edges[e, 3] - edges[e, 1]
@@ -249,7 +250,7 @@ def _fill_near(edges, e, tri, box, limit, walls):
             _fill(edges, e, chunk, walls)
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(**KERNEL)
 def prepare(walls, edges, cands, count, tri):
     """Find the floors that segments inside triangle ``tri`` can need of the candidate edges.
 
