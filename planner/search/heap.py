@@ -1,13 +1,14 @@
-"""The A* open list: an indexed 4-ary min-heap of cells, kept in three flat arrays.
+"""The open list of every search: an indexed 4-ary min-heap kept in three flat arrays.
 
-``heap[i]`` is the cell at heap position ``i`` and ``key[i]`` its key; ``slot[cell]`` is the
-cell's position + 1 while it is in the heap (0 for an unseen cell, -1 for a closed one, which
-the search writes). Each cell is in the heap at most once: a better key moves it up in place
-(decrease-key). Of equal keys the one already higher stays higher, and of a node's equal
-children the first is taken, so the order of the pops, ties included, depends only on the
-sequence of pushes and pops. The routines are inlined into the search kernels
-(:data:`planner.core.jit.INLINE`), which run without reference counting
-(:data:`planner.core.jit.HOT_KERNEL`).
+A* (:mod:`planner.search.astar_kernel`) keeps its cells in it and SIPP
+(:mod:`planner.timed.sipp`) its states; both call it a node here. ``heap[i]`` is the node at
+heap position ``i`` and ``key[i]`` its key; ``slot[node]`` is the node's position + 1 while it
+is in the heap (0 for an unseen node, -1 for a closed one, which the search writes). Each node
+is in the heap at most once: a better key moves it up in place (decrease-key). Of equal keys
+the one already higher stays higher, and of a node's equal children the first is taken, so the
+order of the pops, ties included, depends only on the sequence of pushes and pops. The routines
+are inlined into the search kernels (:data:`planner.core.jit.INLINE`), which run without
+reference counting (:data:`planner.core.jit.HOT_KERNEL`).
 
 >>> import numpy as np
 >>> heap, key, slot = np.zeros(4, np.int32), np.zeros(4), np.zeros(10, np.int32)
@@ -27,6 +28,13 @@ __all__ = ["pop", "sift_down", "sift_up"]
 
 
 @numba.njit(**INLINE)
+def _put(heap, key, slot, i, node, node_key):
+    """Write ``node`` (key ``node_key``) at heap position ``i``."""
+    heap[i], key[i] = node, node_key
+    slot[node] = i + 1
+
+
+@numba.njit(**INLINE)
 def sift_up(heap, key, slot, i, node, node_key):
     """Place ``node`` (key ``node_key``) at heap position ``i`` or above it."""
     while i > 0:
@@ -34,12 +42,9 @@ def sift_up(heap, key, slot, i, node, node_key):
         parent_key = key[parent]
         if parent_key <= node_key:
             break
-        moved = heap[parent]
-        heap[i], key[i] = moved, parent_key
-        slot[moved] = i + 1
+        _put(heap, key, slot, i, heap[parent], parent_key)
         i = parent
-    heap[i], key[i] = node, node_key
-    slot[node] = i + 1
+    _put(heap, key, slot, i, node, node_key)
 
 
 @numba.njit(**INLINE)
@@ -62,17 +67,14 @@ def sift_down(heap, key, slot, size, node, node_key):
             break
         if child_key >= node_key:
             break
-        moved = heap[child]
-        heap[i], key[i] = moved, child_key
-        slot[moved] = i + 1
+        _put(heap, key, slot, i, heap[child], child_key)
         i = child
-    heap[i], key[i] = node, node_key
-    slot[node] = i + 1
+    _put(heap, key, slot, i, node, node_key)
 
 
 @numba.njit(**INLINE)
 def pop(heap, key, slot, size):
-    """Remove the root of a heap of ``size`` cells and return it (its ``slot`` is left stale)."""
+    """Remove the root of a heap of ``size`` nodes and return it (its ``slot`` is left stale)."""
     node = heap[0]
     size -= 1
     if size > 0:

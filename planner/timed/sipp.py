@@ -25,6 +25,7 @@ import numpy as np
 from planner.core.jit import HOT_KERNEL, IEEE_KERNEL, INLINE
 from planner.moving.pieces import block_index
 from planner.search.astar_kernel import octile as _octile
+from planner.search.heap import pop, sift_up
 from planner.timed.intervals import CLEAR, resolve
 from planner.timed.sipp_steps import (
     P_GX,
@@ -67,40 +68,6 @@ def _centre(cell, pc, min_x, min_y, res):
 
 
 @numba.njit(**HOT_KERNEL)
-def _sift_up(heap, key, slot, i):
-    """Move the state at heap position ``i`` up to its place (``heap`` states, ``key`` keys)."""
-    node, node_key = heap[i], key[i]
-    while i > 0:
-        parent = (i - 1) >> 1
-        if key[parent] <= node_key:
-            break
-        heap[i], key[i] = heap[parent], key[parent]
-        slot[heap[i]] = i + 1
-        i = parent
-    heap[i], key[i] = node, node_key
-    slot[node] = i + 1
-
-
-@numba.njit(**HOT_KERNEL)
-def _sift_down(heap, key, slot, i, size):
-    """Move the state at heap position ``i`` down to its place in a heap of ``size``."""
-    node, node_key = heap[i], key[i]
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        if child + 1 < size and key[child + 1] < key[child]:
-            child += 1
-        if key[child] >= node_key:
-            break
-        heap[i], key[i] = heap[child], key[child]
-        slot[heap[i]] = i + 1
-        i = child
-    heap[i], key[i] = node, node_key
-    slot[node] = i + 1
-
-
-@numba.njit(**HOT_KERNEL)
 def _relax(node, succ, new_g, t_arr, h, g, arrive, parent, heap, key, slot, size):
     seen = slot[succ]
     if seen == _CLOSED or not (seen == _UNSEEN or new_g < g[succ]):
@@ -110,8 +77,7 @@ def _relax(node, succ, new_g, t_arr, h, g, arrive, parent, heap, key, slot, size
     if seen == _UNSEEN:
         position = size
         size += 1
-    heap[position], key[position] = succ, new_g + h - _TIE * new_g
-    _sift_up(heap, key, slot, position)
+    sift_up(heap, key, slot, position, succ, new_g + h - _TIE * new_g)
     return size
 
 
@@ -158,11 +124,8 @@ def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, para
         if counts[0] + most > records.shape[0] or counts[1] + room > iv_lo.shape[0]:
             state[0], state[1], state[2] = size, expanded, GROW
             return
-        node = heap[0]
+        node = pop(heap, key, slot, size)
         size -= 1
-        if size > 0:
-            heap[0], key[0] = heap[size], key[size]
-            _sift_down(heap, key, slot, 0, size)
         slot[node] = _CLOSED
         expanded += 1
         if node == GOAL:
