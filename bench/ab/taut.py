@@ -39,12 +39,23 @@ __all__ = ["main", "tauten_at"]
 _ALGORITHMS = (Algorithm.ASTAR_APF, Algorithm.ASTAR_SMOOTH)
 
 
+# what a revision's pass imports from below it that has moved since: (then, now)
+_MOVED = (
+    (
+        "from planner.geometry.edges import _crosses\n",
+        "from planner.geometry.primitives import crosses as _crosses\n",
+    ),
+)
+
+
 def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
     """The ``tauten`` of ``revision``, its taut pass's modules copied into ``folder``.
 
     The copy's ``Walls`` named tuple is renamed ``OldWalls``: numba types two named-tuple
     classes of one name alike, so each kernel call of the copy fell back to the slow
-    dispatch (about 8 ms more per plan; the same code on both sides read 0.23x).
+    dispatch (about 8 ms more per plan; the same code on both sides read 0.23x). Its imports
+    of names that have moved below the pass since (:data:`_MOVED`) are pointed to where they
+    are now.
     """
     root = Path(__file__).resolve().parents[2]
     listed = subprocess.run(
@@ -65,6 +76,8 @@ def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
             ["git", "show", f"{revision}:{name}"], cwd=root, check=True, capture_output=True,
             text=True,
         ).stdout  # fmt: skip
+        for then, now in _MOVED:
+            text = text.replace(then, now)
         text = re.sub(r"\bWalls\b", "OldWalls", text.replace(prefix, local))
         (package / Path(name).name).write_text(text)
     sys.path.insert(0, str(folder))

@@ -19,17 +19,15 @@ import shapely
 from planner.core.jit import IEEE_KERNEL, INLINE
 from planner.core.types import Bounds
 from planner.geometry.grid import Grid
+from planner.geometry.primitives import (
+    box_gap,
+    cell_index,
+    point_segment_distance,
+    segments_distance,
+)
 from planner.geometry.raster import Edges, index_edges
 
-__all__ = ["EdgeIndex"]
-
-
-@numba.njit(**INLINE)
-def _segment_distance(px, py, ax, ay, bx, by):
-    dx, dy = bx - ax, by - ay
-    span = dx * dx + dy * dy
-    t = 0.0 if span == 0.0 else min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / span))
-    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+__all__ = ["EdgeIndex", "first_visit"]
 
 
 @numba.njit(**IEEE_KERNEL)
@@ -53,7 +51,7 @@ def _distances(edges, starts, members, origin, bucket, rows, cols, points, out):
                     for k in range(starts[b], starts[b + 1]):
                         e = members[k]
                         ax, ay, bx, by = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
-                        best = min(best, _segment_distance(px, py, ax, ay, bx, by))
+                        best = min(best, point_segment_distance(px, py, ax, ay, bx, by))
         out[i] = best
 
 
@@ -78,6 +76,15 @@ def _window_bounds(points, i, n, ref_x, ref_y, ref_d):
     return j, x0, y0, x1, y1, radius
 
 
+@numba.njit(**INLINE)
+def first_visit(stamp, e, mark):
+    """Whether gathering ``mark`` meets edge ``e`` first (``stamp[e]``, the last to meet it)."""
+    if stamp[e] == mark:
+        return False
+    stamp[e] = mark
+    return True
+
+
 @numba.njit(**IEEE_KERNEL)
 def _path_distances(edges, starts, members, origin, bucket, rows, cols, points, out, stamp, cands):
     """Exact distances of points along a path: each window of points reads the edges near it.
@@ -93,10 +100,10 @@ def _path_distances(edges, starts, members, origin, bucket, rows, cols, points, 
     while i < n:
         ref_x, ref_y, ref_d = points[i - 1, 0], points[i - 1, 1], out[i - 1]
         j, x0, y0, x1, y1, radius = _window_bounds(points, i, n, ref_x, ref_y, ref_d)
-        c0 = min(max(int(math.floor((x0 - radius - origin[0]) / bucket)), 0), cols - 1)
-        c1 = min(max(int(math.floor((x1 + radius - origin[0]) / bucket)), 0), cols - 1)
-        r0 = min(max(int(math.floor((y0 - radius - origin[1]) / bucket)), 0), rows - 1)
-        r1 = min(max(int(math.floor((y1 + radius - origin[1]) / bucket)), 0), rows - 1)
+        c0 = cell_index(x0 - radius, origin[0], bucket, cols)
+        c1 = cell_index(x1 + radius, origin[0], bucket, cols)
+        r0 = cell_index(y0 - radius, origin[1], bucket, rows)
+        r1 = cell_index(y1 + radius, origin[1], bucket, rows)
         mark += 1
         count = 0
         for r in range(r0, r1 + 1):
@@ -104,16 +111,12 @@ def _path_distances(edges, starts, members, origin, bucket, rows, cols, points, 
                 b = r * cols + c
                 for k in range(starts[b], starts[b + 1]):
                     e = members[k]
-                    if stamp[e] == mark:
+                    if not first_visit(stamp, e, mark):
                         continue
-                    stamp[e] = mark
-                    if (min(edges[e, 0], edges[e, 2]) - x1 > radius
-                            or x0 - max(edges[e, 0], edges[e, 2]) > radius
-                            or min(edges[e, 1], edges[e, 3]) - y1 > radius
-                            or y0 - max(edges[e, 1], edges[e, 3]) > radius):  # fmt: skip
-                        continue
-                    cands[count] = e
-                    count += 1
+                    ax, ay, bx, by = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+                    if box_gap(ax, ay, bx, by, x0, y0, x1, y1) <= radius:
+                        cands[count] = e
+                        count += 1
         for k in range(i, j):
             px, py = points[k, 0], points[k, 1]
             guess = out[k - 1] + math.hypot(px - points[k - 1, 0], py - points[k - 1, 1])
@@ -138,19 +141,9 @@ def _nearest_of(edges, cands, count, px, py, guess):
         dy = max(min(ay, by) - py, py - max(ay, by), 0.0)
         if dx > bound or dy > bound or dx * dx + dy * dy > bound * bound:
             continue
-        best = min(best, _segment_distance(px, py, ax, ay, bx, by))
+        best = min(best, point_segment_distance(px, py, ax, ay, bx, by))
         bound = min(bound, best * (1.0 + 1e-9) + 1e-9)
     return best
-
-
-@numba.njit(**INLINE)
-def _crosses(ax, ay, bx, by, cx, cy, dx, dy):
-    """Whether segments a-b and c-d properly cross (touching is found by the distances)."""
-    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
-    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
-    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
-    return d1 * d2 < 0 and d3 * d4 < 0
 
 
 @numba.njit(**IEEE_KERNEL)
@@ -159,25 +152,19 @@ def _polyline_distance(edges, starts, members, origin, bucket, rows, cols, point
     best = bound
     for i in range(points.shape[0] - 1):
         ax, ay, bx, by = points[i, 0], points[i, 1], points[i + 1, 0], points[i + 1, 1]
-        c0 = min(max(int(math.floor((min(ax, bx) - best - origin[0]) / bucket)), 0), cols - 1)
-        c1 = min(max(int(math.floor((max(ax, bx) + best - origin[0]) / bucket)), 0), cols - 1)
-        r0 = min(max(int(math.floor((min(ay, by) - best - origin[1]) / bucket)), 0), rows - 1)
-        r1 = min(max(int(math.floor((max(ay, by) + best - origin[1]) / bucket)), 0), rows - 1)
+        c0 = cell_index(min(ax, bx) - best, origin[0], bucket, cols)
+        c1 = cell_index(max(ax, bx) + best, origin[0], bucket, cols)
+        r0 = cell_index(min(ay, by) - best, origin[1], bucket, rows)
+        r1 = cell_index(max(ay, by) + best, origin[1], bucket, rows)
         for r in range(r0, r1 + 1):
             for c in range(c0, c1 + 1):
                 b = r * cols + c
                 for k in range(starts[b], starts[b + 1]):
                     e = members[k]
                     cx, cy, dx, dy = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
-                    if _crosses(ax, ay, bx, by, cx, cy, dx, dy):
+                    best = min(best, segments_distance(ax, ay, bx, by, cx, cy, dx, dy))
+                    if best == 0.0:  # it crosses or touches an edge
                         return 0.0
-                    best = min(
-                        best,
-                        _segment_distance(ax, ay, cx, cy, dx, dy),
-                        _segment_distance(bx, by, cx, cy, dx, dy),
-                        _segment_distance(cx, cy, ax, ay, bx, by),
-                        _segment_distance(dx, dy, ax, ay, bx, by),
-                    )
     return best
 
 

@@ -9,6 +9,7 @@ import numpy as np
 
 from planner.core.jit import KERNEL
 from planner.geometry.grid import Grid
+from planner.geometry.primitives import point_segment_distance, point_segment_sq
 from planner.geometry.raster import Raster
 
 __all__ = ["clearance_field", "repulsive_potential", "step_cost_multiplier"]
@@ -113,14 +114,6 @@ def _squared_distance_cells(blocked):
 
 
 @numba.njit(**KERNEL)
-def _segment_distance(x, y, u0, v0, u1, v1):
-    du, dv = u1 - u0, v1 - v0
-    length2 = du * du + dv * dv
-    t = 0.0 if length2 == 0.0 else min(max(((x - u0) * du + (y - v0) * dv) / length2, 0.0), 1.0)
-    return math.hypot(x - (u0 + t * du), y - (v0 + t * dv))
-
-
-@numba.njit(**KERNEL)
 def _nearest_edges(best_sq, best_edge, u0, v0, u1, v1, reach):
     """Per cell to refine (``best_sq`` finite), the nearest edge within ``reach`` cells.
 
@@ -132,8 +125,6 @@ def _nearest_edges(best_sq, best_edge, u0, v0, u1, v1, reach):
     for e in range(len(u0)):
         a_u, a_v, b_u, b_v = u0[e], v0[e], u1[e], v1[e]
         du, dv = b_u - a_u, b_v - a_v
-        length2 = du * du + dv * dv
-        inverse = 1.0 / length2 if length2 > 0.0 else 0.0
         r0 = max(int(math.floor(min(a_v, b_v) - reach)), 0)
         r1 = min(int(math.floor(max(a_v, b_v) + reach)), rows - 1)
         for r in range(r0, r1 + 1):
@@ -153,10 +144,7 @@ def _nearest_edges(best_sq, best_edge, u0, v0, u1, v1, reach):
                 held = best_sq[r, c]
                 if held < 0.0:  # not refined
                     continue
-                x = c + 0.5
-                t = min(max(((x - a_u) * du + (y - a_v) * dv) * inverse, 0.0), 1.0)
-                dx, dy = x - (a_u + t * du), y - (a_v + t * dv)
-                d2 = dx * dx + dy * dy
+                d2 = point_segment_sq(c + 0.5, y, a_u, a_v, b_u, b_v)
                 if d2 < held:
                     best_sq[r, c] = d2
                     best_edge[r, c] = e
@@ -173,7 +161,7 @@ def _refine(field, best_sq, best_edge, u0, v0, u1, v1, cap_cells, res, safety_m)
             nearest = cap_cells
             e = best_edge[r, c]
             if e >= 0:
-                d = _segment_distance(c + 0.5, r + 0.5, u0[e], v0[e], u1[e], v1[e])
+                d = point_segment_distance(c + 0.5, r + 0.5, u0[e], v0[e], u1[e], v1[e])
                 nearest = min(d, cap_cells)
             field[r, c] = max(field[r, c], nearest * res - safety_m)
 

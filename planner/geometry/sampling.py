@@ -19,6 +19,7 @@ import numba
 import numpy as np
 
 from planner.core.jit import IEEE_KERNEL, INLINE
+from planner.geometry.primitives import cell_index
 
 __all__ = [
     "BLOCK_CELLS",
@@ -143,12 +144,6 @@ def axis_exit(a, d, low, high):
     return np.inf
 
 
-@numba.njit(**INLINE)
-def _cell(value, low, res, count):
-    """The index of the cell that holds a coordinate, clamped to ``[0, count)``."""
-    return min(max(int(math.floor((value - low) / res)), 0), count - 1)
-
-
 @numba.njit(**IEEE_KERNEL)
 def _past_square(i, samples, ax, ay, dx, dy, col, row, grid, side):
     """The first sample after ``i`` that does not lie in square ``(row, col)`` of ``side`` cells.
@@ -164,8 +159,8 @@ def _past_square(i, samples, ax, ay, dx, dy, col, row, grid, side):
     last = max(i, min(samples, int(math.floor(leave * samples))))
     while last > i:
         t = last / samples
-        if (_cell(ax + t * dx, min_x, res, cols) // side == col
-                and _cell(ay + t * dy, min_y, res, rows) // side == row):  # fmt: skip
+        if (cell_index(ax + t * dx, min_x, res, cols) // side == col
+                and cell_index(ay + t * dy, min_y, res, rows) // side == row):  # fmt: skip
             break
         last -= 1
     return last + 1
@@ -194,7 +189,7 @@ def _lowest_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap, stop_ea
         t = i / samples
         x, y = ax + t * dx, ay + t * dy
         if inside:
-            col, row = _cell(x, min_x, res, cols), _cell(y, min_y, res, rows)
+            col, row = cell_index(x, min_x, res, cols), cell_index(y, min_y, res, rows)
             brow, bcol = row // BLOCK_CELLS, col // BLOCK_CELLS
             if blocks[brow, bcol] >= proven:  # every sample in the block
                 i = _past_square(i, samples, ax, ay, dx, dy, bcol, brow, grid, BLOCK_CELLS)

@@ -5,13 +5,13 @@
 The kernels compute, in closed form, the smallest ``distance - required`` over a timed segment
 (the UAV moving linearly from ``a`` at ``ta`` to ``b`` at ``tb``, or holding if ``a == b``):
 the time span is cut at the track's sample times and on each piece the relative motion is
-linear, so its closest approach is ``s* = clamp(-r0.v / v.v, 0, 1)``. These are the same
-formulas as :mod:`planner.moving.separation` (which serves Python callers); tests cross-check them.
+linear, so its closest approach is ``s* = clamp(-r0.v / v.v, 0, 1)``
+(:func:`planner.geometry.primitives.closest_approach`). These are the same formulas as
+:mod:`planner.moving.separation` (which serves Python callers); tests cross-check them.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -20,6 +20,7 @@ import numpy as np
 
 from planner.core.jit import HOT_KERNEL
 from planner.core.types import Separation
+from planner.geometry.primitives import closest_approach
 from planner.moving.tracks import Track
 
 __all__ = [
@@ -141,12 +142,8 @@ def segment_margin(times, positions, offsets, velocities, required, k, ax, ay, t
         mx, my, _, _ = mover_at(times, positions, offsets, velocities, k, nxt)
         px, py = ax + ux * (nxt - ta), ay + uy * (nxt - ta)
         rx1, ry1 = px - mx, py - my
-        vx, vy = rx1 - rx0, ry1 - ry0
-        vv = vx * vx + vy * vy
-        s = 0.0
-        if vv > 0:
-            s = min(max(-(rx0 * vx + ry0 * vy) / vv, 0.0), 1.0)
-        d = math.hypot(rx0 + s * vx, ry0 + s * vy) - required[k]
+        gap, s = closest_approach(rx0, ry0, rx1 - rx0, ry1 - ry0, 1.0)
+        d = gap - required[k]
         if d < best:
             best, best_t = d, cur + s * (nxt - cur)
         if nxt >= tb:
@@ -155,21 +152,33 @@ def segment_margin(times, positions, offsets, velocities, required, k, ax, ay, t
 
 
 @numba.njit(**HOT_KERNEL)
+def _track_margin(times, positions, offsets, velocities, required, k, path_t, path_xy, first,
+                  last):  # fmt: skip
+    """Smallest margin of track ``k`` over path segments ``first..last-1``, and its time.
+
+    A path of one point (``first == last``) is checked at that point and instant.
+    """
+    best, best_t = np.inf, np.nan
+    for i in range(first, max(last, first + 1)):
+        j = min(i + 1, last)
+        margin, when = segment_margin(
+            times, positions, offsets, velocities, required, k,
+            path_xy[i, 0], path_xy[i, 1], path_t[i],
+            path_xy[j, 0], path_xy[j, 1], path_t[j],
+        )  # fmt: skip
+        if margin < best:
+            best, best_t = margin, when
+    return best, best_t
+
+
+@numba.njit(**HOT_KERNEL)
 def track_margins(times, positions, offsets, velocities, required, path_t, path_xy, out):
     """Fill ``out`` (K x 2) with each track's smallest margin over the path and its time."""
     last = path_t.shape[0] - 1
     for k in range(offsets.shape[0] - 1):
-        best, best_t = np.inf, np.nan
-        for i in range(0, max(last, 1)):
-            j = min(i + 1, last)
-            margin, when = segment_margin(
-                times, positions, offsets, velocities, required, k,
-                path_xy[i, 0], path_xy[i, 1], path_t[i],
-                path_xy[j, 0], path_xy[j, 1], path_t[j],
-            )  # fmt: skip
-            if margin < best:
-                best, best_t = margin, when
-        out[k, 0], out[k, 1] = best, best_t
+        out[k, 0], out[k, 1] = _track_margin(
+            times, positions, offsets, velocities, required, k, path_t, path_xy, 0, last
+        )
 
 
 @numba.njit(**HOT_KERNEL)
@@ -179,15 +188,10 @@ def path_margin(times, positions, offsets, velocities, required, path_t, path_xy
     A path of one point (``first == last``) is checked at that point and instant.
     """
     best, best_k, best_t = np.inf, -1, np.nan
-    count = offsets.shape[0] - 1
-    for k in range(count):
-        for i in range(first, max(last, first + 1)):
-            j = min(i + 1, last)
-            margin, when = segment_margin(
-                times, positions, offsets, velocities, required, k,
-                path_xy[i, 0], path_xy[i, 1], path_t[i],
-                path_xy[j, 0], path_xy[j, 1], path_t[j],
-            )  # fmt: skip
-            if margin < best:
-                best, best_k, best_t = margin, k, when
+    for k in range(offsets.shape[0] - 1):
+        margin, when = _track_margin(
+            times, positions, offsets, velocities, required, k, path_t, path_xy, first, last
+        )
+        if margin < best:
+            best, best_k, best_t = margin, k, when
     return best, best_k, best_t

@@ -25,6 +25,7 @@ import numpy as np
 
 from planner.core.jit import HOT_KERNEL, INLINE
 from planner.geometry.grid import Grid
+from planner.geometry.primitives import point_segment_distance
 from planner.moving.movers import MoverPack
 from planner.moving.pieces import (
     BLOCK,
@@ -118,14 +119,6 @@ class SafeIntervals:
 
 
 @numba.njit(**INLINE)
-def _point_segment(cx, cy, px, py, qx, qy):
-    dx, dy = qx - px, qy - py
-    dd = dx * dx + dy * dy
-    s = 0.0 if dd == 0 else min(max(((cx - px) * dx + (cy - py) * dy) / dd, 0.0), 1.0)
-    return math.hypot(cx - px - s * dx, cy - py - s * dy)
-
-
-@numba.njit(**INLINE)
 def _inside(ox, oy, wx, wy, radius):
     """When ``|o + w s| < radius`` (``s`` from the piece's start): the roots, or (0, -1)."""
     a = wx * wx + wy * wy
@@ -169,7 +162,7 @@ def resolve(cell, row, col, lazy):
         reach = req + max(edge_reach, danger)
         for n in range(piece_offsets[k], piece_offsets[k + 1]):
             ta, tb, px, py = pieces[n, 1], pieces[n, 2], pieces[n, 3], pieces[n, 4]
-            dist = _point_segment(cx, cy, px, py, pieces[n, 5], pieces[n, 6])
+            dist = point_segment_distance(cx, cy, px, py, pieces[n, 5], pieces[n, 6])
             if dist > reach:
                 continue
             ox, oy, wx, wy = px - cx, py - cy, pieces[n, 7], pieces[n, 8]

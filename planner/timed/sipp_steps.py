@@ -15,6 +15,7 @@ import numpy as np
 
 from planner.core.config import TimeAwareConfig
 from planner.core.jit import HOT_KERNEL, INLINE
+from planner.geometry.primitives import closest_approach
 from planner.moving.pieces import mover_bit
 
 __all__ = ["PARAMS", "depart", "pack_params", "repulsion"]
@@ -38,12 +39,7 @@ def _piece_margin(pieces, n, req, ax, ay, ta, ux, uy, t_from, t_to):
     wx, wy = pieces[n, 7], pieces[n, 8]
     rx = ax + ux * (lo - ta) - pieces[n, 3] - wx * (lo - pieces[n, 1])
     ry = ay + uy * (lo - ta) - pieces[n, 4] - wy * (lo - pieces[n, 1])
-    vx, vy = ux - wx, uy - wy
-    vv = vx * vx + vy * vy
-    s = 0.0
-    if vv > 0:
-        s = min(max(-(rx * vx + ry * vy) / vv, 0.0), hi - lo)
-    return math.hypot(rx + s * vx, ry + s * vy) - req
+    return closest_approach(rx, ry, ux - wx, uy - wy, hi - lo)[0] - req
 
 
 @numba.njit(**HOT_KERNEL)

@@ -1,12 +1,12 @@
-"""Exact clearance tests for the taut pass: which edges are near a move, is one closer than a limit.
+"""Which obstacle edges a vertex's moves in the taut pass can come near: those near its triangle.
 
 A vertex's move is tried against the obstacle edges that can matter to it: those closer than
 the largest floor to the triangle spanned by the vertex and its two neighbours (every position
 the vertex slides to lies in it, so every segment tried does too). :func:`gather` collects them
-from the :class:`planner.geometry.edges.EdgeIndex` buckets; :func:`closer_than` tests a segment
-against
-one exactly (distance to the edge's segment, crossings included), and
-:mod:`planner.static.taut.walls` says what each edge's limit is.
+from the :class:`planner.geometry.edges.EdgeIndex` buckets;
+:func:`planner.geometry.primitives.closer_than` tests a segment against one exactly (distance to
+the edge's segment, crossings included), and :mod:`planner.static.taut.walls` says what each
+edge's limit is.
 """
 
 from __future__ import annotations
@@ -17,40 +17,10 @@ import numba
 import numpy as np
 
 from planner.core.jit import INLINE, KERNEL
-from planner.geometry.edges import _crosses
+from planner.geometry.edges import first_visit
+from planner.geometry.primitives import cell_index, closer_than, orientation
 
-__all__ = ["closer_than", "gather", "near_triangle", "point_segment_sq"]
-
-
-@numba.njit(**INLINE)
-def point_segment_sq(px, py, ax, ay, bx, by):
-    """Squared distance from point p to segment a-b."""
-    dx, dy = bx - ax, by - ay
-    span = dx * dx + dy * dy
-    t = 0.0 if span == 0.0 else min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / span))
-    ex, ey = px - ax - t * dx, py - ay - t * dy
-    return ex * ex + ey * ey
-
-
-@numba.njit(**INLINE)
-def closer_than(ax, ay, bx, by, cx, cy, dx, dy, limit):
-    """Whether segment a-b comes closer than ``limit`` to segment c-d (touching or crossing it)."""
-    if (
-        min(cx, dx) - max(ax, bx) >= limit
-        or min(ax, bx) - max(cx, dx) >= limit
-        or min(cy, dy) - max(ay, by) >= limit
-        or min(ay, by) - max(cy, dy) >= limit
-    ):
-        return False  # fmt: skip
-    if _crosses(ax, ay, bx, by, cx, cy, dx, dy):
-        return True
-    square = limit * limit
-    return (
-        point_segment_sq(ax, ay, cx, cy, dx, dy) < square
-        or point_segment_sq(bx, by, cx, cy, dx, dy) < square
-        or point_segment_sq(cx, cy, ax, ay, bx, by) < square
-        or point_segment_sq(dx, dy, ax, ay, bx, by) < square
-    )
+__all__ = ["gather", "near_triangle"]
 
 
 @numba.njit(**KERNEL)
@@ -84,7 +54,7 @@ def near_triangle(cx, cy, dx, dy, tri, margin):
     for k in range(3):
         ax, ay = tri[k, 0], tri[k, 1]
         bx, by = tri[(k + 1) % 3, 0], tri[(k + 1) % 3, 1]
-        side = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+        side = orientation(ax, ay, bx, by, px, py)
         inside += 1 if side > 0 else (-1 if side < 0 else 0)
     return abs(inside) == 3
 
@@ -92,10 +62,8 @@ def near_triangle(cx, cy, dx, dy, tri, margin):
 @numba.njit(**KERNEL)
 def _outward_sides(tri):
     """Each side of ``tri`` as (nx, ny, c): ``nx x + ny y - c`` is the distance outside it."""
-    orientation = (tri[1, 0] - tri[0, 0]) * (tri[2, 1] - tri[0, 1]) - (tri[1, 1] - tri[0, 1]) * (
-        tri[2, 0] - tri[0, 0]
-    )
-    sign = 1.0 if orientation >= 0 else -1.0
+    turn = orientation(tri[0, 0], tri[0, 1], tri[1, 0], tri[1, 1], tri[2, 0], tri[2, 1])
+    sign = 1.0 if turn >= 0 else -1.0
     sides = np.zeros((3, 3))
     for k in range(3):
         ax, ay = tri[k, 0], tri[k, 1]
@@ -131,8 +99,8 @@ def gather(index, tri, margin, stamp, mark, cands):
     edges, starts, members, origin, bucket, rows, cols = index
     low_y = min(tri[0, 1], tri[1, 1], tri[2, 1]) - margin
     high_y = max(tri[0, 1], tri[1, 1], tri[2, 1]) + margin
-    r0 = min(max(int(math.floor((low_y - origin[1]) / bucket)), 0), rows - 1)
-    r1 = min(max(int(math.floor((high_y - origin[1]) / bucket)), 0), rows - 1)
+    r0 = cell_index(low_y, origin[1], bucket, rows)
+    r1 = cell_index(high_y, origin[1], bucket, rows)
     sides = _outward_sides(tri)
     count = 0
     for r in range(r0, r1 + 1):
@@ -140,16 +108,13 @@ def gather(index, tri, margin, stamp, mark, cands):
         x0, x1 = _band_span(tri, band_low, band_low + bucket + 2 * margin)
         if x0 > x1:
             continue
-        c0 = min(max(int(math.floor((x0 - margin - origin[0]) / bucket)), 0), cols - 1)
-        c1 = min(max(int(math.floor((x1 + margin - origin[0]) / bucket)), 0), cols - 1)
+        c0 = cell_index(x0 - margin, origin[0], bucket, cols)
+        c1 = cell_index(x1 + margin, origin[0], bucket, cols)
         for c in range(c0, c1 + 1):
             b = r * cols + c
             for k in range(starts[b], starts[b + 1]):
                 e = members[k]
-                if stamp[e] == mark:
-                    continue
-                stamp[e] = mark
-                if _beyond_a_side(edges, e, sides, margin):
+                if not first_visit(stamp, e, mark) or _beyond_a_side(edges, e, sides, margin):
                     continue
                 if near_triangle(edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3], tri, margin):
                     if count == cands.shape[0]:

@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from planner.core.jit import IEEE_KERNEL, INLINE
-from planner.static.taut.geometry import closer_than
+from planner.geometry.primitives import closer_than
 from planner.static.taut.walls import (
     CHUNK,
     HIGH,

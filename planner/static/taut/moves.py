@@ -22,6 +22,7 @@ import numba
 import numpy as np
 
 from planner.core.jit import KERNEL
+from planner.geometry.primitives import segment_parameter
 from planner.static.taut.geometry import gather
 from planner.static.taut.keeps import keeps
 from planner.static.taut.walls import prepare
@@ -79,8 +80,7 @@ def relax(index, walls, points, floors, prev, nxt, i, steps, stamp, mark, cands,
         return -1.0
     before = math.hypot(vx - ax, vy - ay) + math.hypot(bx - vx, by - vy)
     dx, dy = bx - ax, by - ay
-    span = dx * dx + dy * dy
-    t = 0.0 if span == 0.0 else min(1.0, max(0.0, ((vx - ax) * dx + (vy - ay) * dy) / span))
+    t = segment_parameter(vx, vy, ax, ay, bx, by)
     v = np.array([vx, vy])
     ends = np.array([ax, ay, bx, by])
     targets = np.array([[ax + t * dx, ay + t * dy], [ax, ay], [bx, by]])

@@ -29,8 +29,8 @@ import numba
 import numpy as np
 
 from planner.core.jit import INLINE, KERNEL
-from planner.geometry.edges import _crosses
-from planner.static.taut.geometry import near_triangle, point_segment_sq
+from planner.geometry.primitives import box_gap, segments_distance
+from planner.static.taut.geometry import near_triangle
 
 __all__ = ["CHUNK", "HIGH", "LOW", "PIECE_M", "PIECES", "RECORD", "START", "Walls", "clip",
            "piece_floor", "piece_span", "point", "prepare", "walls_of"]  # fmt: skip
@@ -72,33 +72,16 @@ def walls_of(path: np.ndarray, floors: np.ndarray, edge_count: int) -> Walls:
     )
 
 
-@numba.njit(**KERNEL)
-def _segments_distance(ax, ay, bx, by, cx, cy, dx, dy):
-    """Distance between segments a-b and c-d (0 where they cross)."""
-    if _crosses(ax, ay, bx, by, cx, cy, dx, dy):
-        return 0.0
-    return math.sqrt(
-        min(
-            point_segment_sq(ax, ay, cx, cy, dx, dy),
-            point_segment_sq(bx, by, cx, cy, dx, dy),
-            point_segment_sq(cx, cy, ax, ay, bx, by),
-            point_segment_sq(dx, dy, ax, ay, bx, by),
-        )
-    )
-
-
 @numba.njit(**INLINE)
 def _box_gap(path, k, cx, cy, dx, dy):
     """A lower bound on the distance from segment ``k`` of ``path`` to segment c-d (box gap)."""
-    ax, ay, bx, by = path[k, 0], path[k, 1], path[k + 1, 0], path[k + 1, 1]
-    return max(min(cx, dx) - max(ax, bx), min(ax, bx) - max(cx, dx),
-               min(cy, dy) - max(ay, by), min(ay, by) - max(cy, dy))  # fmt: skip
+    return box_gap(path[k, 0], path[k, 1], path[k + 1, 0], path[k + 1, 1], cx, cy, dx, dy)
 
 
 @numba.njit(**INLINE)
 def _distance_to(path, k, cx, cy, dx, dy):
     """Distance from segment ``k`` of ``path`` to segment c-d."""
-    return _segments_distance(
+    return segments_distance(
         path[k, 0], path[k, 1], path[k + 1, 0], path[k + 1, 1], cx, cy, dx, dy
     )  # fmt: skip
 
