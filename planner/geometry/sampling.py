@@ -18,6 +18,9 @@ import math
 import numba
 import numpy as np
 
+from planner.core.jit import IEEE_KERNEL, INLINE
+from planner.geometry.primitives import cell_index
+
 __all__ = [
     "BLOCK_CELLS",
     "axis_exit",
@@ -36,7 +39,7 @@ BLOCK_CELLS = 8  # side of the blocks of :func:`block_minimum`, in cells
 _NEAREST_CENTRE_CELLS = 0.70711
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _corner(field, min_x, min_y, res, x, y):
     """Lower-left surrounding centre (row, col), clamped, and the fractions towards the next."""
     rows, cols = field.shape
@@ -47,7 +50,7 @@ def _corner(field, min_x, min_y, res, x, y):
     return row, col, u - col, v - row
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def bilinear(field, min_x, min_y, res, x, y):
     """Bilinear interpolation of the field at a world point (clamped to the grid)."""
     row, col, fu, fv = _corner(field, min_x, min_y, res, x, y)
@@ -60,7 +63,7 @@ def bilinear(field, min_x, min_y, res, x, y):
     return low * (1 - fv) + high * fv
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def gradient(field, min_x, min_y, res, x, y):
     """Central-difference gradient (d/dx, d/dy) of the interpolated field."""
     h = 0.5 * res
@@ -69,7 +72,7 @@ def gradient(field, min_x, min_y, res, x, y):
     return gx / (2 * h), gy / (2 * h)
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def guaranteed_clearance(field, min_x, min_y, res, x, y):
     """A lower bound on the true clearance at a world point: max of ``L(c) - |x - c|``."""
     row, col, _, _ = _corner(field, min_x, min_y, res, x, y)
@@ -85,7 +88,7 @@ def guaranteed_clearance(field, min_x, min_y, res, x, y):
     return best
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def segment_clearance(field, min_x, min_y, res, ax, ay, bx, by, stop_below):  # noqa: E501
     """A lower bound on the clearance of every point of segment a-b.
 
@@ -108,7 +111,7 @@ def segment_clearance(field, min_x, min_y, res, ax, ay, bx, by, stop_below):  # 
     return lowest
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def block_minimum(field, block):
     """The smallest field value over each ``block`` x ``block`` cells.
 
@@ -124,7 +127,7 @@ def block_minimum(field, block):
     return out
 
 
-@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
+@numba.njit(**INLINE)
 def axis_exit(a, d, low, high):
     """The parameter at which ``a + t d`` leaves ``[low, high)`` along one axis (inf if never).
 
@@ -141,13 +144,7 @@ def axis_exit(a, d, low, high):
     return np.inf
 
 
-@numba.njit(nogil=True, cache=True, inline="always", error_model="numpy")
-def _cell(value, low, res, count):
-    """The index of the cell that holds a coordinate, clamped to ``[0, count)``."""
-    return min(max(int(math.floor((value - low) / res)), 0), count - 1)
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _past_square(i, samples, ax, ay, dx, dy, col, row, grid, side):
     """The first sample after ``i`` that does not lie in square ``(row, col)`` of ``side`` cells.
 
@@ -162,14 +159,14 @@ def _past_square(i, samples, ax, ay, dx, dy, col, row, grid, side):
     last = max(i, min(samples, int(math.floor(leave * samples))))
     while last > i:
         t = last / samples
-        if (_cell(ax + t * dx, min_x, res, cols) // side == col
-                and _cell(ay + t * dy, min_y, res, rows) // side == row):  # fmt: skip
+        if (cell_index(ax + t * dx, min_x, res, cols) // side == col
+                and cell_index(ay + t * dy, min_y, res, rows) // side == row):  # fmt: skip
             break
         last -= 1
     return last + 1
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def _lowest_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap, stop_early):
     """``min(cap, segment_clearance(..., -inf))`` read with the blocks; see :func:`segment_keeps`.
 
@@ -192,7 +189,7 @@ def _lowest_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap, stop_ea
         t = i / samples
         x, y = ax + t * dx, ay + t * dy
         if inside:
-            col, row = _cell(x, min_x, res, cols), _cell(y, min_y, res, rows)
+            col, row = cell_index(x, min_x, res, cols), cell_index(y, min_y, res, rows)
             brow, bcol = row // BLOCK_CELLS, col // BLOCK_CELLS
             if blocks[brow, bcol] >= proven:  # every sample in the block
                 i = _past_square(i, samples, ax, ay, dx, dy, bcol, brow, grid, BLOCK_CELLS)
@@ -211,7 +208,7 @@ def _lowest_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap, stop_ea
     return lowest
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def segment_keeps(field, blocks, min_x, min_y, res, ax, ay, bx, by, needed):
     """Whether ``segment_clearance(..., needed) >= needed``: the same samples, the same answer.
 
@@ -225,7 +222,7 @@ def segment_keeps(field, blocks, min_x, min_y, res, ax, ay, bx, by, needed):
     return low >= needed
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
+@numba.njit(**IEEE_KERNEL)
 def segment_clearance_below(field, blocks, min_x, min_y, res, ax, ay, bx, by, cap):
     """``min(cap, segment_clearance(..., -inf))`` exactly, reading only the samples below ``cap``.
 

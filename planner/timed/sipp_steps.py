@@ -13,7 +13,8 @@ import math
 import numba
 import numpy as np
 
-from planner.moving.movers import HOT_KERNEL
+from planner.core.jit import HOT_KERNEL, INLINE
+from planner.geometry.primitives import closest_approach
 from planner.moving.pieces import mover_bit
 from planner.problem.problem import PlanningProblem
 
@@ -26,7 +27,7 @@ P_RETRY, P_RETRIES, P_SX, P_SY, P_GX, P_GY, P_T0, P_LATEST = 7, 8, 9, 10, 11, 12
 PARAMS = 15
 
 
-@numba.njit(inline="always")
+@numba.njit(**INLINE)
 def _piece_margin(pieces, n, req, ax, ay, ta, ux, uy, t_from, t_to):
     """Smallest ``distance - req`` between piece ``n`` and the UAV at ``a + u (t - ta)``.
 
@@ -38,12 +39,7 @@ def _piece_margin(pieces, n, req, ax, ay, ta, ux, uy, t_from, t_to):
     wx, wy = pieces[n, 7], pieces[n, 8]
     rx = ax + ux * (lo - ta) - pieces[n, 3] - wx * (lo - pieces[n, 1])
     ry = ay + uy * (lo - ta) - pieces[n, 4] - wy * (lo - pieces[n, 1])
-    vx, vy = ux - wx, uy - wy
-    vv = vx * vx + vy * vy
-    s = 0.0
-    if vv > 0:
-        s = min(max(-(rx * vx + ry * vy) / vv, 0.0), hi - lo)
-    return math.hypot(rx + s * vx, ry + s * vy) - req
+    return closest_approach(rx, ry, ux - wx, uy - wy, hi - lo)[0] - req
 
 
 @numba.njit(**HOT_KERNEL)
