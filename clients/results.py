@@ -62,6 +62,7 @@ class Problem:
     field: str | None = None
     instance: str | None = None
     obstacle_id: str | None = None
+    intent_id: str | None = None
     time_s: float | None = None
     errors: tuple[FieldError, ...] = ()
     extra: Mapping[str, Any] = dataclasses.field(default_factory=dict)
@@ -84,6 +85,7 @@ class Problem:
             field=data.get("field"),
             instance=data.get("instance"),
             obstacle_id=data.get("obstacle_id"),
+            intent_id=data.get("intent_id"),
             time_s=_optional_float(data.get("time_s")),
             errors=errors,
             extra=_frozen({k: v for k, v in data.items() if k not in known}),

@@ -147,7 +147,7 @@ class SkyrouteClient(BaseClient):
 
         ``options``: ``uav`` (its ``radius_m`` and ``safety_distance_m`` set the separation) and
         ``departure_at`` (UNIX seconds, default now). A conflict with an accepted intent raises
-        :class:`~clients.errors.IntentConflictError` (``.problem.obstacle_id`` names it).
+        :class:`~clients.errors.IntentConflictError` (``.problem.intent_id`` names it).
         """
         return self.send(create_intent_call(map_id, waypoints, **options))
 

@@ -76,7 +76,7 @@ def test_an_intent_is_kept_listed_avoided_and_released(client):
     assert client.list_intents(map_id) == (intent,)
     with pytest.raises(e.IntentConflictError) as met:
         client.create_intent(map_id, [w.to_json() for w in route.waypoints])
-    assert met.value.status == 409 and met.value.problem.obstacle_id == intent.intent_id
+    assert met.value.status == 409 and met.value.problem.intent_id == intent.intent_id
     head_on = client.fleet_plan([Mission("back", (190, 60), (10, 60))], map_id=map_id)
     assert (head_on.intents_avoided, head_on.solo_conflicts, head_on.conflicts) == (1, 1, 0)
     client.delete_intent(map_id, intent.intent_id)
