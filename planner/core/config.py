@@ -156,7 +156,12 @@ class PlannerConfig:
     cell (it straightens the grid's half-cell wiggles: 50 waypoints become 11 on the demo
     plan), and never less than the required clearance. ``tautening`` then slides the vertices
     off the cell centres (``taut`` bounds it), each segment keeping exactly what its shortcut
-    had to keep (checked on the polygons' edges).
+    had to keep (checked on the polygons' edges). ``margin_keep`` names ``astar_apf``'s trade
+    between margin and length: 1 (the default) keeps each stretch's exact clearance up to the
+    danger distance (the objective: the shortest path that keeps, everywhere, the clearance
+    the street allows up to the danger distance); 0 keeps only the grid field's cautious
+    value of it less the slack (shorter and closer to the walls: the behaviour before issue
+    23, with the APF detours, which run only then); between, that share of the way up.
     With ``max_length_ratio`` the path is at most that many times as long as
     ``astar_smooth``'s (one more search gives that length); where it would be longer, detours
     are dropped and the potential weakened.
@@ -176,6 +181,7 @@ class PlannerConfig:
     shortcut_keeps: ShortcutKeep = ShortcutKeep.STRETCH
     shortcut_cap_m: float | None = None
     shortcut_slack_cells: float = 0.5
+    margin_keep: float = 1.0
     tautening: bool = True
     taut: TautConfig = TautConfig()
     max_length_ratio: float | None = None

@@ -16,25 +16,31 @@ from planner.static.taut.tautening import tauten
 __all__ = ["plan_apf", "plan_astar", "plan_astar_smooth", "shortcuts", "smoothed"]
 
 
-def shortcuts(problem: PlanningProblem, points: np.ndarray) -> SmoothingResult:
-    """The grid path ``points`` with the problem's clearance-keeping shortcuts, and the floors."""
+def shortcuts(
+    problem: PlanningProblem, points: np.ndarray, *, margin_keep: float = 0.0
+) -> SmoothingResult:
+    """The grid path ``points`` with the problem's clearance-keeping shortcuts, and the floors.
+
+    ``margin_keep`` is the share of each stretch's exact margin kept (``astar_apf``'s
+    ``config.margin_keep``; 0, the field's cautious value, for the baselines).
+    """
     config = problem.config
     return shortcut(
         problem.city, without_collinear(points), problem.required_clearance_m,
         config.shortcut_keeps_at_most_m, keep=config.shortcut_keeps,
         slack_m=config.shortcut_slack_cells * problem.city.grid.resolution_m,
-        deadline=problem.deadline,
+        margin_keep=margin_keep, deadline=problem.deadline,
     )  # fmt: skip
 
 
-def smoothed(problem: PlanningProblem, raw: RawPlan) -> RawPlan:
+def smoothed(problem: PlanningProblem, raw: RawPlan, *, margin_keep: float = 0.0) -> RawPlan:
     """The plan with its clearance-keeping shortcuts taken (see :mod:`planner.static.smoothing`).
 
     With ``config.tautening`` the shortcuts' vertices then leave the cell centres
     (:mod:`planner.static.taut.tautening`), each segment keeping what its shortcut had to keep.
     """
     config = problem.config
-    cut = shortcuts(problem, raw.points)
+    cut = shortcuts(problem, raw.points, margin_keep=margin_keep)
     points = cut.points
     if config.tautening:
         points = tauten(

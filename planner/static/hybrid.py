@@ -1,5 +1,14 @@
 """The ``astar_apf`` pipeline: potential-weighted A*, APF local detours, clearance-keeping cuts.
 
+The objective is the shortest path that keeps, everywhere, the clearance the street allows up
+to the danger distance: the potential puts the grid path where the street allows it, and the
+shortcuts and the taut pass keep each stretch's exact clearance (``config.margin_keep`` = 1;
+0 keeps only the grid field's cautious value less the slack, the behaviour before issue 23).
+The APF detours run only with ``margin_keep`` = 0: with the exact floors a detour, checked on
+the cautious field, cannot prove more than the stretch keeps already (on the runs the exact
+clearance finds within the danger distance, 0 of 203 descents on 48 Hamburg paths were kept;
+the paths with and without them were the same), so they would cost time for nothing.
+
 With ``config.max_length_ratio`` set, the path is at most that many times as long as the
 ``astar_smooth`` baseline's on the same problem: while it is longer, clearance is traded for
 length, first by leaving out the APF detours, then by weakening the potential, at last by
@@ -27,11 +36,12 @@ def _pass(problem: PlanningProblem, potential_weight: float) -> RawPlan:
     """One pass of the pipeline with the given potential weight."""
     points, expanded = grid_route(problem, potential_weight)
     tried = kept = 0
-    if problem.config.local_detours:
+    if problem.config.local_detours and problem.config.margin_keep == 0:
         outcome = local_detours(problem, points)
         points, tried, kept = outcome.points, outcome.tried, outcome.kept
     raw = RawPlan(points, PlanStatus.REACHED, expanded, tried, kept)
-    return smoothed(problem, raw) if problem.config.smoothing else raw
+    keep = problem.config.margin_keep
+    return smoothed(problem, raw, margin_keep=keep) if problem.config.smoothing else raw
 
 
 def _fallbacks(problem: PlanningProblem) -> list[tuple[LengthRule, PlanningProblem, float]]:

@@ -18,6 +18,12 @@ import numpy as np
 from planner.core.deadline import Deadline
 from planner.geometry.sampling import segment_clearance, segment_clearance_below, segment_keeps
 from planner.problem.maps import PlanningMap
+from planner.static.exact import (
+    exact_segment_clearances,
+    kernel_index,
+    scratch_for,
+    segment_distance_below,
+)
 
 __all__ = ["SmoothingResult", "segment_clearances", "shortcut", "stretch_floors"]
 
@@ -51,12 +57,14 @@ def _segment_clearances(field, blocks, min_x, min_y, res, points, cap):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
-def _shortcut(field, blocks, min_x, min_y, res, points, needed, state, kept, floors, budget):
+def _shortcut(field, blocks, min_x, min_y, res, points, needed, state, kept, floors, budget,
+              index, scratch, exact):  # fmt: skip
     """Greedy line-of-sight shortcutting from ``state = (anchor, kept count)``, ``budget`` checks.
 
     ``needed[i]`` is what segment ``i`` must keep; a shortcut over segments ``a..b`` must keep
     ``min(needed[a..b])``, which goes to ``floors`` for the kept segment. Each check is
-    :func:`planner.geometry.sampling.segment_keeps` (``blocks`` is the field's block minimum).
+    :func:`planner.geometry.sampling.segment_keeps` (``blocks`` is the field's block minimum);
+    with ``exact``, one that it fails is checked again on the edges (``index``), exactly.
     """
     n = points.shape[0]
     anchor, count = state[0], state[1]
@@ -72,6 +80,11 @@ def _shortcut(field, blocks, min_x, min_y, res, points, needed, state, kept, flo
                 points[reach + 1, 0], points[reach + 1, 1], threshold,
             )  # fmt: skip
             checks += 1
+            if not keeps and exact:
+                keeps = segment_distance_below(
+                    index, points[anchor, 0], points[anchor, 1],
+                    points[reach + 1, 0], points[reach + 1, 1], threshold, scratch,
+                ) >= threshold  # fmt: skip
             if not keeps:
                 break
             floor = threshold
@@ -111,12 +124,25 @@ def stretch_floors(
     slack_m: float,
     *,
     keep: str = "stretch",
+    margin_keep: float = 0.0,
 ) -> np.ndarray:
-    """What each segment of ``points`` must keep: its clearance capped, less slack, >= floor."""
+    """What each segment of ``points`` must keep: its clearance capped, less slack, >= floor.
+
+    The clearance is the grid field's lower bound, less ``slack_m``: up to a cell and a half
+    below what the segment really has. ``margin_keep`` (0 to 1) takes that share of the way up
+    to the exact clearance (the polygons' edges, :mod:`planner.static.exact`, capped, no slack):
+    1 keeps each stretch's exact margin up to the cap.
+    """
     own = segment_clearances(city, points, cap_m)  # only min(own, cap) counts below
     if keep == "bottleneck":
         own = np.full_like(own, own.min())
-    return np.maximum(np.minimum(own, cap_m) - slack_m, floor_m)
+    cautious = np.minimum(own, cap_m) - slack_m
+    if margin_keep > 0:
+        exact = exact_segment_clearances(city.world.edges, points, cap_m)
+        if keep == "bottleneck":
+            exact = np.full_like(exact, exact.min())
+        cautious += margin_keep * (exact - cautious)
+    return np.maximum(cautious, floor_m)
 
 
 def shortcut(
@@ -127,6 +153,7 @@ def shortcut(
     *,
     keep: str = "stretch",
     slack_m: float = 0.0,
+    margin_keep: float = 0.0,
     deadline: Deadline | None = None,
 ) -> SmoothingResult:
     """Replace runs of points by straight segments that keep their stretch's clearance.
@@ -135,6 +162,9 @@ def shortcut(
     ``floor_m`` is never given up; ``cap_m`` caps what a stretch must keep (the danger distance);
     a shortcut may come ``slack_m`` below the stretch's clearance (never below the floor), which
     straightens the half-cell wiggles of a grid path that follows a ridge of the potential.
+    With ``margin_keep`` above 0 the stretches keep more of their exact clearance
+    (:func:`stretch_floors`; 1: all of it, up to the cap, not the field's cautious value of it),
+    and a shortcut the field cannot prove is checked again on the polygons' edges, exactly.
 
     >>> from planner.problem.maps import build_map
     >>> city = build_map([], bounds=(0, 0, 10, 10))
@@ -147,8 +177,10 @@ def shortcut(
         return SmoothingResult(points, False, floors)
     deadline = deadline or Deadline.never()
     points = np.ascontiguousarray(points, dtype=float)
-    needed = stretch_floors(city, points, floor_m, cap_m, slack_m, keep=keep)
+    needed = stretch_floors(city, points, floor_m, cap_m, slack_m, keep=keep,
+                            margin_keep=margin_keep)  # fmt: skip
     grid = city.grid
+    index, scratch = city.world.edges, scratch_for(city.world.edges, points)
     kept = np.zeros(len(points), dtype=np.int64)
     floors = np.zeros(len(points) - 1)
     state = np.array([0, 1], dtype=np.int64)
@@ -156,7 +188,8 @@ def shortcut(
         deadline.check("shortcutting")
         _shortcut(
             city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
-            points, needed, state, kept, floors, _CHECKS_PER_CHUNK,
+            points, needed, state, kept, floors, _CHECKS_PER_CHUNK, kernel_index(index),
+            scratch, margin_keep > 0,
         )  # fmt: skip
     kept = kept[: state[1]]
     return SmoothingResult(points[kept], len(kept) < len(points), floors[: len(kept) - 1])

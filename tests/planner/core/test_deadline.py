@@ -3,6 +3,7 @@ import shapely
 
 from planner import (
     Deadline,
+    PlannerConfig,
     PlanningCancelledError,
     PlanningTimeoutError,
     build_map,
@@ -11,6 +12,9 @@ from planner import (
 
 BLOCKS = [shapely.box(x, y, x + 14, y + 14) for x in range(10, 80, 24) for y in range(10, 80, 24)]
 STAGES = ("A* search", "APF descent", "shortcutting", "measuring")
+# the APF detours run only with the cautious floors (margin_keep=0; with the exact ones they
+# cannot raise the margin): that is where the descent's deadline check is seen
+DETOURING = PlannerConfig(margin_keep=0.0)
 
 
 class StopAt(Deadline):
@@ -34,15 +38,18 @@ def town():
 
 
 def test_every_stage_of_the_hybrid_checks_the_one_deadline(town):
-    recorder = StopAt()
+    recorder, detouring = StopAt(), StopAt()
     plan(town, (4.0, 4.0), (90.0, 92.0), deadline=recorder)
-    assert set(STAGES) <= set(recorder.seen)
+    plan(town, (4.0, 4.0), (90.0, 92.0), deadline=detouring, config=DETOURING)
+    assert set(STAGES) - {"APF descent"} | {"tautening"} <= set(recorder.seen)
+    assert "APF descent" not in recorder.seen
+    assert set(STAGES) <= set(detouring.seen)
 
 
 @pytest.mark.parametrize("stage", STAGES)
 def test_a_cancel_stops_the_plan_in_each_stage(town, stage):
     with pytest.raises(PlanningCancelledError) as raised:
-        plan(town, (4.0, 4.0), (90.0, 92.0), deadline=StopAt(stage))
+        plan(town, (4.0, 4.0), (90.0, 92.0), deadline=StopAt(stage), config=DETOURING)
     assert raised.value.stage == stage
     assert raised.value.code == "cancelled"
 
