@@ -16,7 +16,7 @@ _ALGORITHM_HEADERS = [
     "length m",
     "min clearance m",
     "mean clearance m",
-    "length within 6 m",
+    "length within 6 m (median / pooled)",
     "search ms",
     "search ms p90",
     "call ms",
@@ -28,6 +28,7 @@ _ALGORITHM_HEADERS = [
     "gap paths",
     "gap median",
     "gap p90",
+    "profile gap median",
 ]
 _RATIO_HEADERS = [
     "ratio",
@@ -51,7 +52,7 @@ def _algorithm_rows(rows: Sequence[AlgorithmRow]) -> list[list[str]]:
             num(r.median_length_m, 1),
             num(r.median_min_clearance_m, 2),
             num(r.median_mean_clearance_m, 2),
-            pct(r.median_danger_share, 0),
+            f"{pct(r.median_danger_share, 0)} / {pct(r.danger_share_pooled, 0)}",
             num(r.median_planning_ms, 1),
             num(r.p90_planning_ms, 1),
             num(r.median_call_ms, 1),
@@ -63,6 +64,7 @@ def _algorithm_rows(rows: Sequence[AlgorithmRow]) -> list[list[str]]:
             f"{r.gap_paths}" + (f" ({r.gap_missing} without reference)" if r.gap_missing else ""),
             pct(r.gap_median, 2),
             pct(r.gap_p90, 2),
+            pct(r.profile_gap_median, 2),
         ]
         for r in rows
     ]
@@ -144,6 +146,12 @@ def _gap_note(results: Sequence[HamburgResults]) -> list[str]:
         "The buffers are taken at c - 0.02 m - 1 mm, 16 segments per quarter circle, simplified",
         "with a 0.02 m tolerance, so they lie inside the true c-buffer: the reference is never",
         "longer than the true one and the gap is never understated. Gap = length / reference - 1.",
+        "",
+        "The **profile gap** (issue 23) follows the objective: its reference keeps from each 1 m",
+        "piece of wall what the path kept from it, capped at the 6 m danger distance",
+        "(`bench/references/profile.py`; the same tolerances), so a path that keeps 6 m where",
+        "the street allows is compared with the shortest path that does too, not with one",
+        "that hugs every wall at its minimum.",
         "",
     ]
     checks = [r for r in results if r.crosscheck is not None]

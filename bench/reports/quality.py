@@ -43,14 +43,17 @@ def ablation_section(results: AblationResults) -> list[str]:
         "## 5. Ablation: which part of astar_apf buys what",
         "",
         f"On {results.pairs_per_sampling} seeded pairs per sampling and map (the Hamburg suite's "
-        "sampling and seeds), eight variants plan each pair one after the other "
+        "sampling and seeds), nine variants plan each pair one after the other "
         "(`bench/suites/ablation.py`): **astar_smooth** (plain A* + clearance-keeping shortcuts, "
-        "the baseline); **+ potential** (`astar_apf`, `local_detours=False`); **+ detours** "
-        f"(`astar_apf` defaults); **+ length rule** (`max_length_ratio={LENGTH_RULE_RATIO}`); "
-        'and the second and third with the old **"bottleneck"** shortcut rule '
+        "the baseline); **+ potential** (`astar_apf`, `local_detours=False`, grid floors: "
+        "`margin_keep=0`); **+ detours (grid floors)** (`astar_apf` before issue 23); **+ exact "
+        "floors** (`astar_apf` defaults: each stretch keeps its exact clearance up to the danger "
+        "distance, `margin_keep=1`, and the detours do not run); **+ length rule** "
+        f"(`max_length_ratio={LENGTH_RULE_RATIO}`); "
+        'the second and third with the old **"bottleneck"** shortcut rule '
         '(`shortcut_keeps="bottleneck"`: a shortcut need only keep the whole path\'s minimum '
         'clearance, instead of each stretch\'s own, the default "stretch"); and **astar_smooth** '
-        'and **+ detours** again with **full search** (`grid_search="full"`: exact A* over '
+        'and **astar_apf** again with **full search** (`grid_search="full"`: exact A* over '
         "the whole grid instead of the default corridor search, `planner/search/corridor.py`: "
         "a route "
         "over 4 x 4 blocks first, then A* in the cells of the blocks within one block of it), "

@@ -60,6 +60,7 @@ class PairOutcome:
     expanded_nodes: int = 0
     endpoint_clearance_m: float = math.nan
     shortest_m: float = math.nan
+    profile_shortest_m: float = math.nan
     waypoints: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)), repr=False)
 
     @property
@@ -73,6 +74,17 @@ class PairOutcome:
         if not (math.isfinite(self.shortest_m) and self.shortest_m > 0):
             return math.nan
         return self.length_m / self.shortest_m - 1.0
+
+    @property
+    def profile_gap(self) -> float:
+        """Length over the shortest length at the same clearance profile, less one (NaN if none).
+
+        The reference keeps from each piece of wall what this path kept from it, capped at the
+        danger distance (:func:`bench.references.visibility.profile_obstacles`).
+        """
+        if not (math.isfinite(self.profile_shortest_m) and self.profile_shortest_m > 0):
+            return math.nan
+        return self.length_m / self.profile_shortest_m - 1.0
 
 
 def largest_region(city: PlanningMap, required_m: float, connectivity: int) -> int:

@@ -1,11 +1,13 @@
 """Ablation on the Hamburg maps: which part of ``astar_apf`` buys what, side by side in one run.
 
 On the same seeded pairs as the Hamburg suite (anywhere, and in the open), each pair is planned
-by eight variants one after the other: smoothed A* (``astar_smooth``, the baseline); + the
-potential cost (``astar_apf`` without local detours); + the APF detours (``astar_apf``); + the
-length rule (``max_length_ratio=1.02``); the second and third again with the old
-"bottleneck" shortcut rule; and the baseline and ``astar_apf`` with exact A* over the whole
-grid (``grid_search="full"``) instead of the default corridor search. Each path is measured
+by nine variants one after the other: smoothed A* (``astar_smooth``, the baseline); + the
+potential cost (``astar_apf`` without local detours, grid floors: ``margin_keep=0``); + the APF
+detours (grid floors: ``astar_apf`` before issue 23); + the exact floors (``astar_apf``'s
+defaults: each stretch keeps its exact clearance up to the danger distance, and the detours
+do not run); + the length rule (``max_length_ratio=1.02``); the second and third again with
+the old "bottleneck" shortcut rule; and the baseline and ``astar_apf`` with exact A* over the
+whole grid (``grid_search="full"``) instead of the default corridor search. Each path is measured
 exactly (length, minimum clearance, checked again with shapely), with its length-weighted
 mean clearance and share of length inside the 6 m danger distance (the planner's metrics), its
 search time (``metrics.planning_ms``), the whole call (time around ``planner.plan``) and the
@@ -69,23 +71,27 @@ BASELINE_NAME = "astar_smooth"
 RULE_NAME = "+ length rule (1.02)"
 _BOTTLENECK = ShortcutKeep.BOTTLENECK
 _FULL = GridSearch.FULL
+_GRID = 0.0  # margin_keep: the grid field's cautious floors (astar_apf before issue 23)
 VARIANTS = (
     Variant(BASELINE_NAME, Algorithm.ASTAR_SMOOTH, PlannerConfig()),
-    Variant("+ potential", Algorithm.ASTAR_APF, PlannerConfig(local_detours=False)),
-    Variant("+ detours (astar_apf)", Algorithm.ASTAR_APF, PlannerConfig()),
+    Variant(
+        "+ potential", Algorithm.ASTAR_APF, PlannerConfig(local_detours=False, margin_keep=_GRID)
+    ),
+    Variant("+ detours (grid floors)", Algorithm.ASTAR_APF, PlannerConfig(margin_keep=_GRID)),
+    Variant("+ exact floors, no detours (astar_apf)", Algorithm.ASTAR_APF, PlannerConfig()),
     Variant(RULE_NAME, Algorithm.ASTAR_APF, PlannerConfig(max_length_ratio=LENGTH_RULE_RATIO)),
     Variant(
         "+ potential, bottleneck cuts",
         Algorithm.ASTAR_APF,
-        PlannerConfig(local_detours=False, shortcut_keeps=_BOTTLENECK),
+        PlannerConfig(local_detours=False, shortcut_keeps=_BOTTLENECK, margin_keep=_GRID),
     ),
     Variant(
         "+ detours, bottleneck cuts",
         Algorithm.ASTAR_APF,
-        PlannerConfig(shortcut_keeps=_BOTTLENECK),
+        PlannerConfig(shortcut_keeps=_BOTTLENECK, margin_keep=_GRID),
     ),
     Variant("astar_smooth, full search", Algorithm.ASTAR_SMOOTH, PlannerConfig(grid_search=_FULL)),
-    Variant("+ detours, full search", Algorithm.ASTAR_APF, PlannerConfig(grid_search=_FULL)),
+    Variant("astar_apf, full search", Algorithm.ASTAR_APF, PlannerConfig(grid_search=_FULL)),
 )
 
 

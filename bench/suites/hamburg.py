@@ -150,7 +150,9 @@ def run_dataset(
     for name, chosen in samplings.items():
         outcomes += plan_pairs(city, chosen, name, uav=uav, config=config)
         log(f"hamburg {dataset} {name}: {len(chosen)} pairs planned")
-    outcomes = measure_gaps(footprints, outcomes, pairs=gap_pairs, workers=gap_workers)
+    outcomes = measure_gaps(
+        footprints, outcomes, pairs=gap_pairs, workers=gap_workers, profile=True
+    )
     log(f"hamburg {dataset}: gaps measured")
     reached = [o for o in outcomes if o.reached and o.algorithm == Algorithm.ASTAR_APF.value]
     can_check = importlib.util.find_spec("extremitypathfinder") is not None

@@ -3,6 +3,9 @@
 The shortest path is found by :mod:`bench.references.visibility` among the footprints near the path,
 inflated by the path's own minimum clearance (in worker processes: a visibility graph per path
 is the costly measure), and cross-checked against extremitypathfinder where it is installed.
+The profile gap (issue 23) takes the shortest path that keeps from each piece of wall what the
+path kept from it, capped at the danger distance (:mod:`bench.references.profile`): a path that
+keeps 6 m where it can is not called longer than one that hugs every wall at its minimum.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import shapely
 
 from bench.common.datasets import Footprints
 from bench.common.timing import median, timed
+from bench.references.profile import profile_obstacles
 from bench.references.visibility import (
     ellipse_polygon,
     extremitypathfinder_length,
@@ -33,6 +37,7 @@ __all__ = ["GAP_ALGORITHMS", "CrossCheckRow", "cross_check", "measure_gaps"]
 
 # the gap is the costly measure (a visibility graph per path): only where a target needs it
 GAP_ALGORITHMS = (Algorithm.ASTAR_APF.value, Algorithm.ASTAR_SMOOTH.value)
+DANGER_M = 6.0  # the profile gap's cap: the paper's danger distance
 
 
 @dataclass(frozen=True)
@@ -71,19 +76,33 @@ class _Footprints:
             quad_segs=quad_segs,
         )  # fmt: skip
 
+    def profile_near(self, outcome: PairOutcome, tolerance_m: float) -> shapely.Geometry:
+        """The footprints near the path, each piece of wall inflated by what the path kept."""
+        window = ellipse_polygon(outcome.start, outcome.goal, outcome.length_m)
+        near = self.geometries[self.tree.query(shapely.buffer(window, DANGER_M + 1.0))]
+        return profile_obstacles(
+            near, outcome.waypoints, DANGER_M, bounds=self.bounds, tolerance_m=tolerance_m
+        )
+
 
 def _shortest_lengths(
-    footprints: Footprints, outcomes: Sequence[PairOutcome], tolerance_m: float
-) -> list[float]:
-    """The shortest length at each outcome's own minimum clearance (one process's share)."""
+    footprints: Footprints, outcomes: Sequence[PairOutcome], tolerance_m: float, profile: bool
+) -> list[tuple[float, float]]:
+    """The shortest lengths at each outcome's minimum clearance and profile (one process's share).
+
+    The second is NaN unless ``profile``.
+    """
     index = _Footprints(footprints)
     lengths = []
     for outcome in outcomes:
         obstacles = index.inflated_near(outcome, tolerance_m, quad_segs=16)
-        found = shortest_path(
-            obstacles, outcome.start, outcome.goal, upper_bound_m=outcome.length_m
-        )
-        lengths.append(found.length_m)
+        bound = outcome.length_m
+        found = shortest_path(obstacles, outcome.start, outcome.goal, upper_bound_m=bound)
+        along = math.nan
+        if profile:
+            walls = index.profile_near(outcome, tolerance_m)
+            along = shortest_path(walls, outcome.start, outcome.goal, upper_bound_m=bound).length_m
+        lengths.append((found.length_m, along))
     return lengths
 
 
@@ -95,11 +114,13 @@ def measure_gaps(
     algorithms: Sequence[str] = GAP_ALGORITHMS,
     pairs: int | None = None,
     workers: int = 1,
+    profile: bool = False,
 ) -> list[PairOutcome]:
     """Fill ``shortest_m`` (the shortest length at its clearance) for reached ``algorithms``.
 
-    Only the first ``pairs`` pairs of each sampling are measured when it is given; ``workers``
-    processes share the work (the references are independent, and no timing is taken here).
+    With ``profile`` also ``profile_shortest_m`` (at its clearance profile). Only the first
+    ``pairs`` pairs of each sampling are measured when it is given; ``workers`` processes
+    share the work (the references are independent, and no timing is taken here).
     """
     wanted = [
         i
@@ -113,16 +134,21 @@ def measure_gaps(
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(workers, mp_context=context) as pool:
             done = list(
-                pool.map(partial(_shortest_lengths, footprints, tolerance_m=tolerance_m), shares)
+                pool.map(
+                    partial(
+                        _shortest_lengths, footprints, tolerance_m=tolerance_m, profile=profile
+                    ),
+                    shares,
+                )  # fmt: skip
             )
-        lengths = [0.0] * len(chosen)
+        lengths = [(0.0, 0.0)] * len(chosen)
         for k, share in enumerate(done):
             lengths[k::workers] = share
     else:
-        lengths = _shortest_lengths(footprints, chosen, tolerance_m)
+        lengths = _shortest_lengths(footprints, chosen, tolerance_m, profile)
     measured = list(outcomes)
-    for i, length in zip(wanted, lengths, strict=True):
-        measured[i] = replace(outcomes[i], shortest_m=length)
+    for i, (length, along) in zip(wanted, lengths, strict=True):
+        measured[i] = replace(outcomes[i], shortest_m=length, profile_shortest_m=along)
     return measured
 
 

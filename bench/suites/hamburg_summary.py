@@ -45,6 +45,8 @@ class AlgorithmRow:
     gap_missing: int
     gap_median: float
     gap_p90: float
+    profile_gap_median: float = math.nan
+    danger_share_pooled: float = math.nan
 
     @property
     def success_percent(self) -> float:
@@ -128,9 +130,19 @@ def summarise(outcomes: Sequence[PairOutcome], required_m: float) -> list[Algori
                 gap_missing=len(tried) - len(gaps),
                 gap_median=median(gaps),
                 gap_p90=percentile(gaps, 90),
+                profile_gap_median=median(
+                    [o.profile_gap for o in ok if math.isfinite(o.profile_gap)]
+                ),
+                danger_share_pooled=_pooled_danger(ok),
             )
         )
     return rows
+
+
+def _pooled_danger(outcomes: Sequence[PairOutcome]) -> float:
+    """The share of all the paths' length within the danger distance."""
+    length = sum(o.length_m for o in outcomes)
+    return sum(o.length_m * o.danger_share for o in outcomes) / length if length else math.nan
 
 
 def _reached_by_pair(

@@ -121,3 +121,27 @@ def test_measure_gaps_never_finds_a_reference_longer_than_the_path():
 def test_readme_gives_the_command_of_the_skip_reason():
     # A newcomer who sees the skip finds the same command in the README, and the other way round.
     assert BENCH_VENV_COMMAND in README.read_text()
+
+
+def test_the_profile_gap_follows_what_the_path_kept_from_each_wall():
+    """A path that keeps 2 m from one block and 4 m from the other.
+
+    The profile reference keeps that from each, so it is longer than the plain one (2 m from
+    both) and no longer than the path: the profile gap is smaller than the plain gap.
+    """
+    near, far = shapely.box(0, 0, 10, 10), shapely.box(20, 0, 30, 10)
+    footprints = Footprints(
+        "blocks",
+        [Obstacle("a", near), Obstacle("b", far)],
+        (-20, -20, 50, 30),
+        None,  # type: ignore[arg-type]
+    )
+    waypoints = np.array([[-5.0, 12.0], [12.0, 12.0], [18.0, 14.0], [32.0, 14.0], [35.0, 12.0]])
+    line = shapely.LineString(waypoints)
+    outcome = PairOutcome(
+        "test", 0, "astar_apf", (-5.0, 12.0), (35.0, 12.0), "reached", length_m=line.length,
+        min_clearance_m=shapely.distance(line, near), waypoints=waypoints,
+    )  # fmt: skip
+    (measured,) = measure_gaps(footprints, [outcome], profile=True)
+    assert measured.shortest_m < measured.profile_shortest_m <= line.length
+    assert 0 <= measured.profile_gap < measured.gap
