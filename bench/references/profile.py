@@ -18,6 +18,9 @@ the true ones, the reference is never longer than the true one and the gap never
 >>> inflated = profile_obstacles([block], path, 6.0, bounds=(-20.0, -20.0, 30.0, 30.0))
 >>> bool(inflated.contains(shapely.Point(5.0, 5.5))), bool(inflated.contains(shapely.Point(5, 6.1)))
 (True, False)
+>>> bare = profile_obstacles([], path, 6.0, bounds=(-20.0, -20.0, 30.0, 30.0))
+>>> bare.contains(shapely.Point(5, 5))
+False
 """
 
 from __future__ import annotations
@@ -79,6 +82,10 @@ def profile_obstacles(
 
     What it kept is capped at ``cap_m``; a wall around ``bounds`` keeps paths inside the map.
     """
+    area = shapely.box(*bounds)
+    wall = shapely.difference(shapely.buffer(area, 10.0, join_style="mitre"), area)
+    if not len(footprints):  # nothing near the path but the map's edge
+        return wall
     pieces, edge = wall_pieces(footprints, piece_m)
     lines = shapely.linestrings(pieces.reshape(-1, 2, 2))
     kept = np.minimum(shapely.distance(lines, shapely.LineString(path)), cap_m)
@@ -90,6 +97,4 @@ def profile_obstacles(
     )
     merged = shapely.union_all(np.concatenate([np.asarray(footprints, dtype=object), buffers]))
     inflated = shapely.simplify(merged, tolerance_m) if tolerance_m > 0 else merged
-    area = shapely.box(*bounds)
-    wall = shapely.difference(shapely.buffer(area, 10.0, join_style="mitre"), area)
     return shapely.union(inflated, wall)
