@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from planner.core.config import PlannerConfig
 from planner.core.types import LengthRule, PlanStatus
 from planner.geometry.metrics import path_length
 from planner.problem.problem import PlanningProblem
@@ -32,11 +33,16 @@ __all__ = ["plan_astar_apf"]
 _WEIGHT_STEPS = ((LengthRule.POTENTIAL_QUARTER, 0.25), (LengthRule.POTENTIAL_SIXTEENTH, 0.0625))
 
 
+def _detours_run(config: PlannerConfig) -> bool:
+    """Whether the APF detours run: asked for, and with the cautious floors only."""
+    return config.local_detours and config.margin_keep == 0
+
+
 def _pass(problem: PlanningProblem, potential_weight: float) -> RawPlan:
     """One pass of the pipeline with the given potential weight."""
     points, expanded = grid_route(problem, potential_weight)
     tried = kept = 0
-    if problem.config.local_detours and problem.config.margin_keep == 0:
+    if _detours_run(problem.config):
         outcome = local_detours(problem, points)
         points, tried, kept = outcome.points, outcome.tried, outcome.kept
     raw = RawPlan(points, PlanStatus.REACHED, expanded, tried, kept)
@@ -49,7 +55,7 @@ def _fallbacks(problem: PlanningProblem) -> list[tuple[LengthRule, PlanningProbl
     config = problem.config
     plain = problem.with_config(replace(config, local_detours=False))
     dropped = (LengthRule.DETOURS_DROPPED, plain, config.potential_weight)
-    variants = [dropped] if config.local_detours else []
+    variants = [dropped] if _detours_run(config) else []
     return variants + [(name, plain, config.potential_weight * k) for name, k in _WEIGHT_STEPS]
 
 
