@@ -126,6 +126,7 @@ class Metrics:
     length_m: float
     min_clearance_m: float | None = None
     mean_clearance_m: float | None = None
+    danger_share: float = 0.0
     waypoint_count: int = 0
     max_turn_deg: float = 0.0
     flight_time_s: float = 0.0
@@ -139,7 +140,7 @@ class Metrics:
     def from_json(cls, data: Mapping[str, Any]) -> Metrics:
         """Read the metrics object; figures this class does not name go to ``extra``."""
         counts = {"waypoint_count", "expanded_nodes", "detours_tried", "detours_kept"}
-        measures = {"max_turn_deg", "flight_time_s", "planning_ms"}
+        measures = {"danger_share", "max_turn_deg", "flight_time_s", "planning_ms"}
         values: dict[str, Any] = {"length_m": float(data["length_m"])}
         for name in ("min_clearance_m", "mean_clearance_m"):
             values[name] = _optional_float(data.get(name))

@@ -112,6 +112,7 @@ def planner_config(settings: PlannerSettings, deadline_s: float) -> PlannerConfi
         shortcut_cap_m=settings.shortcut_cap_m,
         smoothing=settings.smoothing,
         local_detours=settings.local_detours,
+        margin_keep=settings.margin_keep,
         deadline_s=deadline_s,
     )
 
@@ -139,6 +140,7 @@ def metrics_out(result: PlanResult) -> PlanMetrics:
         length_m=metrics.length_m,
         min_clearance_m=_finite_or_none(metrics.min_clearance_m),
         mean_clearance_m=_finite_or_none(metrics.mean_clearance_m),
+        danger_share=metrics.danger_share,
         waypoint_count=metrics.waypoint_count,
         max_turn_deg=metrics.max_turn_deg,
         flight_time_s=metrics.flight_time_s,

@@ -124,8 +124,20 @@ class PlannerSettings(StrictModel):
     )
     local_detours: Flag = Field(
         _PLANNER.local_detours,
-        description="APF detours near obstacles (astar_apf).",
+        description="APF detours near obstacles (astar_apf); they run only with margin_keep 0.",
         examples=[True],
+    )
+    margin_keep: Number = Field(
+        _PLANNER.margin_keep,
+        ge=0,
+        le=1,
+        description=(
+            "astar_apf's trade between margin and length: 1 keeps, through the shortcuts and "
+            "the taut pass, each stretch's exact clearance up to the danger distance; 0 keeps "
+            "only the grid field's cautious value (shorter, closer to the walls, with the APF "
+            "detours); between, that share of the way up."
+        ),
+        examples=[_PLANNER.margin_keep, 0.5],
     )
 
 
@@ -224,6 +236,12 @@ class PlanMetrics(BaseModel):
     mean_clearance_m: float | None = Field(
         description="Mean distance along the path to the nearest obstacle, metres; null if none.",
         examples=[15.2],
+    )
+    danger_share: float = Field(
+        0.0,
+        description="Share of the path's length (0..1) closer to an obstacle than the danger "
+        "distance (exact distance at the middle of each piece of at most 0.5 m).",
+        examples=[0.17],
     )
     waypoint_count: int = Field(description="Number of waypoints.", examples=[8])
     max_turn_deg: float = Field(description="Largest heading change at a waypoint, degrees.")
