@@ -23,7 +23,8 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         │                         track_radius_not_positive, track_not_finite,
         │                         track_outside_map, duplicate_track_id
         └── ServiceUnavailableError  not_ready, overloaded, shutting_down, cancelled,
-                                     store_unavailable, internal_error
+                                     store_unavailable, internal_error, body_timeout,
+                                     too_many_requests
 
 Each stable problem ``code`` has its own class (``start_in_obstacle`` ->
 :class:`StartInObstacleError`), made from the one table :data:`PROBLEM_CODES`; a code the
@@ -50,6 +51,7 @@ __all__ = [
     "PROBLEM_CODES",
     "AuthError",
     "BatchTooLargeError",
+    "BodyTimeoutError",
     "BodyTooLargeError",
     "CancelledError",
     "ConnectError",
@@ -95,6 +97,7 @@ __all__ = [
     "StoreUnavailableError",
     "StreamBrokenError",
     "TooManyObstaclesError",
+    "TooManyRequestsError",
     "TooManyTrackSamplesError",
     "TooManyTracksError",
     "TooManyVerticesError",
@@ -258,6 +261,8 @@ ShuttingDownError = _problem("shutting_down", ServiceUnavailableError)
 CancelledError = _problem("cancelled", ServiceUnavailableError)
 StoreUnavailableError = _problem("store_unavailable", ServiceUnavailableError)
 InternalError = _problem("internal_error", ServiceUnavailableError)
+BodyTimeoutError = _problem("body_timeout", ServiceUnavailableError)
+TooManyRequestsError = _problem("too_many_requests", ServiceUnavailableError)
 
 PROBLEM_CODES: Mapping[str, type[ProblemError]] = MappingProxyType(_CLASSES)
 
@@ -265,6 +270,7 @@ _GROUP_BY_STATUS: Mapping[int, type[ProblemError]] = {
     400: InvalidRequestError,
     401: AuthError,
     404: UnknownResourceError,
+    408: ServiceUnavailableError,
     413: LimitError,
     409: UnplannableError,
     415: InvalidRequestError,

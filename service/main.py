@@ -65,7 +65,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.include_router(module.router)
     viewer.mount_viewer(app)
     docs.mount_docs(app)
-    # The last added runs first: arrival stamp, metrics, guard (key, admission), body limit.
+    # The last added runs first: arrival stamp, metrics, guard (key, body, admission), body limit.
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     app.add_middleware(GuardMiddleware, runtime=runtime)
     app.add_middleware(RequestMetricsMiddleware, metrics=runtime.metrics)

@@ -1,7 +1,8 @@
 """The per-app runtime and the ``Annotated`` dependencies that routes take.
 
 A :class:`Runtime` holds the settings, the map cache, the state store, the metrics, the
-worker-thread limiter and the readiness flag of one app.
+planning work's gate, the bodies still arriving, the worker-thread limiter and the readiness
+flag of one app.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBea
 
 from service.app.settings import Settings
 from service.app.work import WorkGate
+from service.http.bodies import PendingBodies
 from service.http.metrics import ServiceMetrics
 from service.maps.cache import MapCache, MapEntry
 from service.problems.errors import NotReadyError, UnauthorizedError, UnknownMapError
@@ -45,10 +47,12 @@ class Runtime:
         redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
         self.store: StateStore = open_store(settings.state_dir, redis_url)
         self.work = WorkGate(settings)
+        self.bodies = PendingBodies(settings)
         self.metrics = ServiceMetrics(
             cache_bytes=lambda: self.cache.current_bytes,
             cache_entries=lambda: len(self.cache),
             work_in_flight=lambda: self.work.in_flight,
+            bodies_pending=lambda: self.bodies.pending,
         )
         self.limiter = anyio.CapacityLimiter(settings.planning_threads)
         self.ready = threading.Event()

@@ -103,6 +103,25 @@ class Settings(BaseSettings):
     ws_idle_timeout_s: float = Field(
         60.0, gt=0, description="A WebSocket session with no message for this long is closed."
     )
+    body_read_timeout_s: float = Field(
+        5.0,
+        gt=0,
+        description="How long a planning request's body may take to arrive after its headers; "
+        "past it the answer is 408 body_timeout. Until its body has arrived a request holds no "
+        "planning place.",
+    )
+    max_pending_bodies: int = Field(
+        32,
+        gt=0,
+        description="Planning requests whose bodies may be arriving at once (each buffers up to "
+        "max_body_bytes); beyond, 503 overloaded at the headers.",
+    )
+    max_pending_bodies_per_client: int = Field(
+        4,
+        gt=0,
+        description="Of those, how many one client (its remote address) may have; beyond, "
+        "429 too_many_requests at the headers.",
+    )
 
     @field_validator("api_keys", mode="before")
     @classmethod

@@ -5,9 +5,9 @@ Every request that plans or builds a map goes through one :class:`WorkGate`:
 * **admission**: at most ``planning_threads + planning_queue`` such requests are in flight
   (running or waiting for a thread); beyond that :class:`~service.problems.errors.OverloadedError`
   at once (503 with ``Retry-After``), and :class:`~service.problems.errors.ShuttingDownError` once
-  the service is stopping. The ASGI guard admits an HTTP request before a byte of its body is
-  read and holds its :class:`Place` until the answer is sent; routes take their deadline
-  from that place (:meth:`WorkGate.deadline_for`);
+  the service is stopping. The ASGI guard refuses at the headers when the queue is full, admits a
+  request once its body has arrived and holds its :class:`Place` until the answer is sent;
+  routes take their deadline from that place (:meth:`WorkGate.deadline_for`);
 * **one deadline** per request from its arrival (:func:`arrival_of`), so time spent waiting
   for a thread (and reading and validating the body) counts; it is passed to every map build
   and planning pass of the request, a batch included;
@@ -32,7 +32,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from planner import Deadline, PlanningCancelledError, PlanningTimeoutError
 from service.app.settings import Settings
-from service.problems.errors import OverloadedError, ShuttingDownError
+from service.problems.errors import OverloadedError, ServiceError, ShuttingDownError
 
 __all__ = ["PLACE_KEY", "ArrivalMiddleware", "Place", "WorkGate", "arrival_of"]
 
@@ -104,16 +104,27 @@ class WorkGate:
         """Whether a new request would be refused as overloaded."""
         return self.in_flight >= self.capacity
 
+    def refusal(self) -> ServiceError | None:
+        """Why a new request would be refused now, or None."""
+        with self._lock:
+            return self._refusal()
+
+    def _refusal(self) -> ServiceError | None:
+        if self._stopping:
+            return ShuttingDownError("the service is shutting down; retry on another replica")
+        if len(self._active) >= self.capacity:
+            return OverloadedError(
+                f"all {self.settings.planning_threads} planning threads are busy and "
+                f"{self.settings.planning_queue} requests are waiting; retry shortly"
+            )
+        return None
+
     def admit(self, arrived_at: float | None = None) -> Place:
         """A place in the queue for work that arrived then (default now), or refuse at once."""
         with self._lock:
-            if self._stopping:
-                raise ShuttingDownError("the service is shutting down; retry on another replica")
-            if len(self._active) >= self.capacity:
-                raise OverloadedError(
-                    f"all {self.settings.planning_threads} planning threads are busy and "
-                    f"{self.settings.planning_queue} requests are waiting; retry shortly"
-                )
+            refusal = self._refusal()
+            if refusal is not None:
+                raise refusal
             place = Place(time.monotonic() if arrived_at is None else arrived_at)
             self._active.add(place)
             return place

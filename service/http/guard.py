@@ -1,11 +1,12 @@
 """The ASGI guard in front of the body: API key first, then planning admission, then the app.
 
 A request to ``/v1`` without a valid key is answered 401 before a byte of its body is read
-(whatever the body: malformed, huge, streamed). A planning request then takes its place in the
-planning queue (:meth:`service.app.work.WorkGate.admit`) here, before its body is read or
-validated, and holds it until its answer (a stream included) is sent: when the queue is full or
-the service is stopping it is answered 503 ``overloaded`` or ``shutting_down`` at once, at the
-cost of its headers only.
+(whatever the body: malformed, huge, streamed). A planning request is then refused at once, at
+the cost of its headers only, when the planning queue is full or the service is stopping (503
+``overloaded`` or ``shutting_down``); else its body is read (:mod:`service.http.bodies`: a time
+limit, bounds per client and in all) and only then does it take its place in the planning queue
+(:meth:`service.app.work.WorkGate.admit`), which it holds until its answer is sent. A client
+that does not send its body holds no place.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ __all__ = ["PLANNING_PREFIXES", "GuardMiddleware", "is_planning"]
 PROTECTED_PREFIX = "/v1/"
 PLANNING_PREFIXES = ("/v1/plan", "/v1/maps", "/v1/replan", "/v1/fleet")
 _MAP_DOCUMENT_PREFIX = "/v1/maps/"  # GET builds a map another worker registered
+_CLOSING_CODES = {"body_timeout"}  # the connection is closed after these
 
 
 def is_planning(method: str, path: str) -> bool:
@@ -61,23 +63,34 @@ class GuardMiddleware:
             await self.app(scope, receive, send)
             return
         try:
-            place = self._admit(scope, path)
+            planning = self._check(scope, path)
+            if not planning:
+                await self.app(scope, receive, send)
+                return
+            arrived = await self.runtime.bodies.read(scope, receive)
+            if arrived is None:  # the client went away while sending its body
+                return
+            place = self._admit(scope)
         except ServiceError as refusal:
             await self._refuse(refusal, path, scope, receive, send)
             return
-        if place is None:
-            await self.app(scope, receive, send)
-            return
         try:
-            await self.app(scope, receive, send)
+            await self.app(scope, arrived.replay(receive), send)
         finally:
             self.runtime.work.release(place)
 
-    def _admit(self, scope: Scope, path: str) -> Place | None:
-        """Check the key; admit planning work (its place, left in the request's state)."""
+    def _check(self, scope: Scope, path: str) -> bool:
+        """Check the key; whether it is planning work (refused now if full or stopping)."""
         check_api_key(self.runtime.settings, _offered_key(Headers(scope=scope)))
         if not is_planning(scope.get("method", ""), path):
-            return None
+            return False
+        refusal = self.runtime.work.refusal()
+        if refusal is not None:
+            raise refusal
+        return True
+
+    def _admit(self, scope: Scope) -> Place:
+        """Admit the planning work whose body has arrived (its place, left in its state)."""
         state = scope.setdefault("state", {})
         place = self.runtime.work.admit(state.get("arrived_at"))
         state[PLACE_KEY] = place
@@ -88,4 +101,5 @@ class GuardMiddleware:
     ) -> None:
         problem = problem_for(refusal, instance=path)
         self.runtime.metrics.rejections.labels(code=problem.code).inc()
-        await problem_response(problem)(scope, receive, send)
+        closing = {"Connection": "close"} if problem.code in _CLOSING_CODES else None
+        await problem_response(problem, headers=closing)(scope, receive, send)

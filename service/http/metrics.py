@@ -21,6 +21,7 @@ class ServiceMetrics:
         cache_bytes: Callable[[], float],
         cache_entries: Callable[[], float],
         work_in_flight: Callable[[], float] = lambda: 0.0,
+        bodies_pending: Callable[[], float] = lambda: 0.0,
     ) -> None:
         self.registry = CollectorRegistry()
         self.requests = Counter(
@@ -95,6 +96,12 @@ class ServiceMetrics:
             registry=self.registry,
         )
         gauge_work.set_function(work_in_flight)
+        gauge_bodies = Gauge(
+            "skyroute_request_bodies_pending",
+            "Planning requests whose bodies are still arriving (they hold no planning place).",
+            registry=self.registry,
+        )
+        gauge_bodies.set_function(bodies_pending)
 
 
 class RequestMetricsMiddleware:

@@ -25,6 +25,8 @@
     ├── NotReadyError              the service is still warming up
     ├── OverloadedError            the queue of planning work is full: retry later
     ├── ShuttingDownError          the service is stopping: retry on another replica
+    ├── BodyTimeoutError           the request's body did not arrive within body_read_timeout_s
+    ├── TooManyRequestsError       one client has too many bodies arriving at once
     ├── StoreUnavailableError      the state store (SQLite file, Redis) cannot be used now
     ├── IntentConflictError        an airspace intent meets an accepted one (named)
     └── UnknownIntentError         no active intent of that id on the map
@@ -39,6 +41,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 __all__ = [
     "BatchTooLargeError",
+    "BodyTimeoutError",
     "BodyTooLargeError",
     "DuplicateTrackIdError",
     "GeoreferenceNeededError",
@@ -53,6 +56,7 @@ __all__ = [
     "ShuttingDownError",
     "StoreUnavailableError",
     "TooManyObstaclesError",
+    "TooManyRequestsError",
     "TooManyTrackSamplesError",
     "TooManyTracksError",
     "TooManyVerticesError",
@@ -179,6 +183,14 @@ class OverloadedError(ServiceError):
 
 class ShuttingDownError(ServiceError):
     """The service is stopping and takes no new work (or cancelled this work to stop)."""
+
+
+class BodyTimeoutError(ServiceError):
+    """The request's body did not arrive within ``body_read_timeout_s`` of its headers."""
+
+
+class TooManyRequestsError(ServiceError):
+    """One client has ``max_pending_bodies_per_client`` request bodies arriving already."""
 
 
 class StoreUnavailableError(ServiceError):

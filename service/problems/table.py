@@ -45,6 +45,7 @@ from planner import (
 )
 from service.problems.errors import (
     BatchTooLargeError,
+    BodyTimeoutError,
     BodyTooLargeError,
     DuplicateTrackIdError,
     GeoreferenceNeededError,
@@ -57,6 +58,7 @@ from service.problems.errors import (
     ShuttingDownError,
     StoreUnavailableError,
     TooManyObstaclesError,
+    TooManyRequestsError,
     TooManyTrackSamplesError,
     TooManyTracksError,
     TooManyVerticesError,
@@ -176,6 +178,8 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind("not_ready", 503, "Not ready", NotReadyError, None, 1),
     ProblemKind("overloaded", 503, "Overloaded", OverloadedError, None, 1),
     ProblemKind("shutting_down", 503, "Shutting down", ShuttingDownError, None, 5),
+    ProblemKind("body_timeout", 408, "Request body too slow", BodyTimeoutError),
+    ProblemKind("too_many_requests", 429, "Too many requests", TooManyRequestsError, None, 1),
     ProblemKind(
         "store_unavailable", 503, "State store unavailable", StoreUnavailableError, None, 2
     ),

@@ -3,17 +3,22 @@
 The server runs with an address-space limit (RLIMIT_AS) as a safety net, a 64 MiB cache and a
 3 s deadline. Each request must be answered (never a 500, never a dropped connection) within
 its deadline plus a margin, and the server's peak RSS must stay within the cache budget plus
-512 MiB of its RSS after warm-up. A client that goes away has its work cancelled.
+512 MiB of its RSS after warm-up. A client that goes away has its work cancelled. Ten
+connections that send the headers and then trickle their body (from another loopback address,
+another client) hold no planning place: meanwhile a plan on the demo map is answered 200 and
+``/readyz`` stays 200.
 """
 
 from __future__ import annotations
 
 import json
+import re
 import resource
 import socket
 import subprocess
 import time
 from collections.abc import Iterator
+from contextlib import ExitStack
 from pathlib import Path
 
 import httpx
@@ -137,3 +142,68 @@ def test_a_client_that_goes_away_has_its_work_cancelled(limited_server):
     else:
         raise AssertionError("the work of a client that went away was not cancelled")
     assert "skyroute_planning_in_flight 0.0" in httpx.get(f"{base}/metrics", timeout=10).text
+
+
+HOSTILE_CLIENTS = 10
+PER_CLIENT = 4  # the default max_pending_bodies_per_client
+ATTACKER = "127.0.0.2"  # loopback answers on all of 127/8: another client to the service
+DEMO_PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
+
+
+def _metric(base: str, name: str) -> float:
+    text = httpx.get(f"{base}/metrics", timeout=10).text
+    found = re.search(rf"^{re.escape(name)} ([0-9.e+-]+)$", text, re.MULTILINE)
+    return float(found.group(1)) if found else 0.0
+
+
+def _until(condition, what: str, bound_s: float = 30.0) -> None:
+    until = time.monotonic() + bound_s
+    while not condition():
+        assert time.monotonic() < until, what
+        time.sleep(0.02)
+
+
+def _status_of(connection: socket.socket) -> int:
+    head = b""
+    while b"\r\n" not in head:
+        chunk = connection.recv(4096)
+        assert chunk, "the connection closed without an answer"
+        head += chunk
+    return int(head.split(b" ", 2)[1])
+
+
+def _held_or_refused(base: str) -> float:
+    """Requests the server holds (body pending, or admitted) or refused as too many."""
+    held = ("skyroute_request_bodies_pending", "skyroute_planning_in_flight")
+    refused = 'skyroute_rejections_total{code="too_many_requests"}'
+    return sum(_metric(base, name) for name in (*held, refused))
+
+
+def _the_service_still_plans(base: str) -> None:
+    plan = httpx.post(f"{base}/v1/plan", json=DEMO_PLAN, timeout=60)
+    assert plan.status_code == 200, plan.text[:300]
+    assert httpx.get(f"{base}/readyz", timeout=10).status_code == 200
+
+
+def test_bodies_that_trickle_in_hold_no_planning_place(limited_server):
+    """Ten connections of one client send the headers of a 100 kB plan and one byte."""
+    base, _ = limited_server
+    port = int(base.rsplit(":", 1)[1])
+    head = (b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+            b"Content-Length: 100000\r\n\r\n{")  # fmt: skip
+    with ExitStack() as stack:
+        slow = []
+        for _ in range(HOSTILE_CLIENTS):
+            connection = socket.create_connection(
+                ("127.0.0.1", port), timeout=30, source_address=(ATTACKER, 0)
+            )
+            stack.enter_context(connection)
+            connection.sendall(head)
+            slow.append(connection)
+        _until(lambda: _held_or_refused(base) == HOSTILE_CLIENTS, "not every slow body arrived")
+        _the_service_still_plans(base)
+        assert _metric(base, "skyroute_request_bodies_pending") == PER_CLIENT
+        # beyond the bound per client: 429 at once; the others 408 after body_read_timeout_s
+        statuses = sorted(_status_of(connection) for connection in slow)
+    assert statuses == [408] * PER_CLIENT + [429] * (HOSTILE_CLIENTS - PER_CLIENT)
+    assert _metric(base, "skyroute_request_bodies_pending") == 0

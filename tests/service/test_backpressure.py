@@ -5,7 +5,6 @@ from __future__ import annotations
 import threading
 import time
 
-import anyio
 import pytest
 from fastapi.testclient import TestClient
 
@@ -77,51 +76,6 @@ def test_a_full_queue_refuses_before_the_body_is_read_or_validated(make_client):
             client.post("/v1/plan", content=b"{not json", headers=JSON_HEADERS).status_code == 400
         )
         assert work.in_flight == 0
-
-
-def _asgi_post(path: str) -> dict:
-    headers = [(b"content-type", b"application/json"), (b"content-length", b"100")]
-    return {"type": "http", "method": "POST", "path": path, "raw_path": path.encode(),
-            "query_string": b"", "headers": headers, "http_version": "1.1", "scheme": "http",
-            "server": ("test", 80), "client": ("test", 1), "root_path": ""}  # fmt: skip
-
-
-def test_a_request_whose_body_is_still_coming_already_holds_its_place():
-    """The place is taken at the headers: a second request is refused while the first's
-    body has not arrived, and its own body is never asked for."""
-    app = create_app(Settings(planning_threads=1, planning_queue=0, demo_map=False))
-    work = app.state.runtime.work
-    body_arrives = anyio.Event()
-    asked: list[str] = []
-    answers: dict[str, int] = {}
-
-    def receiver(name: str):
-        async def receive() -> dict:
-            asked.append(name)
-            await body_arrives.wait()
-            return {"type": "http.disconnect"}
-
-        return receive
-
-    def sender(name: str):
-        async def send(message: dict) -> None:
-            if message["type"] == "http.response.start":
-                answers[name] = message["status"]
-
-        return send
-
-    async def scenario() -> None:
-        async with anyio.create_task_group() as group:
-            group.start_soon(app, _asgi_post("/v1/plan"), receiver("first"), sender("first"))
-            while "first" not in asked:
-                await anyio.sleep(0.01)
-            assert work.in_flight == 1
-            await app(_asgi_post("/v1/maps"), receiver("second"), sender("second"))
-            body_arrives.set()
-
-    anyio.run(scenario)
-    assert answers["second"] == 503 and asked == ["first"]
-    assert work.in_flight == 0
 
 
 def test_every_deadline_of_a_request_shares_its_place_s_cancel_flag(make_client):

@@ -132,6 +132,8 @@ PLACELESS = {
     "not_ready": "readiness",
     "overloaded": "the queue",
     "shutting_down": "the process",
+    "body_timeout": "a time",
+    "too_many_requests": "counts",
     "store_unavailable": "the store",
     "intent_conflict": "distances in metres between two intents, and the other intent's id",
     "unknown_intent": "an intent id",

@@ -1,0 +1,137 @@
+"""A planning request's body, read before it is admitted: a time limit, bounds, then replayed.
+
+A request takes a planning place only once its body has arrived (:mod:`service.http.guard`),
+so a client that sends its headers and then trickles its body holds no place while it does. It
+holds a *pending body* instead, bounded three ways:
+
+* ``body_read_timeout_s`` from the start of the read: a body not whole by then is answered 408
+  ``body_timeout`` (:class:`~service.problems.errors.BodyTimeoutError`);
+* ``max_pending_bodies_per_client`` per client, the remote address as the server sees it (behind
+  a proxy, run uvicorn with ``--proxy-headers`` so that it is the client's): beyond, 429
+  ``too_many_requests`` at the headers;
+* ``max_pending_bodies`` in all: beyond, 503 ``overloaded`` at the headers.
+
+Memory stays bounded: a pending body is read up to ``max_body_bytes`` and no further (the rest
+is the body limit's 413, :mod:`service.http.middleware`), so pending bodies hold at most
+``max_pending_bodies * max_body_bytes``; the app reads the same bytes, never a copy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import anyio
+from starlette.datastructures import Headers
+from starlette.types import Message, Receive, Scope
+
+from service.app.settings import Settings
+from service.problems.errors import BodyTimeoutError, OverloadedError, TooManyRequestsError
+
+__all__ = ["ArrivedBody", "PendingBodies", "client_of"]
+
+
+def client_of(scope: Scope) -> str:
+    """The client a request counts against: its remote address (empty when unknown).
+
+    >>> client_of({"client": ("10.0.0.7", 51234)}), client_of({})
+    ('10.0.0.7', '')
+    """
+    client = scope.get("client")
+    return str(client[0]) if client else ""
+
+
+@dataclass
+class ArrivedBody:
+    """A body read before admission: its bytes, and whether more of it was left unread."""
+
+    body: bytes
+    more_body: bool
+
+    def replay(self, receive: Receive) -> Receive:
+        """A receive channel that gives the app this body first, then the connection's own.
+
+        The bytes are handed over once (this object lets go of them), so the app's copy is the
+        only one; later calls (a disconnect, the rest of a body over the limit) go to
+        ``receive``.
+        """
+        given = False
+
+        async def replayed() -> Message:
+            nonlocal given
+            if given:
+                return await receive()
+            given = True
+            body, self.body = self.body, b""
+            return {"type": "http.request", "body": body, "more_body": self.more_body}
+
+        return replayed
+
+
+class PendingBodies:
+    """The bodies being read before admission, counted in all and per client (event loop only)."""
+
+    def __init__(self, settings: Settings) -> None:
+        self.settings = settings
+        self._by_client: dict[str, int] = {}
+        self._total = 0
+
+    @property
+    def pending(self) -> int:
+        """Request bodies arriving now."""
+        return self._total
+
+    async def read(self, scope: Scope, receive: Receive) -> ArrivedBody | None:
+        """The request's body (up to the body limit), or None if the client went away.
+
+        Raises :class:`TooManyRequestsError` or :class:`OverloadedError` before reading when
+        a bound is reached, :class:`BodyTimeoutError` when the body is not whole in time.
+        """
+        limit = self.settings.max_body_bytes
+        declared = Headers(scope=scope).get("content-length", "")
+        if declared.isdigit() and int(declared) > limit:
+            return ArrivedBody(b"", more_body=True)  # the body limit answers 413 at once
+        with self._held(client_of(scope)), anyio.move_on_after(self.settings.body_read_timeout_s):
+            return await _read_up_to(receive, limit)
+        raise BodyTimeoutError(  # the read was cut short by the timeout
+            f"the request body did not arrive within {self.settings.body_read_timeout_s:g} s "
+            "of its headers"
+        )
+
+    @contextmanager
+    def _held(self, client: str) -> Iterator[None]:
+        """Count one pending body of ``client`` for the block, or refuse beyond a bound."""
+        mine = self._by_client.get(client, 0)
+        if mine >= self.settings.max_pending_bodies_per_client:
+            raise TooManyRequestsError(
+                f"this client has {mine} request bodies still arriving (the limit per client); "
+                "send them one after the other"
+            )
+        if self._total >= self.settings.max_pending_bodies:
+            raise OverloadedError(f"{self._total} request bodies are still arriving; retry shortly")
+        self._by_client[client] = mine + 1
+        self._total += 1
+        try:
+            yield
+        finally:
+            self._total -= 1
+            left = self._by_client.pop(client) - 1
+            if left:
+                self._by_client[client] = left
+
+
+async def _read_up_to(receive: Receive, limit: int) -> ArrivedBody | None:
+    """Read the body's messages until it is whole or past ``limit``; None on a disconnect."""
+    chunks: list[bytes] = []
+    size = 0
+    more = True
+    while more and size <= limit:
+        message = await receive()
+        if message["type"] == "http.disconnect":
+            return None
+        chunk = message.get("body", b"")
+        chunks.append(chunk)
+        size += len(chunk)
+        more = bool(message.get("more_body", False))
+    return ArrivedBody(b"".join(chunks), more_body=more)
