@@ -53,6 +53,7 @@ class Runtime:
             cache_entries=lambda: len(self.cache),
             work_in_flight=lambda: self.work.in_flight,
             bodies_pending=lambda: self.bodies.pending,
+            streams_open=lambda: self.work.streams_open,
         )
         self.limiter = anyio.CapacityLimiter(settings.planning_threads)
         self.ready = threading.Event()

@@ -122,6 +122,19 @@ class Settings(BaseSettings):
         description="Of those, how many one client (its remote address) may have; beyond, "
         "429 too_many_requests at the headers.",
     )
+    max_streams: int = Field(
+        32,
+        gt=0,
+        description="Replanning streams open at once; beyond, a new stream is answered 503 "
+        "overloaded. A stream holds a planning place only while it makes its first plan.",
+    )
+    stream_thread_share: float = Field(
+        0.5,
+        gt=0,
+        le=1,
+        description="The share of the planning threads that the steps of all open streams may "
+        "use at once (rounded down, at least one thread); plans have the rest.",
+    )
 
     @field_validator("api_keys", mode="before")
     @classmethod

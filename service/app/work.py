@@ -8,6 +8,12 @@ Every request that plans or builds a map goes through one :class:`WorkGate`:
   the service is stopping. The ASGI guard refuses at the headers when the queue is full, admits a
   request once its body has arrived and holds its :class:`Place` until the answer is sent;
   routes take their deadline from that place (:meth:`WorkGate.deadline_for`);
+* **streams**: a replanning stream is admitted like a plan (and counts against ``max_streams``
+  as well) and holds a planning place while it makes its first plan; then
+  :meth:`WorkGate.streaming` gives that place back and the stream keeps only its stream place.
+  Each later step takes a planning thread for as long as it runs (:meth:`WorkGate.run_step`),
+  the steps of all streams at most ``stream_thread_share`` of the threads at once; pacing and
+  waiting for the client hold nothing;
 * **one deadline** per request from its arrival (:func:`arrival_of`), so time spent waiting
   for a thread (and reading and validating the body) counts; it is passed to every map build
   and planning pass of the request, a batch included;
@@ -75,6 +81,21 @@ class Place:
         return Deadline(self.arrived_at + budget_s, budget_s, self.cancelled)
 
 
+async def _acquire(limiter: anyio.CapacityLimiter, deadline: Deadline, stage: str) -> None:
+    """A slot of ``limiter``; the wait counts against ``deadline`` (past it: none)."""
+    remaining_s = max(deadline.remaining_s(), 0.0)
+    if remaining_s > 0:
+        try:  # a free slot at once: no timer, no trip through the event loop
+            limiter.acquire_nowait()
+            return
+        except anyio.WouldBlock:
+            pass
+    with anyio.move_on_after(remaining_s) as waiting:
+        await limiter.acquire()
+    if waiting.cancelled_caught:
+        raise PlanningTimeoutError(deadline.budget_s or 0.0, stage=stage)
+
+
 class WorkGate:
     """Admission, thread slots, deadlines and cancellation of one app's planning work."""
 
@@ -83,16 +104,25 @@ class WorkGate:
         self.capacity = settings.planning_threads + settings.planning_queue
         self._threads = anyio.CapacityLimiter(settings.planning_threads)
         self._runner = anyio.CapacityLimiter(settings.planning_threads)
+        share = int(settings.planning_threads * settings.stream_thread_share)
+        self._stream_steps = anyio.CapacityLimiter(max(1, share))
         self._lock = threading.Lock()
         self._active: set[Place] = set()
+        self._streams: set[Place] = set()
         self._stopping = False
         self._stop_timer: threading.Timer | None = None
 
     @property
     def in_flight(self) -> int:
-        """Requests admitted and not yet answered (running or waiting for a thread)."""
+        """Requests holding a planning place (running or waiting for a thread)."""
         with self._lock:
             return len(self._active)
+
+    @property
+    def streams_open(self) -> int:
+        """Replanning streams admitted and not yet ended (making their first plan included)."""
+        with self._lock:
+            return len(self._streams)
 
     @property
     def stopping(self) -> bool:
@@ -104,12 +134,12 @@ class WorkGate:
         """Whether a new request would be refused as overloaded."""
         return self.in_flight >= self.capacity
 
-    def refusal(self) -> ServiceError | None:
-        """Why a new request would be refused now, or None."""
+    def refusal(self, *, stream: bool = False) -> ServiceError | None:
+        """Why a new request (a stream, if told) would be refused now, or None."""
         with self._lock:
-            return self._refusal()
+            return self._refusal(stream)
 
-    def _refusal(self) -> ServiceError | None:
+    def _refusal(self, stream: bool) -> ServiceError | None:
         if self._stopping:
             return ShuttingDownError("the service is shutting down; retry on another replica")
         if len(self._active) >= self.capacity:
@@ -117,22 +147,35 @@ class WorkGate:
                 f"all {self.settings.planning_threads} planning threads are busy and "
                 f"{self.settings.planning_queue} requests are waiting; retry shortly"
             )
+        if stream and len(self._streams) >= self.settings.max_streams:
+            return OverloadedError(
+                f"{self.settings.max_streams} replanning streams are open; retry shortly"
+            )
         return None
 
-    def admit(self, arrived_at: float | None = None) -> Place:
+    def admit(self, arrived_at: float | None = None, *, stream: bool = False) -> Place:
         """A place in the queue for work that arrived then (default now), or refuse at once."""
         with self._lock:
-            refusal = self._refusal()
+            refusal = self._refusal(stream)
             if refusal is not None:
                 raise refusal
             place = Place(time.monotonic() if arrived_at is None else arrived_at)
             self._active.add(place)
+            if stream:
+                self._streams.add(place)
             return place
+
+    def streaming(self, place: Place) -> None:
+        """A stream has made its first plan: its planning place is given back, its stream's kept."""
+        with self._lock:
+            if place in self._streams:
+                self._active.discard(place)
 
     def release(self, place: Place) -> None:
         """Give the place back (the request is answered)."""
         with self._lock:
             self._active.discard(place)
+            self._streams.discard(place)
 
     @contextmanager
     def admitted(self, arrived_at: float | None = None) -> Iterator[Place]:
@@ -168,7 +211,7 @@ class WorkGate:
         Waiting for the thread counts against ``deadline``; the client's going away cancels it.
         A cancellation by :meth:`stop` is answered as :class:`ShuttingDownError`.
         """
-        await self._acquire_thread(deadline)
+        await _acquire(self._threads, deadline, "waiting for a thread")
         try:
             return await self._watched(request, deadline, work, args)
         except PlanningCancelledError:
@@ -182,36 +225,27 @@ class WorkGate:
             self._threads.release()
 
     async def run_step(self, deadline: Deadline, work: Callable[..., T], *args: Any) -> T:
-        """Run one step of a long flow (a stream's next event) on a planning thread.
+        """Run one step of a stream (its next event) on a planning thread.
 
-        The step shares the planning threads with every other request. Cancelled while it
-        runs (the client went away), the thread is abandoned and ``deadline`` cancelled, so
+        The step shares the planning threads with every other request, and the steps of all
+        streams together use at most their share of them. Cancelled while it runs (the client
+        went away), the thread is abandoned and ``deadline`` cancelled, so
         the step stops at its next check; until then it still holds its thread's runner slot.
         """
-        await self._acquire_thread(deadline)
+        await _acquire(self._stream_steps, deadline, "waiting for the streams' threads")
         try:
-            return await anyio.to_thread.run_sync(
-                work, *args, limiter=self._runner, abandon_on_cancel=True
-            )
-        except anyio.get_cancelled_exc_class():
-            deadline.cancel()
-            raise
+            await _acquire(self._threads, deadline, "waiting for a thread")
+            try:
+                return await anyio.to_thread.run_sync(
+                    work, *args, limiter=self._runner, abandon_on_cancel=True
+                )
+            except anyio.get_cancelled_exc_class():
+                deadline.cancel()
+                raise
+            finally:
+                self._threads.release()
         finally:
-            self._threads.release()
-
-    async def _acquire_thread(self, deadline: Deadline) -> None:
-        """A planning thread's slot; the wait counts against ``deadline`` (past it: none)."""
-        remaining_s = max(deadline.remaining_s(), 0.0)
-        if remaining_s > 0:
-            try:  # a free slot at once: no timer, no trip through the event loop
-                self._threads.acquire_nowait()
-                return
-            except anyio.WouldBlock:
-                pass
-        with anyio.move_on_after(remaining_s) as waiting:
-            await self._threads.acquire()
-        if waiting.cancelled_caught:
-            raise PlanningTimeoutError(deadline.budget_s or 0.0, stage="waiting for a thread")
+            self._stream_steps.release()
 
     async def _watched(
         self, request: Request | None, deadline: Deadline, work: Callable[..., T], args: Any
@@ -256,8 +290,8 @@ class WorkGate:
         self._stop_timer.start()
 
     def cancel_all(self) -> None:
-        """Cancel every admitted request's work at its next deadline check."""
+        """Cancel every admitted request's work (streams included) at its next deadline check."""
         with self._lock:
-            active = list(self._active)
+            active = list(self._active | self._streams)
         for place in active:
             place.cancelled.set()

@@ -9,7 +9,8 @@ next event of :func:`planner.replan.loop.simulate` on a planning thread (shared 
 planning request: :meth:`service.app.work.WorkGate.run_step`), one at a time, so the work
 runs only as far ahead of the client as the response's buffers hold; when the client goes away
 the pull is abandoned and the flight's :class:`~planner.Deadline` cancelled, which stops the
-simulation at its next check.
+simulation at its next check. While it paces its events (``realtime``) or waits for its client
+the stream holds no planning thread and no planning place.
 """
 
 from __future__ import annotations
@@ -154,8 +155,8 @@ async def flight_events(
     The simulation is deterministic, so a resumed stream re-runs it and skips what the client
     has (stateless: any worker or replica can resume a stream). A planning error ends the
     stream with an ``error`` event; the client going away cancels the flight's deadline. The
-    flight holds the place in the planning queue that the guard admitted its request to for as
-    long as it runs (a shutdown cancels it).
+    flight holds its stream's place for as long as it runs (a shutdown cancels it); each step
+    takes a planning thread (:meth:`~service.app.work.WorkGate.run_step`).
     """
     try:
         async with aclosing(_events(runtime, flight, resume_after)) as events:

@@ -2,11 +2,12 @@
 
 A request to ``/v1`` without a valid key is answered 401 before a byte of its body is read
 (whatever the body: malformed, huge, streamed). A planning request is then refused at once, at
-the cost of its headers only, when the planning queue is full or the service is stopping (503
-``overloaded`` or ``shutting_down``); else its body is read (:mod:`service.http.bodies`: a time
-limit, bounds per client and in all) and only then does it take its place in the planning queue
-(:meth:`service.app.work.WorkGate.admit`), which it holds until its answer is sent. A client
-that does not send its body holds no place.
+the cost of its headers only, when the planning queue (or, for a stream, ``max_streams``) is
+full or the service is stopping (503 ``overloaded`` or ``shutting_down``); else its body is read
+(:mod:`service.http.bodies`: a time limit, bounds per client and in all) and only then does it
+take its place in the planning queue (:meth:`service.app.work.WorkGate.admit`), which it holds
+until its answer is sent (a stream gives it back after its first plan). A client that does not
+send its body holds no place.
 """
 
 from __future__ import annotations
@@ -20,10 +21,11 @@ from service.problems.errors import ServiceError
 from service.problems.handlers import problem_response
 from service.problems.table import problem_for
 
-__all__ = ["PLANNING_PREFIXES", "GuardMiddleware", "is_planning"]
+__all__ = ["PLANNING_PREFIXES", "STREAM_PATH", "GuardMiddleware", "is_planning"]
 
 PROTECTED_PREFIX = "/v1/"
 PLANNING_PREFIXES = ("/v1/plan", "/v1/maps", "/v1/replan", "/v1/fleet")
+STREAM_PATH = "/v1/replan/stream"
 _MAP_DOCUMENT_PREFIX = "/v1/maps/"  # GET builds a map another worker registered
 _CLOSING_CODES = {"body_timeout"}  # the connection is closed after these
 
@@ -70,7 +72,7 @@ class GuardMiddleware:
             arrived = await self.runtime.bodies.read(scope, receive)
             if arrived is None:  # the client went away while sending its body
                 return
-            place = self._admit(scope)
+            place = self._admit(scope, path)
         except ServiceError as refusal:
             await self._refuse(refusal, path, scope, receive, send)
             return
@@ -84,15 +86,15 @@ class GuardMiddleware:
         check_api_key(self.runtime.settings, _offered_key(Headers(scope=scope)))
         if not is_planning(scope.get("method", ""), path):
             return False
-        refusal = self.runtime.work.refusal()
+        refusal = self.runtime.work.refusal(stream=path == STREAM_PATH)
         if refusal is not None:
             raise refusal
         return True
 
-    def _admit(self, scope: Scope) -> Place:
+    def _admit(self, scope: Scope, path: str) -> Place:
         """Admit the planning work whose body has arrived (its place, left in its state)."""
         state = scope.setdefault("state", {})
-        place = self.runtime.work.admit(state.get("arrived_at"))
+        place = self.runtime.work.admit(state.get("arrived_at"), stream=path == STREAM_PATH)
         state[PLACE_KEY] = place
         return place
 

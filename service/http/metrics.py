@@ -22,6 +22,7 @@ class ServiceMetrics:
         cache_entries: Callable[[], float],
         work_in_flight: Callable[[], float] = lambda: 0.0,
         bodies_pending: Callable[[], float] = lambda: 0.0,
+        streams_open: Callable[[], float] = lambda: 0.0,
     ) -> None:
         self.registry = CollectorRegistry()
         self.requests = Counter(
@@ -102,6 +103,12 @@ class ServiceMetrics:
             registry=self.registry,
         )
         gauge_bodies.set_function(bodies_pending)
+        gauge_streams = Gauge(
+            "skyroute_replan_streams_open",
+            "Replanning streams open (each holds a planning place only for its first plan).",
+            registry=self.registry,
+        )
+        gauge_streams.set_function(streams_open)
 
 
 class RequestMetricsMiddleware:

@@ -10,12 +10,12 @@ from fastapi.sse import EventSourceResponse, ServerSentEvent
 
 from service.app.runtime import ApiKey, RuntimeDep
 from service.flows import streaming
+from service.http.guard import STREAM_PATH
 from service.problems.openapi import problem_responses
 from service.schemas.streaming import STREAM_EVENTS, ReplanStreamRequest
 
 __all__ = ["STREAM_PATH", "document_stream_events", "router"]
 
-STREAM_PATH = "/v1/replan/stream"
 router = APIRouter(prefix="/v1", tags=["replan"], dependencies=[ApiKey])
 
 
@@ -24,12 +24,15 @@ async def _prepared(
 ) -> streaming.Flight:
     """The flight, prepared before the stream starts: a bad request is a problem answer.
 
-    Preparing (a map build, perhaps) is admitted planning work; the flight's deadline is
-    ``stream_deadline_s`` from the request's arrival.
+    Preparing (a map build, perhaps, and the first plan) is admitted planning work; then the
+    stream gives its planning place back and keeps only its stream's place. The flight's
+    deadline is ``stream_deadline_s`` from the request's arrival.
     """
     work = runtime.work
     deadline = work.deadline_for(request, runtime.settings.stream_deadline_s)
-    return await work.run(request, deadline, streaming.prepare_flight, runtime, body, deadline)
+    flight = await work.run(request, deadline, streaming.prepare_flight, runtime, body, deadline)
+    work.streaming(work.place_of(request))
+    return flight
 
 
 FlightDep = Annotated[streaming.Flight, Depends(_prepared)]

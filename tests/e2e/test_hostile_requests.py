@@ -3,10 +3,10 @@
 The server runs with an address-space limit (RLIMIT_AS) as a safety net, a 64 MiB cache and a
 3 s deadline. Each request must be answered (never a 500, never a dropped connection) within
 its deadline plus a margin, and the server's peak RSS must stay within the cache budget plus
-512 MiB of its RSS after warm-up. A client that goes away has its work cancelled. Ten
-connections that send the headers and then trickle their body (from another loopback address,
-another client) hold no planning place: meanwhile a plan on the demo map is answered 200 and
-``/readyz`` stays 200.
+512 MiB of its RSS after warm-up. A client that goes away has its work cancelled. Hostile
+clients hold no planning place: ten connections that send the headers and then trickle their
+body (from another loopback address, another client), ten realtime streams that wait between
+their events; meanwhile a plan on the demo map is answered 200 and ``/readyz`` stays 200.
 """
 
 from __future__ import annotations
@@ -207,3 +207,33 @@ def test_bodies_that_trickle_in_hold_no_planning_place(limited_server):
         statuses = sorted(_status_of(connection) for connection in slow)
     assert statuses == [408] * PER_CLIENT + [429] * (HOSTILE_CLIENTS - PER_CLIENT)
     assert _metric(base, "skyroute_request_bodies_pending") == 0
+
+
+def _realtime_flight() -> bytes:
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    block = re.search(r"curl -N [^\n]*/v1/replan/stream.*?-d '(\{.*?\})'", text, re.S)
+    assert block, "the README has no curl -N example of /v1/replan/stream"
+    body = json.loads(block.group(1))
+    body["simulation"]["realtime"] = True  # the README's flight paced: 141 s of waiting
+    return json.dumps(body).encode()
+
+
+def test_streams_that_wait_between_events_hold_no_planning_place(limited_server):
+    base, _ = limited_server
+    port = int(base.rsplit(":", 1)[1])
+    body = _realtime_flight()
+    request = (b"POST /v1/replan/stream HTTP/1.1\r\nHost: x\r\nContent-Type: application/json"
+               + f"\r\nContent-Length: {len(body)}\r\n\r\n".encode() + body)  # fmt: skip
+    with ExitStack() as stack:
+        for _ in range(HOSTILE_CLIENTS):
+            connection = stack.enter_context(socket.create_connection(("127.0.0.1", port), 60))
+            connection.sendall(request)
+            received = b""
+            while b"event: plan" not in received:
+                chunk = connection.recv(65536)
+                assert chunk, received[:300]
+                received += chunk
+            assert received.startswith(b"HTTP/1.1 200"), received[:300]
+        _the_service_still_plans(base)
+        assert _metric(base, "skyroute_replan_streams_open") == HOSTILE_CLIENTS
+    _until(lambda: _metric(base, "skyroute_replan_streams_open") == 0, "the streams went on")
