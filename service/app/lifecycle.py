@@ -6,9 +6,14 @@ The warm-up is never bounded by a planning deadline (compiling on a cold cache u
 take a while); a failed warm-up is retried with a growing pause and logged each time.
 
 On SIGTERM or SIGINT (when the app runs in the main thread, as under uvicorn) the service
-refuses new planning work at once (503 ``shutting_down``), lets work in flight run for
-``shutdown_grace_s``, then cancels it: those requests are answered 503 ``shutting_down``
-within a fraction of a second, and uvicorn exits once every answer is sent.
+drains before uvicorn hears of the signal: uvicorn closes its listening socket as soon as it
+does, and a new request would find the connection refused. While it drains, the socket still
+accepts and every new ``/v1`` request is answered 503 ``shutting_down`` (``/readyz`` too, so a
+load balancer turns away); every open stream ends at once with a final ``shutting_down`` event
+to resume from; work in flight runs for ``shutdown_grace_s``, then is cancelled and answered 503
+``shutting_down`` within a fraction of a second. Once nothing is in flight (or a second after
+the grace period) uvicorn's own handler is called: it stops accepting, waits for the open
+connections and exits. A second signal goes to uvicorn at once.
 """
 
 from __future__ import annotations
@@ -34,6 +39,8 @@ __all__ = ["lifespan", "not_ready_reason"]
 
 _log = logging.getLogger("skyroute.service")
 _RETRY_PAUSES_S = (0.5, 1.0, 2.0, 5.0, 10.0, 30.0)  # then every 30 s
+_DRAIN_CHECK_S = 0.05  # how often the drain looks whether anything is still in flight
+_ANSWER_MARGIN_S = 1.0  # after the grace period, for cancelled work to send its answer
 
 
 def _register_demo_map(runtime: Runtime) -> None:
@@ -83,17 +90,46 @@ def not_ready_reason(runtime: Runtime) -> str | None:
     return None
 
 
-def _stop_on_signals(runtime: Runtime) -> Callable[[], None]:
-    """Chain a handler that begins the graceful stop before the server's own (main thread)."""
-    if threading.current_thread() is not threading.main_thread():
-        return lambda: None
-    previous: dict[int, Any] = {}
+def _in_flight(runtime: Runtime) -> bool:
+    """Whether any request is still to be answered: planning work, a stream, a body arriving."""
+    work = runtime.work
+    return bool(work.in_flight or work.streams_open or runtime.bodies.pending)
 
-    def handler(signum: int, frame: FrameType | None) -> None:
-        runtime.work.stop()
+
+async def _drain_at_stop(runtime: Runtime, let_server_stop: Callable[[], None]) -> None:
+    """At the stop: wait until nothing is in flight (the grace period at most), then pass on."""
+    with runtime.work.stopped.cancelling():
+        await anyio.sleep_forever()
+    with anyio.move_on_after(runtime.settings.shutdown_grace_s + _ANSWER_MARGIN_S):
+        while _in_flight(runtime):
+            await anyio.sleep(_DRAIN_CHECK_S)
+    _log.info("drained; the server stops accepting connections")
+    let_server_stop()
+
+
+def _stop_on_signals(runtime: Runtime) -> tuple[Callable[[], None], Callable[[], None]]:
+    """Take SIGTERM and SIGINT from the server's handlers (main thread only).
+
+    The first signal begins the stop; the server's own handler hears of it when the drain
+    ends (the second callable returned); a second signal goes to the server's at once. The
+    first callable puts the server's handlers back.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return (lambda: None), (lambda: None)
+    previous: dict[int, Any] = {}
+    caught: list[int] = []
+
+    def pass_on(signum: int) -> None:
         earlier = previous.get(signum)
         if callable(earlier):
-            earlier(signum, frame)
+            earlier(signum, None)
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        if caught:
+            pass_on(signum)
+            return
+        caught.append(signum)
+        runtime.work.stop()
 
     for signum in (signal.SIGTERM, signal.SIGINT):
         previous[signum] = signal.getsignal(signum)
@@ -104,22 +140,27 @@ def _stop_on_signals(runtime: Runtime) -> Callable[[], None]:
             if signal.getsignal(signum) is handler:
                 signal.signal(signum, earlier)
 
-    return restore
+    def let_server_stop() -> None:
+        if caught:
+            pass_on(caught[0])
+
+    return restore, let_server_stop
 
 
 @asynccontextmanager
 async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-    """Register the demo map before serving, warm up in the background, stop gracefully."""
+    """Register the demo map before serving, warm up in the background, drain at the stop."""
     runtime: Runtime = app.state.runtime
     if runtime.settings.demo_map:  # before serving: 'demo' works from the first request
         try:
             await anyio.to_thread.run_sync(_register_demo_map, runtime)
         except Exception:  # the warm-up loop tries again; /readyz says so meanwhile
             _log.exception("the demo map could not be registered; retrying in the background")
-    restore = _stop_on_signals(runtime)
+    restore, let_server_stop = _stop_on_signals(runtime)
     try:
         async with anyio.create_task_group() as group:
             group.start_soon(warm_up_until_ready, runtime)
+            group.start_soon(_drain_at_stop, runtime, let_server_stop)
             yield
             group.cancel_scope.cancel()
     finally:

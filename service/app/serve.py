@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 import argparse
-import math
 import os
 from collections.abc import Sequence
 
 import uvicorn
 
-from service.app.settings import Settings
-
 __all__ = ["main"]
+
+# The app drains before uvicorn hears of a SIGTERM (service.app.lifecycle: shutdown_grace_s
+# and a second at most); this bounds uvicorn's wait for answers still being written after it.
+_AFTER_DRAIN_S = 2
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -23,14 +24,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--workers", type=int, default=int(os.environ.get("WEB_CONCURRENCY", "1")), help="processes"
     )
     args = parser.parse_args(argv)
-    grace_s = Settings().shutdown_grace_s  # the app cancels its work after it; this is a backstop
     uvicorn.run(
         "service.main:create_app",
         factory=True,
         host=args.host,
         port=args.port,
         workers=args.workers,
-        timeout_graceful_shutdown=math.ceil(grace_s + 2),
+        timeout_graceful_shutdown=_AFTER_DRAIN_S,
     )
     return 0
 

@@ -18,8 +18,8 @@ Every request that plans or builds a map goes through one :class:`WorkGate`:
   for a thread (and reading and validating the body) counts; it is passed to every map build
   and planning pass of the request, a batch included;
 * **cancellation**: while a worker thread runs, the client's connection is watched and the
-  deadline cancelled when it goes away; a shutdown cancels what is still running after the
-  grace period (:meth:`WorkGate.stop`).
+  deadline cancelled when it goes away; a shutdown raises :attr:`WorkGate.stopped` (streams end
+  at it) and cancels what is still running after the grace period (:meth:`WorkGate.stop`).
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from planner import Deadline, PlanningCancelledError, PlanningTimeoutError
 from service.app.settings import Settings
+from service.app.stopping import StopSignal
 from service.problems.errors import OverloadedError, ServiceError, ShuttingDownError
 
 __all__ = ["PLACE_KEY", "ArrivalMiddleware", "Place", "WorkGate", "arrival_of"]
@@ -111,6 +112,7 @@ class WorkGate:
         self._streams: set[Place] = set()
         self._stopping = False
         self._stop_timer: threading.Timer | None = None
+        self.stopped = StopSignal()
 
     @property
     def in_flight(self) -> int:
@@ -229,7 +231,7 @@ class WorkGate:
 
         The step shares the planning threads with every other request, and the steps of all
         streams together use at most their share of them. Cancelled while it runs (the client
-        went away), the thread is abandoned and ``deadline`` cancelled, so
+        went away, the service stops), the thread is abandoned and ``deadline`` cancelled, so
         the step stops at its next check; until then it still holds its thread's runner slot.
         """
         await _acquire(self._stream_steps, deadline, "waiting for the streams' threads")
@@ -277,13 +279,14 @@ class WorkGate:
         return result
 
     def stop(self, grace_s: float | None = None) -> None:
-        """Refuse new work now; cancel what still runs after the grace period.
+        """Refuse new work now, raise :attr:`stopped`; cancel what still runs after the grace.
 
         Lock-free, so that a signal handler may call it in the middle of :meth:`admit`.
         """
         if self._stopping:
             return
         self._stopping = True
+        self.stopped.raise_()
         grace = self.settings.shutdown_grace_s if grace_s is None else grace_s
         self._stop_timer = threading.Timer(grace, self.cancel_all)
         self._stop_timer.daemon = True

@@ -10,13 +10,15 @@ planning request: :meth:`service.app.work.WorkGate.run_step`), one at a time, so
 runs only as far ahead of the client as the response's buffers hold; when the client goes away
 the pull is abandoned and the flight's :class:`~planner.Deadline` cancelled, which stops the
 simulation at its next check. While it paces its events (``realtime``) or waits for its client
-the stream holds no planning thread and no planning place.
+the stream holds no planning thread and no planning place. When the service stops, the stream
+ends at once (a pacing or a step in progress is cut) with an ``error`` event ``shutting_down``
+whose id is that of the last event sent, the ``Last-Event-ID`` to resume from elsewhere.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import AsyncGenerator, AsyncIterator, Iterator
+from collections.abc import AsyncGenerator, AsyncIterator, Awaitable, Callable, Iterator
 from contextlib import aclosing
 from dataclasses import dataclass, replace
 
@@ -27,6 +29,7 @@ from pydantic import BaseModel
 from planner import (
     Algorithm,
     Deadline,
+    PlanningCancelledError,
     PlanningError,
     PlanningProblem,
     SimulationConfig,
@@ -40,6 +43,7 @@ from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
 from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
+from service.problems.errors import ShuttingDownError
 from service.problems.table import problem_for
 from service.schemas import PlannerSettings, UAVSettings
 from service.schemas.streaming import ReplanStreamRequest
@@ -138,13 +142,37 @@ def _pull(
         runtime.metrics.replan_work.dec()
 
 
-async def _paced(time_s: float, clock: list[float]) -> None:
-    """Sleep until ``time_s`` of simulation time has passed on the wall clock since the first."""
+def _pace(time_s: float, clock: list[float]) -> float:
+    """Seconds to wait until ``time_s`` of simulation time has passed on the wall clock.
+
+    The first call starts the clock (no wait).
+    """
     if not clock:
         clock.extend((time.monotonic(), time_s))
-        return
+        return 0.0
     wall_start, sim_start = clock
-    await anyio.sleep(max(0.0, wall_start + (time_s - sim_start) - time.monotonic()))
+    return max(0.0, wall_start + (time_s - sim_start) - time.monotonic())
+
+
+_STOPPED = object()
+
+
+async def _unless_stopping(
+    runtime: Runtime, wait: Callable[..., Awaitable[object]], *args: object
+) -> object:
+    """What ``wait(*args)`` gives, or ``_STOPPED`` if the service stops first (the wait is cut)."""
+    with runtime.work.stopped.cancelling():
+        return await wait(*args)
+    return _STOPPED
+
+
+def _shutting_down(last_sent: int | None) -> ServerSentEvent:
+    """The stream's last event at a shutdown; its id is that of the last event sent."""
+    resume = f"; resume with Last-Event-ID: {last_sent}" if last_sent is not None else ""
+    error = ShuttingDownError(f"the service is shutting down{resume} on another replica")
+    return ServerSentEvent(
+        event="error", id=None if last_sent is None else str(last_sent), data=problem_for(error)
+    )
 
 
 async def flight_events(
@@ -155,8 +183,8 @@ async def flight_events(
     The simulation is deterministic, so a resumed stream re-runs it and skips what the client
     has (stateless: any worker or replica can resume a stream). A planning error ends the
     stream with an ``error`` event; the client going away cancels the flight's deadline. The
-    flight holds its stream's place for as long as it runs (a shutdown cancels it); each step
-    takes a planning thread (:meth:`~service.app.work.WorkGate.run_step`).
+    flight holds its stream's place for as long as it runs; each step takes a planning thread
+    (:meth:`~service.app.work.WorkGate.run_step`). A shutdown ends it with ``shutting_down``.
     """
     try:
         async with aclosing(_events(runtime, flight, resume_after)) as events:
@@ -172,6 +200,7 @@ async def _events(
     clock: list[float] = []
     outcome = "disconnected"
     sequence = 0
+    last_sent = resume_after  # what a client resumes after
     item = flight.first
     try:
         while True:
@@ -187,15 +216,29 @@ async def _events(
             assert isinstance(item, tuple)
             name, data = item
             if resume_after is None or sequence > resume_after:
-                if flight.realtime:
-                    await _paced(replan_events.time_of(data), clock)
+                delay_s = _pace(replan_events.time_of(data), clock) if flight.realtime else 0.0
+                paced = await _unless_stopping(runtime, anyio.sleep, delay_s) if delay_s else None
+                if paced is _STOPPED:
+                    break
                 yield ServerSentEvent(event=name, id=str(sequence), data=data)
+                last_sent = sequence
             sequence += 1
-            try:  # each step on a planning thread, shared with every other planning request
-                item = await runtime.work.run_step(
-                    flight.problem.deadline, _pull, runtime, flight, flight.events
-                )
-            except PlanningError as error:
-                item = error
+            item = await _unless_stopping(runtime, _step, runtime, flight)
+            cut = isinstance(item, PlanningCancelledError) and runtime.work.stopping
+            if item is _STOPPED or cut:
+                break
+        outcome = "shutting_down"
+        runtime.metrics.replan_events.labels(event="error").inc()
+        yield _shutting_down(last_sent)
     finally:
         runtime.metrics.replan_streams.labels(outcome=outcome).inc()
+
+
+async def _step(runtime: Runtime, flight: Flight) -> object:
+    """The flight's next event (or ``_END``, or the planning error), on a planning thread."""
+    try:  # each step on a planning thread, shared with every other planning request
+        return await runtime.work.run_step(
+            flight.problem.deadline, _pull, runtime, flight, flight.events
+        )
+    except PlanningError as error:
+        return error

@@ -1,13 +1,13 @@
 """The ASGI guard in front of the body: API key first, then planning admission, then the app.
 
 A request to ``/v1`` without a valid key is answered 401 before a byte of its body is read
-(whatever the body: malformed, huge, streamed). A planning request is then refused at once, at
-the cost of its headers only, when the planning queue (or, for a stream, ``max_streams``) is
-full or the service is stopping (503 ``overloaded`` or ``shutting_down``); else its body is read
-(:mod:`service.http.bodies`: a time limit, bounds per client and in all) and only then does it
-take its place in the planning queue (:meth:`service.app.work.WorkGate.admit`), which it holds
-until its answer is sent (a stream gives it back after its first plan). A client that does not
-send its body holds no place.
+(whatever the body: malformed, huge, streamed). Once the service is stopping every ``/v1``
+request is answered 503 ``shutting_down``. A planning request is then refused at once, at the
+cost of its headers only, when the planning queue (or, for a stream, ``max_streams``) is full
+(503 ``overloaded``); else its body is read (:mod:`service.http.bodies`: a time limit, bounds
+per client and in all) and only then does it take its place in the planning queue
+(:meth:`service.app.work.WorkGate.admit`), which it holds until its answer is sent (a stream
+gives it back after its first plan). A client that does not send its body holds no place.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from service.app.runtime import Runtime, check_api_key
 from service.app.work import PLACE_KEY, Place
-from service.problems.errors import ServiceError
+from service.problems.errors import ServiceError, ShuttingDownError
 from service.problems.handlers import problem_response
 from service.problems.table import problem_for
 
@@ -27,7 +27,7 @@ PROTECTED_PREFIX = "/v1/"
 PLANNING_PREFIXES = ("/v1/plan", "/v1/maps", "/v1/replan", "/v1/fleet")
 STREAM_PATH = "/v1/replan/stream"
 _MAP_DOCUMENT_PREFIX = "/v1/maps/"  # GET builds a map another worker registered
-_CLOSING_CODES = {"body_timeout"}  # the connection is closed after these
+_CLOSING_CODES = {"body_timeout", "shutting_down"}  # the connection is closed after these
 
 
 def is_planning(method: str, path: str) -> bool:
@@ -82,11 +82,14 @@ class GuardMiddleware:
             self.runtime.work.release(place)
 
     def _check(self, scope: Scope, path: str) -> bool:
-        """Check the key; whether it is planning work (refused now if full or stopping)."""
+        """Check the key and the stop; whether it is planning work (refused now if full)."""
         check_api_key(self.runtime.settings, _offered_key(Headers(scope=scope)))
+        work = self.runtime.work
+        if work.stopping:
+            raise ShuttingDownError("the service is shutting down; retry on another replica")
         if not is_planning(scope.get("method", ""), path):
             return False
-        refusal = self.runtime.work.refusal(stream=path == STREAM_PATH)
+        refusal = work.refusal(stream=path == STREAM_PATH)
         if refusal is not None:
             raise refusal
         return True

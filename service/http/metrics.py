@@ -76,7 +76,7 @@ class ServiceMetrics:
         )
         self.replan_streams = Counter(
             "skyroute_replan_streams",
-            "Replanning streams ended, by outcome (done, error, disconnected).",
+            "Replanning streams ended, by outcome (done, error, disconnected, shutting_down).",
             ["outcome"],
             registry=self.registry,
         )

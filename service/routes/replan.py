@@ -62,7 +62,9 @@ async def replan_stream(
     first plan), ``replan`` (each new plan, with the reason), ``progress`` (position and time
     every ``simulation.progress_every`` steps), then ``done`` (the flown path with times and its
     metrics) or ``error`` (problem details). ``simulation.realtime`` paces the events at the
-    simulation's clock. Closing the connection stops the simulation.
+    simulation's clock. Closing the connection stops the simulation. When the service shuts
+    down, the stream ends at once with an ``error`` event of code ``shutting_down`` whose id is
+    that of the last event sent: resume on another replica with it as ``Last-Event-ID``.
     """
     resume_after = int(last_event_id) if last_event_id is not None else None
     async for event in streaming.flight_events(runtime, flight, resume_after):

@@ -132,6 +132,9 @@ def test_shutdown_refuses_new_work_and_cancels_work_past_the_grace_period(make_c
         assert stopped.status_code == 503 and stopped.json()["code"] == "shutting_down"
         assert "grace period" in stopped.json()["detail"]
         assert client.post("/v1/plan", json=PLAN).json()["code"] == "shutting_down"
+        elsewhere = client.get("/v1/airspace/demo/intents")  # every new /v1 request
+        assert (elsewhere.status_code, elsewhere.json()["code"]) == (503, "shutting_down")
+        assert elsewhere.headers["connection"] == "close"
         assert client.get("/readyz").json()["detail"] == "the service is shutting down"
         release.set()
 

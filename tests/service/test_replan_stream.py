@@ -167,7 +167,7 @@ def test_the_preparation_makes_the_first_plan_so_it_leaves_with_the_headers(clie
 
 
 def test_a_planning_error_mid_flight_ends_the_stream_with_an_error_event(client):
-    """The flight is cancelled (as a shutdown does) after its first plan: an error event."""
+    """The flight is cancelled (as a client that goes away does) after its first plan."""
     runtime = client.app.state.runtime
     request = ReplanStreamRequest.model_validate(_body())
     deadline = Deadline.after(60.0)
@@ -305,3 +305,48 @@ def test_a_stream_s_steps_wait_for_a_planning_thread(make_client, monkeypatch):
         assert anyio.run(two_events, True) == ["plan"] and steps == []
         flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0))
         assert len(anyio.run(two_events, False)) == 2 and steps
+
+
+def _at_the_stop(make_client, simulation: dict[str, Any], before_stop: int) -> list[Any]:
+    """The events of a flight whose service stops after ``before_stop`` events were sent."""
+    with make_client() as fresh:
+        runtime = fresh.app.state.runtime
+        request = ReplanStreamRequest.model_validate(_body(simulation=simulation))
+        flight = streaming.prepare_flight(runtime, request, Deadline.after(600.0))
+        registry = runtime.metrics.registry
+
+        def progress() -> float | None:
+            return registry.get_sample_value("skyroute_replan_events_total", {"event": "progress"})
+
+        async def collect() -> list[Any]:
+            async with aclosing(streaming.flight_events(runtime, flight)) as events:
+                sent = [await anext(events) for _ in range(before_stop)]
+                made = progress()
+                async with anyio.create_task_group() as group:
+                    group.start_soon(_append_rest, events, sent)
+                    while progress() == made:  # the next event is made (paced: it waits)
+                        await anyio.sleep(0.01)
+                    runtime.work.stop(grace_s=600.0)
+            return sent
+
+        return anyio.run(collect)
+
+
+async def _append_rest(events: Any, sent: list[Any]) -> None:
+    sent.extend([event async for event in events])
+
+
+@pytest.mark.parametrize(
+    ("simulation", "before_stop"),
+    [({"realtime": True, "dt_s": 10.0, "progress_every": 1}, 1), ({"progress_every": 1}, 3)],
+    ids=["paced", "unpaced"],
+)
+def test_at_a_shutdown_a_stream_ends_with_shutting_down_and_the_id_to_resume_after(
+    make_client, simulation, before_stop
+):
+    """Paced: the stop cuts the 10 s wait for the next event. Unpaced: the next step."""
+    events = _at_the_stop(make_client, simulation, before_stop)
+    assert "done" not in [event.event for event in events]  # the stop ended it, not the flight
+    last, before = events[-1], events[-2]
+    assert (last.event, last.data.code, last.data.status) == ("error", "shutting_down", 503)
+    assert last.id == before.id and f"Last-Event-ID: {before.id}" in last.data.detail
