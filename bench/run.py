@@ -6,7 +6,7 @@
     python -m bench.run --quick               # smoke run (about a minute) -> stdout
     python -m bench.run --only hamburg        # one suite (repeat --only for more) -> stdout
     python -m bench.run --only service        # the HTTP service: overhead and wrk throughput
-    python -m bench.run --only overload       # 64 concurrent heavy plans; 401s beside /livez
+    python -m bench.run --only overload       # 64 heavy plans at once; 401s; hostile clients
     python -m bench.run --only ablation       # which part of astar_apf buys what
     python -m bench.run --only completeness   # solved share of exactly joined pairs
     python -m bench.run --only moving         # moving obstacles: scenario suite, plan times

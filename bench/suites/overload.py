@@ -1,8 +1,9 @@
 """Overload and refusals: 64 concurrent heavy plans, and 401s whatever the body, beside /livez.
 
-Run ``python -m bench.run --only overload`` (about a minute; ``python -m bench.suites.overload``
-prints the tables alone). Two measurements against one uvicorn
-worker started in a subprocess on 127.0.0.1:
+Run ``python -m bench.run --only overload`` (about two minutes; ``python -m
+bench.suites.overload`` prints the tables alone). Two measurements against one uvicorn
+worker started in a subprocess on 127.0.0.1, and a third, hostile clients beside plans
+(:mod:`bench.suites.hostile_clients`):
 
 - **Burst.** 2 planning threads, a queue of 8, a 10 s deadline. 64 connections are opened
   first (the time to open them is reported apart), then each sends one heavy ``POST /v1/plan``
@@ -38,6 +39,7 @@ from typing import Any
 
 from bench.common.service_process import start_server
 from bench.common.timing import median, percentile
+from bench.suites.hostile_clients import HostileRow, measure_hostile_clients, render_hostile
 
 __all__ = [
     "OverloadResults",
@@ -242,20 +244,23 @@ def measure_refusals(repeats: int = 30) -> list[RefusalRow]:
 
 @dataclass(frozen=True)
 class OverloadResults:
-    """The burst and the refusals of one run."""
+    """The burst, the refusals and the hostile clients of one run."""
 
     burst: OverloadRow
     refusals: list[RefusalRow]
+    hostile: HostileRow | None = None
 
 
 def run(
     root: Path | None = None, *, quick: bool = False, log: Callable[[str], None] = print
 ) -> OverloadResults:
-    """Both measurements (``root`` is not used: the demo district is built in)."""
+    """The three measurements (``root`` is not used: the demo district is built in)."""
     log("overload: the burst of concurrent plans")
     burst = measure_overload(16, 2) if quick else measure_overload()
     log("overload: refusals without a key")
-    return OverloadResults(burst, measure_refusals(5 if quick else 30))
+    refusals = measure_refusals(5 if quick else 30)
+    log("overload: plans beside slow bodies and realtime streams")
+    return OverloadResults(burst, refusals, measure_hostile_clients(10.0 if quick else 30.0))
 
 
 def render(row: OverloadRow, refusals: list[RefusalRow]) -> str:
@@ -286,3 +291,5 @@ def render(row: OverloadRow, refusals: list[RefusalRow]) -> str:
 
 if __name__ == "__main__":
     print(render(measure_overload(), measure_refusals()))
+    print()
+    print(render_hostile(measure_hostile_clients()))
