@@ -103,6 +103,38 @@ class Settings(BaseSettings):
     ws_idle_timeout_s: float = Field(
         60.0, gt=0, description="A WebSocket session with no message for this long is closed."
     )
+    body_read_timeout_s: float = Field(
+        5.0,
+        gt=0,
+        description="How long a planning request's body may take to arrive after its headers; "
+        "past it the answer is 408 body_timeout. Until its body has arrived a request holds no "
+        "planning place.",
+    )
+    max_pending_bodies: int = Field(
+        32,
+        gt=0,
+        description="Planning requests whose bodies may be arriving at once (each buffers up to "
+        "max_body_bytes); beyond, 503 overloaded at the headers.",
+    )
+    max_pending_bodies_per_client: int = Field(
+        4,
+        gt=0,
+        description="Of those, how many one client (its remote address) may have; beyond, "
+        "429 too_many_requests at the headers.",
+    )
+    max_streams: int = Field(
+        32,
+        gt=0,
+        description="Replanning streams open at once; beyond, a new stream is answered 503 "
+        "overloaded. A stream holds a planning place only while it makes its first plan.",
+    )
+    stream_thread_share: float = Field(
+        0.5,
+        gt=0,
+        le=1,
+        description="The share of the planning threads that the steps of all open streams may "
+        "use at once (rounded down, at least one thread); plans have the rest.",
+    )
 
     @field_validator("api_keys", mode="before")
     @classmethod

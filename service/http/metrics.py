@@ -21,6 +21,8 @@ class ServiceMetrics:
         cache_bytes: Callable[[], float],
         cache_entries: Callable[[], float],
         work_in_flight: Callable[[], float] = lambda: 0.0,
+        bodies_pending: Callable[[], float] = lambda: 0.0,
+        streams_open: Callable[[], float] = lambda: 0.0,
     ) -> None:
         self.registry = CollectorRegistry()
         self.requests = Counter(
@@ -74,7 +76,7 @@ class ServiceMetrics:
         )
         self.replan_streams = Counter(
             "skyroute_replan_streams",
-            "Replanning streams ended, by outcome (done, error, disconnected).",
+            "Replanning streams ended, by outcome (done, error, disconnected, shutting_down).",
             ["outcome"],
             registry=self.registry,
         )
@@ -95,6 +97,18 @@ class ServiceMetrics:
             registry=self.registry,
         )
         gauge_work.set_function(work_in_flight)
+        gauge_bodies = Gauge(
+            "skyroute_request_bodies_pending",
+            "Planning requests whose bodies are still arriving (they hold no planning place).",
+            registry=self.registry,
+        )
+        gauge_bodies.set_function(bodies_pending)
+        gauge_streams = Gauge(
+            "skyroute_replan_streams_open",
+            "Replanning streams open (each holds a planning place only for its first plan).",
+            registry=self.registry,
+        )
+        gauge_streams.set_function(streams_open)
 
 
 class RequestMetricsMiddleware:
