@@ -13,7 +13,8 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         │                         non_finite_number, session_not_started, session_started
         ├── AuthError             unauthorized
         ├── UnknownResourceError  unknown_map, unknown_intent, not_found, method_not_allowed
-        ├── PointError            start_/goal_ out_of_bounds, in_obstacle, in_margin; invalid_
+        ├── PointError            start_/goal_ out_of_bounds, in_obstacle, in_margin; invalid_;
+        │                         position_out_of_range, position_outside_map
         ├── LimitError            body_too_large, map_too_large, map_too_complex,
         │                         too_many_obstacles, too_many_vertices, batch_too_large,
         │                         too_many_tracks, too_many_track_samples, track_too_fast
@@ -82,6 +83,8 @@ __all__ = [
     "PlanningFailedError",
     "PlanningTimeoutError",
     "PointError",
+    "PositionOutOfRangeError",
+    "PositionOutsideMapError",
     "ProblemError",
     "RequestTimeoutError",
     "ResponseError",
@@ -233,6 +236,8 @@ StartNotJoinedError = _problem("start_not_joined", PointError)
 GoalNotJoinedError = _problem("goal_not_joined", PointError)
 InvalidStartError = _problem("invalid_start", PointError)
 InvalidGoalError = _problem("invalid_goal", PointError)
+PositionOutOfRangeError = _problem("position_out_of_range", PointError)
+PositionOutsideMapError = _problem("position_outside_map", PointError)
 BodyTooLargeError = _problem("body_too_large", LimitError)
 MapTooLargeError = _problem("map_too_large", LimitError)
 MapTooComplexError = _problem("map_too_complex", LimitError)

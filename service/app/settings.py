@@ -95,7 +95,10 @@ class Settings(BaseSettings):
         150.0, gt=0, description="Fastest a moving obstacle may move, metres per second."
     )
     track_extent_margin_m: float = Field(
-        1_000.0, ge=0, description="How far outside the map a track sample may lie, metres."
+        1_000.0,
+        ge=0,
+        description="How far outside the map a track sample or an intent's waypoint may lie, "
+        "metres.",
     )
     stream_deadline_s: float = Field(
         600.0, gt=0, description="Wall-clock budget of one replanning stream or session."

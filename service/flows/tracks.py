@@ -16,6 +16,7 @@ import numpy as np
 
 from planner import InvalidTrackError, Track
 from service.app.settings import Settings
+from service.flows.positions import outside_extent
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import map_extent_text
 from service.problems.errors import (
@@ -68,17 +69,10 @@ def _build(obstacle: MovingObstacleIn, entry: MapEntry) -> Track:
 
 
 def _check_extent(track: Track, entry: MapEntry, margin_m: float, field: str) -> None:
-    bounds = entry.city.world.bounds
-    x, y = track.positions_m[:, 0], track.positions_m[:, 1]
-    outside = (
-        (x < bounds.min_x - margin_m)
-        | (x > bounds.max_x + margin_m)
-        | (y < bounds.min_y - margin_m)
-        | (y > bounds.max_y + margin_m)
-    )
+    outside = outside_extent(entry, track.positions_m, margin_m)
     if outside.any():
         index = int(np.flatnonzero(outside)[0])
-        where = f"{field}.samples[{index}].position" if len(x) > 1 else f"{field}.position"
+        where = f"{field}.samples[{index}].position" if len(outside) > 1 else f"{field}.position"
         raise TrackOutsideMapError(
             f"track {track.id!r} is more than {margin_m:g} m outside the map's extent "
             f"{map_extent_text(entry)}",

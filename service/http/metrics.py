@@ -80,6 +80,11 @@ class ServiceMetrics:
             ["outcome"],
             registry=self.registry,
         )
+        self.unreadable_intents = Counter(
+            "skyroute_unreadable_intents",
+            "Stored airspace intents skipped because they could not be read (each read counts).",
+            registry=self.registry,
+        )
         gauge_bytes = Gauge(
             "skyroute_map_cache_bytes",
             "Estimated bytes held by the map cache.",

@@ -20,6 +20,9 @@
     ├── SessionError               a WebSocket message out of order
     │   ├── SessionNotStartedError an observation or position before 'start'
     │   └── SessionStartedError    a second 'start'
+    ├── PositionError              a position the map cannot take (named by ``field``)
+    │   ├── PositionOutOfRangeError  a lon outside [-180, 180] or a lat outside [-90, 90]
+    │   └── PositionOutsideMapError  farther outside the map's extent than the margin
     ├── GeoreferenceNeededError    lon/lat output (GeoJSON, missions) of a local map without origin
     ├── UnauthorizedError          missing or wrong API key
     ├── NotReadyError              the service is still warming up
@@ -49,6 +52,9 @@ __all__ = [
     "LimitError",
     "NotReadyError",
     "OverloadedError",
+    "PositionError",
+    "PositionOutOfRangeError",
+    "PositionOutsideMapError",
     "ServiceError",
     "SessionError",
     "SessionNotStartedError",
@@ -163,6 +169,18 @@ class SessionNotStartedError(SessionError):
 
 class SessionStartedError(SessionError):
     """A second ``start`` message in one session."""
+
+
+class PositionError(ServiceError):
+    """A position of a request the map cannot take; ``field`` names it (``waypoints[3]``)."""
+
+
+class PositionOutOfRangeError(PositionError):
+    """A longitude outside [-180, 180] or a latitude outside [-90, 90] (on a GeoJSON map)."""
+
+
+class PositionOutsideMapError(PositionError):
+    """A position farther outside the map's extent than ``track_extent_margin_m``."""
 
 
 class GeoreferenceNeededError(ServiceError):

@@ -18,8 +18,14 @@ __all__ = ["IntentList", "IntentRequest", "IntentResponse", "TimedPoint"]
 class TimedPoint(StrictModel):
     """A waypoint of an intent: where (map frame) and when (seconds after departure)."""
 
-    x: Coordinate = Field(description="x in metres (local map) or longitude (GeoJSON map).")
-    y: Coordinate = Field(description="y in metres (local map) or latitude (GeoJSON map).")
+    x: Coordinate = Field(
+        description="x in metres (local map) or longitude in [-180, 180] (GeoJSON map); "
+        "within the map's extent plus the service's margin."
+    )
+    y: Coordinate = Field(
+        description="y in metres (local map) or latitude in [-90, 90] (GeoJSON map); "
+        "within the map's extent plus the service's margin."
+    )
     t: Number = Field(ge=0, le=86_400, description="Seconds after departure.", examples=[12.5])
 
 

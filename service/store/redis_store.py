@@ -118,7 +118,7 @@ class RedisStore:
             Any, client.hmget(hash_key, [intent_id for intent_id, _ in live])
         )
         records = [
-            IntentRecord(intent_id.decode(), float(expires), bytes(document))
+            IntentRecord(intent_id.decode(errors="replace"), float(expires), bytes(document))
             for (intent_id, expires), document in zip(live, documents, strict=True)
             if document is not None
         ]

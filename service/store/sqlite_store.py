@@ -7,6 +7,7 @@ before the active intents are read), so the check and the insert are one atomic 
 
 from __future__ import annotations
 
+import math
 import sqlite3
 import threading
 from pathlib import Path
@@ -24,6 +25,20 @@ _SCHEMA = (
     " document BLOB NOT NULL, PRIMARY KEY (map_id, intent_id))",
     "CREATE INDEX IF NOT EXISTS intents_by_expiry ON intents (map_id, expires_at_s)",
 )
+
+
+def _record(intent_id: object, expires_at_s: object, document: object) -> IntentRecord:
+    """A row as a record, whatever a hand-written row holds (the reader checks the document).
+
+    >>> _record("a", "soon", "text, not a blob")
+    IntentRecord(intent_id='a', expires_at_s=nan, document=b'text, not a blob')
+    """
+    if isinstance(document, bytes):
+        blob = document
+    else:
+        blob = str(document).encode("utf-8", "surrogateescape")
+    expires = float(expires_at_s) if isinstance(expires_at_s, int | float) else math.nan
+    return IntentRecord(str(intent_id), expires, blob)
 
 
 class SQLiteStore:
@@ -129,7 +144,7 @@ class SQLiteStore:
             " WHERE map_id = ? AND expires_at_s > ? ORDER BY intent_id",
             (map_id, now_s),
         ).fetchall()
-        return [IntentRecord(str(i), float(e), bytes(d)) for i, e, d in rows]
+        return [_record(*row) for row in rows]
 
     def _execute(self, sql: str, parameters: tuple[object, ...]) -> list[tuple[object, ...]]:
         with self._lock:

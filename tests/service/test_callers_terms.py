@@ -137,6 +137,8 @@ PLACELESS = {
     "store_unavailable": "the store",
     "intent_conflict": "distances in metres between two intents, and the other intent's id",
     "unknown_intent": "an intent id",
+    "position_out_of_range": "the intent's waypoint as sent: it is no lon/lat to restate",
+    "position_outside_map": "an intent's waypoint: test_intent_inputs checks its lon/lat extent",
 }
 
 _PAIR = re.compile(r"[(\[](-?\d+(?:\.\d+)?), (-?\d+(?:\.\d+)?)[)\]]")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import socket
+import sqlite3
 import threading
 import time
 import uuid
@@ -10,6 +11,7 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
 import pytest
+import redis
 
 from service.store import (
     IntentRecord,
@@ -159,3 +161,28 @@ def _closed_port() -> int:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         return int(probe.getsockname()[1])
+
+
+def test_sqlite_rows_written_by_hand_are_read_without_failing(tmp_path):
+    """A row of any SQLite type comes back as a record; the service's reader judges it."""
+    store = SQLiteStore(tmp_path / "state.sqlite3")
+    with sqlite3.connect(store.path) as db:
+        db.execute("INSERT INTO intents VALUES ('m', 'by-hand', 'later', 'text, not a blob')")
+        db.execute("INSERT INTO intents VALUES ('m', 7, 1e12, 42)")
+    store.accept_intent("m", _record("good"), _never, now_s=0.0)
+    records = {r.intent_id: r for r in store.active_intents("m", 0.0)}
+    assert records["by-hand"].document == b"text, not a blob"
+    assert records["7"].document == b"42" and records["good"] == _record("good")
+    store.close()
+
+
+def test_redis_entries_written_by_hand_are_read_without_failing(redis_url):
+    store = RedisStore(redis_url, prefix=f"test-{uuid.uuid4().hex}:")
+    raw = redis.Redis.from_url(redis_url)
+    raw.hset(f"{store.prefix}intents:m", b"\xff\xfe", b"\x00garbage")
+    raw.zadd(f"{store.prefix}expiry:m", {b"\xff\xfe": 1e12})
+    store.accept_intent("m", _record("good"), _never, now_s=0.0)
+    records = store.active_intents("m", 0.0)
+    assert [r.document for r in records] == [_record("good").document, b"\x00garbage"]
+    raw.close()
+    store.close()

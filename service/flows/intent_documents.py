@@ -1,0 +1,149 @@
+"""An airspace intent as the store keeps it: written as strict JSON, read back strictly.
+
+The document is JSON: local metres, seconds after departure, departure and expiry in UNIX
+seconds. Writing refuses any non-finite number; reading accepts only a document whose every
+field has its type, whose numbers are finite and whose times never go back. Anything else
+(an older version's entry with ``NaN`` in it, a newer version's, one written by hand) is
+:class:`UnreadableIntentError`, which the caller skips: one bad entry never reaches the planner.
+
+>>> intent = StoredIntent("a1", 100.0, 160.0, 0.5, 0.6, (0.0, 30.0), ((0.0, 0.0), (90.0, 0.0)))
+>>> decode(encode(intent)) == intent
+True
+>>> decode(b'{"intent_id": "a1", "points_m": [[NaN, 0]]}')
+Traceback (most recent call last):
+...
+service.flows.intent_documents.UnreadableIntentError: not JSON without NaN or infinities
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from planner import Motion, TimedPath
+
+__all__ = ["StoredIntent", "UnreadableIntentError", "decode", "encode"]
+
+
+class UnreadableIntentError(ValueError):
+    """A stored intent document this version cannot read (the reason is the message)."""
+
+
+@dataclass(frozen=True)
+class StoredIntent:
+    """One accepted intent: ``times_s`` after departure at ``points_m`` (local metres).
+
+    ``departure_at`` and ``expires_at`` are UNIX seconds; it occupies the airspace between
+    them, holding at its last waypoint after arrival.
+    """
+
+    intent_id: str
+    departure_at: float
+    expires_at: float
+    radius_m: float
+    safety_distance_m: float
+    times_s: tuple[float, ...]
+    points_m: tuple[tuple[float, float], ...]
+
+    @property
+    def arrival_at(self) -> float:
+        """Arrival at the last waypoint, UNIX seconds."""
+        return self.departure_at + self.times_s[-1]
+
+    def motion(self, epoch_s: float, label: str | None = None) -> Motion:
+        """The intent on a clock whose zero is ``epoch_s`` (UNIX), holding until it expires.
+
+        ``label`` is the motion's id (default: the intent's id).
+        """
+        flown = TimedPath(np.asarray(self.points_m, dtype=float), np.asarray(self.times_s))
+        held = flown.shifted(self.departure_at - epoch_s).held_until(self.expires_at - epoch_s)
+        ident = self.intent_id if label is None else label
+        return Motion(ident, self.radius_m, self.safety_distance_m, held)
+
+
+def encode(intent: StoredIntent) -> bytes:
+    """The document to store (``ValueError`` if a number is not finite: never stored)."""
+    document = {
+        "intent_id": intent.intent_id,
+        "departure_at": intent.departure_at,
+        "expires_at": intent.expires_at,
+        "radius_m": intent.radius_m,
+        "safety_distance_m": intent.safety_distance_m,
+        "times_s": list(intent.times_s),
+        "points_m": [list(point) for point in intent.points_m],
+    }
+    return json.dumps(document, allow_nan=False, separators=(",", ":")).encode()
+
+
+def _refuse_constant(name: str) -> Any:
+    raise UnreadableIntentError("not JSON without NaN or infinities")
+
+
+def _number(document: dict[str, Any], key: str) -> float:
+    value = document.get(key)
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        try:
+            number = float(value)
+        except OverflowError:  # an integer beyond any float
+            number = math.inf
+        if math.isfinite(number):
+            return number
+    raise UnreadableIntentError(f"{key!r} is not a finite number")
+
+
+def _numbers(values: object, what: str) -> tuple[float, ...]:
+    if not isinstance(values, list) or not values:
+        raise UnreadableIntentError(f"{what} is not a list of numbers")
+    return tuple(_number({what: value}, what) for value in values)
+
+
+def _points(values: object) -> tuple[tuple[float, float], ...]:
+    if not isinstance(values, list) or not values:
+        raise UnreadableIntentError("'points_m' is not a list of [x, y]")
+    points = []
+    for value in values:
+        xy = _numbers(value, "'points_m'")
+        if len(xy) != 2:
+            raise UnreadableIntentError("'points_m' is not a list of [x, y]")
+        points.append((xy[0], xy[1]))
+    return tuple(points)
+
+
+def decode(data: bytes) -> StoredIntent:
+    """The intent a stored document holds, or :class:`UnreadableIntentError` saying why not."""
+    try:
+        document = json.loads(data, parse_constant=_refuse_constant)
+    except UnreadableIntentError:
+        raise
+    except (ValueError, RecursionError) as error:  # bad bytes or JSON, too deep, too many digits
+        raise UnreadableIntentError("not JSON") from error
+    if not isinstance(document, dict):
+        raise UnreadableIntentError("not a JSON object")
+    intent_id = document.get("intent_id")
+    if not isinstance(intent_id, str) or not intent_id:
+        raise UnreadableIntentError("'intent_id' is not a string")
+    times = _numbers(document.get("times_s"), "'times_s'")
+    points = _points(document.get("points_m"))
+    if len(times) != len(points):
+        raise UnreadableIntentError("'times_s' and 'points_m' differ in length")
+    steps = zip(times, times[1:], strict=False)
+    if times[0] < 0 or any(later < earlier for earlier, later in steps):
+        raise UnreadableIntentError("'times_s' go back in time")
+    intent = StoredIntent(
+        intent_id,
+        _number(document, "departure_at"),
+        _number(document, "expires_at"),
+        _number(document, "radius_m"),
+        _number(document, "safety_distance_m"),
+        times,
+        points,
+    )
+    if intent.radius_m <= 0 or intent.safety_distance_m < 0:
+        raise UnreadableIntentError("the radius is not positive or the safety distance negative")
+    if intent.expires_at < intent.arrival_at:
+        raise UnreadableIntentError("it expires before it arrives")
+    return intent
