@@ -17,7 +17,8 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         │                         position_out_of_range, position_outside_map
         ├── LimitError            body_too_large, map_too_large, map_too_complex,
         │                         too_many_obstacles, too_many_vertices, batch_too_large,
-        │                         too_many_tracks, too_many_track_samples, track_too_fast
+        │                         too_many_tracks, too_many_track_samples, track_too_fast,
+        │                         departure_too_far
         ├── UnplannableError      goal_unreachable, invalid_map, invalid_track, no_safe_plan,
         │                         planning_timeout, planning_failed, format_needs_georeference,
         │                         intent_conflict, track_times_not_increasing,
@@ -56,6 +57,7 @@ __all__ = [
     "BodyTooLargeError",
     "CancelledError",
     "ConnectError",
+    "DepartureTooFarError",
     "DuplicateTrackIdError",
     "FormatNeedsGeoreferenceError",
     "GoalInMarginError",
@@ -247,6 +249,7 @@ BatchTooLargeError = _problem("batch_too_large", LimitError)
 TooManyTracksError = _problem("too_many_tracks", LimitError)
 TooManyTrackSamplesError = _problem("too_many_track_samples", LimitError)
 TrackTooFastError = _problem("track_too_fast", LimitError)
+DepartureTooFarError = _problem("departure_too_far", LimitError)
 GoalUnreachableError = _problem("goal_unreachable", UnplannableError)
 InvalidMapError = _problem("invalid_map", UnplannableError)
 InvalidTrackError = _problem("invalid_track", UnplannableError)

@@ -7,7 +7,6 @@ flag of one app.
 
 from __future__ import annotations
 
-import hmac
 import threading
 from collections.abc import Callable
 from typing import Annotated, TypeVar
@@ -17,12 +16,13 @@ import anyio.to_thread
 from fastapi import Depends, Request, Security
 from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBearer
 
+from service.app.api_keys import tenant_of
 from service.app.settings import Settings
 from service.app.work import WorkGate
 from service.http.bodies import PendingBodies
 from service.http.metrics import ServiceMetrics
 from service.maps.cache import MapCache, MapEntry
-from service.problems.errors import NotReadyError, UnauthorizedError, UnknownMapError
+from service.problems.errors import NotReadyError, UnknownMapError
 from service.schemas import DEMO_MAP_ID
 from service.store import StateStore, open_store
 
@@ -30,6 +30,7 @@ __all__ = [
     "ApiKey",
     "Runtime",
     "RuntimeDep",
+    "Tenant",
     "check_api_key",
     "get_runtime",
     "require_api_key",
@@ -99,36 +100,30 @@ _api_key_header = APIKeyHeader(
 _bearer = HTTPBearer(auto_error=False, description="An API key as a bearer token.")
 
 
-def check_api_key(settings: Settings, given: str | None) -> None:
-    """Raise :class:`UnauthorizedError` unless auth is off or ``given`` is a configured key.
+def check_api_key(settings: Settings, given: str | None) -> str:
+    """The tenant of ``given``; raise :class:`UnauthorizedError` unless it is a configured key.
 
-    Compared in constant time against every key. The ASGI guard calls it before the body is
-    read; the route dependency below only documents the schemes in OpenAPI and checks again.
+    With authentication off every request is the tenant ``anonymous``. Compared in constant
+    time against every key (:func:`service.app.api_keys.tenant_of`). The ASGI guard calls it
+    before the body is read; the route dependency below documents the schemes in OpenAPI,
+    checks again and gives the route its tenant.
     """
-    keys = settings.api_keys
-    if not keys:
-        return
-    if given is None:
-        raise UnauthorizedError("an API key is required (X-API-Key header or Bearer token)")
-    offered = given.encode()
-    matched = False
-    for key in keys:
-        matched |= hmac.compare_digest(offered, key.get_secret_value().encode())
-    if not matched:
-        raise UnauthorizedError("the API key is not valid")
+    return tenant_of(settings.api_keys, given)
 
 
 async def require_api_key(
     runtime: RuntimeDep,
     api_key: Annotated[str | None, Security(_api_key_header)],
     bearer: Annotated[HTTPAuthorizationCredentials | None, Security(_bearer)],
-) -> None:
-    """Pass when authentication is off or the key matches one configured key.
+) -> str:
+    """The request's tenant: pass when authentication is off or the key matches one key.
 
     Async, like :func:`get_runtime`: a sync dependency would cost a thread-pool hop per request.
     """
     given = api_key if api_key is not None else (bearer.credentials if bearer else None)
-    check_api_key(runtime.settings, given)
+    return check_api_key(runtime.settings, given)
 
 
 ApiKey = Depends(require_api_key)
+Tenant = Annotated[str, ApiKey]
+"""The tenant (API key name, or ``anonymous``) of the request, as a route parameter."""

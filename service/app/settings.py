@@ -10,6 +10,8 @@ from typing import Annotated
 from pydantic import Field, SecretStr, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
+from service.app.api_keys import NamedKey, parse_keys
+
 __all__ = ["Settings"]
 
 
@@ -25,15 +27,23 @@ class Settings(BaseSettings):
     """Every tunable of the service; each field is read from ``SKYROUTE_<NAME>`` if set.
 
     Limits are enforced before any work starts. ``api_keys`` is comma-separated in the
-    environment (``SKYROUTE_API_KEYS=key1,key2``); when empty, authentication is off.
+    environment, each entry ``name:key`` (``SKYROUTE_API_KEYS=ops:k3y1,partner:k3y2``) or a
+    bare key (``SKYROUTE_API_KEYS=key1,key2``, named ``key-1``, ``key-2`` by position); each
+    name is a tenant that owns the airspace intents its key creates, and it is what logs and
+    metrics show (:mod:`service.app.api_keys`). When empty, authentication is off and every
+    request is the one tenant ``anonymous``. A settings error never shows the values given.
 
-    >>> Settings(api_keys="a, b").api_keys[1].get_secret_value()
+    >>> [k.name for k in Settings(api_keys="ops:a, b").api_keys]
+    ['ops', 'key-2']
+    >>> Settings(api_keys="ops:a, b").api_keys[1].key.get_secret_value()
     'b'
     >>> Settings().auth_enabled
     False
     """
 
-    model_config = SettingsConfigDict(env_prefix="SKYROUTE_", frozen=True, extra="ignore")
+    model_config = SettingsConfigDict(
+        env_prefix="SKYROUTE_", frozen=True, extra="ignore", hide_input_in_errors=True
+    )
 
     max_cells: int = Field(4_000_000, gt=0, description="Largest grid (rows x cols) of a map.")
     max_edge_cells: int = Field(
@@ -71,8 +81,10 @@ class Settings(BaseSettings):
     planning_threads: int = Field(
         default_factory=_default_threads, gt=0, description="Plans that may run at once."
     )
-    api_keys: Annotated[tuple[SecretStr, ...], NoDecode] = Field(
-        (), description="Accepted API keys; empty means no authentication."
+    api_keys: Annotated[tuple[NamedKey, ...], NoDecode] = Field(
+        (),
+        description="Accepted API keys, each a named tenant ('name:key' or a bare key, named "
+        "key-<position>); empty means no authentication.",
     )
     demo_map: bool = Field(True, description="Register the built-in demo district as 'demo'.")
     state_dir: Path = Field(
@@ -88,6 +100,12 @@ class Settings(BaseSettings):
     )
     intent_margin_s: float = Field(
         30.0, ge=0, description="How long an airspace intent stays active after its arrival."
+    )
+    intent_max_ahead_s: float = Field(
+        7 * 86_400.0,
+        gt=0,
+        le=366 * 86_400.0,
+        description="How far ahead of now an airspace intent may depart, seconds.",
     )
     max_tracks: int = Field(100, gt=0, description="Most moving obstacles in one request.")
     max_track_samples: int = Field(1_000, gt=0, description="Most samples in one track.")
@@ -141,9 +159,9 @@ class Settings(BaseSettings):
 
     @field_validator("api_keys", mode="before")
     @classmethod
-    def _split_keys(cls, value: object) -> object:
-        if isinstance(value, str):
-            return tuple(key.strip() for key in value.split(",") if key.strip())
+    def _named_keys(cls, value: object) -> object:
+        if isinstance(value, str | list | tuple):
+            return parse_keys(value)
         return value
 
     @property

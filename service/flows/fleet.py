@@ -6,11 +6,12 @@ clocks (the fleet's clock is UNIX ``departure_at`` plus seconds) and builds the 
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 from planner import Deadline, FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
 from service.app.runtime import Runtime
-from service.flows import airspace, convert
+from service.flows import airspace_reads, convert
 from service.maps.cache import MapEntry
 from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
@@ -35,8 +36,20 @@ def _missions(entry: MapEntry, body: FleetRequest) -> tuple[Mission, ...]:
     )
 
 
-def run_fleet(runtime: Runtime, body: FleetRequest, deadline: Deadline) -> FleetResponse:
-    """Plan the fleet within its deadline; each mission's failure is its own answer."""
+def _window_s(problem: FleetProblem) -> tuple[float, float]:
+    """When any mission may fly: from the first departure to the last one's latest arrival."""
+    departures = [mission.departure_s for mission in problem.missions]
+    delay_s, horizon_s = problem.fleet.max_delay_s, problem.config.time_aware.horizon_s
+    return min(departures), max(departures) + delay_s + horizon_s
+
+
+def run_fleet(
+    runtime: Runtime, body: FleetRequest, deadline: Deadline, tenant: str
+) -> FleetResponse:
+    """Plan the fleet within its deadline; each mission's failure is its own answer.
+
+    The map's intents are seen as ``tenant`` sees them (others' as ``reserved-<n>``).
+    """
     settings = runtime.settings
     if len(body.missions) > settings.max_batch_size:
         raise BatchTooLargeError(
@@ -45,15 +58,17 @@ def run_fleet(runtime: Runtime, body: FleetRequest, deadline: Deadline) -> Fleet
     started = time.perf_counter()
     entry = resolve_map(runtime, body.map, body.map_id)
     epoch = body.departure_at if body.departure_at is not None else time.time()
-    intents = tuple(airspace.active_motions(runtime, entry, epoch)) if body.avoid_intents else ()
     problem = FleetProblem(
         entry.city,
         _missions(entry, body),
-        intents,
         config=convert.planner_config(body.planner, settings.planning_deadline_s),
         fleet=FleetConfig(algorithm=body.planner.algorithm, hold_s=settings.intent_margin_s),
         deadline=deadline,
     )
+    if body.avoid_intents:
+        window = _window_s(problem)
+        intents = airspace_reads.airspace_motions(runtime, entry, tenant, epoch, window)
+        problem = dataclasses.replace(problem, airspace=tuple(intents))
     result = plan_fleet(problem)
     items = []
     for index, outcome in enumerate(result.outcomes):
@@ -88,7 +103,7 @@ def run_fleet(runtime: Runtime, body: FleetRequest, deadline: Deadline) -> Fleet
         makespan_s=result.makespan_s,
         solo_conflicts=result.solo_conflicts,
         conflicts=len(result.conflicts),
-        intents_avoided=len(intents),
+        intents_avoided=len(problem.airspace),
         planning_ms=(time.perf_counter() - started) * 1e3,
         plans=items,
     )

@@ -1,12 +1,15 @@
 """An airspace intent as the store keeps it: written as strict JSON, read back strictly.
 
-The document is JSON: local metres, seconds after departure, departure and expiry in UNIX
-seconds. Writing refuses any non-finite number; reading accepts only a document whose every
-field has its type, whose numbers are finite and whose times never go back. Anything else
+The document is JSON: the owner (the tenant, an API key's name), local metres, seconds after
+departure, departure and expiry in UNIX seconds; a document without an owner (written before
+tenants) belongs to ``anonymous``. Writing refuses any non-finite number; reading accepts
+only a document whose every field has its type, whose numbers are finite and whose times
+never go back. Anything else
 (an older version's entry with ``NaN`` in it, a newer version's, one written by hand) is
 :class:`UnreadableIntentError`, which the caller skips: one bad entry never reaches the planner.
 
->>> intent = StoredIntent("a1", 100.0, 160.0, 0.5, 0.6, (0.0, 30.0), ((0.0, 0.0), (90.0, 0.0)))
+>>> path = ((0.0, 0.0), (90.0, 0.0))
+>>> intent = StoredIntent("a1", "ops", 100.0, 160.0, 0.5, 0.6, (0.0, 30.0), path)
 >>> decode(encode(intent)) == intent
 True
 >>> decode(b'{"intent_id": "a1", "points_m": [[NaN, 0]]}')
@@ -25,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from planner import Motion, TimedPath
+from service.app.api_keys import ANONYMOUS
 
 __all__ = ["StoredIntent", "UnreadableIntentError", "decode", "encode"]
 
@@ -37,11 +41,12 @@ class UnreadableIntentError(ValueError):
 class StoredIntent:
     """One accepted intent: ``times_s`` after departure at ``points_m`` (local metres).
 
-    ``departure_at`` and ``expires_at`` are UNIX seconds; it occupies the airspace between
-    them, holding at its last waypoint after arrival.
+    ``owner`` is the tenant that made it; ``departure_at`` and ``expires_at`` are UNIX seconds,
+    and it occupies the airspace between them, holding at its last waypoint after arrival.
     """
 
     intent_id: str
+    owner: str
     departure_at: float
     expires_at: float
     radius_m: float
@@ -69,6 +74,7 @@ def encode(intent: StoredIntent) -> bytes:
     """The document to store (``ValueError`` if a number is not finite: never stored)."""
     document = {
         "intent_id": intent.intent_id,
+        "owner": intent.owner,
         "departure_at": intent.departure_at,
         "expires_at": intent.expires_at,
         "radius_m": intent.radius_m,
@@ -126,6 +132,9 @@ def decode(data: bytes) -> StoredIntent:
     intent_id = document.get("intent_id")
     if not isinstance(intent_id, str) or not intent_id:
         raise UnreadableIntentError("'intent_id' is not a string")
+    owner = document.get("owner", ANONYMOUS)
+    if not isinstance(owner, str) or not owner:
+        raise UnreadableIntentError("'owner' is not a string")
     times = _numbers(document.get("times_s"), "'times_s'")
     points = _points(document.get("points_m"))
     if len(times) != len(points):
@@ -135,6 +144,7 @@ def decode(data: bytes) -> StoredIntent:
         raise UnreadableIntentError("'times_s' go back in time")
     intent = StoredIntent(
         intent_id,
+        owner,
         _number(document, "departure_at"),
         _number(document, "expires_at"),
         _number(document, "radius_m"),

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from planner import Deadline, PlanningCancelledError, PlanningError, PlanResult, Track, plan
 from service.app.runtime import Runtime
-from service.flows import airspace, convert
+from service.flows import airspace_reads, convert
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
 from service.maps.registry import resolve_map
@@ -77,15 +77,23 @@ class _Job:
         return result
 
 
-def run_plan(runtime: Runtime, request: PlanRequest, deadline: Deadline) -> PlanOutcome:
-    """Build or find the map, plan the main algorithm, then each baseline, all by ``deadline``."""
+def run_plan(
+    runtime: Runtime, request: PlanRequest, deadline: Deadline, tenant: str
+) -> PlanOutcome:
+    """Build or find the map, plan the main algorithm, then each baseline, all by ``deadline``.
+
+    With ``deconflict`` the map's intents are moving obstacles, as ``tenant`` sees them.
+    """
     entry = resolve_map(runtime, request.map, request.map_id, deadline)
     if request.format in ("geojson", "qgc_plan", "wpl"):  # all in lon/lat, refused before work
         convert.require_georeference(entry, request.format)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
     if request.deconflict:
         safety_m = request.uav.safety_distance_m
-        tracks += airspace.intent_tracks(runtime, entry, request.departure_at, safety_m)
+        horizon_s = convert.planner_config(request.planner, 0.0).time_aware.horizon_s
+        tracks += airspace_reads.intent_tracks(
+            runtime, entry, tenant, request.departure_at, safety_m, horizon_s
+        )
     job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks)
     started = time.perf_counter()
     result = job.plan(request.start, request.goal, request.planner.algorithm)

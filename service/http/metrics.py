@@ -80,6 +80,13 @@ class ServiceMetrics:
             ["outcome"],
             registry=self.registry,
         )
+        self.intents = Counter(
+            "skyroute_intents",
+            "Airspace intents accepted, refused in conflict and released, by tenant (API key "
+            "name) and outcome.",
+            ["tenant", "outcome"],
+            registry=self.registry,
+        )
         self.unreadable_intents = Counter(
             "skyroute_unreadable_intents",
             "Stored airspace intents skipped because they could not be read (each read counts).",

@@ -31,8 +31,9 @@
     ├── BodyTimeoutError           the request's body did not arrive within body_read_timeout_s
     ├── TooManyRequestsError       one client has too many bodies arriving at once
     ├── StoreUnavailableError      the state store (SQLite file, Redis) cannot be used now
-    ├── IntentConflictError        an airspace intent meets an accepted one (named)
-    └── UnknownIntentError         no active intent of that id on the map
+    ├── IntentConflictError        an airspace intent meets an accepted one (named if yours)
+    ├── DepartureTooFarError       an intent departing later than intent_max_ahead_s from now
+    └── UnknownIntentError         no active intent of that id on the map is yours
     BodyTooLargeError              the request body is over max_body_bytes (an HTTP exception)
 
 Which status and code each answers with is :data:`service.problems.table.KINDS`, the one table.
@@ -46,6 +47,7 @@ __all__ = [
     "BatchTooLargeError",
     "BodyTimeoutError",
     "BodyTooLargeError",
+    "DepartureTooFarError",
     "DuplicateTrackIdError",
     "GeoreferenceNeededError",
     "IntentConflictError",
@@ -218,20 +220,30 @@ class StoreUnavailableError(ServiceError):
 class IntentConflictError(ServiceError):
     """The intent comes closer to an accepted intent than their separation allows.
 
-    ``intent_id`` is the accepted intent's id; ``time_s`` is when, in seconds after the
+    ``intent_id`` is the accepted intent's id when it is the caller's own (None when another
+    tenant's: its id is not the caller's to know); ``time_s`` is when, in seconds after the
     refused intent's departure (its waypoints' clock), and ``conflict_at`` the same moment in
     UNIX seconds (the clock of ``departure_at``).
     """
 
-    def __init__(self, message: str, *, intent_id: str, time_s: float, conflict_at: float) -> None:
+    def __init__(
+        self, message: str, *, intent_id: str | None, time_s: float, conflict_at: float
+    ) -> None:
         super().__init__(message, field="waypoints")
         self.intent_id = intent_id
         self.time_s = time_s
         self.conflict_at = conflict_at
 
 
+class DepartureTooFarError(ServiceError):
+    """An intent departs later after now than ``intent_max_ahead_s`` allows."""
+
+
 class UnknownIntentError(ServiceError):
-    """No active intent of that id on the map (never accepted, released, or expired)."""
+    """No active intent of that id on the map is the caller's.
+
+    It was never accepted, was released, has expired, or is another tenant's.
+    """
 
 
 class BodyTooLargeError(StarletteHTTPException):

@@ -47,6 +47,7 @@ from service.problems.errors import (
     BatchTooLargeError,
     BodyTimeoutError,
     BodyTooLargeError,
+    DepartureTooFarError,
     DuplicateTrackIdError,
     GeoreferenceNeededError,
     IntentConflictError,
@@ -189,6 +190,7 @@ KINDS: tuple[ProblemKind, ...] = (
     ),
     ProblemKind("intent_conflict", 409, "Intent in conflict", IntentConflictError),
     ProblemKind("unknown_intent", 404, "Unknown intent", UnknownIntentError),
+    ProblemKind("departure_too_far", 422, "Departure too far ahead", DepartureTooFarError),
 )
 
 _BY_CLASS = {kind.error: kind for kind in KINDS if kind.error is not None}

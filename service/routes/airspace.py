@@ -6,7 +6,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Path, Response
 
-from service.app.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.flows import airspace
 from service.problems.openapi import problem_responses
 from service.schemas.airspace import IntentList, IntentRequest, IntentResponse
@@ -32,16 +32,24 @@ IntentIdPath = Annotated[
     responses=problem_responses(400, 401, 404, 409, 413, 415, 422, 500, 503),
 )
 async def accept_intent(
-    map_id: MapIdPath, body: IntentRequest, runtime: RuntimeDep, response: Response
+    map_id: MapIdPath,
+    body: IntentRequest,
+    runtime: RuntimeDep,
+    response: Response,
+    tenant: Tenant,
 ) -> IntentResponse:
-    """Accept the intent, or refuse it (409 ``intent_conflict``) naming the intent it meets.
+    """Accept the intent for the caller's API key, or refuse it (409 ``intent_conflict``).
 
     Two intents conflict when at some instant both are in the airspace (departure until
     arrival plus the service's margin) and their centres come closer than the sum of their
-    radii plus the larger safety distance, checked exactly. Accepting is atomic across every
-    process and replica that shares the state store.
+    radii plus the larger safety distance, checked exactly. The refusal names the intent met
+    (``obstacle_id``) when it is the caller's own; another tenant's is not named. Every
+    waypoint must be on the map (422 ``position_out_of_range``, ``position_outside_map``) and
+    the departure at most the service's ``intent_max_ahead_s`` ahead (422
+    ``departure_too_far``). Accepting is atomic across every process and replica that shares
+    the state store.
     """
-    accepted = await runtime.run(airspace.accept_intent, runtime, map_id, body)
+    accepted = await runtime.run(airspace.accept_intent, runtime, map_id, body, tenant)
     response.headers["Location"] = f"/v1/airspace/{map_id}/intents/{accepted.intent_id}"
     return accepted
 
@@ -52,9 +60,14 @@ async def accept_intent(
     summary="The active intents of a map",
     responses=problem_responses(401, 404, 422, 500, 503),
 )
-async def list_intents(map_id: MapIdPath, runtime: RuntimeDep) -> IntentList:
-    """Every intent not yet expired, ordered by id."""
-    return await runtime.run(airspace.list_intents, runtime, map_id)
+async def list_intents(map_id: MapIdPath, runtime: RuntimeDep, tenant: Tenant) -> IntentList:
+    """Every intent not yet expired, as the caller's API key may see it.
+
+    Its own are in full under ``intents`` (ordered by id); under ``others`` is the airspace
+    other API keys' intents take (path, times, radius; ordered by departure), without id,
+    owner or version.
+    """
+    return await runtime.run(airspace.list_intents, runtime, map_id, tenant)
 
 
 @router.delete(
@@ -64,8 +77,12 @@ async def list_intents(map_id: MapIdPath, runtime: RuntimeDep) -> IntentList:
     responses=problem_responses(401, 404, 422, 500, 503),
 )
 async def release_intent(
-    map_id: MapIdPath, intent_id: IntentIdPath, runtime: RuntimeDep
+    map_id: MapIdPath, intent_id: IntentIdPath, runtime: RuntimeDep, tenant: Tenant
 ) -> Response:
-    """Remove the intent from the airspace (404 ``unknown_intent`` if it is not active)."""
-    await runtime.run(airspace.release_intent, runtime, map_id, intent_id)
+    """Remove the caller's intent from the airspace.
+
+    404 ``unknown_intent`` if it is not active or not the caller's: another API key's intent
+    cannot be deleted, and is not confirmed to exist.
+    """
+    await runtime.run(airspace.release_intent, runtime, map_id, intent_id, tenant)
     return Response(status_code=204)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request
 
-from service.app.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.flows import fleet
 from service.problems.openapi import problem_responses
 from service.schemas.fleet import FleetRequest, FleetResponse
@@ -20,7 +20,9 @@ router = APIRouter(prefix="/v1", tags=["fleet"], dependencies=[ApiKey])
     summary="Plan a fleet: every mission clear of the others and of the airspace's intents",
     responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
 )
-async def plan_fleet(body: FleetRequest, runtime: RuntimeDep, request: Request) -> FleetResponse:
+async def plan_fleet(
+    body: FleetRequest, runtime: RuntimeDep, request: Request, tenant: Tenant
+) -> FleetResponse:
     """Prioritized planning: highest priority first, each around the plans before it.
 
     A mission whose solo plan is clear keeps it; else it is planned time-aware around the
@@ -34,4 +36,4 @@ async def plan_fleet(body: FleetRequest, runtime: RuntimeDep, request: Request) 
     """
     work = runtime.work
     deadline = work.deadline_for(request, runtime.settings.fleet_deadline_s)
-    return await work.run(request, deadline, fleet.run_fleet, runtime, body, deadline)
+    return await work.run(request, deadline, fleet.run_fleet, runtime, body, deadline, tenant)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Request, Response
 
 from planner import Deadline
-from service.app.runtime import ApiKey, Runtime, RuntimeDep
+from service.app.runtime import ApiKey, Runtime, RuntimeDep, Tenant
 from service.exports import outputs
 from service.flows import planning
 from service.problems.openapi import problem_responses
@@ -16,8 +16,10 @@ __all__ = ["router"]
 router = APIRouter(prefix="/v1", tags=["plan"], dependencies=[ApiKey])
 
 
-def _plan_and_render(runtime: Runtime, body: PlanRequest, deadline: Deadline) -> Response:
-    outcome = planning.run_plan(runtime, body, deadline)
+def _plan_and_render(
+    runtime: Runtime, body: PlanRequest, deadline: Deadline, tenant: str
+) -> Response:
+    outcome = planning.run_plan(runtime, body, deadline, tenant)
     response = outputs.render_plan(outcome, body, body.map_id or outcome.entry.map_id)
     response.headers["Server-Timing"] = (
         f'plan;dur={outcome.plan_call_ms:.3f};desc="planner call with metrics", '
@@ -35,7 +37,9 @@ def _plan_and_render(runtime: Runtime, body: PlanRequest, deadline: Deadline) ->
         **problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
     },
 )
-async def create_plan(body: PlanRequest, runtime: RuntimeDep, request: Request) -> Response:
+async def create_plan(
+    body: PlanRequest, runtime: RuntimeDep, request: Request, tenant: Tenant
+) -> Response:
     """Plan on an inline map or a registered one (``map_id``), answer in the map's frame.
 
     ``compare`` adds the metrics of baseline algorithms on the same problem. A plan that ends
@@ -44,4 +48,6 @@ async def create_plan(body: PlanRequest, runtime: RuntimeDep, request: Request) 
     metrics included) and its search time (``search``, the metrics' ``planning_ms``).
     """
     deadline = runtime.work.deadline_for(request)
-    return await runtime.work.run(request, deadline, _plan_and_render, runtime, body, deadline)
+    return await runtime.work.run(
+        request, deadline, _plan_and_render, runtime, body, deadline, tenant
+    )

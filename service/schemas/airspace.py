@@ -12,7 +12,7 @@ from pydantic import BaseModel, Field, model_validator
 from service.schemas.common import Coordinate, Number, StrictModel
 from service.schemas.plan import UAVSettings, Waypoint
 
-__all__ = ["IntentList", "IntentRequest", "IntentResponse", "TimedPoint"]
+__all__ = ["IntentList", "IntentRequest", "IntentResponse", "ReservedAirspace", "TimedPoint"]
 
 
 class TimedPoint(StrictModel):
@@ -46,7 +46,8 @@ class IntentRequest(StrictModel):
     departure_at: Number | None = Field(
         None,
         ge=0,
-        description="Departure in UNIX seconds; defaults to now.",
+        description="Departure in UNIX seconds; defaults to now. At most the service's "
+        "intent_max_ahead_s (7 days by default) after now (else 422 departure_too_far).",
         examples=[1_800_000_000.0],
     )
 
@@ -59,7 +60,7 @@ class IntentRequest(StrictModel):
 
 
 class IntentResponse(BaseModel):
-    """An accepted intent."""
+    """An accepted intent, as its owner sees it."""
 
     intent_id: str = Field(description="Its id (for DELETE).")
     map_id: str = Field(description="The map whose airspace it reserves.")
@@ -71,8 +72,25 @@ class IntentResponse(BaseModel):
     waypoints: list[Waypoint] = Field(description="The path, t in seconds after departure.")
 
 
+class ReservedAirspace(BaseModel):
+    """Airspace another tenant's intent takes: where and when, never its id, owner or version."""
+
+    departure_at: float = Field(description="Departure, UNIX seconds.")
+    arrival_at: float = Field(description="Arrival at the last waypoint, UNIX seconds.")
+    expires_at: float = Field(description="When it stops being active (arrival plus margin).")
+    radius_m: float = Field(description="The vehicle's radius, metres.")
+    safety_distance_m: float = Field(description="The vehicle's safety distance, metres.")
+    waypoints: list[Waypoint] = Field(description="The path, t in seconds after departure.")
+
+
 class IntentList(BaseModel):
-    """The active intents of a map, by id."""
+    """The active intents of a map: the caller's own in full, the others' airspace only."""
 
     map_id: str = Field(description="The map.")
-    intents: list[IntentResponse] = Field(description="Active intents, ordered by id.")
+    intents: list[IntentResponse] = Field(
+        description="The caller's (its API key's) active intents, ordered by id."
+    )
+    others: list[ReservedAirspace] = Field(
+        description="The airspace other tenants' active intents take, ordered by departure "
+        "(then expiry): the path and times to plan around, without id, owner or version."
+    )

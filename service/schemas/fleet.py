@@ -71,7 +71,10 @@ class FleetRequest(MapReference):
         None, ge=0, description="UNIX seconds of the fleet clock's zero; defaults to now."
     )
     avoid_intents: Flag = Field(
-        True, description="Plan around the map's active airspace intents too.", examples=[True]
+        True,
+        description="Plan around the map's active airspace intents too (those in the airspace "
+        "from the first departure to the last one's horizon, as a deconflicted plan reads them).",
+        examples=[True],
     )
 
     @model_validator(mode="after")

@@ -197,7 +197,9 @@ class PlanRequest(MapReference):
     )
     deconflict: Flag = Field(
         False,
-        description="Plan around every active airspace intent of the map, as moving obstacles.",
+        description="Plan around the map's active airspace intents as moving obstacles: "
+        "those in the airspace between departure and the planner's horizon (other API keys' "
+        "intents are named reserved-<n> in the separations).",
         examples=[True],
     )
     departure_at: Number | None = Field(

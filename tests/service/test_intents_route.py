@@ -38,7 +38,7 @@ def test_accept_list_and_release(airspace):
     assert intent["expires_at"] == pytest.approx(now + 60 + 22.5 + 5.0)
     assert [(w["x"], w["y"], w["t"]) for w in intent["waypoints"]] == EAST
     listed = client.get(f"/v1/airspace/{map_id}/intents").json()
-    assert listed == {"map_id": map_id, "intents": [intent]}
+    assert listed == {"map_id": map_id, "intents": [intent], "others": []}
     url = f"/v1/airspace/{map_id}/intents/{intent['intent_id']}"
     assert client.delete(url).status_code == 204
     assert client.get(f"/v1/airspace/{map_id}/intents").json()["intents"] == []

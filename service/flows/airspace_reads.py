@@ -1,0 +1,125 @@
+"""The one reading of a map's airspace: readable intents, split by tenant, in a time window.
+
+Every route that reads intents (the list, the accept's conflict check, ``deconflict`` plans and
+fleet plans) reads them here, so they all see the same ones: the active entries of the store
+that can be read (:func:`readable_intents`; one that cannot is skipped with a log line and a
+count in ``skyroute_unreadable_intents_total``), seen by one tenant (:func:`tenant_view`: its
+own by id, the others' as ``reserved-<n>`` in their list order), and for planning only those
+that can meet a flight within the window it may fly in (:func:`airspace_motions`): an intent
+departing after the planner's horizon is in nobody's way yet.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner import Motion, Track
+from service.app.runtime import Runtime
+from service.flows.intent_documents import StoredIntent, UnreadableIntentError, decode
+from service.flows.positions import outside_extent
+from service.maps.cache import MapEntry
+from service.store import IntentRecord
+
+__all__ = ["TenantView", "airspace_motions", "intent_tracks", "readable_intents", "tenant_view"]
+
+_log = logging.getLogger("skyroute.service")
+_RESERVED = "reserved-{}"  # another tenant's intent, by its place in the list's others
+
+
+def _read(runtime: Runtime, entry: MapEntry, record: IntentRecord) -> StoredIntent | None:
+    """The record's intent, or None (logged and counted) when it cannot be used."""
+    try:
+        intent = decode(record.document)
+        if intent.intent_id != record.intent_id:
+            raise UnreadableIntentError("its document names another intent")
+        margin = runtime.settings.track_extent_margin_m
+        if outside_extent(entry, np.asarray(intent.points_m), margin).any():
+            raise UnreadableIntentError("a waypoint lies off the map")
+    except UnreadableIntentError as why:
+        runtime.metrics.unreadable_intents.inc()
+        _log.warning(
+            "skipped unreadable intent %r on map %s: %s", record.intent_id, entry.map_id, why
+        )
+        return None
+    return intent
+
+
+def readable_intents(
+    runtime: Runtime, entry: MapEntry, records: Sequence[IntentRecord]
+) -> list[tuple[IntentRecord, StoredIntent]]:
+    """The records that hold a usable intent, each with it; the others are skipped."""
+    pairs = [(record, _read(runtime, entry, record)) for record in records]
+    return [(record, intent) for record, intent in pairs if intent is not None]
+
+
+@dataclass(frozen=True)
+class TenantView:
+    """The airspace as one tenant sees it: its own intents (by id) and the others'.
+
+    ``others`` are ordered by departure, then expiry: the order of a list's ``others``.
+    """
+
+    tenant: str
+    own: tuple[StoredIntent, ...]
+    others: tuple[StoredIntent, ...]
+
+    def label(self, intent: StoredIntent) -> str:
+        """The intent's id if it is the tenant's own, else ``reserved-<n>`` (n from 1)."""
+        if intent.owner == self.tenant:
+            return intent.intent_id
+        return _RESERVED.format(self.others.index(intent) + 1)
+
+    def motions(self, epoch_s: float) -> list[Motion]:
+        """Every intent as a motion on a clock whose zero is ``epoch_s``, labelled."""
+        own = [intent.motion(epoch_s) for intent in self.own]
+        others = [
+            intent.motion(epoch_s, _RESERVED.format(n))
+            for n, intent in enumerate(self.others, start=1)
+        ]
+        return own + others
+
+
+def tenant_view(tenant: str, intents: Sequence[StoredIntent]) -> TenantView:
+    """Split ``intents`` (in the store's order, by id) into the tenant's and the others'."""
+    others = sorted(
+        (i for i in intents if i.owner != tenant),
+        key=lambda i: (i.departure_at, i.expires_at, i.intent_id),
+    )
+    return TenantView(tenant, tuple(i for i in intents if i.owner == tenant), tuple(others))
+
+
+def airspace_motions(
+    runtime: Runtime, entry: MapEntry, tenant: str, epoch_s: float, window_s: tuple[float, float]
+) -> list[Motion]:
+    """The active intents that occupy the airspace within ``window_s`` on the ``epoch_s`` clock.
+
+    Motions are on a clock whose zero is ``epoch_s`` (UNIX); ``window_s`` is ``(first, last)``
+    second on it that a flight may be in the air.
+    """
+    records = runtime.store.active_intents(entry.map_id, time.time())
+    view = tenant_view(tenant, [intent for _, intent in readable_intents(runtime, entry, records)])
+    first, last = window_s
+    return [m for m in view.motions(epoch_s) if m.end_s >= first and m.start_s <= last]
+
+
+def intent_tracks(
+    runtime: Runtime,
+    entry: MapEntry,
+    tenant: str,
+    departure_at: float | None,
+    safety_distance_m: float,
+    horizon_s: float,
+) -> tuple[Track, ...]:
+    """The intents as moving obstacles for a UAV departing at ``departure_at`` (UNIX, or now).
+
+    Only those in the airspace between its departure and ``horizon_s`` later (the latest the
+    planner lets it arrive).
+    """
+    epoch = departure_at if departure_at is not None else time.time()
+    motions = airspace_motions(runtime, entry, tenant, epoch, (0.0, horizon_s))
+    return tuple(m.track_for(0.0, safety_distance_m) for m in motions)
