@@ -15,6 +15,7 @@ from service.app.runtime import Runtime
 from service.app.settings import Settings
 from service.app.work import ArrivalMiddleware
 from service.http.guard import GuardMiddleware
+from service.http.log_redaction import install_redaction
 from service.http.metrics import RequestMetricsMiddleware
 from service.http.middleware import BodyLimitMiddleware
 from service.problems.handlers import install_error_handlers
@@ -49,6 +50,7 @@ stable `code`. The built-in demo district is registered as map id `demo`.
 def create_app(settings: Settings | None = None) -> FastAPI:
     """A new app with its own settings, cache, metrics and worker limiter."""
     settings = settings or Settings()
+    install_redaction()  # uvicorn's logs never show an API key (a query's api_key, a header)
     runtime = Runtime(settings)
     app = FastAPI(
         title="skyroute",

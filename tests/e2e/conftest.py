@@ -28,24 +28,32 @@ def _free_port() -> int:
 
 @contextmanager
 def uvicorn_process(
-    env: dict[str, str], preexec_fn: Callable[[], None] | None = None
+    env: dict[str, str],
+    preexec_fn: Callable[[], None] | None = None,
+    log: tuple[str, Path] | None = None,
 ) -> Iterator[tuple[str, subprocess.Popen[bytes]]]:
     """The base URL and process of a ready uvicorn serving ``service.main:app``.
 
     ``env`` adds SKYROUTE_ variables; ``preexec_fn`` runs in the child before uvicorn starts
-    (a memory limit, say). The server is stopped with SIGTERM at the end, killed if it hangs.
+    (a memory limit, say); ``log`` is ``(level, file)``: uvicorn logs at that level, access
+    log included, into that file (by default it logs warnings into a pipe). The server is
+    stopped with SIGTERM at the end, killed if it hangs.
     """
     port = _free_port()
+    level, log_path = log if log is not None else ("warning", None)
     command = [
         sys.executable, "-m", "uvicorn", "service.main:app", "--host", "127.0.0.1",
-        "--port", str(port), "--log-level", "warning",
+        "--port", str(port), "--log-level", level,
     ]  # fmt: skip
     path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
     environment = {**os.environ, "PYTHONPATH": path, "SKYROUTE_API_KEYS": "", **env}
+    log_file = log_path.open("wb") if log_path is not None else None
     process = subprocess.Popen(
-        command, env=environment, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, cwd=ROOT,
-        preexec_fn=preexec_fn,
+        command, env=environment, stdout=log_file or subprocess.PIPE, stderr=subprocess.STDOUT,
+        cwd=ROOT, preexec_fn=preexec_fn,
     )  # fmt: skip
+    if log_file is not None:
+        log_file.close()  # the child holds its own descriptor
     base = f"http://127.0.0.1:{port}"
     try:
         deadline = time.monotonic() + STARTUP_TIMEOUT_S
