@@ -45,11 +45,9 @@ from service.schemas.plan import (
     BaselineResult,
     LineStringFeature,
     PlanMetrics,
-    PlannerSettings,
     PlanRequest,
     PlanResponse,
     QGCPlanDocument,
-    UAVSettings,
     Waypoint,
 )
 from service.schemas.problems import FieldError, Problem
@@ -70,6 +68,7 @@ from service.schemas.streaming import (
     TimedPlan,
 )
 from service.schemas.tracks import MovingObstacleIn, SeparationOut, TrackSample
+from service.schemas.tuning import PlannerSettings, UAVSettings
 
 __all__ = [
     "DEMO_MAP_ID",

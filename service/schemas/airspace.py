@@ -10,7 +10,8 @@ from __future__ import annotations
 from pydantic import BaseModel, Field, model_validator
 
 from service.schemas.common import Coordinate, Number, StrictModel
-from service.schemas.plan import UAVSettings, Waypoint
+from service.schemas.plan import Waypoint
+from service.schemas.tuning import UAVSettings
 
 __all__ = ["IntentList", "IntentRequest", "IntentResponse", "ReservedAirspace", "TimedPoint"]
 

@@ -6,9 +6,10 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from service.schemas.common import FrameName, PlanStatusName, Point, StrictModel
 from service.schemas.maps import MapReference
-from service.schemas.plan import PlanMetrics, PlannerSettings, UAVSettings, Waypoint
+from service.schemas.plan import PlanMetrics, Waypoint
 from service.schemas.problems import Problem
 from service.schemas.tracks import MovingObstacleIn
+from service.schemas.tuning import PlannerSettings, UAVSettings
 
 __all__ = ["BatchItem", "BatchPair", "BatchRequest", "BatchResponse"]
 

@@ -13,8 +13,9 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from service.schemas.common import Flag, FrameName, Number, PlanStatusName, Point, StrictModel
 from service.schemas.maps import MapReference
-from service.schemas.plan import PlanMetrics, PlannerSettings, UAVSettings, Waypoint
+from service.schemas.plan import PlanMetrics, Waypoint
 from service.schemas.problems import Problem
+from service.schemas.tuning import PlannerSettings, UAVSettings
 
 __all__ = ["FleetPlanItem", "FleetRequest", "FleetResponse", "MissionIn"]
 

@@ -15,9 +15,10 @@ from pydantic import BaseModel, Field
 
 from service.schemas.common import Flag, Point, StrictModel
 from service.schemas.maps import MapReference
-from service.schemas.plan import PlanMetrics, PlannerSettings, UAVSettings, Waypoint
+from service.schemas.plan import PlanMetrics, Waypoint
 from service.schemas.problems import Problem
 from service.schemas.tracks import MovingObstacleIn, SeparationOut
+from service.schemas.tuning import PlannerSettings, UAVSettings
 
 __all__ = [
     "STREAM_EVENTS",
