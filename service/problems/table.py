@@ -47,11 +47,14 @@ from service.problems.errors import (
     BatchTooLargeError,
     BodyTimeoutError,
     BodyTooLargeError,
+    DepartureTooFarError,
     DuplicateTrackIdError,
     GeoreferenceNeededError,
     IntentConflictError,
     NotReadyError,
     OverloadedError,
+    PositionOutOfRangeError,
+    PositionOutsideMapError,
     ServiceError,
     SessionNotStartedError,
     SessionStartedError,
@@ -173,6 +176,8 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind("track_too_fast", 422, "Track too fast", TrackTooFastError),
     ProblemKind("track_outside_map", 422, "Track outside the map", TrackOutsideMapError),
     ProblemKind("duplicate_track_id", 422, "Duplicate track id", DuplicateTrackIdError),
+    ProblemKind("position_out_of_range", 422, "Position not a lon/lat", PositionOutOfRangeError),
+    ProblemKind("position_outside_map", 422, "Position outside the map", PositionOutsideMapError),
     ProblemKind("session_not_started", 409, "Session not started", SessionNotStartedError),
     ProblemKind("session_started", 409, "Session already started", SessionStartedError),
     ProblemKind("not_ready", 503, "Not ready", NotReadyError, None, 1),
@@ -185,6 +190,7 @@ KINDS: tuple[ProblemKind, ...] = (
     ),
     ProblemKind("intent_conflict", 409, "Intent in conflict", IntentConflictError),
     ProblemKind("unknown_intent", 404, "Unknown intent", UnknownIntentError),
+    ProblemKind("departure_too_far", 422, "Departure too far ahead", DepartureTooFarError),
 )
 
 _BY_CLASS = {kind.error: kind for kind in KINDS if kind.error is not None}

@@ -10,16 +10,23 @@ from __future__ import annotations
 from pydantic import BaseModel, Field, model_validator
 
 from service.schemas.common import Coordinate, Number, StrictModel
-from service.schemas.plan import UAVSettings, Waypoint
+from service.schemas.plan import Waypoint
+from service.schemas.tuning import UAVSettings
 
-__all__ = ["IntentList", "IntentRequest", "IntentResponse", "TimedPoint"]
+__all__ = ["IntentList", "IntentRequest", "IntentResponse", "ReservedAirspace", "TimedPoint"]
 
 
 class TimedPoint(StrictModel):
     """A waypoint of an intent: where (map frame) and when (seconds after departure)."""
 
-    x: Coordinate = Field(description="x in metres (local map) or longitude (GeoJSON map).")
-    y: Coordinate = Field(description="y in metres (local map) or latitude (GeoJSON map).")
+    x: Coordinate = Field(
+        description="x in metres (local map) or longitude in [-180, 180] (GeoJSON map); "
+        "within the map's extent plus the service's margin."
+    )
+    y: Coordinate = Field(
+        description="y in metres (local map) or latitude in [-90, 90] (GeoJSON map); "
+        "within the map's extent plus the service's margin."
+    )
     t: Number = Field(ge=0, le=86_400, description="Seconds after departure.", examples=[12.5])
 
 
@@ -40,7 +47,8 @@ class IntentRequest(StrictModel):
     departure_at: Number | None = Field(
         None,
         ge=0,
-        description="Departure in UNIX seconds; defaults to now.",
+        description="Departure in UNIX seconds; defaults to now. At most the service's "
+        "intent_max_ahead_s (7 days by default) after now (else 422 departure_too_far).",
         examples=[1_800_000_000.0],
     )
 
@@ -53,7 +61,7 @@ class IntentRequest(StrictModel):
 
 
 class IntentResponse(BaseModel):
-    """An accepted intent."""
+    """An accepted intent, as its owner sees it."""
 
     intent_id: str = Field(description="Its id (for DELETE).")
     map_id: str = Field(description="The map whose airspace it reserves.")
@@ -65,8 +73,25 @@ class IntentResponse(BaseModel):
     waypoints: list[Waypoint] = Field(description="The path, t in seconds after departure.")
 
 
+class ReservedAirspace(BaseModel):
+    """Airspace another tenant's intent takes: where and when, never its id, owner or version."""
+
+    departure_at: float = Field(description="Departure, UNIX seconds.")
+    arrival_at: float = Field(description="Arrival at the last waypoint, UNIX seconds.")
+    expires_at: float = Field(description="When it stops being active (arrival plus margin).")
+    radius_m: float = Field(description="The vehicle's radius, metres.")
+    safety_distance_m: float = Field(description="The vehicle's safety distance, metres.")
+    waypoints: list[Waypoint] = Field(description="The path, t in seconds after departure.")
+
+
 class IntentList(BaseModel):
-    """The active intents of a map, by id."""
+    """The active intents of a map: the caller's own in full, the others' airspace only."""
 
     map_id: str = Field(description="The map.")
-    intents: list[IntentResponse] = Field(description="Active intents, ordered by id.")
+    intents: list[IntentResponse] = Field(
+        description="The caller's (its API key's) active intents, ordered by id."
+    )
+    others: list[ReservedAirspace] = Field(
+        description="The airspace other tenants' active intents take, ordered by departure "
+        "(then expiry): the path and times to plan around, without id, owner or version."
+    )

@@ -13,8 +13,9 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from service.schemas.common import Flag, FrameName, Number, PlanStatusName, Point, StrictModel
 from service.schemas.maps import MapReference
-from service.schemas.plan import PlanMetrics, PlannerSettings, UAVSettings, Waypoint
+from service.schemas.plan import PlanMetrics, Waypoint
 from service.schemas.problems import Problem
+from service.schemas.tuning import PlannerSettings, UAVSettings
 
 __all__ = ["FleetPlanItem", "FleetRequest", "FleetResponse", "MissionIn"]
 
@@ -71,7 +72,10 @@ class FleetRequest(MapReference):
         None, ge=0, description="UNIX seconds of the fleet clock's zero; defaults to now."
     )
     avoid_intents: Flag = Field(
-        True, description="Plan around the map's active airspace intents too.", examples=[True]
+        True,
+        description="Plan around the map's active airspace intents too (those in the airspace "
+        "from the first departure to the last one's horizon, as a deconflicted plan reads them).",
+        examples=[True],
     )
 
     @model_validator(mode="after")
