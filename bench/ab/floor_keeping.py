@@ -27,6 +27,7 @@ import numpy as np
 import shapely
 
 from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
+from bench.references.profile import wall_pieces
 from bench.scenarios.hamburg_pairs import sample_pairs
 from planner import PlanningError, PlanningMap, UAVConfig, build_map
 from planner.geometry.world import World
@@ -52,20 +53,6 @@ class FloorCheck:
     violations: int
     buildings: int
     shortfall_m: float
-
-
-def _pieces(geometries: Sequence[shapely.Geometry], piece_m: float) -> np.ndarray:
-    """The rings' edges of ``geometries`` cut into pieces no longer than ``piece_m`` (M x 4)."""
-    rings = shapely.get_rings(shapely.get_parts(np.asarray(geometries, dtype=object)))
-    coords, ring_of = shapely.get_coordinates(rings, return_index=True)
-    same = ring_of[:-1] == ring_of[1:]
-    a, b = coords[:-1][same], coords[1:][same]
-    counts = np.maximum(1, np.ceil(np.hypot(*(b - a).T) / piece_m)).astype(int)
-    edge = np.repeat(np.arange(len(a)), counts)
-    k = np.arange(len(edge)) - np.repeat(np.cumsum(counts) - counts, counts)
-    t0, t1 = (k / counts[edge])[:, None], ((k + 1) / counts[edge])[:, None]
-    span = b[edge] - a[edge]
-    return np.hstack([a[edge] + t0 * span, a[edge] + t1 * span])
 
 
 def _owner_floor(distances: np.ndarray, floors: np.ndarray) -> np.ndarray:
@@ -106,7 +93,7 @@ def check_floors(
     if not len(near):
         return FloorCheck(0, 0, 0, 0.0)
     geometries = [world.obstacles[i].geometry for i in near]
-    pieces = _pieces(geometries, piece_m)
+    pieces, _ = wall_pieces(geometries, piece_m)
     walls = shapely.linestrings(pieces.reshape(-1, 2, 2))
     to_after = shapely.distance(walls, line)
     close = to_after < reach_m
