@@ -102,9 +102,13 @@ def test_the_paper_case_reports_the_length_rule_from_the_planner():
 def test_ablation_variants_side_by_side(walled):
     city, _ = walled
     pairs = [((11.5, 2.5), (11.5, 17.5))]
+    # once to compile every variant's kernels (on a cold numba cache a variant's first plan can
+    # spend its whole deadline compiling: planning_timeout), then the run that is checked
+    ablation_suite.plan_variants(city, pairs, dataset="walled", sampling="any", uav=UAV)
     outcomes = ablation_suite.plan_variants(city, pairs, dataset="walled", sampling="any", uav=UAV)
     assert [o.variant for o in outcomes] == [v.name for v in ablation_suite.VARIANTS]
-    assert all(o.reached and o.call_ms >= o.planning_ms for o in outcomes)
+    assert all(o.reached for o in outcomes), [(o.variant, o.status) for o in outcomes]
+    assert all(o.call_ms >= o.planning_ms for o in outcomes)
     (ruled,) = [o for o in outcomes if o.variant == ablation_suite.RULE_NAME]
     assert ruled.rule_action in {rule.value for rule in LengthRule} - {"off"}
     assert all(not o.rule_action for o in outcomes if o.variant != ablation_suite.RULE_NAME)
