@@ -45,7 +45,7 @@ from planner.geometry.geo import LocalFrame, obstacles_from_geojson
 from planner.geometry.grid import Grid
 from planner.geometry.world import as_bounds
 from planner.moving.tracks import Track
-from planner.planning import plan, warm_up
+from planner.planning import plan
 from planner.problem.maps import PlanningMap, build_map
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import (
@@ -57,6 +57,7 @@ from planner.replan.events import (
 )
 from planner.replan.loop import simulate
 from planner.replan.session import ReplanSession
+from planner.warmup import WarmUpProgress, warm_up
 
 __all__ = [
     "APFConfig",
@@ -104,6 +105,7 @@ __all__ = [
     "TimedPath",
     "Track",
     "UAVConfig",
+    "WarmUpProgress",
     "as_bounds",
     "build_map",
     "conflict_between",

@@ -23,14 +23,12 @@ from planner.moving.tracks import Track
 from planner.problem.maps import PlanningMap, build_map
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan
-from planner.replan.events import SimulationConfig
-from planner.replan.loop import simulate
 from planner.search.astar import astar_search
 from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.static.hybrid import plan_astar_apf
 from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 
-__all__ = ["astar_grid", "plan", "plan_problem", "warm_up"]
+__all__ = ["astar_grid", "plan", "plan_problem"]
 
 _PLANNERS = {
     Algorithm.ASTAR: plan_astar,
@@ -42,6 +40,13 @@ _PLANNERS = {
 # Set once the kernels are compiled (or loaded from numba's cache): compiling takes seconds
 # and must never count against a plan's deadline, so the first plan of a process waits for it.
 _KERNELS_READY = threading.Event()
+
+
+def _warm_up() -> None:
+    """Compile every kernel: :mod:`planner.warmup`, the layer above, whose tiny plans come here."""
+    from planner.warmup import warm_up
+
+    warm_up()
 
 
 def _as_map(
@@ -101,7 +106,7 @@ def plan(
     planner.core.errors.PointInObstacleError: start (10, 10) is inside obstacle '0'
     """
     if not _KERNELS_READY.is_set():
-        warm_up()
+        _warm_up()
     started = time.perf_counter()
     config = config or PlannerConfig()
     if apf is not None:
@@ -123,7 +128,7 @@ def plan_problem(problem: PlanningProblem, started: float | None = None) -> Plan
     default this call's start).
     """
     if not _KERNELS_READY.is_set():
-        warm_up()
+        _warm_up()
     started = time.perf_counter() if started is None else started
     config, uav = problem.config, problem.uav
     if problem.moving_obstacles:
@@ -167,31 +172,3 @@ def astar_grid(
     """
     path = astar_search(~np.asarray(blocked, dtype=bool), start, goal)
     return path.cells, path.length_cells
-
-
-def _warm_up_replanning(city: PlanningMap, mover: Track) -> None:
-    """Compile the closed loop's kernels (the moving APF detour among them)."""
-    problem = PlanningProblem(city, (1.5, 1.5), (10.5, 10.5))
-    samples = [(-1.0, (6.0, 0.0)), (1.0, (6.0, 2.0)), (2.0, (1.5, 6.0))]
-    turning = Track.from_samples("warm-up", 0.5, samples)
-    for _ in simulate(problem, [mover, turning], SimulationConfig(max_steps=40)):
-        pass
-
-
-def warm_up() -> float:
-    """Compile every numba kernel (or load it from the cache) with a tiny plan; returns ms.
-
-    >>> warm_up() >= 0
-    True
-    """
-    started = time.perf_counter()
-    _KERNELS_READY.set()  # the plans below compile what they run, outside any deadline
-    city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 12, 12), resolution=0.5)
-    crossing = (Track.constant_velocity("warm-up", 0.5, 0.0, (6.0, 0.0), (0.0, 2.0)),)
-    ends = ((1.5, 1.5), (10.5, 10.5))
-    for algorithm in Algorithm:
-        for movers in ((), crossing):
-            never = Deadline.never()
-            plan(city, *ends, algorithm=algorithm, deadline=never, moving_obstacles=movers)
-    _warm_up_replanning(city, crossing[0])
-    return (time.perf_counter() - started) * 1e3

@@ -16,8 +16,10 @@ def test_the_chart_has_every_layer_and_the_planners_chain():
     for folder in ("core", "geometry", "datasets", "search", "moving", "problem", "static",
                    "timed", "replan", "fleet", "routes", "flows", "store"):  # fmt: skip
         assert f'["{folder}"]' in drawn
-    chain = ["fleet", "planning", "replan", "timed", "static", "problem", "moving", "geometry"]
+    chain = ["fleet", "planning", "timed", "static", "problem", "moving", "geometry"]
     for upper, lower in pairwise(chain):
+        assert f"planner_{upper} --> planner_{lower}\n" in drawn
+    for upper, lower in (("warmup", "replan"), ("replan", "timed")):  # the closed loop's
         assert f"planner_{upper} --> planner_{lower}\n" in drawn
     assert "clients -. excepted .-> service_main" in drawn  # the CLI's in-process mode
 

@@ -2,7 +2,7 @@
 
 import time
 
-from planner import PlannerConfig, plan, planning
+from planner import PlannerConfig, plan, planning, warmup
 
 
 def test_the_first_plan_compiles_before_its_default_deadline_starts(monkeypatch):
@@ -15,7 +15,7 @@ def test_the_first_plan_compiles_before_its_default_deadline_starts(monkeypatch)
         return 300.0
 
     monkeypatch.setattr(planning, "_KERNELS_READY", type(planning._KERNELS_READY)())
-    monkeypatch.setattr(planning, "warm_up", slow_compile)
+    monkeypatch.setattr(warmup, "warm_up", slow_compile)
     square = [[(4, 4), (6, 4), (6, 6), (4, 6)]]
     first = plan(
         square, (1, 1), (11, 11), bounds=(0, 0, 12, 12), config=PlannerConfig(deadline_s=0.2)
