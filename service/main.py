@@ -11,7 +11,7 @@ from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
 from service.app.lifecycle import lifespan
-from service.app.runtime import Runtime
+from service.app.runtime import Runtime, WarmUp
 from service.app.settings import Settings
 from service.app.work import ArrivalMiddleware
 from service.http.guard import GuardMiddleware
@@ -46,10 +46,13 @@ stable `code`. The built-in demo district is registered as map id `demo`.
 """
 
 
-def create_app(settings: Settings | None = None) -> FastAPI:
-    """A new app with its own settings, cache, metrics and worker limiter."""
+def create_app(settings: Settings | None = None, *, warm_up: WarmUp | None = None) -> FastAPI:
+    """A new app with its own settings, cache, metrics and worker limiter.
+
+    ``warm_up`` stands in for :func:`planner.warm_up` (tests give one they control).
+    """
     settings = settings or Settings()
-    runtime = Runtime(settings)
+    runtime = Runtime(settings, warm_up)
     app = FastAPI(
         title="skyroute",
         version="1.0.0",
@@ -80,7 +83,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 description=app.description,
                 routes=app.routes,
             )
-            app.openapi_schema = replan.document_stream_events(document_problems(schema))
+            documented = replan.document_stream_events(document_problems(schema))
+            app.openapi_schema = health.document_warming(documented)
         return app.openapi_schema
 
     app.openapi = openapi  # type: ignore[method-assign]

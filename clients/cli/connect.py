@@ -15,6 +15,8 @@ if TYPE_CHECKING:
 
 __all__ = ["add_connection_arguments", "connect"]
 
+_READY_TIMEOUT_S = 600.0  # a cold numba cache: the kernels compile first (a minute or more)
+
 
 def add_connection_arguments(parser: argparse.ArgumentParser) -> None:
     """``--url`` and ``--api-key`` (default ``SKYROUTE_API_KEY``)."""
@@ -34,7 +36,8 @@ def connect(args: argparse.Namespace, *, demo_map: bool = True) -> Iterator[Skyr
     """A client of ``args.url``, or of a new in-process app when no URL is given.
 
     The in-process app registers the demo map only when ``demo_map`` (building it takes a
-    while); without the planner installed, planning in this process is a :class:`CliError`.
+    while) and is ready (its kernels warm) before the first request; without the planner
+    installed, planning in this process is a :class:`CliError`.
     """
     if args.url:
         from clients.sync import SkyrouteClient
@@ -46,4 +49,5 @@ def connect(args: argparse.Namespace, *, demo_map: bool = True) -> Iterator[Skyr
     from clients.cli.inprocess import InProcessService
 
     with InProcessService(api_keys="", demo_map=demo_map) as service, service.client() as client:
+        service.wait_ready(timeout_s=_READY_TIMEOUT_S)
         yield client

@@ -1,9 +1,13 @@
-"""Start and stop: the demo map, the kernel warm-up (retried until it works), graceful shutdown.
+"""Start and stop: the kernel warm-up and the demo map (retried until they work), the drain.
 
 Readiness is the truth: ``/readyz`` is 200 only when the kernels are warm, the demo map (if
 enabled) is registered, the service is not stopping and its planning queue is not full.
-The warm-up is never bounded by a planning deadline (compiling on a cold cache under load can
-take a while); a failed warm-up is retried with a growing pause and logged each time.
+The service serves at once; the warm-up runs in the background (:func:`planner.warm_up`: child
+processes compile what numba's cache lacks, ``warm_up_processes`` of them), logs a line for
+each step and tells ``/readyz`` how far it is; planning requests meanwhile are answered 503
+``not_ready`` at once. It is never bounded by a planning deadline (compiling on a cold cache
+under load can take a while); a failed warm-up is retried with a growing pause and logged each
+time. The stop ends it at once: its child processes are killed, its thread left to end alone.
 
 On SIGTERM or SIGINT (when the app runs in the main thread, as under uvicorn) the service
 drains before uvicorn hears of the signal: uvicorn closes its listening socket as soon as it
@@ -24,6 +28,7 @@ import threading
 import time
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
+from functools import partial
 from types import FrameType
 from typing import Any
 
@@ -50,39 +55,80 @@ def _register_demo_map(runtime: Runtime) -> None:
     runtime.demo_map_id = entry.map_id
 
 
-def _warm_up_once(runtime: Runtime, warm_up: Callable[[], float]) -> None:
+def _log_beside_uvicorn() -> None:
+    """Send the service's log lines (the warm-up's) where uvicorn sends its own, at its level.
+
+    uvicorn sets up its own loggers only: without this, INFO lines would go nowhere. Where
+    logging is set up (by an application, a test) or uvicorn's is not (the CLI's in-process
+    app), nothing changes.
+    """
+    ours, server = logging.getLogger("skyroute"), logging.getLogger("uvicorn")
+    if ours.hasHandlers() or not server.handlers:
+        return
+    for handler in server.handlers:
+        ours.addHandler(handler)
+    ours.setLevel(server.level)
+
+
+def _told(runtime: Runtime, step: planner.WarmUpProgress) -> None:
+    """Keep the warm-up's progress for ``/readyz`` and log it (the demo map is one more step)."""
+    total = step.total + int(runtime.settings.demo_map)
+    runtime.warm_up_steps = (step.done, total)
+    if step.done == 0:
+        _log.info("warming up the planner's kernels: %d steps", total)
+        return
+    _log.info(
+        "warm-up %d/%d: %s in %.1f s (%.1f s of CPU)",
+        step.done, total, step.detail, step.step_s, step.cpu_s,
+    )  # fmt: skip
+
+
+def _warm_up_once(runtime: Runtime, deadline: planner.Deadline) -> None:
     started = time.perf_counter()
-    warm_up()
+    processes = runtime.settings.warm_up_processes
+    runtime.warm_up(processes=processes, progress=partial(_told, runtime), deadline=deadline)
+    if runtime.settings.demo_map and runtime.demo_map_id is None:
+        registering = time.perf_counter()
+        _register_demo_map(runtime)
+        done, total = runtime.warm_up_steps
+        runtime.warm_up_steps = (done + 1, total)
+        seconds = time.perf_counter() - registering
+        _log.info("warm-up %d/%d: registered the demo map in %.1f s", done + 1, total, seconds)
     runtime.warm_up_ms = (time.perf_counter() - started) * 1e3
     runtime.ready.set()
-    _log.info("ready after %.0f ms of warm-up", runtime.warm_up_ms)
+    _log.info("ready after %.1f s of warm-up", runtime.warm_up_ms / 1e3)
 
 
-async def warm_up_until_ready(runtime: Runtime, warm_up: Callable[[], float] | None = None) -> None:
-    """Warm the kernels (and register the demo map) until it works, pausing between tries."""
-    warm_up = warm_up or planner.warm_up
-    attempt = 0
-    while not runtime.ready.is_set():
-        try:
-            if runtime.settings.demo_map and runtime.demo_map_id is None:
-                await anyio.to_thread.run_sync(_register_demo_map, runtime)
-            await anyio.to_thread.run_sync(_warm_up_once, runtime, warm_up)
-        except Exception:  # stay alive and unready, say why, and try again
-            runtime.warm_up_failures += 1
-            pause = _RETRY_PAUSES_S[min(attempt, len(_RETRY_PAUSES_S) - 1)]
-            _log.exception("warm-up failed (attempt %d); retrying in %g s", attempt + 1, pause)
-            attempt += 1
-            await anyio.sleep(pause)
+async def warm_up_until_ready(runtime: Runtime) -> None:
+    """Warm the kernels and register the demo map until it works, pausing between tries.
+
+    The stop (:attr:`service.app.work.WorkGate.stopped`) or a cancellation ends it at once.
+    """
+    deadline, attempt = planner.Deadline.never(), 0
+    with runtime.work.stopped.cancelling():
+        while not runtime.ready.is_set():
+            try:
+                await anyio.to_thread.run_sync(
+                    _warm_up_once, runtime, deadline, abandon_on_cancel=True
+                )
+            except anyio.get_cancelled_exc_class():
+                deadline.cancel()  # kills its child processes; the thread ends at its next check
+                raise
+            except Exception:  # stay alive and unready, say why, and try again
+                runtime.warm_up_failures += 1
+                pause = _RETRY_PAUSES_S[min(attempt, len(_RETRY_PAUSES_S) - 1)]
+                _log.exception("warm-up failed (attempt %d); retrying in %g s", attempt + 1, pause)
+                attempt += 1
+                await anyio.sleep(pause)
 
 
 def not_ready_reason(runtime: Runtime) -> str | None:
     """Why the service should not get traffic now, or None when it is ready."""
     if runtime.work.stopping:
         return "the service is shutting down"
-    if not runtime.ready.is_set():
-        failures = runtime.warm_up_failures
-        tried = f" ({failures} failed attempts so far, retrying)" if failures else ""
-        return "the planner's kernels are still warming up" + tried
+    warming = runtime.warming()
+    if warming is not None:
+        return warming
     if runtime.settings.demo_map and runtime.demo_map_id is None:
         return "the demo map is not registered yet"
     if runtime.work.full:
@@ -149,13 +195,9 @@ def _stop_on_signals(runtime: Runtime) -> tuple[Callable[[], None], Callable[[],
 
 @asynccontextmanager
 async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-    """Register the demo map before serving, warm up in the background, drain at the stop."""
+    """Serve at once, warm up (and register the demo map) in the background, drain at the stop."""
     runtime: Runtime = app.state.runtime
-    if runtime.settings.demo_map:  # before serving: 'demo' works from the first request
-        try:
-            await anyio.to_thread.run_sync(_register_demo_map, runtime)
-        except Exception:  # the warm-up loop tries again; /readyz says so meanwhile
-            _log.exception("the demo map could not be registered; retrying in the background")
+    _log_beside_uvicorn()
     restore, let_server_stop = _stop_on_signals(runtime)
     try:
         async with anyio.create_task_group() as group:

@@ -1,8 +1,8 @@
 """The per-app runtime and the ``Annotated`` dependencies that routes take.
 
 A :class:`Runtime` holds the settings, the map cache, the state store, the metrics, the
-planning work's gate, the bodies still arriving, the worker-thread limiter and the readiness
-flag of one app.
+planning work's gate, the bodies still arriving, the worker-thread limiter, the kernels'
+warm-up and the readiness flag of one app.
 """
 
 from __future__ import annotations
@@ -10,13 +10,14 @@ from __future__ import annotations
 import hmac
 import threading
 from collections.abc import Callable
-from typing import Annotated, TypeVar
+from typing import Annotated, Protocol, TypeVar
 
 import anyio
 import anyio.to_thread
 from fastapi import Depends, Request, Security
 from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBearer
 
+import planner
 from service.app.settings import Settings
 from service.app.work import WorkGate
 from service.http.bodies import PendingBodies
@@ -30,6 +31,7 @@ __all__ = [
     "ApiKey",
     "Runtime",
     "RuntimeDep",
+    "WarmUp",
     "check_api_key",
     "get_runtime",
     "require_api_key",
@@ -38,10 +40,28 @@ __all__ = [
 T = TypeVar("T")
 
 
-class Runtime:
-    """Everything one app holds; built by ``create_app``, never shared between apps."""
+class WarmUp(Protocol):
+    """What compiles the kernels at start: :func:`planner.warm_up`, or a test's stand-in."""
 
-    def __init__(self, settings: Settings) -> None:
+    def __call__(
+        self,
+        *,
+        processes: int,
+        progress: Callable[[planner.WarmUpProgress], None],
+        deadline: planner.Deadline,
+    ) -> float:
+        """Compile (or load) every kernel, telling ``progress`` of each step; returns ms."""
+        ...
+
+
+class Runtime:
+    """Everything one app holds; built by ``create_app``, never shared between apps.
+
+    ``warm_up`` compiles the kernels at start (:func:`planner.warm_up` unless a test gives its
+    own); ``warm_up_steps`` is how far it is: (done, total).
+    """
+
+    def __init__(self, settings: Settings, warm_up: WarmUp | None = None) -> None:
         self.settings = settings
         self.cache = MapCache(settings.cache_bytes)
         redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
@@ -57,9 +77,20 @@ class Runtime:
         )
         self.limiter = anyio.CapacityLimiter(settings.planning_threads)
         self.ready = threading.Event()
+        self.warm_up: WarmUp = warm_up or planner.warm_up
+        self.warm_up_steps = (0, 0)
         self.warm_up_ms = 0.0
         self.warm_up_failures = 0
         self.demo_map_id: str | None = None
+
+    def warming(self) -> str | None:
+        """Why planning waits for the warm-up, or None once the warm-up is done."""
+        if self.ready.is_set():
+            return None
+        done, total = self.warm_up_steps
+        failures = self.warm_up_failures
+        tried = f"; {failures} failed attempts so far, retrying" if failures else ""
+        return f"the planner's kernels are still warming up ({done} of {total} steps done{tried})"
 
     async def run(self, work: Callable[..., T], *args: object) -> T:
         """Run short CPU-bound work (rendering an answer) on a worker thread.

@@ -17,6 +17,10 @@ def _default_threads() -> int:
     return max(1, os.cpu_count() or 1)
 
 
+def _default_warm_up_processes() -> int:
+    return min(2, os.cpu_count() or 1)
+
+
 def _default_state_dir() -> Path:
     return Path(tempfile.gettempdir()) / "skyroute"
 
@@ -70,6 +74,14 @@ class Settings(BaseSettings):
     )
     planning_threads: int = Field(
         default_factory=_default_threads, gt=0, description="Plans that may run at once."
+    )
+    warm_up_processes: int = Field(
+        default_factory=_default_warm_up_processes,
+        ge=0,
+        le=8,
+        description="Child processes that compile the planner's kernels at start when numba's "
+        "cache lacks them (2, or 1 on one core); 0 compiles them in the server process, which "
+        "then cannot stop before the kernel it is compiling is done.",
     )
     api_keys: Annotated[tuple[SecretStr, ...], NoDecode] = Field(
         (), description="Accepted API keys; empty means no authentication."

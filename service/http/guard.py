@@ -3,8 +3,9 @@
 A request to ``/v1`` without a valid key is answered 401 before a byte of its body is read
 (whatever the body: malformed, huge, streamed). Once the service is stopping every ``/v1``
 request is answered 503 ``shutting_down``. A planning request is then refused at once, at the
-cost of its headers only, when the planning queue (or, for a stream, ``max_streams``) is full
-(503 ``overloaded``); else its body is read (:mod:`service.http.bodies`: a time limit, bounds
+cost of its headers only, while the kernels warm up (503 ``not_ready``: it would compile them
+inside its own deadline) and when the planning queue (or, for a stream, ``max_streams``) is
+full (503 ``overloaded``); else its body is read (:mod:`service.http.bodies`: a time limit, bounds
 per client and in all) and only then does it take its place in the planning queue
 (:meth:`service.app.work.WorkGate.admit`), which it holds until its answer is sent (a stream
 gives it back after its first plan). A client that does not send its body holds no place.
@@ -17,7 +18,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from service.app.runtime import Runtime, check_api_key
 from service.app.work import PLACE_KEY, Place
-from service.problems.errors import ServiceError, ShuttingDownError
+from service.problems.errors import NotReadyError, ServiceError, ShuttingDownError
 from service.problems.handlers import problem_response
 from service.problems.table import problem_for
 
@@ -82,13 +83,16 @@ class GuardMiddleware:
             self.runtime.work.release(place)
 
     def _check(self, scope: Scope, path: str) -> bool:
-        """Check the key and the stop; whether it is planning work (refused now if full)."""
+        """Check the key and the stop; whether it is planning work (refused now if it must wait)."""
         check_api_key(self.runtime.settings, _offered_key(Headers(scope=scope)))
         work = self.runtime.work
         if work.stopping:
             raise ShuttingDownError("the service is shutting down; retry on another replica")
         if not is_planning(scope.get("method", ""), path):
             return False
+        warming = self.runtime.warming()
+        if warming is not None:
+            raise NotReadyError(warming)
         refusal = work.refusal(stream=path == STREAM_PATH)
         if refusal is not None:
             raise refusal

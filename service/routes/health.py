@@ -2,17 +2,29 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from fastapi import APIRouter
+from fastapi.responses import JSONResponse
 
 from service.app.lifecycle import not_ready_reason
-from service.app.runtime import RuntimeDep
+from service.app.runtime import Runtime, RuntimeDep
 from service.problems.errors import NotReadyError
 from service.problems.openapi import problem_responses
-from service.schemas import Health, Readiness
+from service.problems.table import kind_named
+from service.schemas import Health, Readiness, Warming
 
-__all__ = ["router"]
+__all__ = ["document_warming", "router"]
 
 router = APIRouter(tags=["health"])
+
+_WARMING: dict[int | str, dict[str, Any]] = {
+    503: {
+        "model": Warming,  # for its schema; the answer's two media types: document_warming
+        "description": "Warming (application/json) while the kernels warm up, else "
+        + problem_responses(503)[503]["description"],
+    }
+}
 
 
 @router.get("/livez", response_model=Health, summary="Liveness")
@@ -21,19 +33,34 @@ async def livez() -> Health:
     return Health(status="alive")
 
 
-@router.get(
-    "/readyz",
-    response_model=Readiness,
-    summary="Readiness",
-    responses=problem_responses(503),
-)
-async def readyz(runtime: RuntimeDep) -> Readiness:
-    """200 when the service can take planning work now; 503 (not_ready) saying why not.
+def _warming(runtime: Runtime, detail: str) -> JSONResponse:
+    done, total = runtime.warm_up_steps
+    body = Warming(status="warming", done=done, total=total, detail=detail)
+    retry_after = str(kind_named("not_ready").retry_after_s)
+    return JSONResponse(body.model_dump(), status_code=503, headers={"Retry-After": retry_after})
 
-    Not ready while the kernels warm up (retried until they work), before the demo map is
-    registered, while shutting down, and while every planning thread and queue place is taken.
+
+@router.get("/readyz", response_model=Readiness, summary="Readiness", responses=_WARMING)
+async def readyz(runtime: RuntimeDep) -> Readiness | JSONResponse:
+    """200 when the service can take planning work now; 503 saying why not.
+
+    While the kernels warm up (retried until they work; the demo map is its last step) the
+    503 is ``{"status": "warming", "done": k, "total": n, "detail": ...}`` (application/json);
+    while shutting down, or while every planning thread and queue place is taken, a problem
+    (not_ready).
     """
     reason = not_ready_reason(runtime)
-    if reason is not None:
-        raise NotReadyError(reason)
-    return Readiness(status="ready", warm_up_ms=runtime.warm_up_ms)
+    if reason is None:
+        return Readiness(status="ready", warm_up_ms=runtime.warm_up_ms)
+    if not runtime.work.stopping and runtime.warming() is not None:
+        return _warming(runtime, reason)
+    raise NotReadyError(reason)
+
+
+def document_warming(openapi: dict[str, Any]) -> dict[str, Any]:
+    """Give ``/readyz``'s 503 its Warming body beside the problem (after ``document_problems``)."""
+    operation = openapi.get("paths", {}).get("/readyz", {}).get("get")
+    if operation is not None:
+        content = operation["responses"]["503"].setdefault("content", {})
+        content["application/json"] = {"schema": {"$ref": "#/components/schemas/Warming"}}
+    return openapi

@@ -30,7 +30,7 @@ from service.schemas.geojson import (
     OtherGeometry,
     PolygonGeometry,
 )
-from service.schemas.health import Health, Readiness
+from service.schemas.health import Health, Readiness, Warming
 from service.schemas.maps import (
     GeoPoint,
     GridInfo,
@@ -125,5 +125,6 @@ __all__ = [
     "TimedPlan",
     "TrackSample",
     "UAVSettings",
+    "Warming",
     "Waypoint",
 ]

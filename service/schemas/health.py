@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import BaseModel, Field
 
-__all__ = ["Health", "Readiness"]
+__all__ = ["Health", "Readiness", "Warming"]
 
 
 class Health(BaseModel):
@@ -18,5 +18,21 @@ class Health(BaseModel):
 class Readiness(BaseModel):
     """Readiness: the kernels are compiled and the demo map is registered."""
 
-    status: Literal["ready"] = Field(description="Always 'ready' (else a 503 problem).")
+    status: Literal["ready"] = Field(
+        description="Always 'ready' (else 503: Warming, or a problem)."
+    )
     warm_up_ms: float = Field(description="Time the warm-up took, milliseconds.")
+
+
+class Warming(BaseModel):
+    """Not ready yet: the planner's kernels are warming up (the 503 answer of ``/readyz``)."""
+
+    status: Literal["warming"] = Field(description="Always 'warming'.")
+    done: int = Field(ge=0, description="Warm-up steps done.")
+    total: int = Field(
+        ge=0,
+        description="Warm-up steps in all: the groups of kernels compiled (in child processes "
+        "when numba's cache lacks them), loaded into the server, then the demo map; 0 until "
+        "the warm-up has begun.",
+    )
+    detail: str = Field(description="What the service is doing, for a human.")

@@ -91,6 +91,7 @@ def test_problems_become_their_code_classes(sky_client):
 
 def test_the_api_key_is_sent():
     with InProcessService(api_keys="secret", demo_map=True) as service:
+        service.wait_ready()
         with service.client() as anonymous, pytest.raises(e.UnauthorizedError):
             anonymous.plan((8, 8), (392, 388), map_id="demo")
         with service.client(api_key="secret") as keyed:

@@ -29,6 +29,7 @@ def airspace(tmp_path_factory) -> Iterator[InProcessService]:
     """An app of its own: its state store (and so its intents) is shared with no other test."""
     state = tmp_path_factory.mktemp("airspace")
     with InProcessService(api_keys="", demo_map=False, state_dir=state) as running:
+        running.wait_ready()
         yield running
 
 

@@ -139,17 +139,16 @@ def test_shutdown_refuses_new_work_and_cancels_work_past_the_grace_period(make_c
         release.set()
 
 
-def test_a_failed_warm_up_is_retried_until_ready(monkeypatch):
-    real_warm_up, calls = planner.warm_up, []
+def test_a_failed_warm_up_is_retried_until_ready():
+    calls = []
 
-    def flaky() -> float:
+    def flaky(**options) -> float:
         calls.append(1)
         if len(calls) == 1:
             raise PlanningTimeoutError(10.0, stage="warm-up")
-        return real_warm_up()
+        return planner.warm_up(**options)
 
-    monkeypatch.setattr(planner, "warm_up", flaky)
-    with TestClient(create_app(Settings())) as client:
+    with TestClient(create_app(Settings(), warm_up=flaky)) as client:
         until = time.monotonic() + 120
         while client.get("/readyz").status_code != 200:
             assert time.monotonic() < until, client.get("/readyz").text

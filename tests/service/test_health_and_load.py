@@ -23,21 +23,19 @@ def test_livez_and_readyz(client):
     assert ready["status"] == "ready" and ready["warm_up_ms"] > 0
 
 
-def test_readyz_is_503_until_the_kernels_are_warm(monkeypatch):
+def test_readyz_is_503_until_the_kernels_are_warm():
     release = threading.Event()
-    real_warm_up = planner.warm_up
 
-    def slow_warm_up() -> float:
+    def slow_warm_up(**options) -> float:
         assert release.wait(60)
-        return real_warm_up()
+        return planner.warm_up(**options)
 
-    monkeypatch.setattr(planner, "warm_up", slow_warm_up)
-    with TestClient(create_app(Settings())) as client:
+    with TestClient(create_app(Settings(), warm_up=slow_warm_up)) as client:
         assert client.get("/livez").status_code == 200
         response = client.get("/readyz")
         assert response.status_code == 503
-        assert response.headers["content-type"] == "application/problem+json"
-        assert response.json()["code"] == "not_ready"
+        assert response.headers["content-type"] == "application/json"
+        assert response.json()["status"] == "warming"
         release.set()
         deadline = time.monotonic() + 60
         while client.get("/readyz").status_code != 200:
@@ -89,6 +87,7 @@ async def test_livez_answers_while_a_big_plan_is_in_flight(monkeypatch):
     city["resolution_m"] = 0.25  # 1600 x 1600 cells: grid, fields and plan take a while
     body = {"map": city, "start": [8, 8], "goal": [392, 388]}
     app = create_app(Settings(demo_map=False, planning_deadline_s=120))  # slow on shared cores
+    app.state.runtime.ready.set()  # no lifespan here: the session warmed the kernels up
     transport = httpx.ASGITransport(app=app)
     answered_in_flight = 0
     async with httpx.AsyncClient(transport=transport, base_url="http://testserver") as client:
