@@ -1,11 +1,17 @@
 """The geometric primitives of every kernel: closest approach, point-segment distance, crossing.
 
 All are numba helpers inlined into their callers (:data:`planner.core.jit.INLINE`) on plain
-floats, points as ``(x, y)`` pairs of arguments. The one formula under the distances is
-:func:`closest_offset`: the point of a linear motion ``r + s v`` (``s`` in ``[0, span]``)
-nearest the origin, ``s* = clamp(-r.v / v.v, 0, span)`` (0 where ``v`` is zero). A point ``p``
-and a segment ``a-b`` are the motion ``r = a - p``, ``v = b - a`` over ``[0, 1]``; a mover and the
-UAV, both flying straight, are their relative motion over the time they share.
+floats, points as ``(x, y)`` pairs of arguments, but :func:`closer_than`, a kernel of its own:
+inlined in numba's IR at its six call sites in the taut pass, with the eight helpers it inlines
+in turn, it made the taut kernels take 39 s of CPU to compile instead of 19 s (a cold warm-up's
+80 s instead of 60 s). Called, it gives the same paths to the bit; the taut pass takes 4-6 %
+longer (0.03 ms of a median Hamburg plan's 1.7 ms).
+
+The one formula under the distances is :func:`closest_offset`: the point of a linear motion
+``r + s v`` (``s`` in ``[0, span]``) nearest the origin, ``s* = clamp(-r.v / v.v, 0, span)`` (0
+where ``v`` is zero). A point ``p`` and a segment ``a-b`` are the motion ``r = a - p``,
+``v = b - a`` over ``[0, 1]``; a mover and the UAV, both flying straight, are their relative
+motion over the time they share.
 
 >>> point_segment_distance(3.0, 4.0, 0.0, 0.0, 6.0, 0.0)
 4.0
@@ -29,7 +35,7 @@ import math
 
 import numba
 
-from planner.core.jit import INLINE
+from planner.core.jit import IEEE_KERNEL, INLINE
 
 __all__ = [
     "box_gap",
@@ -129,7 +135,7 @@ def box_gap(ax, ay, bx, by, cx, cy, dx, dy):
                min(cy, dy) - max(ay, by), min(ay, by) - max(cy, dy))  # fmt: skip
 
 
-@numba.njit(**INLINE)
+@numba.njit(**IEEE_KERNEL)  # not inlined: see the module's docstring
 def closer_than(ax, ay, bx, by, cx, cy, dx, dy, limit):
     """Whether segment a-b comes closer than ``limit`` to segment c-d (touching or crossing it).
 
