@@ -7,8 +7,9 @@ argument types real plans give them. The groups come in the order a first static
 them (the search, fields and shortcuts, the taut pass, the APF detours), the time-aware ones
 last; they share some kernels (the map's and the search's), which the first to run compiles.
 
-One after the other on one core the four take about 20, 39, 4 and 15 s of CPU (``python -m
-bench.suites.cold_start --steps``); two processes share them as static and timed, taut and apf.
+One after the other on one core the four take about 21, 19, 4 and 15 s of CPU (``python -m
+bench.suites.cold_start --steps``); two processes share them as static and apf beside taut and
+timed (which begins once static has compiled the map's kernels and the search's).
 """
 
 from __future__ import annotations
@@ -100,10 +101,10 @@ def _timed(deadline: Deadline) -> None:
 
 
 GROUPS = (
-    Group("static", "the search, the fields and the shortcuts", 23.0, _static),
-    Group("taut", "the taut pass", 36.0, _taut),
+    Group("static", "the search, the fields and the shortcuts", 21.0, _static),
+    Group("taut", "the taut pass", 19.0, _taut),
     Group("apf", "the APF descent, its local detours and among movers", 4.0, _apf),
-    Group("timed", "the time-aware plans and the closed loop", 20.0, _timed),
+    Group("timed", "the time-aware plans and the closed loop", 15.0, _timed),
 )
 
 

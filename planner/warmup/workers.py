@@ -44,7 +44,7 @@ def lanes(groups: Sequence[Group], processes: int) -> list[list[Group]]:
 
     >>> from planner.warmup.groups import GROUPS
     >>> [[group.name for group in lane] for lane in lanes(GROUPS, 2)]
-    [['static', 'timed'], ['taut', 'apf']]
+    [['static', 'apf'], ['taut', 'timed']]
     >>> [[group.name for group in lane] for lane in lanes(GROUPS, 1)]
     [['static', 'taut', 'apf', 'timed']]
     """
