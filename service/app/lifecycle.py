@@ -129,8 +129,6 @@ def not_ready_reason(runtime: Runtime) -> str | None:
     warming = runtime.warming()
     if warming is not None:
         return warming
-    if runtime.settings.demo_map and runtime.demo_map_id is None:
-        return "the demo map is not registered yet"
     if runtime.work.full:
         return "every planning thread is busy and the queue is full"
     return None
