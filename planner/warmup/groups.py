@@ -7,7 +7,7 @@ argument types real plans give them. The groups come in the order a first static
 them (the search, fields and shortcuts, the taut pass, the APF detours), the time-aware ones
 last; they share some kernels (the map's and the search's), which the first to run compiles.
 
-One after the other on one core the four take about 21, 19, 4 and 15 s of CPU (``python -m
+One after the other on one core the four take about 20, 18, 11 and 18 s of CPU (``python -m
 bench.suites.cold_start --steps``); two processes share them as static and apf beside taut and
 timed (which begins once static has compiled the map's kernels and the search's).
 """
@@ -71,8 +71,11 @@ def _static(deadline: Deadline) -> None:
 
 
 def _apf(deadline: Deadline) -> None:
-    """The APF descent: alone, as the hybrid's local detours, among movers (velocity-aware)."""
-    city, config = _tiny_map(), PlannerConfig(tautening=False)
+    """The APF descent: alone, as the hybrid's local detours, among movers (velocity-aware).
+
+    The detours run only with ``margin_keep`` 0 (a request may ask for it).
+    """
+    city, config = _tiny_map(), PlannerConfig(tautening=False, margin_keep=0.0)
     for algorithm in (Algorithm.ASTAR_APF, Algorithm.APF):
         plan(city, _START, _GOAL, algorithm=algorithm, config=config, deadline=deadline)
     plan(city, _START, _GOAL, algorithm=Algorithm.APF, deadline=deadline,
@@ -101,10 +104,10 @@ def _timed(deadline: Deadline) -> None:
 
 
 GROUPS = (
-    Group("static", "the search, the fields and the shortcuts", 21.0, _static),
-    Group("taut", "the taut pass", 19.0, _taut),
-    Group("apf", "the APF descent, its local detours and among movers", 4.0, _apf),
-    Group("timed", "the time-aware plans and the closed loop", 15.0, _timed),
+    Group("static", "the search, the fields and the shortcuts", 20.0, _static),
+    Group("taut", "the taut pass", 18.0, _taut),
+    Group("apf", "the APF descent, its local detours and among movers", 11.0, _apf),
+    Group("timed", "the time-aware plans and the closed loop", 18.0, _timed),
 )
 
 
