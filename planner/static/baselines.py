@@ -50,14 +50,48 @@ def smoothed(problem: PlanningProblem, raw: RawPlan, *, margin_keep: float = 0.0
 
 
 def plan_astar(problem: PlanningProblem) -> RawPlan:
-    """Plain 8-connected A* through cell centres (straight runs merged), no smoothing."""
-    points, expanded = grid_route(problem, 0.0)
-    return RawPlan(without_collinear(points), PlanStatus.REACHED, expanded)
+    """Plain 8-connected A* through cell centres (straight runs merged), no smoothing.
+
+    An end's join centre that the path goes back through is left out where the straight leg
+    past it keeps the clearance exactly: the start's centre may lie behind the start.
+    """
+    raw = _grid_plan(problem)
+    return replace(raw, points=without_collinear(_without_end_reversals(problem, raw.points)))
 
 
 def plan_astar_smooth(problem: PlanningProblem) -> RawPlan:
     """Plain A* (no potential, no detours) with the same clearance-keeping shortcuts."""
-    return smoothed(problem, plan_astar(problem))
+    return smoothed(problem, _grid_plan(problem))
+
+
+def _grid_plan(problem: PlanningProblem) -> RawPlan:
+    """The grid route through cell centres, joined to the exact endpoints."""
+    points, expanded = grid_route(problem, 0.0)
+    return RawPlan(without_collinear(points), PlanStatus.REACHED, expanded)
+
+
+def _without_end_reversals(problem: PlanningProblem, points: np.ndarray) -> np.ndarray:
+    """``points`` without the second and last-but-one point where the path turns back there."""
+    if _reverses_at(points, 1) and _leg_keeps(problem, points[0], points[2]):
+        points = points[[0, *range(2, len(points))]]
+    last = len(points) - 2
+    if _reverses_at(points, last) and _leg_keeps(problem, points[last - 1], points[-1]):
+        points = points[[*range(last), len(points) - 1]]
+    return points
+
+
+def _reverses_at(points: np.ndarray, index: int) -> bool:
+    """Whether the path turns by more than 90 degrees at interior point ``index``."""
+    if not 0 < index < len(points) - 1:
+        return False
+    before, after = points[index] - points[index - 1], points[index + 1] - points[index]
+    return float(np.dot(before, after)) < 0.0
+
+
+def _leg_keeps(problem: PlanningProblem, a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether the straight leg a-b keeps the required clearance (checked exactly)."""
+    distance = problem.city.world.edges.polyline_distance(np.array([a, b]))
+    return bool(distance >= problem.required_clearance_m)
 
 
 def plan_apf(problem: PlanningProblem) -> RawPlan:

@@ -205,3 +205,13 @@ def test_no_path_runs_through_a_cell_centre_outside_the_bounds():
     free = city.free_mask(1.1)
     assert not free[:, 10].any() and not free[10, :].any()
     assert free[5, 9]
+
+
+def test_plain_astar_does_not_go_back_through_the_start_cell():
+    # the start (8, 8) joins the cell centre (7.5, 7.5), behind it on the way to (30, 30):
+    # the path leaves the start straight for the next centre, never turning back
+    city = build_map([shapely.box(40, 0, 50, 20)], bounds=(0, 0, 60, 60))
+    result = plan(city, (8.0, 8.0), (30.0, 30.0), algorithm="astar")
+    assert result.waypoints[1].tolist() != [7.5, 7.5]
+    assert result.metrics.max_turn_deg < 90.0
+    assert result.metrics.length_m == pytest.approx(math.dist((8, 8), (30, 30)), abs=1.0)
