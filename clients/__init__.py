@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     )
     from clients.exports import Export
     from clients.fleet_calls import Mission
-    from clients.fleet_results import FleetItem, FleetResult, Intent
+    from clients.fleet_results import Airspace, FleetItem, FleetResult, Intent, ReservedAirspace
     from clients.map_results import MapDocument, MapSummary
     from clients.results import (
         Baseline,
@@ -40,6 +40,7 @@ if TYPE_CHECKING:
     from clients.sync import SkyrouteClient
 
 __all__ = [
+    "Airspace",
     "AsyncSkyrouteClient",
     "Baseline",
     "BatchItem",
@@ -57,6 +58,7 @@ __all__ = [
     "Problem",
     "ProblemError",
     "RequestTimeoutError",
+    "ReservedAirspace",
     "ResponseError",
     "SkyrouteError",
     "SkyrouteClient",
@@ -76,7 +78,7 @@ _HOMES = {
     ),
     "clients.exports": ("Export",),
     "clients.fleet_calls": ("Mission",),
-    "clients.fleet_results": ("FleetItem", "FleetResult", "Intent"),
+    "clients.fleet_results": ("Airspace", "FleetItem", "FleetResult", "Intent", "ReservedAirspace"),
     "clients.map_results": ("MapDocument", "MapSummary"),
     "clients.results": (
         "Baseline",

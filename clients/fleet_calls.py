@@ -20,13 +20,12 @@ from dataclasses import dataclass
 from typing import Any
 from urllib.parse import quote
 
-import httpx
-
 from clients.base import Call, Point, answer_json, map_reference, planner_settings, point_json
-from clients.fleet_results import FleetResult, Intent
+from clients.fleet_results import Airspace, FleetResult, Intent
 from clients.results import Waypoint
 
 __all__ = [
+    "airspace_call",
     "Mission",
     "create_intent_call",
     "delete_intent_call",
@@ -127,12 +126,13 @@ def create_intent_call(
 
 
 def list_intents_call(map_id: str) -> Call[tuple[Intent, ...]]:
-    """``GET /v1/airspace/{map_id}/intents``: the active intents, ordered by id."""
+    """``GET /v1/airspace/{map_id}/intents``: the caller's own active intents, ordered by id."""
+    return Call("GET", _intents_path(map_id), lambda r: Airspace.from_json(answer_json(r)).intents)
 
-    def read(response: httpx.Response) -> tuple[Intent, ...]:
-        return tuple(Intent.from_json(item) for item in answer_json(response)["intents"])
 
-    return Call("GET", _intents_path(map_id), read)
+def airspace_call(map_id: str) -> Call[Airspace]:
+    """``GET /v1/airspace/{map_id}/intents``: the caller's intents and the others' airspace."""
+    return Call("GET", _intents_path(map_id), lambda r: Airspace.from_json(answer_json(r)))
 
 
 def delete_intent_call(map_id: str, intent_id: str) -> Call[None]:

@@ -20,7 +20,7 @@ from typing import Any
 
 from clients.results import Metrics, Problem, Waypoint, _optional_float
 
-__all__ = ["FleetItem", "FleetResult", "Intent"]
+__all__ = ["Airspace", "FleetItem", "FleetResult", "Intent", "ReservedAirspace"]
 
 
 def _waypoints(data: Any) -> tuple[Waypoint, ...]:
@@ -137,4 +137,53 @@ class Intent:
             radius_m=float(data["radius_m"]),
             safety_distance_m=float(data["safety_distance_m"]),
             waypoints=_waypoints(data["waypoints"]),
+        )
+
+
+@dataclass(frozen=True)
+class ReservedAirspace:
+    """Airspace another tenant's intent takes: where and when, never its id, owner or version."""
+
+    departure_at: float
+    arrival_at: float
+    expires_at: float
+    radius_m: float
+    safety_distance_m: float
+    waypoints: tuple[Waypoint, ...]
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> ReservedAirspace:
+        """Read one item of a listing's ``others``."""
+        return cls(
+            departure_at=float(data["departure_at"]),
+            arrival_at=float(data["arrival_at"]),
+            expires_at=float(data["expires_at"]),
+            radius_m=float(data["radius_m"]),
+            safety_distance_m=float(data["safety_distance_m"]),
+            waypoints=_waypoints(data["waypoints"]),
+        )
+
+
+@dataclass(frozen=True)
+class Airspace:
+    """A map's active intents as one API key sees them: its own, and the others' airspace.
+
+    >>> airspace = Airspace.from_json({"map_id": "demo", "intents": [], "others": [
+    ...     {"departure_at": 100.0, "arrival_at": 112.5, "expires_at": 142.5, "radius_m": 0.5,
+    ...      "safety_distance_m": 0.6, "waypoints": [{"x": 8, "y": 8, "t": 0}]}]})
+    >>> len(airspace.intents), airspace.others[0].waypoints[0]
+    (0, Waypoint(x=8.0, y=8.0, t_s=0.0))
+    """
+
+    map_id: str
+    intents: tuple[Intent, ...]
+    others: tuple[ReservedAirspace, ...]
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> Airspace:
+        """Read the answer of ``GET /v1/airspace/{map_id}/intents``."""
+        return cls(
+            map_id=str(data["map_id"]),
+            intents=tuple(Intent.from_json(item) for item in data["intents"]),
+            others=tuple(ReservedAirspace.from_json(item) for item in data.get("others", ())),
         )

@@ -20,12 +20,13 @@ from clients.events import StreamEvent
 from clients.exports import Export
 from clients.fleet_calls import (
     Mission,
+    airspace_call,
     create_intent_call,
     delete_intent_call,
     fleet_plan_call,
     list_intents_call,
 )
-from clients.fleet_results import FleetResult, Intent
+from clients.fleet_results import Airspace, FleetResult, Intent
 from clients.map_results import MapDocument, MapSummary
 from clients.replan_stream import STREAM_PATH, StreamState, session_start, session_url, stream_body
 from clients.results import BatchResult, Plan, Waypoint
@@ -152,8 +153,12 @@ class SkyrouteClient(BaseClient):
         return self.send(create_intent_call(map_id, waypoints, **options))
 
     def list_intents(self, map_id: str) -> tuple[Intent, ...]:
-        """The map's active intents, ordered by id."""
+        """The active intents of this API key on the map, ordered by id."""
         return self.send(list_intents_call(map_id))
+
+    def airspace(self, map_id: str) -> Airspace:
+        """The map's active intents: this key's own, and the airspace other keys' take."""
+        return self.send(airspace_call(map_id))
 
     def delete_intent(self, map_id: str, intent_id: str) -> None:
         """Release an intent (:class:`~clients.errors.UnknownIntentError` if it is not active)."""

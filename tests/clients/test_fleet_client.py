@@ -8,7 +8,15 @@ from collections.abc import Iterator
 import httpx
 import pytest
 
-from clients import AsyncSkyrouteClient, FleetResult, Intent, Mission, SkyrouteClient
+from clients import (
+    Airspace,
+    AsyncSkyrouteClient,
+    FleetResult,
+    Intent,
+    Mission,
+    ReservedAirspace,
+    SkyrouteClient,
+)
 from clients import errors as e
 from clients.cli.inprocess import INPROCESS_URL, InProcessService
 
@@ -100,3 +108,20 @@ def test_the_async_client_has_the_same_fleet_and_intent_calls(airspace):
     fleet, intent, listed, after = airspace.portal.call(scenario)
     assert fleet.conflicts == 0 and fleet.intents_avoided == 0
     assert intent in listed and after == ()
+
+
+def test_another_keys_intent_is_read_as_airspace_without_its_id(tmp_path):
+    keys = "alice:alice-key-0123456789,bob:bob-key-0123456789"
+    with InProcessService(api_keys=keys, demo_map=False, state_dir=tmp_path) as service:
+        service.wait_ready()
+        with service.client("alice-key-0123456789") as alice:
+            map_id = alice.register_map(STREET).map_id
+            route = alice.plan((10, 60), (190, 60), map_id=map_id, algorithm="astar")
+            intent = alice.create_intent(map_id, route.waypoints)
+        with service.client("bob-key-0123456789") as bob:
+            seen = bob.airspace(map_id)
+            assert bob.list_intents(map_id) == ()
+    assert isinstance(seen, Airspace) and seen.map_id == map_id and seen.intents == ()
+    (other,) = seen.others
+    assert isinstance(other, ReservedAirspace) and not hasattr(other, "intent_id")
+    assert other.waypoints == intent.waypoints and other.expires_at == intent.expires_at
