@@ -23,13 +23,31 @@ IntentIdPath = Annotated[
     str, Path(max_length=100, description="An intent id from POST.", examples=["3f2a..."])
 ]
 
+# OpenAPI links: the new intent can be listed and released by its map and id.
+_INTENT_LINKS = {
+    "ReleaseIntent": {
+        "operationId": "release_intent_v1_airspace__map_id__intents__intent_id__delete",
+        "parameters": {
+            "map_id": "$response.body#/map_id",
+            "intent_id": "$response.body#/intent_id",
+        },
+    },
+    "ListIntents": {
+        "operationId": "list_intents_v1_airspace__map_id__intents_get",
+        "parameters": {"map_id": "$response.body#/map_id"},
+    },
+}
+
 
 @router.post(
     "/{map_id}/intents",
     status_code=201,
     response_model=IntentResponse,
     summary="Reserve a 4D path in the map's airspace",
-    responses=problem_responses(400, 401, 404, 409, 413, 415, 422, 500, 503),
+    responses={
+        201: {"links": _INTENT_LINKS},
+        **problem_responses(400, 401, 404, 409, 413, 415, 422, 500, 503),
+    },
 )
 async def accept_intent(
     map_id: MapIdPath,
@@ -43,7 +61,7 @@ async def accept_intent(
     Two intents conflict when at some instant both are in the airspace (departure until
     arrival plus the service's margin) and their centres come closer than the sum of their
     radii plus the larger safety distance, checked exactly. The refusal names the intent met
-    (``obstacle_id``) when it is the caller's own; another tenant's is not named. Every
+    (``intent_id``) when it is the caller's own; another tenant's is not named. Every
     waypoint must be on the map (422 ``position_out_of_range``, ``position_outside_map``) and
     the departure at most the service's ``intent_max_ahead_s`` ahead (422
     ``departure_too_far``). Accepting is atomic across every process and replica that shares

@@ -29,6 +29,20 @@ MapIdPath = Annotated[
     ),
 ]
 
+# OpenAPI links: what a client (and schemathesis's stateful run) can do with the new map's id.
+_MAP_ID = {"map_id": "$response.body#/map_id"}
+_MAP_LINKS = {
+    "GetMap": {"operationId": "get_map_v1_maps__map_id__get", "parameters": _MAP_ID},
+    "AcceptIntent": {
+        "operationId": "accept_intent_v1_airspace__map_id__intents_post",
+        "parameters": _MAP_ID,
+    },
+    "ListIntents": {
+        "operationId": "list_intents_v1_airspace__map_id__intents_get",
+        "parameters": _MAP_ID,
+    },
+}
+
 
 @router.post(
     "/maps",
@@ -36,7 +50,12 @@ MapIdPath = Annotated[
     response_model=MapSummary,
     summary="Register a map",
     responses={
-        200: {"model": MapSummary, "description": "The map was already registered."},
+        201: {"links": _MAP_LINKS},
+        200: {
+            "model": MapSummary,
+            "description": "The map was already registered.",
+            "links": _MAP_LINKS,
+        },
         **problem_responses(400, 401, 413, 415, 422, 500),
     },
 )

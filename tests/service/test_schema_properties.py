@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import collections
 import time
 
 import pytest
@@ -53,3 +54,49 @@ def ready():
 )
 def test_api_answers_conform_to_its_schema(case):
     case.call_and_validate(checks=CHECKS)
+
+
+# The stateful run follows the document's links (a map, then intents on it, then their release).
+# Random maps and paths are almost never valid, so the chain starts from real ones: each map
+# POST becomes one of three small maps, and each intent POST on a registered map a straight
+# flight across it, both picked by the generated body.
+SMALL_MAP_SIDES_M = (40, 60, 80)
+
+
+class LinkedWorkflow(schema.as_state_machine()):  # type: ignore[misc]
+    statuses: collections.Counter[tuple[str, str, int]] = collections.Counter()
+
+    def before_call(self, case):
+        pick = len(repr(case.body))
+        if case.method == "POST" and case.path == "/v1/maps":
+            side = SMALL_MAP_SIDES_M[pick % 3]
+            block = [[15, 15], [25, 15], [25, 25], [15, 25]]
+            case.body = {"bounds": [0, 0, side, side], "obstacles": [{"polygon": block}]}
+        elif case.path.endswith("/intents") and case.method == "POST":
+            if len(str(case.path_parameters.get("map_id", ""))) == 64:
+                y = 5.0 + 2.0 * (pick % 4)
+                case.body = {"waypoints": [{"x": 2, "y": y, "t": 0}, {"x": 38, "y": y, "t": 9}]}
+
+    def after_call(self, response, case):
+        self.statuses[(case.method, case.path, response.status_code)] += 1
+
+    def validate_response(self, response, case, additional_checks=None, **kwargs):
+        case.validate_response(response, checks=CHECKS)
+
+
+def test_linked_calls_conform_to_the_schema():
+    LinkedWorkflow.run(
+        settings=settings(
+            max_examples=20,
+            stateful_step_count=6,
+            deadline=None,
+            derandomize=True,
+            suppress_health_check=list(HealthCheck),
+        )
+    )
+    seen = {(method, path, status) for method, path, status in LinkedWorkflow.statuses}
+    intents = "/v1/airspace/{map_id}/intents"
+    # the links were followed: a registered map was read, and intents on it kept and released
+    assert ("GET", "/v1/maps/{map_id}", 200) in seen
+    assert ("POST", intents, 201) in seen and ("POST", intents, 409) in seen
+    assert ("DELETE", intents + "/{intent_id}", 204) in seen
