@@ -28,6 +28,7 @@ __all__ = [
     "Raster",
     "edge_work",
     "index_edges",
+    "inside_cells",
     "polygon_edges",
     "rasterise",
     "rasterise_edges",
@@ -254,6 +255,29 @@ def rasterise_edges(grid: Grid, edges: Edges) -> Raster:
         grid.rows, grid.cols, 0, True,
     )  # fmt: skip
     return Raster(blocked, edges)
+
+
+def inside_cells(grid: Grid, edges: Edges) -> np.ndarray:
+    """The cells wholly inside the polygons: filled by the rings' winding, touched by no edge.
+
+    The complement of :func:`rasterise`'s cautious mask: a cell marked here holds no free point.
+
+    >>> grid = Grid.over(__import__("planner").Bounds(0, 0, 6, 4), resolution_m=1.0)
+    >>> inside_cells(grid, polygon_edges(grid, [shapely.box(0.5, 0.5, 4.5, 3.5)])).astype(int)
+    array([[0, 0, 0, 0, 0, 0],
+           [0, 1, 1, 1, 0, 0],
+           [0, 1, 1, 1, 0, 0],
+           [0, 0, 0, 0, 0, 0]])
+    """
+    winding = edges.winding.astype(np.int32)
+    filled, _, _ = _rasterise(
+        edges.u0, edges.v0, edges.u1, edges.v1, winding, grid.rows, grid.cols, 0, True
+    )
+    capacity = edge_work(grid, edges)
+    touched, _, _ = _rasterise(
+        edges.u0, edges.v0, edges.u1, edges.v1, winding, grid.rows, grid.cols, capacity, False
+    )
+    return filled & ~touched
 
 
 def index_edges(grid: Grid, edges: Edges) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,84 @@
+"""A city map: its checked obstacles indexed by extent, the coarse level, and the fine windows.
+
+Registering a city costs time and memory that grow with its obstacles (an STR tree and a
+coarse level of bounded size), not with its area: no city-wide fine grid is built. A fine
+sub-map is built for a window only when a plan needs it (:meth:`CityMap.submap`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+
+from planner.city.coarse import CoarseLevel, coarse_level
+from planner.city.config import CityConfig
+from planner.city.tiles import SubmapCache
+from planner.core.deadline import Deadline
+from planner.core.types import Bounds, Obstacle
+from planner.geometry.world import ObstacleLike, as_bounds, as_obstacles
+from planner.problem.maps import DEFAULT_MARGIN_M, PlanningMap, build_map
+
+__all__ = ["CityMap", "build_city"]
+
+
+@dataclass(frozen=True, eq=False)
+class CityMap:
+    """A city at ``resolution_m``: obstacles, their STR tree, the coarse level, the windows."""
+
+    bounds: Bounds
+    resolution_m: float
+    obstacles: tuple[Obstacle, ...]
+    tree: shapely.STRtree
+    coarse: CoarseLevel
+    config: CityConfig
+    build_ms: float
+    windows: SubmapCache = field(repr=False)
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the coarse level and the kept windows (the polygons aside)."""
+        return self.coarse.nbytes + self.windows.nbytes
+
+    def submap(self, bounds: Bounds, deadline: Deadline | None = None) -> PlanningMap:
+        """The fine map of a window: the obstacles near it, cut and rasterised (kept by bytes)."""
+        return self.windows.get(bounds, lambda box: self._build(box, deadline))
+
+    def _build(self, box: Bounds, deadline: Deadline | None) -> PlanningMap:
+        margin = DEFAULT_MARGIN_M + self.resolution_m
+        near = shapely.box(box.min_x - margin, box.min_y - margin,
+                           box.max_x + margin, box.max_y + margin)  # fmt: skip
+        hits = np.sort(self.tree.query(near, predicate="intersects"))
+        obstacles = [self.obstacles[i] for i in hits]
+        return build_map(obstacles, bounds=box, resolution=self.resolution_m, deadline=deadline)
+
+
+def build_city(
+    obstacles: Iterable[ObstacleLike],
+    *,
+    bounds: Bounds | Sequence[float],
+    resolution: float = 1.0,
+    config: CityConfig | None = None,
+    deadline: Deadline | None = None,
+) -> CityMap:
+    """Check and index a city's obstacles and build its coarse level (no fine grid)."""
+    started = time.perf_counter()
+    config = config or CityConfig()
+    deadline = deadline or Deadline.never()
+    checked_bounds = as_bounds(bounds)
+    checked = as_obstacles(obstacles)
+    deadline.check("city build")
+    geometries = [o.geometry for o in checked]
+    tree = shapely.STRtree(geometries)
+    coarse = coarse_level(
+        checked_bounds, geometries, max_cells=config.coarse_cells, min_cell_m=config.min_coarse_m
+    )
+    deadline.check("city build")
+    build_ms = (time.perf_counter() - started) * 1e3
+    windows = SubmapCache(config.cache_bytes)
+    return CityMap(
+        checked_bounds, float(resolution), checked, tree, coarse, config, build_ms, windows
+    )

@@ -1,0 +1,69 @@
+"""The fine sub-maps of a city, built on first use and kept by bytes, least recently used out."""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from collections.abc import Callable
+
+from planner.core.errors import MapTooLargeError
+from planner.core.types import Bounds
+from planner.problem.maps import PlanningMap
+
+__all__ = ["SubmapCache"]
+
+
+class SubmapCache:
+    """Sub-maps by their bounds, within ``budget_bytes`` (shared by every plan on the city).
+
+    A map's bytes are read again at each use (its derived grids grow as plans use them), and
+    the least recently used maps leave until the rest fit. Two threads that miss the same
+    bounds at once may both build it; the second keeps the first's.
+    """
+
+    def __init__(self, budget_bytes: int) -> None:
+        self.budget_bytes = int(budget_bytes)
+        self._maps: OrderedDict[Bounds, PlanningMap] = OrderedDict()
+        self._lock = threading.Lock()
+        self.builds = 0
+
+    @property
+    def nbytes(self) -> int:
+        """Memory the kept sub-maps hold now."""
+        with self._lock:
+            return sum(city.nbytes for city in self._maps.values())
+
+    def __len__(self) -> int:
+        with self._lock:
+            return len(self._maps)
+
+    def get(self, bounds: Bounds, build: Callable[[Bounds], PlanningMap]) -> PlanningMap:
+        """The sub-map of ``bounds``, built by ``build`` when it is not kept."""
+        with self._lock:
+            kept = self._maps.get(bounds)
+            if kept is not None:
+                self._maps.move_to_end(bounds)
+        if kept is None:
+            built = build(bounds)
+            if built.max_nbytes > self.budget_bytes:
+                raise MapTooLargeError(built.grid.rows * built.grid.cols, self._cells_held(built))
+            with self._lock:
+                kept = self._maps.setdefault(bounds, built)
+                self._maps.move_to_end(bounds)
+                self.builds += 1
+        self._evict(keep=bounds)
+        return kept
+
+    def _cells_held(self, city: PlanningMap) -> int:
+        """How many cells of ``city``'s kind the budget holds."""
+        per_cell = city.max_nbytes / max(city.grid.rows * city.grid.cols, 1)
+        return int(self.budget_bytes / per_cell)
+
+    def _evict(self, keep: Bounds) -> None:
+        with self._lock:
+            held = sum(city.nbytes for city in self._maps.values())
+            for bounds in list(self._maps):
+                if held <= self.budget_bytes:
+                    break
+                if bounds != keep:
+                    held -= self._maps.pop(bounds).nbytes
