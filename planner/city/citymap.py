@@ -53,7 +53,10 @@ class CityMap:
                            box.max_x + margin, box.max_y + margin)  # fmt: skip
         hits = np.sort(self.tree.query(near, predicate="intersects"))
         obstacles = [self.obstacles[i] for i in hits]
-        return build_map(obstacles, bounds=box, resolution=self.resolution_m, deadline=deadline)
+        return build_map(
+            obstacles, bounds=box, resolution=self.resolution_m, deadline=deadline,
+            keep_search_arrays=False,
+        )  # fmt: skip
 
 
 def build_city(

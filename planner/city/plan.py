@@ -99,10 +99,10 @@ def _plan_windows(city: CityMap, windows: list[Window], request: _Request) -> li
             else np.vstack([windows[index].route, ahead.route])
         )
         result, submap = _plan_window(city, _Leg(route, bounds, here, target, final), request)
-        if final:
+        if final or ahead is None:
             results.append(result)
             return results
-        kept = _cut_near(result, windows[index].route[-1], submap, request)
+        kept = _cut_near(result, windows[index].route[-1], submap, ahead.bounds, request)
         results.append(kept)
         here = (float(kept.path.points[-1][0]), float(kept.path.points[-1][1]))
         index += 1
@@ -125,44 +125,76 @@ def _union(a: Bounds, b: Bounds) -> Bounds:
 
 
 def _plan_window(city: CityMap, leg: _Leg, request: _Request) -> tuple[PlanResult, PlanningMap]:
-    """The plan across one leg's window (widened while it holds no path)."""
+    """The plan across one leg's window, widened while it holds no path and the cache holds it.
+
+    Raises :class:`GoalUnreachableError`: as a proof where the start's free region is closed
+    within the window (it meets none of the window's edges inside the city), else saying how
+    wide the search went.
+    """
     band = city.config.band_m
+    widest = band
     for widening in range(city.config.widenings + 1):
         bounds = leg.bounds
         if widening:
             wide = window_around(leg.route, city.bounds, band_m=band * 2**widening,
                                  tile_m=city.config.tile_m)  # fmt: skip
             bounds = _union(bounds, wide)
+            if not city.windows.holds(bounds, city.resolution_m):
+                break
+            widest = band * 2**widening
         submap = city.submap(bounds, request.deadline)
-        goal = leg.target if leg.final else _free_near(submap, leg.target, leg.start, request)
+        goal = leg.target if leg.final else _region_node_near(submap, leg, city.bounds, request)
+        if goal is None:
+            continue  # the start's free region does not reach the target in this window
         problem = PlanningProblem.checked(
             submap, leg.start, tuple(goal), request.uav, request.config, request.deadline
         )
         try:
             return plan_problem(problem), submap
         except GoalUnreachableError:
-            if widening == city.config.widenings:
-                raise
-    raise AssertionError("unreachable")
+            continue
+    raise GoalUnreachableError(
+        f"no path found within {widest:g} m of the coarse route beyond "
+        f"({leg.start[0]:g}, {leg.start[1]:g}); the coarse level does not rule one out"
+    )
 
 
-def _free_near(
-    submap: PlanningMap, point: np.ndarray, start: tuple[float, float], request: _Request
-) -> tuple[float, float]:
-    """The free cell centre nearest ``point`` among those of the start's free region.
+def _region_node_near(
+    submap: PlanningMap, leg: _Leg, city: Bounds, request: _Request
+) -> tuple[float, float] | None:
+    """The node nearest the leg's target (within ``_STITCH_SEARCH_M``) of the start's region.
 
-    Near the point first (within ``_STITCH_SEARCH_M``), else anywhere in the region; the point
-    itself when the start's cell has no free cell near it.
+    Regions are the move grid's nodes joined 8-connected (a little more than the search
+    joins); None when the start's region has no node near the target. A region that meets
+    none of the window's edges inside the city is all the start can reach: then no path.
     """
-    free = submap.free_mask(request.uav.required_clearance_m)
-    regions, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
-    own = _nearest_cell(submap, regions > 0, np.asarray(start))
+    nodes = submap.node_mask(request.uav.required_clearance_m)
+    regions, _ = ndimage.label(nodes, structure=np.ones((3, 3), dtype=bool))
+    own = _nearest_cell(submap, regions > 0, np.asarray(leg.start))
     if own is None:
-        return (float(point[0]), float(point[1]))
+        return None
     mine = regions == regions[own]
-    found = _nearest_cell(submap, mine, point) or _nearest_cell(submap, mine, point, np.inf)
-    centre = submap.grid.center_of(*found) if found else (point[0], point[1])
+    found = _nearest_cell(submap, mine, leg.target)
+    if found is None:
+        if not _meets_open_edge(mine, submap.world.bounds, city):
+            raise GoalUnreachableError(
+                f"the free region round ({leg.start[0]:g}, {leg.start[1]:g}) is closed: "
+                "no path leaves it"
+            )
+        return None
+    centre = submap.grid.center_of(*found)
     return (float(centre[0]), float(centre[1]))
+
+
+def _meets_open_edge(region: np.ndarray, window: Bounds, city: Bounds) -> bool:
+    """Whether the region has a cell on an edge of the window that is not the city's edge."""
+    edges = (
+        (window.min_y > city.min_y, region[0, :]),
+        (window.max_y < city.max_y, region[-1, :]),
+        (window.min_x > city.min_x, region[:, 0]),
+        (window.max_x < city.max_x, region[:, -1]),
+    )
+    return any(open_edge and bool(cells.any()) for open_edge, cells in edges)
 
 
 def _nearest_cell(
@@ -181,21 +213,26 @@ def _nearest_cell(
 
 
 def _cut_near(
-    result: PlanResult, point: np.ndarray, submap: PlanningMap, request: _Request
+    result: PlanResult,
+    point: np.ndarray,
+    submap: PlanningMap,
+    next_window: Bounds,
+    request: _Request,
 ) -> PlanResult:
-    """The plan up to the interior vertex, near ``point``, that keeps most clearance.
+    """The plan up to an interior vertex near ``point`` in the next window: the widest margin.
 
-    The candidates are the vertices within ``_CUT_REACH_M`` of the one nearest ``point``; the
-    next plan starts at the chosen one, so the wider its margin the freer that start.
+    The candidates are the vertices within ``_CUT_REACH_M`` of the nearest; the next plan
+    starts at the chosen one, so the wider its margin the freer that start. Without one in the
+    next window the whole plan is kept (it ends there).
     """
     points = result.path.points
-    if len(points) <= 2:
+    inner = np.arange(1, len(points) - 1)
+    inner = inner[[next_window.contains(float(x), float(y)) for x, y in points[inner]]]
+    if len(inner) == 0:
         return result
-    inner = points[1:-1]
-    distance = np.hypot(*(inner - point).T)
-    near = np.flatnonzero(distance <= distance.min() + _CUT_REACH_M)
-    clearance = submap.world.distances(inner[near])
-    index = 1 + int(near[int(np.argmax(clearance))])
+    distance = np.hypot(*(points[inner] - point).T)
+    near = inner[distance <= distance.min() + _CUT_REACH_M]
+    index = int(near[int(np.argmax(submap.world.distances(points[near])))])
     kept = points[: index + 1]
     done = result.metrics
     metrics = measure(

@@ -12,11 +12,16 @@ from planner.problem.maps import PlanningMap
 
 __all__ = ["SubmapCache"]
 
+# What a sub-map can hold per cell at most (its fields, derived grids and search arrays, as
+# PlanningMap.max_nbytes counts them: about 100 B at 1 m), with some room.
+_MOST_BYTES_PER_CELL = 110
+
 
 class SubmapCache:
     """Sub-maps by their bounds, within ``budget_bytes`` (shared by every plan on the city).
 
-    A map's bytes are read again at each use (its derived grids grow as plans use them), and
+    A map's bytes (:attr:`PlanningMap.held_nbytes`) are read again at each use (its derived
+    grids grow as plans use them), and
     the least recently used maps leave until the rest fit. Two threads that miss the same
     bounds at once may both build it; the second keeps the first's.
     """
@@ -31,11 +36,16 @@ class SubmapCache:
     def nbytes(self) -> int:
         """Memory the kept sub-maps hold now."""
         with self._lock:
-            return sum(city.nbytes for city in self._maps.values())
+            return sum(city.held_nbytes for city in self._maps.values())
 
     def __len__(self) -> int:
         with self._lock:
             return len(self._maps)
+
+    def holds(self, bounds: Bounds, resolution_m: float) -> bool:
+        """Whether a sub-map of ``bounds`` could fit the budget at all (before it is built)."""
+        cells = (bounds.width_m / resolution_m + 1) * (bounds.height_m / resolution_m + 1)
+        return cells * _MOST_BYTES_PER_CELL <= self.budget_bytes
 
     def get(self, bounds: Bounds, build: Callable[[Bounds], PlanningMap]) -> PlanningMap:
         """The sub-map of ``bounds``, built by ``build`` when it is not kept."""
@@ -61,9 +71,9 @@ class SubmapCache:
 
     def _evict(self, keep: Bounds) -> None:
         with self._lock:
-            held = sum(city.nbytes for city in self._maps.values())
+            held = sum(city.held_nbytes for city in self._maps.values())
             for bounds in list(self._maps):
                 if held <= self.budget_bytes:
                     break
                 if bounds != keep:
-                    held -= self._maps.pop(bounds).nbytes
+                    held -= self._maps.pop(bounds).held_nbytes

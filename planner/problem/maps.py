@@ -41,15 +41,18 @@ class PlanningMap:
     ``clearance_m`` is a lower bound on the distance from each cell centre to an obstacle;
     ``clearance_blocks`` its smallest value over blocks of cells (for line-of-sight checks,
     :func:`planner.geometry.sampling.segment_keeps`).
-    Derived fields (the free mask for a clearance, the A* cost for a potential) are computed on
-    first use and kept, a few at a time and within :attr:`derived_budget_bytes` (the oldest
-    go first), so that :attr:`max_nbytes` bounds what the map can ever hold.
+    ``keeps_search_arrays`` keeps a set of A* working arrays between searches (a map that is
+    one of many, such as a city's window, frees them instead). Derived fields (the free mask
+    for a clearance, the A* cost for a potential) are computed on first use and kept, a few
+    at a time and within :attr:`derived_budget_bytes` (the oldest go first), so that
+    :attr:`max_nbytes` bounds what the map can ever hold.
     """
 
     world: World
     grid: Grid
     clearance_m: np.ndarray
     build_ms: float
+    keeps_search_arrays: bool = True
     _derived: dict[tuple[object, ...], Any] = field(default_factory=dict, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
     _scratch: ScratchPool = field(init=False, repr=False)
@@ -58,7 +61,7 @@ class PlanningMap:
 
     def __post_init__(self) -> None:
         cells = SearchGrid.padded_cells(self.clearance_m.shape)
-        object.__setattr__(self, "_scratch", ScratchPool(cells))
+        object.__setattr__(self, "_scratch", ScratchPool(cells, idle=int(self.keeps_search_arrays)))
         object.__setattr__(self, "_timed_scratch", TimedScratchPool(cells))
         blocks = block_minimum(self.clearance_m, BLOCK_CELLS)
         object.__setattr__(self, "clearance_blocks", blocks)
@@ -74,6 +77,15 @@ class PlanningMap:
         with self._lock:
             derived = sum(item.nbytes for item in self._derived.values())
         return int(self._fixed_nbytes + derived)
+
+    @property
+    def held_nbytes(self) -> int:
+        """Memory held now, counting the search working arrays only as far as they are kept.
+
+        :attr:`nbytes` counts them at their most, as a budget must.
+        """
+        scratch = self._scratch.held_nbytes + self._timed_scratch.held_nbytes
+        return self.nbytes - self.scratch_nbytes + scratch
 
     @property
     def scratch_nbytes(self) -> int:
@@ -227,6 +239,7 @@ def build_map(
     max_edge_cells: int | None = None,
     margin_m: float = DEFAULT_MARGIN_M,
     deadline: Deadline | None = None,
+    keep_search_arrays: bool = True,
 ) -> PlanningMap:
     """Validate the obstacles, cut them to the map, rasterise them and compute the clearance field.
 
@@ -234,7 +247,8 @@ def build_map(
     before anything else, so the work never follows a polygon beyond the map: it is about the
     grid's cells plus the cells the cut edges cross. ``max_cells`` bounds the grid and
     ``max_edge_cells`` those crossings (:class:`MapTooComplexError`), both checked before the
-    work they bound; ``deadline`` is checked between the stages.
+    work they bound; ``deadline`` is checked between the stages. ``keep_search_arrays``: see
+    :class:`PlanningMap`.
 
     >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
     >>> city.grid.shape
@@ -275,7 +289,8 @@ def build_map(
         field = np.minimum(field, _distance_to_outside(grid, world.clip_box))
     deadline.check("map build")
     clearance = np.ascontiguousarray(field, dtype=np.float32)
-    return PlanningMap(world, grid, clearance, (time.perf_counter() - started) * 1e3)
+    build_ms = (time.perf_counter() - started) * 1e3
+    return PlanningMap(world, grid, clearance, build_ms, keep_search_arrays)
 
 
 def _distance_to_outside(grid: Grid, box: Bounds) -> np.ndarray:

@@ -104,6 +104,12 @@ class ScratchPool:
         """Most memory (bytes) the idle sets can hold."""
         return self._idle_limit * self.cells * _BYTES_PER_CELL
 
+    @property
+    def held_nbytes(self) -> int:
+        """Memory (bytes) the idle sets hold now."""
+        with self._lock:
+            return len(self._idle) * self.cells * _BYTES_PER_CELL
+
     @contextmanager
     def lend(self) -> Iterator[SearchScratch]:
         """A clean set for one search, reset when the block ends (also on an error)."""

@@ -137,6 +137,12 @@ class TimedScratchPool:
         """Most memory (bytes) the idle set can hold."""
         return self.states * _BYTES_PER_STATE + self.cells * _BYTES_PER_CELL
 
+    @property
+    def held_nbytes(self) -> int:
+        """Memory (bytes) the idle set holds now."""
+        with self._lock:
+            return 0 if self._idle is None else self.nbytes
+
     @contextmanager
     def lend(self) -> Iterator[TimedScratch]:
         """A clean set for one search, cleaned and kept when the block ends (also on an error)."""
