@@ -10,11 +10,11 @@ from typing import Any
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
+from service.app.guard import GuardMiddleware
 from service.app.lifecycle import lifespan
 from service.app.runtime import Runtime, WarmUp
 from service.app.settings import Settings
 from service.app.work import ArrivalMiddleware
-from service.http.guard import GuardMiddleware
 from service.http.log_redaction import install_redaction
 from service.http.metrics import RequestMetricsMiddleware
 from service.http.middleware import BodyLimitMiddleware

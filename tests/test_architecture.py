@@ -1,6 +1,11 @@
 """ARCHITECTURE.md's chart is what ``python docs/floorplan.py`` draws from the code today."""
 
+import re
+import tomllib
+from functools import cache
 from itertools import pairwise
+
+import grimp
 
 from docs import floorplan
 
@@ -47,3 +52,38 @@ def test_splicing_replaces_only_the_marked_block():
         spliced
         == f"intro\n{floorplan.BEGIN}\n```mermaid\nflowchart TD\n```\n{floorplan.END}\noutro\n"
     )
+
+
+@cache
+def _service_folder_edges() -> frozenset[tuple[str, str]]:
+    graph = grimp.build_graph(*floorplan.PACKAGES, cache_dir=None)
+    edges, _ = floorplan.folder_edges(graph, floorplan.excepted_imports())
+    return frozenset(
+        (a, b) for a, b in edges if a.startswith("service.") and b.startswith("service.")
+    )
+
+
+def test_the_service_folders_form_no_cycle():
+    edges = _service_folder_edges()
+    below: dict[str, set[str]] = {}
+    for a, b in edges:
+        below.setdefault(a, set()).add(b)
+    for start in below:  # depth-first from each folder: it never comes back to itself
+        seen, todo = set(), list(below[start])
+        while todo:
+            here = todo.pop()
+            assert here != start, f"{start} imports itself through {sorted(seen)}"
+            if here not in seen:
+                seen.add(here)
+                todo += below.get(here, ())
+    assert ("service.app", "service.maps") in edges  # the graph is the real one
+
+
+def test_the_service_layers_contract_names_every_service_folder():
+    contracts = tomllib.loads((floorplan.ROOT / "pyproject.toml").read_text())["tool"][
+        "importlinter"
+    ]["contracts"]
+    (layers,) = [c["layers"] for c in contracts if c["name"].startswith("service layers")]
+    named = {name.strip() for layer in layers for name in re.split(r"[|:]", layer)}
+    folders = {folder for edge in _service_folder_edges() for folder in edge}
+    assert folders <= named, f"add {sorted(folders - named)} to the service layers contract"

@@ -37,8 +37,8 @@ import anyio.to_thread
 from fastapi import FastAPI
 
 import planner
+from service.app import registry as map_building
 from service.app.runtime import Runtime
-from service.maps import registry as map_building
 
 __all__ = ["lifespan", "not_ready_reason"]
 

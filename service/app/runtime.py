@@ -20,7 +20,7 @@ import planner
 from service.app.api_keys import tenant_of
 from service.app.settings import Settings
 from service.app.work import WorkGate
-from service.http.bodies import PendingBodies
+from service.http.bodies import BodyLimits, PendingBodies
 from service.http.metrics import ServiceMetrics
 from service.maps.cache import MapCache, MapEntry
 from service.problems.errors import NotReadyError, UnknownMapError
@@ -55,6 +55,16 @@ class WarmUp(Protocol):
         ...
 
 
+def _body_limits(settings: Settings) -> BodyLimits:
+    """The settings' bounds on the bodies read before admission."""
+    return BodyLimits(
+        max_body_bytes=settings.max_body_bytes,
+        body_read_timeout_s=settings.body_read_timeout_s,
+        max_pending_bodies=settings.max_pending_bodies,
+        max_pending_bodies_per_client=settings.max_pending_bodies_per_client,
+    )
+
+
 class Runtime:
     """Everything one app holds; built by ``create_app``, never shared between apps.
 
@@ -68,7 +78,7 @@ class Runtime:
         redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
         self.store: StateStore = open_store(settings.state_dir, redis_url)
         self.work = WorkGate(settings)
-        self.bodies = PendingBodies(settings)
+        self.bodies = PendingBodies(_body_limits(settings))
         self.metrics = ServiceMetrics(
             cache_bytes=lambda: self.cache.current_bytes,
             cache_entries=lambda: len(self.cache),

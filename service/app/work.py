@@ -190,7 +190,7 @@ class WorkGate:
 
     @staticmethod
     def place_of(request: Request) -> Place:
-        """The place the guard (``http.guard.GuardMiddleware``) admitted the request to."""
+        """The place the guard (``service.app.guard.GuardMiddleware``) admitted the request to."""
         place = request.scope.get("state", {}).get(PLACE_KEY)
         if not isinstance(place, Place):
             raise RuntimeError(f"{request.url.path} is planning work the guard did not admit")

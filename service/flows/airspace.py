@@ -25,13 +25,13 @@ from collections.abc import Sequence
 import numpy as np
 
 from planner import conflict_between
+from service.app.registry import lookup_map
 from service.app.runtime import Runtime
 from service.flows import convert
 from service.flows.airspace_reads import TenantView, readable_intents, tenant_view
 from service.flows.intent_documents import StoredIntent, encode
 from service.flows.positions import local_positions
 from service.maps.cache import MapEntry
-from service.maps.registry import lookup_map
 from service.problems.errors import DepartureTooFarError, IntentConflictError, UnknownIntentError
 from service.schemas.airspace import IntentList, IntentRequest, IntentResponse, ReservedAirspace
 from service.schemas.plan import Waypoint

@@ -2,7 +2,7 @@
 
 Points in the request's frame become local metres; the request's vehicle and planner settings
 become the planner's config objects; plan results become response models in the request's
-frame. Building maps is :mod:`service.maps.registry`.
+frame. Building maps is :mod:`service.app.registry`.
 """
 
 from __future__ import annotations

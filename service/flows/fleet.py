@@ -10,10 +10,10 @@ import dataclasses
 import time
 
 from planner import Deadline, FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
+from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import airspace_reads, convert
 from service.maps.cache import MapEntry
-from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
 from service.problems.errors import BatchTooLargeError
 from service.problems.table import problem_for

@@ -12,11 +12,11 @@ import time
 from dataclasses import dataclass
 
 from planner import Deadline, PlanningCancelledError, PlanningError, PlanResult, Track, plan
+from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import airspace_reads, convert
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
-from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
 from service.schemas import (
     AlgorithmName,

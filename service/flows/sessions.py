@@ -11,12 +11,12 @@ from dataclasses import replace
 from typing import Any
 
 from planner import Deadline, PlanningError, ReplanEvent, ReplanSession
+from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import convert, replan_events
 from service.flows.streaming import problem_of
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
-from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
 from service.problems.errors import SessionNotStartedError, SessionStartedError
 from service.schemas import Point

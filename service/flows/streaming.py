@@ -36,11 +36,11 @@ from planner import (
     Track,
     simulate,
 )
+from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import convert, replan_events
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
-from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
 from service.problems.errors import ShuttingDownError
 from service.problems.table import problem_for

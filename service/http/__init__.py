@@ -1,4 +1,6 @@
-"""HTTP in front of the app: the ASGI guard (key, admission), the body-size middleware, metrics.
+"""HTTP pieces the app's ASGI stack is built of: the body read before admission, limits, metrics.
 
-Nothing here plans; it decides whether a request gets to.
+The guard that uses them to admit a request is :mod:`service.app.guard`. Nothing here plans,
+and nothing here knows the settings or the runtime: the bounds on bodies arrive as one
+:class:`~service.http.bodies.BodyLimits`.
 """

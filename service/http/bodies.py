@@ -1,6 +1,6 @@
 """A planning request's body, read before it is admitted: a time limit, bounds, then replayed.
 
-A request takes a planning place only once its body has arrived (:mod:`service.http.guard`),
+A request takes a planning place only once its body has arrived (:mod:`service.app.guard`),
 so a client that sends its headers and then trickles its body holds no place while it does. It
 holds a *pending body* instead, bounded three ways:
 
@@ -13,7 +13,8 @@ holds a *pending body* instead, bounded three ways:
 
 Memory stays bounded: a pending body is read up to ``max_body_bytes`` and no further (the rest
 is the body limit's 413, :mod:`service.http.middleware`), so pending bodies hold at most
-``max_pending_bodies * max_body_bytes``; the app reads the same bytes, never a copy.
+``max_pending_bodies * max_body_bytes``; the app reads the same bytes, never a copy. The four
+settings arrive as one :class:`BodyLimits` (the runtime makes it from the settings).
 """
 
 from __future__ import annotations
@@ -26,10 +27,9 @@ import anyio
 from starlette.datastructures import Headers
 from starlette.types import Message, Receive, Scope
 
-from service.app.settings import Settings
 from service.problems.errors import BodyTimeoutError, OverloadedError, TooManyRequestsError
 
-__all__ = ["ArrivedBody", "PendingBodies", "client_of"]
+__all__ = ["ArrivedBody", "BodyLimits", "PendingBodies", "client_of"]
 
 
 def client_of(scope: Scope) -> str:
@@ -40,6 +40,16 @@ def client_of(scope: Scope) -> str:
     """
     client = scope.get("client")
     return str(client[0]) if client else ""
+
+
+@dataclass(frozen=True)
+class BodyLimits:
+    """The bounds on bodies read before admission (the settings of the same names)."""
+
+    max_body_bytes: int
+    body_read_timeout_s: float
+    max_pending_bodies: int
+    max_pending_bodies_per_client: int
 
 
 @dataclass
@@ -72,8 +82,8 @@ class ArrivedBody:
 class PendingBodies:
     """The bodies being read before admission, counted in all and per client (event loop only)."""
 
-    def __init__(self, settings: Settings) -> None:
-        self.settings = settings
+    def __init__(self, limits: BodyLimits) -> None:
+        self.limits = limits
         self._by_client: dict[str, int] = {}
         self._total = 0
 
@@ -88,14 +98,14 @@ class PendingBodies:
         Raises :class:`TooManyRequestsError` or :class:`OverloadedError` before reading when
         a bound is reached, :class:`BodyTimeoutError` when the body is not whole in time.
         """
-        limit = self.settings.max_body_bytes
+        limit = self.limits.max_body_bytes
         declared = Headers(scope=scope).get("content-length", "")
         if declared.isdigit() and int(declared) > limit:
             return ArrivedBody(b"", more_body=True)  # the body limit answers 413 at once
-        with self._held(client_of(scope)), anyio.move_on_after(self.settings.body_read_timeout_s):
+        with self._held(client_of(scope)), anyio.move_on_after(self.limits.body_read_timeout_s):
             return await _read_up_to(receive, limit)
         raise BodyTimeoutError(  # the read was cut short by the timeout
-            f"the request body did not arrive within {self.settings.body_read_timeout_s:g} s "
+            f"the request body did not arrive within {self.limits.body_read_timeout_s:g} s "
             "of its headers"
         )
 
@@ -103,12 +113,12 @@ class PendingBodies:
     def _held(self, client: str) -> Iterator[None]:
         """Count one pending body of ``client`` for the block, or refuse beyond a bound."""
         mine = self._by_client.get(client, 0)
-        if mine >= self.settings.max_pending_bodies_per_client:
+        if mine >= self.limits.max_pending_bodies_per_client:
             raise TooManyRequestsError(
                 f"this client has {mine} request bodies still arriving (the limit per client); "
                 "send them one after the other"
             )
-        if self._total >= self.settings.max_pending_bodies:
+        if self._total >= self.limits.max_pending_bodies:
             raise OverloadedError(f"{self._total} request bodies are still arriving; retry shortly")
         self._by_client[client] = mine + 1
         self._total += 1

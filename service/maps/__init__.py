@@ -1,4 +1,6 @@
-"""Maps: registration (canonical JSON, content id), limits and building, the byte-sized cache.
+"""Maps: building one within the limits it is given, and the byte-sized cache of built maps.
 
-The canonical map lives in the state store; built maps are this process's cache.
+Registration (canonical JSON, content id, the state store, the settings' limits as a
+:class:`~service.maps.build.BuildLimits`) is :mod:`service.app.registry`; built maps are this
+process's cache.
 """

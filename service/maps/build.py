@@ -1,8 +1,9 @@
 """Map limits and building: counts checked on the request, then polygons, extent, grid, fields.
 
-A map in a request (local or GeoJSON) becomes a :class:`~service.maps.cache.MapEntry`. The settings'
-limits on obstacles and vertices are checked on the request before anything is built, and the
-grid size with the planner's own :class:`~planner.geometry.grid.Grid` before any polygon is touched.
+A map in a request (local or GeoJSON) becomes a :class:`~service.maps.cache.MapEntry`. Its
+:class:`BuildLimits` (the settings' limits, given by :mod:`service.app.registry`) on obstacles and
+vertices are checked on the request before anything is built, and the grid size with the
+planner's own :class:`~planner.geometry.grid.Grid` before any polygon is touched.
 """
 
 from __future__ import annotations
@@ -28,7 +29,6 @@ from planner import (
     build_map,
     obstacles_from_geojson,
 )
-from service.app.settings import Settings
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import extent_text, lonlat_text, restate_build
 from service.problems.errors import TooManyObstaclesError, TooManyVerticesError
@@ -61,6 +61,20 @@ def _obstacle_features(map_in: GeoJSONMap) -> list[tuple[int, Feature]]:
     ]
 
 
+@dataclass(frozen=True)
+class BuildLimits:
+    """What one map may hold and its build cost (None: no limit): obstacles, vertices, cells, time.
+
+    ``max_cells`` bounds the grid, ``max_edge_cells`` the cells the obstacle edges cross.
+    """
+
+    max_obstacles: int | None = None
+    max_vertices: int | None = None
+    max_cells: int | None = None
+    max_edge_cells: int | None = None
+    deadline: Deadline | None = None
+
+
 def _counts(map_in: MapModel) -> tuple[int, int]:
     """``(obstacles, vertices)`` of a map, counted on the request before anything is built."""
     if isinstance(map_in, LocalMap):
@@ -77,16 +91,16 @@ def _counts(map_in: MapModel) -> tuple[int, int]:
     return len(kept), vertices
 
 
-def check_limits(map_in: MapModel, settings: Settings) -> tuple[int, int]:
+def check_limits(map_in: MapModel, limits: BuildLimits) -> tuple[int, int]:
     """Raise if the map has more obstacles or vertices than allowed; returns both counts."""
     obstacles, vertices = _counts(map_in)
-    if obstacles > settings.max_obstacles:
+    if limits.max_obstacles is not None and obstacles > limits.max_obstacles:
         raise TooManyObstaclesError(
-            "obstacles in the map", obstacles, settings.max_obstacles, field="map"
+            "obstacles in the map", obstacles, limits.max_obstacles, field="map"
         )
-    if vertices > settings.max_vertices:
+    if limits.max_vertices is not None and vertices > limits.max_vertices:
         raise TooManyVerticesError(
-            "polygon vertices in the map", vertices, settings.max_vertices, field="map"
+            "polygon vertices in the map", vertices, limits.max_vertices, field="map"
         )
     return obstacles, vertices
 
@@ -121,20 +135,6 @@ def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
         Obstacle(name, polygon, ObstacleKind(item.kind))
         for name, polygon, item in zip(names, polygons, items, strict=True)
     ]
-
-
-@dataclass(frozen=True)
-class BuildLimits:
-    """What one map build may cost: grid cells, edge-crossed cells (None: no limit), time."""
-
-    max_cells: int | None = None
-    max_edge_cells: int | None = None
-    deadline: Deadline | None = None
-
-    @classmethod
-    def of(cls, settings: Settings, deadline: Deadline | None = None) -> BuildLimits:
-        """The limits the settings give, and the request's deadline."""
-        return cls(settings.max_cells, settings.max_edge_cells, deadline)
 
 
 def _build(

@@ -5,7 +5,8 @@ names the point as the caller sent it, an out-of-bounds point gets the map's ext
 (and a hint when the point looks like ``[lat, lon]``), ``goal_unreachable`` says between which
 points (never grid cells), and a map too large or too complex to build gets its extent in
 lon/lat. Every route that plans or builds goes through :func:`restate` or
-:func:`restate_build`.
+:func:`restate_build`. A map here is anything with a :class:`MapFrame` (a
+:class:`~service.maps.cache.MapEntry` is one), so the problems stay below the maps.
 
 >>> from planner import Bounds
 >>> extent_text(None, False, Bounds(0, 0, 100, 50))
@@ -15,6 +16,7 @@ lon/lat. Every route that plans or builds goes through :func:`restate` or
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Protocol
 
 import numpy as np
 
@@ -26,16 +28,35 @@ from planner import (
     MapTooComplexError,
     MapTooLargeError,
     PlanningError,
+    PlanningMap,
     PointInMarginError,
     PointInObstacleError,
     PointNotJoinedError,
     PointOutOfBoundsError,
 )
-from service.maps.cache import MapEntry
 
-__all__ = ["extent_text", "lonlat_text", "map_extent_text", "restate", "restate_build"]
+__all__ = ["MapFrame", "extent_text", "lonlat_text", "map_extent_text", "restate", "restate_build"]
 
 Point = Sequence[float]
+
+
+class MapFrame(Protocol):
+    """What restating needs of a map: its grid map, its georeference, the caller's frame."""
+
+    @property
+    def city(self) -> PlanningMap:
+        """The built map (its world's bounds are the extent)."""
+        ...
+
+    @property
+    def frame(self) -> LocalFrame | None:
+        """The local frame's lon/lat centre, when the map has one."""
+        ...
+
+    @property
+    def geographic(self) -> bool:
+        """Whether callers speak lon/lat on this map."""
+        ...
 
 
 def _shown(point: Point) -> str:
@@ -67,7 +88,7 @@ def extent_text(frame: LocalFrame | None, geographic: bool, bounds: Bounds) -> s
     return f"x {min_x:g}..{max_x:g} m, y {min_y:g}..{max_y:g} m"
 
 
-def map_extent_text(entry: MapEntry) -> str:
+def map_extent_text(entry: MapFrame) -> str:
     """The built map's extent in the caller's frame."""
     return extent_text(entry.frame, entry.geographic, entry.city.world.bounds)
 
@@ -80,7 +101,7 @@ def _with_message(error: PlanningError, message: str) -> PlanningError:
     return restated
 
 
-def _out_of_bounds(entry: MapEntry, which: str, point: Point) -> str:
+def _out_of_bounds(entry: MapFrame, which: str, point: Point) -> str:
     text = f"{which} {_shown(point)} is outside the map's extent {map_extent_text(entry)}"
     if entry.geographic:
         min_x, min_y, max_x, max_y = _extent(entry.frame, True, entry.city.world.bounds)
@@ -92,7 +113,7 @@ def _out_of_bounds(entry: MapEntry, which: str, point: Point) -> str:
     return text
 
 
-def _point_message(entry: MapEntry, error: InvalidPointError, point: Point) -> str:
+def _point_message(entry: MapFrame, error: InvalidPointError, point: Point) -> str:
     if isinstance(error, PointOutOfBoundsError):
         return _out_of_bounds(entry, error.which, point)
     if isinstance(error, PointInObstacleError):
@@ -110,7 +131,7 @@ def _point_message(entry: MapEntry, error: InvalidPointError, point: Point) -> s
     return f"{error.which} {_shown(point)} cannot be used: {error}"
 
 
-def restate(entry: MapEntry, error: PlanningError, start: Point, goal: Point) -> PlanningError:
+def restate(entry: MapFrame, error: PlanningError, start: Point, goal: Point) -> PlanningError:
     """The error with its message in the request's frame (``start``, ``goal`` as sent).
 
     Errors whose message names no place (a timeout, a track) come back as they are.

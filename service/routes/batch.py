@@ -6,11 +6,11 @@ import anyio
 from fastapi import APIRouter, Request
 
 from planner import PlanningCancelledError, PlanningError, PlanResult
+from service.app import registry as maps
 from service.app.runtime import ApiKey, RuntimeDep
 from service.exports import outputs
 from service.flows import planning
 from service.flows.tracks import tracks_in
-from service.maps import registry as maps
 from service.problems.errors import BatchTooLargeError, ShuttingDownError
 from service.problems.openapi import problem_responses
 from service.schemas import BatchRequest, BatchResponse

@@ -6,9 +6,9 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Path, Request, Response
 
+from service.app import registry as maps
 from service.app.runtime import ApiKey, RuntimeDep
 from service.flows import convert
-from service.maps import registry as maps
 from service.problems.openapi import problem_responses
 from service.schemas import MapDocument, MapIn, MapSummary
 

@@ -8,9 +8,9 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Depends, Header, Request
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
+from service.app.guard import STREAM_PATH
 from service.app.runtime import ApiKey, RuntimeDep
 from service.flows import streaming
-from service.http.guard import STREAM_PATH
 from service.problems.openapi import problem_responses
 from service.schemas.streaming import STREAM_EVENTS, ReplanStreamRequest
 

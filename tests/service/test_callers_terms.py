@@ -13,7 +13,7 @@ from typing import Any
 import pytest
 
 from planner.core.errors import InvalidPointError, PointNotJoinedError
-from service.maps.registry import register_map
+from service.app.registry import register_map
 from service.problems.callers_terms import restate
 from service.problems.table import documented_kinds
 from service.schemas import GeoJSONMap

@@ -11,10 +11,10 @@ import pytest
 from fastapi.testclient import TestClient
 
 import planner
+from service.app import registry as maps
 from service.app.settings import Settings
 from service.flows import planning
 from service.main import create_app
-from service.maps import registry as maps
 
 
 def test_livez_and_readyz(client):

@@ -1,8 +1,10 @@
 """Map identity and registration: canonical JSON, content id, the cache and the state store.
 
 A map's canonical JSON is its identity (``map_id`` is the sha256 of it); registering checks the
-limits and builds it once per process (:mod:`service.maps.build`), and puts the document in the
-state store so that every worker and replica can build it from there.
+settings' limits and builds it once per process (:mod:`service.maps.build`) into this app's
+cache, and puts the document in the state store so that every worker and replica can build it
+from there. It is the runtime's map service, so it lives beside the runtime; ``service.maps``
+below it knows nothing of settings or the runtime.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pydantic import TypeAdapter
 
 from planner import DEMO_BOUNDS, Deadline, demo_city
 from service.app.runtime import Runtime
+from service.app.settings import Settings
 from service.maps.build import BuildLimits, MapModel, build_entry, check_limits
 from service.maps.cache import MapEntry
 from service.problems.errors import UnknownMapError
@@ -90,6 +93,17 @@ def map_id_of(document: bytes) -> str:
     return hashlib.sha256(document).hexdigest()
 
 
+def _limits(settings: Settings, deadline: Deadline | None = None) -> BuildLimits:
+    """The limits the settings put on a map and its build, and the request's deadline."""
+    return BuildLimits(
+        max_obstacles=settings.max_obstacles,
+        max_vertices=settings.max_vertices,
+        max_cells=settings.max_cells,
+        max_edge_cells=settings.max_edge_cells,
+        deadline=deadline,
+    )
+
+
 def register_map(
     runtime: Runtime, map_in: MapIn, *, limited: bool = True, deadline: Deadline | None = None
 ) -> tuple[MapEntry, bool]:
@@ -100,12 +114,12 @@ def register_map(
     """
     stage = deadline or Deadline.never()
     if limited:
-        check_limits(map_in, runtime.settings)
+        check_limits(map_in, _limits(runtime.settings))
         stage.check("map limits")
     document = canonical_json(map_in)
     stage.check("canonical map")
     map_id = map_id_of(document)
-    limits = BuildLimits.of(runtime.settings, deadline) if limited else BuildLimits()
+    limits = _limits(runtime.settings, deadline) if limited else BuildLimits()
     entry, built = runtime.cache.get_or_build(
         map_id, lambda: build_entry(map_in, map_id, document, limits)
     )
@@ -132,8 +146,8 @@ def lookup_map(
     if document is None or map_id_of(document) != map_id:
         raise UnknownMapError(map_id, field=field)
     map_in = _MAP_ADAPTER.validate_json(document)
-    check_limits(map_in, runtime.settings)
-    limits = BuildLimits.of(runtime.settings, deadline)
+    limits = _limits(runtime.settings, deadline)
+    check_limits(map_in, limits)
     entry, _ = runtime.cache.get_or_build(
         map_id, lambda: build_entry(map_in, map_id, document, limits)
     )
