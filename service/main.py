@@ -10,6 +10,7 @@ from typing import Any
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
+from service.app.clock import Clock
 from service.app.guard import GuardMiddleware
 from service.app.lifecycle import lifespan
 from service.app.runtime import Runtime, WarmUp
@@ -47,14 +48,20 @@ stable `code`. The built-in demo district is registered as map id `demo`.
 """
 
 
-def create_app(settings: Settings | None = None, *, warm_up: WarmUp | None = None) -> FastAPI:
+def create_app(
+    settings: Settings | None = None,
+    *,
+    warm_up: WarmUp | None = None,
+    clock: Clock | None = None,
+) -> FastAPI:
     """A new app with its own settings, cache, metrics and worker limiter.
 
-    ``warm_up`` stands in for :func:`planner.warm_up` (tests give one they control).
+    ``warm_up`` stands in for :func:`planner.warm_up` and ``clock`` for the system's clocks
+    (tests give ones they control).
     """
     settings = settings or Settings()
     install_redaction()  # uvicorn's logs never show an API key (a query's api_key, a header)
-    runtime = Runtime(settings, warm_up)
+    runtime = Runtime(settings, warm_up, clock)
     app = FastAPI(
         title="skyroute",
         version="1.0.0",

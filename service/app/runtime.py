@@ -18,6 +18,7 @@ from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBea
 
 import planner
 from service.app.api_keys import tenant_of
+from service.app.clock import Clock
 from service.app.settings import Settings
 from service.app.work import WorkGate
 from service.http.bodies import BodyLimits, PendingBodies
@@ -69,11 +70,15 @@ class Runtime:
     """Everything one app holds; built by ``create_app``, never shared between apps.
 
     ``warm_up`` compiles the kernels at start (:func:`planner.warm_up` unless a test gives its
-    own); ``warm_up_steps`` is how far it is: (done, total).
+    own); ``warm_up_steps`` is how far it is: (done, total). ``clock`` is where the airspace and
+    the stream pacing read the time (the system's unless a test gives its own).
     """
 
-    def __init__(self, settings: Settings, warm_up: WarmUp | None = None) -> None:
+    def __init__(
+        self, settings: Settings, warm_up: WarmUp | None = None, clock: Clock | None = None
+    ) -> None:
         self.settings = settings
+        self.clock = clock or Clock()
         self.cache = MapCache(settings.cache_bytes)
         redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
         self.store: StateStore = open_store(settings.state_dir, redis_url)

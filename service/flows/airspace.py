@@ -18,7 +18,6 @@ may delete it, or is told which intent a new one meets; the others see the airsp
 from __future__ import annotations
 
 import logging
-import time
 import uuid
 from collections.abc import Sequence
 
@@ -128,7 +127,7 @@ def accept_intent(
 ) -> IntentResponse:
     """Store the tenant's intent unless it conflicts with an active one (then say which)."""
     entry = lookup_map(runtime, map_id)
-    now = time.time()
+    now = runtime.clock.unix_s()
     intent = _new_intent(runtime, entry, body, tenant, now)
     candidate = intent.motion(now)
     found: list[IntentConflictError] = []
@@ -166,7 +165,7 @@ def accept_intent(
 def list_intents(runtime: Runtime, map_id: str, tenant: str) -> IntentList:
     """The tenant's active intents in full, and the airspace the others' take."""
     entry = lookup_map(runtime, map_id)
-    records = runtime.store.active_intents(entry.map_id, time.time())
+    records = runtime.store.active_intents(entry.map_id, runtime.clock.unix_s())
     view = tenant_view(tenant, [intent for _, intent in readable_intents(runtime, entry, records)])
     return IntentList(
         map_id=map_id,
@@ -178,7 +177,7 @@ def list_intents(runtime: Runtime, map_id: str, tenant: str) -> IntentList:
 def release_intent(runtime: Runtime, map_id: str, intent_id: str, tenant: str) -> None:
     """Remove the tenant's intent, or raise :class:`UnknownIntentError` (also for another's)."""
     entry = lookup_map(runtime, map_id)
-    records = runtime.store.active_intents(entry.map_id, time.time())
+    records = runtime.store.active_intents(entry.map_id, runtime.clock.unix_s())
     owned = any(
         intent.intent_id == intent_id and intent.owner == tenant
         for _, intent in readable_intents(runtime, entry, records)

@@ -57,7 +57,7 @@ def run_fleet(
         )
     started = time.perf_counter()
     entry = resolve_map(runtime, body.map, body.map_id)
-    epoch = body.departure_at if body.departure_at is not None else time.time()
+    epoch = body.departure_at if body.departure_at is not None else runtime.clock.unix_s()
     problem = FleetProblem(
         entry.city,
         _missions(entry, body),

@@ -17,12 +17,10 @@ whose id is that of the last event sent, the ``Last-Event-ID`` to resume from el
 
 from __future__ import annotations
 
-import time
 from collections.abc import AsyncGenerator, AsyncIterator, Awaitable, Callable, Iterator
 from contextlib import aclosing
 from dataclasses import dataclass, replace
 
-import anyio
 from fastapi.sse import ServerSentEvent
 from pydantic import BaseModel
 
@@ -134,16 +132,20 @@ def _pull(
         runtime.metrics.replan_work.dec()
 
 
-def _pace(time_s: float, clock: list[float]) -> float:
-    """Seconds to wait until ``time_s`` of simulation time has passed on the wall clock.
+def _pace(time_s: float, start: list[float], now_s: float) -> float:
+    """Seconds to wait at ``now_s`` (monotonic) until ``time_s`` of simulation time has passed.
 
-    The first call starts the clock (no wait).
+    The first call records the start, ``(now_s, time_s)``, in ``start`` (no wait).
+
+    >>> start = []
+    >>> _pace(2.0, start, 100.0), _pace(3.5, start, 100.5), _pace(4.0, start, 103.0)
+    (0.0, 1.0, 0.0)
     """
-    if not clock:
-        clock.extend((time.monotonic(), time_s))
+    if not start:
+        start.extend((now_s, time_s))
         return 0.0
-    wall_start, sim_start = clock
-    return max(0.0, wall_start + (time_s - sim_start) - time.monotonic())
+    wall_start, sim_start = start
+    return max(0.0, wall_start + (time_s - sim_start) - now_s)
 
 
 _STOPPED = object()
@@ -186,10 +188,18 @@ async def flight_events(
         flight.problem.deadline.cancel()  # stops a pull still running on its thread
 
 
+def _delay(runtime: Runtime, flight: Flight, data: BaseModel, start: list[float]) -> float:
+    """How long to hold the event back: its pace on the runtime's clock, if realtime, else 0."""
+    if not flight.realtime:
+        return 0.0
+    return _pace(replan_events.time_of(data), start, runtime.clock.monotonic_s())
+
+
 async def _events(
     runtime: Runtime, flight: Flight, resume_after: int | None
 ) -> AsyncGenerator[ServerSentEvent]:
-    clock: list[float] = []
+    clock = runtime.clock
+    start: list[float] = []  # the pace's (monotonic, simulation) seconds at the first event
     outcome = "disconnected"
     sequence = 0
     last_sent = resume_after  # what a client resumes after
@@ -208,8 +218,8 @@ async def _events(
             assert isinstance(item, tuple)
             name, data = item
             if resume_after is None or sequence > resume_after:
-                delay_s = _pace(replan_events.time_of(data), clock) if flight.realtime else 0.0
-                paced = await _unless_stopping(runtime, anyio.sleep, delay_s) if delay_s else None
+                delay_s = _delay(runtime, flight, data, start)
+                paced = await _unless_stopping(runtime, clock.sleep, delay_s) if delay_s else None
                 if paced is _STOPPED:
                     break
                 yield ServerSentEvent(event=name, id=str(sequence), data=data)

@@ -112,44 +112,6 @@ def test_hostile_requests_are_answered_in_time_within_memory(limited_server):
     assert growth <= CACHE_BYTES + 512 * 1024**2, f"RSS grew by {growth / 2**20:.0f} MiB"
 
 
-def _planning_in_flight(base: str) -> bool:
-    return "skyroute_planning_in_flight 1.0" in httpx.get(f"{base}/metrics", timeout=10).text
-
-
-def test_a_client_that_goes_away_has_its_work_cancelled(limited_server):
-    base, _ = limited_server
-    port = int(base.rsplit(":", 1)[1])
-    # a maze no other test has cached: about a second of work on this kind of machine, and the
-    # client leaves only once it is seen in flight (a plan done first could not be cancelled)
-    body = json.dumps({"map": _maze(first_x=30), "start": [5, 5], "goal": [1995, 1995],
-                       "compare": ["astar", "apf"]}).encode()  # fmt: skip
-    with socket.create_connection(("127.0.0.1", port), timeout=10) as connection:
-        connection.sendall(
-            b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-            + f"Content-Length: {len(body)}\r\n\r\n".encode()
-            + body
-        )
-        started = time.monotonic() + DEADLINE_S
-        while not _planning_in_flight(base):
-            assert time.monotonic() < started, "the plan was never seen in flight"
-            time.sleep(0.01)
-    until = time.monotonic() + DEADLINE_S + MARGIN_S
-    while time.monotonic() < until:
-        metrics = httpx.get(f"{base}/metrics", timeout=10).text
-        if 'skyroute_rejections_total{code="cancelled"}' in metrics:
-            break
-        time.sleep(0.1)
-    else:
-        raise AssertionError("the work of a client that went away was not cancelled")
-    assert "skyroute_planning_in_flight 0.0" in httpx.get(f"{base}/metrics", timeout=10).text
-
-
-HOSTILE_CLIENTS = 10
-PER_CLIENT = 4  # the default max_pending_bodies_per_client
-ATTACKER = "127.0.0.2"  # loopback answers on all of 127/8: another client to the service
-DEMO_PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
-
-
 def _metric(base: str, name: str) -> float:
     text = httpx.get(f"{base}/metrics", timeout=10).text
     found = re.search(rf"^{re.escape(name)} ([0-9.e+-]+)$", text, re.MULTILINE)
@@ -161,6 +123,43 @@ def _until(condition, what: str, bound_s: float = 30.0) -> None:
     while not condition():
         assert time.monotonic() < until, what
         time.sleep(0.02)
+
+
+IN_FLIGHT = "skyroute_planning_in_flight"
+CANCELLED = 'skyroute_rejections_total{code="cancelled"}'
+
+
+def test_a_client_that_goes_away_has_its_work_cancelled(limited_server):
+    """A batch of 100 plans on a maze no other test has built: far more work than its deadline.
+
+    It is not done before the client leaves: alone it runs into its 3 s deadline (as the in-time
+    test's batch does), and the client leaves as soon as the gauge shows it in flight. So the
+    only way it ends early is the cancellation; every wait is on a metric, and bounded.
+    """
+    base, _ = limited_server
+    port = int(base.rsplit(":", 1)[1])
+    pairs = [{"start": [5, 5], "goal": [1995, 1995 - i]} for i in range(100)]
+    body = json.dumps({"map": _maze(first_x=30), "pairs": pairs}).encode()
+    cancelled_before = _metric(base, CANCELLED)
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as connection:
+        connection.sendall(
+            b"POST /v1/plan/batch HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+            + f"Content-Length: {len(body)}\r\n\r\n".encode()
+            + body
+        )
+        _until(lambda: _metric(base, IN_FLIGHT) >= 1, "the batch was never seen in flight")
+    _until(
+        lambda: _metric(base, CANCELLED) > cancelled_before,
+        "the work of a client that went away was not cancelled",
+        bound_s=DEADLINE_S + MARGIN_S,
+    )
+    _until(lambda: _metric(base, IN_FLIGHT) == 0, "the cancelled batch kept its place")
+
+
+HOSTILE_CLIENTS = 10
+PER_CLIENT = 4  # the default max_pending_bodies_per_client
+ATTACKER = "127.0.0.2"  # loopback answers on all of 127/8: another client to the service
+DEMO_PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
 
 
 def _status_of(connection: socket.socket) -> int:

@@ -1,18 +1,21 @@
 """The first plan of a process compiles the kernels before its own deadline starts."""
 
-import time
+from types import SimpleNamespace
 
 from planner import PlannerConfig, plan, planning, warmup
+from planner.core import deadline as deadline_clock
 
 
 def test_the_first_plan_compiles_before_its_default_deadline_starts(monkeypatch):
+    now_s = [1000.0]  # the deadlines' clock: it moves only while the stand-in compiles
+    monkeypatch.setattr(deadline_clock, "time", SimpleNamespace(monotonic=lambda: now_s[0]))
     compiled = []
 
-    def slow_compile() -> float:  # stands for numba compiling: longer than the deadline below
-        time.sleep(0.3)
+    def slow_compile() -> float:  # stands for numba compiling: far longer than the deadline
+        now_s[0] += 300.0
         planning._KERNELS_READY.set()
         compiled.append(True)
-        return 300.0
+        return 300e3
 
     monkeypatch.setattr(planning, "_KERNELS_READY", type(planning._KERNELS_READY)())
     monkeypatch.setattr(warmup, "warm_up", slow_compile)

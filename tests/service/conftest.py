@@ -7,9 +7,11 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
+import anyio.lowlevel
 import pytest
 from fastapi.testclient import TestClient
 
+from service.app.clock import Clock
 from service.app.settings import Settings
 from service.main import create_app
 
@@ -23,10 +25,31 @@ def wait_ready(client: TestClient) -> None:
         time.sleep(0.02)
 
 
+class ManualClock:
+    """Clocks that move only when told: ``advance``, or a paced stream's ``sleep`` (recorded)."""
+
+    def __init__(self, unix_s: float = 1_800_000_000.0) -> None:
+        self.unix = unix_s
+        self.monotonic = 0.0
+        self.sleeps: list[float] = []
+
+    def advance(self, seconds: float) -> None:
+        self.unix += seconds
+        self.monotonic += seconds
+
+    async def sleep(self, seconds: float) -> None:
+        self.sleeps.append(seconds)
+        self.advance(seconds)
+        await anyio.lowlevel.checkpoint()
+
+    def clock(self) -> Clock:
+        return Clock(unix_s=lambda: self.unix, monotonic_s=lambda: self.monotonic, sleep=self.sleep)
+
+
 @contextmanager
-def running(**settings: Any) -> Iterator[TestClient]:
-    """A ready client of a new app built with these settings."""
-    app = create_app(Settings(**settings))
+def running(*, clock: Clock | None = None, **settings: Any) -> Iterator[TestClient]:
+    """A ready client of a new app built with these settings (and clocks, if given)."""
+    app = create_app(Settings(**settings), clock=clock)
     with TestClient(app, raise_server_exceptions=False) as client:
         wait_ready(client)
         yield client
@@ -41,6 +64,11 @@ def client() -> Iterator[TestClient]:
 @pytest.fixture
 def make_client() -> Callable[..., Any]:
     return running
+
+
+@pytest.fixture
+def manual_clock() -> ManualClock:
+    return ManualClock()
 
 
 def _square_map(**extra: Any) -> dict[str, Any]:

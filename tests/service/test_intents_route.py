@@ -83,23 +83,23 @@ def test_the_separation_is_both_radii_and_the_larger_safety_distance(airspace):
     assert client.post(f"/v1/airspace/{map_id}/intents", json=narrow).status_code == 201
 
 
-def test_intents_expire_after_arrival_and_margin(make_client, square_map, tmp_path):
-    with make_client(state_dir=tmp_path, intent_margin_s=0.5) as client:
+def test_intents_expire_after_arrival_and_margin(make_client, square_map, tmp_path, manual_clock):
+    with make_client(state_dir=tmp_path, intent_margin_s=0.5, clock=manual_clock.clock()) as client:
         map_id = client.post("/v1/maps", json=square_map()).json()["map_id"]
-        short = [(5, 20, 0), (9, 20, 1.0)]
-        now = time.time()
-        assert (
-            client.post(f"/v1/airspace/{map_id}/intents", json=_intent(short, now)).status_code
-            == 201
-        )
-        assert (
-            client.post(f"/v1/airspace/{map_id}/intents", json=_intent(short, now)).status_code
-            == 409
-        )
-        time.sleep(max(0.0, now + 1.6 - time.time()))
-        assert client.get(f"/v1/airspace/{map_id}/intents").json()["intents"] == []
-        later = _intent(short, time.time())
-        assert client.post(f"/v1/airspace/{map_id}/intents", json=later).status_code == 201
+        url = f"/v1/airspace/{map_id}/intents"
+        short = [(5, 20, 0), (9, 20, 1.0)]  # arrives 1 s after departure: expires 1.5 s after
+        now = manual_clock.unix  # the service's clock, far from the wall clock's
+        accepted = client.post(url, json=_intent(short, now))
+        assert accepted.status_code == 201
+        assert accepted.json()["expires_at"] == now + 1.5
+        assert client.post(url, json=_intent(short, now)).status_code == 409
+        back = [(9, 20, 0), (5, 20, 1.0)]  # departs from where the first one holds
+        manual_clock.advance(1.4)  # 1.4 s after departure: holding at its last waypoint
+        assert client.post(url, json=_intent(back, manual_clock.unix)).status_code == 409
+        assert len(client.get(url).json()["intents"]) == 1
+        manual_clock.advance(0.2)  # 1.6 s after departure: expired
+        assert client.get(url).json()["intents"] == []
+        assert client.post(url, json=_intent(back, manual_clock.unix)).status_code == 201
 
 
 def test_bad_intents_and_unknown_maps(airspace):

@@ -5,7 +5,6 @@ from __future__ import annotations
 import itertools
 import json
 import re
-import time
 from contextlib import aclosing
 from pathlib import Path
 from typing import Any
@@ -129,19 +128,29 @@ def test_the_same_request_is_the_same_flight_and_resumes_after_last_event_id(
     assert resumed[0][1] == "3"
 
 
-def test_realtime_paces_the_events_at_the_simulation_clock(client):
+def _simulation_time(name: str, data: dict[str, Any]) -> float:
+    if name == "done":
+        return data["waypoints"][-1]["t"] if data["waypoints"] else 0.0
+    return data.get("time_s", 0.0)
+
+
+def test_realtime_paces_the_events_at_the_simulation_clock(make_client, manual_clock):
     body = _body(
         start=[100.0, 50.0],
         goal=[106.0, 50.0],  # 6 m at 4 m/s: a 1.5 s flight
         moving_obstacles=[],
         simulation={"realtime": True, "progress_every": 1},
     )
-    started = time.monotonic()
-    events = _events(client, body)
-    elapsed = time.monotonic() - started
-    flight_s = events[-1][2]["waypoints"][-1]["t"]
-    assert flight_s == pytest.approx(1.5, abs=0.5)
-    assert elapsed >= 0.8 * flight_s  # paced: not sent at once
+    with make_client(clock=manual_clock.clock()) as paced:
+        events = _events(paced, body)
+    times = [_simulation_time(name, data) for name, _, data in events]
+    assert times[-1] == pytest.approx(1.5, abs=0.5) and times == sorted(times)
+    # each event waits on the service's clock for the simulation time since the one before
+    # (the clock moves only by those waits; the first event starts the pace and does not wait)
+    gaps = [later - earlier for earlier, later in itertools.pairwise(times)]
+    assert manual_clock.sleeps == pytest.approx([gap for gap in gaps if gap > 0])
+    assert sum(manual_clock.sleeps) == pytest.approx(times[-1] - times[0])
+    assert len(manual_clock.sleeps) >= 3  # progress every step: a paced flight, not one wait
 
 
 def test_a_stream_whose_deadline_passes_before_it_starts_is_a_problem(make_client):
