@@ -47,9 +47,16 @@ __all__ = ["main"]
 
 PROJECT = Path(__file__).resolve().parent.parent
 SUITES = (
-    "movingai", "hamburg", "paper", "service", "overload", "ablation", "completeness", "moving",
+    "movingai",
+    "hamburg",
+    "paper",
+    "service",
+    "overload",
+    "ablation",
+    "completeness",
+    "moving",
     "fleet",
-)  # fmt: skip
+)
 NEEDS_DATA = {"movingai", "hamburg", "ablation", "completeness", "moving", "fleet"}
 # suite -> (its label in the report's wall times, its module: run(root, quick=, log=))
 RUNNERS: dict[str, tuple[str, Any]] = {

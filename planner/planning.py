@@ -17,7 +17,7 @@ from planner.core.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import InvalidMapError
 from planner.core.types import Bounds, PlanResult, TimedPath
-from planner.geometry.metrics import measure
+from planner.geometry.metrics import SearchFacts, measure
 from planner.geometry.world import ObstacleLike
 from planner.moving.tracks import Track
 from planner.problem.maps import PlanningMap, build_map
@@ -143,15 +143,15 @@ def plan_problem(problem: PlanningProblem, started: float | None = None) -> Plan
     raw: RawPlan = _PLANNERS[config.algorithm](problem)
     planning_ms = (time.perf_counter() - started) * 1e3
     problem.deadline.check("measuring")
+    facts = SearchFacts(
+        planning_ms, raw.expanded_nodes, (raw.detours_tried, raw.detours_kept), raw.length_rule
+    )
     metrics = measure(
         problem.city.world,
         raw.points,
-        speed_mps=uav.speed_mps,
-        planning_ms=planning_ms,
-        expanded_nodes=raw.expanded_nodes,
+        uav.speed_mps,
+        facts,
         danger_m=config.apf.danger_distance_m,
-        detours=(raw.detours_tried, raw.detours_kept),
-        length_rule=raw.length_rule,
     )
     path = TimedPath.flown(raw.points, uav.speed_mps)
     return PlanResult(path, metrics, raw.status, config.algorithm.value)

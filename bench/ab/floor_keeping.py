@@ -35,7 +35,7 @@ from planner.problem.problem import PlanningProblem
 from planner.problem.route import grid_route, without_collinear
 from planner.static.baselines import shortcuts
 from planner.static.detours import local_detours
-from planner.static.smoothing import stretch_floors
+from planner.static.smoothing import ShortcutRules, stretch_floors
 from planner.static.taut.tautening import tauten
 
 __all__ = ["FloorCheck", "check_floors", "stage_paths"]
@@ -123,10 +123,13 @@ def stage_paths(problem: PlanningProblem, stage: str) -> tuple[np.ndarray, np.nd
         taut = tauten(city.world.edges, cut.points, cut.floors_m, config.taut)
         return cut.points, cut.floors_m, taut.points
     grid = without_collinear(points)
-    needed = stretch_floors(
-        city, grid, problem.required_clearance_m, config.shortcut_keeps_at_most_m,
-        config.shortcut_slack_cells * city.grid.resolution_m, keep=config.shortcut_keeps,
-    )  # fmt: skip
+    rules = ShortcutRules(
+        problem.required_clearance_m,
+        config.shortcut_keeps_at_most_m,
+        keep=config.shortcut_keeps,
+        slack_m=config.shortcut_slack_cells * city.grid.resolution_m,
+    )
+    needed = stretch_floors(city, grid, rules)
     return grid, needed, cut.points
 
 

@@ -85,16 +85,19 @@ def _plan(
     outcomes: list[PairOutcome] = []
     for index, pair in enumerate(pairs):
         for name, algorithm, config in planners:
-            found = plan_pairs(city, [pair], sampling, uav=uav, algorithms=[algorithm],
-                               config=config)  # fmt: skip
+            found = plan_pairs(
+                city, [pair], sampling, uav=uav, algorithms=[algorithm], config=config
+            )
             outcomes += [replace(o, pair=index, algorithm=name) for o in found]
     return outcomes
 
 
 def _planners(variants: Sequence[str]) -> list[Planner]:
     """The two references, then the named ``astar_apf`` variants."""
-    planners = [("astar", Algorithm.ASTAR, PlannerConfig()),
-                ("astar_smooth", Algorithm.ASTAR_SMOOTH, PlannerConfig())]  # fmt: skip
+    planners = [
+        ("astar", Algorithm.ASTAR, PlannerConfig()),
+        ("astar_smooth", Algorithm.ASTAR_SMOOTH, PlannerConfig()),
+    ]
     return planners + [(name, Algorithm.ASTAR_APF, VARIANTS[name]) for name in variants]
 
 
@@ -109,22 +112,31 @@ def _line(
     def ratio(other: str, field: str) -> float:
         theirs = {o.pair: o for o in outcomes if o.algorithm == other and o.reached}
         both = [p for p in ok if p in theirs]
-        return median_ratio([getattr(ok[p], field) for p in both],
-                            [getattr(theirs[p], field) for p in both])  # fmt: skip
+        return median_ratio(
+            [getattr(ok[p], field) for p in both], [getattr(theirs[p], field) for p in both]
+        )
 
     length = sum(o.length_m for o in ok.values())
     inside = sum(o.length_m * o.danger_share for o in ok.values())
     gaps = [o.gap for o in ok.values() if math.isfinite(o.gap)]
     profile = [o.profile_gap for o in ok.values() if math.isfinite(o.profile_gap)]
     return Line(
-        dataset, sampling, name, len(ok), len(mine),
-        ratio("astar", "min_clearance_m"), ratio("astar_smooth", "min_clearance_m"),
-        ratio("astar_smooth", "length_m"), median([o.min_clearance_m for o in ok.values()]),
+        dataset,
+        sampling,
+        name,
+        len(ok),
+        len(mine),
+        ratio("astar", "min_clearance_m"),
+        ratio("astar_smooth", "min_clearance_m"),
+        ratio("astar_smooth", "length_m"),
+        median([o.min_clearance_m for o in ok.values()]),
         inside / length if length else math.nan,
         sum(min(o.min_clearance_m, o.shapely_clearance_m) < required - 1e-9 for o in ok.values()),
-        median([o.call_ms for o in ok.values()]), ratio(first, "call_ms"),
-        median(gaps), median(profile),
-    )  # fmt: skip
+        median([o.call_ms for o in ok.values()]),
+        ratio(first, "call_ms"),
+        median(gaps),
+        median(profile),
+    )
 
 
 def margin_lines(
@@ -147,13 +159,20 @@ def margin_lines(
     planners = _planners(variants)
     lines = []
     for offset, sampling in enumerate(("anywhere", "open space")):
-        chosen = sample_pairs(city, pairs, seed + offset, required_m=required,
-                              open_space=bool(offset))  # fmt: skip
+        chosen = sample_pairs(
+            city, pairs, seed + offset, required_m=required, open_space=bool(offset)
+        )
         _plan(city, chosen[:1], "warm-up", uav, planners)
         outcomes = _plan(city, chosen, sampling, uav, planners)
         if gap_pairs:
-            outcomes = measure_gaps(footprints, outcomes, algorithms=list(gap_variants),
-                                    pairs=gap_pairs, workers=2, profile=True)  # fmt: skip
+            outcomes = measure_gaps(
+                footprints,
+                outcomes,
+                algorithms=list(gap_variants),
+                pairs=gap_pairs,
+                workers=2,
+                profile=True,
+            )
         for name in [p[0] for p in planners[2:]]:
             lines.append(_line((dataset, sampling, name), outcomes, variants[0], required))
     return lines
@@ -165,8 +184,10 @@ def paper_lines(variants: Sequence[str]) -> list[Line]:
     _plan(city, paper.PAIRS[:1], "warm-up", paper.UAV, _planners(variants))
     outcomes = _plan(city, paper.PAIRS, "paper", paper.UAV, _planners(variants))
     required = paper.UAV.required_clearance_m
-    return [_line(("paper case", "five pairs", name), outcomes, variants[0], required)
-            for name in variants]  # fmt: skip
+    return [
+        _line(("paper case", "five pairs", name), outcomes, variants[0], required)
+        for name in variants
+    ]
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -178,9 +199,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--gap-pairs", type=int, default=0)
     parser.add_argument("--variants", nargs="+", choices=list(VARIANTS), default=list(VARIANTS))
-    parser.add_argument("--gap-variants", nargs="+", choices=list(VARIANTS),
-                        default=["before (keep 0)", "astar_apf (keep 1)"],
-                        help="whose gaps are measured (the costly measure)")  # fmt: skip
+    parser.add_argument(
+        "--gap-variants",
+        nargs="+",
+        choices=list(VARIANTS),
+        default=["before (keep 0)", "astar_apf (keep 1)"],
+        help="whose gaps are measured (the costly measure)",
+    )
     parser.add_argument("--paper", action="store_true", help="the paper's case only")
     args = parser.parse_args(argv)
     warm_up()
@@ -189,9 +214,14 @@ def main(argv: list[str] | None = None) -> None:
             print(line.text(), flush=True)
         return
     for dataset in args.maps:
-        for line in margin_lines(dataset, args.variants, pairs=args.pairs, seed=args.seed,
-                                 gap_pairs=args.gap_pairs,
-                                 gap_variants=args.gap_variants):  # fmt: skip
+        for line in margin_lines(
+            dataset,
+            args.variants,
+            pairs=args.pairs,
+            seed=args.seed,
+            gap_pairs=args.gap_pairs,
+            gap_variants=args.gap_variants,
+        ):
             print(line.text(), flush=True)
 
 

@@ -88,9 +88,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     new = document_of(WORKING_TREE)
     found = list(differences(without_prose(old), without_prose(new)))
     schemas = new.get("components", {}).get("schemas", {})
-    print(f"old: {args.revision}, new: the working tree; OpenAPI {new.get('openapi')}, "
-          f"{len(new.get('paths', {}))} paths, {len(schemas)} schemas; {len(found)} "
-          "differences once the description and summary texts are removed")  # fmt: skip
+    print(
+        f"old: {args.revision}, new: the working tree; OpenAPI {new.get('openapi')}, "
+        f"{len(new.get('paths', {}))} paths, {len(schemas)} schemas; {len(found)} "
+        "differences once the description and summary texts are removed"
+    )
     for line in found:
         print(line)
     return 1 if found else 0

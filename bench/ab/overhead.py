@@ -68,8 +68,10 @@ def export_tree(revision: str, folder: Path) -> Path:
     archive = folder / "tree.tar"
     subprocess.run(
         ["git", "archive", "--format=tar", f"--output={archive}", revision],
-        cwd=project, check=True, capture_output=True,
-    )  # fmt: skip
+        cwd=project,
+        check=True,
+        capture_output=True,
+    )
     tree = folder / "tree"
     with tarfile.open(archive) as bundle:
         bundle.extractall(tree, filter="data")
@@ -179,11 +181,15 @@ def main(argv: Sequence[str] | None = None) -> None:
             bodies[side] = [plan_body(map_id, s, g) for s, g in requests.lonlat_pairs]
         samples, differ = _interleaved(servers, bodies, args.passes)
     load_after = os.getloadavg()
-    print(f"old: {args.revision}, new: the working tree; {args.pairs} Hamburg 1 km2 pairs "
-          f"(seed {args.seed}), {args.passes} passes; load average (1 min) {load_before[0]:.2f} "
-          f"before, {load_after[0]:.2f} after")  # fmt: skip
-    print("| pass | requests | overhead old ms | overhead new ms | overhead new/old |"
-          " planner old ms | planner new ms | planner new/old |")  # fmt: skip
+    print(
+        f"old: {args.revision}, new: the working tree; {args.pairs} Hamburg 1 km2 pairs "
+        f"(seed {args.seed}), {args.passes} passes; load average (1 min) {load_before[0]:.2f} "
+        f"before, {load_after[0]:.2f} after"
+    )
+    print(
+        "| pass | requests | overhead old ms | overhead new ms | overhead new/old |"
+        " planner old ms | planner new ms | planner new/old |"
+    )
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for row in summary_rows(samples):
         print("| " + " | ".join(row) + " |")

@@ -63,8 +63,11 @@ Row = dict[str, Any]  # one plan of one side: bench.ab.plan_cases's row
 def _changed(uav: UAVConfig) -> dict[str, Any]:
     """The vehicle's settings that are not the defaults (the names any revision knows)."""
     default = UAVConfig()
-    return {f.name: getattr(uav, f.name) for f in fields(uav)
-            if getattr(uav, f.name) != getattr(default, f.name)}  # fmt: skip
+    return {
+        f.name: getattr(uav, f.name)
+        for f in fields(uav)
+        if getattr(uav, f.name) != getattr(default, f.name)
+    }
 
 
 def _case(
@@ -176,20 +179,28 @@ def compare(
         lengths = [_difference(o["length_m"], n["length_m"]) for o, n in both]
         clear = [_difference(o["min_clearance_m"], n["min_clearance_m"]) for o, n in both]
         row = GroupRow(
-            case, sampling, algorithm, len(both),
+            case,
+            sampling,
+            algorithm,
+            len(both),
             sum(o["status"] != n["status"] for o, n in both),
-            sum(d > tolerance_m for d in lengths), max(lengths),
-            sum(d > tolerance_m for d in clear), max(clear),
-        )  # fmt: skip
+            sum(d > tolerance_m for d in lengths),
+            max(lengths),
+            sum(d > tolerance_m for d in clear),
+            max(clear),
+        )
         rows.append(row)
     return rows
 
 
 def _described(old: Row, new: Row) -> str:
-    sides = [f"{r['status']}, {r['length_m']} m long, {r['min_clearance_m']} m clear"
-             for r in (old, new)]  # fmt: skip
-    return (f"{old['case']}, {old['sampling']}, pair {old['pair']}, {old['algorithm']}: "
-            f"old {sides[0]}; new {sides[1]}")  # fmt: skip
+    sides = [
+        f"{r['status']}, {r['length_m']} m long, {r['min_clearance_m']} m clear" for r in (old, new)
+    ]
+    return (
+        f"{old['case']}, {old['sampling']}, pair {old['pair']}, {old['algorithm']}: "
+        f"old {sides[0]}; new {sides[1]}"
+    )
 
 
 def _plan_on(tree: Path, job: Path, folder: Path, side: str) -> list[Row]:
@@ -219,13 +230,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("revision")
     parser.add_argument("--pairs", type=int, default=50, help="pairs per sampling (paper: 5)")
-    parser.add_argument("--maps", nargs="+", choices=[*HAMBURG_DATASETS, PAPER],
-                        default=[*HAMBURG_DATASETS, PAPER])  # fmt: skip
+    parser.add_argument(
+        "--maps", nargs="+", choices=[*HAMBURG_DATASETS, PAPER], default=[*HAMBURG_DATASETS, PAPER]
+    )
     parser.add_argument("--algorithms", nargs="+", choices=ALGORITHMS, default=list(ALGORITHMS))
     args = parser.parse_args(argv)
     started, load = time.monotonic(), os.getloadavg()[0]
-    job = {"cases": _cases(args.maps, args.pairs), "algorithms": args.algorithms,
-           "deadline_s": _DEADLINE_S}  # fmt: skip
+    job = {
+        "cases": _cases(args.maps, args.pairs),
+        "algorithms": args.algorithms,
+        "deadline_s": _DEADLINE_S,
+    }
     with tempfile.TemporaryDirectory(prefix="skyroute-paths-ab-") as name:
         folder = Path(name)
         (folder / "cases.json").write_text(json.dumps(job))
@@ -233,15 +248,21 @@ def main(argv: Sequence[str] | None = None) -> int:
             old = _plan_on(tree, folder / "cases.json", folder, "old")
         new = _plan_on(WORKING_TREE, folder / "cases.json", folder, "new")
     rows = compare(old, new)
-    print(f"old: {args.revision}, new: the working tree; {len(old)} plans a side, "
-          f"{time.monotonic() - started:.0f} s, load {load:.2f} at the start")  # fmt: skip
-    print("| map | sampling | algorithm | pairs | statuses differ | lengths > 1 mm | "
-          "largest length diff m | clearances > 1 mm | largest clearance diff m |")  # fmt: skip
+    print(
+        f"old: {args.revision}, new: the working tree; {len(old)} plans a side, "
+        f"{time.monotonic() - started:.0f} s, load {load:.2f} at the start"
+    )
+    print(
+        "| map | sampling | algorithm | pairs | statuses differ | lengths > 1 mm | "
+        "largest length diff m | clearances > 1 mm | largest clearance diff m |"
+    )
     print("|---|---|---|---:|---:|---:|---:|---:|---:|")
     for r in rows:
-        print(f"| {r.case} | {r.sampling} | {r.algorithm} | {r.pairs} | {r.statuses_differ} | "
-              f"{r.lengths_differ} | {r.max_length_diff_m:.2e} | {r.clearances_differ} | "
-              f"{r.max_clearance_diff_m:.2e} |")  # fmt: skip
+        print(
+            f"| {r.case} | {r.sampling} | {r.algorithm} | {r.pairs} | {r.statuses_differ} | "
+            f"{r.lengths_differ} | {r.max_length_diff_m:.2e} | {r.clearances_differ} | "
+            f"{r.max_clearance_diff_m:.2e} |"
+        )
     differing = sum(r.differs for r in rows)
     print(f"groups that differ: {differing} of {len(rows)}")
     for o, n in paired(old, new):

@@ -31,20 +31,35 @@ def plan_case(case: dict[str, Any], algorithms: list[str], deadline_s: float) ->
     rows = []
     for index, pair in enumerate(case["pairs"]):
         for algorithm in algorithms:
-            row = {"case": case["name"], "sampling": pair["sampling"], "pair": index,
-                   "algorithm": algorithm}  # fmt: skip
+            row = {
+                "case": case["name"],
+                "sampling": pair["sampling"],
+                "pair": index,
+                "algorithm": algorithm,
+            }
             try:
                 result = planner.plan(
-                    city, pair["start"], pair["goal"], algorithm=algorithm, uav=uav,
+                    city,
+                    pair["start"],
+                    pair["goal"],
+                    algorithm=algorithm,
+                    uav=uav,
                     deadline=planner.Deadline.after(deadline_s),
-                )  # fmt: skip
+                )
             except planner.PlanningError as error:
-                rows.append({**row, "status": error.code, "length_m": None,
-                             "min_clearance_m": None})  # fmt: skip
+                rows.append(
+                    {**row, "status": error.code, "length_m": None, "min_clearance_m": None}
+                )
                 continue
             metrics = result.metrics
-            rows.append({**row, "status": result.status.value, "length_m": metrics.length_m,
-                         "min_clearance_m": metrics.min_clearance_m})  # fmt: skip
+            rows.append(
+                {
+                    **row,
+                    "status": result.status.value,
+                    "length_m": metrics.length_m,
+                    "min_clearance_m": metrics.min_clearance_m,
+                }
+            )
     return rows
 
 

@@ -28,8 +28,9 @@ def sweep_lines(config: PlannerConfig, dataset: str) -> list[str]:
     root = data_root()
     if root is None:
         raise SystemExit("benchmark data not found: ../shared/benchmarks or SKYROUTE_BENCH_DATA")
-    results = run_dataset(root, dataset=dataset, pairs=50, builds=1, crosscheck_paths=0,
-                          config=config)  # fmt: skip
+    results = run_dataset(
+        root, dataset=dataset, pairs=50, builds=1, crosscheck_paths=0, config=config
+    )
     rows = {row.sampling: row for row in results.rows if row.algorithm == "astar_apf"}
     lines = []
     for ratio in results.ratio_rows:
@@ -49,13 +50,20 @@ def sweep_lines(config: PlannerConfig, dataset: str) -> list[str]:
 def main(argv: list[str] | None = None) -> None:
     """Print the sweep's lines as they come."""
     parser = argparse.ArgumentParser(prog="python -m bench.ab.quality_sweep")
-    parser.add_argument("--weights", nargs="+", type=float, default=[40.0],
-                        help="A* potential weights (default 40)")  # fmt: skip
-    parser.add_argument("--caps", nargs="+", type=float, default=[6.0],
-                        help="shortcut caps, m (default 6, the danger distance)")  # fmt: skip
+    parser.add_argument(
+        "--weights", nargs="+", type=float, default=[40.0], help="A* potential weights (default 40)"
+    )
+    parser.add_argument(
+        "--caps",
+        nargs="+",
+        type=float,
+        default=[6.0],
+        help="shortcut caps, m (default 6, the danger distance)",
+    )
     maps = list(HAMBURG_DATASETS)
-    parser.add_argument("--maps", nargs="+", choices=maps, default=maps,
-                        help="footprint sets (default all)")  # fmt: skip
+    parser.add_argument(
+        "--maps", nargs="+", choices=maps, default=maps, help="footprint sets (default all)"
+    )
     args = parser.parse_args(argv)
     for weight, cap in itertools.product(args.weights, args.caps):
         config = PlannerConfig(potential_weight=weight, shortcut_cap_m=cap)

@@ -60,8 +60,11 @@ def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
     root = Path(__file__).resolve().parents[2]
     listed = subprocess.run(
         ["git", "ls-tree", "-r", "--name-only", revision, "planner/"],
-        cwd=root, check=True, capture_output=True, text=True,
-    ).stdout.split()  # fmt: skip
+        cwd=root,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.split()
     package = folder / "taut_old"
     package.mkdir()
     (package / "__init__.py").write_text("")
@@ -73,9 +76,12 @@ def tauten_at(revision: str, folder: Path) -> Callable[..., Any]:
     )
     for name in names:
         text = subprocess.run(
-            ["git", "show", f"{revision}:{name}"], cwd=root, check=True, capture_output=True,
+            ["git", "show", f"{revision}:{name}"],
+            cwd=root,
+            check=True,
+            capture_output=True,
             text=True,
-        ).stdout  # fmt: skip
+        ).stdout
         for then, now in _MOVED:
             text = text.replace(then, now)
         text = re.sub(r"\bWalls\b", "OldWalls", text.replace(prefix, local))
@@ -150,8 +156,10 @@ def _dataset(
             keys = [(sampling, o.pair, algorithm) for o, _ in pick]
             taut = [median([taut_ms[v][key] for key in keys]) for v in ("old", "new")]
             taut_ratio = median([taut_ms["new"][key] / taut_ms["old"][key] for key in keys])
-            clear = [median([x.min_clearance_m for x, _ in pick]),
-                     median([y.min_clearance_m for _, y in pick])]  # fmt: skip
+            clear = [
+                median([x.min_clearance_m for x, _ in pick]),
+                median([y.min_clearance_m for _, y in pick]),
+            ]
             print(
                 f"| {name} | {sampling} | {algorithm} | {len(pick)} | {gap[0]} | "
                 f"{gap[1]} | {length:.4f} | {call:.3f} | {taut[0]:.3f} | {taut[1]:.3f} | "
@@ -177,9 +185,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     with tempfile.TemporaryDirectory() as folder:
         variants = {"old": tauten_at(args.revision, Path(folder)), "new": tauten}
         warm_up()
-        print("| map | sampling | planner | paths | gap old % | gap new % | length new/old |"
-              " call new/old | taut old ms | taut new ms | taut new/old | min clear old m |"
-              " min clear new m |")  # fmt: skip
+        print(
+            "| map | sampling | planner | paths | gap old % | gap new % | length new/old |"
+            " call new/old | taut old ms | taut new ms | taut new/old | min clear old m |"
+            " min clear new m |"
+        )
         print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         for name in args.datasets:
             _dataset(name, args.pairs, variants, gaps=not args.no_gaps)

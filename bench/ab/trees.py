@@ -37,9 +37,13 @@ def run_in(tree: Path, arguments: Sequence[str], env: Mapping[str, str] | None =
     """
     environment = {**os.environ, **(env or {}), "PYTHONPATH": str(tree)}
     return subprocess.run(
-        [sys.executable, "-P", *arguments], cwd=tree, env=environment, check=True,
-        stdout=subprocess.PIPE, text=True,
-    ).stdout  # fmt: skip
+        [sys.executable, "-P", *arguments],
+        cwd=tree,
+        env=environment,
+        check=True,
+        stdout=subprocess.PIPE,
+        text=True,
+    ).stdout
 
 
 def check_inside(tree: Path, module_file: str) -> None:

@@ -42,9 +42,20 @@ def start_redis() -> Iterator[str]:
     port = _free_port()
     with tempfile.TemporaryDirectory(prefix="skyroute-redis-") as folder:
         command = [
-            "redis-server", "--bind", HOST, "--port", str(port), "--dir", folder,
-            "--save", "", "--appendonly", "no", "--protected-mode", "yes",
-        ]  # fmt: skip
+            "redis-server",
+            "--bind",
+            HOST,
+            "--port",
+            str(port),
+            "--dir",
+            folder,
+            "--save",
+            "",
+            "--appendonly",
+            "no",
+            "--protected-mode",
+            "yes",
+        ]
         log = (Path(folder) / "redis.log").open("wb")
         process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
         url = f"redis://{HOST}:{port}/0"

@@ -123,9 +123,19 @@ def start_server(
     server = Server(HOST, _free_port(), workers)
     folder_served = tree or Path(__file__).resolve().parents[2]
     command = [
-        sys.executable, "-m", "uvicorn", "service.main:app", "--host", HOST,
-        "--port", str(server.port), "--workers", str(workers), "--log-level", "warning",
-    ]  # fmt: skip
+        sys.executable,
+        "-m",
+        "uvicorn",
+        "service.main:app",
+        "--host",
+        HOST,
+        "--port",
+        str(server.port),
+        "--workers",
+        str(workers),
+        "--log-level",
+        "warning",
+    ]
     environment = {**os.environ, "SKYROUTE_API_KEYS": "", **(env or {})}
     if tree is not None:
         environment["PYTHONPATH"] = os.pathsep.join(

@@ -22,8 +22,14 @@ def fleet_targets(results: FleetSuiteResults) -> list[list[str]]:
     ]
     race = results.race
     if race is None:
-        rows.append(["Two replicas, one redis-server", "0 lost, 0 conflicts", "not measured: "
-                     f"{results.race_skipped}", "n/a"])  # fmt: skip
+        rows.append(
+            [
+                "Two replicas, one redis-server",
+                "0 lost, 0 conflicts",
+                f"not measured: {results.race_skipped}",
+                "n/a",
+            ]
+        )
         return rows
     rows.append(
         [
@@ -77,15 +83,21 @@ def fleet_section(results: FleetSuiteResults) -> list[str]:
             ["fleet planning time, total (wall)", f"{num(fleet.total_s, 1)} s"],
             ["planner time per mission, median", f"{num(fleet.per_mission_ms, 0)} ms"],
             ["solo plans' planner time, total", f"{num(fleet.solo_total_s, 1)} s"],
-            ["delay over the solo plan, median / max", f"{num(fleet.delay_s[0])} / "
-             f"{num(fleet.delay_s[1])} s"],
-            ["extra length over the solo plan, median / max", f"{num(fleet.extra_length_m[0])} / "
-             f"{num(fleet.extra_length_m[1])} m"],
-            ["the same, median over the missions that did not keep their solo plan",
-             f"{num(fleet.moved_delay_s)} s, {num(fleet.moved_extra_length_m)} m"],
+            [
+                "delay over the solo plan, median / max",
+                f"{num(fleet.delay_s[0])} / {num(fleet.delay_s[1])} s",
+            ],
+            [
+                "extra length over the solo plan, median / max",
+                f"{num(fleet.extra_length_m[0])} / {num(fleet.extra_length_m[1])} m",
+            ],
+            [
+                "the same, median over the missions that did not keep their solo plan",
+                f"{num(fleet.moved_delay_s)} s, {num(fleet.moved_extra_length_m)} m",
+            ],
             ["makespan (first departure to last arrival)", f"{num(fleet.makespan_s, 1)} s"],
         ],
-    )  # fmt: skip
+    )
     race = results.race
     if race is None:
         return lines + [f"Two-replica race not run: {results.race_skipped}.", ""]
@@ -99,12 +111,16 @@ def fleet_section(results: FleetSuiteResults) -> list[str]:
     lines += table(
         ["figure", "value"],
         [
-            ["first request on the other replica", f"{race.first_request_status}, "
-             f"{num(race.first_request_ms, 0)} ms"],
-            ["intents accepted / refused (409) / errors", f"{race.accepted} / {race.refused} / "
-             f"{race.errors}"],
+            [
+                "first request on the other replica",
+                f"{race.first_request_status}, {num(race.first_request_ms, 0)} ms",
+            ],
+            [
+                "intents accepted / refused (409) / errors",
+                f"{race.accepted} / {race.refused} / {race.errors}",
+            ],
             ["accepted intents lost", str(race.lost)],
             ["conflicting pairs among the accepted", str(race.accepted_conflicts)],
         ],
-    )  # fmt: skip
+    )
     return lines

@@ -45,15 +45,20 @@ def _method_rows(results: MovingResults) -> list[list[str]]:
         found = _of(results, method)
         steps, quiet = _steps(found, cpu=True), _steps(found, quiet=True, cpu=True)
         looped = method in ("snapshot", "ours_full", "ours_history")
-        rows.append([
-            _LABELS[method], str(len(found)), pct(fraction([o.collision for o in found])),
-            pct(fraction([o.separation_loss for o in found])),
-            pct(fraction([o.reached for o in found])), pct(_extra(found, "length_m")),
-            pct(_extra(found, "arrival_s")),
-            num(sum(o.replans for o in found) / max(len(found), 1)) if looped else "-",
-            f"{num(median(steps))} / {num(percentile(steps, 99))}" if looped else "-",
-            f"{num(median(quiet), 3)} / {num(percentile(quiet, 99), 3)}" if looped else "-",
-        ])  # fmt: skip
+        rows.append(
+            [
+                _LABELS[method],
+                str(len(found)),
+                pct(fraction([o.collision for o in found])),
+                pct(fraction([o.separation_loss for o in found])),
+                pct(fraction([o.reached for o in found])),
+                pct(_extra(found, "length_m")),
+                pct(_extra(found, "arrival_s")),
+                num(sum(o.replans for o in found) / max(len(found), 1)) if looped else "-",
+                f"{num(median(steps))} / {num(percentile(steps, 99))}" if looped else "-",
+                f"{num(median(quiet), 3)} / {num(percentile(quiet, 99), 3)}" if looped else "-",
+            ]
+        )
     return rows
 
 
@@ -88,18 +93,33 @@ def _speed_lines(results: MovingResults) -> list[str]:
             "included.",
             "",
         ]
-        plans = [("static astar_apf", row.static_ms, row.static_cpu_ms),
-                 ("time-aware, 0 movers", row.timed_0_ms, row.timed_0_cpu_ms),
-                 ("time-aware, 10 movers", row.timed_10_ms, row.timed_10_cpu_ms)]  # fmt: skip
+        plans = [
+            ("static astar_apf", row.static_ms, row.static_cpu_ms),
+            ("time-aware, 0 movers", row.timed_0_ms, row.timed_0_cpu_ms),
+            ("time-aware, 10 movers", row.timed_10_ms, row.timed_10_cpu_ms),
+        ]
         lines += table(
-            ["plan", "median ms", "p90 ms", "CPU median ms", "CPU p90 ms",
-             "ratio to static (median per pair, wall / CPU)"],
-            [[name, num(median(wall)), num(percentile(wall, 90)), num(median(cpu)),
-              num(percentile(cpu, 90)),
-              f"{num(median_ratio(wall, row.static_ms))} / "
-              f"{num(median_ratio(cpu, row.static_cpu_ms))}"]
-             for name, wall, cpu in plans],
-        )  # fmt: skip
+            [
+                "plan",
+                "median ms",
+                "p90 ms",
+                "CPU median ms",
+                "CPU p90 ms",
+                "ratio to static (median per pair, wall / CPU)",
+            ],
+            [
+                [
+                    name,
+                    num(median(wall)),
+                    num(percentile(wall, 90)),
+                    num(median(cpu)),
+                    num(percentile(cpu, 90)),
+                    f"{num(median_ratio(wall, row.static_ms))} / "
+                    f"{num(median_ratio(cpu, row.static_cpu_ms))}",
+                ]
+                for name, wall, cpu in plans
+            ],
+        )
     return lines
 
 
@@ -138,17 +158,27 @@ def moving_section(results: MovingResults) -> list[str]:
         "",
     ]
     lines += table(
-        ["method", "runs", "collision", "separation loss", "goal reached", "extra length",
-         "extra arrival", "replans / scenario", "step CPU ms median / p99",
-         "quiet step CPU ms median / p99"],
+        [
+            "method",
+            "runs",
+            "collision",
+            "separation loss",
+            "goal reached",
+            "extra length",
+            "extra arrival",
+            "replans / scenario",
+            "step CPU ms median / p99",
+            "quiet step CPU ms median / p99",
+        ],
         _method_rows(results),
-    )  # fmt: skip
+    )
     lines += [
         "By scenario kind (collisions / separation losses / reached, of the scenarios):",
         "",
     ]
-    lines += table(["kind", "static", "snapshot", "apf", "ours full", "ours history"],
-                   _kind_rows(results))  # fmt: skip
+    lines += table(
+        ["kind", "static", "snapshot", "apf", "ours full", "ours history"], _kind_rows(results)
+    )
     lines += _speed_lines(results)
     return lines
 
@@ -166,29 +196,56 @@ def moving_targets(results: MovingResults) -> list[list[str]]:
     reached = fraction([o.reached for o in history])
     extra = _extra(history, "arrival_s")
     rows = [
-        ["observe full: separation losses where a plan exists", "0",
-         f"{full_losses} of {len(full)}", verdict(full_losses == 0)],
-        ["observe history: collisions", "0", f"{collisions} of {len(history)}",
-         verdict(collisions == 0)],
+        [
+            "observe full: separation losses where a plan exists",
+            "0",
+            f"{full_losses} of {len(full)}",
+            verdict(full_losses == 0),
+        ],
+        [
+            "observe history: collisions",
+            "0",
+            f"{collisions} of {len(history)}",
+            verdict(collisions == 0),
+        ],
         ["observe history: separation loss", "<= 1 %", pct(loss), verdict(loss <= 0.01)],
         ["observe history: goal reached", ">= 99 %", pct(reached), verdict(reached >= 0.99)],
-        ["observe history: median extra arrival over static", "<= 15 %", pct(extra),
-         verdict(extra <= 0.15)],
-        ["replanning step on Hamburg 1 km2, p99 (CPU; wall beside)", "<= 20 ms",
-         f"{num(percentile(steps, 99))} ms (wall {num(percentile(wall_steps, 99))} ms)",
-         verdict(percentile(steps, 99) <= 20)],
-        ["step that needs no replan on Hamburg 1 km2, p99 (CPU; wall beside)", "<= 1 ms",
-         f"{num(percentile(quiet, 99), 3)} ms (median {num(median(quiet), 3)}; wall p99 "
-         f"{num(percentile(wall_quiet, 99), 3)} ms)", verdict(percentile(quiet, 99) <= 1)],
-    ]  # fmt: skip
+        [
+            "observe history: median extra arrival over static",
+            "<= 15 %",
+            pct(extra),
+            verdict(extra <= 0.15),
+        ],
+        [
+            "replanning step on Hamburg 1 km2, p99 (CPU; wall beside)",
+            "<= 20 ms",
+            f"{num(percentile(steps, 99))} ms (wall {num(percentile(wall_steps, 99))} ms)",
+            verdict(percentile(steps, 99) <= 20),
+        ],
+        [
+            "step that needs no replan on Hamburg 1 km2, p99 (CPU; wall beside)",
+            "<= 1 ms",
+            f"{num(percentile(quiet, 99), 3)} ms (median {num(median(quiet), 3)}; wall p99 "
+            f"{num(percentile(wall_quiet, 99), 3)} ms)",
+            verdict(percentile(quiet, 99) <= 1),
+        ],
+    ]
     for row in results.speed:
         ten, ten_cpu = median(row.timed_10_ms), median(row.timed_10_cpu_ms)
         ratio = median_ratio(row.timed_0_ms, row.static_ms)
         ratio_cpu = median_ratio(row.timed_0_cpu_ms, row.static_cpu_ms)
         rows += [
-            ["time-aware plan, 10 movers, Hamburg 1 km2 at 1 m, median warm (CPU; wall beside)",
-             "<= 50 ms", f"{num(ten_cpu)} ms (wall {num(ten)} ms)", verdict(ten_cpu <= 50)],
-            ["time-aware plan, 0 movers / static astar_apf (median per pair, CPU; wall beside)",
-             "<= 1.2", f"{num(ratio_cpu)} (wall {num(ratio)})", verdict(ratio_cpu <= 1.2)],
-        ]  # fmt: skip
+            [
+                "time-aware plan, 10 movers, Hamburg 1 km2 at 1 m, median warm (CPU; wall beside)",
+                "<= 50 ms",
+                f"{num(ten_cpu)} ms (wall {num(ten)} ms)",
+                verdict(ten_cpu <= 50),
+            ],
+            [
+                "time-aware plan, 0 movers / static astar_apf (median per pair, CPU; wall beside)",
+                "<= 1.2",
+                f"{num(ratio_cpu)} (wall {num(ratio)})",
+                verdict(ratio_cpu <= 1.2),
+            ],
+        ]
     return rows

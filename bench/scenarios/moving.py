@@ -73,8 +73,9 @@ def _crosser(rng, plan, name, speed_mps, t_cross) -> Track:
     return Track.constant_velocity(name, rng.uniform(0.3, 1.5), -_LEAD_S, origin, velocity)
 
 
-def _along(plan: PlanResult, name: str, radius: float, speed: float, s0: float, t0: float,
-           backwards: bool) -> Track:  # fmt: skip
+def _along(
+    plan: PlanResult, name: str, radius: float, speed: float, s0: float, t0: float, backwards: bool
+) -> Track:
     """A mover along the plan's polyline (reversed if ``backwards``) from arclength ``s0``.
 
     ``s0`` is measured along the polyline in the mover's direction; it is there at ``t0``.
@@ -110,9 +111,13 @@ def _junction(plan: PlanResult) -> tuple[np.ndarray, float, np.ndarray]:
 
 
 def make_scenario(
-    rng: np.random.Generator, index: int, map_name: str, kind: str, plan: PlanResult,
+    rng: np.random.Generator,
+    index: int,
+    map_name: str,
+    kind: str,
+    plan: PlanResult,
     speed_mps: float,
-) -> Scenario:  # fmt: skip
+) -> Scenario:
     """One scenario of ``kind`` laid over the static ``plan``."""
     duration = float(plan.times_s[-1])
     tracks: list[Track] = []
@@ -181,8 +186,11 @@ def make_scenario(
         corner = point + side * speed * lead
         before = corner - heading * speed * (t_cross - lead + _LEAD_S)
         after = point - side * speed * lead
-        samples = [(-_LEAD_S, tuple(before)), (t_cross - lead, tuple(corner)),
-                   (t_cross + lead, tuple(after))]  # fmt: skip
+        samples = [
+            (-_LEAD_S, tuple(before)),
+            (t_cross - lead, tuple(corner)),
+            (t_cross + lead, tuple(after)),
+        ]
         tracks.append(Track.from_samples("turner", rng.uniform(0.3, 1.5), samples))
     else:
         raise ValueError(f"unknown scenario kind {kind!r}")
@@ -190,5 +198,6 @@ def make_scenario(
         tracks.append(_crosser(rng, plan, f"x{j}", speed_mps, duration * rng.uniform(0.15, 0.85)))
     start = (float(plan.waypoints[0, 0]), float(plan.waypoints[0, 1]))
     goal = (float(plan.waypoints[-1, 0]), float(plan.waypoints[-1, 1]))
-    return Scenario(f"{map_name}-{index:03d}-{kind}", map_name, kind, start, goal, tuple(tracks),
-                    plan)  # fmt: skip
+    return Scenario(
+        f"{map_name}-{index:03d}-{kind}", map_name, kind, start, goal, tuple(tracks), plan
+    )

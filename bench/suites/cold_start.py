@@ -169,15 +169,24 @@ def cold_start(tree: Path = TREE, sigterm_after_s: float | None = None) -> Start
     port = _free_port()
     with tempfile.TemporaryDirectory(prefix="skyroute-cold-") as folder:
         path = os.pathsep.join(filter(None, [str(tree), os.environ.get("PYTHONPATH")]))
-        env = {**os.environ, "NUMBA_CACHE_DIR": f"{folder}/numba", "PYTHONPATH": path,
-               "SKYROUTE_STATE_DIR": f"{folder}/state", "SKYROUTE_API_KEYS": ""}  # fmt: skip
+        env = {
+            **os.environ,
+            "NUMBA_CACHE_DIR": f"{folder}/numba",
+            "PYTHONPATH": path,
+            "SKYROUTE_STATE_DIR": f"{folder}/state",
+            "SKYROUTE_API_KEYS": "",
+        }
         log_path = Path(folder) / "server.log"
         busy, cpu = _busy_s(), _children_cpu_s()
         with log_path.open("wb") as log:
             process = subprocess.Popen(
                 [sys.executable, "-c", _SERVE, "serve", "--host", HOST, "--port", str(port)],
-                cwd=tree, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
-            )  # fmt: skip
+                cwd=tree,
+                env=env,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,
+            )
             try:
                 watch = _watch(process, port, sigterm_after_s)
             finally:
@@ -186,11 +195,22 @@ def cold_start(tree: Path = TREE, sigterm_after_s: float | None = None) -> Start
                     _stop(process, time.monotonic())
         own = _children_cpu_s() - cpu
         others = max(0.0, (_busy_s() - busy - own) / (time.monotonic() - watch.started))
-        lines = [line for line in log_path.read_text(errors="replace").splitlines()
-                 if "warm-up" in line or "warming" in line or "ready after" in line]  # fmt: skip
+        lines = [
+            line
+            for line in log_path.read_text(errors="replace").splitlines()
+            if "warm-up" in line or "warming" in line or "ready after" in line
+        ]
     plan = watch.plan[0] if watch.plan else (0, "", math.nan)
-    return StartRow(watch.serving_s, watch.ready_s, tuple(watch.seen), *plan, own, others,
-                    watch.exit_s, tuple(lines))  # fmt: skip
+    return StartRow(
+        watch.serving_s,
+        watch.ready_s,
+        tuple(watch.seen),
+        *plan,
+        own,
+        others,
+        watch.exit_s,
+        tuple(lines),
+    )
 
 
 def _steps_here() -> None:
@@ -228,14 +248,31 @@ def _steps_here() -> None:
 
 def _report(rows: Sequence[StartRow], tree: Path) -> None:
     print(f"cold starts of {tree.name}: {len(rows)}")
-    headers = ["run", "serving s", "ready s", "warming seen", "plan meanwhile", "plan s",
-               "server CPU s", "other load (cores)", "exit after SIGTERM s"]  # fmt: skip
+    headers = [
+        "run",
+        "serving s",
+        "ready s",
+        "warming seen",
+        "plan meanwhile",
+        "plan s",
+        "server CPU s",
+        "other load (cores)",
+        "exit after SIGTERM s",
+    ]
     body = [
-        [str(i + 1), num(row.serving_s, 1), num(row.ready_s, 1), " ".join(row.warming_seen),
-         f"{row.plan_status} {row.plan_code}", num(row.plan_s, 2), num(row.server_cpu_s, 1),
-         num(row.others_cores, 2), num(row.exit_s, 2)]
+        [
+            str(i + 1),
+            num(row.serving_s, 1),
+            num(row.ready_s, 1),
+            " ".join(row.warming_seen),
+            f"{row.plan_status} {row.plan_code}",
+            num(row.plan_s, 2),
+            num(row.server_cpu_s, 1),
+            num(row.others_cores, 2),
+            num(row.exit_s, 2),
+        ]
         for i, row in enumerate(rows)
-    ]  # fmt: skip
+    ]
     print("\n".join(table(headers, body)))
     ready = [row.ready_s for row in rows if not math.isnan(row.ready_s)]
     if ready:

@@ -127,7 +127,7 @@ def solve_pairs(
                 spaces[0].joined(start, goal),
                 spaces[1].joined(start, goal),
                 outcomes,
-            )  # fmt: skip
+            )
         )
     return cases
 
@@ -228,8 +228,14 @@ def endpoint_row(dataset: str, city: PlanningMap, points: Sequence[Point], requi
     for point in points:
         before += not free[city.grid.cell_of(*point)]
         try:
-            join_cell(city, check_endpoint(city, point, "start", required_m), "start", nodes,
-                      required_m, radius)  # fmt: skip
+            join_cell(
+                city,
+                check_endpoint(city, point, "start", required_m),
+                "start",
+                nodes,
+                required_m,
+                radius,
+            )
         except PlanningError:
             now += 1
     return EndpointRow(dataset, len(points), before, now)

@@ -151,10 +151,14 @@ def _solo_motions(city: Any, missions: list[Mission], fleet: FleetConfig) -> lis
         uav = mission.uav
         motions.append(
             motion_of_plan(
-                mission.id, result, mission.departure_s, uav.radius_m, uav.safety_distance_m,
+                mission.id,
+                result,
+                mission.departure_s,
+                uav.radius_m,
+                uav.safety_distance_m,
                 fleet.hold_s,
             )
-        )  # fmt: skip
+        )
     return motions
 
 

@@ -101,10 +101,17 @@ def run(
     if quick:
         datasets = [d for d in datasets if d in ("hamburg_1km2", "hamburg_stellingen")]
     return [
-        run_dataset(root, dataset=name, quick=quick, pairs=pairs, gap_pairs=gap_pairs, log=log,
-                    crosscheck_paths=10 if index == 0 else 0)
+        run_dataset(
+            root,
+            dataset=name,
+            quick=quick,
+            pairs=pairs,
+            gap_pairs=gap_pairs,
+            log=log,
+            crosscheck_paths=10 if index == 0 else 0,
+        )
         for index, name in enumerate(datasets)
-    ]  # fmt: skip
+    ]
 
 
 def _length(outcome: PairOutcome) -> float:

@@ -72,9 +72,12 @@ class _Footprints:
         reach = shapely.buffer(window, outcome.min_clearance_m + 1.0)
         near = self.geometries[self.tree.query(reach)]
         return inflated_obstacles(
-            near, outcome.min_clearance_m, bounds=self.bounds, tolerance_m=tolerance_m,
+            near,
+            outcome.min_clearance_m,
+            bounds=self.bounds,
+            tolerance_m=tolerance_m,
             quad_segs=quad_segs,
-        )  # fmt: skip
+        )
 
     def profile_near(self, outcome: PairOutcome, tolerance_m: float) -> shapely.Geometry:
         """The footprints near the path, each piece of wall inflated by what the path kept."""
@@ -125,9 +128,11 @@ def measure_gaps(
     wanted = [
         i
         for i, o in enumerate(outcomes)
-        if o.reached and o.min_clearance_m > 0 and o.algorithm in algorithms
+        if o.reached
+        and o.min_clearance_m > 0
+        and o.algorithm in algorithms
         and (pairs is None or o.pair < pairs)
-    ]  # fmt: skip
+    ]
     chosen = [outcomes[i] for i in wanted]
     if workers > 1 and len(chosen) > 1:
         shares = [chosen[k::workers] for k in range(workers)]
@@ -139,7 +144,7 @@ def measure_gaps(
                         _shortest_lengths, footprints, tolerance_m=tolerance_m, profile=profile
                     ),
                     shares,
-                )  # fmt: skip
+                )
             )
         lengths = [(0.0, 0.0)] * len(chosen)
         for k, share in enumerate(done):
@@ -155,9 +160,12 @@ def measure_gaps(
 def _solve_in_child(sender: Connection, obstacles: shapely.Geometry, outcome: PairOutcome) -> None:
     """Send extremitypathfinder's length and time (ms) back to the parent."""
     length, ms = timed(
-        extremitypathfinder_length, obstacles, outcome.start, outcome.goal,
+        extremitypathfinder_length,
+        obstacles,
+        outcome.start,
+        outcome.goal,
         upper_bound_m=outcome.length_m,
-    )  # fmt: skip
+    )
     sender.send((length, ms))
 
 
@@ -205,6 +213,10 @@ def cross_check(
         theirs_ms.append(answer[1])
         differences.append(abs(ours.length_m - answer[0]))
     return CrossCheckRow(
-        len(outcomes), len(outcomes) - len(differences), budget_s,
-        max(differences, default=math.nan), median(ours_ms), median(theirs_ms),
-    )  # fmt: skip
+        len(outcomes),
+        len(outcomes) - len(differences),
+        budget_s,
+        max(differences, default=math.nan),
+        median(ours_ms),
+        median(theirs_ms),
+    )

@@ -122,10 +122,17 @@ def _flown(city: PlanningMap, scenario: Scenario, observe: str, sim: SimulationC
     Times are wall and CPU (thread time): (done, steps, quiet, CPU steps, CPU quiet).
     """
     problem = PlanningProblem(city, scenario.start, scenario.goal, UAV)
-    loop = simulate(problem, scenario.tracks, SimulationConfig(
-        dt_s=sim.dt_s, horizon_s=sim.horizon_s, observe=observe, max_steps=sim.max_steps,
-        progress_every=0,
-    ))  # fmt: skip
+    loop = simulate(
+        problem,
+        scenario.tracks,
+        SimulationConfig(
+            dt_s=sim.dt_s,
+            horizon_s=sim.horizon_s,
+            observe=observe,
+            max_steps=sim.max_steps,
+            progress_every=0,
+        ),
+    )
     done = [event for event in loop if isinstance(event, DoneEvent)][0]
     steps, cpu = list(done.metrics.step_ms), list(done.metrics.step_cpu_ms)
     quiet = [ms for ms, tried in zip(steps, done.metrics.replanned, strict=True) if not tried]
@@ -139,14 +146,26 @@ def run_scenario(
     """Every method on one scenario."""
     static = scenario.static
     base = dict(
-        scenario=scenario.id, map_name=scenario.map_name, kind=scenario.kind,
-        avoidable=avoidable, static_length_m=static.metrics.length_m,
+        scenario=scenario.id,
+        map_name=scenario.map_name,
+        kind=scenario.kind,
+        avoidable=avoidable,
+        static_length_m=static.metrics.length_m,
         static_arrival_s=float(static.times_s[-1]),
-    )  # fmt: skip
+    )
     collision, loss = _judge(static.path, scenario.tracks)
-    outcomes = [Outcome(method="static", reached=True, collision=collision, separation_loss=loss,
-                        length_m=static.metrics.length_m, arrival_s=float(static.times_s[-1]),
-                        replans=0, **base)]  # fmt: skip
+    outcomes = [
+        Outcome(
+            method="static",
+            reached=True,
+            collision=collision,
+            separation_loss=loss,
+            length_m=static.metrics.length_m,
+            arrival_s=float(static.times_s[-1]),
+            replans=0,
+            **base,
+        )
+    ]
     required = UAV.required_clearance_m
     budget = int(3 * static.metrics.length_m / APFConfig().step_m) + 200
     problem = PlanningProblem(city, scenario.start, scenario.goal, UAV)  # the default gains
@@ -154,23 +173,44 @@ def run_scenario(
     collision, loss = _judge(run.path, scenario.tracks)
     reached = run.status.value == "reached"
     length = float(np.hypot(*np.diff(run.path.points, axis=0).T).sum())
-    outcomes.append(Outcome(method="apf", reached=reached, collision=collision,
-                            separation_loss=loss, length_m=length,
-                            arrival_s=run.path.end_s, replans=0, **base))  # fmt: skip
-    for method, observe in (("snapshot", "snapshot"), ("ours_full", "full"),
-                            ("ours_history", "history")):  # fmt: skip
+    outcomes.append(
+        Outcome(
+            method="apf",
+            reached=reached,
+            collision=collision,
+            separation_loss=loss,
+            length_m=length,
+            arrival_s=run.path.end_s,
+            replans=0,
+            **base,
+        )
+    )
+    for method, observe in (
+        ("snapshot", "snapshot"),
+        ("ours_full", "full"),
+        ("ours_history", "history"),
+    ):
         done, steps, quiet, cpu, quiet_cpu = _flown(city, scenario, observe, sim)
         collision, loss = (False, False)
         if len(done.path.times_s) > 1:
             collision = done.metrics.collisions > 0
             loss = done.metrics.separation_losses > 0
-        outcomes.append(Outcome(
-            method=method, reached=done.status == "reached", collision=collision,
-            separation_loss=loss, length_m=done.metrics.length_m,
-            arrival_s=done.metrics.arrival_s or float("nan"), replans=done.metrics.replans,
-            step_ms=tuple(steps), quiet_step_ms=tuple(quiet), step_cpu_ms=tuple(cpu),
-            quiet_step_cpu_ms=tuple(quiet_cpu), **base,
-        ))  # fmt: skip
+        outcomes.append(
+            Outcome(
+                method=method,
+                reached=done.status == "reached",
+                collision=collision,
+                separation_loss=loss,
+                length_m=done.metrics.length_m,
+                arrival_s=done.metrics.arrival_s or float("nan"),
+                replans=done.metrics.replans,
+                step_ms=tuple(steps),
+                quiet_step_ms=tuple(quiet),
+                step_cpu_ms=tuple(cpu),
+                quiet_step_cpu_ms=tuple(quiet_cpu),
+                **base,
+            )
+        )
     return outcomes
 
 
@@ -184,8 +224,9 @@ def _avoidable(city: PlanningMap, scenario: Scenario) -> bool:
 
 def _scenarios(city, map_name, count, seed, *, min_m, max_m) -> list[Scenario]:
     rng = np.random.default_rng(seed)
-    pairs = sample_pairs(city, 20 * count, seed, required_m=UAV.required_clearance_m,
-                         open_space=False)  # fmt: skip
+    pairs = sample_pairs(
+        city, 20 * count, seed, required_m=UAV.required_clearance_m, open_space=False
+    )
     found = []
     for start, goal in pairs:
         if len(found) == count:
@@ -225,8 +266,9 @@ def _timed(call: Callable[[], PlanResult], wall: list[float], cpu: list[float]) 
 def _speed(city: PlanningMap, map_name: str, pairs: int, seed: int) -> SpeedRow:
     rng = np.random.default_rng(seed)
     row = SpeedRow(map_name, pairs, [], [], [], 0)
-    for start, goal in sample_pairs(city, pairs, seed, required_m=UAV.required_clearance_m,
-                                    open_space=False):  # fmt: skip
+    for start, goal in sample_pairs(
+        city, pairs, seed, required_m=UAV.required_clearance_m, open_space=False
+    ):
         static = partial(plan, city, start, goal, uav=UAV)
         base = _timed(static, row.static_ms, row.static_cpu_ms)
         movers = tuple(
@@ -253,8 +295,11 @@ def run(
     hamburg = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
     maps = [("hamburg_1km2", hamburg, (60.0, 300.0))]
     maps += [(f"generated_{k}", generated_map(seed + k), (60.0, 250.0)) for k in range(2)]
-    per_map = {"hamburg_1km2": 6 if quick else 108, "generated_0": 3 if quick else 54,
-               "generated_1": 3 if quick else 54}  # fmt: skip
+    per_map = {
+        "hamburg_1km2": 6 if quick else 108,
+        "generated_0": 3 if quick else 54,
+        "generated_1": 3 if quick else 54,
+    }
     for name, city, (low, high) in maps:
         results.maps.append(name)
         scenarios = _scenarios(city, name, per_map[name], seed, min_m=low, max_m=high)

@@ -185,7 +185,7 @@ def run_pairs(
                 apf.length_m,
                 _shortest(start, goal, UAV.required_clearance_m, astar.length_m),
                 _shortest(start, goal, hybrid.min_clearance_m, hybrid.length_m),
-            )  # fmt: skip
+            )
         )
     return PaperResults(
         danger_distance_m,

@@ -234,9 +234,13 @@ def run(
     else:
         overhead, stream = _hamburg_overhead(root, pairs, passes, seed, log)
     throughput = measure_throughput(
-        seed=seed, pairs=load_pairs, duration_s=duration_s, connections=connections,
-        threads=threads, log=log,
-    )  # fmt: skip
+        seed=seed,
+        pairs=load_pairs,
+        duration_s=duration_s,
+        connections=connections,
+        threads=threads,
+        log=log,
+    )
     return ServiceResults(
         overhead=overhead,
         overhead_skipped=overhead_skipped,

@@ -57,9 +57,14 @@ def crossing_movers(start: Point, goal: Point, count: int = 3) -> list[dict[str,
         meet = np.asarray(start) + (index + 1) / (count + 1) * np.subtract(goal, start)
         begin = meet - 40.0 * normal
         movers.append(
-            {"id": f"m{index}", "radius_m": 1.0, "t": 0.0, "position": begin.tolist(),
-             "velocity": (4.0 * normal).tolist()}
-        )  # fmt: skip
+            {
+                "id": f"m{index}",
+                "radius_m": 1.0,
+                "t": 0.0,
+                "position": begin.tolist(),
+                "velocity": (4.0 * normal).tolist(),
+            }
+        )
     return movers
 
 

@@ -152,9 +152,20 @@ def run_wrk(
         script = Path(folder) / "plan.lua"
         script.write_text(_lua_script(bodies))
         command = [
-            wrk, "--latency", "--timeout", "10s", "-t", str(threads), "-c", str(connections),
-            "-d", f"{duration_s}s", "-s", str(script), f"http://{server.host}:{server.port}",
-        ]  # fmt: skip
+            wrk,
+            "--latency",
+            "--timeout",
+            "10s",
+            "-t",
+            str(threads),
+            "-c",
+            str(connections),
+            "-d",
+            f"{duration_s}s",
+            "-s",
+            str(script),
+            f"http://{server.host}:{server.port}",
+        ]
         with subprocess.Popen(
             command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
         ) as load:
@@ -200,9 +211,13 @@ def _throughput(
             bodies = bodies_for(summary["map_id"])
             planner_ms = _check_plans(server, bodies, tries=8 * workers)
             row = run_wrk(
-                server, bodies, duration_s=duration_s, connections=connections, threads=threads,
+                server,
+                bodies,
+                duration_s=duration_s,
+                connections=connections,
+                threads=threads,
                 wrk=wrk,
-            )  # fmt: skip
+            )
         log(f"service: wrk, {workers} worker(s): {row.requests_per_s:.0f} requests/s")
         rows.append(replace(row, planner_median_ms=median(planner_ms)))
     return rows
@@ -254,7 +269,12 @@ def measure_throughput(
         return [plan_body(map_id, start, goal) for start, goal in local_pairs]
 
     load = _throughput(
-        bodies_for, map_body, duration_s=duration_s, connections=connections,
-        threads=threads, wrk=wrk, log=log,
-    )  # fmt: skip
+        bodies_for,
+        map_body,
+        duration_s=duration_s,
+        connections=connections,
+        threads=threads,
+        wrk=wrk,
+        log=log,
+    )
     return Throughput(load, None, _wrk_version(wrk), **sizes)

@@ -56,9 +56,12 @@ class Grid:
         """
         res = self.resolution_m
         return Grid(
-            self.min_x - cells * res, self.min_y - cells * res, res,
-            self.rows + 2 * cells, self.cols + 2 * cells,
-        )  # fmt: skip
+            self.min_x - cells * res,
+            self.min_y - cells * res,
+            res,
+            self.rows + 2 * cells,
+            self.cols + 2 * cells,
+        )
 
     @property
     def shape(self) -> tuple[int, int]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -11,7 +12,14 @@ from planner.core.jit import IEEE_KERNEL
 from planner.core.types import LengthRule, Metrics
 from planner.geometry.world import World
 
-__all__ = ["measure", "path_length", "polyline_length", "resample", "turn_angles_deg"]
+__all__ = [
+    "SearchFacts",
+    "measure",
+    "path_length",
+    "polyline_length",
+    "resample",
+    "turn_angles_deg",
+]
 
 
 @numba.njit(**IEEE_KERNEL)
@@ -100,17 +108,27 @@ def _clearance_profile(
     return world.edges.path_distances(middles), pieces
 
 
+@dataclass(frozen=True)
+class SearchFacts:
+    """What a plan's making cost and did, carried into its metrics.
+
+    ``detours`` is (tried, kept) APF detours; ``length_rule`` whether the length rule acted.
+    """
+
+    planning_ms: float
+    expanded_nodes: int
+    detours: tuple[int, int] = (0, 0)
+    length_rule: LengthRule = LengthRule.OFF
+
+
 def measure(
     world: World,
     points: np.ndarray,
-    *,
     speed_mps: float,
-    planning_ms: float,
-    expanded_nodes: int,
+    facts: SearchFacts,
+    *,
     danger_m: float = 6.0,
     sample_spacing_m: float = 0.5,
-    detours: tuple[int, int] = (0, 0),
-    length_rule: LengthRule = LengthRule.OFF,
 ) -> Metrics:
     """The metrics of a polyline: exact length and minimum clearance (to the polygons' edges).
 
@@ -137,9 +155,9 @@ def measure(
         waypoint_count=len(points),
         max_turn_deg=float(turns.max()) if len(turns) else 0.0,
         flight_time_s=length / speed_mps,
-        planning_ms=planning_ms,
-        expanded_nodes=expanded_nodes,
-        detours_tried=detours[0],
-        detours_kept=detours[1],
-        length_rule=length_rule,
+        planning_ms=facts.planning_ms,
+        expanded_nodes=facts.expanded_nodes,
+        detours_tried=facts.detours[0],
+        detours_kept=facts.detours[1],
+        length_rule=facts.length_rule,
     )

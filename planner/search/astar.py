@@ -156,8 +156,9 @@ def _check_cell(grid: SearchGrid, cell: tuple[int, int], which: str) -> int:
     if not (0 <= row < grid.rows and 0 <= col < grid.cols):
         raise PointOutOfBoundsError(
             f"{which} cell {cell} is outside the {grid.rows} x {grid.cols} grid",
-            which=which, point=cell,
-        )  # fmt: skip
+            which=which,
+            point=cell,
+        )
     if not grid.is_free(row, col):
         raise PointInObstacleError(
             f"{which} cell {cell} is blocked", which=which, point=cell, obstacle_id="grid"

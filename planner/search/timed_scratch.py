@@ -55,9 +55,13 @@ class SearchArrays:
     def of_size(cls, states: int) -> SearchArrays:
         """Arrays for ``states`` states, all unseen (untouched pages cost nothing)."""
         return cls(
-            np.empty(states), np.empty(states), np.empty(states, dtype=np.int32),
-            np.empty(states, dtype=np.int32), np.empty(states), np.zeros(states, dtype=np.int32),
-        )  # fmt: skip
+            np.empty(states),
+            np.empty(states),
+            np.empty(states, dtype=np.int32),
+            np.empty(states, dtype=np.int32),
+            np.empty(states),
+            np.zeros(states, dtype=np.int32),
+        )
 
     @property
     def states(self) -> int:

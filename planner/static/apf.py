@@ -28,7 +28,7 @@ from planner.core.types import PlanStatus
 from planner.geometry.sampling import gradient, guaranteed_clearance
 from planner.problem.maps import PlanningMap
 
-__all__ = ["APFRun", "apf_descend", "descend_whole", "descent_gains", "static_force"]
+__all__ = ["APFRun", "Descent", "apf_descend", "descend_whole", "descent_gains", "static_force"]
 
 _STATUSES = (
     PlanStatus.REACHED,
@@ -46,6 +46,26 @@ class APFRun:
     points: np.ndarray
     status: PlanStatus
     iterations: int
+
+
+@dataclass(frozen=True)
+class Descent:
+    """How one descent runs: its gains and bounds, the clearance it keeps, its deadline.
+
+    The iteration bound is ``config.max_iterations`` unless ``max_iterations`` is smaller.
+    """
+
+    config: APFConfig
+    required_m: float
+    max_iterations: int | None = None
+    deadline: Deadline | None = None
+
+    @property
+    def iteration_limit(self) -> int:
+        """The bound on the descent's steps."""
+        if self.max_iterations is None:
+            return self.config.max_iterations
+        return min(self.max_iterations, self.config.max_iterations)
 
 
 @numba.njit(**INLINE)
@@ -131,36 +151,26 @@ def descend_whole(field, min_x, min_y, res, start, target, gains, required, limi
 
 
 def apf_descend(
-    city: PlanningMap,
-    start: tuple[float, float],
-    target: tuple[float, float],
-    config: APFConfig,
-    required_m: float,
-    max_iterations: int | None = None,
-    deadline: Deadline | None = None,
+    city: PlanningMap, start: tuple[float, float], target: tuple[float, float], descent: Descent
 ) -> APFRun:
     """Descend the potential from ``start`` to ``target`` on the map's clearance field.
 
-    The iteration bound is ``config.max_iterations`` unless ``max_iterations`` is smaller; the
-    descent runs in chunks of ``_CHUNK`` steps with a ``deadline`` check between them.
+    The descent runs in chunks of ``_CHUNK`` steps, with a check of ``descent.deadline``
+    between them, for at most ``descent.iteration_limit`` steps.
 
     >>> from planner.problem.maps import build_map
     >>> wall = [(9, 2), (11, 2), (11, 18), (9, 18)]
     >>> city = build_map([wall], bounds=(0, 0, 20, 20), resolution=0.5)
-    >>> apf_descend(city, (5.0, 10.0), (15.0, 10.0), APFConfig(), 1.1).status.value
+    >>> apf_descend(city, (5.0, 10.0), (15.0, 10.0), Descent(APFConfig(), 1.1)).status.value
     'local_minimum'
-    >>> apf_descend(city, (5.0, 1.0), (5.0, 19.0), APFConfig(), 1.1).status.value
+    >>> apf_descend(city, (5.0, 1.0), (5.0, 19.0), Descent(APFConfig(), 1.1)).status.value
     'reached'
     """
-    limit = (
-        config.max_iterations
-        if max_iterations is None
-        else min(max_iterations, config.max_iterations)
-    )
+    config, limit = descent.config, descent.iteration_limit
     out = np.empty((limit + 2, 2))
     gains = descent_gains(config)
     grid = city.grid
-    deadline = deadline or Deadline.never()
+    deadline = descent.deadline or Deadline.never()
     out[0] = start
     state = np.array([1, 0, 0], dtype=np.int64)
     best = np.array([math.hypot(target[0] - start[0], target[1] - start[1])])
@@ -169,7 +179,7 @@ def apf_descend(
         deadline.check("APF descent")
         status = _descend(
             city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
-            np.asarray(target, dtype=float), gains, required_m, limit,
+            np.asarray(target, dtype=float), gains, descent.required_m, limit,
             config.oscillation_window, out, state, best,
         )  # fmt: skip
     return APFRun(out[: state[0]].copy(), _STATUSES[status], int(state[2]))

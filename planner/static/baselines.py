@@ -9,8 +9,8 @@ import numpy as np
 from planner.core.types import PlanStatus
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan, grid_route, without_collinear
-from planner.static.apf import apf_descend
-from planner.static.smoothing import SmoothingResult, shortcut
+from planner.static.apf import Descent, apf_descend
+from planner.static.smoothing import ShortcutRules, SmoothingResult, shortcut
 from planner.static.taut.tautening import tauten
 
 __all__ = ["plan_apf", "plan_astar", "plan_astar_smooth", "shortcuts", "smoothed"]
@@ -25,12 +25,14 @@ def shortcuts(
     ``config.margin_keep``; 0, the field's cautious value, for the baselines).
     """
     config = problem.config
-    return shortcut(
-        problem.city, without_collinear(points), problem.required_clearance_m,
-        config.shortcut_keeps_at_most_m, keep=config.shortcut_keeps,
+    rules = ShortcutRules(
+        problem.required_clearance_m,
+        config.shortcut_keeps_at_most_m,
+        keep=config.shortcut_keeps,
         slack_m=config.shortcut_slack_cells * problem.city.grid.resolution_m,
-        margin_keep=margin_keep, deadline=problem.deadline,
-    )  # fmt: skip
+        margin_keep=margin_keep,
+    )
+    return shortcut(problem.city, without_collinear(points), rules, problem.deadline)
 
 
 def smoothed(problem: PlanningProblem, raw: RawPlan, *, margin_keep: float = 0.0) -> RawPlan:
@@ -62,8 +64,6 @@ def plan_astar_smooth(problem: PlanningProblem) -> RawPlan:
 
 def plan_apf(problem: PlanningProblem) -> RawPlan:
     """Pure potential-field descent from start to goal; it may stop in a local minimum."""
-    run = apf_descend(
-        problem.city, problem.start, problem.goal, problem.config.apf,
-        problem.required_clearance_m, deadline=problem.deadline,
-    )  # fmt: skip
+    descent = Descent(problem.config.apf, problem.required_clearance_m, deadline=problem.deadline)
+    run = apf_descend(problem.city, problem.start, problem.goal, descent)
     return RawPlan(run.points, run.status, run.iterations)

@@ -169,10 +169,15 @@ def local_detours(problem: PlanningProblem, points: np.ndarray) -> DetourOutcome
     outcomes = np.full(len(runs), CANNOT_GAIN, dtype=np.int64)
     if not len(runs):
         return DetourOutcome(points, 0, 0, outcomes)
-    params = np.array([
-        problem.required_clearance_m, config.detour_min_gain_m, config.detour_max_stretch,
-        apf.step_m, apf.max_iterations,
-    ])  # fmt: skip
+    params = np.array(
+        [
+            problem.required_clearance_m,
+            config.detour_min_gain_m,
+            config.detour_max_stretch,
+            apf.step_m,
+            apf.max_iterations,
+        ]
+    )
     grid = city.grid
     scratch = np.empty((apf.max_iterations + 2, 2))
     rows = _capacity(points, runs, config.detour_max_stretch, apf.step_m, apf.max_iterations)

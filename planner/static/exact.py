@@ -63,8 +63,15 @@ def _clearances(index, points, cap, scratch):
 
 def kernel_index(index: EdgeIndex) -> tuple:
     """The edge index's arrays as the kernels take them."""
-    return (index.edges, index.starts, index.members, index.origin, index.bucket_m,
-            index.rows, index.cols)  # fmt: skip
+    return (
+        index.edges,
+        index.starts,
+        index.members,
+        index.origin,
+        index.bucket_m,
+        index.rows,
+        index.cols,
+    )
 
 
 def scratch_for(index: EdgeIndex, points: np.ndarray) -> np.ndarray:

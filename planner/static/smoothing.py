@@ -26,9 +26,26 @@ from planner.static.exact import (
     segment_distance_below,
 )
 
-__all__ = ["SmoothingResult", "segment_clearances", "shortcut", "stretch_floors"]
+__all__ = ["ShortcutRules", "SmoothingResult", "segment_clearances", "shortcut", "stretch_floors"]
 
 _CHECKS_PER_CHUNK = 2_000  # segment checks between two deadline checks
+
+
+@dataclass(frozen=True)
+class ShortcutRules:
+    """What the shortcuts of one path must keep (metres; see :func:`shortcut`).
+
+    ``floor_m`` is never given up (the required clearance); ``cap_m`` caps what a stretch must
+    keep (the danger distance); a shortcut may come ``slack_m`` below the stretch's clearance;
+    ``keep`` is ``"stretch"`` (each its own) or ``"bottleneck"`` (the path's smallest);
+    ``margin_keep`` (0 to 1) is the share of each stretch's exact margin kept.
+    """
+
+    floor_m: float
+    cap_m: float = np.inf
+    keep: str = "stretch"
+    slack_m: float = 0.0
+    margin_keep: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -117,23 +134,16 @@ def segment_clearances(city: PlanningMap, points: np.ndarray, cap_m: float = np.
     )  # fmt: skip
 
 
-def stretch_floors(
-    city: PlanningMap,
-    points: np.ndarray,
-    floor_m: float,
-    cap_m: float,
-    slack_m: float,
-    *,
-    keep: str = "stretch",
-    margin_keep: float = 0.0,
-) -> np.ndarray:
+def stretch_floors(city: PlanningMap, points: np.ndarray, rules: ShortcutRules) -> np.ndarray:
     """What each segment of ``points`` must keep: its clearance capped, less slack, >= floor.
 
-    The clearance is the grid field's lower bound, less ``slack_m``: up to a cell and a half
-    below what the segment really has. ``margin_keep`` (0 to 1) takes that share of the way up
-    to the exact clearance (the polygons' edges, :mod:`planner.static.exact`, capped, no slack):
-    1 keeps each stretch's exact margin up to the cap.
+    The clearance is the grid field's lower bound, less ``rules.slack_m``: up to a cell and a
+    half below what the segment really has. ``rules.margin_keep`` (0 to 1) takes that share of
+    the way up to the exact clearance (the polygons' edges, :mod:`planner.static.exact`,
+    capped, no slack): 1 keeps each stretch's exact margin up to the cap.
     """
+    floor_m, cap_m, slack_m = rules.floor_m, rules.cap_m, rules.slack_m
+    keep, margin_keep = rules.keep, rules.margin_keep
     own = segment_clearances(city, points, cap_m)  # only min(own, cap) counts below
     if keep == "bottleneck":
         own = np.full_like(own, own.min())
@@ -149,37 +159,32 @@ def stretch_floors(
 def shortcut(
     city: PlanningMap,
     points: np.ndarray,
-    floor_m: float,
-    cap_m: float = np.inf,
-    *,
-    keep: str = "stretch",
-    slack_m: float = 0.0,
-    margin_keep: float = 0.0,
+    rules: ShortcutRules,
     deadline: Deadline | None = None,
 ) -> SmoothingResult:
     """Replace runs of points by straight segments that keep their stretch's clearance.
 
     Clearance is the field's guaranteed lower bound, so the real clearance is never smaller.
-    ``floor_m`` is never given up; ``cap_m`` caps what a stretch must keep (the danger distance);
-    a shortcut may come ``slack_m`` below the stretch's clearance (never below the floor), which
-    straightens the half-cell wiggles of a grid path that follows a ridge of the potential.
-    With ``margin_keep`` above 0 the stretches keep more of their exact clearance
-    (:func:`stretch_floors`; 1: all of it, up to the cap, not the field's cautious value of it),
-    and a shortcut the field cannot prove is checked again on the polygons' edges, exactly.
+    ``rules.floor_m`` is never given up; ``rules.cap_m`` caps what a stretch must keep (the
+    danger distance); a shortcut may come ``rules.slack_m`` below the stretch's clearance
+    (never below the floor), which straightens the half-cell wiggles of a grid path that
+    follows a ridge of the potential. With ``rules.margin_keep`` above 0 the stretches keep
+    more of their exact clearance (:func:`stretch_floors`; 1: all of it, up to the cap, not the
+    field's cautious value of it), and a shortcut the field cannot prove is checked again on the
+    polygons' edges, exactly.
 
     >>> from planner.problem.maps import build_map
     >>> city = build_map([], bounds=(0, 0, 10, 10))
     >>> zigzag = np.array([[0.5, 0.5], [1.5, 1.5], [2.5, 1.5], [3.5, 2.5], [9.5, 2.5]])
-    >>> shortcut(city, zigzag, 1.1).points.tolist()
+    >>> shortcut(city, zigzag, ShortcutRules(1.1)).points.tolist()
     [[0.5, 0.5], [9.5, 2.5]]
     """
     if len(points) < 3:
-        floors = np.full(max(len(points) - 1, 0), float(floor_m))
+        floors = np.full(max(len(points) - 1, 0), float(rules.floor_m))
         return SmoothingResult(points, False, floors)
     deadline = deadline or Deadline.never()
     points = np.ascontiguousarray(points, dtype=float)
-    needed = stretch_floors(city, points, floor_m, cap_m, slack_m, keep=keep,
-                            margin_keep=margin_keep)  # fmt: skip
+    needed = stretch_floors(city, points, rules)
     grid = city.grid
     index, scratch = city.world.edges, scratch_for(city.world.edges, points)
     kept = np.zeros(len(points), dtype=np.int64)
@@ -190,7 +195,7 @@ def shortcut(
         _shortcut(
             city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
             points, needed, state, kept, floors, _CHECKS_PER_CHUNK, kernel_index(index),
-            scratch, margin_keep > 0,
+            scratch, rules.margin_keep > 0,
         )  # fmt: skip
     kept = kept[: state[1]]
     return SmoothingResult(points[kept], len(kept) < len(points), floors[: len(kept) - 1])

@@ -18,12 +18,12 @@ import numpy as np
 from planner.core.config import Algorithm
 from planner.core.errors import NoSafePlanError
 from planner.core.types import PlanResult, PlanStatus, Separation, TimedPath
-from planner.geometry.metrics import measure
+from planner.geometry.metrics import SearchFacts, measure
 from planner.moving.movers import MoverPack
 from planner.moving.separation import min_separation, separations
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import without_collinear
-from planner.static.smoothing import shortcut
+from planner.static.smoothing import ShortcutRules, shortcut
 from planner.timed.apf_moving import apf_among_movers
 from planner.timed.inputs import check_joined
 from planner.timed.search import Window, timed_search
@@ -59,14 +59,12 @@ def timed_route(
     smoothing = config.smoothing and config.algorithm is not Algorithm.ASTAR
     if smoothing and not movers.count:
         # nothing moves: the static shortcuts (a numba kernel), flown at cruise speed
-        straight = shortcut(
-            problem.city,
-            path.points,
+        rules = ShortcutRules(
             problem.required_clearance_m,
             config.shortcut_keeps_at_most_m,
             keep=config.shortcut_keeps,
-            deadline=problem.deadline,
-        ).points
+        )
+        straight = shortcut(problem.city, path.points, rules, problem.deadline).points
         path = TimedPath.flown(without_collinear(straight), problem.uav.speed_mps)
     elif smoothing:
         smooth = timed_shortcut(problem, movers, path)
@@ -129,13 +127,8 @@ def timed_result(
 ) -> PlanResult:
     """A timed path as a plan with its exact metrics (separations from ``movers``, their clock)."""
     problem.deadline.check("measuring")
-    metrics = measure(
-        problem.city.world,
-        path.points,
-        speed_mps=problem.uav.speed_mps,
-        planning_ms=planning_ms,
-        expanded_nodes=expanded_nodes,
-    )
+    facts = SearchFacts(planning_ms, expanded_nodes)
+    metrics = measure(problem.city.world, path.points, problem.uav.speed_mps, facts)
     found = movers.separations(path)
     metrics = replace(
         metrics,

@@ -78,8 +78,14 @@ def _apf(deadline: Deadline) -> None:
     city, config = _tiny_map(), PlannerConfig(tautening=False, margin_keep=0.0)
     for algorithm in (Algorithm.ASTAR_APF, Algorithm.APF):
         plan(city, _START, _GOAL, algorithm=algorithm, config=config, deadline=deadline)
-    plan(city, _START, _GOAL, algorithm=Algorithm.APF, deadline=deadline,
-         moving_obstacles=(_crossing(),))  # fmt: skip
+    plan(
+        city,
+        _START,
+        _GOAL,
+        algorithm=Algorithm.APF,
+        deadline=deadline,
+        moving_obstacles=(_crossing(),),
+    )
 
 
 def _taut(deadline: Deadline) -> None:
@@ -94,10 +100,17 @@ def _timed(deadline: Deadline) -> None:
     """The grid algorithms around one mover, then the closed loop (its moving APF detour too)."""
     city, crossing = _tiny_map(), _crossing()
     for algorithm in (Algorithm.ASTAR_APF, Algorithm.ASTAR_SMOOTH, Algorithm.ASTAR):
-        plan(city, _START, _GOAL, algorithm=algorithm, deadline=deadline,
-             moving_obstacles=(crossing,))  # fmt: skip
-    turning = Track.from_samples("warm-up", 0.5, [(-1.0, (6.0, 0.0)), (1.0, (6.0, 2.0)),
-                                                 (2.0, (1.5, 6.0))])  # fmt: skip
+        plan(
+            city,
+            _START,
+            _GOAL,
+            algorithm=algorithm,
+            deadline=deadline,
+            moving_obstacles=(crossing,),
+        )
+    turning = Track.from_samples(
+        "warm-up", 0.5, [(-1.0, (6.0, 0.0)), (1.0, (6.0, 2.0)), (2.0, (1.5, 6.0))]
+    )
     problem = PlanningProblem(city, _START, _GOAL, deadline=deadline)
     for _ in simulate(problem, [crossing, turning], SimulationConfig(max_steps=40)):
         deadline.check("warm-up")

@@ -73,9 +73,12 @@ class _Child:
         path = os.pathsep.join(filter(None, [_PACKAGE_ROOT, os.environ.get("PYTHONPATH")]))
         try:
             process = subprocess.Popen(
-                command(names, write_fd), pass_fds=(write_fd,), stdin=subprocess.PIPE,
-                env={**os.environ, "PYTHONPATH": path}, start_new_session=True,
-            )  # fmt: skip
+                command(names, write_fd),
+                pass_fds=(write_fd,),
+                stdin=subprocess.PIPE,
+                env={**os.environ, "PYTHONPATH": path},
+                start_new_session=True,
+            )
         except BaseException:
             os.close(read_fd)
             raise

@@ -79,8 +79,12 @@ def _told(runtime: Runtime, step: planner.WarmUpProgress) -> None:
         return
     _log.info(
         "warm-up %d/%d: %s in %.1f s (%.1f s of CPU)",
-        step.done, total, step.detail, step.step_s, step.cpu_s,
-    )  # fmt: skip
+        step.done,
+        total,
+        step.detail,
+        step.step_s,
+        step.cpu_s,
+    )
 
 
 def _warm_up_once(runtime: Runtime, deadline: planner.Deadline) -> None:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -32,11 +33,22 @@ from service.exports.mission_items import (
     mission_items,
 )
 
-__all__ = ["geojson_feature", "qgc_plan", "qgc_wpl"]
+__all__ = ["PX4_QUADROTOR", "QGCVehicle", "geojson_feature", "qgc_plan", "qgc_wpl"]
 
 MAV_AUTOPILOT_PX4 = 12
 MAV_TYPE_QUADROTOR = 2
 _QGC_ALTITUDE_MODE_RELATIVE = 1
+
+
+@dataclass(frozen=True)
+class QGCVehicle:
+    """What a ``.plan`` is made for: MAV_AUTOPILOT and MAV_TYPE values (ArduPilot is 3)."""
+
+    firmware_type: int = MAV_AUTOPILOT_PX4
+    vehicle_type: int = MAV_TYPE_QUADROTOR
+
+
+PX4_QUADROTOR = QGCVehicle()
 
 
 def geojson_feature(
@@ -110,8 +122,7 @@ def qgc_plan(
     speed_mps: float,
     *,
     times_s: npt.ArrayLike | None = None,
-    firmware_type: int = MAV_AUTOPILOT_PX4,
-    vehicle_type: int = MAV_TYPE_QUADROTOR,
+    vehicle: QGCVehicle = PX4_QUADROTOR,
 ) -> dict[str, Any]:
     """Return a QGroundControl ``.plan`` document (JSON-ready dict) that flies the path.
 
@@ -126,10 +137,9 @@ def qgc_plan(
     times_s : array_like, shape (N,), optional
         Seconds from departure at each point; where two consecutive points share a position
         the vehicle waits there (a loiter item, see :func:`hold_times`).
-    firmware_type : int, optional
-        MAV_AUTOPILOT value the plan is made for; PX4 (12) by default, ArduPilot is 3.
-    vehicle_type : int, optional
-        MAV_TYPE value; a quadrotor (2) by default.
+    vehicle : QGCVehicle, optional
+        The MAV_AUTOPILOT value the plan is made for (PX4, 12, by default; ArduPilot is 3) and
+        the MAV_TYPE value (a quadrotor, 2, by default).
 
     Returns
     -------
@@ -176,8 +186,8 @@ def qgc_plan(
         "groundStation": "QGroundControl",
         "mission": {
             "version": 2,
-            "firmwareType": int(firmware_type),
-            "vehicleType": int(vehicle_type),
+            "firmwareType": int(vehicle.firmware_type),
+            "vehicleType": int(vehicle.vehicle_type),
             "cruiseSpeed": float(speed_mps),
             "hoverSpeed": float(speed_mps),
             "globalPlanAltitudeMode": _QGC_ALTITUDE_MODE_RELATIVE,

@@ -119,15 +119,19 @@ def _point_message(entry: MapFrame, error: InvalidPointError, point: Point) -> s
     if isinstance(error, PointInObstacleError):
         return f"{error.which} {_shown(point)} is inside obstacle {error.obstacle_id!r}"
     if isinstance(error, PointInMarginError):
-        return (f"{error.which} {_shown(point)} is {error.clearance_m:.2f} m from the nearest "
-                f"obstacle; the UAV needs {error.required_m:g} m (its radius plus the safety "
-                "distance)")  # fmt: skip
+        return (
+            f"{error.which} {_shown(point)} is {error.clearance_m:.2f} m from the nearest "
+            f"obstacle; the UAV needs {error.required_m:g} m (its radius plus the safety "
+            "distance)"
+        )
     if isinstance(error, PointNotJoinedError):
-        return (f"{error.which} {_shown(point)} keeps {error.clearance_m:.2f} m from every "
-                f"obstacle ({error.required_m:g} m needed), but no straight leg that keeps "
-                f"{error.required_m:g} m reaches the planning grid within {error.radius_m:g} m "
-                f"at its {error.resolution_m:g} m resolution: a finer resolution would join "
-                "it")  # fmt: skip
+        return (
+            f"{error.which} {_shown(point)} keeps {error.clearance_m:.2f} m from every "
+            f"obstacle ({error.required_m:g} m needed), but no straight leg that keeps "
+            f"{error.required_m:g} m reaches the planning grid within {error.radius_m:g} m "
+            f"at its {error.resolution_m:g} m resolution: a finer resolution would join "
+            "it"
+        )
     return f"{error.which} {_shown(point)} cannot be used: {error}"
 
 

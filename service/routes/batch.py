@@ -49,9 +49,16 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) 
         pair = body.pairs[index]
         try:
             outcomes[index] = await work.run(
-                request, deadline, planning.plan_pair, runtime, entry, pair, body, deadline,
+                request,
+                deadline,
+                planning.plan_pair,
+                runtime,
+                entry,
+                pair,
+                body,
+                deadline,
                 tracks,
-            )  # fmt: skip
+            )
         except (PlanningCancelledError, ShuttingDownError) as error:
             stopped.append(error)
         except PlanningError as error:  # timed out waiting for a thread

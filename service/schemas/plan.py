@@ -74,7 +74,7 @@ class PlanRequest(MapReference):
                     "velocity": [-4.0, 0.0],
                 },
             ]
-        ],  # fmt: skip
+        ],
     )
     format: OutputFormat = Field(
         "json",

@@ -11,7 +11,7 @@ import pytest
 from pymavlink import mavwp
 
 from service.exports import mission_items
-from service.exports.formats import geojson_feature, qgc_plan, qgc_wpl
+from service.exports.formats import QGCVehicle, geojson_feature, qgc_plan, qgc_wpl
 
 # Three points in Hamburg: lon east, lat north.
 LON = np.array([9.99, 10.0, 10.01])
@@ -147,7 +147,9 @@ def test_qgc_plan_lat_lon_order_and_command_sequence_on_a_longer_path() -> None:
 
 
 def test_qgc_plan_is_strict_json_and_takes_firmware() -> None:
-    plan = qgc_plan(LON, LAT, ALTITUDE_M, SPEED_MPS, firmware_type=3, vehicle_type=13)
+    plan = qgc_plan(
+        LON, LAT, ALTITUDE_M, SPEED_MPS, vehicle=QGCVehicle(firmware_type=3, vehicle_type=13)
+    )
     assert plan["mission"]["firmwareType"] == 3
     assert plan["mission"]["vehicleType"] == 13
     assert json.loads(json.dumps(plan, allow_nan=False)) == plan

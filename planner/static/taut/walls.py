@@ -32,8 +32,22 @@ from planner.core.jit import INLINE, KERNEL
 from planner.geometry.primitives import box_gap, segments_distance
 from planner.static.taut.geometry import near_triangle
 
-__all__ = ["CHUNK", "HIGH", "LOW", "PIECE_M", "PIECES", "RECORD", "START", "Walls", "clip",
-           "piece_floor", "piece_span", "point", "prepare", "walls_of"]  # fmt: skip
+__all__ = [
+    "CHUNK",
+    "HIGH",
+    "LOW",
+    "PIECE_M",
+    "PIECES",
+    "RECORD",
+    "START",
+    "Walls",
+    "clip",
+    "piece_floor",
+    "piece_span",
+    "point",
+    "prepare",
+    "walls_of",
+]
 
 PIECE_M = 1.0  # walls keep their floors in pieces this long
 CHUNK = 16  # piece floors are found and kept this many at a time

@@ -9,7 +9,7 @@ from planner.core.types import PlanStatus
 from planner.geometry.metrics import path_length
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import grid_route
-from planner.static.apf import apf_descend
+from planner.static.apf import Descent, apf_descend
 from planner.static.detours import CANNOT_GAIN, KEPT, danger_runs, local_detours
 from planner.static.smoothing import segment_clearances
 
@@ -29,10 +29,9 @@ def _full_descent_detours(problem, points):
     for entry, exit_ in danger_runs(clearance, config.apf.danger_distance_m):
         original = points[entry : exit_ + 1]
         length = path_length(original)
-        run = apf_descend(
-            city, tuple(original[0]), tuple(original[-1]), config.apf,
-            problem.required_clearance_m, int(config.detour_max_stretch * length / 0.25) + 10,
-        )  # fmt: skip
+        bound = int(config.detour_max_stretch * length / 0.25) + 10
+        descent = Descent(config.apf, problem.required_clearance_m, bound)
+        run = apf_descend(city, tuple(original[0]), tuple(original[-1]), descent)
         needed = max(problem.required_clearance_m, clearance[entry:exit_].min() + 0.05)
         if (
             run.status is PlanStatus.REACHED

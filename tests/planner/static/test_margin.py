@@ -6,7 +6,7 @@ import shapely
 
 from planner import PlannerConfig, build_map, plan
 from planner.static.exact import exact_segment_clearances
-from planner.static.smoothing import segment_clearances, shortcut, stretch_floors
+from planner.static.smoothing import ShortcutRules, segment_clearances, shortcut, stretch_floors
 from planner.static.taut.tautening import tauten
 
 BOX = shapely.box(0, 0, 10, 10)
@@ -33,9 +33,9 @@ def test_exact_clearances_are_capped_and_zero_where_a_segment_crosses(city):
 
 
 def test_floors_take_the_exact_margin_with_margin_keep_one(city):
-    exact = stretch_floors(city, AROUND, 1.1, 6.0, 0.5, margin_keep=1.0)
-    cautious = stretch_floors(city, AROUND, 1.1, 6.0, 0.5)
-    half = stretch_floors(city, AROUND, 1.1, 6.0, 0.5, margin_keep=0.5)
+    exact = stretch_floors(city, AROUND, ShortcutRules(1.1, 6.0, slack_m=0.5, margin_keep=1.0))
+    cautious = stretch_floors(city, AROUND, ShortcutRules(1.1, 6.0, slack_m=0.5))
+    half = stretch_floors(city, AROUND, ShortcutRules(1.1, 6.0, slack_m=0.5, margin_keep=0.5))
     assert exact.tolist() == [3.0, 3.0]
     assert (cautious < 3.0 - 0.8).all()
     assert half == pytest.approx(0.5 * (exact + cautious))
@@ -43,7 +43,7 @@ def test_floors_take_the_exact_margin_with_margin_keep_one(city):
 
 @pytest.mark.parametrize(("keep", "kept_m"), [(1.0, 3.0), (0.0, None)])
 def test_the_stretch_keeps_its_exact_margin_through_shortcut_and_taut_pass(city, keep, kept_m):
-    cut = shortcut(city, AROUND, 1.1, 6.0, slack_m=0.5, margin_keep=keep)
+    cut = shortcut(city, AROUND, ShortcutRules(1.1, 6.0, slack_m=0.5, margin_keep=keep))
     taut = tauten(city.world.edges, cut.points, cut.floors_m)
     clearance = city.world.polyline_clearance(taut.points)
     if kept_m is not None:
@@ -54,8 +54,8 @@ def test_the_stretch_keeps_its_exact_margin_through_shortcut_and_taut_pass(city,
 
 def test_an_exact_shortcut_is_taken_where_the_field_cannot_prove_it(city):
     wiggle = np.array([[2.0, 13.0], [6.0, 13.5], [11.0, 13.0], [16.0, 13.0]])
-    cautious = shortcut(city, wiggle, 3.0, 6.0)
-    exact = shortcut(city, wiggle, 3.0, 6.0, margin_keep=1.0)
+    cautious = shortcut(city, wiggle, ShortcutRules(3.0, 6.0))
+    exact = shortcut(city, wiggle, ShortcutRules(3.0, 6.0, margin_keep=1.0))
     assert len(cautious.points) == len(wiggle)  # the field says y = 13 keeps less than 3 m
     assert exact.points.tolist() == [[2.0, 13.0], [16.0, 13.0]]
     assert exact.floors_m.tolist() == [3.0]

@@ -4,20 +4,20 @@ import shapely
 from planner import build_map, plan
 from planner.geometry.metrics import resample
 from planner.geometry.sampling import segment_clearance, segment_keeps
-from planner.static.smoothing import segment_clearances, shortcut
+from planner.static.smoothing import ShortcutRules, segment_clearances, shortcut
 
 
 def test_straightens_a_zigzag_in_open_space_and_reports_the_change():
     city = build_map([], bounds=(0, 0, 10, 10))
     zigzag = np.array([[0.5, 0.5], [1.5, 1.5], [2.5, 0.5], [3.5, 1.5], [4.5, 0.5]])
-    result = shortcut(city, zigzag, 1.1)
+    result = shortcut(city, zigzag, ShortcutRules(1.1))
     assert result.changed
     assert result.points.tolist() == [[0.5, 0.5], [4.5, 0.5]]
 
 
 def test_leaves_a_straight_segment_alone():
     city = build_map([], bounds=(0, 0, 10, 10))
-    result = shortcut(city, np.array([[1.0, 1.0], [9.0, 9.0]]), 1.1)
+    result = shortcut(city, np.array([[1.0, 1.0], [9.0, 9.0]]), ShortcutRules(1.1))
     assert not result.changed
 
 
@@ -26,9 +26,9 @@ def test_never_cuts_closer_than_the_floor():
     city = build_map([block], bounds=(0, 0, 10, 10), resolution=0.5)
     around = np.array([[1.0, 1.0], [2.0, 8.0], [5.0, 9.0], [8.0, 8.0], [9.0, 1.0]])
     for floor in (1.1, 2.0):
-        result = shortcut(city, around, floor, floor)
+        result = shortcut(city, around, ShortcutRules(floor, floor))
         assert city.world.polyline_clearance(result.points) >= floor
-    assert len(shortcut(city, around, 1.1, 1.1).points) < len(around)
+    assert len(shortcut(city, around, ShortcutRules(1.1, 1.1)).points) < len(around)
 
 
 BLOCKS = [shapely.box(x, y, x + 14, y + 14) for x in range(10, 80, 24) for y in range(10, 80, 24)]
@@ -42,7 +42,7 @@ def _town_path():
 def test_a_shortcut_keeps_the_clearance_of_the_stretch_it_replaces():
     city, path = _town_path()
     own = segment_clearances(city, path)
-    result = shortcut(city, path, 1.1, 6.0, keep="stretch", slack_m=0.5).points
+    result = shortcut(city, path, ShortcutRules(1.1, 6.0, keep="stretch", slack_m=0.5)).points
     kept = [int(np.flatnonzero((path == point).all(axis=1))[0]) for point in result]
     assert len(kept) < len(path)
     for a, b in zip(kept[:-1], kept[1:], strict=True):
@@ -55,8 +55,8 @@ def test_a_shortcut_keeps_the_clearance_of_the_stretch_it_replaces():
 
 def test_keeping_each_stretch_buys_clearance_over_the_bottleneck_rule():
     city, path = _town_path()
-    stretch = shortcut(city, path, 1.1, 6.0, keep="stretch").points
-    bottleneck = shortcut(city, path, 1.1, 6.0, keep="bottleneck").points
+    stretch = shortcut(city, path, ShortcutRules(1.1, 6.0, keep="stretch")).points
+    bottleneck = shortcut(city, path, ShortcutRules(1.1, 6.0, keep="bottleneck")).points
     assert plan_length(bottleneck) < plan_length(stretch)
     assert mean_clearance(city, stretch) > mean_clearance(city, bottleneck)
 
@@ -118,7 +118,7 @@ def test_each_shortcut_keeps_what_the_stretch_it_replaced_needed_as_a_full_check
         free = np.argwhere(city.free_mask(1.1))
         cells = free[rng.choice(len(free), size=40)]
         walk = city.grid.centers_of(cells[np.argsort(cells[:, 0] + 0.3 * cells[:, 1])])
-        result = shortcut(city, walk, 1.1, 6.0, slack_m=0.5)
+        result = shortcut(city, walk, ShortcutRules(1.1, 6.0, slack_m=0.5))
         own = segment_clearances(city, walk)
         needed = np.maximum(np.minimum(own, 6.0) - 0.5, 1.1)
         kept, floors = _greedy_reference(city, walk, needed)

@@ -11,7 +11,7 @@ from planner.core.errors import PlanningCancelledError
 from planner.core.types import Bounds
 from planner.geometry.edges import EdgeIndex
 from planner.geometry.metrics import path_length
-from planner.static.smoothing import shortcut
+from planner.static.smoothing import ShortcutRules, shortcut
 from planner.static.taut.tautening import tauten
 
 BLOCKS = [shapely.box(x, y, x + 14, y + 14) for x in range(10, 80, 24) for y in range(10, 80, 24)]
@@ -88,7 +88,7 @@ def test_never_brings_a_wall_below_its_floor_and_only_shortens():
     city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
     for goal in ((90.0, 92.0), (92.0, 40.0), (40.0, 93.0)):
         path = plan(city, (4.0, 4.0), goal, algorithm="astar", deadline=NO_DEADLINE).waypoints
-        cut = shortcut(city, path, 1.1, 6.0, slack_m=0.5)
+        cut = shortcut(city, path, ShortcutRules(1.1, 6.0, slack_m=0.5))
         result = tauten(city.world.edges, cut.points, cut.floors_m)
         unsplit = tauten(city.world.edges, cut.points, cut.floors_m, TautConfig(bend_splits=0))
         assert path_length(result.points) <= path_length(unsplit.points) + 1e-9
@@ -134,7 +134,7 @@ def test_a_low_floor_does_not_spread_to_a_wall_a_higher_stretch_passed():
 def test_is_deterministic():
     city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
     path = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm="astar", deadline=NO_DEADLINE).waypoints
-    cut = shortcut(city, path, 1.1, 6.0, slack_m=0.5)
+    cut = shortcut(city, path, ShortcutRules(1.1, 6.0, slack_m=0.5))
     first = tauten(city.world.edges, cut.points, cut.floors_m)
     second = tauten(city.world.edges, cut.points.copy(), cut.floors_m.copy())
     assert np.array_equal(first.points, second.points)
@@ -160,7 +160,7 @@ def test_a_vertex_that_leaves_merges_its_floors_into_the_smaller():
 def test_a_cancelled_deadline_stops_it():
     city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
     path = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm="astar", deadline=NO_DEADLINE).waypoints
-    cut = shortcut(city, path, 1.1, 6.0, slack_m=0.5)
+    cut = shortcut(city, path, ShortcutRules(1.1, 6.0, slack_m=0.5))
     deadline = Deadline.never()
     deadline.cancel()
     with pytest.raises(PlanningCancelledError):
