@@ -10,10 +10,10 @@ import dataclasses
 import time
 
 from planner import Deadline, FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
+from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import airspace_reads, convert
 from service.maps.cache import MapEntry
-from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
 from service.problems.errors import BatchTooLargeError
 from service.problems.table import problem_for
@@ -57,7 +57,7 @@ def run_fleet(
         )
     started = time.perf_counter()
     entry = resolve_map(runtime, body.map, body.map_id)
-    epoch = body.departure_at if body.departure_at is not None else time.time()
+    epoch = body.departure_at if body.departure_at is not None else runtime.clock.unix_s()
     problem = FleetProblem(
         entry.city,
         _missions(entry, body),

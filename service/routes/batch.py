@@ -6,11 +6,11 @@ import anyio
 from fastapi import APIRouter, Request
 
 from planner import PlanningCancelledError, PlanningError, PlanResult
+from service.app import registry as maps
 from service.app.runtime import ApiKey, RuntimeDep
 from service.exports import outputs
 from service.flows import planning
 from service.flows.tracks import tracks_in
-from service.maps import registry as maps
 from service.problems.errors import BatchTooLargeError, ShuttingDownError
 from service.problems.openapi import problem_responses
 from service.schemas import BatchRequest, BatchResponse
@@ -49,9 +49,16 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) 
         pair = body.pairs[index]
         try:
             outcomes[index] = await work.run(
-                request, deadline, planning.plan_pair, runtime, entry, pair, body, deadline,
+                request,
+                deadline,
+                planning.plan_pair,
+                runtime,
+                entry,
+                pair,
+                body,
+                deadline,
                 tracks,
-            )  # fmt: skip
+            )
         except (PlanningCancelledError, ShuttingDownError) as error:
             stopped.append(error)
         except PlanningError as error:  # timed out waiting for a thread
