@@ -32,6 +32,7 @@ class MirroredCity:
 
     @property
     def area_km2(self) -> float:
+        """The city's area (km2)."""
         min_x, min_y, max_x, max_y = self.bounds
         return (max_x - min_x) * (max_y - min_y) / 1e6
 

@@ -20,7 +20,7 @@ from planner.core.config import PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError, InvalidPointError, PointOutOfBoundsError
 from planner.core.types import Bounds, PlanResult, TimedPath
-from planner.geometry.metrics import measure, turn_angles_deg
+from planner.geometry.metrics import SearchFacts, measure, turn_angles_deg
 from planner.planning import plan_problem
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
@@ -235,11 +235,10 @@ def _cut_near(
     index = int(near[int(np.argmax(submap.world.distances(points[near])))])
     kept = points[: index + 1]
     done = result.metrics
-    metrics = measure(
-        submap.world, kept, speed_mps=request.uav.speed_mps, planning_ms=done.planning_ms,
-        expanded_nodes=done.expanded_nodes, danger_m=request.config.apf.danger_distance_m,
-        detours=(done.detours_tried, done.detours_kept), length_rule=done.length_rule,
-    )  # fmt: skip
+    facts = SearchFacts(done.planning_ms, done.expanded_nodes,
+                        (done.detours_tried, done.detours_kept), done.length_rule)  # fmt: skip
+    metrics = measure(submap.world, kept, request.uav.speed_mps, facts,
+                      danger_m=request.config.apf.danger_distance_m)  # fmt: skip
     return replace(result, path=TimedPath.flown(kept, request.uav.speed_mps), metrics=metrics)
 
 
