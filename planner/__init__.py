@@ -11,6 +11,10 @@ and the tuning types among them) is imported from its module. Pure numpy, scipy,
 numba: no web, no I/O, no printing.
 """
 
+from planner.city.citymap import CityMap, build_city
+from planner.city.config import CityConfig
+from planner.city.plan import plan_city
+from planner.city.tiles import SubmapCache
 from planner.core.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import (
@@ -63,6 +67,8 @@ __all__ = [
     "APFConfig",
     "Algorithm",
     "Bounds",
+    "CityConfig",
+    "CityMap",
     "DEMO_BOUNDS",
     "DEMO_GOAL",
     "DEMO_START",
@@ -101,17 +107,20 @@ __all__ = [
     "ReplanEvent",
     "ReplanSession",
     "Separation",
+    "SubmapCache",
     "SimulationConfig",
     "TimedPath",
     "Track",
     "UAVConfig",
     "WarmUpProgress",
     "as_bounds",
+    "build_city",
     "build_map",
     "conflict_between",
     "demo_city",
     "obstacles_from_geojson",
     "plan",
+    "plan_city",
     "plan_fleet",
     "simulate",
     "warm_up",

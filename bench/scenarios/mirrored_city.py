@@ -11,13 +11,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import shapely
 from shapely import affinity
 
 from bench.common.datasets import Footprints
 from planner import Obstacle
 
-__all__ = ["MirroredCity", "mirrored_city"]
+__all__ = ["MirroredCity", "city_pairs", "mirrored_city", "placed_point"]
 
 
 @dataclass(frozen=True)
@@ -59,3 +60,36 @@ def _placed(geometry: shapely.Geometry, bounds, i: int, j: int) -> shapely.Geome
     centre = ((min_x + max_x) / 2, (min_y + max_y) / 2)
     placed = affinity.scale(geometry, -1 if i % 2 else 1, -1 if j % 2 else 1, origin=centre)
     return affinity.translate(placed, i * width, j * height)
+
+
+def placed_point(
+    city: MirroredCity, point: tuple[float, float], i: int, j: int
+) -> tuple[float, float]:
+    """Where a point of the district lies in copy (i, j) of the city."""
+    placed = _placed(shapely.Point(point), city.district_bounds, i, j)
+    return (float(placed.x), float(placed.y))
+
+
+def city_pairs(
+    city: MirroredCity,
+    district_points: list[tuple[float, float]],
+    count: int,
+    seed: int,
+    length_m: tuple[float, float],
+) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+    """``count`` start/goal pairs as far apart as ``length_m``: district points in random copies.
+
+    ``district_points`` should lie in the district's largest free region (whose streets reach
+    its margin, so that every copy's region joins its neighbours').
+    """
+    rng = np.random.default_rng(seed)
+    pairs: list[tuple[tuple[float, float], tuple[float, float]]] = []
+    for _ in range(100_000):
+        if len(pairs) == count:
+            break
+        a, b = (district_points[k] for k in rng.integers(len(district_points), size=2))
+        i0, j0, i1, j1 = (int(v) for v in rng.integers(city.copies, size=4))
+        start, goal = placed_point(city, a, i0, j0), placed_point(city, b, i1, j1)
+        if length_m[0] <= math.dist(start, goal) <= length_m[1]:
+            pairs.append((start, goal))
+    return pairs

@@ -7,6 +7,7 @@ sub-map is built for a window only when a plan needs it (:meth:`CityMap.submap`)
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -24,6 +25,8 @@ from planner.problem.maps import DEFAULT_MARGIN_M, PlanningMap, build_map
 
 __all__ = ["CityMap", "build_city"]
 
+_CITY_KEYS = itertools.count()
+
 
 @dataclass(frozen=True, eq=False)
 class CityMap:
@@ -37,6 +40,7 @@ class CityMap:
     config: CityConfig
     build_ms: float
     windows: SubmapCache = field(repr=False)
+    key: int = field(default_factory=lambda: next(_CITY_KEYS))  # its windows' share of the cache
 
     @property
     def nbytes(self) -> int:
@@ -45,7 +49,7 @@ class CityMap:
 
     def submap(self, bounds: Bounds, deadline: Deadline | None = None) -> PlanningMap:
         """The fine map of a window: the obstacles near it, cut and rasterised (kept by bytes)."""
-        return self.windows.get(bounds, lambda box: self._build(box, deadline))
+        return self.windows.get((self.key, bounds), lambda: self._build(bounds, deadline))
 
     def _build(self, box: Bounds, deadline: Deadline | None) -> PlanningMap:
         margin = DEFAULT_MARGIN_M + self.resolution_m
@@ -66,8 +70,13 @@ def build_city(
     resolution: float = 1.0,
     config: CityConfig | None = None,
     deadline: Deadline | None = None,
+    windows: SubmapCache | None = None,
 ) -> CityMap:
-    """Check and index a city's obstacles and build its coarse level (no fine grid)."""
+    """Check and index a city's obstacles and build its coarse level (no fine grid).
+
+    Its windows are kept in ``windows`` (a cache several cities may share), else in a cache of
+    its own of ``config.cache_bytes``.
+    """
     started = time.perf_counter()
     config = config or CityConfig()
     deadline = deadline or Deadline.never()
@@ -81,7 +90,7 @@ def build_city(
     )
     deadline.check("city build")
     build_ms = (time.perf_counter() - started) * 1e3
-    windows = SubmapCache(config.cache_bytes)
+    windows = windows if windows is not None else SubmapCache(config.cache_bytes)
     return CityMap(
         checked_bounds, float(resolution), checked, tree, coarse, config, build_ms, windows
     )

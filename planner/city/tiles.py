@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import threading
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 
 from planner.core.errors import MapTooLargeError
 from planner.core.types import Bounds
@@ -18,7 +18,9 @@ _MOST_BYTES_PER_CELL = 110
 
 
 class SubmapCache:
-    """Sub-maps by their bounds, within ``budget_bytes`` (shared by every plan on the city).
+    """Sub-maps by key (a city's and the bounds), within ``budget_bytes``.
+
+    One cache may serve many cities: every plan on them shares its budget.
 
     A map's bytes (:attr:`PlanningMap.held_nbytes`) are read again at each use (its derived
     grids grow as plans use them), and
@@ -28,7 +30,7 @@ class SubmapCache:
 
     def __init__(self, budget_bytes: int) -> None:
         self.budget_bytes = int(budget_bytes)
-        self._maps: OrderedDict[Bounds, PlanningMap] = OrderedDict()
+        self._maps: OrderedDict[Hashable, PlanningMap] = OrderedDict()
         self._lock = threading.Lock()
         self.builds = 0
 
@@ -47,21 +49,21 @@ class SubmapCache:
         cells = (bounds.width_m / resolution_m + 1) * (bounds.height_m / resolution_m + 1)
         return cells * _MOST_BYTES_PER_CELL <= self.budget_bytes
 
-    def get(self, bounds: Bounds, build: Callable[[Bounds], PlanningMap]) -> PlanningMap:
-        """The sub-map of ``bounds``, built by ``build`` when it is not kept."""
+    def get(self, key: Hashable, build: Callable[[], PlanningMap]) -> PlanningMap:
+        """The sub-map of ``key``, built by ``build`` when it is not kept."""
         with self._lock:
-            kept = self._maps.get(bounds)
+            kept = self._maps.get(key)
             if kept is not None:
-                self._maps.move_to_end(bounds)
+                self._maps.move_to_end(key)
         if kept is None:
-            built = build(bounds)
+            built = build()
             if built.max_nbytes > self.budget_bytes:
                 raise MapTooLargeError(built.grid.rows * built.grid.cols, self._cells_held(built))
             with self._lock:
-                kept = self._maps.setdefault(bounds, built)
-                self._maps.move_to_end(bounds)
+                kept = self._maps.setdefault(key, built)
+                self._maps.move_to_end(key)
                 self.builds += 1
-        self._evict(keep=bounds)
+        self._evict(keep=key)
         return kept
 
     def _cells_held(self, city: PlanningMap) -> int:
@@ -69,11 +71,11 @@ class SubmapCache:
         per_cell = city.max_nbytes / max(city.grid.rows * city.grid.cols, 1)
         return int(self.budget_bytes / per_cell)
 
-    def _evict(self, keep: Bounds) -> None:
+    def _evict(self, keep: Hashable) -> None:
         with self._lock:
             held = sum(city.held_nbytes for city in self._maps.values())
-            for bounds in list(self._maps):
+            for key in list(self._maps):
                 if held <= self.budget_bytes:
                     break
-                if bounds != keep:
-                    held -= self._maps.pop(bounds).held_nbytes
+                if key != keep:
+                    held -= self._maps.pop(key).held_nbytes

@@ -20,9 +20,9 @@ from pydantic import TypeAdapter
 
 from planner import DEMO_BOUNDS, Deadline, demo_city
 from service.app.runtime import Runtime
-from service.app.settings import Settings
 from service.maps.build import BuildLimits, MapModel, build_entry, check_limits
 from service.maps.cache import MapEntry
+from service.maps.city import CityLimits
 from service.problems.errors import UnknownMapError
 from service.schemas import (
     DEMO_MAP_ID,
@@ -93,14 +93,22 @@ def map_id_of(document: bytes) -> str:
     return hashlib.sha256(document).hexdigest()
 
 
-def _limits(settings: Settings, deadline: Deadline | None = None) -> BuildLimits:
+def _limits(runtime: Runtime, deadline: Deadline | None = None) -> BuildLimits:
     """The limits the settings put on a map and its build, and the request's deadline."""
+    settings = runtime.settings
+    city = None
+    if settings.max_city_side_m > 0:
+        city = CityLimits(
+            settings.max_city_side_m, settings.max_city_obstacles, settings.max_city_vertices,
+            runtime.windows,
+        )  # fmt: skip
     return BuildLimits(
         max_obstacles=settings.max_obstacles,
         max_vertices=settings.max_vertices,
         max_cells=settings.max_cells,
         max_edge_cells=settings.max_edge_cells,
         deadline=deadline,
+        city=city,
     )
 
 
@@ -114,12 +122,12 @@ def register_map(
     """
     stage = deadline or Deadline.never()
     if limited:
-        check_limits(map_in, _limits(runtime.settings))
+        check_limits(map_in, _limits(runtime))
         stage.check("map limits")
     document = canonical_json(map_in)
     stage.check("canonical map")
     map_id = map_id_of(document)
-    limits = _limits(runtime.settings, deadline) if limited else BuildLimits()
+    limits = _limits(runtime, deadline) if limited else BuildLimits()
     entry, built = runtime.cache.get_or_build(
         map_id, lambda: build_entry(map_in, map_id, document, limits)
     )
@@ -146,7 +154,7 @@ def lookup_map(
     if document is None or map_id_of(document) != map_id:
         raise UnknownMapError(map_id, field=field)
     map_in = _MAP_ADAPTER.validate_json(document)
-    limits = _limits(runtime.settings, deadline)
+    limits = _limits(runtime, deadline)
     check_limits(map_in, limits)
     entry, _ = runtime.cache.get_or_build(
         map_id, lambda: build_entry(map_in, map_id, document, limits)

@@ -80,6 +80,7 @@ class Runtime:
         self.settings = settings
         self.clock = clock or Clock()
         self.cache = MapCache(settings.cache_bytes)
+        self.windows = planner.SubmapCache(settings.city_window_bytes)  # of every city map
         redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
         self.store: StateStore = open_store(settings.state_dir, redis_url)
         self.work = WorkGate(settings)

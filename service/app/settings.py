@@ -57,6 +57,23 @@ class Settings(BaseSettings):
         "rasterising work, bounded before it starts.",
     )
     max_obstacles: int = Field(20_000, gt=0, description="Most obstacles in one map.")
+    max_city_side_m: float = Field(
+        20_000.0,
+        ge=0,
+        description="Widest side of a city map: a map whose grid is over max_cells is a city "
+        "(no fine grid of the whole; fine windows along each route) up to this side; 0 turns "
+        "cities off.",
+    )
+    max_city_obstacles: int = Field(500_000, gt=0, description="Most obstacles in a city map.")
+    max_city_vertices: int = Field(
+        20_000_000, gt=0, description="Most polygon vertices in a city map."
+    )
+    city_window_bytes: int = Field(
+        1024 * 1024 * 1024,
+        ge=0,
+        description="Memory budget of the fine windows built along routes on city maps, "
+        "shared by every city map of a worker (least recently used out).",
+    )
     max_vertices: int = Field(1_000_000, gt=0, description="Most polygon vertices in one map.")
     max_batch_size: int = Field(100, gt=0, description="Most start/goal pairs in one batch.")
     max_body_bytes: int = Field(8 * 1024 * 1024, gt=0, description="Largest request body.")

@@ -59,7 +59,7 @@ def run_fleet(
     entry = resolve_map(runtime, body.map, body.map_id)
     epoch = body.departure_at if body.departure_at is not None else runtime.clock.unix_s()
     problem = FleetProblem(
-        entry.city,
+        entry.grid_map("fleet plans"),
         _missions(entry, body),
         config=convert.planner_config(body.planner, settings.planning_deadline_s),
         fleet=FleetConfig(algorithm=body.planner.algorithm, hold_s=settings.intent_margin_s),

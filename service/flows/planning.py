@@ -9,15 +9,26 @@ service is stopping) stops it the same way (``cancelled``).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
-from planner import Deadline, PlanningCancelledError, PlanningError, PlanResult, Track, plan
+from planner import (
+    Algorithm,
+    CityMap,
+    Deadline,
+    PlanningCancelledError,
+    PlanningError,
+    PlanResult,
+    Track,
+    plan,
+    plan_city,
+)
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import airspace_reads, convert
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import restate
+from service.problems.errors import NotOnCityMapError
 from service.schemas import (
     AlgorithmName,
     BatchPair,
@@ -56,16 +67,7 @@ class _Job:
         """One planner call, counted in the metrics by outcome."""
         metrics = self.runtime.metrics
         try:
-            result = plan(
-                self.entry.city,
-                convert.to_local(self.entry, start),
-                convert.to_local(self.entry, goal),
-                algorithm=algorithm,
-                uav=convert.uav_config(self.uav),
-                config=convert.planner_config(self.settings, self.deadline.budget_s or 0.0),
-                deadline=self.deadline,
-                moving_obstacles=self.tracks,
-            )
+            result = self._call(start, goal, algorithm)
         except PlanningError as error:
             metrics.plans.labels(algorithm=algorithm, outcome=error.code).inc()
             restated = restate(self.entry, error, start, goal)
@@ -75,6 +77,27 @@ class _Job:
         metrics.plans.labels(algorithm=algorithm, outcome=result.status.value).inc()
         metrics.plan_time.labels(algorithm=algorithm).observe(result.metrics.planning_ms / 1e3)
         return result
+
+    def _call(self, start: Point, goal: Point, algorithm: AlgorithmName) -> PlanResult:
+        """The planner's call: on a city map the windowed plan (static only), else ``plan``."""
+        local_start, local_goal = (
+            convert.to_local(self.entry, start),
+            convert.to_local(self.entry, goal),
+        )
+        config = convert.planner_config(self.settings, self.deadline.budget_s or 0.0)
+        uav = convert.uav_config(self.uav)
+        if isinstance(self.entry.city, CityMap):
+            if self.tracks:
+                raise NotOnCityMapError("moving obstacles and deconflicted plans", field="map_id")
+            config = replace(config, algorithm=Algorithm(algorithm))
+            return plan_city(
+                self.entry.city, local_start, local_goal, uav=uav, config=config,
+                deadline=self.deadline,
+            )  # fmt: skip
+        return plan(
+            self.entry.city, local_start, local_goal, algorithm=algorithm, uav=uav,
+            config=config, deadline=self.deadline, moving_obstacles=self.tracks,
+        )  # fmt: skip
 
 
 def run_plan(

@@ -27,7 +27,7 @@ def outside_extent(entry: MapEntry, points_m: np.ndarray, margin_m: float) -> np
     >>> outside_extent(entry, np.array([[8, 8], [-20, 8], [np.nan, 8]]), 10.0).tolist()
     [False, True, True]
     """
-    bounds = entry.city.world.bounds
+    bounds = entry.bounds
     x, y = points_m[:, 0], points_m[:, 1]
     finite = np.isfinite(x) & np.isfinite(y)
     inside = (

@@ -79,7 +79,12 @@ def problem_of(
     config = replace(config, algorithm=Algorithm(settings.algorithm))
     try:
         return PlanningProblem.checked(
-            entry.city, start, goal, convert.uav_config(uav), config, deadline
+            entry.grid_map("replanning streams and sessions"),
+            start,
+            goal,
+            convert.uav_config(uav),
+            config,
+            deadline,
         )
     except PlanningError as error:
         raise restate(entry, error, *endpoints) from None

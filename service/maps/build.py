@@ -9,13 +9,14 @@ planner's own :class:`~planner.geometry.grid.Grid` before any polygon is touched
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 import shapely
 
 from planner import (
+    CityMap,
     Deadline,
     Grid,
     InvalidMapError,
@@ -30,6 +31,7 @@ from planner import (
     obstacles_from_geojson,
 )
 from service.maps.cache import MapEntry
+from service.maps.city import CityLimits
 from service.problems.callers_terms import extent_text, lonlat_text, restate_build
 from service.problems.errors import TooManyObstaclesError, TooManyVerticesError
 from service.schemas import (
@@ -65,7 +67,8 @@ def _obstacle_features(map_in: GeoJSONMap) -> list[tuple[int, Feature]]:
 class BuildLimits:
     """What one map may hold and its build cost (None: no limit): obstacles, vertices, cells, time.
 
-    ``max_cells`` bounds the grid, ``max_edge_cells`` the cells the obstacle edges cross.
+    ``max_cells`` bounds the grid, ``max_edge_cells`` the cells the obstacle edges cross. With
+    ``city``, a map past ``max_cells`` is a city map within the city's limits instead.
     """
 
     max_obstacles: int | None = None
@@ -73,6 +76,7 @@ class BuildLimits:
     max_cells: int | None = None
     max_edge_cells: int | None = None
     deadline: Deadline | None = None
+    city: CityLimits | None = None
 
 
 def _counts(map_in: MapModel) -> tuple[int, int]:
@@ -92,8 +96,25 @@ def _counts(map_in: MapModel) -> tuple[int, int]:
 
 
 def check_limits(map_in: MapModel, limits: BuildLimits) -> tuple[int, int]:
-    """Raise if the map has more obstacles or vertices than allowed; returns both counts."""
-    obstacles, vertices = _counts(map_in)
+    """Raise if the map has more obstacles or vertices than allowed; returns both counts.
+
+    A map that may be a city (a local map past ``max_cells``; any GeoJSON map, whose extent is
+    known once projected) is held to the city's counts here, and a grid map to its own once
+    built.
+    """
+    city = limits.city
+    if city is not None and (not isinstance(map_in, LocalMap) or _is_city(map_in, limits)):
+        limits = replace(limits, max_obstacles=city.max_obstacles, max_vertices=city.max_vertices)
+    return _check_counts(_counts(map_in), limits)
+
+
+def _is_city(map_in: LocalMap, limits: BuildLimits) -> bool:
+    grid = Grid.over(as_bounds(map_in.bounds), map_in.resolution_m)
+    return limits.max_cells is not None and grid.rows * grid.cols > limits.max_cells
+
+
+def _check_counts(counts: tuple[int, int], limits: BuildLimits) -> tuple[int, int]:
+    obstacles, vertices = counts
     if limits.max_obstacles is not None and obstacles > limits.max_obstacles:
         raise TooManyObstaclesError(
             "obstacles in the map", obstacles, limits.max_obstacles, field="map"
@@ -105,9 +126,20 @@ def check_limits(map_in: MapModel, limits: BuildLimits) -> tuple[int, int]:
     return obstacles, vertices
 
 
-def _check_cells(bounds: Sequence[float], resolution_m: float, max_cells: int | None) -> None:
-    """Raise ``MapTooLargeError`` before any polygon work, with the planner's own grid rule."""
-    Grid.over(as_bounds(bounds), resolution_m, max_cells)
+def _check_cells(bounds: Sequence[float], resolution_m: float, limits: BuildLimits) -> bool:
+    """Whether the map is a city, checked before any polygon work with the planner's grid rule.
+
+    Raises ``MapTooLargeError`` when it is too large for either kind.
+    """
+    checked = as_bounds(bounds)
+    if limits.city is None or limits.max_cells is None:
+        Grid.over(checked, resolution_m, limits.max_cells)
+        return False
+    grid = Grid.over(checked, resolution_m)
+    if grid.rows * grid.cols <= limits.max_cells:
+        return False
+    limits.city.check(checked, resolution_m, limits.max_cells)
+    return True
 
 
 def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
@@ -138,8 +170,20 @@ def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
 
 
 def _build(
-    obstacles: list[Obstacle], bounds: Sequence[float], resolution_m: float, limits: BuildLimits
-) -> PlanningMap:
+    obstacles: list[Obstacle],
+    bounds: Sequence[float],
+    resolution_m: float,
+    limits: BuildLimits,
+    counts: tuple[int, int],
+) -> PlanningMap | CityMap:
+    """A city map when the grid is past ``max_cells`` (and cities are on), else the grid map.
+
+    ``counts`` (obstacles, vertices) are checked against the grid map's limits here.
+    """
+    if _check_cells(bounds, resolution_m, limits):
+        assert limits.city is not None  # _check_cells says city only when cities are on
+        return limits.city.build(obstacles, as_bounds(bounds), resolution_m, limits.deadline)
+    _check_counts(counts, limits)
     return build_map(
         obstacles,
         bounds=bounds,
@@ -151,14 +195,14 @@ def _build(
 
 
 def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
-    _check_cells(map_in.bounds, map_in.resolution_m, limits.max_cells)
+    _check_cells(map_in.bounds, map_in.resolution_m, limits)
     obstacles = _local_obstacles(map_in)
     if limits.deadline is not None:
         limits.deadline.check("map polygons")
-    city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits)
+    counts = _counts(map_in)
+    city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits, counts)
     frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
-    _, vertices = _counts(map_in)
-    return MapEntry(map_id, city, frame, False, document, len(obstacles), vertices)
+    return MapEntry(map_id, city, frame, False, document, len(obstacles), counts[1])
 
 
 def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
@@ -224,15 +268,14 @@ def _build_geojson(
         bounds = (min_x - margin, min_y - margin, max_x + margin, max_y + margin)
     if not np.isfinite(bounds).all():
         raise InvalidMapError("the map's extent cannot be projected to a local frame")
+    counts = _counts(map_in)
     try:
-        _check_cells(bounds, map_in.resolution_m, limits.max_cells)
-        city = _build(obstacles, bounds, map_in.resolution_m, limits)
+        city = _build(obstacles, bounds, map_in.resolution_m, limits, counts)
     except (MapTooLargeError, MapTooComplexError) as error:  # say the extent in lon/lat
         local = as_bounds(bounds)
         extent = lonlat_text(map_in.bbox) if map_in.bbox else extent_text(frame, True, local)
         raise restate_build(error, extent, local) from None
-    _, vertices = _counts(map_in)
-    return MapEntry(map_id, city, frame, True, document, len(obstacles), vertices)
+    return MapEntry(map_id, city, frame, True, document, len(obstacles), counts[1])
 
 
 def build_entry(map_in: MapModel, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:

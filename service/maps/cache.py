@@ -12,14 +12,15 @@ from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from planner import LocalFrame, PlanningMap
+from planner import Bounds, CityMap, LocalFrame, PlanningMap
+from service.problems.errors import NotOnCityMapError
 
 __all__ = ["MapCache", "MapEntry", "estimate_bytes"]
 
 _BYTES_PER_VERTEX = 64  # coordinates, GEOS overhead and the spatial index, roughly
 
 
-def estimate_bytes(city: PlanningMap, vertex_count: int, document_bytes: int) -> int:
+def estimate_bytes(city: PlanningMap | CityMap, vertex_count: int, document_bytes: int) -> int:
     """Memory a cached map can hold: every array at its bound, geometry and the document.
 
     Counts the clearance field, the edge index and the derived fields at their budget (so a
@@ -31,7 +32,8 @@ def estimate_bytes(city: PlanningMap, vertex_count: int, document_bytes: int) ->
     >>> estimate_bytes(city, 4, 100) == city.max_nbytes + 4 * _BYTES_PER_VERTEX + 100
     True
     """
-    return int(city.max_nbytes + vertex_count * _BYTES_PER_VERTEX + document_bytes)
+    arrays = city.coarse.nbytes if isinstance(city, CityMap) else city.max_nbytes
+    return int(arrays + vertex_count * _BYTES_PER_VERTEX + document_bytes)
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,16 +42,34 @@ class MapEntry:
 
     ``frame`` is the map's georeference (the local frame's lon/lat centre) when it has one;
     ``geographic`` says whether requests on this map speak lon/lat (GeoJSON maps).
-    ``document`` is the canonical JSON of the map as registered.
+    ``document`` is the canonical JSON of the map as registered. ``city`` is a
+    :class:`planner.CityMap` for a map past ``max_cells`` (its windows are counted in their own
+    budget), else the grid map.
     """
 
     map_id: str
-    city: PlanningMap
+    city: PlanningMap | CityMap
     frame: LocalFrame | None
     geographic: bool
     document: bytes
     obstacle_count: int
     vertex_count: int
+
+    @property
+    def bounds(self) -> Bounds:
+        """The map's extent in its local frame (metres)."""
+        return self.city.bounds if isinstance(self.city, CityMap) else self.city.world.bounds
+
+    @property
+    def is_city(self) -> bool:
+        """Whether the map is a city map (fine windows along routes, no grid of the whole)."""
+        return isinstance(self.city, CityMap)
+
+    def grid_map(self, feature: str) -> PlanningMap:
+        """The grid map, for ``feature`` (plural: what city maps do not do yet, if it is one)."""
+        if isinstance(self.city, CityMap):
+            raise NotOnCityMapError(feature)
+        return self.city
 
     @property
     def nbytes(self) -> int:

@@ -28,7 +28,6 @@ from planner import (
     MapTooComplexError,
     MapTooLargeError,
     PlanningError,
-    PlanningMap,
     PointInMarginError,
     PointInObstacleError,
     PointNotJoinedError,
@@ -44,8 +43,8 @@ class MapFrame(Protocol):
     """What restating needs of a map: its grid map, its georeference, the caller's frame."""
 
     @property
-    def city(self) -> PlanningMap:
-        """The built map (its world's bounds are the extent)."""
+    def bounds(self) -> Bounds:
+        """The map's extent in its local frame (metres)."""
         ...
 
     @property
@@ -90,7 +89,7 @@ def extent_text(frame: LocalFrame | None, geographic: bool, bounds: Bounds) -> s
 
 def map_extent_text(entry: MapFrame) -> str:
     """The built map's extent in the caller's frame."""
-    return extent_text(entry.frame, entry.geographic, entry.city.world.bounds)
+    return extent_text(entry.frame, entry.geographic, entry.bounds)
 
 
 def _with_message(error: PlanningError, message: str) -> PlanningError:
@@ -104,7 +103,7 @@ def _with_message(error: PlanningError, message: str) -> PlanningError:
 def _out_of_bounds(entry: MapFrame, which: str, point: Point) -> str:
     text = f"{which} {_shown(point)} is outside the map's extent {map_extent_text(entry)}"
     if entry.geographic:
-        min_x, min_y, max_x, max_y = _extent(entry.frame, True, entry.city.world.bounds)
+        min_x, min_y, max_x, max_y = _extent(entry.frame, True, entry.bounds)
         if min_x <= point[1] <= max_x and min_y <= point[0] <= max_y:
             text += (
                 "; it looks like [lat, lon]: GeoJSON points are [lon, lat], so send "

@@ -24,6 +24,7 @@
     │   ├── PositionOutOfRangeError  a lon outside [-180, 180] or a lat outside [-90, 90]
     │   └── PositionOutsideMapError  farther outside the map's extent than the margin
     ├── GeoreferenceNeededError    lon/lat output (GeoJSON, missions) of a local map without origin
+    ├── NotOnCityMapError          a feature city maps do not have yet (moving obstacles, streams)
     ├── UnauthorizedError          missing or wrong API key
     ├── NotReadyError              the service is still warming up
     ├── OverloadedError            the queue of planning work is full: retry later
@@ -52,6 +53,7 @@ __all__ = [
     "GeoreferenceNeededError",
     "IntentConflictError",
     "LimitError",
+    "NotOnCityMapError",
     "NotReadyError",
     "OverloadedError",
     "PositionError",
@@ -187,6 +189,18 @@ class PositionOutsideMapError(PositionError):
 
 class GeoreferenceNeededError(ServiceError):
     """An output in lon/lat (GeoJSON, the mission formats) of a local map without ``origin``."""
+
+
+class NotOnCityMapError(ServiceError):
+    """A request for what a city map (one past ``max_cells``) does not do yet; names it."""
+
+    def __init__(self, feature: str, *, field: str = "map_id") -> None:
+        super().__init__(
+            f"{feature} are not planned on city maps yet (maps whose grid is over max_cells): "
+            "register the district it happens in as a map of its own",
+            field=field,
+        )
+        self.feature = feature
 
 
 class UnauthorizedError(ServiceError):

@@ -51,6 +51,7 @@ from service.problems.errors import (
     DuplicateTrackIdError,
     GeoreferenceNeededError,
     IntentConflictError,
+    NotOnCityMapError,
     NotReadyError,
     OverloadedError,
     PositionOutOfRangeError,
@@ -161,6 +162,7 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind("too_many_vertices", 422, "Too many vertices", TooManyVerticesError),
     ProblemKind("batch_too_large", 422, "Batch too large", BatchTooLargeError),
     ProblemKind("format_needs_georeference", 422, "Map not georeferenced", GeoreferenceNeededError),
+    ProblemKind("not_on_city_map", 422, "Not on city maps yet", NotOnCityMapError),
     ProblemKind("too_many_tracks", 422, "Too many moving obstacles", TooManyTracksError),
     ProblemKind("too_many_track_samples", 422, "Too many track samples", TooManyTrackSamplesError),
     ProblemKind(

@@ -153,6 +153,11 @@ class MapSummary(BaseModel):
     obstacle_count: int = Field(description="Obstacles in the map (after any filter).")
     vertex_count: int = Field(description="Polygon vertices of those obstacles.")
     build_ms: float = Field(description="Time to build the grid and fields, milliseconds.")
+    kind: Literal["grid", "city"] = Field(
+        "grid",
+        description="'grid': one grid of the whole map; 'city': a map past max_cells, its "
+        "obstacles indexed and fine windows built along each route (static plans only so far).",
+    )
 
 
 class MapDocument(MapSummary):

@@ -123,6 +123,7 @@ PLACELESS = {
     "too_many_vertices": "counts",
     "batch_too_large": "counts",
     "format_needs_georeference": "local maps only",
+    "not_on_city_map": "a feature, on a city map",
     "too_many_tracks": "counts",
     "too_many_track_samples": "counts",
     "track_radius_not_positive": "a radius (refused by validation first)",

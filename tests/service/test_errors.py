@@ -150,9 +150,12 @@ def test_a_body_that_is_not_json_is_a_415(client):
 
 
 def test_limits_come_from_settings(make_client):
-    with make_client(max_cells=5_000, max_obstacles=2, max_vertices=12, demo_map=False) as client:
+    limits = {"max_cells": 5_000, "max_obstacles": 2, "max_vertices": 12, "demo_map": False}
+    with make_client(**limits, max_city_side_m=99) as client:  # 100 m: too wide for a city
         big = client.post("/v1/plan", json=_body())  # 100 x 100 cells
         assert _problem(big, 422)["code"] == "map_too_large"
+    with make_client(**limits) as client:  # past max_cells, within a city's side: a city
+        assert client.post("/v1/plan", json=_body()).status_code == 200
         tower = {"polygon": SQUARE["obstacles"][0]["polygon"]}
         small = {"bounds": [0, 0, 50, 50], "obstacles": [tower] * 3}
         many = client.post("/v1/maps", json=small)

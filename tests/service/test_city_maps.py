@@ -1,0 +1,96 @@
+"""City maps over HTTP: a map past max_cells is a city, planned in windows; what it refuses."""
+
+from __future__ import annotations
+
+import pytest
+
+from planner import build_map, plan
+
+# 600 x 400 m of 30 m blocks (15 m streets): 240,000 cells, a city under max_cells of 40,000.
+BLOCKS = [
+    [[x, y], [x + 30, y], [x + 30, y + 30], [x, y + 30]]
+    for x in range(10, 580, 45)
+    for y in range(10, 380, 45)
+    if (x // 45 + 2 * (y // 45)) % 7 != 3
+]
+TOWN = {"bounds": [0, 0, 600, 400], "obstacles": [{"polygon": ring} for ring in BLOCKS]}
+START, GOAL = [5, 5], [595, 395]
+
+
+@pytest.fixture(scope="module")
+def city_client(tmp_path_factory):
+    from tests.service.conftest import running
+
+    state = tmp_path_factory.mktemp("city")
+    with running(max_cells=40_000, state_dir=state, intent_margin_s=5.0) as client:
+        yield client
+
+
+@pytest.fixture(scope="module")
+def city_id(city_client):
+    answer = city_client.post("/v1/maps", json=TOWN)
+    assert answer.status_code == 201, answer.text
+    summary = answer.json()
+    assert summary["kind"] == "city"
+    assert summary["grid"] == {"rows": 400, "cols": 600, "resolution_m": 1.0}
+    return summary["map_id"]
+
+
+def test_a_plan_on_a_city_map_is_as_good_as_the_plan_on_the_whole_grid(city_client, city_id):
+    answer = city_client.post("/v1/plan", json={"map_id": city_id, "start": START, "goal": GOAL})
+    assert answer.status_code == 200, answer.text
+    body = answer.json()
+    whole = plan(build_map([[tuple(p) for p in ring] for ring in BLOCKS], bounds=(0, 0, 600, 400)),
+                 tuple(START), tuple(GOAL))  # fmt: skip
+    assert body["reached"] and body["metrics"]["length_m"] <= whole.metrics.length_m * 1.01
+    assert body["waypoints"][0]["x"] == 5 and body["waypoints"][-1]["y"] == 395
+    assert body["metrics"]["min_clearance_m"] >= 1.1
+
+
+def test_every_output_format_and_baselines_work_on_a_city(city_client, city_id):
+    body = {"map_id": city_id, "start": START, "goal": GOAL, "compare": ["astar"]}
+    answer = city_client.post("/v1/plan", json=body)
+    assert answer.status_code == 200, answer.text
+    assert answer.json()["baselines"]["astar"]["reached"]
+    batch = city_client.post(
+        "/v1/plan/batch", json={"map_id": city_id, "pairs": [{"start": START, "goal": GOAL}]}
+    )
+    assert batch.status_code == 200 and batch.json()["results"][0]["reached"], batch.text
+
+
+@pytest.mark.parametrize(
+    ("route", "body"),
+    [
+        ("/v1/replan/stream", {"start": START, "goal": GOAL}),
+        ("/v1/fleet/plan", {"missions": [{"id": "a", "start": START, "goal": GOAL}]}),
+        (
+            "/v1/plan",
+            {
+                "start": START,
+                "goal": GOAL,
+                "moving_obstacles": [
+                    {"id": "m", "radius_m": 1.0, "position": [300, 200], "velocity": [1, 0]}
+                ],
+            },
+        ),
+    ],
+)
+def test_what_city_maps_do_not_do_yet_is_refused_by_name(city_client, city_id, route, body):
+    answer = city_client.post(route, json={"map_id": city_id, **body})
+    assert answer.status_code == 422, answer.text
+    assert answer.json()["code"] == "not_on_city_map"
+
+
+def test_intents_are_kept_on_a_city_map(city_client, city_id):
+    path = [{"x": 5, "y": 5, "t": 0}, {"x": 5, "y": 395, "t": 100}]
+    first = city_client.post(f"/v1/airspace/{city_id}/intents", json={"waypoints": path})
+    assert first.status_code == 201, first.text
+    again = city_client.post(f"/v1/airspace/{city_id}/intents", json={"waypoints": path})
+    assert again.status_code == 409
+
+
+def test_a_map_past_the_city_side_is_too_large(make_client):
+    with make_client(max_cells=40_000, max_city_side_m=500) as client:
+        answer = client.post("/v1/maps", json=TOWN)
+    assert answer.status_code == 422 and answer.json()["code"] == "map_too_large"
+    assert "max_city_side_m" in answer.json()["detail"]
