@@ -37,9 +37,12 @@ def _free_port() -> int:
 
 
 @contextmanager
-def start_redis() -> Iterator[str]:
-    """Run a redis-server until the block ends; yields its ``redis://`` URL."""
-    port = _free_port()
+def start_redis(port: int | None = None) -> Iterator[str]:
+    """Run a redis-server until the block ends; yields its ``redis://`` URL.
+
+    On a free port unless ``port`` is given (a server started again where the last one was).
+    """
+    port = port or _free_port()
     with tempfile.TemporaryDirectory(prefix="skyroute-redis-") as folder:
         command = [
             "redis-server", "--bind", HOST, "--port", str(port), "--dir", folder,

@@ -1,8 +1,8 @@
 """The per-app runtime and the ``Annotated`` dependencies that routes take.
 
-A :class:`Runtime` holds the settings, the map cache, the state store, the metrics, the
-planning work's gate, the bodies still arriving, the worker-thread limiter, the kernels'
-warm-up and the readiness flag of one app.
+A :class:`Runtime` holds the settings, the map cache, the state store (and its check for
+``/readyz``), the metrics, the planning work's gate, the bodies still arriving, the
+worker-thread limiter, the kernels' warm-up and the readiness flag of one app.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBea
 import planner
 from service.app.api_keys import tenant_of
 from service.app.settings import Settings
+from service.app.store_check import StoreCheck
 from service.app.work import WorkGate
 from service.http.bodies import PendingBodies
 from service.http.metrics import ServiceMetrics
@@ -67,6 +68,7 @@ class Runtime:
         self.cache = MapCache(settings.cache_bytes)
         redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
         self.store: StateStore = open_store(settings.state_dir, redis_url)
+        self.store_check = StoreCheck(self.store)
         self.work = WorkGate(settings)
         self.bodies = PendingBodies(settings)
         self.metrics = ServiceMetrics(

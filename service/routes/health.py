@@ -1,4 +1,4 @@
-"""GET /livez (the process answers) and GET /readyz (kernels warm, demo map registered)."""
+"""GET /livez (the process answers) and GET /readyz (store answers, kernels warm, demo map in)."""
 
 from __future__ import annotations
 
@@ -12,17 +12,17 @@ from service.app.runtime import Runtime, RuntimeDep
 from service.problems.errors import NotReadyError
 from service.problems.openapi import problem_responses
 from service.problems.table import kind_named
-from service.schemas import Health, Readiness, Warming
+from service.schemas import Health, Readiness, StoreDown, Warming
 
 __all__ = ["document_warming", "router"]
 
 router = APIRouter(tags=["health"])
 
-_WARMING: dict[int | str, dict[str, Any]] = {
+_NOT_READY: dict[int | str, dict[str, Any]] = {
     503: {
-        "model": Warming,  # for its schema; the answer's two media types: document_warming
-        "description": "Warming (application/json) while the kernels warm up, else "
-        + problem_responses(503)[503]["description"],
+        "model": Warming | StoreDown,  # for their schemas; the media types: document_warming
+        "description": "StoreDown (application/json) while the state store cannot be used, "
+        "Warming while the kernels warm up, else " + problem_responses(503)[503]["description"],
     }
 }
 
@@ -40,15 +40,27 @@ def _warming(runtime: Runtime, detail: str) -> JSONResponse:
     return JSONResponse(body.model_dump(), status_code=503, headers={"Retry-After": retry_after})
 
 
-@router.get("/readyz", response_model=Readiness, summary="Readiness", responses=_WARMING)
+def _store_down(detail: str) -> JSONResponse:
+    body = StoreDown(status="store_unavailable", detail=detail)
+    retry_after = str(kind_named("store_unavailable").retry_after_s)
+    return JSONResponse(body.model_dump(), status_code=503, headers={"Retry-After": retry_after})
+
+
+@router.get("/readyz", response_model=Readiness, summary="Readiness", responses=_NOT_READY)
 async def readyz(runtime: RuntimeDep) -> Readiness | JSONResponse:
     """200 when the service can take planning work now; 503 saying why not.
 
-    While the kernels warm up (retried until they work; the demo map is its last step) the
-    503 is ``{"status": "warming", "done": k, "total": n, "detail": ...}`` (application/json);
-    while shutting down, or while every planning thread and queue place is taken, a problem
-    (not_ready).
+    While the state store cannot be used (pinged at most once a second: the SQLite file is
+    still the one opened and readable, Redis answers) the 503 is
+    ``{"status": "store_unavailable", "detail": ...}`` (application/json), and 200 again once
+    it can; while the kernels warm up (retried until they work; the demo map is its last
+    step) ``{"status": "warming", "done": k, "total": n, "detail": ...}``; while shutting
+    down, or while every planning thread and queue place is taken, a problem (not_ready).
     """
+    if not runtime.work.stopping:
+        store_problem = await runtime.store_check.problem()
+        if store_problem is not None:
+            return _store_down(store_problem)
     reason = not_ready_reason(runtime)
     if reason is None:
         return Readiness(status="ready", warm_up_ms=runtime.warm_up_ms)
@@ -58,9 +70,16 @@ async def readyz(runtime: RuntimeDep) -> Readiness | JSONResponse:
 
 
 def document_warming(openapi: dict[str, Any]) -> dict[str, Any]:
-    """Give ``/readyz``'s 503 its Warming body beside the problem (after ``document_problems``)."""
+    """Give ``/readyz``'s 503 its Warming and StoreDown bodies beside the problem.
+
+    Called after ``document_problems``.
+    """
     operation = openapi.get("paths", {}).get("/readyz", {}).get("get")
     if operation is not None:
         content = operation["responses"]["503"].setdefault("content", {})
-        content["application/json"] = {"schema": {"$ref": "#/components/schemas/Warming"}}
+        bodies = [{"$ref": f"#/components/schemas/{model.__name__}"} for model in _BODIES]
+        content["application/json"] = {"schema": {"oneOf": bodies}}
     return openapi
+
+
+_BODIES = (StoreDown, Warming)

@@ -30,7 +30,7 @@ from service.schemas.geojson import (
     OtherGeometry,
     PolygonGeometry,
 )
-from service.schemas.health import Health, Readiness, Warming
+from service.schemas.health import Health, Readiness, StoreDown, Warming
 from service.schemas.maps import (
     GeoPoint,
     GridInfo,
@@ -120,6 +120,7 @@ __all__ = [
     "SeparationOut",
     "SessionStart",
     "SimulationSettings",
+    "StoreDown",
     "StrictModel",
     "TimedPlan",
     "TrackSample",

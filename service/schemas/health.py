@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import BaseModel, Field
 
-__all__ = ["Health", "Readiness", "Warming"]
+__all__ = ["Health", "Readiness", "StoreDown", "Warming"]
 
 
 class Health(BaseModel):
@@ -19,7 +19,7 @@ class Readiness(BaseModel):
     """Readiness: the kernels are compiled and the demo map is registered."""
 
     status: Literal["ready"] = Field(
-        description="Always 'ready' (else 503: Warming, or a problem)."
+        description="Always 'ready' (else 503: Warming, StoreDown, or a problem)."
     )
     warm_up_ms: float = Field(description="Time the warm-up took, milliseconds.")
 
@@ -36,3 +36,15 @@ class Warming(BaseModel):
         "the warm-up has begun.",
     )
     detail: str = Field(description="What the service is doing, for a human.")
+
+
+class StoreDown(BaseModel):
+    """Not ready: the state store cannot be used (a 503 answer of ``/readyz``).
+
+    The SQLite file is not a database, holds tables of another shape, or was removed or
+    replaced while serving; or Redis does not answer. Planning on the demo map goes on; what
+    needs the store (registering a map, map ids, intents) answers 503 ``store_unavailable``.
+    """
+
+    status: Literal["store_unavailable"] = Field(description="Always 'store_unavailable'.")
+    detail: str = Field(description="Why the store cannot be used, for a human.")

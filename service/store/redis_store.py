@@ -5,6 +5,9 @@ of intent documents and ``expiry:<map>`` a sorted set of their expiry times. An 
 optimistic transaction: WATCH both keys of the map, read the active intents, run the conflict
 check, then MULTI/EXEC the insert; if another client changed the map's intents in between, EXEC
 fails and the whole step runs again (a bounded number of times) on the new state.
+
+:meth:`RedisStore.ping` (``/readyz``) goes through a connection of its own with a short
+timeout: a server that does not answer is reported within half a second.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ T = TypeVar("T")
 
 _MAX_ATTEMPTS = 200  # optimistic retries of one accept before it is reported as contended
 _TIMEOUT_S = 5.0
+_PING_TIMEOUT_S = 0.5
 
 
 class RedisStore:
@@ -32,6 +36,9 @@ class RedisStore:
         self.prefix = prefix
         self._redis = redis.Redis.from_url(
             url, socket_timeout=_TIMEOUT_S, socket_connect_timeout=_TIMEOUT_S
+        )
+        self._probe = redis.Redis.from_url(
+            url, socket_timeout=_PING_TIMEOUT_S, socket_connect_timeout=_PING_TIMEOUT_S
         )
 
     def put_map(self, map_id: str, document: bytes) -> None:
@@ -92,12 +99,13 @@ class RedisStore:
         return self._call(release)
 
     def ping(self) -> None:
-        """Raise when the server does not answer."""
-        self._call(self._redis.ping)
+        """Raise when the server does not answer within half a second."""
+        self._call(self._probe.ping)
 
     def close(self) -> None:
-        """Close the connection pool."""
+        """Close the connection pools."""
         self._redis.close()
+        self._probe.close()
 
     def _map_key(self, map_id: str) -> str:
         return f"{self.prefix}map:{map_id}"

@@ -31,13 +31,15 @@ def uvicorn_process(
     env: dict[str, str],
     preexec_fn: Callable[[], None] | None = None,
     log: tuple[str, Path] | None = None,
+    up_path: str = "/readyz",
 ) -> Iterator[tuple[str, subprocess.Popen[bytes]]]:
     """The base URL and process of a ready uvicorn serving ``service.main:app``.
 
     ``env`` adds SKYROUTE_ variables; ``preexec_fn`` runs in the child before uvicorn starts
     (a memory limit, say); ``log`` is ``(level, file)``: uvicorn logs at that level, access
-    log included, into that file (by default it logs warnings into a pipe). The server is
-    stopped with SIGTERM at the end, killed if it hangs.
+    log included, into that file (by default it logs warnings into a pipe); the server counts
+    as started once ``up_path`` answers 200 (``/livez`` for one that is never ready). The
+    server is stopped with SIGTERM at the end, killed if it hangs.
     """
     port = _free_port()
     level, log_path = log if log is not None else ("warning", None)
@@ -61,7 +63,7 @@ def uvicorn_process(
             assert process.poll() is None, process.stdout.read().decode() if process.stdout else ""
             assert time.monotonic() < deadline, "uvicorn did not become ready"
             try:
-                if httpx.get(f"{base}/readyz", timeout=2).status_code == 200:
+                if httpx.get(f"{base}{up_path}", timeout=2).status_code == 200:
                     break
             except httpx.TransportError:
                 pass

@@ -3,6 +3,12 @@
 from __future__ import annotations
 
 import pytest
+from fastapi.testclient import TestClient
+
+from service.app.settings import Settings
+from service.main import create_app
+
+READY_TIMEOUT_S = 120.0  # the warm-up on a loaded machine; the wait ends when it is done
 
 
 @pytest.fixture(params=["sqlite", "redis"])
@@ -43,19 +49,26 @@ def test_a_tampered_stored_map_is_not_trusted(make_client, square_map, tmp_path)
         assert client.get(f"/v1/maps/{fake_id}").status_code == 404
 
 
-def test_the_store_being_down_is_a_503_problem(make_client, square_map, tmp_path):
+def test_the_store_being_down_is_a_503_problem_and_readyz_says_so(square_map, tmp_path):
     import socket
 
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
-    with make_client(redis_url=f"redis://127.0.0.1:{port}/0", state_dir=tmp_path) as client:
+    app = create_app(Settings(redis_url=f"redis://127.0.0.1:{port}/0", state_dir=tmp_path))
+    with TestClient(app, raise_server_exceptions=False) as client:
+        assert app.state.runtime.ready.wait(READY_TIMEOUT_S)  # warm: only the store is down
         response = client.post("/v1/maps", json=square_map())
         assert response.status_code == 503
         problem = response.json()
         assert problem["code"] == "store_unavailable"
         assert str(port) not in problem["detail"]
         assert response.headers["retry-after"] == "2"
+        ready = client.get("/readyz")
+        assert ready.status_code == 503 and ready.json() == {
+            "status": "store_unavailable",
+            "detail": problem["detail"],
+        }
 
 
 def test_ids_that_are_no_content_hash_never_reach_the_store(client):

@@ -8,6 +8,7 @@ import threading
 import time
 import uuid
 from collections.abc import Callable, Iterator, Sequence
+from contextlib import closing
 from pathlib import Path
 
 import pytest
@@ -186,3 +187,95 @@ def test_redis_entries_written_by_hand_are_read_without_failing(redis_url):
     assert [r.document for r in records] == [_record("good").document, b"\x00garbage"]
     raw.close()
     store.close()
+
+
+# --- the SQLite file removed, replaced or not a store of ours ---------------------------------
+
+
+def _rows(path: Path) -> list[tuple[object, ...]]:
+    """The intents the file itself holds (its -wal, if any, is not read, nor written into)."""
+    with closing(sqlite3.connect(f"file:{path}?immutable=1", uri=True)) as db:
+        return db.execute("SELECT * FROM intents").fetchall()
+
+
+def test_a_removed_state_file_is_refused_and_never_made_again(tmp_path):
+    path = tmp_path / "state.sqlite3"
+    store = SQLiteStore(path)
+    store.accept_intent("m", _record("before"), _never, now_s=0.0)
+    path.unlink()
+    for call in (
+        lambda: store.accept_intent("m", _record("after"), _never, now_s=0.0),
+        lambda: store.active_intents("m", 0.0),
+        lambda: store.put_map("a" * 64, b"{}"),
+        lambda: store.get_map("a" * 64),
+        lambda: store.release_intent("m", "before"),
+        store.ping,
+    ):
+        with pytest.raises(StoreUnavailableError, match="state.sqlite3 was removed"):
+            call()
+    assert not path.exists()
+    store.close()
+
+
+def test_a_replaced_state_file_is_refused_and_the_new_one_not_written(tmp_path):
+    path, other = tmp_path / "state.sqlite3", tmp_path / "other.sqlite3"
+    store = SQLiteStore(path)
+    store.accept_intent("m", _record("before"), _never, now_s=0.0)
+    replacement = SQLiteStore(other)
+    replacement.accept_intent("m", _record("theirs"), _never, now_s=0.0)
+    replacement.close()
+    other.replace(path)
+    with pytest.raises(StoreUnavailableError, match="state.sqlite3 was replaced"):
+        store.accept_intent("m", _record("after"), _never, now_s=0.0)
+    with pytest.raises(StoreUnavailableError, match="was replaced"):
+        store.active_intents("m", 0.0)
+    store.close()
+    assert [row[1] for row in _rows(path)] == ["theirs"]
+    assert b"after" not in (tmp_path / "state.sqlite3-wal").read_bytes()  # nor in its own log
+
+
+def test_a_worker_left_on_a_removed_file_refuses_while_the_restarted_one_serves(tmp_path):
+    """The issue's two workers: the file removed, one worker restarted on a new file."""
+    path = tmp_path / "state.sqlite3"
+    old = SQLiteStore(path)
+    old.accept_intent("m", _record("old"), _never, now_s=0.0)
+    path.unlink()  # its -wal and -shm stay: the old worker still has them open
+    restarted = SQLiteStore(path)
+    assert restarted.active_intents("m", 0.0) == []  # a new file, nothing of the removed one's
+    assert restarted.accept_intent("m", _record("new"), _always, now_s=0.0) is None
+    with pytest.raises(StoreUnavailableError, match="restart every worker against one file"):
+        old.accept_intent("m", _record("split"), _never, now_s=0.0)
+    with pytest.raises(StoreUnavailableError):
+        old.active_intents("m", 0.0)
+    assert (tmp_path / "state.sqlite3-wal.orphaned").exists()  # the removed file's log, aside
+    old.close()  # closing it touches nothing of the new file's (SQLite sees the file moved)
+    restarted.close()
+    assert [r.intent_id for r in SQLiteStore(path).active_intents("m", 0.0)] == ["new"]
+
+
+def test_a_state_file_that_is_not_a_database_is_refused_untouched(tmp_path):
+    path = tmp_path / "state.sqlite3"
+    garbage = bytes(range(256)) * 64
+    path.write_bytes(garbage)
+    with pytest.raises(StoreUnavailableError, match="state.sqlite3 is not a SQLite database"):
+        SQLiteStore(path)
+    store = open_store(tmp_path, None)  # the service starts on it: a store that says why
+    with pytest.raises(StoreUnavailableError, match="is not a SQLite database"):
+        store.ping()
+    with pytest.raises(StoreUnavailableError, match="is not a SQLite database"):
+        store.accept_intent("m", _record("x"), _never, now_s=0.0)
+    assert path.read_bytes() == garbage
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["state.sqlite3", "state.sqlite3.lock"]
+
+
+def test_a_state_file_with_tables_of_another_shape_is_refused_untouched(tmp_path):
+    path = tmp_path / "state.sqlite3"
+    with closing(sqlite3.connect(path)) as db:
+        db.execute("CREATE TABLE intents (id INTEGER, body TEXT)")
+        db.commit()
+    with pytest.raises(StoreUnavailableError, match="a table intents of another shape"):
+        SQLiteStore(path)
+    with closing(sqlite3.connect(path)) as db:
+        tables = [row[0] for row in db.execute("SELECT name FROM sqlite_master")]
+        assert db.execute("PRAGMA journal_mode").fetchone() == ("delete",)
+    assert tables == ["intents"]

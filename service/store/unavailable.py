@@ -1,0 +1,56 @@
+"""The store that could not be opened: every call raises, saying why, and nothing is written.
+
+:func:`~service.store.open_store` gives one in place of a state file it cannot open (not a
+SQLite database, tables of another shape, a folder it may not write): the service still
+starts, serves what needs no store, and answers 503 ``store_unavailable`` with the reason
+where a store is needed (``/readyz`` included).
+"""
+
+from __future__ import annotations
+
+from service.store.base import ConflictCheck, IntentRecord, StoreUnavailableError
+
+__all__ = ["UnavailableStore"]
+
+
+class UnavailableStore:
+    """A :class:`~service.store.StateStore` that refuses every call with ``reason``.
+
+    >>> store = UnavailableStore("the state file is not a SQLite database")
+    >>> store.get_map("m")
+    Traceback (most recent call last):
+    ...
+    service.problems.errors.StoreUnavailableError: the state file is not a SQLite database
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+
+    def put_map(self, map_id: str, document: bytes) -> None:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def get_map(self, map_id: str) -> bytes | None:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def accept_intent(
+        self, map_id: str, candidate: IntentRecord, conflict: ConflictCheck, now_s: float
+    ) -> IntentRecord | None:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def release_intent(self, map_id: str, intent_id: str) -> bool:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def ping(self) -> None:
+        """Refuse: the store is never reachable."""
+        raise StoreUnavailableError(self.reason)
+
+    def close(self) -> None:
+        """Nothing to release."""

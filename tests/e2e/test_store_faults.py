@@ -1,0 +1,96 @@
+"""uvicorn on a broken store: a state file of garbage bytes, a redis-server stopped and started.
+
+Neither stops the service: ``/livez`` stays 200 and the demo map plans, ``/readyz`` answers 503
+``store_unavailable`` with the reason while the store cannot be used (and 200 again once
+Redis is back), and what needs the store answers 503 ``store_unavailable``. The server runs
+under an address-space limit, as the other hostile-input tests do.
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+from contextlib import ExitStack
+from pathlib import Path
+
+import httpx
+import pytest
+
+from bench.common.redis_server import redis_available, start_redis
+
+ADDRESS_SPACE = 12 * 1024**3  # numba and BLAS reserve a lot of address space
+WAIT_S = 120.0  # for the warm-up on a loaded machine; each wait ends as soon as it is met
+DEMO_PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
+
+
+def _limit_memory() -> None:
+    resource.setrlimit(resource.RLIMIT_AS, (ADDRESS_SPACE, ADDRESS_SPACE))
+
+
+def _intent() -> dict:
+    points = [{"x": 8, "y": 8, "t": 0}, {"x": 8, "y": 200, "t": 48}]
+    return {"waypoints": points, "departure_at": time.time() + 60}
+
+
+def _until(answer, met) -> httpx.Response:
+    """Ask again (every 0.1 s, ``WAIT_S`` at most) until the answer meets the condition."""
+    deadline = time.monotonic() + WAIT_S
+    while True:
+        response = answer()
+        if met(response):
+            return response
+        assert time.monotonic() < deadline, response.text
+        time.sleep(0.1)
+
+
+def _store_down(response: httpx.Response) -> bool:
+    return response.status_code == 503 and response.json().get("status") == "store_unavailable"
+
+
+def _is_store_problem(response: httpx.Response) -> bool:
+    return response.status_code == 503 and response.json()["code"] == "store_unavailable"
+
+
+def test_a_state_file_of_garbage_leaves_the_service_up_and_says_why(
+    start_uvicorn_process, tmp_path: Path
+):
+    garbage = b"\xde\xad\xbe\xef garbage, not SQLite " * 4096
+    (tmp_path / "state.sqlite3").write_bytes(garbage)
+    env = {"SKYROUTE_STATE_DIR": str(tmp_path)}
+    with start_uvicorn_process(env, preexec_fn=_limit_memory, up_path="/livez") as (base, _):
+        ready = httpx.get(f"{base}/readyz", timeout=10)
+        assert _store_down(ready), ready.text
+        assert "state.sqlite3 is not a SQLite database" in ready.json()["detail"]
+        assert ready.headers["Retry-After"] == "2"
+        planned = _until(
+            lambda: httpx.post(f"{base}/v1/plan", json=DEMO_PLAN, timeout=60),
+            lambda r: r.status_code != 503 or r.json()["code"] != "not_ready",  # warmed up
+        )
+        assert planned.status_code == 200, planned.text
+        assert planned.json()["reached"]
+        refused = httpx.post(f"{base}/v1/airspace/demo/intents", json=_intent(), timeout=10)
+        assert _is_store_problem(refused), refused.text
+        assert "is not a SQLite database" in refused.json()["detail"]
+        assert httpx.get(f"{base}/livez", timeout=10).status_code == 200
+        assert _store_down(httpx.get(f"{base}/readyz", timeout=10))
+    assert (tmp_path / "state.sqlite3").read_bytes() == garbage
+
+
+def test_readyz_follows_a_redis_server_that_stops_and_starts_again(start_uvicorn):
+    missing = redis_available()
+    if missing is not None:
+        pytest.skip(missing)
+    with ExitStack() as server, ExitStack() as redis_alive:
+        url = redis_alive.enter_context(start_redis())
+        port = int(url.rsplit(":", 1)[1].split("/")[0])
+        base = server.enter_context(start_uvicorn(SKYROUTE_REDIS_URL=url))
+        intents = f"{base}/v1/airspace/demo/intents"
+        assert httpx.post(intents, json=_intent(), timeout=10).status_code == 201
+        redis_alive.close()  # the redis-server stops
+        down = _until(lambda: httpx.get(f"{base}/readyz", timeout=10), _store_down)
+        assert "redis" in down.json()["detail"]
+        assert _is_store_problem(httpx.post(intents, json=_intent(), timeout=10))
+        assert httpx.post(f"{base}/v1/plan", json=DEMO_PLAN, timeout=60).status_code == 200
+        redis_alive.enter_context(start_redis(port))  # and starts again on the same port
+        _until(lambda: httpx.get(f"{base}/readyz", timeout=10), lambda r: r.status_code == 200)
+        assert httpx.post(intents, json=_intent(), timeout=10).status_code == 201
