@@ -1,5 +1,19 @@
 # A single Redis for the shared state (maps and intents); use a managed one in production and
-# point the skyroute-state Secret at it instead.
+# point the skyroute-state Secret at it instead. It persists as compose's does: every write goes
+# to the append-only file in /data, a PersistentVolumeClaim, so a restarted pod keeps the maps
+# and the accepted intents (the cluster's default StorageClass provisions the volume).
+apiVersion: v1
+kind: PersistentVolumeClaim
+metadata:
+  name: skyroute-redis-data
+  labels:
+    app.kubernetes.io/name: skyroute-redis
+spec:
+  accessModes: ["ReadWriteOnce"]
+  resources:
+    requests:
+      storage: 1Gi
+---
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -8,6 +22,8 @@ metadata:
     app.kubernetes.io/name: skyroute-redis
 spec:
   replicas: 1
+  strategy:
+    type: Recreate  # the volume mounts on one node at a time: the old pod goes first
   selector:
     matchLabels:
       app.kubernetes.io/name: skyroute-redis
@@ -19,10 +35,13 @@ spec:
       containers:
         - name: redis
           image: redis:7-alpine
-          args: ["--save", "", "--appendonly", "yes"]
+          args: ["--save", "", "--appendonly", "yes", "--dir", "/data"]
           ports:
             - name: redis
               containerPort: 6379
+          volumeMounts:
+            - name: data
+              mountPath: /data
           readinessProbe:
             exec:
               command: ["redis-cli", "ping"]
@@ -31,6 +50,10 @@ spec:
             requests:
               cpu: 100m
               memory: 128Mi
+      volumes:
+        - name: data
+          persistentVolumeClaim:
+            claimName: skyroute-redis-data
 ---
 apiVersion: v1
 kind: Service

@@ -95,6 +95,30 @@ def test_compose_has_two_replicas_on_redis_and_the_embedded_case():
     assert "SKYROUTE_REDIS_URL" not in embedded["environment"]
 
 
+def _appends_only(arguments: list[str]) -> bool:
+    """Whether redis-server's arguments turn the append-only file on (``--appendonly yes``)."""
+    pairs = zip(arguments, arguments[1:], strict=False)
+    return ("--appendonly", "yes") in pairs
+
+
+def test_redis_persists_with_the_append_only_file_in_compose_and_kubernetes():
+    compose = _compose()
+    redis = compose["services"]["redis"]
+    assert _appends_only(redis["command"])
+    volume = next(v for v in redis["volumes"] if v.endswith(":/data"))
+    assert volume.split(":")[0] in compose["volumes"]  # a named volume, kept across restarts
+    manifests = _manifests()
+    deployment = manifests["Deployment/skyroute-redis"]["spec"]
+    (container,) = deployment["template"]["spec"]["containers"]
+    assert _appends_only(container["args"])
+    data_dir = container["args"][container["args"].index("--dir") + 1]
+    (mount,) = [m for m in container["volumeMounts"] if m["mountPath"] == data_dir]
+    (volume,) = [v for v in deployment["template"]["spec"]["volumes"] if v["name"] == mount["name"]]
+    claim = manifests[f"PersistentVolumeClaim/{volume['persistentVolumeClaim']['claimName']}"]
+    assert "ReadWriteOnce" in claim["spec"]["accessModes"]
+    assert deployment["strategy"]["type"] == "Recreate"  # never two pods on one RWO volume
+
+
 @pytest.mark.parametrize("name", ["deployment.yaml", "service.yaml", "hpa.yaml", "secret.yaml"])
 def test_the_required_manifests_are_there(name):
     assert (DEPLOY / "k8s" / name).is_file()
