@@ -18,6 +18,8 @@ __all__ = ["document_warming", "router"]
 
 router = APIRouter(tags=["health"])
 
+_BODIES = (StoreDown, Warming)  # the application/json answers of /readyz's 503
+
 _NOT_READY: dict[int | str, dict[str, Any]] = {
     503: {
         "model": Warming | StoreDown,  # for their schemas; the media types: document_warming
@@ -80,6 +82,3 @@ def document_warming(openapi: dict[str, Any]) -> dict[str, Any]:
         bodies = [{"$ref": f"#/components/schemas/{model.__name__}"} for model in _BODIES]
         content["application/json"] = {"schema": {"oneOf": bodies}}
     return openapi
-
-
-_BODIES = (StoreDown, Warming)
