@@ -13,7 +13,7 @@ numba: no web, no I/O, no printing.
 
 from planner.city.citymap import CityMap, build_city
 from planner.city.config import CityConfig
-from planner.city.plan import plan_city
+from planner.city.plan import plan_city, window_for
 from planner.city.tiles import SubmapCache
 from planner.core.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
@@ -124,4 +124,5 @@ __all__ = [
     "plan_fleet",
     "simulate",
     "warm_up",
+    "window_for",
 ]

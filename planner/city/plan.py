@@ -25,7 +25,7 @@ from planner.planning import plan_problem
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 
-__all__ = ["plan_city"]
+__all__ = ["plan_city", "window_for"]
 
 _STITCH_SEARCH_M = 40.0  # how far from the coarse route a stitch point may move to be free
 _CUT_REACH_M = 60.0  # how much farther than the nearest vertex a cut may be made
@@ -269,3 +269,24 @@ def _joined(results: list[PlanResult], uav: UAVConfig, planning_ms: float) -> Pl
     )
     path = TimedPath.flown(points, uav.speed_mps)
     return PlanResult(path, metrics, results[-1].status, results[-1].algorithm)
+
+
+def window_for(
+    city: CityMap, ends: Sequence[tuple[Sequence[float], Sequence[float]]], deadline: Deadline
+) -> PlanningMap | None:
+    """One fine window round the coarse routes of every (start, goal) pair, if one fits.
+
+    For what plans on a single map (time-aware plans, streams, sessions, fleets): the window
+    holds each pair's coarse route widened by the band, within ``max_window_cells``; None when
+    the routes reach farther. Raises :class:`GoalUnreachableError` for a pair the coarse level
+    proves unjoined.
+    """
+    checked = [(_inside(city, s, "start"), _inside(city, g, "goal")) for s, g in ends]
+    routes = [np.vstack([s, city.coarse.route(s, g, deadline), g]) for s, g in checked]
+    settings = city.config
+    bounds = window_around(np.vstack(routes), city.bounds, band_m=settings.band_m,
+                           tile_m=settings.tile_m)  # fmt: skip
+    cells = (bounds.width_m / city.resolution_m) * (bounds.height_m / city.resolution_m)
+    if cells > settings.max_window_cells:
+        return None
+    return city.submap(bounds, deadline)

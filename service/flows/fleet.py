@@ -58,9 +58,11 @@ def run_fleet(
     started = time.perf_counter()
     entry = resolve_map(runtime, body.map, body.map_id)
     epoch = body.departure_at if body.departure_at is not None else runtime.clock.unix_s()
+    missions = _missions(entry, body)
+    ends = [(mission.start, mission.goal) for mission in missions]
     problem = FleetProblem(
-        entry.grid_map("fleet plans"),
-        _missions(entry, body),
+        entry.grid_map("fleet plans", ends, deadline),
+        missions,
         config=convert.planner_config(body.planner, settings.planning_deadline_s),
         fleet=FleetConfig(algorithm=body.planner.algorithm, hold_s=settings.intent_margin_s),
         deadline=deadline,

@@ -28,7 +28,6 @@ from service.flows import airspace_reads, convert
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import restate
-from service.problems.errors import NotOnCityMapError
 from service.schemas import (
     AlgorithmName,
     BatchPair,
@@ -86,9 +85,14 @@ class _Job:
         )
         config = convert.planner_config(self.settings, self.deadline.budget_s or 0.0)
         uav = convert.uav_config(self.uav)
+        if isinstance(self.entry.city, CityMap) and self.tracks:  # in one window round the route
+            feature = "plans with moving obstacles or intents"
+            window = self.entry.grid_map(feature, [(local_start, local_goal)], self.deadline)
+            return plan(
+                window, local_start, local_goal, algorithm=algorithm, uav=uav, config=config,
+                deadline=self.deadline, moving_obstacles=self.tracks,
+            )  # fmt: skip
         if isinstance(self.entry.city, CityMap):
-            if self.tracks:
-                raise NotOnCityMapError("moving obstacles and deconflicted plans", field="map_id")
             config = replace(config, algorithm=Algorithm(algorithm))
             return plan_city(
                 self.entry.city, local_start, local_goal, uav=uav, config=config,

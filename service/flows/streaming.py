@@ -79,7 +79,7 @@ def problem_of(
     config = replace(config, algorithm=Algorithm(settings.algorithm))
     try:
         return PlanningProblem.checked(
-            entry.grid_map("replanning streams and sessions"),
+            entry.grid_map("replanning streams and sessions", [(start, goal)], deadline),
             start,
             goal,
             convert.uav_config(uav),

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import threading
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from planner import Bounds, CityMap, LocalFrame, PlanningMap
+from planner import Bounds, CityMap, Deadline, LocalFrame, PlanningMap, window_for
 from service.problems.errors import NotOnCityMapError
 
 __all__ = ["MapCache", "MapEntry", "estimate_bytes"]
@@ -65,11 +65,26 @@ class MapEntry:
         """Whether the map is a city map (fine windows along routes, no grid of the whole)."""
         return isinstance(self.city, CityMap)
 
-    def grid_map(self, feature: str) -> PlanningMap:
-        """The grid map, for ``feature`` (plural: what city maps do not do yet, if it is one)."""
-        if isinstance(self.city, CityMap):
+    def grid_map(
+        self,
+        feature: str,
+        ends: Sequence[tuple[Sequence[float], Sequence[float]]] = (),
+        deadline: Deadline | None = None,
+    ) -> PlanningMap:
+        """The grid map for ``feature`` (plural) from ``ends`` (local start, goal pairs).
+
+        On a city map, the one fine window round the pairs' coarse routes
+        (:func:`planner.window_for`); :class:`NotOnCityMapError` when there are no pairs or they
+        reach farther than a window.
+        """
+        if not isinstance(self.city, CityMap):
+            return self.city
+        if not ends:
             raise NotOnCityMapError(feature)
-        return self.city
+        window = window_for(self.city, ends, deadline or Deadline.never())
+        if window is None:
+            raise NotOnCityMapError(feature, too_far=True)
+        return window
 
     @property
     def nbytes(self) -> int:

@@ -192,14 +192,22 @@ class GeoreferenceNeededError(ServiceError):
 
 
 class NotOnCityMapError(ServiceError):
-    """A request for what a city map (one past ``max_cells``) does not do yet; names it."""
+    """A request for what a city map (one past ``max_cells``) does not do; names it.
 
-    def __init__(self, feature: str, *, field: str = "map_id") -> None:
-        super().__init__(
-            f"{feature} are not planned on city maps yet (maps whose grid is over max_cells): "
-            "register the district it happens in as a map of its own",
-            field=field,
-        )
+    Single-map work (time-aware plans, streams, sessions, fleets) runs on a city in one fine
+    window round its routes: ``too_far`` says the routes reach farther than one window holds.
+    """
+
+    def __init__(self, feature: str, *, too_far: bool = False, field: str = "map_id") -> None:
+        if too_far:
+            why = (
+                f"{feature} on a city map run in one window of fine grid round their routes, "
+                "and these routes reach farther than one window holds (max 4,000,000 cells)"
+            )
+        else:
+            why = f"{feature} are not planned on city maps yet (maps whose grid is over max_cells)"
+        super().__init__(why + ": register the district they fly in as a map of its own",
+                         field=field)  # fmt: skip
         self.feature = feature
 
 

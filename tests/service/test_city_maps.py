@@ -58,27 +58,40 @@ def test_every_output_format_and_baselines_work_on_a_city(city_client, city_id):
     assert batch.status_code == 200 and batch.json()["results"][0]["reached"], batch.text
 
 
+MOVER = {"id": "m", "radius_m": 1.0, "position": [300, 200], "velocity": [1, 0]}
+
+
 @pytest.mark.parametrize(
     ("route", "body"),
     [
         ("/v1/replan/stream", {"start": START, "goal": GOAL}),
         ("/v1/fleet/plan", {"missions": [{"id": "a", "start": START, "goal": GOAL}]}),
-        (
-            "/v1/plan",
-            {
-                "start": START,
-                "goal": GOAL,
-                "moving_obstacles": [
-                    {"id": "m", "radius_m": 1.0, "position": [300, 200], "velocity": [1, 0]}
-                ],
-            },
-        ),
+        ("/v1/plan", {"start": START, "goal": GOAL, "moving_obstacles": [MOVER]}),
     ],
 )
-def test_what_city_maps_do_not_do_yet_is_refused_by_name(city_client, city_id, route, body):
+def test_single_map_work_runs_in_one_window_round_the_route(city_client, city_id, route, body):
     answer = city_client.post(route, json={"map_id": city_id, **body})
+    assert answer.status_code == 200, answer.text
+    if route == "/v1/replan/stream":
+        assert "event: done" in answer.text and "event: error" not in answer.text
+    elif route == "/v1/fleet/plan":
+        assert answer.json()["planned"] == 1
+    else:
+        assert answer.json()["reached"] and answer.json()["metrics"]["separations"]
+
+
+def test_single_map_work_farther_than_a_window_is_refused_by_name(city_client):
+    # 3 x 2 km, nothing in it: a city (6,000,000 cells); corner to corner is past one window
+    wide = city_client.post("/v1/maps", json={"bounds": [0, 0, 3000, 2000], "obstacles": []})
+    assert wide.status_code == 201 and wide.json()["kind"] == "city", wide.text
+    body = {"start": [5, 5], "goal": [2995, 1995], "moving_obstacles": [MOVER]}
+    answer = city_client.post("/v1/plan", json={"map_id": wide.json()["map_id"], **body})
     assert answer.status_code == 422, answer.text
     assert answer.json()["code"] == "not_on_city_map"
+    assert "farther than one window" in answer.json()["detail"]
+    static = {key: value for key, value in body.items() if key != "moving_obstacles"}
+    across = city_client.post("/v1/plan", json={"map_id": wide.json()["map_id"], **static})
+    assert across.status_code == 200 and across.json()["reached"], across.text
 
 
 def test_intents_are_kept_on_a_city_map(city_client, city_id):
