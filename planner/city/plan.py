@@ -19,7 +19,7 @@ from planner.city.windows import Window, window_around, windows_along
 from planner.core.config import PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError, InvalidPointError, PointOutOfBoundsError
-from planner.core.types import Bounds, PlanResult, TimedPath
+from planner.core.types import Bounds, PlanResult, PlanStatus, TimedPath
 from planner.geometry.metrics import SearchFacts, measure, turn_angles_deg
 from planner.planning import plan_problem
 from planner.problem.maps import PlanningMap
@@ -99,8 +99,8 @@ def _plan_windows(city: CityMap, windows: list[Window], request: _Request) -> li
             else np.vstack([windows[index].route, ahead.route])
         )
         result, submap = _plan_window(city, _Leg(route, bounds, here, target, final), request)
-        if final or ahead is None:
-            results.append(result)
+        if final or ahead is None or result.status is not PlanStatus.REACHED:
+            results.append(result)  # a window's plan that stops short (apf) ends the flight
             return results
         kept = _cut_near(result, windows[index].route[-1], submap, ahead.bounds, request)
         results.append(kept)

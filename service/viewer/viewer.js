@@ -8,9 +8,12 @@
   const BUILDING = { color: "#8c867b", weight: 1, fillColor: "#b9b4aa", fillOpacity: 1 };
   const NO_FLY = { color: "#e06666", weight: 1, fillColor: "#e06666", fillOpacity: 0.3 };
   const EARTH_RADIUS_M = 6371008.8;
+  const DRAW_ALL_UP_TO = 5000; // obstacles drawn as SVG, all at once; past it (a city) a canvas of the view
+  const MAX_DRAWN = 15000; // the most obstacles a city's view draws
+  const NEAR_M = 60; // how far from the path the closest approach looks first
   const $ = (id) => document.getElementById(id);
   const state = {
-    leaflet: null, ref: null, doc: null, geographic: false, edges: [], project: null,
+    leaflet: null, ref: null, doc: null, geographic: false, obstacles: [], drawn: 0, project: null,
     start: null, goal: null, layers: null, plan: null, uploads: 0, replaying: null, replayLayer: null,
   };
 
@@ -46,9 +49,13 @@
 
   function projection(doc, geographic) {
     if (!geographic) return { forward: (p) => [p[0], p[1]], inverse: (p) => [p[0], p[1]] };
-    const lons = [], lats = [];
-    for (const f of doc.features) forEachRing(f.geometry, (ring) => ring.forEach((p) => { lons.push(p[0]); lats.push(p[1]); }));
-    const lon0 = (Math.min(...lons) + Math.max(...lons)) / 2, lat0 = (Math.min(...lats) + Math.max(...lats)) / 2;
+    let lonMin = Infinity, lonMax = -Infinity, latMin = Infinity, latMax = -Infinity; // no spread: a city has millions
+    for (const f of doc.features) {
+      forEachRing(f.geometry, (ring) => ring.forEach((p) => {
+        lonMin = Math.min(lonMin, p[0]); lonMax = Math.max(lonMax, p[0]); latMin = Math.min(latMin, p[1]); latMax = Math.max(latMax, p[1]);
+      }));
+    }
+    const lon0 = (lonMin + lonMax) / 2, lat0 = (latMin + latMax) / 2;
     const kx = (Math.PI / 180) * EARTH_RADIUS_M * Math.cos((lat0 * Math.PI) / 180), ky = (Math.PI / 180) * EARTH_RADIUS_M;
     return { forward: (p) => [(p[0] - lon0) * kx, (p[1] - lat0) * ky], inverse: (p) => [p[0] / kx + lon0, p[1] / ky + lat0] };
   }
@@ -77,8 +84,9 @@
       return L.latLngBounds([y0, x0], [y1, x1]);
     }
     if (doc.bbox) return L.latLngBounds([doc.bbox[1], doc.bbox[0]], [doc.bbox[3], doc.bbox[2]]);
-    const points = obstacles.flatMap((o) => o.rings[0]);
-    return L.latLngBounds(points.map(toLatLng));
+    const bounds = L.latLngBounds([]);
+    for (const o of obstacles) for (const p of o.rings[0]) bounds.extend(toLatLng(p));
+    return bounds;
   }
 
   function show(doc, ref) {
@@ -95,15 +103,15 @@
     if (!state.geographic) {
       L.rectangle(areaBounds(doc, obstacles), { color: "#9aa0a6", weight: 1, fill: false, interactive: false }).addTo(map);
     }
-    state.edges = [];
+    state.obstacles = obstacles.map(withBoxes);
     const drawn = L.featureGroup().addTo(map);
-    for (const o of obstacles) {
-      L.polygon(o.rings.map((ring) => ring.map(toLatLng)), { ...(o.kind === "no_fly" ? NO_FLY : BUILDING), className: `sky-obstacle sky-${o.kind}` })
-        .bindTooltip(`${o.kind === "no_fly" ? "no-fly zone" : "building"} ${o.id}`).addTo(drawn);
-      for (const ring of o.rings) {
-        const metres = ring.map(state.project.forward);
-        for (let k = 0; k < metres.length; k++) state.edges.push([metres[k], metres[(k + 1) % metres.length], o.id]);
-      }
+    if (obstacles.length <= DRAW_ALL_UP_TO) {
+      for (const o of state.obstacles) drawObstacle(o, drawn);
+    } else { // a city: only what is in view, on one canvas, the smallest left out past a cap
+      const renderer = L.canvas({ padding: 0.2 });
+      const redraw = () => drawInView(map, drawn, renderer);
+      map.on("moveend", redraw);
+      redraw();
     }
     map.on("click", (event) => pick(fromLatLng(event.latlng)));
     state.layers = L.layerGroup().addTo(map);
@@ -111,7 +119,36 @@
     $("metrics").hidden = true;
     $("events").hidden = true;
     $("replay").disabled = true;
-    say(`${obstacles.length} obstacles. Click a start, then a goal.`);
+    if (obstacles.length <= DRAW_ALL_UP_TO) say(`${obstacles.length} obstacles. Click a start, then a goal.`);
+  }
+
+  function withBoxes(o) {
+    // the obstacle with its rings in metres and its box (metres and lat/lng), computed once
+    const metres = o.rings.map((ring) => ring.map(state.project.forward));
+    let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+    for (const [x, y] of metres[0]) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
+    const low = toLatLng(state.project.inverse([x0, y0])), high = toLatLng(state.project.inverse([x1, y1]));
+    return { ...o, metres, box: [x0, y0, x1, y1], latLngBox: L.latLngBounds(low, high) };
+  }
+
+  function drawObstacle(o, group, renderer) {
+    const style = { ...(o.kind === "no_fly" ? NO_FLY : BUILDING), className: `sky-obstacle sky-${o.kind}` };
+    if (renderer) style.renderer = renderer;
+    L.polygon(o.rings.map((ring) => ring.map(toLatLng)), style)
+      .bindTooltip(`${o.kind === "no_fly" ? "no-fly zone" : "building"} ${o.id}`).addTo(group);
+  }
+
+  function drawInView(map, group, renderer) {
+    // the obstacles whose box meets the view, largest first, at most MAX_DRAWN of them
+    group.clearLayers();
+    const view = map.getBounds();
+    const seen = state.obstacles.filter((o) => view.intersects(o.latLngBox));
+    const size = (o) => (o.box[2] - o.box[0]) * (o.box[3] - o.box[1]);
+    const shown = seen.length > MAX_DRAWN ? seen.sort((a, b) => size(b) - size(a)).slice(0, MAX_DRAWN) : seen;
+    for (const o of shown) drawObstacle(o, group, renderer);
+    state.drawn = shown.length;
+    const rest = seen.length - shown.length;
+    say(`${state.obstacles.length} obstacles, ${shown.length} drawn in view${rest ? ` (${rest} small ones left out: zoom in)` : ""}. Click a start, then a goal.`);
   }
 
   async function loadDemo() {
@@ -220,6 +257,15 @@
   }
 
   function closestApproach(path) {
+    // the closest pair of points between the path and an obstacle's edges (those near first)
+    let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+    for (const [x, y] of path) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
+    const near = state.obstacles.filter((o) => o.box[0] <= x1 + NEAR_M && o.box[2] >= x0 - NEAR_M && o.box[1] <= y1 + NEAR_M && o.box[3] >= y0 - NEAR_M);
+    const best = closestAmong(path, near);
+    return best && best.distance <= NEAR_M ? best : closestAmong(path, state.obstacles);
+  }
+
+  function closestAmong(path, obstacles) {
     let best = null;
     const consider = (onPath, onObstacle, id) => {
       const distance = Math.hypot(onPath[0] - onObstacle[0], onPath[1] - onObstacle[1]);
@@ -227,11 +273,16 @@
     };
     for (let i = 0; i + 1 < path.length; i++) {
       const a = path[i], b = path[i + 1];
-      for (const [c, d, id] of state.edges) {
-        consider(a, closestOnSegment(a, c, d), id);
-        consider(b, closestOnSegment(b, c, d), id);
-        consider(closestOnSegment(c, a, b), c, id);
-        consider(closestOnSegment(d, a, b), d, id);
+      for (const o of obstacles) {
+        for (const ring of o.metres) {
+          for (let k = 0; k < ring.length; k++) {
+            const c = ring[k], d = ring[(k + 1) % ring.length];
+            consider(a, closestOnSegment(a, c, d), o.id);
+            consider(b, closestOnSegment(b, c, d), o.id);
+            consider(closestOnSegment(c, a, b), c, o.id);
+            consider(closestOnSegment(d, a, b), d, o.id);
+          }
+        }
       }
     }
     return best;

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
@@ -122,3 +123,33 @@ def test_a_problem_is_shown_not_thrown(page):
     assert "(goal_in_obstacle)" in page.locator("#status").inner_text()
     expected = "Failed to load resource: the server responded with a status of 422"
     page.errors[:] = [error for error in page.errors if not error.startswith(expected)]
+
+
+def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
+    # 3 x 3 km (a city: 9,000,000 cells), 20,164 huts of 6 x 6 m on a 21 m pitch
+    huts = [
+        {"polygon": [[x, y], [x + 6, y], [x + 6, y + 6], [x, y + 6]]}
+        for x in range(10, 2990, 21)
+        for y in range(10, 2990, 21)
+    ]
+    city = tmp_path / "city.json"
+    city.write_text(json.dumps({"bounds": [0, 0, 3000, 3000], "obstacles": huts}))
+    page.wait_for_function("document.getElementById('status').textContent.includes('obstacles')")
+    page.set_input_files("#upload", str(city))
+    page.wait_for_function(
+        f"document.getElementById('status').textContent.startsWith('{len(huts)} obstacles, ')"
+    )
+    drawn = page.evaluate("window.skyrouteViewer.state.drawn")
+    assert 0 < drawn <= 15000 and "left out: zoom in" in page.locator("#status").inner_text()
+    assert page.locator("path.sky-obstacle").count() == 0  # one canvas, no SVG path per hut
+    _click_at(page, (5, 5))
+    _click_at(page, (2000, 1500))
+    page.wait_for_selector("path.sky-path")
+    page.wait_for_function("document.querySelectorAll('#metrics tbody tr').length === 3")
+    assert _metrics(page)["astar_apf"][1] == "reached"
+    assert "smallest clearance" in page.locator(".sky-label").inner_text()
+    page.evaluate("window.skyrouteViewer.state.leaflet.setView([1500, 2000], 2)")  # zoomed in
+    page.wait_for_function("window.skyrouteViewer.state.drawn < 1000")
+    shot = tmp_path / "viewer-city.png"
+    page.screenshot(path=str(shot))
+    print(f"screenshot: {shot}")
