@@ -11,6 +11,7 @@
     python -m bench.run --only completeness   # solved share of exactly joined pairs
     python -m bench.run --only moving         # moving obstacles: scenario suite, plan times
     python -m bench.run --only fleet          # fleets on Hamburg, two replicas racing on Redis
+    python -m bench.run --only city           # city maps: registration, flights, equality
     python -m bench.run --quick --output x.md # anything, to a file
 
 Only the full run of every suite writes BENCHMARKS.md by default, so that a smoke run never
@@ -34,6 +35,7 @@ from typing import Any
 from bench.common.datasets import data_root
 from bench.reports.document import RunInfo, render
 from bench.suites import ablation as ablation_suite
+from bench.suites import city as city_suite
 from bench.suites import completeness as completeness_suite
 from bench.suites import fleet as fleet_suite
 from bench.suites import hamburg as hamburg_suite
@@ -56,8 +58,9 @@ SUITES = (
     "completeness",
     "moving",
     "fleet",
+    "city",
 )
-NEEDS_DATA = {"movingai", "hamburg", "ablation", "completeness", "moving", "fleet"}
+NEEDS_DATA = {"movingai", "hamburg", "ablation", "completeness", "moving", "fleet", "city"}
 # suite -> (its label in the report's wall times, its module: run(root, quick=, log=))
 RUNNERS: dict[str, tuple[str, Any]] = {
     "movingai": ("Moving AI", movingai_suite),
@@ -69,6 +72,7 @@ RUNNERS: dict[str, tuple[str, Any]] = {
     "completeness": ("completeness", completeness_suite),
     "moving": ("moving", moving_suite),
     "fleet": ("fleet", fleet_suite),
+    "city": ("city", city_suite),
 }
 PACKAGES = (
     "numpy",
@@ -206,6 +210,7 @@ def main(argv: list[str] | None = None) -> int:
         results.get("moving"),
         results.get("fleet"),
         results.get("overload"),
+        results.get("city"),
     )
     if output == "-":
         sys.stdout.write(text)

@@ -151,8 +151,9 @@ def render(
     moving: MovingResults | None = None,
     fleet: FleetSuiteResults | None = None,
     overload: OverloadResults | None = None,
+    city: list[str] | None = None,
 ) -> str:
-    """The whole BENCHMARKS.md text."""
+    """The whole BENCHMARKS.md text (``city``: that suite's Markdown lines)."""
     lines = ["# skyroute benchmarks", ""]
     if info.quick:
         lines += ["**Quick smoke run: small samples; these are not the published figures.**", ""]
@@ -166,7 +167,7 @@ def render(
         "```",
         "",
         "(`--quick` for a smoke run of a few minutes, `--only "
-        "movingai|hamburg|paper|service|overload|ablation|completeness|moving|fleet` for one "
+        "movingai|hamburg|paper|service|overload|ablation|completeness|moving|fleet|city` for one "
         "suite; those print to stdout unless `--output` is given.)",
         "",
         f"Date: {info.date}. Wall time: "
@@ -216,4 +217,15 @@ def render(
         lines += moving_section(moving)
     if fleet:
         lines += fleet_section(fleet)
+    if city:
+        lines += ["## 8. City maps (issue 18)", "", *CITY_PREAMBLE, "", *city, ""]
     return "\n".join(lines).rstrip("\n") + "\n"
+
+
+CITY_PREAMBLE = [
+    "There is no city of real footprints in the shared data: the test city is copies of",
+    "`hamburg_2km2` side by side, every other one mirrored so that streets meet at the seams",
+    "(`bench/scenarios/mirrored_city.py`). Registration is timed in a fresh process per city;",
+    "flights are endpoints of the district's largest free region placed in random copies;",
+    "*cold* plans start with an empty window cache, *warm* ones plan the same flight again.",
+]

@@ -31,7 +31,7 @@ from bench.scenarios.hamburg_pairs import sample_pairs
 from bench.scenarios.mirrored_city import city_pairs, mirrored_city
 from planner import CityMap, SubmapCache, build_city, build_map, plan, plan_city
 
-__all__ = ["main"]
+__all__ = ["main", "run"]
 
 REQUIRED_M = 1.1
 DISTRICT = "hamburg_2km2"
@@ -146,6 +146,21 @@ def equality_table(root: Path, pairs_per_set: int) -> list[str]:
     return table(headers, rows)
 
 
+def run(root: Path, *, quick: bool = False, log=print) -> list[str]:  # type: ignore[no-untyped-def]
+    """Every table, as Markdown lines (``python -m bench.run --only city``)."""
+    sides = [2.0, 4.0] if quick else [2.0, 4.0, 6.0, 8.0]
+    log("city: registration")
+    lines = ["Registration (build_city in a fresh process per city):", ""]
+    lines += registration_table(root, sides)
+    log("city: flights")
+    lines += ["", "Flights:", ""]
+    lines += flights_table(root, 4.0 if quick else 8.0, 2 if quick else 8)
+    log("city: the district inside a city")
+    lines += ["", "A district planned on a 3 x 3 city of it and on its own map:", ""]
+    lines += equality_table(root, 4 if quick else 20)
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small cities, few flights")
@@ -154,13 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     if root is None:
         print("benchmark data not found: put it at ../shared/benchmarks or set SKYROUTE_BENCH_DATA")
         return 2
-    sides = [2.0, 4.0] if args.quick else [2.0, 4.0, 6.0, 8.0]
-    lines = ["## City maps", "", "Registration:", ""] + registration_table(root, sides)
-    lines += ["", "Flights:", ""] + flights_table(root, 4.0 if args.quick else 8.0,
-                                                   2 if args.quick else 8)  # fmt: skip
-    lines += ["", "A district planned on a 3 x 3 city of it and on its own map:", ""]
-    lines += equality_table(root, 4 if args.quick else 20)
-    print("\n".join(lines))
+    print("\n".join(["## City maps", "", *run(root, quick=args.quick)]))
     return 0
 
 
