@@ -7,7 +7,9 @@ Every request that plans or builds a map goes through one :class:`WorkGate`:
   at once (503 with ``Retry-After``), and :class:`~service.problems.errors.ShuttingDownError` once
   the service is stopping. The ASGI guard refuses at the headers when the queue is full, admits a
   request once its body has arrived and holds its :class:`Place` until the answer is sent;
-  routes take their deadline from that place (:meth:`WorkGate.deadline_for`);
+  routes take their deadline from that place (:meth:`WorkGate.deadline_for`); a request that
+  waits for a thread until its deadline is refused the same way (503 ``overloaded``), never
+  answered as a planning timeout;
 * **streams**: a replanning stream is admitted like a plan (and counts against ``max_streams``
   as well) and holds a planning place while it makes its first plan; then
   :meth:`WorkGate.streaming` gives that place back and the stream keeps only its stream place.
@@ -36,7 +38,7 @@ import anyio.to_thread
 from starlette.requests import Request
 from starlette.types import ASGIApp, Receive, Scope, Send
 
-from planner import Deadline, PlanningCancelledError, PlanningTimeoutError
+from planner import Deadline, PlanningCancelledError
 from service.app.settings import Settings
 from service.app.stopping import StopSignal
 from service.problems.errors import OverloadedError, ServiceError, ShuttingDownError
@@ -83,18 +85,24 @@ class Place:
 
 
 async def _acquire(limiter: anyio.CapacityLimiter, deadline: Deadline, stage: str) -> None:
-    """A slot of ``limiter``; the wait counts against ``deadline`` (past it: none)."""
-    remaining_s = max(deadline.remaining_s(), 0.0)
-    if remaining_s > 0:
-        try:  # a free slot at once: no timer, no trip through the event loop
-            limiter.acquire_nowait()
-            return
-        except anyio.WouldBlock:
-            pass
-    with anyio.move_on_after(remaining_s) as waiting:
+    """A slot of ``limiter``, waited for until ``deadline``; past it :class:`OverloadedError`.
+
+    A free slot is taken even past the deadline (the work then stops at its first check, with
+    the stage that used the time up); a request that found every slot busy until its deadline
+    was refused for load, not for its own work: 503 with ``Retry-After``.
+    """
+    try:  # a free slot at once: no timer, no trip through the event loop
+        limiter.acquire_nowait()
+        return
+    except anyio.WouldBlock:
+        pass
+    with anyio.move_on_after(max(deadline.remaining_s(), 0.0)) as waiting:
         await limiter.acquire()
     if waiting.cancelled_caught:
-        raise PlanningTimeoutError(deadline.budget_s or 0.0, stage=stage)
+        raise OverloadedError(
+            f"no planning thread came free within the deadline of {deadline.budget_s or 0.0:g} s "
+            f"({stage}: all {limiter.total_tokens:g} busy); retry shortly"
+        )
 
 
 class WorkGate:
@@ -210,8 +218,9 @@ class WorkGate:
     ) -> T:
         """Run ``work(*args)`` on a planning thread for an admitted request.
 
-        Waiting for the thread counts against ``deadline``; the client's going away cancels it.
-        A cancellation by :meth:`stop` is answered as :class:`ShuttingDownError`.
+        Waiting for the thread counts against ``deadline`` (no thread by then:
+        :class:`OverloadedError`); the client's going away cancels it. A cancellation by
+        :meth:`stop` is answered as :class:`ShuttingDownError`.
         """
         await _acquire(self._threads, deadline, "waiting for a thread")
         try:

@@ -42,9 +42,9 @@ from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
 from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
-from service.problems.errors import ShuttingDownError
+from service.problems.errors import OverloadedError, ShuttingDownError
 from service.problems.table import problem_for
-from service.schemas import PlannerSettings, UAVSettings
+from service.schemas import PlannerSettings, Problem, UAVSettings
 from service.schemas.streaming import ReplanStreamRequest
 
 __all__ = ["Flight", "flight_events", "prepare_flight", "problem_of"]
@@ -186,6 +186,13 @@ async def flight_events(
         flight.problem.deadline.cancel()  # stops a pull still running on its thread
 
 
+def _problem_of(flight: Flight, error: PlanningError | OverloadedError) -> Problem:
+    """The problem of an error that ends the flight, its places said in the request's frame."""
+    if isinstance(error, PlanningError):
+        return problem_for(restate(flight.entry, error, *flight.endpoints))
+    return problem_for(error)
+
+
 async def _events(
     runtime: Runtime, flight: Flight, resume_after: int | None
 ) -> AsyncGenerator[ServerSentEvent]:
@@ -196,9 +203,9 @@ async def _events(
     item = flight.first
     try:
         while True:
-            if isinstance(item, PlanningError):
+            if isinstance(item, PlanningError | OverloadedError):
                 outcome = "error"
-                problem = problem_for(restate(flight.entry, item, *flight.endpoints))
+                problem = _problem_of(flight, item)
                 runtime.metrics.replan_events.labels(event="error").inc()
                 yield ServerSentEvent(event="error", id=str(sequence), data=problem)
                 return
@@ -227,10 +234,13 @@ async def _events(
 
 
 async def _step(runtime: Runtime, flight: Flight) -> object:
-    """The flight's next event (or ``_END``, or the planning error), on a planning thread."""
+    """The flight's next event (or ``_END``, or the error), on a planning thread.
+
+    The error is the planner's, or :class:`OverloadedError` when no thread came free in time.
+    """
     try:  # each step on a planning thread, shared with every other planning request
         return await runtime.work.run_step(
             flight.problem.deadline, _pull, runtime, flight, flight.events
         )
-    except PlanningError as error:
+    except (PlanningError, OverloadedError) as error:
         return error

@@ -5,13 +5,13 @@ from __future__ import annotations
 import anyio
 from fastapi import APIRouter, Request
 
-from planner import PlanningCancelledError, PlanningError, PlanResult
+from planner import PlanningCancelledError, PlanningError, PlanningTimeoutError, PlanResult
 from service.app.runtime import ApiKey, RuntimeDep
 from service.exports import outputs
 from service.flows import planning
 from service.flows.tracks import tracks_in
 from service.maps import registry as maps
-from service.problems.errors import BatchTooLargeError, ShuttingDownError
+from service.problems.errors import BatchTooLargeError, OverloadedError, ShuttingDownError
 from service.problems.openapi import problem_responses
 from service.schemas import BatchRequest, BatchResponse
 
@@ -30,7 +30,8 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) 
     """Plan every pair, in parallel on the planning threads, all within one deadline.
 
     The deadline runs from the request's arrival and covers the map and every pair: past it
-    the pairs not yet planned answer ``planning_timeout`` in their slots at once. A pair that
+    the pairs not yet planned answer ``planning_timeout`` in their slots at once (those that
+    waited for a thread too: the batch's pairs share its threads and its deadline). A pair that
     cannot be planned gets a problem in its slot; the others are unaffected.
     """
     limit = runtime.settings.max_batch_size
@@ -38,6 +39,7 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) 
         raise BatchTooLargeError("pairs in the batch", len(body.pairs), limit, field="pairs")
     work = runtime.work
     deadline = work.deadline_for(request)
+    budget_s = deadline.budget_s or 0.0
     entry = await work.run(
         request, deadline, maps.resolve_map, runtime, body.map, body.map_id, deadline
     )
@@ -54,8 +56,8 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) 
             )  # fmt: skip
         except (PlanningCancelledError, ShuttingDownError) as error:
             stopped.append(error)
-        except PlanningError as error:  # timed out waiting for a thread
-            outcomes[index] = error
+        except OverloadedError:  # the batch's deadline passed before a thread was free
+            outcomes[index] = PlanningTimeoutError(budget_s, stage="waiting for a thread")
 
     async with anyio.create_task_group() as group:
         for index in range(len(body.pairs)):

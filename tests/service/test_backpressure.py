@@ -88,7 +88,8 @@ def test_every_deadline_of_a_request_shares_its_place_s_cancel_flag(make_client)
             assert short.cancelled and long.cancelled
 
 
-def test_time_waiting_for_a_thread_counts_against_the_deadline(make_client, monkeypatch):
+def test_waiting_for_a_thread_until_the_deadline_is_503_overloaded(make_client, monkeypatch):
+    """The wait counts against the deadline; running out of it there is load, not a timeout."""
     release, started = threading.Event(), threading.Event()
     _held_plan(monkeypatch, release, started, check=False)  # holds the only thread
     with make_client(planning_threads=1, planning_queue=1, planning_deadline_s=0.5) as client:
@@ -96,7 +97,8 @@ def test_time_waiting_for_a_thread_counts_against_the_deadline(make_client, monk
         assert started.wait(30)
         waited = client.post("/v1/plan", json=PLAN)  # the only thread is held past 0.5 s
         problem = waited.json()
-        assert (waited.status_code, problem["code"]) == (422, "planning_timeout")
+        assert (waited.status_code, problem["code"]) == (503, "overloaded"), problem
+        assert waited.headers["Retry-After"] == "1"
         assert "waiting for a thread" in problem["detail"]
         release.set()
         thread.join(60)
