@@ -14,6 +14,7 @@
     ├── InvalidTrackError        a moving obstacle's track that cannot be used
     ├── GoalUnreachableError     no collision-free path joins start and goal
     ├── NoSafePlanError          no plan within the horizon keeps the separation from a mover
+    │   └── BeyondHorizonError   the direct route itself arrives after the horizon
     ├── PlanningTimeoutError     the deadline passed before a path was found
     └── PlanningCancelledError   the caller cancelled the work (went away, shutting down)
 
@@ -24,6 +25,7 @@ Outcomes that are not errors (an APF run that stops in a local minimum) are
 from __future__ import annotations
 
 __all__ = [
+    "BeyondHorizonError",
     "GoalUnreachableError",
     "InvalidMapError",
     "InvalidPointError",
@@ -189,6 +191,26 @@ class NoSafePlanError(PlanningError):
         super().__init__(message)
         self.obstacle_id = obstacle_id
         self.time_s = time_s
+
+
+class BeyondHorizonError(NoSafePlanError):
+    """The direct route, flown at cruise speed, arrives after the time-aware horizon.
+
+    No mover is the cause (``obstacle_id`` is None): the goal is too far in time for the
+    time-aware search at this speed, and waiting cannot mend it (a later departure arrives
+    later still). ``arrival_s`` is the direct route's arrival, ``horizon_s`` the horizon.
+    """
+
+    def __init__(self, arrival_s: float, horizon_s: float, speed_mps: float) -> None:
+        super().__init__(
+            f"the direct route takes {arrival_s:.0f} s at {speed_mps:g} m/s, longer than the "
+            f"time-aware planner's horizon of {horizon_s:g} s: no plan around the moving "
+            "obstacles arrives within it",
+            obstacle_id=None,
+            time_s=None,
+        )
+        self.arrival_s = arrival_s
+        self.horizon_s = horizon_s
 
 
 class GoalUnreachableError(PlanningError):

@@ -8,7 +8,8 @@ obstacle as a disc held where it is now, the usual approach), checks the rest of
 detour first, else a fresh time-aware plan; :mod:`planner.replan.step`). It yields typed
 events, checks ``problem.deadline`` every step, and ends with a :class:`DoneEvent` whose
 status is ``reached``, ``no_safe_plan`` or ``timeout`` (the step limit). With no safe first
-plan a vehicle that can hover waits at its start and tries again each step. The same input gives
+plan a vehicle that can hover waits at its start and tries again each step, unless the goal
+lies beyond the time-aware horizon (a wait does not bring it nearer). The same input gives
 the same events. :class:`planner.replan.session.ReplanSession` is the same decision for a live
 session fed with observations as they come.
 """
@@ -22,7 +23,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from planner.core.errors import NoSafePlanError
+from planner.core.errors import BeyondHorizonError, NoSafePlanError
 from planner.core.types import PlanResult, TimedPath
 from planner.geometry.metrics import path_length
 from planner.moving.movers import MoverPack
@@ -134,6 +135,8 @@ def _fix(
     """Fix the conflict around the predictions; where their margin leaves no plan, without it."""
     try:
         return fix_conflict(problem, plan, conflict, situation)
+    except BeyondHorizonError:
+        raise  # too far in time: narrower movers do not bring the goal nearer
     except NoSafePlanError:
         if not (sim.observe == "history" and sim.prediction_margin_m > 0):
             raise
@@ -226,8 +229,9 @@ def simulate(
         except NoSafePlanError as error:
             flight.timed(began, True)
             failure = str(error)
-            if plan is None and not (problem.uav.can_hover and now < sim.wait_for_plan_s):
-                break  # no first plan, and no (more) waiting for one
+            waiting = problem.uav.can_hover and now < sim.wait_for_plan_s
+            if plan is None and (isinstance(error, BeyondHorizonError) or not waiting):
+                break  # no first plan, and no (more) waiting for one: none that waiting mends
             if conflict is not None and _imminent(conflict, now, sim.dt_s):
                 break
             continue  # hover (no plan yet) or keep the plan; try again at the next step

@@ -2,7 +2,9 @@
 
 :func:`no_safe_plan_error` flies the static A* route (no movers) at cruise speed from t = 0 (the
 problem's departure) and names the first track that comes closer than its separation along it;
-where no static route exists at all the movers are not the cause and the error is the grid's own.
+where no static route exists at all the movers are not the cause and the error is the grid's own,
+and where that route arrives after the horizon the horizon is the cause
+(:class:`~planner.core.errors.BeyondHorizonError`).
 """
 
 from __future__ import annotations
@@ -11,7 +13,12 @@ import math
 
 import numpy as np
 
-from planner.core.errors import GoalUnreachableError, NoSafePlanError, PlanningError
+from planner.core.errors import (
+    BeyondHorizonError,
+    GoalUnreachableError,
+    NoSafePlanError,
+    PlanningError,
+)
 from planner.core.types import TimedPath
 from planner.moving.movers import MoverPack
 from planner.moving.separation import first_loss
@@ -25,7 +32,8 @@ def no_safe_plan_error(problem: PlanningProblem, movers: MoverPack) -> PlanningE
     """The error that names the mover blocking the static route first (and when).
 
     Where no static route exists at all, the movers are not the cause: the goal is
-    unreachable (:class:`GoalUnreachableError`), whatever moves.
+    unreachable (:class:`GoalUnreachableError`), whatever moves; where the static route
+    arrives after the horizon, the horizon is (:class:`BeyondHorizonError`).
     """
     city, start, goal = problem.city, problem.start, problem.goal
     required_m = problem.required_clearance_m
@@ -40,6 +48,9 @@ def no_safe_plan_error(problem: PlanningProblem, movers: MoverPack) -> PlanningE
         )
     points = np.vstack([start, city.grid.centers_of(route.cells), goal])
     flown = TimedPath.flown(points, problem.uav.speed_mps)
+    horizon_s = problem.config.time_aware.horizon_s
+    if flown.end_s > horizon_s:
+        return BeyondHorizonError(flown.end_s, horizon_s, problem.uav.speed_mps)
     conflicts = []
     for track in movers.tracks:
         when = first_loss(flown, track, required_m + track.radius_m)

@@ -14,6 +14,7 @@ at cruise speed. Where no plan keeps the separation,
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -81,8 +82,13 @@ def timed_search(
     or holds no block route between them (and there is no ``window``), it runs again on the
     finer move grid, as the static route does (:func:`planner.problem.route.grid_route`).
 
+    With no movers at all nothing bounds the plan in time (nothing to keep the separation
+    from, as the static planner), so ``config.time_aware.horizon_s`` does not apply.
+
     Raises :class:`NoSafePlanError` where none exists within ``config.time_aware.horizon_s``.
     """
+    if not movers.count:
+        problem = _without_horizon(problem)
     config = problem.config
     corridor = config.corridor if config.grid_search is GridSearch.CORRIDOR else None
     search = _Search(problem, movers, window, corridor)
@@ -94,6 +100,12 @@ def timed_search(
         if window is not None or _routed(coarse, problem, blocks):
             raise
     return _attempt(search, SearchInputs.of(problem, fine=True))
+
+
+def _without_horizon(problem: PlanningProblem) -> PlanningProblem:
+    """The problem with no time-aware horizon (a plan may arrive however late)."""
+    timing = replace(problem.config.time_aware, horizon_s=math.inf)
+    return problem.with_config(replace(problem.config, time_aware=timing))
 
 
 def _attempt(search: _Search, inputs: SearchInputs) -> FoundPath:

@@ -204,6 +204,19 @@ def test_a_goal_no_plan_can_reach_ends_the_stream_as_goal_unreachable(client):
     assert client.post("/v1/plan", json=plan_body).json()["code"] == "goal_unreachable"
 
 
+def test_a_slow_uav_with_nothing_moving_reaches_the_goal_as_the_plan_does(client):
+    """At 0.13 m/s the demo's diagonal takes about 4,200 s, past the time-aware horizon: with
+    no mover there is nothing to keep the separation from, so the flight is not bound by it."""
+    body = {"map_id": "demo", "start": [8, 8], "goal": [392, 388], "uav": {"speed_mps": 0.13}}
+    planned = client.post("/v1/plan", json=body).json()
+    assert planned["reached"] and planned["metrics"]["arrival_s"] > 3_600
+    flown = _events(client, {**body, "simulation": {"dt_s": 2.0, "progress_every": 10_000}})
+    assert [name for name, _, _ in flown] == ["plan", "done"]
+    done = flown[-1][2]
+    assert done["status"] == "reached", done
+    assert done["metrics"]["arrival_s"] == pytest.approx(planned["metrics"]["arrival_s"], rel=0.05)
+
+
 @pytest.mark.parametrize(
     ("change", "status", "code"),
     [

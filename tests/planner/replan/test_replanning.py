@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from planner import Track, build_map
+from planner import PlannerConfig, Track, UAVConfig, build_map
+from planner.core.config import TimeAwareConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import InvalidTrackError, PlanningCancelledError
 from planner.moving.separation import closest_approach
@@ -98,6 +99,31 @@ def test_no_safe_plan_when_the_goal_is_taken(street):
     assert len(events) == 1 and events[0].status == "no_safe_plan"
     assert events[0].path.end_s == 2.0  # it hovered at the start, trying again
     assert np.all(events[0].path.points == np.array([2.0, 7.0]))
+
+
+def _slow(city, tracks, **kw):
+    """A flight along the street (56 m) at 1 m/s: 56 s, beyond a time-aware horizon of 20 s."""
+    config = PlannerConfig(time_aware=TimeAwareConfig(horizon_s=20.0))
+    problem = PlanningProblem(city, (2.0, 7.0), (58.0, 7.0), UAVConfig(speed_mps=1.0), config)
+    return list(simulate(problem, tracks, SimulationConfig(observe="full", **kw)))
+
+
+def test_a_slow_flight_with_nothing_moving_is_not_bound_by_the_horizon(street):
+    """Nothing to keep the separation from: it plans and arrives, as the static plan does."""
+    events = _slow(street, [], progress_every=0)
+    assert isinstance(events[0], PlanEvent) and events[-1].status == "reached"
+    assert events[-1].metrics.arrival_s == pytest.approx(56.0, abs=1.0)
+
+
+def test_a_goal_beyond_the_horizon_is_said_so_and_not_waited_for(street):
+    """A mover far off blocks nothing: the horizon is the reason, and a wait cannot mend it."""
+    far = Track.from_samples("far", 0.5, [(0.0, (59.0, 3.0)), (1.0, (59.0, 3.0))])
+    events = _slow(street, [far], progress_every=0, wait_for_plan_s=10.0)
+    done = events[-1]
+    assert len(events) == 1 and done.status == "no_safe_plan"
+    assert "horizon of 20 s" in done.detail and "far" not in done.detail
+    assert len(done.metrics.step_ms) == 1  # one decision, no hovering retries
+    assert done.path.end_s == 0.0
 
 
 def test_session_replans_on_a_threatening_observation(street):

@@ -6,9 +6,9 @@ import shapely
 
 import planner.timed.search
 from planner import NoSafePlanError, PlannerConfig, TimedPath, Track, UAVConfig, build_map, plan
-from planner.core.config import Algorithm, CorridorConfig, GridSearch
+from planner.core.config import Algorithm, CorridorConfig, GridSearch, TimeAwareConfig
 from planner.core.deadline import Deadline
-from planner.core.errors import GoalUnreachableError, PlanningTimeoutError
+from planner.core.errors import BeyondHorizonError, GoalUnreachableError, PlanningTimeoutError
 from planner.moving.movers import MoverPack, path_margin
 from planner.moving.separation import closest_approach
 from planner.problem.problem import PlanningProblem
@@ -142,6 +142,23 @@ def test_a_mover_parked_on_the_goal_is_no_safe_plan():
     assert caught.value.obstacle_id == "parked"
     assert caught.value.time_s is not None
     assert caught.value.code == "no_safe_plan"
+
+
+def test_a_route_longer_than_the_horizon_is_beyond_it_whatever_moves():
+    """25 m at 1 m/s is 25 s: past a horizon of 10 s, with movers (the reason is the horizon,
+    named as such) or without (nothing to keep the separation from: no horizon applies)."""
+    city = build_map([], bounds=(0, 0, 30, 10), resolution=1.0)
+    config = PlannerConfig(time_aware=TimeAwareConfig(horizon_s=10.0))
+    slow = UAVConfig(speed_mps=1.0)
+    far = Track.from_samples("far", 0.5, [(0.0, (29.0, 0.5)), (1.0, (29.0, 0.5))])
+    problem = PlanningProblem(city, (2.5, 5.5), (27.5, 5.5), slow, config, moving_obstacles=(far,))
+    with pytest.raises(BeyondHorizonError) as caught:
+        plan_timed(problem)
+    assert caught.value.obstacle_id is None and caught.value.code == "no_safe_plan"
+    assert caught.value.arrival_s == pytest.approx(25.0, abs=0.5)
+    assert "horizon of 10 s" in str(caught.value)
+    alone = plan_timed(PlanningProblem(city, (2.5, 5.5), (27.5, 5.5), slow, config))
+    assert alone.reached and alone.metrics.arrival_s == pytest.approx(25.0)
 
 
 def test_deadline_stops_the_time_aware_search():
