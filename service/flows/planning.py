@@ -87,7 +87,7 @@ def run_plan(
     entry = resolve_map(runtime, request.map, request.map_id, deadline)
     if request.format in ("geojson", "qgc_plan", "wpl"):  # all in lon/lat, refused before work
         convert.require_georeference(entry, request.format)
-    tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
+    tracks = tracks_in(entry, request.moving_obstacles, runtime.settings, deadline)
     if request.deconflict:
         safety_m = request.uav.safety_distance_m
         horizon_s = convert.planner_config(request.planner, 0.0).time_aware.horizon_s

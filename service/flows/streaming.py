@@ -92,8 +92,8 @@ def prepare_flight(runtime: Runtime, request: ReplanStreamRequest, deadline: Dea
 
     ``deadline`` bounds the whole flight (``stream_deadline_s``); cancelling it stops it.
     """
-    entry = resolve_map(runtime, request.map, request.map_id)
-    tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
+    entry = resolve_map(runtime, request.map, request.map_id, deadline)
+    tracks = tracks_in(entry, request.moving_obstacles, runtime.settings, deadline)
     problem = problem_of(
         runtime, entry, (request.start, request.goal), request.uav, request.planner, deadline
     )

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner import InvalidTrackError, Track
+from planner import Deadline, InvalidTrackError, Track
 from service.app.settings import Settings
 from service.flows.positions import outside_extent
 from service.maps.cache import MapEntry
@@ -96,10 +96,13 @@ def tracks_in(
     entry: MapEntry,
     obstacles: Sequence[MovingObstacleIn],
     settings: Settings,
+    deadline: Deadline | None = None,
     *,
     field: str = "moving_obstacles",
 ) -> tuple[Track, ...]:
     """The request's moving obstacles as planner tracks in local metres, every limit checked.
+
+    ``deadline`` (the request's) is checked before each track: many long tracks take a while.
 
     Raises :class:`TooManyTracksError`, :class:`TooManyTrackSamplesError` or a
     :class:`TrackError` (its ``field`` points into the request, e.g.
@@ -109,9 +112,11 @@ def tracks_in(
         raise TooManyTracksError(
             "moving obstacles", len(obstacles), settings.max_tracks, field=field
         )
+    deadline = deadline or Deadline.never()
     seen: set[str] = set()
     tracks = []
     for index, obstacle in enumerate(obstacles):
+        deadline.check("reading the moving obstacles")
         where = f"{field}[{index}]"
         if obstacle.id in seen:
             raise DuplicateTrackIdError(

@@ -43,7 +43,7 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) 
     entry = await work.run(
         request, deadline, maps.resolve_map, runtime, body.map, body.map_id, deadline
     )
-    tracks = await runtime.run(tracks_in, entry, body.moving_obstacles, runtime.settings)
+    tracks = await runtime.run(tracks_in, entry, body.moving_obstacles, runtime.settings, deadline)
     outcomes: list[PlanResult | PlanningError | None] = [None] * len(body.pairs)
     stopped: list[Exception] = []
 
