@@ -69,6 +69,21 @@ class Deadline:
         budget = self.budget_s if expires_at == self.expires_at else seconds
         return Deadline(expires_at, budget, self._cancelled)
 
+    def until(self, other: Deadline) -> Deadline:
+        """A child ending with this deadline or with ``other``, whichever is sooner (its budget).
+
+        The child shares this one's cancel flag only: cancelling ``other`` does not reach it.
+
+        >>> step, session = Deadline(10.0, 4.0), Deadline(12.0, 600.0)
+        >>> (step.until(session).expires_at, step.until(Deadline(11.0, 600.0)).budget_s)
+        (10.0, 4.0)
+        >>> step.until(Deadline(9.0, 600.0)).budget_s
+        600.0
+        """
+        if other.expires_at < self.expires_at:
+            return Deadline(other.expires_at, other.budget_s, self._cancelled)
+        return Deadline(self.expires_at, self.budget_s, self._cancelled)
+
     def remaining_s(self) -> float:
         """Seconds left (``inf`` without a limit; negative once past)."""
         return self.expires_at - time.monotonic()

@@ -9,9 +9,11 @@ predicted tracks or the vehicle has left its plan.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
+from planner.core.deadline import Deadline
 from planner.moving.movers import MoverPack
 from planner.moving.tracks import Track
 from planner.problem.problem import PlanningProblem
@@ -24,10 +26,12 @@ __all__ = ["ReplanSession"]
 class ReplanSession:
     """A live replanning session: feed it observations and the vehicle's pose as they come.
 
-    The first plan is made on construction (:attr:`plan`, raising the planner's errors); each
-    :meth:`observe` or :meth:`update_uav` returns a :class:`ReplanEvent` when the plan changed,
-    else ``None``. Observations of one obstacle must come in increasing time; only the last two
-    are kept (the prediction needs no more).
+    The first plan is made on construction (:attr:`plan`, raising the planner's errors) by the
+    problem's deadline, and every later decision by it too unless :meth:`bound_by` gives the
+    next ones another (a live session gives each step its own); each :meth:`observe` or
+    :meth:`update_uav` returns a :class:`ReplanEvent` when the plan changed, else ``None``.
+    Observations of one obstacle must come in increasing time; only the last two are kept (the
+    prediction needs no more).
     """
 
     def __init__(self, problem: PlanningProblem, sim: SimulationConfig | None = None) -> None:
@@ -39,6 +43,10 @@ class ReplanSession:
         self._radii: dict[str, float] = {}
         first = Situation(self.position, 0.0, problem.packed_movers(), 1.0)
         self.plan, _ = fix_conflict(problem, None, None, first)
+
+    def bound_by(self, deadline: Deadline) -> None:
+        """Make the decisions from now on stop at ``deadline`` (and at its cancellation)."""
+        self.problem = replace(self.problem, deadline=deadline)
 
     @property
     def tracks(self) -> tuple[Track, ...]:

@@ -2,7 +2,9 @@
 
 A :class:`SessionState` holds the session's map and :class:`planner.replan.session.ReplanSession`;
 :func:`handle` applies one validated client message to it and returns the reply to send, or
-None when the plan did not change.
+None when the plan did not change. Each step that plans (``start``, and every observation or
+position) has the planning deadline of one request, given by the route, and ends with the
+session's ``stream_deadline_s`` at the latest.
 """
 
 from __future__ import annotations
@@ -32,9 +34,10 @@ __all__ = ["SessionState", "handle"]
 
 
 class SessionState:
-    """One WebSocket's session: its map, the planner's session, and the deadline to cancel.
+    """One WebSocket's session: its map, the planner's session, and the deadlines to cancel.
 
-    ``endpoints`` are start and goal as the client sent them (its errors are said in them).
+    ``endpoints`` are start and goal as the client sent them (its errors are said in them);
+    ``deadline`` is the whole session's (from its start), ``step`` that of the step running.
     """
 
     def __init__(self) -> None:
@@ -42,20 +45,30 @@ class SessionState:
         self.session: ReplanSession | None = None
         self.endpoints: tuple[Point, Point] | None = None
         self.deadline = Deadline.never()
+        self.step = Deadline.never()
+
+    def begin_step(self, step: Deadline) -> Deadline:
+        """The deadline of the step about to run: ``step``, or the session's end if sooner."""
+        self.step = step.until(self.deadline)
+        return self.step
 
     def cancel(self) -> None:
         """Stop any work of this session (the client went away)."""
         self.deadline.cancel()
+        self.step.cancel()
 
 
-def _start(runtime: Runtime, state: SessionState, message: SessionStart) -> dict[str, Any]:
+def _start(
+    runtime: Runtime, state: SessionState, message: SessionStart, step: Deadline
+) -> dict[str, Any]:
     if state.session is not None:
         raise SessionStartedError("the session has started; open a new one for a new problem")
-    entry = resolve_map(runtime, message.map, message.map_id)
-    tracks = tracks_in(entry, message.moving_obstacles, runtime.settings)
     state.deadline = Deadline.after(runtime.settings.stream_deadline_s)
+    deadline = state.begin_step(step)
+    entry = resolve_map(runtime, message.map, message.map_id, deadline)
+    tracks = tracks_in(entry, message.moving_obstacles, runtime.settings, deadline)
     problem = problem_of(
-        runtime, entry, (message.start, message.goal), message.uav, message.planner, state.deadline
+        runtime, entry, (message.start, message.goal), message.uav, message.planner, deadline
     )
     try:
         session = ReplanSession(replace(problem, moving_obstacles=tracks))
@@ -72,13 +85,18 @@ def handle(
     runtime: Runtime,
     state: SessionState,
     message: SessionStart | ObservationMessage | PositionMessage,
+    step: Deadline,
 ) -> dict[str, Any] | None:
-    """Apply one message; the reply (``plan`` or ``replan``) or None if the plan is unchanged."""
+    """Apply one message by ``step`` (the step's deadline, the session's end at the latest).
+
+    The reply (``plan`` or ``replan``), or None if the plan is unchanged.
+    """
     if isinstance(message, SessionStart):
-        return _start(runtime, state, message)
+        return _start(runtime, state, message, step)
     if state.session is None or state.entry is None or state.endpoints is None:
         raise SessionNotStartedError("send a 'start' message first", field="type")
     entry, session = state.entry, state.session
+    session.bound_by(state.begin_step(step))
     event: ReplanEvent | None
     position = convert.to_local(entry, message.position)
     try:

@@ -10,9 +10,12 @@ sends ``{"type": "replan", "time_s", "plan", "reason"}``. ``{"type": "ping"}`` i
 problem an HTTP body of the same text gets (same codes, details and field paths).
 
 Every planning step (``start``, ``observation``, ``position``) takes a place in the service's
-planning queue for as long as it runs and runs on a planning thread, like an HTTP plan: a step
-that finds the queue full is answered ``{"type": "error", "problem": {"code": "overloaded"}}``
-and the session stays open (send it again later). ``ping`` takes no place.
+planning queue for as long as it runs and runs on a planning thread, like an HTTP plan, within
+the planning deadline of one HTTP plan (``planning_deadline_s`` from its admission, the session's
+``stream_deadline_s`` from its start at the latest): a step that finds the queue full, or no
+thread by its deadline, is answered ``{"type": "error", "problem": {"code": "overloaded"}}``, one
+that runs out of time ``{"type": "error", "problem": {"code": "planning_timeout"}}``, and the
+session stays open (send it again later). ``ping`` takes no place.
 
 Close codes (fatal conditions): 4401 missing or wrong API key; 4408 no message for
 ``ws_idle_timeout_s``; 1009 a message larger than ``max_body_bytes``; 1013 (try again later)
@@ -155,8 +158,8 @@ async def _handle(
     work = runtime.work
     try:
         with work.admitted() as place:
-            waiting = place.deadline(runtime.settings.planning_deadline_s)  # for a thread
-            reply = await work.run(None, waiting, sessions.handle, runtime, state, message)
+            step = place.deadline(runtime.settings.planning_deadline_s)  # thread wait included
+            reply = await work.run(None, step, sessions.handle, runtime, state, message, step)
     except ShuttingDownError:
         raise
     except (PlanningError, ServiceError) as error:

@@ -177,11 +177,11 @@ def test_a_step_takes_a_planning_place_and_is_refused_when_none_is_free(make_cli
     held, release, seen = threading.Event(), threading.Event(), []
     real_handle = sessions.handle
 
-    def holding(runtime, state, message):
+    def holding(runtime, state, message, step):
         seen.append(runtime.work.in_flight)
         held.set()
         assert release.wait(30)
-        return real_handle(runtime, state, message)
+        return real_handle(runtime, state, message, step)
 
     monkeypatch.setattr(sessions, "handle", holding)
     with make_client(planning_threads=1, planning_queue=0) as small:
@@ -204,3 +204,44 @@ def test_a_step_takes_a_planning_place_and_is_refused_when_none_is_free(make_cli
             ws.send_json({"type": "ping"})
             assert ws.receive_json() == {"type": "pong"}  # the session stays open
     assert seen == [1]
+
+
+def _held_until_its_deadline(deadline):
+    """Hold the step, checking its deadline, for at most 20 s (far past the one under test)."""
+    for _ in range(2_000):
+        deadline.check("held")
+        threading.Event().wait(0.01)
+
+
+class _SlowSession(sessions.ReplanSession):
+    """A session whose first plan (``slow="start"``) or position step waits out its deadline."""
+
+    slow = "start"
+
+    def __init__(self, problem, *args, **kwargs):
+        if self.slow == "start":
+            _held_until_its_deadline(problem.deadline)
+        super().__init__(problem, *args, **kwargs)
+
+    def update_uav(self, t_s, position):
+        _held_until_its_deadline(self.problem.deadline)
+        return super().update_uav(t_s, position)
+
+
+@pytest.mark.parametrize("slow", ["start", "position"])
+def test_each_step_has_the_planning_deadline_not_the_session_s(make_client, monkeypatch, slow):
+    """A step that outlasts planning_deadline_s is a planning_timeout error; the session goes on."""
+    monkeypatch.setattr(_SlowSession, "slow", slow)
+    monkeypatch.setattr(sessions, "ReplanSession", _SlowSession)
+    with make_client(planning_deadline_s=0.3, stream_deadline_s=600) as client:
+        with client.websocket_connect("/v1/replan/ws") as ws:
+            ws.send_json(START_MESSAGE)
+            if slow == "position":
+                assert ws.receive_json()["type"] == "plan"
+                ws.send_json({"type": "position", "t": 1.0, "position": [12.0, 50.0]})
+            reply = ws.receive_json()
+            assert reply["type"] == "error", reply
+            assert reply["problem"]["code"] == "planning_timeout"
+            assert "deadline of 0.3 s" in reply["problem"]["detail"]
+            ws.send_json({"type": "ping"})
+            assert ws.receive_json() == {"type": "pong"}
