@@ -8,8 +8,8 @@ it takes off later (waiting on the ground, out of the airspace) by the smallest 
 that clears them within the horizon. Every
 accepted plan is checked exactly against the airspace
 (:func:`planner.fleet.airspace.first_conflict`)
-before it joins it; a mission that cannot be deconflicted gets its error and the others still
-plan.
+before it joins it; a mission that cannot be deconflicted, or whose plans outlast its budget
+(``FleetConfig.mission_budget_s``), gets its error and the others still plan.
 
 The figures of the answer come from the solo plans: each mission's delay (arrival later than
 its solo arrival) and extra length, and how many pairs of solo plans (and solo plans and given
@@ -67,7 +67,10 @@ class FleetConfig:
     A plan holds at its goal for ``hold_s`` after arrival (it occupies the airspace until
     then). With ``time_aware`` a conflicting mission is planned around the airspace's motions
     first; a ground delay is searched in steps of ``delay_step_s`` up to ``max_delay_s`` (the
-    horizon of a mission).
+    horizon of a mission). ``mission_budget_s`` bounds the whole of one mission's planning
+    (its solo plan, its plan around the others, its ground delay), each plan within
+    ``PlannerConfig.deadline_s`` too; a mission over it fails alone (``planning_timeout``) and
+    the next one plans. None: only the fleet's deadline bounds a mission.
     """
 
     algorithm: Algorithm = Algorithm.ASTAR_APF
@@ -75,6 +78,7 @@ class FleetConfig:
     hold_s: float = 30.0
     delay_step_s: float = 1.0
     max_delay_s: float = 120.0
+    mission_budget_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -153,6 +157,16 @@ class FleetResult:
         return float(last - first)
 
 
+@dataclass(frozen=True)
+class _Attempt:
+    """One mission being deconflicted: its planning budget, its solo plan and solo motion."""
+
+    mission: Mission
+    budget: Deadline
+    solo: PlanResult
+    solo_motion: Motion
+
+
 def plan_fleet(problem: FleetProblem) -> FleetResult:
     """Plan every mission in priority order, each clear of the airspace before it.
 
@@ -168,15 +182,16 @@ def plan_fleet(problem: FleetProblem) -> FleetResult:
     for index in order:
         problem.deadline.check("fleet")
         mission = missions[index]
+        budget = problem.deadline.within(problem.fleet.mission_budget_s)
         try:
-            solo = _plan(problem, mission)
+            solo = _plan(problem, mission, budget)
         except PlanningError as error:
             problem.deadline.check("fleet")  # a timeout or cancel ends the fleet, not the mission
             outcomes[index] = MissionFailure(mission, error)
             continue
-        solo_motion = _motion(problem, mission, solo)
-        solo_motions.append(solo_motion)
-        outcome = _deconflict(problem, mission, solo, solo_motion, airspace)
+        attempt = _Attempt(mission, budget, solo, _motion(problem, mission, solo))
+        solo_motions.append(attempt.solo_motion)
+        outcome = _deconflict(problem, attempt, airspace)
         if isinstance(outcome, MissionPlan):
             airspace.append(outcome.motion)
         outcomes[index] = outcome
@@ -188,10 +203,14 @@ def plan_fleet(problem: FleetProblem) -> FleetResult:
 
 
 def _plan(
-    problem: FleetProblem, mission: Mission, moving_obstacles: Sequence[Track] = ()
+    problem: FleetProblem,
+    mission: Mission,
+    budget: Deadline,
+    moving_obstacles: Sequence[Track] = (),
 ) -> PlanResult:
+    """One plan of the mission, by its ``budget`` and within ``config.deadline_s``."""
     config = replace(problem.config, algorithm=Algorithm(problem.fleet.algorithm))
-    deadline = problem.deadline.within(problem.config.deadline_s)
+    deadline = budget.within(problem.config.deadline_s)
     checked = PlanningProblem.checked(
         problem.city, mission.start, mission.goal, mission.uav, config, deadline, moving_obstacles
     )
@@ -199,7 +218,7 @@ def _plan(
 
 
 def _plan_around(
-    problem: FleetProblem, mission: Mission, airspace: Sequence[Motion]
+    problem: FleetProblem, mission: Mission, airspace: Sequence[Motion], budget: Deadline
 ) -> MissionPlan | None:
     """The time-aware plan around the airspace, if the planner finds one and it checks out."""
     tracks = [
@@ -208,10 +227,10 @@ def _plan_around(
         if motion.end_s >= mission.departure_s  # gone before departure: not in the way
     ]
     try:
-        result = _plan(problem, mission, tracks)
+        result = _plan(problem, mission, budget, tracks)
     except NoSafePlanError:
         return None
-    except PlanningTimeoutError:  # this plan's own budget: a ground delay may still do
+    except PlanningTimeoutError:  # this plan's or the mission's budget: a ground delay may do
         problem.deadline.check("fleet")  # the fleet's budget ends the fleet
         return None
     motion = _motion(problem, mission, result)
@@ -233,16 +252,20 @@ def _motion(problem: FleetProblem, mission: Mission, result: PlanResult) -> Moti
 
 
 def _deconflict(
-    problem: FleetProblem,
-    mission: Mission,
-    solo: PlanResult,
-    solo_motion: Motion,
-    airspace: Sequence[Motion],
+    problem: FleetProblem, attempt: _Attempt, airspace: Sequence[Motion]
 ) -> MissionPlan | MissionFailure:
+    """The solo plan if clear, else a plan around the airspace, else a ground delay.
+
+    The plan around the airspace is made by the mission's budget; the smallest ground delay
+    that clears is searched by the fleet's deadline (a cheap check per step).
+    """
+    mission, solo, solo_motion = attempt.mission, attempt.solo, attempt.solo_motion
     conflict = first_conflict(solo_motion, airspace)
     if conflict is None:
         return MissionPlan(mission, solo, solo_motion, solo, "solo")
-    around = _plan_around(problem, mission, airspace) if problem.fleet.time_aware else None
+    around = None
+    if problem.fleet.time_aware:
+        around = _plan_around(problem, mission, airspace, attempt.budget)
     if around is not None:
         return replace(around, solo=solo)
     step, horizon = problem.fleet.delay_step_s, problem.fleet.max_delay_s

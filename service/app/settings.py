@@ -110,6 +110,20 @@ class Settings(BaseSettings):
     fleet_deadline_s: float = Field(
         120.0, gt=0, description="Wall-clock budget of one fleet plan (every mission)."
     )
+    fleet_mission_budget_s: float = Field(
+        2.5,
+        gt=0,
+        description="Wall-clock budget of one mission of a fleet (its solo plan and its plan "
+        "around the others); a mission over it fails alone with planning_timeout.",
+    )
+    fleet_thread_share: float = Field(
+        0.5,
+        gt=0,
+        le=1,
+        description="The share of the planning threads that fleet plans may use at once (rounded "
+        "down, at least one thread); a fleet beyond it waits (within its deadline), and plans "
+        "have the rest.",
+    )
     intent_margin_s: float = Field(
         30.0, ge=0, description="How long an airspace intent stays active after its arrival."
     )

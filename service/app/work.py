@@ -16,6 +16,9 @@ Every request that plans or builds a map goes through one :class:`WorkGate`:
   Each later step takes a planning thread for as long as it runs (:meth:`WorkGate.run_step`),
   the steps of all streams at most ``stream_thread_share`` of the threads at once; pacing and
   waiting for the client hold nothing;
+* **fleets**: a fleet plan holds one thread for long (every mission); all fleets together run
+  on at most ``fleet_thread_share`` of the threads (:meth:`WorkGate.run_fleet`), so that plans
+  still find one;
 * **one deadline** per request from its arrival (:func:`arrival_of`), so time spent waiting
   for a thread (and reading and validating the body) counts; it is passed to every map build
   and planning pass of the request, a batch included;
@@ -105,6 +108,11 @@ async def _acquire(limiter: anyio.CapacityLimiter, deadline: Deadline, stage: st
         )
 
 
+def _share(threads: int, share: float) -> anyio.CapacityLimiter:
+    """A limiter of ``share`` of ``threads`` (rounded down, at least one)."""
+    return anyio.CapacityLimiter(max(1, int(threads * share)))
+
+
 class WorkGate:
     """Admission, thread slots, deadlines and cancellation of one app's planning work."""
 
@@ -113,8 +121,8 @@ class WorkGate:
         self.capacity = settings.planning_threads + settings.planning_queue
         self._threads = anyio.CapacityLimiter(settings.planning_threads)
         self._runner = anyio.CapacityLimiter(settings.planning_threads)
-        share = int(settings.planning_threads * settings.stream_thread_share)
-        self._stream_steps = anyio.CapacityLimiter(max(1, share))
+        self._stream_steps = _share(settings.planning_threads, settings.stream_thread_share)
+        self._fleets = _share(settings.planning_threads, settings.fleet_thread_share)
         self._lock = threading.Lock()
         self._active: set[Place] = set()
         self._streams: set[Place] = set()
@@ -234,6 +242,19 @@ class WorkGate:
             raise
         finally:
             self._threads.release()
+
+    async def run_fleet(
+        self, request: Request | None, deadline: Deadline, work: Callable[..., T], *args: Any
+    ) -> T:
+        """:meth:`run` for a fleet: all fleets together use at most their share of the threads.
+
+        Waiting for the fleets' share counts against ``deadline`` like waiting for a thread.
+        """
+        await _acquire(self._fleets, deadline, "waiting for the fleets' threads")
+        try:
+            return await self.run(request, deadline, work, *args)
+        finally:
+            self._fleets.release()
 
     async def run_step(self, deadline: Deadline, work: Callable[..., T], *args: Any) -> T:
         """Run one step of a stream (its next event) on a planning thread.

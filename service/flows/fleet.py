@@ -56,13 +56,17 @@ def run_fleet(
             "missions in the fleet", len(body.missions), settings.max_batch_size, field="missions"
         )
     started = time.perf_counter()
-    entry = resolve_map(runtime, body.map, body.map_id)
+    entry = resolve_map(runtime, body.map, body.map_id, deadline)
     epoch = body.departure_at if body.departure_at is not None else time.time()
     problem = FleetProblem(
         entry.city,
         _missions(entry, body),
         config=convert.planner_config(body.planner, settings.planning_deadline_s),
-        fleet=FleetConfig(algorithm=body.planner.algorithm, hold_s=settings.intent_margin_s),
+        fleet=FleetConfig(
+            algorithm=body.planner.algorithm,
+            hold_s=settings.intent_margin_s,
+            mission_budget_s=settings.fleet_mission_budget_s,
+        ),
         deadline=deadline,
     )
     if body.avoid_intents:

@@ -31,9 +31,12 @@ async def plan_fleet(
     active intent, come closer than the sum of their radii plus the larger safety distance
     while both are in the airspace (departure until arrival plus the intent margin). A
     mission that cannot be planned or deconflicted gets its problem; the others still plan.
-    The fleet deadline counts from the request's arrival; it takes one place in the planning
-    queue (503 ``overloaded`` beyond it), and a client that goes away cancels it.
+    The fleet deadline counts from the request's arrival, and each mission has its own budget
+    (``fleet_mission_budget_s``: a mission over it fails alone with ``planning_timeout``); it
+    takes one place in the planning queue (503 ``overloaded`` beyond it) and runs on one thread
+    of the fleets' share (``fleet_thread_share``: another fleet waits for it, within its
+    deadline); a client that goes away cancels it.
     """
     work = runtime.work
     deadline = work.deadline_for(request, runtime.settings.fleet_deadline_s)
-    return await work.run(request, deadline, fleet.run_fleet, runtime, body, deadline, tenant)
+    return await work.run_fleet(request, deadline, fleet.run_fleet, runtime, body, deadline, tenant)

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import threading
 import time
 
 import pytest
 
+import planner.fleet.prioritized as prioritized
 from planner import TimedPath
 from planner.fleet.airspace import Motion, conflicting_pairs
+from service.flows import fleet
 from service.schemas.fleet import FleetRequest
 
 OPEN = {"bounds": [0, 0, 100, 100], "obstacles": []}
@@ -95,3 +98,65 @@ def test_the_documented_example_plans(client):
     example = FleetRequest.model_config["json_schema_extra"]["examples"][0]
     body = client.post("/v1/fleet/plan", json=example).json()
     assert body["planned"] == len(example["missions"]) and body["conflicts"] == 0
+
+
+def test_a_mission_over_its_budget_fails_alone_with_planning_timeout(make_client, monkeypatch):
+    """The east mission's plan holds until its deadline (20 s at most): the mission budget ends
+    it, not the per-plan deadline nor the fleet's, and the north mission still plans."""
+    real = prioritized.plan_problem
+
+    def held_for_east(problem):
+        if problem.start == (10.0, 50.0):
+            for _ in range(2_000):
+                problem.deadline.check("held")
+                threading.Event().wait(0.01)
+        return real(problem)
+
+    monkeypatch.setattr(prioritized, "plan_problem", held_for_east)
+    with make_client(fleet_mission_budget_s=0.2, planning_deadline_s=30) as client:
+        answer = client.post("/v1/fleet/plan", json={"map": OPEN, "missions": [EAST, NORTH]})
+    east, north = answer.json()["plans"]
+    assert east["error"]["code"] == "planning_timeout", east
+    assert "deadline of 0.2 s" in east["error"]["detail"]
+    assert north["reached"] and north["method"] == "solo"
+
+
+def test_fleets_use_at_most_their_share_of_the_threads(make_client, monkeypatch):
+    """Two planning threads, half for fleets: while two fleets are held, a plan gets a thread."""
+    started, release = [], threading.Event()
+    real = fleet.run_fleet
+
+    def held(*args):
+        started.append(1)
+        assert release.wait(30)
+        return real(*args)
+
+    monkeypatch.setattr(fleet, "run_fleet", held)
+    settings = {"planning_threads": 2, "fleet_thread_share": 0.5, "planning_deadline_s": 3}
+    with make_client(**settings) as client:
+        request = {"map": OPEN, "missions": [EAST]}
+        answers: list = []
+        fleets = [
+            threading.Thread(
+                target=lambda: answers.append(client.post("/v1/fleet/plan", json=request))
+            )
+            for _ in range(2)
+        ]
+        for thread in fleets:
+            thread.start()
+        try:
+            work = client.app.state.runtime.work
+            for _ in range(3_000):  # both admitted, one running: 30 s at most
+                if work.in_flight == 2 and started:
+                    break
+                threading.Event().wait(0.01)
+            assert work.in_flight == 2 and started
+            ends = {k: EAST[k] for k in ("start", "goal")}
+            plan = client.post("/v1/plan", json={"map": OPEN, **ends})
+            assert plan.status_code == 200, plan.text
+            assert len(started) == 1  # the second fleet waits for the fleets' thread
+        finally:
+            release.set()
+            for thread in fleets:
+                thread.join(60)
+    assert [answer.status_code for answer in answers] == [200, 200]

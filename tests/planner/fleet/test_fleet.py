@@ -136,3 +136,31 @@ def test_a_plan_over_its_own_budget_fails_its_mission_not_the_fleet():
     result = plan_fleet(problem)
     assert [type(o) for o in result.outcomes] == [MissionFailure, MissionFailure]
     assert all(isinstance(o.error, PlanningTimeoutError) for o in result.outcomes)
+
+
+def test_a_mission_over_its_budget_fails_alone_and_the_next_one_plans(monkeypatch):
+    """The first mission's plan holds until its deadline; the budget, not the fleet's deadline
+    (an hour), ends it: planning_timeout with the budget, and the second mission plans."""
+    import threading
+
+    import planner.fleet.prioritized as prioritized
+
+    real = prioritized.plan_problem
+
+    def held_for_east(problem):
+        if problem.start == (10.0, 50.0):
+            for _ in range(2_000):  # at most 20 s, far past the budget
+                problem.deadline.check("held")
+                threading.Event().wait(0.01)
+        return real(problem)
+
+    monkeypatch.setattr(prioritized, "plan_problem", held_for_east)
+    east, north = _cross()
+    problem = FleetProblem(
+        OPEN, (east, north), fleet=FleetConfig(mission_budget_s=0.2), deadline=Deadline.after(3600)
+    )
+    result = plan_fleet(problem)
+    failed, planned = result.outcomes
+    assert isinstance(failed, MissionFailure) and isinstance(failed.error, PlanningTimeoutError)
+    assert failed.error.deadline_s == pytest.approx(0.2)
+    assert isinstance(planned, MissionPlan) and planned.method == "solo"
