@@ -2,7 +2,8 @@
 
 Builds what the kernel of :mod:`planner.timed.sipp` needs (the padded free mask and potential cost
 the static A* uses, the movers' safe intervals, the legs that join the exact start and goal
-to the grid) and runs it in chunks, checking the deadline between them. Where no mover can
+to the grid) and runs it in chunks of about 50 ms each (their size follows the measured cost of
+an expansion), checking the deadline between them. Where no mover can
 come near any cell before the UAV could (no block of the intervals' coarse mask is marked)
 and both endpoints sit in free cells of their own, every cell has the one interval
 ``[t0, inf)`` and SIPP is A* on the same cost, heuristic and tie-break: the static A* kernel
@@ -15,6 +16,7 @@ at cruise speed. Where no plan keeps the separation,
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -35,7 +37,10 @@ from planner.timed.sipp_steps import pack_params
 
 __all__ = ["FoundPath", "timed_search"]
 
-_CHUNK_EXPANSIONS = 100_000
+_CHUNK_EXPANSIONS = 100_000  # most expansions of one kernel call
+_FIRST_CHUNK = 256  # expansions of the first call of a search, which measures their cost
+_LEAST_CHUNK = 16  # an expansion that resolves many movers' intervals can take 0.3 ms
+_CHUNK_S = 0.05  # what one call should take: its expansions follow the measured cost
 _WAIT_EPS_S = 1e-9
 _T0_S = 0.0  # a search departs at t = 0 on its movers' clock
 _WHOLE_GRID = Band(np.zeros(1, np.uint8), np.zeros(1, np.int64), np.zeros(1, np.int64))
@@ -191,18 +196,21 @@ def _sipp(
             search_arrays = scratch.search.started(START, _T0_S).grown(room)
             state[:] = (1, 0, BUDGET)
         use = inside or _WHOLE_GRID
+        chunk = _FIRST_CHUNK
         while state[2] in (BUDGET, GROW):
             problem.deadline.check("time-aware search")
             if state[2] == GROW:
                 intervals = intervals.grown()
                 search_arrays = search_arrays.grown(inputs.free.size + len(intervals.lower))
             state[2] = BUDGET
+            began, expanded = time.perf_counter(), int(state[1])
             expand(
                 inputs.moves, inputs.cost, inputs.use_cost,
                 (use.marked, use.row_block, use.col_block), inside is not None, grid.cols + 2,
                 geometry, intervals.arrays(), ends, params, search_arrays.arrays(), state,
-                _CHUNK_EXPANSIONS,
+                chunk,
             )  # fmt: skip
+            chunk = _next_chunk(int(state[1]) - expanded, time.perf_counter() - began)
         if state[2] != EXHAUSTED:
             break
     if state[2] == EXHAUSTED and search.window is not None:
@@ -217,6 +225,22 @@ def _sipp(
     cells[stored] = intervals.cells[cells[stored] - inputs.free.size]
     path, cells_rc = _timed_path(problem, cells, search_arrays.arrive[states])
     return FoundPath(path, cells_rc, float(search_arrays.g[GOAL]), int(state[1]))
+
+
+def _next_chunk(expanded: int, took_s: float) -> int:
+    """Expansions for the next kernel call: about :data:`_CHUNK_S` at the cost just measured.
+
+    An expansion's cost depends on the movers near it (from well under a microsecond to a
+    third of a millisecond where it resolves the safe intervals of many long tracks), so a
+    fixed count would let one call outlast the deadline by seconds. The count changes only
+    where the search pauses, never what it finds.
+
+    >>> _next_chunk(1_000, 0.01), _next_chunk(1_000, 0.0), _next_chunk(10, 1.0)
+    (5000, 100000, 16)
+    """
+    if took_s <= 0:
+        return _CHUNK_EXPANSIONS
+    return max(_LEAST_CHUNK, min(_CHUNK_EXPANSIONS, int(expanded * _CHUNK_S / took_s)))
 
 
 def _band(inputs: SearchInputs, problem: PlanningProblem, corridor: CorridorConfig) -> Band | None:

@@ -124,6 +124,30 @@ def test_a_crossing_mover_in_a_narrow_gap_is_waited_for():
     assert result.metrics.arrival_s > 36.0 / UAV.speed_mps + 1.0
 
 
+def test_the_search_pauses_by_the_cost_of_its_expansions_and_finds_the_same(monkeypatch):
+    """Each kernel call makes what ``_next_chunk`` allows (the deadline is checked between
+    calls); however small the calls, the search finds the same path with the same work."""
+    city = build_map(CORRIDOR, bounds=(0, 0, 40, 11), resolution=0.5)
+    oncoming = Track.constant_velocity("h", 0.5, 0.0, (38.0, 5.5), (-2.0, 0.0))
+    problem = PlanningProblem(city, (2.0, 5.5), (38.0, 5.5), moving_obstacles=(oncoming,))
+    whole = timed_search(problem, problem.packed_movers())
+    budgets = []
+    real_expand = planner.timed.search.expand
+
+    def counted(*args):
+        budgets.append(args[-1])
+        return real_expand(*args)
+
+    monkeypatch.setattr(planner.timed.search, "expand", counted)
+    monkeypatch.setattr(planner.timed.search, "_next_chunk", lambda expanded, took_s: 16)
+    chunked = timed_search(problem, problem.packed_movers())
+    assert chunked.path.points.tolist() == whole.path.points.tolist()
+    assert chunked.path.times_s.tolist() == whole.path.times_s.tolist()
+    assert chunked.expanded_nodes == whole.expanded_nodes > 256
+    assert budgets[0] == 256 and set(budgets[1:]) == {16}
+    assert len(budgets) >= (whole.expanded_nodes - 256) // 16
+
+
 def test_without_hovering_there_are_no_waits():
     city = build_map([], bounds=(0, 0, 40, 20), resolution=0.5)
     crossing = Track.constant_velocity("c", 1.0, 0.0, (20.0, -5.0), (0.0, 2.0))
