@@ -22,6 +22,7 @@ connections and exits. A second signal goes to uvicorn at once.
 
 from __future__ import annotations
 
+import gc
 import logging
 import signal
 import threading
@@ -95,6 +96,8 @@ def _warm_up_once(runtime: Runtime, deadline: planner.Deadline) -> None:
         seconds = time.perf_counter() - registering
         _log.info("warm-up %d/%d: registered the demo map in %.1f s", done + 1, total, seconds)
     runtime.warm_up_ms = (time.perf_counter() - started) * 1e3
+    gc.collect()
+    gc.freeze()  # what start-up built stays: the collector scans only what requests make
     runtime.ready.set()
     _log.info("ready after %.1f s of warm-up", runtime.warm_up_ms / 1e3)
 

@@ -87,6 +87,20 @@ def test_the_demo_map_is_the_warm_ups_last_step():
         assert client.post("/v1/plan", json=demo).status_code == 200
 
 
+def test_once_ready_what_start_up_built_is_frozen_out_of_the_collector():
+    """Requests that allocate a million objects (a large body) then trigger collections that
+    scan only what requests made, not the kernels and maps of the start-up."""
+    import gc
+
+    gc.unfreeze()
+    with warming() as (client, held):
+        assert gc.get_freeze_count() == 0
+        held.release.set()
+        _wait_ready(client)
+        assert gc.get_freeze_count() > 0
+    gc.unfreeze()
+
+
 @pytest.mark.parametrize(
     ("method", "path"),
     [("POST", "/v1/plan"), ("POST", "/v1/plan/batch"), ("POST", "/v1/maps"),
