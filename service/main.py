@@ -13,7 +13,6 @@ from fastapi.openapi.utils import get_openapi
 from service.app.lifecycle import lifespan
 from service.app.runtime import Runtime, WarmUp
 from service.app.settings import Settings
-from service.app.work import ArrivalMiddleware
 from service.http.guard import GuardMiddleware
 from service.http.log_redaction import install_redaction
 from service.http.metrics import RequestMetricsMiddleware
@@ -70,11 +69,10 @@ def create_app(settings: Settings | None = None, *, warm_up: WarmUp | None = Non
         app.include_router(module.router)
     viewer.mount_viewer(app)
     docs.mount_docs(app)
-    # The last added runs first: arrival stamp, metrics, guard (key, body, admission), body limit.
+    # The last added runs first: metrics, guard (key, body, admission), body limit.
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     app.add_middleware(GuardMiddleware, runtime=runtime)
     app.add_middleware(RequestMetricsMiddleware, metrics=runtime.metrics)
-    app.add_middleware(ArrivalMiddleware)
 
     def openapi() -> dict[str, Any]:
         if app.openapi_schema is None:

@@ -63,7 +63,8 @@ class Settings(BaseSettings):
     planning_deadline_s: float = Field(
         10.0,
         gt=0,
-        description="Wall-clock budget of one request from its arrival: waiting for a thread, "
+        description="Wall-clock budget of one request from the moment its body has arrived: "
+        "validating a large body, waiting for a thread, "
         "map building, the main plan and baselines, or a whole batch.",
     )
     planning_queue: int = Field(

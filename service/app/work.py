@@ -19,9 +19,9 @@ Every request that plans or builds a map goes through one :class:`WorkGate`:
 * **fleets**: a fleet plan holds one thread for long (every mission); all fleets together run
   on at most ``fleet_thread_share`` of the threads (:meth:`WorkGate.run_fleet`), so that plans
   still find one;
-* **one deadline** per request from its arrival (:func:`arrival_of`), so time spent waiting
-  for a thread (and reading and validating the body) counts; it is passed to every map build
-  and planning pass of the request, a batch included;
+* **one deadline** per request from its admission, once its body has arrived, so time spent
+  validating the body (:mod:`service.http.validation`) and waiting for a thread counts; it is
+  passed to every map build and planning pass of the request, a batch included;
 * **cancellation**: while a worker thread runs, the client's connection is watched and the
   deadline cancelled when it goes away; a shutdown raises :attr:`WorkGate.stopped` (streams end
   at it) and cancels what is still running after the grace period (:meth:`WorkGate.stop`).
@@ -33,84 +33,23 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 import anyio
 import anyio.to_thread
 from starlette.requests import Request
-from starlette.types import ASGIApp, Receive, Scope, Send
 
-from planner import Deadline, PlanningCancelledError
+from planner import Deadline, PlanningCancelledError, PlanningTimeoutError
+from service.app.places import Place, acquire, share_of
 from service.app.settings import Settings
 from service.app.stopping import StopSignal
 from service.problems.errors import OverloadedError, ServiceError, ShuttingDownError
 
-__all__ = ["PLACE_KEY", "ArrivalMiddleware", "Place", "WorkGate", "arrival_of"]
+__all__ = ["PLACE_KEY", "Place", "WorkGate"]
 
 T = TypeVar("T")
 _WATCH_EVERY_S = 0.05  # how often a running request's connection is checked (first after that)
 PLACE_KEY = "work_place"  # where the guard leaves the admitted place in the request's state
-
-
-class ArrivalMiddleware:
-    """Stamp each request with its arrival time (``time.monotonic``), before anything else."""
-
-    def __init__(self, app: ASGIApp) -> None:
-        self.app = app
-
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        """Record the arrival in the request's state and pass the request on."""
-        if scope["type"] == "http":
-            scope.setdefault("state", {})["arrived_at"] = time.monotonic()
-        await self.app(scope, receive, send)
-
-
-def arrival_of(request: Request) -> float:
-    """When the request arrived (now, if no :class:`ArrivalMiddleware` stamped it)."""
-    return float(request.scope.get("state", {}).get("arrived_at", time.monotonic()))
-
-
-@dataclass(frozen=True, eq=False)
-class Place:
-    """One admitted request's place in the queue: its arrival, and the cancel flag it shares.
-
-    Every deadline of the request (:meth:`deadline`) counts from the arrival and shares the
-    one cancel flag, so a shutdown or a client that goes away stops all of its work.
-    """
-
-    arrived_at: float
-    cancelled: threading.Event = field(default_factory=threading.Event)
-
-    def deadline(self, budget_s: float) -> Deadline:
-        """The deadline ``budget_s`` seconds after the arrival, sharing the cancel flag."""
-        return Deadline(self.arrived_at + budget_s, budget_s, self.cancelled)
-
-
-async def _acquire(limiter: anyio.CapacityLimiter, deadline: Deadline, stage: str) -> None:
-    """A slot of ``limiter``, waited for until ``deadline``; past it :class:`OverloadedError`.
-
-    A free slot is taken even past the deadline (the work then stops at its first check, with
-    the stage that used the time up); a request that found every slot busy until its deadline
-    was refused for load, not for its own work: 503 with ``Retry-After``.
-    """
-    try:  # a free slot at once: no timer, no trip through the event loop
-        limiter.acquire_nowait()
-        return
-    except anyio.WouldBlock:
-        pass
-    with anyio.move_on_after(max(deadline.remaining_s(), 0.0)) as waiting:
-        await limiter.acquire()
-    if waiting.cancelled_caught:
-        raise OverloadedError(
-            f"no planning thread came free within the deadline of {deadline.budget_s or 0.0:g} s "
-            f"({stage}: all {limiter.total_tokens:g} busy); retry shortly"
-        )
-
-
-def _share(threads: int, share: float) -> anyio.CapacityLimiter:
-    """A limiter of ``share`` of ``threads`` (rounded down, at least one)."""
-    return anyio.CapacityLimiter(max(1, int(threads * share)))
 
 
 class WorkGate:
@@ -121,8 +60,8 @@ class WorkGate:
         self.capacity = settings.planning_threads + settings.planning_queue
         self._threads = anyio.CapacityLimiter(settings.planning_threads)
         self._runner = anyio.CapacityLimiter(settings.planning_threads)
-        self._stream_steps = _share(settings.planning_threads, settings.stream_thread_share)
-        self._fleets = _share(settings.planning_threads, settings.fleet_thread_share)
+        self._stream_steps = share_of(settings.planning_threads, settings.stream_thread_share)
+        self._fleets = share_of(settings.planning_threads, settings.fleet_thread_share)
         self._lock = threading.Lock()
         self._active: set[Place] = set()
         self._streams: set[Place] = set()
@@ -171,13 +110,13 @@ class WorkGate:
             )
         return None
 
-    def admit(self, arrived_at: float | None = None, *, stream: bool = False) -> Place:
-        """A place in the queue for work that arrived then (default now), or refuse at once."""
+    def admit(self, admitted_at: float | None = None, *, stream: bool = False) -> Place:
+        """A place in the queue for work admitted then (default now), or refuse at once."""
         with self._lock:
             refusal = self._refusal(stream)
             if refusal is not None:
                 raise refusal
-            place = Place(time.monotonic() if arrived_at is None else arrived_at)
+            place = Place(time.monotonic() if admitted_at is None else admitted_at)
             self._active.add(place)
             if stream:
                 self._streams.add(place)
@@ -196,9 +135,9 @@ class WorkGate:
             self._streams.discard(place)
 
     @contextmanager
-    def admitted(self, arrived_at: float | None = None) -> Iterator[Place]:
+    def admitted(self, admitted_at: float | None = None) -> Iterator[Place]:
         """:meth:`admit` for the block, :meth:`release` after it."""
-        place = self.admit(arrived_at)
+        place = self.admit(admitted_at)
         try:
             yield place
         finally:
@@ -213,7 +152,7 @@ class WorkGate:
         return place
 
     def deadline_for(self, request: Request, budget_s: float | None = None) -> Deadline:
-        """The admitted request's deadline, ``budget_s`` after its arrival.
+        """The admitted request's deadline, ``budget_s`` after its admission.
 
         ``budget_s`` defaults to ``planning_deadline_s``; the deadline is cancelled with the
         request's place.
@@ -230,7 +169,7 @@ class WorkGate:
         :class:`OverloadedError`); the client's going away cancels it. A cancellation by
         :meth:`stop` is answered as :class:`ShuttingDownError`.
         """
-        await _acquire(self._threads, deadline, "waiting for a thread")
+        await acquire(self._threads, deadline, "waiting for a thread")
         try:
             return await self._watched(request, deadline, work, args)
         except PlanningCancelledError:
@@ -243,6 +182,25 @@ class WorkGate:
         finally:
             self._threads.release()
 
+    async def run_unchecked(
+        self, deadline: Deadline, stage: str, work: Callable[..., T], *args: Any
+    ) -> T:
+        """Run ``work(*args)``, which checks no deadline, on a planning thread until ``deadline``.
+
+        Past it, :class:`PlanningTimeoutError` (during ``stage``) at once: the thread is left to
+        finish (it keeps its runner slot until then, so running threads stay bounded) and its
+        result is dropped. For bounded work that cannot be cut, a body's validation.
+        """
+        await acquire(self._threads, deadline, "waiting for a thread")
+        try:
+            with anyio.move_on_after(max(deadline.remaining_s(), 0.0)):
+                return await anyio.to_thread.run_sync(
+                    work, *args, limiter=self._runner, abandon_on_cancel=True
+                )
+            raise PlanningTimeoutError(deadline.budget_s or 0.0, stage=stage)
+        finally:
+            self._threads.release()
+
     async def run_fleet(
         self, request: Request | None, deadline: Deadline, work: Callable[..., T], *args: Any
     ) -> T:
@@ -250,7 +208,7 @@ class WorkGate:
 
         Waiting for the fleets' share counts against ``deadline`` like waiting for a thread.
         """
-        await _acquire(self._fleets, deadline, "waiting for the fleets' threads")
+        await acquire(self._fleets, deadline, "waiting for the fleets' threads")
         try:
             return await self.run(request, deadline, work, *args)
         finally:
@@ -264,9 +222,9 @@ class WorkGate:
         went away, the service stops), the thread is abandoned and ``deadline`` cancelled, so
         the step stops at its next check; until then it still holds its thread's runner slot.
         """
-        await _acquire(self._stream_steps, deadline, "waiting for the streams' threads")
+        await acquire(self._stream_steps, deadline, "waiting for the streams' threads")
         try:
-            await _acquire(self._threads, deadline, "waiting for a thread")
+            await acquire(self._threads, deadline, "waiting for a thread")
             try:
                 return await anyio.to_thread.run_sync(
                     work, *args, limiter=self._runner, abandon_on_cancel=True

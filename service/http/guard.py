@@ -8,7 +8,8 @@ inside its own deadline) and when the planning queue (or, for a stream, ``max_st
 full (503 ``overloaded``); else its body is read (:mod:`service.http.bodies`: a time limit, bounds
 per client and in all) and only then does it take its place in the planning queue
 (:meth:`service.app.work.WorkGate.admit`), which it holds until its answer is sent (a stream
-gives it back after its first plan). A client that does not send its body holds no place.
+gives it back after its first plan); its deadline starts then. A client that does not send its
+body holds no place.
 """
 
 from __future__ import annotations
@@ -99,9 +100,13 @@ class GuardMiddleware:
         return True
 
     def _admit(self, scope: Scope, path: str) -> Place:
-        """Admit the planning work whose body has arrived (its place, left in its state)."""
+        """Admit the planning work whose body has arrived (its place, left in its state).
+
+        The request's deadlines count from now: the time its body took to arrive is bounded by
+        ``body_read_timeout_s`` instead, and is not the planner's to make up.
+        """
         state = scope.setdefault("state", {})
-        place = self.runtime.work.admit(state.get("arrived_at"), stream=path == STREAM_PATH)
+        place = self.runtime.work.admit(stream=path == STREAM_PATH)  # its deadline starts now
         state[PLACE_KEY] = place
         return place
 

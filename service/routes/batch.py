@@ -10,6 +10,7 @@ from service.app.runtime import ApiKey, RuntimeDep
 from service.exports import outputs
 from service.flows import planning
 from service.flows.tracks import tracks_in
+from service.http.validation import off_loop_validation
 from service.maps import registry as maps
 from service.problems.errors import BatchTooLargeError, OverloadedError, ShuttingDownError
 from service.problems.openapi import problem_responses
@@ -17,7 +18,9 @@ from service.schemas import BatchRequest, BatchResponse
 
 __all__ = ["router"]
 
-router = APIRouter(prefix="/v1", tags=["plan"], dependencies=[ApiKey])
+router = APIRouter(
+    prefix="/v1", tags=["plan"], dependencies=[ApiKey], route_class=off_loop_validation()
+)
 
 
 @router.post(
@@ -29,7 +32,7 @@ router = APIRouter(prefix="/v1", tags=["plan"], dependencies=[ApiKey])
 async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) -> BatchResponse:
     """Plan every pair, in parallel on the planning threads, all within one deadline.
 
-    The deadline runs from the request's arrival and covers the map and every pair: past it
+    The deadline runs from the request's admission and covers the map and every pair: past it
     the pairs not yet planned answer ``planning_timeout`` in their slots at once (those that
     waited for a thread too: the batch's pairs share its threads and its deadline). A pair that
     cannot be planned gets a problem in its slot; the others are unaffected.

@@ -8,13 +8,16 @@ from fastapi import APIRouter, Body, Path, Request, Response
 
 from service.app.runtime import ApiKey, RuntimeDep
 from service.flows import convert
+from service.http.validation import off_loop_validation
 from service.maps import registry as maps
 from service.problems.openapi import problem_responses
 from service.schemas import MapDocument, MapIn, MapSummary
 
 __all__ = ["router"]
 
-router = APIRouter(prefix="/v1", tags=["maps"], dependencies=[ApiKey])
+router = APIRouter(
+    prefix="/v1", tags=["maps"], dependencies=[ApiKey], route_class=off_loop_validation()
+)
 
 MapBody = Annotated[
     MapIn,

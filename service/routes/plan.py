@@ -8,12 +8,15 @@ from planner import Deadline
 from service.app.runtime import ApiKey, Runtime, RuntimeDep, Tenant
 from service.exports import outputs
 from service.flows import planning
+from service.http.validation import off_loop_validation
 from service.problems.openapi import problem_responses
 from service.schemas import PlanRequest
 
 __all__ = ["router"]
 
-router = APIRouter(prefix="/v1", tags=["plan"], dependencies=[ApiKey])
+router = APIRouter(
+    prefix="/v1", tags=["plan"], dependencies=[ApiKey], route_class=off_loop_validation()
+)
 
 
 def _plan_and_render(

@@ -9,14 +9,27 @@ from fastapi import APIRouter, Depends, Header, Request
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
 from service.app.runtime import ApiKey, RuntimeDep
+from service.app.settings import Settings
 from service.flows import streaming
 from service.http.guard import STREAM_PATH
+from service.http.validation import off_loop_validation
 from service.problems.openapi import problem_responses
 from service.schemas.streaming import STREAM_EVENTS, ReplanStreamRequest
 
 __all__ = ["STREAM_PATH", "document_stream_events", "router"]
 
-router = APIRouter(prefix="/v1", tags=["replan"], dependencies=[ApiKey])
+
+def _stream_budget(settings: Settings) -> float:
+    """A stream's deadline (its body's validation included): ``stream_deadline_s``."""
+    return settings.stream_deadline_s
+
+
+router = APIRouter(
+    prefix="/v1",
+    tags=["replan"],
+    dependencies=[ApiKey],
+    route_class=off_loop_validation(_stream_budget),
+)
 
 
 async def _prepared(
@@ -26,10 +39,10 @@ async def _prepared(
 
     Preparing (a map build, perhaps, and the first plan) is admitted planning work; then the
     stream gives its planning place back and keeps only its stream's place. The flight's
-    deadline is ``stream_deadline_s`` from the request's arrival.
+    deadline is ``stream_deadline_s`` from the request's admission (its body arrived).
     """
     work = runtime.work
-    deadline = work.deadline_for(request, runtime.settings.stream_deadline_s)
+    deadline = work.deadline_for(request, _stream_budget(runtime.settings))
     flight = await work.run(request, deadline, streaming.prepare_flight, runtime, body, deadline)
     work.streaming(work.place_of(request))
     return flight

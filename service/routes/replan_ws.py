@@ -29,7 +29,6 @@ headers on a WebSocket).
 
 from __future__ import annotations
 
-import json
 from typing import Annotated, Any
 
 import anyio
@@ -40,6 +39,7 @@ from pydantic import Field, TypeAdapter, ValidationError
 from planner import PlanningError
 from service.app.runtime import Runtime, check_api_key
 from service.flows import sessions
+from service.http.validation import json_body
 from service.problems.errors import ServiceError, ShuttingDownError, UnauthorizedError
 from service.problems.handlers import validation_problem
 from service.problems.table import problem_for
@@ -114,17 +114,7 @@ def _message(text: str) -> Any:
     if not text:
         missing = {"type": "missing", "loc": ("body",), "msg": "Field required", "input": None}
         raise RequestValidationError([missing], body=text)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        invalid = {
-            "type": "json_invalid",
-            "loc": ("body", error.pos),
-            "msg": "JSON decode error",
-            "input": {},
-            "ctx": {"error": error.msg},
-        }
-        raise RequestValidationError([invalid], body=text) from None
+    data = json_body(text)
     try:
         return _MESSAGES.validate_python(data)
     except ValidationError as error:  # inside a message, locations start with its type tag

@@ -130,6 +130,39 @@ def test_a_request_whose_body_is_still_coming_holds_no_place(make_client):
         assert slow.status == 200 and runtime.work.in_flight == 0
 
 
+def test_the_deadline_starts_when_the_body_has_arrived(make_client, monkeypatch):
+    """A body held back after its first byte: the plan's deadline counts from the last part."""
+    import time
+
+    from service.flows import planning
+
+    seen = []
+    real = planning.run_plan
+
+    def recording(runtime, request, deadline, tenant):
+        seen.append(deadline.expires_at - (deadline.budget_s or 0.0))
+        return real(runtime, request, deadline, tenant)
+
+    monkeypatch.setattr(planning, "run_plan", recording)
+    with make_client(planning_deadline_s=30) as client:
+        whole = json.dumps(PLAN).encode()
+        slow = Exchange([whole[:1], whole[1:]])
+        sent: list[float] = []
+
+        async def scenario() -> None:
+            async with anyio.create_task_group() as group:
+                _start(group, client.app, slow, "/v1/plan")
+                await _until(lambda: slow.asked >= 2)  # its headers and first byte are in
+                sent.append(time.monotonic())
+                slow.more.set()  # the rest of the body
+                await _until(lambda: slow.status is not None and slow.body.endswith(b"}"))
+                slow.leave.set()
+
+        _run(scenario)
+    assert slow.status == 200, slow.body[:300]
+    assert seen and seen[0] >= sent[0]  # admitted after the last part was sent, not before
+
+
 def test_a_body_that_does_not_arrive_in_time_is_answered_408(make_client):
     with make_client(body_read_timeout_s=0.2) as client:
         app, runtime = client.app, client.app.state.runtime

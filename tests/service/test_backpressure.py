@@ -81,7 +81,7 @@ def test_a_full_queue_refuses_before_the_body_is_read_or_validated(make_client):
 def test_every_deadline_of_a_request_shares_its_place_s_cancel_flag(make_client):
     with make_client(planning_threads=1, planning_queue=0) as client:
         work = client.app.state.runtime.work
-        with work.admitted(arrived_at=100.0) as place:
+        with work.admitted(admitted_at=100.0) as place:
             short, long = place.deadline(1.0), place.deadline(600.0)
             assert (short.expires_at, long.expires_at, long.budget_s) == (101.0, 700.0, 600.0)
             work.cancel_all()
