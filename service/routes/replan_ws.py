@@ -15,7 +15,9 @@ the planning deadline of one HTTP plan (``planning_deadline_s`` from its admissi
 ``stream_deadline_s`` from its start at the latest): a step that finds the queue full, or no
 thread by its deadline, is answered ``{"type": "error", "problem": {"code": "overloaded"}}``, one
 that runs out of time ``{"type": "error", "problem": {"code": "planning_timeout"}}``, and the
-session stays open (send it again later). ``ping`` takes no place.
+session stays open (send it again later). A message of 64 KiB or more (a start with long
+tracks) is validated on the planning thread within that deadline, not on the event loop.
+``ping`` takes no place.
 
 Close codes (fatal conditions): 4401 missing or wrong API key; 4408 no message for
 ``ws_idle_timeout_s``; 1009 a message larger than ``max_body_bytes``; 1013 (try again later)
@@ -39,7 +41,7 @@ from pydantic import Field, TypeAdapter, ValidationError
 from planner import PlanningError
 from service.app.runtime import Runtime, check_api_key
 from service.flows import sessions
-from service.http.validation import json_body
+from service.http.validation import LARGE_BODY_BYTES, json_body
 from service.problems.errors import ServiceError, ShuttingDownError, UnauthorizedError
 from service.problems.handlers import validation_problem
 from service.problems.table import problem_for
@@ -136,27 +138,47 @@ async def _error(websocket: WebSocket, problem: Problem) -> None:
 async def _handle(
     websocket: WebSocket, runtime: Runtime, state: sessions.SessionState, text: str
 ) -> None:
-    """Answer one client message (errors are answered, never raised)."""
+    """Answer one client message (errors are answered, never raised).
+
+    A message of :data:`LARGE_BODY_BYTES` or more is validated on a planning thread, as a
+    step's first work (within its deadline), like a large HTTP body; a smaller one here.
+    """
+    message = None
+    if len(text) < LARGE_BODY_BYTES:
+        try:
+            message = _message(text)
+        except RequestValidationError as error:
+            await _error(websocket, validation_problem(error, None))
+            return
+        if isinstance(message, PingMessage):
+            await _send(websocket, {"type": "pong"})
+            return
     try:
-        message = _message(text)
+        reply = await _step(runtime, state, message, text)
+    except ShuttingDownError:
+        raise
     except RequestValidationError as error:
         await _error(websocket, validation_problem(error, None))
         return
-    if isinstance(message, PingMessage):
-        await _send(websocket, {"type": "pong"})
-        return
-    work = runtime.work
-    try:
-        with work.admitted() as place:
-            step = place.deadline(runtime.settings.planning_deadline_s)  # thread wait included
-            reply = await work.run(None, step, sessions.handle, runtime, state, message, step)
-    except ShuttingDownError:
-        raise
     except (PlanningError, ServiceError) as error:
         await _error(websocket, problem_for(error))
         return
     if reply is not None:
         await _send(websocket, reply)
+
+
+async def _step(
+    runtime: Runtime, state: sessions.SessionState, message: Any, text: str
+) -> dict[str, Any] | None:
+    """One planning step: a place, the message validated if it is not yet, then the plan."""
+    work = runtime.work
+    with work.admitted() as place:
+        step = place.deadline(runtime.settings.planning_deadline_s)  # thread wait included
+        if message is None:
+            message = await work.run_unchecked(step, "validating the message", _message, text)
+        if isinstance(message, PingMessage):
+            return {"type": "pong"}
+        return await work.run(None, step, sessions.handle, runtime, state, message, step)
 
 
 def _opening_refusal(runtime: Runtime, key: str | None) -> tuple[int, str] | None:

@@ -245,3 +245,67 @@ def test_each_step_has_the_planning_deadline_not_the_session_s(make_client, monk
             assert "deadline of 0.3 s" in reply["problem"]["detail"]
             ws.send_json({"type": "ping"})
             assert ws.receive_json() == {"type": "pong"}
+
+
+def _far_track(name, x):
+    samples = [{"t": float(k), "position": [x, 95.0]} for k in range(1_000)]
+    return {"id": name, "radius_m": 1.0, "samples": samples}
+
+
+LARGE_START = {**START_MESSAGE, "moving_obstacles": [_far_track("a", 50.0), _far_track("b", 150.0)]}
+
+
+def _held_messages(monkeypatch):
+    """Hold each large message's parsing until ``release`` (30 s at most)."""
+    from service.routes import replan_ws
+
+    started, release = threading.Event(), threading.Event()
+    real = replan_ws.json_body
+
+    def held(text):
+        started.set()
+        release.wait(30)
+        return real(text)
+
+    monkeypatch.setattr(replan_ws, "json_body", held)
+    return started, release
+
+
+def test_a_large_message_is_validated_off_the_loop_as_a_step(make_client, monkeypatch):
+    import json
+
+    from service.http.validation import LARGE_BODY_BYTES
+
+    assert len(json.dumps(LARGE_START)) > LARGE_BODY_BYTES
+    started, release = _held_messages(monkeypatch)
+    with make_client() as client:
+        with client.websocket_connect("/v1/replan/ws") as ws:
+            ws.send_json(LARGE_START)
+            try:
+                assert started.wait(30)
+                assert client.get("/livez").status_code == 200  # the loop is not validating
+                assert client.app.state.runtime.work.in_flight == 1  # a step, with its place
+            finally:
+                release.set()
+            assert ws.receive_json()["type"] == "plan"
+            ws.send_json({**LARGE_START, "start": [10.0, "fifty"]})
+            error = ws.receive_json()
+            assert error["problem"]["code"] == "validation_error"
+            assert error["problem"]["field"] == "start[1]"
+
+
+def test_a_large_message_still_validating_at_the_step_s_deadline_is_a_timeout(
+    make_client, monkeypatch
+):
+    started, release = _held_messages(monkeypatch)
+    with make_client(planning_deadline_s=0.3) as client:
+        with client.websocket_connect("/v1/replan/ws") as ws:
+            ws.send_json(LARGE_START)
+            try:
+                reply = ws.receive_json()
+            finally:
+                release.set()
+            assert reply["problem"]["code"] == "planning_timeout", reply
+            assert "(during validating the message)" in reply["problem"]["detail"]
+            ws.send_json({"type": "ping"})
+            assert ws.receive_json() == {"type": "pong"}
