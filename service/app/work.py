@@ -39,7 +39,7 @@ import anyio
 import anyio.to_thread
 from starlette.requests import Request
 
-from planner import Deadline, PlanningCancelledError, PlanningTimeoutError
+from planner import Deadline, PlanningCancelledError
 from service.app.places import Place, acquire, share_of
 from service.app.settings import Settings
 from service.app.stopping import StopSignal
@@ -179,25 +179,6 @@ class WorkGate:
                     f"(grace period {self.settings.shutdown_grace_s:g} s); retry on another replica"
                 ) from None
             raise
-        finally:
-            self._threads.release()
-
-    async def run_unchecked(
-        self, deadline: Deadline, stage: str, work: Callable[..., T], *args: Any
-    ) -> T:
-        """Run ``work(*args)``, which checks no deadline, on a planning thread until ``deadline``.
-
-        Past it, :class:`PlanningTimeoutError` (during ``stage``) at once: the thread is left to
-        finish (it keeps its runner slot until then, so running threads stay bounded) and its
-        result is dropped. For bounded work that cannot be cut, a body's validation.
-        """
-        await acquire(self._threads, deadline, "waiting for a thread")
-        try:
-            with anyio.move_on_after(max(deadline.remaining_s(), 0.0)):
-                return await anyio.to_thread.run_sync(
-                    work, *args, limiter=self._runner, abandon_on_cancel=True
-                )
-            raise PlanningTimeoutError(deadline.budget_s or 0.0, stage=stage)
         finally:
             self._threads.release()
 

@@ -5,10 +5,11 @@ FastAPI parses and validates a body on the event loop; for a body of a few MiB (
 even ``/livez``, is answered. The planning routes are therefore built with a route class from
 :func:`off_loop_validation`: a JSON body of :data:`LARGE_BODY_BYTES` or more is parsed and
 validated by the route's own body field on a planning thread
-(:meth:`service.app.work.WorkGate.run_unchecked`), and FastAPI is handed the validated model,
-which it accepts as it is. That time counts against the request's deadline (the one the route
-plans by, from the moment its body had arrived): a body still validating at the deadline is
-answered ``planning_timeout`` then. Failures are the ones FastAPI gives (:func:`json_body`,
+(:meth:`service.app.work.WorkGate.run`), and FastAPI is handed the validated model, which it
+accepts as it is. That time counts against the request's deadline (the one the route plans by,
+from the moment its body had arrived): a body whose validation ends past the deadline is
+answered ``planning_timeout`` then (validation cannot stop half-way; it is bounded by the body
+limit, well under a second for 8 MiB here). Failures are the ones FastAPI gives (:func:`json_body`,
 ``RequestValidationError`` with the same locations), so the answer is the same problem either
 way. Smaller bodies, and bodies that are not JSON, take FastAPI's own path.
 """
@@ -113,8 +114,8 @@ def off_loop_validation(budget_of: Budget | None = None) -> type[APIRoute]:
                 runtime = request.app.state.runtime
                 budget_s = None if budget_of is None else budget_of(runtime.settings)
                 deadline = runtime.work.deadline_for(request, budget_s)
-                stage = "validating the request body"
-                value = await runtime.work.run_unchecked(deadline, stage, validate, body)
+                value = await runtime.work.run(request, deadline, validate, body)
+                deadline.check("validating the request body")
                 return await handler(_Validated(request, body, value))
 
             return validated_first

@@ -175,7 +175,8 @@ async def _step(
     with work.admitted() as place:
         step = place.deadline(runtime.settings.planning_deadline_s)  # thread wait included
         if message is None:
-            message = await work.run_unchecked(step, "validating the message", _message, text)
+            message = await work.run(None, step, _message, text)
+            step.check("validating the message")
         if isinstance(message, PingMessage):
             return {"type": "pong"}
         return await work.run(None, step, sessions.handle, runtime, state, message, step)

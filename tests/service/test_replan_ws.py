@@ -255,8 +255,8 @@ def _far_track(name, x):
 LARGE_START = {**START_MESSAGE, "moving_obstacles": [_far_track("a", 50.0), _far_track("b", 150.0)]}
 
 
-def _held_messages(monkeypatch):
-    """Hold each large message's parsing until ``release`` (30 s at most)."""
+def _held_messages(monkeypatch, hold_s=30.0):
+    """Hold each large message's parsing until ``release``, ``hold_s`` at most."""
     from service.routes import replan_ws
 
     started, release = threading.Event(), threading.Event()
@@ -264,7 +264,7 @@ def _held_messages(monkeypatch):
 
     def held(text):
         started.set()
-        release.wait(30)
+        release.wait(hold_s)
         return real(text)
 
     monkeypatch.setattr(replan_ws, "json_body", held)
@@ -294,17 +294,12 @@ def test_a_large_message_is_validated_off_the_loop_as_a_step(make_client, monkey
             assert error["problem"]["field"] == "start[1]"
 
 
-def test_a_large_message_still_validating_at_the_step_s_deadline_is_a_timeout(
-    make_client, monkeypatch
-):
-    started, release = _held_messages(monkeypatch)
-    with make_client(planning_deadline_s=0.3) as client:
+def test_a_large_message_validated_past_the_step_s_deadline_is_a_timeout(make_client, monkeypatch):
+    _held_messages(monkeypatch, hold_s=1.0)  # 1 s of validation, a deadline of 0.2 s
+    with make_client(planning_deadline_s=0.2) as client:
         with client.websocket_connect("/v1/replan/ws") as ws:
             ws.send_json(LARGE_START)
-            try:
-                reply = ws.receive_json()
-            finally:
-                release.set()
+            reply = ws.receive_json()
             assert reply["problem"]["code"] == "planning_timeout", reply
             assert "(during validating the message)" in reply["problem"]["detail"]
             ws.send_json({"type": "ping"})
