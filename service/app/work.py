@@ -20,7 +20,7 @@ Every request that plans or builds a map goes through one :class:`WorkGate`:
   on at most ``fleet_thread_share`` of the threads (:meth:`WorkGate.run_fleet`), so that plans
   still find one;
 * **one deadline** per request from its admission, once its body has arrived, so time spent
-  validating the body (:mod:`service.http.validation`) and waiting for a thread counts; it is
+  validating the body (:mod:`service.app.validation`) and waiting for a thread counts; it is
   passed to every map build and planning pass of the request, a batch included;
 * **cancellation**: while a worker thread runs, the client's connection is watched and the
   deadline cancelled when it goes away; a shutdown raises :attr:`WorkGate.stopped` (streams end

@@ -7,10 +7,10 @@ from fastapi import APIRouter, Request
 
 from planner import PlanningCancelledError, PlanningError, PlanningTimeoutError, PlanResult
 from service.app.runtime import ApiKey, RuntimeDep
+from service.app.validation import off_loop_validation
 from service.exports import outputs
 from service.flows import planning
 from service.flows.tracks import tracks_in
-from service.http.validation import off_loop_validation
 from service.maps import registry as maps
 from service.problems.errors import BatchTooLargeError, OverloadedError, ShuttingDownError
 from service.problems.openapi import problem_responses

@@ -6,8 +6,8 @@ from fastapi import APIRouter, Request
 
 from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.app.settings import Settings
+from service.app.validation import off_loop_validation
 from service.flows import fleet
-from service.http.validation import off_loop_validation
 from service.problems.openapi import problem_responses
 from service.schemas.fleet import FleetRequest, FleetResponse
 

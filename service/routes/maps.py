@@ -7,8 +7,8 @@ from typing import Annotated
 from fastapi import APIRouter, Body, Path, Request, Response
 
 from service.app.runtime import ApiKey, RuntimeDep
+from service.app.validation import off_loop_validation
 from service.flows import convert
-from service.http.validation import off_loop_validation
 from service.maps import registry as maps
 from service.problems.openapi import problem_responses
 from service.schemas import MapDocument, MapIn, MapSummary

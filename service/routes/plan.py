@@ -6,9 +6,9 @@ from fastapi import APIRouter, Request, Response
 
 from planner import Deadline
 from service.app.runtime import ApiKey, Runtime, RuntimeDep, Tenant
+from service.app.validation import off_loop_validation
 from service.exports import outputs
 from service.flows import planning
-from service.http.validation import off_loop_validation
 from service.problems.openapi import problem_responses
 from service.schemas import PlanRequest
 

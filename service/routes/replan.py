@@ -10,9 +10,9 @@ from fastapi.sse import EventSourceResponse, ServerSentEvent
 
 from service.app.runtime import ApiKey, RuntimeDep
 from service.app.settings import Settings
+from service.app.validation import off_loop_validation
 from service.flows import streaming
 from service.http.guard import STREAM_PATH
-from service.http.validation import off_loop_validation
 from service.problems.openapi import problem_responses
 from service.schemas.streaming import STREAM_EVENTS, ReplanStreamRequest
 

@@ -40,8 +40,8 @@ from pydantic import Field, TypeAdapter, ValidationError
 
 from planner import PlanningError
 from service.app.runtime import Runtime, check_api_key
+from service.app.validation import LARGE_BODY_BYTES, json_body
 from service.flows import sessions
-from service.http.validation import LARGE_BODY_BYTES, json_body
 from service.problems.errors import ServiceError, ShuttingDownError, UnauthorizedError
 from service.problems.handlers import validation_problem
 from service.problems.table import problem_for

@@ -12,8 +12,8 @@ from typing import Any
 
 import pytest
 
-from service.http import validation
-from service.http.validation import LARGE_BODY_BYTES
+from service.app import validation
+from service.app.validation import LARGE_BODY_BYTES
 
 PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
 

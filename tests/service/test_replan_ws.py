@@ -274,7 +274,7 @@ def _held_messages(monkeypatch, hold_s=30.0):
 def test_a_large_message_is_validated_off_the_loop_as_a_step(make_client, monkeypatch):
     import json
 
-    from service.http.validation import LARGE_BODY_BYTES
+    from service.app.validation import LARGE_BODY_BYTES
 
     assert len(json.dumps(LARGE_START)) > LARGE_BODY_BYTES
     started, release = _held_messages(monkeypatch)
