@@ -80,7 +80,8 @@ class Settings(BaseSettings):
     planning_deadline_s: float = Field(
         10.0,
         gt=0,
-        description="Wall-clock budget of one request from its arrival: waiting for a thread, "
+        description="Wall-clock budget of one request from the moment its body has arrived: "
+        "validating a large body, waiting for a thread, "
         "map building, the main plan and baselines, or a whole batch.",
     )
     planning_queue: int = Field(
@@ -126,6 +127,20 @@ class Settings(BaseSettings):
     )
     fleet_deadline_s: float = Field(
         120.0, gt=0, description="Wall-clock budget of one fleet plan (every mission)."
+    )
+    fleet_mission_budget_s: float = Field(
+        2.5,
+        gt=0,
+        description="Wall-clock budget of one mission of a fleet (its solo plan and its plan "
+        "around the others); a mission over it fails alone with planning_timeout.",
+    )
+    fleet_thread_share: float = Field(
+        0.5,
+        gt=0,
+        le=1,
+        description="The share of the planning threads that fleet plans may use at once (rounded "
+        "down, at least one thread); a fleet beyond it waits (within its deadline), and plans "
+        "have the rest.",
     )
     intent_margin_s: float = Field(
         30.0, ge=0, description="How long an airspace intent stays active after its arrival."

@@ -40,9 +40,9 @@ from service.flows import convert, replan_events
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import restate
-from service.problems.errors import ShuttingDownError
+from service.problems.errors import OverloadedError, ShuttingDownError
 from service.problems.table import problem_for
-from service.schemas import PlannerSettings, UAVSettings
+from service.schemas import PlannerSettings, Problem, UAVSettings
 from service.schemas.streaming import ReplanStreamRequest
 
 __all__ = ["Flight", "flight_events", "prepare_flight", "problem_of"]
@@ -95,8 +95,8 @@ def prepare_flight(runtime: Runtime, request: ReplanStreamRequest, deadline: Dea
 
     ``deadline`` bounds the whole flight (``stream_deadline_s``); cancelling it stops it.
     """
-    entry = resolve_map(runtime, request.map, request.map_id)
-    tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
+    entry = resolve_map(runtime, request.map, request.map_id, deadline)
+    tracks = tracks_in(entry, request.moving_obstacles, runtime.settings, deadline)
     problem = problem_of(
         runtime, entry, (request.start, request.goal), request.uav, request.planner, deadline
     )
@@ -200,6 +200,13 @@ def _delay(runtime: Runtime, flight: Flight, data: BaseModel, start: list[float]
     return _pace(replan_events.time_of(data), start, runtime.clock.monotonic_s())
 
 
+def _problem_of(flight: Flight, error: PlanningError | OverloadedError) -> Problem:
+    """The problem of an error that ends the flight, its places said in the request's frame."""
+    if isinstance(error, PlanningError):
+        return problem_for(restate(flight.entry, error, *flight.endpoints))
+    return problem_for(error)
+
+
 async def _events(
     runtime: Runtime, flight: Flight, resume_after: int | None
 ) -> AsyncGenerator[ServerSentEvent]:
@@ -211,9 +218,9 @@ async def _events(
     item = flight.first
     try:
         while True:
-            if isinstance(item, PlanningError):
+            if isinstance(item, PlanningError | OverloadedError):
                 outcome = "error"
-                problem = problem_for(restate(flight.entry, item, *flight.endpoints))
+                problem = _problem_of(flight, item)
                 runtime.metrics.replan_events.labels(event="error").inc()
                 yield ServerSentEvent(event="error", id=str(sequence), data=problem)
                 return
@@ -242,10 +249,13 @@ async def _events(
 
 
 async def _step(runtime: Runtime, flight: Flight) -> object:
-    """The flight's next event (or ``_END``, or the planning error), on a planning thread."""
+    """The flight's next event (or ``_END``, or the error), on a planning thread.
+
+    The error is the planner's, or :class:`OverloadedError` when no thread came free in time.
+    """
     try:  # each step on a planning thread, shared with every other planning request
         return await runtime.work.run_step(
             flight.problem.deadline, _pull, runtime, flight, flight.events
         )
-    except PlanningError as error:
+    except (PlanningError, OverloadedError) as error:
         return error

@@ -177,11 +177,11 @@ def test_a_step_takes_a_planning_place_and_is_refused_when_none_is_free(make_cli
     held, release, seen = threading.Event(), threading.Event(), []
     real_handle = sessions.handle
 
-    def holding(runtime, state, message):
+    def holding(runtime, state, message, step):
         seen.append(runtime.work.in_flight)
         held.set()
         assert release.wait(30)
-        return real_handle(runtime, state, message)
+        return real_handle(runtime, state, message, step)
 
     monkeypatch.setattr(sessions, "handle", holding)
     with make_client(planning_threads=1, planning_queue=0) as small:
@@ -204,3 +204,103 @@ def test_a_step_takes_a_planning_place_and_is_refused_when_none_is_free(make_cli
             ws.send_json({"type": "ping"})
             assert ws.receive_json() == {"type": "pong"}  # the session stays open
     assert seen == [1]
+
+
+def _held_until_its_deadline(deadline):
+    """Hold the step, checking its deadline, for at most 20 s (far past the one under test)."""
+    for _ in range(2_000):
+        deadline.check("held")
+        threading.Event().wait(0.01)
+
+
+class _SlowSession(sessions.ReplanSession):
+    """A session whose first plan (``slow="start"``) or position step waits out its deadline."""
+
+    slow = "start"
+
+    def __init__(self, problem, *args, **kwargs):
+        if self.slow == "start":
+            _held_until_its_deadline(problem.deadline)
+        super().__init__(problem, *args, **kwargs)
+
+    def update_uav(self, t_s, position):
+        _held_until_its_deadline(self.problem.deadline)
+        return super().update_uav(t_s, position)
+
+
+@pytest.mark.parametrize("slow", ["start", "position"])
+def test_each_step_has_the_planning_deadline_not_the_session_s(make_client, monkeypatch, slow):
+    """A step that outlasts planning_deadline_s is a planning_timeout error; the session goes on."""
+    monkeypatch.setattr(_SlowSession, "slow", slow)
+    monkeypatch.setattr(sessions, "ReplanSession", _SlowSession)
+    with make_client(planning_deadline_s=0.3, stream_deadline_s=600) as client:
+        with client.websocket_connect("/v1/replan/ws") as ws:
+            ws.send_json(START_MESSAGE)
+            if slow == "position":
+                assert ws.receive_json()["type"] == "plan"
+                ws.send_json({"type": "position", "t": 1.0, "position": [12.0, 50.0]})
+            reply = ws.receive_json()
+            assert reply["type"] == "error", reply
+            assert reply["problem"]["code"] == "planning_timeout"
+            assert "deadline of 0.3 s" in reply["problem"]["detail"]
+            ws.send_json({"type": "ping"})
+            assert ws.receive_json() == {"type": "pong"}
+
+
+def _far_track(name, x):
+    samples = [{"t": float(k), "position": [x, 95.0]} for k in range(1_000)]
+    return {"id": name, "radius_m": 1.0, "samples": samples}
+
+
+LARGE_START = {**START_MESSAGE, "moving_obstacles": [_far_track("a", 50.0), _far_track("b", 150.0)]}
+
+
+def _held_messages(monkeypatch, hold_s=30.0):
+    """Hold each large message's parsing until ``release``, ``hold_s`` at most."""
+    from service.routes import replan_ws
+
+    started, release = threading.Event(), threading.Event()
+    real = replan_ws.json_body
+
+    def held(text):
+        started.set()
+        release.wait(hold_s)
+        return real(text)
+
+    monkeypatch.setattr(replan_ws, "json_body", held)
+    return started, release
+
+
+def test_a_large_message_is_validated_off_the_loop_as_a_step(make_client, monkeypatch):
+    import json
+
+    from service.app.validation import LARGE_BODY_BYTES
+
+    assert len(json.dumps(LARGE_START)) > LARGE_BODY_BYTES
+    started, release = _held_messages(monkeypatch)
+    with make_client() as client:
+        with client.websocket_connect("/v1/replan/ws") as ws:
+            ws.send_json(LARGE_START)
+            try:
+                assert started.wait(30)
+                assert client.get("/livez").status_code == 200  # the loop is not validating
+                assert client.app.state.runtime.work.in_flight == 1  # a step, with its place
+            finally:
+                release.set()
+            assert ws.receive_json()["type"] == "plan"
+            ws.send_json({**LARGE_START, "start": [10.0, "fifty"]})
+            error = ws.receive_json()
+            assert error["problem"]["code"] == "validation_error"
+            assert error["problem"]["field"] == "start[1]"
+
+
+def test_a_large_message_validated_past_the_step_s_deadline_is_a_timeout(make_client, monkeypatch):
+    _held_messages(monkeypatch, hold_s=1.0)  # 1 s of validation, a deadline of 0.2 s
+    with make_client(planning_deadline_s=0.2) as client:
+        with client.websocket_connect("/v1/replan/ws") as ws:
+            ws.send_json(LARGE_START)
+            reply = ws.receive_json()
+            assert reply["problem"]["code"] == "planning_timeout", reply
+            assert "(during validating the message)" in reply["problem"]["detail"]
+            ws.send_json({"type": "ping"})
+            assert ws.receive_json() == {"type": "pong"}
