@@ -21,6 +21,7 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         │                         departure_too_far
         ├── UnplannableError      goal_unreachable, invalid_map, invalid_track, no_safe_plan,
         │                         planning_timeout, planning_failed, format_needs_georeference,
+        │                         not_on_city_map,
         │                         intent_conflict, track_times_not_increasing,
         │                         track_radius_not_positive, track_not_finite,
         │                         track_outside_map, duplicate_track_id
@@ -60,6 +61,7 @@ __all__ = [
     "DepartureTooFarError",
     "DuplicateTrackIdError",
     "FormatNeedsGeoreferenceError",
+    "NotOnCityMapError",
     "GoalInMarginError",
     "GoalNotJoinedError",
     "GoalInObstacleError",
@@ -257,6 +259,7 @@ NoSafePlanError = _problem("no_safe_plan", UnplannableError)
 PlanningTimeoutError = _problem("planning_timeout", UnplannableError)
 PlanningFailedError = _problem("planning_failed", UnplannableError)
 FormatNeedsGeoreferenceError = _problem("format_needs_georeference", UnplannableError)
+NotOnCityMapError = _problem("not_on_city_map", UnplannableError)
 IntentConflictError = _problem("intent_conflict", UnplannableError)
 TrackTimesNotIncreasingError = _problem("track_times_not_increasing", UnplannableError)
 TrackRadiusNotPositiveError = _problem("track_radius_not_positive", UnplannableError)

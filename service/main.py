@@ -77,7 +77,7 @@ def create_app(
     viewer.mount_viewer(app)
     docs.mount_docs(app)
     # The last added runs first: metrics, guard (key, body, admission), body limit.
-    app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
+    app.add_middleware(BodyLimitMiddleware, limits=runtime.bodies.limits)
     app.add_middleware(GuardMiddleware, runtime=runtime)
     app.add_middleware(RequestMetricsMiddleware, metrics=runtime.metrics)
 

@@ -61,6 +61,9 @@ def _body_limits(settings: Settings) -> BodyLimits:
     """The settings' bounds on the bodies read before admission."""
     return BodyLimits(
         max_body_bytes=settings.max_body_bytes,
+        max_map_body_bytes=settings.max_map_body_bytes,
+        map_body_read_timeout_s=settings.map_body_read_timeout_s,
+        max_pending_map_bodies=settings.max_pending_map_bodies,
         body_read_timeout_s=settings.body_read_timeout_s,
         max_pending_bodies=settings.max_pending_bodies,
         max_pending_bodies_per_client=settings.max_pending_bodies_per_client,

@@ -77,6 +77,21 @@ class Settings(BaseSettings):
     max_vertices: int = Field(1_000_000, gt=0, description="Most polygon vertices in one map.")
     max_batch_size: int = Field(100, gt=0, description="Most start/goal pairs in one batch.")
     max_body_bytes: int = Field(8 * 1024 * 1024, gt=0, description="Largest request body.")
+    max_map_body_bytes: int = Field(
+        256 * 1024 * 1024,
+        gt=0,
+        description="Largest body of POST /v1/maps (a city), after gzip decompression; every "
+        "other route keeps max_body_bytes.",
+    )
+    map_body_read_timeout_s: float = Field(
+        120.0, gt=0, description="How long the body of POST /v1/maps may take to arrive."
+    )
+    max_pending_map_bodies: int = Field(
+        2,
+        gt=0,
+        description="POST /v1/maps bodies arriving at once (each up to max_map_body_bytes); "
+        "beyond, 503 overloaded at the headers.",
+    )
     planning_deadline_s: float = Field(
         10.0,
         gt=0,

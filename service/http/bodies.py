@@ -13,7 +13,8 @@ holds a *pending body* instead, bounded three ways:
 
 Memory stays bounded: a pending body is read up to ``max_body_bytes`` and no further (the rest
 is the body limit's 413, :mod:`service.http.middleware`), so pending bodies hold at most
-``max_pending_bodies * max_body_bytes``; the app reads the same bytes, never a copy. The four
+``max_pending_bodies * max_body_bytes``, and map registrations, up to ``max_map_body_bytes``
+each, at most ``max_pending_map_bodies`` of them; the app reads the same bytes, never a copy. The
 settings arrive as one :class:`BodyLimits` (the runtime makes it from the settings).
 """
 
@@ -29,7 +30,7 @@ from starlette.types import Message, Receive, Scope
 
 from service.problems.errors import BodyTimeoutError, OverloadedError, TooManyRequestsError
 
-__all__ = ["ArrivedBody", "BodyLimits", "PendingBodies", "client_of"]
+__all__ = ["MAP_ROUTE", "ArrivedBody", "BodyLimits", "PendingBodies", "client_of", "is_map_body"]
 
 
 def client_of(scope: Scope) -> str:
@@ -42,14 +43,36 @@ def client_of(scope: Scope) -> str:
     return str(client[0]) if client else ""
 
 
+MAP_ROUTE = "/v1/maps"  # POST: registering a map, which may be a whole city
+
+
+def is_map_body(scope: Scope) -> bool:
+    """Whether the request registers a map (its body has the map limits).
+
+    >>> is_map_body({"method": "POST", "path": "/v1/maps"}), is_map_body({"path": "/v1/plan"})
+    (True, False)
+    """
+    return scope.get("method") == "POST" and scope.get("path", "").rstrip("/") == MAP_ROUTE
+
+
 @dataclass(frozen=True)
 class BodyLimits:
-    """The bounds on bodies read before admission (the settings of the same names)."""
+    """The bounds on bodies read before admission (the settings of the same names).
+
+    A map registration's body has its own size, time and count (a city's JSON is large).
+    """
 
     max_body_bytes: int
     body_read_timeout_s: float
     max_pending_bodies: int
     max_pending_bodies_per_client: int
+    max_map_body_bytes: int = 256 * 1024 * 1024
+    map_body_read_timeout_s: float = 120.0
+    max_pending_map_bodies: int = 2
+
+    def size_for(self, scope: Scope) -> int:
+        """The largest body this request may have (decompressed)."""
+        return self.max_map_body_bytes if is_map_body(scope) else self.max_body_bytes
 
 
 @dataclass
@@ -86,6 +109,7 @@ class PendingBodies:
         self.limits = limits
         self._by_client: dict[str, int] = {}
         self._total = 0
+        self._maps = 0
 
     @property
     def pending(self) -> int:
@@ -98,20 +122,23 @@ class PendingBodies:
         Raises :class:`TooManyRequestsError` or :class:`OverloadedError` before reading when
         a bound is reached, :class:`BodyTimeoutError` when the body is not whole in time.
         """
-        limit = self.limits.max_body_bytes
+        limits, is_map = self.limits, is_map_body(scope)
+        limit = limits.size_for(scope)
+        timeout_s = limits.map_body_read_timeout_s if is_map else limits.body_read_timeout_s
         declared = Headers(scope=scope).get("content-length", "")
         if declared.isdigit() and int(declared) > limit:
             return ArrivedBody(b"", more_body=True)  # the body limit answers 413 at once
-        with self._held(client_of(scope)), anyio.move_on_after(self.limits.body_read_timeout_s):
+        with self._held(client_of(scope), is_map), anyio.move_on_after(timeout_s):
             return await _read_up_to(receive, limit)
         raise BodyTimeoutError(  # the read was cut short by the timeout
-            f"the request body did not arrive within {self.limits.body_read_timeout_s:g} s "
-            "of its headers"
+            f"the request body did not arrive within {timeout_s:g} s of its headers"
         )
 
     @contextmanager
-    def _held(self, client: str) -> Iterator[None]:
+    def _held(self, client: str, is_map: bool) -> Iterator[None]:
         """Count one pending body of ``client`` for the block, or refuse beyond a bound."""
+        if is_map and self._maps >= self.limits.max_pending_map_bodies:
+            raise OverloadedError(f"{self._maps} map bodies are still arriving; retry shortly")
         mine = self._by_client.get(client, 0)
         if mine >= self.limits.max_pending_bodies_per_client:
             raise TooManyRequestsError(
@@ -122,9 +149,11 @@ class PendingBodies:
             raise OverloadedError(f"{self._total} request bodies are still arriving; retry shortly")
         self._by_client[client] = mine + 1
         self._total += 1
+        self._maps += is_map
         try:
             yield
         finally:
+            self._maps -= is_map
             self._total -= 1
             left = self._by_client.pop(client) - 1
             if left:

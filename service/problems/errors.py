@@ -36,6 +36,8 @@
     ├── DepartureTooFarError       an intent departing later than intent_max_ahead_s from now
     └── UnknownIntentError         no active intent of that id on the map is yours
     BodyTooLargeError              the request body is over max_body_bytes (an HTTP exception)
+    UnsupportedEncodingError       a Content-Encoding other than gzip (415, an HTTP exception)
+    BadEncodingError               a gzip body that does not inflate (400, an HTTP exception)
 
 Which status and code each answers with is :data:`service.problems.table.KINDS`, the one table.
 """
@@ -47,6 +49,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 __all__ = [
     "BatchTooLargeError",
     "BodyTimeoutError",
+    "BadEncodingError",
     "BodyTooLargeError",
     "DepartureTooFarError",
     "DuplicateTrackIdError",
@@ -79,6 +82,7 @@ __all__ = [
     "UnauthorizedError",
     "UnknownIntentError",
     "UnknownMapError",
+    "UnsupportedEncodingError",
 ]
 
 
@@ -266,6 +270,23 @@ class UnknownIntentError(ServiceError):
 
     It was never accepted, was released, has expired, or is another tenant's.
     """
+
+
+class UnsupportedEncodingError(StarletteHTTPException):
+    """A request body in a Content-Encoding other than gzip (415)."""
+
+    def __init__(self, encoding: str) -> None:
+        super().__init__(
+            415,
+            f"the body's Content-Encoding {encoding!r} is not supported: send it as it is, or gzip",
+        )
+
+
+class BadEncodingError(StarletteHTTPException):
+    """A gzip body that does not inflate (400)."""
+
+    def __init__(self, detail: str) -> None:
+        super().__init__(400, detail)
 
 
 class BodyTooLargeError(StarletteHTTPException):
