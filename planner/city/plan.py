@@ -12,7 +12,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy import ndimage
 
 from planner.city.citymap import CityMap
 from planner.city.windows import Window, window_around, windows_along
@@ -52,7 +51,10 @@ def plan_city(
         route, city.bounds, band_m=settings.band_m, tile_m=settings.tile_m,
         resolution_m=city.resolution_m, max_cells=settings.max_window_cells // 2,
     )  # fmt: skip
-    results = _plan_windows(city, windows, _Request(uav, config, deadline))
+    try:
+        results = _plan_windows(city, windows, _Request(uav, config, deadline))
+    finally:
+        city.windows.trim()  # the windows grew as the plans derived their grids
     return _joined(results, uav, (time.perf_counter() - started) * 1e3)
 
 
@@ -168,8 +170,7 @@ def _region_node_near(
     joins); None when the start's region has no node near the target. A region that meets
     none of the window's edges inside the city is all the start can reach: then no path.
     """
-    nodes = submap.node_mask(request.uav.required_clearance_m)
-    regions, _ = ndimage.label(nodes, structure=np.ones((3, 3), dtype=bool))
+    regions = submap.node_regions(request.uav.required_clearance_m)
     own = _nearest_cell(submap, regions > 0, np.asarray(leg.start))
     if own is None:
         return None

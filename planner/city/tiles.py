@@ -71,7 +71,15 @@ class SubmapCache:
         per_cell = city.max_nbytes / max(city.grid.rows * city.grid.cols, 1)
         return int(self.budget_bytes / per_cell)
 
-    def _evict(self, keep: Hashable) -> None:
+    def trim(self) -> None:
+        """Evict, least recently used first, until what the maps hold now fits the budget.
+
+        A map grows as plans derive grids on it after it was handed out: a plan calls this
+        when it is done with its maps.
+        """
+        self._evict(keep=None)
+
+    def _evict(self, keep: Hashable | None) -> None:
         with self._lock:
             held = sum(city.held_nbytes for city in self._maps.values())
             for key in list(self._maps):

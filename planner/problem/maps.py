@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy import ndimage
 
 from planner.core.config import APFConfig
 from planner.core.deadline import Deadline
@@ -140,6 +141,14 @@ class PlanningMap:
         inside[grid.min_y + (np.arange(grid.rows) + 0.5) * res > bounds.max_y, :] = False
         return inside
 
+    def node_regions(self, required_m: float) -> np.ndarray:
+        """The nodes of :meth:`move_grid` joined 8-connected: a region label per cell (0: none).
+
+        A little more than the search joins (a diagonal between two nodes may not keep the
+        clearance): two nodes of different regions are never joined by a path.
+        """
+        return self._derive(("regions", required_m), lambda: _regions(self.node_mask(required_m)))
+
     def node_mask(self, required_m: float) -> np.ndarray:
         """The nodes of :meth:`move_grid`: cells whose centre keeps ``required_m``, in the bounds.
 
@@ -228,6 +237,11 @@ class PlanningMap:
                 break
             if key != newest:
                 held -= self._derived.pop(key).nbytes
+
+
+def _regions(nodes: np.ndarray) -> np.ndarray:
+    labels, _ = ndimage.label(nodes, structure=np.ones((3, 3), dtype=bool))
+    return np.asarray(labels, dtype=np.int32)
 
 
 def build_map(
