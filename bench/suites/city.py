@@ -90,14 +90,26 @@ def flights_table(root: Path, side_km: float, count: int) -> list[str]:
                 continue
             lengths.append(result.metrics.length_m)
             mib_per_km.append(fresh.windows.nbytes / 2**20 / (result.metrics.length_m / 1000))
-        rows.append([
-            f"{low / 1000:g}-{high / 1000:g}", str(len(pairs)), str(failed),
-            f"{median(lengths) / 1000:.1f}" if lengths else "-",
-            num(median(cold)) if cold else "-", f"{median(warm) * 1e3:.0f}" if warm else "-",
-            f"{median(mib_per_km):.0f}" if mib_per_km else "-",
-        ])  # fmt: skip
-    headers = ["straight km", "flights", "failed", "median km flown", "cold s (median)",
-               "warm ms (median)", "windows MiB per km"]  # fmt: skip
+        rows.append(
+            [
+                f"{low / 1000:g}-{high / 1000:g}",
+                str(len(pairs)),
+                str(failed),
+                f"{median(lengths) / 1000:.1f}" if lengths else "-",
+                num(median(cold)) if cold else "-",
+                f"{median(warm) * 1e3:.0f}" if warm else "-",
+                f"{median(mib_per_km):.0f}" if mib_per_km else "-",
+            ]
+        )
+    headers = [
+        "straight km",
+        "flights",
+        "failed",
+        "median km flown",
+        "cold s (median)",
+        "warm ms (median)",
+        "windows MiB per km",
+    ]
     return [f"City of {city.area_km2:.0f} km2, {len(city.obstacles):,} buildings:", ""] + table(
         headers, rows
     )
@@ -115,8 +127,11 @@ def equality_table(root: Path, pairs_per_set: int) -> list[str]:
     for name in HAMBURG_DATASETS:
         district = load_footprints(root, name)
         whole = build_map(district.obstacles, bounds=district.bounds)
-        side_km = 3 * max(district.bounds[2] - district.bounds[0],
-                          district.bounds[3] - district.bounds[1]) / 1000  # fmt: skip
+        side_km = (
+            3
+            * max(district.bounds[2] - district.bounds[0], district.bounds[3] - district.bounds[1])
+            / 1000
+        )
         city = mirrored_city(district, side_km)
         built = build_city(city.obstacles, bounds=city.bounds)
         ratios, same, below, solved, pairs = (
@@ -137,12 +152,26 @@ def equality_table(root: Path, pairs_per_set: int) -> list[str]:
             same += abs(inside.metrics.min_clearance_m - alone.metrics.min_clearance_m) <= 0.01
             below += inside.metrics.min_clearance_m < REQUIRED_M - 1e-9
         worst = max(abs(r - 1) for r in ratios) if ratios else math.nan
-        rows.append([
-            name, str(len(pairs)), pct(solved / len(pairs)), num(median(ratios), 4),
-            pct(worst, 2), f"{same} of {solved}", str(below),
-        ])  # fmt: skip
-    headers = ["set", "pairs", "solved", "length city / district (median)", "largest length gap",
-               "same min clearance (1 cm)", "below required"]  # fmt: skip
+        rows.append(
+            [
+                name,
+                str(len(pairs)),
+                pct(solved / len(pairs)),
+                num(median(ratios), 4),
+                pct(worst, 2),
+                f"{same} of {solved}",
+                str(below),
+            ]
+        )
+    headers = [
+        "set",
+        "pairs",
+        "solved",
+        "length city / district (median)",
+        "largest length gap",
+        "same min clearance (1 cm)",
+        "below required",
+    ]
     return table(headers, rows)
 
 

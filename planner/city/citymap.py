@@ -53,14 +53,18 @@ class CityMap:
 
     def _build(self, box: Bounds, deadline: Deadline | None) -> PlanningMap:
         margin = DEFAULT_MARGIN_M + self.resolution_m
-        near = shapely.box(box.min_x - margin, box.min_y - margin,
-                           box.max_x + margin, box.max_y + margin)  # fmt: skip
+        near = shapely.box(
+            box.min_x - margin, box.min_y - margin, box.max_x + margin, box.max_y + margin
+        )
         hits = np.sort(self.tree.query(near, predicate="intersects"))
         obstacles = [self.obstacles[i] for i in hits]
         return build_map(
-            obstacles, bounds=box, resolution=self.resolution_m, deadline=deadline,
+            obstacles,
+            bounds=box,
+            resolution=self.resolution_m,
+            deadline=deadline,
             keep_search_arrays=False,
-        )  # fmt: skip
+        )
 
 
 def build_city(

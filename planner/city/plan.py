@@ -48,9 +48,13 @@ def plan_city(
     route = np.vstack([ends[0], route, ends[1]])
     settings = city.config
     windows = windows_along(
-        route, city.bounds, band_m=settings.band_m, tile_m=settings.tile_m,
-        resolution_m=city.resolution_m, max_cells=settings.max_window_cells // 2,
-    )  # fmt: skip
+        route,
+        city.bounds,
+        band_m=settings.band_m,
+        tile_m=settings.tile_m,
+        resolution_m=city.resolution_m,
+        max_cells=settings.max_window_cells // 2,
+    )
     try:
         results = _plan_windows(city, windows, _Request(uav, config, deadline))
     finally:
@@ -122,8 +126,9 @@ class _Leg:
 
 
 def _union(a: Bounds, b: Bounds) -> Bounds:
-    return Bounds(min(a.min_x, b.min_x), min(a.min_y, b.min_y),
-                  max(a.max_x, b.max_x), max(a.max_y, b.max_y))  # fmt: skip
+    return Bounds(
+        min(a.min_x, b.min_x), min(a.min_y, b.min_y), max(a.max_x, b.max_x), max(a.max_y, b.max_y)
+    )
 
 
 def _plan_window(city: CityMap, leg: _Leg, request: _Request) -> tuple[PlanResult, PlanningMap]:
@@ -138,8 +143,9 @@ def _plan_window(city: CityMap, leg: _Leg, request: _Request) -> tuple[PlanResul
     for widening in range(city.config.widenings + 1):
         bounds = leg.bounds
         if widening:
-            wide = window_around(leg.route, city.bounds, band_m=band * 2**widening,
-                                 tile_m=city.config.tile_m)  # fmt: skip
+            wide = window_around(
+                leg.route, city.bounds, band_m=band * 2**widening, tile_m=city.config.tile_m
+            )
             bounds = _union(bounds, wide)
             if not city.windows.holds(bounds, city.resolution_m):
                 break
@@ -236,10 +242,19 @@ def _cut_near(
     index = int(near[int(np.argmax(submap.world.distances(points[near])))])
     kept = points[: index + 1]
     done = result.metrics
-    facts = SearchFacts(done.planning_ms, done.expanded_nodes,
-                        (done.detours_tried, done.detours_kept), done.length_rule)  # fmt: skip
-    metrics = measure(submap.world, kept, request.uav.speed_mps, facts,
-                      danger_m=request.config.apf.danger_distance_m)  # fmt: skip
+    facts = SearchFacts(
+        done.planning_ms,
+        done.expanded_nodes,
+        (done.detours_tried, done.detours_kept),
+        done.length_rule,
+    )
+    metrics = measure(
+        submap.world,
+        kept,
+        request.uav.speed_mps,
+        facts,
+        danger_m=request.config.apf.danger_distance_m,
+    )
     return replace(result, path=TimedPath.flown(kept, request.uav.speed_mps), metrics=metrics)
 
 
@@ -285,8 +300,9 @@ def window_for(
     checked = [(_inside(city, s, "start"), _inside(city, g, "goal")) for s, g in ends]
     routes = [np.vstack([s, city.coarse.route(s, g, deadline), g]) for s, g in checked]
     settings = city.config
-    bounds = window_around(np.vstack(routes), city.bounds, band_m=settings.band_m,
-                           tile_m=settings.tile_m)  # fmt: skip
+    bounds = window_around(
+        np.vstack(routes), city.bounds, band_m=settings.band_m, tile_m=settings.tile_m
+    )
     cells = (bounds.width_m / city.resolution_m) * (bounds.height_m / city.resolution_m)
     if cells > settings.max_window_cells:
         return None

@@ -99,9 +99,11 @@ def _limits(runtime: Runtime, deadline: Deadline | None = None) -> BuildLimits:
     city = None
     if settings.max_city_side_m > 0:
         city = CityLimits(
-            settings.max_city_side_m, settings.max_city_obstacles, settings.max_city_vertices,
+            settings.max_city_side_m,
+            settings.max_city_obstacles,
+            settings.max_city_vertices,
             runtime.windows,
-        )  # fmt: skip
+        )
     return BuildLimits(
         max_obstacles=settings.max_obstacles,
         max_vertices=settings.max_vertices,

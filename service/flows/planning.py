@@ -89,19 +89,35 @@ class _Job:
             feature = "plans with moving obstacles or intents"
             window = self.entry.grid_map(feature, [(local_start, local_goal)], self.deadline)
             return plan(
-                window, local_start, local_goal, algorithm=algorithm, uav=uav, config=config,
-                deadline=self.deadline, moving_obstacles=self.tracks,
-            )  # fmt: skip
+                window,
+                local_start,
+                local_goal,
+                algorithm=algorithm,
+                uav=uav,
+                config=config,
+                deadline=self.deadline,
+                moving_obstacles=self.tracks,
+            )
         if isinstance(self.entry.city, CityMap):
             config = replace(config, algorithm=Algorithm(algorithm))
             return plan_city(
-                self.entry.city, local_start, local_goal, uav=uav, config=config,
+                self.entry.city,
+                local_start,
+                local_goal,
+                uav=uav,
+                config=config,
                 deadline=self.deadline,
-            )  # fmt: skip
+            )
         return plan(
-            self.entry.city, local_start, local_goal, algorithm=algorithm, uav=uav,
-            config=config, deadline=self.deadline, moving_obstacles=self.tracks,
-        )  # fmt: skip
+            self.entry.city,
+            local_start,
+            local_goal,
+            algorithm=algorithm,
+            uav=uav,
+            config=config,
+            deadline=self.deadline,
+            moving_obstacles=self.tracks,
+        )
 
 
 def run_plan(

@@ -52,6 +52,9 @@ class CityLimits:
     ) -> CityMap:
         """The city map of ``obstacles`` (its windows in the shared cache)."""
         return build_city(
-            obstacles, bounds=bounds, resolution=resolution_m, deadline=deadline,
+            obstacles,
+            bounds=bounds,
+            resolution=resolution_m,
+            deadline=deadline,
             windows=self.windows,
-        )  # fmt: skip
+        )

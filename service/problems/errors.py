@@ -210,8 +210,9 @@ class NotOnCityMapError(ServiceError):
             )
         else:
             why = f"{feature} are not planned on city maps yet (maps whose grid is over max_cells)"
-        super().__init__(why + ": register the district they fly in as a map of its own",
-                         field=field)  # fmt: skip
+        super().__init__(
+            why + ": register the district they fly in as a map of its own", field=field
+        )
         self.feature = feature
 
 
