@@ -26,7 +26,7 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         │                         track_outside_map, duplicate_track_id
         └── ServiceUnavailableError  not_ready, overloaded, shutting_down, cancelled,
                                      store_unavailable, internal_error, body_timeout,
-                                     too_many_requests
+                                     too_many_requests, map_memory_full
 
 Each stable problem ``code`` has its own class (``start_in_obstacle`` ->
 :class:`StartInObstacleError`), made from the one table :data:`PROBLEM_CODES`; a code the
@@ -75,6 +75,7 @@ __all__ = [
     "LimitError",
     "MalformedJsonError",
     "MapTooComplexError",
+    "MapMemoryFullError",
     "MapTooLargeError",
     "MethodNotAllowedError",
     "NoSafePlanError",
@@ -271,6 +272,7 @@ StoreUnavailableError = _problem("store_unavailable", ServiceUnavailableError)
 InternalError = _problem("internal_error", ServiceUnavailableError)
 BodyTimeoutError = _problem("body_timeout", ServiceUnavailableError)
 TooManyRequestsError = _problem("too_many_requests", ServiceUnavailableError)
+MapMemoryFullError = _problem("map_memory_full", ServiceUnavailableError)
 
 PROBLEM_CODES: Mapping[str, type[ProblemError]] = MappingProxyType(_CLASSES)
 

@@ -2,20 +2,23 @@
 
 A :class:`SessionState` holds the session's map and :class:`planner.replan.session.ReplanSession`;
 :func:`handle` applies one validated client message to it and returns the reply to send, or
-None when the plan did not change.
+None when the plan did not change. The session's map is held in the map cache
+(:meth:`service.maps.cache.MapCache.hold`) for as long as the session has it, so it counts in
+the cache's budget; :meth:`SessionState.close` gives it back and drops every reference.
 """
 
 from __future__ import annotations
 
+import threading
 from dataclasses import replace
 from typing import Any
 
-from planner import Deadline, PlanningError, ReplanEvent, ReplanSession
+from planner import Deadline, PlanningCancelledError, PlanningError, ReplanEvent, ReplanSession
 from service.app.runtime import Runtime
 from service.flows import convert, replan_events
 from service.flows.streaming import problem_of
 from service.flows.tracks import tracks_in
-from service.maps.cache import MapEntry
+from service.maps.cache import MapCache, MapEntry
 from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
 from service.problems.errors import SessionNotStartedError, SessionStartedError
@@ -35,37 +38,75 @@ class SessionState:
     """One WebSocket's session: its map, the planner's session, and the deadline to cancel.
 
     ``endpoints`` are start and goal as the client sent them (its errors are said in them).
+    The map is held in ``cache`` from :meth:`hold` until :meth:`close` (or :meth:`unhold`
+    after a start that failed); a hold asked for after :meth:`close` (a start still running
+    on its thread when the client went away) is refused.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, cache: MapCache) -> None:
         self.entry: MapEntry | None = None
         self.session: ReplanSession | None = None
         self.endpoints: tuple[Point, Point] | None = None
         self.deadline = Deadline.never()
+        self._cache = cache
+        self._held: str | None = None
+        self._closed = False
+        self._lock = threading.Lock()
 
-    def cancel(self) -> None:
-        """Stop any work of this session (the client went away)."""
+    def hold(self, entry: MapEntry) -> MapEntry:
+        """Hold the session's map in the cache; the cached entry to plan on."""
+        with self._lock:
+            if self._closed:
+                raise PlanningCancelledError("the session is closed")
+            held = self._cache.hold(entry)
+            self._held = held.map_id
+            return held
+
+    def unhold(self) -> None:
+        """Give the map back and forget the session's problem."""
+        with self._lock:
+            if self._held is not None:
+                self._cache.release(self._held)
+            self._held = None
+            self.entry, self.session, self.endpoints = None, None, None
+
+    def close(self) -> None:
+        """Stop any work of this session (the client went away) and give its map back."""
         self.deadline.cancel()
+        with self._lock:
+            self._closed = True
+        self.unhold()
 
 
 def _start(runtime: Runtime, state: SessionState, message: SessionStart) -> dict[str, Any]:
     if state.session is not None:
         raise SessionStartedError("the session has started; open a new one for a new problem")
-    entry = resolve_map(runtime, message.map, message.map_id)
-    tracks = tracks_in(entry, message.moving_obstacles, runtime.settings)
-    state.deadline = Deadline.after(runtime.settings.stream_deadline_s)
-    problem = problem_of(
-        runtime, entry, (message.start, message.goal), message.uav, message.planner, state.deadline
-    )
+    state.deadline = Deadline.after(runtime.settings.stream_deadline_s)  # close() cancels it
+    entry = state.hold(resolve_map(runtime, message.map, message.map_id))
     try:
-        session = ReplanSession(replace(problem, moving_obstacles=tracks))
-    except PlanningError as error:  # the first plan: said in the caller's frame
-        raise restate(entry, error, message.start, message.goal) from None
+        session = _session(runtime, state, entry, message)
+    except BaseException:
+        state.unhold()
+        raise
     state.entry, state.session = entry, session
     state.endpoints = (message.start, message.goal)
     plan = replan_events.timed_plan(entry, session.plan)
     data = PlanData(time_s=float(session.plan.times_s[0]), plan=plan)
     return {"type": "plan", **data.model_dump(mode="json")}
+
+
+def _session(
+    runtime: Runtime, state: SessionState, entry: MapEntry, message: SessionStart
+) -> ReplanSession:
+    """The planner's session of a start message, its first plan made (errors in caller's terms)."""
+    tracks = tracks_in(entry, message.moving_obstacles, runtime.settings)
+    problem = problem_of(
+        runtime, entry, (message.start, message.goal), message.uav, message.planner, state.deadline
+    )
+    try:
+        return ReplanSession(replace(problem, moving_obstacles=tracks))
+    except PlanningError as error:  # the first plan: said in the caller's frame
+        raise restate(entry, error, message.start, message.goal) from None
 
 
 def handle(

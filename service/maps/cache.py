@@ -3,6 +3,12 @@
 The map id is the content hash of the canonical map, so the cache is only an optimisation: any
 replica rebuilds the same entry from the same map. Builds of one id run once at a time
 (concurrent requests for a map being built wait for it instead of building it again).
+
+A holder that keeps a map for long (a live session) takes a hold on its entry
+(:meth:`MapCache.hold`): a held entry stays in the cache and counts in its budget until it is
+released, and a hold that does not fit beside the pinned and held entries is refused
+(:class:`~service.problems.errors.MapMemoryFullError`), so the maps that sessions keep never
+grow past the budget.
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from planner import LocalFrame, PlanningMap
+from service.problems.errors import MapMemoryFullError
 
 __all__ = ["MapCache", "MapEntry", "estimate_bytes"]
 
@@ -60,8 +67,8 @@ class MapEntry:
 class MapCache:
     """LRU by bytes: inserting past ``max_bytes`` evicts the least recently used entries.
 
-    Pinned entries (the demo map) are never evicted. An entry larger than the whole budget is
-    returned to its caller but not kept.
+    Pinned entries (the demo map) and held ones (:meth:`hold`) are never evicted. An entry
+    larger than the room they leave is returned to its caller but not kept.
 
     >>> from planner import build_map
     >>> city = build_map([], bounds=(0, 0, 10, 10))
@@ -78,6 +85,7 @@ class MapCache:
         self._entries: OrderedDict[str, MapEntry] = OrderedDict()
         self._sizes: dict[str, int] = {}
         self._pinned: set[str] = set()
+        self._holds: dict[str, int] = {}
         self._building: dict[str, threading.Lock] = {}
         self._lock = threading.Lock()
         self.current_bytes = 0
@@ -122,6 +130,41 @@ class MapCache:
                     self._building.pop(map_id, None)
             return entry, True
 
+    def hold(self, entry: MapEntry) -> MapEntry:
+        """Keep ``entry`` cached and counted until :meth:`release`; returns the cached entry.
+
+        The cached entry of the same id is the one to use (it may not be ``entry`` when the
+        map was built twice). Raises :class:`MapMemoryFullError` when the entry does not fit
+        beside the pinned and held entries (nothing else is evicted then).
+        """
+        with self._lock:
+            cached = self._touch(entry.map_id)
+            if cached is None:
+                kept = sum(self._sizes[k] for k in self._entries if self._unevictable(k))
+                size = entry.nbytes
+                if kept + size > self.max_bytes:
+                    raise MapMemoryFullError(size, kept, self.max_bytes)
+                self._insert(entry, False)
+                cached = entry
+            self._holds[cached.map_id] = self._holds.get(cached.map_id, 0) + 1
+            return cached
+
+    def release(self, map_id: str) -> None:
+        """Give back one hold of ``map_id``; the entry stays cached, evictable once unheld."""
+        with self._lock:
+            left = self._holds.pop(map_id, 0) - 1
+            if left > 0:
+                self._holds[map_id] = left
+
+    @property
+    def held_bytes(self) -> int:
+        """Bytes of the entries that holders keep (:meth:`hold`)."""
+        with self._lock:
+            return sum(self._sizes[k] for k in self._holds)
+
+    def _unevictable(self, map_id: str) -> bool:
+        return map_id in self._pinned or map_id in self._holds
+
     def _touch(self, map_id: str) -> MapEntry | None:
         entry = self._entries.get(map_id)
         if entry is not None:
@@ -138,7 +181,7 @@ class MapCache:
         self.current_bytes += size
         if pinned:
             self._pinned.add(entry.map_id)
-        for victim in [k for k in self._entries if k not in self._pinned]:
+        for victim in [k for k in self._entries if not self._unevictable(k)]:
             if self.current_bytes <= self.max_bytes:
                 break
             self._remove(victim)

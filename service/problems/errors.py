@@ -31,6 +31,7 @@
     ├── BodyTimeoutError           the request's body did not arrive within body_read_timeout_s
     ├── TooManyRequestsError       one client has too many bodies arriving at once
     ├── StoreUnavailableError      the state store (SQLite file, Redis) cannot be used now
+    ├── MapMemoryFullError         the maps open sessions hold leave no room in the map cache
     ├── IntentConflictError        an airspace intent meets an accepted one (named if yours)
     ├── DepartureTooFarError       an intent departing later than intent_max_ahead_s from now
     └── UnknownIntentError         no active intent of that id on the map is yours
@@ -52,6 +53,7 @@ __all__ = [
     "GeoreferenceNeededError",
     "IntentConflictError",
     "LimitError",
+    "MapMemoryFullError",
     "NotReadyError",
     "OverloadedError",
     "PositionError",
@@ -215,6 +217,30 @@ class TooManyRequestsError(ServiceError):
 
 class StoreUnavailableError(ServiceError):
     """The state store cannot be reached, or stayed too contended to commit: retry later."""
+
+
+class MapMemoryFullError(ServiceError):
+    """The maps that open sessions hold leave no room for this one in the map cache's budget.
+
+    ``needed_bytes`` is what the map would hold, ``kept_bytes`` what the held and pinned maps
+    hold, ``budget_bytes`` the cache's budget (``cache_bytes``).
+    """
+
+    def __init__(self, needed_bytes: int, kept_bytes: int, budget_bytes: int) -> None:
+        mib = 1 << 20
+        if needed_bytes > budget_bytes:
+            why = "more than the whole budget: a smaller map (or resolution) is needed"
+        else:
+            why = "retry when a session ends"
+        super().__init__(
+            f"the map needs {needed_bytes / mib:.1f} MiB of the map cache, and the maps of open "
+            f"sessions (and the demo map) keep {kept_bytes / mib:.1f} MiB of its "
+            f"{budget_bytes / mib:.1f} MiB: {why}",
+            field="map",
+        )
+        self.needed_bytes = needed_bytes
+        self.kept_bytes = kept_bytes
+        self.budget_bytes = budget_bytes
 
 
 class IntentConflictError(ServiceError):

@@ -51,6 +51,7 @@ from service.problems.errors import (
     DuplicateTrackIdError,
     GeoreferenceNeededError,
     IntentConflictError,
+    MapMemoryFullError,
     NotReadyError,
     OverloadedError,
     PositionOutOfRangeError,
@@ -188,6 +189,7 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind(
         "store_unavailable", 503, "State store unavailable", StoreUnavailableError, None, 2
     ),
+    ProblemKind("map_memory_full", 503, "Map memory full", MapMemoryFullError, None, 5),
     ProblemKind("intent_conflict", 409, "Intent in conflict", IntentConflictError),
     ProblemKind("unknown_intent", 404, "Unknown intent", UnknownIntentError),
     ProblemKind("departure_too_far", 422, "Departure too far ahead", DepartureTooFarError),

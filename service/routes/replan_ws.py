@@ -136,8 +136,26 @@ async def _send(websocket: WebSocket, message: dict[str, Any]) -> None:
     await websocket.send_json(message)
 
 
-async def _error(websocket: WebSocket, problem: Problem) -> None:
-    await _send(websocket, {"type": "error", "problem": problem.model_dump(exclude_none=True)})
+def _error_message(problem: Problem) -> dict[str, Any]:
+    return {"type": "error", "problem": problem.model_dump(exclude_none=True)}
+
+
+def _answer(
+    runtime: Runtime,
+    state: sessions.SessionState,
+    message: SessionStart | ObservationMessage | PositionMessage,
+) -> dict[str, Any] | None:
+    """The reply to a message, or its error as an error message; runs on a planning thread.
+
+    The error is answered here, on its thread, so that nothing its frames hold (a map built
+    for a start that was refused) outlives the step.
+    """
+    try:
+        return sessions.handle(runtime, state, message)
+    except ShuttingDownError:
+        raise
+    except (PlanningError, ServiceError) as error:
+        return _error_message(problem_for(error))
 
 
 async def _handle(
@@ -147,7 +165,7 @@ async def _handle(
     try:
         message = _message(text)
     except RequestValidationError as error:
-        await _error(websocket, validation_problem(error, None))
+        await _send(websocket, _error_message(validation_problem(error, None)))
         return
     if isinstance(message, PingMessage):
         await _send(websocket, {"type": "pong"})
@@ -156,12 +174,11 @@ async def _handle(
     try:
         with work.admitted() as place:
             waiting = place.deadline(runtime.settings.planning_deadline_s)  # for a thread
-            reply = await work.run(None, waiting, sessions.handle, runtime, state, message)
+            reply = await work.run(None, waiting, _answer, runtime, state, message)
     except ShuttingDownError:
         raise
-    except (PlanningError, ServiceError) as error:
-        await _error(websocket, problem_for(error))
-        return
+    except (PlanningError, ServiceError) as error:  # the queue's or the deadline's
+        reply = _error_message(problem_for(error))
     if reply is not None:
         await _send(websocket, reply)
 
@@ -187,7 +204,7 @@ async def replan_session(websocket: WebSocket) -> None:
     if refusal is not None:
         await websocket.close(*refusal)
         return
-    state = sessions.SessionState()
+    state = sessions.SessionState(runtime.cache)
     limit = runtime.settings.max_body_bytes
     try:  # an unexpected failure propagates: the server logs it and closes with 1011
         while True:
@@ -210,4 +227,4 @@ async def replan_session(websocket: WebSocket) -> None:
     except ShuttingDownError as error:
         await websocket.close(CLOSE_SHUTTING_DOWN, str(error)[:120])
     finally:
-        state.cancel()  # a step still running on a worker thread stops at its next check
+        state.close()  # a step still running on its thread stops at its next check; map given back

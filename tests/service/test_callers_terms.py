@@ -135,6 +135,7 @@ PLACELESS = {
     "body_timeout": "a time",
     "too_many_requests": "counts",
     "store_unavailable": "the store",
+    "map_memory_full": "byte counts of the map cache",
     "intent_conflict": "distances in metres between two intents, and the other intent's id",
     "departure_too_far": "a time",
     "unknown_intent": "an intent id",

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import gc
 import threading
 
 import pytest
 from starlette.websockets import WebSocketDisconnect
 
+from planner import PlanningMap, build_map
 from service.flows import sessions
+from service.maps.cache import estimate_bytes
 from service.routes.replan_ws import (
     CLOSE_IDLE,
     CLOSE_OVERLOADED,
@@ -204,3 +207,59 @@ def test_a_step_takes_a_planning_place_and_is_refused_when_none_is_free(make_cli
             ws.send_json({"type": "ping"})
             assert ws.receive_json() == {"type": "pong"}  # the session stays open
     assert seen == [1]
+
+
+def _map_of_width(width: int) -> dict[str, object]:
+    """An open map of its own size (so its planning map is known by its bounds)."""
+    return {"bounds": [0, 0, width, 61], "resolution_m": 1.0, "obstacles": []}
+
+
+def _session_start(width: int) -> dict[str, object]:
+    return {"type": "start", "map": _map_of_width(width), "start": [5.0, 30.0],
+            "goal": [width - 5.0, 30.0]}  # fmt: skip
+
+
+def _live_maps(widths: set[int]) -> list[object]:
+    """The planning maps of these widths that anything in the process still refers to."""
+    gc.collect()
+    return [
+        o for o in gc.get_objects()
+        if isinstance(o, PlanningMap) and o.world.bounds.max_x in widths
+    ]  # fmt: skip
+
+
+def test_session_maps_stay_in_the_cache_s_budget_and_a_closed_session_keeps_none(
+    make_client, tmp_path
+):
+    """Three sessions on maps two of which fill the budget: the third is refused, not kept.
+
+    Every map an open session plans on is the cache's own entry, counted in its bytes; a
+    closed session gives its map back (the next session may take the room) and keeps none.
+    """
+    widths = {171, 172, 173, 174}
+    size = max(estimate_bytes(build_map([], bounds=(0, 0, w, 61)), 0, 200) for w in widths)
+    with make_client(cache_bytes=int(2.5 * size), demo_map=False, state_dir=tmp_path) as small:
+        cache = small.app.state.runtime.cache
+        with small.websocket_connect("/v1/replan/ws") as first:
+            first.send_json(_session_start(171))
+            assert first.receive_json()["type"] == "plan"
+            with small.websocket_connect("/v1/replan/ws") as second:
+                second.send_json(_session_start(172))
+                assert second.receive_json()["type"] == "plan"
+                with small.websocket_connect("/v1/replan/ws") as third:
+                    third.send_json(_session_start(173))
+                    refused = third.receive_json()
+                    assert refused["type"] == "error", refused
+                    assert refused["problem"]["code"] == "map_memory_full"
+                    assert refused["problem"]["status"] == 503
+                    cached = {id(cache.get(key).city) for key in cache.keys()}
+                    live = {id(m) for m in _live_maps(widths)}
+                    assert live <= cached and len(live) == 2  # the cache's, nothing else
+                    assert cache.current_bytes <= cache.max_bytes
+            with small.websocket_connect("/v1/replan/ws") as fourth:  # the second gave it back
+                fourth.send_json(_session_start(174))
+                assert fourth.receive_json()["type"] == "plan"
+        assert cache.held_bytes == 0
+        cached = {id(cache.get(key).city) for key in cache.keys()}
+        assert {id(m) for m in _live_maps(widths)} <= cached
+        assert cache.current_bytes <= cache.max_bytes
