@@ -28,7 +28,7 @@ from planner import conflict_between
 from service.app.runtime import Runtime
 from service.flows import convert
 from service.flows.airspace_reads import TenantView, readable_intents, tenant_view
-from service.flows.intent_documents import StoredIntent, encode
+from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.positions import local_positions
 from service.maps.cache import MapEntry
 from service.maps.registry import lookup_map
@@ -126,38 +126,36 @@ def _conflict_error(
 def accept_intent(
     runtime: Runtime, map_id: str, body: IntentRequest, tenant: str
 ) -> IntentResponse:
-    """Store the tenant's intent unless it conflicts with an active one (then say which)."""
+    """Store the tenant's intent unless it conflicts with an active one (then say which).
+
+    The check runs in the store's transaction over the intents whose extent overlaps the new
+    one's (the store's index); only a refusal reads the whole airspace, to name the intent met
+    as the list names it.
+    """
     entry = lookup_map(runtime, map_id)
     now = time.time()
     intent = _new_intent(runtime, entry, body, tenant, now)
     candidate = intent.motion(now)
-    found: list[IntentConflictError] = []
+    found: list[tuple[StoredIntent, float, float, float]] = []  # other, distance, required, t
 
-    def conflict(active: Sequence[IntentRecord]) -> IntentRecord | None:
+    def conflict(neighbours: Sequence[IntentRecord]) -> IntentRecord | None:
         found.clear()
-        pairs = readable_intents(runtime, entry, active)
-        view = tenant_view(tenant, [other for _, other in pairs])
-        for record, other in pairs:
+        for record, other in readable_intents(runtime, entry, neighbours):
             hit = conflict_between(candidate, other.motion(now))
             if hit is not None:
-                at = now + hit.time_s
-                found.append(
-                    _conflict_error(
-                        view,
-                        other,
-                        hit.distance_m,
-                        hit.required_m,
-                        time_s=at - intent.departure_at,
-                        conflict_at=at,
-                    )
-                )
+                found.append((other, hit.distance_m, hit.required_m, hit.time_s))
                 return record
         return None
 
-    record = IntentRecord(intent.intent_id, intent.expires_at, encode(intent))
-    if runtime.store.accept_intent(entry.map_id, record, conflict, now) is not None:
+    if runtime.store.accept_intent(entry.map_id, record_of(intent), conflict, now) is not None:
         runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
-        raise found[0]
+        other, distance_m, required_m, time_s = found[0]
+        records = runtime.store.active_intents(entry.map_id, now)
+        view = tenant_view(tenant, [i for _, i in readable_intents(runtime, entry, records)])
+        at = now + time_s
+        raise _conflict_error(
+            view, other, distance_m, required_m, time_s=at - intent.departure_at, conflict_at=at
+        )
     runtime.metrics.intents.labels(tenant=tenant, outcome="accepted").inc()
     _log.info("tenant %s reserved intent %s on map %s", tenant, intent.intent_id, entry.map_id)
     return _response(entry, map_id, intent)

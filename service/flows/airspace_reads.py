@@ -69,10 +69,14 @@ class TenantView:
     others: tuple[StoredIntent, ...]
 
     def label(self, intent: StoredIntent) -> str:
-        """The intent's id if it is the tenant's own, else ``reserved-<n>`` (n from 1)."""
+        """The intent's id if it is the tenant's own, else ``reserved-<n>`` (n from 1).
+
+        ``n`` is its place among the others, or the place it would take (one released since).
+        """
         if intent.owner == self.tenant:
             return intent.intent_id
-        return _RESERVED.format(self.others.index(intent) + 1)
+        before = sum(1 for other in self.others if _listed(other) < _listed(intent))
+        return _RESERVED.format(before + 1)
 
     def motions(self, epoch_s: float) -> list[Motion]:
         """Every intent as a motion on a clock whose zero is ``epoch_s``, labelled."""
@@ -84,12 +88,14 @@ class TenantView:
         return own + others
 
 
+def _listed(intent: StoredIntent) -> tuple[float, float, str]:
+    """Where another tenant's intent stands in a list's ``others``."""
+    return intent.departure_at, intent.expires_at, intent.intent_id
+
+
 def tenant_view(tenant: str, intents: Sequence[StoredIntent]) -> TenantView:
     """Split ``intents`` (in the store's order, by id) into the tenant's and the others'."""
-    others = sorted(
-        (i for i in intents if i.owner != tenant),
-        key=lambda i: (i.departure_at, i.expires_at, i.intent_id),
-    )
+    others = sorted((i for i in intents if i.owner != tenant), key=_listed)
     return TenantView(tenant, tuple(i for i in intents if i.owner == tenant), tuple(others))
 
 

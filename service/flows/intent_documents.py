@@ -29,8 +29,12 @@ import numpy as np
 
 from planner import Motion, TimedPath
 from service.app.api_keys import ANONYMOUS
+from service.store import IntentExtent, IntentRecord
 
-__all__ = ["StoredIntent", "UnreadableIntentError", "decode", "encode"]
+__all__ = ["StoredIntent", "UnreadableIntentError", "decode", "encode", "record_of"]
+
+_EXTENT_SLACK_M = 0.5  # the extent's box is wider than the reach by this, against rounding
+_EXTENT_SLACK_S = 1.0  # and starts this much before the departure
 
 
 class UnreadableIntentError(ValueError):
@@ -83,6 +87,31 @@ def encode(intent: StoredIntent) -> bytes:
         "points_m": [list(point) for point in intent.points_m],
     }
     return json.dumps(document, allow_nan=False, separators=(",", ":")).encode()
+
+
+def record_of(intent: StoredIntent) -> IntentRecord:
+    """The store's record of an intent: its document, owner and extent.
+
+    The extent's box holds the path widened by the radius and safety distance (and a slack):
+    two intents whose boxes or active windows do not overlap are farther apart than any
+    separation :func:`planner.conflict_between` asks of them (both radii and the larger
+    safety distance), so the store gives an accept only the intents whose extent overlaps.
+
+    >>> intent = StoredIntent("a1", "ops", 100.0, 160.0, 0.5, 0.6, (0.0, 30.0), ((0, 0), (9, 4)))
+    >>> record_of(intent).extent
+    IntentExtent(min_x=-1.6, min_y=-1.6, max_x=10.6, max_y=5.6, starts_at_s=99.0)
+    """
+    points = np.asarray(intent.points_m, dtype=float)
+    reach = intent.radius_m + intent.safety_distance_m + _EXTENT_SLACK_M
+    low, high = points.min(axis=0) - reach, points.max(axis=0) + reach
+    extent = IntentExtent(
+        float(low[0]),
+        float(low[1]),
+        float(high[0]),
+        float(high[1]),
+        intent.departure_at - _EXTENT_SLACK_S,
+    )
+    return IntentRecord(intent.intent_id, intent.expires_at, encode(intent), extent, intent.owner)
 
 
 def _refuse_constant(name: str) -> Any:

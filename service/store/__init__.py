@@ -10,6 +10,7 @@ from pathlib import Path
 
 from service.store.base import (
     ConflictCheck,
+    IntentExtent,
     IntentRecord,
     StateStore,
     StoreUnavailableError,
@@ -27,6 +28,7 @@ def open_store(state_dir: Path, redis_url: str | None) -> StateStore:
 
 __all__ = [
     "ConflictCheck",
+    "IntentExtent",
     "IntentRecord",
     "RedisStore",
     "SQLiteStore",

@@ -1,9 +1,11 @@
 """The store's interface: maps by content id, intents per map with atomic accept and expiry.
 
 Documents are opaque bytes here (canonical JSON made by the caller): the store knows nothing
-of geometry. Atomic accept takes the caller's conflict check and runs it inside the store's
-own transaction, over the intents active at that moment, so two processes that race to accept
-conflicting intents cannot both win.
+of geometry beyond an intent's :class:`IntentExtent`, the box and time window outside which it
+meets nothing. Atomic accept takes the caller's conflict check and runs it inside the store's
+own transaction, over the intents active at that moment whose extent overlaps the candidate's
+(its neighbours: the others cannot conflict with it, and are not read), so two processes that
+race to accept conflicting intents cannot both win.
 """
 
 from __future__ import annotations
@@ -14,16 +16,65 @@ from typing import Protocol
 
 from service.problems.errors import StoreUnavailableError
 
-__all__ = ["ConflictCheck", "IntentRecord", "StateStore", "StoreUnavailableError"]
+__all__ = [
+    "ConflictCheck",
+    "IntentExtent",
+    "IntentRecord",
+    "StateStore",
+    "StoreUnavailableError",
+]
+
+
+@dataclass(frozen=True)
+class IntentExtent:
+    """Where and from when an intent can meet another: its reach's box (metres), its departure.
+
+    The box holds every point of its path widened by all the distance it keeps (radius and
+    safety distance); it is active from ``starts_at_s`` until its record's ``expires_at_s``.
+    """
+
+    min_x: float
+    min_y: float
+    max_x: float
+    max_y: float
+    starts_at_s: float
 
 
 @dataclass(frozen=True)
 class IntentRecord:
-    """An intent as stored: its id, when it stops being active (UNIX seconds), its document."""
+    """An intent as stored: its id, when it stops being active (UNIX seconds), its document.
+
+    ``extent`` says where and when it can meet another (None: anywhere, any time; records
+    written before extents); ``owner`` is the tenant it counts against (None: nobody).
+    """
 
     intent_id: str
     expires_at_s: float
     document: bytes
+    extent: IntentExtent | None = None
+    owner: str | None = None
+
+    def may_meet(self, other: IntentRecord) -> bool:
+        """Whether the two extents overlap in space and time (True when either has none).
+
+        >>> a = IntentRecord("a", 20.0, b"", IntentExtent(0, 0, 10, 10, 5.0))
+        >>> b = IntentRecord("b", 30.0, b"", IntentExtent(10, 10, 20, 20, 20.0))
+        >>> a.may_meet(b), a.may_meet(IntentRecord("c", 30.0, b"", IntentExtent(11, 0, 20, 9, 0)))
+        (True, False)
+        >>> a.may_meet(IntentRecord("d", 40.0, b"", IntentExtent(0, 0, 10, 10, 21.0)))
+        False
+        """
+        mine, theirs = self.extent, other.extent
+        if mine is None or theirs is None:
+            return True
+        return (
+            mine.min_x <= theirs.max_x
+            and theirs.min_x <= mine.max_x
+            and mine.min_y <= theirs.max_y
+            and theirs.min_y <= mine.max_y
+            and mine.starts_at_s <= other.expires_at_s
+            and theirs.starts_at_s <= self.expires_at_s
+        )
 
 
 ConflictCheck = Callable[[Sequence[IntentRecord]], "IntentRecord | None"]
@@ -44,8 +95,9 @@ class StateStore(Protocol):
     ) -> IntentRecord | None:
         """Atomically: add ``candidate`` unless ``conflict`` finds an active intent it meets.
 
-        Returns None when accepted, else the conflicting intent (nothing is written).
-        Intents expired at ``now_s`` are dropped first and never conflict.
+        ``conflict`` is given the active intents that :meth:`IntentRecord.may_meet` the
+        candidate, ordered by id. Returns None when accepted, else the conflicting intent
+        (nothing is written). Intents expired at ``now_s`` are dropped first and never conflict.
         """
 
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:

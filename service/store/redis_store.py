@@ -1,15 +1,20 @@
 """The Redis store: maps and intents shared by replicas on many machines.
 
 Keys (under a prefix): ``map:<id>`` holds a map's canonical JSON; ``intents:<map>`` is a hash
-of intent documents and ``expiry:<map>`` a sorted set of their expiry times. An accept is an
-optimistic transaction: WATCH both keys of the map, read the active intents, run the conflict
-check, then MULTI/EXEC the insert; if another client changed the map's intents in between, EXEC
-fails and the whole step runs again (a bounded number of times) on the new state.
+of intent documents, ``expiry:<map>`` a sorted set of their expiry times and ``extents:<map>``
+a hash of their extents (box and departure, five little-endian doubles). An accept is an
+optimistic transaction: WATCH the map's documents and expiries, pick the active intents whose
+extent overlaps the candidate's on the server (a read-only Lua script, so no other extent
+crosses the network), read the documents of only those, run the conflict check, then
+MULTI/EXEC the insert; if another client changed the map's intents in between, EXEC fails and
+the whole step runs again (a bounded number of times) on the new state. An intent written
+without an extent (by an older version) is every candidate's neighbour.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import struct
+from collections.abc import Callable, Sequence
 from typing import Any, TypeVar, cast
 
 import redis
@@ -23,6 +28,30 @@ T = TypeVar("T")
 
 _MAX_ATTEMPTS = 200  # optimistic retries of one accept before it is reported as contended
 _TIMEOUT_S = 5.0
+
+
+_EXTENT = struct.Struct("<5d")  # min_x, min_y, max_x, max_y, starts_at_s
+_NEIGHBOURS_LUA = """
+local live = redis.call('ZRANGEBYSCORE', KEYS[1], ARGV[1], '+inf', 'WITHSCORES')
+local min_x, min_y = tonumber(ARGV[2]), tonumber(ARGV[3])
+local max_x, max_y = tonumber(ARGV[4]), tonumber(ARGV[5])
+local starts, expires = tonumber(ARGV[6]), tonumber(ARGV[7])
+local near = {}
+for i = 1, #live, 2 do
+  local packed = redis.call('HGET', KEYS[2], live[i])
+  local keep = true
+  if packed and #packed == 40 then
+    local x0, y0, x1, y1, s = struct.unpack('<ddddd', packed)
+    keep = x0 <= max_x and min_x <= x1 and y0 <= max_y and min_y <= y1
+      and s <= expires and starts <= tonumber(live[i + 1])
+  end
+  if keep then
+    near[#near + 1] = live[i]
+    near[#near + 1] = live[i + 1]
+  end
+end
+return near
+"""
 
 
 class RedisStore:
@@ -54,16 +83,13 @@ class RedisStore:
                     try:
                         pipe.watch(hash_key, expiry_key)
                         expired = pipe.zrangebyscore(expiry_key, "-inf", now_s)
-                        found = conflict(self._read_active(pipe, map_id, now_s))
+                        found = conflict(self._read_neighbours(pipe, map_id, candidate, now_s))
                         if found is not None:
                             pipe.unwatch()
                             return found
                         pipe.multi()
-                        if expired:
-                            pipe.hdel(hash_key, *expired)
-                            pipe.zrem(expiry_key, *expired)
-                        pipe.hset(hash_key, candidate.intent_id, candidate.document)
-                        pipe.zadd(expiry_key, {candidate.intent_id: candidate.expires_at_s})
+                        self._queue_removal(pipe, map_id, expired)
+                        self._queue_insert(pipe, map_id, candidate)
                         pipe.execute()
                         return None
                     except redis.WatchError:
@@ -79,14 +105,12 @@ class RedisStore:
         return self._call(lambda: self._read_active(self._redis, map_id, now_s))
 
     def release_intent(self, map_id: str, intent_id: str) -> bool:
-        """Remove an intent from both keys in one transaction; whether it was there."""
-        hash_key, expiry_key = self._intent_keys(map_id)
+        """Remove an intent from every key in one transaction; whether it was there."""
 
         def release() -> bool:
             with self._redis.pipeline(transaction=True) as pipe:
-                pipe.hdel(hash_key, intent_id)
-                pipe.zrem(expiry_key, intent_id)
-                removed, _ = pipe.execute()
+                self._queue_removal(pipe, map_id, [intent_id])
+                removed, *_ = pipe.execute()  # the documents' hash first
             return bool(removed)
 
         return self._call(release)
@@ -105,6 +129,42 @@ class RedisStore:
     def _intent_keys(self, map_id: str) -> tuple[str, str]:
         return f"{self.prefix}intents:{map_id}", f"{self.prefix}expiry:{map_id}"
 
+    def _extent_key(self, map_id: str) -> str:
+        return f"{self.prefix}extents:{map_id}"
+
+    def _queue_insert(self, pipe: Pipeline, map_id: str, record: IntentRecord) -> None:
+        hash_key, expiry_key = self._intent_keys(map_id)
+        pipe.hset(hash_key, record.intent_id, record.document)
+        pipe.zadd(expiry_key, {record.intent_id: record.expires_at_s})
+        if record.extent is not None:
+            box = record.extent
+            packed = _EXTENT.pack(box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
+            pipe.hset(self._extent_key(map_id), record.intent_id, packed)
+
+    def _queue_removal(self, pipe: Pipeline, map_id: str, intent_ids: Sequence[Any]) -> None:
+        """Queue the removal of intents from every key (the documents' hash too)."""
+        if not intent_ids:
+            return
+        hash_key, expiry_key = self._intent_keys(map_id)
+        pipe.hdel(hash_key, *intent_ids)
+        pipe.zrem(expiry_key, *intent_ids)
+        pipe.hdel(self._extent_key(map_id), *intent_ids)
+
+    def _read_neighbours(
+        self, pipe: Pipeline, map_id: str, candidate: IntentRecord, now_s: float
+    ) -> list[IntentRecord]:
+        """The active intents whose extent overlaps the candidate's (documents of those only)."""
+        if candidate.extent is None:
+            return self._read_active(pipe, map_id, now_s)
+        hash_key, expiry_key = self._intent_keys(map_id)
+        box = candidate.extent
+        bounds = (box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
+        keys = (expiry_key, self._extent_key(map_id))
+        args = (f"({now_s!r}", *(repr(float(v)) for v in bounds), repr(candidate.expires_at_s))
+        flat: list[bytes] = cast(Any, pipe.eval(_NEIGHBOURS_LUA, len(keys), *keys, *args))
+        near = [(flat[i], float(flat[i + 1])) for i in range(0, len(flat), 2)]
+        return self._records(pipe, hash_key, near)
+
     def _read_active(
         self, client: redis.Redis | Pipeline, map_id: str, now_s: float
     ) -> list[IntentRecord]:
@@ -112,6 +172,12 @@ class RedisStore:
         live: list[tuple[bytes, float]] = cast(
             Any, client.zrangebyscore(expiry_key, f"({now_s!r}", "+inf", withscores=True)
         )
+        return self._records(client, hash_key, live)
+
+    def _records(
+        self, client: redis.Redis | Pipeline, hash_key: str, live: Sequence[tuple[bytes, float]]
+    ) -> list[IntentRecord]:
+        """The records of these (id, expiry) pairs whose documents are there, ordered by id."""
         if not live:
             return []
         documents: list[bytes | None] = cast(

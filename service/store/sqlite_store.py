@@ -2,7 +2,10 @@
 
 Each process keeps one connection behind a lock; across processes SQLite's own locking
 serialises writers, and an accept runs inside ``BEGIN IMMEDIATE`` (the write lock is taken
-before the active intents are read), so the check and the insert are one atomic step.
+before the active intents are read), so the check and the insert are one atomic step. An
+intent's extent (box and departure) and owner are columns beside its document, so an accept
+reads only the rows whose extent overlaps the candidate's; a file written before those
+columns gains them when opened (its rows, without extent, are everyone's neighbours).
 """
 
 from __future__ import annotations
@@ -25,13 +28,33 @@ _SCHEMA = (
     " document BLOB NOT NULL, PRIMARY KEY (map_id, intent_id))",
     "CREATE INDEX IF NOT EXISTS intents_by_expiry ON intents (map_id, expires_at_s)",
 )
+_INTENT_COLUMNS = (  # added to a file of an older version when it is opened
+    ("min_x", "REAL"),
+    ("min_y", "REAL"),
+    ("max_x", "REAL"),
+    ("max_y", "REAL"),
+    ("starts_at_s", "REAL"),
+    ("owner", "TEXT"),
+)
+_INTENT_INDEXES = (
+    "CREATE INDEX IF NOT EXISTS intents_by_place ON intents (map_id, min_x, max_x)",
+    "CREATE INDEX IF NOT EXISTS intents_by_owner ON intents (owner, expires_at_s)",
+)
+_NEIGHBOURS = (
+    "SELECT intent_id, expires_at_s, document FROM intents"
+    " WHERE map_id = ? AND expires_at_s > ?"
+    " AND (min_x IS NULL OR (min_x <= ? AND max_x >= ? AND min_y <= ? AND max_y >= ?"
+    " AND starts_at_s <= ? AND expires_at_s >= ?))"
+    " ORDER BY intent_id"
+)
 
 
 def _record(intent_id: object, expires_at_s: object, document: object) -> IntentRecord:
     """A row as a record, whatever a hand-written row holds (the reader checks the document).
 
-    >>> _record("a", "soon", "text, not a blob")
-    IntentRecord(intent_id='a', expires_at_s=nan, document=b'text, not a blob')
+    >>> record = _record("a", "soon", "text, not a blob")
+    >>> record.intent_id, record.expires_at_s, record.document
+    ('a', nan, b'text, not a blob')
     """
     if isinstance(document, bytes):
         blob = document
@@ -66,6 +89,7 @@ class SQLiteStore:
             self._db.execute("PRAGMA synchronous = NORMAL")
             for statement in _SCHEMA:
                 self._db.execute(statement)
+            self._add_intent_columns()
         except (OSError, sqlite3.Error) as error:
             raise StoreUnavailableError("the state file cannot be opened") from error
         self._lock = threading.Lock()
@@ -91,17 +115,9 @@ class SQLiteStore:
                         "DELETE FROM intents WHERE map_id = ? AND expires_at_s <= ?",
                         (map_id, now_s),
                     )
-                    found = conflict(self._active(map_id, now_s))
+                    found = conflict(self._neighbours(map_id, candidate, now_s))
                     if found is None:
-                        self._db.execute(
-                            "INSERT INTO intents VALUES (?, ?, ?, ?)",
-                            (
-                                map_id,
-                                candidate.intent_id,
-                                candidate.expires_at_s,
-                                candidate.document,
-                            ),
-                        )
+                        self._insert(map_id, candidate)
                 except BaseException:
                     self._db.execute("ROLLBACK")
                     raise
@@ -137,6 +153,40 @@ class SQLiteStore:
         """Close the connection."""
         with self._lock:
             self._db.close()
+
+    def _add_intent_columns(self) -> None:
+        present = {row[1] for row in self._db.execute("PRAGMA table_info(intents)")}
+        for name, kind in _INTENT_COLUMNS:
+            if name not in present:
+                self._db.execute(f"ALTER TABLE intents ADD COLUMN {name} {kind}")
+        for statement in _INTENT_INDEXES:
+            self._db.execute(statement)
+
+    def _insert(self, map_id: str, record: IntentRecord) -> None:
+        box = record.extent
+        extent = (
+            (None,) * 5
+            if box is None
+            else (box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
+        )
+        self._db.execute(
+            "INSERT INTO intents (map_id, intent_id, expires_at_s, document, min_x, min_y,"
+            " max_x, max_y, starts_at_s, owner) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            (map_id, record.intent_id, record.expires_at_s, record.document, *extent,
+             record.owner),
+        )  # fmt: skip
+
+    def _neighbours(self, map_id: str, candidate: IntentRecord, now_s: float) -> list[IntentRecord]:
+        """The active intents whose extent overlaps the candidate's (all if it has none)."""
+        box = candidate.extent
+        if box is None:
+            return self._active(map_id, now_s)
+        rows = self._db.execute(
+            _NEIGHBOURS,
+            (map_id, now_s, box.max_x, box.min_x, box.max_y, box.min_y,
+             candidate.expires_at_s, box.starts_at_s),
+        ).fetchall()  # fmt: skip
+        return [_record(*row) for row in rows]
 
     def _active(self, map_id: str, now_s: float) -> list[IntentRecord]:
         rows = self._db.execute(

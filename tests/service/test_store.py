@@ -14,6 +14,7 @@ import pytest
 import redis
 
 from service.store import (
+    IntentExtent,
     IntentRecord,
     RedisStore,
     SQLiteStore,
@@ -58,6 +59,60 @@ def _never(active: Sequence[IntentRecord]) -> IntentRecord | None:
 
 def _always(active: Sequence[IntentRecord]) -> IntentRecord | None:
     return active[0] if active else None
+
+
+def _placed(
+    intent_id: str, box: tuple[float, float, float, float], starts_at_s=0.0, expires_at_s=100.0
+) -> IntentRecord:
+    return IntentRecord(intent_id, expires_at_s, b"{}", IntentExtent(*box, starts_at_s))
+
+
+def _seen_by(store: StateStore, candidate: IntentRecord) -> list[str]:
+    """The ids the conflict check of an accept of ``candidate`` is given."""
+    seen: list[str] = []
+
+    def spy(active: Sequence[IntentRecord]) -> IntentRecord | None:
+        seen.extend(record.intent_id for record in active)
+        return None
+
+    assert store.accept_intent("m", candidate, spy, now_s=0.0) is None
+    return seen
+
+
+def test_an_accept_checks_only_the_intents_whose_extent_overlaps_its_own(new_store):
+    store = new_store()
+    for record in (
+        _placed("west", (0, 0, 10, 10)),
+        _placed("east", (50, 0, 60, 10)),  # beyond in x
+        _placed("north", (0, 40, 10, 50)),  # beyond in y
+        _placed("corner", (15, 15, 20, 20)),  # shares the corner (15, 15)
+        _placed("later", (0, 0, 10, 10), starts_at_s=151.0, expires_at_s=300.0),
+        _placed("earlier", (0, 0, 10, 10), expires_at_s=49.0),  # gone before the candidate
+        _placed("until", (0, 0, 10, 10), expires_at_s=50.0),  # gone as it departs
+        IntentRecord("unplaced", 100.0, b"{}"),  # no extent: every candidate's neighbour
+    ):
+        assert store.accept_intent("m", record, _never, now_s=0.0) is None
+    candidate = _placed("new", (5, 5, 15, 15), starts_at_s=50.0, expires_at_s=150.0)
+    assert _seen_by(new_store(), candidate) == ["corner", "unplaced", "until", "west"]
+    unplaced = IntentRecord("anywhere", 150.0, b"{}")  # without an extent: it sees every one
+    assert len(_seen_by(store, unplaced)) == 9
+    assert store.release_intent("m", "west") and "west" not in _seen_by(
+        store, _placed("b", (0, 0, 1, 1))
+    )
+
+
+def test_a_state_file_of_the_version_before_extents_gains_them_and_keeps_its_intents(tmp_path):
+    path = tmp_path / "state.sqlite3"
+    with sqlite3.connect(path) as db:  # the schema before extents and owners
+        db.execute("CREATE TABLE intents (map_id TEXT NOT NULL, intent_id TEXT NOT NULL,"
+                   " expires_at_s REAL NOT NULL, document BLOB NOT NULL,"
+                   " PRIMARY KEY (map_id, intent_id))")  # fmt: skip
+        db.execute("INSERT INTO intents VALUES ('m', 'old', 1e12, x'7b7d')")
+    store = SQLiteStore(path)
+    assert _seen_by(store, _placed("new", (0, 0, 1, 1))) == ["old"]  # no extent: a neighbour
+    assert _seen_by(store, _placed("far", (90, 90, 99, 99))) == ["old"]
+    assert [r.intent_id for r in store.active_intents("m", 0.0)] == ["far", "new", "old"]
+    store.close()
 
 
 def test_maps_round_trip_and_stay_first_written(new_store):
@@ -167,8 +222,9 @@ def test_sqlite_rows_written_by_hand_are_read_without_failing(tmp_path):
     """A row of any SQLite type comes back as a record; the service's reader judges it."""
     store = SQLiteStore(tmp_path / "state.sqlite3")
     with sqlite3.connect(store.path) as db:
-        db.execute("INSERT INTO intents VALUES ('m', 'by-hand', 'later', 'text, not a blob')")
-        db.execute("INSERT INTO intents VALUES ('m', 7, 1e12, 42)")
+        columns = "intents (map_id, intent_id, expires_at_s, document)"
+        db.execute(f"INSERT INTO {columns} VALUES ('m', 'by-hand', 'later', 'text, not a blob')")
+        db.execute(f"INSERT INTO {columns} VALUES ('m', 7, 1e12, 42)")
     store.accept_intent("m", _record("good"), _never, now_s=0.0)
     records = {r.intent_id: r for r in store.active_intents("m", 0.0)}
     assert records["by-hand"].document == b"text, not a blob"
