@@ -18,7 +18,7 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         ├── LimitError            body_too_large, map_too_large, map_too_complex,
         │                         too_many_obstacles, too_many_vertices, batch_too_large,
         │                         too_many_tracks, too_many_track_samples, track_too_fast,
-        │                         departure_too_far
+        │                         departure_too_far, too_many_maps, too_many_intents
         ├── UnplannableError      goal_unreachable, invalid_map, invalid_track, no_safe_plan,
         │                         planning_timeout, planning_failed, format_needs_georeference,
         │                         intent_conflict, track_times_not_increasing,
@@ -102,6 +102,8 @@ __all__ = [
     "StartOutOfBoundsError",
     "StoreUnavailableError",
     "StreamBrokenError",
+    "TooManyIntentsError",
+    "TooManyMapsError",
     "TooManyObstaclesError",
     "TooManyRequestsError",
     "TooManyTrackSamplesError",
@@ -251,6 +253,8 @@ TooManyTracksError = _problem("too_many_tracks", LimitError)
 TooManyTrackSamplesError = _problem("too_many_track_samples", LimitError)
 TrackTooFastError = _problem("track_too_fast", LimitError)
 DepartureTooFarError = _problem("departure_too_far", LimitError)
+TooManyMapsError = _problem("too_many_maps", LimitError)
+TooManyIntentsError = _problem("too_many_intents", LimitError)
 GoalUnreachableError = _problem("goal_unreachable", UnplannableError)
 InvalidMapError = _problem("invalid_map", UnplannableError)
 InvalidTrackError = _problem("invalid_track", UnplannableError)
@@ -288,6 +292,7 @@ _GROUP_BY_STATUS: Mapping[int, type[ProblemError]] = {
     429: ServiceUnavailableError,
     500: ServiceUnavailableError,
     503: ServiceUnavailableError,
+    507: LimitError,
 }
 
 

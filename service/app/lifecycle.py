@@ -50,7 +50,7 @@ _ANSWER_MARGIN_S = 1.0  # after the grace period, for cancelled work to send its
 
 def _register_demo_map(runtime: Runtime) -> None:
     """Build the demo district and pin it in the cache."""
-    entry, _ = map_building.register_map(runtime, map_building.demo_map(), limited=False)
+    entry = map_building.register_builtin(runtime, map_building.demo_map())
     runtime.cache.put(entry, pinned=True)
     runtime.demo_map_id = entry.map_id
 

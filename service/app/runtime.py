@@ -8,6 +8,7 @@ warm-up and the readiness flag of one app.
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 from typing import Annotated, Protocol, TypeVar
 
@@ -23,6 +24,7 @@ from service.app.work import WorkGate
 from service.http.bodies import PendingBodies
 from service.http.metrics import ServiceMetrics
 from service.maps.cache import MapCache, MapEntry
+from service.maps.uses import MapUses
 from service.problems.errors import NotReadyError, UnknownMapError
 from service.schemas import DEMO_MAP_ID
 from service.store import StateStore, open_store
@@ -59,7 +61,8 @@ class Runtime:
     """Everything one app holds; built by ``create_app``, never shared between apps.
 
     ``warm_up`` compiles the kernels at start (:func:`planner.warm_up` unless a test gives its
-    own); ``warm_up_steps`` is how far it is: (done, total).
+    own); ``warm_up_steps`` is how far it is: (done, total). ``clock`` is the UNIX time that
+    map use and intents are reckoned in (a test sets its own).
     """
 
     def __init__(self, settings: Settings, warm_up: WarmUp | None = None) -> None:
@@ -67,6 +70,8 @@ class Runtime:
         self.cache = MapCache(settings.cache_bytes)
         redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
         self.store: StateStore = open_store(settings.state_dir, redis_url)
+        self.map_uses = MapUses()
+        self.clock: Callable[[], float] = time.time
         self.work = WorkGate(settings)
         self.bodies = PendingBodies(settings)
         self.metrics = ServiceMetrics(

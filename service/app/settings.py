@@ -119,6 +119,26 @@ class Settings(BaseSettings):
         le=366 * 86_400.0,
         description="How far ahead of now an airspace intent may depart, seconds.",
     )
+    max_maps_per_tenant: int = Field(
+        1_000,
+        gt=0,
+        description="Most maps one tenant (API key) may have registered in the state store "
+        "(POST /v1/maps, and every inline map of a request); beyond, 507 too_many_maps until "
+        "an idle one expires.",
+    )
+    max_intents_per_tenant: int = Field(
+        2_000,
+        gt=0,
+        description="Most airspace intents one tenant may have active, on every map; beyond, "
+        "507 too_many_intents until one expires or is released.",
+    )
+    map_idle_expiry_s: float = Field(
+        7 * 86_400.0,
+        gt=0,
+        description="A registered map nobody used (registered, planned on or read by id) for "
+        "this long is removed from the state store when the next map is registered, unless "
+        "an intent on it is still active.",
+    )
     max_tracks: int = Field(100, gt=0, description="Most moving obstacles in one request.")
     max_track_samples: int = Field(1_000, gt=0, description="Most samples in one track.")
     max_track_speed_mps: float = Field(

@@ -18,7 +18,6 @@ may delete it, or is told which intent a new one meets; the others see the airsp
 from __future__ import annotations
 
 import logging
-import time
 import uuid
 from collections.abc import Sequence
 
@@ -133,7 +132,7 @@ def accept_intent(
     as the list names it.
     """
     entry = lookup_map(runtime, map_id)
-    now = time.time()
+    now = runtime.clock()
     intent = _new_intent(runtime, entry, body, tenant, now)
     candidate = intent.motion(now)
     found: list[tuple[StoredIntent, float, float, float]] = []  # other, distance, required, t
@@ -147,7 +146,8 @@ def accept_intent(
                 return record
         return None
 
-    if runtime.store.accept_intent(entry.map_id, record_of(intent), conflict, now) is not None:
+    bound = runtime.settings.max_intents_per_tenant
+    if runtime.store.accept_intent(entry.map_id, record_of(intent), conflict, now, bound):
         runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
         other, distance_m, required_m, time_s = found[0]
         records = runtime.store.active_intents(entry.map_id, now)
@@ -164,7 +164,7 @@ def accept_intent(
 def list_intents(runtime: Runtime, map_id: str, tenant: str) -> IntentList:
     """The tenant's active intents in full, and the airspace the others' take."""
     entry = lookup_map(runtime, map_id)
-    records = runtime.store.active_intents(entry.map_id, time.time())
+    records = runtime.store.active_intents(entry.map_id, runtime.clock())
     view = tenant_view(tenant, [intent for _, intent in readable_intents(runtime, entry, records)])
     return IntentList(
         map_id=map_id,
@@ -176,7 +176,7 @@ def list_intents(runtime: Runtime, map_id: str, tenant: str) -> IntentList:
 def release_intent(runtime: Runtime, map_id: str, intent_id: str, tenant: str) -> None:
     """Remove the tenant's intent, or raise :class:`UnknownIntentError` (also for another's)."""
     entry = lookup_map(runtime, map_id)
-    records = runtime.store.active_intents(entry.map_id, time.time())
+    records = runtime.store.active_intents(entry.map_id, runtime.clock())
     owned = any(
         intent.intent_id == intent_id and intent.owner == tenant
         for _, intent in readable_intents(runtime, entry, records)

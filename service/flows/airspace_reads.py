@@ -12,7 +12,6 @@ departing after the planner's horizon is in nobody's way yet.
 from __future__ import annotations
 
 import logging
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -107,7 +106,7 @@ def airspace_motions(
     Motions are on a clock whose zero is ``epoch_s`` (UNIX); ``window_s`` is ``(first, last)``
     second on it that a flight may be in the air.
     """
-    records = runtime.store.active_intents(entry.map_id, time.time())
+    records = runtime.store.active_intents(entry.map_id, runtime.clock())
     view = tenant_view(tenant, [intent for _, intent in readable_intents(runtime, entry, records)])
     first, last = window_s
     return [m for m in view.motions(epoch_s) if m.end_s >= first and m.start_s <= last]
@@ -126,6 +125,6 @@ def intent_tracks(
     Only those in the airspace between its departure and ``horizon_s`` later (the latest the
     planner lets it arrive).
     """
-    epoch = departure_at if departure_at is not None else time.time()
+    epoch = departure_at if departure_at is not None else runtime.clock()
     motions = airspace_motions(runtime, entry, tenant, epoch, (0.0, horizon_s))
     return tuple(m.track_for(0.0, safety_distance_m) for m in motions)

@@ -56,7 +56,7 @@ def run_fleet(
             "missions in the fleet", len(body.missions), settings.max_batch_size, field="missions"
         )
     started = time.perf_counter()
-    entry = resolve_map(runtime, body.map, body.map_id)
+    entry = resolve_map(runtime, body.map, body.map_id, tenant)
     epoch = body.departure_at if body.departure_at is not None else time.time()
     problem = FleetProblem(
         entry.city,

@@ -84,7 +84,7 @@ def run_plan(
 
     With ``deconflict`` the map's intents are moving obstacles, as ``tenant`` sees them.
     """
-    entry = resolve_map(runtime, request.map, request.map_id, deadline)
+    entry = resolve_map(runtime, request.map, request.map_id, tenant, deadline)
     if request.format in ("geojson", "qgc_plan", "wpl"):  # all in lon/lat, refused before work
         convert.require_georeference(entry, request.format)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)

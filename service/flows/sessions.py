@@ -43,7 +43,8 @@ class SessionState:
     on its thread when the client went away) is refused.
     """
 
-    def __init__(self, cache: MapCache) -> None:
+    def __init__(self, cache: MapCache, tenant: str) -> None:
+        self.tenant = tenant  # the API key's: an inline map is kept for it
         self.entry: MapEntry | None = None
         self.session: ReplanSession | None = None
         self.endpoints: tuple[Point, Point] | None = None
@@ -82,7 +83,7 @@ def _start(runtime: Runtime, state: SessionState, message: SessionStart) -> dict
     if state.session is not None:
         raise SessionStartedError("the session has started; open a new one for a new problem")
     state.deadline = Deadline.after(runtime.settings.stream_deadline_s)  # close() cancels it
-    entry = state.hold(resolve_map(runtime, message.map, message.map_id))
+    entry = state.hold(resolve_map(runtime, message.map, message.map_id, state.tenant))
     try:
         session = _session(runtime, state, entry, message)
     except BaseException:

@@ -87,12 +87,15 @@ def problem_of(
         raise restate(entry, error, *endpoints) from None
 
 
-def prepare_flight(runtime: Runtime, request: ReplanStreamRequest, deadline: Deadline) -> Flight:
-    """Resolve the map, check the endpoints and tracks; raises the errors that become 4xx.
+def prepare_flight(
+    runtime: Runtime, request: ReplanStreamRequest, deadline: Deadline, tenant: str
+) -> Flight:
+    """Resolve the map (an inline one kept for ``tenant``), check the endpoints and tracks.
 
-    ``deadline`` bounds the whole flight (``stream_deadline_s``); cancelling it stops it.
+    Raises the errors that become 4xx. ``deadline`` bounds the whole flight
+    (``stream_deadline_s``); cancelling it stops it.
     """
-    entry = resolve_map(runtime, request.map, request.map_id)
+    entry = resolve_map(runtime, request.map, request.map_id, tenant)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
     problem = problem_of(
         runtime, entry, (request.start, request.goal), request.uav, request.planner, deadline

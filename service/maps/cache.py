@@ -156,6 +156,12 @@ class MapCache:
             if left > 0:
                 self._holds[map_id] = left
 
+    def discard(self, map_id: str) -> None:
+        """Drop an entry (its map is gone from the store) unless it is pinned or held."""
+        with self._lock:
+            if not self._unevictable(map_id):
+                self._remove(map_id)
+
     @property
     def held_bytes(self) -> int:
         """Bytes of the entries that holders keep (:meth:`hold`)."""

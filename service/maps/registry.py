@@ -1,8 +1,9 @@
 """Map identity and registration: canonical JSON, content id, the cache and the state store.
 
 A map's canonical JSON is its identity (``map_id`` is the sha256 of it); registering checks the
-limits and builds it once per process (:mod:`service.maps.build`), and puts the document in the
-state store so that every worker and replica can build it from there.
+limits and builds it once per process (:mod:`service.maps.build`), and keeps the document in the
+state store for the tenant (:mod:`service.maps.uses`) so that every worker and replica can
+build it from there.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from pydantic import TypeAdapter
 
 from planner import DEMO_BOUNDS, Deadline, demo_city
 from service.app.runtime import Runtime
+from service.maps import uses
 from service.maps.build import BuildLimits, MapModel, build_entry, check_limits
 from service.maps.cache import MapEntry
 from service.problems.errors import UnknownMapError
@@ -34,6 +36,7 @@ __all__ = [
     "demo_map",
     "lookup_map",
     "map_id_of",
+    "register_builtin",
     "register_map",
     "resolve_map",
 ]
@@ -90,29 +93,39 @@ def map_id_of(document: bytes) -> str:
     return hashlib.sha256(document).hexdigest()
 
 
-def register_map(
-    runtime: Runtime, map_in: MapIn, *, limited: bool = True, deadline: Deadline | None = None
+def _built(
+    runtime: Runtime, map_in: MapIn, limits: BuildLimits, stage: Deadline
 ) -> tuple[MapEntry, bool]:
-    """The built map (from the cache, or built now); the flag says whether it was built.
-
-    The settings' limits apply unless ``limited`` is false (the built-in demo map); the build
-    stops at ``deadline``.
-    """
-    stage = deadline or Deadline.never()
-    if limited:
-        check_limits(map_in, runtime.settings)
-        stage.check("map limits")
     document = canonical_json(map_in)
     stage.check("canonical map")
     map_id = map_id_of(document)
-    limits = BuildLimits.of(runtime.settings, deadline) if limited else BuildLimits()
     entry, built = runtime.cache.get_or_build(
         map_id, lambda: build_entry(map_in, map_id, document, limits)
     )
     runtime.metrics.cache_lookups.labels(result="miss" if built else "hit").inc()
-    if limited:  # every worker and replica can build it from the store from now on
-        runtime.store.put_map(map_id, document)
     return entry, built
+
+
+def register_map(
+    runtime: Runtime, map_in: MapIn, tenant: str, deadline: Deadline | None = None
+) -> tuple[MapEntry, bool]:
+    """The built map (from the cache, or built now), kept for ``tenant``; whether it was built.
+
+    The settings' limits apply; the build stops at ``deadline``. The map goes to the state
+    store within the tenant's bound (:func:`service.maps.uses.claim`), so that every worker
+    and replica can build it from there.
+    """
+    stage = deadline or Deadline.never()
+    check_limits(map_in, runtime.settings)
+    stage.check("map limits")
+    entry, built = _built(runtime, map_in, BuildLimits.of(runtime.settings, deadline), stage)
+    uses.claim(runtime, entry, tenant)
+    return entry, built
+
+
+def register_builtin(runtime: Runtime, map_in: MapIn) -> MapEntry:
+    """A built-in map (the demo): built without the settings' limits, never in the store."""
+    return _built(runtime, map_in, BuildLimits(), Deadline.never())[0]
 
 
 def lookup_map(
@@ -121,13 +134,18 @@ def lookup_map(
     """A registered map by id: this process's cache, else built once from the state store.
 
     Another worker or replica may have registered it: its canonical JSON is in the store, and
-    the grids built from it stay in this process's cache. Unknown everywhere: 404.
+    the grids built from it stay in this process's cache. Unknown everywhere (or expired from
+    the store: :func:`service.maps.uses.still_kept`): 404.
     """
     try:
-        return runtime.lookup(map_id, field)
+        entry = runtime.lookup(map_id, field)
     except UnknownMapError:
         if map_id == DEMO_MAP_ID:
             raise
+    else:
+        if entry.map_id == runtime.demo_map_id or uses.still_kept(runtime, entry.map_id):
+            return entry
+        raise UnknownMapError(map_id, field=field)
     document = runtime.store.get_map(map_id) if _CONTENT_ID.fullmatch(map_id) else None
     if document is None or map_id_of(document) != map_id:
         raise UnknownMapError(map_id, field=field)
@@ -137,13 +155,18 @@ def lookup_map(
     entry, _ = runtime.cache.get_or_build(
         map_id, lambda: build_entry(map_in, map_id, document, limits)
     )
+    uses.still_kept(runtime, map_id)  # used now
     return entry
 
 
 def resolve_map(
-    runtime: Runtime, map_in: MapIn | None, map_id: str | None, deadline: Deadline | None = None
+    runtime: Runtime,
+    map_in: MapIn | None,
+    map_id: str | None,
+    tenant: str,
+    deadline: Deadline | None = None,
 ) -> MapEntry:
-    """The map a request refers to: inline or by id, built (or found cached) by ``deadline``."""
+    """The map a request refers to: inline (kept for ``tenant``) or by id, by ``deadline``."""
     if map_in is not None:
-        return register_map(runtime, map_in, deadline=deadline)[0]
+        return register_map(runtime, map_in, tenant, deadline)[0]
     return lookup_map(runtime, map_id or "", deadline=deadline)

@@ -32,6 +32,9 @@
     ├── TooManyRequestsError       one client has too many bodies arriving at once
     ├── StoreUnavailableError      the state store (SQLite file, Redis) cannot be used now
     ├── MapMemoryFullError         the maps open sessions hold leave no room in the map cache
+    ├── QuotaError                 a tenant holds as much in the state store as it may
+    │   ├── TooManyMapsError       max_maps_per_tenant maps registered
+    │   └── TooManyIntentsError    max_intents_per_tenant intents active
     ├── IntentConflictError        an airspace intent meets an accepted one (named if yours)
     ├── DepartureTooFarError       an intent departing later than intent_max_ahead_s from now
     └── UnknownIntentError         no active intent of that id on the map is yours
@@ -59,12 +62,15 @@ __all__ = [
     "PositionError",
     "PositionOutOfRangeError",
     "PositionOutsideMapError",
+    "QuotaError",
     "ServiceError",
     "SessionError",
     "SessionNotStartedError",
     "SessionStartedError",
     "ShuttingDownError",
     "StoreUnavailableError",
+    "TooManyIntentsError",
+    "TooManyMapsError",
     "TooManyObstaclesError",
     "TooManyRequestsError",
     "TooManyTrackSamplesError",
@@ -241,6 +247,26 @@ class MapMemoryFullError(ServiceError):
         self.needed_bytes = needed_bytes
         self.kept_bytes = kept_bytes
         self.budget_bytes = budget_bytes
+
+
+class QuotaError(ServiceError):
+    """A tenant holds as many maps or intents in the state store as the settings allow.
+
+    ``limit`` is the setting's value; the tenant makes room by waiting (intents expire, idle
+    maps are removed) or releasing intents.
+    """
+
+    def __init__(self, message: str, *, limit: int, field: str | None = None) -> None:
+        super().__init__(message, field=field)
+        self.limit = limit
+
+
+class TooManyMapsError(QuotaError):
+    """The tenant has ``max_maps_per_tenant`` maps registered already."""
+
+
+class TooManyIntentsError(QuotaError):
+    """The tenant has ``max_intents_per_tenant`` intents active already."""
 
 
 class IntentConflictError(ServiceError):

@@ -61,6 +61,8 @@ from service.problems.errors import (
     SessionStartedError,
     ShuttingDownError,
     StoreUnavailableError,
+    TooManyIntentsError,
+    TooManyMapsError,
     TooManyObstaclesError,
     TooManyRequestsError,
     TooManyTrackSamplesError,
@@ -190,6 +192,8 @@ KINDS: tuple[ProblemKind, ...] = (
         "store_unavailable", 503, "State store unavailable", StoreUnavailableError, None, 2
     ),
     ProblemKind("map_memory_full", 503, "Map memory full", MapMemoryFullError, None, 5),
+    ProblemKind("too_many_maps", 507, "Too many maps", TooManyMapsError),
+    ProblemKind("too_many_intents", 507, "Too many intents", TooManyIntentsError),
     ProblemKind("intent_conflict", 409, "Intent in conflict", IntentConflictError),
     ProblemKind("unknown_intent", 404, "Unknown intent", UnknownIntentError),
     ProblemKind("departure_too_far", 422, "Departure too far ahead", DepartureTooFarError),

@@ -29,7 +29,7 @@ IntentIdPath = Annotated[
     status_code=201,
     response_model=IntentResponse,
     summary="Reserve a 4D path in the map's airspace",
-    responses=problem_responses(400, 401, 404, 409, 413, 415, 422, 500, 503),
+    responses=problem_responses(400, 401, 404, 409, 413, 415, 422, 500, 503, 507),
 )
 async def accept_intent(
     map_id: MapIdPath,

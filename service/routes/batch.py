@@ -6,7 +6,7 @@ import anyio
 from fastapi import APIRouter, Request
 
 from planner import PlanningCancelledError, PlanningError, PlanResult
-from service.app.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.exports import outputs
 from service.flows import planning
 from service.flows.tracks import tracks_in
@@ -24,9 +24,11 @@ router = APIRouter(prefix="/v1", tags=["plan"], dependencies=[ApiKey])
     "/plan/batch",
     response_model=BatchResponse,
     summary="Plan many start/goal pairs on one map",
-    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
+    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503, 507),
 )
-async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) -> BatchResponse:
+async def plan_batch(
+    body: BatchRequest, runtime: RuntimeDep, request: Request, tenant: Tenant
+) -> BatchResponse:
     """Plan every pair, in parallel on the planning threads, all within one deadline.
 
     The deadline runs from the request's arrival and covers the map and every pair: past it
@@ -39,7 +41,7 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) 
     work = runtime.work
     deadline = work.deadline_for(request)
     entry = await work.run(
-        request, deadline, maps.resolve_map, runtime, body.map, body.map_id, deadline
+        request, deadline, maps.resolve_map, runtime, body.map, body.map_id, tenant, deadline
     )
     tracks = await runtime.run(tracks_in, entry, body.moving_obstacles, runtime.settings)
     outcomes: list[PlanResult | PlanningError | None] = [None] * len(body.pairs)

@@ -18,7 +18,7 @@ router = APIRouter(prefix="/v1", tags=["fleet"], dependencies=[ApiKey])
     "/fleet/plan",
     response_model=FleetResponse,
     summary="Plan a fleet: every mission clear of the others and of the airspace's intents",
-    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
+    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503, 507),
 )
 async def plan_fleet(
     body: FleetRequest, runtime: RuntimeDep, request: Request, tenant: Tenant

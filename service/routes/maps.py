@@ -6,7 +6,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Path, Request, Response
 
-from service.app.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.flows import convert
 from service.maps import registry as maps
 from service.problems.openapi import problem_responses
@@ -37,21 +37,23 @@ MapIdPath = Annotated[
     summary="Register a map",
     responses={
         200: {"model": MapSummary, "description": "The map was already registered."},
-        **problem_responses(400, 401, 413, 415, 422, 500),
+        **problem_responses(400, 401, 413, 415, 422, 500, 507),
     },
 )
 async def register_map(
-    body: MapBody, runtime: RuntimeDep, request: Request, response: Response
+    body: MapBody, runtime: RuntimeDep, request: Request, response: Response, tenant: Tenant
 ) -> MapSummary:
     """Build the map's grid and fields and keep them; the id is the hash of the canonical map.
 
     201 when built now, 200 when this process already had it. The canonical map goes to the
     state store, so every worker process and replica plans on the id from then on (each
-    builds its own grids from the stored map at its first request).
+    builds its own grids from the stored map at its first request). It counts among the
+    tenant's maps (``max_maps_per_tenant``, else 507 ``too_many_maps``) until nobody has used
+    it for ``map_idle_expiry_s``.
     """
     deadline = runtime.work.deadline_for(request)
     entry, built = await runtime.work.run(
-        request, deadline, lambda: maps.register_map(runtime, body, deadline=deadline)
+        request, deadline, lambda: maps.register_map(runtime, body, tenant, deadline)
     )
     response.status_code = 201 if built else 200
     response.headers["Location"] = f"/v1/maps/{entry.map_id}"

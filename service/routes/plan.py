@@ -34,7 +34,7 @@ def _plan_and_render(
     summary="Plan a path from start to goal",
     responses={
         **outputs.plan_responses(),
-        **problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
+        **problem_responses(400, 401, 404, 413, 415, 422, 500, 503, 507),
     },
 )
 async def create_plan(

@@ -8,7 +8,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Depends, Header, Request
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
-from service.app.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.flows import streaming
 from service.http.guard import STREAM_PATH
 from service.problems.openapi import problem_responses
@@ -20,7 +20,7 @@ router = APIRouter(prefix="/v1", tags=["replan"], dependencies=[ApiKey])
 
 
 async def _prepared(
-    body: ReplanStreamRequest, runtime: RuntimeDep, request: Request
+    body: ReplanStreamRequest, runtime: RuntimeDep, request: Request, tenant: Tenant
 ) -> streaming.Flight:
     """The flight, prepared before the stream starts: a bad request is a problem answer.
 
@@ -30,7 +30,9 @@ async def _prepared(
     """
     work = runtime.work
     deadline = work.deadline_for(request, runtime.settings.stream_deadline_s)
-    flight = await work.run(request, deadline, streaming.prepare_flight, runtime, body, deadline)
+    flight = await work.run(
+        request, deadline, streaming.prepare_flight, runtime, body, deadline, tenant
+    )
     work.streaming(work.place_of(request))
     return flight
 
@@ -51,7 +53,7 @@ LastEventId = Annotated[
     "/replan/stream",
     response_class=EventSourceResponse,
     summary="Fly the plan while obstacles move, replanning, as Server-Sent Events",
-    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
+    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503, 507),
 )
 async def replan_stream(
     flight: FlightDep, runtime: RuntimeDep, last_event_id: LastEventId = None

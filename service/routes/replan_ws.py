@@ -92,12 +92,12 @@ def _offered_key(websocket: WebSocket, offered: list[str]) -> str | None:
     return None
 
 
-def _authorised(runtime: Runtime, key: str | None) -> bool:
+def _tenant(runtime: Runtime, key: str | None) -> str | None:
+    """The key's tenant, or None when it is not a valid key."""
     try:
-        check_api_key(runtime.settings, key)
+        return check_api_key(runtime.settings, key)
     except UnauthorizedError:
-        return False
-    return True
+        return None
 
 
 def _message(text: str) -> Any:
@@ -183,10 +183,8 @@ async def _handle(
         await _send(websocket, reply)
 
 
-def _opening_refusal(runtime: Runtime, key: str | None) -> tuple[int, str] | None:
-    """The close code and reason for a session that may not open, or None."""
-    if not _authorised(runtime, key):
-        return CLOSE_UNAUTHORIZED, "an API key is required, or it is not valid"
+def _opening_refusal(runtime: Runtime) -> tuple[int, str] | None:
+    """The close code and reason for a session of a valid key that may not open, or None."""
     if runtime.work.stopping:
         return CLOSE_SHUTTING_DOWN, "the service is shutting down; retry on another replica"
     if runtime.work.full:
@@ -200,11 +198,15 @@ async def replan_session(websocket: WebSocket) -> None:
     runtime: Runtime = websocket.app.state.runtime
     offered = list(websocket.scope.get("subprotocols", []))
     await websocket.accept(subprotocol=SUBPROTOCOL if SUBPROTOCOL in offered else None)
-    refusal = _opening_refusal(runtime, _offered_key(websocket, offered))
+    tenant = _tenant(runtime, _offered_key(websocket, offered))
+    if tenant is None:
+        await websocket.close(CLOSE_UNAUTHORIZED, "an API key is required, or it is not valid")
+        return
+    refusal = _opening_refusal(runtime)
     if refusal is not None:
         await websocket.close(*refusal)
         return
-    state = sessions.SessionState(runtime.cache)
+    state = sessions.SessionState(runtime.cache, tenant)
     limit = runtime.settings.max_body_bytes
     try:  # an unexpected failure propagates: the server logs it and closes with 1011
         while True:

@@ -12,8 +12,10 @@ from service.store.base import (
     ConflictCheck,
     IntentExtent,
     IntentRecord,
+    MapClaim,
     StateStore,
     StoreUnavailableError,
+    TooManyIntentsError,
 )
 from service.store.redis_store import RedisStore
 from service.store.sqlite_store import SQLiteStore
@@ -30,9 +32,11 @@ __all__ = [
     "ConflictCheck",
     "IntentExtent",
     "IntentRecord",
+    "MapClaim",
     "RedisStore",
     "SQLiteStore",
     "StateStore",
     "StoreUnavailableError",
+    "TooManyIntentsError",
     "open_store",
 ]

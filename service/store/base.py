@@ -1,5 +1,10 @@
 """The store's interface: maps by content id, intents per map with atomic accept and expiry.
 
+Maps and intents are bounded per tenant: a map is registered by :meth:`StateStore.claim_map`
+(the tenant's maps counted, refused past a bound), kept while used (:meth:`~StateStore.touch_map`)
+and removed once idle (:meth:`~StateStore.expire_maps`, never while it has an active intent); an
+accept counts the owner's active intents on every map and is refused past its bound.
+
 Documents are opaque bytes here (canonical JSON made by the caller): the store knows nothing
 of geometry beyond an intent's :class:`IntentExtent`, the box and time window outside which it
 meets nothing. Atomic accept takes the caller's conflict check and runs it inside the store's
@@ -14,15 +19,26 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from service.problems.errors import StoreUnavailableError
+from service.problems.errors import StoreUnavailableError, TooManyIntentsError
 
 __all__ = [
     "ConflictCheck",
     "IntentExtent",
     "IntentRecord",
+    "MapClaim",
     "StateStore",
     "StoreUnavailableError",
+    "TooManyIntentsError",
 ]
+
+
+@dataclass(frozen=True)
+class MapClaim:
+    """A tenant's registration of a map at ``now_s``, allowed while it has under ``max_maps``."""
+
+    tenant: str
+    now_s: float
+    max_maps: int
 
 
 @dataclass(frozen=True)
@@ -84,20 +100,41 @@ ConflictCheck = Callable[[Sequence[IntentRecord]], "IntentRecord | None"]
 class StateStore(Protocol):
     """Maps by content id and airspace intents by map; every method is thread-safe."""
 
-    def put_map(self, map_id: str, document: bytes) -> None:
-        """Keep a map's canonical JSON under its content id (idempotent)."""
-
     def get_map(self, map_id: str) -> bytes | None:
         """A map's canonical JSON, or None when no process registered it."""
 
+    def claim_map(self, map_id: str, document: bytes, claim: MapClaim) -> bool:
+        """Keep the map for the claim's tenant, used now; False (nothing kept) past its bound.
+
+        A map the tenant has already claimed is only marked used. Atomic: two claims of one
+        tenant never both take its last place.
+        """
+
+    def touch_map(self, map_id: str, now_s: float) -> bool:
+        """Mark a kept map used at ``now_s``; whether it is kept (False: expired, or never)."""
+
+    def expire_maps(self, used_before_s: float, now_s: float) -> list[str]:
+        """Remove the idle maps: their ids.
+
+        Idle: last used before ``used_before_s``, and no intent active at ``now_s``. Their
+        claims and (expired) intents go with them.
+        """
+
     def accept_intent(
-        self, map_id: str, candidate: IntentRecord, conflict: ConflictCheck, now_s: float
+        self,
+        map_id: str,
+        candidate: IntentRecord,
+        conflict: ConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
     ) -> IntentRecord | None:
         """Atomically: add ``candidate`` unless ``conflict`` finds an active intent it meets.
 
         ``conflict`` is given the active intents that :meth:`IntentRecord.may_meet` the
         candidate, ordered by id. Returns None when accepted, else the conflicting intent
         (nothing is written). Intents expired at ``now_s`` are dropped first and never conflict.
+        With ``max_owned``, a candidate whose owner has that many intents active at ``now_s``
+        (on every map) raises :class:`TooManyIntentsError` before any check.
         """
 
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:

@@ -1,14 +1,16 @@
 """The Redis store: maps and intents shared by replicas on many machines.
 
-Keys (under a prefix): ``map:<id>`` holds a map's canonical JSON; ``intents:<map>`` is a hash
-of intent documents, ``expiry:<map>`` a sorted set of their expiry times and ``extents:<map>``
-a hash of their extents (box and departure, five little-endian doubles). An accept is an
-optimistic transaction: WATCH the map's documents and expiries, pick the active intents whose
+The keys are :class:`~service.store.redis_keys.RedisKeys`; maps (claims, use, expiry) are
+:class:`~service.store.redis_maps.RedisMaps`. An intent's extent is five little-endian
+doubles (box and departure). An accept is an optimistic transaction: WATCH the map's
+documents and expiries (and the owner's intents, when they are bounded), pick the active
+intents whose
 extent overlaps the candidate's on the server (a read-only Lua script, so no other extent
 crosses the network), read the documents of only those, run the conflict check, then
 MULTI/EXEC the insert; if another client changed the map's intents in between, EXEC fails and
 the whole step runs again (a bounded number of times) on the new state. An intent written
-without an extent (by an older version) is every candidate's neighbour.
+without an extent (by an older version) is every candidate's neighbour. An intent's owner is
+kept beside it, and the owner's intents in a sorted set by expiry, counted before an accept.
 """
 
 from __future__ import annotations
@@ -20,7 +22,15 @@ from typing import Any, TypeVar, cast
 import redis
 from redis.client import Pipeline
 
-from service.store.base import ConflictCheck, IntentRecord, StoreUnavailableError
+from service.store.base import (
+    ConflictCheck,
+    IntentRecord,
+    MapClaim,
+    StoreUnavailableError,
+    TooManyIntentsError,
+)
+from service.store.redis_keys import RedisKeys
+from service.store.redis_maps import RedisMaps
 
 __all__ = ["RedisStore"]
 
@@ -62,34 +72,53 @@ class RedisStore:
         self._redis = redis.Redis.from_url(
             url, socket_timeout=_TIMEOUT_S, socket_connect_timeout=_TIMEOUT_S
         )
-
-    def put_map(self, map_id: str, document: bytes) -> None:
-        """Keep a map's canonical JSON (content-addressed: a second put changes nothing)."""
-        self._call(lambda: self._redis.set(self._map_key(map_id), document, nx=True))
+        self._keys = RedisKeys(prefix)
+        self._maps = RedisMaps(self._redis, self._keys)
 
     def get_map(self, map_id: str) -> bytes | None:
         """A map's canonical JSON, or None."""
-        found: bytes | None = cast(Any, self._call(lambda: self._redis.get(self._map_key(map_id))))
+        found: bytes | None = cast(Any, self._call(lambda: self._redis.get(self._keys.map(map_id))))
         return found
 
+    def claim_map(self, map_id: str, document: bytes, claim: MapClaim) -> bool:
+        """Keep the map for the tenant (:meth:`RedisMaps.claim`)."""
+        return self._call(lambda: self._maps.claim(map_id, document, claim))
+
+    def touch_map(self, map_id: str, now_s: float) -> bool:
+        """Mark the map used; whether it is kept."""
+        return self._call(lambda: self._maps.touch(map_id, now_s))
+
+    def expire_maps(self, used_before_s: float, now_s: float) -> list[str]:
+        """Remove the idle maps without active intents (:meth:`RedisMaps.expire`)."""
+        return self._call(lambda: self._maps.expire(used_before_s, now_s))
+
     def accept_intent(
-        self, map_id: str, candidate: IntentRecord, conflict: ConflictCheck, now_s: float
+        self,
+        map_id: str,
+        candidate: IntentRecord,
+        conflict: ConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
     ) -> IntentRecord | None:
         """WATCH, read, check, MULTI/EXEC; again from the start when a rival wrote first."""
-        hash_key, expiry_key = self._intent_keys(map_id)
+        keys = self._keys
+        watched = [keys.intents(map_id), keys.expiry(map_id)]
+        if candidate.owner is not None:
+            watched.append(keys.owned(candidate.owner))
         try:
             with self._redis.pipeline() as pipe:
                 for _ in range(_MAX_ATTEMPTS):
                     try:
-                        pipe.watch(hash_key, expiry_key)
-                        expired = pipe.zrangebyscore(expiry_key, "-inf", now_s)
+                        pipe.watch(*watched)
+                        self._check_owned(pipe, candidate, now_s, max_owned)
+                        expired = pipe.zrangebyscore(keys.expiry(map_id), "-inf", now_s)
                         found = conflict(self._read_neighbours(pipe, map_id, candidate, now_s))
                         if found is not None:
                             pipe.unwatch()
                             return found
                         pipe.multi()
                         self._queue_removal(pipe, map_id, expired)
-                        self._queue_insert(pipe, map_id, candidate)
+                        self._queue_insert(pipe, map_id, candidate, now_s)
                         pipe.execute()
                         return None
                     except redis.WatchError:
@@ -106,10 +135,15 @@ class RedisStore:
 
     def release_intent(self, map_id: str, intent_id: str) -> bool:
         """Remove an intent from every key in one transaction; whether it was there."""
+        keys = self._keys
 
         def release() -> bool:
+            owner = cast(Any, self._redis.hget(keys.owners(map_id), intent_id))
             with self._redis.pipeline(transaction=True) as pipe:
                 self._queue_removal(pipe, map_id, [intent_id])
+                if owner is not None:
+                    member = keys.owned_member(map_id, intent_id)
+                    pipe.zrem(keys.owned(owner.decode(errors="replace")), member)
                 removed, *_ = pipe.execute()  # the documents' hash first
             return bool(removed)
 
@@ -123,32 +157,43 @@ class RedisStore:
         """Close the connection pool."""
         self._redis.close()
 
-    def _map_key(self, map_id: str) -> str:
-        return f"{self.prefix}map:{map_id}"
+    def _check_owned(
+        self, pipe: Pipeline, candidate: IntentRecord, now_s: float, max_owned: int | None
+    ) -> None:
+        if max_owned is None or candidate.owner is None:
+            return
+        count = cast(Any, pipe.zcount(self._keys.owned(candidate.owner), f"({now_s!r}", "+inf"))
+        if count >= max_owned:
+            pipe.unwatch()
+            raise TooManyIntentsError(
+                f"tenant {candidate.owner!r} has {count} active intents, the most it may have",
+                limit=max_owned,
+            )
 
-    def _intent_keys(self, map_id: str) -> tuple[str, str]:
-        return f"{self.prefix}intents:{map_id}", f"{self.prefix}expiry:{map_id}"
-
-    def _extent_key(self, map_id: str) -> str:
-        return f"{self.prefix}extents:{map_id}"
-
-    def _queue_insert(self, pipe: Pipeline, map_id: str, record: IntentRecord) -> None:
-        hash_key, expiry_key = self._intent_keys(map_id)
-        pipe.hset(hash_key, record.intent_id, record.document)
-        pipe.zadd(expiry_key, {record.intent_id: record.expires_at_s})
+    def _queue_insert(
+        self, pipe: Pipeline, map_id: str, record: IntentRecord, now_s: float
+    ) -> None:
+        keys = self._keys
+        pipe.hset(keys.intents(map_id), record.intent_id, record.document)
+        pipe.zadd(keys.expiry(map_id), {record.intent_id: record.expires_at_s})
         if record.extent is not None:
             box = record.extent
             packed = _EXTENT.pack(box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
-            pipe.hset(self._extent_key(map_id), record.intent_id, packed)
+            pipe.hset(keys.extents(map_id), record.intent_id, packed)
+        if record.owner is not None:
+            owned = keys.owned(record.owner)
+            pipe.hset(keys.owners(map_id), record.intent_id, record.owner)
+            pipe.zadd(owned, {keys.owned_member(map_id, record.intent_id): record.expires_at_s})
+            pipe.zremrangebyscore(owned, "-inf", now_s)  # the owner's expired intents
 
     def _queue_removal(self, pipe: Pipeline, map_id: str, intent_ids: Sequence[Any]) -> None:
-        """Queue the removal of intents from every key (the documents' hash too)."""
+        """Queue the removal of intents from the map's keys (the documents' hash first)."""
         if not intent_ids:
             return
-        hash_key, expiry_key = self._intent_keys(map_id)
-        pipe.hdel(hash_key, *intent_ids)
-        pipe.zrem(expiry_key, *intent_ids)
-        pipe.hdel(self._extent_key(map_id), *intent_ids)
+        keys = self._keys
+        for key in (keys.intents(map_id), keys.extents(map_id), keys.owners(map_id)):
+            pipe.hdel(key, *intent_ids)
+        pipe.zrem(keys.expiry(map_id), *intent_ids)
 
     def _read_neighbours(
         self, pipe: Pipeline, map_id: str, candidate: IntentRecord, now_s: float
@@ -156,23 +201,22 @@ class RedisStore:
         """The active intents whose extent overlaps the candidate's (documents of those only)."""
         if candidate.extent is None:
             return self._read_active(pipe, map_id, now_s)
-        hash_key, expiry_key = self._intent_keys(map_id)
         box = candidate.extent
         bounds = (box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
-        keys = (expiry_key, self._extent_key(map_id))
+        keys = (self._keys.expiry(map_id), self._keys.extents(map_id))
         args = (f"({now_s!r}", *(repr(float(v)) for v in bounds), repr(candidate.expires_at_s))
         flat: list[bytes] = cast(Any, pipe.eval(_NEIGHBOURS_LUA, len(keys), *keys, *args))
         near = [(flat[i], float(flat[i + 1])) for i in range(0, len(flat), 2)]
-        return self._records(pipe, hash_key, near)
+        return self._records(pipe, self._keys.intents(map_id), near)
 
     def _read_active(
         self, client: redis.Redis | Pipeline, map_id: str, now_s: float
     ) -> list[IntentRecord]:
-        hash_key, expiry_key = self._intent_keys(map_id)
         live: list[tuple[bytes, float]] = cast(
-            Any, client.zrangebyscore(expiry_key, f"({now_s!r}", "+inf", withscores=True)
+            Any,
+            client.zrangebyscore(self._keys.expiry(map_id), f"({now_s!r}", "+inf", withscores=True),
         )
-        return self._records(client, hash_key, live)
+        return self._records(client, self._keys.intents(map_id), live)
 
     def _records(
         self, client: redis.Redis | Pipeline, hash_key: str, live: Sequence[tuple[bytes, float]]

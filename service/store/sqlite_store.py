@@ -13,10 +13,18 @@ from __future__ import annotations
 import math
 import sqlite3
 import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import cast
 
-from service.store.base import ConflictCheck, IntentRecord, StoreUnavailableError
+from service.store.base import (
+    ConflictCheck,
+    IntentRecord,
+    MapClaim,
+    StoreUnavailableError,
+    TooManyIntentsError,
+)
 
 __all__ = ["SQLiteStore"]
 
@@ -27,6 +35,11 @@ _SCHEMA = (
     " map_id TEXT NOT NULL, intent_id TEXT NOT NULL, expires_at_s REAL NOT NULL,"
     " document BLOB NOT NULL, PRIMARY KEY (map_id, intent_id))",
     "CREATE INDEX IF NOT EXISTS intents_by_expiry ON intents (map_id, expires_at_s)",
+)
+_MAP_SCHEMA = (  # claims and use, beside the maps of an older version's file
+    "CREATE TABLE IF NOT EXISTS map_claims (tenant TEXT NOT NULL, map_id TEXT NOT NULL,"
+    " PRIMARY KEY (tenant, map_id))",
+    "CREATE INDEX IF NOT EXISTS map_claims_by_map ON map_claims (map_id)",
 )
 _INTENT_COLUMNS = (  # added to a file of an older version when it is opened
     ("min_x", "REAL"),
@@ -69,7 +82,9 @@ class SQLiteStore:
 
     >>> import tempfile, pathlib
     >>> store = SQLiteStore(pathlib.Path(tempfile.mkdtemp()) / "state.sqlite3")
-    >>> store.put_map("m", b"{}"); store.get_map("m"), store.get_map("other")
+    >>> store.claim_map("m", b"{}", MapClaim("ops", 0.0, max_maps=1))
+    True
+    >>> store.get_map("m"), store.get_map("other")
     (b'{}', None)
     >>> store.accept_intent("m", IntentRecord("a", 10.0, b"{}"), lambda active: None, 0.0)
     >>> [r.intent_id for r in store.active_intents("m", 5.0)], store.active_intents("m", 10.0)
@@ -90,21 +105,65 @@ class SQLiteStore:
             for statement in _SCHEMA:
                 self._db.execute(statement)
             self._add_intent_columns()
+            self._add_map_use()
         except (OSError, sqlite3.Error) as error:
             raise StoreUnavailableError("the state file cannot be opened") from error
         self._lock = threading.Lock()
-
-    def put_map(self, map_id: str, document: bytes) -> None:
-        """Keep a map's canonical JSON (a second put of the same id changes nothing)."""
-        self._execute("INSERT OR IGNORE INTO maps VALUES (?, ?)", (map_id, document))
 
     def get_map(self, map_id: str) -> bytes | None:
         """A map's canonical JSON, or None."""
         rows = self._execute("SELECT document FROM maps WHERE map_id = ?", (map_id,))
         return bytes(cast(bytes, rows[0][0])) if rows else None
 
+    def claim_map(self, map_id: str, document: bytes, claim: MapClaim) -> bool:
+        """Count the tenant's claims and add this one under the write lock."""
+        with self._writing():
+            mine = self._db.execute(
+                "SELECT 1 FROM map_claims WHERE tenant = ? AND map_id = ?", (claim.tenant, map_id)
+            ).fetchall()
+            if not mine:
+                (count,) = self._db.execute(
+                    "SELECT COUNT(*) FROM map_claims WHERE tenant = ?", (claim.tenant,)
+                ).fetchone()
+                if count >= claim.max_maps:
+                    return False
+                self._db.execute("INSERT INTO map_claims VALUES (?, ?)", (claim.tenant, map_id))
+            self._db.execute(
+                "INSERT INTO maps (map_id, document, last_used_s) VALUES (?, ?, ?)"
+                " ON CONFLICT (map_id) DO UPDATE SET last_used_s = excluded.last_used_s",
+                (map_id, document, claim.now_s),
+            )
+        return True
+
+    def touch_map(self, map_id: str, now_s: float) -> bool:
+        """Set the map's last use; whether it is kept."""
+        with self._writing():
+            cursor = self._db.execute(
+                "UPDATE maps SET last_used_s = max(coalesce(last_used_s, ?), ?) WHERE map_id = ?",
+                (now_s, now_s, map_id),
+            )
+        return cursor.rowcount > 0
+
+    def expire_maps(self, used_before_s: float, now_s: float) -> list[str]:
+        """Delete idle maps without active intents, their claims and intents, in one step."""
+        with self._writing():
+            rows = self._db.execute(
+                "SELECT map_id FROM maps WHERE last_used_s < ? AND map_id NOT IN"
+                " (SELECT map_id FROM intents WHERE expires_at_s > ?)",
+                (used_before_s, now_s),
+            ).fetchall()
+            idle = [(str(row[0]),) for row in rows]
+            for table in ("maps", "map_claims", "intents"):
+                self._db.executemany(f"DELETE FROM {table} WHERE map_id = ?", idle)
+        return [map_id for (map_id,) in idle]
+
     def accept_intent(
-        self, map_id: str, candidate: IntentRecord, conflict: ConflictCheck, now_s: float
+        self,
+        map_id: str,
+        candidate: IntentRecord,
+        conflict: ConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
     ) -> IntentRecord | None:
         """Check and insert under the database's write lock (``BEGIN IMMEDIATE``)."""
         with self._lock:
@@ -115,6 +174,7 @@ class SQLiteStore:
                         "DELETE FROM intents WHERE map_id = ? AND expires_at_s <= ?",
                         (map_id, now_s),
                     )
+                    self._check_owned(candidate, now_s, max_owned)
                     found = conflict(self._neighbours(map_id, candidate, now_s))
                     if found is None:
                         self._insert(map_id, candidate)
@@ -153,6 +213,47 @@ class SQLiteStore:
         """Close the connection."""
         with self._lock:
             self._db.close()
+
+    @contextmanager
+    def _writing(self) -> Iterator[None]:
+        """A write transaction under the lock (``BEGIN IMMEDIATE``), rolled back on an error."""
+        with self._lock:
+            try:
+                self._db.execute("BEGIN IMMEDIATE")
+                try:
+                    yield
+                except BaseException:
+                    self._db.execute("ROLLBACK")
+                    raise
+                self._db.execute("COMMIT")
+            except sqlite3.Error as error:
+                raise StoreUnavailableError("the state file cannot be read or written") from error
+
+    def _check_owned(self, candidate: IntentRecord, now_s: float, max_owned: int | None) -> None:
+        if max_owned is None or candidate.owner is None:
+            return
+        (count,) = self._db.execute(
+            "SELECT COUNT(*) FROM intents WHERE owner = ? AND expires_at_s > ?",
+            (candidate.owner, now_s),
+        ).fetchone()
+        if count >= max_owned:
+            raise TooManyIntentsError(
+                f"tenant {candidate.owner!r} has {count} active intents, the most it may have",
+                limit=max_owned,
+            )
+
+    def _add_map_use(self) -> None:
+        """Claims, and the maps' last use (a map of an older file was last used now)."""
+        for statement in _MAP_SCHEMA:
+            self._db.execute(statement)
+        present = {row[1] for row in self._db.execute("PRAGMA table_info(maps)")}
+        if "last_used_s" not in present:
+            self._db.execute("ALTER TABLE maps ADD COLUMN last_used_s REAL")
+        self._db.execute(
+            "UPDATE maps SET last_used_s = CAST(strftime('%s', 'now') AS REAL)"
+            " WHERE last_used_s IS NULL"
+        )
+        self._db.execute("CREATE INDEX IF NOT EXISTS maps_by_use ON maps (last_used_s)")
 
     def _add_intent_columns(self) -> None:
         present = {row[1] for row in self._db.execute("PRAGMA table_info(intents)")}

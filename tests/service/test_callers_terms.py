@@ -136,6 +136,8 @@ PLACELESS = {
     "too_many_requests": "counts",
     "store_unavailable": "the store",
     "map_memory_full": "byte counts of the map cache",
+    "too_many_maps": "counts",
+    "too_many_intents": "counts",
     "intent_conflict": "distances in metres between two intents, and the other intent's id",
     "departure_too_far": "a time",
     "unknown_intent": "an intent id",
@@ -257,7 +259,7 @@ def test_point_problems_speak_lon_lat_on_every_route(client, route, code):
 
 @pytest.mark.parametrize("code", sorted(RESTATED))
 def test_points_the_routes_cannot_reach_are_restated_as_sent(client, code):
-    entry, _ = register_map(client.app.state.runtime, GeoJSONMap.model_validate(TOWER))
+    entry, _ = register_map(client.app.state.runtime, GeoJSONMap.model_validate(TOWER), "anonymous")
     error = RESTATED[code]
     restated = restate(entry, error, START, GOAL)
     assert type(restated) is type(error) and restated.__dict__ == error.__dict__

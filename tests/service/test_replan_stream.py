@@ -154,7 +154,7 @@ def test_the_preparation_makes_the_first_plan_so_it_leaves_with_the_headers(clie
     """One thread hop makes the flight and its first plan; the stream starts with that plan."""
     runtime = client.app.state.runtime
     request = ReplanStreamRequest.model_validate(_body())
-    flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0))
+    flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0), "anonymous")
     assert isinstance(flight.first, tuple) and flight.first[0] == "plan"
     first_plan = flight.first[1]
 
@@ -171,7 +171,7 @@ def test_a_planning_error_mid_flight_ends_the_stream_with_an_error_event(client)
     runtime = client.app.state.runtime
     request = ReplanStreamRequest.model_validate(_body())
     deadline = Deadline.after(60.0)
-    flight = streaming.prepare_flight(runtime, request, deadline)
+    flight = streaming.prepare_flight(runtime, request, deadline, "anonymous")
     deadline.cancel()
 
     async def collect():
@@ -284,7 +284,7 @@ def test_a_stream_s_steps_wait_for_a_planning_thread(make_client, monkeypatch):
     with make_client(planning_threads=1) as small:
         runtime = small.app.state.runtime
         request = ReplanStreamRequest.model_validate(_body())
-        flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0))
+        flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0), "anonymous")
         steps.clear()  # the first event was made by the preparation
 
         async def two_events(hold: bool) -> list[str]:
@@ -303,7 +303,7 @@ def test_a_stream_s_steps_wait_for_a_planning_thread(make_client, monkeypatch):
             return names
 
         assert anyio.run(two_events, True) == ["plan"] and steps == []
-        flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0))
+        flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0), "anonymous")
         assert len(anyio.run(two_events, False)) == 2 and steps
 
 
@@ -312,7 +312,7 @@ def _at_the_stop(make_client, simulation: dict[str, Any], before_stop: int) -> l
     with make_client() as fresh:
         runtime = fresh.app.state.runtime
         request = ReplanStreamRequest.model_validate(_body(simulation=simulation))
-        flight = streaming.prepare_flight(runtime, request, Deadline.after(600.0))
+        flight = streaming.prepare_flight(runtime, request, Deadline.after(600.0), "anonymous")
         registry = runtime.metrics.registry
 
         def progress() -> float | None:

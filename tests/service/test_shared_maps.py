@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from service.store import MapClaim
+
 
 @pytest.fixture(params=["sqlite", "redis"])
 def store_settings(request, tmp_path):
@@ -39,7 +41,8 @@ def test_a_tampered_stored_map_is_not_trusted(make_client, square_map, tmp_path)
     with make_client(state_dir=tmp_path) as client:
         store = client.app.state.runtime.store
         fake_id = "f" * 64
-        store.put_map(fake_id, b'{"bounds":[0.0,0.0,10.0,10.0],"obstacles":[],"resolution_m":1.0}')
+        document = b'{"bounds":[0.0,0.0,10.0,10.0],"obstacles":[],"resolution_m":1.0}'
+        assert store.claim_map(fake_id, document, MapClaim("anonymous", 0.0, max_maps=1))
         assert client.get(f"/v1/maps/{fake_id}").status_code == 404
 
 

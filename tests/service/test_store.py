@@ -16,10 +16,12 @@ import redis
 from service.store import (
     IntentExtent,
     IntentRecord,
+    MapClaim,
     RedisStore,
     SQLiteStore,
     StateStore,
     StoreUnavailableError,
+    TooManyIntentsError,
     open_store,
 )
 
@@ -115,11 +117,70 @@ def test_a_state_file_of_the_version_before_extents_gains_them_and_keeps_its_int
     store.close()
 
 
+def test_a_tenant_claims_at_most_its_bound_of_maps_even_when_claims_race(new_store):
+    store = new_store()
+    assert store.claim_map("a", b"A", MapClaim("ops", 0.0, max_maps=2))
+    assert store.claim_map("b", b"B", MapClaim("ops", 0.0, max_maps=2))
+    assert not store.claim_map("c", b"C", MapClaim("ops", 0.0, max_maps=2))
+    assert store.get_map("c") is None  # a refused claim keeps nothing
+    assert store.claim_map("a", b"A", MapClaim("ops", 5.0, max_maps=2))  # its own: used again
+    assert store.claim_map("c", b"C", MapClaim("partner", 0.0, max_maps=2))  # another's bound
+    stores, won = [new_store() for _ in range(6)], []
+    start = threading.Barrier(len(stores))
+
+    def claim(index: int) -> None:
+        start.wait()
+        if stores[index].claim_map(f"race-{index}", b"R", MapClaim("racer", 0.0, max_maps=3)):
+            won.append(index)
+
+    threads = [threading.Thread(target=claim, args=(i,)) for i in range(len(stores))]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(won) == 3
+
+
+def test_idle_maps_expire_unless_used_since_or_holding_an_active_intent(new_store):
+    store = new_store()
+    for map_id, at in (("touched", 0.0), ("idle", 50.0), ("flown", 0.0), ("fresh", 70.0)):
+        assert store.claim_map(map_id, map_id.encode(), MapClaim("ops", at, max_maps=4))
+    assert store.touch_map("touched", 80.0)
+    assert (
+        store.accept_intent("flown", _record("i", expires_at_s=1000.0), _never, now_s=0.0) is None
+    )
+    assert store.expire_maps(used_before_s=60.0, now_s=100.0) == ["idle"]
+    assert store.get_map("idle") is None and not store.touch_map("idle", 101.0)
+    assert store.get_map("flown") == b"flown" and store.get_map("touched") == b"touched"
+    assert store.claim_map("new", b"N", MapClaim("ops", 101.0, max_maps=4))  # its place is free
+    assert store.expire_maps(used_before_s=60.0, now_s=1000.0) == ["flown"]  # intent expired
+
+
+def _owned(intent_id: str, owner: str | None, expires_at_s: float = 100.0) -> IntentRecord:
+    return IntentRecord(intent_id, expires_at_s, b"{}", owner=owner)
+
+
+def test_an_owner_has_at_most_its_bound_of_active_intents_on_every_map(new_store):
+    store = new_store()
+    assert store.accept_intent("m", _owned("a", "ops", 50.0), _never, 0.0, max_owned=2) is None
+    assert store.accept_intent("n", _owned("b", "ops"), _never, 0.0, max_owned=2) is None
+    with pytest.raises(TooManyIntentsError):
+        new_store().accept_intent("m", _owned("c", "ops"), _never, 0.0, max_owned=2)
+    assert store.accept_intent("m", _owned("c", "partner"), _never, 0.0, max_owned=2) is None
+    assert store.accept_intent("m", _owned("d", None), _never, 0.0, max_owned=2) is None
+    assert store.accept_intent("m", _owned("e", "ops"), _never, 60.0, max_owned=2) is None  # a gone
+    assert store.release_intent("n", "b")
+    assert store.accept_intent("m", _owned("f", "ops"), _never, 60.0, max_owned=2) is None
+    with pytest.raises(TooManyIntentsError):
+        store.accept_intent("n", _owned("g", "ops"), _never, 60.0, max_owned=2)
+    assert [r.intent_id for r in store.active_intents("m", 60.0)] == ["c", "d", "e", "f"]
+
+
 def test_maps_round_trip_and_stay_first_written(new_store):
     store = new_store()
     assert store.get_map("a" * 64) is None
-    store.put_map("a" * 64, b'{"bounds":[0,0,1,1]}')
-    store.put_map("a" * 64, b"ignored: content ids never change")
+    assert store.claim_map("a" * 64, b'{"bounds":[0,0,1,1]}', MapClaim("ops", 0.0, 5))
+    assert store.claim_map("a" * 64, b"ignored: content ids never change", MapClaim("b", 1.0, 5))
     assert new_store().get_map("a" * 64) == b'{"bounds":[0,0,1,1]}'
 
 

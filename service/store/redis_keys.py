@@ -1,0 +1,78 @@
+"""The Redis store's key names, in one place: every key of a map, of a tenant, and the shared.
+
+Under a prefix: ``map:<id>`` a map's canonical JSON, ``claimants:<id>`` the tenants that
+registered it, ``maps:used`` a sorted set of every map's last use; per map, ``intents:<id>``
+the documents, ``expiry:<id>`` their expiry times, ``extents:<id>`` their extents and
+``owners:<id>`` their tenants; per tenant, ``claims:<tenant>`` the maps it registered and
+``owned:<tenant>`` a sorted set of its intents (``<map> <intent>``) by expiry.
+
+>>> keys = RedisKeys("s:")
+>>> keys.expiry("m"), keys.claims("ops"), keys.owned_member("m", "i1")
+('s:expiry:m', 's:claims:ops', 'm i1')
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["RedisKeys"]
+
+
+@dataclass(frozen=True)
+class RedisKeys:
+    """The key names under ``prefix``."""
+
+    prefix: str
+
+    def map(self, map_id: str) -> str:
+        """The map's canonical JSON."""
+        return f"{self.prefix}map:{map_id}"
+
+    def claimants(self, map_id: str) -> str:
+        """The set of tenants that registered the map."""
+        return f"{self.prefix}claimants:{map_id}"
+
+    @property
+    def used(self) -> str:
+        """The sorted set of every map's last use (UNIX seconds)."""
+        return f"{self.prefix}maps:used"
+
+    def intents(self, map_id: str) -> str:
+        """The hash of the map's intent documents."""
+        return f"{self.prefix}intents:{map_id}"
+
+    def expiry(self, map_id: str) -> str:
+        """The sorted set of the map's intents by expiry."""
+        return f"{self.prefix}expiry:{map_id}"
+
+    def extents(self, map_id: str) -> str:
+        """The hash of the map's intent extents (packed)."""
+        return f"{self.prefix}extents:{map_id}"
+
+    def owners(self, map_id: str) -> str:
+        """The hash of the map's intents' tenants."""
+        return f"{self.prefix}owners:{map_id}"
+
+    def of_map(self, map_id: str) -> tuple[str, ...]:
+        """Every key that belongs to one map."""
+        return (
+            self.map(map_id),
+            self.claimants(map_id),
+            self.intents(map_id),
+            self.expiry(map_id),
+            self.extents(map_id),
+            self.owners(map_id),
+        )
+
+    def claims(self, tenant: str) -> str:
+        """The set of maps the tenant registered."""
+        return f"{self.prefix}claims:{tenant}"
+
+    def owned(self, tenant: str) -> str:
+        """The sorted set of the tenant's intents (:meth:`owned_member`) by expiry."""
+        return f"{self.prefix}owned:{tenant}"
+
+    @staticmethod
+    def owned_member(map_id: str, intent_id: str) -> str:
+        """An intent's member in its tenant's :meth:`owned` set."""
+        return f"{map_id} {intent_id}"
