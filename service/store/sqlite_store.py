@@ -4,8 +4,8 @@ Each process keeps one connection behind a lock; across processes SQLite's own l
 serialises writers, and an accept runs inside ``BEGIN IMMEDIATE`` (the write lock is taken
 before the active intents are read), so the check and the insert are one atomic step. An
 intent's extent (box and departure) and owner are columns beside its document, so an accept
-reads only the rows whose extent overlaps the candidate's; a file written before those
-columns gains them when opened (its rows, without extent, are everyone's neighbours).
+reads only the rows whose extent overlaps the candidate's; a file of an older version gains
+them when opened (:mod:`service.store.sqlite_schema`).
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from service.store.base import (
     StoreUnavailableError,
     TooManyIntentsError,
 )
+from service.store.sqlite_schema import upgrade
 
 __all__ = ["SQLiteStore"]
 
@@ -35,23 +36,6 @@ _SCHEMA = (
     " map_id TEXT NOT NULL, intent_id TEXT NOT NULL, expires_at_s REAL NOT NULL,"
     " document BLOB NOT NULL, PRIMARY KEY (map_id, intent_id))",
     "CREATE INDEX IF NOT EXISTS intents_by_expiry ON intents (map_id, expires_at_s)",
-)
-_MAP_SCHEMA = (  # claims and use, beside the maps of an older version's file
-    "CREATE TABLE IF NOT EXISTS map_claims (tenant TEXT NOT NULL, map_id TEXT NOT NULL,"
-    " PRIMARY KEY (tenant, map_id))",
-    "CREATE INDEX IF NOT EXISTS map_claims_by_map ON map_claims (map_id)",
-)
-_INTENT_COLUMNS = (  # added to a file of an older version when it is opened
-    ("min_x", "REAL"),
-    ("min_y", "REAL"),
-    ("max_x", "REAL"),
-    ("max_y", "REAL"),
-    ("starts_at_s", "REAL"),
-    ("owner", "TEXT"),
-)
-_INTENT_INDEXES = (
-    "CREATE INDEX IF NOT EXISTS intents_by_place ON intents (map_id, min_x, max_x)",
-    "CREATE INDEX IF NOT EXISTS intents_by_owner ON intents (owner, expires_at_s)",
 )
 _NEIGHBOURS = (
     "SELECT intent_id, expires_at_s, document FROM intents"
@@ -104,8 +88,7 @@ class SQLiteStore:
             self._db.execute("PRAGMA synchronous = NORMAL")
             for statement in _SCHEMA:
                 self._db.execute(statement)
-            self._add_intent_columns()
-            self._add_map_use()
+            upgrade(self._db)
         except (OSError, sqlite3.Error) as error:
             raise StoreUnavailableError("the state file cannot be opened") from error
         self._lock = threading.Lock()
@@ -241,27 +224,6 @@ class SQLiteStore:
                 f"tenant {candidate.owner!r} has {count} active intents, the most it may have",
                 limit=max_owned,
             )
-
-    def _add_map_use(self) -> None:
-        """Claims, and the maps' last use (a map of an older file was last used now)."""
-        for statement in _MAP_SCHEMA:
-            self._db.execute(statement)
-        present = {row[1] for row in self._db.execute("PRAGMA table_info(maps)")}
-        if "last_used_s" not in present:
-            self._db.execute("ALTER TABLE maps ADD COLUMN last_used_s REAL")
-        self._db.execute(
-            "UPDATE maps SET last_used_s = CAST(strftime('%s', 'now') AS REAL)"
-            " WHERE last_used_s IS NULL"
-        )
-        self._db.execute("CREATE INDEX IF NOT EXISTS maps_by_use ON maps (last_used_s)")
-
-    def _add_intent_columns(self) -> None:
-        present = {row[1] for row in self._db.execute("PRAGMA table_info(intents)")}
-        for name, kind in _INTENT_COLUMNS:
-            if name not in present:
-                self._db.execute(f"ALTER TABLE intents ADD COLUMN {name} {kind}")
-        for statement in _INTENT_INDEXES:
-            self._db.execute(statement)
 
     def _insert(self, map_id: str, record: IntentRecord) -> None:
         box = record.extent

@@ -1,0 +1,69 @@
+"""The SQLite store's later schema: what a file of an older version gains when it is opened.
+
+Beside the first tables (maps, intents): the tenants' map claims, each map's last use, and
+each intent's extent (box and departure) and owner, with their indexes. :func:`upgrade` adds
+what a file lacks under the write lock, so processes that open one file at once each wait for
+the one before and find it done. Intents of an older file have no extent (every candidate's
+neighbour) and no owner (nobody's bound); its maps count as used at the upgrade.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+
+__all__ = ["upgrade"]
+
+_MAP_SCHEMA = (
+    "CREATE TABLE IF NOT EXISTS map_claims (tenant TEXT NOT NULL, map_id TEXT NOT NULL,"
+    " PRIMARY KEY (tenant, map_id))",
+    "CREATE INDEX IF NOT EXISTS map_claims_by_map ON map_claims (map_id)",
+)
+_INTENT_COLUMNS = (
+    ("min_x", "REAL"),
+    ("min_y", "REAL"),
+    ("max_x", "REAL"),
+    ("max_y", "REAL"),
+    ("starts_at_s", "REAL"),
+    ("owner", "TEXT"),
+)
+_INTENT_INDEXES = (
+    "CREATE INDEX IF NOT EXISTS intents_by_place ON intents (map_id, min_x, max_x)",
+    "CREATE INDEX IF NOT EXISTS intents_by_owner ON intents (owner, expires_at_s)",
+)
+
+
+def upgrade(db: sqlite3.Connection) -> None:
+    """Add what the file lacks, in one write transaction (``sqlite3.Error`` propagates)."""
+    db.execute("BEGIN IMMEDIATE")
+    try:
+        _add_intent_columns(db)
+        _add_map_use(db)
+    except BaseException:
+        db.execute("ROLLBACK")
+        raise
+    db.execute("COMMIT")
+
+
+def _columns(db: sqlite3.Connection, table: str) -> set[str]:
+    return {str(row[1]) for row in db.execute(f"PRAGMA table_info({table})")}
+
+
+def _add_intent_columns(db: sqlite3.Connection) -> None:
+    present = _columns(db, "intents")
+    for name, kind in _INTENT_COLUMNS:
+        if name not in present:
+            db.execute(f"ALTER TABLE intents ADD COLUMN {name} {kind}")
+    for statement in _INTENT_INDEXES:
+        db.execute(statement)
+
+
+def _add_map_use(db: sqlite3.Connection) -> None:
+    for statement in _MAP_SCHEMA:
+        db.execute(statement)
+    if "last_used_s" not in _columns(db, "maps"):
+        db.execute("ALTER TABLE maps ADD COLUMN last_used_s REAL")
+    db.execute(
+        "UPDATE maps SET last_used_s = CAST(strftime('%s', 'now') AS REAL)"
+        " WHERE last_used_s IS NULL"
+    )
+    db.execute("CREATE INDEX IF NOT EXISTS maps_by_use ON maps (last_used_s)")
