@@ -34,7 +34,7 @@ from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from fastapi.exceptions import RequestValidationError
 from pydantic import Field, TypeAdapter, ValidationError
 
-from planner import PlanningError
+from planner import PlanningCancelledError, PlanningError
 from service.app.runtime import Runtime, check_api_key
 from service.flows import sessions
 from service.problems.errors import ServiceError, ShuttingDownError, UnauthorizedError
@@ -148,11 +148,12 @@ def _answer(
     """The reply to a message, or its error as an error message; runs on a planning thread.
 
     The error is answered here, on its thread, so that nothing its frames hold (a map built
-    for a start that was refused) outlives the step.
+    for a start that was refused) outlives the step. A cancellation goes on to the work gate,
+    which says whether it is a shutdown.
     """
     try:
         return sessions.handle(runtime, state, message)
-    except ShuttingDownError:
+    except (ShuttingDownError, PlanningCancelledError):
         raise
     except (PlanningError, ServiceError) as error:
         return _error_message(problem_for(error))

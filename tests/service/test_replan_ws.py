@@ -8,12 +8,13 @@ import threading
 import pytest
 from starlette.websockets import WebSocketDisconnect
 
-from planner import PlanningMap, build_map
+from planner import PlanningCancelledError, PlanningMap, build_map
 from service.flows import sessions
 from service.maps.cache import estimate_bytes
 from service.routes.replan_ws import (
     CLOSE_IDLE,
     CLOSE_OVERLOADED,
+    CLOSE_SHUTTING_DOWN,
     CLOSE_TOO_BIG,
     CLOSE_UNAUTHORIZED,
     SUBPROTOCOL,
@@ -207,6 +208,26 @@ def test_a_step_takes_a_planning_place_and_is_refused_when_none_is_free(make_cli
             ws.send_json({"type": "ping"})
             assert ws.receive_json() == {"type": "pong"}  # the session stays open
     assert seen == [1]
+
+
+def test_a_step_cancelled_by_a_shutdown_closes_the_session_as_a_restart(make_client, monkeypatch):
+    entered, release = threading.Event(), threading.Event()
+
+    def cancelled(runtime, state, message):
+        entered.set()
+        assert release.wait(30)
+        raise PlanningCancelledError("the step was cancelled")
+
+    monkeypatch.setattr(sessions, "handle", cancelled)
+    with make_client() as stopping:
+        with stopping.websocket_connect("/v1/replan/ws") as ws:
+            ws.send_json(START_MESSAGE)
+            assert entered.wait(30)
+            stopping.app.state.runtime.work.stop(grace_s=60)
+            release.set()
+            with pytest.raises(WebSocketDisconnect) as closed:
+                ws.receive_json()
+    assert closed.value.code == CLOSE_SHUTTING_DOWN
 
 
 def _map_of_width(width: int) -> dict[str, object]:
