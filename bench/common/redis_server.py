@@ -37,14 +37,28 @@ def _free_port() -> int:
 
 
 @contextmanager
-def start_redis() -> Iterator[str]:
-    """Run a redis-server until the block ends; yields its ``redis://`` URL."""
-    port = _free_port()
+def start_redis(port: int | None = None) -> Iterator[str]:
+    """Run a redis-server until the block ends; yields its ``redis://`` URL.
+
+    On a free port unless ``port`` is given (a server started again where the last one was).
+    """
+    port = port or _free_port()
     with tempfile.TemporaryDirectory(prefix="skyroute-redis-") as folder:
         command = [
-            "redis-server", "--bind", HOST, "--port", str(port), "--dir", folder,
-            "--save", "", "--appendonly", "no", "--protected-mode", "yes",
-        ]  # fmt: skip
+            "redis-server",
+            "--bind",
+            HOST,
+            "--port",
+            str(port),
+            "--dir",
+            folder,
+            "--save",
+            "",
+            "--appendonly",
+            "no",
+            "--protected-mode",
+            "yes",
+        ]
         log = (Path(folder) / "redis.log").open("wb")
         process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
         url = f"redis://{HOST}:{port}/0"

@@ -55,9 +55,13 @@ class SearchArrays:
     def of_size(cls, states: int) -> SearchArrays:
         """Arrays for ``states`` states, all unseen (untouched pages cost nothing)."""
         return cls(
-            np.empty(states), np.empty(states), np.empty(states, dtype=np.int32),
-            np.empty(states, dtype=np.int32), np.empty(states), np.zeros(states, dtype=np.int32),
-        )  # fmt: skip
+            np.empty(states),
+            np.empty(states),
+            np.empty(states, dtype=np.int32),
+            np.empty(states, dtype=np.int32),
+            np.empty(states),
+            np.zeros(states, dtype=np.int32),
+        )
 
     @property
     def states(self) -> int:
@@ -136,6 +140,12 @@ class TimedScratchPool:
     def nbytes(self) -> int:
         """Most memory (bytes) the idle set can hold."""
         return self.states * _BYTES_PER_STATE + self.cells * _BYTES_PER_CELL
+
+    @property
+    def held_nbytes(self) -> int:
+        """Memory (bytes) the idle set holds now."""
+        with self._lock:
+            return 0 if self._idle is None else self.nbytes
 
     @contextmanager
     def lend(self) -> Iterator[TimedScratch]:

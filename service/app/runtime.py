@@ -1,14 +1,13 @@
 """The per-app runtime and the ``Annotated`` dependencies that routes take.
 
-A :class:`Runtime` holds the settings, the map cache, the state store, the metrics, the
-planning work's gate, the bodies still arriving, the worker-thread limiter, the kernels'
-warm-up and the readiness flag of one app.
+A :class:`Runtime` holds the settings, the map cache, the state store (and its check for
+``/readyz``), the metrics, the planning work's gate, the bodies still arriving, the
+worker-thread limiter, the kernels' warm-up and the readiness flag of one app.
 """
 
 from __future__ import annotations
 
 import threading
-import time
 from collections.abc import Callable
 from typing import Annotated, Protocol, TypeVar
 
@@ -19,12 +18,14 @@ from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBea
 
 import planner
 from service.app.api_keys import tenant_of
+from service.app.clock import Clock
+from service.app.map_uses import MapUses
 from service.app.settings import Settings
+from service.app.store_check import StoreCheck
 from service.app.work import WorkGate
-from service.http.bodies import PendingBodies
+from service.http.bodies import BodyLimits, PendingBodies
 from service.http.metrics import ServiceMetrics
 from service.maps.cache import MapCache, MapEntry
-from service.maps.uses import MapUses
 from service.problems.errors import NotReadyError, UnknownMapError
 from service.schemas import DEMO_MAP_ID
 from service.store import StateStore, open_store
@@ -57,23 +58,40 @@ class WarmUp(Protocol):
         ...
 
 
+def _body_limits(settings: Settings) -> BodyLimits:
+    """The settings' bounds on the bodies read before admission."""
+    return BodyLimits(
+        max_body_bytes=settings.max_body_bytes,
+        max_map_body_bytes=settings.max_map_body_bytes,
+        map_body_read_timeout_s=settings.map_body_read_timeout_s,
+        max_pending_map_bodies=settings.max_pending_map_bodies,
+        body_read_timeout_s=settings.body_read_timeout_s,
+        max_pending_bodies=settings.max_pending_bodies,
+        max_pending_bodies_per_client=settings.max_pending_bodies_per_client,
+    )
+
+
 class Runtime:
     """Everything one app holds; built by ``create_app``, never shared between apps.
 
     ``warm_up`` compiles the kernels at start (:func:`planner.warm_up` unless a test gives its
-    own); ``warm_up_steps`` is how far it is: (done, total). ``clock`` is the UNIX time that
-    map use and intents are reckoned in (a test sets its own).
+    own); ``warm_up_steps`` is how far it is: (done, total). ``clock`` is where the airspace,
+    the stream pacing and map use read the time (the system's unless a test gives its own).
     """
 
-    def __init__(self, settings: Settings, warm_up: WarmUp | None = None) -> None:
+    def __init__(
+        self, settings: Settings, warm_up: WarmUp | None = None, clock: Clock | None = None
+    ) -> None:
         self.settings = settings
+        self.clock = clock or Clock()
         self.cache = MapCache(settings.cache_bytes)
+        self.windows = planner.SubmapCache(settings.city_window_bytes)  # of every city map
         redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
         self.store: StateStore = open_store(settings.state_dir, redis_url)
+        self.store_check = StoreCheck(self.store)
         self.map_uses = MapUses()
-        self.clock: Callable[[], float] = time.time
         self.work = WorkGate(settings)
-        self.bodies = PendingBodies(settings)
+        self.bodies = PendingBodies(_body_limits(settings))
         self.metrics = ServiceMetrics(
             cache_bytes=lambda: self.cache.current_bytes,
             cache_entries=lambda: len(self.cache),

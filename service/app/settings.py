@@ -57,13 +57,46 @@ class Settings(BaseSettings):
         "rasterising work, bounded before it starts.",
     )
     max_obstacles: int = Field(20_000, gt=0, description="Most obstacles in one map.")
+    max_city_side_m: float = Field(
+        20_000.0,
+        ge=0,
+        description="Widest side of a city map: a map whose grid is over max_cells is a city "
+        "(no fine grid of the whole; fine windows along each route) up to this side; 0 turns "
+        "cities off.",
+    )
+    max_city_obstacles: int = Field(500_000, gt=0, description="Most obstacles in a city map.")
+    max_city_vertices: int = Field(
+        20_000_000, gt=0, description="Most polygon vertices in a city map."
+    )
+    city_window_bytes: int = Field(
+        1024 * 1024 * 1024,
+        ge=0,
+        description="Memory budget of the fine windows built along routes on city maps, "
+        "shared by every city map of a worker (least recently used out).",
+    )
     max_vertices: int = Field(1_000_000, gt=0, description="Most polygon vertices in one map.")
     max_batch_size: int = Field(100, gt=0, description="Most start/goal pairs in one batch.")
     max_body_bytes: int = Field(8 * 1024 * 1024, gt=0, description="Largest request body.")
+    max_map_body_bytes: int = Field(
+        256 * 1024 * 1024,
+        gt=0,
+        description="Largest body of POST /v1/maps (a city), after gzip decompression; every "
+        "other route keeps max_body_bytes.",
+    )
+    map_body_read_timeout_s: float = Field(
+        120.0, gt=0, description="How long the body of POST /v1/maps may take to arrive."
+    )
+    max_pending_map_bodies: int = Field(
+        2,
+        gt=0,
+        description="POST /v1/maps bodies arriving at once (each up to max_map_body_bytes); "
+        "beyond, 503 overloaded at the headers.",
+    )
     planning_deadline_s: float = Field(
         10.0,
         gt=0,
-        description="Wall-clock budget of one request from its arrival: waiting for a thread, "
+        description="Wall-clock budget of one request from the moment its body has arrived: "
+        "validating a large body, waiting for a thread, "
         "map building, the main plan and baselines, or a whole batch.",
     )
     planning_queue: int = Field(
@@ -109,6 +142,20 @@ class Settings(BaseSettings):
     )
     fleet_deadline_s: float = Field(
         120.0, gt=0, description="Wall-clock budget of one fleet plan (every mission)."
+    )
+    fleet_mission_budget_s: float = Field(
+        2.5,
+        gt=0,
+        description="Wall-clock budget of one mission of a fleet (its solo plan and its plan "
+        "around the others); a mission over it fails alone with planning_timeout.",
+    )
+    fleet_thread_share: float = Field(
+        0.5,
+        gt=0,
+        le=1,
+        description="The share of the planning threads that fleet plans may use at once (rounded "
+        "down, at least one thread); a fleet beyond it waits (within its deadline), and plans "
+        "have the rest.",
     )
     intent_margin_s: float = Field(
         30.0, ge=0, description="How long an airspace intent stays active after its arrival."

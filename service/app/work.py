@@ -7,16 +7,21 @@ Every request that plans or builds a map goes through one :class:`WorkGate`:
   at once (503 with ``Retry-After``), and :class:`~service.problems.errors.ShuttingDownError` once
   the service is stopping. The ASGI guard refuses at the headers when the queue is full, admits a
   request once its body has arrived and holds its :class:`Place` until the answer is sent;
-  routes take their deadline from that place (:meth:`WorkGate.deadline_for`);
+  routes take their deadline from that place (:meth:`WorkGate.deadline_for`); a request that
+  waits for a thread until its deadline is refused the same way (503 ``overloaded``), never
+  answered as a planning timeout;
 * **streams**: a replanning stream is admitted like a plan (and counts against ``max_streams``
   as well) and holds a planning place while it makes its first plan; then
   :meth:`WorkGate.streaming` gives that place back and the stream keeps only its stream place.
   Each later step takes a planning thread for as long as it runs (:meth:`WorkGate.run_step`),
   the steps of all streams at most ``stream_thread_share`` of the threads at once; pacing and
   waiting for the client hold nothing;
-* **one deadline** per request from its arrival (:func:`arrival_of`), so time spent waiting
-  for a thread (and reading and validating the body) counts; it is passed to every map build
-  and planning pass of the request, a batch included;
+* **fleets**: a fleet plan holds one thread for long (every mission); all fleets together run
+  on at most ``fleet_thread_share`` of the threads (:meth:`WorkGate.run_fleet`), so that plans
+  still find one;
+* **one deadline** per request from its admission, once its body has arrived, so time spent
+  validating the body (:mod:`service.app.validation`) and waiting for a thread counts; it is
+  passed to every map build and planning pass of the request, a batch included;
 * **cancellation**: while a worker thread runs, the client's connection is watched and the
   deadline cancelled when it goes away; a shutdown raises :attr:`WorkGate.stopped` (streams end
   at it) and cancels what is still running after the grace period (:meth:`WorkGate.stop`).
@@ -28,73 +33,23 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 import anyio
 import anyio.to_thread
 from starlette.requests import Request
-from starlette.types import ASGIApp, Receive, Scope, Send
 
-from planner import Deadline, PlanningCancelledError, PlanningTimeoutError
+from planner import Deadline, PlanningCancelledError
+from service.app.places import Place, acquire, share_of
 from service.app.settings import Settings
 from service.app.stopping import StopSignal
 from service.problems.errors import OverloadedError, ServiceError, ShuttingDownError
 
-__all__ = ["PLACE_KEY", "ArrivalMiddleware", "Place", "WorkGate", "arrival_of"]
+__all__ = ["PLACE_KEY", "Place", "WorkGate"]
 
 T = TypeVar("T")
 _WATCH_EVERY_S = 0.05  # how often a running request's connection is checked (first after that)
 PLACE_KEY = "work_place"  # where the guard leaves the admitted place in the request's state
-
-
-class ArrivalMiddleware:
-    """Stamp each request with its arrival time (``time.monotonic``), before anything else."""
-
-    def __init__(self, app: ASGIApp) -> None:
-        self.app = app
-
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        """Record the arrival in the request's state and pass the request on."""
-        if scope["type"] == "http":
-            scope.setdefault("state", {})["arrived_at"] = time.monotonic()
-        await self.app(scope, receive, send)
-
-
-def arrival_of(request: Request) -> float:
-    """When the request arrived (now, if no :class:`ArrivalMiddleware` stamped it)."""
-    return float(request.scope.get("state", {}).get("arrived_at", time.monotonic()))
-
-
-@dataclass(frozen=True, eq=False)
-class Place:
-    """One admitted request's place in the queue: its arrival, and the cancel flag it shares.
-
-    Every deadline of the request (:meth:`deadline`) counts from the arrival and shares the
-    one cancel flag, so a shutdown or a client that goes away stops all of its work.
-    """
-
-    arrived_at: float
-    cancelled: threading.Event = field(default_factory=threading.Event)
-
-    def deadline(self, budget_s: float) -> Deadline:
-        """The deadline ``budget_s`` seconds after the arrival, sharing the cancel flag."""
-        return Deadline(self.arrived_at + budget_s, budget_s, self.cancelled)
-
-
-async def _acquire(limiter: anyio.CapacityLimiter, deadline: Deadline, stage: str) -> None:
-    """A slot of ``limiter``; the wait counts against ``deadline`` (past it: none)."""
-    remaining_s = max(deadline.remaining_s(), 0.0)
-    if remaining_s > 0:
-        try:  # a free slot at once: no timer, no trip through the event loop
-            limiter.acquire_nowait()
-            return
-        except anyio.WouldBlock:
-            pass
-    with anyio.move_on_after(remaining_s) as waiting:
-        await limiter.acquire()
-    if waiting.cancelled_caught:
-        raise PlanningTimeoutError(deadline.budget_s or 0.0, stage=stage)
 
 
 class WorkGate:
@@ -105,8 +60,8 @@ class WorkGate:
         self.capacity = settings.planning_threads + settings.planning_queue
         self._threads = anyio.CapacityLimiter(settings.planning_threads)
         self._runner = anyio.CapacityLimiter(settings.planning_threads)
-        share = int(settings.planning_threads * settings.stream_thread_share)
-        self._stream_steps = anyio.CapacityLimiter(max(1, share))
+        self._stream_steps = share_of(settings.planning_threads, settings.stream_thread_share)
+        self._fleets = share_of(settings.planning_threads, settings.fleet_thread_share)
         self._lock = threading.Lock()
         self._active: set[Place] = set()
         self._streams: set[Place] = set()
@@ -155,13 +110,13 @@ class WorkGate:
             )
         return None
 
-    def admit(self, arrived_at: float | None = None, *, stream: bool = False) -> Place:
-        """A place in the queue for work that arrived then (default now), or refuse at once."""
+    def admit(self, admitted_at: float | None = None, *, stream: bool = False) -> Place:
+        """A place in the queue for work admitted then (default now), or refuse at once."""
         with self._lock:
             refusal = self._refusal(stream)
             if refusal is not None:
                 raise refusal
-            place = Place(time.monotonic() if arrived_at is None else arrived_at)
+            place = Place(time.monotonic() if admitted_at is None else admitted_at)
             self._active.add(place)
             if stream:
                 self._streams.add(place)
@@ -180,9 +135,9 @@ class WorkGate:
             self._streams.discard(place)
 
     @contextmanager
-    def admitted(self, arrived_at: float | None = None) -> Iterator[Place]:
+    def admitted(self, admitted_at: float | None = None) -> Iterator[Place]:
         """:meth:`admit` for the block, :meth:`release` after it."""
-        place = self.admit(arrived_at)
+        place = self.admit(admitted_at)
         try:
             yield place
         finally:
@@ -190,14 +145,14 @@ class WorkGate:
 
     @staticmethod
     def place_of(request: Request) -> Place:
-        """The place the guard (``http.guard.GuardMiddleware``) admitted the request to."""
+        """The place the guard (``service.app.guard.GuardMiddleware``) admitted the request to."""
         place = request.scope.get("state", {}).get(PLACE_KEY)
         if not isinstance(place, Place):
             raise RuntimeError(f"{request.url.path} is planning work the guard did not admit")
         return place
 
     def deadline_for(self, request: Request, budget_s: float | None = None) -> Deadline:
-        """The admitted request's deadline, ``budget_s`` after its arrival.
+        """The admitted request's deadline, ``budget_s`` after its admission.
 
         ``budget_s`` defaults to ``planning_deadline_s``; the deadline is cancelled with the
         request's place.
@@ -210,10 +165,11 @@ class WorkGate:
     ) -> T:
         """Run ``work(*args)`` on a planning thread for an admitted request.
 
-        Waiting for the thread counts against ``deadline``; the client's going away cancels it.
-        A cancellation by :meth:`stop` is answered as :class:`ShuttingDownError`.
+        Waiting for the thread counts against ``deadline`` (no thread by then:
+        :class:`OverloadedError`); the client's going away cancels it. A cancellation by
+        :meth:`stop` is answered as :class:`ShuttingDownError`.
         """
-        await _acquire(self._threads, deadline, "waiting for a thread")
+        await acquire(self._threads, deadline, "waiting for a thread")
         try:
             return await self._watched(request, deadline, work, args)
         except PlanningCancelledError:
@@ -226,6 +182,19 @@ class WorkGate:
         finally:
             self._threads.release()
 
+    async def run_fleet(
+        self, request: Request | None, deadline: Deadline, work: Callable[..., T], *args: Any
+    ) -> T:
+        """:meth:`run` for a fleet: all fleets together use at most their share of the threads.
+
+        Waiting for the fleets' share counts against ``deadline`` like waiting for a thread.
+        """
+        await acquire(self._fleets, deadline, "waiting for the fleets' threads")
+        try:
+            return await self.run(request, deadline, work, *args)
+        finally:
+            self._fleets.release()
+
     async def run_step(self, deadline: Deadline, work: Callable[..., T], *args: Any) -> T:
         """Run one step of a stream (its next event) on a planning thread.
 
@@ -234,9 +203,9 @@ class WorkGate:
         went away, the service stops), the thread is abandoned and ``deadline`` cancelled, so
         the step stops at its next check; until then it still holds its thread's runner slot.
         """
-        await _acquire(self._stream_steps, deadline, "waiting for the streams' threads")
+        await acquire(self._stream_steps, deadline, "waiting for the streams' threads")
         try:
-            await _acquire(self._threads, deadline, "waiting for a thread")
+            await acquire(self._threads, deadline, "waiting for a thread")
             try:
                 return await anyio.to_thread.run_sync(
                     work, *args, limiter=self._runner, abandon_on_cancel=True

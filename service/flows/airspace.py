@@ -24,13 +24,13 @@ from collections.abc import Sequence
 import numpy as np
 
 from planner import conflict_between
+from service.app.registry import lookup_map
 from service.app.runtime import Runtime
 from service.flows import convert
 from service.flows.airspace_reads import TenantView, readable_intents, tenant_view
 from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.positions import local_positions
 from service.maps.cache import MapEntry
-from service.maps.registry import lookup_map
 from service.problems.errors import DepartureTooFarError, IntentConflictError, UnknownIntentError
 from service.schemas.airspace import IntentList, IntentRequest, IntentResponse, ReservedAirspace
 from service.schemas.plan import Waypoint
@@ -132,7 +132,7 @@ def accept_intent(
     as the list names it.
     """
     entry = lookup_map(runtime, map_id)
-    now = runtime.clock()
+    now = runtime.clock.unix_s()
     intent = _new_intent(runtime, entry, body, tenant, now)
     candidate = intent.motion(now)
     found: list[tuple[StoredIntent, float, float, float]] = []  # other, distance, required, t
@@ -164,7 +164,7 @@ def accept_intent(
 def list_intents(runtime: Runtime, map_id: str, tenant: str) -> IntentList:
     """The tenant's active intents in full, and the airspace the others' take."""
     entry = lookup_map(runtime, map_id)
-    records = runtime.store.active_intents(entry.map_id, runtime.clock())
+    records = runtime.store.active_intents(entry.map_id, runtime.clock.unix_s())
     view = tenant_view(tenant, [intent for _, intent in readable_intents(runtime, entry, records)])
     return IntentList(
         map_id=map_id,
@@ -176,7 +176,7 @@ def list_intents(runtime: Runtime, map_id: str, tenant: str) -> IntentList:
 def release_intent(runtime: Runtime, map_id: str, intent_id: str, tenant: str) -> None:
     """Remove the tenant's intent, or raise :class:`UnknownIntentError` (also for another's)."""
     entry = lookup_map(runtime, map_id)
-    records = runtime.store.active_intents(entry.map_id, runtime.clock())
+    records = runtime.store.active_intents(entry.map_id, runtime.clock.unix_s())
     owned = any(
         intent.intent_id == intent_id and intent.owner == tenant
         for _, intent in readable_intents(runtime, entry, records)

@@ -10,10 +10,10 @@ import dataclasses
 import time
 
 from planner import Deadline, FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
+from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import airspace_reads, convert
 from service.maps.cache import MapEntry
-from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
 from service.problems.errors import BatchTooLargeError
 from service.problems.table import problem_for
@@ -56,13 +56,19 @@ def run_fleet(
             "missions in the fleet", len(body.missions), settings.max_batch_size, field="missions"
         )
     started = time.perf_counter()
-    entry = resolve_map(runtime, body.map, body.map_id, tenant)
-    epoch = body.departure_at if body.departure_at is not None else time.time()
+    entry = resolve_map(runtime, body.map, body.map_id, tenant, deadline)
+    epoch = body.departure_at if body.departure_at is not None else runtime.clock.unix_s()
+    missions = _missions(entry, body)
+    ends = [(mission.start, mission.goal) for mission in missions]
     problem = FleetProblem(
-        entry.city,
-        _missions(entry, body),
+        entry.grid_map("fleet plans", ends, deadline),
+        missions,
         config=convert.planner_config(body.planner, settings.planning_deadline_s),
-        fleet=FleetConfig(algorithm=body.planner.algorithm, hold_s=settings.intent_margin_s),
+        fleet=FleetConfig(
+            algorithm=body.planner.algorithm,
+            hold_s=settings.intent_margin_s,
+            mission_budget_s=settings.fleet_mission_budget_s,
+        ),
         deadline=deadline,
     )
     if body.avoid_intents:

@@ -2,7 +2,9 @@
 
 A :class:`SessionState` holds the session's map and :class:`planner.replan.session.ReplanSession`;
 :func:`handle` applies one validated client message to it and returns the reply to send, or
-None when the plan did not change. The session's map is held in the map cache
+None when the plan did not change. Each step that plans (``start``, and every observation or
+position) has the planning deadline of one request, given by the route, and ends with the
+session's ``stream_deadline_s`` at the latest. The session's map is held in the map cache
 (:meth:`service.maps.cache.MapCache.hold`) for as long as the session has it, so it counts in
 the cache's budget; :meth:`SessionState.close` gives it back and drops every reference.
 """
@@ -14,12 +16,12 @@ from dataclasses import replace
 from typing import Any
 
 from planner import Deadline, PlanningCancelledError, PlanningError, ReplanEvent, ReplanSession
+from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import convert, replan_events
 from service.flows.streaming import problem_of
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapCache, MapEntry
-from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
 from service.problems.errors import SessionNotStartedError, SessionStartedError
 from service.schemas import Point
@@ -35,9 +37,10 @@ __all__ = ["SessionState", "handle"]
 
 
 class SessionState:
-    """One WebSocket's session: its map, the planner's session, and the deadline to cancel.
+    """One WebSocket's session: its map, the planner's session, and the deadlines to cancel.
 
-    ``endpoints`` are start and goal as the client sent them (its errors are said in them).
+    ``endpoints`` are start and goal as the client sent them (its errors are said in them);
+    ``deadline`` is the whole session's (from its start), ``step`` that of the step running.
     The map is held in ``cache`` from :meth:`hold` until :meth:`close` (or :meth:`unhold`
     after a start that failed); a hold asked for after :meth:`close` (a start still running
     on its thread when the client went away) is refused.
@@ -49,10 +52,16 @@ class SessionState:
         self.session: ReplanSession | None = None
         self.endpoints: tuple[Point, Point] | None = None
         self.deadline = Deadline.never()
+        self.step = Deadline.never()
         self._cache = cache
         self._held: str | None = None
         self._closed = False
         self._lock = threading.Lock()
+
+    def begin_step(self, step: Deadline) -> Deadline:
+        """The deadline of the step about to run: ``step``, or the session's end if sooner."""
+        self.step = step.until(self.deadline)
+        return self.step
 
     def hold(self, entry: MapEntry) -> MapEntry:
         """Hold the session's map in the cache; the cached entry to plan on."""
@@ -74,18 +83,23 @@ class SessionState:
     def close(self) -> None:
         """Stop any work of this session (the client went away) and give its map back."""
         self.deadline.cancel()
+        self.step.cancel()
         with self._lock:
             self._closed = True
         self.unhold()
 
 
-def _start(runtime: Runtime, state: SessionState, message: SessionStart) -> dict[str, Any]:
+def _start(
+    runtime: Runtime, state: SessionState, message: SessionStart, step: Deadline
+) -> dict[str, Any]:
     if state.session is not None:
         raise SessionStartedError("the session has started; open a new one for a new problem")
     state.deadline = Deadline.after(runtime.settings.stream_deadline_s)  # close() cancels it
-    entry = state.hold(resolve_map(runtime, message.map, message.map_id, state.tenant))
+    deadline = state.begin_step(step)
+    entry = resolve_map(runtime, message.map, message.map_id, state.tenant, deadline)
+    entry = state.hold(entry)
     try:
-        session = _session(runtime, state, entry, message)
+        session = _session(runtime, entry, message, deadline)
     except BaseException:
         state.unhold()
         raise
@@ -97,12 +111,15 @@ def _start(runtime: Runtime, state: SessionState, message: SessionStart) -> dict
 
 
 def _session(
-    runtime: Runtime, state: SessionState, entry: MapEntry, message: SessionStart
+    runtime: Runtime, entry: MapEntry, message: SessionStart, deadline: Deadline
 ) -> ReplanSession:
-    """The planner's session of a start message, its first plan made (errors in caller's terms)."""
-    tracks = tracks_in(entry, message.moving_obstacles, runtime.settings)
+    """The planner's session of a start message, its first plan made by ``deadline``.
+
+    Its errors are said in the caller's terms.
+    """
+    tracks = tracks_in(entry, message.moving_obstacles, runtime.settings, deadline)
     problem = problem_of(
-        runtime, entry, (message.start, message.goal), message.uav, message.planner, state.deadline
+        runtime, entry, (message.start, message.goal), message.uav, message.planner, deadline
     )
     try:
         return ReplanSession(replace(problem, moving_obstacles=tracks))
@@ -114,13 +131,18 @@ def handle(
     runtime: Runtime,
     state: SessionState,
     message: SessionStart | ObservationMessage | PositionMessage,
+    step: Deadline,
 ) -> dict[str, Any] | None:
-    """Apply one message; the reply (``plan`` or ``replan``) or None if the plan is unchanged."""
+    """Apply one message by ``step`` (the step's deadline, the session's end at the latest).
+
+    The reply (``plan`` or ``replan``), or None if the plan is unchanged.
+    """
     if isinstance(message, SessionStart):
-        return _start(runtime, state, message)
+        return _start(runtime, state, message, step)
     if state.session is None or state.entry is None or state.endpoints is None:
         raise SessionNotStartedError("send a 'start' message first", field="type")
     entry, session = state.entry, state.session
+    session.bound_by(state.begin_step(step))
     event: ReplanEvent | None
     position = convert.to_local(entry, message.position)
     try:

@@ -17,12 +17,10 @@ whose id is that of the last event sent, the ``Last-Event-ID`` to resume from el
 
 from __future__ import annotations
 
-import time
 from collections.abc import AsyncGenerator, AsyncIterator, Awaitable, Callable, Iterator
 from contextlib import aclosing
 from dataclasses import dataclass, replace
 
-import anyio
 from fastapi.sse import ServerSentEvent
 from pydantic import BaseModel
 
@@ -36,15 +34,15 @@ from planner import (
     Track,
     simulate,
 )
+from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import convert, replan_events
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
-from service.maps.registry import resolve_map
 from service.problems.callers_terms import restate
-from service.problems.errors import ShuttingDownError
+from service.problems.errors import OverloadedError, ShuttingDownError
 from service.problems.table import problem_for
-from service.schemas import PlannerSettings, UAVSettings
+from service.schemas import PlannerSettings, Problem, UAVSettings
 from service.schemas.streaming import ReplanStreamRequest
 
 __all__ = ["Flight", "flight_events", "prepare_flight", "problem_of"]
@@ -81,7 +79,12 @@ def problem_of(
     config = replace(config, algorithm=Algorithm(settings.algorithm))
     try:
         return PlanningProblem.checked(
-            entry.city, start, goal, convert.uav_config(uav), config, deadline
+            entry.grid_map("replanning streams and sessions", [(start, goal)], deadline),
+            start,
+            goal,
+            convert.uav_config(uav),
+            config,
+            deadline,
         )
     except PlanningError as error:
         raise restate(entry, error, *endpoints) from None
@@ -95,8 +98,8 @@ def prepare_flight(
     Raises the errors that become 4xx. ``deadline`` bounds the whole flight
     (``stream_deadline_s``); cancelling it stops it.
     """
-    entry = resolve_map(runtime, request.map, request.map_id, tenant)
-    tracks = tracks_in(entry, request.moving_obstacles, runtime.settings)
+    entry = resolve_map(runtime, request.map, request.map_id, tenant, deadline)
+    tracks = tracks_in(entry, request.moving_obstacles, runtime.settings, deadline)
     problem = problem_of(
         runtime, entry, (request.start, request.goal), request.uav, request.planner, deadline
     )
@@ -137,16 +140,20 @@ def _pull(
         runtime.metrics.replan_work.dec()
 
 
-def _pace(time_s: float, clock: list[float]) -> float:
-    """Seconds to wait until ``time_s`` of simulation time has passed on the wall clock.
+def _pace(time_s: float, start: list[float], now_s: float) -> float:
+    """Seconds to wait at ``now_s`` (monotonic) until ``time_s`` of simulation time has passed.
 
-    The first call starts the clock (no wait).
+    The first call records the start, ``(now_s, time_s)``, in ``start`` (no wait).
+
+    >>> start = []
+    >>> _pace(2.0, start, 100.0), _pace(3.5, start, 100.5), _pace(4.0, start, 103.0)
+    (0.0, 1.0, 0.0)
     """
-    if not clock:
-        clock.extend((time.monotonic(), time_s))
+    if not start:
+        start.extend((now_s, time_s))
         return 0.0
-    wall_start, sim_start = clock
-    return max(0.0, wall_start + (time_s - sim_start) - time.monotonic())
+    wall_start, sim_start = start
+    return max(0.0, wall_start + (time_s - sim_start) - now_s)
 
 
 _STOPPED = object()
@@ -189,19 +196,34 @@ async def flight_events(
         flight.problem.deadline.cancel()  # stops a pull still running on its thread
 
 
+def _delay(runtime: Runtime, flight: Flight, data: BaseModel, start: list[float]) -> float:
+    """How long to hold the event back: its pace on the runtime's clock, if realtime, else 0."""
+    if not flight.realtime:
+        return 0.0
+    return _pace(replan_events.time_of(data), start, runtime.clock.monotonic_s())
+
+
+def _problem_of(flight: Flight, error: PlanningError | OverloadedError) -> Problem:
+    """The problem of an error that ends the flight, its places said in the request's frame."""
+    if isinstance(error, PlanningError):
+        return problem_for(restate(flight.entry, error, *flight.endpoints))
+    return problem_for(error)
+
+
 async def _events(
     runtime: Runtime, flight: Flight, resume_after: int | None
 ) -> AsyncGenerator[ServerSentEvent]:
-    clock: list[float] = []
+    clock = runtime.clock
+    start: list[float] = []  # the pace's (monotonic, simulation) seconds at the first event
     outcome = "disconnected"
     sequence = 0
     last_sent = resume_after  # what a client resumes after
     item = flight.first
     try:
         while True:
-            if isinstance(item, PlanningError):
+            if isinstance(item, PlanningError | OverloadedError):
                 outcome = "error"
-                problem = problem_for(restate(flight.entry, item, *flight.endpoints))
+                problem = _problem_of(flight, item)
                 runtime.metrics.replan_events.labels(event="error").inc()
                 yield ServerSentEvent(event="error", id=str(sequence), data=problem)
                 return
@@ -211,8 +233,8 @@ async def _events(
             assert isinstance(item, tuple)
             name, data = item
             if resume_after is None or sequence > resume_after:
-                delay_s = _pace(replan_events.time_of(data), clock) if flight.realtime else 0.0
-                paced = await _unless_stopping(runtime, anyio.sleep, delay_s) if delay_s else None
+                delay_s = _delay(runtime, flight, data, start)
+                paced = await _unless_stopping(runtime, clock.sleep, delay_s) if delay_s else None
                 if paced is _STOPPED:
                     break
                 yield ServerSentEvent(event=name, id=str(sequence), data=data)
@@ -230,10 +252,13 @@ async def _events(
 
 
 async def _step(runtime: Runtime, flight: Flight) -> object:
-    """The flight's next event (or ``_END``, or the planning error), on a planning thread."""
+    """The flight's next event (or ``_END``, or the error), on a planning thread.
+
+    The error is the planner's, or :class:`OverloadedError` when no thread came free in time.
+    """
     try:  # each step on a planning thread, shared with every other planning request
         return await runtime.work.run_step(
             flight.problem.deadline, _pull, runtime, flight, flight.events
         )
-    except PlanningError as error:
+    except (PlanningError, OverloadedError) as error:
         return error

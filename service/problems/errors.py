@@ -24,6 +24,7 @@
     │   ├── PositionOutOfRangeError  a lon outside [-180, 180] or a lat outside [-90, 90]
     │   └── PositionOutsideMapError  farther outside the map's extent than the margin
     ├── GeoreferenceNeededError    lon/lat output (GeoJSON, missions) of a local map without origin
+    ├── NotOnCityMapError          a feature city maps do not have yet (moving obstacles, streams)
     ├── UnauthorizedError          missing or wrong API key
     ├── NotReadyError              the service is still warming up
     ├── OverloadedError            the queue of planning work is full: retry later
@@ -39,6 +40,8 @@
     ├── DepartureTooFarError       an intent departing later than intent_max_ahead_s from now
     └── UnknownIntentError         no active intent of that id on the map is yours
     BodyTooLargeError              the request body is over max_body_bytes (an HTTP exception)
+    UnsupportedEncodingError       a Content-Encoding other than gzip (415, an HTTP exception)
+    BadEncodingError               a gzip body that does not inflate (400, an HTTP exception)
 
 Which status and code each answers with is :data:`service.problems.table.KINDS`, the one table.
 """
@@ -50,6 +53,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 __all__ = [
     "BatchTooLargeError",
     "BodyTimeoutError",
+    "BadEncodingError",
     "BodyTooLargeError",
     "DepartureTooFarError",
     "DuplicateTrackIdError",
@@ -57,6 +61,7 @@ __all__ = [
     "IntentConflictError",
     "LimitError",
     "MapMemoryFullError",
+    "NotOnCityMapError",
     "NotReadyError",
     "OverloadedError",
     "PositionError",
@@ -85,6 +90,7 @@ __all__ = [
     "UnauthorizedError",
     "UnknownIntentError",
     "UnknownMapError",
+    "UnsupportedEncodingError",
 ]
 
 
@@ -197,6 +203,26 @@ class GeoreferenceNeededError(ServiceError):
     """An output in lon/lat (GeoJSON, the mission formats) of a local map without ``origin``."""
 
 
+class NotOnCityMapError(ServiceError):
+    """A request for what a city map (one past ``max_cells``) does not do; names it.
+
+    Single-map work (time-aware plans, streams, sessions, fleets) runs on a city in one fine
+    window round its routes: ``too_far`` says the routes reach farther than one window holds.
+    """
+
+    def __init__(self, feature: str, *, too_far: bool = False, field: str = "map_id") -> None:
+        if too_far:
+            why = (
+                f"{feature} on a city map run in one window of fine grid round their routes, "
+                "and these routes reach farther than one window holds (max 4,000,000 cells)"
+            )
+        else:
+            why = f"{feature} are not planned on city maps yet (maps whose grid is over max_cells)"
+        super().__init__(why + ": register the district they fly in as a map of its own",
+                         field=field)  # fmt: skip
+        self.feature = feature
+
+
 class UnauthorizedError(ServiceError):
     """The API key is missing or not one of the configured keys."""
 
@@ -296,6 +322,23 @@ class UnknownIntentError(ServiceError):
 
     It was never accepted, was released, has expired, or is another tenant's.
     """
+
+
+class UnsupportedEncodingError(StarletteHTTPException):
+    """A request body in a Content-Encoding other than gzip (415)."""
+
+    def __init__(self, encoding: str) -> None:
+        super().__init__(
+            415,
+            f"the body's Content-Encoding {encoding!r} is not supported: send it as it is, or gzip",
+        )
+
+
+class BadEncodingError(StarletteHTTPException):
+    """A gzip body that does not inflate (400)."""
+
+    def __init__(self, detail: str) -> None:
+        super().__init__(400, detail)
 
 
 class BodyTooLargeError(StarletteHTTPException):

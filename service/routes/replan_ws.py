@@ -10,9 +10,14 @@ sends ``{"type": "replan", "time_s", "plan", "reason"}``. ``{"type": "ping"}`` i
 problem an HTTP body of the same text gets (same codes, details and field paths).
 
 Every planning step (``start``, ``observation``, ``position``) takes a place in the service's
-planning queue for as long as it runs and runs on a planning thread, like an HTTP plan: a step
-that finds the queue full is answered ``{"type": "error", "problem": {"code": "overloaded"}}``
-and the session stays open (send it again later). ``ping`` takes no place.
+planning queue for as long as it runs and runs on a planning thread, like an HTTP plan, within
+the planning deadline of one HTTP plan (``planning_deadline_s`` from its admission, the session's
+``stream_deadline_s`` from its start at the latest): a step that finds the queue full, or no
+thread by its deadline, is answered ``{"type": "error", "problem": {"code": "overloaded"}}``, one
+that runs out of time ``{"type": "error", "problem": {"code": "planning_timeout"}}``, and the
+session stays open (send it again later). A message of 64 KiB or more (a start with long
+tracks) is validated on the planning thread within that deadline, not on the event loop.
+``ping`` takes no place.
 
 Close codes (fatal conditions): 4401 missing or wrong API key; 4408 no message for
 ``ws_idle_timeout_s``; 1009 a message larger than ``max_body_bytes``; 1013 (try again later)
@@ -26,7 +31,6 @@ headers on a WebSocket).
 
 from __future__ import annotations
 
-import json
 from typing import Annotated, Any
 
 import anyio
@@ -34,8 +38,9 @@ from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from fastapi.exceptions import RequestValidationError
 from pydantic import Field, TypeAdapter, ValidationError
 
-from planner import PlanningCancelledError, PlanningError
+from planner import Deadline, PlanningCancelledError, PlanningError
 from service.app.runtime import Runtime, check_api_key
+from service.app.validation import LARGE_BODY_BYTES, json_body
 from service.flows import sessions
 from service.problems.errors import ServiceError, ShuttingDownError, UnauthorizedError
 from service.problems.handlers import validation_problem
@@ -111,17 +116,7 @@ def _message(text: str) -> Any:
     if not text:
         missing = {"type": "missing", "loc": ("body",), "msg": "Field required", "input": None}
         raise RequestValidationError([missing], body=text)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        invalid = {
-            "type": "json_invalid",
-            "loc": ("body", error.pos),
-            "msg": "JSON decode error",
-            "input": {},
-            "ctx": {"error": error.msg},
-        }
-        raise RequestValidationError([invalid], body=text) from None
+    data = json_body(text)
     try:
         return _MESSAGES.validate_python(data)
     except ValidationError as error:  # inside a message, locations start with its type tag
@@ -140,19 +135,24 @@ def _error_message(problem: Problem) -> dict[str, Any]:
     return {"type": "error", "problem": problem.model_dump(exclude_none=True)}
 
 
+async def _error(websocket: WebSocket, problem: Problem) -> None:
+    await _send(websocket, _error_message(problem))
+
+
 def _answer(
     runtime: Runtime,
     state: sessions.SessionState,
     message: SessionStart | ObservationMessage | PositionMessage,
+    step: Deadline,
 ) -> dict[str, Any] | None:
-    """The reply to a message, or its error as an error message; runs on a planning thread.
+    """The reply to a message by ``step``, or its error as an error message; on a planning thread.
 
     The error is answered here, on its thread, so that nothing its frames hold (a map built
     for a start that was refused) outlives the step. A cancellation goes on to the work gate,
     which says whether it is a shutdown.
     """
     try:
-        return sessions.handle(runtime, state, message)
+        return sessions.handle(runtime, state, message, step)
     except (ShuttingDownError, PlanningCancelledError):
         raise
     except (PlanningError, ServiceError) as error:
@@ -162,26 +162,48 @@ def _answer(
 async def _handle(
     websocket: WebSocket, runtime: Runtime, state: sessions.SessionState, text: str
 ) -> None:
-    """Answer one client message (errors are answered, never raised)."""
+    """Answer one client message (errors are answered, never raised).
+
+    A message of :data:`LARGE_BODY_BYTES` or more is validated on a planning thread, as a
+    step's first work (within its deadline), like a large HTTP body; a smaller one here.
+    """
+    message = None
+    if len(text) < LARGE_BODY_BYTES:
+        try:
+            message = _message(text)
+        except RequestValidationError as error:
+            await _error(websocket, validation_problem(error, None))
+            return
+        if isinstance(message, PingMessage):
+            await _send(websocket, {"type": "pong"})
+            return
     try:
-        message = _message(text)
-    except RequestValidationError as error:
-        await _send(websocket, _error_message(validation_problem(error, None)))
-        return
-    if isinstance(message, PingMessage):
-        await _send(websocket, {"type": "pong"})
-        return
-    work = runtime.work
-    try:
-        with work.admitted() as place:
-            waiting = place.deadline(runtime.settings.planning_deadline_s)  # for a thread
-            reply = await work.run(None, waiting, _answer, runtime, state, message)
+        reply = await _step(runtime, state, message, text)
     except ShuttingDownError:
         raise
+    except RequestValidationError as error:
+        await _error(websocket, validation_problem(error, None))
+        return
     except (PlanningError, ServiceError) as error:  # the queue's or the deadline's
-        reply = _error_message(problem_for(error))
+        await _error(websocket, problem_for(error))
+        return
     if reply is not None:
         await _send(websocket, reply)
+
+
+async def _step(
+    runtime: Runtime, state: sessions.SessionState, message: Any, text: str
+) -> dict[str, Any] | None:
+    """One planning step: a place, the message validated if it is not yet, then the plan."""
+    work = runtime.work
+    with work.admitted() as place:
+        step = place.deadline(runtime.settings.planning_deadline_s)  # thread wait included
+        if message is None:
+            message = await work.run(None, step, _message, text)
+            step.check("validating the message")
+        if isinstance(message, PingMessage):
+            return {"type": "pong"}
+        return await work.run(None, step, _answer, runtime, state, message, step)
 
 
 def _opening_refusal(runtime: Runtime) -> tuple[int, str] | None:

@@ -4,13 +4,15 @@ The keys are :class:`~service.store.redis_keys.RedisKeys`; maps (claims, use, ex
 :class:`~service.store.redis_maps.RedisMaps`. An intent's extent is five little-endian
 doubles (box and departure). An accept is an optimistic transaction: WATCH the map's
 documents and expiries (and the owner's intents, when they are bounded), pick the active
-intents whose
-extent overlaps the candidate's on the server (a read-only Lua script, so no other extent
-crosses the network), read the documents of only those, run the conflict check, then
-MULTI/EXEC the insert; if another client changed the map's intents in between, EXEC fails and
+intents whose extent overlaps the candidate's on the server (a read-only Lua script, so no
+other extent crosses the network), read the documents of only those, run the conflict check,
+then MULTI/EXEC the insert; if another client changed the map's intents in between, EXEC fails and
 the whole step runs again (a bounded number of times) on the new state. An intent written
 without an extent (by an older version) is every candidate's neighbour. An intent's owner is
 kept beside it, and the owner's intents in a sorted set by expiry, counted before an accept.
+
+:meth:`RedisStore.ping` (``/readyz``) goes through a connection of its own with a short
+timeout: a server that does not answer is reported within half a second.
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ T = TypeVar("T")
 
 _MAX_ATTEMPTS = 200  # optimistic retries of one accept before it is reported as contended
 _TIMEOUT_S = 5.0
+_PING_TIMEOUT_S = 0.5
 
 
 _EXTENT = struct.Struct("<5d")  # min_x, min_y, max_x, max_y, starts_at_s
@@ -74,6 +77,9 @@ class RedisStore:
         )
         self._keys = RedisKeys(prefix)
         self._maps = RedisMaps(self._redis, self._keys)
+        self._probe = redis.Redis.from_url(
+            url, socket_timeout=_PING_TIMEOUT_S, socket_connect_timeout=_PING_TIMEOUT_S
+        )
 
     def get_map(self, map_id: str) -> bytes | None:
         """A map's canonical JSON, or None."""
@@ -150,12 +156,13 @@ class RedisStore:
         return self._call(release)
 
     def ping(self) -> None:
-        """Raise when the server does not answer."""
-        self._call(self._redis.ping)
+        """Raise when the server does not answer within half a second."""
+        self._call(self._probe.ping)
 
     def close(self) -> None:
-        """Close the connection pool."""
+        """Close the connection pools."""
         self._redis.close()
+        self._probe.close()
 
     def _check_owned(
         self, pipe: Pipeline, candidate: IntentRecord, now_s: float, max_owned: int | None

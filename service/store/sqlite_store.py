@@ -6,10 +6,17 @@ before the active intents are read), so the check and the insert are one atomic 
 intent's extent (box and departure) and owner are columns beside its document, so an accept
 reads only the rows whose extent overlaps the candidate's; a file of an older version gains
 them when opened (:mod:`service.store.sqlite_schema`).
+
+Every call first checks that the path still names the file the store opened
+(:class:`~service.store.sqlite_file.FileIdentity`): a file removed or replaced while serving
+would leave this worker on a database that the others (restarted on a new file) no longer
+share, so the store then refuses with :class:`StoreUnavailableError` instead. A file that is not
+a SQLite database, or holds tables of another shape, is refused when it is opened.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 import sqlite3
 import threading
@@ -25,10 +32,12 @@ from service.store.base import (
     StoreUnavailableError,
     TooManyIntentsError,
 )
-from service.store.sqlite_schema import upgrade
+from service.store.sqlite_file import FileIdentity, opening, set_aside_leftovers
+from service.store.sqlite_schema import check_shape, upgrade
 
 __all__ = ["SQLiteStore"]
 
+_log = logging.getLogger("skyroute.store")
 _BUSY_TIMEOUT_MS = 10_000
 _SCHEMA = (
     "CREATE TABLE IF NOT EXISTS maps (map_id TEXT PRIMARY KEY, document BLOB NOT NULL)",
@@ -44,6 +53,7 @@ _NEIGHBOURS = (
     " AND starts_at_s <= ? AND expires_at_s >= ?))"
     " ORDER BY intent_id"
 )
+_NOT_A_DATABASE = {"SQLITE_NOTADB", "SQLITE_CORRUPT"}
 
 
 def _record(intent_id: object, expires_at_s: object, document: object) -> IntentRecord:
@@ -59,6 +69,36 @@ def _record(intent_id: object, expires_at_s: object, document: object) -> Intent
         blob = str(document).encode("utf-8", "surrogateescape")
     expires = float(expires_at_s) if isinstance(expires_at_s, int | float) else math.nan
     return IntentRecord(str(intent_id), expires, blob)
+
+
+def _connect(path: Path) -> sqlite3.Connection:
+    """A connection to the file, its schema checked (nothing written first), then made."""
+    db = sqlite3.connect(
+        path, timeout=_BUSY_TIMEOUT_MS / 1e3, isolation_level=None, check_same_thread=False
+    )
+    try:
+        db.execute(f"PRAGMA busy_timeout = {_BUSY_TIMEOUT_MS}")
+        check_shape(db, path.name)
+        db.execute("PRAGMA journal_mode = WAL")
+        db.execute("PRAGMA synchronous = NORMAL")
+        for statement in _SCHEMA:
+            db.execute(statement)
+        upgrade(db)
+    except BaseException:
+        db.close()
+        raise
+    return db
+
+
+def _open_failure(path: Path, error: OSError | sqlite3.Error) -> StoreUnavailableError:
+    name = path.name
+    if getattr(error, "sqlite_errorname", None) in _NOT_A_DATABASE:
+        return StoreUnavailableError(
+            f"the state file {name} is not a SQLite database ({error}): "
+            "move it away and start again"
+        )
+    detail = error.strerror if isinstance(error, OSError) else str(error)
+    return StoreUnavailableError(f"the state file {name} cannot be opened ({detail})")
 
 
 class SQLiteStore:
@@ -80,38 +120,35 @@ class SQLiteStore:
         self.path = path
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            self._db = sqlite3.connect(
-                path, timeout=_BUSY_TIMEOUT_MS / 1e3, isolation_level=None, check_same_thread=False
-            )
-            self._db.execute(f"PRAGMA busy_timeout = {_BUSY_TIMEOUT_MS}")
-            self._db.execute("PRAGMA journal_mode = WAL")
-            self._db.execute("PRAGMA synchronous = NORMAL")
-            for statement in _SCHEMA:
-                self._db.execute(statement)
-            upgrade(self._db)
+            with opening(path):
+                for leftover in set_aside_leftovers(path):
+                    _log.warning("%s was left by a removed state file: set aside", leftover)
+                self._db = _connect(path)
+                self._identity = FileIdentity.of(path)
         except (OSError, sqlite3.Error) as error:
-            raise StoreUnavailableError("the state file cannot be opened") from error
+            raise _open_failure(path, error) from error
         self._lock = threading.Lock()
 
     def get_map(self, map_id: str) -> bytes | None:
         """A map's canonical JSON, or None."""
-        rows = self._execute("SELECT document FROM maps WHERE map_id = ?", (map_id,))
+        with self._using() as db:
+            rows = db.execute("SELECT document FROM maps WHERE map_id = ?", (map_id,)).fetchall()
         return bytes(cast(bytes, rows[0][0])) if rows else None
 
     def claim_map(self, map_id: str, document: bytes, claim: MapClaim) -> bool:
         """Count the tenant's claims and add this one under the write lock."""
-        with self._writing():
-            mine = self._db.execute(
+        with self._writing() as db:
+            mine = db.execute(
                 "SELECT 1 FROM map_claims WHERE tenant = ? AND map_id = ?", (claim.tenant, map_id)
             ).fetchall()
             if not mine:
-                (count,) = self._db.execute(
+                (count,) = db.execute(
                     "SELECT COUNT(*) FROM map_claims WHERE tenant = ?", (claim.tenant,)
                 ).fetchone()
                 if count >= claim.max_maps:
                     return False
-                self._db.execute("INSERT INTO map_claims VALUES (?, ?)", (claim.tenant, map_id))
-            self._db.execute(
+                db.execute("INSERT INTO map_claims VALUES (?, ?)", (claim.tenant, map_id))
+            db.execute(
                 "INSERT INTO maps (map_id, document, last_used_s) VALUES (?, ?, ?)"
                 " ON CONFLICT (map_id) DO UPDATE SET last_used_s = excluded.last_used_s",
                 (map_id, document, claim.now_s),
@@ -120,8 +157,8 @@ class SQLiteStore:
 
     def touch_map(self, map_id: str, now_s: float) -> bool:
         """Set the map's last use; whether it is kept."""
-        with self._writing():
-            cursor = self._db.execute(
+        with self._writing() as db:
+            cursor = db.execute(
                 "UPDATE maps SET last_used_s = max(coalesce(last_used_s, ?), ?) WHERE map_id = ?",
                 (now_s, now_s, map_id),
             )
@@ -129,15 +166,15 @@ class SQLiteStore:
 
     def expire_maps(self, used_before_s: float, now_s: float) -> list[str]:
         """Delete idle maps without active intents, their claims and intents, in one step."""
-        with self._writing():
-            rows = self._db.execute(
+        with self._writing() as db:
+            rows = db.execute(
                 "SELECT map_id FROM maps WHERE last_used_s < ? AND map_id NOT IN"
                 " (SELECT map_id FROM intents WHERE expires_at_s > ?)",
                 (used_before_s, now_s),
             ).fetchall()
             idle = [(str(row[0]),) for row in rows]
             for table in ("maps", "map_claims", "intents"):
-                self._db.executemany(f"DELETE FROM {table} WHERE map_id = ?", idle)
+                db.executemany(f"DELETE FROM {table} WHERE map_id = ?", idle)
         return [map_id for (map_id,) in idle]
 
     def accept_intent(
@@ -149,48 +186,33 @@ class SQLiteStore:
         max_owned: int | None = None,
     ) -> IntentRecord | None:
         """Check and insert under the database's write lock (``BEGIN IMMEDIATE``)."""
-        with self._lock:
-            try:
-                self._db.execute("BEGIN IMMEDIATE")
-                try:
-                    self._db.execute(
-                        "DELETE FROM intents WHERE map_id = ? AND expires_at_s <= ?",
-                        (map_id, now_s),
-                    )
-                    self._check_owned(candidate, now_s, max_owned)
-                    found = conflict(self._neighbours(map_id, candidate, now_s))
-                    if found is None:
-                        self._insert(map_id, candidate)
-                except BaseException:
-                    self._db.execute("ROLLBACK")
-                    raise
-                self._db.execute("COMMIT")
-            except sqlite3.Error as error:
-                raise StoreUnavailableError("the state file cannot be read or written") from error
+        with self._writing() as db:
+            db.execute(
+                "DELETE FROM intents WHERE map_id = ? AND expires_at_s <= ?", (map_id, now_s)
+            )
+            self._check_owned(candidate, now_s, max_owned)
+            found = conflict(self._neighbours(map_id, candidate, now_s))
+            if found is None:
+                self._insert(map_id, candidate)
         return found
 
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
         """The map's intents not expired at ``now_s``."""
-        with self._lock:
-            try:
-                return self._active(map_id, now_s)
-            except sqlite3.Error as error:
-                raise StoreUnavailableError("the state file cannot be read or written") from error
+        with self._using():
+            return self._active(map_id, now_s)
 
     def release_intent(self, map_id: str, intent_id: str) -> bool:
         """Delete an intent; whether it was there."""
-        with self._lock:
-            try:
-                cursor = self._db.execute(
-                    "DELETE FROM intents WHERE map_id = ? AND intent_id = ?", (map_id, intent_id)
-                )
-            except sqlite3.Error as error:
-                raise StoreUnavailableError("the state file cannot be read or written") from error
+        with self._using() as db:
+            cursor = db.execute(
+                "DELETE FROM intents WHERE map_id = ? AND intent_id = ?", (map_id, intent_id)
+            )
         return cursor.rowcount > 0
 
     def ping(self) -> None:
-        """Raise when the file cannot be read."""
-        self._execute("SELECT 1", ())
+        """Raise when the path no longer names the store's file, or the file cannot be read."""
+        with self._using() as db:
+            db.execute("SELECT count(*) FROM sqlite_master").fetchall()
 
     def close(self) -> None:
         """Close the connection."""
@@ -198,19 +220,26 @@ class SQLiteStore:
             self._db.close()
 
     @contextmanager
-    def _writing(self) -> Iterator[None]:
-        """A write transaction under the lock (``BEGIN IMMEDIATE``), rolled back on an error."""
+    def _using(self) -> Iterator[sqlite3.Connection]:
+        """The connection, under the lock, once the path is seen to name the same file."""
         with self._lock:
+            self._identity.check()
             try:
-                self._db.execute("BEGIN IMMEDIATE")
-                try:
-                    yield
-                except BaseException:
-                    self._db.execute("ROLLBACK")
-                    raise
-                self._db.execute("COMMIT")
+                yield self._db
             except sqlite3.Error as error:
                 raise StoreUnavailableError("the state file cannot be read or written") from error
+
+    @contextmanager
+    def _writing(self) -> Iterator[sqlite3.Connection]:
+        """:meth:`_using` in a write transaction (``BEGIN IMMEDIATE``), rolled back on an error."""
+        with self._using() as db:
+            db.execute("BEGIN IMMEDIATE")
+            try:
+                yield db
+            except BaseException:
+                db.execute("ROLLBACK")
+                raise
+            db.execute("COMMIT")
 
     def _check_owned(self, candidate: IntentRecord, now_s: float, max_owned: int | None) -> None:
         if max_owned is None or candidate.owner is None:
@@ -258,10 +287,3 @@ class SQLiteStore:
             (map_id, now_s),
         ).fetchall()
         return [_record(*row) for row in rows]
-
-    def _execute(self, sql: str, parameters: tuple[object, ...]) -> list[tuple[object, ...]]:
-        with self._lock:
-            try:
-                return self._db.execute(sql, parameters).fetchall()
-            except sqlite3.Error as error:
-                raise StoreUnavailableError("the state file cannot be read or written") from error

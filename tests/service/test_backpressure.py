@@ -81,14 +81,15 @@ def test_a_full_queue_refuses_before_the_body_is_read_or_validated(make_client):
 def test_every_deadline_of_a_request_shares_its_place_s_cancel_flag(make_client):
     with make_client(planning_threads=1, planning_queue=0) as client:
         work = client.app.state.runtime.work
-        with work.admitted(arrived_at=100.0) as place:
+        with work.admitted(admitted_at=100.0) as place:
             short, long = place.deadline(1.0), place.deadline(600.0)
             assert (short.expires_at, long.expires_at, long.budget_s) == (101.0, 700.0, 600.0)
             work.cancel_all()
             assert short.cancelled and long.cancelled
 
 
-def test_time_waiting_for_a_thread_counts_against_the_deadline(make_client, monkeypatch):
+def test_waiting_for_a_thread_until_the_deadline_is_503_overloaded(make_client, monkeypatch):
+    """The wait counts against the deadline; running out of it there is load, not a timeout."""
     release, started = threading.Event(), threading.Event()
     _held_plan(monkeypatch, release, started, check=False)  # holds the only thread
     with make_client(planning_threads=1, planning_queue=1, planning_deadline_s=0.5) as client:
@@ -96,7 +97,8 @@ def test_time_waiting_for_a_thread_counts_against_the_deadline(make_client, monk
         assert started.wait(30)
         waited = client.post("/v1/plan", json=PLAN)  # the only thread is held past 0.5 s
         problem = waited.json()
-        assert (waited.status_code, problem["code"]) == (422, "planning_timeout")
+        assert (waited.status_code, problem["code"]) == (503, "overloaded"), problem
+        assert waited.headers["Retry-After"] == "1"
         assert "waiting for a thread" in problem["detail"]
         release.set()
         thread.join(60)
@@ -163,7 +165,8 @@ def test_map_building_stops_at_its_deadline():
 
 
 def test_without_a_key_the_answer_is_401_whatever_the_body(make_client):
-    with make_client(api_keys="k1", max_body_bytes=1000) as client:
+    limits = {"max_body_bytes": 1000, "max_map_body_bytes": 1000}  # POST /v1/maps has its own
+    with make_client(api_keys="k1", **limits) as client:
         headers = {"Content-Type": "application/json"}
         malformed = client.post("/v1/plan", content=b"{not json", headers=headers)
         assert (malformed.status_code, malformed.json()["code"]) == (401, "unauthorized")

@@ -13,7 +13,7 @@ from typing import Any
 import pytest
 
 from planner.core.errors import InvalidPointError, PointNotJoinedError
-from service.maps.registry import register_map
+from service.app.registry import register_map
 from service.problems.callers_terms import restate
 from service.problems.table import documented_kinds
 from service.schemas import GeoJSONMap
@@ -123,6 +123,7 @@ PLACELESS = {
     "too_many_vertices": "counts",
     "batch_too_large": "counts",
     "format_needs_georeference": "local maps only",
+    "not_on_city_map": "a feature, on a city map",
     "too_many_tracks": "counts",
     "too_many_track_samples": "counts",
     "track_radius_not_positive": "a radius (refused by validation first)",

@@ -66,21 +66,21 @@ def test_a_tenant_has_at_most_its_bound_of_active_intents(make_client, store_set
         assert client.post(path, json=_intent(15), headers=OPS).status_code == 201
 
 
-def test_an_idle_map_expires_but_one_with_an_active_intent_stays(make_client, store_settings):
-    settings = {"map_idle_expiry_s": 1_000.0, **store_settings}
+def test_an_idle_map_expires_but_one_with_an_active_intent_stays(
+    make_client, store_settings, manual_clock
+):
+    settings = {"map_idle_expiry_s": 1_000.0, "clock": manual_clock.clock(), **store_settings}
     with make_client(**settings) as client, make_client(**settings) as other:
         runtime = client.app.state.runtime
-        now = [runtime.clock()]
-        runtime.clock = other.app.state.runtime.clock = lambda: now[0]
         idle = client.post("/v1/maps", json=_map()).json()["map_id"]
         assert other.get(f"/v1/maps/{idle}").status_code == 200  # in the other's cache now
         flown = client.post("/v1/maps", json=_map()).json()["map_id"]
         used = client.post("/v1/maps", json=_map()).json()["map_id"]
-        intent = _intent(5, departure_at=now[0] + 2_000.0)  # active until after the expiry
+        intent = _intent(5, departure_at=manual_clock.unix + 2_000.0)  # active past the expiry
         assert client.post(f"/v1/airspace/{flown}/intents", json=intent).status_code == 201
-        now[0] += 600.0
+        manual_clock.advance(600.0)
         assert client.get(f"/v1/maps/{used}").status_code == 200  # used since
-        now[0] += 600.0  # idle is 1,200 s idle, used 600 s
+        manual_clock.advance(600.0)  # idle is 1,200 s idle, used 600 s
         assert client.post("/v1/maps", json=_map()).status_code == 201  # the expiry runs
         assert client.get(f"/v1/maps/{idle}").json()["code"] == "unknown_map"
         assert runtime.cache.get(idle) is None and runtime.store.get_map(idle) is None
@@ -91,15 +91,14 @@ def test_an_idle_map_expires_but_one_with_an_active_intent_stays(make_client, st
         assert client.get("/v1/maps/demo").status_code == 200  # never in the store
 
 
-def test_a_tenant_at_its_bound_gets_the_place_of_its_map_that_went_idle(make_client, tmp_path):
+def test_a_tenant_at_its_bound_gets_the_place_of_its_map_that_went_idle(
+    make_client, tmp_path, manual_clock
+):
     settings = {"api_keys": KEYS, "max_maps_per_tenant": 1, "map_idle_expiry_s": 1_000.0}
-    with make_client(state_dir=tmp_path, **settings) as client:
-        runtime = client.app.state.runtime
-        now = [runtime.clock()]
-        runtime.clock = lambda: now[0]
+    with make_client(state_dir=tmp_path, clock=manual_clock.clock(), **settings) as client:
         first = client.post("/v1/maps", json=_map(), headers=OPS).json()["map_id"]
-        now[0] += 990.0
+        manual_clock.advance(990.0)
         assert client.post("/v1/maps", json=_map(), headers=PARTNER).status_code == 201
-        now[0] += 11.0  # the first is idle now; the last look for idle maps was 11 s ago
+        manual_clock.advance(11.0)  # the first is idle now; the last look for idle maps: 11 s ago
         assert client.post("/v1/maps", json=_map(), headers=OPS).status_code == 201
         assert client.get(f"/v1/maps/{first}", headers=OPS).json()["code"] == "unknown_map"

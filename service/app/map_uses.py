@@ -68,7 +68,7 @@ class MapUses:
 
 def claim(runtime: Runtime, entry: MapEntry, tenant: str) -> None:
     """Keep the map in the store for ``tenant`` (idle maps expired first), or raise."""
-    settings, now = runtime.settings, runtime.clock()
+    settings, now = runtime.settings, runtime.clock.unix_s()
     if runtime.map_uses.sweep_due(now, _MARK_SHARE * settings.map_idle_expiry_s):
         _expire(runtime, now)
     limit = settings.max_maps_per_tenant
@@ -97,7 +97,7 @@ def _expire(runtime: Runtime, now_s: float) -> list[str]:
 
 def still_kept(runtime: Runtime, map_id: str) -> bool:
     """Mark a registered map used (now and then); False when the store no longer has it."""
-    now = runtime.clock()
+    now = runtime.clock.unix_s()
     if not runtime.map_uses.due(map_id, now, _MARK_SHARE * runtime.settings.map_idle_expiry_s):
         return True
     if runtime.store.touch_map(map_id, now):

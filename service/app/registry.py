@@ -1,9 +1,10 @@
 """Map identity and registration: canonical JSON, content id, the cache and the state store.
 
 A map's canonical JSON is its identity (``map_id`` is the sha256 of it); registering checks the
-limits and builds it once per process (:mod:`service.maps.build`), and keeps the document in the
-state store for the tenant (:mod:`service.maps.uses`) so that every worker and replica can
-build it from there.
+settings' limits and builds it once per process (:mod:`service.maps.build`) into this app's
+cache, and keeps the document in the state store for the tenant (:mod:`service.app.map_uses`)
+so that every worker and replica can build it from there. It is the runtime's map service, so
+it lives beside the runtime; ``service.maps`` below it knows nothing of settings or the runtime.
 """
 
 from __future__ import annotations
@@ -18,10 +19,11 @@ import shapely
 from pydantic import TypeAdapter
 
 from planner import DEMO_BOUNDS, Deadline, demo_city
+from service.app import map_uses
 from service.app.runtime import Runtime
-from service.maps import uses
 from service.maps.build import BuildLimits, MapModel, build_entry, check_limits
 from service.maps.cache import MapEntry
+from service.maps.city import CityLimits
 from service.problems.errors import UnknownMapError
 from service.schemas import (
     DEMO_MAP_ID,
@@ -93,6 +95,25 @@ def map_id_of(document: bytes) -> str:
     return hashlib.sha256(document).hexdigest()
 
 
+def _limits(runtime: Runtime, deadline: Deadline | None = None) -> BuildLimits:
+    """The limits the settings put on a map and its build, and the request's deadline."""
+    settings = runtime.settings
+    city = None
+    if settings.max_city_side_m > 0:
+        city = CityLimits(
+            settings.max_city_side_m, settings.max_city_obstacles, settings.max_city_vertices,
+            runtime.windows,
+        )  # fmt: skip
+    return BuildLimits(
+        max_obstacles=settings.max_obstacles,
+        max_vertices=settings.max_vertices,
+        max_cells=settings.max_cells,
+        max_edge_cells=settings.max_edge_cells,
+        deadline=deadline,
+        city=city,
+    )
+
+
 def _built(
     runtime: Runtime, map_in: MapIn, limits: BuildLimits, stage: Deadline
 ) -> tuple[MapEntry, bool]:
@@ -112,14 +133,14 @@ def register_map(
     """The built map (from the cache, or built now), kept for ``tenant``; whether it was built.
 
     The settings' limits apply; the build stops at ``deadline``. The map goes to the state
-    store within the tenant's bound (:func:`service.maps.uses.claim`), so that every worker
+    store within the tenant's bound (:func:`service.app.map_uses.claim`), so that every worker
     and replica can build it from there.
     """
     stage = deadline or Deadline.never()
-    check_limits(map_in, runtime.settings)
+    check_limits(map_in, _limits(runtime))
     stage.check("map limits")
-    entry, built = _built(runtime, map_in, BuildLimits.of(runtime.settings, deadline), stage)
-    uses.claim(runtime, entry, tenant)
+    entry, built = _built(runtime, map_in, _limits(runtime, deadline), stage)
+    map_uses.claim(runtime, entry, tenant)
     return entry, built
 
 
@@ -135,7 +156,7 @@ def lookup_map(
 
     Another worker or replica may have registered it: its canonical JSON is in the store, and
     the grids built from it stay in this process's cache. Unknown everywhere (or expired from
-    the store: :func:`service.maps.uses.still_kept`): 404.
+    the store: :func:`service.app.map_uses.still_kept`): 404.
     """
     try:
         entry = runtime.lookup(map_id, field)
@@ -143,19 +164,19 @@ def lookup_map(
         if map_id == DEMO_MAP_ID:
             raise
     else:
-        if entry.map_id == runtime.demo_map_id or uses.still_kept(runtime, entry.map_id):
+        if entry.map_id == runtime.demo_map_id or map_uses.still_kept(runtime, entry.map_id):
             return entry
         raise UnknownMapError(map_id, field=field)
     document = runtime.store.get_map(map_id) if _CONTENT_ID.fullmatch(map_id) else None
     if document is None or map_id_of(document) != map_id:
         raise UnknownMapError(map_id, field=field)
     map_in = _MAP_ADAPTER.validate_json(document)
-    check_limits(map_in, runtime.settings)
-    limits = BuildLimits.of(runtime.settings, deadline)
+    limits = _limits(runtime, deadline)
+    check_limits(map_in, limits)
     entry, _ = runtime.cache.get_or_build(
         map_id, lambda: build_entry(map_in, map_id, document, limits)
     )
-    uses.still_kept(runtime, map_id)  # used now
+    map_uses.still_kept(runtime, map_id)  # used now
     return entry
 
 

@@ -1,0 +1,81 @@
+"""The fine sub-maps of a city, built on first use and kept by bytes, least recently used out."""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
+
+from planner.core.errors import MapTooLargeError
+from planner.core.types import Bounds
+from planner.problem.maps import PlanningMap
+
+__all__ = ["SubmapCache"]
+
+# What a sub-map can hold per cell at most (its fields, derived grids and search arrays, as
+# PlanningMap.max_nbytes counts them: about 100 B at 1 m), with some room.
+_MOST_BYTES_PER_CELL = 110
+
+
+class SubmapCache:
+    """Sub-maps by key (a city's and the bounds), within ``budget_bytes``.
+
+    One cache may serve many cities: every plan on them shares its budget.
+
+    A map's bytes (:attr:`PlanningMap.held_nbytes`) are read again at each use (its derived
+    grids grow as plans use them), and
+    the least recently used maps leave until the rest fit. Two threads that miss the same
+    bounds at once may both build it; the second keeps the first's.
+    """
+
+    def __init__(self, budget_bytes: int) -> None:
+        self.budget_bytes = int(budget_bytes)
+        self._maps: OrderedDict[Hashable, PlanningMap] = OrderedDict()
+        self._lock = threading.Lock()
+        self.builds = 0
+
+    @property
+    def nbytes(self) -> int:
+        """Memory the kept sub-maps hold now."""
+        with self._lock:
+            return sum(city.held_nbytes for city in self._maps.values())
+
+    def __len__(self) -> int:
+        with self._lock:
+            return len(self._maps)
+
+    def holds(self, bounds: Bounds, resolution_m: float) -> bool:
+        """Whether a sub-map of ``bounds`` could fit the budget at all (before it is built)."""
+        cells = (bounds.width_m / resolution_m + 1) * (bounds.height_m / resolution_m + 1)
+        return cells * _MOST_BYTES_PER_CELL <= self.budget_bytes
+
+    def get(self, key: Hashable, build: Callable[[], PlanningMap]) -> PlanningMap:
+        """The sub-map of ``key``, built by ``build`` when it is not kept."""
+        with self._lock:
+            kept = self._maps.get(key)
+            if kept is not None:
+                self._maps.move_to_end(key)
+        if kept is None:
+            built = build()
+            if built.max_nbytes > self.budget_bytes:
+                raise MapTooLargeError(built.grid.rows * built.grid.cols, self._cells_held(built))
+            with self._lock:
+                kept = self._maps.setdefault(key, built)
+                self._maps.move_to_end(key)
+                self.builds += 1
+        self._evict(keep=key)
+        return kept
+
+    def _cells_held(self, city: PlanningMap) -> int:
+        """How many cells of ``city``'s kind the budget holds."""
+        per_cell = city.max_nbytes / max(city.grid.rows * city.grid.cols, 1)
+        return int(self.budget_bytes / per_cell)
+
+    def _evict(self, keep: Hashable) -> None:
+        with self._lock:
+            held = sum(city.held_nbytes for city in self._maps.values())
+            for key in list(self._maps):
+                if held <= self.budget_bytes:
+                    break
+                if key != keep:
+                    held -= self._maps.pop(key).held_nbytes
