@@ -18,7 +18,7 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         ├── LimitError            body_too_large, map_too_large, map_too_complex,
         │                         too_many_obstacles, too_many_vertices, batch_too_large,
         │                         too_many_tracks, too_many_track_samples, track_too_fast,
-        │                         departure_too_far
+        │                         departure_too_far, too_many_maps, too_many_intents
         ├── UnplannableError      goal_unreachable, invalid_map, invalid_track, no_safe_plan,
         │                         planning_timeout, planning_failed, format_needs_georeference,
         │                         not_on_city_map,
@@ -27,7 +27,7 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         │                         track_outside_map, duplicate_track_id
         └── ServiceUnavailableError  not_ready, overloaded, shutting_down, cancelled,
                                      store_unavailable, internal_error, body_timeout,
-                                     too_many_requests
+                                     too_many_requests, map_memory_full
 
 Each stable problem ``code`` has its own class (``start_in_obstacle`` ->
 :class:`StartInObstacleError`), made from the one table :data:`PROBLEM_CODES`; a code the
@@ -77,6 +77,7 @@ __all__ = [
     "LimitError",
     "MalformedJsonError",
     "MapTooComplexError",
+    "MapMemoryFullError",
     "MapTooLargeError",
     "MethodNotAllowedError",
     "NoSafePlanError",
@@ -103,6 +104,8 @@ __all__ = [
     "StartOutOfBoundsError",
     "StoreUnavailableError",
     "StreamBrokenError",
+    "TooManyIntentsError",
+    "TooManyMapsError",
     "TooManyObstaclesError",
     "TooManyRequestsError",
     "TooManyTrackSamplesError",
@@ -252,6 +255,8 @@ TooManyTracksError = _problem("too_many_tracks", LimitError)
 TooManyTrackSamplesError = _problem("too_many_track_samples", LimitError)
 TrackTooFastError = _problem("track_too_fast", LimitError)
 DepartureTooFarError = _problem("departure_too_far", LimitError)
+TooManyMapsError = _problem("too_many_maps", LimitError)
+TooManyIntentsError = _problem("too_many_intents", LimitError)
 GoalUnreachableError = _problem("goal_unreachable", UnplannableError)
 InvalidMapError = _problem("invalid_map", UnplannableError)
 InvalidTrackError = _problem("invalid_track", UnplannableError)
@@ -274,6 +279,7 @@ StoreUnavailableError = _problem("store_unavailable", ServiceUnavailableError)
 InternalError = _problem("internal_error", ServiceUnavailableError)
 BodyTimeoutError = _problem("body_timeout", ServiceUnavailableError)
 TooManyRequestsError = _problem("too_many_requests", ServiceUnavailableError)
+MapMemoryFullError = _problem("map_memory_full", ServiceUnavailableError)
 
 PROBLEM_CODES: Mapping[str, type[ProblemError]] = MappingProxyType(_CLASSES)
 
@@ -289,6 +295,7 @@ _GROUP_BY_STATUS: Mapping[int, type[ProblemError]] = {
     429: ServiceUnavailableError,
     500: ServiceUnavailableError,
     503: ServiceUnavailableError,
+    507: LimitError,
 }
 
 

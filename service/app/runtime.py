@@ -19,6 +19,7 @@ from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBea
 import planner
 from service.app.api_keys import tenant_of
 from service.app.clock import Clock
+from service.app.map_uses import MapUses
 from service.app.settings import Settings
 from service.app.store_check import StoreCheck
 from service.app.work import WorkGate
@@ -74,8 +75,8 @@ class Runtime:
     """Everything one app holds; built by ``create_app``, never shared between apps.
 
     ``warm_up`` compiles the kernels at start (:func:`planner.warm_up` unless a test gives its
-    own); ``warm_up_steps`` is how far it is: (done, total). ``clock`` is where the airspace and
-    the stream pacing read the time (the system's unless a test gives its own).
+    own); ``warm_up_steps`` is how far it is: (done, total). ``clock`` is where the airspace,
+    the stream pacing and map use read the time (the system's unless a test gives its own).
     """
 
     def __init__(
@@ -88,6 +89,7 @@ class Runtime:
         redis_url = settings.redis_url.get_secret_value() if settings.redis_url else None
         self.store: StateStore = open_store(settings.state_dir, redis_url)
         self.store_check = StoreCheck(self.store)
+        self.map_uses = MapUses()
         self.work = WorkGate(settings)
         self.bodies = PendingBodies(_body_limits(settings))
         self.metrics = ServiceMetrics(

@@ -56,7 +56,7 @@ def run_fleet(
             "missions in the fleet", len(body.missions), settings.max_batch_size, field="missions"
         )
     started = time.perf_counter()
-    entry = resolve_map(runtime, body.map, body.map_id, deadline)
+    entry = resolve_map(runtime, body.map, body.map_id, tenant, deadline)
     epoch = body.departure_at if body.departure_at is not None else runtime.clock.unix_s()
     missions = _missions(entry, body)
     ends = [(mission.start, mission.goal) for mission in missions]

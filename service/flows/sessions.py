@@ -4,21 +4,24 @@ A :class:`SessionState` holds the session's map and :class:`planner.replan.sessi
 :func:`handle` applies one validated client message to it and returns the reply to send, or
 None when the plan did not change. Each step that plans (``start``, and every observation or
 position) has the planning deadline of one request, given by the route, and ends with the
-session's ``stream_deadline_s`` at the latest.
+session's ``stream_deadline_s`` at the latest. The session's map is held in the map cache
+(:meth:`service.maps.cache.MapCache.hold`) for as long as the session has it, so it counts in
+the cache's budget; :meth:`SessionState.close` gives it back and drops every reference.
 """
 
 from __future__ import annotations
 
+import threading
 from dataclasses import replace
 from typing import Any
 
-from planner import Deadline, PlanningError, ReplanEvent, ReplanSession
+from planner import Deadline, PlanningCancelledError, PlanningError, ReplanEvent, ReplanSession
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import convert, replan_events
 from service.flows.streaming import problem_of
 from service.flows.tracks import tracks_in
-from service.maps.cache import MapEntry
+from service.maps.cache import MapCache, MapEntry
 from service.problems.callers_terms import restate
 from service.problems.errors import SessionNotStartedError, SessionStartedError
 from service.schemas import Point
@@ -38,24 +41,52 @@ class SessionState:
 
     ``endpoints`` are start and goal as the client sent them (its errors are said in them);
     ``deadline`` is the whole session's (from its start), ``step`` that of the step running.
+    The map is held in ``cache`` from :meth:`hold` until :meth:`close` (or :meth:`unhold`
+    after a start that failed); a hold asked for after :meth:`close` (a start still running
+    on its thread when the client went away) is refused.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, cache: MapCache, tenant: str) -> None:
+        self.tenant = tenant  # the API key's: an inline map is kept for it
         self.entry: MapEntry | None = None
         self.session: ReplanSession | None = None
         self.endpoints: tuple[Point, Point] | None = None
         self.deadline = Deadline.never()
         self.step = Deadline.never()
+        self._cache = cache
+        self._held: str | None = None
+        self._closed = False
+        self._lock = threading.Lock()
 
     def begin_step(self, step: Deadline) -> Deadline:
         """The deadline of the step about to run: ``step``, or the session's end if sooner."""
         self.step = step.until(self.deadline)
         return self.step
 
-    def cancel(self) -> None:
-        """Stop any work of this session (the client went away)."""
+    def hold(self, entry: MapEntry) -> MapEntry:
+        """Hold the session's map in the cache; the cached entry to plan on."""
+        with self._lock:
+            if self._closed:
+                raise PlanningCancelledError("the session is closed")
+            held = self._cache.hold(entry)
+            self._held = held.map_id
+            return held
+
+    def unhold(self) -> None:
+        """Give the map back and forget the session's problem."""
+        with self._lock:
+            if self._held is not None:
+                self._cache.release(self._held)
+            self._held = None
+            self.entry, self.session, self.endpoints = None, None, None
+
+    def close(self) -> None:
+        """Stop any work of this session (the client went away) and give its map back."""
         self.deadline.cancel()
         self.step.cancel()
+        with self._lock:
+            self._closed = True
+        self.unhold()
 
 
 def _start(
@@ -63,22 +94,37 @@ def _start(
 ) -> dict[str, Any]:
     if state.session is not None:
         raise SessionStartedError("the session has started; open a new one for a new problem")
-    state.deadline = Deadline.after(runtime.settings.stream_deadline_s)
+    state.deadline = Deadline.after(runtime.settings.stream_deadline_s)  # close() cancels it
     deadline = state.begin_step(step)
-    entry = resolve_map(runtime, message.map, message.map_id, deadline)
-    tracks = tracks_in(entry, message.moving_obstacles, runtime.settings, deadline)
-    problem = problem_of(
-        runtime, entry, (message.start, message.goal), message.uav, message.planner, deadline
-    )
+    entry = resolve_map(runtime, message.map, message.map_id, state.tenant, deadline)
+    entry = state.hold(entry)
     try:
-        session = ReplanSession(replace(problem, moving_obstacles=tracks))
-    except PlanningError as error:  # the first plan: said in the caller's frame
-        raise restate(entry, error, message.start, message.goal) from None
+        session = _session(runtime, entry, message, deadline)
+    except BaseException:
+        state.unhold()
+        raise
     state.entry, state.session = entry, session
     state.endpoints = (message.start, message.goal)
     plan = replan_events.timed_plan(entry, session.plan)
     data = PlanData(time_s=float(session.plan.times_s[0]), plan=plan)
     return {"type": "plan", **data.model_dump(mode="json")}
+
+
+def _session(
+    runtime: Runtime, entry: MapEntry, message: SessionStart, deadline: Deadline
+) -> ReplanSession:
+    """The planner's session of a start message, its first plan made by ``deadline``.
+
+    Its errors are said in the caller's terms.
+    """
+    tracks = tracks_in(entry, message.moving_obstacles, runtime.settings, deadline)
+    problem = problem_of(
+        runtime, entry, (message.start, message.goal), message.uav, message.planner, deadline
+    )
+    try:
+        return ReplanSession(replace(problem, moving_obstacles=tracks))
+    except PlanningError as error:  # the first plan: said in the caller's frame
+        raise restate(entry, error, message.start, message.goal) from None
 
 
 def handle(

@@ -32,6 +32,10 @@
     ├── BodyTimeoutError           the request's body did not arrive within body_read_timeout_s
     ├── TooManyRequestsError       one client has too many bodies arriving at once
     ├── StoreUnavailableError      the state store (SQLite file, Redis) cannot be used now
+    ├── MapMemoryFullError         the maps open sessions hold leave no room in the map cache
+    ├── QuotaError                 a tenant holds as much in the state store as it may
+    │   ├── TooManyMapsError       max_maps_per_tenant maps registered
+    │   └── TooManyIntentsError    max_intents_per_tenant intents active
     ├── IntentConflictError        an airspace intent meets an accepted one (named if yours)
     ├── DepartureTooFarError       an intent departing later than intent_max_ahead_s from now
     └── UnknownIntentError         no active intent of that id on the map is yours
@@ -56,18 +60,22 @@ __all__ = [
     "GeoreferenceNeededError",
     "IntentConflictError",
     "LimitError",
+    "MapMemoryFullError",
     "NotOnCityMapError",
     "NotReadyError",
     "OverloadedError",
     "PositionError",
     "PositionOutOfRangeError",
     "PositionOutsideMapError",
+    "QuotaError",
     "ServiceError",
     "SessionError",
     "SessionNotStartedError",
     "SessionStartedError",
     "ShuttingDownError",
     "StoreUnavailableError",
+    "TooManyIntentsError",
+    "TooManyMapsError",
     "TooManyObstaclesError",
     "TooManyRequestsError",
     "TooManyTrackSamplesError",
@@ -242,6 +250,50 @@ class TooManyRequestsError(ServiceError):
 
 class StoreUnavailableError(ServiceError):
     """The state store cannot be reached, or stayed too contended to commit: retry later."""
+
+
+class MapMemoryFullError(ServiceError):
+    """The maps that open sessions hold leave no room for this one in the map cache's budget.
+
+    ``needed_bytes`` is what the map would hold, ``kept_bytes`` what the held and pinned maps
+    hold, ``budget_bytes`` the cache's budget (``cache_bytes``).
+    """
+
+    def __init__(self, needed_bytes: int, kept_bytes: int, budget_bytes: int) -> None:
+        mib = 1 << 20
+        if needed_bytes > budget_bytes:
+            why = "more than the whole budget: a smaller map (or resolution) is needed"
+        else:
+            why = "retry when a session ends"
+        super().__init__(
+            f"the map needs {needed_bytes / mib:.1f} MiB of the map cache, and the maps of open "
+            f"sessions (and the demo map) keep {kept_bytes / mib:.1f} MiB of its "
+            f"{budget_bytes / mib:.1f} MiB: {why}",
+            field="map",
+        )
+        self.needed_bytes = needed_bytes
+        self.kept_bytes = kept_bytes
+        self.budget_bytes = budget_bytes
+
+
+class QuotaError(ServiceError):
+    """A tenant holds as many maps or intents in the state store as the settings allow.
+
+    ``limit`` is the setting's value; the tenant makes room by waiting (intents expire, idle
+    maps are removed) or releasing intents.
+    """
+
+    def __init__(self, message: str, *, limit: int, field: str | None = None) -> None:
+        super().__init__(message, field=field)
+        self.limit = limit
+
+
+class TooManyMapsError(QuotaError):
+    """The tenant has ``max_maps_per_tenant`` maps registered already."""
+
+
+class TooManyIntentsError(QuotaError):
+    """The tenant has ``max_intents_per_tenant`` intents active already."""
 
 
 class IntentConflictError(ServiceError):

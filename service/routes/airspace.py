@@ -46,7 +46,7 @@ _INTENT_LINKS = {
     summary="Reserve a 4D path in the map's airspace",
     responses={
         201: {"links": _INTENT_LINKS},
-        **problem_responses(400, 401, 404, 409, 413, 415, 422, 500, 503),
+        **problem_responses(400, 401, 404, 409, 413, 415, 422, 500, 503, 507),
     },
 )
 async def accept_intent(

@@ -7,7 +7,7 @@ from fastapi import APIRouter, Request
 
 from planner import PlanningCancelledError, PlanningError, PlanningTimeoutError, PlanResult
 from service.app import registry as maps
-from service.app.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.app.validation import off_loop_validation
 from service.exports import outputs
 from service.flows import planning
@@ -27,9 +27,11 @@ router = APIRouter(
     "/plan/batch",
     response_model=BatchResponse,
     summary="Plan many start/goal pairs on one map",
-    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
+    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503, 507),
 )
-async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) -> BatchResponse:
+async def plan_batch(
+    body: BatchRequest, runtime: RuntimeDep, request: Request, tenant: Tenant
+) -> BatchResponse:
     """Plan every pair, in parallel on the planning threads, all within one deadline.
 
     The deadline runs from the request's admission and covers the map and every pair: past it
@@ -44,7 +46,7 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) 
     deadline = work.deadline_for(request)
     budget_s = deadline.budget_s or 0.0
     entry = await work.run(
-        request, deadline, maps.resolve_map, runtime, body.map, body.map_id, deadline
+        request, deadline, maps.resolve_map, runtime, body.map, body.map_id, tenant, deadline
     )
     tracks = await runtime.run(tracks_in, entry, body.moving_obstacles, runtime.settings, deadline)
     outcomes: list[PlanResult | PlanningError | None] = [None] * len(body.pairs)

@@ -9,7 +9,7 @@ from fastapi import APIRouter, Depends, Header, Request
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
 from service.app.guard import STREAM_PATH
-from service.app.runtime import ApiKey, RuntimeDep
+from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.app.settings import Settings
 from service.app.validation import off_loop_validation
 from service.flows import streaming
@@ -33,7 +33,7 @@ router = APIRouter(
 
 
 async def _prepared(
-    body: ReplanStreamRequest, runtime: RuntimeDep, request: Request
+    body: ReplanStreamRequest, runtime: RuntimeDep, request: Request, tenant: Tenant
 ) -> streaming.Flight:
     """The flight, prepared before the stream starts: a bad request is a problem answer.
 
@@ -43,7 +43,9 @@ async def _prepared(
     """
     work = runtime.work
     deadline = work.deadline_for(request, _stream_budget(runtime.settings))
-    flight = await work.run(request, deadline, streaming.prepare_flight, runtime, body, deadline)
+    flight = await work.run(
+        request, deadline, streaming.prepare_flight, runtime, body, deadline, tenant
+    )
     work.streaming(work.place_of(request))
     return flight
 
@@ -64,7 +66,7 @@ LastEventId = Annotated[
     "/replan/stream",
     response_class=EventSourceResponse,
     summary="Fly the plan while obstacles move, replanning, as Server-Sent Events",
-    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
+    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503, 507),
 )
 async def replan_stream(
     flight: FlightDep, runtime: RuntimeDep, last_event_id: LastEventId = None

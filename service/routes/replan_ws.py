@@ -38,7 +38,7 @@ from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from fastapi.exceptions import RequestValidationError
 from pydantic import Field, TypeAdapter, ValidationError
 
-from planner import PlanningError
+from planner import Deadline, PlanningCancelledError, PlanningError
 from service.app.runtime import Runtime, check_api_key
 from service.app.validation import LARGE_BODY_BYTES, json_body
 from service.flows import sessions
@@ -97,12 +97,12 @@ def _offered_key(websocket: WebSocket, offered: list[str]) -> str | None:
     return None
 
 
-def _authorised(runtime: Runtime, key: str | None) -> bool:
+def _tenant(runtime: Runtime, key: str | None) -> str | None:
+    """The key's tenant, or None when it is not a valid key."""
     try:
-        check_api_key(runtime.settings, key)
+        return check_api_key(runtime.settings, key)
     except UnauthorizedError:
-        return False
-    return True
+        return None
 
 
 def _message(text: str) -> Any:
@@ -131,8 +131,32 @@ async def _send(websocket: WebSocket, message: dict[str, Any]) -> None:
     await websocket.send_json(message)
 
 
+def _error_message(problem: Problem) -> dict[str, Any]:
+    return {"type": "error", "problem": problem.model_dump(exclude_none=True)}
+
+
 async def _error(websocket: WebSocket, problem: Problem) -> None:
-    await _send(websocket, {"type": "error", "problem": problem.model_dump(exclude_none=True)})
+    await _send(websocket, _error_message(problem))
+
+
+def _answer(
+    runtime: Runtime,
+    state: sessions.SessionState,
+    message: SessionStart | ObservationMessage | PositionMessage,
+    step: Deadline,
+) -> dict[str, Any] | None:
+    """The reply to a message by ``step``, or its error as an error message; on a planning thread.
+
+    The error is answered here, on its thread, so that nothing its frames hold (a map built
+    for a start that was refused) outlives the step. A cancellation goes on to the work gate,
+    which says whether it is a shutdown.
+    """
+    try:
+        return sessions.handle(runtime, state, message, step)
+    except (ShuttingDownError, PlanningCancelledError):
+        raise
+    except (PlanningError, ServiceError) as error:
+        return _error_message(problem_for(error))
 
 
 async def _handle(
@@ -160,7 +184,7 @@ async def _handle(
     except RequestValidationError as error:
         await _error(websocket, validation_problem(error, None))
         return
-    except (PlanningError, ServiceError) as error:
+    except (PlanningError, ServiceError) as error:  # the queue's or the deadline's
         await _error(websocket, problem_for(error))
         return
     if reply is not None:
@@ -179,13 +203,11 @@ async def _step(
             step.check("validating the message")
         if isinstance(message, PingMessage):
             return {"type": "pong"}
-        return await work.run(None, step, sessions.handle, runtime, state, message, step)
+        return await work.run(None, step, _answer, runtime, state, message, step)
 
 
-def _opening_refusal(runtime: Runtime, key: str | None) -> tuple[int, str] | None:
-    """The close code and reason for a session that may not open, or None."""
-    if not _authorised(runtime, key):
-        return CLOSE_UNAUTHORIZED, "an API key is required, or it is not valid"
+def _opening_refusal(runtime: Runtime) -> tuple[int, str] | None:
+    """The close code and reason for a session of a valid key that may not open, or None."""
     if runtime.work.stopping:
         return CLOSE_SHUTTING_DOWN, "the service is shutting down; retry on another replica"
     if runtime.work.full:
@@ -199,11 +221,15 @@ async def replan_session(websocket: WebSocket) -> None:
     runtime: Runtime = websocket.app.state.runtime
     offered = list(websocket.scope.get("subprotocols", []))
     await websocket.accept(subprotocol=SUBPROTOCOL if SUBPROTOCOL in offered else None)
-    refusal = _opening_refusal(runtime, _offered_key(websocket, offered))
+    tenant = _tenant(runtime, _offered_key(websocket, offered))
+    if tenant is None:
+        await websocket.close(CLOSE_UNAUTHORIZED, "an API key is required, or it is not valid")
+        return
+    refusal = _opening_refusal(runtime)
     if refusal is not None:
         await websocket.close(*refusal)
         return
-    state = sessions.SessionState()
+    state = sessions.SessionState(runtime.cache, tenant)
     limit = runtime.settings.max_body_bytes
     try:  # an unexpected failure propagates: the server logs it and closes with 1011
         while True:
@@ -226,4 +252,4 @@ async def replan_session(websocket: WebSocket) -> None:
     except ShuttingDownError as error:
         await websocket.close(CLOSE_SHUTTING_DOWN, str(error)[:120])
     finally:
-        state.cancel()  # a step still running on a worker thread stops at its next check
+        state.close()  # a step still running on its thread stops at its next check; map given back

@@ -12,9 +12,12 @@ from pathlib import Path
 
 from service.store.base import (
     ConflictCheck,
+    IntentExtent,
     IntentRecord,
+    MapClaim,
     StateStore,
     StoreUnavailableError,
+    TooManyIntentsError,
 )
 from service.store.redis_store import RedisStore
 from service.store.sqlite_store import SQLiteStore
@@ -41,11 +44,14 @@ def open_store(state_dir: Path, redis_url: str | None) -> StateStore:
 
 __all__ = [
     "ConflictCheck",
+    "IntentExtent",
     "IntentRecord",
+    "MapClaim",
     "RedisStore",
     "SQLiteStore",
     "StateStore",
     "StoreUnavailableError",
+    "TooManyIntentsError",
     "UnavailableStore",
     "open_store",
 ]

@@ -1,9 +1,16 @@
 """The store's interface: maps by content id, intents per map with atomic accept and expiry.
 
+Maps and intents are bounded per tenant: a map is registered by :meth:`StateStore.claim_map`
+(the tenant's maps counted, refused past a bound), kept while used (:meth:`~StateStore.touch_map`)
+and removed once idle (:meth:`~StateStore.expire_maps`, never while it has an active intent); an
+accept counts the owner's active intents on every map and is refused past its bound.
+
 Documents are opaque bytes here (canonical JSON made by the caller): the store knows nothing
-of geometry. Atomic accept takes the caller's conflict check and runs it inside the store's
-own transaction, over the intents active at that moment, so two processes that race to accept
-conflicting intents cannot both win.
+of geometry beyond an intent's :class:`IntentExtent`, the box and time window outside which it
+meets nothing. Atomic accept takes the caller's conflict check and runs it inside the store's
+own transaction, over the intents active at that moment whose extent overlaps the candidate's
+(its neighbours: the others cannot conflict with it, and are not read), so two processes that
+race to accept conflicting intents cannot both win.
 """
 
 from __future__ import annotations
@@ -12,18 +19,78 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from service.problems.errors import StoreUnavailableError
+from service.problems.errors import StoreUnavailableError, TooManyIntentsError
 
-__all__ = ["ConflictCheck", "IntentRecord", "StateStore", "StoreUnavailableError"]
+__all__ = [
+    "ConflictCheck",
+    "IntentExtent",
+    "IntentRecord",
+    "MapClaim",
+    "StateStore",
+    "StoreUnavailableError",
+    "TooManyIntentsError",
+]
+
+
+@dataclass(frozen=True)
+class MapClaim:
+    """A tenant's registration of a map at ``now_s``, allowed while it has under ``max_maps``."""
+
+    tenant: str
+    now_s: float
+    max_maps: int
+
+
+@dataclass(frozen=True)
+class IntentExtent:
+    """Where and from when an intent can meet another: its reach's box (metres), its departure.
+
+    The box holds every point of its path widened by all the distance it keeps (radius and
+    safety distance); it is active from ``starts_at_s`` until its record's ``expires_at_s``.
+    """
+
+    min_x: float
+    min_y: float
+    max_x: float
+    max_y: float
+    starts_at_s: float
 
 
 @dataclass(frozen=True)
 class IntentRecord:
-    """An intent as stored: its id, when it stops being active (UNIX seconds), its document."""
+    """An intent as stored: its id, when it stops being active (UNIX seconds), its document.
+
+    ``extent`` says where and when it can meet another (None: anywhere, any time; records
+    written before extents); ``owner`` is the tenant it counts against (None: nobody).
+    """
 
     intent_id: str
     expires_at_s: float
     document: bytes
+    extent: IntentExtent | None = None
+    owner: str | None = None
+
+    def may_meet(self, other: IntentRecord) -> bool:
+        """Whether the two extents overlap in space and time (True when either has none).
+
+        >>> a = IntentRecord("a", 20.0, b"", IntentExtent(0, 0, 10, 10, 5.0))
+        >>> b = IntentRecord("b", 30.0, b"", IntentExtent(10, 10, 20, 20, 20.0))
+        >>> a.may_meet(b), a.may_meet(IntentRecord("c", 30.0, b"", IntentExtent(11, 0, 20, 9, 0)))
+        (True, False)
+        >>> a.may_meet(IntentRecord("d", 40.0, b"", IntentExtent(0, 0, 10, 10, 21.0)))
+        False
+        """
+        mine, theirs = self.extent, other.extent
+        if mine is None or theirs is None:
+            return True
+        return (
+            mine.min_x <= theirs.max_x
+            and theirs.min_x <= mine.max_x
+            and mine.min_y <= theirs.max_y
+            and theirs.min_y <= mine.max_y
+            and mine.starts_at_s <= other.expires_at_s
+            and theirs.starts_at_s <= self.expires_at_s
+        )
 
 
 ConflictCheck = Callable[[Sequence[IntentRecord]], "IntentRecord | None"]
@@ -33,19 +100,41 @@ ConflictCheck = Callable[[Sequence[IntentRecord]], "IntentRecord | None"]
 class StateStore(Protocol):
     """Maps by content id and airspace intents by map; every method is thread-safe."""
 
-    def put_map(self, map_id: str, document: bytes) -> None:
-        """Keep a map's canonical JSON under its content id (idempotent)."""
-
     def get_map(self, map_id: str) -> bytes | None:
         """A map's canonical JSON, or None when no process registered it."""
 
+    def claim_map(self, map_id: str, document: bytes, claim: MapClaim) -> bool:
+        """Keep the map for the claim's tenant, used now; False (nothing kept) past its bound.
+
+        A map the tenant has already claimed is only marked used. Atomic: two claims of one
+        tenant never both take its last place.
+        """
+
+    def touch_map(self, map_id: str, now_s: float) -> bool:
+        """Mark a kept map used at ``now_s``; whether it is kept (False: expired, or never)."""
+
+    def expire_maps(self, used_before_s: float, now_s: float) -> list[str]:
+        """Remove the idle maps: their ids.
+
+        Idle: last used before ``used_before_s``, and no intent active at ``now_s``. Their
+        claims and (expired) intents go with them.
+        """
+
     def accept_intent(
-        self, map_id: str, candidate: IntentRecord, conflict: ConflictCheck, now_s: float
+        self,
+        map_id: str,
+        candidate: IntentRecord,
+        conflict: ConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
     ) -> IntentRecord | None:
         """Atomically: add ``candidate`` unless ``conflict`` finds an active intent it meets.
 
-        Returns None when accepted, else the conflicting intent (nothing is written).
-        Intents expired at ``now_s`` are dropped first and never conflict.
+        ``conflict`` is given the active intents that :meth:`IntentRecord.may_meet` the
+        candidate, ordered by id. Returns None when accepted, else the conflicting intent
+        (nothing is written). Intents expired at ``now_s`` are dropped first and never conflict.
+        With ``max_owned``, a candidate whose owner has that many intents active at ``now_s``
+        (on every map) raises :class:`TooManyIntentsError` before any check.
         """
 
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:

@@ -2,7 +2,10 @@
 
 Each process keeps one connection behind a lock; across processes SQLite's own locking
 serialises writers, and an accept runs inside ``BEGIN IMMEDIATE`` (the write lock is taken
-before the active intents are read), so the check and the insert are one atomic step.
+before the active intents are read), so the check and the insert are one atomic step. An
+intent's extent (box and departure) and owner are columns beside its document, so an accept
+reads only the rows whose extent overlaps the candidate's; a file of an older version gains
+them when opened (:mod:`service.store.sqlite_schema`).
 
 Every call first checks that the path still names the file the store opened
 (:class:`~service.store.sqlite_file.FileIdentity`): a file removed or replaced while serving
@@ -22,17 +25,20 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import cast
 
-from service.store.base import ConflictCheck, IntentRecord, StoreUnavailableError
+from service.store.base import (
+    ConflictCheck,
+    IntentRecord,
+    MapClaim,
+    StoreUnavailableError,
+    TooManyIntentsError,
+)
 from service.store.sqlite_file import FileIdentity, opening, set_aside_leftovers
+from service.store.sqlite_schema import check_shape, upgrade
 
 __all__ = ["SQLiteStore"]
 
 _log = logging.getLogger("skyroute.store")
 _BUSY_TIMEOUT_MS = 10_000
-_COLUMNS = {
-    "maps": ("map_id", "document"),
-    "intents": ("map_id", "intent_id", "expires_at_s", "document"),
-}
 _SCHEMA = (
     "CREATE TABLE IF NOT EXISTS maps (map_id TEXT PRIMARY KEY, document BLOB NOT NULL)",
     "CREATE TABLE IF NOT EXISTS intents ("
@@ -40,14 +46,22 @@ _SCHEMA = (
     " document BLOB NOT NULL, PRIMARY KEY (map_id, intent_id))",
     "CREATE INDEX IF NOT EXISTS intents_by_expiry ON intents (map_id, expires_at_s)",
 )
+_NEIGHBOURS = (
+    "SELECT intent_id, expires_at_s, document FROM intents"
+    " WHERE map_id = ? AND expires_at_s > ?"
+    " AND (min_x IS NULL OR (min_x <= ? AND max_x >= ? AND min_y <= ? AND max_y >= ?"
+    " AND starts_at_s <= ? AND expires_at_s >= ?))"
+    " ORDER BY intent_id"
+)
 _NOT_A_DATABASE = {"SQLITE_NOTADB", "SQLITE_CORRUPT"}
 
 
 def _record(intent_id: object, expires_at_s: object, document: object) -> IntentRecord:
     """A row as a record, whatever a hand-written row holds (the reader checks the document).
 
-    >>> _record("a", "soon", "text, not a blob")
-    IntentRecord(intent_id='a', expires_at_s=nan, document=b'text, not a blob')
+    >>> record = _record("a", "soon", "text, not a blob")
+    >>> record.intent_id, record.expires_at_s, record.document
+    ('a', nan, b'text, not a blob')
     """
     if isinstance(document, bytes):
         blob = document
@@ -57,18 +71,6 @@ def _record(intent_id: object, expires_at_s: object, document: object) -> Intent
     return IntentRecord(str(intent_id), expires, blob)
 
 
-def _check_schema(db: sqlite3.Connection, name: str) -> None:
-    """Raise when a table of ours is there with other columns (another program's file)."""
-    for table, expected in _COLUMNS.items():
-        found = tuple(str(row[1]) for row in db.execute(f"PRAGMA table_info({table})"))
-        if found and found != expected:
-            raise StoreUnavailableError(
-                f"the state file {name} holds a table {table} of another shape "
-                f"(columns {', '.join(found)}; expected {', '.join(expected)}): "
-                "move it away and start again"
-            )
-
-
 def _connect(path: Path) -> sqlite3.Connection:
     """A connection to the file, its schema checked (nothing written first), then made."""
     db = sqlite3.connect(
@@ -76,11 +78,12 @@ def _connect(path: Path) -> sqlite3.Connection:
     )
     try:
         db.execute(f"PRAGMA busy_timeout = {_BUSY_TIMEOUT_MS}")
-        _check_schema(db, path.name)
+        check_shape(db, path.name)
         db.execute("PRAGMA journal_mode = WAL")
         db.execute("PRAGMA synchronous = NORMAL")
         for statement in _SCHEMA:
             db.execute(statement)
+        upgrade(db)
     except BaseException:
         db.close()
         raise
@@ -103,7 +106,9 @@ class SQLiteStore:
 
     >>> import tempfile, pathlib
     >>> store = SQLiteStore(pathlib.Path(tempfile.mkdtemp()) / "state.sqlite3")
-    >>> store.put_map("m", b"{}"); store.get_map("m"), store.get_map("other")
+    >>> store.claim_map("m", b"{}", MapClaim("ops", 0.0, max_maps=1))
+    True
+    >>> store.get_map("m"), store.get_map("other")
     (b'{}', None)
     >>> store.accept_intent("m", IntentRecord("a", 10.0, b"{}"), lambda active: None, 0.0)
     >>> [r.intent_id for r in store.active_intents("m", 5.0)], store.active_intents("m", 10.0)
@@ -124,37 +129,71 @@ class SQLiteStore:
             raise _open_failure(path, error) from error
         self._lock = threading.Lock()
 
-    def put_map(self, map_id: str, document: bytes) -> None:
-        """Keep a map's canonical JSON (a second put of the same id changes nothing)."""
-        with self._using() as db:
-            db.execute("INSERT OR IGNORE INTO maps VALUES (?, ?)", (map_id, document))
-
     def get_map(self, map_id: str) -> bytes | None:
         """A map's canonical JSON, or None."""
         with self._using() as db:
             rows = db.execute("SELECT document FROM maps WHERE map_id = ?", (map_id,)).fetchall()
         return bytes(cast(bytes, rows[0][0])) if rows else None
 
+    def claim_map(self, map_id: str, document: bytes, claim: MapClaim) -> bool:
+        """Count the tenant's claims and add this one under the write lock."""
+        with self._writing() as db:
+            mine = db.execute(
+                "SELECT 1 FROM map_claims WHERE tenant = ? AND map_id = ?", (claim.tenant, map_id)
+            ).fetchall()
+            if not mine:
+                (count,) = db.execute(
+                    "SELECT COUNT(*) FROM map_claims WHERE tenant = ?", (claim.tenant,)
+                ).fetchone()
+                if count >= claim.max_maps:
+                    return False
+                db.execute("INSERT INTO map_claims VALUES (?, ?)", (claim.tenant, map_id))
+            db.execute(
+                "INSERT INTO maps (map_id, document, last_used_s) VALUES (?, ?, ?)"
+                " ON CONFLICT (map_id) DO UPDATE SET last_used_s = excluded.last_used_s",
+                (map_id, document, claim.now_s),
+            )
+        return True
+
+    def touch_map(self, map_id: str, now_s: float) -> bool:
+        """Set the map's last use; whether it is kept."""
+        with self._writing() as db:
+            cursor = db.execute(
+                "UPDATE maps SET last_used_s = max(coalesce(last_used_s, ?), ?) WHERE map_id = ?",
+                (now_s, now_s, map_id),
+            )
+        return cursor.rowcount > 0
+
+    def expire_maps(self, used_before_s: float, now_s: float) -> list[str]:
+        """Delete idle maps without active intents, their claims and intents, in one step."""
+        with self._writing() as db:
+            rows = db.execute(
+                "SELECT map_id FROM maps WHERE last_used_s < ? AND map_id NOT IN"
+                " (SELECT map_id FROM intents WHERE expires_at_s > ?)",
+                (used_before_s, now_s),
+            ).fetchall()
+            idle = [(str(row[0]),) for row in rows]
+            for table in ("maps", "map_claims", "intents"):
+                db.executemany(f"DELETE FROM {table} WHERE map_id = ?", idle)
+        return [map_id for (map_id,) in idle]
+
     def accept_intent(
-        self, map_id: str, candidate: IntentRecord, conflict: ConflictCheck, now_s: float
+        self,
+        map_id: str,
+        candidate: IntentRecord,
+        conflict: ConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
     ) -> IntentRecord | None:
         """Check and insert under the database's write lock (``BEGIN IMMEDIATE``)."""
-        with self._using() as db:
-            db.execute("BEGIN IMMEDIATE")
-            try:
-                db.execute(
-                    "DELETE FROM intents WHERE map_id = ? AND expires_at_s <= ?", (map_id, now_s)
-                )
-                found = conflict(self._active(map_id, now_s))
-                if found is None:
-                    db.execute(
-                        "INSERT INTO intents VALUES (?, ?, ?, ?)",
-                        (map_id, candidate.intent_id, candidate.expires_at_s, candidate.document),
-                    )
-            except BaseException:
-                db.execute("ROLLBACK")
-                raise
-            db.execute("COMMIT")
+        with self._writing() as db:
+            db.execute(
+                "DELETE FROM intents WHERE map_id = ? AND expires_at_s <= ?", (map_id, now_s)
+            )
+            self._check_owned(candidate, now_s, max_owned)
+            found = conflict(self._neighbours(map_id, candidate, now_s))
+            if found is None:
+                self._insert(map_id, candidate)
         return found
 
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
@@ -189,6 +228,57 @@ class SQLiteStore:
                 yield self._db
             except sqlite3.Error as error:
                 raise StoreUnavailableError("the state file cannot be read or written") from error
+
+    @contextmanager
+    def _writing(self) -> Iterator[sqlite3.Connection]:
+        """:meth:`_using` in a write transaction (``BEGIN IMMEDIATE``), rolled back on an error."""
+        with self._using() as db:
+            db.execute("BEGIN IMMEDIATE")
+            try:
+                yield db
+            except BaseException:
+                db.execute("ROLLBACK")
+                raise
+            db.execute("COMMIT")
+
+    def _check_owned(self, candidate: IntentRecord, now_s: float, max_owned: int | None) -> None:
+        if max_owned is None or candidate.owner is None:
+            return
+        (count,) = self._db.execute(
+            "SELECT COUNT(*) FROM intents WHERE owner = ? AND expires_at_s > ?",
+            (candidate.owner, now_s),
+        ).fetchone()
+        if count >= max_owned:
+            raise TooManyIntentsError(
+                f"tenant {candidate.owner!r} has {count} active intents, the most it may have",
+                limit=max_owned,
+            )
+
+    def _insert(self, map_id: str, record: IntentRecord) -> None:
+        box = record.extent
+        extent = (
+            (None,) * 5
+            if box is None
+            else (box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
+        )
+        self._db.execute(
+            "INSERT INTO intents (map_id, intent_id, expires_at_s, document, min_x, min_y,"
+            " max_x, max_y, starts_at_s, owner) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            (map_id, record.intent_id, record.expires_at_s, record.document, *extent,
+             record.owner),
+        )  # fmt: skip
+
+    def _neighbours(self, map_id: str, candidate: IntentRecord, now_s: float) -> list[IntentRecord]:
+        """The active intents whose extent overlaps the candidate's (all if it has none)."""
+        box = candidate.extent
+        if box is None:
+            return self._active(map_id, now_s)
+        rows = self._db.execute(
+            _NEIGHBOURS,
+            (map_id, now_s, box.max_x, box.min_x, box.max_y, box.min_y,
+             candidate.expires_at_s, box.starts_at_s),
+        ).fetchall()  # fmt: skip
+        return [_record(*row) for row in rows]
 
     def _active(self, map_id: str, now_s: float) -> list[IntentRecord]:
         rows = self._db.execute(

@@ -8,7 +8,7 @@ where a store is needed (``/readyz`` included).
 
 from __future__ import annotations
 
-from service.store.base import ConflictCheck, IntentRecord, StoreUnavailableError
+from service.store.base import ConflictCheck, IntentRecord, MapClaim, StoreUnavailableError
 
 __all__ = ["UnavailableStore"]
 
@@ -26,16 +26,29 @@ class UnavailableStore:
     def __init__(self, reason: str) -> None:
         self.reason = reason
 
-    def put_map(self, map_id: str, document: bytes) -> None:
-        """Refuse."""
-        raise StoreUnavailableError(self.reason)
-
     def get_map(self, map_id: str) -> bytes | None:
         """Refuse."""
         raise StoreUnavailableError(self.reason)
 
+    def claim_map(self, map_id: str, document: bytes, claim: MapClaim) -> bool:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def touch_map(self, map_id: str, now_s: float) -> bool:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def expire_maps(self, used_before_s: float, now_s: float) -> list[str]:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
     def accept_intent(
-        self, map_id: str, candidate: IntentRecord, conflict: ConflictCheck, now_s: float
+        self,
+        map_id: str,
+        candidate: IntentRecord,
+        conflict: ConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
     ) -> IntentRecord | None:
         """Refuse."""
         raise StoreUnavailableError(self.reason)

@@ -165,7 +165,8 @@ def test_map_building_stops_at_its_deadline():
 
 
 def test_without_a_key_the_answer_is_401_whatever_the_body(make_client):
-    with make_client(api_keys="k1", max_body_bytes=1000) as client:
+    limits = {"max_body_bytes": 1000, "max_map_body_bytes": 1000}  # POST /v1/maps has its own
+    with make_client(api_keys="k1", **limits) as client:
         headers = {"Content-Type": "application/json"}
         malformed = client.post("/v1/plan", content=b"{not json", headers=headers)
         assert (malformed.status_code, malformed.json()["code"]) == (401, "unauthorized")

@@ -7,6 +7,7 @@ from fastapi.testclient import TestClient
 
 from service.app.settings import Settings
 from service.main import create_app
+from service.store import MapClaim
 
 READY_TIMEOUT_S = 120.0  # the warm-up on a loaded machine; the wait ends when it is done
 
@@ -45,7 +46,8 @@ def test_a_tampered_stored_map_is_not_trusted(make_client, square_map, tmp_path)
     with make_client(state_dir=tmp_path) as client:
         store = client.app.state.runtime.store
         fake_id = "f" * 64
-        store.put_map(fake_id, b'{"bounds":[0.0,0.0,10.0,10.0],"obstacles":[],"resolution_m":1.0}')
+        document = b'{"bounds":[0.0,0.0,10.0,10.0],"obstacles":[],"resolution_m":1.0}'
+        assert store.claim_map(fake_id, document, MapClaim("anonymous", 0.0, max_maps=1))
         assert client.get(f"/v1/maps/{fake_id}").status_code == 404
 
 

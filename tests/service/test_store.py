@@ -15,11 +15,14 @@ import pytest
 import redis
 
 from service.store import (
+    IntentExtent,
     IntentRecord,
+    MapClaim,
     RedisStore,
     SQLiteStore,
     StateStore,
     StoreUnavailableError,
+    TooManyIntentsError,
     open_store,
 )
 
@@ -61,11 +64,124 @@ def _always(active: Sequence[IntentRecord]) -> IntentRecord | None:
     return active[0] if active else None
 
 
+def _placed(
+    intent_id: str, box: tuple[float, float, float, float], starts_at_s=0.0, expires_at_s=100.0
+) -> IntentRecord:
+    return IntentRecord(intent_id, expires_at_s, b"{}", IntentExtent(*box, starts_at_s))
+
+
+def _seen_by(store: StateStore, candidate: IntentRecord) -> list[str]:
+    """The ids the conflict check of an accept of ``candidate`` is given."""
+    seen: list[str] = []
+
+    def spy(active: Sequence[IntentRecord]) -> IntentRecord | None:
+        seen.extend(record.intent_id for record in active)
+        return None
+
+    assert store.accept_intent("m", candidate, spy, now_s=0.0) is None
+    return seen
+
+
+def test_an_accept_checks_only_the_intents_whose_extent_overlaps_its_own(new_store):
+    store = new_store()
+    for record in (
+        _placed("west", (0, 0, 10, 10)),
+        _placed("east", (50, 0, 60, 10)),  # beyond in x
+        _placed("north", (0, 40, 10, 50)),  # beyond in y
+        _placed("corner", (15, 15, 20, 20)),  # shares the corner (15, 15)
+        _placed("later", (0, 0, 10, 10), starts_at_s=151.0, expires_at_s=300.0),
+        _placed("earlier", (0, 0, 10, 10), expires_at_s=49.0),  # gone before the candidate
+        _placed("until", (0, 0, 10, 10), expires_at_s=50.0),  # gone as it departs
+        IntentRecord("unplaced", 100.0, b"{}"),  # no extent: every candidate's neighbour
+    ):
+        assert store.accept_intent("m", record, _never, now_s=0.0) is None
+    candidate = _placed("new", (5, 5, 15, 15), starts_at_s=50.0, expires_at_s=150.0)
+    assert _seen_by(new_store(), candidate) == ["corner", "unplaced", "until", "west"]
+    unplaced = IntentRecord("anywhere", 150.0, b"{}")  # without an extent: it sees every one
+    assert len(_seen_by(store, unplaced)) == 9
+    assert store.release_intent("m", "west") and "west" not in _seen_by(
+        store, _placed("b", (0, 0, 1, 1))
+    )
+
+
+def test_a_state_file_of_the_version_before_extents_gains_them_and_keeps_its_intents(tmp_path):
+    path = tmp_path / "state.sqlite3"
+    with sqlite3.connect(path) as db:  # the schema before extents and owners
+        db.execute("CREATE TABLE intents (map_id TEXT NOT NULL, intent_id TEXT NOT NULL,"
+                   " expires_at_s REAL NOT NULL, document BLOB NOT NULL,"
+                   " PRIMARY KEY (map_id, intent_id))")  # fmt: skip
+        db.execute("INSERT INTO intents VALUES ('m', 'old', 1e12, x'7b7d')")
+    store = SQLiteStore(path)
+    assert _seen_by(store, _placed("new", (0, 0, 1, 1))) == ["old"]  # no extent: a neighbour
+    assert _seen_by(store, _placed("far", (90, 90, 99, 99))) == ["old"]
+    assert [r.intent_id for r in store.active_intents("m", 0.0)] == ["far", "new", "old"]
+    store.close()
+
+
+def test_a_tenant_claims_at_most_its_bound_of_maps_even_when_claims_race(new_store):
+    store = new_store()
+    assert store.claim_map("a", b"A", MapClaim("ops", 0.0, max_maps=2))
+    assert store.claim_map("b", b"B", MapClaim("ops", 0.0, max_maps=2))
+    assert not store.claim_map("c", b"C", MapClaim("ops", 0.0, max_maps=2))
+    assert store.get_map("c") is None  # a refused claim keeps nothing
+    assert store.claim_map("a", b"A", MapClaim("ops", 5.0, max_maps=2))  # its own: used again
+    assert store.claim_map("c", b"C", MapClaim("partner", 0.0, max_maps=2))  # another's bound
+    stores, won = [new_store() for _ in range(6)], []
+    start = threading.Barrier(len(stores))
+
+    def claim(index: int) -> None:
+        start.wait()
+        if stores[index].claim_map(f"race-{index}", b"R", MapClaim("racer", 0.0, max_maps=3)):
+            won.append(index)
+
+    threads = [threading.Thread(target=claim, args=(i,)) for i in range(len(stores))]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(won) == 3
+
+
+def test_idle_maps_expire_unless_used_since_or_holding_an_active_intent(new_store):
+    store = new_store()
+    for map_id, at in (("touched", 0.0), ("idle", 50.0), ("flown", 0.0), ("fresh", 70.0)):
+        assert store.claim_map(map_id, map_id.encode(), MapClaim("ops", at, max_maps=4))
+    assert store.touch_map("touched", 80.0)
+    assert (
+        store.accept_intent("flown", _record("i", expires_at_s=1000.0), _never, now_s=0.0) is None
+    )
+    assert store.expire_maps(used_before_s=60.0, now_s=100.0) == ["idle"]
+    assert store.get_map("idle") is None and not store.touch_map("idle", 101.0)
+    assert store.get_map("flown") == b"flown" and store.get_map("touched") == b"touched"
+    assert store.claim_map("new", b"N", MapClaim("ops", 101.0, max_maps=4))  # its place is free
+    assert store.expire_maps(used_before_s=60.0, now_s=1000.0) == ["flown"]  # intent expired
+
+
+def _owned(intent_id: str, owner: str | None, expires_at_s: float = 100.0) -> IntentRecord:
+    return IntentRecord(intent_id, expires_at_s, b"{}", owner=owner)
+
+
+def test_an_owner_has_at_most_its_bound_of_active_intents_on_every_map(new_store):
+    store = new_store()
+    assert store.accept_intent("m", _owned("a", "ops", 50.0), _never, 0.0, max_owned=2) is None
+    assert store.accept_intent("n", _owned("b", "ops"), _never, 0.0, max_owned=2) is None
+    with pytest.raises(TooManyIntentsError):
+        new_store().accept_intent("m", _owned("c", "ops"), _never, 0.0, max_owned=2)
+    assert store.accept_intent("m", _owned("c", "partner"), _never, 0.0, max_owned=2) is None
+    assert store.accept_intent("m", _owned("d", None), _never, 0.0, max_owned=2) is None
+    assert store.accept_intent("m", _owned("e", "ops"), _never, 60.0, max_owned=2) is None  # a gone
+    assert store.release_intent("n", "b")
+    assert store.accept_intent("m", _owned("f", "ops"), _never, 60.0, max_owned=2) is None
+    with pytest.raises(TooManyIntentsError):
+        store.accept_intent("n", _owned("g", "ops"), _never, 60.0, max_owned=2)
+    assert [r.intent_id for r in store.active_intents("m", 60.0)] == ["c", "d", "e", "f"]
+
+
 def test_maps_round_trip_and_stay_first_written(new_store):
     store = new_store()
     assert store.get_map("a" * 64) is None
-    store.put_map("a" * 64, b'{"bounds":[0,0,1,1]}')
-    store.put_map("a" * 64, b"ignored: content ids never change")
+    assert store.claim_map("a" * 64, b'{"bounds":[0,0,1,1]}', MapClaim("ops", 0.0, 5))
+    assert store.claim_map("a" * 64, b"ignored: content ids never change", MapClaim("b", 1.0, 5))
     assert new_store().get_map("a" * 64) == b'{"bounds":[0,0,1,1]}'
 
 
@@ -168,8 +284,9 @@ def test_sqlite_rows_written_by_hand_are_read_without_failing(tmp_path):
     """A row of any SQLite type comes back as a record; the service's reader judges it."""
     store = SQLiteStore(tmp_path / "state.sqlite3")
     with sqlite3.connect(store.path) as db:
-        db.execute("INSERT INTO intents VALUES ('m', 'by-hand', 'later', 'text, not a blob')")
-        db.execute("INSERT INTO intents VALUES ('m', 7, 1e12, 42)")
+        columns = "intents (map_id, intent_id, expires_at_s, document)"
+        db.execute(f"INSERT INTO {columns} VALUES ('m', 'by-hand', 'later', 'text, not a blob')")
+        db.execute(f"INSERT INTO {columns} VALUES ('m', 7, 1e12, 42)")
     store.accept_intent("m", _record("good"), _never, now_s=0.0)
     records = {r.intent_id: r for r in store.active_intents("m", 0.0)}
     assert records["by-hand"].document == b"text, not a blob"
@@ -206,7 +323,9 @@ def test_a_removed_state_file_is_refused_and_never_made_again(tmp_path):
     for call in (
         lambda: store.accept_intent("m", _record("after"), _never, now_s=0.0),
         lambda: store.active_intents("m", 0.0),
-        lambda: store.put_map("a" * 64, b"{}"),
+        lambda: store.claim_map("a" * 64, b"{}", MapClaim("ops", 0.0, max_maps=5)),
+        lambda: store.touch_map("a" * 64, 0.0),
+        lambda: store.expire_maps(0.0, 0.0),
         lambda: store.get_map("a" * 64),
         lambda: store.release_intent("m", "before"),
         store.ping,
