@@ -19,6 +19,7 @@ import argparse
 import gzip
 import http.client
 import json
+import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -66,7 +67,7 @@ def _round(server: Server, map_id: str, pairs, workers: int) -> list[tuple[int, 
         return [(status, seconds) for status, _, seconds in answers]
 
 
-def measure(root: Path, side_km: float, flights: int) -> list[str]:
+def measure(root: Path, side_km: float, flights: int, length_m: tuple[float, float]) -> list[str]:
     district = load_footprints(root, DISTRICT)
     city = mirrored_city(district, side_km)
     body = {
@@ -79,9 +80,7 @@ def measure(root: Path, side_km: float, flights: int) -> list[str]:
     }
     raw = json.dumps(body).encode()
     packed = gzip.compress(raw, compresslevel=6)
-    pairs = city_pairs(
-        city, _district_points(district, 60), flights, seed=11, length_m=(6000, 10000)
-    )
+    pairs = city_pairs(city, _district_points(district, 60), flights, seed=11, length_m=length_m)
     env = {
         "SKYROUTE_PLANNING_DEADLINE_S": str(DEADLINE_S),
         "SKYROUTE_WARM_UP_PROCESSES": "0",
@@ -89,7 +88,12 @@ def measure(root: Path, side_km: float, flights: int) -> list[str]:
         "SKYROUTE_PLANNING_QUEUE": "32",
     }
     lines: list[str] = []
-    with start_server(workers=2, env=env, startup_timeout_s=900) as server:
+    with (
+        tempfile.TemporaryDirectory(prefix="skyroute-city-") as state,
+        start_server(
+            workers=2, env={**env, "SKYROUTE_STATE_DIR": state}, startup_timeout_s=900
+        ) as server,
+    ):
         headers = {"Content-Type": "application/json", "Content-Encoding": "gzip"}
         status, content, register_s = _post(server, "/v1/maps", packed, headers)
         if status not in (200, 201):
@@ -117,13 +121,14 @@ def measure(root: Path, side_km: float, flights: int) -> list[str]:
         f"City of {city.area_km2:.0f} km2, {len(city.obstacles):,} buildings: "
         f"{len(raw) / 2**20:.1f} MiB of JSON, {len(packed) / 2**20:.1f} MiB gzip, "
         f"registered in {register_s:.1f} s "
-        f"(one POST, the worker that took it built it). {len(pairs)} flights of 6-10 km at once, "
+        f"(one POST, the worker that took it built it). {len(pairs)} flights of "
+        f"{length_m[0] / 1e3:g}-{length_m[1] / 1e3:g} km at once, "
         f"on 2 workers, deadline {DEADLINE_S:g} s:",
         "",
         *table(["round", "plans", "statuses", "median s", "slowest s", "past deadline"], rows),
         "",
         *table(
-            ["worker", "RSS idle MiB", "RSS after MiB", "bar: window budget + 512 MiB"],
+            ["server process", "RSS idle MiB", "RSS after MiB", "bar: window budget + 512 MiB"],
             [
                 [
                     str(i + 1),
@@ -146,8 +151,8 @@ def main(argv: list[str] | None = None) -> int:
     if root is None:
         print("benchmark data not found: put it at ../shared/benchmarks or set SKYROUTE_BENCH_DATA")
         return 2
-    side, flights = (4.0, 4) if args.quick else (8.0, 10)
-    print("\n".join(measure(root, side, flights)))
+    side, flights, lengths = (4.0, 4, (2500.0, 4000.0)) if args.quick else (8.0, 10, (6e3, 1e4))
+    print("\n".join(measure(root, side, flights, lengths)))
     return 0
 
 
