@@ -35,10 +35,10 @@ def window_around(points: np.ndarray, city: Bounds, *, band_m: float, tile_m: fl
         return origin + tile_m * (math.ceil(steps - 1e-9) if up else math.floor(steps + 1e-9))
 
     return Bounds(
-        max(city.min_x, snap(low[0], city.min_x, False)),
-        max(city.min_y, snap(low[1], city.min_y, False)),
-        min(city.max_x, snap(high[0], city.min_x, True)),
-        min(city.max_y, snap(high[1], city.min_y, True)),
+        float(max(city.min_x, snap(low[0], city.min_x, False))),
+        float(max(city.min_y, snap(low[1], city.min_y, False))),
+        float(min(city.max_x, snap(high[0], city.min_x, True))),
+        float(min(city.max_y, snap(high[1], city.min_y, True))),
     )
 
 
