@@ -15,7 +15,14 @@ from planner.city.citymap import CityMap, build_city
 from planner.city.config import CityConfig
 from planner.city.plan import plan_city, window_for
 from planner.city.tiles import SubmapCache
-from planner.core.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
+from planner.core.config import (
+    Algorithm,
+    AltitudeConfig,
+    APFConfig,
+    LevelConfig,
+    PlannerConfig,
+    UAVConfig,
+)
 from planner.core.deadline import Deadline
 from planner.core.errors import (
     GoalUnreachableError,
@@ -35,6 +42,7 @@ from planner.core.errors import (
 )
 from planner.core.types import (
     Bounds,
+    FlightLevel,
     Obstacle,
     ObstacleKind,
     PlanResult,
@@ -47,6 +55,7 @@ from planner.fleet.airspace import Motion, conflict_between
 from planner.fleet.prioritized import FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
 from planner.geometry.geo import LocalFrame, obstacles_from_geojson
 from planner.geometry.grid import Grid
+from planner.geometry.heights import HeightRule
 from planner.geometry.world import as_bounds
 from planner.moving.tracks import Track
 from planner.planning import plan
@@ -66,6 +75,7 @@ from planner.warmup import WarmUpProgress, warm_up
 __all__ = [
     "APFConfig",
     "Algorithm",
+    "AltitudeConfig",
     "Bounds",
     "CityConfig",
     "CityMap",
@@ -76,11 +86,14 @@ __all__ = [
     "DoneEvent",
     "FleetConfig",
     "FleetProblem",
+    "FlightLevel",
     "GoalUnreachableError",
     "Grid",
+    "HeightRule",
     "InvalidMapError",
     "InvalidPointError",
     "InvalidTrackError",
+    "LevelConfig",
     "LocalFrame",
     "MapTooComplexError",
     "MapTooLargeError",

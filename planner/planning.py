@@ -15,7 +15,7 @@ import numpy as np
 
 from planner.core.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
-from planner.core.errors import InvalidMapError
+from planner.core.errors import InvalidMapError, InvalidPointError
 from planner.core.types import Bounds, PlanResult, TimedPath
 from planner.geometry.metrics import SearchFacts, measure
 from planner.geometry.world import ObstacleLike
@@ -26,6 +26,7 @@ from planner.problem.route import RawPlan
 from planner.search.astar import astar_search
 from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.static.hybrid import plan_astar_apf
+from planner.static.levels import LevelRequest, plan_at_levels
 from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 
 __all__ = ["astar_grid", "plan", "plan_problem"]
@@ -85,6 +86,12 @@ def plan(
     and once it is cancelled :class:`planner.PlanningCancelledError`. The first call of a process
     compiles the kernels first (:func:`warm_up`, seconds): a default deadline starts after that.
 
+    With ``uav.altitude`` (:class:`planner.core.config.AltitudeConfig`) and no moving obstacles
+    the plan is at a level (:mod:`planner.static.levels`): over and under what the level
+    clears, round what reaches it, with vertical legs at its ends; ``start`` and ``goal`` may
+    then be ``(x, y, z)`` in the air (else on the ground) and ``result.level`` holds the height
+    of every waypoint. Without it the plan is flat: every obstacle is a wall at every height.
+
     With ``moving_obstacles`` (:class:`planner.moving.tracks.Track`, on a clock where the UAV
     departs at t = 0) the plan is time-aware (:mod:`planner.timed.pipeline`): it keeps the
     separation from every
@@ -114,10 +121,28 @@ def plan(
     deadline = deadline if deadline is not None else Deadline.after(config.deadline_s)
     config = replace(config, algorithm=Algorithm(algorithm))
     city = _as_map(obstacles_or_map, bounds, resolution)
-    problem = PlanningProblem.checked(
-        city, start, goal, uav or UAVConfig(), config, deadline, moving_obstacles
-    )
+    uav = uav or UAVConfig()
+    if uav.altitude is not None and not moving_obstacles:
+        request = LevelRequest(city, start, goal, uav, config, deadline)
+        result = plan_at_levels(request, lambda problem: plan_problem(problem, started))
+        planning_ms = (time.perf_counter() - started) * 1e3  # every level's plan
+        return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
+    _refuse_heights(start, "start", bool(moving_obstacles))
+    _refuse_heights(goal, "goal", bool(moving_obstacles))
+    problem = PlanningProblem.checked(city, start, goal, uav, config, deadline, moving_obstacles)
     return plan_problem(problem, started)
+
+
+def _refuse_heights(point: Sequence[float], which: str, moving: bool) -> None:
+    """A flat plan's endpoints are on the ground: a third coordinate needs ``uav.altitude``."""
+    if len(point) != 3:
+        return
+    why = "among moving obstacles plans are flat so far" if moving else "give uav.altitude"
+    raise InvalidPointError(
+        f"{which} has a height (z): only a plan at a level takes one ({why})",
+        which=which,
+        point=(float(point[0]), float(point[1])),
+    )
 
 
 def plan_problem(problem: PlanningProblem, started: float | None = None) -> PlanResult:

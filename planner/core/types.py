@@ -11,6 +11,7 @@ import shapely
 
 __all__ = [
     "Bounds",
+    "FlightLevel",
     "LengthRule",
     "Metrics",
     "Obstacle",
@@ -59,11 +60,23 @@ class ObstacleKind(StrEnum):
 
 @dataclass(frozen=True)
 class Obstacle:
-    """A named polygonal obstacle (Polygon or MultiPolygon, holes respected)."""
+    """A named polygonal obstacle (Polygon or MultiPolygon, holes respected), with heights.
+
+    ``base_m`` and ``top_m`` are metres above ground: a building's underside and roof, a
+    zone's floor and ceiling. By default an obstacle holds from the ground up without end (a
+    wall at every height, as on a flat map).
+    """
 
     id: str
     geometry: shapely.Geometry
     kind: ObstacleKind = ObstacleKind.BUILDING
+    base_m: float = 0.0
+    top_m: float = math.inf
+
+    @property
+    def has_height(self) -> bool:
+        """Whether it ends anywhere: a finite top or an underside above the ground."""
+        return self.base_m > 0 or math.isfinite(self.top_m)
 
 
 @dataclass(frozen=True, eq=False)
@@ -230,15 +243,37 @@ class Metrics:
             object.__setattr__(self, "arrival_s", self.flight_time_s + self.wait_s)
 
 
+@dataclass(frozen=True, eq=False)
+class FlightLevel:
+    """How a plan flies in height: its cruise level and the height of each waypoint (m, s).
+
+    ``heights_m`` holds one height above ground per waypoint of the plan's path: the vertical
+    legs are two waypoints at one position (take-off and climb at the start, descent and
+    landing at the goal). ``climb_m`` and ``descent_m`` are the metres flown up and down,
+    ``vertical_s`` the seconds they take.
+    """
+
+    cruise_m: float
+    heights_m: np.ndarray
+    climb_m: float
+    descent_m: float
+    vertical_s: float
+
+
 @dataclass(frozen=True)
 class PlanResult:
-    """A plan: its timed path (waypoints N x 2 metres at times N seconds), metrics and status."""
+    """A plan: its timed path (waypoints N x 2 metres at times N seconds), metrics and status.
+
+    ``level`` is its height profile when it was planned at a level (``UAVConfig.altitude``);
+    ``None`` for a flat plan, which flies at one height the caller chooses.
+    """
 
     path: TimedPath
     metrics: Metrics
     status: PlanStatus
     algorithm: str
     extras: dict[str, float] = field(default_factory=dict)
+    level: FlightLevel | None = None
 
     @property
     def waypoints(self) -> np.ndarray:

@@ -12,6 +12,7 @@ import shapely
 
 from planner.core.errors import InvalidMapError
 from planner.core.types import Obstacle, ObstacleKind
+from planner.geometry.heights import HeightRule, feature_heights
 
 __all__ = ["LocalFrame", "obstacles_from_geojson"]
 
@@ -75,13 +76,16 @@ def obstacles_from_geojson(
     collection: Mapping[str, Any],
     frame: LocalFrame | None = None,
     keep: Callable[[Mapping[str, Any]], bool] | None = None,
+    heights: HeightRule | None = None,
 ) -> tuple[list[Obstacle], LocalFrame]:
     """Obstacles in metres from a GeoJSON FeatureCollection in lon/lat (RFC 7946).
 
     Polygon and MultiPolygon features become obstacles (holes kept); a feature whose
     ``properties.kind`` is ``no_fly`` is a no-fly zone, others are buildings. ``keep`` filters
     features (for example to OpenStreetMap buildings). The frame defaults to one centred on
-    the features' extent.
+    the features' extent. With ``heights`` each obstacle takes the heights its tags give
+    (:func:`planner.geometry.heights.feature_heights`); without, every obstacle is a wall at
+    every height.
     """
     if collection.get("type") != "FeatureCollection":
         raise InvalidMapError("GeoJSON map must be a FeatureCollection")
@@ -105,5 +109,8 @@ def obstacles_from_geojson(
         properties = feature.get("properties") or {}
         kind = ObstacleKind.NO_FLY if properties.get("kind") == "no_fly" else ObstacleKind.BUILDING
         name = str(feature.get("id") or properties.get("@id") or properties.get("id") or index)
-        obstacles.append(Obstacle(name, frame.project(shape), kind))
+        base, top = (
+            (0.0, np.inf) if heights is None else feature_heights(properties, kind, heights, name)
+        )
+        obstacles.append(Obstacle(name, frame.project(shape), kind, base, top))
     return obstacles, frame

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import Any, TypeAlias
 
 import numpy as np
@@ -13,7 +14,7 @@ from planner.core.errors import InvalidMapError
 from planner.core.types import Bounds, Obstacle, ObstacleKind
 from planner.geometry.edges import EdgeIndex
 
-__all__ = ["World", "as_bounds", "as_obstacles", "clip_obstacles"]
+__all__ = ["World", "as_bounds", "as_obstacles", "check_heights", "clip_obstacles"]
 
 ObstacleLike: TypeAlias = Obstacle | shapely.Geometry | Sequence[Sequence[float]]
 
@@ -91,9 +92,33 @@ def _repaired(geometry: shapely.Geometry, obstacle_id: str) -> shapely.Geometry:
     return polygons[0] if len(polygons) == 1 else shapely.union_all(polygons)
 
 
+def check_heights(obstacle: Obstacle) -> None:
+    """Refuse heights that are not numbers, below the ground, or whose underside is not below.
+
+    >>> check_heights(Obstacle("shed", shapely.box(0, 0, 1, 1), top_m=4.0))
+    >>> check_heights(Obstacle("shed", shapely.box(0, 0, 1, 1), base_m=5.0, top_m=4.0))
+    Traceback (most recent call last):
+    ...
+    planner.core.errors.InvalidMapError: obstacle 'shed': its underside (5 m) must be below ...
+    """
+    base, top = obstacle.base_m, obstacle.top_m
+    if math.isnan(top) or not math.isfinite(base) or base < 0 or top <= 0:
+        raise InvalidMapError(
+            f"obstacle {obstacle.id!r}: heights must be numbers, the underside finite and >= 0 "
+            f"and the top above 0 m (got {base:g} m to {top:g} m)",
+            obstacle_id=obstacle.id,
+        )
+    if base >= top:
+        raise InvalidMapError(
+            f"obstacle {obstacle.id!r}: its underside ({base:g} m) must be below its top "
+            f"({top:g} m)",
+            obstacle_id=obstacle.id,
+        )
+
+
 def _as_obstacle(item: ObstacleLike, index: int) -> Obstacle:
     if isinstance(item, Obstacle):
-        return Obstacle(item.id, _repaired(item.geometry, item.id), item.kind)
+        return replace(item, geometry=_repaired(item.geometry, item.id))
     obstacle_id = str(index)
     if isinstance(item, shapely.Geometry):
         return Obstacle(obstacle_id, _repaired(item, obstacle_id))
@@ -128,6 +153,9 @@ def as_obstacles(items: Iterable[ObstacleLike]) -> tuple[Obstacle, ...]:
     """
     items = list(items)
     ready = _ready_polygons(items)
+    for item in items:
+        if isinstance(item, Obstacle) and (item.base_m != 0 or item.top_m != math.inf):
+            check_heights(item)  # NaN is neither 0 nor infinite: it is checked too
     return tuple(
         item if ready[index] and isinstance(item, Obstacle) else _as_obstacle(item, index)
         for index, item in enumerate(items)
@@ -189,7 +217,7 @@ def clip_obstacles(obstacles: Sequence[Obstacle], box: Bounds) -> tuple[tuple[Ob
         ]
         if polygonal:
             merged = polygonal[0] if len(polygonal) == 1 else shapely.MultiPolygon(polygonal)
-            kept.append(Obstacle(obstacle.id, merged, obstacle.kind))
+            kept.append(replace(obstacle, geometry=merged))
     return tuple(kept), True
 
 
@@ -209,6 +237,19 @@ class World:
     edges: EdgeIndex
     clip_box: Bounds
     clipped: bool = False
+    bases_m: np.ndarray = field(init=False, repr=False)
+    tops_m: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        bases = np.fromiter((o.base_m for o in self.obstacles), float, len(self.obstacles))
+        tops = np.fromiter((o.top_m for o in self.obstacles), float, len(self.obstacles))
+        object.__setattr__(self, "bases_m", bases)
+        object.__setattr__(self, "tops_m", tops)
+
+    @property
+    def has_heights(self) -> bool:
+        """Whether any obstacle ends below or above: a finite top or a raised underside."""
+        return bool(np.isfinite(self.tops_m).any() or (self.bases_m > 0).any())
 
     @classmethod
     def create(

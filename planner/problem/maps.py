@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -20,6 +20,7 @@ from planner.geometry.grid import Grid
 from planner.geometry.raster import edge_work, polygon_edges, rasterise_edges
 from planner.geometry.sampling import BLOCK_CELLS, block_minimum
 from planner.geometry.world import ObstacleLike, World, as_bounds, as_obstacles, clip_obstacles
+from planner.problem.submaps import MAX_SUB_MAPS, SubMapCache
 from planner.search.astar import SearchGrid
 from planner.search.corridor import BlockGrid
 from planner.search.moves import centre_moves, centre_nodes
@@ -45,7 +46,9 @@ class PlanningMap:
     one of many, such as a city's window, frees them instead). Derived fields (the free mask
     for a clearance, the A* cost for a potential) are computed on first use and kept, a few
     at a time and within :attr:`derived_budget_bytes` (the oldest go first), so that
-    :attr:`max_nbytes` bounds what the map can ever hold.
+    :attr:`max_nbytes` bounds what the map can ever hold. A map with heights also keeps the
+    maps of its levels (:meth:`sub_map`, a few of them); ``scratch_of`` is the map whose
+    search working arrays a level's map shares (same grid).
     """
 
     world: World
@@ -53,18 +56,31 @@ class PlanningMap:
     clearance_m: np.ndarray
     build_ms: float
     keeps_search_arrays: bool = True
+    scratch_of: PlanningMap | None = field(default=None, repr=False)
     _derived: dict[tuple[object, ...], Any] = field(default_factory=dict, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+    _sub_maps: SubMapCache = field(default_factory=SubMapCache, repr=False)
     _scratch: ScratchPool = field(init=False, repr=False)
     _timed_scratch: TimedScratchPool = field(init=False, repr=False)
     clearance_blocks: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        cells = SearchGrid.padded_cells(self.clearance_m.shape)
-        object.__setattr__(self, "_scratch", ScratchPool(cells, idle=int(self.keeps_search_arrays)))
-        object.__setattr__(self, "_timed_scratch", TimedScratchPool(cells))
+        owner = self.scratch_of
+        if owner is not None and owner.grid.shape == self.grid.shape:
+            scratch, timed = owner._scratch, owner._timed_scratch
+        else:
+            object.__setattr__(self, "scratch_of", None)
+            cells = SearchGrid.padded_cells(self.clearance_m.shape)
+            scratch = ScratchPool(cells, idle=int(self.keeps_search_arrays))
+            timed = TimedScratchPool(cells)
+        object.__setattr__(self, "_scratch", scratch)
+        object.__setattr__(self, "_timed_scratch", timed)
         blocks = block_minimum(self.clearance_m, BLOCK_CELLS)
         object.__setattr__(self, "clearance_blocks", blocks)
+
+    def sub_map(self, key: bytes, make: Callable[[], PlanningMap]) -> PlanningMap:
+        """The map of some of its obstacles (a level's) kept under ``key``, else made and kept."""
+        return self._sub_maps.get_or_make(key, make)
 
     @property
     def timed_scratch(self) -> TimedScratchPool:
@@ -73,10 +89,10 @@ class PlanningMap:
 
     @property
     def nbytes(self) -> int:
-        """Memory held now: clearance field, edge index, derived fields, A* working arrays."""
+        """Memory held now: fields, edge index, derived fields, A* working arrays, level maps."""
         with self._lock:
             derived = sum(item.nbytes for item in self._derived.values())
-        return int(self._fixed_nbytes + derived)
+        return int(self._fixed_nbytes + derived + self._sub_maps.nbytes)
 
     @property
     def held_nbytes(self) -> int:
@@ -84,12 +100,19 @@ class PlanningMap:
 
         :attr:`nbytes` counts them at their most, as a budget must.
         """
+        if self.scratch_of is not None:
+            return self.nbytes
         scratch = self._scratch.held_nbytes + self._timed_scratch.held_nbytes
         return self.nbytes - self.scratch_nbytes + scratch
 
     @property
     def scratch_nbytes(self) -> int:
-        """Most memory the search working arrays kept between searches hold (A*, time-aware)."""
+        """Most memory its own search working arrays hold between searches (A*, time-aware).
+
+        0 for a level's map, which shares those of the map it was made from.
+        """
+        if self.scratch_of is not None:
+            return 0
         return self._scratch.nbytes + self._timed_scratch.nbytes
 
     @property
@@ -107,7 +130,9 @@ class PlanningMap:
         >>> city.nbytes <= city.max_nbytes
         True
         """
-        return int(self._fixed_nbytes + self.derived_budget_bytes)
+        own = self._fixed_nbytes + self.derived_budget_bytes
+        levels = MAX_SUB_MAPS * (own - self.scratch_nbytes) if self.world.has_heights else 0
+        return int(own + levels)  # a level's map has some of the obstacles, on the same grid
 
     @property
     def _fixed_nbytes(self) -> int:
@@ -240,6 +265,7 @@ def build_map(
     margin_m: float = DEFAULT_MARGIN_M,
     deadline: Deadline | None = None,
     keep_search_arrays: bool = True,
+    scratch_of: PlanningMap | None = None,
 ) -> PlanningMap:
     """Validate the obstacles, cut them to the map, rasterise them and compute the clearance field.
 
@@ -247,8 +273,8 @@ def build_map(
     before anything else, so the work never follows a polygon beyond the map: it is about the
     grid's cells plus the cells the cut edges cross. ``max_cells`` bounds the grid and
     ``max_edge_cells`` those crossings (:class:`MapTooComplexError`), both checked before the
-    work they bound; ``deadline`` is checked between the stages. ``keep_search_arrays``: see
-    :class:`PlanningMap`.
+    work they bound; ``deadline`` is checked between the stages. ``keep_search_arrays`` and
+    ``scratch_of``: see :class:`PlanningMap`.
 
     >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
     >>> city.grid.shape
@@ -290,7 +316,7 @@ def build_map(
     deadline.check("map build")
     clearance = np.ascontiguousarray(field, dtype=np.float32)
     build_ms = (time.perf_counter() - started) * 1e3
-    return PlanningMap(world, grid, clearance, build_ms, keep_search_arrays)
+    return PlanningMap(world, grid, clearance, build_ms, keep_search_arrays, scratch_of)
 
 
 def _distance_to_outside(grid: Grid, box: Bounds) -> np.ndarray:

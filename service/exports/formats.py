@@ -58,9 +58,10 @@ def geojson_feature(
 
     Parameters
     ----------
-    coords : array_like, shape (N, 2)
+    coords : array_like, shape (N, 2) or (N, 3)
         The path's points in the caller's frame: ``(lon, lat)`` degrees or local ``(x, y)``
-        metres. N >= 2, all finite.
+        metres, with the height above ground in metres as a third position if given. N >= 2,
+        all finite.
     times_s : array_like, shape (N,)
         Seconds from departure at each point: finite, non-negative, non-decreasing.
     properties : mapping
@@ -87,6 +88,8 @@ def geojson_feature(
     {'type': 'LineString', 'coordinates': [[0.0, 0.0], [3.0, 4.0], [3.0, 8.0]]}
     >>> feature["properties"]
     {'length_m': 9.0, 'times': [0.0, 1.25, 2.25]}
+    >>> geojson_feature([[0, 0, 0], [0, 0, 30], [3, 4, 30]], [0, 10, 11.25], {})["geometry"]
+    {'type': 'LineString', 'coordinates': [[0.0, 0.0, 0.0], [0.0, 0.0, 30.0], [3.0, 4.0, 30.0]]}
 
     A single point is not a line:
 
@@ -96,8 +99,8 @@ def geojson_feature(
     ValueError: coords must hold at least 2 points, got 1
     """
     points = float_array(coords, "coords")
-    if points.ndim != 2 or points.shape[1] != 2:
-        raise ValueError(f"coords must have shape (N, 2), got {points.shape}")
+    if points.ndim != 2 or points.shape[1] not in (2, 3):
+        raise ValueError(f"coords must have shape (N, 2) or (N, 3), got {points.shape}")
     check_count(len(points), "coords")
     check_finite(points, "coords")
     times = vector(times_s, "times_s")
@@ -123,6 +126,7 @@ def qgc_plan(
     *,
     times_s: npt.ArrayLike | None = None,
     vehicle: QGCVehicle = PX4_QUADROTOR,
+    heights_m: npt.ArrayLike | None = None,
 ) -> dict[str, Any]:
     """Return a QGroundControl ``.plan`` document (JSON-ready dict) that flies the path.
 
@@ -140,6 +144,10 @@ def qgc_plan(
     vehicle : QGCVehicle, optional
         The MAV_AUTOPILOT value the plan is made for (PX4, 12, by default; ArduPilot is 3) and
         the MAV_TYPE value (a quadrotor, 2, by default).
+    heights_m : array_like, shape (N,), optional
+        The height of each point above home, metres, for a plan at a level (its vertical legs
+        are two points at one position): the items fly at these heights
+        (:mod:`service.exports.mission_items`) instead of ``altitude_m``.
 
     Returns
     -------
@@ -173,13 +181,20 @@ def qgc_plan(
     >>> items = qgc_plan(lon, lat, 30.0, 5.0, times_s=times)["mission"]["items"]
     >>> [item["command"] for item in items], items[2]["params"][:3]
     ([22, 178, 19, 21], [6.0, 0.0, 0.0])
+
+    A plan at a level climbs from the ground at the start and lands at the goal:
+
+    >>> lon, lat = [9.99, 9.99, 10.0, 10.0], [53.55, 53.55, 53.56, 53.56]
+    >>> items = qgc_plan(lon, lat, 30.0, 5.0, heights_m=[0, 40, 40, 0])["mission"]["items"]
+    >>> [(item["command"], item["params"][6]) for item in items]
+    [(22, 40.0), (178, 0.0), (16, 40.0), (21, 0.0)]
     >>> qgc_plan([9.99, 10.0], [53.55, 91.0], 30.0, 5.0)
     Traceback (most recent call last):
     ...
     ValueError: lat must lie within [-90, 90] degrees
     """
     lons, lats = lonlat(lon, lat)
-    items = mission_items(lons, lats, altitude_m, speed_mps, times_s)
+    items = mission_items(lons, lats, altitude_m, speed_mps, times_s, heights_m)
     return {
         "fileType": "Plan",
         "version": 1,
@@ -206,6 +221,7 @@ def qgc_wpl(
     speed_mps: float,
     *,
     times_s: npt.ArrayLike | None = None,
+    heights_m: npt.ArrayLike | None = None,
 ) -> str:
     """Return a MAVLink ``QGC WPL 110`` text mission that flies the path.
 
@@ -224,6 +240,8 @@ def qgc_wpl(
         Ground speed, metres per second (> 0).
     times_s : array_like, shape (N,), optional
         Seconds from departure at each point; waits become loiter items, as in :func:`qgc_plan`.
+    heights_m : array_like, shape (N,), optional
+        The height of each point above home, metres, as in :func:`qgc_plan`.
 
     Returns
     -------
@@ -253,7 +271,7 @@ def qgc_wpl(
     home = MissionItem(
         MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, (0.0, 0.0, 0.0, 0.0, lats[0], lons[0], 0.0)
     )
-    items = [home, *mission_items(lons, lats, altitude_m, speed_mps, times_s)]
+    items = [home, *mission_items(lons, lats, altitude_m, speed_mps, times_s, heights_m)]
     lines = ["QGC WPL 110"]
     for index, item in enumerate(items):
         current = 1 if index == 0 else 0

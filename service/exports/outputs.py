@@ -18,7 +18,7 @@ from service.schemas import (
     AlgorithmName,
     BaselineResult,
     BatchItem,
-    BatchPair,
+    BatchRequest,
     BatchResponse,
     LineStringFeature,
     OutputFormat,
@@ -54,7 +54,9 @@ def plan_responses() -> dict[int | str, dict[str, Any]]:
     }
 
 
-def _baseline(algorithm: str, outcome: PlanResult | PlanningError) -> BaselineResult:
+def _baseline(
+    algorithm: str, outcome: PlanResult | PlanningError, cruise_m: float
+) -> BaselineResult:
     name = AlgorithmName(algorithm)
     if isinstance(outcome, PlanningError):
         return BaselineResult(algorithm=name, reached=False, error=problem_for(outcome))
@@ -62,34 +64,36 @@ def _baseline(algorithm: str, outcome: PlanResult | PlanningError) -> BaselineRe
         algorithm=name,
         status=outcome.status,
         reached=outcome.reached,
-        metrics=convert.metrics_out(outcome),
+        metrics=convert.metrics_out(outcome, cruise_m),
     )
 
 
-def plan_response(outcome: PlanOutcome, map_id: str) -> PlanResponse:
-    """The JSON answer of a plan."""
-    result = outcome.result
+def plan_response(outcome: PlanOutcome, map_id: str, uav: UAVSettings) -> PlanResponse:
+    """The JSON answer of a plan; a flat plan's waypoints are at the vehicle's cruise height."""
+    result, cruise_m = outcome.result, convert.flat_cruise_m(uav)
     return PlanResponse(
         map_id=map_id,
         frame="wgs84" if outcome.entry.geographic else "local",
         algorithm=AlgorithmName(result.algorithm),
         status=result.status,
         reached=result.reached,
-        waypoints=convert.waypoints_out(outcome.entry, result.path),
-        metrics=convert.metrics_out(result),
-        baselines={name: _baseline(name, b) for name, b in outcome.baselines.items()},
+        waypoints=convert.waypoints_3d(outcome.entry, result, cruise_m),
+        metrics=convert.metrics_out(result, cruise_m),
+        baselines={name: _baseline(name, b, cruise_m) for name, b in outcome.baselines.items()},
     )
 
 
 def _mission(outcome: PlanOutcome, uav: UAVSettings, format: OutputFormat) -> Response:
-    path = outcome.result.path
+    result = outcome.result
+    path = result.path
     lon, lat = convert.lonlat_of(outcome.entry, path.points)
     times = path.times_s  # waits (one position twice) become loiter items
-    altitude, speed = uav.cruise_altitude_m, uav.speed_mps
+    altitude, speed = convert.flat_cruise_m(uav), uav.speed_mps
+    heights = result.level.heights_m if result.level is not None else None  # else flat
     if format == "qgc_plan":
-        document = formats.qgc_plan(lon, lat, altitude, speed, times_s=times)
+        document = formats.qgc_plan(lon, lat, altitude, speed, times_s=times, heights_m=heights)
         return _download(json.dumps(document), "application/json", "skyroute.plan")
-    text = formats.qgc_wpl(lon, lat, altitude, speed, times_s=times)
+    text = formats.qgc_wpl(lon, lat, altitude, speed, times_s=times, heights_m=heights)
     return _download(text, WPL_MEDIA_TYPE, "skyroute.waypoints")
 
 
@@ -103,21 +107,26 @@ def render_plan(outcome: PlanOutcome, request: PlanRequest, map_id: str) -> Resp
     """The answer in the request's format."""
     if request.format in ("qgc_plan", "wpl"):
         return _mission(outcome, request.uav, request.format)
-    answer = plan_response(outcome, map_id)
+    answer = plan_response(outcome, map_id, request.uav)
     if request.format == "json":
         return Response(answer.model_dump_json(), media_type="application/json")
     path = outcome.result.path
     lon, lat = convert.lonlat_of(outcome.entry, path.points)  # RFC 7946: WGS84
     properties = {**answer.model_dump(mode="json", exclude={"waypoints"}), "frame": "wgs84"}
-    coords = np.column_stack([lon, lat])
+    heights = convert.heights_of(outcome.result, convert.flat_cruise_m(request.uav))
+    coords = np.column_stack([lon, lat, heights])  # metres above ground, the third position
     feature = formats.geojson_feature(coords, path.times_s, properties)
     return _download(json.dumps(feature), GEOJSON_MEDIA_TYPE, "skyroute.geojson")
 
 
 def batch_response(
-    entry: MapEntry, map_id: str, outcomes: list[PlanResult | PlanningError], pairs: list[BatchPair]
+    entry: MapEntry,
+    map_id: str,
+    outcomes: list[PlanResult | PlanningError],
+    request: BatchRequest,
 ) -> BatchResponse:
     """The answer of a batch: every pair's plan or problem, in request order."""
+    pairs, cruise_m = request.pairs, convert.flat_cruise_m(request.uav)
     results = []
     for index, (pair, outcome) in enumerate(zip(pairs, outcomes, strict=True)):
         if isinstance(outcome, PlanningError):
@@ -130,8 +139,8 @@ def batch_response(
                 id=pair.id,
                 status=outcome.status,
                 reached=outcome.reached,
-                waypoints=convert.waypoints_out(entry, outcome.path),
-                metrics=convert.metrics_out(outcome),
+                waypoints=convert.waypoints_3d(entry, outcome, cruise_m),
+                metrics=convert.metrics_out(outcome, cruise_m),
             )
         )
     failed = sum(item.error is not None for item in results)

@@ -13,9 +13,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from planner import (
+    AltitudeConfig,
     APFConfig,
     CityMap,
     Grid,
+    LevelConfig,
     LocalFrame,
     PlannerConfig,
     PlanResult,
@@ -31,13 +33,19 @@ from service.schemas import (
     MapSummary,
     PlanMetrics,
     PlannerSettings,
+    PlanUAVSettings,
     SeparationOut,
     UAVSettings,
     Waypoint,
+    Waypoint3D,
 )
 
 __all__ = [
+    "altitude_config",
+    "endpoint_to_local",
+    "flat_cruise_m",
     "from_local",
+    "heights_of",
     "lonlat_of",
     "map_summary",
     "metrics_out",
@@ -46,6 +54,7 @@ __all__ = [
     "require_georeference",
     "to_local",
     "uav_config",
+    "waypoints_3d",
     "waypoints_out",
 ]
 
@@ -56,6 +65,11 @@ def to_local(entry: MapEntry, point: Sequence[float]) -> tuple[float, float]:
         return float(point[0]), float(point[1])
     x, y = entry.frame.to_local(np.asarray(float(point[0])), np.asarray(float(point[1])))
     return float(x), float(y)
+
+
+def endpoint_to_local(entry: MapEntry, point: Sequence[float]) -> tuple[float, ...]:
+    """A start or goal in local metres: ``(x, y)``, or ``(x, y, z)`` with its height kept."""
+    return (*to_local(entry, point), *(float(z) for z in point[2:3]))
 
 
 def from_local(entry: MapEntry, points: np.ndarray) -> np.ndarray:
@@ -91,14 +105,40 @@ def lonlat_of(entry: MapEntry, points: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return np.asarray(lon, dtype=float), np.asarray(lat, dtype=float)
 
 
-def uav_config(uav: UAVSettings) -> UAVConfig:
-    """The planner's vehicle."""
+def uav_config(uav: UAVSettings, altitude: AltitudeConfig | None = None) -> UAVConfig:
+    """The planner's vehicle (at a level with ``altitude``, else flat)."""
     return UAVConfig(
         radius_m=uav.radius_m,
         speed_mps=uav.speed_mps,
         safety_distance_m=uav.safety_distance_m,
         can_hover=uav.can_hover,
+        altitude=altitude,
     )
+
+
+def altitude_config(uav: UAVSettings, at_level: bool) -> AltitudeConfig | None:
+    """The vertical envelope a plan flies in: the request's, else (``at_level``) the default.
+
+    The default envelope prefers ``cruise_altitude_m`` held within its band; neither given
+    nor ``at_level`` (a map without heights, endpoints on the ground): None, a flat plan.
+    """
+    given = uav.altitude if isinstance(uav, PlanUAVSettings) else None
+    if given is not None:
+        return AltitudeConfig(
+            min_m=given.min_m, max_m=given.max_m, cruise_m=given.cruise_m,
+            climb_mps=given.climb_mps, descent_mps=given.descent_mps,
+            vertical_clearance_m=given.vertical_clearance_m,
+        )  # fmt: skip
+    if not at_level:
+        return None
+    band = AltitudeConfig()
+    return AltitudeConfig(cruise_m=min(max(uav.cruise_altitude_m, band.min_m), band.max_m))
+
+
+def flat_cruise_m(uav: UAVSettings) -> float:
+    """The height a flat plan is written at: the envelope's preferred cruise, else the setting."""
+    given = altitude_config(uav, at_level=False)
+    return given.preferred_cruise_m if given is not None else float(uav.cruise_altitude_m)
 
 
 def planner_config(settings: PlannerSettings, deadline_s: float) -> PlannerConfig:
@@ -116,6 +156,7 @@ def planner_config(settings: PlannerSettings, deadline_s: float) -> PlannerConfi
         local_detours=settings.local_detours,
         margin_keep=settings.margin_keep,
         deadline_s=deadline_s,
+        levels=LevelConfig(climb_weight=settings.climb_weight),
     )
 
 
@@ -131,13 +172,14 @@ def separations_out(found: Sequence[Separation]) -> list[SeparationOut]:
     ]
 
 
-def metrics_out(result: PlanResult) -> PlanMetrics:
+def metrics_out(result: PlanResult, flat_cruise_m: float | None = None) -> PlanMetrics:
     """A plan's metrics as the response model (infinite distances become null).
 
     A plan that stops short of the goal (``apf`` in a local minimum) has no arrival: its
-    ``arrival_s`` is null, and its length and flight time are those of the part it flew.
+    ``arrival_s`` is null, and its length and flight time are those of the part it flew. A
+    plan at a level gives its level, climb and descent; a flat one ``flat_cruise_m``.
     """
-    metrics = result.metrics
+    metrics, level = result.metrics, result.level
     return PlanMetrics(
         length_m=metrics.length_m,
         min_clearance_m=_finite_or_none(metrics.min_clearance_m),
@@ -154,7 +196,17 @@ def metrics_out(result: PlanResult) -> PlanMetrics:
         separations=separations_out(metrics.separations),
         wait_s=metrics.wait_s,
         arrival_s=_finite_or_none(metrics.arrival_s) if result.reached else None,
+        cruise_m=level.cruise_m if level is not None else flat_cruise_m,
+        climb_m=level.climb_m if level is not None else None,
+        descent_m=level.descent_m if level is not None else None,
     )
+
+
+def heights_of(result: PlanResult, flat_cruise_m: float) -> np.ndarray:
+    """The height of each waypoint: the plan's profile, else ``flat_cruise_m`` throughout."""
+    if result.level is not None:
+        return result.level.heights_m
+    return np.full(len(result.path.points), float(flat_cruise_m))
 
 
 def waypoints_out(entry: MapEntry, path: TimedPath) -> list[Waypoint]:
@@ -163,6 +215,16 @@ def waypoints_out(entry: MapEntry, path: TimedPath) -> list[Waypoint]:
     return [
         Waypoint(x=float(x), y=float(y), t=float(t))
         for (x, y), t in zip(coords.tolist(), path.times_s.tolist(), strict=True)
+    ]
+
+
+def waypoints_3d(entry: MapEntry, result: PlanResult, flat_cruise_m: float) -> list[Waypoint3D]:
+    """A plan's waypoints with their heights (:func:`heights_of`) and times, in the map's frame."""
+    coords, path = from_local(entry, result.path.points), result.path
+    heights = heights_of(result, flat_cruise_m).tolist()
+    return [
+        Waypoint3D(x=float(x), y=float(y), z=float(z), t=float(t))
+        for (x, y), z, t in zip(coords.tolist(), heights, path.times_s.tolist(), strict=True)
     ]
 
 
@@ -178,6 +240,7 @@ def map_summary(entry: MapEntry, map_id: str | None = None) -> MapSummary:
         origin=origin,
         grid=grid,
         obstacle_count=entry.obstacle_count,
+        heights=entry.has_heights,
         vertex_count=entry.vertex_count,
         build_ms=entry.city.build_ms,
         kind="city" if entry.is_city else "grid",

@@ -28,13 +28,14 @@ from service.flows import airspace_reads, convert
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import restate
+from service.problems.errors import NotOnCityMapError
 from service.schemas import (
     AlgorithmName,
     BatchPair,
     BatchRequest,
+    Endpoint,
     PlannerSettings,
     PlanRequest,
-    Point,
     UAVSettings,
 )
 
@@ -62,7 +63,7 @@ class _Job:
     deadline: Deadline
     tracks: tuple[Track, ...] = ()
 
-    def plan(self, start: Point, goal: Point, algorithm: AlgorithmName) -> PlanResult:
+    def plan(self, start: Endpoint, goal: Endpoint, algorithm: AlgorithmName) -> PlanResult:
         """One planner call, counted in the metrics by outcome."""
         metrics = self.runtime.metrics
         try:
@@ -77,14 +78,22 @@ class _Job:
         metrics.plan_time.labels(algorithm=algorithm).observe(result.metrics.planning_ms / 1e3)
         return result
 
-    def _call(self, start: Point, goal: Point, algorithm: AlgorithmName) -> PlanResult:
-        """The planner's call: on a city map the windowed plan (static only), else ``plan``."""
+    def _call(self, start: Endpoint, goal: Endpoint, algorithm: AlgorithmName) -> PlanResult:
+        """The planner's call: on a city map the windowed plan (static only), else ``plan``.
+
+        At a level (:func:`convert.altitude_config`) where the request gives ``uav.altitude``,
+        the map has heights or an endpoint is in the air.
+        """
         local_start, local_goal = (
-            convert.to_local(self.entry, start),
-            convert.to_local(self.entry, goal),
+            convert.endpoint_to_local(self.entry, start),
+            convert.endpoint_to_local(self.entry, goal),
         )
         config = convert.planner_config(self.settings, self.deadline.budget_s or 0.0)
-        uav = convert.uav_config(self.uav)
+        in_air = len(start) == 3 or len(goal) == 3
+        altitude = convert.altitude_config(self.uav, self.entry.has_heights or in_air)
+        if isinstance(self.entry.city, CityMap) and altitude is not None:
+            raise NotOnCityMapError("plans at a level (uav.altitude, a start or goal with z)")
+        uav = convert.uav_config(self.uav, altitude)
         if isinstance(self.entry.city, CityMap) and self.tracks:  # in one window round the route
             feature = "plans with moving obstacles or intents"
             window = self.entry.grid_map(feature, [(local_start, local_goal)], self.deadline)

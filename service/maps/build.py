@@ -8,6 +8,7 @@ planner's own :class:`~planner.geometry.grid.Grid` before any polygon is touched
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -19,6 +20,7 @@ from planner import (
     CityMap,
     Deadline,
     Grid,
+    HeightRule,
     InvalidMapError,
     LocalFrame,
     MapTooComplexError,
@@ -39,6 +41,7 @@ from service.schemas import (
     GeoJSONMap,
     LocalMap,
     MultiPolygonGeometry,
+    ObstacleIn,
     PolygonGeometry,
 )
 
@@ -163,10 +166,18 @@ def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
             raise InvalidMapError(
                 f"obstacle {names[index]!r} is not a valid polygon", obstacle_id=names[index]
             ) from error
+    default_top = map_in.default_height_m or math.inf
     return [
-        Obstacle(name, polygon, ObstacleKind(item.kind))
+        Obstacle(name, polygon, ObstacleKind(item.kind), *_local_heights(item, default_top))
         for name, polygon, item in zip(names, polygons, items, strict=True)
     ]
+
+
+def _local_heights(item: ObstacleIn, default_top_m: float) -> tuple[float, float]:
+    """``(base_m, top_m)`` of a local obstacle: a building's or a zone's (floor, ceiling)."""
+    if item.kind == "no_fly":
+        return item.floor_m or 0.0, item.ceiling_m or math.inf
+    return item.min_height_m or 0.0, item.height_m or default_top_m
 
 
 def _build(
@@ -178,11 +189,14 @@ def _build(
 ) -> PlanningMap | CityMap:
     """A city map when the grid is past ``max_cells`` (and cities are on), else the grid map.
 
+    A city map plans flat so far: its obstacles are walls at every height.
+
     ``counts`` (obstacles, vertices) are checked against the grid map's limits here.
     """
     if _check_cells(bounds, resolution_m, limits):
         assert limits.city is not None  # _check_cells says city only when cities are on
-        return limits.city.build(obstacles, as_bounds(bounds), resolution_m, limits.deadline)
+        walls = [replace(o, base_m=0.0, top_m=math.inf) for o in obstacles]  # flat so far
+        return limits.city.build(walls, as_bounds(bounds), resolution_m, limits.deadline)
     _check_counts(counts, limits)
     return build_map(
         obstacles,
@@ -219,12 +233,23 @@ def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
         raise InvalidMapError(f"feature {index} is not a polygon", obstacle_id=str(index))
     obstacle_id = str(name) if name not in (None, "") else str(index)
     _check_antimeridian(geometry, obstacle_id)
+    kept = {tag: properties[tag] for tag in _HEIGHT_TAGS if tag in properties}
     return {
         "type": "Feature",
         "id": obstacle_id,
-        "properties": {"kind": properties.get("kind")},
+        "properties": {"kind": properties.get("kind"), **kept},
         "geometry": {"type": geometry.type, "coordinates": coordinates},
     }
+
+
+_HEIGHT_TAGS = (
+    "height",
+    "building:levels",
+    "min_height",
+    "building:min_level",
+    "floor_m",
+    "ceiling_m",
+)
 
 
 def _check_antimeridian(geometry: PolygonGeometry | MultiPolygonGeometry, name: str) -> None:
@@ -259,7 +284,12 @@ def _build_geojson(
     kept = _obstacle_features(map_in)
     collection = {"type": "FeatureCollection", "features": [_feature_dict(*k) for k in kept]}
     frame = LocalFrame.centred_on(map_in.bbox) if map_in.bbox is not None else None
-    obstacles, frame = obstacles_from_geojson(collection, frame)
+    default = HeightRule()
+    rule = HeightRule(
+        map_in.level_height_m or default.level_height_m,
+        map_in.default_height_m or default.default_height_m,
+    )
+    obstacles, frame = obstacles_from_geojson(collection, frame, heights=rule)
     if map_in.bbox is not None:
         bounds = _local_box(frame, map_in.bbox)
     else:

@@ -61,6 +61,14 @@ class MapEntry:
         return self.city.bounds if isinstance(self.city, CityMap) else self.city.world.bounds
 
     @property
+    def has_heights(self) -> bool:
+        """Whether a plan on it is at a level: an obstacle has a top or an underside.
+
+        Never on a city map, whose obstacles are walls at every height so far.
+        """
+        return isinstance(self.city, PlanningMap) and self.city.world.has_heights
+
+    @property
     def is_city(self) -> bool:
         """Whether the map is a city map (fine windows along routes, no grid of the whole)."""
         return isinstance(self.city, CityMap)

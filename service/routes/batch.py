@@ -71,4 +71,4 @@ async def plan_batch(body: BatchRequest, runtime: RuntimeDep, request: Request) 
         raise stopped[0]
     done = [outcome for outcome in outcomes if outcome is not None]
     map_id = body.map_id or entry.map_id
-    return await runtime.run(outputs.batch_response, entry, map_id, done, body.pairs)
+    return await runtime.run(outputs.batch_response, entry, map_id, done, body)

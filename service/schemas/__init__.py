@@ -17,6 +17,7 @@ from service.schemas.batch import BatchItem, BatchPair, BatchRequest, BatchRespo
 from service.schemas.common import (
     DEMO_MAP_ID,
     AlgorithmName,
+    Endpoint,
     FrameName,
     OutputFormat,
     PlanStatusName,
@@ -49,6 +50,7 @@ from service.schemas.plan import (
     PlanResponse,
     QGCPlanDocument,
     Waypoint,
+    Waypoint3D,
 )
 from service.schemas.problems import FieldError, Problem
 from service.schemas.streaming import (
@@ -68,7 +70,7 @@ from service.schemas.streaming import (
     TimedPlan,
 )
 from service.schemas.tracks import MovingObstacleIn, SeparationOut, TrackSample
-from service.schemas.tuning import PlannerSettings, UAVSettings
+from service.schemas.tuning import AltitudeSettings, PlannerSettings, PlanUAVSettings, UAVSettings
 
 __all__ = [
     "DEMO_MAP_ID",
@@ -125,6 +127,10 @@ __all__ = [
     "TimedPlan",
     "TrackSample",
     "UAVSettings",
+    "AltitudeSettings",
+    "PlanUAVSettings",
+    "Endpoint",
     "Warming",
     "Waypoint",
+    "Waypoint3D",
 ]

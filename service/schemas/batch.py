@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from service.schemas.common import FrameName, PlanStatusName, Point, StrictModel
+from service.schemas.common import Endpoint, FrameName, PlanStatusName, StrictModel
 from service.schemas.maps import MapReference
-from service.schemas.plan import PlanMetrics, Waypoint
+from service.schemas.plan import PlanMetrics, Waypoint3D
 from service.schemas.problems import Problem
 from service.schemas.tracks import MovingObstacleIn
-from service.schemas.tuning import PlannerSettings, UAVSettings
+from service.schemas.tuning import PlannerSettings, PlanUAVSettings
 
 __all__ = ["BatchItem", "BatchPair", "BatchRequest", "BatchResponse"]
 
@@ -20,8 +20,8 @@ class BatchPair(StrictModel):
     id: str | None = Field(
         None, max_length=200, description="Caller's name for the pair.", examples=["drone-7"]
     )
-    start: Point
-    goal: Point
+    start: Endpoint
+    goal: Endpoint
 
 
 class BatchRequest(MapReference):
@@ -40,8 +40,8 @@ class BatchRequest(MapReference):
         description="The pairs (the service's max_batch_size setting caps their number).",
         examples=[[{"id": "drone-7", "start": [8, 8], "goal": [392, 388]}]],
     )
-    uav: UAVSettings = Field(
-        default_factory=UAVSettings, description="The vehicle.", examples=[{"radius_m": 0.5}]
+    uav: PlanUAVSettings = Field(
+        default_factory=PlanUAVSettings, description="The vehicle.", examples=[{"radius_m": 0.5}]
     )
     planner: PlannerSettings = Field(
         default_factory=PlannerSettings,
@@ -63,7 +63,9 @@ class BatchItem(BaseModel):
     id: str | None = Field(None, description="The pair's id from the request.")
     status: PlanStatusName | None = Field(None, description="How the run ended (if planned).")
     reached: bool = Field(False, description="Whether the path ends at the goal.")
-    waypoints: list[Waypoint] | None = Field(None, description="The timed path (if planned).")
+    waypoints: list[Waypoint3D] | None = Field(
+        None, description="The timed path with heights (if planned)."
+    )
     metrics: PlanMetrics | None = Field(None, description="Figures of the path (if planned).")
     error: Problem | None = Field(None, description="Why the pair failed (if it did).")
 

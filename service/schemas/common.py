@@ -19,11 +19,13 @@ __all__ = [
     "DEMO_MAP_ID",
     "AlgorithmName",
     "Coordinate",
+    "Endpoint",
     "Finite",
     "Flag",
     "FrameName",
     "FreeJSON",
     "GeoPosition",
+    "HeightAboveGround",
     "Latitude",
     "LocalPosition",
     "Longitude",
@@ -55,6 +57,16 @@ Point = Annotated[
     tuple[Coordinate, Coordinate],
     Field(
         description="[x, y] in metres for a local map, [lon, lat] in degrees for a GeoJSON map.",
+        examples=[[8.0, 8.0]],
+    ),
+]
+HeightAboveGround = Annotated[Number, Field(ge=0, le=10_000)]  # metres
+Endpoint = Annotated[
+    tuple[Coordinate, Coordinate] | tuple[Coordinate, Coordinate, HeightAboveGround],
+    Field(
+        description="[x, y] in metres for a local map, [lon, lat] in degrees for a GeoJSON map, "
+        "on the ground; [x, y, z] or [lon, lat, z] in the air, z metres above ground (the plan "
+        "is then at a level, see uav.altitude).",
         examples=[[8.0, 8.0]],
     ),
 ]

@@ -4,6 +4,11 @@ Every Polygon or MultiPolygon feature is an obstacle (holes respected), other ge
 ignored; ``properties.kind == "no_fly"`` marks a no-fly zone, anything else is a building. With
 ``only_buildings`` only features whose ``properties.building`` is set (and not ``"no"``) and
 no-fly zones are kept, so raw OpenStreetMap extracts plan as they are.
+
+Heights: a building's ``height`` or ``building:levels`` (times ``level_height_m``) is its top,
+its ``min_height`` or ``building:min_level`` its underside; a no-fly zone's ``floor_m`` and
+``ceiling_m`` its floor and ceiling (:mod:`planner.geometry.heights`); a building with no
+height takes ``default_height_m`` (without end by default: a wall at every height).
 """
 
 from __future__ import annotations
@@ -83,7 +88,8 @@ class Feature(BaseModel):
     properties: dict[str, FreeJSON] | None = Field(
         None,
         description="Free-form properties; 'kind': 'no_fly' marks a no-fly zone, 'building' "
-        "marks an OpenStreetMap building.",
+        "marks an OpenStreetMap building; 'height', 'building:levels', 'min_height', "
+        "'building:min_level' (buildings) and 'floor_m', 'ceiling_m' (zones) give heights.",
         examples=[{"building": "yes"}],
     )
     geometry: Geometry | None = Field(
@@ -137,6 +143,22 @@ class GeoJSONMap(BaseModel):
         le=10_000,
         description="Free band around the obstacles' extent when bbox is absent, in metres.",
         examples=[5.0],
+    )
+    level_height_m: Number | None = Field(
+        None,
+        gt=0,
+        le=100,
+        description="Metres per building level, for building:levels and building:min_level; "
+        "default 3.",
+        examples=[3.0],
+    )
+    default_height_m: Number | None = Field(
+        None,
+        gt=0,
+        le=10_000,
+        description="The top of a building with neither height nor building:levels, metres "
+        "above ground; null: without end (a wall at every height).",
+        examples=[12.0],
     )
     only_buildings: Flag = Field(
         False,

@@ -19,6 +19,7 @@ from service.schemas.common import (
     Number,
     StrictModel,
 )
+from service.schemas.common import HeightAboveGround as Height
 from service.schemas.geojson import GeoJSONMap
 
 __all__ = [
@@ -65,6 +66,46 @@ class ObstacleIn(StrictModel):
         description="Interior rings (courtyards) [[[x, y], ...], ...] in metres.",
         examples=[[[[45, 45], [55, 45], [55, 55], [45, 55]]]],
     )
+    height_m: Height | None = Field(
+        None,
+        gt=0,
+        description="A building's top, metres above ground; default the map's default_height_m "
+        "(without end by default: a wall at every height).",
+        examples=[12.0],
+    )
+    min_height_m: Height | None = Field(
+        None,
+        description="A building's underside (a bridge, an overhang), metres above ground; "
+        "default 0.",
+        examples=[0.0],
+    )
+    floor_m: Height | None = Field(
+        None, description="A no-fly zone's floor, metres above ground; default 0.", examples=[60.0]
+    )
+    ceiling_m: Height | None = Field(
+        None,
+        gt=0,
+        description="A no-fly zone's ceiling, metres above ground; default without end.",
+        examples=[150.0],
+    )
+
+    @model_validator(mode="after")
+    def _heights(self) -> ObstacleIn:
+        name = repr(self.id) if self.id is not None else "this obstacle"
+        given = {"building": ("floor_m", "ceiling_m"), "no_fly": ("height_m", "min_height_m")}
+        wrong = [key for key in given[self.kind] if getattr(self, key) is not None]
+        if wrong:
+            right = (
+                "height_m and min_height_m" if self.kind == "building" else "floor_m and ceiling_m"
+            )
+            raise ValueError(f"obstacle {name}: a {self.kind} takes {right}, not {wrong[0]}")
+        base = self.min_height_m if self.kind == "building" else self.floor_m
+        top = self.height_m if self.kind == "building" else self.ceiling_m
+        if base is not None and top is not None and base >= top:
+            raise ValueError(
+                f"obstacle {name}: its underside ({base:g} m) must be below its top ({top:g} m)"
+            )
+        return self
 
 
 class LocalMap(StrictModel):
@@ -88,6 +129,13 @@ class LocalMap(StrictModel):
         description="Georeference: the lon/lat of the local point (0, 0), x east and y north in "
         "an azimuthal-equidistant projection there. Needed only for the qgc_plan and wpl formats.",
         examples=[{"lon": 9.9937, "lat": 53.5511}],
+    )
+    default_height_m: Height | None = Field(
+        None,
+        gt=0,
+        description="The top of a building without height_m, metres above ground; null: "
+        "without end (a wall at every height).",
+        examples=[12.0],
     )
 
     @model_validator(mode="after")
@@ -151,6 +199,10 @@ class MapSummary(BaseModel):
     origin: GeoPoint | None = Field(None, description="lon/lat of the local frame's origin.")
     grid: GridInfo = Field(description="The planning grid.")
     obstacle_count: int = Field(description="Obstacles in the map (after any filter).")
+    heights: bool = Field(
+        False,
+        description="Whether any obstacle has a top or an underside (a plan on it is at a level).",
+    )
     vertex_count: int = Field(description="Polygon vertices of those obstacles.")
     build_ms: float = Field(description="Time to build the grid and fields, milliseconds.")
     kind: Literal["grid", "city"] = Field(

@@ -8,17 +8,17 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from service.schemas.common import (
     AlgorithmName,
+    Endpoint,
     Flag,
     FrameName,
     Number,
     OutputFormat,
     PlanStatusName,
-    Point,
 )
 from service.schemas.maps import MapReference
 from service.schemas.problems import Problem
 from service.schemas.tracks import MovingObstacleIn, SeparationOut
-from service.schemas.tuning import PlannerSettings, UAVSettings
+from service.schemas.tuning import PlannerSettings, PlanUAVSettings
 
 __all__ = [
     "BaselineResult",
@@ -28,6 +28,7 @@ __all__ = [
     "PlanResponse",
     "QGCPlanDocument",
     "Waypoint",
+    "Waypoint3D",
 ]
 
 _PLAN_EXAMPLE: dict[str, Any] = {
@@ -42,10 +43,10 @@ class PlanRequest(MapReference):
     """One plan from start to goal, with optional baseline comparison and output format."""
 
     model_config = ConfigDict(json_schema_extra={"examples": [_PLAN_EXAMPLE]})
-    start: Point
-    goal: Point
-    uav: UAVSettings = Field(
-        default_factory=UAVSettings, description="The vehicle.", examples=[{"radius_m": 0.5}]
+    start: Endpoint
+    goal: Endpoint
+    uav: PlanUAVSettings = Field(
+        default_factory=PlanUAVSettings, description="The vehicle.", examples=[{"radius_m": 0.5}]
     )
     planner: PlannerSettings = Field(
         default_factory=PlannerSettings,
@@ -108,6 +109,20 @@ class Waypoint(BaseModel):
     t: float = Field(description="Time at this point, seconds from departure (t = 0).")
 
 
+class Waypoint3D(Waypoint):
+    """A point of a plan with its height and time; a wait is two waypoints at one place.
+
+    A vertical leg (take-off and climb at the start, descent and landing at the goal) is two
+    waypoints at one x, y with different z.
+    """
+
+    z: float = Field(
+        description="Height above ground, metres: the level and the vertical legs of a plan at "
+        "a level; the cruise height (uav.cruise_altitude_m) throughout a flat plan.",
+        examples=[30.0],
+    )
+
+
 class PlanMetrics(BaseModel):
     """Figures of the final path, measured exactly against the polygons.
 
@@ -116,12 +131,16 @@ class PlanMetrics(BaseModel):
     """
 
     length_m: float = Field(
-        description="Path length in metres; where reached is false, of the part before the run "
-        "stopped short of the goal, not of a flight to it.",
+        description="Horizontal path length in metres (the vertical legs are climb_m and "
+        "descent_m); where reached is false, of the part before the run stopped short of the "
+        "goal, not of a flight to it.",
         examples=[555.0],
     )
     min_clearance_m: float | None = Field(
-        description="Smallest distance from the path to an obstacle, metres; null if none.",
+        description="Smallest distance from the path to an obstacle, metres; null if none. For "
+        "a plan at a level: the horizontal distance to what reaches the level (the vertical "
+        "legs keep the required clearance from what they pass; an exact 3D clearance to what is "
+        "flown over or under is to come).",
         examples=[2.97],
     )
     mean_clearance_m: float | None = Field(
@@ -137,8 +156,9 @@ class PlanMetrics(BaseModel):
     waypoint_count: int = Field(description="Number of waypoints.", examples=[8])
     max_turn_deg: float = Field(description="Largest heading change at a waypoint, degrees.")
     flight_time_s: float = Field(
-        description="Time to fly the path at cruise speed, seconds; where reached is false, of "
-        "the part before the run stopped (no arrival: see arrival_s)."
+        description="Time to fly the path at cruise speed, seconds, with the climbs and descents "
+        "of a plan at a level; where reached is false, of the part before the run stopped (no "
+        "arrival: see arrival_s)."
     )
     planning_ms: float = Field(description="The planner's own time, milliseconds.")
     expanded_nodes: int = Field(description="Search nodes expanded (A*) or APF steps.")
@@ -160,6 +180,24 @@ class PlanMetrics(BaseModel):
         "not reach the goal.",
         examples=[142.5],
     )
+    cruise_m: float | None = Field(
+        None,
+        description="The level the plan cruises at, metres above ground (a flat plan: the "
+        "cruise height it is written at).",
+        examples=[30.0],
+    )
+    climb_m: float | None = Field(
+        None,
+        description="Metres climbed on the vertical legs of a plan at a level; null for a flat "
+        "plan (its take-off and landing are the autopilot's).",
+        examples=[30.0],
+    )
+    descent_m: float | None = Field(
+        None,
+        description="Metres descended on the vertical legs of a plan at a level; null for a "
+        "flat plan.",
+        examples=[30.0],
+    )
 
 
 class BaselineResult(BaseModel):
@@ -180,9 +218,9 @@ class PlanResponse(BaseModel):
     algorithm: AlgorithmName = Field(description="The algorithm that made the plan.")
     status: PlanStatusName = Field(description="How the run ended; 'reached' is success.")
     reached: bool = Field(description="Whether the path ends at the goal.")
-    waypoints: list[Waypoint] = Field(
-        description="The path from the start to the goal, timed (where reached is false, to "
-        "where the run stopped)."
+    waypoints: list[Waypoint3D] = Field(
+        description="The path from the start to the goal, with heights, timed (where reached "
+        "is false, to where the run stopped)."
     )
     metrics: PlanMetrics = Field(description="Figures of the path.")
     baselines: dict[str, BaselineResult] = Field(

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
-from planner import Algorithm, APFConfig, PlannerConfig, UAVConfig
+from planner import Algorithm, AltitudeConfig, APFConfig, PlannerConfig, UAVConfig
 from service.schemas.common import AlgorithmName, Flag, Number, StrictModel
 
-__all__ = ["PlannerSettings", "UAVSettings"]
+__all__ = ["AltitudeSettings", "PlanUAVSettings", "PlannerSettings", "UAVSettings"]
 
 _UAV, _APF, _PLANNER = UAVConfig(), APFConfig(), PlannerConfig()  # defaults come from the planner
+_ALTITUDE = AltitudeConfig()
 
 
 class UAVSettings(StrictModel):
@@ -45,6 +46,70 @@ class UAVSettings(StrictModel):
         "obstacles may then wait in place.",
         examples=[True],
     )
+
+
+class AltitudeSettings(StrictModel):
+    """The vehicle's vertical envelope: its cruise band (m above ground), climb and descent.
+
+    A plan with it is at one level in the band (the least flight time
+    of a handful tried: the preferred cruise_m, just over the roofs and just under the zones'
+    floors near the plans, the band's bottom), over what the level clears by
+    vertical_clearance_m and round what reaches it, with vertical legs at the start and goal.
+    """
+
+    min_m: Number = Field(
+        _ALTITUDE.min_m, ge=0, le=10_000, description="Lowest cruise level.", examples=[20.0]
+    )
+    max_m: Number = Field(
+        _ALTITUDE.max_m, gt=0, le=10_000, description="Highest cruise level.", examples=[120.0]
+    )
+    cruise_m: Number | None = Field(
+        None,
+        ge=0,
+        le=10_000,
+        description="Preferred cruise level; default 30 m held within [min_m, max_m].",
+        examples=[40.0],
+    )
+    climb_mps: Number = Field(
+        _ALTITUDE.climb_mps, gt=0, le=100, description="Climb rate, m/s.", examples=[3.0]
+    )
+    descent_mps: Number = Field(
+        _ALTITUDE.descent_mps, gt=0, le=100, description="Descent rate, m/s.", examples=[1.5]
+    )
+    vertical_clearance_m: Number = Field(
+        _ALTITUDE.vertical_clearance_m,
+        ge=0,
+        le=1_000,
+        description="Height kept above a roof (or below a zone's floor) it flies over (under).",
+        examples=[5.0],
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> AltitudeSettings:
+        if self.min_m > self.max_m:
+            raise ValueError(f"altitude: min_m ({self.min_m:g}) must not be above max_m")
+        if self.cruise_m is not None and not self.min_m <= self.cruise_m <= self.max_m:
+            raise ValueError(f"altitude: cruise_m ({self.cruise_m:g}) must lie in [min_m, max_m]")
+        return self
+
+
+class PlanUAVSettings(UAVSettings):
+    """The vehicle of a static plan or batch, which may also give its vertical envelope."""
+
+    altitude: AltitudeSettings | None = Field(
+        None,
+        description="The vertical envelope: the plan is then at a level (also on a map with "
+        "heights, or with a start or goal in the air, with the default envelope and "
+        "cruise_altitude_m as its preferred cruise); without, on a map without heights, it is "
+        "flat at cruise_altitude_m. With moving obstacles plans are flat so far.",
+        examples=[{"min_m": 20, "max_m": 60, "cruise_m": 30}],
+    )
+
+    @model_validator(mode="after")
+    def _one_cruise(self) -> PlanUAVSettings:
+        if self.altitude is not None and "cruise_altitude_m" in self.model_fields_set:
+            raise ValueError("give altitude.cruise_m or cruise_altitude_m, not both")
+        return self
 
 
 class PlannerSettings(StrictModel):
@@ -114,4 +179,12 @@ class PlannerSettings(StrictModel):
             "detours); between, that share of the way up."
         ),
         examples=[_PLANNER.margin_keep, 0.5],
+    )
+    climb_weight: Number = Field(
+        _PLANNER.levels.climb_weight,
+        ge=0,
+        le=100,
+        description="A plan at a level: how many seconds of flight a second of climbing costs "
+        "(1: flight time alone; above 1 weighs the energy of climbing).",
+        examples=[1.0],
     )

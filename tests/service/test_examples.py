@@ -76,8 +76,9 @@ def _check(path: str, name: str, body: dict[str, Any], response: Any) -> None:
         assert response.headers["content-type"].startswith(media)
         assert "attachment; filename=" in response.headers["content-disposition"]
         if body["format"] == "geojson":
-            lon, lat = response.json()["geometry"]["coordinates"][0]
+            lon, lat, z = response.json()["geometry"]["coordinates"][0]
             assert 9.9 < lon < 10.1 and 53.5 < lat < 53.6  # WGS84, the demo's georeference
+            assert z == body.get("uav", {}).get("cruise_altitude_m", 30.0)  # a flat plan
     elif path == "/v1/plan":
         _check_plan(response.json(), body)
     elif path == "/v1/plan/batch":

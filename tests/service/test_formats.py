@@ -53,7 +53,7 @@ def test_geojson_feature_is_json_and_leaves_properties_alone() -> None:
     [
         ([[0, 0]], [0.0], {}, "at least 2 points"),
         ([0, 1, 2], [0.0, 1.0, 2.0], {}, "shape"),
-        ([[0, 0, 0], [1, 1, 1]], [0.0, 1.0], {}, "shape"),
+        ([[0, 0, 0, 0], [1, 1, 1, 1]], [0.0, 1.0], {}, "shape"),  # 2 or 3 positions
         ([[0, 0], [1, 1]], [0.0], {}, "one time per point"),
         ([[0, 0], [1, math.nan]], [0.0, 1.0], {}, "coords must be finite"),
         ([[0, 0], [1, 1]], [0.0, math.inf], {}, "times_s must be finite"),

@@ -9,6 +9,7 @@ import pytest
 import shapely
 
 from bench.common.datasets import HAMBURG_DATASETS, load_footprints
+from planner import AltitudeConfig, HeightRule, obstacles_from_geojson
 
 
 @pytest.mark.shared_data
@@ -32,7 +33,9 @@ def test_raw_osm_footprints_register_and_plan_in_lon_lat(bench_data, client):
     answer = batch.json()
     assert answer["frame"] == "wgs84" and answer["succeeded"] >= len(pairs) // 2
 
-    union = shapely.union_all([o.geometry for o in footprints.obstacles])
+    is_building = lambda feature: bool((feature["properties"] or {}).get("building"))  # noqa: E731
+    raised, _ = obstacles_from_geojson(collection, footprints.frame, is_building, HeightRule())
+    clearance_m = AltitudeConfig().vertical_clearance_m  # building:levels: a plan at a level
     for pair, result in zip(pairs, answer["results"], strict=True):
         if result["error"] is not None:
             assert result["error"]["code"] in {"start_in_margin", "goal_in_margin"} | {
@@ -48,6 +51,8 @@ def test_raw_osm_footprints_register_and_plan_in_lon_lat(bench_data, client):
         assert lonlat[-1] == pytest.approx(pair["goal"], abs=1e-9)
         x, y = footprints.frame.to_local(lonlat[:, 0], lonlat[:, 1])
         line = shapely.LineString(np.column_stack([x, y]))
+        cruise_m = result["metrics"]["cruise_m"]  # round what reaches it, over what is lower
+        union = shapely.union_all([o.geometry for o in raised if o.top_m + clearance_m > cruise_m])
         assert not line.intersects(union)
         assert result["metrics"]["min_clearance_m"] >= 1.1
         assert shapely.distance(line, union) == pytest.approx(

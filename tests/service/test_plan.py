@@ -140,7 +140,9 @@ def test_geojson_format_is_a_wgs84_linestring_feature_with_times(client, square_
     feature = response.json()
     assert feature["type"] == "Feature" and feature["geometry"]["type"] == "LineString"
     lon, lat = _expected_lonlat(answer)  # a local map's answer is georeferenced by its origin
-    assert feature["geometry"]["coordinates"] == pytest.approx(np.column_stack([lon, lat]))
+    coordinates = np.array(feature["geometry"]["coordinates"])
+    assert coordinates[:, :2] == pytest.approx(np.column_stack([lon, lat]))
+    assert coordinates[:, 2].tolist() == [30.0] * len(coordinates)  # a flat plan at the cruise
     assert feature["properties"]["frame"] == "wgs84"
     assert feature["properties"]["times"] == [w["t"] for w in answer["waypoints"]]
     assert feature["properties"]["metrics"]["length_m"] == answer["metrics"]["length_m"]
@@ -252,7 +254,7 @@ def test_geojson_maps_answer_in_lon_lat(client):
     wpl = _plan(client, map=geojson_city(), start=start, goal=goal, format="wpl").text
     assert wpl.startswith("QGC WPL 110\n")
     feature = _plan(client, map=geojson_city(), start=start, goal=goal, format="geojson").json()
-    assert feature["geometry"]["coordinates"][0] == pytest.approx(start, abs=1e-9)
+    assert feature["geometry"]["coordinates"][0] == pytest.approx([*start, 30.0], abs=1e-9)
 
 
 def test_json_body_round_trips_through_the_openapi_example(client):
