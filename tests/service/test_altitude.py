@@ -1,0 +1,204 @@
+"""Heights on maps, uav.altitude and plans at a level through the API, in every output format."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planner import build_map, plan
+
+ROOT = Path(__file__).resolve().parents[2]
+ORIGIN = {"lon": 9.99, "lat": 53.55}
+BLOCK = [[40, 20], [60, 20], [60, 80], [40, 80]]
+START, GOAL = [10, 50], [90, 50]
+
+# The ids these maps had before heights (computed on the revision before them): a map without
+# heights keeps its canonical JSON, so its id, its place in every store, its cached grids.
+IDS_BEFORE_HEIGHTS = {
+    "yard.json": "cc5ca0e3dc95934f02ae11d1e8339eaac0814c2f8afd6301ea0cfa3790207218",
+    "harbour.geojson": "0f7407f5661af0d081cbe142d6e427f2daaa5871d667f2a289a92ccbf15d79e7",
+}
+
+
+def _map(obstacle: dict, **extra) -> dict:
+    return {"bounds": [0, 0, 100, 100], "obstacles": [obstacle], "origin": ORIGIN, **extra}
+
+
+def _shed(**heights) -> dict:
+    return {"id": "shed", "polygon": BLOCK, **heights}
+
+
+def _post(client, path: str, body: dict, status: int | tuple[int, ...] = 200):
+    response = client.post(path, json=body)
+    expected = status if isinstance(status, tuple) else (status,)
+    assert response.status_code in expected, response.text
+    return response
+
+
+@pytest.mark.parametrize("name", sorted(IDS_BEFORE_HEIGHTS))
+def test_a_map_without_heights_keeps_its_map_id(client, name):
+    document = json.loads((ROOT / "examples" / "maps" / name).read_text())
+    summary = _post(client, "/v1/maps", document, (200, 201)).json()
+    assert summary["map_id"] == IDS_BEFORE_HEIGHTS[name]
+    assert summary["heights"] is False
+
+
+@pytest.mark.parametrize(
+    ("obstacle", "extra", "says"),
+    [
+        (_shed(floor_m=3), {}, "obstacle 'shed': a building takes height_m and min_height_m"),
+        ({**_shed(), "kind": "no_fly", "height_m": 9}, {}, "a no_fly takes floor_m and ceiling_m"),
+        (_shed(height_m=6, min_height_m=6), {}, "obstacle 'shed': its underside \\(6 m\\)"),
+        (_shed(height_m=0), {}, "greater than 0"),
+        (_shed(min_height_m=20), {"default_height_m": 12}, "obstacle 'shed': its underside"),
+    ],
+)
+def test_heights_that_are_no_extent_are_refused_naming_the_obstacle(client, obstacle, extra, says):
+    problem = _post(client, "/v1/maps", _map(obstacle, **extra), 422).json()
+    assert problem["code"] in {"validation_error", "invalid_map"}
+    assert re.search(says, json.dumps(problem))
+
+
+@pytest.mark.parametrize(
+    ("altitude", "extra"),
+    [
+        ({"min_m": 60, "max_m": 40}, {}),
+        ({"min_m": 20, "max_m": 40, "cruise_m": 50}, {}),
+        ({"climb_mps": 0}, {}),
+        ({"cruise_m": 30}, {"cruise_altitude_m": 30}),  # one cruise, not two
+    ],
+)
+def test_the_vertical_envelope_is_validated(client, altitude, extra):
+    body = {"map": _map(_shed()), "start": START, "goal": GOAL}
+    body["uav"] = {"altitude": altitude, **extra}
+    assert _post(client, "/v1/plan", body, 422).json()["code"] == "validation_error"
+
+
+def test_a_shed_is_flown_over_with_vertical_legs_in_the_waypoints(client):
+    body = {"map": _map(_shed(height_m=8)), "start": START, "goal": GOAL}
+    answer = _post(client, "/v1/plan", body).json()
+    waypoints = answer["waypoints"]
+    assert [(w["x"], w["y"], w["z"]) for w in waypoints] == [
+        (10, 50, 0),
+        (10, 50, 20),
+        (90, 50, 20),
+        (90, 50, 0),
+    ]  # fmt: skip  (the default band's bottom: 8 m + 5 m is below it)
+    times = [w["t"] for w in waypoints]
+    assert times == pytest.approx([0, 20 / 3, 20 / 3 + 20, 20 / 3 + 20 + 20 / 1.5])
+    metrics = answer["metrics"]
+    assert metrics["flight_time_s"] == pytest.approx(times[-1]) == metrics["arrival_s"]
+    assert (metrics["cruise_m"], metrics["climb_m"], metrics["descent_m"]) == (20, 20, 20)
+    assert metrics["length_m"] == pytest.approx(80.0)
+
+
+def test_a_map_without_heights_and_no_altitude_plans_as_before_at_the_cruise_height(client):
+    body = {"map": _map(_shed()), "start": START, "goal": GOAL, "uav": {"cruise_altitude_m": 45}}
+    answer = _post(client, "/v1/plan", body).json()
+    flat = plan(build_map([BLOCK], bounds=(0, 0, 100, 100)), START, GOAL)
+    assert [[w["x"], w["y"]] for w in answer["waypoints"]] == pytest.approx(flat.waypoints)
+    assert [w["t"] for w in answer["waypoints"]] == pytest.approx(flat.times_s)
+    assert {w["z"] for w in answer["waypoints"]} == {45.0}
+    metrics = answer["metrics"]
+    assert (metrics["cruise_m"], metrics["climb_m"], metrics["descent_m"]) == (45, None, None)
+    assert metrics["length_m"] == pytest.approx(flat.metrics.length_m)
+
+
+def test_uav_altitude_on_a_flat_map_keeps_the_flat_path_and_adds_the_legs(client):
+    body = {"map": _map(_shed()), "start": START, "goal": GOAL}
+    flat = _post(client, "/v1/plan", body).json()["waypoints"]
+    body["uav"] = {"altitude": {"min_m": 40, "max_m": 60}}
+    level = _post(client, "/v1/plan", body).json()["waypoints"]
+    assert [(w["x"], w["y"]) for w in level[1:-1]] == [(w["x"], w["y"]) for w in flat]
+    assert [w["z"] for w in level] == [0.0] + [40.0] * len(flat) + [0.0]
+
+
+def test_every_output_format_carries_the_heights(client):
+    body = {"map": _map(_shed(height_m=8)), "start": START, "goal": GOAL}
+    feature = _post(client, "/v1/plan", {**body, "format": "geojson"}).json()
+    assert [c[2] for c in feature["geometry"]["coordinates"]] == [0, 20, 20, 0]
+    document = _post(client, "/v1/plan", {**body, "format": "qgc_plan"}).json()
+    items = document["mission"]["items"]
+    assert [item["command"] for item in items] == [22, 178, 16, 21]  # takeoff, speed, wp, land
+    assert [item["params"][6] for item in items] == [20, 0, 20, 0]
+    assert [item.get("Altitude") for item in items] == [20, None, 20, 0]
+    text = _post(client, "/v1/plan", {**body, "format": "wpl"}).text
+    rows = [line.split("\t") for line in text.splitlines()[1:]]
+    assert [(int(row[3]), float(row[10])) for row in rows] == [
+        (16, 0.0),
+        (22, 20.0),
+        (178, 0.0),
+        (16, 20.0),
+        (21, 0.0),
+    ]  # fmt: skip  (home, takeoff to the level, speed, waypoint, land)
+
+
+def test_a_goal_in_the_air_over_a_roof_is_reached_and_one_on_the_roof_is_refused(client):
+    body = {"map": _map(_shed(height_m=8)), "start": START, "goal": [50, 50, 16]}
+    answer = _post(client, "/v1/plan", body).json()
+    assert (answer["waypoints"][-1]["x"], answer["waypoints"][-1]["z"]) == (50, 16)
+    items = _post(client, "/v1/plan", {**body, "format": "qgc_plan"}).json()["mission"]["items"]
+    assert items[-1]["command"] == 16 and items[-1]["Altitude"] == 16  # no landing in the air
+    problem = _post(client, "/v1/plan", {**body, "goal": [50, 50]}, 422).json()
+    assert problem["code"] == "goal_in_obstacle" and "'shed'" in problem["detail"]
+
+
+def test_a_batch_plans_its_pairs_at_a_level(client):
+    body = {
+        "map": _map(_shed(height_m=8)),
+        "pairs": [{"start": START, "goal": GOAL}, {"start": [10, 10, 30], "goal": [90, 90]}],
+        "uav": {"altitude": {"min_m": 30, "max_m": 60}},
+    }
+    results = _post(client, "/v1/plan/batch", body).json()["results"]
+    assert [w["z"] for w in results[0]["waypoints"]] == [0, 30, 30, 0]
+    heights = [w["z"] for w in results[1]["waypoints"]]
+    assert heights[0] == 30 and heights[-1] == 0 and set(heights[1:-1]) == {30}
+
+
+def test_geojson_building_levels_give_heights_and_the_level_height_is_the_maps(client):
+    square = [[9.9895, 53.5495], [9.9905, 53.5495], [9.9905, 53.5505], [9.9895, 53.5505]]
+    feature = {
+        "type": "Feature",
+        "id": "way/1",
+        "properties": {"building": "yes", "building:levels": "3"},
+        "geometry": {"type": "Polygon", "coordinates": [[*square, square[0]]]},
+    }
+    city = {"type": "FeatureCollection", "features": [feature], "margin_m": 40.0}
+    start, goal = [9.9890, 53.55], [9.9910, 53.55]
+    body = {"map": city, "start": start, "goal": goal, "uav": {"altitude": {"min_m": 20}}}
+    over = _post(client, "/v1/plan", body).json()  # 9 m + 5 m: flown over at 20 m
+    assert over["metrics"]["cruise_m"] == 20 and len(over["waypoints"]) == 4
+    tall = {**body, "map": {**city, "level_height_m": 10.0}}  # 30 m: over it at 30 m + 5 m
+    higher = _post(client, "/v1/plan", tall).json()  # (quicker than round its 111 m at 20 m)
+    assert higher["metrics"]["cruise_m"] == 35 and len(higher["waypoints"]) == 4
+    summary = _post(client, "/v1/maps", city, (200, 201)).json()
+    assert summary["heights"] is True
+    bad = {**feature, "properties": {"building": "yes", "height": "tall"}}
+    problem = _post(client, "/v1/maps", {**city, "features": [bad]}, 422).json()
+    assert problem["code"] == "invalid_map" and "'way/1'" in problem["detail"]
+
+
+def test_heights_are_not_planned_among_moving_obstacles_or_on_a_city_yet(client, make_client):
+    mover = {"id": "m", "radius_m": 0.5, "t": 0.0, "position": [50, 95], "velocity": [0, 0]}
+    body = {"map": _map(_shed()), "start": START, "goal": [90, 50, 20], "moving_obstacles": [mover]}
+    problem = _post(client, "/v1/plan", body, 422).json()
+    assert problem["code"] == "invalid_goal" and "moving obstacles" in problem["detail"]
+    with make_client(max_cells=5_000) as small:
+        body = {"map": _map(_shed(height_m=8)), "start": START, "goal": GOAL}
+        body["uav"] = {"altitude": {}}
+        problem = _post(small, "/v1/plan", body, 422).json()
+        assert problem["code"] == "not_on_city_map"
+        flat = _post(small, "/v1/plan", {**body, "uav": {}}).json()  # heights ignored: walls
+        assert flat["metrics"]["length_m"] > 100 and {w["z"] for w in flat["waypoints"]} == {30}
+
+
+def test_flat_waypoint_heights_and_levels_agree_with_numpy(client):
+    body = {"map": _map(_shed(height_m=8)), "start": START, "goal": GOAL}
+    waypoints = _post(client, "/v1/plan", body).json()["waypoints"]
+    steps = np.diff([[w["x"], w["y"], w["z"]] for w in waypoints], axis=0)
+    horizontal = np.hypot(steps[:, 0], steps[:, 1])
+    assert np.all((horizontal == 0) | (steps[:, 2] == 0))  # vertical legs, level flight
