@@ -109,18 +109,21 @@ class Waypoint(BaseModel):
     t: float = Field(description="Time at this point, seconds from departure (t = 0).")
 
 
-class Waypoint3D(Waypoint):
+class Waypoint3D(BaseModel):
     """A point of a plan with its height and time; a wait is two waypoints at one place.
 
     A vertical leg (take-off and climb at the start, descent and landing at the goal) is two
     waypoints at one x, y with different z.
     """
 
+    x: float = Field(description="x in metres (local map) or longitude in degrees (GeoJSON map).")
+    y: float = Field(description="y in metres (local map) or latitude in degrees (GeoJSON map).")
     z: float = Field(
         description="Height above ground, metres: the level and the vertical legs of a plan at "
         "a level; the cruise height (uav.cruise_altitude_m) throughout a flat plan.",
         examples=[30.0],
     )
+    t: float = Field(description="Time at this point, seconds from departure (t = 0).")
 
 
 class PlanMetrics(BaseModel):
