@@ -52,7 +52,9 @@ class ObstacleIn(StrictModel):
         examples=["b12-0"],
     )
     kind: Literal["building", "no_fly"] = Field(
-        "building", description="What it is; both kinds are impassable.", examples=["no_fly"]
+        "building",
+        description="What it is; both kinds are impassable where they reach the UAV's level.",
+        examples=["no_fly"],
     )
     polygon: list[LocalPosition] = Field(
         min_length=3,

@@ -37,7 +37,9 @@ class UAVSettings(StrictModel):
         30.0,
         gt=0,
         le=10_000,
-        description="Flight altitude above the take-off point, in metres (mission formats).",
+        description="Flight altitude above the take-off point, in metres: a flat plan's height "
+        "(its waypoints' z and the mission formats' altitude), and the preferred cruise of a "
+        "plan at a level on a map with heights when altitude is not given.",
         examples=[30.0],
     )
     can_hover: Flag = Field(
