@@ -19,10 +19,9 @@ from service.app.settings import Settings
 from service.flows.positions import outside_extent
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import map_extent_text
-from service.problems.errors import (
+from service.problems.errors import TooManyTrackSamplesError, TooManyTracksError
+from service.problems.track_errors import (
     DuplicateTrackIdError,
-    TooManyTrackSamplesError,
-    TooManyTracksError,
     TrackError,
     TrackNotFiniteError,
     TrackOutsideMapError,

@@ -14,7 +14,11 @@ from starlette.datastructures import Headers
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from service.http.bodies import BodyLimits
-from service.problems.errors import BadEncodingError, BodyTooLargeError, UnsupportedEncodingError
+from service.problems.http_errors import (
+    BadEncodingError,
+    BodyTooLargeError,
+    UnsupportedEncodingError,
+)
 
 __all__ = ["BodyLimitMiddleware"]
 

@@ -10,13 +10,7 @@
     │   ├── BatchTooLargeError
     │   ├── TooManyTracksError
     │   └── TooManyTrackSamplesError
-    ├── TrackError                 a moving obstacle's track the service does not accept
-    │   ├── TrackTimesNotIncreasingError
-    │   ├── TrackRadiusNotPositiveError
-    │   ├── TrackNotFiniteError
-    │   ├── TrackTooFastError      faster than max_track_speed_mps
-    │   ├── TrackOutsideMapError   farther outside the map than track_extent_margin_m
-    │   └── DuplicateTrackIdError
+    ├── TrackError                 a moving obstacle's track (:mod:`service.problems.track_errors`)
     ├── SessionError               a WebSocket message out of order
     │   ├── SessionNotStartedError an observation or position before 'start'
     │   └── SessionStartedError    a second 'start'
@@ -39,24 +33,17 @@
     ├── IntentConflictError        an airspace intent meets an accepted one (named if yours)
     ├── DepartureTooFarError       an intent departing later than intent_max_ahead_s from now
     └── UnknownIntentError         no active intent of that id on the map is yours
-    BodyTooLargeError              the request body is over max_body_bytes (an HTTP exception)
-    UnsupportedEncodingError       a Content-Encoding other than gzip (415, an HTTP exception)
-    BadEncodingError               a gzip body that does not inflate (400, an HTTP exception)
 
+The body errors raised as HTTP exceptions are :mod:`service.problems.http_errors`.
 Which status and code each answers with is :data:`service.problems.table.KINDS`, the one table.
 """
 
 from __future__ import annotations
 
-from starlette.exceptions import HTTPException as StarletteHTTPException
-
 __all__ = [
     "BatchTooLargeError",
     "BodyTimeoutError",
-    "BadEncodingError",
-    "BodyTooLargeError",
     "DepartureTooFarError",
-    "DuplicateTrackIdError",
     "GeoreferenceNeededError",
     "IntentConflictError",
     "LimitError",
@@ -81,16 +68,9 @@ __all__ = [
     "TooManyTrackSamplesError",
     "TooManyTracksError",
     "TooManyVerticesError",
-    "TrackError",
-    "TrackNotFiniteError",
-    "TrackOutsideMapError",
-    "TrackRadiusNotPositiveError",
-    "TrackTimesNotIncreasingError",
-    "TrackTooFastError",
     "UnauthorizedError",
     "UnknownIntentError",
     "UnknownMapError",
-    "UnsupportedEncodingError",
 ]
 
 
@@ -141,38 +121,6 @@ class TooManyTracksError(LimitError):
 
 class TooManyTrackSamplesError(LimitError):
     """A track with more samples than ``max_track_samples``."""
-
-
-class TrackError(ServiceError):
-    """A moving obstacle's track the service does not accept; ``obstacle_id`` names it."""
-
-    def __init__(self, message: str, *, obstacle_id: str, field: str) -> None:
-        super().__init__(message, field=field)
-        self.obstacle_id = obstacle_id
-
-
-class TrackTimesNotIncreasingError(TrackError):
-    """A track's sample times are not strictly increasing."""
-
-
-class TrackRadiusNotPositiveError(TrackError):
-    """A track's radius is zero or negative."""
-
-
-class TrackNotFiniteError(TrackError):
-    """A track holds a NaN or infinite value."""
-
-
-class TrackTooFastError(TrackError):
-    """A track moves faster than ``max_track_speed_mps``."""
-
-
-class TrackOutsideMapError(TrackError):
-    """A track sample lies outside the map by more than ``track_extent_margin_m``."""
-
-
-class DuplicateTrackIdError(TrackError):
-    """Two moving obstacles of one request share an id."""
 
 
 class SessionError(ServiceError):
@@ -323,30 +271,3 @@ class UnknownIntentError(ServiceError):
 
     It was never accepted, was released, has expired, or is another tenant's.
     """
-
-
-class UnsupportedEncodingError(StarletteHTTPException):
-    """A request body in a Content-Encoding other than gzip (415)."""
-
-    def __init__(self, encoding: str) -> None:
-        super().__init__(
-            415,
-            f"the body's Content-Encoding {encoding!r} is not supported: send it as it is, or gzip",
-        )
-
-
-class BadEncodingError(StarletteHTTPException):
-    """A gzip body that does not inflate (400)."""
-
-    def __init__(self, detail: str) -> None:
-        super().__init__(400, detail)
-
-
-class BodyTooLargeError(StarletteHTTPException):
-    """The request body is larger than ``max_body_bytes``.
-
-    An HTTPException so that FastAPI's body reader passes it on instead of turning it into a 400.
-    """
-
-    def __init__(self, limit: int) -> None:
-        super().__init__(413, f"the request body is larger than the limit of {limit} bytes")

@@ -46,9 +46,7 @@ from planner import (
 from service.problems.errors import (
     BatchTooLargeError,
     BodyTimeoutError,
-    BodyTooLargeError,
     DepartureTooFarError,
-    DuplicateTrackIdError,
     GeoreferenceNeededError,
     IntentConflictError,
     MapMemoryFullError,
@@ -69,14 +67,18 @@ from service.problems.errors import (
     TooManyTrackSamplesError,
     TooManyTracksError,
     TooManyVerticesError,
+    UnauthorizedError,
+    UnknownIntentError,
+    UnknownMapError,
+)
+from service.problems.http_errors import BodyTooLargeError
+from service.problems.track_errors import (
+    DuplicateTrackIdError,
     TrackNotFiniteError,
     TrackOutsideMapError,
     TrackRadiusNotPositiveError,
     TrackTimesNotIncreasingError,
     TrackTooFastError,
-    UnauthorizedError,
-    UnknownIntentError,
-    UnknownMapError,
 )
 from service.schemas.problems import Problem
 

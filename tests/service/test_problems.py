@@ -7,6 +7,8 @@ import inspect
 import pytest
 
 import service.problems.errors
+import service.problems.http_errors
+import service.problems.track_errors
 from planner import Algorithm, PlanningCancelledError, PlanningError, PlanStatus
 from service.problems import table as problems
 from service.problems.openapi import problem_responses
@@ -61,10 +63,14 @@ def test_an_unknown_exception_is_an_internal_error_without_its_text():
     assert problem.code == "internal_error" and "secret" not in problem.detail
 
 
-def test_errors_module_holds_exception_classes_only():
-    public = [getattr(service.problems.errors, name) for name in service.problems.errors.__all__]
-    assert all(inspect.isclass(item) and issubclass(item, Exception) for item in public)
-    assert not hasattr(service.problems.errors, "problem_for")
+@pytest.mark.parametrize(
+    "module",
+    [service.problems.errors, service.problems.track_errors, service.problems.http_errors],
+)
+def test_errors_modules_hold_exception_classes_only(module):
+    public = [getattr(module, name) for name in module.__all__]
+    assert public and all(inspect.isclass(item) and issubclass(item, Exception) for item in public)
+    assert not hasattr(module, "problem_for")
     assert problems.KINDS  # the table lives in service.problems.table
 
 
