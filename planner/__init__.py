@@ -59,7 +59,8 @@ from planner.geometry.heights import HeightRule
 from planner.geometry.world import as_bounds
 from planner.moving.tracks import Track
 from planner.planning import plan
-from planner.problem.maps import PlanningMap, build_map
+from planner.problem.map_build import build_map
+from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import (
     DoneEvent,

@@ -20,7 +20,8 @@ from planner.core.types import Bounds, PlanResult, TimedPath
 from planner.geometry.metrics import SearchFacts, measure
 from planner.geometry.world import ObstacleLike
 from planner.moving.tracks import Track
-from planner.problem.maps import PlanningMap, build_map
+from planner.problem.map_build import build_map
+from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan
 from planner.search.astar import astar_search

@@ -21,7 +21,8 @@ from planner.city.tiles import SubmapCache
 from planner.core.deadline import Deadline
 from planner.core.types import Bounds, Obstacle
 from planner.geometry.world import ObstacleLike, as_bounds, as_obstacles
-from planner.problem.maps import DEFAULT_MARGIN_M, PlanningMap, build_map
+from planner.problem.map_build import DEFAULT_MARGIN_M, build_map
+from planner.problem.maps import PlanningMap
 
 __all__ = ["CityMap", "build_city"]
 

@@ -44,7 +44,7 @@ def check_endpoint(
 
     Validity is exact (shapely's distance to the polygons), never the grid's view of it.
 
-    >>> from planner.problem.maps import build_map
+    >>> from planner.problem.map_build import build_map
     >>> city = build_map([[(0, 0), (10, 0), (10, 3), (0, 3)]], bounds=(0, 0, 10, 10))
     >>> check_endpoint(city, (5, 4.15), "start", 1.1)  # its cell (centre 3.5 m up) is not free
     (5.0, 4.15)
@@ -179,7 +179,7 @@ def joining_cells(
     Each leg is checked exactly against the polygons' edges, nearest first, at most a bounded
     number of them, all within ``radius_cells`` cells of the point.
 
-    >>> from planner.problem.maps import build_map
+    >>> from planner.problem.map_build import build_map
     >>> city = build_map([[(0, 0), (10, 0), (10, 3), (0, 3)]], bounds=(0, 0, 10, 10))
     >>> joining_cells(city, (5.2, 4.15), city.free_mask(1.1), 1.1, 2.0).tolist()
     [[5, 5], [5, 4], [5, 6]]
@@ -203,7 +203,7 @@ def join_cell(
     :class:`~planner.core.errors.PointNotJoinedError` when no leg within ``radius_cells`` keeps
     the clearance.
 
-    >>> from planner.problem.maps import build_map
+    >>> from planner.problem.map_build import build_map
     >>> city = build_map([[(0, 0), (10, 0), (10, 3), (0, 3)]], bounds=(0, 0, 10, 10))
     >>> join_cell(city, (5.2, 4.15), "start", city.free_mask(1.1), 1.1, 3.0)  # not (4, 5)
     (5, 5)

@@ -24,7 +24,8 @@ from planner.core.deadline import Deadline
 from planner.core.errors import InvalidPointError, PointInMarginError, PointInObstacleError
 from planner.core.types import Obstacle
 from planner.geometry.world import World
-from planner.problem.maps import PlanningMap, build_map
+from planner.problem.map_build import build_map
+from planner.problem.maps import PlanningMap
 
 __all__ = ["Endpoint3", "leg_check", "level_key", "level_map", "reaching", "read_endpoint"]
 

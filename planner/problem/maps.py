@@ -1,26 +1,23 @@
-"""The reusable planning map: world, grid and clearance field, built once per map."""
+"""The reusable planning map: world, grid and clearance field, and the fields derived from them.
+
+:func:`planner.problem.map_build.build_map` builds one.
+"""
 
 from __future__ import annotations
 
 import math
 import threading
-import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from scipy import ndimage
 
-from planner.core.config import APFConfig
-from planner.core.deadline import Deadline
-from planner.core.errors import MapTooComplexError
-from planner.core.types import Bounds
-from planner.geometry.fields import clearance_field, step_cost_multiplier
+from planner.geometry.fields import step_cost_multiplier
 from planner.geometry.grid import Grid
-from planner.geometry.raster import edge_work, polygon_edges, rasterise_edges
 from planner.geometry.sampling import BLOCK_CELLS, block_minimum
-from planner.geometry.world import ObstacleLike, World, as_bounds, as_obstacles, clip_obstacles
+from planner.geometry.world import World
 from planner.problem.submaps import MAX_SUB_MAPS, SubMapCache
 from planner.search.astar import SearchGrid
 from planner.search.corridor import BlockGrid
@@ -28,12 +25,11 @@ from planner.search.moves import centre_moves, centre_nodes
 from planner.search.scratch import ScratchPool
 from planner.search.timed_scratch import TimedScratchPool
 
-__all__ = ["PlanningMap", "build_map"]
+__all__ = ["PlanningMap"]
 
 _MAX_CACHED_FIELDS = 8
 _DERIVED_BYTES_PER_CELL = 24  # about two sets of (free mask, cost factors, padded A* grid)
 _DERIVED_SLACK_BYTES = 64 * 1024  # so that one padded grid of a tiny map always fits
-DEFAULT_MARGIN_M = APFConfig().danger_distance_m
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,6 +121,7 @@ class PlanningMap:
     def max_nbytes(self) -> int:
         """Most memory the map's arrays can hold, derived fields at their budget.
 
+        >>> from planner.problem.map_build import build_map
         >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
         >>> for weight in range(20):
         ...     _ = city.search_grid(1.1, (6.0, 0.5, float(weight)))
@@ -177,6 +174,7 @@ class PlanningMap:
     def node_mask(self, required_m: float) -> np.ndarray:
         """The nodes of :meth:`move_grid`: cells whose centre keeps ``required_m``, in the bounds.
 
+        >>> from planner.problem.map_build import build_map
         >>> city = build_map([[(0, 0), (10, 0), (10, 3), (0, 3)]], bounds=(0, 0, 10, 10))
         >>> bool(city.node_mask(1.1)[4, 5]), bool(city.free_mask(1.1)[4, 5])  # centre 1.5 m up
         (True, False)
@@ -267,77 +265,3 @@ class PlanningMap:
 def _regions(nodes: np.ndarray) -> np.ndarray:
     labels, _ = ndimage.label(nodes, structure=np.ones((3, 3), dtype=bool))
     return np.asarray(labels, dtype=np.int32)
-
-
-def build_map(
-    obstacles: Iterable[ObstacleLike],
-    *,
-    bounds: Bounds | Sequence[float],
-    resolution: float = 1.0,
-    max_cells: int | None = None,
-    max_edge_cells: int | None = None,
-    margin_m: float = DEFAULT_MARGIN_M,
-    deadline: Deadline | None = None,
-    keep_search_arrays: bool = True,
-    scratch_of: PlanningMap | None = None,
-) -> PlanningMap:
-    """Validate the obstacles, cut them to the map, rasterise them and compute the clearance field.
-
-    Obstacles are cut to the bounds widened by ``margin_m`` (the danger distance by default)
-    before anything else, so the work never follows a polygon beyond the map: it is about the
-    grid's cells plus the cells the cut edges cross. ``max_cells`` bounds the grid and
-    ``max_edge_cells`` those crossings (:class:`MapTooComplexError`), both checked before the
-    work they bound; ``deadline`` is checked between the stages. ``keep_search_arrays`` and
-    ``scratch_of``: see :class:`PlanningMap`.
-
-    >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
-    >>> city.grid.shape
-    (10, 10)
-    >>> bool(city.free_mask(1.1)[0, 0]), bool(city.free_mask(1.1)[5, 5])
-    (True, False)
-    >>> huge = [[(-1e7, -1e7), (1e7, -1e7), (0, 1e7)]]  # cut to the map, not rasterised whole
-    >>> bool(build_map(huge, bounds=(0, 0, 100, 100)).clearance_m.max() < 0)
-    True
-    """
-    started = time.perf_counter()
-    deadline = deadline or Deadline.never()
-    checked_bounds = as_bounds(bounds)
-    grid = Grid.over(checked_bounds, resolution, max_cells)  # before any work on the polygons
-    deadline.check("map build")
-    pad = math.ceil(max(margin_m, 0.0) / grid.resolution_m)
-    padded = grid.padded(pad)
-    margin = pad * grid.resolution_m
-    box = Bounds(
-        checked_bounds.min_x - margin,
-        checked_bounds.min_y - margin,
-        checked_bounds.max_x + margin,
-        checked_bounds.max_y + margin,
-    )
-    kept, clipped = clip_obstacles(as_obstacles(obstacles), box)
-    deadline.check("map build")
-    geometries = [o.geometry for o in kept]
-    edges = polygon_edges(padded, geometries)
-    work = edge_work(padded, edges)
-    if max_edge_cells is not None and work > max_edge_cells:  # before any index or raster
-        raise MapTooComplexError(work, max_edge_cells)
-    world = World.indexed(checked_bounds, kept, box, clipped)
-    deadline.check("map build")
-    raster = rasterise_edges(padded, edges)
-    deadline.check("map build")
-    field = clearance_field(raster, padded)[pad : pad + grid.rows, pad : pad + grid.cols]
-    if world.clipped:  # what was cut away lies beyond the clip box
-        field = np.minimum(field, _distance_to_outside(grid, world.clip_box))
-    deadline.check("map build")
-    clearance = np.ascontiguousarray(field, dtype=np.float32)
-    build_ms = (time.perf_counter() - started) * 1e3
-    return PlanningMap(world, grid, clearance, build_ms, keep_search_arrays, scratch_of)
-
-
-def _distance_to_outside(grid: Grid, box: Bounds) -> np.ndarray:
-    """Distance (m, float32) from each cell centre to the nearest point outside ``box``."""
-    res = grid.resolution_m
-    ys = grid.min_y + (np.arange(grid.rows) + 0.5) * res
-    xs = grid.min_x + (np.arange(grid.cols) + 0.5) * res
-    along_y = np.minimum(ys - box.min_y, box.max_y - ys).astype(np.float32)
-    along_x = np.minimum(xs - box.min_x, box.max_x - xs).astype(np.float32)
-    return np.maximum(np.minimum.outer(along_y, along_x), 0.0)

@@ -53,7 +53,7 @@ class PlanningProblem:
         (:func:`planner.problem.endpoints.check_endpoint`). ``uav`` and ``config`` default to
         their defaults, ``deadline`` to never.
 
-        >>> from planner.problem.maps import build_map
+        >>> from planner.problem.map_build import build_map
         >>> city = build_map([[(4, 0), (6, 0), (6, 10), (4, 10)]], bounds=(0, 0, 10, 10))
         >>> PlanningProblem.checked(city, (1, 5), [9, 5]).goal
         (9.0, 5.0)

@@ -158,7 +158,7 @@ def apf_descend(
     The descent runs in chunks of ``_CHUNK`` steps, with a check of ``descent.deadline``
     between them, for at most ``descent.iteration_limit`` steps.
 
-    >>> from planner.problem.maps import build_map
+    >>> from planner.problem.map_build import build_map
     >>> wall = [(9, 2), (11, 2), (11, 18), (9, 18)]
     >>> city = build_map([wall], bounds=(0, 0, 20, 20), resolution=0.5)
     >>> apf_descend(city, (5.0, 10.0), (15.0, 10.0), Descent(APFConfig(), 1.1)).status.value

@@ -120,7 +120,7 @@ def segment_clearances(city: PlanningMap, points: np.ndarray, cap_m: float = np.
     With ``cap_m`` each value is ``min(clearance, cap_m)``, exactly, at a small part of the
     cost where the segments keep ``cap_m``.
 
-    >>> from planner.problem.maps import build_map
+    >>> from planner.problem.map_build import build_map
     >>> city = build_map([[(4, 0), (6, 0), (6, 4), (4, 4)]], bounds=(0, 0, 10, 10))
     >>> segment_clearances(city, np.array([[0.5, 8.5], [9.5, 8.5]])).round(1).tolist()
     [3.9]
@@ -173,7 +173,7 @@ def shortcut(
     field's cautious value of it), and a shortcut the field cannot prove is checked again on the
     polygons' edges, exactly.
 
-    >>> from planner.problem.maps import build_map
+    >>> from planner.problem.map_build import build_map
     >>> city = build_map([], bounds=(0, 0, 10, 10))
     >>> zigzag = np.array([[0.5, 0.5], [1.5, 1.5], [2.5, 1.5], [3.5, 2.5], [9.5, 2.5]])
     >>> shortcut(city, zigzag, ShortcutRules(1.1)).points.tolist()

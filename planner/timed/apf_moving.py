@@ -132,7 +132,7 @@ def apf_among_movers(
     (``config.apf``, ``config.time_aware``) are the problem's; ``movers`` are the tracks on the
     clock of ``t0_s``; at most ``max_steps`` steps.
 
-    >>> from planner.problem.maps import build_map
+    >>> from planner.problem.map_build import build_map
     >>> from planner.moving.tracks import Track
     >>> city = build_map([], bounds=(0, 0, 40, 20))
     >>> oncoming = Track.constant_velocity("o", 0.5, 0.0, (30.0, 10.0), (-3.0, 0.0))

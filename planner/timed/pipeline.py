@@ -101,7 +101,7 @@ def plan_timed(problem: PlanningProblem, movers: MoverPack | None = None) -> Pla
     ``movers`` are the problem's moving obstacles packed, where the caller has packed them
     already (a replanning decision does); else they are packed here, once.
 
-    >>> from planner.problem.maps import build_map
+    >>> from planner.problem.map_build import build_map
     >>> from planner.moving.tracks import Track
     >>> city = build_map([], bounds=(0, 0, 30, 10))
     >>> crossing = Track.constant_velocity("c", 1.0, 0.0, (15.5, -6.0), (0.0, 4.0))

@@ -292,7 +292,7 @@ def _timed_path(
     state (start and goal included) is reached. A state is left ``step / speed`` before the
     next one is reached; any time before that since reaching it is a wait.
 
-    >>> from planner.problem.maps import build_map
+    >>> from planner.problem.map_build import build_map
     >>> problem = PlanningProblem(build_map([], bounds=(0, 0, 3, 1)), (0.5, 0.5), (1.5, 0.5))
     >>> cells = np.array([6, 7])  # padded cells of (0, 0) and (0, 1)
     >>> arrivals = np.array([0.0, 0.0, 3.0, 3.0])  # a wait at (0.5, 0.5) until 2.75 s

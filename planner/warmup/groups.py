@@ -28,7 +28,8 @@ from planner.core.types import Bounds
 from planner.geometry.edges import EdgeIndex
 from planner.moving.tracks import Track
 from planner.planning import plan
-from planner.problem.maps import PlanningMap, build_map
+from planner.problem.map_build import build_map
+from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import SimulationConfig
 from planner.replan.loop import simulate
