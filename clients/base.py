@@ -21,10 +21,10 @@ from clients.errors import (
     RequestTimeoutError,
     ResponseError,
     TransportError,
-    error_for_problem,
 )
 from clients.exports import Export
 from clients.map_results import MapDocument, MapSummary
+from clients.problem_lookup import error_for_problem
 from clients.results import BatchResult, Plan, Problem
 
 __all__ = [

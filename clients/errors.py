@@ -31,15 +31,11 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
 
 Each stable problem ``code`` has its own class (``start_in_obstacle`` ->
 :class:`StartInObstacleError`), made from the one table :data:`PROBLEM_CODES`; a code the
-client does not know yet raises the plain :class:`ProblemError` of its status group.
+client does not know yet raises the plain :class:`ProblemError` of its status group
+(:func:`clients.problem_lookup.error_for_problem` chooses).
 
->>> error = error_for_problem(Problem.from_json({"status": 422, "code": "start_in_obstacle",
-...     "title": "Point inside an obstacle", "detail": "start (50, 50) is inside 'b1'",
-...     "field": "start", "obstacle_id": "b1"}))
->>> type(error).__name__, isinstance(error, PointError), error.code, error.problem.obstacle_id
-('StartInObstacleError', True, 'start_in_obstacle', 'b1')
->>> str(error)
-"start_in_obstacle (422): start (50, 50) is inside 'b1' [start]"
+>>> PROBLEM_CODES["start_in_obstacle"] is StartInObstacleError, StartInObstacleError.__mro__[1]
+(True, <class 'clients.errors.PointError'>)
 """
 
 from __future__ import annotations
@@ -124,8 +120,6 @@ __all__ = [
     "UnplannableError",
     "UnsupportedMediaTypeError",
     "ValidationError",
-    "error_for_problem",
-    "problem_class",
 ]
 
 
@@ -282,35 +276,3 @@ TooManyRequestsError = _problem("too_many_requests", ServiceUnavailableError)
 MapMemoryFullError = _problem("map_memory_full", ServiceUnavailableError)
 
 PROBLEM_CODES: Mapping[str, type[ProblemError]] = MappingProxyType(_CLASSES)
-
-_GROUP_BY_STATUS: Mapping[int, type[ProblemError]] = {
-    400: InvalidRequestError,
-    401: AuthError,
-    404: UnknownResourceError,
-    408: ServiceUnavailableError,
-    413: LimitError,
-    409: UnplannableError,
-    415: InvalidRequestError,
-    422: UnplannableError,
-    429: ServiceUnavailableError,
-    500: ServiceUnavailableError,
-    503: ServiceUnavailableError,
-    507: LimitError,
-}
-
-
-def problem_class(code: str) -> type[ProblemError]:
-    """The class raised for a problem code (``KeyError`` if the table does not know it).
-
-    >>> problem_class("unknown_map").__name__, problem_class("unknown_map").__mro__[1].__name__
-    ('UnknownMapError', 'UnknownResourceError')
-    """
-    return _CLASSES[code]
-
-
-def error_for_problem(problem: Problem) -> ProblemError:
-    """The exception for a problem answer: its code's class, else its status group's."""
-    cls = _CLASSES.get(problem.code)
-    if cls is None:
-        cls = _GROUP_BY_STATUS.get(problem.status, ProblemError)
-    return cls(problem)

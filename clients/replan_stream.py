@@ -13,8 +13,9 @@ from typing import Any
 import httpx
 
 from clients.base import BaseClient, Point, plan_body
-from clients.errors import StreamBrokenError, error_for_problem
+from clients.errors import StreamBrokenError
 from clients.events import DoneEvent, ErrorEvent, SSEReader, StreamEvent
+from clients.problem_lookup import error_for_problem
 
 __all__ = [
     "SESSION_PATH",

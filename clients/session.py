@@ -21,8 +21,9 @@ from types import TracebackType
 from typing import Any
 
 from clients.base import Point
-from clients.errors import ResponseError, error_for_problem
+from clients.errors import ResponseError
 from clients.events import ErrorEvent, PlanEvent, PongEvent, StreamEvent, TimedPlan, event_from
+from clients.problem_lookup import error_for_problem
 
 __all__ = ["AsyncReplanSession", "ReplanSession", "SESSION_SUBPROTOCOL"]
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from clients import errors as e
+from clients.problem_lookup import error_for_problem, problem_class
 from clients.results import Problem
 
 
@@ -11,13 +12,13 @@ def test_every_code_has_its_own_named_class_in_the_module():
         assert getattr(e, cls.__name__) is cls, code
         assert cls.__name__ in e.__all__
         assert issubclass(cls, e.ProblemError) and cls.__mro__[1] is not e.ProblemError
-        assert e.problem_class(code) is cls
+        assert problem_class(code) is cls
 
 
 def test_an_unknown_code_falls_back_to_its_status_group():
-    error = e.error_for_problem(Problem(status=503, code="brand_new"))
+    error = error_for_problem(Problem(status=503, code="brand_new"))
     assert type(error) is e.ServiceUnavailableError and error.code == "brand_new"
-    assert type(e.error_for_problem(Problem(status=418, code="teapot"))) is e.ProblemError
+    assert type(error_for_problem(Problem(status=418, code="teapot"))) is e.ProblemError
 
 
 def test_transport_errors_are_apart_from_problems():
