@@ -52,7 +52,8 @@ from planner.core.types import (
 )
 from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
 from planner.fleet.airspace import Motion, conflict_between
-from planner.fleet.prioritized import FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
+from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionPlan
+from planner.fleet.prioritized import plan_fleet
 from planner.geometry.geo import LocalFrame, obstacles_from_geojson
 from planner.geometry.grid import Grid
 from planner.geometry.heights import HeightRule

@@ -31,7 +31,8 @@ from bench.scenarios.hamburg_pairs import sample_pairs
 from bench.suites.replica_race import RaceRow, race_intents
 from planner import PlanningError, UAVConfig, build_map, plan, warm_up
 from planner.fleet.airspace import Motion, conflicting_pairs, motion_of_plan
-from planner.fleet.prioritized import FleetConfig, FleetProblem, Mission, plan_fleet
+from planner.fleet.missions import FleetConfig, FleetProblem, Mission
+from planner.fleet.prioritized import plan_fleet
 
 __all__ = [
     "FleetRow",

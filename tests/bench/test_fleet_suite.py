@@ -10,7 +10,7 @@ from bench.common.datasets import load_footprints
 from bench.reports.fleet import fleet_section, fleet_targets
 from bench.suites import fleet as fleet_suite
 from planner import UAVConfig, build_map
-from planner.fleet.prioritized import FleetConfig
+from planner.fleet.missions import FleetConfig
 
 
 @pytest.fixture(scope="module")

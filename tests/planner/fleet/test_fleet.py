@@ -8,14 +8,14 @@ import pytest
 from planner import Deadline, PlanningTimeoutError, TimedPath, UAVConfig, build_map
 from planner.core.errors import NoSafePlanError, PointInObstacleError
 from planner.fleet.airspace import Motion, conflicting_pairs, first_conflict
-from planner.fleet.prioritized import (
+from planner.fleet.missions import (
     FleetConfig,
     FleetProblem,
     Mission,
     MissionFailure,
     MissionPlan,
-    plan_fleet,
 )
+from planner.fleet.prioritized import plan_fleet
 
 OPEN = build_map([], bounds=(0, 0, 100, 100), resolution=1.0)
 TOWER = build_map([[(70, 70), (90, 70), (90, 90), (70, 90)]], bounds=(0, 0, 100, 100))
