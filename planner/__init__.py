@@ -52,14 +52,16 @@ from planner.core.types import (
 )
 from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
 from planner.fleet.airspace import Motion, conflict_between
-from planner.fleet.prioritized import FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
+from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionPlan
+from planner.fleet.prioritized import plan_fleet
 from planner.geometry.geo import LocalFrame, obstacles_from_geojson
 from planner.geometry.grid import Grid
 from planner.geometry.heights import HeightRule
 from planner.geometry.world import as_bounds
 from planner.moving.tracks import Track
 from planner.planning import plan
-from planner.problem.maps import PlanningMap, build_map
+from planner.problem.map_build import build_map
+from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import (
     DoneEvent,
