@@ -21,9 +21,10 @@ from pydantic import TypeAdapter
 from planner import DEMO_BOUNDS, Deadline, demo_city
 from service.app import map_uses
 from service.app.runtime import Runtime
-from service.maps.build import BuildLimits, MapModel, build_entry, check_limits
+from service.maps.build import build_entry
 from service.maps.cache import MapEntry
 from service.maps.city import CityLimits
+from service.maps.limits import BuildLimits, MapModel, check_limits
 from service.problems.errors import UnknownMapError
 from service.schemas import (
     DEMO_MAP_ID,

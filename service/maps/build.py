@@ -1,16 +1,14 @@
-"""Map limits and building: counts checked on the request, then polygons, extent, grid, fields.
+"""Map building: a request's map (local or GeoJSON) into polygons, extent, grid and fields.
 
-A map in a request (local or GeoJSON) becomes a :class:`~service.maps.cache.MapEntry`. Its
-:class:`BuildLimits` (the settings' limits, given by :mod:`service.app.registry`) on obstacles and
-vertices are checked on the request before anything is built, and the grid size with the
-planner's own :class:`~planner.geometry.grid.Grid` before any polygon is touched.
+A map becomes a :class:`~service.maps.cache.MapEntry` (a grid map, or a city past
+``max_cells``) within its :class:`~service.maps.limits.BuildLimits`, checked first.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -18,8 +16,6 @@ import shapely
 
 from planner import (
     CityMap,
-    Deadline,
-    Grid,
     HeightRule,
     InvalidMapError,
     LocalFrame,
@@ -33,9 +29,15 @@ from planner import (
     obstacles_from_geojson,
 )
 from service.maps.cache import MapEntry
-from service.maps.city import CityLimits
+from service.maps.limits import (
+    BuildLimits,
+    MapModel,
+    check_cells,
+    check_counts,
+    map_counts,
+    obstacle_features,
+)
 from service.problems.callers_terms import extent_text, lonlat_text, restate_build
-from service.problems.errors import TooManyObstaclesError, TooManyVerticesError
 from service.schemas import (
     Feature,
     GeoJSONMap,
@@ -45,104 +47,7 @@ from service.schemas import (
     PolygonGeometry,
 )
 
-__all__ = ["BuildLimits", "MapModel", "build_entry", "check_limits"]
-
-MapModel = LocalMap | GeoJSONMap
-
-
-def _is_building(feature: Feature) -> bool:
-    properties = feature.properties or {}
-    building = properties.get("building")
-    return building not in (None, False, "", "no") or properties.get("kind") == "no_fly"
-
-
-def _obstacle_features(map_in: GeoJSONMap) -> list[tuple[int, Feature]]:
-    """The features that become obstacles, with their index in the collection."""
-    return [
-        (index, feature)
-        for index, feature in enumerate(map_in.features)
-        if isinstance(feature.geometry, PolygonGeometry | MultiPolygonGeometry)
-        and (not map_in.only_buildings or _is_building(feature))
-    ]
-
-
-@dataclass(frozen=True)
-class BuildLimits:
-    """What one map may hold and its build cost (None: no limit): obstacles, vertices, cells, time.
-
-    ``max_cells`` bounds the grid, ``max_edge_cells`` the cells the obstacle edges cross. With
-    ``city``, a map past ``max_cells`` is a city map within the city's limits instead.
-    """
-
-    max_obstacles: int | None = None
-    max_vertices: int | None = None
-    max_cells: int | None = None
-    max_edge_cells: int | None = None
-    deadline: Deadline | None = None
-    city: CityLimits | None = None
-
-
-def _counts(map_in: MapModel) -> tuple[int, int]:
-    """``(obstacles, vertices)`` of a map, counted on the request before anything is built."""
-    if isinstance(map_in, LocalMap):
-        vertices = sum(len(o.polygon) + sum(len(h) for h in o.holes) for o in map_in.obstacles)
-        return len(map_in.obstacles), vertices
-    kept = _obstacle_features(map_in)
-    vertices = 0
-    for _, feature in kept:
-        geometry = feature.geometry
-        if isinstance(geometry, PolygonGeometry):
-            vertices += sum(len(ring) for ring in geometry.coordinates)
-        elif isinstance(geometry, MultiPolygonGeometry):
-            vertices += sum(len(ring) for polygon in geometry.coordinates for ring in polygon)
-    return len(kept), vertices
-
-
-def check_limits(map_in: MapModel, limits: BuildLimits) -> tuple[int, int]:
-    """Raise if the map has more obstacles or vertices than allowed; returns both counts.
-
-    A map that may be a city (a local map past ``max_cells``; any GeoJSON map, whose extent is
-    known once projected) is held to the city's counts here, and a grid map to its own once
-    built.
-    """
-    city = limits.city
-    if city is not None and (not isinstance(map_in, LocalMap) or _is_city(map_in, limits)):
-        limits = replace(limits, max_obstacles=city.max_obstacles, max_vertices=city.max_vertices)
-    return _check_counts(_counts(map_in), limits)
-
-
-def _is_city(map_in: LocalMap, limits: BuildLimits) -> bool:
-    grid = Grid.over(as_bounds(map_in.bounds), map_in.resolution_m)
-    return limits.max_cells is not None and grid.rows * grid.cols > limits.max_cells
-
-
-def _check_counts(counts: tuple[int, int], limits: BuildLimits) -> tuple[int, int]:
-    obstacles, vertices = counts
-    if limits.max_obstacles is not None and obstacles > limits.max_obstacles:
-        raise TooManyObstaclesError(
-            "obstacles in the map", obstacles, limits.max_obstacles, field="map"
-        )
-    if limits.max_vertices is not None and vertices > limits.max_vertices:
-        raise TooManyVerticesError(
-            "polygon vertices in the map", vertices, limits.max_vertices, field="map"
-        )
-    return obstacles, vertices
-
-
-def _check_cells(bounds: Sequence[float], resolution_m: float, limits: BuildLimits) -> bool:
-    """Whether the map is a city, checked before any polygon work with the planner's grid rule.
-
-    Raises ``MapTooLargeError`` when it is too large for either kind.
-    """
-    checked = as_bounds(bounds)
-    if limits.city is None or limits.max_cells is None:
-        Grid.over(checked, resolution_m, limits.max_cells)
-        return False
-    grid = Grid.over(checked, resolution_m)
-    if grid.rows * grid.cols <= limits.max_cells:
-        return False
-    limits.city.check(checked, resolution_m, limits.max_cells)
-    return True
+__all__ = ["build_entry"]
 
 
 def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
@@ -193,11 +98,11 @@ def _build(
 
     ``counts`` (obstacles, vertices) are checked against the grid map's limits here.
     """
-    if _check_cells(bounds, resolution_m, limits):
+    if check_cells(bounds, resolution_m, limits):
         assert limits.city is not None  # _check_cells says city only when cities are on
         walls = [replace(o, base_m=0.0, top_m=math.inf) for o in obstacles]  # flat so far
         return limits.city.build(walls, as_bounds(bounds), resolution_m, limits.deadline)
-    _check_counts(counts, limits)
+    check_counts(counts, limits)
     return build_map(
         obstacles,
         bounds=bounds,
@@ -209,11 +114,11 @@ def _build(
 
 
 def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
-    _check_cells(map_in.bounds, map_in.resolution_m, limits)
+    check_cells(map_in.bounds, map_in.resolution_m, limits)
     obstacles = _local_obstacles(map_in)
     if limits.deadline is not None:
         limits.deadline.check("map polygons")
-    counts = _counts(map_in)
+    counts = map_counts(map_in)
     city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits, counts)
     frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
     return MapEntry(map_id, city, frame, False, document, len(obstacles), counts[1])
@@ -281,7 +186,7 @@ def _local_box(frame: LocalFrame, bbox: Sequence[float]) -> tuple[float, float, 
 def _build_geojson(
     map_in: GeoJSONMap, map_id: str, document: bytes, limits: BuildLimits
 ) -> MapEntry:
-    kept = _obstacle_features(map_in)
+    kept = obstacle_features(map_in)
     collection = {"type": "FeatureCollection", "features": [_feature_dict(*k) for k in kept]}
     frame = LocalFrame.centred_on(map_in.bbox) if map_in.bbox is not None else None
     default = HeightRule()
@@ -298,7 +203,7 @@ def _build_geojson(
         bounds = (min_x - margin, min_y - margin, max_x + margin, max_y + margin)
     if not np.isfinite(bounds).all():
         raise InvalidMapError("the map's extent cannot be projected to a local frame")
-    counts = _counts(map_in)
+    counts = map_counts(map_in)
     try:
         city = _build(obstacles, bounds, map_in.resolution_m, limits, counts)
     except (MapTooLargeError, MapTooComplexError) as error:  # say the extent in lon/lat
