@@ -18,7 +18,7 @@ from planner.core.deadline import Deadline
 from planner.core.errors import InvalidMapError, InvalidPointError
 from planner.core.types import Bounds, PlanResult, TimedPath
 from planner.geometry.metrics import SearchFacts, measure
-from planner.geometry.world import ObstacleLike
+from planner.geometry.obstacles import ObstacleLike
 from planner.moving.tracks import Track
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap

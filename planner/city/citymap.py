@@ -20,7 +20,8 @@ from planner.city.config import CityConfig
 from planner.city.tiles import SubmapCache
 from planner.core.deadline import Deadline
 from planner.core.types import Bounds, Obstacle
-from planner.geometry.world import ObstacleLike, as_bounds, as_obstacles
+from planner.geometry.obstacles import ObstacleLike, as_obstacles
+from planner.geometry.world import as_bounds
 from planner.problem.map_build import DEFAULT_MARGIN_M, build_map
 from planner.problem.maps import PlanningMap
 

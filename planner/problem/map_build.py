@@ -17,8 +17,9 @@ from planner.core.errors import MapTooComplexError
 from planner.core.types import Bounds
 from planner.geometry.fields import clearance_field
 from planner.geometry.grid import Grid
+from planner.geometry.obstacles import ObstacleLike, as_obstacles
 from planner.geometry.raster import edge_work, polygon_edges, rasterise_edges
-from planner.geometry.world import ObstacleLike, World, as_bounds, as_obstacles, clip_obstacles
+from planner.geometry.world import World, as_bounds, clip_obstacles
 from planner.problem.maps import PlanningMap
 
 __all__ = ["DEFAULT_MARGIN_M", "build_map"]
