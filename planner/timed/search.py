@@ -29,6 +29,7 @@ from planner.problem.problem import PlanningProblem
 from planner.search.astar import Band, astar_search
 from planner.search.corridor import BlockGrid, corridor_search
 from planner.search.timed_scratch import TimedScratch
+from planner.timed.chunks import FIRST_CHUNK, next_chunk
 from planner.timed.inputs import SearchInputs, end_cells
 from planner.timed.intervals import SafeIntervals, safe_intervals
 from planner.timed.no_safe_plan import no_safe_plan_error
@@ -37,10 +38,6 @@ from planner.timed.sipp_steps import pack_params
 
 __all__ = ["FoundPath", "timed_search"]
 
-_CHUNK_EXPANSIONS = 100_000  # most expansions of one kernel call
-_FIRST_CHUNK = 256  # expansions of the first call of a search, which measures their cost
-_LEAST_CHUNK = 16  # an expansion that resolves many movers' intervals can take 0.3 ms
-_CHUNK_S = 0.05  # what one call should take: its expansions follow the measured cost
 _WAIT_EPS_S = 1e-9
 _T0_S = 0.0  # a search departs at t = 0 on its movers' clock
 _WHOLE_GRID = Band(np.zeros(1, np.uint8), np.zeros(1, np.int64), np.zeros(1, np.int64))
@@ -196,7 +193,7 @@ def _sipp(
             search_arrays = scratch.search.started(START, _T0_S).grown(room)
             state[:] = (1, 0, BUDGET)
         use = inside or _WHOLE_GRID
-        chunk = _FIRST_CHUNK
+        chunk = FIRST_CHUNK
         while state[2] in (BUDGET, GROW):
             problem.deadline.check("time-aware search")
             if state[2] == GROW:
@@ -210,7 +207,7 @@ def _sipp(
                 geometry, intervals.arrays(), ends, params, search_arrays.arrays(), state,
                 chunk,
             )  # fmt: skip
-            chunk = _next_chunk(int(state[1]) - expanded, time.perf_counter() - began)
+            chunk = next_chunk(int(state[1]) - expanded, time.perf_counter() - began)
         if state[2] != EXHAUSTED:
             break
     if state[2] == EXHAUSTED and search.window is not None:
@@ -225,22 +222,6 @@ def _sipp(
     cells[stored] = intervals.cells[cells[stored] - inputs.free.size]
     path, cells_rc = _timed_path(problem, cells, search_arrays.arrive[states])
     return FoundPath(path, cells_rc, float(search_arrays.g[GOAL]), int(state[1]))
-
-
-def _next_chunk(expanded: int, took_s: float) -> int:
-    """Expansions for the next kernel call: about :data:`_CHUNK_S` at the cost just measured.
-
-    An expansion's cost depends on the movers near it (from well under a microsecond to a
-    third of a millisecond where it resolves the safe intervals of many long tracks), so a
-    fixed count would let one call outlast the deadline by seconds. The count changes only
-    where the search pauses, never what it finds.
-
-    >>> _next_chunk(1_000, 0.01), _next_chunk(1_000, 0.0), _next_chunk(10, 1.0)
-    (5000, 100000, 16)
-    """
-    if took_s <= 0:
-        return _CHUNK_EXPANSIONS
-    return max(_LEAST_CHUNK, min(_CHUNK_EXPANSIONS, int(expanded * _CHUNK_S / took_s)))
 
 
 def _band(inputs: SearchInputs, problem: PlanningProblem, corridor: CorridorConfig) -> Band | None:

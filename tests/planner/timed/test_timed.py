@@ -125,7 +125,7 @@ def test_a_crossing_mover_in_a_narrow_gap_is_waited_for():
 
 
 def test_the_search_pauses_by_the_cost_of_its_expansions_and_finds_the_same(monkeypatch):
-    """Each kernel call makes what ``_next_chunk`` allows (the deadline is checked between
+    """Each kernel call makes what ``next_chunk`` allows (the deadline is checked between
     calls); however small the calls, the search finds the same path with the same work."""
     city = build_map(CORRIDOR, bounds=(0, 0, 40, 11), resolution=0.5)
     oncoming = Track.constant_velocity("h", 0.5, 0.0, (38.0, 5.5), (-2.0, 0.0))
@@ -139,7 +139,7 @@ def test_the_search_pauses_by_the_cost_of_its_expansions_and_finds_the_same(monk
         return real_expand(*args)
 
     monkeypatch.setattr(planner.timed.search, "expand", counted)
-    monkeypatch.setattr(planner.timed.search, "_next_chunk", lambda expanded, took_s: 16)
+    monkeypatch.setattr(planner.timed.search, "next_chunk", lambda expanded, took_s: 16)
     chunked = timed_search(problem, problem.packed_movers())
     assert chunked.path.points.tolist() == whole.path.points.tolist()
     assert chunked.path.times_s.tolist() == whole.path.times_s.tolist()
