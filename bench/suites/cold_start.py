@@ -29,13 +29,13 @@ import sys
 import tempfile
 import threading
 import time
-from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from bench.common.markdown import num, table
 from bench.common.timing import median
+from bench.suites.compile_steps import compile_steps
 
 __all__ = ["StartRow", "cold_start", "main"]
 
@@ -213,39 +213,6 @@ def cold_start(tree: Path = TREE, sigterm_after_s: float | None = None) -> Start
     )
 
 
-def _steps_here() -> None:
-    """In a process with a fresh cache: each group's compile time, then the costliest kernels."""
-    from numba.core import event
-
-    own: Counter[str] = Counter()
-    stack: list[list[float]] = []
-
-    class Kernels(event.Listener):  # exclusive compile time of each kernel
-        def on_start(self, data: event.Event) -> None:
-            stack.append([time.perf_counter(), 0.0])
-
-        def on_end(self, data: event.Event) -> None:
-            began, nested = stack.pop()
-            spent = time.perf_counter() - began
-            function = data.data["dispatcher"].py_func
-            own[f"{function.__module__}.{function.__qualname__}"] += spent - nested
-            if stack:
-                stack[-1][1] += spent
-
-    event.register("numba:compile", Kernels())
-    from planner import Deadline
-    from planner.warmup.groups import GROUPS, compile_group
-
-    rows = []
-    for group in GROUPS:
-        wall_s, cpu_s = compile_group(group, Deadline.never())
-        rows.append([group.name, group.holds, num(wall_s, 1), num(cpu_s, 1)])
-    print("\n".join(table(["group", "holds", "s", "CPU s"], rows)))
-    print()
-    top = [[name, num(seconds, 2)] for name, seconds in own.most_common(12)]
-    print("\n".join(table(["kernel (with what numba inlines into it)", "own compile s"], top)))
-
-
 def _report(rows: Sequence[StartRow], tree: Path) -> None:
     print(f"cold starts of {tree.name}: {len(rows)}")
     headers = [
@@ -290,7 +257,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--steps-here", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.steps_here:
-        _steps_here()
+        compile_steps()
         return 0
     if args.steps:
         with tempfile.TemporaryDirectory(prefix="skyroute-steps-") as folder:

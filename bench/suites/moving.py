@@ -17,10 +17,8 @@ crossing movers and with none against the static ``astar_apf`` plan, pair by pai
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
-from functools import partial
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -28,15 +26,14 @@ import numpy as np
 from bench.common.datasets import load_footprints
 from bench.scenarios.hamburg_pairs import sample_pairs
 from bench.scenarios.moving import KINDS, Scenario, make_scenario
+from bench.suites.moving_speed import UAV, SpeedRow, speed_row
 from planner import (
     NoSafePlanError,
     PlanningError,
     PlanningMap,
-    PlanResult,
     SimulationConfig,
     TimedPath,
     Track,
-    UAVConfig,
     build_map,
     plan,
     simulate,
@@ -48,12 +45,10 @@ from planner.moving.separation import closest_approach
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import DoneEvent
 from planner.timed.apf_moving import apf_among_movers
-from planner.timed.pipeline import plan_timed
 
-__all__ = ["METHODS", "MovingResults", "Outcome", "SpeedRow", "run", "run_scenario"]
+__all__ = ["METHODS", "MovingResults", "Outcome", "run", "run_scenario"]
 
 METHODS = ("static", "snapshot", "apf", "ours_full", "ours_history")
-UAV = UAVConfig()
 Log = Callable[[str], None]
 
 
@@ -78,21 +73,6 @@ class Outcome:
     quiet_step_ms: tuple[float, ...] = ()
     step_cpu_ms: tuple[float, ...] = ()
     quiet_step_cpu_ms: tuple[float, ...] = ()
-
-
-@dataclass(frozen=True)
-class SpeedRow:
-    """Time-aware plan times on one map (ms, warm, per pair side by side; wall and CPU)."""
-
-    map_name: str
-    pairs: int
-    static_ms: list[float]
-    timed_0_ms: list[float]
-    timed_10_ms: list[float]
-    no_safe_plan_10: int
-    static_cpu_ms: list[float] = field(default_factory=list)
-    timed_0_cpu_ms: list[float] = field(default_factory=list)
-    timed_10_cpu_ms: list[float] = field(default_factory=list)
 
 
 @dataclass
@@ -253,37 +233,6 @@ def generated_map(seed: int, size_m: float = 300.0, blocks: int = 45) -> Plannin
     return build_map(polygons, bounds=(0, 0, size_m, size_m), resolution=1.0)
 
 
-def _timed(call: Callable[[], PlanResult], wall: list[float], cpu: list[float]) -> PlanResult:
-    """Run ``call``, appending its wall and CPU (thread) time in ms (also when it raises)."""
-    began, began_cpu = time.perf_counter(), time.thread_time()
-    try:
-        return call()
-    finally:
-        wall.append((time.perf_counter() - began) * 1e3)
-        cpu.append((time.thread_time() - began_cpu) * 1e3)
-
-
-def _speed(city: PlanningMap, map_name: str, pairs: int, seed: int) -> SpeedRow:
-    rng = np.random.default_rng(seed)
-    row = SpeedRow(map_name, pairs, [], [], [], 0)
-    for start, goal in sample_pairs(
-        city, pairs, seed, required_m=UAV.required_clearance_m, open_space=False
-    ):
-        static = partial(plan, city, start, goal, uav=UAV)
-        base = _timed(static, row.static_ms, row.static_cpu_ms)
-        movers = tuple(
-            make_scenario(rng, 0, map_name, "crossing", base, UAV.speed_mps).tracks[0]
-            for _ in range(10)
-        )
-        problem = PlanningProblem(city, start, goal, UAV)
-        _timed(partial(plan_timed, problem), row.timed_0_ms, row.timed_0_cpu_ms)
-        try:
-            _timed(partial(static, moving_obstacles=movers), row.timed_10_ms, row.timed_10_cpu_ms)
-        except NoSafePlanError:
-            row = replace(row, no_safe_plan_10=row.no_safe_plan_10 + 1)
-    return row
-
-
 def run(
     root: Path, *, quick: bool = False, seed: int = 11, log: Log = lambda m: None
 ) -> MovingResults:  # noqa: E501
@@ -310,6 +259,6 @@ def run(
             results.scenarios += 1
             if i % 20 == 19:
                 log(f"moving: {name} {i + 1}/{len(scenarios)}")
-    results.speed.append(_speed(hamburg, "hamburg_1km2", 5 if quick else 30, seed))
+    results.speed.append(speed_row(hamburg, "hamburg_1km2", 5 if quick else 30, seed))
     log("moving: plan times done")
     return results

@@ -11,7 +11,7 @@ from bench.reports.document import RunInfo, render
 from bench.scenarios import hamburg_pairs
 from bench.suites import ablation as ablation_suite
 from bench.suites import completeness as completeness_suite
-from bench.suites import hamburg_gaps
+from bench.suites import endpoint_rule, hamburg_gaps
 from bench.suites import paper as paper_suite
 from planner import Algorithm, PlannerConfig, UAVConfig, build_map, plan
 from planner.core.types import LengthRule, Obstacle
@@ -83,7 +83,7 @@ def test_endpoints_the_cell_rule_refused_are_counted_and_now_joined(walled):
     city, _ = walled
     beside_the_wall = (12.8, 5.0)  # 1.2 m from the lower wall: its cell is not free
     assert not city.free_mask(1.1)[city.grid.cell_of(*beside_the_wall)]
-    row = completeness_suite.endpoint_row("walled", city, [beside_the_wall, (11.5, 2.5)], 1.1)
+    row = endpoint_rule.endpoint_row("walled", city, [beside_the_wall, (11.5, 2.5)], 1.1)
     assert (row.points, row.refused_before, row.refused_now) == (2, 1, 0)
 
 
@@ -125,7 +125,7 @@ def test_ablation_variants_side_by_side(walled):
         city, pairs, walled[1], dataset="walled", uav=UAV, algorithms=(Algorithm.ASTAR_APF,)
     )
     c_rows, misses = completeness_suite.summarise(cases)
-    endpoints = [completeness_suite.endpoint_row("walled", city, [(12.8, 5.0), (11.5, 2.5)], 1.1)]
+    endpoints = [endpoint_rule.endpoint_row("walled", city, [(12.8, 5.0), (11.5, 2.5)], 1.1)]
     completeness = completeness_suite.CompletenessResults(
         c_rows, misses, 1, 1.1, 1.0, ["walled"], endpoints
     )
