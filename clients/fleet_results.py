@@ -27,6 +27,18 @@ def _waypoints(data: Any) -> tuple[Waypoint, ...]:
     return tuple(Waypoint.from_json(w) for w in data or ())
 
 
+def _airspace_of(data: Mapping[str, Any]) -> dict[str, Any]:
+    """The fields an intent and another key's reserved airspace share: where and when."""
+    return {
+        "departure_at": float(data["departure_at"]),
+        "arrival_at": float(data["arrival_at"]),
+        "expires_at": float(data["expires_at"]),
+        "radius_m": float(data["radius_m"]),
+        "safety_distance_m": float(data["safety_distance_m"]),
+        "waypoints": _waypoints(data["waypoints"]),
+    }
+
+
 @dataclass(frozen=True)
 class FleetItem:
     """One mission's deconflicted plan, or its problem.
@@ -129,14 +141,7 @@ class Intent:
     def from_json(cls, data: Mapping[str, Any]) -> Intent:
         """Read the answer of ``POST /v1/airspace/{map_id}/intents`` (or one listed intent)."""
         return cls(
-            intent_id=str(data["intent_id"]),
-            map_id=str(data["map_id"]),
-            departure_at=float(data["departure_at"]),
-            arrival_at=float(data["arrival_at"]),
-            expires_at=float(data["expires_at"]),
-            radius_m=float(data["radius_m"]),
-            safety_distance_m=float(data["safety_distance_m"]),
-            waypoints=_waypoints(data["waypoints"]),
+            intent_id=str(data["intent_id"]), map_id=str(data["map_id"]), **_airspace_of(data)
         )
 
 
@@ -154,14 +159,7 @@ class ReservedAirspace:
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> ReservedAirspace:
         """Read one item of a listing's ``others``."""
-        return cls(
-            departure_at=float(data["departure_at"]),
-            arrival_at=float(data["arrival_at"]),
-            expires_at=float(data["expires_at"]),
-            radius_m=float(data["radius_m"]),
-            safety_distance_m=float(data["safety_distance_m"]),
-            waypoints=_waypoints(data["waypoints"]),
-        )
+        return cls(**_airspace_of(data))
 
 
 @dataclass(frozen=True)

@@ -94,20 +94,7 @@ class _Job:
         if isinstance(self.entry.city, CityMap) and altitude is not None:
             raise NotOnCityMapError("plans at a level (uav.altitude, a start or goal with z)")
         uav = convert.uav_config(self.uav, altitude)
-        if isinstance(self.entry.city, CityMap) and self.tracks:  # in one window round the route
-            feature = "plans with moving obstacles or intents"
-            window = self.entry.grid_map(feature, [(local_start, local_goal)], self.deadline)
-            return plan(
-                window,
-                local_start,
-                local_goal,
-                algorithm=algorithm,
-                uav=uav,
-                config=config,
-                deadline=self.deadline,
-                moving_obstacles=self.tracks,
-            )
-        if isinstance(self.entry.city, CityMap):
+        if isinstance(self.entry.city, CityMap) and not self.tracks:  # windows along the route
             config = replace(config, algorithm=Algorithm(algorithm))
             return plan_city(
                 self.entry.city,
@@ -117,8 +104,11 @@ class _Job:
                 config=config,
                 deadline=self.deadline,
             )
+        # a grid map, or on a city the one window round the route (moving obstacles, intents)
+        feature = "plans with moving obstacles or intents"
+        grid = self.entry.grid_map(feature, [(local_start, local_goal)], self.deadline)
         return plan(
-            self.entry.city,
+            grid,
             local_start,
             local_goal,
             algorithm=algorithm,
