@@ -203,6 +203,19 @@ class EdgeIndex:
         return cls(edges, starts, members, origin, float(bucket_m), rows, cols)
 
     @property
+    def kernel_arrays(self) -> tuple:
+        """The index's arrays as the kernels take them (edges, buckets, their grid)."""
+        return (
+            self.edges,
+            self.starts,
+            self.members,
+            self.origin,
+            self.bucket_m,
+            self.rows,
+            self.cols,
+        )
+
+    @property
     def nbytes(self) -> int:
         """Memory held by the index arrays."""
         return int(self.edges.nbytes + self.starts.nbytes + self.members.nbytes)

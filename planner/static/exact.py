@@ -20,7 +20,6 @@ from planner.geometry.edges import EdgeIndex, _distances, _polyline_distance
 
 __all__ = [
     "exact_segment_clearances",
-    "kernel_index",
     "scratch_for",
     "segment_distance_below",
 ]
@@ -61,19 +60,6 @@ def _clearances(index, points, cap, scratch):
     return out
 
 
-def kernel_index(index: EdgeIndex) -> tuple:
-    """The edge index's arrays as the kernels take them."""
-    return (
-        index.edges,
-        index.starts,
-        index.members,
-        index.origin,
-        index.bucket_m,
-        index.rows,
-        index.cols,
-    )
-
-
 def scratch_for(index: EdgeIndex, points: np.ndarray) -> np.ndarray:
     """Room for the pieces of the longest segment any two of ``points`` can span."""
     span = float(np.hypot(*(points.max(axis=0) - points.min(axis=0)))) if len(points) else 0.0
@@ -96,4 +82,4 @@ def exact_segment_clearances(
     points = np.ascontiguousarray(points, dtype=float)
     if len(points) < 2:
         return np.zeros(0)
-    return _clearances(kernel_index(index), points, float(cap_m), scratch_for(index, points))
+    return _clearances(index.kernel_arrays, points, float(cap_m), scratch_for(index, points))

@@ -21,7 +21,6 @@ from planner.geometry.sampling import segment_clearance, segment_clearance_below
 from planner.problem.maps import PlanningMap
 from planner.static.exact import (
     exact_segment_clearances,
-    kernel_index,
     scratch_for,
     segment_distance_below,
 )
@@ -194,7 +193,7 @@ def shortcut(
         deadline.check("shortcutting")
         _shortcut(
             city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
-            points, needed, state, kept, floors, _CHECKS_PER_CHUNK, kernel_index(index),
+            points, needed, state, kept, floors, _CHECKS_PER_CHUNK, index.kernel_arrays,
             scratch, rules.margin_keep > 0,
         )  # fmt: skip
     kept = kept[: state[1]]

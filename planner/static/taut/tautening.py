@@ -118,15 +118,7 @@ class _Pass:
         capacity = n * 3**config.bend_splits
         active = np.zeros(capacity, dtype=np.bool_)
         active[1 : n - 1] = True
-        kernel = (
-            index.edges,
-            index.starts,
-            index.members,
-            index.origin,
-            index.bucket_m,
-            index.rows,
-            index.cols,
-        )
+        kernel = index.kernel_arrays
         return cls(
             index=kernel,
             walls=walls_of(points, floors, len(index.edges)),

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import shapely
@@ -83,9 +85,7 @@ def test_windows_are_kept_by_bytes_and_reused(town):
     tight = build_city(
         BLOCKS,
         bounds=BOUNDS,
-        config=SMALL_WINDOWS.__class__(
-            tile_m=50.0, band_m=40.0, max_window_cells=40_000, cache_bytes=3 * one_window
-        ),
+        config=replace(SMALL_WINDOWS, cache_bytes=3 * one_window),
     )
     plan_city(tight, (5, 5), (595, 395))
     assert tight.windows.nbytes <= 3 * one_window and len(tight.windows) < built
