@@ -73,6 +73,20 @@ class MapTooLargeError(InvalidMapError):
         self.max_cells = max_cells
 
 
+class MapSideTooLongError(MapTooLargeError):
+    """Too many cells for one grid, and too long a side for a city map."""
+
+    def __init__(self, side_m: float, max_side_m: float, cells: int, max_cells: int) -> None:
+        super().__init__(cells, max_cells)
+        self.args = (
+            f"the map is {side_m:g} m on its longest side: more than a city map's "
+            f"{max_side_m:g} m (max_city_side_m), and its grid of {cells} cells is over "
+            f"max_cells ({max_cells})",
+        )
+        self.side_m = side_m
+        self.max_side_m = max_side_m
+
+
 class MapTooComplexError(InvalidMapError):
     """The obstacles' edges (cut to the map) would cross more grid cells than allowed."""
 

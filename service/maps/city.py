@@ -11,7 +11,15 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from planner import Bounds, CityMap, Deadline, MapTooLargeError, Obstacle, SubmapCache, build_city
+from planner import (
+    Bounds,
+    CityMap,
+    Deadline,
+    MapSideTooLongError,
+    Obstacle,
+    SubmapCache,
+    build_city,
+)
 
 __all__ = ["CityLimits"]
 
@@ -30,18 +38,11 @@ class CityLimits:
         return max(bounds.width_m, bounds.height_m) <= self.max_side_m
 
     def check(self, bounds: Bounds, resolution_m: float, max_cells: int) -> None:
-        """Raise :class:`MapTooLargeError` (in cells) when the bounds are past a city's side."""
+        """Raise :class:`MapSideTooLongError` when the bounds are past a city's side."""
         if not self.allows(bounds):
             side = max(bounds.width_m, bounds.height_m)
             cells = int((bounds.width_m / resolution_m) * (bounds.height_m / resolution_m))
-            limit = int((self.max_side_m / resolution_m) ** 2)
-            error = MapTooLargeError(cells, max(limit, max_cells))
-            error.args = (
-                f"the map is {side:g} m on its longest side: more than a city map's "
-                f"{self.max_side_m:g} m (max_city_side_m), and its grid of {cells} cells is "
-                f"over max_cells ({max_cells})",
-            )
-            raise error
+            raise MapSideTooLongError(side, self.max_side_m, cells, max_cells)
 
     def build(
         self,

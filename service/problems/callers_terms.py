@@ -25,6 +25,7 @@ from planner import (
     GoalUnreachableError,
     InvalidPointError,
     LocalFrame,
+    MapSideTooLongError,
     MapTooComplexError,
     MapTooLargeError,
     PlanningError,
@@ -158,6 +159,12 @@ def restate_build(error: PlanningError, extent: str, bounds: Bounds) -> Planning
     ``bounds`` is the local rectangle the grid would cover, for its size.
     """
     size = f"{bounds.width_m / 1e3:.3g} km by {bounds.height_m / 1e3:.3g} km"
+    if isinstance(error, MapSideTooLongError):
+        return _with_message(
+            error,
+            f"the map's extent {extent} ({size}) is longer than a city map's side of "
+            f"{error.max_side_m / 1e3:g} km (max_city_side_m): send a smaller bbox",
+        )
     if isinstance(error, MapTooLargeError):
         return _with_message(
             error,

@@ -107,3 +107,16 @@ def test_a_map_past_the_city_side_is_too_large(make_client):
         answer = client.post("/v1/maps", json=TOWN)
     assert answer.status_code == 422 and answer.json()["code"] == "map_too_large"
     assert "max_city_side_m" in answer.json()["detail"]
+
+
+def test_a_geojson_map_past_the_city_side_says_so_in_lon_lat(make_client):
+    """The typed error keeps its side figures through the GeoJSON restatement."""
+    ring = [[9.99, 53.5], [10.0, 53.5], [10.0, 53.51], [9.99, 53.51], [9.99, 53.5]]
+    geometry = {"type": "Polygon", "coordinates": [ring]}
+    feature = {"type": "Feature", "properties": {}, "geometry": geometry}
+    wide = {"type": "FeatureCollection", "bbox": [9.9, 53.45, 10.1, 53.55], "features": [feature]}
+    with make_client(max_cells=40_000, max_city_side_m=5_000) as client:
+        answer = client.post("/v1/maps", json=wide)  # about 13 km by 11 km
+    assert answer.status_code == 422 and answer.json()["code"] == "map_too_large"
+    detail = answer.json()["detail"]
+    assert "max_city_side_m" in detail and "5 km" in detail and "9.9" in detail
