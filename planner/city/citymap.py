@@ -7,6 +7,7 @@ sub-map is built for a window only when a plan needs it (:meth:`CityMap.submap`)
 
 from __future__ import annotations
 
+import functools
 import itertools
 import time
 from collections.abc import Iterable, Sequence
@@ -51,7 +52,9 @@ class CityMap:
 
     def submap(self, bounds: Bounds, deadline: Deadline | None = None) -> PlanningMap:
         """The fine map of a window: the obstacles near it, cut and rasterised (kept by bytes)."""
-        return self.windows.get((self.key, bounds), lambda: self._build(bounds, deadline))
+        expected = self.windows.most_bytes(bounds, self.resolution_m)
+        build = functools.partial(self._build, bounds, deadline)
+        return self.windows.get((self.key, bounds), build, expected)
 
     def _build(self, box: Bounds, deadline: Deadline | None) -> PlanningMap:
         margin = DEFAULT_MARGIN_M + self.resolution_m

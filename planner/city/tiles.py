@@ -23,14 +23,15 @@ class SubmapCache:
     One cache may serve many cities: every plan on them shares its budget.
 
     A map's bytes (:attr:`PlanningMap.held_nbytes`) are read again at each use (its derived
-    grids grow as plans use them), and
-    the least recently used maps leave until the rest fit. Two threads that miss the same
-    bounds at once may both build it; the second keeps the first's.
+    grids grow as plans use them), and the least recently used maps leave until the rest, and
+    the maps being built (each counted at the bytes its caller expects), fit. A key is built
+    by one thread at a time: another that misses it meanwhile waits for that build.
     """
 
     def __init__(self, budget_bytes: int) -> None:
         self.budget_bytes = int(budget_bytes)
         self._maps: OrderedDict[Hashable, PlanningMap] = OrderedDict()
+        self._building: dict[Hashable, tuple[threading.Event, int]] = {}
         self._lock = threading.Lock()
         self.builds = 0
 
@@ -44,27 +45,52 @@ class SubmapCache:
         with self._lock:
             return len(self._maps)
 
+    @staticmethod
+    def most_bytes(bounds: Bounds, resolution_m: float) -> int:
+        """The most a sub-map of ``bounds`` can hold (before it is built)."""
+        cells = (bounds.width_m / resolution_m + 1) * (bounds.height_m / resolution_m + 1)
+        return int(cells * _MOST_BYTES_PER_CELL)
+
     def holds(self, bounds: Bounds, resolution_m: float) -> bool:
         """Whether a sub-map of ``bounds`` could fit the budget at all (before it is built)."""
-        cells = (bounds.width_m / resolution_m + 1) * (bounds.height_m / resolution_m + 1)
-        return cells * _MOST_BYTES_PER_CELL <= self.budget_bytes
+        return self.most_bytes(bounds, resolution_m) <= self.budget_bytes
 
-    def get(self, key: Hashable, build: Callable[[], PlanningMap]) -> PlanningMap:
-        """The sub-map of ``key``, built by ``build`` when it is not kept."""
-        with self._lock:
-            kept = self._maps.get(key)
-            if kept is not None:
-                self._maps.move_to_end(key)
-        if kept is None:
-            built = build()
-            if built.max_nbytes > self.budget_bytes:
-                raise MapTooLargeError(built.grid.rows * built.grid.cols, self._cells_held(built))
+    def get(
+        self, key: Hashable, build: Callable[[], PlanningMap], expected_bytes: int = 0
+    ) -> PlanningMap:
+        """The sub-map of ``key``, built by ``build`` when it is not kept.
+
+        While it is built, ``expected_bytes`` count against the budget (kept maps leave for
+        them); a thread that misses a key another is building waits for that build.
+        """
+        while True:
             with self._lock:
-                kept = self._maps.setdefault(key, built)
-                self._maps.move_to_end(key)
-                self.builds += 1
+                kept = self._maps.get(key)
+                if kept is not None:
+                    self._maps.move_to_end(key)
+                    return kept
+                other = self._building.get(key)
+                if other is None:
+                    self._building[key] = (threading.Event(), int(expected_bytes))
+                    break
+            other[0].wait()  # built, or failed: look again
+        self._evict(keep=None)
+        try:
+            return self._build(key, build)
+        finally:
+            with self._lock:
+                done, _ = self._building.pop(key)
+            done.set()
+
+    def _build(self, key: Hashable, build: Callable[[], PlanningMap]) -> PlanningMap:
+        built = build()
+        if built.max_nbytes > self.budget_bytes:
+            raise MapTooLargeError(built.grid.rows * built.grid.cols, self._cells_held(built))
+        with self._lock:
+            self._maps[key] = built
+            self.builds += 1
         self._evict(keep=key)
-        return kept
+        return built
 
     def _cells_held(self, city: PlanningMap) -> int:
         """How many cells of ``city``'s kind the budget holds."""
@@ -82,6 +108,7 @@ class SubmapCache:
     def _evict(self, keep: Hashable | None) -> None:
         with self._lock:
             held = sum(city.held_nbytes for city in self._maps.values())
+            held += sum(expected for _, expected in self._building.values())
             for key in list(self._maps):
                 if held <= self.budget_bytes:
                     break

@@ -1,0 +1,66 @@
+"""The window cache: one build per key at a time, and builds in flight count against the budget."""
+
+from __future__ import annotations
+
+import threading
+
+import pytest
+
+from planner import build_map
+from planner.city.tiles import SubmapCache
+
+
+def _small_map():
+    return build_map([[(10, 10), (20, 10), (20, 20), (10, 20)]], bounds=(0, 0, 40, 40))
+
+
+def test_threads_that_miss_one_key_at_once_build_it_once():
+    cache = SubmapCache(1 << 30)
+    started, release = threading.Event(), threading.Event()
+    calls = []
+
+    def build():
+        calls.append(1)
+        started.set()
+        assert release.wait(10)
+        return _small_map()
+
+    got = []
+    first = threading.Thread(target=lambda: got.append(cache.get("k", build)))
+    first.start()
+    assert started.wait(10)
+    second = threading.Thread(target=lambda: got.append(cache.get("k", build)))
+    second.start()
+    second.join(0.2)
+    assert second.is_alive()  # waiting for the first's build, not building its own
+    release.set()
+    first.join(10)
+    second.join(10)
+    assert len(calls) == 1 and cache.builds == 1 and got[0] is got[1]
+
+
+def test_a_failed_build_lets_the_waiting_thread_build():
+    cache = SubmapCache(1 << 30)
+
+    def fail():
+        raise RuntimeError("cancelled")
+
+    with pytest.raises(RuntimeError):
+        cache.get("k", fail)
+    assert cache.get("k", _small_map) is not None and cache.builds == 1
+
+
+def test_a_build_in_flight_makes_kept_maps_leave_first():
+    kept = _small_map()
+    cache = SubmapCache(kept.max_nbytes)  # room for one map at its most
+    cache.get("old", lambda: kept)
+    seen_while_building = []
+
+    def build():
+        seen_while_building.append(len(cache))
+        return _small_map()
+
+    cache.get("new", build, expected_bytes=cache.budget_bytes - kept.held_nbytes // 2)
+
+    assert seen_while_building == [0]  # "old" left before the build began
+    assert len(cache) == 1
