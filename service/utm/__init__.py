@@ -1,0 +1,38 @@
+"""F3548 operational intents as geometry: 4D volumes made from a flown path, their conflicts.
+
+Pure geometry in a map's local metres and UNIX seconds; no web, no store (they use it).
+"""
+
+from service.utm.conflicts import (
+    PRECISION_M,
+    Extent,
+    VolumeConflict,
+    extent_of,
+    first_conflict,
+    volumes_meet,
+)
+from service.utm.cover import discs_covering
+from service.utm.volumes import (
+    Circle,
+    FlownPath,
+    Volume,
+    VolumeSettings,
+    reserved_area_time,
+    volumes_of_path,
+)
+
+__all__ = [
+    "PRECISION_M",
+    "Circle",
+    "Extent",
+    "FlownPath",
+    "Volume",
+    "VolumeConflict",
+    "VolumeSettings",
+    "discs_covering",
+    "extent_of",
+    "first_conflict",
+    "reserved_area_time",
+    "volumes_meet",
+    "volumes_of_path",
+]
