@@ -16,8 +16,10 @@ from service.utm.volumes import (
     Circle,
     FlownPath,
     Volume,
+    VolumeLimitError,
     VolumeSettings,
     reserved_area_time,
+    shape_of,
     volumes_of_path,
 )
 
@@ -28,11 +30,13 @@ __all__ = [
     "FlownPath",
     "Volume",
     "VolumeConflict",
+    "VolumeLimitError",
     "VolumeSettings",
     "discs_covering",
     "extent_of",
     "first_conflict",
     "reserved_area_time",
+    "shape_of",
     "volumes_meet",
     "volumes_of_path",
 ]

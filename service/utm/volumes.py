@@ -2,21 +2,46 @@
 
 Units: metres in the map's local frame (x east, y north), heights in metres above the map's
 ground, times in UNIX seconds.
+
+>>> path = FlownPath(
+...     points_m=np.array([[0.0, 0.0], [100.0, 0.0]]),
+...     heights_m=np.array([30.0, 30.0]),
+...     times_s=np.array([0.0, 25.0]),
+...     reach_m=1.1,
+...     hold_until_s=55.0,
+... )
+>>> volumes = volumes_of_path(path, VolumeSettings())
+>>> [(round(v.start_s, 2), round(v.end_s, 2)) for v in volumes]  # 3 stretches of 8.33 s, the hold
+[(-5.0, 13.33), (3.33, 21.67), (11.67, 30.0), (20.0, 55.0)]
+>>> volumes[0].lower_m, volumes[0].upper_m, volumes[-1].vertex_count
+(25.0, 35.0, 12)
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+import shapely
+
+from service.utm.stretches import Stretch, cut_into_stretches, merged_neighbours
 
 __all__ = [
     "Circle",
     "FlownPath",
     "Volume",
+    "VolumeLimitError",
     "VolumeSettings",
     "reserved_area_time",
+    "shape_of",
     "volumes_of_path",
 ]
+
+SIMPLIFY_START_M = 0.01
+"""The first tolerance a stretch's polyline is simplified with (its buffer grows by as much)."""
+
+CIRCLE_QUAD_SEGMENTS = 64
+"""Segments per quarter of the polygon that stands for a circle in an area (0.03 % short)."""
 
 
 @dataclass(frozen=True)
@@ -32,9 +57,9 @@ class Circle:
 class Volume:
     """One 4D volume: an outline (a polygon or a circle), a height band and a time window.
 
-    ``outline`` holds the polygon's vertices (local metres, not closed), ``()`` when the
-    volume is a ``circle``; exactly one of the two is given. ``lower_m``/``upper_m`` are metres
-    above the map's ground, ``start_s``/``end_s`` UNIX seconds.
+    ``outline`` holds the polygon's vertices (local metres, counter-clockwise, not closed),
+    ``()`` when the volume is a ``circle``; exactly one of the two is given. ``lower_m`` and
+    ``upper_m`` are metres above the map's ground, ``start_s`` and ``end_s`` UNIX seconds.
     """
 
     outline: tuple[tuple[float, float], ...]
@@ -47,6 +72,8 @@ class Volume:
     def __post_init__(self) -> None:
         if bool(self.outline) == (self.circle is not None):
             raise ValueError("a volume has exactly one of an outline and a circle")
+        if self.outline and len(self.outline) < 3:
+            raise ValueError("an outline needs at least three vertices")
 
     @property
     def vertex_count(self) -> int:
@@ -59,7 +86,9 @@ class VolumeSettings:
     """How much a path's volumes widen it, and how finely they cut it.
 
     ``max_volume_s`` is the longest stretch of flight one volume covers (longer when the
-    vertex limit needs it); ``max_vertices`` is F3548's OiMaxVertices.
+    vertex limit needs it); ``max_vertices`` is F3548's OiMaxVertices for one intent;
+    ``quarter_segments`` is how many edges stand for a quarter circle in an outline (few keep
+    the vertex count low; the outline still circumscribes the true round ends).
     """
 
     position_uncertainty_m: float = 2.0
@@ -67,6 +96,22 @@ class VolumeSettings:
     time_uncertainty_s: float = 5.0
     max_volume_s: float = 10.0
     max_vertices: int = 10_000
+    quarter_segments: int = 3
+
+    def __post_init__(self) -> None:
+        uncertainties = (
+            self.position_uncertainty_m,
+            self.vertical_uncertainty_m,
+            self.time_uncertainty_s,
+        )
+        if min(uncertainties) < 0 or not all(math.isfinite(u) for u in uncertainties):
+            raise ValueError("uncertainties are finite and not negative")
+        if not (self.max_volume_s > 0 and math.isfinite(self.max_volume_s)):
+            raise ValueError("max_volume_s is a positive number of seconds")
+        if self.quarter_segments < 1:
+            raise ValueError("quarter_segments is at least 1")
+        if self.max_vertices < 4 * self.quarter_segments + 2:
+            raise ValueError("max_vertices cannot hold one buffered segment")
 
 
 @dataclass(frozen=True)
@@ -84,19 +129,113 @@ class FlownPath:
     reach_m: float
     hold_until_s: float
 
+    def __post_init__(self) -> None:
+        count = len(self.times_s)
+        if count == 0 or np.shape(self.points_m) != (count, 2) or len(self.heights_m) != count:
+            raise ValueError("a flown path has n >= 1 points (n x 2), heights (n) and times (n)")
+        if np.any(np.diff(self.times_s) < 0):
+            raise ValueError("a flown path's times never decrease")
+        if not self.reach_m >= 0:
+            raise ValueError("reach_m is not negative")
+
+
+class VolumeLimitError(ValueError):
+    """The path's volumes cannot be brought within the vertex limit (a degenerate path)."""
+
 
 def volumes_of_path(path: FlownPath, settings: VolumeSettings) -> tuple[Volume, ...]:
     """Tight volumes whose union wholly contains the flight and its reach, at every instant.
 
-    The flight is cut into stretches of at most ``settings.max_volume_s``; each stretch's
-    outline is its polyline buffered by reach + position uncertainty (circumscribing the true
-    discs), its band its heights widened by the vertical uncertainty (floored at 0), its window
-    its times widened by the time uncertainty; the last holds until ``path.hold_until_s``.
-    Neighbouring stretches merge until the total vertices are within ``settings.max_vertices``.
+    The flight is cut into stretches of at most ``settings.max_volume_s`` (a wait is flight
+    time too; neighbouring waits at one point become one volume); each stretch's outline is
+    its polyline buffered by reach + position uncertainty (circumscribing the true round ends),
+    its band its heights widened by the vertical uncertainty (floored at 0), its window its
+    times widened by the time uncertainty, so a flight early or late by up to that much stays
+    inside. The hold at the last point is the last stretch: it ends at ``path.hold_until_s``.
+    While the total vertices exceed ``settings.max_vertices``, neighbouring stretches merge
+    (longer windows); when one stretch is left, its polyline is simplified by a growing
+    tolerance and its buffer grows by as much (Douglas-Peucker keeps every point of the
+    polyline within the tolerance of the simplified one).
     """
-    raise NotImplementedError
+    stretches = cut_into_stretches(path, settings.max_volume_s)
+    tolerance = SIMPLIFY_START_M
+    for _ in range(64):  # at most log2(stretches) merges, then ~40 doublings of the tolerance
+        volumes = tuple(_volume_of(s, path, settings, tolerance) for s in stretches)
+        if sum(v.vertex_count for v in volumes) <= settings.max_vertices:
+            return volumes
+        if len(stretches) > 1:
+            stretches = merged_neighbours(stretches)
+        else:
+            tolerance *= 2.0
+    raise VolumeLimitError(f"no volumes within {settings.max_vertices} vertices")
+
+
+def _volume_of(
+    stretch: Stretch, path: FlownPath, settings: VolumeSettings, tolerance_m: float
+) -> Volume:
+    # Round ends of ``segments`` equal steps per quarter, their vertices on a circle of the
+    # circumscribing radius, so each edge stays a whole reach off the end point. The turns are
+    # mitred and squared off at that radius (GEOS's round joins take uneven steps, up to 1.5
+    # times as wide, which would cut into the reach).
+    segments = settings.quarter_segments
+    reach = path.reach_m + settings.position_uncertainty_m + tolerance_m
+    circumscribing = reach / math.cos(math.pi / (4 * segments))
+    line = _line_of(stretch.points_m).simplify(tolerance_m, preserve_topology=False)
+    polygon = shapely.buffer(
+        line, circumscribing, quad_segs=segments, join_style="mitre", mitre_limit=1.0
+    )
+    ring = shapely.Polygon(polygon.exterior).normalize().reverse()  # holes dropped, CCW
+    vertices = np.asarray(ring.exterior.coords)[:-1]
+    time_margin = settings.time_uncertainty_s
+    height_margin = settings.vertical_uncertainty_m
+    start, end = stretch.start_s - time_margin, stretch.end_s + time_margin
+    if stretch.holds_until_end:
+        end = max(path.hold_until_s, stretch.flight_end_s + time_margin)
+    return Volume(
+        outline=tuple((float(x), float(y)) for x, y in vertices),
+        circle=None,
+        lower_m=max(0.0, float(np.min(stretch.heights_m)) - height_margin),
+        upper_m=max(0.0, float(np.max(stretch.heights_m)) + height_margin),
+        start_s=float(start),
+        end_s=float(end),
+    )
+
+
+def _line_of(points: npt.NDArray[np.float64]) -> shapely.Geometry:
+    distinct = points[np.concatenate([[True], np.any(np.diff(points, axis=0) != 0, axis=1)])]
+    if len(distinct) == 1:
+        return shapely.Point(distinct[0])
+    return shapely.LineString(distinct)
+
+
+def shape_of(volume: Volume) -> shapely.Geometry:
+    """The volume's outline as a shapely polygon (a circle: a fine polygon within it)."""
+    if volume.circle is not None:
+        centre = shapely.Point(volume.circle.x, volume.circle.y)
+        return centre.buffer(volume.circle.radius_m, quad_segs=CIRCLE_QUAD_SEGMENTS)
+    return shapely.Polygon(volume.outline)
 
 
 def reserved_area_time(volumes: tuple[Volume, ...]) -> float:
-    """The exact measure (m^2 x s) of the volumes' union in (x, y, t), heights ignored."""
-    raise NotImplementedError
+    """The measure (m^2 x s) of the volumes' union in (x, y, t), heights ignored.
+
+    Exact for polygons: between two consecutive time breakpoints the same volumes are active,
+    and the union of their outlines is measured once. A circle counts as a fine polygon.
+
+    >>> square = ((0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0))
+    >>> reserved_area_time((Volume(square, None, 0, 10, 0, 10), Volume(square, None, 0, 10, 5, 20)))
+    2000.0
+    """
+    if not volumes:
+        return 0.0
+    shapes = [shape_of(v) for v in volumes]
+    starts = np.array([v.start_s for v in volumes])
+    ends = np.array([v.end_s for v in volumes])
+    breakpoints = np.unique(np.concatenate([starts, ends]))
+    total = 0.0
+    for begin, finish in zip(breakpoints[:-1], breakpoints[1:], strict=True):
+        active = np.flatnonzero((starts <= begin) & (ends >= finish))
+        if len(active):
+            union = shapely.union_all([shapes[i] for i in active])
+            total += union.area * float(finish - begin)
+    return total
