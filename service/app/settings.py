@@ -166,6 +166,27 @@ class Settings(BaseSettings):
         le=366 * 86_400.0,
         description="How far ahead of now an airspace intent may depart, seconds.",
     )
+    intent_position_uncertainty_m: float = Field(
+        2.0,
+        ge=0,
+        le=1_000,
+        description="How far a UAV may stray from its path, metres: the volumes made from an "
+        "intent's waypoints are its path buffered by radius, safety distance and this.",
+    )
+    intent_vertical_uncertainty_m: float = Field(
+        5.0,
+        ge=0,
+        le=1_000,
+        description="How far a UAV may stray from its height, metres: a volume's altitude band "
+        "is its path's heights widened by this (floored at the ground).",
+    )
+    intent_time_uncertainty_s: float = Field(
+        5.0,
+        ge=0,
+        le=3_600,
+        description="How early or late a UAV may be, seconds: a volume's time window is its "
+        "stretch of the path's widened by this.",
+    )
     max_maps_per_tenant: int = Field(
         1_000,
         gt=0,

@@ -32,7 +32,8 @@
     │   └── TooManyIntentsError    max_intents_per_tenant intents active
     ├── IntentConflictError        an airspace intent meets an accepted one (named if yours)
     ├── DepartureTooFarError       an intent departing later than intent_max_ahead_s from now
-    └── UnknownIntentError         no active intent of that id on the map is yours
+    ├── UnknownIntentError         no active intent of that id on the map is yours
+    └── (versions, states, volumes: :mod:`service.problems.intent_errors`)
 
 The body errors raised as HTTP exceptions are :mod:`service.problems.http_errors`.
 Which status and code each answers with is :data:`service.problems.table.KINDS`, the one table.
@@ -245,18 +246,25 @@ class TooManyIntentsError(QuotaError):
 
 
 class IntentConflictError(ServiceError):
-    """The intent comes closer to an accepted intent than their separation allows.
+    """The intent's volumes meet those of an accepted intent of equal or higher priority.
 
     ``intent_id`` is the accepted intent's id when it is the caller's own (None when another
     tenant's: its id is not the caller's to know); ``time_s`` is when, in seconds after the
     refused intent's departure (its waypoints' clock), and ``conflict_at`` the same moment in
-    UNIX seconds (the clock of ``departure_at``).
+    UNIX seconds (the clock of ``departure_at``). ``field`` is what was sent: ``waypoints`` or
+    ``extents``.
     """
 
     def __init__(
-        self, message: str, *, intent_id: str | None, time_s: float, conflict_at: float
+        self,
+        message: str,
+        *,
+        intent_id: str | None,
+        time_s: float,
+        conflict_at: float,
+        field: str = "waypoints",
     ) -> None:
-        super().__init__(message, field="waypoints")
+        super().__init__(message, field=field)
         self.intent_id = intent_id
         self.time_s = time_s
         self.conflict_at = conflict_at

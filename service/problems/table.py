@@ -72,6 +72,11 @@ from service.problems.errors import (
     UnknownMapError,
 )
 from service.problems.http_errors import BodyTooLargeError
+from service.problems.intent_errors import (
+    InvalidStateTransitionError,
+    InvalidVolumeError,
+    StaleOvnError,
+)
 from service.problems.track_errors import (
     DuplicateTrackIdError,
     TrackNotFiniteError,
@@ -201,6 +206,11 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind("intent_conflict", 409, "Intent in conflict", IntentConflictError),
     ProblemKind("unknown_intent", 404, "Unknown intent", UnknownIntentError),
     ProblemKind("departure_too_far", 422, "Departure too far ahead", DepartureTooFarError),
+    ProblemKind("stale_ovn", 409, "Intent changed meanwhile", StaleOvnError),
+    ProblemKind(
+        "invalid_state_transition", 409, "State change not allowed", InvalidStateTransitionError
+    ),
+    ProblemKind("invalid_volume", 422, "Invalid volume", InvalidVolumeError, "extents"),
 )
 
 _BY_CLASS = {kind.error: kind for kind in KINDS if kind.error is not None}
@@ -270,6 +280,7 @@ def problem_for(
         intent_id=getattr(error, "intent_id", None),
         time_s=getattr(error, "time_s", None),
         conflict_at=getattr(error, "conflict_at", None),
+        current_version=getattr(error, "current_version", None),
     )
 
 

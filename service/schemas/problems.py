@@ -41,4 +41,7 @@ class Problem(BaseModel):
         description="When the conflict happens, UNIX seconds (intent_conflict: the clock of "
         "departure_at).",
     )
+    current_version: int | None = Field(
+        None, description="The intent's version now (stale_ovn: GET it for its current ovn)."
+    )
     errors: list[FieldError] | None = Field(None, description="All validation failures.")
