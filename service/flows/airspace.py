@@ -176,12 +176,14 @@ def list_intents(runtime: Runtime, map_id: str, tenant: str) -> IntentList:
 def release_intent(runtime: Runtime, map_id: str, intent_id: str, tenant: str) -> None:
     """Remove the tenant's intent, or raise :class:`UnknownIntentError` (also for another's)."""
     entry = lookup_map(runtime, map_id)
-    records = runtime.store.active_intents(entry.map_id, runtime.clock.unix_s())
+    now = runtime.clock.unix_s()
+    records = runtime.store.active_intents(entry.map_id, now)
     owned = any(
         intent.intent_id == intent_id and intent.owner == tenant
         for _, intent in readable_intents(runtime, entry, records)
     )
-    if not owned or not runtime.store.release_intent(entry.map_id, intent_id):
+    released = owned and runtime.store.release_intent(entry.map_id, intent_id, now_s=now)
+    if not released or released.outcome != "updated":
         raise UnknownIntentError(
             f"no active intent {intent_id!r} of yours on map {map_id!r}", field="intent_id"
         )

@@ -11,10 +11,14 @@ import logging
 from pathlib import Path
 
 from service.store.base import (
+    RETAINED_CHANGES,
     ConflictCheck,
+    IntentChange,
     IntentExtent,
     IntentRecord,
+    IntentUpdate,
     MapClaim,
+    MultiConflictCheck,
     StateStore,
     StoreUnavailableError,
     TooManyIntentsError,
@@ -43,10 +47,14 @@ def open_store(state_dir: Path, redis_url: str | None) -> StateStore:
 
 
 __all__ = [
+    "RETAINED_CHANGES",
     "ConflictCheck",
+    "IntentChange",
     "IntentExtent",
     "IntentRecord",
+    "IntentUpdate",
     "MapClaim",
+    "MultiConflictCheck",
     "RedisStore",
     "SQLiteStore",
     "StateStore",

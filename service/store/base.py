@@ -11,21 +11,32 @@ meets nothing. Atomic accept takes the caller's conflict check and runs it insid
 own transaction, over the intents active at that moment whose extent overlaps the candidate's
 (its neighbours: the others cannot conflict with it, and are not read), so two processes that
 race to accept conflicting intents cannot both win.
+
+Every intent carries an opaque version number (its ``ovn``, kept beside the document): an
+update or a release may require the one the caller read (compare-and-set), and every accept,
+update and release is logged, in the same transaction, as an :class:`IntentChange` of its map
+(numbered from 1 without gaps; the latest :data:`RETAINED_CHANGES` are kept).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Literal, Protocol
 
 from service.problems.errors import StoreUnavailableError, TooManyIntentsError
 
 __all__ = [
+    "RETAINED_CHANGES",
+    "ChangeKind",
     "ConflictCheck",
+    "IntentChange",
     "IntentExtent",
     "IntentRecord",
+    "IntentUpdate",
     "MapClaim",
+    "MultiConflictCheck",
+    "UpdateOutcome",
     "StateStore",
     "StoreUnavailableError",
     "TooManyIntentsError",
@@ -61,7 +72,9 @@ class IntentRecord:
     """An intent as stored: its id, when it stops being active (UNIX seconds), its document.
 
     ``extent`` says where and when it can meet another (None: anywhere, any time; records
-    written before extents); ``owner`` is the tenant it counts against (None: nobody).
+    written before extents); ``owner`` is the tenant it counts against (None: nobody); ``ovn``
+    its opaque version number, which an update or release may be asked to match (None: a
+    record written before versions, matched only by None).
     """
 
     intent_id: str
@@ -69,6 +82,7 @@ class IntentRecord:
     document: bytes
     extent: IntentExtent | None = None
     owner: str | None = None
+    ovn: str | None = None
 
     def may_meet(self, other: IntentRecord) -> bool:
         """Whether the two extents overlap in space and time (True when either has none).
@@ -95,6 +109,46 @@ class IntentRecord:
 
 ConflictCheck = Callable[[Sequence[IntentRecord]], "IntentRecord | None"]
 """Given the active intents, the one the candidate conflicts with, or None."""
+
+MultiConflictCheck = Callable[[IntentRecord, Sequence[IntentRecord]], "IntentRecord | None"]
+"""Given one candidate of many and its neighbours (active intents and the candidates before it),
+the one it conflicts with, or None."""
+
+UpdateOutcome = Literal["updated", "stale", "missing", "conflict"]
+ChangeKind = Literal["created", "changed", "deleted"]
+
+RETAINED_CHANGES = 10_000
+"""How many of a map's latest changes the store keeps (older ones are dropped as new come)."""
+
+
+@dataclass(frozen=True)
+class IntentUpdate:
+    """What an update or a release did: its ``outcome``, and the record that tells why.
+
+    ``"updated"``: written (``current`` is the new record; for a release, the removed one).
+    ``"stale"``: the stored ovn is not the expected one (``current`` is the stored record).
+    ``"missing"``: no such active intent (``current`` is None). ``"conflict"``: the update met
+    an active intent (``current`` is that one). Nothing is written unless ``"updated"``.
+    """
+
+    outcome: UpdateOutcome
+    current: IntentRecord | None = None
+
+
+@dataclass(frozen=True)
+class IntentChange:
+    """One entry of a map's change log: the ``seq``-th change, made at ``at_s`` (UNIX seconds).
+
+    ``record`` is the intent as written (``"created"``, ``"changed"``), or as it was when it
+    was removed (``"deleted"``). An intent that merely expires is not logged: its record's
+    ``expires_at_s`` says when.
+    """
+
+    seq: int
+    kind: ChangeKind
+    intent_id: str
+    record: IntentRecord
+    at_s: float
 
 
 class StateStore(Protocol):
@@ -137,11 +191,72 @@ class StateStore(Protocol):
         (on every map) raises :class:`TooManyIntentsError` before any check.
         """
 
+    def accept_intents(
+        self,
+        map_id: str,
+        candidates: Sequence[IntentRecord],
+        conflict: MultiConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
+    ) -> tuple[int, IntentRecord] | None:
+        """Atomically: add every candidate, or none of them.
+
+        ``conflict`` is given each candidate in turn with its neighbours: the active intents
+        and the candidates before it that :meth:`IntentRecord.may_meet` it, ordered by id.
+        Returns None when all were accepted (each logged ``"created"``), else the index of the
+        first refused candidate and the record it met (nothing is written). With
+        ``max_owned``, the owners' active intents and every candidate are counted together:
+        past the bound :class:`TooManyIntentsError` is raised before any check.
+        """
+
+    def update_intent(
+        self,
+        map_id: str,
+        intent_id: str,
+        expected_ovn: str | None,
+        candidate: IntentRecord,
+        conflict: ConflictCheck | None,
+        now_s: float,
+    ) -> IntentUpdate:
+        """Atomically: replace an active intent by ``candidate`` if its ovn is ``expected_ovn``.
+
+        ``candidate`` has the id ``intent_id`` (else ``ValueError``). ``conflict`` (None: no
+        check) is given the active intents other than this one that may meet the candidate,
+        ordered by id. Outcomes as :class:`IntentUpdate` says; ``"updated"`` is logged
+        ``"changed"``. Intents expired at ``now_s`` are dropped first (an expired one is
+        ``"missing"``).
+        """
+
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
         """The intents of a map not expired at ``now_s``, ordered by id."""
 
-    def release_intent(self, map_id: str, intent_id: str) -> bool:
-        """Remove an intent; whether it was there."""
+    def release_intent(
+        self,
+        map_id: str,
+        intent_id: str,
+        expected_ovn: str | None = None,
+        *,
+        now_s: float | None = None,
+    ) -> IntentUpdate:
+        """Atomically: remove an intent, if its ovn is ``expected_ovn`` (when one is given).
+
+        ``"updated"`` (removed, logged ``"deleted"`` with the removed record), ``"stale"`` or
+        ``"missing"``. With ``now_s``, an intent expired then is ``"missing"`` and the change
+        is logged at ``now_s``; without it, any stored intent is removed, logged at the clock's
+        time.
+        """
+
+    def intent_changes(self, map_id: str, after_seq: int, limit: int) -> list[IntentChange]:
+        """The map's logged changes numbered after ``after_seq``, oldest first, at most ``limit``.
+
+        The first one is numbered ``after_seq + 1`` unless that one is no longer retained
+        (then the oldest retained comes first: the caller sees the gap). A map removed by
+        :meth:`expire_maps` loses its log: its numbers start again from 1, so a caller whose
+        ``after_seq`` is past :meth:`latest_change` must read again from 0.
+        """
+
+    def latest_change(self, map_id: str) -> int:
+        """The number of the map's latest logged change (0 when none)."""
 
     def ping(self) -> None:
         """Raise :class:`StoreUnavailableError` when the store cannot be reached."""

@@ -26,8 +26,11 @@ from redis.client import Pipeline
 
 from service.store.base import (
     ConflictCheck,
+    IntentChange,
     IntentRecord,
+    IntentUpdate,
     MapClaim,
+    MultiConflictCheck,
     StoreUnavailableError,
     TooManyIntentsError,
 )
@@ -135,15 +138,53 @@ class RedisStore:
             f"the intents of map {map_id} stayed too contended to commit; retry"
         )
 
+    def accept_intents(
+        self,
+        map_id: str,
+        candidates: Sequence[IntentRecord],
+        conflict: MultiConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
+    ) -> tuple[int, IntentRecord] | None:
+        """Not yet."""
+        raise NotImplementedError
+
+    def update_intent(
+        self,
+        map_id: str,
+        intent_id: str,
+        expected_ovn: str | None,
+        candidate: IntentRecord,
+        conflict: ConflictCheck | None,
+        now_s: float,
+    ) -> IntentUpdate:
+        """Not yet."""
+        raise NotImplementedError
+
+    def intent_changes(self, map_id: str, after_seq: int, limit: int) -> list[IntentChange]:
+        """Not yet."""
+        raise NotImplementedError
+
+    def latest_change(self, map_id: str) -> int:
+        """Not yet."""
+        raise NotImplementedError
+
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
         """The map's intents not expired at ``now_s``."""
         return self._call(lambda: self._read_active(self._redis, map_id, now_s))
 
-    def release_intent(self, map_id: str, intent_id: str) -> bool:
+    def release_intent(
+        self,
+        map_id: str,
+        intent_id: str,
+        expected_ovn: str | None = None,
+        *,
+        now_s: float | None = None,
+    ) -> IntentUpdate:
         """Remove an intent from every key in one transaction; whether it was there."""
         keys = self._keys
 
-        def release() -> bool:
+        def release() -> IntentUpdate:
             owner = cast(Any, self._redis.hget(keys.owners(map_id), intent_id))
             with self._redis.pipeline(transaction=True) as pipe:
                 self._queue_removal(pipe, map_id, [intent_id])
@@ -151,7 +192,7 @@ class RedisStore:
                     member = keys.owned_member(map_id, intent_id)
                     pipe.zrem(keys.owned(owner.decode(errors="replace")), member)
                 removed, *_ = pipe.execute()  # the documents' hash first
-            return bool(removed)
+            return IntentUpdate("updated" if removed else "missing")
 
         return self._call(release)
 

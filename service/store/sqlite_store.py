@@ -20,15 +20,18 @@ import logging
 import math
 import sqlite3
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import cast
 
 from service.store.base import (
     ConflictCheck,
+    IntentChange,
     IntentRecord,
+    IntentUpdate,
     MapClaim,
+    MultiConflictCheck,
     StoreUnavailableError,
     TooManyIntentsError,
 )
@@ -196,18 +199,56 @@ class SQLiteStore:
                 self._insert(map_id, candidate)
         return found
 
+    def accept_intents(
+        self,
+        map_id: str,
+        candidates: Sequence[IntentRecord],
+        conflict: MultiConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
+    ) -> tuple[int, IntentRecord] | None:
+        """Not yet."""
+        raise NotImplementedError
+
+    def update_intent(
+        self,
+        map_id: str,
+        intent_id: str,
+        expected_ovn: str | None,
+        candidate: IntentRecord,
+        conflict: ConflictCheck | None,
+        now_s: float,
+    ) -> IntentUpdate:
+        """Not yet."""
+        raise NotImplementedError
+
+    def intent_changes(self, map_id: str, after_seq: int, limit: int) -> list[IntentChange]:
+        """Not yet."""
+        raise NotImplementedError
+
+    def latest_change(self, map_id: str) -> int:
+        """Not yet."""
+        raise NotImplementedError
+
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
         """The map's intents not expired at ``now_s``."""
         with self._using():
             return self._active(map_id, now_s)
 
-    def release_intent(self, map_id: str, intent_id: str) -> bool:
+    def release_intent(
+        self,
+        map_id: str,
+        intent_id: str,
+        expected_ovn: str | None = None,
+        *,
+        now_s: float | None = None,
+    ) -> IntentUpdate:
         """Delete an intent; whether it was there."""
         with self._using() as db:
             cursor = db.execute(
                 "DELETE FROM intents WHERE map_id = ? AND intent_id = ?", (map_id, intent_id)
             )
-        return cursor.rowcount > 0
+        return IntentUpdate("updated" if cursor.rowcount > 0 else "missing")
 
     def ping(self) -> None:
         """Raise when the path no longer names the store's file, or the file cannot be read."""

@@ -8,7 +8,17 @@ where a store is needed (``/readyz`` included).
 
 from __future__ import annotations
 
-from service.store.base import ConflictCheck, IntentRecord, MapClaim, StoreUnavailableError
+from collections.abc import Sequence
+
+from service.store.base import (
+    ConflictCheck,
+    IntentChange,
+    IntentRecord,
+    IntentUpdate,
+    MapClaim,
+    MultiConflictCheck,
+    StoreUnavailableError,
+)
 
 __all__ = ["UnavailableStore"]
 
@@ -53,11 +63,49 @@ class UnavailableStore:
         """Refuse."""
         raise StoreUnavailableError(self.reason)
 
+    def accept_intents(
+        self,
+        map_id: str,
+        candidates: Sequence[IntentRecord],
+        conflict: MultiConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
+    ) -> tuple[int, IntentRecord] | None:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def update_intent(
+        self,
+        map_id: str,
+        intent_id: str,
+        expected_ovn: str | None,
+        candidate: IntentRecord,
+        conflict: ConflictCheck | None,
+        now_s: float,
+    ) -> IntentUpdate:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def intent_changes(self, map_id: str, after_seq: int, limit: int) -> list[IntentChange]:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def latest_change(self, map_id: str) -> int:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
         """Refuse."""
         raise StoreUnavailableError(self.reason)
 
-    def release_intent(self, map_id: str, intent_id: str) -> bool:
+    def release_intent(
+        self,
+        map_id: str,
+        intent_id: str,
+        expected_ovn: str | None = None,
+        *,
+        now_s: float | None = None,
+    ) -> IntentUpdate:
         """Refuse."""
         raise StoreUnavailableError(self.reason)
 

@@ -99,7 +99,7 @@ def test_an_accept_checks_only_the_intents_whose_extent_overlaps_its_own(new_sto
     assert _seen_by(new_store(), candidate) == ["corner", "unplaced", "until", "west"]
     unplaced = IntentRecord("anywhere", 150.0, b"{}")  # without an extent: it sees every one
     assert len(_seen_by(store, unplaced)) == 9
-    assert store.release_intent("m", "west") and "west" not in _seen_by(
+    assert store.release_intent("m", "west").outcome == "updated" and "west" not in _seen_by(
         store, _placed("b", (0, 0, 1, 1))
     )
 
@@ -170,7 +170,7 @@ def test_an_owner_has_at_most_its_bound_of_active_intents_on_every_map(new_store
     assert store.accept_intent("m", _owned("c", "partner"), _never, 0.0, max_owned=2) is None
     assert store.accept_intent("m", _owned("d", None), _never, 0.0, max_owned=2) is None
     assert store.accept_intent("m", _owned("e", "ops"), _never, 60.0, max_owned=2) is None  # a gone
-    assert store.release_intent("n", "b")
+    assert store.release_intent("n", "b").outcome == "updated"
     assert store.accept_intent("m", _owned("f", "ops"), _never, 60.0, max_owned=2) is None
     with pytest.raises(TooManyIntentsError):
         store.accept_intent("n", _owned("g", "ops"), _never, 60.0, max_owned=2)
@@ -192,8 +192,8 @@ def test_accept_list_release(new_store):
     assert store.accept_intent("other", _record("c"), _never, now_s=0.0) is None
     assert [r.intent_id for r in new_store().active_intents("m", 0.0)] == ["a", "b"]
     assert store.active_intents("m", 0.0)[0] == _record("a")
-    assert store.release_intent("m", "a") is True
-    assert store.release_intent("m", "a") is False
+    assert store.release_intent("m", "a").outcome == "updated"
+    assert store.release_intent("m", "a").outcome == "missing"
     assert [r.intent_id for r in store.active_intents("m", 0.0)] == ["b"]
     assert [r.intent_id for r in store.active_intents("other", 0.0)] == ["c"]
 
