@@ -21,6 +21,7 @@ from planner import Motion, Track
 from service.app.runtime import Runtime
 from service.flows.intent_documents import StoredIntent, UnreadableIntentError, decode
 from service.flows.positions import outside_extent
+from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
 from service.store import IntentRecord
 
@@ -30,15 +31,25 @@ _log = logging.getLogger("skyroute.service")
 _RESERVED = "reserved-{}"  # another tenant's intent, by its place in the list's others
 
 
+def _positions_m(intent: StoredIntent) -> np.ndarray:
+    """Every local position an intent holds: its path's points, outlines, circle centres."""
+    points = [] if intent.path is None else list(intent.path.points_m)
+    for volume in intent.volumes + intent.off_nominal_volumes:
+        points.extend(volume.outline)
+        if volume.circle is not None:
+            points.append((volume.circle.x, volume.circle.y))
+    return np.asarray(points, dtype=float).reshape(-1, 2)
+
+
 def _read(runtime: Runtime, entry: MapEntry, record: IntentRecord) -> StoredIntent | None:
     """The record's intent, or None (logged and counted) when it cannot be used."""
     try:
-        intent = decode(record.document)
+        intent = decode(record.document, volume_settings(runtime.settings))
         if intent.intent_id != record.intent_id:
             raise UnreadableIntentError("its document names another intent")
         margin = runtime.settings.track_extent_margin_m
-        if outside_extent(entry, np.asarray(intent.points_m), margin).any():
-            raise UnreadableIntentError("a waypoint lies off the map")
+        if outside_extent(entry, _positions_m(intent), margin).any():
+            raise UnreadableIntentError("a waypoint or a volume lies off the map")
     except UnreadableIntentError as why:
         runtime.metrics.unreadable_intents.inc()
         _log.warning(
@@ -78,13 +89,16 @@ class TenantView:
         return _RESERVED.format(before + 1)
 
     def motions(self, epoch_s: float) -> list[Motion]:
-        """Every intent as a motion on a clock whose zero is ``epoch_s``, labelled."""
+        """Every intent with a path as a motion on a clock whose zero is ``epoch_s``, labelled.
+
+        An intent sent as extents has no path: it is not among them (yet).
+        """
         own = [intent.motion(epoch_s) for intent in self.own]
         others = [
             intent.motion(epoch_s, _RESERVED.format(n))
             for n, intent in enumerate(self.others, start=1)
         ]
-        return own + others
+        return [motion for motion in own + others if motion is not None]
 
 
 def _listed(intent: StoredIntent) -> tuple[float, float, str]:

@@ -84,17 +84,20 @@ _NEEDS_LONLAT = {
     "geojson": "GeoJSON output is WGS84 lon/lat (RFC 7946)",
     "qgc_plan": "a QGroundControl mission is in lat/lon",
     "wpl": "a QGC WPL 110 mission is in lat/lon",
+    "extents": "ASTM F3548 volumes are in WGS84 lon/lat",
 }
 
 
-def require_georeference(entry: MapEntry, format: str = "qgc_plan") -> LocalFrame:
-    """The map's lon/lat frame, or the error that says the output ``format`` needs one."""
+def require_georeference(
+    entry: MapEntry, format: str = "qgc_plan", field: str = "format"
+) -> LocalFrame:
+    """The map's lon/lat frame, or the error that says ``format`` (at ``field``) needs one."""
     if entry.frame is None:
         why = _NEEDS_LONLAT.get(format, "this format needs lon/lat")
         raise GeoreferenceNeededError(
             f"{why}, and this local map has no georeference: give it an 'origin' {{lon, lat}} "
             "(the lon/lat of its (0, 0)), or send the map as GeoJSON",
-            field="format",
+            field=field,
         )
     return entry.frame
 

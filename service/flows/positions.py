@@ -12,11 +12,12 @@ from collections.abc import Callable
 
 import numpy as np
 
+from planner import LocalFrame
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import map_extent_text
 from service.problems.errors import PositionOutOfRangeError, PositionOutsideMapError
 
-__all__ = ["local_positions", "outside_extent"]
+__all__ = ["local_positions", "lonlat_positions", "outside_extent"]
 
 
 def outside_extent(entry: MapEntry, points_m: np.ndarray, margin_m: float) -> np.ndarray:
@@ -60,18 +61,45 @@ def local_positions(
     :class:`PositionOutOfRangeError` or :class:`PositionOutsideMapError`.
     """
     positions = np.asarray(positions, dtype=float).reshape(-1, 2)
-    local = positions
     if entry.geographic and entry.frame is not None:
-        _check_lonlat(positions, field_of)
-        x, y = entry.frame.to_local(positions[:, 0], positions[:, 1])
-        local = np.column_stack([x, y])
+        return lonlat_positions(entry, entry.frame, positions, margin_m, field_of)
+    _check_inside(entry, positions, positions, margin_m, field_of)
+    return positions
+
+
+def lonlat_positions(
+    entry: MapEntry,
+    frame: LocalFrame,
+    lonlat: np.ndarray,
+    margin_m: float,
+    field_of: Callable[[int], str],
+) -> np.ndarray:
+    """Lon/lat positions (N x 2) as local metres in ``frame`` (the map's), every one checked.
+
+    For what speaks lon/lat on any georeferenced map (ASTM F3548 volumes); raises as
+    :func:`local_positions` does.
+    """
+    lonlat = np.asarray(lonlat, dtype=float).reshape(-1, 2)
+    _check_lonlat(lonlat, field_of)
+    x, y = frame.to_local(lonlat[:, 0], lonlat[:, 1])
+    local = np.column_stack([x, y]).astype(float)
+    _check_inside(entry, lonlat, local, margin_m, field_of)
+    return local
+
+
+def _check_inside(
+    entry: MapEntry,
+    sent: np.ndarray,
+    local: np.ndarray,
+    margin_m: float,
+    field_of: Callable[[int], str],
+) -> None:
     outside = outside_extent(entry, local, margin_m)
     if outside.any():
         index = int(np.flatnonzero(outside)[0])
-        x_in, y_in = positions[index]
+        x_in, y_in = sent[index]
         raise PositionOutsideMapError(
             f"({x_in:g}, {y_in:g}) is more than {margin_m:g} m outside the map's extent "
             f"{map_extent_text(entry)}",
             field=field_of(index),
         )
-    return np.asarray(local, dtype=float)

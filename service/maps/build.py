@@ -121,7 +121,8 @@ def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLi
     counts = map_counts(map_in)
     city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits, counts)
     frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
-    return MapEntry(map_id, city, frame, False, document, len(obstacles), counts[1])
+    ground = map_in.ground_altitude_w84_m or 0.0
+    return MapEntry(map_id, city, frame, False, document, len(obstacles), counts[1], ground)
 
 
 def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
@@ -210,7 +211,8 @@ def _build_geojson(
         local = as_bounds(bounds)
         extent = lonlat_text(map_in.bbox) if map_in.bbox else extent_text(frame, True, local)
         raise restate_build(error, extent, local) from None
-    return MapEntry(map_id, city, frame, True, document, len(obstacles), counts[1])
+    ground = map_in.ground_altitude_w84_m or 0.0
+    return MapEntry(map_id, city, frame, True, document, len(obstacles), counts[1], ground)
 
 
 def build_entry(map_in: MapModel, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:

@@ -50,7 +50,8 @@ class MapEntry:
     ``geographic`` says whether requests on this map speak lon/lat (GeoJSON maps).
     ``document`` is the canonical JSON of the map as registered. ``city`` is a
     :class:`planner.CityMap` for a map past ``max_cells`` (its windows are counted in their own
-    budget), else the grid map.
+    budget), else the grid map. ``ground_altitude_w84_m`` is its ground's altitude above the
+    WGS84 ellipsoid (F3548's W84 altitudes are heights above ground plus it).
     """
 
     map_id: str
@@ -60,6 +61,7 @@ class MapEntry:
     document: bytes
     obstacle_count: int
     vertex_count: int
+    ground_altitude_w84_m: float = 0.0
 
     @property
     def bounds(self) -> Bounds:

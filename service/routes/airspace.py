@@ -1,15 +1,21 @@
-"""POST, GET /v1/airspace/{map_id}/intents and DELETE .../{intent_id}: strategic deconfliction."""
+"""/v1/airspace/{map_id}/intents: F3548 operational intents (strategic deconfliction).
+
+POST creates, GET lists, ``GET/PUT/DELETE .../{intent_id}`` read, change and release one
+(a change and a release present its ``ovn``), ``POST .../intents/query`` finds those that meet
+a 4D volume.
+"""
 
 from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Path, Response
+from fastapi import APIRouter, Path, Query, Response
 
 from service.app.runtime import ApiKey, RuntimeDep, Tenant
-from service.flows import airspace
+from service.flows import airspace, intent_updates
 from service.problems.openapi import problem_responses
-from service.schemas.airspace import IntentList, IntentRequest, IntentResponse
+from service.schemas.airspace import IntentChange, IntentQuery, IntentRequest
+from service.schemas.intent_answers import IntentList, IntentResponse
 
 __all__ = ["router"]
 
@@ -22,15 +28,25 @@ MapIdPath = Annotated[
 IntentIdPath = Annotated[
     str, Path(max_length=100, description="An intent id from POST.", examples=["3f2a..."])
 ]
+OvnQuery = Annotated[
+    str,
+    Query(
+        min_length=1,
+        max_length=128,
+        description="The intent's current ovn (as F3548's DELETE asks).",
+    ),
+]
 
-# OpenAPI links: the new intent can be listed and released by its map and id.
+# OpenAPI links: the new intent can be read, changed and released by its map, id and ovn.
+_ONE = {"map_id": "$response.body#/map_id", "intent_id": "$response.body#/intent_id"}
 _INTENT_LINKS = {
+    "GetIntent": {
+        "operationId": "get_intent_v1_airspace__map_id__intents__intent_id__get",
+        "parameters": _ONE,
+    },
     "ReleaseIntent": {
         "operationId": "release_intent_v1_airspace__map_id__intents__intent_id__delete",
-        "parameters": {
-            "map_id": "$response.body#/map_id",
-            "intent_id": "$response.body#/intent_id",
-        },
+        "parameters": {**_ONE, "ovn": "$response.body#/ovn"},
     },
     "ListIntents": {
         "operationId": "list_intents_v1_airspace__map_id__intents_get",
@@ -38,16 +54,32 @@ _INTENT_LINKS = {
     },
 }
 
+_CONFLICT_RULE = """Two intents conflict when one of their F3548 volumes meets one of the
+other's, exactly in 4D: outlines within 1 cm, altitude bands and time windows overlapping. An
+intent is refused (409 ``intent_conflict``) only by an active intent of equal or higher
+priority; a lower one it meets is accepted over, and that one's ``GET`` lists the conflict.
+The refusal names the intent met (``intent_id``) when it is the caller's own; another
+tenant's is not named. Waypoints are made into volumes (each stretch buffered by the radius,
+safety distance and the service's position uncertainty, its heights widened by the vertical
+uncertainty, its window by the time uncertainty); extents are F3548 Volume4D (on a
+georeferenced map: else 422 ``format_needs_georeference``), 422 ``invalid_volume`` when their
+times or altitudes are missing or out of order, a polygon is not simple or a volume has ended,
+``too_many_vertices`` past 10,000 in all. Every position must be on the map (422
+``position_out_of_range``, ``position_outside_map``) and the departure at most the service's
+``intent_max_ahead_s`` ahead (422 ``departure_too_far``). Atomic across every process and
+replica that shares the state store."""
+
 
 @router.post(
     "/{map_id}/intents",
     status_code=201,
     response_model=IntentResponse,
-    summary="Reserve a 4D path in the map's airspace",
+    summary="Reserve airspace: a 4D path or F3548 extents",
     responses={
         201: {"links": _INTENT_LINKS},
         **problem_responses(400, 401, 404, 409, 413, 415, 422, 500, 503, 507),
     },
+    description="Accept the intent for the caller's API key, or refuse it.\n\n" + _CONFLICT_RULE,
 )
 async def accept_intent(
     map_id: MapIdPath,
@@ -56,17 +88,7 @@ async def accept_intent(
     response: Response,
     tenant: Tenant,
 ) -> IntentResponse:
-    """Accept the intent for the caller's API key, or refuse it (409 ``intent_conflict``).
-
-    Two intents conflict when at some instant both are in the airspace (departure until
-    arrival plus the service's margin) and their centres come closer than the sum of their
-    radii plus the larger safety distance, checked exactly. The refusal names the intent met
-    (``intent_id``) when it is the caller's own; another tenant's is not named. Every
-    waypoint must be on the map (422 ``position_out_of_range``, ``position_outside_map``) and
-    the departure at most the service's ``intent_max_ahead_s`` ahead (422
-    ``departure_too_far``). Accepting is atomic across every process and replica that shares
-    the state store.
-    """
+    """Accept the intent, or refuse it (409 ``intent_conflict``)."""
     accepted = await runtime.run(airspace.accept_intent, runtime, map_id, body, tenant)
     response.headers["Location"] = f"/v1/airspace/{map_id}/intents/{accepted.intent_id}"
     return accepted
@@ -81,26 +103,85 @@ async def accept_intent(
 async def list_intents(map_id: MapIdPath, runtime: RuntimeDep, tenant: Tenant) -> IntentList:
     """Every intent not yet expired, as the caller's API key may see it.
 
-    Its own are in full under ``intents`` (ordered by id); under ``others`` is the airspace
-    other API keys' intents take (path, times, radius; ordered by departure), without id,
-    owner or version.
+    Its own are in full under ``intents`` (ordered by id, with their ``ovn`` and
+    ``conflicts``); under ``others`` is the airspace other API keys' intents take (volumes,
+    path and times; ordered by departure), without id, owner, version or ovn.
     """
     return await runtime.run(airspace.list_intents, runtime, map_id, tenant)
+
+
+@router.post(
+    "/{map_id}/intents/query",
+    response_model=IntentList,
+    summary="The active intents that meet a 4D volume",
+    responses=problem_responses(400, 401, 404, 413, 415, 422, 500, 503),
+)
+async def query_intents(
+    map_id: MapIdPath, body: IntentQuery, runtime: RuntimeDep, tenant: Tenant
+) -> IntentList:
+    """The intents whose volumes meet ``area_of_interest`` (an F3548 Volume4D), as the list.
+
+    The caller's own in full, the others' airspace only. Without altitudes or times the area
+    is unbounded there; it needs a georeferenced map.
+    """
+    return await runtime.run(airspace.query_intents, runtime, map_id, body, tenant)
+
+
+@router.get(
+    "/{map_id}/intents/{intent_id}",
+    response_model=IntentResponse,
+    summary="One of the caller's intents",
+    responses=problem_responses(401, 404, 422, 500, 503),
+)
+async def get_intent(
+    map_id: MapIdPath, intent_id: IntentIdPath, runtime: RuntimeDep, tenant: Tenant
+) -> IntentResponse:
+    """The caller's intent whole: its ``ovn``, ``version``, F3548 ``operational_intent``.
+
+    ``conflicts`` lists the active intents of equal or higher priority its volumes meet now.
+    404 ``unknown_intent`` if it is not active or not the caller's.
+    """
+    return await runtime.run(airspace.get_intent, runtime, map_id, intent_id, tenant)
+
+
+@router.put(
+    "/{map_id}/intents/{intent_id}",
+    response_model=IntentResponse,
+    summary="Change an intent (with its ovn)",
+    responses=problem_responses(400, 401, 404, 409, 413, 415, 422, 500, 503),
+    description="New waypoints or extents, another state or priority, given the intent's "
+    "current ``ovn``; answers its next version with a new ``ovn``. 409 ``stale_ovn`` (with "
+    "``current_version``) when the ovn is not its current one; 409 "
+    "``invalid_state_transition`` for a change F3548 does not allow from its state now "
+    "(Accepted -> Activated; Activated <-> Nonconforming; Activated or Nonconforming -> "
+    "Contingent); entering or in Nonconforming or Contingent, new volumes are its "
+    "off-nominal ones and the change is not checked for conflicts.\n\n" + _CONFLICT_RULE,
+)
+async def change_intent(
+    map_id: MapIdPath,
+    intent_id: IntentIdPath,
+    body: IntentChange,
+    runtime: RuntimeDep,
+    tenant: Tenant,
+) -> IntentResponse:
+    """Change the caller's intent if its ovn is still ``body.ovn``."""
+    return await runtime.run(intent_updates.change_intent, runtime, map_id, intent_id, body, tenant)
 
 
 @router.delete(
     "/{map_id}/intents/{intent_id}",
     status_code=204,
-    summary="Release an intent",
-    responses=problem_responses(401, 404, 422, 500, 503),
+    summary="Release an intent (with its ovn)",
+    responses=problem_responses(401, 404, 409, 422, 500, 503),
 )
 async def release_intent(
-    map_id: MapIdPath, intent_id: IntentIdPath, runtime: RuntimeDep, tenant: Tenant
+    map_id: MapIdPath, intent_id: IntentIdPath, ovn: OvnQuery, runtime: RuntimeDep, tenant: Tenant
 ) -> Response:
-    """Remove the caller's intent from the airspace.
+    """Remove the caller's intent from the airspace, given its current ``ovn``.
 
-    404 ``unknown_intent`` if it is not active or not the caller's: another API key's intent
+    409 ``stale_ovn`` (with ``current_version``) when the ovn is not its current one; 404
+    ``unknown_intent`` if it is not active or not the caller's: another API key's intent
     cannot be deleted, and is not confirmed to exist.
     """
-    await runtime.run(airspace.release_intent, runtime, map_id, intent_id, tenant)
+    await runtime.run(intent_updates.release_intent, runtime, map_id, intent_id, ovn, tenant)
     return Response(status_code=204)

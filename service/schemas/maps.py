@@ -139,6 +139,15 @@ class LocalMap(StrictModel):
         "without end (a wall at every height).",
         examples=[12.0],
     )
+    ground_altitude_w84_m: Number | None = Field(
+        None,
+        ge=-1_000,
+        le=10_000,
+        description="The altitude of the map's ground above the WGS84 ellipsoid, metres (default "
+        "0): heights here are above the ground, and an ASTM F3548 volume's W84 altitude is "
+        "the height plus this.",
+        examples=[40.0],
+    )
 
     @model_validator(mode="after")
     def _check(self) -> LocalMap:
