@@ -133,9 +133,9 @@ class AsyncSkyrouteClient(BaseClient):
         """The map's active intents: this key's own, and the airspace other keys' take."""
         return await self.send(airspace_call(map_id))
 
-    async def delete_intent(self, map_id: str, intent_id: str) -> None:
+    async def delete_intent(self, map_id: str, intent_id: str, ovn: str) -> None:
         """Release an intent (:class:`~clients.errors.UnknownIntentError` if it is not active)."""
-        await self.send(delete_intent_call(map_id, intent_id))
+        await self.send(delete_intent_call(map_id, intent_id, ovn))
 
     async def replan_stream(
         self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any

@@ -10,7 +10,8 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
     ├── ResponseError             an answer that is not the documented shape (not problem+json)
     └── ProblemError              the service answered application/problem+json (.code, .problem)
         ├── InvalidRequestError   malformed_json, unsupported_media_type, validation_error,
-        │                         non_finite_number, session_not_started, session_started
+        │                         non_finite_number, session_not_started, session_started,
+        │                         invalid_volume
         ├── AuthError             unauthorized
         ├── UnknownResourceError  unknown_map, unknown_intent, not_found, method_not_allowed
         ├── PointError            start_/goal_ out_of_bounds, in_obstacle, in_margin; invalid_;
@@ -22,7 +23,8 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         ├── UnplannableError      goal_unreachable, invalid_map, invalid_track, no_safe_plan,
         │                         planning_timeout, planning_failed, format_needs_georeference,
         │                         not_on_city_map,
-        │                         intent_conflict, track_times_not_increasing,
+        │                         intent_conflict, stale_ovn, invalid_state_transition,
+        │                         track_times_not_increasing,
         │                         track_radius_not_positive, track_not_finite,
         │                         track_outside_map, duplicate_track_id
         └── ServiceUnavailableError  not_ready, overloaded, shutting_down, cancelled,
@@ -57,10 +59,9 @@ __all__ = [
     "DepartureTooFarError",
     "DuplicateTrackIdError",
     "FormatNeedsGeoreferenceError",
-    "NotOnCityMapError",
     "GoalInMarginError",
-    "GoalNotJoinedError",
     "GoalInObstacleError",
+    "GoalNotJoinedError",
     "GoalOutOfBoundsError",
     "GoalUnreachableError",
     "IntentConflictError",
@@ -69,16 +70,19 @@ __all__ = [
     "InvalidMapError",
     "InvalidRequestError",
     "InvalidStartError",
+    "InvalidStateTransitionError",
     "InvalidTrackError",
+    "InvalidVolumeError",
     "LimitError",
     "MalformedJsonError",
-    "MapTooComplexError",
     "MapMemoryFullError",
+    "MapTooComplexError",
     "MapTooLargeError",
     "MethodNotAllowedError",
     "NoSafePlanError",
     "NonFiniteNumberError",
     "NotFoundError",
+    "NotOnCityMapError",
     "NotReadyError",
     "OverloadedError",
     "PlanningFailedError",
@@ -94,9 +98,10 @@ __all__ = [
     "SessionStartedError",
     "ShuttingDownError",
     "SkyrouteError",
+    "StaleOvnError",
     "StartInMarginError",
-    "StartNotJoinedError",
     "StartInObstacleError",
+    "StartNotJoinedError",
     "StartOutOfBoundsError",
     "StoreUnavailableError",
     "StreamBrokenError",
@@ -249,6 +254,7 @@ TooManyTracksError = _problem("too_many_tracks", LimitError)
 TooManyTrackSamplesError = _problem("too_many_track_samples", LimitError)
 TrackTooFastError = _problem("track_too_fast", LimitError)
 DepartureTooFarError = _problem("departure_too_far", LimitError)
+InvalidVolumeError = _problem("invalid_volume", InvalidRequestError)
 TooManyMapsError = _problem("too_many_maps", LimitError)
 TooManyIntentsError = _problem("too_many_intents", LimitError)
 GoalUnreachableError = _problem("goal_unreachable", UnplannableError)
@@ -260,6 +266,8 @@ PlanningFailedError = _problem("planning_failed", UnplannableError)
 FormatNeedsGeoreferenceError = _problem("format_needs_georeference", UnplannableError)
 NotOnCityMapError = _problem("not_on_city_map", UnplannableError)
 IntentConflictError = _problem("intent_conflict", UnplannableError)
+StaleOvnError = _problem("stale_ovn", UnplannableError)
+InvalidStateTransitionError = _problem("invalid_state_transition", UnplannableError)
 TrackTimesNotIncreasingError = _problem("track_times_not_increasing", UnplannableError)
 TrackRadiusNotPositiveError = _problem("track_radius_not_positive", UnplannableError)
 TrackNotFiniteError = _problem("track_not_finite", UnplannableError)

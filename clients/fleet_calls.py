@@ -135,7 +135,7 @@ def airspace_call(map_id: str) -> Call[Airspace]:
     return Call("GET", _intents_path(map_id), lambda r: Airspace.from_json(answer_json(r)))
 
 
-def delete_intent_call(map_id: str, intent_id: str) -> Call[None]:
-    """``DELETE /v1/airspace/{map_id}/intents/{intent_id}`` (404 ``unknown_intent``)."""
-    path = f"{_intents_path(map_id)}/{quote(intent_id, safe='')}"
+def delete_intent_call(map_id: str, intent_id: str, ovn: str) -> Call[None]:
+    """``DELETE /v1/airspace/{map_id}/intents/{intent_id}?ovn=`` (404 ``unknown_intent``)."""
+    path = f"{_intents_path(map_id)}/{quote(intent_id, safe='')}?ovn={quote(ovn, safe='')}"
     return Call("DELETE", path, lambda r: None)

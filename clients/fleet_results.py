@@ -130,6 +130,7 @@ class Intent:
 
     intent_id: str
     map_id: str
+    ovn: str
     departure_at: float
     arrival_at: float
     expires_at: float
@@ -141,7 +142,10 @@ class Intent:
     def from_json(cls, data: Mapping[str, Any]) -> Intent:
         """Read the answer of ``POST /v1/airspace/{map_id}/intents`` (or one listed intent)."""
         return cls(
-            intent_id=str(data["intent_id"]), map_id=str(data["map_id"]), **_airspace_of(data)
+            intent_id=str(data["intent_id"]),
+            map_id=str(data["map_id"]),
+            ovn=str(data["ovn"]),
+            **_airspace_of(data),
         )
 
 

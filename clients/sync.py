@@ -160,9 +160,9 @@ class SkyrouteClient(BaseClient):
         """The map's active intents: this key's own, and the airspace other keys' take."""
         return self.send(airspace_call(map_id))
 
-    def delete_intent(self, map_id: str, intent_id: str) -> None:
+    def delete_intent(self, map_id: str, intent_id: str, ovn: str) -> None:
         """Release an intent (:class:`~clients.errors.UnknownIntentError` if it is not active)."""
-        self.send(delete_intent_call(map_id, intent_id))
+        self.send(delete_intent_call(map_id, intent_id, ovn))
 
     def replan_stream(
         self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any

@@ -88,10 +88,10 @@ def test_an_intent_is_kept_listed_avoided_and_released(client):
     assert met.value.status == 409 and met.value.problem.intent_id == intent.intent_id
     head_on = client.fleet_plan([Mission("back", (190, 60), (10, 60))], map_id=map_id)
     assert (head_on.intents_avoided, head_on.solo_conflicts, head_on.conflicts) == (1, 1, 0)
-    client.delete_intent(map_id, intent.intent_id)
+    client.delete_intent(map_id, intent.intent_id, intent.ovn)
     assert client.list_intents(map_id) == ()
     with pytest.raises(e.UnknownIntentError):
-        client.delete_intent(map_id, intent.intent_id)
+        client.delete_intent(map_id, intent.intent_id, intent.ovn)
 
 
 def test_the_async_client_has_the_same_fleet_and_intent_calls(airspace):
@@ -101,7 +101,7 @@ def test_the_async_client_has_the_same_fleet_and_intent_calls(airspace):
             fleet = await client.fleet_plan(MISSIONS, map=STREET, avoid_intents=False)
             intent = await client.create_intent(fleet.map_id, fleet.by_id["north"].waypoints)
             listed = await client.list_intents(fleet.map_id)
-            await client.delete_intent(fleet.map_id, intent.intent_id)
+            await client.delete_intent(fleet.map_id, intent.intent_id, intent.ovn)
             return fleet, intent, listed, await client.list_intents(fleet.map_id)
 
     assert airspace.portal is not None

@@ -35,7 +35,7 @@ def test_the_client_plans_a_fleet_and_keeps_an_intent_over_http(server):
         assert [i.intent_id for i in client.list_intents(map_id)] == [intent.intent_id]
         with pytest.raises(e.IntentConflictError):
             client.create_intent(map_id, fleet.by_id["b"].waypoints)
-        client.delete_intent(map_id, intent.intent_id)
+        client.delete_intent(map_id, intent.intent_id, intent.ovn)
         assert client.list_intents(map_id) == ()
 
 

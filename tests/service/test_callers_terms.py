@@ -144,6 +144,9 @@ PLACELESS = {
     "unknown_intent": "an intent id",
     "position_out_of_range": "the intent's waypoint as sent: it is no lon/lat to restate",
     "position_outside_map": "an intent's waypoint: test_intent_inputs checks its lon/lat extent",
+    "stale_ovn": "a version",
+    "invalid_state_transition": "two F3548 states",
+    "invalid_volume": "the order of times or altitudes, a polygon's form, a radius",
 }
 
 _PAIR = re.compile(r"[(\[](-?\d+(?:\.\d+)?), (-?\d+(?:\.\d+)?)[)\]]")
