@@ -2,9 +2,11 @@
 
 Under a prefix: ``map:<id>`` a map's canonical JSON, ``claimants:<id>`` the tenants that
 registered it, ``maps:used`` a sorted set of every map's last use; per map, ``intents:<id>``
-the documents, ``expiry:<id>`` their expiry times, ``extents:<id>`` their extents and
-``owners:<id>`` their tenants; per tenant, ``claims:<tenant>`` the maps it registered and
-``owned:<tenant>`` a sorted set of its intents (``<map> <intent>``) by expiry.
+the documents, ``expiry:<id>`` their expiry times, ``extents:<id>`` their extents,
+``owners:<id>`` their tenants and ``ovns:<id>`` their version numbers, ``changes:<id>`` the
+map's change log (a sorted set by number) and ``changeseq:<id>`` its latest number; per
+tenant, ``claims:<tenant>`` the maps it registered and ``owned:<tenant>`` a sorted set of its
+intents (``<map> <intent>``) by expiry.
 
 >>> keys = RedisKeys("s:")
 >>> keys.expiry("m"), keys.claims("ops"), keys.owned_member("m", "i1")
@@ -53,6 +55,18 @@ class RedisKeys:
         """The hash of the map's intents' tenants."""
         return f"{self.prefix}owners:{map_id}"
 
+    def ovns(self, map_id: str) -> str:
+        """The hash of the map's intents' version numbers."""
+        return f"{self.prefix}ovns:{map_id}"
+
+    def changes(self, map_id: str) -> str:
+        """The sorted set of the map's logged changes, each scored by its number."""
+        return f"{self.prefix}changes:{map_id}"
+
+    def change_seq(self, map_id: str) -> str:
+        """The number of the map's latest logged change."""
+        return f"{self.prefix}changeseq:{map_id}"
+
     def of_map(self, map_id: str) -> tuple[str, ...]:
         """Every key that belongs to one map."""
         return (
@@ -62,6 +76,9 @@ class RedisKeys:
             self.expiry(map_id),
             self.extents(map_id),
             self.owners(map_id),
+            self.ovns(map_id),
+            self.changes(map_id),
+            self.change_seq(map_id),
         )
 
     def claims(self, tenant: str) -> str:

@@ -1,7 +1,8 @@
 """The Redis store's maps: claimed per tenant (bounded), marked used, removed once idle.
 
-A claim is a transaction that WATCHes the tenant's claims, so two claims of one tenant never
-both take its last place. A map is removed only when it is still idle and has no active intent
+A claim is an optimistic transaction (:func:`~service.store.redis_transactions.optimistic`)
+that WATCHes the tenant's claims, so two claims of one tenant never both take its last place. A
+map is removed only when it is still idle and has no active intent
 at the moment of removal (WATCH on the use set and the map's intents), with every key of it
 and its place in each claimant's claims. A map written before claims (no use recorded) starts
 being tracked at its first use.
@@ -15,8 +16,9 @@ from typing import Any, cast
 import redis
 from redis.client import Pipeline
 
-from service.store.base import MapClaim, StoreUnavailableError
+from service.store.base import MapClaim
 from service.store.redis_keys import RedisKeys
+from service.store.redis_transactions import optimistic
 
 __all__ = ["RedisMaps"]
 
@@ -89,18 +91,6 @@ class RedisMaps:
         return self._transaction(attempt, keys.used, keys.expiry(map_id), keys.claimants(map_id))
 
     def _transaction(self, attempt: Callable[[Pipeline], bool], *watched: str) -> bool:
-        """What ``attempt`` returns, its writes committed: WATCH, attempt, EXEC, retried.
-
-        ``attempt`` reads, then queues its writes after ``multi()`` (or returns without).
-        """
-        with self._redis.pipeline() as pipe:
-            for _ in range(_MAX_ATTEMPTS):
-                try:
-                    pipe.watch(*watched)
-                    result = attempt(pipe)
-                    if pipe.explicit_transaction:
-                        pipe.execute()
-                    return result
-                except redis.WatchError:
-                    continue
-        raise StoreUnavailableError("the redis state store's maps stayed too contended; retry")
+        """What ``attempt`` returns, its writes committed (:func:`optimistic`)."""
+        contended = "the redis state store's maps stayed too contended; retry"
+        return optimistic(self._redis, attempt, watched, _MAX_ATTEMPTS, contended)

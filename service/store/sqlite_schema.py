@@ -1,12 +1,14 @@
 """The SQLite store's later schema: what a file of an older version gains when it is opened.
 
-Beside the first tables (maps, intents): the tenants' map claims, each map's last use, and
-each intent's extent (box and departure) and owner, with their indexes. :func:`upgrade` adds
-what a file lacks under the write lock, so processes that open one file at once each wait for
-the one before and find it done. Intents of an older file have no extent (every candidate's
-neighbour) and no owner (nobody's bound); its maps count as used at the upgrade.
-:func:`check_shape` refuses a file whose tables of these names are neither shape (another
-program's).
+Beside the first tables (maps, intents): the tenants' map claims, each map's last use, each
+intent's extent (box and departure), owner and version number (ovn), with their indexes, and
+the maps' change logs (``intent_changes``: a map's changes by number, each an entry of
+:mod:`service.store.change_entries`). :func:`upgrade` adds what a file lacks under the write
+lock, so processes that open one file at once each wait for the one before and find it done.
+Intents of an older file have no extent (every candidate's neighbour), no owner (nobody's
+bound) and no ovn (matched by None only); its maps count as used at the upgrade, and their
+logs start at the first change after it. :func:`check_shape` refuses a file whose tables of
+these names are neither shape (another program's).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ _FIRST_COLUMNS = {
     "maps": ("map_id", "document"),
     "intents": ("map_id", "intent_id", "expires_at_s", "document"),
     "map_claims": ("tenant", "map_id"),
+    "intent_changes": ("map_id", "seq", "entry"),
 }
 
 _MAP_SCHEMA = (
@@ -35,6 +38,11 @@ _INTENT_COLUMNS = (
     ("max_y", "REAL"),
     ("starts_at_s", "REAL"),
     ("owner", "TEXT"),
+    ("ovn", "TEXT"),
+)
+_CHANGE_SCHEMA = (
+    "CREATE TABLE IF NOT EXISTS intent_changes (map_id TEXT NOT NULL, seq INTEGER NOT NULL,"
+    " entry BLOB NOT NULL, PRIMARY KEY (map_id, seq))",
 )
 _INTENT_INDEXES = (
     "CREATE INDEX IF NOT EXISTS intents_by_place ON intents (map_id, min_x, max_x)",
@@ -81,6 +89,8 @@ def upgrade(db: sqlite3.Connection) -> None:
     try:
         _add_intent_columns(db)
         _add_map_use(db)
+        for statement in _CHANGE_SCHEMA:
+            db.execute(statement)
     except BaseException:
         db.execute("ROLLBACK")
         raise

@@ -1,11 +1,13 @@
 """The embedded store: one SQLite file (WAL mode) that every worker process of a machine shares.
 
 Each process keeps one connection behind a lock; across processes SQLite's own locking
-serialises writers, and an accept runs inside ``BEGIN IMMEDIATE`` (the write lock is taken
-before the active intents are read), so the check and the insert are one atomic step. An
-intent's extent (box and departure) and owner are columns beside its document, so an accept
-reads only the rows whose extent overlaps the candidate's; a file of an older version gains
-them when opened (:mod:`service.store.sqlite_schema`).
+serialises writers, and an accept, update or release runs inside ``BEGIN IMMEDIATE`` (the
+write lock is taken before the active intents are read), so the check (conflicts, the ovn)
+and the write, with its entry in the map's change log, are one atomic step
+(:class:`~service.store.sqlite_intents.IntentRows`). An intent's extent (box and departure),
+owner and ovn are columns beside its document, so an accept reads only the rows whose extent
+overlaps the candidate's; a file of an older version gains them when opened
+(:mod:`service.store.sqlite_schema`).
 
 Every call first checks that the path still names the file the store opened
 (:class:`~service.store.sqlite_file.FileIdentity`): a file removed or replaced while serving
@@ -17,9 +19,9 @@ a SQLite database, or holds tables of another shape, is refused when it is opene
 from __future__ import annotations
 
 import logging
-import math
 import sqlite3
 import threading
+import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -33,9 +35,10 @@ from service.store.base import (
     MapClaim,
     MultiConflictCheck,
     StoreUnavailableError,
-    TooManyIntentsError,
 )
+from service.store.batches import check_owner_bounds, check_same_id, with_earlier
 from service.store.sqlite_file import FileIdentity, opening, set_aside_leftovers
+from service.store.sqlite_intents import IntentRows
 from service.store.sqlite_schema import check_shape, upgrade
 
 __all__ = ["SQLiteStore"]
@@ -49,29 +52,7 @@ _SCHEMA = (
     " document BLOB NOT NULL, PRIMARY KEY (map_id, intent_id))",
     "CREATE INDEX IF NOT EXISTS intents_by_expiry ON intents (map_id, expires_at_s)",
 )
-_NEIGHBOURS = (
-    "SELECT intent_id, expires_at_s, document FROM intents"
-    " WHERE map_id = ? AND expires_at_s > ?"
-    " AND (min_x IS NULL OR (min_x <= ? AND max_x >= ? AND min_y <= ? AND max_y >= ?"
-    " AND starts_at_s <= ? AND expires_at_s >= ?))"
-    " ORDER BY intent_id"
-)
 _NOT_A_DATABASE = {"SQLITE_NOTADB", "SQLITE_CORRUPT"}
-
-
-def _record(intent_id: object, expires_at_s: object, document: object) -> IntentRecord:
-    """A row as a record, whatever a hand-written row holds (the reader checks the document).
-
-    >>> record = _record("a", "soon", "text, not a blob")
-    >>> record.intent_id, record.expires_at_s, record.document
-    ('a', nan, b'text, not a blob')
-    """
-    if isinstance(document, bytes):
-        blob = document
-    else:
-        blob = str(document).encode("utf-8", "surrogateescape")
-    expires = float(expires_at_s) if isinstance(expires_at_s, int | float) else math.nan
-    return IntentRecord(str(intent_id), expires, blob)
 
 
 def _connect(path: Path) -> sqlite3.Connection:
@@ -176,7 +157,7 @@ class SQLiteStore:
                 (used_before_s, now_s),
             ).fetchall()
             idle = [(str(row[0]),) for row in rows]
-            for table in ("maps", "map_claims", "intents"):
+            for table in ("maps", "map_claims", "intents", "intent_changes"):
                 db.executemany(f"DELETE FROM {table} WHERE map_id = ?", idle)
         return [map_id for (map_id,) in idle]
 
@@ -188,16 +169,11 @@ class SQLiteStore:
         now_s: float,
         max_owned: int | None = None,
     ) -> IntentRecord | None:
-        """Check and insert under the database's write lock (``BEGIN IMMEDIATE``)."""
-        with self._writing() as db:
-            db.execute(
-                "DELETE FROM intents WHERE map_id = ? AND expires_at_s <= ?", (map_id, now_s)
-            )
-            self._check_owned(candidate, now_s, max_owned)
-            found = conflict(self._neighbours(map_id, candidate, now_s))
-            if found is None:
-                self._insert(map_id, candidate)
-        return found
+        """:meth:`accept_intents` of one candidate."""
+        refused = self.accept_intents(
+            map_id, [candidate], lambda _, near: conflict(near), now_s, max_owned
+        )
+        return None if refused is None else refused[1]
 
     def accept_intents(
         self,
@@ -207,8 +183,20 @@ class SQLiteStore:
         now_s: float,
         max_owned: int | None = None,
     ) -> tuple[int, IntentRecord] | None:
-        """Not yet."""
-        raise NotImplementedError
+        """Check each in turn and insert them all under the write lock (``BEGIN IMMEDIATE``)."""
+        with self._writing() as db:
+            rows = IntentRows(db)
+            rows.drop_expired(map_id, now_s)
+            check_owner_bounds(candidates, lambda owner: rows.count_owned(owner, now_s), max_owned)
+            for index, candidate in enumerate(candidates):
+                near = rows.neighbours(map_id, candidate, now_s)
+                found = conflict(candidate, with_earlier(candidate, near, candidates[:index]))
+                if found is not None:
+                    return index, found
+            for candidate in candidates:
+                rows.insert(map_id, candidate)
+            rows.log(map_id, [("created", candidate) for candidate in candidates], now_s)
+        return None
 
     def update_intent(
         self,
@@ -219,21 +207,25 @@ class SQLiteStore:
         conflict: ConflictCheck | None,
         now_s: float,
     ) -> IntentUpdate:
-        """Not yet."""
-        raise NotImplementedError
-
-    def intent_changes(self, map_id: str, after_seq: int, limit: int) -> list[IntentChange]:
-        """Not yet."""
-        raise NotImplementedError
-
-    def latest_change(self, map_id: str) -> int:
-        """Not yet."""
-        raise NotImplementedError
-
-    def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
-        """The map's intents not expired at ``now_s``."""
-        with self._using():
-            return self._active(map_id, now_s)
+        """Compare the ovn, check and replace the row under the write lock."""
+        check_same_id(intent_id, candidate)
+        with self._writing() as db:
+            rows = IntentRows(db)
+            rows.drop_expired(map_id, now_s)
+            stored = rows.stored(map_id, intent_id, now_s)
+            if stored is None:
+                return IntentUpdate("missing")
+            if stored.ovn != expected_ovn:
+                return IntentUpdate("stale", stored)
+            if conflict is not None:
+                near = rows.neighbours(map_id, candidate, now_s)
+                found = conflict([record for record in near if record.intent_id != intent_id])
+                if found is not None:
+                    return IntentUpdate("conflict", found)
+            rows.delete(map_id, intent_id)
+            rows.insert(map_id, candidate)
+            rows.log(map_id, [("changed", candidate)], now_s)
+        return IntentUpdate("updated", candidate)
 
     def release_intent(
         self,
@@ -243,12 +235,32 @@ class SQLiteStore:
         *,
         now_s: float | None = None,
     ) -> IntentUpdate:
-        """Delete an intent; whether it was there."""
+        """Compare the ovn (when one is expected) and delete the row under the write lock."""
+        with self._writing() as db:
+            rows = IntentRows(db)
+            stored = rows.stored(map_id, intent_id, now_s)
+            if stored is None:
+                return IntentUpdate("missing")
+            if expected_ovn is not None and stored.ovn != expected_ovn:
+                return IntentUpdate("stale", stored)
+            rows.delete(map_id, intent_id)
+            rows.log(map_id, [("deleted", stored)], time.time() if now_s is None else now_s)
+        return IntentUpdate("updated", stored)
+
+    def intent_changes(self, map_id: str, after_seq: int, limit: int) -> list[IntentChange]:
+        """The logged changes after ``after_seq`` (one read: a consistent snapshot)."""
         with self._using() as db:
-            cursor = db.execute(
-                "DELETE FROM intents WHERE map_id = ? AND intent_id = ?", (map_id, intent_id)
-            )
-        return IntentUpdate("updated" if cursor.rowcount > 0 else "missing")
+            return IntentRows(db).changes(map_id, after_seq, limit)
+
+    def latest_change(self, map_id: str) -> int:
+        """The map's latest change number."""
+        with self._using() as db:
+            return IntentRows(db).latest(map_id)
+
+    def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
+        """The map's intents not expired at ``now_s``."""
+        with self._using() as db:
+            return IntentRows(db).active(map_id, now_s)
 
     def ping(self) -> None:
         """Raise when the path no longer names the store's file, or the file cannot be read."""
@@ -272,7 +284,10 @@ class SQLiteStore:
 
     @contextmanager
     def _writing(self) -> Iterator[sqlite3.Connection]:
-        """:meth:`_using` in a write transaction (``BEGIN IMMEDIATE``), rolled back on an error."""
+        """:meth:`_using` in a write transaction (``BEGIN IMMEDIATE``), rolled back on an error.
+
+        Leaving the block early (``return``) commits what was written so far.
+        """
         with self._using() as db:
             db.execute("BEGIN IMMEDIATE")
             try:
@@ -281,50 +296,3 @@ class SQLiteStore:
                 db.execute("ROLLBACK")
                 raise
             db.execute("COMMIT")
-
-    def _check_owned(self, candidate: IntentRecord, now_s: float, max_owned: int | None) -> None:
-        if max_owned is None or candidate.owner is None:
-            return
-        (count,) = self._db.execute(
-            "SELECT COUNT(*) FROM intents WHERE owner = ? AND expires_at_s > ?",
-            (candidate.owner, now_s),
-        ).fetchone()
-        if count >= max_owned:
-            raise TooManyIntentsError(
-                f"tenant {candidate.owner!r} has {count} active intents, the most it may have",
-                limit=max_owned,
-            )
-
-    def _insert(self, map_id: str, record: IntentRecord) -> None:
-        box = record.extent
-        extent = (
-            (None,) * 5
-            if box is None
-            else (box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
-        )
-        self._db.execute(
-            "INSERT INTO intents (map_id, intent_id, expires_at_s, document, min_x, min_y,"
-            " max_x, max_y, starts_at_s, owner) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-            (map_id, record.intent_id, record.expires_at_s, record.document, *extent,
-             record.owner),
-        )  # fmt: skip
-
-    def _neighbours(self, map_id: str, candidate: IntentRecord, now_s: float) -> list[IntentRecord]:
-        """The active intents whose extent overlaps the candidate's (all if it has none)."""
-        box = candidate.extent
-        if box is None:
-            return self._active(map_id, now_s)
-        rows = self._db.execute(
-            _NEIGHBOURS,
-            (map_id, now_s, box.max_x, box.min_x, box.max_y, box.min_y,
-             candidate.expires_at_s, box.starts_at_s),
-        ).fetchall()  # fmt: skip
-        return [_record(*row) for row in rows]
-
-    def _active(self, map_id: str, now_s: float) -> list[IntentRecord]:
-        rows = self._db.execute(
-            "SELECT intent_id, expires_at_s, document FROM intents"
-            " WHERE map_id = ? AND expires_at_s > ? ORDER BY intent_id",
-            (map_id, now_s),
-        ).fetchall()
-        return [_record(*row) for row in rows]

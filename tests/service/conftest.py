@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import time
+import uuid
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import anyio.lowlevel
@@ -14,6 +17,7 @@ from fastapi.testclient import TestClient
 from service.app.clock import Clock
 from service.app.settings import Settings
 from service.main import create_app
+from service.store import RedisStore, SQLiteStore, StateStore
 
 READY_TIMEOUT_S = 120.0  # a cold numba cache compiles every kernel first
 
@@ -99,3 +103,49 @@ def courtyard_map() -> dict[str, Any]:
             }
         ],
     }
+
+
+@dataclass(frozen=True)
+class StoreSpec:
+    """Where one fresh store lives (a SQLite file, or a prefix on a redis-server).
+
+    Each :meth:`open` is another connection to it, as another process or replica would make.
+    """
+
+    kind: str
+    path: Path | None = None
+    url: str | None = None
+    prefix: str = ""
+
+    def open(self) -> StateStore:
+        if self.kind == "sqlite":
+            assert self.path is not None
+            return SQLiteStore(self.path)
+        assert self.url is not None
+        return RedisStore(self.url, prefix=self.prefix)
+
+
+StoreFactory = Callable[[], StateStore]
+
+
+@pytest.fixture(params=["sqlite", "redis"])
+def store_spec(request: pytest.FixtureRequest, tmp_path: Path) -> StoreSpec:
+    """One fresh store of each kind: a file under the test's folder, or a new redis prefix."""
+    if request.param == "sqlite":
+        return StoreSpec("sqlite", path=tmp_path / "state" / "state.sqlite3")
+    url = request.getfixturevalue("redis_url")
+    return StoreSpec("redis", url=url, prefix=f"test-{uuid.uuid4().hex}:")
+
+
+@pytest.fixture
+def new_store(store_spec: StoreSpec) -> Iterator[StoreFactory]:
+    """Opens connections to one fresh store (several of them act like several processes)."""
+    opened: list[StateStore] = []
+
+    def make() -> StateStore:
+        opened.append(store_spec.open())
+        return opened[-1]
+
+    yield make
+    for store in opened:
+        store.close()

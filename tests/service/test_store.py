@@ -7,7 +7,7 @@ import sqlite3
 import threading
 import time
 import uuid
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Sequence
 from contextlib import closing
 from pathlib import Path
 
@@ -25,31 +25,6 @@ from service.store import (
     TooManyIntentsError,
     open_store,
 )
-
-StoreFactory = Callable[[], StateStore]
-
-
-@pytest.fixture(params=["sqlite", "redis"])
-def new_store(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[StoreFactory]:
-    """Opens connections to one fresh store (several of them act like several processes)."""
-    opened: list[StateStore] = []
-    if request.param == "sqlite":
-        path = tmp_path / "state" / "state.sqlite3"
-
-        def make() -> StateStore:
-            opened.append(SQLiteStore(path))
-            return opened[-1]
-    else:
-        url = request.getfixturevalue("redis_url")
-        prefix = f"test-{uuid.uuid4().hex}:"
-
-        def make() -> StateStore:
-            opened.append(RedisStore(url, prefix=prefix))
-            return opened[-1]
-
-    yield make
-    for store in opened:
-        store.close()
 
 
 def _record(intent_id: str, expires_at_s: float = 1e12) -> IntentRecord:

@@ -1,0 +1,138 @@
+"""The Redis store's intent transactions: accept (all or none), compare-and-set update, release.
+
+Each is one optimistic transaction (:func:`~service.store.redis_transactions.optimistic`):
+WATCH the map's documents and expiries (and, for a bounded accept, the owners' intents), read
+what the step decides on (the neighbours, the stored record and its ovn), decide, then
+MULTI/EXEC the writes together with their change-log entries. Every write of a map's intents
+goes through its documents' hash, so a rival's write in between fails the EXEC and the step
+runs again on the new state: two updates with one ovn never both win, and a conflict check
+always saw every intent that was active when its write committed.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from typing import TypeVar, cast
+
+import redis
+from redis.client import Pipeline
+
+from service.store.base import (
+    ConflictCheck,
+    IntentRecord,
+    IntentUpdate,
+    MultiConflictCheck,
+)
+from service.store.batches import check_owner_bounds, with_earlier
+from service.store.redis_keys import RedisKeys
+from service.store.redis_records import MapIntents, Selection
+from service.store.redis_transactions import optimistic
+
+__all__ = ["RedisIntents"]
+
+T = TypeVar("T")
+
+_MAX_ATTEMPTS = 200  # optimistic retries of one step before it is reported as contended
+
+
+class RedisIntents:
+    """Intent transactions on one Redis connection pool (server errors propagate)."""
+
+    def __init__(self, client: redis.Redis, keys: RedisKeys) -> None:
+        self._redis = client
+        self._keys = keys
+
+    def accept(
+        self,
+        map_id: str,
+        candidates: Sequence[IntentRecord],
+        conflict: MultiConflictCheck,
+        now_s: float,
+        max_owned: int | None,
+    ) -> tuple[int, IntentRecord] | None:
+        """Check every candidate, then insert and log them all, or write nothing."""
+        intents, keys = MapIntents(self._keys, map_id), self._keys
+        owners = sorted({c.owner for c in candidates if c.owner is not None})
+
+        def count_owned(pipe: Pipeline, owner: str) -> int:
+            return cast(int, pipe.zcount(keys.owned(owner), f"({now_s!r}", "+inf"))
+
+        def attempt(pipe: Pipeline) -> tuple[int, IntentRecord] | None:
+            check_owner_bounds(candidates, lambda owner: count_owned(pipe, owner), max_owned)
+            expired = intents.expired_ids(pipe, now_s)
+            for index, candidate in enumerate(candidates):
+                near = intents.read_records(pipe, Selection(now_s, near=candidate))
+                found = conflict(candidate, with_earlier(candidate, near, candidates[:index]))
+                if found is not None:
+                    return index, found
+            pipe.multi()
+            intents.queue_removal(pipe, expired)
+            for candidate in candidates:
+                intents.queue_insert(pipe, candidate, now_s)
+            intents.queue_log(pipe, [("created", c) for c in candidates], now_s)
+            return None
+
+        return self._step(map_id, attempt, *(keys.owned(owner) for owner in owners))
+
+    def update(
+        self,
+        map_id: str,
+        expected_ovn: str | None,
+        candidate: IntentRecord,
+        conflict: ConflictCheck | None,
+        now_s: float,
+    ) -> IntentUpdate:
+        """Compare the stored ovn, check the others, then replace and log, or write nothing."""
+        intents, intent_id = MapIntents(self._keys, map_id), candidate.intent_id
+
+        def attempt(pipe: Pipeline) -> IntentUpdate:
+            expired = intents.expired_ids(pipe, now_s)
+            stored = self._stored(pipe, intents, intent_id, now_s)
+            if stored is None or stored.ovn != expected_ovn:
+                return IntentUpdate("missing" if stored is None else "stale", stored)
+            if conflict is not None:
+                near = intents.read_records(pipe, Selection(now_s, near=candidate))
+                found = conflict([record for record in near if record.intent_id != intent_id])
+                if found is not None:
+                    return IntentUpdate("conflict", found)
+            pipe.multi()
+            intents.queue_removal(pipe, [*expired, intent_id])
+            intents.queue_disowning(pipe, stored)
+            intents.queue_insert(pipe, candidate, now_s)
+            intents.queue_log(pipe, [("changed", candidate)], now_s)
+            return IntentUpdate("updated", candidate)
+
+        return self._step(map_id, attempt)
+
+    def release(
+        self, map_id: str, intent_id: str, expected_ovn: str | None, now_s: float | None
+    ) -> IntentUpdate:
+        """Compare the stored ovn (when one is expected), then remove and log."""
+        intents = MapIntents(self._keys, map_id)
+
+        def attempt(pipe: Pipeline) -> IntentUpdate:
+            stored = self._stored(pipe, intents, intent_id, now_s)
+            if stored is None:
+                return IntentUpdate("missing")
+            if expected_ovn is not None and stored.ovn != expected_ovn:
+                return IntentUpdate("stale", stored)
+            pipe.multi()
+            intents.queue_removal(pipe, [intent_id])
+            intents.queue_disowning(pipe, stored)
+            intents.queue_log(pipe, [("deleted", stored)], time.time() if now_s is None else now_s)
+            return IntentUpdate("updated", stored)
+
+        return self._step(map_id, attempt)
+
+    @staticmethod
+    def _stored(
+        pipe: Pipeline, intents: MapIntents, intent_id: str, now_s: float | None
+    ) -> IntentRecord | None:
+        found = intents.read_records(pipe, Selection(now_s, intent_id=intent_id))
+        return found[0] if found else None
+
+    def _step(self, map_id: str, attempt: Callable[[Pipeline], T], *also_watched: str) -> T:
+        watched = (self._keys.intents(map_id), self._keys.expiry(map_id), *also_watched)
+        contended = f"the intents of map {map_id} stayed too contended to commit; retry"
+        return optimistic(self._redis, attempt, watched, _MAX_ATTEMPTS, contended)

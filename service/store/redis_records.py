@@ -1,0 +1,200 @@
+"""The Redis store's intent records: read whole on the server, written and logged in a MULTI.
+
+A record lives in the map's hashes (document, extent, owner, ovn) and its expiry sorted set;
+:func:`read_records` gathers them in one read-only Lua script (the active intents, those whose
+extent overlaps a candidate's, or one), so no other extent crosses the network. An extent is
+five little-endian doubles (box and departure); an intent written without one (by an older
+version) is every candidate's neighbour. The writes are queued on a pipeline after ``multi()``:
+:func:`queue_insert`, :func:`queue_removal` and :func:`queue_log`, whose script numbers the
+change from the map's counter and keeps the latest
+:data:`~service.store.base.RETAINED_CHANGES`, inside the same EXEC.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, cast
+
+import redis
+from redis.client import Pipeline
+
+from service.store.base import (
+    RETAINED_CHANGES,
+    ChangeKind,
+    IntentChange,
+    IntentExtent,
+    IntentRecord,
+)
+from service.store.change_entries import decode_change, encode_change
+from service.store.redis_keys import RedisKeys
+
+__all__ = ["MapIntents", "Selection"]
+
+_EXTENT = struct.Struct("<5d")  # min_x, min_y, max_x, max_y, starts_at_s
+_FIELDS = 6  # id, expiry, document, extent, owner, ovn
+_RECORDS_LUA = """
+local after = tonumber(ARGV[1])
+local out = {}
+local function add(id, expires)
+  local document = redis.call('HGET', KEYS[2], id)
+  if not document or tonumber(expires) <= after then return end
+  out[#out + 1] = id
+  out[#out + 1] = expires
+  out[#out + 1] = document
+  out[#out + 1] = redis.call('HGET', KEYS[3], id)
+  out[#out + 1] = redis.call('HGET', KEYS[4], id)
+  out[#out + 1] = redis.call('HGET', KEYS[5], id)
+end
+if ARGV[2] == 'one' then
+  local expires = redis.call('ZSCORE', KEYS[1], ARGV[3])
+  if expires then add(ARGV[3], expires) end
+  return out
+end
+local live = redis.call('ZRANGEBYSCORE', KEYS[1], '(' .. ARGV[1], '+inf', 'WITHSCORES')
+for i = 1, #live, 2 do
+  local keep = true
+  local packed = ARGV[2] == 'near' and redis.call('HGET', KEYS[3], live[i])
+  if packed and #packed == 40 then
+    local x0, y0, x1, y1, s = struct.unpack('<ddddd', packed)
+    keep = x0 <= tonumber(ARGV[5]) and tonumber(ARGV[3]) <= x1
+      and y0 <= tonumber(ARGV[6]) and tonumber(ARGV[4]) <= y1
+      and s <= tonumber(ARGV[8]) and tonumber(ARGV[7]) <= tonumber(live[i + 1])
+  end
+  if keep then add(live[i], live[i + 1]) end
+end
+return out
+"""
+_LOG_LUA = """
+local seq = redis.call('INCR', KEYS[1])
+redis.call('ZADD', KEYS[2], seq, seq .. ' ' .. ARGV[1])
+redis.call('ZREMRANGEBYSCORE', KEYS[2], '-inf', seq - tonumber(ARGV[2]))
+return seq
+"""
+_NO_BOUND = "-1e308"  # below every expiry: stored intents, expired or not
+
+
+@dataclass(frozen=True)
+class Selection:
+    """Which records to read: active after ``after_s`` (None: any stored), and of those which.
+
+    ``near`` (a candidate): those whose extent overlaps its own; ``intent_id``: that one only;
+    neither: all.
+    """
+
+    after_s: float | None
+    near: IntentRecord | None = None
+    intent_id: str | None = None
+
+    def arguments(self) -> list[str]:
+        """The script's ARGV."""
+        after = _NO_BOUND if self.after_s is None else repr(self.after_s)
+        if self.intent_id is not None:
+            return [after, "one", self.intent_id]
+        if self.near is None or self.near.extent is None:
+            return [after, "all"]
+        box = self.near.extent
+        bounds = (box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
+        return [after, "near", *(repr(float(v)) for v in bounds), repr(self.near.expires_at_s)]
+
+
+def _text(raw: bytes | None) -> str | None:
+    return None if raw is None else raw.decode(errors="replace")
+
+
+def _record(fields: Sequence[Any]) -> IntentRecord:
+    intent_id, expires, document, packed, owner, ovn = fields
+    extent = None
+    if isinstance(packed, bytes) and len(packed) == _EXTENT.size:
+        extent = IntentExtent(*_EXTENT.unpack(packed))
+    return IntentRecord(
+        intent_id.decode(errors="replace"),
+        float(expires),
+        bytes(document),
+        extent,
+        _text(owner),
+        _text(ovn),
+    )
+
+
+class MapIntents:
+    """The intent keys of one map: reads on a client or watching pipeline, queued writes."""
+
+    def __init__(self, keys: RedisKeys, map_id: str) -> None:
+        self._keys = keys
+        self.map_id = map_id
+
+    def read_records(
+        self, client: redis.Redis | Pipeline, selection: Selection
+    ) -> list[IntentRecord]:
+        """The selected records whose documents are there, ordered by id."""
+        keys, m = self._keys, self.map_id
+        names = (keys.expiry(m), keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m))
+        flat = cast(
+            list[Any], client.eval(_RECORDS_LUA, len(names), *names, *selection.arguments())
+        )
+        records = [_record(flat[i : i + _FIELDS]) for i in range(0, len(flat), _FIELDS)]
+        return sorted(records, key=lambda record: record.intent_id)
+
+    def expired_ids(self, pipe: Pipeline, now_s: float) -> list[bytes]:
+        """The ids of the map's intents expired at ``now_s``."""
+        return cast(list[bytes], pipe.zrangebyscore(self._keys.expiry(self.map_id), "-inf", now_s))
+
+    def queue_insert(self, pipe: Pipeline, record: IntentRecord, now_s: float) -> None:
+        """Queue the record's writes (over none of its id: remove the old one first)."""
+        keys, m, intent_id = self._keys, self.map_id, record.intent_id
+        pipe.hset(keys.intents(m), intent_id, record.document)
+        pipe.zadd(keys.expiry(m), {intent_id: record.expires_at_s})
+        if record.extent is not None:
+            box = record.extent
+            packed = _EXTENT.pack(box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
+            pipe.hset(keys.extents(m), intent_id, packed)
+        if record.ovn is not None:
+            pipe.hset(keys.ovns(m), intent_id, record.ovn)
+        if record.owner is not None:
+            owned = keys.owned(record.owner)
+            pipe.hset(keys.owners(m), intent_id, record.owner)
+            pipe.zadd(owned, {keys.owned_member(m, intent_id): record.expires_at_s})
+            pipe.zremrangebyscore(owned, "-inf", now_s)  # the owner's expired intents
+
+    def queue_removal(self, pipe: Pipeline, intent_ids: Sequence[str | bytes]) -> None:
+        """Queue the removal of intents from the map's keys (the documents' hash first)."""
+        if not intent_ids:
+            return
+        keys, m = self._keys, self.map_id
+        for key in (keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m)):
+            pipe.hdel(key, *intent_ids)
+        pipe.zrem(keys.expiry(m), *intent_ids)
+
+    def queue_disowning(self, pipe: Pipeline, record: IntentRecord) -> None:
+        """Queue the removal of a stored record from its owner's intents."""
+        if record.owner is not None:
+            member = self._keys.owned_member(self.map_id, record.intent_id)
+            pipe.zrem(self._keys.owned(record.owner), member)
+
+    def queue_log(
+        self, pipe: Pipeline, changes: Sequence[tuple[ChangeKind, IntentRecord]], at_s: float
+    ) -> None:
+        """Queue the changes' entries, each numbered by the map's counter when EXEC runs."""
+        names = (self._keys.change_seq(self.map_id), self._keys.changes(self.map_id))
+        for kind, record in changes:
+            entry = encode_change(kind, record, at_s)
+            pipe.eval(_LOG_LUA, len(names), *names, entry, RETAINED_CHANGES)
+
+    def changes(self, client: redis.Redis, after_seq: int, limit: int) -> list[IntentChange]:
+        """The logged changes numbered after ``after_seq``, oldest first, at most ``limit``."""
+        if limit <= 0:
+            return []
+        key = self._keys.changes(self.map_id)
+        members = cast(list[bytes], client.zrangebyscore(key, f"({after_seq}", "+inf", 0, limit))
+        found = []
+        for member in members:
+            seq, _, entry = member.partition(b" ")
+            found.append(decode_change(int(seq), entry))
+        return found
+
+    def latest(self, client: redis.Redis) -> int:
+        """The number of the map's latest logged change, 0 when none."""
+        seq = cast(bytes | None, client.get(self._keys.change_seq(self.map_id)))
+        return 0 if seq is None else int(seq)
