@@ -28,7 +28,7 @@ from service.maps.cache import MapEntry
 from service.problems.errors import DepartureTooFarError, TooManyVerticesError
 from service.problems.intent_errors import InvalidVolumeError
 from service.schemas import utm as wire
-from service.utm import Circle, Volume, VolumeSettings
+from service.utm import PRECISION_M, Circle, Volume, VolumeSettings
 
 __all__ = [
     "MAX_INTENT_S",
@@ -96,10 +96,11 @@ def _polygon(
     local = lonlat_positions(entry, frame, lonlat, margin_m, lambda j: f"{field}.vertices[{j}]")
     outline = tuple((float(x), float(y)) for x, y in local)
     ring = shapely.LinearRing(local)
-    if len(set(outline)) != len(outline) or not ring.is_simple or shapely.Polygon(ring).area <= 0:
+    width_m = 2 * shapely.Polygon(ring).area / ring.length  # a sliver's width
+    if len(set(outline)) != len(outline) or not ring.is_simple or width_m < PRECISION_M:
         raise InvalidVolumeError(
-            "the polygon is not simple: its edges cross, a vertex repeats, or it has no area "
-            "(F3548: edges may not cross and vertices may not be duplicated)",
+            "the polygon is not simple: its edges cross, a vertex repeats, or it is narrower "
+            "than 1 cm (F3548: edges may not cross and vertices may not be duplicated)",
             field=field,
         )
     return outline
