@@ -66,6 +66,7 @@ def test_each_key_owns_its_intents_and_others_see_only_the_airspace(make_client,
         # the other tenant sees the airspace and nothing else; the owner sees it in full
         seen = client.get(url, headers=SECOND)
         assert secret not in seen.text and "key-1" not in seen.text and "key1" not in seen.text
+        assert mine["ovn"] not in seen.text and '"version"' not in seen.text
         assert client.get(url, headers=FIRST).json() == {
             "map_id": map_id,
             "intents": [mine],
@@ -84,12 +85,16 @@ def test_each_key_owns_its_intents_and_others_see_only_the_airspace(make_client,
                         "radius_m",
                         "safety_distance_m",
                         "waypoints",
+                        "state",
+                        "priority",
+                        "volumes",
                     )
                 }
             ],
         }
         # only the owner may delete it: to anyone else it does not exist
-        refused = client.delete(f"{url}/{secret}", headers=SECOND)
+        ovn = {"ovn": mine["ovn"]}  # even with it: another tenant's intent is unknown
+        refused = client.delete(f"{url}/{secret}", params=ovn, headers=SECOND)
         assert refused.status_code == 404 and refused.json()["code"] == "unknown_intent"
         assert [i["intent_id"] for i in client.get(url, headers=FIRST).json()["intents"]] == [
             secret
@@ -111,7 +116,7 @@ def test_each_key_owns_its_intents_and_others_see_only_the_airspace(make_client,
         assert [s["obstacle_id"] for s in around.json()["metrics"]["separations"]] == ["reserved-1"]
         own = client.post("/v1/plan", json=plan, headers=FIRST).json()
         assert [s["obstacle_id"] for s in own["metrics"]["separations"]] == [secret]
-        assert client.delete(f"{url}/{secret}", headers=FIRST).status_code == 204
+        assert client.delete(f"{url}/{secret}", params=ovn, headers=FIRST).status_code == 204
         metrics = _metrics(client)
         assert _intents_counted(metrics) == {
             ("key-1", "accepted"): 1.0,
@@ -130,7 +135,9 @@ def test_named_keys_are_what_logs_and_metrics_show(make_client, tmp_path, caplog
         url = f"/v1/airspace/{map_id}/intents"
         mine = client.post(url, json=_intent(EAST, time.time() + 60), headers=bob)
         assert mine.status_code == 201, mine.text
-        assert client.delete(f"{url}/{mine.json()['intent_id']}", headers=alice).status_code == 404
+        ovn = {"ovn": mine.json()["ovn"]}
+        gone = client.delete(f"{url}/{mine.json()['intent_id']}", params=ovn, headers=alice)
+        assert gone.status_code == 404
         metrics = _metrics(client)
     assert _intents_counted(metrics) == {("bob", "accepted"): 1.0}
     assert "s3cret" not in metrics
@@ -145,7 +152,8 @@ def test_without_keys_everything_is_one_anonymous_tenant(make_client, store_sett
         url = f"/v1/airspace/{map_id}/intents"
         mine = client.post(url, json=_intent(EAST, time.time() + 60)).json()
         assert client.get(url).json() == {"map_id": map_id, "intents": [mine], "others": []}
-        assert client.delete(f"{url}/{mine['intent_id']}").status_code == 204
+        released = client.delete(f"{url}/{mine['intent_id']}", params={"ovn": mine["ovn"]})
+        assert released.status_code == 204
         assert _intents_counted(_metrics(client)) == {
             ("anonymous", "accepted"): 1.0,
             ("anonymous", "released"): 1.0,

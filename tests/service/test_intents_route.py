@@ -1,4 +1,9 @@
-"""Airspace intents over HTTP: accept or refuse (naming the conflict), list, release, expire."""
+"""Airspace intents over HTTP: accept or refuse (naming the conflict), list, release, expire.
+
+Since issue 20 the conflict rule is F3548's: volumes made from each path (buffered by its own
+radius, safety distance and the position uncertainty; windows widened by the time
+uncertainty) meet, instead of the closest approach of the two motions.
+"""
 
 from __future__ import annotations
 
@@ -34,15 +39,17 @@ def test_accept_list_and_release(airspace):
     assert accepted.status_code == 201, accepted.text
     intent = accepted.json()
     assert accepted.headers["location"] == f"/v1/airspace/{map_id}/intents/{intent['intent_id']}"
-    assert intent["arrival_at"] == pytest.approx(now + 60 + 22.5)
-    assert intent["expires_at"] == pytest.approx(now + 60 + 22.5 + 5.0)
+    assert intent["arrival_at"] == pytest.approx(now + 60 + 22.5, abs=1e-6)
+    # held 5 s (the margin) at the end: the last volume's end
+    assert intent["expires_at"] == pytest.approx(now + 60 + 22.5 + 5.0, abs=1e-6)
     assert [(w["x"], w["y"], w["t"]) for w in intent["waypoints"]] == EAST
+    assert {w["z"] for w in intent["waypoints"]} == {30.0}  # the default cruise height
     listed = client.get(f"/v1/airspace/{map_id}/intents").json()
     assert listed == {"map_id": map_id, "intents": [intent], "others": []}
     url = f"/v1/airspace/{map_id}/intents/{intent['intent_id']}"
-    assert client.delete(url).status_code == 204
+    assert client.delete(url, params={"ovn": intent["ovn"]}).status_code == 204
     assert client.get(f"/v1/airspace/{map_id}/intents").json()["intents"] == []
-    gone = client.delete(url)
+    gone = client.delete(url, params={"ovn": intent["ovn"]})
     assert gone.status_code == 404 and gone.json()["code"] == "unknown_intent"
 
 
@@ -57,34 +64,49 @@ def test_a_conflicting_intent_is_refused_and_names_the_accepted_one(airspace):
     problem = refused.json()
     assert problem["code"] == "intent_conflict"
     assert problem["intent_id"] == first["intent_id"] and "obstacle_id" not in problem
-    assert problem["time_s"] == pytest.approx(4.75)  # the request's clock: after its departure
-    assert problem["conflict_at"] == pytest.approx(now + 3.75)  # UNIX seconds, as departure_at
+    # when the two volumes that meet first overlap in time: no later than the crossing itself
+    # (now + 3.75), no earlier than either window can start (departure less 5 s uncertainty)
+    assert now - 1 - 5.0 <= problem["conflict_at"] <= now + 3.75  # UNIX seconds
+    assert problem["time_s"] == pytest.approx(problem["conflict_at"] - (now - 1), abs=1e-6)
     # the same path a minute later, or a wide berth, is fine
     later = client.post(f"/v1/airspace/{map_id}/intents", json=_intent(NORTH, now + 60))
     assert later.status_code == 201
-    far = [(80, 5, 0), (80, 95, 22.5)]
+    far = [(5, 80, 0), (95, 80, 22.5)]  # 60 m north of EAST all along
     assert client.post(f"/v1/airspace/{map_id}/intents", json=_intent(far, now)).status_code == 201
     assert len(client.get(f"/v1/airspace/{map_id}/intents").json()["intents"]) == 3
 
 
-def test_the_separation_is_both_radii_and_the_larger_safety_distance(airspace):
-    client, map_id = airspace
-    now = time.time() + 60
-    assert (
-        client.post(
-            f"/v1/airspace/{map_id}/intents", json=_intent([(5, 20, 0), (95, 20, 22.5)], now)
-        ).status_code
-        == 201
-    )
-    beside = [(5, 24, 0), (95, 24, 22.5)]  # 4 m apart all along
-    wide = _intent(beside, now, radius_m=1.0, safety_distance_m=3.0)  # 0.5 + 1 + 3 > 4
-    assert client.post(f"/v1/airspace/{map_id}/intents", json=wide).status_code == 409
-    narrow = _intent(beside, now, radius_m=1.0, safety_distance_m=2.0)  # 0.5 + 1 + 2 < 4
-    assert client.post(f"/v1/airspace/{map_id}/intents", json=narrow).status_code == 201
+@pytest.mark.parametrize(
+    ("uncertainty_m", "gap_m", "safety_m", "status"),
+    [
+        (0.0, 4.0, 3.0, 409),  # 0.5 + 0.6 + 1 + 3 > 4
+        (0.0, 4.0, 2.0, 409),  # 0.5 + 0.6 + 1 + 2 > 4: the motion check took the larger safety
+        (0.0, 4.3, 1.8, 201),  # (0.5 + 0.6 + 1 + 1.8) x 1.05 < 4.3
+        (2.0, 6.6, 0.6, 409),  # 0.5 + 0.6 + 2 and 1 + 0.6 + 2: 6.7 > 6.6
+        (2.0, 7.1, 0.6, 201),  # 6.7 x 1.05 < 7.1
+    ],
+)
+def test_the_separation_is_each_reach_and_each_uncertainty(
+    make_client, square_map, tmp_path, uncertainty_m, gap_m, safety_m, status
+):
+    """Two volumes keep each path's radius, safety distance and the position uncertainty.
+
+    Their outlines circumscribe those reaches with a few vertices: at most 5 % wider.
+    """
+    settings = {"intent_position_uncertainty_m": uncertainty_m, "state_dir": tmp_path}
+    with make_client(**settings) as client:
+        map_id = client.post("/v1/maps", json=square_map()).json()["map_id"]
+        url = f"/v1/airspace/{map_id}/intents"
+        now = time.time() + 60
+        assert client.post(url, json=_intent([(5, 20, 0), (95, 20, 22.5)], now)).status_code == 201
+        beside = [(5, 20 + gap_m, 0), (95, 20 + gap_m, 22.5)]
+        sent = _intent(beside, now, radius_m=1.0, safety_distance_m=safety_m)
+        assert client.post(url, json=sent).status_code == status
 
 
 def test_intents_expire_after_arrival_and_margin(make_client, square_map, tmp_path, manual_clock):
-    with make_client(state_dir=tmp_path, intent_margin_s=0.5, clock=manual_clock.clock()) as client:
+    settings = {"intent_margin_s": 0.5, "intent_time_uncertainty_s": 0.0}
+    with make_client(state_dir=tmp_path, clock=manual_clock.clock(), **settings) as client:
         map_id = client.post("/v1/maps", json=square_map()).json()["map_id"]
         url = f"/v1/airspace/{map_id}/intents"
         short = [(5, 20, 0), (9, 20, 1.0)]  # arrives 1 s after departure: expires 1.5 s after
