@@ -187,6 +187,14 @@ class Settings(BaseSettings):
         description="How early or late a UAV may be, seconds: a volume's time window is its "
         "stretch of the path's widened by this.",
     )
+    intent_suggestion_deadline_s: float = Field(
+        5.0,
+        gt=0,
+        le=600,
+        description="Wall-clock budget of an intent's refusal from its arrival: the 409 "
+        "intent_conflict carries a suggestion (the mission planned to clear the airspace) "
+        "only if it is found by then, else suggestion null with the reason.",
+    )
     max_maps_per_tenant: int = Field(
         1_000,
         gt=0,

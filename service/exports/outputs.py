@@ -12,6 +12,7 @@ from planner import PlanningError, PlanResult
 from service.exports import formats
 from service.flows import convert
 from service.flows.planning import PlanOutcome
+from service.flows.utm_wire import wire_volumes
 from service.maps.cache import MapEntry
 from service.problems.table import problem_for
 from service.schemas import (
@@ -71,6 +72,7 @@ def _baseline(
 def plan_response(outcome: PlanOutcome, map_id: str, uav: UAVSettings) -> PlanResponse:
     """The JSON answer of a plan; a flat plan's waypoints are at the vehicle's cruise height."""
     result, cruise_m = outcome.result, convert.flat_cruise_m(uav)
+    cleared = outcome.cleared
     return PlanResponse(
         map_id=map_id,
         frame="wgs84" if outcome.entry.geographic else "local",
@@ -80,6 +82,9 @@ def plan_response(outcome: PlanOutcome, map_id: str, uav: UAVSettings) -> PlanRe
         waypoints=convert.waypoints_3d(outcome.entry, result, cruise_m),
         metrics=convert.metrics_out(result, cruise_m),
         baselines={name: _baseline(name, b, cruise_m) for name, b in outcome.baselines.items()},
+        departure_at=None if cleared is None else cleared.departure_at,
+        volumes=None if cleared is None else wire_volumes(outcome.entry, cleared.flight.volumes),
+        reserved_area_time_m2s=None if cleared is None else cleared.flight.reserved_m2s,
     )
 
 

@@ -21,11 +21,12 @@ from collections.abc import Sequence
 
 from service.app.registry import lookup_map
 from service.app.runtime import Runtime
-from service.flows.airspace_reads import TenantView, readable_intents, tenant_view
+from service.flows.airspace_reads import TenantView, airspace_view
 from service.flows.intent_conflicts import Met, conflict_error, conflicts_of, volume_check
 from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.intent_making import SentFlight, flight_of, new_intent_id, new_ovn
 from service.flows.intent_views import airspace_of, response_of
+from service.flows.suggestions import suggestion_for
 from service.flows.utm_wire import area_of_interest
 from service.maps.cache import MapEntry
 from service.problems.errors import UnknownIntentError
@@ -51,20 +52,15 @@ def sent_flight(body: FlightBody) -> SentFlight:
     return SentFlight(body.waypoints, body.extents, body.uav, body.departure_at)
 
 
-def airspace_view(runtime: Runtime, entry: MapEntry, tenant: str) -> TenantView:
-    """The map's active, readable intents as the tenant sees them."""
-    records = runtime.store.active_intents(entry.map_id, runtime.clock.unix_s())
-    return tenant_view(tenant, [intent for _, intent in readable_intents(runtime, entry, records)])
-
-
 def accept_intent(
-    runtime: Runtime, map_id: str, body: IntentRequest, tenant: str
+    runtime: Runtime, map_id: str, body: IntentRequest, tenant: str, arrived_at: float
 ) -> IntentResponse:
     """Store the tenant's intent unless it meets an active one that outranks it (then say which).
 
     The check runs in the store's transaction over the intents whose extent overlaps the new
     one's (the store's index); only a refusal reads the whole airspace, to name the intent met
-    as the list names it.
+    as the list names it, and plans the way out (:mod:`service.flows.suggestions`) by the
+    deadline counted from ``arrived_at`` (``time.monotonic``).
     """
     entry = lookup_map(runtime, map_id)
     now = runtime.clock.unix_s()
@@ -87,7 +83,11 @@ def accept_intent(
     if runtime.store.accept_intent(entry.map_id, record_of(intent), check, now, bound):
         runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
         field = "waypoints" if body.waypoints is not None else "extents"
-        raise conflict_error(airspace_view(runtime, entry, tenant), intent, found[0], field)
+        error = conflict_error(airspace_view(runtime, entry, tenant), intent, found[0], field)
+        error.suggestion, error.suggestion_reason = suggestion_for(
+            runtime, entry, body, intent, tenant, arrived_at
+        )
+        raise error
     runtime.metrics.intents.labels(tenant=tenant, outcome="accepted").inc()
     _log.info("tenant %s reserved intent %s on map %s", tenant, intent.intent_id, entry.map_id)
     return response_of(entry, map_id, intent, [])

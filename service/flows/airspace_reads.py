@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner import Motion, Track
+from planner import Motion
 from service.app.runtime import Runtime
 from service.flows.intent_documents import StoredIntent, UnreadableIntentError, decode
 from service.flows.positions import outside_extent
@@ -25,7 +25,13 @@ from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
 from service.store import IntentRecord
 
-__all__ = ["TenantView", "airspace_motions", "intent_tracks", "readable_intents", "tenant_view"]
+__all__ = [
+    "TenantView",
+    "airspace_motions",
+    "airspace_view",
+    "readable_intents",
+    "tenant_view",
+]
 
 _log = logging.getLogger("skyroute.service")
 _RESERVED = "reserved-{}"  # another tenant's intent, by its place in the list's others
@@ -112,6 +118,12 @@ def tenant_view(tenant: str, intents: Sequence[StoredIntent]) -> TenantView:
     return TenantView(tenant, tuple(i for i in intents if i.owner == tenant), tuple(others))
 
 
+def airspace_view(runtime: Runtime, entry: MapEntry, tenant: str) -> TenantView:
+    """The map's active, readable intents as the tenant sees them."""
+    records = runtime.store.active_intents(entry.map_id, runtime.clock.unix_s())
+    return tenant_view(tenant, [intent for _, intent in readable_intents(runtime, entry, records)])
+
+
 def airspace_motions(
     runtime: Runtime, entry: MapEntry, tenant: str, epoch_s: float, window_s: tuple[float, float]
 ) -> list[Motion]:
@@ -120,25 +132,6 @@ def airspace_motions(
     Motions are on a clock whose zero is ``epoch_s`` (UNIX); ``window_s`` is ``(first, last)``
     second on it that a flight may be in the air.
     """
-    records = runtime.store.active_intents(entry.map_id, runtime.clock.unix_s())
-    view = tenant_view(tenant, [intent for _, intent in readable_intents(runtime, entry, records)])
+    view = airspace_view(runtime, entry, tenant)
     first, last = window_s
     return [m for m in view.motions(epoch_s) if m.end_s >= first and m.start_s <= last]
-
-
-def intent_tracks(
-    runtime: Runtime,
-    entry: MapEntry,
-    tenant: str,
-    departure_at: float | None,
-    safety_distance_m: float,
-    horizon_s: float,
-) -> tuple[Track, ...]:
-    """The intents as moving obstacles for a UAV departing at ``departure_at`` (UNIX, or now).
-
-    Only those in the airspace between its departure and ``horizon_s`` later (the latest the
-    planner lets it arrive).
-    """
-    epoch = departure_at if departure_at is not None else runtime.clock.unix_s()
-    motions = airspace_motions(runtime, entry, tenant, epoch, (0.0, horizon_s))
-    return tuple(m.track_for(0.0, safety_distance_m) for m in motions)

@@ -24,8 +24,11 @@ from planner import (
 )
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
-from service.flows import airspace_reads, convert
+from service.flows import clearing, convert
+from service.flows.airspace_reads import TenantView, airspace_view
+from service.flows.intent_obstacles import intent_obstacles
 from service.flows.tracks import tracks_in
+from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import restate
 from service.problems.errors import NotOnCityMapError
@@ -39,7 +42,7 @@ from service.schemas import (
     UAVSettings,
 )
 
-__all__ = ["PlanOutcome", "plan_pair", "run_plan"]
+__all__ = ["Departing", "PlanOutcome", "departing", "plan_pair", "run_plan"]
 
 
 @dataclass(frozen=True)
@@ -50,6 +53,7 @@ class PlanOutcome:
     result: PlanResult
     baselines: dict[str, PlanResult | PlanningError]
     plan_call_ms: float  # the main plan's planner call, measuring included
+    cleared: clearing.ClearedPlan | None = None  # a deconflicted plan's departure and volumes
 
 
 @dataclass(frozen=True)
@@ -119,26 +123,105 @@ class _Job:
         )
 
 
+@dataclass(frozen=True)
+class Departing:
+    """A mission planned among the airspace's intents as they are for a given departure.
+
+    ``job`` holds the request's own movers on the clock of ``departure_at`` (UNIX); a plan
+    departing later sees them that much earlier, and the intents of ``view`` where they are
+    then (:func:`service.flows.intent_obstacles.intent_obstacles`, within ``horizon_s``).
+    """
+
+    job: _Job
+    view: TenantView
+    departure_at: float
+    horizon_s: float
+    start: Endpoint
+    goal: Endpoint
+
+    def job_at(self, departure_at: float) -> _Job:
+        """The job of a plan departing at ``departure_at``."""
+        job, settings = self.job, self.job.runtime.settings
+        moved = tuple(t.shifted(self.departure_at - departure_at) for t in job.tracks)
+        intents = intent_obstacles(
+            self.view,
+            job.entry.bounds,
+            departure_at,
+            self.horizon_s,
+            job.uav.safety_distance_m,
+            volume_settings(settings),
+        )
+        return replace(job, tracks=moved + intents)
+
+    def plan(self, departure_at: float) -> PlanResult:
+        """The main algorithm's plan departing at ``departure_at``."""
+        return self.job_at(departure_at).plan(self.start, self.goal, self.job.settings.algorithm)
+
+    def clearing(self, priority: int) -> clearing.Clearing:
+        """What :func:`service.flows.clearing.clear_plan` needs to clear it at ``priority``."""
+        job = self.job
+        intents = (*self.view.own, *self.view.others)
+        return clearing.Clearing(
+            runtime=job.runtime,
+            entry=job.entry,
+            uav=job.uav,
+            plan_departing=self.plan,
+            refusers=clearing.refusers_of(intents, priority),
+            max_delay_s=self.horizon_s,
+            only_intents=not job.tracks,
+        )
+
+
+def departing(
+    runtime: Runtime,
+    entry: MapEntry,
+    view: TenantView,
+    uav: UAVSettings,
+    ends: tuple[Endpoint, Endpoint],
+    deadline: Deadline,
+) -> Departing:
+    """A mission from ``ends[0]`` to ``ends[1]`` with the default tuning and no other movers."""
+    settings = PlannerSettings()
+    horizon_s = convert.planner_config(settings, 0.0).time_aware.horizon_s
+    job = _Job(runtime, entry, uav, settings, deadline)
+    return Departing(job, view, runtime.clock.unix_s(), horizon_s, *ends)
+
+
+def _deconflicted(
+    job: _Job, request: PlanRequest, tenant: str
+) -> tuple[clearing.ClearedPlan, _Job]:
+    """The request's plan departing when its volumes clear every intent (priority 0), its job."""
+    runtime = job.runtime
+    departure = request.departure_at
+    departure = departure if departure is not None else runtime.clock.unix_s()
+    horizon_s = convert.planner_config(request.planner, 0.0).time_aware.horizon_s
+    view = airspace_view(runtime, job.entry, tenant)
+    departing = Departing(job, view, departure, horizon_s, request.start, request.goal)
+    cleared = clearing.clear_plan(departing.clearing(0), departure, job.deadline)
+    return cleared, departing.job_at(cleared.departure_at)
+
+
 def run_plan(
     runtime: Runtime, request: PlanRequest, deadline: Deadline, tenant: str
 ) -> PlanOutcome:
     """Build or find the map, plan the main algorithm, then each baseline, all by ``deadline``.
 
-    With ``deconflict`` the map's intents are moving obstacles, as ``tenant`` sees them.
+    With ``deconflict`` the map's intents are moving obstacles, as ``tenant`` sees them, and
+    the plan departs when its volumes clear them (:mod:`service.flows.clearing`); the
+    baselines are planned for that departure too.
     """
     entry = resolve_map(runtime, request.map, request.map_id, tenant, deadline)
     if request.format in ("geojson", "qgc_plan", "wpl"):  # all in lon/lat, refused before work
         convert.require_georeference(entry, request.format)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings, deadline)
-    if request.deconflict:
-        safety_m = request.uav.safety_distance_m
-        horizon_s = convert.planner_config(request.planner, 0.0).time_aware.horizon_s
-        tracks += airspace_reads.intent_tracks(
-            runtime, entry, tenant, request.departure_at, safety_m, horizon_s
-        )
     job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks)
     started = time.perf_counter()
-    result = job.plan(request.start, request.goal, request.planner.algorithm)
+    cleared = None
+    if request.deconflict:
+        cleared, job = _deconflicted(job, request, tenant)
+        result = cleared.result
+    else:
+        result = job.plan(request.start, request.goal, request.planner.algorithm)
     plan_call_ms = (time.perf_counter() - started) * 1e3
     baselines: dict[str, PlanResult | PlanningError] = {}
     for algorithm in dict.fromkeys(request.compare):
@@ -148,7 +231,7 @@ def run_plan(
             raise
         except PlanningError as error:  # a failed baseline is part of the comparison
             baselines[algorithm] = error
-    return PlanOutcome(entry, result, baselines, plan_call_ms)
+    return PlanOutcome(entry, result, baselines, plan_call_ms, cleared)
 
 
 def plan_pair(

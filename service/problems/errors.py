@@ -41,6 +41,11 @@ Which status and code each answers with is :data:`service.problems.table.KINDS`,
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from service.schemas.suggestions import IntentSuggestion
+
 __all__ = [
     "BatchTooLargeError",
     "BodyTimeoutError",
@@ -252,7 +257,8 @@ class IntentConflictError(ServiceError):
     tenant's: its id is not the caller's to know); ``time_s`` is when, in seconds after the
     refused intent's departure (its waypoints' clock), and ``conflict_at`` the same moment in
     UNIX seconds (the clock of ``departure_at``). ``field`` is what was sent: ``waypoints`` or
-    ``extents``.
+    ``extents``. ``suggestion`` is the way out (:mod:`service.flows.suggestions`), or None
+    with ``suggestion_reason`` saying why there is none.
     """
 
     def __init__(
@@ -268,6 +274,8 @@ class IntentConflictError(ServiceError):
         self.intent_id = intent_id
         self.time_s = time_s
         self.conflict_at = conflict_at
+        self.suggestion: IntentSuggestion | None = None
+        self.suggestion_reason: str | None = None
 
 
 class DepartureTooFarError(ServiceError):

@@ -59,8 +59,11 @@ def problem_response(
         runtime = getattr(request.app.state, "runtime", None)
         if runtime is not None:
             runtime.metrics.rejections.labels(code=problem.code).inc()
+    body = problem.model_dump(mode="json", exclude_none=True)
+    if problem.suggestion_reason is not None:  # a refusal without a way out says so: null
+        body["suggestion"] = None
     return JSONResponse(
-        problem.model_dump(mode="json", exclude_none=True),
+        body,
         status_code=problem.status,
         media_type=PROBLEM_MEDIA_TYPE,
         headers={**problem_headers(problem), **(headers or {})},

@@ -5,7 +5,8 @@
     ServiceError                     (:mod:`service.problems.errors`)
     ├── StaleOvnError                the OVN given is not the intent's current one
     ├── InvalidStateTransitionError  F3548 does not go from the intent's state to that one
-    └── InvalidVolumeError           a 4D volume F3548 or the map cannot take
+    ├── InvalidVolumeError           a 4D volume F3548 or the map cannot take
+    └── AirspaceNotClearError        no plan's volumes clear the airspace within the limits
 
 Which status and code each answers with is :data:`service.problems.table.KINDS`, the one table.
 """
@@ -14,7 +15,12 @@ from __future__ import annotations
 
 from service.problems.errors import ServiceError
 
-__all__ = ["InvalidStateTransitionError", "InvalidVolumeError", "StaleOvnError"]
+__all__ = [
+    "AirspaceNotClearError",
+    "InvalidStateTransitionError",
+    "InvalidVolumeError",
+    "StaleOvnError",
+]
 
 
 class StaleOvnError(ServiceError):
@@ -35,3 +41,10 @@ class InvalidStateTransitionError(ServiceError):
 
 class InvalidVolumeError(ServiceError):
     """A 4D volume that cannot be kept: times or altitudes out of order, a polygon not simple."""
+
+
+class AirspaceNotClearError(ServiceError):
+    """No plan of the mission has volumes that clear the airspace within the attempts and delay.
+
+    (:mod:`service.flows.clearing`: every plan tried met an accepted intent that outranks it.)
+    """

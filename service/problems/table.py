@@ -73,6 +73,7 @@ from service.problems.errors import (
 )
 from service.problems.http_errors import BodyTooLargeError
 from service.problems.intent_errors import (
+    AirspaceNotClearError,
     InvalidStateTransitionError,
     InvalidVolumeError,
     StaleOvnError,
@@ -211,6 +212,7 @@ KINDS: tuple[ProblemKind, ...] = (
         "invalid_state_transition", 409, "State change not allowed", InvalidStateTransitionError
     ),
     ProblemKind("invalid_volume", 422, "Invalid volume", InvalidVolumeError, "extents"),
+    ProblemKind("airspace_not_clear", 409, "Airspace not clear", AirspaceNotClearError),
 )
 
 _BY_CLASS = {kind.error: kind for kind in KINDS if kind.error is not None}
@@ -281,6 +283,8 @@ def problem_for(
         time_s=getattr(error, "time_s", None),
         conflict_at=getattr(error, "conflict_at", None),
         current_version=getattr(error, "current_version", None),
+        suggestion=getattr(error, "suggestion", None),
+        suggestion_reason=getattr(error, "suggestion_reason", None),
     )
 
 

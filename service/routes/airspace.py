@@ -7,6 +7,7 @@ a 4D volume.
 
 from __future__ import annotations
 
+import time
 from typing import Annotated
 
 from fastapi import APIRouter, Path, Query, Response
@@ -88,8 +89,9 @@ async def accept_intent(
     response: Response,
     tenant: Tenant,
 ) -> IntentResponse:
-    """Accept the intent, or refuse it (409 ``intent_conflict``)."""
-    accepted = await runtime.run(airspace.accept_intent, runtime, map_id, body, tenant)
+    """Accept the intent, or refuse it (409 ``intent_conflict``, with a ``suggestion``)."""
+    arrived_at = time.monotonic()  # the suggestion's deadline counts from here
+    accepted = await runtime.run(airspace.accept_intent, runtime, map_id, body, tenant, arrived_at)
     response.headers["Location"] = f"/v1/airspace/{map_id}/intents/{accepted.intent_id}"
     return accepted
 

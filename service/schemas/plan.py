@@ -19,6 +19,7 @@ from service.schemas.maps import MapReference
 from service.schemas.problems import Problem
 from service.schemas.tracks import MovingObstacleIn, SeparationOut
 from service.schemas.tuning import PlannerSettings, PlanUAVSettings
+from service.schemas.utm import Volume4D
 
 __all__ = [
     "BaselineResult",
@@ -89,7 +90,13 @@ class PlanRequest(MapReference):
         False,
         description="Plan around the map's active airspace intents as moving obstacles: "
         "those in the airspace between departure and the planner's horizon (other API keys' "
-        "intents are named reserved-<n> in the separations).",
+        "intents are named reserved-<n> in the separations; an intent sent as extents is the "
+        "discs covering each volume, while it is open). The answer then carries the plan's "
+        "F3548 volumes, checked against every active intent: where they meet one, the plan "
+        "departs later (departure_at in the answer), so that posting its waypoints with that "
+        "departure_at is accepted unless the airspace changed meanwhile; 409 "
+        "airspace_not_clear when no plan clears within a few attempts and the planner's "
+        "horizon.",
         examples=[True],
     )
     departure_at: Number | None = Field(
@@ -228,6 +235,24 @@ class PlanResponse(BaseModel):
     metrics: PlanMetrics = Field(description="Figures of the path.")
     baselines: dict[str, BaselineResult] = Field(
         default_factory=dict, description="Per requested baseline algorithm."
+    )
+    departure_at: float | None = Field(
+        None,
+        description="deconflict only: when the plan departs, UNIX seconds (the request's "
+        "departure_at, or later where the plan's volumes met an intent's then); post the "
+        "waypoints with it.",
+        examples=[1_800_000_000.0],
+    )
+    volumes: list[Volume4D] | None = Field(
+        None,
+        description="deconflict only: the ASTM F3548 volumes posting the waypoints makes "
+        "(WGS84, W84 altitudes, RFC 3339), clear of every active intent when planned; null "
+        "on a local map without an origin.",
+    )
+    reserved_area_time_m2s: float | None = Field(
+        None,
+        description="deconflict only: the area x time those volumes reserve, m^2 s.",
+        examples=[152_000.0],
     )
 
 

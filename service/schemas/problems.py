@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pydantic import BaseModel, Field
 
+from service.schemas.suggestions import IntentSuggestion
+
 __all__ = ["FieldError", "Problem"]
 
 
@@ -43,5 +45,14 @@ class Problem(BaseModel):
     )
     current_version: int | None = Field(
         None, description="The intent's version now (stale_ovn: GET it for its current ovn)."
+    )
+    suggestion: IntentSuggestion | None = Field(
+        None,
+        description="intent_conflict: the refused mission planned to clear the airspace, ready "
+        "to post; null (with suggestion_reason) when there is none: an intent sent as "
+        "extents, or no plan found within the service's intent_suggestion_deadline_s.",
+    )
+    suggestion_reason: str | None = Field(
+        None, description="intent_conflict: why there is no suggestion (suggestion is null)."
     )
     errors: list[FieldError] | None = Field(None, description="All validation failures.")

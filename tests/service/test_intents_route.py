@@ -151,7 +151,9 @@ def test_deconflict_plans_around_every_active_intent(airspace):
     flown = TimedPath([[w["x"], w["y"]] for w in waypoints], [w["t"] for w in waypoints])
     reserved = Motion(intent["intent_id"], 0.5, 0.6, flown.held_until(flown.end_s + 5.0))
     assert conflict_between(_motion_of(blind), reserved) is not None  # the straight line meets it
-    assert conflict_between(_motion_of(answer), reserved) is None
+    # the plan departs when its volumes clear the intent's (later than asked, if it must)
+    assert answer["departure_at"] >= now
+    assert conflict_between(_motion_of(answer, answer["departure_at"] - now), reserved) is None
     assert [s["obstacle_id"] for s in answer["metrics"]["separations"]] == [intent["intent_id"]]
     assert answer["metrics"]["min_separation_m"] >= 1.6
     later = client.post("/v1/plan", json={**request, "departure_at": now + 600, "deconflict": True})

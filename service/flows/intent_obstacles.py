@@ -1,0 +1,119 @@
+"""The airspace's intents as the planner's moving obstacles: paths as motions, volumes as discs.
+
+An intent posted as waypoints is its path (a :class:`planner.Motion` held until it expires), as
+before. One posted as extents has no path: each of its volumes becomes the discs that cover
+its outline (:func:`service.utm.discs_covering`), each disc a track that stands at its centre
+only while the volume's window is open, widened by the planning flight's own volumes' reach in
+time (:func:`padding_of`), its radius grown by the position uncertainty, so that a flight kept
+off the discs has volumes that clear the intent's.
+
+A track cannot appear or vanish: before its first sample it holds the first, after its last
+it goes on at its last velocity. So a disc comes in from outside the map along the shortest
+way in, at :data:`ENTRY_SPEED_MPS`, arriving as its window opens, and leaves the same way as
+it closes (the planner drops a track once it has left the map): the planner sees the disc in
+its window and, elsewhere, only a line crossed in a few milliseconds. Heights are not used:
+the planner's movers are 2D, so a disc stands at every height, and a plan keeps off a volume
+above or below it too (the volumes' check, :mod:`service.flows.clearing`, is exact in 4D).
+"""
+
+from __future__ import annotations
+
+from planner import Bounds, Track
+from service.flows.airspace_reads import TenantView
+from service.flows.intent_documents import StoredIntent
+from service.utm import Circle, Volume, VolumeSettings, discs_covering
+
+__all__ = ["ENTRY_SPEED_MPS", "intent_obstacles", "padding_of", "volume_tracks"]
+
+ENTRY_SPEED_MPS = 10_000.0
+"""How fast a disc comes in from outside the map and leaves again (a flash for the planner)."""
+
+_OUTSIDE_M = 10.0  # how far beyond the map (and the disc's reach) a disc waits to come in
+
+
+def padding_of(settings: VolumeSettings) -> float:
+    """How long before and after a volume's window a flight must keep off it, seconds.
+
+    A volume of the flight covers up to ``max_volume_s`` of its path, in a window widened by
+    the time uncertainty: the flight's position at any moment is in volumes open that much
+    before and after it.
+    """
+    return settings.time_uncertainty_s + settings.max_volume_s
+
+
+def _way_out(disc: Circle, bounds: Bounds) -> tuple[float, float, float]:
+    """The unit direction to the nearest side of the map, and how far to go to be off it."""
+    sides = (
+        (disc.x - bounds.min_x, (-1.0, 0.0)),
+        (bounds.max_x - disc.x, (1.0, 0.0)),
+        (disc.y - bounds.min_y, (0.0, -1.0)),
+        (bounds.max_y - disc.y, (0.0, 1.0)),
+    )
+    distance, (dx, dy) = min(sides, key=lambda side: side[0])
+    return dx, dy, max(distance, 0.0) + disc.radius_m + _OUTSIDE_M
+
+
+def _disc_track(
+    ident: str, disc: Circle, window_s: tuple[float, float], bounds: Bounds, grow_m: float
+) -> Track:
+    """A disc standing at its centre from ``window_s[0]`` to ``window_s[1]``, else off the map."""
+    opens, closes = window_s
+    dx, dy, way_m = _way_out(Circle(disc.x, disc.y, disc.radius_m + grow_m), bounds)
+    centre = (disc.x, disc.y)
+    travel_s = way_m / ENTRY_SPEED_MPS
+    outside = (disc.x + dx * way_m, disc.y + dy * way_m)
+    samples = [(opens - travel_s, outside), (opens, centre), (closes, centre)]
+    leaving = (dx * ENTRY_SPEED_MPS, dy * ENTRY_SPEED_MPS)
+    return Track.from_samples(ident, disc.radius_m + grow_m, samples, velocity_after_mps=leaving)
+
+
+def volume_tracks(
+    label: str,
+    volumes: tuple[Volume, ...],
+    epoch_s: float,
+    window_s: tuple[float, float],
+    bounds: Bounds,
+    settings: VolumeSettings,
+) -> list[Track]:
+    """The discs of every volume open within ``window_s``, on a clock whose zero is ``epoch_s``.
+
+    Track ids are ``<label>#<volume>.<disc>``.
+    """
+    pad = padding_of(settings)
+    first, last = window_s
+    tracks = []
+    for index, volume in enumerate(volumes):
+        opens, closes = volume.start_s - epoch_s - pad, volume.end_s - epoch_s + pad
+        if closes < first or opens > last:
+            continue
+        for k, disc in enumerate(discs_covering(volume)):
+            ident = f"{label}#{index}.{k}"
+            grow = settings.position_uncertainty_m
+            tracks.append(_disc_track(ident, disc, (opens, closes), bounds, grow))
+    return tracks
+
+
+def _without_path(view: TenantView) -> list[StoredIntent]:
+    return [intent for intent in (*view.own, *view.others) if intent.path is None]
+
+
+def intent_obstacles(
+    view: TenantView,
+    bounds: Bounds,
+    departure_at: float,
+    horizon_s: float,
+    safety_distance_m: float,
+    settings: VolumeSettings,
+) -> tuple[Track, ...]:
+    """Every intent in the airspace between ``departure_at`` (UNIX) and ``horizon_s`` later.
+
+    On the clock of that departure: paths as motions (for a UAV keeping
+    ``safety_distance_m``), intents without one as the discs of their volumes.
+    """
+    window = (0.0, horizon_s)
+    motions = [m for m in view.motions(departure_at) if m.end_s >= 0.0 and m.start_s <= horizon_s]
+    tracks = [motion.track_for(0.0, safety_distance_m) for motion in motions]
+    for intent in _without_path(view):
+        label = view.label(intent)
+        tracks += volume_tracks(label, intent.airspace, departure_at, window, bounds, settings)
+    return tuple(tracks)

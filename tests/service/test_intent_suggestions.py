@@ -1,0 +1,156 @@
+"""A conflict answered with a plan: the 409's suggestion, and deconflict plans' volumes.
+
+The oracles are the service's own acceptance (a suggestion or a deconflicted plan posted at
+once is 201: the store's exact 4D check said so), uas-standards' F3548 types, and geometry by
+hand (how far a path stays from a square).
+"""
+
+from __future__ import annotations
+
+import implicitdict
+import numpy as np
+import pytest
+import shapely
+from uas_standards.astm.f3548.v21.api import Volume4D as StandardVolume4D
+
+from planner import LocalFrame
+from service.flows.suggestions import EXTENTS_REASON
+from service.schemas.utm import Volume4D
+
+NOW = 1_800_000_000.0  # 2027-01-15T08:00:00Z on the manual clock
+LON0, LAT0 = 9.9937, 53.5511
+SQUARE = [(80.0, 80.0), (120.0, 80.0), (120.0, 120.0), (80.0, 120.0)]  # on the straight line
+
+
+@pytest.fixture
+def airspace(make_client, manual_clock, tmp_path):
+    """A client on the manual clock, and a 200 m georeferenced map without obstacles."""
+    with make_client(state_dir=tmp_path, clock=manual_clock.clock()) as client:
+        body = {"bounds": [0, 0, 200, 200], "obstacles": [], "origin": {"lon": LON0, "lat": LAT0}}
+        map_id = client.post("/v1/maps", json=body).json()["map_id"]
+        yield client, map_id
+
+
+def _waypoints(path):
+    return [{"x": x, "y": y, "t": t} for x, y, t in path]
+
+
+def _post(client, map_id, body):
+    return client.post(f"/v1/airspace/{map_id}/intents", json=body)
+
+
+def _square_extent(start_s, end_s):
+    """The square as an F3548 volume from 0 to 120 m (W84, the map's ground at 0), in lon/lat."""
+    lon, lat = LocalFrame(LON0, LAT0).to_lonlat(*np.array(SQUARE).T)
+    corners = [{"lng": float(a), "lat": float(b)} for a, b in zip(lon, lat, strict=True)]
+    iso = "2027-01-15T08:{:02d}:{:02d}Z"
+    return {
+        "volume": {
+            "outline_polygon": {"vertices": corners},
+            "altitude_lower": {"value": 0.0, "reference": "W84", "units": "M"},
+            "altitude_upper": {"value": 120.0, "reference": "W84", "units": "M"},
+        },
+        "time_start": {"value": iso.format(*divmod(int(start_s), 60)), "format": "RFC3339"},
+        "time_end": {"value": iso.format(*divmod(int(end_s), 60)), "format": "RFC3339"},
+    }
+
+
+def _deconflict(client, map_id, start, goal, **extra):
+    body = {"map_id": map_id, "start": start, "goal": goal, "deconflict": True, **extra}
+    answer = client.post("/v1/plan", json=body)
+    assert answer.status_code == 200, answer.text
+    return answer.json()
+
+
+def test_a_refused_intents_suggestion_posted_at_once_is_accepted(airspace):
+    client, map_id = airspace
+    east = _post(client, map_id, {"waypoints": _waypoints([(5, 100, 0), (195, 100, 19)])})
+    assert east.status_code == 201, east.text
+    north = {"waypoints": _waypoints([(100, 5, 0), (100, 195, 19)]), "departure_at": NOW}
+    refused = _post(client, map_id, north)
+    assert refused.status_code == 409 and refused.json()["code"] == "intent_conflict"
+    suggestion = refused.json()["suggestion"]
+    assert "suggestion_reason" not in refused.json()
+    body = suggestion["body"]
+    # the same mission: the first waypoint to the last, at the cruise height, not earlier
+    assert (body["waypoints"][0]["x"], body["waypoints"][0]["y"]) == (100, 5)
+    assert (body["waypoints"][-1]["x"], body["waypoints"][-1]["y"]) == (100, 195)
+    assert {point["z"] for point in body["waypoints"]} == {30.0}
+    assert body["departure_at"] >= NOW and suggestion["later_s"] > 0
+    arrival = body["departure_at"] + body["waypoints"][-1]["t"]
+    assert suggestion["arrival_at"] == pytest.approx(arrival, abs=1e-6)
+    assert suggestion["later_s"] == pytest.approx(arrival - (NOW + 19), abs=1e-6)
+    for volume in suggestion["extents"]:
+        implicitdict.ImplicitDict.parse(volume, StandardVolume4D)
+    accepted = _post(client, map_id, body)
+    assert accepted.status_code == 201, accepted.text
+    took = [Volume4D.model_validate(volume) for volume in accepted.json()["volumes"]]
+    assert took == [Volume4D.model_validate(volume) for volume in suggestion["extents"]]
+
+
+def test_an_intent_sent_as_extents_gets_a_null_suggestion_with_the_reason(airspace):
+    client, map_id = airspace
+    square = _square_extent(60, 600)
+    assert _post(client, map_id, {"extents": [square]}).status_code == 201
+    refused = _post(client, map_id, {"extents": [square]})
+    assert refused.status_code == 409
+    problem = refused.json()
+    assert problem["suggestion"] is None and problem["suggestion_reason"] == EXTENTS_REASON
+
+
+def test_the_suggestion_keeps_to_the_deadline(make_client, manual_clock, tmp_path):
+    settings = {"state_dir": tmp_path, "intent_suggestion_deadline_s": 1e-9}
+    with make_client(clock=manual_clock.clock(), **settings) as client:
+        map_id = client.post("/v1/maps", json={"bounds": [0, 0, 200, 200]}).json()["map_id"]
+        east = {"waypoints": _waypoints([(5, 100, 0), (195, 100, 19)]), "departure_at": NOW}
+        assert _post(client, map_id, east).status_code == 201
+        north = {"waypoints": _waypoints([(100, 5, 0), (100, 195, 19)]), "departure_at": NOW}
+        refused = _post(client, map_id, north)
+    assert refused.status_code == 409 and refused.json()["code"] == "intent_conflict"
+    assert refused.json()["suggestion"] is None
+    assert refused.json()["suggestion_reason"].startswith("no suggestion (planning_timeout)")
+
+
+def _distance_to_square(waypoints):
+    line = shapely.LineString([(point["x"], point["y"]) for point in waypoints])
+    return line.distance(shapely.Polygon(SQUARE))
+
+
+def test_a_deconflict_plan_flies_round_an_intent_sent_as_extents_while_it_is_open(airspace):
+    client, map_id = airspace
+    # the square is open from now on: the straight line through it is not flown
+    accepted = _post(client, map_id, {"extents": [_square_extent(0, 600)]})
+    assert accepted.status_code == 201, accepted.text
+    plan = _deconflict(client, map_id, [10, 100], [190, 100], departure_at=NOW)
+    assert plan["departure_at"] == NOW  # round it, not after it
+    # kept off by its radius, safety distance and the position uncertainty (0.5 + 0.6 + 2)
+    assert _distance_to_square(plan["waypoints"]) >= 3.1 - 1e-6
+    for volume in plan["volumes"]:
+        implicitdict.ImplicitDict.parse(volume, StandardVolume4D)
+    body = {"waypoints": plan["waypoints"], "departure_at": plan["departure_at"]}
+    assert _post(client, map_id, body).status_code == 201
+
+
+def test_an_intent_sent_as_extents_is_in_no_plans_way_before_it_opens(airspace):
+    client, map_id = airspace
+    later = _square_extent(300, 600)  # opens 5 minutes from now
+    assert _post(client, map_id, {"extents": [later]}).status_code == 201
+    plan = _deconflict(client, map_id, [10, 100], [190, 100], departure_at=NOW)
+    assert plan["departure_at"] == NOW
+    assert plan["metrics"]["length_m"] == pytest.approx(180.0, abs=0.5)  # straight through
+    assert plan["reserved_area_time_m2s"] > 0
+
+
+def test_a_deconflict_plan_departs_later_where_its_volumes_would_meet_an_intents(airspace):
+    client, map_id = airspace
+    # a path across the route: the time-aware plan keeps its separation at every instant, but
+    # volumes (10 s stretches, windows 5 s wider) that cross seconds apart still meet
+    east = {"waypoints": _waypoints([(5, 100, 0), (195, 100, 19)]), "departure_at": NOW}
+    assert _post(client, map_id, east).status_code == 201
+    plan = _deconflict(client, map_id, [100, 5], [100, 195], departure_at=NOW)
+    assert plan["departure_at"] > NOW
+    # the same waypoints at the departure asked for are refused: the delay was needed
+    asked = {"waypoints": plan["waypoints"], "departure_at": NOW}
+    assert _post(client, map_id, asked).status_code == 409
+    body = {"waypoints": plan["waypoints"], "departure_at": plan["departure_at"]}
+    assert _post(client, map_id, body).status_code == 201
