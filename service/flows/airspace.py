@@ -83,9 +83,10 @@ def accept_intent(
     if runtime.store.accept_intent(entry.map_id, record_of(intent), check, now, bound):
         runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
         field = "waypoints" if body.waypoints is not None else "extents"
-        error = conflict_error(airspace_view(runtime, entry, tenant), intent, found[0], field)
+        view = airspace_view(runtime, entry, tenant)
+        error = conflict_error(view, intent, found[0], field)
         error.suggestion, error.suggestion_reason = suggestion_for(
-            runtime, entry, body, intent, tenant, arrived_at
+            runtime, entry, body, intent, view, arrived_at
         )
         raise error
     runtime.metrics.intents.labels(tenant=tenant, outcome="accepted").inc()

@@ -1,4 +1,4 @@
-"""Plan a mission so that its volumes clear the airspace: later departures until they do.
+"""Plan a mission so that its volumes clear the airspace: around them, else later.
 
 A plan among the intents (:mod:`service.flows.intent_obstacles`) keeps its separation from
 their paths at every instant, but the F3548 volumes an intent is checked with are wider in
@@ -8,13 +8,19 @@ separated, yet their volumes meet. So the plan's volumes are made exactly as pos
 waypoints would make them (:func:`flight_of_plan`: the same waypoints, through
 :func:`service.flows.intent_making.flight_of`), and checked with
 :func:`service.utm.first_conflict` against every active intent that could refuse it (of equal
-or higher priority). Where they meet, the mission is planned again departing later, by the
-least delay after which the same volumes clear every such intent (:func:`earliest_clear_shift`):
-the time-aware planner then plans around the intents where they are at that departure.
+or higher priority). Where they meet, the mission is planned again:
+
+1. with the volumes of every intent met so far as the planner's obstacles (each volume's
+   discs while it is open, padded by how far in time the flight's own volumes reach), so the
+   time-aware planner waits before a crossing or goes round, where the intents' paths alone
+   would let it through too close in time;
+2. when that meets no new intent (the discs cover the volumes but the planner's
+   clearance only nearly matches the outlines), departing later by the least delay after which
+   the same plan's volumes clear every refuser (:func:`earliest_clear_shift`).
 
 A later departure rather than a wait at the start: a wait holds airspace at the start (a
-volume there, which may meet a flight passing over it) for nothing, and F3548 says when a
-flight begins with its first volume; a vehicle on the ground reserves none.
+volume there, which may meet a flight passing over it) for nothing, and a vehicle on the
+ground reserves none; where waiting on the way is better, step 1's planner waits there.
 
 Bounded: at most :attr:`ClearingLimits.max_attempts` plans, departures at most
 ``max_delay_s`` after the one asked for, and the deadline checked before every plan. When the
@@ -28,7 +34,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
-from planner import Deadline, PlanResult
+from planner import Deadline, NoSafePlanError, PlanResult
 from service.app.runtime import Runtime
 from service.flows import convert
 from service.flows.intent_documents import StoredIntent
@@ -56,7 +62,7 @@ _AFTER_S = 1e-3  # a delay goes this much past the end of the window it clears
 class ClearingLimits:
     """How hard :func:`clear_plan` tries: plans made, and delays looked at per plan."""
 
-    max_attempts: int = 4
+    max_attempts: int = 6
     max_slides: int = 512
 
 
@@ -65,7 +71,8 @@ class ClearedPlan:
     """A plan whose volumes clear the airspace: what to post, and what it reserves.
 
     ``waypoints`` are the body's (map frame, heights, seconds after ``departure_at``, UNIX);
-    ``flight`` holds the volumes posting them makes; ``attempts`` how many plans it took.
+    ``flight`` holds the volumes posting them makes; ``attempts`` how many plans it took;
+    ``as_volumes`` the intents it was planned around as volumes rather than paths.
     """
 
     result: PlanResult
@@ -73,6 +80,7 @@ class ClearedPlan:
     waypoints: tuple[TimedPoint, ...]
     flight: Flight
     attempts: int
+    as_volumes: frozenset[str] = frozenset()
 
     @property
     def arrival_at(self) -> float:
@@ -84,7 +92,8 @@ class ClearedPlan:
 class Clearing:
     """One mission to clear: how to plan it departing at a time, and whom its volumes must clear.
 
-    ``plan_departing(departure_at)`` plans it among the movers as they are for that departure;
+    ``plan_departing(departure_at, as_volumes)`` plans it among the movers as they are for that
+    departure (the intents whose ids are in ``as_volumes`` as their volumes);
     ``refusers`` are the active intents that could refuse it; ``only_intents`` says that the
     plan has no movers but them (so the same plan flown later is still a valid one).
     """
@@ -92,7 +101,7 @@ class Clearing:
     runtime: Runtime
     entry: MapEntry
     uav: UAVSettings
-    plan_departing: Callable[[float], PlanResult]
+    plan_departing: Callable[[float, frozenset[str]], PlanResult]
     refusers: tuple[StoredIntent, ...]
     max_delay_s: float
     only_intents: bool
@@ -153,29 +162,80 @@ def earliest_clear_shift(
     return None
 
 
+def _met(volumes: Sequence[Volume], refusers: Sequence[StoredIntent]) -> frozenset[str]:
+    """The ids of the refusers whose airspace ``volumes`` meet."""
+    return frozenset(
+        other.intent_id for other in refusers if first_conflict(volumes, other.airspace) is not None
+    )
+
+
+@dataclass(frozen=True)
+class _Tried:
+    """One plan tried: when it departs, its answer's waypoints and flight, whom it meets."""
+
+    result: PlanResult
+    departure_at: float
+    waypoints: tuple[TimedPoint, ...]
+    flight: Flight
+    met: frozenset[str]
+
+
+def _try(clearing: Clearing, departure_at: float, as_volumes: frozenset[str]) -> _Tried:
+    result = clearing.plan_departing(departure_at, as_volumes)
+    waypoints, flight = flight_of_plan(
+        clearing.runtime, clearing.entry, clearing.uav, result, departure_at
+    )
+    met = _met(flight.volumes, clearing.refusers)
+    return _Tried(result, departure_at, waypoints, flight, met)
+
+
+def _slid(clearing: Clearing, tried: _Tried, delay_s: float, attempt: int,
+          as_volumes: frozenset[str]) -> ClearedPlan:  # fmt: skip
+    """The plan tried, flown ``delay_s`` later (its volumes made again at that departure)."""
+    later = tried.departure_at + delay_s
+    _, flown = flight_of_plan(clearing.runtime, clearing.entry, clearing.uav, tried.result, later)
+    return ClearedPlan(tried.result, later, tried.waypoints, flown, attempt, as_volumes)
+
+
 def clear_plan(clearing: Clearing, departure_at: float, deadline: Deadline) -> ClearedPlan:
     """The mission planned from ``departure_at`` or later, its volumes clear of the refusers.
 
+    A plan among volumes that finds no safe way (its start inside one as it departs, say)
+    gives way to the plan before it, flown later, where that is valid (``only_intents``).
     Raises the planner's errors, and :class:`AirspaceNotClearError` when no plan clears within
     the limits.
     """
-    limits, departure = clearing.limits, departure_at
+    limits, departure, as_volumes = clearing.limits, departure_at, frozenset[str]()
+    tried: _Tried | None = None
     for attempt in range(1, limits.max_attempts + 1):
         deadline.check("clearing the airspace")
-        result = clearing.plan_departing(departure)
-        waypoints, flight = flight_of_plan(
-            clearing.runtime, clearing.entry, clearing.uav, result, departure
-        )
+        try:
+            tried = _try(clearing, departure, as_volumes)
+        except NoSafePlanError:
+            if tried is None or not clearing.only_intents:
+                raise
+            room = clearing.max_delay_s - (tried.departure_at - departure_at)
+            delay = earliest_clear_shift(
+                tried.flight.volumes, clearing.refusers, room, limits.max_slides
+            )
+            if delay is None:
+                break
+            return _slid(clearing, tried, delay, attempt, as_volumes)
+        if not tried.met:
+            return ClearedPlan(
+                tried.result, departure, tried.waypoints, tried.flight, attempt, as_volumes
+            )
+        if not tried.met <= as_volumes and attempt < limits.max_attempts:
+            as_volumes |= tried.met  # plan again, round (or waiting for) those volumes
+            continue
         room = clearing.max_delay_s - (departure - departure_at)
-        delay = earliest_clear_shift(flight.volumes, clearing.refusers, room, limits.max_slides)
-        if delay == 0.0:
-            return ClearedPlan(result, departure, waypoints, flight, attempt)
+        delay = earliest_clear_shift(
+            tried.flight.volumes, clearing.refusers, room, limits.max_slides
+        )
         if delay is None:
             break
         if attempt == limits.max_attempts and clearing.only_intents:
-            later = departure + delay
-            _, flown = flight_of_plan(clearing.runtime, clearing.entry, clearing.uav, result, later)
-            return ClearedPlan(result, later, waypoints, flown, attempt)
+            return _slid(clearing, tried, delay, attempt, as_volumes)
         departure += delay
     raise AirspaceNotClearError(
         f"no plan whose volumes clear the airspace within {limits.max_attempts} plans and "

@@ -168,10 +168,19 @@ def _finite_or_none(value: float | None) -> float | None:
 
 
 def separations_out(found: Sequence[Separation]) -> list[SeparationOut]:
-    """The planner's closest approach to each moving obstacle, as response models."""
+    """The planner's closest approach to each moving obstacle, as response models.
+
+    Tracks of one name (the discs of an intent's volumes) are one obstacle: the closest kept,
+    in the order of their first track.
+    """
+    closest: dict[str, Separation] = {}
+    for s in found:
+        kept = closest.setdefault(s.obstacle_id, s)
+        if s.distance_m < kept.distance_m:
+            closest[s.obstacle_id] = s
     return [
         SeparationOut(obstacle_id=s.obstacle_id, distance_m=s.distance_m, time_s=s.time_s)
-        for s in found
+        for s in closest.values()
     ]
 
 

@@ -1,11 +1,12 @@
 """The airspace's intents as the planner's moving obstacles: paths as motions, volumes as discs.
 
 An intent posted as waypoints is its path (a :class:`planner.Motion` held until it expires), as
-before. One posted as extents has no path: each of its volumes becomes the discs that cover
-its outline (:func:`service.utm.discs_covering`), each disc a track that stands at its centre
-only while the volume's window is open, widened by the planning flight's own volumes' reach in
-time (:func:`padding_of`), its radius grown by the position uncertainty, so that a flight kept
-off the discs has volumes that clear the intent's.
+before, unless the caller asks for its volumes (:mod:`service.flows.clearing` does for those a
+plan's volumes met). One posted as extents has no path: each of its volumes becomes the discs
+that cover its outline (:func:`service.utm.discs_covering`), each disc a track that stands at
+its centre only while the volume's window is open, widened by the planning flight's own
+volumes' reach in time (:func:`padding_of`), its radius grown by the position uncertainty and
+a slack, so that a flight kept off the discs has volumes that clear the intent's.
 
 A track cannot appear or vanish: before its first sample it holds the first, after its last
 it goes on at its last velocity. So a disc comes in from outside the map along the shortest
@@ -23,12 +24,14 @@ from service.flows.airspace_reads import TenantView
 from service.flows.intent_documents import StoredIntent
 from service.utm import Circle, Volume, VolumeSettings, discs_covering
 
-__all__ = ["ENTRY_SPEED_MPS", "intent_obstacles", "padding_of", "volume_tracks"]
+__all__ = ["ENTRY_SPEED_MPS", "in_band", "intent_obstacles", "padding_of", "volume_tracks"]
 
 ENTRY_SPEED_MPS = 10_000.0
 """How fast a disc comes in from outside the map and leaves again (a flash for the planner)."""
 
 _OUTSIDE_M = 10.0  # how far beyond the map (and the disc's reach) a disc waits to come in
+_SLACK_M = 0.5  # a disc grows by this beyond the position uncertainty: a flight's outlines
+# circumscribe its buffer, so they reach a little further than its centre's clearance
 
 
 def padding_of(settings: VolumeSettings) -> float:
@@ -77,24 +80,26 @@ def volume_tracks(
 ) -> list[Track]:
     """The discs of every volume open within ``window_s``, on a clock whose zero is ``epoch_s``.
 
-    Track ids are ``<label>#<volume>.<disc>``.
+    Every disc's track is named ``label`` (a plan's separations name the intent, once:
+    :func:`service.flows.convert.separations_out` keeps the closest).
     """
     pad = padding_of(settings)
     first, last = window_s
     tracks = []
-    for index, volume in enumerate(volumes):
+    for volume in volumes:
         opens, closes = volume.start_s - epoch_s - pad, volume.end_s - epoch_s + pad
         if closes < first or opens > last:
             continue
-        for k, disc in enumerate(discs_covering(volume)):
-            ident = f"{label}#{index}.{k}"
-            grow = settings.position_uncertainty_m
-            tracks.append(_disc_track(ident, disc, (opens, closes), bounds, grow))
+        for disc in discs_covering(volume):
+            grow = settings.position_uncertainty_m + _SLACK_M
+            tracks.append(_disc_track(label, disc, (opens, closes), bounds, grow))
     return tracks
 
 
-def _without_path(view: TenantView) -> list[StoredIntent]:
-    return [intent for intent in (*view.own, *view.others) if intent.path is None]
+def in_band(intent: StoredIntent, band_m: tuple[float, float]) -> bool:
+    """Whether a volume of the intent's airspace overlaps the height band (open intervals)."""
+    lower, upper = band_m
+    return any(v.lower_m < upper and lower < v.upper_m for v in intent.airspace)
 
 
 def intent_obstacles(
@@ -104,16 +109,25 @@ def intent_obstacles(
     horizon_s: float,
     safety_distance_m: float,
     settings: VolumeSettings,
+    as_volumes: frozenset[str] = frozenset(),
+    band_m: tuple[float, float] | None = None,
 ) -> tuple[Track, ...]:
     """Every intent in the airspace between ``departure_at`` (UNIX) and ``horizon_s`` later.
 
     On the clock of that departure: paths as motions (for a UAV keeping
-    ``safety_distance_m``), intents without one as the discs of their volumes.
+    ``safety_distance_m``), intents without one, and those whose id is in ``as_volumes``, as
+    the discs of their volumes. With ``band_m`` (the heights a flat flight's volumes take,
+    metres above ground) only the intents with a volume in that band.
     """
     window = (0.0, horizon_s)
-    motions = [m for m in view.motions(departure_at) if m.end_s >= 0.0 and m.start_s <= horizon_s]
-    tracks = [motion.track_for(0.0, safety_distance_m) for motion in motions]
-    for intent in _without_path(view):
+    tracks: list[Track] = []
+    for intent in (*view.own, *view.others):
+        if band_m is not None and not in_band(intent, band_m):
+            continue
         label = view.label(intent)
-        tracks += volume_tracks(label, intent.airspace, departure_at, window, bounds, settings)
+        motion = None if intent.intent_id in as_volumes else intent.motion(departure_at, label)
+        if motion is None:
+            tracks += volume_tracks(label, intent.airspace, departure_at, window, bounds, settings)
+        elif motion.end_s >= 0.0 and motion.start_s <= horizon_s:
+            tracks.append(motion.track_for(0.0, safety_distance_m))
     return tuple(tracks)

@@ -42,7 +42,7 @@ from service.schemas import (
     UAVSettings,
 )
 
-__all__ = ["Departing", "PlanOutcome", "departing", "plan_pair", "run_plan"]
+__all__ = ["Departing", "PlanOutcome", "departing", "flat_band", "plan_pair", "run_plan"]
 
 
 @dataclass(frozen=True)
@@ -129,7 +129,8 @@ class Departing:
 
     ``job`` holds the request's own movers on the clock of ``departure_at`` (UNIX); a plan
     departing later sees them that much earlier, and the intents of ``view`` where they are
-    then (:func:`service.flows.intent_obstacles.intent_obstacles`, within ``horizon_s``).
+    then (:func:`service.flows.intent_obstacles.intent_obstacles`, within ``horizon_s``; only
+    those with a volume in ``band_m``, the heights of a flat flight's volumes, when given).
     """
 
     job: _Job
@@ -138,9 +139,10 @@ class Departing:
     horizon_s: float
     start: Endpoint
     goal: Endpoint
+    band_m: tuple[float, float] | None = None
 
-    def job_at(self, departure_at: float) -> _Job:
-        """The job of a plan departing at ``departure_at``."""
+    def job_at(self, departure_at: float, as_volumes: frozenset[str] = frozenset()) -> _Job:
+        """The job of a plan departing at ``departure_at`` (the intents ``as_volumes`` so)."""
         job, settings = self.job, self.job.runtime.settings
         moved = tuple(t.shifted(self.departure_at - departure_at) for t in job.tracks)
         intents = intent_obstacles(
@@ -150,12 +152,15 @@ class Departing:
             self.horizon_s,
             job.uav.safety_distance_m,
             volume_settings(settings),
+            as_volumes,
+            self.band_m,
         )
         return replace(job, tracks=moved + intents)
 
-    def plan(self, departure_at: float) -> PlanResult:
-        """The main algorithm's plan departing at ``departure_at``."""
-        return self.job_at(departure_at).plan(self.start, self.goal, self.job.settings.algorithm)
+    def plan(self, departure_at: float, as_volumes: frozenset[str]) -> PlanResult:
+        """The main algorithm's plan departing at ``departure_at``, ``as_volumes`` as such."""
+        job = self.job_at(departure_at, as_volumes)
+        return job.plan(self.start, self.goal, self.job.settings.algorithm)
 
     def clearing(self, priority: int) -> clearing.Clearing:
         """What :func:`service.flows.clearing.clear_plan` needs to clear it at ``priority``."""
@@ -180,11 +185,21 @@ def departing(
     ends: tuple[Endpoint, Endpoint],
     deadline: Deadline,
 ) -> Departing:
-    """A mission from ``ends[0]`` to ``ends[1]`` with the default tuning and no other movers."""
+    """A mission from ``ends[0]`` to ``ends[1]`` with the default tuning and no other movers.
+
+    A flat one (a map without heights) is kept off only the intents in its volumes' band.
+    """
     settings = PlannerSettings()
     horizon_s = convert.planner_config(settings, 0.0).time_aware.horizon_s
     job = _Job(runtime, entry, uav, settings, deadline)
-    return Departing(job, view, runtime.clock.unix_s(), horizon_s, *ends)
+    band = None if entry.has_heights else flat_band(runtime, uav)
+    return Departing(job, view, runtime.clock.unix_s(), horizon_s, *ends, band)
+
+
+def flat_band(runtime: Runtime, uav: UAVSettings) -> tuple[float, float]:
+    """The heights a flat plan's volumes take: its cruise height, widened (floored at 0)."""
+    cruise, widen = convert.flat_cruise_m(uav), runtime.settings.intent_vertical_uncertainty_m
+    return max(cruise - widen, 0.0), cruise + widen
 
 
 def _deconflicted(
@@ -198,7 +213,7 @@ def _deconflicted(
     view = airspace_view(runtime, job.entry, tenant)
     departing = Departing(job, view, departure, horizon_s, request.start, request.goal)
     cleared = clearing.clear_plan(departing.clearing(0), departure, job.deadline)
-    return cleared, departing.job_at(cleared.departure_at)
+    return cleared, departing.job_at(cleared.departure_at, cleared.as_volumes)
 
 
 def run_plan(

@@ -17,18 +17,21 @@ no start, goal or vehicle to plan again: null, with the reason.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
-from planner import Deadline, PlanningError
+from planner import AltitudeConfig, Deadline, PlanningError
 from service.app.runtime import Runtime
 from service.flows import clearing, planning
-from service.flows.airspace_reads import airspace_view
+from service.flows.airspace_reads import TenantView
 from service.flows.intent_documents import StoredIntent
+from service.flows.intent_obstacles import in_band
 from service.flows.utm_wire import wire_volumes
 from service.maps.cache import MapEntry
 from service.problems.errors import ServiceError
 from service.problems.table import problem_for
 from service.schemas.airspace import IntentRequest
 from service.schemas.suggestions import IntentSuggestion
+from service.schemas.tuning import UAVSettings
 
 __all__ = ["EXTENTS_REASON", "suggestion_for"]
 
@@ -37,6 +40,11 @@ EXTENTS_REASON = (
     "a plan's waypoints for a suggestion)"
 )
 
+LEVEL_STEP_M = 15.0
+"""Cruise levels apart: two volume bands (the level +- 5 m) and 5 m of clearance between."""
+MAX_LEVELS = 3
+"""Levels planned at most for one suggestion."""
+
 Suggested = tuple[IntentSuggestion | None, str | None]
 
 
@@ -44,25 +52,53 @@ def _why_not(error: Exception) -> str:
     return f"no suggestion ({problem_for(error).code}): {error}"
 
 
-def _planned(
-    runtime: Runtime,
-    entry: MapEntry,
-    body: IntentRequest,
-    refused: StoredIntent,
-    deadline: Deadline,
-    tenant: str,
+@dataclass(frozen=True)
+class _Refusal:
+    """What a suggestion is planned from: the body refused, its intent, the airspace it met."""
+
+    body: IntentRequest
+    refused: StoredIntent
+    view: TenantView
+
+
+def _levels(runtime: Runtime, entry: MapEntry, refusal: _Refusal) -> list[float]:
+    """The cruise heights to try, the least crowded first (then the nearest the one refused).
+
+    On a map with heights only the one refused (the time-aware plan is flat there, its
+    obstacles walls, and the level is not the planner's to choose yet). Else levels
+    :data:`LEVEL_STEP_M` apart within the default envelope, each counted by the intents that
+    could refuse it with a volume in its band.
+    """
+    cruise = float(refusal.body.uav.cruise_altitude_m)
+    if entry.has_heights:
+        return [cruise]
+    envelope = AltitudeConfig()
+    below = range(1, int((cruise - envelope.min_m) // LEVEL_STEP_M) + 1)
+    above = range(1, int((envelope.max_m - cruise) // LEVEL_STEP_M) + 1)
+    levels = [cruise, *(cruise - k * LEVEL_STEP_M for k in below)]
+    levels += [cruise + k * LEVEL_STEP_M for k in above]
+    view = refusal.view
+    refusers = clearing.refusers_of((*view.own, *view.others), refusal.body.priority)
+
+    def crowd(level: float) -> tuple[int, float]:
+        band = planning.flat_band(runtime, _at(refusal.body.uav, level))
+        return sum(in_band(other, band) for other in refusers), abs(level - cruise)
+
+    return sorted(levels, key=crowd)[:MAX_LEVELS]
+
+
+def _at(uav: UAVSettings, level: float) -> UAVSettings:
+    return uav.model_copy(update={"cruise_altitude_m": level})
+
+
+def _suggestion(
+    entry: MapEntry, refusal: _Refusal, uav: UAVSettings, cleared: clearing.ClearedPlan
 ) -> IntentSuggestion:
-    waypoints = body.waypoints or []
-    ends = ((waypoints[0].x, waypoints[0].y), (waypoints[-1].x, waypoints[-1].y))
-    view = airspace_view(runtime, entry, tenant)
-    mission = planning.departing(runtime, entry, view, body.uav, ends, deadline)
-    started = time.perf_counter()
-    cleared = clearing.clear_plan(mission.clearing(body.priority), refused.departure_at, deadline)
-    planning_ms = (time.perf_counter() - started) * 1e3
+    body, refused = refusal.body, refusal.refused
     post = IntentRequest(
         waypoints=list(cleared.waypoints),
         departure_at=cleared.departure_at,
-        uav=body.uav,
+        uav=uav,
         state=body.state,
         priority=body.priority,
     )
@@ -72,8 +108,36 @@ def _planned(
         reserved_area_time_m2s=cleared.flight.reserved_m2s,
         arrival_at=cleared.arrival_at,
         later_s=cleared.arrival_at - (refused.arrival_at or refused.departure_at),
-        planning_ms=planning_ms,
+        planning_ms=0.0,
     )
+
+
+def _planned(
+    runtime: Runtime, entry: MapEntry, refusal: _Refusal, deadline: Deadline
+) -> IntentSuggestion:
+    """The earliest arrival over the levels tried (by the deadline: the best so far then)."""
+    waypoints = refusal.body.waypoints or []
+    ends = ((waypoints[0].x, waypoints[0].y), (waypoints[-1].x, waypoints[-1].y))
+    started = time.perf_counter()
+    best: IntentSuggestion | None = None
+    for level in _levels(runtime, entry, refusal):
+        uav = _at(refusal.body.uav, level)
+        mission = planning.departing(runtime, entry, refusal.view, uav, ends, deadline)
+        try:
+            cleared = clearing.clear_plan(
+                mission.clearing(refusal.body.priority), refusal.refused.departure_at, deadline
+            )
+        except (PlanningError, ServiceError):
+            if best is None:
+                raise
+            break  # out of time, or no plan at this level: the best one so far
+        found = _suggestion(entry, refusal, uav, cleared)
+        if best is None or found.arrival_at < best.arrival_at:
+            best = found
+        if best.later_s <= 0:
+            break
+    assert best is not None  # at least one level, and a failure there raised
+    return best.model_copy(update={"planning_ms": (time.perf_counter() - started) * 1e3})
 
 
 def suggestion_for(
@@ -81,12 +145,13 @@ def suggestion_for(
     entry: MapEntry,
     body: IntentRequest,
     refused: StoredIntent,
-    tenant: str,
+    view: TenantView,
     arrived_at: float,
 ) -> Suggested:
     """The way out of the refusal of ``refused`` (sent as ``body``), or None and why not.
 
-    ``arrived_at`` is the request's arrival (``time.monotonic``): its deadline counts from it.
+    ``view`` is the airspace as the caller sees it (read for the refusal); ``arrived_at`` the
+    request's arrival (``time.monotonic``): the deadline counts from it.
     """
     if refused.path is None or not body.waypoints:
         return None, EXTENTS_REASON
@@ -99,7 +164,7 @@ def suggestion_for(
         return None, _why_not(refusal)
     try:
         deadline = place.deadline(runtime.settings.intent_suggestion_deadline_s)
-        return _planned(runtime, entry, body, refused, deadline, tenant), None
+        return _planned(runtime, entry, _Refusal(body, refused, view), deadline), None
     except (PlanningError, ServiceError) as error:  # the 409 still comes, saying why
         return None, _why_not(error)
     finally:

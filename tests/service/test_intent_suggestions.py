@@ -39,16 +39,16 @@ def _post(client, map_id, body):
     return client.post(f"/v1/airspace/{map_id}/intents", json=body)
 
 
-def _square_extent(start_s, end_s):
-    """The square as an F3548 volume from 0 to 120 m (W84, the map's ground at 0), in lon/lat."""
-    lon, lat = LocalFrame(LON0, LAT0).to_lonlat(*np.array(SQUARE).T)
+def _square_extent(start_s, end_s, outline=SQUARE, band=(0.0, 120.0)):
+    """An F3548 volume (by default the square from 0 to 120 m W84: the map's ground is 0)."""
+    lon, lat = LocalFrame(LON0, LAT0).to_lonlat(*np.array(outline, dtype=float).T)
     corners = [{"lng": float(a), "lat": float(b)} for a, b in zip(lon, lat, strict=True)]
     iso = "2027-01-15T08:{:02d}:{:02d}Z"
     return {
         "volume": {
             "outline_polygon": {"vertices": corners},
-            "altitude_lower": {"value": 0.0, "reference": "W84", "units": "M"},
-            "altitude_upper": {"value": 120.0, "reference": "W84", "units": "M"},
+            "altitude_lower": {"value": band[0], "reference": "W84", "units": "M"},
+            "altitude_upper": {"value": band[1], "reference": "W84", "units": "M"},
         },
         "time_start": {"value": iso.format(*divmod(int(start_s), 60)), "format": "RFC3339"},
         "time_end": {"value": iso.format(*divmod(int(end_s), 60)), "format": "RFC3339"},
@@ -72,11 +72,13 @@ def test_a_refused_intents_suggestion_posted_at_once_is_accepted(airspace):
     suggestion = refused.json()["suggestion"]
     assert "suggestion_reason" not in refused.json()
     body = suggestion["body"]
-    # the same mission: the first waypoint to the last, at the cruise height, not earlier
+    # the same mission: the first waypoint to the last, not earlier; at the level above, where
+    # no intent is (30 m + 15 m: the bands 25-35 m and 40-50 m do not meet)
     assert (body["waypoints"][0]["x"], body["waypoints"][0]["y"]) == (100, 5)
     assert (body["waypoints"][-1]["x"], body["waypoints"][-1]["y"]) == (100, 195)
-    assert {point["z"] for point in body["waypoints"]} == {30.0}
-    assert body["departure_at"] >= NOW and suggestion["later_s"] > 0
+    assert {point["z"] for point in body["waypoints"]} == {45.0}
+    assert body["uav"]["cruise_altitude_m"] == 45.0
+    assert body["departure_at"] == NOW
     arrival = body["departure_at"] + body["waypoints"][-1]["t"]
     assert suggestion["arrival_at"] == pytest.approx(arrival, abs=1e-6)
     assert suggestion["later_s"] == pytest.approx(arrival - (NOW + 19), abs=1e-6)
@@ -86,6 +88,24 @@ def test_a_refused_intents_suggestion_posted_at_once_is_accepted(airspace):
     assert accepted.status_code == 201, accepted.text
     took = [Volume4D.model_validate(volume) for volume in accepted.json()["volumes"]]
     assert took == [Volume4D.model_validate(volume) for volume in suggestion["extents"]]
+
+
+def test_with_every_other_level_taken_the_suggestion_waits_its_turn_at_its_own(airspace):
+    client, map_id = airspace
+    east = {"waypoints": _waypoints([(5, 100, 0), (195, 100, 47.5)]), "departure_at": NOW}
+    assert _post(client, map_id, east).status_code == 201
+    # the whole map from 36 m up, for ten minutes: every level above 30 m is taken
+    above = _square_extent(0, 600, [(0, 0), (200, 0), (200, 200), (0, 200)], (36.0, 130.0))
+    assert _post(client, map_id, {"extents": [above]}).status_code == 201
+    north = {"waypoints": _waypoints([(100, 5, 0), (100, 195, 47.5)]), "departure_at": NOW}
+    refused = _post(client, map_id, north)
+    assert refused.status_code == 409
+    suggestion = refused.json()["suggestion"]
+    body = suggestion["body"]
+    assert {point["z"] for point in body["waypoints"]} == {30.0}
+    # at 4 m/s it reaches y = 100 when east (4 m/s too) does: it must give way, later
+    assert suggestion["later_s"] > 0
+    assert _post(client, map_id, body).status_code == 201
 
 
 def test_an_intent_sent_as_extents_gets_a_null_suggestion_with_the_reason(airspace):
@@ -141,16 +161,20 @@ def test_an_intent_sent_as_extents_is_in_no_plans_way_before_it_opens(airspace):
     assert plan["reserved_area_time_m2s"] > 0
 
 
-def test_a_deconflict_plan_departs_later_where_its_volumes_would_meet_an_intents(airspace):
+def test_a_deconflict_plan_gives_way_where_its_volumes_would_meet_an_intents(airspace):
     client, map_id = airspace
-    # a path across the route: the time-aware plan keeps its separation at every instant, but
+    # a path across the route: a plan among paths keeps its separation at every instant, but
     # volumes (10 s stretches, windows 5 s wider) that cross seconds apart still meet
-    east = {"waypoints": _waypoints([(5, 100, 0), (195, 100, 19)]), "departure_at": NOW}
+    east = {"waypoints": _waypoints([(5, 100, 0), (195, 100, 47.5)]), "departure_at": NOW}
     assert _post(client, map_id, east).status_code == 201
+    request = {"map_id": map_id, "start": [100, 5], "goal": [100, 195], "departure_at": NOW}
+    blind = client.post("/v1/plan", json=request).json()
+    assert _post(client, map_id, _intent_of(blind, NOW)).status_code == 409  # it must give way
     plan = _deconflict(client, map_id, [100, 5], [100, 195], departure_at=NOW)
-    assert plan["departure_at"] > NOW
-    # the same waypoints at the departure asked for are refused: the delay was needed
-    asked = {"waypoints": plan["waypoints"], "departure_at": NOW}
-    assert _post(client, map_id, asked).status_code == 409
-    body = {"waypoints": plan["waypoints"], "departure_at": plan["departure_at"]}
-    assert _post(client, map_id, body).status_code == 201
+    assert plan["metrics"]["wait_s"] > 0 or plan["departure_at"] > NOW
+    assert plan["metrics"]["arrival_s"] + plan["departure_at"] > blind["metrics"]["arrival_s"] + NOW
+    assert _post(client, map_id, _intent_of(plan, plan["departure_at"])).status_code == 201
+
+
+def _intent_of(plan, departure_at):
+    return {"waypoints": plan["waypoints"], "departure_at": departure_at}
