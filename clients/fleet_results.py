@@ -5,8 +5,9 @@ replica shares); a mission's ``departure_s`` is seconds on the fleet's clock, wh
 fleet's ``departure_at``; a waypoint's ``t_s`` (the JSON's ``t``) is seconds after its own
 mission's departure. Points are in the map's frame, as in a plan.
 
->>> intent = Intent.from_json({"intent_id": "3f2a", "map_id": "demo", "departure_at": 100.0,
-...     "arrival_at": 112.5, "expires_at": 142.5, "radius_m": 0.5, "safety_distance_m": 0.6,
+>>> intent = Intent.from_json({"intent_id": "3f2a", "map_id": "demo", "ovn": "Zq3...",
+...     "departure_at": 100.0, "arrival_at": 112.5, "expires_at": 142.5, "radius_m": 0.5,
+...     "safety_distance_m": 0.6,
 ...     "waypoints": [{"x": 8, "y": 8, "t": 0}, {"x": 58, "y": 8, "t": 12.5}]})
 >>> intent.waypoints[-1], intent.expires_at - intent.arrival_at
 (Waypoint(x=58.0, y=8.0, t_s=12.5), 30.0)

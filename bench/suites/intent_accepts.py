@@ -35,6 +35,21 @@ def _flight(rng: np.random.Generator) -> tuple[list[tuple[float, float]], list[f
     return [(float(x), float(y)) for x, y in points], [float(t) for t in times]
 
 
+def _volume_intent(
+    runtime: Any, documents: Any, points: list, times: list, departure: float, margin: float
+) -> Any:
+    """An intent as issue 20's service stores it: its path and the volumes made from it."""
+    from service.flows.utm_wire import volume_settings
+    from service.utm import volumes_of_path
+
+    heights = (30.0,) * len(points)
+    path = documents.IntentPath(0.5, 0.6, tuple(times), tuple(points), heights)
+    hold_until = departure + times[-1] + margin
+    volumes = volumes_of_path(path.flown(departure, hold_until), volume_settings(runtime.settings))
+    expires = max(volume.end_s for volume in volumes)
+    return documents.StoredIntent(uuid.uuid4().hex, "seed", departure, expires, volumes, path)
+
+
 def _seed(runtime: Any, map_id: str, count: int, base: float, rng: np.random.Generator) -> None:
     """``count`` intents departing in the day after ``base``, stored as the service stores them.
 
@@ -48,10 +63,13 @@ def _seed(runtime: Any, map_id: str, count: int, base: float, rng: np.random.Gen
     for _ in range(count):
         points, times = _flight(rng)
         departure = base + float(rng.uniform(60.0, _DAY_S))
-        intent = documents.StoredIntent(
-            uuid.uuid4().hex, "seed", departure, departure + times[-1] + margin,
-            0.5, 0.6, tuple(times), tuple(points),
-        )  # fmt: skip
+        if hasattr(documents, "IntentPath"):  # issue 20's documents: volumes from the path
+            intent = _volume_intent(runtime, documents, points, times, departure, margin)
+        else:
+            intent = documents.StoredIntent(
+                uuid.uuid4().hex, "seed", departure, departure + times[-1] + margin,
+                0.5, 0.6, tuple(times), tuple(points),
+            )  # fmt: skip
         record_of = getattr(documents, "record_of", None)  # the tree before extents has none
         if record_of is not None:
             record = record_of(intent)

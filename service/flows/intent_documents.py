@@ -35,18 +35,11 @@ import numpy as np
 
 from planner import Motion, TimedPath
 from service.app.api_keys import ANONYMOUS
-from service.flows.intent_json import (
-    UnreadableIntentError,
-    number_of,
-    numbers_of,
-    points_of,
-    volumes_json,
-    volumes_of,
-)
+from service.flows.intent_json import UnreadableIntentError, number_of, volumes_json, volumes_of
+from service.flows.intent_paths import IntentPath, path_json, path_of
 from service.schemas.utm import OperationalIntentState
 from service.store import IntentExtent, IntentRecord
 from service.utm import (
-    FlownPath,
     Volume,
     VolumeSettings,
     extent_of,
@@ -72,31 +65,6 @@ _EXTENT_SLACK_M = 0.5  # the extent's box is wider than the volumes by this, aga
 _EXTENT_SLACK_S = 1.0  # and starts this much before them
 _LAST_RFC3339_S = 253_402_300_799.0  # 9999-12-31T23:59:59Z: the latest time F3548 can write
 _STATES = frozenset(state.value for state in OperationalIntentState)
-
-
-@dataclass(frozen=True)
-class IntentPath:
-    """The path an intent was posted as: ``times_s`` after departure at ``points_m``.
-
-    ``points_m`` are local metres, ``heights_m`` metres above the map's ground; the UAV's
-    ``radius_m`` and ``safety_distance_m`` set what it keeps clear.
-    """
-
-    radius_m: float
-    safety_distance_m: float
-    times_s: tuple[float, ...]
-    points_m: tuple[tuple[float, float], ...]
-    heights_m: tuple[float, ...]
-
-    def flown(self, departure_at: float, hold_until_s: float) -> FlownPath:
-        """The path flown from ``departure_at`` (UNIX), holding at its end until then."""
-        return FlownPath(
-            np.asarray(self.points_m, dtype=float),
-            np.asarray(self.heights_m, dtype=float),
-            departure_at + np.asarray(self.times_s, dtype=float),
-            self.radius_m + self.safety_distance_m,
-            hold_until_s,
-        )
 
 
 @dataclass(frozen=True)
@@ -149,16 +117,6 @@ class StoredIntent:
         return Motion(ident, self.path.radius_m, self.path.safety_distance_m, held)
 
 
-def _path_json(path: IntentPath) -> dict[str, Any]:
-    return {
-        "radius_m": path.radius_m,
-        "safety_distance_m": path.safety_distance_m,
-        "times_s": list(path.times_s),
-        "points_m": [list(point) for point in path.points_m],
-        "heights_m": list(path.heights_m),
-    }
-
-
 def encode(intent: StoredIntent) -> bytes:
     """The document to store (``ValueError`` if a number is not finite: never stored)."""
     document = {
@@ -174,7 +132,7 @@ def encode(intent: StoredIntent) -> bytes:
         "volumes": volumes_json(intent.volumes),
         "off_nominal_volumes": volumes_json(intent.off_nominal_volumes),
         "reserved_m2s": intent.reserved_m2s,
-        "path": None if intent.path is None else _path_json(intent.path),
+        "path": None if intent.path is None else path_json(intent.path),
     }
     return json.dumps(document, allow_nan=False, separators=(",", ":")).encode()
 
@@ -226,32 +184,11 @@ def _integer(document: dict[str, Any], key: str, default: int) -> int:
     return value
 
 
-def _path_of(value: object, heights_default: float | None) -> IntentPath:
-    if not isinstance(value, dict):
-        raise UnreadableIntentError("'path' is not an object")
-    times = numbers_of(value.get("times_s"), "'times_s'")
-    points = points_of(value.get("points_m"), "'points_m'")
-    if heights_default is None:
-        heights = numbers_of(value.get("heights_m"), "'heights_m'")
-    else:
-        heights = (heights_default,) * len(points)
-    if not len(times) == len(points) == len(heights):
-        raise UnreadableIntentError("'times_s', 'points_m' and 'heights_m' differ in length")
-    steps = zip(times, times[1:], strict=False)
-    if times[0] < 0 or any(later < earlier for earlier, later in steps):
-        raise UnreadableIntentError("'times_s' go back in time")
-    radius = number_of(value.get("radius_m"), "'radius_m'")
-    safety = number_of(value.get("safety_distance_m"), "'safety_distance_m'")
-    if radius <= 0 or safety < 0:
-        raise UnreadableIntentError("the radius is not positive or the safety distance negative")
-    return IntentPath(radius, safety, times, points, heights)
-
-
 def _version_1(
     document: dict[str, Any], intent_id: str, owner: str, settings: VolumeSettings
 ) -> StoredIntent:
     """A document written before issue 20: a 2D path, its volumes made from it here."""
-    path = _path_of(document, V1_HEIGHT_M)
+    path = path_of(document, V1_HEIGHT_M)
     departure = number_of(document.get("departure_at"), "'departure_at'")
     expires = number_of(document.get("expires_at"), "'expires_at'")
     if expires < departure + path.times_s[-1]:
@@ -274,7 +211,7 @@ def _version_2(document: dict[str, Any], intent_id: str, owner: str) -> StoredIn
         number_of(document.get("departure_at"), "'departure_at'"),
         number_of(document.get("expires_at"), "'expires_at'"),
         volumes_of(document.get("volumes"), "'volumes'"),
-        None if raw_path is None else _path_of(raw_path, None),
+        None if raw_path is None else path_of(raw_path, None),
         state,
         _integer(document, "priority", 0),
         _integer(document, "version", 1),
@@ -285,7 +222,8 @@ def _version_2(document: dict[str, Any], intent_id: str, owner: str) -> StoredIn
     airspace = intent.airspace
     if not airspace:
         raise UnreadableIntentError("it takes no volumes")
-    if intent.version < 1 or max(v.end_s for v in airspace) > _LAST_RFC3339_S:
+    latest = max(intent.expires_at, *(volume.end_s for volume in airspace))
+    if intent.version < 1 or latest > _LAST_RFC3339_S:
         raise UnreadableIntentError("its version or its times are out of range")
     return intent
 

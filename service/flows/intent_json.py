@@ -10,7 +10,7 @@ True
 >>> volumes_of([{"circle": [0, 0, -1], "lower_m": 0, "upper_m": 1, "start_s": 0, "end_s": 1}], "v")
 Traceback (most recent call last):
 ...
-service.flows.intent_json.UnreadableIntentError: 'v' has a circle whose radius is not positive
+service.flows.intent_json.UnreadableIntentError: v has a circle whose radius is not positive
 """
 
 from __future__ import annotations

@@ -37,16 +37,12 @@ OvnQuery = Annotated[
     ),
 ]
 
-# OpenAPI links: the new intent can be read, changed and released by its map, id and ovn.
+# OpenAPI links: the new intent can be listed, and released by its map, id and ovn.
 _ONE = {"map_id": "$response.body#/map_id", "intent_id": "$response.body#/intent_id"}
 _INTENT_LINKS = {
-    "GetIntent": {
-        "operationId": "get_intent_v1_airspace__map_id__intents__intent_id__get",
-        "parameters": _ONE,
-    },
     "ReleaseIntent": {
         "operationId": "release_intent_v1_airspace__map_id__intents__intent_id__delete",
-        "parameters": {**_ONE, "ovn": "$response.body#/ovn"},
+        "parameters": {**_ONE, "query.ovn": "$response.body#/ovn"},
     },
     "ListIntents": {
         "operationId": "list_intents_v1_airspace__map_id__intents_get",

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+import uuid
 from collections.abc import Iterator
 from contextlib import ExitStack
 
@@ -96,7 +97,13 @@ def _motions(listed: dict) -> list[Motion]:
 
 
 def _register_open_map(server: Server) -> str:
-    body = {"bounds": [0, 0, 200, 200], "obstacles": []}
+    """A map of the test's own (a corner obstacle with a fresh id): its airspace starts empty.
+
+    The tests' intents last about a minute as volumes (F3548's, since issue 20), so one test's
+    would meet another's on a shared map.
+    """
+    corner = {"id": uuid.uuid4().hex, "polygon": [[0, 0], [1, 0], [0, 1]]}
+    body = {"bounds": [0, 0, 200, 200], "obstacles": [corner]}
     answer = httpx.post(f"{_url(server)}/v1/maps", json=body, timeout=TIMEOUT_S)
     assert answer.status_code in (200, 201)
     return str(answer.json()["map_id"])
@@ -133,7 +140,7 @@ def test_racing_replicas_keep_one_intent_of_each_conflicting_pair(replicas):
     for server in replicas:
         listed = httpx.get(f"{_url(server)}/v1/airspace/{map_id}/intents", timeout=TIMEOUT_S)
         ids = {i["intent_id"] for i in listed.json()["intents"]}
-        assert accepted <= ids  # nothing accepted is lost (earlier tests' intents may be there)
+        assert accepted <= ids  # nothing accepted is lost
         assert conflicting_pairs(_motions(listed.json())) == []
 
 

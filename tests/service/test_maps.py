@@ -227,7 +227,8 @@ def _ask(client, route, map_id):
         "GET /v1/maps/{map_id}",
         "GET /v1/airspace/{map_id}/intents",
         "POST /v1/airspace/{map_id}/intents",
-        "DELETE /v1/airspace/{map_id}/intents/abc",
+        "GET /v1/airspace/{map_id}/intents/abc",
+        "DELETE /v1/airspace/{map_id}/intents/abc?ovn=abc",
     ],
 )
 def test_an_unknown_map_id_is_404_unknown_map_on_every_route_well_formed_or_not(

@@ -91,7 +91,7 @@ class LinkedWorkflow(schema.as_state_machine()):  # type: ignore[misc]
 def test_linked_calls_conform_to_the_schema():
     LinkedWorkflow.run(
         settings=settings(
-            max_examples=20,
+            max_examples=30,  # issue 20's routes (GET one, PUT, query) share the walk
             stateful_step_count=6,
             deadline=None,
             derandomize=True,

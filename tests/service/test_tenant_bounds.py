@@ -61,8 +61,9 @@ def test_a_tenant_has_at_most_its_bound_of_active_intents(make_client, store_set
         assert refused.status_code == 507, refused.text
         assert refused.json()["code"] == "too_many_intents"
         assert client.post(path, json=_intent(45), headers=PARTNER).status_code == 201
-        released = taken[0].json()["intent_id"]
-        assert client.delete(f"{path}/{released}", headers=OPS).status_code == 204
+        released, ovn = taken[0].json()["intent_id"], taken[0].json()["ovn"]
+        gone = client.delete(f"{path}/{released}", params={"ovn": ovn}, headers=OPS)
+        assert gone.status_code == 204
         assert client.post(path, json=_intent(15), headers=OPS).status_code == 201
 
 

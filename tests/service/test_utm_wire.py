@@ -65,6 +65,7 @@ def _volume(outline=None, circle=None, lower=50.0, upper=80.0, start="08:01:00",
 
 
 SQUARE = [(10, 10), (110, 10), (110, 110), (10, 110)]
+POLYGON = "extents[0].volume.outline_polygon"
 
 
 def test_a_polygon_comes_in_local_metres_heights_above_ground_and_unix_seconds():
@@ -108,9 +109,9 @@ def test_rfc3339_is_utc_with_a_z():
         (_volume(SQUARE, upper=None), "extents[0].volume.altitude_upper"),
         (_volume(SQUARE, start="08:03:00"), "extents[0].time_start"),
         (_volume(SQUARE, end=None), "extents[0].time_end"),
-        (_volume([(10, 10), (110, 110), (110, 10), (10, 110)]), "extents[0].volume.outline_polygon"),
-        (_volume([(10, 10), (110, 10), (110, 10), (10, 110)]), "extents[0].volume.outline_polygon"),
-        (_volume([(10, 10), (60, 10), (110, 10)]), "extents[0].volume.outline_polygon"),
+        (_volume([(10, 10), (110, 110), (110, 10), (10, 110)]), POLYGON),
+        (_volume([(10, 10), (110, 10), (110, 10), (10, 110)]), POLYGON),
+        (_volume([(10, 10), (60, 10), (110, 10)]), POLYGON),
         (_volume(circle=(100, 100, 500)), "extents[0].volume.outline_circle.radius"),
         (_volume(SQUARE, start="07:58:00", end="07:59:00"), "extents[0].time_end"),
     ],
