@@ -64,10 +64,9 @@ def _outlines_meet(a: Volume, b: Volume) -> bool:
     if a.circle is not None or b.circle is not None:
         circle, polygon = (a.circle, b) if a.circle is not None else (b.circle, a)
         assert circle is not None
-        centre = shapely.Point(circle.x, circle.y)
-        gap = shapely.Polygon(polygon.outline).distance(centre)
+        gap = polygon.shape.distance(shapely.Point(circle.x, circle.y))
         return bool(gap - circle.radius_m < PRECISION_M)
-    return bool(shapely.Polygon(a.outline).distance(shapely.Polygon(b.outline)) < PRECISION_M)
+    return bool(a.shape.distance(b.shape) < PRECISION_M)
 
 
 def first_conflict(mine: Sequence[Volume], theirs: Sequence[Volume]) -> VolumeConflict | None:
@@ -79,10 +78,9 @@ def first_conflict(mine: Sequence[Volume], theirs: Sequence[Volume]) -> VolumeCo
     """
     if not mine or not theirs:
         return None
-    ours, others = _boxes(mine), _boxes(theirs)
-    for i, j in _candidate_pairs(ours, others):
+    for i, j in _candidate_pairs(_spans(mine), _spans(theirs)):
         a, b = mine[i], theirs[j]
-        if volumes_meet(a, b):
+        if _outlines_meet(a, b):
             return VolumeConflict(
                 i, j, float(max(a.start_s, b.start_s)), float(min(a.end_s, b.end_s))
             )
@@ -93,54 +91,38 @@ def extent_of(volumes: Sequence[Volume]) -> Extent:
     """The box (local metres) and window (UNIX seconds) that hold every volume."""
     if not volumes:
         raise ValueError("no volumes, no extent")
-    boxes = _boxes(volumes)
-    return (
-        float(boxes[:, 0].min()),
-        float(boxes[:, 1].min()),
-        float(boxes[:, 2].max()),
-        float(boxes[:, 3].max()),
-        float(boxes[:, 4].min()),
-        float(boxes[:, 5].max()),
-    )
+    boxes = np.array([v.box for v in volumes])
+    low, high = boxes.min(axis=0), boxes.max(axis=0)
+    start, end = min(v.start_s for v in volumes), max(v.end_s for v in volumes)
+    return (float(low[0]), float(low[1]), float(high[2]), float(high[3]), start, end)
 
 
-def _boxes(volumes: Sequence[Volume]) -> npt.NDArray[np.float64]:
-    """One row per volume: min_x, min_y, max_x, max_y, start_s, end_s, lower_m, upper_m."""
-    rows = np.empty((len(volumes), 8))
-    for k, volume in enumerate(volumes):
-        if volume.circle is not None:
-            c = volume.circle
-            rows[k, :4] = (c.x - c.radius_m, c.y - c.radius_m, c.x + c.radius_m, c.y + c.radius_m)
-        else:
-            outline = np.asarray(volume.outline)
-            rows[k, :2], rows[k, 2:4] = outline.min(axis=0), outline.max(axis=0)
-        rows[k, 4:] = (volume.start_s, volume.end_s, volume.lower_m, volume.upper_m)
-    return rows
+Spans = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]
+"""Each volume's lows (x, y, start, lower) and highs (x, y, end, upper), x and y widened by
+half of PRECISION_M, so two volumes can meet only if every low is below the other's high."""
 
 
-def _candidate_pairs(
-    ours: npt.NDArray[np.float64], others: npt.NDArray[np.float64]
-) -> list[tuple[int, int]]:
-    """The pairs whose boxes come within PRECISION_M and whose windows and bands overlap."""
-    if max(len(ours), len(others)) > MANY_VOLUMES:
-        tree = shapely.STRtree(_box_polygons(others, PRECISION_M))
-        i, j = tree.query(_box_polygons(ours, 0.0), predicate="intersects")
+def _spans(volumes: Sequence[Volume]) -> Spans:
+    half = PRECISION_M / 2
+    lows = [(v.box[0] - half, v.box[1] - half, v.start_s, v.lower_m) for v in volumes]
+    highs = [(v.box[2] + half, v.box[3] + half, v.end_s, v.upper_m) for v in volumes]
+    return np.array(lows, dtype=float), np.array(highs, dtype=float)
+
+
+def _candidate_pairs(ours: Spans, others: Spans) -> list[tuple[int, int]]:
+    """The pairs, in order, whose boxes come within PRECISION_M, windows and bands overlap."""
+    (our_lows, our_highs), (their_lows, their_highs) = ours, others
+    if max(len(our_lows), len(their_lows)) > MANY_VOLUMES:
+        tree = shapely.STRtree(shapely.box(*their_lows[:, :2].T, *their_highs[:, :2].T))
+        i, j = tree.query(shapely.box(*our_lows[:, :2].T, *our_highs[:, :2].T), "intersects")
+        meet = np.all((our_lows[i] < their_highs[j]) & (their_lows[j] < our_highs[i]), axis=1)
+        i, j = i[meet], j[meet]
+        order = np.lexsort((j, i))
+        i, j = i[order], j[order]
     else:
-        near = (ours[:, None, 0] - PRECISION_M <= others[None, :, 2]) & (
-            others[None, :, 0] - PRECISION_M <= ours[:, None, 2]
+        meet = np.all(
+            (our_lows[:, None] < their_highs[None]) & (their_lows[None] < our_highs[:, None]),
+            axis=2,
         )
-        near &= (ours[:, None, 1] - PRECISION_M <= others[None, :, 3]) & (
-            others[None, :, 1] - PRECISION_M <= ours[:, None, 3]
-        )
-        i, j = np.nonzero(near)
-    overlap = (ours[i, 4] < others[j, 5]) & (others[j, 4] < ours[i, 5])
-    overlap &= (ours[i, 6] < others[j, 7]) & (others[j, 6] < ours[i, 7])
-    i, j = i[overlap], j[overlap]
-    order = np.lexsort((j, i))
-    return [(int(a), int(b)) for a, b in zip(i[order], j[order], strict=True)]
-
-
-def _box_polygons(boxes: npt.NDArray[np.float64], grow_m: float) -> npt.NDArray[np.object_]:
-    return shapely.box(
-        boxes[:, 0] - grow_m, boxes[:, 1] - grow_m, boxes[:, 2] + grow_m, boxes[:, 3] + grow_m
-    )
+        i, j = np.nonzero(meet)  # row-major: in order already
+    return [(int(a), int(b)) for a, b in zip(i, j, strict=True)]

@@ -19,6 +19,7 @@ ground, times in UNIX seconds.
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
@@ -79,6 +80,24 @@ class Volume:
     def vertex_count(self) -> int:
         """The polygon's vertices (F3548 counts them against OiMaxVertices); a circle is 1."""
         return 1 if self.circle is not None else len(self.outline)
+
+    @cached_property
+    def box(self) -> tuple[float, float, float, float]:
+        """The outline's (min_x, min_y, max_x, max_y), worked out once."""
+        if self.circle is not None:
+            x, y, r = self.circle.x, self.circle.y, self.circle.radius_m
+            return (x - r, y - r, x + r, y + r)
+        xs = [x for x, _ in self.outline]
+        ys = [y for _, y in self.outline]
+        return (min(xs), min(ys), max(xs), max(ys))
+
+    @cached_property
+    def shape(self) -> shapely.Geometry:
+        """The outline as a shapely polygon (a circle: a fine polygon within it), made once."""
+        if self.circle is not None:
+            centre = shapely.Point(self.circle.x, self.circle.y)
+            return centre.buffer(self.circle.radius_m, quad_segs=CIRCLE_QUAD_SEGMENTS)
+        return shapely.Polygon(self.outline)
 
 
 @dataclass(frozen=True)
@@ -210,10 +229,7 @@ def _line_of(points: npt.NDArray[np.float64]) -> shapely.Geometry:
 
 def shape_of(volume: Volume) -> shapely.Geometry:
     """The volume's outline as a shapely polygon (a circle: a fine polygon within it)."""
-    if volume.circle is not None:
-        centre = shapely.Point(volume.circle.x, volume.circle.y)
-        return centre.buffer(volume.circle.radius_m, quad_segs=CIRCLE_QUAD_SEGMENTS)
-    return shapely.Polygon(volume.outline)
+    return volume.shape
 
 
 def reserved_area_time(volumes: tuple[Volume, ...]) -> float:

@@ -104,6 +104,7 @@ def test_a_straight_stretch_is_the_circumscribing_stadium():
     (volume,) = volumes_of_path(path, VolumeSettings())
     circumradius = (1.1 + 2.0 + 0.01) / math.cos(math.pi / 12)  # with the 1 cm simplification
     assert volume.vertex_count == 14
+    assert shapely.is_ccw(shapely.LinearRing(volume.outline))
     assert shape_of(volume).area == pytest.approx(2 * circumradius * 40 + 3 * circumradius**2)
     assert (volume.lower_m, volume.upper_m, volume.start_s, volume.end_s) == (25, 35, -5, 15)
 
