@@ -53,14 +53,17 @@ if ARGV[2] == 'one' then
   return out
 end
 local live = redis.call('ZRANGEBYSCORE', KEYS[1], '(' .. ARGV[1], '+inf', 'WITHSCORES')
+local near = ARGV[2] == 'near'
+local min_x, min_y = tonumber(ARGV[3]), tonumber(ARGV[4])
+local max_x, max_y = tonumber(ARGV[5]), tonumber(ARGV[6])
+local starts, expires = tonumber(ARGV[7]), tonumber(ARGV[8])
 for i = 1, #live, 2 do
   local keep = true
-  local packed = ARGV[2] == 'near' and redis.call('HGET', KEYS[3], live[i])
+  local packed = near and redis.call('HGET', KEYS[3], live[i])
   if packed and #packed == 40 then
     local x0, y0, x1, y1, s = struct.unpack('<ddddd', packed)
-    keep = x0 <= tonumber(ARGV[5]) and tonumber(ARGV[3]) <= x1
-      and y0 <= tonumber(ARGV[6]) and tonumber(ARGV[4]) <= y1
-      and s <= tonumber(ARGV[8]) and tonumber(ARGV[7]) <= tonumber(live[i + 1])
+    keep = x0 <= max_x and min_x <= x1 and y0 <= max_y and min_y <= y1
+      and s <= expires and starts <= tonumber(live[i + 1])
   end
   if keep then add(live[i], live[i + 1]) end
 end
