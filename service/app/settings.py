@@ -188,12 +188,13 @@ class Settings(BaseSettings):
         "stretch of the path's widened by this.",
     )
     intent_suggestion_deadline_s: float = Field(
-        5.0,
+        10.0,
         gt=0,
         le=600,
         description="Wall-clock budget of an intent's refusal from its arrival: the 409 "
         "intent_conflict carries a suggestion (the mission planned to clear the airspace) "
-        "only if it is found by then, else suggestion null with the reason.",
+        "only if it is found by then, else suggestion null with the reason (the default is "
+        "planning_deadline_s's).",
     )
     max_maps_per_tenant: int = Field(
         1_000,

@@ -31,8 +31,11 @@ the separation); else :class:`~service.problems.intent_errors.AirspaceNotClearEr
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import shapely
 
 from planner import Deadline, NoSafePlanError, PlanResult
 from service.app.runtime import Runtime
@@ -43,7 +46,7 @@ from service.maps.cache import MapEntry
 from service.problems.intent_errors import AirspaceNotClearError
 from service.schemas.airspace import TimedPoint
 from service.schemas.tuning import UAVSettings
-from service.utm import Volume, first_conflict
+from service.utm import Volume, first_conflict, shape_of
 
 __all__ = [
     "ClearedPlan",
@@ -56,6 +59,8 @@ __all__ = [
 ]
 
 _AFTER_S = 1e-3  # a delay goes this much past the end of the window it clears
+CORRIDOR_M = 50.0
+"""How near the plan's paths so far an intent's volume must be for the planner to see it."""
 
 
 @dataclass(frozen=True)
@@ -72,7 +77,8 @@ class ClearedPlan:
 
     ``waypoints`` are the body's (map frame, heights, seconds after ``departure_at``, UNIX);
     ``flight`` holds the volumes posting them makes; ``attempts`` how many plans it took;
-    ``as_volumes`` the intents it was planned around as volumes rather than paths.
+    ``as_volumes`` the volumes (by index in their airspace) of the intents it was planned
+    around as discs too.
     """
 
     result: PlanResult
@@ -80,7 +86,7 @@ class ClearedPlan:
     waypoints: tuple[TimedPoint, ...]
     flight: Flight
     attempts: int
-    as_volumes: frozenset[str] = frozenset()
+    as_volumes: Mapping[str, frozenset[int]] = field(default_factory=dict)
 
     @property
     def arrival_at(self) -> float:
@@ -93,7 +99,7 @@ class Clearing:
     """One mission to clear: how to plan it departing at a time, and whom its volumes must clear.
 
     ``plan_departing(departure_at, as_volumes)`` plans it among the movers as they are for that
-    departure (the intents whose ids are in ``as_volumes`` as their volumes);
+    departure (with the discs of the volumes ``as_volumes`` names, by intent id);
     ``refusers`` are the active intents that could refuse it; ``only_intents`` says that the
     plan has no movers but them (so the same plan flown later is still a valid one).
     """
@@ -101,7 +107,7 @@ class Clearing:
     runtime: Runtime
     entry: MapEntry
     uav: UAVSettings
-    plan_departing: Callable[[float, frozenset[str]], PlanResult]
+    plan_departing: Callable[[float, Mapping[str, frozenset[int]]], PlanResult]
     refusers: tuple[StoredIntent, ...]
     max_delay_s: float
     only_intents: bool
@@ -162,11 +168,30 @@ def earliest_clear_shift(
     return None
 
 
-def _met(volumes: Sequence[Volume], refusers: Sequence[StoredIntent]) -> frozenset[str]:
-    """The ids of the refusers whose airspace ``volumes`` meet."""
-    return frozenset(
-        other.intent_id for other in refusers if first_conflict(volumes, other.airspace) is not None
-    )
+def _met(volumes: Sequence[Volume], refusers: Sequence[StoredIntent]) -> list[StoredIntent]:
+    """The refusers whose airspace ``volumes`` meet."""
+    return [other for other in refusers if first_conflict(volumes, other.airspace) is not None]
+
+
+def _near(
+    as_volumes: Mapping[str, frozenset[int]],
+    met: Sequence[StoredIntent],
+    corridor: shapely.Geometry,
+) -> dict[str, frozenset[int]]:
+    """``as_volumes`` with the volumes of the ``met`` intents (with a path) near ``corridor``.
+
+    Near: within :data:`CORRIDOR_M` (the plan's paths tried so far); the planner sees those
+    as discs, the rest of each intent as its path.
+    """
+    grown = dict(as_volumes)
+    for intent in met:
+        if intent.path is None:  # already all discs
+            continue
+        close = (
+            i for i, v in enumerate(intent.airspace) if shape_of(v).distance(corridor) <= CORRIDOR_M
+        )
+        grown[intent.intent_id] = grown.get(intent.intent_id, frozenset()) | frozenset(close)
+    return grown
 
 
 @dataclass(frozen=True)
@@ -177,10 +202,12 @@ class _Tried:
     departure_at: float
     waypoints: tuple[TimedPoint, ...]
     flight: Flight
-    met: frozenset[str]
+    met: list[StoredIntent]
 
 
-def _try(clearing: Clearing, departure_at: float, as_volumes: frozenset[str]) -> _Tried:
+def _try(
+    clearing: Clearing, departure_at: float, as_volumes: Mapping[str, frozenset[int]]
+) -> _Tried:
     result = clearing.plan_departing(departure_at, as_volumes)
     waypoints, flight = flight_of_plan(
         clearing.runtime, clearing.entry, clearing.uav, result, departure_at
@@ -190,7 +217,7 @@ def _try(clearing: Clearing, departure_at: float, as_volumes: frozenset[str]) ->
 
 
 def _slid(clearing: Clearing, tried: _Tried, delay_s: float, attempt: int,
-          as_volumes: frozenset[str]) -> ClearedPlan:  # fmt: skip
+          as_volumes: Mapping[str, frozenset[int]]) -> ClearedPlan:  # fmt: skip
     """The plan tried, flown ``delay_s`` later (its volumes made again at that departure)."""
     later = tried.departure_at + delay_s
     _, flown = flight_of_plan(clearing.runtime, clearing.entry, clearing.uav, tried.result, later)
@@ -205,8 +232,10 @@ def clear_plan(clearing: Clearing, departure_at: float, deadline: Deadline) -> C
     Raises the planner's errors, and :class:`AirspaceNotClearError` when no plan clears within
     the limits.
     """
-    limits, departure, as_volumes = clearing.limits, departure_at, frozenset[str]()
+    limits, departure = clearing.limits, departure_at
+    as_volumes: Mapping[str, frozenset[int]] = {}
     tried: _Tried | None = None
+    paths: list[shapely.LineString] = []
     for attempt in range(1, limits.max_attempts + 1):
         deadline.check("clearing the airspace")
         try:
@@ -225,8 +254,11 @@ def clear_plan(clearing: Clearing, departure_at: float, deadline: Deadline) -> C
             return ClearedPlan(
                 tried.result, departure, tried.waypoints, tried.flight, attempt, as_volumes
             )
-        if not tried.met <= as_volumes and attempt < limits.max_attempts:
-            as_volumes |= tried.met  # plan again, round (or waiting for) those volumes
+        points = tried.result.path.points
+        paths.append(shapely.LineString(np.vstack([points, points[-1:]])))  # >= 2 points
+        grown = _near(as_volumes, tried.met, shapely.MultiLineString(paths))
+        if grown != as_volumes and attempt < limits.max_attempts:
+            as_volumes = grown  # plan again, round (or waiting for) those volumes
             continue
         room = clearing.max_delay_s - (departure - departure_at)
         delay = earliest_clear_shift(

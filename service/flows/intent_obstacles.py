@@ -19,6 +19,8 @@ above or below it too (the volumes' check, :mod:`service.flows.clearing`, is exa
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 from planner import Bounds, Track
 from service.flows.airspace_reads import TenantView
 from service.flows.intent_documents import StoredIntent
@@ -109,25 +111,28 @@ def intent_obstacles(
     horizon_s: float,
     safety_distance_m: float,
     settings: VolumeSettings,
-    as_volumes: frozenset[str] = frozenset(),
+    as_volumes: Mapping[str, frozenset[int]] | None = None,
     band_m: tuple[float, float] | None = None,
 ) -> tuple[Track, ...]:
     """Every intent in the airspace between ``departure_at`` (UNIX) and ``horizon_s`` later.
 
     On the clock of that departure: paths as motions (for a UAV keeping
-    ``safety_distance_m``), intents without one, and those whose id is in ``as_volumes``, as
-    the discs of their volumes. With ``band_m`` (the heights a flat flight's volumes take,
-    metres above ground) only the intents with a volume in that band.
+    ``safety_distance_m``), with the discs of the volumes ``as_volumes`` names for the intent
+    (indices into its airspace); intents without a path as the discs of all their volumes.
+    With ``band_m`` (the heights a flat flight's volumes take, metres above ground) only the
+    intents with a volume in that band.
     """
-    window = (0.0, horizon_s)
+    window, chosen = (0.0, horizon_s), as_volumes or {}
     tracks: list[Track] = []
     for intent in (*view.own, *view.others):
         if band_m is not None and not in_band(intent, band_m):
             continue
         label = view.label(intent)
-        motion = None if intent.intent_id in as_volumes else intent.motion(departure_at, label)
-        if motion is None:
-            tracks += volume_tracks(label, intent.airspace, departure_at, window, bounds, settings)
-        elif motion.end_s >= 0.0 and motion.start_s <= horizon_s:
-            tracks.append(motion.track_for(0.0, safety_distance_m))
+        motion = intent.motion(departure_at, label)
+        volumes = intent.airspace
+        if motion is not None:
+            volumes = tuple(volumes[i] for i in sorted(chosen.get(intent.intent_id, ())))
+            if motion.end_s >= 0.0 and motion.start_s <= horizon_s:
+                tracks.append(motion.track_for(0.0, safety_distance_m))
+        tracks += volume_tracks(label, volumes, departure_at, window, bounds, settings)
     return tuple(tracks)

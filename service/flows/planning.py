@@ -9,6 +9,7 @@ service is stopping) stops it the same way (``cancelled``).
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
 from planner import (
@@ -141,8 +142,13 @@ class Departing:
     goal: Endpoint
     band_m: tuple[float, float] | None = None
 
-    def job_at(self, departure_at: float, as_volumes: frozenset[str] = frozenset()) -> _Job:
-        """The job of a plan departing at ``departure_at`` (the intents ``as_volumes`` so)."""
+    def job_at(
+        self, departure_at: float, as_volumes: Mapping[str, frozenset[int]] | None = None
+    ) -> _Job:
+        """The job of a plan departing at ``departure_at``.
+
+        ``as_volumes`` names the volumes (by intent id) it sees as discs too.
+        """
         job, settings = self.job, self.job.runtime.settings
         moved = tuple(t.shifted(self.departure_at - departure_at) for t in job.tracks)
         intents = intent_obstacles(
@@ -157,8 +163,8 @@ class Departing:
         )
         return replace(job, tracks=moved + intents)
 
-    def plan(self, departure_at: float, as_volumes: frozenset[str]) -> PlanResult:
-        """The main algorithm's plan departing at ``departure_at``, ``as_volumes`` as such."""
+    def plan(self, departure_at: float, as_volumes: Mapping[str, frozenset[int]]) -> PlanResult:
+        """The main algorithm's plan departing at ``departure_at``, among ``as_volumes`` too."""
         job = self.job_at(departure_at, as_volumes)
         return job.plan(self.start, self.goal, self.job.settings.algorithm)
 

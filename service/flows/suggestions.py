@@ -44,6 +44,8 @@ LEVEL_STEP_M = 15.0
 """Cruise levels apart: two volume bands (the level +- 5 m) and 5 m of clearance between."""
 MAX_LEVELS = 3
 """Levels planned at most for one suggestion."""
+GOOD_ENOUGH_SHARE = 0.05
+"""A suggestion arriving at most this share of the refused flight's time later ends the search."""
 
 Suggested = tuple[IntentSuggestion | None, str | None]
 
@@ -115,10 +117,14 @@ def _suggestion(
 def _planned(
     runtime: Runtime, entry: MapEntry, refusal: _Refusal, deadline: Deadline
 ) -> IntentSuggestion:
-    """The earliest arrival over the levels tried (by the deadline: the best so far then)."""
+    """The earliest arrival over the levels tried, until one is good enough.
+
+    By the deadline (or a level without a plan) the best so far.
+    """
     waypoints = refusal.body.waypoints or []
     ends = ((waypoints[0].x, waypoints[0].y), (waypoints[-1].x, waypoints[-1].y))
     started = time.perf_counter()
+    flight_s = (refusal.refused.arrival_at or 0.0) - refusal.refused.departure_at
     best: IntentSuggestion | None = None
     for level in _levels(runtime, entry, refusal):
         uav = _at(refusal.body.uav, level)
@@ -134,7 +140,7 @@ def _planned(
         found = _suggestion(entry, refusal, uav, cleared)
         if best is None or found.arrival_at < best.arrival_at:
             best = found
-        if best.later_s <= 0:
+        if best.later_s <= GOOD_ENOUGH_SHARE * flight_s:
             break
     assert best is not None  # at least one level, and a failure there raised
     return best.model_copy(update={"planning_ms": (time.perf_counter() - started) * 1e3})
