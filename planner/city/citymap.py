@@ -54,7 +54,7 @@ class CityMap:
         """The fine map of a window: the obstacles near it, cut and rasterised (kept by bytes)."""
         expected = self.windows.most_bytes(bounds, self.resolution_m)
         build = functools.partial(self._build, bounds, deadline)
-        return self.windows.get((self.key, bounds), build, expected)
+        return self.windows.get((self.key, bounds), build, expected, deadline)
 
     def _build(self, box: Bounds, deadline: Deadline | None) -> PlanningMap:
         margin = DEFAULT_MARGIN_M + self.resolution_m

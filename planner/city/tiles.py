@@ -6,6 +6,7 @@ import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
 
+from planner.core.deadline import Deadline
 from planner.core.errors import MapTooLargeError
 from planner.core.types import Bounds
 from planner.problem.maps import PlanningMap
@@ -15,6 +16,7 @@ __all__ = ["SubmapCache"]
 # What a sub-map can hold per cell at most (its fields, derived grids and search arrays, as
 # PlanningMap.max_nbytes counts them: about 100 B at 1 m), with some room.
 _MOST_BYTES_PER_CELL = 110
+_WAIT_SLICE_S = 0.05  # how often a thread waiting for another's build checks its deadline
 
 
 class SubmapCache:
@@ -56,12 +58,17 @@ class SubmapCache:
         return self.most_bytes(bounds, resolution_m) <= self.budget_bytes
 
     def get(
-        self, key: Hashable, build: Callable[[], PlanningMap], expected_bytes: int = 0
+        self,
+        key: Hashable,
+        build: Callable[[], PlanningMap],
+        expected_bytes: int = 0,
+        deadline: Deadline | None = None,
     ) -> PlanningMap:
         """The sub-map of ``key``, built by ``build`` when it is not kept.
 
         While it is built, ``expected_bytes`` count against the budget (kept maps leave for
-        them); a thread that misses a key another is building waits for that build.
+        them); a thread that misses a key another is building waits for that build, until
+        its own ``deadline`` (checked every ``_WAIT_SLICE_S``).
         """
         while True:
             with self._lock:
@@ -73,7 +80,9 @@ class SubmapCache:
                 if other is None:
                     self._building[key] = (threading.Event(), int(expected_bytes))
                     break
-            other[0].wait()  # built, or failed: look again
+            while not other[0].wait(_WAIT_SLICE_S):  # built, or failed: then look again
+                if deadline is not None:
+                    deadline.check("window build")
         self._evict(keep=None)
         try:
             return self._build(key, build)

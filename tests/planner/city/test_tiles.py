@@ -6,7 +6,7 @@ import threading
 
 import pytest
 
-from planner import build_map
+from planner import Deadline, PlanningTimeoutError, build_map
 from planner.city.tiles import SubmapCache
 
 
@@ -64,3 +64,22 @@ def test_a_build_in_flight_makes_kept_maps_leave_first():
 
     assert seen_while_building == [0]  # "old" left before the build began
     assert len(cache) == 1
+
+
+def test_a_thread_waiting_for_another_build_stops_at_its_own_deadline():
+    cache = SubmapCache(1 << 30)
+    started, release = threading.Event(), threading.Event()
+
+    def slow():
+        started.set()
+        assert release.wait(10)
+        return _small_map()
+
+    builder = threading.Thread(target=lambda: cache.get("k", slow))
+    builder.start()
+    assert started.wait(10)
+    with pytest.raises(PlanningTimeoutError):
+        cache.get("k", _small_map, deadline=Deadline.after(0.1))
+    release.set()
+    builder.join(10)
+    assert cache.builds == 1
