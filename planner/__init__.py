@@ -50,6 +50,7 @@ from planner.core.types import (
     Separation,
     TimedPath,
 )
+from planner.core.zones import ActivePeriod, ZoneTerms
 from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
 from planner.fleet.airspace import Motion, conflict_between
 from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionPlan
@@ -57,6 +58,7 @@ from planner.fleet.prioritized import plan_fleet
 from planner.geometry.geo import LocalFrame, obstacles_from_geojson
 from planner.geometry.grid import Grid
 from planner.geometry.heights import HeightRule
+from planner.geometry.periods import read_instant, read_periods
 from planner.geometry.world import as_bounds
 from planner.moving.tracks import Track
 from planner.planning import plan
@@ -76,6 +78,7 @@ from planner.warmup import WarmUpProgress, warm_up
 
 __all__ = [
     "APFConfig",
+    "ActivePeriod",
     "Algorithm",
     "AltitudeConfig",
     "Bounds",
@@ -128,6 +131,7 @@ __all__ = [
     "Track",
     "UAVConfig",
     "WarmUpProgress",
+    "ZoneTerms",
     "as_bounds",
     "build_city",
     "build_map",
@@ -137,6 +141,8 @@ __all__ = [
     "plan",
     "plan_city",
     "plan_fleet",
+    "read_instant",
+    "read_periods",
     "simulate",
     "warm_up",
     "window_for",

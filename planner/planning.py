@@ -9,7 +9,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Iterable, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -17,6 +17,7 @@ from planner.core.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import InvalidMapError, InvalidPointError
 from planner.core.types import Bounds, PlanResult, TimedPath
+from planner.core.zones import ZoneTerms
 from planner.geometry.metrics import SearchFacts, measure
 from planner.geometry.obstacles import ObstacleLike
 from planner.moving.tracks import Track
@@ -24,6 +25,9 @@ from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan
+from planner.problem.subsets import subset_map
+from planner.problem.zone_times import ZoneClearance, plan_in_zone_times
+from planner.problem.zones import holding as holding_zones
 from planner.search.astar import astar_search
 from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.static.hybrid import plan_astar_apf
@@ -76,6 +80,7 @@ def plan(
     apf: APFConfig | None = None,
     deadline: Deadline | None = None,
     moving_obstacles: Sequence[Track] = (),
+    zones: ZoneTerms | None = None,
 ) -> PlanResult:
     """Plan a path from ``start`` to ``goal`` (metres) and measure it exactly.
 
@@ -102,6 +107,14 @@ def plan(
     movers). The grid algorithms take it (``astar_apf`` with the potential, ``astar_smooth``
     without, ``astar`` without shortcuts); ``apf`` is the reactive, velocity-aware descent.
 
+    ``zones`` (:class:`planner.core.zones.ZoneTerms`: the departure and the authorisations)
+    leave out the zones that do not hold for this flight: those whose active periods miss
+    ``[0, config.time_aware.horizon_s]`` after the departure and those whose authorisation it
+    holds (:mod:`planner.problem.zones`); the plan runs on the map of the rest (built once per
+    set and kept on the map). A zone that holds only in periods is kept out of only while it
+    holds: the path may cross it before it opens or after it closes
+    (:mod:`planner.problem.zone_times`). Without ``zones`` every zone holds at every time.
+
     >>> block = [(8, 4), (12, 4), (12, 16), (8, 16)]
     >>> result = plan([block], (2, 10), (18, 10), bounds=(0, 0, 20, 20))
     >>> result.status.value, result.metrics.min_clearance_m >= 1.1
@@ -123,15 +136,47 @@ def plan(
     config = replace(config, algorithm=Algorithm(algorithm))
     city = _as_map(obstacles_or_map, bounds, resolution)
     uav = uav or UAVConfig()
-    if uav.altitude is not None and not moving_obstacles:
-        request = LevelRequest(city, start, goal, uav, config, deadline)
-        result = plan_at_levels(request, lambda problem: plan_problem(problem, started))
-        planning_ms = (time.perf_counter() - started) * 1e3  # every level's plan
-        return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
-    _refuse_heights(start, "start", bool(moving_obstacles))
-    _refuse_heights(goal, "goal", bool(moving_obstacles))
-    problem = PlanningProblem.checked(city, start, goal, uav, config, deadline, moving_obstacles)
-    return plan_problem(problem, started)
+    call = _Call(city, start, goal, uav, config, deadline, tuple(moving_obstacles), started)
+    if zones is None or len(city.world.ruled) == 0:
+        return call.on(None)
+    holding = holding_zones(city.world, zones, config.time_aware.horizon_s)
+    altitude = uav.altitude
+    clearance = ZoneClearance(
+        uav.required_clearance_m, altitude.vertical_clearance_m if altitude else 0.0
+    )
+    return plan_in_zone_times(city.world, holding, zones, clearance, call.on)
+
+
+@dataclass(frozen=True)
+class _Call:
+    """One call of :func:`plan`, its arguments read: planned on some of the map's obstacles."""
+
+    city: PlanningMap
+    start: Sequence[float]
+    goal: Sequence[float]
+    uav: UAVConfig
+    config: PlannerConfig
+    deadline: Deadline
+    movers: tuple[Track, ...]
+    started: float
+
+    def on(self, holding: np.ndarray | None) -> PlanResult:
+        """The plan on the obstacles ``holding`` keeps (all by default): at a level, or flat."""
+        uav, moving = self.uav, bool(self.movers)
+        if uav.altitude is not None and not moving:
+            request = LevelRequest(
+                self.city, self.start, self.goal, uav, self.config, self.deadline, holding
+            )
+            result = plan_at_levels(request, lambda problem: plan_problem(problem, self.started))
+            planning_ms = (time.perf_counter() - self.started) * 1e3  # every level's plan
+            return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
+        city = self.city if holding is None else subset_map(self.city, holding, self.deadline)
+        _refuse_heights(self.start, "start", moving)
+        _refuse_heights(self.goal, "goal", moving)
+        problem = PlanningProblem.checked(
+            city, self.start, self.goal, uav, self.config, self.deadline, self.movers
+        )
+        return plan_problem(problem, self.started)
 
 
 def _refuse_heights(point: Sequence[float], which: str, moving: bool) -> None:

@@ -9,6 +9,8 @@ from enum import StrEnum
 import numpy as np
 import shapely
 
+from planner.core.zones import ActivePeriod
+
 __all__ = [
     "Bounds",
     "FlightLevel",
@@ -64,7 +66,9 @@ class Obstacle:
 
     ``base_m`` and ``top_m`` are metres above ground: a building's underside and roof, a
     zone's floor and ceiling. By default an obstacle holds from the ground up without end (a
-    wall at every height, as on a flat map).
+    wall at every height, as on a flat map) and at every time. A zone may hold only in its
+    ``active`` periods, or only for flights without its ``authorization``
+    (:mod:`planner.core.zones`).
     """
 
     id: str
@@ -72,6 +76,8 @@ class Obstacle:
     kind: ObstacleKind = ObstacleKind.BUILDING
     base_m: float = 0.0
     top_m: float = math.inf
+    active: tuple[ActivePeriod, ...] = ()
+    authorization: str | None = None
 
     @property
     def has_height(self) -> bool:

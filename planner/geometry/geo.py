@@ -13,6 +13,7 @@ import shapely
 from planner.core.errors import InvalidMapError
 from planner.core.types import Obstacle, ObstacleKind
 from planner.geometry.heights import HeightRule, feature_heights
+from planner.geometry.periods import read_periods
 
 __all__ = ["LocalFrame", "obstacles_from_geojson"]
 
@@ -85,7 +86,8 @@ def obstacles_from_geojson(
     features (for example to OpenStreetMap buildings). The frame defaults to one centred on
     the features' extent. With ``heights`` each obstacle takes the heights its tags give
     (:func:`planner.geometry.heights.feature_heights`); without, every obstacle is a wall at
-    every height.
+    every height. A no-fly zone's ``active`` periods are read by
+    :func:`planner.geometry.periods.read_periods` (none: it holds at every time).
     """
     if collection.get("type") != "FeatureCollection":
         raise InvalidMapError("GeoJSON map must be a FeatureCollection")
@@ -112,5 +114,6 @@ def obstacles_from_geojson(
         base, top = (
             (0.0, np.inf) if heights is None else feature_heights(properties, kind, heights, name)
         )
-        obstacles.append(Obstacle(name, frame.project(shape), kind, base, top))
+        active = read_periods(properties.get("active"), name) if kind is ObstacleKind.NO_FLY else ()
+        obstacles.append(Obstacle(name, frame.project(shape), kind, base, top, active))
     return obstacles, frame

@@ -81,9 +81,11 @@ class World:
     """Bounds and obstacles, with spatial indexes for exact distance queries.
 
     ``tree`` indexes the polygons (shapely), ``edges`` their ring edges for fast exact distances
-    from many points outside them. Obstacles are kept as cut to ``clip_box`` (the bounds
-    widened by a margin): distances from points inside the bounds are exact up to that margin
-    (and at least the margin beyond it). ``clipped`` says whether any obstacle reached past it.
+    from many points outside them; ``ruled`` holds the indices of the zones that hold only in
+    periods or only without an authorisation (:mod:`planner.core.zones`). Obstacles are kept
+    as cut to ``clip_box`` (the bounds widened by a margin): distances from points inside the
+    bounds are exact up to that margin (and at least the margin beyond it). ``clipped`` says
+    whether any obstacle reached past it.
     """
 
     bounds: Bounds
@@ -94,12 +96,15 @@ class World:
     clipped: bool = False
     bases_m: np.ndarray = field(init=False, repr=False)
     tops_m: np.ndarray = field(init=False, repr=False)
+    ruled: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         bases = np.fromiter((o.base_m for o in self.obstacles), float, len(self.obstacles))
         tops = np.fromiter((o.top_m for o in self.obstacles), float, len(self.obstacles))
+        ruled = [i for i, o in enumerate(self.obstacles) if o.active or o.authorization is not None]
         object.__setattr__(self, "bases_m", bases)
         object.__setattr__(self, "tops_m", tops)
+        object.__setattr__(self, "ruled", np.asarray(ruled, dtype=int))
 
     @property
     def has_heights(self) -> bool:

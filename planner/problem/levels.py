@@ -4,7 +4,7 @@ A UAV at height ``z`` keeps ``vertical_clearance_m`` (``v``) above and below wha
 obstacle from ``base_m`` to ``top_m`` is flown over at ``z`` when ``top_m + v <= z`` and under
 when ``base_m >= z + v``; else it reaches ``z`` and the UAV goes round it, keeping its
 horizontal clearance. A level's map is the map of the obstacles that reach it (built once per
-set of them and kept on the map, :meth:`planner.problem.maps.PlanningMap.sub_map`). A vertical
+set of them and kept on the map, :mod:`planner.problem.subsets`). A vertical
 leg (take-off, climb, descent, landing) at an endpoint passes every height between the
 endpoint's and the level's: every obstacle that reaches one of those heights must keep the
 required clearance from the endpoint.
@@ -24,10 +24,10 @@ from planner.core.deadline import Deadline
 from planner.core.errors import InvalidPointError, PointInMarginError, PointInObstacleError
 from planner.core.types import Obstacle
 from planner.geometry.world import World
-from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
+from planner.problem.subsets import subset_map
 
-__all__ = ["Endpoint3", "leg_check", "level_key", "level_map", "reaching", "read_endpoint"]
+__all__ = ["Endpoint3", "leg_check", "level_map", "reaching", "read_endpoint"]
 
 
 @dataclass(frozen=True)
@@ -81,50 +81,47 @@ def reaching(world: World, low_m: float, high_m: float, clearance_m: float) -> n
 
 
 def level_map(
-    city: PlanningMap, cruise_m: float, clearance_m: float, deadline: Deadline
+    city: PlanningMap,
+    cruise_m: float,
+    clearance_m: float,
+    deadline: Deadline,
+    holding: np.ndarray | None = None,
 ) -> tuple[PlanningMap, np.ndarray]:
     """The map of the obstacles that reach ``cruise_m``, and their mask over ``city``'s.
 
-    ``city`` itself where every obstacle reaches it (a map without heights); else a map of
-    those obstacles on the same grid, kept on ``city`` (its search arrays shared).
+    ``holding`` (a mask over ``city``'s obstacles, default all) keeps only the zones that hold
+    for the flight (:mod:`planner.problem.zones`). ``city`` itself where every obstacle reaches
+    the level and holds (a map without heights); else a map of those obstacles on the same
+    grid, kept on ``city`` (:func:`planner.problem.subsets.subset_map`).
     """
     mask = reaching(city.world, cruise_m, cruise_m, clearance_m)
-    if mask.all():
-        return city, mask
-    return city.sub_map(level_key(mask), lambda: _build_level(city, mask, deadline)), mask
-
-
-def level_key(mask: np.ndarray) -> bytes:
-    """The key of a set of obstacles (a level's map is the same for every level of that set)."""
-    return np.packbits(mask).tobytes()
-
-
-def _build_level(city: PlanningMap, mask: np.ndarray, deadline: Deadline) -> PlanningMap:
-    world, resolution = city.world, city.grid.resolution_m
-    pad_cells = round((world.bounds.min_x - world.clip_box.min_x) / resolution)
-    return build_map(
-        [o for o, kept in zip(world.obstacles, mask, strict=True) if kept],
-        bounds=world.bounds,
-        resolution=resolution,
-        margin_m=max(pad_cells - 0.5, 0.0) * resolution,  # the same pad of cells as city's
-        deadline=deadline,
-        keep_search_arrays=city.keeps_search_arrays,
-        scratch_of=city,
-    )
+    if holding is not None:
+        mask &= holding
+    return subset_map(city, mask, deadline), mask
 
 
 def leg_check(
-    world: World, end: Endpoint3, cruise_m: float, clearance_m: float, required_m: float
+    world: World,
+    end: Endpoint3,
+    cruise_m: float,
+    clearance_m: float,
+    required_m: float,
+    *,
+    holding: np.ndarray | None = None,
 ) -> None:
     """Raise unless every obstacle the endpoint's vertical leg passes keeps ``required_m``.
 
     The leg runs from the endpoint's height to ``cruise_m`` at its position; an endpoint over an
     obstacle is fine where the obstacle's top plus ``clearance_m`` is at most its height.
+    ``holding`` (a mask over the world's obstacles, default all) keeps only the zones that hold
+    for the flight.
     """
     low, high = min(end.z_m, cruise_m), max(end.z_m, cruise_m)
     point = shapely.Point(end.x, end.y)
     near = world.tree.query(point, predicate="dwithin", distance=required_m)
     reach = reaching(world, low, high, clearance_m)
+    if holding is not None:
+        reach &= holding
     passed = [int(i) for i in near if reach[int(i)]]
     if not passed:
         return

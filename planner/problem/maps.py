@@ -43,9 +43,10 @@ class PlanningMap:
     one of many, such as a city's window, frees them instead). Derived fields (the free mask
     for a clearance, the A* cost for a potential) are computed on first use and kept, a few
     at a time and within :attr:`derived_budget_bytes` (the oldest go first), so that
-    :attr:`max_nbytes` bounds what the map can ever hold. A map with heights also keeps the
-    maps of its levels (:meth:`sub_map`, a few of them); ``scratch_of`` is the map whose
-    search working arrays a level's map shares (same grid).
+    :attr:`max_nbytes` bounds what the map can ever hold. A map with heights, or with zones
+    that hold only at times, also keeps the maps of some of its obstacles (a level's, the zones
+    of a time: :meth:`sub_map`, a few of them); ``scratch_of`` is the map whose search working
+    arrays such a map shares (same grid).
     """
 
     world: World
@@ -76,7 +77,7 @@ class PlanningMap:
         object.__setattr__(self, "clearance_blocks", blocks)
 
     def sub_map(self, key: bytes, make: Callable[[], PlanningMap]) -> PlanningMap:
-        """The map of some of its obstacles (a level's) kept under ``key``, else made and kept."""
+        """The map of some of its obstacles (:mod:`planner.problem.subsets`) under ``key``."""
         return self._sub_maps.get_or_make(key, make)
 
     @property
@@ -129,7 +130,8 @@ class PlanningMap:
         True
         """
         own = self._fixed_nbytes + self.derived_budget_bytes
-        levels = MAX_SUB_MAPS * (own - self.scratch_nbytes) if self.world.has_heights else 0
+        subsets = self.world.has_heights or len(self.world.ruled) > 0
+        levels = MAX_SUB_MAPS * (own - self.scratch_nbytes) if subsets else 0
         return int(own + levels)  # a level's map has some of the obstacles, on the same grid
 
     @property

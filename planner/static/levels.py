@@ -29,9 +29,10 @@ from planner.core.deadline import Deadline
 from planner.core.errors import PlanningCancelledError, PlanningError, PlanningTimeoutError
 from planner.core.types import PlanResult
 from planner.geometry.world import World
-from planner.problem.levels import Endpoint3, leg_check, level_key, level_map, read_endpoint
+from planner.problem.levels import Endpoint3, leg_check, level_map, read_endpoint
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
+from planner.problem.subsets import subset_key
 from planner.static.profile import LevelEnds, at_level, vertical_cost
 
 __all__ = ["LevelRequest", "plan_at_levels"]
@@ -41,7 +42,11 @@ PlanOne = Callable[[PlanningProblem], PlanResult]
 
 @dataclass(frozen=True)
 class LevelRequest:
-    """One plan at a level: the map, the endpoints (``(x, y)`` or ``(x, y, z)``), the rest."""
+    """One plan at a level: the map, the endpoints (``(x, y)`` or ``(x, y, z)``), the rest.
+
+    ``holding`` (a mask over the map's obstacles, default all) keeps only the zones that hold
+    for the flight (:mod:`planner.problem.zones`).
+    """
 
     city: PlanningMap
     start: Sequence[float]
@@ -49,6 +54,7 @@ class LevelRequest:
     uav: UAVConfig
     config: PlannerConfig
     deadline: Deadline
+    holding: np.ndarray | None = None
 
 
 @dataclass
@@ -143,13 +149,20 @@ def _try_level(search: _Search, cruise: float) -> PlanResult | None:
     vertical_s = search.weighed_vertical_s(cruise)
     if search.best is not None and search.straight_s + vertical_s >= search.best[0]:
         return None
-    city, mask = level_map(request.city, cruise, clearance, request.deadline)
-    key = level_key(mask)
+    city, mask = level_map(request.city, cruise, clearance, request.deadline, request.holding)
+    key = subset_key(mask)
     if key not in search.plans and search.dominated(mask, vertical_s):
         return None
     try:
         for end in search.ends:
-            leg_check(request.city.world, end, cruise, clearance, request.uav.required_clearance_m)
+            leg_check(
+                request.city.world,
+                end,
+                cruise,
+                clearance,
+                request.uav.required_clearance_m,
+                holding=request.holding,
+            )
         horizontal = _horizontal(search, city, mask, key, vertical_s)
     except (PlanningTimeoutError, PlanningCancelledError):
         raise
@@ -190,6 +203,8 @@ def _levels_near(search: _Search, path: np.ndarray, cruise: float) -> set[float]
     """The levels where the obstacles near a path (N x 2) change, within the band."""
     world, altitude = search.request.city.world, search.altitude
     near = _near(world, path, search.request.config.levels.near_m)
+    if search.request.holding is not None:  # the zones that do not hold change no level
+        near = near[search.request.holding[near]]
     clearance = altitude.vertical_clearance_m
     over = world.tops_m[near] + clearance
     under = np.array([_just_under(float(base), clearance) for base in world.bases_m[near]])

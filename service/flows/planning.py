@@ -19,6 +19,7 @@ from planner import (
     PlanningError,
     PlanResult,
     Track,
+    ZoneTerms,
     plan,
     plan_city,
 )
@@ -62,6 +63,7 @@ class _Job:
     settings: PlannerSettings
     deadline: Deadline
     tracks: tuple[Track, ...] = ()
+    zones: ZoneTerms | None = None
 
     def plan(self, start: Endpoint, goal: Endpoint, algorithm: AlgorithmName) -> PlanResult:
         """One planner call, counted in the metrics by outcome."""
@@ -116,6 +118,7 @@ class _Job:
             config=config,
             deadline=self.deadline,
             moving_obstacles=self.tracks,
+            zones=self.zones,
         )
 
 
@@ -124,7 +127,8 @@ def run_plan(
 ) -> PlanOutcome:
     """Build or find the map, plan the main algorithm, then each baseline, all by ``deadline``.
 
-    With ``deconflict`` the map's intents are moving obstacles, as ``tenant`` sees them.
+    With ``deconflict`` the map's intents are moving obstacles, as ``tenant`` sees them. The
+    zones that hold are those of the request's departure (default now) and authorisations.
     """
     entry = resolve_map(runtime, request.map, request.map_id, tenant, deadline)
     if request.format in ("geojson", "qgc_plan", "wpl"):  # all in lon/lat, refused before work
@@ -136,7 +140,12 @@ def run_plan(
         tracks += airspace_reads.intent_tracks(
             runtime, entry, tenant, request.departure_at, safety_m, horizon_s
         )
-    job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks)
+    departure = request.departure_at
+    zones = ZoneTerms(
+        departure if departure is not None else runtime.clock.unix_s(),
+        frozenset(request.authorizations),
+    )
+    job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks, zones)
     started = time.perf_counter()
     result = job.plan(request.start, request.goal, request.planner.algorithm)
     plan_call_ms = (time.perf_counter() - started) * 1e3

@@ -15,6 +15,7 @@ import numpy as np
 import shapely
 
 from planner import (
+    ActivePeriod,
     CityMap,
     HeightRule,
     InvalidMapError,
@@ -27,6 +28,7 @@ from planner import (
     as_bounds,
     build_map,
     obstacles_from_geojson,
+    read_periods,
 )
 from service.maps.cache import MapEntry
 from service.maps.limits import (
@@ -73,9 +75,22 @@ def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
             ) from error
     default_top = map_in.default_height_m or math.inf
     return [
-        Obstacle(name, polygon, ObstacleKind(item.kind), *_local_heights(item, default_top))
+        Obstacle(
+            name,
+            polygon,
+            ObstacleKind(item.kind),
+            *_local_heights(item, default_top),
+            _local_periods(item, name),
+        )
         for name, polygon, item in zip(names, polygons, items, strict=True)
     ]
+
+
+def _local_periods(item: ObstacleIn, name: str) -> tuple[ActivePeriod, ...]:
+    """A zone's active periods, read by the planner's one rule (none: always)."""
+    if item.active is None:
+        return ()
+    return read_periods([period.model_dump() for period in item.active], name)
 
 
 def _local_heights(item: ObstacleIn, default_top_m: float) -> tuple[float, float]:
@@ -138,7 +153,7 @@ def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
         raise InvalidMapError(f"feature {index} is not a polygon", obstacle_id=str(index))
     obstacle_id = str(name) if name not in (None, "") else str(index)
     _check_antimeridian(geometry, obstacle_id)
-    kept = {tag: properties[tag] for tag in _HEIGHT_TAGS if tag in properties}
+    kept = {tag: properties[tag] for tag in _KEPT_TAGS if tag in properties}
     return {
         "type": "Feature",
         "id": obstacle_id,
@@ -147,13 +162,14 @@ def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
     }
 
 
-_HEIGHT_TAGS = (
+_KEPT_TAGS = (
     "height",
     "building:levels",
     "min_height",
     "building:min_level",
     "floor_m",
     "ceiling_m",
+    "active",
 )
 
 

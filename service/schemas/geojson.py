@@ -8,7 +8,8 @@ no-fly zones are kept, so raw OpenStreetMap extracts plan as they are.
 Heights: a building's ``height`` or ``building:levels`` (times ``level_height_m``) is its top,
 its ``min_height`` or ``building:min_level`` its underside; a no-fly zone's ``floor_m`` and
 ``ceiling_m`` its floor and ceiling (:mod:`planner.geometry.heights`); a building with no
-height takes ``default_height_m`` (without end by default: a wall at every height).
+height takes ``default_height_m`` (without end by default: a wall at every height). A no-fly
+zone's ``active`` periods (:mod:`planner.geometry.periods`) say when it holds.
 """
 
 from __future__ import annotations
@@ -89,7 +90,8 @@ class Feature(BaseModel):
         None,
         description="Free-form properties; 'kind': 'no_fly' marks a no-fly zone, 'building' "
         "marks an OpenStreetMap building; 'height', 'building:levels', 'min_height', "
-        "'building:min_level' (buildings) and 'floor_m', 'ceiling_m' (zones) give heights.",
+        "'building:min_level' (buildings) and 'floor_m', 'ceiling_m' (zones) give heights; "
+        "'active' (zones): [{start, end}, ...], RFC 3339 instants or seconds after departure.",
         examples=[{"building": "yes"}],
     )
     geometry: Geometry | None = Field(

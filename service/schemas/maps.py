@@ -31,6 +31,7 @@ __all__ = [
     "MapReference",
     "MapSummary",
     "ObstacleIn",
+    "PeriodIn",
 ]
 
 
@@ -39,6 +40,22 @@ class GeoPoint(StrictModel):
 
     lon: Longitude = Field(description="Longitude in degrees east.", examples=[9.9937])
     lat: Latitude = Field(description="Latitude in degrees north.", examples=[53.5511])
+
+
+class PeriodIn(StrictModel):
+    """A time a zone holds: both RFC 3339 instants (UTC offset), or both seconds after departure.
+
+    Instants are compared with the plan's ``departure_at``; numbers are on the plan's own clock
+    (t = 0 at departure, the clock of the waypoints' ``t``).
+    """
+
+    start: Annotated[str, Field(max_length=64)] | Number = Field(
+        description="When it starts: an RFC 3339 instant, or seconds after departure.",
+        examples=["2026-06-01T10:00:00Z"],
+    )
+    end: Annotated[str, Field(max_length=64)] | Number = Field(
+        description="When it ends (after start), as start.", examples=["2026-06-01T12:00:00Z"]
+    )
 
 
 class ObstacleIn(StrictModel):
@@ -90,11 +107,23 @@ class ObstacleIn(StrictModel):
         description="A no-fly zone's ceiling, metres above ground; default without end.",
         examples=[150.0],
     )
+    active: list[PeriodIn] | None = Field(
+        None,
+        min_length=1,
+        max_length=1_000,
+        description="A no-fly zone's active periods; default: it holds at every time. A plan "
+        "keeps out of it only when one of them overlaps the time the flight may be in the air "
+        "(from departure to departure plus planner.time_aware.horizon_s).",
+        examples=[[{"start": 30, "end": 90}]],
+    )
 
     @model_validator(mode="after")
     def _heights(self) -> ObstacleIn:
         name = repr(self.id) if self.id is not None else "this obstacle"
-        given = {"building": ("floor_m", "ceiling_m"), "no_fly": ("height_m", "min_height_m")}
+        given = {
+            "building": ("floor_m", "ceiling_m", "active"),
+            "no_fly": ("height_m", "min_height_m"),
+        }
         wrong = [key for key in given[self.kind] if getattr(self, key) is not None]
         if wrong:
             right = (

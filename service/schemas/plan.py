@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -96,8 +96,17 @@ class PlanRequest(MapReference):
         None,
         ge=0,
         description="Departure in UNIX seconds (default now): where the intents are on the "
-        "plan's clock when deconflict is set.",
+        "plan's clock when deconflict is set, and which zones with active periods hold (those "
+        "whose periods overlap departure to departure plus planner.time_aware.horizon_s).",
         examples=[1_800_000_000.0],
+    )
+    authorizations: list[Annotated[str, Field(min_length=1, max_length=200)]] = Field(
+        default_factory=list,
+        max_length=1_000,
+        description="The zones this flight is authorised to enter, by identifier: a zone file's "
+        "REQ_AUTHORIZATION zone named here does not hold for it (on a city map every zone "
+        "holds so far).",
+        examples=[["EDR-HH-17"]],
     )
 
 

@@ -1,0 +1,148 @@
+"""Zones that hold only in periods, met in time: when a timed path is near a zone while it holds.
+
+A plan first leaves out the zones that hold only in some periods; if its path (in time, and in
+height where it is at a level) comes within the required clearance of one of them while it
+holds, that zone is put back and the plan made again, until no zone left out is met: the path
+flies through a zone before it opens or after it closes, else goes round it (or over or under
+it, at a level). It never waits for a zone to close. At most one more plan per such zone.
+
+Near is exact up to a circumscribed buffer: the zone's outline widened by a polygon that
+contains the true offset by the clearance, so a path is never judged clear when it is not.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from planner.core.types import Obstacle, PlanResult
+from planner.core.zones import ZoneTerms
+from planner.geometry.world import World
+
+__all__ = ["ZoneClearance", "plan_in_zone_times", "zones_met"]
+
+_QUAD_SEGMENTS = 16  # the buffer's arcs: a polygon of 64 sides a circle, widened to contain it
+
+
+@dataclass(frozen=True)
+class ZoneClearance:
+    """What a flight keeps from a zone: horizontally (m) and, at a level, vertically (m)."""
+
+    horizontal_m: float
+    vertical_m: float
+
+
+def plan_in_zone_times(
+    world: World,
+    holding: np.ndarray,
+    terms: ZoneTerms,
+    clearance: ZoneClearance,
+    plan_with: Callable[[np.ndarray], PlanResult],
+) -> PlanResult:
+    """The plan of ``plan_with(mask)`` with only the zones it meets while they hold (module doc).
+
+    ``holding`` is the mask of the obstacles that hold for the flight at all; those among them
+    with periods are left out first.
+    """
+    timed = np.zeros_like(holding)
+    timed[world.ruled] = [bool(world.obstacles[int(i)].active) for i in world.ruled]
+    timed &= holding
+    trial = holding & ~timed
+    while True:
+        result = plan_with(trial.copy())
+        left_out = np.flatnonzero(timed & ~trial)
+        met = zones_met(world, result, left_out, terms, clearance)
+        if not met:
+            return result
+        trial[met] = True
+
+
+def zones_met(
+    world: World,
+    result: PlanResult,
+    candidates: np.ndarray,
+    terms: ZoneTerms,
+    clearance: ZoneClearance,
+) -> list[int]:
+    """The candidates (indices into the world's obstacles) the plan comes near while they hold."""
+    heights = result.level.heights_m if result.level is not None else None
+    return [
+        int(index)
+        for index in candidates
+        if _meets(world.obstacles[int(index)], result, heights, terms, clearance)
+    ]
+
+
+def _meets(
+    zone: Obstacle,
+    result: PlanResult,
+    heights: np.ndarray | None,
+    terms: ZoneTerms,
+    clearance: ZoneClearance,
+) -> bool:
+    windows = [terms.window_s(period) for period in zone.active]
+    near = _near_area(zone.geometry, clearance.horizontal_m)
+    points, times = result.path.points, result.path.times_s
+    for i in range(len(points) - 1):
+        span = _time_near(near, points[i], points[i + 1], (times[i], times[i + 1]))
+        if span is None:
+            continue
+        if heights is not None:
+            span = _time_in_band(
+                zone,
+                (heights[i], heights[i + 1]),
+                (times[i], times[i + 1]),
+                span,
+                clearance.vertical_m,
+            )
+            if span is None:
+                continue
+        if any(span[0] <= end and span[1] >= start for start, end in windows):
+            return True
+    return False
+
+
+def _near_area(geometry: shapely.Geometry, clearance_m: float) -> shapely.Geometry:
+    """The zone widened by a polygon that contains its true offset by ``clearance_m``."""
+    widened = clearance_m / math.cos(math.pi / (4 * _QUAD_SEGMENTS))
+    return shapely.buffer(geometry, widened, quad_segs=_QUAD_SEGMENTS)
+
+
+def _time_near(
+    near: shapely.Geometry, a: np.ndarray, b: np.ndarray, times: tuple[float, float]
+) -> tuple[float, float] | None:
+    """When the straight motion from ``a`` to ``b`` over ``times`` is inside ``near`` (or None)."""
+    t_a, t_b = float(times[0]), float(times[1])
+    length = float(np.hypot(*(b - a)))
+    if length == 0.0:  # a wait or a vertical leg: there the whole time, or not at all
+        return (t_a, t_b) if near.intersects(shapely.Point(a)) else None
+    segment = shapely.LineString([a, b])
+    inside = shapely.intersection(segment, near)
+    if inside.is_empty:
+        return None
+    along = [segment.project(shapely.Point(xy)) for xy in shapely.get_coordinates(inside)]
+    first, last = min(along) / length, max(along) / length
+    return (t_a + first * (t_b - t_a), t_a + last * (t_b - t_a))
+
+
+def _time_in_band(
+    zone: Obstacle,
+    heights: tuple[float, float],
+    times: tuple[float, float],
+    span: tuple[float, float],
+    vertical_m: float,
+) -> tuple[float, float] | None:
+    """The part of ``span`` when the UAV's height (linear over ``times``) reaches the zone."""
+    low, high = zone.base_m - vertical_m, zone.top_m + vertical_m
+    z_a, z_b = float(heights[0]), float(heights[1])
+    t_a, t_b = float(times[0]), float(times[1])
+    if z_a == z_b or t_b == t_a:
+        return span if low < z_a < high else None
+    rate = (z_b - z_a) / (t_b - t_a)
+    t_low, t_high = sorted((t_a + (low - z_a) / rate, t_a + (high - z_a) / rate))
+    start, end = max(span[0], t_low), min(span[1], t_high)
+    return (start, end) if start <= end else None

@@ -1,0 +1,48 @@
+"""Which zones hold for one flight: their active periods and authorisations against its terms.
+
+A zone holds unless the flight holds its authorisation, or none of its periods overlaps the
+time the flight may be in the air, ``[0, horizon]`` seconds after its departure (a period that
+touches it only at an end counts: a zone is left out only when it cannot meet the flight). An
+obstacle with neither periods nor an authorisation (every building, most zones) always holds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.core.types import Obstacle
+from planner.core.zones import ZoneTerms
+from planner.geometry.world import World
+
+__all__ = ["holding", "holds"]
+
+
+def holds(obstacle: Obstacle, terms: ZoneTerms, horizon_s: float) -> bool:
+    """Whether ``obstacle`` holds for a flight on ``terms`` that may fly ``horizon_s``.
+
+    >>> import shapely
+    >>> from planner.core.zones import ActivePeriod
+    >>> later = Obstacle("z", shapely.box(0, 0, 1, 1), active=(ActivePeriod(100.0, 200.0),))
+    >>> holds(later, ZoneTerms(departure_unix_s=0.0), 60.0)
+    False
+    >>> holds(later, ZoneTerms(departure_unix_s=50.0), 60.0)
+    True
+    >>> needs = Obstacle("r", shapely.box(0, 0, 1, 1), authorization="R1")
+    >>> authorised = ZoneTerms(authorizations=frozenset({"R1"}))
+    >>> holds(needs, ZoneTerms(), 60.0), holds(needs, authorised, 60.0)
+    (True, False)
+    """
+    if obstacle.authorization is not None and obstacle.authorization in terms.authorizations:
+        return False
+    if not obstacle.active:
+        return True
+    windows = (terms.window_s(period) for period in obstacle.active)
+    return any(start <= horizon_s and end >= 0.0 for start, end in windows)
+
+
+def holding(world: World, terms: ZoneTerms, horizon_s: float) -> np.ndarray:
+    """Which of the world's obstacles hold for the flight (a boolean mask)."""
+    mask = np.ones(len(world.obstacles), dtype=bool)
+    for index in world.ruled:
+        mask[index] = holds(world.obstacles[int(index)], terms, horizon_s)
+    return mask
