@@ -30,6 +30,7 @@ from service.problems.errors import GeoreferenceNeededError
 from service.schemas import (
     GeoPoint,
     GridInfo,
+    IgnoredZone,
     MapSummary,
     PlanMetrics,
     PlannerSettings,
@@ -243,6 +244,10 @@ def map_summary(entry: MapEntry, map_id: str | None = None) -> MapSummary:
         heights=entry.has_heights,
         vertex_count=entry.vertex_count,
         build_ms=entry.city.build_ms,
+        ignored=[
+            IgnoredZone(file=i.file, identifier=i.identifier, reason=i.reason)
+            for i in entry.ignored
+        ],  # fmt: skip
         kind="city" if entry.is_city else "grid",
     )
 

@@ -39,6 +39,7 @@ from service.maps.limits import (
     map_counts,
     obstacle_features,
 )
+from service.maps.zone_files import read_zone_files
 from service.problems.callers_terms import extent_text, lonlat_text, restate_build
 from service.schemas import (
     Feature,
@@ -130,13 +131,14 @@ def _build(
 
 def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
     check_cells(map_in.bounds, map_in.resolution_m, limits)
-    obstacles = _local_obstacles(map_in)
+    frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
+    zones = read_zone_files(map_in.zone_files or (), frame, map_in.ground_amsl_m)
+    obstacles = _local_obstacles(map_in) + list(zones.obstacles)
     if limits.deadline is not None:
         limits.deadline.check("map polygons")
     counts = map_counts(map_in)
     city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits, counts)
-    frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
-    return MapEntry(map_id, city, frame, False, document, len(obstacles), counts[1])
+    return MapEntry(map_id, city, frame, False, document, len(obstacles), counts[1], zones.ignored)
 
 
 def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
@@ -211,6 +213,7 @@ def _build_geojson(
         map_in.default_height_m or default.default_height_m,
     )
     obstacles, frame = obstacles_from_geojson(collection, frame, heights=rule)
+    zones = read_zone_files(map_in.zone_files or (), frame, map_in.ground_amsl_m)
     if map_in.bbox is not None:
         bounds = _local_box(frame, map_in.bbox)
     else:
@@ -220,13 +223,14 @@ def _build_geojson(
     if not np.isfinite(bounds).all():
         raise InvalidMapError("the map's extent cannot be projected to a local frame")
     counts = map_counts(map_in)
+    obstacles += zones.obstacles  # zones do not widen the extent
     try:
         city = _build(obstacles, bounds, map_in.resolution_m, limits, counts)
     except (MapTooLargeError, MapTooComplexError) as error:  # say the extent in lon/lat
         local = as_bounds(bounds)
         extent = lonlat_text(map_in.bbox) if map_in.bbox else extent_text(frame, True, local)
         raise restate_build(error, extent, local) from None
-    return MapEntry(map_id, city, frame, True, document, len(obstacles), counts[1])
+    return MapEntry(map_id, city, frame, True, document, len(obstacles), counts[1], zones.ignored)
 
 
 def build_entry(map_in: MapModel, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:

@@ -19,6 +19,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from planner import Bounds, CityMap, Deadline, LocalFrame, PlanningMap, window_for
+from service.maps.zone_parts import Ignored
 from service.problems.errors import MapMemoryFullError, NotOnCityMapError
 
 __all__ = ["MapCache", "MapEntry", "estimate_bytes"]
@@ -50,7 +51,7 @@ class MapEntry:
     ``geographic`` says whether requests on this map speak lon/lat (GeoJSON maps).
     ``document`` is the canonical JSON of the map as registered. ``city`` is a
     :class:`planner.CityMap` for a map past ``max_cells`` (its windows are counted in their own
-    budget), else the grid map.
+    budget), else the grid map. ``ignored`` names what of its zone files was left out.
     """
 
     map_id: str
@@ -60,6 +61,7 @@ class MapEntry:
     document: bytes
     obstacle_count: int
     vertex_count: int
+    ignored: tuple[Ignored, ...] = ()
 
     @property
     def bounds(self) -> Bounds:

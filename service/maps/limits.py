@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 
 from planner import Deadline, Grid, as_bounds
 from service.maps.city import CityLimits
+from service.maps.zone_files import zone_file_counts
 from service.problems.errors import TooManyObstaclesError, TooManyVerticesError
 from service.schemas import Feature, GeoJSONMap, LocalMap, MultiPolygonGeometry, PolygonGeometry
 
@@ -61,7 +62,16 @@ class BuildLimits:
 
 
 def map_counts(map_in: MapModel) -> tuple[int, int]:
-    """``(obstacles, vertices)`` of a map, counted on the request before anything is built."""
+    """``(obstacles, vertices)`` of a map, counted on the request before anything is built.
+
+    Its zone files' zones and positions count among them (:func:`zone_file_counts`).
+    """
+    zones, positions = zone_file_counts(map_in.zone_files)
+    obstacles, vertices = _own_counts(map_in)
+    return obstacles + zones, vertices + positions
+
+
+def _own_counts(map_in: MapModel) -> tuple[int, int]:
     if isinstance(map_in, LocalMap):
         vertices = sum(len(o.polygon) + sum(len(h) for h in o.holes) for o in map_in.obstacles)
         return len(map_in.obstacles), vertices

@@ -71,6 +71,7 @@ from service.schemas.streaming import (
 )
 from service.schemas.tracks import MovingObstacleIn, SeparationOut, TrackSample
 from service.schemas.tuning import AltitudeSettings, PlannerSettings, PlanUAVSettings, UAVSettings
+from service.schemas.zone_files import IgnoredZone, ZoneFileIn
 
 __all__ = [
     "DEMO_MAP_ID",
@@ -93,6 +94,7 @@ __all__ = [
     "LineStringFeature",
     "LocalMap",
     "MapDocument",
+    "IgnoredZone",
     "MapIn",
     "MapReference",
     "MapSummary",
@@ -127,6 +129,7 @@ __all__ = [
     "TimedPlan",
     "TrackSample",
     "UAVSettings",
+    "ZoneFileIn",
     "AltitudeSettings",
     "PlanUAVSettings",
     "Endpoint",

@@ -19,6 +19,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from service.schemas.common import Flag, FreeJSON, GeoPosition, Latitude, Longitude, Number
+from service.schemas.zone_files import GroundHeight, ZoneFileIn, ground_field, zone_files_field
 
 __all__ = [
     "Feature",
@@ -162,6 +163,8 @@ class GeoJSONMap(BaseModel):
         "above ground; null: without end (a wall at every height).",
         examples=[12.0],
     )
+    zone_files: list[ZoneFileIn] | None = zone_files_field()
+    ground_amsl_m: GroundHeight | None = ground_field()
     only_buildings: Flag = Field(
         False,
         description="Keep only features with a 'building' property (and no-fly zones), as for "

@@ -21,6 +21,13 @@ from service.schemas.common import (
 )
 from service.schemas.common import HeightAboveGround as Height
 from service.schemas.geojson import GeoJSONMap
+from service.schemas.zone_files import (
+    GroundHeight,
+    IgnoredZone,
+    ZoneFileIn,
+    ground_field,
+    zone_files_field,
+)
 
 __all__ = [
     "GeoPoint",
@@ -168,6 +175,8 @@ class LocalMap(StrictModel):
         "without end (a wall at every height).",
         examples=[12.0],
     )
+    zone_files: list[ZoneFileIn] | None = zone_files_field()
+    ground_amsl_m: GroundHeight | None = ground_field()
 
     @model_validator(mode="after")
     def _check(self) -> LocalMap:
@@ -236,6 +245,10 @@ class MapSummary(BaseModel):
     )
     vertex_count: int = Field(description="Polygon vertices of those obstacles.")
     build_ms: float = Field(description="Time to build the grid and fields, milliseconds.")
+    ignored: list[IgnoredZone] = Field(
+        default_factory=list,
+        description="What of the map's zone files was left out or read only in part, and why.",
+    )
     kind: Literal["grid", "city"] = Field(
         "grid",
         description="'grid': one grid of the whole map; 'city': a map past max_cells, its "

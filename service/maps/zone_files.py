@@ -1,0 +1,90 @@
+"""A map's zone files (ED-318, ED-269): their zones as no-fly zones, and what was left out.
+
+Every file is read zone by zone (:mod:`service.maps.zone_formats`); a file that is not one of
+its format at all (no list of features) is refused, naming it, and within a file each zone that
+is not read is named with its reason (:class:`~service.maps.zone_parts.Ignored`), never dropped
+unsaid. The counts of a map's zone files (zones, and positions: a circle as its 64 sides) are
+checked with the map's before anything is read.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from planner import InvalidMapError, LocalFrame, Obstacle
+from service.maps.zone_formats import read_ed269, read_ed318
+from service.maps.zone_parts import Ignored, ZoneReading
+from service.schemas import ZoneFileIn
+
+__all__ = ["ZoneFiles", "read_zone_files", "zone_file_counts"]
+
+_CIRCLE_SIDES = 64
+
+
+@dataclass(frozen=True)
+class ZoneFiles:
+    """The no-fly zones of a map's zone files, and their elements left out."""
+
+    obstacles: tuple[Obstacle, ...] = ()
+    ignored: tuple[Ignored, ...] = ()
+
+
+def _features(file: ZoneFileIn, index: int) -> list[Any]:
+    document = file.document
+    features = document.get("features")
+    is_collection = file.format == "ed269" or document.get("type") == "FeatureCollection"
+    if not is_collection or not isinstance(features, list):
+        shape = "a FeatureCollection of UAS zones" if file.format == "ed318" else "{features: []}"
+        raise InvalidMapError(
+            f"zone_files[{index}] is not an {file.format.upper()} document ({shape})",
+            obstacle_id=f"zone_files[{index}]",
+        )
+    return features
+
+
+def read_zone_files(
+    files: Sequence[ZoneFileIn], frame: LocalFrame | None, ground_amsl_m: float | None
+) -> ZoneFiles:
+    """The zones of ``files`` in ``frame``'s metres; a map without a frame is refused."""
+    if not files:
+        return ZoneFiles()
+    if frame is None:
+        raise InvalidMapError(
+            "zone_files need the map's georeference: give the local map its origin",
+            obstacle_id="zone_files",
+        )
+    obstacles: list[Obstacle] = []
+    ignored: list[Ignored] = []
+    for index, file in enumerate(files):
+        reader = read_ed318 if file.format == "ed318" else read_ed269
+        zones, left_out = reader(_features(file, index), ZoneReading(index, frame, ground_amsl_m))
+        obstacles += zones
+        ignored += left_out
+    return ZoneFiles(tuple(obstacles), tuple(ignored))
+
+
+def _positions(value: Any) -> int:
+    """Positions (lists of 2 or 3 numbers) anywhere in ``value``, a circle as its sides."""
+    count, stack = 0, [value]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, dict):
+            count += _CIRCLE_SIDES if "radius" in item else 0
+            stack.extend(item.values())
+        elif isinstance(item, list):
+            if 2 <= len(item) <= 3 and all(isinstance(v, int | float) for v in item):
+                count += 1
+            else:
+                stack.extend(item)
+    return count
+
+
+def zone_file_counts(files: Sequence[ZoneFileIn] | None) -> tuple[int, int]:
+    """``(zones, positions)`` of a map's zone files, counted before they are read."""
+    if not files:
+        return 0, 0
+    features = [f.document.get("features") for f in files]
+    zones = sum(len(listed) for listed in features if isinstance(listed, list))
+    return zones, sum(_positions(f.document) for f in files)

@@ -1,0 +1,97 @@
+"""Zone files in (EUROCAE ED-318 GeoJSON, ED-269 JSON) and the elements a map left out of them.
+
+A map (local with an ``origin``, or GeoJSON) may carry ``zone_files``: each one document as its
+authority publishes it, read by :mod:`service.maps.zone_files` with the ``uas-standards`` types.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, Field
+
+from service.schemas.common import FreeJSON, Number, StrictModel
+
+__all__ = ["GroundHeight", "IgnoredZone", "ZoneFileIn"]
+
+_ED318_EXAMPLE: dict[str, Any] = {
+    "type": "FeatureCollection",
+    "metadata": {"provider": [{"lang": "en-GB", "text": "City airspace office"}]},
+    "features": [
+        {
+            "type": "Feature",
+            "properties": {
+                "identifier": "HH-CLINIC",
+                "country": "DEU",
+                "type": "PROHIBITED",
+                "variant": "COMMON",
+                "zoneAuthority": [{"purpose": "AUTHORIZATION"}],
+            },
+            "geometry": {
+                "type": "Point",
+                "coordinates": [9.9937, 53.5511],
+                "extent": {"subType": "Circle", "radius": 80},
+                "layer": {
+                    "lower": 60,
+                    "lowerReference": "AGL",
+                    "upper": 120,
+                    "upperReference": "AGL",
+                    "uom": "m",
+                },
+            },
+        }
+    ],
+}
+
+
+class ZoneFileIn(StrictModel):
+    """One published zone file: its format and the document as published."""
+
+    format: Literal["ed318", "ed269"] = Field(
+        description="ed318: EUROCAE ED-318 (a GeoJSON FeatureCollection of UAS zones); ed269: "
+        "EUROCAE ED-269 JSON ({features: [UASZoneVersion, ...]}).",
+        examples=["ed318"],
+    )
+    document: dict[str, FreeJSON] = Field(
+        description="The zone file's JSON, as published. Coordinates [lon, lat] in WGS84.",
+        examples=[_ED318_EXAMPLE],
+    )
+
+
+GroundHeight = Number  # the ground's height above mean sea level, metres
+
+
+class IgnoredZone(BaseModel):
+    """A zone file's element the map left out (or read only in part), and why."""
+
+    file: int = Field(description="The zone file's index in zone_files.")
+    identifier: str = Field(description="The zone's identifier (or its feature's index).")
+    reason: str = Field(description="Why it is left out, or what of it is not read.")
+
+
+def ground_field() -> Any:
+    """The maps' ``ground_amsl_m`` field: the ground's height for zone limits given AMSL."""
+    return Field(
+        None,
+        ge=-500,
+        le=9_000,
+        description="The ground's height above mean sea level, metres, the same over the whole "
+        "map: a zone file's limits given AMSL are read as AMSL minus it; without it such a "
+        "zone is left out (named in the map's ignored).",
+        examples=[8.0],
+    )
+
+
+def zone_files_field() -> Any:
+    """The maps' ``zone_files`` field."""
+    return Field(
+        None,
+        min_length=1,
+        max_length=100,
+        description="Published zone files (ED-318 or ED-269) whose zones become no-fly zones: "
+        "PROHIBITED ones, and REQ_AUTHORIZATION ones unless a plan names the zone in its "
+        "authorizations; lower and upper limits give the floor and ceiling, applicability the "
+        "active periods. A local map needs its origin. Zones do not widen a GeoJSON map's "
+        "extent. What is left out is named in the map's ignored.",
+        examples=[[{"format": "ed318", "document": _ED318_EXAMPLE}]],
+    )
