@@ -15,6 +15,7 @@ import numpy as np
 import shapely
 
 from planner import (
+    ActivePeriod,
     CityMap,
     HeightRule,
     InvalidMapError,
@@ -27,6 +28,7 @@ from planner import (
     as_bounds,
     build_map,
     obstacles_from_geojson,
+    read_periods,
 )
 from service.maps.cache import MapEntry
 from service.maps.limits import (
@@ -37,6 +39,7 @@ from service.maps.limits import (
     map_counts,
     obstacle_features,
 )
+from service.maps.zone_files import read_zone_files
 from service.problems.callers_terms import extent_text, lonlat_text, restate_build
 from service.schemas import (
     Feature,
@@ -73,9 +76,22 @@ def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
             ) from error
     default_top = map_in.default_height_m or math.inf
     return [
-        Obstacle(name, polygon, ObstacleKind(item.kind), *_local_heights(item, default_top))
+        Obstacle(
+            name,
+            polygon,
+            ObstacleKind(item.kind),
+            *_local_heights(item, default_top),
+            _local_periods(item, name),
+        )
         for name, polygon, item in zip(names, polygons, items, strict=True)
     ]
+
+
+def _local_periods(item: ObstacleIn, name: str) -> tuple[ActivePeriod, ...]:
+    """A zone's active periods, read by the planner's one rule (none: always)."""
+    if item.active is None:
+        return ()
+    return read_periods([period.model_dump() for period in item.active], name)
 
 
 def _local_heights(item: ObstacleIn, default_top_m: float) -> tuple[float, float]:
@@ -115,13 +131,14 @@ def _build(
 
 def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
     check_cells(map_in.bounds, map_in.resolution_m, limits)
-    obstacles = _local_obstacles(map_in)
+    frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
+    zones = read_zone_files(map_in.zone_files or (), frame, map_in.ground_amsl_m)
+    obstacles = _local_obstacles(map_in) + list(zones.obstacles)
     if limits.deadline is not None:
         limits.deadline.check("map polygons")
     counts = map_counts(map_in)
     city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits, counts)
-    frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
-    return MapEntry(map_id, city, frame, False, document, len(obstacles), counts[1])
+    return MapEntry(map_id, city, frame, False, document, len(obstacles), counts[1], zones.ignored)
 
 
 def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
@@ -138,7 +155,7 @@ def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
         raise InvalidMapError(f"feature {index} is not a polygon", obstacle_id=str(index))
     obstacle_id = str(name) if name not in (None, "") else str(index)
     _check_antimeridian(geometry, obstacle_id)
-    kept = {tag: properties[tag] for tag in _HEIGHT_TAGS if tag in properties}
+    kept = {tag: properties[tag] for tag in _KEPT_TAGS if tag in properties}
     return {
         "type": "Feature",
         "id": obstacle_id,
@@ -147,13 +164,14 @@ def _feature_dict(index: int, feature: Feature) -> dict[str, Any]:
     }
 
 
-_HEIGHT_TAGS = (
+_KEPT_TAGS = (
     "height",
     "building:levels",
     "min_height",
     "building:min_level",
     "floor_m",
     "ceiling_m",
+    "active",
 )
 
 
@@ -195,6 +213,7 @@ def _build_geojson(
         map_in.default_height_m or default.default_height_m,
     )
     obstacles, frame = obstacles_from_geojson(collection, frame, heights=rule)
+    zones = read_zone_files(map_in.zone_files or (), frame, map_in.ground_amsl_m)
     if map_in.bbox is not None:
         bounds = _local_box(frame, map_in.bbox)
     else:
@@ -204,13 +223,14 @@ def _build_geojson(
     if not np.isfinite(bounds).all():
         raise InvalidMapError("the map's extent cannot be projected to a local frame")
     counts = map_counts(map_in)
+    obstacles += zones.obstacles  # zones do not widen the extent
     try:
         city = _build(obstacles, bounds, map_in.resolution_m, limits, counts)
     except (MapTooLargeError, MapTooComplexError) as error:  # say the extent in lon/lat
         local = as_bounds(bounds)
         extent = lonlat_text(map_in.bbox) if map_in.bbox else extent_text(frame, True, local)
         raise restate_build(error, extent, local) from None
-    return MapEntry(map_id, city, frame, True, document, len(obstacles), counts[1])
+    return MapEntry(map_id, city, frame, True, document, len(obstacles), counts[1], zones.ignored)
 
 
 def build_entry(map_in: MapModel, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:

@@ -21,6 +21,13 @@ from service.schemas.common import (
 )
 from service.schemas.common import HeightAboveGround as Height
 from service.schemas.geojson import GeoJSONMap
+from service.schemas.zone_files import (
+    GroundHeight,
+    IgnoredZone,
+    ZoneFileIn,
+    ground_field,
+    zone_files_field,
+)
 
 __all__ = [
     "GeoPoint",
@@ -31,6 +38,7 @@ __all__ = [
     "MapReference",
     "MapSummary",
     "ObstacleIn",
+    "PeriodIn",
 ]
 
 
@@ -39,6 +47,22 @@ class GeoPoint(StrictModel):
 
     lon: Longitude = Field(description="Longitude in degrees east.", examples=[9.9937])
     lat: Latitude = Field(description="Latitude in degrees north.", examples=[53.5511])
+
+
+class PeriodIn(StrictModel):
+    """A time a zone holds: both RFC 3339 instants (UTC offset), or both seconds after departure.
+
+    Instants are compared with the plan's ``departure_at``; numbers are on the plan's own clock
+    (t = 0 at departure, the clock of the waypoints' ``t``).
+    """
+
+    start: Annotated[str, Field(max_length=64)] | Number = Field(
+        description="When it starts: an RFC 3339 instant, or seconds after departure.",
+        examples=["2026-06-01T10:00:00Z"],
+    )
+    end: Annotated[str, Field(max_length=64)] | Number = Field(
+        description="When it ends (after start), as start.", examples=["2026-06-01T12:00:00Z"]
+    )
 
 
 class ObstacleIn(StrictModel):
@@ -90,11 +114,23 @@ class ObstacleIn(StrictModel):
         description="A no-fly zone's ceiling, metres above ground; default without end.",
         examples=[150.0],
     )
+    active: list[PeriodIn] | None = Field(
+        None,
+        min_length=1,
+        max_length=1_000,
+        description="A no-fly zone's active periods; default: it holds at every time. A plan "
+        "keeps out of it only when one of them overlaps the time the flight may be in the air "
+        "(from departure to departure plus planner.time_aware.horizon_s).",
+        examples=[[{"start": 30, "end": 90}]],
+    )
 
     @model_validator(mode="after")
     def _heights(self) -> ObstacleIn:
         name = repr(self.id) if self.id is not None else "this obstacle"
-        given = {"building": ("floor_m", "ceiling_m"), "no_fly": ("height_m", "min_height_m")}
+        given = {
+            "building": ("floor_m", "ceiling_m", "active"),
+            "no_fly": ("height_m", "min_height_m"),
+        }
         wrong = [key for key in given[self.kind] if getattr(self, key) is not None]
         if wrong:
             right = (
@@ -139,6 +175,8 @@ class LocalMap(StrictModel):
         "without end (a wall at every height).",
         examples=[12.0],
     )
+    zone_files: list[ZoneFileIn] | None = zone_files_field()
+    ground_amsl_m: GroundHeight | None = ground_field()
 
     @model_validator(mode="after")
     def _check(self) -> LocalMap:
@@ -207,6 +245,10 @@ class MapSummary(BaseModel):
     )
     vertex_count: int = Field(description="Polygon vertices of those obstacles.")
     build_ms: float = Field(description="Time to build the grid and fields, milliseconds.")
+    ignored: list[IgnoredZone] = Field(
+        default_factory=list,
+        description="What of the map's zone files was left out or read only in part, and why.",
+    )
     kind: Literal["grid", "city"] = Field(
         "grid",
         description="'grid': one grid of the whole map; 'city': a map past max_cells, its "
