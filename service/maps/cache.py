@@ -52,6 +52,8 @@ class MapEntry:
     ``document`` is the canonical JSON of the map as registered. ``city`` is a
     :class:`planner.CityMap` for a map past ``max_cells`` (its windows are counted in their own
     budget), else the grid map. ``ignored`` names what of its zone files was left out.
+    ``ground_altitude_w84_m`` is its ground's altitude above the WGS84 ellipsoid (F3548's W84
+    altitudes are heights above ground plus it).
     """
 
     map_id: str
@@ -62,6 +64,7 @@ class MapEntry:
     obstacle_count: int
     vertex_count: int
     ignored: tuple[Ignored, ...] = ()
+    ground_altitude_w84_m: float = 0.0
 
     @property
     def bounds(self) -> Bounds:

@@ -19,7 +19,13 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from service.schemas.common import Flag, FreeJSON, GeoPosition, Latitude, Longitude, Number
-from service.schemas.zone_files import GroundHeight, ZoneFileIn, ground_field, zone_files_field
+from service.schemas.zone_files import (
+    GroundHeight,
+    ZoneFileIn,
+    ground_field,
+    ground_w84_field,
+    zone_files_field,
+)
 
 __all__ = [
     "Feature",
@@ -165,6 +171,7 @@ class GeoJSONMap(BaseModel):
     )
     zone_files: list[ZoneFileIn] | None = zone_files_field()
     ground_amsl_m: GroundHeight | None = ground_field()
+    ground_altitude_w84_m: Number | None = ground_w84_field()
     only_buildings: Flag = Field(
         False,
         description="Keep only features with a 'building' property (and no-fly zones), as for "

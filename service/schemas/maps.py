@@ -26,6 +26,7 @@ from service.schemas.zone_files import (
     IgnoredZone,
     ZoneFileIn,
     ground_field,
+    ground_w84_field,
     zone_files_field,
 )
 
@@ -177,6 +178,7 @@ class LocalMap(StrictModel):
     )
     zone_files: list[ZoneFileIn] | None = zone_files_field()
     ground_amsl_m: GroundHeight | None = ground_field()
+    ground_altitude_w84_m: Number | None = ground_w84_field()
 
     @model_validator(mode="after")
     def _check(self) -> LocalMap:

@@ -82,6 +82,19 @@ def ground_field() -> Any:
     )
 
 
+def ground_w84_field() -> Any:
+    """The maps' ``ground_altitude_w84_m`` field: the ground's altitude for F3548's W84 volumes."""
+    return Field(
+        None,
+        ge=-1_000,
+        le=10_000,
+        description="The altitude of the map's ground above the WGS84 ellipsoid, metres (default "
+        "0): heights here are above the ground, and an ASTM F3548 volume's W84 altitude is "
+        "the height plus this (ground_amsl_m is the same ground above mean sea level).",
+        examples=[40.0],
+    )
+
+
 def zone_files_field() -> Any:
     """The maps' ``zone_files`` field."""
     return Field(
