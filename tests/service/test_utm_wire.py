@@ -31,10 +31,10 @@ LON0, LAT0 = 9.9937, 53.5511
 GROUND_W84_M = 40.0
 NOW = 1_800_000_000.0  # 2027-01-15T08:00:00Z
 M_PER_DEG_LAT = 111_320.0  # the oracle: a degree of latitude is about this many metres
+_GRID = build_map([], bounds=(0, 0, 200, 200))
 ENTRY = MapEntry(
-    "m", build_map([], bounds=(0, 0, 200, 200)), LocalFrame(LON0, LAT0), False, b"", 0, 0,
-    GROUND_W84_M,
-)  # fmt: skip
+    "m", _GRID, LocalFrame(LON0, LAT0), False, b"", 0, 0, ground_altitude_w84_m=GROUND_W84_M
+)
 LIMITS = ExtentLimits(margin_m=50.0, now_s=NOW, max_ahead_s=3_600.0)
 
 
