@@ -121,20 +121,24 @@ def _circle(
     return Circle(float(x), float(y), radius)
 
 
+def _outline(
+    entry: MapEntry, frame: LocalFrame, shape: wire.Volume3D, field: str, margin_m: float
+) -> tuple[tuple[tuple[float, float], ...], Circle | None]:
+    """The volume's outline in local metres: a polygon's vertices, or a circle."""
+    if shape.outline_polygon is not None:
+        polygon = shape.outline_polygon
+        return _polygon(entry, frame, polygon, f"{field}.volume.outline_polygon", margin_m), None
+    assert shape.outline_circle is not None  # the schema asks for exactly one outline
+    return (), _circle(
+        entry, frame, shape.outline_circle, f"{field}.volume.outline_circle", margin_m
+    )
+
+
 def _volume(
     entry: MapEntry, frame: LocalFrame, item: wire.Volume4D, field: str, margin_m: float
 ) -> Volume:
     shape = item.volume
-    outline: tuple[tuple[float, float], ...] = ()
-    circle = None
-    if shape.outline_polygon is not None:
-        outline = _polygon(
-            entry, frame, shape.outline_polygon, f"{field}.volume.outline_polygon", margin_m
-        )
-    elif shape.outline_circle is not None:
-        circle = _circle(
-            entry, frame, shape.outline_circle, f"{field}.volume.outline_circle", margin_m
-        )
+    outline, circle = _outline(entry, frame, shape, field, margin_m)
     lower = _height(entry, shape.altitude_lower, f"{field}.volume.altitude_lower")
     upper = _height(entry, shape.altitude_upper, f"{field}.volume.altitude_upper")
     if not lower < upper:
@@ -200,16 +204,7 @@ def area_of_interest(
     """A query's volume: as an extent's, but without altitudes or times it is unbounded there."""
     frame = require_georeference(entry, "extents", field)
     shape = item.volume
-    outline: tuple[tuple[float, float], ...] = ()
-    circle = None
-    if shape.outline_polygon is not None:
-        outline = _polygon(
-            entry, frame, shape.outline_polygon, f"{field}.volume.outline_polygon", margin_m
-        )
-    elif shape.outline_circle is not None:
-        circle = _circle(
-            entry, frame, shape.outline_circle, f"{field}.volume.outline_circle", margin_m
-        )
+    outline, circle = _outline(entry, frame, shape, field, margin_m)
     ground = entry.ground_altitude_w84_m
     lower = _bound(
         None if shape.altitude_lower is None else shape.altitude_lower.value - ground, -math.inf

@@ -21,9 +21,14 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Callable, Sequence
 
-from service.store.base import IntentRecord, TooManyIntentsError
+from service.store.base import (
+    ConflictCheck,
+    IntentRecord,
+    MultiConflictCheck,
+    TooManyIntentsError,
+)
 
-__all__ = ["check_owner_bounds", "check_same_id", "with_earlier"]
+__all__ = ["SingleAccept", "check_owner_bounds", "check_same_id", "with_earlier"]
 
 
 def check_owner_bounds(
@@ -65,3 +70,32 @@ def check_same_id(intent_id: str, candidate: IntentRecord) -> None:
         raise ValueError(
             f"an update of {intent_id!r} was given a record of {candidate.intent_id!r}"
         )
+
+
+class SingleAccept:
+    """A store's ``accept_intent``: its ``accept_intents`` of one candidate."""
+
+    def accept_intents(
+        self,
+        map_id: str,
+        candidates: Sequence[IntentRecord],
+        conflict: MultiConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
+    ) -> tuple[int, IntentRecord] | None:
+        """All or none: each store's own, atomic (:meth:`StateStore.accept_intents`)."""
+        raise NotImplementedError
+
+    def accept_intent(
+        self,
+        map_id: str,
+        candidate: IntentRecord,
+        conflict: ConflictCheck,
+        now_s: float,
+        max_owned: int | None = None,
+    ) -> IntentRecord | None:
+        """:meth:`accept_intents` of one candidate."""
+        refused = self.accept_intents(
+            map_id, [candidate], lambda _, near: conflict(near), now_s, max_owned
+        )
+        return None if refused is None else refused[1]

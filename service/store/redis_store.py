@@ -28,7 +28,7 @@ from service.store.base import (
     MultiConflictCheck,
     StoreUnavailableError,
 )
-from service.store.batches import check_same_id
+from service.store.batches import SingleAccept, check_same_id
 from service.store.redis_intents import RedisIntents
 from service.store.redis_keys import RedisKeys
 from service.store.redis_maps import RedisMaps
@@ -42,7 +42,7 @@ _TIMEOUT_S = 5.0
 _PING_TIMEOUT_S = 0.5
 
 
-class RedisStore:
+class RedisStore(SingleAccept):
     """A :class:`~service.store.StateStore` on a Redis server (``redis://host:port/db``)."""
 
     def __init__(self, url: str, prefix: str = "skyroute:") -> None:
@@ -73,20 +73,6 @@ class RedisStore:
     def expire_maps(self, used_before_s: float, now_s: float) -> list[str]:
         """Remove the idle maps without active intents (:meth:`RedisMaps.expire`)."""
         return self._call(lambda: self._maps.expire(used_before_s, now_s))
-
-    def accept_intent(
-        self,
-        map_id: str,
-        candidate: IntentRecord,
-        conflict: ConflictCheck,
-        now_s: float,
-        max_owned: int | None = None,
-    ) -> IntentRecord | None:
-        """:meth:`accept_intents` of one candidate."""
-        refused = self.accept_intents(
-            map_id, [candidate], lambda _, near: conflict(near), now_s, max_owned
-        )
-        return None if refused is None else refused[1]
 
     def accept_intents(
         self,

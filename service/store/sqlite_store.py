@@ -36,7 +36,7 @@ from service.store.base import (
     MultiConflictCheck,
     StoreUnavailableError,
 )
-from service.store.batches import check_owner_bounds, check_same_id, with_earlier
+from service.store.batches import SingleAccept, check_owner_bounds, check_same_id, with_earlier
 from service.store.sqlite_file import FileIdentity, opening, set_aside_leftovers
 from service.store.sqlite_intents import IntentRows
 from service.store.sqlite_schema import check_shape, upgrade
@@ -85,7 +85,7 @@ def _open_failure(path: Path, error: OSError | sqlite3.Error) -> StoreUnavailabl
     return StoreUnavailableError(f"the state file {name} cannot be opened ({detail})")
 
 
-class SQLiteStore:
+class SQLiteStore(SingleAccept):
     """A :class:`~service.store.StateStore` in one SQLite file.
 
     >>> import tempfile, pathlib
@@ -160,20 +160,6 @@ class SQLiteStore:
             for table in ("maps", "map_claims", "intents", "intent_changes"):
                 db.executemany(f"DELETE FROM {table} WHERE map_id = ?", idle)
         return [map_id for (map_id,) in idle]
-
-    def accept_intent(
-        self,
-        map_id: str,
-        candidate: IntentRecord,
-        conflict: ConflictCheck,
-        now_s: float,
-        max_owned: int | None = None,
-    ) -> IntentRecord | None:
-        """:meth:`accept_intents` of one candidate."""
-        refused = self.accept_intents(
-            map_id, [candidate], lambda _, near: conflict(near), now_s, max_owned
-        )
-        return None if refused is None else refused[1]
 
     def accept_intents(
         self,
