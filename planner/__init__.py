@@ -51,7 +51,7 @@ from planner.core.types import (
     Separation,
     TimedPath,
 )
-from planner.core.zones import ActivePeriod, ZoneTerms
+from planner.core.zones import ActivePeriod, ZoneCircle, ZoneTerms
 from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
 from planner.fleet.airspace import Motion, conflict_between
 from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionPlan
@@ -66,6 +66,7 @@ from planner.planning import plan
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
+from planner.problem.zone_times import ZoneClearance, zones_near_flight
 from planner.replan.events import (
     DoneEvent,
     PlanEvent,
@@ -133,6 +134,8 @@ __all__ = [
     "Track",
     "UAVConfig",
     "WarmUpProgress",
+    "ZoneCircle",
+    "ZoneClearance",
     "ZoneTerms",
     "as_bounds",
     "build_city",
@@ -148,4 +151,5 @@ __all__ = [
     "simulate",
     "warm_up",
     "window_for",
+    "zones_near_flight",
 ]

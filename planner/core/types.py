@@ -9,7 +9,7 @@ from enum import StrEnum
 import numpy as np
 import shapely
 
-from planner.core.zones import ActivePeriod
+from planner.core.zones import ActivePeriod, ZoneCircle
 
 __all__ = [
     "Bounds",
@@ -68,7 +68,8 @@ class Obstacle:
     zone's floor and ceiling. By default an obstacle holds from the ground up without end (a
     wall at every height, as on a flat map) and at every time. A zone may hold only in its
     ``active`` periods, or only for flights without its ``authorization``
-    (:mod:`planner.core.zones`).
+    (:mod:`planner.core.zones`). ``circle`` is the circle a zone was published as, if it was
+    one (its geometry then contains it).
     """
 
     id: str
@@ -78,6 +79,7 @@ class Obstacle:
     top_m: float = math.inf
     active: tuple[ActivePeriod, ...] = ()
     authorization: str | None = None
+    circle: ZoneCircle | None = None
 
     @property
     def has_height(self) -> bool:

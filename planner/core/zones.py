@@ -1,5 +1,7 @@
 """When a zone holds: its active periods, and the terms of one flight that decide it (s).
 
+A zone published as a circle keeps it (:class:`ZoneCircle`) beside the polygon that contains it.
+
 A zone with no period holds at every time. A period is on one of two clocks: UNIX seconds (an
 instant a published zone gives, RFC 3339 in the API) or, with ``after_departure``, seconds after
 the flight's departure (the clock of a plan's waypoint times; a local map's way of saying
@@ -12,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["ActivePeriod", "ZoneTerms"]
+__all__ = ["ActivePeriod", "ZoneCircle", "ZoneTerms"]
 
 
 @dataclass(frozen=True)
@@ -50,3 +52,16 @@ class ZoneTerms:
     def window_s(self, period: ActivePeriod) -> tuple[float, float]:
         """The period on this flight's clock (seconds after its departure)."""
         return period.on_flight_clock(self.departure_unix_s)
+
+
+@dataclass(frozen=True)
+class ZoneCircle:
+    """A zone published as a circle: its centre (m, the map's frame) and its radius (m).
+
+    The zone's geometry is a polygon that contains the circle; the circle is what an authority
+    published (a ground station's circular geofence).
+    """
+
+    x_m: float
+    y_m: float
+    radius_m: float

@@ -8,22 +8,24 @@ it, at a level). It never waits for a zone to close. At most one more plan per s
 
 Near is exact up to a circumscribed buffer: the zone's outline widened by a polygon that
 contains the true offset by the clearance, so a path is never judged clear when it is not.
+:func:`zones_near_flight` asks the same of every no-fly zone (one without periods holds
+throughout): which a finished plan passes near while they hold, in its heights.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import shapely
 
-from planner.core.types import Obstacle, PlanResult
+from planner.core.types import Obstacle, ObstacleKind, PlanResult
 from planner.core.zones import ZoneTerms
 from planner.geometry.world import World
 
-__all__ = ["ZoneClearance", "plan_in_zone_times", "zones_met"]
+__all__ = ["ZoneClearance", "plan_in_zone_times", "zones_met", "zones_near_flight"]
 
 _QUAD_SEGMENTS = 16  # the buffer's arcs: a polygon of 64 sides a circle, widened to contain it
 
@@ -69,11 +71,49 @@ def zones_met(
     clearance: ZoneClearance,
 ) -> list[int]:
     """The candidates (indices into the world's obstacles) the plan comes near while they hold."""
+    return _met(world.obstacles, result, candidates, terms, clearance)
+
+
+def zones_near_flight(
+    obstacles: Sequence[Obstacle],
+    tree: shapely.STRtree,
+    result: PlanResult,
+    terms: ZoneTerms,
+    clearance: ZoneClearance,
+) -> list[int]:
+    """The no-fly zones the plan comes within ``clearance`` of while they hold, in its heights.
+
+    ``obstacles`` and ``tree`` are a map's (a :class:`~planner.geometry.world.World`'s, or a
+    city's: the tree indexes the obstacles in order). A zone whose authorisation the flight
+    holds is left out; one without periods holds throughout; a plan at a level meets only
+    the zones its heights reach (give ``clearance.vertical_m``), a flat plan every zone near.
+    Indices into ``obstacles``, ascending.
+    """
+    points = result.path.points
+    line = shapely.LineString(points) if len(points) > 1 else shapely.Point(points[0])
+    reach = _widened(clearance.horizontal_m)
+    near = np.sort(np.asarray(tree.query(line, predicate="dwithin", distance=reach), dtype=int))
+    zones = [
+        int(index)
+        for index in near
+        if obstacles[int(index)].kind is ObstacleKind.NO_FLY
+        and obstacles[int(index)].authorization not in terms.authorizations
+    ]
+    return _met(obstacles, result, np.asarray(zones, dtype=int), terms, clearance)
+
+
+def _met(
+    obstacles: Sequence[Obstacle],
+    result: PlanResult,
+    candidates: np.ndarray,
+    terms: ZoneTerms,
+    clearance: ZoneClearance,
+) -> list[int]:
     heights = result.level.heights_m if result.level is not None else None
     return [
         int(index)
         for index in candidates
-        if _meets(world.obstacles[int(index)], result, heights, terms, clearance)
+        if _meets(obstacles[int(index)], result, heights, terms, clearance)
     ]
 
 
@@ -84,7 +124,7 @@ def _meets(
     terms: ZoneTerms,
     clearance: ZoneClearance,
 ) -> bool:
-    windows = [terms.window_s(period) for period in zone.active]
+    windows = [terms.window_s(period) for period in zone.active] or [(-math.inf, math.inf)]
     near = _near_area(zone.geometry, clearance.horizontal_m)
     points, times = result.path.points, result.path.times_s
     for i in range(len(points) - 1):
@@ -108,8 +148,12 @@ def _meets(
 
 def _near_area(geometry: shapely.Geometry, clearance_m: float) -> shapely.Geometry:
     """The zone widened by a polygon that contains its true offset by ``clearance_m``."""
-    widened = clearance_m / math.cos(math.pi / (4 * _QUAD_SEGMENTS))
-    return shapely.buffer(geometry, widened, quad_segs=_QUAD_SEGMENTS)
+    return shapely.buffer(geometry, _widened(clearance_m), quad_segs=_QUAD_SEGMENTS)
+
+
+def _widened(clearance_m: float) -> float:
+    """How far the buffer of :func:`_near_area` reaches at most."""
+    return clearance_m / math.cos(math.pi / (4 * _QUAD_SEGMENTS))
 
 
 def _time_near(

@@ -197,6 +197,13 @@ class Settings(BaseSettings):
         description="How far outside the map a track sample or an intent's waypoint may lie, "
         "metres.",
     )
+    geofence_near_m: float = Field(
+        100.0,
+        ge=0,
+        le=100_000,
+        description="A no-fly zone a plan passes within this many metres of (in its heights, "
+        "while the zone holds) goes into its QGroundControl .plan's geofence.",
+    )
     stream_deadline_s: float = Field(
         600.0, gt=0, description="Wall-clock budget of one replanning stream or session."
     )

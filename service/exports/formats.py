@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from service.exports.geofence import qgc_geofence
 from service.exports.inputs import check_count, check_finite, float_array, lonlat, vector
 from service.exports.mission_items import (
     MAV_CMD_NAV_WAYPOINT,
@@ -127,6 +128,7 @@ def qgc_plan(
     times_s: npt.ArrayLike | None = None,
     vehicle: QGCVehicle = PX4_QUADROTOR,
     heights_m: npt.ArrayLike | None = None,
+    geofence: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Return a QGroundControl ``.plan`` document (JSON-ready dict) that flies the path.
 
@@ -148,12 +150,14 @@ def qgc_plan(
         The height of each point above home, metres, for a plan at a level (its vertical legs
         are two points at one position): the items fly at these heights
         (:mod:`service.exports.mission_items`) instead of ``altitude_m``.
+    geofence : mapping, optional
+        The ``geoFence`` (:func:`service.exports.geofence.qgc_geofence`), else an empty one.
 
     Returns
     -------
     dict
-        ``fileType`` "Plan", ``version`` 1, ``groundStation`` "QGroundControl", an empty
-        ``geoFence`` and ``rallyPoints``, and a ``mission`` (version 2) whose ``items`` are
+        ``fileType`` "Plan", ``version`` 1, ``groundStation`` "QGroundControl", the
+        ``geoFence``, empty ``rallyPoints``, and a ``mission`` (version 2) whose ``items`` are
         SimpleItems as laid out in the module docstring, numbered by ``doJumpId`` from 1.
         Each item's ``params`` holds latitude, longitude and altitude at positions 4, 5, 6;
         ``plannedHomePosition`` is ``[lat, lon, 0]`` of the first point.
@@ -209,7 +213,7 @@ def qgc_plan(
             "plannedHomePosition": [float(lats[0]), float(lons[0]), 0.0],
             "items": [_plan_item(item, jump_id) for jump_id, item in enumerate(items, start=1)],
         },
-        "geoFence": {"version": 2, "circles": [], "polygons": []},
+        "geoFence": dict(geofence) if geofence is not None else qgc_geofence(),
         "rallyPoints": {"version": 2, "points": []},
     }
 

@@ -10,6 +10,7 @@ from fastapi import Response
 
 from planner import PlanningError, PlanResult
 from service.exports import formats
+from service.exports.fences import FenceTerms, plan_geofence
 from service.flows import convert
 from service.flows.planning import PlanOutcome
 from service.maps.cache import MapEntry
@@ -83,7 +84,9 @@ def plan_response(outcome: PlanOutcome, map_id: str, uav: UAVSettings) -> PlanRe
     )
 
 
-def _mission(outcome: PlanOutcome, uav: UAVSettings, format: OutputFormat) -> Response:
+def _mission(
+    outcome: PlanOutcome, uav: UAVSettings, format: OutputFormat, near_m: float
+) -> Response:
     result = outcome.result
     path = result.path
     lon, lat = convert.lonlat_of(outcome.entry, path.points)
@@ -91,7 +94,13 @@ def _mission(outcome: PlanOutcome, uav: UAVSettings, format: OutputFormat) -> Re
     altitude, speed = convert.flat_cruise_m(uav), uav.speed_mps
     heights = result.level.heights_m if result.level is not None else None  # else flat
     if format == "qgc_plan":
-        document = formats.qgc_plan(lon, lat, altitude, speed, times_s=times, heights_m=heights)
+        envelope = convert.altitude_config(uav, at_level=True)
+        assert envelope is not None
+        terms = FenceTerms(outcome.zones, near_m, envelope.vertical_clearance_m)
+        fence = plan_geofence(outcome.entry, result, terms)
+        document = formats.qgc_plan(
+            lon, lat, altitude, speed, times_s=times, heights_m=heights, geofence=fence
+        )
         return _download(json.dumps(document), "application/json", "skyroute.plan")
     text = formats.qgc_wpl(lon, lat, altitude, speed, times_s=times, heights_m=heights)
     return _download(text, WPL_MEDIA_TYPE, "skyroute.waypoints")
@@ -103,10 +112,15 @@ def _download(content: str, media_type: str, filename: str) -> Response:
     return Response(content, media_type=media_type, headers=headers)
 
 
-def render_plan(outcome: PlanOutcome, request: PlanRequest, map_id: str) -> Response:
-    """The answer in the request's format."""
+def render_plan(
+    outcome: PlanOutcome, request: PlanRequest, map_id: str, geofence_near_m: float
+) -> Response:
+    """The answer in the request's format; a ``.plan``'s geofence holds the zones near.
+
+    ``geofence_near_m`` is how near (:mod:`service.exports.fences`).
+    """
     if request.format in ("qgc_plan", "wpl"):
-        return _mission(outcome, request.uav, request.format)
+        return _mission(outcome, request.uav, request.format, geofence_near_m)
     answer = plan_response(outcome, map_id, request.uav)
     if request.format == "json":
         return Response(answer.model_dump_json(), media_type="application/json")

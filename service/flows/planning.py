@@ -51,6 +51,7 @@ class PlanOutcome:
     result: PlanResult
     baselines: dict[str, PlanResult | PlanningError]
     plan_call_ms: float  # the main plan's planner call, measuring included
+    zones: ZoneTerms = ZoneTerms()  # the flight's terms: which zones held for it (a geofence's)
 
 
 @dataclass(frozen=True)
@@ -157,7 +158,7 @@ def run_plan(
             raise
         except PlanningError as error:  # a failed baseline is part of the comparison
             baselines[algorithm] = error
-    return PlanOutcome(entry, result, baselines, plan_call_ms)
+    return PlanOutcome(entry, result, baselines, plan_call_ms, zones)
 
 
 def plan_pair(

@@ -136,10 +136,13 @@ def _ed318_zone(parsed: tuple[ed318.UASZone | None, Any], reading: ZoneReading) 
 
 
 def _ed318_volume(geometry: Any, reading: ZoneReading) -> Volume:
+    circle = None
     if isinstance(geometry, ed318.Point):
         if geometry.extent is None:
             raise ZoneNotReadError("its geometry is a Point without a circle extent")
-        outline = circle_outline(geometry.coordinates, geometry.extent.radius, reading.frame)
+        outline, circle = circle_outline(
+            geometry.coordinates, geometry.extent.radius, reading.frame
+        )
     elif isinstance(geometry, ed318.Polygon):
         outline = polygon_outline(geometry.coordinates, reading.frame)
     elif isinstance(geometry, ed318.MultiPolygon):
@@ -152,11 +155,11 @@ def _ed318_volume(geometry: Any, reading: ZoneReading) -> Volume:
         )
     layer = geometry.layer
     if layer is None:  # no limits published: from the ground up, without end
-        return Volume(outline, (0.0, math.inf))
+        return Volume(outline, (0.0, math.inf), circle)
     in_feet = layer.uom.value == "ft"
     lower = Limit(layer.lower, layer.lowerReference.value, in_feet)
     upper = Limit(layer.upper, layer.upperReference.value, in_feet)
-    return Volume(outline, height_band(lower, upper, reading))
+    return Volume(outline, height_band(lower, upper, reading), circle)
 
 
 def _ed269_zone(zone: ed269.UASZoneVersion, reading: ZoneReading) -> _Zone:
@@ -171,10 +174,11 @@ def _ed269_zone(zone: ed269.UASZoneVersion, reading: ZoneReading) -> _Zone:
 
 def _ed269_volume(volume: ed269.UASZoneAirspaceVolume, reading: ZoneReading) -> Volume:
     projection = volume.horizontalProjection
+    circle = None
     if projection.type.value == "Circle":
         if projection.center is None or projection.radius is None:
             raise ZoneNotReadError("a Circle without its center or radius")
-        outline = circle_outline(projection.center, projection.radius, reading.frame)
+        outline, circle = circle_outline(projection.center, projection.radius, reading.frame)
     else:
         if not projection.coordinates:
             raise ZoneNotReadError("a Polygon without coordinates")
@@ -182,7 +186,7 @@ def _ed269_volume(volume: ed269.UASZoneAirspaceVolume, reading: ZoneReading) -> 
     in_feet = volume.uomDimensions.value == "FT"
     lower = Limit(volume.lowerLimit, volume.lowerVerticalReference.value, in_feet)
     upper = Limit(volume.upperLimit, volume.upperVerticalReference.value, in_feet)
-    return Volume(outline, height_band(lower, upper, reading))
+    return Volume(outline, height_band(lower, upper, reading), circle)
 
 
 def _raw_properties(raw: Any) -> Any:

@@ -19,7 +19,7 @@ from datetime import datetime
 import numpy as np
 import shapely
 
-from planner import ActivePeriod, LocalFrame, Obstacle, ObstacleKind
+from planner import ActivePeriod, LocalFrame, Obstacle, ObstacleKind, ZoneCircle
 
 __all__ = [
     "FEET_M",
@@ -126,14 +126,20 @@ def polygon_outline(rings: Sequence[Sequence[Sequence[float]]], frame: LocalFram
     return frame.project(shapely.Polygon(lonlat[0], lonlat[1:]))
 
 
-def circle_outline(centre: Sequence[float], radius_m: float, frame: LocalFrame):
-    """A circle round a lon/lat centre, as a polygon in the map's metres that contains it."""
+def circle_outline(
+    centre: Sequence[float], radius_m: float, frame: LocalFrame
+) -> tuple[shapely.Geometry, ZoneCircle]:
+    """A circle round a lon/lat centre, as a polygon in the map's metres that contains it.
+
+    With the circle itself, in the map's metres.
+    """
     if not 0 < radius_m <= 1e6:
         raise ZoneNotReadError("a circle needs a radius > 0 (and up to 1000 km)")
     lon, lat = _lonlat(centre)
     x, y = frame.to_local(np.asarray(lon), np.asarray(lat))
     widened = radius_m / math.cos(math.pi / (4 * _QUAD_SEGMENTS))
-    return shapely.Point(float(x), float(y)).buffer(widened, quad_segs=_QUAD_SEGMENTS)
+    outline = shapely.Point(float(x), float(y)).buffer(widened, quad_segs=_QUAD_SEGMENTS)
+    return outline, ZoneCircle(float(x), float(y), float(radius_m))
 
 
 def restricted(kind: str, identifier: str) -> str | None:
@@ -165,10 +171,11 @@ def period_of(start: datetime | None, end: datetime | None) -> ActivePeriod:
 
 @dataclass(frozen=True)
 class Volume:
-    """One volume of a zone: its outline (metres) and its band above ground."""
+    """One volume of a zone: its outline (metres), its band above ground, its circle if one."""
 
     outline: shapely.Geometry
     band: tuple[float, float]
+    circle: ZoneCircle | None = None
 
 
 def zone_obstacles(
@@ -182,6 +189,14 @@ def zone_obstacles(
         [identifier] if len(volumes) == 1 else [f"{identifier}#{k}" for k in range(len(volumes))]
     )
     return [
-        Obstacle(name, volume.outline, ObstacleKind.NO_FLY, *volume.band, active, authorization)
+        Obstacle(
+            name,
+            volume.outline,
+            ObstacleKind.NO_FLY,
+            *volume.band,
+            active,
+            authorization,
+            volume.circle,
+        )
         for name, volume in zip(named, volumes, strict=True)
     ]

@@ -23,7 +23,8 @@ def _plan_and_render(
     runtime: Runtime, body: PlanRequest, deadline: Deadline, tenant: str
 ) -> Response:
     outcome = planning.run_plan(runtime, body, deadline, tenant)
-    response = outputs.render_plan(outcome, body, body.map_id or outcome.entry.map_id)
+    near_m = runtime.settings.geofence_near_m
+    response = outputs.render_plan(outcome, body, body.map_id or outcome.entry.map_id, near_m)
     response.headers["Server-Timing"] = (
         f'plan;dur={outcome.plan_call_ms:.3f};desc="planner call with metrics", '
         f'search;dur={outcome.result.metrics.planning_ms:.3f};desc="metrics.planning_ms"'
