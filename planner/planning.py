@@ -20,6 +20,7 @@ from planner.core.types import Bounds, PlanResult, TimedPath
 from planner.core.zones import ZoneTerms
 from planner.geometry.metrics import SearchFacts, measure
 from planner.geometry.obstacles import ObstacleLike
+from planner.moving.bands import tracks_in_reach
 from planner.moving.tracks import Track
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
@@ -102,7 +103,9 @@ def plan(
     departs at t = 0) the plan is time-aware (:mod:`planner.timed.pipeline`): it keeps the
     separation from every
     track at every instant, may wait (``uav.can_hover``), and its metrics carry the
-    separations; it raises :class:`planner.NoSafePlanError` where no plan keeps them (an
+    separations; with ``uav.altitude`` a track whose band of heights stays clear of the
+    flight's (:mod:`planner.moving.bands`) is left out, and where every track is the plan is
+    made as without them; it raises :class:`planner.NoSafePlanError` where no plan keeps them (an
     endpoint that no grid joins raises :class:`planner.PointNotJoinedError` first, as without
     movers). The grid algorithms take it (``astar_apf`` with the potential, ``astar_smooth``
     without, ``astar`` without shortcuts); ``apf`` is the reactive, velocity-aware descent.
@@ -136,7 +139,8 @@ def plan(
     config = replace(config, algorithm=Algorithm(algorithm))
     city = _as_map(obstacles_or_map, bounds, resolution)
     uav = uav or UAVConfig()
-    call = _Call(city, start, goal, uav, config, deadline, tuple(moving_obstacles), started)
+    movers = tracks_in_reach(moving_obstacles, uav.altitude)  # none: as without them
+    call = _Call(city, start, goal, uav, config, deadline, movers, started)
     if zones is None or len(city.world.ruled) == 0:
         return call.on(None)
     holding = holding_zones(city.world, zones, config.time_aware.horizon_s)

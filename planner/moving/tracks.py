@@ -4,7 +4,8 @@ A track is given by time-stamped samples (seconds from the UAV's departure, posi
 in the map's local frame). Between samples it moves linearly; before the first sample it holds
 the first position; after the last it goes on at ``velocity_after_mps`` (by default the last
 segment's velocity, zero for a single sample or when the last two samples share a position,
-which is how a finished plan "holds" at its goal).
+which is how a finished plan "holds" at its goal). A track may fly in a band of heights,
+``z_min_m`` to ``z_max_m`` above ground (by default every height: it meets a UAV at any level).
 
 >>> heli = Track.from_samples("heli-1", 5.0, [(0.0, (120.0, 40.0)), (30.0, (120.0, 340.0))])
 >>> heli.position_at(15.0).tolist(), heli.position_at(40.0).tolist()
@@ -17,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NoReturn
 
 import numpy as np
@@ -40,7 +41,8 @@ class Track:
     """One moving obstacle: ``times_s`` (N, strictly increasing), ``positions_m`` (N x 2).
 
     Build it with :meth:`from_samples` or :meth:`constant_velocity`, which validate; the
-    arrays are read-only.
+    arrays are read-only. ``z_min_m`` and ``z_max_m`` are the heights it flies between
+    (metres above ground; by default from the ground up without end).
     """
 
     id: str
@@ -48,6 +50,8 @@ class Track:
     times_s: np.ndarray
     positions_m: np.ndarray
     velocity_after_mps: np.ndarray
+    z_min_m: float = 0.0
+    z_max_m: float = math.inf
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -60,10 +64,13 @@ class Track:
         samples: Sequence[Sample],
         *,
         velocity_after_mps: Sequence[float] | None = None,
+        z_min_m: float = 0.0,
+        z_max_m: float = math.inf,
     ) -> Track:
         """A track through ``(t_s, (x, y))`` samples; raises :class:`InvalidTrackError`.
 
-        ``velocity_after_mps`` overrides the velocity after the last sample.
+        ``velocity_after_mps`` overrides the velocity after the last sample; ``z_min_m`` and
+        ``z_max_m`` give its band of heights.
 
         >>> Track.from_samples("bird", 0.3, [(1.0, (0, 0)), (1.0, (1, 1))])
         Traceback (most recent call last):
@@ -93,7 +100,15 @@ class Track:
             velocity = _last_velocity(times, positions)
         else:
             velocity = np.array([float(v) for v in velocity_after_mps])
-        return cls(str(id), float(radius_m), _frozen(times), _frozen(positions), _frozen(velocity))
+        return cls(
+            str(id),
+            float(radius_m),
+            _frozen(times),
+            _frozen(positions),
+            _frozen(velocity),
+            float(z_min_m),
+            float(z_max_m),
+        )
 
     @classmethod
     def constant_velocity(
@@ -103,16 +118,26 @@ class Track:
         t_s: float,
         position: Sequence[float],
         velocity: Sequence[float],
+        *,
+        z_min_m: float = 0.0,
+        z_max_m: float = math.inf,
     ) -> Track:
         """A track at ``position`` at time ``t_s`` moving at ``velocity`` (m/s) ever after.
 
-        Before ``t_s`` it holds ``position``.
+        Before ``t_s`` it holds ``position``; ``z_min_m`` and ``z_max_m`` give its band.
 
         >>> uav = Track.constant_velocity("uav-7", 0.5, 0.0, (300.0, 80.0), (-4.0, 0.0))
         >>> uav.position_at(2.5).tolist()
         [290.0, 80.0]
         """
-        return cls.from_samples(id, radius_m, [(t_s, position)], velocity_after_mps=velocity)
+        return cls.from_samples(
+            id,
+            radius_m,
+            [(t_s, position)],
+            velocity_after_mps=velocity,
+            z_min_m=z_min_m,
+            z_max_m=z_max_m,
+        )
 
     @property
     def start_s(self) -> float:
@@ -176,12 +201,16 @@ class Track:
         times = np.append(self.times_s[before], t)
         positions = np.vstack([self.positions_m[before], self.position_at(t)])
         velocity = np.zeros(2) if len(times) == 1 else self.velocity_at(float(times[-2]))
-        return Track(self.id, self.radius_m, _frozen(times), _frozen(positions), _frozen(velocity))
+        return replace(
+            self,
+            times_s=_frozen(times),
+            positions_m=_frozen(positions),
+            velocity_after_mps=_frozen(velocity),
+        )
 
     def shifted(self, dt_s: float) -> Track:
         """The same motion with every time moved by ``dt_s`` (a plan re-based in time)."""
-        times = _frozen(self.times_s + dt_s)
-        return Track(self.id, self.radius_m, times, self.positions_m, self.velocity_after_mps)
+        return replace(self, times_s=_frozen(self.times_s + dt_s))
 
 
 def _last_velocity(times: np.ndarray, positions: np.ndarray) -> np.ndarray:
@@ -209,3 +238,10 @@ def _validate(track: Track) -> None:
         fail(f"the radius must be positive, got {track.radius_m:g}", "radius_not_positive")
     if len(times) > 1 and not (np.diff(times) > 0).all():
         fail("sample times must be strictly increasing", "times_not_increasing")
+    low, high = track.z_min_m, track.z_max_m
+    if not (math.isfinite(low) and low >= 0 and high > low):  # NaN fails too
+        fail(
+            f"its band of heights must run from a finite z_min_m >= 0 up to a higher z_max_m, "
+            f"got {low:g} m to {high:g} m",
+            "bad_band",
+        )

@@ -22,6 +22,7 @@ import shapely
 from planner.core.config import AltitudeConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import InvalidPointError, PointInMarginError, PointInObstacleError
+from planner.core.heights import band_reaches
 from planner.core.types import Obstacle
 from planner.geometry.world import World
 from planner.problem.maps import PlanningMap
@@ -77,7 +78,7 @@ def reaching(world: World, low_m: float, high_m: float, clearance_m: float) -> n
     An obstacle reaches them unless its top plus ``clearance_m`` is at most ``low_m`` or its
     underside is at least ``high_m`` plus ``clearance_m``.
     """
-    return (world.tops_m + clearance_m > low_m) & (world.bases_m < high_m + clearance_m)
+    return band_reaches(world.bases_m, world.tops_m, low_m, high_m, clearance_m)
 
 
 def level_map(

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 
 from planner.core.config import PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
+from planner.moving.bands import tracks_met
 from planner.moving.movers import MoverPack
 from planner.moving.tracks import Track
 from planner.problem.endpoints import check_endpoint
@@ -80,11 +81,15 @@ class PlanningProblem:
         return self.uav.required_clearance_m
 
     def packed_movers(self) -> MoverPack:
-        """The moving obstacles packed for the kernels, with the separation each requires.
+        """The moving obstacles it can meet, packed for the kernels, with their separations.
 
-        Packing copies every sample: a plan packs once and passes the pack down.
+        At a level only the tracks whose band reaches the flight's heights
+        (:func:`planner.moving.bands.tracks_met`); the time-aware plans and their separation
+        checks read the movers from this pack. Packing copies every sample: a plan packs once
+        and passes the pack down.
         """
-        return MoverPack.of(self.moving_obstacles, self.required_clearance_m)
+        met = tracks_met(self.moving_obstacles, self.uav.altitude)
+        return MoverPack.of(met, self.required_clearance_m)
 
     def between(self, start: Point, goal: Point) -> PlanningProblem:
         """The same problem between other endpoints (a local detour, a replan)."""

@@ -26,6 +26,7 @@ import numpy as np
 from planner.core.errors import BeyondHorizonError, NoSafePlanError
 from planner.core.types import PlanResult, TimedPath
 from planner.geometry.metrics import path_length
+from planner.moving.bands import tracks_met
 from planner.moving.movers import MoverPack
 from planner.moving.separation import separations
 from planner.moving.tracks import Track
@@ -51,7 +52,13 @@ def _observed(
         return tuple(tracks)
     if observe == "snapshot":
         return tuple(
-            Track.from_samples(t.id, t.radius_m, [(now_s, tuple(t.position_at(now_s)))])
+            Track.from_samples(
+                t.id,
+                t.radius_m,
+                [(now_s, tuple(t.position_at(now_s)))],
+                z_min_m=t.z_min_m,
+                z_max_m=t.z_max_m,
+            )
             for t in tracks
         )
     seen = (track.observed_until(now_s) for track in tracks)
@@ -198,8 +205,11 @@ def simulate(
     """Fly ``problem`` among ``true_tracks``; yields the events of the closed loop.
 
     ``problem.moving_obstacles`` is ignored: what the vehicle knows comes from observing
-    ``true_tracks`` as ``sim.observe`` says.
+    ``true_tracks`` as ``sim.observe`` says. At a level the tracks whose band does not reach
+    the flight's heights are left out, observed and measured alike
+    (:func:`planner.moving.bands.tracks_met`).
     """
+    true_tracks = tracks_met(true_tracks, problem.uav.altitude)
     flight = _Flight([0.0], [np.asarray(problem.start, dtype=float)])
     predictions = _Predictions()
     plan: PlanResult | None = None

@@ -79,8 +79,8 @@ class ReplanSession:
         return self._check()
 
     def _packed(self) -> MoverPack:
-        """The predicted tracks packed (once per decision)."""
-        return MoverPack.of(self.tracks, self.problem.uav.required_clearance_m)
+        """The predicted tracks it can meet, packed (once per decision)."""
+        return replace(self.problem, moving_obstacles=self.tracks).packed_movers()
 
     def _check(self) -> ReplanEvent | None:
         movers = self._packed()

@@ -10,6 +10,7 @@ the field (a reason without one stays the planner's ``invalid_track``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -53,17 +54,26 @@ def _local_points(entry: MapEntry, points: np.ndarray) -> np.ndarray:
 
 def _build(obstacle: MovingObstacleIn, entry: MapEntry) -> Track:
     """The planner's track of one request obstacle (raises the planner's track errors)."""
+    low = obstacle.z_min_m or 0.0
+    high = obstacle.z_max_m if obstacle.z_max_m is not None else math.inf
     if obstacle.samples is not None:
         times = [sample.t for sample in obstacle.samples]
         raw = np.array([sample.position for sample in obstacle.samples], dtype=float)
         positions = _local_points(entry, raw)
+        samples = list(zip(times, positions.tolist(), strict=True))
         return Track.from_samples(
-            obstacle.id, obstacle.radius_m, list(zip(times, positions.tolist(), strict=True))
+            obstacle.id, obstacle.radius_m, samples, z_min_m=low, z_max_m=high
         )
     assert obstacle.position is not None and obstacle.velocity is not None
     position = _local_points(entry, np.array([obstacle.position], dtype=float))[0]
     return Track.constant_velocity(
-        obstacle.id, obstacle.radius_m, obstacle.t or 0.0, tuple(position), obstacle.velocity
+        obstacle.id,
+        obstacle.radius_m,
+        obstacle.t or 0.0,
+        tuple(position),
+        obstacle.velocity,
+        z_min_m=low,
+        z_max_m=high,
     )
 
 

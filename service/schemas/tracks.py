@@ -27,6 +27,7 @@ _TIME_LIMIT_S = 1e6  # about 11 days either way of the departure
 _SPEED_LIMIT = 1e4  # the settings' max_track_speed_mps is the real limit
 
 Seconds = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-_TIME_LIMIT_S)]
+Height = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0, le=100_000)]
 Velocity = tuple[
     Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-_SPEED_LIMIT, le=_SPEED_LIMIT)],
     Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-_SPEED_LIMIT, le=_SPEED_LIMIT)],
@@ -83,6 +84,20 @@ class MovingObstacleIn(StrictModel):
         description="Velocity in metres per second, [east, north] (constant-velocity form).",
         examples=[[-4.0, 0.0]],
     )
+    z_min_m: Height | None = Field(
+        None,
+        description="The lowest it flies, metres above ground (default 0: from the ground). A "
+        "plan at a level (uav.altitude, or a map with heights) leaves out an obstacle whose "
+        "band stays the vertical clearance clear of the heights it flies: the ground up to "
+        "its cruise.",
+        examples=[150.0],
+    )
+    z_max_m: Height | None = Field(
+        None,
+        description="The highest it flies, metres above ground (default: without end); above "
+        "z_min_m.",
+        examples=[300.0],
+    )
 
     @model_validator(mode="after")
     def _one_form(self) -> MovingObstacleIn:
@@ -93,6 +108,8 @@ class MovingObstacleIn(StrictModel):
             raise ValueError("the constant-velocity form needs both 'position' and 'velocity'")
         if self.samples is not None and self.t is not None:
             raise ValueError("'t' belongs to the constant-velocity form; samples carry their own")
+        if self.z_max_m is not None and self.z_max_m <= (self.z_min_m or 0.0):
+            raise ValueError("z_max_m must be above z_min_m (or above the ground)")
         return self
 
 

@@ -100,6 +100,10 @@ def test_a_bad_track_is_a_problem_with_its_own_code(client, obstacle, code, fiel
         ({"id": "a", "radius_m": 1.0, "samples": []}, "at least 1"),
         ({"id": "", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0]}, "at least 1"),
         ({"id": "a", "radius_m": "1", "position": [5, 5], "velocity": [0, 0]}, "valid number"),
+        ({"id": "a", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0], "z_min_m": 60,
+          "z_max_m": 60}, "z_max_m must be above z_min_m"),
+        ({"id": "a", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0], "z_min_m": -5},
+         "greater than or equal to 0"),
     ],
 )  # fmt: skip
 def test_a_malformed_track_is_a_validation_problem(client, obstacle, message):
@@ -352,3 +356,30 @@ def test_a_point_in_a_courtyard_no_grid_reaches_is_not_joined(client, which, mov
     body = {"map": YARD_MAP, **ends, "moving_obstacles": [crossing] if moving else []}
     problem = _problem(client, body)
     assert (problem["code"], problem["field"]) == (f"{which}_not_joined", which)
+
+
+# --- a band of heights ------------------------------------------------------------------------
+
+HELI = {
+    "id": "heli",
+    "radius_m": 5.0,
+    "t": 0.0,
+    "position": [100.0, -10.0],
+    "velocity": [0.0, 60.0 / 22.5],
+}  # fmt: skip  (on the line when the UAV gets there)
+
+
+def test_a_helicopter_above_the_uav_s_heights_is_flown_under_and_one_at_them_avoided(client):
+    envelope = {"altitude": {"min_m": 20, "max_m": 60, "cruise_m": 40}}
+    alone = client.post("/v1/plan", json={**_body(), "uav": envelope}).json()
+    high = {**HELI, "z_min_m": 150.0, "z_max_m": 300.0}
+    under = client.post("/v1/plan", json={**_body(high), "uav": envelope}).json()
+    assert under["waypoints"] == alone["waypoints"]  # at its level, as without the helicopter
+    assert under["metrics"]["separations"] == []
+    level = {**HELI, "z_min_m": 20.0, "z_max_m": 60.0}
+    met = client.post("/v1/plan", json={**_body(level), "uav": envelope}).json()
+    (separation,) = met["metrics"]["separations"]
+    assert separation["distance_m"] >= 0.5 + 0.6 + 5.0 - 1e-6
+    flat = client.post("/v1/plan", json=_body(high)).json()  # no envelope: every mover counts
+    assert [s["obstacle_id"] for s in flat["metrics"]["separations"]] == ["heli"]
+    assert flat["metrics"]["separations"][0]["distance_m"] >= 0.5 + 0.6 + 5.0 - 1e-6
