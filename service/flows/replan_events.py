@@ -2,7 +2,8 @@
 
 One function per direction of the conversion, beside :mod:`service.flows.convert` (plans, maps) and
 :mod:`service.flows.tracks` (tracks): positions come back in the map's frame, infinite distances as
-null.
+null. A flight with a vertical envelope is flown at its preferred cruise (:func:`cruise_of`):
+its plans' waypoints carry that z and their metrics that cruise, as ``POST /v1/plan``'s do.
 """
 
 from __future__ import annotations
@@ -12,9 +13,10 @@ import math
 import numpy as np
 from pydantic import BaseModel
 
-from planner import DoneEvent, PlanEvent, PlanResult, ProgressEvent, ReplanEvent
+from planner import DoneEvent, PlanEvent, PlanningProblem, PlanResult, ProgressEvent, ReplanEvent
 from service.flows import convert
 from service.maps.cache import MapEntry
+from service.schemas.plan import Waypoint, Waypoint3D
 from service.schemas.streaming import (
     DoneData,
     FlightMetrics,
@@ -25,18 +27,26 @@ from service.schemas.streaming import (
     TimedPlan,
 )
 
-__all__ = ["event_out", "time_of", "timed_plan"]
+__all__ = ["cruise_of", "event_out", "time_of", "timed_plan"]
 
 
 def _finite_or_none(value: float | None) -> float | None:
     return value if value is not None and math.isfinite(value) else None
 
 
-def timed_plan(entry: MapEntry, plan: PlanResult) -> TimedPlan:
-    """A plan with its absolute times and metrics, in the map's frame."""
-    return TimedPlan(
-        waypoints=convert.waypoints_out(entry, plan.path), metrics=convert.metrics_out(plan)
-    )
+def cruise_of(problem: PlanningProblem) -> float | None:
+    """The height a flight among movers is written at: its envelope's cruise (None: flat)."""
+    altitude = problem.uav.altitude
+    return altitude.preferred_cruise_m if altitude is not None else None
+
+
+def timed_plan(entry: MapEntry, plan: PlanResult, cruise_m: float | None = None) -> TimedPlan:
+    """A plan with its absolute times and metrics, in the map's frame; z at ``cruise_m``."""
+    if cruise_m is None:
+        waypoints: list[Waypoint3D] | list[Waypoint] = convert.waypoints_out(entry, plan.path)
+    else:
+        waypoints = convert.waypoints_3d(entry, plan, cruise_m)
+    return TimedPlan(waypoints=waypoints, metrics=convert.metrics_out(plan, cruise_m))
 
 
 def _done(entry: MapEntry, event: DoneEvent) -> DoneData:
@@ -59,16 +69,18 @@ def _done(entry: MapEntry, event: DoneEvent) -> DoneData:
     )
 
 
-def event_out(entry: MapEntry, event: object) -> tuple[str, BaseModel]:
-    """The stream's event name and data for one event of the simulation."""
+def event_out(
+    entry: MapEntry, event: object, cruise_m: float | None = None
+) -> tuple[str, BaseModel]:
+    """The stream's event name and data for one event of the simulation (z at ``cruise_m``)."""
     if isinstance(event, PlanEvent):
-        plan = timed_plan(entry, event.plan)
+        plan = timed_plan(entry, event.plan, cruise_m)
         return "plan", PlanData(time_s=float(event.plan.times_s[0]), plan=plan)
     if isinstance(event, ReplanEvent):
         reason = event.reason
         return "replan", ReplanData(
             time_s=float(event.plan.times_s[0]),
-            plan=timed_plan(entry, event.plan),
+            plan=timed_plan(entry, event.plan, cruise_m),
             reason=ReplanReasonOut(
                 obstacle_id=reason.obstacle_id,
                 conflict_time_s=_finite_or_none(reason.conflict_time_s),

@@ -105,7 +105,7 @@ def _start(
         raise
     state.entry, state.session = entry, session
     state.endpoints = (message.start, message.goal)
-    plan = replan_events.timed_plan(entry, session.plan)
+    plan = replan_events.timed_plan(entry, session.plan, replan_events.cruise_of(session.problem))
     data = PlanData(time_s=float(session.plan.times_s[0]), plan=plan)
     return {"type": "plan", **data.model_dump(mode="json")}
 
@@ -157,7 +157,7 @@ def handle(
         raise restated from None
     if event is None:
         return None
-    name, data = replan_events.event_out(entry, event)
+    name, data = replan_events.event_out(entry, event, replan_events.cruise_of(session.problem))
     assert isinstance(data, ReplanData) and name == "replan"
     runtime.metrics.replan_events.labels(event=name).inc()
     return {"type": "replan", **data.model_dump(mode="json")}

@@ -72,17 +72,20 @@ def problem_of(
 ) -> PlanningProblem:
     """The planner's problem for a request's endpoints (checked), vehicle and tuning.
 
-    An endpoint's error is said in the caller's frame.
+    The vehicle has its vertical envelope where the request gives one or the map has heights
+    (the flight is then written at its preferred cruise, and movers out of its heights are
+    left out: :mod:`planner.moving.bands`). An endpoint's error is said in the caller's frame.
     """
     start, goal = (convert.to_local(entry, point) for point in endpoints)
     config = convert.planner_config(settings, runtime.settings.planning_deadline_s)
     config = replace(config, algorithm=Algorithm(settings.algorithm))
+    altitude = convert.altitude_config(uav, entry.has_heights)
     try:
         return PlanningProblem.checked(
             entry.grid_map("replanning streams and sessions", [(start, goal)], deadline),
             start,
             goal,
-            convert.uav_config(uav),
+            convert.uav_config(uav, altitude),
             config,
             deadline,
         )
@@ -133,7 +136,8 @@ def _pull(
         event = next(events, _END)
         if event is _END:
             return _END
-        name, data = replan_events.event_out(flight.entry, event)
+        cruise_m = replan_events.cruise_of(flight.problem)
+        name, data = replan_events.event_out(flight.entry, event, cruise_m)
         runtime.metrics.replan_events.labels(event=name).inc()
         return name, data
     finally:

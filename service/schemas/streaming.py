@@ -15,10 +15,10 @@ from pydantic import BaseModel, Field
 
 from service.schemas.common import Flag, Point, StrictModel
 from service.schemas.maps import MapReference
-from service.schemas.plan import PlanMetrics, Waypoint
+from service.schemas.plan import PlanMetrics, Waypoint, Waypoint3D
 from service.schemas.problems import Problem
 from service.schemas.tracks import MovingObstacleIn, SeparationOut
-from service.schemas.tuning import PlannerSettings, UAVSettings
+from service.schemas.tuning import PlannerSettings, PlanUAVSettings
 
 __all__ = [
     "STREAM_EVENTS",
@@ -38,6 +38,11 @@ __all__ = [
 ]
 
 Seconds = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+_UAV = (
+    "The vehicle. With a vertical envelope (altitude, or on a map with heights) the flight is "
+    "flown at its preferred cruise (flat among the movers, obstacles walls), its plans' "
+    "waypoints carry that z, and a mover whose band of heights it cannot meet is left out."
+)
 ReplanMethod = Literal["apf_detour", "replan"]
 FlightStatus = Literal["reached", "no_safe_plan", "timeout"]
 
@@ -70,7 +75,7 @@ class ReplanStreamRequest(MapReference):
 
     start: Point
     goal: Point
-    uav: UAVSettings = Field(default_factory=UAVSettings, description="The vehicle.")
+    uav: PlanUAVSettings = Field(default_factory=PlanUAVSettings, description=_UAV)
     planner: PlannerSettings = Field(
         default_factory=PlannerSettings, description="Algorithm and tuning."
     )
@@ -88,7 +93,10 @@ class ReplanStreamRequest(MapReference):
 class TimedPlan(BaseModel):
     """A plan: waypoints with absolute times (seconds from departure) and its figures."""
 
-    waypoints: list[Waypoint] = Field(description="The path, timed; a wait is two waypoints.")
+    waypoints: list[Waypoint3D] | list[Waypoint] = Field(
+        description="The path, timed; a wait is two waypoints. With z (metres above ground, "
+        "the cruise) when the flight has a vertical envelope, as POST /v1/plan's answer."
+    )
     metrics: PlanMetrics = Field(description="Figures of the plan.")
 
 
@@ -172,7 +180,7 @@ class SessionStart(MapReference):
     type: Literal["start"]
     start: Point
     goal: Point
-    uav: UAVSettings = Field(default_factory=UAVSettings, description="The vehicle.")
+    uav: PlanUAVSettings = Field(default_factory=PlanUAVSettings, description=_UAV)
     planner: PlannerSettings = Field(
         default_factory=PlannerSettings, description="Algorithm and tuning."
     )

@@ -96,7 +96,7 @@ class AltitudeSettings(StrictModel):
 
 
 class PlanUAVSettings(UAVSettings):
-    """The vehicle of a static plan or batch, which may also give its vertical envelope."""
+    """The vehicle of a plan, batch, stream or session; it may give its vertical envelope."""
 
     altitude: AltitudeSettings | None = Field(
         None,

@@ -372,3 +372,21 @@ def test_at_a_shutdown_a_stream_ends_with_shutting_down_and_the_id_to_resume_aft
     last, before = events[-1], events[-2]
     assert (last.event, last.data.code, last.data.status) == ("error", "shutting_down", 503)
     assert last.id == before.id and f"Last-Event-ID: {before.id}" in last.data.detail
+
+
+def test_a_flight_with_a_vertical_envelope_carries_z_on_its_plans_waypoints(client, history_events):
+    envelope = {"altitude": {"min_m": 20, "max_m": 60, "cruise_m": 40}}
+    at_level = _events(client, _body(uav=envelope))
+    plans = [(n, d) for n, _, d in at_level if n in ("plan", "replan")]
+    flat = [(n, d) for n, _, d in history_events if n in ("plan", "replan")]
+    assert [n for n, _ in plans] == [n for n, _ in flat] == ["plan", "replan"]
+    for (_, level), (_, plain) in zip(plans, flat, strict=True):
+        waypoints = level["plan"]["waypoints"]
+        assert {w["z"] for w in waypoints} == {40.0} and level["plan"]["metrics"]["cruise_m"] == 40
+        assert [{k: w[k] for k in "xyt"} for w in waypoints] == plain["plan"]["waypoints"]
+        assert all("z" not in w for w in plain["plan"]["waypoints"])  # flat: as before
+        STREAM_EVENTS["plan"].model_validate(level)
+    shed = {"id": "shed", "polygon": [[60, 70], [80, 70], [80, 90], [60, 90]], "height_m": 8}
+    heights = {**OPEN_MAP, "obstacles": [shed]}  # a map with heights: the default envelope
+    first = _events(client, _body(map=heights, moving_obstacles=[]))[0]
+    assert first[0] == "plan" and {w["z"] for w in first[2]["plan"]["waypoints"]} == {30.0}

@@ -384,3 +384,25 @@ def test_a_large_message_validated_past_the_step_s_deadline_is_a_timeout(make_cl
             assert "(during validating the message)" in reply["problem"]["detail"]
             ws.send_json({"type": "ping"})
             assert ws.receive_json() == {"type": "pong"}
+
+
+def test_a_session_with_a_vertical_envelope_carries_z_on_its_plans_waypoints(client):
+    envelope = {"altitude": {"min_m": 20, "max_m": 60, "cruise_m": 45}}
+    with client.websocket_connect("/v1/replan/ws") as ws:
+        ws.send_json({**START_MESSAGE, "uav": envelope})
+        first = ws.receive_json()
+        assert first["type"] == "plan"
+        assert {w["z"] for w in first["plan"]["waypoints"]} == {45.0}
+        for t, x in ((0.0, 150.0), (1.0, 146.0)):  # head-on down the line, as above
+            ws.send_json(
+                {"type": "observation", "obstacle_id": "uav-9", "radius_m": 1.0, "t": t,
+                 "position": [x, 50.0]}
+            )  # fmt: skip
+        ws.send_json({"type": "ping"})
+        replies = []
+        while (reply := ws.receive_json())["type"] != "pong":
+            replies.append(reply)
+        assert replies and replies[-1]["type"] == "replan"
+        assert {w["z"] for w in replies[-1]["plan"]["waypoints"]} == {45.0}
+    with client.websocket_connect("/v1/replan/ws") as ws:
+        assert all("z" not in w for w in _start(ws)["plan"]["waypoints"])  # flat: as before
