@@ -1,465 +1,462 @@
 // skyroute viewer: draws a map, plans between two clicked points, shows the path, the compared
 // baselines, the point of smallest clearance and the metrics; plays a replanning run from the
 // service's event stream. Plain JavaScript on Leaflet; every request goes to this service.
-"use strict";
 
-(() => {
-  const COLOURS = { astar_apf: "#1a5fd0", astar: "#e8710a", apf: "#9334e6", astar_smooth: "#188038" };
-  const BUILDING = { color: "#8c867b", weight: 1, fillColor: "#b9b4aa", fillOpacity: 1 };
-  const NO_FLY = { color: "#e06666", weight: 1, fillColor: "#e06666", fillOpacity: 0.3 };
-  const EARTH_RADIUS_M = 6371008.8;
-  const DRAW_ALL_UP_TO = 5000; // obstacles drawn as SVG, all at once; past it (a city) a canvas of the view
-  const MAX_DRAWN = 15000; // the most obstacles a city's view draws
-  const NEAR_M = 60; // how far from the path the closest approach looks first
-  const $ = (id) => document.getElementById(id);
-  const state = {
-    leaflet: null, ref: null, doc: null, geographic: false, obstacles: [], drawn: 0, project: null,
-    start: null, goal: null, layers: null, plan: null, uploads: 0, replaying: null, replayLayer: null,
-  };
+const COLOURS = { astar_apf: "#1a5fd0", astar: "#e8710a", apf: "#9334e6", astar_smooth: "#188038" };
+const BUILDING = { color: "#8c867b", weight: 1, fillColor: "#b9b4aa", fillOpacity: 1 };
+const NO_FLY = { color: "#e06666", weight: 1, fillColor: "#e06666", fillOpacity: 0.3 };
+const EARTH_RADIUS_M = 6371008.8;
+const DRAW_ALL_UP_TO = 5000; // obstacles drawn as SVG, all at once; past it (a city) a canvas of the view
+const MAX_DRAWN = 15000; // the most obstacles a city's view draws
+const NEAR_M = 60; // how far from the path the closest approach looks first
+const $ = (id) => document.getElementById(id);
+const state = {
+  leaflet: null, ref: null, doc: null, geographic: false, obstacles: [], drawn: 0, project: null,
+  start: null, goal: null, layers: null, plan: null, uploads: 0, replaying: null, replayLayer: null,
+};
 
-  // --- talking to the service ------------------------------------------------------------
-  function headers() {
-    const result = { "Content-Type": "application/json", Accept: "application/json, application/problem+json" };
-    const key = $("api-key").value;
-    if (key) result["X-API-Key"] = key;
-    return result;
+// --- talking to the service ------------------------------------------------------------
+function headers() {
+  const result = { "Content-Type": "application/json", Accept: "application/json, application/problem+json" };
+  const key = $("api-key").value;
+  if (key) result["X-API-Key"] = key;
+  return result;
+}
+
+async function api(method, path, body) {
+  const response = await fetch(path, { method, headers: headers(), body: body ? JSON.stringify(body) : undefined });
+  const data = await response.json().catch(() => null);
+  if (!response.ok) {
+    const problem = data || {};
+    const error = new Error(`${problem.detail || response.statusText} (${problem.code || response.status})`);
+    error.problem = problem;
+    throw error;
   }
+  return data;
+}
 
-  async function api(method, path, body) {
-    const response = await fetch(path, { method, headers: headers(), body: body ? JSON.stringify(body) : undefined });
-    const data = await response.json().catch(() => null);
-    if (!response.ok) {
-      const problem = data || {};
-      const error = new Error(`${problem.detail || response.statusText} (${problem.code || response.status})`);
-      error.problem = problem;
-      throw error;
-    }
-    return data;
-  }
+function say(text, isError = false) {
+  const status = $("status");
+  status.textContent = text;
+  status.classList.toggle("error", isError);
+}
 
-  function say(text, isError = false) {
-    const status = $("status");
-    status.textContent = text;
-    status.classList.toggle("error", isError);
-  }
+// --- the map ---------------------------------------------------------------------------
+const toLatLng = (point) => L.latLng(point[1], point[0]); // local: (y, x); GeoJSON: (lat, lon)
+const fromLatLng = (latlng) => [latlng.lng, latlng.lat];
 
-  // --- the map ---------------------------------------------------------------------------
-  const toLatLng = (point) => L.latLng(point[1], point[0]); // local: (y, x); GeoJSON: (lat, lon)
-  const fromLatLng = (latlng) => [latlng.lng, latlng.lat];
-
-  function projection(doc, geographic) {
-    if (!geographic) return { forward: (p) => [p[0], p[1]], inverse: (p) => [p[0], p[1]] };
-    let lonMin = Infinity, lonMax = -Infinity, latMin = Infinity, latMax = -Infinity; // no spread: a city has millions
-    for (const f of doc.features) {
-      forEachRing(f.geometry, (ring) => ring.forEach((p) => {
-        lonMin = Math.min(lonMin, p[0]); lonMax = Math.max(lonMax, p[0]); latMin = Math.min(latMin, p[1]); latMax = Math.max(latMax, p[1]);
-      }));
-    }
-    const lon0 = (lonMin + lonMax) / 2, lat0 = (latMin + latMax) / 2;
-    const kx = (Math.PI / 180) * EARTH_RADIUS_M * Math.cos((lat0 * Math.PI) / 180), ky = (Math.PI / 180) * EARTH_RADIUS_M;
-    return { forward: (p) => [(p[0] - lon0) * kx, (p[1] - lat0) * ky], inverse: (p) => [p[0] / kx + lon0, p[1] / ky + lat0] };
-  }
-
-  function forEachRing(geometry, visit) {
-    if (!geometry) return;
-    if (geometry.type === "Polygon") geometry.coordinates.forEach(visit);
-    if (geometry.type === "MultiPolygon") geometry.coordinates.forEach((poly) => poly.forEach(visit));
-  }
-
-  function obstacleRings(doc, geographic) {
-    // [{id, kind, rings: [[x, y], ...][]}] in the map's frame
-    if (!geographic) return (doc.obstacles || []).map((o, i) => ({ id: o.id ?? String(i), kind: o.kind || "building", rings: [o.polygon, ...(o.holes || [])] }));
-    const result = [];
-    doc.features.forEach((f, i) => {
-      const rings = [];
-      forEachRing(f.geometry, (ring) => rings.push(ring));
-      if (rings.length) result.push({ id: String(f.id ?? i), kind: (f.properties || {}).kind === "no_fly" ? "no_fly" : "building", rings });
-    });
-    return result;
-  }
-
-  function areaBounds(doc, obstacles) {
-    if (!state.geographic) {
-      const [x0, y0, x1, y1] = doc.bounds;
-      return L.latLngBounds([y0, x0], [y1, x1]);
-    }
-    if (doc.bbox) return L.latLngBounds([doc.bbox[1], doc.bbox[0]], [doc.bbox[3], doc.bbox[2]]);
-    const bounds = L.latLngBounds([]);
-    for (const o of obstacles) for (const p of o.rings[0]) bounds.extend(toLatLng(p));
-    return bounds;
-  }
-
-  function show(doc, ref) {
-    state.doc = doc;
-    state.ref = ref;
-    state.geographic = doc.type === "FeatureCollection";
-    state.project = projection(doc, state.geographic);
-    if (state.leaflet) state.leaflet.remove();
-    const crs = state.geographic ? L.CRS.EPSG3857 : L.CRS.Simple;
-    const map = L.map("map", { crs, minZoom: -6, maxZoom: 22, zoomSnap: 0.25, attributionControl: false });
-    state.leaflet = map;
-    const obstacles = obstacleRings(doc, state.geographic);
-    map.fitBounds(areaBounds(doc, obstacles), { padding: [12, 12] }); // a view before any layer
-    if (!state.geographic) {
-      L.rectangle(areaBounds(doc, obstacles), { color: "#9aa0a6", weight: 1, fill: false, interactive: false }).addTo(map);
-    }
-    state.obstacles = obstacles.map(withBoxes);
-    const drawn = L.featureGroup().addTo(map);
-    if (obstacles.length <= DRAW_ALL_UP_TO) {
-      for (const o of state.obstacles) drawObstacle(o, drawn);
-    } else { // a city: only what is in view, on one canvas, the smallest left out past a cap
-      const renderer = L.canvas({ padding: 0.2 });
-      const redraw = () => drawInView(map, drawn, renderer);
-      map.on("moveend", redraw);
-      redraw();
-    }
-    map.on("click", (event) => pick(fromLatLng(event.latlng)));
-    state.layers = L.layerGroup().addTo(map);
-    state.start = state.goal = state.plan = null;
-    $("metrics").hidden = true;
-    $("events").hidden = true;
-    $("replay").disabled = true;
-    if (obstacles.length <= DRAW_ALL_UP_TO) say(`${obstacles.length} obstacles. Click a start, then a goal.`);
-  }
-
-  function withBoxes(o) {
-    // the obstacle with its rings in metres and its box (metres and lat/lng), computed once
-    const metres = o.rings.map((ring) => ring.map(state.project.forward));
-    let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
-    for (const [x, y] of metres[0]) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
-    const low = toLatLng(state.project.inverse([x0, y0])), high = toLatLng(state.project.inverse([x1, y1]));
-    return { ...o, metres, box: [x0, y0, x1, y1], latLngBox: L.latLngBounds(low, high) };
-  }
-
-  function drawObstacle(o, group, renderer) {
-    const style = { ...(o.kind === "no_fly" ? NO_FLY : BUILDING), className: `sky-obstacle sky-${o.kind}` };
-    if (renderer) style.renderer = renderer;
-    L.polygon(o.rings.map((ring) => ring.map(toLatLng)), style)
-      .bindTooltip(`${o.kind === "no_fly" ? "no-fly zone" : "building"} ${o.id}`).addTo(group);
-  }
-
-  function drawInView(map, group, renderer) {
-    // the obstacles whose box meets the view, largest first, at most MAX_DRAWN of them
-    group.clearLayers();
-    const view = map.getBounds();
-    const seen = state.obstacles.filter((o) => view.intersects(o.latLngBox));
-    const size = (o) => (o.box[2] - o.box[0]) * (o.box[3] - o.box[1]);
-    const shown = seen.length > MAX_DRAWN ? seen.sort((a, b) => size(b) - size(a)).slice(0, MAX_DRAWN) : seen;
-    for (const o of shown) drawObstacle(o, group, renderer);
-    state.drawn = shown.length;
-    const rest = seen.length - shown.length;
-    say(`${state.obstacles.length} obstacles, ${shown.length} drawn in view${rest ? ` (${rest} small ones left out: zoom in)` : ""}. Click a start, then a goal.`);
-  }
-
-  async function loadDemo() {
-    try {
-      const document_ = await api("GET", "/v1/maps/demo");
-      show(document_.map, { map_id: "demo" });
-    } catch (error) {
-      say(`Could not load the demo map: ${error.message}`, true);
-    }
-  }
-
-  async function upload(file) {
-    let doc;
-    try {
-      doc = JSON.parse(await file.text());
-    } catch (error) {
-      say(`${file.name}: not valid JSON (${error.message})`, true);
-      return;
-    }
-    try {
-      const summary = await api("POST", "/v1/maps", doc);
-      const choice = $("map-choice");
-      const option = new Option(file.name, summary.map_id, true, true);
-      choice.add(option);
-      state.uploads += 1;
-      uploaded[summary.map_id] = doc;
-      show(doc, { map_id: summary.map_id });
-    } catch (error) {
-      say(`${file.name}: ${error.message}`, true);
-    }
-  }
-  const uploaded = {};
-
-  // --- planning --------------------------------------------------------------------------
-  function pick(point) {
-    if (state.replaying) return;
-    if (!state.start || state.goal) {
-      state.start = point;
-      state.goal = null;
-      state.layers.clearLayers();
-      if (state.replayLayer) state.replayLayer.remove();
-      marker(point, "#188038", "start");
-      say("Now click a goal.");
-      return;
-    }
-    state.goal = point;
-    marker(point, "#c5221f", "goal");
-    plan();
-  }
-
-  function marker(point, colour, label) {
-    L.circleMarker(toLatLng(point), { radius: 7, color: "#fff", weight: 2, fillColor: colour, fillOpacity: 1, className: `sky-${label}` })
-      .bindTooltip(label).addTo(state.layers);
-  }
-
-  const compared = () => [...document.querySelectorAll("#compare input:checked")].map((box) => box.value).filter((name) => name !== $("algorithm").value);
-
-  async function plan() {
-    const algorithm = $("algorithm").value;
-    const base = { ...state.ref, start: state.start, goal: state.goal };
-    say(`Planning with ${algorithm}...`);
-    try {
-      const result = await api("POST", "/v1/plan", { ...base, planner: { algorithm }, compare: compared() });
-      const paths = {};
-      for (const name of Object.keys(result.baselines)) {
-        paths[name] = await api("POST", "/v1/plan", { ...base, planner: { algorithm: name } }).catch(() => null);
-      }
-      state.plan = result;
-      draw(result, paths);
-      table(result);
-      $("replay").disabled = false;
-      say(result.reached ? "Planned. Click a new start to plan again." : `The plan stopped short of the goal (${result.status}) after ${result.metrics.length_m.toFixed(0)} m.`);
-    } catch (error) {
-      say(error.message, true);
-    }
-  }
-
-  function line(points, colour, options = {}) {
-    return L.polyline(points.map(toLatLng), { color: colour, weight: 4, opacity: 0.95, ...options }).addTo(state.layers);
-  }
-
-  function draw(result, paths) {
-    for (const [name, other] of Object.entries(paths)) {
-      if (other) line(other.waypoints.map((w) => [w.x, w.y]), COLOURS[name] || "#5f6368", { weight: 2.5, dashArray: "7 5", className: `sky-baseline sky-baseline-${name}` })
-        .bindTooltip(`${name}: ${other.metrics.length_m.toFixed(0)} m`);
-    }
-    const points = result.waypoints.map((w) => [w.x, w.y]);
-    line(points, COLOURS[result.algorithm] || "#1a5fd0", { className: "sky-path" })
-      .bindTooltip(`${result.algorithm}: ${result.metrics.length_m.toFixed(0)} m`);
-    const approach = closestApproach(points.map(state.project.forward));
-    if (approach) {
-      const onPath = state.project.inverse(approach.onPath), onObstacle = state.project.inverse(approach.onObstacle);
-      const clearance = result.metrics.min_clearance_m ?? approach.distance;
-      line([onPath, onObstacle], "#c5221f", { weight: 2, className: "sky-clearance-line" });
-      L.circle(toLatLng(onPath), { radius: clearance, color: "#c5221f", weight: 2, fill: false, className: "sky-clearance" }).addTo(state.layers)
-        .bindTooltip(`smallest clearance ${clearance.toFixed(2)} m (${approach.obstacleId})`, { permanent: true, direction: "auto", className: "sky-label" });
-    }
-    marker(state.start, "#188038", "start");
-    marker(state.goal, "#c5221f", "goal");
-  }
-
-  function closestOnSegment(p, a, b) {
-    const dx = b[0] - a[0], dy = b[1] - a[1], length2 = dx * dx + dy * dy;
-    const t = length2 === 0 ? 0 : Math.max(0, Math.min(1, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2));
-    return [a[0] + t * dx, a[1] + t * dy];
-  }
-
-  function closestApproach(path) {
-    // the closest pair of points between the path and an obstacle's edges (those near first)
-    let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
-    for (const [x, y] of path) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
-    const near = state.obstacles.filter((o) => o.box[0] <= x1 + NEAR_M && o.box[2] >= x0 - NEAR_M && o.box[1] <= y1 + NEAR_M && o.box[3] >= y0 - NEAR_M);
-    const best = closestAmong(path, near);
-    return best && best.distance <= NEAR_M ? best : closestAmong(path, state.obstacles);
-  }
-
-  function closestAmong(path, obstacles) {
-    let best = null;
-    const consider = (onPath, onObstacle, id) => {
-      const distance = Math.hypot(onPath[0] - onObstacle[0], onPath[1] - onObstacle[1]);
-      if (!best || distance < best.distance) best = { distance, onPath, onObstacle, obstacleId: id };
-    };
-    for (let i = 0; i + 1 < path.length; i++) {
-      const a = path[i], b = path[i + 1];
-      for (const o of obstacles) {
-        for (const ring of o.metres) {
-          for (let k = 0; k < ring.length; k++) {
-            const c = ring[k], d = ring[(k + 1) % ring.length];
-            consider(a, closestOnSegment(a, c, d), o.id);
-            consider(b, closestOnSegment(b, c, d), o.id);
-            consider(closestOnSegment(c, a, b), c, o.id);
-            consider(closestOnSegment(d, a, b), d, o.id);
-          }
-        }
-      }
-    }
-    return best;
-  }
-
-  const figure = (value, digits = 2) => (value === null || value === undefined ? "-" : Number(value).toFixed(digits));
-
-  function table(result) {
-    const rows = [[result.algorithm, result.status, result.metrics]];
-    for (const [name, baseline] of Object.entries(result.baselines)) rows.push([name, baseline.status || (baseline.error ? baseline.error.code : "failed"), baseline.metrics]);
-    const body = $("metrics").querySelector("tbody");
-    body.replaceChildren(...rows.map(([name, status, m]) => {
-      const row = document.createElement("tr");
-      row.dataset.algorithm = name;
-      // a run that stops short (apf in a local minimum) has no length or flight time to the goal
-      const toGoal = (value, digits) => (status === "reached" ? figure(value, digits) : "-");
-      const cells = m ? [toGoal(m.length_m), figure(m.min_clearance_m), figure(m.mean_clearance_m), m.waypoint_count, toGoal(m.flight_time_s, 1), figure(m.planning_ms, 1)] : ["-", "-", "-", "-", "-", "-"];
-      row.innerHTML = `<td><span class="swatch" style="background:${COLOURS[name] || "#5f6368"}"></span>${name}</td><td>${status}</td>` + cells.map((c) => `<td>${c}</td>`).join("");
-      return row;
+function projection(doc, geographic) {
+  if (!geographic) return { forward: (p) => [p[0], p[1]], inverse: (p) => [p[0], p[1]] };
+  let lonMin = Infinity, lonMax = -Infinity, latMin = Infinity, latMax = -Infinity; // no spread: a city has millions
+  for (const f of doc.features) {
+    forEachRing(f.geometry, (ring) => ring.forEach((p) => {
+      lonMin = Math.min(lonMin, p[0]); lonMax = Math.max(lonMax, p[0]); latMin = Math.min(latMin, p[1]); latMax = Math.max(latMax, p[1]);
     }));
-    $("metrics").hidden = false;
   }
+  const lon0 = (lonMin + lonMax) / 2, lat0 = (latMin + latMax) / 2;
+  const kx = (Math.PI / 180) * EARTH_RADIUS_M * Math.cos((lat0 * Math.PI) / 180), ky = (Math.PI / 180) * EARTH_RADIUS_M;
+  return { forward: (p) => [(p[0] - lon0) * kx, (p[1] - lat0) * ky], inverse: (p) => [p[0] / kx + lon0, p[1] / ky + lat0] };
+}
 
+function forEachRing(geometry, visit) {
+  if (!geometry) return;
+  if (geometry.type === "Polygon") geometry.coordinates.forEach(visit);
+  if (geometry.type === "MultiPolygon") geometry.coordinates.forEach((poly) => poly.forEach(visit));
+}
 
-  // --- replanning: a run from the stream, then played back --------------------------------
-  function positionAt(waypoints, t) {
-    // waypoints [{x, y, t}] -> [x, y] at time t (held before the first and after the last)
-    if (t <= waypoints[0].t) return [waypoints[0].x, waypoints[0].y];
-    for (let i = 0; i + 1 < waypoints.length; i++) {
-      const a = waypoints[i], b = waypoints[i + 1];
-      if (t <= b.t) {
-        const f = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0;
-        return [a.x + f * (b.x - a.x), a.y + f * (b.y - a.y)];
-      }
-    }
-    const last = waypoints[waypoints.length - 1];
-    return [last.x, last.y];
-  }
-
-  function moversFor(plan) {
-    // Two movers made from the plan: one waits beside it and crosses it a third of the way in,
-    // one flies across it two thirds of the way in. Their samples are in the map's frame.
-    const w = plan.waypoints, flight = w[w.length - 1].t;
-    const offset = (p, dx, dy) => state.project.inverse([state.project.forward(p)[0] + dx, state.project.forward(p)[1] + dy]);
-    const round = (p) => p.map((v) => Number(v.toFixed(state.geographic ? 7 : 2)));
-    const t1 = flight / 3, t2 = (2 * flight) / 3;
-    const p1 = positionAt(w, t1), p2 = positionAt(w, t2);
-    return [
-      { id: "courier", radius_m: 2.0, samples: [
-        { t: 0, position: round(offset(p1, 30, -30)) }, { t: t1 - 12, position: round(offset(p1, 30, -30)) },
-        { t: t1, position: round(p1) }, { t: t1 + 12, position: round(offset(p1, -30, 30)) }] },
-      { id: "survey-uav", radius_m: 1.5, samples: [
-        { t: 0, position: round(offset(p2, -40, 40)) }, { t: t2, position: round(p2) }, { t: t2 + 16, position: round(offset(p2, 40, -40)) }] },
-    ];
-  }
-
-  function trackAt(track, t) {
-    const samples = track.samples.map((s) => ({ x: s.position[0], y: s.position[1], t: s.t }));
-    return positionAt(samples, t);
-  }
-
-  async function* sse(response) {
-    const reader = response.body.getReader(), decoder = new TextDecoder();
-    let buffer = "";
-    for (;;) {
-      const { value, done } = await reader.read();
-      if (done) return;
-      buffer += decoder.decode(value, { stream: true });
-      let cut;
-      while ((cut = buffer.search(/\r?\n\r?\n/)) !== -1) {
-        const block = buffer.slice(0, cut);
-        buffer = buffer.slice(cut).replace(/^\r?\n\r?\n/, "");
-        const event = { event: "message", id: null, data: [] };
-        for (const line of block.split(/\r?\n/)) {
-          const [field, ...rest] = line.split(":");
-          const text = rest.join(":").replace(/^ /, "");
-          if (field === "event") event.event = text;
-          else if (field === "id") event.id = text;
-          else if (field === "data") event.data.push(text);
-        }
-        if (event.data.length) yield { ...event, data: JSON.parse(event.data.join("\n")) };
-      }
-    }
-  }
-
-  function note(text, kind) {
-    const item = document.createElement("li");
-    item.className = kind;
-    item.textContent = text;
-    $("events").append(item);
-    $("events").hidden = false;
-  }
-
-  async function replay() {
-    if (!state.plan) return;
-    const movers = moversFor(state.plan);
-    state.replaying = true;
-    $("replay").disabled = true;
-    $("events").replaceChildren();
-    if (state.replayLayer) state.replayLayer.remove();
-    const layer = L.layerGroup().addTo(state.leaflet);
-    state.replayLayer = layer;
-    const body = { ...state.ref, start: state.start, goal: state.goal, planner: { algorithm: $("algorithm").value },
-      moving_obstacles: movers, simulation: { dt_s: 0.5, progress_every: 10 } };
-    say("Flying the plan while two obstacles move...");
-    let done = null;
-    try {
-      const response = await fetch("/v1/replan/stream", { method: "POST", headers: { ...headers(), Accept: "text/event-stream" }, body: JSON.stringify(body) });
-      if (!response.ok) {
-        const problem = await response.json().catch(() => ({}));
-        throw new Error(`${problem.detail || response.statusText} (${problem.code || response.status})`);
-      }
-      for await (const event of sse(response)) {
-        const data = event.data;
-        if (event.event === "plan") note(`${data.time_s.toFixed(1)} s: plan, ${data.plan.metrics.length_m.toFixed(0)} m`, "plan");
-        if (event.event === "replan") {
-          const r = data.reason, where = positionAt(data.plan.waypoints, data.time_s);
-          const text = `${data.time_s.toFixed(1)} s: replan for ${r.obstacle_id} (predicted ${r.predicted_distance_m === null ? "-" : r.predicted_distance_m.toFixed(1)} m at ${r.conflict_time_s === null ? "-" : r.conflict_time_s.toFixed(1)} s) by ${r.method}`;
-          note(text, "replan");
-          line(data.plan.waypoints.map((w) => [w.x, w.y]), "#b06000", { weight: 2, dashArray: "3 4", className: "sky-replan-path" }).addTo(layer);
-          L.circleMarker(toLatLng(where), { radius: 6, color: "#b06000", weight: 2, fillColor: "#fbbc04", fillOpacity: 1, className: "sky-replan" })
-            .bindTooltip(text, { permanent: true, direction: "auto", className: "sky-label" }).addTo(layer);
-        }
-        if (event.event === "error") throw new Error(`${data.detail} (${data.code})`);
-        if (event.event === "done") {
-          done = data;
-          const m = data.metrics;
-          note(`done: ${data.status}, flew ${m.length_m.toFixed(0)} m, min separation ${m.min_separation_m === null ? "-" : m.min_separation_m.toFixed(1)} m, ${m.replans} replans, ${m.collisions} collisions`, "done");
-        }
-      }
-      if (done) await animate(done, movers, layer);
-      say(done ? `Replanning run: ${done.status}.` : "The stream ended early.", !done);
-    } catch (error) {
-      say(error.message, true);
-    } finally {
-      state.replaying = false;
-      $("replay").disabled = false;
-    }
-  }
-
-  function animate(done, movers, layer) {
-    // Plays the flown path and the movers at 12 times their speed.
-    const w = done.waypoints, end = w[w.length - 1].t;
-    line(w.map((p) => [p.x, p.y]), "#0b8043", { weight: 3, className: "sky-flown" }).addTo(layer);
-    const uav = L.circleMarker(toLatLng([w[0].x, w[0].y]), { radius: 7, color: "#fff", weight: 2, fillColor: "#0b8043", fillOpacity: 1, className: "sky-uav" }).addTo(layer);
-    const dots = movers.map((m) => L.circleMarker(toLatLng(trackAt(m, 0)), { radius: 6, color: "#fff", weight: 2, fillColor: "#d93025", fillOpacity: 1, className: "sky-mover" })
-      .bindTooltip(m.id, { permanent: true, direction: "top", className: "sky-label" }).addTo(layer));
-    return new Promise((resolve) => {
-      const began = performance.now();
-      const frame = (now) => {
-        const t = Math.min(end, ((now - began) / 1000) * 12);
-        uav.setLatLng(toLatLng(positionAt(w, t)));
-        movers.forEach((m, i) => dots[i].setLatLng(toLatLng(trackAt(m, t))));
-        $("map").dataset.playedS = t.toFixed(1);
-        if (t < end) requestAnimationFrame(frame); else resolve();
-      };
-      requestAnimationFrame(frame);
-    });
-  }
-
-  // --- wiring ----------------------------------------------------------------------------
-  $("map-choice").addEventListener("change", async (event) => {
-    const id = event.target.value;
-    if (id === "demo") return loadDemo();
-    show(uploaded[id], { map_id: id });
+function obstacleRings(doc, geographic) {
+  // [{id, kind, rings: [[x, y], ...][]}] in the map's frame
+  if (!geographic) return (doc.obstacles || []).map((o, i) => ({ id: o.id ?? String(i), kind: o.kind || "building", rings: [o.polygon, ...(o.holes || [])] }));
+  const result = [];
+  doc.features.forEach((f, i) => {
+    const rings = [];
+    forEachRing(f.geometry, (ring) => rings.push(ring));
+    if (rings.length) result.push({ id: String(f.id ?? i), kind: (f.properties || {}).kind === "no_fly" ? "no_fly" : "building", rings });
   });
-  $("upload").addEventListener("change", (event) => event.target.files[0] && upload(event.target.files[0]));
-  $("replay").addEventListener("click", replay);
+  return result;
+}
 
-  window.skyrouteViewer = {
-    state,
-    // where a point of the map's frame is on the page (for tests and for people who script it)
-    pagePoint(point) {
-      const inner = state.leaflet.latLngToContainerPoint(toLatLng(point));
-      const box = $("map").getBoundingClientRect();
-      return { x: box.left + inner.x, y: box.top + inner.y };
-    },
+function areaBounds(doc, obstacles) {
+  if (!state.geographic) {
+    const [x0, y0, x1, y1] = doc.bounds;
+    return L.latLngBounds([y0, x0], [y1, x1]);
+  }
+  if (doc.bbox) return L.latLngBounds([doc.bbox[1], doc.bbox[0]], [doc.bbox[3], doc.bbox[2]]);
+  const bounds = L.latLngBounds([]);
+  for (const o of obstacles) for (const p of o.rings[0]) bounds.extend(toLatLng(p));
+  return bounds;
+}
+
+function show(doc, ref) {
+  state.doc = doc;
+  state.ref = ref;
+  state.geographic = doc.type === "FeatureCollection";
+  state.project = projection(doc, state.geographic);
+  if (state.leaflet) state.leaflet.remove();
+  const crs = state.geographic ? L.CRS.EPSG3857 : L.CRS.Simple;
+  const map = L.map("map", { crs, minZoom: -6, maxZoom: 22, zoomSnap: 0.25, attributionControl: false });
+  state.leaflet = map;
+  const obstacles = obstacleRings(doc, state.geographic);
+  map.fitBounds(areaBounds(doc, obstacles), { padding: [12, 12] }); // a view before any layer
+  if (!state.geographic) {
+    L.rectangle(areaBounds(doc, obstacles), { color: "#9aa0a6", weight: 1, fill: false, interactive: false }).addTo(map);
+  }
+  state.obstacles = obstacles.map(withBoxes);
+  const drawn = L.featureGroup().addTo(map);
+  if (obstacles.length <= DRAW_ALL_UP_TO) {
+    for (const o of state.obstacles) drawObstacle(o, drawn);
+  } else { // a city: only what is in view, on one canvas, the smallest left out past a cap
+    const renderer = L.canvas({ padding: 0.2 });
+    const redraw = () => drawInView(map, drawn, renderer);
+    map.on("moveend", redraw);
+    redraw();
+  }
+  map.on("click", (event) => pick(fromLatLng(event.latlng)));
+  state.layers = L.layerGroup().addTo(map);
+  state.start = state.goal = state.plan = null;
+  $("metrics").hidden = true;
+  $("events").hidden = true;
+  $("replay").disabled = true;
+  if (obstacles.length <= DRAW_ALL_UP_TO) say(`${obstacles.length} obstacles. Click a start, then a goal.`);
+}
+
+function withBoxes(o) {
+  // the obstacle with its rings in metres and its box (metres and lat/lng), computed once
+  const metres = o.rings.map((ring) => ring.map(state.project.forward));
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (const [x, y] of metres[0]) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
+  const low = toLatLng(state.project.inverse([x0, y0])), high = toLatLng(state.project.inverse([x1, y1]));
+  return { ...o, metres, box: [x0, y0, x1, y1], latLngBox: L.latLngBounds(low, high) };
+}
+
+function drawObstacle(o, group, renderer) {
+  const style = { ...(o.kind === "no_fly" ? NO_FLY : BUILDING), className: `sky-obstacle sky-${o.kind}` };
+  if (renderer) style.renderer = renderer;
+  L.polygon(o.rings.map((ring) => ring.map(toLatLng)), style)
+    .bindTooltip(`${o.kind === "no_fly" ? "no-fly zone" : "building"} ${o.id}`).addTo(group);
+}
+
+function drawInView(map, group, renderer) {
+  // the obstacles whose box meets the view, largest first, at most MAX_DRAWN of them
+  group.clearLayers();
+  const view = map.getBounds();
+  const seen = state.obstacles.filter((o) => view.intersects(o.latLngBox));
+  const size = (o) => (o.box[2] - o.box[0]) * (o.box[3] - o.box[1]);
+  const shown = seen.length > MAX_DRAWN ? seen.sort((a, b) => size(b) - size(a)).slice(0, MAX_DRAWN) : seen;
+  for (const o of shown) drawObstacle(o, group, renderer);
+  state.drawn = shown.length;
+  const rest = seen.length - shown.length;
+  say(`${state.obstacles.length} obstacles, ${shown.length} drawn in view${rest ? ` (${rest} small ones left out: zoom in)` : ""}. Click a start, then a goal.`);
+}
+
+async function loadDemo() {
+  try {
+    const document_ = await api("GET", "/v1/maps/demo");
+    show(document_.map, { map_id: "demo" });
+  } catch (error) {
+    say(`Could not load the demo map: ${error.message}`, true);
+  }
+}
+
+async function upload(file) {
+  let doc;
+  try {
+    doc = JSON.parse(await file.text());
+  } catch (error) {
+    say(`${file.name}: not valid JSON (${error.message})`, true);
+    return;
+  }
+  try {
+    const summary = await api("POST", "/v1/maps", doc);
+    const choice = $("map-choice");
+    const option = new Option(file.name, summary.map_id, true, true);
+    choice.add(option);
+    state.uploads += 1;
+    uploaded[summary.map_id] = doc;
+    show(doc, { map_id: summary.map_id });
+  } catch (error) {
+    say(`${file.name}: ${error.message}`, true);
+  }
+}
+const uploaded = {};
+
+// --- planning --------------------------------------------------------------------------
+function pick(point) {
+  if (state.replaying) return;
+  if (!state.start || state.goal) {
+    state.start = point;
+    state.goal = null;
+    state.layers.clearLayers();
+    if (state.replayLayer) state.replayLayer.remove();
+    marker(point, "#188038", "start");
+    say("Now click a goal.");
+    return;
+  }
+  state.goal = point;
+  marker(point, "#c5221f", "goal");
+  plan();
+}
+
+function marker(point, colour, label) {
+  L.circleMarker(toLatLng(point), { radius: 7, color: "#fff", weight: 2, fillColor: colour, fillOpacity: 1, className: `sky-${label}` })
+    .bindTooltip(label).addTo(state.layers);
+}
+
+const compared = () => [...document.querySelectorAll("#compare input:checked")].map((box) => box.value).filter((name) => name !== $("algorithm").value);
+
+async function plan() {
+  const algorithm = $("algorithm").value;
+  const base = { ...state.ref, start: state.start, goal: state.goal };
+  say(`Planning with ${algorithm}...`);
+  try {
+    const result = await api("POST", "/v1/plan", { ...base, planner: { algorithm }, compare: compared() });
+    const paths = {};
+    for (const name of Object.keys(result.baselines)) {
+      paths[name] = await api("POST", "/v1/plan", { ...base, planner: { algorithm: name } }).catch(() => null);
+    }
+    state.plan = result;
+    draw(result, paths);
+    table(result);
+    $("replay").disabled = false;
+    say(result.reached ? "Planned. Click a new start to plan again." : `The plan stopped short of the goal (${result.status}) after ${result.metrics.length_m.toFixed(0)} m.`);
+  } catch (error) {
+    say(error.message, true);
+  }
+}
+
+function line(points, colour, options = {}) {
+  return L.polyline(points.map(toLatLng), { color: colour, weight: 4, opacity: 0.95, ...options }).addTo(state.layers);
+}
+
+function draw(result, paths) {
+  for (const [name, other] of Object.entries(paths)) {
+    if (other) line(other.waypoints.map((w) => [w.x, w.y]), COLOURS[name] || "#5f6368", { weight: 2.5, dashArray: "7 5", className: `sky-baseline sky-baseline-${name}` })
+      .bindTooltip(`${name}: ${other.metrics.length_m.toFixed(0)} m`);
+  }
+  const points = result.waypoints.map((w) => [w.x, w.y]);
+  line(points, COLOURS[result.algorithm] || "#1a5fd0", { className: "sky-path" })
+    .bindTooltip(`${result.algorithm}: ${result.metrics.length_m.toFixed(0)} m`);
+  const approach = closestApproach(points.map(state.project.forward));
+  if (approach) {
+    const onPath = state.project.inverse(approach.onPath), onObstacle = state.project.inverse(approach.onObstacle);
+    const clearance = result.metrics.min_clearance_m ?? approach.distance;
+    line([onPath, onObstacle], "#c5221f", { weight: 2, className: "sky-clearance-line" });
+    L.circle(toLatLng(onPath), { radius: clearance, color: "#c5221f", weight: 2, fill: false, className: "sky-clearance" }).addTo(state.layers)
+      .bindTooltip(`smallest clearance ${clearance.toFixed(2)} m (${approach.obstacleId})`, { permanent: true, direction: "auto", className: "sky-label" });
+  }
+  marker(state.start, "#188038", "start");
+  marker(state.goal, "#c5221f", "goal");
+}
+
+function closestOnSegment(p, a, b) {
+  const dx = b[0] - a[0], dy = b[1] - a[1], length2 = dx * dx + dy * dy;
+  const t = length2 === 0 ? 0 : Math.max(0, Math.min(1, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2));
+  return [a[0] + t * dx, a[1] + t * dy];
+}
+
+function closestApproach(path) {
+  // the closest pair of points between the path and an obstacle's edges (those near first)
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (const [x, y] of path) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
+  const near = state.obstacles.filter((o) => o.box[0] <= x1 + NEAR_M && o.box[2] >= x0 - NEAR_M && o.box[1] <= y1 + NEAR_M && o.box[3] >= y0 - NEAR_M);
+  const best = closestAmong(path, near);
+  return best && best.distance <= NEAR_M ? best : closestAmong(path, state.obstacles);
+}
+
+function closestAmong(path, obstacles) {
+  let best = null;
+  const consider = (onPath, onObstacle, id) => {
+    const distance = Math.hypot(onPath[0] - onObstacle[0], onPath[1] - onObstacle[1]);
+    if (!best || distance < best.distance) best = { distance, onPath, onObstacle, obstacleId: id };
   };
-  loadDemo();
-})();
+  for (let i = 0; i + 1 < path.length; i++) {
+    const a = path[i], b = path[i + 1];
+    for (const o of obstacles) {
+      for (const ring of o.metres) {
+        for (let k = 0; k < ring.length; k++) {
+          const c = ring[k], d = ring[(k + 1) % ring.length];
+          consider(a, closestOnSegment(a, c, d), o.id);
+          consider(b, closestOnSegment(b, c, d), o.id);
+          consider(closestOnSegment(c, a, b), c, o.id);
+          consider(closestOnSegment(d, a, b), d, o.id);
+        }
+      }
+    }
+  }
+  return best;
+}
+
+const figure = (value, digits = 2) => (value === null || value === undefined ? "-" : Number(value).toFixed(digits));
+
+function table(result) {
+  const rows = [[result.algorithm, result.status, result.metrics]];
+  for (const [name, baseline] of Object.entries(result.baselines)) rows.push([name, baseline.status || (baseline.error ? baseline.error.code : "failed"), baseline.metrics]);
+  const body = $("metrics").querySelector("tbody");
+  body.replaceChildren(...rows.map(([name, status, m]) => {
+    const row = document.createElement("tr");
+    row.dataset.algorithm = name;
+    // a run that stops short (apf in a local minimum) has no length or flight time to the goal
+    const toGoal = (value, digits) => (status === "reached" ? figure(value, digits) : "-");
+    const cells = m ? [toGoal(m.length_m), figure(m.min_clearance_m), figure(m.mean_clearance_m), m.waypoint_count, toGoal(m.flight_time_s, 1), figure(m.planning_ms, 1)] : ["-", "-", "-", "-", "-", "-"];
+    row.innerHTML = `<td><span class="swatch" style="background:${COLOURS[name] || "#5f6368"}"></span>${name}</td><td>${status}</td>` + cells.map((c) => `<td>${c}</td>`).join("");
+    return row;
+  }));
+  $("metrics").hidden = false;
+}
+
+
+// --- replanning: a run from the stream, then played back --------------------------------
+function positionAt(waypoints, t) {
+  // waypoints [{x, y, t}] -> [x, y] at time t (held before the first and after the last)
+  if (t <= waypoints[0].t) return [waypoints[0].x, waypoints[0].y];
+  for (let i = 0; i + 1 < waypoints.length; i++) {
+    const a = waypoints[i], b = waypoints[i + 1];
+    if (t <= b.t) {
+      const f = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0;
+      return [a.x + f * (b.x - a.x), a.y + f * (b.y - a.y)];
+    }
+  }
+  const last = waypoints[waypoints.length - 1];
+  return [last.x, last.y];
+}
+
+function moversFor(plan) {
+  // Two movers made from the plan: one waits beside it and crosses it a third of the way in,
+  // one flies across it two thirds of the way in. Their samples are in the map's frame.
+  const w = plan.waypoints, flight = w[w.length - 1].t;
+  const offset = (p, dx, dy) => state.project.inverse([state.project.forward(p)[0] + dx, state.project.forward(p)[1] + dy]);
+  const round = (p) => p.map((v) => Number(v.toFixed(state.geographic ? 7 : 2)));
+  const t1 = flight / 3, t2 = (2 * flight) / 3;
+  const p1 = positionAt(w, t1), p2 = positionAt(w, t2);
+  return [
+    { id: "courier", radius_m: 2.0, samples: [
+      { t: 0, position: round(offset(p1, 30, -30)) }, { t: t1 - 12, position: round(offset(p1, 30, -30)) },
+      { t: t1, position: round(p1) }, { t: t1 + 12, position: round(offset(p1, -30, 30)) }] },
+    { id: "survey-uav", radius_m: 1.5, samples: [
+      { t: 0, position: round(offset(p2, -40, 40)) }, { t: t2, position: round(p2) }, { t: t2 + 16, position: round(offset(p2, 40, -40)) }] },
+  ];
+}
+
+function trackAt(track, t) {
+  const samples = track.samples.map((s) => ({ x: s.position[0], y: s.position[1], t: s.t }));
+  return positionAt(samples, t);
+}
+
+async function* sse(response) {
+  const reader = response.body.getReader(), decoder = new TextDecoder();
+  let buffer = "";
+  for (;;) {
+    const { value, done } = await reader.read();
+    if (done) return;
+    buffer += decoder.decode(value, { stream: true });
+    let cut;
+    while ((cut = buffer.search(/\r?\n\r?\n/)) !== -1) {
+      const block = buffer.slice(0, cut);
+      buffer = buffer.slice(cut).replace(/^\r?\n\r?\n/, "");
+      const event = { event: "message", id: null, data: [] };
+      for (const line of block.split(/\r?\n/)) {
+        const [field, ...rest] = line.split(":");
+        const text = rest.join(":").replace(/^ /, "");
+        if (field === "event") event.event = text;
+        else if (field === "id") event.id = text;
+        else if (field === "data") event.data.push(text);
+      }
+      if (event.data.length) yield { ...event, data: JSON.parse(event.data.join("\n")) };
+    }
+  }
+}
+
+function note(text, kind) {
+  const item = document.createElement("li");
+  item.className = kind;
+  item.textContent = text;
+  $("events").append(item);
+  $("events").hidden = false;
+}
+
+async function replay() {
+  if (!state.plan) return;
+  const movers = moversFor(state.plan);
+  state.replaying = true;
+  $("replay").disabled = true;
+  $("events").replaceChildren();
+  if (state.replayLayer) state.replayLayer.remove();
+  const layer = L.layerGroup().addTo(state.leaflet);
+  state.replayLayer = layer;
+  const body = { ...state.ref, start: state.start, goal: state.goal, planner: { algorithm: $("algorithm").value },
+    moving_obstacles: movers, simulation: { dt_s: 0.5, progress_every: 10 } };
+  say("Flying the plan while two obstacles move...");
+  let done = null;
+  try {
+    const response = await fetch("/v1/replan/stream", { method: "POST", headers: { ...headers(), Accept: "text/event-stream" }, body: JSON.stringify(body) });
+    if (!response.ok) {
+      const problem = await response.json().catch(() => ({}));
+      throw new Error(`${problem.detail || response.statusText} (${problem.code || response.status})`);
+    }
+    for await (const event of sse(response)) {
+      const data = event.data;
+      if (event.event === "plan") note(`${data.time_s.toFixed(1)} s: plan, ${data.plan.metrics.length_m.toFixed(0)} m`, "plan");
+      if (event.event === "replan") {
+        const r = data.reason, where = positionAt(data.plan.waypoints, data.time_s);
+        const text = `${data.time_s.toFixed(1)} s: replan for ${r.obstacle_id} (predicted ${r.predicted_distance_m === null ? "-" : r.predicted_distance_m.toFixed(1)} m at ${r.conflict_time_s === null ? "-" : r.conflict_time_s.toFixed(1)} s) by ${r.method}`;
+        note(text, "replan");
+        line(data.plan.waypoints.map((w) => [w.x, w.y]), "#b06000", { weight: 2, dashArray: "3 4", className: "sky-replan-path" }).addTo(layer);
+        L.circleMarker(toLatLng(where), { radius: 6, color: "#b06000", weight: 2, fillColor: "#fbbc04", fillOpacity: 1, className: "sky-replan" })
+          .bindTooltip(text, { permanent: true, direction: "auto", className: "sky-label" }).addTo(layer);
+      }
+      if (event.event === "error") throw new Error(`${data.detail} (${data.code})`);
+      if (event.event === "done") {
+        done = data;
+        const m = data.metrics;
+        note(`done: ${data.status}, flew ${m.length_m.toFixed(0)} m, min separation ${m.min_separation_m === null ? "-" : m.min_separation_m.toFixed(1)} m, ${m.replans} replans, ${m.collisions} collisions`, "done");
+      }
+    }
+    if (done) await animate(done, movers, layer);
+    say(done ? `Replanning run: ${done.status}.` : "The stream ended early.", !done);
+  } catch (error) {
+    say(error.message, true);
+  } finally {
+    state.replaying = false;
+    $("replay").disabled = false;
+  }
+}
+
+function animate(done, movers, layer) {
+  // Plays the flown path and the movers at 12 times their speed.
+  const w = done.waypoints, end = w[w.length - 1].t;
+  line(w.map((p) => [p.x, p.y]), "#0b8043", { weight: 3, className: "sky-flown" }).addTo(layer);
+  const uav = L.circleMarker(toLatLng([w[0].x, w[0].y]), { radius: 7, color: "#fff", weight: 2, fillColor: "#0b8043", fillOpacity: 1, className: "sky-uav" }).addTo(layer);
+  const dots = movers.map((m) => L.circleMarker(toLatLng(trackAt(m, 0)), { radius: 6, color: "#fff", weight: 2, fillColor: "#d93025", fillOpacity: 1, className: "sky-mover" })
+    .bindTooltip(m.id, { permanent: true, direction: "top", className: "sky-label" }).addTo(layer));
+  return new Promise((resolve) => {
+    const began = performance.now();
+    const frame = (now) => {
+      const t = Math.min(end, ((now - began) / 1000) * 12);
+      uav.setLatLng(toLatLng(positionAt(w, t)));
+      movers.forEach((m, i) => dots[i].setLatLng(toLatLng(trackAt(m, t))));
+      $("map").dataset.playedS = t.toFixed(1);
+      if (t < end) requestAnimationFrame(frame); else resolve();
+    };
+    requestAnimationFrame(frame);
+  });
+}
+
+// --- wiring ----------------------------------------------------------------------------
+$("map-choice").addEventListener("change", async (event) => {
+  const id = event.target.value;
+  if (id === "demo") return loadDemo();
+  show(uploaded[id], { map_id: id });
+});
+$("upload").addEventListener("change", (event) => event.target.files[0] && upload(event.target.files[0]));
+$("replay").addEventListener("click", replay);
+
+window.skyrouteViewer = {
+  state,
+  // where a point of the map's frame is on the page (for tests and for people who script it)
+  pagePoint(point) {
+    const inner = state.leaflet.latLngToContainerPoint(toLatLng(point));
+    const box = $("map").getBoundingClientRect();
+    return { x: box.left + inner.x, y: box.top + inner.y };
+  },
+};
+loadDemo();
