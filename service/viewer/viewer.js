@@ -1,10 +1,12 @@
-// skyroute viewer: draws a map, plans between two clicked points, shows the path, the compared
-// baselines, the point of smallest clearance and the metrics; plays a replanning run from the
-// service's event stream. Plain JavaScript on Leaflet; every request goes to this service.
+// skyroute viewer: draws a map coloured by height, plans between two clicked points, shows the
+// path, the compared baselines, the point of smallest clearance, the plan's height profile and
+// the metrics; plays a replanning run from the service's event stream. Plain JavaScript on
+// Leaflet; every request goes to this service.
+import { crossingsOf } from "./crossings.js";
+import { describe, drawLegend, heightsOf, reaches, styleOf } from "./heights.js";
+import { alongPath, distanceTo, drawProfile, placeAt } from "./profile.js";
 
 const COLOURS = { astar_apf: "#1a5fd0", astar: "#e8710a", apf: "#9334e6", astar_smooth: "#188038" };
-const BUILDING = { color: "#8c867b", weight: 1, fillColor: "#b9b4aa", fillOpacity: 1 };
-const NO_FLY = { color: "#e06666", weight: 1, fillColor: "#e06666", fillOpacity: 0.3 };
 const EARTH_RADIUS_M = 6371008.8;
 const DRAW_ALL_UP_TO = 5000; // obstacles drawn as SVG, all at once; past it (a city) a canvas of the view
 const MAX_DRAWN = 15000; // the most obstacles a city's view draws
@@ -13,6 +15,7 @@ const $ = (id) => document.getElementById(id);
 const state = {
   leaflet: null, ref: null, doc: null, geographic: false, obstacles: [], drawn: 0, project: null,
   start: null, goal: null, layers: null, plan: null, uploads: 0, replaying: null, replayLayer: null,
+  summary: null, drawnGroup: null, profile: null,
 };
 
 // --- talking to the service ------------------------------------------------------------
@@ -65,13 +68,19 @@ function forEachRing(geometry, visit) {
 }
 
 function obstacleRings(doc, geographic) {
-  // [{id, kind, rings: [[x, y], ...][]}] in the map's frame
-  if (!geographic) return (doc.obstacles || []).map((o, i) => ({ id: o.id ?? String(i), kind: o.kind || "building", rings: [o.polygon, ...(o.holes || [])] }));
+  // [{id, kind, rings: [[x, y], ...][], base, top, active}] in the map's frame, with their heights
+  if (!geographic) {
+    return (doc.obstacles || []).map((o, i) => {
+      const kind = o.kind || "building";
+      return { id: o.id ?? String(i), kind, rings: [o.polygon, ...(o.holes || [])], ...heightsOf(o, kind, doc, false) };
+    });
+  }
   const result = [];
   doc.features.forEach((f, i) => {
     const rings = [];
     forEachRing(f.geometry, (ring) => rings.push(ring));
-    if (rings.length) result.push({ id: String(f.id ?? i), kind: (f.properties || {}).kind === "no_fly" ? "no_fly" : "building", rings });
+    const kind = (f.properties || {}).kind === "no_fly" ? "no_fly" : "building";
+    if (rings.length) result.push({ id: String(f.id ?? i), kind, rings, ...heightsOf(f, kind, doc, true) });
   });
   return result;
 }
@@ -87,9 +96,10 @@ function areaBounds(doc, obstacles) {
   return bounds;
 }
 
-function show(doc, ref) {
+function show(doc, ref, summary) {
   state.doc = doc;
   state.ref = ref;
+  state.summary = summary;
   state.geographic = doc.type === "FeatureCollection";
   state.project = projection(doc, state.geographic);
   if (state.leaflet) state.leaflet.remove();
@@ -103,6 +113,7 @@ function show(doc, ref) {
   }
   state.obstacles = obstacles.map(withBoxes);
   const drawn = L.featureGroup().addTo(map);
+  state.drawnGroup = drawn;
   if (obstacles.length <= DRAW_ALL_UP_TO) {
     for (const o of state.obstacles) drawObstacle(o, drawn);
   } else { // a city: only what is in view, on one canvas, the smallest left out past a cap
@@ -117,7 +128,17 @@ function show(doc, ref) {
   $("metrics").hidden = true;
   $("events").hidden = true;
   $("replay").disabled = true;
-  if (obstacles.length <= DRAW_ALL_UP_TO) say(`${obstacles.length} obstacles. Click a start, then a goal.`);
+  clearProfile();
+  if (obstacles.length <= DRAW_ALL_UP_TO) say(`${obstacles.length} obstacles. Click a start, then a goal.${mapNotes()}`);
+}
+
+function mapNotes() {
+  // what the drawing does not show of what the service built from the map
+  const summary = state.summary || {}, notes = [];
+  const unseen = (summary.obstacle_count ?? state.obstacles.length) - state.obstacles.length;
+  if (unseen > 0 && state.doc.zone_files) notes.push(`${unseen} zones of its zone files are not drawn (the service does not return their shapes).`);
+  if (summary.kind === "city" && state.obstacles.some((o) => o.top !== Infinity || o.base > 0)) notes.push("A city map: planned flat, every obstacle a wall at every height (coloured by the heights it gives).");
+  return notes.map((text) => ` ${text}`).join("");
 }
 
 function withBoxes(o) {
@@ -130,10 +151,13 @@ function withBoxes(o) {
 }
 
 function drawObstacle(o, group, renderer) {
-  const style = { ...(o.kind === "no_fly" ? NO_FLY : BUILDING), className: `sky-obstacle sky-${o.kind}` };
+  // buildings coloured by their top, zones by their floor (dashed: only at times); as SVG or canvas
+  const style = { ...styleOf(o), className: `sky-obstacle sky-${o.kind}${o.active ? " sky-periodic" : ""}` };
   if (renderer) style.renderer = renderer;
-  L.polygon(o.rings.map((ring) => ring.map(toLatLng)), style)
-    .bindTooltip(`${o.kind === "no_fly" ? "no-fly zone" : "building"} ${o.id}`).addTo(group);
+  const polygon = L.polygon(o.rings.map((ring) => ring.map(toLatLng)), style).bindTooltip(describe(o)).addTo(group);
+  polygon.obstacleId = o.id;
+  const element = polygon.getElement(); // SVG only: a canvas draws no element per obstacle
+  if (element) element.dataset.obstacleId = o.id;
 }
 
 function drawInView(map, group, renderer) {
@@ -146,13 +170,13 @@ function drawInView(map, group, renderer) {
   for (const o of shown) drawObstacle(o, group, renderer);
   state.drawn = shown.length;
   const rest = seen.length - shown.length;
-  say(`${state.obstacles.length} obstacles, ${shown.length} drawn in view${rest ? ` (${rest} small ones left out: zoom in)` : ""}. Click a start, then a goal.`);
+  say(`${state.obstacles.length} obstacles, ${shown.length} drawn in view${rest ? ` (${rest} small ones left out: zoom in)` : ""}. Click a start, then a goal.${mapNotes()}`);
 }
 
 async function loadDemo() {
   try {
     const document_ = await api("GET", "/v1/maps/demo");
-    show(document_.map, { map_id: "demo" });
+    show(document_.map, { map_id: "demo" }, document_);
   } catch (error) {
     say(`Could not load the demo map: ${error.message}`, true);
   }
@@ -172,8 +196,8 @@ async function upload(file) {
     const option = new Option(file.name, summary.map_id, true, true);
     choice.add(option);
     state.uploads += 1;
-    uploaded[summary.map_id] = doc;
-    show(doc, { map_id: summary.map_id });
+    uploaded[summary.map_id] = { doc, summary };
+    show(doc, { map_id: summary.map_id }, summary);
   } catch (error) {
     say(`${file.name}: ${error.message}`, true);
   }
@@ -187,6 +211,7 @@ function pick(point) {
     state.start = point;
     state.goal = null;
     state.layers.clearLayers();
+    clearProfile();
     if (state.replayLayer) state.replayLayer.remove();
     marker(point, "#188038", "start");
     say("Now click a goal.");
@@ -204,9 +229,17 @@ function marker(point, colour, label) {
 
 const compared = () => [...document.querySelectorAll("#compare input:checked")].map((box) => box.value).filter((name) => name !== $("algorithm").value);
 
+function request() {
+  // the map, start and goal; with a level asked for, an envelope of that one level
+  const base = { ...state.ref, start: state.start, goal: state.goal };
+  const level = $("level").value;
+  if (level !== "") base.uav = { altitude: { min_m: Number(level), max_m: Number(level), cruise_m: Number(level) } };
+  return base;
+}
+
 async function plan() {
   const algorithm = $("algorithm").value;
-  const base = { ...state.ref, start: state.start, goal: state.goal };
+  const base = request();
   say(`Planning with ${algorithm}...`);
   try {
     const result = await api("POST", "/v1/plan", { ...base, planner: { algorithm }, compare: compared() });
@@ -217,6 +250,7 @@ async function plan() {
     state.plan = result;
     draw(result, paths);
     table(result);
+    profile(result);
     $("replay").disabled = false;
     say(result.reached ? "Planned. Click a new start to plan again." : `The plan stopped short of the goal (${result.status}) after ${result.metrics.length_m.toFixed(0)} m.`);
   } catch (error) {
@@ -235,8 +269,12 @@ function draw(result, paths) {
   }
   const points = result.waypoints.map((w) => [w.x, w.y]);
   line(points, COLOURS[result.algorithm] || "#1a5fd0", { className: "sky-path" })
-    .bindTooltip(`${result.algorithm}: ${result.metrics.length_m.toFixed(0)} m`);
-  const approach = closestApproach(points.map(state.project.forward));
+    .bindTooltip(`${result.algorithm}: ${result.metrics.length_m.toFixed(0)} m`)
+    .on("mousemove", (event) => state.profile && markAlong(distanceTo(state.profile.samples, state.project.forward(fromLatLng(event.latlng)))))
+    .on("mouseout", () => markAlong(null));
+  const level = atLevel(result) ? result.metrics.cruise_m : null; // a plan at a level keeps round what reaches it
+  const candidates = level === null ? state.obstacles : state.obstacles.filter((o) => reaches(o, level));
+  const approach = closestApproach(points.map(state.project.forward), candidates, result.metrics.min_clearance_m);
   if (approach) {
     const onPath = state.project.inverse(approach.onPath), onObstacle = state.project.inverse(approach.onObstacle);
     const clearance = result.metrics.min_clearance_m ?? approach.distance;
@@ -254,34 +292,46 @@ function closestOnSegment(p, a, b) {
   return [a[0] + t * dx, a[1] + t * dy];
 }
 
-function closestApproach(path) {
-  // the closest pair of points between the path and an obstacle's edges (those near first)
+function closestApproach(path, obstacles, clearance) {
+  // the closest pair of points between the path and the obstacle whose distance is the service's
+  // clearance (null: the nearest obstacle); those near the path first
   let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
   for (const [x, y] of path) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
-  const near = state.obstacles.filter((o) => o.box[0] <= x1 + NEAR_M && o.box[2] >= x0 - NEAR_M && o.box[1] <= y1 + NEAR_M && o.box[3] >= y0 - NEAR_M);
-  const best = closestAmong(path, near);
-  return best && best.distance <= NEAR_M ? best : closestAmong(path, state.obstacles);
+  const near = obstacles.filter((o) => o.box[0] <= x1 + NEAR_M && o.box[2] >= x0 - NEAR_M && o.box[1] <= y1 + NEAR_M && o.box[3] >= y0 - NEAR_M);
+  const best = closestAmong(path, near, clearance);
+  const found = best && (clearance === null ? best.distance <= NEAR_M : Math.abs(best.distance - clearance) <= 0.5);
+  return found ? best : closestAmong(path, obstacles, clearance);
 }
 
-function closestAmong(path, obstacles) {
+function closestPair(path, o) {
+  // the closest pair of points between the path and one obstacle's edges
   let best = null;
-  const consider = (onPath, onObstacle, id) => {
+  const consider = (onPath, onObstacle) => {
     const distance = Math.hypot(onPath[0] - onObstacle[0], onPath[1] - onObstacle[1]);
-    if (!best || distance < best.distance) best = { distance, onPath, onObstacle, obstacleId: id };
+    if (!best || distance < best.distance) best = { distance, onPath, onObstacle, obstacleId: o.id };
   };
   for (let i = 0; i + 1 < path.length; i++) {
     const a = path[i], b = path[i + 1];
-    for (const o of obstacles) {
-      for (const ring of o.metres) {
-        for (let k = 0; k < ring.length; k++) {
-          const c = ring[k], d = ring[(k + 1) % ring.length];
-          consider(a, closestOnSegment(a, c, d), o.id);
-          consider(b, closestOnSegment(b, c, d), o.id);
-          consider(closestOnSegment(c, a, b), c, o.id);
-          consider(closestOnSegment(d, a, b), d, o.id);
-        }
+    for (const ring of o.metres) {
+      for (let k = 0; k < ring.length; k++) {
+        const c = ring[k], d = ring[(k + 1) % ring.length];
+        consider(a, closestOnSegment(a, c, d));
+        consider(b, closestOnSegment(b, c, d));
+        consider(closestOnSegment(c, a, b), c);
+        consider(closestOnSegment(d, a, b), d);
       }
     }
+  }
+  return best;
+}
+
+function closestAmong(path, obstacles, clearance) {
+  // the obstacle's pair nearest in distance to clearance (null: the nearest pair of all)
+  const target = clearance ?? 0;
+  let best = null;
+  for (const o of obstacles) {
+    const pair = closestPair(path, o);
+    if (pair && (!best || Math.abs(pair.distance - target) < Math.abs(best.distance - target))) best = pair;
   }
   return best;
 }
@@ -302,6 +352,43 @@ function table(result) {
     return row;
   }));
   $("metrics").hidden = false;
+}
+
+// --- the height profile: beside the map, a place on it marked on the map and back --------
+const atLevel = (result) => result.metrics.climb_m !== null; // a flat plan has no vertical legs
+
+function clearProfile() {
+  state.profile = null;
+  $("profile-box").hidden = true;
+  $("profile-note").hidden = true;
+}
+
+function profile(result) {
+  // a plan at a level: its profile; a flat plan (no level, every z the cruise height): a note
+  clearProfile();
+  if (!atLevel(result)) {
+    $("profile-note").textContent = `A flat plan: every waypoint at ${figure(result.waypoints[0].z, 0)} m, the cruise height; no level or vertical legs to draw (the map has no heights or is a city map, and no level was asked).`;
+    $("profile-note").hidden = false;
+    return;
+  }
+  const samples = alongPath(result.waypoints, state.project.forward);
+  const crossings = crossingsOf(samples, state.obstacles);
+  const marker = L.circleMarker(toLatLng([result.waypoints[0].x, result.waypoints[0].y]), { radius: 6, color: "#202124", weight: 2, fillColor: "#fff", fillOpacity: 1, className: "sky-profile-mark", interactive: false });
+  $("profile-box").hidden = false;
+  const mark = drawProfile($("profile"), samples, crossings, result.metrics.cruise_m, markAlong);
+  state.profile = { samples, marker, mark };
+}
+
+function markAlong(d) {
+  // the place d metres along the plan, on the profile and on the map (null: neither)
+  if (!state.profile) return;
+  const { samples, marker, mark } = state.profile;
+  mark(d);
+  if (d === null) {
+    marker.remove();
+    return;
+  }
+  marker.setLatLng(toLatLng(state.project.inverse(placeAt(samples, d).p))).addTo(state.layers);
 }
 
 
@@ -383,7 +470,7 @@ async function replay() {
   if (state.replayLayer) state.replayLayer.remove();
   const layer = L.layerGroup().addTo(state.leaflet);
   state.replayLayer = layer;
-  const body = { ...state.ref, start: state.start, goal: state.goal, planner: { algorithm: $("algorithm").value },
+  const body = { ...request(), planner: { algorithm: $("algorithm").value },
     moving_obstacles: movers, simulation: { dt_s: 0.5, progress_every: 10 } };
   say("Flying the plan while two obstacles move...");
   let done = null;
@@ -445,10 +532,11 @@ function animate(done, movers, layer) {
 $("map-choice").addEventListener("change", async (event) => {
   const id = event.target.value;
   if (id === "demo") return loadDemo();
-  show(uploaded[id], { map_id: id });
+  show(uploaded[id].doc, { map_id: id }, uploaded[id].summary);
 });
 $("upload").addEventListener("change", (event) => event.target.files[0] && upload(event.target.files[0]));
 $("replay").addEventListener("click", replay);
+drawLegend($("legend"));
 
 window.skyrouteViewer = {
   state,
