@@ -2,15 +2,16 @@
 // path, the compared baselines, the point of smallest clearance, the plan's height profile and
 // the metrics; plays a replanning run from the service's event stream. Plain JavaScript on
 // Leaflet; every request goes to this service.
+import { closestApproach } from "./approach.js";
 import { crossingsOf } from "./crossings.js";
 import { describe, drawLegend, heightsOf, reaches, styleOf } from "./heights.js";
 import { alongPath, distanceTo, drawProfile, placeAt } from "./profile.js";
+import { replay } from "./replay.js";
 
 const COLOURS = { astar_apf: "#1a5fd0", astar: "#e8710a", apf: "#9334e6", astar_smooth: "#188038" };
 const EARTH_RADIUS_M = 6371008.8;
 const DRAW_ALL_UP_TO = 5000; // obstacles drawn as SVG, all at once; past it (a city) a canvas of the view
 const MAX_DRAWN = 15000; // the most obstacles a city's view draws
-const NEAR_M = 60; // how far from the path the closest approach looks first
 const $ = (id) => document.getElementById(id);
 const state = {
   leaflet: null, ref: null, doc: null, geographic: false, obstacles: [], drawn: 0, project: null,
@@ -286,56 +287,6 @@ function draw(result, paths) {
   marker(state.goal, "#c5221f", "goal");
 }
 
-function closestOnSegment(p, a, b) {
-  const dx = b[0] - a[0], dy = b[1] - a[1], length2 = dx * dx + dy * dy;
-  const t = length2 === 0 ? 0 : Math.max(0, Math.min(1, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2));
-  return [a[0] + t * dx, a[1] + t * dy];
-}
-
-function closestApproach(path, obstacles, clearance) {
-  // the closest pair of points between the path and the obstacle whose distance is the service's
-  // clearance (null: the nearest obstacle); those near the path first
-  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
-  for (const [x, y] of path) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
-  const near = obstacles.filter((o) => o.box[0] <= x1 + NEAR_M && o.box[2] >= x0 - NEAR_M && o.box[1] <= y1 + NEAR_M && o.box[3] >= y0 - NEAR_M);
-  const best = closestAmong(path, near, clearance);
-  const found = best && (clearance === null ? best.distance <= NEAR_M : Math.abs(best.distance - clearance) <= 0.5);
-  return found ? best : closestAmong(path, obstacles, clearance);
-}
-
-function closestPair(path, o) {
-  // the closest pair of points between the path and one obstacle's edges
-  let best = null;
-  const consider = (onPath, onObstacle) => {
-    const distance = Math.hypot(onPath[0] - onObstacle[0], onPath[1] - onObstacle[1]);
-    if (!best || distance < best.distance) best = { distance, onPath, onObstacle, obstacleId: o.id };
-  };
-  for (let i = 0; i + 1 < path.length; i++) {
-    const a = path[i], b = path[i + 1];
-    for (const ring of o.metres) {
-      for (let k = 0; k < ring.length; k++) {
-        const c = ring[k], d = ring[(k + 1) % ring.length];
-        consider(a, closestOnSegment(a, c, d));
-        consider(b, closestOnSegment(b, c, d));
-        consider(closestOnSegment(c, a, b), c);
-        consider(closestOnSegment(d, a, b), d);
-      }
-    }
-  }
-  return best;
-}
-
-function closestAmong(path, obstacles, clearance) {
-  // the obstacle's pair nearest in distance to clearance (null: the nearest pair of all)
-  const target = clearance ?? 0;
-  let best = null;
-  for (const o of obstacles) {
-    const pair = closestPair(path, o);
-    if (pair && (!best || Math.abs(pair.distance - target) < Math.abs(best.distance - target))) best = pair;
-  }
-  return best;
-}
-
 const figure = (value, digits = 2) => (value === null || value === undefined ? "-" : Number(value).toFixed(digits));
 
 function table(result) {
@@ -392,142 +343,6 @@ function markAlong(d) {
 }
 
 
-// --- replanning: a run from the stream, then played back --------------------------------
-function positionAt(waypoints, t) {
-  // waypoints [{x, y, t}] -> [x, y] at time t (held before the first and after the last)
-  if (t <= waypoints[0].t) return [waypoints[0].x, waypoints[0].y];
-  for (let i = 0; i + 1 < waypoints.length; i++) {
-    const a = waypoints[i], b = waypoints[i + 1];
-    if (t <= b.t) {
-      const f = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0;
-      return [a.x + f * (b.x - a.x), a.y + f * (b.y - a.y)];
-    }
-  }
-  const last = waypoints[waypoints.length - 1];
-  return [last.x, last.y];
-}
-
-function moversFor(plan) {
-  // Two movers made from the plan: one waits beside it and crosses it a third of the way in,
-  // one flies across it two thirds of the way in. Their samples are in the map's frame.
-  const w = plan.waypoints, flight = w[w.length - 1].t;
-  const offset = (p, dx, dy) => state.project.inverse([state.project.forward(p)[0] + dx, state.project.forward(p)[1] + dy]);
-  const round = (p) => p.map((v) => Number(v.toFixed(state.geographic ? 7 : 2)));
-  const t1 = flight / 3, t2 = (2 * flight) / 3;
-  const p1 = positionAt(w, t1), p2 = positionAt(w, t2);
-  return [
-    { id: "courier", radius_m: 2.0, samples: [
-      { t: 0, position: round(offset(p1, 30, -30)) }, { t: t1 - 12, position: round(offset(p1, 30, -30)) },
-      { t: t1, position: round(p1) }, { t: t1 + 12, position: round(offset(p1, -30, 30)) }] },
-    { id: "survey-uav", radius_m: 1.5, samples: [
-      { t: 0, position: round(offset(p2, -40, 40)) }, { t: t2, position: round(p2) }, { t: t2 + 16, position: round(offset(p2, 40, -40)) }] },
-  ];
-}
-
-function trackAt(track, t) {
-  const samples = track.samples.map((s) => ({ x: s.position[0], y: s.position[1], t: s.t }));
-  return positionAt(samples, t);
-}
-
-async function* sse(response) {
-  const reader = response.body.getReader(), decoder = new TextDecoder();
-  let buffer = "";
-  for (;;) {
-    const { value, done } = await reader.read();
-    if (done) return;
-    buffer += decoder.decode(value, { stream: true });
-    let cut;
-    while ((cut = buffer.search(/\r?\n\r?\n/)) !== -1) {
-      const block = buffer.slice(0, cut);
-      buffer = buffer.slice(cut).replace(/^\r?\n\r?\n/, "");
-      const event = { event: "message", id: null, data: [] };
-      for (const line of block.split(/\r?\n/)) {
-        const [field, ...rest] = line.split(":");
-        const text = rest.join(":").replace(/^ /, "");
-        if (field === "event") event.event = text;
-        else if (field === "id") event.id = text;
-        else if (field === "data") event.data.push(text);
-      }
-      if (event.data.length) yield { ...event, data: JSON.parse(event.data.join("\n")) };
-    }
-  }
-}
-
-function note(text, kind) {
-  const item = document.createElement("li");
-  item.className = kind;
-  item.textContent = text;
-  $("events").append(item);
-  $("events").hidden = false;
-}
-
-async function replay() {
-  if (!state.plan) return;
-  const movers = moversFor(state.plan);
-  state.replaying = true;
-  $("replay").disabled = true;
-  $("events").replaceChildren();
-  if (state.replayLayer) state.replayLayer.remove();
-  const layer = L.layerGroup().addTo(state.leaflet);
-  state.replayLayer = layer;
-  const body = { ...request(), planner: { algorithm: $("algorithm").value },
-    moving_obstacles: movers, simulation: { dt_s: 0.5, progress_every: 10 } };
-  say("Flying the plan while two obstacles move...");
-  let done = null;
-  try {
-    const response = await fetch("/v1/replan/stream", { method: "POST", headers: { ...headers(), Accept: "text/event-stream" }, body: JSON.stringify(body) });
-    if (!response.ok) {
-      const problem = await response.json().catch(() => ({}));
-      throw new Error(`${problem.detail || response.statusText} (${problem.code || response.status})`);
-    }
-    for await (const event of sse(response)) {
-      const data = event.data;
-      if (event.event === "plan") note(`${data.time_s.toFixed(1)} s: plan, ${data.plan.metrics.length_m.toFixed(0)} m`, "plan");
-      if (event.event === "replan") {
-        const r = data.reason, where = positionAt(data.plan.waypoints, data.time_s);
-        const text = `${data.time_s.toFixed(1)} s: replan for ${r.obstacle_id} (predicted ${r.predicted_distance_m === null ? "-" : r.predicted_distance_m.toFixed(1)} m at ${r.conflict_time_s === null ? "-" : r.conflict_time_s.toFixed(1)} s) by ${r.method}`;
-        note(text, "replan");
-        line(data.plan.waypoints.map((w) => [w.x, w.y]), "#b06000", { weight: 2, dashArray: "3 4", className: "sky-replan-path" }).addTo(layer);
-        L.circleMarker(toLatLng(where), { radius: 6, color: "#b06000", weight: 2, fillColor: "#fbbc04", fillOpacity: 1, className: "sky-replan" })
-          .bindTooltip(text, { permanent: true, direction: "auto", className: "sky-label" }).addTo(layer);
-      }
-      if (event.event === "error") throw new Error(`${data.detail} (${data.code})`);
-      if (event.event === "done") {
-        done = data;
-        const m = data.metrics;
-        note(`done: ${data.status}, flew ${m.length_m.toFixed(0)} m, min separation ${m.min_separation_m === null ? "-" : m.min_separation_m.toFixed(1)} m, ${m.replans} replans, ${m.collisions} collisions`, "done");
-      }
-    }
-    if (done) await animate(done, movers, layer);
-    say(done ? `Replanning run: ${done.status}.` : "The stream ended early.", !done);
-  } catch (error) {
-    say(error.message, true);
-  } finally {
-    state.replaying = false;
-    $("replay").disabled = false;
-  }
-}
-
-function animate(done, movers, layer) {
-  // Plays the flown path and the movers at 12 times their speed.
-  const w = done.waypoints, end = w[w.length - 1].t;
-  line(w.map((p) => [p.x, p.y]), "#0b8043", { weight: 3, className: "sky-flown" }).addTo(layer);
-  const uav = L.circleMarker(toLatLng([w[0].x, w[0].y]), { radius: 7, color: "#fff", weight: 2, fillColor: "#0b8043", fillOpacity: 1, className: "sky-uav" }).addTo(layer);
-  const dots = movers.map((m) => L.circleMarker(toLatLng(trackAt(m, 0)), { radius: 6, color: "#fff", weight: 2, fillColor: "#d93025", fillOpacity: 1, className: "sky-mover" })
-    .bindTooltip(m.id, { permanent: true, direction: "top", className: "sky-label" }).addTo(layer));
-  return new Promise((resolve) => {
-    const began = performance.now();
-    const frame = (now) => {
-      const t = Math.min(end, ((now - began) / 1000) * 12);
-      uav.setLatLng(toLatLng(positionAt(w, t)));
-      movers.forEach((m, i) => dots[i].setLatLng(toLatLng(trackAt(m, t))));
-      $("map").dataset.playedS = t.toFixed(1);
-      if (t < end) requestAnimationFrame(frame); else resolve();
-    };
-    requestAnimationFrame(frame);
-  });
-}
-
 // --- wiring ----------------------------------------------------------------------------
 $("map-choice").addEventListener("change", async (event) => {
   const id = event.target.value;
@@ -535,7 +350,7 @@ $("map-choice").addEventListener("change", async (event) => {
   show(uploaded[id].doc, { map_id: id }, uploaded[id].summary);
 });
 $("upload").addEventListener("change", (event) => event.target.files[0] && upload(event.target.files[0]));
-$("replay").addEventListener("click", replay);
+$("replay").addEventListener("click", () => replay({ state, headers, say, line, toLatLng, request }));
 drawLegend($("legend"));
 
 window.skyrouteViewer = {
