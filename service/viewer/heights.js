@@ -4,7 +4,7 @@
 // a wall at every height; a zone with active periods is dashed.
 
 // The bands, metres above ground: [min, max) each, with a building's colour and a zone's.
-export const BANDS = [
+const BANDS = [
   { min: 0, max: 10, building: "#fde725", zone: "#a50f15" },
   { min: 10, max: 20, building: "#b5de2b", zone: "#cb181d" },
   { min: 20, max: 30, building: "#6ece58", zone: "#e53935" },
@@ -14,13 +14,13 @@ export const BANDS = [
   { min: 90, max: 120, building: "#31688e", zone: "#fbbfb3" },
   { min: 120, max: Infinity, building: "#443983", zone: "#fde0d9" },
 ];
-export const WALL = { colour: "#b9b4aa", outline: "#8c867b" }; // a building at every height (as before heights)
+const WALL = { colour: "#b9b4aa", outline: "#8c867b" }; // a building at every height (as before heights)
 const ZONE_OUTLINE = "#c5221f";
 const PERIODIC_DASH = "6 4";
 const LEVEL_HEIGHT_M = 3; // the service's default metres per building level
 const VERTICAL_CLEARANCE_M = 5; // the service's default uav.altitude.vertical_clearance_m (the viewer asks no other)
 
-export function bandOf(height) {
+function bandOf(height) {
   return BANDS.find((band) => height >= band.min && height < band.max) || BANDS[BANDS.length - 1];
 }
 
