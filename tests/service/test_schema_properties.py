@@ -20,9 +20,17 @@ from schemathesis.specs.openapi.checks import (
 from service.app.settings import Settings
 from service.main import create_app
 
-# Small limits keep generated maps cheap; the checks are about answers, not about scale.
+# Small limits keep generated maps cheap; the checks are about answers, not about scale. The
+# intents the linked walk keeps stay active for an hour (their flights take 9 s), so a walk on
+# a slow machine still finds them to release: the release's answer must not race the clock.
 APP = create_app(
-    Settings(max_cells=40_000, max_vertices=5_000, max_batch_size=5, planning_deadline_s=2.0)
+    Settings(
+        max_cells=40_000,
+        max_vertices=5_000,
+        max_batch_size=5,
+        planning_deadline_s=2.0,
+        intent_margin_s=3_600.0,
+    )
 )
 schema = schemathesis.openapi.from_asgi("/openapi.json", APP)
 
