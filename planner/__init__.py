@@ -51,6 +51,7 @@ from planner.core.types import (
     Separation,
     TimedPath,
 )
+from planner.core.zones import ActivePeriod, ZoneCircle, ZoneTerms
 from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
 from planner.fleet.airspace import Motion, conflict_between
 from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionPlan
@@ -58,12 +59,14 @@ from planner.fleet.prioritized import plan_fleet
 from planner.geometry.geo import LocalFrame, obstacles_from_geojson
 from planner.geometry.grid import Grid
 from planner.geometry.heights import HeightRule
+from planner.geometry.periods import read_instant, read_periods
 from planner.geometry.world import as_bounds
 from planner.moving.tracks import Track
 from planner.planning import plan
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
+from planner.problem.zone_times import ZoneClearance, zones_near_flight
 from planner.replan.events import (
     DoneEvent,
     PlanEvent,
@@ -77,6 +80,7 @@ from planner.warmup import WarmUpProgress, warm_up
 
 __all__ = [
     "APFConfig",
+    "ActivePeriod",
     "Algorithm",
     "AltitudeConfig",
     "Bounds",
@@ -130,6 +134,9 @@ __all__ = [
     "Track",
     "UAVConfig",
     "WarmUpProgress",
+    "ZoneCircle",
+    "ZoneClearance",
+    "ZoneTerms",
     "as_bounds",
     "build_city",
     "build_map",
@@ -139,7 +146,10 @@ __all__ = [
     "plan",
     "plan_city",
     "plan_fleet",
+    "read_instant",
+    "read_periods",
     "simulate",
     "warm_up",
     "window_for",
+    "zones_near_flight",
 ]

@@ -9,6 +9,8 @@ from enum import StrEnum
 import numpy as np
 import shapely
 
+from planner.core.zones import ActivePeriod, ZoneCircle
+
 __all__ = [
     "Bounds",
     "FlightLevel",
@@ -64,7 +66,10 @@ class Obstacle:
 
     ``base_m`` and ``top_m`` are metres above ground: a building's underside and roof, a
     zone's floor and ceiling. By default an obstacle holds from the ground up without end (a
-    wall at every height, as on a flat map).
+    wall at every height, as on a flat map) and at every time. A zone may hold only in its
+    ``active`` periods, or only for flights without its ``authorization``
+    (:mod:`planner.core.zones`). ``circle`` is the circle a zone was published as, if it was
+    one (its geometry then contains it).
     """
 
     id: str
@@ -72,6 +77,9 @@ class Obstacle:
     kind: ObstacleKind = ObstacleKind.BUILDING
     base_m: float = 0.0
     top_m: float = math.inf
+    active: tuple[ActivePeriod, ...] = ()
+    authorization: str | None = None
+    circle: ZoneCircle | None = None
 
     @property
     def has_height(self) -> bool:

@@ -20,6 +20,7 @@ from planner import (
     PlanningError,
     PlanResult,
     Track,
+    ZoneTerms,
     plan,
     plan_city,
 )
@@ -54,6 +55,7 @@ class PlanOutcome:
     result: PlanResult
     baselines: dict[str, PlanResult | PlanningError]
     plan_call_ms: float  # the main plan's planner call, measuring included
+    zones: ZoneTerms = ZoneTerms()  # the flight's terms: which zones held for it (a geofence's)
     cleared: clearing.ClearedPlan | None = None  # a deconflicted plan's departure and volumes
 
 
@@ -67,6 +69,7 @@ class _Job:
     settings: PlannerSettings
     deadline: Deadline
     tracks: tuple[Track, ...] = ()
+    zones: ZoneTerms | None = None
 
     def plan(self, start: Endpoint, goal: Endpoint, algorithm: AlgorithmName) -> PlanResult:
         """One planner call, counted in the metrics by outcome."""
@@ -121,6 +124,7 @@ class _Job:
             config=config,
             deadline=self.deadline,
             moving_obstacles=self.tracks,
+            zones=self.zones,
         )
 
 
@@ -131,7 +135,8 @@ class Departing:
     ``job`` holds the request's own movers on the clock of ``departure_at`` (UNIX); a plan
     departing later sees them that much earlier, and the intents of ``view`` where they are
     then (:func:`service.flows.intent_obstacles.intent_obstacles`, within ``horizon_s``; only
-    those with a volume in ``band_m``, the heights of a flat flight's volumes, when given).
+    those with a volume in ``band_m``, the heights of a flat flight's volumes, when given), and
+    the zones that hold then.
     """
 
     job: _Job
@@ -161,7 +166,10 @@ class Departing:
             as_volumes,
             self.band_m,
         )
-        return replace(job, tracks=moved + intents)
+        zones = job.zones if job.zones is not None else ZoneTerms()
+        return replace(
+            job, tracks=moved + intents, zones=replace(zones, departure_unix_s=departure_at)
+        )
 
     def plan(self, departure_at: float, as_volumes: Mapping[str, frozenset[int]]) -> PlanResult:
         """The main algorithm's plan departing at ``departure_at``, among ``as_volumes`` too."""
@@ -229,13 +237,19 @@ def run_plan(
 
     With ``deconflict`` the map's intents are moving obstacles, as ``tenant`` sees them, and
     the plan departs when its volumes clear them (:mod:`service.flows.clearing`); the
-    baselines are planned for that departure too.
+    baselines are planned for that departure too. The zones that hold are those of the
+    plan's departure (default now) and the request's authorisations.
     """
     entry = resolve_map(runtime, request.map, request.map_id, tenant, deadline)
     if request.format in ("geojson", "qgc_plan", "wpl"):  # all in lon/lat, refused before work
         convert.require_georeference(entry, request.format)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings, deadline)
-    job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks)
+    departure = request.departure_at
+    zones = ZoneTerms(
+        departure if departure is not None else runtime.clock.unix_s(),
+        frozenset(request.authorizations),
+    )
+    job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks, zones)
     started = time.perf_counter()
     cleared = None
     if request.deconflict:
@@ -252,7 +266,7 @@ def run_plan(
             raise
         except PlanningError as error:  # a failed baseline is part of the comparison
             baselines[algorithm] = error
-    return PlanOutcome(entry, result, baselines, plan_call_ms, cleared)
+    return PlanOutcome(entry, result, baselines, plan_call_ms, job.zones or zones, cleared)
 
 
 def plan_pair(

@@ -8,7 +8,8 @@ no-fly zones are kept, so raw OpenStreetMap extracts plan as they are.
 Heights: a building's ``height`` or ``building:levels`` (times ``level_height_m``) is its top,
 its ``min_height`` or ``building:min_level`` its underside; a no-fly zone's ``floor_m`` and
 ``ceiling_m`` its floor and ceiling (:mod:`planner.geometry.heights`); a building with no
-height takes ``default_height_m`` (without end by default: a wall at every height).
+height takes ``default_height_m`` (without end by default: a wall at every height). A no-fly
+zone's ``active`` periods (:mod:`planner.geometry.periods`) say when it holds.
 """
 
 from __future__ import annotations
@@ -18,6 +19,13 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from service.schemas.common import Flag, FreeJSON, GeoPosition, Latitude, Longitude, Number
+from service.schemas.zone_files import (
+    GroundHeight,
+    ZoneFileIn,
+    ground_field,
+    ground_w84_field,
+    zone_files_field,
+)
 
 __all__ = [
     "Feature",
@@ -89,7 +97,8 @@ class Feature(BaseModel):
         None,
         description="Free-form properties; 'kind': 'no_fly' marks a no-fly zone, 'building' "
         "marks an OpenStreetMap building; 'height', 'building:levels', 'min_height', "
-        "'building:min_level' (buildings) and 'floor_m', 'ceiling_m' (zones) give heights.",
+        "'building:min_level' (buildings) and 'floor_m', 'ceiling_m' (zones) give heights; "
+        "'active' (zones): [{start, end}, ...], RFC 3339 instants or seconds after departure.",
         examples=[{"building": "yes"}],
     )
     geometry: Geometry | None = Field(
@@ -160,15 +169,9 @@ class GeoJSONMap(BaseModel):
         "above ground; null: without end (a wall at every height).",
         examples=[12.0],
     )
-    ground_altitude_w84_m: Number | None = Field(
-        None,
-        ge=-1_000,
-        le=10_000,
-        description="The altitude of the map's ground above the WGS84 ellipsoid, metres (default "
-        "0): heights here are above the ground, and an ASTM F3548 volume's W84 altitude is "
-        "the height plus this.",
-        examples=[40.0],
-    )
+    zone_files: list[ZoneFileIn] | None = zone_files_field()
+    ground_amsl_m: GroundHeight | None = ground_field()
+    ground_altitude_w84_m: Number | None = ground_w84_field()
     only_buildings: Flag = Field(
         False,
         description="Keep only features with a 'building' property (and no-fly zones), as for "
