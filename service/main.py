@@ -31,6 +31,7 @@ from service.routes import (
     plan,
     replan,
     replan_ws,
+    subscriptions,
     viewer,
 )
 
@@ -72,7 +73,9 @@ def create_app(
     )
     app.state.runtime = runtime
     install_error_handlers(app)
-    for module in (plan, batch, fleet, maps, airspace, health, metrics, replan, replan_ws):
+    for module in (
+        plan, batch, fleet, maps, airspace, subscriptions, health, metrics, replan, replan_ws,
+    ):  # fmt: skip
         app.include_router(module.router)
     viewer.mount_viewer(app)
     docs.mount_docs(app)
@@ -91,6 +94,7 @@ def create_app(
                 routes=app.routes,
             )
             documented = replan.document_stream_events(document_problems(schema))
+            documented = subscriptions.document_subscription_events(documented)
             app.openapi_schema = health.document_warming(documented)
         return app.openapi_schema
 

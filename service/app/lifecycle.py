@@ -144,7 +144,8 @@ def not_ready_reason(runtime: Runtime) -> str | None:
 def _in_flight(runtime: Runtime) -> bool:
     """Whether any request is still to be answered: planning work, a stream, a body arriving."""
     work = runtime.work
-    return bool(work.in_flight or work.streams_open or runtime.bodies.pending)
+    streams = work.streams_open or runtime.subscriptions.open
+    return bool(work.in_flight or streams or runtime.bodies.pending)
 
 
 async def _drain_at_stop(runtime: Runtime, let_server_stop: Callable[[], None]) -> None:

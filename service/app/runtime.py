@@ -1,8 +1,9 @@
 """The per-app runtime and the ``Annotated`` dependencies that routes take.
 
 A :class:`Runtime` holds the settings, the map cache, the state store (and its check for
-``/readyz``), the metrics, the planning work's gate, the bodies still arriving, the
-worker-thread limiter, the kernels' warm-up and the readiness flag of one app.
+``/readyz``), the metrics, the planning work's gate, the airspace subscriptions' slots, the
+bodies still arriving, the worker-thread limiter, the kernels' warm-up and the readiness flag
+of one app.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from service.app.clock import Clock
 from service.app.map_uses import MapUses
 from service.app.settings import Settings
 from service.app.store_check import StoreCheck
+from service.app.subscription_slots import SubscriptionSlots
 from service.app.work import WorkGate
 from service.http.bodies import BodyLimits, PendingBodies
 from service.http.metrics import ServiceMetrics
@@ -91,6 +93,7 @@ class Runtime:
         self.store_check = StoreCheck(self.store)
         self.map_uses = MapUses()
         self.work = WorkGate(settings)
+        self.subscriptions = SubscriptionSlots(settings.max_subscriptions, self.work.stopped)
         self.bodies = PendingBodies(_body_limits(settings))
         self.metrics = ServiceMetrics(
             cache_bytes=lambda: self.cache.current_bytes,
@@ -98,6 +101,7 @@ class Runtime:
             work_in_flight=lambda: self.work.in_flight,
             bodies_pending=lambda: self.bodies.pending,
             streams_open=lambda: self.work.streams_open,
+            subscriptions_open=lambda: self.subscriptions.open,
         )
         self.limiter = anyio.CapacityLimiter(settings.planning_threads)
         self.ready = threading.Event()

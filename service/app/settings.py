@@ -249,6 +249,20 @@ class Settings(BaseSettings):
         description="Replanning streams open at once; beyond, a new stream is answered 503 "
         "overloaded. A stream holds a planning place only while it makes its first plan.",
     )
+    max_subscriptions: int = Field(
+        64,
+        gt=0,
+        description="Airspace subscription streams open at once (POST /v1/airspace/{map_id}/"
+        "subscriptions/stream); beyond, a new one is answered 503 overloaded. A subscription "
+        "holds no planning place.",
+    )
+    subscription_poll_s: float = Field(
+        0.25,
+        gt=0,
+        le=60,
+        description="How often an airspace subscription reads its map's change log, seconds "
+        "(the longest a change waits before its event leaves).",
+    )
     stream_thread_share: float = Field(
         0.5,
         gt=0,

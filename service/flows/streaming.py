@@ -17,7 +17,7 @@ whose id is that of the last event sent, the ``Last-Event-ID`` to resume from el
 
 from __future__ import annotations
 
-from collections.abc import AsyncGenerator, AsyncIterator, Awaitable, Callable, Iterator
+from collections.abc import AsyncGenerator, AsyncIterator, Iterator
 from contextlib import aclosing
 from dataclasses import dataclass, replace
 
@@ -37,10 +37,11 @@ from planner import (
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import convert, replan_events
+from service.flows.stream_stops import STOPPED, shutting_down_event, unless_stopping
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import restate
-from service.problems.errors import OverloadedError, ShuttingDownError
+from service.problems.errors import OverloadedError
 from service.problems.table import problem_for
 from service.schemas import PlannerSettings, Problem, UAVSettings
 from service.schemas.streaming import ReplanStreamRequest
@@ -156,27 +157,6 @@ def _pace(time_s: float, start: list[float], now_s: float) -> float:
     return max(0.0, wall_start + (time_s - sim_start) - now_s)
 
 
-_STOPPED = object()
-
-
-async def _unless_stopping(
-    runtime: Runtime, wait: Callable[..., Awaitable[object]], *args: object
-) -> object:
-    """What ``wait(*args)`` gives, or ``_STOPPED`` if the service stops first (the wait is cut)."""
-    with runtime.work.stopped.cancelling():
-        return await wait(*args)
-    return _STOPPED
-
-
-def _shutting_down(last_sent: int | None) -> ServerSentEvent:
-    """The stream's last event at a shutdown; its id is that of the last event sent."""
-    resume = f"; resume with Last-Event-ID: {last_sent}" if last_sent is not None else ""
-    error = ShuttingDownError(f"the service is shutting down{resume} on another replica")
-    return ServerSentEvent(
-        event="error", id=None if last_sent is None else str(last_sent), data=problem_for(error)
-    )
-
-
 async def flight_events(
     runtime: Runtime, flight: Flight, resume_after: int | None = None
 ) -> AsyncIterator[ServerSentEvent]:
@@ -234,19 +214,19 @@ async def _events(
             name, data = item
             if resume_after is None or sequence > resume_after:
                 delay_s = _delay(runtime, flight, data, start)
-                paced = await _unless_stopping(runtime, clock.sleep, delay_s) if delay_s else None
-                if paced is _STOPPED:
+                paced = await unless_stopping(runtime, clock.sleep, delay_s) if delay_s else None
+                if paced is STOPPED:
                     break
                 yield ServerSentEvent(event=name, id=str(sequence), data=data)
                 last_sent = sequence
             sequence += 1
-            item = await _unless_stopping(runtime, _step, runtime, flight)
+            item = await unless_stopping(runtime, _step, runtime, flight)
             cut = isinstance(item, PlanningCancelledError) and runtime.work.stopping
-            if item is _STOPPED or cut:
+            if item is STOPPED or cut:
                 break
         outcome = "shutting_down"
         runtime.metrics.replan_events.labels(event="error").inc()
-        yield _shutting_down(last_sent)
+        yield shutting_down_event(last_sent)
     finally:
         runtime.metrics.replan_streams.labels(outcome=outcome).inc()
 

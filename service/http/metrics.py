@@ -23,6 +23,7 @@ class ServiceMetrics:
         work_in_flight: Callable[[], float] = lambda: 0.0,
         bodies_pending: Callable[[], float] = lambda: 0.0,
         streams_open: Callable[[], float] = lambda: 0.0,
+        subscriptions_open: Callable[[], float] = lambda: 0.0,
     ) -> None:
         self.registry = CollectorRegistry()
         self.requests = Counter(
@@ -121,6 +122,12 @@ class ServiceMetrics:
             registry=self.registry,
         )
         gauge_streams.set_function(streams_open)
+        gauge_subscriptions = Gauge(
+            "skyroute_subscriptions_open",
+            "Airspace subscription streams open (they hold no planning place).",
+            registry=self.registry,
+        )
+        gauge_subscriptions.set_function(subscriptions_open)
 
 
 class RequestMetricsMiddleware:

@@ -14,6 +14,7 @@ from service.app.settings import Settings
 from service.app.validation import off_loop_validation
 from service.flows import streaming
 from service.problems.openapi import problem_responses
+from service.routes.event_docs import document_events
 from service.schemas.streaming import STREAM_EVENTS, ReplanStreamRequest
 
 __all__ = ["STREAM_PATH", "document_stream_events", "router"]
@@ -88,35 +89,9 @@ async def replan_stream(
 
 def document_stream_events(openapi: dict[str, Any]) -> dict[str, Any]:
     """Give the stream's 200 answer one item schema per event name, each with its data model."""
-    operation = openapi.get("paths", {}).get(STREAM_PATH, {}).get("post")
-    if operation is None:
-        return openapi
-    schemas = openapi.setdefault("components", {}).setdefault("schemas", {})
-    variants = []
-    for name, model in STREAM_EVENTS.items():
-        schema = model.model_json_schema(ref_template="#/components/schemas/{model}")
-        for key, value in schema.pop("$defs", {}).items():
-            schemas.setdefault(key, value)
-        schemas.setdefault(model.__name__, schema)
-        variants.append(
-            {
-                "type": "object",
-                "title": f"{name} event",
-                "required": ["event", "id", "data"],
-                "properties": {
-                    "event": {"const": name},
-                    "id": {"type": "string", "pattern": "^[0-9]+$"},
-                    "data": {
-                        "type": "string",
-                        "contentMediaType": "application/json",
-                        "contentSchema": {"$ref": f"#/components/schemas/{model.__name__}"},
-                    },
-                },
-            }
-        )
-    content = operation["responses"]["200"].setdefault("content", {})
-    content["text/event-stream"] = {"itemSchema": {"oneOf": variants}}
-    operation["responses"]["200"]["description"] = (
-        "A text/event-stream of plan, replan, progress, then done or error events."
+    return document_events(
+        openapi,
+        STREAM_PATH,
+        STREAM_EVENTS,
+        "A text/event-stream of plan, replan, progress, then done or error events.",
     )
-    return openapi

@@ -2,7 +2,8 @@
 
 Maps registered on any process plan on every other one from the first request (never 404);
 airspace intents raced across two replicas: the accepted set has no conflict, nothing accepted
-is lost, and stopping one replica mid-run leaves the other serving.
+is lost, and stopping one replica mid-run leaves the other serving; a subscriber on one replica
+sees the changes made through the other.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from contextlib import ExitStack
 
 import httpx
 import pytest
+from httpx_sse import connect_sse
 
 from bench.common.service_process import Server, start_server
 from bench.suites.replica_race import listed_motions, post_all, radial_intent
@@ -135,6 +137,38 @@ def test_racing_replicas_keep_one_intent_of_each_conflicting_pair(replicas):
         ids = {i["intent_id"] for i in listed.json()["intents"]}
         assert accepted <= ids  # nothing accepted is lost (earlier tests' intents may be there)
         assert conflicting_pairs(_motions(listed.json())) == []
+
+
+def _lonlat(x_m: float, y_m: float, lon0: float = 9.99, lat0: float = 53.55) -> dict:
+    """A point x east, y north of (lon0, lat0), flat-earth (good to 0.3 % within 200 m)."""
+    return {
+        "lng": lon0 + x_m / (111_320.0 * math.cos(math.radians(lat0))),
+        "lat": lat0 + y_m / 111_320.0,
+    }
+
+
+def test_a_subscriber_on_one_replica_sees_a_change_made_through_the_other(replicas):
+    first, second = replicas
+    body = {"bounds": [0, 0, 200, 200], "obstacles": [], "origin": {"lon": 9.99, "lat": 53.55}}
+    map_id = httpx.post(f"{_url(first)}/v1/maps", json=body, timeout=TIMEOUT_S).json()["map_id"]
+    corners = [_lonlat(x, y) for x, y in ((0, 0), (100, 0), (100, 100), (0, 100))]
+    area = {"extents": {"volume": {"outline_polygon": {"vertices": corners}}}}
+    path = {"waypoints": [{"x": 20, "y": 20, "t": 0}, {"x": 80, "y": 80, "t": 40}]}
+    with httpx.Client(base_url=_url(second), timeout=TIMEOUT_S) as watcher:
+        stream = f"/v1/airspace/{map_id}/subscriptions/stream"
+        with connect_sse(watcher, "POST", stream, json=area) as source:
+            events = source.iter_sse()
+            assert next(events).event == "subscribed"
+            made = httpx.post(
+                f"{_url(first)}/v1/airspace/{map_id}/intents",
+                json={**path, "departure_at": time.time() + 600},
+                timeout=TIMEOUT_S,
+            )
+            assert made.status_code == 201, made.text
+            created = next(events)
+    assert created.event == "created"
+    assert created.json()["intent"]["intent_id"] == made.json()["intent_id"]
+    assert created.json()["intent"]["ovn"] == made.json()["ovn"]
 
 
 def test_one_replica_stops_mid_run_and_the_other_goes_on(redis_url):
