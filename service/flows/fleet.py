@@ -1,7 +1,9 @@
 """The work behind POST /v1/fleet/plan: missions and intents in, deconflicted plans out.
 
-The planning itself is :func:`planner.fleet.prioritized.plan_fleet`; this module converts frames and
-clocks (the fleet's clock is UNIX ``departure_at`` plus seconds) and builds the answer.
+The planning itself is :func:`planner.fleet.prioritized.plan_fleet`, or with ``reserve``
+:mod:`service.flows.fleet_reservation` (plans whose volumes clear, all kept as intents or
+none); this module converts frames and clocks (the fleet's clock is UNIX ``departure_at``
+plus seconds) and builds the answer.
 """
 
 from __future__ import annotations
@@ -13,11 +15,13 @@ from planner import Deadline, FleetConfig, FleetProblem, Mission, MissionPlan, p
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import airspace_reads, convert
+from service.flows import fleet_reservation as reservation
+from service.flows.intent_views import response_of
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import restate
 from service.problems.errors import BatchTooLargeError
 from service.problems.table import problem_for
-from service.schemas.fleet import FleetPlanItem, FleetRequest, FleetResponse
+from service.schemas.fleet import FleetPlanItem, FleetRequest, FleetReservation, FleetResponse
 
 __all__ = ["run_fleet"]
 
@@ -58,6 +62,8 @@ def run_fleet(
     started = time.perf_counter()
     entry = resolve_map(runtime, body.map, body.map_id, tenant, deadline)
     epoch = body.departure_at if body.departure_at is not None else runtime.clock.unix_s()
+    if body.reserve:
+        return _reserved(runtime, entry, body, (epoch, started), deadline, tenant)
     missions = _missions(entry, body)
     ends = [(mission.start, mission.goal) for mission in missions]
     problem = FleetProblem(
@@ -79,7 +85,12 @@ def run_fleet(
     items = []
     for index, outcome in enumerate(result.outcomes):
         mission = outcome.mission
-        item = FleetPlanItem(index=index, id=mission.id, departure_s=mission.departure_s)
+        item = FleetPlanItem(
+            index=index,
+            id=mission.id,
+            departure_s=mission.departure_s,
+            departure_at=epoch + mission.departure_s,
+        )
         if isinstance(outcome, MissionPlan):
             plan = outcome.result
             item = item.model_copy(
@@ -112,4 +123,78 @@ def run_fleet(
         intents_avoided=len(problem.airspace),
         planning_ms=(time.perf_counter() - started) * 1e3,
         plans=items,
+    )
+
+
+def _reserved_item(
+    entry: MapEntry, body: FleetRequest, epoch: float, item: reservation.MissionReserved
+) -> FleetPlanItem:
+    """A reserved mission's answer: its cleared plan (times from its departure), its figures."""
+    mission, plan, solo = body.missions[item.index], item.cleared.result, item.solo
+    solo_arrival = epoch + mission.departure_s + float(solo.path.times_s[-1])
+    return FleetPlanItem(
+        index=item.index,
+        id=mission.id,
+        departure_s=item.cleared.departure_at - epoch,
+        departure_at=item.cleared.departure_at,
+        method="cleared",
+        status=plan.status,
+        reached=plan.reached,
+        waypoints=convert.waypoints_out(entry, plan.path),
+        metrics=convert.metrics_out(plan),
+        delay_s=item.cleared.arrival_at - solo_arrival,
+        extra_length_m=float(plan.metrics.length_m - solo.metrics.length_m),
+    )
+
+
+def _failed_item(body: FleetRequest, failure: reservation.MissionFailed) -> FleetPlanItem:
+    mission = body.missions[failure.index]
+    return FleetPlanItem(
+        index=failure.index, id=mission.id, departure_s=mission.departure_s, error=failure.problem
+    )
+
+
+def _reserved(
+    runtime: Runtime,
+    entry: MapEntry,
+    body: FleetRequest,
+    clock: tuple[float, float],
+    deadline: Deadline,
+    tenant: str,
+) -> FleetResponse:
+    """The fleet planned to clear and reserved whole, or not reserved (and why)."""
+    epoch, started = clock
+    fleet = reservation.plan_reserved(runtime, entry, body, epoch, deadline, tenant)
+    failures = fleet.failures
+    problem = failures[0].problem if failures else None
+    if problem is None:
+        problem = reservation.accept_all(runtime, entry, body, tenant, fleet.reserved)
+    map_id = body.map_id or entry.map_id
+    items = []
+    for outcome in fleet.outcomes:
+        if isinstance(outcome, reservation.MissionFailed):
+            items.append(_failed_item(body, outcome))
+            continue
+        item = _reserved_item(entry, body, epoch, outcome)
+        if problem is None:
+            intent = response_of(entry, map_id, outcome.intent, [])
+            item = item.model_copy(update={"intent": intent})
+        items.append(item)
+    cleared = [o.cleared for o in fleet.reserved]
+    first = min((c.departure_at for c in cleared), default=epoch)
+    last = max((c.arrival_at for c in cleared), default=first)
+    stored = len(cleared) if problem is None else 0
+    return FleetResponse(
+        map_id=map_id,
+        frame="wgs84" if entry.geographic else "local",
+        departure_at=epoch,
+        planned=len(cleared),
+        failed=len(failures),
+        makespan_s=last - first,
+        solo_conflicts=fleet.solo_conflicts,
+        conflicts=fleet.conflicts,
+        intents_avoided=len(fleet.airspace),
+        planning_ms=(time.perf_counter() - started) * 1e3,
+        plans=items,
+        reservation=FleetReservation(reserved=problem is None, intents=stored, problem=problem),
     )

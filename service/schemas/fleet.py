@@ -12,14 +12,15 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from service.schemas.common import Flag, FrameName, Number, PlanStatusName, Point, StrictModel
+from service.schemas.intent_answers import IntentResponse
 from service.schemas.maps import MapReference
 from service.schemas.plan import PlanMetrics, Waypoint
 from service.schemas.problems import Problem
 from service.schemas.tuning import PlannerSettings, UAVSettings
 
-__all__ = ["FleetPlanItem", "FleetRequest", "FleetResponse", "MissionIn"]
+__all__ = ["FleetPlanItem", "FleetRequest", "FleetReservation", "FleetResponse", "MissionIn"]
 
-MethodName = Literal["solo", "time_aware", "ground_delay"]
+MethodName = Literal["solo", "time_aware", "ground_delay", "cleared"]
 
 
 class MissionIn(StrictModel):
@@ -78,6 +79,22 @@ class FleetRequest(MapReference):
         examples=[True],
     )
 
+    reserve: Flag = Field(
+        False,
+        description="Reserve the plans as airspace intents (F3548 operational intents, state "
+        "Accepted, priority 0, the caller's): all of them, or none. Each mission, in priority "
+        "order, is planned so that its volumes clear the active intents and the volumes of the "
+        "missions before it (a later departure where they must; its method 'cleared'), then "
+        "all are accepted at once, atomically across replicas; each planned mission's answer "
+        "carries its intent. If one meets an intent accepted meanwhile, none is stored and "
+        "reservation.problem names the mission (missions[i]) and the intent met. If any "
+        "mission fails to plan, none is reserved either (reservation.problem is its problem): "
+        "the fleet was asked for as one reservation, and a part of it would hold airspace the "
+        "failed missions may need to be planned again through; send the fleet again without "
+        "them to reserve the rest. With reserve the intents are always planned around.",
+        examples=[False],
+    )
+
     @model_validator(mode="after")
     def _unique_ids(self) -> FleetRequest:
         ids = [mission.id for mission in self.missions]
@@ -95,7 +112,9 @@ class FleetPlanItem(BaseModel):
     method: MethodName | None = Field(
         None,
         description="solo (its solo plan was clear), time_aware (planned around the others' "
-        "tracks) or ground_delay (its solo path, flown later after a wait at the start).",
+        "tracks), ground_delay (its solo path, flown later after a wait at the start) or "
+        "cleared (reserve: planned so that its volumes clear the others', departing later "
+        "where they must).",
     )
     status: PlanStatusName | None = Field(None, description="How the run ended (if planned).")
     reached: bool = Field(False, description="Whether the path ends at the goal.")
@@ -103,7 +122,27 @@ class FleetPlanItem(BaseModel):
     metrics: PlanMetrics | None = Field(None, description="Figures of the path (if planned).")
     delay_s: float | None = Field(None, description="Arrival later than its solo plan's, s.")
     extra_length_m: float | None = Field(None, description="Length beyond its solo plan's, m.")
+    departure_at: float | None = Field(
+        None,
+        description="Its departure, UNIX seconds: departure_at + departure_s (reserve: when its "
+        "volumes clear).",
+    )
     error: Problem | None = Field(None, description="Why it has no plan (if it has none).")
+    intent: IntentResponse | None = Field(
+        None, description="reserve: its intent as accepted (id, ovn, operational_intent)."
+    )
+
+
+class FleetReservation(BaseModel):
+    """What ``reserve`` did: every plan accepted as an intent, or none (and why)."""
+
+    reserved: bool = Field(description="Whether every mission's intent was accepted.")
+    intents: int = Field(description="Intents stored: every mission's, or 0.")
+    problem: Problem | None = Field(
+        None,
+        description="Why none was stored: intent_conflict naming the mission (missions[i]) "
+        "and the intent it met, or the problem of a mission that failed to plan.",
+    )
 
 
 class FleetResponse(BaseModel):
@@ -116,12 +155,17 @@ class FleetResponse(BaseModel):
     failed: int = Field(description="Missions with a problem instead.")
     makespan_s: float = Field(description="Earliest departure to latest arrival, seconds.")
     solo_conflicts: int = Field(
-        description="Conflicting pairs among the solo plans (and solo plans and intents)."
+        description="Conflicting pairs among the solo plans (and solo plans and intents); "
+        "with reserve, pairs whose volumes meet."
     )
     conflicts: int = Field(
         description="Conflicting pairs among the returned plans and the intents, checked "
-        "exactly (closest approach below both radii plus the larger safety distance): 0."
+        "exactly (closest approach below both radii plus the larger safety distance; with "
+        "reserve, volumes that meet, exactly in 4D): 0."
     )
     intents_avoided: int = Field(description="Active airspace intents planned around.")
     planning_ms: float = Field(description="Time to plan the whole fleet, milliseconds.")
     plans: list[FleetPlanItem] = Field(description="One per mission, in request order.")
+    reservation: FleetReservation | None = Field(
+        None, description="With reserve: what was stored (else null)."
+    )

@@ -92,7 +92,7 @@ def test_linked_calls_conform_to_the_schema():
     LinkedWorkflow.run(
         settings=settings(
             max_examples=30,  # issue 20's routes (GET one, PUT, query) share the walk
-            stateful_step_count=6,
+            stateful_step_count=8,  # room to reach the release after the fleet's new fields
             deadline=None,
             derandomize=True,
             suppress_health_check=list(HealthCheck),
