@@ -120,6 +120,8 @@ def _report(figures: dict[str, Any]) -> list[str]:
         ["reserved (stored intents)", f"{reservation['intents']} ({figures['stored']})"],
         ["failed with reserve", ", ".join(f"{i} {c}" for i, c in failed) or "none"],
         ["pairs of stored intents whose volumes meet", str(figures["meeting"])],
+        ["pairs of cleared plans whose volumes meet (the answer's conflicts)",
+         str(reserve["conflicts"])],
         ["pairs of solo plans whose volumes meet", str(reserve["solo_conflicts"])],
         ["arrival later than today's: median / p90 / max s", _spread(later)],
         ["sum of arrivals later than today's, s", num(sum(later), 1)],
