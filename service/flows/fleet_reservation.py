@@ -151,7 +151,7 @@ def _reserve_one(
     departure = epoch + mission.departure_s
     alone = TenantView(view.tenant, (), ())
     solo = _mission_plan(runtime, entry, body, mission, alone, deadline.within(budget_s))
-    solo_result = solo.plan(departure, frozenset())
+    solo_result = solo.plan(departure, {})
     _, solo_flight = clearing.flight_of_plan(runtime, entry, mission.uav, solo_result, departure)
     within = deadline.within(budget_s)
     among = _mission_plan(runtime, entry, body, mission, view, within)
