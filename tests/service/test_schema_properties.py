@@ -100,7 +100,7 @@ def test_linked_calls_conform_to_the_schema():
     LinkedWorkflow.run(
         settings=settings(
             max_examples=30,  # issue 20's routes (GET one, PUT, query) share the walk
-            stateful_step_count=8,  # room to reach the release after the fleet's new fields
+            stateful_step_count=6,
             deadline=None,
             derandomize=True,
             suppress_health_check=list(HealthCheck),
@@ -108,7 +108,37 @@ def test_linked_calls_conform_to_the_schema():
     )
     seen = {(method, path, status) for method, path, status in LinkedWorkflow.statuses}
     intents = "/v1/airspace/{map_id}/intents"
-    # the links were followed: a registered map was read, and intents on it kept and released
+    # the links were followed: a registered map was read, and intents kept on it (whether the
+    # walk also reaches a release depends on what earlier tests left in the app's store, so the
+    # release link is followed by hand below)
     assert ("GET", "/v1/maps/{map_id}", 200) in seen
     assert ("POST", intents, 201) in seen
-    assert ("DELETE", intents + "/{intent_id}", 204) in seen
+
+
+def _operation(document, operation_id):
+    for path, methods in document["paths"].items():
+        for method, operation in methods.items():
+            if operation.get("operationId") == operation_id:
+                return method.upper(), path
+    raise AssertionError(f"no operation {operation_id}")
+
+
+def test_the_release_link_of_a_new_intent_releases_it():
+    with asgi.get_client(APP) as client:
+        document = client.get("/openapi.json").json()
+        post = document["paths"]["/v1/airspace/{map_id}/intents"]["post"]
+        link = post["responses"]["201"]["links"]["ReleaseIntent"]
+        square = {"bounds": [0, 0, 60, 60], "obstacles": []}
+        map_id = client.post("/v1/maps", json=square).json()["map_id"]
+        flight = {"waypoints": [{"x": 2, "y": 30, "t": 0}, {"x": 58, "y": 30, "t": 14}]}
+        created = client.post(f"/v1/airspace/{map_id}/intents", json=flight)
+        assert created.status_code == 201, created.text
+        body, path_values, query = created.json(), {}, {}
+        for name, expression in link["parameters"].items():
+            value = body[expression.removeprefix("$response.body#/")]
+            where, _, key = name.rpartition(".")
+            (query if where == "query" else path_values)[key] = value
+        method, template = _operation(document, link["operationId"])
+        released = client.request(method, template.format(**path_values), params=query)
+        assert (method, released.status_code) == ("DELETE", 204)
+        assert client.get(f"/v1/airspace/{map_id}/intents").json()["intents"] == []
