@@ -145,6 +145,7 @@ PLACELESS = {
     "position_out_of_range": "the intent's waypoint as sent: it is no lon/lat to restate",
     "position_outside_map": "an intent's waypoint: test_intent_inputs checks its lon/lat extent",
     "stale_ovn": "a version",
+    "airspace_not_clear": "plans tried and seconds of delay",
     "invalid_state_transition": "two F3548 states",
     "invalid_volume": "the order of times or altitudes, a polygon's form, a radius",
 }
