@@ -26,7 +26,8 @@ if TYPE_CHECKING:
     )
     from clients.exports import Export
     from clients.fleet_calls import Mission
-    from clients.fleet_results import Airspace, FleetItem, FleetResult, Intent, ReservedAirspace
+    from clients.fleet_results import FleetItem, FleetResult
+    from clients.intent_results import Airspace, Intent, IntentConflict, ReservedAirspace
     from clients.map_results import MapDocument, MapSummary
     from clients.results import (
         Baseline,
@@ -35,9 +36,11 @@ if TYPE_CHECKING:
         Metrics,
         Plan,
         Problem,
+        Suggestion,
         Waypoint,
     )
     from clients.sync import SkyrouteClient
+    from clients.utm import Circle, LatLng, OperationalIntent, State, Volume4D
 
 __all__ = [
     "Airspace",
@@ -45,15 +48,19 @@ __all__ = [
     "Baseline",
     "BatchItem",
     "BatchResult",
+    "Circle",
     "ConnectError",
     "Export",
     "FleetItem",
     "FleetResult",
     "Intent",
+    "IntentConflict",
+    "LatLng",
     "MapDocument",
     "MapSummary",
     "Metrics",
     "Mission",
+    "OperationalIntent",
     "Plan",
     "Problem",
     "ProblemError",
@@ -62,7 +69,10 @@ __all__ = [
     "ResponseError",
     "SkyrouteError",
     "SkyrouteClient",
+    "State",
+    "Suggestion",
     "TransportError",
+    "Volume4D",
     "Waypoint",
 ]
 
@@ -78,7 +88,8 @@ _HOMES = {
     ),
     "clients.exports": ("Export",),
     "clients.fleet_calls": ("Mission",),
-    "clients.fleet_results": ("Airspace", "FleetItem", "FleetResult", "Intent", "ReservedAirspace"),
+    "clients.fleet_results": ("FleetItem", "FleetResult"),
+    "clients.intent_results": ("Airspace", "Intent", "IntentConflict", "ReservedAirspace"),
     "clients.map_results": ("MapDocument", "MapSummary"),
     "clients.results": (
         "Baseline",
@@ -87,9 +98,11 @@ _HOMES = {
         "Metrics",
         "Plan",
         "Problem",
+        "Suggestion",
         "Waypoint",
     ),
     "clients.sync": ("SkyrouteClient",),
+    "clients.utm": ("Circle", "LatLng", "OperationalIntent", "State", "Volume4D"),
 }
 _MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
 

@@ -1,16 +1,13 @@
-"""The calls of fleet planning and airspace intents: their request bodies and how to read them.
+"""The call of fleet planning: its request body and how to read its answer.
 
-Both clients send these :class:`~clients.base.Call` values (``SkyrouteClient.fleet_plan``,
-``create_intent``, ``list_intents``, ``delete_intent``). A mission is a :class:`Mission` or a
-mapping of the service's fields; an intent's waypoints are :class:`~clients.results.Waypoint`
-values (a plan's, as they came) or ``{"x", "y", "t"}`` mappings.
+Both clients send this :class:`~clients.base.Call` (``SkyrouteClient.fleet_plan``). A mission
+is a :class:`Mission` or a mapping of the service's fields. The intents' calls are
+:mod:`clients.intent_calls`.
 
 >>> body = fleet_body([Mission("east", (10, 100), (190, 100)),
 ...     {"id": "west", "start": [190, 100], "goal": [10, 100], "priority": 1}], map_id="demo")
 >>> body["missions"][0], body["missions"][1]["priority"]
 ({'id': 'east', 'start': [10.0, 100.0], 'goal': [190.0, 100.0]}, 1)
->>> intent_body([Waypoint(8, 8, 0), {"x": 58, "y": 8, "t": 12.5}], uav={"radius_m": 0.5})
-{'waypoints': [{'x': 8, 'y': 8, 't': 0}, {'x': 58, 'y': 8, 't': 12.5}], 'uav': {'radius_m': 0.5}}
 """
 
 from __future__ import annotations
@@ -18,22 +15,11 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
-from urllib.parse import quote
 
 from clients.base import Call, Point, answer_json, map_reference, planner_settings, point_json
-from clients.fleet_results import Airspace, FleetResult, Intent
-from clients.results import Waypoint
+from clients.fleet_results import FleetResult
 
-__all__ = [
-    "airspace_call",
-    "Mission",
-    "create_intent_call",
-    "delete_intent_call",
-    "fleet_body",
-    "fleet_plan_call",
-    "intent_body",
-    "list_intents_call",
-]
+__all__ = ["Mission", "fleet_body", "fleet_plan_call"]
 
 
 @dataclass(frozen=True)
@@ -88,54 +74,9 @@ def fleet_body(
     return body
 
 
-def intent_body(
-    waypoints: Iterable[Waypoint | Mapping[str, Any]],
-    *,
-    uav: Mapping[str, Any] | None = None,
-    departure_at: float | None = None,
-) -> dict[str, Any]:
-    """The JSON body of ``POST /v1/airspace/{map_id}/intents``."""
-    body: dict[str, Any] = {
-        "waypoints": [w.to_json() if isinstance(w, Waypoint) else dict(w) for w in waypoints]
-    }
-    if uav:
-        body["uav"] = dict(uav)
-    if departure_at is not None:
-        body["departure_at"] = float(departure_at)
-    return body
-
-
-def _intents_path(map_id: str) -> str:
-    return f"/v1/airspace/{quote(map_id, safe='')}/intents"
-
-
 def fleet_plan_call(
     missions: Iterable[Mission | Mapping[str, Any]], **options: Any
 ) -> Call[FleetResult]:
     """``POST /v1/fleet/plan`` (``options``: those of :func:`fleet_body`)."""
     body = fleet_body(missions, **options)
     return Call("POST", "/v1/fleet/plan", lambda r: FleetResult.from_json(answer_json(r)), body)
-
-
-def create_intent_call(
-    map_id: str, waypoints: Iterable[Waypoint | Mapping[str, Any]], **options: Any
-) -> Call[Intent]:
-    """``POST /v1/airspace/{map_id}/intents``: 409 ``intent_conflict`` names the intent met."""
-    body = intent_body(waypoints, **options)
-    return Call("POST", _intents_path(map_id), lambda r: Intent.from_json(answer_json(r)), body)
-
-
-def list_intents_call(map_id: str) -> Call[tuple[Intent, ...]]:
-    """``GET /v1/airspace/{map_id}/intents``: the caller's own active intents, ordered by id."""
-    return Call("GET", _intents_path(map_id), lambda r: Airspace.from_json(answer_json(r)).intents)
-
-
-def airspace_call(map_id: str) -> Call[Airspace]:
-    """``GET /v1/airspace/{map_id}/intents``: the caller's intents and the others' airspace."""
-    return Call("GET", _intents_path(map_id), lambda r: Airspace.from_json(answer_json(r)))
-
-
-def delete_intent_call(map_id: str, intent_id: str, ovn: str) -> Call[None]:
-    """``DELETE /v1/airspace/{map_id}/intents/{intent_id}?ovn=`` (404 ``unknown_intent``)."""
-    path = f"{_intents_path(map_id)}/{quote(intent_id, safe='')}?ovn={quote(ovn, safe='')}"
-    return Call("DELETE", path, lambda r: None)

@@ -10,7 +10,7 @@ after departure (the JSON's ``t`` is :attr:`Waypoint.t_s`). Figures the client d
 ...     "waypoints": [{"x": 0, "y": 0, "t": 0}, {"x": 3, "y": 4, "t": 1.25}],
 ...     "metrics": {"length_m": 5.0, "min_clearance_m": 2.0, "waypoint_count": 2}})
 >>> plan.waypoints[-1], plan.metrics.length_m, plan.points
-(Waypoint(x=3.0, y=4.0, t_s=1.25), 5.0, ((0.0, 0.0), (3.0, 4.0)))
+(Waypoint(x=3.0, y=4.0, t_s=1.25, z_m=None), 5.0, ((0.0, 0.0), (3.0, 4.0)))
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ from dataclasses import dataclass, fields
 from types import MappingProxyType
 from typing import Any
 
+from clients.utm import Volume4D, volumes_of
+
 __all__ = [
     "Baseline",
     "BatchItem",
@@ -29,6 +31,7 @@ __all__ = [
     "Metrics",
     "Plan",
     "Problem",
+    "Suggestion",
     "Waypoint",
 ]
 
@@ -51,8 +54,60 @@ class FieldError:
 
 
 @dataclass(frozen=True)
+class Suggestion:
+    """A refused intent's way out (409 ``intent_conflict``): the intent to post instead.
+
+    ``body`` is the intent as the service wrote it (waypoints with ``z``, ``departure_at``,
+    ``uav``, ``state``, ``priority``): posted at once (:meth:`SkyrouteClient.post_suggestion
+    <clients.SkyrouteClient.post_suggestion>`) it is accepted unless the airspace changed
+    meanwhile. ``extents`` are the F3548 volumes it makes (None on a map without a
+    georeference); ``later_s`` is how much later than the refused intent it arrives.
+
+    >>> s = Suggestion.from_json({"body": {"waypoints": [{"x": 1, "y": 2, "z": 30, "t": 0}],
+    ...     "departure_at": 100.0}, "extents": None, "reserved_area_time_m2s": 5.0,
+    ...     "arrival_at": 160.0, "later_s": 12.0, "planning_ms": 40.0})
+    >>> s.waypoints, s.departure_at, s.later_s
+    ((Waypoint(x=1.0, y=2.0, t_s=0.0, z_m=30.0),), 100.0, 12.0)
+    """
+
+    body: Mapping[str, Any]
+    extents: tuple[Volume4D, ...] | None
+    reserved_area_time_m2s: float
+    arrival_at: float
+    later_s: float
+    planning_ms: float = 0.0
+
+    @property
+    def waypoints(self) -> tuple[Waypoint, ...]:
+        """The suggested path (its body's waypoints), ``t_s`` after its departure."""
+        return tuple(Waypoint.from_json(w) for w in self.body.get("waypoints") or ())
+
+    @property
+    def departure_at(self) -> float | None:
+        """Its departure, UNIX seconds (its body's)."""
+        return _optional_float(self.body.get("departure_at"))
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> Suggestion:
+        """Read a problem's ``suggestion``."""
+        return cls(
+            body=_frozen(data["body"]),
+            extents=volumes_of(data.get("extents")),
+            reserved_area_time_m2s=float(data.get("reserved_area_time_m2s") or 0.0),
+            arrival_at=float(data["arrival_at"]),
+            later_s=float(data["later_s"]),
+            planning_ms=float(data.get("planning_ms") or 0.0),
+        )
+
+
+@dataclass(frozen=True)
 class Problem:
-    """A problem answer (RFC 9457) with the service's stable ``code``."""
+    """A problem answer (RFC 9457) with the service's stable ``code``.
+
+    The airspace's problems carry more: ``intent_conflict`` the UNIX time the two intents meet
+    (``conflict_at``) and a ``suggestion`` (or, when there is none, ``suggestion_reason``);
+    ``stale_ovn`` the intent's ``current_version``.
+    """
 
     status: int
     code: str
@@ -64,6 +119,10 @@ class Problem:
     obstacle_id: str | None = None
     intent_id: str | None = None
     time_s: float | None = None
+    conflict_at: float | None = None
+    current_version: int | None = None
+    suggestion: Suggestion | None = None
+    suggestion_reason: str | None = None
     errors: tuple[FieldError, ...] = ()
     extra: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     raw: Mapping[str, Any] = dataclasses.field(default_factory=dict, repr=False)
@@ -76,6 +135,8 @@ class Problem:
             FieldError(str(e.get("field", "")), str(e.get("message", "")), str(e.get("type", "")))
             for e in data.get("errors") or ()
         )
+        suggestion = data.get("suggestion")
+        version = data.get("current_version")
         return cls(
             status=int(data.get("status", 0)),
             code=str(data.get("code", "unknown")),
@@ -87,6 +148,10 @@ class Problem:
             obstacle_id=data.get("obstacle_id"),
             intent_id=data.get("intent_id"),
             time_s=_optional_float(data.get("time_s")),
+            conflict_at=_optional_float(data.get("conflict_at")),
+            current_version=None if version is None else int(version),
+            suggestion=None if suggestion is None else Suggestion.from_json(suggestion),
+            suggestion_reason=data.get("suggestion_reason"),
             errors=errors,
             extra=_frozen({k: v for k, v in data.items() if k not in known}),
             raw=_frozen(data),
@@ -95,28 +160,35 @@ class Problem:
 
 @dataclass(frozen=True)
 class Waypoint:
-    """A point of the path and its arrival time ``t_s`` (seconds after departure).
+    """A point of the path, its arrival time ``t_s`` (seconds after departure), its height.
 
-    The JSON member ``t`` is the attribute ``t_s`` here, named with its unit like every
-    figure of the client; :meth:`from_json` and :meth:`to_json` map one to the other.
+    The JSON member ``t`` is the attribute ``t_s`` here, and ``z`` is ``z_m`` (metres above
+    the map's ground; None where the answer gives none: a flat plan), named with their units
+    like every figure of the client; :meth:`from_json` and :meth:`to_json` map one to the other.
 
     >>> waypoint = Waypoint.from_json({"x": 3, "y": 4, "t": 1.25})
-    >>> waypoint.t_s, waypoint.to_json()
-    (1.25, {'x': 3.0, 'y': 4.0, 't': 1.25})
+    >>> waypoint.t_s, waypoint.to_json(), Waypoint(3, 4, 1.25, 30).to_json()
+    (1.25, {'x': 3.0, 'y': 4.0, 't': 1.25}, {'x': 3, 'y': 4, 't': 1.25, 'z': 30})
     """
 
     x: float
     y: float
     t_s: float
+    z_m: float | None = None
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> Waypoint:
-        """Read ``{"x", "y", "t"}``."""
-        return cls(float(data["x"]), float(data["y"]), float(data["t"]))
+        """Read ``{"x", "y", "t"}`` and its ``z`` if it has one."""
+        return cls(
+            float(data["x"]), float(data["y"]), float(data["t"]), _optional_float(data.get("z"))
+        )
 
     def to_json(self) -> dict[str, float]:
-        """``{"x", "y", "t"}``, as the service writes it and reads it (an intent's waypoints)."""
-        return {"x": self.x, "y": self.y, "t": self.t_s}
+        """``{"x", "y", "t"}`` (and ``z`` when known), as the service writes and reads it."""
+        data = {"x": self.x, "y": self.y, "t": self.t_s}
+        if self.z_m is not None:
+            data["z"] = self.z_m
+        return data
 
 
 @dataclass(frozen=True)

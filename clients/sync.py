@@ -18,19 +18,26 @@ import httpx
 from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
 from clients.events import StreamEvent
 from clients.exports import Export
-from clients.fleet_calls import (
-    Mission,
+from clients.fleet_calls import Mission, fleet_plan_call
+from clients.fleet_results import FleetResult
+from clients.intent_calls import (
+    Flight,
+    Refusal,
     airspace_call,
     create_intent_call,
     delete_intent_call,
-    fleet_plan_call,
+    get_intent_call,
     list_intents_call,
+    post_suggestion_call,
+    query_intents_call,
+    update_intent_call,
 )
-from clients.fleet_results import Airspace, FleetResult, Intent
+from clients.intent_results import Airspace, Intent
 from clients.map_results import MapDocument, MapSummary
 from clients.replan_stream import STREAM_PATH, StreamState, session_start, session_url, stream_body
-from clients.results import BatchResult, Plan, Waypoint
+from clients.results import BatchResult, Plan
 from clients.session import ReplanSession
+from clients.utm import Volume4D
 
 __all__ = ["SkyrouteClient"]
 
@@ -141,16 +148,39 @@ class SkyrouteClient(BaseClient):
         """
         return self.send(fleet_plan_call(missions, **options))
 
-    def create_intent(
-        self, map_id: str, waypoints: Iterable[Waypoint | Mapping[str, Any]], **options: Any
-    ) -> Intent:
-        """Reserve a 4D path (e.g. a plan's ``waypoints``) in the map's airspace.
+    def create_intent(self, map_id: str, waypoints: Flight | None = None, **options: Any) -> Intent:
+        """Reserve airspace: a 4D path (a :class:`~clients.Plan` or its ``waypoints``) or extents.
 
-        ``options``: ``uav`` (its ``radius_m`` and ``safety_distance_m`` set the separation) and
-        ``departure_at`` (UNIX seconds, default now). A conflict with an accepted intent raises
-        :class:`~clients.errors.IntentConflictError` (``.problem.intent_id`` names it).
+        ``options``: ``extents`` (ASTM F3548 :class:`~clients.utm.Volume4D` values, instead of
+        waypoints; on a georeferenced map), ``uav`` (its ``radius_m`` and ``safety_distance_m``
+        widen a path's volumes), ``departure_at`` (a path's, UNIX seconds, default now),
+        ``state`` (``Accepted`` or ``Activated``) and ``priority``. A conflict with an intent
+        of equal or higher priority raises :class:`~clients.errors.IntentConflictError`:
+        ``.problem.intent_id`` names it when it is the caller's own, ``.problem.suggestion``
+        is the way out (:meth:`post_suggestion`).
         """
         return self.send(create_intent_call(map_id, waypoints, **options))
+
+    def post_suggestion(self, map_id: str, refusal: Refusal) -> Intent:
+        """Post the suggestion of a refusal (an ``IntentConflictError``, its problem, or it).
+
+        ``ValueError`` when the refusal has none (``problem.suggestion_reason`` says why).
+        """
+        return self.send(post_suggestion_call(map_id, refusal))
+
+    def get_intent(self, map_id: str, intent_id: str) -> Intent:
+        """One of the caller's intents, whole, with the ``conflicts`` it is in now."""
+        return self.send(get_intent_call(map_id, intent_id))
+
+    def update_intent(self, map_id: str, intent_id: str, ovn: str, **changes: Any) -> Intent:
+        """Change an intent given its current ``ovn``; its next version (with a new ovn).
+
+        ``changes``: ``waypoints`` (or a plan) or ``extents``, ``uav``, ``departure_at``,
+        ``state`` (Accepted -> Activated; Activated <-> Nonconforming; Activated or
+        Nonconforming -> Contingent) and ``priority``. A stale ovn raises
+        :class:`~clients.errors.StaleOvnError` (``.problem.current_version``).
+        """
+        return self.send(update_intent_call(map_id, intent_id, ovn, **changes))
 
     def list_intents(self, map_id: str) -> tuple[Intent, ...]:
         """The active intents of this API key on the map, ordered by id."""
@@ -160,8 +190,15 @@ class SkyrouteClient(BaseClient):
         """The map's active intents: this key's own, and the airspace other keys' take."""
         return self.send(airspace_call(map_id))
 
+    def query_intents(self, map_id: str, area: Volume4D | Mapping[str, Any]) -> Airspace:
+        """The active intents whose volumes meet ``area`` (an F3548 Volume4D), as a listing."""
+        return self.send(query_intents_call(map_id, area))
+
     def delete_intent(self, map_id: str, intent_id: str, ovn: str) -> None:
-        """Release an intent (:class:`~clients.errors.UnknownIntentError` if it is not active)."""
+        """Release an intent given its current ``ovn`` (``StaleOvnError`` if it changed since).
+
+        :class:`~clients.errors.UnknownIntentError` if it is not active (or not the caller's).
+        """
         self.send(delete_intent_call(map_id, intent_id, ovn))
 
     def replan_stream(

@@ -1,4 +1,4 @@
-"""The ``skyroute`` command: one console script, subcommands serve, plan, batch, replay, demo.
+"""The ``skyroute`` command: one console script: serve, plan, batch, replay, intents, demo.
 
 Exit codes (the same for every subcommand)::
 
@@ -17,7 +17,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from clients.cli import batch, plan, replay
+from clients.cli import batch, intents, plan, replay
 from clients.cli.inputs import (
     EXIT_INPUT,
     EXIT_PROBLEM,
@@ -62,6 +62,7 @@ def parser() -> argparse.ArgumentParser:
     plan.add_parser(commands)
     batch.add_parser(commands)
     replay.add_parser(commands)
+    intents.add_parser(commands)
     show = commands.add_parser(
         "demo", help="plan the built-in demo district with each algorithm", add_help=False
     )

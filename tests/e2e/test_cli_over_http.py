@@ -13,7 +13,9 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 from collections.abc import Callable
+from datetime import UTC, datetime
 from pathlib import Path
 
 import pytest
@@ -120,3 +122,66 @@ def test_the_client_alone_says_how_to_install_the_planner(client_alone, argv, wh
     assert done.stderr.startswith(f"skyroute: {what}") and done.stderr.count("\n") == 1
     assert "pip install skyroute" in done.stderr and "pip install -e ." in done.stderr
     assert "Traceback" not in done.stderr
+
+
+def _extent(origin: dict[str, float], start_s: float) -> dict:
+    """An F3548 Volume4D some 10..50 m east and north of the origin, 50..80 m W84, 5 minutes."""
+    corners = ((0.00015, 0.0001), (0.0007, 0.0001), (0.0007, 0.00045), (0.00015, 0.00045))
+    vertices = [{"lng": origin["lon"] + a, "lat": origin["lat"] + b} for a, b in corners]
+
+    def moment(unix_s: float) -> dict[str, str]:
+        text = datetime.fromtimestamp(unix_s, UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+        return {"value": text, "format": "RFC3339"}
+
+    return {
+        "volume": {
+            "outline_polygon": {"vertices": vertices},
+            "altitude_lower": {"value": 50.0, "reference": "W84", "units": "M"},
+            "altitude_upper": {"value": 80.0, "reference": "W84", "units": "M"},
+        },
+        "time_start": moment(start_s),
+        "time_end": moment(start_s + 300),
+    }
+
+
+def test_the_client_alone_keeps_intents_with_url(client_alone, server, tmp_path):
+    origin = {"lon": 9.9937, "lat": 53.5511}
+    square = tmp_path / "square.json"  # a map of this test alone: its airspace starts empty
+    square.write_text(json.dumps({"bounds": [0, 0, 80, 60], "origin": origin}))
+    extents = tmp_path / "extents.json"
+    extents.write_text(json.dumps([_extent(origin, round(time.time()) + 600)]))
+    made = client_alone(
+        "intents", "create", square, "--extents", extents, "--json", "--url", server
+    )
+    assert made.returncode == 0, made.stderr
+    intent = json.loads(made.stdout)
+    assert (intent["version"], intent["state"], intent["waypoints"]) == (1, "Accepted", [])
+    map_id, intent_id = intent["map_id"], intent["intent_id"]
+    again = client_alone("intents", "create", map_id, "--extents", extents, "--url", server)
+    assert again.returncode == 4 and "(intent_conflict)" in again.stderr
+    listed = client_alone("intents", "list", map_id, "--url", server)
+    assert listed.returncode == 0, listed.stderr
+    header, row = listed.stdout.splitlines()
+    assert header.split()[:2] == ["intent_id", "state"] and row.split()[:4] == [
+        intent_id, "Accepted", "0", "1"
+    ]  # fmt: skip
+    changed = client_alone("intents", "update", map_id, intent_id, "--ovn", intent["ovn"],
+                           "--state", "Activated", "--url", server)  # fmt: skip
+    assert changed.returncode == 0, changed.stderr
+    fields = dict(line.split(":", 1) for line in changed.stdout.splitlines())
+    assert fields["state"].strip() == "Activated" and fields["version"].strip() == "2"
+    stale = client_alone("intents", "delete", map_id, intent_id, "--ovn", intent["ovn"],
+                         "--url", server)  # fmt: skip
+    assert stale.returncode == 4 and "(stale_ovn)" in stale.stderr
+    area = tmp_path / "area.json"
+    area.write_text(json.dumps({"volume": {"outline_circle": {
+        "center": {"lng": origin["lon"] + 0.0004, "lat": origin["lat"] + 0.0003},
+        "radius": {"value": 5.0, "units": "M"}}}}))  # fmt: skip
+    found = client_alone("intents", "query", map_id, "--area", area, "--url", server)
+    assert found.returncode == 0 and found.stdout.splitlines()[1].split()[0] == intent_id
+    shown = client_alone("intents", "show", map_id, intent_id, "--url", server)
+    ovn = dict(line.split(":", 1) for line in shown.stdout.splitlines())["ovn"].strip()
+    gone = client_alone("intents", "delete", map_id, intent_id, "--ovn", ovn, "--url", server)
+    assert gone.returncode == 0 and gone.stdout.strip() == f"deleted {intent_id}"
+    empty = client_alone("intents", "list", map_id, "--url", server)
+    assert empty.stdout.splitlines()[1:] == []

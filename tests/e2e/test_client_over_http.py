@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import socket
+import time
+from datetime import UTC, datetime, timedelta
 
 import pytest
 
-from clients import Mission, SkyrouteClient
+from clients import Circle, LatLng, Mission, SkyrouteClient, State, Volume4D
 from clients import errors as e
 
 
@@ -47,3 +49,30 @@ def test_a_closed_port_is_a_connect_error_after_retries():
             client.backoff_s = 0.0
             with pytest.raises(e.ConnectError):
                 client.ready()
+
+
+def test_the_client_keeps_an_f3548_intent_over_http(server):
+    origin = {"lon": 9.9937, "lat": 53.5511}
+    square = {"bounds": [0, 0, 90, 70], "origin": origin, "ground_altitude_w84_m": 40.0}
+    start = datetime.fromtimestamp(round(time.time()) + 600, UTC)
+    corners = ((0.0002, 0.0001), (0.0008, 0.0001), (0.0008, 0.0005), (0.0002, 0.0005))
+    box = Volume4D(
+        vertices=tuple(LatLng(origin["lon"] + a, origin["lat"] + b) for a, b in corners),
+        altitude_lower_m=50.0,
+        altitude_upper_m=80.0,
+        time_start=start,
+        time_end=start + timedelta(minutes=5),
+    )
+    with SkyrouteClient(server) as client:
+        map_id = client.register_map(square).map_id
+        made = client.create_intent(map_id, extents=[box])
+        assert made.volumes is not None and made.volumes[0].time_end == box.time_end
+        active = client.update_intent(map_id, made.intent_id, made.ovn, state=State.ACTIVATED)
+        assert (active.version, active.state) == (2, State.ACTIVATED)
+        with pytest.raises(e.StaleOvnError) as stale:
+            client.delete_intent(map_id, made.intent_id, made.ovn)
+        assert stale.value.problem.current_version == 2
+        near = Volume4D(circle=Circle(box.vertices[0], 3.0))
+        assert [i.intent_id for i in client.query_intents(map_id, near).intents] == [made.intent_id]
+        client.delete_intent(map_id, made.intent_id, active.ovn)
+        assert client.list_intents(map_id) == ()

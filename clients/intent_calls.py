@@ -1,0 +1,192 @@
+"""The calls of airspace intents: their request bodies and how to read their answers.
+
+Both clients send these :class:`~clients.base.Call` values. An intent's flight is either a
+4D path, ``waypoints`` (a :class:`~clients.results.Plan`, whose waypoints are sent as they
+came, or :class:`~clients.results.Waypoint` values or ``{"x", "y", "t"}`` mappings, ``z``
+optional), or ASTM F3548 ``extents`` (:class:`~clients.utm.Volume4D` values or their JSON):
+never both. A change (``PUT``) and a deletion present the intent's current ``ovn``.
+
+>>> intent_body([Waypoint(8, 8, 0), {"x": 58, "y": 8, "t": 12.5}], uav={"radius_m": 0.5})
+{'waypoints': [{'x': 8, 'y': 8, 't': 0}, {'x': 58, 'y': 8, 't': 12.5}], 'uav': {'radius_m': 0.5}}
+>>> change_body("ovn-1", state="Activated")
+{'ovn': 'ovn-1', 'state': 'Activated'}
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from typing import Any
+from urllib.parse import quote
+
+from clients.base import Call, answer_json
+from clients.errors import ProblemError
+from clients.intent_results import Airspace, Intent
+from clients.results import Plan, Problem, Suggestion, Waypoint
+from clients.utm import State, Volume4D
+
+__all__ = [
+    "Extents",
+    "Flight",
+    "Refusal",
+    "airspace_call",
+    "change_body",
+    "create_intent_call",
+    "delete_intent_call",
+    "get_intent_call",
+    "intent_body",
+    "json_copy",
+    "list_intents_call",
+    "post_suggestion_call",
+    "query_intents_call",
+    "suggestion_of",
+    "update_intent_call",
+]
+
+Flight = Plan | Iterable[Waypoint | Mapping[str, Any]]
+Extents = Iterable[Volume4D | Mapping[str, Any]]
+
+
+def _flight(waypoints: Flight | None, extents: Extents | None) -> dict[str, Any]:
+    """``{"waypoints": ...}`` or ``{"extents": ...}`` (or nothing when neither is given)."""
+    if waypoints is not None and extents is not None:
+        raise ValueError("give waypoints (or a plan) or extents, not both")
+    if waypoints is not None:
+        points = waypoints.waypoints if isinstance(waypoints, Plan) else waypoints
+        return {"waypoints": [w.to_json() if isinstance(w, Waypoint) else dict(w) for w in points]}
+    if extents is not None:
+        return {"extents": [v.to_json() if isinstance(v, Volume4D) else dict(v) for v in extents]}
+    return {}
+
+
+def _options(
+    uav: Mapping[str, Any] | None,
+    departure_at: float | None,
+    state: State | str | None,
+    priority: int | None,
+) -> dict[str, Any]:
+    body: dict[str, Any] = {}
+    if uav:
+        body["uav"] = dict(uav)
+    if departure_at is not None:
+        body["departure_at"] = float(departure_at)
+    if state is not None:
+        body["state"] = str(State(state))
+    if priority is not None:
+        body["priority"] = int(priority)
+    return body
+
+
+def intent_body(
+    waypoints: Flight | None = None,
+    *,
+    extents: Extents | None = None,
+    uav: Mapping[str, Any] | None = None,
+    departure_at: float | None = None,
+    state: State | str | None = None,
+    priority: int | None = None,
+) -> dict[str, Any]:
+    """The JSON body of ``POST /v1/airspace/{map_id}/intents`` (waypoints or extents)."""
+    if waypoints is None and extents is None:
+        raise ValueError("an intent needs waypoints (or a plan) or extents")
+    return {**_flight(waypoints, extents), **_options(uav, departure_at, state, priority)}
+
+
+def change_body(
+    ovn: str,
+    *,
+    waypoints: Flight | None = None,
+    extents: Extents | None = None,
+    uav: Mapping[str, Any] | None = None,
+    departure_at: float | None = None,
+    state: State | str | None = None,
+    priority: int | None = None,
+) -> dict[str, Any]:
+    """The JSON body of ``PUT .../intents/{intent_id}``: what changes, and the current ovn."""
+    changes = {**_flight(waypoints, extents), **_options(uav, departure_at, state, priority)}
+    return {"ovn": str(ovn), **changes}
+
+
+def _intents_path(map_id: str) -> str:
+    return f"/v1/airspace/{quote(map_id, safe='')}/intents"
+
+
+def _intent_path(map_id: str, intent_id: str) -> str:
+    return f"{_intents_path(map_id)}/{quote(intent_id, safe='')}"
+
+
+def _read_intent(response: Any) -> Intent:
+    return Intent.from_json(answer_json(response))
+
+
+def create_intent_call(
+    map_id: str, waypoints: Flight | None = None, **options: Any
+) -> Call[Intent]:
+    """``POST .../intents`` (options: those of :func:`intent_body`); 409 ``intent_conflict``."""
+    return Call("POST", _intents_path(map_id), _read_intent, intent_body(waypoints, **options))
+
+
+Refusal = Suggestion | Problem | ProblemError
+
+
+def suggestion_of(refusal: Refusal) -> Suggestion:
+    """The suggestion a refusal carries (``ValueError`` when it has none, and why)."""
+    if isinstance(refusal, Suggestion):
+        return refusal
+    problem = refusal.problem if isinstance(refusal, ProblemError) else refusal
+    if problem.suggestion is None:
+        why = problem.suggestion_reason or f"a {problem.code} problem carries none"
+        raise ValueError(f"no suggestion to post: {why}")
+    return problem.suggestion
+
+
+def post_suggestion_call(map_id: str, refusal: Refusal) -> Call[Intent]:
+    """``POST .../intents`` with a refusal's suggestion, its body as the service wrote it."""
+    body = json_copy(suggestion_of(refusal).body)
+    return Call("POST", _intents_path(map_id), _read_intent, body)
+
+
+def json_copy(value: Any) -> Any:
+    """A plain JSON copy of a read-only mapping (a suggestion's body) to send."""
+    if isinstance(value, Mapping):
+        return {str(key): json_copy(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_copy(item) for item in value]
+    return value
+
+
+def get_intent_call(map_id: str, intent_id: str) -> Call[Intent]:
+    """``GET .../intents/{intent_id}``: the caller's intent whole (404 ``unknown_intent``)."""
+    return Call("GET", _intent_path(map_id, intent_id), _read_intent)
+
+
+def update_intent_call(map_id: str, intent_id: str, ovn: str, **changes: Any) -> Call[Intent]:
+    """``PUT .../intents/{intent_id}`` (changes: those of :func:`change_body`).
+
+    409 ``stale_ovn`` (``problem.current_version``) when ``ovn`` is not current, 409
+    ``invalid_state_transition`` for a state change F3548 does not allow.
+    """
+    body = change_body(ovn, **changes)
+    return Call("PUT", _intent_path(map_id, intent_id), _read_intent, body)
+
+
+def delete_intent_call(map_id: str, intent_id: str, ovn: str) -> Call[None]:
+    """``DELETE .../intents/{intent_id}?ovn=`` (404 ``unknown_intent``, 409 ``stale_ovn``)."""
+    path = f"{_intent_path(map_id, intent_id)}?ovn={quote(ovn, safe='')}"
+    return Call("DELETE", path, lambda r: None)
+
+
+def list_intents_call(map_id: str) -> Call[tuple[Intent, ...]]:
+    """``GET .../intents``: the caller's own active intents, ordered by id."""
+    return Call("GET", _intents_path(map_id), lambda r: Airspace.from_json(answer_json(r)).intents)
+
+
+def airspace_call(map_id: str) -> Call[Airspace]:
+    """``GET .../intents``: the caller's intents and the others' airspace."""
+    return Call("GET", _intents_path(map_id), lambda r: Airspace.from_json(answer_json(r)))
+
+
+def query_intents_call(map_id: str, area: Volume4D | Mapping[str, Any]) -> Call[Airspace]:
+    """``POST .../intents/query``: the active intents whose volumes meet ``area``."""
+    body = {"area_of_interest": area.to_json() if isinstance(area, Volume4D) else dict(area)}
+    path = f"{_intents_path(map_id)}/query"
+    return Call("POST", path, lambda r: Airspace.from_json(answer_json(r)), body)
