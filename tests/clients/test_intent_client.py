@@ -18,6 +18,8 @@ import pytest
 from clients import AsyncSkyrouteClient, Intent, SkyrouteClient
 from clients import errors as e
 from clients.cli.inprocess import INPROCESS_URL, InProcessService
+from clients.intent_calls import post_suggestion_call
+from clients.results import Problem
 from clients.utm import Circle, LatLng, State, Volume4D
 
 ORIGIN = {"lon": 9.9937, "lat": 53.5511}
@@ -159,3 +161,32 @@ def test_the_async_client_has_the_same_intent_calls(service):
     assert service.portal is not None
     made, active, found, read = service.portal.call(scenario)
     assert (made.version, active.version, found) == (1, 2, 1) and read == active
+
+
+REFUSAL = {
+    "type": "urn:skyroute:problem:intent_conflict", "title": "Intent conflict", "status": 409,
+    "detail": "the intent's volume 2 meets volume 0 of accepted intent 'a1'",
+    "code": "intent_conflict", "intent_id": "a1", "time_s": 12.0, "conflict_at": 1.8e9 + 12,
+    "suggestion": {
+        "body": {"waypoints": [{"x": 10, "y": 60, "z": 30, "t": 0},
+                               {"x": 190, "y": 60, "z": 30, "t": 40}],
+                 "departure_at": 1.8e9 + 25, "uav": {"radius_m": 0.5}, "priority": 0},
+        "extents": None, "reserved_area_time_m2s": 8.0e4, "arrival_at": 1.8e9 + 65,
+        "later_s": 25.0, "planning_ms": 80.0,
+    },
+}  # fmt: skip
+
+
+def test_a_refusal_carries_its_suggestion_typed_and_ready_to_post():
+    problem = Problem.from_json(REFUSAL)
+    assert problem.conflict_at == 1.8e9 + 12 and "suggestion" not in problem.extra
+    suggestion = problem.suggestion
+    assert suggestion is not None and suggestion.later_s == 25.0 and suggestion.extents is None
+    assert suggestion.departure_at == 1.8e9 + 25 and suggestion.waypoints[-1].z_m == 30.0
+    call = post_suggestion_call("m1", e.IntentConflictError(problem))
+    assert (call.method, call.path) == ("POST", "/v1/airspace/m1/intents")
+    assert call.body == REFUSAL["suggestion"]["body"]  # as the service wrote it
+    assert post_suggestion_call("m1", suggestion).body == call.body
+    bare = Problem.from_json({**REFUSAL, "suggestion": None, "suggestion_reason": "no plan"})
+    with pytest.raises(ValueError, match="no plan"):
+        post_suggestion_call("m1", bare)
