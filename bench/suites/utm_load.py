@@ -1,0 +1,253 @@
+"""The load of the UTM intents bench: Hamburg flights as intent bodies, sent open-loop or at once.
+
+A flight is two to four waypoints inside the Hamburg 1 km2 map (local metres, sent as lon/lat
+on the GeoJSON map), flown at :data:`SPEED_MPS` at :data:`HEIGHT_M`, departing at a given UNIX
+time. :class:`ClearSky` keeps the volumes of the flights sent so far, made here as the service
+makes them (:func:`service.utm.volumes_of_path` with the default settings), and draws only
+flights that meet none of them: each is accepted, and sending it again is refused.
+:func:`send_load` sends checks at a fixed offered rate from a pool of sender threads,
+each with a kept-alive connection to every replica (check ``i`` goes to replica ``i % n``), and
+times each from the moment it was due (so a server that falls behind pays for the queue: no
+coordinated omission); with no rate, the senders send back to back (closed loop).
+:func:`post_at_once` releases many posts together on fresh connections.
+"""
+
+from __future__ import annotations
+
+import http.client
+import json
+import queue
+import threading
+import time
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from bench.common.service_process import Server
+from planner.geometry.geo import LocalFrame
+from service.utm import FlownPath, Volume, VolumeSettings, first_conflict, volumes_of_path
+
+__all__ = [
+    "HEIGHT_M",
+    "SPEED_MPS",
+    "Check",
+    "ClearSky",
+    "FlightMaker",
+    "LoadPlan",
+    "intents_path",
+    "post_at_once",
+    "send_load",
+]
+
+SPEED_MPS = 10.0
+TIMEOUT_S = 900.0  # a refusal reads the whole airspace: at 1,000 intents, seconds each
+HEIGHT_M = 30.0
+RADIUS_M, SAFETY_M = 0.5, 0.6
+HOLD_S = 30.0  # the service's default intent_margin_s: a flight holds at its end this long
+_INSET_M = 20.0  # waypoints keep this far inside the map's bounds
+
+
+def intents_path(map_id: str) -> str:
+    """The intents route of a map."""
+    return f"/v1/airspace/{map_id}/intents"
+
+
+@dataclass(frozen=True)
+class FlightMaker:
+    """Random flights over a map's bounds (local metres), written as intent bodies in lon/lat."""
+
+    bounds: tuple[float, float, float, float]
+    frame: LocalFrame
+
+    def local_flight(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Two to four points inside the bounds and their times after departure at SPEED_MPS."""
+        min_x, min_y, max_x, max_y = self.bounds
+        count = int(rng.integers(2, 5))
+        xs = rng.uniform(min_x + _INSET_M, max_x - _INSET_M, count)
+        ys = rng.uniform(min_y + _INSET_M, max_y - _INSET_M, count)
+        points = np.column_stack([xs, ys])
+        legs = np.hypot(*np.diff(points, axis=0).T)
+        return points, np.concatenate([[0.0], np.cumsum(legs) / SPEED_MPS])
+
+    def body(self, points: np.ndarray, times_s: np.ndarray, departure_at: float) -> dict[str, Any]:
+        """The intent body of a local flight: its waypoints in lon/lat, its departure."""
+        lon, lat = self.frame.to_lonlat(points[:, 0], points[:, 1])
+        waypoints = [
+            {"x": float(x), "y": float(y), "z": HEIGHT_M, "t": float(t)}
+            for x, y, t in zip(lon, lat, times_s, strict=True)
+        ]
+        uav = {"radius_m": RADIUS_M, "safety_distance_m": SAFETY_M}
+        return {"waypoints": waypoints, "departure_at": float(departure_at), "uav": uav}
+
+
+def volumes_of_flight(points: np.ndarray, times_s: np.ndarray, departure_at: float):
+    """The flight's volumes, as the service makes them with its default settings."""
+    heights = np.full(len(times_s), HEIGHT_M)
+    end_s = departure_at + float(times_s[-1]) + HOLD_S
+    path = FlownPath(points, heights, departure_at + times_s, RADIUS_M + SAFETY_M, end_s)
+    return volumes_of_path(path, VolumeSettings())
+
+
+class ClearSky:
+    """The volumes of the flights drawn so far; new flights are drawn clear of all of them."""
+
+    def __init__(self, maker: FlightMaker) -> None:
+        self.maker = maker
+        self._taken: list[tuple[float, float, tuple[Volume, ...]]] = []
+
+    def take(self, volumes: tuple[Volume, ...]) -> None:
+        """Count these volumes as taken (a flight posted some other way)."""
+        starts, ends = [v.start_s for v in volumes], [v.end_s for v in volumes]
+        self._taken.append((min(starts), max(ends), volumes))
+
+    def _clear(self, volumes: tuple[Volume, ...]) -> bool:
+        start, end = min(v.start_s for v in volumes), max(v.end_s for v in volumes)
+        return all(
+            first_conflict(volumes, theirs) is None
+            for first, last, theirs in self._taken
+            if first <= end and start <= last
+        )
+
+    def draw(
+        self, rng: np.random.Generator, earliest_s: float, window_s: float, tries: int = 200
+    ) -> dict[str, Any]:
+        """The body of a random flight departing in the window that meets no flight drawn."""
+        for _ in range(tries):
+            points, times_s = self.maker.local_flight(rng)
+            departure = earliest_s + float(rng.uniform(0.0, window_s))
+            volumes = volumes_of_flight(points, times_s, departure)
+            if self._clear(volumes):
+                self.take(volumes)
+                return self.maker.body(points, times_s, departure)
+        raise RuntimeError(f"no clear flight in {tries} tries: widen the window")
+
+
+@dataclass(frozen=True)
+class LoadPlan:
+    """What to send: the bodies in order, their kinds, the offered rate (None: back to back)."""
+
+    bodies: tuple[bytes, ...]
+    kinds: tuple[str, ...]
+    rate_per_s: float | None
+    senders: int
+
+
+@dataclass(frozen=True)
+class Check:
+    """One intent check: its kind, replica, status, the id it was given, its latency."""
+
+    index: int
+    kind: str
+    replica: int
+    status: int
+    intent_id: str | None
+    latency_s: float
+    done_s: float  # perf_counter when its answer was read
+
+
+def _connection(server: Server) -> http.client.HTTPConnection:
+    return http.client.HTTPConnection(server.host, server.port, TIMEOUT_S)
+
+
+def _post(
+    conn: http.client.HTTPConnection, path: str, body: bytes
+) -> tuple[int, dict[str, Any] | None]:
+    conn.request("POST", path, body=body, headers={"Content-Type": "application/json"})
+    answer = conn.getresponse()
+    content = answer.read()
+    data = json.loads(content) if content else None
+    return answer.status, data if isinstance(data, dict) else None
+
+
+class _Sender:
+    """One sender thread's connections (one per replica), reopened after a failure."""
+
+    def __init__(self, replicas: Sequence[Server], path: str) -> None:
+        self._replicas = replicas
+        self._path = path
+        self._conns = [_connection(server) for server in replicas]
+
+    def post(self, replica: int, body: bytes) -> tuple[int, dict[str, Any] | None]:
+        """The answer's status and JSON (status 0: no answer, after one more try).
+
+        A kept-alive connection the server closed is opened again and the post sent once more.
+        """
+        for _ in range(2):
+            try:
+                return _post(self._conns[replica], self._path, body)
+            except (OSError, http.client.HTTPException):
+                self._conns[replica].close()
+                self._conns[replica] = _connection(self._replicas[replica])
+        return 0, None
+
+    def close(self) -> None:
+        for conn in self._conns:
+            conn.close()
+
+
+def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[list[Check], float]:
+    """Send the plan's checks; every check, and the seconds from the first due to the last done."""
+    due: queue.Queue[tuple[int, float] | None] = queue.Queue()
+    checks: list[Check] = []
+    lock = threading.Lock()
+    path = intents_path(map_id)
+
+    def work() -> None:
+        sender = _Sender(replicas, path)
+        try:
+            while (item := due.get()) is not None:
+                index, due_s = item
+                if plan.rate_per_s is None:
+                    due_s = time.perf_counter()
+                else:
+                    time.sleep(max(0.0, due_s - time.perf_counter()))
+                status, data = sender.post(index % len(replicas), plan.bodies[index])
+                done = time.perf_counter()
+                intent_id = (data or {}).get("intent_id") if status == 201 else None
+                check = Check(
+                    index, plan.kinds[index], index % len(replicas), status, intent_id,
+                    done - due_s, done,
+                )  # fmt: skip
+                with lock:
+                    checks.append(check)
+        finally:
+            sender.close()
+
+    threads = [threading.Thread(target=work, daemon=True) for _ in range(plan.senders)]
+    for thread in threads:
+        thread.start()
+    started = time.perf_counter() + 0.05
+    for index in range(len(plan.bodies)):
+        offset = 0.0 if plan.rate_per_s is None else index / plan.rate_per_s
+        due.put((index, started + offset))
+    for _ in threads:
+        due.put(None)
+    for thread in threads:
+        thread.join()
+    wall = max(check.done_s for check in checks) - started if checks else float("nan")
+    return sorted(checks, key=lambda check: check.index), wall
+
+
+def post_at_once(
+    targets: Sequence[tuple[Server, str, bytes]],
+) -> list[tuple[int, dict[str, Any] | None]]:
+    """POST every body at once (one thread and fresh connection each, released together)."""
+    barrier = threading.Barrier(len(targets))
+
+    def send(target: tuple[Server, str, bytes]) -> tuple[int, dict[str, Any] | None]:
+        server, path, body = target
+        conn = _connection(server)
+        try:
+            conn.connect()
+            barrier.wait()
+            return _post(conn, path, body)
+        except (OSError, http.client.HTTPException):
+            return 0, None  # no answer (counted apart from 201 and 409)
+        finally:
+            conn.close()
+
+    with ThreadPoolExecutor(len(targets)) as pool:
+        return list(pool.map(send, targets))

@@ -1,0 +1,45 @@
+"""The UTM intents bench's own pieces: flights drawn clear of each other, and its audit."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from bench.suites import utm_audit, utm_load
+from planner import LocalFrame, TimedPath
+from planner.fleet.airspace import Motion
+from service.utm import first_conflict
+
+FRAME = LocalFrame(9.9937, 53.5511)
+BOUNDS = (0.0, 0.0, 300.0, 300.0)
+
+
+def test_the_clear_sky_draws_flights_whose_volumes_never_meet():
+    sky = utm_load.ClearSky(utm_load.FlightMaker(BOUNDS, FRAME))
+    rng = np.random.default_rng(3)
+    bodies = [sky.draw(rng, 1_800_000_000.0, 1800.0) for _ in range(25)]
+    flights = []
+    for body in bodies:  # read back from the bodies as the service reads them: lon/lat to metres
+        lon = np.array([w["x"] for w in body["waypoints"]])
+        lat = np.array([w["y"] for w in body["waypoints"]])
+        xs, ys = FRAME.to_local(lon, lat)
+        times = np.array([w["t"] for w in body["waypoints"]])
+        points = np.column_stack([xs, ys])
+        flights.append(utm_load.volumes_of_flight(points, times, body["departure_at"]))
+    assert all(first_conflict(a, b) is None for a, b in itertools.combinations(flights, 2))
+    assert all(first_conflict(f, f) is not None for f in flights)  # sent again: refused
+
+
+def test_the_audit_counts_pairs_whose_motions_conflict():
+    def flight(name, start, end, delay_s):
+        path = TimedPath([start, end], [delay_s, delay_s + 20.0])
+        return Motion(name, 0.5, 0.6, path)
+
+    east = flight("east", (0.0, 50.0), (100.0, 50.0), 0.0)
+    north = flight("north", (50.0, 0.0), (50.0, 100.0), 0.0)
+    later = flight("later", (50.0, 0.0), (50.0, 100.0), 100.0)
+    assert utm_audit.conflicts_in_time([east, north, later]) == (
+        1,
+        1,
+    )  # later never overlaps in time
