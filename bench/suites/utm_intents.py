@@ -9,7 +9,8 @@ For each store, side by side: **Redis**, two uvicorn processes (one worker each)
 throwaway redis-server; **embedded** (SQLite), one uvicorn with two workers on one state folder.
 The raw Hamburg 1 km2 file is registered on each server, then ``--active`` intents are posted,
 flights drawn clear of each other (:class:`~bench.suites.utm_load.ClearSky`: the volumes made
-here as the service makes them), departing over the next ``--window-s``. Then one timed run per
+here as the service makes them), departing over ``--window-s`` from two hours on (so that none
+expires before the audit: every intent accepted must still be listed). Then one timed run per
 ``--mixes`` share of ``--checks`` intent checks, a check being a POST answered 201 or 409: that
 share are a seeded intent's own body sent again (409: the same volumes), the rest new flights
 clear of everything sent (201; so the airspace grows past ``--active``). Checks are offered at
@@ -58,6 +59,7 @@ __all__ = ["LoadRow", "RaceRow", "main", "measure_store"]
 DATASET = "hamburg_1km2"
 TARGET_RATE_PER_S, TARGET_P99_MS = 200.0, 100.0
 _SEED_SENDERS = 4
+_LEAD_S = 2 * 3600.0  # the first departure after the start: longer than a run takes
 _ENV = {"SKYROUTE_MAX_INTENTS_PER_TENANT": "100000"}  # one tenant holds the whole airspace
 
 
@@ -127,7 +129,9 @@ def _encoded(bodies: Sequence[dict]) -> tuple[bytes, ...]:
 def _seed(servers: list[Server], map_id: str, sky: ClearSky, base: float, o: Options, rng):
     """Post ``o.active`` flights clear of each other; (the bodies accepted, their ids)."""
     bodies = _encoded([sky.draw(rng, base, o.window_s) for _ in range(o.active)])
-    checks, _ = send_load(servers, map_id, LoadPlan(bodies, ("seed",) * len(bodies), None, 4))
+    checks, _ = send_load(
+        servers, map_id, LoadPlan(bodies, ("seed",) * len(bodies), None, _SEED_SENDERS)
+    )
     accepted = [c for c in checks if c.intent_id is not None]
     return [bodies[c.index] for c in accepted], {str(c.intent_id) for c in accepted}
 
@@ -201,7 +205,7 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
         map_id = ""
         for server in servers:
             map_id = register_everywhere(server, {**raw, "only_buildings": True})["map_id"]
-        base = time.time() + 120.0
+        base = time.time() + _LEAD_S  # nothing accepted expires while the run lasts
         started = time.perf_counter()
         seeded, accepted = _seed(servers, map_id, sky, base, o, rng)
         seed_s = time.perf_counter() - started
