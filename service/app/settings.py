@@ -187,6 +187,15 @@ class Settings(BaseSettings):
         description="How early or late a UAV may be, seconds: a volume's time window is its "
         "stretch of the path's widened by this.",
     )
+    intent_suggestion_deadline_s: float = Field(
+        10.0,
+        gt=0,
+        le=600,
+        description="Wall-clock budget of an intent's refusal from its arrival: the 409 "
+        "intent_conflict carries a suggestion (the mission planned to clear the airspace) "
+        "only if it is found by then, else suggestion null with the reason (the default is "
+        "planning_deadline_s's).",
+    )
     max_maps_per_tenant: int = Field(
         1_000,
         gt=0,
@@ -218,6 +227,13 @@ class Settings(BaseSettings):
         description="How far outside the map a track sample or an intent's waypoint may lie, "
         "metres.",
     )
+    geofence_near_m: float = Field(
+        100.0,
+        ge=0,
+        le=100_000,
+        description="A no-fly zone a plan passes within this many metres of (in its heights, "
+        "while the zone holds) goes into its QGroundControl .plan's geofence.",
+    )
     stream_deadline_s: float = Field(
         600.0, gt=0, description="Wall-clock budget of one replanning stream or session."
     )
@@ -248,6 +264,20 @@ class Settings(BaseSettings):
         gt=0,
         description="Replanning streams open at once; beyond, a new stream is answered 503 "
         "overloaded. A stream holds a planning place only while it makes its first plan.",
+    )
+    max_subscriptions: int = Field(
+        64,
+        gt=0,
+        description="Airspace subscription streams open at once (POST /v1/airspace/{map_id}/"
+        "subscriptions/stream); beyond, a new one is answered 503 overloaded. A subscription "
+        "holds no planning place.",
+    )
+    subscription_poll_s: float = Field(
+        0.25,
+        gt=0,
+        le=60,
+        description="How often an airspace subscription reads its map's change log, seconds "
+        "(the longest a change waits before its event leaves).",
     )
     stream_thread_share: float = Field(
         0.5,
