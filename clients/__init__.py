@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     )
     from clients.exports import Export
     from clients.fleet_calls import Mission
-    from clients.fleet_results import FleetItem, FleetResult
+    from clients.fleet_results import FleetItem, FleetResult, Reservation
     from clients.intent_results import Airspace, Intent, IntentConflict, ReservedAirspace
     from clients.map_results import MapDocument, MapSummary
     from clients.results import (
@@ -65,6 +65,7 @@ __all__ = [
     "Problem",
     "ProblemError",
     "RequestTimeoutError",
+    "Reservation",
     "ReservedAirspace",
     "ResponseError",
     "SkyrouteError",
@@ -88,7 +89,7 @@ _HOMES = {
     ),
     "clients.exports": ("Export",),
     "clients.fleet_calls": ("Mission",),
-    "clients.fleet_results": ("FleetItem", "FleetResult"),
+    "clients.fleet_results": ("FleetItem", "FleetResult", "Reservation"),
     "clients.intent_results": ("Airspace", "Intent", "IntentConflict", "ReservedAirspace"),
     "clients.map_results": ("MapDocument", "MapSummary"),
     "clients.results": (

@@ -36,6 +36,12 @@ from clients.map_results import MapDocument, MapSummary
 from clients.replan_stream import STREAM_PATH, StreamState, session_start, session_url, stream_body
 from clients.results import BatchResult, Plan
 from clients.session import AsyncReplanSession
+from clients.subscriptions import (
+    SubscriptionEvent,
+    SubscriptionState,
+    subscription_body,
+    subscription_path,
+)
 from clients.utm import Volume4D
 
 __all__ = ["AsyncSkyrouteClient"]
@@ -180,6 +186,44 @@ class AsyncSkyrouteClient(BaseClient):
         :class:`~clients.errors.UnknownIntentError` if it is not active (or not the caller's).
         """
         await self.send(delete_intent_call(map_id, intent_id, ovn))
+
+    async def subscribe(
+        self,
+        map_id: str,
+        area: Volume4D | Mapping[str, Any],
+        *,
+        last_event_id: str | None = None,
+    ) -> AsyncIterator[SubscriptionEvent]:
+        """Watch an area and time (an F3548 Volume4D): every intent created, changed, deleted.
+
+        The typed events of ``POST .../subscriptions/stream``: :class:`~clients.subscriptions.
+        Subscribed` (or ``Gap``) first, then ``IntentChanged``, until ``Expired`` (an area
+        without ``time_end`` never expires: stop iterating to end it). A broken connection, or
+        a service shutting down, is resumed with ``Last-Event-ID`` (``last_event_id`` starts
+        after that event), so no change is missed or repeated.
+        """
+        body = subscription_body(area)
+        state = SubscriptionState(self, map_id, last_event_id)
+        path = subscription_path(map_id)
+        while True:
+            error: httpx.TransportError | None = None
+            try:
+                headers = state.request_headers()
+                async with self._http.stream("POST", path, json=body, headers=headers) as answer:
+                    if not answer.is_success:
+                        await answer.aread()
+                        self.raise_for_answer(answer)
+                    async for line in answer.aiter_lines():
+                        event = state.take(line)
+                        if event is not None:
+                            yield event
+                        if state.done:
+                            return
+                        if state.reconnect:
+                            break
+            except httpx.TransportError as broken:
+                error = broken
+            await anyio.sleep(state.delay_after_break(error))
 
     async def replan_stream(
         self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any

@@ -24,6 +24,7 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         │                         planning_timeout, planning_failed, format_needs_georeference,
         │                         not_on_city_map,
         │                         intent_conflict, stale_ovn, invalid_state_transition,
+        │                         airspace_not_clear,
         │                         track_times_not_increasing,
         │                         track_radius_not_positive, track_not_finite,
         │                         track_outside_map, duplicate_track_id
@@ -50,6 +51,7 @@ from clients.results import Problem
 
 __all__ = [
     "PROBLEM_CODES",
+    "AirspaceNotClearError",
     "AuthError",
     "BatchTooLargeError",
     "BodyTimeoutError",
@@ -266,6 +268,7 @@ PlanningFailedError = _problem("planning_failed", UnplannableError)
 FormatNeedsGeoreferenceError = _problem("format_needs_georeference", UnplannableError)
 NotOnCityMapError = _problem("not_on_city_map", UnplannableError)
 IntentConflictError = _problem("intent_conflict", UnplannableError)
+AirspaceNotClearError = _problem("airspace_not_clear", UnplannableError)
 StaleOvnError = _problem("stale_ovn", UnplannableError)
 InvalidStateTransitionError = _problem("invalid_state_transition", UnplannableError)
 TrackTimesNotIncreasingError = _problem("track_times_not_increasing", UnplannableError)

@@ -4,7 +4,7 @@
 ``done`` (or ``error``, which the clients raise as the problem's typed error). The WebSocket
 session answers ``plan``, ``replan``, ``pong`` and ``error`` messages of the same shapes.
 
->>> reader = SSEReader()
+>>> reader = SSEReader(event_from)
 >>> [reader.feed(line) for line in ["event: progress", "id: 3",
 ...     'data: {"step": 8, "time_s": 4.0, "position": [26.0, 50.0]}', ""]][-1]
 ProgressEvent(id='3', step=8, time_s=4.0, position=(26.0, 50.0))
@@ -13,9 +13,9 @@ ProgressEvent(id='3', step=8, time_s=4.0, position=(26.0, 50.0))
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 from clients.results import Metrics, Problem, Waypoint
 
@@ -34,6 +34,8 @@ __all__ = [
     "TimedPlan",
     "event_from",
 ]
+
+E = TypeVar("E")
 
 
 @dataclass(frozen=True)
@@ -208,15 +210,20 @@ def event_from(name: str, data: Mapping[str, Any], id: str | None = None) -> Str
     raise ValueError(f"unknown event {name!r}")
 
 
-class SSEReader:
-    """Turns ``text/event-stream`` lines into typed events (one per blank-line-ended block)."""
+class SSEReader(Generic[E]):
+    """Turns ``text/event-stream`` lines into typed events (one per blank-line-ended block).
 
-    def __init__(self) -> None:
+    ``decode(name, data, id)`` makes the event of a block (:func:`event_from` for the
+    replanning stream); a block without data is none.
+    """
+
+    def __init__(self, decode: Callable[[str, Mapping[str, Any], str | None], E]) -> None:
         self.last_event_id: str | None = None
+        self._decode = decode
         self._name = "message"
         self._data: list[str] = []
 
-    def feed(self, line: str) -> StreamEvent | None:
+    def feed(self, line: str) -> E | None:
         """Take one line (without its newline); the event it completes, if any."""
         if line == "":
             return self._dispatch()
@@ -232,9 +239,9 @@ class SSEReader:
             self.last_event_id = value
         return None
 
-    def _dispatch(self) -> StreamEvent | None:
+    def _dispatch(self) -> E | None:
         name, data = self._name, "\n".join(self._data)
         self._name, self._data = "message", []
         if not data:
             return None
-        return event_from(name, json.loads(data), self.last_event_id)
+        return self._decode(name, json.loads(data), self.last_event_id)

@@ -62,8 +62,12 @@ def fleet_body(
     planner: Mapping[str, Any] | None = None,
     departure_at: float | None = None,
     avoid_intents: bool | None = None,
+    reserve: bool | None = None,
 ) -> dict[str, Any]:
-    """The JSON body of ``POST /v1/fleet/plan`` (``departure_at``: UNIX seconds, default now)."""
+    """The JSON body of ``POST /v1/fleet/plan`` (``departure_at``: UNIX seconds, default now).
+
+    ``reserve``: keep every plan as an airspace intent, or none (atomically).
+    """
     body = map_reference(map, map_id)
     body["missions"] = [m.to_json() if isinstance(m, Mission) else dict(m) for m in missions]
     body.update(planner_settings(algorithm, planner))
@@ -71,6 +75,8 @@ def fleet_body(
         body["departure_at"] = float(departure_at)
     if avoid_intents is not None:
         body["avoid_intents"] = bool(avoid_intents)
+    if reserve is not None:
+        body["reserve"] = bool(reserve)
     return body
 
 

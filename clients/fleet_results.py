@@ -3,11 +3,13 @@
 Times: ``departure_at`` is UNIX seconds (the clock every replica shares); a mission's
 ``departure_s`` is seconds on the fleet's clock, whose zero is the fleet's ``departure_at``; a
 waypoint's ``t_s`` (the JSON's ``t``) is seconds after its own mission's departure. Points are in
-the map's frame, as in a plan.
+the map's frame, as in a plan. A fleet asked to ``reserve`` its plans carries each mission's
+accepted intent (:class:`~clients.intent_results.Intent`) and the fleet's
+:class:`Reservation`: every plan kept as an intent, or none and why.
 
 >>> item = FleetItem.from_json({"index": 0, "id": "east", "departure_s": 2.0, "reached": True,
 ...     "waypoints": [{"x": 10, "y": 100, "t": 0}, {"x": 190, "y": 100, "t": 36}]})
->>> item.waypoints[-1].t_s, item.method is None
+>>> item.waypoints[-1].t_s, item.intent is None
 (36.0, True)
 """
 
@@ -17,9 +19,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from clients.intent_results import Intent
 from clients.results import Metrics, Problem, Waypoint, _optional_float
 
-__all__ = ["FleetItem", "FleetResult"]
+__all__ = ["FleetItem", "FleetResult", "Reservation"]
+
+
+def _reservation(data: Mapping[str, Any] | None) -> Reservation | None:
+    return None if data is None else Reservation.from_json(data)
 
 
 def _waypoints(data: Any) -> tuple[Waypoint, ...]:
@@ -32,7 +39,10 @@ class FleetItem:
 
     ``method`` says how it was deconflicted: ``solo`` (its solo plan was clear), ``time_aware``
     (planned around the others' tracks) or ``ground_delay`` (its solo path, flown later after a
-    wait at the start); ``delay_s`` and ``extra_length_m`` compare it with its solo plan.
+    wait at the start) or ``cleared`` (reserve: planned so that its volumes clear the others',
+    departing later where they must); ``delay_s`` and ``extra_length_m`` compare it with its
+    solo plan; ``departure_at`` is its departure, UNIX seconds; ``intent`` its intent, when the
+    fleet was reserved.
     """
 
     index: int
@@ -45,7 +55,9 @@ class FleetItem:
     metrics: Metrics | None = None
     delay_s: float | None = None
     extra_length_m: float | None = None
+    departure_at: float | None = None
     error: Problem | None = None
+    intent: Intent | None = None
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> FleetItem:
@@ -61,7 +73,32 @@ class FleetItem:
             metrics=Metrics.from_json(data["metrics"]) if data.get("metrics") else None,
             delay_s=_optional_float(data.get("delay_s")),
             extra_length_m=_optional_float(data.get("extra_length_m")),
+            departure_at=_optional_float(data.get("departure_at")),
             error=Problem.from_json(data["error"]) if data.get("error") else None,
+            intent=Intent.from_json(data["intent"]) if data.get("intent") else None,
+        )
+
+
+@dataclass(frozen=True)
+class Reservation:
+    """What ``reserve`` did: ``reserved`` every plan as an intent (``intents`` of them), or none.
+
+    ``problem`` says why none was stored: ``intent_conflict`` naming the mission
+    (``field``: ``missions[i]``) and the intent met, or the problem of a mission that failed.
+    """
+
+    reserved: bool
+    intents: int
+    problem: Problem | None = None
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> Reservation:
+        """Read a fleet's ``reservation``."""
+        problem = data.get("problem")
+        return cls(
+            reserved=bool(data["reserved"]),
+            intents=int(data["intents"]),
+            problem=None if problem is None else Problem.from_json(problem),
         )
 
 
@@ -84,6 +121,7 @@ class FleetResult:
     intents_avoided: int
     planning_ms: float
     plans: tuple[FleetItem, ...]
+    reservation: Reservation | None = None
 
     @property
     def by_id(self) -> dict[str, FleetItem]:
@@ -105,4 +143,5 @@ class FleetResult:
             intents_avoided=int(data["intents_avoided"]),
             planning_ms=float(data["planning_ms"]),
             plans=tuple(FleetItem.from_json(item) for item in data["plans"]),
+            reservation=_reservation(data.get("reservation")),
         )

@@ -14,7 +14,7 @@ import httpx
 
 from clients.base import BaseClient, Point, plan_body
 from clients.errors import StreamBrokenError
-from clients.events import DoneEvent, ErrorEvent, SSEReader, StreamEvent
+from clients.events import DoneEvent, ErrorEvent, SSEReader, StreamEvent, event_from
 from clients.problem_lookup import error_for_problem
 
 __all__ = [
@@ -60,11 +60,11 @@ class StreamState:
         self.last_event_id = last_event_id
         self.done = False
         self.breaks = 0
-        self.reader = SSEReader()
+        self.reader = SSEReader(event_from)
 
     def request_headers(self) -> dict[str, str]:
         """Headers of the next connection (a new reader starts with it)."""
-        self.reader = SSEReader()
+        self.reader = SSEReader(event_from)
         self.reader.last_event_id = self.last_event_id
         headers = {"Accept": "text/event-stream"}
         if self.last_event_id is not None:

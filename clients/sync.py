@@ -37,6 +37,12 @@ from clients.map_results import MapDocument, MapSummary
 from clients.replan_stream import STREAM_PATH, StreamState, session_start, session_url, stream_body
 from clients.results import BatchResult, Plan
 from clients.session import ReplanSession
+from clients.subscriptions import (
+    SubscriptionEvent,
+    SubscriptionState,
+    subscription_body,
+    subscription_path,
+)
 from clients.utm import Volume4D
 
 __all__ = ["SkyrouteClient"]
@@ -143,8 +149,9 @@ class SkyrouteClient(BaseClient):
         """Plan many missions on one map, each clear of the others and of the active intents.
 
         ``options``: ``map_id=`` or ``map=`` (one of them), ``algorithm``, ``planner``,
-        ``departure_at`` (UNIX seconds of the fleet clock's zero, default now) and
-        ``avoid_intents`` (default True).
+        ``departure_at`` (UNIX seconds of the fleet clock's zero, default now),
+        ``avoid_intents`` (default True) and ``reserve`` (keep every plan as an intent, or
+        none: ``.reservation`` says which, each mission's ``.intent`` is its intent).
         """
         return self.send(fleet_plan_call(missions, **options))
 
@@ -200,6 +207,44 @@ class SkyrouteClient(BaseClient):
         :class:`~clients.errors.UnknownIntentError` if it is not active (or not the caller's).
         """
         self.send(delete_intent_call(map_id, intent_id, ovn))
+
+    def subscribe(
+        self,
+        map_id: str,
+        area: Volume4D | Mapping[str, Any],
+        *,
+        last_event_id: str | None = None,
+    ) -> Iterator[SubscriptionEvent]:
+        """Watch an area and time (an F3548 Volume4D): every intent created, changed, deleted.
+
+        The typed events of ``POST .../subscriptions/stream``: :class:`~clients.subscriptions.
+        Subscribed` (or ``Gap``) first, then ``IntentChanged``, until ``Expired`` (an area
+        without ``time_end`` never expires: stop iterating to end it). A broken connection, or
+        a service shutting down, is resumed with ``Last-Event-ID`` (``last_event_id`` starts
+        after that event), so no change is missed or repeated.
+        """
+        body = subscription_body(area)
+        state = SubscriptionState(self, map_id, last_event_id)
+        path = subscription_path(map_id)
+        while True:
+            error: httpx.TransportError | None = None
+            try:
+                headers = state.request_headers()
+                with self._http.stream("POST", path, json=body, headers=headers) as answer:
+                    if not answer.is_success:
+                        answer.read()
+                        self.raise_for_answer(answer)
+                    for line in answer.iter_lines():
+                        event = state.take(line)
+                        if event is not None:
+                            yield event
+                        if state.done:
+                            return
+                        if state.reconnect:
+                            break
+            except httpx.TransportError as broken:
+                error = broken
+            time.sleep(state.delay_after_break(error))
 
     def replan_stream(
         self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any

@@ -15,7 +15,7 @@ from datetime import UTC, datetime
 import httpx
 import pytest
 
-from clients import AsyncSkyrouteClient, Intent, SkyrouteClient
+from clients import AsyncSkyrouteClient, Intent, Mission, SkyrouteClient
 from clients import errors as e
 from clients.cli.inprocess import INPROCESS_URL, InProcessService
 from clients.intent_calls import post_suggestion_call
@@ -190,3 +190,34 @@ def test_a_refusal_carries_its_suggestion_typed_and_ready_to_post():
     bare = Problem.from_json({**REFUSAL, "suggestion": None, "suggestion_reason": "no plan"})
     with pytest.raises(ValueError, match="no plan"):
         post_suggestion_call("m1", bare)
+
+
+def test_a_refused_plan_gets_a_suggestion_that_is_accepted_when_posted(client):
+    map_id = client.register_map(_map()).map_id
+    route = client.plan((10, 60), (190, 60), map_id=map_id, algorithm="astar")
+    first = client.create_intent(map_id, route)
+    with pytest.raises(e.IntentConflictError) as refused:
+        client.create_intent(map_id, route, departure_at=first.departure_at)
+    suggestion = refused.value.problem.suggestion
+    assert suggestion is not None, refused.value.problem.suggestion_reason
+    ends = suggestion.waypoints[0], suggestion.waypoints[-1]
+    assert [(w.x, w.y) for w in ends] == [(10, 60), (190, 60)]  # the same mission
+    assert suggestion.arrival_at == pytest.approx(first.arrival_at + suggestion.later_s)
+    taken = client.post_suggestion(map_id, refused.value)
+    assert taken.intent_id != first.intent_id and taken.waypoints == suggestion.waypoints
+    assert {i.intent_id for i in client.list_intents(map_id)} == {first.intent_id, taken.intent_id}
+
+
+def test_a_reserved_fleet_keeps_every_plan_as_an_intent(client):
+    map_id = client.register_map(_map()).map_id
+    crossing = [Mission("a", (10, 100), (190, 100)), Mission("b", (100, 10), (100, 190))]
+    fleet = client.fleet_plan(crossing, map_id=map_id, reserve=True)
+    assert fleet.reservation is not None and fleet.reservation.reserved
+    assert fleet.reservation.intents == 2 and fleet.reservation.problem is None
+    intents = [item.intent for item in fleet.plans]
+    assert all(isinstance(i, Intent) and i.map_id == map_id for i in intents)
+    listed = {i.intent_id for i in client.list_intents(map_id)}
+    assert listed == {i.intent_id for i in intents if i is not None}
+    assert all(item.departure_at is not None for item in fleet.plans)
+    plain = client.fleet_plan(crossing, map_id=map_id, avoid_intents=False)
+    assert plain.reservation is None and all(item.intent is None for item in plain.plans)
