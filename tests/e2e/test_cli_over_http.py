@@ -90,7 +90,8 @@ def test_the_client_alone_plans_with_url(client_alone, server, tmp_path):
     assert rows == {"astar_apf": "reached", "astar": "reached"}
     answer = json.loads(plan_file.read_text())
     assert answer["reached"] and len(answer["waypoints"]) >= 2
-    assert answer["waypoints"][0] == {"x": 8.0, "y": 8.0, "t": 0.0}
+    cruise = answer["metrics"]["cruise_m"]  # the demo map has heights: the plan flies at one
+    assert answer["waypoints"][0] == {"x": 8.0, "y": 8.0, "t": 0.0, "z": cruise}  # z kept
     assert answer["waypoints"][-1]["x"] == 392 and answer["waypoints"][-1]["y"] == 388
     assert svg.read_text().startswith("<svg") and f"drew {svg}" in done.stdout
 
