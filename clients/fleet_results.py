@@ -1,16 +1,16 @@
-"""Typed answers of fleet planning and airspace intents: frozen dataclasses read from the JSON.
+"""Typed answers of fleet planning: each mission's deconflicted plan, and the fleet's figures.
 
-Times: ``departure_at``, ``arrival_at`` and ``expires_at`` are UNIX seconds (the clock every
-replica shares); a mission's ``departure_s`` is seconds on the fleet's clock, whose zero is the
-fleet's ``departure_at``; a waypoint's ``t_s`` (the JSON's ``t``) is seconds after its own
-mission's departure. Points are in the map's frame, as in a plan.
+Times: ``departure_at`` is UNIX seconds (the clock every replica shares); a mission's
+``departure_s`` is seconds on the fleet's clock, whose zero is the fleet's ``departure_at``; a
+waypoint's ``t_s`` (the JSON's ``t``) is seconds after its own mission's departure. Points are in
+the map's frame, as in a plan. A fleet asked to ``reserve`` its plans carries each mission's
+accepted intent (:class:`~clients.intent_results.Intent`) and the fleet's
+:class:`Reservation`: every plan kept as an intent, or none and why.
 
->>> intent = Intent.from_json({"intent_id": "3f2a", "map_id": "demo", "ovn": "Zq3...",
-...     "departure_at": 100.0, "arrival_at": 112.5, "expires_at": 142.5, "radius_m": 0.5,
-...     "safety_distance_m": 0.6,
-...     "waypoints": [{"x": 8, "y": 8, "t": 0}, {"x": 58, "y": 8, "t": 12.5}]})
->>> intent.waypoints[-1], intent.expires_at - intent.arrival_at
-(Waypoint(x=58.0, y=8.0, t_s=12.5), 30.0)
+>>> item = FleetItem.from_json({"index": 0, "id": "east", "departure_s": 2.0, "reached": True,
+...     "waypoints": [{"x": 10, "y": 100, "t": 0}, {"x": 190, "y": 100, "t": 36}]})
+>>> item.waypoints[-1].t_s, item.intent is None
+(36.0, True)
 """
 
 from __future__ import annotations
@@ -19,25 +19,18 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from clients.intent_results import Intent
 from clients.results import Metrics, Problem, Waypoint, _optional_float
 
-__all__ = ["Airspace", "FleetItem", "FleetResult", "Intent", "ReservedAirspace"]
+__all__ = ["FleetItem", "FleetResult", "Reservation"]
+
+
+def _reservation(data: Mapping[str, Any] | None) -> Reservation | None:
+    return None if data is None else Reservation.from_json(data)
 
 
 def _waypoints(data: Any) -> tuple[Waypoint, ...]:
     return tuple(Waypoint.from_json(w) for w in data or ())
-
-
-def _airspace_of(data: Mapping[str, Any]) -> dict[str, Any]:
-    """The fields an intent and another key's reserved airspace share: where and when."""
-    return {
-        "departure_at": float(data["departure_at"]),
-        "arrival_at": float(data["arrival_at"]),
-        "expires_at": float(data["expires_at"]),
-        "radius_m": float(data["radius_m"]),
-        "safety_distance_m": float(data["safety_distance_m"]),
-        "waypoints": _waypoints(data["waypoints"]),
-    }
 
 
 @dataclass(frozen=True)
@@ -46,7 +39,10 @@ class FleetItem:
 
     ``method`` says how it was deconflicted: ``solo`` (its solo plan was clear), ``time_aware``
     (planned around the others' tracks) or ``ground_delay`` (its solo path, flown later after a
-    wait at the start); ``delay_s`` and ``extra_length_m`` compare it with its solo plan.
+    wait at the start) or ``cleared`` (reserve: planned so that its volumes clear the others',
+    departing later where they must); ``delay_s`` and ``extra_length_m`` compare it with its
+    solo plan; ``departure_at`` is its departure, UNIX seconds; ``intent`` its intent, when the
+    fleet was reserved.
     """
 
     index: int
@@ -59,7 +55,9 @@ class FleetItem:
     metrics: Metrics | None = None
     delay_s: float | None = None
     extra_length_m: float | None = None
+    departure_at: float | None = None
     error: Problem | None = None
+    intent: Intent | None = None
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> FleetItem:
@@ -75,7 +73,32 @@ class FleetItem:
             metrics=Metrics.from_json(data["metrics"]) if data.get("metrics") else None,
             delay_s=_optional_float(data.get("delay_s")),
             extra_length_m=_optional_float(data.get("extra_length_m")),
+            departure_at=_optional_float(data.get("departure_at")),
             error=Problem.from_json(data["error"]) if data.get("error") else None,
+            intent=Intent.from_json(data["intent"]) if data.get("intent") else None,
+        )
+
+
+@dataclass(frozen=True)
+class Reservation:
+    """What ``reserve`` did: ``reserved`` every plan as an intent (``intents`` of them), or none.
+
+    ``problem`` says why none was stored: ``intent_conflict`` naming the mission
+    (``field``: ``missions[i]``) and the intent met, or the problem of a mission that failed.
+    """
+
+    reserved: bool
+    intents: int
+    problem: Problem | None = None
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> Reservation:
+        """Read a fleet's ``reservation``."""
+        problem = data.get("problem")
+        return cls(
+            reserved=bool(data["reserved"]),
+            intents=int(data["intents"]),
+            problem=None if problem is None else Problem.from_json(problem),
         )
 
 
@@ -98,6 +121,7 @@ class FleetResult:
     intents_avoided: int
     planning_ms: float
     plans: tuple[FleetItem, ...]
+    reservation: Reservation | None = None
 
     @property
     def by_id(self) -> dict[str, FleetItem]:
@@ -119,74 +143,5 @@ class FleetResult:
             intents_avoided=int(data["intents_avoided"]),
             planning_ms=float(data["planning_ms"]),
             plans=tuple(FleetItem.from_json(item) for item in data["plans"]),
-        )
-
-
-@dataclass(frozen=True)
-class Intent:
-    """An accepted airspace intent: a 4D path that later plans on its map keep clear of.
-
-    It is active from ``departure_at`` until ``expires_at`` (arrival plus the service's margin).
-    """
-
-    intent_id: str
-    map_id: str
-    ovn: str
-    departure_at: float
-    arrival_at: float
-    expires_at: float
-    radius_m: float
-    safety_distance_m: float
-    waypoints: tuple[Waypoint, ...]
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> Intent:
-        """Read the answer of ``POST /v1/airspace/{map_id}/intents`` (or one listed intent)."""
-        return cls(
-            intent_id=str(data["intent_id"]),
-            map_id=str(data["map_id"]),
-            ovn=str(data["ovn"]),
-            **_airspace_of(data),
-        )
-
-
-@dataclass(frozen=True)
-class ReservedAirspace:
-    """Airspace another tenant's intent takes: where and when, never its id, owner or version."""
-
-    departure_at: float
-    arrival_at: float
-    expires_at: float
-    radius_m: float
-    safety_distance_m: float
-    waypoints: tuple[Waypoint, ...]
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> ReservedAirspace:
-        """Read one item of a listing's ``others``."""
-        return cls(**_airspace_of(data))
-
-
-@dataclass(frozen=True)
-class Airspace:
-    """A map's active intents as one API key sees them: its own, and the others' airspace.
-
-    >>> airspace = Airspace.from_json({"map_id": "demo", "intents": [], "others": [
-    ...     {"departure_at": 100.0, "arrival_at": 112.5, "expires_at": 142.5, "radius_m": 0.5,
-    ...      "safety_distance_m": 0.6, "waypoints": [{"x": 8, "y": 8, "t": 0}]}]})
-    >>> len(airspace.intents), airspace.others[0].waypoints[0]
-    (0, Waypoint(x=8.0, y=8.0, t_s=0.0))
-    """
-
-    map_id: str
-    intents: tuple[Intent, ...]
-    others: tuple[ReservedAirspace, ...]
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> Airspace:
-        """Read the answer of ``GET /v1/airspace/{map_id}/intents``."""
-        return cls(
-            map_id=str(data["map_id"]),
-            intents=tuple(Intent.from_json(item) for item in data["intents"]),
-            others=tuple(ReservedAirspace.from_json(item) for item in data.get("others", ())),
+            reservation=_reservation(data.get("reservation")),
         )
