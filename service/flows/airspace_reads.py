@@ -12,7 +12,9 @@ departing after the planner's horizon is in nobody's way yet.
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+import threading
+from collections import OrderedDict
+from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,13 +49,48 @@ def _positions_m(intent: StoredIntent) -> np.ndarray:
     return np.asarray(points, dtype=float).reshape(-1, 2)
 
 
+class _ReadIntents:
+    """Intents already read and checked, by map, id and document bytes (at most ``size``).
+
+    A document is immutable once stored (a change writes a new document, with a new ovn), so an
+    intent read once is the same intent the next time its bytes come back: a refusal or a plan
+    that reads a whole airspace decodes only what changed since.
+    """
+
+    def __init__(self, size: int) -> None:
+        self._size = size
+        self._kept: OrderedDict[Hashable, StoredIntent] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key: Hashable) -> StoredIntent | None:
+        with self._lock:
+            intent = self._kept.get(key)
+            if intent is not None:
+                self._kept.move_to_end(key)
+            return intent
+
+    def put(self, key: Hashable, intent: StoredIntent) -> None:
+        with self._lock:
+            self._kept[key] = intent
+            while len(self._kept) > self._size:
+                self._kept.popitem(last=False)
+
+
+_READ = _ReadIntents(4_096)
+
+
 def _read(runtime: Runtime, entry: MapEntry, record: IntentRecord) -> StoredIntent | None:
     """The record's intent, or None (logged and counted) when it cannot be used."""
+    settings = volume_settings(runtime.settings)
+    margin = runtime.settings.track_extent_margin_m
+    key = (entry.map_id, record.intent_id, record.document, settings, margin)
+    kept = _READ.get(key)
+    if kept is not None:
+        return kept
     try:
-        intent = decode(record.document, volume_settings(runtime.settings))
+        intent = decode(record.document, settings)
         if intent.intent_id != record.intent_id:
             raise UnreadableIntentError("its document names another intent")
-        margin = runtime.settings.track_extent_margin_m
         if outside_extent(entry, _positions_m(intent), margin).any():
             raise UnreadableIntentError("a waypoint or a volume lies off the map")
     except UnreadableIntentError as why:
@@ -62,6 +99,7 @@ def _read(runtime: Runtime, entry: MapEntry, record: IntentRecord) -> StoredInte
             "skipped unreadable intent %r on map %s: %s", record.intent_id, entry.map_id, why
         )
         return None
+    _READ.put(key, intent)
     return intent
 
 
