@@ -59,6 +59,7 @@ __all__ = [
 ]
 
 _AFTER_S = 1e-3  # a delay goes this much past the end of the window it clears
+_START_STEP_S = 15.0  # a first plan without a safe way departs this much later (a volume's span)
 CORRIDOR_M = 50.0
 """How near the plan's paths so far an intent's volume must be for the planner to see it."""
 
@@ -227,8 +228,9 @@ def _slid(clearing: Clearing, tried: _Tried, delay_s: float, attempt: int,
 def clear_plan(clearing: Clearing, departure_at: float, deadline: Deadline) -> ClearedPlan:
     """The mission planned from ``departure_at`` or later, its volumes clear of the refusers.
 
-    A plan among volumes that finds no safe way (its start inside one as it departs, say)
-    gives way to the plan before it, flown later, where that is valid (``only_intents``).
+    A first plan that finds no safe way (its start taken as it departs, say) is tried again
+    ``_START_STEP_S`` later; a later plan among volumes that finds none gives way to the plan
+    before it, flown later, where that is valid (``only_intents``).
     Raises the planner's errors, and :class:`AirspaceNotClearError` when no plan clears within
     the limits.
     """
@@ -241,6 +243,9 @@ def clear_plan(clearing: Clearing, departure_at: float, deadline: Deadline) -> C
         try:
             tried = _try(clearing, departure, as_volumes)
         except NoSafePlanError:
+            if tried is None and departure + _START_STEP_S - departure_at <= clearing.max_delay_s:
+                departure += _START_STEP_S  # no plan yet (its start taken, say): depart later
+                continue
             if tried is None or not clearing.only_intents:
                 raise
             room = clearing.max_delay_s - (tried.departure_at - departure_at)

@@ -178,3 +178,13 @@ def test_a_deconflict_plan_gives_way_where_its_volumes_would_meet_an_intents(air
 
 def _intent_of(plan, departure_at):
     return {"waypoints": plan["waypoints"], "departure_at": departure_at}
+
+
+def test_a_plan_whose_start_is_taken_as_it_departs_departs_later(airspace):
+    client, map_id = airspace
+    taken = _post(client, map_id, {"extents": [_square_extent(0, 40)]})  # over the start
+    assert taken.status_code == 201, taken.text
+    plan = _deconflict(client, map_id, [100, 100], [190, 100], departure_at=NOW)
+    assert plan["departure_at"] >= NOW + 40  # the square is open until 40 s: no way out before
+    body = {"waypoints": plan["waypoints"], "departure_at": plan["departure_at"]}
+    assert _post(client, map_id, body).status_code == 201
