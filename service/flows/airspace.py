@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 from service.app.registry import lookup_map
 from service.app.runtime import Runtime
-from service.flows.airspace_reads import TenantView, airspace_view
+from service.flows.airspace_reads import TenantView, airspace_view, remember
 from service.flows.intent_conflicts import Met, conflict_error, conflicts_of, volume_check
 from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.intent_making import SentFlight, flight_of, new_intent_id, new_ovn
@@ -80,7 +80,8 @@ def accept_intent(
     found: list[Met] = []
     check = volume_check(runtime, entry, intent, found)
     bound = runtime.settings.max_intents_per_tenant
-    if runtime.store.accept_intent(entry.map_id, record_of(intent), check, now, bound):
+    record = record_of(intent)
+    if runtime.store.accept_intent(entry.map_id, record, check, now, bound):
         runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
         field = "waypoints" if body.waypoints is not None else "extents"
         view = airspace_view(runtime, entry, tenant)
@@ -89,6 +90,7 @@ def accept_intent(
             runtime, entry, body, intent, view, arrived_at
         )
         raise error
+    remember(runtime, entry, record, intent)
     runtime.metrics.intents.labels(tenant=tenant, outcome="accepted").inc()
     _log.info("tenant %s reserved intent %s on map %s", tenant, intent.intent_id, entry.map_id)
     return response_of(entry, map_id, intent, [])

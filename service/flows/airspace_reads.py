@@ -32,6 +32,7 @@ __all__ = [
     "airspace_motions",
     "airspace_view",
     "readable_intents",
+    "remember",
     "tenant_view",
 ]
 
@@ -79,14 +80,24 @@ class _ReadIntents:
 _READ = _ReadIntents(4_096)
 
 
+def _key(runtime: Runtime, entry: MapEntry, record: IntentRecord) -> Hashable:
+    settings = runtime.settings
+    margin = settings.track_extent_margin_m
+    return (entry.map_id, record.intent_id, record.document, volume_settings(settings), margin)
+
+
+def remember(runtime: Runtime, entry: MapEntry, record: IntentRecord, intent: StoredIntent) -> None:
+    """Keep an intent this process just stored (``record`` is its document) as if read."""
+    _READ.put(_key(runtime, entry, record), intent)
+
+
 def _read(runtime: Runtime, entry: MapEntry, record: IntentRecord) -> StoredIntent | None:
     """The record's intent, or None (logged and counted) when it cannot be used."""
-    settings = volume_settings(runtime.settings)
-    margin = runtime.settings.track_extent_margin_m
-    key = (entry.map_id, record.intent_id, record.document, settings, margin)
+    key = _key(runtime, entry, record)
     kept = _READ.get(key)
     if kept is not None:
         return kept
+    settings, margin = volume_settings(runtime.settings), runtime.settings.track_extent_margin_m
     try:
         intent = decode(record.document, settings)
         if intent.intent_id != record.intent_id:

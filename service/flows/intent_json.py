@@ -15,9 +15,12 @@ service.flows.intent_json.UnreadableIntentError: v has a circle whose radius is 
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from typing import Any
+
+import numpy as np
 
 from service.utm import Circle, Volume
 
@@ -29,6 +32,10 @@ __all__ = [
     "volumes_json",
     "volumes_of",
 ]
+
+
+_LIMITS = ("lower_m", "upper_m", "start_s", "end_s")
+_NUMBER_TYPES = {int, float}  # JSON's numbers (a bool is an int's subclass, not its type)
 
 
 class UnreadableIntentError(ValueError):
@@ -48,23 +55,35 @@ def number_of(value: object, what: str) -> float:
 
 
 def numbers_of(values: object, what: str) -> tuple[float, ...]:
-    """A non-empty list of finite numbers."""
+    """A non-empty list of finite numbers (ints or floats, not bools), read all at once."""
     if not isinstance(values, list) or not values:
         raise UnreadableIntentError(f"{what} is not a list of numbers")
-    return tuple(number_of(value, what) for value in values)
+    return tuple(_finite(values, what).tolist())
 
 
 def points_of(values: object, what: str) -> tuple[tuple[float, float], ...]:
-    """A non-empty list of ``[x, y]``."""
-    if not isinstance(values, list) or not values:
+    """A non-empty list of ``[x, y]``, read all at once."""
+    if (
+        not isinstance(values, list)
+        or not values
+        or not all(isinstance(value, list) and len(value) == 2 for value in values)
+    ):
         raise UnreadableIntentError(f"{what} is not a list of [x, y]")
-    points = []
-    for value in values:
-        xy = numbers_of(value, what)
-        if len(xy) != 2:
-            raise UnreadableIntentError(f"{what} is not a list of [x, y]")
-        points.append((xy[0], xy[1]))
-    return tuple(points)
+    return tuple((x, y) for x, y in _finite(values, what).tolist())
+
+
+def _finite(values: list[Any], what: str) -> np.ndarray:
+    """The numbers of a list (or a list of equal lists) as one array, every one finite."""
+    flat = values if not isinstance(values[0], list) else [n for row in values for n in row]
+    if not {type(number) for number in flat} <= _NUMBER_TYPES:
+        raise UnreadableIntentError(f"{what} is not a finite number")
+    try:
+        numbers = np.array(values, dtype=float)
+    except OverflowError:  # an integer beyond any float
+        raise UnreadableIntentError(f"{what} is not a finite number") from None
+    if not np.isfinite(numbers).all():
+        raise UnreadableIntentError(f"{what} is not a finite number")
+    return numbers
 
 
 def _volume_json(volume: Volume) -> dict[str, Any]:
@@ -87,34 +106,44 @@ def volumes_json(volumes: Sequence[Volume]) -> list[dict[str, Any]]:
     return [_volume_json(volume) for volume in volumes]
 
 
-def _shape_of(
-    item: dict[str, Any], what: str
-) -> tuple[tuple[tuple[float, float], ...], Circle | None]:
+def _shape_of(item: dict[str, Any], what: str) -> Circle | None:
+    """The item's circle, or None when it has an outline (read with the others')."""
     if ("circle" in item) == ("outline" in item):
         raise UnreadableIntentError(f"{what} has not exactly one of a circle and an outline")
-    if "circle" in item:
-        x, y, radius = (*numbers_of(item["circle"], what), math.nan, math.nan)[:3]
-        if len(item["circle"]) != 3 or not radius > 0:
-            raise UnreadableIntentError(f"{what} has a circle whose radius is not positive")
-        return (), Circle(x, y, radius)
-    outline = points_of(item["outline"], what)
-    if len(outline) < 3:
+    if "circle" not in item:
+        return None
+    x, y, radius = (*numbers_of(item["circle"], what), math.nan, math.nan)[:3]
+    if len(item["circle"]) != 3 or not radius > 0:
+        raise UnreadableIntentError(f"{what} has a circle whose radius is not positive")
+    return Circle(x, y, radius)
+
+
+def _outlines_of(items: list[dict[str, Any]], what: str) -> list[tuple[tuple[float, float], ...]]:
+    """Every item's outline (``()`` for a circle), the vertices of all read at once."""
+    raw = [item.get("outline", []) for item in items]
+    if not all(isinstance(outline, list) for outline in raw):
+        raise UnreadableIntentError(f"{what} is not a list of [x, y]")
+    if any(len(outline) < 3 for outline, item in zip(raw, items, strict=True) if "outline" in item):
         raise UnreadableIntentError(f"{what} has an outline of fewer than 3 vertices")
-    return outline, None
+    flat = [vertex for outline in raw for vertex in outline]
+    vertices = points_of(flat, what) if flat else ()
+    ends = itertools.accumulate(len(outline) for outline in raw)
+    return [vertices[end - len(outline) : end] for outline, end in zip(raw, ends, strict=True)]
 
 
 def volumes_of(values: object, what: str) -> tuple[Volume, ...]:
     """A list of volumes, each with its band and window in order (may be empty)."""
-    if not isinstance(values, list):
+    if not isinstance(values, list) or not all(isinstance(item, dict) for item in values):
         raise UnreadableIntentError(f"{what} is not a list of volumes")
+    if not values:
+        return ()
+    circles = [_shape_of(item, what) for item in values]
+    outlines = _outlines_of(values, what)
+    limits = [[item.get(key) for key in _LIMITS] for item in values]
     volumes = []
-    for item in values:
-        if not isinstance(item, dict):
-            raise UnreadableIntentError(f"{what} is not a list of volumes")
-        outline, circle = _shape_of(item, what)
-        lower, upper, start, end = (
-            number_of(item.get(key), what) for key in ("lower_m", "upper_m", "start_s", "end_s")
-        )
+    for outline, circle, (lower, upper, start, end) in zip(
+        outlines, circles, _finite(limits, what).tolist(), strict=True
+    ):
         if lower > upper or start > end:
             raise UnreadableIntentError(f"{what} has a band or a window out of order")
         volumes.append(Volume(outline, circle, lower, upper, start, end))

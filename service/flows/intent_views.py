@@ -24,6 +24,7 @@ from service.schemas.utm import (
     OperationalIntentDetails,
     OperationalIntentReference,
     OperationalIntentState,
+    Volume4D,
 )
 
 __all__ = ["airspace_of", "response_of"]
@@ -44,6 +45,12 @@ def _waypoints(entry: MapEntry, intent: StoredIntent) -> list[IntentWaypoint] | 
 
 def airspace_of(entry: MapEntry, intent: StoredIntent) -> ReservedAirspace:
     """What anyone may see of the intent: where and when, its state and priority."""
+    return _reserved(entry, intent, wire_volumes(entry, intent.airspace))
+
+
+def _reserved(
+    entry: MapEntry, intent: StoredIntent, volumes: list[Volume4D] | None
+) -> ReservedAirspace:
     return ReservedAirspace(
         departure_at=intent.departure_at,
         arrival_at=intent.arrival_at,
@@ -53,18 +60,13 @@ def airspace_of(entry: MapEntry, intent: StoredIntent) -> ReservedAirspace:
         waypoints=_waypoints(entry, intent),
         state=OperationalIntentState(intent.state),
         priority=intent.priority,
-        volumes=wire_volumes(entry, intent.airspace),
+        volumes=volumes,
     )
 
 
 def _operational_intent(
-    entry: MapEntry, map_id: str, intent: StoredIntent
-) -> OperationalIntent | None:
-    nominal = () if intent.state == OperationalIntentState.CONTINGENT else intent.volumes
-    volumes = wire_volumes(entry, nominal)
-    off_nominal = wire_volumes(entry, intent.off_nominal_volumes)
-    if volumes is None or off_nominal is None:
-        return None
+    map_id: str, intent: StoredIntent, nominal: list[Volume4D], off_nominal: list[Volume4D]
+) -> OperationalIntent:
     airspace = intent.airspace
     reference = OperationalIntentReference(
         id=intent.intent_id,
@@ -78,7 +80,7 @@ def _operational_intent(
         subscription_id=_NO_SUBSCRIPTION,
     )
     details = OperationalIntentDetails(
-        volumes=volumes, off_nominal_volumes=off_nominal, priority=intent.priority
+        volumes=nominal, off_nominal_volumes=off_nominal, priority=intent.priority
     )
     return OperationalIntent(reference=reference, details=details)
 
@@ -86,14 +88,27 @@ def _operational_intent(
 def response_of(
     entry: MapEntry, map_id: str, intent: StoredIntent, conflicts: list[IntentConflictOut]
 ) -> IntentResponse:
-    """The intent as its owner sees it, with the ``conflicts`` it is in."""
+    """The intent as its owner sees it, with the ``conflicts`` it is in.
+
+    Its volumes go on the wire once: the airspace it takes is its nominal volumes (none when
+    Contingent) and then its off-nominal ones.
+    """
+    wired = wire_volumes(entry, intent.volumes + intent.off_nominal_volumes)
+    operational = None
+    airspace = wired
+    if wired is not None:
+        split = len(intent.volumes)
+        contingent = intent.state == OperationalIntentState.CONTINGENT
+        nominal, off_nominal = ([] if contingent else wired[:split]), wired[split:]
+        operational = _operational_intent(map_id, intent, nominal, off_nominal)
+        airspace = nominal + off_nominal
     return IntentResponse(
-        **dict(airspace_of(entry, intent)),
+        **dict(_reserved(entry, intent, airspace)),
         intent_id=intent.intent_id,
         map_id=map_id,
         version=intent.version,
         ovn=intent.ovn,
         reserved_area_time_m2s=intent.reserved_m2s,
         conflicts=conflicts,
-        operational_intent=_operational_intent(entry, map_id, intent),
+        operational_intent=operational,
     )

@@ -219,24 +219,21 @@ def area_of_interest(
     return Volume(outline, circle, lower, upper, start, end)
 
 
-def _wire_volume(entry: MapEntry, frame: LocalFrame, volume: Volume) -> wire.Volume4D:
-    ground = entry.ground_altitude_w84_m
+def _wire_volume(
+    volume: Volume, ground_m: float, lonlat: list[tuple[float, float]]
+) -> wire.Volume4D:
+    """One volume on the wire; ``lonlat`` are its vertices (or its centre), already unprojected."""
     shape: dict[str, object] = {
-        "altitude_lower": wire.Altitude(value=volume.lower_m + ground),
-        "altitude_upper": wire.Altitude(value=volume.upper_m + ground),
+        "altitude_lower": wire.Altitude(value=volume.lower_m + ground_m),
+        "altitude_upper": wire.Altitude(value=volume.upper_m + ground_m),
     }
     if volume.circle is not None:
-        lon, lat = frame.to_lonlat(np.array([volume.circle.x]), np.array([volume.circle.y]))
-        centre = wire.LatLngPoint(lng=float(lon[0]), lat=float(lat[0]))
+        (lng, lat), radius = lonlat[0], wire.Radius(value=volume.circle.radius_m)
         shape["outline_circle"] = wire.Circle(
-            center=centre, radius=wire.Radius(value=volume.circle.radius_m)
+            center=wire.LatLngPoint(lng=lng, lat=lat), radius=radius
         )
     else:
-        points = np.asarray(volume.outline, dtype=float)
-        lon, lat = frame.to_lonlat(points[:, 0], points[:, 1])
-        vertices = [
-            wire.LatLngPoint(lng=float(a), lat=float(b)) for a, b in zip(lon, lat, strict=True)
-        ]
+        vertices = [wire.LatLngPoint(lng=lng, lat=lat) for lng, lat in lonlat]
         shape["outline_polygon"] = wire.Polygon(vertices=vertices)
     return wire.Volume4D(
         volume=wire.Volume3D(**shape),
@@ -245,8 +242,28 @@ def _wire_volume(entry: MapEntry, frame: LocalFrame, volume: Volume) -> wire.Vol
     )
 
 
+def _local_points(volume: Volume) -> list[tuple[float, float]]:
+    return (
+        [(volume.circle.x, volume.circle.y)] if volume.circle is not None else list(volume.outline)
+    )
+
+
 def wire_volumes(entry: MapEntry, volumes: Sequence[Volume]) -> list[wire.Volume4D] | None:
-    """Local volumes as F3548 Volume4D (None on a map without a georeference)."""
+    """Local volumes as F3548 Volume4D (None on a map without a georeference).
+
+    Every vertex is unprojected in one call.
+    """
     if entry.frame is None:
         return None
-    return [_wire_volume(entry, entry.frame, volume) for volume in volumes]
+    if not volumes:
+        return []
+    points = [_local_points(volume) for volume in volumes]
+    local = np.array([point for some in points for point in some], dtype=float)
+    lon, lat = entry.frame.to_lonlat(local[:, 0], local[:, 1])
+    lonlat = list(zip(np.asarray(lon).tolist(), np.asarray(lat).tolist(), strict=True))
+    ends = np.cumsum([len(some) for some in points]).tolist()
+    ground = entry.ground_altitude_w84_m
+    return [
+        _wire_volume(volume, ground, lonlat[end - len(some) : end])
+        for volume, some, end in zip(volumes, points, ends, strict=True)
+    ]

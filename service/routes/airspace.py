@@ -82,14 +82,21 @@ async def accept_intent(
     map_id: MapIdPath,
     body: IntentRequest,
     runtime: RuntimeDep,
-    response: Response,
     tenant: Tenant,
-) -> IntentResponse:
-    """Accept the intent, or refuse it (409 ``intent_conflict``, with a ``suggestion``)."""
+) -> Response:
+    """Accept the intent, or refuse it (409 ``intent_conflict``, with a ``suggestion``).
+
+    The answer is written straight from its model: FastAPI would dump it, validate the dump
+    and dump it again (about 1.3 ms of an 18 kB answer, measured in-process).
+    """
     arrived_at = time.monotonic()  # the suggestion's deadline counts from here
     accepted = await runtime.run(airspace.accept_intent, runtime, map_id, body, tenant, arrived_at)
-    response.headers["Location"] = f"/v1/airspace/{map_id}/intents/{accepted.intent_id}"
-    return accepted
+    return Response(
+        accepted.model_dump_json(by_alias=True),
+        status_code=201,
+        media_type="application/json",
+        headers={"Location": f"/v1/airspace/{map_id}/intents/{accepted.intent_id}"},
+    )
 
 
 @router.get(

@@ -25,11 +25,11 @@ from service.store.change_entries import decode_change, encode_change
 __all__ = ["IntentRows", "record_of_row"]
 
 _COLUMNS = "intent_id, expires_at_s, document, min_x, min_y, max_x, max_y, starts_at_s, owner, ovn"
-_NEIGHBOURS = (
-    f"SELECT {_COLUMNS} FROM intents"
+_NEIGHBOURS = (  # the inner search reads only the index intents_by_extent
+    f"SELECT {_COLUMNS} FROM intents WHERE rowid IN (SELECT rowid FROM intents"
     " WHERE map_id = ? AND expires_at_s > ?"
     " AND (min_x IS NULL OR (min_x <= ? AND max_x >= ? AND min_y <= ? AND max_y >= ?"
-    " AND starts_at_s <= ? AND expires_at_s >= ?))"
+    " AND starts_at_s <= ? AND expires_at_s >= ?)))"
     " ORDER BY intent_id"
 )
 

@@ -45,7 +45,11 @@ _CHANGE_SCHEMA = (
     " entry BLOB NOT NULL, PRIMARY KEY (map_id, seq))",
 )
 _INTENT_INDEXES = (
-    "CREATE INDEX IF NOT EXISTS intents_by_place ON intents (map_id, min_x, max_x)",
+    # Every column a neighbour search filters on, so it reads no row (a row's columns after
+    # its document sit behind the document's overflow pages) until it has found the neighbours.
+    "DROP INDEX IF EXISTS intents_by_place",
+    "CREATE INDEX IF NOT EXISTS intents_by_extent ON intents"
+    " (map_id, expires_at_s, starts_at_s, min_x, max_x, min_y, max_y)",
     "CREATE INDEX IF NOT EXISTS intents_by_owner ON intents (owner, expires_at_s)",
 )
 

@@ -179,7 +179,7 @@ def volumes_of_path(path: FlownPath, settings: VolumeSettings) -> tuple[Volume, 
     stretches = cut_into_stretches(path, settings.max_volume_s)
     tolerance = SIMPLIFY_START_M
     for _ in range(64):  # at most log2(stretches) merges, then ~40 doublings of the tolerance
-        volumes = tuple(_volume_of(s, path, settings, tolerance) for s in stretches)
+        volumes = _volumes_of(stretches, path, settings, tolerance)
         if sum(v.vertex_count for v in volumes) <= settings.max_vertices:
             return volumes
         if len(stretches) > 1:
@@ -189,35 +189,54 @@ def volumes_of_path(path: FlownPath, settings: VolumeSettings) -> tuple[Volume, 
     raise VolumeLimitError(f"no volumes within {settings.max_vertices} vertices")
 
 
-def _volume_of(
-    stretch: Stretch, path: FlownPath, settings: VolumeSettings, tolerance_m: float
-) -> Volume:
+def _outlines(
+    stretches: list[Stretch], settings: VolumeSettings, reach_m: float, tolerance_m: float
+) -> list[npt.NDArray[np.float64]]:
+    """Each stretch's outline (counter-clockwise vertices, not closed), all made at once."""
     # Round ends of ``segments`` equal steps per quarter, their vertices on a circle of the
     # circumscribing radius, so each edge stays a whole reach off the end point. The turns are
     # mitred and squared off at that radius (GEOS's round joins take uneven steps, up to 1.5
     # times as wide, which would cut into the reach).
     segments = settings.quarter_segments
-    reach = path.reach_m + settings.position_uncertainty_m + tolerance_m
+    reach = reach_m + settings.position_uncertainty_m + tolerance_m
     circumscribing = reach / math.cos(math.pi / (4 * segments))
-    line = _line_of(stretch.points_m).simplify(tolerance_m, preserve_topology=False)
-    polygon = shapely.buffer(
-        line, circumscribing, quad_segs=segments, join_style="mitre", mitre_limit=1.0
+    lines = shapely.simplify(
+        np.array([_line_of(s.points_m) for s in stretches], dtype=object),
+        tolerance_m,
+        preserve_topology=False,
     )
-    ring = shapely.Polygon(polygon.exterior).normalize().reverse()  # holes dropped, CCW
-    vertices = np.asarray(ring.exterior.coords)[:-1]
+    buffers = shapely.buffer(
+        lines, circumscribing, quad_segs=segments, join_style="mitre", mitre_limit=1.0
+    )
+    rings = shapely.reverse(shapely.normalize(shapely.polygons(shapely.get_exterior_ring(buffers))))
+    coords, owners = shapely.get_coordinates(rings, return_index=True)
+    ends = np.searchsorted(owners, np.arange(len(stretches)), side="right")
+    starts = np.concatenate([[0], ends[:-1]])
+    return [coords[start : end - 1] for start, end in zip(starts, ends, strict=True)]  # unclosed
+
+
+def _volumes_of(
+    stretches: list[Stretch], path: FlownPath, settings: VolumeSettings, tolerance_m: float
+) -> tuple[Volume, ...]:
+    outlines = _outlines(stretches, settings, path.reach_m, tolerance_m)
     time_margin = settings.time_uncertainty_s
     height_margin = settings.vertical_uncertainty_m
-    start, end = stretch.start_s - time_margin, stretch.end_s + time_margin
-    if stretch.holds_until_end:
-        end = max(path.hold_until_s, stretch.flight_end_s + time_margin)
-    return Volume(
-        outline=tuple((float(x), float(y)) for x, y in vertices),
-        circle=None,
-        lower_m=max(0.0, float(np.min(stretch.heights_m)) - height_margin),
-        upper_m=max(0.0, float(np.max(stretch.heights_m)) + height_margin),
-        start_s=float(start),
-        end_s=float(end),
-    )
+    volumes = []
+    for stretch, vertices in zip(stretches, outlines, strict=True):
+        start, end = stretch.start_s - time_margin, stretch.end_s + time_margin
+        if stretch.holds_until_end:
+            end = max(path.hold_until_s, stretch.flight_end_s + time_margin)
+        volumes.append(
+            Volume(
+                outline=tuple((x, y) for x, y in vertices.tolist()),
+                circle=None,
+                lower_m=max(0.0, float(np.min(stretch.heights_m)) - height_margin),
+                upper_m=max(0.0, float(np.max(stretch.heights_m)) + height_margin),
+                start_s=float(start),
+                end_s=float(end),
+            )
+        )
+    return tuple(volumes)
 
 
 def _line_of(points: npt.NDArray[np.float64]) -> shapely.Geometry:
@@ -244,14 +263,19 @@ def reserved_area_time(volumes: tuple[Volume, ...]) -> float:
     """
     if not volumes:
         return 0.0
-    shapes = [shape_of(v) for v in volumes]
+    shapes = np.array([shape_of(v) for v in volumes], dtype=object)
     starts = np.array([v.start_s for v in volumes])
     ends = np.array([v.end_s for v in volumes])
     breakpoints = np.unique(np.concatenate([starts, ends]))
+    begins, finishes = breakpoints[:-1], breakpoints[1:]
+    active = (starts[None, :] <= begins[:, None]) & (ends[None, :] >= finishes[:, None])
+    counts = active.sum(axis=1)
     total = 0.0
-    for begin, finish in zip(breakpoints[:-1], breakpoints[1:], strict=True):
-        active = np.flatnonzero((starts <= begin) & (ends >= finish))
-        if len(active):
-            union = shapely.union_all([shapes[i] for i in active])
-            total += union.area * float(finish - begin)
+    for count in np.unique(counts[counts > 0]).tolist():
+        rows = np.flatnonzero(counts == count)  # the spans with that many volumes active
+        members = np.nonzero(active[rows])[1].reshape(len(rows), count)
+        union = shapes[members[:, 0]]
+        for column in range(1, count):
+            union = shapely.union(union, shapes[members[:, column]])
+        total += float(np.sum(shapely.area(union) * (finishes[rows] - begins[rows])))
     return total
