@@ -1,9 +1,9 @@
 """The per-app runtime and the ``Annotated`` dependencies that routes take.
 
 A :class:`Runtime` holds the settings, the map cache, the state store (and its check for
-``/readyz``), the metrics, the planning work's gate, the airspace subscriptions' slots, the
-bodies still arriving, the worker-thread limiter, the kernels' warm-up and the readiness flag
-of one app.
+``/readyz``), the metrics, the planning work's gate, the lane refusals' suggestions are planned
+in, the airspace subscriptions' slots, the bodies still arriving, the worker-thread limiter,
+the kernels' warm-up and the readiness flag of one app.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from service.app.map_uses import MapUses
 from service.app.settings import Settings
 from service.app.store_check import StoreCheck
 from service.app.subscription_slots import SubscriptionSlots
+from service.app.suggestion_lane import SuggestionLane
 from service.app.work import WorkGate
 from service.http.bodies import BodyLimits, PendingBodies
 from service.http.metrics import ServiceMetrics
@@ -93,6 +94,7 @@ class Runtime:
         self.store_check = StoreCheck(self.store)
         self.map_uses = MapUses()
         self.work = WorkGate(settings)
+        self.suggestion_lane = SuggestionLane(settings.intent_suggestion_share)
         self.subscriptions = SubscriptionSlots(settings.max_subscriptions, self.work.stopped)
         self.bodies = PendingBodies(_body_limits(settings))
         self.metrics = ServiceMetrics(

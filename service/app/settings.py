@@ -187,6 +187,14 @@ class Settings(BaseSettings):
         description="How early or late a UAV may be, seconds: a volume's time window is its "
         "stretch of the path's widened by this.",
     )
+    intent_suggestion_share: float = Field(
+        0.25,
+        gt=0,
+        le=1,
+        description="A process plans one refused intent's suggestion at a time; while refusals "
+        "are turned away from it (answered at once with suggestion null, the reason saying so), "
+        "suggestions take at most this share of its time (a run is followed by a rest).",
+    )
     intent_suggestion_deadline_s: float = Field(
         10.0,
         gt=0,

@@ -58,9 +58,9 @@ def accept_intent(
     """Store the tenant's intent unless it meets an active one that outranks it (then say which).
 
     The check runs in the store's transaction over the intents whose extent overlaps the new
-    one's (the store's index); only a refusal reads the whole airspace, to name the intent met
-    as the list names it, and plans the way out (:mod:`service.flows.suggestions`) by the
-    deadline counted from ``arrived_at`` (``time.monotonic``).
+    one's (the store's index); a refusal plans the way out (:mod:`service.flows.suggestions`,
+    which reads the whole airspace) by the deadline counted from ``arrived_at``
+    (``time.monotonic``), when the suggestion lane is free.
     """
     entry = lookup_map(runtime, map_id)
     now = runtime.clock.unix_s()
@@ -84,10 +84,9 @@ def accept_intent(
     if runtime.store.accept_intent(entry.map_id, record, check, now, bound):
         runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
         field = "waypoints" if body.waypoints is not None else "extents"
-        view = airspace_view(runtime, entry, tenant)
-        error = conflict_error(view, intent, found[0], field)
+        error = conflict_error(tenant, intent, found[0], field)
         error.suggestion, error.suggestion_reason = suggestion_for(
-            runtime, entry, body, intent, view, arrived_at
+            runtime, entry, body, intent, tenant, arrived_at
         )
         raise error
     remember(runtime, entry, record, intent)

@@ -236,7 +236,7 @@ def accept_all(
     runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
     item = reserved[refused[0]]
     view = airspace_view(runtime, entry, tenant)
-    error = conflict_error(view, item.intent, found[item.intent.intent_id][0], "")
+    error = conflict_error(view.tenant, item.intent, found[item.intent.intent_id][0], "")
     problem = problem_for(error)
     mission = body.missions[item.index]
     detail = f"mission {mission.id!r} (missions[{item.index}]): {problem.detail}"

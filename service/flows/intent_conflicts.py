@@ -57,18 +57,18 @@ def volume_check(
 
 
 def conflict_error(
-    view: TenantView, candidate: StoredIntent, met: Met, field: str
+    tenant: str, candidate: StoredIntent, met: Met, field: str
 ) -> IntentConflictError:
-    """The refusal: it names the intent met only when it is the caller's own.
+    """The refusal: it names the intent met only when it is ``tenant``'s (the caller's) own.
 
     ``time_s`` is seconds after the refused intent's departure, ``conflict_at`` UNIX seconds:
     the start of the overlap of the two volumes' windows.
     """
     other, hit = met.other, met.hit
-    if other.owner == view.tenant:
+    if other.owner == tenant:
         what, named = f"accepted intent {other.intent_id!r}", other.intent_id
     else:
-        what, named = f"airspace another tenant reserved ({view.label(other)})", None
+        what, named = "airspace another tenant reserved", None
     return IntentConflictError(
         f"the intent's volume {hit.mine} meets volume {hit.theirs} of {what} (priority "
         f"{other.priority}, not lower than its {candidate.priority}) for "

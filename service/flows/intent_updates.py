@@ -77,7 +77,7 @@ def change_intent(
     if done.outcome == "conflict":
         runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
         field = "waypoints" if body.waypoints is not None else "extents"
-        raise conflict_error(airspace_view(runtime, entry, tenant), changed, found[0], field)
+        raise conflict_error(tenant, changed, found[0], field)
     runtime.metrics.intents.labels(tenant=tenant, outcome="changed").inc()
     _log.info(
         "tenant %s changed intent %s on map %s to version %d (%s)",

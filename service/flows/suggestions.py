@@ -8,7 +8,10 @@ carries the intent to post instead, with its volumes and arrival; posting it at 
 accepted unless the airspace changed meanwhile.
 
 It never takes longer than the request's deadline: ``intent_suggestion_deadline_s`` from the
-request's arrival. The planning takes a place in the planning queue like any plan (a full
+request's arrival. It is planned in the process's suggestion lane
+(:class:`~service.app.suggestion_lane.SuggestionLane`: one at a time, at most
+``intent_suggestion_share`` of a thread while refusals crowd it; else null at once, busy). The
+planning takes a place in the planning queue like any plan (a full
 queue, a service stopping or still warming up gives no suggestion), and every way it fails
 still answers the 409, with ``suggestion`` null and the reason. An intent sent as extents has
 no start, goal or vehicle to plan again: null, with the reason.
@@ -22,7 +25,7 @@ from dataclasses import dataclass
 from planner import AltitudeConfig, Deadline, PlanningError
 from service.app.runtime import Runtime
 from service.flows import clearing, planning
-from service.flows.airspace_reads import TenantView
+from service.flows.airspace_reads import TenantView, airspace_view
 from service.flows.intent_documents import StoredIntent
 from service.flows.intent_obstacles import in_band
 from service.flows.utm_wire import wire_volumes
@@ -33,11 +36,15 @@ from service.schemas.airspace import IntentRequest
 from service.schemas.suggestions import IntentSuggestion
 from service.schemas.tuning import UAVSettings
 
-__all__ = ["EXTENTS_REASON", "suggestion_for"]
+__all__ = ["BUSY_REASON", "EXTENTS_REASON", "suggestion_for"]
 
 EXTENTS_REASON = (
     "the intent was sent as extents: there is no start, goal and vehicle to plan again (send "
     "a plan's waypoints for a suggestion)"
+)
+BUSY_REASON = (
+    "no suggestion: refusals come faster than suggestions are planned here, so this one was "
+    "answered at once (post it again later for one)"
 )
 
 LEVEL_STEP_M = 15.0
@@ -151,26 +158,36 @@ def suggestion_for(
     entry: MapEntry,
     body: IntentRequest,
     refused: StoredIntent,
-    view: TenantView,
+    tenant: str,
     arrived_at: float,
 ) -> Suggested:
     """The way out of the refusal of ``refused`` (sent as ``body``), or None and why not.
 
-    ``view`` is the airspace as the caller sees it (read for the refusal); ``arrived_at`` the
-    request's arrival (``time.monotonic``): the deadline counts from it.
+    ``tenant`` is the caller (the airspace is read as it sees it); ``arrived_at`` the request's
+    arrival (``time.monotonic``): the deadline counts from it.
     """
     if refused.path is None or not body.waypoints:
         return None, EXTENTS_REASON
     warming = runtime.warming()
     if warming is not None:
         return None, f"no suggestion: {warming}"
+    if not runtime.suggestion_lane.enter():
+        return None, BUSY_REASON
+    try:
+        view = airspace_view(runtime, entry, tenant)
+        return _admitted(runtime, entry, _Refusal(body, refused, view), arrived_at)
+    finally:
+        runtime.suggestion_lane.leave()
+
+
+def _admitted(runtime: Runtime, entry: MapEntry, asked: _Refusal, arrived_at: float) -> Suggested:
     try:
         place = runtime.work.admit(arrived_at)
     except ServiceError as refusal:  # the queue is full, or the service is stopping
         return None, _why_not(refusal)
     try:
         deadline = place.deadline(runtime.settings.intent_suggestion_deadline_s)
-        return _planned(runtime, entry, _Refusal(body, refused, view), deadline), None
+        return _planned(runtime, entry, asked, deadline), None
     except (PlanningError, ServiceError) as error:  # the 409 still comes, saying why
         return None, _why_not(error)
     finally:

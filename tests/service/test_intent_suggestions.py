@@ -14,7 +14,8 @@ import shapely
 from uas_standards.astm.f3548.v21.api import Volume4D as StandardVolume4D
 
 from planner import LocalFrame
-from service.flows.suggestions import EXTENTS_REASON
+from service.app.suggestion_lane import SuggestionLane
+from service.flows.suggestions import BUSY_REASON, EXTENTS_REASON
 from service.schemas.utm import Volume4D
 
 NOW = 1_800_000_000.0  # 2027-01-15T08:00:00Z on the manual clock
@@ -188,3 +189,22 @@ def test_a_plan_whose_start_is_taken_as_it_departs_departs_later(airspace):
     assert plan["departure_at"] >= NOW + 40  # the square is open until 40 s: no way out before
     body = {"waypoints": plan["waypoints"], "departure_at": plan["departure_at"]}
     assert _post(client, map_id, body).status_code == 201
+
+
+def test_a_refusal_that_finds_the_suggestion_lane_taken_is_answered_at_once(airspace):
+    client, map_id = airspace
+    east = _post(client, map_id, {"waypoints": _waypoints([(5, 100, 0), (195, 100, 19)])})
+    assert east.status_code == 201, east.text
+    north = {"waypoints": _waypoints([(100, 5, 0), (100, 195, 19)]), "departure_at": NOW}
+    lane = SuggestionLane(0.25, clock=lambda: 0.0)  # held still: a run of 0 s rests 0 s
+    client.app.state.runtime.suggestion_lane = lane
+    assert lane.enter()  # another refusal's suggestion is being planned
+    try:
+        busy = _post(client, map_id, north)
+    finally:
+        lane.leave()
+    assert busy.status_code == 409 and busy.json()["code"] == "intent_conflict"
+    assert busy.json()["suggestion"] is None
+    assert busy.json()["suggestion_reason"] == BUSY_REASON
+    again = _post(client, map_id, north)  # the lane is free again
+    assert again.status_code == 409 and again.json()["suggestion"] is not None

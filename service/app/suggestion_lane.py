@@ -1,0 +1,66 @@
+"""The lane a refusal's suggestion is planned in: one at a time, a bounded share when crowded.
+
+A refused intent is answered with a plan (:mod:`service.flows.suggestions`), which costs a
+planner's run: about 0.1-1 s, where the check itself costs milliseconds. So refusals arriving
+faster than suggestions can be planned must not turn the service into a suggestion planner:
+
+- one suggestion at a time per process; a refusal that finds the lane taken is answered at once
+  with ``suggestion: null`` and the reason (it never waits);
+- once a refusal has been turned away while a suggestion ran (the lane is crowded), the lane
+  rests after that suggestion so that suggestions take at most ``share`` of its time: a run of
+  ``d`` seconds is followed by ``d * (1 / share - 1)`` seconds in which none starts.
+
+A dispatcher that posts one intent at a time always gets its suggestion; a flood of refusals
+gets suggestions for at most ``share`` of one thread, and plain checks for the rest.
+
+>>> now = [0.0]
+>>> lane = SuggestionLane(0.25, clock=lambda: now[0])
+>>> lane.enter(), lane.enter()  # the second refusal finds the lane taken
+(True, False)
+>>> now[0] = 1.0; lane.leave()  # a 1 s suggestion that turned one away: rest 3 s
+>>> lane.enter(); now[0] = 4.0; lane.enter()
+False
+True
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+
+__all__ = ["SuggestionLane"]
+
+
+class SuggestionLane:
+    """Admits one suggestion at a time; rests when refusals were turned away (see module)."""
+
+    def __init__(self, share: float, clock: Callable[[], float] = time.monotonic) -> None:
+        if not 0 < share <= 1:
+            raise ValueError("share is in (0, 1]")
+        self._share = share
+        self._clock = clock
+        self._lock = threading.Lock()
+        self._started: float | None = None  # when the running suggestion began
+        self._crowded = False  # a refusal was turned away while it ran
+        self._rest_until = -float("inf")
+
+    def enter(self) -> bool:
+        """Take the lane, or False (the caller answers without a suggestion)."""
+        with self._lock:
+            now = self._clock()
+            if self._started is not None or now < self._rest_until:
+                self._crowded = self._crowded or self._started is not None
+                return False
+            self._started, self._crowded = now, False
+            return True
+
+    def leave(self) -> None:
+        """Give the lane back (after :meth:`enter` returned True)."""
+        with self._lock:
+            if self._started is None:
+                raise RuntimeError("leave without enter")
+            now = self._clock()
+            if self._crowded:
+                self._rest_until = now + (now - self._started) * (1 / self._share - 1)
+            self._started = None
