@@ -89,6 +89,7 @@ class LoadRow:
     latencies_ms: tuple[float, ...]
     accepted: int
     refused: int
+    suggested: int  # refusals that carried a suggestion
     other: str  # the other statuses and their counts, e.g. "503 x 3" (0: no answer)
 
     @property
@@ -167,6 +168,7 @@ def _load_row(store: str, share: float, active: int, checks: list[Check], wall_s
         latencies_ms=tuple(1e3 * c.latency_s for c in answered),
         accepted=sum(c.status == 201 for c in checks),
         refused=sum(c.status == 409 for c in checks),
+        suggested=sum(c.suggested for c in checks),
         other=_others([c.status for c in checks]),
     )
 
@@ -237,7 +239,7 @@ def _load_line(row: LoadRow) -> list[str]:
         row.store, f"{row.again_share:.0%}", str(row.active_before), str(row.checks),
         num(row.rate_per_s, 1),
         num(median(row.latencies_ms), 1), num(percentile(row.latencies_ms, 90), 1), num(p99, 1),
-        str(row.accepted), str(row.refused), row.other, verdict(met),
+        str(row.accepted), str(row.refused), str(row.suggested), row.other, verdict(met),
     ]  # fmt: skip
 
 
@@ -284,7 +286,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"redis and the load together\n"
     )
     headers = ["store", "sent again", "active before", "checks", "checks/s", "p50 ms", "p90 ms",
-               "p99 ms", "201", "409", "other", ">= 200/s, p99 <= 100 ms"]  # fmt: skip
+               "p99 ms", "201", "409", "of which suggested", "other",
+               ">= 200/s, p99 <= 100 ms"]  # fmt: skip
     print("\n".join(table(headers, [_load_line(row) for rows, _ in results for row in rows])))
     headers = ["store", "race posted", "201", "409", "other", "listed", "lost", "phantoms",
                "conflicting pairs (checked)", "target"]  # fmt: skip

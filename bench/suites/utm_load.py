@@ -43,7 +43,7 @@ __all__ = [
 ]
 
 SPEED_MPS = 10.0
-TIMEOUT_S = 900.0  # a refusal reads the whole airspace: at 1,000 intents, seconds each
+TIMEOUT_S = 900.0  # a refusal may plan a suggestion; a server far behind answers late
 HEIGHT_M = 30.0
 RADIUS_M, SAFETY_M = 0.5, 0.6
 HOLD_S = 30.0  # the service's default intent_margin_s: a flight holds at its end this long
@@ -137,7 +137,10 @@ class LoadPlan:
 
 @dataclass(frozen=True)
 class Check:
-    """One intent check: its kind, replica, status, the id it was given, its latency."""
+    """One intent check: its kind, replica, status, the id it was given, its latency.
+
+    ``suggested``: a 409 that carried a suggestion (a refusal may come without one, busy).
+    """
 
     index: int
     kind: str
@@ -146,6 +149,7 @@ class Check:
     intent_id: str | None
     latency_s: float
     done_s: float  # perf_counter when its answer was read
+    suggested: bool = False
 
 
 def _connection(server: Server) -> http.client.HTTPConnection:
@@ -207,9 +211,10 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
                 status, data = sender.post(index % len(replicas), plan.bodies[index])
                 done = time.perf_counter()
                 intent_id = (data or {}).get("intent_id") if status == 201 else None
+                suggested = status == 409 and (data or {}).get("suggestion") is not None
                 check = Check(
                     index, plan.kinds[index], index % len(replicas), status, intent_id,
-                    done - due_s, done,
+                    done - due_s, done, suggested,
                 )  # fmt: skip
                 with lock:
                     checks.append(check)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import fcntl
 import os
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -28,7 +29,9 @@ from pathlib import Path
 
 from service.store.base import StoreUnavailableError
 
-__all__ = ["FileIdentity", "opening", "set_aside_leftovers"]
+__all__ = ["FileIdentity", "WriteTurns", "opening", "set_aside_leftovers"]
+
+_TURN_POLL_S = 0.0005  # how often a writer waiting for its turn looks again
 
 
 def _beside(path: Path, suffix: str) -> Path:
@@ -80,6 +83,41 @@ def opening(path: Path) -> Iterator[None]:
             yield
         finally:
             fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+class WriteTurns:
+    """The writers' turns on one file across processes (``<file>.write.lock``, an flock).
+
+    SQLite's own wait for its write lock sleeps 1, 2, 5, 10 ... 100 ms between tries, so two
+    workers writing at once lose tens of milliseconds a write to it; a writer that takes its
+    turn here first finds SQLite's lock free. Waiting looks again every half millisecond, up to
+    ``timeout_s`` (then SQLite's own wait takes over, and its timeout answers).
+    """
+
+    def __init__(self, path: Path, timeout_s: float) -> None:
+        self._file = open(_beside(path, ".write.lock"), "a")  # noqa: SIM115 (held open)
+        self._timeout_s = timeout_s
+
+    @contextmanager
+    def turn(self) -> Iterator[None]:
+        """Hold the turn for the block (one thread of a process at a time: the caller's lock)."""
+        give_up = time.monotonic() + self._timeout_s
+        held = False
+        while not held and time.monotonic() < give_up:
+            try:
+                fcntl.flock(self._file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                held = True
+            except BlockingIOError:
+                time.sleep(_TURN_POLL_S)
+        try:
+            yield
+        finally:
+            if held:
+                fcntl.flock(self._file, fcntl.LOCK_UN)
+
+    def close(self) -> None:
+        """Close the lock file (the turn is given back with it)."""
+        self._file.close()
 
 
 def set_aside_leftovers(path: Path) -> list[Path]:

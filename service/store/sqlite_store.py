@@ -37,7 +37,7 @@ from service.store.base import (
     StoreUnavailableError,
 )
 from service.store.batches import SingleAccept, check_owner_bounds, check_same_id, with_earlier
-from service.store.sqlite_file import FileIdentity, opening, set_aside_leftovers
+from service.store.sqlite_file import FileIdentity, WriteTurns, opening, set_aside_leftovers
 from service.store.sqlite_intents import IntentRows
 from service.store.sqlite_schema import check_shape, upgrade
 
@@ -109,6 +109,7 @@ class SQLiteStore(SingleAccept):
                     _log.warning("%s was left by a removed state file: set aside", leftover)
                 self._db = _connect(path)
                 self._identity = FileIdentity.of(path)
+                self._turns = WriteTurns(path, _BUSY_TIMEOUT_MS / 1e3)
         except (OSError, sqlite3.Error) as error:
             raise _open_failure(path, error) from error
         self._lock = threading.Lock()
@@ -254,9 +255,10 @@ class SQLiteStore(SingleAccept):
             db.execute("SELECT count(*) FROM sqlite_master").fetchall()
 
     def close(self) -> None:
-        """Close the connection."""
+        """Close the connection and the writers' lock file."""
         with self._lock:
             self._db.close()
+            self._turns.close()
 
     @contextmanager
     def _using(self) -> Iterator[sqlite3.Connection]:
@@ -274,7 +276,7 @@ class SQLiteStore(SingleAccept):
 
         Leaving the block early (``return``) commits what was written so far.
         """
-        with self._using() as db:
+        with self._using() as db, self._turns.turn():
             db.execute("BEGIN IMMEDIATE")
             try:
                 yield db
