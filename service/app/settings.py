@@ -147,7 +147,9 @@ class Settings(BaseSettings):
         2.5,
         gt=0,
         description="Wall-clock budget of one mission of a fleet (its solo plan and its plan "
-        "around the others); a mission over it fails alone with planning_timeout.",
+        "around the others); a mission over it fails alone with planning_timeout. With reserve, "
+        "of its solo plan, of its clearing's first plan and of its replans together (a replan "
+        "out of time gives way to a plan made before, departing later).",
     )
     fleet_thread_share: float = Field(
         0.5,

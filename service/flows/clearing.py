@@ -16,60 +16,85 @@ or higher priority). Where they meet, the mission is planned again:
    would let it through too close in time;
 2. when that meets no new intent (the discs cover the volumes but the planner's
    clearance only nearly matches the outlines), departing later by the least delay after which
-   the same plan's volumes clear every refuser (:func:`earliest_clear_shift`).
+   the same plan's volumes clear every refuser
+   (:func:`~service.flows.clear_shifts.earliest_clear_shift`).
 
 A later departure rather than a wait at the start: a wait holds airspace at the start (a
 volume there, which may meet a flight passing over it) for nothing, and a vehicle on the
 ground reserves none; where waiting on the way is better, step 1's planner waits there.
 
-Bounded: at most :attr:`ClearingLimits.max_attempts` plans, departures at most
-``max_delay_s`` after the one asked for, and the deadline checked before every plan. When the
-attempts run out, the last plan flown at its clearing delay is the answer where the plan has
-no other movers than intents (its volumes then clear them all, and volumes that clear imply
-the separation); else :class:`~service.problems.intent_errors.AirspaceNotClearError`.
+Bounded, by one rule for every caller (:class:`ClearingLimits`): at most ``max_attempts``
+plans, departures at most ``max_delay_s`` after the one asked for, and within the caller's
+deadline ``plan_budget_s`` for the first plan and as much again for all the replans. Every
+plan made is a way out once flown at the least delay that clears it (where that is valid:
+``only_intents``, the plan has no other movers than intents, so its volumes clear them all,
+and volumes that clear imply the separation), found in milliseconds; a replan among volumes
+is the expensive step (the time-aware planner among hundreds of discs) and only a chance of
+a better one. So the replans share one budget, end ``fallback_s`` before the deadline (kept
+for the way out), and stop at one that finds no way or runs out of time: the answer is the
+way out that arrives first. Where flying later is not valid, the error instead
+(:class:`~service.problems.intent_errors.AirspaceNotClearError` when no plan cleared).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
 
-from planner import Deadline, NoSafePlanError, PlanResult
+from planner import (
+    Deadline,
+    NoSafePlanError,
+    PlanningError,
+    PlanningTimeoutError,
+    PlanResult,
+)
 from service.app.runtime import Runtime
 from service.flows import convert
+from service.flows.clear_shifts import MAX_SLIDES, earliest_clear_shift, refusers_of
 from service.flows.intent_documents import StoredIntent
 from service.flows.intent_making import Flight, SentFlight, flight_of
 from service.maps.cache import MapEntry
 from service.problems.intent_errors import AirspaceNotClearError
 from service.schemas.airspace import TimedPoint
 from service.schemas.tuning import UAVSettings
-from service.utm import Volume, first_conflict, shape_of
+from service.utm import first_conflict, shape_of
 
 __all__ = [
     "ClearedPlan",
     "Clearing",
     "ClearingLimits",
+    "PlanDeparting",
     "clear_plan",
-    "earliest_clear_shift",
     "flight_of_plan",
     "refusers_of",
 ]
 
-_AFTER_S = 1e-3  # a delay goes this much past the end of the window it clears
 _START_STEP_S = 15.0  # a first plan without a safe way departs this much later (a volume's span)
 CORRIDOR_M = 50.0
 """How near the plan's paths so far an intent's volume must be for the planner to see it."""
 
+AsVolumes = Mapping[str, frozenset[int]]
+PlanDeparting = Callable[[float, AsVolumes, Deadline], PlanResult]
+"""``(departure_at, as_volumes, deadline)``: one plan departing then, within ``deadline``."""
+
 
 @dataclass(frozen=True)
 class ClearingLimits:
-    """How hard :func:`clear_plan` tries: plans made, and delays looked at per plan."""
+    """How hard :func:`clear_plan` tries, and how it shares out the caller's deadline.
+
+    ``max_attempts`` plans at most; ``plan_budget_s`` for the first plan, and as much for the
+    replans together (None: the deadline's); ``fallback_s`` of the deadline kept for the way
+    out (a replan ends that much before it, and none starts with less than that of its own);
+    ``max_slides`` delays looked at per plan flown later.
+    """
 
     max_attempts: int = 6
-    max_slides: int = 512
+    plan_budget_s: float | None = None
+    fallback_s: float = 0.5
+    max_slides: int = MAX_SLIDES
 
 
 @dataclass(frozen=True)
@@ -87,7 +112,7 @@ class ClearedPlan:
     waypoints: tuple[TimedPoint, ...]
     flight: Flight
     attempts: int
-    as_volumes: Mapping[str, frozenset[int]] = field(default_factory=dict)
+    as_volumes: AsVolumes = field(default_factory=dict)
 
     @property
     def arrival_at(self) -> float:
@@ -99,8 +124,8 @@ class ClearedPlan:
 class Clearing:
     """One mission to clear: how to plan it departing at a time, and whom its volumes must clear.
 
-    ``plan_departing(departure_at, as_volumes)`` plans it among the movers as they are for that
-    departure (with the discs of the volumes ``as_volumes`` names, by intent id);
+    ``plan_departing(departure_at, as_volumes, deadline)`` plans it among the movers as they
+    are for that departure (with the discs of the volumes ``as_volumes`` names, by intent id);
     ``refusers`` are the active intents that could refuse it; ``only_intents`` says that the
     plan has no movers but them (so the same plan flown later is still a valid one).
     """
@@ -108,16 +133,11 @@ class Clearing:
     runtime: Runtime
     entry: MapEntry
     uav: UAVSettings
-    plan_departing: Callable[[float, Mapping[str, frozenset[int]]], PlanResult]
+    plan_departing: PlanDeparting
     refusers: tuple[StoredIntent, ...]
     max_delay_s: float
     only_intents: bool
     limits: ClearingLimits = ClearingLimits()
-
-
-def refusers_of(intents: Sequence[StoredIntent], priority: int) -> tuple[StoredIntent, ...]:
-    """The intents that refuse a new one of ``priority`` they meet (F3548: not lower)."""
-    return tuple(intent for intent in intents if intent.priority >= priority)
 
 
 def flight_of_plan(
@@ -133,51 +153,8 @@ def flight_of_plan(
     return waypoints, flight_of(runtime, entry, sent, runtime.clock.unix_s())
 
 
-def _shifted(volumes: Sequence[Volume], delay_s: float) -> list[Volume]:
-    return [replace(v, start_s=v.start_s + delay_s, end_s=v.end_s + delay_s) for v in volumes]
-
-
-def earliest_clear_shift(
-    volumes: Sequence[Volume],
-    refusers: Sequence[StoredIntent],
-    max_delay_s: float,
-    max_slides: int = ClearingLimits.max_slides,
-) -> float | None:
-    """The least delay (>= 0 s) after which ``volumes`` meet none of the refusers' airspace.
-
-    None when it is more than ``max_delay_s`` or not found in ``max_slides`` steps. Each step
-    moves past the end of one window the delay falls in (a pair of volumes that meet in space
-    and whose windows overlap at that delay): the least delay outside them all.
-    """
-    delay = 0.0
-    for _ in range(max_slides):
-        moved = _shifted(volumes, delay)
-        met = next(
-            (
-                (other, hit)
-                for other in refusers
-                if (hit := first_conflict(moved, other.airspace)) is not None
-            ),
-            None,
-        )
-        if met is None:
-            return delay
-        other, hit = met
-        delay = other.airspace[hit.theirs].end_s - volumes[hit.mine].start_s + _AFTER_S
-        if delay > max_delay_s:
-            return None
-    return None
-
-
-def _met(volumes: Sequence[Volume], refusers: Sequence[StoredIntent]) -> list[StoredIntent]:
-    """The refusers whose airspace ``volumes`` meet."""
-    return [other for other in refusers if first_conflict(volumes, other.airspace) is not None]
-
-
 def _near(
-    as_volumes: Mapping[str, frozenset[int]],
-    met: Sequence[StoredIntent],
-    corridor: shapely.Geometry,
+    as_volumes: AsVolumes, met: Sequence[StoredIntent], corridor: shapely.Geometry
 ) -> dict[str, frozenset[int]]:
     """``as_volumes`` with the volumes of the ``met`` intents (with a path) near ``corridor``.
 
@@ -197,83 +174,138 @@ def _near(
 
 @dataclass(frozen=True)
 class _Tried:
-    """One plan tried: when it departs, its answer's waypoints and flight, whom it meets."""
+    """One plan made: when it departs, among which volumes, its waypoints, flight, whom it meets."""
 
     result: PlanResult
     departure_at: float
+    as_volumes: AsVolumes
     waypoints: tuple[TimedPoint, ...]
     flight: Flight
     met: list[StoredIntent]
 
+    @property
+    def arrival_at(self) -> float:
+        """Arrival at the goal as made, UNIX seconds."""
+        return self.departure_at + float(self.result.path.times_s[-1])
+
+    def cleared(self, attempts: int, flown: Flight | None = None) -> ClearedPlan:
+        """The plan as made, or ``flown`` later (its volumes made again at that departure)."""
+        flight = self.flight if flown is None else flown
+        return ClearedPlan(
+            self.result, flight.departure_at, self.waypoints, flight, attempts, self.as_volumes
+        )
+
 
 def _try(
-    clearing: Clearing, departure_at: float, as_volumes: Mapping[str, frozenset[int]]
+    clearing: Clearing, departure_at: float, as_volumes: AsVolumes, deadline: Deadline
 ) -> _Tried:
-    result = clearing.plan_departing(departure_at, as_volumes)
+    result = clearing.plan_departing(departure_at, as_volumes, deadline)
     waypoints, flight = flight_of_plan(
         clearing.runtime, clearing.entry, clearing.uav, result, departure_at
     )
-    met = _met(flight.volumes, clearing.refusers)
-    return _Tried(result, departure_at, waypoints, flight, met)
+    met = [o for o in clearing.refusers if first_conflict(flight.volumes, o.airspace) is not None]
+    return _Tried(result, departure_at, as_volumes, waypoints, flight, met)
 
 
-def _slid(clearing: Clearing, tried: _Tried, delay_s: float, attempt: int,
-          as_volumes: Mapping[str, frozenset[int]]) -> ClearedPlan:  # fmt: skip
-    """The plan tried, flown ``delay_s`` later (its volumes made again at that departure)."""
-    later = tried.departure_at + delay_s
-    _, flown = flight_of_plan(clearing.runtime, clearing.entry, clearing.uav, tried.result, later)
-    return ClearedPlan(tried.result, later, tried.waypoints, flown, attempt, as_volumes)
+def _plan_deadline(
+    limits: ClearingLimits, deadline: Deadline, replans: Deadline | None
+) -> Deadline | None:
+    """The next plan's deadline: the first plan's budget, else what is left of the replans'.
+
+    A replan ends ``fallback_s`` before the caller's ``deadline`` too, and none starts with
+    less than ``fallback_s`` of its own (None).
+    """
+    if replans is None:
+        return deadline.within(limits.plan_budget_s)
+    room_s = deadline.remaining_s() - limits.fallback_s
+    if min(room_s, replans.remaining_s()) < limits.fallback_s:
+        return None
+    return replans.within(room_s)
+
+
+def _delay_s(clearing: Clearing, made: _Tried, departure_at: float) -> float | None:
+    """The least delay after which ``made``'s volumes clear, within the clearing's bound."""
+    if not made.met:
+        return 0.0
+    room_s = clearing.max_delay_s - (made.departure_at - departure_at)
+    return earliest_clear_shift(
+        made.flight.volumes, clearing.refusers, room_s, clearing.limits.max_slides
+    )
+
+
+_Way = tuple[float, _Tried, float]
+"""A way out: (arrival, UNIX s; a plan made; the delay it is flown at to clear)."""
+
+
+def _flown(clearing: Clearing, way: _Way, plans: int) -> ClearedPlan:
+    """The way out as cleared: its plan, its volumes made again where it departs later."""
+    _, made, delay_s = way
+    if delay_s == 0.0:
+        return made.cleared(plans)
+    later = made.departure_at + delay_s
+    _, flown = flight_of_plan(clearing.runtime, clearing.entry, clearing.uav, made.result, later)
+    return made.cleared(plans, flown)
 
 
 def clear_plan(clearing: Clearing, departure_at: float, deadline: Deadline) -> ClearedPlan:
     """The mission planned from ``departure_at`` or later, its volumes clear of the refusers.
 
     A first plan that finds no safe way (its start taken as it departs, say) is tried again
-    ``_START_STEP_S`` later; a later plan among volumes that finds none gives way to the plan
-    before it, flown later, where that is valid (``only_intents``).
-    Raises the planner's errors, and :class:`AirspaceNotClearError` when no plan clears within
-    the limits.
+    ``_START_STEP_S`` later. The replanning ends at the first plan that clears as made, a
+    replan that finds no way or runs out of time, or the attempts' end; the answer is the
+    plan made that arrives first once flown at its clearing delay (where that is valid).
+    Raises the planner's errors (a first plan's, or a replan's where there is no way out), and
+    :class:`AirspaceNotClearError` when no plan clears within the limits.
     """
     limits, departure = clearing.limits, departure_at
-    as_volumes: Mapping[str, frozenset[int]] = {}
-    tried: _Tried | None = None
+    as_volumes: AsVolumes = {}
+    tried: list[_Tried] = []
     paths: list[shapely.LineString] = []
-    for attempt in range(1, limits.max_attempts + 1):
+    best: _Way | None = None
+    stopped_by: PlanningError | None = None
+    replans: Deadline | None = None
+    plans = 0
+    for _ in range(limits.max_attempts):
         deadline.check("clearing the airspace")
+        if tried and replans is None:  # a way out may exist now: replanning is a bonus
+            replans = deadline.within(limits.plan_budget_s)
+        within = _plan_deadline(limits, deadline, replans)
+        if within is None:  # too little time left to plan again
+            budget_s = (replans or deadline).budget_s or 0.0
+            stopped_by = PlanningTimeoutError(budget_s, stage="clearing")
+            break
+        plans += 1
         try:
-            tried = _try(clearing, departure, as_volumes)
-        except NoSafePlanError:
-            if tried is None and departure + _START_STEP_S - departure_at <= clearing.max_delay_s:
-                departure += _START_STEP_S  # no plan yet (its start taken, say): depart later
-                continue
-            if tried is None or not clearing.only_intents:
-                raise
-            room = clearing.max_delay_s - (tried.departure_at - departure_at)
-            delay = earliest_clear_shift(
-                tried.flight.volumes, clearing.refusers, room, limits.max_slides
-            )
-            if delay is None:
+            made = _try(clearing, departure, as_volumes, within)
+        except (NoSafePlanError, PlanningTimeoutError) as error:
+            if tried:  # a replan without a way, or over its budget: the way out
+                stopped_by = error
                 break
-            return _slid(clearing, tried, delay, attempt, as_volumes)
-        if not tried.met:
-            return ClearedPlan(
-                tried.result, departure, tried.waypoints, tried.flight, attempt, as_volumes
-            )
-        points = tried.result.path.points
+            late = departure + _START_STEP_S - departure_at > clearing.max_delay_s
+            if isinstance(error, PlanningTimeoutError) or late:
+                raise
+            departure += _START_STEP_S  # no plan yet (its start taken, say): depart later
+            continue
+        tried.append(made)
+        delay = _delay_s(clearing, made, departure_at)
+        if delay is not None and (clearing.only_intents or not made.met):
+            way = (made.arrival_at + delay, made, delay)
+            best = way if best is None or way[0] < best[0] else best
+        if not made.met:
+            break
+        points = made.result.path.points
         paths.append(shapely.LineString(np.vstack([points, points[-1:]])))  # >= 2 points
-        grown = _near(as_volumes, tried.met, shapely.MultiLineString(paths))
-        if grown != as_volumes and attempt < limits.max_attempts:
+        grown = _near(as_volumes, made.met, shapely.MultiLineString(paths))
+        if grown != as_volumes:
             as_volumes = grown  # plan again, round (or waiting for) those volumes
             continue
-        room = clearing.max_delay_s - (departure - departure_at)
-        delay = earliest_clear_shift(
-            tried.flight.volumes, clearing.refusers, room, limits.max_slides
-        )
         if delay is None:
             break
-        if attempt == limits.max_attempts and clearing.only_intents:
-            return _slid(clearing, tried, delay, attempt, as_volumes)
-        departure += delay
+        departure = made.departure_at + delay  # the same volumes, departing when it clears
+    if best is not None:
+        return _flown(clearing, best, plans)
+    if stopped_by is not None and not clearing.only_intents:
+        raise stopped_by
     raise AirspaceNotClearError(
         f"no plan whose volumes clear the airspace within {limits.max_attempts} plans and "
         f"{clearing.max_delay_s:g} s of delay",

@@ -10,10 +10,12 @@ accepts them all in one transaction (:meth:`~service.store.StateStore.accept_int
 when one meets an intent accepted meanwhile. Each mission's solo plan (alone on the map, at
 the departure asked for) gives its delay and extra length, as a fleet plan's do.
 
-A mission that fails (the planner's error, or no clear plan within the clearing's limits or
-its budget: ``fleet_mission_budget_s`` for its solo plan, as much again for its clearing)
-fails alone, as in a fleet plan; the reservation is then refused whole (see the request's
-``reserve``).
+A mission's solo plan gets ``fleet_mission_budget_s`` within the fleet's deadline, and so do
+its clearing's first plan and its replans together (the clearing's one rule:
+:class:`~service.flows.clearing.ClearingLimits`); a replan out of time gives way to the
+clearing's way out (a plan made before it, departing later). A mission that fails (the
+planner's error, or no clear plan within the clearing's limits) fails alone, as in a fleet
+plan; the reservation is then refused whole (see the request's ``reserve``).
 """
 
 from __future__ import annotations
@@ -150,13 +152,11 @@ def _reserve_one(
     mission, budget_s = body.missions[index], runtime.settings.fleet_mission_budget_s
     departure = epoch + mission.departure_s
     alone = TenantView(view.tenant, (), ())
-    solo = _mission_plan(runtime, entry, body, mission, alone, deadline.within(budget_s))
-    solo_result = solo.plan(departure, {})
+    solo = _mission_plan(runtime, entry, body, mission, alone, deadline)
+    solo_result = solo.plan(departure, {}, deadline.within(budget_s))
     _, solo_flight = clearing.flight_of_plan(runtime, entry, mission.uav, solo_result, departure)
-    # clearing makes up to max_attempts plans: each gets a mission's budget (within the fleet's)
-    within = deadline.within(budget_s * clearing.ClearingLimits.max_attempts)
-    among = _mission_plan(runtime, entry, body, mission, view, within)
-    cleared = clearing.clear_plan(among.clearing(INTENT_PRIORITY), departure, within)
+    among = _mission_plan(runtime, entry, body, mission, view, deadline)
+    cleared = clearing.clear_plan(among.clearing(INTENT_PRIORITY, budget_s), departure, deadline)
     intent = _intent_of(view.tenant, cleared)
     return MissionReserved(index, solo_result, solo_flight.volumes, cleared, intent)
 

@@ -171,13 +171,22 @@ class Departing:
             job, tracks=moved + intents, zones=replace(zones, departure_unix_s=departure_at)
         )
 
-    def plan(self, departure_at: float, as_volumes: Mapping[str, frozenset[int]]) -> PlanResult:
-        """The main algorithm's plan departing at ``departure_at``, among ``as_volumes`` too."""
-        job = self.job_at(departure_at, as_volumes)
+    def plan(
+        self, departure_at: float, as_volumes: Mapping[str, frozenset[int]], deadline: Deadline
+    ) -> PlanResult:
+        """The main algorithm's plan departing at ``departure_at``, among ``as_volumes`` too.
+
+        Within ``deadline`` (the job's own is the request's).
+        """
+        job = replace(self.job_at(departure_at, as_volumes), deadline=deadline)
         return job.plan(self.start, self.goal, self.job.settings.algorithm)
 
-    def clearing(self, priority: int) -> clearing.Clearing:
-        """What :func:`service.flows.clearing.clear_plan` needs to clear it at ``priority``."""
+    def clearing(self, priority: int, plan_budget_s: float | None = None) -> clearing.Clearing:
+        """What :func:`service.flows.clearing.clear_plan` needs to clear it at ``priority``.
+
+        Its first plan gets ``plan_budget_s``, and its replans as much together (None: the
+        deadline given to it; :class:`service.flows.clearing.ClearingLimits`).
+        """
         job = self.job
         intents = (*self.view.own, *self.view.others)
         return clearing.Clearing(
@@ -188,6 +197,7 @@ class Departing:
             refusers=clearing.refusers_of(intents, priority),
             max_delay_s=self.horizon_s,
             only_intents=not job.tracks,
+            limits=clearing.ClearingLimits(plan_budget_s=plan_budget_s),
         )
 
 

@@ -1,50 +1,140 @@
-"""The least delay after which a flight's volumes clear the airspace, against windows by hand."""
+"""How a clearing shares out its deadline: a replan over its budget gives way to a plan made.
+
+An open, georeferenced 200 m map on the manual clock, with one intent flying east across it at
+4 m/s; the mission flies north across its path, departing as it does, so its first plan
+(among the intent's path) keeps its separation but its volumes meet the intent's and it must
+be planned again. The replans are injected: each one raises the planner's timeout at once, as
+one that would outlast its budget does, or is another plan (the same mission's without the
+volumes' discs, or a slower vehicle's). The oracles: the intent's volumes against the
+answer's (:func:`service.utm.first_conflict`), the store's own acceptance of the answer
+posted, and the deadlines' expiries by arithmetic.
+"""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
-from service.flows.clearing import earliest_clear_shift, refusers_of
-from service.flows.intent_documents import StoredIntent
-from service.utm import Volume
+from planner import Deadline, PlanningTimeoutError
+from service.flows import planning
+from service.flows.airspace_reads import airspace_view
+from service.flows.clearing import ClearingLimits, clear_plan, flight_of_plan
+from service.schemas.tuning import UAVSettings
+from service.utm import first_conflict
 
-SQUARE = ((0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0))
-APART = tuple((x + 50.0, y) for x, y in SQUARE)  # 40 m away: never meets SQUARE
-
-
-def _intent(name, windows, outline=SQUARE, priority=0):
-    volumes = tuple(Volume(outline, None, 0.0, 50.0, start, end) for start, end in windows)
-    return StoredIntent(name, "ops", volumes[0].start_s, volumes[-1].end_s, volumes, None,
-                        priority=priority)  # fmt: skip
-
-
-MINE = (Volume(SQUARE, None, 20.0, 40.0, 0.0, 10.0),)
+NOW = 1_800_000_000.0  # the manual clock's UNIX time
+OPEN_MAP = {"bounds": [0, 0, 200, 200], "obstacles": [], "origin": {"lon": 9.99, "lat": 53.55}}
+EAST = [{"x": 5, "y": 100, "t": 0}, {"x": 195, "y": 100, "t": 47.5}]
+NORTH = ((100.0, 5.0), (100.0, 195.0))
 
 
-def test_no_delay_where_nothing_meets():
-    assert earliest_clear_shift(MINE, [_intent("far", [(0, 100)], APART)], 600.0) == 0.0
+@pytest.fixture
+def mission(make_client, manual_clock, tmp_path):
+    """The app's client, the east intent as stored, and the north mission among it."""
+    with make_client(state_dir=tmp_path, clock=manual_clock.clock()) as client:
+        map_id = client.post("/v1/maps", json=OPEN_MAP).json()["map_id"]
+        east = client.post(
+            f"/v1/airspace/{map_id}/intents", json={"waypoints": EAST, "departure_at": NOW}
+        )
+        assert east.status_code == 201, east.text
+        runtime = client.app.state.runtime
+        entry = runtime.cache.get(map_id)
+        view = airspace_view(runtime, entry, "anonymous")
+        north = planning.departing(runtime, entry, view, UAVSettings(), NORTH, Deadline.never())
+        yield client, map_id, view.own[0], north
 
 
-def test_the_delay_moves_past_each_window_it_falls_in_and_stops_at_the_first_gap():
-    # [5, 20] is met at once: 1 ms past its end, the 10 s window [20.001, 30.001] fits the gap
-    # before [30.01, 40]
-    fits = _intent("a", [(5, 20), (30.01, 40)])
-    assert earliest_clear_shift(MINE, [fits], 600.0) == pytest.approx(20.001, abs=1e-9)
-    # a gap of exactly 10 s is not enough (the delay stays 1 ms past an end): past [30, 40]
-    exact = _intent("a", [(5, 20), (30, 40)])
-    assert earliest_clear_shift(MINE, [exact], 600.0) == pytest.approx(40.001, abs=1e-9)
-    # with [25, 40] of another intent, 20.001 is still inside one: past its end
-    overlapping = [_intent("a", [(5, 20)]), _intent("b", [(25, 40)])]
-    assert earliest_clear_shift(MINE, overlapping, 600.0) == pytest.approx(40.001, abs=1e-9)
-    # gaps of 5 s and 8 s are too short for a 10 s window: [5, 20], [25, 30], [38, 60] -> 60
-    gaps = _intent("c", [(5, 20), (25, 30), (38, 60)])
-    assert earliest_clear_shift(MINE, [gaps], 600.0) == pytest.approx(60.001, abs=1e-9)
+class _Replans:
+    """The mission's plans, where each replan (among volumes) is injected.
+
+    ``given`` holds each replan's deadline and its start (``time.monotonic``); a replan
+    raises the planner's timeout, or with ``instead`` is that mission's plan (without the
+    volumes' discs).
+    """
+
+    def __init__(self, departing: planning.Departing, instead: planning.Departing | None = None):
+        self._departing, self._instead = departing, instead
+        self.given: list[tuple[Deadline, float]] = []
+
+    def __call__(self, departure_at, as_volumes, deadline):
+        if not as_volumes:
+            return self._departing.plan(departure_at, as_volumes, deadline)
+        self.given.append((deadline, deadline.expires_at - deadline.remaining_s()))
+        if self._instead is not None:
+            return self._instead.plan(departure_at, {}, deadline)
+        raise PlanningTimeoutError(deadline.budget_s or 0.0, stage="time-aware search")
 
 
-def test_a_delay_past_the_bound_is_none():
-    assert earliest_clear_shift(MINE, [_intent("a", [(0, 700)])], 600.0) is None
+def _cleared(north, replans: _Replans, limits: ClearingLimits, deadline: Deadline):
+    clearing = replace(north.clearing(0), plan_departing=replans, limits=limits)
+    return clear_plan(clearing, NOW, deadline)
 
 
-def test_only_intents_of_equal_or_higher_priority_refuse():
-    low, equal, high = (_intent(n, [(0, 1)], priority=p) for n, p in (("l", 1), ("e", 2), ("h", 3)))
-    assert [i.intent_id for i in refusers_of([low, equal, high], 2)] == ["e", "h"]
+def _accepted(client, map_id, cleared) -> bool:
+    body = {
+        "waypoints": [point.model_dump(exclude_none=True) for point in cleared.waypoints],
+        "departure_at": cleared.departure_at,
+    }
+    return client.post(f"/v1/airspace/{map_id}/intents", json=body).status_code == 201
+
+
+def test_a_replan_over_its_budget_gives_way_to_the_first_plan_departing_later(mission):
+    client, map_id, east, north = mission
+    first = north.plan(NOW, {}, Deadline.never())
+    runtime, entry, uav = north.job.runtime, north.job.entry, north.job.uav
+    _, as_asked = flight_of_plan(runtime, entry, uav, first, NOW)
+    assert first_conflict(as_asked.volumes, east.airspace) is not None  # it must give way
+    replans, caller = _Replans(north), Deadline.after(600.0)
+    limits = ClearingLimits(plan_budget_s=0.25, fallback_s=0.1)
+    cleared = _cleared(north, replans, limits, caller)  # without the way out: the timeout
+    ((given, _),) = replans.given
+    assert given.budget_s == 0.25  # its budget, within the caller's deadline less the fallback's
+    assert given.expires_at <= caller.expires_at - limits.fallback_s
+    assert cleared.attempts == 2
+    assert cleared.result.path.points.tolist() == first.path.points.tolist()  # the first plan
+    assert cleared.departure_at > NOW  # flown later, so that its volumes clear
+    assert first_conflict(cleared.flight.volumes, east.airspace) is None
+    assert _accepted(client, map_id, cleared)
+
+
+def test_no_replan_starts_without_the_time_the_way_out_keeps(mission):
+    client, map_id, east, north = mission
+    replans = _Replans(north)
+    # 45 s in all, 30 s kept for the way out: once the first plan is made, less than 15 s
+    # remains for a replan, which would end with less than its 30 s
+    limits = ClearingLimits(plan_budget_s=None, fallback_s=30.0)
+    cleared = _cleared(north, replans, limits, Deadline.after(45.0))
+    assert replans.given == [] and cleared.attempts == 1
+    assert cleared.departure_at > NOW
+    assert first_conflict(cleared.flight.volumes, east.airspace) is None
+    assert _accepted(client, map_id, cleared)
+
+
+def test_the_replans_share_one_budget(mission):
+    _, _, _, north = mission
+    # a replan without the discs meets the same volumes: the next ones depart later
+    replans = _Replans(north, instead=north)
+    limits = ClearingLimits(plan_budget_s=300.0, fallback_s=0.1)
+    cleared = _cleared(north, replans, limits, Deadline.after(3_600.0))
+    assert len(replans.given) >= 2 and cleared.attempts == len(replans.given) + 1
+    (first, first_start), *later = replans.given
+    assert first.expires_at <= first_start + 300.0
+    # what the first left, not 300 s of their own
+    assert [deadline.expires_at for deadline, _ in later] == [first.expires_at] * len(later)
+
+
+def test_the_way_out_is_the_plan_made_that_arrives_first(mission):
+    client, map_id, east, north = mission
+    # the replan: at 0.5 m/s it crosses y = 100 long after the intent has gone, so its
+    # volumes clear as made, but it arrives after 380 s; the first plan, flown later to clear
+    # the intent's volumes (open 77.5 s at most), arrives well before
+    slow = replace(north, job=replace(north.job, uav=UAVSettings(speed_mps=0.5)))
+    replans = _Replans(north, instead=slow)
+    cleared = _cleared(north, replans, ClearingLimits(), Deadline.after(600.0))
+    first = north.plan(NOW, {}, Deadline.never())
+    assert len(replans.given) == 1 and cleared.attempts == 2
+    assert cleared.result.path.points.tolist() == first.path.points.tolist()
+    assert NOW < cleared.departure_at and cleared.arrival_at < NOW + 380.0
+    assert first_conflict(cleared.flight.volumes, east.airspace) is None
+    assert _accepted(client, map_id, cleared)

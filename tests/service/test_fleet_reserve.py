@@ -15,6 +15,8 @@ import pytest
 from implicitdict import ImplicitDict
 from uas_standards.astm.f3548.v21.api import OperationalIntent
 
+from planner import PlanningTimeoutError
+from service.flows import planning
 from service.flows.airspace_reads import readable_intents
 from service.utm import first_conflict
 
@@ -69,6 +71,33 @@ def test_reserve_stores_every_plan_as_an_intent_clear_of_the_others(airspace):
         assert (parsed.reference.id, parsed.reference.ovn) == (intent["intent_id"], intent["ovn"])
         assert intent["departure_at"] == pytest.approx(plan["departure_at"])
         assert plan["departure_at"] == pytest.approx(fleet["departure_at"] + plan["departure_s"])
+
+
+def test_a_mission_whose_replans_outlast_their_budget_is_still_reserved(
+    make_client, tmp_path, monkeypatch
+):
+    # every replan among volumes would outlast its budget (the planner's timeout at once): the
+    # missions that must give way depart later instead, each plan within the mission budget
+    plan, given = planning.Departing.plan, []
+
+    def slow_replans(self, departure_at, as_volumes, deadline):
+        given.append((bool(as_volumes), deadline.budget_s))
+        if as_volumes:
+            raise PlanningTimeoutError(deadline.budget_s or 0.0, stage="time-aware search")
+        return plan(self, departure_at, as_volumes, deadline)
+
+    monkeypatch.setattr(planning.Departing, "plan", slow_replans)
+    with make_client(state_dir=tmp_path, fleet_mission_budget_s=7.0) as client:
+        map_id = client.post("/v1/maps", json=OPEN_MAP).json()["map_id"]
+        answer = client.post("/v1/fleet/plan", json=_fleet(map_id, time.time() + 60))
+        assert answer.status_code == 200, answer.text
+        fleet = answer.json()
+        assert any(replan for replan, _ in given)  # some mission had to be planned again
+        assert {budget for _, budget in given} == {7.0}  # the solo plans' and the clearings'
+        assert fleet["reservation"] == {"reserved": True, "intents": 3, "problem": None}
+        assert fleet["conflicts"] == 0
+        assert any(plan["departure_s"] > 0 for plan in fleet["plans"])  # one gave way later
+        assert _meeting_pairs(_stored(client, map_id)) == 0
 
 
 def test_without_reserve_nothing_is_stored(airspace):
