@@ -24,10 +24,11 @@ from service.store.base import (
     IntentUpdate,
     MultiConflictCheck,
 )
-from service.store.batches import check_owner_bounds, with_earlier
+from service.store.batches import check_owner_bounds
 from service.store.redis_keys import RedisKeys
 from service.store.redis_records import MapIntents, Selection
 from service.store.redis_transactions import optimistic
+from service.store.snapshot_checks import first_refusal, is_whole, refusal_among_changes
 
 __all__ = ["RedisIntents"]
 
@@ -51,21 +52,32 @@ class RedisIntents:
         now_s: float,
         max_owned: int | None,
     ) -> tuple[int, IntentRecord] | None:
-        """Check every candidate, then insert and log them all, or write nothing."""
+        """Check a snapshot first, then in the transaction what changed since; insert all or none.
+
+        The snapshot's check runs before any WATCH (:mod:`service.store.snapshot_checks`); an
+        attempt reads only the changes logged after what was checked, so a rival's commit costs
+        a retry of a few records, not of the whole check.
+        """
         intents, keys = MapIntents(self._keys, map_id), self._keys
         owners = sorted({c.owner for c in candidates if c.owner is not None})
+        seen = [intents.latest(self._redis)]  # the last change checked, moved on by attempts
+        nears = [intents.read_records(self._redis, Selection(now_s, near=c)) for c in candidates]
+        refused = first_refusal(candidates, nears, conflict)
+        if refused is not None:
+            return refused
 
         def count_owned(pipe: Pipeline, owner: str) -> int:
             return cast(int, pipe.zcount(keys.owned(owner), f"({now_s!r}", "+inf"))
 
         def attempt(pipe: Pipeline) -> tuple[int, IntentRecord] | None:
             check_owner_bounds(candidates, lambda owner: count_owned(pipe, owner), max_owned)
-            expired = intents.expired_ids(pipe, now_s)
-            for index, candidate in enumerate(candidates):
-                near = intents.read_records(pipe, Selection(now_s, near=candidate))
-                found = conflict(candidate, with_earlier(candidate, near, candidates[:index]))
+            latest = intents.latest(pipe)
+            if latest != seen[0]:
+                found = self._since(pipe, intents, seen[0], latest, candidates, conflict, now_s)
                 if found is not None:
-                    return index, found
+                    return found
+                seen[0] = latest
+            expired = intents.expired_ids(pipe, now_s)
             pipe.multi()
             intents.queue_removal(pipe, expired)
             for candidate in candidates:
@@ -74,6 +86,23 @@ class RedisIntents:
             return None
 
         return self._step(map_id, attempt, *(keys.owned(owner) for owner in owners))
+
+    @staticmethod
+    def _since(
+        pipe: Pipeline,
+        intents: MapIntents,
+        seen: int,
+        latest: int,
+        candidates: Sequence[IntentRecord],
+        conflict: MultiConflictCheck,
+        now_s: float,
+    ) -> tuple[int, IntentRecord] | None:
+        """The candidates against what changed after change ``seen`` (all, if the log lost some)."""
+        changes = intents.changes(pipe, seen, latest - seen)
+        if is_whole(changes, seen, latest):
+            return refusal_among_changes(candidates, changes, conflict, now_s)
+        nears = [intents.read_records(pipe, Selection(now_s, near=c)) for c in candidates]
+        return first_refusal(candidates, nears, conflict)
 
     def update(
         self,

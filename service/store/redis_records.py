@@ -185,7 +185,9 @@ class MapIntents:
             entry = encode_change(kind, record, at_s)
             pipe.eval(_LOG_LUA, len(names), *names, entry, RETAINED_CHANGES)
 
-    def changes(self, client: redis.Redis, after_seq: int, limit: int) -> list[IntentChange]:
+    def changes(
+        self, client: redis.Redis | Pipeline, after_seq: int, limit: int
+    ) -> list[IntentChange]:
         """The logged changes numbered after ``after_seq``, oldest first, at most ``limit``."""
         if limit <= 0:
             return []
@@ -197,7 +199,7 @@ class MapIntents:
             found.append(decode_change(int(seq), entry))
         return found
 
-    def latest(self, client: redis.Redis) -> int:
+    def latest(self, client: redis.Redis | Pipeline) -> int:
         """The number of the map's latest logged change, 0 when none."""
         seq = cast(bytes | None, client.get(self._keys.change_seq(self.map_id)))
         return 0 if seq is None else int(seq)

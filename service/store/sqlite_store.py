@@ -36,7 +36,8 @@ from service.store.base import (
     MultiConflictCheck,
     StoreUnavailableError,
 )
-from service.store.batches import SingleAccept, check_owner_bounds, check_same_id, with_earlier
+from service.store.batches import SingleAccept, check_owner_bounds, check_same_id
+from service.store.snapshot_checks import first_refusal, is_whole, refusal_among_changes
 from service.store.sqlite_file import FileIdentity, WriteTurns, opening, set_aside_leftovers
 from service.store.sqlite_intents import IntentRows
 from service.store.sqlite_schema import check_shape, upgrade
@@ -170,20 +171,48 @@ class SQLiteStore(SingleAccept):
         now_s: float,
         max_owned: int | None = None,
     ) -> tuple[int, IntentRecord] | None:
-        """Check each in turn and insert them all under the write lock (``BEGIN IMMEDIATE``)."""
+        """Check a snapshot outside the write lock, then what changed since, and insert them all.
+
+        The check of the snapshot runs without any lock (:mod:`service.store.snapshot_checks`);
+        under the write lock (``BEGIN IMMEDIATE``) only the changes logged since are checked.
+        """
+        with self._using() as db:
+            rows = IntentRows(db)
+            seen = rows.latest(map_id)
+            nears = [rows.neighbours(map_id, candidate, now_s) for candidate in candidates]
+        refused = first_refusal(candidates, nears, conflict)
+        if refused is not None:
+            return refused
         with self._writing() as db:
             rows = IntentRows(db)
             rows.drop_expired(map_id, now_s)
             check_owner_bounds(candidates, lambda owner: rows.count_owned(owner, now_s), max_owned)
-            for index, candidate in enumerate(candidates):
-                near = rows.neighbours(map_id, candidate, now_s)
-                found = conflict(candidate, with_earlier(candidate, near, candidates[:index]))
-                if found is not None:
-                    return index, found
+            refused = self._since(rows, map_id, seen, candidates, conflict, now_s)
+            if refused is not None:
+                return refused
             for candidate in candidates:
                 rows.insert(map_id, candidate)
             rows.log(map_id, [("created", candidate) for candidate in candidates], now_s)
         return None
+
+    @staticmethod
+    def _since(
+        rows: IntentRows,
+        map_id: str,
+        seen: int,
+        candidates: Sequence[IntentRecord],
+        conflict: MultiConflictCheck,
+        now_s: float,
+    ) -> tuple[int, IntentRecord] | None:
+        """Under the write lock: the candidates against what changed after change ``seen``."""
+        latest = rows.latest(map_id)
+        if latest == seen:
+            return None
+        changes = rows.changes(map_id, seen, latest - seen)
+        if is_whole(changes, seen, latest):
+            return refusal_among_changes(candidates, changes, conflict, now_s)
+        nears = [rows.neighbours(map_id, candidate, now_s) for candidate in candidates]
+        return first_refusal(candidates, nears, conflict)  # the log lost some: all again
 
     def update_intent(
         self,

@@ -294,3 +294,53 @@ def test_a_state_file_with_a_change_log_of_another_shape_is_refused(tmp_path):
         db.commit()
     with pytest.raises(StoreUnavailableError, match="a table intent_changes of another shape"):
         SQLiteStore(path)
+
+
+# --- an accept checked in two steps (service.store.snapshot_checks) -----------------------------
+
+
+def _rival_during_the_snapshot(rivals: Sequence[IntentRecord], other_store):
+    """A check that accepts ``rivals`` through another connection while the snapshot is checked.
+
+    It refuses a candidate with the first rival among its neighbours, and counts its calls.
+    """
+    calls: list[list[str]] = []
+
+    def check(candidate: IntentRecord, near: Sequence[IntentRecord]) -> IntentRecord | None:
+        calls.append([record.intent_id for record in near])
+        if len(calls) == 1:  # the snapshot was read: another process commits now
+            other_store.accept_intents("m", list(rivals), _never_many, 0.0)
+        return next((r for r in near if r.intent_id.startswith("rival")), None)
+
+    return check, calls
+
+
+def test_an_intent_accepted_between_the_snapshot_and_the_write_is_still_checked(new_store):
+    mine, theirs = new_store(), new_store()
+    check, calls = _rival_during_the_snapshot([_intent("rival", box=(5, 5, 15, 15))], theirs)
+    refused = mine.accept_intents("m", [_intent("mine")], check, 0.0)
+    assert refused is not None and refused[1].intent_id == "rival"
+    assert calls == [[], ["rival"]]  # the snapshot saw none; the changes since, only the rival
+    assert [r.intent_id for r in mine.active_intents("m", 0.0)] == ["rival"]
+
+
+def test_changes_since_the_snapshot_that_cannot_meet_the_candidate_are_not_checked(new_store):
+    mine, theirs = new_store(), new_store()
+    far = _intent("rival-far", box=(500, 500, 510, 510))
+    check, calls = _rival_during_the_snapshot([far], theirs)
+    assert mine.accept_intents("m", [_intent("mine")], check, 0.0) is None
+    assert calls == [[]]
+    assert [r.intent_id for r in mine.active_intents("m", 0.0)] == ["mine", "rival-far"]
+
+
+def test_when_the_log_lost_changes_since_the_snapshot_the_whole_neighbourhood_is_checked(
+    new_store, monkeypatch
+):
+    monkeypatch.setattr("service.store.sqlite_intents.RETAINED_CHANGES", 1)
+    monkeypatch.setattr("service.store.redis_records.RETAINED_CHANGES", 1)
+    mine, theirs = new_store(), new_store()
+    rivals = [_intent("rival-a", box=(5, 5, 15, 15)), _intent("rival-b", box=(600, 0, 610, 9))]
+    check, calls = _rival_during_the_snapshot(rivals, theirs)
+    refused = mine.accept_intents("m", [_intent("mine")], check, 0.0)
+    assert refused is not None and refused[1].intent_id == "rival-a"
+    assert calls == [[], ["rival-a"]]  # only rival-b's change was kept: read whole again
