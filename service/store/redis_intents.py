@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from typing import TypeVar, cast
+from typing import TypeVar
 
 import redis
 from redis.client import Pipeline
@@ -60,26 +60,24 @@ class RedisIntents:
         """
         intents, keys = MapIntents(self._keys, map_id), self._keys
         owners = sorted({c.owner for c in candidates if c.owner is not None})
-        seen = [intents.latest(self._redis)]  # the last change checked, moved on by attempts
-        nears = [intents.read_records(self._redis, Selection(now_s, near=c)) for c in candidates]
-        refused = first_refusal(candidates, nears, conflict)
+        snapshot = [
+            intents.read_with_latest(self._redis, Selection(now_s, near=c)) for c in candidates
+        ]
+        seen = [min((latest for latest, _ in snapshot), default=0)]  # the last change checked
+        refused = first_refusal(candidates, [near for _, near in snapshot], conflict)
         if refused is not None:
             return refused
 
-        def count_owned(pipe: Pipeline, owner: str) -> int:
-            return cast(int, pipe.zcount(keys.owned(owner), f"({now_s!r}", "+inf"))
-
         def attempt(pipe: Pipeline) -> tuple[int, IntentRecord] | None:
-            check_owner_bounds(candidates, lambda owner: count_owned(pipe, owner), max_owned)
-            latest = intents.latest(pipe)
+            latest, owned = intents.latest_and_owned(pipe, owners if max_owned else [], now_s)
+            check_owner_bounds(candidates, owned.__getitem__, max_owned)
             if latest != seen[0]:
                 found = self._since(pipe, intents, seen[0], latest, candidates, conflict, now_s)
                 if found is not None:
                     return found
                 seen[0] = latest
-            expired = intents.expired_ids(pipe, now_s)
             pipe.multi()
-            intents.queue_removal(pipe, expired)
+            intents.queue_dropping_expired(pipe, now_s)
             for candidate in candidates:
                 intents.queue_insert(pipe, candidate, now_s)
             intents.queue_log(pipe, [("created", c) for c in candidates], now_s)

@@ -36,7 +36,7 @@ _EXTENT = struct.Struct("<5d")  # min_x, min_y, max_x, max_y, starts_at_s
 _FIELDS = 6  # id, expiry, document, extent, owner, ovn
 _RECORDS_LUA = """
 local after = tonumber(ARGV[1])
-local out = {}
+local out = {redis.call('GET', KEYS[6]) or '0'}
 local function add(id, expires)
   local document = redis.call('HGET', KEYS[2], id)
   if not document or tonumber(expires) <= after then return end
@@ -68,6 +68,22 @@ for i = 1, #live, 2 do
   if keep then add(live[i], live[i + 1]) end
 end
 return out
+"""
+_COUNTS_LUA = """
+local out = {redis.call('GET', KEYS[1]) or '0'}
+for i = 2, #KEYS do
+  out[#out + 1] = redis.call('ZCOUNT', KEYS[i], '(' .. ARGV[1], '+inf')
+end
+return out
+"""
+_DROP_EXPIRED_LUA = """
+local ids = redis.call('ZRANGEBYSCORE', KEYS[1], '-inf', ARGV[1])
+for i = 1, #ids, 500 do
+  local some = {unpack(ids, i, math.min(i + 499, #ids))}
+  for k = 2, #KEYS do redis.call('HDEL', KEYS[k], unpack(some)) end
+  redis.call('ZREM', KEYS[1], unpack(some))
+end
+return #ids
 """
 _LOG_LUA = """
 local seq = redis.call('INCR', KEYS[1])
@@ -132,13 +148,36 @@ class MapIntents:
         self, client: redis.Redis | Pipeline, selection: Selection
     ) -> list[IntentRecord]:
         """The selected records whose documents are there, ordered by id."""
+        return self.read_with_latest(client, selection)[1]
+
+    def read_with_latest(
+        self, client: redis.Redis | Pipeline, selection: Selection
+    ) -> tuple[int, list[IntentRecord]]:
+        """The map's latest change number and the selected records, read at one instant."""
         keys, m = self._keys, self.map_id
-        names = (keys.expiry(m), keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m))
+        names = (
+            *(keys.expiry(m), keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m)),
+            keys.change_seq(m),
+        )
         flat = cast(
             list[Any], client.eval(_RECORDS_LUA, len(names), *names, *selection.arguments())
         )
-        records = [_record(flat[i : i + _FIELDS]) for i in range(0, len(flat), _FIELDS)]
-        return sorted(records, key=lambda record: record.intent_id)
+        records = [_record(flat[i : i + _FIELDS]) for i in range(1, len(flat), _FIELDS)]
+        return int(flat[0]), sorted(records, key=lambda record: record.intent_id)
+
+    def latest_and_owned(
+        self, pipe: Pipeline, owners: Sequence[str], now_s: float
+    ) -> tuple[int, dict[str, int]]:
+        """The latest change number and each owner's intents active at ``now_s``, in one read."""
+        names = (self._keys.change_seq(self.map_id), *(self._keys.owned(o) for o in owners))
+        flat = cast(list[Any], pipe.eval(_COUNTS_LUA, len(names), *names, repr(now_s)))
+        return int(flat[0]), {owner: int(n) for owner, n in zip(owners, flat[1:], strict=True)}
+
+    def queue_dropping_expired(self, pipe: Pipeline, now_s: float) -> None:
+        """Queue the removal, on the server, of the map's intents expired at ``now_s``."""
+        keys, m = self._keys, self.map_id
+        names = (keys.expiry(m), keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m))
+        pipe.eval(_DROP_EXPIRED_LUA, len(names), *names, repr(now_s))
 
     def expired_ids(self, pipe: Pipeline, now_s: float) -> list[bytes]:
         """The ids of the map's intents expired at ``now_s``."""
