@@ -13,6 +13,10 @@ faster than suggestions can be planned must not turn the service into a suggesti
 A dispatcher that posts one intent at a time always gets its suggestion; a flood of refusals
 gets suggestions for at most ``share`` of one thread, and plain checks for the rest.
 
+A suggestion is planned on the lane's own thread (:meth:`SuggestionLane.run`), at a lower CPU
+priority (``nice`` + :data:`NICER`, where the system allows it), so that while it plans, the
+checks and plans of the same machine keep the cores they need.
+
 >>> now = [0.0]
 >>> lane = SuggestionLane(0.25, clock=lambda: now[0])
 >>> lane.enter(), lane.enter()  # the second refusal finds the lane taken
@@ -25,11 +29,29 @@ True
 
 from __future__ import annotations
 
+import logging
+import os
 import threading
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from typing import TypeVar
 
-__all__ = ["SuggestionLane"]
+__all__ = ["NICER", "SuggestionLane"]
+
+T = TypeVar("T")
+NICER = 10
+"""How much nicer (lower in CPU priority) the lane's thread is than the rest of the process."""
+
+_log = logging.getLogger("skyroute.service")
+
+
+def _nicer_thread() -> None:
+    """Lower this thread's CPU priority (Linux: a thread's own nice value)."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), NICER)
+    except (AttributeError, OSError) as why:  # another system, or not allowed: as it is
+        _log.info("the suggestion lane keeps the process's CPU priority: %s", why)
 
 
 class SuggestionLane:
@@ -44,6 +66,9 @@ class SuggestionLane:
         self._started: float | None = None  # when the running suggestion began
         self._crowded = False  # a refusal was turned away while it ran
         self._rest_until = -float("inf")
+        self._thread = ThreadPoolExecutor(
+            1, thread_name_prefix="skyroute-suggestions", initializer=_nicer_thread
+        )
 
     def enter(self) -> bool:
         """Take the lane, or False (the caller answers without a suggestion)."""
@@ -64,3 +89,7 @@ class SuggestionLane:
             if self._crowded:
                 self._rest_until = now + (now - self._started) * (1 / self._share - 1)
             self._started = None
+
+    def run(self, work: Callable[[], T]) -> T:
+        """``work()`` on the lane's own, nicer thread (between :meth:`enter` and :meth:`leave`)."""
+        return self._thread.submit(work).result()

@@ -16,6 +16,7 @@ import threading
 from collections import OrderedDict
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -26,6 +27,7 @@ from service.flows.positions import outside_extent
 from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
 from service.store import IntentRecord
+from service.utm import PRECISION_M, extent_of
 
 __all__ = [
     "TenantView",
@@ -142,6 +144,28 @@ class TenantView:
             return intent.intent_id
         before = sum(1 for other in self.others if _listed(other) < _listed(intent))
         return _RESERVED.format(before + 1)
+
+    @cached_property
+    def _extents(self) -> np.ndarray:
+        """Every intent's extent (own, then others'): rows of x, y lows and highs, window."""
+        everyone = (*self.own, *self.others)
+        return np.array([extent_of(i.airspace) for i in everyone], dtype=float).reshape(-1, 6)
+
+    def near(self, intent: StoredIntent) -> list[StoredIntent]:
+        """The intents (own, then others') whose extent comes within PRECISION_M of its own.
+
+        Only these can meet it (:func:`service.utm.first_conflict` sifts by the same boxes).
+        """
+        if not self.own and not self.others:
+            return []
+        x0, y0, x1, y1, start, end = extent_of(intent.airspace)
+        e, pad = self._extents, PRECISION_M
+        close = (
+            (e[:, 0] <= x1 + pad) & (x0 - pad <= e[:, 2]) & (e[:, 1] <= y1 + pad)
+            & (y0 - pad <= e[:, 3]) & (e[:, 4] < end) & (start < e[:, 5])
+        )  # fmt: skip
+        everyone = (*self.own, *self.others)
+        return [everyone[i] for i in np.flatnonzero(close)]
 
     def motions(self, epoch_s: float) -> list[Motion]:
         """Every intent with a path as a motion on a clock whose zero is ``epoch_s``, labelled.

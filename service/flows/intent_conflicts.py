@@ -83,7 +83,7 @@ def conflict_error(
 def conflicts_of(intent: StoredIntent, view: TenantView) -> list[IntentConflictOut]:
     """The active intents of equal or higher priority that the intent's volumes meet."""
     found = []
-    for other in (*view.own, *view.others):
+    for other in view.near(intent):
         if not _outranks(other, intent):
             continue
         hit = first_conflict(intent.airspace, other.airspace)

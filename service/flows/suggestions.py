@@ -175,7 +175,8 @@ def suggestion_for(
         return None, BUSY_REASON
     try:
         view = airspace_view(runtime, entry, tenant)
-        return _admitted(runtime, entry, _Refusal(body, refused, view), arrived_at)
+        refusal = _Refusal(body, refused, view)
+        return runtime.suggestion_lane.run(lambda: _admitted(runtime, entry, refusal, arrived_at))
     finally:
         runtime.suggestion_lane.leave()
 

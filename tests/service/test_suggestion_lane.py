@@ -6,9 +6,12 @@ followed by d * (1 / share - 1) seconds without one), on an injected clock.
 
 from __future__ import annotations
 
+import os
+import threading
+
 import pytest
 
-from service.app.suggestion_lane import SuggestionLane
+from service.app.suggestion_lane import NICER, SuggestionLane
 
 
 class _Clock:
@@ -52,3 +55,12 @@ def test_leave_without_enter_and_a_share_out_of_range_are_errors():
     for share in (0.0, 1.5):
         with pytest.raises(ValueError):
             SuggestionLane(share)
+
+
+def test_a_suggestion_is_planned_on_the_lanes_own_nicer_thread():
+    lane = SuggestionLane(0.25)
+    caller = threading.get_native_id()
+    thread = lane.run(threading.get_native_id)
+    assert thread != caller
+    nice = os.getpriority(os.PRIO_PROCESS, thread)  # the lane's thread is still there
+    assert nice == min(19, os.getpriority(os.PRIO_PROCESS, caller) + NICER)
