@@ -52,11 +52,13 @@ if ARGV[2] == 'one' then
   if expires then add(ARGV[3], expires) end
   return out
 end
-local live = redis.call('ZRANGEBYSCORE', KEYS[1], '(' .. ARGV[1], '+inf', 'WITHSCORES')
 local near = ARGV[2] == 'near'
 local min_x, min_y = tonumber(ARGV[3]), tonumber(ARGV[4])
 local max_x, max_y = tonumber(ARGV[5]), tonumber(ARGV[6])
 local starts, expires = tonumber(ARGV[7]), tonumber(ARGV[8])
+local from = '(' .. ARGV[1]
+if near and starts > after then from = ARGV[7] end  -- none that ends before it starts
+local live = redis.call('ZRANGEBYSCORE', KEYS[1], from, '+inf', 'WITHSCORES')
 for i = 1, #live, 2 do
   local keep = true
   local packed = near and redis.call('HGET', KEYS[3], live[i])
