@@ -13,8 +13,8 @@ extents). Then the parts of ``POST .../intents`` are timed one by one on ``--rep
 clear flights (each accepted), the median of each part over them, with the service's own
 functions: reading and checking the body, making the volumes, their area x time, the
 document, the store's accept with its conflict check (and within it: decoding the neighbours
-the store read, the exact 4D check), the answer; and what a refusal adds (reading the whole
-airspace to name the intent met). Prints a Markdown table of milliseconds per part.
+the store read, the exact 4D check), the answer; and what a refusal's suggestion adds before it
+plans (reading the whole airspace). Prints a Markdown table of milliseconds per part.
 """
 
 from __future__ import annotations
@@ -150,7 +150,7 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
                            candidate, [])  # fmt: skip
             timed("the answer's JSON", answer.model_dump_json)
         for _ in range(max(1, repeats // 5)):
-            timed("a refusal: read the whole airspace", airspace.airspace_view, runtime, entry,
+            timed("a suggestion: read the whole airspace", airspace.airspace_view, runtime, entry,
                   "anonymous")  # fmt: skip
         parts = {part: statistics.median(values) for part, values in walls.items()}
         parts["active (count)"] = float(len(runtime.store.active_intents(entry.map_id, now)))

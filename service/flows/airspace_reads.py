@@ -4,9 +4,8 @@ Every route that reads intents (the list, the accept's conflict check, ``deconfl
 fleet plans) reads them here, so they all see the same ones: the active entries of the store
 that can be read (:func:`readable_intents`; one that cannot is skipped with a log line and a
 count in ``skyroute_unreadable_intents_total``), seen by one tenant (:func:`tenant_view`: its
-own by id, the others' as ``reserved-<n>`` in their list order), and for planning only those
-that can meet a flight within the window it may fly in (:func:`airspace_motions`): an intent
-departing after the planner's horizon is in nobody's way yet.
+own by id, the others' as ``reserved-<n>`` in their list order); a view gives its intents'
+paths as the planner's motions (:meth:`TenantView.motions`).
 """
 
 from __future__ import annotations
@@ -31,7 +30,6 @@ from service.utm import PRECISION_M, extent_of
 
 __all__ = [
     "TenantView",
-    "airspace_motions",
     "airspace_view",
     "readable_intents",
     "remember",
@@ -195,16 +193,3 @@ def airspace_view(runtime: Runtime, entry: MapEntry, tenant: str) -> TenantView:
     """The map's active, readable intents as the tenant sees them."""
     records = runtime.store.active_intents(entry.map_id, runtime.clock.unix_s())
     return tenant_view(tenant, [intent for _, intent in readable_intents(runtime, entry, records)])
-
-
-def airspace_motions(
-    runtime: Runtime, entry: MapEntry, tenant: str, epoch_s: float, window_s: tuple[float, float]
-) -> list[Motion]:
-    """The active intents that occupy the airspace within ``window_s`` on the ``epoch_s`` clock.
-
-    Motions are on a clock whose zero is ``epoch_s`` (UNIX); ``window_s`` is ``(first, last)``
-    second on it that a flight may be in the air.
-    """
-    view = airspace_view(runtime, entry, tenant)
-    first, last = window_s
-    return [m for m in view.motions(epoch_s) if m.end_s >= first and m.start_s <= last]

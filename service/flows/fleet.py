@@ -16,7 +16,9 @@ from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import airspace_reads, convert
 from service.flows import fleet_reservation as reservation
+from service.flows.intent_obstacles import extents_motions
 from service.flows.intent_views import response_of
+from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import restate
 from service.problems.errors import BatchTooLargeError
@@ -79,8 +81,12 @@ def run_fleet(
     )
     if body.avoid_intents:
         window = _window_s(problem)
-        intents = airspace_reads.airspace_motions(runtime, entry, tenant, epoch, window)
-        problem = dataclasses.replace(problem, airspace=tuple(intents))
+        view = airspace_reads.airspace_view(runtime, entry, tenant)
+        first, last = window
+        paths = [m for m in view.motions(epoch) if m.end_s >= first and m.start_s <= last]
+        volumes = volume_settings(runtime.settings)
+        extents = extents_motions(view, entry.bounds, epoch, window, volumes)
+        problem = dataclasses.replace(problem, airspace=(*paths, *extents))
     result = plan_fleet(problem)
     items = []
     for index, outcome in enumerate(result.outcomes):

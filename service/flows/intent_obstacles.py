@@ -8,6 +8,8 @@ its centre only while the volume's window is open, widened by the planning fligh
 volumes' reach in time (:func:`padding_of`), its radius grown by the position uncertainty and
 a slack, so that a flight kept off the discs has volumes that clear the intent's.
 
+A fleet sees them as motions with the same discs (:func:`extents_motions`).
+
 A track cannot appear or vanish: before its first sample it holds the first, after its last
 it goes on at its last velocity. So a disc comes in from outside the map along the shortest
 way in, at :data:`ENTRY_SPEED_MPS`, arriving as its window opens, and leaves the same way as
@@ -21,12 +23,21 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from planner import Bounds, Track
+import numpy as np
+
+from planner import Bounds, Motion, TimedPath, Track
 from service.flows.airspace_reads import TenantView
 from service.flows.intent_documents import StoredIntent
 from service.utm import Circle, Volume, VolumeSettings, discs_covering
 
-__all__ = ["ENTRY_SPEED_MPS", "in_band", "intent_obstacles", "padding_of", "volume_tracks"]
+__all__ = [
+    "ENTRY_SPEED_MPS",
+    "extents_motions",
+    "in_band",
+    "intent_obstacles",
+    "padding_of",
+    "volume_tracks",
+]
 
 ENTRY_SPEED_MPS = 10_000.0
 """How fast a disc comes in from outside the map and leaves again (a flash for the planner)."""
@@ -58,18 +69,49 @@ def _way_out(disc: Circle, bounds: Bounds) -> tuple[float, float, float]:
     return dx, dy, max(distance, 0.0) + disc.radius_m + _OUTSIDE_M
 
 
-def _disc_track(
-    ident: str, disc: Circle, window_s: tuple[float, float], bounds: Bounds, grow_m: float
-) -> Track:
-    """A disc standing at its centre from ``window_s[0]`` to ``window_s[1]``, else off the map."""
+def _disc_samples(
+    disc: Circle, window_s: tuple[float, float], bounds: Bounds
+) -> list[tuple[float, tuple[float, float]]]:
+    """In from off the map, at its centre from ``window_s[0]`` to ``window_s[1]``, out again."""
     opens, closes = window_s
-    dx, dy, way_m = _way_out(Circle(disc.x, disc.y, disc.radius_m + grow_m), bounds)
+    dx, dy, way_m = _way_out(disc, bounds)
     centre = (disc.x, disc.y)
     travel_s = way_m / ENTRY_SPEED_MPS
     outside = (disc.x + dx * way_m, disc.y + dy * way_m)
-    samples = [(opens - travel_s, outside), (opens, centre), (closes, centre)]
+    return [
+        (opens - travel_s, outside),
+        (opens, centre),
+        (closes, centre),
+        (closes + travel_s, outside),
+    ]
+
+
+def _disc_track(ident: str, disc: Circle, window_s: tuple[float, float], bounds: Bounds) -> Track:
+    """A disc standing at its centre from ``window_s[0]`` to ``window_s[1]``, else off the map."""
+    samples = _disc_samples(disc, window_s, bounds)[:3]  # then it goes on at its velocity
+    dx, dy, _ = _way_out(disc, bounds)
     leaving = (dx * ENTRY_SPEED_MPS, dy * ENTRY_SPEED_MPS)
-    return Track.from_samples(ident, disc.radius_m + grow_m, samples, velocity_after_mps=leaving)
+    return Track.from_samples(ident, disc.radius_m, samples, velocity_after_mps=leaving)
+
+
+def _open_discs(
+    volumes: tuple[Volume, ...],
+    epoch_s: float,
+    window_s: tuple[float, float],
+    settings: VolumeSettings,
+) -> list[tuple[Circle, tuple[float, float]]]:
+    """The discs (grown) of every volume open within ``window_s``, each with its padded window."""
+    pad = padding_of(settings)
+    grow = settings.position_uncertainty_m + _SLACK_M
+    first, last = window_s
+    discs = []
+    for volume in volumes:
+        opens, closes = volume.start_s - epoch_s - pad, volume.end_s - epoch_s + pad
+        if closes < first or opens > last:
+            continue
+        for disc in discs_covering(volume):
+            discs.append((Circle(disc.x, disc.y, disc.radius_m + grow), (opens, closes)))
+    return discs
 
 
 def volume_tracks(
@@ -85,17 +127,35 @@ def volume_tracks(
     Every disc's track is named ``label`` (a plan's separations name the intent, once:
     :func:`service.flows.convert.separations_out` keeps the closest).
     """
-    pad = padding_of(settings)
-    first, last = window_s
-    tracks = []
-    for volume in volumes:
-        opens, closes = volume.start_s - epoch_s - pad, volume.end_s - epoch_s + pad
-        if closes < first or opens > last:
+    return [
+        _disc_track(label, disc, window, bounds)
+        for disc, window in _open_discs(volumes, epoch_s, window_s, settings)
+    ]
+
+
+def extents_motions(
+    view: TenantView,
+    bounds: Bounds,
+    epoch_s: float,
+    window_s: tuple[float, float],
+    settings: VolumeSettings,
+) -> list[Motion]:
+    """The intents sent as extents (no path) as a fleet's motions, on the ``epoch_s`` clock.
+
+    Each disc of a volume open within ``window_s`` comes in from off the map, stands while the
+    volume is open (padded as for a plan) and goes out again: a fleet keeps its separation
+    from it there, as :func:`intent_obstacles` makes a plan keep it.
+    """
+    motions = []
+    for intent in (*view.own, *view.others):
+        if intent.path is not None:
             continue
-        for disc in discs_covering(volume):
-            grow = settings.position_uncertainty_m + _SLACK_M
-            tracks.append(_disc_track(label, disc, (opens, closes), bounds, grow))
-    return tracks
+        label = view.label(intent)
+        for disc, window in _open_discs(intent.airspace, epoch_s, window_s, settings):
+            times, points = zip(*_disc_samples(disc, window, bounds), strict=True)
+            path = TimedPath(np.array(points, dtype=float), np.array(times, dtype=float))
+            motions.append(Motion(label, disc.radius_m, 0.0, path))
+    return motions
 
 
 def in_band(intent: StoredIntent, band_m: tuple[float, float]) -> bool:

@@ -208,3 +208,18 @@ def test_a_refusal_that_finds_the_suggestion_lane_taken_is_answered_at_once(airs
     assert busy.json()["suggestion_reason"] == BUSY_REASON
     again = _post(client, map_id, north)  # the lane is free again
     assert again.status_code == 409 and again.json()["suggestion"] is not None
+
+
+def test_a_fleet_flies_round_an_intent_sent_as_extents_while_it_is_open(airspace):
+    client, map_id = airspace
+    assert _post(client, map_id, {"extents": [_square_extent(0, 600)]}).status_code == 201
+    mission = {"id": "east", "start": [10, 100], "goal": [190, 100]}
+    request = {"map_id": map_id, "missions": [mission], "departure_at": NOW}
+    answer = client.post("/v1/fleet/plan", json=request)
+    assert answer.status_code == 200, answer.text
+    (item,) = answer.json()["plans"]
+    # kept off the square's discs: at least its radius, safety distance and the position
+    # uncertainty (0.5 + 0.6 + 2) from the square itself
+    assert _distance_to_square(item["waypoints"]) >= 3.1 - 1e-6
+    ignoring = client.post("/v1/fleet/plan", json={**request, "avoid_intents": False}).json()
+    assert _distance_to_square(ignoring["plans"][0]["waypoints"]) == 0.0  # straight through
