@@ -58,7 +58,7 @@ def numbers_of(values: object, what: str) -> tuple[float, ...]:
     """A non-empty list of finite numbers (ints or floats, not bools), read all at once."""
     if not isinstance(values, list) or not values:
         raise UnreadableIntentError(f"{what} is not a list of numbers")
-    return tuple(_finite(values, what).tolist())
+    return tuple(_finite(values, values, what).tolist())
 
 
 def points_of(values: object, what: str) -> tuple[tuple[float, float], ...]:
@@ -69,12 +69,15 @@ def points_of(values: object, what: str) -> tuple[tuple[float, float], ...]:
         or not all(isinstance(value, list) and len(value) == 2 for value in values)
     ):
         raise UnreadableIntentError(f"{what} is not a list of [x, y]")
-    return tuple((x, y) for x, y in _finite(values, what).tolist())
+    flat = [number for value in values for number in value]
+    return tuple((x, y) for x, y in _finite(values, flat, what).tolist())
 
 
-def _finite(values: list[Any], what: str) -> np.ndarray:
-    """The numbers of a list (or a list of equal lists) as one array, every one finite."""
-    flat = values if not isinstance(values[0], list) else [n for row in values for n in row]
+def _finite(values: list[Any], flat: list[Any], what: str) -> np.ndarray:
+    """``values`` (a list, or a list of equal lists, whose items are ``flat``) as one array.
+
+    Every item must be a finite int or float.
+    """
     if not {type(number) for number in flat} <= _NUMBER_TYPES:
         raise UnreadableIntentError(f"{what} is not a finite number")
     try:
@@ -142,7 +145,10 @@ def volumes_of(values: object, what: str) -> tuple[Volume, ...]:
     limits = [[item.get(key) for key in _LIMITS] for item in values]
     volumes = []
     for outline, circle, (lower, upper, start, end) in zip(
-        outlines, circles, _finite(limits, what).tolist(), strict=True
+        outlines,
+        circles,
+        _finite(limits, [n for row in limits for n in row], what).tolist(),
+        strict=True,
     ):
         if lower > upper or start > end:
             raise UnreadableIntentError(f"{what} has a band or a window out of order")

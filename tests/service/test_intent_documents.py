@@ -51,6 +51,80 @@ def test_a_version_2_document_comes_back_as_it_went():
         {"ovn": ""},
         {"document_version": 3},
         {"expires_at": 1e300},
+        # read in bulk, every number's type is still checked (nested lists, bools, strings)
+        {
+            "volumes": [
+                {
+                    "outline": [[0, 0], [1, [0]], [0, 1]],
+                    "lower_m": 0,
+                    "upper_m": 1,
+                    "start_s": 0,
+                    "end_s": 1,
+                }
+            ]
+        },
+        {
+            "volumes": [
+                {
+                    "outline": [[0, 0], [1, 0], [0, 1]],
+                    "lower_m": [0],
+                    "upper_m": 1,
+                    "start_s": 0,
+                    "end_s": 1,
+                }
+            ]
+        },
+        {
+            "volumes": [
+                {
+                    "outline": [[0, 0], [True, 0], [0, 1]],
+                    "lower_m": 0,
+                    "upper_m": 1,
+                    "start_s": 0,
+                    "end_s": 1,
+                }
+            ]
+        },
+        {
+            "volumes": [
+                {
+                    "outline": [[0, 0], [1, 0], [0, "1"]],
+                    "lower_m": 0,
+                    "upper_m": 1,
+                    "start_s": 0,
+                    "end_s": 1,
+                }
+            ]
+        },
+        {
+            "volumes": [
+                {
+                    "outline": [[0, 0], [1, 0], [0, 10**400]],
+                    "lower_m": 0,
+                    "upper_m": 1,
+                    "start_s": 0,
+                    "end_s": 1,
+                }
+            ]
+        },
+        {
+            "path": {
+                "radius_m": 0.5,
+                "safety_distance_m": 0.6,
+                "times_s": [[0], 10],
+                "points_m": [[40, 50], [60, 50]],
+                "heights_m": [30, 35],
+            }
+        },
+        {
+            "path": {
+                "radius_m": 0.5,
+                "safety_distance_m": 0.6,
+                "times_s": [0, 10],
+                "points_m": [[40, 50], 60],
+                "heights_m": [30, 35],
+            }
+        },
     ],
 )
 def test_a_version_2_document_out_of_shape_is_unreadable(change):
