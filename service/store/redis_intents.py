@@ -28,7 +28,7 @@ from service.store.batches import check_owner_bounds
 from service.store.redis_keys import RedisKeys
 from service.store.redis_records import MapIntents, Selection
 from service.store.redis_transactions import optimistic
-from service.store.snapshot_checks import first_refusal, is_whole, refusal_among_changes
+from service.store.snapshot_checks import first_refusal, refusal_since
 
 __all__ = ["RedisIntents"]
 
@@ -72,7 +72,7 @@ class RedisIntents:
             latest, owned = intents.latest_and_owned(pipe, owners if max_owned else [], now_s)
             check_owner_bounds(candidates, owned.__getitem__, max_owned)
             if latest != seen[0]:
-                found = self._since(pipe, intents, seen[0], latest, candidates, conflict, now_s)
+                found = self._since(pipe, intents, (seen[0], latest), candidates, conflict, now_s)
                 if found is not None:
                     return found
                 seen[0] = latest
@@ -89,18 +89,19 @@ class RedisIntents:
     def _since(
         pipe: Pipeline,
         intents: MapIntents,
-        seen: int,
-        latest: int,
+        span: tuple[int, int],
         candidates: Sequence[IntentRecord],
         conflict: MultiConflictCheck,
         now_s: float,
     ) -> tuple[int, IntentRecord] | None:
-        """The candidates against what changed after change ``seen`` (all, if the log lost some)."""
+        """The candidates against what changed in ``span`` (:func:`refusal_since`)."""
+        seen, latest = span
         changes = intents.changes(pipe, seen, latest - seen)
-        if is_whole(changes, seen, latest):
-            return refusal_among_changes(candidates, changes, conflict, now_s)
-        nears = [intents.read_records(pipe, Selection(now_s, near=c)) for c in candidates]
-        return first_refusal(candidates, nears, conflict)
+
+        def near(candidate: IntentRecord) -> list[IntentRecord]:
+            return intents.read_records(pipe, Selection(now_s, near=candidate))
+
+        return refusal_since(candidates, changes, span, near, conflict, now_s)
 
     def update(
         self,
@@ -114,7 +115,6 @@ class RedisIntents:
         intents, intent_id = MapIntents(self._keys, map_id), candidate.intent_id
 
         def attempt(pipe: Pipeline) -> IntentUpdate:
-            expired = intents.expired_ids(pipe, now_s)
             stored = self._stored(pipe, intents, intent_id, now_s)
             if stored is None or stored.ovn != expected_ovn:
                 return IntentUpdate("missing" if stored is None else "stale", stored)
@@ -124,7 +124,8 @@ class RedisIntents:
                 if found is not None:
                     return IntentUpdate("conflict", found)
             pipe.multi()
-            intents.queue_removal(pipe, [*expired, intent_id])
+            intents.queue_dropping_expired(pipe, now_s)
+            intents.queue_removal(pipe, [intent_id])
             intents.queue_disowning(pipe, stored)
             intents.queue_insert(pipe, candidate, now_s)
             intents.queue_log(pipe, [("changed", candidate)], now_s)

@@ -181,10 +181,6 @@ class MapIntents:
         names = (keys.expiry(m), keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m))
         pipe.eval(_DROP_EXPIRED_LUA, len(names), *names, repr(now_s))
 
-    def expired_ids(self, pipe: Pipeline, now_s: float) -> list[bytes]:
-        """The ids of the map's intents expired at ``now_s``."""
-        return cast(list[bytes], pipe.zrangebyscore(self._keys.expiry(self.map_id), "-inf", now_s))
-
     def queue_insert(self, pipe: Pipeline, record: IntentRecord, now_s: float) -> None:
         """Queue the record's writes (over none of its id: remove the old one first)."""
         keys, m, intent_id = self._keys, self.map_id, record.intent_id

@@ -24,12 +24,12 @@ False
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from service.store.base import IntentChange, IntentRecord, MultiConflictCheck
 from service.store.batches import with_earlier
 
-__all__ = ["first_refusal", "is_whole", "refusal_among_changes", "written_since"]
+__all__ = ["first_refusal", "is_whole", "refusal_among_changes", "refusal_since", "written_since"]
 
 Refusal = tuple[int, IntentRecord] | None
 """The index of the first candidate refused and the record that refused it, or None."""
@@ -85,3 +85,22 @@ def refusal_among_changes(
         if near and (found := conflict(candidate, near)) is not None:
             return index, found
     return None
+
+
+def refusal_since(
+    candidates: Sequence[IntentRecord],
+    changes: Sequence[IntentChange],
+    span: tuple[int, int],
+    neighbours: Callable[[IntentRecord], Sequence[IntentRecord]],
+    conflict: MultiConflictCheck,
+    now_s: float,
+) -> Refusal:
+    """Under the lock: the candidates against what changed in ``span`` (after seq, up to seq).
+
+    ``changes`` are the ones the log gave for it; when they are not all of them, every
+    candidate's ``neighbours`` (read under the lock) are checked again.
+    """
+    seen, latest = span
+    if is_whole(changes, seen, latest):
+        return refusal_among_changes(candidates, changes, conflict, now_s)
+    return first_refusal(candidates, [neighbours(candidate) for candidate in candidates], conflict)

@@ -18,6 +18,7 @@ a SQLite database, or holds tables of another shape, is refused when it is opene
 
 from __future__ import annotations
 
+import functools
 import logging
 import sqlite3
 import threading
@@ -37,7 +38,7 @@ from service.store.base import (
     StoreUnavailableError,
 )
 from service.store.batches import SingleAccept, check_owner_bounds, check_same_id
-from service.store.snapshot_checks import first_refusal, is_whole, refusal_among_changes
+from service.store.snapshot_checks import first_refusal, refusal_since
 from service.store.sqlite_file import FileIdentity, WriteTurns, opening, set_aside_leftovers
 from service.store.sqlite_intents import IntentRows
 from service.store.sqlite_schema import check_shape, upgrade
@@ -209,10 +210,8 @@ class SQLiteStore(SingleAccept):
         if latest == seen:
             return None
         changes = rows.changes(map_id, seen, latest - seen)
-        if is_whole(changes, seen, latest):
-            return refusal_among_changes(candidates, changes, conflict, now_s)
-        nears = [rows.neighbours(map_id, candidate, now_s) for candidate in candidates]
-        return first_refusal(candidates, nears, conflict)  # the log lost some: all again
+        near = functools.partial(rows.neighbours, map_id, now_s=now_s)
+        return refusal_since(candidates, changes, (seen, latest), near, conflict, now_s)
 
     def update_intent(
         self,
