@@ -3,7 +3,8 @@
 Under a prefix: ``map:<id>`` a map's canonical JSON, ``claimants:<id>`` the tenants that
 registered it, ``maps:used`` a sorted set of every map's last use; per map, ``intents:<id>``
 the documents, ``expiry:<id>`` their expiry times, ``extents:<id>`` their extents,
-``owners:<id>`` their tenants and ``ovns:<id>`` their version numbers, ``changes:<id>`` the
+``owners:<id>`` their tenants and ``ovns:<id>`` their version numbers, ``starts:<id>:<k>``
+their departures by how long they last (:data:`START_TIERS_S`), ``changes:<id>`` the
 map's change log (a sorted set by number) and ``changeseq:<id>`` its latest number; per
 tenant, ``claims:<tenant>`` the maps it registered and ``owned:<tenant>`` a sorted set of its
 intents (``<map> <intent>``) by expiry.
@@ -15,9 +16,17 @@ intents (``<map> <intent>``) by expiry.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
-__all__ = ["RedisKeys"]
+__all__ = ["START_TIERS_S", "RedisKeys"]
+
+START_TIERS_S = (600.0, 2400.0, 9600.0, 38400.0, math.inf)
+"""The longest an intent of each start tier lasts (departure to expiry), seconds.
+
+An intent is indexed by its departure in the first tier it fits, so the intents that can
+overlap ``[start, end]`` depart, in tier ``k``, within ``[start - START_TIERS_S[k], end]``.
+"""
 
 
 @dataclass(frozen=True)
@@ -59,6 +68,10 @@ class RedisKeys:
         """The hash of the map's intents' version numbers."""
         return f"{self.prefix}ovns:{map_id}"
 
+    def starts(self, map_id: str) -> tuple[str, ...]:
+        """The map's start tiers: intents by departure, one sorted set per :data:`START_TIERS_S`."""
+        return tuple(f"{self.prefix}starts:{map_id}:{k}" for k in range(len(START_TIERS_S)))
+
     def changes(self, map_id: str) -> str:
         """The sorted set of the map's logged changes, each scored by its number."""
         return f"{self.prefix}changes:{map_id}"
@@ -77,6 +90,7 @@ class RedisKeys:
             self.extents(map_id),
             self.owners(map_id),
             self.ovns(map_id),
+            *self.starts(map_id),
             self.changes(map_id),
             self.change_seq(map_id),
         )

@@ -1,7 +1,8 @@
 """The Redis store's intent records: read whole on the server, written and logged in a MULTI.
 
-A record lives in the map's hashes (document, extent, owner, ovn) and its expiry sorted set;
-:func:`read_records` gathers them in one read-only Lua script (the active intents, those whose
+A record lives in the map's hashes (document, extent, owner, ovn), its expiry sorted set and
+one start tier (its departure, by how long it lasts); :func:`read_records` gathers them in one
+read-only Lua script (:mod:`service.store.redis_scripts`: the active intents, those whose
 extent overlaps a candidate's, or one), so no other extent crosses the network. An extent is
 five little-endian doubles (box and departure); an intent written without one (by an older
 version) is every candidate's neighbour. The writes are queued on a pipeline after ``multi()``:
@@ -12,6 +13,7 @@ change from the map's counter and keeps the latest
 
 from __future__ import annotations
 
+import math
 import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -28,71 +30,13 @@ from service.store.base import (
     IntentRecord,
 )
 from service.store.change_entries import decode_change, encode_change
-from service.store.redis_keys import RedisKeys
+from service.store.redis_keys import START_TIERS_S, RedisKeys
+from service.store.redis_scripts import COUNTS_LUA, DROP_EXPIRED_LUA, LOG_LUA, RECORDS_LUA
 
 __all__ = ["MapIntents", "Selection"]
 
 _EXTENT = struct.Struct("<5d")  # min_x, min_y, max_x, max_y, starts_at_s
 _FIELDS = 6  # id, expiry, document, extent, owner, ovn
-_RECORDS_LUA = """
-local after = tonumber(ARGV[1])
-local out = {redis.call('GET', KEYS[6]) or '0'}
-local function add(id, expires)
-  local document = redis.call('HGET', KEYS[2], id)
-  if not document or tonumber(expires) <= after then return end
-  out[#out + 1] = id
-  out[#out + 1] = expires
-  out[#out + 1] = document
-  out[#out + 1] = redis.call('HGET', KEYS[3], id)
-  out[#out + 1] = redis.call('HGET', KEYS[4], id)
-  out[#out + 1] = redis.call('HGET', KEYS[5], id)
-end
-if ARGV[2] == 'one' then
-  local expires = redis.call('ZSCORE', KEYS[1], ARGV[3])
-  if expires then add(ARGV[3], expires) end
-  return out
-end
-local near = ARGV[2] == 'near'
-local min_x, min_y = tonumber(ARGV[3]), tonumber(ARGV[4])
-local max_x, max_y = tonumber(ARGV[5]), tonumber(ARGV[6])
-local starts, expires = tonumber(ARGV[7]), tonumber(ARGV[8])
-local from = '(' .. ARGV[1]
-if near and starts > after then from = ARGV[7] end  -- none that ends before it starts
-local live = redis.call('ZRANGEBYSCORE', KEYS[1], from, '+inf', 'WITHSCORES')
-for i = 1, #live, 2 do
-  local keep = true
-  local packed = near and redis.call('HGET', KEYS[3], live[i])
-  if packed and #packed == 40 then
-    local x0, y0, x1, y1, s = struct.unpack('<ddddd', packed)
-    keep = x0 <= max_x and min_x <= x1 and y0 <= max_y and min_y <= y1
-      and s <= expires and starts <= tonumber(live[i + 1])
-  end
-  if keep then add(live[i], live[i + 1]) end
-end
-return out
-"""
-_COUNTS_LUA = """
-local out = {redis.call('GET', KEYS[1]) or '0'}
-for i = 2, #KEYS do
-  out[#out + 1] = redis.call('ZCOUNT', KEYS[i], '(' .. ARGV[1], '+inf')
-end
-return out
-"""
-_DROP_EXPIRED_LUA = """
-local ids = redis.call('ZRANGEBYSCORE', KEYS[1], '-inf', ARGV[1])
-for i = 1, #ids, 500 do
-  local some = {unpack(ids, i, math.min(i + 499, #ids))}
-  for k = 2, #KEYS do redis.call('HDEL', KEYS[k], unpack(some)) end
-  redis.call('ZREM', KEYS[1], unpack(some))
-end
-return #ids
-"""
-_LOG_LUA = """
-local seq = redis.call('INCR', KEYS[1])
-redis.call('ZADD', KEYS[2], seq, seq .. ' ' .. ARGV[1])
-redis.call('ZREMRANGEBYSCORE', KEYS[2], '-inf', seq - tonumber(ARGV[2]))
-return seq
-"""
 _NO_BOUND = "-1e308"  # below every expiry: stored intents, expired or not
 
 
@@ -117,7 +61,29 @@ class Selection:
             return [after, "all"]
         box = self.near.extent
         bounds = (box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
-        return [after, "near", *(repr(float(v)) for v in bounds), repr(self.near.expires_at_s)]
+        spans = (repr(span) for span in START_TIERS_S)  # repr(math.inf) is 'inf'
+        return [
+            after,
+            "near",
+            *(repr(float(v)) for v in bounds),
+            repr(self.near.expires_at_s),
+            *spans,
+        ]
+
+
+def _start_tier(record: IntentRecord) -> tuple[int, float]:
+    """The start tier an intent is indexed in, and its departure there.
+
+    >>> _start_tier(IntentRecord("a", 1_000.0, b"", IntentExtent(0, 0, 1, 1, 500.0)))
+    (0, 500.0)
+    >>> _start_tier(IntentRecord("b", 1_000.0, b""))  # no extent: met by every candidate
+    (4, -inf)
+    """
+    if record.extent is None:
+        return len(START_TIERS_S) - 1, -math.inf
+    departs = record.extent.starts_at_s
+    lasts = record.expires_at_s - departs
+    return next(k for k, span in enumerate(START_TIERS_S) if lasts <= span), departs
 
 
 def _text(raw: bytes | None) -> str | None:
@@ -160,10 +126,9 @@ class MapIntents:
         names = (
             *(keys.expiry(m), keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m)),
             keys.change_seq(m),
+            *keys.starts(m),
         )
-        flat = cast(
-            list[Any], client.eval(_RECORDS_LUA, len(names), *names, *selection.arguments())
-        )
+        flat = cast(list[Any], client.eval(RECORDS_LUA, len(names), *names, *selection.arguments()))
         records = [_record(flat[i : i + _FIELDS]) for i in range(1, len(flat), _FIELDS)]
         return int(flat[0]), sorted(records, key=lambda record: record.intent_id)
 
@@ -172,20 +137,23 @@ class MapIntents:
     ) -> tuple[int, dict[str, int]]:
         """The latest change number and each owner's intents active at ``now_s``, in one read."""
         names = (self._keys.change_seq(self.map_id), *(self._keys.owned(o) for o in owners))
-        flat = cast(list[Any], pipe.eval(_COUNTS_LUA, len(names), *names, repr(now_s)))
+        flat = cast(list[Any], pipe.eval(COUNTS_LUA, len(names), *names, repr(now_s)))
         return int(flat[0]), {owner: int(n) for owner, n in zip(owners, flat[1:], strict=True)}
 
     def queue_dropping_expired(self, pipe: Pipeline, now_s: float) -> None:
         """Queue the removal, on the server, of the map's intents expired at ``now_s``."""
         keys, m = self._keys, self.map_id
-        names = (keys.expiry(m), keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m))
-        pipe.eval(_DROP_EXPIRED_LUA, len(names), *names, repr(now_s))
+        hashes = (keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m))
+        names = (keys.expiry(m), *hashes, *keys.starts(m))
+        pipe.eval(DROP_EXPIRED_LUA, len(names), *names, repr(now_s), len(hashes))
 
     def queue_insert(self, pipe: Pipeline, record: IntentRecord, now_s: float) -> None:
         """Queue the record's writes (over none of its id: remove the old one first)."""
         keys, m, intent_id = self._keys, self.map_id, record.intent_id
         pipe.hset(keys.intents(m), intent_id, record.document)
         pipe.zadd(keys.expiry(m), {intent_id: record.expires_at_s})
+        tier, departs = _start_tier(record)
+        pipe.zadd(keys.starts(m)[tier], {intent_id: departs})
         if record.extent is not None:
             box = record.extent
             packed = _EXTENT.pack(box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
@@ -206,6 +174,8 @@ class MapIntents:
         for key in (keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m)):
             pipe.hdel(key, *intent_ids)
         pipe.zrem(keys.expiry(m), *intent_ids)
+        for tier in keys.starts(m):
+            pipe.zrem(tier, *intent_ids)
 
     def queue_disowning(self, pipe: Pipeline, record: IntentRecord) -> None:
         """Queue the removal of a stored record from its owner's intents."""
@@ -220,7 +190,7 @@ class MapIntents:
         names = (self._keys.change_seq(self.map_id), self._keys.changes(self.map_id))
         for kind, record in changes:
             entry = encode_change(kind, record, at_s)
-            pipe.eval(_LOG_LUA, len(names), *names, entry, RETAINED_CHANGES)
+            pipe.eval(LOG_LUA, len(names), *names, entry, RETAINED_CHANGES)
 
     def changes(
         self, client: redis.Redis | Pipeline, after_seq: int, limit: int
