@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from service.utm import Circle, Volume
+from service.utm import Circle, Volume, primed
 
 __all__ = [
     "UnreadableIntentError",
@@ -153,4 +153,4 @@ def volumes_of(values: object, what: str) -> tuple[Volume, ...]:
         if lower > upper or start > end:
             raise UnreadableIntentError(f"{what} has a band or a window out of order")
         volumes.append(Volume(outline, circle, lower, upper, start, end))
-    return tuple(volumes)
+    return tuple(primed(volumes))

@@ -19,6 +19,7 @@ from datetime import UTC, datetime
 
 import numpy as np
 import shapely
+from pydantic import TypeAdapter
 
 from planner import LocalFrame
 from service.app.settings import Settings
@@ -42,6 +43,7 @@ __all__ = [
 ]
 
 MAX_VERTICES = wire.MAX_VERTICES
+_WIRE_VOLUMES = TypeAdapter(list[wire.Volume4D])
 MAX_INTENT_S = 86_400.0  # an intent's volumes span at most a day (as a path's t does)
 
 
@@ -69,8 +71,12 @@ def rfc3339(unix_s: float) -> wire.Time:
     >>> rfc3339(1_800_001_800.25).value
     '2027-01-15T08:30:00.250000Z'
     """
+    return wire.Time(value=_rfc3339_text(unix_s))
+
+
+def _rfc3339_text(unix_s: float) -> str:
     moment = datetime.fromtimestamp(unix_s, UTC).isoformat(timespec="microseconds")
-    return wire.Time(value=moment.replace("+00:00", "Z"))
+    return moment.replace("+00:00", "Z")
 
 
 def _unix(time: wire.Time | None, field: str) -> float:
@@ -221,25 +227,22 @@ def area_of_interest(
 
 def _wire_volume(
     volume: Volume, ground_m: float, lonlat: list[tuple[float, float]]
-) -> wire.Volume4D:
-    """One volume on the wire; ``lonlat`` are its vertices (or its centre), already unprojected."""
+) -> dict[str, object]:
+    """One volume's wire JSON; ``lonlat`` are its vertices (or its centre), already unprojected."""
     shape: dict[str, object] = {
-        "altitude_lower": wire.Altitude(value=volume.lower_m + ground_m),
-        "altitude_upper": wire.Altitude(value=volume.upper_m + ground_m),
+        "altitude_lower": {"value": volume.lower_m + ground_m},
+        "altitude_upper": {"value": volume.upper_m + ground_m},
     }
     if volume.circle is not None:
-        (lng, lat), radius = lonlat[0], wire.Radius(value=volume.circle.radius_m)
-        shape["outline_circle"] = wire.Circle(
-            center=wire.LatLngPoint(lng=lng, lat=lat), radius=radius
-        )
+        (lng, lat), radius = lonlat[0], volume.circle.radius_m
+        shape["outline_circle"] = {"center": {"lng": lng, "lat": lat}, "radius": {"value": radius}}
     else:
-        vertices = [wire.LatLngPoint(lng=lng, lat=lat) for lng, lat in lonlat]
-        shape["outline_polygon"] = wire.Polygon(vertices=vertices)
-    return wire.Volume4D(
-        volume=wire.Volume3D(**shape),
-        time_start=rfc3339(volume.start_s),
-        time_end=rfc3339(volume.end_s),
-    )
+        shape["outline_polygon"] = {"vertices": [{"lng": lng, "lat": lat} for lng, lat in lonlat]}
+    return {
+        "volume": shape,
+        "time_start": {"value": _rfc3339_text(volume.start_s)},
+        "time_end": {"value": _rfc3339_text(volume.end_s)},
+    }
 
 
 def _local_points(volume: Volume) -> list[tuple[float, float]]:
@@ -263,7 +266,9 @@ def wire_volumes(entry: MapEntry, volumes: Sequence[Volume]) -> list[wire.Volume
     lonlat = list(zip(np.asarray(lon).tolist(), np.asarray(lat).tolist(), strict=True))
     ends = np.cumsum([len(some) for some in points]).tolist()
     ground = entry.ground_altitude_w84_m
-    return [
-        _wire_volume(volume, ground, lonlat[end - len(some) : end])
-        for volume, some, end in zip(volumes, points, ends, strict=True)
-    ]
+    return _WIRE_VOLUMES.validate_python(
+        [
+            _wire_volume(volume, ground, lonlat[end - len(some) : end])
+            for volume, some, end in zip(volumes, points, ends, strict=True)
+        ]
+    )  # one validation of them all: a model built at a time costs pydantic's call each

@@ -18,6 +18,7 @@ ground, times in UNIX seconds.
 """
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -33,6 +34,7 @@ __all__ = [
     "Volume",
     "VolumeLimitError",
     "VolumeSettings",
+    "primed",
     "reserved_area_time",
     "shape_of",
     "volumes_of_path",
@@ -200,11 +202,7 @@ def _outlines(
     segments = settings.quarter_segments
     reach = reach_m + settings.position_uncertainty_m + tolerance_m
     circumscribing = reach / math.cos(math.pi / (4 * segments))
-    lines = shapely.simplify(
-        np.array([_line_of(s.points_m) for s in stretches], dtype=object),
-        tolerance_m,
-        preserve_topology=False,
-    )
+    lines = shapely.simplify(_lines_of(stretches), tolerance_m, preserve_topology=False)
     buffers = shapely.buffer(
         lines, circumscribing, quad_segs=segments, join_style="mitre", mitre_limit=1.0
     )
@@ -236,14 +234,55 @@ def _volumes_of(
                 end_s=float(end),
             )
         )
+    if outlines:
+        owners = np.repeat(np.arange(len(outlines)), [len(vertices) for vertices in outlines])
+        _prime(volumes, np.concatenate(outlines), owners)
     return tuple(volumes)
 
 
-def _line_of(points: npt.NDArray[np.float64]) -> shapely.Geometry:
-    distinct = points[np.concatenate([[True], np.any(np.diff(points, axis=0) != 0, axis=1)])]
-    if len(distinct) == 1:
-        return shapely.Point(distinct[0])
-    return shapely.LineString(distinct)
+def _lines_of(stretches: list[Stretch]) -> npt.NDArray[np.object_]:
+    """Each stretch's polyline (repeated points dropped; a point where it stays), made at once."""
+    points = np.concatenate([s.points_m for s in stretches])
+    owners = np.repeat(np.arange(len(stretches)), [len(s.points_m) for s in stretches])
+    first = np.r_[True, owners[1:] != owners[:-1]]
+    kept = first | np.r_[False, np.any(np.diff(points, axis=0) != 0, axis=1)]
+    points, owners = points[kept], owners[kept]
+    counts = np.bincount(owners, minlength=len(stretches))
+    lines = np.empty(len(stretches), dtype=object)
+    still = counts == 1
+    lines[still] = shapely.points(points[still[owners]])
+    moving = ~still[owners]
+    if moving.any():  # into ``lines``: the still ones' places are left as they are
+        shapely.linestrings(points[moving], indices=owners[moving], out=lines)
+    return lines
+
+
+def primed(volumes: Sequence[Volume]) -> Sequence[Volume]:
+    """The volumes, each polygon's shape and box made now, all in one call (see :class:`Volume`).
+
+    A shape made one at a time costs shapely's constructor each (about 60 us).
+    """
+    cold = [v for v in volumes if v.circle is None and "shape" not in v.__dict__]
+    if cold:
+        vertices = np.array([point for v in cold for point in v.outline], dtype=float)
+        owners = np.repeat(np.arange(len(cold)), [len(v.outline) for v in cold])
+        _prime(cold, vertices, owners)
+    return volumes
+
+
+def _prime(
+    volumes: Sequence[Volume], vertices: npt.NDArray[np.float64], owners: npt.NDArray[np.intp]
+) -> None:
+    """Store each volume's shape and box, from its vertices (unclosed rows of ``vertices``)."""
+    starts = np.flatnonzero(np.r_[True, owners[1:] != owners[:-1]])
+    closed = np.insert(vertices, np.r_[starts[1:], len(vertices)], vertices[starts], axis=0)
+    closed_owners = np.insert(owners, np.r_[starts[1:], len(owners)], owners[starts])
+    shapes = shapely.polygons(shapely.linearrings(closed, indices=closed_owners))
+    lows = np.minimum.reduceat(vertices, starts).tolist()
+    highs = np.maximum.reduceat(vertices, starts).tolist()
+    for volume, shape, low, high in zip(volumes, shapes, lows, highs, strict=True):
+        volume.__dict__["shape"] = shape  # the cached properties' own slots
+        volume.__dict__["box"] = (low[0], low[1], high[0], high[1])
 
 
 def shape_of(volume: Volume) -> shapely.Geometry:
@@ -263,7 +302,7 @@ def reserved_area_time(volumes: tuple[Volume, ...]) -> float:
     """
     if not volumes:
         return 0.0
-    shapes = np.array([shape_of(v) for v in volumes], dtype=object)
+    shapes = np.array([shape_of(v) for v in primed(volumes)], dtype=object)
     starts = np.array([v.start_s for v in volumes])
     ends = np.array([v.end_s for v in volumes])
     breakpoints = np.unique(np.concatenate([starts, ends]))
