@@ -135,7 +135,10 @@ def encode(intent: StoredIntent) -> bytes:
         "reserved_m2s": intent.reserved_m2s,
         "path": None if intent.path is None else path_json(intent.path),
     }
-    return json.dumps(document, allow_nan=False, separators=(",", ":")).encode()
+    fast = orjson.dumps(document)  # writes NaN and infinities as null, so: none at all, or
+    if b"null" not in fast:
+        return fast
+    return json.dumps(document, allow_nan=False, separators=(",", ":")).encode()  # refuses them
 
 
 def record_of(intent: StoredIntent) -> IntentRecord:
