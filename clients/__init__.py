@@ -29,18 +29,11 @@ if TYPE_CHECKING:
     from clients.fleet_results import FleetItem, FleetResult, Reservation
     from clients.intent_results import Airspace, Intent, IntentConflict, ReservedAirspace
     from clients.map_results import MapDocument, MapSummary
-    from clients.results import (
-        Baseline,
-        BatchItem,
-        BatchResult,
-        Metrics,
-        Plan,
-        Problem,
-        Suggestion,
-        Waypoint,
-    )
+    from clients.problem_results import Problem, Suggestion
+    from clients.results import Baseline, BatchItem, BatchResult, Metrics, Plan
     from clients.sync import SkyrouteClient
     from clients.utm import Circle, LatLng, OperationalIntent, State, Volume4D
+    from clients.waypoints import Waypoint
 
 __all__ = [
     "Airspace",
@@ -92,18 +85,11 @@ _HOMES = {
     "clients.fleet_results": ("FleetItem", "FleetResult", "Reservation"),
     "clients.intent_results": ("Airspace", "Intent", "IntentConflict", "ReservedAirspace"),
     "clients.map_results": ("MapDocument", "MapSummary"),
-    "clients.results": (
-        "Baseline",
-        "BatchItem",
-        "BatchResult",
-        "Metrics",
-        "Plan",
-        "Problem",
-        "Suggestion",
-        "Waypoint",
-    ),
+    "clients.problem_results": ("Problem", "Suggestion"),
+    "clients.results": ("Baseline", "BatchItem", "BatchResult", "Metrics", "Plan"),
     "clients.sync": ("SkyrouteClient",),
     "clients.utm": ("Circle", "LatLng", "OperationalIntent", "State", "Volume4D"),
+    "clients.waypoints": ("Waypoint",),
 }
 _MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
 

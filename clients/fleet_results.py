@@ -20,7 +20,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from clients.intent_results import Intent
-from clients.results import Metrics, Problem, Waypoint, _optional_float
+from clients.problem_results import Problem
+from clients.reading import optional_float
+from clients.results import Metrics
+from clients.waypoints import Waypoint
 
 __all__ = ["FleetItem", "FleetResult", "Reservation"]
 
@@ -71,9 +74,9 @@ class FleetItem:
             status=data.get("status"),
             waypoints=_waypoints(data.get("waypoints")),
             metrics=Metrics.from_json(data["metrics"]) if data.get("metrics") else None,
-            delay_s=_optional_float(data.get("delay_s")),
-            extra_length_m=_optional_float(data.get("extra_length_m")),
-            departure_at=_optional_float(data.get("departure_at")),
+            delay_s=optional_float(data.get("delay_s")),
+            extra_length_m=optional_float(data.get("extra_length_m")),
+            departure_at=optional_float(data.get("departure_at")),
             error=Problem.from_json(data["error"]) if data.get("error") else None,
             intent=Intent.from_json(data["intent"]) if data.get("intent") else None,
         )

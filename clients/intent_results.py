@@ -24,8 +24,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from clients.results import Waypoint, _optional_float
+from clients.reading import optional_float
 from clients.utm import OperationalIntent, State, Volume4D, volumes_of
+from clients.waypoints import Waypoint
 
 __all__ = ["Airspace", "Intent", "IntentConflict", "ReservedAirspace"]
 
@@ -34,10 +35,10 @@ def _where_and_when(data: Mapping[str, Any]) -> dict[str, Any]:
     """The fields an intent and another tenant's reserved airspace share."""
     return {
         "departure_at": float(data["departure_at"]),
-        "arrival_at": _optional_float(data.get("arrival_at")),
+        "arrival_at": optional_float(data.get("arrival_at")),
         "expires_at": float(data["expires_at"]),
-        "radius_m": _optional_float(data.get("radius_m")),
-        "safety_distance_m": _optional_float(data.get("safety_distance_m")),
+        "radius_m": optional_float(data.get("radius_m")),
+        "safety_distance_m": optional_float(data.get("safety_distance_m")),
         "waypoints": tuple(Waypoint.from_json(w) for w in data.get("waypoints") or ()),
         "state": State(data.get("state", State.ACCEPTED)),
         "priority": int(data.get("priority", 0)),

@@ -1,9 +1,12 @@
-"""Typed answers of the service: frozen dataclasses read from its JSON, units in the names.
+"""Typed answers of the planning calls: a plan, its metrics and baselines, a batch's outcomes.
 
-Points are in the frame of the map they belong to: ``x``, ``y`` in metres on a local map,
-longitude and latitude in degrees on a GeoJSON map (``frame == "wgs84"``). Times are seconds
-after departure (the JSON's ``t`` is :attr:`Waypoint.t_s`). Figures the client does not know yet
-(a newer service) are kept in ``extra``.
+Frozen dataclasses read from the service's JSON, units in the names. The waypoints they hold
+are :class:`~clients.waypoints.Waypoint` values and their problems
+:class:`~clients.problem_results.Problem` values; both are importable from here too. Points
+are in the frame of the map they belong to: ``x``, ``y`` in metres on a local map, longitude
+and latitude in degrees on a GeoJSON map (``frame == "wgs84"``). Times are seconds after
+departure (the JSON's ``t`` is :attr:`Waypoint.t_s`). Figures the client does not know yet (a
+newer service) are kept in ``extra``.
 
 >>> plan = Plan.from_json({"map_id": "demo", "frame": "local", "algorithm": "astar",
 ...     "status": "reached", "reached": True,
@@ -18,10 +21,11 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from types import MappingProxyType
 from typing import Any
 
-from clients.utm import Volume4D, volumes_of
+from clients.problem_results import FieldError, Problem, Suggestion
+from clients.reading import frozen, optional_float
+from clients.waypoints import Waypoint
 
 __all__ = [
     "Baseline",
@@ -34,161 +38,6 @@ __all__ = [
     "Suggestion",
     "Waypoint",
 ]
-
-
-def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
-    return MappingProxyType(dict(mapping))
-
-
-def _optional_float(value: Any) -> float | None:
-    return None if value is None else float(value)
-
-
-@dataclass(frozen=True)
-class FieldError:
-    """One validation failure: where (a path into the request body), what, and its kind."""
-
-    field: str
-    message: str
-    type: str
-
-
-@dataclass(frozen=True)
-class Suggestion:
-    """A refused intent's way out (409 ``intent_conflict``): the intent to post instead.
-
-    ``body`` is the intent as the service wrote it (waypoints with ``z``, ``departure_at``,
-    ``uav``, ``state``, ``priority``): posted at once (:meth:`SkyrouteClient.post_suggestion
-    <clients.SkyrouteClient.post_suggestion>`) it is accepted unless the airspace changed
-    meanwhile. ``extents`` are the F3548 volumes it makes (None on a map without a
-    georeference); ``later_s`` is how much later than the refused intent it arrives.
-
-    >>> s = Suggestion.from_json({"body": {"waypoints": [{"x": 1, "y": 2, "z": 30, "t": 0}],
-    ...     "departure_at": 100.0}, "extents": None, "reserved_area_time_m2s": 5.0,
-    ...     "arrival_at": 160.0, "later_s": 12.0, "planning_ms": 40.0})
-    >>> s.waypoints, s.departure_at, s.later_s
-    ((Waypoint(x=1.0, y=2.0, t_s=0.0, z_m=30.0),), 100.0, 12.0)
-    """
-
-    body: Mapping[str, Any]
-    extents: tuple[Volume4D, ...] | None
-    reserved_area_time_m2s: float
-    arrival_at: float
-    later_s: float
-    planning_ms: float = 0.0
-
-    @property
-    def waypoints(self) -> tuple[Waypoint, ...]:
-        """The suggested path (its body's waypoints), ``t_s`` after its departure."""
-        return tuple(Waypoint.from_json(w) for w in self.body.get("waypoints") or ())
-
-    @property
-    def departure_at(self) -> float | None:
-        """Its departure, UNIX seconds (its body's)."""
-        return _optional_float(self.body.get("departure_at"))
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> Suggestion:
-        """Read a problem's ``suggestion``."""
-        return cls(
-            body=_frozen(data["body"]),
-            extents=volumes_of(data.get("extents")),
-            reserved_area_time_m2s=float(data.get("reserved_area_time_m2s") or 0.0),
-            arrival_at=float(data["arrival_at"]),
-            later_s=float(data["later_s"]),
-            planning_ms=float(data.get("planning_ms") or 0.0),
-        )
-
-
-@dataclass(frozen=True)
-class Problem:
-    """A problem answer (RFC 9457) with the service's stable ``code``.
-
-    The airspace's problems carry more: ``intent_conflict`` the UNIX time the two intents meet
-    (``conflict_at``) and a ``suggestion`` (or, when there is none, ``suggestion_reason``);
-    ``stale_ovn`` the intent's ``current_version``.
-    """
-
-    status: int
-    code: str
-    title: str = ""
-    detail: str = ""
-    type: str = ""
-    field: str | None = None
-    instance: str | None = None
-    obstacle_id: str | None = None
-    intent_id: str | None = None
-    time_s: float | None = None
-    conflict_at: float | None = None
-    current_version: int | None = None
-    suggestion: Suggestion | None = None
-    suggestion_reason: str | None = None
-    errors: tuple[FieldError, ...] = ()
-    extra: Mapping[str, Any] = dataclasses.field(default_factory=dict)
-    raw: Mapping[str, Any] = dataclasses.field(default_factory=dict, repr=False)
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> Problem:
-        """Read a problem+json body; unknown members go to ``extra``."""
-        known = {f.name for f in fields(cls)}
-        errors = tuple(
-            FieldError(str(e.get("field", "")), str(e.get("message", "")), str(e.get("type", "")))
-            for e in data.get("errors") or ()
-        )
-        suggestion = data.get("suggestion")
-        version = data.get("current_version")
-        return cls(
-            status=int(data.get("status", 0)),
-            code=str(data.get("code", "unknown")),
-            title=str(data.get("title", "")),
-            detail=str(data.get("detail", "")),
-            type=str(data.get("type", "")),
-            field=data.get("field"),
-            instance=data.get("instance"),
-            obstacle_id=data.get("obstacle_id"),
-            intent_id=data.get("intent_id"),
-            time_s=_optional_float(data.get("time_s")),
-            conflict_at=_optional_float(data.get("conflict_at")),
-            current_version=None if version is None else int(version),
-            suggestion=None if suggestion is None else Suggestion.from_json(suggestion),
-            suggestion_reason=data.get("suggestion_reason"),
-            errors=errors,
-            extra=_frozen({k: v for k, v in data.items() if k not in known}),
-            raw=_frozen(data),
-        )
-
-
-@dataclass(frozen=True)
-class Waypoint:
-    """A point of the path, its arrival time ``t_s`` (seconds after departure), its height.
-
-    The JSON member ``t`` is the attribute ``t_s`` here, and ``z`` is ``z_m`` (metres above
-    the map's ground; None where the answer gives none: a flat plan), named with their units
-    like every figure of the client; :meth:`from_json` and :meth:`to_json` map one to the other.
-
-    >>> waypoint = Waypoint.from_json({"x": 3, "y": 4, "t": 1.25})
-    >>> waypoint.t_s, waypoint.to_json(), Waypoint(3, 4, 1.25, 30).to_json()
-    (1.25, {'x': 3.0, 'y': 4.0, 't': 1.25}, {'x': 3, 'y': 4, 't': 1.25, 'z': 30})
-    """
-
-    x: float
-    y: float
-    t_s: float
-    z_m: float | None = None
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> Waypoint:
-        """Read ``{"x", "y", "t"}`` and its ``z`` if it has one."""
-        return cls(
-            float(data["x"]), float(data["y"]), float(data["t"]), _optional_float(data.get("z"))
-        )
-
-    def to_json(self) -> dict[str, float]:
-        """``{"x", "y", "t"}`` (and ``z`` when known), as the service writes and reads it."""
-        data = {"x": self.x, "y": self.y, "t": self.t_s}
-        if self.z_m is not None:
-            data["z"] = self.z_m
-        return data
 
 
 @dataclass(frozen=True)
@@ -215,11 +64,11 @@ class Metrics:
         measures = {"danger_share", "max_turn_deg", "flight_time_s", "planning_ms"}
         values: dict[str, Any] = {"length_m": float(data["length_m"])}
         for name in ("min_clearance_m", "mean_clearance_m"):
-            values[name] = _optional_float(data.get(name))
+            values[name] = optional_float(data.get(name))
         values.update({name: int(data[name]) for name in counts if name in data})
         values.update({name: float(data[name]) for name in measures if name in data})
         known = counts | measures | {"length_m", "min_clearance_m", "mean_clearance_m"}
-        values["extra"] = _frozen({k: v for k, v in data.items() if k not in known})
+        values["extra"] = frozen({k: v for k, v in data.items() if k not in known})
         return cls(**values)
 
     def to_json(self) -> dict[str, Any]:
@@ -304,10 +153,10 @@ class Plan:
             reached=bool(data["reached"]),
             waypoints=tuple(Waypoint.from_json(w) for w in data["waypoints"]),
             metrics=Metrics.from_json(data["metrics"]),
-            baselines=_frozen(
+            baselines=frozen(
                 {name: Baseline.from_json(b) for name, b in (data.get("baselines") or {}).items()}
             ),
-            extra=_frozen({k: v for k, v in data.items() if k not in known}),
+            extra=frozen({k: v for k, v in data.items() if k not in known}),
         )
 
 

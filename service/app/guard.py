@@ -19,9 +19,9 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from service.app.runtime import Runtime, check_api_key
 from service.app.work import PLACE_KEY, Place
+from service.problems.bodies import problem_for
 from service.problems.errors import NotReadyError, ServiceError, ShuttingDownError
 from service.problems.handlers import problem_response
-from service.problems.table import problem_for
 
 __all__ = ["PLANNING_PREFIXES", "STREAM_PATH", "GuardMiddleware", "is_planning"]
 

@@ -11,11 +11,12 @@ from fastapi import Response
 from planner import PlanningError, PlanResult
 from service.exports import formats
 from service.exports.fences import FenceTerms, plan_geofence
+from service.exports.geojson import geojson_feature
 from service.flows import convert
 from service.flows.planning import PlanOutcome
 from service.flows.utm_wire import wire_volumes
 from service.maps.cache import MapEntry
-from service.problems.table import problem_for
+from service.problems.bodies import problem_for
 from service.schemas import (
     AlgorithmName,
     BaselineResult,
@@ -134,7 +135,7 @@ def render_plan(
     properties = {**answer.model_dump(mode="json", exclude={"waypoints"}), "frame": "wgs84"}
     heights = convert.heights_of(outcome.result, convert.flat_cruise_m(request.uav))
     coords = np.column_stack([lon, lat, heights])  # metres above ground, the third position
-    feature = formats.geojson_feature(coords, path.times_s, properties)
+    feature = geojson_feature(coords, path.times_s, properties)
     return _download(json.dumps(feature), GEOJSON_MEDIA_TYPE, "skyroute.geojson")
 
 

@@ -20,9 +20,9 @@ from service.flows.intent_obstacles import extents_motions
 from service.flows.intent_views import response_of
 from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
+from service.problems.bodies import problem_for
 from service.problems.callers_terms import restate
 from service.problems.errors import BatchTooLargeError
-from service.problems.table import problem_for
 from service.schemas.fleet import FleetPlanItem, FleetRequest, FleetReservation, FleetResponse
 
 __all__ = ["run_fleet"]

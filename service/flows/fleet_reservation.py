@@ -32,9 +32,9 @@ from service.flows.intent_conflicts import Met, conflict_error, volume_check
 from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.intent_making import new_intent_id, new_ovn
 from service.maps.cache import MapEntry
+from service.problems.bodies import problem_for
 from service.problems.callers_terms import restate
 from service.problems.errors import ServiceError
-from service.problems.table import problem_for
 from service.schemas import Problem
 from service.schemas.fleet import FleetRequest, MissionIn
 from service.store import IntentRecord

@@ -13,8 +13,8 @@ from collections.abc import Awaitable, Callable
 from fastapi.sse import ServerSentEvent
 
 from service.app.runtime import Runtime
+from service.problems.bodies import problem_for
 from service.problems.errors import ShuttingDownError
-from service.problems.table import problem_for
 
 __all__ = ["STOPPED", "shutting_down_event", "unless_stopping"]
 

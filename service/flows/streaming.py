@@ -40,9 +40,9 @@ from service.flows import convert, replan_events
 from service.flows.stream_stops import STOPPED, shutting_down_event, unless_stopping
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
+from service.problems.bodies import problem_for
 from service.problems.callers_terms import restate
 from service.problems.errors import OverloadedError
-from service.problems.table import problem_for
 from service.schemas import PlannerSettings, Problem, UAVSettings
 from service.schemas.streaming import ReplanStreamRequest
 

@@ -23,8 +23,8 @@ from fastapi.sse import ServerSentEvent
 from service.app.runtime import Runtime
 from service.flows.stream_stops import STOPPED, shutting_down_event, unless_stopping
 from service.flows.subscription_changes import Batch, Opening, read_batch
+from service.problems.bodies import problem_for
 from service.problems.errors import StoreUnavailableError
-from service.problems.table import problem_for
 from service.schemas.subscriptions import ExpiredData, GapData
 
 __all__ = ["subscription_events"]

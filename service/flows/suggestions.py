@@ -30,8 +30,8 @@ from service.flows.intent_documents import StoredIntent
 from service.flows.intent_obstacles import in_band
 from service.flows.utm_wire import wire_volumes
 from service.maps.cache import MapEntry
+from service.problems.bodies import problem_for
 from service.problems.errors import ServiceError
-from service.problems.table import problem_for
 from service.schemas.airspace import IntentRequest
 from service.schemas.suggestions import IntentSuggestion
 from service.schemas.tuning import UAVSettings

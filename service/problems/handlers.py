@@ -16,15 +16,14 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from planner import PlanningError
+from service.problems.bodies import internal_problem, problem_for
 from service.problems.errors import ServiceError
 from service.problems.table import (
     PROBLEM_MEDIA_TYPE,
     TYPE_PREFIX,
-    internal_problem,
     kind_for,
     kind_for_status,
     kind_named,
-    problem_for,
 )
 from service.schemas.problems import FieldError, Problem
 

@@ -1,8 +1,8 @@
 """The one table of problem codes: which error or HTTP condition answers with which status and code.
 
-Every problem+json answer, every handler (:mod:`service.problems.handlers`) and the OpenAPI
-description of every error response (:mod:`service.problems.openapi`) are made from :data:`KINDS`;
-nothing else lists codes.
+Every problem+json answer (:mod:`service.problems.bodies`), every handler
+(:mod:`service.problems.handlers`) and the OpenAPI description of every error response
+(:mod:`service.problems.openapi`) are made from :data:`KINDS`; nothing else lists codes.
 
 How to add a code
 -----------------
@@ -55,7 +55,6 @@ from service.problems.errors import (
     OverloadedError,
     PositionOutOfRangeError,
     PositionOutsideMapError,
-    ServiceError,
     SessionNotStartedError,
     SessionStartedError,
     ShuttingDownError,
@@ -86,7 +85,6 @@ from service.problems.track_errors import (
     TrackTimesNotIncreasingError,
     TrackTooFastError,
 )
-from service.schemas.problems import Problem
 
 __all__ = [
     "KINDS",
@@ -94,11 +92,9 @@ __all__ = [
     "TYPE_PREFIX",
     "ProblemKind",
     "documented_kinds",
-    "internal_problem",
     "kind_for",
     "kind_for_status",
     "kind_named",
-    "problem_for",
 ]
 
 PROBLEM_MEDIA_TYPE = "application/problem+json"
@@ -217,7 +213,6 @@ KINDS: tuple[ProblemKind, ...] = (
 
 _BY_CLASS = {kind.error: kind for kind in KINDS if kind.error is not None}
 _BY_CODE = {kind.code: kind for kind in KINDS}
-_INTERNAL = _BY_CODE["internal_error"]
 
 
 def _generic_kind(cls: type[PlanningError]) -> ProblemKind:
@@ -235,7 +230,7 @@ def kind_for(error: Exception) -> ProblemKind:
                 if error.code != PlanningError.code:  # a planner error with no row of its own
                     return _generic_kind(type(error))
             return kind
-    return _INTERNAL
+    return _BY_CODE["internal_error"]
 
 
 def kind_named(code: str) -> ProblemKind:
@@ -249,55 +244,6 @@ def kind_for_status(status: int) -> ProblemKind:
         if kind.status == status:
             return kind
     return ProblemKind(f"http_{status}", status, "HTTP error")
-
-
-def _prefixed(prefix: str, field: str | None) -> str | None:
-    if field is None:
-        return prefix or None
-    return f"{prefix}.{field}" if prefix else field
-
-
-def problem_for(
-    error: Exception, *, field_prefix: str = "", instance: str | None = None
-) -> Problem:
-    """The problem of a planner or service error; fields are prefixed (``pairs[3]``) if given.
-
-    Anything without a row is ``internal_error`` with a fixed detail: never the exception's text.
-    """
-    kind = kind_for(error)
-    if kind is _INTERNAL:
-        return internal_problem(instance)
-    which = getattr(error, "which", "point")
-    code = kind.code.format(which=which)
-    field = error.field if isinstance(error, ServiceError) else kind.field
-    return Problem(
-        type=TYPE_PREFIX + code,
-        title=kind.title,
-        status=kind.status,
-        detail=str(error),
-        code=code,
-        field=_prefixed(field_prefix, field.format(which=which) if field else None),
-        instance=instance,
-        obstacle_id=getattr(error, "obstacle_id", None),
-        intent_id=getattr(error, "intent_id", None),
-        time_s=getattr(error, "time_s", None),
-        conflict_at=getattr(error, "conflict_at", None),
-        current_version=getattr(error, "current_version", None),
-        suggestion=getattr(error, "suggestion", None),
-        suggestion_reason=getattr(error, "suggestion_reason", None),
-    )
-
-
-def internal_problem(instance: str | None = None) -> Problem:
-    """The 500 problem: a fixed detail, the failure itself is only logged."""
-    return Problem(
-        type=TYPE_PREFIX + "internal_error",
-        title="Internal error",
-        status=500,
-        detail="The service failed to handle this request; the failure has been logged.",
-        code="internal_error",
-        instance=instance,
-    )
 
 
 def _planner_errors_without_row(cls: type[PlanningError] = PlanningError) -> Iterator[type]:

@@ -42,9 +42,9 @@ from planner import Deadline, PlanningCancelledError, PlanningError
 from service.app.runtime import Runtime, check_api_key
 from service.app.validation import LARGE_BODY_BYTES, json_body
 from service.flows import sessions
+from service.problems.bodies import problem_for
 from service.problems.errors import ServiceError, ShuttingDownError, UnauthorizedError
 from service.problems.handlers import validation_problem
-from service.problems.table import problem_for
 from service.schemas import Problem
 from service.schemas.streaming import (
     ObservationMessage,

@@ -39,52 +39,13 @@ from service.store.base import (
 )
 from service.store.batches import SingleAccept, check_owner_bounds, check_same_id
 from service.store.snapshot_checks import first_refusal, refusal_since
+from service.store.sqlite_connection import BUSY_TIMEOUT_MS, connect, open_failure
 from service.store.sqlite_file import FileIdentity, WriteTurns, opening, set_aside_leftovers
 from service.store.sqlite_intents import IntentRows
-from service.store.sqlite_schema import check_shape, upgrade
 
 __all__ = ["SQLiteStore"]
 
 _log = logging.getLogger("skyroute.store")
-_BUSY_TIMEOUT_MS = 10_000
-_SCHEMA = (
-    "CREATE TABLE IF NOT EXISTS maps (map_id TEXT PRIMARY KEY, document BLOB NOT NULL)",
-    "CREATE TABLE IF NOT EXISTS intents ("
-    " map_id TEXT NOT NULL, intent_id TEXT NOT NULL, expires_at_s REAL NOT NULL,"
-    " document BLOB NOT NULL, PRIMARY KEY (map_id, intent_id))",
-    "CREATE INDEX IF NOT EXISTS intents_by_expiry ON intents (map_id, expires_at_s)",
-)
-_NOT_A_DATABASE = {"SQLITE_NOTADB", "SQLITE_CORRUPT"}
-
-
-def _connect(path: Path) -> sqlite3.Connection:
-    """A connection to the file, its schema checked (nothing written first), then made."""
-    db = sqlite3.connect(
-        path, timeout=_BUSY_TIMEOUT_MS / 1e3, isolation_level=None, check_same_thread=False
-    )
-    try:
-        db.execute(f"PRAGMA busy_timeout = {_BUSY_TIMEOUT_MS}")
-        check_shape(db, path.name)
-        db.execute("PRAGMA journal_mode = WAL")
-        db.execute("PRAGMA synchronous = NORMAL")
-        for statement in _SCHEMA:
-            db.execute(statement)
-        upgrade(db)
-    except BaseException:
-        db.close()
-        raise
-    return db
-
-
-def _open_failure(path: Path, error: OSError | sqlite3.Error) -> StoreUnavailableError:
-    name = path.name
-    if getattr(error, "sqlite_errorname", None) in _NOT_A_DATABASE:
-        return StoreUnavailableError(
-            f"the state file {name} is not a SQLite database ({error}): "
-            "move it away and start again"
-        )
-    detail = error.strerror if isinstance(error, OSError) else str(error)
-    return StoreUnavailableError(f"the state file {name} cannot be opened ({detail})")
 
 
 class SQLiteStore(SingleAccept):
@@ -109,11 +70,11 @@ class SQLiteStore(SingleAccept):
             with opening(path):
                 for leftover in set_aside_leftovers(path):
                     _log.warning("%s was left by a removed state file: set aside", leftover)
-                self._db = _connect(path)
+                self._db = connect(path)
                 self._identity = FileIdentity.of(path)
-                self._turns = WriteTurns(path, _BUSY_TIMEOUT_MS / 1e3)
+                self._turns = WriteTurns(path, BUSY_TIMEOUT_MS / 1e3)
         except (OSError, sqlite3.Error) as error:
-            raise _open_failure(path, error) from error
+            raise open_failure(path, error) from error
         self._lock = threading.Lock()
 
     def get_map(self, map_id: str) -> bytes | None:

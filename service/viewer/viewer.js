@@ -4,12 +4,13 @@
 // Leaflet; every request goes to this service.
 import { closestApproach } from "./approach.js";
 import { crossingsOf } from "./crossings.js";
-import { describe, drawLegend, heightsOf, reaches, styleOf } from "./heights.js";
+import { areaBounds, fromLatLng, obstacleRings, projection, toLatLng } from "./frame.js";
+import { describe, drawLegend, reaches, styleOf } from "./heights.js";
+import { COLOURS, figure, metricsTable } from "./metrics.js";
 import { alongPath, distanceTo, drawProfile, placeAt } from "./profile.js";
 import { replay } from "./replay.js";
+import { api, headers } from "./service.js";
 
-const COLOURS = { astar_apf: "#1a5fd0", astar: "#e8710a", apf: "#9334e6", astar_smooth: "#188038" };
-const EARTH_RADIUS_M = 6371008.8;
 const DRAW_ALL_UP_TO = 5000; // obstacles drawn as SVG, all at once; past it (a city) a canvas of the view
 const MAX_DRAWN = 15000; // the most obstacles a city's view draws
 const $ = (id) => document.getElementById(id);
@@ -19,26 +20,6 @@ const state = {
   summary: null, drawnGroup: null, profile: null,
 };
 
-// --- talking to the service ------------------------------------------------------------
-function headers() {
-  const result = { "Content-Type": "application/json", Accept: "application/json, application/problem+json" };
-  const key = $("api-key").value;
-  if (key) result["X-API-Key"] = key;
-  return result;
-}
-
-async function api(method, path, body) {
-  const response = await fetch(path, { method, headers: headers(), body: body ? JSON.stringify(body) : undefined });
-  const data = await response.json().catch(() => null);
-  if (!response.ok) {
-    const problem = data || {};
-    const error = new Error(`${problem.detail || response.statusText} (${problem.code || response.status})`);
-    error.problem = problem;
-    throw error;
-  }
-  return data;
-}
-
 function say(text, isError = false) {
   const status = $("status");
   status.textContent = text;
@@ -46,57 +27,6 @@ function say(text, isError = false) {
 }
 
 // --- the map ---------------------------------------------------------------------------
-const toLatLng = (point) => L.latLng(point[1], point[0]); // local: (y, x); GeoJSON: (lat, lon)
-const fromLatLng = (latlng) => [latlng.lng, latlng.lat];
-
-function projection(doc, geographic) {
-  if (!geographic) return { forward: (p) => [p[0], p[1]], inverse: (p) => [p[0], p[1]] };
-  let lonMin = Infinity, lonMax = -Infinity, latMin = Infinity, latMax = -Infinity; // no spread: a city has millions
-  for (const f of doc.features) {
-    forEachRing(f.geometry, (ring) => ring.forEach((p) => {
-      lonMin = Math.min(lonMin, p[0]); lonMax = Math.max(lonMax, p[0]); latMin = Math.min(latMin, p[1]); latMax = Math.max(latMax, p[1]);
-    }));
-  }
-  const lon0 = (lonMin + lonMax) / 2, lat0 = (latMin + latMax) / 2;
-  const kx = (Math.PI / 180) * EARTH_RADIUS_M * Math.cos((lat0 * Math.PI) / 180), ky = (Math.PI / 180) * EARTH_RADIUS_M;
-  return { forward: (p) => [(p[0] - lon0) * kx, (p[1] - lat0) * ky], inverse: (p) => [p[0] / kx + lon0, p[1] / ky + lat0] };
-}
-
-function forEachRing(geometry, visit) {
-  if (!geometry) return;
-  if (geometry.type === "Polygon") geometry.coordinates.forEach(visit);
-  if (geometry.type === "MultiPolygon") geometry.coordinates.forEach((poly) => poly.forEach(visit));
-}
-
-function obstacleRings(doc, geographic) {
-  // [{id, kind, rings: [[x, y], ...][], base, top, active}] in the map's frame, with their heights
-  if (!geographic) {
-    return (doc.obstacles || []).map((o, i) => {
-      const kind = o.kind || "building";
-      return { id: o.id ?? String(i), kind, rings: [o.polygon, ...(o.holes || [])], ...heightsOf(o, kind, doc, false) };
-    });
-  }
-  const result = [];
-  doc.features.forEach((f, i) => {
-    const rings = [];
-    forEachRing(f.geometry, (ring) => rings.push(ring));
-    const kind = (f.properties || {}).kind === "no_fly" ? "no_fly" : "building";
-    if (rings.length) result.push({ id: String(f.id ?? i), kind, rings, ...heightsOf(f, kind, doc, true) });
-  });
-  return result;
-}
-
-function areaBounds(doc, obstacles) {
-  if (!state.geographic) {
-    const [x0, y0, x1, y1] = doc.bounds;
-    return L.latLngBounds([y0, x0], [y1, x1]);
-  }
-  if (doc.bbox) return L.latLngBounds([doc.bbox[1], doc.bbox[0]], [doc.bbox[3], doc.bbox[2]]);
-  const bounds = L.latLngBounds([]);
-  for (const o of obstacles) for (const p of o.rings[0]) bounds.extend(toLatLng(p));
-  return bounds;
-}
-
 function show(doc, ref, summary) {
   state.doc = doc;
   state.ref = ref;
@@ -108,9 +38,9 @@ function show(doc, ref, summary) {
   const map = L.map("map", { crs, minZoom: -6, maxZoom: 22, zoomSnap: 0.25, attributionControl: false });
   state.leaflet = map;
   const obstacles = obstacleRings(doc, state.geographic);
-  map.fitBounds(areaBounds(doc, obstacles), { padding: [12, 12] }); // a view before any layer
+  map.fitBounds(areaBounds(doc, obstacles, state.geographic), { padding: [12, 12] }); // a view before any layer
   if (!state.geographic) {
-    L.rectangle(areaBounds(doc, obstacles), { color: "#9aa0a6", weight: 1, fill: false, interactive: false }).addTo(map);
+    L.rectangle(areaBounds(doc, obstacles, state.geographic), { color: "#9aa0a6", weight: 1, fill: false, interactive: false }).addTo(map);
   }
   state.obstacles = obstacles.map(withBoxes);
   const drawn = L.featureGroup().addTo(map);
@@ -250,7 +180,7 @@ async function plan() {
     }
     state.plan = result;
     draw(result, paths);
-    table(result);
+    metricsTable(result);
     profile(result);
     $("replay").disabled = false;
     say(result.reached ? "Planned. Click a new start to plan again." : `The plan stopped short of the goal (${result.status}) after ${result.metrics.length_m.toFixed(0)} m.`);
@@ -285,24 +215,6 @@ function draw(result, paths) {
   }
   marker(state.start, "#188038", "start");
   marker(state.goal, "#c5221f", "goal");
-}
-
-const figure = (value, digits = 2) => (value === null || value === undefined ? "-" : Number(value).toFixed(digits));
-
-function table(result) {
-  const rows = [[result.algorithm, result.status, result.metrics]];
-  for (const [name, baseline] of Object.entries(result.baselines)) rows.push([name, baseline.status || (baseline.error ? baseline.error.code : "failed"), baseline.metrics]);
-  const body = $("metrics").querySelector("tbody");
-  body.replaceChildren(...rows.map(([name, status, m]) => {
-    const row = document.createElement("tr");
-    row.dataset.algorithm = name;
-    // a run that stops short (apf in a local minimum) has no length or flight time to the goal
-    const toGoal = (value, digits) => (status === "reached" ? figure(value, digits) : "-");
-    const cells = m ? [toGoal(m.length_m), figure(m.min_clearance_m), figure(m.mean_clearance_m), m.waypoint_count, toGoal(m.flight_time_s, 1), figure(m.planning_ms, 1)] : ["-", "-", "-", "-", "-", "-"];
-    row.innerHTML = `<td><span class="swatch" style="background:${COLOURS[name] || "#5f6368"}"></span>${name}</td><td>${status}</td>` + cells.map((c) => `<td>${c}</td>`).join("");
-    return row;
-  }));
-  $("metrics").hidden = false;
 }
 
 // --- the height profile: beside the map, a place on it marked on the map and back --------

@@ -6,7 +6,7 @@ import pytest
 
 from planner import PlanningTimeoutError, PointNotJoinedError
 from service.flows import planning
-from service.problems.table import problem_for
+from service.problems.bodies import problem_for
 
 SQUARE = {
     "bounds": [0, 0, 100, 100],

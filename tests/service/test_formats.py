@@ -11,7 +11,8 @@ import pytest
 from pymavlink import mavwp
 
 from service.exports import mission_items
-from service.exports.formats import QGCVehicle, geojson_feature, qgc_plan, qgc_wpl
+from service.exports.formats import QGCVehicle, qgc_plan, qgc_wpl
+from service.exports.geojson import geojson_feature
 
 # Three points in Hamburg: lon east, lat north.
 LON = np.array([9.99, 10.0, 10.01])

@@ -11,8 +11,9 @@ import service.problems.http_errors
 import service.problems.track_errors
 from planner import Algorithm, PlanningCancelledError, PlanningError, PlanStatus
 from service.problems import table as problems
+from service.problems.bodies import problem_for
 from service.problems.openapi import problem_responses
-from service.problems.table import KINDS, kind_for, problem_for
+from service.problems.table import KINDS, kind_for
 
 
 def test_every_code_of_the_table_is_documented_in_the_openapi_document(client):
