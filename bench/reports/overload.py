@@ -92,9 +92,10 @@ def overload_section(results: OverloadResults) -> list[str]:
         "",
         *_hostile_section(results.hostile),
         "Hostile requests (memory and CPU bombs, the 20,000-sliver map, a 2 km maze, a batch of",
-        "100 pairs, a disconnecting client, bodies that trickle in, streams that wait) are an",
-        "end-to-end test that prints its figures: `pytest tests/e2e/test_hostile_requests.py -s`",
-        "(uvicorn under `RLIMIT_AS`).",
+        "100 pairs) are an end-to-end test that prints its figures:",
+        "`pytest tests/e2e/test_hostile_requests.py -s` (uvicorn under `RLIMIT_AS`); hostile",
+        "clients (a disconnecting client, bodies that trickle in, streams that wait) are",
+        "`tests/e2e/test_hostile_clients.py`'s.",
         "",
     ]
 

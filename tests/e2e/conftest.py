@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -15,6 +16,9 @@ from typing import Any
 
 import httpx
 import pytest
+
+from tests.e2e.limited_server import CACHE_BYTES, DEADLINE_S, limit_memory
+from tests.e2e.viewer_page import ARGS, CHROMIUM, TIMEOUT_MS
 
 STARTUP_TIMEOUT_S = 120.0  # a cold numba cache compiles every kernel before /readyz
 ROOT = Path(__file__).resolve().parents[2]
@@ -101,3 +105,44 @@ def start_uvicorn_process() -> Callable[..., AbstractContextManager[tuple[str, A
 def server() -> Iterator[str]:
     with uvicorn_server() as base:
         yield base
+
+
+@pytest.fixture(scope="module")
+def limited_server(start_uvicorn_process) -> Iterator[tuple[str, subprocess.Popen[bytes]]]:
+    """The hostile tests' server (:mod:`tests.e2e.limited_server`): its URL and its process."""
+    env = {
+        "SKYROUTE_CACHE_BYTES": str(CACHE_BYTES),
+        "SKYROUTE_PLANNING_DEADLINE_S": str(DEADLINE_S),
+        "SKYROUTE_PLANNING_THREADS": "2",
+    }
+    with start_uvicorn_process(env, preexec_fn=limit_memory) as (base, process):
+        yield base, process
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    """Debian's chromium, headless, launched by playwright (skipped where it is missing)."""
+    if shutil.which(CHROMIUM) is None:
+        pytest.skip(f"{CHROMIUM} is missing: apt-get install -y chromium (.ci/run does)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        launched = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield launched
+        launched.close()
+
+
+@pytest.fixture
+def page(browser, server) -> Iterator[Any]:
+    """The viewer opened on the module's server; no page error or console error may be left."""
+    context = browser.new_context(viewport={"width": 1500, "height": 900})
+    opened = context.new_page()
+    opened.set_default_timeout(TIMEOUT_MS)
+    errors: list[str] = []
+    opened.on("pageerror", lambda error: errors.append(str(error)))
+    opened.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    opened.goto(server + "/")
+    opened.errors = errors  # a test that expects a failed request removes its message
+    yield opened
+    context.close()
+    assert not errors, errors

@@ -3,71 +3,26 @@
 Issue 20's hostile extents too: a volume past F3548's 10,000 vertices, 200 volumes at once or
 one after another, a circle of 10,000 km, a polygon round the world, a query over them.
 
-The server runs with an address-space limit (RLIMIT_AS) as a safety net, a 64 MiB cache and a
-3 s deadline. Each request must be answered (never a 500, never a dropped connection) within
-its deadline plus a margin, and the server's peak RSS must stay within the cache budget plus
-512 MiB of its RSS after warm-up. A client that goes away has its work cancelled. Hostile
-clients hold no planning place: ten connections that send the headers and then trickle their
-body (from another loopback address, another client), ten realtime streams that wait between
-their events; meanwhile a plan on the demo map is answered 200 and ``/readyz`` stays 200.
+The server (:mod:`tests.e2e.limited_server`) runs under an address-space limit, with a 64 MiB
+cache and a 3 s deadline. Each request must be answered (never a 500, never a dropped
+connection) within its deadline plus a margin, and the server's peak RSS must stay within the
+cache budget plus 512 MiB of its RSS after warm-up. The clients that hold on (a body that
+trickles, a stream that waits, a client that leaves) are test_hostile_clients.py's.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import re
-import resource
-import socket
-import subprocess
 import time
-from collections.abc import Iterator
-from contextlib import ExitStack
-from pathlib import Path
 
 import httpx
-import pytest
 
-CACHE_BYTES = 64 * 1024 * 1024
-DEADLINE_S = 3.0
-# The issue's bound is deadline + 1 s (bench/suites/service.py measures it); here a loose bound
-# that catches a request the deadline does not stop, on two cores shared with other work.
-MARGIN_S = 5.0
-ADDRESS_SPACE = 12 * 1024**3  # numba and BLAS reserve a lot of address space; RSS is checked
-
-
-def _limit_memory() -> None:
-    resource.setrlimit(resource.RLIMIT_AS, (ADDRESS_SPACE, ADDRESS_SPACE))
-
-
-def _status_kib(pid: int, field: str) -> int:
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith(field + ":"):
-            return int(line.split()[1])
-    raise AssertionError(f"{field} not in /proc/{pid}/status")
-
-
-@pytest.fixture(scope="module")
-def limited_server(start_uvicorn_process) -> Iterator[tuple[str, subprocess.Popen[bytes]]]:
-    env = {
-        "SKYROUTE_CACHE_BYTES": str(CACHE_BYTES),
-        "SKYROUTE_PLANNING_DEADLINE_S": str(DEADLINE_S),
-        "SKYROUTE_PLANNING_THREADS": "2",
-    }
-    with start_uvicorn_process(env, preexec_fn=_limit_memory) as (base, process):
-        yield base, process
+from tests.e2e.limited_server import CACHE_BYTES, DEADLINE_S, MARGIN_S, status_kib
+from tests.e2e.limited_server import maze as maze_of
 
 
 def _triangle(size_m: float) -> list[list[float]]:
     return [[-size_m, -size_m], [size_m, -size_m], [0, size_m]]
-
-
-def _maze(first_x: int = 20) -> dict:
-    """98 walls of 2 km, alternately open at the bottom and the top: a 194 km path."""
-    walls = [{"polygon": [[x, 0 if k % 2 else 8], [x + 2, 0 if k % 2 else 8],
-                          [x + 2, 1992 if k % 2 else 2000], [x, 1992 if k % 2 else 2000]]}
-             for k, x in enumerate(range(first_x, first_x + 1960, 20))]  # fmt: skip
-    return {"bounds": [0, 0, 2000, 2000], "obstacles": walls}
 
 
 def _hostile_requests() -> list[tuple[str, str, dict]]:
@@ -76,7 +31,7 @@ def _hostile_requests() -> list[tuple[str, str, dict]]:
                   for i in range(40)]  # fmt: skip
     slivers_20k = [{"polygon": [[0, i * 0.1], [2000, i * 0.1 + 1], [2000, i * 0.1 + 1.01]]}
                    for i in range(20_000)]  # fmt: skip
-    maze = _maze()
+    maze = maze_of()
     return [
         ("triangle 1e6 m", "/v1/maps",
          {"bounds": [0, 0, 100, 100], "obstacles": [{"polygon": _triangle(1e6)}]}),
@@ -99,7 +54,7 @@ def _hostile_requests() -> list[tuple[str, str, dict]]:
 
 def test_hostile_requests_are_answered_in_time_within_memory(limited_server):
     base, process = limited_server
-    baseline_kib = _status_kib(process.pid, "VmRSS")
+    baseline_kib = status_kib(process.pid, "VmRSS")
     with httpx.Client(base_url=base, timeout=60) as client:
         for name, path, body in _hostile_requests():
             started = time.monotonic()
@@ -110,136 +65,10 @@ def test_hostile_requests_are_answered_in_time_within_memory(limited_server):
             assert elapsed <= DEADLINE_S + MARGIN_S, (name, elapsed, response.text[:200])
             print(f"{name}: {response.status_code} in {elapsed:.2f} s")  # shown with -s
         assert client.get("/livez").status_code == 200
-    peak_kib = _status_kib(process.pid, "VmHWM")
+    peak_kib = status_kib(process.pid, "VmHWM")
     growth = (peak_kib - baseline_kib) * 1024
     print(f"peak RSS {peak_kib / 1024:.0f} MiB, {growth / 2**20:.0f} MiB over the warm server")
     assert growth <= CACHE_BYTES + 512 * 1024**2, f"RSS grew by {growth / 2**20:.0f} MiB"
-
-
-def _metric(base: str, name: str) -> float:
-    text = httpx.get(f"{base}/metrics", timeout=10).text
-    found = re.search(rf"^{re.escape(name)} ([0-9.e+-]+)$", text, re.MULTILINE)
-    return float(found.group(1)) if found else 0.0
-
-
-def _until(condition, what: str, bound_s: float = 30.0) -> None:
-    until = time.monotonic() + bound_s
-    while not condition():
-        assert time.monotonic() < until, what
-        time.sleep(0.02)
-
-
-IN_FLIGHT = "skyroute_planning_in_flight"
-CANCELLED = 'skyroute_rejections_total{code="cancelled"}'
-
-
-def test_a_client_that_goes_away_has_its_work_cancelled(limited_server):
-    """A batch of 100 plans on a maze no other test has built: far more work than its deadline.
-
-    It is not done before the client leaves: alone it runs into its 3 s deadline (as the in-time
-    test's batch does), and the client leaves as soon as the gauge shows it in flight. So the
-    only way it ends early is the cancellation; every wait is on a metric, and bounded.
-    """
-    base, _ = limited_server
-    port = int(base.rsplit(":", 1)[1])
-    pairs = [{"start": [5, 5], "goal": [1995, 1995 - i]} for i in range(100)]
-    body = json.dumps({"map": _maze(first_x=30), "pairs": pairs}).encode()
-    cancelled_before = _metric(base, CANCELLED)
-    with socket.create_connection(("127.0.0.1", port), timeout=10) as connection:
-        connection.sendall(
-            b"POST /v1/plan/batch HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-            + f"Content-Length: {len(body)}\r\n\r\n".encode()
-            + body
-        )
-        _until(lambda: _metric(base, IN_FLIGHT) >= 1, "the batch was never seen in flight")
-    _until(
-        lambda: _metric(base, CANCELLED) > cancelled_before,
-        "the work of a client that went away was not cancelled",
-        bound_s=DEADLINE_S + MARGIN_S,
-    )
-    _until(lambda: _metric(base, IN_FLIGHT) == 0, "the cancelled batch kept its place")
-
-
-HOSTILE_CLIENTS = 10
-PER_CLIENT = 4  # the default max_pending_bodies_per_client
-ATTACKER = "127.0.0.2"  # loopback answers on all of 127/8: another client to the service
-DEMO_PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
-
-
-def _status_of(connection: socket.socket) -> int:
-    head = b""
-    while b"\r\n" not in head:
-        chunk = connection.recv(4096)
-        assert chunk, "the connection closed without an answer"
-        head += chunk
-    return int(head.split(b" ", 2)[1])
-
-
-def _held_or_refused(base: str) -> float:
-    """Requests the server holds (body pending, or admitted) or refused as too many."""
-    held = ("skyroute_request_bodies_pending", "skyroute_planning_in_flight")
-    refused = 'skyroute_rejections_total{code="too_many_requests"}'
-    return sum(_metric(base, name) for name in (*held, refused))
-
-
-def _the_service_still_plans(base: str) -> None:
-    plan = httpx.post(f"{base}/v1/plan", json=DEMO_PLAN, timeout=60)
-    assert plan.status_code == 200, plan.text[:300]
-    assert httpx.get(f"{base}/readyz", timeout=10).status_code == 200
-
-
-def test_bodies_that_trickle_in_hold_no_planning_place(limited_server):
-    """Ten connections of one client send the headers of a 100 kB plan and one byte."""
-    base, _ = limited_server
-    port = int(base.rsplit(":", 1)[1])
-    head = (b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-            b"Content-Length: 100000\r\n\r\n{")  # fmt: skip
-    with ExitStack() as stack:
-        slow = []
-        for _ in range(HOSTILE_CLIENTS):
-            connection = socket.create_connection(
-                ("127.0.0.1", port), timeout=30, source_address=(ATTACKER, 0)
-            )
-            stack.enter_context(connection)
-            connection.sendall(head)
-            slow.append(connection)
-        _until(lambda: _held_or_refused(base) == HOSTILE_CLIENTS, "not every slow body arrived")
-        _the_service_still_plans(base)
-        assert _metric(base, "skyroute_request_bodies_pending") == PER_CLIENT
-        # beyond the bound per client: 429 at once; the others 408 after body_read_timeout_s
-        statuses = sorted(_status_of(connection) for connection in slow)
-    assert statuses == [408] * PER_CLIENT + [429] * (HOSTILE_CLIENTS - PER_CLIENT)
-    assert _metric(base, "skyroute_request_bodies_pending") == 0
-
-
-def _realtime_flight() -> bytes:
-    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    block = re.search(r"curl -N [^\n]*/v1/replan/stream.*?-d '(\{.*?\})'", text, re.S)
-    assert block, "the README has no curl -N example of /v1/replan/stream"
-    body = json.loads(block.group(1))
-    body["simulation"]["realtime"] = True  # the README's flight paced: 141 s of waiting
-    return json.dumps(body).encode()
-
-
-def test_streams_that_wait_between_events_hold_no_planning_place(limited_server):
-    base, _ = limited_server
-    port = int(base.rsplit(":", 1)[1])
-    body = _realtime_flight()
-    request = (b"POST /v1/replan/stream HTTP/1.1\r\nHost: x\r\nContent-Type: application/json"
-               + f"\r\nContent-Length: {len(body)}\r\n\r\n".encode() + body)  # fmt: skip
-    with ExitStack() as stack:
-        for _ in range(HOSTILE_CLIENTS):
-            connection = stack.enter_context(socket.create_connection(("127.0.0.1", port), 60))
-            connection.sendall(request)
-            received = b""
-            while b"event: plan" not in received:
-                chunk = connection.recv(65536)
-                assert chunk, received[:300]
-                received += chunk
-            assert received.startswith(b"HTTP/1.1 200"), received[:300]
-        _the_service_still_plans(base)
-        assert _metric(base, "skyroute_replan_streams_open") == HOSTILE_CLIENTS
-    _until(lambda: _metric(base, "skyroute_replan_streams_open") == 0, "the streams went on")
 
 
 LON0, LAT0 = 9.9937, 53.5511  # the georeferenced map's origin: extents are WGS84
@@ -294,7 +123,7 @@ def _hostile_extents() -> list[tuple[str, str, dict]]:
 
 def test_hostile_extents_are_answered_in_time_within_memory(limited_server):
     base, process = limited_server
-    baseline_kib = _status_kib(process.pid, "VmRSS")
+    baseline_kib = status_kib(process.pid, "VmRSS")
     with httpx.Client(base_url=base, timeout=60) as client:
         body = {"bounds": [0, 0, 200, 200], "obstacles": [], "origin": {"lon": LON0, "lat": LAT0}}
         map_id = client.post("/v1/maps", json=body).json()["map_id"]
@@ -312,6 +141,6 @@ def test_hostile_extents_are_answered_in_time_within_memory(limited_server):
     assert statuses["one volume of 10,001 vertices"][0] == 422  # the schema's vertex bound
     assert statuses["a polygon round the world"][0] == 422
     assert statuses["200 volumes of 49 vertices at once"][0] == 201
-    peak_kib = _status_kib(process.pid, "VmHWM")
+    peak_kib = status_kib(process.pid, "VmHWM")
     growth = (peak_kib - baseline_kib) * 1024
     assert growth <= CACHE_BYTES + 512 * 1024**2, f"RSS grew by {growth / 2**20:.0f} MiB"

@@ -1,4 +1,4 @@
-"""GeoJSON, QGroundControl .plan and QGC WPL 110 output, on a tiny hand-made path."""
+"""QGroundControl .plan and QGC WPL 110 output, on a tiny hand-made path."""
 
 from __future__ import annotations
 
@@ -10,66 +10,17 @@ import numpy as np
 import pytest
 from pymavlink import mavwp
 
-from service.exports import mission_items
 from service.exports.formats import QGCVehicle, qgc_plan, qgc_wpl
-from service.exports.geojson import geojson_feature
-
-# Three points in Hamburg: lon east, lat north.
-LON = np.array([9.99, 10.0, 10.01])
-LAT = np.array([53.55, 53.56, 53.555])
-ALTITUDE_M = 30.0
-SPEED_MPS = 5.0
-
-TAKEOFF, SPEED, WAYPOINT, LAND = 22, 178, 16, 21
-
-
-# --- GeoJSON ---------------------------------------------------------------------------------
-
-
-def test_geojson_feature_exact_structure() -> None:
-    coords = np.array([[0, 0], [30, 40], [30, 80]])
-    times = np.array([0.0, 12.5, 22.5])
-    feature = geojson_feature(coords, times, {"algorithm": "astar_apf", "length_m": 90.0})
-    assert feature == {
-        "type": "Feature",
-        "geometry": {"type": "LineString", "coordinates": [[0.0, 0.0], [30.0, 40.0], [30.0, 80.0]]},
-        "properties": {"algorithm": "astar_apf", "length_m": 90.0, "times": [0.0, 12.5, 22.5]},
-    }
-    coordinates = feature["geometry"]["coordinates"]
-    assert len(coordinates) == len(feature["properties"]["times"])
-    assert all(type(value) is float for point in coordinates for value in point)
-    assert all(type(value) is float for value in feature["properties"]["times"])
-
-
-def test_geojson_feature_is_json_and_leaves_properties_alone() -> None:
-    properties = {"map_id": "abc"}
-    feature = geojson_feature(np.column_stack([LON, LAT]), [0.0, 1.0, 2.0], properties)
-    assert properties == {"map_id": "abc"}
-    assert json.loads(json.dumps(feature, allow_nan=False)) == feature
-    assert feature["geometry"]["coordinates"][1] == [10.0, 53.56]  # lon, lat as RFC 7946
-
-
-@pytest.mark.parametrize(
-    ("coords", "times", "properties", "message"),
-    [
-        ([[0, 0]], [0.0], {}, "at least 2 points"),
-        ([0, 1, 2], [0.0, 1.0, 2.0], {}, "shape"),
-        ([[0, 0, 0, 0], [1, 1, 1, 1]], [0.0, 1.0], {}, "shape"),  # 2 or 3 positions
-        ([[0, 0], [1, 1]], [0.0], {}, "one time per point"),
-        ([[0, 0], [1, math.nan]], [0.0, 1.0], {}, "coords must be finite"),
-        ([[0, 0], [1, 1]], [0.0, math.inf], {}, "times_s must be finite"),
-        ([[0, 0], [1, 1]], [1.0, 0.5], {}, "non-decreasing"),
-        ([[0, 0], [1, 1]], [-1.0, 0.5], {}, "non-negative"),
-        ([[0, 0], [1, 1]], [0.0, 1.0], {"times": []}, "'times'"),
-        ([["a", "b"], [1, 1]], [0.0, 1.0], {}, "array of numbers"),
-    ],
+from tests.service.mission_paths import (
+    ALTITUDE_M,
+    LAND,
+    LAT,
+    LON,
+    SPEED,
+    SPEED_MPS,
+    TAKEOFF,
+    WAYPOINT,
 )
-def test_geojson_feature_rejects_bad_input(
-    coords: object, times: object, properties: dict[str, object], message: str
-) -> None:
-    with pytest.raises(ValueError, match=message):
-        geojson_feature(coords, times, properties)  # type: ignore[arg-type]
-
 
 # --- QGroundControl .plan --------------------------------------------------------------------
 
@@ -238,75 +189,3 @@ def test_two_points_fly_takeoff_then_land() -> None:
     items = qgc_plan([10.0, 10.1], [53.5, 53.6], 30.0, 5.0)["mission"]["items"]
     assert [item["command"] for item in items] == [TAKEOFF, SPEED, LAND]
     assert (items[-1]["params"][4], items[-1]["params"][5]) == (53.6, 10.1)
-
-
-# --- waits (two consecutive points at one position) -----------------------------------------
-
-LOITER = 19
-# Start, a wait of 6 s at the second point, a wait of 2.5 s at the goal before landing.
-WAIT_LON = np.array([9.99, 10.0, 10.0, 10.01, 10.01])
-WAIT_LAT = np.array([53.55, 53.56, 53.56, 53.555, 53.555])
-WAIT_TIMES = np.array([0.0, 5.0, 11.0, 16.0, 18.5])
-
-
-def test_hold_times_fold_runs_and_sum_their_durations() -> None:
-    lon, lat, hold = mission_items.hold_times(WAIT_LON, WAIT_LAT, WAIT_TIMES)
-    assert lon.tolist() == [9.99, 10.0, 10.01]
-    assert lat.tolist() == [53.55, 53.56, 53.555]
-    assert hold.tolist() == [0.0, 6.0, 2.5]
-    none = mission_items.hold_times(LON, LAT, [0.0, 1.0, 2.0])[2]
-    assert none.tolist() == [0.0, 0.0, 0.0]
-
-
-@pytest.mark.parametrize(
-    ("times", "message"),
-    [([0.0, 1.0], "one time per point"), ([0.0, 2.0, 1.0], "non-decreasing")],
-)
-def test_hold_times_reject_bad_times(times: list[float], message: str) -> None:
-    with pytest.raises(ValueError, match=message):
-        qgc_plan(LON, LAT, ALTITUDE_M, SPEED_MPS, times_s=times)
-
-
-def test_qgc_plan_writes_waits_as_loiter_time_items() -> None:
-    items = qgc_plan(WAIT_LON, WAIT_LAT, ALTITUDE_M, SPEED_MPS, times_s=WAIT_TIMES)["mission"][
-        "items"
-    ]
-    assert [item["command"] for item in items] == [TAKEOFF, SPEED, LOITER, LOITER, LAND]
-    assert items[2]["params"] == [6.0, 0.0, 0.0, None, 53.56, 10.0, 30.0]
-    assert items[3]["params"] == [2.5, 0.0, 0.0, None, 53.555, 10.01, 30.0]
-    assert items[4]["params"][4:] == [53.555, 10.01, 0.0]
-    assert [item["doJumpId"] for item in items] == [1, 2, 3, 4, 5]
-
-
-def test_a_wait_at_the_start_comes_after_the_takeoff() -> None:
-    items = qgc_plan([9.99, 9.99, 10.0], [53.55, 53.55, 53.56], 30.0, 5.0, times_s=[0, 4, 9])[
-        "mission"
-    ]["items"]
-    assert [item["command"] for item in items] == [TAKEOFF, SPEED, LOITER, LAND]
-    assert items[2]["params"][:1] + items[2]["params"][4:6] == [4.0, 53.55, 9.99]
-
-
-def test_without_times_a_repeated_point_stays_a_waypoint() -> None:
-    items = qgc_plan(WAIT_LON, WAIT_LAT, ALTITUDE_M, SPEED_MPS)["mission"]["items"]
-    assert LOITER not in [item["command"] for item in items]
-
-
-def test_qgc_wpl_with_waits_loads_with_pymavlink(tmp_path: Path) -> None:
-    path = tmp_path / "waits.waypoints"
-    path.write_text(qgc_wpl(WAIT_LON, WAIT_LAT, 25.0, 6.0, times_s=WAIT_TIMES))
-    loader = mavwp.MAVWPLoader()
-    assert loader.load(str(path)) == 6  # home, takeoff, speed, 2 loiters, land
-    items = [loader.wp(i) for i in range(loader.count())]
-    assert [w.command for w in items] == [WAYPOINT, TAKEOFF, SPEED, LOITER, LOITER, LAND]
-    loiters = items[3:5]
-    assert [w.param1 for w in loiters] == [6.0, 2.5]
-    assert [w.x for w in loiters] == pytest.approx([53.56, 53.555], abs=1e-8)
-    assert [w.y for w in loiters] == pytest.approx([10.0, 10.01], abs=1e-8)
-    assert [w.z for w in loiters] == [25.0, 25.0]
-
-
-def test_geojson_keeps_a_wait_as_two_points_with_their_times() -> None:
-    feature = geojson_feature(np.column_stack([WAIT_LON, WAIT_LAT]), WAIT_TIMES, {})
-    coordinates = feature["geometry"]["coordinates"]
-    assert coordinates[1] == coordinates[2] == [10.0, 53.56]
-    assert feature["properties"]["times"][1:3] == [5.0, 11.0]

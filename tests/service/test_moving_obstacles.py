@@ -1,4 +1,10 @@
-"""Moving obstacles in POST /v1/plan and /v1/plan/batch: the track contract, limits and answers."""
+"""Moving obstacles in POST /v1/plan and /v1/plan/batch: plans that keep their separation.
+
+Every plan keeps its separation from every mover at every instant, waits where it must (two
+waypoints at one position, a loiter item in missions), reads positions on GeoJSON maps as
+lon/lat, and flies under a mover above its heights. The track contract (bad tracks, limits) is
+test_track_contract.py's.
+"""
 
 from __future__ import annotations
 
@@ -11,168 +17,7 @@ import pytest
 from planner import TimedPath, Track
 from planner.geometry.geo import LocalFrame
 from planner.moving.separation import closest_approach
-
-ORIGIN = {"lon": 9.99, "lat": 53.55}
-OPEN_MAP = {"bounds": [0, 0, 200, 100], "resolution_m": 1.0, "obstacles": []}
-START, GOAL = [10.0, 50.0], [190.0, 50.0]
-
-
-def _body(*obstacles, **extra):
-    return {"map": OPEN_MAP, "start": START, "goal": GOAL, "moving_obstacles": list(obstacles)}
-
-
-def _problem(client, body, status=422, path="/v1/plan"):
-    response = client.post(path, json=body)
-    assert response.status_code == status, response.text
-    assert response.headers["content-type"] == "application/problem+json"
-    return response.json()
-
-
-# --- bad tracks: one stable code each, never a 500 -------------------------------------------
-
-
-@pytest.mark.parametrize(
-    ("obstacle", "code", "field"),
-    [
-        (
-            {"id": "a", "radius_m": 1.0, "samples": [
-                {"t": 0.0, "position": [50, 50]}, {"t": 0.0, "position": [60, 50]}]},
-            "track_times_not_increasing",
-            "moving_obstacles[0].samples",
-        ),
-        (
-            {"id": "a", "radius_m": 1.0, "samples": [
-                {"t": 5.0, "position": [50, 50]}, {"t": 2.0, "position": [60, 50]}]},
-            "track_times_not_increasing",
-            "moving_obstacles[0].samples",
-        ),
-        (
-            {"id": "a", "radius_m": 0.0, "position": [50, 50], "velocity": [1, 0]},
-            "track_radius_not_positive",
-            "moving_obstacles[0].radius_m",
-        ),
-        (
-            {"id": "a", "radius_m": -2.0, "samples": [{"t": 0.0, "position": [50, 50]}]},
-            "track_radius_not_positive",
-            "moving_obstacles[0].radius_m",
-        ),
-        (
-            {"id": "a", "radius_m": 1.0, "position": [50, 50], "velocity": [151.0, 0.0]},
-            "track_too_fast",
-            "moving_obstacles[0]",
-        ),
-        (
-            {"id": "a", "radius_m": 1.0, "samples": [
-                {"t": 0.0, "position": [0, 50]}, {"t": 1.0, "position": [200, 50]}]},
-            "track_too_fast",
-            "moving_obstacles[0]",
-        ),
-        (
-            {"id": "a", "radius_m": 1.0, "samples": [
-                {"t": 0.0, "position": [50, 50]}, {"t": 100.0, "position": [1250, 50]}]},
-            "track_outside_map",
-            "moving_obstacles[0].samples[1].position",
-        ),
-        (
-            {"id": "a", "radius_m": 1.0, "position": [50, -1001], "velocity": [0, 0]},
-            "track_outside_map",
-            "moving_obstacles[0].position",
-        ),
-    ],
-)  # fmt: skip
-def test_a_bad_track_is_a_problem_with_its_own_code(client, obstacle, code, field):
-    problem = _problem(client, _body(obstacle))
-    assert (problem["code"], problem["field"], problem["obstacle_id"]) == (code, field, "a")
-    assert problem["status"] == 422 and problem["type"].endswith(code)
-
-
-@pytest.mark.parametrize(
-    ("obstacle", "message"),
-    [
-        ({"id": "a", "radius_m": 1.0}, "either 'samples' or"),
-        ({"id": "a", "radius_m": 1.0, "position": [5, 5]}, "needs both"),
-        ({"id": "a", "radius_m": 1.0, "velocity": [5, 5]}, "needs both"),
-        (
-            {"id": "a", "radius_m": 1.0, "samples": [{"t": 0, "position": [5, 5]}],
-             "velocity": [1, 1]},
-            "either 'samples' or",
-        ),
-        ({"id": "a", "radius_m": 1.0, "samples": []}, "at least 1"),
-        ({"id": "", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0]}, "at least 1"),
-        ({"id": "a", "radius_m": "1", "position": [5, 5], "velocity": [0, 0]}, "valid number"),
-        ({"id": "a", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0], "z_min_m": 60,
-          "z_max_m": 60}, "z_max_m must be above z_min_m"),
-        ({"id": "a", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0], "z_min_m": -5},
-         "greater than or equal to 0"),
-    ],
-)  # fmt: skip
-def test_a_malformed_track_is_a_validation_problem(client, obstacle, message):
-    problem = _problem(client, _body(obstacle))
-    assert problem["code"] == "validation_error"
-    assert problem["field"].startswith("moving_obstacles[0]")
-    assert message in problem["detail"]
-
-
-@pytest.mark.parametrize(
-    "raw",
-    [
-        '{"id": "a", "radius_m": NaN, "position": [5, 5], "velocity": [0, 0]}',
-        '{"id": "a", "radius_m": 1, "position": [5, 5], "velocity": [Infinity, 0]}',
-        '{"id": "a", "radius_m": 1, "samples": [{"t": -Infinity, "position": [5, 5]}]}',
-    ],
-)
-def test_non_finite_track_values_are_rejected(client, raw):
-    text = (
-        '{"map": {"bounds": [0, 0, 200, 100]}, "start": [10, 50], "goal": [190, 50], '
-        f'"moving_obstacles": [{raw}]}}'
-    )
-    response = client.post("/v1/plan", content=text, headers={"content-type": "application/json"})
-    assert response.status_code == 422, response.text
-    assert response.json()["code"] == "non_finite_number"
-    assert response.json()["field"].startswith("moving_obstacles[0]")
-
-
-def test_limits_come_from_the_settings(make_client):
-    still = {"radius_m": 1.0, "position": [50, 50], "velocity": [0, 0]}
-    samples = [{"t": float(t), "position": [50 + t, 50]} for t in range(4)]
-    with make_client(max_tracks=2, max_track_samples=3, max_track_speed_mps=5.0) as small:
-        problem = _problem(small, _body(*({"id": f"m{i}", **still} for i in range(3))))
-        assert (problem["code"], problem["field"]) == ("too_many_tracks", "moving_obstacles")
-        assert "3, more than the limit of 2" in problem["detail"]
-        problem = _problem(small, _body({"id": "long", "radius_m": 1.0, "samples": samples}))
-        assert problem["code"] == "too_many_track_samples"
-        assert problem["field"] == "moving_obstacles[0].samples"
-        fast = {"id": "f", "radius_m": 1.0, "position": [50, 50], "velocity": [3.0, 4.01]}
-        assert _problem(small, _body(fast))["code"] == "track_too_fast"
-    with make_client(track_extent_margin_m=0.0) as strict:
-        outside = {"id": "o", "radius_m": 1.0, "position": [200.5, 50], "velocity": [0, 0]}
-        assert _problem(strict, _body(outside))["code"] == "track_outside_map"
-
-
-def test_duplicate_ids_are_refused(client):
-    still = {"radius_m": 1.0, "position": [50, 50], "velocity": [0, 0]}
-    problem = _problem(client, _body({"id": "x", **still}, {"id": "x", **still}))
-    assert (problem["code"], problem["field"]) == ("duplicate_track_id", "moving_obstacles[1].id")
-
-
-def test_a_batch_with_a_bad_track_is_refused_before_any_pair_is_planned(client):
-    body = {
-        "map": OPEN_MAP,
-        "pairs": [{"start": START, "goal": GOAL}],
-        "moving_obstacles": [{"id": "a", "radius_m": 0.0, "position": [5, 5], "velocity": [0, 0]}],
-    }
-    problem = _problem(client, body, path="/v1/plan/batch")
-    assert problem["code"] == "track_radius_not_positive"
-
-
-def test_the_openapi_documents_the_track_codes(client):
-    spec = client.get("/openapi.json").json()
-    described = spec["paths"]["/v1/plan"]["post"]["responses"]["422"]["description"]
-    for code in ("track_times_not_increasing", "track_too_fast", "track_outside_map"):
-        assert code in described
-    request = spec["components"]["schemas"]["MovingObstacleIn"]
-    assert {"id", "radius_m", "samples", "position", "velocity", "t"} <= set(request["properties"])
-
+from tests.service.mover_requests import GOAL, OPEN_MAP, ORIGIN, START, body_with, problem_of
 
 # --- plans that keep their separation --------------------------------------------------------
 
@@ -181,6 +26,8 @@ CROSSING = {
     "radius_m": 3.0,
     "samples": [{"t": 0.0, "position": [100.0, 0.0]}, {"t": 25.0, "position": [100.0, 100.0]}],
 }
+
+
 HEAD_ON = {"id": "uav-7", "radius_m": 0.5, "t": 0.0, "position": [190.0, 52.0],
            "velocity": [-4.0, 0.0]}  # fmt: skip
 
@@ -196,7 +43,7 @@ def _track(obstacle, frame=None):
 
 
 def test_a_plan_keeps_its_separation_from_every_mover_at_every_instant(client):
-    answer = client.post("/v1/plan", json=_body(CROSSING, HEAD_ON))
+    answer = client.post("/v1/plan", json=body_with(CROSSING, HEAD_ON))
     assert answer.status_code == 200, answer.text
     plan = answer.json()
     assert plan["reached"]
@@ -225,7 +72,7 @@ def test_a_plan_keeps_its_separation_from_every_mover_at_every_instant(client):
 
 
 def test_without_movers_the_separation_is_null_and_nothing_waits(client):
-    plan = client.post("/v1/plan", json=_body()).json()
+    plan = client.post("/v1/plan", json=body_with()).json()
     assert plan["metrics"]["min_separation_m"] is None
     assert plan["metrics"]["separations"] == [] and plan["metrics"]["wait_s"] == 0
 
@@ -272,7 +119,7 @@ def test_a_wait_is_two_waypoints_at_one_position_and_a_loiter_item_in_missions(c
 
 
 def test_a_vehicle_that_cannot_hover_never_waits(client):
-    body = {**_body(CROSSING), "uav": {"can_hover": False}}
+    body = {**body_with(CROSSING), "uav": {"can_hover": False}}
     response = client.post("/v1/plan", json=body)
     if response.status_code == 200:
         plan = response.json()
@@ -286,7 +133,7 @@ def test_a_vehicle_that_cannot_hover_never_waits(client):
 def test_an_unavoidable_conflict_is_no_safe_plan_with_the_obstacle_and_time(client):
     """A mover sits on the goal for ever: no plan can keep the separation."""
     squatter = {"id": "squatter", "radius_m": 2.0, "position": GOAL, "velocity": [0.0, 0.0]}
-    problem = _problem(client, _body(squatter))
+    problem = problem_of(client, body_with(squatter))
     assert problem["code"] == "no_safe_plan"
     assert problem["obstacle_id"] == "squatter"
     assert problem["time_s"] is not None and math.isfinite(problem["time_s"])
@@ -338,6 +185,8 @@ def test_a_batch_plans_every_pair_around_the_movers(client):
 # --- an endpoint no grid joins: the static route's code, not no_safe_plan ---------------------
 
 COURTYARD = [[10.5, 10.5], [12.9, 10.5], [12.9, 12.9], [10.5, 12.9]]  # no centre keeps 1.1 m
+
+
 YARD_MAP = {
     "bounds": [0, 0, 40, 40],
     "resolution_m": 1.0,
@@ -354,7 +203,7 @@ def test_a_point_in_a_courtyard_no_grid_reaches_is_not_joined(client, which, mov
     )
     crossing = {"id": "c", "radius_m": 1.0, "position": [30.0, 0.0], "velocity": [0.0, 2.0]}
     body = {"map": YARD_MAP, **ends, "moving_obstacles": [crossing] if moving else []}
-    problem = _problem(client, body)
+    problem = problem_of(client, body)
     assert (problem["code"], problem["field"]) == (f"{which}_not_joined", which)
 
 
@@ -371,15 +220,15 @@ HELI = {
 
 def test_a_helicopter_above_the_uav_s_heights_is_flown_under_and_one_at_them_avoided(client):
     envelope = {"altitude": {"min_m": 20, "max_m": 60, "cruise_m": 40}}
-    alone = client.post("/v1/plan", json={**_body(), "uav": envelope}).json()
+    alone = client.post("/v1/plan", json={**body_with(), "uav": envelope}).json()
     high = {**HELI, "z_min_m": 150.0, "z_max_m": 300.0}
-    under = client.post("/v1/plan", json={**_body(high), "uav": envelope}).json()
+    under = client.post("/v1/plan", json={**body_with(high), "uav": envelope}).json()
     assert under["waypoints"] == alone["waypoints"]  # at its level, as without the helicopter
     assert under["metrics"]["separations"] == []
     level = {**HELI, "z_min_m": 20.0, "z_max_m": 60.0}
-    met = client.post("/v1/plan", json={**_body(level), "uav": envelope}).json()
+    met = client.post("/v1/plan", json={**body_with(level), "uav": envelope}).json()
     (separation,) = met["metrics"]["separations"]
     assert separation["distance_m"] >= 0.5 + 0.6 + 5.0 - 1e-6
-    flat = client.post("/v1/plan", json=_body(high)).json()  # no envelope: every mover counts
+    flat = client.post("/v1/plan", json=body_with(high)).json()  # no envelope: every mover counts
     assert [s["obstacle_id"] for s in flat["metrics"]["separations"]] == ["heli"]
     assert flat["metrics"]["separations"][0]["distance_m"] >= 0.5 + 0.6 + 5.0 - 1e-6

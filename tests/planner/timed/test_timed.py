@@ -1,3 +1,9 @@
+"""Time-aware planning among movers: plans that keep their separation, wait, or say why not.
+
+Every plan is checked exactly: separation at every instant, static clearance, legal timing and
+waits. The safe intervals the search reads are test_safe_intervals.py's.
+"""
+
 import math
 
 import numpy as np
@@ -5,33 +11,17 @@ import pytest
 import shapely
 
 import planner.timed.search
-from planner import NoSafePlanError, PlannerConfig, TimedPath, Track, UAVConfig, build_map, plan
-from planner.core.config import Algorithm, CorridorConfig, GridSearch, TimeAwareConfig
+from planner import NoSafePlanError, PlannerConfig, Track, UAVConfig, build_map, plan
+from planner.core.config import Algorithm, CorridorConfig, TimeAwareConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import BeyondHorizonError, GoalUnreachableError, PlanningTimeoutError
-from planner.moving.movers import MoverPack, path_margin
 from planner.moving.separation import closest_approach
 from planner.problem.problem import PlanningProblem
 from planner.search.astar import astar_search
 from planner.search.corridor import corridor_search
 from planner.timed.pipeline import plan_timed
 from planner.timed.search import timed_search
-
-UAV = UAVConfig()
-REQUIRED = UAV.required_clearance_m
-CORRIDOR = [[(0, 0), (40, 0), (40, 2), (0, 2)], [(0, 9), (40, 9), (40, 11), (0, 11)]]
-
-
-def _search(city, start, goal, tracks, weight=None, corridor=None):
-    """The search alone; ``weight`` the potential's (``astar_apf``), else none (``astar``)."""
-    config = PlannerConfig(
-        algorithm=Algorithm.ASTAR if weight is None else Algorithm.ASTAR_APF,
-        potential_weight=weight or 0.0,
-        grid_search=GridSearch.FULL if corridor is None else GridSearch.CORRIDOR,
-        corridor=corridor or CorridorConfig(),
-    )
-    problem = PlanningProblem(city, start, goal, UAV, config, moving_obstacles=tuple(tracks))
-    return timed_search(problem, problem.packed_movers())
+from tests.planner.timed.search_alone import CORRIDOR, REQUIRED, UAV, search_alone
 
 
 def _assert_valid(result, city, tracks, uav=UAV):
@@ -90,7 +80,7 @@ def test_without_movers_near_it_is_the_static_astar(
         movers = [Track.constant_velocity("walled", 0.5, 0.0, (25.0, 25.0), (0.0, 0.0))]
         monkeypatch.setattr(planner.timed.search, "_static_search", None)
     weight = 20.0 if weighted else None
-    timed = _search(city, tuple(start), tuple(goal), movers, weight, corridor=corridor)
+    timed = search_alone(city, tuple(start), tuple(goal), movers, weight, corridor=corridor)
     assert timed.cells.tolist() == static.cells.tolist()
     assert timed.cost == static.cost
     length = np.hypot(*np.diff(timed.path.points, axis=0).T).sum()
@@ -230,48 +220,6 @@ def test_random_movers_keep_separation(seed, algorithm):
     _assert_valid(result, city, tracks)
 
 
-def test_kernel_margin_matches_the_closed_form():
-    rng = np.random.default_rng(3)
-    for _ in range(100):
-        times = np.cumsum(rng.uniform(0.0, 2.0, 5))
-        points = rng.uniform(-10, 10, (5, 2))
-        samples = [
-            (float(t), p)
-            for t, p in zip(
-                np.cumsum(rng.uniform(0.1, 3.0, 3)) - 1.0, rng.uniform(-10, 10, (3, 2)), strict=True
-            )
-        ]
-        track = Track.from_samples("r", 0.7, samples)
-        pack = MoverPack.of([track], 1.1)
-        margin, k, when = path_margin(*pack.arrays(), times, points, 0, len(times) - 1)
-        assert pack.margin(TimedPath(points, times)) == (margin, k, when)
-        distance, _ = closest_approach(TimedPath(points, times), track)
-        assert k == 0
-        assert margin == pytest.approx(distance - 1.8, abs=1e-9)
-
-
-def test_kernel_separations_match_the_closed_form():
-    from planner.moving.separation import separations
-
-    rng = np.random.default_rng(5)
-    for _ in range(50):
-        times = np.cumsum(rng.uniform(0.0, 2.0, int(rng.integers(1, 6))))
-        points = rng.uniform(-10, 10, (len(times), 2))
-        tracks = [
-            Track.from_samples(f"r{k}", 0.7, [(float(t), p) for t, p in zip(
-                np.cumsum(rng.uniform(0.1, 3.0, 3)) - 1.0, rng.uniform(-10, 10, (3, 2)),
-                strict=True,
-            )])
-            for k in range(3)
-        ]  # fmt: skip
-        path = TimedPath(points, times)
-        kernel = MoverPack.of(tracks, 1.1).separations(path)
-        reference = separations(path, tracks)
-        for ours, theirs in zip(kernel, reference, strict=True):
-            assert ours.obstacle_id == theirs.obstacle_id
-            assert ours.distance_m == pytest.approx(theirs.distance_m, abs=1e-9)
-
-
 def test_metrics_defaults_without_movers():
     city = build_map([], bounds=(0, 0, 10, 10))
     result = plan(city, (1.5, 1.5), (8.5, 8.5))
@@ -279,64 +227,6 @@ def test_metrics_defaults_without_movers():
     assert result.metrics.separations == ()
     assert result.metrics.wait_s == 0
     assert result.metrics.arrival_s == pytest.approx(result.times_s[-1])
-
-
-def test_safe_intervals_are_exact_on_a_tiny_grid():
-    from planner.core.types import Bounds
-    from planner.geometry.grid import Grid
-    from planner.timed.intervals import resolve, safe_intervals
-
-    grid = Grid.over(Bounds(0, 0, 3, 1), 1.0)
-    # along y = 0.5 at 1 m/s from x = -5: centre (1.5, 0.5) is within 1.6 m for |x - 1.5| < 1.6
-    mover = Track.constant_velocity("m", 0.5, 0.0, (-5.0, 0.5), (1.0, 0.0))
-    found = safe_intervals(MoverPack.of([mover], REQUIRED), grid, 0.0, 0.0)
-    cell = 1 * 5 + 2  # padded (1, 2): the middle cell
-    assert found.status.tolist() == [0] * 15  # nothing is computed before it is asked for
-    status = resolve(cell, 0, 1, found.arrays())
-    assert status == 1 and found.status[cell] == 1
-    lo, hi = found.records[status - 1]
-    assert found.lower[lo:hi].tolist() == pytest.approx([0.0, 6.5 + 1.6], abs=1e-5)
-    assert found.upper[lo:hi].tolist() == pytest.approx([6.5 - 1.6, math.inf], abs=1e-5)
-    assert found.cells[lo:hi].tolist() == [cell, cell]
-    assert found.masks[status - 1].tolist() == [1, 1]  # it passes through: edge and near mover
-    assert found.status.tolist().count(0) == 14  # only that cell was resolved
-
-
-def test_cells_far_from_every_swept_path_are_clear_without_work():
-    from planner.core.types import Bounds
-    from planner.geometry.grid import Grid
-    from planner.moving.pieces import BLOCK
-    from planner.timed.intervals import CLEAR, resolve, safe_intervals
-
-    grid = Grid.over(Bounds(0, 0, 64, 64), 1.0)
-    # along y = 4.5 for 20 s: it never comes near the top half of the map
-    mover = Track.from_samples("m", 0.5, [(0.0, (0.0, 4.5)), (20.0, (60.0, 4.5))])
-    found = safe_intervals(MoverPack.of([mover], REQUIRED), grid, 0.0, 6.0)
-    blocks = found.blocks.reshape(64 // BLOCK, 64 // BLOCK)
-    assert blocks[:2].all() and not blocks[4:].any()
-    far = (40 + 1) * 66 + 10 + 1
-    assert resolve(far, 40, 10, found.arrays()) == CLEAR
-    assert found.count == 0
-    near = (4 + 1) * 66 + 30 + 1
-    assert resolve(near, 4, 30, found.arrays()) == 1  # on its path: intervals
-    assert found.count == 2
-
-
-def test_a_search_that_outgrows_its_interval_room_finds_the_same_path(monkeypatch):
-    import functools
-
-    import planner.timed.search
-
-    city = build_map(CORRIDOR, bounds=(0, 0, 40, 11), resolution=0.5)
-    tracks = [Track.constant_velocity(f"m{k}", 0.5, 0.0, (8.0 + 6 * k, -2.0), (0.0, 1.0 + k / 3))
-              for k in range(5)]  # fmt: skip
-    roomy = _search(city, (2.0, 5.5), (38.0, 5.5), tracks)
-    cramped = functools.partial(planner.timed.search.safe_intervals, room=2)
-    monkeypatch.setattr(planner.timed.search, "safe_intervals", cramped)
-    tight = _search(city, (2.0, 5.5), (38.0, 5.5), tracks)
-    assert tight.path.points.tolist() == roomy.path.points.tolist()
-    assert tight.path.times_s.tolist() == roomy.path.times_s.tolist()
-    assert tight.expanded_nodes == roomy.expanded_nodes
 
 
 def test_start_at_a_cell_centre_next_to_a_mover():
@@ -366,41 +256,3 @@ def test_a_goal_closed_in_by_static_obstacles_is_unreachable_not_unsafe():
     mover = Track.constant_velocity("far", 1.0, 0.0, (38.0, 38.0), (0.0, 0.0))
     with pytest.raises(GoalUnreachableError):
         plan(city, (2.0, 2.0), (20.0, 20.0), moving_obstacles=[mover], deadline=Deadline.after(30))
-
-
-def test_the_endpoint_cells_fit_however_many_intervals_they_have():
-    """The endpoints are resolved before the kernel checks its room: even a tiny room holds them.
-
-    A mover that passes the start cell again and again gives that cell one safe interval per
-    pass: 600 here, more than a room of 2 records (4 intervals) or the default room's 2048.
-    """
-    from planner.core.types import Bounds
-    from planner.geometry.grid import Grid
-    from planner.timed.intervals import resolve, safe_intervals
-
-    grid = Grid.over(Bounds(0, 0, 20, 20), 1.0)
-    samples = [(0.1 * k, (2.5 + (8.0 if k % 2 else 0.0), 2.5)) for k in range(1200)]
-    pacer = Track.from_samples("pacer", 0.5, samples)
-    for room in (2, None):
-        found = safe_intervals(MoverPack.of([pacer], 0.5), grid, 0.0, 0.0, room=room)
-        start = 3 * 22 + 3  # cell (2, 2), padded
-        for _ in range(4):  # start and goal, twice: as planner.timed.search resolves them
-            found.status[start] = 0
-            resolve(start, 2, 2, found.arrays())
-            assert found.count <= len(found.lower)
-        assert found.records[int(found.counts[0]) - 1, 1] - found.records[
-            int(found.counts[0]) - 1, 0] >= 500  # fmt: skip
-
-
-def test_a_plan_from_a_cell_with_many_safe_intervals():
-    """The endpoint's intervals outnumber the pool's first room; the search arrays grow to them.
-
-    The pacer is on the start at departure, so the answer is the typed error naming it (with
-    the old room checks the search wrote past its arrays instead).
-    """
-    city = build_map([], bounds=(0, 0, 20, 20), resolution=1.0)
-    samples = [(0.1 * k, (2.5 + (8.0 if k % 2 else 0.0), 2.5)) for k in range(1200)]
-    pacer = Track.from_samples("pacer", 0.5, samples)
-    with pytest.raises(NoSafePlanError) as raised:
-        plan(city, (2.5, 2.5), (17.5, 17.5), moving_obstacles=[pacer])
-    assert raised.value.obstacle_id == "pacer"
