@@ -113,15 +113,24 @@ def _decoder(map_id: str) -> Any:
             return Subscribed(id, str(data["map_id"]), int(data["after_seq"]))
         if name == "gap":
             oldest = data.get("oldest_kept")
-            return Gap(id, str(data["map_id"]), int(data["requested_after"]),
-                       None if oldest is None else int(oldest), int(data["after_seq"]))  # fmt: skip
+            return Gap(
+                id=id,
+                map_id=str(data["map_id"]),
+                requested_after=int(data["requested_after"]),
+                oldest_kept=None if oldest is None else int(oldest),
+                after_seq=int(data["after_seq"]),
+            )
         if name in ("created", "changed", "deleted"):
             own, other = data.get("intent"), data.get("airspace")
             return IntentChanged(
-                id, int(data["seq"]), name, float(data["changed_at"]), bool(data["inside"]),
-                None if own is None else Intent.from_json({"map_id": map_id, **own}),
-                None if other is None else ReservedAirspace.from_json(other),
-            )  # fmt: skip
+                id=id,
+                seq=int(data["seq"]),
+                kind=name,
+                changed_at=float(data["changed_at"]),
+                inside=bool(data["inside"]),
+                intent=None if own is None else Intent.from_json({"map_id": map_id, **own}),
+                airspace=None if other is None else ReservedAirspace.from_json(other),
+            )
         if name == "expired":
             return Expired(id, float(data["time_end"]))
         if name == "error":

@@ -36,8 +36,11 @@ ARCHITECTURE = ROOT / "ARCHITECTURE.md"
 BEGIN = "<!-- floorplan:begin (python docs/floorplan.py --write) -->"
 END = "<!-- floorplan:end -->"
 PACKAGES = ("planner", "service", "clients")
-_LABELS = {"planner": "planner (facade)", "planner.planning": "planning.py",
-           "service.main": "main.py"}  # fmt: skip
+_LABELS = {
+    "planner": "planner (facade)",
+    "planner.planning": "planning.py",
+    "service.main": "main.py",
+}
 
 
 def folder_of(module: str) -> str:

@@ -72,10 +72,15 @@ class Made:
 def regions(text: str) -> list[Region]:
     """The marked blocks of a README's ``text``, in order."""
     return [
-        Region(m["name"], m["command"].replace("\\\n", " "), m["shown"], m.start("shown"),
-               m.end("shown"))
+        Region(
+            name=m["name"],
+            command=m["command"].replace("\\\n", " "),
+            shown=m["shown"],
+            start=m.start("shown"),
+            end=m.end("shown"),
+        )
         for m in _REGION.finditer(text)
-    ]  # fmt: skip
+    ]
 
 
 class Runner(contextlib.AbstractContextManager["Runner"]):
@@ -93,8 +98,9 @@ class Runner(contextlib.AbstractContextManager["Runner"]):
         from clients.cli.inprocess import INPROCESS_URL, InProcessService
 
         self.folder = Path(self._stack.enter_context(tempfile.TemporaryDirectory()))
-        self._stack.enter_context(_environment(SKYROUTE_STATE_DIR=str(self.folder / "state"),
-                                               SKYROUTE_API_KEYS=""))  # fmt: skip
+        self._stack.enter_context(
+            _environment(SKYROUTE_STATE_DIR=str(self.folder / "state"), SKYROUTE_API_KEYS="")
+        )
         service = self._stack.enter_context(InProcessService())
         service.wait_ready(timeout_s=600.0)
         self._http = self._stack.enter_context(

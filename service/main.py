@@ -74,8 +74,17 @@ def create_app(
     app.state.runtime = runtime
     install_error_handlers(app)
     for module in (
-        plan, batch, fleet, maps, airspace, subscriptions, health, metrics, replan, replan_ws,
-    ):  # fmt: skip
+        plan,
+        batch,
+        fleet,
+        maps,
+        airspace,
+        subscriptions,
+        health,
+        metrics,
+        replan,
+        replan_ws,
+    ):
         app.include_router(module.router)
     viewer.mount_viewer(app)
     docs.mount_docs(app)

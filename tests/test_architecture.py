@@ -18,8 +18,21 @@ def test_the_chart_in_architecture_md_is_the_commands_output():
 
 def test_the_chart_has_every_layer_and_the_planners_chain():
     drawn = floorplan.floor_plan()
-    for folder in ("core", "geometry", "datasets", "search", "moving", "problem", "static",
-                   "timed", "replan", "fleet", "routes", "flows", "store"):  # fmt: skip
+    for folder in (
+        "core",
+        "geometry",
+        "datasets",
+        "search",
+        "moving",
+        "problem",
+        "static",
+        "timed",
+        "replan",
+        "fleet",
+        "routes",
+        "flows",
+        "store",
+    ):
         assert f'["{folder}"]' in drawn
     chain = ["fleet", "planning", "timed", "static", "problem", "moving", "geometry"]
     for upper, lower in pairwise(chain):

@@ -120,19 +120,27 @@ def _report(figures: dict[str, Any]) -> list[str]:
         ["reserved (stored intents)", f"{reservation['intents']} ({figures['stored']})"],
         ["failed with reserve", ", ".join(f"{i} {c}" for i, c in failed) or "none"],
         ["pairs of stored intents whose volumes meet", str(figures["meeting"])],
-        ["pairs of cleared plans whose volumes meet (the answer's conflicts)",
-         str(reserve["conflicts"])],
+        [
+            "pairs of cleared plans whose volumes meet (the answer's conflicts)",
+            str(reserve["conflicts"]),
+        ],
         ["pairs of solo plans whose volumes meet", str(reserve["solo_conflicts"])],
         ["arrival later than today's: median / p90 / max s", _spread(later)],
         ["sum of arrivals later than today's, s", num(sum(later), 1)],
         ["delay against the solo plan today: median / p90 / max s", _spread(_delays(today))],
-        ["delay against the solo plan with reserve: median / p90 / max s",
-         _spread(_delays(reserve))],
-        ["makespan today / reserve, s", f"{num(today['makespan_s'], 1)} / "
-         f"{num(reserve['makespan_s'], 1)}"],
-        ["answer wall time today / reserve, s", f"{num(figures['seconds']['today'], 1)} / "
-         f"{num(figures['seconds']['reserve'], 1)}"],
-    ]  # fmt: skip
+        [
+            "delay against the solo plan with reserve: median / p90 / max s",
+            _spread(_delays(reserve)),
+        ],
+        [
+            "makespan today / reserve, s",
+            f"{num(today['makespan_s'], 1)} / {num(reserve['makespan_s'], 1)}",
+        ],
+        [
+            "answer wall time today / reserve, s",
+            f"{num(figures['seconds']['today'], 1)} / {num(figures['seconds']['reserve'], 1)}",
+        ],
+    ]
     if reservation["problem"]:
         rows.append(["not reserved because", reservation["problem"]["detail"]])
     return table(["figure", "value"], rows)

@@ -214,10 +214,18 @@ def main(argv: list[str] | None = None) -> None:
         comparison_row("levels x 3 m, else 12 m", run_heights(root, args.pairs, 12.0)),
     ]
     headers = [
-        "hamburg_1km2, band 20-60 m", "pairs", "length level/flat", "time level/flat",
-        "level time s", "flat time s", "level m", "planning level/flat",
-        "longer", "slower", "stretches too close",
-    ]  # fmt: skip
+        "hamburg_1km2, band 20-60 m",
+        "pairs",
+        "length level/flat",
+        "time level/flat",
+        "level time s",
+        "flat time s",
+        "level m",
+        "planning level/flat",
+        "longer",
+        "slower",
+        "stretches too close",
+    ]
     print("\n".join(table(headers, rows)))
 
 

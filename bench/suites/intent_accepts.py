@@ -67,9 +67,15 @@ def _seed(runtime: Any, map_id: str, count: int, base: float, rng: np.random.Gen
             intent = _volume_intent(runtime, documents, points, times, departure, margin)
         else:
             intent = documents.StoredIntent(
-                uuid.uuid4().hex, "seed", departure, departure + times[-1] + margin,
-                0.5, 0.6, tuple(times), tuple(points),
-            )  # fmt: skip
+                uuid.uuid4().hex,
+                "seed",
+                departure,
+                departure + times[-1] + margin,
+                0.5,
+                0.6,
+                tuple(times),
+                tuple(points),
+            )
         record_of = getattr(documents, "record_of", None)  # the tree before extents has none
         if record_of is not None:
             record = record_of(intent)

@@ -43,8 +43,12 @@ def measure(tree: Path, count: int, accepts: int, redis_url: str | None) -> dict
     env = {**os.environ, "PYTHONPATH": path, "SKYROUTE_API_KEYS": ""}
     done = subprocess.run(
         [sys.executable, "-P", str(_CHILD), json.dumps(options)],  # -P: not its folder first
-        cwd=tree, env=env, capture_output=True, text=True, check=False,
-    )  # fmt: skip
+        cwd=tree,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     if done.returncode != 0:
         raise RuntimeError(f"the run failed:\n{done.stderr[-3000:]}")
     result: dict[str, Any] = json.loads(done.stdout.strip().splitlines()[-1])
@@ -75,10 +79,15 @@ def _row(store: str, result: dict[str, Any]) -> list[str]:
     walls_ms = [1e3 * wall for wall in result["walls_s"]]
     statuses = result["statuses"]
     return [
-        store, str(result["count"]), num(median(walls_ms), 1), num(percentile(walls_ms, 90), 1),
-        str(statuses.count(201)), str(statuses.count(409)),
-        str(len(statuses) - statuses.count(201) - statuses.count(409)), num(result["seed_s"], 1),
-    ]  # fmt: skip
+        store,
+        str(result["count"]),
+        num(median(walls_ms), 1),
+        num(percentile(walls_ms, 90), 1),
+        str(statuses.count(201)),
+        str(statuses.count(409)),
+        str(len(statuses) - statuses.count(201) - statuses.count(409)),
+        num(result["seed_s"], 1),
+    ]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -102,8 +111,16 @@ def main(argv: Sequence[str] | None = None) -> int:
                 rows.append(_row(store, measure(tree, count, args.accepts, urls[store])))
                 print(" | ".join(rows[-1]), file=sys.stderr, flush=True)
     print(f"intent accepts on {tree.name}, {args.accepts} per run, one after the other\n")
-    headers = ["store", "active intents", "accept median ms", "p90 ms", "accepted",
-               "conflict", "other", "seeding s"]  # fmt: skip
+    headers = [
+        "store",
+        "active intents",
+        "accept median ms",
+        "p90 ms",
+        "accepted",
+        "conflict",
+        "other",
+        "seeding s",
+    ]
     print("\n".join(table(headers, rows)))
     return 0
 

@@ -107,10 +107,15 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
             sent = airspace.sent_flight(IntentRequest.model_validate(body))
             flight = intent_making.flight_of(runtime, entry, sent, now)
             return StoredIntent(
-                intent_making.new_intent_id(), "anonymous", flight.departure_at,
-                flight.expires_at, flight.volumes, flight.path, ovn=intent_making.new_ovn(),
+                intent_making.new_intent_id(),
+                "anonymous",
+                flight.departure_at,
+                flight.expires_at,
+                flight.volumes,
+                flight.path,
+                ovn=intent_making.new_ovn(),
                 reserved_m2s=flight.reserved_m2s,
-            )  # fmt: skip
+            )
 
         def check_of(other: StoredIntent) -> Any:
             return intent_conflicts.volume_check(runtime, entry, other, [])
@@ -134,24 +139,37 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
             body = sky.draw(rng, base, WINDOW_S)
             request = timed("read and check the body", IntentRequest.model_validate, body)
             sent = airspace.sent_flight(request)
-            flight = timed("volumes and area (flight_of)", intent_making.flight_of, runtime,
-                           entry, sent, now)  # fmt: skip
+            flight = timed(
+                "volumes and area (flight_of)", intent_making.flight_of, runtime, entry, sent, now
+            )
             timed("  of which the area x time", reserved_area_time, flight.volumes)
             candidate = intent_of(body)
             record = timed("the document (record_of)", record_of, candidate)
             seen: list[Sequence[Any]] = []
             multi = _seeing(check_of(candidate), seen)
-            timed("the store's accept, check inside", store.accept_intents, entry.map_id,
-                  [record], multi, now)  # fmt: skip
+            timed(
+                "the store's accept, check inside",
+                store.accept_intents,
+                entry.map_id,
+                [record],
+                multi,
+                now,
+            )
             pairs = timed("  decode the neighbours", readable_intents, runtime, entry, seen[0])
             timed("  exact 4D check of the neighbours", met, candidate, pairs)
             walls.setdefault("neighbours read (count)", []).append(float(len(seen[0])))
-            answer = timed("the answer (response_of)", airspace.response_of, entry, map_id,
-                           candidate, [])  # fmt: skip
+            answer = timed(
+                "the answer (response_of)", airspace.response_of, entry, map_id, candidate, []
+            )
             timed("the answer's JSON", answer.model_dump_json)
         for _ in range(max(1, repeats // 5)):
-            timed("a suggestion: read the whole airspace", airspace.airspace_view, runtime, entry,
-                  "anonymous")  # fmt: skip
+            timed(
+                "a suggestion: read the whole airspace",
+                airspace.airspace_view,
+                runtime,
+                entry,
+                "anonymous",
+            )
         parts = {part: statistics.median(values) for part, values in walls.items()}
         parts["active (count)"] = float(len(runtime.store.active_intents(entry.map_id, now)))
     return parts

@@ -39,11 +39,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
-from bench.common.markdown import num, table, verdict
 from bench.common.redis_server import redis_available, start_redis
 from bench.common.service_process import Server, register_everywhere, start_server
-from bench.common.timing import median, percentile
-from bench.suites.utm_audit import Audit, audit
+from bench.suites.utm_audit import audit
 from bench.suites.utm_load import (
     Check,
     ClearSky,
@@ -53,11 +51,18 @@ from bench.suites.utm_load import (
     post_at_once,
     send_load,
 )
+from bench.suites.utm_rows import (
+    TARGET_RATE_PER_S,
+    LoadRow,
+    RaceRow,
+    load_line,
+    load_table,
+    race_table,
+)
 
 __all__ = ["LoadRow", "RaceRow", "main", "measure_store"]
 
 DATASET = "hamburg_1km2"
-TARGET_RATE_PER_S, TARGET_P99_MS = 200.0, 100.0
 _SEED_SENDERS = 4
 _LEAD_S = 2 * 3600.0  # the first departure after the start: longer than a run takes
 _ENV = {"SKYROUTE_MAX_INTENTS_PER_TENANT": "100000"}  # one tenant holds the whole airspace
@@ -75,39 +80,6 @@ class Options:
     window_s: float
     race: int
     seed: int
-
-
-@dataclass(frozen=True)
-class LoadRow:
-    """One timed run of checks on one store."""
-
-    store: str
-    again_share: float
-    active_before: int
-    checks: int
-    wall_s: float
-    latencies_ms: tuple[float, ...]
-    accepted: int
-    refused: int
-    suggested: int  # refusals that carried a suggestion
-    other: str  # the other statuses and their counts, e.g. "503 x 3" (0: no answer)
-
-    @property
-    def rate_per_s(self) -> float:
-        """Checks answered 201 or 409 per second of the run."""
-        return (self.accepted + self.refused) / self.wall_s
-
-
-@dataclass(frozen=True)
-class RaceRow:
-    """The race of conflicting creations on one store, and the audit of the airspace after it."""
-
-    store: str
-    posted: int
-    accepted: int
-    refused: int
-    other: str  # the other statuses and their counts, e.g. "503 x 3" (0: no answer)
-    audit: Audit
 
 
 @contextmanager
@@ -217,7 +189,7 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
             checks, wall = send_load(servers, map_id, _load_plan(seeded, sky, base, o, rng, share))
             rows.append(_load_row(store, share, len(accepted), checks, wall))
             accepted |= {c.intent_id for c in checks if c.intent_id is not None}
-            log(" | ".join(_load_line(rows[-1])))
+            log(" | ".join(load_line(rows[-1])))
         answers = _race(servers, map_id, sky.maker, base + o.window_s + 1800.0, o.race)
         race_ids = {data["intent_id"] for status, data in answers if status == 201 and data}
         found = audit(servers, map_id, accepted | race_ids, sky.maker.frame, base)
@@ -230,27 +202,6 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
         audit=found,
     )
     return rows, race
-
-
-def _load_line(row: LoadRow) -> list[str]:
-    p99 = percentile(row.latencies_ms, 99)
-    met = row.rate_per_s >= TARGET_RATE_PER_S and p99 <= TARGET_P99_MS
-    return [
-        row.store, f"{row.again_share:.0%}", str(row.active_before), str(row.checks),
-        num(row.rate_per_s, 1),
-        num(median(row.latencies_ms), 1), num(percentile(row.latencies_ms, 90), 1), num(p99, 1),
-        str(row.accepted), str(row.refused), str(row.suggested), row.other, verdict(met),
-    ]  # fmt: skip
-
-
-def _race_line(row: RaceRow) -> list[str]:
-    a = row.audit
-    met = a.lost == 0 and a.conflicting_pairs == 0 and row.accepted == 1 and a.phantoms == 0
-    return [
-        row.store, str(row.posted), str(row.accepted), str(row.refused), row.other,
-        str(a.listed), str(a.lost), str(a.phantoms), f"{a.conflicting_pairs} of {a.pairs_checked}",
-        verdict(met),
-    ]  # fmt: skip
 
 
 def _parse(argv: Sequence[str] | None) -> tuple[list[str], Options]:
@@ -285,13 +236,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"the rest new flights clear of all (201); {os.cpu_count()} cores for the servers, "
         f"redis and the load together\n"
     )
-    headers = ["store", "sent again", "active before", "checks", "checks/s", "p50 ms", "p90 ms",
-               "p99 ms", "201", "409", "of which suggested", "other",
-               ">= 200/s, p99 <= 100 ms"]  # fmt: skip
-    print("\n".join(table(headers, [_load_line(row) for rows, _ in results for row in rows])))
-    headers = ["store", "race posted", "201", "409", "other", "listed", "lost", "phantoms",
-               "conflicting pairs (checked)", "target"]  # fmt: skip
-    print("\n".join(table(headers, [_race_line(race) for _, race in results])))
+    print("\n".join(load_table([row for rows, _ in results for row in rows])))
+    print("\n".join(race_table([race for _, race in results])))
     return 0
 
 

@@ -213,9 +213,15 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
                 intent_id = (data or {}).get("intent_id") if status == 201 else None
                 suggested = status == 409 and (data or {}).get("suggestion") is not None
                 check = Check(
-                    index, plan.kinds[index], index % len(replicas), status, intent_id,
-                    done - due_s, done, suggested,
-                )  # fmt: skip
+                    index,
+                    plan.kinds[index],
+                    index % len(replicas),
+                    status,
+                    intent_id,
+                    done - due_s,
+                    done,
+                    suggested,
+                )
                 with lock:
                     checks.append(check)
         finally:

@@ -114,8 +114,15 @@ def _airspace(client: TestClient, map_id: str, city: Any, row: SuggestionRow, co
     url = f"/v1/airspace/{map_id}/intents"
     for mission in missions:
         departure = NOW + FIRST_DEPARTURE_S + mission.departure_s
-        plan = _plan(client, map_id, mission.start, mission.goal, row.reasons, deconflict=True,
-                     departure_at=departure)  # fmt: skip
+        plan = _plan(
+            client,
+            map_id,
+            mission.start,
+            mission.goal,
+            row.reasons,
+            deconflict=True,
+            departure_at=departure,
+        )
         row.fleet += 1
         if plan is None:
             continue

@@ -195,10 +195,14 @@ def _why_lines(found: list[Meeting], settings: VolumeSettings, reach_m: float) -
     ]
     headers = ["pair", "closest approach m", "overlap window s", "from a start or goal m"]
     rows = [
-        [f"{m.first}-{m.second}", "never together" if m.closest_m is None else num(m.closest_m, 1),
-         f"{m.window_s[0]:.1f} to {m.window_s[1]:.1f}", num(m.from_endpoint_m, 0)]
+        [
+            f"{m.first}-{m.second}",
+            "never together" if m.closest_m is None else num(m.closest_m, 1),
+            f"{m.window_s[0]:.1f} to {m.window_s[1]:.1f}",
+            num(m.from_endpoint_m, 0),
+        ]
         for m in found
-    ]  # fmt: skip
+    ]
     return lines + table(headers, rows)
 
 
@@ -218,11 +222,16 @@ def fleet_motions(missions: int) -> tuple[list[Motion], LocalFrame]:
 
 def _row(row: VolumesRow) -> list[str]:
     return [
-        row.label, num(row.area_time_m2s / 1e6, 2), num(row.flight_blender_m2s / 1e6, 1),
-        f"1/{row.flight_blender_m2s / row.area_time_m2s:.0f}", str(row.max_vertices),
-        num(row.median_vertices, 0), num(row.median_volumes, 0),
-        f"{row.conflicting_pairs} of {row.pairs}", num(row.pair_check_us, 0),
-    ]  # fmt: skip
+        row.label,
+        num(row.area_time_m2s / 1e6, 2),
+        num(row.flight_blender_m2s / 1e6, 1),
+        f"1/{row.flight_blender_m2s / row.area_time_m2s:.0f}",
+        str(row.max_vertices),
+        num(row.median_vertices, 0),
+        num(row.median_volumes, 0),
+        f"{row.conflicting_pairs} of {row.pairs}",
+        num(row.pair_check_us, 0),
+    ]
 
 
 VARIANTS: tuple[tuple[str, VolumeSettings], ...] = (
@@ -249,9 +258,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"uncertainty to its last plus it; the last holds at the goal until arrival + "
         f"{hold:.0f} s. Flight Blender's box is held from departure to arrival + {hold:.0f} s.\n"
     )
-    headers = ["settings", "ours 10^6 m2 s", "Flight Blender 10^6 m2 s", "ratio",
-               "vertices max", "vertices median", "volumes median", "conflicting pairs",
-               "first_conflict us (median)"]  # fmt: skip
+    headers = [
+        "settings",
+        "ours 10^6 m2 s",
+        "Flight Blender 10^6 m2 s",
+        "ratio",
+        "vertices max",
+        "vertices median",
+        "volumes median",
+        "conflicting pairs",
+        "first_conflict us (median)",
+    ]
     rows = [_row(measure(label, motions, frame, s)) for label, s in VARIANTS]
     print("\n".join(table(headers, rows)))
     reach = motions[0].radius_m + motions[0].safety_distance_m

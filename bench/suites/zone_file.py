@@ -159,11 +159,17 @@ def floor_rows(setting: dict[str, Any], pairs: list) -> list[list[str]]:
             [z.metrics.flight_time_s for z, _ in runs],
             [p.metrics.flight_time_s for _, p in runs],
         )
-        rows.append([
-            label, str(len(runs)), str(sum(path.intersects(floor) for path in line)),
-            num(median_ratio(*lengths), 3), num(median_ratio(*times), 3),
-            num(median([z.level.cruise_m for z, _ in runs]), 0), str(close),
-        ])  # fmt: skip
+        rows.append(
+            [
+                label,
+                str(len(runs)),
+                str(sum(path.intersects(floor) for path in line)),
+                num(median_ratio(*lengths), 3),
+                num(median_ratio(*times), 3),
+                num(median([z.level.cruise_m for z, _ in runs]), 0),
+                str(close),
+            ]
+        )
     return rows
 
 
@@ -203,13 +209,28 @@ def main(argv: list[str] | None = None) -> None:
     if root is None:
         raise SystemExit("no shared benchmark data (../shared/benchmarks)")
     setting = _setting(root)
-    pairs = sample_pairs(setting["plain"], args.pairs, 19, required_m=UAV.required_clearance_m,
-                         open_space=False)  # fmt: skip
-    headers = ["zone 60-120 m, cruise", "pairs", "cross its footprint", "length zone/none",
-               "time zone/none", "level m", "stretches too close"]  # fmt: skip
+    pairs = sample_pairs(
+        setting["plain"], args.pairs, 19, required_m=UAV.required_clearance_m, open_space=False
+    )
+    headers = [
+        "zone 60-120 m, cruise",
+        "pairs",
+        "cross its footprint",
+        "length zone/none",
+        "time zone/none",
+        "level m",
+        "stretches too close",
+    ]
     print("\n".join(table(headers, floor_rows(setting, pairs))))
-    headers = ["pairs, zone 30-90 s", "would meet it", "of those: round", "of those: cross it",
-               "others: cross it", "others: as without it", "meet it while it holds"]  # fmt: skip
+    headers = [
+        "pairs, zone 30-90 s",
+        "would meet it",
+        "of those: round",
+        "of those: cross it",
+        "others: cross it",
+        "others: as without it",
+        "meet it while it holds",
+    ]
     print("\n".join(table(headers, [hours_row(setting, pairs)])))
 
 

@@ -39,10 +39,15 @@ def _utc(unix_s: float | None) -> str:
 
 def _row(intent: Intent) -> list[str]:
     return [
-        intent.intent_id, intent.state.value, str(intent.priority), str(intent.version),
-        _utc(intent.departure_at), _utc(intent.expires_at), str(len(intent.volumes or ())),
+        intent.intent_id,
+        intent.state.value,
+        str(intent.priority),
+        str(intent.version),
+        _utc(intent.departure_at),
+        _utc(intent.expires_at),
+        str(len(intent.volumes or ())),
         str(len(intent.conflicts)),
-    ]  # fmt: skip
+    ]
 
 
 def listing(intents: Sequence[Intent], others: int = 0) -> str:

@@ -168,8 +168,11 @@ def _create(args: argparse.Namespace) -> int:
             if not args.take_suggestion or refused.problem.suggestion is None:
                 raise
             later = refused.problem.suggestion.later_s
-            print(f"skyroute: refused ({refused.problem.detail}); posting the suggestion, "
-                  f"arriving {later:+.1f} s", file=sys.stderr)  # fmt: skip
+            print(
+                f"skyroute: refused ({refused.problem.detail}); posting the suggestion, "
+                f"arriving {later:+.1f} s",
+                file=sys.stderr,
+            )
             intent = client.post_suggestion(map_id, refused)
         return _print_intent(args, intent)
 

@@ -225,10 +225,7 @@ class EdgeIndex:
         points = np.ascontiguousarray(np.atleast_2d(points), dtype=float)
         out = np.full(len(points), np.inf)
         if len(self.edges):
-            _distances(
-                self.edges, self.starts, self.members, self.origin, self.bucket_m,
-                self.rows, self.cols, points, out,
-            )  # fmt: skip
+            _distances(*self.kernel_arrays, points, out)
         return out
 
     def path_distances(self, points: np.ndarray) -> np.ndarray:
@@ -246,10 +243,7 @@ class EdgeIndex:
         if len(self.edges) and len(points):
             stamp = np.zeros(len(self.edges), dtype=np.int64)
             cands = np.empty(len(self.edges), dtype=np.int64)
-            _path_distances(
-                self.edges, self.starts, self.members, self.origin, self.bucket_m,
-                self.rows, self.cols, points, out, stamp, cands,
-            )  # fmt: skip
+            _path_distances(*self.kernel_arrays, points, out, stamp, cands)
         return out
 
     def polyline_distance(self, points: np.ndarray, upper_bound_m: float = np.inf) -> float:
@@ -267,19 +261,7 @@ class EdgeIndex:
             return np.inf
         if not np.isfinite(upper_bound_m):
             upper_bound_m = float(self.distances(points[:1])[0])
-        return float(
-            _polyline_distance(
-                self.edges,
-                self.starts,
-                self.members,
-                self.origin,
-                self.bucket_m,
-                self.rows,
-                self.cols,
-                points,
-                float(upper_bound_m),
-            )  # fmt: skip
-        )
+        return float(_polyline_distance(*self.kernel_arrays, points, float(upper_bound_m)))
 
 
 def _ring_edges(geometries: Sequence[shapely.Geometry]) -> np.ndarray:

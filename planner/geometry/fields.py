@@ -46,11 +46,8 @@ def clearance_field(raster: Raster, grid: Grid, refine_below_m: float = 4.0) -> 
     best_sq = np.where(blocked | (field >= refine_below_m), -1.0, np.inf)
     best_edge = np.full(blocked.shape, -1, dtype=np.int32)
     edges = raster.edges
-    _nearest_edges(best_sq, best_edge, edges.u0, edges.v0, edges.u1, edges.v1, reach_cells)
-    _refine(
-        field, best_sq, best_edge, edges.u0, edges.v0, edges.u1, edges.v1,
-        reach_cells, res, _SAFETY_M,
-    )  # fmt: skip
+    _nearest_edges(best_sq, best_edge, *edges.segments, reach_cells)
+    _refine(field, best_sq, best_edge, *edges.segments, reach_cells, res, _SAFETY_M)
     return field.astype(np.float32)
 
 

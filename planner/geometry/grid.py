@@ -64,6 +64,11 @@ class Grid:
         )
 
     @property
+    def frame(self) -> tuple[float, float, float]:
+        """``(min_x, min_y, resolution_m)``: what a kernel needs to turn points into cells."""
+        return (self.min_x, self.min_y, self.resolution_m)
+
+    @property
     def shape(self) -> tuple[int, int]:
         """``(rows, cols)``."""
         return (self.rows, self.cols)

@@ -52,6 +52,11 @@ class Edges:
     def __len__(self) -> int:
         return len(self.u0)
 
+    @property
+    def segments(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(u0, v0, u1, v1)``: each edge's two ends, as the kernels take them."""
+        return (self.u0, self.v0, self.u1, self.v1)
+
 
 @dataclass(frozen=True)
 class Raster:
@@ -250,10 +255,8 @@ def rasterise(grid: Grid, geometries: Sequence[shapely.Geometry]) -> Raster:
 
 def rasterise_edges(grid: Grid, edges: Edges) -> Raster:
     """:func:`rasterise` on edges already in the grid's cell units (see :func:`edge_work`)."""
-    blocked, _, _ = _rasterise(
-        edges.u0, edges.v0, edges.u1, edges.v1, edges.winding.astype(np.int32),
-        grid.rows, grid.cols, 0, True,
-    )  # fmt: skip
+    winding = edges.winding.astype(np.int32)
+    blocked, _, _ = _rasterise(*edges.segments, winding, grid.rows, grid.cols, 0, True)
     return Raster(blocked, edges)
 
 
@@ -292,8 +295,6 @@ def index_edges(grid: Grid, edges: Edges) -> tuple[np.ndarray, np.ndarray]:
     >>> np.flatnonzero(np.diff(starts)).tolist(), ids.tolist()
     ([4, 5, 6, 7], [0, 0, 0, 0])
     """
-    _, cell_start, edge_ids = _rasterise(
-        edges.u0, edges.v0, edges.u1, edges.v1, edges.winding.astype(np.int32),
-        grid.rows, grid.cols, edge_work(grid, edges), False,
-    )  # fmt: skip
-    return cell_start, edge_ids
+    work, winding = edge_work(grid, edges), edges.winding.astype(np.int32)
+    _, starts, edge_ids = _rasterise(*edges.segments, winding, grid.rows, grid.cols, work, False)
+    return starts, edge_ids

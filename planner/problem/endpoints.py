@@ -86,9 +86,7 @@ def check_endpoint(
 def _field_keeps(city: PlanningMap, x: float, y: float, required_m: float) -> bool:
     """Whether the field's lower bound at the point keeps ``required_m``."""
     grid = city.grid
-    bound = guaranteed_clearance(
-        city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m, float(x), float(y)
-    )
+    bound = guaranteed_clearance(city.clearance_m, *grid.frame, float(x), float(y))
     return bool(bound >= required_m)
 
 
@@ -129,17 +127,12 @@ def _nearest_leg_by_field(
     """
     grid = city.grid
     row, col = grid.cell_of(*point)
-    nearest = _nearest_free(
-        free, grid.min_x, grid.min_y, grid.resolution_m, row, col,
-        float(point[0]), float(point[1]), float(radius_cells),
-    )  # fmt: skip
+    x, y = float(point[0]), float(point[1])
+    nearest = _nearest_free(free, *grid.frame, row, col, x, y, float(radius_cells))
     if nearest[0] < 0:
         return None
     cx, cy = grid.center_of(*nearest)
-    keeps = segment_keeps(
-        city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
-        float(point[0]), float(point[1]), cx, cy, float(required_m),
-    )  # fmt: skip
+    keeps = segment_keeps(*city.clearance_arrays, x, y, cx, cy, float(required_m))
     return (int(nearest[0]), int(nearest[1])) if keeps else None
 
 

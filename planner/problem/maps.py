@@ -81,6 +81,11 @@ class PlanningMap:
         return self._sub_maps.get_or_make(key, make)
 
     @property
+    def clearance_arrays(self) -> tuple[np.ndarray, np.ndarray, float, float, float]:
+        """The clearance field and its block minima, then the grid's frame, as kernels take them."""
+        return (self.clearance_m, self.clearance_blocks, *self.grid.frame)
+
+    @property
     def timed_scratch(self) -> TimedScratchPool:
         """The working arrays the time-aware searches on this map borrow."""
         return self._timed_scratch

@@ -51,6 +51,11 @@ class Band:
     row_block: np.ndarray  # int64 per padded row: the flat index of its row of blocks
     col_block: np.ndarray  # int64 per padded column: its column of blocks
 
+    @property
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(marked, row_block, col_block)``, as the kernels take them."""
+        return (self.marked, self.row_block, self.col_block)
+
 
 _NO_BAND = Band(np.zeros(1, np.uint8), np.zeros(1, np.int64), np.zeros(1, np.int64))
 
@@ -74,6 +79,11 @@ class SearchGrid:
     rows: int
     cols: int
     scratch: ScratchPool
+
+    @property
+    def steps(self) -> tuple[np.ndarray, np.ndarray, bool]:
+        """``(moves, cost, use_cost)``: each cell's allowed steps and their cost, for a kernel."""
+        return (self.moves, self.cost, self.use_cost)
 
     @classmethod
     def of(
@@ -196,7 +206,7 @@ def astar_search(
     goal_index = _check_cell(grid, goal, "goal")
     cols = grid.cols + 2
     fence = band or _NO_BAND
-    within = (fence.marked, fence.row_block, fence.col_block, band is not None)
+    within = (*fence.arrays, band is not None)
     with grid.scratch.lend() as scratch:
         scratch.g[start_index] = 0.0
         scratch.parent[start_index] = start_index
@@ -206,10 +216,7 @@ def astar_search(
         state[:] = (1, 0, BUDGET)
         while state[2] == BUDGET:
             deadline.check("A* search")
-            expand(
-                grid.moves, grid.cost, grid.use_cost, within, cols, goal_index, scratch.arrays,
-                state, _CHUNK_EXPANSIONS,
-            )  # fmt: skip
+            expand(*grid.steps, within, cols, goal_index, scratch.arrays, state, _CHUNK_EXPANSIONS)
         if state[2] == EXHAUSTED:
             raise GoalUnreachableError(f"no free path joins cell {start} and cell {goal}")
         path_cells, length = trace(scratch.parent, start_index, goal_index, cols)

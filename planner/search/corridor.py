@@ -175,9 +175,14 @@ class BlockGrid:
         if block < 2:
             raise ValueError(f"blocks need at least 2 cells a side, not {block}")
         steps = _block_steps(
-            fine.moves, _EXITS, _sides(fine.rows, block), _sides(fine.cols, block), block,
-            block_cols, passable.size,
-        )  # fmt: skip
+            fine.moves,
+            _EXITS,
+            _sides(fine.rows, block),
+            _sides(fine.cols, block),
+            block,
+            block_cols,
+            passable.size,
+        )
         passable, factors = passable.reshape(shape), factors.reshape(shape)
         coarse = SearchGrid.of(
             passable[1:-1, 1:-1], factors[1:-1, 1:-1] if fine.use_cost else None, moves=steps

@@ -178,10 +178,17 @@ def apf_descend(
     while status == _RUNNING:
         deadline.check("APF descent")
         status = _descend(
-            city.clearance_m, grid.min_x, grid.min_y, grid.resolution_m,
-            np.asarray(target, dtype=float), gains, descent.required_m, limit,
-            config.oscillation_window, out, state, best,
-        )  # fmt: skip
+            city.clearance_m,
+            *grid.frame,
+            target=np.asarray(target, dtype=float),
+            gains=gains,
+            required=descent.required_m,
+            max_iter=limit,
+            window=config.oscillation_window,
+            out=out,
+            state=state,
+            best=best,
+        )
     return APFRun(out[: state[0]].copy(), _STATUSES[status], int(state[2]))
 
 

@@ -186,9 +186,19 @@ def local_detours(problem: PlanningProblem, points: np.ndarray) -> DetourOutcome
     while state[0] < len(runs):
         problem.deadline.check("APF descent")
         _judge_runs(
-            city.clearance_m, city.clearance_blocks,
-            np.array([grid.min_x, grid.min_y, grid.resolution_m]), points, clearance, runs,
-            params, descent_gains(apf), apf.oscillation_window, scratch, out, outcomes, state,
-        )  # fmt: skip
+            city.clearance_m,
+            city.clearance_blocks,
+            np.array(grid.frame),
+            points,
+            clearance,
+            runs,
+            params,
+            gains=descent_gains(apf),
+            window=apf.oscillation_window,
+            scratch=scratch,
+            out=out,
+            outcomes=outcomes,
+            state=state,
+        )
     path = np.vstack([out[: state[1]], points[state[2] :]])
     return DetourOutcome(path, len(runs), int((outcomes == KEPT).sum()), outcomes)

@@ -126,11 +126,8 @@ def segment_clearances(city: PlanningMap, points: np.ndarray, cap_m: float = np.
     >>> segment_clearances(city, np.array([[0.5, 8.5], [9.5, 8.5]]), 2.0).tolist()
     [2.0]
     """
-    grid = city.grid
-    return _segment_clearances(
-        city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
-        np.ascontiguousarray(points, dtype=float), float(cap_m),
-    )  # fmt: skip
+    points = np.ascontiguousarray(points, dtype=float)
+    return _segment_clearances(*city.clearance_arrays, points, float(cap_m))
 
 
 def stretch_floors(city: PlanningMap, points: np.ndarray, rules: ShortcutRules) -> np.ndarray:
@@ -184,7 +181,6 @@ def shortcut(
     deadline = deadline or Deadline.never()
     points = np.ascontiguousarray(points, dtype=float)
     needed = stretch_floors(city, points, rules)
-    grid = city.grid
     index, scratch = city.world.edges, scratch_for(city.world.edges, points)
     kept = np.zeros(len(points), dtype=np.int64)
     floors = np.zeros(len(points) - 1)
@@ -192,9 +188,16 @@ def shortcut(
     while state[0] < len(points) - 1:
         deadline.check("shortcutting")
         _shortcut(
-            city.clearance_m, city.clearance_blocks, grid.min_x, grid.min_y, grid.resolution_m,
-            points, needed, state, kept, floors, _CHECKS_PER_CHUNK, index.kernel_arrays,
-            scratch, rules.margin_keep > 0,
-        )  # fmt: skip
+            *city.clearance_arrays,
+            points,
+            needed,
+            state,
+            kept,
+            floors,
+            budget=_CHECKS_PER_CHUNK,
+            index=index.kernel_arrays,
+            scratch=scratch,
+            exact=rules.margin_keep > 0,
+        )
     kept = kept[: state[1]]
     return SmoothingResult(points[kept], len(kept) < len(points), floors[: len(kept) - 1])

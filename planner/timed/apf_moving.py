@@ -159,10 +159,17 @@ def apf_among_movers(
     )
     grid = problem.city.grid
     count, status = _descend(
-        problem.city.clearance_m, (grid.min_x, grid.min_y, grid.resolution_m), movers.arrays(),
-        np.asarray(problem.start, dtype=float), float(t0_s),
-        np.asarray(problem.goal, dtype=float), gains, problem.uav.required_clearance_m,
-        speed_mps, max_steps, out,
-    )  # fmt: skip
+        problem.city.clearance_m,
+        grid.frame,
+        movers.arrays(),
+        start=np.asarray(problem.start, dtype=float),
+        t0=float(t0_s),
+        target=np.asarray(problem.goal, dtype=float),
+        gains=gains,
+        required=problem.uav.required_clearance_m,
+        speed=speed_mps,
+        limit=max_steps,
+        out=out,
+    )
     points = out[:count].copy()
     return MovingAPFRun(TimedPath.flown(points, speed_mps, t0_s), _STATUSES[status])

@@ -55,6 +55,11 @@ class SearchInputs:
     search: SearchGrid
     fine: bool = False
 
+    @property
+    def steps(self) -> tuple[np.ndarray, np.ndarray, bool]:
+        """``(moves, cost, use_cost)``: each cell's allowed steps and their cost, for a kernel."""
+        return (self.moves, self.cost, self.use_cost)
+
     @classmethod
     def of(cls, problem: PlanningProblem, fine: bool = False) -> SearchInputs:
         """The map's cached padded A* grid, its free mask as uint8 (1 where free)."""

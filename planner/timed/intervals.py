@@ -18,7 +18,7 @@ the UAV could get near a cell (at cruise speed from its start) is skipped there.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 
 import numba
 import numpy as np
@@ -92,30 +92,28 @@ class SafeIntervals:
         return len(self.pieces) + 1
 
     def arrays(self) -> tuple:
-        """The arrays in the order :func:`resolve` and the search kernel take them."""
-        return (
-            self.scalars, self.pieces, self.piece_offsets, self.required_m, self.blocks,
-            self.block_cols, self.status, self.records, self.masks, self.lower, self.upper,
-            self.cells, self.counts, self.scratch, self.windows,
-        )  # fmt: skip
+        """The fields, in their order: the order :func:`resolve` and the search kernel take."""
+        return tuple(getattr(self, field.name) for field in fields(self))
 
     def grown(self) -> SafeIntervals:
         """A copy with twice the room for records and intervals (the used part kept)."""
-        records = np.zeros((2 * len(self.records), 2), dtype=np.int64)
-        masks = np.zeros((2 * len(self.masks), 2), dtype=np.uint64)
-        records[: len(self.records)], masks[: len(self.masks)] = self.records, self.masks
-        windows = np.empty((2 * len(self.windows), 4))
-        windows[: len(self.windows)] = self.windows
-        size = 2 * len(self.lower)
-        lower, upper, cells = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
         used = self.count
-        lower[:used], upper[:used], cells[:used] = self.lower[:used], self.upper[:used], \
-            self.cells[:used]  # fmt: skip
-        return SafeIntervals(
-            self.scalars, self.pieces, self.piece_offsets, self.required_m, self.blocks,
-            self.block_cols, self.status, records, masks, lower, upper, cells, self.counts,
-            self.scratch, windows,
-        )  # fmt: skip
+        return replace(
+            self,
+            records=_doubled(self.records, len(self.records), np.zeros),
+            masks=_doubled(self.masks, len(self.masks), np.zeros),
+            windows=_doubled(self.windows, len(self.windows)),
+            lower=_doubled(self.lower, used),
+            upper=_doubled(self.upper, used),
+            cells=_doubled(self.cells, used),
+        )
+
+
+def _doubled(array: np.ndarray, kept: int, make=np.empty) -> np.ndarray:
+    """An array of twice the rows (made by ``make``), its first ``kept`` rows ``array``'s."""
+    bigger = make((2 * len(array), *array.shape[1:]), dtype=array.dtype)
+    bigger[:kept] = array[:kept]
+    return bigger
 
 
 @numba.njit(**INLINE)
@@ -245,10 +243,8 @@ def safe_intervals(
     >>> found.lower[:4].tolist(), found.upper[:4].tolist()  # the others are always safe
     ([0.0, 0.0, 0.0, 0.0], [inf, inf, inf, inf])
     """
-    scalars = np.array([
-        grid.min_x, grid.min_y, grid.resolution_m, t0_s, grid.resolution_m * math.sqrt(2.0),
-        danger_m, *origin,
-    ], dtype=float)  # fmt: skip
+    diagonal_m = grid.resolution_m * math.sqrt(2.0)
+    scalars = np.array([*grid.frame, t0_s, diagonal_m, danger_m, *origin], dtype=float)
     pieces, piece_offsets = cut_pieces(movers.arrays(), grid.rows, grid.cols, scalars)
     block_cols = -(-grid.cols // BLOCK)
     blocks = np.zeros(block_cols * -(-grid.rows // BLOCK), dtype=np.uint64)
@@ -259,10 +255,19 @@ def safe_intervals(
     per_cell = len(pieces) + 1
     stored = max(2 * room, _ENDPOINT_RESOLVES * per_cell)  # intervals: room for the endpoints
     return SafeIntervals(
-        scalars, pieces, piece_offsets, movers.required_m, blocks, block_cols,
-        np.zeros(size, dtype=np.int32) if status is None else status,
-        np.zeros((room, 2), dtype=np.int64),
-        np.zeros((room, 2), dtype=np.uint64), np.empty(stored), np.empty(stored),
-        np.empty(stored, dtype=np.int64), np.zeros(2, dtype=np.int64),
-        np.empty((2, per_cell)), np.empty((room, 4)),
-    )  # fmt: skip
+        scalars=scalars,
+        pieces=pieces,
+        piece_offsets=piece_offsets,
+        required_m=movers.required_m,
+        blocks=blocks,
+        block_cols=block_cols,
+        status=np.zeros(size, dtype=np.int32) if status is None else status,
+        records=np.zeros((room, 2), dtype=np.int64),
+        masks=np.zeros((room, 2), dtype=np.uint64),
+        lower=np.empty(stored),
+        upper=np.empty(stored),
+        cells=np.empty(stored, dtype=np.int64),
+        counts=np.zeros(2, dtype=np.int64),
+        scratch=np.empty((2, per_cell)),
+        windows=np.empty((room, 4)),
+    )

@@ -30,29 +30,19 @@ from planner.search.astar import Band, astar_search
 from planner.search.corridor import BlockGrid, corridor_search
 from planner.search.timed_scratch import TimedScratch
 from planner.timed.chunks import FIRST_CHUNK, next_chunk
+from planner.timed.found import FoundPath, traced
 from planner.timed.inputs import SearchInputs, end_cells
 from planner.timed.intervals import SafeIntervals, safe_intervals
 from planner.timed.no_safe_plan import no_safe_plan_error
-from planner.timed.sipp import BUDGET, EXHAUSTED, GOAL, GROW, START, expand, trace
+from planner.timed.sipp import BUDGET, EXHAUSTED, GROW, START, expand
 from planner.timed.sipp_steps import pack_params
 
 __all__ = ["FoundPath", "timed_search"]
 
-_WAIT_EPS_S = 1e-9
 _T0_S = 0.0  # a search departs at t = 0 on its movers' clock
 _WHOLE_GRID = Band(np.zeros(1, np.uint8), np.zeros(1, np.int64), np.zeros(1, np.int64))
 
 Window = tuple[int, int, int, int]
-
-
-@dataclass(frozen=True)
-class FoundPath:
-    """What a search found: its timed path (waits are repeated points), grid cells, cost, work."""
-
-    path: TimedPath
-    cells: np.ndarray
-    cost: float
-    expanded_nodes: int
 
 
 @dataclass(frozen=True)
@@ -183,7 +173,6 @@ def _sipp(
     state = np.array([1, 0, BUDGET], dtype=np.int64)
     params = pack_params(problem, _T0_S)
     grid = problem.city.grid
-    geometry = (grid.min_x, grid.min_y, grid.resolution_m)
     ends = (start_cells, goal_cells, inputs.cell_id(problem.goal))
     search_arrays = scratch.search.started(START, _T0_S).grown(room)
     for inside in (band, None) if band is not None else (None,):
@@ -202,11 +191,18 @@ def _sipp(
             state[2] = BUDGET
             began, expanded = time.perf_counter(), int(state[1])
             expand(
-                inputs.moves, inputs.cost, inputs.use_cost,
-                (use.marked, use.row_block, use.col_block), inside is not None, grid.cols + 2,
-                geometry, intervals.arrays(), ends, params, search_arrays.arrays(), state,
-                chunk,
-            )  # fmt: skip
+                *inputs.steps,
+                band=use.arrays,
+                use_band=inside is not None,
+                pc=grid.cols + 2,
+                geometry=grid.frame,
+                lazy=intervals.arrays(),
+                ends=ends,
+                params=params,
+                search=search_arrays.arrays(),
+                state=state,
+                budget=chunk,
+            )
             chunk = next_chunk(int(state[1]) - expanded, time.perf_counter() - began)
         if state[2] != EXHAUSTED:
             break
@@ -216,12 +212,7 @@ def _sipp(
         )
     if state[2] == EXHAUSTED:
         raise no_safe_plan_error(problem, search.movers)
-    states = trace(search_arrays.parent, START, GOAL)
-    cells = states[1:-1].copy()
-    stored = cells >= inputs.free.size  # interval states: ids above the padded grid
-    cells[stored] = intervals.cells[cells[stored] - inputs.free.size]
-    path, cells_rc = _timed_path(problem, cells, search_arrays.arrive[states])
-    return FoundPath(path, cells_rc, float(search_arrays.g[GOAL]), int(state[1]))
+    return traced(problem, search_arrays, intervals.cells, inputs.free.size, int(state[1]))
 
 
 def _band(inputs: SearchInputs, problem: PlanningProblem, corridor: CorridorConfig) -> Band | None:
@@ -262,37 +253,3 @@ def _static_search(
     flights = np.hypot(*np.diff(positions, axis=0).T) / problem.uav.speed_mps
     times = _T0_S + np.concatenate([[0.0], np.cumsum(flights)])
     return FoundPath(TimedPath(positions, times), path.cells, path.cost, path.expanded_nodes)
-
-
-def _timed_path(
-    problem: PlanningProblem, cells: np.ndarray, arrivals: np.ndarray
-) -> tuple[TimedPath, np.ndarray]:
-    """The timed path along the states (a repeated point for each wait), and their cells.
-
-    ``cells`` are the padded cells of the states between start and goal, ``arrivals`` when each
-    state (start and goal included) is reached. A state is left ``step / speed`` before the
-    next one is reached; any time before that since reaching it is a wait.
-
-    >>> from planner.problem.map_build import build_map
-    >>> problem = PlanningProblem(build_map([], bounds=(0, 0, 3, 1)), (0.5, 0.5), (1.5, 0.5))
-    >>> cells = np.array([6, 7])  # padded cells of (0, 0) and (0, 1)
-    >>> arrivals = np.array([0.0, 0.0, 3.0, 3.0])  # a wait at (0.5, 0.5) until 2.75 s
-    >>> path, _ = _timed_path(problem, cells, arrivals)
-    >>> path.points[:, 0].tolist(), path.times_s.tolist()
-    ([0.5, 0.5, 0.5, 1.5, 1.5], [0.0, 0.0, 2.75, 3.0, 3.0])
-    """
-    grid = problem.city.grid
-    pc = grid.cols + 2
-    cells_rc = np.column_stack([cells // pc - 1, cells % pc - 1]).astype(np.int64)
-    centres = grid.centers_of(cells_rc) if len(cells) else np.zeros((0, 2))
-    positions = np.vstack([problem.start, centres, problem.goal])
-    arrivals = np.asarray(arrivals, dtype=float)
-    flights = np.hypot(*np.diff(positions, axis=0).T) / problem.uav.speed_mps
-    departures = arrivals[1:] - flights
-    waits = np.append(departures > arrivals[:-1] + _WAIT_EPS_S, False)
-    copies = 1 + waits.astype(np.int64)  # a state that is waited at appears twice
-    points = np.repeat(positions, copies, axis=0)
-    times = np.repeat(arrivals, copies)
-    first = np.concatenate([[0], np.cumsum(copies)[:-1]])
-    times[first[waits] + 1] = departures[waits[:-1]]
-    return TimedPath(points, times), cells_rc

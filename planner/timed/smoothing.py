@@ -207,14 +207,23 @@ def timed_shortcut(problem: PlanningProblem, movers: MoverPack, path: TimedPath)
     needed = np.maximum(np.minimum(own, config.shortcut_keeps_at_most_m), uav.required_clearance_m)
     hover = uav.can_hover and movers.count > 0
     grid = city.grid
-    geometry = (grid.min_x, grid.min_y, grid.resolution_m)
+    geometry = grid.frame
     anchor = 0
     while anchor < len(points) - 2:
         problem.deadline.check("timed smoothing")
         points, times, needed, anchor = _shortcut_run(
-            city.clearance_m, geometry, points, times, needed, anchor, movers.arrays(),
-            movers.count > 0, uav.speed_mps, hover, _ANCHORS_PER_CHUNK,
-        )  # fmt: skip
+            city.clearance_m,
+            geometry,
+            points,
+            times,
+            needed,
+            anchor,
+            movers=movers.arrays(),
+            has_movers=movers.count > 0,
+            speed_mps=uav.speed_mps,
+            hover=hover,
+            budget=_ANCHORS_PER_CHUNK,
+        )
     if uav.can_hover and movers.count:
         problem.deadline.check("timed smoothing")
         return _compress_waits(movers, TimedPath(points, times))

@@ -159,9 +159,13 @@ class TenantView:
         x0, y0, x1, y1, start, end = extent_of(intent.airspace)
         e, pad = self._extents, PRECISION_M
         close = (
-            (e[:, 0] <= x1 + pad) & (x0 - pad <= e[:, 2]) & (e[:, 1] <= y1 + pad)
-            & (y0 - pad <= e[:, 3]) & (e[:, 4] < end) & (start < e[:, 5])
-        )  # fmt: skip
+            (e[:, 0] <= x1 + pad)
+            & (x0 - pad <= e[:, 2])
+            & (e[:, 1] <= y1 + pad)
+            & (y0 - pad <= e[:, 3])
+            & (e[:, 4] < end)
+            & (start < e[:, 5])
+        )
         everyone = (*self.own, *self.others)
         return [everyone[i] for i in np.flatnonzero(close)]
 

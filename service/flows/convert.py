@@ -129,10 +129,13 @@ def altitude_config(uav: UAVSettings, at_level: bool) -> AltitudeConfig | None:
     given = uav.altitude if isinstance(uav, PlanUAVSettings) else None
     if given is not None:
         return AltitudeConfig(
-            min_m=given.min_m, max_m=given.max_m, cruise_m=given.cruise_m,
-            climb_mps=given.climb_mps, descent_mps=given.descent_mps,
+            min_m=given.min_m,
+            max_m=given.max_m,
+            cruise_m=given.cruise_m,
+            climb_mps=given.climb_mps,
+            descent_mps=given.descent_mps,
             vertical_clearance_m=given.vertical_clearance_m,
-        )  # fmt: skip
+        )
     if not at_level:
         return None
     band = AltitudeConfig()
@@ -259,7 +262,7 @@ def map_summary(entry: MapEntry, map_id: str | None = None) -> MapSummary:
         ignored=[
             IgnoredZone(file=i.file, identifier=i.identifier, reason=i.reason)
             for i in entry.ignored
-        ],  # fmt: skip
+        ],
         kind="city" if entry.is_city else "grid",
     )
 

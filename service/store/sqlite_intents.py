@@ -100,11 +100,9 @@ class IntentRows:
         box = candidate.extent
         if box is None:
             return self.active(map_id, now_s)
-        rows = self._db.execute(
-            _NEIGHBOURS,
-            (map_id, now_s, box.max_x, box.min_x, box.max_y, box.min_y,
-             candidate.expires_at_s, box.starts_at_s),
-        ).fetchall()  # fmt: skip
+        times = (candidate.expires_at_s, box.starts_at_s)
+        spans = (box.max_x, box.min_x, box.max_y, box.min_y, *times)
+        rows = self._db.execute(_NEIGHBOURS, (map_id, now_s, *spans)).fetchall()
         return [record_of_row(*row) for row in rows]
 
     def stored(self, map_id: str, intent_id: str, now_s: float | None) -> IntentRecord | None:
@@ -124,11 +122,11 @@ class IntentRows:
             if box is None
             else (box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
         )
+        owned = (record.owner, record.ovn)
         self._db.execute(
             f"INSERT INTO intents (map_id, {_COLUMNS}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-            (map_id, record.intent_id, record.expires_at_s, record.document, *extent,
-             record.owner, record.ovn),
-        )  # fmt: skip
+            (map_id, record.intent_id, record.expires_at_s, record.document, *extent, *owned),
+        )
 
     def delete(self, map_id: str, intent_id: str) -> None:
         """Remove the intent's row."""

@@ -51,12 +51,16 @@ def test_counts_the_connections_the_listening_process_holds() -> None:
 
 def test_a_process_with_children_counts_its_children() -> None:
     parent = subprocess.Popen(
-        [sys.executable, "-c", "import subprocess, sys, time\n"
-         "child = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(30)'])\n"
-         "print(child.pid, flush=True); time.sleep(30)"],
+        [
+            sys.executable,
+            "-c",
+            "import subprocess, sys, time\n"
+            "child = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(30)'])\n"
+            "print(child.pid, flush=True); time.sleep(30)",
+        ],
         stdout=subprocess.PIPE,
         text=True,
-    )  # fmt: skip
+    )
     child = 0
     try:
         assert parent.stdout is not None

@@ -25,8 +25,13 @@ def test_every_kind_runs_every_method(city):
         assert scenario.tracks and all(t.start_s == -5.0 for t in scenario.tracks)
         avoidable = moving_suite._avoidable(city, scenario)
         outcomes = moving_suite.run_scenario(city, scenario, results.sim, avoidable)
-        assert [o.method for o in outcomes] == ["static", "apf", "snapshot", "ours_full",
-                                                "ours_history"]  # fmt: skip
+        assert [o.method for o in outcomes] == [
+            "static",
+            "apf",
+            "snapshot",
+            "ours_full",
+            "ours_history",
+        ]
         ours = {o.method: o for o in outcomes}
         assert ours["static"].reached and ours["static"].length_m == base.metrics.length_m
         if avoidable:

@@ -6,9 +6,15 @@ from bench.ab import openapi
 def test_prose_goes_and_a_property_named_description_stays():
     document = {
         "info": {"title": "skyroute", "summary": "Plans.", "description": "Long text."},
-        "components": {"schemas": {"Map": {"description": "A map.", "properties": {
-            "description": {"type": "string", "description": "Free text."}}}}},
-    }  # fmt: skip
+        "components": {
+            "schemas": {
+                "Map": {
+                    "description": "A map.",
+                    "properties": {"description": {"type": "string", "description": "Free text."}},
+                }
+            }
+        },
+    }
     assert openapi.without_prose(document) == {
         "info": {"title": "skyroute"},
         "components": {"schemas": {"Map": {"properties": {"description": {"type": "string"}}}}},

@@ -12,8 +12,10 @@ def test_export_tree_holds_the_revisions_files(tmp_path):
     listed = subprocess.run(
         ["git", "ls-tree", "--name-only", "HEAD", "service/"],
         cwd=Path(overhead_ab.__file__).resolve().parents[2],
-        check=True, capture_output=True, text=True,
-    ).stdout.split()  # fmt: skip
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.split()
     assert (tree / "service" / "main.py").is_file()
     assert sorted(p.relative_to(tree).as_posix() for p in (tree / "service").iterdir()) == listed
     assert not (tmp_path / "tree.tar").exists()

@@ -10,14 +10,25 @@ from planner import UAVConfig
 
 
 def _row(pair, algorithm="astar", length=10.0, clearance=1.5, status="reached"):
-    return {"case": "paper", "sampling": "paper pairs", "pair": pair, "algorithm": algorithm,
-            "status": status, "length_m": length, "min_clearance_m": clearance}  # fmt: skip
+    return {
+        "case": "paper",
+        "sampling": "paper pairs",
+        "pair": pair,
+        "algorithm": algorithm,
+        "status": status,
+        "length_m": length,
+        "min_clearance_m": clearance,
+    }
 
 
 def test_the_comparison_sees_an_injected_difference():
     old = [_row(0), _row(1), _row(2), _row(0, "apf", status="local_minimum")]
-    new = [_row(0), _row(1, length=10.002), _row(2, clearance=1.5004),
-           _row(0, "apf", length=None, clearance=None, status="planning_timeout")]  # fmt: skip
+    new = [
+        _row(0),
+        _row(1, length=10.002),
+        _row(2, clearance=1.5004),
+        _row(0, "apf", length=None, clearance=None, status="planning_timeout"),
+    ]
     astar, apf = paths.compare(old, new)
     assert (astar.pairs, astar.statuses_differ, astar.lengths_differ) == (3, 0, 1)
     assert astar.max_length_diff_m == pytest.approx(0.002)

@@ -169,8 +169,9 @@ def test_the_pairs_are_planned_with_the_given_tuning():
     city = build_map(demo_city(), bounds=(0, 0, 400, 400), resolution=1.0)
     pairs = hamburg_pairs.sample_pairs(city, 4, 3, required_m=1.1, open_space=False)
     plain = PlannerConfig(potential_weight=0.0, local_detours=False, margin_keep=0.0)
-    tuned = hamburg_pairs.plan_pairs(city, pairs, "x", algorithms=[Algorithm.ASTAR_APF],
-                                     config=plain)  # fmt: skip
+    tuned = hamburg_pairs.plan_pairs(
+        city, pairs, "x", algorithms=[Algorithm.ASTAR_APF], config=plain
+    )
     default = hamburg_pairs.plan_pairs(city, pairs, "x", algorithms=[Algorithm.ASTAR_APF])
     smooth = hamburg_pairs.plan_pairs(city, pairs, "x", algorithms=[Algorithm.ASTAR_SMOOTH])
     assert [o.length_m for o in tuned] == [o.length_m for o in smooth]

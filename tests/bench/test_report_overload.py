@@ -9,11 +9,19 @@ from bench.suites.overload import OverloadResults, OverloadRow, RefusalRow
 
 def _results(refused_p99_ms: float, lost: int) -> OverloadResults:
     burst = OverloadRow(
-        clients=64, bursts=1, sent=64, answered=64 - lost, statuses={200: 10, 503: 54 - lost},
+        clients=64,
+        bursts=1,
+        sent=64,
+        answered=64 - lost,
+        statuses={200: 10, 503: 54 - lost},
         connect_ms=20.0,
-        overloaded_p50_ms=20.0, overloaded_p99_ms=refused_p99_ms, plan_p50_ms=900.0,
-        livez_p50_ms=3.0, livez_p99_ms=12.0, livez_probes=40,
-    )  # fmt: skip
+        overloaded_p50_ms=20.0,
+        overloaded_p99_ms=refused_p99_ms,
+        plan_p50_ms=900.0,
+        livez_p50_ms=3.0,
+        livez_p99_ms=12.0,
+        livez_probes=40,
+    )
     refusals = [
         RefusalRow(size, 30, {401: 30}, 2.0 + size / 1e7, 9.0, 2.0, 8.0) for size in (0, 8 << 20)
     ]
@@ -36,11 +44,18 @@ def test_the_section_carries_its_command_and_both_tables():
 
 def _hostile(plans: dict[int, int], p99_ms: float, readyz: dict[int, int]) -> HostileRow:
     return HostileRow(
-        window_s=30.0, slow_bodies=10, streams=10, plans=plans, plan_p50_ms=90.0,
-        plan_p99_ms=p99_ms, readyz=readyz, slow_answers={408: 60}, stream_answers={200: 10},
+        window_s=30.0,
+        slow_bodies=10,
+        streams=10,
+        plans=plans,
+        plan_p50_ms=90.0,
+        plan_p99_ms=p99_ms,
+        readyz=readyz,
+        slow_answers={408: 60},
+        stream_answers={200: 10},
         stream_events=900,
         server_cpu_s=4.2,
-    )  # fmt: skip
+    )
 
 
 def test_the_hostile_clients_rows_say_met_only_when_every_plan_and_probe_was_200():

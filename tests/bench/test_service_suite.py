@@ -38,9 +38,18 @@ def test_small_map_keeps_only_whole_buildings_inside():
 
 def test_report_section_with_load_skipped():
     overhead = service_suite.OverheadRow(
-        "hamburg_1km2", (10, 10), 3, True, 5.0, 12, 0, (12.0, 15.0), (10.0, 12.0), (2.0, 3.0),
+        "hamburg_1km2",
+        (10, 10),
+        3,
+        True,
+        5.0,
+        12,
+        0,
+        (12.0, 15.0),
+        (10.0, 12.0),
+        (2.0, 3.0),
         pairs=4,
-    )  # fmt: skip
+    )
     results = service_suite.ServiceResults(
         overhead, None, [], "wrk is not installed", "wrk", small_map_obstacles=5, small_map_pairs=4
     )
@@ -60,11 +69,15 @@ def test_first_plan_event_of_two_streams_over_http():
         summary = service_process.register_everywhere(server, TINY_MAP)
         bodies = [
             json.dumps(
-                {"map_id": summary["map_id"], "start": list(start), "goal": list(goal),
-                 "moving_obstacles": service_stream.crossing_movers(start, goal, 2)}
+                {
+                    "map_id": summary["map_id"],
+                    "start": list(start),
+                    "goal": list(goal),
+                    "moving_obstacles": service_stream.crossing_movers(start, goal, 2),
+                }
             ).encode()
             for start, goal in PAIRS
-        ]  # fmt: skip
+        ]
         failed, samples = service_stream.measure_first_plan_event(server, bodies, warm=1)
     assert failed == 0 and len(samples) == 2
     assert all(0 < planner_ms < ms < 30_000 for ms, planner_ms in samples)
@@ -73,9 +86,15 @@ def test_first_plan_event_of_two_streams_over_http():
 def test_report_gives_the_stream_target():
     stream = service_stream.StreamRow(10, 0, 3, (20.0, 40.0, 120.0), 9)
     results = service_suite.ServiceResults(
-        None, "no data", [], "no wrk", "wrk", small_map_obstacles=5, small_map_pairs=4,
+        None,
+        "no data",
+        [],
+        "no wrk",
+        "wrk",
+        small_map_obstacles=5,
+        small_map_pairs=4,
         stream=stream,
-    )  # fmt: skip
+    )
     info = RunInfo("python -m bench.run --only service", "today", [("nproc", "2")], [], {}, True)
     text = render(info, None, None, None, results)
     assert (

@@ -106,9 +106,16 @@ def test_measure_gaps_never_finds_a_reference_longer_than_the_path():
     line = shapely.LineString(waypoints)
     clearance = shapely.distance(line, block)
     outcome = PairOutcome(
-        "test", 0, "astar_apf", (-5.0, 5.0), (15.0, 5.0), "reached",
-        length_m=line.length, min_clearance_m=clearance, waypoints=waypoints,
-    )  # fmt: skip
+        "test",
+        0,
+        "astar_apf",
+        (-5.0, 5.0),
+        (15.0, 5.0),
+        "reached",
+        length_m=line.length,
+        min_clearance_m=clearance,
+        waypoints=waypoints,
+    )
     (measured,) = measure_gaps(footprints, [outcome])
     to_corner = math.hypot(5, 5)
     tangent = math.sqrt(to_corner**2 - clearance**2)
@@ -139,9 +146,16 @@ def test_the_profile_gap_follows_what_the_path_kept_from_each_wall():
     waypoints = np.array([[-5.0, 12.0], [12.0, 12.0], [18.0, 14.0], [32.0, 14.0], [35.0, 12.0]])
     line = shapely.LineString(waypoints)
     outcome = PairOutcome(
-        "test", 0, "astar_apf", (-5.0, 12.0), (35.0, 12.0), "reached", length_m=line.length,
-        min_clearance_m=shapely.distance(line, near), waypoints=waypoints,
-    )  # fmt: skip
+        "test",
+        0,
+        "astar_apf",
+        (-5.0, 12.0),
+        (35.0, 12.0),
+        "reached",
+        length_m=line.length,
+        min_clearance_m=shapely.distance(line, near),
+        waypoints=waypoints,
+    )
     (measured,) = measure_gaps(footprints, [outcome], profile=True)
     assert measured.shortest_m < measured.profile_shortest_m <= line.length
     assert 0 <= measured.profile_gap < measured.gap

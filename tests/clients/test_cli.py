@@ -67,10 +67,8 @@ def test_plan_a_geojson_map_to_a_plan_file_and_pictures(capsys, tmp_path):
 def test_a_plan_that_stops_short_shows_no_flight_to_the_goal(capsys):
     # apf oscillates on the district: the exit code says it, and its row has no length or
     # flight time to compare with the others'; a note says how far it went
-    code, out, err = _run(
-        capsys, "plan", str(DISTRICT), "--start", START, "--goal", GOAL, "--algorithm", "apf",
-        "--compare", "astar",
-    )  # fmt: skip
+    options = f"--start {START} --goal {GOAL} --algorithm apf --compare astar".split()
+    code, out, err = _run(capsys, "plan", str(DISTRICT), *options)
     assert code == 1, err
     header, short, reached, note = out.splitlines()
     assert short.split()[:3] == ["apf", "oscillation", "-"] and short.split()[-2] == "-"
@@ -230,10 +228,9 @@ def test_replay_of_a_bad_scenario_is_one_line(capsys, tmp_path):
 def test_png_without_pillow_keeps_the_svg_and_says_how_to_install_it(capsys, tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "PIL", None)  # import PIL fails as when it is not installed
     svg, png, plan_file = tmp_path / "p.svg", tmp_path / "p.png", tmp_path / "p.json"
-    code, out, err = _run(
-        capsys, "plan", "demo", "--start", "8,8", "--goal", "392,388", "--algorithm", "astar",
-        "-o", str(plan_file), "--svg", str(svg), "--png", str(png),
-    )  # fmt: skip
+    files = ["-o", str(plan_file), "--svg", str(svg), "--png", str(png)]
+    options = "--start 8,8 --goal 392,388 --algorithm astar".split()
+    code, out, err = _run(capsys, "plan", "demo", *options, *files)
     assert code == 6 and not png.exists()
     assert svg.read_text().startswith("<svg") and json.loads(plan_file.read_text())["reached"]
     assert out.splitlines()[1].split()[:2] == ["astar", "reached"] and f"drew {svg}" in out

@@ -122,8 +122,9 @@ def test_a_query_finds_the_intents_whose_volumes_meet_the_area(client):
     over = Volume4D(circle=Circle(centre, 5.0))  # no altitudes, no times: unbounded there
     found = client.query_intents(map_id, over)
     assert [i.intent_id for i in found.intents] == [kept.intent_id] and found.others == ()
-    before = Volume4D(circle=Circle(centre, 5.0), time_start=_moment(now + 60),
-                      time_end=_moment(now + 300))  # fmt: skip
+    before = Volume4D(
+        circle=Circle(centre, 5.0), time_start=_moment(now + 60), time_end=_moment(now + 300)
+    )
     assert client.query_intents(map_id, before).intents == ()
     assert client.query_intents(map_id, before.to_json()).intents == ()  # its JSON, the same
 
@@ -164,17 +165,31 @@ def test_the_async_client_has_the_same_intent_calls(service):
 
 
 REFUSAL = {
-    "type": "urn:skyroute:problem:intent_conflict", "title": "Intent conflict", "status": 409,
+    "type": "urn:skyroute:problem:intent_conflict",
+    "title": "Intent conflict",
+    "status": 409,
     "detail": "the intent's volume 2 meets volume 0 of accepted intent 'a1'",
-    "code": "intent_conflict", "intent_id": "a1", "time_s": 12.0, "conflict_at": 1.8e9 + 12,
+    "code": "intent_conflict",
+    "intent_id": "a1",
+    "time_s": 12.0,
+    "conflict_at": 1.8e9 + 12,
     "suggestion": {
-        "body": {"waypoints": [{"x": 10, "y": 60, "z": 30, "t": 0},
-                               {"x": 190, "y": 60, "z": 30, "t": 40}],
-                 "departure_at": 1.8e9 + 25, "uav": {"radius_m": 0.5}, "priority": 0},
-        "extents": None, "reserved_area_time_m2s": 8.0e4, "arrival_at": 1.8e9 + 65,
-        "later_s": 25.0, "planning_ms": 80.0,
+        "body": {
+            "waypoints": [
+                {"x": 10, "y": 60, "z": 30, "t": 0},
+                {"x": 190, "y": 60, "z": 30, "t": 40},
+            ],
+            "departure_at": 1.8e9 + 25,
+            "uav": {"radius_m": 0.5},
+            "priority": 0,
+        },
+        "extents": None,
+        "reserved_area_time_m2s": 8.0e4,
+        "arrival_at": 1.8e9 + 65,
+        "later_s": 25.0,
+        "planning_ms": 80.0,
     },
-}  # fmt: skip
+}
 
 
 def test_a_refusal_carries_its_suggestion_typed_and_ready_to_post():

@@ -15,10 +15,22 @@ from clients import errors as e
 from clients.base import BaseClient
 from clients.subscriptions import Expired, IntentChanged, SubscriptionState
 
-OWN = {"intent_id": "i1", "version": 2, "ovn": "o" * 16, "departure_at": 100.0,
-       "arrival_at": None, "expires_at": 400.0, "radius_m": None, "safety_distance_m": None,
-       "waypoints": None, "state": "Activated", "priority": 0, "volumes": [],
-       "reserved_area_time_m2s": 1.0, "operational_intent": None}  # fmt: skip
+OWN = {
+    "intent_id": "i1",
+    "version": 2,
+    "ovn": "o" * 16,
+    "departure_at": 100.0,
+    "arrival_at": None,
+    "expires_at": 400.0,
+    "radius_m": None,
+    "safety_distance_m": None,
+    "waypoints": None,
+    "state": "Activated",
+    "priority": 0,
+    "volumes": [],
+    "reserved_area_time_m2s": 1.0,
+    "operational_intent": None,
+}
 
 
 def _block(name: str, id: str | None, data: dict) -> list[str]:
@@ -36,12 +48,20 @@ def _state(retries: int = 2) -> SubscriptionState:
 
 def test_a_change_is_typed_and_the_next_connection_resumes_after_it():
     state = _state()
-    change = {"seq": 9, "kind": "changed", "changed_at": 150.0, "inside": True, "intent": OWN,
-              "airspace": None}  # fmt: skip
+    change = {
+        "seq": 9,
+        "kind": "changed",
+        "changed_at": 150.0,
+        "inside": True,
+        "intent": OWN,
+        "airspace": None,
+    }
     (event,) = _feed(state, _block("changed", "9", change))
     assert isinstance(event, IntentChanged) and (event.kind, event.seq, event.inside) == (
-        "changed", 9, True
-    )  # fmt: skip
+        "changed",
+        9,
+        True,
+    )
     assert event.intent is not None and (event.intent.map_id, event.intent.version) == ("m1", 2)
     assert state.delay_after_break(httpx.ReadError("cut")) == pytest.approx(0.25)
     assert state.request_headers()["Last-Event-ID"] == "9"

@@ -48,16 +48,28 @@ def uvicorn_process(
     port = _free_port()
     level, log_path = log if log is not None else ("warning", None)
     command = [
-        sys.executable, "-m", "uvicorn", "service.main:app", "--host", "127.0.0.1",
-        "--port", str(port), "--log-level", level,
-    ]  # fmt: skip
+        sys.executable,
+        "-m",
+        "uvicorn",
+        "service.main:app",
+        "--host",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        "--log-level",
+        level,
+    ]
     path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
     environment = {**os.environ, "PYTHONPATH": path, "SKYROUTE_API_KEYS": "", **env}
     log_file = log_path.open("wb") if log_path is not None else None
     process = subprocess.Popen(
-        command, env=environment, stdout=log_file or subprocess.PIPE, stderr=subprocess.STDOUT,
-        cwd=ROOT, preexec_fn=preexec_fn,
-    )  # fmt: skip
+        command,
+        env=environment,
+        stdout=log_file or subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        cwd=ROOT,
+        preexec_fn=preexec_fn,
+    )
     if log_file is not None:
         log_file.close()  # the child holds its own descriptor
     base = f"http://127.0.0.1:{port}"

@@ -50,9 +50,17 @@ def status_kib(pid: int, field: str) -> int:
 
 def maze(first_x: int = 20) -> dict:
     """98 walls of 2 km, alternately open at the bottom and the top: a 194 km path."""
-    walls = [{"polygon": [[x, 0 if k % 2 else 8], [x + 2, 0 if k % 2 else 8],
-                          [x + 2, 1992 if k % 2 else 2000], [x, 1992 if k % 2 else 2000]]}
-             for k, x in enumerate(range(first_x, first_x + 1960, 20))]  # fmt: skip
+    walls = [
+        {
+            "polygon": [
+                [x, 0 if k % 2 else 8],
+                [x + 2, 0 if k % 2 else 8],
+                [x + 2, 1992 if k % 2 else 2000],
+                [x, 1992 if k % 2 else 2000],
+            ]
+        }
+        for k, x in enumerate(range(first_x, first_x + 1960, 20))
+    ]
     return {"bounds": [0, 0, 2000, 2000], "obstacles": walls}
 
 

@@ -81,10 +81,8 @@ def test_the_client_alone_answers_help(client_alone):
 
 def test_the_client_alone_plans_with_url(client_alone, server, tmp_path):
     plan_file, svg = tmp_path / "plan.json", tmp_path / "plan.svg"
-    done = client_alone(
-        "plan", "demo", "--start", "8,8", "--goal", "392,388", "--compare", "astar",
-        "--url", server, "-o", plan_file, "--svg", svg,
-    )  # fmt: skip
+    options = "--start 8,8 --goal 392,388 --compare astar".split()
+    done = client_alone("plan", "demo", *options, "--url", server, "-o", plan_file, "--svg", svg)
     assert done.returncode == 0, done.stderr
     rows = {line.split()[0]: line.split()[1] for line in done.stdout.splitlines()[1:3]}
     assert rows == {"astar_apf": "reached", "astar": "reached"}
@@ -163,21 +161,21 @@ def test_the_client_alone_keeps_intents_with_url(client_alone, server, tmp_path)
     listed = client_alone("intents", "list", map_id, "--url", server)
     assert listed.returncode == 0, listed.stderr
     header, row = listed.stdout.splitlines()
-    assert header.split()[:2] == ["intent_id", "state"] and row.split()[:4] == [
-        intent_id, "Accepted", "0", "1"
-    ]  # fmt: skip
-    changed = client_alone("intents", "update", map_id, intent_id, "--ovn", intent["ovn"],
-                           "--state", "Activated", "--url", server)  # fmt: skip
+    assert header.split()[:2] == ["intent_id", "state"]
+    assert row.split()[:4] == [intent_id, "Accepted", "0", "1"]
+    ovn = ["--ovn", intent["ovn"]]
+    changed = client_alone(
+        "intents", "update", map_id, intent_id, *ovn, "--state", "Activated", "--url", server
+    )
     assert changed.returncode == 0, changed.stderr
     fields = dict(line.split(":", 1) for line in changed.stdout.splitlines())
     assert fields["state"].strip() == "Activated" and fields["version"].strip() == "2"
-    stale = client_alone("intents", "delete", map_id, intent_id, "--ovn", intent["ovn"],
-                         "--url", server)  # fmt: skip
+    stale = client_alone("intents", "delete", map_id, intent_id, *ovn, "--url", server)
     assert stale.returncode == 4 and "(stale_ovn)" in stale.stderr
     area = tmp_path / "area.json"
-    area.write_text(json.dumps({"volume": {"outline_circle": {
-        "center": {"lng": origin["lon"] + 0.0004, "lat": origin["lat"] + 0.0003},
-        "radius": {"value": 5.0, "units": "M"}}}}))  # fmt: skip
+    centre = {"lng": origin["lon"] + 0.0004, "lat": origin["lat"] + 0.0003}
+    circle = {"center": centre, "radius": {"value": 5.0, "units": "M"}}
+    area.write_text(json.dumps({"volume": {"outline_circle": circle}}))
     found = client_alone("intents", "query", map_id, "--area", area, "--url", server)
     assert found.returncode == 0 and found.stdout.splitlines()[1].split()[0] == intent_id
     shown = client_alone("intents", "show", map_id, intent_id, "--url", server)

@@ -49,20 +49,33 @@ def _warming(base: str) -> bool:
 def test_sigterm_during_a_warm_up_that_never_ends_exits_and_stops_its_children(tmp_path):
     port = _free_port()
     command = [
-        sys.executable, "-m", "uvicorn", "--app-dir", str(ROOT / "tests" / "e2e"), "--factory",
-        "stuck_warm_up:create_app", "--host", "127.0.0.1", "--port", str(port),
-    ]  # fmt: skip
+        sys.executable,
+        "-m",
+        "uvicorn",
+        "--app-dir",
+        str(ROOT / "tests" / "e2e"),
+        "--factory",
+        "stuck_warm_up:create_app",
+        "--host",
+        "127.0.0.1",
+        "--port",
+        str(port),
+    ]
     path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
     env = {**os.environ, "PYTHONPATH": path, "SKYROUTE_API_KEYS": ""}
     env["STUCK_PIDS_DIR"] = str(tmp_path)
     base = f"http://127.0.0.1:{port}"
-    server = subprocess.Popen(command, env=env, cwd=ROOT, stdout=subprocess.PIPE,
-                              stderr=subprocess.STDOUT)  # fmt: skip
+    server = subprocess.Popen(
+        command, env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT
+    )
     try:
         _until(lambda: _warming(base) and len(list(tmp_path.iterdir())) == 2, "the stuck warm-up")
         children = [int(path.name) for path in tmp_path.iterdir()]
-        plan = httpx.post(f"{base}/v1/plan", json={"map_id": "demo", "start": [8, 8],
-                                                     "goal": [392, 388]}, timeout=30)  # fmt: skip
+        plan = httpx.post(
+            f"{base}/v1/plan",
+            json={"map_id": "demo", "start": [8, 8], "goal": [392, 388]},
+            timeout=30,
+        )
         assert plan.status_code == 503 and plan.json()["code"] == "not_ready"
         assert plan.headers["Retry-After"] == "1"
         signalled = time.monotonic()

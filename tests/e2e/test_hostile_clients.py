@@ -82,8 +82,10 @@ def test_bodies_that_trickle_in_hold_no_planning_place(limited_server):
     """Ten connections of one client send the headers of a 100 kB plan and one byte."""
     base, _ = limited_server
     port = int(base.rsplit(":", 1)[1])
-    head = (b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-            b"Content-Length: 100000\r\n\r\n{")  # fmt: skip
+    head = (
+        b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        b"Content-Length: 100000\r\n\r\n{"
+    )
     with ExitStack() as stack:
         slow = []
         for _ in range(HOSTILE_CLIENTS):
@@ -115,8 +117,11 @@ def test_streams_that_wait_between_events_hold_no_planning_place(limited_server)
     base, _ = limited_server
     port = int(base.rsplit(":", 1)[1])
     body = _realtime_flight()
-    request = (b"POST /v1/replan/stream HTTP/1.1\r\nHost: x\r\nContent-Type: application/json"
-               + f"\r\nContent-Length: {len(body)}\r\n\r\n".encode() + body)  # fmt: skip
+    request = (
+        b"POST /v1/replan/stream HTTP/1.1\r\nHost: x\r\nContent-Type: application/json"
+        + f"\r\nContent-Length: {len(body)}\r\n\r\n".encode()
+        + body
+    )
     with ExitStack() as stack:
         for _ in range(HOSTILE_CLIENTS):
             connection = stack.enter_context(socket.create_connection(("127.0.0.1", port), 60))

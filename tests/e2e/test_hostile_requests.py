@@ -27,29 +27,64 @@ def _triangle(size_m: float) -> list[list[float]]:
 
 def _hostile_requests() -> list[tuple[str, str, dict]]:
     world = [[-170, -80], [0, -80], [170, -80], [170, 80], [0, 80], [-170, 80], [-170, -80]]
-    slivers_40 = [{"polygon": [[0, 50 * i], [2000, 50 * i + 20], [2000, 50 * i + 20.05]]}
-                  for i in range(40)]  # fmt: skip
-    slivers_20k = [{"polygon": [[0, i * 0.1], [2000, i * 0.1 + 1], [2000, i * 0.1 + 1.01]]}
-                   for i in range(20_000)]  # fmt: skip
+    slivers_40 = [
+        {"polygon": [[0, 50 * i], [2000, 50 * i + 20], [2000, 50 * i + 20.05]]} for i in range(40)
+    ]
+    slivers_20k = [
+        {"polygon": [[0, i * 0.1], [2000, i * 0.1 + 1], [2000, i * 0.1 + 1.01]]}
+        for i in range(20_000)
+    ]
     maze = maze_of()
     return [
-        ("triangle 1e6 m", "/v1/maps",
-         {"bounds": [0, 0, 100, 100], "obstacles": [{"polygon": _triangle(1e6)}]}),
-        ("triangle 1e7 m at 0.1 m", "/v1/maps",
-         {"bounds": [0, 0, 100, 100], "resolution_m": 0.1,
-          "obstacles": [{"polygon": _triangle(1e7)}]}),
-        ("tiny bbox, world polygon", "/v1/maps",
-         {"type": "FeatureCollection", "bbox": [9.99, 53.55, 9.992, 53.552],
-          "features": [{"type": "Feature", "properties": {},
-                        "geometry": {"type": "Polygon", "coordinates": [world]}}]}),
-        ("40 slivers over 2 km", "/v1/maps",
-         {"bounds": [0, 0, 2000, 2000], "obstacles": slivers_40}),
+        (
+            "triangle 1e6 m",
+            "/v1/maps",
+            {"bounds": [0, 0, 100, 100], "obstacles": [{"polygon": _triangle(1e6)}]},
+        ),
+        (
+            "triangle 1e7 m at 0.1 m",
+            "/v1/maps",
+            {
+                "bounds": [0, 0, 100, 100],
+                "resolution_m": 0.1,
+                "obstacles": [{"polygon": _triangle(1e7)}],
+            },
+        ),
+        (
+            "tiny bbox, world polygon",
+            "/v1/maps",
+            {
+                "type": "FeatureCollection",
+                "bbox": [9.99, 53.55, 9.992, 53.552],
+                "features": [
+                    {
+                        "type": "Feature",
+                        "properties": {},
+                        "geometry": {"type": "Polygon", "coordinates": [world]},
+                    }
+                ],
+            },
+        ),
+        (
+            "40 slivers over 2 km",
+            "/v1/maps",
+            {"bounds": [0, 0, 2000, 2000], "obstacles": slivers_40},
+        ),
         ("20,000 slivers", "/v1/maps", {"bounds": [0, 0, 2000, 2000], "obstacles": slivers_20k}),
-        ("2 km maze", "/v1/plan", {"map": maze, "start": [5, 5], "goal": [1995, 1995],
-                                  "compare": ["astar", "apf"]}),
-        ("batch of 100 on the maze", "/v1/plan/batch",
-         {"map": maze, "pairs": [{"start": [5, 5], "goal": [1995, 1995 - i]} for i in range(100)]}),
-    ]  # fmt: skip
+        (
+            "2 km maze",
+            "/v1/plan",
+            {"map": maze, "start": [5, 5], "goal": [1995, 1995], "compare": ["astar", "apf"]},
+        ),
+        (
+            "batch of 100 on the maze",
+            "/v1/plan/batch",
+            {
+                "map": maze,
+                "pairs": [{"start": [5, 5], "goal": [1995, 1995 - i]} for i in range(100)],
+            },
+        ),
+    ]
 
 
 def test_hostile_requests_are_answered_in_time_within_memory(limited_server):
@@ -61,7 +96,9 @@ def test_hostile_requests_are_answered_in_time_within_memory(limited_server):
             response = client.post(path, json=body)
             elapsed = time.monotonic() - started
             assert response.status_code < 500 or response.json()["code"] == "overloaded", (
-                name, response.text[:300])  # fmt: skip
+                name,
+                response.text[:300],
+            )
             assert elapsed <= DEADLINE_S + MARGIN_S, (name, elapsed, response.text[:200])
             print(f"{name}: {response.status_code} in {elapsed:.2f} s")  # shown with -s
         assert client.get("/livez").status_code == 200
@@ -102,23 +139,67 @@ def _hostile_extents() -> list[tuple[str, str, dict]]:
     polygon = {"outline_polygon": {"vertices": _ring(0.001, 49)}}
     too_many = {"outline_polygon": {"vertices": _ring(0.001, 10_001)}}
     return [
-        ("one volume of 10,001 vertices", "intents",
-         {"extents": [_extent(too_many, now, now + 60)]}),
-        ("200 volumes of 49 vertices at once", "intents",
-         {"extents": [_extent(polygon, now, now + 600) for _ in range(200)]}),
-        ("200 volumes of 49 vertices one after the other", "intents",
-         {"extents": [_extent(polygon, now + 10 * k, now + 10 * k + 15) for k in range(200)]}),
-        ("a circle of 10,000 km", "intents",
-         {"extents": [_extent({"outline_circle": {"center": {"lng": LON0, "lat": LAT0},
-                                                  "radius": {"value": 1e7, "units": "M"}}},
-                              now, now + 60)]}),
-        ("a polygon round the world", "intents",
-         {"extents": [_extent({"outline_polygon": {"vertices": [
-             {"lng": -170, "lat": -80}, {"lng": 170, "lat": -80}, {"lng": 170, "lat": 80},
-             {"lng": -170, "lat": 80}]}}, now, now + 60)]}),
-        ("a query of the map for 100 minutes", "intents/query",
-         {"area_of_interest": _extent(polygon, now, now + 6000)}),
-    ]  # fmt: skip
+        (
+            "one volume of 10,001 vertices",
+            "intents",
+            {"extents": [_extent(too_many, now, now + 60)]},
+        ),
+        (
+            "200 volumes of 49 vertices at once",
+            "intents",
+            {"extents": [_extent(polygon, now, now + 600) for _ in range(200)]},
+        ),
+        (
+            "200 volumes of 49 vertices one after the other",
+            "intents",
+            {"extents": [_extent(polygon, now + 10 * k, now + 10 * k + 15) for k in range(200)]},
+        ),
+        (
+            "a circle of 10,000 km",
+            "intents",
+            {
+                "extents": [
+                    _extent(
+                        {
+                            "outline_circle": {
+                                "center": {"lng": LON0, "lat": LAT0},
+                                "radius": {"value": 1e7, "units": "M"},
+                            }
+                        },
+                        now,
+                        now + 60,
+                    )
+                ]
+            },
+        ),
+        (
+            "a polygon round the world",
+            "intents",
+            {
+                "extents": [
+                    _extent(
+                        {
+                            "outline_polygon": {
+                                "vertices": [
+                                    {"lng": -170, "lat": -80},
+                                    {"lng": 170, "lat": -80},
+                                    {"lng": 170, "lat": 80},
+                                    {"lng": -170, "lat": 80},
+                                ]
+                            }
+                        },
+                        now,
+                        now + 60,
+                    )
+                ]
+            },
+        ),
+        (
+            "a query of the map for 100 minutes",
+            "intents/query",
+            {"area_of_interest": _extent(polygon, now, now + 6000)},
+        ),
+    ]
 
 
 def test_hostile_extents_are_answered_in_time_within_memory(limited_server):

@@ -40,9 +40,11 @@ def _extent(start_unix_s: float) -> dict:
 
 
 def test_an_intent_is_created_activated_refused_stale_and_deleted_over_http(server):
-    square = {"bounds": [0, 0, 60, 60], "origin": ORIGIN, "obstacles": [
-        {"id": uuid.uuid4().hex, "polygon": [[0, 0], [1, 0], [1, 1]]}
-    ]}  # fmt: skip
+    square = {
+        "bounds": [0, 0, 60, 60],
+        "origin": ORIGIN,
+        "obstacles": [{"id": uuid.uuid4().hex, "polygon": [[0, 0], [1, 0], [1, 1]]}],
+    }
     with httpx.Client(base_url=server, timeout=30) as http:
         map_id = http.post("/v1/maps", json=square).json()["map_id"]
         url = f"/v1/airspace/{map_id}/intents"

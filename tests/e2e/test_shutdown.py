@@ -20,9 +20,13 @@ from httpx_sse import connect_sse
 LONG_S = "50"  # the grace period and the body timeout: far longer than the scene
 OPEN_MAP = {"bounds": [0, 0, 200, 100], "resolution_m": 1.0, "obstacles": []}
 # A flight of hours (180 m at 0.1 m/s in 0.05 s steps): unpaced it streams without end
-NORMAL = {"map": OPEN_MAP, "start": [10.0, 50.0], "goal": [190.0, 50.0],
-          "uav": {"speed_mps": 0.1},
-          "simulation": {"dt_s": 0.05, "progress_every": 1, "max_steps": 100_000}}  # fmt: skip
+NORMAL = {
+    "map": OPEN_MAP,
+    "start": [10.0, 50.0],
+    "goal": [190.0, 50.0],
+    "uav": {"speed_mps": 0.1},
+    "simulation": {"dt_s": 0.05, "progress_every": 1, "max_steps": 100_000},
+}
 PACED = {**NORMAL, "simulation": {"realtime": True, "progress_every": 1}}  # 0.5 s per event
 
 
@@ -56,8 +60,11 @@ def test_sigterm_drains_streams_resumably_and_answers_new_requests_503(start_uvi
         port = int(base.rsplit(":", 1)[1])
         plan = json.dumps({"map_id": "demo", "start": [8, 8], "goal": [392, 388]}).encode()
         pending = stack.enter_context(socket.create_connection(("127.0.0.1", port), 60))
-        pending.sendall(b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-                        + f"Content-Length: {len(plan)}\r\n\r\n".encode() + plan[:5])  # fmt: skip
+        pending.sendall(
+            b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+            + f"Content-Length: {len(plan)}\r\n\r\n".encode()
+            + plan[:5]
+        )
         _until(lambda: _held(base) == 1, "the server never had the request")
         client = stack.enter_context(httpx.Client(base_url=base, timeout=60))
         streams = {}

@@ -110,8 +110,13 @@ def test_a_live_session_over_a_real_websocket(server):
         ws.send("this is not json")
         assert _receive(ws)["problem"]["code"] == "malformed_json"
         for t, x in ((0.0, 150.0), (1.0, 146.0)):
-            observation = {"type": "observation", "obstacle_id": "uav-9", "radius_m": 1.0,
-                           "t": t, "position": [x, 50.0]}  # fmt: skip
+            observation = {
+                "type": "observation",
+                "obstacle_id": "uav-9",
+                "radius_m": 1.0,
+                "t": t,
+                "position": [x, 50.0],
+            }
             ws.send(json.dumps(observation))
         ws.send(json.dumps({"type": "ping"}))
         replies = []

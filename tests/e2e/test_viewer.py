@@ -88,8 +88,13 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
             hut = {"id": name, "polygon": [[x, y], [x + 6, y], [x + 6, y + 6], [x, y + 6]]}
             huts.append(hut if height is None else {**hut, "height_m": height})
             heights[name] = height
-    zone = {"id": "zone", "kind": "no_fly", "polygon": box(2978, 2978, 2998, 2998),
-            "floor_m": 30, "active": [{"start": 0, "end": 60}]}  # fmt: skip
+    zone = {
+        "id": "zone",
+        "kind": "no_fly",
+        "polygon": box(2978, 2978, 2998, 2998),
+        "floor_m": 30,
+        "active": [{"start": 0, "end": 60}],
+    }
     city = tmp_path / "city.json"
     city.write_text(json.dumps({"bounds": [0, 0, 3000, 3000], "obstacles": [*huts, zone]}))
     page.wait_for_function("document.getElementById('status').textContent.includes('obstacles')")
@@ -116,8 +121,11 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
         else:
             expected = wall if heights[name] is None else colour_for(buildings, heights[name])
             assert (fill, dash) == (expected, None), name
-    assert {fill for _, fill, _ in layers} == {wall, *(colour_for(buildings, h) for h in (6, 40)),
-                                               colour_for(zones, 30)}  # fmt: skip
+    assert {fill for _, fill, _ in layers} == {
+        wall,
+        *(colour_for(buildings, h) for h in (6, 40)),
+        colour_for(zones, 30),
+    }
     click_at(page, (5, 5))
     click_at(page, (2000, 1500))
     page.wait_for_selector("path.sky-path")

@@ -33,12 +33,21 @@ YARD = {
         {"id": "tower", "polygon": box(100, 95, 120, 115), "height_m": 50},
         {"id": "wall", "polygon": box(140, 0, 150, 20)},
         {"id": "high-zone", "kind": "no_fly", "polygon": box(110, 30, 130, 85), "floor_m": 60},
-        {"id": "timed-zone", "kind": "no_fly", "polygon": box(20, 90, 40, 110),
-         "active": [{"start": 30, "end": 90}]},
-        {"id": "hours-zone", "kind": "no_fly", "polygon": box(160, 90, 180, 110), "floor_m": 25,
-         "active": [HOURS]},
+        {
+            "id": "timed-zone",
+            "kind": "no_fly",
+            "polygon": box(20, 90, 40, 110),
+            "active": [{"start": 30, "end": 90}],
+        },
+        {
+            "id": "hours-zone",
+            "kind": "no_fly",
+            "polygon": box(160, 90, 180, 110),
+            "floor_m": 25,
+            "active": [HOURS],
+        },
     ],
-}  # fmt: skip
+}
 
 
 YARD_START, YARD_GOAL = (10, 60), (190, 60)
@@ -158,10 +167,14 @@ def test_a_geojson_map_reads_levels_heights_and_its_defaults(page, tmp_path):
         "zone": ({"kind": "no_fly", "floor_m": 60, "ceiling_m": 150}, 60),
     }
     features = [
-        {"type": "Feature", "id": name, "properties": properties,
-         "geometry": {"type": "Polygon", "coordinates": _geo_box(9.99 + 0.001 * i, 53.55)}}
+        {
+            "type": "Feature",
+            "id": name,
+            "properties": properties,
+            "geometry": {"type": "Polygon", "coordinates": _geo_box(9.99 + 0.001 * i, 53.55)},
+        }
         for i, (name, (properties, _)) in enumerate(tags.items())
-    ]  # fmt: skip
+    ]
     document = {
         "type": "FeatureCollection",
         "features": features,

@@ -53,8 +53,13 @@ def test_hybrid_is_clearer_than_smoothed_astar_and_hardly_longer(town):
     assert hybrid.mean_clearance_m > smooth.mean_clearance_m
     # the bend splits put vertices on the arcs round corners (17 here); without them the
     # hybrid has fewer waypoints than plain A*, and with them it is shorter
-    unsplit = plan(town, (4.0, 4.0), (90.0, 92.0), algorithm="astar_apf",
-                   config=PlannerConfig(taut=TautConfig(bend_splits=0))).metrics  # fmt: skip
+    unsplit = plan(
+        town,
+        (4.0, 4.0),
+        (90.0, 92.0),
+        algorithm="astar_apf",
+        config=PlannerConfig(taut=TautConfig(bend_splits=0)),
+    ).metrics
     assert unsplit.waypoint_count < plain.waypoint_count
     assert hybrid.length_m < unsplit.length_m
 

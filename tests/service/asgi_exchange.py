@@ -22,10 +22,20 @@ Message = dict[str, Any]
 
 def scope_of(method: str, path: str, length: int, client: str = "10.0.0.1") -> Message:
     headers = [(b"content-type", b"application/json"), (b"content-length", str(length).encode())]
-    return {"type": "http", "asgi": {"version": "3.0"}, "method": method, "path": path,
-            "raw_path": path.encode(), "query_string": b"", "headers": headers,
-            "http_version": "1.1", "scheme": "http", "server": ("test", 80),
-            "client": (client, 40000), "root_path": ""}  # fmt: skip
+    return {
+        "type": "http",
+        "asgi": {"version": "3.0"},
+        "method": method,
+        "path": path,
+        "raw_path": path.encode(),
+        "query_string": b"",
+        "headers": headers,
+        "http_version": "1.1",
+        "scheme": "http",
+        "server": ("test", 80),
+        "client": (client, 40000),
+        "root_path": "",
+    }
 
 
 class Exchange:

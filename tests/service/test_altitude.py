@@ -87,7 +87,7 @@ def test_a_shed_is_flown_over_with_vertical_legs_in_the_waypoints(client):
         (10, 50, 20),
         (90, 50, 20),
         (90, 50, 0),
-    ]  # fmt: skip  (the default band's bottom: 8 m + 5 m is below it)
+    ]  # (the default band's bottom: 8 m + 5 m is below it)
     times = [w["t"] for w in waypoints]
     assert times == pytest.approx([0, 20 / 3, 20 / 3 + 20, 20 / 3 + 20 + 20 / 1.5])
     metrics = answer["metrics"]
@@ -134,7 +134,7 @@ def test_every_output_format_carries_the_heights(client):
         (178, 0.0),
         (16, 20.0),
         (21, 0.0),
-    ]  # fmt: skip  (home, takeoff to the level, speed, waypoint, land)
+    ]  # (home, takeoff to the level, speed, waypoint, land)
 
 
 def test_a_goal_in_the_air_over_a_roof_is_reached_and_one_on_the_roof_is_refused(client):

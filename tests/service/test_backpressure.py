@@ -160,8 +160,9 @@ def test_a_failed_warm_up_is_retried_until_ready():
 
 def test_map_building_stops_at_its_deadline():
     with pytest.raises(PlanningTimeoutError, match="map build"):
-        build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10),
-                  deadline=Deadline.after(0.0))  # fmt: skip
+        build_map(
+            [[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10), deadline=Deadline.after(0.0)
+        )
 
 
 def test_without_a_key_the_answer_is_401_whatever_the_body(make_client):

@@ -88,10 +88,14 @@ def _large_with(**change: Any) -> bytes:
         (_large_with(start=[8, "eight"]), 422, "validation_error", "start[1]"),
         (_large_with(start=[8, 8], teleport=True), 422, "validation_error", "teleport"),
         (_large_with()[:-1], 400, "malformed_json", None),
-        (_large_with(start=[8, 8]).replace(b"[8, 8]", b"[8, NaN]", 1), 422,
-         "non_finite_number", "start[1]"),
+        (
+            _large_with(start=[8, 8]).replace(b"[8, 8]", b"[8, NaN]", 1),
+            422,
+            "non_finite_number",
+            "start[1]",
+        ),
     ],
-)  # fmt: skip
+)
 def test_a_large_body_s_failure_is_the_problem_a_small_one_s_is(client, raw, status, code, field):
     """Off the loop or on it (the same body without its tracks), the same problem."""
     assert len(raw) > LARGE_BODY_BYTES

@@ -32,13 +32,21 @@ def _ring(fx0: float, fy0: float, fx1: float, fy1: float) -> list[list[float]]:
 
 
 def _feature(name: str, *rings: list[list[float]]) -> dict[str, Any]:
-    return {"type": "Feature", "id": name, "properties": {},
-            "geometry": {"type": "Polygon", "coordinates": list(rings)}}  # fmt: skip
+    return {
+        "type": "Feature",
+        "id": name,
+        "properties": {},
+        "geometry": {"type": "Polygon", "coordinates": list(rings)},
+    }
 
 
 def _map(*features: dict[str, Any], **extra: Any) -> dict[str, Any]:
-    return {"type": "FeatureCollection", "bbox": [*_at(0, 0), *_at(1, 1)],
-            "features": list(features), **extra}  # fmt: skip
+    return {
+        "type": "FeatureCollection",
+        "bbox": [*_at(0, 0), *_at(1, 1)],
+        "features": list(features),
+        **extra,
+    }
 
 
 TOWER = _map(_feature("tower", _ring(0.4, 0.4, 0.6, 0.6)))
@@ -54,8 +62,9 @@ def _plan(**fields: Any) -> dict[str, Any]:
 
 
 def _mover(**fields: Any) -> list[dict[str, Any]]:
-    return [{"id": "heli", "radius_m": 2.0, "t": 0.0, "position": MIDDLE, "velocity": [0, 0],
-             **fields}]  # fmt: skip
+    return [
+        {"id": "heli", "radius_m": 2.0, "t": 0.0, "position": MIDDLE, "velocity": [0, 0], **fields}
+    ]
 
 
 # code -> a /v1/plan body that answers it on a GeoJSON map
@@ -70,7 +79,7 @@ PLACED: dict[str, dict[str, Any]] = {
     "map_too_large": _plan(map={**TOWER, "bbox": [9.0, 53.0, 10.0, 54.0]}),
     "invalid_map": _plan(
         map=_map(_feature("bad", _ring(0.4, 0.4, 0.6, 0.6), _ring(0.7, 0.7, 0.8, 0.8)))
-    ),  # fmt: skip
+    ),
     "track_outside_map": _plan(moving_obstacles=_mover(position=[10.5, 53.55])),
     "track_too_fast": _plan(moving_obstacles=_mover(velocity=[500, 0])),
     "no_safe_plan": _plan(moving_obstacles=_mover(position=GOAL, radius_m=30.0)),
@@ -81,27 +90,30 @@ PLACED: dict[str, dict[str, Any]] = {
                 "radius_m": 2.0,
                 "samples": [{"t": 1.0, "position": START}, {"t": 1.0, "position": GOAL}],
             }
-        ]  # fmt: skip
+        ]
     ),
     "duplicate_track_id": _plan(moving_obstacles=_mover() * 2),
 }
 TIGHT_SETTINGS = {"max_edge_cells": 10}  # map_too_complex needs a low limit of its own
 PLACED_WITH_SETTINGS = {"map_too_complex": _plan()}
 
+UNJOINED = {"clearance_m": 1.2, "required_m": 1.1, "radius_m": 3.0, "resolution_m": 2.0}
 # code -> the planner's error, restated directly: invalid_* is only reachable with a non-finite
 # point, which validation refuses first; *_not_joined needs a point the grid cannot reach.
 RESTATED = {
-    "invalid_start": InvalidPointError("start must be two finite numbers", which="start",
-                                       point=(0.0, 0.0)),
-    "invalid_goal": InvalidPointError("goal must be two finite numbers", which="goal",
-                                      point=(0.0, 0.0)),
-    "start_not_joined": PointNotJoinedError("start (-41.2, -44.5) is not joined", which="start",
-                                            point=(-41.2, -44.5), clearance_m=1.2,
-                                            required_m=1.1, radius_m=3.0, resolution_m=2.0),
-    "goal_not_joined": PointNotJoinedError("goal (41.2, 44.5) is not joined", which="goal",
-                                           point=(41.2, 44.5), clearance_m=1.2, required_m=1.1,
-                                           radius_m=3.0, resolution_m=2.0),
-}  # fmt: skip
+    "invalid_start": InvalidPointError(
+        "start must be two finite numbers", which="start", point=(0.0, 0.0)
+    ),
+    "invalid_goal": InvalidPointError(
+        "goal must be two finite numbers", which="goal", point=(0.0, 0.0)
+    ),
+    "start_not_joined": PointNotJoinedError(
+        "start (-41.2, -44.5) is not joined", which="start", point=(-41.2, -44.5), **UNJOINED
+    ),
+    "goal_not_joined": PointNotJoinedError(
+        "goal (41.2, 44.5) is not joined", which="goal", point=(41.2, 44.5), **UNJOINED
+    ),
+}
 
 # code -> why its message names no place (so there is nothing to say in lon/lat)
 PLACELESS = {
@@ -152,8 +164,9 @@ PLACELESS = {
 
 _PAIR = re.compile(r"[(\[](-?\d+(?:\.\d+)?), (-?\d+(?:\.\d+)?)[)\]]")
 _RANGE = re.compile(r"\b(lon|lat) (-?\d+(?:\.\d+)?)\.\.(-?\d+(?:\.\d+)?)")
-_EXTENT_CODES = {"start_out_of_bounds", "goal_out_of_bounds", "map_too_large",
-                 "map_too_complex", "track_outside_map"}  # fmt: skip
+_EXTENT_CODES = {"map_too_large", "map_too_complex", "track_outside_map"} | {
+    f"{which}_out_of_bounds" for which in ("start", "goal")
+}
 
 
 def _assert_in_callers_terms(code: str, detail: str) -> None:
@@ -253,8 +266,11 @@ def _via_session(client: Any, body: dict[str, Any]) -> dict[str, Any]:
     return reply["problem"]
 
 
-@pytest.mark.parametrize("route", [_via_batch, _via_fleet, _via_stream, _via_session],
-                         ids=["batch", "fleet", "stream", "session"])  # fmt: skip
+@pytest.mark.parametrize(
+    "route",
+    [_via_batch, _via_fleet, _via_stream, _via_session],
+    ids=["batch", "fleet", "stream", "session"],
+)
 @pytest.mark.parametrize("code", POINT_CODES)
 def test_point_problems_speak_lon_lat_on_every_route(client, route, code):
     problem = route(client, PLACED[code])

@@ -40,8 +40,11 @@ def test_a_plan_on_a_city_map_is_as_good_as_the_plan_on_the_whole_grid(city_clie
     answer = city_client.post("/v1/plan", json={"map_id": city_id, "start": START, "goal": GOAL})
     assert answer.status_code == 200, answer.text
     body = answer.json()
-    whole = plan(build_map([[tuple(p) for p in ring] for ring in BLOCKS], bounds=(0, 0, 600, 400)),
-                 tuple(START), tuple(GOAL))  # fmt: skip
+    whole = plan(
+        build_map([[tuple(p) for p in ring] for ring in BLOCKS], bounds=(0, 0, 600, 400)),
+        tuple(START),
+        tuple(GOAL),
+    )
     assert body["reached"] and body["metrics"]["length_m"] <= whole.metrics.length_m * 1.01
     assert body["waypoints"][0]["x"] == 5 and body["waypoints"][-1]["y"] == 395
     assert body["metrics"]["min_clearance_m"] >= 1.1

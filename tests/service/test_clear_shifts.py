@@ -14,8 +14,9 @@ APART = tuple((x + 50.0, y) for x, y in SQUARE)  # 40 m away: never meets SQUARE
 
 def _intent(name, windows, outline=SQUARE, priority=0):
     volumes = tuple(Volume(outline, None, 0.0, 50.0, start, end) for start, end in windows)
-    return StoredIntent(name, "ops", volumes[0].start_s, volumes[-1].end_s, volumes, None,
-                        priority=priority)  # fmt: skip
+    return StoredIntent(
+        name, "ops", volumes[0].start_s, volumes[-1].end_s, volumes, None, priority=priority
+    )
 
 
 MINE = (Volume(SQUARE, None, 20.0, 40.0, 0.0, 10.0),)

@@ -101,9 +101,14 @@ def test_a_start_that_keeps_the_clearance_beside_the_tower_is_planned(client):
 
 def test_a_valid_point_the_grid_cannot_join_has_its_own_code():
     error = PointNotJoinedError(
-        "not joined", which="goal", point=(1.0, 2.0), clearance_m=1.2, required_m=1.1,
-        radius_m=3.0, resolution_m=1.0,
-    )  # fmt: skip
+        "not joined",
+        which="goal",
+        point=(1.0, 2.0),
+        clearance_m=1.2,
+        required_m=1.1,
+        radius_m=3.0,
+        resolution_m=1.0,
+    )
     problem = problem_for(error)
     assert (problem.status, problem.code, problem.field) == (422, "goal_not_joined", "goal")
 

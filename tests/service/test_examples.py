@@ -71,8 +71,11 @@ def _check(path: str, name: str, body: dict[str, Any], response: Any) -> None:
     if path == "/v1/maps":
         assert len(response.json()["map_id"]) == 64
     elif path == "/v1/plan" and "format" in body:
-        media = {"geojson": "application/geo+json", "qgc_plan": "application/json",
-                 "wpl": "text/plain"}[body["format"]]  # fmt: skip
+        media = {
+            "geojson": "application/geo+json",
+            "qgc_plan": "application/json",
+            "wpl": "text/plain",
+        }[body["format"]]
         assert response.headers["content-type"].startswith(media)
         assert "attachment; filename=" in response.headers["content-disposition"]
         if body["format"] == "geojson":

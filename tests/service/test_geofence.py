@@ -68,15 +68,21 @@ def test_the_writer_lays_fences_out_as_qgroundcontrol_documents_them():
         ring = shapely.LinearRing([(lon, lat) for lat, lon in item["polygon"]])
         assert not ring.is_ccw  # clockwise, as the format says
     (circle,) = fence["circles"]
-    assert circle == {"circle": {"center": [53.02, 10.02], "radius": 40.0}, "inclusion": False,
-                      "version": 1}  # fmt: skip
+    assert circle == {
+        "circle": {"center": [53.02, 10.02], "radius": 40.0},
+        "inclusion": False,
+        "version": 1,
+    }
 
 
 def test_a_zone_near_the_flight_is_fenced_and_a_far_one_is_not(client):
     near = _zone("near", (90, 60, 110, 70))  # 10 m north of the straight line
     far = _zone("far", (90, 300, 110, 320))  # 250 m north
-    body = {"map": {"bounds": [0, 0, 200, 400], "origin": ORIGIN, "obstacles": [near, far]},
-            "start": START, "goal": GOAL}  # fmt: skip
+    body = {
+        "map": {"bounds": [0, 0, 200, 400], "origin": ORIGIN, "obstacles": [near, far]},
+        "start": START,
+        "goal": GOAL,
+    }
     fence = _fence(client, body)
     assert fence["circles"] == []
     inclusion = [item for item in fence["polygons"] if item["inclusion"]]
@@ -90,11 +96,19 @@ def test_a_zone_near_the_flight_is_fenced_and_a_far_one_is_not(client):
 
 
 def test_a_published_circle_is_a_circle_fence_and_a_floor_above_the_level_is_left_out(client):
-    body = {"map": {"bounds": [0, 0, 100, 200], "origin": ORIGIN,
-                    "zone_files": [{"format": "ed318", "document": ED318}]},
-            "start": [10, 120], "goal": [90, 120]}  # fmt: skip
-    at = {f"{cruise}": {"altitude": {"min_m": cruise, "max_m": cruise, "cruise_m": cruise}}
-          for cruise in (40, 80)}  # fmt: skip
+    body = {
+        "map": {
+            "bounds": [0, 0, 100, 200],
+            "origin": ORIGIN,
+            "zone_files": [{"format": "ed318", "document": ED318}],
+        },
+        "start": [10, 120],
+        "goal": [90, 120],
+    }
+    at = {
+        f"{cruise}": {"altitude": {"min_m": cruise, "max_m": cruise, "cruise_m": cruise}}
+        for cruise in (40, 80)
+    }
     low = _fence(client, {**body, "uav": at["40"]})
     (circle,) = low["circles"]
     published_lon, published_lat = _published("HH-R1")["coordinates"]
@@ -112,8 +126,11 @@ def test_a_published_circle_is_a_circle_fence_and_a_floor_above_the_level_is_lef
 
 def test_zones_with_hours_are_fenced_only_when_they_hold_near_the_flight(client):
     def fence_with(zone: dict) -> dict:
-        body = {"map": {"bounds": [0, 0, 200, 100], "origin": ORIGIN, "obstacles": [zone]},
-                "start": START, "goal": GOAL}  # fmt: skip
+        body = {
+            "map": {"bounds": [0, 0, 200, 100], "origin": ORIGIN, "obstacles": [zone]},
+            "start": START,
+            "goal": GOAL,
+        }
         return _fence(client, body)
 
     beside = (90, 60, 110, 70)
@@ -127,10 +144,16 @@ def test_zones_with_hours_are_fenced_only_when_they_hold_near_the_flight(client)
 
 
 def test_the_flight_stays_inside_its_fences(client):
-    zones = [_zone("a", (60, 30, 80, 45)), _zone("b", (120, 52, 140, 70)),
-             _zone("c", (95, 0, 105, 48))]  # fmt: skip
-    body = {"map": {"bounds": [0, 0, 200, 100], "origin": ORIGIN, "obstacles": zones},
-            "start": START, "goal": GOAL}  # fmt: skip
+    zones = [
+        _zone("a", (60, 30, 80, 45)),
+        _zone("b", (120, 52, 140, 70)),
+        _zone("c", (95, 0, 105, 48)),
+    ]
+    body = {
+        "map": {"bounds": [0, 0, 200, 100], "origin": ORIGIN, "obstacles": zones},
+        "start": START,
+        "goal": GOAL,
+    }
     response = client.post("/v1/plan", json={**body, "format": "qgc_plan"})
     document = json.loads(response.content)
     assert {"fileType", "version", "groundStation", "mission", "geoFence", "rallyPoints"} <= set(

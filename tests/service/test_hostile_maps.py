@@ -29,10 +29,14 @@ def test_a_geojson_map_with_a_tiny_bbox_and_a_world_sized_polygon(client):
         "type": "FeatureCollection",
         "bbox": [9.99, 53.55, 9.992, 53.552],
         "features": [
-            {"type": "Feature", "id": "world", "properties": {"building": "yes"},
-             "geometry": {"type": "Polygon", "coordinates": [ring]}},
+            {
+                "type": "Feature",
+                "id": "world",
+                "properties": {"building": "yes"},
+                "geometry": {"type": "Polygon", "coordinates": [ring]},
+            },
         ],
-    }  # fmt: skip
+    }
     response = client.post("/v1/maps", json=body)
     assert response.status_code in (200, 201), response.text
 
@@ -42,10 +46,14 @@ def test_a_polygon_across_the_antimeridian_says_so(client):
     body = {
         "type": "FeatureCollection",
         "features": [
-            {"type": "Feature", "id": "dateline", "properties": {},
-             "geometry": {"type": "Polygon", "coordinates": [ring]}},
+            {
+                "type": "Feature",
+                "id": "dateline",
+                "properties": {},
+                "geometry": {"type": "Polygon", "coordinates": [ring]},
+            },
         ],
-    }  # fmt: skip
+    }
     problem = _problem(client.post("/v1/maps", json=body), 422)
     assert problem["code"] == "invalid_map" and "antimeridian" in problem["detail"]
     assert problem["obstacle_id"] == "dateline"
@@ -104,8 +112,12 @@ def test_a_crs_other_than_crs84_is_refused_and_crs84_accepted(client):
 
 def _geo_map():
     ring = [[9.99, 53.55], [9.991, 53.55], [9.991, 53.551], [9.99, 53.551], [9.99, 53.55]]
-    feature = {"type": "Feature", "id": "A", "properties": {},
-               "geometry": {"type": "Polygon", "coordinates": [ring]}}  # fmt: skip
+    feature = {
+        "type": "Feature",
+        "id": "A",
+        "properties": {},
+        "geometry": {"type": "Polygon", "coordinates": [ring]},
+    }
     return {
         "type": "FeatureCollection",
         "bbox": [9.989, 53.549, 9.992, 53.552],

@@ -26,8 +26,16 @@ BOX = Volume(((0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)), None, 0.0, 30
 
 
 def _intent(**changes):
-    fields = {"intent_id": "a", "owner": "ops", "departure_at": 100.0, "expires_at": 200.0,
-              "volumes": (DISC,), "ovn": "o" * 32, "priority": 3, "state": "Activated"}  # fmt: skip
+    fields = {
+        "intent_id": "a",
+        "owner": "ops",
+        "departure_at": 100.0,
+        "expires_at": 200.0,
+        "volumes": (DISC,),
+        "ovn": "o" * 32,
+        "priority": 3,
+        "state": "Activated",
+    }
     return StoredIntent(**{**fields, **changes})
 
 
@@ -134,12 +142,23 @@ def test_a_version_2_document_out_of_shape_is_unreadable(change):
 
 
 def test_a_version_1_document_gets_volumes_from_its_path():
-    old = {"intent_id": "old", "departure_at": 100.0, "expires_at": 160.0, "radius_m": 0.5,
-           "safety_distance_m": 0.6, "times_s": [0, 30], "points_m": [[0, 0], [90, 0]]}  # fmt: skip
+    old = {
+        "intent_id": "old",
+        "departure_at": 100.0,
+        "expires_at": 160.0,
+        "radius_m": 0.5,
+        "safety_distance_m": 0.6,
+        "times_s": [0, 30],
+        "points_m": [[0, 0], [90, 0]],
+    }
     intent = decode(json.dumps(old).encode(), SETTINGS)
     assert (intent.owner, intent.version, intent.state, intent.priority, intent.ovn) == (
-        "anonymous", 1, "Accepted", 0, V1_OVN
-    )  # fmt: skip
+        "anonymous",
+        1,
+        "Accepted",
+        0,
+        V1_OVN,
+    )
     assert intent.path is not None and set(intent.path.heights_m) == {V1_HEIGHT_M}
     assert intent.volumes and max(v.end_s for v in intent.volumes) == 160.0
     assert min(v.start_s for v in intent.volumes) == 100.0 - SETTINGS.time_uncertainty_s
@@ -158,8 +177,13 @@ def test_states_change_as_f3548_allows_and_each_change_is_a_new_version():
     states = ("Accepted", "Activated", "Nonconforming", "Contingent")
     table = {(a, b) for a in states for b in states if allowed(a, b)}
     assert table == {
-        ("Accepted", "Accepted"), ("Accepted", "Activated"), ("Activated", "Activated"),
-        ("Activated", "Nonconforming"), ("Activated", "Contingent"),
-        ("Nonconforming", "Nonconforming"), ("Nonconforming", "Activated"),
-        ("Nonconforming", "Contingent"), ("Contingent", "Contingent"),
-    }  # fmt: skip
+        ("Accepted", "Accepted"),
+        ("Accepted", "Activated"),
+        ("Activated", "Activated"),
+        ("Activated", "Nonconforming"),
+        ("Activated", "Contingent"),
+        ("Nonconforming", "Nonconforming"),
+        ("Nonconforming", "Activated"),
+        ("Nonconforming", "Contingent"),
+        ("Contingent", "Contingent"),
+    }

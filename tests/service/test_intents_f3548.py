@@ -77,8 +77,10 @@ def test_create_read_change_and_delete_with_the_ovn(airspace):
         intent.reference.id == first["intent_id"] == str(uuid.UUID(first["intent_id"], version=4))
     )
     assert (intent.reference.version, intent.reference.state, intent.reference.ovn) == (
-        1, "Accepted", first["ovn"]
-    )  # fmt: skip
+        1,
+        "Accepted",
+        first["ovn"],
+    )
     (volume,) = intent.details.volumes
     assert (volume.volume.altitude_lower.value, volume.volume.altitude_upper.value) == (50, 80)
     assert volume.time_start.value.datetime.timestamp() == pytest.approx(now + 60, abs=1e-6)

@@ -28,8 +28,13 @@ CROSSING = {
 }
 
 
-HEAD_ON = {"id": "uav-7", "radius_m": 0.5, "t": 0.0, "position": [190.0, 52.0],
-           "velocity": [-4.0, 0.0]}  # fmt: skip
+HEAD_ON = {
+    "id": "uav-7",
+    "radius_m": 0.5,
+    "t": 0.0,
+    "position": [190.0, 52.0],
+    "velocity": [-4.0, 0.0],
+}
 
 
 def _track(obstacle, frame=None):
@@ -37,9 +42,12 @@ def _track(obstacle, frame=None):
         samples = [(s["t"], s["position"]) for s in obstacle["samples"]]
         return Track.from_samples(obstacle["id"], obstacle["radius_m"], samples)
     return Track.constant_velocity(
-        obstacle["id"], obstacle["radius_m"], obstacle["t"], obstacle["position"],
+        obstacle["id"],
+        obstacle["radius_m"],
+        obstacle["t"],
+        obstacle["position"],
         obstacle["velocity"],
-    )  # fmt: skip
+    )
 
 
 def test_a_plan_keeps_its_separation_from_every_mover_at_every_instant(client):
@@ -88,18 +96,27 @@ def test_a_wait_is_two_waypoints_at_one_position_and_a_loiter_item_in_missions(c
         "start": START,
         "goal": GOAL,
         "moving_obstacles": [
-            {"id": "parked", "radius_m": 2.5, "samples": [
-                {"t": 0.0, "position": [100.0, 50.0]}, {"t": 40.0, "position": [100.0, 50.0]},
-                {"t": 50.0, "position": [300.0, 50.0]}]},
+            {
+                "id": "parked",
+                "radius_m": 2.5,
+                "samples": [
+                    {"t": 0.0, "position": [100.0, 50.0]},
+                    {"t": 40.0, "position": [100.0, 50.0]},
+                    {"t": 50.0, "position": [300.0, 50.0]},
+                ],
+            },
         ],
-    }  # fmt: skip
+    }
     response = client.post("/v1/plan", json=body)
     assert response.status_code == 200, response.text
     plan = response.json()
     points = [(w["x"], w["y"]) for w in plan["waypoints"]]
     times = [w["t"] for w in plan["waypoints"]]
-    waits = [(points[i], times[i + 1] - times[i]) for i in range(len(points) - 1)
-             if points[i] == points[i + 1]]  # fmt: skip
+    waits = [
+        (points[i], times[i + 1] - times[i])
+        for i in range(len(points) - 1)
+        if points[i] == points[i + 1]
+    ]
     assert waits and all(duration > 0 for _, duration in waits)
     assert plan["metrics"]["wait_s"] == pytest.approx(sum(d for _, d in waits))
     holds, run = [], 0.0  # consecutive waits at one position fly as one loiter
@@ -150,10 +167,15 @@ def test_positions_on_geojson_maps_are_lon_lat_and_velocities_metres_per_second(
         "start": [float(v) for v in start_lonlat],
         "goal": [float(v) for v in goal_lonlat],
         "moving_obstacles": [
-            {"id": "heli", "radius_m": 3.0, "t": 0.0,
-             "position": [float(v) for v in heli_lonlat], "velocity": [0.0, 3.0]},
+            {
+                "id": "heli",
+                "radius_m": 3.0,
+                "t": 0.0,
+                "position": [float(v) for v in heli_lonlat],
+                "velocity": [0.0, 3.0],
+            },
         ],
-    }  # fmt: skip
+    }
     response = client.post("/v1/plan", json=body)
     assert response.status_code == 200, response.text
     plan = response.json()
@@ -215,7 +237,7 @@ HELI = {
     "t": 0.0,
     "position": [100.0, -10.0],
     "velocity": [0.0, 60.0 / 22.5],
-}  # fmt: skip  (on the line when the UAV gets there)
+}  # (on the line when the UAV gets there)
 
 
 def test_a_helicopter_above_the_uav_s_heights_is_flown_under_and_one_at_them_avoided(client):

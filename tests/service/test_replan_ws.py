@@ -21,9 +21,14 @@ def test_a_session_plans_then_replans_when_an_observed_mover_threatens_the_plan(
         # A mover seen twice, coming down the line head-on at 4 m/s.
         for t, x in ((0.0, 150.0), (1.0, 146.0)):
             ws.send_json(
-                {"type": "observation", "obstacle_id": "uav-9", "radius_m": 1.0, "t": t,
-                 "position": [x, 50.0]}
-            )  # fmt: skip
+                {
+                    "type": "observation",
+                    "obstacle_id": "uav-9",
+                    "radius_m": 1.0,
+                    "t": t,
+                    "position": [x, 50.0],
+                }
+            )
         replies = []
         ws.send_json({"type": "ping"})
         while (reply := ws.receive_json())["type"] != "pong":
@@ -45,10 +50,12 @@ def test_a_session_plans_then_replans_when_an_observed_mover_threatens_the_plan(
         ('{"type": "teleport"}', "validation_error"),
         ('{"type": "position", "t": "soon", "position": [1, 1]}', "validation_error"),
         ('{"type": "position", "t": NaN, "position": [1, 1]}', "non_finite_number"),
-        ('{"type": "observation", "obstacle_id": "a", "t": 0, "position": [1, 1]}',
-         "validation_error"),
+        (
+            '{"type": "observation", "obstacle_id": "a", "t": 0, "position": [1, 1]}',
+            "validation_error",
+        ),
     ],
-)  # fmt: skip
+)
 def test_a_malformed_message_is_answered_and_the_session_stays_open(client, text, code):
     with client.websocket_connect("/v1/replan/ws") as ws:
         ws.send_text(text)
@@ -119,9 +126,14 @@ def test_a_session_with_a_vertical_envelope_carries_z_on_its_plans_waypoints(cli
         assert {w["z"] for w in first["plan"]["waypoints"]} == {45.0}
         for t, x in ((0.0, 150.0), (1.0, 146.0)):  # head-on down the line, as above
             ws.send_json(
-                {"type": "observation", "obstacle_id": "uav-9", "radius_m": 1.0, "t": t,
-                 "position": [x, 50.0]}
-            )  # fmt: skip
+                {
+                    "type": "observation",
+                    "obstacle_id": "uav-9",
+                    "radius_m": 1.0,
+                    "t": t,
+                    "position": [x, 50.0],
+                }
+            )
         ws.send_json({"type": "ping"})
         replies = []
         while (reply := ws.receive_json())["type"] != "pong":

@@ -24,17 +24,20 @@ def _map_of_width(width: int) -> dict[str, object]:
 
 
 def _session_start(width: int) -> dict[str, object]:
-    return {"type": "start", "map": _map_of_width(width), "start": [5.0, 30.0],
-            "goal": [width - 5.0, 30.0]}  # fmt: skip
+    return {
+        "type": "start",
+        "map": _map_of_width(width),
+        "start": [5.0, 30.0],
+        "goal": [width - 5.0, 30.0],
+    }
 
 
 def _live_maps(widths: set[int]) -> list[object]:
     """The planning maps of these widths that anything in the process still refers to."""
     gc.collect()
     return [
-        o for o in gc.get_objects()
-        if isinstance(o, PlanningMap) and o.world.bounds.max_x in widths
-    ]  # fmt: skip
+        o for o in gc.get_objects() if isinstance(o, PlanningMap) and o.world.bounds.max_x in widths
+    ]
 
 
 def test_session_maps_stay_in_the_cache_s_budget_and_a_closed_session_keeps_none(

@@ -36,9 +36,11 @@ from tests.service.store_records import (
 def test_a_state_file_of_the_version_before_extents_gains_them_and_keeps_its_intents(tmp_path):
     path = tmp_path / "state.sqlite3"
     with sqlite3.connect(path) as db:  # the schema before extents and owners
-        db.execute("CREATE TABLE intents (map_id TEXT NOT NULL, intent_id TEXT NOT NULL,"
-                   " expires_at_s REAL NOT NULL, document BLOB NOT NULL,"
-                   " PRIMARY KEY (map_id, intent_id))")  # fmt: skip
+        db.execute(
+            "CREATE TABLE intents (map_id TEXT NOT NULL, intent_id TEXT NOT NULL,"
+            " expires_at_s REAL NOT NULL, document BLOB NOT NULL,"
+            " PRIMARY KEY (map_id, intent_id))"
+        )
         db.execute("INSERT INTO intents VALUES ('m', 'old', 1e12, x'7b7d')")
     store = SQLiteStore(path)
     assert seen_by(store, placed("new", (0, 0, 1, 1))) == ["old"]  # no extent: a neighbour
@@ -64,7 +66,7 @@ def test_a_state_file_of_the_version_before_ovns_opens_and_its_intents_take_vers
             " PRIMARY KEY (tenant, map_id))"
         )
         db.execute("INSERT INTO intents VALUES ('m', 'old', 1e12, x'7b7d', 0, 0, 9, 9, 0, 'ops')")
-        db.commit()  # fmt: skip
+        db.commit()
     store = SQLiteStore(path)
     old = IntentRecord("old", 1e12, b"{}", IntentExtent(0, 0, 9, 9, 0), "ops", None)
     assert store.active_intents("m", 0.0) == [old] and store.latest_change("m") == 0

@@ -16,14 +16,20 @@ from tests.service.mover_requests import GOAL, OPEN_MAP, START, body_with, probl
     ("obstacle", "code", "field"),
     [
         (
-            {"id": "a", "radius_m": 1.0, "samples": [
-                {"t": 0.0, "position": [50, 50]}, {"t": 0.0, "position": [60, 50]}]},
+            {
+                "id": "a",
+                "radius_m": 1.0,
+                "samples": [{"t": 0.0, "position": [50, 50]}, {"t": 0.0, "position": [60, 50]}],
+            },
             "track_times_not_increasing",
             "moving_obstacles[0].samples",
         ),
         (
-            {"id": "a", "radius_m": 1.0, "samples": [
-                {"t": 5.0, "position": [50, 50]}, {"t": 2.0, "position": [60, 50]}]},
+            {
+                "id": "a",
+                "radius_m": 1.0,
+                "samples": [{"t": 5.0, "position": [50, 50]}, {"t": 2.0, "position": [60, 50]}],
+            },
             "track_times_not_increasing",
             "moving_obstacles[0].samples",
         ),
@@ -43,14 +49,20 @@ from tests.service.mover_requests import GOAL, OPEN_MAP, START, body_with, probl
             "moving_obstacles[0]",
         ),
         (
-            {"id": "a", "radius_m": 1.0, "samples": [
-                {"t": 0.0, "position": [0, 50]}, {"t": 1.0, "position": [200, 50]}]},
+            {
+                "id": "a",
+                "radius_m": 1.0,
+                "samples": [{"t": 0.0, "position": [0, 50]}, {"t": 1.0, "position": [200, 50]}],
+            },
             "track_too_fast",
             "moving_obstacles[0]",
         ),
         (
-            {"id": "a", "radius_m": 1.0, "samples": [
-                {"t": 0.0, "position": [50, 50]}, {"t": 100.0, "position": [1250, 50]}]},
+            {
+                "id": "a",
+                "radius_m": 1.0,
+                "samples": [{"t": 0.0, "position": [50, 50]}, {"t": 100.0, "position": [1250, 50]}],
+            },
             "track_outside_map",
             "moving_obstacles[0].samples[1].position",
         ),
@@ -60,7 +72,7 @@ from tests.service.mover_requests import GOAL, OPEN_MAP, START, body_with, probl
             "moving_obstacles[0].position",
         ),
     ],
-)  # fmt: skip
+)
 def test_a_bad_track_is_a_problem_with_its_own_code(client, obstacle, code, field):
     problem = problem_of(client, body_with(obstacle))
     assert (problem["code"], problem["field"], problem["obstacle_id"]) == (code, field, "a")
@@ -74,19 +86,34 @@ def test_a_bad_track_is_a_problem_with_its_own_code(client, obstacle, code, fiel
         ({"id": "a", "radius_m": 1.0, "position": [5, 5]}, "needs both"),
         ({"id": "a", "radius_m": 1.0, "velocity": [5, 5]}, "needs both"),
         (
-            {"id": "a", "radius_m": 1.0, "samples": [{"t": 0, "position": [5, 5]}],
-             "velocity": [1, 1]},
+            {
+                "id": "a",
+                "radius_m": 1.0,
+                "samples": [{"t": 0, "position": [5, 5]}],
+                "velocity": [1, 1],
+            },
             "either 'samples' or",
         ),
         ({"id": "a", "radius_m": 1.0, "samples": []}, "at least 1"),
         ({"id": "", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0]}, "at least 1"),
         ({"id": "a", "radius_m": "1", "position": [5, 5], "velocity": [0, 0]}, "valid number"),
-        ({"id": "a", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0], "z_min_m": 60,
-          "z_max_m": 60}, "z_max_m must be above z_min_m"),
-        ({"id": "a", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0], "z_min_m": -5},
-         "greater than or equal to 0"),
+        (
+            {
+                "id": "a",
+                "radius_m": 1.0,
+                "position": [5, 5],
+                "velocity": [0, 0],
+                "z_min_m": 60,
+                "z_max_m": 60,
+            },
+            "z_max_m must be above z_min_m",
+        ),
+        (
+            {"id": "a", "radius_m": 1.0, "position": [5, 5], "velocity": [0, 0], "z_min_m": -5},
+            "greater than or equal to 0",
+        ),
     ],
-)  # fmt: skip
+)
 def test_a_malformed_track_is_a_validation_problem(client, obstacle, message):
     problem = problem_of(client, body_with(obstacle))
     assert problem["code"] == "validation_error"

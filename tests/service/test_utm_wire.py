@@ -115,9 +115,18 @@ def test_rfc3339_is_utc_with_a_z():
         (_volume(circle=(100, 100, 500)), "extents[0].volume.outline_circle.radius"),
         (_volume(SQUARE, start="07:58:00", end="07:59:00"), "extents[0].time_end"),
     ],
-    ids=["altitudes", "no-ceiling", "times", "no-end", "crossing", "repeated", "flat", "wide",
-         "ended"],
-)  # fmt: skip
+    ids=[
+        "altitudes",
+        "no-ceiling",
+        "times",
+        "no-end",
+        "crossing",
+        "repeated",
+        "flat",
+        "wide",
+        "ended",
+    ],
+)
 def test_a_bad_volume_is_refused_naming_its_field(volume, field):
     with pytest.raises(InvalidVolumeError) as refused:
         volumes_from_wire(ENTRY, [volume], LIMITS)

@@ -67,8 +67,10 @@ def test_readyz_while_warming_says_how_many_steps_are_done():
         assert answer.headers["Retry-After"] == "1"
         body = answer.json()
         assert {k: body[k] for k in ("status", "done", "total")} == {
-            "status": "warming", "done": 1, "total": 3
-        }  # fmt: skip
+            "status": "warming",
+            "done": 1,
+            "total": 3,
+        }
         assert "1 of 3 steps done" in body["detail"]
         assert held.processes == 2
         held.release.set()
@@ -103,9 +105,15 @@ def test_once_ready_what_start_up_built_is_frozen_out_of_the_collector():
 
 @pytest.mark.parametrize(
     ("method", "path"),
-    [("POST", "/v1/plan"), ("POST", "/v1/plan/batch"), ("POST", "/v1/maps"),
-     ("GET", "/v1/maps/abc"), ("POST", "/v1/replan/stream"), ("POST", "/v1/fleet/plan")],
-)  # fmt: skip
+    [
+        ("POST", "/v1/plan"),
+        ("POST", "/v1/plan/batch"),
+        ("POST", "/v1/maps"),
+        ("GET", "/v1/maps/abc"),
+        ("POST", "/v1/replan/stream"),
+        ("POST", "/v1/fleet/plan"),
+    ],
+)
 def test_planning_before_readiness_is_refused_at_once_with_retry_after(method, path):
     # The warm-up cannot end while the request waits: an answer at all is one given at once.
     with warming(planning_deadline_s=60) as (client, _):

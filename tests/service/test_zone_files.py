@@ -58,8 +58,13 @@ def _line(answer: dict) -> shapely.LineString:
 
 
 def _at(cruise_m: float, low_m: float | None = None) -> dict:
-    return {"altitude": {"min_m": cruise_m if low_m is None else low_m, "max_m": cruise_m,
-                         "cruise_m": cruise_m}}  # fmt: skip
+    return {
+        "altitude": {
+            "min_m": cruise_m if low_m is None else low_m,
+            "max_m": cruise_m,
+            "cruise_m": cruise_m,
+        }
+    }
 
 
 def test_the_documents_parse_with_the_standards_types():
@@ -87,8 +92,14 @@ def test_the_documents_parse_with_the_standards_types():
 def test_every_element_left_out_is_named_with_its_reason(app):
     summary = _register(app, _map(("ed318", ED318), ("ed269", ED269)))
     named = {(i["file"], i["identifier"]): i["reason"] for i in summary["ignored"]}
-    assert set(named) == {(0, "HH-C1"), (0, "HH-T1"), (0, "HH-L1"), (1, "HHR1"), (1, "HHN1"),
-                          (1, "HHX1")}  # fmt: skip
+    assert set(named) == {
+        (0, "HH-C1"),
+        (0, "HH-T1"),
+        (0, "HH-L1"),
+        (1, "HHR1"),
+        (1, "HHN1"),
+        (1, "HHX1"),
+    }
     assert named[0, "HH-C1"].startswith("CONDITIONAL: soft zones are not planned yet")
     assert "AMSL and the map gives no ground_amsl_m" in named[0, "HH-T1"]
     assert "LineString" in named[0, "HH-L1"]
@@ -97,7 +108,11 @@ def test_every_element_left_out_is_named_with_its_reason(app):
     assert summary["obstacle_count"] == 4  # HH-P1, HH-R1, HHP1, HHR1
     grounded = _register(app, _map(("ed318", ED318), ("ed269", ED269), ground_amsl_m=8.0))
     assert {(i["file"], i["identifier"]) for i in grounded["ignored"]} == {
-        (0, "HH-C1"), (0, "HH-L1"), (1, "HHR1"), (1, "HHN1")}  # fmt: skip
+        (0, "HH-C1"),
+        (0, "HH-L1"),
+        (1, "HHR1"),
+        (1, "HHN1"),
+    }
     assert grounded["obstacle_count"] == 6
     assert app.get(f"/v1/maps/{summary['map_id']}").json()["ignored"] == summary["ignored"]
 
@@ -114,8 +129,9 @@ def test_a_floor_of_60_m_is_flown_under_at_40_m_and_round_at_80_m(app, files):
     assert descends["metrics"]["cruise_m"] <= 55 and _line(descends).intersects(SOUTH)
 
 
-@pytest.mark.parametrize(("files", "zone"), [([("ed318", ED318)], "HH-R1"),
-                                             ([("ed269", ED269)], "HHR1")])  # fmt: skip
+@pytest.mark.parametrize(
+    ("files", "zone"), [([("ed318", ED318)], "HH-R1"), ([("ed269", ED269)], "HHR1")]
+)
 def test_a_zone_requiring_authorisation_holds_unless_the_plan_names_it(app, files, zone):
     map_id = _register(app, _map(*files))["map_id"]
     held = _plan(app, map_id, ROW_B)
@@ -144,8 +160,11 @@ def test_a_zone_active_from_30_s_to_90_s_is_avoided_only_then(app, departs_s, av
 
 def test_zone_files_on_a_geojson_map(app):
     ring = [[9.9895, 53.5495], [9.9897, 53.5495], [9.9897, 53.5497], [9.9895, 53.5497]]
-    shed = {"type": "Feature", "properties": {"building": "yes"},
-            "geometry": {"type": "Polygon", "coordinates": [[*ring, ring[0]]]}}  # fmt: skip
+    shed = {
+        "type": "Feature",
+        "properties": {"building": "yes"},
+        "geometry": {"type": "Polygon", "coordinates": [[*ring, ring[0]]]},
+    }
     city = {
         "type": "FeatureCollection",
         "features": [shed],

@@ -137,6 +137,16 @@ class _Pass:
         """The goal's vertex (the input's last)."""
         return len(self.walls.path) - 1
 
+    @property
+    def path_arrays(self) -> tuple:
+        """The edges, the walls and the linked path (points, floors, links, goal) for a kernel."""
+        return (self.index, self.walls, self.points, self.floors, self.prev, self.nxt, self.goal)
+
+    @property
+    def visit_arrays(self) -> tuple:
+        """What a kernel's visits write: the edges' stamps, the latest mark, the candidates."""
+        return (self.stamp, self.mark, self.cands)
+
     def sweep(self, deadline: Deadline) -> int:
         """Visit every active vertex once, ``_VISITS`` per kernel call; returns the visits."""
         touched = np.zeros_like(self.active)
@@ -145,10 +155,15 @@ class _Pass:
         while i != self.goal:
             deadline.check("tautening")
             done, self.mark, i = _sweep(
-                self.index, self.walls, self.points, self.floors, self.prev, self.nxt, self.goal,
-                self.active, touched, i, _VISITS, steps, tolerance, self.stamp, self.mark,
-                self.cands,
-            )  # fmt: skip
+                *self.path_arrays,
+                self.active,
+                touched,
+                i,
+                _VISITS,
+                steps,
+                tolerance,
+                *self.visit_arrays,
+            )
             visits += done
         self.active[:] = touched
         self.active[0] = self.active[self.goal] = False
@@ -161,10 +176,15 @@ class _Pass:
         while i != self.goal:
             deadline.check("tautening")
             self.size, self.mark, i = split_bends(
-                self.index, self.walls, self.points, self.floors, self.prev, self.nxt, self.goal,
-                self.size, i, _VISITS, steps, tolerance, self.stamp, self.mark, self.cands,
+                *self.path_arrays,
+                self.size,
+                i,
+                _VISITS,
+                steps,
+                tolerance,
+                *self.visit_arrays,
                 self.active,
-            )  # fmt: skip
+            )
         self.active[0] = self.active[self.goal] = False
 
     def result(self) -> tuple[np.ndarray, np.ndarray]:

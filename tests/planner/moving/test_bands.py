@@ -97,8 +97,9 @@ def test_the_closed_loop_and_a_session_leave_it_out_too(field):
     met = list(simulate(problem, [_heli(20, 60)], sim))[-1]
     assert [s.obstacle_id for s in met.metrics.separations] == ["heli"]
     assert met.metrics.separation_losses == 0
-    session = ReplanSession(PlanningProblem.checked(field, START, GOAL, uav, None, None,
-                                                    [_heli(150, 300)]))  # fmt: skip
+    session = ReplanSession(
+        PlanningProblem.checked(field, START, GOAL, uav, None, None, [_heli(150, 300)])
+    )
     assert session.plan.metrics.separations == ()
 
 

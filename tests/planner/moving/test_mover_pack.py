@@ -40,12 +40,20 @@ def test_kernel_separations_match_the_closed_form():
         times = np.cumsum(rng.uniform(0.0, 2.0, int(rng.integers(1, 6))))
         points = rng.uniform(-10, 10, (len(times), 2))
         tracks = [
-            Track.from_samples(f"r{k}", 0.7, [(float(t), p) for t, p in zip(
-                np.cumsum(rng.uniform(0.1, 3.0, 3)) - 1.0, rng.uniform(-10, 10, (3, 2)),
-                strict=True,
-            )])
+            Track.from_samples(
+                f"r{k}",
+                0.7,
+                [
+                    (float(t), p)
+                    for t, p in zip(
+                        np.cumsum(rng.uniform(0.1, 3.0, 3)) - 1.0,
+                        rng.uniform(-10, 10, (3, 2)),
+                        strict=True,
+                    )
+                ],
+            )
             for k in range(3)
-        ]  # fmt: skip
+        ]
         path = TimedPath(points, times)
         kernel = MoverPack.of(tracks, 1.1).separations(path)
         reference = separations(path, tracks)

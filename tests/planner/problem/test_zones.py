@@ -94,8 +94,9 @@ def test_a_zone_needing_an_authorisation_holds_unless_the_flight_names_it():
 def test_the_maps_of_the_zones_that_hold_are_kept_by_their_set():
     north = _zone(ActivePeriod(NOW, NOW + 60.0), geometry=shapely.box(40, 60, 60, 80))
     south = _zone(ActivePeriod(NOW + 5000.0, NOW + 6000.0), geometry=shapely.box(40, 20, 60, 40))
-    city = build_map([dataclasses.replace(north, id="north"), dataclasses.replace(south, id="s")],
-                     bounds=BOUNDS)  # fmt: skip
+    city = build_map(
+        [dataclasses.replace(north, id="north"), dataclasses.replace(south, id="s")], bounds=BOUNDS
+    )
     early = plan(city, (10.0, 70.0), (90.0, 70.0), zones=ZoneTerms(NOW))  # north holds
     late = plan(city, (10.0, 30.0), (90.0, 30.0), zones=ZoneTerms(NOW + 4995.0))  # south
     assert early.metrics.length_m > 81.0 and late.metrics.length_m > 81.0
@@ -111,8 +112,9 @@ def test_the_maps_of_the_zones_that_hold_are_kept_by_their_set():
 
 
 def test_a_map_without_periods_plans_exactly_as_without_terms():
-    city = build_map([Obstacle("zone", BLOCK, ObstacleKind.NO_FLY), shapely.box(20, 0, 25, 30)],
-                     bounds=BOUNDS)  # fmt: skip
+    city = build_map(
+        [Obstacle("zone", BLOCK, ObstacleKind.NO_FLY), shapely.box(20, 0, 25, 30)], bounds=BOUNDS
+    )
     for uav in (UAVConfig(), UAVConfig(altitude=AltitudeConfig())):
         plain = plan(city, START, GOAL, uav=uav)
         termed = plan(city, START, GOAL, uav=uav, zones=ZoneTerms(NOW, frozenset({"zone"})))
@@ -127,10 +129,20 @@ def test_a_map_without_periods_plans_exactly_as_without_terms():
 def test_a_zone_floor_counts_in_time_at_a_level():
     period = ActivePeriod(0.0, 3600.0, after_departure=True)
     city = build_map([_zone(period, base_m=60.0)], bounds=BOUNDS)
-    under = plan(city, START, GOAL, uav=UAVConfig(altitude=AltitudeConfig(min_m=40, max_m=40)),
-                 zones=ZoneTerms(NOW))  # fmt: skip
-    over = plan(city, START, GOAL, uav=UAVConfig(altitude=AltitudeConfig(min_m=80, max_m=80)),
-                zones=ZoneTerms(NOW))  # fmt: skip
+    under = plan(
+        city,
+        START,
+        GOAL,
+        uav=UAVConfig(altitude=AltitudeConfig(min_m=40, max_m=40)),
+        zones=ZoneTerms(NOW),
+    )
+    over = plan(
+        city,
+        START,
+        GOAL,
+        uav=UAVConfig(altitude=AltitudeConfig(min_m=80, max_m=80)),
+        zones=ZoneTerms(NOW),
+    )
     assert _straight(under) and under.level.cruise_m == 40.0
     assert _around(over) and over.level.cruise_m == 80.0
 

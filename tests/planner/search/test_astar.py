@@ -22,8 +22,16 @@ def test_exact_path_around_a_wall_without_cutting_corners():
     cells, length = astar_grid(blocked, (0, 0), (0, 4))
     # (2,1)->(3,2) would cut the corner of (2,2), so the path steps through (3,1) and (3,3)
     assert cells.tolist() == [
-        [0, 0], [1, 1], [2, 1], [3, 1], [3, 2], [3, 3], [2, 4], [1, 4], [0, 4]
-    ]  # fmt: skip
+        [0, 0],
+        [1, 1],
+        [2, 1],
+        [3, 1],
+        [3, 2],
+        [3, 3],
+        [2, 4],
+        [1, 4],
+        [0, 4],
+    ]
     assert math.isclose(length, 6 + 2 * math.sqrt(2), abs_tol=1e-12)
 
 

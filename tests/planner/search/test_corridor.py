@@ -86,9 +86,12 @@ def test_a_plan_falls_back_to_the_whole_grid_and_keeps_the_clearance():
     for algorithm in ("astar", "astar_smooth", "astar_apf"):
         result = plan(city, start, goal, algorithm=algorithm, config=config)
         full = plan(
-            city, start, goal, algorithm=algorithm,
+            city,
+            start,
+            goal,
+            algorithm=algorithm,
             config=replace(config, grid_search=GridSearch.FULL),
-        )  # fmt: skip
+        )
         assert result.metrics.min_clearance_m >= REQUIRED
         assert max(p[1] for p in result.waypoints) > 34.0  # round the wall's open end
         assert result.metrics.length_m == pytest.approx(full.metrics.length_m)
@@ -96,9 +99,11 @@ def test_a_plan_falls_back_to_the_whole_grid_and_keeps_the_clearance():
 
 def test_an_enclosed_goal_is_unreachable_through_the_corridor_search():
     walls = [
-        [(10, 10), (30, 10), (30, 12), (10, 12)], [(10, 28), (30, 28), (30, 30), (10, 30)],
-        [(10, 10), (12, 10), (12, 30), (10, 30)], [(28, 10), (30, 10), (30, 30), (28, 30)],
-    ]  # fmt: skip
+        [(10, 10), (30, 10), (30, 12), (10, 12)],
+        [(10, 28), (30, 28), (30, 30), (10, 30)],
+        [(10, 10), (12, 10), (12, 30), (10, 30)],
+        [(28, 10), (30, 10), (30, 30), (28, 30)],
+    ]
     city = build_map(walls, bounds=(0, 0, 40, 40))
     with pytest.raises(GoalUnreachableError):
         plan(city, (3.5, 3.5), (20.5, 20.5), algorithm="astar_apf")

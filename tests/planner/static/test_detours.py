@@ -45,8 +45,9 @@ def _full_descent_detours(problem, points):
 
 @pytest.mark.parametrize(("goal", "weight"), [((90.0, 92.0), 0.0), ((92.0, 40.0), 40.0)])
 def test_stopping_a_descent_early_keeps_exactly_the_detours_a_full_one_keeps(town, goal, weight):
-    problem = PlanningProblem(town, (4.0, 4.0), goal, config=PlannerConfig(),
-                              deadline=Deadline.never())  # fmt: skip
+    problem = PlanningProblem(
+        town, (4.0, 4.0), goal, config=PlannerConfig(), deadline=Deadline.never()
+    )
     points, _ = grid_route(problem, weight)
     outcome = local_detours(problem, points)
     assert outcome.kept >= 1

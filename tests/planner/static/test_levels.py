@@ -135,8 +135,10 @@ def test_a_take_off_beside_a_shed_keeps_the_clearance_from_it_on_the_way_up():
 
 
 def test_level_maps_are_built_once_per_set_of_obstacles_and_kept_within_a_bound():
-    sheds = [Obstacle(f"shed{i}", shapely.box(10 * i, 5, 10 * i + 4, 9), top_m=5.0 * i + 1)
-             for i in range(1, 9)]  # fmt: skip
+    sheds = [
+        Obstacle(f"shed{i}", shapely.box(10 * i, 5, 10 * i + 4, 9), top_m=5.0 * i + 1)
+        for i in range(1, 9)
+    ]
     city = build_map(sheds, bounds=BOUNDS)
     for cruise in (15.0, 20.0, 20.0, 30.0, 40.0, 50.0):
         plan(city, START, GOAL, uav=_at(AltitudeConfig(min_m=cruise, max_m=cruise)))
@@ -152,8 +154,10 @@ def test_level_maps_are_built_once_per_set_of_obstacles_and_kept_within_a_bound(
 
 
 def test_no_more_levels_are_planned_than_the_config_allows():
-    sheds = [Obstacle(f"shed{i}", shapely.box(10 * i, 45, 10 * i + 4, 55), top_m=3.0 * i + 20)
-             for i in range(2, 9)]  # fmt: skip
+    sheds = [
+        Obstacle(f"shed{i}", shapely.box(10 * i, 45, 10 * i + 4, 55), top_m=3.0 * i + 20)
+        for i in range(2, 9)
+    ]
     city = build_map(sheds, bounds=BOUNDS)
     one = PlannerConfig(levels=LevelConfig(max_levels=1))
     uav = _at(AltitudeConfig(cruise_m=30))

@@ -21,8 +21,10 @@ NO_DEADLINE = Deadline.never()  # no timing in tests: a loaded machine must not 
 
 def _segment_clearances(geometries, points):
     union = shapely.union_all(geometries)
-    return [shapely.distance(shapely.LineString(points[i : i + 2]), union)
-            for i in range(len(points) - 1)]  # fmt: skip
+    return [
+        shapely.distance(shapely.LineString(points[i : i + 2]), union)
+        for i in range(len(points) - 1)
+    ]
 
 
 def _wall_shortfall(geometries, before, floors, after):
@@ -194,8 +196,14 @@ def test_a_long_sweep_checks_the_deadline_every_few_hundred_visits():
 def test_the_planners_come_out_shorter_with_it_and_keep_the_required_clearance(algorithm):
     city = build_map(BLOCKS, bounds=(0, 0, 100, 100), resolution=1.0)
     taut = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm=algorithm, deadline=NO_DEADLINE)
-    loose = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm=algorithm, deadline=NO_DEADLINE,
-                 config=PlannerConfig(tautening=False))  # fmt: skip
+    loose = plan(
+        city,
+        (4.0, 4.0),
+        (90.0, 92.0),
+        algorithm=algorithm,
+        deadline=NO_DEADLINE,
+        config=PlannerConfig(tautening=False),
+    )
     assert taut.metrics.length_m < loose.metrics.length_m
     assert taut.metrics.min_clearance_m >= 1.1
     line = shapely.LineString(taut.waypoints)

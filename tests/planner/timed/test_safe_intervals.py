@@ -59,8 +59,10 @@ def test_a_search_that_outgrows_its_interval_room_finds_the_same_path(monkeypatc
     import functools
 
     city = build_map(CORRIDOR, bounds=(0, 0, 40, 11), resolution=0.5)
-    tracks = [Track.constant_velocity(f"m{k}", 0.5, 0.0, (8.0 + 6 * k, -2.0), (0.0, 1.0 + k / 3))
-              for k in range(5)]  # fmt: skip
+    tracks = [
+        Track.constant_velocity(f"m{k}", 0.5, 0.0, (8.0 + 6 * k, -2.0), (0.0, 1.0 + k / 3))
+        for k in range(5)
+    ]
     roomy = search_alone(city, (2.0, 5.5), (38.0, 5.5), tracks)
     cramped = functools.partial(planner.timed.search.safe_intervals, room=2)
     monkeypatch.setattr(planner.timed.search, "safe_intervals", cramped)
@@ -90,8 +92,10 @@ def test_the_endpoint_cells_fit_however_many_intervals_they_have():
             found.status[start] = 0
             resolve(start, 2, 2, found.arrays())
             assert found.count <= len(found.lower)
-        assert found.records[int(found.counts[0]) - 1, 1] - found.records[
-            int(found.counts[0]) - 1, 0] >= 500  # fmt: skip
+        assert (
+            found.records[int(found.counts[0]) - 1, 1] - found.records[int(found.counts[0]) - 1, 0]
+            >= 500
+        )
 
 
 def test_a_plan_from_a_cell_with_many_safe_intervals():

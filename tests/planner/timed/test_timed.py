@@ -124,9 +124,9 @@ def test_the_search_pauses_by_the_cost_of_its_expansions_and_finds_the_same(monk
     budgets = []
     real_expand = planner.timed.search.expand
 
-    def counted(*args):
-        budgets.append(args[-1])
-        return real_expand(*args)
+    def counted(*args, budget, **named):
+        budgets.append(budget)
+        return real_expand(*args, budget=budget, **named)
 
     monkeypatch.setattr(planner.timed.search, "expand", counted)
     monkeypatch.setattr(planner.timed.search, "next_chunk", lambda expanded, took_s: 16)

@@ -24,8 +24,10 @@ for i in range(60):
 
 
 def test_two_processes_saving_one_kernels_signatures_at_once_keep_every_entry(tmp_path: Path):
-    savers = [subprocess.Popen([sys.executable, "-c", _SAVER, str(tmp_path), prefix])
-              for prefix in ("a", "b")]  # fmt: skip
+    savers = [
+        subprocess.Popen([sys.executable, "-c", _SAVER, str(tmp_path), prefix])
+        for prefix in ("a", "b")
+    ]
     assert [saver.wait(timeout=300) for saver in savers] == [0, 0]
     index = IndexDataCacheFile(str(tmp_path), "kernel-1.py311", ("stamp", 1))
     for key in [f"{prefix}{i}" for prefix in "ab" for i in range(60)]:

@@ -78,8 +78,13 @@ print(json.dumps(sorted(loaded() - before)))
 
 
 def test_after_the_warm_up_no_plan_needs_another_kernel():
-    run = subprocess.run([sys.executable, "-c", _AFTER_THE_WARM_UP], capture_output=True,
-                         text=True, check=True, timeout=600)  # fmt: skip
+    run = subprocess.run(
+        [sys.executable, "-c", _AFTER_THE_WARM_UP],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=600,
+    )
     assert json.loads(run.stdout.splitlines()[-1]) == []
 
 

@@ -36,8 +36,10 @@ _REPORTS_ITS_PID_AND_WAITS = (  # its pid as a group's name, then waits for stdi
 
 
 def test_each_group_goes_to_the_least_loaded_lane_costliest_first():
-    weights = [Group(name, name, cost, lambda deadline: None)
-               for name, cost in (("a", 5.0), ("b", 3.0), ("c", 3.0), ("d", 1.0))]  # fmt: skip
+    weights = [
+        Group(name, name, cost, lambda deadline: None)
+        for name, cost in (("a", 5.0), ("b", 3.0), ("c", 3.0), ("d", 1.0))
+    ]
     assert [[g.name for g in lane] for lane in lanes(weights, 2)] == [["a", "d"], ["b", "c"]]
     assert [[g.name for g in lane] for lane in lanes(weights, 9)] == [["a"], ["b"], ["c"], ["d"]]
     assert sorted(g.name for lane in lanes(GROUPS, 2) for g in lane) == sorted(
@@ -47,18 +49,19 @@ def test_each_group_goes_to_the_least_loaded_lane_costliest_first():
 
 def test_every_group_a_child_reports_is_told_with_its_times():
     told = []
-    compile_in_processes([["a", "b"], ["c"]], Deadline.never(),
-                         lambda *report: told.append(report), _child(_REPORTS))  # fmt: skip
+    compile_in_processes(
+        [["a", "b"], ["c"]], Deadline.never(), lambda *report: told.append(report), _child(_REPORTS)
+    )
     assert sorted(told) == [("a", 0.5, 0.25), ("b", 0.5, 0.25), ("c", 0.5, 0.25)]
 
 
 def test_a_child_that_fails_or_stops_short_is_an_error():
     with pytest.raises(ChildProcessError, match="exited with 3 after 0 of its 1 groups"):
-        compile_in_processes([["a"]], Deadline.never(), lambda *_: None,
-                             _child("raise SystemExit(3)"))  # fmt: skip
+        compile_in_processes(
+            [["a"]], Deadline.never(), lambda *_: None, _child("raise SystemExit(3)")
+        )
     with pytest.raises(ChildProcessError, match="exited with 0 after 0 of its 2 groups"):
-        compile_in_processes([["a", "b"]], Deadline.never(), lambda *_: None,
-                             _child("pass"))  # fmt: skip
+        compile_in_processes([["a", "b"]], Deadline.never(), lambda *_: None, _child("pass"))
 
 
 def test_a_cancelled_deadline_kills_every_child():
