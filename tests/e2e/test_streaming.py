@@ -76,17 +76,18 @@ def test_a_client_that_goes_away_stops_the_simulation(server):
             first = next(source.iter_sse())
             assert first.event == "plan"
     disconnected = 'skyroute_replan_streams_total{outcome="disconnected"}'
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + 30  # a generous bound on the wait, not a measured time
+    # Stopped, not paused: the stream has ended as disconnected and none is open, so nothing
+    # is left that could pull another step; and no step is running or holding a place.
     while (
         _metric(server, disconnected) < 1
+        or _metric(server, "skyroute_replan_streams_open")
         or _metric(server, "skyroute_replan_work_in_progress")
         or _metric(server, "skyroute_planning_in_flight")
     ):
         assert time.monotonic() < deadline, "the stream went on after the client left"
         time.sleep(0.05)
     settled = _metric(server, f'{events}{{event="progress"}}')
-    time.sleep(1.0)
-    assert _metric(server, f'{events}{{event="progress"}}') == settled  # no more steps
     assert settled - before < 100_000  # it stopped long before the flight's end
     assert _metric(server, 'skyroute_replan_events_total{event="done"}') <= 1  # only test 1's
 

@@ -106,19 +106,26 @@ def test_waiting_for_a_thread_until_the_deadline_is_503_overloaded(make_client, 
 
 
 def test_one_deadline_covers_the_whole_batch(make_client, monkeypatch):
+    """Every pair plans by the batch's one deadline: each is handed the same expiry, and a
+    pair whose plan runs past it is planning_timeout (each plan here waits for that expiry,
+    so no pair can finish in time whatever the machine's speed)."""
     real_plan = planning.plan
+    expiries: list[float] = []
 
-    def slow(*args, deadline, **kwargs):
-        time.sleep(0.2)
-        deadline.check("slow search")
+    def held_past_the_deadline(*args, deadline, **kwargs):
+        expiries.append(deadline.expires_at)
+        while deadline.remaining_s() > 0:  # ends with the deadline: 0.5 s after admission
+            threading.Event().wait(0.01)
+        deadline.check("held search")
         return real_plan(*args, deadline=deadline, **kwargs)
 
-    monkeypatch.setattr(planning, "plan", slow)
+    monkeypatch.setattr(planning, "plan", held_past_the_deadline)
     pairs = [{"start": [8, 8], "goal": [392, 388]} for _ in range(12)]
     with make_client(planning_threads=2, planning_deadline_s=0.5) as client:
         answer = client.post("/v1/plan/batch", json={"map_id": "demo", "pairs": pairs}).json()
     codes = [item["error"]["code"] for item in answer["results"] if item["error"]]
-    assert answer["failed"] >= 6 and set(codes) == {"planning_timeout"}
+    assert answer["failed"] == 12 and set(codes) == {"planning_timeout"}
+    assert expiries and len(set(expiries)) == 1  # one deadline, not one per pair
 
 
 def test_shutdown_refuses_new_work_and_cancels_work_past_the_grace_period(make_client, monkeypatch):

@@ -121,7 +121,11 @@ def test_a_last_event_id_that_is_not_a_number_is_refused(client):
 
 
 def test_a_stream_s_steps_wait_for_a_planning_thread(make_client, monkeypatch):
-    """Steps run on the planning threads: while the only one is taken, no step starts."""
+    """Steps run on the planning threads: while the only one is taken, the next step waits.
+
+    The wait is observed, not timed: the step is seen queued on the thread limiter with no step
+    made, and once the thread is given back it makes the next event.
+    """
     steps: list[int] = []
     real_pull = streaming._pull
 
@@ -132,28 +136,33 @@ def test_a_stream_s_steps_wait_for_a_planning_thread(make_client, monkeypatch):
     monkeypatch.setattr(streaming, "_pull", counted)
     with make_client(planning_threads=1) as small:
         runtime = small.app.state.runtime
+        threads = runtime.work._threads
         request = ReplanStreamRequest.model_validate(flight_body())
         flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0), "anonymous")
         steps.clear()  # the first event was made by the preparation
+        names: list[str] = []
 
-        async def two_events(hold: bool) -> list[str]:
-            names = []
+        async def read_two(events) -> None:
+            async for event in events:
+                names.append(event.event)
+                if len(names) == 2:
+                    return
+
+        async def held_then_given_back() -> tuple[list[str], int]:
+            holder = object()  # what a plan running on the only thread does
+            await threads.acquire_on_behalf_of(holder)
             async with aclosing(streaming.flight_events(runtime, flight)) as events:
-                holder = object()  # what a plan running on the only thread does
-                if hold:
-                    await runtime.work._threads.acquire_on_behalf_of(holder)
-                with anyio.move_on_after(1.0):
-                    async for event in events:
-                        names.append(event.event)
-                        if len(names) == 2:
-                            break
-                if hold:
-                    runtime.work._threads.release_on_behalf_of(holder)
-            return names
+                with anyio.fail_after(60):  # a bound on the scenario, not a measured time
+                    async with anyio.create_task_group() as group:
+                        group.start_soon(read_two, events)
+                        while threads.statistics().tasks_waiting == 0:
+                            await anyio.sleep(0.01)
+                        while_held = (list(names), len(steps))
+                        threads.release_on_behalf_of(holder)
+            return while_held
 
-        assert anyio.run(two_events, True) == ["plan"] and steps == []
-        flight = streaming.prepare_flight(runtime, request, Deadline.after(60.0), "anonymous")
-        assert len(anyio.run(two_events, False)) == 2 and steps
+        assert anyio.run(held_then_given_back) == (["plan"], 0)  # queued, and no step made
+        assert len(names) == 2 and steps  # the thread given back: the step ran
 
 
 def _at_the_stop(make_client, simulation: dict[str, Any], before_stop: int) -> list[Any]:

@@ -10,6 +10,18 @@ from planner import Deadline, PlanningTimeoutError, build_map
 from planner.city.tiles import SubmapCache
 
 
+class _Watched(Deadline):
+    """No time limit; ``checked`` is set once a thread waiting for a build checks it."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.checked = threading.Event()
+
+    def check(self, stage: str) -> None:
+        self.checked.set()
+        super().check(stage)
+
+
 def _small_map():
     return build_map([[(10, 10), (20, 10), (20, 20), (10, 20)]], bounds=(0, 0, 40, 40))
 
@@ -29,10 +41,11 @@ def test_threads_that_miss_one_key_at_once_build_it_once():
     first = threading.Thread(target=lambda: got.append(cache.get("k", build)))
     first.start()
     assert started.wait(10)
-    second = threading.Thread(target=lambda: got.append(cache.get("k", build)))
+    watched = _Watched()
+    second = threading.Thread(target=lambda: got.append(cache.get("k", build, deadline=watched)))
     second.start()
-    second.join(0.2)
-    assert second.is_alive()  # waiting for the first's build, not building its own
+    assert watched.checked.wait(10)  # it is in the wait for the first's build (bounded)
+    assert calls == [1] and second.is_alive()  # waiting for that build, not building its own
     release.set()
     first.join(10)
     second.join(10)
