@@ -275,9 +275,7 @@ def _prime(
 ) -> None:
     """Store each volume's shape and box, from its vertices (unclosed rows of ``vertices``)."""
     starts = np.flatnonzero(np.r_[True, owners[1:] != owners[:-1]])
-    closed = np.insert(vertices, np.r_[starts[1:], len(vertices)], vertices[starts], axis=0)
-    closed_owners = np.insert(owners, np.r_[starts[1:], len(owners)], owners[starts])
-    shapes = shapely.polygons(shapely.linearrings(closed, indices=closed_owners))
+    shapes = shapely.polygons(shapely.linearrings(vertices, indices=owners))  # closes each ring
     lows = np.minimum.reduceat(vertices, starts).tolist()
     highs = np.maximum.reduceat(vertices, starts).tolist()
     for volume, shape, low, high in zip(volumes, shapes, lows, highs, strict=True):
