@@ -1,12 +1,14 @@
 """The Redis store's intent transactions: accept (all or none), compare-and-set update, release.
 
-Each is one optimistic transaction (:func:`~service.store.redis_transactions.optimistic`):
-WATCH the map's documents and expiries (and, for a bounded accept, the owners' intents), read
-what the step decides on (the neighbours, the stored record and its ovn), decide, then
-MULTI/EXEC the writes together with their change-log entries. Every write of a map's intents
-goes through its documents' hash, so a rival's write in between fails the EXEC and the step
-runs again on the new state: two updates with one ovn never both win, and a conflict check
-always saw every intent that was active when its write committed.
+An accept checks a snapshot, then commits in one script that writes only when no intent that
+may meet a candidate was logged since the snapshot (:meth:`MapIntents.commit`); otherwise it
+checks what was logged and tries again. An update or release is one optimistic transaction
+(:func:`~service.store.redis_transactions.optimistic`): WATCH the map's documents and expiries,
+read the stored record and its ovn (and an update's neighbours), decide, then MULTI/EXEC the
+writes with their change-log entries. Every write of a map's intents goes through its
+documents' hash and its change log, so a rival's write in between fails the EXEC, or shows in
+the log the commit reads: two updates with one ovn never both win, and a conflict check always
+saw every intent that was active when its write committed.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from service.store.base import (
     IntentRecord,
     IntentUpdate,
     MultiConflictCheck,
+    StoreUnavailableError,
 )
 from service.store.batches import check_owner_bounds
 from service.store.redis_keys import RedisKeys
@@ -52,42 +55,42 @@ class RedisIntents:
         now_s: float,
         max_owned: int | None,
     ) -> tuple[int, IntentRecord] | None:
-        """Check a snapshot first, then in the transaction what changed since; insert all or none.
+        """Check a snapshot first, then commit unless something near changed since; all or none.
 
-        The snapshot's check runs before any WATCH (:mod:`service.store.snapshot_checks`); an
-        attempt reads only the changes logged after what was checked, so a rival's commit costs
-        a retry of a few records, not of the whole check.
+        The snapshot's check runs on plain reads (:mod:`service.store.snapshot_checks`); the
+        commit is one script (:meth:`MapIntents.commit`) that inserts only when no intent that
+        may meet a candidate was written after what was checked. Otherwise the changes logged
+        since are checked and the commit tried again: a rival's commit elsewhere on the map
+        costs nothing, a near one a check of a few records.
         """
-        intents, keys = MapIntents(self._keys, map_id), self._keys
-        owners = sorted({c.owner for c in candidates if c.owner is not None})
+        intents = MapIntents(self._keys, map_id)
         snapshot = [
             intents.read_with_latest(self._redis, Selection(now_s, near=c)) for c in candidates
         ]
-        seen = [min((latest for latest, _ in snapshot), default=0)]  # the last change checked
+        seen = min((latest for latest, _ in snapshot), default=0)  # the last change checked
         refused = first_refusal(candidates, [near for _, near in snapshot], conflict)
         if refused is not None:
             return refused
-
-        def attempt(pipe: Pipeline) -> tuple[int, IntentRecord] | None:
-            latest, owned = intents.latest_and_owned(pipe, owners if max_owned else [], now_s)
-            check_owner_bounds(candidates, owned.__getitem__, max_owned)
-            if latest != seen[0]:
-                found = self._since(pipe, intents, (seen[0], latest), candidates, conflict, now_s)
-                if found is not None:
-                    return found
-                seen[0] = latest
-            pipe.multi()
-            intents.queue_dropping_expired(pipe, now_s)
-            for candidate in candidates:
-                intents.queue_insert(pipe, candidate, now_s)
-            intents.queue_log(pipe, [("created", c) for c in candidates], now_s)
-            return None
-
-        return self._step(map_id, attempt, *(keys.owned(owner) for owner in owners))
+        for _ in range(_MAX_ATTEMPTS):
+            commit = intents.commit(self._redis, candidates, seen, now_s, max_owned)
+            if commit.done:
+                return None
+            if commit.owned is not None:
+                check_owner_bounds(candidates, commit.owned.__getitem__, max_owned)
+                continue  # the bound held after all: intents expired in between
+            found = self._since(
+                self._redis, intents, (seen, commit.latest), candidates, conflict, now_s
+            )
+            if found is not None:
+                return found
+            seen = commit.latest
+        raise StoreUnavailableError(
+            f"the intents of map {map_id} stayed too contended to commit; retry"
+        )
 
     @staticmethod
     def _since(
-        pipe: Pipeline,
+        pipe: redis.Redis | Pipeline,
         intents: MapIntents,
         span: tuple[int, int],
         candidates: Sequence[IntentRecord],

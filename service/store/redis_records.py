@@ -31,9 +31,15 @@ from service.store.base import (
 )
 from service.store.change_entries import decode_change, encode_change
 from service.store.redis_keys import START_TIERS_S, RedisKeys
-from service.store.redis_scripts import COUNTS_LUA, DROP_EXPIRED_LUA, LOG_LUA, RECORDS_LUA
+from service.store.redis_scripts import (
+    COMMIT_LUA,
+    COUNTS_LUA,
+    DROP_EXPIRED_LUA,
+    LOG_LUA,
+    RECORDS_LUA,
+)
 
-__all__ = ["MapIntents", "Selection"]
+__all__ = ["Commit", "MapIntents", "Selection"]
 
 _EXTENT = struct.Struct("<5d")  # min_x, min_y, max_x, max_y, starts_at_s
 _FIELDS = 6  # id, expiry, document, extent, owner, ovn
@@ -69,6 +75,20 @@ class Selection:
             repr(self.near.expires_at_s),
             *spans,
         ]
+
+
+@dataclass(frozen=True)
+class Commit:
+    """What :meth:`MapIntents.commit` did: ``done``, or why not.
+
+    ``latest`` is the map's latest change number; when not done, ``owned`` holds each owner's
+    active intents if the bound stopped it (else None: an intent that may meet a candidate was
+    written after ``seen``, or the log cannot tell).
+    """
+
+    done: bool
+    latest: int
+    owned: dict[str, int] | None = None
 
 
 def _start_tier(record: IntentRecord) -> tuple[int, float]:
@@ -139,6 +159,61 @@ class MapIntents:
         names = (self._keys.change_seq(self.map_id), *(self._keys.owned(o) for o in owners))
         flat = cast(list[Any], pipe.eval(COUNTS_LUA, len(names), *names, repr(now_s)))
         return int(flat[0]), {owner: int(n) for owner, n in zip(owners, flat[1:], strict=True)}
+
+    def commit(
+        self,
+        client: redis.Redis,
+        candidates: Sequence[IntentRecord],
+        seen: int,
+        now_s: float,
+        max_owned: int | None,
+    ) -> Commit:
+        """Insert the candidates and log them in one script, expired intents dropped first.
+
+        Not done when an intent that may meet a candidate was written after change ``seen``
+        (or the log cannot tell), or an owner's active intents would pass ``max_owned``.
+        """
+        keys, m = self._keys, self.map_id
+        owners = sorted({c.owner for c in candidates if c.owner is not None})
+        names = (
+            *(keys.expiry(m), keys.intents(m), keys.extents(m), keys.owners(m), keys.ovns(m)),
+            *(keys.change_seq(m), keys.changes(m), *keys.starts(m)),
+            *(keys.owned(owner) for owner in owners),
+        )
+        bound = -1 if max_owned is None else max_owned
+        fields: list[Any] = [seen, repr(now_s), RETAINED_CHANGES, bound, len(candidates)]
+        for candidate in candidates:
+            fields += self._commit_fields(candidate, owners, now_s)
+        flat = cast(list[Any], client.eval(COMMIT_LUA, len(names), *names, *fields))
+        if flat[0] == b"done":
+            return Commit(True, int(flat[1]))
+        if flat[0] == b"owned":
+            counts = {owner: int(n) for owner, n in zip(owners, flat[1:], strict=True)}
+            return Commit(False, self.latest(client), counts)
+        return Commit(False, int(flat[1]))
+
+    def _commit_fields(self, record: IntentRecord, owners: list[str], now_s: float) -> list[Any]:
+        box = record.extent
+        packed = (
+            b""
+            if box is None
+            else _EXTENT.pack(box.min_x, box.min_y, box.max_x, box.max_y, box.starts_at_s)
+        )
+        tier, departs = _start_tier(record)
+        owner_set = 0 if record.owner is None else owners.index(record.owner) + 1
+        return [
+            record.intent_id,
+            repr(record.expires_at_s),
+            record.document,
+            packed,
+            record.owner or "",
+            record.ovn or "",
+            tier + 1,
+            repr(departs),
+            owner_set,
+            encode_change("created", record, now_s),
+            self._keys.owned_member(self.map_id, record.intent_id),
+        ]
 
     def queue_dropping_expired(self, pipe: Pipeline, now_s: float) -> None:
         """Queue the removal, on the server, of the map's intents expired at ``now_s``."""

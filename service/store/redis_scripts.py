@@ -5,11 +5,13 @@ Each runs on the server in one step, so what it reads is one instant of the map'
 neighbours it reads only the start tiers' departures that can overlap the candidate's time
 (:data:`~service.store.redis_keys.START_TIERS_S`), and falls back to every active intent's
 extent when the tiers do not hold every intent (records written by an older version).
+:data:`COMMIT_LUA` inserts an accept's candidates, with their log entries, unless an intent
+that may meet one was written since the caller checked (or the owners' bound would pass).
 """
 
 from __future__ import annotations
 
-__all__ = ["COUNTS_LUA", "DROP_EXPIRED_LUA", "LOG_LUA", "RECORDS_LUA"]
+__all__ = ["COMMIT_LUA", "COUNTS_LUA", "DROP_EXPIRED_LUA", "LOG_LUA", "RECORDS_LUA"]
 
 RECORDS_LUA = """
 -- KEYS: expiry, documents, extents, owners, ovns, change counter, start tiers...
@@ -96,4 +98,78 @@ local seq = redis.call('INCR', KEYS[1])
 redis.call('ZADD', KEYS[2], seq, seq .. ' ' .. ARGV[1])
 redis.call('ZREMRANGEBYSCORE', KEYS[2], '-inf', seq - tonumber(ARGV[2]))
 return seq
+"""
+
+COMMIT_LUA = """
+-- KEYS: expiry, documents, extents, owners, ovns, change counter, change log, start tiers (5),
+--       then the owners' intent sets
+-- ARGV: seen, now, retained changes, most owned (-1: no bound), candidates, then for each
+--       (STRIDE): id, expiry, document, packed extent or '', owner or '', ovn or '',
+--       start tier (1-based), departure, owner's set (1-based, 0: none), log entry, its member
+local seen, now = tonumber(ARGV[1]), tonumber(ARGV[2])
+local retained, most = tonumber(ARGV[3]), tonumber(ARGV[4])
+local count, stride, tiers, sets = tonumber(ARGV[5]), 11, 8, 13
+local function field(k, f) return ARGV[5 + (k - 1) * stride + f] end
+local seq = tonumber(redis.call('GET', KEYS[6]) or '0')
+local function may_meet(header)
+  local box = header.extent
+  for k = 1, count do
+    local packed = field(k, 4)
+    if box == cjson.null or packed == '' then return true end
+    local x0, y0, x1, y1, s = struct.unpack('<ddddd', packed)
+    if box[1] <= x1 and x0 <= box[3] and box[2] <= y1 and y0 <= box[4]
+      and box[5] <= tonumber(field(k, 2)) and s <= header.expires_at_s then return true end
+  end
+  return false
+end
+if seq ~= seen then  -- what changed since the check: none that may meet, or the caller looks
+  if seq < seen then return {'changed', seq} end
+  local entries = redis.call('ZRANGEBYSCORE', KEYS[7], '(' .. seen, seq)
+  if #entries ~= seq - seen then return {'changed', seq} end
+  for i = 1, #entries do
+    local entry = entries[i]
+    local from = string.find(entry, ' ', 1, true) + 1
+    local header = cjson.decode(string.sub(entry, from, string.find(entry, '\\n', from, true) - 1))
+    if header.kind ~= 'deleted' and may_meet(header) then return {'changed', seq} end
+  end
+end
+if most >= 0 then  -- the owners' active intents with the candidates, within the bound
+  local counts, over = {'owned'}, false
+  for j = sets, #KEYS do
+    local active = redis.call('ZCOUNT', KEYS[j], '(' .. ARGV[2], '+inf')
+    local added = 0
+    for k = 1, count do
+      if tonumber(field(k, 9)) == j - sets + 1 then added = added + 1 end
+    end
+    if active + added > most then over = true end
+    counts[#counts + 1] = active
+  end
+  if over then return counts end
+end
+local expired = redis.call('ZRANGEBYSCORE', KEYS[1], '-inf', ARGV[2])
+for i = 1, #expired, 500 do
+  local some = {unpack(expired, i, math.min(i + 499, #expired))}
+  for k = 2, 5 do redis.call('HDEL', KEYS[k], unpack(some)) end
+  for k = tiers, sets - 1 do redis.call('ZREM', KEYS[k], unpack(some)) end
+  redis.call('ZREM', KEYS[1], unpack(some))
+end
+for k = 1, count do
+  local id = field(k, 1)
+  redis.call('HSET', KEYS[2], id, field(k, 3))
+  redis.call('ZADD', KEYS[1], field(k, 2), id)
+  redis.call('ZADD', KEYS[tiers + tonumber(field(k, 7)) - 1], field(k, 8), id)
+  if field(k, 4) ~= '' then redis.call('HSET', KEYS[3], id, field(k, 4)) end
+  if field(k, 6) ~= '' then redis.call('HSET', KEYS[5], id, field(k, 6)) end
+  local owner_set = tonumber(field(k, 9))
+  if owner_set > 0 then
+    local key = KEYS[sets + owner_set - 1]
+    redis.call('HSET', KEYS[4], id, field(k, 5))
+    redis.call('ZADD', key, field(k, 2), field(k, 11))
+    redis.call('ZREMRANGEBYSCORE', key, '-inf', ARGV[2])
+  end
+  local number = redis.call('INCR', KEYS[6])
+  redis.call('ZADD', KEYS[7], number, number .. ' ' .. field(k, 10))
+  redis.call('ZREMRANGEBYSCORE', KEYS[7], '-inf', number - retained)
+end
+return {'done', seq + count}
 """
