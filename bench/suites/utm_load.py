@@ -15,7 +15,6 @@ coordinated omission); with no rate, the senders send back to back (closed loop)
 from __future__ import annotations
 
 import http.client
-import json
 import queue
 import threading
 import time
@@ -25,6 +24,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import orjson
 
 from bench.common.service_process import Server
 from planner.geometry.geo import LocalFrame
@@ -162,7 +162,7 @@ def _post(
     conn.request("POST", path, body=body, headers={"Content-Type": "application/json"})
     answer = conn.getresponse()
     content = answer.read()
-    data = json.loads(content) if content else None
+    data = orjson.loads(content) if content else None
     return answer.status, data if isinstance(data, dict) else None
 
 

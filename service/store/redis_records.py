@@ -1,14 +1,16 @@
-"""The Redis store's intent records: read whole on the server, written and logged in a MULTI.
+"""The Redis store's intent records: read whole on the server, written and logged atomically.
 
 A record lives in the map's hashes (document, extent, owner, ovn), its expiry sorted set and
 one start tier (its departure, by how long it lasts); :func:`read_records` gathers them in one
 read-only Lua script (:mod:`service.store.redis_scripts`: the active intents, those whose
 extent overlaps a candidate's, or one), so no other extent crosses the network. An extent is
 five little-endian doubles (box and departure); an intent written without one (by an older
-version) is every candidate's neighbour. The writes are queued on a pipeline after ``multi()``:
-:func:`queue_insert`, :func:`queue_removal` and :func:`queue_log`, whose script numbers the
-change from the map's counter and keeps the latest
-:data:`~service.store.base.RETAINED_CHANGES`, inside the same EXEC.
+version) is every candidate's neighbour. An accept's inserts are one script,
+:meth:`MapIntents.commit`; an update's or release's writes are queued on a pipeline after
+``multi()``: :func:`queue_insert`, :func:`queue_removal` and :func:`queue_log`, whose script
+numbers the change from the map's counter and keeps the latest
+:data:`~service.store.base.RETAINED_CHANGES`, inside the same EXEC. Both write a record the
+same way (the script's writes are :func:`queue_insert`'s).
 """
 
 from __future__ import annotations
@@ -33,7 +35,6 @@ from service.store.change_entries import decode_change, encode_change
 from service.store.redis_keys import START_TIERS_S, RedisKeys
 from service.store.redis_scripts import (
     COMMIT_LUA,
-    COUNTS_LUA,
     DROP_EXPIRED_LUA,
     LOG_LUA,
     RECORDS_LUA,
@@ -151,14 +152,6 @@ class MapIntents:
         flat = cast(list[Any], client.eval(RECORDS_LUA, len(names), *names, *selection.arguments()))
         records = [_record(flat[i : i + _FIELDS]) for i in range(1, len(flat), _FIELDS)]
         return int(flat[0]), sorted(records, key=lambda record: record.intent_id)
-
-    def latest_and_owned(
-        self, pipe: Pipeline, owners: Sequence[str], now_s: float
-    ) -> tuple[int, dict[str, int]]:
-        """The latest change number and each owner's intents active at ``now_s``, in one read."""
-        names = (self._keys.change_seq(self.map_id), *(self._keys.owned(o) for o in owners))
-        flat = cast(list[Any], pipe.eval(COUNTS_LUA, len(names), *names, repr(now_s)))
-        return int(flat[0]), {owner: int(n) for owner, n in zip(owners, flat[1:], strict=True)}
 
     def commit(
         self,

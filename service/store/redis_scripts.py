@@ -11,7 +11,7 @@ that may meet one was written since the caller checked (or the owners' bound wou
 
 from __future__ import annotations
 
-__all__ = ["COMMIT_LUA", "COUNTS_LUA", "DROP_EXPIRED_LUA", "LOG_LUA", "RECORDS_LUA"]
+__all__ = ["COMMIT_LUA", "DROP_EXPIRED_LUA", "LOG_LUA", "RECORDS_LUA"]
 
 RECORDS_LUA = """
 -- KEYS: expiry, documents, extents, owners, ovns, change counter, start tiers...
@@ -69,14 +69,6 @@ local from = '(' .. ARGV[1]  -- not every intent is in a tier: every active one'
 if starts > after then from = ARGV[7] end  -- none that ends before it starts
 local live = redis.call('ZRANGEBYSCORE', KEYS[1], from, '+inf', 'WITHSCORES')
 for i = 1, #live, 2 do consider(live[i], live[i + 1]) end
-return out
-"""
-
-COUNTS_LUA = """
-local out = {redis.call('GET', KEYS[1]) or '0'}
-for i = 2, #KEYS do
-  out[#out + 1] = redis.call('ZCOUNT', KEYS[i], '(' .. ARGV[1], '+inf')
-end
 return out
 """
 
