@@ -29,6 +29,7 @@ __all__ = [
     "plan_body",
     "register_everywhere",
     "start_server",
+    "wait_idle",
 ]
 
 HOST = "127.0.0.1"
@@ -93,6 +94,28 @@ def _wait_ready(
         streak = streak + 1 if status == 200 else 0
         if status != 200:
             time.sleep(0.1)
+
+
+def wait_idle(server: Server, timeout_s: float = 60.0) -> float:
+    """Until no worker has planning admitted (a refusal's suggestion still planning, say).
+
+    Reads ``skyroute_planning_in_flight`` from /metrics on fresh connections until a few in a
+    row (so every worker) say 0; returns the seconds waited, or raises past ``timeout_s``.
+    """
+    started = time.monotonic()
+    streak = 0
+    while streak < 4 * server.workers:
+        if time.monotonic() - started > timeout_s:
+            raise RuntimeError(f"planning still in flight after {timeout_s:.0f} s")
+        _, _, content = call(server, "GET", "/metrics")
+        busy = any(
+            line.startswith("skyroute_planning_in_flight ") and float(line.split()[1]) > 0
+            for line in content.decode().splitlines()
+        )
+        streak = 0 if busy else streak + 1
+        if busy:
+            time.sleep(0.2)
+    return time.monotonic() - started
 
 
 def _stop(process: subprocess.Popen[bytes]) -> None:

@@ -16,7 +16,8 @@ share are a seeded intent's own body sent again (409: the same volumes), the res
 clear of everything sent (201; so the airspace grows past ``--active``). Checks are offered at
 ``--rate`` per second from ``--senders`` threads (open loop: each timed from the moment it was
 due, so a server that falls behind pays for its queue; ``--rate 0`` sends back to back), split
-over the replicas. Last, ``--race`` flights straight through the map's centre, all crossing it
+over the replicas; a run starts once no replica has planning in flight (a suggestion of the run
+before). Last, ``--race`` flights straight through the map's centre, all crossing it
 at one instant (every pair conflicts), are posted at once across the replicas; then every
 replica's list is audited (:mod:`bench.suites.utm_audit`): nothing accepted is lost, no
 accepted pair's motions conflict.
@@ -40,7 +41,7 @@ import numpy as np
 
 from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
 from bench.common.redis_server import redis_available, start_redis
-from bench.common.service_process import Server, register_everywhere, start_server
+from bench.common.service_process import Server, register_everywhere, start_server, wait_idle
 from bench.suites.utm_audit import audit
 from bench.suites.utm_load import (
     Check,
@@ -186,6 +187,8 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
         log(f"{store}: {len(accepted)} of {o.active} seeded in {seed_s:.0f} s")
         rows = []
         for share in o.mixes:
+            waited = max(wait_idle(server) for server in servers)  # no suggestion from before
+            log(f"{store}: idle after {waited:.1f} s")
             checks, wall = send_load(servers, map_id, _load_plan(seeded, sky, base, o, rng, share))
             rows.append(_load_row(store, share, len(accepted), checks, wall))
             accepted |= {c.intent_id for c in checks if c.intent_id is not None}
