@@ -8,12 +8,14 @@ and a few have no extent (records of an older version: every candidate's neighbo
 from __future__ import annotations
 
 import random
+import uuid
 from collections.abc import Sequence
 
-import pytest
+import redis
 
 from service.store import IntentExtent, IntentRecord, StateStore
 from service.store.redis_keys import RedisKeys
+from tests.service.conftest import StoreSpec
 
 NOW_S = 1_000.0
 LASTS_S = (5.0, 300.0, 2_000.0, 9_000.0, 30_000.0, 200_000.0)  # beyond each start tier
@@ -77,21 +79,17 @@ def test_a_candidate_is_handed_exactly_the_active_intents_it_may_meet(new_store)
     _assert_handed_what_it_may_meet(store, _seeded(store))
 
 
-def test_redis_falls_back_to_every_extent_when_its_start_tiers_miss_an_intent(
-    new_store, store_spec
-):
+def test_redis_falls_back_to_every_extent_when_its_start_tiers_miss_an_intent(redis_url):
     """An intent written by an older version is in no start tier: the scan reads every extent."""
-    if store_spec.kind != "redis":
-        pytest.skip("Redis's start tiers only")
-    import redis
-
-    store = new_store()
+    spec = StoreSpec("redis", url=redis_url, prefix=f"test-{uuid.uuid4().hex}:")
+    store = spec.open()
     active = _seeded(store)
-    client = redis.Redis.from_url(store_spec.url)
     older = active[len(active) // 2]
-    for tier in RedisKeys(store_spec.prefix).starts("m"):
-        client.zrem(tier, older.intent_id)
+    with redis.Redis.from_url(redis_url) as client:
+        for tier in RedisKeys(spec.prefix).starts("m"):
+            client.zrem(tier, older.intent_id)
     assert older.extent is not None
     met = IntentRecord("probe", older.expires_at_s, b"", older.extent)
     assert older.intent_id in _neighbours_of(store, met)
     _assert_handed_what_it_may_meet(store, active)
+    store.close()
