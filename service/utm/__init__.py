@@ -3,6 +3,7 @@
 Pure geometry in a map's local metres and UNIX seconds; no web, no store (they use it).
 """
 
+from service.utm.area_time import reserved_area_time
 from service.utm.conflicts import (
     PRECISION_M,
     Extent,
@@ -19,7 +20,6 @@ from service.utm.volumes import (
     VolumeLimitError,
     VolumeSettings,
     primed,
-    reserved_area_time,
     shape_of,
     volumes_of_path,
 )
