@@ -36,6 +36,7 @@ from collections import Counter
 from collections.abc import Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -61,7 +62,16 @@ from bench.suites.utm_rows import (
     race_table,
 )
 
-__all__ = ["LoadRow", "RaceRow", "main", "measure_store"]
+__all__ = [
+    "LoadRow",
+    "Options",
+    "RaceRow",
+    "load_plan",
+    "main",
+    "measure_store",
+    "replicas",
+    "seed_airspace",
+]
 
 DATASET = "hamburg_1km2"
 _SEED_SENDERS = 4
@@ -84,23 +94,28 @@ class Options:
 
 
 @contextmanager
-def _replicas(store: str) -> Iterator[list[Server]]:
-    """Redis: two one-worker servers on one redis-server; SQLite: one server of two workers."""
+def replicas(store: str, tree: Path | None = None) -> Iterator[tuple[list[Server], str | None]]:
+    """Redis: two one-worker servers on one redis-server; SQLite: one server of two workers.
+
+    Yields the servers and the redis-server's URL (None for SQLite). ``tree``: serve that
+    checkout's code (another revision) instead of this one's.
+    """
     with ExitStack() as stack:
         if store == "redis":
             url = stack.enter_context(start_redis())
             env = {**_ENV, "SKYROUTE_REDIS_URL": url}
-            yield [stack.enter_context(start_server(1, env)) for _ in range(2)]
+            yield [stack.enter_context(start_server(1, env, tree=tree)) for _ in range(2)], url
             return
         folder = stack.enter_context(tempfile.TemporaryDirectory(prefix="skyroute-utm-"))
-        yield [stack.enter_context(start_server(2, {**_ENV, "SKYROUTE_STATE_DIR": folder}))]
+        env = {**_ENV, "SKYROUTE_STATE_DIR": folder}
+        yield [stack.enter_context(start_server(2, env, tree=tree))], None
 
 
 def _encoded(bodies: Sequence[dict]) -> tuple[bytes, ...]:
     return tuple(json.dumps(body).encode() for body in bodies)
 
 
-def _seed(servers: list[Server], map_id: str, sky: ClearSky, base: float, o: Options, rng):
+def seed_airspace(servers: list[Server], map_id: str, sky: ClearSky, base: float, o: Options, rng):
     """Post ``o.active`` flights clear of each other; (the bodies accepted, their ids)."""
     bodies = _encoded([sky.draw(rng, base, o.window_s) for _ in range(o.active)])
     checks, _ = send_load(
@@ -110,7 +125,7 @@ def _seed(servers: list[Server], map_id: str, sky: ClearSky, base: float, o: Opt
     return [bodies[c.index] for c in accepted], {str(c.intent_id) for c in accepted}
 
 
-def _load_plan(
+def load_plan(
     seeded: Sequence[bytes], sky: ClearSky, base: float, o: Options, rng, share: float
 ) -> LoadPlan:
     """``o.checks`` checks: ``share`` of them a seed sent again (409), the rest new clear ones."""
@@ -176,20 +191,20 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
     sky = ClearSky(FlightMaker(footprints.bounds, footprints.frame))
     raw = json.loads((root / HAMBURG_DATASETS[DATASET]).read_text())
     rng = np.random.default_rng(o.seed)
-    with _replicas(store) as servers:
+    with replicas(store) as (servers, _):
         map_id = ""
         for server in servers:
             map_id = register_everywhere(server, {**raw, "only_buildings": True})["map_id"]
         base = time.time() + _LEAD_S  # nothing accepted expires while the run lasts
         started = time.perf_counter()
-        seeded, accepted = _seed(servers, map_id, sky, base, o, rng)
+        seeded, accepted = seed_airspace(servers, map_id, sky, base, o, rng)
         seed_s = time.perf_counter() - started
         log(f"{store}: {len(accepted)} of {o.active} seeded in {seed_s:.0f} s")
         rows = []
         for share in o.mixes:
             waited = max(wait_idle(server) for server in servers)  # no suggestion from before
             log(f"{store}: idle after {waited:.1f} s")
-            checks, wall = send_load(servers, map_id, _load_plan(seeded, sky, base, o, rng, share))
+            checks, wall = send_load(servers, map_id, load_plan(seeded, sky, base, o, rng, share))
             rows.append(_load_row(store, share, len(accepted), checks, wall))
             accepted |= {c.intent_id for c in checks if c.intent_id is not None}
             log(" | ".join(load_line(rows[-1])))

@@ -181,8 +181,8 @@ class MapIntents:
         if flat[0] == b"done":
             return Commit(True, int(flat[1]))
         if flat[0] == b"owned":
-            counts = {owner: int(n) for owner, n in zip(owners, flat[1:], strict=True)}
-            return Commit(False, self.latest(client), counts)
+            counts = {owner: int(n) for owner, n in zip(owners, flat[2:], strict=True)}
+            return Commit(False, int(flat[1]), counts)
         return Commit(False, int(flat[1]))
 
     def _commit_fields(self, record: IntentRecord, owners: list[str], now_s: float) -> list[Any]:

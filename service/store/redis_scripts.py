@@ -72,18 +72,28 @@ for i = 1, #live, 2 do consider(live[i], live[i + 1]) end
 return out
 """
 
-DROP_EXPIRED_LUA = """
--- KEYS: expiry, then ARGV[2] hashes, then sorted sets; ARGV: now, the count of hashes
-local ids = redis.call('ZRANGEBYSCORE', KEYS[1], '-inf', ARGV[1])
-local hashes = tonumber(ARGV[2])
-for i = 1, #ids, 500 do
-  local some = {unpack(ids, i, math.min(i + 499, #ids))}
-  for k = 2, 1 + hashes do redis.call('HDEL', KEYS[k], unpack(some)) end
-  for k = 2 + hashes, #KEYS do redis.call('ZREM', KEYS[k], unpack(some)) end
-  redis.call('ZREM', KEYS[1], unpack(some))
+_DROP_EXPIRED_FUNCTION = """
+local function drop_expired(now, last_hash, first_set, last_set)
+  -- KEYS[1] the expiry set, KEYS[2..last_hash] hashes, KEYS[first_set..last_set] sorted sets
+  local ids = redis.call('ZRANGEBYSCORE', KEYS[1], '-inf', now)
+  for i = 1, #ids, 500 do
+    local some = {unpack(ids, i, math.min(i + 499, #ids))}
+    for k = 2, last_hash do redis.call('HDEL', KEYS[k], unpack(some)) end
+    for k = first_set, last_set do redis.call('ZREM', KEYS[k], unpack(some)) end
+    redis.call('ZREM', KEYS[1], unpack(some))
+  end
+  return #ids
 end
-return #ids
 """
+
+DROP_EXPIRED_LUA = (
+    _DROP_EXPIRED_FUNCTION
+    + """
+-- KEYS: expiry, then ARGV[2] hashes, then sorted sets; ARGV: now, the count of hashes
+local hashes = tonumber(ARGV[2])
+return drop_expired(ARGV[1], 1 + hashes, 2 + hashes, #KEYS)
+"""
+)
 
 LOG_LUA = """
 local seq = redis.call('INCR', KEYS[1])
@@ -92,7 +102,9 @@ redis.call('ZREMRANGEBYSCORE', KEYS[2], '-inf', seq - tonumber(ARGV[2]))
 return seq
 """
 
-COMMIT_LUA = """
+COMMIT_LUA = (
+    _DROP_EXPIRED_FUNCTION
+    + """
 -- KEYS: expiry, documents, extents, owners, ovns, change counter, change log, start tiers (5),
 --       then the owners' intent sets
 -- ARGV: seen, now, retained changes, most owned (-1: no bound), candidates, then for each
@@ -126,7 +138,7 @@ if seq ~= seen then  -- what changed since the check: none that may meet, or the
   end
 end
 if most >= 0 then  -- the owners' active intents with the candidates, within the bound
-  local counts, over = {'owned'}, false
+  local counts, over = {'owned', seq}, false
   for j = sets, #KEYS do
     local active = redis.call('ZCOUNT', KEYS[j], '(' .. ARGV[2], '+inf')
     local added = 0
@@ -138,13 +150,7 @@ if most >= 0 then  -- the owners' active intents with the candidates, within the
   end
   if over then return counts end
 end
-local expired = redis.call('ZRANGEBYSCORE', KEYS[1], '-inf', ARGV[2])
-for i = 1, #expired, 500 do
-  local some = {unpack(expired, i, math.min(i + 499, #expired))}
-  for k = 2, 5 do redis.call('HDEL', KEYS[k], unpack(some)) end
-  for k = tiers, sets - 1 do redis.call('ZREM', KEYS[k], unpack(some)) end
-  redis.call('ZREM', KEYS[1], unpack(some))
-end
+drop_expired(ARGV[2], 5, tiers, sets - 1)
 for k = 1, count do
   local id = field(k, 1)
   redis.call('HSET', KEYS[2], id, field(k, 3))
@@ -165,3 +171,4 @@ for k = 1, count do
 end
 return {'done', seq + count}
 """
+)
