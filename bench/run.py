@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.common.datasets import data_root
-from bench.reports.document import RunInfo, render
+from bench.reports.document import RunInfo, SuiteResults, render
 from bench.suites import ablation as ablation_suite
 from bench.suites import city as city_suite
 from bench.suites import completeness as completeness_suite
@@ -199,19 +199,7 @@ def main(argv: list[str] | None = None) -> int:
         seconds=seconds,
         quick=args.quick,
     )
-    text = render(
-        info,
-        results.get("movingai"),
-        results.get("hamburg", []),
-        results.get("paper"),
-        results.get("service"),
-        results.get("ablation"),
-        results.get("completeness"),
-        results.get("moving"),
-        results.get("fleet"),
-        results.get("overload"),
-        results.get("city"),
-    )
+    text = render(info, SuiteResults(**results))
     if output == "-":
         sys.stdout.write(text)
     else:

@@ -36,6 +36,7 @@ ARCHITECTURE = ROOT / "ARCHITECTURE.md"
 BEGIN = "<!-- floorplan:begin (python docs/floorplan.py --write) -->"
 END = "<!-- floorplan:end -->"
 PACKAGES = ("planner", "service", "clients")
+TESTS = "planner.tests"  # the planner's own unit tests: inside the package, in no layer
 _LABELS = {
     "planner": "planner (facade)",
     "planner.planning": "planning.py",
@@ -74,6 +75,8 @@ def folder_edges(
     edges: set[tuple[str, str]] = set()
     exceptions: set[tuple[str, str]] = set()
     for module in graph.modules:
+        if module == TESTS or module.startswith(TESTS + "."):
+            continue
         for imported in graph.find_modules_directly_imported_by(module):
             pair = (folder_of(module), folder_of(imported))
             if pair[0] != pair[1]:

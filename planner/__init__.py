@@ -6,9 +6,13 @@ The facade::
     result = plan(city, start, goal, algorithm="astar_apf")
     result.path.points, result.path.times_s  # a TimedPath: waypoints and their times
 
-It exports exactly what the service and the clients import; everything else (``astar_grid``
-and the tuning types among them) is imported from its module. Pure numpy, scipy, shapely and
-numba: no web, no I/O, no printing.
+It exports what the service, the clients, the benchmarks and the tests outside ``planner/``
+import: the map builder, problems and plans, every tuning type and error, the checks that prove
+a plan (closest approach, conflicts), fleets, replanning and the Moving AI grid reader. The
+stages inside (the search, the taut pass, the detours, SIPP) are not exported: only the
+planner's own tests (``planner/tests/``) and the benchmarks' stage A/Bs (named in
+pyproject.toml's import contracts) reach them. Pure numpy, scipy, shapely and numba: no web,
+no I/O, no printing.
 """
 
 from planner.city.citymap import CityMap, build_city
@@ -19,12 +23,18 @@ from planner.core.config import (
     Algorithm,
     AltitudeConfig,
     APFConfig,
+    CorridorConfig,
+    GridSearch,
     LevelConfig,
     PlannerConfig,
+    ShortcutKeep,
+    TautConfig,
+    TimeAwareConfig,
     UAVConfig,
 )
 from planner.core.deadline import Deadline
 from planner.core.errors import (
+    BeyondHorizonError,
     GoalUnreachableError,
     InvalidMapError,
     InvalidPointError,
@@ -44,6 +54,8 @@ from planner.core.errors import (
 from planner.core.types import (
     Bounds,
     FlightLevel,
+    LengthRule,
+    Metrics,
     Obstacle,
     ObstacleKind,
     PlanResult,
@@ -53,16 +65,24 @@ from planner.core.types import (
 )
 from planner.core.zones import ActivePeriod, ZoneCircle, ZoneTerms
 from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
-from planner.fleet.airspace import Motion, conflict_between
-from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionPlan
+from planner.datasets.movingai import Scenario, parse_map, parse_scenarios
+from planner.fleet.airspace import (
+    Motion,
+    conflict_between,
+    conflicting_pairs,
+    first_conflict,
+    motion_of_plan,
+)
+from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionFailure, MissionPlan
 from planner.fleet.prioritized import plan_fleet
 from planner.geometry.geo import LocalFrame, obstacles_from_geojson
 from planner.geometry.grid import Grid
 from planner.geometry.heights import HeightRule
 from planner.geometry.periods import read_instant, read_periods
 from planner.geometry.world import as_bounds
+from planner.moving.separation import closest_approach, separations
 from planner.moving.tracks import Track
-from planner.planning import plan
+from planner.planning import astar_grid, plan
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
@@ -83,9 +103,11 @@ __all__ = [
     "ActivePeriod",
     "Algorithm",
     "AltitudeConfig",
+    "BeyondHorizonError",
     "Bounds",
     "CityConfig",
     "CityMap",
+    "CorridorConfig",
     "DEMO_BOUNDS",
     "DEMO_GOAL",
     "DEMO_START",
@@ -96,16 +118,20 @@ __all__ = [
     "FlightLevel",
     "GoalUnreachableError",
     "Grid",
+    "GridSearch",
     "HeightRule",
     "InvalidMapError",
     "InvalidPointError",
     "InvalidTrackError",
+    "LengthRule",
     "LevelConfig",
     "LocalFrame",
     "MapSideTooLongError",
     "MapTooComplexError",
     "MapTooLargeError",
+    "Metrics",
     "Mission",
+    "MissionFailure",
     "MissionPlan",
     "Motion",
     "NoSafePlanError",
@@ -127,9 +153,13 @@ __all__ = [
     "ProgressEvent",
     "ReplanEvent",
     "ReplanSession",
+    "Scenario",
     "Separation",
-    "SubmapCache",
+    "ShortcutKeep",
     "SimulationConfig",
+    "SubmapCache",
+    "TautConfig",
+    "TimeAwareConfig",
     "TimedPath",
     "Track",
     "UAVConfig",
@@ -138,16 +168,24 @@ __all__ = [
     "ZoneClearance",
     "ZoneTerms",
     "as_bounds",
+    "astar_grid",
     "build_city",
     "build_map",
+    "closest_approach",
     "conflict_between",
+    "conflicting_pairs",
     "demo_city",
+    "first_conflict",
+    "motion_of_plan",
     "obstacles_from_geojson",
+    "parse_map",
+    "parse_scenarios",
     "plan",
     "plan_city",
     "plan_fleet",
     "read_instant",
     "read_periods",
+    "separations",
     "simulate",
     "warm_up",
     "window_for",

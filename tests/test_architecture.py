@@ -1,5 +1,6 @@
 """ARCHITECTURE.md's chart is what ``python docs/floorplan.py`` draws from the code today."""
 
+import ast
 import re
 import tomllib
 from functools import cache
@@ -100,3 +101,35 @@ def test_the_service_layers_contract_names_every_service_folder():
     named = {name.strip() for layer in layers for name in re.split(r"[|:]", layer)}
     folders = {folder for edge in _service_folder_edges() for folder in edge}
     assert folders <= named, f"add {sorted(folders - named)} to the service layers contract"
+
+
+# tests/ goes through the facade like every module outside planner/ (the planner's own unit
+# tests are in planner/tests/). These four reach inside on purpose: two inject a fault into one
+# stage (a mission held in the fleet planner, a warm-up whose compile children never end), two
+# test the benchmarks' stage A/Bs with the stage's own inputs.
+REACHING_INSIDE = {
+    "tests/service/test_fleet_route.py": {"planner.fleet.prioritized"},
+    "tests/e2e/stuck_warm_up.py": {"planner.warmup.workers"},
+    "tests/bench/test_taut_ab.py": {"planner.geometry.edges", "planner.static.taut.tautening"},
+    "tests/bench/test_floor_keeping.py": {"planner.geometry.world"},
+}
+
+
+def _planner_submodules_imported(path) -> set[str]:
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level == 0:
+            names.add(node.module or "")
+        elif isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+    return {name for name in names if name.startswith("planner.")}
+
+
+def test_tests_import_only_the_facade_but_for_the_named_few():
+    tests = floorplan.ROOT / "tests"
+    reaching = {}
+    for path in sorted(tests.rglob("*.py")):
+        inside = _planner_submodules_imported(path)
+        if inside:
+            reaching[str(path.relative_to(floorplan.ROOT))] = inside
+    assert reaching == REACHING_INSIDE

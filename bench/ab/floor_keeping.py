@@ -29,9 +29,8 @@ import shapely
 from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
 from bench.references.profile import wall_pieces
 from bench.scenarios.hamburg_pairs import sample_pairs
-from planner import PlanningError, PlanningMap, UAVConfig, build_map
+from planner import PlanningError, PlanningMap, PlanningProblem, UAVConfig, build_map
 from planner.geometry.world import World
-from planner.problem.problem import PlanningProblem
 from planner.problem.route import grid_route, without_collinear
 from planner.static.baselines import shortcuts
 from planner.static.detours import local_detours

@@ -17,7 +17,7 @@ import argparse
 import itertools
 
 from bench.common.datasets import HAMBURG_DATASETS, data_root
-from bench.suites.hamburg import run_dataset
+from bench.suites.hamburg import DatasetRun, run_dataset
 from planner import PlannerConfig
 
 __all__ = ["sweep_lines"]
@@ -28,9 +28,8 @@ def sweep_lines(config: PlannerConfig, dataset: str) -> list[str]:
     root = data_root()
     if root is None:
         raise SystemExit("benchmark data not found: ../shared/benchmarks or SKYROUTE_BENCH_DATA")
-    results = run_dataset(
-        root, dataset=dataset, pairs=50, builds=1, crosscheck_paths=0, config=config
-    )
+    options = DatasetRun(dataset=dataset, pairs=50, builds=1, crosscheck_paths=0, config=config)
+    results = run_dataset(root, options)
     rows = {row.sampling: row for row in results.rows if row.algorithm == "astar_apf"}
     lines = []
     for ratio in results.ratio_rows:

@@ -16,9 +16,14 @@ from typing import Any
 import numpy as np
 import shapely
 
-from planner.core.types import Obstacle
-from planner.datasets.movingai import Scenario, parse_map, parse_scenarios
-from planner.geometry.geo import LocalFrame, obstacles_from_geojson
+from planner import (
+    LocalFrame,
+    Obstacle,
+    Scenario,
+    obstacles_from_geojson,
+    parse_map,
+    parse_scenarios,
+)
 
 __all__ = [
     "HAMBURG_DATASETS",

@@ -140,20 +140,31 @@ def _movingai(results: MovingAIResults) -> list[str]:
     return lines
 
 
-def render(
-    info: RunInfo,
-    movingai: MovingAIResults | None,
-    hamburg: Sequence[HamburgResults] | None,
-    paper: list[PaperResults] | None,
-    service: ServiceResults | None = None,
-    ablation: AblationResults | None = None,
-    completeness: CompletenessResults | None = None,
-    moving: MovingResults | None = None,
-    fleet: FleetSuiteResults | None = None,
-    overload: OverloadResults | None = None,
-    city: list[str] | None = None,
-) -> str:
-    """The whole BENCHMARKS.md text (``city``: that suite's Markdown lines)."""
+@dataclass(frozen=True)
+class SuiteResults:
+    """What each suite of one run measured, by the suite's name (None: not run or failed)."""
+
+    movingai: MovingAIResults | None = None
+    hamburg: Sequence[HamburgResults] | None = None
+    paper: list[PaperResults] | None = None
+    service: ServiceResults | None = None
+    ablation: AblationResults | None = None
+    completeness: CompletenessResults | None = None
+    moving: MovingResults | None = None
+    fleet: FleetSuiteResults | None = None
+    overload: OverloadResults | None = None
+    city: list[str] | None = None  # that suite's Markdown lines
+
+
+def render(info: RunInfo, results: SuiteResults) -> str:
+    """The whole BENCHMARKS.md text."""
+    lines = _head(info)
+    lines += _targets(results)
+    lines += _sections(results)
+    return "\n".join(lines).rstrip("\n") + "\n"
+
+
+def _head(info: RunInfo) -> list[str]:
     lines = ["# skyroute benchmarks", ""]
     if info.quick:
         lines += ["**Quick smoke run: small samples; these are not the published figures.**", ""]
@@ -187,39 +198,56 @@ def render(
         "affects far less than the times.",
         "",
     ]
-    lines += targets_section(movingai, hamburg or [], paper, ablation, completeness)
-    if service:
-        lines += service_targets(service)
-    if moving:
+    return lines
+
+
+def _targets(results: SuiteResults) -> list[str]:
+    lines = targets_section(
+        results.movingai,
+        results.hamburg or [],
+        results.paper,
+        results.ablation,
+        results.completeness,
+    )
+    if results.service:
+        lines += service_targets(results.service)
+    if results.moving:
         lines += ['## Targets (issue 6, "What it must reach")', ""]
-        lines += _table(["target", "bar", "measured", "verdict"], moving_targets(moving))
-    if overload:
+        lines += _table(["target", "bar", "measured", "verdict"], moving_targets(results.moving))
+    if results.overload:
         lines += ['## Targets (issue 9, "What it must reach")', ""]
-        lines += _table(["target", "bar", "measured", "verdict"], overload_targets(overload))
-    if fleet:
+        lines += _table(
+            ["target", "bar", "measured", "verdict"], overload_targets(results.overload)
+        )
+    if results.fleet:
         lines += ['## Targets (issue 10, "What it must reach")', ""]
-        lines += _table(["target", "bar", "measured", "verdict"], fleet_targets(fleet))
-    if movingai:
-        lines += _movingai(movingai)
-    if hamburg:
-        lines += hamburg_section(hamburg)
-    if paper:
-        lines += paper_section(paper)
-    if service:
-        lines += service_section(service)
-    if ablation:
-        lines += ablation_section(ablation)
-    if completeness:
-        lines += completeness_section(completeness)
-    if overload:
-        lines += overload_section(overload)
-    if moving:
-        lines += moving_section(moving)
-    if fleet:
-        lines += fleet_section(fleet)
-    if city:
-        lines += ["## 8. City maps (issue 18)", "", *CITY_PREAMBLE, "", *city, ""]
-    return "\n".join(lines).rstrip("\n") + "\n"
+        lines += _table(["target", "bar", "measured", "verdict"], fleet_targets(results.fleet))
+    return lines
+
+
+def _sections(results: SuiteResults) -> list[str]:
+    lines: list[str] = []
+    if results.movingai:
+        lines += _movingai(results.movingai)
+    if results.hamburg:
+        lines += hamburg_section(results.hamburg)
+    if results.paper:
+        lines += paper_section(results.paper)
+    if results.service:
+        lines += service_section(results.service)
+    if results.ablation:
+        lines += ablation_section(results.ablation)
+    if results.completeness:
+        lines += completeness_section(results.completeness)
+    if results.overload:
+        lines += overload_section(results.overload)
+    if results.moving:
+        lines += moving_section(results.moving)
+    if results.fleet:
+        lines += fleet_section(results.fleet)
+    if results.city:
+        lines += ["## 8. City maps (issue 18)", "", *CITY_PREAMBLE, "", *results.city, ""]
+    return lines
 
 
 CITY_PREAMBLE = [

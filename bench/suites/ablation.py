@@ -29,17 +29,18 @@ from bench.common.timing import fraction, median, median_ratio, percentile
 from bench.scenarios.hamburg_pairs import sample_pairs
 from planner import (
     Algorithm,
+    GridSearch,
+    LengthRule,
     PlannerConfig,
     PlanningError,
     PlanningMap,
     PlanResult,
+    ShortcutKeep,
     UAVConfig,
     build_map,
     plan,
     warm_up,
 )
-from planner.core.config import GridSearch, ShortcutKeep
-from planner.core.types import LengthRule
 
 __all__ = [
     "AblationOutcome",

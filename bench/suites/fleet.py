@@ -29,10 +29,20 @@ from bench.common.redis_server import redis_available, start_redis
 from bench.common.service_process import start_server
 from bench.scenarios.hamburg_pairs import sample_pairs
 from bench.suites.replica_race import RaceRow, race_intents
-from planner import PlanningError, UAVConfig, build_map, plan, warm_up
-from planner.fleet.airspace import Motion, conflicting_pairs, motion_of_plan
-from planner.fleet.missions import FleetConfig, FleetProblem, Mission
-from planner.fleet.prioritized import plan_fleet
+from planner import (
+    FleetConfig,
+    FleetProblem,
+    Mission,
+    Motion,
+    PlanningError,
+    UAVConfig,
+    build_map,
+    conflicting_pairs,
+    motion_of_plan,
+    plan,
+    plan_fleet,
+    warm_up,
+)
 
 __all__ = [
     "FleetRow",

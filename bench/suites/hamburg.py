@@ -15,7 +15,7 @@ from __future__ import annotations
 import importlib.util
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from bench.common.datasets import HAMBURG_DATASETS, Footprints, load_footprints
@@ -38,7 +38,7 @@ from bench.suites.hamburg_summary import (
 )
 from planner import Algorithm, PlannerConfig, PlanningMap, UAVConfig, build_map, warm_up
 
-__all__ = ["BuildRow", "HamburgResults", "run", "run_dataset"]
+__all__ = ["BuildRow", "DatasetRun", "HamburgResults", "run", "run_dataset"]
 
 Point = tuple[float, float]
 Log = Callable[[str], None]
@@ -85,12 +85,38 @@ def _build(footprints: Footprints, builds: int) -> tuple[PlanningMap, BuildRow]:
     return city, row
 
 
+@dataclass(frozen=True)
+class DatasetRun:
+    """How the suite runs on one footprint set.
+
+    The gap is measured on the first ``gap_pairs`` pairs of each sampling (all when None);
+    the cross-check takes the ``crosscheck_paths`` shortest astar_apf paths (its solver's time
+    grows fast with the obstacles in a path's ellipse). ``config`` (else the defaults) is every
+    planner's tuning; ``quick`` plans 4 pairs per sampling and checks at most 1 path.
+    """
+
+    dataset: str = "hamburg_1km2"
+    pairs: int = 100
+    builds: int = 5
+    crosscheck_paths: int = 10
+    gap_pairs: int | None = None
+    gap_workers: int = 2
+    seed: int = 7
+    config: PlannerConfig | None = None
+    quick: bool = False
+
+    def sized(self) -> DatasetRun:
+        """The run cut down to a smoke run's size when ``quick``, else itself."""
+        if not self.quick:
+            return self
+        return replace(self, pairs=4, builds=2, crosscheck_paths=min(self.crosscheck_paths, 1))
+
+
 def run(
     root: Path,
     *,
     quick: bool = False,
     pairs: int = 50,
-    gap_pairs: int | None = None,
     datasets: Sequence[str] = tuple(HAMBURG_DATASETS),
     log: Log = lambda message: None,
 ) -> list[HamburgResults]:
@@ -103,12 +129,10 @@ def run(
     return [
         run_dataset(
             root,
-            dataset=name,
-            quick=quick,
-            pairs=pairs,
-            gap_pairs=gap_pairs,
+            DatasetRun(
+                dataset=name, quick=quick, pairs=pairs, crosscheck_paths=10 if index == 0 else 0
+            ),
             log=log,
-            crosscheck_paths=10 if index == 0 else 0,
         )
         for index, name in enumerate(datasets)
     ]
@@ -119,37 +143,22 @@ def _length(outcome: PairOutcome) -> float:
 
 
 def run_dataset(
-    root: Path,
-    *,
-    quick: bool = False,
-    seed: int = 7,
-    pairs: int = 100,
-    builds: int = 5,
-    crosscheck_paths: int = 10,
-    dataset: str = "hamburg_1km2",
-    gap_pairs: int | None = None,
-    gap_workers: int = 2,
-    log: Log = lambda message: None,
-    config: PlannerConfig | None = None,
+    root: Path, options: DatasetRun = DatasetRun(), *, log: Log = lambda message: None
 ) -> HamburgResults:
-    """The suite on one map; ``quick`` plans 4 pairs per sampling and checks at most 1 path.
-
-    The gap is measured on the first ``gap_pairs`` pairs of each sampling (all by default);
-    the cross-check takes the ``crosscheck_paths`` shortest astar_apf paths (its solver's time
-    grows fast with the obstacles in a path's ellipse). ``config`` (else the defaults) is every
-    planner's tuning.
-    """
-    if quick:
-        pairs, builds, crosscheck_paths = 4, 2, min(crosscheck_paths, 1)
+    """The suite on one map, as ``options`` say."""
+    options = options.sized()
+    dataset, pairs, config = options.dataset, options.pairs, options.config
     uav = UAVConfig()
     required = uav.required_clearance_m
     footprints = load_footprints(root, dataset)
-    city, build = _build(footprints, builds)
-    log(f"hamburg {dataset} build: median {build.median_ms:.0f} ms over {builds} builds")
+    city, build = _build(footprints, options.builds)
+    log(f"hamburg {dataset} build: median {build.median_ms:.0f} ms over {options.builds} builds")
     warm_up()
     samplings = {
-        "anywhere": sample_pairs(city, pairs, seed, required_m=required, open_space=False),
-        "open space": sample_pairs(city, pairs, seed + 1, required_m=required, open_space=True),
+        "anywhere": sample_pairs(city, pairs, options.seed, required_m=required, open_space=False),
+        "open space": sample_pairs(
+            city, pairs, options.seed + 1, required_m=required, open_space=True
+        ),
     }
     warm = samplings["open space"][:1]
     plan_pairs(city, warm, "warm-up", uav=uav, config=config)  # derived fields cached
@@ -158,19 +167,20 @@ def run_dataset(
         outcomes += plan_pairs(city, chosen, name, uav=uav, config=config)
         log(f"hamburg {dataset} {name}: {len(chosen)} pairs planned")
     outcomes = measure_gaps(
-        footprints, outcomes, pairs=gap_pairs, workers=gap_workers, profile=True
+        footprints, outcomes, pairs=options.gap_pairs, workers=options.gap_workers, profile=True
     )
     log(f"hamburg {dataset}: gaps measured")
     reached = [o for o in outcomes if o.reached and o.algorithm == Algorithm.ASTAR_APF.value]
     can_check = importlib.util.find_spec("extremitypathfinder") is not None
     check = (
-        cross_check(footprints, sorted(reached, key=_length)[:crosscheck_paths])
-        if crosscheck_paths and can_check
+        cross_check(footprints, sorted(reached, key=_length)[: options.crosscheck_paths])
+        if options.crosscheck_paths and can_check
         else None
     )
     straight = {
         name: median([math.dist(a, b) for a, b in chosen]) for name, chosen in samplings.items()
     }
+    gap_pairs = options.gap_pairs
     return HamburgResults(
         dataset=dataset,
         required_clearance_m=required,

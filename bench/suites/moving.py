@@ -28,22 +28,22 @@ from bench.scenarios.hamburg_pairs import sample_pairs
 from bench.scenarios.moving import KINDS, Scenario, make_scenario
 from bench.suites.moving_speed import UAV, SpeedRow, speed_row
 from planner import (
+    APFConfig,
+    DoneEvent,
     NoSafePlanError,
     PlanningError,
     PlanningMap,
+    PlanningProblem,
     SimulationConfig,
     TimedPath,
     Track,
     build_map,
+    closest_approach,
     plan,
     simulate,
     warm_up,
 )
-from planner.core.config import APFConfig
 from planner.moving.movers import MoverPack
-from planner.moving.separation import closest_approach
-from planner.problem.problem import PlanningProblem
-from planner.replan.events import DoneEvent
 from planner.timed.apf_moving import apf_among_movers
 
 __all__ = ["METHODS", "MovingResults", "Outcome", "run", "run_scenario"]

@@ -15,8 +15,7 @@ import numpy as np
 
 from bench.scenarios.hamburg_pairs import sample_pairs
 from bench.scenarios.moving import make_scenario
-from planner import NoSafePlanError, PlanningMap, PlanResult, UAVConfig, plan
-from planner.problem.problem import PlanningProblem
+from planner import NoSafePlanError, PlanningMap, PlanningProblem, PlanResult, UAVConfig, plan
 from planner.timed.pipeline import plan_timed
 
 __all__ = ["UAV", "SpeedRow", "speed_row"]

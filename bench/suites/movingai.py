@@ -25,9 +25,7 @@ from bench.suites.movingai_peers import (
     compare_pyastar2d,
     summarise_peer,
 )
-from planner import warm_up
-from planner.datasets.movingai import Scenario
-from planner.planning import astar_grid
+from planner import Scenario, astar_grid, warm_up
 
 __all__ = [
     "ExactnessRow",

@@ -28,8 +28,7 @@ import numpy as np
 
 from bench.common.datasets import MovingAIMap
 from bench.common.timing import fraction, median, median_ratio, timed
-from planner.datasets.movingai import Scenario
-from planner.planning import astar_grid
+from planner import Scenario, astar_grid
 from planner.search.astar import SearchGrid, astar_search
 
 __all__ = [

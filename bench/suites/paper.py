@@ -27,8 +27,7 @@ import shapely
 
 from bench.common.timing import median_ratio
 from bench.references.visibility import inflated_obstacles, shortest_path
-from planner import Algorithm, APFConfig, PlannerConfig, UAVConfig, build_map, plan
-from planner.core.types import LengthRule
+from planner import Algorithm, APFConfig, LengthRule, PlannerConfig, UAVConfig, build_map, plan
 
 __all__ = [
     "BOUNDS",

@@ -18,8 +18,7 @@ from typing import Any
 import httpx
 
 from bench.common.service_process import Server
-from planner import TimedPath
-from planner.fleet.airspace import Motion, conflicting_pairs
+from planner import Motion, TimedPath, conflicting_pairs
 
 __all__ = ["RaceRow", "listed_motions", "post_all", "race_intents", "radial_intent"]
 

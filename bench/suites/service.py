@@ -55,6 +55,7 @@ from planner import UAVConfig, build_map
 __all__ = [
     "OverheadRow",
     "ServiceResults",
+    "ServiceRun",
     "measure_overhead",
     "run",
 ]
@@ -208,37 +209,47 @@ def _hamburg_overhead(
     return row, stream
 
 
+@dataclass(frozen=True)
+class ServiceRun:
+    """How the service suite runs.
+
+    The overhead is timed on ``passes`` passes over the ``pairs`` Hamburg pairs (each pair once
+    per pass), so that its median spans a few seconds of the machine rather than one; the load
+    plans ``load_pairs`` pairs for ``duration_s`` with ``connections`` on ``threads``.
+    """
+
+    seed: int = 11
+    pairs: int = 60
+    passes: int = 3
+    load_pairs: int = 4
+    duration_s: int = 20
+    connections: int = 8
+    threads: int = 2
+
+
+QUICK_SERVICE = ServiceRun(pairs=10, passes=1, duration_s=5)
+
+
 def run(
     root: Path | None,
     *,
     quick: bool = False,
-    seed: int = 11,
-    pairs: int = 60,
-    passes: int = 3,
-    load_pairs: int = 4,
-    duration_s: int = 20,
-    connections: int = 8,
-    threads: int = 2,
+    options: ServiceRun | None = None,
     log: Log = lambda message: None,
 ) -> ServiceResults:
-    """The whole service suite; ``quick`` plans 10 Hamburg pairs once and loads for 5 s.
-
-    The overhead is timed on ``passes`` passes over the ``pairs`` pairs (each pair once per
-    pass), so that its median spans a few seconds of the machine rather than one.
-    """
-    if quick:
-        pairs, passes, duration_s = 10, 1, 5
+    """The whole service suite; ``quick`` plans 10 Hamburg pairs once and loads for 5 s."""
+    options = options or (QUICK_SERVICE if quick else ServiceRun())
     overhead, overhead_skipped, stream = None, None, None
     if root is None:
         overhead_skipped = "the benchmark data (Hamburg footprints) was not found"
     else:
-        overhead, stream = _hamburg_overhead(root, pairs, passes, seed, log)
+        overhead, stream = _hamburg_overhead(root, options.pairs, options.passes, options.seed, log)
     throughput = measure_throughput(
-        seed=seed,
-        pairs=load_pairs,
-        duration_s=duration_s,
-        connections=connections,
-        threads=threads,
+        seed=options.seed,
+        pairs=options.load_pairs,
+        duration_s=options.duration_s,
+        connections=options.connections,
+        threads=options.threads,
         log=log,
     )
     return ServiceResults(

@@ -34,8 +34,7 @@ from bench.common.service_process import (
 )
 from bench.common.timing import median
 from bench.scenarios.hamburg_pairs import sample_pairs
-from planner import Obstacle, UAVConfig, build_map
-from planner.datasets.demo_city import demo_city
+from planner import Obstacle, UAVConfig, build_map, demo_city
 
 __all__ = ["LoadRow", "Throughput", "measure_throughput", "parse_wrk", "run_wrk", "small_map"]
 

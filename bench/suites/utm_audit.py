@@ -21,9 +21,7 @@ import numpy as np
 
 from bench.common.service_process import Server
 from bench.suites.utm_load import TIMEOUT_S, intents_path
-from planner import TimedPath
-from planner.fleet.airspace import Motion, conflict_between
-from planner.geometry.geo import LocalFrame
+from planner import LocalFrame, Motion, TimedPath, conflict_between
 
 __all__ = ["Audit", "audit", "conflicts_in_time", "listed_intents", "motions_of"]
 

@@ -27,7 +27,7 @@ import numpy as np
 import orjson
 
 from bench.common.service_process import Server
-from planner.geometry.geo import LocalFrame
+from planner import LocalFrame
 from service.utm import FlownPath, Volume, VolumeSettings, first_conflict, volumes_of_path
 
 __all__ = [

@@ -32,11 +32,17 @@ import shapely
 from bench.common.datasets import data_root, load_footprints
 from bench.common.markdown import num, table
 from bench.suites.fleet import crossing_missions
-from planner import UAVConfig, build_map, warm_up
-from planner.fleet.airspace import Motion, conflict_between
-from planner.fleet.missions import FleetConfig, FleetProblem
-from planner.fleet.prioritized import plan_fleet
-from planner.geometry.geo import LocalFrame
+from planner import (
+    FleetConfig,
+    FleetProblem,
+    LocalFrame,
+    Motion,
+    UAVConfig,
+    build_map,
+    conflict_between,
+    plan_fleet,
+    warm_up,
+)
 from service.utm import (
     FlownPath,
     Volume,

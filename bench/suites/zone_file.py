@@ -46,12 +46,13 @@ from planner import (
     LocalFrame,
     PlanningError,
     UAVConfig,
+    ZoneClearance,
     ZoneTerms,
     build_map,
     obstacles_from_geojson,
     plan,
 )
-from planner.problem.zone_times import ZoneClearance, zones_met
+from planner.problem.zone_times import zones_met
 from service.maps.zone_files import read_zone_files
 from service.schemas import ZoneFileIn
 

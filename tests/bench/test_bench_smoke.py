@@ -5,13 +5,12 @@ import math
 import pytest
 
 from bench.common.datasets import load_footprints, load_movingai, movingai_maps
-from bench.reports.document import RunInfo, render
+from bench.reports.document import RunInfo, SuiteResults, render
 from bench.scenarios import hamburg_pairs
 from bench.suites import hamburg_summary, movingai_peers
 from bench.suites import movingai as movingai_suite
 from bench.suites import paper as paper_suite
-from planner import UAVConfig, build_map
-from planner.core.types import LengthRule
+from planner import LengthRule, UAVConfig, build_map
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +71,7 @@ def test_paper_case_with_one_pair():
     assert result.median_clearance_ratio == pytest.approx(row.clearance_ratio)
     assert result.median_length_ratio == pytest.approx(row.length_ratio)
     info = RunInfo("python -m bench.run --only paper", "today", [("nproc", "2")], [], {}, True)
-    text = render(info, None, None, [result])
+    text = render(info, SuiteResults(paper=[result]))
     assert "Table 1" in text and "Table 2" in text and f"{row.clearance_ratio:.2f}" in text
 
 

@@ -9,8 +9,7 @@ import pytest
 from bench.common.datasets import load_footprints
 from bench.reports.fleet import fleet_section, fleet_targets
 from bench.suites import fleet as fleet_suite
-from planner import UAVConfig, build_map
-from planner.fleet.missions import FleetConfig
+from planner import FleetConfig, UAVConfig, build_map
 
 
 @pytest.fixture(scope="module")

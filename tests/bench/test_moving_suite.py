@@ -5,8 +5,7 @@ import pytest
 from bench.reports.moving import moving_section, moving_targets
 from bench.scenarios.moving import KINDS, make_scenario
 from bench.suites import moving as moving_suite
-from planner import plan
-from planner.replan.events import SimulationConfig
+from planner import SimulationConfig, plan
 
 
 @pytest.fixture(scope="module")

@@ -7,15 +7,22 @@ import shapely
 
 from bench.common.datasets import Footprints
 from bench.references import free_space
-from bench.reports.document import RunInfo, render
+from bench.reports.document import RunInfo, SuiteResults, render
 from bench.scenarios import hamburg_pairs
 from bench.suites import ablation as ablation_suite
 from bench.suites import completeness as completeness_suite
 from bench.suites import endpoint_rule, hamburg_gaps
 from bench.suites import paper as paper_suite
-from planner import Algorithm, PlannerConfig, UAVConfig, build_map, plan
-from planner.core.types import LengthRule, Obstacle
-from planner.geometry.geo import LocalFrame
+from planner import (
+    Algorithm,
+    LengthRule,
+    LocalFrame,
+    Obstacle,
+    PlannerConfig,
+    UAVConfig,
+    build_map,
+    plan,
+)
 
 UAV = UAVConfig()
 BOUNDS = (0.0, 0.0, 30.0, 20.0)
@@ -130,7 +137,7 @@ def test_ablation_variants_side_by_side(walled):
         c_rows, misses, 1, 1.1, 1.0, ["walled"], endpoints
     )
     info = RunInfo("python -m bench.run --only ablation", "today", [], [], {}, True)
-    text = render(info, None, None, None, None, results, completeness)
+    text = render(info, SuiteResults(ablation=results, completeness=completeness))
     assert "## 5. Ablation" in text and "`walled`, any" in text
     assert "## 6. Completeness" in text and "pairs joined at 2.1 m solved by astar_apf" in text
     assert "| `walled` | 2 | 1 (50.0 %) | 0 (0.0 %) |" in text
@@ -164,7 +171,7 @@ def test_the_pairs_are_planned_with_the_given_tuning():
     """astar_apf with no potential, no detours and the cautious floors plans what astar_smooth
     does (a sweep's knob; ``margin_keep`` is astar_apf's own, astar_smooth keeps the field's).
     """
-    from planner.datasets.demo_city import demo_city
+    from planner import demo_city
 
     city = build_map(demo_city(), bounds=(0, 0, 400, 400), resolution=1.0)
     pairs = hamburg_pairs.sample_pairs(city, 4, 3, required_m=1.1, open_space=False)

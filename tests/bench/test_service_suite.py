@@ -5,7 +5,7 @@ import json
 import pytest
 
 from bench.common import service_process
-from bench.reports.document import RunInfo, render
+from bench.reports.document import RunInfo, SuiteResults, render
 from bench.suites import service as service_suite
 from bench.suites import service_stream, throughput
 
@@ -54,7 +54,7 @@ def test_report_section_with_load_skipped():
         overhead, None, [], "wrk is not installed", "wrk", small_map_obstacles=5, small_map_pairs=4
     )
     info = RunInfo("python -m bench.run --only service", "today", [("nproc", "2")], [], {}, True)
-    text = render(info, None, None, None, results)
+    text = render(info, SuiteResults(service=results))
     assert "## 4. The service over HTTP" in text
     target = "HTTP overhead, median | <= 5 ms | 2.00 ms | met |"
     assert target in text
@@ -96,7 +96,7 @@ def test_report_gives_the_stream_target():
         stream=stream,
     )
     info = RunInfo("python -m bench.run --only service", "today", [("nproc", "2")], [], {}, True)
-    text = render(info, None, None, None, results)
+    text = render(info, SuiteResults(service=results))
     assert (
         "first `plan` event, max | <= 100 ms | 120.00 ms (median 20.00, p90 40.00; 9 of 10" in text
     )

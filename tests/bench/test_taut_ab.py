@@ -4,7 +4,7 @@ import numpy as np
 import shapely
 
 from bench.ab.taut import main, tauten_at
-from planner.core.types import Bounds
+from planner import Bounds
 from planner.geometry.edges import EdgeIndex
 from planner.static.taut.tautening import tauten
 

@@ -7,8 +7,7 @@ import itertools
 import numpy as np
 
 from bench.suites import utm_audit, utm_load
-from planner import LocalFrame, TimedPath
-from planner.fleet.airspace import Motion
+from planner import LocalFrame, Motion, TimedPath
 from service.utm import first_conflict
 
 FRAME = LocalFrame(9.9937, 53.5511)

@@ -7,9 +7,7 @@ import math
 import pytest
 
 from bench.suites import utm_volumes
-from planner.core.types import TimedPath
-from planner.fleet.airspace import Motion
-from planner.geometry.geo import LocalFrame
+from planner import LocalFrame, Motion, TimedPath
 from service.utm import VolumeSettings
 
 FRAME = LocalFrame(9.99, 53.55)

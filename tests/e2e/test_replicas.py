@@ -20,7 +20,7 @@ from httpx_sse import connect_sse
 
 from bench.common.service_process import Server, start_server
 from bench.suites.replica_race import listed_motions, post_all, radial_intent
-from planner.fleet.airspace import Motion, conflicting_pairs
+from planner import Motion, conflicting_pairs
 
 TIMEOUT_S = 60.0
 

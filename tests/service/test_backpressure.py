@@ -9,9 +9,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 import planner
-from planner import build_map
-from planner.core.deadline import Deadline
-from planner.core.errors import PlanningTimeoutError
+from planner import Deadline, PlanningTimeoutError, build_map
 from service.app.settings import Settings
 from service.flows import planning
 from service.main import create_app

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from planner.datasets.demo_city import DEMO_GOAL, DEMO_START
+from planner import DEMO_GOAL, DEMO_START
 
 
 def test_one_bad_pair_never_fails_the_rest(client):

@@ -12,7 +12,7 @@ from typing import Any
 
 import pytest
 
-from planner.core.errors import InvalidPointError, PointNotJoinedError
+from planner import InvalidPointError, PointNotJoinedError
 from service.app.registry import register_map
 from service.problems.callers_terms import restate
 from service.problems.table import documented_kinds

@@ -8,8 +8,7 @@ import time
 import pytest
 
 import planner.fleet.prioritized as prioritized
-from planner import TimedPath
-from planner.fleet.airspace import Motion, conflicting_pairs
+from planner import Motion, TimedPath, conflicting_pairs
 from service.flows import fleet
 from service.schemas.fleet import FleetRequest
 

@@ -11,8 +11,7 @@ import time
 
 import pytest
 
-from planner import TimedPath
-from planner.fleet.airspace import Motion, conflict_between
+from planner import Motion, TimedPath, conflict_between
 
 
 @pytest.fixture

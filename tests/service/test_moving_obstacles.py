@@ -14,9 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from planner import TimedPath, Track
-from planner.geometry.geo import LocalFrame
-from planner.moving.separation import closest_approach
+from planner import LocalFrame, TimedPath, Track, closest_approach
 from tests.service.mover_requests import GOAL, OPEN_MAP, ORIGIN, START, body_with, problem_of
 
 # --- plans that keep their separation --------------------------------------------------------

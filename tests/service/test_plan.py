@@ -9,9 +9,16 @@ import pytest
 import shapely
 from pymavlink import mavwp
 
-from planner import PlannerConfig, build_map, plan
-from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
-from planner.geometry.geo import LocalFrame
+from planner import (
+    DEMO_BOUNDS,
+    DEMO_GOAL,
+    DEMO_START,
+    LocalFrame,
+    PlannerConfig,
+    build_map,
+    demo_city,
+    plan,
+)
 
 ORIGIN = {"lon": 9.99, "lat": 53.55}
 TOWER = shapely.box(40, 40, 60, 60)

@@ -107,7 +107,7 @@ def test_astar_smooth_is_accepted_as_an_algorithm_and_a_baseline(client):
 
 
 def test_moving_obstacle_errors_have_their_rows():
-    from planner.core.errors import InvalidTrackError, NoSafePlanError
+    from planner import InvalidTrackError, NoSafePlanError
 
     track = problem_for(InvalidTrackError("bad", obstacle_id="bus", reason="empty"))
     assert (track.code, track.field, track.obstacle_id) == (

@@ -11,7 +11,7 @@ import pytest
 import planner.timed.search
 from planner import NoSafePlanError, Track, build_map, plan
 from planner.moving.movers import MoverPack
-from tests.planner.timed.search_alone import CORRIDOR, REQUIRED, search_alone
+from planner.tests.timed.search_alone import CORRIDOR, REQUIRED, search_alone
 
 
 def test_safe_intervals_are_exact_on_a_tiny_grid():

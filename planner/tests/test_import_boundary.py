@@ -3,12 +3,15 @@ from pathlib import Path
 
 import pytest
 
-PLANNER = Path(__file__).resolve().parents[2] / "planner"
+PLANNER = Path(__file__).resolve().parents[1]
+TESTS = Path(__file__).resolve().parent
 FORBIDDEN = {"fastapi", "pydantic", "httpx", "matplotlib", "starlette", "uvicorn"}
 
 
 @pytest.mark.parametrize(
-    "module", sorted(PLANNER.rglob("*.py")), ids=lambda p: str(p.relative_to(PLANNER))
+    "module",
+    sorted(p for p in PLANNER.rglob("*.py") if TESTS not in p.parents),
+    ids=lambda p: str(p.relative_to(PLANNER)),
 )
 def test_planner_stays_free_of_web_and_plotting_and_never_prints(module):
     tree = ast.parse(module.read_text())

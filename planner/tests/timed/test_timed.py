@@ -19,9 +19,9 @@ from planner.moving.separation import closest_approach
 from planner.problem.problem import PlanningProblem
 from planner.search.astar import astar_search
 from planner.search.corridor import corridor_search
+from planner.tests.timed.search_alone import CORRIDOR, REQUIRED, UAV, search_alone
 from planner.timed.pipeline import plan_timed
 from planner.timed.search import timed_search
-from tests.planner.timed.search_alone import CORRIDOR, REQUIRED, UAV, search_alone
 
 
 def _assert_valid(result, city, tracks, uav=UAV):
