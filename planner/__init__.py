@@ -67,6 +67,7 @@ from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.problem.zone_times import ZoneClearance, zones_near_flight
+from planner.problem.zones import map_for_flight
 from planner.replan.events import (
     DoneEvent,
     PlanEvent,
@@ -142,6 +143,7 @@ __all__ = [
     "build_map",
     "conflict_between",
     "demo_city",
+    "map_for_flight",
     "obstacles_from_geojson",
     "plan",
     "plan_city",

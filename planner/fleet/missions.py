@@ -12,6 +12,7 @@ from planner.core.config import Algorithm, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import PlanningError
 from planner.core.types import PlanResult
+from planner.core.zones import ZoneTerms
 from planner.fleet.airspace import Conflict, Motion
 from planner.problem.maps import PlanningMap
 
@@ -27,7 +28,12 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Mission:
-    """One UAV's trip: ``departure_s`` on the fleet's clock; higher ``priority`` plans first."""
+    """One UAV's trip: ``departure_s`` on the fleet's clock; higher ``priority`` plans first.
+
+    ``zones`` are its terms (its own departure, UNIX seconds, and its authorisations): the
+    zones that hold for it, as :func:`planner.plan` reads them; None: every zone holds at
+    every time. A fleet plans flat (its motions are in plan view): ``uav.altitude`` is not read.
+    """
 
     id: str
     start: tuple[float, float]
@@ -35,6 +41,7 @@ class Mission:
     departure_s: float = 0.0
     priority: int = 0
     uav: UAVConfig = UAVConfig()
+    zones: ZoneTerms | None = None
 
 
 @dataclass(frozen=True)

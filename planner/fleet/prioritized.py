@@ -5,7 +5,8 @@ is planned alone first (its *solo* plan); if that plan conflicts with a motion a
 airspace (the accepted plans of the missions before it and the intents given with the
 problem), it is planned again around them (time-aware, as moving obstacles), and failing that
 it takes off later (waiting on the ground, out of the airspace) by the smallest delay, in steps,
-that clears them within the horizon. Every
+that clears them within the horizon (and crosses no zone with periods while it holds: a
+mission's ``zones`` are its terms, as :func:`planner.plan` reads them). Every
 accepted plan is checked exactly against the airspace
 (:func:`planner.fleet.airspace.first_conflict`)
 before it joins it; a mission that cannot be deconflicted, or whose plans outlast its budget
@@ -22,7 +23,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
-from planner.core.config import Algorithm
 from planner.core.deadline import Deadline
 from planner.core.errors import NoSafePlanError, PlanningError, PlanningTimeoutError
 from planner.core.types import PlanResult
@@ -41,8 +41,8 @@ from planner.fleet.missions import (
     MissionPlan,
 )
 from planner.moving.tracks import Track
-from planner.planning import plan_problem
-from planner.problem.problem import PlanningProblem
+from planner.planning import plan
+from planner.problem.zone_times import ZoneClearance, zones_crossed
 
 __all__ = ["plan_fleet"]
 
@@ -98,13 +98,26 @@ def _plan(
     budget: Deadline,
     moving_obstacles: Sequence[Track] = (),
 ) -> PlanResult:
-    """One plan of the mission, by its ``budget`` and within ``config.deadline_s``."""
-    config = replace(problem.config, algorithm=Algorithm(problem.fleet.algorithm))
-    deadline = budget.within(problem.config.deadline_s)
-    checked = PlanningProblem.checked(
-        problem.city, mission.start, mission.goal, mission.uav, config, deadline, moving_obstacles
+    """One flat plan of the mission in its zones, by its ``budget`` and ``config.deadline_s``."""
+    return plan(
+        problem.city,
+        mission.start,
+        mission.goal,
+        algorithm=problem.fleet.algorithm,
+        uav=replace(mission.uav, altitude=None),
+        config=problem.config,
+        deadline=budget.within(problem.config.deadline_s),
+        moving_obstacles=moving_obstacles,
+        zones=mission.zones,
     )
-    return plan_problem(checked)
+
+
+def _meets_zones(problem: FleetProblem, mission: Mission, result: PlanResult) -> bool:
+    """Whether the (delayed) plan crosses a zone with periods while it holds for the mission."""
+    if mission.zones is None:
+        return False
+    clearance = ZoneClearance(mission.uav.required_clearance_m, 0.0)
+    return bool(zones_crossed(problem.city.world, result, mission.zones, clearance))
 
 
 def _plan_around(
@@ -162,6 +175,8 @@ def _deconflict(
     for k in range(1, int(horizon // step) + 1):  # bounded by the horizon
         problem.deadline.check("fleet ground delay")
         later = _later(solo, k * step)
+        if _meets_zones(problem, mission, later):  # crossed before it opened, not so later
+            continue
         motion = _motion(problem, mission, later)
         blocking = first_conflict(motion, airspace)
         if blocking is None:

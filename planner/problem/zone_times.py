@@ -9,7 +9,9 @@ it, at a level). It never waits for a zone to close. At most one more plan per s
 Near is exact up to a circumscribed buffer: the zone's outline widened by a polygon that
 contains the true offset by the clearance, so a path is never judged clear when it is not.
 :func:`zones_near_flight` asks the same of every no-fly zone (one without periods holds
-throughout): which a finished plan passes near while they hold, in its heights.
+throughout): which a finished plan passes near while they hold, in its heights;
+:func:`zones_crossed` which zones with periods a plan moved in time (a fleet's ground delay)
+now crosses while they hold.
 """
 
 from __future__ import annotations
@@ -25,9 +27,16 @@ from planner.core.types import Obstacle, ObstacleKind, PlanResult
 from planner.core.zones import ZoneTerms
 from planner.geometry.world import World
 
-__all__ = ["ZoneClearance", "plan_in_zone_times", "zones_met", "zones_near_flight"]
+__all__ = [
+    "ZoneClearance",
+    "plan_in_zone_times",
+    "zones_crossed",
+    "zones_met",
+    "zones_near_flight",
+]
 
 _QUAD_SEGMENTS = 16  # the buffer's arcs: a polygon of 64 sides a circle, widened to contain it
+_KEPT_TOLERANCE_M = 1e-6  # a path this close to its clearance from a zone keeps it
 
 
 @dataclass(frozen=True)
@@ -72,6 +81,28 @@ def zones_met(
 ) -> list[int]:
     """The candidates (indices into the world's obstacles) the plan comes near while they hold."""
     return _met(world.obstacles, result, candidates, terms, clearance)
+
+
+def zones_crossed(
+    world: World, result: PlanResult, terms: ZoneTerms, clearance: ZoneClearance
+) -> list[int]:
+    """The zones with periods the plan crosses while they hold for it (indices, ascending).
+
+    Crossed: passed closer in plan view than ``clearance.horizontal_m`` (a zone the path keeps
+    its clearance from was planned round); then met near it in time (and in height at a level)
+    as :func:`zones_met` says. A zone whose authorisation the flight holds is never crossed.
+    """
+    points = result.path.points
+    line = shapely.LineString(points) if len(points) > 1 else shapely.Point(points[0])
+    crossing = [
+        int(index)
+        for index in world.ruled
+        if world.obstacles[int(index)].active
+        and world.obstacles[int(index)].authorization not in terms.authorizations
+        and shapely.distance(line, world.obstacles[int(index)].geometry)
+        < clearance.horizontal_m - _KEPT_TOLERANCE_M
+    ]
+    return _met(world.obstacles, result, np.asarray(crossing, dtype=int), terms, clearance)
 
 
 def zones_near_flight(

@@ -24,6 +24,7 @@ from planner import (
     Separation,
     TimedPath,
     UAVConfig,
+    ZoneTerms,
 )
 from service.maps.cache import MapEntry
 from service.problems.errors import GeoreferenceNeededError
@@ -50,6 +51,7 @@ __all__ = [
     "lonlat_of",
     "map_summary",
     "metrics_out",
+    "path_3d",
     "separations_out",
     "planner_config",
     "require_georeference",
@@ -57,6 +59,7 @@ __all__ = [
     "uav_config",
     "waypoints_3d",
     "waypoints_out",
+    "zone_terms",
 ]
 
 
@@ -148,6 +151,18 @@ def flat_cruise_m(uav: UAVSettings) -> float:
     return given.preferred_cruise_m if given is not None else float(uav.cruise_altitude_m)
 
 
+def zone_terms(
+    departure_at: float | None, authorizations: Sequence[str], now_s: float
+) -> ZoneTerms:
+    """A request's zone terms: its departure (UNIX seconds; None: ``now_s``), its authorisations.
+
+    >>> zone_terms(None, ["R1"], 100.0)
+    ZoneTerms(departure_unix_s=100.0, authorizations=frozenset({'R1'}))
+    """
+    departure = departure_at if departure_at is not None else now_s
+    return ZoneTerms(float(departure), frozenset(authorizations))
+
+
 def planner_config(settings: PlannerSettings, deadline_s: float) -> PlannerConfig:
     """The planner's tuning, with the deadline left for this plan."""
     apf = APFConfig(
@@ -236,11 +251,17 @@ def waypoints_out(entry: MapEntry, path: TimedPath) -> list[Waypoint]:
 
 def waypoints_3d(entry: MapEntry, result: PlanResult, flat_cruise_m: float) -> list[Waypoint3D]:
     """A plan's waypoints with their heights (:func:`heights_of`) and times, in the map's frame."""
-    coords, path = from_local(entry, result.path.points), result.path
-    heights = heights_of(result, flat_cruise_m).tolist()
+    return path_3d(entry, result.path, heights_of(result, flat_cruise_m))
+
+
+def path_3d(entry: MapEntry, path: TimedPath, heights_m: np.ndarray) -> list[Waypoint3D]:
+    """A timed path's waypoints with the height of each (metres) and times, in the map's frame."""
+    coords = from_local(entry, path.points)
     return [
         Waypoint3D(x=float(x), y=float(y), z=float(z), t=float(t))
-        for (x, y), z, t in zip(coords.tolist(), heights, path.times_s.tolist(), strict=True)
+        for (x, y), z, t in zip(
+            coords.tolist(), heights_m.tolist(), path.times_s.tolist(), strict=True
+        )
     ]
 
 

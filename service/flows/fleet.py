@@ -28,7 +28,8 @@ from service.schemas.fleet import FleetPlanItem, FleetRequest, FleetReservation,
 __all__ = ["run_fleet"]
 
 
-def _missions(entry: MapEntry, body: FleetRequest) -> tuple[Mission, ...]:
+def _missions(entry: MapEntry, body: FleetRequest, epoch: float) -> tuple[Mission, ...]:
+    """The planner's missions; each one's zone terms at its departure (``epoch`` + its own)."""
     return tuple(
         Mission(
             m.id,
@@ -37,6 +38,7 @@ def _missions(entry: MapEntry, body: FleetRequest) -> tuple[Mission, ...]:
             m.departure_s,
             m.priority,
             convert.uav_config(m.uav),
+            convert.zone_terms(epoch + m.departure_s, m.authorizations, epoch),
         )
         for m in body.missions
     )
@@ -66,7 +68,7 @@ def run_fleet(
     epoch = body.departure_at if body.departure_at is not None else runtime.clock.unix_s()
     if body.reserve:
         return _reserved(runtime, entry, body, (epoch, started), deadline, tenant)
-    missions = _missions(entry, body)
+    missions = _missions(entry, body, epoch)
     ends = [(mission.start, mission.goal) for mission in missions]
     problem = FleetProblem(
         entry.grid_map("fleet plans", ends, deadline),

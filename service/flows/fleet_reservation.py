@@ -24,7 +24,7 @@ import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
-from planner import Deadline, PlanningError, PlanResult
+from planner import Deadline, PlanningError, PlanResult, ZoneTerms
 from service.app.runtime import Runtime
 from service.flows import clearing, convert, planning
 from service.flows.airspace_reads import TenantView, airspace_view
@@ -116,11 +116,17 @@ def _mission_plan(
     view: TenantView,
     deadline: Deadline,
 ) -> planning.Departing:
-    """The mission among ``view``'s intents, with the fleet's tuning."""
+    """The mission among ``view``'s intents, with the fleet's tuning and its authorisations.
+
+    Its zones with periods are those of each departure it is planned for
+    (:meth:`service.flows.planning.Departing.job_at`).
+    """
     ends = (mission.start, mission.goal)
     base = planning.departing(runtime, entry, view, mission.uav, ends, deadline)
     horizon_s = convert.planner_config(body.planner, 0.0).time_aware.horizon_s
-    return replace(base, job=replace(base.job, settings=body.planner), horizon_s=horizon_s)
+    zones = ZoneTerms(base.departure_at, frozenset(mission.authorizations))
+    job = replace(base.job, settings=body.planner, zones=zones)
+    return replace(base, job=job, horizon_s=horizon_s)
 
 
 def _intent_of(tenant: str, cleared: clearing.ClearedPlan) -> StoredIntent:

@@ -36,15 +36,13 @@ from service.problems.callers_terms import restate
 from service.problems.errors import NotOnCityMapError
 from service.schemas import (
     AlgorithmName,
-    BatchPair,
-    BatchRequest,
     Endpoint,
     PlannerSettings,
     PlanRequest,
     UAVSettings,
 )
 
-__all__ = ["Departing", "PlanOutcome", "departing", "flat_band", "plan_pair", "run_plan"]
+__all__ = ["Departing", "Job", "PlanOutcome", "departing", "flat_band", "run_plan"]
 
 
 @dataclass(frozen=True)
@@ -60,8 +58,11 @@ class PlanOutcome:
 
 
 @dataclass(frozen=True)
-class _Job:
-    """What every plan of one request shares: map, vehicle, tuning, movers and the deadline."""
+class Job:
+    """What every plan of one request shares: map, vehicle, tuning, movers, zone terms, deadline.
+
+    ``zones`` None: every zone holds at every time.
+    """
 
     runtime: Runtime
     entry: MapEntry
@@ -139,7 +140,7 @@ class Departing:
     the zones that hold then.
     """
 
-    job: _Job
+    job: Job
     view: TenantView
     departure_at: float
     horizon_s: float
@@ -149,7 +150,7 @@ class Departing:
 
     def job_at(
         self, departure_at: float, as_volumes: Mapping[str, frozenset[int]] | None = None
-    ) -> _Job:
+    ) -> Job:
         """The job of a plan departing at ``departure_at``.
 
         ``as_volumes`` names the volumes (by intent id) it sees as discs too.
@@ -215,7 +216,7 @@ def departing(
     """
     settings = PlannerSettings()
     horizon_s = convert.planner_config(settings, 0.0).time_aware.horizon_s
-    job = _Job(runtime, entry, uav, settings, deadline)
+    job = Job(runtime, entry, uav, settings, deadline)
     band = None if entry.has_heights else flat_band(runtime, uav)
     return Departing(job, view, runtime.clock.unix_s(), horizon_s, *ends, band)
 
@@ -226,9 +227,7 @@ def flat_band(runtime: Runtime, uav: UAVSettings) -> tuple[float, float]:
     return max(cruise - widen, 0.0), cruise + widen
 
 
-def _deconflicted(
-    job: _Job, request: PlanRequest, tenant: str
-) -> tuple[clearing.ClearedPlan, _Job]:
+def _deconflicted(job: Job, request: PlanRequest, tenant: str) -> tuple[clearing.ClearedPlan, Job]:
     """The request's plan departing when its volumes clear every intent (priority 0), its job."""
     runtime = job.runtime
     departure = request.departure_at
@@ -254,12 +253,9 @@ def run_plan(
     if request.format in ("geojson", "qgc_plan", "wpl"):  # all in lon/lat, refused before work
         convert.require_georeference(entry, request.format)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings, deadline)
-    departure = request.departure_at
-    zones = ZoneTerms(
-        departure if departure is not None else runtime.clock.unix_s(),
-        frozenset(request.authorizations),
-    )
-    job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks, zones)
+    now_s = runtime.clock.unix_s()
+    zones = convert.zone_terms(request.departure_at, request.authorizations, now_s)
+    job = Job(runtime, entry, request.uav, request.planner, deadline, tracks, zones)
     started = time.perf_counter()
     cleared = None
     if request.deconflict:
@@ -277,24 +273,3 @@ def run_plan(
         except PlanningError as error:  # a failed baseline is part of the comparison
             baselines[algorithm] = error
     return PlanOutcome(entry, result, baselines, plan_call_ms, job.zones or zones, cleared)
-
-
-def plan_pair(
-    runtime: Runtime,
-    entry: MapEntry,
-    pair: BatchPair,
-    request: BatchRequest,
-    deadline: Deadline,
-    tracks: tuple[Track, ...] = (),
-) -> PlanResult | PlanningError:
-    """One batch pair within the batch's deadline; its planning error is its answer.
-
-    ``tracks`` are the batch's moving obstacles, converted once for all pairs.
-    """
-    job = _Job(runtime, entry, request.uav, request.planner, deadline, tracks)
-    try:
-        return job.plan(pair.start, pair.goal, request.planner.algorithm)
-    except PlanningCancelledError:
-        raise
-    except PlanningError as error:  # one bad pair never fails the rest
-        return error

@@ -3,7 +3,8 @@
 One function per direction of the conversion, beside :mod:`service.flows.convert` (plans, maps) and
 :mod:`service.flows.tracks` (tracks): positions come back in the map's frame, infinite distances as
 null. A flight with a vertical envelope is flown at its preferred cruise (:func:`cruise_of`):
-its plans' waypoints carry that z and their metrics that cruise, as ``POST /v1/plan``'s do.
+its plans' and its flown path's waypoints carry that z, and its plans' metrics that cruise, as
+``POST /v1/plan``'s do.
 """
 
 from __future__ import annotations
@@ -13,7 +14,15 @@ import math
 import numpy as np
 from pydantic import BaseModel
 
-from planner import DoneEvent, PlanEvent, PlanningProblem, PlanResult, ProgressEvent, ReplanEvent
+from planner import (
+    DoneEvent,
+    PlanEvent,
+    PlanningProblem,
+    PlanResult,
+    ProgressEvent,
+    ReplanEvent,
+    TimedPath,
+)
 from service.flows import convert
 from service.maps.cache import MapEntry
 from service.schemas.plan import Waypoint, Waypoint3D
@@ -49,12 +58,21 @@ def timed_plan(entry: MapEntry, plan: PlanResult, cruise_m: float | None = None)
     return TimedPlan(waypoints=waypoints, metrics=convert.metrics_out(plan, cruise_m))
 
 
-def _done(entry: MapEntry, event: DoneEvent) -> DoneData:
+def _flown(
+    entry: MapEntry, path: TimedPath, cruise_m: float | None
+) -> list[Waypoint3D] | list[Waypoint]:
+    """The flown path's waypoints in the map's frame; at ``cruise_m`` throughout where given."""
+    if cruise_m is None:
+        return convert.waypoints_out(entry, path)
+    return convert.path_3d(entry, path, np.full(len(path.points), cruise_m))
+
+
+def _done(entry: MapEntry, event: DoneEvent, cruise_m: float | None) -> DoneData:
     metrics = event.metrics
     return DoneData(
         status=event.status,
         detail=event.detail or None,
-        waypoints=convert.waypoints_out(entry, event.path),
+        waypoints=_flown(entry, event.path, cruise_m),
         metrics=FlightMetrics(
             length_m=metrics.length_m,
             min_clearance_m=_finite_or_none(metrics.min_clearance_m),
@@ -95,7 +113,7 @@ def event_out(
             step=event.step, time_s=event.time_s, position=(float(x), float(y))
         )
     if isinstance(event, DoneEvent):
-        return "done", _done(entry, event)
+        return "done", _done(entry, event, cruise_m)
     raise TypeError(f"not an event of the closed loop: {type(event).__name__}")
 
 

@@ -118,9 +118,7 @@ def _session(
     Its errors are said in the caller's terms.
     """
     tracks = tracks_in(entry, message.moving_obstacles, runtime.settings, deadline)
-    problem = problem_of(
-        runtime, entry, (message.start, message.goal), message.uav, message.planner, deadline
-    )
+    problem = problem_of(runtime, entry, message, deadline)
     try:
         return ReplanSession(replace(problem, moving_obstacles=tracks))
     except PlanningError as error:  # the first plan: said in the caller's frame

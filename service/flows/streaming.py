@@ -32,6 +32,7 @@ from planner import (
     PlanningProblem,
     SimulationConfig,
     Track,
+    map_for_flight,
     simulate,
 )
 from service.app.registry import resolve_map
@@ -43,8 +44,8 @@ from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
 from service.problems.callers_terms import restate
 from service.problems.errors import OverloadedError
-from service.schemas import PlannerSettings, Problem, UAVSettings
-from service.schemas.streaming import ReplanStreamRequest
+from service.schemas import Problem
+from service.schemas.streaming import ReplanStreamRequest, SessionStart
 
 __all__ = ["Flight", "flight_events", "prepare_flight", "problem_of"]
 
@@ -66,27 +67,31 @@ class Flight:
 def problem_of(
     runtime: Runtime,
     entry: MapEntry,
-    endpoints: tuple[tuple[float, float], tuple[float, float]],
-    uav: UAVSettings,
-    settings: PlannerSettings,
+    request: ReplanStreamRequest | SessionStart,
     deadline: Deadline,
 ) -> PlanningProblem:
-    """The planner's problem for a request's endpoints (checked), vehicle and tuning.
+    """The planner's problem of a stream's or session's request (checked).
 
     The vehicle has its vertical envelope where the request gives one or the map has heights
     (the flight is then written at its preferred cruise, and movers out of its heights are
-    left out: :mod:`planner.moving.bands`). An endpoint's error is said in the caller's frame.
+    left out: :mod:`planner.moving.bands`). The map is that of the zones that hold for the
+    request's zone terms (:func:`planner.map_for_flight`: one map for the whole closed loop,
+    so a zone that holds at some time from departure to the planner's horizon is held
+    throughout). An endpoint's error is said in the caller's frame.
     """
+    endpoints = (request.start, request.goal)
     start, goal = (convert.to_local(entry, point) for point in endpoints)
-    config = convert.planner_config(settings, runtime.settings.planning_deadline_s)
-    config = replace(config, algorithm=Algorithm(settings.algorithm))
-    altitude = convert.altitude_config(uav, entry.has_heights)
+    config = convert.planner_config(request.planner, runtime.settings.planning_deadline_s)
+    config = replace(config, algorithm=Algorithm(request.planner.algorithm))
+    altitude = convert.altitude_config(request.uav, entry.has_heights)
+    zones = convert.zone_terms(request.departure_at, request.authorizations, runtime.clock.unix_s())
+    grid = entry.grid_map("replanning streams and sessions", [(start, goal)], deadline)
     try:
         return PlanningProblem.checked(
-            entry.grid_map("replanning streams and sessions", [(start, goal)], deadline),
+            map_for_flight(grid, zones, config.time_aware.horizon_s, deadline),
             start,
             goal,
-            convert.uav_config(uav, altitude),
+            convert.uav_config(request.uav, altitude),
             config,
             deadline,
         )
@@ -104,9 +109,7 @@ def prepare_flight(
     """
     entry = resolve_map(runtime, request.map, request.map_id, tenant, deadline)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings, deadline)
-    problem = problem_of(
-        runtime, entry, (request.start, request.goal), request.uav, request.planner, deadline
-    )
+    problem = problem_of(runtime, entry, request, deadline)
     sim = request.simulation
     config = SimulationConfig(
         dt_s=sim.dt_s,

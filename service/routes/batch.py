@@ -10,7 +10,7 @@ from service.app import registry as maps
 from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.app.validation import off_loop_validation
 from service.exports import outputs
-from service.flows import planning
+from service.flows import batch_pairs, convert
 from service.flows.tracks import tracks_in
 from service.problems.errors import BatchTooLargeError, OverloadedError, ShuttingDownError
 from service.problems.openapi import problem_responses
@@ -49,6 +49,8 @@ async def plan_batch(
         request, deadline, maps.resolve_map, runtime, body.map, body.map_id, tenant, deadline
     )
     tracks = await runtime.run(tracks_in, entry, body.moving_obstacles, runtime.settings, deadline)
+    zones = convert.zone_terms(body.departure_at, body.authorizations, runtime.clock.unix_s())
+    shared = batch_pairs.BatchShared(entry, tracks, zones)
     outcomes: list[PlanResult | PlanningError | None] = [None] * len(body.pairs)
     stopped: list[Exception] = []
 
@@ -58,13 +60,12 @@ async def plan_batch(
             outcomes[index] = await work.run(
                 request,
                 deadline,
-                planning.plan_pair,
+                batch_pairs.plan_pair,
                 runtime,
-                entry,
+                shared,
                 pair,
                 body,
                 deadline,
-                tracks,
             )
         except (PlanningCancelledError, ShuttingDownError) as error:
             stopped.append(error)

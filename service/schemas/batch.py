@@ -10,6 +10,7 @@ from service.schemas.plan import PlanMetrics, Waypoint3D
 from service.schemas.problems import Problem
 from service.schemas.tracks import MovingObstacleIn
 from service.schemas.tuning import PlannerSettings, PlanUAVSettings
+from service.schemas.zone_terms import Authorizations, DepartureAt
 
 __all__ = ["BatchItem", "BatchPair", "BatchRequest", "BatchResponse"]
 
@@ -54,6 +55,8 @@ class BatchRequest(MapReference):
         description="Moving obstacles every pair's plan keeps its separation from (pairs are "
         "planned independently: they do not avoid each other; see /v1/fleet for that).",
     )
+    departure_at: DepartureAt = None  # one departure and one set for every pair
+    authorizations: Authorizations = Field(default_factory=list)
 
 
 class BatchItem(BaseModel):

@@ -17,6 +17,7 @@ from service.schemas.maps import MapReference
 from service.schemas.plan import PlanMetrics, Waypoint
 from service.schemas.problems import Problem
 from service.schemas.tuning import PlannerSettings, UAVSettings
+from service.schemas.zone_terms import Authorizations
 
 __all__ = ["FleetPlanItem", "FleetRequest", "FleetReservation", "FleetResponse", "MissionIn"]
 
@@ -45,6 +46,7 @@ class MissionIn(StrictModel):
     uav: UAVSettings = Field(
         default_factory=UAVSettings, description="The vehicle.", examples=[{"radius_m": 0.5}]
     )
+    authorizations: Authorizations = Field(default_factory=list)
 
 
 _MISSIONS: list[dict[str, Any]] = [
@@ -70,7 +72,11 @@ class FleetRequest(MapReference):
         examples=[{"algorithm": "astar_apf"}],
     )
     departure_at: Number | None = Field(
-        None, ge=0, description="UNIX seconds of the fleet clock's zero; defaults to now."
+        None,
+        ge=0,
+        description="UNIX seconds of the fleet clock's zero; defaults to now. The zones with "
+        "active periods that hold for a mission are those of its own departure, departure_at "
+        "plus its departure_s (as POST /v1/plan's departure_at decides them).",
     )
     avoid_intents: Flag = Field(
         True,

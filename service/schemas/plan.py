@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -11,7 +11,6 @@ from service.schemas.common import (
     Endpoint,
     Flag,
     FrameName,
-    Number,
     OutputFormat,
     PlanStatusName,
 )
@@ -20,6 +19,7 @@ from service.schemas.problems import Problem
 from service.schemas.tracks import MovingObstacleIn, SeparationOut
 from service.schemas.tuning import PlannerSettings, PlanUAVSettings
 from service.schemas.utm import Volume4D
+from service.schemas.zone_terms import Authorizations, DepartureAt
 
 __all__ = [
     "BaselineResult",
@@ -99,22 +99,8 @@ class PlanRequest(MapReference):
         "horizon.",
         examples=[True],
     )
-    departure_at: Number | None = Field(
-        None,
-        ge=0,
-        description="Departure in UNIX seconds (default now): where the intents are on the "
-        "plan's clock when deconflict is set, and which zones with active periods hold (those "
-        "whose periods overlap departure to departure plus planner.time_aware.horizon_s).",
-        examples=[1_800_000_000.0],
-    )
-    authorizations: list[Annotated[str, Field(min_length=1, max_length=200)]] = Field(
-        default_factory=list,
-        max_length=1_000,
-        description="The zones this flight is authorised to enter, by identifier: a zone file's "
-        "REQ_AUTHORIZATION zone named here does not hold for it (on a city map every zone "
-        "holds so far).",
-        examples=[["EDR-HH-17"]],
-    )
+    departure_at: DepartureAt = None
+    authorizations: Authorizations = Field(default_factory=list)
 
 
 class Waypoint(BaseModel):

@@ -19,6 +19,7 @@ from service.schemas.plan import PlanMetrics, Waypoint, Waypoint3D
 from service.schemas.problems import Problem
 from service.schemas.tracks import MovingObstacleIn, SeparationOut
 from service.schemas.tuning import PlannerSettings, PlanUAVSettings
+from service.schemas.zone_terms import Authorizations, DepartureAt
 
 __all__ = [
     "STREAM_EVENTS",
@@ -88,6 +89,8 @@ class ReplanStreamRequest(MapReference):
     simulation: SimulationSettings = Field(
         default_factory=SimulationSettings, description="Step, horizon, observation, pacing."
     )
+    departure_at: DepartureAt = None
+    authorizations: Authorizations = Field(default_factory=list)
 
 
 class TimedPlan(BaseModel):
@@ -158,7 +161,10 @@ class DoneData(BaseModel):
         "is imminent) or timeout (the step limit)."
     )
     detail: str | None = Field(None, description="Why the flight ended so, if not reached.")
-    waypoints: list[Waypoint] = Field(description="The flown path, timed.")
+    waypoints: list[Waypoint3D] | list[Waypoint] = Field(
+        description="The flown path, timed. With z (metres above ground, the cruise) when the "
+        "flight has a vertical envelope, as its plans' waypoints."
+    )
     metrics: FlightMetrics
 
 
@@ -187,6 +193,8 @@ class SessionStart(MapReference):
     moving_obstacles: list[MovingObstacleIn] = Field(
         default_factory=list, max_length=10_000, description="Tracks known at the start."
     )
+    departure_at: DepartureAt = None
+    authorizations: Authorizations = Field(default_factory=list)
 
 
 class ObservationMessage(StrictModel):

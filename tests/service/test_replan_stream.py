@@ -177,3 +177,18 @@ def test_a_flight_with_a_vertical_envelope_carries_z_on_its_plans_waypoints(clie
     heights = {**OPEN_MAP, "obstacles": [shed]}  # a map with heights: the default envelope
     first = stream_events(client, flight_body(map=heights, moving_obstacles=[]))[0]
     assert first[0] == "plan" and {w["z"] for w in first[2]["plan"]["waypoints"]} == {30.0}
+
+
+def test_the_done_event_carries_z_on_the_flown_path_as_the_plans_do(client, history_events):
+    envelope = {"altitude": {"min_m": 20, "max_m": 60, "cruise_m": 40}}
+    at_level = stream_events(client, flight_body(uav=envelope))
+    (name, _, done), (_, _, plain) = at_level[-1], history_events[-1]
+    assert name == "done" and done["status"] == plain["status"] == "reached"
+    assert {w["z"] for w in done["waypoints"]} == {40.0}
+    assert [{k: w[k] for k in "xyt"} for w in done["waypoints"]] == plain["waypoints"]
+    assert all("z" not in w for w in plain["waypoints"])  # flat: as before
+    STREAM_EVENTS["done"].model_validate(done)
+    shed = {"id": "shed", "polygon": [[60, 70], [80, 70], [80, 90], [60, 90]], "height_m": 8}
+    heights = {**OPEN_MAP, "obstacles": [shed]}  # a map with heights: the default envelope
+    last = stream_events(client, flight_body(map=heights, moving_obstacles=[]))[-1]
+    assert last[0] == "done" and {w["z"] for w in last[2]["waypoints"]} == {30.0}

@@ -145,16 +145,16 @@ def test_a_mission_over_its_budget_fails_alone_and_the_next_one_plans(monkeypatc
 
     import planner.fleet.prioritized as prioritized
 
-    real = prioritized.plan_problem
+    real = prioritized.plan
 
-    def held_for_east(problem):
-        if problem.start == (10.0, 50.0):
+    def held_for_east(city, start, goal, **options):
+        if tuple(start) == (10.0, 50.0):
             for _ in range(2_000):  # at most 20 s, far past the budget
-                problem.deadline.check("held")
+                options["deadline"].check("held")
                 threading.Event().wait(0.01)
-        return real(problem)
+        return real(city, start, goal, **options)
 
-    monkeypatch.setattr(prioritized, "plan_problem", held_for_east)
+    monkeypatch.setattr(prioritized, "plan", held_for_east)
     east, north = _cross()
     problem = FleetProblem(
         OPEN, (east, north), fleet=FleetConfig(mission_budget_s=0.2), deadline=Deadline.after(3600)
