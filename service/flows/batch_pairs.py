@@ -17,8 +17,8 @@ __all__ = ["BatchShared", "plan_pair"]
 class BatchShared:
     """What every pair of a batch shares: the map, the moving obstacles, the zone terms.
 
-    The zone terms are the batch's: one departure (the request's, else its arrival's now) and
-    one set of authorisations for every pair.
+    The zone terms are the batch's: one departure (the request's, else the clock's once the map
+    is resolved) and one set of authorisations for every pair.
     """
 
     entry: MapEntry

@@ -85,8 +85,8 @@ def problem_of(
     config = replace(config, algorithm=Algorithm(request.planner.algorithm))
     altitude = convert.altitude_config(request.uav, entry.has_heights)
     zones = convert.zone_terms(request.departure_at, request.authorizations, runtime.clock.unix_s())
-    grid = entry.grid_map("replanning streams and sessions", [(start, goal)], deadline)
     try:
+        grid = entry.grid_map("replanning streams and sessions", [(start, goal)], deadline)
         return PlanningProblem.checked(
             map_for_flight(grid, zones, config.time_aware.horizon_s, deadline),
             start,

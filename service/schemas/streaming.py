@@ -72,7 +72,11 @@ class SimulationSettings(StrictModel):
 
 
 class ReplanStreamRequest(MapReference):
-    """A plan request plus the obstacles' true tracks and how to simulate the flight."""
+    """A plan request plus the obstacles' true tracks and how to simulate the flight.
+
+    A resumed stream (Last-Event-ID) flies the request again: give departure_at for it to
+    meet the same zones as the first one did.
+    """
 
     start: Point
     goal: Point
