@@ -1,7 +1,8 @@
 """WS /v1/replan/ws: a live replanning session over a WebSocket, one JSON message at a time.
 
 The client opens with ``{"type": "start", ...}`` (the problem: map or map_id, start, goal, uav,
-planner, moving_obstacles known so far) and is answered with ``{"type": "plan", ...}``. Then it
+planner, moving_obstacles known so far, the zone terms departure_at and authorizations) and is
+answered with ``{"type": "plan", ...}``. Then it
 sends ``{"type": "observation", "obstacle_id", "radius_m", "t", "position"}`` and
 ``{"type": "position", "t", "position"}`` as they come; whenever the plan changes the server
 sends ``{"type": "replan", "time_s", "plan", "reason"}``. ``{"type": "ping"}`` is answered with
