@@ -87,6 +87,7 @@ from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.problem.zone_times import ZoneClearance, zones_near_flight
+from planner.problem.zones import map_for_flight
 from planner.replan.events import (
     DoneEvent,
     PlanEvent,
@@ -176,6 +177,7 @@ __all__ = [
     "conflicting_pairs",
     "demo_city",
     "first_conflict",
+    "map_for_flight",
     "motion_of_plan",
     "obstacles_from_geojson",
     "parse_map",
