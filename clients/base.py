@@ -10,7 +10,7 @@ never an answer, whatever its status.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
@@ -24,6 +24,14 @@ from clients.errors import (
 )
 from clients.exports import Export
 from clients.map_results import MapDocument, MapSummary
+from clients.plan_bodies import (
+    PlanOptions,
+    Point,
+    map_reference,
+    plan_body,
+    planner_settings,
+    point_json,
+)
 from clients.problem_lookup import error_for_problem
 from clients.results import BatchResult, Plan, Problem
 
@@ -33,6 +41,7 @@ __all__ = [
     "EXPORT_FORMATS",
     "BaseClient",
     "Call",
+    "PlanOptions",
     "Point",
     "answer_json",
     "map_reference",
@@ -42,7 +51,6 @@ __all__ = [
 ]
 
 T = TypeVar("T")
-Point = Sequence[float]
 
 DEFAULT_TIMEOUT = httpx.Timeout(60.0, connect=5.0)  # a plan's deadline is 10 s; batches are longer
 DEFAULT_RETRIES = 2
@@ -60,60 +68,6 @@ class Call(Generic[T]):
     read: Callable[[httpx.Response], T]
     body: Mapping[str, Any] | None = None
     also_ok: tuple[int, ...] = ()  # statuses read as answers, not raised (503 of /readyz)
-
-
-def point_json(value: Point, name: str) -> list[float]:
-    """``value`` as two floats; ``name`` says which point a ValueError is about."""
-    if len(value) != 2:
-        raise ValueError(f"{name} must be two numbers (x, y) or (lon, lat), not {value!r}")
-    return [float(value[0]), float(value[1])]
-
-
-def map_reference(map: Mapping[str, Any] | None, map_id: str | None) -> dict[str, Any]:
-    """``{"map": ...}`` or ``{"map_id": ...}``: exactly one of them must be given."""
-    if (map is None) == (map_id is None):
-        raise ValueError("give exactly one of map= (a map document) and map_id= (a registered id)")
-    return {"map": dict(map)} if map is not None else {"map_id": map_id}
-
-
-def planner_settings(algorithm: str | None, planner: Mapping[str, Any] | None) -> dict[str, Any]:
-    """``{"planner": ...}`` with the algorithm in it, or nothing when both are unset."""
-    settings = dict(planner or {})
-    if algorithm is not None:
-        settings["algorithm"] = algorithm
-    return {"planner": settings} if settings else {}
-
-
-def plan_body(
-    start: Point,
-    goal: Point,
-    *,
-    map: Mapping[str, Any] | None = None,
-    map_id: str | None = None,
-    algorithm: str | None = None,
-    compare: Iterable[str] = (),
-    uav: Mapping[str, Any] | None = None,
-    planner: Mapping[str, Any] | None = None,
-    moving_obstacles: Sequence[Mapping[str, Any]] | None = None,
-    format: str = "json",
-) -> dict[str, Any]:
-    """The JSON body of ``POST /v1/plan``; only what differs from the service's defaults.
-
-    >>> plan_body((8, 8), (392, 388), map_id="demo", compare=["astar"])
-    {'map_id': 'demo', 'start': [8.0, 8.0], 'goal': [392.0, 388.0], 'compare': ['astar']}
-    """
-    body = map_reference(map, map_id)
-    body.update(start=point_json(start, "start"), goal=point_json(goal, "goal"))
-    body.update(planner_settings(algorithm, planner))
-    if uav:
-        body["uav"] = dict(uav)
-    if compare:
-        body["compare"] = list(compare)
-    if moving_obstacles:
-        body["moving_obstacles"] = [dict(track) for track in moving_obstacles]
-    if format != "json":
-        body["format"] = format
-    return body
 
 
 def answer_json(response: httpx.Response) -> Any:
@@ -198,14 +152,14 @@ class BaseClient:
 
     def plan_call(self, start: Point, goal: Point, **options: Any) -> Call[Plan]:
         """``POST /v1/plan`` with the JSON answer (``options``: those of :func:`plan_body`)."""
-        body = plan_body(start, goal, **options)
+        body = plan_body(start, goal, PlanOptions(**options))
         return Call("POST", "/v1/plan", lambda r: Plan.from_json(answer_json(r)), body)
 
     def export_call(self, format: str, start: Point, goal: Point, **options: Any) -> Call[Export]:
         """``POST /v1/plan`` answered in an export format."""
         if format not in EXPORT_FORMATS:
             raise ValueError(f"format must be one of {', '.join(EXPORT_FORMATS)}, not {format!r}")
-        body = plan_body(start, goal, format=format, **options)
+        body = plan_body(start, goal, PlanOptions(format=format, **options))
 
         def read(response: httpx.Response) -> Export:
             media_type = response.headers.get("content-type", "").split(";")[0].strip()

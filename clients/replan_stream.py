@@ -12,7 +12,7 @@ from typing import Any
 
 import httpx
 
-from clients.base import BaseClient, Point, plan_body
+from clients.base import BaseClient, PlanOptions, Point, plan_body
 from clients.errors import StreamBrokenError
 from clients.events import DoneEvent, ErrorEvent, SSEReader, StreamEvent, event_from
 from clients.problem_lookup import error_for_problem
@@ -40,7 +40,7 @@ def stream_body(
     **options: Any,
 ) -> dict[str, Any]:
     """The body of ``POST /v1/replan/stream``: a plan request, the true tracks, the simulation."""
-    body = plan_body(start, goal, **options)
+    body = plan_body(start, goal, PlanOptions(**options))
     body["moving_obstacles"] = [dict(track) for track in moving_obstacles]
     if simulation:
         body["simulation"] = dict(simulation)
@@ -108,4 +108,4 @@ def session_url(base_url: str) -> str:
 
 def session_start(start: Point, goal: Point, **options: Any) -> dict[str, Any]:
     """The session's first message: the problem (as a plan request) with ``type: start``."""
-    return {"type": "start", **plan_body(start, goal, **options)}
+    return {"type": "start", **plan_body(start, goal, PlanOptions(**options))}

@@ -119,7 +119,8 @@ class SkyrouteClient(BaseClient):
 
         ``options``: ``map_id=`` or ``map=`` (one of them), ``algorithm``, ``compare``
         (baseline names), ``uav`` and ``planner`` (dicts of the service's fields),
-        ``moving_obstacles`` (tracks).
+        ``moving_obstacles`` (tracks), ``departure_at`` and ``authorizations`` (the zones
+        that hold): :class:`~clients.plan_bodies.PlanOptions`.
         """
         return self.send(self.plan_call(start, goal, **options))
 

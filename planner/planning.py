@@ -8,21 +8,19 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planner.core.config import Algorithm, APFConfig, PlannerConfig, UAVConfig
+from planner.core.config import Algorithm, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
-from planner.core.errors import InvalidMapError, InvalidPointError
-from planner.core.types import Bounds, PlanResult, TimedPath
+from planner.core.errors import InvalidPointError
+from planner.core.types import PlanResult, TimedPath
 from planner.core.zones import ZoneTerms
 from planner.geometry.metrics import SearchFacts, measure
-from planner.geometry.obstacles import ObstacleLike
 from planner.moving.bands import tracks_in_reach
 from planner.moving.tracks import Track
-from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan
@@ -56,42 +54,27 @@ def _warm_up() -> None:
     warm_up()
 
 
-def _as_map(
-    obstacles_or_map: PlanningMap | Iterable[ObstacleLike],
-    bounds: Bounds | Sequence[float] | None,
-    resolution: float,
-) -> PlanningMap:
-    if isinstance(obstacles_or_map, PlanningMap):
-        return obstacles_or_map
-    if bounds is None:
-        raise InvalidMapError("bounds are required when planning on obstacles, not a built map")
-    return build_map(obstacles_or_map, bounds=bounds, resolution=resolution)
-
-
 def plan(
-    obstacles_or_map: PlanningMap | Iterable[ObstacleLike],
+    city: PlanningMap,
     start: Sequence[float],
     goal: Sequence[float],
     *,
-    bounds: Bounds | Sequence[float] | None = None,
-    resolution: float = 1.0,
     algorithm: str | Algorithm = Algorithm.ASTAR_APF,
     uav: UAVConfig | None = None,
     config: PlannerConfig | None = None,
-    apf: APFConfig | None = None,
     deadline: Deadline | None = None,
     moving_obstacles: Sequence[Track] = (),
     zones: ZoneTerms | None = None,
 ) -> PlanResult:
     """Plan a path from ``start`` to ``goal`` (metres) and measure it exactly.
 
-    Give the obstacles with ``bounds`` (the map is built for this plan), or a map from
-    :func:`planner.build_map` to reuse it. ``algorithm`` is ``astar_apf``, ``astar`` or
-    ``apf`` (or ``astar_smooth``); ``config`` and ``apf`` carry the tuning and ``uav`` the
-    vehicle. ``deadline`` (else one of ``config.deadline_s`` from now) bounds the whole call,
-    checks and metrics included; past it the call raises :class:`planner.PlanningTimeoutError`,
-    and once it is cancelled :class:`planner.PlanningCancelledError`. The first call of a process
-    compiles the kernels first (:func:`warm_up`, seconds): a default deadline starts after that.
+    ``city`` is a map from :func:`planner.build_map` (built once, planned on many times).
+    ``algorithm`` is ``astar_apf``, ``astar`` or ``apf`` (or ``astar_smooth``); ``config``
+    carries the tuning and ``uav`` the vehicle. ``deadline`` (else one of ``config.deadline_s``
+    from now) bounds the whole call, checks and metrics included; past it the call raises
+    :class:`planner.PlanningTimeoutError`, and once it is cancelled
+    :class:`planner.PlanningCancelledError`. The first call of a process compiles the kernels
+    first (:func:`warm_up`, seconds): a default deadline starts after that.
 
     With ``uav.altitude`` (:class:`planner.core.config.AltitudeConfig`) and no moving obstacles
     the plan is at a level (:mod:`planner.static.levels`): over and under what the level
@@ -119,25 +102,26 @@ def plan(
     (:mod:`planner.problem.zone_times`). Without ``zones`` every zone holds at every time.
 
     >>> block = [(8, 4), (12, 4), (12, 16), (8, 16)]
-    >>> result = plan([block], (2, 10), (18, 10), bounds=(0, 0, 20, 20))
+    >>> from planner import build_map
+    >>> city = build_map([block], bounds=(0, 0, 20, 20))
+    >>> result = plan(city, (2, 10), (18, 10))
     >>> result.status.value, result.metrics.min_clearance_m >= 1.1
     ('reached', True)
     >>> round(float(result.times_s[-1] * 4.0), 6) == round(result.metrics.length_m, 6)
     True
-    >>> plan([block], (10, 10), (18, 10), bounds=(0, 0, 20, 20))
+    >>> plan(city, (10, 10), (18, 10))
     Traceback (most recent call last):
     ...
     planner.core.errors.PointInObstacleError: start (10, 10) is inside obstacle '0'
     """
+    if not isinstance(city, PlanningMap):
+        raise TypeError("plan() takes a map: build_map(obstacles, bounds=...), then plan on it")
     if not _KERNELS_READY.is_set():
         _warm_up()
     started = time.perf_counter()
     config = config or PlannerConfig()
-    if apf is not None:
-        config = replace(config, apf=apf)
     deadline = deadline if deadline is not None else Deadline.after(config.deadline_s)
     config = replace(config, algorithm=Algorithm(algorithm))
-    city = _as_map(obstacles_or_map, bounds, resolution)
     uav = uav or UAVConfig()
     movers = tracks_in_reach(moving_obstacles, uav.altitude)  # none: as without them
     call = _Call(city, start, goal, uav, config, deadline, movers, started)

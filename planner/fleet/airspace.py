@@ -99,8 +99,8 @@ def motion_of_plan(
 ) -> Motion:
     """A plan flown from ``departure_s``, holding at its goal for ``hold_s`` after arrival.
 
-    >>> from planner import plan
-    >>> result = plan([], (1, 1), (9, 1), bounds=(0, 0, 10, 10))
+    >>> from planner import build_map, plan
+    >>> result = plan(build_map([], bounds=(0, 0, 10, 10)), (1, 1), (9, 1))
     >>> motion = motion_of_plan("u", result, 100.0, 0.5, 0.6, hold_s=30.0)
     >>> motion.start_s, motion.end_s, motion.path.points[-1].tolist()
     (100.0, 132.0, [9.0, 1.0])

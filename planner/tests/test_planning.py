@@ -105,10 +105,11 @@ def test_pure_apf_reports_its_local_minimum(town):
     assert result.metrics.min_clearance_m >= 1.1
 
 
-def test_builds_the_map_from_obstacles_when_given_bounds():
-    result = plan(BLOCKS, (4.0, 4.0), (90.0, 92.0), bounds=(0, 0, 100, 100), algorithm="astar")
+def test_plans_on_a_built_map_and_says_so_when_given_obstacles():
+    city = build_map(BLOCKS, bounds=(0, 0, 100, 100))
+    result = plan(city, (4.0, 4.0), (90.0, 92.0), algorithm="astar")
     assert result.reached
-    with pytest.raises(InvalidMapError, match="bounds are required"):
+    with pytest.raises(TypeError, match="build_map"):
         plan(BLOCKS, (4.0, 4.0), (90.0, 92.0))
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from planner import TimedPath, plan
+from planner import TimedPath, build_map, plan
 from planner.fleet.airspace import (
     Motion,
     conflict_between,
@@ -95,7 +95,7 @@ def test_a_motion_as_a_track_for_another_uav():
 
 
 def test_a_plan_becomes_a_motion_that_holds_at_its_goal():
-    result = plan([], (1, 1), (9, 1), bounds=(0, 0, 10, 10))
+    result = plan(build_map([], bounds=(0, 0, 10, 10)), (1, 1), (9, 1))
     motion = motion_of_plan("u", result, 50.0, 0.5, 0.6, hold_s=10.0)
     assert motion.path.times_s.tolist() == [50.0, 52.0, 62.0]
     assert motion.path.points.tolist() == [[1, 1], [9, 1], [9, 1]]
