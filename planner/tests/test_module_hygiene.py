@@ -1,3 +1,5 @@
+"""Every planner module says what it is and never prints (its imports: lint-imports' contracts)."""
+
 import ast
 from pathlib import Path
 
@@ -5,7 +7,6 @@ import pytest
 
 PLANNER = Path(__file__).resolve().parents[1]
 TESTS = Path(__file__).resolve().parent
-FORBIDDEN = {"fastapi", "pydantic", "httpx", "matplotlib", "starlette", "uvicorn"}
 
 
 @pytest.mark.parametrize(
@@ -13,16 +14,9 @@ FORBIDDEN = {"fastapi", "pydantic", "httpx", "matplotlib", "starlette", "uvicorn
     sorted(p for p in PLANNER.rglob("*.py") if TESTS not in p.parents),
     ids=lambda p: str(p.relative_to(PLANNER)),
 )
-def test_planner_stays_free_of_web_and_plotting_and_never_prints(module):
+def test_a_planner_module_has_a_docstring_and_never_prints(module):
     tree = ast.parse(module.read_text())
     for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            names = [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            names = [node.module or ""]
-        else:
-            names = []
-        assert not {n.split(".")[0] for n in names} & FORBIDDEN, f"{module.name} imports {names}"
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
             assert node.func.id != "print", f"{module.name} prints"
     assert ast.get_docstring(tree), f"{module.name} has no module docstring"
