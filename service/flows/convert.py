@@ -25,6 +25,7 @@ from planner import (
     TimedPath,
     UAVConfig,
 )
+from service.flows.zone_views import file_zones_out
 from service.maps.cache import MapEntry
 from service.problems.errors import GeoreferenceNeededError
 from service.schemas import (
@@ -263,6 +264,7 @@ def map_summary(entry: MapEntry, map_id: str | None = None) -> MapSummary:
             IgnoredZone(file=i.file, identifier=i.identifier, reason=i.reason)
             for i in entry.ignored
         ],
+        file_zones=file_zones_out(entry),
         kind="city" if entry.is_city else "grid",
     )
 

@@ -149,6 +149,7 @@ def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLi
         counts[1],
         ignored=zones.ignored,
         ground_altitude_w84_m=ground,
+        file_zones=zones.zones,
     )
 
 
@@ -252,6 +253,7 @@ def _build_geojson(
         counts[1],
         ignored=zones.ignored,
         ground_altitude_w84_m=ground,
+        file_zones=zones.zones,
     )
 
 

@@ -19,7 +19,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from planner import Bounds, CityMap, Deadline, LocalFrame, PlanningMap, window_for
-from service.maps.zone_parts import Ignored
+from service.maps.zone_parts import FileZone, Ignored
 from service.problems.errors import MapMemoryFullError, NotOnCityMapError
 
 __all__ = ["MapCache", "MapEntry", "estimate_bytes"]
@@ -51,7 +51,8 @@ class MapEntry:
     ``geographic`` says whether requests on this map speak lon/lat (GeoJSON maps).
     ``document`` is the canonical JSON of the map as registered. ``city`` is a
     :class:`planner.CityMap` for a map past ``max_cells`` (its windows are counted in their own
-    budget), else the grid map. ``ignored`` names what of its zone files was left out.
+    budget), else the grid map. ``ignored`` names what of its zone files was left out, and
+    ``file_zones`` are the zones read from them (with their heights also on a city map).
     ``ground_altitude_w84_m`` is its ground's altitude above the WGS84 ellipsoid (F3548's W84
     altitudes are heights above ground plus it).
     """
@@ -65,6 +66,7 @@ class MapEntry:
     vertex_count: int
     ignored: tuple[Ignored, ...] = ()
     ground_altitude_w84_m: float = 0.0
+    file_zones: tuple[FileZone, ...] = ()
 
     @property
     def bounds(self) -> Bounds:

@@ -15,7 +15,7 @@ from typing import Any
 
 from planner import InvalidMapError, LocalFrame, Obstacle
 from service.maps.zone_formats import read_ed269, read_ed318
-from service.maps.zone_parts import Ignored, ZoneReading
+from service.maps.zone_parts import FileZone, Ignored, ZoneReading
 from service.schemas import ZoneFileIn
 
 __all__ = ["ZoneFiles", "read_zone_files", "zone_file_counts"]
@@ -27,8 +27,13 @@ _CIRCLE_SIDES = 64
 class ZoneFiles:
     """The no-fly zones of a map's zone files, and their elements left out."""
 
-    obstacles: tuple[Obstacle, ...] = ()
+    zones: tuple[FileZone, ...] = ()
     ignored: tuple[Ignored, ...] = ()
+
+    @property
+    def obstacles(self) -> tuple[Obstacle, ...]:
+        """The zones as the planner plans round them."""
+        return tuple(zone.zone for zone in self.zones)
 
 
 def _features(file: ZoneFileIn, index: int) -> list[Any]:
@@ -55,14 +60,14 @@ def read_zone_files(
             "zone_files need the map's georeference: give the local map its origin",
             obstacle_id="zone_files",
         )
-    obstacles: list[Obstacle] = []
+    zones: list[FileZone] = []
     ignored: list[Ignored] = []
     for index, file in enumerate(files):
         reader = read_ed318 if file.format == "ed318" else read_ed269
-        zones, left_out = reader(_features(file, index), ZoneReading(index, frame, ground_amsl_m))
-        obstacles += zones
+        read, left_out = reader(_features(file, index), ZoneReading(index, frame, ground_amsl_m))
+        zones += read
         ignored += left_out
-    return ZoneFiles(tuple(obstacles), tuple(ignored))
+    return ZoneFiles(tuple(zones), tuple(ignored))
 
 
 def _positions(value: Any) -> int:

@@ -22,8 +22,9 @@ from implicitdict import ImplicitDict
 from uas_standards import eurocae_ed269 as ed269
 from uas_standards import eurocae_ed318 as ed318
 
-from planner import ActivePeriod, Obstacle
+from planner import ActivePeriod
 from service.maps.zone_parts import (
+    FileZone,
     Ignored,
     Limit,
     Volume,
@@ -39,18 +40,19 @@ from service.maps.zone_parts import (
 
 __all__ = ["ZonesRead", "read_ed269", "read_ed318"]
 
-ZonesRead = tuple[list[Obstacle], list[Ignored]]
+ZonesRead = tuple[list[FileZone], list[Ignored]]
 
 
 @dataclass(frozen=True)
 class _Zone:
-    """One zone as read: its identifier, volumes, periods, authorisation, and a schedule seen."""
+    """One zone as read: identifier, volumes, periods, authorisation, a schedule seen, name."""
 
     identifier: str
     volumes: list[Volume]
     active: tuple[ActivePeriod, ...]
     authorization: str | None
     has_schedule: bool
+    name: str | None = None
 
 
 @dataclass(frozen=True)
@@ -72,7 +74,7 @@ def _name(raw: Any, fallback: str) -> str:
 
 
 def _read(features: Sequence[Any], reading: ZoneReading, fmt: _Format) -> ZonesRead:
-    obstacles: list[Obstacle] = []
+    zones: list[FileZone] = []
     ignored: list[Ignored] = []
     for index, raw in enumerate(features):
         name = _name(fmt.properties(raw), f"feature {index}")
@@ -86,11 +88,12 @@ def _read(features: Sequence[Any], reading: ZoneReading, fmt: _Format) -> ZonesR
         except ZoneNotReadError as left_out:
             ignored.append(Ignored(reading.file, name, left_out.reason))
             continue
-        obstacles += zone_obstacles(zone.identifier, zone.volumes, zone.active, zone.authorization)
+        obstacles = zone_obstacles(zone.identifier, zone.volumes, zone.active, zone.authorization)
+        zones += [FileZone(obstacle, reading.file, zone.name) for obstacle in obstacles]
         if zone.has_schedule:
             reason = "its daily schedule is not read: the zone holds throughout its period"
             ignored.append(Ignored(reading.file, zone.identifier, reason))
-    return obstacles, ignored
+    return zones, ignored
 
 
 def _periods(periods: Sequence[Any]) -> tuple[tuple[ActivePeriod, ...], bool]:
@@ -132,7 +135,8 @@ def _ed318_zone(parsed: tuple[ed318.UASZone | None, Any], reading: ZoneReading) 
     authorization = restricted(zone.type.value, zone.identifier)
     active, schedule = _periods(zone.limitedApplicability or [])
     volume = _ed318_volume(geometry, reading)
-    return _Zone(zone.identifier, [volume], active, authorization, schedule)
+    name = next((text.text for text in zone.name or () if text.text), None)
+    return _Zone(zone.identifier, [volume], active, authorization, schedule, name)
 
 
 def _ed318_volume(geometry: Any, reading: ZoneReading) -> Volume:
@@ -169,7 +173,7 @@ def _ed269_zone(zone: ed269.UASZoneVersion, reading: ZoneReading) -> _Zone:
     volumes = [_ed269_volume(volume, reading) for volume in zone.geometry]
     if not volumes:
         raise ZoneNotReadError("a zone without a volume")
-    return _Zone(zone.identifier, volumes, active, authorization, schedule)
+    return _Zone(zone.identifier, volumes, active, authorization, schedule, zone.name or None)
 
 
 def _ed269_volume(volume: ed269.UASZoneAirspaceVolume, reading: ZoneReading) -> Volume:

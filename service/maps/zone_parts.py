@@ -15,6 +15,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import datetime
+from typing import Literal
 
 import numpy as np
 import shapely
@@ -23,6 +24,7 @@ from planner import ActivePeriod, LocalFrame, Obstacle, ObstacleKind, ZoneCircle
 
 __all__ = [
     "FEET_M",
+    "FileZone",
     "Ignored",
     "Limit",
     "Volume",
@@ -47,6 +49,24 @@ class Ignored:
     file: int
     identifier: str
     reason: str
+
+
+@dataclass(frozen=True)
+class FileZone:
+    """A no-fly zone read from a zone file: the zone planned round, its file and its name.
+
+    Its restriction is the one its authorisation says: a zone that a flight's authorisation
+    lets it into is ``REQ_AUTHORIZATION`` (either spelling as published), else ``PROHIBITED``.
+    """
+
+    zone: Obstacle
+    file: int
+    name: str | None = None
+
+    @property
+    def restriction(self) -> Literal["PROHIBITED", "REQ_AUTHORIZATION"]:
+        """``PROHIBITED`` or ``REQ_AUTHORIZATION``: the two kinds read as no-fly zones."""
+        return "PROHIBITED" if self.zone.authorization is None else "REQ_AUTHORIZATION"
 
 
 @dataclass(frozen=True)

@@ -71,7 +71,7 @@ from service.schemas.streaming import (
 )
 from service.schemas.tracks import MovingObstacleIn, SeparationOut, TrackSample
 from service.schemas.tuning import AltitudeSettings, PlannerSettings, PlanUAVSettings, UAVSettings
-from service.schemas.zone_files import IgnoredZone, ZoneFileIn
+from service.schemas.zone_files import FileZoneOut, IgnoredZone, ZoneFileIn
 
 __all__ = [
     "DEMO_MAP_ID",
@@ -85,6 +85,7 @@ __all__ = [
     "DoneData",
     "Feature",
     "FieldError",
+    "FileZoneOut",
     "FlightMetrics",
     "FrameName",
     "GeoJSONMap",

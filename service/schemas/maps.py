@@ -22,6 +22,7 @@ from service.schemas.common import (
 from service.schemas.common import HeightAboveGround as Height
 from service.schemas.geojson import GeoJSONMap
 from service.schemas.zone_files import (
+    FileZoneOut,
     GroundHeight,
     IgnoredZone,
     ZoneFileIn,
@@ -250,6 +251,12 @@ class MapSummary(BaseModel):
     ignored: list[IgnoredZone] = Field(
         default_factory=list,
         description="What of the map's zone files was left out or read only in part, and why.",
+    )
+    file_zones: list[FileZoneOut] = Field(
+        default_factory=list,
+        description="The no-fly zones read from the map's zone files, in the map's frame, with "
+        "their restriction, floor, ceiling and periods (the map's own zones are in its "
+        "content).",
     )
     kind: Literal["grid", "city"] = Field(
         "grid",

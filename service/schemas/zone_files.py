@@ -12,7 +12,14 @@ from pydantic import BaseModel, Field
 
 from service.schemas.common import FreeJSON, Number, StrictModel
 
-__all__ = ["GroundHeight", "IgnoredZone", "ZoneFileIn"]
+__all__ = [
+    "FileZoneOut",
+    "GroundHeight",
+    "IgnoredZone",
+    "ZoneCircleOut",
+    "ZoneFileIn",
+    "ZonePeriodOut",
+]
 
 _ED318_EXAMPLE: dict[str, Any] = {
     "type": "FeatureCollection",
@@ -67,6 +74,58 @@ class IgnoredZone(BaseModel):
     file: int = Field(description="The zone file's index in zone_files.")
     identifier: str = Field(description="The zone's identifier (or its feature's index).")
     reason: str = Field(description="Why it is left out, or what of it is not read.")
+
+
+class ZoneCircleOut(BaseModel):
+    """The circle a zone was published as, in the map's frame."""
+
+    center: tuple[float, float] = Field(
+        description="[x, y] metres (local map) or [lon, lat] degrees (GeoJSON map).",
+        examples=[[50.0, 150.0]],
+    )
+    radius_m: float = Field(description="Its radius, metres.", examples=[15.0])
+
+
+class ZonePeriodOut(BaseModel):
+    """A period a zone file's zone holds in, as RFC 3339 instants in UTC."""
+
+    start: str | None = Field(
+        description="When it starts; null: it holds from any time before the end.",
+        examples=["2027-01-15T08:00:30Z"],
+    )
+    end: str | None = Field(
+        description="When it ends; null: without end.", examples=["2027-01-15T08:01:30Z"]
+    )
+
+
+class FileZoneOut(BaseModel):
+    """A no-fly zone read from one of the map's zone files, as the planner keeps out of it."""
+
+    id: str = Field(
+        description="The zone's identifier (identifier#k for the k-th volume of a zone with "
+        "several): what a plan's authorizations name.",
+        examples=["HH-R1"],
+    )
+    name: str | None = Field(None, description="Its published name, if any (the first text).")
+    file: int = Field(description="The zone file's index in zone_files.")
+    restriction: Literal["PROHIBITED", "REQ_AUTHORIZATION"] = Field(
+        description="PROHIBITED: it holds for every flight; REQ_AUTHORIZATION: for flights "
+        "that do not name it in their authorizations.",
+    )
+    floor_m: float = Field(description="Its floor, metres above ground.", examples=[60.0])
+    ceiling_m: float | None = Field(
+        description="Its ceiling, metres above ground; null: without end.", examples=[120.0]
+    )
+    active: list[ZonePeriodOut] | None = Field(
+        None, description="The periods it holds in; null: at every time."
+    )
+    circle: ZoneCircleOut | None = Field(
+        None, description="The circle it was published as, if one (polygons then contain it)."
+    )
+    polygons: list[list[list[tuple[float, float]]]] = Field(
+        description="The outline planned round: polygons, each its exterior ring then its "
+        "holes, in the map's frame (a circle as the 64-sided polygon that contains it)."
+    )
 
 
 def ground_field() -> Any:

@@ -1,7 +1,8 @@
 // Colours by height: an obstacle's heights read from its map, its style, its tooltip and the legend.
 // Buildings are coloured by their top, no-fly zones by their floor, in the same bands of height,
-// darker where more is in the way (a taller building, a lower floor); a building without a top is
-// a wall at every height; a zone with active periods is dashed.
+// darker where more is in the way (a taller building, a lower floor); a zone from the ground up has
+// a colour of its own, darkest; a building without a top is a wall at every height; a zone with
+// active periods is dashed.
 
 // The bands, metres above ground: [min, max) each, with a building's colour and a zone's.
 const BANDS = [
@@ -15,6 +16,7 @@ const BANDS = [
   { min: 120, max: Infinity, building: "#443983", zone: "#fde0d9" },
 ];
 const WALL = { colour: "#b9b4aa", outline: "#8c867b" }; // a building at every height (as before heights)
+const GROUND_ZONE = "#67000d"; // a zone whose floor is the ground
 const ZONE_OUTLINE = "#c5221f";
 const PERIODIC_DASH = "6 4";
 const LEVEL_HEIGHT_M = 3; // the service's default metres per building level
@@ -64,7 +66,7 @@ export function reaches(o, level) {
 // --- how an obstacle is drawn and named ------------------------------------------------------
 export function colourOf(o) {
   // buildings by their top, zones by their floor
-  if (o.kind === "no_fly") return bandOf(o.base).zone;
+  if (o.kind === "no_fly") return o.base > 0 ? bandOf(o.base).zone : GROUND_ZONE;
   return o.top === Infinity ? WALL.colour : bandOf(o.top).building;
 }
 
@@ -83,17 +85,29 @@ function instant(text) {
 }
 
 function when(period) {
-  // seconds after departure, or two instants in UTC (the day said once when it is one day)
+  // seconds after departure, or two instants in UTC (the day said once when it is one day; an
+  // open end, null, said as such)
   if (typeof period.start === "number") return `${period.start} s to ${period.end} s after departure`;
+  if (period.start === null || period.end === null) {
+    if (period.start === period.end) return "without start or end";
+    return period.start === null ? `until ${instant(period.end)} UTC` : `from ${instant(period.start)} UTC on`;
+  }
   const start = instant(period.start), end = instant(period.end);
   return start.slice(0, 10) === end.slice(0, 10) ? `${start} to ${end.slice(11)} UTC` : `${start} to ${end} UTC`;
 }
 
+function zoneName(o) {
+  // its id, and for a zone file's zone its name, restriction and file
+  if (o.file === undefined) return `no-fly zone ${o.id}`;
+  return `no-fly zone ${o.id}${o.name ? ` "${o.name}"` : ""} (${o.restriction}, zone file ${o.file})`;
+}
+
 export function describe(o) {
   if (o.kind === "no_fly") {
-    const extent = o.top === Infinity ? `from ${m(o.base)} up` : `from ${m(o.base)} to ${m(o.top)}`;
+    const floor = o.base > 0 ? m(o.base) : `${m(o.base)} (the ground)`;
+    const extent = o.top === Infinity ? `from ${floor} up` : `from ${floor} to ${m(o.top)}`;
     const hours = o.active ? `; active ${o.active.map(when).join(", ")}` : "; at every time";
-    return `no-fly zone ${o.id}: ${extent}${hours}`;
+    return `${zoneName(o)}: ${extent}${hours}`;
   }
   if (o.top === Infinity) return `building ${o.id}: a wall at every height`;
   return `building ${o.id}: top ${m(o.top)}${o.base > 0 ? `, underside ${m(o.base)}` : ""}`;
@@ -111,25 +125,26 @@ function swatch(colour, text, data = {}) {
   return item;
 }
 
-function row(kind, title, extra = []) {
+function row(kind, title, { first = [], last = [] } = {}) {
   const list = document.createElement("ul");
   list.dataset.kind = kind;
   const name = document.createElement("li");
   name.className = "title";
   name.textContent = title;
-  list.append(name);
+  list.append(name, ...first);
   for (const band of BANDS) {
     const text = band.max === Infinity ? `${band.min}+ m` : `${band.min}-${band.max}`;
     list.append(swatch(band[kind], text, { min: String(band.min), max: String(band.max) }));
   }
-  list.append(...extra);
+  list.append(...last);
   return list;
 }
 
 export function drawLegend(box) {
-  // a row of bands for buildings (by top, with the wall) and one for zones (by floor)
+  // a row of bands for buildings (by top, with the wall) and one for zones (by floor, the ground first)
   const wall = swatch(WALL.colour, "wall", { wall: "" });
+  const ground = swatch(GROUND_ZONE, "ground", { ground: "" });
   const note = document.createElement("p");
-  note.textContent = "Metres above ground; darker: more in the way; wall: a building without a height, at every height. Zones: red outline; dashed: only at times (hours in the tooltip).";
-  box.replaceChildren(row("building", "building top", [wall]), row("zone", "zone floor"), note);
+  note.textContent = "Metres above ground; darker: more in the way; wall: a building without a height, at every height. Zones: red outline; ground: from the ground up, the bands: a floor above the ground; dashed: only at times (hours in the tooltip, with a zone file's restriction).";
+  box.replaceChildren(row("building", "building top", { last: [wall] }), row("zone", "zone floor", { first: [ground] }), note);
 }

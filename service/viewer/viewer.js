@@ -1,18 +1,17 @@
-// skyroute viewer: draws a map coloured by height, plans between two clicked points, shows the
-// path, the compared baselines, the point of smallest clearance, the plan's height profile and
-// the metrics; plays a replanning run from the service's event stream. Plain JavaScript on
-// Leaflet; every request goes to this service.
+// skyroute viewer: draws a map coloured by height (with the zones of its zone files), plans
+// between two clicked points, shows the path, the compared baselines, the point of smallest
+// clearance, the plan's height profile and the metrics; plays a replanning run from the service's
+// event stream. Plain JavaScript on Leaflet; every request goes to this service.
 import { closestApproach } from "./approach.js";
 import { crossingsOf } from "./crossings.js";
+import { DRAW_ALL_UP_TO, drawInView, drawObstacle, withBoxes } from "./drawing.js";
 import { areaBounds, fromLatLng, obstacleRings, projection, toLatLng } from "./frame.js";
-import { describe, drawLegend, reaches, styleOf } from "./heights.js";
+import { drawLegend, reaches } from "./heights.js";
 import { COLOURS, figure, metricsTable } from "./metrics.js";
 import { alongPath, distanceTo, drawProfile, placeAt } from "./profile.js";
 import { replay } from "./replay.js";
 import { api, headers } from "./service.js";
-
-const DRAW_ALL_UP_TO = 5000; // obstacles drawn as SVG, all at once; past it (a city) a canvas of the view
-const MAX_DRAWN = 15000; // the most obstacles a city's view draws
+import { fileZones, zoneFileNotes } from "./zones.js";
 const $ = (id) => document.getElementById(id);
 const state = {
   leaflet: null, ref: null, doc: null, geographic: false, obstacles: [], drawn: 0, project: null,
@@ -37,19 +36,19 @@ function show(doc, ref, summary) {
   const crs = state.geographic ? L.CRS.EPSG3857 : L.CRS.Simple;
   const map = L.map("map", { crs, minZoom: -6, maxZoom: 22, zoomSnap: 0.25, attributionControl: false });
   state.leaflet = map;
-  const obstacles = obstacleRings(doc, state.geographic);
-  map.fitBounds(areaBounds(doc, obstacles, state.geographic), { padding: [12, 12] }); // a view before any layer
+  const own = obstacleRings(doc, state.geographic); // the map's extent: its zone files' zones do not widen it
+  map.fitBounds(areaBounds(doc, own, state.geographic), { padding: [12, 12] }); // a view before any layer
   if (!state.geographic) {
-    L.rectangle(areaBounds(doc, obstacles, state.geographic), { color: "#9aa0a6", weight: 1, fill: false, interactive: false }).addTo(map);
+    L.rectangle(areaBounds(doc, own, state.geographic), { color: "#9aa0a6", weight: 1, fill: false, interactive: false }).addTo(map);
   }
-  state.obstacles = obstacles.map(withBoxes);
+  state.obstacles = [...own, ...fileZones(summary)].map((o) => withBoxes(o, state.project));
   const drawn = L.featureGroup().addTo(map);
   state.drawnGroup = drawn;
-  if (obstacles.length <= DRAW_ALL_UP_TO) {
+  if (state.obstacles.length <= DRAW_ALL_UP_TO) {
     for (const o of state.obstacles) drawObstacle(o, drawn);
   } else { // a city: only what is in view, on one canvas, the smallest left out past a cap
     const renderer = L.canvas({ padding: 0.2 });
-    const redraw = () => drawInView(map, drawn, renderer);
+    const redraw = () => sayInView(drawInView(map, drawn, renderer, state.obstacles));
     map.on("moveend", redraw);
     redraw();
   }
@@ -60,48 +59,19 @@ function show(doc, ref, summary) {
   $("events").hidden = true;
   $("replay").disabled = true;
   clearProfile();
-  if (obstacles.length <= DRAW_ALL_UP_TO) say(`${obstacles.length} obstacles. Click a start, then a goal.${mapNotes()}`);
+  if (state.obstacles.length <= DRAW_ALL_UP_TO) say(`${state.obstacles.length} obstacles. Click a start, then a goal.${mapNotes()}`);
+}
+
+function sayInView({ drawn, left }) {
+  state.drawn = drawn;
+  say(`${state.obstacles.length} obstacles, ${drawn} drawn in view${left ? ` (${left} small ones left out: zoom in)` : ""}. Click a start, then a goal.${mapNotes()}`);
 }
 
 function mapNotes() {
-  // what the drawing does not show of what the service built from the map
-  const summary = state.summary || {}, notes = [];
-  const unseen = (summary.obstacle_count ?? state.obstacles.length) - state.obstacles.length;
-  if (unseen > 0 && state.doc.zone_files) notes.push(`${unseen} zones of its zone files are not drawn (the service does not return their shapes).`);
+  // what the service built from the map beyond what its content shows
+  const summary = state.summary || {}, notes = zoneFileNotes(summary);
   if (summary.kind === "city" && state.obstacles.some((o) => o.top !== Infinity || o.base > 0)) notes.push("A city map: planned flat, every obstacle a wall at every height (coloured by the heights it gives).");
   return notes.map((text) => ` ${text}`).join("");
-}
-
-function withBoxes(o) {
-  // the obstacle with its rings in metres and its box (metres and lat/lng), computed once
-  const metres = o.rings.map((ring) => ring.map(state.project.forward));
-  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
-  for (const [x, y] of metres[0]) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
-  const low = toLatLng(state.project.inverse([x0, y0])), high = toLatLng(state.project.inverse([x1, y1]));
-  return { ...o, metres, box: [x0, y0, x1, y1], latLngBox: L.latLngBounds(low, high) };
-}
-
-function drawObstacle(o, group, renderer) {
-  // buildings coloured by their top, zones by their floor (dashed: only at times); as SVG or canvas
-  const style = { ...styleOf(o), className: `sky-obstacle sky-${o.kind}${o.active ? " sky-periodic" : ""}` };
-  if (renderer) style.renderer = renderer;
-  const polygon = L.polygon(o.rings.map((ring) => ring.map(toLatLng)), style).bindTooltip(describe(o)).addTo(group);
-  polygon.obstacleId = o.id;
-  const element = polygon.getElement(); // SVG only: a canvas draws no element per obstacle
-  if (element) element.dataset.obstacleId = o.id;
-}
-
-function drawInView(map, group, renderer) {
-  // the obstacles whose box meets the view, largest first, at most MAX_DRAWN of them
-  group.clearLayers();
-  const view = map.getBounds();
-  const seen = state.obstacles.filter((o) => view.intersects(o.latLngBox));
-  const size = (o) => (o.box[2] - o.box[0]) * (o.box[3] - o.box[1]);
-  const shown = seen.length > MAX_DRAWN ? seen.sort((a, b) => size(b) - size(a)).slice(0, MAX_DRAWN) : seen;
-  for (const o of shown) drawObstacle(o, group, renderer);
-  state.drawn = shown.length;
-  const rest = seen.length - shown.length;
-  say(`${state.obstacles.length} obstacles, ${shown.length} drawn in view${rest ? ` (${rest} small ones left out: zoom in)` : ""}. Click a start, then a goal.${mapNotes()}`);
 }
 
 async function loadDemo() {

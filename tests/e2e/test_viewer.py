@@ -11,8 +11,14 @@ import json
 from pathlib import Path
 
 from tests.e2e.viewer_page import box, click_at, colour_for, legend, metrics_of, wall_colour
+from tests.e2e.zone_file_docs import circle, layer, origin, zone, zone_file
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+# what the canvas drew: each layer's obstacle, fill, dash and whether it is a circle
+DRAWN_LAYERS = """window.skyrouteViewer.state.drawnGroup.getLayers().map((l) => [l.obstacleId,
+    l.options.fillColor.toLowerCase(), l.options.dashArray, l instanceof L.Circle])"""
 
 
 def test_plan_on_the_demo_map_by_clicking(page, tmp_path):
@@ -78,8 +84,8 @@ def test_a_problem_is_shown_not_thrown(page):
 
 def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
     # 3 x 3 km (a city: 9,000,000 cells), 20,164 huts of 6 x 6 m on a 21 m pitch, a third of
-    # them without a height (walls), a third 6 m and a third 40 m high; a zone of hours far from
-    # the route
+    # them without a height (walls), a third 6 m and a third 40 m high; a zone of hours and a
+    # zone file's circle from 60 m, far from the route
     heights = {}
     huts = []
     for x in range(10, 2990, 21):
@@ -88,43 +94,46 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
             hut = {"id": name, "polygon": [[x, y], [x + 6, y], [x + 6, y + 6], [x, y + 6]]}
             huts.append(hut if height is None else {**hut, "height_m": height})
             heights[name] = height
-    zone = {
+    hours_zone = {
         "id": "zone",
         "kind": "no_fly",
         "polygon": box(2978, 2978, 2998, 2998),
         "floor_m": 30,
         "active": [{"start": 0, "end": 60}],
     }
+    published = circle((2950, 40), 20, layer(60, 120))
+    zones = [{"format": "ed318", "document": zone_file(zone("far", "PROHIBITED", published))}]
     city = tmp_path / "city.json"
-    city.write_text(json.dumps({"bounds": [0, 0, 3000, 3000], "obstacles": [*huts, zone]}))
+    document = {"bounds": [0, 0, 3000, 3000], "obstacles": [*huts, hours_zone]}
+    city.write_text(json.dumps({**document, "origin": origin(), "zone_files": zones}))
     page.wait_for_function("document.getElementById('status').textContent.includes('obstacles')")
     page.set_input_files("#upload", str(city))
     page.wait_for_function(
-        f"document.getElementById('status').textContent.startsWith('{len(huts) + 1} obstacles, ')"
+        f"document.getElementById('status').textContent.startsWith('{len(huts) + 2} obstacles, ')"
     )
     drawn = page.evaluate("window.skyrouteViewer.state.drawn")
     status = page.locator("#status").inner_text()
     assert 0 < drawn <= 15000 and "left out: zoom in" in status
     assert "A city map: planned flat, every obstacle a wall" in status
     assert page.locator("path.sky-obstacle").count() == 0  # one canvas, no SVG path per hut
-    # on the canvas too, each hut in its height's colour and the zone by its floor, dashed
-    buildings, zones = legend(page, "building"), legend(page, "zone")
-    layers = page.evaluate(
-        "window.skyrouteViewer.state.drawnGroup.getLayers()"
-        ".map((l) => [l.obstacleId, l.options.fillColor.toLowerCase(), l.options.dashArray])"
-    )
-    assert len(layers) == drawn
+    # on the canvas too, each hut in its height's colour and the zones by their floor, the one
+    # of hours dashed, the zone file's as its circle
+    buildings, floors = legend(page, "building"), legend(page, "zone")
+    layers = page.evaluate(DRAWN_LAYERS)
+    assert len(layers) == drawn and "far" in {name for name, *_ in layers}
     wall = wall_colour(page)
-    for name, fill, dash in layers:
+    for name, fill, dash, is_circle in layers:
         if name == "zone":
-            assert (fill, dash) == (colour_for(zones, 30), "6 4")
+            assert (fill, dash, is_circle) == (colour_for(floors, 30), "6 4", False)
+        elif name == "far":
+            assert (fill, dash, is_circle) == (colour_for(floors, 60), None, True)
         else:
             expected = wall if heights[name] is None else colour_for(buildings, heights[name])
-            assert (fill, dash) == (expected, None), name
-    assert {fill for _, fill, _ in layers} == {
+            assert (fill, dash, is_circle) == (expected, None, False), name
+    assert {fill for _, fill, _, _ in layers} == {
         wall,
         *(colour_for(buildings, h) for h in (6, 40)),
-        colour_for(zones, 30),
+        *(colour_for(floors, h) for h in (30, 60)),
     }
     click_at(page, (5, 5))
     click_at(page, (2000, 1500))
@@ -135,6 +144,7 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
     assert page.locator("#profile-note").inner_text().startswith("A flat plan")
     page.evaluate("window.skyrouteViewer.state.leaflet.setView([1500, 2000], 2)")  # zoomed in
     page.wait_for_function("window.skyrouteViewer.state.drawn < 1000")
+    assert "far" not in {name for name, *_ in page.evaluate(DRAWN_LAYERS)}  # out of view
     shot = tmp_path / "viewer-city.png"
     page.screenshot(path=str(shot))
     print(f"screenshot: {shot}")

@@ -15,9 +15,11 @@ from tests.e2e.viewer_page import (
     centre,
     colour_for,
     drawn,
+    ground_zone_colour,
     hover_at,
     legend,
     plan_by_clicking,
+    tooltip_says,
     upload,
     wall_colour,
 )
@@ -135,7 +137,8 @@ def test_buildings_by_their_top_and_zones_by_their_floor(page, tmp_path):
     assert drawn(page, "tower")["fill"] == colour_for(buildings, 50) != colour_for(buildings, 8)
     assert drawn(page, "wall")["fill"] == wall_colour(page)
     assert drawn(page, "high-zone") == {"fill": colour_for(zones, 60), "dash": None}
-    assert drawn(page, "timed-zone")["fill"] == colour_for(zones, 0) != colour_for(zones, 60)
+    ground = ground_zone_colour(page)  # a floor on the ground: a colour of its own
+    assert drawn(page, "timed-zone")["fill"] == ground not in {c for _, _, c in zones}
     assert drawn(page, "timed-zone")["dash"] and drawn(page, "hours-zone")["dash"]
     assert drawn(page, "hours-zone")["fill"] == colour_for(zones, 25)
     for name, says in [
@@ -145,12 +148,7 @@ def test_buildings_by_their_top_and_zones_by_their_floor(page, tmp_path):
         ("shed", "building shed: top 8 m"),
         ("wall", "a wall at every height"),
     ]:
-        page.hover(f'path.sky-obstacle[data-obstacle-id="{name}"]')
-        page.wait_for_function(
-            "(says) => [...document.querySelectorAll('.leaflet-tooltip')]"
-            ".some((t) => t.textContent.includes(says))",
-            arg=says,
-        )
+        tooltip_says(page, name, says)
 
 
 def _geo_box(lon: float, lat: float) -> list[list[list[float]]]:

@@ -79,6 +79,21 @@ def wall_colour(page) -> str:
     return page.get_attribute("#legend li[data-wall]", "data-colour").lower()
 
 
+def ground_zone_colour(page) -> str:
+    """The legend's colour of a zone from the ground up."""
+    return page.get_attribute("#legend li[data-ground]", "data-colour").lower()
+
+
+def tooltip_says(page, obstacle_id: str, says: str) -> None:
+    """Hover the obstacle's element; wait until a tooltip holds ``says``."""
+    page.hover(f'path.sky-obstacle[data-obstacle-id="{obstacle_id}"]')
+    page.wait_for_function(
+        "(says) => [...document.querySelectorAll('.leaflet-tooltip')]"
+        ".some((t) => t.textContent.includes(says))",
+        arg=says,
+    )
+
+
 def drawn(page, obstacle_id: str) -> dict[str, str | None]:
     """An SVG-drawn obstacle's fill and dash, read from its element."""
     element = page.locator(f'path.sky-obstacle[data-obstacle-id="{obstacle_id}"]')

@@ -1,0 +1,29 @@
+// The zones a map's zone files brought, read from the map's summary (POST /v1/maps, GET
+// /v1/maps/{id}: file_zones) as the viewer's obstacles: in the map's frame, with their floor,
+// ceiling, periods, restriction, name and file, and the circle a zone was published as.
+
+export function fileZones(summary) {
+  // [{id, kind, rings, base, top, active, circle, restriction, name, file}]: rings are every
+  // polygon's rings (read by the even-odd rule), a circle's the polygon planned round it
+  return ((summary && summary.file_zones) || []).map((zone) => ({
+    id: zone.id,
+    kind: "no_fly",
+    rings: zone.polygons.flat(),
+    base: zone.floor_m,
+    top: zone.ceiling_m ?? Infinity,
+    active: zone.active,
+    circle: zone.circle,
+    restriction: zone.restriction,
+    name: zone.name,
+    file: zone.file,
+  }));
+}
+
+export function zoneFileNotes(summary) {
+  // what the status line says of the map's zone files: zones drawn, elements left out
+  const drawn = ((summary && summary.file_zones) || []).length, left = ((summary && summary.ignored) || []).length;
+  if (!drawn && !left) return [];
+  const notes = drawn ? [`${drawn} of them from its zone files.`] : [];
+  if (left) notes.push(`${left} element${left === 1 ? "" : "s"} of its zone files left out or read in part (the map's ignored).`);
+  return notes;
+}
