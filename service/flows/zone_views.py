@@ -1,7 +1,9 @@
 """A map's zone-file zones as its summary shows them: in the map's frame, periods in UTC.
 
 A local map's zones are in its metres; a GeoJSON map's in lon/lat, as the map's own
-features are (a circle's centre too; its radius stays in metres). A period's open end is null.
+features are (a circle's centre too; its radius stays in metres). A circle is said as its
+centre and radius only (its 64-sided outline would be 65 positions an answer, from one
+published position and a radius). A period's open end is null.
 """
 
 from __future__ import annotations
@@ -47,15 +49,11 @@ def _lonlat(frame: LocalFrame, coords: np.ndarray) -> np.ndarray:
     return np.column_stack([lon, lat])
 
 
-def _polygons(geometry: shapely.Geometry, to_frame: _ToFrame) -> list[list[list[tuple]]]:
+def _polygons(geometry: shapely.Geometry, to_frame: _ToFrame) -> list[list[list[list[float]]]]:
     """Each polygon of ``geometry``: its exterior ring, then its holes, as positions."""
-    placed = shapely.transform(geometry, to_frame)
     return [
-        [
-            [(float(x), float(y)) for x, y in ring.coords]
-            for ring in (part.exterior, *part.interiors)
-        ]
-        for part in shapely.get_parts(placed)
+        [to_frame(shapely.get_coordinates(ring)).tolist() for ring in shapely.get_rings(part)]
+        for part in shapely.get_parts(geometry)
         if isinstance(part, shapely.Polygon)
     ]
 
@@ -79,7 +77,7 @@ def _zone_out(read: FileZone, to_frame: _ToFrame) -> FileZoneOut:
         ceiling_m=zone.top_m if math.isfinite(zone.top_m) else None,
         active=[_period(p) for p in zone.active] or None,
         circle=circle,
-        polygons=_polygons(zone.geometry, to_frame),
+        polygons=_polygons(zone.geometry, to_frame) if circle is None else None,
     )
 
 

@@ -1,4 +1,8 @@
-"""POST /v1/maps and GET /v1/maps/{map_id}: register a map once, plan on it many times."""
+"""POST /v1/maps and GET /v1/maps/{map_id}: register a map once, plan on it many times.
+
+Both answers are made on the planning thread, JSON included: a summary of many zone-file zones
+is megabytes of positions.
+"""
 
 from __future__ import annotations
 
@@ -6,8 +10,9 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Path, Request, Response
 
+from planner import Deadline
 from service.app import registry as maps
-from service.app.runtime import ApiKey, RuntimeDep, Tenant
+from service.app.runtime import ApiKey, Runtime, RuntimeDep, Tenant
 from service.app.validation import off_loop_validation
 from service.flows import convert
 from service.problems.openapi import problem_responses
@@ -47,6 +52,22 @@ _MAP_LINKS = {
 }
 
 
+def _registered(
+    runtime: Runtime, body: MapIn, tenant: str, deadline: Deadline
+) -> tuple[str, bool, bytes]:
+    """The map registered: its id, whether it was built now, and its summary's JSON."""
+    entry, built = maps.register_map(runtime, body, tenant, deadline)
+    return entry.map_id, built, convert.map_summary(entry).model_dump_json().encode()
+
+
+def _document(runtime: Runtime, map_id: str, deadline: Deadline) -> bytes:
+    """A registered map's summary and canonical content, as JSON."""
+    entry = maps.lookup_map(runtime, map_id, "map_id", deadline)
+    summary = convert.map_summary(entry, map_id).model_dump_json()
+    # The document is stored as canonical JSON: splice it in rather than parse it again.
+    return summary[:-1].encode() + b',"map":' + entry.document + b"}"
+
+
 @router.post(
     "/maps",
     status_code=201,
@@ -63,8 +84,8 @@ _MAP_LINKS = {
     },
 )
 async def register_map(
-    body: MapBody, runtime: RuntimeDep, request: Request, response: Response, tenant: Tenant
-) -> MapSummary:
+    body: MapBody, runtime: RuntimeDep, request: Request, tenant: Tenant
+) -> Response:
     """Build the map's grid and fields and keep them; the id is the hash of the canonical map.
 
     201 when built now, 200 when this process already had it. The canonical map goes to the
@@ -74,12 +95,12 @@ async def register_map(
     it for ``map_idle_expiry_s``.
     """
     deadline = runtime.work.deadline_for(request)
-    entry, built = await runtime.work.run(
-        request, deadline, lambda: maps.register_map(runtime, body, tenant, deadline)
+    map_id, built, content = await runtime.work.run(
+        request, deadline, _registered, runtime, body, tenant, deadline
     )
-    response.status_code = 201 if built else 200
-    response.headers["Location"] = f"/v1/maps/{entry.map_id}"
-    return convert.map_summary(entry)
+    headers = {"Location": f"/v1/maps/{map_id}"}
+    status = 201 if built else 200
+    return Response(content, status, headers, media_type="application/json")
 
 
 @router.get(
@@ -95,10 +116,5 @@ async def get_map(map_id: MapIdPath, runtime: RuntimeDep, request: Request) -> R
     as planning work (queue and deadline).
     """
     deadline = runtime.work.deadline_for(request)
-    entry = await runtime.work.run(
-        request, deadline, maps.lookup_map, runtime, map_id, "map_id", deadline
-    )
-    summary = convert.map_summary(entry, map_id).model_dump_json()
-    # The document is stored as canonical JSON: splice it in rather than parse it again.
-    content = summary[:-1].encode() + b',"map":' + entry.document + b"}"
+    content = await runtime.work.run(request, deadline, _document, runtime, map_id, deadline)
     return Response(content, media_type="application/json")

@@ -120,11 +120,14 @@ class FileZoneOut(BaseModel):
         None, description="The periods it holds in; null: at every time."
     )
     circle: ZoneCircleOut | None = Field(
-        None, description="The circle it was published as, if one (polygons then contain it)."
+        None,
+        description="The circle it was published as, if one: planned round as the 64-sided "
+        "polygon that contains it (polygons is then null).",
     )
-    polygons: list[list[list[tuple[float, float]]]] = Field(
-        description="The outline planned round: polygons, each its exterior ring then its "
-        "holes, in the map's frame (a circle as the 64-sided polygon that contains it)."
+    polygons: list[list[list[tuple[float, float]]]] | None = Field(
+        None,
+        description="The outline of a zone published as polygons: each its exterior ring then "
+        "its holes, in the map's frame; null for a circle.",
     )
 
 

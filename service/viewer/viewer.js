@@ -41,7 +41,7 @@ function show(doc, ref, summary) {
   if (!state.geographic) {
     L.rectangle(areaBounds(doc, own, state.geographic), { color: "#9aa0a6", weight: 1, fill: false, interactive: false }).addTo(map);
   }
-  state.obstacles = [...own, ...fileZones(summary)].map((o) => withBoxes(o, state.project));
+  state.obstacles = [...own, ...fileZones(summary, state.project)].map((o) => withBoxes(o, state.project));
   const drawn = L.featureGroup().addTo(map);
   state.drawnGroup = drawn;
   if (state.obstacles.length <= DRAW_ALL_UP_TO) {

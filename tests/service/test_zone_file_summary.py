@@ -8,12 +8,14 @@ frame (metres on a local map, lon/lat on a GeoJSON map), as the zone files' own 
 from __future__ import annotations
 
 import copy
+import threading
+from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 import shapely
 
 from tests.service.conftest import running
-from tests.service.test_zone_files import ED269, ED318, NORTH_CIRCLE, SOUTH, _map, _register
+from tests.service.test_zone_files import ED269, ED318, SOUTH, _map, _register
 
 FEET_M = 0.3048
 
@@ -46,7 +48,7 @@ def test_a_local_maps_zones_in_its_metres_with_their_terms(app):
     assert (north["floor_m"], north["ceiling_m"]) == (0, pytest.approx(400 * FEET_M))
     assert north["circle"]["center"] == pytest.approx([50, 150], abs=0.05)
     assert north["circle"]["radius_m"] == 15
-    assert _outline(north).contains(NORTH_CIRCLE.buffer(-0.05))  # what is planned round
+    assert north["polygons"] is None  # planned round as the polygon that contains the circle
     hours = zones["HH-T1"]  # 0 to 158 m AMSL over a ground at 8 m
     assert (hours["floor_m"], hours["ceiling_m"]) == (0, 150)
     assert hours["active"] == [{"start": "2027-01-15T08:00:30Z", "end": "2027-01-15T08:01:30Z"}]
@@ -101,3 +103,32 @@ def test_a_city_maps_summary_keeps_its_zones_heights(tmp_path):
 
 def test_a_map_without_zone_files_has_none(app):
     assert app.get("/v1/maps/demo").json()["file_zones"] == []
+
+
+@pytest.mark.parametrize("method", ["POST", "GET"])
+def test_the_summary_is_made_off_the_event_loop(make_client, monkeypatch, method):
+    # megabytes of zones' positions: while one summary is being made, the loop still answers
+    from service.flows import convert
+
+    made, answered = threading.Event(), threading.Event()
+    answered_while_made = []
+    real = convert.map_summary
+
+    def held(*args):
+        made.set()
+        answered_while_made.append(answered.wait(20))  # False: the loop was held too
+        return real(*args)
+
+    body = _map(("ed318", ED318))
+    with make_client() as client:
+        map_id = _register(client, body)["map_id"]
+        monkeypatch.setattr(convert, "map_summary", held)
+        call = {"POST": lambda: client.post("/v1/maps", json=body)}
+        call["GET"] = lambda: client.get(f"/v1/maps/{map_id}")
+        with ThreadPoolExecutor(1) as pool:
+            answer = pool.submit(call[method])
+            assert made.wait(20)
+            assert client.get("/livez").status_code == 200
+            answered.set()
+            assert answer.result(60).json()["file_zones"]
+    assert answered_while_made == [True]
