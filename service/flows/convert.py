@@ -26,6 +26,7 @@ from planner import (
     UAVConfig,
     ZoneTerms,
 )
+from service.flows.zone_views import file_zones_out
 from service.maps.cache import MapEntry
 from service.problems.errors import GeoreferenceNeededError
 from service.schemas import (
@@ -284,6 +285,7 @@ def map_summary(entry: MapEntry, map_id: str | None = None) -> MapSummary:
             IgnoredZone(file=i.file, identifier=i.identifier, reason=i.reason)
             for i in entry.ignored
         ],
+        file_zones=file_zones_out(entry),
         kind="city" if entry.is_city else "grid",
     )
 
