@@ -46,16 +46,23 @@ def compiled_kernels() -> None:
     planner.warm_up()
 
 
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Give each schemathesis item its operation in its node id (``test[POST /v1/plan]``).
+# The files that take longest (a minute or more on one worker) run first, so that the two
+# workers of pytest-xdist finish together instead of one waiting for the other's last file.
+LONGEST_FIRST = ("tests/service/test_schema_properties.py", "tests/bench/test_taut_ab.py")
 
-    schemathesis names its items so but leaves them all the test function's node id, and
-    pytest-xdist keeps one item per node id: the other operations would silently not run.
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The longest files first; each schemathesis item gets its operation in its node id.
+
+    schemathesis names its items ``test[POST /v1/plan]`` but leaves them all the test
+    function's node id, and pytest-xdist keeps one item per node id: the other operations
+    would silently not run.
     """
     for item in items:
         label = getattr(item, "operation_label", None)
         if label and not item.nodeid.endswith("]"):
             _rename(item, f"{item.nodeid}[{label}]")
+    items.sort(key=lambda item: item.nodeid.split("::")[0] not in LONGEST_FIRST)
 
 
 def _rename(item: pytest.Item, nodeid: str) -> None:
