@@ -26,7 +26,7 @@ from service.flows.intent_conflicts import Met, conflict_error, conflicts_of, vo
 from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.intent_making import SentFlight, flight_of, new_intent_id, new_ovn
 from service.flows.intent_views import airspace_of, response_of
-from service.flows.suggestions import suggestion_for
+from service.flows.suggestions import Refusal, suggestion_for
 from service.flows.utm_wire import area_of_interest
 from service.maps.cache import MapEntry
 from service.problems.errors import UnknownIntentError
@@ -85,8 +85,9 @@ def accept_intent(
         runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
         field = "waypoints" if body.waypoints is not None else "extents"
         error = conflict_error(tenant, intent, found[0], field)
+        refusal = Refusal(body, intent, tenant)
         error.suggestion, error.suggestion_reason = suggestion_for(
-            runtime, entry, body, intent, tenant, arrived_at
+            runtime, entry, refusal, arrived_at
         )
         raise error
     remember(runtime, entry, record, intent)

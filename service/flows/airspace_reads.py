@@ -14,7 +14,7 @@ import logging
 import threading
 from collections import OrderedDict
 from collections.abc import Hashable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -142,6 +142,10 @@ class TenantView:
             return intent.intent_id
         before = sum(1 for other in self.others if _listed(other) < _listed(intent))
         return _RESERVED.format(before + 1)
+
+    def without(self, intent_id: str) -> TenantView:
+        """The same airspace but for the tenant's own intent ``intent_id`` (being replaced)."""
+        return replace(self, own=tuple(i for i in self.own if i.intent_id != intent_id))
 
     @cached_property
     def _extents(self) -> np.ndarray:

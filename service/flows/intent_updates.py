@@ -21,6 +21,7 @@ from service.flows.intent_documents import StoredIntent, record_of, store_ovn
 from service.flows.intent_making import flight_of
 from service.flows.intent_states import OFF_NOMINAL, next_version
 from service.flows.intent_views import response_of
+from service.flows.suggestions import Refusal, suggestion_for
 from service.maps.cache import MapEntry
 from service.problems.errors import UnknownIntentError
 from service.problems.intent_errors import StaleOvnError
@@ -55,9 +56,19 @@ def _check_ovn(runtime: Runtime, entry: MapEntry, intent: StoredIntent, ovn: str
 
 
 def change_intent(
-    runtime: Runtime, map_id: str, intent_id: str, body: IntentChange, tenant: str
+    runtime: Runtime,
+    map_id: str,
+    intent_id: str,
+    body: IntentChange,
+    tenant: str,
+    arrived_at: float,
 ) -> IntentResponse:
-    """The tenant's intent changed as ``body`` asks, if its OVN is still ``body.ovn``."""
+    """The tenant's intent changed as ``body`` asks, if its OVN is still ``body.ovn``.
+
+    A conflict is refused with the way out, as an accept's is (:mod:`service.flows.suggestions`:
+    planned by the deadline counted from ``arrived_at``, ``time.monotonic``): the change to
+    ``PUT`` instead, with the same OVN (the refusal leaves the intent as it was).
+    """
     entry = lookup_map(runtime, map_id)
     now = runtime.clock.unix_s()
     view = airspace_view(runtime, entry, tenant)
@@ -77,7 +88,12 @@ def change_intent(
     if done.outcome == "conflict":
         runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
         field = "waypoints" if body.waypoints is not None else "extents"
-        raise conflict_error(tenant, changed, found[0], field)
+        error = conflict_error(tenant, changed, found[0], field)
+        refusal = Refusal(body, changed, tenant)
+        error.suggestion, error.suggestion_reason = suggestion_for(
+            runtime, entry, refusal, arrived_at
+        )
+        raise error
     runtime.metrics.intents.labels(tenant=tenant, outcome="changed").inc()
     _log.info(
         "tenant %s changed intent %s on map %s to version %d (%s)",

@@ -56,7 +56,13 @@ other's, exactly in 4D: outlines within 1 cm, altitude bands and time windows ov
 intent is refused (409 ``intent_conflict``) only by an active intent of equal or higher
 priority; a lower one it meets is accepted over, and that one's ``GET`` lists the conflict.
 The refusal names the intent met (``intent_id``) when it is the caller's own; another
-tenant's is not named. Waypoints are made into volumes (each stretch buffered by the radius,
+tenant's is not named. A refusal of waypoints carries a ``suggestion``: the same mission
+planned to clear the airspace, as the body to send instead (a POST's to POST; a PUT's to PUT
+to its ``intent_id``, with the ``ovn`` the refused PUT presented: a refusal leaves the intent's
+ovn as it was); sent at once it is accepted unless the airspace changed meanwhile. Without one
+(extents, a change of state or priority alone, no plan by the service's
+``intent_suggestion_deadline_s``, a busy service) it is null and ``suggestion_reason`` says
+why. Waypoints are made into volumes (each stretch buffered by the radius,
 safety distance and the service's position uncertainty, its heights widened by the vertical
 uncertainty, its window by the time uncertainty); extents are F3548 Volume4D (on a
 georeferenced map: else 422 ``format_needs_georeference``), 422 ``invalid_volume`` when their
@@ -169,8 +175,10 @@ async def change_intent(
     runtime: RuntimeDep,
     tenant: Tenant,
 ) -> IntentResponse:
-    """Change the caller's intent if its ovn is still ``body.ovn``."""
-    return await runtime.run(intent_updates.change_intent, runtime, map_id, intent_id, body, tenant)
+    """Change the caller's intent if its ovn is still ``body.ovn`` (a conflict: a suggestion)."""
+    arrived_at = time.monotonic()  # the suggestion's deadline counts from here
+    change = intent_updates.change_intent
+    return await runtime.run(change, runtime, map_id, intent_id, body, tenant, arrived_at)
 
 
 @router.delete(

@@ -49,8 +49,10 @@ class Problem(BaseModel):
     suggestion: IntentSuggestion | None = Field(
         None,
         description="intent_conflict: the refused mission planned to clear the airspace, ready "
-        "to post; null (with suggestion_reason) when there is none: an intent sent as "
-        "extents, or no plan found within the service's intent_suggestion_deadline_s.",
+        "to POST (a refused POST) or PUT (a refused PUT, to its intent_id, with the same ovn); "
+        "null (with suggestion_reason) when there is none: an intent or change sent as "
+        "extents, a change of state or priority alone, or no plan found within the service's "
+        "intent_suggestion_deadline_s.",
     )
     suggestion_reason: str | None = Field(
         None, description="intent_conflict: why there is no suggestion (suggestion is null)."

@@ -1,10 +1,10 @@
-"""A refused intent's way out, as the 409 carries it: the intent to post instead, and its cost."""
+"""A refused intent's way out, as the 409 carries it: the body to send instead, and its cost."""
 
 from __future__ import annotations
 
 from pydantic import BaseModel, Field
 
-from service.schemas.airspace import IntentRequest
+from service.schemas.airspace import IntentChange, IntentRequest
 from service.schemas.utm import Volume4D
 
 __all__ = ["IntentSuggestion"]
@@ -13,9 +13,17 @@ __all__ = ["IntentSuggestion"]
 class IntentSuggestion(BaseModel):
     """The refused mission (first waypoint to last, same vehicle) planned to clear the airspace."""
 
-    body: IntentRequest = Field(
-        description="The intent to post (waypoints with z, departure_at, uav, state, priority): "
-        "accepted when posted at once, unless the airspace changed meanwhile."
+    body: IntentRequest | IntentChange = Field(
+        description="What to send instead (waypoints with z, departure_at, uav, and the state "
+        "and priority as the refused body gave them): a refused POST's intent, to POST; a "
+        "refused PUT's change, to PUT to intent_id, with the ovn that PUT presented (the "
+        "intent's current one: a refusal leaves it as it was). Accepted when sent at once, "
+        "unless the airspace (or the intent) changed meanwhile."
+    )
+    intent_id: str | None = Field(
+        None,
+        description="A refused PUT's intent: PUT body to .../intents/{intent_id}. Absent for a "
+        "refused POST (POST body to .../intents).",
     )
     extents: list[Volume4D] | None = Field(
         None,

@@ -138,6 +138,18 @@ def store_spec(request: pytest.FixtureRequest, tmp_path: Path) -> StoreSpec:
 
 
 @pytest.fixture
+def store_settings(store_spec: StoreSpec, tmp_path: Path) -> dict[str, Any]:
+    """The app's settings for a store of each kind (redis: the session's server).
+
+    The redis server is shared by every test of the session, so a test on it needs a map of its
+    own (an obstacle of a fresh id) to begin with an empty airspace.
+    """
+    if store_spec.kind == "sqlite":
+        return {"state_dir": tmp_path}
+    return {"state_dir": tmp_path, "redis_url": store_spec.url}
+
+
+@pytest.fixture
 def new_store(store_spec: StoreSpec) -> Iterator[StoreFactory]:
     """Opens connections to one fresh store (several of them act like several processes)."""
     opened: list[StateStore] = []
