@@ -140,8 +140,15 @@ def suggestion_of(refusal: Refusal) -> Suggestion:
 
 
 def post_suggestion_call(map_id: str, refusal: Refusal) -> Call[Intent]:
-    """``POST .../intents`` with a refusal's suggestion, its body as the service wrote it."""
-    body = json_copy(suggestion_of(refusal).body)
+    """A refusal's suggestion sent, its body as the service wrote it.
+
+    ``POST .../intents`` for a refused creation; ``PUT .../intents/{intent_id}`` for a refused
+    update (its ``intent_id``; the body carries the ovn the update presented).
+    """
+    suggestion = suggestion_of(refusal)
+    body = json_copy(suggestion.body)
+    if suggestion.intent_id is not None:
+        return Call("PUT", _intent_path(map_id, suggestion.intent_id), _read_intent, body)
     return Call("POST", _intents_path(map_id), _read_intent, body)
 
 
@@ -163,7 +170,9 @@ def update_intent_call(map_id: str, intent_id: str, ovn: str, **changes: Any) ->
     """``PUT .../intents/{intent_id}`` (changes: those of :func:`change_body`).
 
     409 ``stale_ovn`` (``problem.current_version``) when ``ovn`` is not current, 409
-    ``invalid_state_transition`` for a state change F3548 does not allow.
+    ``invalid_state_transition`` for a state change F3548 does not allow, 409
+    ``intent_conflict`` (with ``problem.suggestion``, for :func:`post_suggestion_call`) for a
+    conflict.
     """
     body = change_body(ovn, **changes)
     return Call("PUT", _intent_path(map_id, intent_id), _read_intent, body)

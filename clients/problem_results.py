@@ -34,19 +34,22 @@ class FieldError:
 
 @dataclass(frozen=True)
 class Suggestion:
-    """A refused intent's way out (409 ``intent_conflict``): the intent to post instead.
+    """A refused intent's way out (409 ``intent_conflict``): the body to send instead.
 
     ``body`` is the intent as the service wrote it (waypoints with ``z``, ``departure_at``,
-    ``uav``, ``state``, ``priority``): posted at once (:meth:`SkyrouteClient.post_suggestion
-    <clients.SkyrouteClient.post_suggestion>`) it is accepted unless the airspace changed
-    meanwhile. ``extents`` are the F3548 volumes it makes (None on a map without a
-    georeference); ``later_s`` is how much later than the refused intent it arrives.
+    ``uav``, and ``state`` and ``priority`` as the refused body gave them): sent at once
+    (:meth:`SkyrouteClient.post_suggestion <clients.SkyrouteClient.post_suggestion>`) it is
+    accepted unless the airspace changed meanwhile. A refused update's suggestion is a change
+    of ``intent_id`` (None for a refused creation) with the ``ovn`` the update presented: the
+    intent's current one, which a refusal leaves as it was. ``extents`` are the F3548 volumes
+    it makes (None on a map without a georeference); ``later_s`` is how much later than the
+    refused intent it arrives.
 
     >>> s = Suggestion.from_json({"body": {"waypoints": [{"x": 1, "y": 2, "z": 30, "t": 0}],
     ...     "departure_at": 100.0}, "extents": None, "reserved_area_time_m2s": 5.0,
     ...     "arrival_at": 160.0, "later_s": 12.0, "planning_ms": 40.0})
-    >>> s.waypoints, s.departure_at, s.later_s
-    ((Waypoint(x=1.0, y=2.0, t_s=0.0, z_m=30.0),), 100.0, 12.0)
+    >>> s.waypoints, s.departure_at, s.later_s, s.intent_id, s.ovn
+    ((Waypoint(x=1.0, y=2.0, t_s=0.0, z_m=30.0),), 100.0, 12.0, None, None)
     """
 
     body: Mapping[str, Any]
@@ -55,6 +58,13 @@ class Suggestion:
     arrival_at: float
     later_s: float
     planning_ms: float = 0.0
+    intent_id: str | None = None
+
+    @property
+    def ovn(self) -> str | None:
+        """The ovn a refused update's suggestion presents (its body's), None for a creation's."""
+        ovn = self.body.get("ovn")
+        return None if ovn is None else str(ovn)
 
     @property
     def waypoints(self) -> tuple[Waypoint, ...]:
@@ -76,6 +86,7 @@ class Suggestion:
             arrival_at=float(data["arrival_at"]),
             later_s=float(data["later_s"]),
             planning_ms=float(data.get("planning_ms") or 0.0),
+            intent_id=data.get("intent_id"),
         )
 
 

@@ -169,8 +169,10 @@ class SkyrouteClient(BaseClient):
         return self.send(create_intent_call(map_id, waypoints, **options))
 
     def post_suggestion(self, map_id: str, refusal: Refusal) -> Intent:
-        """Post the suggestion of a refusal (an ``IntentConflictError``, its problem, or it).
+        """Send the suggestion of a refusal (an ``IntentConflictError``, its problem, or it).
 
+        A refused creation's is posted as a new intent; a refused update's is PUT to the same
+        intent (``suggestion.intent_id``) with the ovn the update presented, still current.
         ``ValueError`` when the refusal has none (``problem.suggestion_reason`` says why).
         """
         return self.send(post_suggestion_call(map_id, refusal))
@@ -185,7 +187,9 @@ class SkyrouteClient(BaseClient):
         ``changes``: ``waypoints`` (or a plan) or ``extents``, ``uav``, ``departure_at``,
         ``state`` (Accepted -> Activated; Activated <-> Nonconforming; Activated or
         Nonconforming -> Contingent) and ``priority``. A stale ovn raises
-        :class:`~clients.errors.StaleOvnError` (``.problem.current_version``).
+        :class:`~clients.errors.StaleOvnError` (``.problem.current_version``); a conflict
+        :class:`~clients.errors.IntentConflictError`, whose ``.problem.suggestion`` (new
+        waypoints only) is the change to make instead (:meth:`post_suggestion`).
         """
         return self.send(update_intent_call(map_id, intent_id, ovn, **changes))
 

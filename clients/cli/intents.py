@@ -6,13 +6,15 @@ waypoints), ``--waypoints`` (a JSON list of ``{"x", "y", "t"}``, ``z`` optional)
 ``--extents`` (a JSON list of ASTM F3548 Volume4D, or one); ``query --area`` takes one
 Volume4D. Each prints a short table or block, or the client's typed answer as JSON with
 ``--json``. A change and a deletion need the intent's current ``--ovn`` (``show`` prints it);
-``create --take-suggestion`` posts the refusal's suggestion when the intent is refused.
+``create --take-suggestion`` posts the refusal's suggestion when the intent is refused, and
+``update --take-suggestion`` makes the suggested change when the change is refused.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -79,6 +81,9 @@ def add_parser(commands: Any) -> None:
     changed.add_argument("--ovn", required=True, help="the intent's current ovn")
     _flight_arguments(changed)
     changed.add_argument("--state", choices=_STATES, help="the new state")
+    changed.add_argument(
+        "--take-suggestion", action="store_true", help="if refused, make the suggested change"
+    )
     changed.set_defaults(command=_update)
     deleted = actions.add_parser("delete", help="release an intent")
     _common(deleted, intent=True)
@@ -156,25 +161,33 @@ def _show(args: argparse.Namespace) -> int:
     )
 
 
+def _or_suggestion(
+    args: argparse.Namespace, client: SkyrouteClient, map_id: str, send: Callable[[], Intent]
+) -> Intent:
+    """``send()``, or with ``--take-suggestion`` the refusal's suggestion sent instead."""
+    try:
+        return send()
+    except IntentConflictError as refused:
+        suggestion = refused.problem.suggestion
+        if not args.take_suggestion or suggestion is None:
+            raise
+        how = "posting" if suggestion.intent_id is None else "making the change of"
+        print(
+            f"skyroute: refused ({refused.problem.detail}); {how} the suggestion, "
+            f"arriving {suggestion.later_s:+.1f} s",
+            file=sys.stderr,
+        )
+        return client.post_suggestion(map_id, refused)
+
+
 def _create(args: argparse.Namespace) -> int:
     options = flight_options(args)
     if "waypoints" not in options and "extents" not in options:
         raise CliError("give the flight: --plan, --waypoints or --extents", 2)
 
     def work(client: SkyrouteClient, map_id: str) -> int:
-        try:
-            intent = client.create_intent(map_id, **options)
-        except IntentConflictError as refused:
-            if not args.take_suggestion or refused.problem.suggestion is None:
-                raise
-            later = refused.problem.suggestion.later_s
-            print(
-                f"skyroute: refused ({refused.problem.detail}); posting the suggestion, "
-                f"arriving {later:+.1f} s",
-                file=sys.stderr,
-            )
-            intent = client.post_suggestion(map_id, refused)
-        return _print_intent(args, intent)
+        made = _or_suggestion(args, client, map_id, lambda: client.create_intent(map_id, **options))
+        return _print_intent(args, made)
 
     return _run(args, work)
 
@@ -183,8 +196,10 @@ def _update(args: argparse.Namespace) -> int:
     options = flight_options(args)
 
     def work(client: SkyrouteClient, map_id: str) -> int:
-        changed = client.update_intent(map_id, args.intent_id, args.ovn, **options)
-        return _print_intent(args, changed)
+        def change() -> Intent:
+            return client.update_intent(map_id, args.intent_id, args.ovn, **options)
+
+        return _print_intent(args, _or_suggestion(args, client, map_id, change))
 
     return _run(args, work)
 

@@ -223,6 +223,37 @@ def test_a_refused_plan_gets_a_suggestion_that_is_accepted_when_posted(client):
     assert {i.intent_id for i in client.list_intents(map_id)} == {first.intent_id, taken.intent_id}
 
 
+def test_a_refused_updates_suggestion_is_put_to_its_intent_with_its_ovn():
+    change = {**REFUSAL["suggestion"]["body"], "ovn": "ovn-7"}
+    sent = {**REFUSAL["suggestion"], "body": change, "intent_id": "b/2"}
+    problem = Problem.from_json({**REFUSAL, "suggestion": sent})
+    assert problem.suggestion is not None and problem.suggestion.ovn == "ovn-7"
+    call = post_suggestion_call("m1", problem)
+    assert (call.method, call.path) == ("PUT", "/v1/airspace/m1/intents/b%2F2")
+    assert call.body == change
+
+
+def test_a_refused_update_gets_a_suggestion_that_is_accepted_when_put(client):
+    map_id = client.register_map(_map()).map_id
+    route = client.plan((10, 60), (190, 60), map_id=map_id, algorithm="astar")
+    first = client.create_intent(map_id, route)
+    aside = client.plan((10, 20), (190, 20), map_id=map_id, algorithm="astar")
+    mine = client.create_intent(map_id, aside, departure_at=first.departure_at)
+    with pytest.raises(e.IntentConflictError) as refused:  # onto the first one's route
+        client.update_intent(
+            map_id, mine.intent_id, mine.ovn, waypoints=route, departure_at=first.departure_at
+        )
+    suggestion = refused.value.problem.suggestion
+    assert suggestion is not None, refused.value.problem.suggestion_reason
+    assert suggestion.intent_id == mine.intent_id and suggestion.ovn == mine.ovn
+    ends = suggestion.waypoints[0], suggestion.waypoints[-1]
+    assert [(w.x, w.y) for w in ends] == [(10, 60), (190, 60)]  # the update's mission
+    changed = client.post_suggestion(map_id, refused.value)
+    assert (changed.intent_id, changed.version) == (mine.intent_id, mine.version + 1)
+    assert changed.waypoints == suggestion.waypoints and changed.ovn != mine.ovn
+    assert {i.intent_id for i in client.list_intents(map_id)} == {first.intent_id, mine.intent_id}
+
+
 def test_a_reserved_fleet_keeps_every_plan_as_an_intent(client):
     map_id = client.register_map(_map()).map_id
     crossing = [Mission("a", (10, 100), (190, 100)), Mission("b", (100, 10), (100, 190))]

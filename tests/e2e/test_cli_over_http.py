@@ -14,6 +14,7 @@ import shutil
 import subprocess
 import sys
 import time
+import uuid
 from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
@@ -184,3 +185,33 @@ def test_the_client_alone_keeps_intents_with_url(client_alone, server, tmp_path)
     assert gone.returncode == 0 and gone.stdout.strip() == f"deleted {intent_id}"
     empty = client_alone("intents", "list", map_id, "--url", server)
     assert empty.stdout.splitlines()[1:] == []
+
+
+def test_a_refused_update_takes_its_suggestion_with_url(server, capsys, tmp_path):
+    def skyroute(*argv: str | Path) -> tuple[int, str, str]:
+        code = main([*(str(part) for part in argv), "--url", server])
+        captured = capsys.readouterr()
+        return code, captured.out, captured.err
+
+    square = tmp_path / "square.json"  # a map of this test alone: its airspace starts empty
+    corner = {"id": uuid.uuid4().hex, "polygon": [[0, 0], [1, 0], [1, 1], [0, 1]]}
+    square.write_text(json.dumps({"bounds": [0, 0, 200, 200], "obstacles": [corner]}))
+    east, aside = tmp_path / "east.json", tmp_path / "aside.json"
+    east.write_text(json.dumps([{"x": 5, "y": 100, "t": 0}, {"x": 195, "y": 100, "t": 19}]))
+    aside.write_text(json.dumps([{"x": 5, "y": 20, "t": 0}, {"x": 195, "y": 20, "t": 19}]))
+    departure = ["--departure-at", str(round(time.time()) + 60), "--json"]
+    code, out, err = skyroute("intents", "create", square, "--waypoints", east, *departure)
+    assert code == 0, err
+    map_id = json.loads(out)["map_id"]
+    code, out, err = skyroute("intents", "create", map_id, "--waypoints", aside, *departure)
+    assert code == 0, err
+    mine = json.loads(out)
+    onto_east = ["intents", "update", map_id, mine["intent_id"], "--ovn", mine["ovn"]]
+    onto_east += ["--waypoints", east, *departure]
+    code, out, err = skyroute(*onto_east)
+    assert code == 4 and "(intent_conflict)" in err and out == ""
+    code, out, err = skyroute(*onto_east, "--take-suggestion")
+    assert code == 0 and "making the change of the suggestion" in err, err
+    changed = json.loads(out)
+    assert (changed["intent_id"], changed["version"]) == (mine["intent_id"], 2)
+    assert {point["z_m"] for point in changed["waypoints"]} == {45.0}  # the level above east's
