@@ -1,9 +1,9 @@
 """Refused intents answered with a plan, on Hamburg 1 km2: is the suggestion taken, how late is it.
 
-Hand-run: ``python -m bench.suites.utm_suggestions [--fleet 50] [--missions 120]``. The service
-runs in-process (``fastapi.testclient``) on a fresh embedded store, its airspace clock held
-still (so no intent expires while the bench runs; deadlines are wall-clock as always), the
-map registered as a local map with its origin (so volumes are F3548 WGS84).
+Hand-run: ``python -m bench.suites.utm_suggestions [--fleet 50] [--missions 120] [--updates]``.
+The service runs in-process (``fastapi.testclient``) on a fresh embedded store, its airspace
+clock held still (so no intent expires while the bench runs; deadlines are wall-clock as
+always), the map registered as a local map with its origin (so volumes are F3548 WGS84).
 
 1. **The airspace.** The 50 crossing missions of :mod:`bench.suites.fleet` (eight depots on a
    ring, departures within 60 s) are planned one by one with ``"deconflict": true`` and each
@@ -12,13 +12,16 @@ map registered as a local map with its origin (so volumes are F3548 WGS84).
 2. **The refusals.** ``--missions`` other random missions (seeded start-goal pairs of the same
    map, departures within 120 s of the fleet's first) are planned alone (no deconflict) and
    posted; each refused one's ``suggestion.body`` is posted at once (the suggestion may be at
-   another cruise level: the solo plans are all at 30 m).
+   another cruise level: the solo plans are all at 30 m). With ``--updates`` each is instead
+   the change (``PUT`` with its ovn) of an intent of the same path held a day or more ahead,
+   and a refused change's suggestion is PUT to that intent at once.
 
 Reported: refused count, suggestions accepted (target >= 99 %), the median and p90 of
 (the suggested arrival - the refused departure) / (the refused arrival - the refused
 departure) - 1 (target median <= 15 %: the delay as a share of the refused flight, a later
 departure counted in), the suggestion's planning time (the 409's ``planning_ms``) and the
-refused POST's wall time, and why any refusal had no suggestion.
+refused request's wall time (a POST, or a PUT with ``--updates``), and why any refusal had
+no suggestion.
 """
 
 from __future__ import annotations
@@ -48,6 +51,8 @@ __all__ = ["SuggestionRow", "run"]
 NOW = 1_800_000_000.0  # the airspace clock, held still
 FIRST_DEPARTURE_S = 120.0  # after NOW
 REFUSAL_WINDOW_S = 120.0  # the other missions depart within this of the first departure
+HELD_AHEAD_S = 86_400.0  # --updates: the intents to change depart a day ahead or later,
+HOUR_S = 3_600.0  # each in an hour of its own (within the service's 7 days ahead)
 
 
 @dataclass
@@ -133,8 +138,32 @@ def _airspace(client: TestClient, map_id: str, city: Any, row: SuggestionRow, co
         row.fleet_delays_s.append(plan["departure_at"] - departure)
 
 
-def _refusals(client: TestClient, map_id: str, city: Any, row: SuggestionRow, count: int) -> None:
-    """Other missions planned alone and posted; each refused one's suggestion posted at once."""
+def _held(client: TestClient, url: str, body: dict[str, Any], row: SuggestionRow) -> Any:
+    """An intent of ``body``'s path held far ahead (its own hour), to be changed; None if not."""
+    later = {**body, "departure_at": NOW + HELD_AHEAD_S + HOUR_S * row.planned}
+    held = client.post(url, json=later)
+    if held.status_code != 201:
+        row.reasons[f"intent to change posted: {held.status_code}"] += 1
+        return None
+    return held.json()
+
+
+def _sent(client: TestClient, url: str, suggestion: dict[str, Any]) -> Any:
+    """The suggestion sent at once: a creation's posted, a change's PUT to its intent."""
+    target = suggestion.get("intent_id")
+    if target is None:
+        return client.post(url, json=suggestion["body"])
+    return client.put(f"{url}/{target}", json=suggestion["body"])
+
+
+def _refusals(
+    client: TestClient, map_id: str, city: Any, row: SuggestionRow, count: int, updates: bool
+) -> None:
+    """Other missions planned alone and sent; each refused one's suggestion sent at once.
+
+    ``updates``: each is sent as the change of an intent of the same path held far ahead
+    (``PUT`` with its ovn), not posted.
+    """
     uav = UAVConfig()
     pairs = sample_pairs(city, count, 29, required_m=uav.required_clearance_m, open_space=False)
     departures = np.random.default_rng(29).uniform(0.0, REFUSAL_WINDOW_S, len(pairs))
@@ -146,9 +175,16 @@ def _refusals(client: TestClient, map_id: str, city: Any, row: SuggestionRow, co
             continue
         row.planned += 1
         departure = NOW + FIRST_DEPARTURE_S + float(offset)
+        body = _intent(plan, departure)
+        held = _held(client, url, body, row) if updates else None
+        if updates and held is None:
+            continue
         started = time.perf_counter()
-        posted = client.post(url, json=_intent(plan, departure))
-        if posted.status_code == 201:
+        if held is None:
+            posted = client.post(url, json=body)
+        else:
+            posted = client.put(f"{url}/{held['intent_id']}", json={"ovn": held["ovn"], **body})
+        if posted.status_code in (200, 201):
             row.accepted_at_once += 1
             continue
         row.refusal_ms.append((time.perf_counter() - started) * 1e3)
@@ -164,14 +200,19 @@ def _refusals(client: TestClient, map_id: str, city: Any, row: SuggestionRow, co
         row.delayed += suggestion["body"]["departure_at"] > departure
         flight_s = plan["waypoints"][-1]["t"]
         row.lateness.append((suggestion["arrival_at"] - departure) / flight_s - 1.0)
-        again = client.post(url, json=suggestion["body"])
-        row.suggestions_accepted += again.status_code == 201
-        if again.status_code != 201:
-            row.reasons[f"suggestion posted: {again.status_code} {again.json().get('code')}"] += 1
+        again = _sent(client, url, suggestion)
+        row.suggestions_accepted += again.status_code in (200, 201)
+        if again.status_code not in (200, 201):
+            row.reasons[f"suggestion sent: {again.status_code} {again.json().get('code')}"] += 1
 
 
-def run(root: Path, *, fleet: int = 50, missions: int = 120) -> SuggestionRow:
-    """The airspace of ``fleet`` deconflicted plans, then ``missions`` solo plans posted."""
+def run(
+    root: Path, *, fleet: int = 50, missions: int = 120, updates: bool = False
+) -> SuggestionRow:
+    """The airspace of ``fleet`` deconflicted plans, then ``missions`` solo plans sent.
+
+    ``updates``: each solo plan as the change of an intent held far ahead, not a new one.
+    """
     body = _map_body(root)
     footprints = load_footprints(root, "hamburg_1km2")
     city = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
@@ -185,7 +226,7 @@ def run(root: Path, *, fleet: int = 50, missions: int = 120) -> SuggestionRow:
             registered = client.post("/v1/maps", json=body)
             map_id = registered.json()["map_id"]
             _airspace(client, map_id, city, row, fleet)
-            _refusals(client, map_id, city, row, missions)
+            _refusals(client, map_id, city, row, missions, updates)
     return row
 
 
@@ -206,7 +247,7 @@ def _report(row: SuggestionRow) -> str:
         f"p90 {100 * _percentile(row.lateness, 90):.1f} %, max "
         f"{100 * max(row.lateness, default=float('nan')):.1f} %",
         f"suggestion planning: median {_percentile(row.planning_ms, 50):.0f} ms, p90 "
-        f"{_percentile(row.planning_ms, 90):.0f} ms; refused POST median "
+        f"{_percentile(row.planning_ms, 90):.0f} ms; refused request median "
         f"{_percentile(row.refusal_ms, 50):.0f} ms, p90 {_percentile(row.refusal_ms, 90):.0f} ms",
     ]
     lines += [f"  no suggestion / not accepted ({n}): {why}" for why, n in row.reasons.items()]
@@ -218,11 +259,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fleet", type=int, default=50, help="deconflicted missions first")
     parser.add_argument("--missions", type=int, default=120, help="solo plans posted after")
+    parser.add_argument(
+        "--updates", action="store_true", help="send each solo plan as a PUT of a held intent"
+    )
     args = parser.parse_args()
     root = data_root()
     if root is None:
         raise SystemExit("no shared benchmark data (../shared/benchmarks)")
-    print(_report(run(root, fleet=args.fleet, missions=args.missions)))
+    print(_report(run(root, fleet=args.fleet, missions=args.missions, updates=args.updates)))
 
 
 if __name__ == "__main__":
