@@ -44,25 +44,38 @@ class CityMap:
     build_ms: float
     windows: SubmapCache = field(repr=False)
     key: int = field(default_factory=lambda: next(_CITY_KEYS))  # its windows' share of the cache
+    # the coarse levels without some zones (planner.city.zone_sets), by the zones left out
+    coarse_sets: dict[frozenset[int], CoarseLevel] = field(default_factory=dict, repr=False)
 
     @property
     def nbytes(self) -> int:
-        """Memory of the coarse level and the kept windows (the polygons aside)."""
-        return self.coarse.nbytes + self.windows.nbytes
+        """Memory of the coarse levels and the kept windows (the polygons aside)."""
+        sets = sum(level.nbytes for level in list(self.coarse_sets.values()))
+        return self.coarse.nbytes + sets + self.windows.nbytes
 
-    def submap(self, bounds: Bounds, deadline: Deadline | None = None) -> PlanningMap:
-        """The fine map of a window: the obstacles near it, cut and rasterised (kept by bytes)."""
+    def submap(
+        self,
+        bounds: Bounds,
+        deadline: Deadline | None = None,
+        left_out: frozenset[int] = frozenset(),
+    ) -> PlanningMap:
+        """The fine map of a window: the obstacles near it, cut and rasterised (kept by bytes).
+
+        ``left_out`` names obstacles (zones that do not hold for a flight) the window leaves out.
+        """
         expected = self.windows.most_bytes(bounds, self.resolution_m)
-        build = functools.partial(self._build, bounds, deadline)
-        return self.windows.get((self.key, bounds), build, expected, deadline)
+        build = functools.partial(self._build, bounds, deadline, left_out)
+        return self.windows.get((self.key, bounds, left_out), build, expected, deadline)
 
-    def _build(self, box: Bounds, deadline: Deadline | None) -> PlanningMap:
+    def _build(
+        self, box: Bounds, deadline: Deadline | None, left_out: frozenset[int]
+    ) -> PlanningMap:
         margin = DEFAULT_MARGIN_M + self.resolution_m
         near = shapely.box(
             box.min_x - margin, box.min_y - margin, box.max_x + margin, box.max_y + margin
         )
         hits = np.sort(self.tree.query(near, predicate="intersects"))
-        obstacles = [self.obstacles[i] for i in hits]
+        obstacles = [self.obstacles[i] for i in hits if int(i) not in left_out]
         return build_map(
             obstacles,
             bounds=box,

@@ -15,10 +15,12 @@ import numpy as np
 from planner.city.citymap import CityMap
 from planner.city.stitching import Leg, Request, cut_near, joined, region_node_near
 from planner.city.windows import Window, window_around, windows_along
+from planner.city.zone_sets import coarse_without, left_out
 from planner.core.config import PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError, InvalidPointError, PointOutOfBoundsError
 from planner.core.types import Bounds, PlanResult, PlanStatus
+from planner.core.zones import ZoneTerms
 from planner.planning import plan_problem
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
@@ -34,13 +36,20 @@ def plan_city(
     uav: UAVConfig | None = None,
     config: PlannerConfig | None = None,
     deadline: Deadline | None = None,
+    zones: ZoneTerms | None = None,
 ) -> PlanResult:
-    """Plan from ``start`` to ``goal`` on a city map with ``config.algorithm`` (static plans)."""
+    """Plan from ``start`` to ``goal`` on a city map with ``config.algorithm`` (static plans).
+
+    ``zones`` (the departure and the authorisations) leave out the zones that cannot meet the
+    flight within ``config.time_aware.horizon_s``; one that can is kept out of throughout
+    (:mod:`planner.city.zone_sets`). Without them every zone holds at every time.
+    """
     started = time.perf_counter()
     uav, config = uav or UAVConfig(), config or PlannerConfig()
     deadline = deadline if deadline is not None else Deadline.after(config.deadline_s)
     ends = [_inside(city, start, "start"), _inside(city, goal, "goal")]
-    route = city.coarse.route(ends[0], ends[1], deadline)
+    left = left_out(city, zones, config.time_aware.horizon_s)
+    route = coarse_without(city, left, deadline).route(ends[0], ends[1], deadline)
     route = np.vstack([ends[0], route, ends[1]])
     settings = city.config
     windows = windows_along(
@@ -52,7 +61,7 @@ def plan_city(
         max_cells=settings.max_window_cells // 2,
     )
     try:
-        results = _plan_windows(city, windows, Request(uav, config, deadline))
+        results = _plan_windows(city, windows, Request(uav, config, deadline, left))
     finally:
         city.windows.trim()  # the windows grew as the plans derived their grids
     return joined(results, uav, (time.perf_counter() - started) * 1e3)
@@ -126,7 +135,7 @@ def _plan_window(city: CityMap, leg: Leg, request: Request) -> tuple[PlanResult,
             if not city.windows.holds(bounds, city.resolution_m):
                 break
             widest = band * 2**widening
-        submap = city.submap(bounds, request.deadline)
+        submap = city.submap(bounds, request.deadline, request.left_out)
         goal = leg.target if leg.final else region_node_near(submap, leg, city.bounds, request)
         if goal is None:
             continue  # the start's free region does not reach the target in this window

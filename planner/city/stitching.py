@@ -26,11 +26,12 @@ _CUT_REACH_M = 60.0  # how much farther than the nearest vertex a cut may be mad
 
 @dataclass(frozen=True)
 class Request:
-    """What every window's plan shares: the vehicle, the tuning and the deadline."""
+    """What every window's plan shares: vehicle, tuning, deadline and the zones left out."""
 
     uav: UAVConfig
     config: PlannerConfig
     deadline: Deadline
+    left_out: frozenset[int] = frozenset()
 
 
 @dataclass(frozen=True)

@@ -112,6 +112,7 @@ class Job:
                 uav=uav,
                 config=config,
                 deadline=self.deadline,
+                zones=self.zones,
             )
         # a grid map, or on a city the one window round the route (moving obstacles, intents)
         feature = "plans with moving obstacles or intents"
