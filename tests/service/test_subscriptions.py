@@ -9,6 +9,7 @@ geometry: intents far inside or far outside the area, in space or in time.
 from __future__ import annotations
 
 import math
+import uuid
 from datetime import UTC, datetime
 
 import pytest
@@ -62,6 +63,31 @@ def _create(client, map_id: str, ends, departure_at: float) -> str:
     answer = client.post(f"/v1/airspace/{map_id}/intents", json=_path(ends, departure_at))
     assert answer.status_code == 201, answer.text
     return str(answer.json()["intent_id"])
+
+
+class _Intents:
+    """One tenant's intents on a map, made, moved and deleted through the routes (ovns kept)."""
+
+    def __init__(self, client, map_id: str) -> None:
+        self.client, self.prefix = client, f"/v1/airspace/{map_id}/intents"
+        self.ovns: dict[str, str] = {}
+
+    def create(self, ends, departure_at: float) -> str:
+        answer = self.client.post(self.prefix, json=_path(ends, departure_at))
+        assert answer.status_code == 201, answer.text
+        self.ovns[answer.json()["intent_id"]] = answer.json()["ovn"]
+        return str(answer.json()["intent_id"])
+
+    def move(self, intent_id: str, ends, departure_at: float) -> None:
+        body = {**_path(ends, departure_at), "ovn": self.ovns[intent_id]}
+        answer = self.client.put(f"{self.prefix}/{intent_id}", json=body)
+        assert answer.status_code == 200, answer.text
+        self.ovns[intent_id] = answer.json()["ovn"]
+
+    def delete(self, intent_id: str) -> None:
+        ovn = self.ovns.pop(intent_id)
+        answer = self.client.delete(f"{self.prefix}/{intent_id}", params={"ovn": ovn})
+        assert answer.status_code == 204, answer.text
 
 
 def _events(client, map_id: str, last_event_id: str) -> list:
@@ -141,3 +167,65 @@ def test_a_subscription_documents_every_event_in_openapi(app_on_a_manual_clock):
     variants = operation["responses"]["200"]["content"]["text/event-stream"]["itemSchema"]
     names = [variant["properties"]["event"]["const"] for variant in variants["oneOf"]]
     assert names == ["subscribed", "gap", "created", "changed", "deleted", "expired", "error"]
+
+
+def _inside(k: int):
+    """The k-th path far inside the area (30 m apart: none meets another)."""
+    return (40, 40 + 30 * k), (160, 40 + 30 * k)
+
+
+def _outside(k: int):
+    """The k-th path far outside it (40 m and more beyond its edge)."""
+    return (240, 240 + 30 * k), (360, 240 + 30 * k)
+
+
+@pytest.fixture(params=["sqlite", "redis"])
+def app_on_each_store(request, make_client, manual_clock, tmp_path):
+    """The app on a manual clock over a fresh map, on the embedded store and on redis-server."""
+    settings = {"state_dir": tmp_path, "subscription_poll_s": 1.0}
+    if request.param == "redis":
+        settings["redis_url"] = request.getfixturevalue("redis_url")
+    corner = [[390, 0], [398, 0], [398, 8], [390, 8]]  # far from every path; its id: a new map
+    body = {
+        "bounds": [0, 0, 400, 400],
+        "obstacles": [{"id": uuid.uuid4().hex, "polygon": corner}],
+        "origin": {"lon": LON0, "lat": LAT0},
+    }
+    with make_client(clock=manual_clock.clock(), **settings) as client:
+        answer = client.post("/v1/maps", json=body)
+        assert answer.status_code in (200, 201), answer.text
+        yield client, answer.json()["map_id"]
+
+
+def _seen(events) -> list[tuple]:
+    """The change events as (name, id, the intent's id, inside)."""
+    return [
+        (e.event, e.id, e.json()["intent"]["intent_id"], e.json()["inside"])
+        for e in events
+        if e.event in ("created", "changed", "deleted")
+    ]
+
+
+def test_a_resumed_stream_learns_of_every_intent_that_left_the_area_while_it_was_away(
+    app_on_each_store,
+):
+    client, map_id = app_on_each_store
+    mine, t = _Intents(client, map_id), NOW + 10
+    a, b = mine.create(_inside(0), t), mine.create(_outside(0), t)  # changes 1, 2
+    c, d = mine.create(_inside(1), t), mine.create(_inside(2), t)  # 3, 4
+    e = mine.create(_outside(1), t)  # 5: the subscriber saw up to here, then went away
+    mine.move(a, _outside(2), t)  # 6: a leaves the area
+    mine.move(c, _outside(3), t)  # 7: c leaves it,
+    mine.delete(c)  # 8: then goes (it was announced as gone at 7)
+    mine.move(b, _outside(4), t)  # 9: b moves, never inside
+    mine.delete(d)  # 10: d goes from inside
+    mine.move(e, _inside(3), t)  # 11: e comes in
+    events = _events(client, map_id, "5")
+    assert (events[0].event, events[0].id) == ("subscribed", "5")
+    assert _seen(events) == [
+        ("changed", "6", a, False),
+        ("changed", "7", c, False),
+        ("deleted", "10", d, False),
+        ("changed", "11", e, True),
+    ]
+    assert (events[-1].event, events[-1].id) == ("expired", "11")
