@@ -7,7 +7,8 @@ intent whole, another tenant's as the airspace it takes), and ``expired`` last, 
 area's end has passed. Every event's ``id`` is its change's number in the map's log.
 :class:`SubscriptionState` follows one subscription across its connections: one that breaks,
 ends early or is told the service is shutting down is opened again with ``Last-Event-ID``
-(to any replica: the log is the store's), so no change is missed or seen twice.
+(to any replica: the log is the store's), so no change is missed or seen twice, and an intent
+that left the area while it was away comes as an ``IntentChanged`` with ``inside`` False.
 
 >>> state = SubscriptionState(BaseClient("http://127.0.0.1:8000"), "m1", None)
 >>> [state.take(line) for line in ["event: subscribed", "id: 7",
@@ -84,7 +85,9 @@ class IntentChanged:
 
     ``intent`` is the caller's own (whole; its ``conflicts`` are not sent: ``get_intent``),
     else None and ``airspace`` is another tenant's; ``inside`` is False for a deletion and for
-    a change that took a known intent out of the area (drop it).
+    a change that took the intent out of the area (drop it): a stream resumed after a break
+    announces so every intent that left the area meanwhile. An intent that expires sends
+    nothing: drop it at its ``expires_at``.
     """
 
     id: str | None

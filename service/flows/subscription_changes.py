@@ -4,11 +4,14 @@ A subscription watches an area of a map (a :class:`~service.utm.Volume`, from an
 Volume4D) for one tenant. It is opened (:func:`open_watch`) at the log's latest change, or
 after a ``Last-Event-ID``; when the log no longer holds the change after that one, the stream
 opens with a ``gap``. Then each batch of logged changes becomes events (:func:`events_of`):
-a change whose intent's volumes meet the area (``volumes_meet``, exactly in 4D; a deletion's
-as they were), and a change that takes an intent the stream knows to be inside out of it (the
-event says ``inside: false``, as a deletion's does). What is inside the stream keeps, from
-the active intents at its opening on. The caller's own intent comes whole; another tenant's
-as its airspace. Everything here reads the store: it runs on a worker thread.
+a change whose intent's volumes meet the area (exactly in 4D; a deletion's as they were), and
+a change whose intent met it before (the version it replaced, which the log's entry keeps):
+that one took the intent out, and says ``inside: false``, as a deletion does. So a stream
+resumed after any change announces every intent that left the area since, as a live stream
+does, and nothing of those that were never in it. For a change logged before entries kept
+the version they replaced, the stream goes by what it keeps as inside (from the active
+intents at its opening on). The caller's own intent comes whole; another tenant's as its
+airspace. Everything here reads the store: it runs on a worker thread.
 """
 
 from __future__ import annotations
@@ -142,12 +145,32 @@ def _event(
     )
 
 
+def _was_inside(
+    runtime: Runtime, watch: Watch, change: IntentChange, known_inside: set[str]
+) -> bool:
+    """Whether the intent met the area before the change.
+
+    A ``"changed"`` knows the version it replaced (:attr:`IntentChange.previous`): that one is
+    checked, so a stream resumed after any change learns of every intent that left meanwhile.
+    Else (a deletion, or a change logged before the log kept the version it replaced, or one
+    whose version cannot be read) it is what the stream knows to be inside.
+    """
+    readable = [] if change.previous is None else [change.previous]
+    before = readable_intents(runtime, watch.entry, readable)
+    if not before:
+        return change.intent_id in known_inside
+    ((_, replaced),) = before
+    return _meets(watch, replaced)
+
+
 def events_of(
     runtime: Runtime, watch: Watch, changes: Sequence[IntentChange], inside: frozenset[str]
 ) -> tuple[list[IntentChangeData], frozenset[str]]:
     """The events of ``changes`` (oldest first) for the watch, and who is inside after them.
 
-    A change whose record cannot be read is skipped (as every route skips it).
+    A change comes when its intent meets the area after it, or did before it (then with
+    ``inside: false``); a deletion's record is the intent as it was. A change whose record
+    cannot be read is skipped (as every route skips it).
     """
     records = [change.record for change in changes]
     intents = {
@@ -160,7 +183,7 @@ def events_of(
         if intent is None:
             continue
         meets = _meets(watch, intent)
-        if meets or change.intent_id in now_inside:
+        if meets or _was_inside(runtime, watch, change, now_inside):
             stays = meets and change.kind != "deleted"
             events.append(_event(watch, change, intent, stays))
         if meets and change.kind != "deleted":

@@ -71,15 +71,16 @@ async def subscribe(opening: OpeningDep, runtime: RuntimeDep) -> AsyncIterator[S
     again and replace what you kept; the stream goes on from the latest change); then
     ``created``, ``changed`` and ``deleted``: the caller's own intent whole under ``intent``
     (id, version, ovn, ``operational_intent``), another tenant's only as the airspace it takes
-    under ``airspace``; ``inside: false`` on a deletion and on a change that took an intent this
-    stream knew inside out of the area. Changes come from the store's log, so a change made on
+    under ``airspace``; ``inside: false`` on a deletion and on a change that took an intent out
+    of the area (the log keeps the version a change replaced, so a stream resumed with
+    ``Last-Event-ID`` announces every intent that left the area since, and nothing of those
+    that were never in it). An intent that merely expires is not a change: nothing is sent (its
+    ``expires_at`` says when it goes). Changes come from the store's log, so a change made on
     any replica is seen by every subscriber; the log is read every ``subscription_poll_s``.
     ``expired`` ends the stream once the area's ``time_end`` has passed. The stream holds no
     planning place; at most ``max_subscriptions`` are open (else 503 ``overloaded``). At a
     shutdown it ends with an ``error`` event ``shutting_down``; reconnect (to another replica)
-    with the id of the last event as ``Last-Event-ID``. A stream resumed so knows what is
-    inside from the active intents when it reopens: an intent that left the area while it was
-    away is not announced (the ``query`` answer no longer lists it).
+    with the id of the last event as ``Last-Event-ID``.
     """
     async for event in subscription_events(runtime, opening):
         yield event

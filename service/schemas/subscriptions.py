@@ -67,7 +67,8 @@ class IntentChangeData(BaseModel):
     changed_at: float = Field(description="When, UNIX seconds.")
     inside: bool = Field(
         description="Whether it is in the area after the change: false for a deletion, and "
-        "for a change that took an intent this stream knew inside out of it (drop it)."
+        "for a change that took the intent out of it (drop it), on a live stream and on one "
+        "resumed with Last-Event-ID alike."
     )
     intent: OwnIntent | None = Field(description="The caller's own intent, else null.")
     airspace: ReservedAirspace | None = Field(

@@ -15,7 +15,8 @@ race to accept conflicting intents cannot both win.
 Every intent carries an opaque version number (its ``ovn``, kept beside the document): an
 update or a release may require the one the caller read (compare-and-set), and every accept,
 update and release is logged, in the same transaction, as an :class:`IntentChange` of its map
-(numbered from 1 without gaps; the latest :data:`RETAINED_CHANGES` are kept).
+(numbered from 1 without gaps; the latest :data:`RETAINED_CHANGES` are kept); an update's entry
+keeps the record it replaced too.
 """
 
 from __future__ import annotations
@@ -140,8 +141,9 @@ class IntentChange:
     """One entry of a map's change log: the ``seq``-th change, made at ``at_s`` (UNIX seconds).
 
     ``record`` is the intent as written (``"created"``, ``"changed"``), or as it was when it
-    was removed (``"deleted"``). An intent that merely expires is not logged: its record's
-    ``expires_at_s`` says when.
+    was removed (``"deleted"``); ``previous`` is, for a ``"changed"``, the record it replaced
+    (None otherwise, and for a change logged before the log kept it). An intent that merely
+    expires is not logged: its record's ``expires_at_s`` says when.
     """
 
     seq: int
@@ -149,6 +151,7 @@ class IntentChange:
     intent_id: str
     record: IntentRecord
     at_s: float
+    previous: IntentRecord | None = None
 
 
 class StateStore(Protocol):

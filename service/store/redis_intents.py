@@ -28,6 +28,7 @@ from service.store.base import (
     StoreUnavailableError,
 )
 from service.store.batches import check_owner_bounds
+from service.store.change_entries import Write
 from service.store.redis_keys import RedisKeys
 from service.store.redis_records import MapIntents, Selection
 from service.store.redis_transactions import optimistic
@@ -131,7 +132,7 @@ class RedisIntents:
             intents.queue_removal(pipe, [intent_id])
             intents.queue_disowning(pipe, stored)
             intents.queue_insert(pipe, candidate, now_s)
-            intents.queue_log(pipe, [("changed", candidate)], now_s)
+            intents.queue_log(pipe, [Write("changed", candidate, stored)], now_s)
             return IntentUpdate("updated", candidate)
 
         return self._step(map_id, attempt)
@@ -151,7 +152,8 @@ class RedisIntents:
             pipe.multi()
             intents.queue_removal(pipe, [intent_id])
             intents.queue_disowning(pipe, stored)
-            intents.queue_log(pipe, [("deleted", stored)], time.time() if now_s is None else now_s)
+            at_s = time.time() if now_s is None else now_s
+            intents.queue_log(pipe, [Write("deleted", stored)], at_s)
             return IntentUpdate("updated", stored)
 
         return self._step(map_id, attempt)

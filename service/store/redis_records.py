@@ -26,12 +26,11 @@ from redis.client import Pipeline
 
 from service.store.base import (
     RETAINED_CHANGES,
-    ChangeKind,
     IntentChange,
     IntentExtent,
     IntentRecord,
 )
-from service.store.change_entries import decode_change, encode_change
+from service.store.change_entries import Write, decode_change, encode_change
 from service.store.redis_keys import START_TIERS_S, RedisKeys
 from service.store.redis_scripts import (
     COMMIT_LUA,
@@ -204,7 +203,7 @@ class MapIntents:
             tier + 1,
             repr(departs),
             owner_set,
-            encode_change("created", record, now_s),
+            encode_change(Write("created", record), now_s),
             self._keys.owned_member(self.map_id, record.intent_id),
         ]
 
@@ -251,13 +250,11 @@ class MapIntents:
             member = self._keys.owned_member(self.map_id, record.intent_id)
             pipe.zrem(self._keys.owned(record.owner), member)
 
-    def queue_log(
-        self, pipe: Pipeline, changes: Sequence[tuple[ChangeKind, IntentRecord]], at_s: float
-    ) -> None:
-        """Queue the changes' entries, each numbered by the map's counter when EXEC runs."""
+    def queue_log(self, pipe: Pipeline, writes: Sequence[Write], at_s: float) -> None:
+        """Queue the writes' entries, each numbered by the map's counter when EXEC runs."""
         names = (self._keys.change_seq(self.map_id), self._keys.changes(self.map_id))
-        for kind, record in changes:
-            entry = encode_change(kind, record, at_s)
+        for write in writes:
+            entry = encode_change(write, at_s)
             pipe.eval(LOG_LUA, len(names), *names, entry, RETAINED_CHANGES)
 
     def changes(

@@ -15,12 +15,11 @@ from collections.abc import Sequence
 
 from service.store.base import (
     RETAINED_CHANGES,
-    ChangeKind,
     IntentChange,
     IntentExtent,
     IntentRecord,
 )
-from service.store.change_entries import decode_change, encode_change
+from service.store.change_entries import Write, decode_change, encode_change
 
 __all__ = ["IntentRows", "record_of_row"]
 
@@ -134,16 +133,14 @@ class IntentRows:
             "DELETE FROM intents WHERE map_id = ? AND intent_id = ?", (map_id, intent_id)
         )
 
-    def log(
-        self, map_id: str, changes: Sequence[tuple[ChangeKind, IntentRecord]], at_s: float
-    ) -> None:
-        """Number and log the changes, in order; drop those past the retained ones."""
+    def log(self, map_id: str, writes: Sequence[Write], at_s: float) -> None:
+        """Number and log the writes, in order; drop the changes past the retained ones."""
         seq = self.latest(map_id)
-        for kind, record in changes:
+        for write in writes:
             seq += 1
             self._db.execute(
                 "INSERT INTO intent_changes (map_id, seq, entry) VALUES (?, ?, ?)",
-                (map_id, seq, encode_change(kind, record, at_s)),
+                (map_id, seq, encode_change(write, at_s)),
             )
         self._db.execute(
             "DELETE FROM intent_changes WHERE map_id = ? AND seq <= ?",

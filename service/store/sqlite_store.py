@@ -38,6 +38,7 @@ from service.store.base import (
     StoreUnavailableError,
 )
 from service.store.batches import SingleAccept, check_owner_bounds, check_same_id
+from service.store.change_entries import Write
 from service.store.snapshot_checks import first_refusal, refusal_since
 from service.store.sqlite_connection import BUSY_TIMEOUT_MS, connect, open_failure
 from service.store.sqlite_file import FileIdentity, WriteTurns, opening, set_aside_leftovers
@@ -154,7 +155,7 @@ class SQLiteStore(SingleAccept):
                 return refused
             for candidate in candidates:
                 rows.insert(map_id, candidate)
-            rows.log(map_id, [("created", candidate) for candidate in candidates], now_s)
+            rows.log(map_id, [Write("created", candidate) for candidate in candidates], now_s)
         return None
 
     @staticmethod
@@ -200,7 +201,7 @@ class SQLiteStore(SingleAccept):
                     return IntentUpdate("conflict", found)
             rows.delete(map_id, intent_id)
             rows.insert(map_id, candidate)
-            rows.log(map_id, [("changed", candidate)], now_s)
+            rows.log(map_id, [Write("changed", candidate, stored)], now_s)
         return IntentUpdate("updated", candidate)
 
     def release_intent(
@@ -220,7 +221,7 @@ class SQLiteStore(SingleAccept):
             if expected_ovn is not None and stored.ovn != expected_ovn:
                 return IntentUpdate("stale", stored)
             rows.delete(map_id, intent_id)
-            rows.log(map_id, [("deleted", stored)], time.time() if now_s is None else now_s)
+            rows.log(map_id, [Write("deleted", stored)], time.time() if now_s is None else now_s)
         return IntentUpdate("updated", stored)
 
     def intent_changes(self, map_id: str, after_seq: int, limit: int) -> list[IntentChange]:

@@ -85,3 +85,37 @@ def test_the_async_client_subscribes_too(server):
 
     events = anyio.run(follow)
     assert [type(event) for event in events] == [Subscribed, IntentChanged, Expired]
+
+
+def test_a_resumed_subscription_tells_the_client_its_intent_left_the_area(server):
+    """The subscriber goes away; another client moves its intent out of the area (north-east),
+    then makes one inside: the resumed stream has the leave first, then that one."""
+    with SkyrouteClient(server) as client, SkyrouteClient(server) as other:
+        body = {"bounds": [0, 0, 410, 400], "origin": {"lon": LON0, "lat": LAT0}}
+        map_id = client.register_map(body).map_id
+        stream = client.subscribe(map_id, Volume4D(vertices=QUARTER))
+        assert isinstance(next(stream), Subscribed)
+        departs = time.time() + 600
+        made = client.create_intent(map_id, INSIDE, departure_at=departs)
+        created = next(stream)
+        assert isinstance(created, IntentChanged) and created.inside
+        stream.close()
+        away = [{"x": 260, "y": 260, "t": 0}, {"x": 380, "y": 370, "t": 60}]
+        moved = other.update_intent(
+            map_id, made.intent_id, made.ovn, waypoints=away, departure_at=departs
+        )
+        sentinel = other.create_intent(map_id, INSIDE, departure_at=departs)  # ends the wait
+        resumed = client.subscribe(map_id, Volume4D(vertices=QUARTER), last_event_id=created.id)
+        assert isinstance(next(resumed), Subscribed)
+        seen = []
+        for event in resumed:  # up to the sentinel
+            assert isinstance(event, IntentChanged) and event.intent is not None
+            seen.append(event)
+            if event.intent.intent_id == sentinel.intent_id:
+                break
+        resumed.close()
+    assert len(seen) == 2, seen  # the leave, then the sentinel
+    left = seen[0]
+    assert (left.kind, left.inside, left.intent.intent_id) == ("changed", False, made.intent_id)
+    assert (left.intent.version, left.intent.ovn) == (2, moved.ovn)
+    assert int(left.id or 0) == int(created.id or 0) + 1

@@ -3,7 +3,8 @@
 Maps registered on any process plan on every other one from the first request (never 404);
 airspace intents raced across two replicas: the accepted set has no conflict, nothing accepted
 is lost, and stopping one replica mid-run leaves the other serving; a subscriber on one replica
-sees the changes made through the other.
+sees the changes made through the other, and one resumed on the other learns of the intent that
+left its area meanwhile.
 """
 
 from __future__ import annotations
@@ -200,3 +201,62 @@ def test_one_replica_stops_mid_run_and_the_other_goes_on(redis_url):
         assert conflicting_pairs(_motions(listed.json())) == []
         planned = _plan(survivor, map_id, 200)
         assert planned.status_code == 200  # the map the victim registered plans on
+
+
+def test_a_subscriber_resumed_on_the_other_replica_learns_its_intent_left_the_area(replicas):
+    """It goes away after the intent's creation; meanwhile another client moves the intent
+    out of the area, and makes one outside and moves it (never inside), then a sentinel."""
+    first, second = replicas
+    corner = {"id": uuid.uuid4().hex, "polygon": [[190, 0], [199, 0], [199, 9]]}  # a new map
+    body = {
+        "bounds": [0, 0, 200, 200],
+        "obstacles": [corner],
+        "origin": {"lon": 9.99, "lat": 53.55},
+    }
+    map_id = httpx.post(f"{_url(first)}/v1/maps", json=body, timeout=TIMEOUT_S).json()["map_id"]
+    corners = [_lonlat(x, y) for x, y in ((0, 0), (100, 0), (100, 100), (0, 100))]
+    area = {"extents": {"volume": {"outline_polygon": {"vertices": corners}}}}
+    stream, intents = (
+        f"/v1/airspace/{map_id}/subscriptions/stream",
+        f"/v1/airspace/{map_id}/intents",
+    )
+    departs = time.time() + 600
+
+    def path(x0: float, y0: float, x1: float, y1: float) -> dict:
+        points = [{"x": x0, "y": y0, "t": 0}, {"x": x1, "y": y1, "t": 40}]
+        return {"waypoints": points, "departure_at": departs}
+
+    with httpx.Client(base_url=_url(first), timeout=TIMEOUT_S) as watcher:
+        with connect_sse(watcher, "POST", stream, json=area) as source:
+            events = source.iter_sse()
+            assert next(events).event == "subscribed"
+            made = watcher.post(intents, json=path(20, 20, 80, 80)).json()
+            created = next(events)
+    assert (created.event, created.json()["intent"]["intent_id"]) == ("created", made["intent_id"])
+    with httpx.Client(base_url=_url(second), timeout=TIMEOUT_S) as other:
+        moved = other.put(
+            f"{intents}/{made['intent_id']}", json={**path(120, 120, 180, 180), "ovn": made["ovn"]}
+        )
+        assert moved.status_code == 200, moved.text
+        beside = other.post(intents, json=path(120, 20, 180, 80)).json()
+        again = {**path(120, 30, 180, 90), "ovn": beside["ovn"]}
+        assert other.put(f"{intents}/{beside['intent_id']}", json=again).status_code == 200
+        sentinel = other.post(intents, json=path(20, 80, 80, 20)).json()
+        resume = {"Last-Event-ID": created.id}
+        with connect_sse(other, "POST", stream, json=area, headers=resume) as source:
+            events = source.iter_sse()
+            opened, left, last = next(events), next(events), next(events)
+    assert (opened.event, opened.id) == ("subscribed", created.id)
+    assert (left.event, left.id, left.json()["inside"]) == (
+        "changed",
+        str(int(created.id) + 1),
+        False,
+    )
+    gone = left.json()["intent"]
+    assert (gone["intent_id"], gone["version"], gone["ovn"]) == (
+        made["intent_id"],
+        2,
+        moved.json()["ovn"],
+    )
+    assert (last.event, last.json()["intent"]["intent_id"]) == ("created", sentinel["intent_id"])
+    assert last.json()["inside"] and int(last.id) == int(created.id) + 4  # nothing of the other

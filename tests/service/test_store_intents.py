@@ -202,7 +202,7 @@ def test_every_write_is_logged_once_in_order_and_nothing_else_is(new_store):
     store.release_intent("m", "a", "v2", now_s=15.0)
     assert new_store().intent_changes("m", 0, 100) == [
         IntentChange(1, "created", "a", first, 10.0),
-        IntentChange(2, "changed", "a", second, 13.0),
+        IntentChange(2, "changed", "a", second, 13.0, previous=first),  # what it replaced
         IntentChange(3, "deleted", "a", second, 15.0),
     ]
     assert kinds(store.intent_changes("m", 1, 1)) == [(2, "changed", "a")]

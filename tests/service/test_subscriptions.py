@@ -8,6 +8,7 @@ geometry: intents far inside or far outside the area, in space or in time.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import uuid
 from datetime import UTC, datetime
@@ -229,3 +230,48 @@ def test_a_resumed_stream_learns_of_every_intent_that_left_the_area_while_it_was
         ("changed", "11", e, True),
     ]
     assert (events[-1].event, events[-1].id) == ("expired", "11")
+
+
+class _OlderLog:
+    """The app's store, but its log's changes lack the version they replaced (as an older
+    version of the service wrote them)."""
+
+    def __init__(self, store) -> None:
+        self._store = store
+
+    def intent_changes(self, map_id: str, after_seq: int, limit: int) -> list[IntentChange]:
+        changes = self._store.intent_changes(map_id, after_seq, limit)
+        return [dataclasses.replace(change, previous=None) for change in changes]
+
+    def __getattr__(self, name: str):
+        return getattr(self._store, name)
+
+
+def test_a_change_logged_without_the_version_it_replaced_goes_by_what_the_stream_saw(
+    app_on_each_store,
+):
+    client, map_id = app_on_each_store
+    mine, t = _Intents(client, map_id), NOW + 10
+    a = mine.create(_inside(0), t)  # 1
+    mine.move(a, _outside(0), t)  # 2: a leaves
+    b = mine.create(_outside(1), t)  # 3
+    mine.move(b, _outside(2), t)  # 4: outside to outside
+    runtime = client.app.state.runtime
+    runtime.store = _OlderLog(runtime.store)
+    assert _seen(_events(client, map_id, "0")) == [
+        ("created", "1", a, True),
+        ("changed", "2", a, False),  # the stream saw it come in at 1
+    ]
+    assert (
+        _seen(_events(client, map_id, "1")) == []
+    )  # it did not: unknown, as before the log kept it
+
+
+def test_an_intent_that_expires_while_the_stream_is_open_sends_nothing(app_on_each_store):
+    """It is not a change: no log entry (its ``expires_at`` said when it would go)."""
+    client, map_id = app_on_each_store
+    made = _Intents(client, map_id).create(_inside(0), NOW + 1)  # active until NOW + 91
+    events = _events(client, map_id, "0")  # polls move the clock on to the area's end
+    assert _seen(events) == [("created", "1", made, True)]
+    assert (events[-1].event, events[-1].id) == ("expired", "1")
+    assert client.app.state.runtime.store.active_intents(map_id, NOW + 100) == []  # it expired
