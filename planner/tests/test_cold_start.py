@@ -2,7 +2,7 @@
 
 from types import SimpleNamespace
 
-from planner import PlannerConfig, plan, planning, warmup
+from planner import PlannerConfig, build_map, plan, planning, warmup
 from planner.core import deadline as deadline_clock
 
 
@@ -19,12 +19,8 @@ def test_the_first_plan_compiles_before_its_default_deadline_starts(monkeypatch)
 
     monkeypatch.setattr(planning, "_KERNELS_READY", type(planning._KERNELS_READY)())
     monkeypatch.setattr(warmup, "warm_up", slow_compile)
-    square = [[(4, 4), (6, 4), (6, 6), (4, 6)]]
-    first = plan(
-        square, (1, 1), (11, 11), bounds=(0, 0, 12, 12), config=PlannerConfig(deadline_s=0.2)
-    )
-    again = plan(
-        square, (1, 1), (11, 11), bounds=(0, 0, 12, 12), config=PlannerConfig(deadline_s=0.2)
-    )
+    square = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 12, 12))
+    first = plan(square, (1, 1), (11, 11), config=PlannerConfig(deadline_s=0.2))
+    again = plan(square, (1, 1), (11, 11), config=PlannerConfig(deadline_s=0.2))
     assert compiled == [True]  # once per process
     assert first.status == again.status == "reached"
