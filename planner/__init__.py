@@ -51,6 +51,7 @@ from planner.core.errors import (
     PointNotJoinedError,
     PointOutOfBoundsError,
 )
+from planner.core.heights import cruise_band
 from planner.core.types import (
     Bounds,
     FlightLevel,
@@ -67,6 +68,7 @@ from planner.core.zones import ActivePeriod, ZoneCircle, ZoneTerms
 from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
 from planner.datasets.movingai import Scenario, parse_map, parse_scenarios
 from planner.fleet.airspace import (
+    FleetSeparation,
     Motion,
     conflict_between,
     conflicting_pairs,
@@ -116,6 +118,7 @@ __all__ = [
     "DoneEvent",
     "FleetConfig",
     "FleetProblem",
+    "FleetSeparation",
     "FlightLevel",
     "GoalUnreachableError",
     "Grid",
@@ -175,6 +178,7 @@ __all__ = [
     "closest_approach",
     "conflict_between",
     "conflicting_pairs",
+    "cruise_band",
     "demo_city",
     "first_conflict",
     "map_for_flight",

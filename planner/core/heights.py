@@ -1,5 +1,8 @@
 """The one rule of heights: whether a band from a base to a top reaches a flight's heights.
 
+It holds the band a flight at a cruise height occupies too (:func:`cruise_band`: the height
+widened by how far the UAV may stray from it), which intents' volumes and fleets' motions take.
+
 Something from ``base_m`` to ``top_m`` (metres above ground) reaches a flight between ``low_m``
 and ``high_m`` that keeps ``clearance_m`` above and below what it passes, unless its top plus
 the clearance is at most ``low_m`` (flown over) or its base is at least ``high_m`` plus the
@@ -13,7 +16,7 @@ from typing import overload
 
 import numpy as np
 
-__all__ = ["band_reaches"]
+__all__ = ["band_reaches", "cruise_band"]
 
 
 @overload
@@ -39,3 +42,14 @@ def band_reaches(
     [True, False]
     """
     return (top_m + clearance_m > low_m) & (base_m < high_m + clearance_m)
+
+
+def cruise_band(cruise_m: float, uncertainty_m: float) -> tuple[float, float]:
+    """The heights a flight cruising at ``cruise_m`` occupies: widened by ``uncertainty_m``.
+
+    Floored at the ground (metres above ground).
+
+    >>> cruise_band(30.0, 5.0), cruise_band(3.0, 5.0)
+    ((25.0, 35.0), (0.0, 8.0))
+    """
+    return max(float(cruise_m) - float(uncertainty_m), 0.0), float(cruise_m) + float(uncertainty_m)

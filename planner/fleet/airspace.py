@@ -1,13 +1,17 @@
-"""UAV motions on one shared clock, and their conflicts, checked exactly.
+"""UAV motions on one shared clock, and their conflicts, checked exactly in 3D.
 
 A :class:`Motion` is a UAV's timed path in the shared airspace: waypoints (metres, map frame)
 with times in seconds on a clock common to every motion, the UAV's radius and its safety
-distance. It occupies the airspace over its own time span only (from departure until its
-arrival plus the hold at the goal that :func:`motion_of_plan` adds). Two motions *conflict*
-when, at some instant both occupy the airspace, their centres come closer than the sum of their
-radii plus the larger of their safety distances: the closest approach of the two
-piecewise-linear motions over the common span, in closed form
-(:func:`planner.moving.separation.closest_approach`), never sampled.
+distance, and the band of heights it occupies (metres above ground; by default every height).
+It occupies the airspace over its own time span only (from departure until its arrival plus
+the hold at the goal that :func:`motion_of_plan` adds). Two motions *conflict* when their bands
+are closer than the vertical separation (:class:`FleetSeparation`; overlapping bands always
+are) and, at some instant both occupy the airspace, their centres come closer in plan view than
+the sum of their radii plus the larger of their safety distances (or the horizontal
+separation, if that is more): the closest approach of the two piecewise-linear motions over
+the common span, in closed form (:func:`planner.moving.separation.closest_approach`), never
+sampled. A band is held for the whole motion: a flat plan is flown at its cruise height, its
+climb and descent at the ends not timed (as its F3548 volumes take it).
 
 >>> a = Motion("a", 0.5, 0.5, TimedPath([[0.0, 0.0], [40.0, 0.0]], [0.0, 10.0]))
 >>> b = Motion("b", 0.5, 0.5, TimedPath([[20.0, -20.0], [20.0, 20.0]], [0.0, 10.0]))
@@ -15,10 +19,16 @@ piecewise-linear motions over the common span, in closed form
 Conflict(first_id='a', second_id='b', distance_m=0.0, time_s=5.0, required_m=1.5)
 >>> conflict_between(a, b.delayed(3.0)) is None
 True
+>>> high = b.at_band((95.0, 105.0))
+>>> conflict_between(a.at_band((35.0, 45.0)), high) is None
+True
+>>> conflict_between(a.at_band((35.0, 45.0)), high, FleetSeparation(vertical_m=60.0)).distance_m
+0.0
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
@@ -29,7 +39,9 @@ from planner.moving.separation import closest_approach
 from planner.moving.tracks import Track
 
 __all__ = [
+    "EVERY_HEIGHT",
     "Conflict",
+    "FleetSeparation",
     "Motion",
     "conflict_between",
     "conflicting_pairs",
@@ -38,17 +50,59 @@ __all__ = [
 ]
 
 
+EVERY_HEIGHT = (-math.inf, math.inf)
+"""The band of a motion whose heights are not known: it is vertically close to every other."""
+
+
+@dataclass(frozen=True)
+class FleetSeparation:
+    """How far apart two UAVs keep: in plan view while their height bands are near, metres.
+
+    Two motions are vertically near when the gap between their bands is below ``vertical_m``
+    (bands that overlap always are); then their centres keep at least both radii plus the
+    larger safety distance apart, and at least ``horizontal_m``. The defaults add nothing to
+    the radii and safety distances (``horizontal_m`` 0) and keep 5 m between bands (as far as
+    an intent's volume band is widened on each side by default: adjacent cruise levels 15 m
+    apart, each +- 5 m, are then clear).
+    """
+
+    horizontal_m: float = 0.0
+    vertical_m: float = 5.0
+
+    def __post_init__(self) -> None:
+        if not (self.horizontal_m >= 0 and self.vertical_m >= 0):
+            raise ValueError("separation: horizontal_m and vertical_m must not be negative")
+
+    def vertically_near(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
+        """Whether bands ``a`` and ``b`` (low, high) are closer than ``vertical_m``.
+
+        >>> FleetSeparation().vertically_near((25, 35), (40, 50)), EVERY_HEIGHT[0] < 0
+        (False, True)
+        >>> FleetSeparation().vertically_near((25, 35), (39, 50))
+        True
+        """
+        gap = max(b[0] - a[1], a[0] - b[1])  # negative: they overlap
+        return gap < self.vertical_m
+
+    def required_m(self, a: Motion, b: Motion) -> float:
+        """The distance in plan view two near motions keep between their centres."""
+        apart = a.radius_m + b.radius_m + max(a.safety_distance_m, b.safety_distance_m)
+        return max(apart, self.horizontal_m)
+
+
 @dataclass(frozen=True, eq=False)
 class Motion:
     """A UAV's timed path on the shared clock (times increasing, metres in the map frame).
 
-    ``radius_m`` is the UAV's radius and ``safety_distance_m`` the extra distance it keeps.
+    ``radius_m`` is the UAV's radius and ``safety_distance_m`` the extra distance it keeps;
+    ``band_m`` the heights it occupies throughout (low, high; default: every height).
     """
 
     id: str
     radius_m: float
     safety_distance_m: float
     path: TimedPath
+    band_m: tuple[float, float] = EVERY_HEIGHT
 
     @property
     def start_s(self) -> float:
@@ -64,16 +118,24 @@ class Motion:
         """The same path flown ``dt_s`` seconds later."""
         return replace(self, path=self.path.shifted(dt_s))
 
-    def track_for(self, departure_s: float, safety_distance_m: float) -> Track:
+    def at_band(self, band_m: tuple[float, float]) -> Motion:
+        """The same path flown in another band of heights."""
+        return replace(self, band_m=(float(band_m[0]), float(band_m[1])))
+
+    def track_for(
+        self, departure_s: float, safety_distance_m: float, least_apart_m: float = 0.0
+    ) -> Track:
         """The motion as a moving obstacle for a UAV departing at ``departure_s``.
 
         Times are re-based on that departure; the radius grows by what this motion's safety
-        distance exceeds the planning UAV's, so the planner's separation (both radii plus its
-        own safety distance) is the one :func:`conflict_between` asks for. Before its span the
-        track holds its first point and after it its last one (the planner is told more than
-        the airspace holds, never less).
+        distance exceeds the planning UAV's, and to at least ``least_apart_m`` (the horizontal
+        separation less the planning UAV's radius and safety distance), so the planner's
+        separation (both radii plus its own safety distance) is the one
+        :func:`conflict_between` asks for. Before its span the track holds its first point and
+        after it its last one (the planner is told more than the airspace holds, never less).
         """
         radius = self.radius_m + max(0.0, self.safety_distance_m - safety_distance_m)
+        radius = max(radius, least_apart_m)
         held = Track.from_samples(self.id, radius, _samples(self), velocity_after_mps=(0.0, 0.0))
         return held.shifted(-departure_s)
 
@@ -111,35 +173,46 @@ def motion_of_plan(
     return Motion(str(id), float(radius_m), float(safety_distance_m), flown)
 
 
-def conflict_between(a: Motion, b: Motion) -> Conflict | None:
-    """The closest approach of two motions over their common span, if it is too close."""
+def conflict_between(
+    a: Motion, b: Motion, separation: FleetSeparation = FleetSeparation()
+) -> Conflict | None:
+    """The closest approach in plan view of two vertically near motions, if it is too close.
+
+    Motions whose bands are at least ``separation.vertical_m`` apart never conflict.
+    """
+    if not separation.vertically_near(a.band_m, b.band_m):
+        return None
     start, end = max(a.start_s, b.start_s), min(a.end_s, b.end_s)
     if start > end:
         return None
     common = a.path.between(start, end)
     other = Track.from_samples(b.id, b.radius_m, _samples(b), velocity_after_mps=(0.0, 0.0))
     distance, when = closest_approach(common, other)
-    required = a.radius_m + b.radius_m + max(a.safety_distance_m, b.safety_distance_m)
+    required = separation.required_m(a, b)
     if distance < required:
         return Conflict(a.id, b.id, distance, when, required)
     return None
 
 
-def first_conflict(candidate: Motion, others: Iterable[Motion]) -> Conflict | None:
+def first_conflict(
+    candidate: Motion, others: Iterable[Motion], separation: FleetSeparation = FleetSeparation()
+) -> Conflict | None:
     """The first of ``others`` (in their order) that ``candidate`` conflicts with, if any."""
     for other in others:
-        found = conflict_between(candidate, other)
+        found = conflict_between(candidate, other, separation)
         if found is not None:
             return found
     return None
 
 
-def conflicting_pairs(motions: Sequence[Motion]) -> list[Conflict]:
+def conflicting_pairs(
+    motions: Sequence[Motion], separation: FleetSeparation = FleetSeparation()
+) -> list[Conflict]:
     """Every pair of ``motions`` in conflict (each pair once, in order)."""
     found = []
     for i, first in enumerate(motions):
         for second in motions[i + 1 :]:
-            conflict = conflict_between(first, second)
+            conflict = conflict_between(first, second, separation)
             if conflict is not None:
                 found.append(conflict)
     return found

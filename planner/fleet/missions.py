@@ -13,7 +13,7 @@ from planner.core.deadline import Deadline
 from planner.core.errors import PlanningError
 from planner.core.types import PlanResult
 from planner.core.zones import ZoneTerms
-from planner.fleet.airspace import Conflict, Motion
+from planner.fleet.airspace import Conflict, FleetSeparation, Motion
 from planner.problem.maps import PlanningMap
 
 __all__ = [
@@ -32,7 +32,10 @@ class Mission:
 
     ``zones`` are its terms (its own departure, UNIX seconds, and its authorisations): the
     zones that hold for it, as :func:`planner.plan` reads them; None: every zone holds at
-    every time. A fleet plans flat (its motions are in plan view): ``uav.altitude`` is not read.
+    every time. A fleet plans flat, each plan flown at one cruise height: with ``uav.altitude``
+    that is its preferred cruise, and ``min_m`` to ``max_m`` the levels it may be moved to
+    (:attr:`FleetConfig.level_step_m`); without, it is at every height (its motion is near
+    every other in height, as a fleet was in plan view only).
     """
 
     id: str
@@ -55,6 +58,12 @@ class FleetConfig:
     (its solo plan, its plan around the others, its ground delay), each plan within
     ``PlannerConfig.deadline_s`` too; a mission over it fails alone (``planning_timeout``) and
     the next one plans. None: only the fleet's deadline bounds a mission.
+
+    ``separation`` is how far apart motions keep, horizontally while near in height. A motion
+    at a cruise height occupies it widened by ``height_uncertainty_m`` (floored at the
+    ground: :func:`planner.core.heights.cruise_band`). With ``level_step_m`` a conflicting
+    mission tries the other cruise levels of its envelope that many metres apart from its own,
+    the nearest first, before a plan around the others or a delay; None: it keeps its height.
     """
 
     algorithm: Algorithm = Algorithm.ASTAR_APF
@@ -63,6 +72,15 @@ class FleetConfig:
     delay_step_s: float = 1.0
     max_delay_s: float = 120.0
     mission_budget_s: float | None = None
+    separation: FleetSeparation = FleetSeparation()
+    height_uncertainty_m: float = 0.0
+    level_step_m: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.level_step_m is not None and not self.level_step_m > 0:
+            raise ValueError("fleet: level_step_m must be above 0 (None: no level changes)")
+        if not self.height_uncertainty_m >= 0:
+            raise ValueError("fleet: height_uncertainty_m must not be negative")
 
 
 @dataclass(frozen=True)
@@ -81,9 +99,11 @@ class FleetProblem:
 class MissionPlan:
     """A mission's accepted plan (times from its departure) and how it compares with solo.
 
-    ``method`` is ``solo`` (the solo plan was clear), ``ground_delay`` (the solo path, taking
-    off ``delay_s`` later: its first time is the delay) or ``time_aware`` (planned around the
-    moving obstacles: waits and detours in the air).
+    ``method`` is ``solo`` (the solo plan was clear), ``level`` (the solo plan, clear at
+    another cruise level), ``ground_delay`` (the solo path, taking off ``delay_s`` later: its
+    first time is the delay) or ``time_aware`` (planned around the moving obstacles: waits and
+    detours in the air). ``cruise_m`` is the height it flies at (None: a mission without an
+    envelope, at every height).
     """
 
     mission: Mission
@@ -91,6 +111,7 @@ class MissionPlan:
     motion: Motion
     solo: PlanResult
     method: str
+    cruise_m: float | None = None
 
     @property
     def delay_s(self) -> float:

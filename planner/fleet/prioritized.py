@@ -1,9 +1,12 @@
 """Prioritized planning of a fleet: each mission around the accepted plans before it.
 
 Missions are planned one at a time, highest ``priority`` first (ties in the given order). Each
-is planned alone first (its *solo* plan); if that plan conflicts with a motion already in the
-airspace (the accepted plans of the missions before it and the intents given with the
-problem), it is planned again around them (time-aware, as moving obstacles), and failing that
+is planned alone first (its *solo* plan), flown at its cruise height; if that plan conflicts
+with a motion already in the airspace (the accepted plans of the missions before it and the
+intents given with the problem; in 3D, :class:`~planner.fleet.airspace.FleetSeparation`), it
+flies the same plan at the nearest other level of its envelope where it is clear
+(``FleetConfig.level_step_m``, :mod:`planner.fleet.levels`), else it is planned again around
+the motions near its height (time-aware, as moving obstacles), and failing that
 it takes off later (waiting on the ground, out of the airspace) by the smallest delay, in steps,
 that clears them within the horizon (and crosses no zone with periods while it holds: a
 mission's ``zones`` are its terms, as :func:`planner.plan` reads them). Every
@@ -25,14 +28,17 @@ from dataclasses import dataclass, replace
 
 from planner.core.deadline import Deadline
 from planner.core.errors import NoSafePlanError, PlanningError, PlanningTimeoutError
+from planner.core.heights import cruise_band
 from planner.core.types import PlanResult
 from planner.fleet.airspace import (
+    EVERY_HEIGHT,
     Conflict,
     Motion,
     conflicting_pairs,
     first_conflict,
     motion_of_plan,
 )
+from planner.fleet.levels import other_levels
 from planner.fleet.missions import (
     FleetProblem,
     FleetResult,
@@ -79,15 +85,18 @@ def plan_fleet(problem: FleetProblem) -> FleetResult:
             problem.deadline.check("fleet")  # a timeout or cancel ends the fleet, not the mission
             outcomes[index] = MissionFailure(mission, error)
             continue
-        attempt = _Attempt(mission, budget, solo, _motion(problem, mission, solo))
+        solo_motion = _motion(problem, mission, solo, _cruise_m(mission))
+        attempt = _Attempt(mission, budget, solo, solo_motion)
         solo_motions.append(attempt.solo_motion)
         outcome = _deconflict(problem, attempt, airspace)
         if isinstance(outcome, MissionPlan):
             airspace.append(outcome.motion)
         outcomes[index] = outcome
     accepted = [o.motion for o in outcomes if isinstance(o, MissionPlan)]
-    solo_count = len(conflicting_pairs(solo_motions) + _cross(solo_motions, problem.airspace))
-    check = conflicting_pairs(accepted) + _cross(accepted, problem.airspace)
+    separation = problem.fleet.separation
+    solo_pairs = conflicting_pairs(solo_motions, separation)
+    solo_count = len(solo_pairs + _cross(problem, solo_motions, problem.airspace))
+    check = conflicting_pairs(accepted, separation) + _cross(problem, accepted, problem.airspace)
     done = tuple(o for o in outcomes if o is not None)
     return FleetResult(done, solo_count, tuple(check))
 
@@ -123,11 +132,19 @@ def _meets_zones(problem: FleetProblem, mission: Mission, result: PlanResult) ->
 def _plan_around(
     problem: FleetProblem, mission: Mission, airspace: Sequence[Motion], budget: Deadline
 ) -> MissionPlan | None:
-    """The time-aware plan around the airspace, if the planner finds one and it checks out."""
+    """The time-aware plan around the airspace, if the planner finds one and it checks out.
+
+    The motions clear of the mission's height band are left out (they are never in its way).
+    """
+    uav, separation = mission.uav, problem.fleet.separation
+    cruise = _cruise_m(mission)
+    band = _band(problem, cruise)
+    least_apart = separation.horizontal_m - uav.radius_m - uav.safety_distance_m
     tracks = [
-        motion.track_for(mission.departure_s, mission.uav.safety_distance_m)
+        motion.track_for(mission.departure_s, uav.safety_distance_m, least_apart)
         for motion in airspace
         if motion.end_s >= mission.departure_s  # gone before departure: not in the way
+        and separation.vertically_near(band, motion.band_m)  # clear in height: nor that
     ]
     try:
         result = _plan(problem, mission, budget, tracks)
@@ -136,15 +153,30 @@ def _plan_around(
     except PlanningTimeoutError:  # this plan's or the mission's budget: a ground delay may do
         problem.deadline.check("fleet")  # the fleet's budget ends the fleet
         return None
-    motion = _motion(problem, mission, result)
-    if not result.reached or first_conflict(motion, airspace) is not None:
+    motion = _motion(problem, mission, result, cruise)
+    if not result.reached or _first(problem, motion, airspace) is not None:
         return None
-    return MissionPlan(mission, result, motion, result, "time_aware")
+    return MissionPlan(mission, result, motion, result, "time_aware", cruise)
 
 
-def _motion(problem: FleetProblem, mission: Mission, result: PlanResult) -> Motion:
+def _cruise_m(mission: Mission) -> float | None:
+    """The height the mission cruises at: its envelope's preferred cruise (None: flat)."""
+    altitude = mission.uav.altitude
+    return None if altitude is None else altitude.preferred_cruise_m
+
+
+def _band(problem: FleetProblem, cruise_m: float | None) -> tuple[float, float]:
+    """The heights a motion at ``cruise_m`` occupies (every height without one)."""
+    if cruise_m is None:
+        return EVERY_HEIGHT
+    return cruise_band(cruise_m, problem.fleet.height_uncertainty_m)
+
+
+def _motion(
+    problem: FleetProblem, mission: Mission, result: PlanResult, cruise_m: float | None
+) -> Motion:
     uav = mission.uav
-    return motion_of_plan(
+    motion = motion_of_plan(
         mission.id,
         result,
         mission.departure_s,
@@ -152,35 +184,68 @@ def _motion(problem: FleetProblem, mission: Mission, result: PlanResult) -> Moti
         uav.safety_distance_m,
         problem.fleet.hold_s,
     )
+    return motion.at_band(_band(problem, cruise_m))
+
+
+def _first(problem: FleetProblem, motion: Motion, airspace: Sequence[Motion]) -> Conflict | None:
+    return first_conflict(motion, airspace, problem.fleet.separation)
 
 
 def _deconflict(
     problem: FleetProblem, attempt: _Attempt, airspace: Sequence[Motion]
 ) -> MissionPlan | MissionFailure:
-    """The solo plan if clear, else a plan around the airspace, else a ground delay.
+    """The solo plan if clear, else at another level, else around the airspace, else later.
 
-    The plan around the airspace is made by the mission's budget; the smallest ground delay
-    that clears is searched by the fleet's deadline (a cheap check per step).
+    The plan around the airspace is made by the mission's budget; the other levels and the
+    smallest ground delay that clears are searched by the fleet's deadline (a cheap check per
+    level or step).
     """
     mission, solo, solo_motion = attempt.mission, attempt.solo, attempt.solo_motion
-    conflict = first_conflict(solo_motion, airspace)
+    cruise = _cruise_m(mission)
+    conflict = _first(problem, solo_motion, airspace)
     if conflict is None:
-        return MissionPlan(mission, solo, solo_motion, solo, "solo")
+        return MissionPlan(mission, solo, solo_motion, solo, "solo", cruise)
+    levelled = _at_other_level(problem, attempt, airspace)
+    if levelled is not None:
+        return levelled
     around = None
     if problem.fleet.time_aware:
         around = _plan_around(problem, mission, airspace, attempt.budget)
     if around is not None:
         return replace(around, solo=solo)
+    return _ground_delay(problem, attempt, airspace, conflict)
+
+
+def _at_other_level(
+    problem: FleetProblem, attempt: _Attempt, airspace: Sequence[Motion]
+) -> MissionPlan | None:
+    """The solo plan at the nearest other level of the mission's envelope where it is clear."""
+    mission, step = attempt.mission, problem.fleet.level_step_m
+    if step is None or mission.uav.altitude is None:
+        return None
+    for level in other_levels(mission.uav.altitude, step):  # bounded by the envelope
+        problem.deadline.check("fleet levels")
+        motion = attempt.solo_motion.at_band(_band(problem, level))
+        if _first(problem, motion, airspace) is None:
+            return MissionPlan(mission, attempt.solo, motion, attempt.solo, "level", level)
+    return None
+
+
+def _ground_delay(
+    problem: FleetProblem, attempt: _Attempt, airspace: Sequence[Motion], conflict: Conflict
+) -> MissionPlan | MissionFailure:
+    """The solo plan taking off by the smallest delay, in steps, that clears the airspace."""
+    mission, solo, cruise = attempt.mission, attempt.solo, _cruise_m(attempt.mission)
     step, horizon = problem.fleet.delay_step_s, problem.fleet.max_delay_s
     for k in range(1, int(horizon // step) + 1):  # bounded by the horizon
         problem.deadline.check("fleet ground delay")
         later = _later(solo, k * step)
         if _meets_zones(problem, mission, later):  # crossed before it opened, not so later
             continue
-        motion = _motion(problem, mission, later)
-        blocking = first_conflict(motion, airspace)
+        motion = _motion(problem, mission, later, cruise)
+        blocking = _first(problem, motion, airspace)
         if blocking is None:
-            return MissionPlan(mission, later, motion, solo, "ground_delay")
+            return MissionPlan(mission, later, motion, solo, "ground_delay", cruise)
         conflict = blocking
     error = NoSafePlanError(
         f"mission {mission.id!r} stays in conflict with {conflict.second_id!r} within "
@@ -197,11 +262,13 @@ def _later(result: PlanResult, delay_s: float) -> PlanResult:
     return replace(result, path=result.path.shifted(delay_s), metrics=metrics)
 
 
-def _cross(motions: Sequence[Motion], intents: Sequence[Motion]) -> list[Conflict]:
+def _cross(
+    problem: FleetProblem, motions: Sequence[Motion], intents: Sequence[Motion]
+) -> list[Conflict]:
     found = []
     for motion in motions:
         for intent in intents:
-            conflict = first_conflict(motion, [intent])
+            conflict = _first(problem, motion, [intent])
             if conflict is not None:
                 found.append(conflict)
     return found
