@@ -104,3 +104,30 @@ class AirspaceSettings(BaseModel):
         description="A no-fly zone a plan passes within this many metres of (in its heights, "
         "while the zone holds) goes into its QGroundControl .plan's geofence.",
     )
+    fleet_horizontal_separation_m: float = Field(
+        0.0,
+        ge=0,
+        le=10_000,
+        description="Least distance in plan view between two UAVs of a fleet (and the intents "
+        "it is planned around) whose height bands are near; 0 (the default): both radii plus "
+        "the larger safety distance, as a fleet keeps them anyway.",
+    )
+    fleet_vertical_separation_m: float = Field(
+        5.0,
+        ge=0,
+        le=1_000,
+        description="Two motions of a fleet whose height bands (each its cruise height "
+        "widened by intent_vertical_uncertainty_m, as its volumes take it) are at least this "
+        "far apart never conflict; nearer (or overlapping) they keep the horizontal "
+        "separation. 5 m: adjacent cruise levels 15 m apart are clear, one height is not.",
+    )
+    fleet_level_step_m: float = Field(
+        0.0,
+        ge=0,
+        le=1_000,
+        description="With a positive step, a fleet's mission whose solo plan conflicts first "
+        "tries the cruise levels this far apart within its uav.altitude band (else the default "
+        "envelope, 20-120 m), nearest first, and flies its solo plan at one where it is clear "
+        "(method level); 0 (the default): it keeps its height and is planned around the "
+        "others or delayed, as before. 15 m is the airspace suggestions' step.",
+    )

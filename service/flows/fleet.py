@@ -11,11 +11,14 @@ from __future__ import annotations
 import dataclasses
 import time
 
-from planner import Deadline, FleetConfig, FleetProblem, Mission, MissionPlan, plan_fleet
+import numpy as np
+
+from planner import Deadline, FleetProblem, Mission, MissionPlan, PlanResult, plan_fleet
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import airspace_reads, convert
 from service.flows import fleet_reservation as reservation
+from service.flows.fleet_heights import cruise_envelope, fleet_config
 from service.flows.intent_obstacles import extents_motions
 from service.flows.intent_views import response_of
 from service.flows.utm_wire import volume_settings
@@ -24,6 +27,7 @@ from service.problems.bodies import problem_for
 from service.problems.callers_terms import restate
 from service.problems.errors import BatchTooLargeError
 from service.schemas.fleet import FleetPlanItem, FleetRequest, FleetReservation, FleetResponse
+from service.schemas.plan import Waypoint3D
 
 __all__ = ["run_fleet"]
 
@@ -37,7 +41,7 @@ def _missions(entry: MapEntry, body: FleetRequest, epoch: float) -> tuple[Missio
             convert.to_local(entry, m.goal),
             m.departure_s,
             m.priority,
-            convert.uav_config(m.uav),
+            convert.uav_config(m.uav, cruise_envelope(m.uav)),
             convert.zone_terms(epoch + m.departure_s, m.authorizations, epoch),
         )
         for m in body.missions
@@ -74,11 +78,7 @@ def run_fleet(
         entry.grid_map("fleet plans", ends, deadline),
         missions,
         config=convert.planner_config(body.planner, settings.planning_deadline_s),
-        fleet=FleetConfig(
-            algorithm=body.planner.algorithm,
-            hold_s=settings.intent_margin_s,
-            mission_budget_s=settings.fleet_mission_budget_s,
-        ),
+        fleet=fleet_config(settings, body.planner.algorithm),
         deadline=deadline,
     )
     if body.avoid_intents:
@@ -101,13 +101,16 @@ def run_fleet(
         )
         if isinstance(outcome, MissionPlan):
             plan = outcome.result
+            cruise = convert.flat_cruise_m(body.missions[index].uav)
+            cruise = outcome.cruise_m if outcome.cruise_m is not None else cruise
             item = item.model_copy(
                 update={
                     "method": outcome.method,
+                    "cruise_m": cruise,
                     "status": plan.status,
                     "reached": plan.reached,
-                    "waypoints": convert.waypoints_out(entry, plan.path),
-                    "metrics": convert.metrics_out(plan),
+                    "waypoints": _waypoints(entry, plan, cruise),
+                    "metrics": convert.metrics_out(plan, cruise),
                     "delay_s": outcome.delay_s,
                     "extra_length_m": outcome.extra_length_m,
                 }
@@ -134,11 +137,17 @@ def run_fleet(
     )
 
 
+def _waypoints(entry: MapEntry, plan: PlanResult, cruise_m: float) -> list[Waypoint3D]:
+    """A fleet plan's waypoints in the map's frame, at its cruise height throughout."""
+    return convert.path_3d(entry, plan.path, np.full(len(plan.path.points), cruise_m))
+
+
 def _reserved_item(
     entry: MapEntry, body: FleetRequest, epoch: float, item: reservation.MissionReserved
 ) -> FleetPlanItem:
     """A reserved mission's answer: its cleared plan (times from its departure), its figures."""
     mission, plan, solo = body.missions[item.index], item.cleared.result, item.solo
+    cruise = convert.flat_cruise_m(mission.uav)
     solo_arrival = epoch + mission.departure_s + float(solo.path.times_s[-1])
     return FleetPlanItem(
         index=item.index,
@@ -146,10 +155,11 @@ def _reserved_item(
         departure_s=item.cleared.departure_at - epoch,
         departure_at=item.cleared.departure_at,
         method="cleared",
+        cruise_m=cruise,
         status=plan.status,
         reached=plan.reached,
-        waypoints=convert.waypoints_out(entry, plan.path),
-        metrics=convert.metrics_out(plan),
+        waypoints=_waypoints(entry, plan, cruise),
+        metrics=convert.metrics_out(plan, cruise),
         delay_s=item.cleared.arrival_at - solo_arrival,
         extra_length_m=float(plan.metrics.length_m - solo.metrics.length_m),
     )

@@ -8,7 +8,9 @@ intents and the missions before it, its volumes clear of theirs (departing later
 must), and becomes an intent of the caller's (state Accepted, priority 0); then the store
 accepts them all in one transaction (:meth:`~service.store.StateStore.accept_intents`), or none
 when one meets an intent accepted meanwhile. Each mission's solo plan (alone on the map, at
-the departure asked for) gives its delay and extra length, as a fleet plan's do.
+the departure asked for) gives its delay and extra length, as a fleet plan's do. Each is
+flown flat at its own cruise height (:func:`service.flows.fleet_heights.flat_vehicle`), so
+its intent reserves that height's band; a reserved mission is not moved to another level.
 
 A mission's solo plan gets ``fleet_mission_budget_s`` within the fleet's deadline, and so do
 its clearing's first plan and its replans together (the clearing's one rule:
@@ -28,6 +30,7 @@ from planner import Deadline, PlanningError, PlanResult, ZoneTerms
 from service.app.runtime import Runtime
 from service.flows import clearing, convert, planning
 from service.flows.airspace_reads import TenantView, airspace_view
+from service.flows.fleet_heights import flat_vehicle
 from service.flows.intent_conflicts import Met, conflict_error, volume_check
 from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.intent_making import new_intent_id, new_ovn
@@ -122,7 +125,7 @@ def _mission_plan(
     (:meth:`service.flows.planning.Departing.job_at`).
     """
     ends = (mission.start, mission.goal)
-    base = planning.departing(runtime, entry, view, mission.uav, ends, deadline)
+    base = planning.departing(runtime, entry, view, flat_vehicle(mission.uav), ends, deadline)
     horizon_s = convert.planner_config(body.planner, 0.0).time_aware.horizon_s
     zones = ZoneTerms(base.departure_at, frozenset(mission.authorizations))
     job = replace(base.job, settings=body.planner, zones=zones)
@@ -160,7 +163,8 @@ def _reserve_one(
     alone = TenantView(view.tenant, (), ())
     solo = _mission_plan(runtime, entry, body, mission, alone, deadline)
     solo_result = solo.plan(departure, {}, deadline.within(budget_s))
-    _, solo_flight = clearing.flight_of_plan(runtime, entry, mission.uav, solo_result, departure)
+    uav = flat_vehicle(mission.uav)
+    _, solo_flight = clearing.flight_of_plan(runtime, entry, uav, solo_result, departure)
     among = _mission_plan(runtime, entry, body, mission, view, deadline)
     cleared = clearing.clear_plan(among.clearing(INTENT_PRIORITY, budget_s), departure, deadline)
     intent = _intent_of(view.tenant, cleared)

@@ -106,7 +106,8 @@ class StoredIntent:
     def motion(self, epoch_s: float, label: str | None = None) -> Motion | None:
         """The path on a clock whose zero is ``epoch_s`` (UNIX), holding until it expires.
 
-        ``label`` is the motion's id (default: the intent's id); None without a path.
+        ``label`` is the motion's id (default: the intent's id); None without a path. Its band
+        is its volumes' heights, from the lowest floor to the highest ceiling.
         """
         if self.path is None:
             return None
@@ -115,7 +116,11 @@ class StoredIntent:
         )
         held = flown.shifted(self.departure_at - epoch_s).held_until(self.expires_at - epoch_s)
         ident = self.intent_id if label is None else label
-        return Motion(ident, self.path.radius_m, self.path.safety_distance_m, held)
+        motion = Motion(ident, self.path.radius_m, self.path.safety_distance_m, held)
+        volumes = self.airspace
+        if not volumes:
+            return motion
+        return motion.at_band((min(v.lower_m for v in volumes), max(v.upper_m for v in volumes)))
 
 
 def encode(intent: StoredIntent) -> bytes:

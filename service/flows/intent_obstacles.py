@@ -17,6 +17,7 @@ it closes (the planner drops a track once it has left the map): the planner sees
 its window and, elsewhere, only a line crossed in a few milliseconds. Heights are not used:
 the planner's movers are 2D, so a disc stands at every height, and a plan keeps off a volume
 above or below it too (the volumes' check, :mod:`service.flows.clearing`, is exact in 4D).
+A fleet's motions carry their heights (:func:`extents_motions`: each disc in its volume's band).
 """
 
 from __future__ import annotations
@@ -143,18 +144,21 @@ def extents_motions(
     """The intents sent as extents (no path) as a fleet's motions, on the ``epoch_s`` clock.
 
     Each disc of a volume open within ``window_s`` comes in from off the map, stands while the
-    volume is open (padded as for a plan) and goes out again: a fleet keeps its separation
-    from it there, as :func:`intent_obstacles` makes a plan keep it.
+    volume is open (padded as for a plan) and goes out again, in the volume's height band: a
+    fleet keeps its separation from it there (in 3D), as :func:`intent_obstacles` makes a
+    plan keep it.
     """
     motions = []
     for intent in (*view.own, *view.others):
         if intent.path is not None:
             continue
         label = view.label(intent)
-        for disc, window in _open_discs(intent.airspace, epoch_s, window_s, settings):
-            times, points = zip(*_disc_samples(disc, window, bounds), strict=True)
-            path = TimedPath(np.array(points, dtype=float), np.array(times, dtype=float))
-            motions.append(Motion(label, disc.radius_m, 0.0, path))
+        for volume in intent.airspace:
+            band = (volume.lower_m, volume.upper_m)
+            for disc, window in _open_discs((volume,), epoch_s, window_s, settings):
+                times, points = zip(*_disc_samples(disc, window, bounds), strict=True)
+                path = TimedPath(np.array(points, dtype=float), np.array(times, dtype=float))
+                motions.append(Motion(label, disc.radius_m, 0.0, path, band))
     return motions
 
 

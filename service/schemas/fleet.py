@@ -14,14 +14,14 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from service.schemas.common import Flag, FrameName, Number, PlanStatusName, Point, StrictModel
 from service.schemas.intent_answers import IntentResponse
 from service.schemas.maps import MapReference
-from service.schemas.plan import PlanMetrics, Waypoint
+from service.schemas.plan import PlanMetrics, Waypoint3D
 from service.schemas.problems import Problem
-from service.schemas.tuning import PlannerSettings, UAVSettings
+from service.schemas.tuning import PlannerSettings, PlanUAVSettings
 from service.schemas.zone_terms import Authorizations
 
 __all__ = ["FleetPlanItem", "FleetRequest", "FleetReservation", "FleetResponse", "MissionIn"]
 
-MethodName = Literal["solo", "time_aware", "ground_delay", "cleared"]
+MethodName = Literal["solo", "level", "time_aware", "ground_delay", "cleared"]
 
 
 class MissionIn(StrictModel):
@@ -43,8 +43,13 @@ class MissionIn(StrictModel):
         description="Higher plans first (ties: request order); the first keeps its solo plan.",
         examples=[1],
     )
-    uav: UAVSettings = Field(
-        default_factory=UAVSettings, description="The vehicle.", examples=[{"radius_m": 0.5}]
+    uav: PlanUAVSettings = Field(
+        default_factory=PlanUAVSettings,
+        description="The vehicle. Its plan is flat, flown at its cruise height (altitude's "
+        "cruise_m, else cruise_altitude_m); altitude's min_m to max_m (else the default "
+        "envelope, 20-120 m) are the levels it may be moved to (the service's "
+        "fleet_level_step_m).",
+        examples=[{"radius_m": 0.5}],
     )
     authorizations: Authorizations = Field(default_factory=list)
 
@@ -117,14 +122,24 @@ class FleetPlanItem(BaseModel):
     departure_s: float = Field(description="Its departure on the fleet's clock, seconds.")
     method: MethodName | None = Field(
         None,
-        description="solo (its solo plan was clear), time_aware (planned around the others' "
-        "tracks), ground_delay (its solo path, flown later after a wait at the start) or "
+        description="solo (its solo plan was clear), level (its solo plan, clear at another "
+        "cruise level: cruise_m), time_aware (planned around the others' tracks near its "
+        "height), ground_delay (its solo path, flown later after a wait at the start) or "
         "cleared (reserve: planned so that its volumes clear the others', departing later "
         "where they must).",
     )
+    cruise_m: float | None = Field(
+        None,
+        description="The cruise height it flies at, metres above ground (if planned): its own "
+        "(uav.altitude.cruise_m, else uav.cruise_altitude_m), or with method level the level "
+        "it was moved to. Its volumes' band, and its separation from the others, are there.",
+        examples=[30.0],
+    )
     status: PlanStatusName | None = Field(None, description="How the run ended (if planned).")
     reached: bool = Field(False, description="Whether the path ends at the goal.")
-    waypoints: list[Waypoint] | None = Field(None, description="The timed path (if planned).")
+    waypoints: list[Waypoint3D] | None = Field(
+        None, description="The timed path (if planned), each waypoint's z at cruise_m."
+    )
     metrics: PlanMetrics | None = Field(None, description="Figures of the path (if planned).")
     delay_s: float | None = Field(None, description="Arrival later than its solo plan's, s.")
     extra_length_m: float | None = Field(None, description="Length beyond its solo plan's, m.")
@@ -166,7 +181,8 @@ class FleetResponse(BaseModel):
     )
     conflicts: int = Field(
         description="Conflicting pairs among the returned plans and the intents, checked "
-        "exactly (closest approach below both radii plus the larger safety distance; with "
+        "exactly (height bands nearer than fleet_vertical_separation_m and a closest approach "
+        "below both radii plus the larger safety distance, or the horizontal separation; with "
         "reserve, volumes that meet, exactly in 4D): 0."
     )
     intents_avoided: int = Field(description="Active airspace intents planned around.")

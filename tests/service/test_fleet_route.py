@@ -45,7 +45,7 @@ def test_crossing_missions_come_back_deconflicted(fleet_client):
     east, north = body["plans"]
     assert (east["id"], east["method"], east["delay_s"]) == ("east", "solo", 0)
     assert north["method"] == "time_aware" and north["delay_s"] > 0
-    assert north["waypoints"][0] == {"x": 50, "y": 10, "t": 0}
+    assert north["waypoints"][0] == {"x": 50, "y": 10, "z": 30, "t": 0}  # at its cruise height
     assert north["waypoints"][-1]["x"] == 50 and north["waypoints"][-1]["y"] == 90
     assert north["metrics"]["length_m"] >= 80
     assert body["makespan_s"] == pytest.approx(north["waypoints"][-1]["t"])
