@@ -51,6 +51,23 @@ def fleet_targets(results: FleetSuiteResults) -> list[list[str]]:
     return rows
 
 
+def _levels_rows(results: FleetSuiteResults) -> list[list[str]]:
+    """The same fleet in 3D, levels 15 m apart: how many took a level, and the delays then."""
+    levels = results.levels
+    if levels is None:
+        return []
+    moved = levels.methods.get("level", 0)
+    others = ", ".join(f"{name} {count}" for name, count in sorted(levels.methods.items()))
+    return [
+        [
+            "in 3D, levels 15 m apart (20-120 m, bands +- 5 m, 5 m between): took a level "
+            "instead of a delay; delay median / max then",
+            f"{moved} ({others}; {levels.fleet_conflicts} conflicts); "
+            f"{num(levels.delay_s[0])} / {num(levels.delay_s[1])} s",
+        ]
+    ]
+
+
 def fleet_section(results: FleetSuiteResults) -> list[str]:
     """The fleet section: how it was made, the fleet table and the race table."""
     fleet = results.fleet
@@ -96,6 +113,7 @@ def fleet_section(results: FleetSuiteResults) -> list[str]:
                 f"{num(fleet.moved_delay_s)} s, {num(fleet.moved_extra_length_m)} m",
             ],
             ["makespan (first departure to last arrival)", f"{num(fleet.makespan_s, 1)} s"],
+            *_levels_rows(results),
         ],
     )
     race = results.race

@@ -7,7 +7,9 @@
   motions while both are in the airspace, against both radii plus the larger safety distance):
   conflicting pairs among the solo plans, and among the fleet's plans (the target is 0). It
   reports the fleet's planning time (total, and the median per mission), each mission's delay
-  and extra length over its solo plan, and how the conflicting missions were resolved.
+  and extra length over its solo plan, and how the conflicting missions were resolved. The
+  same fleet is planned again in 3D with levels 15 m apart (each mission at 30 m in the default
+  envelope, 20-120 m, its band +- 5 m, 5 m between bands): how many took a level, the delays.
 - **Replicas.** Two uvicorn replicas on one throwaway redis-server (loopback), racing for one
   airspace (:mod:`bench.suites.replica_race`). Skipped with a note without redis-server.
 """
@@ -18,7 +20,7 @@ import math
 import statistics
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +32,7 @@ from bench.common.service_process import start_server
 from bench.scenarios.hamburg_pairs import sample_pairs
 from bench.suites.replica_race import RaceRow, race_intents
 from planner import (
+    AltitudeConfig,
     FleetConfig,
     FleetProblem,
     Mission,
@@ -53,6 +56,8 @@ __all__ = [
 ]
 
 Log = Callable[[str], None]
+LEVELS = FleetConfig(level_step_m=15.0, height_uncertainty_m=5.0)
+"""The fleet in 3D: the service's defaults with SKYROUTE_FLEET_LEVEL_STEP_M=15."""
 DEPARTURE_WINDOW_S = 60.0
 DEPOTS = 8
 DEPOT_RADIUS_M = 25.0
@@ -88,6 +93,7 @@ class FleetSuiteResults:
     fleet: FleetRow
     race: RaceRow | None
     race_skipped: str | None
+    levels: FleetRow | None = None  # the same fleet in 3D, with levels (:data:`LEVELS`)
 
 
 def crossing_missions(city: Any, count: int, seed: int, uav: UAVConfig) -> list[Mission]:
@@ -154,9 +160,8 @@ def _solo_motions(city: Any, missions: list[Mission], fleet: FleetConfig) -> lis
     motions = []
     for mission in missions:
         try:
-            result = plan(
-                city, mission.start, mission.goal, algorithm=fleet.algorithm, uav=mission.uav
-            )
+            flat = replace(mission.uav, altitude=None)  # a fleet's plans are flat
+            result = plan(city, mission.start, mission.goal, algorithm=fleet.algorithm, uav=flat)
         except PlanningError:
             continue
         uav = mission.uav
@@ -198,7 +203,7 @@ def run_fleet(
         planned=len(plans),
         failed=len(missions) - len(plans),
         solo_conflicts=len(conflicting_pairs(solo)),
-        fleet_conflicts=len(conflicting_pairs(accepted)),
+        fleet_conflicts=len(conflicting_pairs(accepted, fleet.separation)),
         methods=methods,
         total_s=total_s,
         per_mission_ms=float(statistics.median(per_mission)) if per_mission else math.nan,
@@ -223,12 +228,15 @@ def run(root: Path, *, quick: bool = False, log: Log = lambda _: None) -> FleetS
     log(f"fleet: {len(missions)} crossing missions on hamburg_1km2")
     fleet = run_fleet(city, missions, "hamburg_1km2", seed, FleetConfig())
     log(f"fleet: planned in {fleet.total_s:.1f} s, {fleet.fleet_conflicts} conflicts")
+    in_levels = [replace(m, uav=replace(uav, altitude=AltitudeConfig())) for m in missions]
+    levels = run_fleet(city, in_levels, "hamburg_1km2", seed, LEVELS)
+    log(f"fleet in 3D: {levels.methods.get('level', 0)} missions took another level")
     missing = redis_available()
     if missing is not None:
-        return FleetSuiteResults(fleet, None, missing)
+        return FleetSuiteResults(fleet, None, missing, levels)
     with start_redis() as url:
         env = {"SKYROUTE_REDIS_URL": url}
         with start_server(1, env) as first, start_server(1, env) as second:
             race = race_intents(first, second)
     log(f"race: {race.accepted} of {race.intents} accepted, {race.lost} lost")
-    return FleetSuiteResults(fleet, race, None)
+    return FleetSuiteResults(fleet, race, None, levels)

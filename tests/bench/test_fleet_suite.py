@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
 
 from bench.common.datasets import load_footprints
 from bench.reports.fleet import fleet_section, fleet_targets
 from bench.suites import fleet as fleet_suite
-from planner import FleetConfig, UAVConfig, build_map
+from planner import AltitudeConfig, FleetConfig, UAVConfig, build_map
 
 
 @pytest.fixture(scope="module")
@@ -43,3 +44,19 @@ def test_a_small_fleet_comes_back_without_conflicts_and_renders(hamburg):
     assert targets[0][3] == "met" and targets[1][3] == "n/a"
     text = "\n".join(fleet_section(results))
     assert "python -m bench.run --only fleet" in text and "race not run" in text
+
+
+@pytest.mark.shared_data
+def test_the_same_fleet_in_3d_takes_levels_and_reports_them(hamburg):
+    missions = fleet_suite.crossing_missions(hamburg, 10, 5, UAVConfig())  # 2 solo conflicts
+    flat = fleet_suite.run_fleet(hamburg, missions, "hamburg_1km2", 5, FleetConfig())
+    envelope = UAVConfig(altitude=AltitudeConfig())
+    in_levels = [replace(m, uav=envelope) for m in missions]
+    row = fleet_suite.run_fleet(hamburg, in_levels, "hamburg_1km2", 5, fleet_suite.LEVELS)
+    assert row.fleet_conflicts == 0 and row.planned == flat.planned
+    assert row.solo_conflicts == flat.solo_conflicts  # the benchmark's solo plans stay flat
+    moved_flat = flat.planned - flat.methods.get("solo", 0)
+    assert moved_flat > 0 and row.methods.get("level", 0) > 0
+    results = fleet_suite.FleetSuiteResults(flat, None, "no redis", row)
+    text = "\n".join(fleet_section(results))
+    assert f"| {row.methods['level']} (level {row.methods['level']}" in text
