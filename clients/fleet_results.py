@@ -40,12 +40,13 @@ def _waypoints(data: Any) -> tuple[Waypoint, ...]:
 class FleetItem:
     """One mission's deconflicted plan, or its problem.
 
-    ``method`` says how it was deconflicted: ``solo`` (its solo plan was clear), ``time_aware``
-    (planned around the others' tracks) or ``ground_delay`` (its solo path, flown later after a
-    wait at the start) or ``cleared`` (reserve: planned so that its volumes clear the others',
-    departing later where they must); ``delay_s`` and ``extra_length_m`` compare it with its
-    solo plan; ``departure_at`` is its departure, UNIX seconds; ``intent`` its intent, when the
-    fleet was reserved.
+    ``method`` says how it was deconflicted: ``solo`` (its solo plan was clear), ``level`` (its
+    solo plan at another cruise level), ``time_aware`` (planned around the others' tracks) or
+    ``ground_delay`` (its solo path, flown later after a wait at the start) or ``cleared``
+    (reserve: planned so that its volumes clear the others', departing later where they must);
+    ``cruise_m`` is the height it flies at (its waypoints' ``z_m``); ``delay_s`` and
+    ``extra_length_m`` compare it with its solo plan; ``departure_at`` is its departure, UNIX
+    seconds; ``intent`` its intent, when the fleet was reserved.
     """
 
     index: int
@@ -53,6 +54,7 @@ class FleetItem:
     departure_s: float
     reached: bool = False
     method: str | None = None
+    cruise_m: float | None = None
     status: str | None = None
     waypoints: tuple[Waypoint, ...] = ()
     metrics: Metrics | None = None
@@ -71,6 +73,7 @@ class FleetItem:
             departure_s=float(data["departure_s"]),
             reached=bool(data.get("reached", False)),
             method=data.get("method"),
+            cruise_m=optional_float(data.get("cruise_m")),
             status=data.get("status"),
             waypoints=_waypoints(data.get("waypoints")),
             metrics=Metrics.from_json(data["metrics"]) if data.get("metrics") else None,

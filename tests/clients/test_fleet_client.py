@@ -56,6 +56,7 @@ def test_a_fleet_plan_is_typed_and_deconflicted(client):
     assert west.method == "solo" and west.delay_s == 0 and east.method != "solo"
     assert north.departure_s == 3 and north.reached and north.error is None
     assert east.waypoints[0].t_s == 0 and east.waypoints[-1].x == 190
+    assert east.cruise_m == 30 and {w.z_m for w in east.waypoints} == {30}  # the default height
     assert east.metrics is not None and east.metrics.waypoint_count == len(east.waypoints)
     assert fleet.makespan_s >= max(item.waypoints[-1].t_s for item in fleet.plans)
     with pytest.raises(dataclasses.FrozenInstanceError):
