@@ -21,6 +21,7 @@ from planner import (
     PlanResult,
     Track,
     ZoneTerms,
+    cruise_band,
     plan,
     plan_city,
 )
@@ -223,8 +224,7 @@ def departing(
 
 def flat_band(runtime: Runtime, uav: UAVSettings) -> tuple[float, float]:
     """The heights a flat plan's volumes take: its cruise height, widened (floored at 0)."""
-    cruise, widen = convert.flat_cruise_m(uav), runtime.settings.intent_vertical_uncertainty_m
-    return max(cruise - widen, 0.0), cruise + widen
+    return cruise_band(convert.flat_cruise_m(uav), runtime.settings.intent_vertical_uncertainty_m)
 
 
 def _deconflicted(job: Job, request: PlanRequest, tenant: str) -> tuple[clearing.ClearedPlan, Job]:
