@@ -17,6 +17,7 @@ from planner import Algorithm, PlanStatus
 
 __all__ = [
     "DEMO_MAP_ID",
+    "MAX_MAP_ITEMS",
     "AlgorithmName",
     "Coordinate",
     "Endpoint",
@@ -38,6 +39,9 @@ __all__ = [
 ]
 
 DEMO_MAP_ID = "demo"
+# A map's obstacles (a GeoJSON map's features) as parsed, at most: a ceiling over the settings'
+# limits, which decide (max_obstacles; a city's max_city_obstacles, 500,000 by default)
+MAX_MAP_ITEMS = 1_000_000
 _COORD_LIMIT = 1e7  # metres: 10,000 km either way of the origin is plenty for a city
 
 AlgorithmName = Algorithm  # the planner's names: astar_apf, astar_smooth, astar, apf

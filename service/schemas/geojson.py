@@ -18,7 +18,15 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from service.schemas.common import Flag, FreeJSON, GeoPosition, Latitude, Longitude, Number
+from service.schemas.common import (
+    MAX_MAP_ITEMS,
+    Flag,
+    FreeJSON,
+    GeoPosition,
+    Latitude,
+    Longitude,
+    Number,
+)
 from service.schemas.zone_files import (
     GroundHeight,
     ZoneFileIn,
@@ -120,7 +128,7 @@ class GeoJSONMap(BaseModel):
         description="GeoJSON object type.", examples=["FeatureCollection"]
     )
     features: list[Feature] = Field(
-        max_length=200_000,
+        max_length=MAX_MAP_ITEMS,
         description="Obstacles and other features.",
         examples=[
             [

@@ -10,6 +10,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, Discriminator, Field, Tag, model_validator
 
 from service.schemas.common import (
+    MAX_MAP_ITEMS,
     Coordinate,
     FrameName,
     Latitude,
@@ -160,7 +161,7 @@ class LocalMap(StrictModel):
     )
     obstacles: list[ObstacleIn] = Field(
         default_factory=list,
-        max_length=100_000,
+        max_length=MAX_MAP_ITEMS,
         description="Buildings and no-fly zones.",
         examples=[[{"id": "tower", "polygon": [[40, 40], [60, 40], [60, 60], [40, 60]]}]],
     )

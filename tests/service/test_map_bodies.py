@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from service.app.settings import Settings
 from tests.service.conftest import running
 
 # A map of 300 small huts: about 27 kB of JSON, over max_body_bytes below, under the map limit.
@@ -60,3 +61,11 @@ def test_other_encodings_are_refused(client):
     assert broken.status_code == 400, broken.text
     garbage = client.post("/v1/maps", content=b"not gzip at all", headers=GZIP)
     assert garbage.status_code == 400, garbage.text
+
+
+def test_a_map_may_hold_as_many_obstacles_as_a_city_is_allowed(client):
+    # the schema's ceiling (OpenAPI maxItems) does not refuse a city the settings allow
+    schemas = client.get("/openapi.json").json()["components"]["schemas"]
+    allowed = Settings().max_city_obstacles
+    assert schemas["LocalMap"]["properties"]["obstacles"]["maxItems"] >= allowed
+    assert schemas["GeoJSONMap"]["properties"]["features"]["maxItems"] >= allowed
