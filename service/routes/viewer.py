@@ -2,8 +2,9 @@
 
 The page's files live in ``service/viewer``; Leaflet's come from the ``xstatic-leaflet``
 package. Nothing is downloaded at run time and no tile server is used: buildings and no-fly
-zones are vector layers, a local map is drawn in ``L.CRS.Simple`` (1 unit = 1 m), a GeoJSON map
-in lon/lat.
+zones are vector layers (a city's buildings canvas tiles that the page draws itself), a local
+map is drawn in ``L.CRS.Simple`` (1 unit = 1 m), a GeoJSON map in lon/lat; ``/?map=<id>`` opens
+a registered map.
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
-// Drawing a map's obstacles on Leaflet: every building and zone as SVG, or a city's on one canvas,
-// only those in view. A zone published as a circle is drawn as its circle, anything else as its
+// Drawing a map's obstacles on Leaflet: every building and zone as SVG, or a city's zones on one
+// canvas, only those in view (a city's buildings are city_tiles.js'). A zone published as a circle is drawn as its circle, anything else as its
 // polygon; each carries its tooltip (heights.js' describe) and, as SVG, its id on its element.
 import { toLatLng } from "./frame.js";
 import { describe, styleOf } from "./heights.js";
 
-export const DRAW_ALL_UP_TO = 5000; // obstacles drawn as SVG, all at once; past it (a city) a canvas of the view
+export const DRAW_ALL_UP_TO = 5000; // obstacles drawn as SVG, all at once; past it (a city) canvas tiles
 const MAX_DRAWN = 15000; // the most obstacles a city's view draws
 
 export function withBoxes(o, project) {

@@ -4,6 +4,7 @@
 // event stream. Plain JavaScript on Leaflet; every request goes to this service.
 import { closestApproach } from "./approach.js";
 import { crossingsOf } from "./crossings.js";
+import { drawCity } from "./city_tiles.js";
 import { DRAW_ALL_UP_TO, drawInView, drawObstacle, withBoxes } from "./drawing.js";
 import { areaBounds, fromLatLng, obstacleRings, projection, toLatLng } from "./frame.js";
 import { drawLegend, reaches } from "./heights.js";
@@ -16,7 +17,7 @@ const $ = (id) => document.getElementById(id);
 const state = {
   leaflet: null, ref: null, doc: null, geographic: false, obstacles: [], drawn: 0, project: null,
   start: null, goal: null, layers: null, plan: null, uploads: 0, replaying: null, replayLayer: null,
-  summary: null, drawnGroup: null, profile: null,
+  summary: null, drawnGroup: null, profile: null, city: null, zonesInView: null, dots: 0, rasterTiles: 0,
 };
 
 function say(text, isError = false) {
@@ -33,6 +34,7 @@ function show(doc, ref, summary) {
   state.geographic = doc.type === "FeatureCollection";
   state.project = projection(doc, state.geographic);
   if (state.leaflet) state.leaflet.remove();
+  state.city = null;
   const crs = state.geographic ? L.CRS.EPSG3857 : L.CRS.Simple;
   const map = L.map("map", { crs, minZoom: -6, maxZoom: 22, zoomSnap: 0.25, attributionControl: false });
   state.leaflet = map;
@@ -46,12 +48,7 @@ function show(doc, ref, summary) {
   state.drawnGroup = drawn;
   if (state.obstacles.length <= DRAW_ALL_UP_TO) {
     for (const o of state.obstacles) drawObstacle(o, drawn);
-  } else { // a city: only what is in view, on one canvas, the smallest left out past a cap
-    const renderer = L.canvas({ padding: 0.2 });
-    const redraw = () => sayInView(drawInView(map, drawn, renderer, state.obstacles));
-    map.on("moveend", redraw);
-    redraw();
-  }
+  } else drawCityMap(map, drawn, areaBounds(doc, own, state.geographic));
   map.on("click", (event) => pick(fromLatLng(event.latlng)));
   state.layers = L.layerGroup().addTo(map);
   state.start = state.goal = state.plan = null;
@@ -62,9 +59,32 @@ function show(doc, ref, summary) {
   if (state.obstacles.length <= DRAW_ALL_UP_TO) say(`${state.obstacles.length} obstacles. Click a start, then a goal.${mapNotes()}`);
 }
 
-function sayInView({ drawn, left }) {
-  state.drawn = drawn;
-  say(`${state.obstacles.length} obstacles, ${drawn} drawn in view${left ? ` (${left} small ones left out: zoom in)` : ""}. Click a start, then a goal.${mapNotes()}`);
+function drawCityMap(map, drawn, bounds) {
+  // a city: its buildings on canvas tiles, each drawing what it meets (drawCity); its zones, few,
+  // as layers of one canvas, those in view. ?draw=layers draws the buildings as the zones are,
+  // as Leaflet layers, the largest in view up to a cap (the way before tiles, for the bench).
+  const renderer = L.canvas({ padding: 0.2 });
+  const asLayers = new URLSearchParams(location.search).get("draw") === "layers";
+  const zones = asLayers ? state.obstacles : state.obstacles.filter((o) => o.kind === "no_fly");
+  const redraw = () => { state.zonesInView = drawInView(map, drawn, renderer, zones); sayInView(); };
+  map.on("moveend", redraw);
+  if (!asLayers) {
+    state.city = drawCity(map, state.obstacles.filter((o) => o.kind !== "no_fly"), bounds.pad(0.05));
+    state.city.on("drawn", sayInView);
+  }
+  redraw();
+}
+
+function sayInView() {
+  // a city: what its view drew, the polygons and the buildings under a pixel drawn as dots
+  const zones = state.zonesInView, city = state.city ? state.city.counts() : { polygons: 0, dots: 0, raster: 0 };
+  state.drawn = zones.drawn + city.polygons;
+  state.dots = city.dots;
+  state.rasterTiles = city.raster;
+  const dots = city.dots ? `, ${city.dots} under a pixel as dots` : "";
+  const raster = city.raster ? ", the city as a coarse raster (zoom in for each building)" : "";
+  const left = zones.left ? ` (${zones.left} small ones left out: zoom in)` : "";
+  say(`${state.obstacles.length} obstacles, ${state.drawn} drawn in view${dots}${raster}${left}. Click a start, then a goal.${mapNotes()}`);
 }
 
 function mapNotes() {
@@ -80,6 +100,18 @@ async function loadDemo() {
     show(document_.map, { map_id: "demo" }, document_);
   } catch (error) {
     say(`Could not load the demo map: ${error.message}`, true);
+  }
+}
+
+async function loadRegistered(mapId) {
+  // a map registered before (/?map=<id>): its document from the service
+  try {
+    const document_ = await api("GET", `/v1/maps/${mapId}`);
+    $("map-choice").add(new Option(`map ${mapId.slice(0, 8)}`, mapId, true, true));
+    uploaded[mapId] = { doc: document_.map, summary: document_ };
+    show(document_.map, { map_id: mapId }, document_);
+  } catch (error) {
+    say(`Could not load map ${mapId}: ${error.message}`, true);
   }
 }
 
@@ -244,4 +276,6 @@ window.skyrouteViewer = {
     return { x: box.left + inner.x, y: box.top + inner.y };
   },
 };
-loadDemo();
+const registered = new URLSearchParams(location.search).get("map");
+if (registered) loadRegistered(registered);
+else loadDemo();

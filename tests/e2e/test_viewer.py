@@ -7,8 +7,11 @@ profile) are test_viewer_heights.py's.
 
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
+
+from PIL import Image
 
 from tests.e2e.viewer_page import box, click_at, colour_for, legend, metrics_of, wall_colour
 from tests.e2e.zone_file_docs import circle, layer, origin, zone, zone_file
@@ -19,6 +22,9 @@ ROOT = Path(__file__).resolve().parents[2]
 # what the canvas drew: each layer's obstacle, fill, dash and whether it is a circle
 DRAWN_LAYERS = """window.skyrouteViewer.state.drawnGroup.getLayers().map((l) => [l.obstacleId,
     l.options.fillColor.toLowerCase(), l.options.dashArray, l instanceof L.Circle])"""
+# every tile of a city's view drawn (canvas tiles), and its zones drawn as layers
+CITY_DRAWN = """() => { const s = window.skyrouteViewer.state;
+    return s.city !== null && s.zonesInView !== null && s.city.counts().pending === 0; }"""
 
 
 def test_plan_on_the_demo_map_by_clicking(page, tmp_path):
@@ -86,7 +92,7 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
     # 3 x 3 km (a city: 9,000,000 cells), 20,164 huts of 6 x 6 m on a 21 m pitch, a third of
     # them without a height (walls), a third 6 m and a third 40 m high; a zone of hours and a
     # zone file's circle from 60 m, far from the route
-    heights = {}
+    heights, centres = {}, {}
     huts = []
     for x in range(10, 2990, 21):
         for y in range(10, 2990, 21):
@@ -94,6 +100,7 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
             hut = {"id": name, "polygon": [[x, y], [x + 6, y], [x + 6, y + 6], [x, y + 6]]}
             huts.append(hut if height is None else {**hut, "height_m": height})
             heights[name] = height
+            centres[name] = (x + 3, y + 3)
     hours_zone = {
         "id": "zone",
         "kind": "no_fly",
@@ -111,30 +118,22 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
     page.wait_for_function(
         f"document.getElementById('status').textContent.startsWith('{len(huts) + 2} obstacles, ')"
     )
-    drawn = page.evaluate("window.skyrouteViewer.state.drawn")
+    page.wait_for_function(CITY_DRAWN)
+    drawn, raster = page.evaluate(
+        "[window.skyrouteViewer.state.drawn, window.skyrouteViewer.state.rasterTiles]"
+    )
     status = page.locator("#status").inner_text()
-    assert 0 < drawn <= 15000 and "left out: zoom in" in status
+    assert drawn == 2 and raster > 0  # the two zones; the huts: the city's raster, zoomed out
+    assert "the city as a coarse raster" in status and "left out" not in status
     assert "A city map: planned flat, every obstacle a wall" in status
-    assert page.locator("path.sky-obstacle").count() == 0  # one canvas, no SVG path per hut
-    # on the canvas too, each hut in its height's colour and the zones by their floor, the one
-    # of hours dashed, the zone file's as its circle
-    buildings, floors = legend(page, "building"), legend(page, "zone")
+    assert page.locator("path.sky-obstacle").count() == 0  # canvas tiles, no SVG path per hut
+    # the zones as layers by their floor, the one of hours dashed, the zone file's as its circle
+    floors = legend(page, "zone")
     layers = page.evaluate(DRAWN_LAYERS)
-    assert len(layers) == drawn and "far" in {name for name, *_ in layers}
-    wall = wall_colour(page)
-    for name, fill, dash, is_circle in layers:
-        if name == "zone":
-            assert (fill, dash, is_circle) == (colour_for(floors, 30), "6 4", False)
-        elif name == "far":
-            assert (fill, dash, is_circle) == (colour_for(floors, 60), None, True)
-        else:
-            expected = wall if heights[name] is None else colour_for(buildings, heights[name])
-            assert (fill, dash, is_circle) == (expected, None, False), name
-    assert {fill for _, fill, _, _ in layers} == {
-        wall,
-        *(colour_for(buildings, h) for h in (6, 40)),
-        *(colour_for(floors, h) for h in (30, 60)),
-    }
+    assert sorted((name, fill, dash, is_circle) for name, fill, dash, is_circle in layers) == [
+        ("far", colour_for(floors, 60), None, True),
+        ("zone", colour_for(floors, 30), "6 4", False),
+    ]
     click_at(page, (5, 5))
     click_at(page, (2000, 1500))
     page.wait_for_selector("path.sky-path")
@@ -145,6 +144,28 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
     page.evaluate("window.skyrouteViewer.state.leaflet.setView([1500, 2000], 2)")  # zoomed in
     page.wait_for_function("window.skyrouteViewer.state.drawn < 1000")
     assert "far" not in {name for name, *_ in page.evaluate(DRAWN_LAYERS)}  # out of view
+    page.wait_for_function(CITY_DRAWN)
+    # on the tiles, each hut in its height's colour (the screenshot's pixel at its centre)
+    shot = Image.open(io.BytesIO(page.screenshot())).convert("RGB")
+    buildings, wall = legend(page, "building"), wall_colour(page)
+    shown = {}
+    for name, (x, y) in centres.items():
+        spot = page.evaluate("(p) => window.skyrouteViewer.pagePoint(p)", [x, y])
+        if 100 < spot["x"] < 700 and 200 < spot["y"] < 800:  # on the map, off the path and labels
+            pixel = shot.getpixel((round(spot["x"]), round(spot["y"])))
+            shown[name] = "#" + "".join(f"{channel:02x}" for channel in pixel)
+    expected = {
+        name: wall if heights[name] is None else colour_for(buildings, heights[name])
+        for name in shown
+    }
+    mismatched = [name for name in shown if shown[name] != expected[name]]
+    assert len(shown) > 30 and len(mismatched) <= len(shown) // 10, (
+        mismatched
+    )  # the path covers a few
+    assert {expected[name] for name in shown} == {
+        wall,
+        *(colour_for(buildings, h) for h in (6, 40)),
+    }
     shot = tmp_path / "viewer-city.png"
     page.screenshot(path=str(shot))
     print(f"screenshot: {shot}")
