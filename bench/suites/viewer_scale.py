@@ -29,6 +29,7 @@ import math
 import shutil
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -125,20 +126,37 @@ def _percentile(values: list[float], share: float) -> float:
     return ordered[min(len(ordered) - 1, int(share * len(ordered)))]
 
 
-def measure_page(browser: Any, url: str, city: MirroredCity, frames: int) -> dict[str, Any]:
+@dataclass(frozen=True)
+class PageRun:
+    """One page to measure: its address, the city, frames per pan, where screenshots go."""
+
+    url: str
+    city: MirroredCity
+    frames: int
+    shots: Path | None = None
+
+    def shot(self, page: Any, name: str) -> None:
+        """A screenshot of the page, named after the way and the moment (if asked for)."""
+        if self.shots is not None:
+            way = "layers" if "draw=layers" in self.url else "tiles"
+            page.screenshot(path=str(self.shots / f"{way}-{name}.png"))
+
+
+def measure_page(browser: Any, run: PageRun) -> dict[str, Any]:
     """One viewer page on the city: first draw, frame times per sweep, heap and bytes."""
     page = browser.new_page(viewport=VIEWPORT)
     cdp = page.context.new_cdp_session(page)
     cdp.send("Performance.enable")
-    page.goto(url)
+    page.goto(run.url)
     page.wait_for_function(DRAWN, polling="raf", timeout=DRAW_TIMEOUT_MS)
     first_draw_ms = page.evaluate("performance.now()")
     heap_first = _heap_mib(cdp)
+    run.shot(page, "first-draw")
     whole_zoom = page.evaluate("window.skyrouteViewer.state.leaflet.getZoom()")
-    frame_times = {
-        name: page.evaluate(SWEEP, {"views": views})
-        for name, views in sweeps(city, whole_zoom, frames).items()
-    }
+    frame_times = {}
+    for k, (name, views) in enumerate(sweeps(run.city, whole_zoom, run.frames).items()):
+        frame_times[name] = page.evaluate(SWEEP, {"views": views})
+        run.shot(page, f"after-sweep-{k}")
     heap_end = _heap_mib(cdp)
     entries = page.evaluate(BYTES)
     page.close()
@@ -189,6 +207,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--buildings", type=int, default=300_000)
     parser.add_argument("--frames", type=int, default=60, help="frames per pan")
     parser.add_argument("--tiles-only", action="store_true", help="skip the layers (old) way")
+    parser.add_argument("--shots", type=Path, help="a folder for screenshots of each page")
     args = parser.parse_args(argv)
     root = data_root()
     if root is None or shutil.which(CHROMIUM) is None:
@@ -206,7 +225,10 @@ def main(argv: list[str] | None = None) -> None:
         map_id, register_s, json_bytes = register(server, city)
         browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         base = f"http://{server.host}:{server.port}/?map={map_id}"
-        runs = {way: measure_page(browser, base + f, city, args.frames) for way, f in ways.items()}
+        runs = {
+            way: measure_page(browser, PageRun(base + flag, city, args.frames, args.shots))
+            for way, flag in ways.items()
+        }
         browser.close()
     print(report(city, register_s, json_bytes, runs))
 
