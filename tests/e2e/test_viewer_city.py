@@ -15,7 +15,7 @@ import json
 
 from PIL import Image
 
-from tests.e2e.viewer_page import colour_for, legend
+from tests.e2e.viewer_page import colour_for, legend, wall_colour
 
 PITCH_M, SIDE_M, HUT_M = 40, 4000, 0.8
 HEIGHTS = (6, 40)
@@ -116,3 +116,41 @@ def test_a_registered_map_opens_by_its_id(page, tmp_path):
     page.wait_for_function(SETTLED)
     assert page.locator("#status").inner_text().startswith(f"{len(city)} obstacles, ")
     assert page.evaluate("document.getElementById('map-choice').value") == map_id
+
+
+def test_a_geojson_city_is_drawn_on_tiles_in_lon_lat(page, tmp_path):
+    # 6,400 squares of about 5 m (no height: walls) near Hamburg, a GeoJSON map past the 5,000
+    # that are drawn as SVG; zoomed in on one, its wall colour is at its centre on the tiles
+    lon0, lat0, step, side = 9.98, 53.54, 0.0003, 0.00007
+    squares = [(lon0 + i * step, lat0 + j * step * 0.6) for i in range(80) for j in range(80)]
+    features = [
+        {
+            "type": "Feature",
+            "id": f"s{k}",
+            "properties": {"building": "yes"},
+            "geometry": {
+                "type": "Polygon",
+                "coordinates": [
+                    [[x, y], [x + side, y], [x + side, y + side * 0.6], [x, y + side * 0.6], [x, y]]
+                ],
+            },
+        }
+        for k, (x, y) in enumerate(squares)
+    ]
+    path = tmp_path / "squares.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
+    page.wait_for_function("document.getElementById('status').textContent.includes('obstacles')")
+    page.set_input_files("#upload", str(path))
+    page.wait_for_function("document.getElementById('map-choice').value.length === 64")
+    settle(page)
+    x, y = squares[3240][0] + side / 2, squares[3240][1] + side * 0.3
+    page.evaluate("(c) => window.skyrouteViewer.state.leaflet.setView([c[1], c[0]], 19)", [x, y])
+    polygons, dots, raster, _ = settle(page)
+    assert 0 < polygons <= len(features) // 20 and dots == 0 and raster == 0
+    spot = page.evaluate("(p) => window.skyrouteViewer.pagePoint(p)", [x, y])
+    pixel = (
+        Image.open(io.BytesIO(page.screenshot()))
+        .convert("RGB")
+        .getpixel((int(spot["x"]), int(spot["y"])))
+    )
+    assert "#" + "".join(f"{channel:02x}" for channel in pixel) == wall_colour(page)
