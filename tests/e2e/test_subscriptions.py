@@ -19,6 +19,8 @@ from httpx_sse import EventSource, connect_sse
 from implicitdict import ImplicitDict
 from uas_standards.astm.f3548.v21.api import OperationalIntent
 
+from tests.intent_calls import TenantIntents
+
 LON0, LAT0 = 9.9937, 53.5511
 M_PER_DEG_LAT = 111_320.0  # the oracle: a degree of latitude is about this many metres
 KEYS = {"ops": "k-ops", "partner": "k-partner"}
@@ -62,40 +64,6 @@ def map_id(server) -> str:
     return str(answer.json()["map_id"])
 
 
-def _path(ends: tuple[tuple[float, float], ...], departure_at: float) -> dict:
-    (x0, y0), (x1, y1) = ends
-    return {
-        "waypoints": [{"x": x0, "y": y0, "t": 0}, {"x": x1, "y": y1, "t": 60}],
-        "departure_at": departure_at,
-    }
-
-
-class Airspace:
-    """One tenant's intents on the map, made and changed through the routes."""
-
-    def __init__(self, client: httpx.Client, map_id: str) -> None:
-        self.client, self.prefix = client, f"/v1/airspace/{map_id}/intents"
-        self.ovns: dict[str, str] = {}
-
-    def create(self, ends, departure_at: float) -> str:
-        answer = self.client.post(self.prefix, json=_path(ends, departure_at))
-        assert answer.status_code == 201, answer.text
-        self.ovns[answer.json()["intent_id"]] = answer.json()["ovn"]
-        return str(answer.json()["intent_id"])
-
-    def change(self, intent_id: str, ends, departure_at: float) -> None:
-        body = {**_path(ends, departure_at), "ovn": self.ovns[intent_id]}
-        answer = self.client.put(f"{self.prefix}/{intent_id}", json=body)
-        assert answer.status_code == 200, answer.text
-        self.ovns[intent_id] = answer.json()["ovn"]
-
-    def delete(self, intent_id: str) -> None:
-        answer = self.client.delete(
-            f"{self.prefix}/{intent_id}", params={"ovn": self.ovns[intent_id]}
-        )
-        assert answer.status_code == 204, answer.text
-
-
 def _subscribe(client: httpx.Client, map_id: str, **headers: str):
     path = f"/v1/airspace/{map_id}/subscriptions/stream"
     return connect_sse(client, "POST", path, json=AREA, headers=headers)
@@ -122,7 +90,7 @@ def _take(source: EventSource, count: int) -> list:
 def history(server, map_id):
     """A subscriber's events while both tenants make, change and delete intents (in order)."""
     with _client(server, "ops") as ops_client, _client(server, "partner") as partner_client:
-        ops, partner = Airspace(ops_client, map_id), Airspace(partner_client, map_id)
+        ops, partner = TenantIntents(ops_client, map_id), TenantIntents(partner_client, map_id)
         with _subscribe(ops_client, map_id) as source:
             events = source.iter_sse()
             first = next(events)  # the stream reads the log from here: nothing made is missed
@@ -240,7 +208,7 @@ def test_streams_are_bounded_hold_their_slot_and_end_resumably_at_sigterm(
         with _subscribe(ops, map_id) as source:
             events = source.iter_sse()
             assert next(events).event == "subscribed"
-            Airspace(ops, map_id).create(INSIDE, time.time() + 600)
+            TenantIntents(ops, map_id).create(INSIDE, time.time() + 600)
             created = next(events)
             assert created.event == "created"
             process.send_signal(signal.SIGTERM)

@@ -17,6 +17,7 @@ import pytest
 from httpx_sse import connect_sse
 
 from service.store import IntentChange
+from tests.intent_calls import TenantIntents, two_point_path
 
 LON0, LAT0 = 9.9937, 53.5511
 NOW = 1_800_000_000.0  # the manual clock's start
@@ -44,12 +45,6 @@ AREA = {
 }
 
 
-def _path(ends, departure_at: float) -> dict:
-    (x0, y0), (x1, y1) = ends
-    waypoints = [{"x": x0, "y": y0, "t": 0}, {"x": x1, "y": y1, "t": 60}]
-    return {"waypoints": waypoints, "departure_at": departure_at}
-
-
 @pytest.fixture
 def app_on_a_manual_clock(make_client, manual_clock, tmp_path):
     body = {"bounds": [0, 0, 400, 400], "obstacles": [], "origin": {"lon": LON0, "lat": LAT0}}
@@ -61,34 +56,9 @@ def app_on_a_manual_clock(make_client, manual_clock, tmp_path):
 
 
 def _create(client, map_id: str, ends, departure_at: float) -> str:
-    answer = client.post(f"/v1/airspace/{map_id}/intents", json=_path(ends, departure_at))
+    answer = client.post(f"/v1/airspace/{map_id}/intents", json=two_point_path(ends, departure_at))
     assert answer.status_code == 201, answer.text
     return str(answer.json()["intent_id"])
-
-
-class _Intents:
-    """One tenant's intents on a map, made, moved and deleted through the routes (ovns kept)."""
-
-    def __init__(self, client, map_id: str) -> None:
-        self.client, self.prefix = client, f"/v1/airspace/{map_id}/intents"
-        self.ovns: dict[str, str] = {}
-
-    def create(self, ends, departure_at: float) -> str:
-        answer = self.client.post(self.prefix, json=_path(ends, departure_at))
-        assert answer.status_code == 201, answer.text
-        self.ovns[answer.json()["intent_id"]] = answer.json()["ovn"]
-        return str(answer.json()["intent_id"])
-
-    def move(self, intent_id: str, ends, departure_at: float) -> None:
-        body = {**_path(ends, departure_at), "ovn": self.ovns[intent_id]}
-        answer = self.client.put(f"{self.prefix}/{intent_id}", json=body)
-        assert answer.status_code == 200, answer.text
-        self.ovns[intent_id] = answer.json()["ovn"]
-
-    def delete(self, intent_id: str) -> None:
-        ovn = self.ovns.pop(intent_id)
-        answer = self.client.delete(f"{self.prefix}/{intent_id}", params={"ovn": ovn})
-        assert answer.status_code == 204, answer.text
 
 
 def _events(client, map_id: str, last_event_id: str) -> list:
@@ -211,16 +181,16 @@ def test_a_resumed_stream_learns_of_every_intent_that_left_the_area_while_it_was
     app_on_each_store,
 ):
     client, map_id = app_on_each_store
-    mine, t = _Intents(client, map_id), NOW + 10
+    mine, t = TenantIntents(client, map_id), NOW + 10
     a, b = mine.create(_inside(0), t), mine.create(_outside(0), t)  # changes 1, 2
     c, d = mine.create(_inside(1), t), mine.create(_inside(2), t)  # 3, 4
     e = mine.create(_outside(1), t)  # 5: the subscriber saw up to here, then went away
-    mine.move(a, _outside(2), t)  # 6: a leaves the area
-    mine.move(c, _outside(3), t)  # 7: c leaves it,
+    mine.change(a, _outside(2), t)  # 6: a leaves the area
+    mine.change(c, _outside(3), t)  # 7: c leaves it,
     mine.delete(c)  # 8: then goes (it was announced as gone at 7)
-    mine.move(b, _outside(4), t)  # 9: b moves, never inside
+    mine.change(b, _outside(4), t)  # 9: b moves, never inside
     mine.delete(d)  # 10: d goes from inside
-    mine.move(e, _inside(3), t)  # 11: e comes in
+    mine.change(e, _inside(3), t)  # 11: e comes in
     events = _events(client, map_id, "5")
     assert (events[0].event, events[0].id) == ("subscribed", "5")
     assert _seen(events) == [
@@ -251,11 +221,11 @@ def test_a_change_logged_without_the_version_it_replaced_goes_by_what_the_stream
     app_on_each_store,
 ):
     client, map_id = app_on_each_store
-    mine, t = _Intents(client, map_id), NOW + 10
+    mine, t = TenantIntents(client, map_id), NOW + 10
     a = mine.create(_inside(0), t)  # 1
-    mine.move(a, _outside(0), t)  # 2: a leaves
+    mine.change(a, _outside(0), t)  # 2: a leaves
     b = mine.create(_outside(1), t)  # 3
-    mine.move(b, _outside(2), t)  # 4: outside to outside
+    mine.change(b, _outside(2), t)  # 4: outside to outside
     runtime = client.app.state.runtime
     runtime.store = _OlderLog(runtime.store)
     assert _seen(_events(client, map_id, "0")) == [
@@ -270,7 +240,7 @@ def test_a_change_logged_without_the_version_it_replaced_goes_by_what_the_stream
 def test_an_intent_that_expires_while_the_stream_is_open_sends_nothing(app_on_each_store):
     """It is not a change: no log entry (its ``expires_at`` said when it would go)."""
     client, map_id = app_on_each_store
-    made = _Intents(client, map_id).create(_inside(0), NOW + 1)  # active until NOW + 91
+    made = TenantIntents(client, map_id).create(_inside(0), NOW + 1)  # active until NOW + 91
     events = _events(client, map_id, "0")  # polls move the clock on to the area's end
     assert _seen(events) == [("created", "1", made, True)]
     assert (events[-1].event, events[-1].id) == ("expired", "1")

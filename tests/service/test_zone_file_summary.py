@@ -15,7 +15,14 @@ import pytest
 import shapely
 
 from tests.service.conftest import running
-from tests.service.test_zone_files import ED269, ED318, SOUTH, _map, _register
+from tests.service.test_zone_files import (
+    ED269,
+    ED318,
+    SOUTH,
+    _map,
+    _register,
+    geojson_shed_map,
+)
 
 FEET_M = 0.3048
 
@@ -62,19 +69,7 @@ def test_a_local_maps_zones_in_its_metres_with_their_terms(app):
 def test_a_geojson_maps_zones_in_lon_lat_as_published(app):
     document = copy.deepcopy(ED318)
     published = document["features"][0]["geometry"]["coordinates"][0]  # HH-P1's ring
-    ring = [[9.9895, 53.5495], [9.9897, 53.5495], [9.9897, 53.5497], [9.9895, 53.5497]]
-    shed = {
-        "type": "Feature",
-        "properties": {"building": "yes"},
-        "geometry": {"type": "Polygon", "coordinates": [[*ring, ring[0]]]},
-    }
-    city = {
-        "type": "FeatureCollection",
-        "features": [shed],
-        "bbox": [9.9895, 53.5495, 9.9925, 53.5525],
-        "zone_files": [{"format": "ed318", "document": document}],
-    }
-    zones = _by_id(_register(app, city))
+    zones = _by_id(_register(app, geojson_shed_map(document)))
     ((outline,),) = zones["HH-P1"]["polygons"]
     assert [pytest.approx(p, abs=1e-9) for p in published] == outline
     assert zones["HH-R1"]["circle"] == {

@@ -158,20 +158,24 @@ def test_a_zone_active_from_30_s_to_90_s_is_avoided_only_then(app, departs_s, av
     assert (answer["metrics"]["length_m"] == pytest.approx(80.0, abs=1e-3)) is not avoided
 
 
-def test_zone_files_on_a_geojson_map(app):
+def geojson_shed_map(document: dict) -> dict:
+    """A GeoJSON map of one shed by the harbour, with ``document`` as its ED-318 zone file."""
     ring = [[9.9895, 53.5495], [9.9897, 53.5495], [9.9897, 53.5497], [9.9895, 53.5497]]
     shed = {
         "type": "Feature",
         "properties": {"building": "yes"},
         "geometry": {"type": "Polygon", "coordinates": [[*ring, ring[0]]]},
     }
-    city = {
+    return {
         "type": "FeatureCollection",
         "features": [shed],
         "bbox": [9.9895, 53.5495, 9.9925, 53.5525],
-        "zone_files": [{"format": "ed318", "document": ED318}],
+        "zone_files": [{"format": "ed318", "document": document}],
     }
-    summary = _register(app, city)
+
+
+def test_zone_files_on_a_geojson_map(app):
+    summary = _register(app, geojson_shed_map(ED318))
     assert summary["obstacle_count"] == 3  # the shed, HH-P1 and HH-R1
     assert {i["identifier"] for i in summary["ignored"]} == {"HH-C1", "HH-T1", "HH-L1"}
 
