@@ -20,7 +20,6 @@ plans (reading the whole airspace). Prints a Markdown table of milliseconds per 
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 import tempfile
@@ -32,10 +31,9 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
 from bench.common.markdown import num, table
 from bench.common.redis_server import start_redis
-from bench.suites.utm_load import ClearSky, FlightMaker
+from bench.suites.utm_load import hamburg_airspace
 
 __all__ = ["main", "measure"]
 
@@ -89,12 +87,7 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
     from service.schemas.airspace import IntentRequest
     from service.utm import first_conflict, reserved_area_time
 
-    root = data_root()
-    if root is None:
-        raise SystemExit("no benchmark data (set SKYROUTE_BENCH_DATA)")
-    footprints = load_footprints(root, DATASET)
-    sky = ClearSky(FlightMaker(footprints.bounds, footprints.frame))
-    raw = json.loads((root / HAMBURG_DATASETS[DATASET]).read_text())
+    sky, raw = hamburg_airspace(DATASET)
     rng = np.random.default_rng(seed)
     with _app(store) as client:
         _ready(client)

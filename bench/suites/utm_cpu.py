@@ -17,7 +17,6 @@ serves another checkout's code on the same load, so two revisions are compared s
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import subprocess
 import time
@@ -27,11 +26,10 @@ from pathlib import Path
 import numpy as np
 import redis
 
-from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
 from bench.common.service_process import register_everywhere
 from bench.common.timing import percentile
 from bench.suites.utm_intents import DATASET, Options, load_plan, replicas, seed_airspace
-from bench.suites.utm_load import ClearSky, FlightMaker, send_load
+from bench.suites.utm_load import hamburg_airspace, send_load
 
 __all__ = ["main"]
 
@@ -75,12 +73,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--tree", type=Path, default=None, help="serve this checkout's code")
     a = parser.parse_args(argv)
     o = Options(1000, a.checks, a.rate, 16, (a.share,), 6 * 3600.0, 0, 20)
-    root = data_root()
-    if root is None:
-        raise SystemExit("no benchmark data (set SKYROUTE_BENCH_DATA)")
-    footprints = load_footprints(root, DATASET)
-    sky = ClearSky(FlightMaker(footprints.bounds, footprints.frame))
-    raw = json.loads((root / HAMBURG_DATASETS[DATASET]).read_text())
+    sky, raw = hamburg_airspace(DATASET)
     rng = np.random.default_rng(o.seed)
     with replicas(a.store, a.tree) as (servers, url):
         map_id = ""

@@ -40,7 +40,6 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
 from bench.common.redis_server import redis_available, start_redis
 from bench.common.service_process import Server, register_everywhere, start_server, wait_idle
 from bench.suites.utm_audit import audit
@@ -49,6 +48,7 @@ from bench.suites.utm_load import (
     ClearSky,
     FlightMaker,
     LoadPlan,
+    hamburg_airspace,
     intents_path,
     post_at_once,
     send_load,
@@ -184,12 +184,7 @@ def _stderr(line: str) -> None:
 
 def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], RaceRow]:
     """Seed, load (offered rate, then back to back), race and audit one store."""
-    root = data_root()
-    if root is None:
-        raise SystemExit("no benchmark data (set SKYROUTE_BENCH_DATA)")
-    footprints = load_footprints(root, DATASET)
-    sky = ClearSky(FlightMaker(footprints.bounds, footprints.frame))
-    raw = json.loads((root / HAMBURG_DATASETS[DATASET]).read_text())
+    sky, raw = hamburg_airspace(DATASET)
     rng = np.random.default_rng(o.seed)
     with replicas(store) as (servers, _):
         map_id = ""

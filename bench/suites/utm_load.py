@@ -15,6 +15,7 @@ coordinated omission); with no rate, the senders send back to back (closed loop)
 from __future__ import annotations
 
 import http.client
+import json
 import queue
 import threading
 import time
@@ -26,6 +27,7 @@ from typing import Any
 import numpy as np
 import orjson
 
+from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
 from bench.common.service_process import Server
 from planner import LocalFrame
 from service.utm import FlownPath, Volume, VolumeSettings, first_conflict, volumes_of_path
@@ -36,6 +38,7 @@ __all__ = [
     "Check",
     "ClearSky",
     "FlightMaker",
+    "hamburg_airspace",
     "LoadPlan",
     "intents_path",
     "post_at_once",
@@ -262,3 +265,13 @@ def post_at_once(
 
     with ThreadPoolExecutor(len(targets)) as pool:
         return list(pool.map(send, targets))
+
+
+def hamburg_airspace(dataset: str) -> tuple[ClearSky, dict[str, Any]]:
+    """The flights' sky over a Hamburg footprint set, and the set's raw GeoJSON to register."""
+    root = data_root()
+    if root is None:
+        raise SystemExit("no benchmark data (set SKYROUTE_BENCH_DATA)")
+    footprints = load_footprints(root, dataset)
+    sky = ClearSky(FlightMaker(footprints.bounds, footprints.frame))
+    return sky, json.loads((root / HAMBURG_DATASETS[dataset]).read_text())
