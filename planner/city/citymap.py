@@ -46,6 +46,7 @@ class CityMap:
     key: int = field(default_factory=lambda: next(_CITY_KEYS))  # its windows' share of the cache
     # the coarse levels without some zones (planner.city.zone_sets), by the zones left out
     coarse_sets: dict[frozenset[int], CoarseLevel] = field(default_factory=dict, repr=False)
+    ruled: tuple[int, ...] = ()  # the obstacles with periods or an authorisation (zones)
 
     @property
     def nbytes(self) -> int:
@@ -110,9 +111,18 @@ def build_city(
     coarse = coarse_level(
         checked_bounds, geometries, max_cells=config.coarse_cells, min_cell_m=config.min_coarse_m
     )
+    ruled = tuple(i for i, o in enumerate(checked) if o.active or o.authorization is not None)
     deadline.check("city build")
     build_ms = (time.perf_counter() - started) * 1e3
     windows = windows if windows is not None else SubmapCache(config.cache_bytes)
     return CityMap(
-        checked_bounds, float(resolution), checked, tree, coarse, config, build_ms, windows
+        checked_bounds,
+        float(resolution),
+        checked,
+        tree,
+        coarse,
+        config,
+        build_ms,
+        windows,
+        ruled=ruled,
     )

@@ -26,12 +26,7 @@ def left_out(city: CityMap, terms: ZoneTerms | None, horizon_s: float) -> frozen
     """The indices of the city's obstacles that do not hold for a flight on ``terms``."""
     if terms is None:
         return frozenset()
-    return frozenset(
-        index
-        for index, obstacle in enumerate(city.obstacles)
-        if (obstacle.active or obstacle.authorization is not None)
-        and not holds(obstacle, terms, horizon_s)
-    )
+    return frozenset(i for i in city.ruled if not holds(city.obstacles[i], terms, horizon_s))
 
 
 def coarse_without(city: CityMap, left: frozenset[int], deadline: Deadline) -> CoarseLevel:
