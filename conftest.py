@@ -33,6 +33,24 @@ def bench_data() -> Path:
     return root
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """Under pytest-xdist, the controller fills numba's cache once, before the workers start.
+
+    Each worker would otherwise compile every kernel itself on a fresh clone: the same minutes
+    of work twice over on two cores. Here two child processes share the compile (as the
+    service's own warm-up does), and each worker then only loads the kernels.
+    """
+    is_worker = hasattr(config, "workerinput")
+    if not is_worker and getattr(config.option, "numprocesses", None) and not _collect_only(config):
+        import planner
+
+        planner.warm_up(processes=2)
+
+
+def _collect_only(config: pytest.Config) -> bool:
+    return bool(config.option.collectonly or getattr(config.option, "help", False))
+
+
 @pytest.fixture(scope="session", autouse=True)
 def compiled_kernels() -> None:
     """Compile (or load) every numba kernel once, before any test, outside any deadline.

@@ -13,7 +13,16 @@ from pathlib import Path
 
 from PIL import Image
 
-from tests.e2e.viewer_page import box, click_at, colour_for, legend, metrics_of, wall_colour
+from tests.e2e.viewer_page import (
+    TILES_SHOWN,
+    box,
+    click_at,
+    colour_for,
+    legend,
+    metrics_of,
+    set_view,
+    wall_colour,
+)
 from tests.e2e.zone_file_docs import circle, layer, origin, zone, zone_file
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -22,9 +31,14 @@ ROOT = Path(__file__).resolve().parents[2]
 # what the canvas drew: each layer's obstacle, fill, dash and whether it is a circle
 DRAWN_LAYERS = """window.skyrouteViewer.state.drawnGroup.getLayers().map((l) => [l.obstacleId,
     l.options.fillColor.toLowerCase(), l.options.dashArray, l instanceof L.Circle])"""
-# every tile of a city's view drawn (canvas tiles), and its zones drawn as layers
-CITY_DRAWN = """() => { const s = window.skyrouteViewer.state;
-    return s.city !== null && s.zonesInView !== null && s.city.counts().pending === 0; }"""
+# every tile of a city's view drawn (canvas tiles) and faded in, and its zones drawn as layers
+CITY_DRAWN = (
+    """() => { const s = window.skyrouteViewer.state;
+    return s.city !== null && s.zonesInView !== null && s.city.counts().pending === 0
+    && """
+    + TILES_SHOWN
+    + "; }"
+)
 
 
 def test_plan_on_the_demo_map_by_clicking(page, tmp_path):
@@ -141,7 +155,7 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
     assert metrics_of(page)["astar_apf"][1] == "reached"
     assert "smallest clearance" in page.locator(".sky-label").inner_text()
     assert page.locator("#profile-note").inner_text().startswith("A flat plan")
-    page.evaluate("window.skyrouteViewer.state.leaflet.setView([1500, 2000], 2)")  # zoomed in
+    set_view(page, (1500, 2000), 2)  # zoomed in
     page.wait_for_function("window.skyrouteViewer.state.drawn < 1000")
     assert "far" not in {name for name, *_ in page.evaluate(DRAWN_LAYERS)}  # out of view
     page.wait_for_function(CITY_DRAWN)
@@ -149,8 +163,11 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
     shot = Image.open(io.BytesIO(page.screenshot())).convert("RGB")
     buildings, wall = legend(page, "building"), wall_colour(page)
     shown = {}
-    for name, (x, y) in centres.items():
-        spot = page.evaluate("(p) => window.skyrouteViewer.pagePoint(p)", [x, y])
+    spots = page.evaluate(  # one round trip for all 20,164 centres, not one each
+        "(points) => points.map((p) => window.skyrouteViewer.pagePoint(p))",
+        [list(centre) for centre in centres.values()],
+    )
+    for name, spot in zip(centres, spots, strict=True):
         if 100 < spot["x"] < 700 and 200 < spot["y"] < 800:  # on the map, off the path and labels
             pixel = shot.getpixel((round(spot["x"]), round(spot["y"])))
             shown[name] = "#" + "".join(f"{channel:02x}" for channel in pixel)

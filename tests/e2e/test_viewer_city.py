@@ -15,14 +15,20 @@ import json
 
 from PIL import Image
 
-from tests.e2e.viewer_page import colour_for, legend, wall_colour
+from tests.e2e.viewer_page import TILES_SHOWN, colour_for, legend, set_view, wall_colour
 
 PITCH_M, SIDE_M, HUT_M = 40, 4000, 0.8
 HEIGHTS = (6, 40)
 
-SETTLED = """() => { const s = window.skyrouteViewer.state;
+# every tile of the view drawn and faded in (Leaflet fades a loaded tile in over 200 ms)
+SETTLED = (
+    """() => { const s = window.skyrouteViewer.state;
   return s.zonesInView !== null && (s.city === null || s.city.counts().pending === 0)
-    && s.drawn + s.dots + s.rasterTiles > 0; }"""
+    && s.drawn + s.dots + s.rasterTiles > 0
+    && """
+    + TILES_SHOWN
+    + "; }"
+)
 VIEW = """() => { const m = window.skyrouteViewer.state.leaflet, b = m.getBounds();
   return [m.getZoom(), b.getWest(), b.getSouth(), b.getEast(), b.getNorth()]; }"""
 
@@ -71,13 +77,13 @@ def test_a_city_draws_only_its_view_and_no_polygon_under_a_pixel(page, tmp_path)
     assert "the city as a coarse raster" in page.locator("#status").inner_text()
     assert page.locator("path.sky-obstacle").count() == 0  # no SVG per hut
 
-    page.evaluate("window.skyrouteViewer.state.leaflet.setView([2005, 2005], 0)")
+    set_view(page, (2005, 2005), 0)
     polygons, dots, raster, view = settle(page)
     assert HUT_M * 2 ** view[0] < 1  # CRS.Simple: 2**zoom pixels a metre; a hut is under a pixel
     assert polygons == 0 and raster == 0 and dots >= len(in_view(city, view)) > 0  # each a dot
     assert "under a pixel as dots" in page.locator("#status").inner_text()
 
-    page.evaluate("window.skyrouteViewer.state.leaflet.setView([2005, 2005], 2)")  # 4 px a metre
+    set_view(page, (2005, 2005), 2)  # 4 px a metre
     polygons, dots, raster, view = settle(page)
     seen = in_view(city, view)
     assert view[0] == 2 and dots == 0 and raster == 0
@@ -85,9 +91,11 @@ def test_a_city_draws_only_its_view_and_no_polygon_under_a_pixel(page, tmp_path)
 
     shot = Image.open(io.BytesIO(page.screenshot())).convert("RGB")
     buildings = legend(page, "building")
-    for hut in seen:
-        x, y = hut["polygon"][0][0] + HUT_M / 2, hut["polygon"][0][1] + HUT_M / 2
-        spot = page.evaluate("(p) => window.skyrouteViewer.pagePoint(p)", [x, y])
+    centres = [[hut["polygon"][0][0] + HUT_M / 2, hut["polygon"][0][1] + HUT_M / 2] for hut in seen]
+    spots = page.evaluate(  # one round trip for every hut in view
+        "(points) => points.map((p) => window.skyrouteViewer.pagePoint(p))", centres
+    )
+    for hut, spot in zip(seen, spots, strict=True):
         pixel = shot.getpixel((int(spot["x"]), int(spot["y"])))  # the pixel holding the centre
         shown = "#" + "".join(f"{channel:02x}" for channel in pixel)
         assert shown == colour_for(buildings, hut["height_m"]), hut["id"]
@@ -144,7 +152,7 @@ def test_a_geojson_city_is_drawn_on_tiles_in_lon_lat(page, tmp_path):
     page.wait_for_function("document.getElementById('map-choice').value.length === 64")
     settle(page)
     x, y = squares[3240][0] + side / 2, squares[3240][1] + side * 0.3
-    page.evaluate("(c) => window.skyrouteViewer.state.leaflet.setView([c[1], c[0]], 19)", [x, y])
+    set_view(page, (y, x), 19)
     polygons, dots, raster, _ = settle(page)
     assert 0 < polygons <= len(features) // 20 and dots == 0 and raster == 0
     spot = page.evaluate("(p) => window.skyrouteViewer.pagePoint(p)", [x, y])

@@ -22,6 +22,10 @@ ARGS = [
     "--no-first-run",
 ]
 TIMEOUT_MS = 120_000
+# every loaded tile faded in (Leaflet fades a tile in over 200 ms): a JavaScript expression
+TILES_SHOWN = (
+    "[...document.querySelectorAll('.leaflet-tile-loaded')].every((t) => t.style.opacity === '1')"
+)
 
 
 def box(x0: float, y0: float, x1: float, y1: float) -> list[list[float]]:
@@ -33,6 +37,18 @@ def click_at(page, point: tuple[float, float]) -> None:
     """Click the page where the map shows this point of the map's frame."""
     spot = page.evaluate("(p) => window.skyrouteViewer.pagePoint(p)", list(point))
     page.mouse.click(spot["x"], spot["y"])
+
+
+def set_view(page, latlng: tuple[float, float], zoom: int) -> None:
+    """Move the map there at once (no animation); nothing comes back to serialise.
+
+    ``setView`` returns the Leaflet map: evaluated as an expression, playwright would copy its
+    whole object graph (20 s on a city).
+    """
+    script = (
+        "([c, z]) => void window.skyrouteViewer.state.leaflet.setView(c, z, { animate: false })"
+    )
+    page.evaluate(script, [list(latlng), zoom])
 
 
 def hover_at(page, point: tuple[float, float]) -> None:

@@ -10,6 +10,7 @@ import pytest
 import schemathesis
 from hypothesis import HealthCheck, settings
 from schemathesis.checks import not_a_server_error
+from schemathesis.config import OperationConfig
 from schemathesis.python import asgi
 from schemathesis.specs.openapi.checks import (
     content_type_conformance,
@@ -33,6 +34,14 @@ APP = create_app(
     )
 )
 schema = schemathesis.openapi.from_asgi("/openapi.json", APP)
+# A subscription on a registered map never ends by itself (it waits for changes), so the
+# transport keeps what a stream sent before its read timeout; its first event leaves at once.
+# At the default 10 s, four such streams took 40 s of the run.
+schema.config.operations.operations.append(
+    OperationConfig.from_dict(
+        {"include-path-regex": "/subscriptions/stream$", "request-timeout": 2.0}
+    )
+)
 
 CHECKS = [
     not_a_server_error,
