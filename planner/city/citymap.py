@@ -20,6 +20,7 @@ from planner.city.coarse import CoarseLevel, coarse_level
 from planner.city.config import CityConfig
 from planner.city.tiles import SubmapCache
 from planner.core.deadline import Deadline
+from planner.core.errors import InvalidMapError
 from planner.core.types import Bounds, Obstacle
 from planner.geometry.obstacles import ObstacleLike, as_obstacles
 from planner.geometry.world import as_bounds
@@ -86,6 +87,17 @@ class CityMap:
         )
 
 
+def _refuse_soft_zones(obstacles: Sequence[Obstacle]) -> None:
+    """Raise on the first soft zone: a city map plans round obstacles only, so far."""
+    soft = next((o for o in obstacles if o.is_soft), None)
+    if soft is not None:
+        raise InvalidMapError(
+            f"obstacle {soft.id!r} is a soft zone, and a city map (a map past max_cells) does "
+            "not plan soft zones yet: give it as a no_fly zone, or plan on a smaller map",
+            obstacle_id=soft.id,
+        )
+
+
 def build_city(
     obstacles: Iterable[ObstacleLike],
     *,
@@ -98,13 +110,15 @@ def build_city(
     """Check and index a city's obstacles and build its coarse level (no fine grid).
 
     Its windows are kept in ``windows`` (a cache several cities may share), else in a cache of
-    its own of ``config.cache_bytes``.
+    its own of ``config.cache_bytes``. A soft zone is refused (:class:`InvalidMapError`
+    naming it): the coarse level would take it for an obstacle, so a city does not plan them.
     """
     started = time.perf_counter()
     config = config or CityConfig()
     deadline = deadline or Deadline.never()
     checked_bounds = as_bounds(bounds)
     checked = as_obstacles(obstacles)
+    _refuse_soft_zones(checked)
     deadline.check("city build")
     geometries = [o.geometry for o in checked]
     tree = shapely.STRtree(geometries)

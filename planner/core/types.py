@@ -54,10 +54,15 @@ class Bounds:
 
 
 class ObstacleKind(StrEnum):
-    """What an obstacle is; both kinds are equally impassable."""
+    """What an obstacle is: buildings and no-fly zones are equally impassable.
+
+    A ``soft`` zone is no obstacle: it may be flown through, each metre inside it costing its
+    ``weight`` besides the metre itself (:attr:`Obstacle.weight`); clearance ignores it.
+    """
 
     BUILDING = "building"
     NO_FLY = "no_fly"
+    SOFT = "soft"
 
 
 @dataclass(frozen=True)
@@ -69,7 +74,8 @@ class Obstacle:
     wall at every height, as on a flat map) and at every time. A zone may hold only in its
     ``active`` periods, or only for flights without its ``authorization``
     (:mod:`planner.core.zones`). ``circle`` is the circle a zone was published as, if it was
-    one (its geometry then contains it).
+    one (its geometry then contains it). ``weight`` is what a metre flown inside a soft zone
+    costs besides the metre itself (>= 0; only a ``soft`` zone's counts).
     """
 
     id: str
@@ -80,6 +86,12 @@ class Obstacle:
     active: tuple[ActivePeriod, ...] = ()
     authorization: str | None = None
     circle: ZoneCircle | None = None
+    weight: float = 0.0
+
+    @property
+    def is_soft(self) -> bool:
+        """Whether it is a soft zone: a cost inside, no obstacle."""
+        return self.kind is ObstacleKind.SOFT
 
     @property
     def has_height(self) -> bool:
@@ -226,7 +238,9 @@ class Metrics:
     wait_s`` unless given). The figures are of the path as it is: where it stops short of the
     goal (``apf``), they are of the part it went, and the end is no arrival (the service answers
     ``arrival_s`` null there). ``length_rule`` says which fallback of the length rule, if any,
-    made the path (:class:`LengthRule`).
+    made the path (:class:`LengthRule`). ``soft_zone_length_m`` is the length inside soft zones
+    (those the flight meets in its heights and times), ``weighted_length_m`` the length plus
+    each zone's weight times the length inside it (``length_m`` unless given).
     """
 
     length_m: float
@@ -245,10 +259,14 @@ class Metrics:
     wait_s: float = 0.0
     arrival_s: float = math.nan
     length_rule: LengthRule = LengthRule.OFF
+    soft_zone_length_m: float = 0.0
+    weighted_length_m: float = math.nan
 
     def __post_init__(self) -> None:
         if math.isnan(self.arrival_s):
             object.__setattr__(self, "arrival_s", self.flight_time_s + self.wait_s)
+        if math.isnan(self.weighted_length_m):
+            object.__setattr__(self, "weighted_length_m", self.length_m)
 
 
 @dataclass(frozen=True, eq=False)

@@ -73,6 +73,20 @@ def _is_polygonal(feature: Mapping[str, Any]) -> bool:
     return geometry.get("type") in ("Polygon", "MultiPolygon")
 
 
+_KINDS = {"no_fly": ObstacleKind.NO_FLY, "soft": ObstacleKind.SOFT}
+
+
+def _weight(properties: Mapping[str, Any], name: str) -> float:
+    """A soft zone's ``weight``: a number (its range is checked with the obstacle's)."""
+    weight = properties.get("weight")
+    if isinstance(weight, bool) or not isinstance(weight, int | float):
+        raise InvalidMapError(
+            f"obstacle {name!r}: a soft zone needs its 'weight', a number >= 0 (got {weight!r})",
+            obstacle_id=name,
+        )
+    return float(weight)
+
+
 def obstacles_from_geojson(
     collection: Mapping[str, Any],
     frame: LocalFrame | None = None,
@@ -82,7 +96,8 @@ def obstacles_from_geojson(
     """Obstacles in metres from a GeoJSON FeatureCollection in lon/lat (RFC 7946).
 
     Polygon and MultiPolygon features become obstacles (holes kept); a feature whose
-    ``properties.kind`` is ``no_fly`` is a no-fly zone, others are buildings. ``keep`` filters
+    ``properties.kind`` is ``no_fly`` is a no-fly zone, one whose ``kind`` is ``soft`` a soft
+    zone of ``properties.weight`` (a number, required), others are buildings. ``keep`` filters
     features (for example to OpenStreetMap buildings). The frame defaults to one centred on
     the features' extent. With ``heights`` each obstacle takes the heights its tags give
     (:func:`planner.geometry.heights.feature_heights`); without, every obstacle is a wall at
@@ -109,11 +124,14 @@ def obstacles_from_geojson(
     obstacles = []
     for index, (feature, shape) in enumerate(zip(features, shapes, strict=True)):
         properties = feature.get("properties") or {}
-        kind = ObstacleKind.NO_FLY if properties.get("kind") == "no_fly" else ObstacleKind.BUILDING
+        kind = _KINDS.get(str(properties.get("kind")), ObstacleKind.BUILDING)
         name = str(feature.get("id") or properties.get("@id") or properties.get("id") or index)
         base, top = (
             (0.0, np.inf) if heights is None else feature_heights(properties, kind, heights, name)
         )
-        active = read_periods(properties.get("active"), name) if kind is ObstacleKind.NO_FLY else ()
-        obstacles.append(Obstacle(name, frame.project(shape), kind, base, top, active))
+        zone = kind is not ObstacleKind.BUILDING
+        active = read_periods(properties.get("active"), name) if zone else ()
+        weight = _weight(properties, name) if kind is ObstacleKind.SOFT else 0.0
+        projected = frame.project(shape)
+        obstacles.append(Obstacle(name, projected, kind, base, top, active, weight=weight))
     return obstacles, frame

@@ -1,12 +1,12 @@
 """Heights of GeoJSON features: OpenStreetMap's building tags and a zone's floor and ceiling.
 
-A building's top is its ``height`` (metres), else its ``building:levels`` times the level
-height; its underside is its ``min_height``, else its ``building:min_level`` times the level
-height, else the ground. A top of 0 (OpenStreetMap's ``building:levels=0``: a roof or a part
-underground) says nothing of its height: the map's default applies, as where no tag is given.
-A no-fly zone (``kind: no_fly``) holds from ``floor_m`` to ``ceiling_m`` (0 and without end by
-default). A value is a number, or a string holding one (``"12"``, ``"12.5 m"``); anything else
-is refused, naming the feature and the tag.
+A building's top is its ``height`` (metres), else its ``building:levels`` times the level height;
+its underside is its ``min_height``, else its ``building:min_level`` times the level height, else
+the ground. A top of 0 (OpenStreetMap's ``building:levels=0``: a roof or a part underground) says
+nothing of its height: the map's default applies, as where no tag is given. A no-fly or soft zone
+(``kind: no_fly``, ``kind: soft``) holds from ``floor_m`` to ``ceiling_m`` (0 and without end by
+default). A value is a number, or a string holding one (``"12"``, ``"12.5 m"``); anything else is
+refused, naming the feature and the tag.
 """
 
 from __future__ import annotations
@@ -88,7 +88,7 @@ def feature_heights(
     ...
     planner.core.errors.InvalidMapError: obstacle 'b': its 'height' ('tall') is not a number ...
     """
-    if kind is ObstacleKind.NO_FLY:
+    if kind is not ObstacleKind.BUILDING:
         floor = _number(properties, "floor_m", obstacle_id)
         ceiling = _number(properties, "ceiling_m", obstacle_id)
         return (floor or 0.0, math.inf if ceiling is None else ceiling)

@@ -10,6 +10,7 @@ import numpy as np
 
 from planner.core.jit import IEEE_KERNEL
 from planner.core.types import LengthRule, Metrics
+from planner.geometry.soft_zones import soft_lengths
 from planner.geometry.world import World
 
 __all__ = [
@@ -133,9 +134,11 @@ def measure(
     """The metrics of a polyline: exact length and minimum clearance (to the polygons' edges).
 
     The mean clearance and the share of length within ``danger_m`` are weighted by length over
-    pieces of at most ``sample_spacing_m``, each at the exact clearance of its middle.
+    pieces of at most ``sample_spacing_m``, each at the exact clearance of its middle. The
+    length inside the world's soft zones, and the weighted length, are exact (shapely).
     """
     length = path_length(points)
+    soft_m, soft_extra_m = soft_lengths(world.soft_zones, points)
     turns = turn_angles_deg(points)
     mean_clearance = min_clearance = math.inf
     danger_share = 0.0
@@ -160,4 +163,6 @@ def measure(
         detours_tried=facts.detours[0],
         detours_kept=facts.detours[1],
         length_rule=facts.length_rule,
+        soft_zone_length_m=soft_m,
+        weighted_length_m=length + soft_extra_m,
     )

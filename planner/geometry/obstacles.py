@@ -17,8 +17,9 @@ import shapely
 from planner.core.errors import InvalidMapError
 from planner.core.types import Obstacle, ObstacleKind
 
-__all__ = ["ObstacleLike", "as_obstacles", "check_heights"]
+__all__ = ["MAX_SOFT_WEIGHT", "ObstacleLike", "as_obstacles", "check_heights", "check_weight"]
 
+MAX_SOFT_WEIGHT = 1e6  # a soft zone's weight at most: far beyond any detour, finite in float32
 ObstacleLike: TypeAlias = Obstacle | shapely.Geometry | Sequence[Sequence[float]]
 
 
@@ -96,6 +97,28 @@ def check_heights(obstacle: Obstacle) -> None:
         )
 
 
+def check_weight(obstacle: Obstacle) -> None:
+    """Refuse a soft zone's weight that is not a finite number >= 0, or a weight on another kind.
+
+    >>> soft = Obstacle("park", shapely.box(0, 0, 1, 1), ObstacleKind.SOFT, weight=2.0)
+    >>> check_weight(soft)
+    >>> check_weight(replace(soft, weight=-1.0))
+    Traceback (most recent call last):
+    ...
+    planner.core.errors.InvalidMapError: obstacle 'park': its weight must be a finite number ...
+    """
+    if not 0 <= obstacle.weight <= MAX_SOFT_WEIGHT:  # NaN is not in it
+        raise InvalidMapError(
+            f"obstacle {obstacle.id!r}: its weight must be a finite number >= 0 "
+            f"(up to {MAX_SOFT_WEIGHT:g}; got {obstacle.weight!r})",
+            obstacle_id=obstacle.id,
+        )
+    if not obstacle.is_soft:
+        raise InvalidMapError(
+            f"obstacle {obstacle.id!r}: only a soft zone has a weight", obstacle_id=obstacle.id
+        )
+
+
 def _as_obstacle(item: ObstacleLike, index: int) -> Obstacle:
     if isinstance(item, Obstacle):
         return replace(item, geometry=_repaired(item.geometry, item.id))
@@ -136,6 +159,8 @@ def as_obstacles(items: Iterable[ObstacleLike]) -> tuple[Obstacle, ...]:
     for item in items:
         if isinstance(item, Obstacle) and (item.base_m != 0 or item.top_m != math.inf):
             check_heights(item)  # NaN is neither 0 nor infinite: it is checked too
+        if isinstance(item, Obstacle) and item.weight != 0:
+            check_weight(item)  # NaN is not 0: it is checked too
     return tuple(
         item if ready[index] and isinstance(item, Obstacle) else _as_obstacle(item, index)
         for index, item in enumerate(items)

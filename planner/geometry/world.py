@@ -81,8 +81,11 @@ class World:
     """Bounds and obstacles, with spatial indexes for exact distance queries.
 
     ``tree`` indexes the polygons (shapely), ``edges`` their ring edges for fast exact distances
-    from many points outside them; ``ruled`` holds the indices of the zones that hold only in
-    periods or only without an authorisation (:mod:`planner.core.zones`). Obstacles are kept
+    from many points outside them. ``soft_zones`` are the soft zones (a cost inside, no
+    obstacle: neither indexed nor in any distance); ``members`` are the obstacles then the soft
+    zones, and the masks that choose some of a map's zones (a level's, a time's), ``bases_m``,
+    ``tops_m`` and ``ruled`` run over them: ``ruled`` holds the indices of the zones that hold
+    only in periods or only without an authorisation (:mod:`planner.core.zones`). Obstacles are kept
     as cut to ``clip_box`` (the bounds widened by a margin): distances from points inside the
     bounds are exact up to that margin (and at least the margin beyond it). ``clipped`` says
     whether any obstacle reached past it.
@@ -94,17 +97,24 @@ class World:
     edges: EdgeIndex
     clip_box: Bounds
     clipped: bool = False
+    soft_zones: tuple[Obstacle, ...] = ()
     bases_m: np.ndarray = field(init=False, repr=False)
     tops_m: np.ndarray = field(init=False, repr=False)
     ruled: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        bases = np.fromiter((o.base_m for o in self.obstacles), float, len(self.obstacles))
-        tops = np.fromiter((o.top_m for o in self.obstacles), float, len(self.obstacles))
-        ruled = [i for i, o in enumerate(self.obstacles) if o.active or o.authorization is not None]
+        members = self.members
+        bases = np.fromiter((o.base_m for o in members), float, len(members))
+        tops = np.fromiter((o.top_m for o in members), float, len(members))
+        ruled = [i for i, o in enumerate(members) if o.active or o.authorization is not None]
         object.__setattr__(self, "bases_m", bases)
         object.__setattr__(self, "tops_m", tops)
         object.__setattr__(self, "ruled", np.asarray(ruled, dtype=int))
+
+    @property
+    def members(self) -> tuple[Obstacle, ...]:
+        """The obstacles, then the soft zones: what a mask over the map's zones runs over."""
+        return self.obstacles + self.soft_zones if self.soft_zones else self.obstacles
 
     @property
     def has_heights(self) -> bool:
@@ -133,10 +143,16 @@ class World:
     def indexed(
         cls, bounds: Bounds, obstacles: tuple[Obstacle, ...], box: Bounds, clipped: bool
     ) -> World:
-        """The world of obstacles already checked and cut to ``box``: index them."""
-        geometries = [o.geometry for o in obstacles]
+        """The world of obstacles already checked and cut to ``box``: index them.
+
+        The soft zones among them are kept apart, in their order (:attr:`soft_zones`).
+        """
+        hard = tuple(o for o in obstacles if not o.is_soft)
+        soft = tuple(o for o in obstacles if o.is_soft)
+        geometries = [o.geometry for o in hard]
         tree = shapely.STRtree(geometries)
-        return cls(bounds, obstacles, tree, EdgeIndex.over(geometries, box), box, clipped)
+        edges = EdgeIndex.over(geometries, box)
+        return cls(bounds, hard, tree, edges, box, clipped, soft)
 
     def outside_distances(self, points: np.ndarray) -> np.ndarray:
         """Exact distance (m) from each point (N x 2) outside every obstacle to the nearest one.

@@ -19,6 +19,7 @@ from planner.geometry.fields import clearance_field
 from planner.geometry.grid import Grid
 from planner.geometry.obstacles import ObstacleLike, as_obstacles
 from planner.geometry.raster import edge_work, polygon_edges, rasterise_edges
+from planner.geometry.soft_zones import soft_weights
 from planner.geometry.world import World, as_bounds, clip_obstacles
 from planner.problem.maps import PlanningMap
 
@@ -46,7 +47,8 @@ def build_map(
     grid's cells plus the cells the cut edges cross. ``max_cells`` bounds the grid and
     ``max_edge_cells`` those crossings (:class:`MapTooComplexError`), both checked before the
     work they bound; ``deadline`` is checked between the stages. ``keep_search_arrays`` and
-    ``scratch_of``: see :class:`PlanningMap`.
+    ``scratch_of``: see :class:`PlanningMap`. Soft zones (``ObstacleKind.SOFT``) are no obstacles:
+    they are left out of the clearance and rasterised into ``soft_weights``.
 
     >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
     >>> city.grid.shape
@@ -73,7 +75,7 @@ def build_map(
     )
     kept, clipped = clip_obstacles(as_obstacles(obstacles), box)
     deadline.check("map build")
-    geometries = [o.geometry for o in kept]
+    geometries = [o.geometry for o in kept if not o.is_soft]
     edges = polygon_edges(padded, geometries)
     work = edge_work(padded, edges)
     if max_edge_cells is not None and work > max_edge_cells:  # before any index or raster
@@ -87,8 +89,11 @@ def build_map(
         field = np.minimum(field, _distance_to_outside(grid, world.clip_box))
     deadline.check("map build")
     clearance = np.ascontiguousarray(field, dtype=np.float32)
+    weights = soft_weights(grid, world.soft_zones)
     build_ms = (time.perf_counter() - started) * 1e3
-    return PlanningMap(world, grid, clearance, build_ms, keep_search_arrays, scratch_of)
+    return PlanningMap(
+        world, grid, clearance, build_ms, keep_search_arrays, scratch_of, soft_weights=weights
+    )
 
 
 def _distance_to_outside(grid: Grid, box: Bounds) -> np.ndarray:

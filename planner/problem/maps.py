@@ -30,6 +30,7 @@ __all__ = ["PlanningMap"]
 _MAX_CACHED_FIELDS = 8
 _DERIVED_BYTES_PER_CELL = 24  # about two sets of (free mask, cost factors, padded A* grid)
 _DERIVED_SLACK_BYTES = 64 * 1024  # so that one padded grid of a tiny map always fits
+_NO_WEIGHTS = np.zeros((1, 1), dtype=np.float32)
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,7 +47,9 @@ class PlanningMap:
     :attr:`max_nbytes` bounds what the map can ever hold. A map with heights, or with zones
     that hold only at times, also keeps the maps of some of its obstacles (a level's, the zones
     of a time: :meth:`sub_map`, a few of them); ``scratch_of`` is the map whose search working
-    arrays such a map shares (same grid).
+    arrays such a map shares (same grid). ``soft_weights`` holds each cell's soft-zone weight
+    (:mod:`planner.geometry.soft_zones`; None on a map without soft zones): every A* step cost
+    factor is raised by it, so the searches minimise the weighted length.
     """
 
     world: World
@@ -55,6 +58,7 @@ class PlanningMap:
     build_ms: float
     keeps_search_arrays: bool = True
     scratch_of: PlanningMap | None = field(default=None, repr=False)
+    soft_weights: np.ndarray | None = field(default=None, repr=False)
     _derived: dict[tuple[object, ...], Any] = field(default_factory=dict, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
     _sub_maps: SubMapCache = field(default_factory=SubMapCache, repr=False)
@@ -84,6 +88,17 @@ class PlanningMap:
     def clearance_arrays(self) -> tuple[np.ndarray, np.ndarray, float, float, float]:
         """The clearance field and its block minima, then the grid's frame, as kernels take them."""
         return (self.clearance_m, self.clearance_blocks, *self.grid.frame)
+
+    @property
+    def has_soft_zones(self) -> bool:
+        """Whether any cell costs more than its length: a soft zone of weight above 0."""
+        return self.soft_weights is not None and bool(self.soft_weights.any())
+
+    @property
+    def soft_arrays(self) -> tuple[np.ndarray, float, float, float]:
+        """The weight grid (a single 0 without soft zones) and the grid's frame, for kernels."""
+        weights = self.soft_weights if self.soft_weights is not None else _NO_WEIGHTS
+        return (weights, *self.grid.frame)
 
     @property
     def timed_scratch(self) -> TimedScratchPool:
@@ -143,6 +158,8 @@ class PlanningMap:
     def _fixed_nbytes(self) -> int:
         """The arrays every map holds: the fields, the edge index, the A* working arrays."""
         fields = self.clearance_m.nbytes + self.clearance_blocks.nbytes
+        if self.soft_weights is not None:
+            fields += self.soft_weights.nbytes
         return int(fields + self.world.edges.nbytes + self.scratch_nbytes)
 
     @property
@@ -192,21 +209,28 @@ class PlanningMap:
         )
 
     def cost_multiplier(self, danger_m: float, floor_m: float, weight: float) -> np.ndarray:
-        """The A* step-cost factor ``1 + weight * potential`` of every cell."""
+        """The A* step-cost factor ``1 + weight * potential`` (+ soft weight) of every cell."""
         return self._derive(
-            ("cost", danger_m, floor_m, weight),
-            lambda: step_cost_multiplier(self.clearance_m, danger_m, floor_m, weight),
+            ("cost", danger_m, floor_m, weight), lambda: self._cost(danger_m, floor_m, weight)
         )
+
+    def _cost(self, danger_m: float, floor_m: float, weight: float) -> np.ndarray:
+        factors = step_cost_multiplier(self.clearance_m, danger_m, floor_m, weight)
+        return factors if self.soft_weights is None else factors + self.soft_weights
+
+    def _factors(self, cost: tuple[float, float, float] | None) -> np.ndarray | None:
+        """The step-cost factors of a grid: None for plain length (no potential, no soft zone)."""
+        if cost is not None:
+            return self.cost_multiplier(*cost)
+        if self.soft_weights is None:
+            return None
+        return self._derive(("soft cost",), lambda: 1.0 + self.soft_weights)
 
     def search_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
         """The padded A* grid at a clearance, weighted by ``cost = (danger, floor, weight)``."""
         return self._derive(
             ("search", required_m, cost),
-            lambda: SearchGrid.of(
-                self.free_mask(required_m),
-                None if cost is None else self.cost_multiplier(*cost),
-                self._scratch,
-            ),
+            lambda: SearchGrid.of(self.free_mask(required_m), self._factors(cost), self._scratch),
         )
 
     def move_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
@@ -238,7 +262,7 @@ class PlanningMap:
         )
 
     def _move_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
-        factors = None if cost is None else self.cost_multiplier(*cost)
+        factors = self._factors(cost)
         nodes, bits = self.node_mask(required_m), self._move_bits(required_m)
         return SearchGrid.of(nodes, factors, self._scratch, bits)
 

@@ -1,10 +1,10 @@
 """The map of some of a map's obstacles, on the same grid: built once per set and kept on it.
 
 A plan at a level keeps the obstacles that reach it (:mod:`planner.problem.levels`), a plan at a
-time the zones that hold then (:mod:`planner.problem.zones`); both are a boolean mask over the
-map's obstacles, and a set of obstacles is one map whatever chose it. It is kept on the map
-(:meth:`planner.problem.maps.PlanningMap.sub_map`) under the mask's bits, sharing its search
-arrays; a mask of every obstacle is the map itself.
+time the zones that hold then (:mod:`planner.problem.zones`); both are a boolean mask over the map's
+obstacles and soft zones (``World.members``), and a set of obstacles is one map whatever chose it.
+It is kept on the map (:meth:`planner.problem.maps.PlanningMap.sub_map`) under the mask's bits,
+sharing its search arrays; a mask of every obstacle is the map itself.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ def _build(city: PlanningMap, mask: np.ndarray, deadline: Deadline) -> PlanningM
     world, resolution = city.world, city.grid.resolution_m
     pad_cells = round((world.bounds.min_x - world.clip_box.min_x) / resolution)
     return build_map(
-        [o for o, kept in zip(world.obstacles, mask, strict=True) if kept],
+        [o for o, kept in zip(world.members, mask, strict=True) if kept],
         bounds=world.bounds,
         resolution=resolution,
         margin_m=max(pad_cells - 0.5, 0.0) * resolution,  # the same pad of cells as city's

@@ -5,6 +5,8 @@ height where it is at a level) comes within the required clearance of one of the
 holds, that zone is put back and the plan made again, until no zone left out is met: the path
 flies through a zone before it opens or after it closes, else goes round it (or over or under
 it, at a level). It never waits for a zone to close. At most one more plan per such zone.
+A soft zone with periods is no obstacle to be met: it costs the whole flight where it holds at
+some time of it (:mod:`planner.problem.zones`).
 
 Near is exact up to a circumscribed buffer: the zone's outline widened by a polygon that
 contains the true offset by the clearance, so a path is never judged clear when it is not.
@@ -59,8 +61,9 @@ def plan_in_zone_times(
     ``holding`` is the mask of the obstacles that hold for the flight at all; those among them
     with periods are left out first.
     """
+    members = world.members
     timed = np.zeros_like(holding)
-    timed[world.ruled] = [bool(world.obstacles[int(i)].active) for i in world.ruled]
+    timed[world.ruled] = [_timed(members[int(i)]) for i in world.ruled]
     timed &= holding
     trial = holding & ~timed
     while True:
@@ -80,7 +83,7 @@ def zones_met(
     clearance: ZoneClearance,
 ) -> list[int]:
     """The candidates (indices into the world's obstacles) the plan comes near while they hold."""
-    return _met(world.obstacles, result, candidates, terms, clearance)
+    return _met(world.members, result, candidates, terms, clearance)
 
 
 def zones_crossed(
@@ -94,15 +97,21 @@ def zones_crossed(
     """
     points = result.path.points
     line = shapely.LineString(points) if len(points) > 1 else shapely.Point(points[0])
+    members = world.members
     crossing = [
         int(index)
         for index in world.ruled
-        if world.obstacles[int(index)].active
-        and world.obstacles[int(index)].authorization not in terms.authorizations
-        and shapely.distance(line, world.obstacles[int(index)].geometry)
+        if _timed(members[int(index)])
+        and members[int(index)].authorization not in terms.authorizations
+        and shapely.distance(line, members[int(index)].geometry)
         < clearance.horizontal_m - _KEPT_TOLERANCE_M
     ]
-    return _met(world.obstacles, result, np.asarray(crossing, dtype=int), terms, clearance)
+    return _met(members, result, np.asarray(crossing, dtype=int), terms, clearance)
+
+
+def _timed(zone: Obstacle) -> bool:
+    """Whether a zone is met in time: a hard zone with periods (a soft one costs throughout)."""
+    return bool(zone.active) and not zone.is_soft
 
 
 def zones_near_flight(

@@ -46,10 +46,14 @@ def holds(obstacle: Obstacle, terms: ZoneTerms, horizon_s: float) -> bool:
 
 
 def holding(world: World, terms: ZoneTerms, horizon_s: float) -> np.ndarray:
-    """Which of the world's obstacles hold for the flight (a boolean mask)."""
-    mask = np.ones(len(world.obstacles), dtype=bool)
+    """Which of the world's zones hold for the flight (a boolean mask over its members).
+
+    A soft zone with periods that holds at some time of the flight counts throughout it.
+    """
+    members = world.members
+    mask = np.ones(len(members), dtype=bool)
     for index in world.ruled:
-        mask[index] = holds(world.obstacles[int(index)], terms, horizon_s)
+        mask[index] = holds(members[int(index)], terms, horizon_s)
     return mask
 
 

@@ -11,7 +11,7 @@ from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan, grid_route, without_collinear
 from planner.static.apf import Descent, apf_descend
 from planner.static.smoothing import ShortcutRules, SmoothingResult, shortcut
-from planner.static.taut.tautening import tauten
+from planner.static.taut.weighed import tauten_weighed
 
 __all__ = ["plan_apf", "plan_astar", "plan_astar_smooth", "shortcuts", "smoothed"]
 
@@ -39,15 +39,16 @@ def smoothed(problem: PlanningProblem, raw: RawPlan, *, margin_keep: float = 0.0
     """The plan with its clearance-keeping shortcuts taken (see :mod:`planner.static.smoothing`).
 
     With ``config.tautening`` the shortcuts' vertices then leave the cell centres
-    (:mod:`planner.static.taut.tautening`), each segment keeping what its shortcut had to keep.
+    (:mod:`planner.static.taut.tautening`), each segment keeping what its shortcut had to keep,
+    and no stretch's weighted length raised where the map has soft zones
+    (:mod:`planner.static.taut.weighed`).
     """
     config = problem.config
     cut = shortcuts(problem, raw.points, margin_keep=margin_keep)
     points = cut.points
     if config.tautening:
-        points = tauten(
-            problem.city.world.edges, points, cut.floors_m, config.taut, deadline=problem.deadline
-        ).points
+        city, deadline = problem.city, problem.deadline
+        points = tauten_weighed(city, points, cut.floors_m, config.taut, deadline)
     return replace(raw, points=without_collinear(points))
 
 

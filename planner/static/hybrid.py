@@ -8,6 +8,10 @@ The APF detours run only with ``margin_keep`` = 0: with the exact floors a detou
 the cautious field, cannot prove more than the stretch keeps already (on the runs the exact
 clearance finds within the danger distance, 0 of 203 descents on 48 Hamburg paths were kept;
 the paths with and without them were the same), so they would cost time for nothing.
+On a map with soft zones the detours are dropped where they would fly more inside the zones
+than the route they replace (weight times length inside, exactly); the shortcuts and the taut
+pass keep the weighted length in their own way (:mod:`planner.static.smoothing`,
+:mod:`planner.static.taut.weighed`).
 
 With ``config.max_length_ratio`` set, the path is at most that many times as long as the
 ``astar_smooth`` baseline's on the same problem: while it is longer, clearance is traded for
@@ -19,9 +23,12 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
+
 from planner.core.config import PlannerConfig
 from planner.core.types import LengthRule, PlanStatus
 from planner.geometry.metrics import path_length
+from planner.geometry.soft_zones import soft_lengths
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan, grid_route
 from planner.static.baselines import plan_astar_smooth, smoothed
@@ -44,10 +51,18 @@ def _pass(problem: PlanningProblem, potential_weight: float) -> RawPlan:
     tried = kept = 0
     if _detours_run(problem.config):
         outcome = local_detours(problem, points)
-        points, tried, kept = outcome.points, outcome.tried, outcome.kept
+        if _soft_cost(problem, outcome.points) <= _soft_cost(problem, points) + 1e-9:
+            points, tried, kept = outcome.points, outcome.tried, outcome.kept
+        else:
+            tried = outcome.tried
     raw = RawPlan(points, PlanStatus.REACHED, expanded, tried, kept)
     keep = problem.config.margin_keep
     return smoothed(problem, raw, margin_keep=keep) if problem.config.smoothing else raw
+
+
+def _soft_cost(problem: PlanningProblem, points: np.ndarray) -> float:
+    """What flying ``points`` inside the map's soft zones costs beyond its length (m)."""
+    return soft_lengths(problem.city.world.soft_zones, points)[1]
 
 
 def _fallbacks(problem: PlanningProblem) -> list[tuple[LengthRule, PlanningProblem, float]]:

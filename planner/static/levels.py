@@ -8,8 +8,9 @@ and the band's bottom, cheapest climb first. A level is left out when its climb 
 with the straight line between the ends already cost more than the best plan so far, when its
 obstacles are those of a level already planned with more besides and no cheaper climb, or when
 at most ``LevelConfig.max_levels`` levels have been planned; a level of the same obstacles as
-one planned reuses that level's path. The cost of a plan is its horizontal flight time plus its
-climbing time weighed by ``climb_weight`` plus its descending time. A level whose plan fails
+one planned reuses that level's path. The cost of a plan is its horizontal flight time (its
+weighted length, soft zones priced, over the speed) plus its climbing time weighed by
+``climb_weight`` plus its descending time. A level whose plan fails
 (its vertical leg passes too close, or no path) is passed over; where every level fails, the
 preferred level's error is raised.
 """
@@ -172,7 +173,7 @@ def _try_level(search: _Search, cruise: float) -> PlanResult | None:
     if horizontal is None:
         return None
     flown = at_level(horizontal, search.level_ends, cruise)
-    cost = horizontal.metrics.flight_time_s + vertical_s
+    cost = horizontal.metrics.weighted_length_m / search.request.uav.speed_mps + vertical_s
     if not flown.reached:
         search.fallback = search.fallback or flown
     elif search.best is None or cost < search.best[0]:

@@ -6,6 +6,13 @@ those segments, capped at ``cap_m``) and never less than ``floor_m`` (the requir
 path that keeps 3 m where the streets allow it keeps 3 m there, even if it must come down to
 1.5 m in one narrow passage. With ``keep="bottleneck"`` every shortcut may come down to the
 path's single smallest clearance instead (the older, shorter and less clear rule; for ablations).
+
+On a map with soft zones a shortcut must also not raise the weighted length of the stretch it
+replaces (length plus weight times length inside the zones): both are read on the map's weight
+grid, the new segment's as the clearance checks read their field, sample by sample
+(:func:`planner.geometry.soft_zones.segment_weighted_length`), the stretch's as the sum of its
+segments' read the same way. So a shortcut never cuts into a zone the search went round; on a
+map without soft zones nothing is read and the shortcuts are those of before.
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ import numpy as np
 from planner.core.deadline import Deadline
 from planner.core.jit import IEEE_KERNEL
 from planner.geometry.sampling import segment_clearance, segment_clearance_below, segment_keeps
+from planner.geometry.soft_zones import path_weighted_lengths, segment_weighted_length
 from planner.problem.maps import PlanningMap
 from planner.static.exact import (
     exact_segment_clearances,
@@ -28,6 +36,7 @@ from planner.static.exact import (
 __all__ = ["ShortcutRules", "SmoothingResult", "segment_clearances", "shortcut", "stretch_floors"]
 
 _CHECKS_PER_CHUNK = 2_000  # segment checks between two deadline checks
+_WEIGHTED_TOLERANCE_M = 1e-9  # a shortcut this much dearer than its stretch is as dear
 
 
 @dataclass(frozen=True)
@@ -75,13 +84,16 @@ def _segment_clearances(field, blocks, min_x, min_y, res, points, cap):
 
 @numba.njit(**IEEE_KERNEL)
 def _shortcut(field, blocks, min_x, min_y, res, points, needed, state, kept, floors, budget,
-              index, scratch, exact):  # fmt: skip
+              index, scratch, exact, soft, costs, use_soft):  # fmt: skip
     """Greedy line-of-sight shortcutting from ``state = (anchor, kept count)``, ``budget`` checks.
 
     ``needed[i]`` is what segment ``i`` must keep; a shortcut over segments ``a..b`` must keep
     ``min(needed[a..b])``, which goes to ``floors`` for the kept segment. Each check is
     :func:`planner.geometry.sampling.segment_keeps` (``blocks`` is the field's block minimum);
-    with ``exact``, one that it fails is checked again on the edges (``index``), exactly.
+    with ``exact``, one that it fails is checked again on the edges (``index``), exactly. With
+    ``use_soft`` a shortcut must also cost no more on the weight grid ``soft`` (weights and
+    frame) than the stretch it replaces (``costs``: the segments' weighted lengths, summed up to
+    each point).
     """
     n = points.shape[0]
     anchor, count = state[0], state[1]
@@ -102,6 +114,14 @@ def _shortcut(field, blocks, min_x, min_y, res, points, needed, state, kept, flo
                     index, points[anchor, 0], points[anchor, 1],
                     points[reach + 1, 0], points[reach + 1, 1], threshold, scratch,
                 ) >= threshold  # fmt: skip
+            if keeps and use_soft:
+                weights, soft_x, soft_y, soft_res = soft
+                new = segment_weighted_length(
+                    weights, soft_x, soft_y, soft_res,
+                    points[anchor, 0], points[anchor, 1],
+                    points[reach + 1, 0], points[reach + 1, 1],
+                )  # fmt: skip
+                keeps = new <= costs[reach + 1] - costs[anchor] + _WEIGHTED_TOLERANCE_M
             if not keeps:
                 break
             floor = threshold
@@ -167,7 +187,8 @@ def shortcut(
     follows a ridge of the potential. With ``rules.margin_keep`` above 0 the stretches keep
     more of their exact clearance (:func:`stretch_floors`; 1: all of it, up to the cap, not the
     field's cautious value of it), and a shortcut the field cannot prove is checked again on the
-    polygons' edges, exactly.
+    polygons' edges, exactly. Where the map has soft zones, a shortcut must not raise the
+    weighted length of its stretch (module docstring).
 
     >>> from planner.problem.map_build import build_map
     >>> city = build_map([], bounds=(0, 0, 10, 10))
@@ -185,6 +206,8 @@ def shortcut(
     kept = np.zeros(len(points), dtype=np.int64)
     floors = np.zeros(len(points) - 1)
     state = np.array([0, 1], dtype=np.int64)
+    soft, use_soft = city.soft_arrays, city.has_soft_zones
+    costs = _summed_costs(soft, points) if use_soft else np.zeros(1)
     while state[0] < len(points) - 1:
         deadline.check("shortcutting")
         _shortcut(
@@ -198,6 +221,14 @@ def shortcut(
             index=index.kernel_arrays,
             scratch=scratch,
             exact=rules.margin_keep > 0,
+            soft=soft,
+            costs=costs,
+            use_soft=use_soft,
         )
     kept = kept[: state[1]]
     return SmoothingResult(points[kept], len(kept) < len(points), floors[: len(kept) - 1])
+
+
+def _summed_costs(soft: tuple[np.ndarray, float, float, float], points: np.ndarray) -> np.ndarray:
+    """The weighted length of ``points`` from its first point up to each point (N values)."""
+    return np.concatenate([[0.0], np.cumsum(path_weighted_lengths(*soft, points))])

@@ -21,10 +21,12 @@ from pydantic import TypeAdapter
 from planner import DEMO_BOUNDS, Deadline, demo_city
 from service.app import map_uses
 from service.app.runtime import Runtime
+from service.app.settings import Settings
 from service.maps.build import build_entry
 from service.maps.cache import MapEntry
 from service.maps.city import CityLimits
 from service.maps.limits import BuildLimits, MapModel, check_limits
+from service.maps.zone_parts import ZoneWeights
 from service.problems.errors import UnknownMapError
 from service.schemas import (
     DEMO_MAP_ID,
@@ -114,7 +116,13 @@ def _limits(runtime: Runtime, deadline: Deadline | None = None) -> BuildLimits:
         max_edge_cells=settings.max_edge_cells,
         deadline=deadline,
         city=city,
+        zone_weights=_zone_weights(settings),
     )
+
+
+def _zone_weights(settings: Settings) -> ZoneWeights:
+    """The soft zones' weights the settings give a zone file's two soft restrictions."""
+    return ZoneWeights(settings.zone_conditional_weight, settings.zone_no_restriction_weight)
 
 
 def _built(
@@ -149,7 +157,8 @@ def register_map(
 
 def register_builtin(runtime: Runtime, map_in: MapIn) -> MapEntry:
     """A built-in map (the demo): built without the settings' limits, never in the store."""
-    return _built(runtime, map_in, BuildLimits(), Deadline.never())[0]
+    limits = BuildLimits(zone_weights=_zone_weights(runtime.settings))
+    return _built(runtime, map_in, limits, Deadline.never())[0]
 
 
 def lookup_map(

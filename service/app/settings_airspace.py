@@ -104,6 +104,20 @@ class AirspaceSettings(BaseModel):
         description="A no-fly zone a plan passes within this many metres of (in its heights, "
         "while the zone holds) goes into its QGroundControl .plan's geofence.",
     )
+    zone_conditional_weight: float = Field(
+        1.0,
+        ge=0,
+        le=1e6,
+        description="A zone file's CONDITIONAL zone is a soft zone of this weight: what a "
+        "metre flown inside it costs besides the metre itself (1: each metre counts as 2).",
+    )
+    zone_no_restriction_weight: float = Field(
+        0.0,
+        ge=0,
+        le=1e6,
+        description="A zone file's NO_RESTRICTION zone is a soft zone of this weight (0, the "
+        "default: kept and named in the map's file_zones, costing nothing).",
+    )
     fleet_horizontal_separation_m: float = Field(
         0.0,
         ge=0,

@@ -73,6 +73,7 @@ def _zone_out(read: FileZone, to_frame: _ToFrame) -> FileZoneOut:
         name=read.name,
         file=read.file,
         restriction=read.restriction,
+        weight=zone.weight if zone.is_soft else None,
         floor_m=zone.base_m,
         ceiling_m=zone.top_m if math.isfinite(zone.top_m) else None,
         active=[_period(p) for p in zone.active] or None,

@@ -82,6 +82,7 @@ def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
             ObstacleKind(item.kind),
             *_local_heights(item, default_top),
             _local_periods(item, name),
+            weight=item.weight or 0.0,
         )
         for name, polygon, item in zip(names, polygons, items, strict=True)
     ]
@@ -96,7 +97,7 @@ def _local_periods(item: ObstacleIn, name: str) -> tuple[ActivePeriod, ...]:
 
 def _local_heights(item: ObstacleIn, default_top_m: float) -> tuple[float, float]:
     """``(base_m, top_m)`` of a local obstacle: a building's or a zone's (floor, ceiling)."""
-    if item.kind == "no_fly":
+    if item.kind != "building":
         return item.floor_m or 0.0, item.ceiling_m or math.inf
     return item.min_height_m or 0.0, item.height_m or default_top_m
 
@@ -132,7 +133,9 @@ def _build(
 def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
     check_cells(map_in.bounds, map_in.resolution_m, limits)
     frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
-    zones = read_zone_files(map_in.zone_files or (), frame, map_in.ground_amsl_m)
+    zones = read_zone_files(
+        map_in.zone_files or (), frame, map_in.ground_amsl_m, limits.zone_weights
+    )
     obstacles = _local_obstacles(map_in) + list(zones.obstacles)
     if limits.deadline is not None:
         limits.deadline.check("map polygons")
@@ -184,6 +187,7 @@ _KEPT_TAGS = (
     "floor_m",
     "ceiling_m",
     "active",
+    "weight",
 )
 
 
@@ -225,7 +229,9 @@ def _build_geojson(
         map_in.default_height_m or default.default_height_m,
     )
     obstacles, frame = obstacles_from_geojson(collection, frame, heights=rule)
-    zones = read_zone_files(map_in.zone_files or (), frame, map_in.ground_amsl_m)
+    zones = read_zone_files(
+        map_in.zone_files or (), frame, map_in.ground_amsl_m, limits.zone_weights
+    )
     if map_in.bbox is not None:
         bounds = _local_box(frame, map_in.bbox)
     else:

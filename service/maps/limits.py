@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 from planner import Deadline, Grid, as_bounds
 from service.maps.city import CityLimits
 from service.maps.zone_files import zone_file_counts
+from service.maps.zone_parts import ZoneWeights
 from service.problems.errors import TooManyObstaclesError, TooManyVerticesError
 from service.schemas import Feature, GeoJSONMap, LocalMap, MultiPolygonGeometry, PolygonGeometry
 
@@ -32,7 +33,7 @@ MapModel = LocalMap | GeoJSONMap
 def _is_building(feature: Feature) -> bool:
     properties = feature.properties or {}
     building = properties.get("building")
-    return building not in (None, False, "", "no") or properties.get("kind") == "no_fly"
+    return building not in (None, False, "", "no") or properties.get("kind") in ("no_fly", "soft")
 
 
 def obstacle_features(map_in: GeoJSONMap) -> list[tuple[int, Feature]]:
@@ -51,6 +52,8 @@ class BuildLimits:
 
     ``max_cells`` bounds the grid, ``max_edge_cells`` the cells the obstacle edges cross. With
     ``city``, a map past ``max_cells`` is a city map within the city's limits instead.
+    ``zone_weights`` are the soft zones' weights of a zone file's ``CONDITIONAL`` and
+    ``NO_RESTRICTION`` zones.
     """
 
     max_obstacles: int | None = None
@@ -59,6 +62,7 @@ class BuildLimits:
     max_edge_cells: int | None = None
     deadline: Deadline | None = None
     city: CityLimits | None = None
+    zone_weights: ZoneWeights = ZoneWeights()
 
 
 def map_counts(map_in: MapModel) -> tuple[int, int]:

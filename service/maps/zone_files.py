@@ -1,4 +1,4 @@
-"""A map's zone files (ED-318, ED-269): their zones as no-fly zones, and what was left out.
+"""A map's zone files (ED-318, ED-269): their zones as no-fly or soft zones, and what was left out.
 
 Every file is read zone by zone (:mod:`service.maps.zone_formats`); a file that is not one of
 its format at all (no list of features) is refused, naming it, and within a file each zone that
@@ -15,17 +15,18 @@ from typing import Any
 
 from planner import InvalidMapError, LocalFrame, Obstacle
 from service.maps.zone_formats import read_ed269, read_ed318
-from service.maps.zone_parts import FileZone, Ignored, ZoneReading
+from service.maps.zone_parts import FileZone, Ignored, ZoneReading, ZoneWeights
 from service.schemas import ZoneFileIn
 
 __all__ = ["ZoneFiles", "read_zone_files", "zone_file_counts"]
 
 _CIRCLE_SIDES = 64
+_DEFAULT_WEIGHTS = ZoneWeights()
 
 
 @dataclass(frozen=True)
 class ZoneFiles:
-    """The no-fly zones of a map's zone files, and their elements left out."""
+    """The zones of a map's zone files (no-fly and soft), and their elements left out."""
 
     zones: tuple[FileZone, ...] = ()
     ignored: tuple[Ignored, ...] = ()
@@ -50,9 +51,15 @@ def _features(file: ZoneFileIn, index: int) -> list[Any]:
 
 
 def read_zone_files(
-    files: Sequence[ZoneFileIn], frame: LocalFrame | None, ground_amsl_m: float | None
+    files: Sequence[ZoneFileIn],
+    frame: LocalFrame | None,
+    ground_amsl_m: float | None,
+    weights: ZoneWeights = _DEFAULT_WEIGHTS,
 ) -> ZoneFiles:
-    """The zones of ``files`` in ``frame``'s metres; a map without a frame is refused."""
+    """The zones of ``files`` in ``frame``'s metres; a map without a frame is refused.
+
+    ``weights`` are the soft zones' weights of ``CONDITIONAL`` and ``NO_RESTRICTION``.
+    """
     if not files:
         return ZoneFiles()
     if frame is None:
@@ -64,7 +71,9 @@ def read_zone_files(
     ignored: list[Ignored] = []
     for index, file in enumerate(files):
         reader = read_ed318 if file.format == "ed318" else read_ed269
-        read, left_out = reader(_features(file, index), ZoneReading(index, frame, ground_amsl_m))
+        read, left_out = reader(
+            _features(file, index), ZoneReading(index, frame, ground_amsl_m, weights)
+        )
         zones += read
         ignored += left_out
     return ZoneFiles(tuple(zones), tuple(ignored))

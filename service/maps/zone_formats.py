@@ -27,6 +27,7 @@ from service.maps.zone_parts import (
     FileZone,
     Ignored,
     Limit,
+    Restriction,
     Volume,
     ZoneNotReadError,
     ZoneReading,
@@ -45,12 +46,12 @@ ZonesRead = tuple[list[FileZone], list[Ignored]]
 
 @dataclass(frozen=True)
 class _Zone:
-    """One zone as read: identifier, volumes, periods, authorisation, a schedule seen, name."""
+    """One zone as read: identifier, volumes, periods, restriction, a schedule seen, name."""
 
     identifier: str
     volumes: list[Volume]
     active: tuple[ActivePeriod, ...]
-    authorization: str | None
+    restriction: Restriction
     has_schedule: bool
     name: str | None = None
 
@@ -88,8 +89,9 @@ def _read(features: Sequence[Any], reading: ZoneReading, fmt: _Format) -> ZonesR
         except ZoneNotReadError as left_out:
             ignored.append(Ignored(reading.file, name, left_out.reason))
             continue
-        obstacles = zone_obstacles(zone.identifier, zone.volumes, zone.active, zone.authorization)
-        zones += [FileZone(obstacle, reading.file, zone.name) for obstacle in obstacles]
+        obstacles = zone_obstacles(zone.identifier, zone.volumes, zone.active, zone.restriction)
+        kind = zone.restriction.name
+        zones += [FileZone(obstacle, reading.file, zone.name, kind) for obstacle in obstacles]
         if zone.has_schedule:
             reason = "its daily schedule is not read: the zone holds throughout its period"
             ignored.append(Ignored(reading.file, zone.identifier, reason))
@@ -132,11 +134,11 @@ def _ed318_zone(parsed: tuple[ed318.UASZone | None, Any], reading: ZoneReading) 
     zone, geometry = parsed
     if zone is None:
         raise ZoneNotReadError("a feature without UAS zone properties")
-    authorization = restricted(zone.type.value, zone.identifier)
+    restriction = restricted(zone.type.value, zone.identifier, reading.weights)
     active, schedule = _periods(zone.limitedApplicability or [])
     volume = _ed318_volume(geometry, reading)
     name = next((text.text for text in zone.name or () if text.text), None)
-    return _Zone(zone.identifier, [volume], active, authorization, schedule, name)
+    return _Zone(zone.identifier, [volume], active, restriction, schedule, name)
 
 
 def _ed318_volume(geometry: Any, reading: ZoneReading) -> Volume:
@@ -167,13 +169,13 @@ def _ed318_volume(geometry: Any, reading: ZoneReading) -> Volume:
 
 
 def _ed269_zone(zone: ed269.UASZoneVersion, reading: ZoneReading) -> _Zone:
-    authorization = restricted(zone.restriction.value, zone.identifier)
+    restriction = restricted(zone.restriction.value, zone.identifier, reading.weights)
     permanent = any(p.permanent.value == "YES" for p in zone.applicability)
     active, schedule = ((), False) if permanent else _periods(zone.applicability)
     volumes = [_ed269_volume(volume, reading) for volume in zone.geometry]
     if not volumes:
         raise ZoneNotReadError("a zone without a volume")
-    return _Zone(zone.identifier, volumes, active, authorization, schedule, zone.name or None)
+    return _Zone(zone.identifier, volumes, active, restriction, schedule, zone.name or None)
 
 
 def _ed269_volume(volume: ed269.UASZoneAirspaceVolume, reading: ZoneReading) -> Volume:

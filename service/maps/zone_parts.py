@@ -1,10 +1,11 @@
 """What ED-318 and ED-269 zones share once read: their kind, heights, outlines and periods.
 
-A zone file's zone becomes no-fly zones (one per volume): ``PROHIBITED`` holds for every
-flight; ``REQ_AUTHORIZATION`` (ED-269 spells it ``REQ_AUTHORISATION``) holds unless the plan
-names the zone's identifier in its authorisations; ``CONDITIONAL``, ``NO_RESTRICTION`` and
-ED-318's ``USPACE`` are left out, named. Limits are metres (or feet) AGL, or AMSL less the map's
-ground height; without one an AMSL limit leaves the zone out, as does a WGS84 (ellipsoid)
+A zone file's zone becomes zones (one per volume): ``PROHIBITED`` is a no-fly zone for every flight;
+``REQ_AUTHORIZATION`` (ED-269 spells it ``REQ_AUTHORISATION``) one unless the plan names the zone's
+identifier in its authorisations; ``CONDITIONAL`` and ``NO_RESTRICTION`` are soft zones of the
+weights :class:`ZoneWeights` gives (the settings'; by default 1 and 0: kept and named, costing
+nothing); ED-318's ``USPACE`` is left out, named. Limits are metres (or feet) AGL, or AMSL less the
+map's ground height; without one an AMSL limit leaves the zone out, as does a WGS84 (ellipsoid)
 limit. A circle is a polygon that contains it. Periods are the zone's applicability; a daily
 schedule within one is not read (the zone holds throughout the period), and says so.
 """
@@ -26,6 +27,7 @@ __all__ = [
     "FEET_M",
     "FileZone",
     "Ignored",
+    "Restriction",
     "Limit",
     "Volume",
     "ZoneNotReadError",
@@ -36,6 +38,7 @@ __all__ = [
     "polygon_outline",
     "restricted",
     "zone_obstacles",
+    "ZoneWeights",
 ]
 
 FEET_M = 0.3048
@@ -51,31 +54,54 @@ class Ignored:
     reason: str
 
 
+RestrictionName = Literal["PROHIBITED", "REQ_AUTHORIZATION", "CONDITIONAL", "NO_RESTRICTION"]
+
+
+@dataclass(frozen=True)
+class Restriction:
+    """What a published restriction becomes: its name, then a no-fly zone or a soft zone.
+
+    ``authorization`` is the one that lets a flight into a no-fly zone (None: none does);
+    ``weight`` a soft zone's (None: a no-fly zone).
+    """
+
+    name: RestrictionName
+    authorization: str | None = None
+    weight: float | None = None
+
+
+@dataclass(frozen=True)
+class ZoneWeights:
+    """The soft zones' weights of the two soft restrictions (the settings')."""
+
+    conditional: float = 1.0
+    no_restriction: float = 0.0
+
+
 @dataclass(frozen=True)
 class FileZone:
-    """A no-fly zone read from a zone file: the zone planned round, its file and its name.
+    """A zone read from a zone file: the zone planned round (or priced), its file, its name.
 
-    Its restriction is the one its authorisation says: a zone that a flight's authorisation
-    lets it into is ``REQ_AUTHORIZATION`` (either spelling as published), else ``PROHIBITED``.
+    ``restriction`` is as published (``REQ_AUTHORIZATION`` in either spelling as published).
     """
 
     zone: Obstacle
     file: int
     name: str | None = None
-
-    @property
-    def restriction(self) -> Literal["PROHIBITED", "REQ_AUTHORIZATION"]:
-        """``PROHIBITED`` or ``REQ_AUTHORIZATION``: the two kinds read as no-fly zones."""
-        return "PROHIBITED" if self.zone.authorization is None else "REQ_AUTHORIZATION"
+    restriction: RestrictionName = "PROHIBITED"
 
 
 @dataclass(frozen=True)
 class ZoneReading:
-    """How a file's zones are read: its index, the map's frame, the ground's height AMSL."""
+    """How a file's zones are read: its index, the map's frame, the ground's height AMSL.
+
+    ``weights`` are the soft zones' weights of ``CONDITIONAL`` and ``NO_RESTRICTION``.
+    """
 
     file: int
     frame: LocalFrame
     ground_amsl_m: float | None
+    weights: ZoneWeights = ZoneWeights()
 
 
 class ZoneNotReadError(Exception):
@@ -162,21 +188,24 @@ def circle_outline(
     return outline, ZoneCircle(float(x), float(y), float(radius_m))
 
 
-def restricted(kind: str, identifier: str) -> str | None:
-    """The authorisation a zone of this restriction needs (None: none lets a flight in).
+def restricted(kind: str, identifier: str, weights: ZoneWeights) -> Restriction:
+    """What a zone of this restriction becomes: a no-fly zone (and its authorisation) or soft.
 
-    Raises :class:`ZoneNotReadError` for the kinds that are no no-fly zone here.
+    Raises :class:`ZoneNotReadError` for the kinds that are neither here.
+
+    >>> restricted("CONDITIONAL", "Z1", ZoneWeights(conditional=2.5))
+    Restriction(name='CONDITIONAL', authorization=None, weight=2.5)
+    >>> restricted("REQ_AUTHORISATION", "Z2", ZoneWeights()).authorization
+    'Z2'
     """
     if kind == "PROHIBITED":
-        return None
+        return Restriction("PROHIBITED")
     if kind in ("REQ_AUTHORIZATION", "REQ_AUTHORISATION"):
-        return identifier
+        return Restriction("REQ_AUTHORIZATION", authorization=identifier)
     if kind == "CONDITIONAL":
-        raise ZoneNotReadError(
-            "CONDITIONAL: soft zones are not planned yet, so it is flown through"
-        )
+        return Restriction("CONDITIONAL", weight=weights.conditional)
     if kind == "NO_RESTRICTION":
-        raise ZoneNotReadError("NO_RESTRICTION: nothing to keep out of")
+        return Restriction("NO_RESTRICTION", weight=weights.no_restriction)
     raise ZoneNotReadError(f"{kind}: not a restriction skyroute plans round")
 
 
@@ -202,21 +231,23 @@ def zone_obstacles(
     identifier: str,
     volumes: Sequence[Volume],
     active: tuple[ActivePeriod, ...],
-    authorization: str | None,
+    restriction: Restriction,
 ) -> list[Obstacle]:
-    """The no-fly zones of one zone: one per volume (``identifier``, then ``identifier#k``)."""
+    """The zones of one zone: one per volume (``identifier``, then ``identifier#k``)."""
     named = (
         [identifier] if len(volumes) == 1 else [f"{identifier}#{k}" for k in range(len(volumes))]
     )
+    soft = restriction.weight is not None
     return [
         Obstacle(
             name,
             volume.outline,
-            ObstacleKind.NO_FLY,
+            ObstacleKind.SOFT if soft else ObstacleKind.NO_FLY,
             *volume.band,
             active,
-            authorization,
+            restriction.authorization,
             volume.circle,
+            weight=restriction.weight or 0.0,
         )
         for name, volume in zip(named, volumes, strict=True)
     ]

@@ -1,14 +1,15 @@
 """GeoJSON maps in: a FeatureCollection in WGS84 lon/lat, its features and geometries.
 
 Every Polygon or MultiPolygon feature is an obstacle (holes respected), other geometry types are
-ignored; ``properties.kind == "no_fly"`` marks a no-fly zone, anything else is a building. With
-``only_buildings`` only features whose ``properties.building`` is set (and not ``"no"``) and
-no-fly zones are kept, so raw OpenStreetMap extracts plan as they are.
+ignored; ``properties.kind == "no_fly"`` marks a no-fly zone, ``properties.kind == "soft"`` a
+soft zone of ``properties.weight`` (flown through at a cost, no obstacle), anything else is a
+building. With ``only_buildings`` only features whose ``properties.building`` is set (and not
+``"no"``) and the zones are kept, so raw OpenStreetMap extracts plan as they are.
 
 Heights: a building's ``height`` or ``building:levels`` (times ``level_height_m``) is its top,
-its ``min_height`` or ``building:min_level`` its underside; a no-fly zone's ``floor_m`` and
+its ``min_height`` or ``building:min_level`` its underside; a zone's ``floor_m`` and
 ``ceiling_m`` its floor and ceiling (:mod:`planner.geometry.heights`); a building with no
-height takes ``default_height_m`` (without end by default: a wall at every height). A no-fly
+height takes ``default_height_m`` (without end by default: a wall at every height). A
 zone's ``active`` periods (:mod:`planner.geometry.periods`) say when it holds.
 """
 
@@ -103,8 +104,9 @@ class Feature(BaseModel):
     )
     properties: dict[str, FreeJSON] | None = Field(
         None,
-        description="Free-form properties; 'kind': 'no_fly' marks a no-fly zone, 'building' "
-        "marks an OpenStreetMap building; 'height', 'building:levels', 'min_height', "
+        description="Free-form properties; 'kind': 'no_fly' marks a no-fly zone, 'soft' a soft "
+        "zone with its 'weight' (a number >= 0: the cost of a metre inside besides the metre), "
+        "'building' marks an OpenStreetMap building; 'height', 'building:levels', 'min_height', "
         "'building:min_level' (buildings) and 'floor_m', 'ceiling_m' (zones) give heights; "
         "'active' (zones): [{start, end}, ...], RFC 3339 instants or seconds after departure.",
         examples=[{"building": "yes"}],

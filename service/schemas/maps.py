@@ -78,10 +78,20 @@ class ObstacleIn(StrictModel):
         description="Name of the obstacle, unique within the map; defaults to its index.",
         examples=["b12-0"],
     )
-    kind: Literal["building", "no_fly"] = Field(
+    kind: Literal["building", "no_fly", "soft"] = Field(
         "building",
-        description="What it is; both kinds are impassable where they reach the UAV's level.",
+        description="What it is: a building or a no-fly zone is impassable where it reaches the "
+        "UAV's level; a soft zone may be flown through at a cost (its weight), and is no "
+        "obstacle for clearance.",
         examples=["no_fly"],
+    )
+    weight: Number | None = Field(
+        None,
+        ge=0,
+        le=1e6,
+        description="A soft zone's weight (required there, >= 0): what a metre flown inside it "
+        "costs besides the metre itself (1: each metre inside counts as 2).",
+        examples=[1.0],
     )
     polygon: list[LocalPosition] = Field(
         min_length=3,
@@ -109,21 +119,24 @@ class ObstacleIn(StrictModel):
         examples=[0.0],
     )
     floor_m: Height | None = Field(
-        None, description="A no-fly zone's floor, metres above ground; default 0.", examples=[60.0]
+        None,
+        description="A no-fly or soft zone's floor, metres above ground; default 0.",
+        examples=[60.0],
     )
     ceiling_m: Height | None = Field(
         None,
         gt=0,
-        description="A no-fly zone's ceiling, metres above ground; default without end.",
+        description="A no-fly or soft zone's ceiling, metres above ground; default without end.",
         examples=[150.0],
     )
     active: list[PeriodIn] | None = Field(
         None,
         min_length=1,
         max_length=1_000,
-        description="A no-fly zone's active periods; default: it holds at every time. A plan "
-        "keeps out of it only when one of them overlaps the time the flight may be in the air "
-        "(from departure to departure plus planner.time_aware.horizon_s).",
+        description="A no-fly or soft zone's active periods; default: it holds at every time. A "
+        "plan keeps out of a no-fly zone only when one of them overlaps the time the flight may "
+        "be in the air (from departure to departure plus planner.time_aware.horizon_s); a soft "
+        "zone then costs the whole flight.",
         examples=[[{"start": 30, "end": 90}]],
     )
 
@@ -131,8 +144,9 @@ class ObstacleIn(StrictModel):
     def _heights(self) -> ObstacleIn:
         name = repr(self.id) if self.id is not None else "this obstacle"
         given = {
-            "building": ("floor_m", "ceiling_m", "active"),
-            "no_fly": ("height_m", "min_height_m"),
+            "building": ("floor_m", "ceiling_m", "active", "weight"),
+            "no_fly": ("height_m", "min_height_m", "weight"),
+            "soft": ("height_m", "min_height_m"),
         }
         wrong = [key for key in given[self.kind] if getattr(self, key) is not None]
         if wrong:
@@ -140,6 +154,8 @@ class ObstacleIn(StrictModel):
                 "height_m and min_height_m" if self.kind == "building" else "floor_m and ceiling_m"
             )
             raise ValueError(f"obstacle {name}: a {self.kind} takes {right}, not {wrong[0]}")
+        if self.kind == "soft" and self.weight is None:
+            raise ValueError(f"obstacle {name}: a soft zone needs its weight (>= 0)")
         base = self.min_height_m if self.kind == "building" else self.floor_m
         top = self.height_m if self.kind == "building" else self.ceiling_m
         if base is not None and top is not None and base >= top:

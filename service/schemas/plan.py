@@ -152,6 +152,19 @@ class PlanMetrics(BaseModel):
         description="Mean distance along the path to the nearest obstacle, metres; null if none.",
         examples=[15.2],
     )
+    soft_zone_length_m: float = Field(
+        0.0,
+        description="Horizontal length of the path inside soft zones, metres (exact, on the "
+        "polygons; of the zones the flight meets in its heights and, with zone terms, holding "
+        "for it).",
+        examples=[12.5],
+    )
+    weighted_length_m: float | None = Field(
+        None,
+        description="length_m plus, for each soft zone, its weight times the length inside it: "
+        "what the planner minimises. Equal to length_m without soft zones.",
+        examples=[567.5],
+    )
     danger_share: float = Field(
         0.0,
         description="Share of the path's length (0..1) closer to an obstacle than the danger "

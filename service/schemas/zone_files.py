@@ -99,7 +99,7 @@ class ZonePeriodOut(BaseModel):
 
 
 class FileZoneOut(BaseModel):
-    """A no-fly zone read from one of the map's zone files, as the planner keeps out of it."""
+    """A zone read from one of the map's zone files: a no-fly zone kept out of, or a soft zone."""
 
     id: str = Field(
         description="The zone's identifier (identifier#k for the k-th volume of a zone with "
@@ -108,9 +108,19 @@ class FileZoneOut(BaseModel):
     )
     name: str | None = Field(None, description="Its published name, if any (the first text).")
     file: int = Field(description="The zone file's index in zone_files.")
-    restriction: Literal["PROHIBITED", "REQ_AUTHORIZATION"] = Field(
-        description="PROHIBITED: it holds for every flight; REQ_AUTHORIZATION: for flights "
-        "that do not name it in their authorizations.",
+    restriction: Literal["PROHIBITED", "REQ_AUTHORIZATION", "CONDITIONAL", "NO_RESTRICTION"] = (
+        Field(
+            description="PROHIBITED: it holds for every flight; REQ_AUTHORIZATION: for flights "
+            "that do not name it in their authorizations; CONDITIONAL and NO_RESTRICTION: a "
+            "soft zone, flown through at the cost of its weight.",
+        )
+    )
+    weight: float | None = Field(
+        None,
+        description="A soft zone's weight (SKYROUTE_ZONE_CONDITIONAL_WEIGHT or "
+        "SKYROUTE_ZONE_NO_RESTRICTION_WEIGHT): what a metre inside costs besides the metre; "
+        "null for a no-fly zone.",
+        examples=[1.0],
     )
     floor_m: float = Field(description="Its floor, metres above ground.", examples=[60.0])
     ceiling_m: float | None = Field(
