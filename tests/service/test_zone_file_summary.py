@@ -44,7 +44,8 @@ def _outline(zone: dict) -> shapely.Geometry:
 def test_a_local_maps_zones_in_its_metres_with_their_terms(app):
     summary = _register(app, _map(("ed318", ED318), ("ed269", ED269), ground_amsl_m=8.0))
     zones = _by_id(summary)
-    assert list(zones) == ["HH-P1", "HH-R1", "HH-T1", "HHP1", "HHR1", "HHX1"]  # as read
+    read = ["HH-P1", "HH-R1", "HH-C1", "HH-T1", "HHP1", "HHR1", "HHN1", "HHX1"]
+    assert list(zones) == read  # as read, the soft zones (CONDITIONAL, NO_RESTRICTION) too
     assert len(zones) == summary["obstacle_count"]  # the map has no zones of its own
     south, north = zones["HH-P1"], zones["HH-R1"]
     assert south["restriction"] == "PROHIBITED" and south["name"] == "Quay crane area"
@@ -90,9 +91,14 @@ def test_an_open_period_and_a_zone_without_limits_are_said_as_such(app):
 
 def test_a_city_maps_summary_keeps_its_zones_heights(tmp_path):
     # planned flat on a city (every obstacle a wall), but the zones read keep what they said
+    hard = copy.deepcopy(ED318)
+    hard["features"] = [f for f in hard["features"] if f["properties"]["type"] != "CONDITIONAL"]
     with running(max_cells=10_000, state_dir=tmp_path) as app:
-        summary = _register(app, _map(("ed318", ED318)))
+        summary = _register(app, _map(("ed318", hard)))
+        refused = app.post("/v1/maps", json=_map(("ed318", ED318)))
     assert summary["kind"] == "city"
+    # a city map does not plan soft zones: the CONDITIONAL zone is refused, named
+    assert refused.status_code == 422 and refused.json()["obstacle_id"] == "HH-C1"
     assert (_by_id(summary)["HH-P1"]["floor_m"], _by_id(summary)["HH-P1"]["ceiling_m"]) == (60, 120)
 
 

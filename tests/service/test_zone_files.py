@@ -93,28 +93,61 @@ def test_every_element_left_out_is_named_with_its_reason(app):
     summary = _register(app, _map(("ed318", ED318), ("ed269", ED269)))
     named = {(i["file"], i["identifier"]): i["reason"] for i in summary["ignored"]}
     assert set(named) == {
-        (0, "HH-C1"),
         (0, "HH-T1"),
         (0, "HH-L1"),
         (1, "HHR1"),
         (1, "HHN1"),
         (1, "HHX1"),
     }
-    assert named[0, "HH-C1"].startswith("CONDITIONAL: soft zones are not planned yet")
     assert "AMSL and the map gives no ground_amsl_m" in named[0, "HH-T1"]
     assert "LineString" in named[0, "HH-L1"]
     assert "daily schedule is not read" in named[1, "HHR1"]  # read, but not its schedule
-    assert named[1, "HHN1"].startswith("NO_RESTRICTION")
-    assert summary["obstacle_count"] == 4  # HH-P1, HH-R1, HHP1, HHR1
+    assert "AMSL and the map gives no ground_amsl_m" in named[1, "HHN1"]
+    assert summary["obstacle_count"] == 5  # HH-P1, HH-R1, HH-C1 (soft), HHP1, HHR1
     grounded = _register(app, _map(("ed318", ED318), ("ed269", ED269), ground_amsl_m=8.0))
     assert {(i["file"], i["identifier"]) for i in grounded["ignored"]} == {
-        (0, "HH-C1"),
         (0, "HH-L1"),
         (1, "HHR1"),
-        (1, "HHN1"),
     }
-    assert grounded["obstacle_count"] == 6
+    assert grounded["obstacle_count"] == 8
     assert app.get(f"/v1/maps/{summary['map_id']}").json()["ignored"] == summary["ignored"]
+
+
+def test_conditional_and_no_restriction_are_soft_zones_named_with_their_weights(app):
+    grounded = _register(app, _map(("ed318", ED318), ("ed269", ED269), ground_amsl_m=8.0))
+    zones = {zone["id"]: zone for zone in grounded["file_zones"]}
+    assert (zones["HH-C1"]["restriction"], zones["HH-C1"]["weight"]) == ("CONDITIONAL", 1.0)
+    assert (zones["HHN1"]["restriction"], zones["HHN1"]["weight"]) == ("NO_RESTRICTION", 0.0)
+    assert zones["HH-P1"]["weight"] is None  # a no-fly zone has none
+
+
+def test_the_soft_weights_are_the_settings(monkeypatch):
+    monkeypatch.setenv("SKYROUTE_ZONE_CONDITIONAL_WEIGHT", "4.5")
+    monkeypatch.setenv("SKYROUTE_ZONE_NO_RESTRICTION_WEIGHT", "0.25")
+    with running(clock=ManualClock(NOW).clock()) as client:
+        grounded = _register(client, _map(("ed318", ED318), ("ed269", ED269), ground_amsl_m=8.0))
+    zones = {zone["id"]: zone for zone in grounded["file_zones"]}
+    assert zones["HH-C1"]["weight"] == 4.5 and zones["HHN1"]["weight"] == 0.25
+
+
+def test_a_conditional_zone_costs_its_weight():
+    north = shapely.box(40, 120, 60, 180)  # HH-C1 and HHN1, from the ground up
+    row = ([10, 165], [90, 165])  # past HH-R1's circle (y 135..165), through the box
+    body = _map(("ed318", ED318), ground_amsl_m=8.0)
+    body["zone_files"][0]["document"] = copy.deepcopy(ED318)
+    body["zone_files"][0]["document"]["features"] = [
+        f for f in ED318["features"] if f["properties"]["identifier"] == "HH-C1"
+    ]
+    for weight, crosses in ((0.0, True), (50.0, False)):
+        with running(clock=ManualClock(NOW).clock(), zone_conditional_weight=weight) as client:
+            map_id = _register(client, body)["map_id"]
+            answer = _plan(client, map_id, row)
+        inside = _line(answer).intersection(north).length  # the box as written, to about 1 cm
+        assert answer["metrics"]["soft_zone_length_m"] == pytest.approx(inside, abs=0.01)
+        assert (inside > 19.0) is crosses
+        assert answer["metrics"]["weighted_length_m"] == pytest.approx(
+            answer["metrics"]["length_m"] + weight * answer["metrics"]["soft_zone_length_m"]
+        )
 
 
 @pytest.mark.parametrize("files", [[("ed318", ED318)], [("ed269", ED269)]])
@@ -176,8 +209,8 @@ def geojson_shed_map(document: dict) -> dict:
 
 def test_zone_files_on_a_geojson_map(app):
     summary = _register(app, geojson_shed_map(ED318))
-    assert summary["obstacle_count"] == 3  # the shed, HH-P1 and HH-R1
-    assert {i["identifier"] for i in summary["ignored"]} == {"HH-C1", "HH-T1", "HH-L1"}
+    assert summary["obstacle_count"] == 4  # the shed, HH-P1, HH-R1 and HH-C1 (soft)
+    assert {i["identifier"] for i in summary["ignored"]} == {"HH-T1", "HH-L1"}
 
 
 def test_a_string_feature_id_and_a_feature_the_standard_refuses(app):
