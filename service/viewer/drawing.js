@@ -19,7 +19,7 @@ export function withBoxes(o, project) {
 }
 
 function classOf(o) {
-  const zone = o.kind === "no_fly";
+  const zone = o.kind === "no_fly" || o.kind === "soft";
   const extra = [o.active && "sky-periodic", zone && o.file !== undefined && "sky-file-zone", o.circle && "sky-circle"];
   return ["sky-obstacle", `sky-${o.kind}`, ...extra.filter(Boolean)].join(" ");
 }

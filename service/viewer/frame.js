@@ -39,7 +39,8 @@ export function obstacleRings(doc, geographic) {
   doc.features.forEach((f, i) => {
     const rings = [];
     forEachRing(f.geometry, (ring) => rings.push(ring));
-    const kind = (f.properties || {}).kind === "no_fly" ? "no_fly" : "building";
+    const given = (f.properties || {}).kind;
+    const kind = given === "no_fly" || given === "soft" ? given : "building";
     if (rings.length) result.push({ id: String(f.id ?? i), kind, rings, ...heightsOf(f, kind, doc, true) });
   });
   return result;

@@ -19,6 +19,8 @@ const WALL = { colour: "#b9b4aa", outline: "#8c867b" }; // a building at every h
 const GROUND_ZONE = "#67000d"; // a zone whose floor is the ground
 const ZONE_OUTLINE = "#c5221f";
 const PERIODIC_DASH = "6 4";
+const SOFT_OUTLINE = "#b06000"; // a soft zone (flown through at a cost): amber, dotted, light
+const SOFT_DASH = "2 5";
 const LEVEL_HEIGHT_M = 3; // the service's default metres per building level
 const VERTICAL_CLEARANCE_M = 5; // the service's default uav.altitude.vertical_clearance_m (the viewer asks no other)
 
@@ -39,7 +41,7 @@ function metres(value) {
 
 function featureHeights(properties, kind, doc) {
   const level = doc.level_height_m || LEVEL_HEIGHT_M, fallback = doc.default_height_m || Infinity;
-  if (kind === "no_fly") return { base: metres(properties.floor_m) || 0, top: metres(properties.ceiling_m) ?? Infinity };
+  if (kind !== "building") return { base: metres(properties.floor_m) || 0, top: metres(properties.ceiling_m) ?? Infinity };
   const height = metres(properties.height), levels = metres(properties["building:levels"]);
   const top = height || (levels ? levels * level : fallback); // a top of 0 says nothing: the default
   const minHeight = metres(properties.min_height), minLevel = metres(properties["building:min_level"]);
@@ -47,7 +49,7 @@ function featureHeights(properties, kind, doc) {
 }
 
 function localHeights(obstacle, kind, doc) {
-  if (kind === "no_fly") return { base: obstacle.floor_m || 0, top: obstacle.ceiling_m ?? Infinity };
+  if (kind !== "building") return { base: obstacle.floor_m || 0, top: obstacle.ceiling_m ?? Infinity };
   return { base: obstacle.min_height_m || 0, top: obstacle.height_m || doc.default_height_m || Infinity };
 }
 
@@ -55,7 +57,7 @@ export function heightsOf(source, kind, doc, geographic) {
   // {base, top, active}: a building's underside and top, a zone's floor and ceiling and periods
   const fields = geographic ? source.properties || {} : source;
   const extent = geographic ? featureHeights(fields, kind, doc) : localHeights(source, kind, doc);
-  return { ...extent, active: Array.isArray(fields.active) ? fields.active : null };
+  return { ...extent, active: Array.isArray(fields.active) ? fields.active : null, weight: fields.weight };
 }
 
 export function reaches(o, level) {
@@ -66,12 +68,13 @@ export function reaches(o, level) {
 // --- how an obstacle is drawn and named ------------------------------------------------------
 export function colourOf(o) {
   // buildings by their top, zones by their floor
-  if (o.kind === "no_fly") return o.base > 0 ? bandOf(o.base).zone : GROUND_ZONE;
+  if (o.kind === "no_fly" || o.kind === "soft") return o.base > 0 ? bandOf(o.base).zone : GROUND_ZONE;
   return o.top === Infinity ? WALL.colour : bandOf(o.top).building;
 }
 
 export function styleOf(o) {
   const fillColor = colourOf(o);
+  if (o.kind === "soft") return { color: SOFT_OUTLINE, weight: 2, fillColor, fillOpacity: 0.2, dashArray: SOFT_DASH };
   if (o.kind !== "no_fly") return { color: o.top === Infinity ? WALL.outline : "#5f6368", weight: 1, fillColor, fillOpacity: 1 };
   return { color: ZONE_OUTLINE, weight: 2, fillColor, fillOpacity: 0.6, dashArray: o.active ? PERIODIC_DASH : null };
 }
@@ -98,12 +101,13 @@ function when(period) {
 
 function zoneName(o) {
   // its id, and for a zone file's zone its name, restriction and file
-  if (o.file === undefined) return `no-fly zone ${o.id}`;
-  return `no-fly zone ${o.id}${o.name ? ` "${o.name}"` : ""} (${o.restriction}, zone file ${o.file})`;
+  const kind = o.kind === "soft" ? `soft zone (weight ${o.weight})` : "no-fly zone";
+  if (o.file === undefined) return `${kind} ${o.id}`;
+  return `${kind} ${o.id}${o.name ? ` "${o.name}"` : ""} (${o.restriction}, zone file ${o.file})`;
 }
 
 export function describe(o) {
-  if (o.kind === "no_fly") {
+  if (o.kind === "no_fly" || o.kind === "soft") {
     const floor = o.base > 0 ? m(o.base) : `${m(o.base)} (the ground)`;
     const extent = o.top === Infinity ? `from ${floor} up` : `from ${floor} to ${m(o.top)}`;
     const hours = o.active ? `; active ${o.active.map(when).join(", ")}` : "; at every time";
@@ -145,6 +149,6 @@ export function drawLegend(box) {
   const wall = swatch(WALL.colour, "wall", { wall: "" });
   const ground = swatch(GROUND_ZONE, "ground", { ground: "" });
   const note = document.createElement("p");
-  note.textContent = "Metres above ground; darker: more in the way; wall: a building without a height, at every height. Zones: red outline; ground: from the ground up, the bands: a floor above the ground; dashed: only at times (hours in the tooltip, with a zone file's restriction).";
+  note.textContent = "Metres above ground; darker: more in the way; wall: a building without a height, at every height. Zones: red outline; ground: from the ground up, the bands: a floor above the ground; dashed: only at times (hours in the tooltip, with a zone file's restriction); amber, dotted: a soft zone, flown through at a cost (its weight).";
   box.replaceChildren(row("building", "building top", { last: [wall] }), row("zone", "zone floor", { first: [ground] }), note);
 }

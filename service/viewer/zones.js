@@ -21,13 +21,14 @@ export function fileZones(summary, project) {
   // polygon's rings (read by the even-odd rule), a circle's the polygon planned round it
   return ((summary && summary.file_zones) || []).map((zone) => ({
     id: zone.id,
-    kind: "no_fly",
+    kind: zone.weight === null || zone.weight === undefined ? "no_fly" : "soft",
     rings: zone.circle ? [circleRing(zone.circle, project)] : zone.polygons.flat(),
     base: zone.floor_m,
     top: zone.ceiling_m ?? Infinity,
     active: zone.active,
     circle: zone.circle,
     restriction: zone.restriction,
+    weight: zone.weight,
     name: zone.name,
     file: zone.file,
   }));

@@ -1,11 +1,11 @@
 """The web viewer draws the zones a map's zone file brought, in a real browser.
 
 A local map with an origin carries an ED-318 zone file: a circle from 60 m to 120 m and a zone
-from the ground, with hours and a name, that needs an authorisation (and a CONDITIONAL zone,
-left out). The circle is drawn as its circle, the polygon as its polygon, each coloured by its
-floor from the legend, with its restriction, heights and hours in the tooltip; a plan at 40 m
-passes under the circle, and its height profile shows it. On a GeoJSON map the same circle is
-drawn in lon/lat. Debian's chromium, headless.
+from the ground, with hours and a name, that needs an authorisation, and a CONDITIONAL zone
+(a soft zone, drawn dotted in amber). The circle is drawn as its circle, the polygon as its
+polygon, each coloured by its floor from the legend, with its restriction, heights and hours in
+the tooltip; a plan at 40 m passes under the circle, and its height profile shows it. On a
+GeoJSON map the same circle is drawn in lon/lat. Debian's chromium, headless.
 """
 
 from __future__ import annotations
@@ -72,11 +72,11 @@ def _assert_drawn_as_circle(page, zone_id: str, middle, east) -> None:
 def test_a_zone_files_circle_and_ground_zone_are_drawn_by_floor_with_their_terms(page, tmp_path):
     upload(page, tmp_path / "zoned.json", MAP)
     page.wait_for_function(
-        "document.getElementById('status').textContent.startsWith('3 obstacles')"
+        "document.getElementById('status').textContent.startsWith('4 obstacles')"
     )
     status = page.locator("#status").inner_text()
-    assert "2 of them from its zone files" in status
-    assert "1 element of its zone files left out" in status  # the CONDITIONAL one
+    assert "3 of them from its zone files" in status
+    assert "left out" not in status  # the CONDITIONAL one is read, as a soft zone
     # the circle as a circle: its box is the published radius round the published centre
     _assert_drawn_as_circle(page, "HH-CLINIC", CIRCLE_CENTRE, EAST_OF_CENTRE)
     # the ground zone as its polygon, corner to corner
@@ -93,6 +93,16 @@ def test_a_zone_files_circle_and_ground_zone_are_drawn_by_floor_with_their_terms
     assert drawn(page, "HH-CLINIC")["fill"] == colour_for(zones, 60)
     assert drawn(page, "HH-YARD")["fill"] == ground_zone_colour(page) != colour_for(zones, 60)
     assert drawn(page, "HH-YARD")["dash"] and not drawn(page, "HH-CLINIC")["dash"]  # hours
+    # the soft zone apart from both: its own class and its own dash, though it has no hours
+    assert "sky-soft" in page.get_attribute('[data-obstacle-id="HH-NOTE"]', "class")
+    soft_dash = drawn(page, "HH-NOTE")["dash"]
+    assert soft_dash and soft_dash != drawn(page, "HH-YARD")["dash"]
+    tooltip_says(
+        page,
+        "HH-NOTE",
+        "soft zone (weight 1) HH-NOTE (CONDITIONAL, zone file 0): from 0 m (the ground) to 50 m; "
+        "at every time",
+    )
     tooltip_says(
         page,
         "HH-CLINIC",
@@ -138,8 +148,8 @@ def test_a_geojson_maps_zone_file_circle_is_drawn_in_lon_lat(page, tmp_path):
     }
     upload(page, tmp_path / "zoned.geojson", document)
     page.wait_for_function(
-        "document.getElementById('status').textContent.startsWith('3 obstacles')"
-    )
+        "document.getElementById('status').textContent.startsWith('4 obstacles')"
+    )  # the shed and the three zones, the soft one among them
     _assert_drawn_as_circle(page, "HH-CLINIC", lonlat(*CIRCLE_CENTRE), lonlat(*EAST_OF_CENTRE))
     assert drawn(page, "HH-CLINIC")["fill"] == colour_for(legend(page, "zone"), 60)
     tooltip_says(page, "HH-CLINIC", "(PROHIBITED, zone file 0): from 60 m to 120 m")
