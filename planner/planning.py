@@ -10,6 +10,7 @@ import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 
@@ -25,7 +26,8 @@ from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan
 from planner.problem.subsets import subset_map
-from planner.problem.zone_times import ZoneClearance, plan_in_zone_times
+from planner.problem.zone_times import ZoneClearance, ZonePlans, plan_in_zone_times
+from planner.problem.zone_windows import timed_zones
 from planner.problem.zones import holding as holding_zones
 from planner.search.astar import astar_search
 from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
@@ -132,7 +134,7 @@ def plan(
     clearance = ZoneClearance(
         uav.required_clearance_m, altitude.vertical_clearance_m if altitude else 0.0
     )
-    return plan_in_zone_times(city.world, holding, zones, clearance, call.on)
+    return plan_in_zone_times(city.world, holding, zones, clearance, call.zone_plans(zones))
 
 
 @dataclass(frozen=True)
@@ -148,6 +150,34 @@ class _Call:
     movers: tuple[Track, ...]
     started: float
 
+    def zone_plans(self, terms: ZoneTerms) -> ZonePlans:
+        """How :func:`plan_in_zone_times` plans this call: time-aware with zones where it can.
+
+        A flat plan by a grid algorithm can keep zones with periods out in their windows (the
+        time-aware search); a plan at a level without movers or by ``apf`` cannot yet.
+        """
+        flat = self.uav.altitude is None or bool(self.movers)
+        if not flat or self.config.algorithm is Algorithm.APF:
+            return ZonePlans(self.on)
+        in_windows = partial(self.in_windows, terms=terms)
+        return ZonePlans(self.on, in_windows, moving=bool(self.movers))
+
+    def in_windows(self, holding: np.ndarray, zones: np.ndarray, terms: ZoneTerms) -> PlanResult:
+        """The time-aware plan on ``holding``'s obstacles with ``zones`` out only in windows."""
+        city = subset_map(self.city, holding, self.deadline)
+        timed = timed_zones(self.city, zones.tolist(), terms, self.deadline)
+        problem = replace(self._problem(city), timed_zones=timed)
+        return plan_problem(problem, self.started)
+
+    def _problem(self, city: PlanningMap) -> PlanningProblem:
+        """The flat problem on ``city`` (endpoints on the ground)."""
+        moving = bool(self.movers)
+        _refuse_heights(self.start, "start", moving)
+        _refuse_heights(self.goal, "goal", moving)
+        return PlanningProblem.checked(
+            city, self.start, self.goal, self.uav, self.config, self.deadline, self.movers
+        )
+
     def on(self, holding: np.ndarray | None) -> PlanResult:
         """The plan on the obstacles ``holding`` keeps (all by default): at a level, or flat."""
         uav, moving = self.uav, bool(self.movers)
@@ -159,12 +189,7 @@ class _Call:
             planning_ms = (time.perf_counter() - self.started) * 1e3  # every level's plan
             return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
         city = self.city if holding is None else subset_map(self.city, holding, self.deadline)
-        _refuse_heights(self.start, "start", moving)
-        _refuse_heights(self.goal, "goal", moving)
-        problem = PlanningProblem.checked(
-            city, self.start, self.goal, uav, self.config, self.deadline, self.movers
-        )
-        return plan_problem(problem, self.started)
+        return plan_problem(self._problem(city), self.started)
 
 
 def _refuse_heights(point: Sequence[float], which: str, moving: bool) -> None:
@@ -190,7 +215,7 @@ def plan_problem(problem: PlanningProblem, started: float | None = None) -> Plan
         _warm_up()
     started = time.perf_counter() if started is None else started
     config, uav = problem.config, problem.uav
-    if problem.moving_obstacles:
+    if problem.time_aware:
         movers = problem.packed_movers()
         if config.algorithm is Algorithm.APF:
             timed = plan_reactive(problem, movers)

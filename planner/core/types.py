@@ -226,7 +226,9 @@ class Metrics:
     wait_s`` unless given). The figures are of the path as it is: where it stops short of the
     goal (``apf``), they are of the part it went, and the end is no arrival (the service answers
     ``arrival_s`` null there). ``length_rule`` says which fallback of the length rule, if any,
-    made the path (:class:`LengthRule`).
+    made the path (:class:`LengthRule`). ``zone_wait_s`` is the time waited while a zone with
+    periods that the path passes later holds, on a plan made with such zones kept out of only
+    in their windows (the time-aware planner's); None on any other plan.
     """
 
     length_m: float
@@ -245,6 +247,7 @@ class Metrics:
     wait_s: float = 0.0
     arrival_s: float = math.nan
     length_rule: LengthRule = LengthRule.OFF
+    zone_wait_s: float | None = None
 
     def __post_init__(self) -> None:
         if math.isnan(self.arrival_s):

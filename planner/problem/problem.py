@@ -12,6 +12,7 @@ from planner.moving.movers import MoverPack
 from planner.moving.tracks import Track
 from planner.problem.endpoints import check_endpoint
 from planner.problem.maps import PlanningMap
+from planner.problem.zone_windows import TimedZone
 
 __all__ = ["PlanningProblem", "Point"]
 
@@ -25,7 +26,8 @@ class PlanningProblem:
     ``city`` is the built map (a :class:`planner.PlanningMap` is called ``city`` everywhere);
     ``start`` and ``goal`` are checked world points (metres): :meth:`checked` checks them;
     ``deadline`` bounds the whole call. ``moving_obstacles`` are the tracks a time-aware plan
-    keeps its separation from (the plan departs at t = 0 on their clock).
+    keeps its separation from (the plan departs at t = 0 on their clock); ``timed_zones`` the
+    zones with periods a time-aware plan keeps out of only in their windows (same clock).
     """
 
     city: PlanningMap
@@ -35,6 +37,7 @@ class PlanningProblem:
     config: PlannerConfig = PlannerConfig()
     deadline: Deadline = field(default_factory=Deadline.never)
     moving_obstacles: tuple[Track, ...] = ()
+    timed_zones: tuple[TimedZone, ...] = ()
 
     @classmethod
     def checked(
@@ -94,6 +97,11 @@ class PlanningProblem:
     def between(self, start: Point, goal: Point) -> PlanningProblem:
         """The same problem between other endpoints (a local detour, a replan)."""
         return replace(self, start=start, goal=goal)
+
+    @property
+    def time_aware(self) -> bool:
+        """Whether the time-aware planner plans it: it has moving obstacles or timed zones."""
+        return bool(self.moving_obstacles or self.timed_zones)
 
     def with_config(self, config: PlannerConfig) -> PlanningProblem:
         """The same problem with other tuning (a fallback pass)."""

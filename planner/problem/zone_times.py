@@ -18,24 +18,27 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
 
-from planner.core.types import Obstacle, ObstacleKind, PlanResult
+from planner.core.errors import NoSafePlanError
+from planner.core.types import Obstacle, ObstacleKind, PlanResult, TimedPath
 from planner.core.zones import ZoneTerms
 from planner.geometry.world import World
+from planner.problem.zone_windows import near_area, time_near, widened_m
 
 __all__ = [
     "ZoneClearance",
+    "ZonePlans",
+    "zone_wait_s",
     "plan_in_zone_times",
     "zones_crossed",
     "zones_met",
     "zones_near_flight",
 ]
 
-_QUAD_SEGMENTS = 16  # the buffer's arcs: a polygon of 64 sides a circle, widened to contain it
 _KEPT_TOLERANCE_M = 1e-6  # a path this close to its clearance from a zone keeps it
 
 
@@ -47,29 +50,129 @@ class ZoneClearance:
     vertical_m: float
 
 
+@dataclass(frozen=True)
+class ZonePlans:
+    """How one flight is planned on some of the map's obstacles (boolean masks over them).
+
+    ``held(mask)`` plans on the obstacles ``mask`` keeps; ``timed(mask, zones)``, where a
+    time-aware plan can take zones with periods, plans on them with ``zones`` (indices) kept
+    out of only in their windows; ``moving`` says the plans are time-aware already (movers):
+    then the zones go in their windows from the first plan.
+    """
+
+    held: Callable[[np.ndarray], PlanResult]
+    timed: Callable[[np.ndarray, np.ndarray], PlanResult] | None = None
+    moving: bool = False
+
+
 def plan_in_zone_times(
     world: World,
     holding: np.ndarray,
     terms: ZoneTerms,
     clearance: ZoneClearance,
-    plan_with: Callable[[np.ndarray], PlanResult],
+    plans: ZonePlans,
 ) -> PlanResult:
-    """The plan of ``plan_with(mask)`` with only the zones it meets while they hold (module doc).
+    """The plan with only the zones it meets while they hold (module doc), else one that waits.
 
     ``holding`` is the mask of the obstacles that hold for the flight at all; those among them
-    with periods are left out first.
+    with periods are left out first. Where the static plan meets one and ``plans.timed`` is
+    given, the time-aware plan with those zones in their windows is made too, and the one that
+    arrives earlier answers (the static one on a tie); a plan with zones in their windows has
+    ``metrics.zone_wait_s``.
     """
     timed = np.zeros_like(holding)
     timed[world.ruled] = [bool(world.obstacles[int(i)].active) for i in world.ruled]
     timed &= holding
     trial = holding & ~timed
-    while True:
-        result = plan_with(trial.copy())
-        left_out = np.flatnonzero(timed & ~trial)
-        met = zones_met(world, result, left_out, terms, clearance)
-        if not met:
-            return result
-        trial[met] = True
+    context = _Context(world, terms, clearance, timed)
+    if plans.moving and plans.timed is not None:
+        return context.in_windows(trial, plans.timed)
+    first = plans.held(trial.copy())
+    met = zones_met(world, first, np.flatnonzero(timed & ~trial), terms, clearance)
+    if not met:
+        return first
+    trial_held = trial.copy()
+    trial_held[met] = True
+    static = context.settled(trial_held, lambda mask, _: plans.held(mask))
+    if plans.timed is None:
+        return static
+    try:
+        waiting = context.in_windows(trial, plans.timed)
+    except NoSafePlanError:  # no time-aware plan within the horizon: the static one stands
+        return static
+    return waiting if waiting.metrics.arrival_s < static.metrics.arrival_s else static
+
+
+@dataclass(frozen=True)
+class _Context:
+    """One flight's zones: the world, its terms and clearance, and its zones with periods."""
+
+    world: World
+    terms: ZoneTerms
+    clearance: ZoneClearance
+    timed: np.ndarray
+
+    def settled(
+        self, trial: np.ndarray, plan: Callable[[np.ndarray, np.ndarray], PlanResult]
+    ) -> PlanResult:
+        """Plan on ``trial`` with the zones left out in their windows, holding those it meets.
+
+        A plan with zones in their windows may still meet one (a window shorter than a grid
+        step's flight): that zone is then held throughout, as a static plan's is.
+        """
+        trial = trial.copy()
+        while True:
+            left_out = np.flatnonzero(self.timed & ~trial)
+            result = plan(trial.copy(), left_out)
+            met = zones_met(self.world, result, left_out, self.terms, self.clearance)
+            if not met:
+                return result
+            trial[met] = True
+
+    def in_windows(
+        self, trial: np.ndarray, plan: Callable[[np.ndarray, np.ndarray], PlanResult]
+    ) -> PlanResult:
+        """:meth:`settled` by a time-aware ``plan``, with ``metrics.zone_wait_s``."""
+        result = self.settled(trial, plan)
+        zones = [self.world.obstacles[int(index)] for index in np.flatnonzero(self.timed)]
+        wait = zone_wait_s(zones, result.path, self.terms, self.clearance.horizontal_m)
+        return replace(result, metrics=replace(result.metrics, zone_wait_s=wait))
+
+
+def zone_wait_s(
+    zones: Sequence[Obstacle], path: TimedPath, terms: ZoneTerms, clearance_m: float
+) -> float:
+    """The time ``path`` waits while a zone it comes near later holds (s).
+
+    A wait (two waypoints at one place) counts for as long as it overlaps a window of one of
+    ``zones`` whose near area (the zone widened by ``clearance_m``) the rest of the path enters.
+    """
+    points, times = path.points, path.times_s
+    total = 0.0
+    for i in range(len(points) - 1):
+        if times[i + 1] <= times[i] or not np.array_equal(points[i], points[i + 1]):
+            continue
+        rest = points[i + 1 :]
+        ahead = shapely.LineString(rest) if len(rest) > 1 else shapely.Point(rest[0])
+        windows = [
+            terms.window_s(period)
+            for zone in zones
+            if near_area(zone.geometry, clearance_m).intersects(ahead)
+            for period in zone.active
+        ]
+        total += _overlap_s((float(times[i]), float(times[i + 1])), windows)
+    return total
+
+
+def _overlap_s(span: tuple[float, float], windows: Sequence[tuple[float, float]]) -> float:
+    """How long ``span`` overlaps the union of ``windows``."""
+    covered, reached = 0.0, span[0]
+    for start, end in sorted(windows):
+        start, end = max(start, reached), min(end, span[1])
+        if end > start:
+            covered += end - start
+            reached = end
+    return covered
 
 
 def zones_met(
@@ -122,7 +225,7 @@ def zones_near_flight(
     """
     points = result.path.points
     line = shapely.LineString(points) if len(points) > 1 else shapely.Point(points[0])
-    reach = _widened(clearance.horizontal_m)
+    reach = widened_m(clearance.horizontal_m)
     near = np.sort(np.asarray(tree.query(line, predicate="dwithin", distance=reach), dtype=int))
     zones = [
         int(index)
@@ -156,10 +259,10 @@ def _meets(
     clearance: ZoneClearance,
 ) -> bool:
     windows = [terms.window_s(period) for period in zone.active] or [(-math.inf, math.inf)]
-    near = _near_area(zone.geometry, clearance.horizontal_m)
+    near = near_area(zone.geometry, clearance.horizontal_m)
     points, times = result.path.points, result.path.times_s
     for i in range(len(points) - 1):
-        span = _time_near(near, points[i], points[i + 1], (times[i], times[i + 1]))
+        span = time_near(near, points[i], points[i + 1], (times[i], times[i + 1]))
         if span is None:
             continue
         if heights is not None:
@@ -175,33 +278,6 @@ def _meets(
         if any(span[0] <= end and span[1] >= start for start, end in windows):
             return True
     return False
-
-
-def _near_area(geometry: shapely.Geometry, clearance_m: float) -> shapely.Geometry:
-    """The zone widened by a polygon that contains its true offset by ``clearance_m``."""
-    return shapely.buffer(geometry, _widened(clearance_m), quad_segs=_QUAD_SEGMENTS)
-
-
-def _widened(clearance_m: float) -> float:
-    """How far the buffer of :func:`_near_area` reaches at most."""
-    return clearance_m / math.cos(math.pi / (4 * _QUAD_SEGMENTS))
-
-
-def _time_near(
-    near: shapely.Geometry, a: np.ndarray, b: np.ndarray, times: tuple[float, float]
-) -> tuple[float, float] | None:
-    """When the straight motion from ``a`` to ``b`` over ``times`` is inside ``near`` (or None)."""
-    t_a, t_b = float(times[0]), float(times[1])
-    length = float(np.hypot(*(b - a)))
-    if length == 0.0:  # a wait or a vertical leg: there the whole time, or not at all
-        return (t_a, t_b) if near.intersects(shapely.Point(a)) else None
-    segment = shapely.LineString([a, b])
-    inside = shapely.intersection(segment, near)
-    if inside.is_empty:
-        return None
-    along = [segment.project(shapely.Point(xy)) for xy in shapely.get_coordinates(inside)]
-    first, last = min(along) / length, max(along) / length
-    return (t_a + first * (t_b - t_a), t_a + last * (t_b - t_a))
 
 
 def _time_in_band(

@@ -13,6 +13,11 @@ checked exactly against them) and within the repulsion's danger distance, and tw
 outside its edge window keeps the separation (every point of a step is within the longest step
 of the centre), and outside its danger window the repulsion there is zero. A piece gone before
 the UAV could get near a cell (at cruise speed from its start) is skipped there.
+
+Zones with periods close cells too (:mod:`planner.timed.zone_cells`): a cell one closes is
+unsafe in its windows, merged with the movers' unsafe times, and the blocks holding such cells
+carry the top bit (:data:`ZONE_BIT`, shared with mover 63: a superset, as movers beyond 64
+share bits), so that a search without movers resolves them. Without such zones nothing changes.
 """
 
 from __future__ import annotations
@@ -44,10 +49,12 @@ from planner.moving.pieces import (
     mover_bit,
 )
 from planner.search.timed_scratch import interval_room
+from planner.timed.zone_cells import ZoneTable
 
-__all__ = ["CLEAR", "SafeIntervals", "resolve", "safe_intervals"]
+__all__ = ["CLEAR", "ZONE_BIT", "SafeIntervals", "resolve", "safe_intervals"]
 
-CLEAR = -1  # status of a resolved cell no mover comes near
+CLEAR = -1  # status of a resolved cell no mover comes near and no zone closes
+ZONE_BIT = np.uint64(1) << np.uint64(63)  # a block with cells a zone closes
 _SHRINK_S = 1e-6  # safe intervals are narrowed by this much at each end (float safety)
 # cells resolved before the search kernel first checks its room: start and goal, twice (the
 # static shortcut of planner.timed.search resolves them, then SIPP again on the pool's status)
@@ -63,6 +70,8 @@ class SafeIntervals:
     ``upper[...]`` (``cells`` names the cell of each), ``masks[r]`` its edge and near movers,
     ``windows[r]`` when they are that near (edge from, to, danger from, to; empty as inf, -inf).
     ``counts`` holds the records and intervals used; :meth:`grown` makes room for more.
+    ``zone_cells``, ``zone_offsets`` and ``zone_windows`` are the cells zones with periods
+    close and when (:class:`planner.timed.zone_cells.ZoneTable`; empty without such zones).
     """
 
     scalars: np.ndarray
@@ -80,6 +89,9 @@ class SafeIntervals:
     counts: np.ndarray
     scratch: np.ndarray
     windows: np.ndarray
+    zone_cells: np.ndarray
+    zone_offsets: np.ndarray
+    zone_windows: np.ndarray
 
     @property
     def count(self) -> int:
@@ -88,8 +100,8 @@ class SafeIntervals:
 
     @property
     def per_cell(self) -> int:
-        """The most intervals one cell can have (one more than its pieces)."""
-        return len(self.pieces) + 1
+        """The most intervals one cell can have (one more than its pieces and zone windows)."""
+        return self.scratch.shape[1]
 
     def arrays(self) -> tuple:
         """The fields, in their order: the order :func:`resolve` and the search kernel take."""
@@ -130,6 +142,17 @@ def _inside(ox, oy, wx, wy, radius):
     return (-b - root) / (2 * a), (-b + root) / (2 * a)
 
 
+@numba.njit(**INLINE)
+def _insert(scratch, count, lo, hi):
+    """Insert the unsafe time ``(lo, hi)`` among ``count`` sorted by start: the new count."""
+    i = count
+    while i > 0 and scratch[0, i - 1] > lo:
+        scratch[0, i], scratch[1, i] = scratch[0, i - 1], scratch[1, i - 1]
+        i -= 1
+    scratch[0, i], scratch[1, i] = lo, hi
+    return count + 1
+
+
 @numba.njit(**HOT_KERNEL)
 def resolve(cell, row, col, lazy):
     """Resolve a padded cell at unpadded ``(row, col)``: its status (:data:`CLEAR` or ``1 + r``).
@@ -138,7 +161,8 @@ def resolve(cell, row, col, lazy):
     more intervals.
     """
     scalars, pieces, piece_offsets, required, blocks, block_cols, status, records, masks, \
-        lower, upper, cells, counts, scratch, windows = lazy  # fmt: skip
+        lower, upper, cells, counts, scratch, windows, zone_cells, zone_offsets, \
+        zone_windows = lazy  # fmt: skip
     bits = blocks[block_index(row, col, block_cols)]
     if bits == 0:
         status[cell] = CLEAR
@@ -181,13 +205,16 @@ def resolve(cell, row, col, lazy):
             lo, hi = max(ta, ta + s1), min(tb, ta + s2)
             if hi <= lo:
                 continue
-            i = unsafe  # insertion by start time
-            while i > 0 and scratch[0, i - 1] > lo:
-                scratch[0, i], scratch[1, i] = scratch[0, i - 1], scratch[1, i - 1]
-                i -= 1
-            scratch[0, i], scratch[1, i] = lo, hi
-            unsafe += 1
-    if edge == 0 and near == 0:
+            unsafe = _insert(scratch, unsafe, lo, hi)
+    closed = 0  # windows of zones that close the cell
+    z = np.searchsorted(zone_cells, cell)
+    if z < zone_cells.shape[0] and zone_cells[z] == cell:
+        for w in range(zone_offsets[z], zone_offsets[z + 1]):
+            lo, hi = max(zone_windows[w, 0], t0), zone_windows[w, 1]
+            if hi > lo:
+                unsafe = _insert(scratch, unsafe, lo, hi)
+                closed += 1
+    if edge == 0 and near == 0 and closed == 0:
         status[cell] = CLEAR
         return CLEAR
     r, q = counts[0], counts[1]
@@ -221,6 +248,7 @@ def safe_intervals(
     origin: tuple[float, float, float] = (0.0, 0.0, math.inf),
     room: int | None = None,
     status: np.ndarray | None = None,
+    zones: ZoneTable | None = None,
 ) -> SafeIntervals:
     """The lazy safe intervals of every cell from ``t0_s`` on (none resolved yet).
 
@@ -229,7 +257,8 @@ def safe_intervals(
     :func:`planner.search.timed_scratch.interval_room` of the padded grid's cells; never less than
     the endpoints' cells need, however many intervals they have, since they are resolved
     before the search checks its room); ``status``
-    (zero, one per padded cell) is the array to fill (a pool's), else a new one.
+    (zero, one per padded cell) is the array to fill (a pool's), else a new one; ``zones`` the
+    cells that zones with periods close (:func:`planner.timed.zone_cells.zone_table`).
 
     >>> from planner.moving.tracks import Track
     >>> from planner.core.types import Bounds
@@ -250,9 +279,11 @@ def safe_intervals(
     blocks = np.zeros(block_cols * -(-grid.rows // BLOCK), dtype=np.uint64)
     if movers.count:
         mark_blocks(pieces, movers.required_m, grid.rows, grid.cols, scalars, blocks, block_cols)
+    zones = ZoneTable.empty() if zones is None else zones
+    _mark_zone_blocks(zones.cells, grid.cols, blocks, block_cols)
     size = (grid.rows + 2) * (grid.cols + 2)
     room = max(interval_room(size) if room is None else room, _ENDPOINT_RESOLVES)
-    per_cell = len(pieces) + 1
+    per_cell = len(pieces) + 1 + zones.most_per_cell
     stored = max(2 * room, _ENDPOINT_RESOLVES * per_cell)  # intervals: room for the endpoints
     return SafeIntervals(
         scalars=scalars,
@@ -270,4 +301,15 @@ def safe_intervals(
         counts=np.zeros(2, dtype=np.int64),
         scratch=np.empty((2, per_cell)),
         windows=np.empty((room, 4)),
+        zone_cells=zones.cells,
+        zone_offsets=zones.offsets,
+        zone_windows=zones.windows,
     )
+
+
+def _mark_zone_blocks(cells: np.ndarray, cols: int, blocks: np.ndarray, block_cols: int) -> None:
+    """Set :data:`ZONE_BIT` on the blocks of the padded ``cells``."""
+    if len(cells) == 0:
+        return
+    rows, columns = cells // (cols + 2) - 1, cells % (cols + 2) - 1
+    blocks[(rows // BLOCK) * block_cols + columns // BLOCK] |= ZONE_BIT

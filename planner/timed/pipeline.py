@@ -23,6 +23,7 @@ from planner.moving.movers import MoverPack
 from planner.moving.separation import min_separation, separations
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import without_collinear
+from planner.problem.zone_windows import path_meets
 from planner.static.smoothing import ShortcutRules, shortcut
 from planner.timed.apf_moving import apf_among_movers
 from planner.timed.inputs import check_joined
@@ -53,9 +54,36 @@ def timed_route(
 
     Raises :class:`NoSafePlanError` where no plan keeps the separation.
     """
-    config = problem.config
     found = timed_search(problem, movers, window)
-    path = drop_straight(found.path)
+    path = _smoothed(problem, movers, drop_straight(found.path))
+    if not _keeps_separation(path, movers):
+        worst = _worst(path, movers, problem.required_clearance_m)
+        raise NoSafePlanError(
+            "the time-aware path failed its exact separation check",
+            obstacle_id=worst.obstacle_id,
+            time_s=worst.time_s,
+        )
+    return path, found.expanded_nodes
+
+
+def _smoothed(problem: PlanningProblem, movers: MoverPack, path: TimedPath) -> TimedPath:
+    """The path's shortcuts, where they keep out of the zones with periods while they hold.
+
+    The shortcuts know the map and the movers, not the zones' windows: a smoothed path that
+    comes near a zone while it holds gives way to the search's own path.
+    """
+    smooth = _shortcuts(problem, movers, path)
+    required = problem.required_clearance_m
+    if smooth is not path and any(
+        path_meets(zone, smooth, required) for zone in problem.timed_zones
+    ):
+        return path
+    return smooth
+
+
+def _shortcuts(problem: PlanningProblem, movers: MoverPack, path: TimedPath) -> TimedPath:
+    """The path smoothed: static shortcuts where nothing moves, else timed ones (if kept)."""
+    config = problem.config
     smoothing = config.smoothing and config.algorithm is not Algorithm.ASTAR
     if smoothing and not movers.count:
         # nothing moves: the static shortcuts (a numba kernel), flown at cruise speed
@@ -65,19 +93,12 @@ def timed_route(
             keep=config.shortcut_keeps,
         )
         straight = shortcut(problem.city, path.points, rules, problem.deadline).points
-        path = TimedPath.flown(without_collinear(straight), problem.uav.speed_mps)
-    elif smoothing:
+        return TimedPath.flown(without_collinear(straight), problem.uav.speed_mps)
+    if smoothing:
         smooth = timed_shortcut(problem, movers, path)
         if _keeps_separation(smooth, movers):
-            path = drop_straight(smooth)
-    if not _keeps_separation(path, movers):
-        worst = _worst(path, movers, problem.required_clearance_m)
-        raise NoSafePlanError(
-            "the time-aware path failed its exact separation check",
-            obstacle_id=worst.obstacle_id,
-            time_s=worst.time_s,
-        )
-    return path, found.expanded_nodes
+            return drop_straight(smooth)
+    return path
 
 
 def _worst(path: TimedPath, movers: MoverPack, required_m: float) -> Separation:

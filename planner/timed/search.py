@@ -36,6 +36,7 @@ from planner.timed.intervals import SafeIntervals, safe_intervals
 from planner.timed.no_safe_plan import no_safe_plan_error
 from planner.timed.sipp import BUDGET, EXHAUSTED, GROW, START, expand
 from planner.timed.sipp_steps import pack_params
+from planner.timed.zone_cells import zone_table
 
 __all__ = ["FoundPath", "timed_search"]
 
@@ -68,21 +69,28 @@ def timed_search(
     ``config.grid_search`` ``corridor`` (and no window) SIPP runs first in the band of blocks
     around the static block route, as the static corridor search does
     (:mod:`planner.search.corridor`), and over the whole grid where the band holds no plan: the
-    plan may then cost a little more than the optimum.
+    plan may then cost a little more than the optimum (not with zones with periods: their
+    plans search the whole grid).
 
     The search runs on the map's search grid first; where that grid cannot join an endpoint
     or holds no block route between them (and there is no ``window``), it runs again on the
     finer move grid, as the static route does (:func:`planner.problem.route.grid_route`).
 
-    With no movers at all nothing bounds the plan in time (nothing to keep the separation
-    from, as the static planner), so ``config.time_aware.horizon_s`` does not apply.
+    The problem's zones with periods (``problem.timed_zones``) close their cells in their
+    windows (:mod:`planner.timed.zone_cells`): the search may pass before a zone opens, wait
+    at its edge until it closes, or go round. With no movers and no such zones nothing bounds
+    the plan in time (as the static planner), so ``config.time_aware.horizon_s`` does not
+    apply.
 
     Raises :class:`NoSafePlanError` where none exists within ``config.time_aware.horizon_s``.
     """
-    if not movers.count:
+    if not movers.count and not problem.timed_zones:
         problem = _without_horizon(problem)
     config = problem.config
-    corridor = config.corridor if config.grid_search is GridSearch.CORRIDOR else None
+    # the band follows the block route without the zones with periods: a wait in it may cost
+    # far more than the way round a zone outside it, so such zones search the whole grid
+    banded = config.grid_search is GridSearch.CORRIDOR and not problem.timed_zones
+    corridor = config.corridor if banded else None
     search = _Search(problem, movers, window, corridor)
     coarse = SearchInputs.of(problem)
     try:
@@ -101,14 +109,16 @@ def _without_horizon(problem: PlanningProblem) -> PlanningProblem:
 
 
 def _attempt(search: _Search, inputs: SearchInputs) -> FoundPath:
-    """The search on one grid: the static A* where no mover matters, else SIPP."""
+    """The search on one grid: the static A* where no mover nor zone matters, else SIPP."""
     problem = search.problem
+    zones = zone_table(problem, inputs.search, inputs.fine)
     if search.window is not None:
         inputs = inputs.within(search.window)
     start, speed = problem.start, problem.uav.speed_mps
     danger_m = problem.config.time_aware.danger_distance_m
     origin = (start[0], start[1], speed)
-    intervals = safe_intervals(search.movers, problem.city.grid, _T0_S, danger_m, origin)
+    grid = problem.city.grid
+    intervals = safe_intervals(search.movers, grid, _T0_S, danger_m, origin, zones=zones)
     problem.deadline.check("time-aware search")
     if search.window is None and not intervals.blocks.any():
         found = _unhindered(search, inputs, intervals)

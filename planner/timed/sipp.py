@@ -101,11 +101,11 @@ def expand(moves, cost, use_cost, band, use_band, pc, geometry, lazy, ends, para
     min_x, min_y, res = geometry
     marked, row_block, col_block = band
     (_, pieces, piece_offsets, _, blocks, block_cols, status, records, masks,
-     iv_lo, iv_hi, iv_cell, counts, _, windows) = lazy  # fmt: skip
+     iv_lo, iv_hi, iv_cell, counts, scratch, windows, _, _, _) = lazy  # fmt: skip
     start_cells, goal_cells, goal = ends
     # records one expansion may add: its 8 steps, or the start's legs to every cell it joins
     most = max(9, start_cells.shape[0] + 1)
-    room = most * (pieces.shape[0] + 1)
+    room = most * scratch.shape[1]  # intervals a cell may have: its pieces and zone windows, + 1
     every = ~np.uint64(0)
     none = np.uint64(0)
     g, arrive, parent, heap, key, slot = search

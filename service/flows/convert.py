@@ -228,6 +228,7 @@ def metrics_out(result: PlanResult, flat_cruise_m: float | None = None) -> PlanM
         separations=separations_out(metrics.separations),
         wait_s=metrics.wait_s,
         arrival_s=_finite_or_none(metrics.arrival_s) if result.reached else None,
+        zone_wait_s=metrics.zone_wait_s,
         cruise_m=level.cruise_m if level is not None else flat_cruise_m,
         climb_m=level.climb_m if level is not None else None,
         descent_m=level.descent_m if level is not None else None,

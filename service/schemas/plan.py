@@ -185,6 +185,14 @@ class PlanMetrics(BaseModel):
         "not reach the goal.",
         examples=[142.5],
     )
+    zone_wait_s: float | None = Field(
+        None,
+        description="Seconds waited in place while a zone with active periods that the path "
+        "crosses later holds; given where the plan was made by the time-aware planner with "
+        "such zones kept out of only while they hold (it waited for a zone, or passed before "
+        "one opened or after it closed), null where no zone was planned in time.",
+        examples=[20.0],
+    )
     cruise_m: float | None = Field(
         None,
         description="The level the plan cruises at, metres above ground (a flat plan: the "

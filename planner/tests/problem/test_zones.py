@@ -71,14 +71,32 @@ def test_a_zone_is_crossed_before_it_opens_and_avoided_while_it_holds():
         city = build_map([_zone(period)], bounds=BOUNDS)
         result = plan(city, START, GOAL, zones=ZoneTerms(NOW))
         assert _straight(result) is crossed, opens_s
-        assert _around(result) is not crossed, opens_s
+        assert crossed or _clear_during(result, opens_s, 90.0), opens_s
+
+
+def _clear_during(result, start_s: float, end_s: float) -> bool:
+    """Whether the path keeps the clearance from the block from ``start_s`` to ``end_s``.
+
+    Sampled (400 points a segment, 5 cm slack). It may pass near it at other times (the
+    time-aware plan cuts its corner where it may).
+    """
+    points, times = result.path.points, result.path.times_s
+    for i in range(len(points) - 1):
+        for s in np.linspace(0.0, 1.0, 400):
+            t = times[i] + s * (times[i + 1] - times[i])
+            xy = shapely.Point(points[i] + s * (points[i + 1] - points[i]))
+            holds = start_s - 0.05 <= t <= end_s + 0.05
+            if holds and xy.distance(BLOCK) < REQUIRED_M - 0.05:
+                return False
+    return True
 
 
 def test_a_zone_is_crossed_after_it_closes_on_the_unix_clock():
     period = ActivePeriod(NOW - 60.0, NOW + 5.0)  # closes 5 s after departure
     city = build_map([_zone(period)], bounds=BOUNDS)
     assert _straight(plan(city, START, GOAL, zones=ZoneTerms(NOW)))
-    assert _around(plan(city, START, GOAL, zones=ZoneTerms(NOW - 10.0)))  # still open there
+    still = plan(city, START, GOAL, zones=ZoneTerms(NOW - 10.0))  # holds until t = 15 s
+    assert not _straight(still) and _clear_during(still, 0.0, 15.0)
 
 
 def test_a_zone_needing_an_authorisation_holds_unless_the_flight_names_it():
@@ -183,4 +201,5 @@ def test_a_time_aware_plan_meets_zones_in_time_as_well():
         city = build_map([_zone(ActivePeriod(opens_s, 90.0, after_departure=True))], bounds=BOUNDS)
         result = plan(city, START, GOAL, zones=ZoneTerms(NOW), moving_obstacles=[far])
         assert result.metrics.separations  # planned among the movers
-        assert _around(result) is not crossed, opens_s
+        assert _straight(result) is crossed, opens_s
+        assert crossed or _clear_during(result, opens_s, 90.0), opens_s

@@ -1,0 +1,119 @@
+"""Zones with periods in the time-aware search: it waits for a zone to close, or goes round."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+
+from planner import (
+    ActivePeriod,
+    Obstacle,
+    ObstacleKind,
+    PlanResult,
+    Track,
+    UAVConfig,
+    ZoneTerms,
+    build_map,
+    plan,
+)
+
+# A wall across the map with one gate (y 16 to 24) that a zone fills; the way round the wall's
+# far end (y 190) is about 350 m long against 50 m straight through the gate.
+BOUNDS = (0, 0, 60, 200)
+START, GOAL = (5.0, 20.0), (55.0, 20.0)
+GATE = shapely.box(28, 16, 32, 24)
+WALLS = [
+    Obstacle("low", shapely.box(28, 0, 32, 16)),
+    Obstacle("high", shapely.box(28, 24, 32, 190)),
+]
+UAV = UAVConfig()
+REQUIRED_M = UAV.required_clearance_m
+SPEED = UAV.speed_mps
+TERMS = ZoneTerms()  # a local map: periods are seconds after departure
+ALGORITHMS = ("astar_apf", "astar_smooth")
+
+
+def _city(*periods: tuple[float, float]):
+    active = tuple(ActivePeriod(start, end, after_departure=True) for start, end in periods)
+    gate = Obstacle("gate", GATE, ObstacleKind.NO_FLY, active=active)
+    return build_map([*WALLS, gate], bounds=BOUNDS)
+
+
+def _clear_while_holding(result: PlanResult, windows, step_s: float = 0.01) -> bool:
+    """Every point of the path keeps the clearance from the gate while it holds (sampled).
+
+    Sampled every ``step_s``: a point between samples is at most ``SPEED * step_s / 2`` from
+    one, so the samples must keep that much more.
+    """
+    points, times = result.path.points, result.path.times_s
+    slack = SPEED * step_s / 2 + 1e-6
+    for i in range(len(points) - 1):
+        a, b, t_a, t_b = points[i], points[i + 1], times[i], times[i + 1]
+        count = max(int(np.ceil((t_b - t_a) / step_s)), 1) + 1
+        for s in np.linspace(0.0, 1.0, count):
+            t = t_a + s * (t_b - t_a)
+            if not any(start - step_s <= t <= end + step_s for start, end in windows):
+                continue
+            xy = shapely.Point(a + s * (b - a))
+            if shapely.distance(xy, GATE) < REQUIRED_M - slack:
+                return False
+    return True
+
+
+def _way_round_arrival(algorithm: str) -> float:
+    """The arrival with the gate closed throughout (the plan of a zone with no periods)."""
+    return plan(_city(), START, GOAL, algorithm=algorithm, zones=TERMS).metrics.arrival_s
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_a_gate_closed_for_the_first_40_s_is_waited_out_at_its_edge(algorithm):
+    result = plan(_city((0.0, 40.0)), START, GOAL, algorithm=algorithm, zones=TERMS)
+    metrics = result.metrics
+    # straight through the gate (a grid path: within a cell of the 50 m line)
+    assert metrics.length_m == pytest.approx(50.0, abs=1.5)
+    # it waits at the gate's edge until it opens: it may not be within 1.1 m of x = 28 (x >
+    # 26.9) before t = 40, so it arrives no earlier than 40 s + the 28.1 m left, and it waits
+    # within two cells of that edge (a step into the gate's cells closes its first cell too)
+    assert 40.0 + (GOAL[0] - 26.9) / SPEED <= metrics.arrival_s <= 40.0 + (GOAL[0] - 23.9) / SPEED
+    assert metrics.arrival_s == pytest.approx(metrics.length_m / SPEED + metrics.wait_s)
+    assert metrics.zone_wait_s == pytest.approx(metrics.wait_s) and metrics.wait_s > 30.0
+    assert metrics.arrival_s < _way_round_arrival(algorithm) - 30.0
+    assert _clear_while_holding(result, [(0.0, 40.0)])
+
+
+def test_a_gate_closed_for_the_first_8_s_is_waited_out_briefly():
+    # at 4 m/s the UAV reaches the gate's clearance (x = 26.9) at 5.5 s: it waits until 8 s
+    result = plan(_city((0.0, 8.0)), START, GOAL, zones=TERMS)
+    metrics = result.metrics
+    assert metrics.zone_wait_s == pytest.approx(metrics.wait_s) and 0.0 < metrics.wait_s < 8.0
+    assert 8.0 + (GOAL[0] - 26.9) / SPEED <= metrics.arrival_s <= 8.0 + (GOAL[0] - 23.9) / SPEED
+    assert _clear_while_holding(result, [(0.0, 8.0)])
+
+
+@pytest.mark.parametrize("periods", [[(0.0, 2.0)], [(100.0, 200.0)]])
+def test_a_gate_closed_only_before_or_after_the_flight_passes_is_flown_straight(periods):
+    # closed until 2 s (the UAV is there from 5.5 s) or from 100 s (it has passed by 8 s)
+    result = plan(_city(*periods), START, GOAL, zones=TERMS)
+    assert result.metrics.length_m == pytest.approx(50.0)
+    assert result.metrics.wait_s == 0.0 and result.metrics.arrival_s == pytest.approx(12.5)
+    assert _clear_while_holding(result, periods)
+
+
+def test_a_gate_closed_throughout_the_horizon_is_gone_round():
+    result = plan(_city((0.0, 1e9)), START, GOAL, zones=TERMS)
+    assert result.metrics.arrival_s == pytest.approx(_way_round_arrival("astar_apf"))
+    assert result.metrics.zone_wait_s is None  # the static plan answered
+    assert _clear_while_holding(result, [(0.0, 1e9)])
+
+
+def test_among_movers_the_gate_is_waited_out_as_well():
+    far = Track.constant_velocity("far", 1.0, 0.0, (50.0, 150.0), (0.0, 0.0))  # never in the way
+    city = _city((0.0, 40.0))
+    result = plan(city, START, GOAL, algorithm="astar_smooth", zones=TERMS, moving_obstacles=[far])
+    metrics = result.metrics
+    assert metrics.separations  # planned among the movers
+    assert metrics.length_m == pytest.approx(50.0, abs=1.5)
+    assert 40.0 + (GOAL[0] - 26.9) / SPEED <= metrics.arrival_s <= 40.0 + (GOAL[0] - 23.9) / SPEED
+    assert metrics.zone_wait_s == pytest.approx(metrics.wait_s) and metrics.wait_s > 30.0
+    assert _clear_while_holding(result, [(0.0, 40.0)])
