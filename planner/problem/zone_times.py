@@ -4,7 +4,10 @@ A plan first leaves out the zones that hold only in some periods; if its path (i
 height where it is at a level) comes within the required clearance of one of them while it
 holds, that zone is put back and the plan made again, until no zone left out is met: the path
 flies through a zone before it opens or after it closes, else goes round it (or over or under
-it, at a level). It never waits for a zone to close. At most one more plan per such zone.
+it, at a level). At most one more plan per such zone. Where a zone would be put back and a
+time-aware plan can take zones in their windows (:class:`ZonePlans`), that plan is made too
+(it may wait at a zone's edge until it closes) and the earlier arrival answers; among movers
+the zones go in their windows from the first plan.
 
 Near is exact up to a circumscribed buffer: the zone's outline widened by a polygon that
 contains the true offset by the clearance, so a path is never judged clear when it is not.

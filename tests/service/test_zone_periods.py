@@ -128,3 +128,34 @@ def test_a_map_without_periods_answers_exactly_as_before(clocked):
     flat = plan(walls, START, GOAL)  # the planner without any zone terms
     assert [[w["x"], w["y"]] for w in plain["waypoints"]] == flat.waypoints.tolist()
     assert [w["t"] for w in plain["waypoints"]] == flat.times_s.tolist()
+
+
+def test_a_plan_waits_at_a_gate_until_its_zone_closes(clocked):
+    # A wall across a 60 m x 200 m map with one gate (y 16..24) that a zone fills for the first
+    # 40 s; the way round the wall's far end is about 350 m. At 4 m/s the UAV reaches the
+    # gate's clearance (x = 26.9) long before 40 s: it waits there, then flies straight on.
+    walls = [
+        {"id": "low", "polygon": [[28, 0], [32, 0], [32, 16], [28, 16]]},
+        {"id": "high", "polygon": [[28, 24], [32, 24], [32, 190], [28, 190]]},
+    ]
+    gate = {
+        "id": "gate",
+        "kind": "no_fly",
+        "polygon": [[28, 16], [32, 16], [32, 24], [28, 24]],
+        "active": [{"start": 0, "end": 40}],
+    }
+    body = {"map": {"bounds": [0, 0, 60, 200], "obstacles": [*walls, gate]}}
+    answer = _plan(clocked, {**body, "start": [5, 20], "goal": [55, 20]})
+    points = answer["waypoints"]
+    waits = [
+        (a, b)
+        for a, b in zip(points, points[1:], strict=False)
+        if (a["x"], a["y"]) == (b["x"], b["y"]) and b["t"] > a["t"]
+    ]
+    assert len(waits) == 1
+    before, after = waits[0]
+    assert before["x"] < 26.9 and after["t"] <= 40.0 + 1e-3  # at the gate's edge until it opens
+    assert after["t"] - before["t"] > 30.0
+    assert answer["metrics"]["zone_wait_s"] == pytest.approx(after["t"] - before["t"])
+    assert answer["metrics"]["length_m"] == pytest.approx(50.0, abs=1.5)  # through the gate
+    assert answer["metrics"]["arrival_s"] >= 40.0 + (55 - 26.9) / 4.0
