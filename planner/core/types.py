@@ -240,7 +240,10 @@ class Metrics:
     ``arrival_s`` null there). ``length_rule`` says which fallback of the length rule, if any,
     made the path (:class:`LengthRule`). ``soft_zone_length_m`` is the length inside soft zones
     (those the flight meets in its heights and times), ``weighted_length_m`` the length plus
-    each zone's weight times the length inside it (``length_m`` unless given).
+    each zone's weight times the length inside it (``length_m`` unless given). ``zone_wait_s``
+    is the time waited while a zone with periods that the path passes later holds, on a plan
+    made with such zones kept out of only in their windows (the time-aware planner's); None on
+    any other plan.
     """
 
     length_m: float
@@ -261,6 +264,7 @@ class Metrics:
     length_rule: LengthRule = LengthRule.OFF
     soft_zone_length_m: float = 0.0
     weighted_length_m: float = math.nan
+    zone_wait_s: float | None = None
 
     def __post_init__(self) -> None:
         if math.isnan(self.arrival_s):
