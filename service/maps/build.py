@@ -131,11 +131,12 @@ def _build(
 
 
 def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
-    check_cells(map_in.bounds, map_in.resolution_m, limits)
+    is_city = check_cells(map_in.bounds, map_in.resolution_m, limits)
     frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
     zones = read_zone_files(
         map_in.zone_files or (), frame, map_in.ground_amsl_m, limits.zone_weights
     )
+    zones = zones.without_soft() if is_city else zones
     obstacles = _local_obstacles(map_in) + list(zones.obstacles)
     if limits.deadline is not None:
         limits.deadline.check("map polygons")
@@ -241,8 +242,10 @@ def _build_geojson(
     if not np.isfinite(bounds).all():
         raise InvalidMapError("the map's extent cannot be projected to a local frame")
     counts = map_counts(map_in)
-    obstacles += zones.obstacles  # zones do not widen the extent
     try:
+        if check_cells(bounds, map_in.resolution_m, limits):
+            zones = zones.without_soft()
+        obstacles += zones.obstacles  # zones do not widen the extent
         city = _build(obstacles, bounds, map_in.resolution_m, limits, counts)
     except (MapTooLargeError, MapTooComplexError) as error:  # say the extent in lon/lat
         local = as_bounds(bounds)

@@ -21,6 +21,7 @@ from service.schemas import ZoneFileIn
 __all__ = ["ZoneFiles", "read_zone_files", "zone_file_counts"]
 
 _CIRCLE_SIDES = 64
+_CITY_SOFT = "a soft zone, and a city map does not plan soft zones yet, so it is flown through"
 _DEFAULT_WEIGHTS = ZoneWeights()
 
 
@@ -35,6 +36,15 @@ class ZoneFiles:
     def obstacles(self) -> tuple[Obstacle, ...]:
         """The zones as the planner plans round them."""
         return tuple(zone.zone for zone in self.zones)
+
+    def without_soft(self) -> ZoneFiles:
+        """Its soft zones left out, each named (a city map does not plan soft zones yet)."""
+        soft = [zone for zone in self.zones if zone.zone.is_soft]
+        left_out = tuple(
+            Ignored(zone.file, zone.zone.id, f"{zone.restriction}: {_CITY_SOFT}") for zone in soft
+        )
+        kept = tuple(zone for zone in self.zones if not zone.zone.is_soft)
+        return ZoneFiles(kept, self.ignored + left_out)
 
 
 def _features(file: ZoneFileIn, index: int) -> list[Any]:

@@ -91,15 +91,14 @@ def test_an_open_period_and_a_zone_without_limits_are_said_as_such(app):
 
 def test_a_city_maps_summary_keeps_its_zones_heights(tmp_path):
     # planned flat on a city (every obstacle a wall), but the zones read keep what they said
-    hard = copy.deepcopy(ED318)
-    hard["features"] = [f for f in hard["features"] if f["properties"]["type"] != "CONDITIONAL"]
     with running(max_cells=10_000, state_dir=tmp_path) as app:
-        summary = _register(app, _map(("ed318", hard)))
-        refused = app.post("/v1/maps", json=_map(("ed318", ED318)))
+        summary = _register(app, _map(("ed318", ED318)))
     assert summary["kind"] == "city"
-    # a city map does not plan soft zones: the CONDITIONAL zone is refused, named
-    assert refused.status_code == 422 and refused.json()["obstacle_id"] == "HH-C1"
     assert (_by_id(summary)["HH-P1"]["floor_m"], _by_id(summary)["HH-P1"]["ceiling_m"]) == (60, 120)
+    # a city map does not plan soft zones yet: the CONDITIONAL zone is left out, and named
+    assert "HH-C1" not in _by_id(summary)
+    [left_out] = [i for i in summary["ignored"] if i["identifier"] == "HH-C1"]
+    assert left_out["reason"].startswith("CONDITIONAL: a soft zone, and a city map does not plan")
 
 
 def test_a_map_without_zone_files_has_none(app):
