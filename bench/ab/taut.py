@@ -31,7 +31,7 @@ from bench.common.timing import median
 from bench.scenarios.hamburg_pairs import PairOutcome, plan_pairs, sample_pairs
 from bench.suites.hamburg_gaps import measure_gaps
 from planner import Algorithm, UAVConfig, build_map, warm_up
-from planner.static import baselines
+from planner.static.taut import weighed
 from planner.static.taut.tautening import tauten
 
 __all__ = ["main", "tauten_at"]
@@ -106,13 +106,13 @@ def _plan(
         finally:
             spent[0] += (time.perf_counter() - started) * 1e3
 
-    baselines.tauten = timed_taut
+    weighed.tauten = timed_taut  # the taut pass its caller (the weighed pass) runs
     planned = []
     for algorithm in _ALGORITHMS:
         spent[0] = 0.0
         (outcome,) = plan_pairs(city, [pair], sampling, algorithms=(algorithm,))
         planned.append((replace(outcome, pair=k), spent[0]))
-    baselines.tauten = tauten
+    weighed.tauten = tauten
     return planned
 
 
