@@ -52,6 +52,7 @@ from planner.core.errors import (
     PointOutOfBoundsError,
 )
 from planner.core.heights import cruise_band
+from planner.core.timed_path import TimedPath
 from planner.core.types import (
     Bounds,
     FlightLevel,
@@ -62,7 +63,6 @@ from planner.core.types import (
     PlanResult,
     PlanStatus,
     Separation,
-    TimedPath,
 )
 from planner.core.zones import ActivePeriod, ZoneCircle, ZoneTerms
 from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city

@@ -17,7 +17,8 @@ import numpy as np
 from planner.core.config import Algorithm, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import InvalidPointError
-from planner.core.types import PlanResult, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import PlanResult
 from planner.core.zones import ZoneTerms
 from planner.geometry.metrics import SearchFacts, measure
 from planner.moving.bands import tracks_in_reach
@@ -26,7 +27,8 @@ from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan
 from planner.problem.subsets import subset_map
-from planner.problem.zone_times import ZoneClearance, ZonePlans, plan_in_zone_times
+from planner.problem.zone_plans import ZonePlans, plan_in_zone_times
+from planner.problem.zone_times import ZoneClearance
 from planner.problem.zone_windows import timed_zones
 from planner.problem.zones import holding as holding_zones
 from planner.search.astar import astar_search

@@ -99,7 +99,7 @@ def flight_blender_area_time(motion: Motion, frame: LocalFrame) -> float:
     """The path's lon/lat box padded by :data:`PADDING_DEG`, in m^2 at the map, x its span.
 
     >>> frame = LocalFrame(9.99, 53.55)
-    >>> from planner.core.types import TimedPath
+    >>> from planner.core.timed_path import TimedPath
     >>> still = Motion("u", 0.5, 0.6, TimedPath([[0.0, 0.0], [0.0, 0.0]], [0.0, 10.0]))
     >>> round(flight_blender_area_time(still, frame) / 10)  # 0.001 deg: 111.3 m x 66.3 m
     7377

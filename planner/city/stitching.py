@@ -14,7 +14,8 @@ import numpy as np
 from planner.core.config import PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError
-from planner.core.types import Bounds, PlanResult, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import Bounds, PlanResult
 from planner.geometry.metrics import SearchFacts, measure, turn_angles_deg
 from planner.problem.maps import PlanningMap
 

@@ -34,7 +34,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planner.core.types import PlanResult, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import PlanResult
 from planner.moving.separation import closest_approach
 from planner.moving.tracks import Track
 

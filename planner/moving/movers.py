@@ -19,7 +19,8 @@ import numba
 import numpy as np
 
 from planner.core.jit import HOT_KERNEL
-from planner.core.types import Separation, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import Separation
 from planner.geometry.primitives import closest_approach
 from planner.moving.tracks import Track
 

@@ -1,6 +1,6 @@
 """Exact separation between a timed path and moving obstacles: closest approach in closed form.
 
-A :class:`~planner.core.types.TimedPath` moves linearly between its waypoints (a wait is two
+A :class:`~planner.core.timed_path.TimedPath` moves linearly between its waypoints (a wait is two
 waypoints at one position) and holds its first and last points outside its time span. A
 :class:`~planner.moving.tracks.Track` is piecewise linear too, so on every interval between
 consecutive breakpoints of either motion the relative position
@@ -15,7 +15,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner.core.types import Separation, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import Separation
 from planner.moving.tracks import Track
 
 __all__ = ["closest_approach", "first_loss", "min_separation", "separations"]

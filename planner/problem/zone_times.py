@@ -1,15 +1,10 @@
 """Zones that hold only in periods, met in time: when a timed path is near a zone while it holds.
 
-A plan first leaves out the zones that hold only in some periods; if its path (in time, and in
-height where it is at a level) comes within the required clearance of one of them while it
-holds, that zone is put back and the plan made again, until no zone left out is met: the path
-flies through a zone before it opens or after it closes, else goes round it (or over or under
-it, at a level). At most one more plan per such zone. Where a zone would be put back and a
-time-aware plan can take zones in their windows (:class:`ZonePlans`), that plan is made too
-(it may wait at a zone's edge until it closes) and the earlier arrival answers; among movers
-the zones go in their windows from the first plan. A soft zone with periods is no obstacle
-to be met: it costs the whole flight where it holds at some time of it
-(:mod:`planner.problem.zones`).
+A plan first leaves out the zones that hold only in some periods; whether its path (in time,
+and in height where it is at a level) comes within the required clearance of one of them while it
+holds, that zone is put back and the plan made again (:mod:`planner.problem.zone_plans`, which
+may also wait a zone out). A soft zone with periods is no obstacle to be met: it costs the
+whole flight where it holds at some time of it (:mod:`planner.problem.zones`).
 
 Near is exact up to a circumscribed buffer: the zone's outline widened by a polygon that
 contains the true offset by the clearance, so a path is never judged clear when it is not.
@@ -22,23 +17,20 @@ now crosses while they hold.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import shapely
 
-from planner.core.errors import NoSafePlanError
-from planner.core.types import Obstacle, ObstacleKind, PlanResult, TimedPath
+from planner.core.types import Obstacle, ObstacleKind, PlanResult
 from planner.core.zones import ZoneTerms
 from planner.geometry.world import World
 from planner.problem.zone_windows import near_area, time_near, widened_m
 
 __all__ = [
     "ZoneClearance",
-    "ZonePlans",
-    "zone_wait_s",
-    "plan_in_zone_times",
+    "timed_mask",
     "zones_crossed",
     "zones_met",
     "zones_near_flight",
@@ -53,132 +45,6 @@ class ZoneClearance:
 
     horizontal_m: float
     vertical_m: float
-
-
-@dataclass(frozen=True)
-class ZonePlans:
-    """How one flight is planned on some of the map's obstacles (boolean masks over them).
-
-    ``held(mask)`` plans on the obstacles ``mask`` keeps; ``timed(mask, zones)``, where a
-    time-aware plan can take zones with periods, plans on them with ``zones`` (indices) kept
-    out of only in their windows; ``moving`` says the plans are time-aware already (movers):
-    then the zones go in their windows from the first plan.
-    """
-
-    held: Callable[[np.ndarray], PlanResult]
-    timed: Callable[[np.ndarray, np.ndarray], PlanResult] | None = None
-    moving: bool = False
-
-
-def plan_in_zone_times(
-    world: World,
-    holding: np.ndarray,
-    terms: ZoneTerms,
-    clearance: ZoneClearance,
-    plans: ZonePlans,
-) -> PlanResult:
-    """The plan with only the zones it meets while they hold (module doc), else one that waits.
-
-    ``holding`` is the mask of the obstacles that hold for the flight at all; those among them
-    with periods are left out first. Where the static plan meets one and ``plans.timed`` is
-    given, the time-aware plan with those zones in their windows is made too, and the one that
-    arrives earlier answers (the static one on a tie); a plan with zones in their windows has
-    ``metrics.zone_wait_s``.
-    """
-    members = world.members
-    timed = np.zeros_like(holding)
-    timed[world.ruled] = [_timed(members[int(i)]) for i in world.ruled]
-    timed &= holding
-    trial = holding & ~timed
-    context = _Context(world, terms, clearance, timed)
-    if plans.moving and plans.timed is not None:
-        return context.in_windows(trial, plans.timed)
-    first = plans.held(trial.copy())
-    met = zones_met(world, first, np.flatnonzero(timed & ~trial), terms, clearance)
-    if not met:
-        return first
-    trial_held = trial.copy()
-    trial_held[met] = True
-    static = context.settled(trial_held, lambda mask, _: plans.held(mask))
-    if plans.timed is None:
-        return static
-    try:
-        waiting = context.in_windows(trial, plans.timed)
-    except NoSafePlanError:  # no time-aware plan within the horizon: the static one stands
-        return static
-    return waiting if waiting.metrics.arrival_s < static.metrics.arrival_s else static
-
-
-@dataclass(frozen=True)
-class _Context:
-    """One flight's zones: the world, its terms and clearance, and its zones with periods."""
-
-    world: World
-    terms: ZoneTerms
-    clearance: ZoneClearance
-    timed: np.ndarray
-
-    def settled(
-        self, trial: np.ndarray, plan: Callable[[np.ndarray, np.ndarray], PlanResult]
-    ) -> PlanResult:
-        """Plan on ``trial`` with the zones left out in their windows, holding those it meets.
-
-        A plan with zones in their windows may still meet one (a window shorter than a grid
-        step's flight): that zone is then held throughout, as a static plan's is.
-        """
-        trial = trial.copy()
-        while True:
-            left_out = np.flatnonzero(self.timed & ~trial)
-            result = plan(trial.copy(), left_out)
-            met = zones_met(self.world, result, left_out, self.terms, self.clearance)
-            if not met:
-                return result
-            trial[met] = True
-
-    def in_windows(
-        self, trial: np.ndarray, plan: Callable[[np.ndarray, np.ndarray], PlanResult]
-    ) -> PlanResult:
-        """:meth:`settled` by a time-aware ``plan``, with ``metrics.zone_wait_s``."""
-        result = self.settled(trial, plan)
-        zones = [self.world.obstacles[int(index)] for index in np.flatnonzero(self.timed)]
-        wait = zone_wait_s(zones, result.path, self.terms, self.clearance.horizontal_m)
-        return replace(result, metrics=replace(result.metrics, zone_wait_s=wait))
-
-
-def zone_wait_s(
-    zones: Sequence[Obstacle], path: TimedPath, terms: ZoneTerms, clearance_m: float
-) -> float:
-    """The time ``path`` waits while a zone it comes near later holds (s).
-
-    A wait (two waypoints at one place) counts for as long as it overlaps a window of one of
-    ``zones`` whose near area (the zone widened by ``clearance_m``) the rest of the path enters.
-    """
-    points, times = path.points, path.times_s
-    total = 0.0
-    for i in range(len(points) - 1):
-        if times[i + 1] <= times[i] or not np.array_equal(points[i], points[i + 1]):
-            continue
-        rest = points[i + 1 :]
-        ahead = shapely.LineString(rest) if len(rest) > 1 else shapely.Point(rest[0])
-        windows = [
-            terms.window_s(period)
-            for zone in zones
-            if near_area(zone.geometry, clearance_m).intersects(ahead)
-            for period in zone.active
-        ]
-        total += _overlap_s((float(times[i]), float(times[i + 1])), windows)
-    return total
-
-
-def _overlap_s(span: tuple[float, float], windows: Sequence[tuple[float, float]]) -> float:
-    """How long ``span`` overlaps the union of ``windows``."""
-    covered, reached = 0.0, span[0]
-    for start, end in sorted(windows):
-        start, end = max(start, reached), min(end, span[1])
-        if end > start:
-            covered += end - start
-            reached = end
-    return covered
 
 
 def zones_met(
@@ -213,6 +79,14 @@ def zones_crossed(
         < clearance.horizontal_m - _KEPT_TOLERANCE_M
     ]
     return _met(members, result, np.asarray(crossing, dtype=int), terms, clearance)
+
+
+def timed_mask(world: World, holding: np.ndarray) -> np.ndarray:
+    """Of the members ``holding`` keeps, those met in time: the hard zones with periods."""
+    members = world.members
+    timed = np.zeros_like(holding)
+    timed[world.ruled] = [_timed(members[int(i)]) for i in world.ruled]
+    return timed & holding
 
 
 def _timed(zone: Obstacle) -> bool:

@@ -20,7 +20,7 @@ import numpy as np
 import shapely
 
 from planner.core.deadline import Deadline
-from planner.core.types import TimedPath
+from planner.core.timed_path import TimedPath
 from planner.core.zones import ZoneTerms
 from planner.problem.maps import PlanningMap
 from planner.problem.subsets import subset_map

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from planner.core.types import PlanResult, Separation, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import PlanResult, Separation
 from planner.replan.step import ReplanReason
 
 __all__ = [

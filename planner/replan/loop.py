@@ -24,7 +24,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from planner.core.errors import BeyondHorizonError, NoSafePlanError
-from planner.core.types import PlanResult, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import PlanResult
 from planner.geometry.metrics import path_length
 from planner.moving.bands import tracks_met
 from planner.moving.movers import MoverPack

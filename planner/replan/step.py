@@ -19,7 +19,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from planner.core.errors import NoSafePlanError
-from planner.core.types import PlanResult, PlanStatus, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import PlanResult, PlanStatus
 from planner.moving.movers import MoverPack
 from planner.moving.separation import closest_approach, first_loss
 from planner.problem.problem import PlanningProblem

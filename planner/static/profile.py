@@ -13,7 +13,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from planner.core.config import AltitudeConfig
-from planner.core.types import FlightLevel, PlanResult, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import FlightLevel, PlanResult
 
 __all__ = ["LevelEnds", "VerticalCost", "at_level", "vertical_cost"]
 

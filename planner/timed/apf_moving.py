@@ -23,7 +23,8 @@ import numba
 import numpy as np
 
 from planner.core.jit import IEEE_KERNEL
-from planner.core.types import PlanStatus, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import PlanStatus
 from planner.geometry.sampling import guaranteed_clearance
 from planner.moving.movers import MoverPack, mover_at
 from planner.problem.problem import PlanningProblem

@@ -2,7 +2,7 @@
 
 A finished SIPP search (:mod:`planner.timed.sipp`) holds each state's parent and arrival;
 :func:`traced` follows the parents from the goal back to the start, turns interval states into
-their cells, and flies the cells' centres as a :class:`~planner.core.types.TimedPath` in which
+their cells, and flies the cells' centres as a :class:`~planner.core.timed_path.TimedPath` in which
 each wait is a repeated point.
 """
 
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.core.types import TimedPath
+from planner.core.timed_path import TimedPath
 from planner.problem.problem import PlanningProblem
 from planner.search.timed_scratch import SearchArrays
 from planner.timed.sipp import GOAL, START, trace

@@ -19,7 +19,7 @@ from planner.core.errors import (
     NoSafePlanError,
     PlanningError,
 )
-from planner.core.types import TimedPath
+from planner.core.timed_path import TimedPath
 from planner.moving.movers import MoverPack
 from planner.moving.separation import first_loss
 from planner.problem.problem import PlanningProblem

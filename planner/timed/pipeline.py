@@ -17,7 +17,8 @@ import numpy as np
 
 from planner.core.config import Algorithm
 from planner.core.errors import NoSafePlanError
-from planner.core.types import PlanResult, PlanStatus, Separation, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import PlanResult, PlanStatus, Separation
 from planner.geometry.metrics import SearchFacts, measure
 from planner.moving.movers import MoverPack
 from planner.moving.separation import min_separation, separations

@@ -23,7 +23,7 @@ import numpy as np
 
 from planner.core.config import CorridorConfig, GridSearch
 from planner.core.errors import GoalUnreachableError, NoSafePlanError, PlanningError
-from planner.core.types import TimedPath
+from planner.core.timed_path import TimedPath
 from planner.moving.movers import MoverPack
 from planner.problem.problem import PlanningProblem
 from planner.search.astar import Band, astar_search

@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from planner.core.jit import KERNEL
-from planner.core.types import TimedPath
+from planner.core.timed_path import TimedPath
 from planner.geometry.sampling import segment_clearance
 from planner.moving.movers import MoverPack, path_margin
 from planner.problem.problem import PlanningProblem

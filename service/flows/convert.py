@@ -2,7 +2,7 @@
 
 Points in the request's frame become local metres; the request's vehicle and planner settings
 become the planner's config objects; plan results become response models in the request's
-frame. Building maps is :mod:`service.app.registry`.
+frame. Building maps is :mod:`service.app.registry`, their answer :mod:`service.flows.map_summary`.
 """
 
 from __future__ import annotations
@@ -15,8 +15,6 @@ import numpy as np
 from planner import (
     AltitudeConfig,
     APFConfig,
-    CityMap,
-    Grid,
     LevelConfig,
     LocalFrame,
     PlannerConfig,
@@ -26,14 +24,9 @@ from planner import (
     UAVConfig,
     ZoneTerms,
 )
-from service.flows.zone_views import file_zones_out
 from service.maps.cache import MapEntry
 from service.problems.errors import GeoreferenceNeededError
 from service.schemas import (
-    GeoPoint,
-    GridInfo,
-    IgnoredZone,
-    MapSummary,
     PlanMetrics,
     PlannerSettings,
     PlanUAVSettings,
@@ -50,7 +43,6 @@ __all__ = [
     "from_local",
     "heights_of",
     "lonlat_of",
-    "map_summary",
     "metrics_out",
     "path_3d",
     "separations_out",
@@ -267,37 +259,3 @@ def path_3d(entry: MapEntry, path: TimedPath, heights_m: np.ndarray) -> list[Way
             coords.tolist(), heights_m.tolist(), path.times_s.tolist(), strict=True
         )
     ]
-
-
-def map_summary(entry: MapEntry, map_id: str | None = None) -> MapSummary:
-    """What was built from a map."""
-    world_bounds = entry.bounds
-    grid = _grid_of(entry)
-    origin = GeoPoint(lon=entry.frame.lon, lat=entry.frame.lat) if entry.frame else None
-    return MapSummary(
-        map_id=map_id or entry.map_id,
-        frame="wgs84" if entry.geographic else "local",
-        bounds_m=(world_bounds.min_x, world_bounds.min_y, world_bounds.max_x, world_bounds.max_y),
-        origin=origin,
-        grid=grid,
-        obstacle_count=entry.obstacle_count,
-        heights=entry.has_heights,
-        vertex_count=entry.vertex_count,
-        build_ms=entry.city.build_ms,
-        ignored=[
-            IgnoredZone(file=i.file, identifier=i.identifier, reason=i.reason)
-            for i in entry.ignored
-        ],
-        file_zones=file_zones_out(entry),
-        kind="city" if entry.is_city else "grid",
-    )
-
-
-def _grid_of(entry: MapEntry) -> GridInfo:
-    """The map's grid: a city's at its resolution over its whole extent (never built whole)."""
-    city = entry.city
-    if isinstance(city, CityMap):
-        grid = Grid.over(city.bounds, city.resolution_m)
-    else:
-        grid = city.grid
-    return GridInfo(rows=grid.rows, cols=grid.cols, resolution_m=grid.resolution_m)

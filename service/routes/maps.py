@@ -14,7 +14,7 @@ from planner import Deadline
 from service.app import registry as maps
 from service.app.runtime import ApiKey, Runtime, RuntimeDep, Tenant
 from service.app.validation import off_loop_validation
-from service.flows import convert
+from service.flows import map_summary as summaries
 from service.problems.openapi import problem_responses
 from service.schemas import MapDocument, MapIn, MapSummary
 
@@ -57,13 +57,13 @@ def _registered(
 ) -> tuple[str, bool, bytes]:
     """The map registered: its id, whether it was built now, and its summary's JSON."""
     entry, built = maps.register_map(runtime, body, tenant, deadline)
-    return entry.map_id, built, convert.map_summary(entry).model_dump_json().encode()
+    return entry.map_id, built, summaries.map_summary(entry).model_dump_json().encode()
 
 
 def _document(runtime: Runtime, map_id: str, deadline: Deadline) -> bytes:
     """A registered map's summary and canonical content, as JSON."""
     entry = maps.lookup_map(runtime, map_id, "map_id", deadline)
-    summary = convert.map_summary(entry, map_id).model_dump_json()
+    summary = summaries.map_summary(entry, map_id).model_dump_json()
     # The document is stored as canonical JSON: splice it in rather than parse it again.
     return summary[:-1].encode() + b',"map":' + entry.document + b"}"
 

@@ -108,11 +108,11 @@ def test_a_map_without_zone_files_has_none(app):
 @pytest.mark.parametrize("method", ["POST", "GET"])
 def test_the_summary_is_made_off_the_event_loop(make_client, monkeypatch, method):
     # megabytes of zones' positions: while one summary is being made, the loop still answers
-    from service.flows import convert
+    from service.flows import map_summary as summaries
 
     made, answered = threading.Event(), threading.Event()
     answered_while_made = []
-    real = convert.map_summary
+    real = summaries.map_summary
 
     def held(*args):
         made.set()
@@ -122,7 +122,7 @@ def test_the_summary_is_made_off_the_event_loop(make_client, monkeypatch, method
     body = _map(("ed318", ED318))
     with make_client() as client:
         map_id = _register(client, body)["map_id"]
-        monkeypatch.setattr(convert, "map_summary", held)
+        monkeypatch.setattr(summaries, "map_summary", held)
         call = {"POST": lambda: client.post("/v1/maps", json=body)}
         call["GET"] = lambda: client.get(f"/v1/maps/{map_id}")
         with ThreadPoolExecutor(1) as pool:

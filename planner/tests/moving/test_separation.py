@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from planner.core.types import TimedPath
+from planner.core.timed_path import TimedPath
 from planner.moving.separation import closest_approach, first_loss, separations
 from planner.moving.tracks import Track
 

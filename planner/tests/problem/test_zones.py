@@ -21,7 +21,8 @@ from planner import (
     plan,
 )
 from planner.core.config import TimeAwareConfig
-from planner.core.types import Metrics, PlanResult, PlanStatus, TimedPath
+from planner.core.timed_path import TimedPath
+from planner.core.types import Metrics, PlanResult, PlanStatus
 from planner.problem.subsets import subset_key
 from planner.problem.zone_times import ZoneClearance, zones_met
 
