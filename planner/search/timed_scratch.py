@@ -17,12 +17,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SearchArrays", "TimedScratch", "TimedScratchPool", "interval_room"]
+__all__ = ["SearchArrays", "TimedScratch", "TimedScratchPool", "doubled", "interval_room"]
 
 _MIN_ROOM, _MAX_ROOM = 1 << 10, 1 << 16
 
 _BYTES_PER_STATE = 8 + 8 + 4 + 4 + 8 + 4  # g, arrive, parent, heap, key, slot
 _BYTES_PER_CELL = 4  # status
+
+
+def doubled(array: np.ndarray, kept: int, make=np.empty) -> np.ndarray:
+    """An array of twice the rows (made by ``make``), its first ``kept`` rows ``array``'s."""
+    bigger = make((2 * len(array), *array.shape[1:]), dtype=array.dtype)
+    bigger[:kept] = array[:kept]
+    return bigger
 
 
 def interval_room(cells: int) -> int:

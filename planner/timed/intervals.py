@@ -14,10 +14,8 @@ outside its edge window keeps the separation (every point of a step is within th
 of the centre), and outside its danger window the repulsion there is zero. A piece gone before
 the UAV could get near a cell (at cruise speed from its start) is skipped there.
 
-Zones with periods close cells too (:mod:`planner.timed.zone_cells`): a cell one closes is
-unsafe in its windows, merged with the movers' unsafe times, and the blocks holding such cells
-carry the top bit (:data:`ZONE_BIT`, shared with mover 63: a superset, as movers beyond 64
-share bits), so that a search without movers resolves them. Without such zones nothing changes.
+Zones with periods close cells too (:mod:`planner.timed.zone_cells`, which marks their blocks):
+a cell one closes is unsafe in its windows, merged with the movers' unsafe times.
 """
 
 from __future__ import annotations
@@ -48,13 +46,12 @@ from planner.moving.pieces import (
     mark_blocks,
     mover_bit,
 )
-from planner.search.timed_scratch import interval_room
-from planner.timed.zone_cells import ZoneTable
+from planner.search.timed_scratch import doubled, interval_room
+from planner.timed.zone_cells import ZoneTable, mark_zone_blocks
 
-__all__ = ["CLEAR", "ZONE_BIT", "SafeIntervals", "resolve", "safe_intervals"]
+__all__ = ["CLEAR", "SafeIntervals", "resolve", "safe_intervals"]
 
 CLEAR = -1  # status of a resolved cell no mover comes near and no zone closes
-ZONE_BIT = np.uint64(1) << np.uint64(63)  # a block with cells a zone closes
 _SHRINK_S = 1e-6  # safe intervals are narrowed by this much at each end (float safety)
 # cells resolved before the search kernel first checks its room: start and goal, twice (the
 # static shortcut of planner.timed.search resolves them, then SIPP again on the pool's status)
@@ -112,20 +109,13 @@ class SafeIntervals:
         used = self.count
         return replace(
             self,
-            records=_doubled(self.records, len(self.records), np.zeros),
-            masks=_doubled(self.masks, len(self.masks), np.zeros),
-            windows=_doubled(self.windows, len(self.windows)),
-            lower=_doubled(self.lower, used),
-            upper=_doubled(self.upper, used),
-            cells=_doubled(self.cells, used),
+            records=doubled(self.records, len(self.records), np.zeros),
+            masks=doubled(self.masks, len(self.masks), np.zeros),
+            windows=doubled(self.windows, len(self.windows)),
+            lower=doubled(self.lower, used),
+            upper=doubled(self.upper, used),
+            cells=doubled(self.cells, used),
         )
-
-
-def _doubled(array: np.ndarray, kept: int, make=np.empty) -> np.ndarray:
-    """An array of twice the rows (made by ``make``), its first ``kept`` rows ``array``'s."""
-    bigger = make((2 * len(array), *array.shape[1:]), dtype=array.dtype)
-    bigger[:kept] = array[:kept]
-    return bigger
 
 
 @numba.njit(**INLINE)
@@ -254,11 +244,11 @@ def safe_intervals(
 
     ``origin`` (start x, y and cruise speed) lets cells skip the movers gone before the UAV
     could get near them; ``room`` is the first number of records kept room for (by default
-    :func:`planner.search.timed_scratch.interval_room` of the padded grid's cells; never less than
-    the endpoints' cells need, however many intervals they have, since they are resolved
-    before the search checks its room); ``status``
-    (zero, one per padded cell) is the array to fill (a pool's), else a new one; ``zones`` the
-    cells that zones with periods close (:func:`planner.timed.zone_cells.zone_table`).
+    :func:`planner.search.timed_scratch.interval_room` of the padded grid's cells; never less
+    than the endpoints' cells need, as they are resolved before the search checks its room);
+    ``status`` (zero, one per padded cell) is the array to fill (a pool's), else a new one;
+    ``zones`` the cells that zones with periods close
+    (:func:`planner.timed.zone_cells.zone_table`).
 
     >>> from planner.moving.tracks import Track
     >>> from planner.core.types import Bounds
@@ -280,7 +270,7 @@ def safe_intervals(
     if movers.count:
         mark_blocks(pieces, movers.required_m, grid.rows, grid.cols, scalars, blocks, block_cols)
     zones = ZoneTable.empty() if zones is None else zones
-    _mark_zone_blocks(zones.cells, grid.cols, blocks, block_cols)
+    mark_zone_blocks(zones.cells, grid.cols, blocks, block_cols)
     size = (grid.rows + 2) * (grid.cols + 2)
     room = max(interval_room(size) if room is None else room, _ENDPOINT_RESOLVES)
     per_cell = len(pieces) + 1 + zones.most_per_cell
@@ -305,11 +295,3 @@ def safe_intervals(
         zone_offsets=zones.offsets,
         zone_windows=zones.windows,
     )
-
-
-def _mark_zone_blocks(cells: np.ndarray, cols: int, blocks: np.ndarray, block_cols: int) -> None:
-    """Set :data:`ZONE_BIT` on the blocks of the padded ``cells``."""
-    if len(cells) == 0:
-        return
-    rows, columns = cells // (cols + 2) - 1, cells % (cols + 2) - 1
-    blocks[(rows // BLOCK) * block_cols + columns // BLOCK] |= ZONE_BIT

@@ -19,10 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.moving.pieces import BLOCK
 from planner.problem.problem import PlanningProblem
 from planner.search.astar import MOVE_STEPS, SearchGrid
 
-__all__ = ["ZoneTable", "zone_table"]
+__all__ = ["ZONE_BIT", "ZoneTable", "mark_zone_blocks", "zone_table"]
+
+ZONE_BIT = np.uint64(1) << np.uint64(63)  # a block with cells a zone closes
 
 
 @dataclass(frozen=True, eq=False)
@@ -89,3 +92,15 @@ def _table(cells: np.ndarray, windows: np.ndarray) -> ZoneTable:
     unique, starts = np.unique(cells, return_index=True)
     offsets = np.append(starts, len(cells)).astype(np.int64)
     return ZoneTable(unique.astype(np.int64), offsets, np.ascontiguousarray(windows))
+
+
+def mark_zone_blocks(cells: np.ndarray, cols: int, blocks: np.ndarray, block_cols: int) -> None:
+    """Set :data:`ZONE_BIT` on the blocks of the padded ``cells`` (``blocks``: the movers' mask).
+
+    The top bit, shared with mover 63: a superset, as movers beyond 64 share bits, so that a
+    search without movers resolves the zones' cells. Without such zones nothing changes.
+    """
+    if len(cells) == 0:
+        return
+    rows, columns = cells // (cols + 2) - 1, cells % (cols + 2) - 1
+    blocks[(rows // BLOCK) * block_cols + columns // BLOCK] |= ZONE_BIT
