@@ -19,10 +19,13 @@ strip's footprint, the medians of length and flight time over the plan without t
 stretches that come closer to the strip than the required clearance where it reaches their
 height (checked exactly with shapely). The second: flat plans departing at once; how many would
 meet the timed strip while it holds if they ignored it (planned on the same map departing long
-before its hours); of those, how many go round it and how many cross it at other times; of the
-others, how many cross it (outside its hours) and how many are the plan without it; and how many
-plans meet it while it holds (checked exactly in time,
-:func:`planner.problem.zone_times.zones_met`). Prints Markdown.
+before its hours); of those, how many go round it and how many cross it at other times (and
+how many of these wait at its edge for it to close: ``metrics.zone_wait_s``), and the median of
+their arrival over the arrival ignoring the strip; the pairs planned ignoring it that are not
+planned with it (a start in the strip that must be left before it opens); of the others, how
+many cross it (outside its hours) and how many are the plan without it; and how many plans meet
+it while it holds (checked exactly in time, :func:`planner.problem.zone_times.zones_met`).
+Prints Markdown.
 """
 
 from __future__ import annotations
@@ -181,24 +184,32 @@ def hours_row(setting: dict[str, Any], pairs: list) -> list[str]:
     index = next(i for i, o in enumerate(world.obstacles) if o.id == "HH-HOURS")
     candidate = np.array([index])
     clearance = ZoneClearance(UAV.required_clearance_m, 0.0)
-    keys = ("pairs", "would meet", "round", "crossed", "others crossing", "as without", "met")
-    counts = dict.fromkeys(keys, 0)
+    keys = ("pairs", "not planned", "would meet", "round", "crossed", "waited")
+    counts = dict.fromkeys((*keys, "others crossing", "as without", "met"), 0)
+    later: list[float] = []  # arrival with the zone over arrival ignoring it, of those meeting it
     for start, goal in _crossing(pairs, timed):
         try:
-            zoned = plan(setting["zoned"], start, goal, zones=terms)
             ignoring = plan(setting["zoned"], start, goal, zones=ZoneTerms(EPOCH - 1e4))
         except PlanningError:
             continue
         counts["pairs"] += 1
+        try:
+            zoned = plan(setting["zoned"], start, goal, zones=terms)
+        except PlanningError:
+            counts["not planned"] += 1
+            continue
         if zones_met(world, ignoring, candidate, terms, clearance):
             counts["would meet"] += 1
             crossed = shapely.LineString(zoned.waypoints).intersects(timed)
             counts["crossed" if crossed else "round"] += 1
+            counts["waited"] += (zoned.metrics.zone_wait_s or 0.0) > 0.0
+            later.append(zoned.metrics.arrival_s / ignoring.metrics.arrival_s)
         else:
             counts["others crossing"] += shapely.LineString(zoned.waypoints).intersects(timed)
             counts["as without"] += np.array_equal(zoned.waypoints, ignoring.waypoints)
         counts["met"] += bool(zones_met(world, zoned, candidate, terms, clearance))
-    return [str(value) for value in counts.values()]
+    arrival = f"{float(np.median(later)):.3f}" if later else "n/a"
+    return [str(value) for value in counts.values()] + [arrival]
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -225,12 +236,15 @@ def main(argv: list[str] | None = None) -> None:
     print("\n".join(table(headers, floor_rows(setting, pairs))))
     headers = [
         "pairs, zone 30-90 s",
+        "not planned",
         "would meet it",
         "of those: round",
         "of those: cross it",
+        "of those: wait for it",
         "others: cross it",
         "others: as without it",
         "meet it while it holds",
+        "arrival zone/none (would meet)",
     ]
     print("\n".join(table(headers, [hours_row(setting, pairs)])))
 
