@@ -59,7 +59,7 @@ from planner.problem.zone_times import zones_met
 from service.maps.zone_files import read_zone_files
 from service.schemas import ZoneFileIn
 
-__all__ = ["main"]
+__all__ = ["HALF_LENGTH", "HALF_WIDTH_M", "UAV", "main", "ring_of"]
 
 EPOCH = 1_800_000_000.0  # the departure, UNIX seconds
 HALF_WIDTH_M = 60.0
@@ -85,7 +85,7 @@ def _zone(identifier: str, ring: list[list[float]], layer: dict, periods: list |
     return {"type": "Feature", "properties": properties, "geometry": geometry}
 
 
-def _ring(frame: LocalFrame, box: shapely.Polygon) -> list[list[float]]:
+def ring_of(frame: LocalFrame, box: shapely.Polygon) -> list[list[float]]:
     xy = np.asarray(box.exterior.coords)
     lon, lat = frame.to_lonlat(xy[:, 0], xy[:, 1])
     return [[float(a), float(b)] for a, b in zip(lon, lat, strict=True)]
@@ -102,8 +102,8 @@ def zone_file(frame: LocalFrame, bounds: tuple[float, ...]) -> tuple[dict, shape
     low = {**high, "lower": 0}
     hours = [{"startDateTime": _instant(30.0), "endDateTime": _instant(90.0)}]
     features = [
-        _zone("HH-FLOOR60", _ring(frame, floor), high, None),
-        _zone("HH-HOURS", _ring(frame, timed), low, hours),
+        _zone("HH-FLOOR60", ring_of(frame, floor), high, None),
+        _zone("HH-HOURS", ring_of(frame, timed), low, hours),
     ]
     metadata = {"provider": [{"lang": "en-GB", "text": "skyroute bench"}]}
     return {"type": "FeatureCollection", "metadata": metadata, "features": features}, floor, timed
