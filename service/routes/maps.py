@@ -6,6 +6,7 @@ is megabytes of positions.
 
 from __future__ import annotations
 
+import gzip
 from typing import Annotated
 
 from fastapi import APIRouter, Body, Path, Request, Response
@@ -19,6 +20,8 @@ from service.problems.openapi import problem_responses
 from service.schemas import MapDocument, MapIn, MapSummary
 
 __all__ = ["router"]
+
+_GZIP_FROM_BYTES = 1 << 16  # a map answer this large goes gzipped to a client that takes it
 
 router = APIRouter(
     prefix="/v1", tags=["maps"], dependencies=[ApiKey], route_class=off_loop_validation()
@@ -60,12 +63,39 @@ def _registered(
     return entry.map_id, built, summaries.map_summary(entry).model_dump_json().encode()
 
 
-def _document(runtime: Runtime, map_id: str, deadline: Deadline) -> bytes:
-    """A registered map's summary and canonical content, as JSON."""
+def _document(
+    runtime: Runtime, map_id: str, deadline: Deadline, gzip_ok: bool
+) -> tuple[bytes, bool]:
+    """A registered map's summary and canonical content as JSON, and whether it is gzipped.
+
+    Gzipped (fast, level 1) when the client takes it and the answer is large: a city's is a
+    hundred megabytes or more.
+    """
     entry = maps.lookup_map(runtime, map_id, "map_id", deadline)
     summary = summaries.map_summary(entry, map_id).model_dump_json()
     # The document is stored as canonical JSON: splice it in rather than parse it again.
-    return summary[:-1].encode() + b',"map":' + entry.document + b"}"
+    content = summary[:-1].encode() + b',"map":' + entry.document + b"}"
+    if gzip_ok and len(content) >= _GZIP_FROM_BYTES:
+        return gzip.compress(content, compresslevel=1, mtime=0), True
+    return content, False
+
+
+def _takes_gzip(request: Request) -> bool:
+    """Whether ``Accept-Encoding`` takes gzip: named with a q above 0, else ``*`` so."""
+    weights = {}
+    for part in request.headers.get("accept-encoding", "").split(","):
+        name, *params = (piece.strip() for piece in part.split(";"))
+        q = next((param[2:] for param in params if param.startswith("q=")), "1")
+        weights[name.lower()] = _weight(q)
+    return weights.get("gzip", weights.get("*", 0.0)) > 0
+
+
+def _weight(q: str) -> float:
+    """A q-value; one that is no number refuses."""
+    try:
+        return float(q)
+    except ValueError:
+        return 0.0
 
 
 @router.post(
@@ -112,9 +142,15 @@ async def register_map(
 async def get_map(map_id: MapIdPath, runtime: RuntimeDep, request: Request) -> Response:
     """The summary of a registered map and its canonical content.
 
+    Gzipped (``Content-Encoding: gzip``) from 64 KiB when the request's ``Accept-Encoding``
+    takes gzip, as browsers and HTTP clients send by default.
+
     A map registered by another worker or replica is built here from the state store first,
     as planning work (queue and deadline).
     """
     deadline = runtime.work.deadline_for(request)
-    content = await runtime.work.run(request, deadline, _document, runtime, map_id, deadline)
-    return Response(content, media_type="application/json")
+    content, gzipped = await runtime.work.run(
+        request, deadline, _document, runtime, map_id, deadline, _takes_gzip(request)
+    )
+    headers = {"Vary": "Accept-Encoding"} | ({"Content-Encoding": "gzip"} if gzipped else {})
+    return Response(content, headers=headers, media_type="application/json")

@@ -237,3 +237,39 @@ def test_an_unknown_map_id_is_404_unknown_map_on_every_route_well_formed_or_not(
     status, problem = _ask(client, route, UNKNOWN_IDS[kind])
     assert (status, problem["code"], problem["status"]) == (404, "unknown_map", 404), problem
     assert problem["field"] == "map_id"
+
+
+@pytest.mark.parametrize(
+    ("accept", "gzipped"),
+    [
+        ("gzip, deflate", True),
+        ("br;q=1.0, gzip;q=0.5", True),
+        ("*", True),
+        ("gzip;q=0, *", False),  # named and refused: the wildcard does not bring it back
+        ("identity", False),
+        ("gzip;q=nonsense", False),
+    ],
+)
+def test_a_large_map_answer_is_gzipped_when_the_client_takes_it(client, accept, gzipped):
+    # 2,000 huts: a map answer of about 300 kB, past the 64 KiB from which it is gzipped
+    huts = [
+        {"id": f"h{i}", "polygon": [[x, y], [x + 2, y], [x + 2, y + 2], [x, y + 2]]}
+        for i, (x, y) in enumerate((5 + 10 * (k % 45), 5 + 10 * (k // 45)) for k in range(2000))
+    ]
+    map_id = _register(client, {"bounds": [0, 0, 460, 460], "obstacles": huts}).json()["map_id"]
+    plain = client.get(f"/v1/maps/{map_id}", headers={"Accept-Encoding": "identity"})
+    answer = client.get(f"/v1/maps/{map_id}", headers={"Accept-Encoding": accept})
+    assert answer.headers["vary"] == "Accept-Encoding"
+    assert answer.headers.get("content-encoding") == ("gzip" if gzipped else None)
+    assert len(plain.content) > 1 << 16 and "content-encoding" not in plain.headers
+    # the same answer either way (httpx decodes gzip), and gzip makes it much smaller
+    assert answer.json() == plain.json()
+    if gzipped:
+        wire = int(answer.headers["content-length"])
+        assert wire < len(plain.content) / 4
+
+
+def test_a_small_map_answer_goes_as_it_is(client, square_map):
+    map_id = _register(client, square_map()).json()["map_id"]
+    answer = client.get(f"/v1/maps/{map_id}", headers={"Accept-Encoding": "gzip"})
+    assert "content-encoding" not in answer.headers and answer.json()["map_id"] == map_id
