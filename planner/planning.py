@@ -35,6 +35,7 @@ from planner.search.astar import astar_search
 from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.static.hybrid import plan_astar_apf
 from planner.static.levels import LevelRequest, plan_at_levels
+from planner.static.soft_choice import cheaper_of_soft
 from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 
 __all__ = ["astar_grid", "plan", "plan_problem"]
@@ -226,7 +227,7 @@ def plan_problem(problem: PlanningProblem, started: float | None = None) -> Plan
             timed = plan_timed(problem, movers)
         planning_ms = (time.perf_counter() - started) * 1e3
         return replace(timed, metrics=replace(timed.metrics, planning_ms=planning_ms))
-    raw: RawPlan = _PLANNERS[config.algorithm](problem)
+    raw: RawPlan = cheaper_of_soft(problem, _PLANNERS[config.algorithm])
     planning_ms = (time.perf_counter() - started) * 1e3
     problem.deadline.check("measuring")
     facts = SearchFacts(

@@ -102,3 +102,21 @@ def test_a_soft_zone_is_no_obstacle_for_clearance() -> None:
 def test_a_weight_that_is_no_finite_number_from_zero_is_refused(weight: float) -> None:
     with pytest.raises(InvalidMapError, match="weight"):
         build_map([_soft(weight)], bounds=BOUNDS)
+
+
+@pytest.mark.parametrize("algorithm", ["astar_apf", "astar_smooth"])
+def test_a_plan_never_costs_more_in_a_zone_than_flying_straight_through_it(algorithm):
+    # a thin strip across an open map at a slant: the straight line crosses it obliquely. The
+    # search prices the zone cell by cell and the shortcuts may not raise a stretch's weighted
+    # length, so on their own they keep a path that costs 5.6 % more than the straight line
+    strip = shapely.affinity.rotate(
+        shapely.box(47.0, -60.0, 53.0, 160.0), 0.3, use_radians=True, origin=(50.0, 50.0)
+    ).intersection(shapely.box(0.0, 0.0, 100.0, 100.0))
+    zone = Obstacle("strip", strip, ObstacleKind.SOFT, weight=0.5)
+    start, goal = (3.0, 80.0), (97.0, 25.0)
+    result = plan(build_map([zone], bounds=(0, 0, 100, 100)), start, goal, algorithm=algorithm)
+    line = shapely.LineString(result.waypoints)
+    weighted = line.length + 0.5 * line.intersection(strip).length
+    straight = shapely.LineString([start, goal])
+    assert weighted <= straight.length + 0.5 * straight.intersection(strip).length + 1e-6
+    assert result.metrics.weighted_length_m == pytest.approx(weighted, abs=1e-6)
