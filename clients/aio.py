@@ -15,7 +15,7 @@ import anyio
 import httpx
 
 from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
-from clients.events import StreamEvent
+from clients.events import ResumedStream, StreamEvent
 from clients.exports import Export
 from clients.fleet_calls import Mission, fleet_plan_call
 from clients.fleet_results import FleetResult
@@ -47,6 +47,7 @@ from clients.utm import Volume4D
 __all__ = ["AsyncSkyrouteClient"]
 
 T = TypeVar("T")
+E = TypeVar("E")  # a stream's events
 
 
 class AsyncSkyrouteClient(BaseClient):
@@ -206,9 +207,22 @@ class AsyncSkyrouteClient(BaseClient):
         a service shutting down, is resumed with ``Last-Event-ID`` (``last_event_id`` starts
         after that event), so no change is missed or repeated.
         """
-        body = subscription_body(area)
         state = SubscriptionState(self, map_id, last_event_id)
-        path = subscription_path(map_id)
+        async for event in self._follow(subscription_path(map_id), subscription_body(area), state):
+            yield event
+
+    async def replan_stream(
+        self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any
+    ) -> AsyncIterator[StreamEvent]:
+        """The typed events of ``POST /v1/replan/stream`` (see ``SkyrouteClient.replan_stream``)."""
+        state = StreamState(self, last_event_id)
+        async for event in self._follow(STREAM_PATH, stream_body(start, goal, **options), state):
+            yield event
+
+    async def _follow(
+        self, path: str, body: dict[str, Any], state: ResumedStream[E]
+    ) -> AsyncIterator[E]:
+        """The events of a resumable SSE stream: a connection, and the next where it broke."""
         while True:
             error: httpx.TransportError | None = None
             try:
@@ -225,32 +239,6 @@ class AsyncSkyrouteClient(BaseClient):
                             return
                         if state.reconnect:
                             break
-            except httpx.TransportError as broken:
-                error = broken
-            await anyio.sleep(state.delay_after_break(error))
-
-    async def replan_stream(
-        self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any
-    ) -> AsyncIterator[StreamEvent]:
-        """The typed events of ``POST /v1/replan/stream`` (see ``SkyrouteClient.replan_stream``)."""
-        body = stream_body(start, goal, **options)
-        state = StreamState(self, last_event_id)
-        while True:
-            error: httpx.TransportError | None = None
-            try:
-                headers = state.request_headers()
-                async with self._http.stream(
-                    "POST", STREAM_PATH, json=body, headers=headers
-                ) as answer:
-                    if not answer.is_success:
-                        await answer.aread()
-                        self.raise_for_answer(answer)
-                    async for line in answer.aiter_lines():
-                        event = state.take(line)
-                        if event is not None:
-                            yield event
-                        if state.done:
-                            return
             except httpx.TransportError as broken:
                 error = broken
             await anyio.sleep(state.delay_after_break(error))

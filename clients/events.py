@@ -15,9 +15,12 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, Generic, TypeVar
+from typing import TYPE_CHECKING, Any, Generic, Protocol, TypeVar
 
 from clients.results import Metrics, Problem, Waypoint
+
+if TYPE_CHECKING:  # the CLI's --help imports this module, and never httpx
+    import httpx
 
 __all__ = [
     "DoneEvent",
@@ -36,6 +39,7 @@ __all__ = [
 ]
 
 E = TypeVar("E")
+E_co = TypeVar("E_co", covariant=True)
 
 
 @dataclass(frozen=True)
@@ -208,6 +212,25 @@ def event_from(name: str, data: Mapping[str, Any], id: str | None = None) -> Str
         problem = data.get("problem", data)
         return ErrorEvent(id, Problem.from_json(problem))
     raise ValueError(f"unknown event {name!r}")
+
+
+class ResumedStream(Protocol[E_co]):
+    """One SSE stream across its connections, as the clients follow it.
+
+    :class:`~clients.replan_stream.StreamState` and :class:`~clients.subscriptions.
+    SubscriptionState` are the two: headers for each connection (``Last-Event-ID``), the event
+    a line completes, ``done`` at the last event, ``reconnect`` when the service asked for a new
+    connection, and the delay before one (or the error that ends the stream).
+    """
+
+    done: bool
+    reconnect: bool
+
+    def request_headers(self) -> dict[str, str]: ...
+
+    def take(self, line: str) -> E_co | None: ...
+
+    def delay_after_break(self, error: httpx.TransportError | None) -> float: ...
 
 
 class SSEReader(Generic[E]):

@@ -59,6 +59,7 @@ class StreamState:
         self.client = client
         self.last_event_id = last_event_id
         self.done = False
+        self.reconnect = False  # the replanning stream never asks: it resumes only on a break
         self.breaks = 0
         self.reader = SSEReader(event_from)
 

@@ -16,7 +16,7 @@ from typing import Any, TypeVar
 import httpx
 
 from clients.base import DEFAULT_RETRIES, DEFAULT_TIMEOUT, BaseClient, Call, Point
-from clients.events import StreamEvent
+from clients.events import ResumedStream, StreamEvent
 from clients.exports import Export
 from clients.fleet_calls import Mission, fleet_plan_call
 from clients.fleet_results import FleetResult
@@ -48,6 +48,7 @@ from clients.utm import Volume4D
 __all__ = ["SkyrouteClient"]
 
 T = TypeVar("T")
+E = TypeVar("E")  # a stream's events
 
 
 class SkyrouteClient(BaseClient):
@@ -228,9 +229,24 @@ class SkyrouteClient(BaseClient):
         a service shutting down, is resumed with ``Last-Event-ID`` (``last_event_id`` starts
         after that event), so no change is missed or repeated.
         """
-        body = subscription_body(area)
         state = SubscriptionState(self, map_id, last_event_id)
-        path = subscription_path(map_id)
+        yield from self._follow(subscription_path(map_id), subscription_body(area), state)
+
+    def replan_stream(
+        self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any
+    ) -> Iterator[StreamEvent]:
+        """Fly the plan while obstacles move: the typed events of ``POST /v1/replan/stream``.
+
+        ``options``: those of :meth:`plan`, ``moving_obstacles`` (the true tracks) and
+        ``simulation`` (``dt_s``, ``horizon_s``, ``observe``, ``realtime``, ...). Ends after
+        the ``done`` event; an ``error`` event raises its typed problem. A broken connection
+        is resumed with ``Last-Event-ID`` (``last_event_id`` starts after that event).
+        """
+        state = StreamState(self, last_event_id)
+        yield from self._follow(STREAM_PATH, stream_body(start, goal, **options), state)
+
+    def _follow(self, path: str, body: dict[str, Any], state: ResumedStream[E]) -> Iterator[E]:
+        """The events of a resumable SSE stream: a connection, and the next where it broke."""
         while True:
             error: httpx.TransportError | None = None
             try:
@@ -247,36 +263,6 @@ class SkyrouteClient(BaseClient):
                             return
                         if state.reconnect:
                             break
-            except httpx.TransportError as broken:
-                error = broken
-            time.sleep(state.delay_after_break(error))
-
-    def replan_stream(
-        self, start: Point, goal: Point, *, last_event_id: str | None = None, **options: Any
-    ) -> Iterator[StreamEvent]:
-        """Fly the plan while obstacles move: the typed events of ``POST /v1/replan/stream``.
-
-        ``options``: those of :meth:`plan`, ``moving_obstacles`` (the true tracks) and
-        ``simulation`` (``dt_s``, ``horizon_s``, ``observe``, ``realtime``, ...). Ends after
-        the ``done`` event; an ``error`` event raises its typed problem. A broken connection
-        is resumed with ``Last-Event-ID`` (``last_event_id`` starts after that event).
-        """
-        body = stream_body(start, goal, **options)
-        state = StreamState(self, last_event_id)
-        while True:
-            error: httpx.TransportError | None = None
-            try:
-                headers = state.request_headers()
-                with self._http.stream("POST", STREAM_PATH, json=body, headers=headers) as answer:
-                    if not answer.is_success:
-                        answer.read()
-                        self.raise_for_answer(answer)
-                    for line in answer.iter_lines():
-                        event = state.take(line)
-                        if event is not None:
-                            yield event
-                        if state.done:
-                            return
             except httpx.TransportError as broken:
                 error = broken
             time.sleep(state.delay_after_break(error))
