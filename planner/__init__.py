@@ -85,6 +85,7 @@ from planner.geometry.world import as_bounds
 from planner.moving.separation import closest_approach, separations
 from planner.moving.tracks import Track
 from planner.planning import astar_grid, plan
+from planner.problem.added_zones import ZoneMaps, map_with_zone
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
@@ -98,6 +99,7 @@ from planner.replan.events import (
     SimulationConfig,
 )
 from planner.replan.loop import simulate
+from planner.replan.published import InsideZoneError, PublishedZone, ZoneFeed, ZoneRules
 from planner.replan.session import ReplanSession
 from planner.warmup import WarmUpProgress, warm_up
 
@@ -124,6 +126,7 @@ __all__ = [
     "Grid",
     "GridSearch",
     "HeightRule",
+    "InsideZoneError",
     "InvalidMapError",
     "InvalidPointError",
     "InvalidTrackError",
@@ -155,6 +158,7 @@ __all__ = [
     "PointNotJoinedError",
     "PointOutOfBoundsError",
     "ProgressEvent",
+    "PublishedZone",
     "ReplanEvent",
     "ReplanSession",
     "Scenario",
@@ -170,6 +174,9 @@ __all__ = [
     "WarmUpProgress",
     "ZoneCircle",
     "ZoneClearance",
+    "ZoneFeed",
+    "ZoneMaps",
+    "ZoneRules",
     "ZoneTerms",
     "as_bounds",
     "astar_grid",
@@ -182,6 +189,7 @@ __all__ = [
     "demo_city",
     "first_conflict",
     "map_for_flight",
+    "map_with_zone",
     "motion_of_plan",
     "obstacles_from_geojson",
     "parse_map",

@@ -4,18 +4,22 @@ A plan at a level keeps the obstacles that reach it (:mod:`planner.problem.level
 time the zones that hold then (:mod:`planner.problem.zones`); both are a boolean mask over the map's
 obstacles and soft zones (``World.members``), and a set of obstacles is one map whatever chose it.
 It is kept on the map (:meth:`planner.problem.maps.PlanningMap.sub_map`) under the mask's bits,
-sharing its search arrays; a mask of every obstacle is the map itself.
+sharing its search arrays; a mask of every obstacle is the map itself. :func:`map_on_grid_of`
+builds any set of obstacles on a map's grid (a zone published during a flight added to them).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from planner.core.deadline import Deadline
+from planner.core.types import Obstacle
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 
-__all__ = ["subset_key", "subset_map"]
+__all__ = ["map_on_grid_of", "subset_key", "subset_map"]
 
 
 def subset_key(mask: np.ndarray) -> bytes:
@@ -41,14 +45,24 @@ def subset_map(city: PlanningMap, mask: np.ndarray, deadline: Deadline) -> Plann
     """
     if mask.all():
         return city
-    return city.sub_map(subset_key(mask), lambda: _build(city, mask, deadline))
+    kept = [o for o, keep in zip(city.world.members, mask, strict=True) if keep]
+    return city.sub_map(subset_key(mask), lambda: map_on_grid_of(city, kept, deadline))
 
 
-def _build(city: PlanningMap, mask: np.ndarray, deadline: Deadline) -> PlanningMap:
+def map_on_grid_of(
+    city: PlanningMap, obstacles: Sequence[Obstacle], deadline: Deadline
+) -> PlanningMap:
+    """The map of ``obstacles`` on ``city``'s grid (bounds, cells, pad), sharing its search arrays.
+
+    >>> city = build_map([[(2, 2), (4, 2), (4, 4)]], bounds=(0, 0, 10, 10))
+    >>> other = map_on_grid_of(city, [], Deadline.never())
+    >>> other.grid.shape == city.grid.shape, other.scratch_of is city, len(other.world.obstacles)
+    (True, True, 0)
+    """
     world, resolution = city.world, city.grid.resolution_m
     pad_cells = round((world.bounds.min_x - world.clip_box.min_x) / resolution)
     return build_map(
-        [o for o, kept in zip(world.members, mask, strict=True) if kept],
+        obstacles,
         bounds=world.bounds,
         resolution=resolution,
         margin_m=max(pad_cells - 0.5, 0.0) * resolution,  # the same pad of cells as city's

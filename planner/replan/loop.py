@@ -7,11 +7,12 @@ obstacle as a disc held where it is now, the usual approach), checks the rest of
 ``horizon_s`` for a predicted loss of separation (exact), and if there is one replans (an APF
 detour first, else a fresh time-aware plan; :mod:`planner.replan.step`). It yields typed
 events, checks ``problem.deadline`` every step, and ends with a :class:`DoneEvent` whose
-status is ``reached``, ``no_safe_plan`` or ``timeout`` (the step limit). With no safe first
-plan a vehicle that can hover waits at its start and tries again each step, unless the goal
-lies beyond the time-aware horizon (a wait does not bring it nearer). The same input gives
-the same events. :class:`planner.replan.session.ReplanSession` is the same decision for a live
-session fed with observations as they come.
+status is ``reached``, ``no_safe_plan``, ``timeout`` (the step limit) or ``inside_zone`` (a
+zone published during the flight, :mod:`planner.replan.published`, holds where the vehicle
+is). With no safe first plan a vehicle that can hover waits at its start and tries again
+each step, unless the goal lies beyond the time-aware horizon (a wait does not bring it
+nearer). The same input gives the same events. :class:`planner.replan.session.ReplanSession`
+is the same decision for a live session fed with observations as they come.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from planner.replan.events import (
     ReplanEvent,
     SimulationConfig,
 )
+from planner.replan.published import InsideZoneError, ZoneFeed, publish_each, zone_reason
 from planner.replan.step import Conflict, ReplanReason, Situation, find_conflict, fix_conflict
 
 __all__ = ["simulate"]
@@ -200,45 +202,70 @@ def _imminent(conflict: Conflict, now_s: float, dt_s: float) -> bool:
 
 
 def simulate(
-    problem: PlanningProblem, true_tracks: Sequence[Track], sim: SimulationConfig
+    problem: PlanningProblem,
+    true_tracks: Sequence[Track],
+    sim: SimulationConfig,
+    zones: ZoneFeed | None = None,
 ) -> Iterator[Event]:
     """Fly ``problem`` among ``true_tracks``; yields the events of the closed loop.
 
     ``problem.moving_obstacles`` is ignored: what the vehicle knows comes from observing
     ``true_tracks`` as ``sim.observe`` says. At a level the tracks whose band does not reach
     the flight's heights are left out, observed and measured alike
-    (:func:`planner.moving.bands.tracks_met`).
+    (:func:`planner.moving.bands.tracks_met`). ``zones`` are published at their times
+    (:mod:`planner.replan.published`): from the step that reaches a zone's time the flight
+    plans on the map with it, and where the rest of its plan meets the zone it replans from
+    where it is (a :class:`ReplanEvent` of cause ``zone_published``); without such a plan it
+    ends ``no_safe_plan``, and within the zone's clearance already ``inside_zone``. The flown
+    path's ``min_clearance_m`` is measured on the map it departed on.
     """
+    feed = zones or ZoneFeed()
+    departure = problem
     true_tracks = tracks_met(true_tracks, problem.uav.altitude)
     flight = _Flight([0.0], [np.asarray(problem.start, dtype=float)])
     predictions = _Predictions()
     plan: PlanResult | None = None
     failure = ""
+    zone_met: str | None = None  # a published zone the plan meets: replan from here
+    published_until = -math.inf
     for step in range(sim.max_steps + 1):
         problem.deadline.check("simulation")
         now = step * sim.dt_s if plan is None else min(step * sim.dt_s, float(plan.times_s[-1]))
         position = flight.hold(now) if plan is None else flight.fly(plan, now)
         if plan is not None and now >= plan.times_s[-1]:
-            yield _done(problem, flight, true_tracks, "reached", step)
+            yield _done(departure, flight, true_tracks, "reached", step)
             return
         if step and sim.progress_every and step % sim.progress_every == 0:
             yield ProgressEvent(step, now, (float(position[0]), float(position[1])))
         began = (time.perf_counter(), time.thread_time())
+        due = feed.due(published_until, now)
+        published_until = now
+        news = publish_each(problem, plan, due, (now, position), feed.rules)
+        if news.inside is not None:
+            flight.timed(began, False)
+            detail = str(InsideZoneError(news.inside, now))
+            yield _done(departure, flight, true_tracks, "inside_zone", step, detail)
+            return
+        problem, zone_met = news.problem, news.met or zone_met
         predictions.observe(true_tracks, now, sim, problem.uav.required_clearance_m)
         assert predictions.pack is not None
         conflict = None
         if plan is not None:
             conflict = predictions.conflict(plan, now, sim.horizon_s)
-            if conflict is None:
+            if conflict is None and zone_met is None:
                 flight.timed(began, False)
                 continue
         situation = Situation(position, now, predictions.pack, sim.horizon_s)
         try:
-            fresh, reason = _fix(problem, plan, conflict, situation, sim)
+            wanted = None if zone_met is not None else conflict  # a zone: a fresh plan
+            fresh, reason = _fix(problem, plan, wanted, situation, sim)
             flight.timed(began, True)
         except NoSafePlanError as error:
             flight.timed(began, True)
             failure = str(error)
+            if zone_met is not None:
+                failure = f"no plan keeps out of the published zone {zone_met!r}: {failure}"
+                break
             waiting = problem.uav.can_hover and now < sim.wait_for_plan_s
             if plan is None and (isinstance(error, BeyondHorizonError) or not waiting):
                 break  # no first plan, and no (more) waiting for one: none that waiting mends
@@ -249,10 +276,12 @@ def simulate(
             yield PlanEvent(fresh)
         else:
             flight.replans += 1
+            if zone_met is not None:
+                reason = zone_reason(reason, zone_met)
             yield ReplanEvent(fresh, reason)
-        plan = fresh
+        plan, zone_met = fresh, None
         predictions.checked_until_s = -math.inf  # a new plan is checked whole
     else:
-        yield _done(problem, flight, true_tracks, "timeout", sim.max_steps)
+        yield _done(departure, flight, true_tracks, "timeout", sim.max_steps)
         return
-    yield _done(problem, flight, true_tracks, "no_safe_plan", step, failure)
+    yield _done(departure, flight, true_tracks, "no_safe_plan", step, failure)

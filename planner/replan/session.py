@@ -3,7 +3,8 @@
 Where :func:`planner.replan.loop.simulate` flies a plan among known true tracks,
 :class:`ReplanSession` keeps the last two observations of each obstacle and the vehicle's
 reported pose, and replans (:mod:`planner.replan.step`) when a conflict lies ahead on the
-predicted tracks or the vehicle has left its plan.
+predicted tracks or the vehicle has left its plan, and when a zone published during the flight
+meets the rest of its plan (:mod:`planner.replan.published`).
 """
 
 from __future__ import annotations
@@ -14,10 +15,12 @@ from dataclasses import replace
 import numpy as np
 
 from planner.core.deadline import Deadline
+from planner.core.types import Obstacle
 from planner.moving.movers import MoverPack
 from planner.moving.tracks import Track
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import ReplanEvent, SimulationConfig
+from planner.replan.published import InsideZoneError, ZoneRules, publish, zone_reason
 from planner.replan.step import Conflict, Situation, find_conflict, fix_conflict
 
 __all__ = ["ReplanSession"]
@@ -31,12 +34,19 @@ class ReplanSession:
     next ones another (a live session gives each step its own); each :meth:`observe` or
     :meth:`update_uav` returns a :class:`ReplanEvent` when the plan changed, else ``None``.
     Observations of one obstacle must come in increasing time; only the last two are kept (the
-    prediction needs no more).
+    prediction needs no more). :meth:`publish_zone` adds a published zone to the session's map,
+    read by ``zones`` (the flight's zone terms and the maker of its maps).
     """
 
-    def __init__(self, problem: PlanningProblem, sim: SimulationConfig | None = None) -> None:
+    def __init__(
+        self,
+        problem: PlanningProblem,
+        sim: SimulationConfig | None = None,
+        zones: ZoneRules | None = None,
+    ) -> None:
         self.problem = problem
         self.sim = sim or SimulationConfig()
+        self.zones = zones or ZoneRules()
         self.time_s = 0.0
         self.position = np.asarray(problem.start, dtype=float)
         self._samples: dict[str, list[tuple[float, tuple[float, float]]]] = {}
@@ -77,6 +87,29 @@ class ReplanSession:
         if off_by_m > self.sim.dt_s * self.problem.uav.speed_mps:
             return self._replan(None, self._packed())
         return self._check()
+
+    def publish_zone(self, t_s: float, zone: Obstacle) -> ReplanEvent | None:
+        """Take a no-fly zone published at ``t_s``; replans if the rest of the plan meets it.
+
+        A ``t_s`` past the last reported pose moves the session's time there, the vehicle where
+        its plan has it then. From then on every plan is made on the map with the zone (if it
+        concerns the flight: :func:`planner.replan.published.publish`). Raises
+        :class:`~planner.replan.published.InsideZoneError` (the zone not taken, the plan kept)
+        when the vehicle is within its clearance where the plan meets it, and the planner's
+        errors of the map's build or of the replan (the zone then taken, the plan kept).
+        """
+        if t_s > self.time_s:
+            self.time_s = float(t_s)
+            self.position = self.plan.path.position_at(self.time_s)
+        now = (self.time_s, self.position)
+        news = publish(self.problem, self.plan, zone, now, self.zones)
+        if news.inside:
+            raise InsideZoneError(zone.id, self.time_s)
+        self.problem = news.problem
+        if not news.meets:
+            return None
+        event = self._replan(None, self._packed())
+        return ReplanEvent(event.plan, zone_reason(event.reason, zone.id))
 
     def _packed(self) -> MoverPack:
         """The predicted tracks it can meet, packed (once per decision)."""

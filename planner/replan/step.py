@@ -48,7 +48,10 @@ class Conflict:
 class ReplanReason:
     """Why a plan changed and how: ``method`` is ``"apf_detour"`` or ``"replan"``.
 
-    ``obstacle_id`` is ``None`` (and the conflict fields NaN) when the vehicle left its plan.
+    ``cause`` is ``"conflict"`` (a predicted loss of separation from ``obstacle_id``),
+    ``"off_plan"`` (the vehicle left its plan: ``obstacle_id`` is ``None`` and the conflict
+    fields NaN) or ``"zone_published"`` (the plan met a zone published during the flight,
+    ``obstacle_id``: :mod:`planner.replan.published`; the conflict fields NaN).
     """
 
     obstacle_id: str | None
@@ -56,6 +59,7 @@ class ReplanReason:
     predicted_distance_m: float
     method: str
     took_ms: float
+    cause: str = "conflict"
 
 
 @dataclass(frozen=True, eq=False)
@@ -212,5 +216,6 @@ def fix_conflict(
         math.nan if conflict is None else conflict.distance_m,
         method,
         took_ms,
+        "conflict" if conflict is not None else "off_plan",
     )
     return fresh, reason
