@@ -54,10 +54,15 @@ def map_on_grid_of(
 ) -> PlanningMap:
     """The map of ``obstacles`` on ``city``'s grid (bounds, cells, pad), sharing its search arrays.
 
+    Those are the arrays of the map ``city`` was itself made from, if it was: a map made from
+    a made map does not keep the one in between alive.
+
     >>> city = build_map([[(2, 2), (4, 2), (4, 4)]], bounds=(0, 0, 10, 10))
     >>> other = map_on_grid_of(city, [], Deadline.never())
     >>> other.grid.shape == city.grid.shape, other.scratch_of is city, len(other.world.obstacles)
     (True, True, 0)
+    >>> map_on_grid_of(other, [], Deadline.never()).scratch_of is city
+    True
     """
     world, resolution = city.world, city.grid.resolution_m
     pad_cells = round((world.bounds.min_x - world.clip_box.min_x) / resolution)
@@ -68,5 +73,5 @@ def map_on_grid_of(
         margin_m=max(pad_cells - 0.5, 0.0) * resolution,  # the same pad of cells as city's
         deadline=deadline,
         keep_search_arrays=city.keeps_search_arrays,
-        scratch_of=city,
+        scratch_of=city.scratch_of or city,  # the first map's: a chain would keep each alive
     )

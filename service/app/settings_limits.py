@@ -40,6 +40,12 @@ class RequestLimits(BaseModel):
     max_track_speed_mps: float = Field(
         150.0, gt=0, description="Fastest a moving obstacle may move, metres per second."
     )
+    max_published_zones: int = Field(
+        100,
+        gt=0,
+        description="Most zones a replanning stream's published_zones may give (a session takes "
+        "them one message at a time).",
+    )
     track_extent_margin_m: float = Field(
         1_000.0,
         ge=0,

@@ -105,6 +105,7 @@ def event_out(
                 predicted_distance_m=_finite_or_none(reason.predicted_distance_m),
                 method=reason.method,
                 took_ms=reason.took_ms,
+                cause=reason.cause,
             ),
         )
     if isinstance(event, ProgressEvent):

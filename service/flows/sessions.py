@@ -6,7 +6,9 @@ None when the plan did not change. Each step that plans (``start``, and every ob
 position) has the planning deadline of one request, given by the route, and ends with the
 session's ``stream_deadline_s`` at the latest. The session's map is held in the map cache
 (:meth:`service.maps.cache.MapCache.hold`) for as long as the session has it, so it counts in
-the cache's budget; :meth:`SessionState.close` gives it back and drops every reference.
+the cache's budget, and so is each map with a zone published during it
+(:class:`service.flows.published_zones.HeldZoneMaps`); :meth:`SessionState.close` gives them
+back and drops every reference.
 """
 
 from __future__ import annotations
@@ -15,11 +17,19 @@ import threading
 from dataclasses import replace
 from typing import Any
 
-from planner import Deadline, PlanningCancelledError, PlanningError, ReplanEvent, ReplanSession
+from planner import (
+    Deadline,
+    PlanningCancelledError,
+    PlanningError,
+    ReplanEvent,
+    ReplanSession,
+    ZoneRules,
+)
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import convert, replan_events
-from service.flows.streaming import problem_of
+from service.flows.published_zones import HeldZoneMaps, zone_in
+from service.flows.streaming import problem_of, terms_of
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapCache, MapEntry
 from service.problems.callers_terms import restate
@@ -31,6 +41,7 @@ from service.schemas.streaming import (
     PositionMessage,
     ReplanData,
     SessionStart,
+    ZoneMessage,
 )
 
 __all__ = ["SessionState", "handle"]
@@ -50,6 +61,7 @@ class SessionState:
         self.tenant = tenant  # the API key's: an inline map is kept for it
         self.entry: MapEntry | None = None
         self.session: ReplanSession | None = None
+        self.zone_maps: HeldZoneMaps | None = None
         self.endpoints: tuple[Point, Point] | None = None
         self.deadline = Deadline.never()
         self.step = Deadline.never()
@@ -78,7 +90,10 @@ class SessionState:
             if self._held is not None:
                 self._cache.release(self._held)
             self._held = None
+            if self.zone_maps is not None:
+                self.zone_maps.release()
             self.entry, self.session, self.endpoints = None, None, None
+            self.zone_maps = None
 
     def close(self) -> None:
         """Stop any work of this session (the client went away) and give its map back."""
@@ -98,12 +113,13 @@ def _start(
     deadline = state.begin_step(step)
     entry = resolve_map(runtime, message.map, message.map_id, state.tenant, deadline)
     entry = state.hold(entry)
+    zone_maps = HeldZoneMaps(runtime.cache, entry)
     try:
-        session = _session(runtime, entry, message, deadline)
+        session = _session(runtime, entry, message, deadline, zone_maps)
     except BaseException:
         state.unhold()
         raise
-    state.entry, state.session = entry, session
+    state.entry, state.session, state.zone_maps = entry, session, zone_maps
     state.endpoints = (message.start, message.goal)
     plan = replan_events.timed_plan(entry, session.plan, replan_events.cruise_of(session.problem))
     data = PlanData(time_s=float(session.plan.times_s[0]), plan=plan)
@@ -111,16 +127,24 @@ def _start(
 
 
 def _session(
-    runtime: Runtime, entry: MapEntry, message: SessionStart, deadline: Deadline
+    runtime: Runtime,
+    entry: MapEntry,
+    message: SessionStart,
+    deadline: Deadline,
+    zone_maps: HeldZoneMaps,
 ) -> ReplanSession:
     """The planner's session of a start message, its first plan made by ``deadline``.
+
+    The maps with the zones published during it are made by ``zone_maps``.
 
     Its errors are said in the caller's terms.
     """
     tracks = tracks_in(entry, message.moving_obstacles, runtime.settings, deadline)
-    problem = problem_of(runtime, entry, message, deadline)
+    terms = terms_of(runtime, message)
+    problem = problem_of(runtime, entry, message, deadline, terms)
+    zones = ZoneRules(terms, zone_maps)
     try:
-        return ReplanSession(replace(problem, moving_obstacles=tracks))
+        return ReplanSession(replace(problem, moving_obstacles=tracks), zones=zones)
     except PlanningError as error:  # the first plan: said in the caller's frame
         raise restate(entry, error, message.start, message.goal) from None
 
@@ -128,12 +152,14 @@ def _session(
 def handle(
     runtime: Runtime,
     state: SessionState,
-    message: SessionStart | ObservationMessage | PositionMessage,
+    message: SessionStart | ObservationMessage | PositionMessage | ZoneMessage,
     step: Deadline,
 ) -> dict[str, Any] | None:
     """Apply one message by ``step`` (the step's deadline, the session's end at the latest).
 
-    The reply (``plan`` or ``replan``), or None if the plan is unchanged.
+    The reply (``plan`` or ``replan``), or None if the plan is unchanged. A ``zone`` is
+    checked against the map (:func:`~service.flows.published_zones.zone_in`) before the session
+    sees it; a bad one is refused and the session goes on.
     """
     if isinstance(message, SessionStart):
         return _start(runtime, state, message, step)
@@ -142,9 +168,14 @@ def handle(
     entry, session = state.entry, state.session
     session.bound_by(state.begin_step(step))
     event: ReplanEvent | None
-    position = convert.to_local(entry, message.position)
+    if isinstance(message, ZoneMessage):
+        zone = zone_in(entry, message.zone, runtime.settings.track_extent_margin_m, "zone")
+    else:
+        position = convert.to_local(entry, message.position)
     try:
-        if isinstance(message, ObservationMessage):
+        if isinstance(message, ZoneMessage):
+            event = session.publish_zone(message.t, zone)
+        elif isinstance(message, ObservationMessage):
             event = session.observe(message.obstacle_id, message.radius_m, message.t, position)
         else:
             event = session.update_uav(message.t, position)

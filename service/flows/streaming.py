@@ -32,18 +32,22 @@ from planner import (
     PlanningProblem,
     SimulationConfig,
     Track,
+    ZoneFeed,
+    ZoneRules,
+    ZoneTerms,
     map_for_flight,
     simulate,
 )
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import convert, replan_events
+from service.flows.published_zones import HeldZoneMaps, published_in
 from service.flows.stream_stops import STOPPED, shutting_down_event, unless_stopping
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
 from service.problems.callers_terms import restate
-from service.problems.errors import OverloadedError
+from service.problems.errors import ServiceError
 from service.schemas import Problem
 from service.schemas.streaming import ReplanStreamRequest, SessionStart
 
@@ -61,7 +65,13 @@ class Flight:
     realtime: bool
     endpoints: tuple[tuple[float, float], tuple[float, float]]  # start and goal as sent
     events: Iterator[object]  # the simulation, started
-    first: tuple[str, BaseModel] | PlanningError | object  # its first event, error, or _END
+    first: tuple[str, BaseModel] | PlanningError | ServiceError | object  # its first event...
+    zone_maps: HeldZoneMaps  # the maps with its published zones, held in the cache until it ends
+
+
+def terms_of(runtime: Runtime, request: ReplanStreamRequest | SessionStart) -> ZoneTerms:
+    """The zone terms of a stream's or session's flight: its departure and authorisations."""
+    return convert.zone_terms(request.departure_at, request.authorizations, runtime.clock.unix_s())
 
 
 def problem_of(
@@ -69,6 +79,7 @@ def problem_of(
     entry: MapEntry,
     request: ReplanStreamRequest | SessionStart,
     deadline: Deadline,
+    terms: ZoneTerms,
 ) -> PlanningProblem:
     """The planner's problem of a stream's or session's request (checked).
 
@@ -77,18 +88,17 @@ def problem_of(
     left out: :mod:`planner.moving.bands`). The map is that of the zones that hold for the
     request's zone terms (:func:`planner.map_for_flight`: one map for the whole closed loop,
     so a zone that holds at some time from departure to the planner's horizon is held
-    throughout). An endpoint's error is said in the caller's frame.
+    throughout; ``terms``: :func:`terms_of`). An endpoint's error is said in the caller's frame.
     """
     endpoints = (request.start, request.goal)
     start, goal = (convert.to_local(entry, point) for point in endpoints)
     config = convert.planner_config(request.planner, runtime.settings.planning_deadline_s)
     config = replace(config, algorithm=Algorithm(request.planner.algorithm))
     altitude = convert.altitude_config(request.uav, entry.has_heights)
-    zones = convert.zone_terms(request.departure_at, request.authorizations, runtime.clock.unix_s())
     try:
         grid = entry.grid_map("replanning streams and sessions", [(start, goal)], deadline)
         return PlanningProblem.checked(
-            map_for_flight(grid, zones, config.time_aware.horizon_s, deadline),
+            map_for_flight(grid, terms, config.time_aware.horizon_s, deadline),
             start,
             goal,
             convert.uav_config(request.uav, altitude),
@@ -105,11 +115,14 @@ def prepare_flight(
     """Resolve the map (an inline one kept for ``tenant``), check the endpoints and tracks.
 
     Raises the errors that become 4xx. ``deadline`` bounds the whole flight
-    (``stream_deadline_s``); cancelling it stops it.
+    (``stream_deadline_s``); cancelling it stops it. Its published zones are checked here, and
+    taken by the simulation at their times (their maps held in the cache: ``zone_maps``).
     """
     entry = resolve_map(runtime, request.map, request.map_id, tenant, deadline)
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings, deadline)
-    problem = problem_of(runtime, entry, request, deadline)
+    zones = published_in(entry, request.published_zones, runtime.settings)
+    terms = terms_of(runtime, request)
+    problem = problem_of(runtime, entry, request, deadline, terms)
     sim = request.simulation
     config = SimulationConfig(
         dt_s=sim.dt_s,
@@ -118,12 +131,15 @@ def prepare_flight(
         max_steps=sim.max_steps,
         progress_every=sim.progress_every,
     )
-    events = simulate(problem, tracks, config)
+    zone_maps = HeldZoneMaps(runtime.cache, entry)
+    events = simulate(problem, tracks, config, ZoneFeed(zones, ZoneRules(terms, zone_maps)))
     endpoints = (request.start, request.goal)
-    flight = Flight(entry, problem, tracks, config, sim.realtime, endpoints, events, _END)
+    flight = Flight(
+        entry, problem, tracks, config, sim.realtime, endpoints, events, _END, zone_maps
+    )
     try:
         first = _pull(runtime, flight, events)
-    except PlanningError as error:  # the stream's first event will say it
+    except (PlanningError, ServiceError) as error:  # the stream's first event will say it
         first = error
     return replace(flight, first=first)
 
@@ -181,6 +197,7 @@ async def flight_events(
                 yield event
     finally:
         flight.problem.deadline.cancel()  # stops a pull still running on its thread
+        flight.zone_maps.release()
 
 
 def _delay(runtime: Runtime, flight: Flight, data: BaseModel, start: list[float]) -> float:
@@ -190,7 +207,7 @@ def _delay(runtime: Runtime, flight: Flight, data: BaseModel, start: list[float]
     return _pace(replan_events.time_of(data), start, runtime.clock.monotonic_s())
 
 
-def _problem_of(flight: Flight, error: PlanningError | OverloadedError) -> Problem:
+def _problem_of(flight: Flight, error: PlanningError | ServiceError) -> Problem:
     """The problem of an error that ends the flight, its places said in the request's frame."""
     if isinstance(error, PlanningError):
         return problem_for(restate(flight.entry, error, *flight.endpoints))
@@ -208,7 +225,7 @@ async def _events(
     item = flight.first
     try:
         while True:
-            if isinstance(item, PlanningError | OverloadedError):
+            if isinstance(item, PlanningError | ServiceError):
                 outcome = "error"
                 problem = _problem_of(flight, item)
                 runtime.metrics.replan_events.labels(event="error").inc()
@@ -241,11 +258,12 @@ async def _events(
 async def _step(runtime: Runtime, flight: Flight) -> object:
     """The flight's next event (or ``_END``, or the error), on a planning thread.
 
-    The error is the planner's, or :class:`OverloadedError` when no thread came free in time.
+    The error is the planner's, :class:`OverloadedError` when no thread came free in time, or
+    ``map_memory_full`` when a published zone's map finds no room in the map cache.
     """
     try:  # each step on a planning thread, shared with every other planning request
         return await runtime.work.run_step(
             flight.problem.deadline, _pull, runtime, flight, flight.events
         )
-    except (PlanningError, OverloadedError) as error:
+    except (PlanningError, ServiceError) as error:
         return error

@@ -9,7 +9,8 @@
     │   ├── TooManyVerticesError
     │   ├── BatchTooLargeError
     │   ├── TooManyTracksError
-    │   └── TooManyTrackSamplesError
+    │   ├── TooManyTrackSamplesError
+    │   └── TooManyPublishedZonesError
     ├── TrackError                 a moving obstacle's track (:mod:`service.problems.track_errors`)
     ├── SessionError               a WebSocket message out of order
     │   ├── SessionNotStartedError an observation or position before 'start'
@@ -17,6 +18,7 @@
     ├── PositionError              a position the map cannot take (named by ``field``)
     │   ├── PositionOutOfRangeError  a lon outside [-180, 180] or a lat outside [-90, 90]
     │   └── PositionOutsideMapError  farther outside the map's extent than the margin
+    ├── InvalidZoneError           a published zone that is no polygon (named by ``field``)
     ├── GeoreferenceNeededError    lon/lat output (GeoJSON, missions) of a local map without origin
     ├── NotOnCityMapError          a feature city maps do not have yet (moving obstacles, streams)
     ├── UnauthorizedError          missing or wrong API key
@@ -127,6 +129,14 @@ class TooManyTracksError(LimitError):
 
 class TooManyTrackSamplesError(LimitError):
     """A track with more samples than ``max_track_samples``."""
+
+
+class TooManyPublishedZonesError(LimitError):
+    """A stream with more published zones than ``max_published_zones``."""
+
+
+class InvalidZoneError(ServiceError):
+    """A zone published during a flight that is not a valid polygon (or its periods are not)."""
 
 
 class SessionError(ServiceError):

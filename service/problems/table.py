@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 from planner import (
     GoalUnreachableError,
+    InsideZoneError,
     InvalidMapError,
     InvalidPointError,
     InvalidTrackError,
@@ -49,6 +50,7 @@ from service.problems.errors import (
     DepartureTooFarError,
     GeoreferenceNeededError,
     IntentConflictError,
+    InvalidZoneError,
     MapMemoryFullError,
     NotOnCityMapError,
     NotReadyError,
@@ -62,6 +64,7 @@ from service.problems.errors import (
     TooManyIntentsError,
     TooManyMapsError,
     TooManyObstaclesError,
+    TooManyPublishedZonesError,
     TooManyRequestsError,
     TooManyTrackSamplesError,
     TooManyTracksError,
@@ -160,6 +163,7 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind("invalid_map", 422, "Invalid map", InvalidMapError, "map"),
     ProblemKind("invalid_track", 422, "Invalid track", InvalidTrackError, "moving_obstacles"),
     ProblemKind("no_safe_plan", 422, "No safe plan", NoSafePlanError),
+    ProblemKind("inside_zone", 422, "Inside a published zone", InsideZoneError),
     ProblemKind("planning_timeout", 422, "Planning deadline exceeded", PlanningTimeoutError),
     ProblemKind("cancelled", 503, "Planning cancelled", PlanningCancelledError, None, 1),
     ProblemKind("planning_failed", 422, "Planning failed", PlanningError),
@@ -172,6 +176,10 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind("not_on_city_map", 422, "Not on city maps yet", NotOnCityMapError),
     ProblemKind("too_many_tracks", 422, "Too many moving obstacles", TooManyTracksError),
     ProblemKind("too_many_track_samples", 422, "Too many track samples", TooManyTrackSamplesError),
+    ProblemKind(
+        "too_many_published_zones", 422, "Too many published zones", TooManyPublishedZonesError
+    ),
+    ProblemKind("invalid_zone", 422, "Invalid published zone", InvalidZoneError),
     ProblemKind(
         "track_times_not_increasing",
         422,

@@ -75,12 +75,14 @@ async def replan_stream(
     """Simulate the flight step by step and stream what happens.
 
     Events (``event:`` name, ``id:`` sequence number from 0, ``data:`` JSON): ``plan`` (the
-    first plan), ``replan`` (each new plan, with the reason), ``progress`` (position and time
-    every ``simulation.progress_every`` steps), then ``done`` (the flown path with times and its
-    metrics) or ``error`` (problem details). ``simulation.realtime`` paces the events at the
-    simulation's clock. Closing the connection stops the simulation. When the service shuts
-    down, the stream ends at once with an ``error`` event of code ``shutting_down`` whose id is
-    that of the last event sent: resume on another replica with it as ``Last-Event-ID``.
+    first plan), ``replan`` (each new plan, with the reason: a predicted conflict, or a no-fly
+    zone of ``published_zones`` that the plan meets from its ``at_s`` on), ``progress``
+    (position and time every ``simulation.progress_every`` steps), then ``done`` (the flown path
+    with times and its metrics) or ``error`` (problem details). ``simulation.realtime`` paces
+    the events at the simulation's clock. Closing the connection stops the simulation. When the
+    service shuts down, the stream ends at once with an ``error`` event of code
+    ``shutting_down`` whose id is that of the last event sent: resume on another replica with it
+    as ``Last-Event-ID``.
     """
     resume_after = int(last_event_id) if last_event_id is not None else None
     async for event in streaming.flight_events(runtime, flight, resume_after):

@@ -4,21 +4,23 @@ The client opens with ``{"type": "start", ...}`` (the problem: map or map_id, st
 planner, moving_obstacles known so far, the zone terms departure_at and authorizations) and is
 answered with ``{"type": "plan", ...}``. Then it
 sends ``{"type": "observation", "obstacle_id", "radius_m", "t", "position"}`` and
-``{"type": "position", "t", "position"}`` as they come; whenever the plan changes the server
+``{"type": "position", "t", "position"}`` as they come, and
+``{"type": "zone", "t", "zone"}`` when an authority publishes a no-fly zone (the zone as a local
+map's obstacles are given, on a GeoJSON map in lon/lat); whenever the plan changes the server
 sends ``{"type": "replan", "time_s", "plan", "reason"}``. ``{"type": "ping"}`` is answered with
 ``{"type": "pong"}``. A malformed or unplannable message is answered with
 ``{"type": "error", "problem": {...}}`` and the session stays open; a malformed one gets the
 problem an HTTP body of the same text gets (same codes, details and field paths).
 
-Every planning step (``start``, ``observation``, ``position``) takes a place in the service's
-planning queue for as long as it runs and runs on a planning thread, like an HTTP plan, within
-the planning deadline of one HTTP plan (``planning_deadline_s`` from its admission, the session's
-``stream_deadline_s`` from its start at the latest): a step that finds the queue full, or no
-thread by its deadline, is answered ``{"type": "error", "problem": {"code": "overloaded"}}``, one
-that runs out of time ``{"type": "error", "problem": {"code": "planning_timeout"}}``, and the
-session stays open (send it again later). A message of 64 KiB or more (a start with long
-tracks) is validated on the planning thread within that deadline, not on the event loop.
-``ping`` takes no place.
+Every planning step (``start``, ``observation``, ``position``, ``zone``) takes a place in the
+service's planning queue for as long as it runs and runs on a planning thread, like an HTTP
+plan, within the planning deadline of one HTTP plan (``planning_deadline_s`` from its admission,
+the session's ``stream_deadline_s`` from its start at the latest): a step that finds the queue
+full, or no thread by its deadline, is answered ``{"type": "error", "problem": {"code":
+"overloaded"}}``, one that runs out of time ``{"type": "error", "problem": {"code":
+"planning_timeout"}}``, and the session stays open (send it again later). A message of 64 KiB or
+more (a start with long tracks) is validated on the planning thread within that deadline, not on
+the event loop. ``ping`` takes no place.
 
 Close codes (fatal conditions): 4401 missing or wrong API key; 4408 no message for
 ``ws_idle_timeout_s``; 1009 a message larger than ``max_body_bytes``; 1013 (try again later)
@@ -52,6 +54,7 @@ from service.schemas.streaming import (
     PingMessage,
     PositionMessage,
     SessionStart,
+    ZoneMessage,
 )
 
 __all__ = [
@@ -75,7 +78,7 @@ _KEY_PREFIX = "key."
 router = APIRouter(prefix="/v1", tags=["replan"])
 
 ClientMessage = Annotated[
-    SessionStart | ObservationMessage | PositionMessage | PingMessage,
+    SessionStart | ObservationMessage | PositionMessage | ZoneMessage | PingMessage,
     Field(discriminator="type"),
 ]
 _MESSAGES: TypeAdapter[Any] = TypeAdapter(ClientMessage)
@@ -143,7 +146,7 @@ async def _error(websocket: WebSocket, problem: Problem) -> None:
 def _answer(
     runtime: Runtime,
     state: sessions.SessionState,
-    message: SessionStart | ObservationMessage | PositionMessage,
+    message: SessionStart | ObservationMessage | PositionMessage | ZoneMessage,
     step: Deadline,
 ) -> dict[str, Any] | None:
     """The reply to a message by ``step``, or its error as an error message; on a planning thread.

@@ -62,12 +62,15 @@ from service.schemas.streaming import (
     PlanData,
     PositionMessage,
     ProgressData,
+    PublishedZoneIn,
     ReplanData,
     ReplanReasonOut,
     ReplanStreamRequest,
     SessionStart,
     SimulationSettings,
     TimedPlan,
+    ZoneIn,
+    ZoneMessage,
 )
 from service.schemas.tracks import MovingObstacleIn, SeparationOut, TrackSample
 from service.schemas.tuning import AltitudeSettings, PlannerSettings, PlanUAVSettings, UAVSettings
@@ -117,6 +120,7 @@ __all__ = [
     "PositionMessage",
     "Problem",
     "ProgressData",
+    "PublishedZoneIn",
     "QGCPlanDocument",
     "Readiness",
     "ReplanData",
@@ -131,6 +135,8 @@ __all__ = [
     "TrackSample",
     "UAVSettings",
     "ZoneFileIn",
+    "ZoneIn",
+    "ZoneMessage",
     "AltitudeSettings",
     "PlanUAVSettings",
     "Endpoint",

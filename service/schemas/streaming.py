@@ -3,8 +3,8 @@
 ``POST /v1/replan/stream`` answers ``text/event-stream``; each event has a name (``plan``,
 ``replan``, ``progress``, ``done``, ``error``), an id (its sequence number from 0, for
 ``Last-Event-ID``) and JSON data of the model named after it here. ``WS /v1/replan/ws`` speaks
-JSON messages with a ``type``: the client sends ``start``, ``observation``, ``position`` and
-``ping``; the server sends ``plan``, ``replan``, ``error`` and ``pong``.
+JSON messages with a ``type``: the client sends ``start``, ``observation``, ``position``,
+``zone`` and ``ping``; the server sends ``plan``, ``replan``, ``error`` and ``pong``.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, Field
 
-from service.schemas.common import Flag, Point, StrictModel
-from service.schemas.maps import MapReference
+from service.schemas.common import Coordinate, Flag, Point, StrictModel
+from service.schemas.maps import MapReference, ObstacleIn
 from service.schemas.plan import PlanMetrics, Waypoint, Waypoint3D
 from service.schemas.problems import Problem
 from service.schemas.tracks import MovingObstacleIn, SeparationOut
@@ -30,12 +30,15 @@ __all__ = [
     "PlanData",
     "PositionMessage",
     "ProgressData",
+    "PublishedZoneIn",
     "ReplanData",
     "ReplanReasonOut",
     "ReplanStreamRequest",
     "SessionStart",
     "SimulationSettings",
     "TimedPlan",
+    "ZoneIn",
+    "ZoneMessage",
 ]
 
 Seconds = Annotated[float, Field(strict=True, allow_inf_nan=False)]
@@ -45,7 +48,46 @@ _UAV = (
     "waypoints carry that z, and a mover whose band of heights it cannot meet is left out."
 )
 ReplanMethod = Literal["apf_detour", "replan"]
-FlightStatus = Literal["reached", "no_safe_plan", "timeout"]
+FlightStatus = Literal["reached", "no_safe_plan", "timeout", "inside_zone"]
+ReplanCause = Literal["conflict", "off_plan", "zone_published"]
+_ZONE_AT = (
+    "A no-fly zone an authority publishes during the flight (an accident, a fire), as a local "
+    "map's obstacles are given (on a GeoJSON map its polygon in [lon, lat]; every coordinate "
+    "finite and within the map's extent plus SKYROUTE_TRACK_EXTENT_MARGIN_M). From its time on "
+    "the flight plans on the map with it, if it holds from then to the planner's horizon and "
+    "reaches the flight's cruise; where the rest of the plan meets it the flight replans from "
+    "where the UAV is (reason cause zone_published). A UAV within its clearance there cannot "
+    "plan out: a stream ends with status inside_zone, a session answers the error inside_zone "
+    "and keeps its plan and map."
+)
+
+
+class ZoneIn(ObstacleIn):
+    """A published no-fly zone: a local map's obstacle of kind no_fly, with its id."""
+
+    id: str = Field(
+        min_length=1, max_length=200, description="Name of the zone.", examples=["fire-1"]
+    )
+    kind: Literal["no_fly"] = Field(
+        "no_fly", description="Always no_fly: a published zone is hard.", examples=["no_fly"]
+    )
+    polygon: list[tuple[Coordinate, Coordinate]] = Field(
+        min_length=3,
+        max_length=10_000,
+        description="Exterior ring in the map's frame: [[x, y], ...] metres on a local map, "
+        "[[lon, lat], ...] on a GeoJSON map; the closing point may be left out.",
+        examples=[[[40, 40], [60, 40], [60, 60], [40, 60]]],
+    )
+    holes: list[
+        Annotated[list[tuple[Coordinate, Coordinate]], Field(min_length=3, max_length=10_000)]
+    ] = Field(default_factory=list, max_length=100, description="Interior rings, as the polygon.")
+
+
+class PublishedZoneIn(StrictModel):
+    """A zone of a stream's published_zones: when it is published, and the zone."""
+
+    at_s: Seconds = Field(ge=0, description="When it is published, seconds from departure.")
+    zone: ZoneIn = Field(description=_ZONE_AT)
 
 
 class SimulationSettings(StrictModel):
@@ -95,6 +137,12 @@ class ReplanStreamRequest(MapReference):
     )
     departure_at: DepartureAt = None
     authorizations: Authorizations = Field(default_factory=list)
+    published_zones: list[PublishedZoneIn] = Field(
+        default_factory=list,
+        max_length=1_000,
+        description="No-fly zones published during the flight, each taken at its at_s (at "
+        "most SKYROUTE_MAX_PUBLISHED_ZONES).",
+    )
 
 
 class TimedPlan(BaseModel):
@@ -115,6 +163,11 @@ class ReplanReasonOut(BaseModel):
     predicted_distance_m: float | None = Field(description="The predicted separation then, metres.")
     method: str = Field(description="apf_detour (a local detour) or replan (a fresh plan).")
     took_ms: float = Field(description="Time the replanning step took, milliseconds.")
+    cause: ReplanCause = Field(
+        description="Why: conflict (a predicted loss of separation from obstacle_id), off_plan "
+        "(the UAV left its plan) or zone_published (the plan met the zone obstacle_id, "
+        "published during the flight).",
+    )
 
 
 class PlanData(BaseModel):
@@ -162,7 +215,8 @@ class DoneData(BaseModel):
 
     status: FlightStatus = Field(
         description="reached, no_safe_plan (no plan keeps the separation from a conflict that "
-        "is imminent) or timeout (the step limit)."
+        "is imminent, or out of a published zone the plan meets), timeout (the step limit) or "
+        "inside_zone (a zone was published where the UAV is: no plan leaves it)."
     )
     detail: str | None = Field(None, description="Why the flight ended so, if not reached.")
     waypoints: list[Waypoint3D] | list[Waypoint] = Field(
@@ -217,6 +271,14 @@ class PositionMessage(StrictModel):
     type: Literal["position"]
     t: Seconds = Field(description="Seconds from departure.")
     position: Point
+
+
+class ZoneMessage(StrictModel):
+    """Client message ``zone``: a no-fly zone published now (answered as an observation is)."""
+
+    type: Literal["zone"]
+    t: Seconds = Field(description="When it is published, seconds from departure.")
+    zone: ZoneIn = Field(description=_ZONE_AT)
 
 
 class PingMessage(StrictModel):
