@@ -37,11 +37,18 @@ def stream_body(
     *,
     moving_obstacles: Sequence[Mapping[str, Any]] = (),
     simulation: Mapping[str, Any] | None = None,
+    published_zones: Sequence[Mapping[str, Any]] = (),
     **options: Any,
 ) -> dict[str, Any]:
-    """The body of ``POST /v1/replan/stream``: a plan request, the true tracks, the simulation."""
+    """The body of ``POST /v1/replan/stream``: a plan request, the true tracks, the simulation.
+
+    ``published_zones`` are ``{"at_s": ..., "zone": {...}}``: no-fly zones the flight is told
+    of at their times.
+    """
     body = plan_body(start, goal, PlanOptions(**options))
     body["moving_obstacles"] = [dict(track) for track in moving_obstacles]
+    if published_zones:
+        body["published_zones"] = [dict(published) for published in published_zones]
     if simulation:
         body["simulation"] = dict(simulation)
     return body

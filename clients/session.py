@@ -51,6 +51,10 @@ def _position(t_s: float, position: Point) -> str:
     return json.dumps({"type": "position", "t": float(t_s), "position": [*map(float, position)]})
 
 
+def _zone(t_s: float, zone: Mapping[str, Any]) -> str:
+    return json.dumps({"type": "zone", "t": float(t_s), "zone": dict(zone)})
+
+
 def _first_plan(event: StreamEvent) -> TimedPlan:
     if isinstance(event, ErrorEvent):
         raise error_for_problem(event.problem)
@@ -107,6 +111,10 @@ class ReplanSession:
     def update_position(self, t_s: float, position: Point) -> None:
         """The UAV is at ``position`` at ``t_s``."""
         self._socket.send(_position(t_s, position))
+
+    def publish_zone(self, t_s: float, zone: Mapping[str, Any]) -> None:
+        """A no-fly zone published at ``t_s`` (a map's zone: ``id``, ``polygon``, ...)."""
+        self._socket.send(_zone(t_s, zone))
 
     def sync(self, timeout_s: float = 60.0) -> list[StreamEvent]:
         """Every answer so far: the events before the ``pong`` of a ``ping`` sent now."""
@@ -170,6 +178,10 @@ class AsyncReplanSession:
     async def update_position(self, t_s: float, position: Point) -> None:
         """The UAV is at ``position`` at ``t_s``."""
         await self._socket.send(_position(t_s, position))
+
+    async def publish_zone(self, t_s: float, zone: Mapping[str, Any]) -> None:
+        """A no-fly zone published at ``t_s`` (a map's zone: ``id``, ``polygon``, ...)."""
+        await self._socket.send(_zone(t_s, zone))
 
     async def sync(self) -> list[StreamEvent]:
         """Every answer so far: the events before the ``pong`` of a ``ping`` sent now."""

@@ -17,6 +17,9 @@ import shapely
 from httpx_sse import connect_sse
 from websockets.sync.client import connect
 
+from clients import SkyrouteClient
+from clients.events import ReplanEvent
+
 OPEN_MAP = {"bounds": [0, 0, 200, 100], "resolution_m": 1.0, "obstacles": []}
 START, GOAL = [10.0, 50.0], [190.0, 50.0]
 ACROSS = [[100.0, 20.0], [106.0, 20.0], [106.0, 80.0], [100.0, 80.0]]  # ahead of the UAV at 5 s
@@ -109,3 +112,16 @@ def test_a_hostile_zone_is_refused_naming_the_field_and_the_session_goes_on(
         ws.send(json.dumps({"type": "zone", "t": 2.0, "zone": _zone(across)}))
         assert [reply["type"] for reply in _replies_until_pong(ws)] == ["replan"]
     assert process.poll() is None  # the server lives on
+
+
+def test_the_python_client_publishes_a_zone_on_a_stream_and_in_a_session(server):
+    published = [{"at_s": 5.0, "zone": _zone()}]
+    with SkyrouteClient(server, timeout=120) as client:
+        events = list(client.replan_stream(START, GOAL, map=OPEN_MAP, published_zones=published))
+        replans = [e for e in events if isinstance(e, ReplanEvent)]
+        assert [round(e.time_s, 3) for e in replans] == [5.0]
+        with client.replan_session(START, GOAL, map=OPEN_MAP) as session:
+            session.publish_zone(5.0, _zone())
+            (replan,) = session.sync()
+    path = shapely.LineString(replan.plan.points)
+    assert path.distance(shapely.Polygon(ACROSS)) >= CLEARANCE_M - 1e-6
