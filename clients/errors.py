@@ -67,6 +67,7 @@ __all__ = [
     "GoalOutOfBoundsError",
     "GoalUnreachableError",
     "IntentConflictError",
+    "InsideZoneError",
     "InternalError",
     "InvalidGoalError",
     "InvalidMapError",
@@ -75,6 +76,7 @@ __all__ = [
     "InvalidStateTransitionError",
     "InvalidTrackError",
     "InvalidVolumeError",
+    "InvalidZoneError",
     "LimitError",
     "MalformedJsonError",
     "MapMemoryFullError",
@@ -110,6 +112,7 @@ __all__ = [
     "TooManyIntentsError",
     "TooManyMapsError",
     "TooManyObstaclesError",
+    "TooManyPublishedZonesError",
     "TooManyRequestsError",
     "TooManyTrackSamplesError",
     "TooManyTracksError",
@@ -259,6 +262,7 @@ DepartureTooFarError = _problem("departure_too_far", LimitError)
 InvalidVolumeError = _problem("invalid_volume", InvalidRequestError)
 TooManyMapsError = _problem("too_many_maps", LimitError)
 TooManyIntentsError = _problem("too_many_intents", LimitError)
+TooManyPublishedZonesError = _problem("too_many_published_zones", LimitError)
 GoalUnreachableError = _problem("goal_unreachable", UnplannableError)
 InvalidMapError = _problem("invalid_map", UnplannableError)
 InvalidTrackError = _problem("invalid_track", UnplannableError)
@@ -276,6 +280,8 @@ TrackRadiusNotPositiveError = _problem("track_radius_not_positive", UnplannableE
 TrackNotFiniteError = _problem("track_not_finite", UnplannableError)
 TrackOutsideMapError = _problem("track_outside_map", UnplannableError)
 DuplicateTrackIdError = _problem("duplicate_track_id", UnplannableError)
+InvalidZoneError = _problem("invalid_zone", UnplannableError)
+InsideZoneError = _problem("inside_zone", UnplannableError)
 NotReadyError = _problem("not_ready", ServiceUnavailableError)
 OverloadedError = _problem("overloaded", ServiceUnavailableError)
 ShuttingDownError = _problem("shutting_down", ServiceUnavailableError)
