@@ -33,6 +33,7 @@ __all__ = [
     "load_footprints",
     "load_movingai",
     "movingai_maps",
+    "required_data_root",
 ]
 
 HAMBURG_DATASETS = {
@@ -61,6 +62,14 @@ class MovingAIMap:
     name: str
     free: np.ndarray
     scenarios: list[Scenario]
+
+
+def required_data_root() -> Path:
+    """The shared data folder for a bench command, else its exit with the reason."""
+    root = data_root()
+    if root is None:
+        raise SystemExit("no shared benchmark data (../shared/benchmarks)")
+    return root
 
 
 def movingai_maps(root: Path, size: int) -> list[Path]:

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import shapely
 
-from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
+from bench.common.datasets import HAMBURG_DATASETS, load_footprints, required_data_root
 from bench.common.markdown import num, table
 from bench.common.timing import median, median_ratio, timed
 from bench.scenarios.hamburg_pairs import sample_pairs
@@ -196,9 +196,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--pairs", type=int, default=120, help="candidate pairs sampled")
     args = parser.parse_args(argv)
-    root = data_root()
-    if root is None:
-        raise SystemExit("no shared benchmark data (../shared/benchmarks)")
+    root = required_data_root()
     headers = [
         "set",
         "features",

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import shapely
 
-from bench.common.datasets import data_root, load_footprints
+from bench.common.datasets import load_footprints, required_data_root
 from bench.common.markdown import num, table
 from bench.common.timing import median, median_ratio
 from bench.scenarios.hamburg_pairs import sample_pairs
@@ -108,9 +108,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--pairs", type=int, default=80, help="candidate pairs sampled")
     args = parser.parse_args(argv)
-    root = data_root()
-    if root is None:
-        raise SystemExit("no shared benchmark data (../shared/benchmarks)")
+    root = required_data_root()
     headers = [
         "weight",
         "pairs",

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 from fastapi.testclient import TestClient
 
-from bench.common.datasets import data_root, load_footprints
+from bench.common.datasets import load_footprints, required_data_root
 from bench.scenarios.hamburg_pairs import sample_pairs
 from bench.suites.fleet import crossing_missions
 from planner import UAVConfig, build_map
@@ -263,9 +263,7 @@ def main() -> None:
         "--updates", action="store_true", help="send each solo plan as a PUT of a held intent"
     )
     args = parser.parse_args()
-    root = data_root()
-    if root is None:
-        raise SystemExit("no shared benchmark data (../shared/benchmarks)")
+    root = required_data_root()
     print(_report(run(root, fleet=args.fleet, missions=args.missions, updates=args.updates)))
 
 

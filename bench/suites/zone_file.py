@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 import shapely
 
-from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
+from bench.common.datasets import HAMBURG_DATASETS, load_footprints, required_data_root
 from bench.common.markdown import num, table
 from bench.common.timing import median, median_ratio
 from bench.scenarios.hamburg_pairs import sample_pairs
@@ -217,9 +217,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--pairs", type=int, default=80, help="candidate pairs sampled")
     args = parser.parse_args(argv)
-    root = data_root()
-    if root is None:
-        raise SystemExit("no shared benchmark data (../shared/benchmarks)")
+    root = required_data_root()
     setting = _setting(root)
     pairs = sample_pairs(
         setting["plain"], args.pairs, 19, required_m=UAV.required_clearance_m, open_space=False
