@@ -18,19 +18,20 @@ from redis.client import Pipeline
 
 from service.store.base import MapClaim
 from service.store.redis_keys import RedisKeys
+from service.store.redis_scripts import StoredScript
 from service.store.redis_transactions import optimistic
 
 __all__ = ["RedisMaps"]
 
 _MAX_ATTEMPTS = 50  # optimistic retries of one claim or removal
 
-_TOUCH_LUA = """
+_TOUCH = StoredScript("""
 if redis.call('EXISTS', KEYS[1]) == 1 then
   redis.call('ZADD', KEYS[2], 'GT', ARGV[1], ARGV[2])
   return 1
 end
 return 0
-"""
+""")
 
 
 class RedisMaps:
@@ -60,7 +61,7 @@ class RedisMaps:
     def touch(self, map_id: str, now_s: float) -> bool:
         """Mark the map used (never earlier than before); whether it is kept."""
         keys = (self._keys.map(map_id), self._keys.used)
-        return bool(self._redis.eval(_TOUCH_LUA, len(keys), *keys, repr(now_s), map_id))
+        return bool(_TOUCH.run(self._redis, keys, (repr(now_s), map_id)))
 
     def expire(self, used_before_s: float, now_s: float) -> list[str]:
         """Remove every map idle since before ``used_before_s``; their ids."""

@@ -32,12 +32,7 @@ from service.store.base import (
 )
 from service.store.change_entries import Write, decode_change, encode_change
 from service.store.redis_keys import START_TIERS_S, RedisKeys
-from service.store.redis_scripts import (
-    COMMIT_LUA,
-    DROP_EXPIRED_LUA,
-    LOG_LUA,
-    RECORDS_LUA,
-)
+from service.store.redis_scripts import COMMIT, DROP_EXPIRED_LUA, LOG_LUA, RECORDS
 
 __all__ = ["Commit", "MapIntents", "Selection"]
 
@@ -148,7 +143,7 @@ class MapIntents:
             keys.change_seq(m),
             *keys.starts(m),
         )
-        flat = cast(list[Any], client.eval(RECORDS_LUA, len(names), *names, *selection.arguments()))
+        flat = cast(list[Any], RECORDS.run(client, names, selection.arguments()))
         records = [_record(flat[i : i + _FIELDS]) for i in range(1, len(flat), _FIELDS)]
         return int(flat[0]), sorted(records, key=lambda record: record.intent_id)
 
@@ -176,7 +171,7 @@ class MapIntents:
         fields: list[Any] = [seen, repr(now_s), RETAINED_CHANGES, bound, len(candidates)]
         for candidate in candidates:
             fields += self._commit_fields(candidate, owners, now_s)
-        flat = cast(list[Any], client.eval(COMMIT_LUA, len(names), *names, *fields))
+        flat = cast(list[Any], COMMIT.run(client, names, fields))
         if flat[0] == b"done":
             return Commit(True, int(flat[1]))
         if flat[0] == b"owned":

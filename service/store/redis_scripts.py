@@ -7,11 +7,51 @@ neighbours it reads only the start tiers' departures that can overlap the candid
 extent when the tiers do not hold every intent (records written by an older version).
 :data:`COMMIT_LUA` inserts an accept's candidates, with their log entries, unless an intent
 that may meet one was written since the caller checked (or the owners' bound would pass).
+
+A script called on its own is :class:`StoredScript`: sent by its SHA1 (EVALSHA), and whole
+(EVAL, which also caches it on the server) only when the server does not hold it (NOSCRIPT: a
+restarted or flushed server). Scripts queued in a MULTI are sent whole: a NOSCRIPT there
+could not be retried inside the transaction.
 """
 
 from __future__ import annotations
 
-__all__ = ["COMMIT_LUA", "DROP_EXPIRED_LUA", "LOG_LUA", "RECORDS_LUA"]
+import hashlib
+from collections.abc import Sequence
+from typing import Any
+
+import redis
+from redis.client import Pipeline
+
+__all__ = [
+    "COMMIT",
+    "COMMIT_LUA",
+    "DROP_EXPIRED_LUA",
+    "LOG_LUA",
+    "RECORDS",
+    "RECORDS_LUA",
+    "StoredScript",
+]
+
+
+class StoredScript:
+    """A Lua script run by its SHA1, sent whole only when the server lacks it.
+
+    >>> StoredScript("return 1").sha
+    'e0e1f9fabfc9d4800c877a703b823ac0578ff8db'
+    """
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+        self.sha = hashlib.sha1(text.encode()).hexdigest()
+
+    def run(self, client: redis.Redis | Pipeline, keys: Sequence[str], args: Sequence[Any]) -> Any:
+        """EVALSHA on ``client`` (a client, or a pipeline not in MULTI); EVAL after NOSCRIPT."""
+        try:
+            return client.evalsha(self.sha, len(keys), *keys, *args)
+        except redis.exceptions.NoScriptError:
+            return client.eval(self.text, len(keys), *keys, *args)
+
 
 RECORDS_LUA = """
 -- KEYS: expiry, documents, extents, owners, ovns, change counter, start tiers...
@@ -172,3 +212,6 @@ end
 return {'done', seq + count}
 """
 )
+
+RECORDS = StoredScript(RECORDS_LUA)
+COMMIT = StoredScript(COMMIT_LUA)
