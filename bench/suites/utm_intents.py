@@ -158,6 +158,7 @@ def _load_row(store: str, share: float, active: int, checks: list[Check], wall_s
         refused=sum(c.status == 409 for c in checks),
         suggested=sum(c.suggested for c in checks),
         other=_others([c.status for c in checks]),
+        sender_late_ms=tuple(1e3 * c.sender_late_s for c in checks),
     )
 
 

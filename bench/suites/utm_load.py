@@ -8,7 +8,9 @@ flights that meet none of them: each is accepted, and sending it again is refuse
 :func:`send_load` sends checks at a fixed offered rate from a pool of sender threads,
 each with a kept-alive connection to every replica (check ``i`` goes to replica ``i % n``), and
 times each from the moment it was due (so a server that falls behind pays for the queue: no
-coordinated omission); with no rate, the senders send back to back (closed loop).
+coordinated omission); with no rate, the senders send back to back (closed loop). Each check
+also records how late its own sender wrote it (:attr:`Check.sender_late_s`): a generator that
+cannot keep its schedule on a loaded machine shows it there, apart from the server's queue.
 :func:`post_at_once` releases many posts together on fresh connections.
 """
 
@@ -143,6 +145,10 @@ class Check:
     """One intent check: its kind, replica, status, the id it was given, its latency.
 
     ``suggested``: a 409 that carried a suggestion (a refusal may come without one, busy).
+    ``sender_late_s``: how long after the later of its due time and the moment a free sender
+    took it its request was written (the load generator's own lateness: a sender that woke
+    late, or waited for a core or the GIL); the time it waited for a free sender is the
+    client's queue, counted in ``latency_s`` and not here.
     """
 
     index: int
@@ -153,6 +159,7 @@ class Check:
     latency_s: float
     done_s: float  # perf_counter when its answer was read
     suggested: bool = False
+    sender_late_s: float = 0.0
 
 
 def _connection(server: Server) -> http.client.HTTPConnection:
@@ -207,10 +214,12 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
         try:
             while (item := due.get()) is not None:
                 index, due_s = item
+                taken_s = time.perf_counter()
                 if plan.rate_per_s is None:
-                    due_s = time.perf_counter()
+                    due_s = taken_s
                 else:
-                    time.sleep(max(0.0, due_s - time.perf_counter()))
+                    time.sleep(max(0.0, due_s - taken_s))
+                late_s = time.perf_counter() - max(due_s, taken_s)
                 status, data = sender.post(index % len(replicas), plan.bodies[index])
                 done = time.perf_counter()
                 intent_id = (data or {}).get("intent_id") if status == 201 else None
@@ -224,6 +233,7 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
                     done - due_s,
                     done,
                     suggested,
+                    late_s,
                 )
                 with lock:
                     checks.append(check)

@@ -1,8 +1,10 @@
 """The rows of ``python -m bench.suites.utm_intents``: a load run's and a race's, as tables.
 
 The load table gives each run's rate, latencies and answers against the target (at least
-200 checks/s with a p99 of at most 100 ms); the race table each store's conflicting creations
-at once and the audit of what was kept (nothing lost, no phantom, no conflicting pair).
+200 checks/s with a p99 of at most 100 ms), and how late the load generator itself sent (its
+p99: a generator starved of the cores says so there, the verdict still counts every check);
+the race table each store's conflicting creations at once and the audit of what was kept
+(nothing lost, no phantom, no conflicting pair).
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ class LoadRow:
     refused: int
     suggested: int  # refusals that carried a suggestion
     other: str  # the other statuses and their counts, e.g. "503 x 3" (0: no answer)
+    sender_late_ms: tuple[float, ...] = ()  # each check's lateness of its own sender
 
     @property
     def rate_per_s(self) -> float:
@@ -62,7 +65,7 @@ class RaceRow:
 
 _LOAD_HEADERS = (
     "store | sent again | active before | checks | checks/s | p50 ms | p90 ms | p99 ms | 201"
-    " | 409 | of which suggested | other | >= 200/s, p99 <= 100 ms"
+    " | 409 | of which suggested | other | sender late p99 ms | >= 200/s, p99 <= 100 ms"
 ).split(" | ")
 _RACE_HEADERS = (
     "store | race posted | 201 | 409 | other | listed | lost | phantoms"
@@ -97,6 +100,7 @@ def load_line(row: LoadRow) -> list[str]:
         str(row.refused),
         str(row.suggested),
         row.other,
+        num(percentile(row.sender_late_ms, 99), 1) if row.sender_late_ms else "-",
         verdict(met),
     ]
 

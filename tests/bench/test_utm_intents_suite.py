@@ -42,3 +42,14 @@ def test_the_audit_counts_pairs_whose_motions_conflict():
         1,
         1,
     )  # later never overlaps in time
+
+
+def test_a_load_row_says_how_late_the_generator_itself_sent():
+    from bench.suites.utm_rows import LoadRow, load_line
+
+    late = tuple(float(k) for k in range(100))  # 0..99 ms: its p99 is 98.01
+    row = LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-", late)
+    line = load_line(row)
+    assert line[-2] == "98.0"
+    assert line[-1] == "met"  # the verdict counts the checks, not the generator
+    assert load_line(LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-"))[-2] == "-"
