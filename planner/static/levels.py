@@ -3,16 +3,16 @@
 A plan at a level flies its horizontal path on the obstacles that reach the level
 (:mod:`planner.problem.levels`) and climbs and descends at its ends
 (:mod:`planner.static.profile`). Which level: the preferred cruise first; then the levels where
-the obstacles near the plans made so far change (just over a roof, just under a zone's floor)
-and the band's bottom, cheapest climb first. A level is left out when its climb and descent
-with the straight line between the ends already cost more than the best plan so far, when its
-obstacles are those of a level already planned with more besides and no cheaper climb, or when
-at most ``LevelConfig.max_levels`` levels have been planned; a level of the same obstacles as
-one planned reuses that level's path. The cost of a plan is its horizontal flight time (its
-weighted length, soft zones priced, over the speed) plus its climbing time weighed by
-``climb_weight`` plus its descending time. A level whose plan fails
-(its vertical leg passes too close, or no path) is passed over; where every level fails, the
-preferred level's error is raised.
+the obstacles near the plans made so far change (just over a roof, just under a zone's floor;
+soft zones of some weight too, just under or over them) and the band's bottom, cheapest climb
+first. A level is left out when its climb and descent with the straight line between the ends
+already cost more than the best plan so far, when its obstacles are those of a level already
+planned with more besides and no cheaper climb, or when at most ``LevelConfig.max_levels``
+levels have been planned; a level of the same obstacles as one planned reuses that level's path.
+The cost of a plan is its horizontal flight time (its weighted length, soft zones priced, over
+the speed) plus its climbing time weighed by ``climb_weight`` plus its descending time. A level
+whose plan fails (its vertical leg passes too close, or no path) is passed over; where every
+level fails, the preferred level's error is raised.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ import shapely
 from planner.core.config import AltitudeConfig, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import PlanningCancelledError, PlanningError, PlanningTimeoutError
-from planner.core.types import PlanResult
+from planner.core.types import Obstacle, PlanResult
 from planner.geometry.world import World
 from planner.problem.levels import Endpoint3, leg_check, level_map, read_endpoint
 from planner.problem.maps import PlanningMap
@@ -207,8 +207,11 @@ def _levels_near(search: _Search, path: np.ndarray, cruise: float) -> set[float]
     if search.request.holding is not None:  # the zones that do not hold change no level
         near = near[search.request.holding[near]]
     clearance = altitude.vertical_clearance_m
-    over = world.tops_m[near] + clearance
-    under = np.array([_just_under(float(base), clearance) for base in world.bases_m[near]])
+    soft = _soft_near(world, path, search.request.config.levels.near_m, search.request.holding)
+    tops = np.concatenate([world.tops_m[near], [zone.top_m for zone in soft]])
+    bases = np.concatenate([world.bases_m[near], [zone.base_m for zone in soft]])
+    over = tops + clearance
+    under = np.array([_just_under(float(base), clearance) for base in bases])
     found = np.concatenate([over, under, [altitude.min_m]])
     inside = np.isfinite(found) & (found >= altitude.min_m) & (found <= altitude.max_m)
     return {float(level) for level in found[inside] if level != cruise}
@@ -220,6 +223,26 @@ def _near(world: World, points: np.ndarray, near_m: float) -> np.ndarray:
         return np.zeros(0, dtype=int)
     line = shapely.LineString(points) if len(points) > 1 else shapely.Point(points[0])
     return np.asarray(world.tree.query(line, predicate="dwithin", distance=near_m), dtype=int)
+
+
+def _soft_near(
+    world: World, points: np.ndarray, near_m: float, holding: np.ndarray | None
+) -> list[Obstacle]:
+    """The soft zones of some weight within ``near_m`` of a path that hold for the flight.
+
+    Their floors and ceilings are levels too: just under or over one, a flight pays nothing.
+    """
+    if not world.soft_zones or len(points) == 0:
+        return []
+    line = shapely.LineString(points) if len(points) > 1 else shapely.Point(points[0])
+    first = len(world.obstacles)  # a mask over the members: the obstacles, then the soft zones
+    return [
+        zone
+        for k, zone in enumerate(world.soft_zones)
+        if zone.weight > 0
+        and (holding is None or holding[first + k])
+        and shapely.distance(line, zone.geometry) <= near_m
+    ]
 
 
 def _just_under(base_m: float, clearance_m: float) -> float:

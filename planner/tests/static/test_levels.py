@@ -166,3 +166,15 @@ def test_no_more_levels_are_planned_than_the_config_allows():
     chosen = plan(city, START, GOAL, uav=uav)  # more levels: over some sheds, or lower
     assert chosen.level.cruise_m != 30.0
     assert chosen.metrics.flight_time_s < result.metrics.flight_time_s
+
+
+def test_a_costly_soft_zone_below_the_band_top_is_flown_just_over():
+    # a CONDITIONAL zone up to 40 m across the whole map, dear to fly through: at the preferred
+    # 30 m (or the band's bottom, 20 m) the flight pays 50 x 20 m; just over its ceiling (40 m
+    # + the 5 m vertical clearance) it flies straight for nothing, a longer climb
+    zone = Obstacle("park", shapely.box(40, 0, 60, 100), ObstacleKind.SOFT, top_m=40.0, weight=50.0)
+    city = build_map([zone], bounds=BOUNDS)
+    result = plan(city, START, GOAL, uav=_at(AltitudeConfig(min_m=20, max_m=80, cruise_m=30)))
+    assert result.level.cruise_m == 45.0
+    assert result.metrics.length_m == pytest.approx(80.0)
+    assert result.metrics.soft_zone_length_m == 0.0
