@@ -1,16 +1,16 @@
 """A published CONDITIONAL zone over Hamburg: flown through or round it, by its weight.
 
 ``python -m bench.suites.soft_zone_file --pairs 80`` on ``hamburg_1km2`` (the footprints as
-walls: flat plans, ``astar_apf`` defaults): an ED-318 document made here with one CONDITIONAL
-strip from the ground to 120 m, north-south across the middle (120 m wide, 60 % of the map long:
-a way round either end), read by the service's reader with the soft zones' weight ``w``
-(``SKYROUTE_ZONE_CONDITIONAL_WEIGHT``) for each ``w`` in turn. Seeded pairs whose straight line
-crosses the strip. Per weight: the pairs planned; how many plans cross the strip; the median
-length flown inside it (``metrics.soft_zone_length_m``); the medians of the per-pair ratios to
-the plan without the zone of the length and of the weighted length (length plus ``w`` times the
-length inside); and how many plans cost more, weighted, than the plan without the zone would
-cost flown in it (exactly, by shapely): the search weighs the zone on its grid and beside the
-potential field, so this counts where that reading misleads it. Prints Markdown.
+walls: flat plans, ``astar_apf`` defaults or ``--algorithm``): an ED-318 document made here with
+one CONDITIONAL strip from the ground to 120 m, north-south across the middle (120 m wide, 60 %
+of the map long: a way round either end), read by the service's reader with the soft zones'
+weight ``w`` (``SKYROUTE_ZONE_CONDITIONAL_WEIGHT``) for each ``w`` in turn. Seeded pairs whose
+straight line crosses the strip. Per weight: the pairs planned; how many plans cross the strip;
+the median length flown inside it (``metrics.soft_zone_length_m``); the medians of the per-pair
+ratios to the plan without the zone of the length and of the weighted length (length plus ``w``
+times the length inside); and how many plans cost more, weighted, than the plan without the zone
+would cost flown in it (exactly, by shapely): the search weighs the zone on its grid and beside
+the potential field, so this counts where that reading misleads it. Prints Markdown.
 """
 
 from __future__ import annotations
@@ -81,8 +81,8 @@ def _row(weight: float, runs: list, strip: shapely.Geometry) -> list[str]:
     ]
 
 
-def rows(root: Path, pairs: int) -> list[list[str]]:
-    """The table's rows, one per weight."""
+def rows(root: Path, pairs: int, algorithm: str = "astar_apf") -> list[list[str]]:
+    """The table's rows, one per weight, each pair planned by ``algorithm``."""
     footprints = load_footprints(root, "hamburg_1km2")
     strip = _strip(footprints.bounds)
     plain = build_map(footprints.obstacles, bounds=footprints.bounds)
@@ -96,7 +96,12 @@ def rows(root: Path, pairs: int) -> list[list[str]]:
         runs = []
         for start, goal in crossing:
             try:
-                runs.append((plan(zoned, start, goal), plan(plain, start, goal)))
+                runs.append(
+                    (
+                        plan(zoned, start, goal, algorithm=algorithm),
+                        plan(plain, start, goal, algorithm=algorithm),
+                    )
+                )
             except PlanningError:
                 continue
         out.append(_row(weight, [(z, p) for z, p in runs if z.reached and p.reached], strip))
@@ -107,6 +112,7 @@ def main(argv: list[str] | None = None) -> None:
     """Print the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--pairs", type=int, default=80, help="candidate pairs sampled")
+    parser.add_argument("--algorithm", default="astar_apf", help="the planner of every pair")
     args = parser.parse_args(argv)
     root = required_data_root()
     headers = [
@@ -118,7 +124,7 @@ def main(argv: list[str] | None = None) -> None:
         "weighted length zone/none",
         "dearer than the plain path",
     ]
-    print("\n".join(table(headers, rows(root, args.pairs))))
+    print("\n".join(table(headers, rows(root, args.pairs, args.algorithm))))
 
 
 if __name__ == "__main__":

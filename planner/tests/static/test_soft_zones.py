@@ -108,7 +108,7 @@ def test_a_weight_that_is_no_finite_number_from_zero_is_refused(weight: float) -
 def test_a_plan_never_costs_more_in_a_zone_than_flying_straight_through_it(algorithm):
     # a thin strip across an open map at a slant: the straight line crosses it obliquely. The
     # search prices the zone cell by cell and the shortcuts may not raise a stretch's weighted
-    # length, so on their own they keep a path that costs 5.6 % more than the straight line
+    # length, so on their own they keep a path that costs more than the straight line
     strip = shapely.affinity.rotate(
         shapely.box(47.0, -60.0, 53.0, 160.0), 0.3, use_radians=True, origin=(50.0, 50.0)
     ).intersection(shapely.box(0.0, 0.0, 100.0, 100.0))
