@@ -125,16 +125,20 @@ def zone_wait_s(
     ``zones`` whose near area (the zone widened by ``clearance_m``) the rest of the path enters.
     """
     points, times = path.points, path.times_s
+    waits = [
+        i
+        for i in range(len(points) - 1)
+        if times[i + 1] > times[i] and np.array_equal(points[i], points[i + 1])
+    ]
+    near = [near_area(zone.geometry, clearance_m) for zone in zones] if waits else []
     total = 0.0
-    for i in range(len(points) - 1):
-        if times[i + 1] <= times[i] or not np.array_equal(points[i], points[i + 1]):
-            continue
+    for i in waits:
         rest = points[i + 1 :]
         ahead = shapely.LineString(rest) if len(rest) > 1 else shapely.Point(rest[0])
         windows = [
             terms.window_s(period)
-            for zone in zones
-            if near_area(zone.geometry, clearance_m).intersects(ahead)
+            for zone, area in zip(zones, near, strict=True)
+            if area.intersects(ahead)
             for period in zone.active
         ]
         total += _overlap_s((float(times[i]), float(times[i + 1])), windows)
