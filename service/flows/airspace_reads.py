@@ -41,12 +41,17 @@ _RESERVED = "reserved-{}"  # another tenant's intent, by its place in the list's
 
 
 def _positions_m(intent: StoredIntent) -> np.ndarray:
-    """Every local position an intent holds: its path's points, outlines, circle centres."""
+    """The positions that span an intent: its path's points, outlines' box corners, circle centres.
+
+    A rectangle (the map's extent) holds an outline exactly when it holds the outline's box.
+    """
     points = [] if intent.path is None else list(intent.path.points_m)
     for volume in intent.volumes + intent.off_nominal_volumes:
-        points.extend(volume.outline)
         if volume.circle is not None:
             points.append((volume.circle.x, volume.circle.y))
+        else:
+            min_x, min_y, max_x, max_y = volume.box
+            points.extend(((min_x, min_y), (max_x, max_y)))
     return np.asarray(points, dtype=float).reshape(-1, 2)
 
 

@@ -17,12 +17,12 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
 
-from service.utm import Circle, Volume, primed
+from service.utm import Circle, Volume, prime
 
 __all__ = [
     "UnreadableIntentError",
@@ -63,22 +63,27 @@ def numbers_of(values: object, what: str) -> tuple[float, ...]:
 
 def points_of(values: object, what: str) -> tuple[tuple[float, float], ...]:
     """A non-empty list of ``[x, y]``, read all at once."""
+    return tuple(map(tuple, _points_array(values, what).tolist()))
+
+
+def _points_array(values: object, what: str) -> np.ndarray:
+    """A non-empty list of ``[x, y]`` as an N x 2 array (the checks run in C: ``map``)."""
     if (
         not isinstance(values, list)
         or not values
-        or not all(isinstance(value, list) and len(value) == 2 for value in values)
+        or set(map(type, values)) != {list}
+        or set(map(len, values)) != {2}
     ):
         raise UnreadableIntentError(f"{what} is not a list of [x, y]")
-    flat = [number for value in values for number in value]
-    return tuple((x, y) for x, y in _finite(values, flat, what).tolist())
+    return _finite(values, itertools.chain.from_iterable(values), what)
 
 
-def _finite(values: list[Any], flat: list[Any], what: str) -> np.ndarray:
+def _finite(values: list[Any], flat: Iterable[Any], what: str) -> np.ndarray:
     """``values`` (a list, or a list of equal lists, whose items are ``flat``) as one array.
 
     Every item must be a finite int or float.
     """
-    if not {type(number) for number in flat} <= _NUMBER_TYPES:
+    if not set(map(type, flat)) <= _NUMBER_TYPES:
         raise UnreadableIntentError(f"{what} is not a finite number")
     try:
         numbers = np.array(values, dtype=float)
@@ -121,17 +126,17 @@ def _shape_of(item: dict[str, Any], what: str) -> Circle | None:
     return Circle(x, y, radius)
 
 
-def _outlines_of(items: list[dict[str, Any]], what: str) -> list[tuple[tuple[float, float], ...]]:
-    """Every item's outline (``()`` for a circle), the vertices of all read at once."""
+def _outlines_of(items: list[dict[str, Any]], what: str) -> tuple[list[int], np.ndarray]:
+    """Every item's outline length (0 for a circle) and the vertices of all, read at once."""
     raw = [item.get("outline", []) for item in items]
-    if not all(isinstance(outline, list) for outline in raw):
+    if not set(map(type, raw)) <= {list}:
         raise UnreadableIntentError(f"{what} is not a list of [x, y]")
-    if any(len(outline) < 3 for outline, item in zip(raw, items, strict=True) if "outline" in item):
+    counts = list(map(len, raw))
+    if any(n < 3 for n, item in zip(counts, items, strict=True) if "outline" in item):
         raise UnreadableIntentError(f"{what} has an outline of fewer than 3 vertices")
-    flat = [vertex for outline in raw for vertex in outline]
-    vertices = points_of(flat, what) if flat else ()
-    ends = itertools.accumulate(len(outline) for outline in raw)
-    return [vertices[end - len(outline) : end] for outline, end in zip(raw, ends, strict=True)]
+    flat = list(itertools.chain.from_iterable(raw))
+    vertices = _points_array(flat, what) if flat else np.zeros((0, 2))
+    return counts, vertices
 
 
 def volumes_of(values: object, what: str) -> tuple[Volume, ...]:
@@ -141,16 +146,21 @@ def volumes_of(values: object, what: str) -> tuple[Volume, ...]:
     if not values:
         return ()
     circles = [_shape_of(item, what) for item in values]
-    outlines = _outlines_of(values, what)
+    counts, vertices = _outlines_of(values, what)
+    points = list(map(tuple, vertices.tolist()))
+    ends = list(itertools.accumulate(counts))
     limits = [[item.get(key) for key in _LIMITS] for item in values]
+    bands = _finite(limits, itertools.chain.from_iterable(limits), what).tolist()
     volumes = []
-    for outline, circle, (lower, upper, start, end) in zip(
-        outlines,
-        circles,
-        _finite(limits, [n for row in limits for n in row], what).tolist(),
-        strict=True,
+    for circle, count, end, (lower, upper, start, finish) in zip(
+        circles, counts, ends, bands, strict=True
     ):
-        if lower > upper or start > end:
+        if lower > upper or start > finish:
             raise UnreadableIntentError(f"{what} has a band or a window out of order")
-        volumes.append(Volume(outline, circle, lower, upper, start, end))
-    return tuple(primed(volumes))
+        outline = tuple(points[end - count : end])
+        volumes.append(Volume(outline, circle, lower, upper, start, finish))
+    polygons = [v for v in volumes if v.circle is None]
+    if polygons:  # their shapes and boxes from the vertices read, in one call
+        owners = np.repeat(np.arange(len(polygons)), [len(v.outline) for v in polygons])
+        prime(polygons, vertices, owners)
+    return tuple(volumes)

@@ -34,6 +34,7 @@ __all__ = [
     "Volume",
     "VolumeLimitError",
     "VolumeSettings",
+    "prime",
     "primed",
     "shape_of",
     "volumes_of_path",
@@ -235,7 +236,7 @@ def _volumes_of(
         )
     if outlines:
         owners = np.repeat(np.arange(len(outlines)), [len(vertices) for vertices in outlines])
-        _prime(volumes, np.concatenate(outlines), owners)
+        prime(volumes, np.concatenate(outlines), owners)
     return tuple(volumes)
 
 
@@ -265,11 +266,11 @@ def primed(volumes: Sequence[Volume]) -> Sequence[Volume]:
     if cold:
         vertices = np.array([point for v in cold for point in v.outline], dtype=float)
         owners = np.repeat(np.arange(len(cold)), [len(v.outline) for v in cold])
-        _prime(cold, vertices, owners)
+        prime(cold, vertices, owners)
     return volumes
 
 
-def _prime(
+def prime(
     volumes: Sequence[Volume], vertices: npt.NDArray[np.float64], owners: npt.NDArray[np.intp]
 ) -> None:
     """Store each volume's shape and box, from its vertices (unclosed rows of ``vertices``)."""
