@@ -34,7 +34,7 @@ from planner.problem.zones import holding as holding_zones
 from planner.search.astar import astar_search
 from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.static.hybrid import plan_astar_apf
-from planner.static.levels import LevelRequest, plan_at_levels
+from planner.static.levels import LevelPlanner, LevelRequest, plan_at_levels
 from planner.static.soft_choice import cheaper_of_soft
 from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 
@@ -188,7 +188,8 @@ class _Call:
             request = LevelRequest(
                 self.city, self.start, self.goal, uav, self.config, self.deadline, holding
             )
-            result = plan_at_levels(request, lambda problem: plan_problem(problem, self.started))
+            planner = LevelPlanner(_static_route, partial(_measured, started=self.started))
+            result = plan_at_levels(request, planner)
             planning_ms = (time.perf_counter() - self.started) * 1e3  # every level's plan
             return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
         city = self.city if holding is None else subset_map(self.city, holding, self.deadline)
@@ -217,7 +218,7 @@ def plan_problem(problem: PlanningProblem, started: float | None = None) -> Plan
     if not _KERNELS_READY.is_set():
         _warm_up()
     started = time.perf_counter() if started is None else started
-    config, uav = problem.config, problem.uav
+    config = problem.config
     if problem.time_aware:
         movers = problem.packed_movers()
         if config.algorithm is Algorithm.APF:
@@ -227,7 +228,17 @@ def plan_problem(problem: PlanningProblem, started: float | None = None) -> Plan
             timed = plan_timed(problem, movers)
         planning_ms = (time.perf_counter() - started) * 1e3
         return replace(timed, metrics=replace(timed.metrics, planning_ms=planning_ms))
-    raw: RawPlan = cheaper_of_soft(problem, _PLANNERS[config.algorithm])
+    return _measured(problem, _static_route(problem), started)
+
+
+def _static_route(problem: PlanningProblem) -> RawPlan:
+    """The polyline of ``problem.config.algorithm`` without movers, not yet measured."""
+    return cheaper_of_soft(problem, _PLANNERS[problem.config.algorithm])
+
+
+def _measured(problem: PlanningProblem, raw: RawPlan, started: float) -> PlanResult:
+    """A polyline of ``problem`` measured exactly, ``planning_ms`` counted from ``started``."""
+    config, uav = problem.config, problem.uav
     planning_ms = (time.perf_counter() - started) * 1e3
     problem.deadline.check("measuring")
     facts = SearchFacts(

@@ -14,8 +14,10 @@ from planner.geometry.soft_zones import soft_lengths
 from planner.geometry.world import World
 
 __all__ = [
+    "PathLengths",
     "SearchFacts",
     "measure",
+    "path_lengths",
     "path_length",
     "polyline_length",
     "resample",
@@ -110,6 +112,27 @@ def _clearance_profile(
 
 
 @dataclass(frozen=True)
+class PathLengths:
+    """A polyline's exact length, its length inside soft zones and its weighted length (m)."""
+
+    length_m: float
+    soft_m: float
+    weighted_m: float
+
+
+def path_lengths(world: World, points: np.ndarray) -> PathLengths:
+    """The exact lengths of a polyline in ``world``: the cheap part of :func:`measure`.
+
+    >>> from planner.geometry.world import World
+    >>> path_lengths(World.create([], (0, 0, 10, 10)), np.array([[0.0, 0.0], [3.0, 4.0]]))
+    PathLengths(length_m=5.0, soft_m=0.0, weighted_m=5.0)
+    """
+    length = path_length(points)
+    soft_m, soft_extra_m = soft_lengths(world.soft_zones, points)
+    return PathLengths(length, soft_m, length + soft_extra_m)
+
+
+@dataclass(frozen=True)
 class SearchFacts:
     """What a plan's making cost and did, carried into its metrics.
 
@@ -137,8 +160,8 @@ def measure(
     pieces of at most ``sample_spacing_m``, each at the exact clearance of its middle. The
     length inside the world's soft zones, and the weighted length, are exact (shapely).
     """
-    length = path_length(points)
-    soft_m, soft_extra_m = soft_lengths(world.soft_zones, points)
+    lengths = path_lengths(world, points)
+    length = lengths.length_m
     turns = turn_angles_deg(points)
     mean_clearance = min_clearance = math.inf
     danger_share = 0.0
@@ -163,6 +186,6 @@ def measure(
         detours_tried=facts.detours[0],
         detours_kept=facts.detours[1],
         length_rule=facts.length_rule,
-        soft_zone_length_m=soft_m,
-        weighted_length_m=length + soft_extra_m,
+        soft_zone_length_m=lengths.soft_m,
+        weighted_length_m=lengths.weighted_m,
     )

@@ -28,7 +28,7 @@ from planner.geometry.world import World
 from planner.problem.maps import PlanningMap
 from planner.problem.subsets import subset_map
 
-__all__ = ["Endpoint3", "leg_check", "level_map", "reaching", "read_endpoint"]
+__all__ = ["Endpoint3", "leg_check", "leg_neighbours", "level_map", "reaching", "read_endpoint"]
 
 
 @dataclass(frozen=True)
@@ -109,17 +109,20 @@ def leg_check(
     required_m: float,
     *,
     holding: np.ndarray | None = None,
+    near: np.ndarray | None = None,
 ) -> None:
     """Raise unless every obstacle the endpoint's vertical leg passes keeps ``required_m``.
 
     The leg runs from the endpoint's height to ``cruise_m`` at its position; an endpoint over an
     obstacle is fine where the obstacle's top plus ``clearance_m`` is at most its height.
     ``holding`` (a mask over the world's obstacles, default all) keeps only the zones that hold
-    for the flight.
+    for the flight. ``near`` is :func:`leg_neighbours` of the endpoint (queried if not given:
+    pass it where one endpoint is checked at several levels).
     """
     low, high = min(end.z_m, cruise_m), max(end.z_m, cruise_m)
     point = shapely.Point(end.x, end.y)
-    near = world.tree.query(point, predicate="dwithin", distance=required_m)
+    if near is None:
+        near = leg_neighbours(world, end, required_m)
     reach = reaching(world, low, high, clearance_m)
     if holding is not None:
         reach &= holding
@@ -147,6 +150,12 @@ def leg_check(
         clearance_m=distance,
         required_m=required_m,
     )
+
+
+def leg_neighbours(world: World, end: Endpoint3, required_m: float) -> np.ndarray:
+    """The obstacles within ``required_m`` of an endpoint (indices into the world's)."""
+    point = shapely.Point(end.x, end.y)
+    return np.asarray(world.tree.query(point, predicate="dwithin", distance=required_m))
 
 
 def _extent(obstacle: Obstacle) -> str:

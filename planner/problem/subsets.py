@@ -45,8 +45,12 @@ def subset_map(city: PlanningMap, mask: np.ndarray, deadline: Deadline) -> Plann
     """
     if mask.all():
         return city
-    kept = [o for o, keep in zip(city.world.members, mask, strict=True) if keep]
-    return city.sub_map(subset_key(mask), lambda: map_on_grid_of(city, kept, deadline))
+
+    def make() -> PlanningMap:  # the obstacles are listed only for a map not kept yet
+        kept = [o for o, keep in zip(city.world.members, mask, strict=True) if keep]
+        return map_on_grid_of(city, kept, deadline)
+
+    return city.sub_map(subset_key(mask), make)
 
 
 def map_on_grid_of(

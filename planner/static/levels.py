@@ -23,22 +23,32 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-import shapely
 
 from planner.core.config import AltitudeConfig, PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import PlanningCancelledError, PlanningError, PlanningTimeoutError
-from planner.core.types import Obstacle, PlanResult
-from planner.geometry.world import World
-from planner.problem.levels import Endpoint3, leg_check, level_map, read_endpoint
+from planner.core.types import PlanResult, PlanStatus
+from planner.geometry.metrics import path_lengths
+from planner.problem.levels import Endpoint3, leg_check, leg_neighbours, level_map, read_endpoint
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
+from planner.problem.route import RawPlan
 from planner.problem.subsets import subset_key
+from planner.static.near_levels import levels_near
 from planner.static.profile import LevelEnds, at_level, vertical_cost
 
-__all__ = ["LevelRequest", "plan_at_levels"]
+__all__ = ["LevelPlanner", "LevelRequest", "plan_at_levels"]
 
-PlanOne = Callable[[PlanningProblem], PlanResult]
+
+@dataclass(frozen=True)
+class LevelPlanner:
+    """How a level is planned: its polyline (``route``), and the kept plan's metrics (``measured``).
+
+    Only the plan kept is measured: the choice needs a polyline's weighted length alone.
+    """
+
+    route: Callable[[PlanningProblem], RawPlan]
+    measured: Callable[[PlanningProblem, RawPlan], PlanResult]
 
 
 @dataclass(frozen=True)
@@ -60,11 +70,26 @@ class LevelRequest:
 
 @dataclass
 class _Planned:
-    """A set of obstacles planned: its mask, its horizontal plan (None: failed), cheapest climb."""
+    """A set of obstacles planned: its mask, cheapest climb, problem and polyline (None: failed).
+
+    ``weighted_m`` is the polyline's weighted length; ``near`` the levels near it, once asked.
+    """
 
     mask: np.ndarray
-    result: PlanResult | None
     vertical_s: float
+    problem: PlanningProblem | None = None
+    raw: RawPlan | None = None
+    weighted_m: float = math.inf
+    near: set[float] | None = None
+
+
+@dataclass(frozen=True)
+class _Kept:
+    """A plan kept so far: its cost, its set of obstacles planned and its level."""
+
+    cost: float
+    planned: _Planned
+    cruise_m: float
 
 
 @dataclass
@@ -72,13 +97,15 @@ class _Search:
     """What the choice has seen: plans by set of obstacles, the best plan, the first error."""
 
     request: LevelRequest
-    plan_one: PlanOne
+    planner: LevelPlanner
     ends: tuple[Endpoint3, Endpoint3]
     altitude: AltitudeConfig
     plans: dict[bytes, _Planned] = field(default_factory=dict)
-    best: tuple[float, PlanResult] | None = None
-    fallback: PlanResult | None = None
+    best: _Kept | None = None
+    fallback: _Kept | None = None
     first_error: PlanningError | None = None
+    straight_near: set[float] | None = None
+    leg_near: tuple[np.ndarray, ...] | None = None
 
     @property
     def level_ends(self) -> LevelEnds:
@@ -99,155 +126,128 @@ class _Search:
     def dominated(self, mask: np.ndarray, vertical_s: float) -> bool:
         """Whether a level planned had some of these obstacles only, at no dearer climb."""
         return any(
-            planned.result is not None
-            and planned.result.reached
+            planned.raw is not None
+            and planned.raw.status is PlanStatus.REACHED
             and planned.vertical_s <= vertical_s
             and not np.any(planned.mask & ~mask)
             for planned in self.plans.values()
         )
 
+    def levels_near(self, planned: _Planned | None) -> set[float]:
+        """The levels near a plan's path (the straight line's if none), found once per path."""
+        if planned is None or planned.raw is None:
+            if self.straight_near is None:
+                straight = np.array([end.xy for end in self.ends])
+                self.straight_near = self._levels_near(straight)
+            return self.straight_near
+        if planned.near is None:
+            planned.near = self._levels_near(planned.raw.points)
+        return planned.near
 
-def plan_at_levels(request: LevelRequest, plan_one: PlanOne) -> PlanResult:
+    def _levels_near(self, path: np.ndarray) -> set[float]:
+        request = self.request
+        return levels_near(
+            request.city.world, path, self.altitude, request.config.levels.near_m, request.holding
+        )
+
+    def check_legs(self, cruise_m: float) -> None:
+        """Raise unless both vertical legs to ``cruise_m`` keep the clearance."""
+        request, required = self.request, self.request.uav.required_clearance_m
+        if self.leg_near is None:
+            self.leg_near = tuple(
+                leg_neighbours(request.city.world, end, required) for end in self.ends
+            )
+        for end, near in zip(self.ends, self.leg_near, strict=True):
+            leg_check(
+                request.city.world,
+                end,
+                cruise_m,
+                self.altitude.vertical_clearance_m,
+                required,
+                holding=request.holding,
+                near=near,
+            )
+
+
+def plan_at_levels(request: LevelRequest, planner: LevelPlanner) -> PlanResult:
     """The least costly plan over a handful of levels (module docstring), with its height profile.
 
-    ``plan_one`` plans and measures one checked problem (a level's map and the endpoints).
+    ``planner`` plans one checked problem (a level's map and the endpoints) and measures it.
     """
     altitude = request.uav.altitude or AltitudeConfig()
     ends = (
         read_endpoint(request.start, "start", altitude),
         read_endpoint(request.goal, "goal", altitude),
     )
-    search = _Search(request, plan_one, ends, altitude)
+    search = _Search(request, planner, ends, altitude)
     preferred = altitude.preferred_cruise_m
     queue: list[tuple[float, float]] = [(-math.inf, preferred)]  # the preferred level first
     seen = {preferred}
     while queue and len(search.plans) < request.config.levels.max_levels:
         request.deadline.check("levels")
         _, cruise = heapq.heappop(queue)
-        horizontal = _try_level(search, cruise)
-        if horizontal is not None:
-            path = horizontal.path.points
-        else:  # left out or failed: the levels that change near the straight line
-            path = np.array([end.xy for end in search.ends])
-        for level in _levels_near(search, path, cruise) - seen:
+        planned = _try_level(search, cruise)  # None: left out or failed, the straight line's
+        for level in search.levels_near(planned) - seen:
             seen.add(level)
             heapq.heappush(queue, (search.weighed_vertical_s(level), level))
     return _chosen(search)
 
 
 def _chosen(search: _Search) -> PlanResult:
-    if search.best is not None:
-        return search.best[1]
-    if search.fallback is not None:
-        return search.fallback
-    assert search.first_error is not None  # the preferred level was tried and failed
-    raise search.first_error
+    """The best plan (else the first that stopped short), measured and flown at its level."""
+    kept = search.best or search.fallback
+    if kept is None:
+        assert search.first_error is not None  # the preferred level was tried and failed
+        raise search.first_error
+    problem, raw = kept.planned.problem, kept.planned.raw
+    assert problem is not None and raw is not None  # only plans made are kept
+    return at_level(search.planner.measured(problem, raw), search.level_ends, kept.cruise_m)
 
 
-def _try_level(search: _Search, cruise: float) -> PlanResult | None:
+def _try_level(search: _Search, cruise: float) -> _Planned | None:
     """The horizontal plan at ``cruise`` (planned, or reused), noted; None if left out or failed."""
-    request, clearance = search.request, search.altitude.vertical_clearance_m
+    request = search.request
     vertical_s = search.weighed_vertical_s(cruise)
-    if search.best is not None and search.straight_s + vertical_s >= search.best[0]:
+    if search.best is not None and search.straight_s + vertical_s >= search.best.cost:
         return None
+    clearance = search.altitude.vertical_clearance_m
     city, mask = level_map(request.city, cruise, clearance, request.deadline, request.holding)
     key = subset_key(mask)
     if key not in search.plans and search.dominated(mask, vertical_s):
         return None
     try:
-        for end in search.ends:
-            leg_check(
-                request.city.world,
-                end,
-                cruise,
-                clearance,
-                request.uav.required_clearance_m,
-                holding=request.holding,
-            )
-        horizontal = _horizontal(search, city, mask, key, vertical_s)
+        search.check_legs(cruise)
+        planned = _horizontal(search, city, mask, key, vertical_s)
     except (PlanningTimeoutError, PlanningCancelledError):
         raise
     except PlanningError as error:
         search.first_error = search.first_error or error
         return None
-    if horizontal is None:
+    if planned.raw is None:
         return None
-    flown = at_level(horizontal, search.level_ends, cruise)
-    cost = horizontal.metrics.weighted_length_m / search.request.uav.speed_mps + vertical_s
-    if not flown.reached:
-        search.fallback = search.fallback or flown
-    elif search.best is None or cost < search.best[0]:
-        search.best = (cost, flown)
-    return horizontal
+    kept = _Kept(planned.weighted_m / request.uav.speed_mps + vertical_s, planned, cruise)
+    if planned.raw.status is not PlanStatus.REACHED:
+        search.fallback = search.fallback or kept
+    elif search.best is None or kept.cost < search.best.cost:
+        search.best = kept
+    return planned
 
 
 def _horizontal(
     search: _Search, city: PlanningMap, mask: np.ndarray, key: bytes, vertical_s: float
-) -> PlanResult | None:
+) -> _Planned:
     """The level's horizontal plan: the one of its set of obstacles if planned, else planned."""
     planned = search.plans.get(key)
     if planned is not None:
         planned.vertical_s = min(planned.vertical_s, vertical_s)
-        return planned.result
+        return planned
     request = search.request
-    search.plans[key] = _Planned(mask, None, vertical_s)  # a failure below stays None
+    planned = search.plans[key] = _Planned(mask, vertical_s)  # a failure below leaves no raw
     start, goal = search.ends
     problem = PlanningProblem.checked(
         city, start.xy, goal.xy, request.uav, request.config, request.deadline
     )
-    result = search.plan_one(problem)
-    search.plans[key].result = result
-    return result
-
-
-def _levels_near(search: _Search, path: np.ndarray, cruise: float) -> set[float]:
-    """The levels where the obstacles near a path (N x 2) change, within the band."""
-    world, altitude = search.request.city.world, search.altitude
-    near = _near(world, path, search.request.config.levels.near_m)
-    if search.request.holding is not None:  # the zones that do not hold change no level
-        near = near[search.request.holding[near]]
-    clearance = altitude.vertical_clearance_m
-    soft = _soft_near(world, path, search.request.config.levels.near_m, search.request.holding)
-    tops = np.concatenate([world.tops_m[near], [zone.top_m for zone in soft]])
-    bases = np.concatenate([world.bases_m[near], [zone.base_m for zone in soft]])
-    over = tops + clearance
-    under = np.array([_just_under(float(base), clearance) for base in bases])
-    found = np.concatenate([over, under, [altitude.min_m]])
-    inside = np.isfinite(found) & (found >= altitude.min_m) & (found <= altitude.max_m)
-    return {float(level) for level in found[inside] if level != cruise}
-
-
-def _near(world: World, points: np.ndarray, near_m: float) -> np.ndarray:
-    """The obstacles within ``near_m`` of a path (indices into the world's)."""
-    if not world.obstacles or len(points) == 0:
-        return np.zeros(0, dtype=int)
-    line = shapely.LineString(points) if len(points) > 1 else shapely.Point(points[0])
-    return np.asarray(world.tree.query(line, predicate="dwithin", distance=near_m), dtype=int)
-
-
-def _soft_near(
-    world: World, points: np.ndarray, near_m: float, holding: np.ndarray | None
-) -> list[Obstacle]:
-    """The soft zones of some weight within ``near_m`` of a path that hold for the flight.
-
-    Their floors and ceilings are levels too: just under or over one, a flight pays nothing.
-    """
-    if not world.soft_zones or len(points) == 0:
-        return []
-    line = shapely.LineString(points) if len(points) > 1 else shapely.Point(points[0])
-    first = len(world.obstacles)  # a mask over the members: the obstacles, then the soft zones
-    return [
-        zone
-        for k, zone in enumerate(world.soft_zones)
-        if zone.weight > 0
-        and (holding is None or holding[first + k])
-        and shapely.distance(line, zone.geometry) <= near_m
-    ]
-
-
-def _just_under(base_m: float, clearance_m: float) -> float:
-    """The highest level that flies under an underside: ``level + clearance <= base``."""
-    level = base_m - clearance_m
-    while level + clearance_m > base_m:
-        level = float(np.nextafter(level, -math.inf))
-    return level
+    raw = search.planner.route(problem)
+    planned.problem, planned.raw = problem, raw
+    planned.weighted_m = path_lengths(city.world, raw.points).weighted_m
+    return planned
