@@ -13,8 +13,9 @@ extents). Then the parts of ``POST .../intents`` are timed one by one on ``--rep
 clear flights (each accepted), the median of each part over them, with the service's own
 functions: reading and checking the body, making the volumes, their area x time, the
 document, the store's accept with its conflict check (and within it: decoding the neighbours
-the store read, the exact 4D check), the answer; and what a refusal's suggestion adds before it
-plans (reading the whole airspace). Prints a Markdown table of milliseconds per part.
+the store read as a process that never read them does, the same neighbours from the read
+cache, the exact 4D check), the answer; and what a refusal's suggestion adds before it plans
+(reading the whole airspace). Prints a Markdown table of milliseconds per part.
 """
 
 from __future__ import annotations
@@ -79,11 +80,19 @@ def _seeing(check: Callable[[Sequence[Any]], Any], seen: list[Sequence[Any]]) ->
     return multi
 
 
+def _decoded(records: Sequence[Any], settings: Any) -> list[Any]:
+    """Each record's document decoded as a process that never read it does (no cache)."""
+    from service.flows.intent_documents import decode
+
+    return [decode(record.document, settings) for record in records]
+
+
 def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, float]:
     """Milliseconds per part of a check on ``store`` with ``active`` intents (medians)."""
     from service.flows import airspace, intent_conflicts, intent_making
     from service.flows.airspace_reads import readable_intents
     from service.flows.intent_documents import StoredIntent, record_of
+    from service.flows.utm_wire import volume_settings
     from service.schemas.airspace import IntentRequest
     from service.utm import first_conflict, reserved_area_time
 
@@ -128,6 +137,7 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
             return [first_conflict(candidate.airspace, other.airspace) for _, other in pairs]
 
         store = runtime.store
+        settings = volume_settings(runtime.settings)
         for _ in range(repeats):  # each a new clear flight, accepted: the store grows by these
             body = sky.draw(rng, base, WINDOW_S)
             request = timed("read and check the body", IntentRequest.model_validate, body)
@@ -148,7 +158,10 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
                 multi,
                 now,
             )
-            pairs = timed("  decode the neighbours", readable_intents, runtime, entry, seen[0])
+            timed("  decode the neighbours read the first time", _decoded, seen[0], settings)
+            pairs = timed(
+                "  the neighbours again (read cache)", readable_intents, runtime, entry, seen[0]
+            )
             timed("  exact 4D check of the neighbours", met, candidate, pairs)
             walls.setdefault("neighbours read (count)", []).append(float(len(seen[0])))
             answer = timed(

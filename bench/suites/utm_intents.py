@@ -76,6 +76,10 @@ __all__ = [
 DATASET = "hamburg_1km2"
 _SEED_SENDERS = 4
 _LEAD_S = 2 * 3600.0  # the first departure after the start: longer than a run takes
+OFFERED_RATE_PER_S = 1.1 * TARGET_RATE_PER_S
+"""The default offered rate: above the target's, since checks/s counts from the first check's
+due time to the last answer (N checks offered at r per s take (N - 1) / r plus the last one's
+latency), so at exactly 200/s offered it stays below 200 however fast every check is answered."""
 _ENV = {"SKYROUTE_MAX_INTENTS_PER_TENANT": "100000"}  # one tenant holds the whole airspace
 
 
@@ -224,7 +228,7 @@ def _parse(argv: Sequence[str] | None) -> tuple[list[str], Options]:
     parser.add_argument("--active", type=int, default=1000, help="intents seeded first")
     parser.add_argument("--checks", type=int, default=200, help="checks per timed run")
     parser.add_argument(
-        "--rate", type=float, default=TARGET_RATE_PER_S, help="offered per s (0: back to back)"
+        "--rate", type=float, default=OFFERED_RATE_PER_S, help="offered per s (0: back to back)"
     )
     parser.add_argument("--senders", type=int, default=16, help="sender threads")
     parser.add_argument("--mixes", default="0.5,0", help="each run's share sent again (409)")
