@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import itertools
+import math
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -19,6 +20,7 @@ import shapely
 from planner.city.coarse import CoarseLevel, coarse_level
 from planner.city.config import CityConfig
 from planner.city.tiles import SubmapCache
+from planner.core.config import CorridorConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import InvalidMapError
 from planner.core.types import Bounds, Obstacle
@@ -48,6 +50,18 @@ class CityMap:
     # the coarse levels without some zones (planner.city.zone_sets), by the zones left out
     coarse_sets: dict[frozenset[int], CoarseLevel] = field(default_factory=dict, repr=False)
     ruled: tuple[int, ...] = ()  # the obstacles with periods or an authorisation (zones)
+
+    @property
+    def tile_m(self) -> float:
+        """The windows' lattice: ``config.tile_m`` rounded up to whole corridor blocks.
+
+        A window's corridor search groups its cells in blocks of
+        :attr:`~planner.core.config.CorridorConfig.block_cells` from its corner; with corners a
+        whole number of blocks from the city's, a window's blocks fall where a map of the whole
+        city (or of a district at its corner) has them, so the window plans as that map does.
+        """
+        block_m = CorridorConfig().block_cells * self.resolution_m
+        return block_m * max(1, math.ceil(self.config.tile_m / block_m - 1e-9))
 
     @property
     def nbytes(self) -> int:

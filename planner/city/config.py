@@ -13,7 +13,8 @@ class CityConfig:
 
     The coarse level has at most ``coarse_cells`` cells of at least ``min_coarse_m``. A fine
     window covers a stretch of the coarse route widened by ``band_m`` on every side, its edges
-    on a lattice of ``tile_m`` (so nearby requests build the same windows), and holds at most
+    on a lattice of ``tile_m`` (so nearby requests build the same windows; rounded up to whole
+    corridor blocks, :attr:`planner.city.citymap.CityMap.tile_m`), and holds at most
     ``max_window_cells`` fine cells; where a window holds no path it is widened, each time
     doubling its band, at most ``widenings`` times. Built windows are kept, least recently
     used first out, within ``cache_bytes``.

@@ -56,7 +56,7 @@ def plan_city(
         route,
         city.bounds,
         band_m=settings.band_m,
-        tile_m=settings.tile_m,
+        tile_m=city.tile_m,
         resolution_m=city.resolution_m,
         max_cells=settings.max_window_cells // 2,
     )
@@ -129,7 +129,7 @@ def _plan_window(city: CityMap, leg: Leg, request: Request) -> tuple[PlanResult,
         bounds = leg.bounds
         if widening:
             wide = window_around(
-                leg.route, city.bounds, band_m=band * 2**widening, tile_m=city.config.tile_m
+                leg.route, city.bounds, band_m=band * 2**widening, tile_m=city.tile_m
             )
             bounds = _union(bounds, wide)
             if not city.windows.holds(bounds, city.resolution_m):
@@ -166,7 +166,7 @@ def window_for(
     routes = [np.vstack([s, city.coarse.route(s, g, deadline), g]) for s, g in checked]
     settings = city.config
     bounds = window_around(
-        np.vstack(routes), city.bounds, band_m=settings.band_m, tile_m=settings.tile_m
+        np.vstack(routes), city.bounds, band_m=settings.band_m, tile_m=city.tile_m
     )
     cells = (bounds.width_m / city.resolution_m) * (bounds.height_m / city.resolution_m)
     if cells > settings.max_window_cells:
