@@ -41,7 +41,10 @@ def as_bounds(bounds: Bounds | Sequence[float]) -> Bounds:
 
 
 def clip_obstacles(obstacles: Sequence[Obstacle], box: Bounds) -> tuple[tuple[Obstacle, ...], bool]:
-    """The obstacles cut to ``box`` (those wholly outside dropped); the flag says if any was cut.
+    """The checked obstacles cut to ``box`` (those wholly outside dropped); the flag: any was cut.
+
+    An obstacle wholly inside the box is kept as it is (the same object): only those that
+    reach past it are cut and made again.
 
     >>> far = Obstacle("wall", shapely.box(-1e6, 2, 1e6, 3))
     >>> clipped, cut = clip_obstacles([far], Bounds(0, 0, 10, 10))
@@ -64,7 +67,10 @@ def clip_obstacles(obstacles: Sequence[Obstacle], box: Bounds) -> tuple[tuple[Ob
     cut = geometries.copy()
     cut[~inside] = shapely.intersection(geometries[~inside], window)
     kept = []
-    for obstacle, geometry in zip(obstacles, cut, strict=True):
+    for obstacle, geometry, whole in zip(obstacles, cut, inside, strict=True):
+        if whole:  # a checked obstacle inside the box is kept as it is
+            kept.append(obstacle)
+            continue
         polygonal = [
             part
             for part in shapely.get_parts(geometry)
