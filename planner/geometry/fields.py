@@ -39,11 +39,10 @@ def clearance_field(raster: Raster, grid: Grid, refine_below_m: float = 4.0) -> 
     if not blocked.any():
         return np.full(blocked.shape, np.inf, dtype=np.float32)
     res = grid.resolution_m
-    field = np.sqrt(_squared_distance_cells(blocked)) * res - res * math.sqrt(0.5)
     # A refined cell's nearest blocked centre is within refine_below_m / res + half a diagonal
     # (cells), and an edge passes within half a diagonal of that centre: this reach finds it.
     reach_cells = refine_below_m / res + 1.5
-    best_sq = np.where(blocked | (field >= refine_below_m), -1.0, np.inf)
+    field, best_sq = _grid_bounds(blocked, res, res * math.sqrt(0.5), refine_below_m)
     best_edge = np.full(blocked.shape, -1, dtype=np.int32)
     edges = raster.edges
     _nearest_edges(best_sq, best_edge, *edges.segments, reach_cells)
@@ -52,28 +51,44 @@ def clearance_field(raster: Raster, grid: Grid, refine_below_m: float = 4.0) -> 
 
 
 @numba.njit(**KERNEL)
+def _grid_bounds(blocked, res, half_diagonal_m, refine_below_m):
+    """The grid's bound (m) of each cell, and ``best_sq``: inf where to refine, else -1.
+
+    The bound is the distance between the cell's centre and the nearest blocked centre (an
+    exact Euclidean distance transform) less half a cell diagonal; a cell is refined when it is
+    free and its bound is below ``refine_below_m``.
+    """
+    squared = _squared_distance_cells(blocked)
+    rows, cols = blocked.shape
+    field = np.empty((rows, cols))
+    best_sq = np.empty((rows, cols))
+    for r in range(rows):
+        for c in range(cols):
+            bound = math.sqrt(squared[r, c]) * res - half_diagonal_m
+            field[r, c] = bound
+            best_sq[r, c] = -1.0 if blocked[r, c] or bound >= refine_below_m else np.inf
+    return field, best_sq
+
+
+@numba.njit(**KERNEL)
 def _squared_distance_cells(blocked):
     """Squared distance (cells) from each centre to the nearest blocked centre (exact EDT).
 
-    Felzenszwalb and Huttenlocher's two passes: along each column, then the lower envelope of
-    parabolas along each row; about ten operations per cell.
+    Felzenszwalb and Huttenlocher's two passes: along each column (integer steps, down then
+    up), then the lower envelope of parabolas along each row; about ten operations per cell.
     """
     rows, cols = blocked.shape
+    far = rows + cols + 1  # farther (cells) than any blocked centre along a column
+    column = np.empty((rows, cols), dtype=np.int32)
+    for c in range(cols):
+        column[0, c] = 0 if blocked[0, c] else far
+    for r in range(1, rows):  # row by row (memory order)
+        for c in range(cols):
+            column[r, c] = 0 if blocked[r, c] else min(column[r - 1, c] + 1, far)
+    for r in range(rows - 2, -1, -1):
+        for c in range(cols):
+            column[r, c] = min(column[r, c], column[r + 1, c] + 1)
     big = float(rows + cols) ** 2 + 1.0
-    column = np.empty((rows, cols))
-    last = np.full(cols, -1, dtype=np.int64)
-    for r in range(rows):  # row by row (memory order), one "last blocked row" per column
-        for c in range(cols):
-            if blocked[r, c]:
-                last[c] = r
-            column[r, c] = r - last[c] if last[c] >= 0 else np.inf
-    last[:] = -1
-    for r in range(rows - 1, -1, -1):
-        for c in range(cols):
-            if blocked[r, c]:
-                last[c] = r
-            if last[c] >= 0:
-                column[r, c] = min(column[r, c], last[c] - r)
     out = np.empty((rows, cols))
     sites = np.empty(cols, dtype=np.int64)
     starts = np.empty(cols + 1)
@@ -81,14 +96,15 @@ def _squared_distance_cells(blocked):
     for r in range(rows):
         for c in range(cols):
             g = column[r, c]
-            heights[c] = g * g if g < np.inf else big
+            heights[c] = float(g) * g if g < far else big
         count = 0
         sites[0] = 0
         starts[0], starts[1] = -np.inf, np.inf
         for q in range(1, cols):
+            lifted = heights[q] + q * q
             while True:
                 p = sites[count]
-                s = ((heights[q] + q * q) - (heights[p] + p * p)) / (2.0 * (q - p))
+                s = (lifted - (heights[p] + p * p)) / (2.0 * (q - p))
                 if s <= starts[count] and count > 0:
                     count -= 1
                     continue
