@@ -98,6 +98,7 @@ class CityMap:
             resolution=self.resolution_m,
             deadline=deadline,
             keep_search_arrays=False,
+            checked=True,  # as build_city checked them
         )
 
 

@@ -8,13 +8,14 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterable, Sequence
+from typing import cast
 
 import numpy as np
 
 from planner.core.config import APFConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import MapTooComplexError
-from planner.core.types import Bounds
+from planner.core.types import Bounds, Obstacle
 from planner.geometry.fields import clearance_field
 from planner.geometry.grid import Grid
 from planner.geometry.obstacles import ObstacleLike, as_obstacles
@@ -39,6 +40,7 @@ def build_map(
     deadline: Deadline | None = None,
     keep_search_arrays: bool = True,
     scratch_of: PlanningMap | None = None,
+    checked: bool = False,
 ) -> PlanningMap:
     """Validate the obstacles, cut them to the map, rasterise them and compute the clearance field.
 
@@ -47,8 +49,10 @@ def build_map(
     grid's cells plus the cells the cut edges cross. ``max_cells`` bounds the grid and
     ``max_edge_cells`` those crossings (:class:`MapTooComplexError`), both checked before the
     work they bound; ``deadline`` is checked between the stages. ``keep_search_arrays`` and
-    ``scratch_of``: see :class:`PlanningMap`. Soft zones (``ObstacleKind.SOFT``) are no obstacles:
-    they are left out of the clearance and rasterised into ``soft_weights``.
+    ``scratch_of``: see :class:`PlanningMap`. ``checked`` says that the obstacles are
+    :class:`Obstacle` values :func:`as_obstacles` returned (a city's): they are not checked
+    again. Soft zones (``ObstacleKind.SOFT``) are no obstacles: they are left out of the
+    clearance and rasterised into ``soft_weights``.
 
     >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
     >>> city.grid.shape
@@ -73,7 +77,8 @@ def build_map(
         checked_bounds.max_x + margin,
         checked_bounds.max_y + margin,
     )
-    kept, clipped = clip_obstacles(as_obstacles(obstacles), box)
+    given = cast(tuple[Obstacle, ...], tuple(obstacles)) if checked else as_obstacles(obstacles)
+    kept, clipped = clip_obstacles(given, box)
     deadline.check("map build")
     geometries = [o.geometry for o in kept if not o.is_soft]
     edges = polygon_edges(padded, geometries)
