@@ -26,7 +26,7 @@ from planner.core.errors import InvalidMapError
 from planner.core.types import Bounds, Obstacle
 from planner.geometry.obstacles import ObstacleLike, as_obstacles
 from planner.geometry.world import as_bounds
-from planner.problem.map_build import DEFAULT_MARGIN_M, build_map
+from planner.problem.map_build import DEFAULT_MARGIN_M, CheckedObstacles, build_map
 from planner.problem.maps import PlanningMap
 
 __all__ = ["CityMap", "build_city"]
@@ -93,12 +93,11 @@ class CityMap:
         hits = np.sort(self.tree.query(near, predicate="intersects"))
         obstacles = [self.obstacles[i] for i in hits if int(i) not in left_out]
         return build_map(
-            obstacles,
+            CheckedObstacles(tuple(obstacles)),  # as build_city checked them
             bounds=box,
             resolution=self.resolution_m,
             deadline=deadline,
             keep_search_arrays=False,
-            checked=True,  # as build_city checked them
         )
 
 

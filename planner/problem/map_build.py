@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterable, Sequence
-from typing import cast
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,9 +24,19 @@ from planner.geometry.soft_zones import soft_weights
 from planner.geometry.world import World, as_bounds, clip_obstacles
 from planner.problem.maps import PlanningMap
 
-__all__ = ["DEFAULT_MARGIN_M", "build_map"]
+__all__ = ["DEFAULT_MARGIN_M", "CheckedObstacles", "build_map"]
 
 DEFAULT_MARGIN_M = APFConfig().danger_distance_m
+
+
+@dataclass(frozen=True)
+class CheckedObstacles:
+    """Obstacles that :func:`as_obstacles` returned (a city's): taken as they are, unchecked."""
+
+    items: tuple[Obstacle, ...]
+
+    def __iter__(self) -> Iterator[Obstacle]:
+        return iter(self.items)
 
 
 def build_map(
@@ -40,7 +50,6 @@ def build_map(
     deadline: Deadline | None = None,
     keep_search_arrays: bool = True,
     scratch_of: PlanningMap | None = None,
-    checked: bool = False,
 ) -> PlanningMap:
     """Validate the obstacles, cut them to the map, rasterise them and compute the clearance field.
 
@@ -49,8 +58,7 @@ def build_map(
     grid's cells plus the cells the cut edges cross. ``max_cells`` bounds the grid and
     ``max_edge_cells`` those crossings (:class:`MapTooComplexError`), both checked before the
     work they bound; ``deadline`` is checked between the stages. ``keep_search_arrays`` and
-    ``scratch_of``: see :class:`PlanningMap`. ``checked`` says that the obstacles are
-    :class:`Obstacle` values :func:`as_obstacles` returned (a city's): they are not checked
+    ``scratch_of``: see :class:`PlanningMap`. :class:`CheckedObstacles` are not checked
     again. Soft zones (``ObstacleKind.SOFT``) are no obstacles: they are left out of the
     clearance and rasterised into ``soft_weights``.
 
@@ -77,7 +85,7 @@ def build_map(
         checked_bounds.max_x + margin,
         checked_bounds.max_y + margin,
     )
-    given = cast(tuple[Obstacle, ...], tuple(obstacles)) if checked else as_obstacles(obstacles)
+    given = obstacles.items if isinstance(obstacles, CheckedObstacles) else as_obstacles(obstacles)
     kept, clipped = clip_obstacles(given, box)
     deadline.check("map build")
     geometries = [o.geometry for o in kept if not o.is_soft]
