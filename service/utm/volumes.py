@@ -19,8 +19,7 @@ ground, times in UNIX seconds.
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
-from functools import cached_property
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -56,7 +55,7 @@ class Circle:
     radius_m: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Volume:
     """One 4D volume: an outline (a polygon or a circle), a height band and a time window.
 
@@ -71,6 +70,12 @@ class Volume:
     upper_m: float
     start_s: float
     end_s: float
+    # made once, on first use or by :func:`prime` (slots, not a __dict__: the collector scans
+    # one object fewer per volume kept)
+    _box: tuple[float, float, float, float] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
+    _shape: shapely.Geometry | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if bool(self.outline) == (self.circle is not None):
@@ -83,9 +88,15 @@ class Volume:
         """The polygon's vertices (F3548 counts them against OiMaxVertices); a circle is 1."""
         return 1 if self.circle is not None else len(self.outline)
 
-    @cached_property
+    @property
     def box(self) -> tuple[float, float, float, float]:
         """The outline's (min_x, min_y, max_x, max_y), worked out once."""
+        if self._box is None:
+            object.__setattr__(self, "_box", self._bounding_box())
+        assert self._box is not None
+        return self._box
+
+    def _bounding_box(self) -> tuple[float, float, float, float]:
         if self.circle is not None:
             x, y, r = self.circle.x, self.circle.y, self.circle.radius_m
             return (x - r, y - r, x + r, y + r)
@@ -93,9 +104,14 @@ class Volume:
         ys = [y for _, y in self.outline]
         return (min(xs), min(ys), max(xs), max(ys))
 
-    @cached_property
+    @property
     def shape(self) -> shapely.Geometry:
         """The outline as a shapely polygon (a circle: a fine polygon within it), made once."""
+        if self._shape is None:
+            object.__setattr__(self, "_shape", self._made_shape())
+        return self._shape
+
+    def _made_shape(self) -> shapely.Geometry:
         if self.circle is not None:
             centre = shapely.Point(self.circle.x, self.circle.y)
             return centre.buffer(self.circle.radius_m, quad_segs=CIRCLE_QUAD_SEGMENTS)
@@ -262,7 +278,7 @@ def primed(volumes: Sequence[Volume]) -> Sequence[Volume]:
 
     A shape made one at a time costs shapely's constructor each (about 60 us).
     """
-    cold = [v for v in volumes if v.circle is None and "shape" not in v.__dict__]
+    cold = [v for v in volumes if v.circle is None and v._shape is None]
     if cold:
         vertices = np.array([point for v in cold for point in v.outline], dtype=float)
         owners = np.repeat(np.arange(len(cold)), [len(v.outline) for v in cold])
@@ -279,8 +295,8 @@ def prime(
     lows = np.minimum.reduceat(vertices, starts).tolist()
     highs = np.maximum.reduceat(vertices, starts).tolist()
     for volume, shape, low, high in zip(volumes, shapes, lows, highs, strict=True):
-        volume.__dict__["shape"] = shape  # the cached properties' own slots
-        volume.__dict__["box"] = (low[0], low[1], high[0], high[1])
+        object.__setattr__(volume, "_shape", shape)
+        object.__setattr__(volume, "_box", (low[0], low[1], high[0], high[1]))
 
 
 def shape_of(volume: Volume) -> shapely.Geometry:
