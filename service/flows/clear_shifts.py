@@ -8,7 +8,6 @@ clears every intent that could refuse it.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
 
 from service.flows.intent_documents import StoredIntent
 from service.utm import Volume, first_conflict
@@ -26,7 +25,7 @@ def refusers_of(intents: Sequence[StoredIntent], priority: int) -> tuple[StoredI
 
 
 def _shifted(volumes: Sequence[Volume], delay_s: float) -> list[Volume]:
-    return [replace(v, start_s=v.start_s + delay_s, end_s=v.end_s + delay_s) for v in volumes]
+    return [v.delayed(delay_s) for v in volumes]
 
 
 def earliest_clear_shift(

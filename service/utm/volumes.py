@@ -19,7 +19,7 @@ ground, times in UNIX seconds.
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -82,6 +82,21 @@ class Volume:
             raise ValueError("a volume has exactly one of an outline and a circle")
         if self.outline and len(self.outline) < 3:
             raise ValueError("an outline needs at least three vertices")
+
+    def delayed(self, delay_s: float) -> "Volume":
+        """The same volume ``delay_s`` later: its box and shape are kept (the outline is the same).
+
+        >>> square = ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0))
+        >>> volume = Volume(square, None, 0.0, 10.0, 5.0, 9.0)
+        >>> shape = volume.shape  # made once
+        >>> later = volume.delayed(2.0)
+        >>> (later.start_s, later.end_s), later.shape is shape
+        ((7.0, 11.0), True)
+        """
+        moved = replace(self, start_s=self.start_s + delay_s, end_s=self.end_s + delay_s)
+        object.__setattr__(moved, "_box", self._box)
+        object.__setattr__(moved, "_shape", self._shape)
+        return moved
 
     @property
     def vertex_count(self) -> int:
