@@ -1,18 +1,19 @@
-"""The collector's work over a decoded airspace: tracked objects an intent, a full collection.
+"""The collector's work over a kept airspace: tracked objects an intent, a full collection.
 
 ::
 
     python -m bench.suites.utm_gc                  # 1,000 intents, Redis
     python -m bench.suites.utm_gc --intents 300 --store sqlite
 
-A replica keeps every intent it has read decoded (:mod:`service.flows.airspace_reads`), and
+A replica keeps every intent it has accepted or read (:mod:`service.flows.airspace_reads`), and
 Python's cyclic collector scans every tracked object it has not frozen at each full
 (generation 2) collection: a replica stops for that long. The app is built in this process on a
 fresh store (:mod:`bench.suites.utm_check_parts`' ``_app``; start-up ends with
 ``gc.freeze()``), the raw Hamburg 1 km2 file is registered, and ``--intents`` clear flights
-(:class:`~bench.suites.utm_load.ClearSky`) are posted one by one; the airspace is then listed
-once (which decodes what the posts did not). It prints the tracked objects per intent, by
-type, and the median wall time of a full collection over five, before and after the intents.
+(:class:`~bench.suites.utm_load.ClearSky`) are posted one by one (the app keeps each as it
+accepts it); the airspace is then listed once (which decodes any it did not keep). It prints
+the tracked objects per intent, by type, and the median wall time of a full collection over
+five, before and after the intents.
 """
 
 from __future__ import annotations
@@ -77,7 +78,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     added, before_ms, after_ms = measure(args.store, args.intents)
     total = sum(added.values())
     print(
-        f"tracked objects {args.intents} decoded intents added on {DATASET} ({args.store}): "
+        f"tracked objects {args.intents} kept intents added on {DATASET} ({args.store}): "
         f"{total:,} ({total / args.intents:.1f} an intent); a full collection "
         f"{num(before_ms, 1)} ms before them, {num(after_ms, 1)} ms after (median of "
         f"{_COLLECTIONS})\n"

@@ -55,8 +55,9 @@ class CityMap:
     def tile_m(self) -> float:
         """The windows' lattice: ``config.tile_m`` rounded up to whole corridor blocks.
 
-        A window's corridor search groups its cells in blocks of
-        :attr:`~planner.core.config.CorridorConfig.block_cells` from its corner; with corners a
+        A window's corridor search groups its cells in blocks of the default
+        :attr:`~planner.core.config.CorridorConfig.block_cells` from its corner (a request
+        with other blocks plans on windows of this lattice all the same); with corners a
         whole number of blocks from the city's, a window's blocks fall where a map of the whole
         city (or of a district at its corner) has them, so the window plans as that map does.
         """
