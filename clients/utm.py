@@ -177,8 +177,8 @@ def volumes_of(data: Sequence[Mapping[str, Any]] | None) -> tuple[Volume4D, ...]
 class OperationalIntentReference:
     """What F3548's DSS keeps of an intent: its id, owner, version, state and OVN, its span.
 
-    skyroute is no USS: ``uss_base_url`` is the map's airspace path, ``subscription_id`` the
-    nil UUID.
+    ``uss_base_url`` is the absolute URL of the map's airspace in skyroute, ``subscription_id``
+    the nil UUID.
     """
 
     id: str

@@ -18,6 +18,7 @@ from service.app.settings import Settings
 from service.http.log_redaction import install_redaction
 from service.http.metrics import RequestMetricsMiddleware
 from service.http.middleware import BodyLimitMiddleware
+from service.http.public_url import PublicUrlMiddleware
 from service.problems.handlers import install_error_handlers
 from service.problems.openapi import document_problems
 from service.routes import (
@@ -88,7 +89,8 @@ def create_app(
         app.include_router(module.router)
     viewer.mount_viewer(app)
     docs.mount_docs(app)
-    # The last added runs first: metrics, guard (key, body, admission), body limit.
+    # The last added runs first: metrics, guard (key, body, admission), body limit, base URL.
+    app.add_middleware(PublicUrlMiddleware, public_url=runtime.settings.public_url)
     app.add_middleware(BodyLimitMiddleware, limits=runtime.bodies.limits)
     app.add_middleware(GuardMiddleware, runtime=runtime)
     app.add_middleware(RequestMetricsMiddleware, metrics=runtime.metrics)

@@ -59,6 +59,13 @@ class AirspaceSettings(BaseModel):
         le=366 * 86_400.0,
         description="How far ahead of now an airspace intent may depart, seconds.",
     )
+    public_url: str | None = Field(
+        None,
+        pattern=r"^https?://[^/?#\s]+(/[^?#\s]*)?$",
+        description="The absolute URL clients reach the service at (scheme, host and any path "
+        "prefix, e.g. behind a proxy): F3548's uss_base_url of an intent is its map's airspace "
+        "under it. Unset: the base URL each request was addressed to.",
+    )
     intent_position_uncertainty_m: float = Field(
         2.0,
         ge=0,

@@ -12,6 +12,7 @@ import numpy as np
 from service.flows import convert
 from service.flows.intent_documents import StoredIntent
 from service.flows.utm_wire import rfc3339, wire_volumes
+from service.http.public_url import airspace_url
 from service.maps.cache import MapEntry
 from service.schemas.intent_answers import (
     IntentConflictOut,
@@ -76,7 +77,7 @@ def _operational_intent(
         ovn=intent.ovn,
         time_start=rfc3339(min(volume.start_s for volume in airspace)),
         time_end=rfc3339(max(volume.end_s for volume in airspace)),
-        uss_base_url=f"/v1/airspace/{map_id}",
+        uss_base_url=airspace_url(map_id),
         subscription_id=_NO_SUBSCRIPTION,
     )
     details = OperationalIntentDetails(

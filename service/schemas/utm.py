@@ -146,8 +146,9 @@ class Volume4D(StrictModel):
 class OperationalIntentReference(BaseModel):
     """What F3548's DSS keeps of an intent; skyroute fills it for the intent's owner only.
 
-    skyroute is no USS: ``uss_base_url`` is the map's airspace path here, ``subscription_id``
-    the nil UUID (no subscription), ``uss_availability`` always ``Normal``.
+    ``uss_base_url`` is the absolute URL of the map's airspace in skyroute (under the
+    ``public_url`` setting, else the URL the request was addressed to); ``subscription_id`` the
+    nil UUID (no subscription), ``uss_availability`` always ``Normal``.
     """
 
     id: str = Field(description="The intent's id (a UUIDv4), as intent_id.")
@@ -158,7 +159,7 @@ class OperationalIntentReference(BaseModel):
     ovn: str = Field(description="Its opaque version number: give it to change or delete it.")
     time_start: Time = Field(description="The start of its first volume.")
     time_end: Time = Field(description="The end of its last volume.")
-    uss_base_url: str = Field(description="The map's airspace path in skyroute.")
+    uss_base_url: str = Field(description="The absolute URL of the map's airspace in skyroute.")
     subscription_id: str = Field(description="The nil UUID: skyroute keeps no subscription.")
 
 

@@ -7,7 +7,9 @@ Every answer that carries an ``operational_intent`` (or volumes) is parsed with 
 from __future__ import annotations
 
 import json
+import time
 import uuid
+from urllib.parse import urlsplit
 
 import numpy as np
 import pytest
@@ -15,6 +17,7 @@ from implicitdict import ImplicitDict
 from uas_standards.astm.f3548.v21.api import OperationalIntent, Volume4D
 
 from planner import LocalFrame
+from service.app.settings import Settings
 from service.flows.intent_documents import V1_OVN
 from service.flows.utm_wire import rfc3339
 from service.store import IntentRecord
@@ -255,3 +258,29 @@ def test_an_older_document_is_read_as_version_1_accepted_and_can_be_released(air
     assert client.post(url, json={"extents": crossing}, headers=SECOND).status_code == 409
     released = client.delete(f"{url}/old", params={"ovn": V1_OVN}, headers=FIRST)
     assert released.status_code == 204
+
+
+def test_uss_base_url_is_the_absolute_url_of_the_maps_airspace(make_client, tmp_path):
+    """F3548's uss_base_url is a URL another USS can call: the request's base, or the setting's."""
+    extents = [_box(time.time(), 10, 10, 60, 60)]
+    for public_url, base in (
+        (None, "http://testserver"),  # TestClient's own address
+        ("https://utm.example.org/skyroute/", "https://utm.example.org/skyroute"),
+    ):
+        with make_client(
+            api_keys="key1", state_dir=tmp_path / str(bool(public_url)), public_url=public_url
+        ) as c:
+            map_id = c.post("/v1/maps", json=_map(), headers=FIRST).json()["map_id"]
+            created = c.post(
+                f"/v1/airspace/{map_id}/intents", json={"extents": extents}, headers=FIRST
+            )
+            assert created.status_code == 201, created.text
+            url = _whole(created.json()).reference.uss_base_url
+            assert url == f"{base}/v1/airspace/{map_id}"
+            parts = urlsplit(url)
+            assert parts.scheme in ("http", "https") and parts.netloc
+
+
+def test_a_public_url_that_is_no_absolute_url_is_refused():
+    with pytest.raises(ValueError, match="should match pattern"):
+        Settings(public_url="/v1")
