@@ -11,7 +11,8 @@ import functools
 import itertools
 import math
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -83,6 +84,23 @@ class CityMap:
         expected = self.windows.most_bytes(bounds, self.resolution_m)
         build = functools.partial(self._build, bounds, deadline, left_out)
         return self.windows.get((self.key, bounds, left_out), build, expected, deadline)
+
+    @contextmanager
+    def leased_submap(
+        self,
+        bounds: Bounds,
+        deadline: Deadline | None = None,
+        left_out: frozenset[int] = frozenset(),
+    ) -> Iterator[PlanningMap]:
+        """The fine map of a window (as :meth:`submap`), counted in the cache until the block ends.
+
+        A plan holds one at a time: it gives back one window before it asks for the next.
+        """
+        expected = self.windows.most_bytes(bounds, self.resolution_m)
+        build = functools.partial(self._build, bounds, deadline, left_out)
+        key = (self.key, bounds, left_out)
+        with self.windows.lease(key, build, expected, deadline) as submap:
+            yield submap
 
     def _build(
         self, box: Bounds, deadline: Deadline | None, left_out: frozenset[int]

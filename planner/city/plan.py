@@ -8,7 +8,8 @@ every obstacle near its stretch). A window that holds no path is widened, its ba
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -60,10 +61,7 @@ def plan_city(
         resolution_m=city.resolution_m,
         max_cells=settings.max_window_cells // 2,
     )
-    try:
-        results = _plan_windows(city, windows, Request(uav, config, deadline, left))
-    finally:
-        city.windows.trim()  # the windows grew as the plans derived their grids
+    results = _plan_windows(city, windows, Request(uav, config, deadline, left))
     return joined(results, uav, (time.perf_counter() - started) * 1e3)
 
 
@@ -100,11 +98,12 @@ def _plan_windows(city: CityMap, windows: list[Window], request: Request) -> lis
             if ahead is None
             else np.vstack([windows[index].route, ahead.route])
         )
-        result, submap = _plan_window(city, Leg(route, bounds, here, target, final), request)
-        if final or ahead is None or result.status is not PlanStatus.REACHED:
-            results.append(result)  # a window's plan that stops short (apf) ends the flight
-            return results
-        kept = cut_near(result, windows[index].route[-1], submap, ahead.bounds, request)
+        with _planned_window(city, Leg(route, bounds, here, target, final), request) as planned:
+            result, submap = planned
+            if final or ahead is None or result.status is not PlanStatus.REACHED:
+                results.append(result)  # a window's plan that stops short (apf) ends the flight
+                return results
+            kept = cut_near(result, windows[index].route[-1], submap, ahead.bounds, request)
         results.append(kept)
         here = (float(kept.path.points[-1][0]), float(kept.path.points[-1][1]))
         index += 1
@@ -116,12 +115,16 @@ def _union(a: Bounds, b: Bounds) -> Bounds:
     )
 
 
-def _plan_window(city: CityMap, leg: Leg, request: Request) -> tuple[PlanResult, PlanningMap]:
-    """The plan across one leg's window, widened while it holds no path and the cache holds it.
+@contextmanager
+def _planned_window(
+    city: CityMap, leg: Leg, request: Request
+) -> Iterator[tuple[PlanResult, PlanningMap]]:
+    """The plan across one leg's window and the window, widened while it holds no path.
 
-    Raises :class:`GoalUnreachableError`: as a proof where the start's free region is closed
-    within the window (it meets none of the window's edges inside the city), else saying how
-    wide the search went.
+    The window is leased from the city's cache while the block runs (each wider one after the
+    narrower is given back). Raises :class:`GoalUnreachableError`: as a proof where the
+    start's free region is closed within the window (it meets none of the window's edges
+    inside the city), else saying how wide the search went.
     """
     band = city.config.band_m
     widest = band
@@ -135,21 +138,29 @@ def _plan_window(city: CityMap, leg: Leg, request: Request) -> tuple[PlanResult,
             if not city.windows.holds(bounds, city.resolution_m):
                 break
             widest = band * 2**widening
-        submap = city.submap(bounds, request.deadline, request.left_out)
-        goal = leg.target if leg.final else region_node_near(submap, leg, city.bounds, request)
-        if goal is None:
-            continue  # the start's free region does not reach the target in this window
-        problem = PlanningProblem.checked(
-            submap, leg.start, tuple(goal), request.uav, request.config, request.deadline
-        )
-        try:
-            return plan_problem(problem), submap
-        except GoalUnreachableError:
-            continue
+        with city.leased_submap(bounds, request.deadline, request.left_out) as submap:
+            result = _plan_on(submap, city, leg, request)
+            if result is not None:
+                yield result, submap
+                return
     raise GoalUnreachableError(
         f"no path found within {widest:g} m of the coarse route beyond "
         f"({leg.start[0]:g}, {leg.start[1]:g}); the coarse level does not rule one out"
     )
+
+
+def _plan_on(submap: PlanningMap, city: CityMap, leg: Leg, request: Request) -> PlanResult | None:
+    """The leg's plan on one window, or None when the window holds no path for it."""
+    goal = leg.target if leg.final else region_node_near(submap, leg, city.bounds, request)
+    if goal is None:
+        return None  # the start's free region does not reach the target in this window
+    problem = PlanningProblem.checked(
+        submap, leg.start, tuple(goal), request.uav, request.config, request.deadline
+    )
+    try:
+        return plan_problem(problem)
+    except GoalUnreachableError:
+        return None
 
 
 def window_for(
