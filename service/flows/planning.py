@@ -25,6 +25,7 @@ from planner import (
     plan,
     plan_city,
 )
+from service.app.allocator import give_back_freed_memory
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import clearing, convert
@@ -106,15 +107,18 @@ class Job:
         uav = convert.uav_config(self.uav, altitude)
         if isinstance(self.entry.city, CityMap) and not self.tracks:  # windows along the route
             config = replace(config, algorithm=Algorithm(algorithm))
-            return plan_city(
-                self.entry.city,
-                local_start,
-                local_goal,
-                uav=uav,
-                config=config,
-                deadline=self.deadline,
-                zones=self.zones,
-            )
+            try:
+                return plan_city(
+                    self.entry.city,
+                    local_start,
+                    local_goal,
+                    uav=uav,
+                    config=config,
+                    deadline=self.deadline,
+                    zones=self.zones,
+                )
+            finally:
+                give_back_freed_memory()  # the windows' arrays it freed (service.app.allocator)
         # a grid map, or on a city the one window round the route (moving obstacles, intents)
         feature = "plans with moving obstacles or intents"
         grid = self.entry.grid_map(feature, [(local_start, local_goal)], self.deadline)
