@@ -138,7 +138,7 @@ def test_concurrent_city_plans_keep_every_live_window_within_the_budget():
     most, stop = [0], threading.Event()
 
     def watch() -> None:
-        while not stop.is_set():
+        while not stop.wait(0.001):
             most[0] = max(most[0], windows.alive_bytes())
 
     pairs = [((5, 5), (595, 395)), ((5, 395), (590, 8)), ((300, 5), (317, 395))] * 3
