@@ -17,6 +17,7 @@ no I/O, no printing.
 
 from planner.city.citymap import CityMap, build_city
 from planner.city.config import CityConfig
+from planner.city.fleet_map import CityFleetMap
 from planner.city.plan import plan_city, window_for
 from planner.city.tiles import SubmapCache
 from planner.core.config import (
@@ -75,6 +76,7 @@ from planner.fleet.airspace import (
     first_conflict,
     motion_of_plan,
 )
+from planner.fleet.maps import FleetMap
 from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionFailure, MissionPlan
 from planner.fleet.prioritized import plan_fleet
 from planner.geometry.geo import LocalFrame, obstacles_from_geojson
@@ -111,6 +113,7 @@ __all__ = [
     "BeyondHorizonError",
     "Bounds",
     "CityConfig",
+    "CityFleetMap",
     "CityMap",
     "CorridorConfig",
     "DEMO_BOUNDS",
@@ -119,6 +122,7 @@ __all__ = [
     "Deadline",
     "DoneEvent",
     "FleetConfig",
+    "FleetMap",
     "FleetProblem",
     "FleetSeparation",
     "FlightLevel",

@@ -108,7 +108,7 @@ def test_the_service_layers_contract_names_every_service_folder():
 # stage (a mission held in the fleet planner, a warm-up whose compile children never end), two
 # test the benchmarks' stage A/Bs with the stage's own inputs.
 REACHING_INSIDE = {
-    "tests/service/test_fleet_route.py": {"planner.fleet.prioritized"},
+    "tests/service/test_fleet_route.py": {"planner.fleet.maps"},
     "tests/e2e/stuck_warm_up.py": {"planner.warmup.workers"},
     "tests/bench/test_taut_ab.py": {"planner.geometry.edges", "planner.static.taut.tautening"},
     "tests/bench/test_floor_keeping.py": {"planner.geometry.world"},

@@ -14,6 +14,7 @@ from planner.core.errors import PlanningError
 from planner.core.types import PlanResult
 from planner.core.zones import ZoneTerms
 from planner.fleet.airspace import Conflict, FleetSeparation, Motion
+from planner.fleet.maps import FleetMap, GridFleetMap
 from planner.problem.maps import PlanningMap
 
 __all__ = [
@@ -85,14 +86,24 @@ class FleetConfig:
 
 @dataclass(frozen=True)
 class FleetProblem:
-    """The map, the missions, the motions already in the airspace (intents) and the tuning."""
+    """The map, the missions, the motions already in the airspace (intents) and the tuning.
 
-    city: PlanningMap
+    ``city`` is a grid map (every plan on it) or a :class:`~planner.fleet.maps.FleetMap`
+    (a city map's: :class:`planner.city.fleet_map.CityFleetMap`).
+    """
+
+    city: PlanningMap | FleetMap
     missions: tuple[Mission, ...]
     airspace: tuple[Motion, ...] = ()
     config: PlannerConfig = PlannerConfig()
     fleet: FleetConfig = FleetConfig()
     deadline: Deadline = field(default_factory=Deadline.never)
+
+    @property
+    def fleet_map(self) -> FleetMap:
+        """The map as the fleet planner asks it."""
+        city = self.city
+        return GridFleetMap(city) if isinstance(city, PlanningMap) else city
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,12 @@ accepted plan is checked exactly against the airspace
 before it joins it; a mission that cannot be deconflicted, or whose plans outlast its budget
 (``FleetConfig.mission_budget_s``), gets its error and the others still plan.
 
+The plans are the map's (:class:`~planner.fleet.maps.FleetMap`): on a grid map
+:func:`planner.plan`; on a city map (:class:`planner.city.fleet_map.CityFleetMap`) the solo
+plan runs across the city's windows, and the plan around the others in the one window round
+the mission's own route, so a mission longer than a window skips that step (its ``method``
+says which it took). The conflicts are checked on the motions, the same on every map.
+
 The figures of the answer come from the solo plans: each mission's delay (arrival later than
 its solo arrival) and extra length, and how many pairs of solo plans (and solo plans and given
 intents) would have conflicted. The missions, the tuning and the answer are
@@ -39,6 +45,7 @@ from planner.fleet.airspace import (
     motion_of_plan,
 )
 from planner.fleet.levels import other_levels
+from planner.fleet.maps import MissionRequest
 from planner.fleet.missions import (
     FleetProblem,
     FleetResult,
@@ -46,9 +53,7 @@ from planner.fleet.missions import (
     MissionFailure,
     MissionPlan,
 )
-from planner.moving.tracks import Track
-from planner.planning import plan
-from planner.problem.zone_times import ZoneClearance, zones_crossed
+from planner.problem.zone_times import ZoneClearance
 
 __all__ = ["plan_fleet"]
 
@@ -80,7 +85,7 @@ def plan_fleet(problem: FleetProblem) -> FleetResult:
         mission = missions[index]
         budget = problem.deadline.within(problem.fleet.mission_budget_s)
         try:
-            solo = _plan(problem, mission, budget)
+            solo = problem.fleet_map.plan_alone(_request(problem, mission, budget))
         except PlanningError as error:
             problem.deadline.check("fleet")  # a timeout or cancel ends the fleet, not the mission
             outcomes[index] = MissionFailure(mission, error)
@@ -101,23 +106,16 @@ def plan_fleet(problem: FleetProblem) -> FleetResult:
     return FleetResult(done, solo_count, tuple(check))
 
 
-def _plan(
-    problem: FleetProblem,
-    mission: Mission,
-    budget: Deadline,
-    moving_obstacles: Sequence[Track] = (),
-) -> PlanResult:
+def _request(problem: FleetProblem, mission: Mission, budget: Deadline) -> MissionRequest:
     """One flat plan of the mission in its zones, by its ``budget`` and ``config.deadline_s``."""
-    return plan(
-        problem.city,
+    return MissionRequest(
         mission.start,
         mission.goal,
-        algorithm=problem.fleet.algorithm,
-        uav=replace(mission.uav, altitude=None),
-        config=problem.config,
-        deadline=budget.within(problem.config.deadline_s),
-        moving_obstacles=moving_obstacles,
-        zones=mission.zones,
+        problem.fleet.algorithm,
+        replace(mission.uav, altitude=None),
+        problem.config,
+        budget.within(problem.config.deadline_s),
+        mission.zones,
     )
 
 
@@ -126,7 +124,7 @@ def _meets_zones(problem: FleetProblem, mission: Mission, result: PlanResult) ->
     if mission.zones is None:
         return False
     clearance = ZoneClearance(mission.uav.required_clearance_m, 0.0)
-    return bool(zones_crossed(problem.city.world, result, mission.zones, clearance))
+    return problem.fleet_map.crossed(result, mission.zones, clearance)
 
 
 def _plan_around(
@@ -147,11 +145,13 @@ def _plan_around(
         and separation.vertically_near(band, motion.band_m)  # clear in height: nor that
     ]
     try:
-        result = _plan(problem, mission, budget, tracks)
+        result = problem.fleet_map.plan_among(_request(problem, mission, budget), tracks)
     except NoSafePlanError:
         return None
     except PlanningTimeoutError:  # this plan's or the mission's budget: a ground delay may do
         problem.deadline.check("fleet")  # the fleet's budget ends the fleet
+        return None
+    if result is None:  # no one map holds it (a long mission on a city): a ground delay may do
         return None
     motion = _motion(problem, mission, result, cruise)
     if not result.reached or _first(problem, motion, airspace) is not None:

@@ -17,7 +17,7 @@ now crosses while they hold.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,20 +59,26 @@ def zones_met(
 
 
 def zones_crossed(
-    world: World, result: PlanResult, terms: ZoneTerms, clearance: ZoneClearance
+    members: Sequence[Obstacle],
+    ruled: Iterable[int],
+    result: PlanResult,
+    terms: ZoneTerms,
+    clearance: ZoneClearance,
 ) -> list[int]:
     """The zones with periods the plan crosses while they hold for it (indices, ascending).
 
-    Crossed: passed closer in plan view than ``clearance.horizontal_m`` (a zone the path keeps
-    its clearance from was planned round); then met near it in time (and in height at a level)
-    as :func:`zones_met` says. A zone whose authorisation the flight holds is never crossed.
+    ``ruled`` are the indices into ``members`` of the zones with periods or an authorisation
+    (a :class:`~planner.geometry.world.World`'s ``members`` and ``ruled``, or a city's
+    ``obstacles`` and ``ruled``). Crossed: passed closer in plan view than
+    ``clearance.horizontal_m`` (a zone the path keeps its clearance from was planned round);
+    then met near it in time (and in height at a level) as :func:`zones_met` says. A zone
+    whose authorisation the flight holds is never crossed.
     """
     points = result.path.points
     line = shapely.LineString(points) if len(points) > 1 else shapely.Point(points[0])
-    members = world.members
     crossing = [
         int(index)
-        for index in world.ruled
+        for index in ruled
         if _timed(members[int(index)])
         and members[int(index)].authorization not in terms.authorizations
         and shapely.distance(line, members[int(index)].geometry)

@@ -13,7 +13,17 @@ import time
 
 import numpy as np
 
-from planner import Deadline, FleetProblem, Mission, MissionPlan, PlanResult, plan_fleet
+from planner import (
+    CityFleetMap,
+    CityMap,
+    Deadline,
+    FleetProblem,
+    Mission,
+    MissionPlan,
+    PlanningMap,
+    PlanResult,
+    plan_fleet,
+)
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import airspace_reads, convert
@@ -48,6 +58,12 @@ def _missions(entry: MapEntry, body: FleetRequest, epoch: float) -> tuple[Missio
     )
 
 
+def _fleet_map(entry: MapEntry) -> PlanningMap | CityFleetMap:
+    """The map the fleet plans on: a grid map, or a city's (each mission across its windows)."""
+    city = entry.city
+    return CityFleetMap(city) if isinstance(city, CityMap) else city
+
+
 def _window_s(problem: FleetProblem) -> tuple[float, float]:
     """When any mission may fly: from the first departure to the last one's latest arrival."""
     departures = [mission.departure_s for mission in problem.missions]
@@ -72,11 +88,9 @@ def run_fleet(
     epoch = body.departure_at if body.departure_at is not None else runtime.clock.unix_s()
     if body.reserve:
         return _reserved(runtime, entry, body, (epoch, started), deadline, tenant)
-    missions = _missions(entry, body, epoch)
-    ends = [(mission.start, mission.goal) for mission in missions]
     problem = FleetProblem(
-        entry.grid_map("fleet plans", ends, deadline),
-        missions,
+        _fleet_map(entry),
+        _missions(entry, body, epoch),
         config=convert.planner_config(body.planner, settings.planning_deadline_s),
         fleet=fleet_config(settings, body.planner.algorithm),
         deadline=deadline,

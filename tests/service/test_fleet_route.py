@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-import planner.fleet.prioritized as prioritized
+import planner.fleet.maps as fleet_maps
 from planner import Motion, TimedPath, conflicting_pairs
 from service.flows import fleet
 from service.schemas.fleet import FleetRequest
@@ -102,7 +102,7 @@ def test_the_documented_example_plans(client):
 def test_a_mission_over_its_budget_fails_alone_with_planning_timeout(make_client, monkeypatch):
     """The east mission's plan holds until its deadline (20 s at most): the mission budget ends
     it, not the per-plan deadline nor the fleet's, and the north mission still plans."""
-    real = prioritized.plan
+    real = fleet_maps.plan
 
     def held_for_east(city, start, goal, **options):
         if tuple(start) == (10.0, 50.0):
@@ -111,7 +111,7 @@ def test_a_mission_over_its_budget_fails_alone_with_planning_timeout(make_client
                 threading.Event().wait(0.01)
         return real(city, start, goal, **options)
 
-    monkeypatch.setattr(prioritized, "plan", held_for_east)
+    monkeypatch.setattr(fleet_maps, "plan", held_for_east)
     with make_client(fleet_mission_budget_s=0.2, planning_deadline_s=30) as client:
         answer = client.post("/v1/fleet/plan", json={"map": OPEN, "missions": [EAST, NORTH]})
     east, north = answer.json()["plans"]

@@ -143,9 +143,9 @@ def test_a_mission_over_its_budget_fails_alone_and_the_next_one_plans(monkeypatc
     (an hour), ends it: planning_timeout with the budget, and the second mission plans."""
     import threading
 
-    import planner.fleet.prioritized as prioritized
+    import planner.fleet.maps as fleet_maps
 
-    real = prioritized.plan
+    real = fleet_maps.plan
 
     def held_for_east(city, start, goal, **options):
         if tuple(start) == (10.0, 50.0):
@@ -154,7 +154,7 @@ def test_a_mission_over_its_budget_fails_alone_and_the_next_one_plans(monkeypatc
                 threading.Event().wait(0.01)
         return real(city, start, goal, **options)
 
-    monkeypatch.setattr(prioritized, "plan", held_for_east)
+    monkeypatch.setattr(fleet_maps, "plan", held_for_east)
     east, north = _cross()
     problem = FleetProblem(
         OPEN, (east, north), fleet=FleetConfig(mission_budget_s=0.2), deadline=Deadline.after(3600)
