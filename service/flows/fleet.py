@@ -3,7 +3,9 @@
 The planning itself is :func:`planner.fleet.prioritized.plan_fleet`, or with ``reserve``
 :mod:`service.flows.fleet_reservation` (plans whose volumes clear, all kept as intents or
 none); this module converts frames and clocks (the fleet's clock is UNIX ``departure_at``
-plus seconds) and builds the answer.
+plus seconds) and builds the answer. On a city map the fleet plans across the city
+(:class:`planner.CityFleetMap`: each mission alone across the windows, around the others in
+the one window round its own route where that fits, else by a ground delay).
 """
 
 from __future__ import annotations

@@ -170,8 +170,9 @@ class GeoreferenceNeededError(ServiceError):
 class NotOnCityMapError(ServiceError):
     """A request for what a city map (one past ``max_cells``) does not do; names it.
 
-    Single-map work (time-aware plans, streams, sessions, fleets) runs on a city in one fine
-    window round its routes: ``too_far`` says the routes reach farther than one window holds.
+    Single-map work (time-aware plans, streams, sessions) runs on a city in one fine window
+    round its routes: ``too_far`` says the routes reach farther than one window holds. (Fleets
+    plan across a city: :mod:`planner.city.fleet_map`.)
     """
 
     def __init__(self, feature: str, *, too_far: bool = False, field: str = "map_id") -> None:

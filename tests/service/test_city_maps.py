@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
-from planner import build_map, plan
+from planner import Motion, TimedPath, build_map, conflicting_pairs, plan
 
 # 600 x 400 m of 30 m blocks (15 m streets): 240,000 cells, a city under max_cells of 40,000.
 BLOCKS = [
@@ -68,7 +70,6 @@ MOVER = {"id": "m", "radius_m": 1.0, "position": [300, 200], "velocity": [1, 0]}
     ("route", "body"),
     [
         ("/v1/replan/stream", {"start": START, "goal": GOAL}),
-        ("/v1/fleet/plan", {"missions": [{"id": "a", "start": START, "goal": GOAL}]}),
         ("/v1/plan", {"start": START, "goal": GOAL, "moving_obstacles": [MOVER]}),
     ],
 )
@@ -77,8 +78,6 @@ def test_single_map_work_runs_in_one_window_round_the_route(city_client, city_id
     assert answer.status_code == 200, answer.text
     if route == "/v1/replan/stream":
         assert "event: done" in answer.text and "event: error" not in answer.text
-    elif route == "/v1/fleet/plan":
-        assert answer.json()["planned"] == 1
     else:
         assert answer.json()["reached"] and answer.json()["metrics"]["separations"]
 
@@ -95,6 +94,30 @@ def test_single_map_work_farther_than_a_window_is_refused_by_name(city_client):
     static = {key: value for key, value in body.items() if key != "moving_obstacles"}
     across = city_client.post("/v1/plan", json={"map_id": wide.json()["map_id"], **static})
     assert across.status_code == 200 and across.json()["reached"], across.text
+
+
+def test_a_fleet_on_a_city_plans_around_the_intents_given_with_it(city_client, city_id):
+    # the mission flies the street y 175-190 east and passes x = 272 about 67 s after take-off,
+    # as the intent flies north along the street x 265-280 through it
+    now = time.time() + 30
+    crossing = [{"x": 272, "y": 110, "t": 48.75}, {"x": 272, "y": 254, "t": 84.75}]
+    intent = {"waypoints": crossing, "departure_at": now}
+    posted = city_client.post(f"/v1/airspace/{city_id}/intents", json=intent)
+    assert posted.status_code == 201, posted.text
+    mission = {"id": "east", "start": [5, 182], "goal": [595, 182]}
+    request = {"map_id": city_id, "missions": [mission], "departure_at": now}
+    body = city_client.post("/v1/fleet/plan", json=request).json()
+    assert (body["intents_avoided"], body["solo_conflicts"], body["conflicts"]) == (1, 1, 0)
+    (east,) = body["plans"]
+    assert east["method"] == "time_aware" and east["reached"]  # the town fits one window
+    path = TimedPath(
+        [[w["x"], w["y"]] for w in east["waypoints"]], [w["t"] for w in east["waypoints"]]
+    )
+    flown = Motion("east", 0.5, 0.6, path.held_until(path.times_s[-1] + 5.0))
+    other = Motion("i", 0.5, 0.6, TimedPath([[272, 110], [272, 254]], [48.75, 84.75]))
+    assert conflicting_pairs([flown, other]) == []
+    ignoring = city_client.post("/v1/fleet/plan", json={**request, "avoid_intents": False})
+    assert ignoring.json()["plans"][0]["method"] == "solo"
 
 
 def test_intents_are_kept_on_a_city_map(city_client, city_id):
