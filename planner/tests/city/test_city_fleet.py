@@ -23,7 +23,8 @@ from planner.city.config import CityConfig
 from planner.city.fleet_map import CityFleetMap
 from planner.city.plan import plan_city, window_for
 from planner.core.deadline import Deadline
-from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionPlan
+from planner.core.errors import PlanningTimeoutError
+from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionFailure, MissionPlan
 from planner.fleet.prioritized import plan_fleet
 
 # The town of test_city: 600 x 400 m of 30 m blocks, 15 m streets (y 175-190 is one).
@@ -167,3 +168,13 @@ def _inside_s(result, box):  # type: ignore[no-untyped-def]
             share = segment.project(shapely.Point(xy)) / segment.length
             inside.append(float(times[i] + share * (times[i + 1] - times[i])))
     return (min(inside), max(inside)) if inside else None
+
+
+def test_the_mission_budget_bounds_a_plan_across_the_windows():
+    city = build_city(BLOCKS, bounds=BOUNDS, config=WINDOWS)
+    fleet = FleetConfig(mission_budget_s=1e-6)  # past before the first window is built
+    problem = FleetProblem(CityFleetMap(city), _missions()[:2], fleet=fleet)
+    outcomes = plan_fleet(problem).outcomes  # the fleet's own deadline (never) is not hit
+    errors = [o.error for o in outcomes if isinstance(o, MissionFailure)]
+    assert len(errors) == 2 and all(isinstance(e, PlanningTimeoutError) for e in errors)
+    assert all(e.deadline_s == pytest.approx(1e-6) for e in errors)
