@@ -28,6 +28,7 @@ True
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
@@ -123,6 +124,24 @@ class Motion:
         """The same path flown in another band of heights."""
         return replace(self, band_m=(float(band_m[0]), float(band_m[1])))
 
+    @functools.cached_property
+    def track(self) -> Track:
+        """The motion as a track of its own radius, holding its ends (made once)."""
+        return Track.from_samples(
+            self.id, self.radius_m, _samples(self), velocity_after_mps=(0.0, 0.0)
+        )
+
+    def box_between(self, start_s: float, end_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """A box (low and high corners) holding every position from ``start_s`` to ``end_s``.
+
+        The samples of the stretches that span them: the motion moves linearly between.
+        """
+        times, points = self.path.times_s, self.path.points
+        first = max(int(np.searchsorted(times, start_s, side="right")) - 1, 0)
+        last = min(int(np.searchsorted(times, end_s, side="left")), len(times) - 1)
+        span = points[first : last + 1]
+        return span.min(axis=0), span.max(axis=0)
+
     def track_for(
         self, departure_s: float, safety_distance_m: float, least_apart_m: float = 0.0
     ) -> Track:
@@ -179,17 +198,21 @@ def conflict_between(
 ) -> Conflict | None:
     """The closest approach in plan view of two vertically near motions, if it is too close.
 
-    Motions whose bands are at least ``separation.vertical_m`` apart never conflict.
+    Motions whose bands are at least ``separation.vertical_m`` apart never conflict, nor those
+    whose boxes over their common span are at least the required distance apart (the closest
+    approach is never nearer than the boxes).
     """
     if not separation.vertically_near(a.band_m, b.band_m):
         return None
     start, end = max(a.start_s, b.start_s), min(a.end_s, b.end_s)
     if start > end:
         return None
-    common = a.path.between(start, end)
-    other = Track.from_samples(b.id, b.radius_m, _samples(b), velocity_after_mps=(0.0, 0.0))
-    distance, when = closest_approach(common, other)
     required = separation.required_m(a, b)
+    (a_low, a_high), (b_low, b_high) = a.box_between(start, end), b.box_between(start, end)
+    gap = np.maximum(np.maximum(b_low - a_high, a_low - b_high), 0.0)
+    if math.hypot(gap[0], gap[1]) >= required:
+        return None
+    distance, when = closest_approach(a.path.between(start, end), b.track)
     if distance < required:
         return Conflict(a.id, b.id, distance, when, required)
     return None
