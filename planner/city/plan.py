@@ -3,6 +3,8 @@
 The windows are planned one after the other, each from where the last one ended, and the
 stretches are joined; the metrics are the stretches' exact metrics combined (each window holds
 every obstacle near its stretch). A window that holds no path is widened, its band doubling.
+With moving obstacles each window's plan is time-aware, from when the flight gets there
+(:mod:`planner.city.timed_legs`).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 
 from planner.city.citymap import CityMap
 from planner.city.stitching import Leg, Request, cut_near, joined, region_node_near
+from planner.city.timed_legs import leg_problem, on_flight_clock, timed_cut, timed_joined
 from planner.city.windows import Window, window_around, windows_along
 from planner.city.zone_sets import coarse_without, left_out
 from planner.core.config import PlannerConfig, UAVConfig
@@ -22,9 +25,9 @@ from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError, InvalidPointError, PointOutOfBoundsError
 from planner.core.types import Bounds, PlanResult, PlanStatus
 from planner.core.zones import ZoneTerms
-from planner.planning import plan_problem
+from planner.moving.tracks import Track
+from planner.planning import plan, plan_problem
 from planner.problem.maps import PlanningMap
-from planner.problem.problem import PlanningProblem
 
 __all__ = ["plan_city", "window_for"]
 
@@ -38,17 +41,29 @@ def plan_city(
     config: PlannerConfig | None = None,
     deadline: Deadline | None = None,
     zones: ZoneTerms | None = None,
+    moving_obstacles: Sequence[Track] = (),
 ) -> PlanResult:
-    """Plan from ``start`` to ``goal`` on a city map with ``config.algorithm`` (static plans).
+    """Plan from ``start`` to ``goal`` on a city map with ``config.algorithm``.
 
     ``zones`` (the departure and the authorisations) leave out the zones that cannot meet the
     flight within ``config.time_aware.horizon_s``; one that can is kept out of throughout
     (:mod:`planner.city.zone_sets`). Without them every zone holds at every time.
+
+    With ``moving_obstacles`` (on a clock where the UAV departs at t = 0) the plan is
+    time-aware: where one window (:func:`window_for`) holds the flight, :func:`planner.plan`
+    on it (zones with periods kept out of only while they hold); else window by window, each
+    leg among the tracks from when the flight reaches it (zones as above).
     """
     started = time.perf_counter()
     uav, config = uav or UAVConfig(), config or PlannerConfig()
     deadline = deadline if deadline is not None else Deadline.after(config.deadline_s)
     ends = [_inside(city, start, "start"), _inside(city, goal, "goal")]
+    tracks = tuple(moving_obstacles)
+    if tracks:
+        window = window_for(city, [(ends[0], ends[1])], deadline)
+        if window is not None:
+            timed = Request(uav, config, deadline, tracks=tracks)
+            return _plan_in_one(window, ends[0], ends[1], timed, zones)
     left = left_out(city, zones, config.time_aware.horizon_s)
     route = coarse_without(city, left, deadline).route(ends[0], ends[1], deadline)
     route = np.vstack([ends[0], route, ends[1]])
@@ -61,8 +76,34 @@ def plan_city(
         resolution_m=city.resolution_m,
         max_cells=settings.max_window_cells // 2,
     )
-    results = _plan_windows(city, windows, Request(uav, config, deadline, left))
-    return joined(results, uav, (time.perf_counter() - started) * 1e3)
+    request = Request(uav, config, deadline, left, tracks)
+    results = _plan_windows(city, windows, request)
+    planning_ms = (time.perf_counter() - started) * 1e3
+    if tracks:
+        return timed_joined(results, request, planning_ms)
+    return joined(results, uav, planning_ms)
+
+
+def _plan_in_one(
+    window: PlanningMap,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    request: Request,
+    zones: ZoneTerms | None,
+) -> PlanResult:
+    """The time-aware plan on the one window that holds the flight (as on a map of its own)."""
+    config = request.config
+    return plan(
+        window,
+        start,
+        goal,
+        algorithm=config.algorithm,
+        uav=request.uav,
+        config=config,
+        deadline=request.deadline,
+        moving_obstacles=request.tracks,
+        zones=zones,
+    )
 
 
 def _inside(city: CityMap, point: Sequence[float], which: str) -> tuple[float, float]:
@@ -85,7 +126,7 @@ def _plan_windows(city: CityMap, windows: list[Window], request: Request) -> lis
     """
     results: list[PlanResult] = []
     here = (float(windows[0].route[0][0]), float(windows[0].route[0][1]))
-    index = 0
+    depart_s, index = 0.0, 0
     while True:
         ahead = windows[index + 1] if index + 1 < len(windows) else None
         final = ahead is None or index + 2 == len(windows)
@@ -98,14 +139,17 @@ def _plan_windows(city: CityMap, windows: list[Window], request: Request) -> lis
             if ahead is None
             else np.vstack([windows[index].route, ahead.route])
         )
-        with _planned_window(city, Leg(route, bounds, here, target, final), request) as planned:
+        leg = Leg(route, bounds, here, target, final, depart_s)
+        with _planned_window(city, leg, request) as planned:
             result, submap = planned
             if final or ahead is None or result.status is not PlanStatus.REACHED:
                 results.append(result)  # a window's plan that stops short (apf) ends the flight
                 return results
-            kept = cut_near(result, windows[index].route[-1], submap, ahead.bounds, request)
+            cut = timed_cut if request.tracks else cut_near
+            kept = cut(result, windows[index].route[-1], submap, ahead.bounds, request)
         results.append(kept)
         here = (float(kept.path.points[-1][0]), float(kept.path.points[-1][1]))
+        depart_s = kept.path.end_s if request.tracks else 0.0
         index += 1
 
 
@@ -154,11 +198,9 @@ def _plan_on(submap: PlanningMap, city: CityMap, leg: Leg, request: Request) -> 
     goal = leg.target if leg.final else region_node_near(submap, leg, city.bounds, request)
     if goal is None:
         return None  # the start's free region does not reach the target in this window
-    problem = PlanningProblem.checked(
-        submap, leg.start, tuple(goal), request.uav, request.config, request.deadline
-    )
+    problem = leg_problem(submap, leg, (float(goal[0]), float(goal[1])), request)
     try:
-        return plan_problem(problem)
+        return on_flight_clock(plan_problem(problem), leg)
     except GoalUnreachableError:
         return None
 

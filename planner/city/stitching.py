@@ -15,11 +15,20 @@ from planner.core.config import PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError
 from planner.core.timed_path import TimedPath
-from planner.core.types import Bounds, PlanResult
+from planner.core.types import Bounds, Metrics, PlanResult
 from planner.geometry.metrics import SearchFacts, measure, turn_angles_deg
+from planner.moving.tracks import Track
 from planner.problem.maps import PlanningMap
 
-__all__ = ["Leg", "Request", "cut_near", "joined", "region_node_near"]
+__all__ = [
+    "Leg",
+    "Request",
+    "cut_index",
+    "cut_near",
+    "joined",
+    "kept_metrics",
+    "region_node_near",
+]
 
 _STITCH_SEARCH_M = 40.0  # how far from the coarse route a stitch point may move to be free
 _CUT_REACH_M = 60.0  # how much farther than the nearest vertex a cut may be made
@@ -27,23 +36,33 @@ _CUT_REACH_M = 60.0  # how much farther than the nearest vertex a cut may be mad
 
 @dataclass(frozen=True)
 class Request:
-    """What every window's plan shares: vehicle, tuning, deadline and the zones left out."""
+    """What every window's plan shares: vehicle, tuning, deadline, the zones left out, movers.
+
+    ``tracks`` are the moving obstacles on the flight's clock (it departs at t = 0): with
+    them each window's plan is time-aware (:mod:`planner.city.timed_legs`).
+    """
 
     uav: UAVConfig
     config: PlannerConfig
     deadline: Deadline
     left_out: frozenset[int] = frozenset()
+    tracks: tuple[Track, ...] = ()
 
 
 @dataclass(frozen=True)
 class Leg:
-    """One plan of a city plan: the coarse route it follows, its window, where it runs."""
+    """One plan of a city plan: the coarse route it follows, its window, where it runs.
+
+    ``depart_s`` is when the flight leaves ``start`` (seconds from its departure; a static
+    plan's legs leave at 0).
+    """
 
     route: np.ndarray
     bounds: Bounds
     start: tuple[float, float]
     target: np.ndarray
     final: bool
+    depart_s: float = 0.0
 
 
 def region_node_near(
@@ -98,6 +117,23 @@ def _nearest_cell(
     return (int(row), int(col))
 
 
+def cut_index(
+    points: np.ndarray, point: np.ndarray, submap: PlanningMap, next_window: Bounds
+) -> int | None:
+    """Where :func:`cut_near` cuts ``points``: the index of the vertex kept last, or None.
+
+    The widest-margin interior vertex in the next window within ``_CUT_REACH_M`` of the
+    nearest to ``point``; None without an interior vertex in the next window.
+    """
+    inner = np.arange(1, len(points) - 1)
+    inner = inner[[next_window.contains(float(x), float(y)) for x, y in points[inner]]]
+    if len(inner) == 0:
+        return None
+    distance = np.hypot(*(points[inner] - point).T)
+    near = inner[distance <= distance.min() + _CUT_REACH_M]
+    return int(near[int(np.argmax(submap.world.distances(points[near])))])
+
+
 def cut_near(
     result: PlanResult,
     point: np.ndarray,
@@ -111,15 +147,18 @@ def cut_near(
     starts at the chosen one, so the wider its margin the freer that start. Without one in the
     next window the whole plan is kept (it ends there).
     """
-    points = result.path.points
-    inner = np.arange(1, len(points) - 1)
-    inner = inner[[next_window.contains(float(x), float(y)) for x, y in points[inner]]]
-    if len(inner) == 0:
+    index = cut_index(result.path.points, point, submap, next_window)
+    if index is None:
         return result
-    distance = np.hypot(*(points[inner] - point).T)
-    near = inner[distance <= distance.min() + _CUT_REACH_M]
-    index = int(near[int(np.argmax(submap.world.distances(points[near])))])
-    kept = points[: index + 1]
+    kept = result.path.points[: index + 1]
+    metrics = kept_metrics(result, kept, submap, request)
+    return replace(result, path=TimedPath.flown(kept, request.uav.speed_mps), metrics=metrics)
+
+
+def kept_metrics(
+    result: PlanResult, kept: np.ndarray, submap: PlanningMap, request: Request
+) -> Metrics:
+    """The exact static metrics of the part ``kept`` of a window's plan (its search's facts)."""
     done = result.metrics
     facts = SearchFacts(
         done.planning_ms,
@@ -127,14 +166,13 @@ def cut_near(
         (done.detours_tried, done.detours_kept),
         done.length_rule,
     )
-    metrics = measure(
+    return measure(
         submap.world,
         kept,
         request.uav.speed_mps,
         facts,
         danger_m=request.config.apf.danger_distance_m,
     )
-    return replace(result, path=TimedPath.flown(kept, request.uav.speed_mps), metrics=metrics)
 
 
 def joined(results: list[PlanResult], uav: UAVConfig, planning_ms: float) -> PlanResult:
