@@ -90,10 +90,12 @@ class Job:
         return result
 
     def _call(self, start: Endpoint, goal: Endpoint, algorithm: AlgorithmName) -> PlanResult:
-        """The planner's call: on a city map the windowed plan (static only), else ``plan``.
+        """The planner's call: on a city map :func:`plan_city`, else ``plan``.
 
-        At a level (:func:`convert.altitude_config`) where the request gives ``uav.altitude``,
-        the map has heights or an endpoint is in the air.
+        On a city the plan runs in windows along the route; with moving obstacles (the
+        request's, or intents') in the one window round the route where it holds the flight,
+        else window by window in time. At a level (:func:`convert.altitude_config`) where the
+        request gives ``uav.altitude``, the map has heights or an endpoint is in the air.
         """
         local_start, local_goal = (
             convert.endpoint_to_local(self.entry, start),
@@ -105,7 +107,7 @@ class Job:
         if isinstance(self.entry.city, CityMap) and altitude is not None:
             raise NotOnCityMapError("plans at a level (uav.altitude, a start or goal with z)")
         uav = convert.uav_config(self.uav, altitude)
-        if isinstance(self.entry.city, CityMap) and not self.tracks:  # windows along the route
+        if isinstance(self.entry.city, CityMap):
             config = replace(config, algorithm=Algorithm(algorithm))
             try:
                 return plan_city(
@@ -116,14 +118,12 @@ class Job:
                     config=config,
                     deadline=self.deadline,
                     zones=self.zones,
+                    moving_obstacles=self.tracks,
                 )
             finally:
                 give_back_freed_memory()  # the windows' arrays it freed (service.app.allocator)
-        # a grid map, or on a city the one window round the route (moving obstacles, intents)
-        feature = "plans with moving obstacles or intents"
-        grid = self.entry.grid_map(feature, [(local_start, local_goal)], self.deadline)
         return plan(
-            grid,
+            self.entry.city,
             local_start,
             local_goal,
             algorithm=algorithm,

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import time
+
+import numpy as np
 import pytest
 
 from planner import build_map, plan
@@ -83,18 +86,75 @@ def test_single_map_work_runs_in_one_window_round_the_route(city_client, city_id
         assert answer.json()["reached"] and answer.json()["metrics"]["separations"]
 
 
-def test_single_map_work_farther_than_a_window_is_refused_by_name(city_client):
+@pytest.fixture(scope="module")
+def wide_id(city_client):
     # 3 x 2 km, nothing in it: a city (6,000,000 cells); corner to corner is past one window
     wide = city_client.post("/v1/maps", json={"bounds": [0, 0, 3000, 2000], "obstacles": []})
     assert wide.status_code == 201 and wide.json()["kind"] == "city", wide.text
-    body = {"start": [5, 5], "goal": [2995, 1995], "moving_obstacles": [MOVER]}
-    answer = city_client.post("/v1/plan", json={"map_id": wide.json()["map_id"], **body})
+    return wide.json()["map_id"]
+
+
+def test_a_stream_farther_than_a_window_is_refused_by_name(city_client, wide_id):
+    body = {"map_id": wide_id, "start": [5, 5], "goal": [2995, 1995]}
+    answer = city_client.post("/v1/replan/stream", json=body)
     assert answer.status_code == 422, answer.text
     assert answer.json()["code"] == "not_on_city_map"
     assert "farther than one window" in answer.json()["detail"]
-    static = {key: value for key, value in body.items() if key != "moving_obstacles"}
-    across = city_client.post("/v1/plan", json={"map_id": wide.json()["map_id"], **static})
+    across = city_client.post("/v1/plan", json=body)
     assert across.status_code == 200 and across.json()["reached"], across.text
+
+
+def closest_to_linear_mover(waypoints, start, velocity) -> float:
+    """The closest a timed path comes to a mover at ``start + velocity * t`` (closed form).
+
+    The test's own check: both move linearly between the path's times; after its last time
+    the path holds its end while the mover goes on.
+    """
+    points = np.array([[w["x"], w["y"]] for w in waypoints])
+    times = np.array([w["t"] for w in waypoints])
+    offsets = points - (np.asarray(start) + np.outer(times, velocity))
+    steps = np.diff(offsets, axis=0)
+    squared = np.einsum("ij,ij->i", steps, steps)
+    along = -np.einsum("ij,ij->i", offsets[:-1], steps) / np.where(squared > 0, squared, 1)
+    nearest = offsets[:-1] + np.clip(along, 0, 1)[:, None] * steps
+    last, away = offsets[-1], -np.asarray(velocity, dtype=float)
+    after = last + max(-float(last @ away) / float(away @ away), 0.0) * away
+    return float(min(np.hypot(*nearest.T).min(), np.hypot(*after)))
+
+
+def test_a_flight_past_one_window_keeps_its_separation_from_a_mover_that_crosses_it(
+    city_client, wide_id
+):
+    # 422 not_on_city_map before: tracks on a city planned only in one window round the route
+    start, goal = np.array([5.0, 5.0]), np.array([2995.0, 1995.0])
+    crossing_s = 0.6 * float(np.hypot(*(goal - start))) / 4.0  # straight, at 4 m/s
+    velocity = np.array([0.0, 3.0])
+    mover_start = start + 0.6 * (goal - start) - velocity * crossing_s
+    required = 1.1 + 2.0
+    arrival_s = crossing_s / 0.6
+    straight = [
+        {"x": start[0], "y": start[1], "t": 0.0},
+        {"x": goal[0], "y": goal[1], "t": arrival_s},
+    ]
+    assert closest_to_linear_mover(straight, mover_start, velocity) < required  # it is in the way
+    mover = {
+        "id": "crossing",
+        "radius_m": 2.0,
+        "position": mover_start.tolist(),
+        "velocity": velocity.tolist(),
+    }
+    body = {"map_id": wide_id, "start": start.tolist(), "goal": goal.tolist()}
+    answer = city_client.post("/v1/plan", json={**body, "moving_obstacles": [mover]})
+    assert answer.status_code == 200, answer.text
+    plan_body = answer.json()
+    waypoints = plan_body["waypoints"]
+    assert plan_body["reached"] and [waypoints[-1]["x"], waypoints[-1]["y"]] == goal.tolist()
+    assert closest_to_linear_mover(waypoints, mover_start, velocity) >= required - 1e-6
+    times = np.array([w["t"] for w in waypoints])
+    flown = np.hypot(*np.diff([[w["x"], w["y"]] for w in waypoints], axis=0).T)
+    assert times[0] == 0 and np.all(np.diff(times) >= 0)
+    assert np.all(flown <= 4.0 * np.diff(times) + 1e-6)  # no jump across a cut
+    assert plan_body["metrics"]["separations"][0]["distance_m"] >= required - 1e-6
 
 
 def test_intents_are_kept_on_a_city_map(city_client, city_id):
@@ -139,3 +199,30 @@ def test_a_city_plan_gives_the_memory_it_freed_back_to_the_system(
     assert answer.status_code == 200, answer.text
     assert calls == [1]  # once, after the windowed plan
     assert give_back_freed_memory()  # glibc (the image's libc): the trim is there to call
+
+
+def test_a_deconflicted_flight_past_one_window_is_planned_and_accepted(city_client, wide_id):
+    # 422 not_on_city_map before: intents, as movers, were planned only in one window round
+    # the route
+    departure = time.time() + 60.0
+    url = f"/v1/airspace/{wide_id}/intents"
+    # northwards along x = 1800, at y = 1200 when the straight flight is there (539 s, 4 m/s)
+    crossing = [{"x": 1800, "y": 0, "t": 0}, {"x": 1800, "y": 2000, "t": 500}]
+    first = city_client.post(url, json={"waypoints": crossing, "departure_at": departure + 239})
+    assert first.status_code == 201, first.text
+    straight_s = float(np.hypot(2990, 1990)) / 4.0
+    straight = [{"x": 5, "y": 5, "t": 0}, {"x": 2995, "y": 1995, "t": straight_s}]
+    refused = city_client.post(url, json={"waypoints": straight, "departure_at": departure})
+    assert refused.status_code == 409, refused.text  # the intent is in the straight flight's way
+    # (its suggestion flies at a level free of intents: planned without movers, as before)
+    assert refused.json()["suggestion"] is not None, refused.text
+    body = {"map_id": wide_id, "start": [5, 5], "goal": [2995, 1995], "deconflict": True}
+    answer = city_client.post("/v1/plan", json={**body, "departure_at": departure})
+    assert answer.status_code == 200, answer.text
+    planned = answer.json()
+    assert planned["reached"] and len(planned["metrics"]["separations"]) == 1
+    # the store's exact 4D check is the oracle: the plan posted as answered is accepted
+    waypoints = [{"x": w["x"], "y": w["y"], "t": w["t"]} for w in planned["waypoints"]]
+    posted = {"waypoints": waypoints, "departure_at": planned["departure_at"]}
+    accepted = city_client.post(url, json=posted)
+    assert accepted.status_code == 201, accepted.text
