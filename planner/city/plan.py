@@ -59,7 +59,9 @@ def plan_city(
     deadline = deadline if deadline is not None else Deadline.after(config.deadline_s)
     ends = [_inside(city, start, "start"), _inside(city, goal, "goal")]
     tracks = tuple(moving_obstacles)
-    if tracks:
+    # where the window round the ends alone is past one window, so is the route's: no need
+    # to route twice
+    if tracks and _fits_one(city, _window_round(city, np.array(ends))):
         window = window_for(city, [(ends[0], ends[1])], deadline)
         if window is not None:
             timed = Request(uav, config, deadline, tracks=tracks)
@@ -104,6 +106,17 @@ def _plan_in_one(
         moving_obstacles=request.tracks,
         zones=zones,
     )
+
+
+def _window_round(city: CityMap, points: np.ndarray) -> Bounds:
+    """The window round ``points``: widened by the band, on the tile lattice."""
+    return window_around(points, city.bounds, band_m=city.config.band_m, tile_m=city.tile_m)
+
+
+def _fits_one(city: CityMap, bounds: Bounds) -> bool:
+    """Whether one window may cover ``bounds`` (the window round the ends is a cheap bound)."""
+    cells = (bounds.width_m / city.resolution_m) * (bounds.height_m / city.resolution_m)
+    return cells <= city.config.max_window_cells
 
 
 def _inside(city: CityMap, point: Sequence[float], which: str) -> tuple[float, float]:
@@ -217,11 +230,7 @@ def window_for(
     """
     checked = [(_inside(city, s, "start"), _inside(city, g, "goal")) for s, g in ends]
     routes = [np.vstack([s, city.coarse.route(s, g, deadline), g]) for s, g in checked]
-    settings = city.config
-    bounds = window_around(
-        np.vstack(routes), city.bounds, band_m=settings.band_m, tile_m=city.tile_m
-    )
-    cells = (bounds.width_m / city.resolution_m) * (bounds.height_m / city.resolution_m)
-    if cells > settings.max_window_cells:
+    bounds = _window_round(city, np.vstack(routes))
+    if not _fits_one(city, bounds):
         return None
     return city.submap(bounds, deadline)
