@@ -17,7 +17,7 @@ import numpy as np
 
 from planner.city.citymap import CityMap
 from planner.city.stitching import Leg, Request, cut_near, joined, region_node_near
-from planner.city.timed_legs import leg_problem, on_flight_clock, timed_cut, timed_joined
+from planner.city.timed_legs import leg_problem, plan_leg, timed_cut, timed_joined
 from planner.city.windows import Window, window_around, windows_along
 from planner.city.zone_sets import coarse_without, left_out
 from planner.core.config import PlannerConfig, UAVConfig
@@ -26,7 +26,7 @@ from planner.core.errors import GoalUnreachableError, InvalidPointError, PointOu
 from planner.core.types import Bounds, PlanResult, PlanStatus
 from planner.core.zones import ZoneTerms
 from planner.moving.tracks import Track
-from planner.planning import plan, plan_problem
+from planner.planning import plan
 from planner.problem.maps import PlanningMap
 
 __all__ = ["plan_city", "window_for"]
@@ -213,7 +213,7 @@ def _plan_on(submap: PlanningMap, city: CityMap, leg: Leg, request: Request) -> 
         return None  # the start's free region does not reach the target in this window
     problem = leg_problem(submap, leg, (float(goal[0]), float(goal[1])), request)
     try:
-        return on_flight_clock(plan_problem(problem), leg)
+        return plan_leg(problem, leg)
     except GoalUnreachableError:
         return None
 

@@ -4,7 +4,8 @@ A city plan with moving obstacles chains the windows as the static one does
 (:func:`planner.city.plan.plan_city`). A leg leaves its start when the part kept before it
 arrives there (``Leg.depart_s``, seconds from the flight's departure): its problem sees the
 tracks moved that much earlier (the time-aware planner plans from t = 0 on its movers' clock)
-with the horizon that is left, and its plan is moved back onto the flight's clock. The cut
+with the horizon that is left, and its plan (or its ``no_safe_plan`` error) is moved back onto
+the flight's clock. The cut
 keeps the times of the part kept (a wait at the cut vertex included), so the next leg departs
 when and where the kept part ends; the join lays the parts end to end, and the separations
 are measured exactly on the joined path against every track (the cut parts carry none).
@@ -17,16 +18,18 @@ from dataclasses import replace
 import numpy as np
 
 from planner.city.stitching import Leg, Request, cut_index, joined, kept_metrics
+from planner.core.errors import BeyondHorizonError, NoSafePlanError
 from planner.core.timed_path import TimedPath
 from planner.core.types import Bounds, PlanResult
 from planner.moving.bands import tracks_met
 from planner.moving.movers import MoverPack
 from planner.moving.separation import min_separation
+from planner.planning import plan_problem
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.replan.step import rebased
 
-__all__ = ["leg_problem", "on_flight_clock", "timed_cut", "timed_joined"]
+__all__ = ["leg_problem", "plan_leg", "timed_cut", "timed_joined"]
 
 
 def leg_problem(
@@ -47,9 +50,32 @@ def leg_problem(
     )
 
 
-def on_flight_clock(result: PlanResult, leg: Leg) -> PlanResult:
-    """A leg's plan (made from t = 0) on the flight's clock: its times ``leg.depart_s`` later."""
-    return rebased(result, leg.depart_s) if leg.depart_s else result
+def plan_leg(problem: PlanningProblem, leg: Leg) -> PlanResult:
+    """The leg's plan on the flight's clock: made from t = 0, its times ``leg.depart_s`` later.
+
+    A :class:`NoSafePlanError` is raised on the flight's clock too (its time, or the arrival
+    and the horizon of a :class:`BeyondHorizonError`, ``leg.depart_s`` later).
+    """
+    if not leg.depart_s:
+        return plan_problem(problem)
+    try:
+        return rebased(plan_problem(problem), leg.depart_s)
+    except NoSafePlanError as error:
+        raise _error_on_flight_clock(error, leg, problem.uav.speed_mps) from error
+
+
+def _error_on_flight_clock(error: NoSafePlanError, leg: Leg, speed_mps: float) -> NoSafePlanError:
+    """The leg's error with its times from the flight's departure."""
+    depart_s = leg.depart_s
+    if isinstance(error, BeyondHorizonError):
+        return BeyondHorizonError(error.arrival_s + depart_s, error.horizon_s + depart_s, speed_mps)
+    where = f"({leg.start[0]:g}, {leg.start[1]:g})"
+    return NoSafePlanError(
+        f"{error} [planned in a city window from {where}, reached at t = {depart_s:.1f} s: the "
+        "times in this message count from then]",
+        obstacle_id=error.obstacle_id,
+        time_s=None if error.time_s is None else error.time_s + depart_s,
+    )
 
 
 def timed_cut(

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 import shapely
 
-from planner import Track, build_map, plan
+from planner import BeyondHorizonError, NoSafePlanError, Track, build_map, plan
 from planner.city.citymap import build_city
 from planner.city.config import CityConfig
 from planner.city.plan import plan_city, window_for
 from planner.city.stitching import Request
 from planner.city.timed_legs import timed_cut
-from planner.core.config import PlannerConfig, UAVConfig
+from planner.core.config import PlannerConfig, TimeAwareConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.timed_path import TimedPath
 from planner.core.types import Bounds, Metrics, PlanResult, PlanStatus
@@ -98,6 +98,28 @@ def test_a_long_flight_keeps_its_separation_from_a_mover_in_a_later_window():
     [separation] = timed.metrics.separations
     exact = closest_to_linear_mover(timed.path, mover_start, velocity)
     assert separation.distance_m == pytest.approx(exact, abs=1e-6)
+
+
+def test_the_horizon_bounds_the_whole_flight_and_its_error_is_on_the_flights_clock():
+    # the crossing takes about 200 s at 4 m/s; each window's leg alone takes far less
+    far = Track.from_samples("far", 1.0, [(0.0, (-5000.0, -5000.0))])
+    city = build_city(BLOCKS, bounds=BOUNDS, config=SMALL_WINDOWS)
+    config = PlannerConfig(time_aware=TimeAwareConfig(horizon_s=150.0))
+    with pytest.raises(BeyondHorizonError) as refused:
+        plan_city(city, START, GOAL, config=config, moving_obstacles=[far])
+    assert refused.value.horizon_s == 150.0 and refused.value.arrival_s > 150.0
+    assert plan_city(city, START, GOAL, moving_obstacles=[far]).metrics.arrival_s > 150.0
+
+
+def test_no_safe_plan_in_a_later_window_says_when_on_the_flights_clock():
+    parked = Track.from_samples("parked", MOVER_RADIUS_M, [(0.0, GOAL)])  # on the goal, for good
+    city = build_city(BLOCKS, bounds=BOUNDS, config=SMALL_WINDOWS)
+    with pytest.raises(NoSafePlanError) as refused:
+        plan_city(city, START, GOAL, moving_obstacles=[parked])
+    assert refused.value.obstacle_id == "parked"
+    # no flight at 4 m/s comes within 3.1 m of the goal sooner than this
+    earliest_s = (math.dist(START, GOAL) - UAV.required_clearance_m - MOVER_RADIUS_M) / 4.0
+    assert refused.value.time_s is not None and refused.value.time_s >= earliest_s
 
 
 def test_a_flight_that_one_window_holds_is_the_plan_on_that_window():
