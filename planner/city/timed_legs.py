@@ -5,10 +5,10 @@ A city plan with moving obstacles chains the windows as the static one does
 arrives there (``Leg.depart_s``, seconds from the flight's departure): its problem sees the
 tracks moved that much earlier (the time-aware planner plans from t = 0 on its movers' clock)
 with the horizon that is left, and its plan (or its ``no_safe_plan`` error) is moved back onto
-the flight's clock. The cut
-keeps the times of the part kept (a wait at the cut vertex included), so the next leg departs
-when and where the kept part ends; the join lays the parts end to end, and the separations
-are measured exactly on the joined path against every track (the cut parts carry none).
+the flight's clock. The cut keeps the times of the part kept (a wait at the cut vertex
+included), so the next leg departs when and where the kept part ends; the join lays the parts
+end to end, and the separations are measured exactly on the joined path against every track
+(the cut parts carry none).
 """
 
 from __future__ import annotations
