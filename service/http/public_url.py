@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from contextvars import ContextVar
 
-from starlette.requests import Request
+from starlette.requests import HTTPConnection
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 __all__ = ["PublicUrlMiddleware", "airspace_url"]
@@ -30,7 +30,7 @@ class PublicUrlMiddleware:
         if scope["type"] not in ("http", "websocket"):
             await self.app(scope, receive, send)
             return
-        base = self.configured or str(Request(scope).base_url).rstrip("/")
+        base = self.configured or str(HTTPConnection(scope).base_url).rstrip("/")
         token = _BASE.set(base)
         try:
             await self.app(scope, receive, send)
