@@ -13,17 +13,8 @@ from service.utm.conflicts import (
     volumes_meet,
 )
 from service.utm.cover import discs_covering
-from service.utm.volumes import (
-    Circle,
-    FlownPath,
-    Volume,
-    VolumeLimitError,
-    VolumeSettings,
-    prime,
-    primed,
-    shape_of,
-    volumes_of_path,
-)
+from service.utm.volume_types import Circle, Volume, prime, primed, shape_of
+from service.utm.volumes import FlownPath, VolumeLimitError, VolumeSettings, volumes_of_path
 
 __all__ = [
     "PRECISION_M",

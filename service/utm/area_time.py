@@ -7,7 +7,7 @@ Blender's padded boxes, BENCHMARKS.md section 12).
 import numpy as np
 import shapely
 
-from service.utm.volumes import Volume, primed, shape_of
+from service.utm.volume_types import Volume, primed, shape_of
 
 __all__ = ["reserved_area_time"]
 

@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from service.utm.volumes import Volume
+from service.utm.volume_types import Volume
 
 __all__ = ["PRECISION_M", "Extent", "VolumeConflict", "extent_of", "first_conflict", "volumes_meet"]
 

@@ -14,7 +14,7 @@ import math
 import numpy as np
 import shapely
 
-from service.utm.volumes import Circle, Volume, shape_of
+from service.utm.volume_types import Circle, Volume, shape_of
 
 __all__ = ["discs_covering"]
 

@@ -9,7 +9,7 @@ import pytest
 import shapely
 
 from service.utm import Circle, FlownPath, Volume, VolumeSettings, discs_covering, volumes_of_path
-from service.utm.volumes import shape_of
+from service.utm.volume_types import shape_of
 
 
 def _uncovered(outline: shapely.Polygon, discs: tuple[Circle, ...]) -> list[tuple[float, float]]:

@@ -9,7 +9,7 @@ import pytest
 import shapely
 
 from service.utm import FlownPath, Volume, VolumeSettings, reserved_area_time, volumes_of_path
-from service.utm.volumes import Circle, shape_of
+from service.utm.volume_types import Circle, shape_of
 
 
 def _random_flight(seed: int, legs: int = 12) -> FlownPath:
