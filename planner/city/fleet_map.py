@@ -1,13 +1,12 @@
-"""A fleet on a city map: each mission alone across the windows, among movers in one window.
+"""A fleet on a city map: each mission alone, and among the others, across the windows.
 
 The fleet planner (:func:`planner.fleet.prioritized.plan_fleet`) asks a
 :class:`~planner.fleet.maps.FleetMap`; on a city it is :class:`CityFleetMap`. A mission's solo
 plan is :func:`planner.city.plan.plan_city` (windows along its coarse route, exact metrics: the
-plan ``POST /v1/plan`` gives on the city). Its time-aware plan around the others needs one map:
-the window round its own coarse route (:func:`planner.city.plan.window_for`) where that fits in
-``max_window_cells``; a longer mission has none, skips that step and takes its ground delay (a
-mission's ``method`` says which step it took). The zones with periods a delayed plan crosses
-are checked on the city's own obstacles.
+plan ``POST /v1/plan`` gives on the city); its time-aware plan around the others is
+:func:`plan_city` among them as moving obstacles: in the window round its own coarse route
+where one holds it, else window by window in time. The zones with periods a delayed plan
+crosses are checked on the city's own obstacles.
 """
 
 from __future__ import annotations
@@ -16,12 +15,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 from planner.city.citymap import CityMap
-from planner.city.plan import plan_city, window_for
+from planner.city.plan import plan_city
 from planner.core.types import PlanResult
 from planner.core.zones import ZoneTerms
 from planner.fleet.maps import MissionRequest
 from planner.moving.tracks import Track
-from planner.planning import plan
 from planner.problem.zone_times import ZoneClearance, zones_crossed
 
 __all__ = ["CityFleetMap"]
@@ -46,24 +44,20 @@ class CityFleetMap:
         )
 
     def plan_among(self, request: MissionRequest, tracks: Sequence[Track]) -> PlanResult | None:
-        """The time-aware plan in the one window round the mission's coarse route, if it fits.
+        """The time-aware plan among ``tracks`` (:func:`plan_city` with moving obstacles).
 
-        The window is built by the request's deadline; None when the route reaches farther
-        than one window holds.
+        In the one window round the mission's coarse route where that holds it, else window by
+        window in time (each leg among the tracks from when the mission reaches it).
         """
-        window = window_for(self.city, [(request.start, request.goal)], request.deadline)
-        if window is None:
-            return None
-        return plan(
-            window,
+        return plan_city(
+            self.city,
             request.start,
             request.goal,
-            algorithm=request.algorithm,
             uav=request.uav,
-            config=request.config,
+            config=replace(request.config, algorithm=request.algorithm),
             deadline=request.deadline,
-            moving_obstacles=tracks,
             zones=request.zones,
+            moving_obstacles=tracks,
         )
 
     def crossed(self, result: PlanResult, terms: ZoneTerms, clearance: ZoneClearance) -> bool:

@@ -17,9 +17,9 @@ before it joins it; a mission that cannot be deconflicted, or whose plans outlas
 
 The plans are the map's (:class:`~planner.fleet.maps.FleetMap`): on a grid map
 :func:`planner.plan`; on a city map (:class:`planner.city.fleet_map.CityFleetMap`) the solo
-plan runs across the city's windows, and the plan around the others in the one window round
-the mission's own route, so a mission longer than a window skips that step (its ``method``
-says which it took). The conflicts are checked on the motions, the same on every map.
+plan runs across the city's windows, and the plan around the others is the city's time-aware
+plan (in the one window round the mission's route where that holds it, else window by window
+in time). The conflicts are checked on the motions, the same on every map.
 
 The figures of the answer come from the solo plans: each mission's delay (arrival later than
 its solo arrival) and extra length, and how many pairs of solo plans (and solo plans and given

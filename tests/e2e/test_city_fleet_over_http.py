@@ -61,7 +61,8 @@ def test_a_fleet_across_a_city_is_planned_mission_by_mission(start_uvicorn):
     assert (fleet["planned"], fleet["solo_conflicts"], fleet["conflicts"]) == (2, 1, 0)
     first, second = fleet["plans"]
     assert first["method"] == "solo" and first["reached"] and second["reached"]
-    # no one window holds the second's route: no time-aware plan, it waits on the ground
+    # it takes off 1 m from the first: no time-aware plan leaves while that one is there (a
+    # window by window plan would have to start inside its separation), so it waits on the ground
     assert second["method"] == "ground_delay" and second["delay_s"] > 0
     assert second["waypoints"][0]["t"] == second["delay_s"]
     # its path is the plan across the windows that POST /v1/plan gives

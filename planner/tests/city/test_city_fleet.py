@@ -113,15 +113,15 @@ def test_each_solo_plan_is_the_plan_across_the_windows(fleet):
     assert fresh.windows.builds >= 3  # a crossing took several windows
 
 
-def test_a_mission_no_window_holds_waits_and_one_that_fits_is_planned_in_time(fleet):
+def test_a_mission_no_window_holds_is_planned_in_time_across_them_as_one_that_fits(fleet):
     city, result = fleet
     by_id = {plan.mission.id: plan for plan in result.plans}
     never = Deadline.never()
-    # the later crossing has no one window: it skips the time-aware plan and waits
+    # the later crossing has no one window: it is planned around the other window by window
     crossing = by_id["long-b"]
     assert window_for(city, [(crossing.mission.start, crossing.mission.goal)], never) is None
-    assert crossing.method == "ground_delay" and crossing.delay_s > 0
-    assert np.array_equal(crossing.result.waypoints, crossing.solo.waypoints)
+    assert crossing.method == "time_aware" and crossing.result.reached
+    assert not np.array_equal(crossing.result.waypoints, crossing.solo.waypoints)
     # the later short flight fits one: it is planned around the other in it
     short = by_id["short-north"]
     assert window_for(city, [(short.mission.start, short.mission.goal)], never) is not None
