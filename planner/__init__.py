@@ -18,6 +18,7 @@ no I/O, no printing.
 from planner.city.citymap import CityMap, build_city
 from planner.city.config import CityConfig
 from planner.city.fleet_map import CityFleetMap
+from planner.city.levels import plan_city_at_level
 from planner.city.plan import plan_city, window_for
 from planner.city.tiles import SubmapCache
 from planner.core.config import (
@@ -200,6 +201,7 @@ __all__ = [
     "parse_scenarios",
     "plan",
     "plan_city",
+    "plan_city_at_level",
     "plan_fleet",
     "read_instant",
     "read_periods",

@@ -9,21 +9,24 @@ service is stopping) stops it the same way (``cancelled``).
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 from planner import (
     Algorithm,
     CityMap,
     Deadline,
+    PlannerConfig,
     PlanningCancelledError,
     PlanningError,
     PlanResult,
     Track,
+    UAVConfig,
     ZoneTerms,
     cruise_band,
     plan,
     plan_city,
+    plan_city_at_level,
 )
 from service.app.allocator import give_back_freed_memory
 from service.app.registry import resolve_map
@@ -35,7 +38,6 @@ from service.flows.tracks import tracks_in
 from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
 from service.problems.callers_terms import restate
-from service.problems.errors import NotOnCityMapError
 from service.schemas import (
     AlgorithmName,
     Endpoint,
@@ -89,13 +91,38 @@ class Job:
         metrics.plan_time.labels(algorithm=algorithm).observe(result.metrics.planning_ms / 1e3)
         return result
 
+    def _on_city(
+        self,
+        city: CityMap,
+        ends: tuple[Sequence[float], Sequence[float]],
+        uav: UAVConfig,
+        config: PlannerConfig,
+    ) -> PlanResult:
+        """The city's plan: at a level (walls at every height) without movers, else flat."""
+        start, goal = ends
+        if uav.altitude is not None and not self.tracks:
+            return plan_city_at_level(
+                city, start, goal, uav=uav, config=config, deadline=self.deadline, zones=self.zones
+            )
+        return plan_city(
+            city,
+            start,
+            goal,
+            uav=uav,
+            config=config,
+            deadline=self.deadline,
+            zones=self.zones,
+            moving_obstacles=self.tracks,
+        )
+
     def _call(self, start: Endpoint, goal: Endpoint, algorithm: AlgorithmName) -> PlanResult:
         """The planner's call: on a city map :func:`plan_city`, else ``plan``.
 
         On a city the plan runs in windows along the route; with moving obstacles (the
         request's, or intents') in the one window round the route where it holds the flight,
         else window by window in time. At a level (:func:`convert.altitude_config`) where the
-        request gives ``uav.altitude``, the map has heights or an endpoint is in the air.
+        request gives ``uav.altitude``, the map has heights or an endpoint is in the air (on a
+        city, whose obstacles are walls at every height, :func:`planner.plan_city_at_level`).
         """
         local_start, local_goal = (
             convert.endpoint_to_local(self.entry, start),
@@ -104,22 +131,11 @@ class Job:
         config = convert.planner_config(self.settings, self.deadline.budget_s or 0.0)
         in_air = len(start) == 3 or len(goal) == 3
         altitude = convert.altitude_config(self.uav, self.entry.has_heights or in_air)
-        if isinstance(self.entry.city, CityMap) and altitude is not None:
-            raise NotOnCityMapError("plans at a level (uav.altitude, a start or goal with z)")
         uav = convert.uav_config(self.uav, altitude)
         if isinstance(self.entry.city, CityMap):
             config = replace(config, algorithm=Algorithm(algorithm))
             try:
-                return plan_city(
-                    self.entry.city,
-                    local_start,
-                    local_goal,
-                    uav=uav,
-                    config=config,
-                    deadline=self.deadline,
-                    zones=self.zones,
-                    moving_obstacles=self.tracks,
-                )
+                return self._on_city(self.entry.city, (local_start, local_goal), uav, config)
             finally:
                 give_back_freed_memory()  # the windows' arrays it freed (service.app.allocator)
         return plan(

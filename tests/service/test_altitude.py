@@ -182,17 +182,27 @@ def test_geojson_building_levels_give_heights_and_the_level_height_is_the_maps(c
     assert problem["code"] == "invalid_map" and "'way/1'" in problem["detail"]
 
 
-def test_heights_are_not_planned_among_moving_obstacles_or_on_a_city_yet(client, make_client):
+def test_heights_are_not_planned_among_moving_obstacles_yet(client):
     mover = {"id": "m", "radius_m": 0.5, "t": 0.0, "position": [50, 95], "velocity": [0, 0]}
     body = {"map": _map(_shed()), "start": START, "goal": [90, 50, 20], "moving_obstacles": [mover]}
     problem = _post(client, "/v1/plan", body, 422).json()
     assert problem["code"] == "invalid_goal" and "moving obstacles" in problem["detail"]
+
+
+def test_a_city_plans_at_a_level_as_a_map_of_its_walls_does(client, make_client):
+    # 422 not_on_city_map before. A city keeps no heights: the 8 m shed is a wall at every
+    # height, so the plan goes round it, at the level the same map of walls is flown at
+    walls = {"map": _map(_shed()), "start": START, "goal": [90, 50, 25]}
     with make_client(max_cells=5_000) as small:
-        body = {"map": _map(_shed(height_m=8)), "start": START, "goal": GOAL}
-        body["uav"] = {"altitude": {}}
-        problem = _post(small, "/v1/plan", body, 422).json()
-        assert problem["code"] == "not_on_city_map"
-        flat = _post(small, "/v1/plan", {**body, "uav": {}}).json()  # heights ignored: walls
+        for uav in ({"altitude": {}}, {"altitude": {"min_m": 10, "cruise_m": 40}}):
+            body = {"map": _map(_shed(height_m=8)), "start": START, "goal": [90, 50, 25]}
+            on_city = _post(small, "/v1/plan", {**body, "uav": uav}).json()
+            alone = _post(client, "/v1/plan", {**walls, "uav": uav}).json()
+            assert on_city["metrics"]["cruise_m"] == alone["metrics"]["cruise_m"]
+            assert on_city["metrics"]["length_m"] == pytest.approx(alone["metrics"]["length_m"])
+            assert [w["z"] for w in on_city["waypoints"]] == [w["z"] for w in alone["waypoints"]]
+            assert on_city["metrics"]["length_m"] > 100  # round the shed, not over it
+        flat = _post(small, "/v1/plan", {**body, "goal": GOAL, "uav": {}}).json()
         assert flat["metrics"]["length_m"] > 100 and {w["z"] for w in flat["waypoints"]} == {30}
 
 
