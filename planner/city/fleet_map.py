@@ -33,15 +33,7 @@ class CityFleetMap:
 
     def plan_alone(self, request: MissionRequest) -> PlanResult:
         """The mission planned across the city's windows (:func:`plan_city`)."""
-        return plan_city(
-            self.city,
-            request.start,
-            request.goal,
-            uav=request.uav,
-            config=replace(request.config, algorithm=request.algorithm),
-            deadline=request.deadline,
-            zones=request.zones,
-        )
+        return self._plan(request, ())
 
     def plan_among(self, request: MissionRequest, tracks: Sequence[Track]) -> PlanResult | None:
         """The time-aware plan among ``tracks`` (:func:`plan_city` with moving obstacles).
@@ -49,6 +41,9 @@ class CityFleetMap:
         In the one window round the mission's coarse route where that holds it, else window by
         window in time (each leg among the tracks from when the mission reaches it).
         """
+        return self._plan(request, tracks)
+
+    def _plan(self, request: MissionRequest, tracks: Sequence[Track]) -> PlanResult:
         return plan_city(
             self.city,
             request.start,
