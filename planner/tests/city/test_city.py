@@ -14,17 +14,7 @@ from planner import GoalUnreachableError, build_map, plan
 from planner.city.citymap import build_city
 from planner.city.config import CityConfig
 from planner.city.plan import plan_city
-
-# 600 x 400 m of 30 m blocks on a 45 m pitch: streets 15 m wide, a few blocks missing.
-BLOCKS = [
-    shapely.box(x, y, x + 30, y + 30)
-    for x in range(10, 580, 45)
-    for y in range(10, 380, 45)
-    if (x // 45 + 2 * (y // 45)) % 7 != 3
-]
-BOUNDS = (0.0, 0.0, 600.0, 400.0)
-# Windows of at most 40,000 cells on a 50 m lattice: a crossing of the town takes several.
-SMALL_WINDOWS = CityConfig(tile_m=50.0, band_m=40.0, max_window_cells=40_000)
+from planner.tests.city.town import BLOCKS, BOUNDS, SMALL_WINDOWS
 
 
 @pytest.fixture(scope="module")

@@ -26,15 +26,8 @@ from planner.core.deadline import Deadline
 from planner.core.errors import PlanningTimeoutError
 from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionFailure, MissionPlan
 from planner.fleet.prioritized import plan_fleet
+from planner.tests.city.town import BLOCKS, BOUNDS
 
-# The town of test_city: 600 x 400 m of 30 m blocks, 15 m streets (y 175-190 is one).
-BLOCKS = [
-    shapely.box(x, y, x + 30, y + 30)
-    for x in range(10, 580, 45)
-    for y in range(10, 380, 45)
-    if (x // 45 + 2 * (y // 45)) % 7 != 3
-]
-BOUNDS = (0.0, 0.0, 600.0, 400.0)
 # Windows of at most 90,000 cells: a crossing of the town takes several, and no one window
 # holds it; a flight of 150 m fits one.
 WINDOWS = CityConfig(tile_m=50.0, band_m=40.0, max_window_cells=90_000)

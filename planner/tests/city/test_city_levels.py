@@ -8,7 +8,7 @@ import pytest
 from planner import AltitudeConfig, UAVConfig, build_map, plan, plan_city_at_level
 from planner.city.citymap import build_city
 from planner.city.plan import plan_city
-from planner.tests.city.test_city import BLOCKS, BOUNDS, SMALL_WINDOWS
+from planner.tests.city.town import BLOCKS, BOUNDS, SMALL_WINDOWS
 
 BANDS = [
     AltitudeConfig(),

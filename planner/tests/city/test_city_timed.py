@@ -18,16 +18,8 @@ from planner.core.config import PlannerConfig, TimeAwareConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.timed_path import TimedPath
 from planner.core.types import Bounds, Metrics, PlanResult, PlanStatus
+from planner.tests.city.town import BLOCKS, BOUNDS, SMALL_WINDOWS
 
-# the town of test_city: 600 x 400 m of 30 m blocks on a 45 m pitch, streets 15 m wide
-BLOCKS = [
-    shapely.box(x, y, x + 30, y + 30)
-    for x in range(10, 580, 45)
-    for y in range(10, 380, 45)
-    if (x // 45 + 2 * (y // 45)) % 7 != 3
-]
-BOUNDS = (0.0, 0.0, 600.0, 400.0)
-SMALL_WINDOWS = CityConfig(tile_m=50.0, band_m=40.0, max_window_cells=40_000)
 START, GOAL = (5.0, 5.0), (595.0, 395.0)
 UAV = UAVConfig()
 MOVER_RADIUS_M = 2.0

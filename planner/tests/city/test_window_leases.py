@@ -10,22 +10,12 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
-import shapely
 
 from planner import Deadline, PlanningMap, PlanningTimeoutError, build_map
 from planner.city.citymap import build_city
-from planner.city.config import CityConfig
 from planner.city.plan import plan_city
 from planner.city.tiles import SubmapCache
-
-BLOCKS = [
-    shapely.box(x, y, x + 30, y + 30)
-    for x in range(10, 580, 45)
-    for y in range(10, 380, 45)
-    if (x // 45 + 2 * (y // 45)) % 7 != 3
-]
-BOUNDS = (0.0, 0.0, 600.0, 400.0)
-SMALL_WINDOWS = CityConfig(tile_m=50.0, band_m=40.0, max_window_cells=40_000)
+from planner.tests.city.town import BLOCKS, BOUNDS, SMALL_WINDOWS
 
 
 class _Watched(Deadline):
