@@ -27,6 +27,7 @@ from planner.core.errors import PlanningTimeoutError
 from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionFailure, MissionPlan
 from planner.fleet.prioritized import plan_fleet
 from planner.tests.city.town import BLOCKS, BOUNDS
+from planner.tests.fleet.zone_spans import inside_span
 
 # Windows of at most 90,000 cells: a crossing of the town takes several, and no one window
 # holds it; a flight of 150 m fits one.
@@ -140,27 +141,12 @@ def test_a_ground_delay_on_a_city_never_takes_a_path_into_a_zone_while_it_holds(
     problem = FleetProblem(CityFleetMap(city), (first, later), config=config)
     _, delayed = plan_fleet(problem).outcomes
     assert isinstance(delayed, MissionPlan) and delayed.method == "ground_delay"
-    solo = _inside_s(delayed.solo, GATE)
+    solo = inside_span(delayed.solo, GATE)
     assert solo is not None and solo[1] < SHUT_S[0]  # the solo plan passed it open
     assert solo[1] + 1.0 > SHUT_S[0]  # one second later it would not have
-    taken = _inside_s(delayed.result, GATE)
+    taken = inside_span(delayed.result, GATE)
     assert taken is not None and taken[0] > SHUT_S[1]  # the delay taken passes it after
     assert np.array_equal(delayed.result.waypoints, delayed.solo.waypoints)
-
-
-def _inside_s(result, box):  # type: ignore[no-untyped-def]
-    """When the plan's path is inside ``box`` (first and last instant), or None."""
-    points, times = result.path.points, result.path.times_s
-    inside = []
-    for i in range(len(points) - 1):
-        segment = shapely.LineString([points[i], points[i + 1]])
-        part = segment.intersection(box)
-        if part.is_empty or segment.length == 0:
-            continue
-        for xy in shapely.get_coordinates(part):
-            share = segment.project(shapely.Point(xy)) / segment.length
-            inside.append(float(times[i] + share * (times[i + 1] - times[i])))
-    return (min(inside), max(inside)) if inside else None
 
 
 def test_the_mission_budget_bounds_a_plan_across_the_windows():

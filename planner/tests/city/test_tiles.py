@@ -6,24 +6,9 @@ import threading
 
 import pytest
 
-from planner import Deadline, PlanningTimeoutError, build_map
+from planner import Deadline, PlanningTimeoutError
 from planner.city.tiles import SubmapCache
-
-
-class _Watched(Deadline):
-    """No time limit; ``checked`` is set once a thread waiting for a build checks it."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.checked = threading.Event()
-
-    def check(self, stage: str) -> None:
-        self.checked.set()
-        super().check(stage)
-
-
-def _small_map():
-    return build_map([[(10, 10), (20, 10), (20, 20), (10, 20)]], bounds=(0, 0, 40, 40))
+from planner.tests.city.cache_doubles import WatchedDeadline, small_map
 
 
 def test_threads_that_miss_one_key_at_once_build_it_once():
@@ -35,13 +20,13 @@ def test_threads_that_miss_one_key_at_once_build_it_once():
         calls.append(1)
         started.set()
         assert release.wait(10)
-        return _small_map()
+        return small_map()
 
     got = []
     first = threading.Thread(target=lambda: got.append(cache.get("k", build)))
     first.start()
     assert started.wait(10)
-    watched = _Watched()
+    watched = WatchedDeadline()
     second = threading.Thread(target=lambda: got.append(cache.get("k", build, deadline=watched)))
     second.start()
     assert watched.checked.wait(10)  # it is in the wait for the first's build (bounded)
@@ -60,18 +45,18 @@ def test_a_failed_build_lets_the_waiting_thread_build():
 
     with pytest.raises(RuntimeError):
         cache.get("k", fail)
-    assert cache.get("k", _small_map) is not None and cache.builds == 1
+    assert cache.get("k", small_map) is not None and cache.builds == 1
 
 
 def test_a_build_in_flight_makes_kept_maps_leave_first():
-    kept = _small_map()
+    kept = small_map()
     cache = SubmapCache(kept.max_nbytes)  # room for one map at its most
     cache.get("old", lambda: kept)
     seen_while_building = []
 
     def build():
         seen_while_building.append(len(cache))
-        return _small_map()
+        return small_map()
 
     cache.get("new", build, expected_bytes=cache.budget_bytes - kept.held_nbytes // 2)
 
@@ -86,13 +71,13 @@ def test_a_thread_waiting_for_another_build_stops_at_its_own_deadline():
     def slow():
         started.set()
         assert release.wait(10)
-        return _small_map()
+        return small_map()
 
     builder = threading.Thread(target=lambda: cache.get("k", slow))
     builder.start()
     assert started.wait(10)
     with pytest.raises(PlanningTimeoutError):
-        cache.get("k", _small_map, deadline=Deadline.after(0.1))
+        cache.get("k", small_map, deadline=Deadline.after(0.1))
     release.set()
     builder.join(10)
     assert cache.builds == 1

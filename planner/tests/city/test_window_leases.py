@@ -11,31 +11,16 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from planner import Deadline, PlanningMap, PlanningTimeoutError, build_map
+from planner import Deadline, PlanningMap, PlanningTimeoutError
 from planner.city.citymap import build_city
 from planner.city.plan import plan_city
 from planner.city.tiles import SubmapCache
+from planner.tests.city.cache_doubles import WatchedDeadline, small_map
 from planner.tests.city.town import BLOCKS, BOUNDS, SMALL_WINDOWS
 
 
-class _Watched(Deadline):
-    """No time limit; ``checked`` is set once a waiting thread checks it."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.checked = threading.Event()
-
-    def check(self, stage: str) -> None:
-        self.checked.set()
-        super().check(stage)
-
-
-def _small_map():
-    return build_map([[(10, 10), (20, 10), (20, 20), (10, 20)]], bounds=(0, 0, 40, 40))
-
-
 def test_a_leased_map_keeps_its_room_and_a_build_past_the_budget_waits():
-    held = _small_map()
+    held = small_map()
     cache = SubmapCache(held.max_nbytes + held.max_nbytes // 2)  # one map at its most, not two
     builds = []
     with cache.lease("in use", lambda: held) as leased:
@@ -43,23 +28,23 @@ def test_a_leased_map_keeps_its_room_and_a_build_past_the_budget_waits():
         with pytest.raises(PlanningTimeoutError, match="window room"):
             cache.get(
                 "next",
-                lambda: builds.append(1) or _small_map(),
+                lambda: builds.append(1) or small_map(),
                 expected_bytes=held.max_nbytes,
                 deadline=Deadline.after(0.0),
             )
         assert builds == [] and len(cache) == 1  # the map in use was not evicted for it
-    assert cache.get("next", _small_map, expected_bytes=held.max_nbytes) is not None
+    assert cache.get("next", small_map, expected_bytes=held.max_nbytes) is not None
     assert cache.counted_bytes <= cache.budget_bytes  # the idle map counts as it is now
 
 
 def test_a_build_waiting_for_room_begins_when_the_lease_ends():
-    held = _small_map()
+    held = small_map()
     cache = SubmapCache(held.max_nbytes + held.max_nbytes // 2)
-    watched, got = _Watched(), []
+    watched, got = WatchedDeadline(), []
     with cache.lease("in use", lambda: held):
         waiter = threading.Thread(
             target=lambda: got.append(
-                cache.get("next", _small_map, held.max_nbytes, deadline=watched)
+                cache.get("next", small_map, held.max_nbytes, deadline=watched)
             )
         )
         waiter.start()
@@ -71,7 +56,7 @@ def test_a_build_waiting_for_room_begins_when_the_lease_ends():
 
 def test_a_lease_of_a_kept_map_is_counted_once_and_given_back_by_each_holder():
     cache = SubmapCache(1 << 30)
-    with cache.lease("k", _small_map) as first, cache.lease("k", _small_map) as second:
+    with cache.lease("k", small_map) as first, cache.lease("k", small_map) as second:
         assert first is second and cache.builds == 1
         assert cache.counted_bytes == first.max_nbytes
     assert cache.counted_bytes == first.held_nbytes

@@ -15,6 +15,7 @@ from planner import ActivePeriod, Obstacle, ObstacleKind, PlanResult, ZoneTerms,
 from planner.fleet.airspace import Motion, first_conflict, motion_of_plan
 from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionPlan
 from planner.fleet.prioritized import plan_fleet
+from planner.tests.fleet.zone_spans import inside_span
 
 # north's straight line from (50, 10) crosses it from t = 2.5 s to 3.5 s after its departure
 GATE = shapely.box(40, 20, 60, 24)
@@ -28,21 +29,6 @@ TIMED_GATE = Obstacle(
 GATED = build_map([TIMED_GATE], bounds=(0, 0, 100, 100))
 NEEDS = Obstacle("r", shapely.box(40, 40, 60, 60), ObstacleKind.NO_FLY, authorization="R1")
 GUARDED = build_map([NEEDS], bounds=(0, 0, 100, 100))
-
-
-def _inside_s(result: PlanResult, box: shapely.Polygon) -> tuple[float, float] | None:
-    """When the plan's path is inside ``box`` (first and last instant), or None."""
-    points, times = result.path.points, result.path.times_s
-    inside = []
-    for i in range(len(points) - 1):
-        segment = shapely.LineString([points[i], points[i + 1]])
-        part = segment.intersection(box)
-        if part.is_empty or segment.length == 0:
-            continue
-        for xy in shapely.get_coordinates(part):
-            share = segment.project(shapely.Point(xy)) / segment.length
-            inside.append(times[i] + share * (times[i + 1] - times[i]))
-    return (min(inside), max(inside)) if inside else None
 
 
 def _cross(zones: ZoneTerms | None) -> tuple[Mission, Mission]:
@@ -62,7 +48,7 @@ def test_a_ground_delay_never_takes_a_path_into_a_zone_that_has_opened():
     east, north = plan_fleet(problem).outcomes
     assert isinstance(east, MissionPlan) and isinstance(north, MissionPlan)
     # north's solo plan crosses the gate before it opens, and meets east ...
-    solo_inside = _inside_s(north.solo, GATE)
+    solo_inside = inside_span(north.solo, GATE)
     assert solo_inside is not None and solo_inside[1] < OPENS_S
     assert first_conflict(_later(north.solo, 0.0), [east.motion]) is not None
     # ... 1 s later it clears east, but would be inside the gate while it holds
@@ -70,7 +56,7 @@ def test_a_ground_delay_never_takes_a_path_into_a_zone_that_has_opened():
     assert solo_inside[1] + 1.0 > OPENS_S
     # the delay taken puts its crossing after the gate closes
     assert north.method == "ground_delay" and north.delay_s > 1.0
-    crossing = _inside_s(north.result, GATE)
+    crossing = inside_span(north.result, GATE)
     assert crossing is not None and crossing[0] > CLOSES_S
     assert np.array_equal(north.result.waypoints, north.solo.waypoints)
 
@@ -86,6 +72,6 @@ def test_a_mission_holding_the_authorisation_flies_through_the_zone():
     )
     held, through = plan_fleet(FleetProblem(GUARDED, (east, allowed))).outcomes
     assert isinstance(held, MissionPlan) and isinstance(through, MissionPlan)
-    assert _inside_s(held.result, NEEDS.geometry) is None
-    assert _inside_s(through.result, NEEDS.geometry) is not None
+    assert inside_span(held.result, NEEDS.geometry) is None
+    assert inside_span(through.result, NEEDS.geometry) is not None
     assert through.result.metrics.length_m == 80.0
