@@ -34,6 +34,9 @@ __all__ = ["add_parser", "flight_options"]
 _STATES = tuple(state.value for state in State)
 
 
+_OVN_HELP = "the intent's current ovn (write --ovn=VALUE if it begins with -)"
+
+
 def _common(parser: argparse.ArgumentParser, *, intent: bool = False) -> None:
     parser.add_argument("map", metavar="MAP", help="map id, or a map file to register first")
     if intent:
@@ -78,7 +81,7 @@ def add_parser(commands: Any) -> None:
     created.set_defaults(command=_create)
     changed = actions.add_parser("update", help="change an intent (new flight and/or state)")
     _common(changed, intent=True)
-    changed.add_argument("--ovn", required=True, help="the intent's current ovn")
+    changed.add_argument("--ovn", required=True, help=_OVN_HELP)
     _flight_arguments(changed)
     changed.add_argument("--state", choices=_STATES, help="the new state")
     changed.add_argument(
@@ -87,7 +90,7 @@ def add_parser(commands: Any) -> None:
     changed.set_defaults(command=_update)
     deleted = actions.add_parser("delete", help="release an intent")
     _common(deleted, intent=True)
-    deleted.add_argument("--ovn", required=True, help="the intent's current ovn")
+    deleted.add_argument("--ovn", required=True, help=_OVN_HELP)
     deleted.set_defaults(command=_delete)
     queried = actions.add_parser("query", help="the intents that meet a 4D volume")
     _common(queried)

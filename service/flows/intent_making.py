@@ -36,8 +36,12 @@ def new_intent_id() -> str:
 
 
 def new_ovn() -> str:
-    """A new opaque version number (32 URL-safe characters; F3548 asks 16 to 128)."""
-    return secrets.token_urlsafe(24)
+    """A new opaque version number: 48 hex digits (F3548 asks 16 to 128 characters).
+
+    Hex, not URL-safe base64: an ovn that began with "-" was read as an option by
+    every command line that passes it (`skyroute intents delete ... --ovn -x...`).
+    """
+    return secrets.token_hex(24)
 
 
 @dataclass(frozen=True)

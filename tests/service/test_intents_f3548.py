@@ -284,3 +284,13 @@ def test_uss_base_url_is_the_absolute_url_of_the_maps_airspace(make_client, tmp_
 def test_a_public_url_that_is_no_absolute_url_is_refused():
     with pytest.raises(ValueError, match="should match pattern"):
         Settings(public_url="/v1")
+
+
+def test_an_ovn_is_hex_so_no_command_line_reads_it_as_an_option():
+    # URL-safe base64 began with "-" once in 64 ovns, and `--ovn -x...` failed in
+    # the CLI (a fresh-clone CI run caught it); hex digits never begin an option
+    from service.flows.intent_making import new_ovn
+
+    ovns = [new_ovn() for _ in range(500)]
+    assert all(len(ovn) == 48 and set(ovn) <= set("0123456789abcdef") for ovn in ovns)
+    assert len(set(ovns)) == 500
