@@ -13,9 +13,10 @@ extents). Then the parts of ``POST .../intents`` are timed one by one on ``--rep
 clear flights (each accepted), the median of each part over them, with the service's own
 functions: reading and checking the body, making the volumes, their area x time, the
 document, the store's accept with its conflict check (and within it: decoding the neighbours
-the store read as a process that never read them does, the same neighbours from the read
-cache, the exact 4D check), the answer; and what a refusal's suggestion adds before it plans
-(reading the whole airspace). Prints a Markdown table of milliseconds per part.
+the store read as a process that never read them does, sifting them as the accept does
+instead, the same neighbours from the read cache, the exact 4D check), the answer; and what
+a refusal's suggestion adds before it plans (reading the whole airspace). Prints a Markdown
+table of milliseconds per part.
 """
 
 from __future__ import annotations
@@ -85,6 +86,15 @@ def _decoded(records: Sequence[Any], settings: Any) -> list[Any]:
     from service.flows.intent_documents import decode
 
     return [decode(record.document, settings) for record in records]
+
+
+def _sifted(records: Sequence[Any], candidate: Any) -> int:
+    """How many of the records the accept's sieve keeps for the candidate (decoded then)."""
+    from service.flows.intent_sieve import may_meet
+    from service.utm import spans_of
+
+    spans = spans_of(candidate.airspace)
+    return sum(may_meet(record.document, spans) for record in records)
 
 
 def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, float]:
@@ -159,11 +169,13 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
                 now,
             )
             timed("  decode the neighbours read the first time", _decoded, seen[0], settings)
+            kept = timed("  sieve them instead (intent_sieve)", _sifted, seen[0], candidate)
             pairs = timed(
                 "  the neighbours again (read cache)", readable_intents, runtime, entry, seen[0]
             )
             timed("  exact 4D check of the neighbours", met, candidate, pairs)
             walls.setdefault("neighbours read (count)", []).append(float(len(seen[0])))
+            walls.setdefault("  of which the sieve keeps (count)", []).append(float(kept))
             answer = timed(
                 "the answer (response_of)", airspace.response_of, entry, map_id, candidate, []
             )

@@ -16,26 +16,30 @@ from collections import OrderedDict
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
+from typing import Generic, TypeVar
 
 import numpy as np
 
 from planner import Motion
 from service.app.runtime import Runtime
 from service.flows.intent_documents import StoredIntent, UnreadableIntentError, decode
+from service.flows.intent_sieve import VolumeLimits, limits_meet, volume_limits
 from service.flows.positions import outside_extent
 from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
 from service.store import IntentRecord
-from service.utm import PRECISION_M, extent_of
+from service.utm import PRECISION_M, Spans, extent_of
 
 __all__ = [
     "TenantView",
     "airspace_view",
     "readable_intents",
+    "readable_near",
     "remember",
     "tenant_view",
 ]
 
+T = TypeVar("T")
 _log = logging.getLogger("skyroute.service")
 _RESERVED = "reserved-{}"  # another tenant's intent, by its place in the list's others
 
@@ -55,8 +59,8 @@ def _positions_m(intent: StoredIntent) -> np.ndarray:
     return np.asarray(points, dtype=float).reshape(-1, 2)
 
 
-class _ReadIntents:
-    """Intents already read and checked, by map, id and document bytes (at most ``size``).
+class _Kept(Generic[T]):
+    """What was read of documents already, by map, id and document bytes (at most ``size``).
 
     A document is immutable once stored (a change writes a new document, with a new ovn), so an
     intent read once is the same intent the next time its bytes come back: a refusal or a plan
@@ -65,24 +69,29 @@ class _ReadIntents:
 
     def __init__(self, size: int) -> None:
         self._size = size
-        self._kept: OrderedDict[Hashable, StoredIntent] = OrderedDict()
+        self._kept: OrderedDict[Hashable, T] = OrderedDict()
         self._lock = threading.Lock()
 
-    def get(self, key: Hashable) -> StoredIntent | None:
+    def get(self, key: Hashable) -> T | None:
         with self._lock:
-            intent = self._kept.get(key)
-            if intent is not None:
+            value = self._kept.get(key)
+            if value is not None:
                 self._kept.move_to_end(key)
-            return intent
+            return value
 
-    def put(self, key: Hashable, intent: StoredIntent) -> None:
+    def has(self, key: Hashable) -> bool:
         with self._lock:
-            self._kept[key] = intent
+            return key in self._kept
+
+    def put(self, key: Hashable, value: T) -> None:
+        with self._lock:
+            self._kept[key] = value
             while len(self._kept) > self._size:
                 self._kept.popitem(last=False)
 
 
-_READ = _ReadIntents(4_096)
+_READ = _Kept[StoredIntent](4_096)
+_LIMITS = _Kept[VolumeLimits](16_384)  # the sieve's: an array a document, keyed by its hash
 
 
 def _key(runtime: Runtime, entry: MapEntry, record: IntentRecord) -> Hashable:
@@ -125,6 +134,32 @@ def readable_intents(
     """The records that hold a usable intent, each with it; the others are skipped."""
     pairs = [(record, _read(runtime, entry, record)) for record in records]
     return [(record, intent) for record, intent in pairs if intent is not None]
+
+
+def readable_near(
+    runtime: Runtime, entry: MapEntry, records: Sequence[IntentRecord], spans: Spans
+) -> list[tuple[IntentRecord, StoredIntent]]:
+    """The readable intents among ``records`` whose volumes may meet volumes of ``spans``.
+
+    One read already is kept; one not read yet is decoded only if its document's volumes may
+    meet them (:mod:`service.flows.intent_sieve`; that reading is kept too: an array a
+    document), so a neighbour that cannot is never decoded. Sifted again by the caller's exact
+    check.
+    """
+    near = [record for record in records if _may_meet(runtime, entry, record, spans)]
+    return readable_intents(runtime, entry, near)
+
+
+def _may_meet(runtime: Runtime, entry: MapEntry, record: IntentRecord, spans: Spans) -> bool:
+    if _READ.has(_key(runtime, entry, record)):
+        return True
+    document = record.document
+    key = (entry.map_id, record.intent_id, len(document), hash(document))
+    limits = _LIMITS.get(key)
+    if limits is None:
+        limits = volume_limits(document)
+        _LIMITS.put(key, limits)
+    return limits_meet(limits, spans)
 
 
 @dataclass(frozen=True)

@@ -13,13 +13,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from service.app.runtime import Runtime
-from service.flows.airspace_reads import TenantView, readable_intents
+from service.flows.airspace_reads import TenantView, readable_near
 from service.flows.intent_documents import StoredIntent
 from service.maps.cache import MapEntry
 from service.problems.errors import IntentConflictError
 from service.schemas.intent_answers import IntentConflictOut
 from service.store import ConflictCheck, IntentRecord
-from service.utm import VolumeConflict, first_conflict
+from service.utm import VolumeConflict, first_conflict, spans_of
 
 __all__ = ["Met", "conflict_error", "conflicts_of", "volume_check"]
 
@@ -41,13 +41,15 @@ def volume_check(
     runtime: Runtime, entry: MapEntry, candidate: StoredIntent, found: list[Met]
 ) -> ConflictCheck:
     """The store's check of ``candidate``: the first neighbour that refuses it (into ``found``)."""
+    mine = candidate.airspace
+    spans = spans_of(mine)
 
     def conflict(neighbours: Sequence[IntentRecord]) -> IntentRecord | None:
         found.clear()
-        for record, other in readable_intents(runtime, entry, neighbours):
+        for record, other in readable_near(runtime, entry, neighbours, spans):
             if not _outranks(other, candidate):
                 continue
-            hit = first_conflict(candidate.airspace, other.airspace)
+            hit = first_conflict(mine, other.airspace, spans)
             if hit is not None:
                 found.append(Met(other, hit))
                 return record

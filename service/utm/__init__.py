@@ -7,9 +7,13 @@ from service.utm.area_time import reserved_area_time
 from service.utm.conflicts import (
     PRECISION_M,
     Extent,
+    Spans,
     VolumeConflict,
     extent_of,
     first_conflict,
+    spans_meet,
+    spans_of,
+    spans_of_limits,
     volumes_meet,
 )
 from service.utm.cover import discs_covering
@@ -21,6 +25,7 @@ __all__ = [
     "Circle",
     "Extent",
     "FlownPath",
+    "Spans",
     "Volume",
     "VolumeConflict",
     "VolumeLimitError",
@@ -32,6 +37,9 @@ __all__ = [
     "primed",
     "reserved_area_time",
     "shape_of",
+    "spans_meet",
+    "spans_of",
+    "spans_of_limits",
     "volumes_meet",
     "volumes_of_path",
 ]

@@ -23,7 +23,18 @@ import shapely
 
 from service.utm.volume_types import Volume
 
-__all__ = ["PRECISION_M", "Extent", "VolumeConflict", "extent_of", "first_conflict", "volumes_meet"]
+__all__ = [
+    "PRECISION_M",
+    "Extent",
+    "Spans",
+    "VolumeConflict",
+    "extent_of",
+    "first_conflict",
+    "spans_meet",
+    "spans_of",
+    "spans_of_limits",
+    "volumes_meet",
+]
 
 PRECISION_M = 0.01
 """Outlines closer than this (metres) meet."""
@@ -33,6 +44,11 @@ MANY_VOLUMES = 64
 
 Extent = tuple[float, float, float, float, float, float]
 """(min_x, min_y, max_x, max_y, start_s, end_s) of a set of volumes."""
+
+
+Spans = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]
+"""Each volume's lows (x, y, start, lower) and highs (x, y, end, upper), x and y widened by
+half of PRECISION_M, so two volumes can meet only if every low is below the other's high."""
 
 
 @dataclass(frozen=True)
@@ -69,16 +85,20 @@ def _outlines_meet(a: Volume, b: Volume) -> bool:
     return bool(a.shape.distance(b.shape) < PRECISION_M)
 
 
-def first_conflict(mine: Sequence[Volume], theirs: Sequence[Volume]) -> VolumeConflict | None:
+def first_conflict(
+    mine: Sequence[Volume], theirs: Sequence[Volume], my_spans: Spans | None = None
+) -> VolumeConflict | None:
     """The first pair (lowest index in ``mine``, then in ``theirs``) of volumes that meet.
 
     Boxes (widened by :data:`PRECISION_M`), windows and bands sift the pairs first, all at
     once; an STRtree finds the overlapping boxes when either side has more than
-    :data:`MANY_VOLUMES`; only the pairs left are checked exactly, in order.
+    :data:`MANY_VOLUMES`; only the pairs left are checked exactly, in order. ``my_spans`` is
+    ``spans_of(mine)`` where the caller has it already (one candidate, many neighbours).
     """
     if not mine or not theirs:
         return None
-    for i, j in _candidate_pairs(_spans(mine), _spans(theirs)):
+    ours = spans_of(mine) if my_spans is None else my_spans
+    for i, j in _candidate_pairs(ours, spans_of(theirs)):
         a, b = mine[i], theirs[j]
         if _outlines_meet(a, b):
             return VolumeConflict(
@@ -97,16 +117,30 @@ def extent_of(volumes: Sequence[Volume]) -> Extent:
     return (float(low[0]), float(low[1]), float(high[2]), float(high[3]), start, end)
 
 
-Spans = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]
-"""Each volume's lows (x, y, start, lower) and highs (x, y, end, upper), x and y widened by
-half of PRECISION_M, so two volumes can meet only if every low is below the other's high."""
+def spans_of(volumes: Sequence[Volume]) -> Spans:
+    """The volumes' spans (their boxes, windows and bands) for sifting pairs."""
+    limits = [(*v.box, v.start_s, v.end_s, v.lower_m, v.upper_m) for v in volumes]
+    return spans_of_limits(np.array(limits, dtype=float).reshape(-1, 8))
 
 
-def _spans(volumes: Sequence[Volume]) -> Spans:
-    half = PRECISION_M / 2
-    lows = [(v.box[0] - half, v.box[1] - half, v.start_s, v.lower_m) for v in volumes]
-    highs = [(v.box[2] + half, v.box[3] + half, v.end_s, v.upper_m) for v in volumes]
-    return np.array(lows, dtype=float), np.array(highs, dtype=float)
+def spans_of_limits(limits: npt.NDArray[np.float64]) -> Spans:
+    """The spans of volumes given as rows of (min_x, min_y, max_x, max_y, start, end, low, up)."""
+    return limits[:, _LOWS] - _WIDENED, limits[:, _HIGHS] + _WIDENED
+
+
+_LOWS, _HIGHS = [0, 1, 4, 6], [2, 3, 5, 7]  # the columns of the limits in a span's lows, highs
+_WIDENED = np.array([PRECISION_M / 2, PRECISION_M / 2, 0.0, 0.0])
+
+
+def spans_meet(ours: Spans, others: Spans) -> bool:
+    """Whether any pair of the two sets' spans overlaps (so their volumes may meet)."""
+    if not len(ours[0]) or not len(others[0]):
+        return False
+    if max(len(ours[0]), len(others[0])) > MANY_VOLUMES:
+        return bool(_candidate_pairs(ours, others))
+    (our_lows, our_highs), (their_lows, their_highs) = ours, others
+    meet = (our_lows[:, None] < their_highs[None]) & (their_lows[None] < our_highs[:, None])
+    return bool(meet.all(axis=2).any())
 
 
 def _candidate_pairs(ours: Spans, others: Spans) -> list[tuple[int, int]]:
