@@ -18,6 +18,7 @@ no I/O, no printing.
 from planner.city.citymap import CityMap, build_city
 from planner.city.config import CityConfig
 from planner.city.fleet_map import CityFleetMap
+from planner.city.flights import CityReplanner, city_flight_problem
 from planner.city.levels import plan_city_at_level
 from planner.city.plan import plan_city, window_for
 from planner.city.tiles import SubmapCache
@@ -116,6 +117,7 @@ __all__ = [
     "CityConfig",
     "CityFleetMap",
     "CityMap",
+    "CityReplanner",
     "CorridorConfig",
     "DEMO_BOUNDS",
     "DEMO_GOAL",
@@ -186,6 +188,7 @@ __all__ = [
     "as_bounds",
     "astar_grid",
     "build_city",
+    "city_flight_problem",
     "build_map",
     "closest_approach",
     "conflict_between",

@@ -29,7 +29,7 @@ from planner.moving.tracks import Track
 from planner.planning import plan
 from planner.problem.maps import PlanningMap
 
-__all__ = ["plan_city", "window_for"]
+__all__ = ["inside_city", "plan_city", "window_for"]
 
 
 def plan_city(
@@ -57,7 +57,7 @@ def plan_city(
     started = time.perf_counter()
     uav, config = uav or UAVConfig(), config or PlannerConfig()
     deadline = deadline if deadline is not None else Deadline.after(config.deadline_s)
-    ends = [_inside(city, start, "start"), _inside(city, goal, "goal")]
+    ends = [inside_city(city, start, "start"), inside_city(city, goal, "goal")]
     tracks = tuple(moving_obstacles)
     # where the window round the ends alone is past one window, so is the route's: no need
     # to route twice
@@ -119,7 +119,8 @@ def _fits_one(city: CityMap, bounds: Bounds) -> bool:
     return cells <= city.config.max_window_cells
 
 
-def _inside(city: CityMap, point: Sequence[float], which: str) -> tuple[float, float]:
+def inside_city(city: CityMap, point: Sequence[float], which: str) -> tuple[float, float]:
+    """``point`` as floats, or the typed error of a point not two finite numbers in the city."""
     if len(point) != 2 or not np.all(np.isfinite(np.asarray(point, dtype=float))):
         raise InvalidPointError(f"{which} must be two finite numbers", which=which, point=(0, 0))
     x, y = float(point[0]), float(point[1])
@@ -228,7 +229,7 @@ def window_for(
     the routes reach farther. Raises :class:`GoalUnreachableError` for a pair the coarse level
     proves unjoined.
     """
-    checked = [(_inside(city, s, "start"), _inside(city, g, "goal")) for s, g in ends]
+    checked = [(inside_city(city, s, "start"), inside_city(city, g, "goal")) for s, g in ends]
     routes = [np.vstack([s, city.coarse.route(s, g, deadline), g]) for s, g in checked]
     bounds = _window_round(city, np.vstack(routes))
     if not _fits_one(city, bounds):

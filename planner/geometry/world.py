@@ -14,7 +14,16 @@ from planner.core.types import Bounds, Obstacle
 from planner.geometry.edges import EdgeIndex
 from planner.geometry.obstacles import ObstacleLike, as_obstacles
 
-__all__ = ["World", "as_bounds", "clip_obstacles"]
+__all__ = ["World", "as_bounds", "clip_obstacles", "polyline_of"]
+
+
+def polyline_of(waypoints: np.ndarray) -> shapely.Geometry:
+    """The polyline through ``waypoints`` (N x 2), a point when there is one.
+
+    >>> polyline_of(np.array([[0.0, 1.0]])).geom_type
+    'Point'
+    """
+    return shapely.LineString(waypoints) if len(waypoints) > 1 else shapely.Point(waypoints[0])
 
 
 def as_bounds(bounds: Bounds | Sequence[float]) -> Bounds:
@@ -190,6 +199,6 @@ class World:
         """Exact minimum distance (m) from a polyline to any obstacle."""
         if not self.obstacles:
             return float("inf")
-        line = shapely.LineString(waypoints) if len(waypoints) > 1 else shapely.Point(waypoints[0])
+        line = polyline_of(waypoints)
         _, dist = self.tree.query_nearest(line, return_distance=True, all_matches=False)
         return float(dist[0]) if len(dist) else float("inf")

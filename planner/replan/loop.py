@@ -43,7 +43,8 @@ from planner.replan.events import (
     SimulationConfig,
 )
 from planner.replan.published import InsideZoneError, ZoneFeed, publish_each, zone_reason
-from planner.replan.step import Conflict, ReplanReason, Situation, find_conflict, fix_conflict
+from planner.replan.replanner import GridReplanner, Replanner
+from planner.replan.step import Conflict, ReplanReason, Situation, find_conflict
 
 __all__ = ["simulate"]
 
@@ -106,6 +107,7 @@ class _Flight:
 
 def _done(
     problem: PlanningProblem,
+    replanner: Replanner,
     flight: _Flight,
     tracks: Sequence[Track],
     status: str,
@@ -120,7 +122,7 @@ def _done(
     losses = sum(s.distance_m < required + by_id[s.obstacle_id].radius_m - 1e-6 for s in found)
     metrics = FlightMetrics(
         length_m=path_length(path.points),
-        min_clearance_m=problem.city.world.polyline_clearance(path.points),
+        min_clearance_m=replanner.flown_clearance_m(problem, path.points),
         min_separation_m=min((s.distance_m for s in found), default=math.inf),
         separations=found,
         replans=flight.replans,
@@ -136,6 +138,7 @@ def _done(
 
 
 def _fix(
+    replanner: Replanner,
     problem: PlanningProblem,
     plan: PlanResult | None,
     conflict: Conflict | None,
@@ -144,7 +147,7 @@ def _fix(
 ) -> tuple[PlanResult, ReplanReason]:
     """Fix the conflict around the predictions; where their margin leaves no plan, without it."""
     try:
-        return fix_conflict(problem, plan, conflict, situation)
+        return replanner.fix(problem, plan, conflict, situation)
     except BeyondHorizonError:
         raise  # too far in time: narrower movers do not bring the goal nearer
     except NoSafePlanError:
@@ -153,7 +156,7 @@ def _fix(
     margin = sim.prediction_margin_m
     bare = tuple(replace(t, radius_m=t.radius_m - margin) for t in situation.movers.tracks)
     unwidened = MoverPack.of(bare, problem.required_clearance_m)
-    return fix_conflict(problem, plan, conflict, replace(situation, movers=unwidened))
+    return replanner.fix(problem, plan, conflict, replace(situation, movers=unwidened))
 
 
 @dataclass
@@ -207,6 +210,7 @@ def simulate(
     true_tracks: Sequence[Track],
     sim: SimulationConfig,
     zones: ZoneFeed | None = None,
+    replanner: Replanner | None = None,
 ) -> Iterator[Event]:
     """Fly ``problem`` among ``true_tracks``; yields the events of the closed loop.
 
@@ -218,9 +222,12 @@ def simulate(
     plans on the map with it, and where the rest of its plan meets the zone it replans from
     where it is (a :class:`ReplanEvent` of cause ``zone_published``); without such a plan it
     ends ``no_safe_plan``, and within the zone's clearance already ``inside_zone``. The flown
-    path's ``min_clearance_m`` is measured on the map it departed on.
+    path's ``min_clearance_m`` is measured on the map it departed on. ``replanner`` makes
+    every plan and measures that clearance (:mod:`planner.replan.replanner`; by default the
+    problem's own map; on a city, :class:`planner.city.flights.CityReplanner`).
     """
     feed = zones or ZoneFeed()
+    replanner = replanner or GridReplanner()
     departure = problem
     true_tracks = tracks_met(true_tracks, problem.uav.altitude)
     flight = _Flight([0.0], [np.asarray(problem.start, dtype=float)])
@@ -234,7 +241,7 @@ def simulate(
         now = step * sim.dt_s if plan is None else min(step * sim.dt_s, float(plan.times_s[-1]))
         position = flight.hold(now) if plan is None else flight.fly(plan, now)
         if plan is not None and now >= plan.times_s[-1]:
-            yield _done(departure, flight, true_tracks, "reached", step)
+            yield _done(departure, replanner, flight, true_tracks, "reached", step)
             return
         if step and sim.progress_every and step % sim.progress_every == 0:
             yield ProgressEvent(step, now, (float(position[0]), float(position[1])))
@@ -245,7 +252,7 @@ def simulate(
         if news.inside is not None:
             flight.timed(began, False)
             detail = str(InsideZoneError(news.inside, now))
-            yield _done(departure, flight, true_tracks, "inside_zone", step, detail)
+            yield _done(departure, replanner, flight, true_tracks, "inside_zone", step, detail)
             return
         problem, zone_met = news.problem, news.met or zone_met
         predictions.observe(true_tracks, now, sim, problem.uav.required_clearance_m)
@@ -259,7 +266,7 @@ def simulate(
         situation = Situation(position, now, predictions.pack, sim.horizon_s)
         try:
             wanted = None if zone_met is not None else conflict  # a zone: a fresh plan
-            fresh, reason = _fix(problem, plan, wanted, situation, sim)
+            fresh, reason = _fix(replanner, problem, plan, wanted, situation, sim)
             flight.timed(began, True)
         except NoSafePlanError as error:
             flight.timed(began, True)
@@ -283,6 +290,6 @@ def simulate(
         plan, zone_met = fresh, None
         predictions.checked_until_s = -math.inf  # a new plan is checked whole
     else:
-        yield _done(departure, flight, true_tracks, "timeout", sim.max_steps)
+        yield _done(departure, replanner, flight, true_tracks, "timeout", sim.max_steps)
         return
-    yield _done(departure, flight, true_tracks, "no_safe_plan", step, failure)
+    yield _done(departure, replanner, flight, true_tracks, "no_safe_plan", step, failure)

@@ -21,7 +21,8 @@ from planner.moving.tracks import Track
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import ReplanEvent, SimulationConfig
 from planner.replan.published import InsideZoneError, ZoneRules, publish, zone_reason
-from planner.replan.step import Conflict, Situation, find_conflict, fix_conflict
+from planner.replan.replanner import GridReplanner, Replanner
+from planner.replan.step import Conflict, Situation, find_conflict
 
 __all__ = ["ReplanSession"]
 
@@ -35,7 +36,8 @@ class ReplanSession:
     :meth:`update_uav` returns a :class:`ReplanEvent` when the plan changed, else ``None``.
     Observations of one obstacle must come in increasing time; only the last two are kept (the
     prediction needs no more). :meth:`publish_zone` adds a published zone to the session's map,
-    read by ``zones`` (the flight's zone terms and the maker of its maps).
+    read by ``zones`` (the flight's zone terms and the maker of its maps). ``replanner`` makes
+    the plans (:mod:`planner.replan.replanner`: by default on the problem's own map).
     """
 
     def __init__(
@@ -43,8 +45,10 @@ class ReplanSession:
         problem: PlanningProblem,
         sim: SimulationConfig | None = None,
         zones: ZoneRules | None = None,
+        replanner: Replanner | None = None,
     ) -> None:
         self.problem = problem
+        self.replanner = replanner or GridReplanner()
         self.sim = sim or SimulationConfig()
         self.zones = zones or ZoneRules()
         self.time_s = 0.0
@@ -52,7 +56,7 @@ class ReplanSession:
         self._samples: dict[str, list[tuple[float, tuple[float, float]]]] = {}
         self._radii: dict[str, float] = {}
         first = Situation(self.position, 0.0, problem.packed_movers(), 1.0)
-        self.plan, _ = fix_conflict(problem, None, None, first)
+        self.plan, _ = self.replanner.fix(problem, None, None, first)
 
     def bound_by(self, deadline: Deadline) -> None:
         """Make the decisions from now on stop at ``deadline`` (and at its cancellation)."""
@@ -122,5 +126,5 @@ class ReplanSession:
 
     def _replan(self, conflict: Conflict | None, movers: MoverPack) -> ReplanEvent:
         situation = Situation(self.position, self.time_s, movers, self.sim.horizon_s)
-        self.plan, reason = fix_conflict(self.problem, self.plan, conflict, situation)
+        self.plan, reason = self.replanner.fix(self.problem, self.plan, conflict, situation)
         return ReplanEvent(self.plan, reason)

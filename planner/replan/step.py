@@ -29,7 +29,15 @@ from planner.timed.apf_moving import apf_among_movers
 from planner.timed.pipeline import plan_timed, timed_result, timed_route
 from planner.timed.smoothing import drop_straight, timed_shortcut
 
-__all__ = ["Conflict", "ReplanReason", "Situation", "find_conflict", "fix_conflict", "rebased"]
+__all__ = [
+    "Conflict",
+    "ReplanReason",
+    "Situation",
+    "find_conflict",
+    "fix_conflict",
+    "reason_for",
+    "rebased",
+]
 
 _MIN_REJOIN_S = 4.0
 _LOCAL_AHEAD_S = 12.0  # a local replan rejoins the plan this long after the conflict
@@ -210,8 +218,12 @@ def fix_conflict(
         local = replace(problem, start=start, moving_obstacles=movers.tracks)
         fresh = rebased(plan_timed(local, movers), now_s)
         method = "replan"
-    took_ms = (time.perf_counter() - started) * 1e3
-    reason = ReplanReason(
+    return fresh, reason_for(conflict, method, (time.perf_counter() - started) * 1e3)
+
+
+def reason_for(conflict: Conflict | None, method: str, took_ms: float) -> ReplanReason:
+    """Why a plan was made by ``method``: the conflict it fixes, else the vehicle off its plan."""
+    return ReplanReason(
         None if conflict is None else conflict.obstacle_id,
         math.nan if conflict is None else conflict.time_s,
         math.nan if conflict is None else conflict.distance_m,
@@ -219,4 +231,3 @@ def fix_conflict(
         took_ms,
         "conflict" if conflict is not None else "off_plan",
     )
-    return fresh, reason

@@ -18,6 +18,7 @@ from dataclasses import replace
 from typing import Any
 
 from planner import (
+    CityReplanner,
     Deadline,
     PlanningCancelledError,
     PlanningError,
@@ -29,11 +30,15 @@ from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import convert, replan_events
 from service.flows.published_zones import HeldZoneMaps, zone_in
-from service.flows.streaming import problem_of, terms_of
+from service.flows.streaming import ZONES_ACROSS, problem_of, terms_of
 from service.flows.tracks import tracks_in
 from service.maps.cache import MapCache, MapEntry
 from service.problems.callers_terms import restate
-from service.problems.errors import SessionNotStartedError, SessionStartedError
+from service.problems.errors import (
+    NotOnCityMapError,
+    SessionNotStartedError,
+    SessionStartedError,
+)
 from service.schemas import Point
 from service.schemas.streaming import (
     ObservationMessage,
@@ -141,10 +146,11 @@ def _session(
     """
     tracks = tracks_in(entry, message.moving_obstacles, runtime.settings, deadline)
     terms = terms_of(runtime, message)
-    problem = problem_of(runtime, entry, message, deadline, terms)
+    problem, replanner = problem_of(runtime, entry, message, deadline, terms)
     zones = ZoneRules(terms, zone_maps)
     try:
-        return ReplanSession(replace(problem, moving_obstacles=tracks), zones=zones)
+        problem = replace(problem, moving_obstacles=tracks)
+        return ReplanSession(problem, zones=zones, replanner=replanner)
     except PlanningError as error:  # the first plan: said in the caller's frame
         raise restate(entry, error, message.start, message.goal) from None
 
@@ -169,6 +175,8 @@ def handle(
     session.bound_by(state.begin_step(step))
     event: ReplanEvent | None
     if isinstance(message, ZoneMessage):
+        if isinstance(session.replanner, CityReplanner):
+            raise NotOnCityMapError(ZONES_ACROSS, field="zone")
         zone = zone_in(entry, message.zone, runtime.settings.track_extent_margin_m, "zone")
     else:
         position = convert.to_local(entry, message.position)

@@ -26,6 +26,8 @@ from pydantic import BaseModel
 
 from planner import (
     Algorithm,
+    CityMap,
+    CityReplanner,
     Deadline,
     PlanningCancelledError,
     PlanningError,
@@ -35,6 +37,7 @@ from planner import (
     ZoneFeed,
     ZoneRules,
     ZoneTerms,
+    city_flight_problem,
     map_for_flight,
     simulate,
 )
@@ -47,11 +50,14 @@ from service.flows.tracks import tracks_in
 from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
 from service.problems.callers_terms import restate
-from service.problems.errors import ServiceError
+from service.problems.errors import NotOnCityMapError, ServiceError
 from service.schemas import Problem
 from service.schemas.streaming import ReplanStreamRequest, SessionStart
 
-__all__ = ["Flight", "flight_events", "prepare_flight", "problem_of"]
+__all__ = ["ZONES_ACROSS", "Flight", "flight_events", "prepare_flight", "problem_of"]
+
+# what a flight across a city's windows does not take yet (its loop plans on no one map)
+ZONES_ACROSS = "zones published during a flight farther than one window"
 
 
 @dataclass(frozen=True)
@@ -80,8 +86,13 @@ def problem_of(
     request: ReplanStreamRequest | SessionStart,
     deadline: Deadline,
     terms: ZoneTerms,
-) -> PlanningProblem:
-    """The planner's problem of a stream's or session's request (checked).
+) -> tuple[PlanningProblem, CityReplanner | None]:
+    """The planner's problem of a stream's or session's request (checked), and its replanner.
+
+    On a city map whose one window round the flight's coarse route does not hold it, the
+    problem of a flight across the city (:func:`planner.city_flight_problem`) and the
+    :class:`planner.CityReplanner` that makes its plans there (the zones that cannot meet the
+    flight left out); else the replanner is None (the problem's own map plans).
 
     The vehicle has its vertical envelope where the request gives one or the map has heights
     (the flight is then written at its preferred cruise, and movers out of its heights are
@@ -95,16 +106,15 @@ def problem_of(
     config = convert.planner_config(request.planner, runtime.settings.planning_deadline_s)
     config = replace(config, algorithm=Algorithm(request.planner.algorithm))
     altitude = convert.altitude_config(request.uav, entry.has_heights)
+    uav = convert.uav_config(request.uav, altitude)
     try:
         grid = entry.grid_map("replanning streams and sessions", [(start, goal)], deadline)
-        return PlanningProblem.checked(
-            map_for_flight(grid, terms, config.time_aware.horizon_s, deadline),
-            start,
-            goal,
-            convert.uav_config(request.uav, altitude),
-            config,
-            deadline,
-        )
+        if grid is None:
+            assert isinstance(entry.city, CityMap)
+            across = city_flight_problem(entry.city, (start, goal), uav, config, deadline, terms)
+            return across, CityReplanner(entry.city, terms)
+        flight_map = map_for_flight(grid, terms, config.time_aware.horizon_s, deadline)
+        return PlanningProblem.checked(flight_map, start, goal, uav, config, deadline), None
     except PlanningError as error:
         raise restate(entry, error, *endpoints) from None
 
@@ -122,7 +132,9 @@ def prepare_flight(
     tracks = tracks_in(entry, request.moving_obstacles, runtime.settings, deadline)
     zones = published_in(entry, request.published_zones, runtime.settings)
     terms = terms_of(runtime, request)
-    problem = problem_of(runtime, entry, request, deadline, terms)
+    problem, replanner = problem_of(runtime, entry, request, deadline, terms)
+    if replanner is not None and zones:
+        raise NotOnCityMapError(ZONES_ACROSS, field="published_zones")
     sim = request.simulation
     config = SimulationConfig(
         dt_s=sim.dt_s,
@@ -132,7 +144,8 @@ def prepare_flight(
         progress_every=sim.progress_every,
     )
     zone_maps = HeldZoneMaps(runtime.cache, entry)
-    events = simulate(problem, tracks, config, ZoneFeed(zones, ZoneRules(terms, zone_maps)))
+    feed = ZoneFeed(zones, ZoneRules(terms, zone_maps))
+    events = simulate(problem, tracks, config, feed, replanner)
     endpoints = (request.start, request.goal)
     flight = Flight(
         entry, problem, tracks, config, sim.realtime, endpoints, events, _END, zone_maps

@@ -91,21 +91,18 @@ class MapEntry:
         feature: str,
         ends: Sequence[tuple[Sequence[float], Sequence[float]]] = (),
         deadline: Deadline | None = None,
-    ) -> PlanningMap:
+    ) -> PlanningMap | None:
         """The grid map for ``feature`` (plural) from ``ends`` (local start, goal pairs).
 
         On a city map, the one fine window round the pairs' coarse routes
-        (:func:`planner.window_for`); :class:`NotOnCityMapError` when there are no pairs or they
-        reach farther than a window.
+        (:func:`planner.window_for`), or None when they reach farther than a window (the
+        caller plans across the city); :class:`NotOnCityMapError` when there are no pairs.
         """
         if not isinstance(self.city, CityMap):
             return self.city
         if not ends:
             raise NotOnCityMapError(feature)
-        window = window_for(self.city, ends, deadline or Deadline.never())
-        if window is None:
-            raise NotOnCityMapError(feature, too_far=True)
-        return window
+        return window_for(self.city, ends, deadline or Deadline.never())
 
     @property
     def nbytes(self) -> int:

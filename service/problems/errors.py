@@ -168,21 +168,10 @@ class GeoreferenceNeededError(ServiceError):
 
 
 class NotOnCityMapError(ServiceError):
-    """A request for what a city map (one past ``max_cells``) does not do; names it.
+    """A request for what a city map (one past ``max_cells``) does not do; names it."""
 
-    Single-map work (time-aware plans, streams, sessions) runs on a city in one fine window
-    round its routes: ``too_far`` says the routes reach farther than one window holds. (Fleets
-    plan across a city: :mod:`planner.city.fleet_map`.)
-    """
-
-    def __init__(self, feature: str, *, too_far: bool = False, field: str = "map_id") -> None:
-        if too_far:
-            why = (
-                f"{feature} on a city map run in one window of fine grid round their routes, "
-                "and these routes reach farther than one window holds (max 4,000,000 cells)"
-            )
-        else:
-            why = f"{feature} are not planned on city maps yet (maps whose grid is over max_cells)"
+    def __init__(self, feature: str, *, field: str = "map_id") -> None:
+        why = f"{feature} are not planned on city maps yet (maps whose grid is over max_cells)"
         super().__init__(
             why + ": register the district they fly in as a map of its own", field=field
         )

@@ -91,16 +91,6 @@ def wide_id(city_client):
     return wide.json()["map_id"]
 
 
-def test_a_stream_farther_than_a_window_is_refused_by_name(city_client, wide_id):
-    body = {"map_id": wide_id, "start": [5, 5], "goal": [2995, 1995]}
-    answer = city_client.post("/v1/replan/stream", json=body)
-    assert answer.status_code == 422, answer.text
-    assert answer.json()["code"] == "not_on_city_map"
-    assert "farther than one window" in answer.json()["detail"]
-    across = city_client.post("/v1/plan", json=body)
-    assert across.status_code == 200 and across.json()["reached"], across.text
-
-
 def test_a_fleet_on_a_city_plans_around_the_intents_given_with_it(city_client, city_id):
     # the mission flies the street y 175-190 east and passes x = 272 about 67 s after take-off,
     # as the intent flies north along the street x 265-280 through it
