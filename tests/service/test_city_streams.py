@@ -22,13 +22,13 @@ REQUIRED_M = 1.1 + 2.0  # the UAV's clearance (radius 0.5 + safety 0.6) plus the
 AT_REST = {"id": "lurker", "radius_m": 2.0, "position": [2990.0, 10.0], "velocity": [0.0, 0.0]}
 
 
-def _at(waypoints, t_s: float) -> np.ndarray:
+def position_at(waypoints, t_s: float) -> np.ndarray:
     """Where the timed path of ``waypoints`` is at ``t_s``."""
     times = [w["t"] for w in waypoints]
     return np.array([np.interp(t_s, times, [w[k] for w in waypoints]) for k in ("x", "y")])
 
 
-def _lurker(crossing: np.ndarray, crossing_s: float, moves_at_s: float) -> dict:
+def lurker(crossing: np.ndarray, crossing_s: float, moves_at_s: float) -> dict:
     """At rest until ``moves_at_s``, then north at 3 m/s through ``crossing`` at ``crossing_s``."""
     rest = (crossing - VELOCITY * (crossing_s - moves_at_s)).tolist()
     return {
@@ -80,12 +80,12 @@ def unhindered(city_client, wide_id):
 def crossing(unhindered):
     """Where and when the unhindered plan is at 60 % of its flight, and when the lurker moves."""
     crossing_s = 0.6 * unhindered[-1]["t"]
-    return _at(unhindered, crossing_s), crossing_s, crossing_s - 20.0
+    return position_at(unhindered, crossing_s), crossing_s, crossing_s - 20.0
 
 
 @pytest.fixture(scope="module")
 def city_events(city_client, wide_id, crossing):
-    return stream_events(city_client, _body(wide_id, moving_obstacles=[_lurker(*crossing)]))
+    return stream_events(city_client, _body(wide_id, moving_obstacles=[lurker(*crossing)]))
 
 
 def test_a_stream_across_a_city_reaches_the_goal_with_events_as_on_a_small_map(city_events):
@@ -138,8 +138,9 @@ def test_a_session_across_a_city_replans_for_an_observed_mover(city_client, wide
         waypoints = first["plan"]["waypoints"]
         assert [waypoints[-1]["x"], waypoints[-1]["y"]] == GOAL.tolist()
         crossing_s = 0.5 * waypoints[-1]["t"]
-        point, now = _at(waypoints, crossing_s), crossing_s - 15.0
-        ws.send_json({"type": "position", "t": now, "position": _at(waypoints, now).tolist()})
+        point, now = position_at(waypoints, crossing_s), crossing_s - 15.0
+        here = position_at(waypoints, now)
+        ws.send_json({"type": "position", "t": now, "position": here.tolist()})
         for t in (now - 1.0, now):  # the lurker seen twice, moving north towards the plan
             position = point - VELOCITY * (crossing_s - t)
             observation = {"obstacle_id": "lurker", "radius_m": 2.0, "t": t}
