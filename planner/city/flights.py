@@ -42,7 +42,7 @@ from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.replan.step import Conflict, ReplanReason, Situation, reason_for, rebased
 
-__all__ = ["CityReplanner", "city_flight_problem"]
+__all__ = ["CityReplanner", "city_flight_problem", "kept_distance_m"]
 
 
 @dataclass(frozen=True)

@@ -9,10 +9,11 @@ from planner import ReplanSession, Track, build_map, simulate
 from planner.city.citymap import build_city
 from planner.city.flights import CityReplanner, city_flight_problem, kept_distance_m
 from planner.city.plan import plan_city, window_for
+from planner.city.tiles import SubmapCache
 from planner.core.config import PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
-from planner.core.errors import PointInObstacleError
-from planner.core.types import PlanResult
+from planner.core.errors import PlanningCancelledError, PointInObstacleError
+from planner.core.types import Bounds, PlanResult
 from planner.geometry.world import polyline_of
 from planner.replan.events import DoneEvent, PlanEvent, ReplanEvent, SimulationConfig
 from planner.tests.city.town import BLOCKS, BOUNDS, SMALL_WINDOWS
@@ -102,3 +103,37 @@ def test_the_clearance_leaves_out_the_obstacles_that_do_not_hold():
     without = kept_distance_m(city, line, frozenset({index}))
     others = [o.geometry for i, o in enumerate(city.obstacles) if i != index]
     assert nearest < without == pytest.approx(min(line.distance(g) for g in others))
+
+
+class PeakCache(SubmapCache):
+    """A window cache that records the most its budget counted just after each build."""
+
+    peak_bytes = 0
+
+    def _build(self, key, build, leased):
+        built = super()._build(key, build, leased)
+        self.peak_bytes = max(self.peak_bytes, self.counted_bytes)
+        return built
+
+
+def test_a_city_flight_builds_its_windows_by_its_deadline_and_within_the_cache(unhindered):
+    gone = Deadline.never()
+    gone.cancel()
+    city = town()
+    with pytest.raises(PlanningCancelledError):
+        city_flight_problem(city, (START, GOAL), UAV, PlannerConfig(), gone)
+    assert city.windows.builds == 0
+    # room for one leg's window (two windows of at most 40,000 cells) and little more
+    budget = int(1.5 * SubmapCache.most_bytes(town_window(), 1.0))
+    city = build_city(BLOCKS, bounds=BOUNDS, config=SMALL_WINDOWS, windows=PeakCache(budget))
+    problem = city_flight_problem(city, (START, GOAL), UAV, PlannerConfig(), Deadline.never())
+    mover = late_crosser(unhindered, 0.6, still_until_s=0.6 * unhindered.path.end_s - 15.0)
+    events = list(simulate(problem, [mover], SimulationConfig(), replanner=CityReplanner(city)))
+    assert isinstance(events[-1], DoneEvent) and events[-1].status == "reached"
+    assert any(isinstance(e, ReplanEvent) for e in events)
+    assert city.windows.builds > 3 and 0 < city.windows.peak_bytes <= budget
+
+
+def town_window():
+    """The bounds of a leg's window at its largest: 40,000 cells, twice."""
+    return Bounds(0.0, 0.0, 200.0, 400.0)
