@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from service.schemas import STREAM_EVENTS, ReplanData
-from tests.service.replan_requests import stream_events
+from tests.service.replan_requests import stream_events, untimed
 from tests.service.test_city_maps import closest_to_linear_mover
 
 START, GOAL = np.array([5.0, 5.0]), np.array([2995.0, 1995.0])
@@ -117,6 +117,16 @@ def test_a_mover_that_starts_late_is_met_with_a_replan_across_the_windows(city_e
     after = [w for w in flown if w["t"] >= moves_at_s]
     mover_start = point - VELOCITY * crossing_s
     assert closest_to_linear_mover(after, mover_start, VELOCITY) >= REQUIRED_M - 1e-6
+
+
+def test_a_stream_across_a_city_resumes_after_last_event_id_as_the_same_flight(
+    city_client, wide_id, crossing, city_events
+):
+    # its windows are kept by now: the flight does not depend on what the cache holds
+    body = _body(wide_id, moving_obstacles=[lurker(*crossing)])
+    resumed = stream_events(city_client, body, headers={"Last-Event-ID": "1"})
+    assert resumed[0][1] == "2"
+    assert untimed(resumed) == untimed(city_events[2:])
 
 
 def test_zones_published_during_a_flight_across_a_city_are_refused_by_name(city_client, wide_id):
