@@ -65,6 +65,7 @@ class CityReplanner:
     ) -> tuple[PlanResult, ReplanReason]:
         """A fresh city plan from the situation's position and time to the goal.
 
+        ``plan`` (the current one) is not reused: no detour or local replan is tried here.
         Raises the planner's errors (``NoSafePlanError``, ``GoalUnreachableError``).
         """
         started = time.perf_counter()
