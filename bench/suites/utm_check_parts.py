@@ -117,17 +117,7 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
 
         def intent_of(body: dict[str, Any]) -> StoredIntent:
             sent = airspace.sent_flight(IntentRequest.model_validate(body))
-            flight = intent_making.flight_of(runtime, entry, sent, now)
-            return StoredIntent(
-                intent_making.new_intent_id(),
-                "anonymous",
-                flight.departure_at,
-                flight.expires_at,
-                flight.volumes,
-                flight.path,
-                ovn=intent_making.new_ovn(),
-                reserved_m2s=flight.reserved_m2s,
-            )
+            return intent_making.flight_of(runtime, entry, sent, now).new_intent("anonymous")
 
         def check_of(other: StoredIntent) -> Any:
             return intent_conflicts.volume_check(runtime, entry, other, [])

@@ -24,7 +24,7 @@ from service.app.runtime import Runtime
 from service.flows.airspace_reads import TenantView, airspace_view, remember
 from service.flows.intent_conflicts import Met, conflict_error, conflicts_of, volume_check
 from service.flows.intent_documents import StoredIntent, record_of
-from service.flows.intent_making import SentFlight, flight_of, new_intent_id, new_ovn
+from service.flows.intent_making import SentFlight, flight_of
 from service.flows.intent_views import airspace_of, response_of
 from service.flows.suggestions import Refusal, suggestion_for
 from service.flows.utm_wire import area_of_interest
@@ -65,18 +65,7 @@ def accept_intent(
     entry = lookup_map(runtime, map_id)
     now = runtime.clock.unix_s()
     flight = flight_of(runtime, entry, sent_flight(body), now)
-    intent = StoredIntent(
-        intent_id=new_intent_id(),
-        owner=tenant,
-        departure_at=flight.departure_at,
-        expires_at=flight.expires_at,
-        volumes=flight.volumes,
-        path=flight.path,
-        state=body.state,
-        priority=body.priority,
-        ovn=new_ovn(),
-        reserved_m2s=flight.reserved_m2s,
-    )
+    intent = flight.new_intent(tenant, body.state, body.priority)
     found: list[Met] = []
     check = volume_check(runtime, entry, intent, found)
     bound = runtime.settings.max_intents_per_tenant

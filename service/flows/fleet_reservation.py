@@ -33,7 +33,6 @@ from service.flows.airspace_reads import TenantView, airspace_view
 from service.flows.fleet_heights import flat_vehicle
 from service.flows.intent_conflicts import Met, conflict_error, volume_check
 from service.flows.intent_documents import StoredIntent, record_of
-from service.flows.intent_making import new_intent_id, new_ovn
 from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
 from service.problems.callers_terms import restate
@@ -132,22 +131,6 @@ def _mission_plan(
     return replace(base, job=job, horizon_s=horizon_s)
 
 
-def _intent_of(tenant: str, cleared: clearing.ClearedPlan) -> StoredIntent:
-    flight = cleared.flight
-    return StoredIntent(
-        intent_id=new_intent_id(),
-        owner=tenant,
-        departure_at=flight.departure_at,
-        expires_at=flight.expires_at,
-        volumes=flight.volumes,
-        path=flight.path,
-        state="Accepted",
-        priority=INTENT_PRIORITY,
-        ovn=new_ovn(),
-        reserved_m2s=flight.reserved_m2s,
-    )
-
-
 def _reserve_one(
     runtime: Runtime,
     entry: MapEntry,
@@ -167,7 +150,7 @@ def _reserve_one(
     _, solo_flight = clearing.flight_of_plan(runtime, entry, uav, solo_result, departure)
     among = _mission_plan(runtime, entry, body, mission, view, deadline)
     cleared = clearing.clear_plan(among.clearing(INTENT_PRIORITY, budget_s), departure, deadline)
-    intent = _intent_of(view.tenant, cleared)
+    intent = cleared.flight.new_intent(view.tenant, "Accepted", INTENT_PRIORITY)
     return MissionReserved(index, solo_result, solo_flight.volumes, cleared, intent)
 
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from service.app.runtime import Runtime
-from service.flows.intent_documents import IntentPath
+from service.flows.intent_documents import IntentPath, StoredIntent
 from service.flows.positions import local_positions
 from service.flows.utm_wire import ExtentLimits, volume_settings, volumes_from_wire
 from service.maps.cache import MapEntry
@@ -60,6 +60,21 @@ class Flight:
     def expires_at(self) -> float:
         """Its last volume's end, UNIX seconds."""
         return max(volume.end_s for volume in self.volumes)
+
+    def new_intent(self, owner: str, state: str = "Accepted", priority: int = 0) -> StoredIntent:
+        """A new intent of ``owner`` that takes this flight: a new id and OVN, version 1."""
+        return StoredIntent(
+            intent_id=new_intent_id(),
+            owner=owner,
+            departure_at=self.departure_at,
+            expires_at=self.expires_at,
+            volumes=self.volumes,
+            path=self.path,
+            state=state,
+            priority=priority,
+            ovn=new_ovn(),
+            reserved_m2s=self.reserved_m2s,
+        )
 
 
 @dataclass(frozen=True)

@@ -98,16 +98,7 @@ def _written_by_another_process(client, map_id, body) -> str:
     flight = intent_making.flight_of(
         runtime, entry, airspace.sent_flight(IntentRequest.model_validate(body)), now
     )
-    intent = StoredIntent(
-        intent_making.new_intent_id(),
-        "other-tenant",
-        flight.departure_at,
-        flight.expires_at,
-        flight.volumes,
-        flight.path,
-        ovn=intent_making.new_ovn(),
-        reserved_m2s=flight.reserved_m2s,
-    )
+    intent = flight.new_intent("other-tenant")
     assert runtime.store.accept_intent(map_id, record_of(intent), lambda near: None, now) is None
     return intent.intent_id
 
