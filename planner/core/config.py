@@ -221,12 +221,15 @@ class LevelConfig:
     the levels where the obstacles near the plans change (just over a roof, just under a
     zone's floor, the band's bottom), cheapest climb first, and none whose climb alone
     already costs more than the best plan so far. ``near_m`` is how far from a plan an
-    obstacle counts as one it passes round.
+    obstacle counts as one it passes round. A plan may change level within the flight
+    (:mod:`planner.static.level_changes`) among at most ``change_levels`` of the levels tried
+    (fewer than 2: never).
     """
 
     climb_weight: float = 1.0
     max_levels: int = 4
     near_m: float = 6.0
+    change_levels: int = 3
 
 
 @dataclass(frozen=True)

@@ -196,7 +196,9 @@ class FlightLevel:
     ``heights_m`` holds one height above ground per waypoint of the plan's path: the vertical
     legs are two waypoints at one position (take-off and climb at the start, descent and
     landing at the goal). ``climb_m`` and ``descent_m`` are the metres flown up and down,
-    ``vertical_s`` the seconds they take.
+    ``vertical_s`` the seconds they take. A plan that changes level within the flight
+    (:mod:`planner.static.level_changes`) has ``changes`` above 0, a vertical leg of two
+    waypoints at one position for each, and its highest level as ``cruise_m``.
     """
 
     cruise_m: float
@@ -204,6 +206,7 @@ class FlightLevel:
     climb_m: float
     descent_m: float
     vertical_s: float
+    changes: int = 0
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,9 @@ levels have been planned; a level of the same obstacles as one planned reuses th
 The cost of a plan is its horizontal flight time (its weighted length, soft zones priced, over
 the speed) plus its climbing time weighed by ``climb_weight`` plus its descending time. A level
 whose plan fails (its vertical leg passes too close, or no path) is passed over; where every
-level fails, the preferred level's error is raised.
+level fails, the preferred level's error is raised. Where some level meets what a lower one
+does not, a plan that changes level within the flight may cost less
+(:mod:`planner.static.level_changes`): the cheaper is kept.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.problem.route import RawPlan
 from planner.problem.subsets import subset_key
+from planner.static.level_changes import ChangeRequest, changing_plan
 from planner.static.near_levels import levels_near
 from planner.static.profile import LevelEnds, at_level, vertical_cost
 
@@ -106,6 +109,7 @@ class _Search:
     first_error: PlanningError | None = None
     straight_near: set[float] | None = None
     leg_near: tuple[np.ndarray, ...] | None = None
+    tried: dict[float, np.ndarray] = field(default_factory=dict)
 
     @property
     def level_ends(self) -> LevelEnds:
@@ -194,8 +198,17 @@ def plan_at_levels(request: LevelRequest, planner: LevelPlanner) -> PlanResult:
 
 
 def _chosen(search: _Search) -> PlanResult:
-    """The best plan (else the first that stopped short), measured and flown at its level."""
+    """The best plan (else the first that stopped short), measured and flown at its level.
+
+    A plan that changes level is kept instead where it costs less than the best.
+    """
     kept = search.best or search.fallback
+    change = ChangeRequest(
+        search.request, search.planner, search.ends, search.level_ends, search.tried
+    )
+    changing = changing_plan(change, search.best.cost if search.best else math.inf)
+    if changing is not None:
+        return changing
     if kept is None:
         assert search.first_error is not None  # the preferred level was tried and failed
         raise search.first_error
@@ -212,6 +225,7 @@ def _try_level(search: _Search, cruise: float) -> _Planned | None:
         return None
     clearance = search.altitude.vertical_clearance_m
     city, mask = level_map(request.city, cruise, clearance, request.deadline, request.holding)
+    search.tried[cruise] = mask
     key = subset_key(mask)
     if key not in search.plans and search.dominated(mask, vertical_s):
         return None

@@ -14,6 +14,7 @@ timed (which begins once static has compiled the map's kernels and the search's)
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -33,6 +34,7 @@ from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import SimulationConfig
 from planner.replan.loop import simulate
+from planner.search.layered import LayerEnds, layered_search
 from planner.static.taut.tautening import tauten
 
 __all__ = ["GROUPS", "Group", "compile_group", "group_named"]
@@ -69,6 +71,11 @@ def _static(deadline: Deadline) -> None:
     city, config = _tiny_map(), PlannerConfig(local_detours=False, tautening=False)
     for algorithm in (Algorithm.ASTAR_APF, Algorithm.ASTAR_SMOOTH, Algorithm.ASTAR):
         plan(city, _START, _GOAL, algorithm=algorithm, config=config, deadline=deadline)
+    free = city.free_mask(1.1)
+    grids = [city.search_grid(1.1, (6.0, 1.1, 1.0)), city.search_grid(1.1, None)]
+    ends = LayerEnds([(3, 3), None], [(20, 20), (20, 20)], [0.0, math.inf], [1.0, 0.0])
+    changes = (np.ones(1), np.ones(1))  # the layered search of plans that change level
+    layered_search(grids, free[None], changes, ends, deadline)
 
 
 def _apf(deadline: Deadline) -> None:

@@ -1,0 +1,112 @@
+"""Plans that change level within a flight: under a zone's floor, then over a wall of towers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from planner import (
+    AltitudeConfig,
+    Obstacle,
+    ObstacleKind,
+    PlannerConfig,
+    PlanningError,
+    PlanResult,
+    UAVConfig,
+    build_map,
+    plan,
+)
+from planner.core.config import LevelConfig
+
+BOUNDS = (0, 0, 200, 300)
+START, GOAL = (10.0, 50.0), (190.0, 50.0)
+BAND = AltitudeConfig(min_m=20.0, max_m=60.0)
+UAV = UAVConfig(altitude=BAND)
+REQUIRED_M = UAV.required_clearance_m
+# a row of 8-storey buildings (24 m) across the way, open only at its far end (y > 290)
+WALL = Obstacle("wall", shapely.box(95, 0, 105, 290), top_m=24.0)
+# a no-fly zone from 30 m up over the start: the start's leg climbs to 25 m at most
+ZONE = Obstacle("zone", shapely.box(0, 0, 60, 300), kind=ObstacleKind.NO_FLY, base_m=30.0)
+ONE_LEVEL = PlannerConfig(levels=LevelConfig(change_levels=0))
+
+
+def _too_close(obstacles: list[Obstacle], result: PlanResult) -> int:
+    """The stretches closer than required to what reaches their heights, exactly (shapely)."""
+    points, heights = result.waypoints, result.level.heights_m
+    v = BAND.vertical_clearance_m
+    close = 0
+    for i in range(len(points) - 1):
+        low, high = sorted((float(heights[i]), float(heights[i + 1])))
+        reach = [o.geometry for o in obstacles if o.top_m + v > low and o.base_m < high + v]
+        piece = shapely.LineString(points[i : i + 2])
+        if np.array_equal(points[i], points[i + 1]):
+            piece = shapely.Point(points[i])
+        if reach and shapely.distance(piece, shapely.union_all(reach)) < REQUIRED_M - 1e-9:
+            close += 1
+    return close
+
+
+def test_the_plan_flies_under_the_zone_then_climbs_over_the_wall():
+    city = build_map([WALL, ZONE], bounds=BOUNDS)
+    result = plan(city, START, GOAL, uav=UAV)
+    level = result.level
+    assert level.changes == 1
+    assert level.heights_m.tolist() == [0.0, 20.0, 20.0, 29.0, 29.0, 0.0]  # 29: 24 m + 5 m
+    assert (level.cruise_m, level.climb_m, level.descent_m) == (29.0, 29.0, 29.0)
+    points = result.waypoints
+    assert points[:2].tolist() == [list(START)] * 2 and points[-2:].tolist() == [list(GOAL)] * 2
+    switch = points[2]
+    assert np.array_equal(points[3], switch)  # the climb is straight up
+    assert 60 + REQUIRED_M <= switch[0] <= 95 - REQUIRED_M  # past the zone, before the wall
+    length = math.dist(START, switch) + math.dist(switch, GOAL)
+    assert result.metrics.length_m == pytest.approx(length)
+    assert length < 180.01  # as good as straight: the switch is on a cell centre by the line
+    expected = 20 / 3 + math.dist(START, switch) / 4 + 9 / 3 + math.dist(switch, GOAL) / 4
+    assert result.metrics.flight_time_s == pytest.approx(expected + 29 / 1.5)
+    assert result.times_s[-1] == pytest.approx(result.metrics.flight_time_s)
+    assert result.metrics.waypoint_count == 6
+    assert _too_close([WALL, ZONE], result) == 0
+
+
+def test_without_changes_the_same_flight_goes_far_round_the_wall_at_the_low_level():
+    city = build_map([WALL, ZONE], bounds=BOUNDS)
+    changing = plan(city, START, GOAL, uav=UAV)
+    one = plan(city, START, GOAL, uav=UAV, config=ONE_LEVEL)
+    assert one.level.changes == 0 and one.level.cruise_m in (20.0, 25.0)
+    assert one.metrics.length_m > 500  # round the wall's far end
+    assert changing.metrics.flight_time_s < 0.6 * one.metrics.flight_time_s
+
+
+def test_a_start_that_allows_only_the_low_level_and_a_goal_that_needs_a_higher_one():
+    # the goal in a yard closed by 24 m buildings: 20 m cannot reach it, 29 m cannot leave
+    # the start (the zone over it); only a change of level joins them
+    yard = shapely.box(150, 20, 190, 80).difference(shapely.box(160, 30, 180, 70))
+    ring = Obstacle("yard", yard, top_m=24.0)
+    city = build_map([ring, ZONE], bounds=BOUNDS)
+    goal = (170.0, 50.0)
+    with pytest.raises(PlanningError):  # the preferred level's: the start's leg meets the zone
+        plan(city, START, goal, uav=UAV, config=ONE_LEVEL)
+    result = plan(city, START, goal, uav=UAV)
+    assert result.reached and result.level.changes == 1
+    assert result.level.heights_m.tolist() == [0.0, 20.0, 20.0, 29.0, 29.0, 0.0]
+    assert _too_close([ring, ZONE], result) == 0
+
+
+@pytest.mark.parametrize(
+    "obstacles",
+    [[WALL], [WALL, Obstacle("shed", shapely.box(30, 40, 40, 60), top_m=9.0)]],
+    ids=["wall", "wall and shed"],
+)
+def test_where_higher_levels_meet_less_the_plan_is_that_of_one_level(obstacles):
+    # buildings from the ground only: a higher level meets some of what a lower one does, so
+    # one level serves the whole flight as well as any change (no search is made)
+    city = build_map(obstacles, bounds=BOUNDS)
+    result = plan(city, START, GOAL, uav=UAV)
+    one = plan(city, START, GOAL, uav=UAV, config=ONE_LEVEL)
+    assert result.level.changes == 0
+    assert np.array_equal(result.waypoints, one.waypoints)
+    assert np.array_equal(result.level.heights_m, one.level.heights_m)
+    assert result.metrics.flight_time_s == one.metrics.flight_time_s
