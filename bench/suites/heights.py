@@ -17,7 +17,11 @@ legs. It gives the medians of the level plan's length, flight time and planning 
 flat plan's, the pairs where the level plan is longer or slower, and checks every stretch of
 every level plan exactly with shapely: its distance to the footprints of every obstacle that
 reaches its level (horizontal legs) or the heights its vertical legs pass must be at least the
-required clearance. Prints Markdown.
+required clearance. A third row adds a no-fly zone from 30 m up over the map's western 40 %
+(:data:`ZONE_FLOOR_M`; a level from 26 m meets it), where a plan may change level within the
+flight (:mod:`planner.static.level_changes`): "changing" counts the pairs whose plan does, and
+"changing/one level" is the median, over those pairs, of its flight time over that of the
+same pair's plan at one level (``LevelConfig(change_levels=0)``). Prints Markdown.
 """
 
 from __future__ import annotations
@@ -32,14 +36,22 @@ from typing import Any
 import numpy as np
 import shapely
 
-from bench.common.datasets import HAMBURG_DATASETS, load_footprints, required_data_root
+from bench.common.datasets import (
+    HAMBURG_DATASETS,
+    Footprints,
+    load_footprints,
+    required_data_root,
+)
 from bench.common.markdown import num, table
 from bench.common.timing import median, median_ratio, timed
 from bench.scenarios.hamburg_pairs import sample_pairs
 from planner import (
     AltitudeConfig,
     HeightRule,
+    LevelConfig,
     Obstacle,
+    ObstacleKind,
+    PlannerConfig,
     PlanningError,
     PlanResult,
     UAVConfig,
@@ -48,12 +60,15 @@ from planner import (
     plan,
 )
 
-__all__ = ["main"]
+__all__ = ["main", "raised_obstacles", "zone_over_west"]
 
 BAND = AltitudeConfig(min_m=20.0, max_m=60.0)
 UAV = UAVConfig()
 LEVEL_UAV = UAVConfig(altitude=BAND)
 TOLERANCE_M = 1e-6  # exact distances less float noise
+ONE_LEVEL = PlannerConfig(levels=LevelConfig(change_levels=0))
+ZONE_FLOOR_M = 30.0
+ZONE_SHARE = 0.4  # of the map's width, from its western edge
 
 
 def _is_building(feature: dict[str, Any]) -> bool:
@@ -84,6 +99,7 @@ class PairRun:
     level_ms: float
     close_stretches: int
     stretches: int
+    one_level: PlanResult | None = None  # where the level plan changes level
 
 
 def _flat_time_s(flat: PlanResult) -> float:
@@ -133,12 +149,32 @@ def _crosses_low_building(obstacles: list[Obstacle], tree: Any, start, goal) -> 
     return any(obstacles[int(i)].top_m <= low for i in tree.query(line, predicate="intersects"))
 
 
-def run_heights(root: Path, pairs: int, default_height_m: float, seed: int = 19) -> list[PairRun]:
-    """Plans on the pairs that cross a low building, flat and at a level."""
+def zone_over_west(bounds: tuple[float, float, float, float]) -> Obstacle:
+    """The no-fly zone of the third row: from ``ZONE_FLOOR_M`` up over the western part."""
+    min_x, min_y, max_x, max_y = bounds
+    west = shapely.box(min_x, min_y, min_x + ZONE_SHARE * (max_x - min_x), max_y)
+    return Obstacle("zone", west, kind=ObstacleKind.NO_FLY, base_m=ZONE_FLOOR_M)
+
+
+def raised_obstacles(
+    root: Path, default_height_m: float, zone: bool = False
+) -> tuple[list[Obstacle], Footprints]:
+    """hamburg_1km2's buildings with heights (3 m a level, else ``default_height_m``), the zone.
+
+    Also its footprints as walls (and the map's bounds and frame).
+    """
     footprints = load_footprints(root, "hamburg_1km2")
     collection = json.loads((root / HAMBURG_DATASETS["hamburg_1km2"]).read_text())
     rule = HeightRule(level_height_m=3.0, default_height_m=default_height_m)
     raised, _ = obstacles_from_geojson(collection, footprints.frame, _is_building, rule)
+    return ([*raised, zone_over_west(footprints.bounds)] if zone else raised), footprints
+
+
+def run_heights(
+    root: Path, pairs: int, default_height_m: float, seed: int = 19, zone: bool = False
+) -> list[PairRun]:
+    """Plans on the pairs that cross a low building, flat and at a level (``zone``: with it)."""
+    raised, footprints = raised_obstacles(root, default_height_m, zone)
     walls = build_map(footprints.obstacles, bounds=footprints.bounds)
     heights = build_map(raised, bounds=footprints.bounds)
     tree = shapely.STRtree([o.geometry for o in raised])
@@ -157,14 +193,19 @@ def run_heights(root: Path, pairs: int, default_height_m: float, seed: int = 19)
         if not (flat.reached and level.reached):
             continue
         close, stretches = close_stretches(raised, level)
-        runs.append(PairRun(flat, flat_ms, level, level_ms, close, stretches))
+        one = None
+        if level.level is not None and level.level.changes:
+            one = plan(heights, start, goal, uav=LEVEL_UAV, config=ONE_LEVEL)
+        runs.append(PairRun(flat, flat_ms, level, level_ms, close, stretches, one))
     return runs
 
 
 def comparison_row(label: str, runs: list[PairRun]) -> list[str]:
     """A row of the second table."""
     if not runs:
-        return [label, "0", *["n/a"] * 9]
+        return [label, "0", *["n/a"] * 11]
+    changing = [r for r in runs if r.one_level is not None]
+    assert all(r.one_level is not None and r.one_level.reached for r in changing)
     cruise = [r.level.level.cruise_m for r in runs if r.level.level is not None]
     return [
         label,
@@ -188,6 +229,16 @@ def comparison_row(label: str, runs: list[PairRun]) -> list[str]:
         str(sum(r.level.metrics.length_m > r.flat.metrics.length_m + 1e-3 for r in runs)),
         str(sum(r.level.metrics.flight_time_s > _flat_time_s(r.flat) + 1e-3 for r in runs)),
         f"{sum(r.close_stretches for r in runs)} of {sum(r.stretches for r in runs)}",
+        str(len(changing)),
+        num(
+            median_ratio(
+                [r.level.metrics.flight_time_s for r in changing],
+                [r.one_level.metrics.flight_time_s for r in changing if r.one_level],
+            ),
+            3,
+        )
+        if changing
+        else "n/a",
     ]
 
 
@@ -210,6 +261,10 @@ def main(argv: list[str] | None = None) -> None:
     rows = [
         comparison_row("levels x 3 m, else a wall", run_heights(root, args.pairs, math.inf)),
         comparison_row("levels x 3 m, else 12 m", run_heights(root, args.pairs, 12.0)),
+        comparison_row(
+            "the same, a zone from 30 m over the west",
+            run_heights(root, args.pairs, 12.0, zone=True),
+        ),
     ]
     headers = [
         "hamburg_1km2, band 20-60 m",
@@ -223,6 +278,8 @@ def main(argv: list[str] | None = None) -> None:
         "longer",
         "slower",
         "stretches too close",
+        "changing",
+        "changing/one level",
     ]
     print("\n".join(table(headers, rows)))
 

@@ -229,7 +229,7 @@ class LevelConfig:
     climb_weight: float = 1.0
     max_levels: int = 4
     near_m: float = 6.0
-    change_levels: int = 3
+    change_levels: int = 4
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,10 @@
 """Plans that change level within a flight: a search over (cell, level), then each stretch.
 
 The levels are those the choice of one level tried (:mod:`planner.static.levels`), one per
-set of obstacles (the lowest), at most ``LevelConfig.change_levels``. A change can only pay
+set of obstacles (the lowest), at most ``LevelConfig.change_levels`` (the first tried). A
+level the choice left out because its climb and descent with the straight line already cost
+more than the best plan is no loss here: a plan that visits a level, changing or not, climbs
+and descends at least as much as the plan at that level alone. A change can only pay
 where a higher level meets something a lower one does not (a zone with a floor, an
 underside): where the obstacles of every higher level are some of those of every lower one,
 one level over the whole flight is as cheap as any change (it flies the same path with no

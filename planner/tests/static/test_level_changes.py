@@ -8,14 +8,15 @@ import numpy as np
 import pytest
 import shapely
 
+from bench.suites.heights import BAND, close_stretches, raised_obstacles
+from bench.suites.heights import LEVEL_UAV as UAV  # band 20-60 m, the default vehicle
+from bench.suites.heights_changes import rooftop_deliveries
 from planner import (
-    AltitudeConfig,
     Obstacle,
     ObstacleKind,
     PlannerConfig,
     PlanningError,
     PlanResult,
-    UAVConfig,
     build_map,
     plan,
 )
@@ -23,8 +24,6 @@ from planner.core.config import LevelConfig
 
 BOUNDS = (0, 0, 200, 300)
 START, GOAL = (10.0, 50.0), (190.0, 50.0)
-BAND = AltitudeConfig(min_m=20.0, max_m=60.0)
-UAV = UAVConfig(altitude=BAND)
 REQUIRED_M = UAV.required_clearance_m
 # a row of 8-storey buildings (24 m) across the way, open only at its far end (y > 290)
 WALL = Obstacle("wall", shapely.box(95, 0, 105, 290), top_m=24.0)
@@ -34,19 +33,8 @@ ONE_LEVEL = PlannerConfig(levels=LevelConfig(change_levels=0))
 
 
 def _too_close(obstacles: list[Obstacle], result: PlanResult) -> int:
-    """The stretches closer than required to what reaches their heights, exactly (shapely)."""
-    points, heights = result.waypoints, result.level.heights_m
-    v = BAND.vertical_clearance_m
-    close = 0
-    for i in range(len(points) - 1):
-        low, high = sorted((float(heights[i]), float(heights[i + 1])))
-        reach = [o.geometry for o in obstacles if o.top_m + v > low and o.base_m < high + v]
-        piece = shapely.LineString(points[i : i + 2])
-        if np.array_equal(points[i], points[i + 1]):
-            piece = shapely.Point(points[i])
-        if reach and shapely.distance(piece, shapely.union_all(reach)) < REQUIRED_M - 1e-9:
-            close += 1
-    return close
+    """The stretches closer than required to what reaches their heights (the bench's check)."""
+    return close_stretches(obstacles, result)[0]
 
 
 def test_the_plan_flies_under_the_zone_then_climbs_over_the_wall():
@@ -110,3 +98,28 @@ def test_where_higher_levels_meet_less_the_plan_is_that_of_one_level(obstacles):
     assert np.array_equal(result.waypoints, one.waypoints)
     assert np.array_equal(result.level.heights_m, one.level.heights_m)
     assert result.metrics.flight_time_s == one.metrics.flight_time_s
+
+
+@pytest.mark.shared_data
+def test_deliveries_from_under_a_zone_to_tall_roofs_on_hamburg_change_level_safely(bench_data):
+    # hamburg_1km2 (3 m a level, else 12 m), a no-fly zone from 30 m over its west: from the
+    # ground in the west (no level above 25 m) to over a roof of 21 m or more in the east
+    # (no level below 26 m): only a plan that changes level joins them
+    obstacles, footprints = raised_obstacles(bench_data, 12.0, zone=True)
+    walls = build_map(footprints.obstacles, bounds=footprints.bounds)
+    city = build_map(obstacles, bounds=footprints.bounds)
+    deliveries = rooftop_deliveries(obstacles, walls, 6)
+    assert len(deliveries) == 6
+    for delivery in deliveries:
+        result = plan(city, delivery.start, delivery.goal, uav=UAV)
+        level = result.level
+        assert result.reached and level.changes >= 1
+        assert result.waypoints[-1].tolist() == list(delivery.goal[:2])
+        assert level.heights_m[0] == 0.0 and level.heights_m[-1] == delivery.goal[2]
+        inner = level.heights_m[1:-1]
+        assert np.all((inner >= BAND.min_m) & (inner <= BAND.max_m))
+        rises = np.flatnonzero(np.diff(level.heights_m) != 0)
+        assert np.all(np.diff(result.waypoints, axis=0)[rises] == 0)  # straight up or down
+        assert _too_close(obstacles, result) == 0
+        with pytest.raises(PlanningError):
+            plan(city, delivery.start, delivery.goal, uav=UAV, config=ONE_LEVEL)
