@@ -100,7 +100,7 @@ def layered_search(
     goal_rc = np.array([[g // (cols + 2), g % (cols + 2)] for g in goals if g >= 0], np.int64)
     nodes = layers * size + 1
     g = np.zeros(nodes)
-    parent = np.full(nodes, -1, dtype=np.int64)
+    parent = np.full(nodes, -1, dtype=np.int32)  # with the rest, 28 bytes a node
     slot = np.zeros(nodes, dtype=np.int32)
     heap = np.zeros(nodes, dtype=np.int32)
     key = np.zeros(nodes)
