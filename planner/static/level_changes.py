@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -99,7 +99,9 @@ def changing_plan(change: ChangeRequest, bound_s: float) -> PlanResult | None:
         return None
     if len(stretches) < 2 or cost_s >= bound_s:
         return None
-    return joined(stretches, change.level_ends)
+    result = joined(stretches, change.level_ends)
+    expanded = result.metrics.expanded_nodes + path.expanded_nodes  # the layered search's too
+    return replace(result, metrics=replace(result.metrics, expanded_nodes=expanded))
 
 
 def _levels(change: ChangeRequest) -> list[float]:

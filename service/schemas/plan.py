@@ -208,8 +208,8 @@ class PlanMetrics(BaseModel):
     )
     cruise_m: float | None = Field(
         None,
-        description="The level the plan cruises at, metres above ground (a flat plan: the "
-        "cruise height it is written at).",
+        description="The level the plan cruises at, metres above ground (a plan that changes "
+        "level within the flight: its highest; a flat plan: the cruise height it is written at).",
         examples=[30.0],
     )
     climb_m: float | None = Field(

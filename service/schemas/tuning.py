@@ -56,7 +56,9 @@ class AltitudeSettings(StrictModel):
     A plan with it is at one level in the band (the least flight time
     of a handful tried: the preferred cruise_m, just over the roofs and just under the zones'
     floors near the plans, the band's bottom), over what the level clears by
-    vertical_clearance_m and round what reaches it, with vertical legs at the start and goal.
+    vertical_clearance_m and round what reaches it, with vertical legs at the start and goal;
+    or, where a higher level meets what a lower one does not (a zone's floor), it changes
+    level within the flight, straight up or down, where that takes less time or is the only way.
     """
 
     min_m: Number = Field(
