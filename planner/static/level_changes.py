@@ -4,7 +4,9 @@ The levels are those the choice of one level tried (:mod:`planner.static.levels`
 set of obstacles (the lowest), at most ``LevelConfig.change_levels`` (the first tried). A
 level the choice left out because its climb and descent with the straight line already cost
 more than the best plan is no loss here: a plan that visits a level, changing or not, climbs
-and descends at least as much as the plan at that level alone. A change can only pay
+and descends at least as much as the plan at that level alone; for the same reason a level
+whose vertical legs with the straight line cost as much as the best plan at one level is
+left out here too. A change can only pay
 where a higher level meets something a lower one does not (a zone with a floor, an
 underside): where the obstacles of every higher level are some of those of every lower one,
 one level over the whole flight is as cheap as any change (it flies the same path with no
@@ -82,7 +84,7 @@ def changing_plan(change: ChangeRequest, bound_s: float) -> PlanResult | None:
     None where no change can pay, where the search finds no path that changes level, or
     where a stretch or a change fails its exact checks.
     """
-    levels = _levels(change)
+    levels = _levels(change, bound_s)
     if len(levels) < 2:
         return None
     request = change.request
@@ -104,11 +106,19 @@ def changing_plan(change: ChangeRequest, bound_s: float) -> PlanResult | None:
     return replace(result, metrics=replace(result.metrics, expanded_nodes=expanded))
 
 
-def _levels(change: ChangeRequest) -> list[float]:
-    """The levels of the search, low to high; none where no change can pay."""
+def _levels(change: ChangeRequest, bound_s: float) -> list[float]:
+    """The levels of the search, low to high; none where no change can pay.
+
+    A level whose vertical legs with the straight line cost ``bound_s`` or more is left out:
+    a plan that visits it, changing or not, costs as much.
+    """
+    start, goal = change.ends
+    straight_s = math.dist(start.xy, goal.xy) / change.request.uav.speed_mps
     lowest: dict[bytes, float] = {}
     for level in sorted(change.tried):
-        lowest.setdefault(change.tried[level].tobytes(), level)
+        legs_s = _weighed_s(change, start.z_m, level) + _weighed_s(change, level, goal.z_m)
+        if straight_s + legs_s < bound_s:
+            lowest.setdefault(change.tried[level].tobytes(), level)
     limit = change.request.config.levels.change_levels
     levels = sorted(sorted(lowest.values(), key=list(change.tried).index)[:limit])
     masks = [change.tried[level] for level in levels]
