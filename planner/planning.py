@@ -83,7 +83,9 @@ def plan(
 
     With ``uav.altitude`` (:class:`planner.core.config.AltitudeConfig`) and no moving obstacles
     the plan is at a level (:mod:`planner.static.levels`): over and under what the level
-    clears, round what reaches it, with vertical legs at its ends; ``start`` and ``goal`` may
+    clears, round what reaches it, with vertical legs at its ends (or, where that costs less
+    or is the only way, it changes level within the flight: :mod:`planner.static.level_changes`,
+    ``result.level.changes``); ``start`` and ``goal`` may
     then be ``(x, y, z)`` in the air (else on the ground) and ``result.level`` holds the height
     of every waypoint. Without it the plan is flat: every obstacle is a wall at every height.
 
