@@ -16,12 +16,14 @@ ends, so a plan must change level. Band 20-60 m, ``astar_apf``, 1 m grid.
 It counts the deliveries planned, those whose plan changes level, those a plan at one level
 (``LevelConfig(change_levels=0)``) reaches, and checks every stretch of every plan exactly
 (:func:`bench.suites.heights.close_stretches`, vertical legs included); it gives the median
-flight time, the median number of changes, and the median planning time. Prints Markdown.
+flight time, the median number of changes, and the median planning time; then how many
+deliveries fly each sequence of levels. Prints Markdown.
 """
 
 from __future__ import annotations
 
 import argparse
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -138,6 +140,18 @@ def main(argv: list[str] | None = None) -> None:
         "stretches too close",
     ]
     print("\n".join(table(headers, [row])))
+    flown = Counter(_levels_flown(r.result) for r in runs)
+    rows = [[", ".join(f"{h:g}" for h in levels), str(n)] for levels, n in flown.most_common()]
+    print()
+    print("\n".join(table(["levels flown (m, in order)", "deliveries"], rows)))
+
+
+def _levels_flown(result: PlanResult) -> tuple[float, ...]:
+    """The heights a plan climbs or descends to, in order (its vertical legs' tops and ends)."""
+    assert result.level is not None
+    heights = result.level.heights_m.tolist()
+    held = [b for a, b in zip(heights, heights[1:], strict=False) if b != a]
+    return tuple(held)
 
 
 if __name__ == "__main__":
