@@ -192,14 +192,22 @@ def _joined(change: ChangeRequest, layer: _Layer, end: Endpoint3) -> tuple[int, 
 def _stretches(
     change: ChangeRequest, layers: Sequence[_Layer], path: LayeredPath
 ) -> tuple[list[Stretch], float]:
-    """Each run of the path at one level planned and measured, and the plan's cost (s)."""
+    """Each run of the path at one level planned and measured, and the plan's cost (s).
+
+    A run of one cell between two changes (a level passed through in one climb) is none.
+    """
     request = change.request
     start, goal = change.ends
     changes = [i for i in range(1, len(path.layers)) if path.layers[i] != path.layers[i - 1]]
-    points = [start.xy]
-    points += [tuple(request.city.grid.centers_of(path.cells[i : i + 1])[0]) for i in changes]
-    points.append(goal.xy)
-    runs = [int(path.layers[0])] + [int(path.layers[i]) for i in changes]
+    bounds = [0, *changes, len(path.layers)]
+    firsts = [
+        bounds[k]
+        for k in range(len(bounds) - 1)
+        if not (0 < k < len(bounds) - 2 and bounds[k + 1] - bounds[k] == 1)
+    ]
+    centres = request.city.grid.centers_of(path.cells[firsts[1:]])
+    points = [start.xy, *(tuple(centre) for centre in centres), goal.xy]
+    runs = [int(path.layers[i]) for i in firsts]
     stretches, cost_s = [], 0.0
     height = start.z_m
     for k, index in enumerate(runs):

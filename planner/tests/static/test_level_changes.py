@@ -141,3 +141,19 @@ def test_no_search_is_made_where_no_change_can_pay(monkeypatch):
     assert result.level.changes == 0 and result.level.cruise_m == 20.0
     assert np.array_equal(result.waypoints, one.waypoints)
     assert result.metrics.flight_time_s == pytest.approx(71.0, abs=0.1)
+
+
+def test_a_level_passed_through_in_one_climb_is_no_stretch():
+    # over the 30 m roof at its goal (in the air at 35 m) from under the zone: the levels 20,
+    # 30 (the roof reaches it) and 35 m; the plan climbs from 20 to 35 m in one leg
+    roof = Obstacle("roof", shapely.box(150, 30, 190, 70), top_m=30.0)
+    zone = Obstacle("zone", shapely.box(0, 0, 60, 100), kind=ObstacleKind.NO_FLY, base_m=30.0)
+    city = build_map([zone, roof], bounds=(0, 0, 200, 100))
+    result = plan(city, START, (170.0, 50.0, 35.0), uav=UAV)
+    assert result.level.changes == 1
+    assert result.level.heights_m.tolist() == [0.0, 20.0, 20.0, 35.0, 35.0]
+    switch = result.waypoints[2]
+    assert np.array_equal(result.waypoints[3], switch) and 60 + REQUIRED_M <= switch[0] < 150
+    climb_s = 15 / 3
+    assert result.times_s[3] - result.times_s[2] == pytest.approx(climb_s)
+    assert _too_close([zone, roof], result) == 0
