@@ -14,7 +14,8 @@ clear flights (each accepted), the median of each part over them, with the servi
 functions: reading and checking the body, making the volumes, their area x time, the
 document, the store's accept with its conflict check (and within it: decoding the neighbours
 the store read as a process that never read them does, sifting them as the accept does
-instead, the same neighbours from the read cache, the exact 4D check), the answer; and what
+instead, the accept's sieve of them again, the same neighbours decoded from the read cache,
+the exact 4D check), the answer; and what
 a refusal's suggestion adds before it plans (reading the whole airspace). Prints a Markdown
 table of milliseconds per part.
 """
@@ -100,11 +101,11 @@ def _sifted(records: Sequence[Any], candidate: Any) -> int:
 def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, float]:
     """Milliseconds per part of a check on ``store`` with ``active`` intents (medians)."""
     from service.flows import airspace, intent_conflicts, intent_making
-    from service.flows.airspace_reads import readable_intents
+    from service.flows.airspace_reads import readable_intents, readable_near
     from service.flows.intent_documents import StoredIntent, record_of
     from service.flows.utm_wire import volume_settings
     from service.schemas.airspace import IntentRequest
-    from service.utm import first_conflict, reserved_area_time
+    from service.utm import first_conflict, reserved_area_time, spans_of
 
     sky, raw = hamburg_airspace(DATASET)
     rng = np.random.default_rng(seed)
@@ -160,6 +161,10 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
             )
             timed("  decode the neighbours read the first time", _decoded, seen[0], settings)
             kept = timed("  sieve them instead (intent_sieve)", _sifted, seen[0], candidate)
+            spans = spans_of(candidate.airspace)
+            again = "  the accept's sieve again (kept limits)"
+            timed(again, readable_near, runtime, entry, seen[0], spans)
+            readable_intents(runtime, entry, seen[0])  # decoded and kept now, untimed
             pairs = timed(
                 "  the neighbours again (read cache)", readable_intents, runtime, entry, seen[0]
             )
