@@ -223,13 +223,16 @@ class LevelConfig:
     already costs more than the best plan so far. ``near_m`` is how far from a plan an
     obstacle counts as one it passes round. A plan may change level within the flight
     (:mod:`planner.static.level_changes`) among at most ``change_levels`` of the levels tried
-    (fewer than 2: never).
+    (fewer than 2: never), and among no more than ``max_change_nodes`` cells of all its levels
+    together (its search keeps about 28 bytes a cell of each level: 8 million, 224 MB; a map
+    of more cells changes level among fewer levels, one of more than half of it: never).
     """
 
     climb_weight: float = 1.0
     max_levels: int = 4
     near_m: float = 6.0
     change_levels: int = 4
+    max_change_nodes: int = 8_000_000
 
 
 @dataclass(frozen=True)

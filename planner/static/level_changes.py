@@ -119,7 +119,9 @@ def _levels(change: ChangeRequest, bound_s: float) -> list[float]:
         legs_s = _weighed_s(change, start.z_m, level) + _weighed_s(change, level, goal.z_m)
         if straight_s + legs_s < bound_s:
             lowest.setdefault(change.tried[level].tobytes(), level)
-    limit = change.request.config.levels.change_levels
+    settings = change.request.config.levels
+    cells = change.request.city.grid.rows * change.request.city.grid.cols
+    limit = min(settings.change_levels, settings.max_change_nodes // max(cells, 1))
     levels = sorted(sorted(lowest.values(), key=list(change.tried).index)[:limit])
     masks = [change.tried[level] for level in levels]
     pairs = [(i, j) for i in range(len(masks)) for j in range(i + 1, len(masks))]

@@ -69,6 +69,14 @@ def test_without_changes_the_same_flight_goes_far_round_the_wall_at_the_low_leve
     assert changing.metrics.flight_time_s < 0.6 * one.metrics.flight_time_s
 
 
+def test_a_map_too_large_for_the_layered_search_keeps_to_one_level():
+    city = build_map([WALL, ZONE], bounds=BOUNDS)  # 60,000 cells
+    cells = city.grid.rows * city.grid.cols
+    for nodes, changes in ((2 * cells, 1), (2 * cells - 1, 0)):  # room for two levels, or not
+        config = PlannerConfig(levels=LevelConfig(max_change_nodes=nodes))
+        assert plan(city, START, GOAL, uav=UAV, config=config).level.changes == changes
+
+
 def test_a_start_that_allows_only_the_low_level_and_a_goal_that_needs_a_higher_one():
     # the goal in a yard closed by 24 m buildings: 20 m cannot reach it, 29 m cannot leave
     # the start (the zone over it); only a change of level joins them
