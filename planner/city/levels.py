@@ -11,6 +11,7 @@ every height.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import replace
 
@@ -51,4 +52,10 @@ def plan_city_at_level(
         return vertical_cost(level_ends, level, config.levels.climb_weight).weighed_s
 
     cruise = min((altitude.preferred_cruise_m, altitude.min_m), key=cost)  # the first on a tie
-    return at_level(flat, level_ends, cruise)
+    flown = at_level(flat, level_ends, cruise)
+    # every obstacle of a city is a wall at every height: in 3D as near as beside
+    clearance_m = flat.metrics.min_clearance_m
+    nearest = "beside" if math.isfinite(clearance_m) else None
+    assert flown.level is not None
+    level = replace(flown.level, clearance_3d_m=clearance_m, nearest=nearest)
+    return replace(flown, level=level)

@@ -199,6 +199,9 @@ class FlightLevel:
     ``vertical_s`` the seconds they take. A plan that changes level within the flight
     (:mod:`planner.static.level_changes`) has ``changes`` above 0, a vertical leg of two
     waypoints at one position for each, and its highest level as ``cruise_m``.
+    ``clearance_3d_m`` is the least distance in 3D from the flown path to the extruded
+    obstacles of the map it was planned on, and ``nearest`` where that obstacle was: beside
+    the UAV, below it or above it (:mod:`planner.geometry.clearance3d`; None: none).
     """
 
     cruise_m: float
@@ -207,6 +210,8 @@ class FlightLevel:
     descent_m: float
     vertical_s: float
     changes: int = 0
+    clearance_3d_m: float = math.inf
+    nearest: str | None = None
 
 
 @dataclass(frozen=True)

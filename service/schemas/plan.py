@@ -224,6 +224,21 @@ class PlanMetrics(BaseModel):
         "flat plan.",
         examples=[30.0],
     )
+    clearance_3d_m: float | None = Field(
+        None,
+        description="The least distance in 3D from a plan at a level (its vertical legs "
+        "included) to the map's buildings and no-fly zones, each its footprint from its "
+        "underside to its top, metres; null for a flat plan (min_clearance_m is its distance) "
+        "or where nothing is near.",
+        examples=[8.0],
+    )
+    nearest_obstacle: Literal["beside", "below", "above"] | None = Field(
+        None,
+        description="Where the obstacle at clearance_3d_m was: beside the UAV (it reaches the "
+        "UAV's height), below it (the UAV flies over its top) or above it (under its "
+        "underside).",
+        examples=["below"],
+    )
 
 
 class BaselineResult(BaseModel):

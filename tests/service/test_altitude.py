@@ -94,6 +94,8 @@ def test_a_shed_is_flown_over_with_vertical_legs_in_the_waypoints(client):
     assert metrics["flight_time_s"] == pytest.approx(times[-1]) == metrics["arrival_s"]
     assert (metrics["cruise_m"], metrics["climb_m"], metrics["descent_m"]) == (20, 20, 20)
     assert metrics["length_m"] == pytest.approx(80.0)
+    # in 3D the nearest is the roof, 12 m below the UAV
+    assert (metrics["clearance_3d_m"], metrics["nearest_obstacle"]) == (12.0, "below")
 
 
 def test_a_map_without_heights_and_no_altitude_plans_as_before_at_the_cruise_height(client):
@@ -106,6 +108,7 @@ def test_a_map_without_heights_and_no_altitude_plans_as_before_at_the_cruise_hei
     metrics = answer["metrics"]
     assert (metrics["cruise_m"], metrics["climb_m"], metrics["descent_m"]) == (45, None, None)
     assert metrics["length_m"] == pytest.approx(flat.metrics.length_m)
+    assert (metrics["clearance_3d_m"], metrics["nearest_obstacle"]) == (None, None)  # flat
 
 
 def test_uav_altitude_on_a_flat_map_keeps_the_flat_path_and_adds_the_legs(client):
@@ -202,6 +205,13 @@ def test_a_city_plans_at_a_level_as_a_map_of_its_walls_does(client, make_client)
             assert on_city["metrics"]["length_m"] == pytest.approx(alone["metrics"]["length_m"])
             assert [w["z"] for w in on_city["waypoints"]] == [w["z"] for w in alone["waypoints"]]
             assert on_city["metrics"]["length_m"] > 100  # round the shed, not over it
+            city_3d, alone_3d = (
+                on_city["metrics"]["clearance_3d_m"],
+                alone["metrics"]["clearance_3d_m"],
+            )
+            assert city_3d == pytest.approx(alone_3d)  # the wall, beside the UAV, in both
+            assert on_city["metrics"]["nearest_obstacle"] == alone["metrics"]["nearest_obstacle"]
+            assert alone["metrics"]["nearest_obstacle"] == "beside"
         flat = _post(small, "/v1/plan", {**body, "goal": GOAL, "uav": {}}).json()
         assert flat["metrics"]["length_m"] > 100 and {w["z"] for w in flat["waypoints"]} == {30}
 
