@@ -20,7 +20,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
-from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
+from bench.common.datasets import HAMBURG_DATASETS, load_footprints, needed_data_root
 from bench.common.timing import median, median_ratio
 from bench.scenarios.hamburg_pairs import PairOutcome, Point, plan_pairs, sample_pairs
 from bench.suites import paper
@@ -149,9 +149,7 @@ def margin_lines(
     gap_variants: Sequence[str],
 ) -> list[Line]:
     """The lines of one map, both samplings."""
-    root = data_root()
-    if root is None:
-        raise SystemExit("benchmark data not found: ../shared/benchmarks or SKYROUTE_BENCH_DATA")
+    root = needed_data_root()
     footprints = load_footprints(root, dataset)
     city = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
     uav = UAVConfig()

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from bench.common.datasets import data_root
+from bench.common.datasets import needed_data_root
 from bench.common.service_process import REQUEST_TIMEOUT_S, Server, plan_body, register_everywhere
 from bench.common.service_process import start_server as start
 from bench.common.timing import median, median_ratio, percentile
@@ -163,9 +163,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--passes", type=int, default=3)
     parser.add_argument("--seed", type=int, default=11)
     args = parser.parse_args(argv)
-    root = data_root()
-    if root is None:
-        raise SystemExit("benchmark data not found (../shared/benchmarks or SKYROUTE_BENCH_DATA)")
+    root = needed_data_root()
     requests = hamburg_requests(root, args.pairs, args.seed)
     load_before = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="skyroute-overhead-ab-") as folder, ExitStack() as up:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 import itertools
 
-from bench.common.datasets import HAMBURG_DATASETS, data_root
+from bench.common.datasets import HAMBURG_DATASETS, needed_data_root
 from bench.suites.hamburg import DatasetRun, run_dataset
 from planner import PlannerConfig
 
@@ -25,9 +25,7 @@ __all__ = ["sweep_lines"]
 
 def sweep_lines(config: PlannerConfig, dataset: str) -> list[str]:
     """One line per sampling of ``dataset`` with astar_apf (and its baseline) under ``config``."""
-    root = data_root()
-    if root is None:
-        raise SystemExit("benchmark data not found: ../shared/benchmarks or SKYROUTE_BENCH_DATA")
+    root = needed_data_root()
     options = DatasetRun(dataset=dataset, pairs=50, builds=1, crosscheck_paths=0, config=config)
     results = run_dataset(root, options)
     rows = {row.sampling: row for row in results.rows if row.algorithm == "astar_apf"}

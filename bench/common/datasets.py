@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -53,6 +54,18 @@ def data_root() -> Path | None:
         else Path(__file__).resolve().parents[3] / "shared" / "benchmarks"
     )
     return root if root.is_dir() else None
+
+
+NO_DATA = "benchmark data not found: put it at ../shared/benchmarks or set SKYROUTE_BENCH_DATA"
+
+
+def needed_data_root() -> Path:
+    """The benchmark data folder; where it is not there, a command exits 2 saying so."""
+    root = data_root()
+    if root is None:
+        print(NO_DATA, file=sys.stderr)
+        raise SystemExit(2)
+    return root
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from bench.common.datasets import HAMBURG_DATASETS, data_root, load_footprints
+from bench.common.datasets import HAMBURG_DATASETS, load_footprints, needed_data_root
 from bench.common.markdown import num, pct, table
 from bench.common.timing import median
 from bench.scenarios.hamburg_pairs import sample_pairs
@@ -194,10 +194,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small cities, few flights")
     args = parser.parse_args(argv)
-    root = data_root()
-    if root is None:
-        print("benchmark data not found: put it at ../shared/benchmarks or set SKYROUTE_BENCH_DATA")
-        return 2
+    root = needed_data_root()
     print("\n".join(["## City maps", "", *run(root, quick=args.quick)]))
     return 0
 

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.common.datasets import data_root, load_footprints
+from bench.common.datasets import load_footprints, needed_data_root
 from bench.common.markdown import num, pct, table
 from bench.common.timing import median
 from bench.scenarios.city_missions import depot_missions
@@ -197,10 +197,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="a 4 km city, 20 missions")
     parser.add_argument("--profile", type=int, default=0, help="print the N costliest calls")
     args = parser.parse_args(argv)
-    root = data_root()
-    if root is None:
-        print("benchmark data not found: put it at ../shared/benchmarks or set SKYROUTE_BENCH_DATA")
-        return 2
+    root = needed_data_root()
     side, count = (4.0, 20) if args.quick else (8.0, 200)
     print("\n".join(measure(root, side, count, args.profile)))
     return 0

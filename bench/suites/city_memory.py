@@ -23,7 +23,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from bench.common.datasets import data_root, load_footprints
+from bench.common.datasets import load_footprints, needed_data_root
 from bench.common.markdown import table
 from bench.scenarios.mirrored_city import city_pairs, mirrored_city
 from bench.suites.city import DISTRICT, _district_points
@@ -95,9 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--rounds", type=int, default=2)
     args = parser.parse_args(argv)
-    root = data_root()
-    if root is None:
-        raise SystemExit("benchmark data not found: ../shared/benchmarks or SKYROUTE_BENCH_DATA")
+    root = needed_data_root()
     side_km, flights, length_m = (4.0, 4, (2e3, 4e3)) if args.quick else (8.6, 10, (6e3, 10e3))
     rows, note = _rounds(root, side_km, flights, args.rounds, length_m)
     headers = ["after", "windows kept", "built", "cache counts MiB", "RSS MiB", "RSS after trim"]

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.common.datasets import data_root, load_footprints
+from bench.common.datasets import load_footprints, needed_data_root
 from bench.common.markdown import num, table
 from bench.common.timing import median
 from bench.scenarios.mirrored_city import city_pairs, mirrored_city
@@ -169,10 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="a small city, short flights")
     parser.add_argument("--movers", type=int, default=3, help="movers across each flight")
     args = parser.parse_args(argv)
-    root = data_root()
-    if root is None:
-        print("benchmark data not found: put it at ../shared/benchmarks or set SKYROUTE_BENCH_DATA")
-        return 2
+    root = needed_data_root()
     lines = run(root, quick=args.quick, movers=args.movers)
     print("\n".join(["## City flights among movers", "", *lines]))
     return 0

@@ -25,7 +25,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from bench.common.connection_spread import worker_pids
-from bench.common.datasets import data_root, load_footprints
+from bench.common.datasets import load_footprints, needed_data_root
 from bench.common.markdown import num, table
 from bench.common.service_process import Server, plan_body, start_server
 from bench.common.timing import median
@@ -147,10 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a 4 km city, 4 flights")
     args = parser.parse_args(argv)
-    root = data_root()
-    if root is None:
-        print("benchmark data not found: put it at ../shared/benchmarks or set SKYROUTE_BENCH_DATA")
-        return 2
+    root = needed_data_root()
     side, flights, lengths = (4.0, 4, (2500.0, 4000.0)) if args.quick else (8.0, 10, (6e3, 1e4))
     print("\n".join(measure(root, side, flights, lengths)))
     return 0
