@@ -15,7 +15,9 @@ gets suggestions for at most ``share`` of one thread, and plain checks for the r
 
 A suggestion is planned on the lane's own thread (:meth:`SuggestionLane.run`), at a lower CPU
 priority (``nice`` + :data:`NICER`, where the system allows it), so that while it plans, the
-checks and plans of the same machine keep the cores they need.
+checks and plans of the same machine keep the cores they need. The refusal waits for it on
+the event loop (:meth:`SuggestionLane.run` is awaited): it holds none of the threads that the
+checks run on, so a suggestion planned for seconds leaves the process's checks their threads.
 
 >>> now = [0.0]
 >>> lane = SuggestionLane(0.25, clock=lambda: now[0])
@@ -29,6 +31,7 @@ True
 
 from __future__ import annotations
 
+import asyncio
 import logging
 import os
 import threading
@@ -90,6 +93,13 @@ class SuggestionLane:
                 self._rest_until = now + (now - self._started) * (1 / self._share - 1)
             self._started = None
 
-    def run(self, work: Callable[[], T]) -> T:
-        """``work()`` on the lane's own, nicer thread (between :meth:`enter` and :meth:`leave`)."""
-        return self._thread.submit(work).result()
+    async def run(self, work: Callable[[], T]) -> T:
+        """``work()`` on the lane's own, nicer thread, after :meth:`enter` returned True.
+
+        The lane is left when the work ends (:meth:`leave` is not the caller's then). Awaiting
+        it holds no thread: the refusal's request waits on the event loop, not on a check
+        thread, and a caller that goes away leaves the work to end by its own deadline.
+        """
+        future = self._thread.submit(work)
+        future.add_done_callback(lambda _: self.leave())
+        return await asyncio.wrap_future(future)

@@ -26,7 +26,7 @@ from service.flows.intent_conflicts import Met, conflict_error, conflicts_of, vo
 from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.intent_making import SentFlight, flight_of
 from service.flows.intent_views import airspace_of, response_of
-from service.flows.suggestions import Refusal, suggestion_for
+from service.flows.suggestions import PendingSuggestion, Refusal
 from service.flows.utm_wire import area_of_interest
 from service.maps.cache import MapEntry
 from service.problems.errors import UnknownIntentError
@@ -58,9 +58,9 @@ def accept_intent(
     """Store the tenant's intent unless it meets an active one that outranks it (then say which).
 
     The check runs in the store's transaction over the intents whose extent overlaps the new
-    one's (the store's index); a refusal plans the way out (:mod:`service.flows.suggestions`,
-    which reads the whole airspace) by the deadline counted from ``arrived_at``
-    (``time.monotonic``), when the suggestion lane is free.
+    one's (the store's index). A refusal carries what its way out is planned from, by the
+    deadline counted from ``arrived_at`` (``time.monotonic``): the caller awaits that through
+    :func:`service.flows.suggestions.answered`, with this thread given back.
     """
     entry = lookup_map(runtime, map_id)
     now = runtime.clock.unix_s()
@@ -75,9 +75,7 @@ def accept_intent(
         field = "waypoints" if body.waypoints is not None else "extents"
         error = conflict_error(tenant, intent, found[0], field)
         refusal = Refusal(body, intent, tenant)
-        error.suggestion, error.suggestion_reason = suggestion_for(
-            runtime, entry, refusal, arrived_at
-        )
+        error.pending = PendingSuggestion(entry, refusal, arrived_at)  # see suggestions.answered
         raise error
     remember(runtime, entry, record, intent)
     runtime.metrics.intents.labels(tenant=tenant, outcome="accepted").inc()

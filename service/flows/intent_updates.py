@@ -21,7 +21,7 @@ from service.flows.intent_documents import StoredIntent, record_of, store_ovn
 from service.flows.intent_making import flight_of
 from service.flows.intent_states import OFF_NOMINAL, next_version
 from service.flows.intent_views import response_of
-from service.flows.suggestions import Refusal, suggestion_for
+from service.flows.suggestions import PendingSuggestion, Refusal
 from service.maps.cache import MapEntry
 from service.problems.errors import UnknownIntentError
 from service.problems.intent_errors import StaleOvnError
@@ -65,9 +65,10 @@ def change_intent(
 ) -> IntentResponse:
     """The tenant's intent changed as ``body`` asks, if its OVN is still ``body.ovn``.
 
-    A conflict is refused with the way out, as an accept's is (:mod:`service.flows.suggestions`:
-    planned by the deadline counted from ``arrived_at``, ``time.monotonic``): the change to
-    ``PUT`` instead, with the same OVN (the refusal leaves the intent as it was).
+    A conflict is refused with what its way out is planned from, as an accept's is
+    (:func:`service.flows.suggestions.answered` plans it by the deadline counted from
+    ``arrived_at``, ``time.monotonic``): the change to ``PUT`` instead, with the same OVN (the
+    refusal leaves the intent as it was).
     """
     entry = lookup_map(runtime, map_id)
     now = runtime.clock.unix_s()
@@ -90,9 +91,7 @@ def change_intent(
         field = "waypoints" if body.waypoints is not None else "extents"
         error = conflict_error(tenant, changed, found[0], field)
         refusal = Refusal(body, changed, tenant)
-        error.suggestion, error.suggestion_reason = suggestion_for(
-            runtime, entry, refusal, arrived_at
-        )
+        error.pending = PendingSuggestion(entry, refusal, arrived_at)  # see suggestions.answered
         raise error
     runtime.metrics.intents.labels(tenant=tenant, outcome="changed").inc()
     _log.info(

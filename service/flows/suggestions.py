@@ -15,12 +15,15 @@ planning takes a place in the planning queue like any plan (a full
 queue, a service stopping or still warming up gives no suggestion), and every way it fails
 still answers the 409, with ``suggestion`` null and the reason. An intent sent as extents has
 no start, goal or vehicle to plan again, nor has a change that sends no flight (a state or a
-priority alone): null, with the reason.
+priority alone): null, with the reason. The check that refused it gives its thread back
+first: the refusal waits for its suggestion on the event loop (:func:`answered`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeVar
 
 from planner import PlanningError
 from service.app.runtime import Runtime
@@ -28,16 +31,20 @@ from service.flows.airspace_reads import TenantView, airspace_view
 from service.flows.suggestion_search import Refusal, planned
 from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
-from service.problems.errors import ServiceError
+from service.problems.errors import IntentConflictError, ServiceError
 from service.schemas.suggestions import IntentSuggestion
 
 __all__ = [
     "BUSY_REASON",
     "EXTENTS_REASON",
     "NO_WAYPOINTS_REASON",
+    "PendingSuggestion",
     "Refusal",
+    "answered",
     "suggestion_for",
 ]
+
+T = TypeVar("T")
 
 EXTENTS_REASON = (
     "the intent was sent as extents: there is no start, goal and vehicle to plan again (send "
@@ -66,15 +73,41 @@ def _none_why(refusal: Refusal) -> str | None:
     return EXTENTS_REASON if refusal.body.extents is not None else NO_WAYPOINTS_REASON
 
 
-def suggestion_for(
-    runtime: Runtime, entry: MapEntry, refusal: Refusal, arrived_at: float
-) -> Suggested:
-    """The way out of ``refusal``, or None and why not.
+@dataclass(frozen=True)
+class PendingSuggestion:
+    """A refusal whose way out is still to plan: the map, the refusal, the request's arrival.
 
-    The airspace is read as ``refusal.tenant`` sees it; ``arrived_at`` is the request's
-    arrival (``time.monotonic``): the deadline counts from it.
+    ``arrived_at`` is ``time.monotonic`` at the request's arrival: the deadline counts from it.
+    The check that refused it attaches it to its :class:`IntentConflictError` (``pending``);
+    :func:`answered` plans it once the check's thread is given back.
     """
-    why = _none_why(refusal)
+
+    entry: MapEntry
+    refusal: Refusal
+    arrived_at: float
+
+
+async def answered(runtime: Runtime, work: Callable[..., T], *args: object) -> T:
+    """``work(*args)`` on a check thread; a conflict it raises gets its way out, then is raised.
+
+    The suggestion is planned in the lane after the check's thread is free again, so a refusal
+    whose suggestion plans for seconds holds none of the threads the other checks need.
+    """
+    try:
+        return await runtime.run(work, *args)
+    except IntentConflictError as error:
+        if isinstance(error.pending, PendingSuggestion):
+            error.suggestion, error.suggestion_reason = await suggestion_for(runtime, error.pending)
+        raise
+
+
+async def suggestion_for(runtime: Runtime, pending: PendingSuggestion) -> Suggested:
+    """The way out of ``pending.refusal``, or None and why not.
+
+    The airspace is read as the refusal's tenant sees it, in the lane (its whole airspace is a
+    read of tens of milliseconds on a busy map).
+    """
+    why = _none_why(pending.refusal)
     if why is not None:
         return None, why
     warming = runtime.warming()
@@ -82,12 +115,12 @@ def suggestion_for(
         return None, f"no suggestion: {warming}"
     if not runtime.suggestion_lane.enter():
         return None, BUSY_REASON
-    try:
-        view = airspace_view(runtime, entry, refusal.tenant)
-        asked = _Asked(refusal, view, arrived_at)
-        return runtime.suggestion_lane.run(lambda: _admitted(runtime, entry, asked))
-    finally:
-        runtime.suggestion_lane.leave()
+    return await runtime.suggestion_lane.run(lambda: _in_lane(runtime, pending))
+
+
+def _in_lane(runtime: Runtime, pending: PendingSuggestion) -> Suggested:
+    view = airspace_view(runtime, pending.entry, pending.refusal.tenant)
+    return _admitted(runtime, pending.entry, _Asked(pending.refusal, view, pending.arrived_at))
 
 
 @dataclass(frozen=True)

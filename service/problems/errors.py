@@ -258,7 +258,8 @@ class IntentConflictError(ServiceError):
     refused intent's departure (its waypoints' clock), and ``conflict_at`` the same moment in
     UNIX seconds (the clock of ``departure_at``). ``field`` is what was sent: ``waypoints`` or
     ``extents``. ``suggestion`` is the way out (:mod:`service.flows.suggestions`), or None
-    with ``suggestion_reason`` saying why there is none.
+    with ``suggestion_reason`` saying why there is none; ``pending`` what that module needs to
+    plan it after the check (its ``PendingSuggestion``), None once planned or when none is due.
     """
 
     def __init__(
@@ -276,6 +277,7 @@ class IntentConflictError(ServiceError):
         self.conflict_at = conflict_at
         self.suggestion: IntentSuggestion | None = None
         self.suggestion_reason: str | None = None
+        self.pending: object | None = None
 
 
 class DepartureTooFarError(ServiceError):

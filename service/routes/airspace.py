@@ -14,6 +14,7 @@ from fastapi import APIRouter, Path, Query, Response
 
 from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.flows import airspace, intent_updates
+from service.flows.suggestions import answered
 from service.problems.openapi import problem_responses
 from service.schemas.airspace import IntentChange, IntentQuery, IntentRequest
 from service.schemas.intent_answers import IntentList, IntentResponse
@@ -96,7 +97,8 @@ async def accept_intent(
     and dump it again (about 1.3 ms of an 18 kB answer, measured in-process).
     """
     arrived_at = time.monotonic()  # the suggestion's deadline counts from here
-    accepted = await runtime.run(airspace.accept_intent, runtime, map_id, body, tenant, arrived_at)
+    accept = airspace.accept_intent
+    accepted = await answered(runtime, accept, runtime, map_id, body, tenant, arrived_at)
     return Response(
         accepted.model_dump_json(by_alias=True),
         status_code=201,
@@ -178,7 +180,7 @@ async def change_intent(
     """Change the caller's intent if its ovn is still ``body.ovn`` (a conflict: a suggestion)."""
     arrived_at = time.monotonic()  # the suggestion's deadline counts from here
     change = intent_updates.change_intent
-    return await runtime.run(change, runtime, map_id, intent_id, body, tenant, arrived_at)
+    return await answered(runtime, change, runtime, map_id, intent_id, body, tenant, arrived_at)
 
 
 @router.delete(

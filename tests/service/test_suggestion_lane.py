@@ -6,6 +6,7 @@ followed by d * (1 / share - 1) seconds without one), on an injected clock.
 
 from __future__ import annotations
 
+import asyncio
 import os
 import threading
 
@@ -60,7 +61,9 @@ def test_leave_without_enter_and_a_share_out_of_range_are_errors():
 def test_a_suggestion_is_planned_on_the_lanes_own_nicer_thread():
     lane = SuggestionLane(0.25)
     caller = threading.get_native_id()
-    thread = lane.run(threading.get_native_id)
+    assert lane.enter()
+    thread = asyncio.run(lane.run(threading.get_native_id))
     assert thread != caller
+    assert lane.enter()  # the run left the lane when it ended
     nice = os.getpriority(os.PRIO_PROCESS, thread)  # the lane's thread is still there
     assert nice == min(19, os.getpriority(os.PRIO_PROCESS, caller) + NICER)
