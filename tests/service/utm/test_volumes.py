@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 import shapely
 
-from service.utm import FlownPath, Volume, VolumeSettings, reserved_area_time, volumes_of_path
+from service.utm import (
+    FlownPath,
+    Volume,
+    VolumeSettings,
+    area_time,
+    reserved_area_time,
+    volumes_of_path,
+)
 from service.utm.volume_types import Circle, shape_of
 
 
@@ -173,3 +180,26 @@ def test_reserved_area_time_of_overlapping_boxes_by_hand():
 def test_reserved_area_time_of_a_circle():
     disc = Volume((), Circle(0, 0, 10), 0, 50, 0, 2)
     assert reserved_area_time((disc,)) == pytest.approx(2 * math.pi * 100, rel=1e-3)
+
+
+def test_reserved_area_time_of_three_stacked_squares_by_hand():
+    # inclusion-exclusion down to the triple: a, b, c over [0, 10], each shifted 5 m east:
+    # the union is 20 x 10 m minus nothing = 200 m2, and b alone over [10, 20] adds 100 x 10
+    a = Volume(_square(0, 0, 10), None, 0, 50, 0, 10)
+    b = Volume(_square(5, 0, 10), None, 0, 50, 0, 20)
+    c = Volume(_square(2.5, 0, 10), None, 0, 50, 0, 10)
+    assert reserved_area_time((a, b, c)) == pytest.approx(150 * 10 + 100 * 10)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_reserved_area_time_agrees_with_the_span_by_span_union(seed):
+    volumes = volumes_of_path(_random_flight(seed), VolumeSettings())
+    swept = area_time._sweep(area_time._prisms(volumes))
+    assert reserved_area_time(volumes) == pytest.approx(swept, rel=1e-9)
+
+
+def test_reserved_area_time_of_a_pile_of_volumes_falls_back_to_the_sweep():
+    # 40 squares over one another for the same minute: 2^40 meeting sets; the sweep answers
+    pile = tuple(Volume(_square(0.1 * k, 0, 10), None, 0, 50, 0, 60) for k in range(40))
+    assert area_time._inclusion_exclusion(area_time._prisms(pile), 8 * 40) is None
+    assert reserved_area_time(pile) == pytest.approx((10 + 3.9) * 10 * 60)
