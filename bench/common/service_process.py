@@ -25,6 +25,7 @@ __all__ = [
     "HOST",
     "Server",
     "call",
+    "full_collections",
     "parse_server_timing",
     "plan_body",
     "register_everywhere",
@@ -116,6 +117,25 @@ def wait_idle(server: Server, timeout_s: float = 60.0) -> float:
         if busy:
             time.sleep(0.2)
     return time.monotonic() - started
+
+
+def full_collections(server: Server) -> tuple[int, float] | None:
+    """The server's full (generation 2) collections so far and their seconds, from /metrics.
+
+    None for a server of more than one worker (/metrics is one worker's) or one that does not
+    count them (a checkout from before ``skyroute_gc_collections``).
+    """
+    if server.workers != 1:
+        return None
+    _, _, content = call(server, "GET", "/metrics")
+    found: dict[str, float] = {}
+    for line in content.decode().splitlines():
+        name, _, value = line.partition('{generation="2"} ')
+        if name in ("skyroute_gc_collections_total", "skyroute_gc_pause_seconds_total"):
+            found[name] = float(value)
+    if len(found) != 2:
+        return None
+    return int(found["skyroute_gc_collections_total"]), found["skyroute_gc_pause_seconds_total"]
 
 
 def _stop(process: subprocess.Popen[bytes]) -> None:

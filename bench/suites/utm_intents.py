@@ -41,7 +41,13 @@ from pathlib import Path
 import numpy as np
 
 from bench.common.redis_server import redis_available, start_redis
-from bench.common.service_process import Server, register_everywhere, start_server, wait_idle
+from bench.common.service_process import (
+    Server,
+    full_collections,
+    register_everywhere,
+    start_server,
+    wait_idle,
+)
 from bench.suites.utm_audit import audit
 from bench.suites.utm_load import (
     Check,
@@ -149,7 +155,24 @@ def _others(statuses: Sequence[int]) -> str:
     return ", ".join(f"{status} x {n}" for status, n in sorted(counts.items())) or "-"
 
 
-def _load_row(store: str, share: float, active: int, checks: list[Check], wall_s: float) -> LoadRow:
+def _collected(
+    before: Sequence[tuple[int, float] | None], after: Sequence[tuple[int, float] | None]
+) -> tuple[int, float] | None:
+    """The servers' full collections between the two readings: count and ms (None: unknown)."""
+    if any(reading is None for reading in (*before, *after)):
+        return None
+    pairs = [(a, b) for a, b in zip(before, after, strict=True) if a is not None and b is not None]
+    return sum(b[0] - a[0] for a, b in pairs), 1e3 * sum(b[1] - a[1] for a, b in pairs)
+
+
+def _load_row(
+    store: str,
+    share: float,
+    active: int,
+    checks: list[Check],
+    wall_s: float,
+    collected: tuple[int, float] | None,
+) -> LoadRow:
     answered = [c for c in checks if c.status in (201, 409)]
     return LoadRow(
         store=store,
@@ -163,6 +186,7 @@ def _load_row(store: str, share: float, active: int, checks: list[Check], wall_s
         suggested=sum(c.suggested for c in checks),
         other=_others([c.status for c in checks]),
         sender_late_ms=tuple(1e3 * c.sender_late_s for c in checks),
+        full_collections=collected,
     )
 
 
@@ -204,8 +228,11 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
         for share in o.mixes:
             waited = max(wait_idle(server) for server in servers)  # no suggestion from before
             log(f"{store}: idle after {waited:.1f} s")
-            checks, wall = send_load(servers, map_id, load_plan(seeded, sky, base, o, rng, share))
-            rows.append(_load_row(store, share, len(accepted), checks, wall))
+            plan = load_plan(seeded, sky, base, o, rng, share)
+            before = [full_collections(server) for server in servers]
+            checks, wall = send_load(servers, map_id, plan)
+            collected = _collected(before, [full_collections(server) for server in servers])
+            rows.append(_load_row(store, share, len(accepted), checks, wall, collected))
             accepted |= {c.intent_id for c in checks if c.intent_id is not None}
             log(" | ".join(load_line(rows[-1])))
         answers = _race(servers, map_id, sky.maker, base + o.window_s + 1800.0, o.race)

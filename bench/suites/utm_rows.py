@@ -44,6 +44,7 @@ class LoadRow:
     suggested: int  # refusals that carried a suggestion
     other: str  # the other statuses and their counts, e.g. "503 x 3" (0: no answer)
     sender_late_ms: tuple[float, ...] = ()  # each check's lateness of its own sender
+    full_collections: tuple[int, float] | None = None  # the servers' in the run: count, ms
 
     @property
     def rate_per_s(self) -> float:
@@ -65,7 +66,8 @@ class RaceRow:
 
 _LOAD_HEADERS = (
     "store | sent again | active before | checks | checks/s | p50 ms | p90 ms | p99 ms | 201"
-    " | 409 | of which suggested | other | sender late p99 ms | >= 200/s, p99 <= 100 ms"
+    " | 409 | of which suggested | other | sender late p99 ms | full collections (ms)"
+    " | >= 200/s, p99 <= 100 ms"
 ).split(" | ")
 _RACE_HEADERS = (
     "store | race posted | 201 | 409 | other | listed | lost | phantoms"
@@ -101,8 +103,16 @@ def load_line(row: LoadRow) -> list[str]:
         str(row.suggested),
         row.other,
         num(percentile(row.sender_late_ms, 99), 1) if row.sender_late_ms else "-",
+        _collections(row.full_collections),
         verdict(met),
     ]
+
+
+def _collections(counted: tuple[int, float] | None) -> str:
+    if counted is None:
+        return "-"
+    count, ms = counted
+    return f"{count} ({num(ms, 0)})"
 
 
 def _race_line(row: RaceRow) -> list[str]:

@@ -39,6 +39,7 @@ from fastapi import FastAPI
 
 import planner
 from service.app import registry as map_building
+from service.app.collector import collector_thresholds
 from service.app.runtime import Runtime
 
 __all__ = ["lifespan", "not_ready_reason"]
@@ -205,6 +206,9 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     runtime: Runtime = app.state.runtime
     _log_beside_uvicorn()
     restore, let_server_stop = _stop_on_signals(runtime)
+    thresholds = gc.get_threshold()
+    gc.set_threshold(*collector_thresholds(runtime.settings.gc_full_collection_every))
+    runtime.collector.start()
     try:
         async with anyio.create_task_group() as group:
             group.start_soon(warm_up_until_ready, runtime)
@@ -214,4 +218,6 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     finally:
         # The state store lives as long as the app, not one lifespan: ASGI callers that run a
         # lifespan per request (schemathesis, test clients) must find it open the next time.
+        runtime.collector.stop()
+        gc.set_threshold(*thresholds)
         restore()

@@ -20,6 +20,7 @@ from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBea
 import planner
 from service.app.api_keys import tenant_of
 from service.app.clock import Clock
+from service.app.collector import CollectorPauses
 from service.app.map_uses import MapUses
 from service.app.settings import Settings
 from service.app.store_check import StoreCheck
@@ -105,6 +106,8 @@ class Runtime:
             streams_open=lambda: self.work.streams_open,
             subscriptions_open=lambda: self.subscriptions.open,
         )
+        self.collector = CollectorPauses()  # timing from the lifespan's start
+        self.metrics.registry.register(self.collector)
         self.limiter = anyio.CapacityLimiter(settings.planning_threads)
         self.ready = threading.Event()
         self.warm_up: WarmUp = warm_up or planner.warm_up

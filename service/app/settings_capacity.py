@@ -41,6 +41,14 @@ class WorkCapacity(BaseModel):
     planning_threads: int = Field(
         default_factory=_default_threads, gt=0, description="Plans that may run at once."
     )
+    gc_full_collection_every: int = Field(
+        100,
+        ge=1,
+        le=10_000,
+        description="Python's full cyclic collections come this many generation-1 collections "
+        "apart (CPython's threshold2; its default is 10): each scans every long-lived object, "
+        "the airspace a replica keeps among them, and pauses every request meanwhile.",
+    )
     shutdown_grace_s: float = Field(
         5.0,
         ge=0,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 
 from bench.suites import utm_audit, utm_load
 from planner import LocalFrame, Motion, TimedPath
@@ -50,6 +51,17 @@ def test_a_load_row_says_how_late_the_generator_itself_sent():
     late = tuple(float(k) for k in range(100))  # 0..99 ms: its p99 is 98.01
     row = LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-", late)
     line = load_line(row)
-    assert line[-2] == "98.0"
+    assert line[-3] == "98.0"
     assert line[-1] == "met"  # the verdict counts the checks, not the generator
-    assert load_line(LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-"))[-2] == "-"
+    assert load_line(LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-"))[-3] == "-"
+
+
+def test_a_load_row_says_the_servers_full_collections_when_they_were_counted():
+    from bench.suites.utm_intents import _collected
+    from bench.suites.utm_rows import LoadRow, load_line
+
+    collected = _collected([(3, 0.5), (4, 1.0)], [(5, 0.6), (4, 1.25)])
+    assert collected == (2, pytest.approx(350.0))
+    assert _collected([(3, 0.5), None], [(5, 0.6), (4, 1.25)]) is None  # one was not counted
+    row = LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-", (), (2, 350.0))
+    assert load_line(row)[-2] == "2 (350)"
