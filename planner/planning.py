@@ -36,6 +36,7 @@ from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.static.hybrid import plan_astar_apf
 from planner.static.levels import LevelPlanner, LevelRequest, plan_at_levels
 from planner.static.soft_choice import cheaper_of_soft
+from planner.timed.at_level import MoverLevelPlanner, plan_at_level_among
 from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 
 __all__ = ["astar_grid", "plan", "plan_problem"]
@@ -81,24 +82,28 @@ def plan(
     :class:`planner.PlanningCancelledError`. The first call of a process compiles the kernels
     first (:func:`warm_up`, seconds): a default deadline starts after that.
 
-    With ``uav.altitude`` (:class:`planner.core.config.AltitudeConfig`) and no moving obstacles
-    the plan is at a level (:mod:`planner.static.levels`): over and under what the level
-    clears, round what reaches it, with vertical legs at its ends (or, where that costs less
-    or is the only way, it changes level within the flight: :mod:`planner.static.level_changes`,
-    ``result.level.changes``); ``start`` and ``goal`` may
-    then be ``(x, y, z)`` in the air (else on the ground) and ``result.level`` holds the height
-    of every waypoint. Without it the plan is flat: every obstacle is a wall at every height.
+    With ``uav.altitude`` (:class:`planner.core.config.AltitudeConfig`) the plan is at a level
+    (:mod:`planner.static.levels`): over and under what the level clears, round what reaches
+    it, with vertical legs at its ends (or, where that costs less or is the only way, it
+    changes level within the flight: :mod:`planner.static.level_changes`,
+    ``result.level.changes``); ``start`` and ``goal`` may then be ``(x, y, z)`` in the air
+    (else on the ground) and ``result.level`` holds the height of every waypoint. Without it
+    the plan is flat: every obstacle is a wall at every height.
 
     With ``moving_obstacles`` (:class:`planner.moving.tracks.Track`, on a clock where the UAV
     departs at t = 0) the plan is time-aware (:mod:`planner.timed.pipeline`): it keeps the
-    separation from every
-    track at every instant, may wait (``uav.can_hover``), and its metrics carry the
-    separations; with ``uav.altitude`` a track whose band of heights stays clear of the
-    flight's (:mod:`planner.moving.bands`) is left out, and where every track is the plan is
-    made as without them; it raises :class:`planner.NoSafePlanError` where no plan keeps them (an
-    endpoint that no grid joins raises :class:`planner.PointNotJoinedError` first, as without
-    movers). The grid algorithms take it (``astar_apf`` with the potential, ``astar_smooth``
-    without, ``astar`` without shortcuts); ``apf`` is the reactive, velocity-aware descent.
+    separation from every track at every instant, may wait (``uav.can_hover``), and its
+    metrics carry the separations. With ``uav.altitude`` a track whose band of heights stays
+    clear of the envelope's (:mod:`planner.moving.bands`) is left out, and where every track
+    is the plan is made as without them; else the plan keeps to one level
+    (:mod:`planner.timed.at_level`: the level chosen as without movers, the stretch at it
+    time-aware among the tracks whose band meets the level, the vertical legs checked against
+    every track while they pass through its band, a wait on the ground before take-off where
+    the climb meets one). It raises :class:`planner.NoSafePlanError` where no plan keeps them
+    (an endpoint that no grid joins raises :class:`planner.PointNotJoinedError` first, as
+    without movers). The grid algorithms take it (``astar_apf`` with the potential,
+    ``astar_smooth`` without, ``astar`` without shortcuts); ``apf`` is the reactive,
+    velocity-aware descent.
 
     ``zones`` (:class:`planner.core.zones.ZoneTerms`: the departure and the authorisations)
     leave out the zones that do not hold for this flight: those whose active periods miss
@@ -159,10 +164,9 @@ class _Call:
         """How :func:`plan_in_zone_times` plans this call: time-aware with zones where it can.
 
         A flat plan by a grid algorithm can keep zones with periods out in their windows (the
-        time-aware search); a plan at a level without movers or by ``apf`` cannot yet.
+        time-aware search); a plan at a level (with movers or without) or by ``apf`` cannot yet.
         """
-        flat = self.uav.altitude is None or bool(self.movers)
-        if not flat or self.config.algorithm is Algorithm.APF:
+        if self.uav.altitude is not None or self.config.algorithm is Algorithm.APF:
             return ZonePlans(self.on)
         in_windows = partial(self.in_windows, terms=terms)
         return ZonePlans(self.on, in_windows, moving=bool(self.movers))
@@ -176,35 +180,37 @@ class _Call:
 
     def _problem(self, city: PlanningMap) -> PlanningProblem:
         """The flat problem on ``city`` (endpoints on the ground)."""
-        moving = bool(self.movers)
-        _refuse_heights(self.start, "start", moving)
-        _refuse_heights(self.goal, "goal", moving)
+        _refuse_heights(self.start, "start")
+        _refuse_heights(self.goal, "goal")
         return PlanningProblem.checked(
             city, self.start, self.goal, self.uav, self.config, self.deadline, self.movers
         )
 
     def on(self, holding: np.ndarray | None) -> PlanResult:
         """The plan on the obstacles ``holding`` keeps (all by default): at a level, or flat."""
-        uav, moving = self.uav, bool(self.movers)
-        if uav.altitude is not None and not moving:
+        uav = self.uav
+        if uav.altitude is not None:
             request = LevelRequest(
                 self.city, self.start, self.goal, uav, self.config, self.deadline, holding
             )
             planner = LevelPlanner(_static_route, partial(_measured, started=self.started))
-            result = plan_at_levels(request, planner)
+            if self.movers:
+                among = MoverLevelPlanner(planner, partial(plan_problem, started=self.started))
+                result = plan_at_level_among(request, self.movers, among)
+            else:
+                result = plan_at_levels(request, planner)
             planning_ms = (time.perf_counter() - self.started) * 1e3  # every level's plan
             return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
         city = self.city if holding is None else subset_map(self.city, holding, self.deadline)
         return plan_problem(self._problem(city), self.started)
 
 
-def _refuse_heights(point: Sequence[float], which: str, moving: bool) -> None:
+def _refuse_heights(point: Sequence[float], which: str) -> None:
     """A flat plan's endpoints are on the ground: a third coordinate needs ``uav.altitude``."""
     if len(point) != 3:
         return
-    why = "among moving obstacles plans are flat so far" if moving else "give uav.altitude"
     raise InvalidPointError(
-        f"{which} has a height (z): only a plan at a level takes one ({why})",
+        f"{which} has a height (z): only a plan at a level takes one (give uav.altitude)",
         which=which,
         point=(float(point[0]), float(point[1])),
     )

@@ -173,7 +173,10 @@ class TimeAwareConfig:
     ``v_closing**2 / (2 * max_deceleration_mps2)`` (held at ``repulsion_floor_m``), and 0
     when the mover is not closing. Waiting costs ``wait_weight`` times the flight of the same
     duration. A departure whose edge loses separation is retried ``retry_step_s`` later, at
-    most ``max_retries`` times; ``horizon_s`` bounds how late a plan may arrive.
+    most ``max_retries`` times; ``horizon_s`` bounds how late a plan may arrive. A plan at a
+    level whose take-off climb (or landing descent) meets a mover in height waits on the
+    ground before it takes off, ``ground_wait_step_s`` longer each try, at most
+    ``max_ground_waits`` times (:mod:`planner.timed.at_level`).
     """
 
     wait_weight: float = 1.0
@@ -184,6 +187,8 @@ class TimeAwareConfig:
     retry_step_s: float = 0.25
     max_retries: int = 24
     horizon_s: float = 3600.0
+    ground_wait_step_s: float = 1.0
+    max_ground_waits: int = 120
 
 
 class GridSearch(StrEnum):
