@@ -2,14 +2,15 @@
 
 A plan at a level (``UAVConfig.altitude``) meets only the tracks whose band of heights reaches
 the heights it flies, by the one rule of :func:`planner.core.heights.band_reaches` with the
-envelope's vertical clearance; a flat plan (no envelope) meets every track. Among moving
-obstacles a plan is flat in plan view and flown at the preferred cruise, its take-off and
-landing not yet timed, so the heights it flies are those from the ground (where its vertical
-legs start and end) up to that cruise: a helicopter at 150-300 m does not meet a UAV cruising
-at 40 m, a crane from the ground to 30 m does (the UAV climbs past it). The time-aware plans,
-their separation checks, the closed loop and a live session read their tracks through
-:func:`tracks_met`. :func:`tracks_in_reach` keeps those a flight at any level of its envelope
-could meet (the ground up to its top): where none is left a plan is made as without them.
+envelope's vertical clearance; a flat plan (no envelope) meets every track. The closed loop,
+a live session and a city's timed legs fly flat in plan view at the preferred cruise, their
+take-off and landing not timed, so the heights they fly are those from the ground (where
+their vertical legs start and end) up to that cruise: a helicopter at 150-300 m does not meet
+a UAV cruising at 40 m, a crane from the ground to 30 m does (the UAV climbs past it); they
+read their tracks through :func:`tracks_met`. :func:`tracks_in_reach` keeps those a flight at
+any level of its envelope could meet (the ground up to its top): where none is left a plan is
+made as without them; else :func:`planner.plan` plans at one level among them, each track
+met only while the flight is in its band (:mod:`planner.moving.vertical`).
 """
 
 from __future__ import annotations

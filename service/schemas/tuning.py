@@ -105,7 +105,12 @@ class PlanUAVSettings(UAVSettings):
         description="The vertical envelope: the plan is then at a level (also on a map with "
         "heights, or with a start or goal in the air, with the default envelope and "
         "cruise_altitude_m as its preferred cruise); without, on a map without heights, it is "
-        "flat at cruise_altitude_m. With moving obstacles plans are flat so far.",
+        "flat at cruise_altitude_m. With moving obstacles a plan keeps to one level (it does "
+        "not change level within the flight): the tracks whose band of heights meets the level "
+        "are kept off in time, the take-off climb and the landing descent keep the separation "
+        "from those whose band they pass through, waiting on the ground where the climb meets "
+        "one (422 no_safe_plan where no wait clears it). A replanning stream or session flies "
+        "flat in plan view at the preferred cruise.",
         examples=[{"min_m": 20, "max_m": 60, "cruise_m": 30}],
     )
 

@@ -185,11 +185,45 @@ def test_geojson_building_levels_give_heights_and_the_level_height_is_the_maps(c
     assert problem["code"] == "invalid_map" and "'way/1'" in problem["detail"]
 
 
-def test_heights_are_not_planned_among_moving_obstacles_yet(client):
-    mover = {"id": "m", "radius_m": 0.5, "t": 0.0, "position": [50, 95], "velocity": [0, 0]}
-    body = {"map": _map(_shed()), "start": START, "goal": [90, 50, 20], "moving_obstacles": [mover]}
+def _crossing(**band) -> dict:
+    """Northwards along x = 50 from t = 40/3 s (the climb to 40 m): at y = 50 when the UAV is."""
+    start = {"t": 40 / 3, "position": [50, 0], "velocity": [0, 5]}
+    return {"id": "heli", "radius_m": 1.0, **start, **band}
+
+
+def test_heights_are_planned_among_moving_obstacles_at_one_level(client):
+    # 422 invalid_goal before ("among moving obstacles plans are flat so far")
+    uav = {"altitude": {"min_m": 40, "max_m": 200, "cruise_m": 40}}
+    base = {"map": _map(_shed(height_m=8)), "start": START, "goal": [90, 50, 20], "uav": uav}
+    alone = _post(client, "/v1/plan", base).json()
+    above = {**base, "moving_obstacles": [_crossing(z_min_m=150, z_max_m=300)]}
+    ignored = _post(client, "/v1/plan", above).json()  # 150-300 m: far over a UAV at 40 m
+    assert ignored["waypoints"] == alone["waypoints"]
+    assert [w["z"] for w in ignored["waypoints"]] == [0, 40, 40, 20]  # over the 8 m shed
+    assert ignored["metrics"]["separations"] == [] and ignored["metrics"]["cruise_m"] == 40
+    met = {**base, "moving_obstacles": [_crossing(z_min_m=30, z_max_m=60)]}
+    avoided = _post(client, "/v1/plan", met).json()  # 30-60 m meets 40 m: kept off, in time
+    metrics = avoided["metrics"]
+    assert [s["obstacle_id"] for s in metrics["separations"]] == ["heli"]
+    assert metrics["min_separation_m"] >= 1.1 + 1.0 - 1e-6
+    assert metrics["arrival_s"] > alone["metrics"]["arrival_s"]  # it waited or went round
+    heights = [w["z"] for w in avoided["waypoints"]]
+    assert heights[0] == 0 and heights[-1] == 20 and set(heights[1:-1]) == {40}
+    assert avoided["waypoints"][1]["t"] == pytest.approx(40 / 3)  # the climb, timed
+    assert metrics["cruise_m"] == 40 and metrics["clearance_3d_m"] is not None
+
+
+def test_a_climb_that_no_ground_wait_clears_is_refused(client):
+    parked = {"id": "crane", "radius_m": 2.0, "t": 0.0, "position": START, "velocity": [0, 0]}
+    body = {
+        "map": _map(_shed(height_m=8)),
+        "start": START,
+        "goal": GOAL,
+        "uav": {"altitude": {"min_m": 40, "cruise_m": 40}},
+        "moving_obstacles": [{**parked, "z_max_m": 30}],
+    }
     problem = _post(client, "/v1/plan", body, 422).json()
-    assert problem["code"] == "invalid_goal" and "moving obstacles" in problem["detail"]
+    assert problem["code"] == "no_safe_plan" and "take-off climb" in problem["detail"]
 
 
 def test_a_city_plans_at_a_level_as_a_map_of_its_walls_does(client, make_client):
