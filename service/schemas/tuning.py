@@ -109,7 +109,8 @@ class PlanUAVSettings(UAVSettings):
         "not change level within the flight): the tracks whose band of heights meets the level "
         "are kept off in time, the take-off climb and the landing descent keep the separation "
         "from those whose band they pass through, waiting on the ground where the climb meets "
-        "one (422 no_safe_plan where no wait clears it). A replanning stream or session, and a "
+        "one (422 no_safe_plan where no wait clears it); a deconflicted plan too (its intents are "
+        "moving obstacles). A replanning stream or session, and a "
         "plan among moving obstacles on a map planned as a city (a large one), fly flat in "
         "plan view at the preferred cruise.",
         examples=[{"min_m": 20, "max_m": 60, "cruise_m": 30}],

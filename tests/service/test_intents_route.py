@@ -137,6 +137,33 @@ def _motion_of(answer, departure_s=0.0):
     return Motion("plan", 0.5, 0.6, TimedPath(points, times))
 
 
+def test_deconflict_at_a_level_keeps_off_an_intent_at_that_level(airspace):
+    client, map_id = airspace
+    now = time.time() + 120
+    # at 30 m, as the plan: along x = 50, at y = 20 when the plan gets there (10 s climbing)
+    crossing = _intent([(50, 5, 0), (50, 95, 22.5)], now + 10 + 45 / 4 - 3.75)
+    intent = client.post(f"/v1/airspace/{map_id}/intents", json=crossing).json()
+    uav = {"altitude": {"min_m": 30, "cruise_m": 30}}
+    request = {"map_id": map_id, "start": [5, 20], "goal": [95, 20], "departure_at": now}
+    blind = client.post("/v1/plan", json={**request, "uav": uav}).json()
+    seen = client.post("/v1/plan", json={**request, "uav": uav, "deconflict": True})
+    assert seen.status_code == 200, seen.text
+    answer = seen.json()
+    assert [w["z"] for w in blind["waypoints"]] == [0, 30, 30, 0]
+    heights = [w["z"] for w in answer["waypoints"]]
+    assert heights[0] == 0 and heights[-1] == 0 and set(heights[1:-1]) == {30}  # one level
+    assert answer["metrics"]["climb_m"] == 30  # its legs flown (a flat plan has none)
+    waypoints = intent["waypoints"]
+    offset = crossing["departure_at"] - now  # its times are from its own departure
+    times = [offset + w["t"] for w in waypoints]
+    flown = TimedPath([[w["x"], w["y"]] for w in waypoints], times)
+    reserved = Motion(intent["intent_id"], 0.5, 0.6, flown.held_until(flown.end_s + 5.0))
+    assert conflict_between(_motion_of(blind), reserved) is not None  # the level stretch meets it
+    later = answer["departure_at"] - now
+    assert conflict_between(_motion_of(answer, later), reserved) is None
+    assert [s["obstacle_id"] for s in answer["metrics"]["separations"]] == [intent["intent_id"]]
+
+
 def test_deconflict_plans_around_every_active_intent(airspace):
     client, map_id = airspace
     now = time.time() + 120
