@@ -9,7 +9,8 @@ ends: the tracks are moved back by the ground wait and the climb, and the stretc
 as much. The vertical legs (take-off climb, landing descent) and the wait on the ground are
 checked exactly against every track while they pass through its band
 (:mod:`planner.moving.vertical`). Where one comes too close the UAV waits on the ground
-before it takes off, ``TimeAwareConfig.ground_wait_step_s`` longer each try, at most
+before it takes off (or, starting in the air, hovers there where it can),
+``TimeAwareConfig.ground_wait_step_s`` longer each try, at most
 ``max_ground_waits`` times (the deadline checked every try); else the plan is refused with
 :class:`~planner.core.errors.NoSafePlanError`, naming the leg, the track and when.
 
@@ -91,8 +92,17 @@ class _Flight:
 
     @property
     def climb_s(self) -> float:
-        """The seconds of the take-off climb (0 where the start is at the level)."""
+        """The seconds of the first vertical leg, up or down (0 where the start is at the level)."""
         return self.level_ends.altitude.vertical_s(self.level_ends.start_m, self.cruise_m)
+
+    @property
+    def may_wait(self) -> bool:
+        """Whether it may wait before its first vertical leg: on the ground, or hovering there.
+
+        A start at the level has no leg: the time-aware stretch waits where it must.
+        """
+        start = self.ends[0]
+        return self.climb_s > 0 and (start.z_m == 0 or self.request.uav.can_hover)
 
     @property
     def clearance_m(self) -> float:
@@ -109,7 +119,7 @@ def plan_at_level_among(
     """
     flight = _flight(request, tracks, planner)
     timed = request.config.time_aware
-    waits = timed.max_ground_waits if flight.climb_s > 0 else 0
+    waits = timed.max_ground_waits if flight.may_wait else 0
     made: PlanResult | None = None
     worst, leg = HeightMargin(0.0, -1, 0.0), "take-off climb"
     for step in range(waits + 1):
