@@ -35,7 +35,7 @@ import time
 from collections import Counter
 from collections.abc import Iterator, Sequence
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +48,7 @@ from bench.common.service_process import (
     start_server,
     wait_idle,
 )
+from bench.common.timing import machine_loop_ms
 from bench.suites.utm_audit import audit
 from bench.suites.utm_load import (
     Check,
@@ -229,10 +230,12 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
             waited = max(wait_idle(server) for server in servers)  # no suggestion from before
             log(f"{store}: idle after {waited:.1f} s")
             plan = load_plan(seeded, sky, base, o, rng, share)
+            machine_ms = machine_loop_ms()
             before = [full_collections(server) for server in servers]
             checks, wall = send_load(servers, map_id, plan)
             collected = _collected(before, [full_collections(server) for server in servers])
-            rows.append(_load_row(store, share, len(accepted), checks, wall, collected))
+            row = _load_row(store, share, len(accepted), checks, wall, collected)
+            rows.append(replace(row, machine_ms=machine_ms))
             accepted |= {c.intent_id for c in checks if c.intent_id is not None}
             log(" | ".join(load_line(rows[-1])))
         answers = _race(servers, map_id, sky.maker, base + o.window_s + 1800.0, o.race)

@@ -1,10 +1,13 @@
 """The rows of ``python -m bench.suites.utm_intents``: a load run's and a race's, as tables.
 
 The load table gives each run's rate, latencies and answers against the target (at least
-200 checks/s with a p99 of at most 100 ms), and how late the load generator itself sent (its
-p99: a generator starved of the cores says so there, the verdict still counts every check);
-the race table each store's conflicting creations at once and the audit of what was kept
-(nothing lost, no phantom, no conflicting pair).
+200 checks/s with a p99 of at most 100 ms), how late the load generator itself sent (its
+p99: a generator starved of the cores says so there, the verdict still counts every check),
+the servers' full collections in the run, and how fast the machine ran just before it (the
+CPU milliseconds of a fixed loop, :func:`bench.common.timing.machine_loop_ms`: a shared
+machine runs every process slower at times). The race table gives each store's conflicting
+creations at once and the audit of what was kept (nothing lost, no phantom, no conflicting
+pair).
 """
 
 from __future__ import annotations
@@ -45,6 +48,7 @@ class LoadRow:
     other: str  # the other statuses and their counts, e.g. "503 x 3" (0: no answer)
     sender_late_ms: tuple[float, ...] = ()  # each check's lateness of its own sender
     full_collections: tuple[int, float] | None = None  # the servers' in the run: count, ms
+    machine_ms: float | None = None  # machine_loop_ms() just before the run
 
     @property
     def rate_per_s(self) -> float:
@@ -67,7 +71,7 @@ class RaceRow:
 _LOAD_HEADERS = (
     "store | sent again | active before | checks | checks/s | p50 ms | p90 ms | p99 ms | 201"
     " | 409 | of which suggested | other | sender late p99 ms | full collections (ms)"
-    " | >= 200/s, p99 <= 100 ms"
+    " | machine loop ms | >= 200/s, p99 <= 100 ms"
 ).split(" | ")
 _RACE_HEADERS = (
     "store | race posted | 201 | 409 | other | listed | lost | phantoms"
@@ -104,6 +108,7 @@ def load_line(row: LoadRow) -> list[str]:
         row.other,
         num(percentile(row.sender_late_ms, 99), 1) if row.sender_late_ms else "-",
         _collections(row.full_collections),
+        "-" if row.machine_ms is None else num(row.machine_ms, 0),
         verdict(met),
     ]
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -51,9 +52,9 @@ def test_a_load_row_says_how_late_the_generator_itself_sent():
     late = tuple(float(k) for k in range(100))  # 0..99 ms: its p99 is 98.01
     row = LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-", late)
     line = load_line(row)
-    assert line[-3] == "98.0"
+    assert line[-4] == "98.0"
     assert line[-1] == "met"  # the verdict counts the checks, not the generator
-    assert load_line(LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-"))[-3] == "-"
+    assert load_line(LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-"))[-4] == "-"
 
 
 def test_a_load_row_says_the_servers_full_collections_when_they_were_counted():
@@ -64,4 +65,5 @@ def test_a_load_row_says_the_servers_full_collections_when_they_were_counted():
     assert collected == (2, pytest.approx(350.0))
     assert _collected([(3, 0.5), None], [(5, 0.6), (4, 1.25)]) is None  # one was not counted
     row = LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-", (), (2, 350.0))
-    assert load_line(row)[-2] == "2 (350)"
+    assert load_line(row)[-3] == "2 (350)"
+    assert load_line(replace(row, machine_ms=123.4))[-2] == "123"
