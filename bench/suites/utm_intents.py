@@ -182,6 +182,7 @@ def _load_row(
         checks=len(checks),
         wall_s=wall_s,
         latencies_ms=tuple(1e3 * c.latency_s for c in answered),
+        others_ms=tuple(1e3 * c.latency_s for c in answered if not c.lane),
         accepted=sum(c.status == 201 for c in checks),
         refused=sum(c.status == 409 for c in checks),
         suggested=sum(c.suggested for c in checks),

@@ -145,6 +145,8 @@ class Check:
     """One intent check: its kind, replica, status, the id it was given, its latency.
 
     ``suggested``: a 409 that carried a suggestion (a refusal may come without one, busy).
+    ``lane``: a 409 whose suggestion was planned (in its process's suggestion lane), carried or
+    not: such a check's answer waited for a plan, up to the suggestion deadline.
     ``sender_late_s``: how long after the later of its due time and the moment a free sender
     took it its request was written (the load generator's own lateness: a sender that woke
     late, or waited for a core or the GIL); the time it waited for a free sender is the
@@ -160,6 +162,7 @@ class Check:
     done_s: float  # perf_counter when its answer was read
     suggested: bool = False
     sender_late_s: float = 0.0
+    lane: bool = False
 
 
 def _connection(server: Server) -> http.client.HTTPConnection:
@@ -174,6 +177,16 @@ def _post(
     content = answer.read()
     data = orjson.loads(content) if content else None
     return answer.status, data if isinstance(data, dict) else None
+
+
+def _planned_in_vain(problem: dict[str, Any]) -> bool:
+    """Whether a 409 without a suggestion says its planning failed (not: busy, or not due).
+
+    A suggestion planned and failed says ``no suggestion (<code>): ...``; the refusals the lane
+    turned away, or that had nothing to plan, say why in words without a code.
+    """
+    reason = problem.get("suggestion_reason") or ""
+    return reason.startswith("no suggestion (")
 
 
 class _Sender:
@@ -224,6 +237,7 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
                 done = time.perf_counter()
                 intent_id = (data or {}).get("intent_id") if status == 201 else None
                 suggested = status == 409 and (data or {}).get("suggestion") is not None
+                lane = status == 409 and (suggested or _planned_in_vain(data or {}))
                 check = Check(
                     index,
                     plan.kinds[index],
@@ -234,6 +248,7 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
                     done,
                     suggested,
                     late_s,
+                    lane,
                 )
                 with lock:
                     checks.append(check)

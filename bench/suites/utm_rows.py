@@ -1,7 +1,8 @@
 """The rows of ``python -m bench.suites.utm_intents``: a load run's and a race's, as tables.
 
 The load table gives each run's rate, latencies and answers against the target (at least
-200 checks/s with a p99 of at most 100 ms), how late the load generator itself sent (its
+200 checks/s with a p99 of at most 100 ms; beside it the p99 of the checks whose answer did
+not wait for a suggestion planned in the lane), how late the load generator itself sent (its
 p99: a generator starved of the cores says so there, the verdict still counts every check),
 the servers' full collections in the run, and how fast the machine ran just before it (the
 CPU milliseconds of a fixed loop, :func:`bench.common.timing.machine_loop_ms`: a shared
@@ -49,6 +50,7 @@ class LoadRow:
     sender_late_ms: tuple[float, ...] = ()  # each check's lateness of its own sender
     full_collections: tuple[int, float] | None = None  # the servers' in the run: count, ms
     machine_ms: float | None = None  # machine_loop_ms() just before the run
+    others_ms: tuple[float, ...] = ()  # the latencies of the checks not planned in the lane
 
     @property
     def rate_per_s(self) -> float:
@@ -70,8 +72,8 @@ class RaceRow:
 
 _LOAD_HEADERS = (
     "store | sent again | active before | checks | checks/s | p50 ms | p90 ms | p99 ms | 201"
-    " | 409 | of which suggested | other | sender late p99 ms | full collections (ms)"
-    " | machine loop ms | >= 200/s, p99 <= 100 ms"
+    " | 409 | of which suggested | planned in the lane | p99 ms of the others | other"
+    " | sender late p99 ms | full collections (ms) | machine loop ms | >= 200/s, p99 <= 100 ms"
 ).split(" | ")
 _RACE_HEADERS = (
     "store | race posted | 201 | 409 | other | listed | lost | phantoms"
@@ -105,6 +107,8 @@ def load_line(row: LoadRow) -> list[str]:
         str(row.accepted),
         str(row.refused),
         str(row.suggested),
+        str(len(row.latencies_ms) - len(row.others_ms)),
+        num(percentile(row.others_ms, 99), 1) if row.others_ms else "-",
         row.other,
         num(percentile(row.sender_late_ms, 99), 1) if row.sender_late_ms else "-",
         _collections(row.full_collections),

@@ -67,3 +67,21 @@ def test_a_load_row_says_the_servers_full_collections_when_they_were_counted():
     row = LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-", (), (2, 350.0))
     assert load_line(row)[-3] == "2 (350)"
     assert load_line(replace(row, machine_ms=123.4))[-2] == "123"
+
+
+def test_a_refusal_planned_in_the_lane_is_told_from_one_turned_away():
+    from service.flows.suggestions import BUSY_REASON
+
+    assert utm_load._planned_in_vain({"suggestion_reason": "no suggestion (no_safe_plan): ..."})
+    assert not utm_load._planned_in_vain({"suggestion_reason": BUSY_REASON})
+    assert not utm_load._planned_in_vain({"suggestion": None})
+
+
+def test_a_load_row_gives_the_p99_of_the_checks_the_lane_did_not_hold():
+    from bench.suites.utm_rows import LoadRow, load_line
+
+    fast, slow = (5.0,) * 98, (3000.0, 3000.0)
+    row = LoadRow("redis", 0.5, 1000, 100, 0.5, fast + slow, 50, 50, 0, "-", others_ms=fast)
+    line = load_line(row)
+    assert line[11:13] == ["2", "5.0"]  # two waited for their suggestion; the others' p99
+    assert line[-1] == "**missed**"  # the verdict still counts every check
