@@ -17,7 +17,7 @@ from pathlib import Path
 
 import redis
 
-__all__ = ["redis_available", "start_redis"]
+__all__ = ["redis_available", "redis_cpu_s", "start_redis"]
 
 HOST = "127.0.0.1"
 STARTUP_TIMEOUT_S = 20.0
@@ -28,6 +28,17 @@ def redis_available() -> str | None:
     if shutil.which("redis-server") is None:
         return "redis-server is not installed (Debian package redis-server; .ci/run installs it)"
     return None
+
+
+def redis_cpu_s(url: str) -> float:
+    """The CPU seconds (user and system) the redis-server at ``url`` has used so far.
+
+    Its work per command is fixed, so its CPU per check says how fast the machine ran: a
+    shared virtual machine runs every process slower at times, redis-server's too.
+    """
+    with redis.Redis.from_url(url) as client:
+        cpu = client.info("cpu")
+    return float(cpu["used_cpu_user"]) + float(cpu["used_cpu_sys"])
 
 
 def _free_port() -> int:

@@ -23,7 +23,7 @@ from typing import ParamSpec, TypeVar
 
 import numpy as np
 
-__all__ = ["fraction", "machine_loop_ms", "median", "median_ratio", "percentile", "timed"]
+__all__ = ["fraction", "median", "median_ratio", "percentile", "timed"]
 
 P = ParamSpec("P")
 T = TypeVar("T")
@@ -34,19 +34,6 @@ def timed(function: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> tuple[
     started = time.perf_counter()
     result = function(*args, **kwargs)
     return result, (time.perf_counter() - started) * 1e3
-
-
-def machine_loop_ms(additions: int = 2_000_000) -> float:
-    """The CPU milliseconds of a fixed pure-Python loop: how fast the machine runs right now.
-
-    A shared virtual machine runs the same work slower at times (every process's CPU per
-    fixed task rises together, redis-server's too); a figure measured then says so beside it.
-    """
-    started = time.process_time()
-    total = 0
-    for number in range(additions):
-        total += number
-    return (time.process_time() - started) * 1e3
 
 
 def median(values: Sequence[float]) -> float:

@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.common.redis_server import redis_available, start_redis
+from bench.common.redis_server import redis_available, redis_cpu_s, start_redis
 from bench.common.service_process import (
     Server,
     full_collections,
@@ -48,7 +48,6 @@ from bench.common.service_process import (
     start_server,
     wait_idle,
 )
-from bench.common.timing import machine_loop_ms
 from bench.suites.utm_audit import audit
 from bench.suites.utm_load import (
     Check,
@@ -217,7 +216,7 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
     """Seed, load (offered rate, then back to back), race and audit one store."""
     sky, raw = hamburg_airspace(DATASET)
     rng = np.random.default_rng(o.seed)
-    with replicas(store) as (servers, _):
+    with replicas(store) as (servers, url):
         map_id = ""
         for server in servers:
             map_id = register_everywhere(server, {**raw, "only_buildings": True})["map_id"]
@@ -231,12 +230,15 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
             waited = max(wait_idle(server) for server in servers)  # no suggestion from before
             log(f"{store}: idle after {waited:.1f} s")
             plan = load_plan(seeded, sky, base, o, rng, share)
-            machine_ms = machine_loop_ms()
             before = [full_collections(server) for server in servers]
+            redis_before = redis_cpu_s(url) if url else 0.0
             checks, wall = send_load(servers, map_id, plan)
             collected = _collected(before, [full_collections(server) for server in servers])
             row = _load_row(store, share, len(accepted), checks, wall, collected)
-            rows.append(replace(row, machine_ms=machine_ms))
+            if url:
+                redis_ms = (redis_cpu_s(url) - redis_before) * 1e3 / len(checks)
+                row = replace(row, redis_cpu_ms=redis_ms)
+            rows.append(row)
             accepted |= {c.intent_id for c in checks if c.intent_id is not None}
             log(" | ".join(load_line(rows[-1])))
         answers = _race(servers, map_id, sky.maker, base + o.window_s + 1800.0, o.race)

@@ -4,11 +4,11 @@ The load table gives each run's rate, latencies and answers against the target (
 200 checks/s with a p99 of at most 100 ms; beside it the p99 of the checks whose answer did
 not wait for a suggestion planned in the lane), how late the load generator itself sent (its
 p99: a generator starved of the cores says so there, the verdict still counts every check),
-the servers' full collections in the run, and how fast the machine ran just before it (the
-CPU milliseconds of a fixed loop, :func:`bench.common.timing.machine_loop_ms`: a shared
-machine runs every process slower at times). The race table gives each store's conflicting
-creations at once and the audit of what was kept (nothing lost, no phantom, no conflicting
-pair).
+the servers' full collections in the run, and on Redis how fast the machine ran during it
+(redis-server's CPU milliseconds a check: its work per command is fixed, and a shared machine
+runs every process slower at times, redis-server's too). The race table gives each store's
+conflicting creations at once and the audit of what was kept (nothing lost, no phantom, no
+conflicting pair).
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ class LoadRow:
     other: str  # the other statuses and their counts, e.g. "503 x 3" (0: no answer)
     sender_late_ms: tuple[float, ...] = ()  # each check's lateness of its own sender
     full_collections: tuple[int, float] | None = None  # the servers' in the run: count, ms
-    machine_ms: float | None = None  # machine_loop_ms() just before the run
+    redis_cpu_ms: float | None = None  # redis-server's CPU ms a check in the run (Redis only)
     others_ms: tuple[float, ...] = ()  # the latencies of the checks not planned in the lane
 
     @property
@@ -73,7 +73,8 @@ class RaceRow:
 _LOAD_HEADERS = (
     "store | sent again | active before | checks | checks/s | p50 ms | p90 ms | p99 ms | 201"
     " | 409 | of which suggested | planned in the lane | p99 ms of the others | other"
-    " | sender late p99 ms | full collections (ms) | machine loop ms | >= 200/s, p99 <= 100 ms"
+    " | sender late p99 ms | full collections (ms) | redis-server CPU ms a check"
+    " | >= 200/s, p99 <= 100 ms"
 ).split(" | ")
 _RACE_HEADERS = (
     "store | race posted | 201 | 409 | other | listed | lost | phantoms"
@@ -112,7 +113,7 @@ def load_line(row: LoadRow) -> list[str]:
         row.other,
         num(percentile(row.sender_late_ms, 99), 1) if row.sender_late_ms else "-",
         _collections(row.full_collections),
-        "-" if row.machine_ms is None else num(row.machine_ms, 0),
+        "-" if row.redis_cpu_ms is None else num(row.redis_cpu_ms, 2),
         verdict(met),
     ]
 

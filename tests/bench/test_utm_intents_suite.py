@@ -66,7 +66,7 @@ def test_a_load_row_says_the_servers_full_collections_when_they_were_counted():
     assert _collected([(3, 0.5), None], [(5, 0.6), (4, 1.25)]) is None  # one was not counted
     row = LoadRow("redis", 0.0, 1000, 100, 0.5, (5.0,) * 100, 100, 0, 0, "-", (), (2, 350.0))
     assert load_line(row)[-3] == "2 (350)"
-    assert load_line(replace(row, machine_ms=123.4))[-2] == "123"
+    assert load_line(replace(row, redis_cpu_ms=0.6123))[-2] == "0.61"
 
 
 def test_a_refusal_planned_in_the_lane_is_told_from_one_turned_away():
