@@ -27,7 +27,7 @@ from service.flows.intent_sieve import VolumeLimits, limits_meet, volume_limits
 from service.flows.positions import outside_extent
 from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
-from service.store import IntentRecord
+from service.store import IntentExtent, IntentRecord
 from service.utm import PRECISION_M, Spans, extent_of
 
 __all__ = [
@@ -237,7 +237,24 @@ def tenant_view(tenant: str, intents: Sequence[StoredIntent]) -> TenantView:
     return TenantView(tenant, tuple(i for i in intents if i.owner == tenant), tuple(others))
 
 
-def airspace_view(runtime: Runtime, entry: MapEntry, tenant: str) -> TenantView:
-    """The map's active, readable intents as the tenant sees them."""
-    records = runtime.store.active_intents(entry.map_id, runtime.clock.unix_s())
+_EVERYWHERE_M = 1e15  # a window's box: the whole plane
+
+
+def airspace_view(
+    runtime: Runtime, entry: MapEntry, tenant: str, window: tuple[float, float] | None = None
+) -> TenantView:
+    """The map's active, readable intents as the tenant sees them.
+
+    With ``window`` (UNIX seconds, first and last) only those whose extent is active at some
+    moment of it, read through the store's index (every intent stored without an extent too).
+    """
+    now = runtime.clock.unix_s()
+    if window is None:
+        records = runtime.store.active_intents(entry.map_id, now)
+    else:
+        reach = IntentExtent(
+            -_EVERYWHERE_M, -_EVERYWHERE_M, _EVERYWHERE_M, _EVERYWHERE_M, window[0]
+        )
+        near = IntentRecord("", window[1], b"", reach)
+        records = runtime.store.intents_near(entry.map_id, near, now)
     return tenant_view(tenant, [intent for _, intent in readable_intents(runtime, entry, records)])

@@ -224,6 +224,14 @@ class Departing:
         )
 
 
+def mission_horizon_s() -> float:
+    """How late after its departure a mission of :func:`departing` may arrive (the default tuning).
+
+    It may depart as much later again (its clearing's ``max_delay_s``).
+    """
+    return convert.planner_config(PlannerSettings(), 0.0).time_aware.horizon_s
+
+
 def departing(
     runtime: Runtime,
     entry: MapEntry,
@@ -237,7 +245,7 @@ def departing(
     A flat one (a map without heights) is kept off only the intents in its volumes' band.
     """
     settings = PlannerSettings()
-    horizon_s = convert.planner_config(settings, 0.0).time_aware.horizon_s
+    horizon_s = mission_horizon_s()
     job = Job(runtime, entry, uav, settings, deadline)
     band = None if entry.has_heights else flat_band(runtime, uav)
     return Departing(job, view, runtime.clock.unix_s(), horizon_s, *ends, band)

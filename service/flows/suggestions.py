@@ -28,6 +28,7 @@ from typing import TypeVar
 from planner import PlanningError
 from service.app.runtime import Runtime
 from service.flows.airspace_reads import TenantView, airspace_view
+from service.flows.planning import mission_horizon_s
 from service.flows.suggestion_search import Refusal, planned
 from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
@@ -119,8 +120,24 @@ async def suggestion_for(runtime: Runtime, pending: PendingSuggestion) -> Sugges
 
 
 def _in_lane(runtime: Runtime, pending: PendingSuggestion) -> Suggested:
-    view = airspace_view(runtime, pending.entry, pending.refusal.tenant)
-    return _admitted(runtime, pending.entry, _Asked(pending.refusal, view, pending.arrived_at))
+    refusal = pending.refusal
+    window = reach_of(runtime, refusal.refused.departure_at)
+    view = airspace_view(runtime, pending.entry, refusal.tenant, window)
+    return _admitted(runtime, pending.entry, _Asked(refusal, view, pending.arrived_at))
+
+
+def reach_of(runtime: Runtime, departure_at: float) -> tuple[float, float]:
+    """When a way out departing from ``departure_at`` on may hold airspace (UNIX seconds).
+
+    It departs at most one mission horizon later and arrives at most one more after that
+    (:func:`service.flows.planning.mission_horizon_s`), then holds for ``intent_margin_s``;
+    its volumes are wider by the time uncertainty at both ends. Only the intents active then
+    can refuse it: the suggestion reads those, not the whole airspace.
+    """
+    settings = runtime.settings
+    slack_s = settings.intent_time_uncertainty_s + 1.0
+    last = departure_at + 2 * mission_horizon_s() + settings.intent_margin_s + slack_s
+    return departure_at - slack_s, last
 
 
 @dataclass(frozen=True)

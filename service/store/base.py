@@ -233,6 +233,12 @@ class StateStore(Protocol):
     def active_intents(self, map_id: str, now_s: float) -> list[IntentRecord]:
         """The intents of a map not expired at ``now_s``, ordered by id."""
 
+    def intents_near(self, map_id: str, near: IntentRecord, now_s: float) -> list[IntentRecord]:
+        """Those of :meth:`active_intents` that ``near`` may meet (:meth:`IntentRecord.may_meet`).
+
+        Read through the store's index, as an accept reads a candidate's neighbours.
+        """
+
     def release_intent(
         self,
         map_id: str,

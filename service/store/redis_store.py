@@ -127,6 +127,11 @@ class RedisStore(SingleAccept):
         intents = MapIntents(self._keys, map_id)
         return self._call(lambda: intents.read_records(self._redis, Selection(now_s)))
 
+    def intents_near(self, map_id: str, near: IntentRecord, now_s: float) -> list[IntentRecord]:
+        """The map's intents not expired at ``now_s`` that ``near`` may meet."""
+        intents = MapIntents(self._keys, map_id)
+        return self._call(lambda: intents.read_records(self._redis, Selection(now_s, near=near)))
+
     def ping(self) -> None:
         """Raise when the server does not answer within half a second."""
         self._call(self._probe.ping)

@@ -239,6 +239,11 @@ class SQLiteStore(SingleAccept):
         with self._using() as db:
             return IntentRows(db).active(map_id, now_s)
 
+    def intents_near(self, map_id: str, near: IntentRecord, now_s: float) -> list[IntentRecord]:
+        """The map's intents not expired at ``now_s`` that ``near`` may meet."""
+        with self._using() as db:
+            return IntentRows(db).neighbours(map_id, near, now_s)
+
     def ping(self) -> None:
         """Raise when the path no longer names the store's file, or the file cannot be read."""
         with self._using() as db:

@@ -98,6 +98,10 @@ class UnavailableStore:
         """Refuse."""
         raise StoreUnavailableError(self.reason)
 
+    def intents_near(self, map_id: str, near: IntentRecord, now_s: float) -> list[IntentRecord]:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
     def release_intent(
         self,
         map_id: str,

@@ -271,3 +271,34 @@ def test_a_refusal_planning_its_suggestion_holds_no_check_thread(
             refusal.join(60)
         refused = answers["refused"]
         assert refused.status_code == 409 and refused.json()["suggestion"] is not None
+
+
+def test_a_suggestion_reads_only_the_intents_it_could_meet(airspace, monkeypatch):
+    # The way out departs at most one horizon (3,600 s) later and arrives at most one more
+    # after that: an intent three hours on cannot refuse it, and is not read for it
+    client, map_id = airspace
+    runtime = client.app.state.runtime
+    east = {"waypoints": _waypoints([(5, 100, 0), (195, 100, 19)]), "departure_at": NOW}
+    soon = {"waypoints": _waypoints([(5, 50, 0), (195, 50, 19)]), "departure_at": NOW + 3_600}
+    later = {"waypoints": _waypoints([(5, 150, 0), (195, 150, 19)]), "departure_at": NOW + 10_800}
+    ids = {}
+    for name, body in (("east", east), ("soon", soon), ("later", later)):
+        answer = _post(client, map_id, body)
+        assert answer.status_code == 201, answer.text
+        ids[name] = answer.json()["intent_id"]
+    seen = {}
+    real = suggestions.planned
+
+    def watching(runtime_, entry, refusal, view, deadline):
+        seen["ids"] = {intent.intent_id for intent in (*view.own, *view.others)}
+        return real(runtime_, entry, refusal, view, deadline)
+
+    monkeypatch.setattr(suggestions, "planned", watching)
+    start, end = suggestions.reach_of(runtime, NOW)
+    assert start < NOW and NOW + 7_200 + runtime.settings.intent_margin_s < end < NOW + 10_800
+    north = {"waypoints": _waypoints([(100, 5, 0), (100, 195, 19)]), "departure_at": NOW}
+    refused = _post(client, map_id, north)
+    assert refused.status_code == 409 and refused.json()["suggestion"] is not None
+    assert seen["ids"] == {ids["east"], ids["soon"]}
+    body = refused.json()["suggestion"]["body"]
+    assert _post(client, map_id, body).status_code == 201  # still clear of all three

@@ -93,3 +93,24 @@ def test_redis_falls_back_to_every_extent_when_its_start_tiers_miss_an_intent(re
     assert older.intent_id in _neighbours_of(store, met)
     _assert_handed_what_it_may_meet(store, active)
     store.close()
+
+
+def test_intents_near_reads_exactly_what_an_accept_would_be_handed(new_store):
+    store = new_store()
+    active = _seeded(store)
+    for candidate in _candidates(20):
+        near = store.intents_near("m", candidate, NOW_S)
+        assert [record.intent_id for record in near] == _neighbours_of(store, candidate)
+        assert {r.intent_id for r in near} >= {r.intent_id for r in active if r.may_meet(candidate)}
+
+
+def test_intents_near_a_window_over_the_whole_plane_is_every_intent_active_in_it(new_store):
+    # a suggestion's read: no box, only when (a window of an hour in the 100,000 s seeded)
+    store = new_store()
+    active = _seeded(store)
+    far = 1e15
+    window = IntentRecord("", NOW_S + 3_600.0, b"", IntentExtent(-far, -far, far, far, NOW_S))
+    near = {record.intent_id for record in store.intents_near("m", window, NOW_S)}
+    expected = {r.intent_id for r in active if r.may_meet(window)}
+    assert near == expected
+    assert 0 < len(expected) < len(active)  # some, not all: the window must tell them apart
