@@ -103,6 +103,7 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
     from service.flows import airspace, intent_conflicts, intent_making
     from service.flows.airspace_reads import readable_intents, readable_near
     from service.flows.intent_documents import StoredIntent, record_of
+    from service.flows.suggestions import reach_of
     from service.flows.utm_wire import volume_settings
     from service.schemas.airspace import IntentRequest
     from service.utm import first_conflict, reserved_area_time, spans_of
@@ -175,13 +176,25 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
                 "the answer (response_of)", airspace.response_of, entry, map_id, candidate, []
             )
             timed("the answer's JSON", answer.model_dump_json)
+        reach = reach_of(runtime, base + WINDOW_S / 2)  # a refusal departing mid-airspace
         for _ in range(max(1, repeats // 5)):
             timed(
-                "a suggestion: read the whole airspace",
+                "a suggestion: read the whole airspace (before)",
                 airspace.airspace_view,
                 runtime,
                 entry,
                 "anonymous",
+            )
+            view = timed(
+                "a suggestion: read what can refuse it",
+                airspace.airspace_view,
+                runtime,
+                entry,
+                "anonymous",
+                reach,
+            )
+            walls.setdefault("  intents it reads (count)", []).append(
+                float(len(view.own) + len(view.others))
             )
         parts = {part: statistics.median(values) for part, values in walls.items()}
         parts["active (count)"] = float(len(runtime.store.active_intents(entry.map_id, now)))
