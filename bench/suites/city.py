@@ -4,6 +4,7 @@
 
     python -m bench.suites.city                 # every table (a few minutes)
     python -m bench.suites.city --quick         # small sizes, a smoke run
+    python -m bench.suites.city --only flights --band 6-10   # the 6-10 km flights alone
 
 The test city is copies of a Hamburg district side by side, every other one mirrored
 (:mod:`bench.scenarios.mirrored_city`): there is no city of real footprints in the shared data.
@@ -65,15 +66,23 @@ def registration_table(root: Path, sides_km: list[float]) -> list[str]:
     return table(["area km2", "buildings", "register s", "peak RSS MiB over the process"], rows)
 
 
-def flights_table(root: Path, side_km: float, count: int) -> list[str]:
-    """Flights of 1-2, 2-4, 4-6 and 6-10 km across one city: cold and warm times, memory."""
+FLIGHT_BANDS_M = ((1000, 2000), (2000, 4000), (4000, 6000), (6000, 10000))
+
+
+def flights_table(
+    root: Path,
+    side_km: float,
+    count: int,
+    bands_m: tuple[tuple[int, int], ...] = FLIGHT_BANDS_M,
+) -> list[str]:
+    """Flights of 1-2, 2-4, 4-6 and 6-10 km (``bands_m``) across one city: cold, warm, memory."""
     district = load_footprints(root, DISTRICT)
     city = mirrored_city(district, side_km)
     built = build_city(city.obstacles, bounds=city.bounds)
     points = _district_points(district, 60)
     plan(build_map([], bounds=(0, 0, 10, 10)), (1, 1), (9, 9))  # the kernels, before timing
     rows = []
-    for low, high in ((1000, 2000), (2000, 4000), (4000, 6000), (6000, 10000)):
+    for low, high in bands_m:
         pairs = city_pairs(city, points, count, seed=int(low), length_m=(low, high))
         cold, warm, mib_per_km, lengths, failed = [], [], [], [], 0
         for start, goal in pairs:
@@ -190,12 +199,32 @@ def run(root: Path, *, quick: bool = False, log=print) -> list[str]:  # type: ig
     return lines
 
 
+def _band(text: str) -> tuple[int, int]:
+    """A band of straight-line km, ``6-10``, in metres."""
+    low, high = text.split("-")
+    return (round(float(low) * 1000), round(float(high) * 1000))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small cities, few flights")
+    parser.add_argument(
+        "--only", choices=["flights"], help="one table alone (the flights, on the 8 km city)"
+    )
+    parser.add_argument(
+        "--band",
+        type=_band,
+        action="append",
+        help="with --only flights: a band of straight km, such as 6-10 (repeatable; default all)",
+    )
     args = parser.parse_args(argv)
     root = needed_data_root()
-    print("\n".join(["## City maps", "", *run(root, quick=args.quick)]))
+    if args.only == "flights":
+        bands = tuple(args.band) if args.band else FLIGHT_BANDS_M
+        lines = flights_table(root, 4.0 if args.quick else 8.0, 2 if args.quick else 8, bands)
+    else:
+        lines = run(root, quick=args.quick)
+    print("\n".join(["## City maps", "", *lines]))
     return 0
 
 

@@ -75,13 +75,13 @@ def region_node_near(
     none of the window's edges inside the city is all the start can reach: then no path.
     """
     regions = submap.node_regions(request.uav.required_clearance_m)
-    own = _nearest_cell(submap, regions > 0, np.asarray(leg.start))
+    own = _nearest_cell(submap, regions, None, np.asarray(leg.start))
     if own is None:
         return None
-    mine = regions == regions[own]
-    found = _nearest_cell(submap, mine, leg.target)
+    label = int(regions[own])
+    found = _nearest_cell(submap, regions, label, leg.target)
     if found is None:
-        if not _meets_open_edge(mine, submap.world.bounds, city):
+        if not _meets_open_edge(regions, label, submap.world.bounds, city):
             raise GoalUnreachableError(
                 f"the free region round ({leg.start[0]:g}, {leg.start[1]:g}) is closed: "
                 "no path leaves it"
@@ -91,25 +91,39 @@ def region_node_near(
     return (float(centre[0]), float(centre[1]))
 
 
-def _meets_open_edge(region: np.ndarray, window: Bounds, city: Bounds) -> bool:
-    """Whether the region has a cell on an edge of the window that is not the city's edge."""
+def _meets_open_edge(regions: np.ndarray, label: int, window: Bounds, city: Bounds) -> bool:
+    """Whether region ``label`` has a cell on an edge of the window that is not the city's edge.
+
+    Only the edge rows and columns are compared (a whole-window mask would cost a pass over
+    every cell for four lines of them).
+    """
     edges = (
-        (window.min_y > city.min_y, region[0, :]),
-        (window.max_y < city.max_y, region[-1, :]),
-        (window.min_x > city.min_x, region[:, 0]),
-        (window.max_x < city.max_x, region[:, -1]),
+        (window.min_y > city.min_y, regions[0, :]),
+        (window.max_y < city.max_y, regions[-1, :]),
+        (window.min_x > city.min_x, regions[:, 0]),
+        (window.max_x < city.max_x, regions[:, -1]),
     )
-    return any(open_edge and bool(cells.any()) for open_edge, cells in edges)
+    return any(open_edge and bool((cells == label).any()) for open_edge, cells in edges)
 
 
 def _nearest_cell(
-    submap: PlanningMap, mask: np.ndarray, point: np.ndarray, within_m: float = _STITCH_SEARCH_M
+    submap: PlanningMap,
+    regions: np.ndarray,
+    label: int | None,
+    point: np.ndarray,
+    within_m: float = _STITCH_SEARCH_M,
 ) -> tuple[int, int] | None:
-    """The cell of ``mask`` whose centre is nearest ``point`` (within ``within_m``), or None."""
+    """The cell of region ``label`` (any region: None) nearest ``point`` (within ``within_m``).
+
+    Only the cells within reach of ``point`` are compared with the label (the regions of a
+    window are millions of cells; the reach holds a few thousand). None when none is there.
+    """
     grid = submap.grid
     reach = min(within_m, 4 * max(grid.rows, grid.cols) * grid.resolution_m)
     rows, cols = grid.window((point[0], point[1], point[0], point[1]), reach)
-    cells = np.argwhere(mask[rows, cols]) + (rows.start, cols.start)
+    near = regions[rows, cols]
+    mask = near > 0 if label is None else near == label
+    cells = np.argwhere(mask) + (rows.start, cols.start)
     if len(cells) == 0:
         return None
     distance = np.hypot(*(grid.centers_of(cells) - point).T)
