@@ -39,7 +39,7 @@ from planner.static.soft_choice import cheaper_of_soft
 from planner.timed.at_level import MoverLevelPlanner, plan_at_level_among
 from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 
-__all__ = ["astar_grid", "plan", "plan_problem"]
+__all__ = ["astar_grid", "measured", "plan", "plan_problem", "static_polyline"]
 
 _PLANNERS = {
     Algorithm.ASTAR: plan_astar,
@@ -193,7 +193,7 @@ class _Call:
             request = LevelRequest(
                 self.city, self.start, self.goal, uav, self.config, self.deadline, holding
             )
-            planner = LevelPlanner(_static_route, partial(_measured, started=self.started))
+            planner = LevelPlanner(_static_route, partial(measured, started=self.started))
             if self.movers:
                 among = MoverLevelPlanner(planner, partial(plan_problem, started=self.started))
                 result = plan_at_level_among(request, self.movers, among)
@@ -236,7 +236,19 @@ def plan_problem(problem: PlanningProblem, started: float | None = None) -> Plan
             timed = plan_timed(problem, movers)
         planning_ms = (time.perf_counter() - started) * 1e3
         return replace(timed, metrics=replace(timed.metrics, planning_ms=planning_ms))
-    return _measured(problem, _static_route(problem), started)
+    return measured(problem, _static_route(problem), started)
+
+
+def static_polyline(problem: PlanningProblem) -> RawPlan:
+    """The static plan of a problem without movers, not yet measured (:func:`measured`).
+
+    For a caller that keeps only part of the polyline (a city window's plan, cut where the
+    next begins) and so measures only that part: ``measured(problem, raw, started)`` is what
+    :func:`plan_problem` returns for the same problem.
+    """
+    if not _KERNELS_READY.is_set():
+        _warm_up()
+    return _static_route(problem)
 
 
 def _static_route(problem: PlanningProblem) -> RawPlan:
@@ -244,7 +256,7 @@ def _static_route(problem: PlanningProblem) -> RawPlan:
     return cheaper_of_soft(problem, _PLANNERS[problem.config.algorithm])
 
 
-def _measured(problem: PlanningProblem, raw: RawPlan, started: float) -> PlanResult:
+def measured(problem: PlanningProblem, raw: RawPlan, started: float) -> PlanResult:
     """A polyline of ``problem`` measured exactly, ``planning_ms`` counted from ``started``."""
     config, uav = problem.config, problem.uav
     planning_ms = (time.perf_counter() - started) * 1e3

@@ -16,7 +16,14 @@ from contextlib import contextmanager
 import numpy as np
 
 from planner.city.citymap import CityMap
-from planner.city.stitching import Leg, Request, cut_near, joined, region_node_near
+from planner.city.stitching import (
+    Leg,
+    Request,
+    Unmeasured,
+    cut_near,
+    joined,
+    region_node_near,
+)
 from planner.city.timed_legs import leg_problem, plan_leg, timed_cut, timed_joined
 from planner.city.windows import Window, window_around, windows_along
 from planner.city.zone_sets import coarse_without, left_out
@@ -26,7 +33,7 @@ from planner.core.errors import GoalUnreachableError, InvalidPointError, PointOu
 from planner.core.types import Bounds, PlanResult, PlanStatus
 from planner.core.zones import ZoneTerms
 from planner.moving.tracks import Track
-from planner.planning import plan
+from planner.planning import plan, static_polyline
 from planner.problem.maps import PlanningMap
 
 __all__ = ["inside_city", "plan_city", "window_for"]
@@ -157,10 +164,14 @@ def _plan_windows(city: CityMap, windows: list[Window], request: Request) -> lis
         with _planned_window(city, leg, request) as planned:
             result, submap = planned
             if final or ahead is None or result.status is not PlanStatus.REACHED:
-                results.append(result)  # a window's plan that stops short (apf) ends the flight
+                # a window's plan that stops short (apf) ends the flight
+                results.append(result.whole() if isinstance(result, Unmeasured) else result)
                 return results
-            cut = timed_cut if request.tracks else cut_near
-            kept = cut(result, windows[index].route[-1], submap, ahead.bounds, request)
+            end = windows[index].route[-1]
+            if isinstance(result, Unmeasured):
+                kept = cut_near(result, end, submap, ahead.bounds)
+            else:
+                kept = timed_cut(result, end, submap, ahead.bounds, request)
         results.append(kept)
         here = (float(kept.path.points[-1][0]), float(kept.path.points[-1][1]))
         depart_s = kept.path.end_s if request.tracks else 0.0
@@ -176,7 +187,7 @@ def _union(a: Bounds, b: Bounds) -> Bounds:
 @contextmanager
 def _planned_window(
     city: CityMap, leg: Leg, request: Request
-) -> Iterator[tuple[PlanResult, PlanningMap]]:
+) -> Iterator[tuple[PlanResult | Unmeasured, PlanningMap]]:
     """The plan across one leg's window and the window, widened while it holds no path.
 
     The window is leased from the city's cache while the block runs (each wider one after the
@@ -207,14 +218,23 @@ def _planned_window(
     )
 
 
-def _plan_on(submap: PlanningMap, city: CityMap, leg: Leg, request: Request) -> PlanResult | None:
-    """The leg's plan on one window, or None when the window holds no path for it."""
+def _plan_on(
+    submap: PlanningMap, city: CityMap, leg: Leg, request: Request
+) -> PlanResult | Unmeasured | None:
+    """The leg's plan on one window, or None when the window holds no path for it.
+
+    A static leg that looks ahead is not measured yet (:class:`Unmeasured`): only the part its
+    cut keeps will be.
+    """
     goal = leg.target if leg.final else region_node_near(submap, leg, city.bounds, request)
     if goal is None:
         return None  # the start's free region does not reach the target in this window
     problem = leg_problem(submap, leg, (float(goal[0]), float(goal[1])), request)
+    started = time.perf_counter()
     try:
-        return plan_leg(problem, leg)
+        if request.tracks or leg.final:
+            return plan_leg(problem, leg)
+        return Unmeasured(static_polyline(problem), problem, started)
     except GoalUnreachableError:
         return None
 

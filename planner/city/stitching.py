@@ -2,7 +2,8 @@
 
 A window's plan runs to the node nearest the target that the start's free region holds; its
 path is cut at the widest-margin vertex near its own stretch's end; the cut stretches are
-joined into one plan whose metrics are theirs, combined.
+joined into one plan whose metrics are theirs, combined. A static leg that looks ahead is
+measured only once it is cut (:class:`Unmeasured`): the part past the cut is never measured.
 """
 
 from __future__ import annotations
@@ -15,14 +16,18 @@ from planner.core.config import PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError
 from planner.core.timed_path import TimedPath
-from planner.core.types import Bounds, Metrics, PlanResult
+from planner.core.types import Bounds, Metrics, PlanResult, PlanStatus
 from planner.geometry.metrics import SearchFacts, measure, turn_angles_deg
 from planner.moving.tracks import Track
+from planner.planning import measured
 from planner.problem.maps import PlanningMap
+from planner.problem.problem import PlanningProblem
+from planner.problem.route import RawPlan
 
 __all__ = [
     "Leg",
     "Request",
+    "Unmeasured",
     "cut_index",
     "cut_near",
     "joined",
@@ -63,6 +68,28 @@ class Leg:
     target: np.ndarray
     final: bool
     depart_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class Unmeasured:
+    """A static leg's plan before its metrics: the polyline, its problem, when planning began.
+
+    :meth:`whole` is what :func:`planner.planning.plan_problem` returns for the problem;
+    :func:`cut_near` measures only the part it keeps, with the same function.
+    """
+
+    raw: RawPlan
+    problem: PlanningProblem
+    started: float
+
+    @property
+    def status(self) -> PlanStatus:
+        """How the leg's plan ended (a plan that stops short is kept whole)."""
+        return self.raw.status
+
+    def whole(self) -> PlanResult:
+        """The whole polyline, measured exactly."""
+        return measured(self.problem, self.raw, self.started)
 
 
 def region_node_near(
@@ -149,24 +176,21 @@ def cut_index(
 
 
 def cut_near(
-    result: PlanResult,
-    point: np.ndarray,
-    submap: PlanningMap,
-    next_window: Bounds,
-    request: Request,
+    plan: Unmeasured, point: np.ndarray, submap: PlanningMap, next_window: Bounds
 ) -> PlanResult:
     """The plan up to an interior vertex near ``point`` in the next window: the widest margin.
 
     The candidates are the vertices within ``_CUT_REACH_M`` of the nearest; the next plan
     starts at the chosen one, so the wider its margin the freer that start. Without one in the
-    next window the whole plan is kept (it ends there).
+    next window the whole plan is kept (it ends there). Only the part kept is measured, as
+    :func:`planner.planning.plan_problem` measures a polyline.
     """
-    index = cut_index(result.path.points, point, submap, next_window)
+    raw = plan.raw
+    index = cut_index(raw.points, point, submap, next_window)
     if index is None:
-        return result
-    kept = result.path.points[: index + 1]
-    metrics = kept_metrics(result, kept, submap, request)
-    return replace(result, path=TimedPath.flown(kept, request.uav.speed_mps), metrics=metrics)
+        return plan.whole()
+    kept = replace(raw, points=raw.points[: index + 1])
+    return measured(plan.problem, kept, plan.started)
 
 
 def kept_metrics(

@@ -7,7 +7,8 @@ import shapely
 
 from planner import AltitudeConfig, Obstacle, PlannerConfig, UAVConfig, build_map, plan
 from planner.core.deadline import Deadline
-from planner.planning import _measured, _static_route
+from planner.planning import _static_route
+from planner.planning import measured as measured_plan
 from planner.problem.route import RawPlan
 from planner.static.levels import LevelPlanner, LevelRequest, plan_at_levels
 from planner.static.near_levels import levels_near
@@ -37,7 +38,7 @@ def test_every_level_is_routed_but_only_the_kept_plan_is_measured():
 
     def measure(problem, raw):
         measured.append(raw)
-        return _measured(problem, raw, 0.0)
+        return measured_plan(problem, raw, 0.0)
 
     request = LevelRequest(city, START, GOAL, uav, PlannerConfig(), Deadline.never())
     result = plan_at_levels(request, LevelPlanner(route, measure))
