@@ -5,6 +5,7 @@
     python -m bench.suites.city                 # every table (a few minutes)
     python -m bench.suites.city --quick         # small sizes, a smoke run
     python -m bench.suites.city --only flights --band 6-10   # the 6-10 km flights alone
+    python -m bench.suites.city --only equality # the district inside a city, alone
 
 The test city is copies of a Hamburg district side by side, every other one mirrored
 (:mod:`bench.scenarios.mirrored_city`): there is no city of real footprints in the shared data.
@@ -209,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small cities, few flights")
     parser.add_argument(
-        "--only", choices=["flights"], help="one table alone (the flights, on the 8 km city)"
+        "--only", choices=["flights", "equality"], help="one table alone (as in the full run)"
     )
     parser.add_argument(
         "--band",
@@ -222,6 +223,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.only == "flights":
         bands = tuple(args.band) if args.band else FLIGHT_BANDS_M
         lines = flights_table(root, 4.0 if args.quick else 8.0, 2 if args.quick else 8, bands)
+    elif args.only == "equality":
+        lines = equality_table(root, 4 if args.quick else 20)
     else:
         lines = run(root, quick=args.quick)
     print("\n".join(["## City maps", "", *lines]))
