@@ -2,7 +2,8 @@
 
 A window's plan runs to the node nearest the target that the start's free region holds; its
 path is cut at the widest-margin vertex near its own stretch's end; the cut stretches are
-joined into one plan whose metrics are theirs, combined.
+joined into one plan whose metrics are theirs, combined. A static leg that looks ahead is
+measured only once it is cut (:class:`Unmeasured`): the part past the cut is never measured.
 """
 
 from __future__ import annotations
@@ -15,14 +16,18 @@ from planner.core.config import PlannerConfig, UAVConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError
 from planner.core.timed_path import TimedPath
-from planner.core.types import Bounds, Metrics, PlanResult
+from planner.core.types import Bounds, Metrics, PlanResult, PlanStatus
 from planner.geometry.metrics import SearchFacts, measure, turn_angles_deg
 from planner.moving.tracks import Track
+from planner.planning import measured
 from planner.problem.maps import PlanningMap
+from planner.problem.problem import PlanningProblem
+from planner.problem.route import RawPlan
 
 __all__ = [
     "Leg",
     "Request",
+    "Unmeasured",
     "cut_index",
     "cut_near",
     "joined",
@@ -65,6 +70,28 @@ class Leg:
     depart_s: float = 0.0
 
 
+@dataclass(frozen=True)
+class Unmeasured:
+    """A static leg's plan before its metrics: the polyline, its problem, when planning began.
+
+    :meth:`whole` is what :func:`planner.planning.plan_problem` returns for the problem;
+    :func:`cut_near` measures only the part it keeps, with the same function.
+    """
+
+    raw: RawPlan
+    problem: PlanningProblem
+    started: float
+
+    @property
+    def status(self) -> PlanStatus:
+        """How the leg's plan ended (a plan that stops short is kept whole)."""
+        return self.raw.status
+
+    def whole(self) -> PlanResult:
+        """The whole polyline, measured exactly."""
+        return measured(self.problem, self.raw, self.started)
+
+
 def region_node_near(
     submap: PlanningMap, leg: Leg, city: Bounds, request: Request
 ) -> tuple[float, float] | None:
@@ -75,13 +102,13 @@ def region_node_near(
     none of the window's edges inside the city is all the start can reach: then no path.
     """
     regions = submap.node_regions(request.uav.required_clearance_m)
-    own = _nearest_cell(submap, regions > 0, np.asarray(leg.start))
+    own = _nearest_cell(submap, regions, None, np.asarray(leg.start))
     if own is None:
         return None
-    mine = regions == regions[own]
-    found = _nearest_cell(submap, mine, leg.target)
+    label = int(regions[own])
+    found = _nearest_cell(submap, regions, label, leg.target)
     if found is None:
-        if not _meets_open_edge(mine, submap.world.bounds, city):
+        if not _meets_open_edge(regions, label, submap.world.bounds, city):
             raise GoalUnreachableError(
                 f"the free region round ({leg.start[0]:g}, {leg.start[1]:g}) is closed: "
                 "no path leaves it"
@@ -91,25 +118,39 @@ def region_node_near(
     return (float(centre[0]), float(centre[1]))
 
 
-def _meets_open_edge(region: np.ndarray, window: Bounds, city: Bounds) -> bool:
-    """Whether the region has a cell on an edge of the window that is not the city's edge."""
+def _meets_open_edge(regions: np.ndarray, label: int, window: Bounds, city: Bounds) -> bool:
+    """Whether region ``label`` has a cell on an edge of the window that is not the city's edge.
+
+    Only the edge rows and columns are compared (a whole-window mask would cost a pass over
+    every cell for four lines of them).
+    """
     edges = (
-        (window.min_y > city.min_y, region[0, :]),
-        (window.max_y < city.max_y, region[-1, :]),
-        (window.min_x > city.min_x, region[:, 0]),
-        (window.max_x < city.max_x, region[:, -1]),
+        (window.min_y > city.min_y, regions[0, :]),
+        (window.max_y < city.max_y, regions[-1, :]),
+        (window.min_x > city.min_x, regions[:, 0]),
+        (window.max_x < city.max_x, regions[:, -1]),
     )
-    return any(open_edge and bool(cells.any()) for open_edge, cells in edges)
+    return any(open_edge and bool((cells == label).any()) for open_edge, cells in edges)
 
 
 def _nearest_cell(
-    submap: PlanningMap, mask: np.ndarray, point: np.ndarray, within_m: float = _STITCH_SEARCH_M
+    submap: PlanningMap,
+    regions: np.ndarray,
+    label: int | None,
+    point: np.ndarray,
+    within_m: float = _STITCH_SEARCH_M,
 ) -> tuple[int, int] | None:
-    """The cell of ``mask`` whose centre is nearest ``point`` (within ``within_m``), or None."""
+    """The cell of region ``label`` (any region: None) nearest ``point`` (within ``within_m``).
+
+    Only the cells within reach of ``point`` are compared with the label (the regions of a
+    window are millions of cells; the reach holds a few thousand). None when none is there.
+    """
     grid = submap.grid
     reach = min(within_m, 4 * max(grid.rows, grid.cols) * grid.resolution_m)
     rows, cols = grid.window((point[0], point[1], point[0], point[1]), reach)
-    cells = np.argwhere(mask[rows, cols]) + (rows.start, cols.start)
+    near = regions[rows, cols]
+    mask = near > 0 if label is None else near == label
+    cells = np.argwhere(mask) + (rows.start, cols.start)
     if len(cells) == 0:
         return None
     distance = np.hypot(*(grid.centers_of(cells) - point).T)
@@ -135,24 +176,21 @@ def cut_index(
 
 
 def cut_near(
-    result: PlanResult,
-    point: np.ndarray,
-    submap: PlanningMap,
-    next_window: Bounds,
-    request: Request,
+    plan: Unmeasured, point: np.ndarray, submap: PlanningMap, next_window: Bounds
 ) -> PlanResult:
     """The plan up to an interior vertex near ``point`` in the next window: the widest margin.
 
     The candidates are the vertices within ``_CUT_REACH_M`` of the nearest; the next plan
     starts at the chosen one, so the wider its margin the freer that start. Without one in the
-    next window the whole plan is kept (it ends there).
+    next window the whole plan is kept (it ends there). Only the part kept is measured, as
+    :func:`planner.planning.plan_problem` measures a polyline.
     """
-    index = cut_index(result.path.points, point, submap, next_window)
+    raw = plan.raw
+    index = cut_index(raw.points, point, submap, next_window)
     if index is None:
-        return result
-    kept = result.path.points[: index + 1]
-    metrics = kept_metrics(result, kept, submap, request)
-    return replace(result, path=TimedPath.flown(kept, request.uav.speed_mps), metrics=metrics)
+        return plan.whole()
+    kept = replace(raw, points=raw.points[: index + 1])
+    return measured(plan.problem, kept, plan.started)
 
 
 def kept_metrics(
