@@ -105,8 +105,8 @@ async def answered(runtime: Runtime, work: Callable[..., T], *args: object) -> T
 async def suggestion_for(runtime: Runtime, pending: PendingSuggestion) -> Suggested:
     """The way out of ``pending.refusal``, or None and why not.
 
-    The airspace is read as the refusal's tenant sees it, in the lane (its whole airspace is a
-    read of tens of milliseconds on a busy map).
+    The airspace is read as the refusal's tenant sees it, in the lane: only the intents that
+    can refuse its way out (:func:`reach_of`).
     """
     why = _none_why(pending.refusal)
     if why is not None:
