@@ -197,7 +197,9 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
                 float(len(view.own) + len(view.others))
             )
         parts = {part: statistics.median(values) for part, values in walls.items()}
-        parts["active (count)"] = float(len(runtime.store.active_intents(entry.map_id, now)))
+        active = runtime.store.active_intents(entry.map_id, now)
+        parts["active (count)"] = float(len(active))
+        parts["  their documents (MB)"] = sum(len(r.document) for r in active) / 1e6
     return parts
 
 
