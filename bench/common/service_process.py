@@ -79,22 +79,32 @@ def call(
 def _wait_ready(
     server: Server, process: subprocess.Popen[bytes], log_path: Path, timeout_s: float
 ) -> None:
-    """Until /readyz answers 200 on a few fresh connections in a row (so on every worker)."""
+    """Until every worker has answered /readyz 200, then a few fresh connections in a row do.
+
+    Fresh connections go to whichever worker accepts first, so a streak alone can come from
+    one worker while another still warms. Each worker reports its own ``warm_up_ms``: as many
+    different values as workers means each one has said it is ready.
+    """
     deadline = time.monotonic() + timeout_s
-    streak = 0
-    while streak < 4 * server.workers:
+    streak, ready_workers = 0, set()
+    while streak < 4 * server.workers or len(ready_workers) < server.workers:
         if process.poll() is not None:
             tail = log_path.read_text(errors="replace")[-2000:]
             raise RuntimeError(f"the service exited with {process.returncode}: {tail}")
         if time.monotonic() > deadline:
-            raise RuntimeError(f"the service was not ready within {timeout_s:.0f} s")
+            raise RuntimeError(
+                f"the service was not ready within {timeout_s:.0f} s "
+                f"({len(ready_workers)} of {server.workers} workers ready)"
+            )
         try:
-            status, _, _ = call(server, "GET", "/readyz")
+            status, _, content = call(server, "GET", "/readyz")
         except OSError:
-            status = 0
+            status, content = 0, b""
+        if status == 200:
+            ready_workers.add(json.loads(content)["warm_up_ms"])
         streak = streak + 1 if status == 200 else 0
-        if status != 200:
-            time.sleep(0.1)
+        if status != 200 or len(ready_workers) < server.workers:
+            time.sleep(0.05 if status == 200 else 0.1)
 
 
 def wait_idle(server: Server, timeout_s: float = 60.0) -> float:
