@@ -93,6 +93,7 @@ from planner.problem.added_zones import ZoneMaps, map_with_zone
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
+from planner.problem.route import potential_cost
 from planner.problem.zone_times import ZoneClearance, zones_near_flight
 from planner.problem.zones import map_for_flight
 from planner.replan.events import (
@@ -206,6 +207,7 @@ __all__ = [
     "plan_city",
     "plan_city_at_level",
     "plan_fleet",
+    "potential_cost",
     "read_instant",
     "read_periods",
     "separations",

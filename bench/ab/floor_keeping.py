@@ -114,7 +114,7 @@ def stage_paths(problem: PlanningProblem, stage: str) -> tuple[np.ndarray, np.nd
     The pass is ``astar_apf``'s first (its full potential weight, with the APF detours).
     """
     config, city = problem.config, problem.city
-    points, _ = grid_route(problem, config.potential_weight)
+    points, _ = grid_route(problem, 1.0)
     if config.local_detours:
         points = local_detours(problem, points).points
     cut = shortcuts(problem, points)

@@ -29,12 +29,18 @@ from planner import Algorithm, PlannerConfig, PlanningMap, UAVConfig, build_map,
 
 __all__ = ["VARIANTS", "Line", "margin_lines"]
 
+_BANDLESS = 0.0  # danger_band_weight: the potential alone, before the danger band
 VARIANTS: dict[str, PlannerConfig] = {
-    "before (keep 0)": PlannerConfig(margin_keep=0.0),
-    "keep 0, no detours": PlannerConfig(margin_keep=0.0, local_detours=False),
-    "keep 0.5": PlannerConfig(margin_keep=0.5),
-    "keep 0.75": PlannerConfig(margin_keep=0.75),
-    "astar_apf (keep 1)": PlannerConfig(),
+    "before (keep 0)": PlannerConfig(margin_keep=0.0, danger_band_weight=_BANDLESS),
+    "keep 0, no detours": PlannerConfig(
+        margin_keep=0.0, local_detours=False, danger_band_weight=_BANDLESS
+    ),
+    "keep 0.5": PlannerConfig(margin_keep=0.5, danger_band_weight=_BANDLESS),
+    "keep 0.75": PlannerConfig(margin_keep=0.75, danger_band_weight=_BANDLESS),
+    "keep 1, no band": PlannerConfig(danger_band_weight=_BANDLESS),
+    "keep 1, band 0.05": PlannerConfig(danger_band_weight=0.05),
+    "astar_apf (keep 1, band 0.1)": PlannerConfig(),
+    "keep 1, band 0.25": PlannerConfig(danger_band_weight=0.25),
     "keep 1, length rule 1.01": PlannerConfig(max_length_ratio=1.01),
 }
 
@@ -201,7 +207,7 @@ def main(argv: list[str] | None = None) -> None:
         "--gap-variants",
         nargs="+",
         choices=list(VARIANTS),
-        default=["before (keep 0)", "astar_apf (keep 1)"],
+        default=["before (keep 0)", "keep 1, no band", "astar_apf (keep 1, band 0.1)"],
         help="whose gaps are measured (the costly measure)",
     )
     parser.add_argument("--paper", action="store_true", help="the paper's case only")

@@ -21,7 +21,7 @@ import math
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from bench.common.datasets import HAMBURG_DATASETS, load_footprints
@@ -39,6 +39,7 @@ from planner import (
     UAVConfig,
     build_map,
     plan,
+    potential_cost,
     warm_up,
 )
 
@@ -72,23 +73,27 @@ RULE_NAME = "+ length rule (1.02)"
 _BOTTLENECK = ShortcutKeep.BOTTLENECK
 _FULL = GridSearch.FULL
 _GRID = 0.0  # margin_keep: the grid field's cautious floors (astar_apf before issue 23)
+_BANDLESS = PlannerConfig(danger_band_weight=0.0)  # the potential alone (before the band)
 VARIANTS = (
     Variant(BASELINE_NAME, Algorithm.ASTAR_SMOOTH, PlannerConfig()),
     Variant(
-        "+ potential", Algorithm.ASTAR_APF, PlannerConfig(local_detours=False, margin_keep=_GRID)
+        "+ potential",
+        Algorithm.ASTAR_APF,
+        replace(_BANDLESS, local_detours=False, margin_keep=_GRID),
     ),
-    Variant("+ detours (grid floors)", Algorithm.ASTAR_APF, PlannerConfig(margin_keep=_GRID)),
-    Variant("+ exact floors, no detours (astar_apf)", Algorithm.ASTAR_APF, PlannerConfig()),
+    Variant("+ detours (grid floors)", Algorithm.ASTAR_APF, replace(_BANDLESS, margin_keep=_GRID)),
+    Variant("+ exact floors, no detours", Algorithm.ASTAR_APF, _BANDLESS),
+    Variant("+ danger band (astar_apf)", Algorithm.ASTAR_APF, PlannerConfig()),
     Variant(RULE_NAME, Algorithm.ASTAR_APF, PlannerConfig(max_length_ratio=LENGTH_RULE_RATIO)),
     Variant(
         "+ potential, bottleneck cuts",
         Algorithm.ASTAR_APF,
-        PlannerConfig(local_detours=False, shortcut_keeps=_BOTTLENECK, margin_keep=_GRID),
+        replace(_BANDLESS, local_detours=False, shortcut_keeps=_BOTTLENECK, margin_keep=_GRID),
     ),
     Variant(
         "+ detours, bottleneck cuts",
         Algorithm.ASTAR_APF,
-        PlannerConfig(shortcut_keeps=_BOTTLENECK, margin_keep=_GRID),
+        replace(_BANDLESS, shortcut_keeps=_BOTTLENECK, margin_keep=_GRID),
     ),
     Variant("astar_smooth, full search", Algorithm.ASTAR_SMOOTH, PlannerConfig(grid_search=_FULL)),
     Variant("astar_apf, full search", Algorithm.ASTAR_APF, PlannerConfig(grid_search=_FULL)),
@@ -259,12 +264,10 @@ def share_fired(row: AblationRow) -> float:
 def _warm(city: PlanningMap, pairs: Sequence[tuple[Point, Point]], uav: UAVConfig) -> None:
     """Fill the map's derived fields, the length rule's weaker potentials included."""
     config = PlannerConfig()
-    for weight in (1.0, 0.25, 0.0625):
-        city.cost_multiplier(
-            config.apf.danger_distance_m,
-            max(uav.required_clearance_m, 0.1),
-            config.potential_weight * weight,
-        )
+    for scale in (1.0, 0.25, 0.0625):
+        cost = potential_cost(config, uav.required_clearance_m, scale)
+        if cost is not None:
+            city.cost_multiplier(cost)
     plan_variants(city, pairs[:1], dataset="warm-up", sampling="warm-up", uav=uav)
 
 

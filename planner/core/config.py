@@ -245,7 +245,9 @@ class PlannerConfig:
     """How a plan is made.
 
     ``potential_weight`` scales the repulsive potential in the A* step cost
-    ``length * (1 + potential_weight * 0.5 * (1/d - 1/rho)**2)``; 0 makes it plain A*.
+    ``length * (1 + potential_weight * 0.5 * (1/d - 1/rho)**2 + danger_band_weight * [d < rho])``;
+    the band's weight is what a metre within the danger distance costs beyond its length (it
+    buys down the share of length flown there); both 0 make it plain A*.
     An APF detour is kept when it is at most ``detour_max_stretch`` times as long as the
     stretch it replaces and raises its clearance by ``detour_min_gain_m``. A shortcut keeps
     the clearance of the stretch it replaces (``shortcut_keeps``), capped at
@@ -272,6 +274,7 @@ class PlannerConfig:
     algorithm: Algorithm = Algorithm.ASTAR_APF
     apf: APFConfig = APFConfig()
     potential_weight: float = 40.0
+    danger_band_weight: float = 0.1
     smoothing: bool = True
     local_detours: bool = True
     detour_max_stretch: float = 1.25

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -12,7 +13,7 @@ from planner.geometry.grid import Grid
 from planner.geometry.primitives import point_segment_distance, point_segment_sq
 from planner.geometry.raster import Raster
 
-__all__ = ["clearance_field", "repulsive_potential", "step_cost_multiplier"]
+__all__ = ["PotentialCost", "clearance_field", "repulsive_potential", "step_cost_multiplier"]
 
 _SAFETY_M = 1e-6  # float rounding never lifts a refined bound above the true distance
 
@@ -194,13 +195,28 @@ def repulsive_potential(
     return np.where(d < danger_distance_m, potential, 0.0)
 
 
-def step_cost_multiplier(
-    clearance_m: np.ndarray, danger_distance_m: float, floor_m: float, weight: float
-) -> np.ndarray:
-    """Per-cell factor ``1 + weight * potential`` (float32) applied to A* step lengths.
+class PotentialCost(NamedTuple):
+    """What weights an A* step: the repulsion's ``weight`` and the danger band's.
 
-    >>> step_cost_multiplier(np.array([1.0, 6.0]), 6.0, 1.0, weight=2.0).round(4)
-    array([1.6944, 1.    ], dtype=float32)
+    A cell's factor is ``1 + weight * repulsion + band_weight * [clearance < danger_m]``
+    (:func:`step_cost_multiplier`). The band's weight is the price of a metre flown within
+    the danger distance, in metres of length: the share of length there is what it buys down.
     """
-    potential = repulsive_potential(clearance_m, danger_distance_m, floor_m)
-    return (1.0 + weight * potential).astype(np.float32)
+
+    danger_m: float
+    floor_m: float
+    weight: float
+    band_weight: float = 0.0
+
+
+def step_cost_multiplier(clearance_m: np.ndarray, cost: PotentialCost) -> np.ndarray:
+    """Per-cell factor (float32) applied to A* step lengths (:class:`PotentialCost`).
+
+    >>> step_cost_multiplier(np.array([1.0, 6.0]), PotentialCost(6.0, 1.0, 2.0)).round(4)
+    array([1.6944, 1.    ], dtype=float32)
+    >>> step_cost_multiplier(np.array([1.0, 6.0]), PotentialCost(6.0, 1.0, 2.0, 0.1)).round(4)
+    array([1.7944, 1.    ], dtype=float32)
+    """
+    potential = repulsive_potential(clearance_m, cost.danger_m, cost.floor_m)
+    band = np.where(clearance_m < cost.danger_m, cost.band_weight, 0.0)
+    return (1.0 + cost.weight * potential + band).astype(np.float32)

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
-from planner.geometry.fields import step_cost_multiplier
+from planner.geometry.fields import PotentialCost, step_cost_multiplier
 from planner.geometry.grid import Grid
 from planner.geometry.sampling import BLOCK_CELLS, block_minimum
 from planner.geometry.world import World
@@ -144,8 +144,9 @@ class PlanningMap:
 
         >>> from planner.problem.map_build import build_map
         >>> city = build_map([[(4, 4), (6, 4), (6, 6), (4, 6)]], bounds=(0, 0, 10, 10))
+        >>> from planner.geometry.fields import PotentialCost
         >>> for weight in range(20):
-        ...     _ = city.search_grid(1.1, (6.0, 0.5, float(weight)))
+        ...     _ = city.search_grid(1.1, PotentialCost(6.0, 0.5, float(weight)))
         >>> city.nbytes <= city.max_nbytes
         True
         """
@@ -208,32 +209,30 @@ class PlanningMap:
             lambda: centre_nodes(self.clearance_m, required_m, self._inside()),
         )
 
-    def cost_multiplier(self, danger_m: float, floor_m: float, weight: float) -> np.ndarray:
-        """The A* step-cost factor ``1 + weight * potential`` (+ soft weight) of every cell."""
-        return self._derive(
-            ("cost", danger_m, floor_m, weight), lambda: self._cost(danger_m, floor_m, weight)
-        )
+    def cost_multiplier(self, cost: PotentialCost) -> np.ndarray:
+        """The A* step-cost factor of every cell (:class:`PotentialCost`, + soft weight)."""
+        return self._derive(("cost", *cost), lambda: self._cost(cost))
 
-    def _cost(self, danger_m: float, floor_m: float, weight: float) -> np.ndarray:
-        factors = step_cost_multiplier(self.clearance_m, danger_m, floor_m, weight)
+    def _cost(self, cost: PotentialCost) -> np.ndarray:
+        factors = step_cost_multiplier(self.clearance_m, cost)
         return factors if self.soft_weights is None else factors + self.soft_weights
 
-    def _factors(self, cost: tuple[float, float, float] | None) -> np.ndarray | None:
+    def _factors(self, cost: PotentialCost | None) -> np.ndarray | None:
         """The step-cost factors of a grid: None for plain length (no potential, no soft zone)."""
         if cost is not None:
-            return self.cost_multiplier(*cost)
+            return self.cost_multiplier(cost)
         if self.soft_weights is None:
             return None
         return self._derive(("soft cost",), lambda: 1.0 + self.soft_weights)
 
-    def search_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
-        """The padded A* grid at a clearance, weighted by ``cost = (danger, floor, weight)``."""
+    def search_grid(self, required_m: float, cost: PotentialCost | None) -> SearchGrid:
+        """The padded A* grid at a clearance, weighted by ``cost`` (:class:`PotentialCost`)."""
         return self._derive(
             ("search", required_m, cost),
             lambda: SearchGrid.of(self.free_mask(required_m), self._factors(cost), self._scratch),
         )
 
-    def move_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
+    def move_grid(self, required_m: float, cost: PotentialCost | None) -> SearchGrid:
         """The A* grid over cell centres that keep ``required_m`` and the steps that keep it.
 
         Finer than :meth:`search_grid` (whose cells keep the clearance over their whole square):
@@ -244,7 +243,7 @@ class PlanningMap:
         return self._derive(("moves", required_m, cost), lambda: self._move_grid(required_m, cost))
 
     def search_blocks(
-        self, required_m: float, cost: tuple[float, float, float] | None, block_cells: int
+        self, required_m: float, cost: PotentialCost | None, block_cells: int
     ) -> BlockGrid:
         """The blocks over :meth:`search_grid` for the corridor search (``search.corridor``)."""
         return self._derive(
@@ -253,7 +252,7 @@ class PlanningMap:
         )
 
     def move_blocks(
-        self, required_m: float, cost: tuple[float, float, float] | None, block_cells: int
+        self, required_m: float, cost: PotentialCost | None, block_cells: int
     ) -> BlockGrid:
         """The blocks over :meth:`move_grid` for the corridor search (``search.corridor``)."""
         return self._derive(
@@ -261,7 +260,7 @@ class PlanningMap:
             lambda: BlockGrid.of(self.move_grid(required_m, cost), block_cells),
         )
 
-    def _move_grid(self, required_m: float, cost: tuple[float, float, float] | None) -> SearchGrid:
+    def _move_grid(self, required_m: float, cost: PotentialCost | None) -> SearchGrid:
         factors = self._factors(cost)
         nodes, bits = self.node_mask(required_m), self._move_bits(required_m)
         return SearchGrid.of(nodes, factors, self._scratch, bits)

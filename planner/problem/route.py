@@ -8,16 +8,17 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from planner.core.config import GridSearch
+from planner.core.config import GridSearch, PlannerConfig
 from planner.core.errors import GoalUnreachableError, PointNotJoinedError
 from planner.core.jit import KERNEL
 from planner.core.types import LengthRule, PlanStatus
+from planner.geometry.fields import PotentialCost
 from planner.problem.endpoints import join_cell
 from planner.problem.problem import PlanningProblem
 from planner.search.astar import GridPath, SearchGrid, astar_search
 from planner.search.corridor import BlockGrid, corridor_search
 
-__all__ = ["RawPlan", "grid_route", "without_collinear"]
+__all__ = ["RawPlan", "grid_route", "potential_cost", "without_collinear"]
 
 
 @dataclass(frozen=True)
@@ -56,7 +57,26 @@ def _turning(points):
     return keep
 
 
-def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.ndarray, int]:
+def potential_cost(
+    config: PlannerConfig, required_m: float, scale: float = 1.0
+) -> PotentialCost | None:
+    """The search's potential cost: ``scale`` times the configured weights, or None without one.
+
+    ``config.potential_weight`` weighs the APF repulsion and ``config.danger_band_weight``
+    every cell within the danger distance (:class:`planner.geometry.fields.PotentialCost`).
+
+    >>> potential_cost(PlannerConfig(potential_weight=40, danger_band_weight=0.1), 1.1, 0.25)
+    PotentialCost(danger_m=6.0, floor_m=1.1, weight=10.0, band_weight=0.025)
+    >>> potential_cost(PlannerConfig(), 1.1, 0.0) is None
+    True
+    """
+    weight, band = config.potential_weight * scale, config.danger_band_weight * scale
+    if weight <= 0 and band <= 0:
+        return None
+    return PotentialCost(config.apf.danger_distance_m, max(required_m, 0.1), weight, band)
+
+
+def grid_route(problem: PlanningProblem, scale: float) -> tuple[np.ndarray, int]:
     """A* between the cells start and goal join; the polyline runs from start to goal exactly.
 
     The search runs first over the cells whose whole square keeps the required clearance
@@ -66,17 +86,16 @@ def grid_route(problem: PlanningProblem, potential_weight: float) -> tuple[np.nd
     that provably keep the clearance), which joins every pair free space joins at the required
     clearance plus 0.82 of a cell. Each endpoint joins a grid by a straight leg checked
     exactly (:func:`planner.problem.endpoints.join_cell`). Every cell centre is a point (the detours
-    mark entry and exit nodes on them). A ``potential_weight`` of 0 is plain A* on the
-    octile length; above 0 each step is weighted by ``1 + weight * potential`` of its two
-    cells. On each grid the search is ``config.grid_search``: a corridor search
-    (:mod:`planner.search.corridor`, the default) or A* over the whole grid. The expansions returned
-    are those of the search that found the path (its block search included).
+    mark entry and exit nodes on them). A ``scale`` of 0 is plain A* on the octile length;
+    above 0 each step is weighted by the mean factor of its two cells, of ``scale`` times the
+    configured potential (:func:`potential_cost`). On each grid the search is
+    ``config.grid_search``: a corridor search (:mod:`planner.search.corridor`, the default) or
+    A* over the whole grid. The expansions returned are those of the search that found the
+    path (its block search included).
     """
     city, config = problem.city, problem.config
     required = problem.required_clearance_m
-    cost = None
-    if potential_weight > 0:
-        cost = (config.apf.danger_distance_m, max(required, 0.1), potential_weight)
+    cost = potential_cost(config, required, scale)
     try:
         path = _search(
             problem,

@@ -69,7 +69,7 @@ def plan_astar_smooth(problem: PlanningProblem) -> RawPlan:
 
 def _grid_plan(problem: PlanningProblem) -> RawPlan:
     """The grid route through cell centres, joined to the exact endpoints."""
-    points, expanded = grid_route(problem, 0.0)
+    points, expanded = grid_route(problem, 0.0)  # plain length
     return RawPlan(without_collinear(points), PlanStatus.REACHED, expanded)
 
 

@@ -36,7 +36,7 @@ from planner.static.detours import local_detours
 
 __all__ = ["plan_astar_apf"]
 
-# fallback potential weights, as fractions of the configured one
+# fallback potentials (weight and band), as fractions of the configured one
 _WEIGHT_STEPS = ((LengthRule.POTENTIAL_QUARTER, 0.25), (LengthRule.POTENTIAL_SIXTEENTH, 0.0625))
 
 
@@ -45,9 +45,9 @@ def _detours_run(config: PlannerConfig) -> bool:
     return config.local_detours and config.margin_keep == 0
 
 
-def _pass(problem: PlanningProblem, potential_weight: float) -> RawPlan:
-    """One pass of the pipeline with the given potential weight."""
-    points, expanded = grid_route(problem, potential_weight)
+def _pass(problem: PlanningProblem, scale: float) -> RawPlan:
+    """One pass of the pipeline with ``scale`` times the configured potential."""
+    points, expanded = grid_route(problem, scale)
     tried = kept = 0
     if _detours_run(problem.config):
         outcome = local_detours(problem, points)
@@ -66,12 +66,12 @@ def _soft_cost(problem: PlanningProblem, points: np.ndarray) -> float:
 
 
 def _fallbacks(problem: PlanningProblem) -> list[tuple[LengthRule, PlanningProblem, float]]:
-    """Ever shorter variants, each with its name: no detours, then a weaker potential."""
+    """Ever shorter variants, each with its name and potential's scale: no detours, then weaker."""
     config = problem.config
     plain = problem.with_config(replace(config, local_detours=False))
-    dropped = (LengthRule.DETOURS_DROPPED, plain, config.potential_weight)
+    dropped = (LengthRule.DETOURS_DROPPED, plain, 1.0)
     variants = [dropped] if _detours_run(config) else []
-    return variants + [(name, plain, config.potential_weight * k) for name, k in _WEIGHT_STEPS]
+    return variants + [(name, plain, k) for name, k in _WEIGHT_STEPS]
 
 
 def plan_astar_apf(problem: PlanningProblem) -> RawPlan:
@@ -79,7 +79,7 @@ def plan_astar_apf(problem: PlanningProblem) -> RawPlan:
 
     The result's ``length_rule`` says which fallback made it (:class:`planner.LengthRule`).
     """
-    result = _pass(problem, problem.config.potential_weight)
+    result = _pass(problem, 1.0)
     ratio = problem.config.max_length_ratio
     if ratio is None:
         return result
@@ -87,10 +87,10 @@ def plan_astar_apf(problem: PlanningProblem) -> RawPlan:
     budget = ratio * path_length(baseline.points) + 1e-9
     expanded = result.expanded_nodes + baseline.expanded_nodes
     action = LengthRule.NOT_FIRED
-    for name, variant, weight in _fallbacks(problem):
+    for name, variant, scale in _fallbacks(problem):
         if path_length(result.points) <= budget:
             return replace(result, expanded_nodes=expanded, length_rule=action)
-        result = _pass(variant, weight)
+        result = _pass(variant, scale)
         expanded += result.expanded_nodes
         action = name
     if path_length(result.points) > budget:

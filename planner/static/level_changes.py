@@ -42,6 +42,7 @@ from planner.problem.endpoints import check_endpoint, join_cell
 from planner.problem.levels import Endpoint3, leg_check, reaching
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
+from planner.problem.route import potential_cost
 from planner.problem.subsets import subset_map
 from planner.search.layered import LayeredPath, LayerEnds, layered_search
 from planner.static.level_stretches import Stretch, joined
@@ -133,9 +134,7 @@ def _search(change: ChangeRequest, layers: list[_Layer]) -> LayeredPath:
     """The layered A* over ``layers`` between the ends (module docstring)."""
     request = change.request
     required, config = request.uav.required_clearance_m, request.config
-    cost = None
-    if config.potential_weight > 0:
-        cost = (config.apf.danger_distance_m, max(required, 0.1), config.potential_weight)
+    cost = potential_cost(config, required)
     grids = [layer.city.search_grid(required, cost) for layer in layers]
     pairs = zip(layers[:-1], layers[1:], strict=True)
     switch = np.stack([_band(change, low, high) for low, high in pairs])

@@ -13,9 +13,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from planner.core.config import Algorithm
+from planner.geometry.fields import PotentialCost
 from planner.geometry.grid import Grid
 from planner.problem.endpoints import joining_cells, not_joined_error
 from planner.problem.problem import PlanningProblem
+from planner.problem.route import potential_cost as configured_cost
 from planner.search.astar import MOVE_STEPS, SearchGrid
 from planner.search.corridor import BlockGrid
 from planner.timed.intervals import CLEAR, SafeIntervals, resolve
@@ -25,16 +27,15 @@ __all__ = ["SearchInputs", "check_joined", "end_cells", "potential_cost"]
 Point = tuple[float, float]
 
 
-def potential_cost(problem: PlanningProblem) -> tuple[float, float, float] | None:
-    """The potential ``(danger, floor, weight)`` of the search's cost, or None without one.
+def potential_cost(problem: PlanningProblem) -> PotentialCost | None:
+    """The potential of the search's cost (:func:`planner.problem.route.potential_cost`).
 
     Only ``astar_apf`` weights its steps by the potential (and only with a positive weight).
     """
     config = problem.config
-    if not (config.algorithm is Algorithm.ASTAR_APF and config.potential_weight > 0):
+    if config.algorithm is not Algorithm.ASTAR_APF:
         return None
-    floor_m = max(problem.required_clearance_m, 0.1)
-    return (config.apf.danger_distance_m, floor_m, config.potential_weight)
+    return configured_cost(config, problem.required_clearance_m)
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ from planner.core.config import Algorithm, PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.types import Bounds
 from planner.geometry.edges import EdgeIndex
+from planner.geometry.fields import PotentialCost
 from planner.moving.tracks import Track
 from planner.planning import plan
 from planner.problem.map_build import build_map
@@ -72,7 +73,7 @@ def _static(deadline: Deadline) -> None:
     for algorithm in (Algorithm.ASTAR_APF, Algorithm.ASTAR_SMOOTH, Algorithm.ASTAR):
         plan(city, _START, _GOAL, algorithm=algorithm, config=config, deadline=deadline)
     free = city.free_mask(1.1)
-    grids = [city.search_grid(1.1, (6.0, 1.1, 1.0)), city.search_grid(1.1, None)]
+    grids = [city.search_grid(1.1, PotentialCost(6.0, 1.1, 1.0, 0.1)), city.search_grid(1.1, None)]
     ends = LayerEnds([(3, 3), None], [(20, 20), (20, 20)], [0.0, math.inf], [1.0, 0.0])
     changes = (np.ones(1), np.ones(1))  # the layered search of plans that change level
     layered_search(grids, free[None], changes, ends, deadline)

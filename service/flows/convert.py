@@ -166,6 +166,7 @@ def planner_config(settings: PlannerSettings, deadline_s: float) -> PlannerConfi
     return PlannerConfig(
         apf=apf,
         potential_weight=settings.potential_weight,
+        danger_band_weight=settings.danger_band_weight,
         shortcut_cap_m=settings.shortcut_cap_m,
         smoothing=settings.smoothing,
         local_detours=settings.local_detours,

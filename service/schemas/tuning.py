@@ -160,6 +160,17 @@ class PlannerSettings(StrictModel):
         description="Weight of the repulsive potential in the A* step cost (0: plain A*).",
         examples=[_PLANNER.potential_weight],
     )
+    danger_band_weight: Number = Field(
+        _PLANNER.danger_band_weight,
+        ge=0,
+        le=100,
+        description=(
+            "What a metre flown within the danger distance costs the A* search beyond its "
+            "length (0.1: a tenth of a metre more). Higher buys down the share of length "
+            "within the danger distance (danger_share) at some length; 0: the potential alone."
+        ),
+        examples=[_PLANNER.danger_band_weight, 0.0],
+    )
     shortcut_cap_m: Number | None = Field(
         _PLANNER.shortcut_cap_m,
         gt=0,

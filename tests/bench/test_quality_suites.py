@@ -168,14 +168,17 @@ def test_exact_bottleneck_is_half_the_door():
 
 
 def test_the_pairs_are_planned_with_the_given_tuning():
-    """astar_apf with no potential, no detours and the cautious floors plans what astar_smooth
-    does (a sweep's knob; ``margin_keep`` is astar_apf's own, astar_smooth keeps the field's).
+    """astar_apf with no potential (nor band), no detours and the cautious floors plans what
+    astar_smooth does (a sweep's knob; ``margin_keep`` is astar_apf's own, astar_smooth keeps
+    the field's).
     """
     from planner import demo_city
 
     city = build_map(demo_city(), bounds=(0, 0, 400, 400), resolution=1.0)
     pairs = hamburg_pairs.sample_pairs(city, 4, 3, required_m=1.1, open_space=False)
-    plain = PlannerConfig(potential_weight=0.0, local_detours=False, margin_keep=0.0)
+    plain = PlannerConfig(
+        potential_weight=0.0, danger_band_weight=0.0, local_detours=False, margin_keep=0.0
+    )
     tuned = hamburg_pairs.plan_pairs(
         city, pairs, "x", algorithms=[Algorithm.ASTAR_APF], config=plain
     )

@@ -16,6 +16,7 @@ from planner import (
     plan,
 )
 from planner.core.config import CorridorConfig, GridSearch
+from planner.problem.route import potential_cost
 from planner.search.astar import MOVE_STEPS, Band, SearchGrid, astar_search
 from planner.search.corridor import BlockGrid, CorridorOutcome, corridor_search
 
@@ -129,7 +130,7 @@ def test_full_search_is_exact_a_star_on_the_same_grid():
 def test_on_hamburg_the_corridor_expands_a_fraction_of_the_cells(bench_data):
     footprints = load_footprints(bench_data, "hamburg_1km2")
     city = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
-    cost = (6.0, REQUIRED, PlannerConfig().potential_weight)
+    cost = potential_cost(PlannerConfig(), REQUIRED)
     fine, blocks = city.search_grid(REQUIRED, cost), city.search_blocks(REQUIRED, cost, 4)
     ratios = []
     for start, goal in sample_pairs(city, 6, 7, required_m=REQUIRED, open_space=False):

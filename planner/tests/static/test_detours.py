@@ -43,12 +43,12 @@ def _full_descent_detours(problem, points):
     return np.vstack([*pieces, points[done:]])
 
 
-@pytest.mark.parametrize(("goal", "weight"), [((90.0, 92.0), 0.0), ((92.0, 40.0), 40.0)])
-def test_stopping_a_descent_early_keeps_exactly_the_detours_a_full_one_keeps(town, goal, weight):
+@pytest.mark.parametrize(("goal", "scale"), [((90.0, 92.0), 0.0), ((92.0, 40.0), 1.0)])
+def test_stopping_a_descent_early_keeps_exactly_the_detours_a_full_one_keeps(town, goal, scale):
     problem = PlanningProblem(
         town, (4.0, 4.0), goal, config=PlannerConfig(), deadline=Deadline.never()
     )
-    points, _ = grid_route(problem, weight)
+    points, _ = grid_route(problem, scale)
     outcome = local_detours(problem, points)
     assert outcome.kept >= 1
     assert np.array_equal(outcome.points, _full_descent_detours(problem, points))
@@ -81,7 +81,7 @@ def test_the_kernel_keeps_exactly_the_detours_judging_each_full_descent_keeps():
             start, goal = city.grid.centers_of(free[rng.choice(len(free), size=2)])
             problem = PlanningProblem(city, tuple(start), tuple(goal), deadline=Deadline.never())
             try:
-                points, _ = grid_route(problem, 40.0)
+                points, _ = grid_route(problem, 1.0)
             except PlanningError:
                 continue
             outcome = local_detours(problem, points)

@@ -135,7 +135,7 @@ def test_deliveries_from_under_a_zone_to_tall_roofs_on_hamburg_change_level_safe
 
 
 def test_no_search_is_made_where_no_change_can_pay(monkeypatch):
-    # a wall open at y > 92: round it at 20 m is 204 m (71.0 s); climbing to 29 m anywhere
+    # a wall open at y > 92: round it at 20 m is about 205 m (71.4 s); climbing to 29 m anywhere
     # costs 29 s of legs with the 45 s of the straight line (74 s): no change can pay
     short = Obstacle("wall", shapely.box(95, 0, 105, 92), top_m=24.0)
     city = build_map([short, ZONE], bounds=(0, 0, 200, 100))
@@ -148,7 +148,7 @@ def test_no_search_is_made_where_no_change_can_pay(monkeypatch):
     one = plan(city, START, GOAL, uav=UAV, config=ONE_LEVEL)
     assert result.level.changes == 0 and result.level.cruise_m == 20.0
     assert np.array_equal(result.waypoints, one.waypoints)
-    assert result.metrics.flight_time_s == pytest.approx(71.0, abs=0.1)
+    assert result.metrics.flight_time_s == pytest.approx(71.4, abs=0.1)
 
 
 def test_a_level_passed_through_in_one_climb_is_no_stretch():

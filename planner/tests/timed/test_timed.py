@@ -11,7 +11,15 @@ import pytest
 import shapely
 
 import planner.timed.search
-from planner import NoSafePlanError, PlannerConfig, Track, UAVConfig, build_map, plan
+from planner import (
+    NoSafePlanError,
+    PlannerConfig,
+    Track,
+    UAVConfig,
+    build_map,
+    plan,
+    potential_cost,
+)
 from planner.core.config import Algorithm, CorridorConfig, TimeAwareConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import BeyondHorizonError, GoalUnreachableError, PlanningTimeoutError
@@ -66,8 +74,8 @@ def test_without_movers_near_it_is_the_static_astar(
     cells = np.argwhere(free)
     a, b = cells[rng.choice(len(cells), 2, replace=False)]
     start, goal = city.grid.centers_of(np.array([a, b]))
-    cost = (6.0, REQUIRED, 20.0) if weighted else None  # the potential of a weight of 20
-    multiplier = city.cost_multiplier(*cost) if cost else None
+    cost = potential_cost(PlannerConfig(potential_weight=20.0), REQUIRED) if weighted else None
+    multiplier = city.cost_multiplier(cost) if cost else None
     static = astar_search(free, tuple(a), tuple(b), cost_multiplier=multiplier)
     if corridor is not None:
         grid, blocks = (
