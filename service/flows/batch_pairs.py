@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from planner import Deadline, PlanningCancelledError, PlanningError, PlanResult, Track, ZoneTerms
 from service.app.runtime import Runtime
-from service.flows.planning import Job
+from service.flows.plan_job import Job
 from service.maps.cache import MapEntry
 from service.schemas import BatchPair, BatchRequest
 

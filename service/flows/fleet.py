@@ -33,6 +33,7 @@ from service.flows import fleet_reservation as reservation
 from service.flows.fleet_heights import cruise_envelope, fleet_config
 from service.flows.intent_obstacles import extents_motions
 from service.flows.intent_views import response_of
+from service.flows.reach import window_of
 from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
@@ -78,7 +79,8 @@ def run_fleet(
 ) -> FleetResponse:
     """Plan the fleet within its deadline; each mission's failure is its own answer.
 
-    The map's intents are seen as ``tenant`` sees them (others' as ``reserved-<n>``).
+    The map's intents are seen as ``tenant`` sees them (others' as ``reserved-<n>``), only
+    those active while a mission may fly (:func:`service.flows.reach.window_of`).
     """
     settings = runtime.settings
     if len(body.missions) > settings.max_batch_size:
@@ -99,8 +101,9 @@ def run_fleet(
     )
     if body.avoid_intents:
         window = _window_s(problem)
-        view = airspace_reads.airspace_view(runtime, entry, tenant)
         first, last = window
+        reach = window_of(settings, epoch + first, last - first)  # the intents it may meet
+        view = airspace_reads.airspace_view(runtime, entry, tenant, reach)
         paths = [m for m in view.motions(epoch) if m.end_s >= first and m.start_s <= last]
         volumes = volume_settings(runtime.settings)
         extents = extents_motions(view, entry.bounds, epoch, window, volumes)

@@ -33,6 +33,7 @@ from service.flows.airspace_reads import TenantView, airspace_view
 from service.flows.fleet_heights import flat_vehicle
 from service.flows.intent_conflicts import Met, conflict_error, volume_check
 from service.flows.intent_documents import StoredIntent, record_of
+from service.flows.reach import window_of
 from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
 from service.problems.callers_terms import restate
@@ -79,9 +80,10 @@ Outcome = MissionReserved | MissionFailed
 class ReservedFleet:
     """Every mission's outcome (request order), the reserved in planning order, the airspace.
 
-    ``airspace`` is the active intents the fleet was planned around. ``solo_conflicts`` counts
-    the pairs whose volumes meet among the solo plans and between them and the airspace;
-    ``conflicts`` the same among the cleared plans (0: each cleared the ones before it).
+    ``airspace`` is the intents the fleet was planned around: those active in its window
+    (:func:`_window`). ``solo_conflicts`` counts the pairs whose volumes meet among the solo
+    plans and between them and the airspace; ``conflicts`` the same among the cleared plans (0:
+    each cleared the ones before it).
     """
 
     outcomes: tuple[Outcome, ...]
@@ -160,6 +162,14 @@ def _failed(entry: MapEntry, mission: MissionIn, index: int, error: Exception) -
     return MissionFailed(index, problem_for(error, field_prefix=f"missions[{index}]"))
 
 
+def _window(runtime: Runtime, body: FleetRequest, epoch: float) -> tuple[float, float]:
+    """When the fleet's missions may hold airspace: each may depart one horizon later."""
+    departures = [epoch + mission.departure_s for mission in body.missions]
+    horizon_s = convert.planner_config(body.planner, 0.0).time_aware.horizon_s
+    first, last = min(departures), max(departures)
+    return window_of(runtime.settings, first, last - first + 2 * horizon_s)
+
+
 def plan_reserved(
     runtime: Runtime,
     entry: MapEntry,
@@ -170,10 +180,11 @@ def plan_reserved(
 ) -> ReservedFleet:
     """Every mission planned to clear the airspace and the missions before it.
 
+    The airspace is the intents active while a mission may hold airspace (:func:`_window`).
     A timeout or cancellation of the fleet's ``deadline`` ends the fleet (raised), as in a
     fleet plan; a mission's own failure is its outcome.
     """
-    view = airspace_view(runtime, entry, tenant)
+    view = airspace_view(runtime, entry, tenant, _window(runtime, body, epoch))
     airspace = (*view.own, *view.others)
     order = sorted(range(len(body.missions)), key=lambda i: -body.missions[i].priority)
     outcomes: dict[int, Outcome] = {}
@@ -228,8 +239,7 @@ def accept_all(
         return None
     runtime.metrics.intents.labels(tenant=tenant, outcome="conflict").inc()
     item = reserved[refused[0]]
-    view = airspace_view(runtime, entry, tenant)
-    error = conflict_error(view.tenant, item.intent, found[item.intent.intent_id][0], "")
+    error = conflict_error(tenant, item.intent, found[item.intent.intent_id][0], "")
     problem = problem_for(error)
     mission = body.missions[item.index]
     detail = f"mission {mission.id!r} (missions[{item.index}]): {problem.detail}"

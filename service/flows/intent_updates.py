@@ -6,6 +6,10 @@ is Nonconforming or Contingent) and written by the store only if the stored OVN 
 one the caller gave (:meth:`~service.store.StateStore.update_intent`); a release likewise.
 A stale OVN is :class:`~service.problems.intent_errors.StaleOvnError` with the current
 version; another tenant's intent is, as ever, unknown.
+
+Each reads only what it decides on: the caller's one intent, by id
+(:meth:`~service.store.StateStore.intent_by_id`), and a change's conflict check the new
+volumes' neighbours in the store's transaction, as an accept's does; never the whole airspace.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ import logging
 
 from service.app.registry import lookup_map
 from service.app.runtime import Runtime
-from service.flows.airspace import airspace_view, owned_intent, sent_flight
+from service.flows.airspace import sent_flight
 from service.flows.airspace_reads import readable_intents
 from service.flows.intent_conflicts import Met, conflict_error, volume_check
 from service.flows.intent_documents import StoredIntent, record_of, store_ovn
@@ -29,7 +33,7 @@ from service.schemas.airspace import IntentChange
 from service.schemas.intent_answers import IntentResponse
 from service.store import IntentRecord, IntentUpdate
 
-__all__ = ["change_intent", "release_intent"]
+__all__ = ["change_intent", "owned_by_id", "release_intent"]
 
 _log = logging.getLogger("skyroute.service")
 
@@ -48,6 +52,20 @@ def _unknown(map_id: str, intent_id: str) -> UnknownIntentError:
     return UnknownIntentError(
         f"no active intent {intent_id!r} of yours on map {map_id!r}", field="intent_id"
     )
+
+
+def owned_by_id(
+    runtime: Runtime, entry: MapEntry, map_id: str, intent_id: str, tenant: str
+) -> StoredIntent:
+    """The tenant's active intent ``intent_id``, read alone (``map_id``: as the caller named it).
+
+    :class:`UnknownIntentError` when there is none, it is another tenant's, or it cannot be read.
+    """
+    record = runtime.store.intent_by_id(entry.map_id, intent_id, runtime.clock.unix_s())
+    readable = readable_intents(runtime, entry, [] if record is None else [record])
+    if not readable or readable[0][1].owner != tenant:
+        raise _unknown(map_id, intent_id)
+    return readable[0][1]
 
 
 def _check_ovn(runtime: Runtime, entry: MapEntry, intent: StoredIntent, ovn: str) -> None:
@@ -72,8 +90,7 @@ def change_intent(
     """
     entry = lookup_map(runtime, map_id)
     now = runtime.clock.unix_s()
-    view = airspace_view(runtime, entry, tenant)
-    current = owned_intent(view, map_id, intent_id)
+    current = owned_by_id(runtime, entry, map_id, intent_id, tenant)
     _check_ovn(runtime, entry, current, body.ovn)
     sent = body.waypoints is not None or body.extents is not None
     flight = flight_of(runtime, entry, sent_flight(body), now) if sent else None
@@ -119,7 +136,7 @@ def release_intent(runtime: Runtime, map_id: str, intent_id: str, ovn: str, tena
     """Remove the tenant's intent if its OVN is ``ovn``; unknown (also another's) or stale."""
     entry = lookup_map(runtime, map_id)
     now = runtime.clock.unix_s()
-    current = owned_intent(airspace_view(runtime, entry, tenant), map_id, intent_id)
+    current = owned_by_id(runtime, entry, map_id, intent_id, tenant)
     _check_ovn(runtime, entry, current, ovn)
     done = runtime.store.release_intent(entry.map_id, intent_id, store_ovn(ovn), now_s=now)
     _raise_unless_updated(runtime, entry, map_id, intent_id, done)

@@ -1,52 +1,40 @@
-"""The work behind the routes, run on worker threads: resolve maps, plan within the deadline.
+"""The work behind ``POST /v1/plan``, run on a worker thread, and missions among the intents.
 
-One :class:`~planner.Deadline` per request, made at its arrival, covers everything here: the
-map build, the main plan, every baseline, and every pair of a batch. Past it the planner stops
-at its next check (``planning_timeout``); a cancelled deadline (the client went away, the
-service is stopping) stops it the same way (``cancelled``).
+:func:`run_plan` resolves the map and plans the main algorithm and every baseline, each a
+:class:`~service.flows.plan_job.Job`'s call, all within the request's one deadline (the map
+build, the main plan, every baseline); with ``deconflict`` among the airspace's intents, read
+by the mission's window (:func:`service.flows.reach.window_of`). :class:`Departing` is a
+mission among a view's intents as they are for a given departure: what a ``deconflict`` plan,
+a refusal's suggestion and a reserved fleet's missions are cleared with.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
 from planner import (
-    Algorithm,
-    CityMap,
     Deadline,
-    PlannerConfig,
     PlanningCancelledError,
     PlanningError,
     PlanResult,
-    Track,
-    UAVConfig,
     ZoneTerms,
     cruise_band,
-    plan,
-    plan_city,
-    plan_city_at_level,
 )
-from service.app.allocator import give_back_freed_memory
 from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import clearing, convert
 from service.flows.airspace_reads import TenantView, airspace_view
 from service.flows.intent_obstacles import intent_obstacles
+from service.flows.plan_job import Job
+from service.flows.reach import mission_horizon_s, window_of
 from service.flows.tracks import tracks_in
 from service.flows.utm_wire import volume_settings
 from service.maps.cache import MapEntry
-from service.problems.callers_terms import restate
-from service.schemas import (
-    AlgorithmName,
-    Endpoint,
-    PlannerSettings,
-    PlanRequest,
-    UAVSettings,
-)
+from service.schemas import Endpoint, PlannerSettings, PlanRequest, UAVSettings
 
-__all__ = ["Departing", "Job", "PlanOutcome", "departing", "flat_band", "run_plan"]
+__all__ = ["Departing", "PlanOutcome", "departing", "flat_band", "run_plan"]
 
 
 @dataclass(frozen=True)
@@ -59,96 +47,6 @@ class PlanOutcome:
     plan_call_ms: float  # the main plan's planner call, measuring included
     zones: ZoneTerms = ZoneTerms()  # the flight's terms: which zones held for it (a geofence's)
     cleared: clearing.ClearedPlan | None = None  # a deconflicted plan's departure and volumes
-
-
-@dataclass(frozen=True)
-class Job:
-    """What every plan of one request shares: map, vehicle, tuning, movers, zone terms, deadline.
-
-    ``zones`` None: every zone holds at every time.
-    """
-
-    runtime: Runtime
-    entry: MapEntry
-    uav: UAVSettings
-    settings: PlannerSettings
-    deadline: Deadline
-    tracks: tuple[Track, ...] = ()
-    zones: ZoneTerms | None = None
-
-    def plan(self, start: Endpoint, goal: Endpoint, algorithm: AlgorithmName) -> PlanResult:
-        """One planner call, counted in the metrics by outcome."""
-        metrics = self.runtime.metrics
-        try:
-            result = self._call(start, goal, algorithm)
-        except PlanningError as error:
-            metrics.plans.labels(algorithm=algorithm, outcome=error.code).inc()
-            restated = restate(self.entry, error, start, goal)
-            if restated is error:
-                raise
-            raise restated from None
-        metrics.plans.labels(algorithm=algorithm, outcome=result.status.value).inc()
-        metrics.plan_time.labels(algorithm=algorithm).observe(result.metrics.planning_ms / 1e3)
-        return result
-
-    def _on_city(
-        self,
-        city: CityMap,
-        ends: tuple[Sequence[float], Sequence[float]],
-        uav: UAVConfig,
-        config: PlannerConfig,
-    ) -> PlanResult:
-        """The city's plan: at a level (walls at every height) without movers, else flat."""
-        start, goal = ends
-        if uav.altitude is not None and not self.tracks:
-            return plan_city_at_level(
-                city, start, goal, uav=uav, config=config, deadline=self.deadline, zones=self.zones
-            )
-        return plan_city(
-            city,
-            start,
-            goal,
-            uav=uav,
-            config=config,
-            deadline=self.deadline,
-            zones=self.zones,
-            moving_obstacles=self.tracks,
-        )
-
-    def _call(self, start: Endpoint, goal: Endpoint, algorithm: AlgorithmName) -> PlanResult:
-        """The planner's call: on a city map :func:`plan_city`, else ``plan``.
-
-        On a city the plan runs in windows along the route; with moving obstacles (the
-        request's, or intents') in the one window round the route where it holds the flight,
-        else window by window in time. At a level (:func:`convert.altitude_config`) where the
-        request gives ``uav.altitude``, the map has heights or an endpoint is in the air (on a
-        city, whose obstacles are walls at every height, :func:`planner.plan_city_at_level`).
-        """
-        local_start, local_goal = (
-            convert.endpoint_to_local(self.entry, start),
-            convert.endpoint_to_local(self.entry, goal),
-        )
-        config = convert.planner_config(self.settings, self.deadline.budget_s or 0.0)
-        in_air = len(start) == 3 or len(goal) == 3
-        altitude = convert.altitude_config(self.uav, self.entry.has_heights or in_air)
-        uav = convert.uav_config(self.uav, altitude)
-        if isinstance(self.entry.city, CityMap):
-            config = replace(config, algorithm=Algorithm(algorithm))
-            try:
-                return self._on_city(self.entry.city, (local_start, local_goal), uav, config)
-            finally:
-                give_back_freed_memory()  # the windows' arrays it freed (service.app.allocator)
-        return plan(
-            self.entry.city,
-            local_start,
-            local_goal,
-            algorithm=algorithm,
-            uav=uav,
-            config=config,
-            deadline=self.deadline,
-            moving_obstacles=self.tracks,
-            zones=self.zones,
-        )
 
 
 @dataclass(frozen=True)
@@ -224,14 +122,6 @@ class Departing:
         )
 
 
-def mission_horizon_s() -> float:
-    """How late after its departure a mission of :func:`departing` may arrive (the default tuning).
-
-    It may depart as much later again (its clearing's ``max_delay_s``).
-    """
-    return convert.planner_config(PlannerSettings(), 0.0).time_aware.horizon_s
-
-
 def departing(
     runtime: Runtime,
     entry: MapEntry,
@@ -262,7 +152,8 @@ def _deconflicted(job: Job, request: PlanRequest, tenant: str) -> tuple[clearing
     departure = request.departure_at
     departure = departure if departure is not None else runtime.clock.unix_s()
     horizon_s = convert.planner_config(request.planner, 0.0).time_aware.horizon_s
-    view = airspace_view(runtime, job.entry, tenant)
+    window = window_of(runtime.settings, departure, 2 * horizon_s)  # may depart a horizon later
+    view = airspace_view(runtime, job.entry, tenant, window)
     departing = Departing(job, view, departure, horizon_s, request.start, request.goal)
     cleared = clearing.clear_plan(departing.clearing(0), departure, job.deadline)
     return cleared, departing.job_at(cleared.departure_at, cleared.as_volumes)

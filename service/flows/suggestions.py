@@ -28,7 +28,7 @@ from typing import TypeVar
 from planner import PlanningError
 from service.app.runtime import Runtime
 from service.flows.airspace_reads import TenantView, airspace_view
-from service.flows.planning import mission_horizon_s
+from service.flows.reach import mission_horizon_s, window_of
 from service.flows.suggestion_search import Refusal, planned
 from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
@@ -130,14 +130,11 @@ def reach_of(runtime: Runtime, departure_at: float) -> tuple[float, float]:
     """When a way out departing from ``departure_at`` on may hold airspace (UNIX seconds).
 
     It departs at most one mission horizon later and arrives at most one more after that
-    (:func:`service.flows.planning.mission_horizon_s`), then holds for ``intent_margin_s``;
-    its volumes are wider by the time uncertainty at both ends. Only the intents active then
-    can refuse it: the suggestion reads those, not the whole airspace.
+    (:func:`service.flows.reach.mission_horizon_s`): the window of
+    :func:`service.flows.reach.window_of`, as a ``deconflict`` plan's of the same mission. Only
+    the intents active then can refuse it: the suggestion reads those, not the whole airspace.
     """
-    settings = runtime.settings
-    slack_s = settings.intent_time_uncertainty_s + 1.0
-    last = departure_at + 2 * mission_horizon_s() + settings.intent_margin_s + slack_s
-    return departure_at - slack_s, last
+    return window_of(runtime.settings, departure_at, 2 * mission_horizon_s())
 
 
 @dataclass(frozen=True)

@@ -239,6 +239,9 @@ class StateStore(Protocol):
         Read through the store's index, as an accept reads a candidate's neighbours.
         """
 
+    def intent_by_id(self, map_id: str, intent_id: str, now_s: float) -> IntentRecord | None:
+        """The one of :meth:`active_intents` whose id is ``intent_id``, or None (read alone)."""
+
     def release_intent(
         self,
         map_id: str,

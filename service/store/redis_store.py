@@ -132,6 +132,12 @@ class RedisStore(SingleAccept):
         intents = MapIntents(self._keys, map_id)
         return self._call(lambda: intents.read_records(self._redis, Selection(now_s, near=near)))
 
+    def intent_by_id(self, map_id: str, intent_id: str, now_s: float) -> IntentRecord | None:
+        """The map's intent of that id if it is not expired at ``now_s`` (one record's keys)."""
+        intents, one = MapIntents(self._keys, map_id), Selection(now_s, intent_id=intent_id)
+        found = self._call(lambda: intents.read_records(self._redis, one))
+        return found[0] if found else None
+
     def ping(self) -> None:
         """Raise when the server does not answer within half a second."""
         self._call(self._probe.ping)

@@ -244,6 +244,11 @@ class SQLiteStore(SingleAccept):
         with self._using() as db:
             return IntentRows(db).neighbours(map_id, near, now_s)
 
+    def intent_by_id(self, map_id: str, intent_id: str, now_s: float) -> IntentRecord | None:
+        """The map's intent of that id if it is not expired at ``now_s`` (one row)."""
+        with self._using() as db:
+            return IntentRows(db).stored(map_id, intent_id, now_s)
+
     def ping(self) -> None:
         """Raise when the path no longer names the store's file, or the file cannot be read."""
         with self._using() as db:

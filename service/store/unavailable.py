@@ -102,6 +102,10 @@ class UnavailableStore:
         """Refuse."""
         raise StoreUnavailableError(self.reason)
 
+    def intent_by_id(self, map_id: str, intent_id: str, now_s: float) -> IntentRecord | None:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
     def release_intent(
         self,
         map_id: str,

@@ -199,12 +199,12 @@ def test_a_geojson_map_past_the_city_side_says_so_in_lon_lat(make_client):
 def test_a_city_plan_gives_the_memory_it_freed_back_to_the_system(
     city_client, city_id, monkeypatch
 ):
-    import service.flows.planning
+    import service.flows.plan_job
     from service.app.allocator import give_back_freed_memory
 
     calls = []
     monkeypatch.setattr(
-        service.flows.planning, "give_back_freed_memory", lambda: calls.append(1) or True
+        service.flows.plan_job, "give_back_freed_memory", lambda: calls.append(1) or True
     )
     answer = city_client.post("/v1/plan", json={"map_id": city_id, "start": START, "goal": GOAL})
     assert answer.status_code == 200, answer.text
