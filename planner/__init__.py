@@ -24,7 +24,6 @@ from planner.city.plan import plan_city, window_for
 from planner.city.tiles import SubmapCache
 from planner.core.config import (
     Algorithm,
-    AltitudeConfig,
     APFConfig,
     CorridorConfig,
     GridSearch,
@@ -33,7 +32,6 @@ from planner.core.config import (
     ShortcutKeep,
     TautConfig,
     TimeAwareConfig,
-    UAVConfig,
 )
 from planner.core.deadline import Deadline
 from planner.core.errors import (
@@ -67,6 +65,7 @@ from planner.core.types import (
     PlanStatus,
     Separation,
 )
+from planner.core.vehicle import AltitudeConfig, UAVConfig
 from planner.core.zones import ActivePeriod, ZoneCircle, ZoneTerms
 from planner.datasets.demo_city import DEMO_BOUNDS, DEMO_GOAL, DEMO_START, demo_city
 from planner.datasets.movingai import Scenario, parse_map, parse_scenarios

@@ -14,11 +14,12 @@ from functools import partial
 
 import numpy as np
 
-from planner.core.config import Algorithm, PlannerConfig, UAVConfig
+from planner.core.config import Algorithm, PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import InvalidPointError
 from planner.core.timed_path import TimedPath
 from planner.core.types import PlanResult
+from planner.core.vehicle import UAVConfig
 from planner.core.zones import ZoneTerms
 from planner.geometry.metrics import SearchFacts, measure
 from planner.moving.bands import tracks_in_reach
@@ -82,7 +83,7 @@ def plan(
     :class:`planner.PlanningCancelledError`. The first call of a process compiles the kernels
     first (:func:`warm_up`, seconds): a default deadline starts after that.
 
-    With ``uav.altitude`` (:class:`planner.core.config.AltitudeConfig`) the plan is at a level
+    With ``uav.altitude`` (:class:`planner.core.vehicle.AltitudeConfig`) the plan is at a level
     (:mod:`planner.static.levels`): over and under what the level clears, round what reaches
     it, with vertical legs at its ends (or, where that costs less or is the only way, it
     changes level within the flight: :mod:`planner.static.level_changes`,

@@ -7,7 +7,7 @@
 
 The app is built in this process on a fresh store (a temporary SQLite folder, or a throwaway
 redis-server); the raw Hamburg 1 km2 file is registered; ``--active`` flights clear of each
-other (:class:`~bench.suites.utm_load.ClearSky`, as in :mod:`bench.suites.utm_intents`) are
+other (:class:`~bench.suites.utm_flights.ClearSky`, as in :mod:`bench.suites.utm_intents`) are
 written straight into the store as the service writes them (its own volumes, documents and
 extents). Then the parts of ``POST .../intents`` are timed one by one on ``--repeats`` new
 clear flights (each accepted), the median of each part over them, with the service's own
@@ -36,7 +36,7 @@ import numpy as np
 
 from bench.common.markdown import num, table
 from bench.common.redis_server import start_redis
-from bench.suites.utm_load import hamburg_airspace
+from bench.suites.utm_flights import hamburg_airspace
 
 __all__ = ["main", "measure"]
 

@@ -28,8 +28,9 @@ import redis
 
 from bench.common.service_process import register_everywhere
 from bench.common.timing import percentile
+from bench.suites.utm_flights import hamburg_airspace
 from bench.suites.utm_intents import DATASET, Options, load_plan, replicas, seed_airspace
-from bench.suites.utm_load import hamburg_airspace, send_load
+from bench.suites.utm_load import send_load
 
 __all__ = ["main"]
 

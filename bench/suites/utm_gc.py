@@ -10,7 +10,7 @@ Python's cyclic collector scans every tracked object it has not frozen at each f
 (generation 2) collection: a replica stops for that long. The app is built in this process on a
 fresh store (:mod:`bench.suites.utm_check_parts`' ``_app``; start-up ends with
 ``gc.freeze()``), the raw Hamburg 1 km2 file is registered, and ``--intents`` clear flights
-(:class:`~bench.suites.utm_load.ClearSky`) are posted one by one (the app keeps each as it
+(:class:`~bench.suites.utm_flights.ClearSky`) are posted one by one (the app keeps each as it
 accepts it); the airspace is then listed once (which decodes any it did not keep). It prints
 the tracked objects per intent, by type, and the median wall time of a full collection over
 five, before and after the intents.
@@ -29,7 +29,8 @@ import numpy as np
 
 from bench.common.markdown import num, table
 from bench.suites.utm_check_parts import DATASET, WINDOW_S, _app, _ready
-from bench.suites.utm_load import hamburg_airspace, intents_path
+from bench.suites.utm_flights import hamburg_airspace
+from bench.suites.utm_load import intents_path
 
 __all__ = ["main", "measure"]
 

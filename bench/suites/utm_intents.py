@@ -8,7 +8,7 @@
 For each store, side by side: **Redis**, two uvicorn processes (one worker each) on one
 throwaway redis-server; **embedded** (SQLite), one uvicorn with two workers on one state folder.
 The raw Hamburg 1 km2 file is registered on each server, then ``--active`` intents are posted,
-flights drawn clear of each other (:class:`~bench.suites.utm_load.ClearSky`: the volumes made
+flights drawn clear of each other (:class:`~bench.suites.utm_flights.ClearSky`: the volumes made
 here as the service makes them), departing over ``--window-s`` from two hours on (so that none
 expires before the audit: every intent accepted must still be listed). Then one timed run per
 ``--mixes`` share of ``--checks`` intent checks, a check being a POST answered 201 or 409: that
@@ -49,16 +49,8 @@ from bench.common.service_process import (
     wait_idle,
 )
 from bench.suites.utm_audit import audit
-from bench.suites.utm_load import (
-    Check,
-    ClearSky,
-    FlightMaker,
-    LoadPlan,
-    hamburg_airspace,
-    intents_path,
-    post_at_once,
-    send_load,
-)
+from bench.suites.utm_flights import ClearSky, FlightMaker, hamburg_airspace
+from bench.suites.utm_load import Check, LoadPlan, intents_path, post_at_once, send_load
 from bench.suites.utm_rows import (
     TARGET_RATE_PER_S,
     LoadRow,

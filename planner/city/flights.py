@@ -32,9 +32,10 @@ from planner.city.citymap import CityMap
 from planner.city.plan import inside_city, plan_city
 from planner.city.windows import window_around
 from planner.city.zone_sets import left_out
-from planner.core.config import PlannerConfig, UAVConfig
+from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.types import PlanResult
+from planner.core.vehicle import UAVConfig
 from planner.core.zones import ZoneTerms
 from planner.geometry.world import polyline_of
 from planner.problem.endpoints import check_endpoint

@@ -17,9 +17,10 @@ from dataclasses import replace
 
 from planner.city.citymap import CityMap
 from planner.city.plan import plan_city
-from planner.core.config import PlannerConfig, UAVConfig
+from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.types import PlanResult
+from planner.core.vehicle import UAVConfig
 from planner.core.zones import ZoneTerms
 from planner.problem.levels import read_endpoint
 from planner.static.profile import LevelEnds, at_level, vertical_cost

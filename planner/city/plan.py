@@ -27,10 +27,11 @@ from planner.city.stitching import (
 from planner.city.timed_legs import leg_problem, plan_leg, timed_cut, timed_joined
 from planner.city.windows import Window, window_around, windows_along
 from planner.city.zone_sets import coarse_without, left_out
-from planner.core.config import PlannerConfig, UAVConfig
+from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError, InvalidPointError, PointOutOfBoundsError
 from planner.core.types import Bounds, PlanResult, PlanStatus
+from planner.core.vehicle import UAVConfig
 from planner.core.zones import ZoneTerms
 from planner.moving.tracks import Track
 from planner.planning import plan, static_polyline

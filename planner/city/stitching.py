@@ -12,11 +12,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planner.core.config import PlannerConfig, UAVConfig
+from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError
 from planner.core.timed_path import TimedPath
 from planner.core.types import Bounds, Metrics, PlanResult, PlanStatus
+from planner.core.vehicle import UAVConfig
 from planner.geometry.metrics import SearchFacts, measure, turn_angles_deg
 from planner.moving.tracks import Track
 from planner.planning import measured

@@ -8,7 +8,7 @@ on a tie), as the airspace's suggestions try them.
 
 from __future__ import annotations
 
-from planner.core.config import AltitudeConfig
+from planner.core.vehicle import AltitudeConfig
 
 __all__ = ["other_levels"]
 

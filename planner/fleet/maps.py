@@ -13,9 +13,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from planner.core.config import Algorithm, PlannerConfig, UAVConfig
+from planner.core.config import Algorithm, PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.types import PlanResult
+from planner.core.vehicle import UAVConfig
 from planner.core.zones import ZoneTerms
 from planner.moving.tracks import Track
 from planner.planning import plan

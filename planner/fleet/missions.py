@@ -8,10 +8,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from planner.core.config import Algorithm, PlannerConfig, UAVConfig
+from planner.core.config import Algorithm, PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import PlanningError
 from planner.core.types import PlanResult
+from planner.core.vehicle import UAVConfig
 from planner.core.zones import ZoneTerms
 from planner.fleet.airspace import Conflict, FleetSeparation, Motion
 from planner.fleet.maps import FleetMap, GridFleetMap

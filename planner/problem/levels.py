@@ -19,11 +19,11 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from planner.core.config import AltitudeConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import InvalidPointError, PointInMarginError, PointInObstacleError
 from planner.core.heights import band_reaches
 from planner.core.types import Obstacle
+from planner.core.vehicle import AltitudeConfig
 from planner.geometry.world import World
 from planner.problem.maps import PlanningMap
 from planner.problem.subsets import subset_map

@@ -5,8 +5,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
-from planner.core.config import PlannerConfig, UAVConfig
+from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
+from planner.core.vehicle import UAVConfig
 from planner.moving.bands import tracks_met
 from planner.moving.movers import MoverPack
 from planner.moving.tracks import Track

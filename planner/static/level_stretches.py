@@ -34,7 +34,7 @@ class Stretch:
 def joined(stretches: Sequence[Stretch], ends: LevelEnds) -> PlanResult:
     """The stretches flown in order with the level changes between them, timed and measured.
 
-    >>> from planner.core.config import AltitudeConfig
+    >>> from planner.core.vehicle import AltitudeConfig
     >>> def at(points, level):
     ...     path = TimedPath.flown(np.array(points, dtype=float), 4.0)
     ...     metrics = Metrics(path.end_s * 4.0, 2.0, 3.0, len(points), 0.0, path.end_s, 1.0, 5)

@@ -26,10 +26,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from planner.core.config import AltitudeConfig, PlannerConfig, UAVConfig
+from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import PlanningCancelledError, PlanningError, PlanningTimeoutError
 from planner.core.types import PlanResult, PlanStatus
+from planner.core.vehicle import AltitudeConfig, UAVConfig
 from planner.geometry.clearance3d import clearance_3d
 from planner.geometry.metrics import path_lengths
 from planner.problem.levels import Endpoint3, leg_check, leg_neighbours, level_map, read_endpoint

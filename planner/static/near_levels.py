@@ -13,8 +13,8 @@ import math
 import numpy as np
 import shapely
 
-from planner.core.config import AltitudeConfig
 from planner.core.types import Obstacle
+from planner.core.vehicle import AltitudeConfig
 from planner.geometry.world import World
 
 __all__ = ["levels_near"]

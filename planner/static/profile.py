@@ -12,9 +12,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planner.core.config import AltitudeConfig
 from planner.core.timed_path import TimedPath
 from planner.core.types import FlightLevel, PlanResult
+from planner.core.vehicle import AltitudeConfig
 
 __all__ = ["LevelEnds", "VerticalCost", "at_level", "vertical_cost"]
 

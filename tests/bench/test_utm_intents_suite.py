@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from bench.suites import utm_audit, utm_load
+from bench.suites import utm_audit, utm_flights, utm_load
 from planner import LocalFrame, Motion, TimedPath
 from service.utm import first_conflict
 
@@ -17,7 +17,7 @@ BOUNDS = (0.0, 0.0, 300.0, 300.0)
 
 
 def test_the_clear_sky_draws_flights_whose_volumes_never_meet():
-    sky = utm_load.ClearSky(utm_load.FlightMaker(BOUNDS, FRAME))
+    sky = utm_flights.ClearSky(utm_flights.FlightMaker(BOUNDS, FRAME))
     rng = np.random.default_rng(3)
     bodies = [sky.draw(rng, 1_800_000_000.0, 1800.0) for _ in range(25)]
     flights = []
@@ -27,7 +27,7 @@ def test_the_clear_sky_draws_flights_whose_volumes_never_meet():
         xs, ys = FRAME.to_local(lon, lat)
         times = np.array([w["t"] for w in body["waypoints"]])
         points = np.column_stack([xs, ys])
-        flights.append(utm_load.volumes_of_flight(points, times, body["departure_at"]))
+        flights.append(utm_flights.volumes_of_flight(points, times, body["departure_at"]))
     assert all(first_conflict(a, b) is None for a, b in itertools.combinations(flights, 2))
     assert all(first_conflict(f, f) is not None for f in flights)  # sent again: refused
 

@@ -10,10 +10,11 @@ from planner.city.citymap import build_city
 from planner.city.flights import CityReplanner, city_flight_problem, kept_distance_m
 from planner.city.plan import plan_city, window_for
 from planner.city.tiles import SubmapCache
-from planner.core.config import PlannerConfig, UAVConfig
+from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import PlanningCancelledError, PointInObstacleError
 from planner.core.types import Bounds, PlanResult
+from planner.core.vehicle import UAVConfig
 from planner.geometry.world import polyline_of
 from planner.replan.events import DoneEvent, PlanEvent, ReplanEvent, SimulationConfig
 from planner.tests.city.town import BLOCKS, BOUNDS, SMALL_WINDOWS

@@ -14,10 +14,11 @@ from planner.city.config import CityConfig
 from planner.city.plan import plan_city, window_for
 from planner.city.stitching import Request
 from planner.city.timed_legs import timed_cut
-from planner.core.config import PlannerConfig, TimeAwareConfig, UAVConfig
+from planner.core.config import PlannerConfig, TimeAwareConfig
 from planner.core.deadline import Deadline
 from planner.core.timed_path import TimedPath
 from planner.core.types import Bounds, Metrics, PlanResult, PlanStatus
+from planner.core.vehicle import UAVConfig
 from planner.tests.city.town import BLOCKS, BOUNDS, SMALL_WINDOWS
 
 START, GOAL = (5.0, 5.0), (595.0, 395.0)

@@ -10,10 +10,11 @@ import shapely
 
 from planner import build_map
 from planner.city.stitching import Leg, Request, Unmeasured, cut_index, cut_near, region_node_near
-from planner.core.config import PlannerConfig, UAVConfig
+from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError
 from planner.core.types import Bounds
+from planner.core.vehicle import UAVConfig
 from planner.geometry.metrics import SearchFacts, measure
 from planner.planning import plan_problem, static_polyline
 from planner.problem.problem import PlanningProblem
