@@ -15,9 +15,10 @@ functions: reading and checking the body, making the volumes, their area x time,
 document, the store's accept with its conflict check (and within it: decoding the neighbours
 the store read as a process that never read them does, sifting them as the accept does
 instead, the accept's sieve of them again, the same neighbours decoded from the read cache,
-the exact 4D check), the answer; and what
-a refusal's suggestion adds before it plans (reading the whole airspace). Prints a Markdown
-table of milliseconds per part.
+the exact 4D check), the answer; what
+a refusal's suggestion adds before it plans (reading the whole airspace, then only its window);
+and what a ``PUT`` or ``DELETE`` reads before it writes (its intent found in the whole airspace,
+then read alone by id). Prints a Markdown table of milliseconds per part.
 """
 
 from __future__ import annotations
@@ -100,7 +101,7 @@ def _sifted(records: Sequence[Any], candidate: Any) -> int:
 
 def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, float]:
     """Milliseconds per part of a check on ``store`` with ``active`` intents (medians)."""
-    from service.flows import airspace, intent_conflicts, intent_making
+    from service.flows import airspace, intent_conflicts, intent_making, intent_updates
     from service.flows.airspace_reads import readable_intents, readable_near
     from service.flows.intent_documents import StoredIntent, record_of
     from service.flows.suggestions import reach_of
@@ -177,6 +178,15 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
             )
             timed("the answer's JSON", answer.model_dump_json)
         reach = reach_of(runtime, base + WINDOW_S / 2)  # a refusal departing mid-airspace
+        one = candidate.intent_id  # the last one accepted: a change or release of it reads it
+
+        def _whole(intent_id: str) -> StoredIntent:
+            view = airspace.airspace_view(runtime, entry, "anonymous")
+            return airspace.owned_intent(view, map_id, intent_id)
+
+        def _by_id(intent_id: str) -> StoredIntent:
+            return intent_updates.owned_by_id(runtime, entry, map_id, intent_id, "anonymous")
+
         for _ in range(max(1, repeats // 5)):
             timed(
                 "a suggestion: read the whole airspace (before)",
@@ -196,6 +206,8 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
             walls.setdefault("  intents it reads (count)", []).append(
                 float(len(view.own) + len(view.others))
             )
+            timed("a PUT or DELETE: find its intent in the whole airspace (before)", _whole, one)
+            timed("a PUT or DELETE: read its one intent by id", _by_id, one)
         parts = {part: statistics.median(values) for part, values in walls.items()}
         active = runtime.store.active_intents(entry.map_id, now)
         parts["active (count)"] = float(len(active))

@@ -2,17 +2,17 @@
 
 A fleet on a city used to plan only in one fine window round all its routes, and a fleet
 reaching farther was refused (422 ``not_on_city_map``); now each mission is planned across the
-city's windows. The oracle of the plans' separation is this test's own: the two UAVs' positions
-interpolated on the union of their waypoint times (exact for straight timed legs), and the
-distance of two straight relative motions minimised in closed form between those times.
+city's windows. The oracle of the plans' separation is the tests' own closest approach
+(:mod:`tests.closest_approach`): the two UAVs' positions interpolated on the union of their
+waypoint times, and the distance of two straight relative motions minimised in closed form.
 """
 
 from __future__ import annotations
 
-import itertools
-
 import httpx
 import numpy as np
+
+from tests.closest_approach import Timeline, closest_approach_m, held
 
 # 3 x 2 km, nothing in it: a city (6,000,000 cells); a crossing takes three windows
 WIDE = {"bounds": [0, 0, 3000, 2000], "obstacles": []}
@@ -23,29 +23,10 @@ MISSIONS = [
 HOLD_S = 30.0  # the fleet's hold at a goal (SKYROUTE_FLEET_HOLD_S's default)
 
 
-def _track(item: dict) -> tuple[np.ndarray, np.ndarray]:
+def _track(item: dict) -> Timeline:
     points = np.array([[w["x"], w["y"]] for w in item["waypoints"]])
     times = np.array([w["t"] for w in item["waypoints"]]) + item["departure_s"]
-    return np.vstack([points, points[-1]]), np.append(times, times[-1] + HOLD_S)
-
-
-def _closest_m(a: dict, b: dict) -> float:
-    (pa, ta), (pb, tb) = _track(a), _track(b)
-    low, high = max(ta[0], tb[0]), min(ta[-1], tb[-1])
-    cuts = np.unique(np.concatenate([ta, tb, [low, high]]))
-    cuts = cuts[(cuts >= low) & (cuts <= high)]
-    at = [
-        np.column_stack([np.interp(cuts, t, p[:, k]) for k in range(2)])
-        for p, t in ((pa, ta), (pb, tb))
-    ]
-    gap = at[0] - at[1]
-    least = float(np.hypot(*gap.T).min())
-    for g0, g1 in itertools.pairwise(gap):
-        step = g1 - g0
-        if step @ step > 0:
-            s = float(np.clip(-(g0 @ step) / (step @ step), 0.0, 1.0))
-            least = min(least, float(np.hypot(*(g0 + s * step))))
-    return least
+    return held(points, times, HOLD_S)
 
 
 def test_a_fleet_across_a_city_is_planned_mission_by_mission(start_uvicorn):
@@ -69,4 +50,4 @@ def test_a_fleet_across_a_city_is_planned_mission_by_mission(start_uvicorn):
     assert second["metrics"]["length_m"] == alone.json()["metrics"]["length_m"]
     assert second["metrics"]["length_m"] > 3500
     # both radii (0.5 m) and the larger safety distance (0.6 m) kept at every instant
-    assert _closest_m(first, second) >= 1.6 - 1e-6
+    assert closest_approach_m(_track(first), _track(second)) >= 1.6 - 1e-6

@@ -18,6 +18,7 @@ from service.app.clock import Clock
 from service.app.settings import Settings
 from service.main import create_app
 from service.store import RedisStore, SQLiteStore, StateStore
+from tests.service.intent_airspace import open_airspace
 
 READY_TIMEOUT_S = 120.0  # a cold numba cache compiles every kernel first
 
@@ -161,3 +162,13 @@ def new_store(store_spec: StoreSpec) -> Iterator[StoreFactory]:
     yield make
     for store in opened:
         store.close()
+
+
+@pytest.fixture
+def empty_airspace(make_client, manual_clock, tmp_path):
+    """A client on the manual clock, and a 200 m georeferenced map without obstacles.
+
+    :mod:`tests.service.intent_airspace` has the bodies and the square its tests send.
+    """
+    with open_airspace(make_client, manual_clock, tmp_path) as opened:
+        yield opened

@@ -16,22 +16,14 @@ from tests.service.intent_airspace import (
     deconflict,
     distance_to_square,
     intent_of,
-    open_airspace,
     post,
     square_extent,
     waypoints,
 )
 
 
-@pytest.fixture
-def airspace(make_client, manual_clock, tmp_path):
-    """A client on the manual clock, and a 200 m georeferenced map without obstacles."""
-    with open_airspace(make_client, manual_clock, tmp_path) as opened:
-        yield opened
-
-
-def test_a_deconflict_plan_flies_round_an_intent_sent_as_extents_while_it_is_open(airspace):
-    client, map_id = airspace
+def test_a_deconflict_plan_flies_round_an_intent_sent_as_extents_while_it_is_open(empty_airspace):
+    client, map_id = empty_airspace
     # the square is open from now on: the straight line through it is not flown
     accepted = post(client, map_id, {"extents": [square_extent(0, 600)]})
     assert accepted.status_code == 201, accepted.text
@@ -45,8 +37,8 @@ def test_a_deconflict_plan_flies_round_an_intent_sent_as_extents_while_it_is_ope
     assert post(client, map_id, body).status_code == 201
 
 
-def test_an_intent_sent_as_extents_is_in_no_plans_way_before_it_opens(airspace):
-    client, map_id = airspace
+def test_an_intent_sent_as_extents_is_in_no_plans_way_before_it_opens(empty_airspace):
+    client, map_id = empty_airspace
     later = square_extent(300, 600)  # opens 5 minutes from now
     assert post(client, map_id, {"extents": [later]}).status_code == 201
     plan = deconflict(client, map_id, [10, 100], [190, 100], departure_at=NOW)
@@ -55,8 +47,8 @@ def test_an_intent_sent_as_extents_is_in_no_plans_way_before_it_opens(airspace):
     assert plan["reserved_area_time_m2s"] > 0
 
 
-def test_a_deconflict_plan_gives_way_where_its_volumes_would_meet_an_intents(airspace):
-    client, map_id = airspace
+def test_a_deconflict_plan_gives_way_where_its_volumes_would_meet_an_intents(empty_airspace):
+    client, map_id = empty_airspace
     # a path across the route: a plan among paths keeps its separation at every instant, but
     # volumes (10 s stretches, windows 5 s wider) that cross seconds apart still meet
     east = {"waypoints": waypoints([(5, 100, 0), (195, 100, 47.5)]), "departure_at": NOW}
@@ -70,8 +62,8 @@ def test_a_deconflict_plan_gives_way_where_its_volumes_would_meet_an_intents(air
     assert post(client, map_id, intent_of(plan, plan["departure_at"])).status_code == 201
 
 
-def test_a_plan_whose_start_is_taken_as_it_departs_departs_later(airspace):
-    client, map_id = airspace
+def test_a_plan_whose_start_is_taken_as_it_departs_departs_later(empty_airspace):
+    client, map_id = empty_airspace
     taken = post(client, map_id, {"extents": [square_extent(0, 40)]})  # over the start
     assert taken.status_code == 201, taken.text
     plan = deconflict(client, map_id, [100, 100], [190, 100], departure_at=NOW)
@@ -80,8 +72,8 @@ def test_a_plan_whose_start_is_taken_as_it_departs_departs_later(airspace):
     assert post(client, map_id, body).status_code == 201
 
 
-def test_a_fleet_flies_round_an_intent_sent_as_extents_while_it_is_open(airspace):
-    client, map_id = airspace
+def test_a_fleet_flies_round_an_intent_sent_as_extents_while_it_is_open(empty_airspace):
+    client, map_id = empty_airspace
     assert post(client, map_id, {"extents": [square_extent(0, 600)]}).status_code == 201
     mission = {"id": "east", "start": [10, 100], "goal": [190, 100]}
     request = {"map_id": map_id, "missions": [mission], "departure_at": NOW}

@@ -21,22 +21,14 @@ from tests.service.intent_airspace import (
     LAT0,
     LON0,
     NOW,
-    open_airspace,
     post,
     square_extent,
     waypoints,
 )
 
 
-@pytest.fixture
-def airspace(make_client, manual_clock, tmp_path):
-    """A client on the manual clock, and a 200 m georeferenced map without obstacles."""
-    with open_airspace(make_client, manual_clock, tmp_path) as opened:
-        yield opened
-
-
-def test_a_refused_intents_suggestion_posted_at_once_is_accepted(airspace):
-    client, map_id = airspace
+def test_a_refused_intents_suggestion_posted_at_once_is_accepted(empty_airspace):
+    client, map_id = empty_airspace
     east = post(client, map_id, {"waypoints": waypoints([(5, 100, 0), (195, 100, 19)])})
     assert east.status_code == 201, east.text
     north = {"waypoints": waypoints([(100, 5, 0), (100, 195, 19)]), "departure_at": NOW}
@@ -63,8 +55,8 @@ def test_a_refused_intents_suggestion_posted_at_once_is_accepted(airspace):
     assert took == [Volume4D.model_validate(volume) for volume in suggestion["extents"]]
 
 
-def test_with_every_other_level_taken_the_suggestion_waits_its_turn_at_its_own(airspace):
-    client, map_id = airspace
+def test_with_every_other_level_taken_the_suggestion_waits_its_turn_at_its_own(empty_airspace):
+    client, map_id = empty_airspace
     east = {"waypoints": waypoints([(5, 100, 0), (195, 100, 47.5)]), "departure_at": NOW}
     assert post(client, map_id, east).status_code == 201
     # the whole map from 36 m up, for ten minutes: every level above 30 m is taken
@@ -81,8 +73,8 @@ def test_with_every_other_level_taken_the_suggestion_waits_its_turn_at_its_own(a
     assert post(client, map_id, body).status_code == 201
 
 
-def test_an_intent_sent_as_extents_gets_a_null_suggestion_with_the_reason(airspace):
-    client, map_id = airspace
+def test_an_intent_sent_as_extents_gets_a_null_suggestion_with_the_reason(empty_airspace):
+    client, map_id = empty_airspace
     square = square_extent(60, 600)
     assert post(client, map_id, {"extents": [square]}).status_code == 201
     refused = post(client, map_id, {"extents": [square]})
@@ -104,8 +96,8 @@ def test_the_suggestion_keeps_to_the_deadline(make_client, manual_clock, tmp_pat
     assert refused.json()["suggestion_reason"].startswith("no suggestion (planning_timeout)")
 
 
-def test_a_refusal_that_finds_the_suggestion_lane_taken_is_answered_at_once(airspace):
-    client, map_id = airspace
+def test_a_refusal_that_finds_the_suggestion_lane_taken_is_answered_at_once(empty_airspace):
+    client, map_id = empty_airspace
     east = post(client, map_id, {"waypoints": waypoints([(5, 100, 0), (195, 100, 19)])})
     assert east.status_code == 201, east.text
     north = {"waypoints": waypoints([(100, 5, 0), (100, 195, 19)]), "departure_at": NOW}

@@ -12,24 +12,17 @@ from __future__ import annotations
 import pytest
 
 from service.flows import airspace_reads, fleet_reservation, planning, suggestions
-from tests.service.intent_airspace import NOW, deconflict, open_airspace, post, waypoints
+from tests.service.intent_airspace import NOW, deconflict, post, waypoints
 
 
 @pytest.fixture
-def airspace(make_client, manual_clock, tmp_path):
-    """A client on the manual clock, and a 200 m georeferenced map without obstacles."""
-    with open_airspace(make_client, manual_clock, tmp_path) as opened:
-        yield opened
-
-
-@pytest.fixture
-def three(airspace):
+def three(empty_airspace):
     """The airspace with three intents across x: now (y 100), in an hour (y 50), in three (y 150).
 
     The last is beyond every window of a mission departing now (one horizon of 3,600 s to depart,
     one more to arrive, the hold and the time uncertainty); the other two are in it.
     """
-    client, map_id = airspace
+    client, map_id = empty_airspace
     flights = {"east": (100, 0.0), "soon": (50, 3_600.0), "later": (150, 10_800.0)}
     ids = {}
     for name, (y, after_s) in flights.items():
@@ -54,10 +47,10 @@ def _watch(monkeypatch, module) -> list[set[str]]:
     return seen
 
 
-def test_a_suggestion_reads_only_the_intents_it_could_meet(airspace, monkeypatch):
+def test_a_suggestion_reads_only_the_intents_it_could_meet(empty_airspace, monkeypatch):
     # The way out departs at most one horizon (3,600 s) later and arrives at most one more
     # after that: an intent three hours on cannot refuse it, and is not read for it
-    client, map_id = airspace
+    client, map_id = empty_airspace
     runtime = client.app.state.runtime
     east = {"waypoints": waypoints([(5, 100, 0), (195, 100, 19)]), "departure_at": NOW}
     soon = {"waypoints": waypoints([(5, 50, 0), (195, 50, 19)]), "departure_at": NOW + 3_600}

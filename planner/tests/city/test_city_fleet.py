@@ -1,7 +1,8 @@
 """Fleets on a city map: each mission across the windows, deconflicted, checked by an oracle.
 
-The oracle is this file's own closest approach of two piecewise-linear motions (each held at its
-goal for the fleet's hold), in closed form on every interval between their breakpoints; the
+The oracle is the tests' own closest approach of two piecewise-linear motions (each held at its
+goal for the fleet's hold), in closed form on every interval between their breakpoints
+(:mod:`tests.closest_approach`, shared with the fleet over HTTP); the
 solo plans are checked against :func:`plan_city` called here, and which missions had one window
 for a time-aware plan against :func:`window_for`.
 """
@@ -9,7 +10,6 @@ for a time-aware plan against :func:`window_for`.
 from __future__ import annotations
 
 import itertools
-import math
 from dataclasses import replace
 
 import numpy as np
@@ -28,6 +28,7 @@ from planner.fleet.missions import FleetConfig, FleetProblem, Mission, MissionFa
 from planner.fleet.prioritized import plan_fleet
 from planner.tests.city.town import BLOCKS, BOUNDS
 from planner.tests.fleet.zone_spans import inside_span
+from tests.closest_approach import Timeline, closest_approach_m, held
 
 # Windows of at most 90,000 cells: a crossing of the town takes several, and no one window
 # holds it; a flight of 150 m fits one.
@@ -46,33 +47,16 @@ def _missions() -> tuple[Mission, ...]:
     )
 
 
-def _timeline(plan: MissionPlan) -> tuple[np.ndarray, np.ndarray]:
+def _timeline(plan: MissionPlan) -> Timeline:
     """The accepted plan on the fleet's clock, held at its goal for the hold."""
     points = np.asarray(plan.result.waypoints, dtype=float)
     times = np.asarray(plan.result.times_s, dtype=float) + plan.mission.departure_s
-    return np.vstack([points, points[-1]]), np.append(times, times[-1] + HOLD_S)
+    return held(points, times, HOLD_S)
 
 
 def _closest(a: MissionPlan, b: MissionPlan) -> float:
     """The least distance of the two centres while both are in the air (inf if never both)."""
-    (pa, ta), (pb, tb) = _timeline(a), _timeline(b)
-    low, high = max(ta[0], tb[0]), min(ta[-1], tb[-1])
-    if low > high:
-        return math.inf
-    cuts = np.unique(np.concatenate([[low, high], ta[(ta > low) & (ta < high)], tb]))
-    cuts = cuts[(cuts >= low) & (cuts <= high)]
-
-    def at(points: np.ndarray, times: np.ndarray, t: np.ndarray) -> np.ndarray:
-        return np.column_stack([np.interp(t, times, points[:, k]) for k in range(2)])
-
-    gap = at(pa, ta, cuts) - at(pb, tb, cuts)  # linear between two cuts
-    least = float(np.hypot(*gap.T).min())
-    for g0, g1 in itertools.pairwise(gap):
-        step = g1 - g0
-        if step @ step > 0:
-            s = float(np.clip(-(g0 @ step) / (step @ step), 0.0, 1.0))
-            least = min(least, float(np.hypot(*(g0 + s * step))))
-    return least
+    return closest_approach_m(_timeline(a), _timeline(b))
 
 
 @pytest.fixture(scope="module")
