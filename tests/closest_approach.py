@@ -12,8 +12,10 @@ HTTP (:mod:`tests.e2e.test_city_fleet_over_http`).
 >>> north = (np.array([[5.0, -5.0], [5.0, 5.0]]), np.array([0.0, 10.0]))
 >>> closest_approach_m(east, north)  # both at (5, 0) at t = 5
 0.0
->>> closest_approach_m(east, (north[0] + [0.0, 3.0], north[1]))  # 3 m apart then
+>>> closest_approach_m(east, (east[0] + [0.0, 3.0], east[1]))  # side by side, 3 m apart
 3.0
+>>> round(closest_approach_m(east, (north[0] + [0.0, 3.0], north[1])), 6)  # at t = 3.5
+2.12132
 >>> closest_approach_m(east, (north[0], north[1] + 20.0))  # never both in the air
 inf
 >>> held(*east, 30.0)[1].tolist()
