@@ -188,6 +188,9 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
             return intent_updates.owned_by_id(runtime, entry, map_id, intent_id, "anonymous")
 
         for _ in range(max(1, repeats // 5)):
+            # by id first: right after a whole read it pays for that read's garbage
+            timed("a PUT or DELETE: read its one intent by id", _by_id, one)
+            timed("a PUT or DELETE: find its intent in the whole airspace (before)", _whole, one)
             timed(
                 "a suggestion: read the whole airspace (before)",
                 airspace.airspace_view,
@@ -206,8 +209,6 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
             walls.setdefault("  intents it reads (count)", []).append(
                 float(len(view.own) + len(view.others))
             )
-            timed("a PUT or DELETE: find its intent in the whole airspace (before)", _whole, one)
-            timed("a PUT or DELETE: read its one intent by id", _by_id, one)
         parts = {part: statistics.median(values) for part, values in walls.items()}
         active = runtime.store.active_intents(entry.map_id, now)
         parts["active (count)"] = float(len(active))
