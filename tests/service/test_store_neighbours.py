@@ -114,3 +114,16 @@ def test_intents_near_a_window_over_the_whole_plane_is_every_intent_active_in_it
     expected = {r.intent_id for r in active if r.may_meet(window)}
     assert near == expected
     assert 0 < len(expected) < len(active)  # some, not all: the window must tell them apart
+
+
+def test_intent_by_id_reads_exactly_the_active_record_of_that_id(new_store):
+    # a change's or a release's read: the one record, as the whole listing has it, or None
+    store = new_store()
+    seeded = {record.intent_id for record in _seeded(store)}
+    active = {record.intent_id: record for record in store.active_intents("m", NOW_S)}
+    assert set(active) == seeded
+    expired = sorted({f"i{k:03d}" for k in range(300)} - seeded)
+    assert active and expired  # the seeds hold both
+    for intent_id in [*sorted(active)[:20], *expired[:20], "unknown"]:
+        assert store.intent_by_id("m", intent_id, NOW_S) == active.get(intent_id)
+    assert new_store().intent_by_id("other-map", sorted(active)[0], NOW_S) is None
