@@ -11,7 +11,7 @@ from fastapi.testclient import TestClient
 import planner
 from planner import Deadline, PlanningTimeoutError, build_map
 from service.app.settings import Settings
-from service.flows import planning
+from service.flows import plan_job
 from service.main import create_app
 
 PLAN = {"map_id": "demo", "start": [8, 8], "goal": [392, 388]}
@@ -20,7 +20,7 @@ JSON_HEADERS = {"Content-Type": "application/json"}
 
 def _held_plan(monkeypatch, release: threading.Event, started: threading.Event, check=True):
     """Make every plan wait for ``release`` (checking its deadline if told), then plan."""
-    real_plan = planning.plan
+    real_plan = plan_job.plan
 
     def held(*args, deadline, **kwargs):
         started.set()
@@ -29,7 +29,7 @@ def _held_plan(monkeypatch, release: threading.Event, started: threading.Event, 
                 deadline.check("held")
         return real_plan(*args, deadline=deadline, **kwargs)
 
-    monkeypatch.setattr(planning, "plan", held)
+    monkeypatch.setattr(plan_job, "plan", held)
 
 
 def _in_background(client, path, body):
@@ -107,7 +107,7 @@ def test_one_deadline_covers_the_whole_batch(make_client, monkeypatch):
     """Every pair plans by the batch's one deadline: each is handed the same expiry, and a
     pair whose plan runs past it is planning_timeout (each plan here waits for that expiry,
     so no pair can finish in time whatever the machine's speed)."""
-    real_plan = planning.plan
+    real_plan = plan_job.plan
     expiries: list[float] = []
 
     def held_past_the_deadline(*args, deadline, **kwargs):
@@ -117,7 +117,7 @@ def test_one_deadline_covers_the_whole_batch(make_client, monkeypatch):
         deadline.check("held search")
         return real_plan(*args, deadline=deadline, **kwargs)
 
-    monkeypatch.setattr(planning, "plan", held_past_the_deadline)
+    monkeypatch.setattr(plan_job, "plan", held_past_the_deadline)
     pairs = [{"start": [8, 8], "goal": [392, 388]} for _ in range(12)]
     with make_client(planning_threads=2, planning_deadline_s=0.5) as client:
         answer = client.post("/v1/plan/batch", json={"map_id": "demo", "pairs": pairs}).json()

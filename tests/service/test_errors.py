@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from planner import PlanningTimeoutError, PointNotJoinedError
-from service.flows import planning
+from service.flows import plan_job
 from service.problems.bodies import problem_for
 
 SQUARE = {
@@ -210,14 +210,14 @@ def test_the_deadline_stops_a_plan(make_client):
 
 
 def test_a_baseline_that_fails_is_reported_beside_the_plan(make_client, monkeypatch):
-    real_plan = planning.plan
+    real_plan = plan_job.plan
 
     def slow_apf(*args, **kwargs):
         if kwargs.get("algorithm") == "apf":
             raise PlanningTimeoutError(0.5)
         return real_plan(*args, **kwargs)
 
-    monkeypatch.setattr(planning, "plan", slow_apf)
+    monkeypatch.setattr(plan_job, "plan", slow_apf)
     with make_client() as client:
         body = {"map_id": "demo", "start": [8, 8], "goal": [392, 388], "compare": ["apf"]}
         answer = client.post("/v1/plan", json=body).json()
@@ -230,7 +230,7 @@ def test_a_500_never_shows_the_exception(make_client, monkeypatch):
     def broken(*args, **kwargs):
         raise RuntimeError("secret internals /etc/passwd")
 
-    monkeypatch.setattr(planning, "plan", broken)
+    monkeypatch.setattr(plan_job, "plan", broken)
     with make_client() as client:
         response = client.post(
             "/v1/plan", json={"map_id": "demo", "start": [8, 8], "goal": [392, 388]}

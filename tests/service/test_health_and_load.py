@@ -13,7 +13,7 @@ from fastapi.testclient import TestClient
 import planner
 from service.app import registry as maps
 from service.app.settings import Settings
-from service.flows import planning
+from service.flows import plan_job
 from service.main import create_app
 
 
@@ -69,7 +69,7 @@ def anyio_backend():
 @pytest.mark.anyio
 async def test_livez_answers_while_a_big_plan_is_in_flight(monkeypatch):
     started, finished = threading.Event(), threading.Event()
-    real_build, real_plan = maps.build_entry, planning.plan
+    real_build, real_plan = maps.build_entry, plan_job.plan
 
     def observed_build(*args, **kwargs):
         started.set()
@@ -82,7 +82,7 @@ async def test_livez_answers_while_a_big_plan_is_in_flight(monkeypatch):
             finished.set()
 
     monkeypatch.setattr(maps, "build_entry", observed_build)
-    monkeypatch.setattr(planning, "plan", observed_plan)
+    monkeypatch.setattr(plan_job, "plan", observed_plan)
     city = maps.demo_map().model_dump(mode="json")
     city["resolution_m"] = 0.25  # 1600 x 1600 cells: grid, fields and plan take a while
     body = {"map": city, "start": [8, 8], "goal": [392, 388]}
