@@ -12,7 +12,10 @@ checked exactly against every track while they pass through its band
 before it takes off (or, starting in the air, hovers there where it can),
 ``TimeAwareConfig.ground_wait_step_s`` longer each try, at most
 ``max_ground_waits`` times (the deadline checked every try); else the plan is refused with
-:class:`~planner.core.errors.NoSafePlanError`, naming the leg, the track and when.
+:class:`~planner.core.errors.NoSafePlanError`, naming the leg, the track and when. A track that
+comes too close while the UAV is still on the ground refuses it at once: every longer wait keeps
+the UAV there at that instant too (a refused flight sent again starts where the intent it meets
+takes off, as that one takes off).
 
 Why the level is chosen on the static obstacles: the choice compares flight times without
 waits, and the level's map and its vertical legs are the movers' own business only at the
@@ -126,6 +129,8 @@ def plan_at_level_among(
         request.deadline.check("waiting on the ground")
         wait_s = step * timed.ground_wait_step_s
         worst, leg = _climb_margin(flight, wait_s), "take-off climb"
+        if worst.margin_m < -_TOLERANCE_M and worst.time_s <= wait_s and step < waits:
+            raise _refusal(flight, worst, leg, wait_s, grounded=True)  # no longer wait helps
         if worst.margin_m < -_TOLERANCE_M:
             continue
         if made is None or flight.at_cruise:  # without tracks at the level, the same stretch
@@ -235,15 +240,25 @@ def _measured(flight: _Flight, flown: PlanResult, wait_s: float) -> PlanResult:
     return replace(flown, metrics=metrics, level=level)
 
 
-def _refusal(flight: _Flight, worst: HeightMargin, leg: str, waited_s: float) -> NoSafePlanError:
-    """The typed refusal: which leg, which track and when, and how long the UAV would wait."""
+def _refusal(
+    flight: _Flight, worst: HeightMargin, leg: str, waited_s: float, grounded: bool = False
+) -> NoSafePlanError:
+    """The typed refusal: which leg, which track and when, and how long the UAV would wait.
+
+    ``grounded``: the track comes too close while the UAV is still on the ground at its start
+    (after ``waited_s`` of waiting at most), so a longer wait, which keeps it there longer,
+    cannot keep it.
+    """
     track = flight.pack.tracks[worst.index] if worst.index >= 0 else None
     end = flight.ends[0] if leg == "take-off climb" else flight.ends[1]
+    if grounded:
+        waits = f"while it is still on the ground (a wait of {waited_s:g} s), so no wait keeps it"
+    else:
+        waits = f"and no wait on the ground of up to {waited_s:g} s before take-off keeps it"
     return NoSafePlanError(
         f"the {leg} at ({end.x:g}, {end.y:g}) comes within the separation of moving obstacle "
-        f"{track.id if track else '?'!r} at t = {worst.time_s:.1f} s, and no wait on the "
-        f"ground of up to {waited_s:g} s before take-off keeps it (a plan among moving "
-        "obstacles stays at one level)",
+        f"{track.id if track else '?'!r} at t = {worst.time_s:.1f} s, {waits} (a plan among "
+        "moving obstacles stays at one level)",
         obstacle_id=track.id if track else None,
         time_s=worst.time_s,
     )

@@ -10,6 +10,14 @@ a slack, so that a flight kept off the discs has volumes that clear the intent's
 
 A fleet sees them as motions with the same discs (:func:`extents_motions`).
 
+A path is on the map only while its volumes may meet the flight's (:func:`path_track`): from
+its departure to its expiry, padded by its volumes' time uncertainty and the flight's own
+volumes' reach (:func:`padding_of`); before that it comes in from off the map, after it it
+leaves, as a disc does. Held at its ends for ever instead (as a fleet's motion is), every
+intent planned among would stand on its start and its goal for the whole search: a goal
+another intent ends on (a refused flight sent again ends where the one it meets ends) would be
+taken for good, and the time-aware search would look at every cell and time before it gave up.
+
 A track cannot appear or vanish: before its first sample it holds the first, after its last
 it goes on at its last velocity. So a disc comes in from outside the map along the shortest
 way in, at :data:`ENTRY_SPEED_MPS`, arriving as its window opens, and leaves the same way as
@@ -37,6 +45,7 @@ __all__ = [
     "in_band",
     "intent_obstacles",
     "padding_of",
+    "path_track",
     "volume_tracks",
 ]
 
@@ -85,6 +94,38 @@ def _disc_samples(
         (closes, centre),
         (closes + travel_s, outside),
     ]
+
+
+def path_track(motion: Motion, safety_distance_m: float, pad_s: float, bounds: Bounds) -> Track:
+    """An intent's path as a track that is on the map only from ``pad_s`` before it to after it.
+
+    Its radius is :meth:`planner.Motion.track_for`'s (for a UAV keeping ``safety_distance_m``).
+    It comes in from off the map to its first point ``pad_s`` before its departure, holds it,
+    flies its path, holds its last point until ``pad_s`` after the motion's end (its expiry),
+    then leaves along the shortest way off the map at :data:`ENTRY_SPEED_MPS`.
+    """
+    radius = motion.track_for(0.0, safety_distance_m).radius_m
+    path = motion.path
+    times, points = path.times_s, path.points
+    keep = np.concatenate([[True], np.diff(times) > 0])
+    first = Circle(float(points[0, 0]), float(points[0, 1]), radius)
+    last = Circle(float(points[-1, 0]), float(points[-1, 1]), radius)
+    in_x, in_y, in_m = _way_out(first, bounds)
+    out_x, out_y, _ = _way_out(last, bounds)
+    opens, closes = float(times[0]) - pad_s, float(times[-1]) + pad_s
+    samples: list[tuple[float, tuple[float, float]]] = [
+        (opens - in_m / ENTRY_SPEED_MPS, (first.x + in_x * in_m, first.y + in_y * in_m))
+    ]
+    if pad_s > 0:
+        samples.append((opens, (first.x, first.y)))
+    samples += [
+        (float(t), (float(x), float(y)))
+        for t, (x, y) in zip(times[keep], points[keep], strict=True)
+    ]
+    if pad_s > 0:
+        samples.append((closes, (last.x, last.y)))
+    leaving = (out_x * ENTRY_SPEED_MPS, out_y * ENTRY_SPEED_MPS)
+    return Track.from_samples(motion.id, radius, samples, velocity_after_mps=leaving)
 
 
 def _disc_track(ident: str, disc: Circle, window_s: tuple[float, float], bounds: Bounds) -> Track:
@@ -181,12 +222,14 @@ def intent_obstacles(
     """Every intent in the airspace between ``departure_at`` (UNIX) and ``horizon_s`` later.
 
     On the clock of that departure: paths as motions (for a UAV keeping
-    ``safety_distance_m``), with the discs of the volumes ``as_volumes`` names for the intent
+    ``safety_distance_m``; on the map only while their volumes may meet the flight's:
+    :func:`path_track`), with the discs of the volumes ``as_volumes`` names for the intent
     (indices into its airspace); intents without a path as the discs of all their volumes.
     With ``band_m`` (the heights a flat flight's volumes take, metres above ground) only the
     intents with a volume in that band.
     """
     window, chosen = (0.0, horizon_s), as_volumes or {}
+    pad_s = padding_of(settings) + settings.time_uncertainty_s  # its volumes' and the flight's
     tracks: list[Track] = []
     for intent in (*view.own, *view.others):
         if band_m is not None and not in_band(intent, band_m):
@@ -196,7 +239,7 @@ def intent_obstacles(
         volumes = intent.airspace
         if motion is not None:
             volumes = tuple(volumes[i] for i in sorted(chosen.get(intent.intent_id, ())))
-            if motion.end_s >= 0.0 and motion.start_s <= horizon_s:
-                tracks.append(motion.track_for(0.0, safety_distance_m))
+            if motion.end_s + pad_s >= 0.0 and motion.start_s - pad_s <= horizon_s:
+                tracks.append(path_track(motion, safety_distance_m, pad_s, bounds))
         tracks += volume_tracks(label, volumes, departure_at, window, bounds, settings)
     return tuple(tracks)
