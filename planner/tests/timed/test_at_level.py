@@ -21,6 +21,7 @@ from planner.core.timed_path import TimedPath
 from planner.moving.movers import MoverPack
 from planner.moving.separation import closest_approach
 from planner.moving.vertical import FlightHeights, margin_in_height
+from planner.timed import at_level
 
 START, GOAL = (10.0, 50.0), (90.0, 50.0)
 CLIMB_S, STRETCH_S, DESCENT_S = 40.0 / 3.0, 20.0, 40.0 / 1.5
@@ -118,6 +119,25 @@ def test_a_climb_no_wait_clears_is_refused_naming_the_mover(city):
         plan(city, START, GOAL, uav=UAV, config=config, moving_obstacles=[parked])
     assert refused.value.obstacle_id == "parked"
     assert "take-off climb" in str(refused.value) and "up to 3 s" in str(refused.value)
+
+
+def test_a_mover_on_the_start_as_the_uav_departs_is_refused_without_waiting(city, monkeypatch):
+    # on the start at every height at t = 0, then off north at 10 m/s: whatever the wait, the
+    # UAV is on the ground there at t = 0, so one climb check refuses it, not 121 (up to 120 s)
+    samples = [(0.0, START), (5.0, (10.0, 100.0))]
+    leaving = Track.from_samples("leaving", 1.0, samples)
+    checks = []
+
+    def counted(*args):
+        checks.append(args)
+        return margin_in_height(*args)
+
+    monkeypatch.setattr(at_level, "margin_in_height", counted)
+    with pytest.raises(NoSafePlanError) as refused:
+        plan(city, START, GOAL, uav=UAV, moving_obstacles=[leaving])
+    assert len(checks) == 1
+    assert (refused.value.obstacle_id, refused.value.time_s) == ("leaving", 0.0)
+    assert "still on the ground (a wait of 0 s), so no wait keeps it" in str(refused.value)
 
 
 def test_a_mover_over_the_goal_during_the_descent_delays_the_take_off(city):
