@@ -35,7 +35,8 @@ import numpy as np
 
 from bench.common.markdown import num, table
 from bench.suites.utm_check_parts import _app, _ready
-from bench.suites.utm_load import hamburg_airspace, intents_path
+from bench.suites.utm_flights import hamburg_airspace
+from bench.suites.utm_load import intents_path
 
 __all__ = ["Timed", "main", "measure"]
 

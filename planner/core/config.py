@@ -1,8 +1,7 @@
 """The planner's tuning as frozen dataclasses, with the paper's values as defaults.
 
 The vehicle's own settings (its size, speed and vertical envelope) are
-:mod:`planner.core.vehicle`; ``AltitudeConfig`` and ``UAVConfig`` are imported here too for
-the modules that still name this one (the time-aware code and the movers' bands).
+:mod:`planner.core.vehicle`.
 """
 
 from __future__ import annotations
@@ -10,11 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-from planner.core.vehicle import AltitudeConfig, UAVConfig
-
 __all__ = [
     "Algorithm",
-    "AltitudeConfig",
     "APFConfig",
     "CorridorConfig",
     "GridSearch",
@@ -23,7 +19,6 @@ __all__ = [
     "ShortcutKeep",
     "TautConfig",
     "TimeAwareConfig",
-    "UAVConfig",
 ]
 
 

@@ -17,8 +17,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from planner.core.config import AltitudeConfig
 from planner.core.heights import band_reaches
+from planner.core.vehicle import AltitudeConfig
 from planner.moving.tracks import Track
 
 __all__ = ["tracks_in_reach", "tracks_met"]

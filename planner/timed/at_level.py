@@ -32,11 +32,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planner.core.config import AltitudeConfig
 from planner.core.errors import NoSafePlanError
 from planner.core.heights import band_reaches
 from planner.core.timed_path import TimedPath
 from planner.core.types import PlanResult
+from planner.core.vehicle import AltitudeConfig
 from planner.geometry.clearance3d import clearance_3d
 from planner.moving.movers import MoverPack
 from planner.moving.separation import min_separation
