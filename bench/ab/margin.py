@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 from bench.common.datasets import HAMBURG_DATASETS, load_footprints, needed_data_root
@@ -81,18 +81,24 @@ Planner = tuple[str, Algorithm, PlannerConfig]
 
 
 def _plan(
-    city: PlanningMap,
+    cities: Mapping[str, PlanningMap],
     pairs: Sequence[tuple[Point, Point]],
     sampling: str,
     uav: UAVConfig,
     planners: Sequence[Planner],
 ) -> list[PairOutcome]:
-    """Every planner on every pair, pair by pair (each outcome's algorithm is the variant name)."""
+    """Every planner on every pair, pair by pair (each outcome's algorithm is the variant name).
+
+    Each planner plans on its own copy of the map (``cities[name]``): a map keeps the derived
+    grids of a few potentials only, so variants of different potentials planned in turn on one
+    map would each rebuild their grids on every pair, and time that, where a service running
+    one tuning keeps its grids.
+    """
     outcomes: list[PairOutcome] = []
     for index, pair in enumerate(pairs):
         for name, algorithm, config in planners:
             found = plan_pairs(
-                city, [pair], sampling, uav=uav, algorithms=[algorithm], config=config
+                cities[name], [pair], sampling, uav=uav, algorithms=[algorithm], config=config
             )
             outcomes += [replace(o, pair=index, algorithm=name) for o in found]
     return outcomes
@@ -157,17 +163,20 @@ def margin_lines(
     """The lines of one map, both samplings."""
     root = needed_data_root()
     footprints = load_footprints(root, dataset)
-    city = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
+    planners = _planners(variants)
+    cities = {
+        name: build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
+        for name, _, _ in planners
+    }
     uav = UAVConfig()
     required = uav.required_clearance_m
-    planners = _planners(variants)
     lines = []
     for offset, sampling in enumerate(("anywhere", "open space")):
         chosen = sample_pairs(
-            city, pairs, seed + offset, required_m=required, open_space=bool(offset)
+            cities["astar"], pairs, seed + offset, required_m=required, open_space=bool(offset)
         )
-        _plan(city, chosen[:1], "warm-up", uav, planners)
-        outcomes = _plan(city, chosen, sampling, uav, planners)
+        _plan(cities, chosen[:1], "warm-up", uav, planners)
+        outcomes = _plan(cities, chosen, sampling, uav, planners)
         if gap_pairs:
             outcomes = measure_gaps(
                 footprints,
@@ -184,9 +193,13 @@ def margin_lines(
 
 def paper_lines(variants: Sequence[str]) -> list[Line]:
     """The lines of the paper's case (its five pairs, its small UAV; no gaps)."""
-    city = build_map(paper.OBSTACLES, bounds=paper.BOUNDS, resolution=paper.RESOLUTION_M)
-    _plan(city, paper.PAIRS[:1], "warm-up", paper.UAV, _planners(variants))
-    outcomes = _plan(city, paper.PAIRS, "paper", paper.UAV, _planners(variants))
+    planners = _planners(variants)
+    cities = {
+        name: build_map(paper.OBSTACLES, bounds=paper.BOUNDS, resolution=paper.RESOLUTION_M)
+        for name, _, _ in planners
+    }
+    _plan(cities, paper.PAIRS[:1], "warm-up", paper.UAV, planners)
+    outcomes = _plan(cities, paper.PAIRS, "paper", paper.UAV, planners)
     required = paper.UAV.required_clearance_m
     return [
         _line(("paper case", "five pairs", name), outcomes, variants[0], required)

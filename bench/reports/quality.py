@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from bench.common.markdown import num, pct, table
-from bench.suites.ablation import LENGTH_RULE_RATIO, RULE_NAME, AblationResults, AblationRow
+from bench.suites.ablation import AblationResults, AblationRow
+from bench.suites.ablation_variants import LENGTH_RULE_RATIO, RULE_NAME
 from bench.suites.completeness import CompletenessResults
 
 __all__ = ["ablation_section", "completeness_section"]

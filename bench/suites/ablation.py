@@ -20,24 +20,27 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 from bench.common.datasets import HAMBURG_DATASETS, load_footprints
 from bench.common.timing import fraction, median, median_ratio, percentile
 from bench.scenarios.hamburg_pairs import sample_pairs
+from bench.suites.ablation_variants import (
+    BASELINE_NAME,
+    RULE_NAME,
+    VARIANTS,
+    Variant,
+    map_each,
+)
 from planner import (
-    Algorithm,
-    GridSearch,
     LengthRule,
     PlannerConfig,
     PlanningError,
     PlanningMap,
     PlanResult,
-    ShortcutKeep,
     UAVConfig,
-    build_map,
     plan,
     potential_cost,
     warm_up,
@@ -47,57 +50,14 @@ __all__ = [
     "AblationOutcome",
     "AblationResults",
     "AblationRow",
-    "VARIANTS",
-    "Variant",
     "plan_variants",
     "run",
     "summarise",
 ]
 
 Point = tuple[float, float]
+Pair = tuple[Point, Point]
 Log = Callable[[str], None]
-LENGTH_RULE_RATIO = 1.02
-
-
-@dataclass(frozen=True)
-class Variant:
-    """One configuration of the ablation."""
-
-    name: str
-    algorithm: Algorithm
-    config: PlannerConfig
-
-
-BASELINE_NAME = "astar_smooth"
-RULE_NAME = "+ length rule (1.02)"
-_BOTTLENECK = ShortcutKeep.BOTTLENECK
-_FULL = GridSearch.FULL
-_GRID = 0.0  # margin_keep: the grid field's cautious floors (astar_apf before issue 23)
-_BANDLESS = PlannerConfig(danger_band_weight=0.0)  # the potential alone (before the band)
-VARIANTS = (
-    Variant(BASELINE_NAME, Algorithm.ASTAR_SMOOTH, PlannerConfig()),
-    Variant(
-        "+ potential",
-        Algorithm.ASTAR_APF,
-        replace(_BANDLESS, local_detours=False, margin_keep=_GRID),
-    ),
-    Variant("+ detours (grid floors)", Algorithm.ASTAR_APF, replace(_BANDLESS, margin_keep=_GRID)),
-    Variant("+ exact floors, no detours", Algorithm.ASTAR_APF, _BANDLESS),
-    Variant("+ danger band (astar_apf)", Algorithm.ASTAR_APF, PlannerConfig()),
-    Variant(RULE_NAME, Algorithm.ASTAR_APF, PlannerConfig(max_length_ratio=LENGTH_RULE_RATIO)),
-    Variant(
-        "+ potential, bottleneck cuts",
-        Algorithm.ASTAR_APF,
-        replace(_BANDLESS, local_detours=False, shortcut_keeps=_BOTTLENECK, margin_keep=_GRID),
-    ),
-    Variant(
-        "+ detours, bottleneck cuts",
-        Algorithm.ASTAR_APF,
-        replace(_BANDLESS, shortcut_keeps=_BOTTLENECK, margin_keep=_GRID),
-    ),
-    Variant("astar_smooth, full search", Algorithm.ASTAR_SMOOTH, PlannerConfig(grid_search=_FULL)),
-    Variant("astar_apf, full search", Algorithm.ASTAR_APF, PlannerConfig(grid_search=_FULL)),
-)
 
 
 @dataclass(frozen=True)
@@ -180,7 +140,7 @@ def _outcome(
 
 
 def plan_variants(
-    city: PlanningMap,
+    cities: Mapping[str, PlanningMap],
     pairs: Sequence[tuple[Point, Point]],
     *,
     dataset: str,
@@ -188,11 +148,16 @@ def plan_variants(
     uav: UAVConfig,
     variants: Sequence[Variant] = VARIANTS,
 ) -> list[AblationOutcome]:
-    """Every variant on every pair, one after the other on each pair."""
+    """Every variant on every pair, one after the other on each pair, on its map ``cities[name]``.
+
+    A map keeps the derived grids of a few potentials only: variants of different potentials
+    planned in turn on one map would rebuild them on every pair, and time that (a service
+    running one tuning keeps its grids), so each variant has its own copy (:func:`map_each`).
+    """
     outcomes = []
     for index, (start, goal) in enumerate(pairs):
         for variant in variants:
-            key = (dataset, sampling, index, variant.name)
+            key, city = (dataset, sampling, index, variant.name), cities[variant.name]
             started = time.perf_counter()
             try:
                 result = plan(
@@ -261,14 +226,13 @@ def share_fired(row: AblationRow) -> float:
     return fraction([True] * fired + [False] * (row.reached - fired))
 
 
-def _warm(city: PlanningMap, pairs: Sequence[tuple[Point, Point]], uav: UAVConfig) -> None:
-    """Fill the map's derived fields, the length rule's weaker potentials included."""
-    config = PlannerConfig()
+def _warm(cities: Mapping[str, PlanningMap], pairs: Sequence[Pair], uav: UAVConfig) -> None:
+    """Fill the maps' derived fields, the length rule's weaker potentials included."""
     for scale in (1.0, 0.25, 0.0625):
-        cost = potential_cost(config, uav.required_clearance_m, scale)
+        cost = potential_cost(PlannerConfig(), uav.required_clearance_m, scale)
         if cost is not None:
-            city.cost_multiplier(cost)
-    plan_variants(city, pairs[:1], dataset="warm-up", sampling="warm-up", uav=uav)
+            cities[RULE_NAME].cost_multiplier(cost)
+    plan_variants(cities, pairs[:1], dataset="warm-up", sampling="warm-up", uav=uav)
 
 
 def run(
@@ -288,14 +252,14 @@ def run(
     warm_up()
     outcomes: list[AblationOutcome] = []
     for dataset in datasets:
-        footprints = load_footprints(root, dataset)
-        city = build_map(footprints.obstacles, bounds=footprints.bounds, resolution=1.0)
+        cities = map_each(load_footprints(root, dataset))
+        city = cities[BASELINE_NAME]
         samplings = {
             "anywhere": sample_pairs(city, pairs, seed, required_m=required, open_space=False),
             "open space": sample_pairs(city, pairs, seed + 1, required_m=required, open_space=True),
         }
-        _warm(city, samplings["open space"], uav)
+        _warm(cities, samplings["open space"], uav)
         for sampling, chosen in samplings.items():
-            outcomes += plan_variants(city, chosen, dataset=dataset, sampling=sampling, uav=uav)
+            outcomes += plan_variants(cities, chosen, dataset=dataset, sampling=sampling, uav=uav)
             log(f"ablation {dataset} {sampling}: {len(chosen)} pairs x {len(VARIANTS)} variants")
     return AblationResults(summarise(outcomes, required), pairs, list(datasets), required)

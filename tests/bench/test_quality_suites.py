@@ -10,8 +10,8 @@ from bench.references import free_space
 from bench.reports.document import RunInfo, SuiteResults, render
 from bench.scenarios import hamburg_pairs
 from bench.suites import ablation as ablation_suite
+from bench.suites import ablation_variants, endpoint_rule, hamburg_gaps
 from bench.suites import completeness as completeness_suite
-from bench.suites import endpoint_rule, hamburg_gaps
 from bench.suites import paper as paper_suite
 from planner import (
     Algorithm,
@@ -111,21 +111,24 @@ def test_ablation_variants_side_by_side(walled):
     pairs = [((11.5, 2.5), (11.5, 17.5))]
     # once to compile every variant's kernels (on a cold numba cache a variant's first plan can
     # spend its whole deadline compiling: planning_timeout), then the run that is checked
-    ablation_suite.plan_variants(city, pairs, dataset="walled", sampling="any", uav=UAV)
-    outcomes = ablation_suite.plan_variants(city, pairs, dataset="walled", sampling="any", uav=UAV)
-    assert [o.variant for o in outcomes] == [v.name for v in ablation_suite.VARIANTS]
+    cities = {v.name: city for v in ablation_variants.VARIANTS}  # one map will do here
+    ablation_suite.plan_variants(cities, pairs, dataset="walled", sampling="any", uav=UAV)
+    outcomes = ablation_suite.plan_variants(
+        cities, pairs, dataset="walled", sampling="any", uav=UAV
+    )
+    assert [o.variant for o in outcomes] == [v.name for v in ablation_variants.VARIANTS]
     assert all(o.reached for o in outcomes), [(o.variant, o.status) for o in outcomes]
     assert all(o.call_ms >= o.planning_ms for o in outcomes)
-    (ruled,) = [o for o in outcomes if o.variant == ablation_suite.RULE_NAME]
+    (ruled,) = [o for o in outcomes if o.variant == ablation_variants.RULE_NAME]
     assert ruled.rule_action in {rule.value for rule in LengthRule} - {"off"}
-    assert all(not o.rule_action for o in outcomes if o.variant != ablation_suite.RULE_NAME)
+    assert all(not o.rule_action for o in outcomes if o.variant != ablation_variants.RULE_NAME)
     rows = ablation_suite.summarise(outcomes, UAV.required_clearance_m)
     base = rows[0]
     assert base.variant == "astar_smooth" and base.length_ratio == 1.0
     assert base.min_clearance_ratio == 1.0 and base.detours_kept_mean == 0.0
     assert all(r.violations == 0 and 0 <= r.danger_share_pooled <= 1 for r in rows)
-    (rule_row,) = [r for r in rows if r.variant == ablation_suite.RULE_NAME]
-    assert rule_row.length_ratio <= ablation_suite.LENGTH_RULE_RATIO + 1e-9
+    (rule_row,) = [r for r in rows if r.variant == ablation_variants.RULE_NAME]
+    assert rule_row.length_ratio <= ablation_variants.LENGTH_RULE_RATIO + 1e-9
     assert sum(rule_row.rule_actions.values()) == 1
     results = ablation_suite.AblationResults(rows, 1, ["walled"], UAV.required_clearance_m)
     cases = completeness_suite.solve_pairs(
