@@ -44,12 +44,14 @@ def ablation_section(results: AblationResults) -> list[str]:
         "## 5. Ablation: which part of astar_apf buys what",
         "",
         f"On {results.pairs_per_sampling} seeded pairs per sampling and map (the Hamburg suite's "
-        "sampling and seeds), nine variants plan each pair one after the other "
-        "(`bench/suites/ablation.py`): **astar_smooth** (plain A* + clearance-keeping shortcuts, "
-        "the baseline); **+ potential** (`astar_apf`, `local_detours=False`, grid floors: "
-        "`margin_keep=0`); **+ detours (grid floors)** (`astar_apf` before issue 23); **+ exact "
-        "floors** (`astar_apf` defaults: each stretch keeps its exact clearance up to the danger "
-        "distance, `margin_keep=1`, and the detours do not run); **+ length rule** "
+        "sampling and seeds), ten variants plan each pair one after the other, each on its own "
+        "copy of the map (`bench/suites/ablation_variants.py`): **astar_smooth** (plain A* + "
+        "clearance-keeping shortcuts, the baseline); **+ potential** (`astar_apf`, "
+        "`local_detours=False`, grid floors: `margin_keep=0`, no danger band); **+ detours "
+        "(grid floors)** (`astar_apf` before issue 23); **+ exact floors** (each stretch keeps "
+        "its exact clearance up to the danger distance, `margin_keep=1`, and the detours do not "
+        "run); **+ danger band** (`astar_apf` defaults: each metre within the danger distance "
+        "costs the search `danger_band_weight`, 0.1, more); **+ length rule** "
         f"(`max_length_ratio={LENGTH_RULE_RATIO}`); "
         'the second and third with the old **"bottleneck"** shortcut rule '
         '(`shortcut_keeps="bottleneck"`: a shortcut need only keep the whole path\'s minimum '
