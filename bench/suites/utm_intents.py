@@ -157,6 +157,11 @@ def _collected(
     return sum(b[0] - a[0] for a, b in pairs), 1e3 * sum(b[1] - a[1] for a, b in pairs)
 
 
+def _lane_outcomes(checks: Sequence[Check]) -> str:
+    """Each refusal whose suggestion was planned: what it gave, and how long its answer took."""
+    return ", ".join(f"{c.lane_outcome} ({1e3 * c.latency_s:.0f} ms)" for c in checks if c.lane)
+
+
 def _load_row(
     store: str,
     share: float,
@@ -233,6 +238,7 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
             rows.append(row)
             accepted |= {c.intent_id for c in checks if c.intent_id is not None}
             log(" | ".join(load_line(rows[-1])))
+            log(f"{store} {share:.0%}: the lane's plans: {_lane_outcomes(checks) or 'none'}")
         answers = _race(servers, map_id, sky.maker, base + o.window_s + 1800.0, o.race)
         race_ids = {data["intent_id"] for status, data in answers if status == 201 and data}
         found = audit(servers, map_id, accepted | race_ids, sky.maker.frame, base)

@@ -57,7 +57,8 @@ class Check:
 
     ``suggested``: a 409 that carried a suggestion (a refusal may come without one, busy).
     ``lane``: a 409 whose suggestion was planned (in its process's suggestion lane), carried or
-    not: such a check's answer waited for a plan, up to the suggestion deadline.
+    not: such a check's answer waited for a plan, up to the suggestion deadline;
+    ``lane_outcome`` what that plan gave.
     ``sender_late_s``: how long after the later of its due time and the moment a free sender
     took it its request was written (the load generator's own lateness: a sender that woke
     late, or waited for a core or the GIL); the time it waited for a free sender is the
@@ -74,6 +75,7 @@ class Check:
     suggested: bool = False
     sender_late_s: float = 0.0
     lane: bool = False
+    lane_outcome: str = ""  # a lane check's: "suggested", or the failure's problem code
 
 
 def _connection(server: Server) -> http.client.HTTPConnection:
@@ -88,6 +90,14 @@ def _post(
     content = answer.read()
     data = orjson.loads(content) if content else None
     return answer.status, data if isinstance(data, dict) else None
+
+
+def _lane_outcome(problem: dict[str, Any]) -> str:
+    """What a refusal's planned suggestion gave: "suggested", or the code its reason names."""
+    if problem.get("suggestion") is not None:
+        return "suggested"
+    reason = str(problem.get("suggestion_reason") or "")
+    return reason.removeprefix("no suggestion (").split(")", 1)[0]
 
 
 def _planned_in_vain(problem: dict[str, Any]) -> bool:
@@ -160,6 +170,7 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
                     suggested,
                     late_s,
                     lane,
+                    _lane_outcome(data or {}) if lane else "",
                 )
                 with lock:
                     checks.append(check)
