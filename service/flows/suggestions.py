@@ -15,8 +15,10 @@ planning takes a place in the planning queue like any plan (a full
 queue, a service stopping or still warming up gives no suggestion), and every way it fails
 still answers the 409, with ``suggestion`` null and the reason. An intent sent as extents has
 no start, goal or vehicle to plan again, nor has a change that sends no flight (a state or a
-priority alone): null, with the reason. The check that refused it gives its thread back
-first: the refusal waits for its suggestion on the event loop (:func:`answered`).
+priority alone): null, with the reason, as has one whose start or goal no plan can use
+(inside a building or its margin, on a map of walls): that is known before the lane is
+asked. The check that refused it gives its thread back first: the refusal waits for its
+suggestion on the event loop (:func:`answered`).
 """
 
 from __future__ import annotations
@@ -25,8 +27,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TypeVar
 
-from planner import PlanningError
+from planner import PlanningError, PlanningMap, PlanningProblem
 from service.app.runtime import Runtime
+from service.flows import convert
 from service.flows.airspace_reads import TenantView, airspace_view
 from service.flows.reach import mission_horizon_s, window_of
 from service.flows.suggestion_search import Refusal, planned
@@ -108,7 +111,7 @@ async def suggestion_for(runtime: Runtime, pending: PendingSuggestion) -> Sugges
     The airspace is read as the refusal's tenant sees it, in the lane: only the intents that
     can refuse its way out (:func:`reach_of`).
     """
-    why = _none_why(pending.refusal)
+    why = _none_why(pending.refusal) or _unusable_ends(pending)
     if why is not None:
         return None, why
     warming = runtime.warming()
@@ -117,6 +120,27 @@ async def suggestion_for(runtime: Runtime, pending: PendingSuggestion) -> Sugges
     if not runtime.suggestion_lane.enter():
         return None, BUSY_REASON
     return await runtime.suggestion_lane.run(lambda: _in_lane(runtime, pending))
+
+
+def _unusable_ends(pending: PendingSuggestion) -> str | None:
+    """Why no plan can start or end where the refusal does, or None (then the lane plans it).
+
+    The endpoints do not depend on the airspace, so such a refusal is answered before the
+    lane, without reading the intents or taking a planning place. Only on a map where the
+    check is the planner's own at every level (obstacles that are walls at every height, no
+    zone that holds only at times or by authorisation); elsewhere the lane's planning checks
+    them where it plans.
+    """
+    city, body = pending.entry.city, pending.refusal.body
+    if not isinstance(city, PlanningMap) or city.world.has_heights or len(city.world.ruled):
+        return None
+    waypoints = body.waypoints or []
+    ends = (waypoints[0].x, waypoints[0].y), (waypoints[-1].x, waypoints[-1].y)
+    try:
+        PlanningProblem.checked(city, *ends, uav=convert.uav_config(body.uav))
+    except PlanningError as error:
+        return _why_not(error)
+    return None
 
 
 def _in_lane(runtime: Runtime, pending: PendingSuggestion) -> Suggested:

@@ -158,3 +158,24 @@ def test_a_refusal_planning_its_suggestion_holds_no_check_thread(
             refusal.join(60)
         refused = answers["refused"]
         assert refused.status_code == 409 and refused.json()["suggestion"] is not None
+
+
+def test_a_refusal_that_ends_in_a_building_is_answered_before_the_lane(
+    make_client, manual_clock, tmp_path, monkeypatch
+):
+    # the endpoints do not depend on the airspace: no lane, no airspace read, no planning place
+    shed = {"id": "shed", "polygon": [[150, 90], [170, 90], [170, 110], [150, 110]]}
+    map_body = {"bounds": [0, 0, 200, 200], "obstacles": [shed]}
+    with make_client(state_dir=tmp_path, clock=manual_clock.clock()) as client:
+        map_id = client.post("/v1/maps", json=map_body).json()["map_id"]
+        into = {"waypoints": waypoints([(5, 100, 0), (160, 100, 16)]), "departure_at": NOW}
+        assert post(client, map_id, into).status_code == 201  # an intent is not a plan
+        runtime = client.app.state.runtime
+        monkeypatch.setattr(runtime.suggestion_lane, "enter", _never_asked)
+        again = post(client, map_id, into)
+    assert again.status_code == 409 and again.json()["suggestion"] is None
+    assert again.json()["suggestion_reason"].startswith("no suggestion (goal_in_obstacle)")
+
+
+def _never_asked() -> bool:
+    raise AssertionError("the suggestion lane was asked")
