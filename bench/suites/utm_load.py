@@ -92,22 +92,23 @@ def _post(
     return answer.status, data if isinstance(data, dict) else None
 
 
-def _lane_outcome(problem: dict[str, Any]) -> str:
-    """What a refusal's planned suggestion gave: "suggested", or the code its reason names."""
+def _lane_outcome(status: int, problem: dict[str, Any]) -> str:
+    """What a 409's suggestion planned in the lane gave: "suggested", the failure's code, or "".
+
+    A suggestion planned and failed says ``no suggestion (<code>): ...``; the refusals the lane
+    turned away, or that had nothing to plan, say why in words without a code ("": not planned).
+    """
+    if status != 409:
+        return ""
     if problem.get("suggestion") is not None:
         return "suggested"
     reason = str(problem.get("suggestion_reason") or "")
-    return reason.removeprefix("no suggestion (").split(")", 1)[0]
+    if not reason.startswith(_PLANNED_IN_VAIN):
+        return ""
+    return reason.removeprefix(_PLANNED_IN_VAIN).split(")", 1)[0]
 
 
-def _planned_in_vain(problem: dict[str, Any]) -> bool:
-    """Whether a 409 without a suggestion says its planning failed (not: busy, or not due).
-
-    A suggestion planned and failed says ``no suggestion (<code>): ...``; the refusals the lane
-    turned away, or that had nothing to plan, say why in words without a code.
-    """
-    reason = problem.get("suggestion_reason") or ""
-    return reason.startswith("no suggestion (")
+_PLANNED_IN_VAIN = "no suggestion ("
 
 
 class _Sender:
@@ -157,8 +158,7 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
                 status, data = sender.post(index % len(replicas), plan.bodies[index])
                 done = time.perf_counter()
                 intent_id = (data or {}).get("intent_id") if status == 201 else None
-                suggested = status == 409 and (data or {}).get("suggestion") is not None
-                lane = status == 409 and (suggested or _planned_in_vain(data or {}))
+                outcome = _lane_outcome(status, data or {})
                 check = Check(
                     index,
                     plan.kinds[index],
@@ -167,10 +167,10 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
                     intent_id,
                     done - due_s,
                     done,
-                    suggested,
+                    outcome == "suggested",
                     late_s,
-                    lane,
-                    _lane_outcome(data or {}) if lane else "",
+                    bool(outcome),
+                    outcome,
                 )
                 with lock:
                     checks.append(check)

@@ -72,9 +72,14 @@ def test_a_load_row_says_the_servers_full_collections_when_they_were_counted():
 def test_a_refusal_planned_in_the_lane_is_told_from_one_turned_away():
     from service.flows.suggestions import BUSY_REASON
 
-    assert utm_load._planned_in_vain({"suggestion_reason": "no suggestion (no_safe_plan): ..."})
-    assert not utm_load._planned_in_vain({"suggestion_reason": BUSY_REASON})
-    assert not utm_load._planned_in_vain({"suggestion": None})
+    outcome = utm_load._lane_outcome
+    assert (
+        outcome(409, {"suggestion_reason": "no suggestion (no_safe_plan): ..."}) == "no_safe_plan"
+    )
+    assert outcome(409, {"suggestion": {"body": {}}}) == "suggested"
+    assert not outcome(409, {"suggestion_reason": BUSY_REASON})
+    assert not outcome(409, {"suggestion": None})
+    assert not outcome(201, {"suggestion_reason": "no suggestion (no_safe_plan): ..."})
 
 
 def test_a_load_row_gives_the_p99_of_the_checks_the_lane_did_not_hold():
