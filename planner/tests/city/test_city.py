@@ -85,9 +85,10 @@ def test_a_city_part_plans_as_the_map_of_just_that_part(bench_data):
     """Windows of a fifth of the default size, with the potential alone (no danger band).
 
     With the band (0.1) and windows this small, one of these six pairs planned 1.15 % shorter
-    in the city (a one-off run), with 18 % of its length within the danger distance against the
-    part's 11 %: the band's way round lies outside the windows. At the default window size the bench's
-    district table (``python -m bench.suites.city --only equality``) is 80 of 80 identical.
+    in the city (a one-off run), with 18 % of its length within the danger distance against
+    the part's 11 %: the band's way round lies outside the windows. At the default window size
+    the bench's district table (``python -m bench.suites.city --only equality``) is 80 of 80
+    identical.
     """
     footprints = load_footprints(bench_data, "hamburg_2km2")
     part = build_map(footprints.obstacles, bounds=footprints.bounds)
