@@ -89,6 +89,7 @@ from planner.moving.separation import closest_approach, separations
 from planner.moving.tracks import Track
 from planner.planning import astar_grid, plan
 from planner.problem.added_zones import ZoneMaps, map_with_zone
+from planner.problem.levels import check_ground_ends
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
@@ -190,6 +191,7 @@ __all__ = [
     "build_city",
     "city_flight_problem",
     "build_map",
+    "check_ground_ends",
     "closest_approach",
     "conflict_between",
     "conflicting_pairs",

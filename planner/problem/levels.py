@@ -28,7 +28,15 @@ from planner.geometry.world import World
 from planner.problem.maps import PlanningMap
 from planner.problem.subsets import subset_map
 
-__all__ = ["Endpoint3", "leg_check", "leg_neighbours", "level_map", "reaching", "read_endpoint"]
+__all__ = [
+    "Endpoint3",
+    "check_ground_ends",
+    "leg_check",
+    "leg_neighbours",
+    "level_map",
+    "reaching",
+    "read_endpoint",
+]
 
 
 @dataclass(frozen=True)
@@ -150,6 +158,25 @@ def leg_check(
         clearance_m=distance,
         required_m=required_m,
     )
+
+
+def check_ground_ends(
+    world: World, ends: Sequence[Sequence[float]], altitude: AltitudeConfig, required_m: float
+) -> None:
+    """Raise as a plan at every level would for endpoints on the ground that no leg can leave.
+
+    Every plan in ``altitude``'s band climbs from each ground endpoint to at least ``min_m``,
+    so a leg to ``min_m`` is the least any of them flies: where it passes an obstacle that
+    holds at every time and for every flight (not a zone of periods or authorisations) within
+    ``required_m``, every level's leg does, and the plan fails there whatever the airspace.
+    """
+    holding = np.ones(len(world.obstacles), dtype=bool)
+    holding[world.ruled] = False
+    for point, which in zip(ends, ("start", "goal"), strict=True):
+        end = read_endpoint(point[:2], which, altitude)
+        leg_check(
+            world, end, altitude.min_m, altitude.vertical_clearance_m, required_m, holding=holding
+        )
 
 
 def leg_neighbours(world: World, end: Endpoint3, required_m: float) -> np.ndarray:

@@ -16,9 +16,9 @@ queue, a service stopping or still warming up gives no suggestion), and every wa
 still answers the 409, with ``suggestion`` null and the reason. An intent sent as extents has
 no start, goal or vehicle to plan again, nor has a change that sends no flight (a state or a
 priority alone): null, with the reason, as has one whose start or goal no plan can use
-(inside a building or its margin, on a map of walls): that is known before the lane is
-asked. The check that refused it gives its thread back first: the refusal waits for its
-suggestion on the event loop (:func:`answered`).
+(inside a building or its margin, or under one that every climb passes): that is known
+before the lane is asked. The check that refused it gives its thread back first: the refusal
+waits for its suggestion on the event loop (:func:`answered`).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TypeVar
 
-from planner import PlanningError, PlanningMap, PlanningProblem
+from planner import PlanningError, PlanningMap, PlanningProblem, check_ground_ends
 from service.app.runtime import Runtime
 from service.flows import convert
 from service.flows.airspace_reads import TenantView, airspace_view
@@ -126,18 +126,24 @@ def _unusable_ends(pending: PendingSuggestion) -> str | None:
     """Why no plan can start or end where the refusal does, or None (then the lane plans it).
 
     The endpoints do not depend on the airspace, so such a refusal is answered before the
-    lane, without reading the intents or taking a planning place. Only on a map where the
-    check is the planner's own at every level (obstacles that are walls at every height, no
-    zone that holds only at times or by authorisation); elsewhere the lane's planning checks
-    them where it plans.
+    lane, without reading the intents or taking a planning place. On a map of walls the check
+    is the planner's own; on a map with heights, or with zones that hold only at times or by
+    authorisation, it is the least vertical leg every level's plan flies from the ground
+    (:func:`planner.check_ground_ends`), among the obstacles that hold for every flight.
     """
     city, body = pending.entry.city, pending.refusal.body
-    if not isinstance(city, PlanningMap) or city.world.has_heights or len(city.world.ruled):
+    if not isinstance(city, PlanningMap):
         return None
     waypoints = body.waypoints or []
     ends = (waypoints[0].x, waypoints[0].y), (waypoints[-1].x, waypoints[-1].y)
+    uav = convert.uav_config(body.uav)
     try:
-        PlanningProblem.checked(city, *ends, uav=convert.uav_config(body.uav))
+        if city.world.has_heights or len(city.world.ruled):
+            altitude = convert.altitude_config(body.uav, at_level=True)
+            assert altitude is not None  # at a level, the default envelope at least
+            check_ground_ends(city.world, ends, altitude, uav.required_clearance_m)
+        else:
+            PlanningProblem.checked(city, *ends, uav=uav)
     except PlanningError as error:
         return _why_not(error)
     return None

@@ -179,3 +179,46 @@ def test_a_refusal_that_ends_in_a_building_is_answered_before_the_lane(
 
 def _never_asked() -> bool:
     raise AssertionError("the suggestion lane was asked")
+
+
+def _lane_busy() -> bool:
+    return False  # the lane turns it away: the refusal reached the lane
+
+
+_GOAL_BLOCK = [[150, 90], [170, 90], [170, 110], [150, 110]]
+
+
+@pytest.mark.parametrize(
+    ("block", "asked"),
+    [
+        ({"id": "shed", "polygon": _GOAL_BLOCK, "height_m": 8}, False),  # every climb passes it
+        ({"id": "roof", "polygon": _GOAL_BLOCK, "height_m": 40, "min_height_m": 30}, True),
+        (
+            {
+                "id": "zone",
+                "kind": "no_fly",
+                "polygon": _GOAL_BLOCK,
+                "active": [{"start": 0, "end": 1}],
+            },
+            True,
+        ),
+    ],
+    ids=["shed_on_the_ground", "underside_over_the_band_bottom", "zone_of_periods"],
+)
+def test_on_a_map_with_heights_only_a_goal_every_climb_fails_is_answered_before_the_lane(
+    make_client, manual_clock, tmp_path, monkeypatch, block, asked
+):
+    # a shed at the goal fails every level's landing leg; a roof from 30 m (over 20 m plus 5 m)
+    # and a zone that holds at times may leave a way, so the lane is asked for those
+    tower = {"id": "tower", "polygon": [[90, 0], [100, 0], [100, 10], [90, 10]], "height_m": 60}
+    map_body = {"bounds": [0, 0, 200, 200], "obstacles": [tower, block]}
+    with make_client(state_dir=tmp_path, clock=manual_clock.clock()) as client:
+        map_id = client.post("/v1/maps", json=map_body).json()["map_id"]
+        into = {"waypoints": waypoints([(5, 100, 0), (160, 100, 16)]), "departure_at": NOW}
+        assert post(client, map_id, into).status_code == 201  # an intent is not a plan
+        runtime = client.app.state.runtime
+        monkeypatch.setattr(runtime.suggestion_lane, "enter", _lane_busy if asked else _never_asked)
+        again = post(client, map_id, into)
+    assert again.status_code == 409 and again.json()["suggestion"] is None
+    reason = again.json()["suggestion_reason"]
+    assert reason == BUSY_REASON if asked else reason.startswith("no suggestion (goal_in_obstacle)")
