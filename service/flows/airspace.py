@@ -17,11 +17,18 @@ active intents through :mod:`service.flows.airspace_reads`, so they all see the 
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Sequence
 
 from service.app.registry import lookup_map
 from service.app.runtime import Runtime
-from service.flows.airspace_reads import TenantView, airspace_view, remember
+from service.flows.airspace_reads import (
+    TenantView,
+    airspace_view,
+    readable_intents,
+    remember,
+    tenant_view,
+)
 from service.flows.intent_conflicts import Met, conflict_error, conflicts_of, volume_check
 from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.intent_making import SentFlight, flight_of
@@ -39,9 +46,10 @@ __all__ = [
     "airspace_view",
     "get_intent",
     "list_intents",
-    "owned_intent",
+    "owned_by_id",
     "query_intents",
     "sent_flight",
+    "unknown_intent",
 ]
 
 _log = logging.getLogger("skyroute.service")
@@ -104,30 +112,51 @@ def list_intents(runtime: Runtime, map_id: str, tenant: str) -> IntentList:
     return _list(entry, map_id, view, view.own, view.others)
 
 
-def owned_intent(view: TenantView, map_id: str, intent_id: str) -> StoredIntent:
-    """The tenant's active intent of that id, or :class:`UnknownIntentError` (also another's)."""
-    for intent in view.own:
-        if intent.intent_id == intent_id:
-            return intent
-    raise UnknownIntentError(
+def get_intent(runtime: Runtime, map_id: str, intent_id: str, tenant: str) -> IntentResponse:
+    """The tenant's intent, whole, with the conflicts it is in now.
+
+    It is read alone, by id, and then only the intents whose extent overlaps its own (the
+    store's index): only those can meet it.
+    """
+    entry = lookup_map(runtime, map_id)
+    intent = owned_by_id(runtime, entry, map_id, intent_id, tenant)
+    records = runtime.store.intents_near(entry.map_id, record_of(intent), runtime.clock.unix_s())
+    view = tenant_view(tenant, [i for _, i in readable_intents(runtime, entry, records)])
+    return response_of(entry, map_id, intent, conflicts_of(intent, view))
+
+
+def owned_by_id(
+    runtime: Runtime, entry: MapEntry, map_id: str, intent_id: str, tenant: str
+) -> StoredIntent:
+    """The tenant's active intent ``intent_id``, read alone (``map_id``: as the caller named it).
+
+    :class:`UnknownIntentError` when there is none, it is another tenant's, or it cannot be read.
+    """
+    record = runtime.store.intent_by_id(entry.map_id, intent_id, runtime.clock.unix_s())
+    readable = readable_intents(runtime, entry, [] if record is None else [record])
+    if not readable or readable[0][1].owner != tenant:
+        raise unknown_intent(map_id, intent_id)
+    return readable[0][1]
+
+
+def unknown_intent(map_id: str, intent_id: str) -> UnknownIntentError:
+    """The answer for an intent the caller has not, or may not see."""
+    return UnknownIntentError(
         f"no active intent {intent_id!r} of yours on map {map_id!r}", field="intent_id"
     )
 
 
-def get_intent(runtime: Runtime, map_id: str, intent_id: str, tenant: str) -> IntentResponse:
-    """The tenant's intent, whole, with the conflicts it is in now."""
-    entry = lookup_map(runtime, map_id)
-    view = airspace_view(runtime, entry, tenant)
-    intent = owned_intent(view, map_id, intent_id)
-    return response_of(entry, map_id, intent, conflicts_of(intent, view))
-
-
 def query_intents(runtime: Runtime, map_id: str, body: IntentQuery, tenant: str) -> IntentList:
-    """The active intents whose volumes meet the area of interest, as the tenant sees them."""
+    """The active intents whose volumes meet the area of interest, as the tenant sees them.
+
+    An area bounded in time reads only the intents active in its window (the store's index).
+    """
     entry = lookup_map(runtime, map_id)
     margin = runtime.settings.track_extent_margin_m
-    area = (area_of_interest(entry, body.area_of_interest, margin),)
-    view = airspace_view(runtime, entry, tenant)
-    own = [i for i in view.own if first_conflict(area, i.airspace) is not None]
-    others = [i for i in view.others if first_conflict(area, i.airspace) is not None]
+    area = area_of_interest(entry, body.area_of_interest, margin)
+    now = runtime.clock.unix_s()
+    window = None if math.isinf(area.end_s) else (max(area.start_s, now), area.end_s)
+    view = airspace_view(runtime, entry, tenant, window)
+    own = [i for i in view.own if first_conflict((area,), i.airspace) is not None]
+    others = [i for i in view.others if first_conflict((area,), i.airspace) is not None]
     return _list(entry, map_id, view, own, others)

@@ -1,13 +1,13 @@
 """The one reading of a map's airspace: readable intents, split by tenant, in a time window.
 
-Every route that reads intents (the list, the accept's conflict check, a change or a release
-of one, ``deconflict`` plans, suggestions and fleet plans: the last three only the intents
-active in their mission's window, :mod:`service.flows.reach`) reads them here, so they all see
-the same ones: the active entries of the store that can be read (:func:`readable_intents`;
-one that cannot is skipped with a log line and a count in ``skyroute_unreadable_intents_total``),
-seen by one tenant (:func:`tenant_view`: its own by id, the others' as ``reserved-<n>`` in their
-list order); a view gives its intents' paths as the planner's motions
-(:meth:`TenantView.motions`).
+Every route that reads intents (the list, a query, the accept's conflict check, a GET, a
+change or a release of one, ``deconflict`` plans, suggestions and fleet plans: the last three
+only the intents active in their mission's window, :mod:`service.flows.reach`) reads them
+here, so they all see the same ones: the active entries of the store that can be read
+(:func:`readable_intents`; one that cannot is skipped with a log line and a count in
+``skyroute_unreadable_intents_total``), seen by one tenant (:func:`tenant_view`: its own by id,
+the others' as ``reserved-<n>`` in their list order); a view gives its intents' paths as the
+planner's motions (:meth:`TenantView.motions`).
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ import logging
 
 from service.app.registry import lookup_map
 from service.app.runtime import Runtime
-from service.flows.airspace import sent_flight
+from service.flows.airspace import owned_by_id, sent_flight, unknown_intent
 from service.flows.airspace_reads import readable_intents
 from service.flows.intent_conflicts import Met, conflict_error, volume_check
 from service.flows.intent_documents import StoredIntent, record_of, store_ovn
@@ -27,13 +27,12 @@ from service.flows.intent_states import OFF_NOMINAL, next_version
 from service.flows.intent_views import response_of
 from service.flows.suggestions import PendingSuggestion, Refusal
 from service.maps.cache import MapEntry
-from service.problems.errors import UnknownIntentError
 from service.problems.intent_errors import StaleOvnError
 from service.schemas.airspace import IntentChange
 from service.schemas.intent_answers import IntentResponse
 from service.store import IntentRecord, IntentUpdate
 
-__all__ = ["change_intent", "owned_by_id", "release_intent"]
+__all__ = ["change_intent", "release_intent"]
 
 _log = logging.getLogger("skyroute.service")
 
@@ -46,26 +45,6 @@ def _stale(runtime: Runtime, entry: MapEntry, current: IntentRecord | None) -> S
         "(GET it for its ovn)",
         current_version=version,
     )
-
-
-def _unknown(map_id: str, intent_id: str) -> UnknownIntentError:
-    return UnknownIntentError(
-        f"no active intent {intent_id!r} of yours on map {map_id!r}", field="intent_id"
-    )
-
-
-def owned_by_id(
-    runtime: Runtime, entry: MapEntry, map_id: str, intent_id: str, tenant: str
-) -> StoredIntent:
-    """The tenant's active intent ``intent_id``, read alone (``map_id``: as the caller named it).
-
-    :class:`UnknownIntentError` when there is none, it is another tenant's, or it cannot be read.
-    """
-    record = runtime.store.intent_by_id(entry.map_id, intent_id, runtime.clock.unix_s())
-    readable = readable_intents(runtime, entry, [] if record is None else [record])
-    if not readable or readable[0][1].owner != tenant:
-        raise _unknown(map_id, intent_id)
-    return readable[0][1]
 
 
 def _check_ovn(runtime: Runtime, entry: MapEntry, intent: StoredIntent, ovn: str) -> None:
@@ -129,7 +108,7 @@ def _raise_unless_updated(
     if done.outcome == "stale":
         raise _stale(runtime, entry, done.current)
     if done.outcome == "missing":
-        raise _unknown(map_id, intent_id)
+        raise unknown_intent(map_id, intent_id)
 
 
 def release_intent(runtime: Runtime, map_id: str, intent_id: str, ovn: str, tenant: str) -> None:

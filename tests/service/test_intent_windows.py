@@ -1,8 +1,9 @@
 """Every route reads only the intents active in its mission's window, and the same ones.
 
 A suggestion, a ``deconflict`` plan and a fleet read the airspace by the window in which their
-mission may hold it (:func:`service.flows.reach.window_of`); a change or a release reads only
-the caller's one intent, and a change's conflict check only the new volumes' neighbours. The
+mission may hold it (:func:`service.flows.reach.window_of`); a change, a release or a GET reads
+only the caller's one intent, a change's conflict check and a GET's conflicts only its
+neighbours, and a query bounded in time only the intents active in its window. The
 oracle is the set of intents each read is handed (watched where the route asks for its view,
 or at the store), on an airspace of intents departing now, in an hour and in three hours.
 """
@@ -12,7 +13,7 @@ from __future__ import annotations
 import pytest
 
 from service.flows import airspace_reads, fleet_reservation, planning, suggestions
-from tests.service.intent_airspace import NOW, deconflict, post, waypoints
+from tests.service.intent_airspace import NOW, deconflict, post, square_extent, waypoints
 
 
 @pytest.fixture
@@ -165,3 +166,36 @@ def test_a_change_and_a_release_read_only_their_own_intent(three, monkeypatch):
     released = client.delete(one, params={"ovn": changed.json()["ovn"]})
     assert released.status_code == 204, released.text
     assert watched.reads == [f"intent_by_id {ids['east']}"]
+
+
+def test_a_get_reads_its_intent_by_id_and_only_the_neighbours_it_may_meet(three, monkeypatch):
+    client, map_id, ids = three
+    runtime = client.app.state.runtime
+    crossing = {"waypoints": waypoints([(100, 5, 0), (100, 195, 19)]), "departure_at": NOW}
+    over = post(client, map_id, {**crossing, "priority": 1})  # outranks "east": accepted
+    assert over.status_code == 201, over.text
+    watched = _WatchedStore(runtime.store)
+    monkeypatch.setattr(runtime, "store", watched)
+    east = client.get(f"/v1/airspace/{map_id}/intents/{ids['east']}")
+    assert east.status_code == 200, east.text
+    assert [c["priority"] for c in east.json()["conflicts"]] == [1]  # it learns of the crossing
+    assert watched.reads == [f"intent_by_id {ids['east']}", "intents_near"]
+
+
+def test_a_query_bounded_in_time_reads_only_the_intents_active_then(three, monkeypatch):
+    client, map_id, ids = three
+    runtime = client.app.state.runtime
+    watched = _WatchedStore(runtime.store)
+    monkeypatch.setattr(runtime, "store", watched)
+    area = {"area_of_interest": square_extent(0, 600)}  # the first ten minutes, over y 80-120
+    found = client.post(f"/v1/airspace/{map_id}/intents/query", json=area)
+    assert found.status_code == 200, found.text
+    assert [i["intent_id"] for i in found.json()["intents"]] == [ids["east"]]
+    assert watched.reads == ["intents_near"]
+    unbounded = square_extent(0, 600)
+    del unbounded["time_end"]  # every time from its start on: the whole airspace is read
+    found = client.post(
+        f"/v1/airspace/{map_id}/intents/query", json={"area_of_interest": unbounded}
+    )
+    assert [i["intent_id"] for i in found.json()["intents"]] == [ids["east"]]
+    assert watched.reads[-1] == "active_intents"
