@@ -3,7 +3,12 @@ import pytest
 import shapely
 
 from planner import build_map
-from planner.geometry.fields import clearance_field
+from planner.geometry.fields import (
+    PotentialCost,
+    clearance_field,
+    repulsive_potential,
+    step_cost_multiplier,
+)
 from planner.geometry.grid import Bounds, Grid
 from planner.geometry.raster import rasterise
 
@@ -91,3 +96,28 @@ def test_free_mask_cells_are_clear_over_their_whole_square(resolution):
     half = 0.5 * resolution
     corners = np.vstack([centres + [dx, dy] for dx in (-half, half) for dy in (-half, half)])
     assert city.world.distances(corners).min() >= 1.1 - 1e-9
+
+
+def _factors_by_numpy(clearance_m, cost):
+    """The step-cost factor as numpy computes ``1 + weight * repulsion + band`` (the oracle)."""
+    with np.errstate(divide="ignore"):
+        potential = repulsive_potential(clearance_m, cost.danger_m, cost.floor_m)
+    band = np.where(clearance_m < cost.danger_m, cost.band_weight, 0.0)
+    return (1.0 + cost.weight * potential + band).astype(np.float32)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_step_cost_kernel_gives_numpys_factors_bit_for_bit(seed):
+    # blocked (negative), near, far and obstacle-free (inf) cells; floors of 0 give inf factors
+    rng = np.random.default_rng(seed)
+    clearance = rng.uniform(-3.0, 12.0, size=(40, 60)).astype(np.float32)
+    clearance[rng.random(clearance.shape) < 0.05] = np.inf
+    for danger, floor, weight, band in [
+        (6.0, 1.1, 40.0, 0.1),
+        (6.1, 0.0, 13.7, 0.0),
+        (3.3, 1.3333, 0.0, 0.25),
+    ]:
+        cost = PotentialCost(danger, floor, weight, band)
+        found = step_cost_multiplier(clearance, cost)
+        assert found.dtype == np.float32
+        assert np.array_equal(found, _factors_by_numpy(clearance, cost))
