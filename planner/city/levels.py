@@ -15,8 +15,13 @@ import math
 from collections.abc import Sequence
 from dataclasses import replace
 
+import numpy as np
+import shapely
+
 from planner.city.citymap import CityMap
+from planner.city.flights import kept_distance_m
 from planner.city.plan import plan_city
+from planner.city.zone_sets import left_out
 from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.types import PlanResult
@@ -53,10 +58,35 @@ def plan_city_at_level(
         return vertical_cost(level_ends, level, config.levels.climb_weight).weighed_s
 
     cruise = min((altitude.preferred_cruise_m, altitude.min_m), key=cost)  # the first on a tie
-    flown = at_level(flat, level_ends, cruise)
-    # every obstacle of a city is a wall at every height: in 3D as near as beside
-    clearance_m = flat.metrics.min_clearance_m
-    nearest = "beside" if math.isfinite(clearance_m) else None
-    assert flown.level is not None
-    level = replace(flown.level, clearance_3d_m=clearance_m, nearest=nearest)
-    return replace(flown, level=level)
+    left = left_out(city, zones, config.time_aware.horizon_s)
+    return _walls_in_3d(city, at_level(flat, level_ends, cruise), left, config)
+
+
+def _walls_in_3d(
+    city: CityMap, flown: PlanResult, left: frozenset[int], config: PlannerConfig
+) -> PlanResult:
+    """The plan's clearance figures in 3D: every obstacle of a city is a wall at every height.
+
+    So a level stretch is as near as in plan view (the flat plan's figures) and a vertical leg
+    as near as its position; the mean and the danger share take the legs in by their metres.
+    """
+    level, metrics = flown.level, flown.metrics
+    assert level is not None
+    if not math.isfinite(metrics.min_clearance_m):
+        return flown
+    points, heights = flown.path.points, level.heights_m
+    legs = [
+        (abs(float(heights[i + 1] - heights[i])), points[i])
+        for i in range(len(points) - 1)
+        if np.array_equal(points[i], points[i + 1])
+    ]
+    near = [(up_m, kept_distance_m(city, shapely.Point(at), left)) for up_m, at in legs]
+    flown_m = metrics.length_m + sum(up_m for up_m, _ in near)
+    if flown_m <= 0:
+        return flown
+    danger_m = config.apf.danger_distance_m
+    mean = metrics.mean_clearance_m * metrics.length_m + sum(u * d for u, d in near)
+    danger = metrics.danger_share * metrics.length_m + sum(u for u, d in near if d < danger_m)
+    measured = replace(metrics, mean_clearance_m=mean / flown_m, danger_share=danger / flown_m)
+    level = replace(level, clearance_horizontal_m=metrics.min_clearance_m, nearest="beside")
+    return replace(flown, metrics=measured, level=level)

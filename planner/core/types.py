@@ -147,7 +147,9 @@ class Metrics:
     """Figures of a path, measured exactly on the final polyline against the polygons.
 
     Clearances are distances from the UAV's centre to the nearest obstacle, in metres;
-    ``danger_share`` is the share of the length closer than the danger distance. With
+    ``danger_share`` is the share of the length closer than the danger distance. On a plan at
+    a level (``PlanResult.level``) the three are in 3D, over the flown path with its vertical
+    legs, to the obstacles extruded from underside to top (:class:`FlightLevel`). With
     moving obstacles, ``separations`` holds the closest approach to each (centre to centre) and
     ``min_separation_m`` the smallest of them (``inf`` without movers); ``wait_s`` is the time
     spent hovering and ``arrival_s`` the time of the path's end from departure (``flight_time_s +
@@ -199,9 +201,12 @@ class FlightLevel:
     ``vertical_s`` the seconds they take. A plan that changes level within the flight
     (:mod:`planner.static.level_changes`) has ``changes`` above 0, a vertical leg of two
     waypoints at one position for each, and its highest level as ``cruise_m``.
-    ``clearance_3d_m`` is the least distance in 3D from the flown path to the extruded
-    obstacles of the map it was planned on, and ``nearest`` where that obstacle was: beside
-    the UAV, below it or above it (:mod:`planner.geometry.clearance3d`; None: none).
+    The plan's ``metrics.min_clearance_m`` is then the least distance in 3D from the flown
+    path to the map's extruded obstacles (and its mean and danger share are in 3D too:
+    :mod:`planner.geometry.profile3d`); ``nearest`` says where that obstacle was: beside the
+    UAV, below it or above it (None: none), and ``clearance_horizontal_m`` is the least
+    horizontal distance from each stretch to what reaches its level (what the level's map
+    keeps clear).
     """
 
     cruise_m: float
@@ -210,7 +215,7 @@ class FlightLevel:
     descent_m: float
     vertical_s: float
     changes: int = 0
-    clearance_3d_m: float = math.inf
+    clearance_horizontal_m: float = math.inf
     nearest: str | None = None
 
 

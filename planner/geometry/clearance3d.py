@@ -46,18 +46,32 @@ class Clearance3D:
 
 
 def clearance_3d(
-    world: World, points: npt.NDArray[np.float64], heights: npt.NDArray[np.float64]
+    world: World,
+    points: npt.NDArray[np.float64],
+    heights: npt.NDArray[np.float64],
+    *,
+    holding: npt.NDArray[np.bool_] | None = None,
+    reach_m: float | None = None,
 ) -> Clearance3D:
-    """The least distance in 3D from the path (points N x 2, heights N) to the obstacles."""
+    """The least distance in 3D from the path (points N x 2, heights N) to the obstacles.
+
+    ``holding`` (a mask over the world's members) leaves the others out (zones that do not
+    hold for the flight); ``reach_m``, the distance of some point of the path, where known,
+    is the first horizontal reach searched (one search instead of a few).
+    """
     count = len(world.obstacles)  # the soft zones come after them in bases_m and tops_m
     if not count or not len(points):
         return Clearance3D(math.inf, None)
     tracks, lows, highs = _segments(np.asarray(points, float), np.asarray(heights, float))
     footprints = world.tree.geometries  # in the obstacles' order
     bases, tops = world.bases_m[:count], world.tops_m[:count]
+    if holding is not None:  # one left out has no heights: infinitely far in height
+        out = ~np.asarray(holding[:count], dtype=bool)
+        bases, tops = np.where(out, np.inf, bases), np.where(out, -np.inf, tops)
     b = world.bounds
     widest_m = math.hypot(b.max_x - b.min_x, b.max_y - b.min_y)
-    reach_m = _FIRST_REACH_M
+    first = _FIRST_REACH_M if reach_m is None or not math.isfinite(reach_m) else reach_m
+    reach_m = max(first * (1.0 + 1e-9) + 1e-9, 1e-6)  # room for rounding
     while True:  # an obstacle past the reach is farther than one within it at most that far
         seg, obs = world.tree.query(tracks, predicate="dwithin", distance=reach_m)
         if len(seg):
@@ -65,6 +79,8 @@ def clearance_3d(
             gap = np.maximum(np.maximum(bases[obs] - highs[seg], lows[seg] - tops[obs]), 0.0)
             distance = np.hypot(across, gap)
             best = int(np.argmin(distance))
+            if not math.isfinite(distance[best]) and reach_m > widest_m:
+                return Clearance3D(math.inf, None)
             if distance[best] <= reach_m or reach_m > widest_m:
                 where = _where(lows[seg[best]], tops[obs[best]], gap[best])
                 return Clearance3D(float(distance[best]), where)

@@ -27,7 +27,7 @@ from planner.geometry.primitives import (
 )
 from planner.geometry.raster import Edges, index_edges
 
-__all__ = ["EdgeIndex", "first_visit"]
+__all__ = ["EdgeIndex", "first_visit", "ring_edge_owners"]
 
 
 @numba.njit(**IEEE_KERNEL)
@@ -272,3 +272,18 @@ def _ring_edges(geometries: Sequence[shapely.Geometry]) -> np.ndarray:
     coords, ring_of = shapely.get_coordinates(rings, return_index=True)
     same_ring = ring_of[:-1] == ring_of[1:]
     return np.hstack([coords[:-1][same_ring], coords[1:][same_ring]])
+
+
+def ring_edge_owners(geometries: Sequence[shapely.Geometry]) -> np.ndarray:
+    """The index in ``geometries`` of each edge of :func:`_ring_edges`, in its order.
+
+    >>> ring_edge_owners([shapely.box(0, 0, 1, 1), shapely.box(2, 0, 3, 1)]).tolist()
+    [0, 0, 0, 0, 1, 1, 1, 1]
+    """
+    if not len(geometries):
+        return np.zeros(0, dtype=np.int64)
+    parts, part_of = shapely.get_parts(np.asarray(geometries, dtype=object), return_index=True)
+    rings, ring_part = shapely.get_rings(parts, return_index=True)
+    _, ring_of = shapely.get_coordinates(rings, return_index=True)
+    same_ring = ring_of[:-1] == ring_of[1:]
+    return part_of[ring_part[ring_of[:-1][same_ring]]].astype(np.int64)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -11,7 +12,7 @@ import shapely
 
 from planner.core.errors import InvalidMapError
 from planner.core.types import Bounds, Obstacle
-from planner.geometry.edges import EdgeIndex
+from planner.geometry.edges import EdgeIndex, ring_edge_owners
 from planner.geometry.obstacles import ObstacleLike, as_obstacles
 
 __all__ = ["World", "as_bounds", "clip_obstacles", "polyline_of"]
@@ -130,6 +131,11 @@ class World:
     def members(self) -> tuple[Obstacle, ...]:
         """The obstacles, then the soft zones: what a mask over the map's zones runs over."""
         return self.obstacles + self.soft_zones if self.soft_zones else self.obstacles
+
+    @cached_property
+    def edge_owners(self) -> np.ndarray:
+        """The obstacle (index in :attr:`obstacles`) of each of :attr:`edges`' edges, once asked."""
+        return ring_edge_owners([o.geometry for o in self.obstacles])
 
     @property
     def has_heights(self) -> bool:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import heapq
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,8 +31,8 @@ from planner.core.deadline import Deadline
 from planner.core.errors import PlanningCancelledError, PlanningError, PlanningTimeoutError
 from planner.core.types import PlanResult, PlanStatus
 from planner.core.vehicle import AltitudeConfig, UAVConfig
-from planner.geometry.clearance3d import clearance_3d
 from planner.geometry.metrics import path_lengths
+from planner.geometry.profile3d import measured_in_3d
 from planner.problem.levels import Endpoint3, leg_check, leg_neighbours, level_map, read_endpoint
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
@@ -196,16 +196,13 @@ def plan_at_levels(request: LevelRequest, planner: LevelPlanner) -> PlanResult:
         for level in search.levels_near(planned) - seen:
             seen.add(level)
             heapq.heappush(queue, (search.weighed_vertical_s(level), level))
-    return _with_clearance_3d(_chosen(search), request)
+    return in_3d(_chosen(search), request)
 
 
-def _with_clearance_3d(result: PlanResult, request: LevelRequest) -> PlanResult:
-    """The plan with its least 3D distance to the map's extruded obstacles, and where."""
-    level = result.level
-    assert level is not None  # every plan made here flies at a level
-    found = clearance_3d(request.city.world, result.path.points, level.heights_m)
-    level = replace(level, clearance_3d_m=found.distance_m, nearest=found.nearest)
-    return replace(result, level=level)
+def in_3d(result: PlanResult, request: LevelRequest) -> PlanResult:
+    """The plan with its clearance figures in 3D, to the map's extruded obstacles that hold."""
+    danger_m = request.config.apf.danger_distance_m
+    return measured_in_3d(result, request.city.world, danger_m, request.holding)
 
 
 def _chosen(search: _Search) -> PlanResult:

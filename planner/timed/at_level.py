@@ -37,7 +37,6 @@ from planner.core.heights import band_reaches
 from planner.core.timed_path import TimedPath
 from planner.core.types import PlanResult
 from planner.core.vehicle import AltitudeConfig
-from planner.geometry.clearance3d import clearance_3d
 from planner.moving.movers import MoverPack
 from planner.moving.separation import min_separation
 from planner.moving.tracks import Track
@@ -50,7 +49,7 @@ from planner.moving.vertical import (
 from planner.problem.levels import Endpoint3, level_map, read_endpoint
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
-from planner.static.levels import LevelPlanner, LevelRequest, plan_at_levels
+from planner.static.levels import LevelPlanner, LevelRequest, in_3d, plan_at_levels
 from planner.static.profile import LevelEnds, at_level
 
 __all__ = ["MoverLevelPlanner", "plan_at_level_among"]
@@ -229,15 +228,18 @@ def _waited(flight: _Flight, result: PlanResult, wait_s: float) -> PlanResult:
 
 
 def _measured(flight: _Flight, flown: PlanResult, wait_s: float) -> PlanResult:
-    """The flight's separations (only while it meets each track in height) and 3D clearance."""
+    """The flight's separations (only while it meets each track in height) and 3D clearance.
+
+    Without tracks at the level the stretch is the chosen plan's, already measured in 3D (a
+    wait on the ground adds no way flown).
+    """
     level = flown.level
     assert level is not None
     heights = FlightHeights(flown.path, level.heights_m)
     found = separations_in_height(heights, flight.pack, flight.clearance_m)
     metrics = replace(flown.metrics, separations=found, min_separation_m=min_separation(found))
-    near = clearance_3d(flight.request.city.world, flown.path.points, level.heights_m)
-    level = replace(level, clearance_3d_m=near.distance_m, nearest=near.nearest)
-    return replace(flown, metrics=metrics, level=level)
+    flown = replace(flown, metrics=metrics)
+    return in_3d(flown, flight.request) if flight.at_cruise else flown
 
 
 def _refusal(

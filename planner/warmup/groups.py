@@ -25,9 +25,11 @@ import shapely
 from planner import planning
 from planner.core.config import Algorithm, PlannerConfig
 from planner.core.deadline import Deadline
-from planner.core.types import Bounds
+from planner.core.types import Bounds, Obstacle
 from planner.geometry.edges import EdgeIndex
 from planner.geometry.fields import PotentialCost
+from planner.geometry.profile3d import clearance_figures
+from planner.geometry.world import World
 from planner.moving.tracks import Track
 from planner.planning import plan
 from planner.problem.map_build import build_map
@@ -77,6 +79,9 @@ def _static(deadline: Deadline) -> None:
     ends = LayerEnds([(3, 3), None], [(20, 20), (20, 20)], [0.0, math.inf], [1.0, 0.0])
     changes = (np.ones(1), np.ones(1))  # the layered search of plans that change level
     layered_search(grids, free[None], changes, ends, deadline)
+    shed = Obstacle("shed", shapely.box(4, 4, 6, 6), top_m=2.0)  # a plan at a level's 3D figures
+    world, heights = World.create([shed], (0.0, 0.0, 12.0, 12.0)), np.array([0.0, 5.0, 5.0])
+    clearance_figures(world, np.array([_START, _START, _GOAL]), heights, 6.0)
 
 
 def _apf(deadline: Deadline) -> None:

@@ -227,7 +227,10 @@ def metrics_out(result: PlanResult, flat_cruise_m: float | None = None) -> PlanM
         cruise_m=level.cruise_m if level is not None else flat_cruise_m,
         climb_m=level.climb_m if level is not None else None,
         descent_m=level.descent_m if level is not None else None,
-        clearance_3d_m=None if level is None else _finite_or_none(level.clearance_3d_m),
+        min_clearance_horizontal_m=(
+            None if level is None else _finite_or_none(level.clearance_horizontal_m)
+        ),
+        clearance_3d_m=None if level is None else _finite_or_none(metrics.min_clearance_m),
         nearest_obstacle=None if level is None else level.nearest,
     )
 

@@ -143,13 +143,17 @@ class PlanMetrics(BaseModel):
     )
     min_clearance_m: float | None = Field(
         description="Smallest distance from the path to an obstacle, metres; null if none. For "
-        "a plan at a level: the horizontal distance to what reaches the level (the vertical "
-        "legs keep the required clearance from what they pass; an exact 3D clearance to what is "
-        "flown over or under is to come).",
+        "a plan at a level: the exact least distance in 3D from the flown path (its level "
+        "stretches and vertical legs) to the buildings and no-fly zones that hold for it, each "
+        "its footprint from its underside to its top (nearest_obstacle says whether it was "
+        "beside, below or above; min_clearance_horizontal_m is the horizontal figure).",
         examples=[2.97],
     )
     mean_clearance_m: float | None = Field(
-        description="Mean distance along the path to the nearest obstacle, metres; null if none.",
+        description="Mean distance along the path to the nearest obstacle, metres (exact "
+        "distance at the middle of each piece of at most 0.5 m, weighted by length); null if "
+        "none. For a plan at a level: in 3D, as min_clearance_m, over the flown path, its "
+        "vertical legs included, weighted by the length flown in 3D.",
         examples=[15.2],
     )
     soft_zone_length_m: float = Field(
@@ -168,7 +172,9 @@ class PlanMetrics(BaseModel):
     danger_share: float = Field(
         0.0,
         description="Share of the path's length (0..1) closer to an obstacle than the danger "
-        "distance (exact distance at the middle of each piece of at most 0.5 m).",
+        "distance (exact distance at the middle of each piece of at most 0.5 m). For a plan at "
+        "a level: in 3D, as min_clearance_m, a share of the length flown in 3D (vertical legs "
+        "included).",
         examples=[0.17],
     )
     waypoint_count: int = Field(description="Number of waypoints.", examples=[8])
@@ -224,19 +230,26 @@ class PlanMetrics(BaseModel):
         "flat plan.",
         examples=[30.0],
     )
+    min_clearance_horizontal_m: float | None = Field(
+        None,
+        description="For a plan at a level: the smallest horizontal distance from each level "
+        "stretch to what reaches its level (what the level's map keeps clear; the vertical "
+        "legs keep the required clearance from what they pass), metres; null for a flat plan "
+        "(min_clearance_m is horizontal there) or where nothing reaches.",
+        examples=[4.5],
+    )
     clearance_3d_m: float | None = Field(
         None,
-        description="The least distance in 3D from a plan at a level (its vertical legs "
-        "included) to the map's buildings and no-fly zones, each its footprint from its "
-        "underside to its top, metres; null for a flat plan (min_clearance_m is its distance) "
-        "or where nothing is near.",
+        deprecated=True,
+        description="Kept for compatibility: min_clearance_m of a plan at a level (the least "
+        "distance in 3D), the same value; null for a flat plan. Read min_clearance_m.",
         examples=[8.0],
     )
     nearest_obstacle: Literal["beside", "below", "above"] | None = Field(
         None,
-        description="Where the obstacle at clearance_3d_m was: beside the UAV (it reaches the "
-        "UAV's height), below it (the UAV flies over its top) or above it (under its "
-        "underside).",
+        description="For a plan at a level, where the obstacle at min_clearance_m was: beside "
+        "the UAV (it reaches the UAV's height), below it (the UAV flies over its top) or above "
+        "it (under its underside); null for a flat plan or where nothing is near.",
         examples=["below"],
     )
 

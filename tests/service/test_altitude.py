@@ -94,8 +94,13 @@ def test_a_shed_is_flown_over_with_vertical_legs_in_the_waypoints(client):
     assert metrics["flight_time_s"] == pytest.approx(times[-1]) == metrics["arrival_s"]
     assert (metrics["cruise_m"], metrics["climb_m"], metrics["descent_m"]) == (20, 20, 20)
     assert metrics["length_m"] == pytest.approx(80.0)
-    # in 3D the nearest is the roof, 12 m below the UAV
-    assert (metrics["clearance_3d_m"], metrics["nearest_obstacle"]) == (12.0, "below")
+    # in 3D the nearest is the roof, 12 m below the UAV; nothing reaches the level
+    assert (metrics["min_clearance_m"], metrics["nearest_obstacle"]) == (12.0, "below")
+    assert metrics["min_clearance_horizontal_m"] is None
+    assert metrics["clearance_3d_m"] == metrics["min_clearance_m"]  # kept for compatibility
+    # the mean in 3D over the 120 m flown: 12 m over the roof (x 40-60), beside its edges
+    # hypot(dx, 12) elsewhere at the level, 30 m from it on both legs
+    assert 12.0 < metrics["mean_clearance_m"] < 30.0 and metrics["danger_share"] == 0.0
 
 
 def test_a_map_without_heights_and_no_altitude_plans_as_before_at_the_cruise_height(client):
@@ -109,6 +114,8 @@ def test_a_map_without_heights_and_no_altitude_plans_as_before_at_the_cruise_hei
     assert (metrics["cruise_m"], metrics["climb_m"], metrics["descent_m"]) == (45, None, None)
     assert metrics["length_m"] == pytest.approx(flat.metrics.length_m)
     assert (metrics["clearance_3d_m"], metrics["nearest_obstacle"]) == (None, None)  # flat
+    assert metrics["min_clearance_horizontal_m"] is None  # min_clearance_m is horizontal
+    assert metrics["min_clearance_m"] == pytest.approx(flat.metrics.min_clearance_m)
 
 
 def test_uav_altitude_on_a_flat_map_keeps_the_flat_path_and_adds_the_legs(client):
@@ -244,6 +251,12 @@ def test_a_city_plans_at_a_level_as_a_map_of_its_walls_does(client, make_client)
                 alone["metrics"]["clearance_3d_m"],
             )
             assert city_3d == pytest.approx(alone_3d)  # the wall, beside the UAV, in both
+            for figure in ("min_clearance_m", "mean_clearance_m", "danger_share"):
+                assert on_city["metrics"][figure] == pytest.approx(alone["metrics"][figure])
+            assert alone["metrics"]["min_clearance_m"] == pytest.approx(
+                alone["metrics"]["min_clearance_horizontal_m"]  # walls: as near at any height
+            )
+            assert on_city["metrics"]["min_clearance_horizontal_m"] == pytest.approx(city_3d)
             assert on_city["metrics"]["nearest_obstacle"] == alone["metrics"]["nearest_obstacle"]
             assert alone["metrics"]["nearest_obstacle"] == "beside"
         flat = _post(small, "/v1/plan", {**body, "goal": GOAL, "uav": {}}).json()

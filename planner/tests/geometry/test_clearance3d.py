@@ -64,4 +64,5 @@ def test_a_plan_over_a_shed_reports_the_roof_below():
     uav = UAVConfig(altitude=AltitudeConfig())  # band 20-60 m, 5 m of vertical clearance
     result = plan(city, (10.0, 50.0), (90.0, 50.0), uav=uav)
     assert result.level.cruise_m == 20.0  # over the shed in a straight line
-    assert (result.level.clearance_3d_m, result.level.nearest) == (8.0, "below")
+    assert (result.metrics.min_clearance_m, result.level.nearest) == (8.0, "below")
+    assert result.level.clearance_horizontal_m == math.inf  # nothing reaches 20 m

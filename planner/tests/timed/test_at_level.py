@@ -75,8 +75,8 @@ def test_a_mover_crossing_the_level_is_avoided_with_the_legs_timed(city):
     (met,) = result.metrics.separations
     assert met.obstacle_id == "cross" and met.distance_m == pytest.approx(distance)
     assert result.metrics.min_separation_m == pytest.approx(distance)
-    assert result.level.clearance_3d_m == pytest.approx(without.level.clearance_3d_m, abs=1.0)
-    assert result.metrics.min_clearance_m >= REQUIRED - 1e-9
+    assert result.metrics.min_clearance_m == pytest.approx(without.metrics.min_clearance_m, abs=1.0)
+    assert result.level.clearance_horizontal_m == math.inf  # nothing reaches 40 m
 
 
 def test_a_mover_whose_band_misses_the_flight_is_left_out(city):
@@ -87,7 +87,10 @@ def test_a_mover_whose_band_misses_the_flight_is_left_out(city):
         assert np.array_equal(result.path.times_s, without.path.times_s)
         assert np.array_equal(result.level.heights_m, without.level.heights_m)
         assert result.metrics.separations == () and result.metrics.min_separation_m == math.inf
-        assert result.level.clearance_3d_m == without.level.clearance_3d_m
+        assert result.metrics.min_clearance_m == without.metrics.min_clearance_m
+        assert result.metrics.mean_clearance_m == without.metrics.mean_clearance_m
+        assert result.level.clearance_horizontal_m == without.level.clearance_horizontal_m
+        assert result.level.nearest == without.level.nearest
     met = plan(city, START, GOAL, uav=UAV, moving_obstacles=[_crossing(30.0, 60.0)])
     assert met.metrics.arrival_s > without.metrics.arrival_s  # 30-60 m meets 40 m: avoided
 
