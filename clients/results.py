@@ -42,7 +42,12 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Metrics:
-    """Figures of a path, measured by the service on the final polyline."""
+    """Figures of a path, measured by the service on the final polyline.
+
+    For a plan at a level the clearance figures are in 3D, over the flown path with its
+    vertical legs; ``extra`` holds the level's own figures as the service names them
+    (``min_clearance_horizontal_m``, ``nearest_obstacle``, ``cruise_m``, ...).
+    """
 
     length_m: float
     min_clearance_m: float | None = None

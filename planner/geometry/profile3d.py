@@ -32,12 +32,14 @@ import shapely
 from planner.core.jit import IEEE_KERNEL
 from planner.core.types import PlanResult
 from planner.geometry.clearance3d import clearance_3d
-from planner.geometry.primitives import point_segment_distance
+from planner.geometry.edges import first_visit
+from planner.geometry.primitives import box_gap, cell_index, point_segment_distance
 from planner.geometry.world import World
 
 __all__ = [
     "ClearanceFigures",
     "clearance_figures",
+    "ground_track",
     "measured_in_3d",
     "pieces_3d",
     "prism_distances",
@@ -120,6 +122,78 @@ def _wall_distances(edges, owners, bases, tops, starts, members, origin, bucket,
     return out
 
 
+_WINDOW_POINTS = 8  # points of a path that share one gathering of nearby edges
+
+
+@numba.njit(**IEEE_KERNEL)
+def _path_walls(edges, owners, bases, tops, starts, members, origin, bucket, rows, cols, at, out):
+    """As :func:`_wall_distances`, the same values, for points in order along a path.
+
+    The first point is searched ring by ring; each later window of points takes the edges
+    whose box is within its radius of the window's box: the previous point's distance plus the
+    farthest way (in 3D) from it to a point of the window, which bounds each one's distance (a
+    distance is 1-Lipschitz) and so holds its nearest edge (in plan view no nearer than in 3D).
+    """
+    n = at.shape[0]
+    out[:1] = _wall_distances(
+        edges, owners, bases, tops, starts, members, origin, bucket, rows, cols, at[:1]
+    )
+    stamp = np.zeros(edges.shape[0], dtype=np.int64)
+    cands = np.empty(edges.shape[0], dtype=np.int64)
+    i, mark = 1, 0
+    while i < n:
+        rx, ry, rz, ref = at[i - 1, 0], at[i - 1, 1], at[i - 1, 2], out[i - 1]
+        j = min(n, i + _WINDOW_POINTS)
+        x0, y0, x1, y1, far = np.inf, np.inf, -np.inf, -np.inf, 0.0
+        for k in range(i, j):
+            x, y = at[k, 0], at[k, 1]
+            x0, y0, x1, y1 = min(x0, x), min(y0, y), max(x1, x), max(y1, y)
+            far = max(far, math.sqrt((x - rx) ** 2 + (y - ry) ** 2 + (at[k, 2] - rz) ** 2))
+        radius = (ref + far) * (1.0 + 1e-9) + 1e-9
+        c0, c1 = (
+            cell_index(x0 - radius, origin[0], bucket, cols),
+            cell_index(x1 + radius, origin[0], bucket, cols),
+        )
+        r0, r1 = (
+            cell_index(y0 - radius, origin[1], bucket, rows),
+            cell_index(y1 + radius, origin[1], bucket, rows),
+        )
+        mark += 1
+        count = 0
+        for r in range(r0, r1 + 1):
+            for c in range(c0, c1 + 1):
+                b = r * cols + c
+                for q in range(starts[b], starts[b + 1]):
+                    e = members[q]
+                    if not first_visit(stamp, e, mark):
+                        continue
+                    ax, ay, bx, by = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+                    if box_gap(ax, ay, bx, by, x0, y0, x1, y1) <= radius:
+                        cands[count] = e
+                        count += 1
+        for k in range(i, j):
+            px, py, pz = at[k, 0], at[k, 1], at[k, 2]
+            step = math.sqrt(
+                (px - at[k - 1, 0]) ** 2 + (py - at[k - 1, 1]) ** 2 + (pz - at[k - 1, 2]) ** 2
+            )
+            bound = (out[k - 1] + step) * (1.0 + 1e-9) + 1e-9
+            best = np.inf
+            for q in range(count):
+                e = cands[q]
+                o = owners[e]
+                gap = max(bases[o] - pz, pz - tops[o], 0.0)
+                ax, ay, bx, by = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+                dx = max(min(ax, bx) - px, px - max(ax, bx), 0.0)
+                dy = max(min(ay, by) - py, py - max(ay, by), 0.0)
+                if dx * dx + dy * dy + gap * gap > bound * bound:
+                    continue
+                across = point_segment_distance(px, py, ax, ay, bx, by)
+                best = min(best, math.sqrt(across * across + gap * gap))
+                bound = min(bound, best * (1.0 + 1e-9) + 1e-9)
+            out[k] = best
+        i = j
+
+
 def pieces_3d(
     points: np.ndarray, heights: np.ndarray, spacing_m: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -143,8 +217,17 @@ def _extents(world: World, holding: np.ndarray | None) -> tuple[np.ndarray, np.n
     return bases, tops
 
 
-def prism_distances(world: World, at: np.ndarray, holding: np.ndarray | None = None) -> np.ndarray:
+def prism_distances(
+    world: World,
+    at: np.ndarray,
+    holding: np.ndarray | None = None,
+    track: np.ndarray | None = None,
+) -> np.ndarray:
     """The exact 3D distance from each point (M x 3: x, y, z) to the extruded obstacles.
+
+    ``track``, geometries in plan view that hold every point (:func:`ground_track` of the path
+    they are pieces of), finds the footprints a point may be over or under (by default the
+    ground track through the points).
 
     >>> import shapely
     >>> from planner.core.types import Obstacle
@@ -158,25 +241,49 @@ def prism_distances(world: World, at: np.ndarray, holding: np.ndarray | None = N
     if not len(world.obstacles) or not np.any(bases <= tops):
         return np.full(len(at), np.inf)
     index = world.edges
-    walls = _wall_distances(
-        index.edges,
-        world.edge_owners,
-        bases,
-        tops,
-        index.starts,
-        index.members,
-        index.origin,
-        index.bucket_m,
-        index.rows,
-        index.cols,
-        at,
-    )
-    point, over = world.tree.query(shapely.points(at[:, :2]), predicate="intersects")
-    if len(point):  # over or under a footprint: the gap to its roof or its underside
+    walls = np.full(len(at), np.inf)
+    if len(at):
+        _path_walls(
+            index.edges,
+            world.edge_owners,
+            bases,
+            tops,
+            index.starts,
+            index.members,
+            index.origin,
+            index.bucket_m,
+            index.rows,
+            index.cols,
+            at,
+            walls,
+        )
+    parts = ground_track(at) if track is None else track
+    met = np.unique(world.tree.query(parts, predicate="intersects")[1])
+    met = met[bases[met] <= tops[met]]  # those left out have no heights
+    if len(met):  # a point over or under one: the gap to its roof or its underside
+        footprints = world.tree.geometries[met]
+        box = shapely.bounds(footprints)
+        x, y = at[:, 0:1], at[:, 1:2]
+        point, which = np.nonzero(
+            (x >= box[:, 0]) & (x <= box[:, 2]) & (y >= box[:, 1]) & (y <= box[:, 3])
+        )
+        inside = shapely.intersects_xy(footprints[which], at[point, 0], at[point, 1])
+        point, over = point[inside], met[which[inside]]
         z = at[point, 2]
         gap = np.maximum(np.maximum(bases[over] - z, z - tops[over]), 0.0)
         np.minimum.at(walls, point, gap)
     return walls
+
+
+def ground_track(points: np.ndarray) -> np.ndarray:
+    """A path's vertices (N x 2) and its segments: they meet every footprint that holds a point.
+
+    One query each is short; one long line's box would hold most of a city.
+    """
+    points = np.asarray(points, dtype=float)[:, :2]
+    moving = np.any(points[1:] != points[:-1], axis=1)
+    segments = shapely.linestrings(np.stack([points[:-1], points[1:]], axis=1)[moving])
+    return np.concatenate([shapely.points(points), segments])
 
 
 def clearance_figures(
@@ -194,7 +301,7 @@ def clearance_figures(
     middles, lengths = pieces_3d(points, heights, spacing_m)
     if not len(middles):  # a single point: its own distance
         middles, lengths = np.column_stack([points[:1], heights[:1]]), np.ones(1)
-    distances = prism_distances(world, middles, holding)
+    distances = prism_distances(world, middles, holding, ground_track(points))
     flown_m = float(lengths.sum())
     if not np.isfinite(distances).any() or flown_m <= 0:
         lone = float(distances.min()) if len(distances) else math.inf

@@ -207,13 +207,16 @@ function draw(result, paths) {
     .on("mouseout", () => markAlong(null));
   const level = atLevel(result) ? result.metrics.cruise_m : null; // a plan at a level keeps round what reaches it
   const candidates = level === null ? state.obstacles : state.obstacles.filter((o) => reaches(o, level));
-  const approach = closestApproach(points.map(state.project.forward), candidates, result.metrics.min_clearance_m);
+  // drawn in plan view: at a level, the horizontal figure (min_clearance_m is then in 3D)
+  const m = result.metrics, horizontal = level === null ? m.min_clearance_m : m.min_clearance_horizontal_m;
+  const approach = closestApproach(points.map(state.project.forward), candidates, horizontal);
+  const in3d = level === null || m.min_clearance_m === null ? "" : `; in 3D ${m.min_clearance_m.toFixed(2)} m, ${m.nearest_obstacle}`;
   if (approach) {
     const onPath = state.project.inverse(approach.onPath), onObstacle = state.project.inverse(approach.onObstacle);
-    const clearance = result.metrics.min_clearance_m ?? approach.distance;
+    const clearance = horizontal ?? approach.distance;
     line([onPath, onObstacle], "#c5221f", { weight: 2, className: "sky-clearance-line" });
     L.circle(toLatLng(onPath), { radius: clearance, color: "#c5221f", weight: 2, fill: false, className: "sky-clearance" }).addTo(state.layers)
-      .bindTooltip(`smallest clearance ${clearance.toFixed(2)} m (${approach.obstacleId})`, { permanent: true, direction: "auto", className: "sky-label" });
+      .bindTooltip(`smallest clearance ${clearance.toFixed(2)} m (${approach.obstacleId})${in3d}`, { permanent: true, direction: "auto", className: "sky-label" });
   }
   marker(state.start, "#188038", "start");
   marker(state.goal, "#c5221f", "goal");

@@ -76,6 +76,11 @@ def test_a_plan_at_a_level_shows_its_height_profile_linked_to_the_map(page, serv
     assert level > 0 and float(profile.get_attribute("data-max-z")) == pytest.approx(level)
     assert float(profile.get_attribute("data-level")) == pytest.approx(level)
     assert profile.get_attribute("data-legs") == "2"  # the climb at the start, the descent
+    # the clearance drawn in plan view is the horizontal one; the label adds the 3D figure
+    metrics = answer["metrics"]
+    label = page.locator(".sky-label", has_text="smallest clearance").inner_text()
+    assert f"smallest clearance {metrics['min_clearance_horizontal_m']:.2f} m" in label
+    assert f"in 3D {metrics['min_clearance_m']:.2f} m, {metrics['nearest_obstacle']}" in label
     assert page.locator("line.sky-profile-leg").count() == 2
     assert f"level {level:g} m" in page.locator(".sky-profile-level-label").text_content()
     # drawn: the highest point of the line is on the level line, both ends on the ground

@@ -121,3 +121,37 @@ def test_no_obstacle_leaves_the_figures_infinite():
         0.0,
         None,
     )
+
+
+def test_distances_along_a_path_are_shapelys_on_a_random_map():
+    rng = np.random.default_rng(7)
+    corners = rng.uniform(0, 90, size=(40, 2))
+    sizes = rng.uniform(2, 10, size=(40, 2))
+    bases = np.where(rng.random(40) < 0.2, rng.uniform(10, 40, 40), 0.0)
+    tops = np.where(rng.random(40) < 0.7, bases + rng.uniform(3, 30, 40), math.inf)
+    obstacles = [
+        Obstacle(f"o{i}", shapely.box(*c, *(c + s)), base_m=float(b), top_m=float(t))
+        for i, (c, s, b, t) in enumerate(zip(corners, sizes, bases, tops, strict=True))
+    ]
+    world = World.create(obstacles, BOUNDS)
+    points = np.repeat(rng.uniform(0, 100, size=(12, 2)), 2, axis=0)  # a leg at every vertex
+    heights = rng.uniform(0, 60, size=len(points))
+    middles = np.vstack(
+        [
+            np.column_stack([a + f * (b - a) for f in np.linspace(0, 1, 9)]).reshape(-1, 3)
+            for a, b in zip(
+                np.column_stack([points, heights])[:-1],
+                np.column_stack([points, heights])[1:],
+                strict=True,
+            )
+        ]
+    )
+    footprints = np.array([o.geometry for o in obstacles], dtype=object)
+    expected = [
+        np.hypot(
+            shapely.distance(shapely.Point(x, y), footprints),
+            np.maximum(np.maximum(bases - z, z - tops), 0.0),
+        ).min()
+        for x, y, z in middles
+    ]
+    assert prism_distances(world, middles) == pytest.approx(expected, abs=1e-9)
