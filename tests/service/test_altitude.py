@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
 
 from planner import build_map, plan
 
@@ -98,9 +100,12 @@ def test_a_shed_is_flown_over_with_vertical_legs_in_the_waypoints(client):
     assert (metrics["min_clearance_m"], metrics["nearest_obstacle"]) == (12.0, "below")
     assert metrics["min_clearance_horizontal_m"] is None
     assert metrics["clearance_3d_m"] == metrics["min_clearance_m"]  # kept for compatibility
-    # the mean in 3D over the 120 m flown: 12 m over the roof (x 40-60), beside its edges
-    # hypot(dx, 12) elsewhere at the level, 30 m from it on both legs
-    assert 12.0 < metrics["mean_clearance_m"] < 30.0 and metrics["danger_share"] == 0.0
+    # the mean in 3D over the 120 m flown: 12 m over the roof (x 40-60), hypot(dx, 12) beside
+    # it at the level, and on both legs 30 m beside it up to its top, hypot(30, z - 8) above
+    level = quad(lambda x: math.hypot(max(40 - x, x - 60, 0), 12), 10, 90, points=[40, 60])[0]
+    leg = quad(lambda z: math.hypot(30, max(z - 8, 0)), 0, 20, points=[8])[0]
+    assert metrics["mean_clearance_m"] == pytest.approx((level + 2 * leg) / 120, abs=1e-3)
+    assert metrics["danger_share"] == 0.0  # nothing within 6 m
 
 
 def test_a_map_without_heights_and_no_altitude_plans_as_before_at_the_cruise_height(client):
