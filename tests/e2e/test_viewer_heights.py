@@ -7,6 +7,8 @@ profile, linked to the map both ways. Debian's chromium, headless, driven by pla
 
 from __future__ import annotations
 
+import re
+
 import httpx
 import pytest
 
@@ -77,10 +79,15 @@ def test_a_plan_at_a_level_shows_its_height_profile_linked_to_the_map(page, serv
     assert float(profile.get_attribute("data-level")) == pytest.approx(level)
     assert profile.get_attribute("data-legs") == "2"  # the climb at the start, the descent
     # the clearance drawn in plan view is the horizontal one; the label adds the 3D figure
+    # (the clicked ends are within a pixel of the asked ones: the figures within 0.1 m)
     metrics = answer["metrics"]
     label = page.locator(".sky-label", has_text="smallest clearance").inner_text()
-    assert f"smallest clearance {metrics['min_clearance_horizontal_m']:.2f} m" in label
-    assert f"in 3D {metrics['min_clearance_m']:.2f} m, {metrics['nearest_obstacle']}" in label
+    drawn_m, in_3d_m, where = re.fullmatch(
+        r"smallest clearance ([\d.]+) m \(\S+\); in 3D ([\d.]+) m, (\w+)", label
+    ).groups()
+    assert float(drawn_m) == pytest.approx(metrics["min_clearance_horizontal_m"], abs=0.1)
+    assert float(in_3d_m) == pytest.approx(metrics["min_clearance_m"], abs=0.1)
+    assert where == metrics["nearest_obstacle"] == "below"  # 12 m over the shed's roof
     assert page.locator("line.sky-profile-leg").count() == 2
     assert f"level {level:g} m" in page.locator(".sky-profile-level-label").text_content()
     # drawn: the highest point of the line is on the level line, both ends on the ground
