@@ -30,7 +30,7 @@ from planner.problem.route import RawPlan
 from planner.problem.subsets import subset_map
 from planner.problem.zone_plans import ZonePlans, plan_in_zone_times
 from planner.problem.zone_times import ZoneClearance
-from planner.problem.zone_windows import timed_zones
+from planner.problem.zone_windows import TimedZone, timed_zones
 from planner.problem.zones import holding as holding_zones
 from planner.search.astar import astar_search
 from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
@@ -164,18 +164,24 @@ class _Call:
     def zone_plans(self, terms: ZoneTerms) -> ZonePlans:
         """How :func:`plan_in_zone_times` plans this call: time-aware with zones where it can.
 
-        A flat plan by a grid algorithm can keep zones with periods out in their windows (the
-        time-aware search); a plan at a level (with movers or without) or by ``apf`` cannot yet.
+        A plan by a grid algorithm can keep zones with periods out in their windows (the
+        time-aware search), flat or at a level without movers; ``apf`` (the reactive descent,
+        which never waits) and a plan at a level among movers cannot yet.
         """
-        if self.uav.altitude is not None or self.config.algorithm is Algorithm.APF:
+        if self.config.algorithm is Algorithm.APF or (self.uav.altitude and self.movers):
             return ZonePlans(self.on)
         in_windows = partial(self.in_windows, terms=terms)
         return ZonePlans(self.on, in_windows, moving=bool(self.movers))
 
     def in_windows(self, holding: np.ndarray, zones: np.ndarray, terms: ZoneTerms) -> PlanResult:
-        """The time-aware plan on ``holding``'s obstacles with ``zones`` out only in windows."""
-        city = subset_map(self.city, holding, self.deadline)
+        """The time-aware plan on ``holding``'s obstacles with ``zones`` out only in windows.
+
+        At a level: the level chosen on ``holding``'s, its stretch time-aware with the zones.
+        """
         timed = timed_zones(self.city, zones.tolist(), terms, self.deadline)
+        if self.uav.altitude is not None:
+            return self._at_level(holding, timed)
+        city = subset_map(self.city, holding, self.deadline)
         problem = replace(self._problem(city), timed_zones=timed)
         return plan_problem(problem, self.started)
 
@@ -189,21 +195,26 @@ class _Call:
 
     def on(self, holding: np.ndarray | None) -> PlanResult:
         """The plan on the obstacles ``holding`` keeps (all by default): at a level, or flat."""
-        uav = self.uav
-        if uav.altitude is not None:
-            request = LevelRequest(
-                self.city, self.start, self.goal, uav, self.config, self.deadline, holding
-            )
-            planner = LevelPlanner(_static_route, partial(measured, started=self.started))
-            if self.movers:
-                among = MoverLevelPlanner(planner, partial(plan_problem, started=self.started))
-                result = plan_at_level_among(request, self.movers, among)
-            else:
-                result = plan_at_levels(request, planner)
-            planning_ms = (time.perf_counter() - self.started) * 1e3  # every level's plan
-            return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
+        if self.uav.altitude is not None:
+            return self._at_level(holding)
         city = self.city if holding is None else subset_map(self.city, holding, self.deadline)
         return plan_problem(self._problem(city), self.started)
+
+    def _at_level(
+        self, holding: np.ndarray | None, zones: tuple[TimedZone, ...] = ()
+    ) -> PlanResult:
+        """The plan at a level on ``holding``'s obstacles (the movers, ``zones`` in windows)."""
+        request = LevelRequest(
+            self.city, self.start, self.goal, self.uav, self.config, self.deadline, holding
+        )
+        planner = LevelPlanner(_static_route, partial(measured, started=self.started))
+        if self.movers or zones:
+            among = MoverLevelPlanner(planner, partial(plan_problem, started=self.started))
+            result = plan_at_level_among(request, self.movers, among, zones)
+        else:
+            result = plan_at_levels(request, planner)
+        planning_ms = (time.perf_counter() - self.started) * 1e3  # every level's plan
+        return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
 
 
 def _refuse_heights(point: Sequence[float], which: str) -> None:

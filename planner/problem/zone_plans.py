@@ -112,23 +112,32 @@ class _Context:
         """:meth:`settled` by a time-aware ``plan``, with ``metrics.zone_wait_s``."""
         result = self.settled(trial, plan)
         zones = [self.world.obstacles[int(index)] for index in np.flatnonzero(self.timed)]
-        wait = zone_wait_s(zones, result.path, self.terms, self.clearance.horizontal_m)
+        heights = result.level.heights_m if result.level is not None else None
+        wait = zone_wait_s(zones, result.path, self.terms, self.clearance.horizontal_m, heights)
         return replace(result, metrics=replace(result.metrics, zone_wait_s=wait))
 
 
 def zone_wait_s(
-    zones: Sequence[Obstacle], path: TimedPath, terms: ZoneTerms, clearance_m: float
+    zones: Sequence[Obstacle],
+    path: TimedPath,
+    terms: ZoneTerms,
+    clearance_m: float,
+    heights_m: np.ndarray | None = None,
 ) -> float:
     """The time ``path`` waits while a zone it comes near later holds (s).
 
-    A wait (two waypoints at one place) counts for as long as it overlaps a window of one of
-    ``zones`` whose near area (the zone widened by ``clearance_m``) the rest of the path enters.
+    A wait (two waypoints at one place, and at one height where ``heights_m`` gives the
+    waypoints' heights: a vertical leg is no wait) counts for as long as it overlaps a window
+    of one of ``zones`` whose near area (the zone widened by ``clearance_m``) the rest of the
+    path enters.
     """
     points, times = path.points, path.times_s
     waits = [
         i
         for i in range(len(points) - 1)
-        if times[i + 1] > times[i] and np.array_equal(points[i], points[i + 1])
+        if times[i + 1] > times[i]
+        and np.array_equal(points[i], points[i + 1])
+        and (heights_m is None or heights_m[i] == heights_m[i + 1])
     ]
     near = [near_area(zone.geometry, clearance_m) for zone in zones] if waits else []
     total = 0.0

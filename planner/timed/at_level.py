@@ -8,7 +8,11 @@ none is left, the level's plan is the one made without movers). Its clock starts
 ends: the tracks are moved back by the ground wait and the climb, and the stretch's times on by
 as much. The vertical legs (take-off climb, landing descent) and the wait on the ground are
 checked exactly against every track while they pass through its band
-(:mod:`planner.moving.vertical`). Where one comes too close the UAV waits on the ground
+(:mod:`planner.moving.vertical`). Zones that hold only in periods may be given too
+(:class:`~planner.problem.zone_windows.TimedZone`, windows on the flight's clock): those that
+reach the level close their cells at it in their windows, moved back by the climb as the tracks
+are, so the stretch may wait at a zone's edge until it closes (with such zones and no tracks
+the stretch is time-aware all the same). Where one comes too close the UAV waits on the ground
 before it takes off (or, starting in the air, hovers there where it can),
 ``TimeAwareConfig.ground_wait_step_s`` longer each try, at most
 ``max_ground_waits`` times (the deadline checked every try); else the plan is refused with
@@ -50,6 +54,7 @@ from planner.moving.vertical import (
 from planner.problem.levels import Endpoint3, level_map, read_endpoint
 from planner.problem.maps import PlanningMap
 from planner.problem.problem import PlanningProblem
+from planner.problem.zone_windows import TimedZone
 from planner.static.levels import LevelPlanner, LevelRequest, plan_at_levels
 from planner.static.profile import LevelEnds, at_level
 
@@ -75,7 +80,8 @@ class _Flight:
     """What every try of one flight shares: the request, the level kept and its map, the tracks.
 
     ``pack`` holds every track given (each checked only while it meets the flight in height),
-    ``at_cruise`` those that meet the level; ``chosen`` the level's plan made without movers.
+    ``at_cruise`` those that meet the level; ``chosen`` the level's plan made without movers;
+    ``zones`` the zones with periods that reach the level (windows on the flight's clock).
     """
 
     request: LevelRequest
@@ -86,6 +92,7 @@ class _Flight:
     city: PlanningMap
     pack: MoverPack
     at_cruise: tuple[Track, ...]
+    zones: tuple[TimedZone, ...] = ()
 
     @property
     def cruise_m(self) -> float:
@@ -114,13 +121,18 @@ class _Flight:
 
 
 def plan_at_level_among(
-    request: LevelRequest, tracks: Sequence[Track], planner: MoverLevelPlanner
+    request: LevelRequest,
+    tracks: Sequence[Track],
+    planner: MoverLevelPlanner,
+    zones: Sequence[TimedZone] = (),
 ) -> PlanResult:
     """The plan at one level among ``tracks`` (module docstring), its separations measured.
 
-    Raises :class:`NoSafePlanError` where no wait on the ground within the bound clears a leg.
+    ``zones`` (none of ``request.holding``'s obstacles) are kept out of only in their windows
+    where they reach the level. Raises :class:`NoSafePlanError` where no wait on the ground
+    within the bound clears a leg.
     """
-    flight = _flight(request, tracks, planner)
+    flight = _flight(request, tracks, planner, zones)
     timed = request.config.time_aware
     waits = timed.max_ground_waits if flight.may_wait else 0
     made: PlanResult | None = None
@@ -133,7 +145,7 @@ def plan_at_level_among(
             raise _refusal(flight, worst, leg, wait_s, grounded=True)  # no longer wait helps
         if worst.margin_m < -_TOLERANCE_M:
             continue
-        if made is None or flight.at_cruise:  # without tracks at the level, the same stretch
+        if made is None or flight.at_cruise:  # without tracks at the level, one stretch
             made = _at_level(flight, wait_s)
         flown = _waited(flight, made, wait_s)
         worst, leg = _margin(flight, flown), "landing descent"
@@ -142,8 +154,13 @@ def plan_at_level_among(
     raise _refusal(flight, worst, leg, waits * timed.ground_wait_step_s)
 
 
-def _flight(request: LevelRequest, tracks: Sequence[Track], planner: MoverLevelPlanner) -> _Flight:
-    """The level chosen on the static obstacles (one level), its map and the tracks at it."""
+def _flight(
+    request: LevelRequest,
+    tracks: Sequence[Track],
+    planner: MoverLevelPlanner,
+    zones: Sequence[TimedZone],
+) -> _Flight:
+    """The level chosen on the static obstacles (one level), its map, the tracks and zones at it."""
     altitude = request.uav.altitude or AltitudeConfig()
     levels = replace(request.config.levels, change_levels=1)  # one level among movers
     single = replace(request, config=replace(request.config, levels=levels))
@@ -160,6 +177,14 @@ def _flight(request: LevelRequest, tracks: Sequence[Track], planner: MoverLevelP
         for track in tracks
         if band_reaches(track.z_min_m, track.z_max_m, cruise, cruise, clearance)
     )
+    members = request.city.world.members
+    zones_at = tuple(
+        zone
+        for zone in zones
+        if band_reaches(
+            members[zone.index].base_m, members[zone.index].top_m, cruise, cruise, clearance
+        )
+    )
     return _Flight(
         request,
         planner,
@@ -169,6 +194,7 @@ def _flight(request: LevelRequest, tracks: Sequence[Track], planner: MoverLevelP
         city,
         MoverPack.of(tracks, request.uav.required_clearance_m),
         at_cruise,
+        zones_at,
     )
 
 
@@ -189,8 +215,8 @@ def _margin(flight: _Flight, flown: PlanResult) -> HeightMargin:
 
 
 def _at_level(flight: _Flight, wait_s: float) -> PlanResult:
-    """The stretch at the level (its tracks on a clock from the climb's end), legs added."""
-    if not flight.at_cruise:
+    """The stretch at the level (its tracks, zones on a clock from the climb's end), legs added."""
+    if not flight.at_cruise and not flight.zones:
         return flight.chosen
     request = flight.request
     offset_s = wait_s + flight.climb_s
@@ -206,6 +232,11 @@ def _at_level(flight: _Flight, wait_s: float) -> PlanResult:
         request.deadline,
         tuple(track.shifted(-offset_s) for track in flight.at_cruise),
     )
+    zones = tuple(
+        replace(zone, windows_s=tuple((a - offset_s, b - offset_s) for a, b in zone.windows_s))
+        for zone in flight.zones
+    )
+    problem = replace(problem, timed_zones=zones)
     return at_level(flight.planner.horizontal(problem), flight.level_ends, flight.cruise_m)
 
 

@@ -134,6 +134,19 @@ def test_a_plan_waits_at_a_gate_until_its_zone_closes(clocked):
     # A wall across a 60 m x 200 m map with one gate (y 16..24) that a zone fills for the first
     # 40 s; the way round the wall's far end is about 350 m. At 4 m/s the UAV reaches the
     # gate's clearance (x = 26.9) long before 40 s: it waits there, then flies straight on.
+    answer = _plan(clocked, _gate_body())
+    waits = _waits(answer)
+    assert len(waits) == 1
+    before, after = waits[0]
+    assert before["x"] < 26.9 and after["t"] <= 40.0 + 1e-3  # at the gate's edge until it opens
+    assert after["t"] - before["t"] > 30.0
+    assert answer["metrics"]["zone_wait_s"] == pytest.approx(after["t"] - before["t"])
+    assert answer["metrics"]["length_m"] == pytest.approx(50.0, abs=1.5)  # through the gate
+    assert answer["metrics"]["arrival_s"] >= 40.0 + (55 - 26.9) / 4.0
+
+
+def _gate_body(**gate_fields) -> dict:
+    """A wall across a 60 m x 200 m map, its gate (y 16..24) a zone for the first 40 s."""
     walls = [
         {"id": "low", "polygon": [[28, 0], [32, 0], [32, 16], [28, 16]]},
         {"id": "high", "polygon": [[28, 24], [32, 24], [32, 190], [28, 190]]},
@@ -143,19 +156,46 @@ def test_a_plan_waits_at_a_gate_until_its_zone_closes(clocked):
         "kind": "no_fly",
         "polygon": [[28, 16], [32, 16], [32, 24], [28, 24]],
         "active": [{"start": 0, "end": 40}],
+        **gate_fields,
     }
-    body = {"map": {"bounds": [0, 0, 60, 200], "obstacles": [*walls, gate]}}
-    answer = _plan(clocked, {**body, "start": [5, 20], "goal": [55, 20]})
+    obstacles = [*walls, gate]
+    return {
+        "map": {"bounds": [0, 0, 60, 200], "obstacles": obstacles},
+        "start": [5, 20],
+        "goal": [55, 20],
+    }
+
+
+def _waits(answer: dict) -> list[tuple[dict, dict]]:
+    """The waits of a plan: two waypoints at one place and height, the time running on."""
     points = answer["waypoints"]
-    waits = [
+    return [
         (a, b)
         for a, b in zip(points, points[1:], strict=False)
-        if (a["x"], a["y"]) == (b["x"], b["y"]) and b["t"] > a["t"]
+        if (a["x"], a["y"], a.get("z")) == (b["x"], b["y"], b.get("z")) and b["t"] > a["t"]
     ]
-    assert len(waits) == 1
-    before, after = waits[0]
-    assert before["x"] < 26.9 and after["t"] <= 40.0 + 1e-3  # at the gate's edge until it opens
-    assert after["t"] - before["t"] > 30.0
-    assert answer["metrics"]["zone_wait_s"] == pytest.approx(after["t"] - before["t"])
-    assert answer["metrics"]["length_m"] == pytest.approx(50.0, abs=1.5)  # through the gate
-    assert answer["metrics"]["arrival_s"] >= 40.0 + (55 - 26.9) / 4.0
+
+
+LEVEL_30 = {"altitude": {"min_m": 30, "max_m": 30, "cruise_m": 30}}  # climb 10 s, descent 20 s
+
+
+def test_a_plan_at_a_level_waits_at_the_gate_on_the_zones_clock(clocked):
+    flat = _plan(clocked, _gate_body())
+    answer = _plan(clocked, {**_gate_body(), "uav": LEVEL_30})
+    [(before, after)] = _waits(answer)
+    [(_, flat_after)] = _waits(flat)
+    # at the gate's edge at 30 m after the 10 s climb, until the flat plan's wait ends (39.75 s)
+    assert (before["z"], after["z"]) == (30, 30) and before["x"] < 26.9 and before["t"] > 10.0
+    assert after["t"] == pytest.approx(flat_after["t"]) == pytest.approx(39.75)
+    metrics = answer["metrics"]
+    assert metrics["zone_wait_s"] == pytest.approx(after["t"] - before["t"])
+    assert metrics["arrival_s"] == pytest.approx(flat["metrics"]["arrival_s"] + 20.0)
+    assert metrics["length_m"] == pytest.approx(flat["metrics"]["length_m"])  # through the gate
+
+
+def test_a_plan_at_a_level_under_the_gate_zones_floor_flies_straight_without_waiting(clocked):
+    answer = _plan(clocked, {**_gate_body(floor_m=40), "uav": LEVEL_30})
+    assert _waits(answer) == []
+    metrics = answer["metrics"]
+    assert metrics["length_m"] == pytest.approx(50.0) and metrics["zone_wait_s"] is None
+    assert metrics["arrival_s"] == pytest.approx(10.0 + 50.0 / 4.0 + 20.0)

@@ -1,4 +1,7 @@
-"""Zones with periods in the time-aware search: it waits for a zone to close, or goes round."""
+"""Zones with periods in the time-aware search: it waits for a zone to close, or goes round.
+
+Flat, among movers, and at a level (where the zone's windows run on the climb's clock).
+"""
 
 from __future__ import annotations
 
@@ -8,6 +11,7 @@ import shapely
 
 from planner import (
     ActivePeriod,
+    AltitudeConfig,
     Obstacle,
     ObstacleKind,
     PlanResult,
@@ -132,3 +136,77 @@ def test_a_soft_zone_elsewhere_on_the_map_leaves_the_wait_as_it_is():
     assert result.metrics.zone_wait_s == pytest.approx(alone.metrics.zone_wait_s)
     assert result.metrics.arrival_s == pytest.approx(alone.metrics.arrival_s)
     assert result.metrics.soft_zone_length_m == 0.0
+
+
+# At a level of 30 m (climb 10 s at 3 m/s, descent 20 s at 1.5 m/s) the stretch's clock starts
+# when the climb ends: the UAV reaches the gate's clearance 5.5 s later, at t = 15.5 s.
+LEVEL_UAV = UAVConfig(altitude=AltitudeConfig(min_m=30.0, max_m=30.0, cruise_m=30.0))
+CLIMB_S, DESCENT_S = 10.0, 20.0
+
+
+def _gate_wait(result: PlanResult) -> tuple[float, float]:
+    """The one wait at a level (two waypoints at one place and height): its start and end."""
+    points, times, heights = result.path.points, result.path.times_s, result.level.heights_m
+    [wait] = [
+        (float(times[i]), float(times[i + 1]))
+        for i in range(len(points) - 1)
+        if np.array_equal(points[i], points[i + 1]) and heights[i] == heights[i + 1] == 30.0
+    ]
+    return wait
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_at_a_level_a_gate_closed_for_the_first_40_s_is_waited_out_at_its_edge(algorithm):
+    city = _city((0.0, 40.0))
+    result = plan(city, START, GOAL, algorithm=algorithm, uav=LEVEL_UAV, zones=TERMS)
+    metrics, flat = result.metrics, plan(city, START, GOAL, algorithm=algorithm, zones=TERMS)
+    assert result.level.cruise_m == 30.0
+    assert metrics.length_m == pytest.approx(flat.metrics.length_m)  # through the gate
+    # it waits at the gate's edge, from reaching it after the climb until the flat plan's
+    # wait ends (the zone's windows on the climb's clock): it arrives the descent after it
+    start_s, end_s = _gate_wait(result)
+    # a diagonal step and 19 m to (24.5, 20.5), two cells short of the gate's clearance
+    assert start_s == pytest.approx(CLIMB_S + (np.sqrt(0.5) + 19.0) / SPEED)
+    assert end_s == pytest.approx(_gate_wait_flat(flat)[1]) == pytest.approx(39.75)
+    assert metrics.arrival_s == pytest.approx(flat.metrics.arrival_s + DESCENT_S)
+    assert metrics.arrival_s == pytest.approx(67.6768, abs=1e-4)
+    assert metrics.zone_wait_s == pytest.approx(end_s - start_s)  # the climb is no wait
+    held = plan(_city(), START, GOAL, algorithm=algorithm, uav=LEVEL_UAV, zones=TERMS)
+    assert metrics.arrival_s < held.metrics.arrival_s - 40.0  # round the wall's far end
+    assert held.metrics.zone_wait_s is None
+    assert _clear_while_holding(result, [(0.0, 40.0)])
+
+
+def test_at_a_level_the_wait_ends_on_the_zones_clock_not_the_stretchs():
+    # closed until 20 s: reached at 14.93 s after the 10 s climb, left at 19.75 s (not 29.75)
+    result = plan(_city((0.0, 20.0)), START, GOAL, uav=LEVEL_UAV, zones=TERMS)
+    start_s, end_s = _gate_wait(result)
+    assert start_s == pytest.approx(CLIMB_S + (np.sqrt(0.5) + 19.0) / SPEED)
+    assert end_s == pytest.approx(19.75)
+    assert result.metrics.arrival_s == pytest.approx(47.6768, abs=1e-4)
+    assert _clear_while_holding(result, [(0.0, 20.0)])
+
+
+@pytest.mark.parametrize("periods", [[(0.0, 12.0)], [(0.0, 40.0)]])
+def test_at_a_level_a_gate_passed_after_it_opens_or_flown_under_is_not_waited_for(periods):
+    # closed until 12 s: the flat plan would wait (it is at the gate at 5.5 s), at a level the
+    # UAV is there at 15.5 s; and a zone whose floor (40 m) is 5 m over the level holds above it
+    floor_m = 40.0 if periods == [(0.0, 40.0)] else 0.0
+    active = tuple(ActivePeriod(a, b, after_departure=True) for a, b in periods)
+    gate = Obstacle("gate", GATE, ObstacleKind.NO_FLY, base_m=floor_m, active=active)
+    city = build_map([*WALLS, gate], bounds=BOUNDS)
+    result = plan(city, START, GOAL, uav=LEVEL_UAV, zones=TERMS)
+    metrics = result.metrics
+    assert metrics.length_m == pytest.approx(50.0) and metrics.wait_s == 0.0
+    assert metrics.arrival_s == pytest.approx(CLIMB_S + 50.0 / SPEED + DESCENT_S)  # 42.5 s
+    assert metrics.zone_wait_s is None  # the static plan answered: it meets no zone
+
+
+def _gate_wait_flat(result: PlanResult) -> tuple[float, float]:
+    points, times = result.path.points, result.path.times_s
+    [wait] = [
+        (float(times[i]), float(times[i + 1]))
+        for i in range(len(points) - 1)
+        if np.array_equal(points[i], points[i + 1])
+    ]
+    return wait
