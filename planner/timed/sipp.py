@@ -8,7 +8,8 @@ cost, heuristic, tie-break and heap: the same path). Moving from ``a`` to ``b`` 
 mover ever comes near are checked exactly (closed form, piece by piece of its track); if one
 fails, later departures are tried in ``retry_step_s`` steps. The exact start and goal points
 are joined to their cells (or, with a mover near, to the cells around them) by legs checked
-the same way. The cost is the A* cost (potential-weighted length, in cells) times ``1 + U``
+the same way. The cost is the A* cost (potential-weighted length, in cells, each cell's
+soft-zone weight added to its factor: the static A* grid's ``cost``) times ``1 + U``
 with ``U`` the velocity-aware repulsion of the movers (Ge and Cui 2002: the distance a
 closing obstacle needs to be braked for, ``v_ro^2 / 2 a_max``, is taken off the gap), plus
 ``wait_weight`` per cell of flight time spent waiting. The labels keep the cheapest arrival

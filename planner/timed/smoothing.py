@@ -9,6 +9,10 @@ the rest of its schedule (it arrives early at ``j`` and waits, or waits at ``i``
 time), so only the new piece is checked; a last pass then drops each wait whose removal (the
 rest of the path earlier) keeps the separation. Otherwise the rest moves earlier by the time
 saved and is checked whole. Every accepted state of the path is valid, so the result is too.
+On a map with soft zones a shortcut must also not raise the weighted length of the stretch it
+replaces, read on the map's weight grid as the static shortcuts read it
+(:func:`planner.geometry.soft_zones.segment_weighted_length`; a wait adds none); on a map
+without them nothing is read.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import numpy as np
 from planner.core.jit import KERNEL
 from planner.core.timed_path import TimedPath
 from planner.geometry.sampling import segment_clearance
+from planner.geometry.soft_zones import segment_weighted_length
 from planner.moving.movers import MoverPack, path_margin
 from planner.problem.problem import PlanningProblem
 from planner.static.smoothing import segment_clearances
@@ -28,6 +33,7 @@ from planner.static.smoothing import segment_clearances
 __all__ = ["drop_straight", "timed_shortcut"]
 
 _ANCHORS_PER_CHUNK = 64  # anchors shortcut between two deadline checks
+_WEIGHTED_TOLERANCE_M = 1e-9  # a shortcut this much dearer than its stretch is as dear
 
 
 def drop_straight(path: TimedPath) -> TimedPath:
@@ -115,24 +121,37 @@ def _with_rest(piece_t, piece_p, times, points, j, shift):
 
 @numba.njit(**KERNEL)
 def _longest_shortcut(field, geometry, points, times, needed, anchor, movers, has_movers,
-                      speed_mps, hover):  # fmt: skip
+                      speed_mps, hover, soft, use_soft):  # fmt: skip
     """The farthest valid shortcut from ``anchor``: (j, piece kind, shift, kept m), j -1 if none.
 
     Greedy: it goes on while each next point can be reached by a segment that keeps the
     clearance and a timing that keeps the separation, and stops at the first that cannot.
     With ``hover`` the rest keeps its times (arrive early and wait, or wait and go), which
     needs only the piece checked; else the rest moves earlier by the time saved (checked
-    whole).
+    whole). With ``use_soft`` the shortcut must cost no more on the weight grid ``soft``
+    (weights and frame) than the stretch it replaces.
     """
     min_x, min_y, res = geometry
+    weights, soft_x, soft_y, soft_res = soft
     best_j, best_kind, best_shift, best_m = -1, -1, 0.0, 0.0
     threshold_m = needed[anchor]
     ax, ay, t_i = points[anchor, 0], points[anchor, 1], times[anchor]
+    stretch_w = 0.0  # the weighted length of the stretch from the anchor to point j
     for j in range(anchor + 2, points.shape[0]):
         threshold_m = min(threshold_m, needed[j - 1])
         bx, by, t_j = points[j, 0], points[j, 1], times[j]
         if segment_clearance(field, min_x, min_y, res, ax, ay, bx, by, threshold_m) < threshold_m:
             break
+        if use_soft:
+            first = anchor + 1 if j == anchor + 2 else j  # the segments not summed yet
+            for k in range(first, j + 1):
+                stretch_w += segment_weighted_length(
+                    weights, soft_x, soft_y, soft_res,
+                    points[k - 1, 0], points[k - 1, 1], points[k, 0], points[k, 1],
+                )  # fmt: skip
+            new_w = segment_weighted_length(weights, soft_x, soft_y, soft_res, ax, ay, bx, by)
+            if new_w > stretch_w + _WEIGHTED_TOLERANCE_M:
+                break
         fly = math.hypot(bx - ax, by - ay) / speed_mps
         saved = t_j - t_i - fly
         found, shift = -1, 0.0
@@ -157,7 +176,7 @@ def _longest_shortcut(field, geometry, points, times, needed, anchor, movers, ha
 
 @numba.njit(**KERNEL)
 def _shortcut_run(field, geometry, points, times, needed, anchor, movers, has_movers,
-                  speed_mps, hover, budget):  # fmt: skip
+                  speed_mps, hover, budget, soft, use_soft):  # fmt: skip
     """Take the longest shortcut from each anchor on, at most ``budget`` anchors.
 
     Returns the path (points, times), what each segment must keep, and the next anchor.
@@ -166,8 +185,9 @@ def _shortcut_run(field, geometry, points, times, needed, anchor, movers, has_mo
         if anchor >= points.shape[0] - 2:
             break
         end, kind, shift, kept_m = _longest_shortcut(
-            field, geometry, points, times, needed, anchor, movers, has_movers, speed_mps, hover
-        )
+            field, geometry, points, times, needed, anchor, movers, has_movers, speed_mps, hover,
+            soft, use_soft,
+        )  # fmt: skip
         if end < 0:
             anchor += 1
             continue
@@ -195,7 +215,8 @@ def timed_shortcut(problem: PlanningProblem, movers: MoverPack, path: TimedPath)
     Each shortcut keeps the clearance of the stretch it replaces, at least the required
     clearance and at most ``config.shortcut_keeps_at_most_m`` (``config.shortcut_keeps``:
     ``"stretch"`` or ``"bottleneck"`` as in :func:`planner.static.smoothing.shortcut`), and the
-    separation from ``movers``; the vehicle's speed and hovering are the problem's.
+    separation from ``movers``; the vehicle's speed and hovering are the problem's. On a map
+    with soft zones a shortcut does not raise the weighted length (module docstring).
     """
     city, config, uav = problem.city, problem.config, problem.uav
     points, times = np.array(path.points, dtype=float), np.array(path.times_s, dtype=float)
@@ -223,6 +244,8 @@ def timed_shortcut(problem: PlanningProblem, movers: MoverPack, path: TimedPath)
             speed_mps=uav.speed_mps,
             hover=hover,
             budget=_ANCHORS_PER_CHUNK,
+            soft=city.soft_arrays,
+            use_soft=city.has_soft_zones,
         )
     if uav.can_hover and movers.count:
         problem.deadline.check("timed smoothing")
