@@ -165,10 +165,10 @@ class _Call:
         """How :func:`plan_in_zone_times` plans this call: time-aware with zones where it can.
 
         A plan by a grid algorithm can keep zones with periods out in their windows (the
-        time-aware search), flat or at a level without movers; ``apf`` (the reactive descent,
-        which never waits) and a plan at a level among movers cannot yet.
+        time-aware search), flat or at a level; ``apf`` (the reactive descent, which never
+        waits) cannot.
         """
-        if self.config.algorithm is Algorithm.APF or (self.uav.altitude and self.movers):
+        if self.config.algorithm is Algorithm.APF:
             return ZonePlans(self.on)
         in_windows = partial(self.in_windows, terms=terms)
         return ZonePlans(self.on, in_windows, moving=bool(self.movers))

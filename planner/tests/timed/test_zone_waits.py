@@ -210,3 +210,24 @@ def _gate_wait_flat(result: PlanResult) -> tuple[float, float]:
         if np.array_equal(points[i], points[i + 1])
     ]
     return wait
+
+
+def test_at_a_level_among_movers_the_gate_is_waited_out_as_well():
+    far = Track.constant_velocity("far", 1.0, 0.0, (50.0, 150.0), (0.0, 0.0))  # never in the way
+    city = _city((0.0, 40.0))
+    alone = plan(city, START, GOAL, algorithm="astar_smooth", uav=LEVEL_UAV, zones=TERMS)
+    result = plan(
+        city,
+        START,
+        GOAL,
+        algorithm="astar_smooth",
+        uav=LEVEL_UAV,
+        zones=TERMS,
+        moving_obstacles=[far],
+    )
+    metrics = result.metrics
+    assert metrics.separations  # planned among the movers, at the level
+    assert _gate_wait(result) == pytest.approx(_gate_wait(alone))  # until 39.75 s, as alone
+    assert metrics.arrival_s == pytest.approx(alone.metrics.arrival_s)
+    assert metrics.zone_wait_s == pytest.approx(alone.metrics.zone_wait_s)
+    assert _clear_while_holding(result, [(0.0, 40.0)])
