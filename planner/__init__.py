@@ -87,7 +87,7 @@ from planner.geometry.periods import read_instant, read_periods
 from planner.geometry.world import as_bounds
 from planner.moving.separation import closest_approach, separations
 from planner.moving.tracks import Track
-from planner.planning import astar_grid, plan
+from planner.planning import astar_grid, level_replanner, plan
 from planner.problem.added_zones import ZoneMaps, map_with_zone
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
@@ -102,8 +102,10 @@ from planner.replan.events import (
     ReplanEvent,
     SimulationConfig,
 )
+from planner.replan.levels import LevelReplanner
 from planner.replan.loop import simulate
 from planner.replan.published import InsideZoneError, PublishedZone, ZoneFeed, ZoneRules
+from planner.replan.replanner import Replanner
 from planner.replan.session import ReplanSession
 from planner.warmup import WarmUpProgress, warm_up
 
@@ -139,6 +141,7 @@ __all__ = [
     "InvalidTrackError",
     "LengthRule",
     "LevelConfig",
+    "LevelReplanner",
     "LocalFrame",
     "MapSideTooLongError",
     "MapTooComplexError",
@@ -168,6 +171,7 @@ __all__ = [
     "PublishedZone",
     "ReplanEvent",
     "ReplanSession",
+    "Replanner",
     "Scenario",
     "Separation",
     "ShortcutKeep",
@@ -210,6 +214,7 @@ __all__ = [
     "read_instant",
     "read_periods",
     "separations",
+    "level_replanner",
     "simulate",
     "warm_up",
     "window_for",

@@ -32,6 +32,7 @@ from planner.problem.zone_plans import ZonePlans, plan_in_zone_times
 from planner.problem.zone_times import ZoneClearance
 from planner.problem.zone_windows import timed_zones
 from planner.problem.zones import holding as holding_zones
+from planner.replan.levels import LevelReplanner
 from planner.search.astar import astar_search
 from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.static.hybrid import plan_astar_apf
@@ -40,7 +41,15 @@ from planner.static.soft_choice import cheaper_of_soft
 from planner.timed.at_level import MoverLevelPlanner, plan_at_level_among
 from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 
-__all__ = ["astar_grid", "measured", "plan", "plan_problem", "static_polyline"]
+__all__ = [
+    "astar_grid",
+    "level_flight",
+    "level_replanner",
+    "measured",
+    "plan",
+    "plan_problem",
+    "static_polyline",
+]
 
 _PLANNERS = {
     Algorithm.ASTAR: plan_astar,
@@ -194,16 +203,36 @@ class _Call:
             request = LevelRequest(
                 self.city, self.start, self.goal, uav, self.config, self.deadline, holding
             )
-            planner = LevelPlanner(_static_route, partial(measured, started=self.started))
-            if self.movers:
-                among = MoverLevelPlanner(planner, partial(plan_problem, started=self.started))
-                result = plan_at_level_among(request, self.movers, among)
-            else:
-                result = plan_at_levels(request, planner)
-            planning_ms = (time.perf_counter() - self.started) * 1e3  # every level's plan
-            return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
+            return level_flight(request, self.movers, self.started)
         city = self.city if holding is None else subset_map(self.city, holding, self.deadline)
         return plan_problem(self._problem(city), self.started)
+
+
+def level_flight(
+    request: LevelRequest, movers: Sequence[Track], started: float | None = None
+) -> PlanResult:
+    """The plan at a level of :func:`plan`, among the ``movers`` in reach of its envelope.
+
+    At one level among them (:func:`planner.moving.bands.tracks_in_reach`), else as without
+    them; ``planning_ms`` counts from ``started`` (by default this call's start).
+    """
+    if not _KERNELS_READY.is_set():
+        _warm_up()
+    started = time.perf_counter() if started is None else started
+    planner = LevelPlanner(_static_route, partial(measured, started=started))
+    movers = tracks_in_reach(movers, request.uav.altitude)
+    if movers:
+        among = MoverLevelPlanner(planner, partial(plan_problem, started=started))
+        result = plan_at_level_among(request, movers, among)
+    else:
+        result = plan_at_levels(request, planner)
+    planning_ms = (time.perf_counter() - started) * 1e3  # every level's plan
+    return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
+
+
+def level_replanner() -> LevelReplanner:
+    """The closed loop's replanner at a level: first plans by :func:`level_flight`, as plan's."""
+    return LevelReplanner(level_flight)
 
 
 def _refuse_heights(point: Sequence[float], which: str) -> None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from planner.core.timed_path import TimedPath
-from planner.core.types import PlanResult, Separation
+from planner.core.types import FlightLevel, PlanResult, Separation
 from planner.replan.step import ReplanReason
 
 __all__ = [
@@ -102,12 +102,18 @@ class FlightMetrics:
 
 @dataclass(frozen=True)
 class DoneEvent:
-    """How the flight ended, the flown path and its figures."""
+    """How the flight ended, the flown path and its figures.
+
+    ``level`` is the flown path's height profile (a flight at a level,
+    :class:`planner.replan.levels.LevelReplanner`: one height per waypoint, its climb and
+    descent, its 3D clearance); None for a flat flight.
+    """
 
     status: str
     path: TimedPath
     metrics: FlightMetrics
     detail: str = ""
+    level: FlightLevel | None = None
 
 
 Event = PlanEvent | ReplanEvent | ProgressEvent | DoneEvent

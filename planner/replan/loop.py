@@ -27,8 +27,8 @@ import numpy as np
 from planner.core.errors import BeyondHorizonError, NoSafePlanError
 from planner.core.timed_path import TimedPath
 from planner.core.types import PlanResult
+from planner.core.vehicle import AltitudeConfig
 from planner.geometry.metrics import path_length
-from planner.moving.bands import tracks_met
 from planner.moving.movers import MoverPack
 from planner.moving.separation import separations
 from planner.moving.tracks import Track
@@ -42,6 +42,7 @@ from planner.replan.events import (
     ReplanEvent,
     SimulationConfig,
 )
+from planner.replan.levels import LevelReplanner, conflict_ahead, flown_level, heights_at, reach
 from planner.replan.published import InsideZoneError, ZoneFeed, publish_each, zone_reason
 from planner.replan.replanner import GridReplanner, Replanner
 from planner.replan.step import Conflict, ReplanReason, Situation, find_conflict
@@ -71,10 +72,11 @@ def _observed(
 
 @dataclass
 class _Flight:
-    """The flown path so far (times and points), growing as the loop steps; replans, step times."""
+    """The flown path so far (times, points, heights: NaN flat), growing as it steps; replans."""
 
     times: list[float] = field(default_factory=list)
     points: list[np.ndarray] = field(default_factory=list)
+    heights: list[float] = field(default_factory=lambda: [0.0])
     replans: int = 0
     step_ms: list[float] = field(default_factory=list)
     replanned: list[bool] = field(default_factory=list)
@@ -91,6 +93,7 @@ class _Flight:
         if until_s > self.times[-1]:
             self.times.append(until_s)
             self.points.append(self.points[-1])
+            self.heights.append(self.heights[-1])
         return self.points[-1]
 
     def fly(self, plan: PlanResult, until_s: float) -> np.ndarray:
@@ -98,6 +101,8 @@ class _Flight:
         cut = plan.path.between(self.times[-1], until_s)
         self.times += [float(t) for t in cut.times_s[1:]]
         self.points += list(cut.points[1:])
+        flat = [math.nan] * (len(cut.times_s) - 1)
+        self.heights += flat if plan.level is None else heights_at(plan, cut.times_s[1:]).tolist()
         return cut.points[-1]
 
     def path(self) -> TimedPath:
@@ -115,14 +120,19 @@ def _done(
     detail: str = "",
 ) -> DoneEvent:
     path = flight.path()
-    found = separations(path, tracks)
     radius, required = problem.uav.radius_m, problem.uav.required_clearance_m
+    level = None
+    if isinstance(replanner, LevelReplanner):
+        found, clearance_m, level = flown_level(problem, path, np.array(flight.heights), tracks)
+    else:
+        found = separations(path, tracks)
+        clearance_m = replanner.flown_clearance_m(problem, path.points)
     by_id = {track.id: track for track in tracks}
     collisions = sum(s.distance_m < radius + by_id[s.obstacle_id].radius_m for s in found)
     losses = sum(s.distance_m < required + by_id[s.obstacle_id].radius_m - 1e-6 for s in found)
     metrics = FlightMetrics(
         length_m=path_length(path.points),
-        min_clearance_m=replanner.flown_clearance_m(problem, path.points),
+        min_clearance_m=clearance_m,
         min_separation_m=min((s.distance_m for s in found), default=math.inf),
         separations=found,
         replans=flight.replans,
@@ -134,7 +144,7 @@ def _done(
         replanned=tuple(flight.replanned),
         step_cpu_ms=tuple(flight.step_cpu_ms),
     )
-    return DoneEvent(status, path, metrics, detail)
+    return DoneEvent(status, path, metrics, detail, level)
 
 
 def _fix(
@@ -191,12 +201,17 @@ class _Predictions:
         self.pack = MoverPack.of(seen, required_m)
         self.checked_until_s = -math.inf
 
-    def conflict(self, plan: PlanResult, now_s: float, horizon_s: float) -> Conflict | None:
+    def conflict(
+        self, plan: PlanResult, now_s: float, horizon_s: float, altitude: AltitudeConfig | None
+    ) -> Conflict | None:
         """The predicted conflict on the plan's horizon not yet checked, if any."""
         assert self.pack is not None
         since = max(now_s, self.checked_until_s)
         end = now_s + horizon_s
-        found = find_conflict(plan.path, self.pack, since, end - since)
+        if plan.level is None:  # flat: in plan view
+            found = find_conflict(plan.path, self.pack, since, end - since)
+        else:
+            found = conflict_ahead(plan, self.pack, (since, end), altitude)
         self.checked_until_s = since if found is not None else end
         return found
 
@@ -229,7 +244,9 @@ def simulate(
     feed = zones or ZoneFeed()
     replanner = replanner or GridReplanner()
     departure = problem
-    true_tracks = tracks_met(true_tracks, problem.uav.altitude)
+    levels = isinstance(replanner, LevelReplanner)
+    true_tracks = reach(true_tracks, problem.uav.altitude, levels)
+    rules = replace(feed.rules, chooses_level=levels)
     flight = _Flight([0.0], [np.asarray(problem.start, dtype=float)])
     predictions = _Predictions()
     plan: PlanResult | None = None
@@ -248,7 +265,7 @@ def simulate(
         began = (time.perf_counter(), time.thread_time())
         due = feed.due(published_until, now)
         published_until = now
-        news = publish_each(problem, plan, due, (now, position), feed.rules)
+        news = publish_each(problem, plan, due, (now, position), rules)
         if news.inside is not None:
             flight.timed(began, False)
             detail = str(InsideZoneError(news.inside, now))
@@ -259,7 +276,7 @@ def simulate(
         assert predictions.pack is not None
         conflict = None
         if plan is not None:
-            conflict = predictions.conflict(plan, now, sim.horizon_s)
+            conflict = predictions.conflict(plan, now, sim.horizon_s, problem.uav.altitude)
             if conflict is None and zone_met is None:
                 flight.timed(began, False)
                 continue

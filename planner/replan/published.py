@@ -5,10 +5,12 @@ closed loop (:func:`planner.replan.loop.simulate`) and a live session
 (:class:`planner.replan.session.ReplanSession`) take it at its time: :func:`publish` says what
 it changes. A zone concerns the flight when it holds at some time from now to the planner's
 horizon (its periods on the flight's clock, :class:`~planner.core.zones.ZoneTerms`; a zone whose
-authorisation the flight holds never does) and reaches the flight's height (at a level, the
-preferred cruise with the vertical clearance, as the closed loop flies at it; a flat flight
-meets every zone). A zone that does not concern it is dropped: the loop's maps hold their
-obstacles at every height and time, so adding it would forbid what it does not. One that does
+authorisation the flight holds never does) and reaches the flight's height (with the vertical
+clearance: the level of its plan where that has one, before the first plan of a flight that
+chooses its level any level of its envelope, else the preferred cruise, as a flat closed loop
+flies at it; a flat flight meets every zone). A zone that does not concern it is dropped: the
+loop's maps hold their obstacles at every time (and a flat flight's at every height), so adding
+it would forbid what it does not. One that does
 is added to the flight's map (built by the :class:`ZoneRules`' maker, within the decision's
 deadline), and the rest of the plan is checked against it exactly
 (:func:`planner.problem.zone_times.zones_near_flight`: from now on, in its periods): where the
@@ -28,6 +30,7 @@ import numpy as np
 import shapely
 
 from planner.core.errors import PlanningError
+from planner.core.heights import band_reaches
 from planner.core.types import Obstacle, PlanResult
 from planner.core.zones import ActivePeriod, ZoneTerms
 from planner.problem.added_zones import ZoneMaps, map_with_zone
@@ -81,10 +84,13 @@ class ZoneRules:
     ``terms`` puts a zone's periods on the flight's clock and names its authorisations;
     ``maps`` builds the map with a zone (:func:`~planner.problem.added_zones.map_with_zone`;
     the service passes one that builds through its map cache, within its budget).
+    ``chooses_level``: the flight flies the level its plans choose
+    (:class:`planner.replan.levels.LevelReplanner`; the loop and the session set it).
     """
 
     terms: ZoneTerms = ZoneTerms()
     maps: ZoneMaps = map_with_zone
+    chooses_level: bool = False
 
 
 @dataclass(frozen=True)
@@ -133,7 +139,7 @@ def publish(
     when the zone concerns the flight (module doc).
     """
     now_s, position = float(now[0]), np.asarray(now[1], dtype=float)
-    if not _concerns(problem, zone, rules.terms, now_s):
+    if not _concerns(problem, plan, zone, rules, now_s):
         return ZoneNews(problem)
     clearance = _clearance(problem)
     near = shapely.distance(shapely.Point(position), zone.geometry) < clearance.horizontal_m
@@ -144,8 +150,15 @@ def publish(
     return ZoneNews(replace(problem, city=city), meets=meets and plan is not None)
 
 
-def _concerns(problem: PlanningProblem, zone: Obstacle, terms: ZoneTerms, now_s: float) -> bool:
+def _concerns(
+    problem: PlanningProblem,
+    plan: PlanResult | None,
+    zone: Obstacle,
+    rules: ZoneRules,
+    now_s: float,
+) -> bool:
     """Whether the zone holds at some time from now to the horizon, at the flight's height."""
+    terms = rules.terms
     if zone.authorization is not None and zone.authorization in terms.authorizations:
         return False
     horizon_s = max(problem.config.time_aware.horizon_s, now_s)
@@ -155,8 +168,12 @@ def _concerns(problem: PlanningProblem, zone: Obstacle, terms: ZoneTerms, now_s:
     altitude = problem.uav.altitude
     if altitude is None:
         return True
-    cruise, vertical = altitude.preferred_cruise_m, altitude.vertical_clearance_m
-    return zone.base_m - vertical < cruise < zone.top_m + vertical
+    low = high = altitude.preferred_cruise_m
+    if plan is not None and plan.level is not None:
+        low = high = plan.level.cruise_m  # the level flown
+    elif plan is None and rules.chooses_level:
+        low, high = altitude.min_m, altitude.max_m  # the level is not chosen yet
+    return band_reaches(zone.base_m, zone.top_m, low, high, altitude.vertical_clearance_m)
 
 
 def _clearance(problem: PlanningProblem) -> ZoneClearance:

@@ -20,9 +20,10 @@ from planner.moving.movers import MoverPack
 from planner.moving.tracks import Track
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import ReplanEvent, SimulationConfig
+from planner.replan.levels import LevelReplanner, conflict_ahead, reach
 from planner.replan.published import InsideZoneError, ZoneRules, publish, zone_reason
 from planner.replan.replanner import GridReplanner, Replanner
-from planner.replan.step import Conflict, Situation, find_conflict
+from planner.replan.step import Conflict, Situation
 
 __all__ = ["ReplanSession"]
 
@@ -50,12 +51,13 @@ class ReplanSession:
         self.problem = problem
         self.replanner = replanner or GridReplanner()
         self.sim = sim or SimulationConfig()
-        self.zones = zones or ZoneRules()
+        self._levels = isinstance(self.replanner, LevelReplanner)
+        self.zones = replace(zones or ZoneRules(), chooses_level=self._levels)
         self.time_s = 0.0
         self.position = np.asarray(problem.start, dtype=float)
         self._samples: dict[str, list[tuple[float, tuple[float, float]]]] = {}
         self._radii: dict[str, float] = {}
-        first = Situation(self.position, 0.0, problem.packed_movers(), 1.0)
+        first = Situation(self.position, 0.0, self._packed(), 1.0)
         self.plan, _ = self.replanner.fix(problem, None, None, first)
 
     def bound_by(self, deadline: Deadline) -> None:
@@ -116,12 +118,19 @@ class ReplanSession:
         return ReplanEvent(event.plan, zone_reason(event.reason, zone.id))
 
     def _packed(self) -> MoverPack:
-        """The predicted tracks it can meet, packed (once per decision)."""
-        return replace(self.problem, moving_obstacles=self.tracks).packed_movers()
+        """The predicted tracks it can meet, packed (once per decision).
+
+        At a level of its choosing (:class:`~planner.replan.levels.LevelReplanner`): those in
+        reach of its envelope, each met only in its band.
+        """
+        uav = self.problem.uav
+        met = reach(self.tracks, uav.altitude, self._levels)
+        return MoverPack.of(met, uav.required_clearance_m)
 
     def _check(self) -> ReplanEvent | None:
         movers = self._packed()
-        conflict = find_conflict(self.plan.path, movers, self.time_s, self.sim.horizon_s)
+        ahead = (self.time_s, self.time_s + self.sim.horizon_s)
+        conflict = conflict_ahead(self.plan, movers, ahead, self.problem.uav.altitude)
         return None if conflict is None else self._replan(conflict, movers)
 
     def _replan(self, conflict: Conflict | None, movers: MoverPack) -> ReplanEvent:

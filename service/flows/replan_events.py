@@ -2,9 +2,10 @@
 
 One function per direction of the conversion, beside :mod:`service.flows.convert` (plans, maps) and
 :mod:`service.flows.tracks` (tracks): positions come back in the map's frame, infinite distances as
-null. A flight with a vertical envelope is flown at its preferred cruise (:func:`cruise_of`):
-its plans' and its flown path's waypoints carry that z, and its plans' metrics that cruise, as
-``POST /v1/plan``'s do.
+null. A flight with a vertical envelope carries z: its plans' waypoints their heights (a plan at
+a level, as ``POST /v1/plan``'s; one flown flat, across a city's windows, at the preferred
+cruise: :func:`cruise_of`), its flown path's waypoints the heights flown and its figures the
+profile (cruise, climb, descent, 3D clearance).
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ from planner import (
     PlanResult,
     ProgressEvent,
     ReplanEvent,
-    TimedPath,
 )
 from service.flows import convert
 from service.maps.cache import MapEntry
@@ -59,20 +59,23 @@ def timed_plan(entry: MapEntry, plan: PlanResult, cruise_m: float | None = None)
 
 
 def _flown(
-    entry: MapEntry, path: TimedPath, cruise_m: float | None
+    entry: MapEntry, event: DoneEvent, cruise_m: float | None
 ) -> list[Waypoint3D] | list[Waypoint]:
-    """The flown path's waypoints in the map's frame; at ``cruise_m`` throughout where given."""
+    """The flown path's waypoints in the map's frame: at its heights, else at ``cruise_m``."""
+    path = event.path
+    if event.level is not None:
+        return convert.path_3d(entry, path, event.level.heights_m)
     if cruise_m is None:
         return convert.waypoints_out(entry, path)
     return convert.path_3d(entry, path, np.full(len(path.points), cruise_m))
 
 
 def _done(entry: MapEntry, event: DoneEvent, cruise_m: float | None) -> DoneData:
-    metrics = event.metrics
+    metrics, level = event.metrics, event.level
     return DoneData(
         status=event.status,
         detail=event.detail or None,
-        waypoints=_flown(entry, event.path, cruise_m),
+        waypoints=_flown(entry, event, cruise_m),
         metrics=FlightMetrics(
             length_m=metrics.length_m,
             min_clearance_m=_finite_or_none(metrics.min_clearance_m),
@@ -83,6 +86,11 @@ def _done(entry: MapEntry, event: DoneEvent, cruise_m: float | None) -> DoneData
             collisions=metrics.collisions,
             separation_losses=metrics.separation_losses,
             steps=metrics.steps,
+            cruise_m=None if level is None else level.cruise_m,
+            climb_m=None if level is None else level.climb_m,
+            descent_m=None if level is None else level.descent_m,
+            clearance_3d_m=None if level is None else _finite_or_none(level.clearance_3d_m),
+            nearest_obstacle=None if level is None else level.nearest,
         ),
     )
 

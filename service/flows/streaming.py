@@ -32,12 +32,14 @@ from planner import (
     PlanningCancelledError,
     PlanningError,
     PlanningProblem,
+    Replanner,
     SimulationConfig,
     Track,
     ZoneFeed,
     ZoneRules,
     ZoneTerms,
     city_flight_problem,
+    level_replanner,
     map_for_flight,
     simulate,
 )
@@ -86,20 +88,22 @@ def problem_of(
     request: ReplanStreamRequest | SessionStart,
     deadline: Deadline,
     terms: ZoneTerms,
-) -> tuple[PlanningProblem, CityReplanner | None]:
+) -> tuple[PlanningProblem, Replanner | None]:
     """The planner's problem of a stream's or session's request (checked), and its replanner.
 
     On a city map whose one window round the flight's coarse route does not hold it, the
     problem of a flight across the city (:func:`planner.city_flight_problem`) and the
     :class:`planner.CityReplanner` that makes its plans there (the zones that cannot meet the
-    flight left out); else the replanner is None (the problem's own map plans).
+    flight left out; flat at the preferred cruise); else, with a vertical envelope, the
+    :func:`planner.level_replanner` (the level ``POST /v1/plan`` chooses, kept for the flight);
+    else None (a flat flight on the problem's own map).
 
     The vehicle has its vertical envelope where the request gives one or the map has heights
-    (the flight is then written at its preferred cruise, and movers out of its heights are
-    left out: :mod:`planner.moving.bands`). The map is that of the zones that hold for the
-    request's zone terms (:func:`planner.map_for_flight`: one map for the whole closed loop,
-    so a zone that holds at some time from departure to the planner's horizon is held
-    throughout; ``terms``: :func:`terms_of`). An endpoint's error is said in the caller's frame.
+    (movers out of reach of its heights are left out: :mod:`planner.moving.bands`). The map is
+    that of the zones that hold for the request's zone terms (:func:`planner.map_for_flight`:
+    one map for the whole closed loop, so a zone that holds at some time from departure to the
+    planner's horizon is held throughout; ``terms``: :func:`terms_of`). An endpoint's error is
+    said in the caller's frame.
     """
     endpoints = (request.start, request.goal)
     start, goal = (convert.to_local(entry, point) for point in endpoints)
@@ -114,7 +118,8 @@ def problem_of(
             across = city_flight_problem(entry.city, (start, goal), uav, config, deadline, terms)
             return across, CityReplanner(entry.city, terms)
         flight_map = map_for_flight(grid, terms, config.time_aware.horizon_s, deadline)
-        return PlanningProblem.checked(flight_map, start, goal, uav, config, deadline), None
+        problem = PlanningProblem.checked(flight_map, start, goal, uav, config, deadline)
+        return problem, level_replanner() if altitude is not None else None
     except PlanningError as error:
         raise restate(entry, error, *endpoints) from None
 
@@ -133,7 +138,7 @@ def prepare_flight(
     zones = published_in(entry, request.published_zones, runtime.settings)
     terms = terms_of(runtime, request)
     problem, replanner = problem_of(runtime, entry, request, deadline, terms)
-    if replanner is not None and zones:
+    if isinstance(replanner, CityReplanner) and zones:
         raise NotOnCityMapError(ZONES_ACROSS, field="published_zones")
     sim = request.simulation
     config = SimulationConfig(

@@ -208,6 +208,27 @@ class FlightMetrics(BaseModel):
         "obstacle radius + safety distance)."
     )
     steps: int = Field(description="Simulation steps flown.")
+    cruise_m: float | None = Field(
+        None,
+        description="The level flown, metres above ground (the highest height of the flown "
+        "path); null for a flat flight.",
+        examples=[30.0],
+    )
+    climb_m: float | None = Field(
+        None, description="Metres climbed along the flown path; null for a flat flight."
+    )
+    descent_m: float | None = Field(
+        None, description="Metres descended along the flown path; null for a flat flight."
+    )
+    clearance_3d_m: float | None = Field(
+        None,
+        description="The least distance in 3D from the flown path (climb, level, descent) to "
+        "the map's buildings and no-fly zones, each from its underside to its top, metres; null "
+        "for a flat flight or where nothing is near.",
+    )
+    nearest_obstacle: Literal["beside", "below", "above"] | None = Field(
+        None, description="Where the obstacle at clearance_3d_m was, as in a plan's metrics."
+    )
 
 
 class DoneData(BaseModel):
@@ -220,8 +241,9 @@ class DoneData(BaseModel):
     )
     detail: str | None = Field(None, description="Why the flight ended so, if not reached.")
     waypoints: list[Waypoint3D] | list[Waypoint] = Field(
-        description="The flown path, timed. With z (metres above ground, the cruise) when the "
-        "flight has a vertical envelope, as its plans' waypoints."
+        description="The flown path, timed. With z (metres above ground: the climb, the level "
+        "and the descent flown) when the flight has a vertical envelope, as its plans' "
+        "waypoints."
     )
     metrics: FlightMetrics
 

@@ -166,17 +166,22 @@ def test_a_flight_with_a_vertical_envelope_carries_z_on_its_plans_waypoints(clie
     at_level = stream_events(client, flight_body(uav=envelope))
     plans = [(n, d) for n, _, d in at_level if n in ("plan", "replan")]
     flat = [(n, d) for n, _, d in history_events if n in ("plan", "replan")]
-    assert [n for n, _ in plans] == [n for n, _ in flat] == ["plan", "replan"]
-    for (_, level), (_, plain) in zip(plans, flat, strict=True):
-        waypoints = level["plan"]["waypoints"]
-        assert {w["z"] for w in waypoints} == {40.0} and level["plan"]["metrics"]["cruise_m"] == 40
-        assert [{k: w[k] for k in "xyt"} for w in waypoints] == plain["plan"]["waypoints"]
-        assert all("z" not in w for w in plain["plan"]["waypoints"])  # flat: as before
-        STREAM_EVENTS["plan"].model_validate(level)
+    assert [n for n, _ in flat] == ["plan", "replan"]
+    # the climb to its level takes 20 / 3 s: the lurker has crossed when the UAV gets there
+    assert [n for n, _ in plans] == ["plan"]
+    level_m = plans[0][1]["plan"]["metrics"]["cruise_m"]
+    assert level_m == 20  # the band's bottom: the least climb on an open map, as /v1/plan
+    for name, level in plans:
+        heights = [w["z"] for w in level["plan"]["waypoints"]]
+        assert heights[-1] == 0.0 and set(heights[1:-1]) == {level_m}  # one level, landing
+        assert heights[0] == (0.0 if name == "plan" else level_m)  # a replan: in the air
+        assert level["plan"]["metrics"]["cruise_m"] == level_m
+        STREAM_EVENTS[name].model_validate(level)
+    assert all("z" not in w for _, plain in flat for w in plain["plan"]["waypoints"])  # flat
     shed = {"id": "shed", "polygon": [[60, 70], [80, 70], [80, 90], [60, 90]], "height_m": 8}
     heights = {**OPEN_MAP, "obstacles": [shed]}  # a map with heights: the default envelope
     first = stream_events(client, flight_body(map=heights, moving_obstacles=[]))[0]
-    assert first[0] == "plan" and {w["z"] for w in first[2]["plan"]["waypoints"]} == {30.0}
+    assert first[0] == "plan" and {w["z"] for w in first[2]["plan"]["waypoints"]} == {0.0, 20.0}
 
 
 def test_the_done_event_carries_z_on_the_flown_path_as_the_plans_do(client, history_events):
@@ -184,11 +189,14 @@ def test_the_done_event_carries_z_on_the_flown_path_as_the_plans_do(client, hist
     at_level = stream_events(client, flight_body(uav=envelope))
     (name, _, done), (_, _, plain) = at_level[-1], history_events[-1]
     assert name == "done" and done["status"] == plain["status"] == "reached"
-    assert {w["z"] for w in done["waypoints"]} == {40.0}
-    assert [{k: w[k] for k in "xyt"} for w in done["waypoints"]] == plain["waypoints"]
+    heights = [w["z"] for w in done["waypoints"]]
+    assert heights[0] == heights[-1] == 0.0 and max(heights) == 20.0  # climb, level, descent
+    assert done["metrics"]["cruise_m"] == 20.0
+    assert done["metrics"]["climb_m"] == done["metrics"]["descent_m"] == 20.0
     assert all("z" not in w for w in plain["waypoints"])  # flat: as before
+    assert plain["metrics"]["cruise_m"] is None
     STREAM_EVENTS["done"].model_validate(done)
     shed = {"id": "shed", "polygon": [[60, 70], [80, 70], [80, 90], [60, 90]], "height_m": 8}
-    heights = {**OPEN_MAP, "obstacles": [shed]}  # a map with heights: the default envelope
-    last = stream_events(client, flight_body(map=heights, moving_obstacles=[]))[-1]
-    assert last[0] == "done" and {w["z"] for w in last[2]["waypoints"]} == {30.0}
+    heights_map = {**OPEN_MAP, "obstacles": [shed]}  # a map with heights: the default envelope
+    last = stream_events(client, flight_body(map=heights_map, moving_obstacles=[]))[-1]
+    assert last[0] == "done" and max(w["z"] for w in last[2]["waypoints"]) == 20.0

@@ -123,7 +123,9 @@ def test_a_session_with_a_vertical_envelope_carries_z_on_its_plans_waypoints(cli
         ws.send_json({**START_MESSAGE, "uav": envelope})
         first = ws.receive_json()
         assert first["type"] == "plan"
-        assert {w["z"] for w in first["plan"]["waypoints"]} == {45.0}
+        heights = [w["z"] for w in first["plan"]["waypoints"]]  # the band's bottom, as /v1/plan
+        assert heights[0] == heights[-1] == 0.0 and set(heights[1:-1]) == {20.0}
+        assert first["plan"]["metrics"]["cruise_m"] == 20.0
         for t, x in ((0.0, 150.0), (1.0, 146.0)):  # head-on down the line, as above
             ws.send_json(
                 {
@@ -139,6 +141,7 @@ def test_a_session_with_a_vertical_envelope_carries_z_on_its_plans_waypoints(cli
         while (reply := ws.receive_json())["type"] != "pong":
             replies.append(reply)
         assert replies and replies[-1]["type"] == "replan"
-        assert {w["z"] for w in replies[-1]["plan"]["waypoints"]} == {45.0}
+        heights = [w["z"] for w in replies[-1]["plan"]["waypoints"]]
+        assert heights[-1] == 0.0 and set(heights[1:-1]) == {20.0}  # at its level, landing
     with client.websocket_connect("/v1/replan/ws") as ws:
         assert all("z" not in w for w in start_session(ws)["plan"]["waypoints"])  # flat: as before
