@@ -230,16 +230,18 @@ def simulate(
     """Fly ``problem`` among ``true_tracks``; yields the events of the closed loop.
 
     ``problem.moving_obstacles`` is ignored: what the vehicle knows comes from observing
-    ``true_tracks`` as ``sim.observe`` says. At a level the tracks whose band does not reach
-    the flight's heights are left out, observed and measured alike
-    (:func:`planner.moving.bands.tracks_met`). ``zones`` are published at their times
-    (:mod:`planner.replan.published`): from the step that reaches a zone's time the flight
-    plans on the map with it, and where the rest of its plan meets the zone it replans from
-    where it is (a :class:`ReplanEvent` of cause ``zone_published``); without such a plan it
-    ends ``no_safe_plan``, and within the zone's clearance already ``inside_zone``. The flown
-    path's ``min_clearance_m`` is measured on the map it departed on. ``replanner`` makes
-    every plan and measures that clearance (:mod:`planner.replan.replanner`; by default the
-    problem's own map; on a city, :class:`planner.city.flights.CityReplanner`).
+    ``true_tracks`` as ``sim.observe`` says. At a level the tracks whose band does not reach the
+    flight's heights are left out, observed and measured alike
+    (:func:`planner.replan.levels.reach`); with a :class:`~planner.replan.levels.LevelReplanner`
+    the plans have heights, conflicts and the flown path are measured in height and the done
+    event carries the heights flown. ``zones`` are published at their times
+    (:mod:`planner.replan.published`): from the step that reaches a zone's time the flight plans
+    on the map with it, and where the rest of its plan meets the zone it replans from where it
+    is (a :class:`ReplanEvent` of cause ``zone_published``); without such a plan it ends
+    ``no_safe_plan``, and within the zone's clearance already ``inside_zone``. The flown path's
+    ``min_clearance_m`` is measured on the map it departed on. ``replanner`` makes every plan
+    and measures that clearance (:mod:`planner.replan.replanner`; by default the problem's own
+    map; on a city, :class:`planner.city.flights.CityReplanner`).
     """
     feed = zones or ZoneFeed()
     replanner = replanner or GridReplanner()
