@@ -148,3 +148,26 @@ def test_a_session_plans_at_the_level_of_plan_and_replans_there(city):
     assert event.plan.level is not None
     assert set(event.plan.level.heights_m[:-1].tolist()) == {40.0}
     assert event.plan.level.heights_m[-1] == 0.0
+
+
+def test_a_replan_hovers_above_the_goal_until_a_crane_has_crossed_below_the_level(city):
+    # the crane (band 0-30 m, under the level) stands 40 m north of the goal until t = 30 s,
+    # then crosses the goal southwards at 1 m/s: it meets the descent, not the level stretch
+    samples = [(0.0, (190.0, 90.0)), (30.0, (190.0, 90.0)), (110.0, (190.0, 10.0))]
+    crane = Track.from_samples("crane", 2.0, samples, z_min_m=0.0, z_max_m=30.0)
+    problem = PlanningProblem.checked(city, START, GOAL, UAV)
+    sim = SimulationConfig(observe="history")
+    events = list(simulate(problem, [crane], sim, replanner=level_replanner()))
+    (replan,) = [e for e in events if isinstance(e, ReplanEvent)]
+    assert replan.reason.obstacle_id == "crane" and replan.plan.level is not None
+    # the same line at 40 m, then a hover above the goal (whole seconds), then the descent
+    assert replan.plan.level.heights_m.tolist() == [40.0, 40.0, 40.0, 0.0]
+    assert replan.plan.path.points[1:].tolist() == [list(GOAL)] * 3
+    hover_s = replan.plan.metrics.wait_s
+    hovered_s = replan.plan.path.times_s[2] - replan.plan.path.times_s[1]
+    assert hover_s == 13.0 and hovered_s == pytest.approx(13.0)
+    done = events[-1]
+    assert isinstance(done, DoneEvent) and done.status == "reached" and done.level is not None
+    flown = FlightHeights(done.path, done.level.heights_m)
+    assert margin_in_height(flown, MoverPack.of([crane], REQUIRED), 5.0).margin_m >= 0.0
+    assert (done.metrics.collisions, done.metrics.separation_losses) == (0, 0)
