@@ -10,14 +10,13 @@ clearance: the level of its plan where that has one, before the first plan of a 
 chooses its level any level of its envelope, else the preferred cruise, as a flat closed loop
 flies at it; a flat flight meets every zone). A zone that does not concern it is dropped: the
 loop's maps hold their obstacles at every time (and a flat flight's at every height), so adding
-it would forbid what it does not. One that does
-is added to the flight's map (built by the :class:`ZoneRules`' maker, within the decision's
-deadline), and the rest of the plan is checked against it exactly
-(:func:`planner.problem.zone_times.zones_near_flight`: from now on, in its periods): where the
-plan meets it the caller replans from the vehicle's position and time. A vehicle already within
-its clearance there cannot plan out on a map where the zone is an obstacle: :func:`publish`
-says so (``inside``) and the caller ends (the loop's ``inside_zone`` status) or refuses it
-(:class:`InsideZoneError`, a session).
+it would forbid what it does not. One that does is added to the flight's map (built by the
+:class:`ZoneRules`' maker, within the decision's deadline), and the rest of the plan is checked
+against it exactly (:func:`planner.problem.zone_times.zones_near_flight`: from now on, in its
+periods): where the plan meets it the caller replans from the vehicle's position and time. A
+vehicle already within its clearance there cannot plan out on a map where the zone is an
+obstacle: :func:`publish` says so (``inside``) and the caller ends (the loop's ``inside_zone``
+status) or refuses it (:class:`InsideZoneError`, a session).
 """
 
 from __future__ import annotations

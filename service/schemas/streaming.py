@@ -193,8 +193,13 @@ class ProgressData(BaseModel):
     position: tuple[float, float] = Field(description="UAV position in the map's frame.")
 
 
+def _absent(value: object) -> bool:
+    """A flat flight's height figures are left out of its answer (as before heights)."""
+    return value is None
+
+
 class FlightMetrics(BaseModel):
-    """Figures of the flown path."""
+    """Figures of the flown path (and, with a vertical envelope, of its height profile)."""
 
     length_m: float = Field(description="Flown length, metres.")
     min_clearance_m: float | None = Field(description="Closest to a static obstacle, metres.")
@@ -210,24 +215,28 @@ class FlightMetrics(BaseModel):
     steps: int = Field(description="Simulation steps flown.")
     cruise_m: float | None = Field(
         None,
+        exclude_if=_absent,
         description="The level flown, metres above ground (the highest height of the flown "
-        "path); null for a flat flight.",
+        "path); left out for a flat flight, as every figure below.",
         examples=[30.0],
     )
     climb_m: float | None = Field(
-        None, description="Metres climbed along the flown path; null for a flat flight."
+        None, exclude_if=_absent, description="Metres climbed along the flown path."
     )
     descent_m: float | None = Field(
-        None, description="Metres descended along the flown path; null for a flat flight."
+        None, exclude_if=_absent, description="Metres descended along the flown path."
     )
     clearance_3d_m: float | None = Field(
         None,
+        exclude_if=_absent,
         description="The least distance in 3D from the flown path (climb, level, descent) to "
-        "the map's buildings and no-fly zones, each from its underside to its top, metres; null "
-        "for a flat flight or where nothing is near.",
+        "the map's buildings and no-fly zones, each from its underside to its top, metres; "
+        "left out where nothing is near.",
     )
     nearest_obstacle: Literal["beside", "below", "above"] | None = Field(
-        None, description="Where the obstacle at clearance_3d_m was, as in a plan's metrics."
+        None,
+        exclude_if=_absent,
+        description="Where the obstacle at clearance_3d_m was, as in a plan's metrics.",
     )
 
 

@@ -194,7 +194,7 @@ def test_the_done_event_carries_z_on_the_flown_path_as_the_plans_do(client, hist
     assert done["metrics"]["cruise_m"] == 20.0
     assert done["metrics"]["climb_m"] == done["metrics"]["descent_m"] == 20.0
     assert all("z" not in w for w in plain["waypoints"])  # flat: as before
-    assert plain["metrics"]["cruise_m"] is None
+    assert "cruise_m" not in plain["metrics"]  # a flat flight's figures: as before
     STREAM_EVENTS["done"].model_validate(done)
     shed = {"id": "shed", "polygon": [[60, 70], [80, 70], [80, 90], [60, 90]], "height_m": 8}
     heights_map = {**OPEN_MAP, "obstacles": [shed]}  # a map with heights: the default envelope
