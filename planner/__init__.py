@@ -87,7 +87,7 @@ from planner.geometry.periods import read_instant, read_periods
 from planner.geometry.world import as_bounds
 from planner.moving.separation import closest_approach, separations
 from planner.moving.tracks import Track
-from planner.planning import astar_grid, level_replanner, plan
+from planner.planning import astar_grid, level_flight, plan
 from planner.problem.added_zones import ZoneMaps, map_with_zone
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
@@ -214,7 +214,7 @@ __all__ = [
     "read_instant",
     "read_periods",
     "separations",
-    "level_replanner",
+    "level_flight",
     "simulate",
     "warm_up",
     "window_for",

@@ -32,7 +32,6 @@ from planner.problem.zone_plans import ZonePlans, plan_in_zone_times
 from planner.problem.zone_times import ZoneClearance
 from planner.problem.zone_windows import timed_zones
 from planner.problem.zones import holding as holding_zones
-from planner.replan.levels import LevelReplanner
 from planner.search.astar import astar_search
 from planner.static.baselines import plan_apf, plan_astar, plan_astar_smooth
 from planner.static.hybrid import plan_astar_apf
@@ -44,7 +43,6 @@ from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 __all__ = [
     "astar_grid",
     "level_flight",
-    "level_replanner",
     "measured",
     "plan",
     "plan_problem",
@@ -214,7 +212,9 @@ def level_flight(
     """The plan at a level of :func:`plan`, among the ``movers`` in reach of its envelope.
 
     At one level among them (:func:`planner.moving.bands.tracks_in_reach`), else as without
-    them; ``planning_ms`` counts from ``started`` (by default this call's start).
+    them; ``planning_ms`` counts from ``started`` (by default this call's start). The closed
+    loop's first plans at a level: ``LevelReplanner(level_flight)``
+    (:class:`planner.replan.levels.LevelReplanner`).
     """
     if not _KERNELS_READY.is_set():
         _warm_up()
@@ -228,11 +228,6 @@ def level_flight(
         result = plan_at_levels(request, planner)
     planning_ms = (time.perf_counter() - started) * 1e3  # every level's plan
     return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
-
-
-def level_replanner() -> LevelReplanner:
-    """The closed loop's replanner at a level: first plans by :func:`level_flight`, as plan's."""
-    return LevelReplanner(level_flight)
 
 
 def _refuse_heights(point: Sequence[float], which: str) -> None:

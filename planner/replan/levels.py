@@ -1,7 +1,7 @@
 """The closed loop at a level: the first plan as ``/v1/plan`` makes it, every replan at its level.
 
 A flight with a vertical envelope flown by :class:`LevelReplanner` takes its first plan from
-``first`` (:func:`planner.planning.level_flight`: the level chosen and flown as
+``first`` (:func:`planner.level_flight`: the level chosen and flown as
 :func:`planner.plan` does among the same movers, one level for the flight, the vertical legs
 checked and a wait on the ground where the climb meets a track). The vehicle then flies it:
 climb, level stretch, descent. A replan while it is on the level stretch is made from where it

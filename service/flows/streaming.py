@@ -29,6 +29,7 @@ from planner import (
     CityMap,
     CityReplanner,
     Deadline,
+    LevelReplanner,
     PlanningCancelledError,
     PlanningError,
     PlanningProblem,
@@ -39,7 +40,7 @@ from planner import (
     ZoneRules,
     ZoneTerms,
     city_flight_problem,
-    level_replanner,
+    level_flight,
     map_for_flight,
     simulate,
 )
@@ -94,9 +95,9 @@ def problem_of(
     On a city map whose one window round the flight's coarse route does not hold it, the
     problem of a flight across the city (:func:`planner.city_flight_problem`) and the
     :class:`planner.CityReplanner` that makes its plans there (the zones that cannot meet the
-    flight left out; flat at the preferred cruise); else, with a vertical envelope, the
-    :func:`planner.level_replanner` (the level ``POST /v1/plan`` chooses, kept for the flight);
-    else None (a flat flight on the problem's own map).
+    flight left out; flat at the preferred cruise); else, with a vertical envelope,
+    ``planner.LevelReplanner(planner.level_flight)`` (the level ``POST /v1/plan`` chooses,
+    kept for the flight); else None (a flat flight on the problem's own map).
 
     The vehicle has its vertical envelope where the request gives one or the map has heights
     (movers out of reach of its heights are left out: :mod:`planner.moving.bands`). The map is
@@ -119,7 +120,7 @@ def problem_of(
             return across, CityReplanner(entry.city, terms)
         flight_map = map_for_flight(grid, terms, config.time_aware.horizon_s, deadline)
         problem = PlanningProblem.checked(flight_map, start, goal, uav, config, deadline)
-        return problem, level_replanner() if altitude is not None else None
+        return problem, LevelReplanner(level_flight) if altitude is not None else None
     except PlanningError as error:
         raise restate(entry, error, *endpoints) from None
 

@@ -23,13 +23,14 @@ from planner import (
     Track,
     UAVConfig,
     build_map,
-    level_replanner,
+    level_flight,
     plan,
 )
 from planner.moving.movers import MoverPack
 from planner.moving.vertical import FlightHeights, margin_in_height
 from planner.problem.problem import PlanningProblem
 from planner.replan.events import DoneEvent, PlanEvent, ReplanEvent, SimulationConfig
+from planner.replan.levels import LevelReplanner
 from planner.replan.loop import simulate
 from planner.replan.published import PublishedZone, ZoneFeed
 from planner.replan.session import ReplanSession
@@ -61,7 +62,7 @@ def _heli() -> Track:
 def _fly(city, observe: str, zones: ZoneFeed | None = None):
     problem = PlanningProblem.checked(city, START, GOAL, UAV)
     sim = SimulationConfig(observe=observe)
-    return list(simulate(problem, [_lurker(), _heli()], sim, zones, level_replanner()))
+    return list(simulate(problem, [_lurker(), _heli()], sim, zones, LevelReplanner(level_flight)))
 
 
 def test_the_first_plan_is_the_plan_of_plan_among_the_same_movers(city):
@@ -133,7 +134,7 @@ def test_a_zone_published_over_the_flown_level_is_met_one_above_it_is_not(city):
 
 def test_a_session_plans_at_the_level_of_plan_and_replans_there(city):
     problem = PlanningProblem.checked(city, START, GOAL, UAV)
-    session = ReplanSession(problem, replanner=level_replanner())
+    session = ReplanSession(problem, replanner=LevelReplanner(level_flight))
     expected = plan(city, START, GOAL, uav=UAV)
     assert np.array_equal(session.plan.path.points, expected.path.points)
     assert session.plan.level is not None
@@ -157,7 +158,7 @@ def test_a_replan_hovers_above_the_goal_until_a_crane_has_crossed_below_the_leve
     crane = Track.from_samples("crane", 2.0, samples, z_min_m=0.0, z_max_m=30.0)
     problem = PlanningProblem.checked(city, START, GOAL, UAV)
     sim = SimulationConfig(observe="history")
-    events = list(simulate(problem, [crane], sim, replanner=level_replanner()))
+    events = list(simulate(problem, [crane], sim, replanner=LevelReplanner(level_flight)))
     (replan,) = [e for e in events if isinstance(e, ReplanEvent)]
     assert replan.reason.obstacle_id == "crane" and replan.plan.level is not None
     # the same line at 40 m, then a hover above the goal (whole seconds), then the descent
