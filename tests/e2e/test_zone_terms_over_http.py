@@ -1,8 +1,9 @@
 """End to end: a stream (SSE) and a session (WebSocket) in their zone terms, over uvicorn.
 
 On :mod:`tests.service.zone_terms_map`'s map, registered once: the stream's first plan and
-flown path, and the session's first plan, cross exactly the boxes each case says, and every
-waypoint of them carries the cruise height (the zone file gives the map heights).
+flown path, and the session's first plan, cross exactly the boxes each case says, and they fly
+at the level /v1/plan chooses (the zone file gives the map heights): up from the ground, at
+that level, down to it.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from tests.service.zone_terms_map import CASE_IDS, CASES, GOAL, START, crossings
 
 # inside the period, authorised; outside it, not authorised: each field moves one zone
 PICKED = [CASES[CASE_IDS.index(name)] for name in ("inside-authorised", "outside")]
-CRUISE_M = 30.0  # the default envelope's, on a map with heights
+LEVEL_M = 20.0  # the default envelope's bottom (20-120 m): the least climb, as /v1/plan flies
 
 
 @pytest.fixture(scope="module")
@@ -36,8 +37,10 @@ def ends(client) -> dict[str, Any]:
     return {"map_id": registered.json()["map_id"], "start": START, "goal": GOAL}
 
 
-def _at_cruise(waypoints: list[dict[str, Any]]) -> bool:
-    return {w["z"] for w in waypoints} == {CRUISE_M}
+def _at_level(waypoints: list[dict[str, Any]]) -> bool:
+    heights = [w["z"] for w in waypoints]
+    between = all(0.0 <= z <= LEVEL_M for z in heights)
+    return heights[0] == heights[-1] == 0.0 and max(heights) == LEVEL_M and between
 
 
 @pytest.mark.parametrize(("terms", "crossed"), PICKED)
@@ -49,7 +52,7 @@ def test_a_stream_flies_in_its_zone_terms(client, ends, terms, crossed):
     assert (first, last, done["status"]) == ("plan", "done", "reached")
     assert crossings(plan["plan"]["waypoints"]) == crossed
     assert crossings(done["waypoints"]) == crossed
-    assert _at_cruise(plan["plan"]["waypoints"]) and _at_cruise(done["waypoints"])
+    assert _at_level(plan["plan"]["waypoints"]) and _at_level(done["waypoints"])
 
 
 @pytest.mark.parametrize(("terms", "crossed"), PICKED)
@@ -60,4 +63,4 @@ def test_a_session_plans_in_the_zone_terms_of_its_start(server, ends, terms, cro
         reply = json.loads(ws.recv(timeout=60))
     assert reply["type"] == "plan", reply
     assert crossings(reply["plan"]["waypoints"]) == crossed
-    assert _at_cruise(reply["plan"]["waypoints"])
+    assert _at_level(reply["plan"]["waypoints"])
