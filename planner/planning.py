@@ -40,7 +40,14 @@ from planner.static.soft_choice import cheaper_of_soft
 from planner.timed.at_level import MoverLevelPlanner, plan_at_level_among
 from planner.timed.pipeline import check_ends_join, plan_reactive, plan_timed
 
-__all__ = ["astar_grid", "measured", "plan", "plan_problem", "static_polyline"]
+__all__ = [
+    "astar_grid",
+    "level_flight",
+    "measured",
+    "plan",
+    "plan_problem",
+    "static_polyline",
+]
 
 _PLANNERS = {
     Algorithm.ASTAR: plan_astar,
@@ -207,14 +214,35 @@ class _Call:
         request = LevelRequest(
             self.city, self.start, self.goal, self.uav, self.config, self.deadline, holding
         )
-        planner = LevelPlanner(_static_route, partial(measured, started=self.started))
-        if self.movers or zones:
-            among = MoverLevelPlanner(planner, partial(plan_problem, started=self.started))
-            result = plan_at_level_among(request, self.movers, among, zones)
-        else:
-            result = plan_at_levels(request, planner)
-        planning_ms = (time.perf_counter() - self.started) * 1e3  # every level's plan
-        return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
+        return level_flight(request, self.movers, self.started, zones)
+
+
+def level_flight(
+    request: LevelRequest,
+    movers: Sequence[Track],
+    started: float | None = None,
+    zones: tuple[TimedZone, ...] = (),
+) -> PlanResult:
+    """The plan at a level of :func:`plan`, among the ``movers`` in reach of its envelope.
+
+    At one level among them (:func:`planner.moving.bands.tracks_in_reach`) and time-aware with
+    ``zones`` out only in their windows, else as without them; ``planning_ms`` counts from
+    ``started`` (by default this call's start). The closed
+    loop's first plans at a level: ``LevelReplanner(level_flight)``
+    (:class:`planner.replan.levels.LevelReplanner`).
+    """
+    if not _KERNELS_READY.is_set():
+        _warm_up()
+    started = time.perf_counter() if started is None else started
+    planner = LevelPlanner(_static_route, partial(measured, started=started))
+    movers = tracks_in_reach(movers, request.uav.altitude)
+    if movers or zones:
+        among = MoverLevelPlanner(planner, partial(plan_problem, started=started))
+        result = plan_at_level_among(request, movers, among, zones)
+    else:
+        result = plan_at_levels(request, planner)
+    planning_ms = (time.perf_counter() - started) * 1e3  # every level's plan
+    return replace(result, metrics=replace(result.metrics, planning_ms=planning_ms))
 
 
 def _refuse_heights(point: Sequence[float], which: str) -> None:

@@ -193,8 +193,13 @@ class ProgressData(BaseModel):
     position: tuple[float, float] = Field(description="UAV position in the map's frame.")
 
 
+def _absent(value: object) -> bool:
+    """A flat flight's height figures are left out of its answer (as before heights)."""
+    return value is None
+
+
 class FlightMetrics(BaseModel):
-    """Figures of the flown path."""
+    """Figures of the flown path (and, with a vertical envelope, of its height profile)."""
 
     length_m: float = Field(description="Flown length, metres.")
     min_clearance_m: float | None = Field(description="Closest to a static obstacle, metres.")
@@ -208,6 +213,31 @@ class FlightMetrics(BaseModel):
         "obstacle radius + safety distance)."
     )
     steps: int = Field(description="Simulation steps flown.")
+    cruise_m: float | None = Field(
+        None,
+        exclude_if=_absent,
+        description="The level flown, metres above ground (the highest height of the flown "
+        "path); left out for a flat flight, as every figure below.",
+        examples=[30.0],
+    )
+    climb_m: float | None = Field(
+        None, exclude_if=_absent, description="Metres climbed along the flown path."
+    )
+    descent_m: float | None = Field(
+        None, exclude_if=_absent, description="Metres descended along the flown path."
+    )
+    clearance_3d_m: float | None = Field(
+        None,
+        exclude_if=_absent,
+        description="The least distance in 3D from the flown path (climb, level, descent) to "
+        "the map's buildings and no-fly zones, each from its underside to its top, metres; "
+        "left out where nothing is near.",
+    )
+    nearest_obstacle: Literal["beside", "below", "above"] | None = Field(
+        None,
+        exclude_if=_absent,
+        description="Where the obstacle at clearance_3d_m was, as in a plan's metrics.",
+    )
 
 
 class DoneData(BaseModel):
@@ -220,8 +250,9 @@ class DoneData(BaseModel):
     )
     detail: str | None = Field(None, description="Why the flight ended so, if not reached.")
     waypoints: list[Waypoint3D] | list[Waypoint] = Field(
-        description="The flown path, timed. With z (metres above ground, the cruise) when the "
-        "flight has a vertical envelope, as its plans' waypoints."
+        description="The flown path, timed. With z (metres above ground: the climb, the level "
+        "and the descent flown) when the flight has a vertical envelope, as its plans' "
+        "waypoints."
     )
     metrics: FlightMetrics
 
