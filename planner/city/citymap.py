@@ -11,7 +11,7 @@ import functools
 import itertools
 import math
 import time
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Hashable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
@@ -20,6 +20,7 @@ import shapely
 
 from planner.city.coarse import CoarseLevel, coarse_level
 from planner.city.config import CityConfig
+from planner.city.reach import LevelCut
 from planner.city.tiles import SubmapCache
 from planner.core.config import CorridorConfig
 from planner.core.deadline import Deadline
@@ -49,8 +50,23 @@ class CityMap:
     windows: SubmapCache = field(repr=False)
     key: int = field(default_factory=lambda: next(_CITY_KEYS))  # its windows' share of the cache
     # the coarse levels without some zones (planner.city.zone_sets), by the zones left out
-    coarse_sets: dict[frozenset[int], CoarseLevel] = field(default_factory=dict, repr=False)
+    # (and, at a level, the key of the obstacles that reach it)
+    coarse_sets: dict[Hashable, CoarseLevel] = field(default_factory=dict, repr=False)
     ruled: tuple[int, ...] = ()  # the obstacles with periods or an authorisation (zones)
+    bases_m: np.ndarray = field(init=False, repr=False)  # each obstacle's underside (floor)
+    tops_m: np.ndarray = field(init=False, repr=False)  # each obstacle's top (ceiling)
+
+    def __post_init__(self) -> None:
+        count = len(self.obstacles)
+        bases = np.fromiter((o.base_m for o in self.obstacles), float, count)
+        tops = np.fromiter((o.top_m for o in self.obstacles), float, count)
+        object.__setattr__(self, "bases_m", bases)
+        object.__setattr__(self, "tops_m", tops)
+
+    @property
+    def has_heights(self) -> bool:
+        """Whether any obstacle ends below or above: a finite top or a raised underside."""
+        return bool(np.isfinite(self.tops_m).any() or (self.bases_m > 0).any())
 
     @property
     def tile_m(self) -> float:
@@ -76,14 +92,17 @@ class CityMap:
         bounds: Bounds,
         deadline: Deadline | None = None,
         left_out: frozenset[int] = frozenset(),
+        level: LevelCut | None = None,
     ) -> PlanningMap:
         """The fine map of a window: the obstacles near it, cut and rasterised (kept by bytes).
 
-        ``left_out`` names obstacles (zones that do not hold for a flight) the window leaves out.
+        ``left_out`` names obstacles (zones that do not hold for a flight) the window leaves out;
+        ``level`` keeps only the obstacles that reach a flight level (kept under its key too).
         """
         expected = self.windows.most_bytes(bounds, self.resolution_m)
-        build = functools.partial(self._build, bounds, deadline, left_out)
-        return self.windows.get((self.key, bounds, left_out), build, expected, deadline)
+        build = functools.partial(self._build, bounds, deadline, left_out, level)
+        key = self._window_key(bounds, left_out, level)
+        return self.windows.get(key, build, expected, deadline)
 
     @contextmanager
     def leased_submap(
@@ -91,25 +110,40 @@ class CityMap:
         bounds: Bounds,
         deadline: Deadline | None = None,
         left_out: frozenset[int] = frozenset(),
+        level: LevelCut | None = None,
     ) -> Iterator[PlanningMap]:
         """The fine map of a window (as :meth:`submap`), counted in the cache until the block ends.
 
         A plan holds one at a time: it gives back one window before it asks for the next.
         """
         expected = self.windows.most_bytes(bounds, self.resolution_m)
-        build = functools.partial(self._build, bounds, deadline, left_out)
-        key = (self.key, bounds, left_out)
+        build = functools.partial(self._build, bounds, deadline, left_out, level)
+        key = self._window_key(bounds, left_out, level)
         with self.windows.lease(key, build, expected, deadline) as submap:
             yield submap
 
+    def _window_key(
+        self, bounds: Bounds, left_out: frozenset[int], level: LevelCut | None
+    ) -> tuple[object, ...]:
+        """A window's key in the cache: a level's windows carry its set's key (none: as ever)."""
+        if level is None:
+            return (self.key, bounds, left_out)
+        return (self.key, bounds, left_out, level.key)
+
     def _build(
-        self, box: Bounds, deadline: Deadline | None, left_out: frozenset[int]
+        self,
+        box: Bounds,
+        deadline: Deadline | None,
+        left_out: frozenset[int],
+        level: LevelCut | None,
     ) -> PlanningMap:
         margin = DEFAULT_MARGIN_M + self.resolution_m
         near = shapely.box(
             box.min_x - margin, box.min_y - margin, box.max_x + margin, box.max_y + margin
         )
         hits = np.sort(self.tree.query(near, predicate="intersects"))
+        if level is not None:
+            hits = hits[level.mask[hits]]
         obstacles = [self.obstacles[i] for i in hits if int(i) not in left_out]
         return build_map(
             CheckedObstacles(tuple(obstacles)),  # as build_city checked them

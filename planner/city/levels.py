@@ -1,31 +1,72 @@
-"""A city plan at a level: the flat plan across the windows, flown at the level walls leave.
+"""A city plan at a level: planned across the windows round what reaches the level, one level.
 
-A city map keeps no heights so far: its obstacles (and zones) are walls at every height, so
-every level of the band has the same obstacles and the same horizontal path. Of the levels the
-level choice (:mod:`planner.static.levels`) plans on a map of walls, the preferred cruise and
-the band's bottom, the one whose vertical legs cost least (climbing weighed by
-``config.levels.climb_weight``; the preferred on a tie) is flown, as a map of the same walls
-would fly it. The vertical legs stand on the ends, which keep the clearance from every wall at
-every height.
+On a city with heights (a building's top or underside, a zone's floor or ceiling) a level's plan
+is :func:`planner.city.plan.plan_city` on the obstacles that reach it
+(:mod:`planner.city.reach`: its coarse level and windows of those alone), so it flies over a low
+shed and round a tower as a grid map's level does. The levels tried: the preferred cruise, then
+the band's bottom and the levels just over a roof or under a floor near the straight line
+between the ends, cheapest climb first; at most ``config.levels.max_levels`` sets of obstacles
+are planned (a level of a set already planned reuses its plan), none whose climb and descent
+with the straight line already cost more than the best plan so far. The cost is the grid
+map's (:mod:`planner.static.levels`): horizontal flight time, climbing weighed by
+``config.levels.climb_weight``, descending time. A level whose vertical legs pass too close to
+what the ends stand in or under, or whose plan fails, is passed over; where every level fails,
+the first error (the preferred level's, if it was tried) is raised. A city flight keeps one
+level: no change of level along the way.
+
+A city without heights plans as before: its obstacles are walls at every height, every level
+has the same plan, so the one flat plan is flown at the preferred cruise or the band's bottom,
+whichever costs less (the preferred on a tie), as a map of the same walls would fly it.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 
 from planner.city.citymap import CityMap
+from planner.city.level_checks import CityEnds, city_clearance_3d
 from planner.city.plan import plan_city
+from planner.city.reach import level_cut
+from planner.city.zone_sets import left_out
 from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
-from planner.core.types import PlanResult
+from planner.core.errors import PlanningCancelledError, PlanningError, PlanningTimeoutError
+from planner.core.types import PlanResult, PlanStatus
 from planner.core.vehicle import UAVConfig
 from planner.core.zones import ZoneTerms
 from planner.problem.levels import read_endpoint
 from planner.static.profile import LevelEnds, at_level, vertical_cost
 
 __all__ = ["plan_city_at_level"]
+
+
+@dataclass(frozen=True)
+class _Flight:
+    """What every level's plan of one flight shares."""
+
+    city: CityMap
+    uav: UAVConfig
+    config: PlannerConfig
+    deadline: Deadline
+    zones: ZoneTerms | None
+    level_ends: LevelEnds
+
+    def weighed_s(self, cruise_m: float) -> float:
+        """The vertical legs' cost at ``cruise_m``, climbing weighed."""
+        weight = self.config.levels.climb_weight
+        return vertical_cost(self.level_ends, cruise_m, weight).weighed_s
+
+
+@dataclass
+class _Choice:
+    """The levels' plans by set of obstacles (None: failed), the best so far, the first error."""
+
+    plans: dict[bytes, PlanResult | None] = field(default_factory=dict)
+    best: tuple[float, float, PlanResult] | None = None  # cost, level, plan
+    fallback: tuple[float, float, PlanResult] | None = None  # the first that stopped short
+    first_error: PlanningError | None = None
 
 
 def plan_city_at_level(
@@ -42,18 +83,99 @@ def plan_city_at_level(
     if uav.altitude is None:
         raise ValueError("a plan at a level needs uav.altitude")
     altitude, config = uav.altitude, config or PlannerConfig()
+    deadline = deadline if deadline is not None else Deadline.after(config.deadline_s)
     ends = (read_endpoint(start, "start", altitude), read_endpoint(goal, "goal", altitude))
-    flat_uav = replace(uav, altitude=None)
-    flat = plan_city(
-        city, ends[0].xy, ends[1].xy, uav=flat_uav, config=config, deadline=deadline, zones=zones
-    )
     level_ends = LevelEnds(ends[0].z_m, ends[1].z_m, altitude)
+    flight = _Flight(city, replace(uav, altitude=None), config, deadline, zones, level_ends)
+    if not city.has_heights:
+        return _among_walls(flight, ends[0].xy, ends[1].xy)
+    left = left_out(city, zones, config.time_aware.horizon_s)
+    checks = CityEnds(city, ends, altitude, uav.required_clearance_m, left)
+    choice = _Choice()
+    straight_s = math.dist(ends[0].xy, ends[1].xy) / uav.speed_mps
+    for cruise in _levels(flight, checks):
+        deadline.check("levels")
+        if len(choice.plans) >= config.levels.max_levels:
+            break
+        if choice.best is not None and straight_s + flight.weighed_s(cruise) >= choice.best[0]:
+            continue
+        _try_level(flight, checks, choice, cruise)
+    kept = choice.best or choice.fallback
+    if kept is None:
+        assert choice.first_error is not None  # the preferred level was tried and failed
+        raise choice.first_error
+    _, cruise, flat = kept
+    return _flown(flight, flat, cruise)
 
-    def cost(level: float) -> float:
-        return vertical_cost(level_ends, level, config.levels.climb_weight).weighed_s
 
-    cruise = min((altitude.preferred_cruise_m, altitude.min_m), key=cost)  # the first on a tie
-    flown = at_level(flat, level_ends, cruise)
+def _levels(flight: _Flight, checks: CityEnds) -> list[float]:
+    """The preferred cruise, then the band's bottom and the levels near the line, cheapest first."""
+    altitude = checks.altitude
+    preferred = altitude.preferred_cruise_m
+    near = checks.levels_near_line(flight.config.levels.near_m) | {altitude.min_m}
+    others = sorted(near - {preferred}, key=lambda level: (flight.weighed_s(level), level))
+    return [preferred, *others]
+
+
+def _try_level(flight: _Flight, checks: CityEnds, choice: _Choice, cruise: float) -> None:
+    """Plan ``cruise`` (or reuse the plan of its set of obstacles) and keep it if it is best."""
+    city, altitude = flight.city, checks.altitude
+    cut = level_cut(city.bases_m, city.tops_m, cruise, altitude.vertical_clearance_m)
+    key = b"" if cut is None else cut.key
+    try:
+        checks.check_legs(cruise)
+        if key not in choice.plans:
+            choice.plans[key] = None  # a failure below leaves it so
+            choice.plans[key] = plan_city(
+                city,
+                checks.ends[0].xy,
+                checks.ends[1].xy,
+                uav=flight.uav,
+                config=flight.config,
+                deadline=flight.deadline,
+                zones=flight.zones,
+                level=cut,
+            )
+    except (PlanningTimeoutError, PlanningCancelledError):
+        raise
+    except PlanningError as error:
+        choice.first_error = choice.first_error or error
+        return
+    flat = choice.plans[key]
+    if flat is None:
+        return
+    cost = flat.metrics.length_m / flight.uav.speed_mps + flight.weighed_s(cruise)
+    if flat.status is not PlanStatus.REACHED:
+        choice.fallback = choice.fallback or (cost, cruise, flat)
+    elif choice.best is None or cost < choice.best[0]:
+        choice.best = (cost, cruise, flat)
+
+
+def _flown(flight: _Flight, flat: PlanResult, cruise_m: float) -> PlanResult:
+    """The horizontal plan flown at ``cruise_m``, its 3D clearance to every obstacle measured."""
+    flown = at_level(flat, flight.level_ends, cruise_m)
+    assert flown.level is not None
+    found = city_clearance_3d(flight.city, flown.path.points, flown.level.heights_m)
+    level = replace(flown.level, clearance_3d_m=found.distance_m, nearest=found.nearest)
+    return replace(flown, level=level)
+
+
+def _among_walls(
+    flight: _Flight, start: tuple[float, float], goal: tuple[float, float]
+) -> PlanResult:
+    """A city without heights: the one flat plan, at the level whose vertical legs cost least."""
+    flat = plan_city(
+        flight.city,
+        start,
+        goal,
+        uav=flight.uav,
+        config=flight.config,
+        deadline=flight.deadline,
+        zones=flight.zones,
+    )
+    altitude = flight.level_ends.altitude
+    cruise = min((altitude.preferred_cruise_m, altitude.min_m), key=flight.weighed_s)
+    flown = at_level(flat, flight.level_ends, cruise)
     # every obstacle of a city is a wall at every height: in 3D as near as beside
     clearance_m = flat.metrics.min_clearance_m
     nearest = "beside" if math.isfinite(clearance_m) else None

@@ -16,6 +16,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from planner.city.citymap import CityMap
+from planner.city.reach import LevelCut
 from planner.city.stitching import (
     Leg,
     Request,
@@ -50,8 +51,12 @@ def plan_city(
     deadline: Deadline | None = None,
     zones: ZoneTerms | None = None,
     moving_obstacles: Sequence[Track] = (),
+    level: LevelCut | None = None,
 ) -> PlanResult:
     """Plan from ``start`` to ``goal`` on a city map with ``config.algorithm``.
+
+    ``level`` (:func:`planner.city.reach.level_cut`, static plans only) plans round the
+    obstacles that reach a flight level alone: the coarse route and every window of those.
 
     ``zones`` (the departure and the authorisations) leave out the zones that cannot meet the
     flight within ``config.time_aware.horizon_s``; one that can is kept out of throughout
@@ -67,6 +72,8 @@ def plan_city(
     deadline = deadline if deadline is not None else Deadline.after(config.deadline_s)
     ends = [inside_city(city, start, "start"), inside_city(city, goal, "goal")]
     tracks = tuple(moving_obstacles)
+    if tracks and level is not None:
+        raise ValueError("a city plan round a level's obstacles takes no moving obstacles")
     # where the window round the ends alone is past one window, so is the route's: no need
     # to route twice
     if tracks and _fits_one(city, _window_round(city, np.array(ends))):
@@ -75,7 +82,7 @@ def plan_city(
             timed = Request(uav, config, deadline, tracks=tracks)
             return _plan_in_one(window, ends[0], ends[1], timed, zones)
     left = left_out(city, zones, config.time_aware.horizon_s)
-    route = coarse_without(city, left, deadline).route(ends[0], ends[1], deadline)
+    route = coarse_without(city, left, deadline, level).route(ends[0], ends[1], deadline)
     route = np.vstack([ends[0], route, ends[1]])
     settings = city.config
     windows = windows_along(
@@ -86,7 +93,7 @@ def plan_city(
         resolution_m=city.resolution_m,
         max_cells=settings.max_window_cells // 2,
     )
-    request = Request(uav, config, deadline, left, tracks)
+    request = Request(uav, config, deadline, left, tracks, level)
     results = _plan_windows(city, windows, request)
     planning_ms = (time.perf_counter() - started) * 1e3
     if tracks:
@@ -208,7 +215,8 @@ def _planned_window(
             if not city.windows.holds(bounds, city.resolution_m):
                 break
             widest = band * 2**widening
-        with city.leased_submap(bounds, request.deadline, request.left_out) as submap:
+        leased = city.leased_submap(bounds, request.deadline, request.left_out, request.level)
+        with leased as submap:
             result = _plan_on(submap, city, leg, request)
             if result is not None:
                 yield result, submap

@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from planner.city.reach import LevelCut
 from planner.core.config import PlannerConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import GoalUnreachableError
@@ -45,7 +46,8 @@ class Request:
     """What every window's plan shares: vehicle, tuning, deadline, the zones left out, movers.
 
     ``tracks`` are the moving obstacles on the flight's clock (it departs at t = 0): with
-    them each window's plan is time-aware (:mod:`planner.city.timed_legs`).
+    them each window's plan is time-aware (:mod:`planner.city.timed_legs`). ``level`` keeps
+    only the obstacles that reach a flight level (None: all).
     """
 
     uav: UAVConfig
@@ -53,6 +55,7 @@ class Request:
     deadline: Deadline
     left_out: frozenset[int] = frozenset()
     tracks: tuple[Track, ...] = ()
+    level: LevelCut | None = None
 
 
 @dataclass(frozen=True)
