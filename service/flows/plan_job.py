@@ -74,7 +74,7 @@ class Job:
         uav: UAVConfig,
         config: PlannerConfig,
     ) -> PlanResult:
-        """The city's plan: at a level (walls at every height) without movers, else flat."""
+        """The city's plan: at a level without movers (round what reaches it), else flat."""
         start, goal = ends
         if uav.altitude is not None and not self.tracks:
             return plan_city_at_level(
@@ -98,7 +98,7 @@ class Job:
         request's, or intents') in the one window round the route where it holds the flight,
         else window by window in time. At a level (:func:`convert.altitude_config`) where the
         request gives ``uav.altitude``, the map has heights or an endpoint is in the air (on a
-        city, whose obstacles are walls at every height, :func:`planner.plan_city_at_level`).
+        city :func:`planner.plan_city_at_level`, round what reaches the level, one level).
         """
         local_start, local_goal = (
             convert.endpoint_to_local(self.entry, start),

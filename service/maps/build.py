@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -111,14 +110,14 @@ def _build(
 ) -> PlanningMap | CityMap:
     """A city map when the grid is past ``max_cells`` (and cities are on), else the grid map.
 
-    A city map plans flat so far: its obstacles are walls at every height.
+    A city keeps its obstacles' heights as a grid map does (a plan at a level there flies round
+    what reaches it: :func:`planner.plan_city_at_level`).
 
     ``counts`` (obstacles, vertices) are checked against the grid map's limits here.
     """
     if check_cells(bounds, resolution_m, limits):
         assert limits.city is not None  # _check_cells says city only when cities are on
-        walls = [replace(o, base_m=0.0, top_m=math.inf) for o in obstacles]  # flat so far
-        return limits.city.build(walls, as_bounds(bounds), resolution_m, limits.deadline)
+        return limits.city.build(obstacles, as_bounds(bounds), resolution_m, limits.deadline)
     check_counts(counts, limits)
     return build_map(
         obstacles,

@@ -75,11 +75,10 @@ class MapEntry:
 
     @property
     def has_heights(self) -> bool:
-        """Whether a plan on it is at a level: an obstacle has a top or an underside.
-
-        Never on a city map, whose obstacles are walls at every height so far.
-        """
-        return isinstance(self.city, PlanningMap) and self.city.world.has_heights
+        """Whether a plan on it is at a level: an obstacle has a top or an underside."""
+        if isinstance(self.city, CityMap):
+            return self.city.has_heights
+        return self.city.world.has_heights
 
     @property
     def is_city(self) -> bool:

@@ -185,6 +185,33 @@ def test_geojson_building_levels_give_heights_and_the_level_height_is_the_maps(c
     assert problem["code"] == "invalid_map" and "'way/1'" in problem["detail"]
 
 
+def test_a_geojson_city_takes_building_levels_as_a_grid_map_does(client, make_client):
+    square = [[9.9895, 53.5495], [9.9905, 53.5495], [9.9905, 53.5505], [9.9895, 53.5505]]
+    feature = {
+        "type": "Feature",
+        "id": "way/1",
+        "properties": {"building": "yes", "building:levels": "3"},
+        "geometry": {"type": "Polygon", "coordinates": [[*square, square[0]]]},
+    }
+    town = {"type": "FeatureCollection", "features": [feature], "margin_m": 40.0}
+    start, goal = [9.9890, 53.55], [9.9910, 53.55]
+    with make_client(max_cells=5_000) as small:
+        summary = _post(small, "/v1/maps", town, (200, 201)).json()
+        assert summary["kind"] == "city" and summary["heights"] is True
+        for level_height_m, cruise_m in ((3.0, 20), (10.0, 35)):  # 9 m or 30 m, and 5 m over
+            body = {
+                "map": {**town, "level_height_m": level_height_m},
+                "start": start,
+                "goal": goal,
+                "uav": {"altitude": {"min_m": 20}},
+            }
+            on_city = _post(small, "/v1/plan", body).json()
+            alone = _post(client, "/v1/plan", body).json()
+            assert [w["z"] for w in on_city["waypoints"]] == [0, cruise_m, cruise_m, 0]
+            assert on_city["metrics"]["cruise_m"] == alone["metrics"]["cruise_m"] == cruise_m
+            assert on_city["metrics"]["length_m"] == pytest.approx(alone["metrics"]["length_m"])
+
+
 def _crossing(**band) -> dict:
     """Northwards along x = 50 from t = 40/3 s (the climb to 40 m): at y = 50 when the UAV is."""
     start = {"t": 40 / 3, "position": [50, 0], "velocity": [0, 5]}
@@ -226,28 +253,34 @@ def test_a_climb_that_no_ground_wait_clears_is_refused(client):
     assert problem["code"] == "no_safe_plan" and "take-off climb" in problem["detail"]
 
 
-def test_a_city_plans_at_a_level_as_a_map_of_its_walls_does(client, make_client):
-    # 422 not_on_city_map before. A city keeps no heights: the 8 m shed is a wall at every
-    # height, so the plan goes round it, at the level the same map of walls is flown at
-    walls = {"map": _map(_shed()), "start": START, "goal": [90, 50, 25]}
+def test_a_city_plans_at_a_level_round_what_reaches_it_as_the_grid_map_does(client, make_client):
+    # a city keeps heights (walls at every height before): over the 8 m shed where the level
+    # is at least 13 m, round it below, as the same map planned as a grid
+    raised = _map(_shed(height_m=8))
+    body = {"map": raised, "start": START, "goal": [90, 50, 25]}
     with make_client(max_cells=5_000) as small:
-        for uav in ({"altitude": {}}, {"altitude": {"min_m": 10, "cruise_m": 40}}):
-            body = {"map": _map(_shed(height_m=8)), "start": START, "goal": [90, 50, 25]}
-            on_city = _post(small, "/v1/plan", {**body, "uav": uav}).json()
-            alone = _post(client, "/v1/plan", {**walls, "uav": uav}).json()
-            assert on_city["metrics"]["cruise_m"] == alone["metrics"]["cruise_m"]
-            assert on_city["metrics"]["length_m"] == pytest.approx(alone["metrics"]["length_m"])
+        summary = _post(small, "/v1/maps", raised, (200, 201)).json()
+        assert summary["kind"] == "city" and summary["heights"] is True
+        cases = [
+            ({"altitude": {}}, [90, 50, 25], False),
+            ({}, [90, 50, 25], False),  # a map with heights: at a level by default
+            ({"altitude": {"min_m": 10, "max_m": 10}}, GOAL, True),  # round the shed at 10 m
+        ]
+        for uav, goal, low in cases:
+            on_city = _post(small, "/v1/plan", {**body, "goal": goal, "uav": uav}).json()
+            alone = _post(client, "/v1/plan", {**body, "goal": goal, "uav": uav}).json()
+            for name in ("cruise_m", "length_m", "min_clearance_m", "clearance_3d_m"):
+                assert on_city["metrics"][name] == pytest.approx(alone["metrics"][name])
             assert [w["z"] for w in on_city["waypoints"]] == [w["z"] for w in alone["waypoints"]]
-            assert on_city["metrics"]["length_m"] > 100  # round the shed, not over it
-            city_3d, alone_3d = (
-                on_city["metrics"]["clearance_3d_m"],
-                alone["metrics"]["clearance_3d_m"],
-            )
-            assert city_3d == pytest.approx(alone_3d)  # the wall, beside the UAV, in both
             assert on_city["metrics"]["nearest_obstacle"] == alone["metrics"]["nearest_obstacle"]
-            assert alone["metrics"]["nearest_obstacle"] == "beside"
-        flat = _post(small, "/v1/plan", {**body, "goal": GOAL, "uav": {}}).json()
-        assert flat["metrics"]["length_m"] > 100 and {w["z"] for w in flat["waypoints"]} == {30}
+            assert (on_city["metrics"]["length_m"] > 100) is low
+        forty = {"altitude": {"min_m": 40, "max_m": 40}}
+        over = _post(small, "/v1/plan", {**body, "uav": forty}).json()
+        assert [w["z"] for w in over["waypoints"]] == [0, 40, 40, 25]
+        assert over["metrics"]["length_m"] == pytest.approx(80.0)
+        # nearest at the take-off, 30 m beside the shed (its roof is 32 m under the level)
+        assert over["metrics"]["clearance_3d_m"] == pytest.approx(30.0)
+        assert over["metrics"]["nearest_obstacle"] == "beside"
 
 
 def test_flat_waypoint_heights_and_levels_agree_with_numpy(client):
