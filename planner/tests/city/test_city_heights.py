@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -9,8 +10,18 @@ import pytest
 import shapely
 from shapely.affinity import translate
 
-from planner import AltitudeConfig, UAVConfig, build_map, plan, plan_city_at_level
+from bench.scenarios.hamburg_pairs import sample_pairs
+from bench.suites.heights import raised_obstacles
+from planner import (
+    AltitudeConfig,
+    PlannerConfig,
+    UAVConfig,
+    build_map,
+    plan,
+    plan_city_at_level,
+)
 from planner.city.citymap import build_city
+from planner.city.config import CityConfig
 from planner.city.plan import plan_city
 from planner.core.errors import PointInObstacleError
 from planner.tests.city.town import (
@@ -139,3 +150,38 @@ def test_the_vertical_legs_are_checked_against_what_the_ends_stand_in(town):
     for goal in [(200.0, 100.0), (200.0, 100.0, 12.0)]:  # in the shed, or within 5 m of its roof
         with pytest.raises(PointInObstacleError, match="shed"):
             plan_city_at_level(town, START, goal, uav=_at(30.0))
+
+
+def test_a_hamburg_city_with_heights_plans_a_level_as_the_map_of_that_part(bench_data):
+    """hamburg_1km2 with heights from building:levels (3 m a level; no tag: without end) at 20 m.
+
+    Windows of 400,000 cells, the potential alone (no danger band), as the flat test of a city
+    part (test_city.py) plans; 234 of the 1,098 buildings reach 20 m. Five of these six pairs
+    plan as the part's map does (length and clearance); on the third the city's plan is 5.4 %
+    shorter (783.4 m against 828.5 m, clearance 3.95 m against 4.17 m): the part's search,
+    weighed by the potential over the whole map, takes a longer way through open space (its
+    ``astar_smooth`` takes the short way, 779.5 m), where the windows follow the coarse route's.
+    So: never longer by more than 0.5 %, the clearance kept, equal where the length is.
+    """
+    raised, footprints = raised_obstacles(bench_data, math.inf)
+    part = build_map(raised, bounds=footprints.bounds)
+    config = CityConfig(max_window_cells=800_000)
+    city = build_city(raised, bounds=part.world.bounds, config=config)
+    reaching = [o.geometry for o in raised if o.top_m + 5.0 > 20.0]
+    bandless = PlannerConfig(danger_band_weight=0.0)
+    uav = _at(20.0)
+    equal = 0
+    for start, goal in sample_pairs(part, 6, 11, required_m=REQUIRED_M, open_space=False):
+        alone = plan(part, start, goal, uav=uav, config=bandless)
+        on_city = plan_city_at_level(city, start, goal, uav=uav, config=bandless)
+        ratio = on_city.metrics.length_m / alone.metrics.length_m
+        assert ratio <= 1.005
+        line = shapely.LineString(on_city.path.points)
+        exact = min(line.distance(geometry) for geometry in reaching)
+        assert on_city.metrics.min_clearance_m == pytest.approx(exact, abs=1e-6)
+        assert exact >= REQUIRED_M
+        if abs(ratio - 1) <= 0.005:
+            equal += 1
+            clearance_m = alone.metrics.min_clearance_m
+            assert on_city.metrics.min_clearance_m == pytest.approx(clearance_m, abs=0.01)
+    assert equal == 5
