@@ -11,8 +11,10 @@ with the straight line already cost more than the best plan so far. The cost is 
 map's (:mod:`planner.static.levels`): horizontal flight time, climbing weighed by
 ``config.levels.climb_weight``, descending time. A level whose vertical legs pass too close to
 what the ends stand in or under, or whose plan fails, is passed over; where every level fails,
-the first error (the preferred level's, if it was tried) is raised. A city flight keeps one
-level: no change of level along the way.
+the first error (the preferred level's, if it was tried) is raised. Once a plan is kept,
+another set of obstacles is planned only while the deadline leaves at least the time the
+slowest set took (its windows are built within the same deadline and window cache): the plan
+kept is not lost to the deadline. A city flight keeps one level: no change of level.
 
 A city without heights plans as before: its obstacles are walls at every height, every level
 has the same plan, so the one flat plan is flown at the preferred cruise or the band's bottom,
@@ -22,6 +24,7 @@ whichever costs less (the preferred on a tie), as a map of the same walls would 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
@@ -67,6 +70,7 @@ class _Choice:
     best: tuple[float, float, PlanResult] | None = None  # cost, level, plan
     fallback: tuple[float, float, PlanResult] | None = None  # the first that stopped short
     first_error: PlanningError | None = None
+    slowest_s: float = 0.0  # the longest a set's plan took
 
 
 def plan_city_at_level(
@@ -97,6 +101,8 @@ def plan_city_at_level(
         deadline.check("levels")
         if len(choice.plans) >= config.levels.max_levels:
             break
+        if choice.best is not None and deadline.remaining_s() < choice.slowest_s:
+            break  # another set's plan would likely miss the deadline: keep the best
         if choice.best is not None and straight_s + flight.weighed_s(cruise) >= choice.best[0]:
             continue
         _try_level(flight, checks, choice, cruise)
@@ -126,6 +132,7 @@ def _try_level(flight: _Flight, checks: CityEnds, choice: _Choice, cruise: float
         checks.check_legs(cruise)
         if key not in choice.plans:
             choice.plans[key] = None  # a failure below leaves it so
+            started = time.perf_counter()
             choice.plans[key] = plan_city(
                 city,
                 checks.ends[0].xy,
@@ -136,6 +143,7 @@ def _try_level(flight: _Flight, checks: CityEnds, choice: _Choice, cruise: float
                 zones=flight.zones,
                 level=cut,
             )
+            choice.slowest_s = max(choice.slowest_s, time.perf_counter() - started)
     except (PlanningTimeoutError, PlanningCancelledError):
         raise
     except PlanningError as error:

@@ -23,6 +23,7 @@ from planner import (
 from planner.city.citymap import build_city
 from planner.city.config import CityConfig
 from planner.city.plan import plan_city
+from planner.core.deadline import Deadline
 from planner.core.errors import PointInObstacleError
 from planner.tests.city.town import (
     BLOCKS,
@@ -94,6 +95,21 @@ def test_the_level_just_over_the_shed_is_chosen_where_it_costs_least(town):
     assert flown.level.clearance_3d_m == pytest.approx(5.0) and flown.level.nearest == "below"
 
 
+class _NothingLeft(Deadline):
+    """A deadline that never expires but says no time is left: a second level would miss it."""
+
+    def remaining_s(self) -> float:
+        return 0.0
+
+
+def test_once_a_plan_is_kept_no_level_is_tried_that_the_deadline_would_cut(town):
+    band = UAVConfig(altitude=AltitudeConfig(min_m=10.0, max_m=60.0, cruise_m=10.0))
+    kept = plan_city_at_level(town, START, GOAL, uav=band, deadline=_NothingLeft())
+    assert kept.level is not None and kept.level.cruise_m == 10.0  # 13 m is not planned
+    free = plan_city_at_level(town, START, GOAL, uav=band, deadline=Deadline.never())
+    assert free.level is not None and free.level.cruise_m == 13.0
+
+
 def _part_and_city():
     """The raised town as the western part of a city twice as long (its copy 600 m east)."""
     east = [replace(o, id=f"{o.id}-east", geometry=translate(o.geometry, 600.0)) for o in RAISED]
@@ -157,10 +173,10 @@ def test_a_hamburg_city_with_heights_plans_a_level_as_the_map_of_that_part(bench
 
     Windows of 400,000 cells, the potential alone (no danger band), as the flat test of a city
     part (test_city.py) plans; 234 of the 1,098 buildings reach 20 m. Five of these six pairs
-    plan as the part's map does (length and clearance); on the third the city's plan is 5.4 %
-    shorter (783.4 m against 828.5 m, clearance 3.95 m against 4.17 m): the part's search,
-    weighed by the potential over the whole map, takes a longer way through open space (its
-    ``astar_smooth`` takes the short way, 779.5 m), where the windows follow the coarse route's.
+    plan as the part's map does (length and clearance); on one the city's plan is shorter,
+    nearer a building that reaches: the part's search, weighed by the potential over the
+    whole map, takes a longer way through open space (its ``astar_smooth`` takes the short
+    way), where the windows follow the coarse route's.
     So: never longer by more than 0.5 %, the clearance kept, equal where the length is.
     """
     raised, footprints = raised_obstacles(bench_data, math.inf)
@@ -168,6 +184,7 @@ def test_a_hamburg_city_with_heights_plans_a_level_as_the_map_of_that_part(bench
     config = CityConfig(max_window_cells=800_000)
     city = build_city(raised, bounds=part.world.bounds, config=config)
     reaching = [o.geometry for o in raised if o.top_m + 5.0 > 20.0]
+    assert (len(reaching), len(raised)) == (234, 1098)
     bandless = PlannerConfig(danger_band_weight=0.0)
     uav = _at(20.0)
     equal = 0
