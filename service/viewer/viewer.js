@@ -90,7 +90,6 @@ function sayInView() {
 function mapNotes() {
   // what the service built from the map beyond what its content shows
   const summary = state.summary || {}, notes = zoneFileNotes(summary);
-  if (summary.kind === "city" && state.obstacles.some((o) => o.top !== Infinity || o.base > 0)) notes.push("A city map: planned flat, every obstacle a wall at every height (coloured by the heights it gives).");
   return notes.map((text) => ` ${text}`).join("");
 }
 
@@ -232,7 +231,7 @@ function profile(result) {
   // a plan at a level: its profile; a flat plan (no level, every z the cruise height): a note
   clearProfile();
   if (!atLevel(result)) {
-    $("profile-note").textContent = `A flat plan: every waypoint at ${figure(result.waypoints[0].z, 0)} m, the cruise height; no level or vertical legs to draw (the map has no heights or is a city map, and no level was asked).`;
+    $("profile-note").textContent = `A flat plan: every waypoint at ${figure(result.waypoints[0].z, 0)} m, the cruise height; no level or vertical legs to draw (the map has no heights and no level was asked).`;
     $("profile-note").hidden = false;
     return;
   }

@@ -139,7 +139,7 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
     status = page.locator("#status").inner_text()
     assert drawn == 2 and raster > 0  # the two zones; the huts: the city's raster, zoomed out
     assert "the city as a coarse raster" in status and "left out" not in status
-    assert "A city map: planned flat, every obstacle a wall" in status
+    assert "planned flat" not in status  # a city keeps heights: a plan at a level, as on a grid
     assert page.locator("path.sky-obstacle").count() == 0  # canvas tiles, no SVG path per hut
     # the zones as layers by their floor, the one of hours dashed, the zone file's as its circle
     floors = legend(page, "zone")
@@ -154,7 +154,8 @@ def test_a_city_of_20000_buildings_draws_what_is_in_view(page, tmp_path):
     page.wait_for_function("document.querySelectorAll('#metrics tbody tr').length === 3")
     assert metrics_of(page)["astar_apf"][1] == "reached"
     assert "smallest clearance" in page.locator(".sky-label").inner_text()
-    assert page.locator("#profile-note").inner_text().startswith("A flat plan")
+    assert page.locator("#profile-box").is_visible()  # over the 6 m huts, round the rest
+    assert not page.locator("#profile-note").is_visible()
     set_view(page, (1500, 2000), 2)  # zoomed in
     page.wait_for_function("window.skyrouteViewer.state.drawn < 1000")
     assert "far" not in {name for name, *_ in page.evaluate(DRAWN_LAYERS)}  # out of view
