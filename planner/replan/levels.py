@@ -32,6 +32,7 @@ from planner.core.timed_path import TimedPath
 from planner.core.types import FlightLevel, PlanResult, Separation
 from planner.core.vehicle import AltitudeConfig
 from planner.geometry.clearance3d import clearance_3d
+from planner.geometry.profile3d import measured_in_3d
 from planner.moving.bands import tracks_in_reach, tracks_met
 from planner.moving.movers import MoverPack
 from planner.moving.separation import min_separation
@@ -250,21 +251,21 @@ def _measured(problem: PlanningProblem, flown: PlanResult, movers: MoverPack) ->
     heights = FlightHeights(flown.path, flown.level.heights_m)
     found = separations_in_height(heights, movers, problem.uav.altitude.vertical_clearance_m)
     metrics = replace(flown.metrics, separations=found, min_separation_m=min_separation(found))
-    near = clearance_3d(problem.city.world, flown.path.points, flown.level.heights_m)
-    level = replace(flown.level, clearance_3d_m=near.distance_m, nearest=near.nearest)
-    return replace(flown, metrics=metrics, level=level)
+    danger_m = problem.config.apf.danger_distance_m
+    return measured_in_3d(replace(flown, metrics=metrics), problem.city.world, danger_m)
 
 
 def flown_level(
     problem: PlanningProblem, path: TimedPath, heights_m: np.ndarray, tracks: Sequence[Track]
 ) -> tuple[tuple[Separation, ...], float, FlightLevel]:
-    """The flown path's separations, its clearance to what reaches its level, its profile.
+    """The flown path's separations, its least clearance in 3D, its profile.
 
     The closest approach to each of ``tracks`` while the flight is in its band (those it never
-    meets in height left out); the clearance in plan view to the obstacles that reach its
-    level, the highest height flown; ``climb_m`` and ``descent_m`` the metres flown up and
-    down, ``vertical_s`` the seconds of the stretches that change height; the 3D clearance to
-    the problem's map's obstacles, each from its underside to its top.
+    meets in height left out); the least 3D distance to the problem's map's obstacles, each
+    from its underside to its top (as a plan's ``min_clearance_m`` at a level); the profile's
+    ``climb_m`` and ``descent_m`` the metres flown up and down, ``vertical_s`` the seconds of
+    the stretches that change height, ``clearance_horizontal_m`` the clearance in plan view to
+    the obstacles that reach its level (the highest height flown).
     """
     assert problem.uav.altitude is not None
     clearance = problem.uav.altitude.vertical_clearance_m
@@ -281,7 +282,7 @@ def flown_level(
         float(change[change > 0].sum()),
         float(-change[change < 0].sum()),
         vertical_s,
-        clearance_3d_m=near.distance_m,
+        clearance_horizontal_m=city.world.polyline_clearance(path.points),
         nearest=near.nearest,
     )
-    return found, city.world.polyline_clearance(path.points), level
+    return found, near.distance_m, level

@@ -89,7 +89,7 @@ def _done(entry: MapEntry, event: DoneEvent, cruise_m: float | None) -> DoneData
             cruise_m=None if level is None else level.cruise_m,
             climb_m=None if level is None else level.climb_m,
             descent_m=None if level is None else level.descent_m,
-            clearance_3d_m=None if level is None else _finite_or_none(level.clearance_3d_m),
+            clearance_3d_m=None if level is None else _finite_or_none(metrics.min_clearance_m),
             nearest_obstacle=None if level is None else level.nearest,
         ),
     )

@@ -202,7 +202,10 @@ class FlightMetrics(BaseModel):
     """Figures of the flown path (and, with a vertical envelope, of its height profile)."""
 
     length_m: float = Field(description="Flown length, metres.")
-    min_clearance_m: float | None = Field(description="Closest to a static obstacle, metres.")
+    min_clearance_m: float | None = Field(
+        description="Closest to a static obstacle, metres (in 3D for a flight at a level, each "
+        "obstacle from its underside to its top)."
+    )
     min_separation_m: float | None = Field(description="Closest to any mover, metres.")
     separations: list[SeparationOut] = Field(description="Closest approach to each mover.")
     replans: int = Field(description="Plan changes during the flight.")
@@ -229,9 +232,9 @@ class FlightMetrics(BaseModel):
     clearance_3d_m: float | None = Field(
         None,
         exclude_if=_absent,
-        description="The least distance in 3D from the flown path (climb, level, descent) to "
-        "the map's buildings and no-fly zones, each from its underside to its top, metres; "
-        "left out where nothing is near.",
+        description="Deprecated: the same value as min_clearance_m for a flight at a level "
+        "(the least distance in 3D from the flown path to the map's buildings and no-fly "
+        "zones, each from its underside to its top, metres); left out where nothing is near.",
     )
     nearest_obstacle: Literal["beside", "below", "above"] | None = Field(
         None,
