@@ -72,8 +72,11 @@ def test_at_the_bands_bottom_below_the_shed_it_goes_round_both(town):
     assert line.distance(SHED.geometry) >= REQUIRED_M  # 8 m + 5 m reaches 10 m
     assert line.distance(TOWER.geometry) >= REQUIRED_M
     assert line.intersects(HIGH_ZONE.geometry)
-    reaching = min(line.distance(SHED.geometry), line.distance(TOWER.geometry))
-    assert flown.metrics.min_clearance_m == pytest.approx(reaching)
+    shed_m, tower_m = line.distance(SHED.geometry), line.distance(TOWER.geometry)
+    assert flown.level is not None
+    assert flown.level.clearance_horizontal_m == pytest.approx(min(shed_m, tower_m))
+    # in 3D the shed's roof edge is 2 m below the level: nearer across and down
+    assert flown.metrics.min_clearance_m == pytest.approx(min(math.hypot(shed_m, 2.0), tower_m))
     over = plan_city_at_level(town, START, GOAL, uav=_at(30.0))
     assert flown.metrics.length_m > over.metrics.length_m + 10  # round the shed's 160 m
 
@@ -199,7 +202,9 @@ def test_a_hamburg_city_with_heights_plans_a_level_as_the_map_of_that_part(bench
         assert ratio <= 1.005
         line = shapely.LineString(on_city.path.points)
         exact = min(line.distance(geometry) for geometry in reaching)
-        assert on_city.metrics.min_clearance_m == pytest.approx(exact, abs=1e-6)
+        assert on_city.level is not None
+        assert on_city.level.clearance_horizontal_m == pytest.approx(exact, abs=1e-6)
+        assert on_city.metrics.min_clearance_m >= REQUIRED_M  # in 3D, no nearer than across
         assert exact >= REQUIRED_M
         if abs(ratio - 1) <= 0.005:
             equal += 1

@@ -114,7 +114,7 @@ def test_the_done_event_carries_the_flown_height_profile(city):
     assert heights[0] == 0.0 and heights[-1] == 0.0 and heights.max() == 40.0
     assert (done.level.cruise_m, done.level.climb_m, done.level.descent_m) == (40.0, 40.0, 40.0)
     assert done.level.nearest == "below" and done.metrics.min_clearance_m == pytest.approx(30.0)
-    assert math.isinf(done.metrics.min_clearance_m)  # nothing reaches 40 m
+    assert math.isinf(done.level.clearance_horizontal_m)  # nothing reaches 40 m
     assert done.path.points[-1].tolist() == list(GOAL)
 
 
