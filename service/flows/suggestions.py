@@ -129,13 +129,18 @@ def _unusable_ends(pending: PendingSuggestion) -> str | None:
     lane, without reading the intents or taking a planning place. On a map of walls the check
     is the planner's own; on a map with heights, or with zones that hold only at times or by
     authorisation, it is the least vertical leg every level's plan flies from the ground
-    (:func:`planner.check_ground_ends`), among the obstacles that hold for every flight.
+    (:func:`planner.check_ground_ends`), among the obstacles that hold for every flight. The
+    waypoints are in the map's frame (lon/lat on a GeoJSON map): checked in local metres.
     """
     city, body = pending.entry.city, pending.refusal.body
     if not isinstance(city, PlanningMap):
         return None
     waypoints = body.waypoints or []
-    ends = (waypoints[0].x, waypoints[0].y), (waypoints[-1].x, waypoints[-1].y)
+    first, last = waypoints[0], waypoints[-1]
+    ends = (
+        convert.to_local(pending.entry, (first.x, first.y)),
+        convert.to_local(pending.entry, (last.x, last.y)),
+    )
     uav = convert.uav_config(body.uav)
     try:
         if city.world.has_heights or len(city.world.ruled):

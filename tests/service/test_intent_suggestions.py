@@ -10,9 +10,11 @@ from __future__ import annotations
 import threading
 
 import implicitdict
+import numpy as np
 import pytest
 from uas_standards.astm.f3548.v21.api import Volume4D as StandardVolume4D
 
+from planner import LocalFrame
 from service.app.suggestion_lane import SuggestionLane
 from service.flows import suggestions
 from service.flows.suggestions import BUSY_REASON, EXTENTS_REASON
@@ -222,3 +224,47 @@ def test_on_a_map_with_heights_only_a_goal_every_climb_fails_is_answered_before_
     assert again.status_code == 409 and again.json()["suggestion"] is None
     reason = again.json()["suggestion_reason"]
     assert reason == BUSY_REASON if asked else reason.startswith("no suggestion (goal_in_obstacle)")
+
+
+_GEO_BBOX = (9.99, 53.55, 9.993, 53.552)  # about 200 m x 220 m in Hamburg
+_GEO_FRAME = LocalFrame.centred_on(_GEO_BBOX)
+
+
+def _geo_waypoints(path):
+    """Waypoints in lon/lat from local ``(x, y, t)`` points of the GeoJSON map's frame."""
+    out = []
+    for x, y, t in path:
+        lon, lat = _GEO_FRAME.to_lonlat(np.array(float(x)), np.array(float(y)))
+        out.append({"x": float(lon), "y": float(lat), "t": t})
+    return out
+
+
+@pytest.mark.parametrize("levels", [None, "3"], ids=["walls", "heights"])
+def test_on_a_geojson_map_a_goal_in_a_building_is_answered_before_the_lane(
+    make_client, manual_clock, tmp_path, monkeypatch, levels
+):
+    # the check reads the waypoints in lon/lat (in the map's frame) in local metres: before,
+    # it took the degrees for metres, far outside the map, and sent every refusal to the lane
+    corners = [(-10.0, 20.0), (10.0, 20.0), (10.0, 40.0), (-10.0, 40.0), (-10.0, 20.0)]
+    lon, lat = _GEO_FRAME.to_lonlat(*np.array(corners).T)
+    properties = {"building": "yes"} | ({"building:levels": levels} if levels else {})
+    shed = {
+        "type": "Feature",
+        "geometry": {"type": "Polygon", "coordinates": [list(zip(lon, lat, strict=True))]},
+        "properties": properties,
+    }
+    collection = {"type": "FeatureCollection", "bbox": list(_GEO_BBOX), "features": [shed]}
+    with make_client(state_dir=tmp_path, clock=manual_clock.clock()) as client:
+        map_id = client.post("/v1/maps", json=collection).json()["map_id"]
+        into = {"waypoints": _geo_waypoints([(0, -80, 0), (0, 30, 20)]), "departure_at": NOW}
+        assert post(client, map_id, into).status_code == 201  # an intent is not a plan
+        runtime = client.app.state.runtime
+        monkeypatch.setattr(runtime.suggestion_lane, "enter", _never_asked)
+        again = post(client, map_id, into)
+        assert again.status_code == 409
+        assert again.json()["suggestion_reason"].startswith("no suggestion (goal_in_obstacle)")
+        clear = {"waypoints": _geo_waypoints([(0, -80, 100), (0, -20, 110)]), "departure_at": NOW}
+        assert post(client, map_id, clear).status_code == 201
+        monkeypatch.setattr(runtime.suggestion_lane, "enter", _lane_busy)
+        usable = post(client, map_id, clear)  # its ends are usable: the lane is asked
+    assert usable.status_code == 409 and usable.json()["suggestion_reason"] == BUSY_REASON
