@@ -3,7 +3,8 @@
 Just over a roof (its top plus the vertical clearance), just under an underside (the highest
 level that keeps the clearance below it), a soft zone's too (of some weight: just under or over
 it a flight pays nothing), and the band's bottom; only levels within the band. Near is within
-``near_m`` of the path, the zones that do not hold for the flight left out.
+``near_m`` of the path (:func:`planner.geometry.near_edges.obstacles_near`), the zones that do
+not hold for the flight left out.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import shapely
 
 from planner.core.types import Obstacle
 from planner.core.vehicle import AltitudeConfig
+from planner.geometry.near_edges import obstacles_near
 from planner.geometry.world import World
 
 __all__ = ["levels_near"]
@@ -37,7 +39,7 @@ def levels_near(
     >>> sorted(levels_near(world, np.array([[0.0, 0.0], [10.0, 0.0]]), band, 6.0))
     [20.0, 35.0]
     """
-    near = _near(world, path, near_m)
+    near = obstacles_near(world, path, near_m)
     if holding is not None:  # the zones that do not hold change no level
         near = near[holding[near]]
     clearance = altitude.vertical_clearance_m
@@ -49,21 +51,6 @@ def levels_near(
     found = np.concatenate([over, under, [altitude.min_m]])
     inside = np.isfinite(found) & (found >= altitude.min_m) & (found <= altitude.max_m)
     return {float(level) for level in found[inside]}
-
-
-def _near(world: World, points: np.ndarray, near_m: float) -> np.ndarray:
-    """The obstacles within ``near_m`` of a path (indices into the world's), segment by segment.
-
-    One query per segment: a long slanting path's one box would hold many more candidates.
-    """
-    if not world.obstacles or len(points) == 0:
-        return np.zeros(0, dtype=int)
-    if len(points) == 1:
-        pieces = shapely.points(points)
-    else:
-        pieces = shapely.linestrings(np.stack([points[:-1], points[1:]], axis=1))
-    hits = world.tree.query(pieces, predicate="dwithin", distance=near_m)[1]
-    return np.unique(np.asarray(hits, dtype=int))
 
 
 def _soft_near(
