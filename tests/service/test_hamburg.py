@@ -54,7 +54,9 @@ def test_raw_osm_footprints_register_and_plan_in_lon_lat(bench_data, client):
         cruise_m = result["metrics"]["cruise_m"]  # round what reaches it, over what is lower
         union = shapely.union_all([o.geometry for o in raised if o.top_m + clearance_m > cruise_m])
         assert not line.intersects(union)
-        assert result["metrics"]["min_clearance_m"] >= 1.1
+        metrics = result["metrics"]
+        assert metrics["min_clearance_m"] >= 1.1  # in 3D: the roofs below count too
         assert shapely.distance(line, union) == pytest.approx(
-            result["metrics"]["min_clearance_m"], abs=1e-6
+            metrics["min_clearance_horizontal_m"], abs=1e-6
         )
+        assert metrics["min_clearance_m"] <= metrics["min_clearance_horizontal_m"] + 1e-6
