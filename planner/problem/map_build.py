@@ -16,7 +16,7 @@ from planner.core.config import APFConfig
 from planner.core.deadline import Deadline
 from planner.core.errors import MapTooComplexError
 from planner.core.types import Bounds, Obstacle
-from planner.geometry.fields import clearance_field
+from planner.geometry.clearance_field import clearance_field
 from planner.geometry.grid import Grid
 from planner.geometry.obstacles import ObstacleLike, as_obstacles
 from planner.geometry.raster import edge_work, polygon_edges, rasterise_edges

@@ -3,12 +3,8 @@ import pytest
 import shapely
 
 from planner import build_map
-from planner.geometry.fields import (
-    PotentialCost,
-    clearance_field,
-    repulsive_potential,
-    step_cost_multiplier,
-)
+from planner.geometry.clearance_field import clearance_field
+from planner.geometry.fields import PotentialCost, repulsive_potential, step_cost_multiplier
 from planner.geometry.grid import Bounds, Grid
 from planner.geometry.raster import rasterise
 
@@ -121,3 +117,19 @@ def test_the_step_cost_kernel_gives_numpys_factors_bit_for_bit(seed):
         found = step_cost_multiplier(clearance, cost)
         assert found.dtype == np.float32
         assert np.array_equal(found, _factors_by_numpy(clearance, cost))
+
+
+@pytest.mark.parametrize("resolution", [1.0, 0.5])
+def test_the_clearance_field_is_the_same_to_the_bit_in_any_number_of_bands(resolution):
+    rng = np.random.default_rng(5)
+    polygons = [
+        shapely.box(x, y, x + w, y + h)
+        for x, y, w, h in zip(*rng.uniform([0, 0, 1, 1], [70, 50, 12, 9], (40, 4)).T, strict=True)
+    ]
+    polygons.append(shapely.Point(40, 30).buffer(6).difference(shapely.Point(40, 30).buffer(3)))
+    grid = Grid.over(Bounds(0, 0, 80, 60), resolution)
+    raster = rasterise(grid, polygons)
+    one = clearance_field(raster, grid, parts=1)
+    assert one.dtype == np.float32 and (one < 0).any() and (one > 4).any()
+    for parts in (2, 3, 4, 7):  # bands of uneven heights, a field's columns split the same way
+        assert np.array_equal(clearance_field(raster, grid, parts=parts), one)
