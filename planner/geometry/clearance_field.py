@@ -84,9 +84,11 @@ def clearance_field(
 
 
 def _parts(cells: int) -> int:
+    """The bands of a field of ``cells``: one per core this process may run on, up to four."""
     if cells < _MIN_SPLIT_CELLS:
         return 1
-    return max(1, min(os.cpu_count() or 1, _MAX_PARTS))
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(1, min(cores or 1, _MAX_PARTS))
 
 
 def _bands(count: int, parts: int) -> list[tuple[int, int]]:
