@@ -28,6 +28,7 @@ from planner.core.deadline import Deadline
 from planner.core.types import Bounds, Obstacle
 from planner.geometry.edges import EdgeIndex
 from planner.geometry.fields import PotentialCost
+from planner.geometry.near_edges import obstacles_near
 from planner.geometry.profile3d import clearance_figures
 from planner.geometry.world import World
 from planner.moving.tracks import Track
@@ -82,6 +83,7 @@ def _static(deadline: Deadline) -> None:
     shed = Obstacle("shed", shapely.box(4, 4, 6, 6), top_m=2.0)  # a plan at a level's 3D figures
     world, heights = World.create([shed], (0.0, 0.0, 12.0, 12.0)), np.array([0.0, 5.0, 5.0])
     clearance_figures(world, np.array([_START, _START, _GOAL]), heights, 6.0)
+    obstacles_near(world, np.array([_START, _GOAL]), 6.0)  # the levels near a path
 
 
 def _apf(deadline: Deadline) -> None:

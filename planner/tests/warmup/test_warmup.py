@@ -41,8 +41,8 @@ def test_a_cancelled_deadline_stops_the_warm_up():
 
 
 # In a fresh process: what the warm-up left in memory, then what the plans of every kind on the
-# demo map (static and among movers, with the detours and without hovering, and the closed loop)
-# added, compiled or loaded from disk.
+# demo map (static and among movers, with the detours and without hovering, at a level, and the
+# closed loop) added, compiled or loaded from disk.
 _AFTER_THE_WARM_UP = """
 import json, sys
 import numba
@@ -70,6 +70,8 @@ detours = planner.PlannerConfig(margin_keep=0.0)  # the request's margin_keep: 0
 planner.plan(city, planner.DEMO_START, planner.DEMO_GOAL, config=detours)
 grounded = planner.UAVConfig(can_hover=False)
 planner.plan(city, planner.DEMO_START, planner.DEMO_GOAL, uav=grounded, moving_obstacles=(mover,))
+at_a_level = planner.UAVConfig(altitude=planner.AltitudeConfig())  # levels near, 3D figures
+planner.plan(city, planner.DEMO_START, planner.DEMO_GOAL, uav=at_a_level)
 problem = PlanningProblem(city, planner.DEMO_START, planner.DEMO_GOAL)
 for _ in planner.simulate(problem, [mover], SimulationConfig(max_steps=60)):
     pass
