@@ -10,7 +10,9 @@ mirrored_city`) is sent as a local map, gzip, to ``POST /v1/maps`` (its registra
 a round of warm-up flights gives each worker the kernels; then N flights of 6-10 km are sent at
 once, each on its own connection, twice (the second round meets the windows the first built).
 Reported: answers by status, each plan's time against its deadline, and each worker's RSS
-(from /proc) against the window budget plus 512 MiB. Prints Markdown.
+(from /proc) against the window budget plus 512 MiB: idle, after the rounds, and its peak
+during the rounds (VmHWM, reset once the city is registered: ``n/a`` where /proc does not allow
+the reset). Prints Markdown.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import argparse
 import gzip
 import http.client
 import json
+import math
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -51,11 +54,21 @@ def _post(
         conn.close()
 
 
-def _rss_mib(pid: int) -> float:
+def _rss_mib(pid: int, field: str = "VmRSS") -> float:
+    """A process's resident memory (``VmRSS``) or its peak since the last reset (``VmHWM``)."""
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
+        if line.startswith(f"{field}:"):
             return int(line.split()[1]) / 1024
     return float("nan")
+
+
+def _reset_peak(pid: int) -> bool:
+    """Start the process's peak RSS (VmHWM) afresh (``clear_refs`` 5); False where not allowed."""
+    try:
+        Path(f"/proc/{pid}/clear_refs").write_text("5")
+    except OSError:
+        return False
+    return True
 
 
 def _round(server: Server, map_id: str, pairs, workers: int) -> list[tuple[int, float]]:  # type: ignore[no-untyped-def]
@@ -101,8 +114,10 @@ def measure(root: Path, side_km: float, flights: int, length_m: tuple[float, flo
         map_id = json.loads(content)["map_id"]
         pids = worker_pids(server.pid)
         idle = {pid: _rss_mib(pid) for pid in pids}
+        reset = all([_reset_peak(pid) for pid in pids])
         rounds = [_round(server, map_id, pairs, 2) for _ in range(2)]
-        peak = {pid: _rss_mib(pid) for pid in pids}
+        after = {pid: _rss_mib(pid) for pid in pids}
+        peak = {pid: _rss_mib(pid, "VmHWM") if reset else math.nan for pid in pids}
     rows = []
     for name, answers in zip(("first (cold windows)", "second"), rounds, strict=True):
         codes = sorted({status for status, _ in answers})
@@ -128,12 +143,19 @@ def measure(root: Path, side_km: float, flights: int, length_m: tuple[float, flo
         *table(["round", "plans", "statuses", "median s", "slowest s", "past deadline"], rows),
         "",
         *table(
-            ["server process", "RSS idle MiB", "RSS after MiB", "bar: window budget + 512 MiB"],
+            [
+                "server process",
+                "RSS idle MiB",
+                "RSS after MiB",
+                "peak RSS in the rounds MiB",
+                "bar: window budget + 512 MiB",
+            ],
             [
                 [
                     str(i + 1),
                     f"{idle[p]:.0f}",
-                    f"{peak[p]:.0f}",
+                    f"{after[p]:.0f}",
+                    f"{peak[p]:.0f}" if math.isfinite(peak[p]) else "n/a",
                     f"{WINDOW_BYTES / 2**20 + 512:.0f}",
                 ]
                 for i, p in enumerate(pids)
