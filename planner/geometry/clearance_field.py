@@ -5,11 +5,14 @@ see :mod:`planner.geometry.raster`), so the distance between centres minus half 
 diagonal never overestimates. Free cells whose bound is below ``refine_below_m`` then get their
 exact distance to the polygons' edges, found edge by edge over the cells near each edge.
 
-A large field is made in bands of rows on the machine's cores (:data:`_MIN_SPLIT_CELLS`, at
+A large field (:data:`_MIN_SPLIT_CELLS`) is made on the cores this process may run on (at
 most :data:`_MAX_PARTS`): the distance transform's pass along the columns in bands of columns,
-then each band of rows on its own (the pass along its rows, its nearest edges, its refinement),
-every kernel releasing the GIL. Every cell is computed by the same arithmetic whatever the
-bands, so the field is the same to the bit on any number of cores.
+then bands of rows of at most :data:`_BAND_CELLS` cells, each on its own (the pass along its
+rows, its nearest edges, its refinement), as many at once as there are cores, every kernel
+releasing the GIL. A band's working arrays (20 B a cell) live only while it is made, so the
+transient memory is that of the bands in flight, not of the whole field. Every cell is
+computed by the same arithmetic whatever the bands, so the field is the same to the bit on any
+number of cores and bands.
 """
 
 from __future__ import annotations
@@ -32,17 +35,18 @@ __all__ = ["clearance_field"]
 
 _SAFETY_M = 1e-6  # float rounding never lifts a refined bound above the true distance
 _MIN_SPLIT_CELLS = 250_000  # a smaller field is made in one band
+_BAND_CELLS = 1 << 19  # the most cells of a band of rows in a larger field
 _MAX_PARTS = 4
 
 
 def clearance_field(
-    raster: Raster, grid: Grid, refine_below_m: float = 4.0, parts: int | None = None
+    raster: Raster, grid: Grid, refine_below_m: float = 4.0, *, bands: int | None = None
 ) -> np.ndarray:
     """Lower bound (float32, metres) on the distance from each cell centre to any obstacle.
 
     Blocked cells get a negative value; with no obstacle at all the field is ``inf``.
-    ``parts``: the bands of rows made at once (by default one per core, up to four, for a
-    field of at least 250,000 cells).
+    ``bands``: the bands of rows (by default as the module docstring says); the bands of
+    columns are as many, up to one per core.
 
     >>> import shapely
     >>> from planner.geometry.grid import Bounds
@@ -56,7 +60,10 @@ def clearance_field(
     if not blocked.any():
         return np.full(blocked.shape, np.inf, dtype=np.float32)
     rows, cols = blocked.shape
-    parts = _parts(rows * cols) if parts is None else max(1, min(parts, rows, cols))
+    cores = _cores() if rows * cols >= _MIN_SPLIT_CELLS else 1
+    if bands is None:
+        bands = 1 if cores == 1 else max(cores, math.ceil(rows * cols / _BAND_CELLS))
+    bands = max(1, min(bands, rows))
     res = grid.resolution_m
     # A refined cell's nearest blocked centre is within refine_below_m / res + half a diagonal
     # (cells), and an edge passes within half a diagonal of that centre: this reach finds it.
@@ -78,15 +85,13 @@ def clearance_field(
         _refine(bound, best_sq, best_edge, low, *segments, reach_cells, res, _SAFETY_M)
         field[low:high] = bound
 
-    _run(columns, _bands(cols, parts))
-    _run(band_of_rows, _bands(rows, parts))
+    _run(columns, _bands(cols, min(bands, cores)), cores)
+    _run(band_of_rows, _bands(rows, bands), cores)
     return field
 
 
-def _parts(cells: int) -> int:
-    """The bands of a field of ``cells``: one per core this process may run on, up to four."""
-    if cells < _MIN_SPLIT_CELLS:
-        return 1
+def _cores() -> int:
+    """The cores this process may run on (a container's cpuset), up to four."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     return max(1, min(cores or 1, _MAX_PARTS))
 
@@ -109,12 +114,26 @@ def _pool() -> ThreadPoolExecutor:
         return _POOL[pid]
 
 
-def _run(work: Callable[[tuple[int, int]], None], bands: list[tuple[int, int]]) -> None:
-    """``work`` on every band: the first in this thread, the others on the pool at once."""
-    others = [_pool().submit(work, band) for band in bands[1:]]
-    work(bands[0])
-    for done in others:
-        done.result()
+def _run(
+    work: Callable[[tuple[int, int]], None], bands: list[tuple[int, int]], at_once: int
+) -> None:
+    """``work`` on every band, ``at_once`` at a time: this thread and the pool take the next."""
+    pending, lock = iter(bands), threading.Lock()
+
+    def drain() -> None:
+        while True:
+            with lock:
+                band = next(pending, None)
+            if band is None:
+                return
+            work(band)
+
+    others = [_pool().submit(drain) for _ in range(min(at_once, len(bands)) - 1)]
+    try:
+        drain()
+    finally:
+        for done in others:
+            done.result()
 
 
 @numba.njit(**KERNEL)

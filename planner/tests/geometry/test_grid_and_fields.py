@@ -129,7 +129,7 @@ def test_the_clearance_field_is_the_same_to_the_bit_in_any_number_of_bands(resol
     polygons.append(shapely.Point(40, 30).buffer(6).difference(shapely.Point(40, 30).buffer(3)))
     grid = Grid.over(Bounds(0, 0, 80, 60), resolution)
     raster = rasterise(grid, polygons)
-    one = clearance_field(raster, grid, parts=1)
+    one = clearance_field(raster, grid, bands=1)
     assert one.dtype == np.float32 and (one < 0).any() and (one > 4).any()
-    for parts in (2, 3, 4, 7):  # bands of uneven heights, a field's columns split the same way
-        assert np.array_equal(clearance_field(raster, grid, parts=parts), one)
+    for bands in (2, 3, 4, 7, 50):  # bands of uneven heights, the columns split the same way
+        assert np.array_equal(clearance_field(raster, grid, bands=bands), one)
