@@ -133,3 +133,15 @@ def test_the_clearance_field_is_the_same_to_the_bit_in_any_number_of_bands(resol
     assert one.dtype == np.float32 and (one < 0).any() and (one > 4).any()
     for bands in (2, 3, 4, 7, 50):  # bands of uneven heights, the columns split the same way
         assert np.array_equal(clearance_field(raster, grid, bands=bands), one)
+
+
+def test_a_large_clearance_field_made_on_the_cores_is_the_one_band_field():
+    # 300,000 cells: over the size made in bands on the cores (two at a time on two)
+    rng = np.random.default_rng(9)
+    corners = rng.uniform([0, 0], [590, 490], (300, 2))
+    sizes = rng.uniform(2, 15, (300, 2))
+    pairs = zip(corners, sizes, strict=True)
+    polygons = [shapely.box(x, y, x + w, y + h) for (x, y), (w, h) in pairs]
+    grid = Grid.over(Bounds(0, 0, 600, 500), 1.0)
+    raster = rasterise(grid, polygons)
+    assert np.array_equal(clearance_field(raster, grid), clearance_field(raster, grid, bands=1))
