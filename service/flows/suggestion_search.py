@@ -59,8 +59,8 @@ class Refusal:
 def _levels(runtime: Runtime, entry: MapEntry, refusal: Refusal, view: TenantView) -> list[float]:
     """The cruise heights to try, the least crowded first (then the nearest the one refused).
 
-    On a map with heights only the one refused (the time-aware plan is flat there, its
-    obstacles walls, and the level is not the planner's to choose yet). Else levels
+    On a map with heights only the one refused: there the planner chooses the level itself
+    (a time-aware plan at one level among the intents, round what reaches it). Else levels
     :data:`LEVEL_STEP_M` apart within the default envelope, each counted by the intents that
     could refuse it with a volume in its band.
     """
