@@ -96,7 +96,8 @@ def _lane_outcome(status: int, problem: dict[str, Any]) -> str:
     """What a 409's suggestion planned in the lane gave: "suggested", the failure's code, or "".
 
     A suggestion planned and failed says ``no suggestion (<code>): ...``; the refusals the lane
-    turned away, or that had nothing to plan, say why in words without a code ("": not planned).
+    turned away, or that had nothing to plan, say why otherwise ("": not planned), those whose
+    start or goal no plan can use as ``no suggestion from these ends (<code>): ...``.
     """
     if status != 409:
         return ""

@@ -70,6 +70,11 @@ def _why_not(error: Exception) -> str:
     return f"no suggestion ({problem_for(error).code}): {error}"
 
 
+def _unusable_why(error: Exception) -> str:
+    """Why an end no plan can use leaves no way out: said apart from a plan made in vain."""
+    return f"no suggestion from these ends ({problem_for(error).code}): {error}"
+
+
 def _none_why(refusal: Refusal) -> str | None:
     """Why the refusal has no mission to plan again, or None when it has one."""
     if refusal.body.waypoints:
@@ -150,7 +155,7 @@ def _unusable_ends(pending: PendingSuggestion) -> str | None:
         else:
             PlanningProblem.checked(city, *ends, uav=uav)
     except PlanningError as error:
-        return _why_not(error)
+        return _unusable_why(error)
     return None
 
 

@@ -80,6 +80,8 @@ def test_a_refusal_planned_in_the_lane_is_told_from_one_turned_away():
     assert not outcome(409, {"suggestion_reason": BUSY_REASON})
     assert not outcome(409, {"suggestion": None})
     assert not outcome(201, {"suggestion_reason": "no suggestion (no_safe_plan): ..."})
+    unusable = "no suggestion from these ends (goal_in_obstacle): ..."  # answered before the lane
+    assert not outcome(409, {"suggestion_reason": unusable})
 
 
 def test_a_load_row_gives_the_p99_of_the_checks_the_lane_did_not_hold():

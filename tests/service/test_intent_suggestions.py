@@ -176,7 +176,10 @@ def test_a_refusal_that_ends_in_a_building_is_answered_before_the_lane(
         monkeypatch.setattr(runtime.suggestion_lane, "enter", _never_asked)
         again = post(client, map_id, into)
     assert again.status_code == 409 and again.json()["suggestion"] is None
-    assert again.json()["suggestion_reason"].startswith("no suggestion (goal_in_obstacle)")
+    assert again.json()["suggestion_reason"].startswith(_UNUSABLE_GOAL)
+
+
+_UNUSABLE_GOAL = "no suggestion from these ends (goal_in_obstacle)"  # answered before the lane
 
 
 def _never_asked() -> bool:
@@ -223,7 +226,7 @@ def test_on_a_map_with_heights_only_a_goal_every_climb_fails_is_answered_before_
         again = post(client, map_id, into)
     assert again.status_code == 409 and again.json()["suggestion"] is None
     reason = again.json()["suggestion_reason"]
-    assert reason == BUSY_REASON if asked else reason.startswith("no suggestion (goal_in_obstacle)")
+    assert reason == BUSY_REASON if asked else reason.startswith(_UNUSABLE_GOAL)
 
 
 _GEO_BBOX = (9.99, 53.55, 9.993, 53.552)  # about 200 m x 220 m in Hamburg
@@ -262,7 +265,7 @@ def test_on_a_geojson_map_a_goal_in_a_building_is_answered_before_the_lane(
         monkeypatch.setattr(runtime.suggestion_lane, "enter", _never_asked)
         again = post(client, map_id, into)
         assert again.status_code == 409
-        assert again.json()["suggestion_reason"].startswith("no suggestion (goal_in_obstacle)")
+        assert again.json()["suggestion_reason"].startswith(_UNUSABLE_GOAL)
         clear = {"waypoints": _geo_waypoints([(0, -80, 100), (0, -20, 110)]), "departure_at": NOW}
         assert post(client, map_id, clear).status_code == 201
         monkeypatch.setattr(runtime.suggestion_lane, "enter", _lane_busy)
