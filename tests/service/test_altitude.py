@@ -174,14 +174,19 @@ def test_a_batch_plans_its_pairs_at_a_level(client):
     assert heights[0] == 30 and heights[-1] == 0 and set(heights[1:-1]) == {30}
 
 
-def test_geojson_building_levels_give_heights_and_the_level_height_is_the_maps(client):
+def _three_levels() -> dict:
+    """A GeoJSON building of 3 levels, about 66 m x 111 m, in Hamburg."""
     square = [[9.9895, 53.5495], [9.9905, 53.5495], [9.9905, 53.5505], [9.9895, 53.5505]]
-    feature = {
+    return {
         "type": "Feature",
         "id": "way/1",
         "properties": {"building": "yes", "building:levels": "3"},
         "geometry": {"type": "Polygon", "coordinates": [[*square, square[0]]]},
     }
+
+
+def test_geojson_building_levels_give_heights_and_the_level_height_is_the_maps(client):
+    feature = _three_levels()
     city = {"type": "FeatureCollection", "features": [feature], "margin_m": 40.0}
     start, goal = [9.9890, 53.55], [9.9910, 53.55]
     body = {"map": city, "start": start, "goal": goal, "uav": {"altitude": {"min_m": 20}}}
@@ -198,13 +203,7 @@ def test_geojson_building_levels_give_heights_and_the_level_height_is_the_maps(c
 
 
 def test_a_geojson_city_takes_building_levels_as_a_grid_map_does(client, make_client):
-    square = [[9.9895, 53.5495], [9.9905, 53.5495], [9.9905, 53.5505], [9.9895, 53.5505]]
-    feature = {
-        "type": "Feature",
-        "id": "way/1",
-        "properties": {"building": "yes", "building:levels": "3"},
-        "geometry": {"type": "Polygon", "coordinates": [[*square, square[0]]]},
-    }
+    feature = _three_levels()
     town = {"type": "FeatureCollection", "features": [feature], "margin_m": 40.0}
     start, goal = [9.9890, 53.55], [9.9910, 53.55]
     with make_client(max_cells=5_000) as small:

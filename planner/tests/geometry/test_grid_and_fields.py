@@ -136,7 +136,7 @@ def test_the_clearance_field_is_the_same_to_the_bit_in_any_number_of_bands(resol
 
 
 def test_a_large_clearance_field_made_on_the_cores_is_the_one_band_field():
-    # 300,000 cells: over the size made in bands on the cores (two at a time on two)
+    # 300,000 cells: over the size made on the cores; 8 bands, two at a time on two cores
     rng = np.random.default_rng(9)
     corners = rng.uniform([0, 0], [590, 490], (300, 2))
     sizes = rng.uniform(2, 15, (300, 2))
@@ -144,4 +144,6 @@ def test_a_large_clearance_field_made_on_the_cores_is_the_one_band_field():
     polygons = [shapely.box(x, y, x + w, y + h) for (x, y), (w, h) in pairs]
     grid = Grid.over(Bounds(0, 0, 600, 500), 1.0)
     raster = rasterise(grid, polygons)
-    assert np.array_equal(clearance_field(raster, grid), clearance_field(raster, grid, bands=1))
+    one = clearance_field(raster, grid, bands=1)
+    assert np.array_equal(clearance_field(raster, grid), one)
+    assert np.array_equal(clearance_field(raster, grid, bands=8), one)
