@@ -154,10 +154,14 @@ class Motion:
         :func:`conflict_between` asks for. Before its span the track holds its first point and
         after it its last one (the planner is told more than the airspace holds, never less).
         """
-        radius = self.radius_m + max(0.0, self.safety_distance_m - safety_distance_m)
-        radius = max(radius, least_apart_m)
+        radius = self.radius_for(safety_distance_m, least_apart_m)
         held = Track.from_samples(self.id, radius, _samples(self), velocity_after_mps=(0.0, 0.0))
         return held.shifted(-departure_s)
+
+    def radius_for(self, safety_distance_m: float, least_apart_m: float = 0.0) -> float:
+        """The radius of :meth:`track_for`'s track (without making it)."""
+        radius = self.radius_m + max(0.0, self.safety_distance_m - safety_distance_m)
+        return max(radius, least_apart_m)
 
 
 @dataclass(frozen=True)

@@ -22,8 +22,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
+from planner.core.jit import IEEE_KERNEL, INLINE
 from planner.core.timed_path import TimedPath
 from planner.core.types import Separation
 from planner.moving.movers import MoverPack, segment_margin
@@ -80,20 +82,78 @@ def meeting_span(
     return (begin, end) if begin < end else None
 
 
-def _track_margin(
-    flight: FlightHeights, pack: MoverPack, k: int, clearance_m: float
-) -> tuple[float, float]:
-    """The least margin to track ``k`` over the instants it meets the flight, and when."""
-    path, best, best_t = flight.path, math.inf, math.nan
-    for segment in range(max(len(path.times_s) - 1, 0)):
-        span = meeting_span(flight, segment, pack.tracks[k], clearance_m)
-        if span is None:
-            continue
-        a, b = path.position_at(span[0]), path.position_at(span[1])
-        margin, when = segment_margin(*pack.arrays(), k, a[0], a[1], span[0], b[0], b[1], span[1])
-        if margin < best:
-            best, best_t = float(margin), float(when)
-    return best, best_t
+def _height_margins(flight: FlightHeights, pack: MoverPack, clearance_m: float) -> np.ndarray:
+    """Each track's least margin over the instants it meets the flight, and when: ``(count, 2)``.
+
+    ``inf`` and ``nan`` for a track that never meets it.
+    """
+    low = np.array([t.z_min_m - clearance_m for t in pack.tracks], dtype=float)
+    high = np.array([t.z_max_m + clearance_m for t in pack.tracks], dtype=float)
+    path = flight.path
+    points = np.ascontiguousarray(path.points, dtype=float)
+    times = np.ascontiguousarray(path.times_s, dtype=float)
+    heights = np.ascontiguousarray(flight.heights_m, dtype=float)
+    return _margins_kernel(*pack.arrays(), low, high, times, points, heights)
+
+
+@numba.njit(**IEEE_KERNEL)
+def _margins_kernel(times, positions, offsets, velocities, required, low, high, path_t, path_xy,
+                    heights):  # fmt: skip
+    out = np.empty((low.size, 2))
+    for k in range(low.size):
+        best, best_t = np.inf, np.nan
+        for segment in range(path_t.size - 1):
+            met, begin, end = _meeting(path_t, heights, segment, low[k], high[k])
+            if not met:
+                continue
+            ax, ay = _at(path_t, path_xy, begin)
+            bx, by = _at(path_t, path_xy, end)
+            margin, when = segment_margin(
+                times, positions, offsets, velocities, required, k, ax, ay, begin, bx, by, end
+            )
+            if margin < best:
+                best, best_t = margin, when
+        out[k, 0], out[k, 1] = best, best_t
+    return out
+
+
+@numba.njit(**INLINE)
+def _meeting(path_t, heights, segment, low, high):
+    """:func:`meeting_span` on arrays: whether the segment meets the band, and when."""
+    ta, tb = path_t[segment], path_t[segment + 1]
+    za, zb = heights[segment], heights[segment + 1]
+    if tb <= ta or za == zb:
+        return low < za < high, ta, tb
+    rate = (zb - za) / (tb - ta)
+    first, second = ta + (low - za) / rate, ta + (high - za) / rate
+    begin, end = max(min(first, second), ta), min(max(first, second), tb)
+    return begin < end, begin, end
+
+
+@numba.njit(**INLINE)
+def _at(path_t, path_xy, t):
+    """:meth:`TimedPath.position_at` in a kernel: ``np.interp``'s value on each axis."""
+    return _interp(path_t, path_xy[:, 0], t), _interp(path_t, path_xy[:, 1], t)
+
+
+@numba.njit(**INLINE)
+def _interp(xp, fp, x):
+    """``np.interp(x, xp, fp)`` for one ``x``, to the bit: numpy's cases in numpy's order."""
+    last = xp.size - 1
+    if x > xp[last]:
+        return fp[last]
+    if x < xp[0]:
+        return fp[0]
+    j = np.searchsorted(xp, x, side="right") - 1
+    if j == last or xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    value = slope * (x - xp[j]) + fp[j]
+    if np.isnan(value):
+        value = slope * (x - xp[j + 1]) + fp[j + 1]
+        if np.isnan(value) and fp[j] == fp[j + 1]:
+            value = fp[j]
+    return value
 
 
 def margin_in_height(flight: FlightHeights, pack: MoverPack, clearance_m: float) -> HeightMargin:
@@ -101,12 +161,13 @@ def margin_in_height(flight: FlightHeights, pack: MoverPack, clearance_m: float)
 
     A flight of one waypoint has no segment: no track meets it (``inf``).
     """
-    worst = HeightMargin(math.inf, -1, math.nan)
-    for k in range(pack.count):
-        margin, when = _track_margin(flight, pack, k, clearance_m)
-        if margin < worst.margin_m:
-            worst = HeightMargin(margin, k, when)
-    return worst
+    if pack.count == 0:
+        return HeightMargin(math.inf, -1, math.nan)
+    margins = _height_margins(flight, pack, clearance_m)
+    k = int(np.argmin(margins[:, 0]))  # the first of the least, as a loop keeping the less
+    if not margins[k, 0] < math.inf:
+        return HeightMargin(math.inf, -1, math.nan)
+    return HeightMargin(float(margins[k, 0]), k, float(margins[k, 1]))
 
 
 def separations_in_height(
@@ -116,9 +177,12 @@ def separations_in_height(
 
     A track it never meets in height is left out (it is never near the UAV).
     """
+    if pack.count == 0:
+        return ()
+    margins = _height_margins(flight, pack, clearance_m)
     found = []
     for k, track in enumerate(pack.tracks):
-        margin, when = _track_margin(flight, pack, k, clearance_m)
+        margin, when = float(margins[k, 0]), float(margins[k, 1])
         if math.isfinite(margin):
             distance = max(margin + float(pack.required_m[k]), 0.0)
             found.append(Separation(track.id, distance, when))

@@ -25,13 +25,16 @@ import shapely
 from planner import planning
 from planner.core.config import Algorithm, PlannerConfig
 from planner.core.deadline import Deadline
+from planner.core.timed_path import TimedPath
 from planner.core.types import Bounds, Obstacle
 from planner.geometry.edges import EdgeIndex
 from planner.geometry.fields import PotentialCost
 from planner.geometry.near_edges import obstacles_near
 from planner.geometry.profile3d import clearance_figures
 from planner.geometry.world import World
+from planner.moving.movers import MoverPack
 from planner.moving.tracks import Track
+from planner.moving.vertical import FlightHeights, margin_in_height
 from planner.planning import plan
 from planner.problem.map_build import build_map
 from planner.problem.maps import PlanningMap
@@ -130,6 +133,10 @@ def _timed(deadline: Deadline) -> None:
     problem = PlanningProblem(city, _START, _GOAL, deadline=deadline)
     for _ in simulate(problem, [crossing, turning], SimulationConfig(max_steps=40)):
         deadline.check("warm-up")
+    heights = np.array([0.0, 20.0, 20.0])
+    path = TimedPath(np.array([_START, _START, _GOAL]), np.array([0.0, 5.0, 9.0]))
+    climb = FlightHeights(path, heights)
+    margin_in_height(climb, MoverPack.of([crossing], 1.1), 5.0)  # plans at a level among movers
 
 
 GROUPS = (

@@ -99,12 +99,12 @@ def _disc_samples(
 def path_track(motion: Motion, safety_distance_m: float, pad_s: float, bounds: Bounds) -> Track:
     """An intent's path as a track that is on the map only from ``pad_s`` before it to after it.
 
-    Its radius is :meth:`planner.Motion.track_for`'s (for a UAV keeping ``safety_distance_m``).
+    Its radius is :meth:`planner.Motion.radius_for` a UAV keeping ``safety_distance_m``.
     It comes in from off the map to its first point ``pad_s`` before its departure, holds it,
     flies its path, holds its last point until ``pad_s`` after the motion's end (its expiry),
     then leaves along the shortest way off the map at :data:`ENTRY_SPEED_MPS`.
     """
-    radius = motion.track_for(0.0, safety_distance_m).radius_m
+    radius = motion.radius_for(safety_distance_m)
     path = motion.path
     times, points = path.times_s, path.points
     keep = np.concatenate([[True], np.diff(times) > 0])

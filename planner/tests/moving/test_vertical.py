@@ -9,7 +9,7 @@ import pytest
 
 from planner import Track
 from planner.core.timed_path import TimedPath
-from planner.moving.movers import MoverPack
+from planner.moving.movers import MoverPack, segment_margin
 from planner.moving.separation import closest_approach
 from planner.moving.vertical import (
     FlightHeights,
@@ -73,3 +73,51 @@ def test_a_track_never_met_in_height_is_left_out():
     pack = MoverPack.of([_band(40.0, 60.0)], 1.1)
     assert separations_in_height(flight, pack, 5.0) == ()
     assert margin_in_height(flight, pack, 5.0).margin_m == math.inf
+
+
+def _margins_by_loop(flight, pack, clearance_m):
+    """The reference: each track's margin over its meeting spans, positions by np.interp."""
+    found = []
+    for k, track in enumerate(pack.tracks):
+        best = (math.inf, math.nan)
+        for segment in range(len(flight.path.times_s) - 1):
+            span = meeting_span(flight, segment, track, clearance_m)
+            if span is None:
+                continue
+            a, b = flight.path.position_at(span[0]), flight.path.position_at(span[1])
+            got = segment_margin(*pack.arrays(), k, a[0], a[1], span[0], b[0], b[1], span[1])
+            best = min(best, (float(got[0]), float(got[1])), key=lambda m: m[0])
+        found.append(best)
+    return found
+
+
+def test_the_kernel_gives_the_loop_s_margins_to_the_bit():
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        count = int(rng.integers(2, 8))
+        times = np.sort(rng.choice([0.0, 1.0, 2.5, 4.0, 9.0], size=count))  # with repeats
+        flight = FlightHeights(
+            TimedPath(rng.uniform(-20, 20, (count, 2)), times),
+            rng.choice([0.0, 10.0, 30.0], size=count),
+        )
+        tracks = [
+            Track.from_samples(
+                f"t{k}",
+                1.0,
+                [(0.0, tuple(rng.uniform(-20, 20, 2))), (6.0, tuple(rng.uniform(-20, 20, 2)))],
+                z_min_m=float(rng.choice([0.0, 15.0])),
+                z_max_m=float(rng.choice([math.inf, 25.0])),
+            )
+            for k in range(3)
+        ]
+        pack = MoverPack.of(tracks, 1.1)
+        expected = _margins_by_loop(flight, pack, 5.0)
+        met = [
+            (track.id, max(margin + 2.1, 0.0), when)
+            for track, (margin, when) in zip(tracks, expected, strict=True)
+            if math.isfinite(margin)
+        ]
+        found = separations_in_height(flight, pack, 5.0)
+        assert [(s.obstacle_id, s.distance_m, s.time_s) for s in found] == met
+        least = margin_in_height(flight, pack, 5.0)
+        assert least.margin_m == min(m for m, _ in expected)
