@@ -12,6 +12,8 @@ linear, so its closest approach is ``s* = clamp(-r0.v / v.v, 0, 1)``
 
 from __future__ import annotations
 
+import functools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -100,6 +102,37 @@ class MoverPack:
                 self.tracks, out, self.required_m, strict=True
             )
         )
+
+    @functools.cached_property
+    def boxes(self) -> np.ndarray:
+        """Each track's box over all time: ``(min x, min y, max x, max y)`` per row.
+
+        A track that goes on moving after its last sample has no bound (infinite sides).
+        """
+        if self.count == 0:
+            return np.zeros((0, 4))
+        starts = self.offsets[:-1]
+        low = np.minimum.reduceat(self.positions_m, starts, axis=0)
+        high = np.maximum.reduceat(self.positions_m, starts, axis=0)
+        moving = (self.velocities_mps != 0.0).any(axis=1)
+        low[moving], high[moving] = -np.inf, np.inf
+        return np.ascontiguousarray(np.hstack([low, high]))
+
+    def keeps(self, path: TimedPath) -> bool:
+        """Whether the path keeps every track's separation: ``margin(path)[0] >= 0``, sooner.
+
+        A track, or a segment of the path, whose box is farther than the separation (and a
+        micrometre) from the other's is not looked at closer: its margin cannot be negative.
+
+        >>> pack = MoverPack.of([Track.from_samples("pole", 1.0, [(0.0, (5.0, 3.0))])], 1.1)
+        >>> pack.keeps(TimedPath([[0.0, 0.0], [10.0, 0.0]], [0.0, 5.0]))
+        True
+        >>> pack.keeps(TimedPath([[0.0, 2.0], [10.0, 2.0]], [0.0, 5.0]))
+        False
+        """
+        times = np.ascontiguousarray(path.times_s, dtype=float)
+        points = np.ascontiguousarray(path.points, dtype=float)
+        return bool(_keeps(*self.arrays(), self.boxes, times, points))
 
     def margin(self, path: TimedPath) -> tuple[float, int, float]:
         """The smallest ``distance - required`` over the path and every track: (margin, k, t).
@@ -204,6 +237,43 @@ def track_margins(times, positions, offsets, velocities, required, path_t, path_
         out[k, 0], out[k, 1] = _track_margin(
             times, positions, offsets, velocities, required, k, path_t, path_xy, 0, last
         )
+
+
+_BOX_SLACK_M = 1e-6  # a box this much farther than the separation cannot round to a conflict
+
+
+@numba.njit(**HOT_KERNEL)
+def _box_gap(x0, y0, x1, y1, boxes, k):
+    """Distance between the box of ``(x0, y0)``-``(x1, y1)`` and ``boxes[k]`` (0 if they meet)."""
+    gx = max(boxes[k, 0] - max(x0, x1), min(x0, x1) - boxes[k, 2], 0.0)
+    gy = max(boxes[k, 1] - max(y0, y1), min(y0, y1) - boxes[k, 3], 0.0)
+    return math.sqrt(gx * gx + gy * gy)
+
+
+@numba.njit(**HOT_KERNEL)
+def _keeps(times, positions, offsets, velocities, required, boxes, path_t, path_xy):
+    """Whether no segment of the path comes within any track's separation (see keeps)."""
+    last = path_t.shape[0] - 1
+    px0, py0, px1, py1 = path_xy[0, 0], path_xy[0, 1], path_xy[0, 0], path_xy[0, 1]
+    for i in range(1, last + 1):
+        px0, px1 = min(px0, path_xy[i, 0]), max(px1, path_xy[i, 0])
+        py0, py1 = min(py0, path_xy[i, 1]), max(py1, path_xy[i, 1])
+    for k in range(offsets.shape[0] - 1):
+        enough = required[k] + _BOX_SLACK_M
+        if _box_gap(px0, py0, px1, py1, boxes, k) > enough:
+            continue
+        for i in range(max(last, 1)):
+            j = min(i + 1, last)
+            ax, ay, bx, by = path_xy[i, 0], path_xy[i, 1], path_xy[j, 0], path_xy[j, 1]
+            if _box_gap(ax, ay, bx, by, boxes, k) > enough:
+                continue
+            margin, _ = segment_margin(
+                times, positions, offsets, velocities, required, k, ax, ay, path_t[i], bx, by,
+                path_t[j],
+            )  # fmt: skip
+            if margin < 0:
+                return False
+    return True
 
 
 @numba.njit(**HOT_KERNEL)

@@ -117,6 +117,16 @@ class TimedScratch:
         """How many states the arrays hold."""
         return self.search.states
 
+    def started(self, start: int, t0_s: float, states: int) -> SearchArrays:
+        """Search arrays with ``start`` at ``t0_s`` alone in the heap and room for ``states``.
+
+        The set's own where they hold that many, else fresh ones of that size (untouched pages
+        cost nothing: a copy of the set's arrays grown would write every page).
+        """
+        if states <= self.search.states:
+            return self.search.started(start, t0_s)
+        return SearchArrays.of_size(states).started(start, t0_s)
+
     def clean(self) -> None:
         """Zero what a search leaves behind (slots and statuses)."""
         self.search.slot.fill(0)

@@ -184,12 +184,12 @@ def _sipp(
     params = pack_params(problem, _T0_S)
     grid = problem.city.grid
     ends = (start_cells, goal_cells, inputs.cell_id(problem.goal))
-    search_arrays = scratch.search.started(START, _T0_S).grown(room)
+    search_arrays = scratch.started(START, _T0_S, room)
     for inside in (band, None) if band is not None else (None,):
         if state[1]:  # the band held no plan: again, over the whole grid
             scratch.search.slot.fill(0)  # (grown arrays, if any, are replaced by clean ones)
             room = inputs.free.size + len(intervals.lower)
-            search_arrays = scratch.search.started(START, _T0_S).grown(room)
+            search_arrays = scratch.started(START, _T0_S, room)
             state[:] = (1, 0, BUDGET)
         use = inside or _WHOLE_GRID
         chunk = FIRST_CHUNK

@@ -67,7 +67,7 @@ def _compress_waits(movers: MoverPack, path: TimedPath) -> TimedPath:
         if wait > 0 and same:
             moved = np.concatenate([times[: i + 1], times[i + 2 :] - wait])
             kept = np.delete(points, i + 1, axis=0)
-            if movers.margin(TimedPath(kept[i:], moved[i:]))[0] >= 0:
+            if movers.keeps(TimedPath(kept[i:], moved[i:])):
                 points, times = kept, moved
                 continue
         i += 1

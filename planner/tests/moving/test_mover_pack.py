@@ -60,3 +60,24 @@ def test_kernel_separations_match_the_closed_form():
         for ours, theirs in zip(kernel, reference, strict=True):
             assert ours.obstacle_id == theirs.obstacle_id
             assert ours.distance_m == pytest.approx(theirs.distance_m, abs=1e-9)
+
+
+def test_keeps_says_what_the_margin_says():
+    # tracks held at their ends (boxes) and ones moving on after their last sample (no box)
+    rng = np.random.default_rng(8)
+    broken = 0
+    for _ in range(2000):
+        tracks = []
+        for k in range(int(rng.integers(1, 5))):
+            times = np.unique(rng.uniform(-5.0, 20.0, int(rng.integers(1, 4))))
+            samples = [(float(t), tuple(rng.uniform(-30, 30, 2))) for t in times]
+            after = (0.0, 0.0) if rng.random() < 0.6 else tuple(rng.uniform(-2, 2, 2))
+            radius = float(rng.uniform(0.3, 4.0))
+            tracks.append(Track.from_samples(f"t{k}", radius, samples, velocity_after_mps=after))
+        pack = MoverPack.of(tracks, 1.1)
+        times = np.sort(rng.choice([0.0, 1.0, 3.0, 6.0, 10.0], size=int(rng.integers(1, 6))))
+        path = TimedPath(rng.uniform(-30, 30, (len(times), 2)), times)
+        keeps = pack.margin(path)[0] >= 0
+        assert pack.keeps(path) == keeps
+        broken += not keeps
+    assert 200 < broken < 1800  # both answers are tried

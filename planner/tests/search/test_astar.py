@@ -14,6 +14,7 @@ from planner import (
 from planner.planning import astar_grid
 from planner.search import astar
 from planner.search.astar import SearchGrid, astar_search
+from planner.search.timed_scratch import TimedScratch
 
 
 def test_exact_path_around_a_wall_without_cutting_corners():
@@ -167,3 +168,14 @@ def test_concurrent_searches_on_one_grid_each_get_their_own_arrays():
         results = list(pool.map(lengths, range(8)))
     assert all(result == results[0] for result in results)
     assert results[0] == lengths(None)
+
+
+def test_a_timed_search_with_more_states_than_the_set_gets_fresh_arrays():
+    scratch = TimedScratch.of_size(cells=10, states=20)
+    own = scratch.started(3, 1.5, 20)
+    assert own is scratch.search and scratch.search.slot[3] == 1
+    scratch.clean()
+    fresh = scratch.started(3, 1.5, 50)
+    assert fresh.states == 50 and fresh.slot[3] == 1 and fresh.g[3] == 0.0
+    assert fresh.arrive[3] == 1.5 and int(fresh.slot.sum()) == 1
+    assert not scratch.search.slot.any()  # the set's own arrays stay clean
