@@ -117,10 +117,9 @@ def test_linked_calls_conform_to_the_schema():
     )
     seen = {(method, path, status) for method, path, status in LinkedWorkflow.statuses}
     intents = "/v1/airspace/{map_id}/intents"
-    # the links were followed: a registered map was read, and intents kept on it (whether the
-    # walk also reaches a release depends on what earlier tests left in the app's store, so the
-    # release link is followed by hand below)
-    assert ("GET", "/v1/maps/{map_id}", 200) in seen
+    # a link was followed: intents kept on a registered map. Which other links the walk takes
+    # depends on what earlier tests left in the app's store (run alone, it reads no map back),
+    # so the map's read link and the intent's release link are followed by hand below.
     assert ("POST", intents, 201) in seen
 
 
@@ -130,6 +129,30 @@ def _operation(document, operation_id):
             if operation.get("operationId") == operation_id:
                 return method.upper(), path
     raise AssertionError(f"no operation {operation_id}")
+
+
+def _followed(client, document, link, body):
+    """Call the operation ``link`` names with the parameters it takes from ``body``."""
+    path_values, query = {}, {}
+    for name, expression in link["parameters"].items():
+        value = body[expression.removeprefix("$response.body#/")]
+        where, _, key = name.rpartition(".")
+        (query if where == "query" else path_values)[key] = value
+    method, template = _operation(document, link["operationId"])
+    return method, client.request(method, template.format(**path_values), params=query)
+
+
+def test_the_read_link_of_a_new_map_reads_it():
+    with asgi.get_client(APP) as client:
+        document = client.get("/openapi.json").json()
+        link = document["paths"]["/v1/maps"]["post"]["responses"]["201"]["links"]["GetMap"]
+        square = {"bounds": [0, 0, 70, 70], "obstacles": []}
+        created = client.post("/v1/maps", json=square)
+        assert created.status_code == 201, created.text
+        method, read = _followed(client, document, link, created.json())
+        assert (method, read.status_code) == ("GET", 200)
+        assert read.json()["map_id"] == created.json()["map_id"]
+        schema["/v1/maps/{map_id}"]["GET"].validate_response(read)
 
 
 def test_the_release_link_of_a_new_intent_releases_it():
@@ -142,12 +165,6 @@ def test_the_release_link_of_a_new_intent_releases_it():
         flight = {"waypoints": [{"x": 2, "y": 30, "t": 0}, {"x": 58, "y": 30, "t": 14}]}
         created = client.post(f"/v1/airspace/{map_id}/intents", json=flight)
         assert created.status_code == 201, created.text
-        body, path_values, query = created.json(), {}, {}
-        for name, expression in link["parameters"].items():
-            value = body[expression.removeprefix("$response.body#/")]
-            where, _, key = name.rpartition(".")
-            (query if where == "query" else path_values)[key] = value
-        method, template = _operation(document, link["operationId"])
-        released = client.request(method, template.format(**path_values), params=query)
+        method, released = _followed(client, document, link, created.json())
         assert (method, released.status_code) == ("DELETE", 204)
         assert client.get(f"/v1/airspace/{map_id}/intents").json()["intents"] == []
