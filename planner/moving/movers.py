@@ -13,7 +13,6 @@ linear, so its closest approach is ``s* = clamp(-r0.v / v.v, 0, 1)``
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -23,7 +22,7 @@ import numpy as np
 from planner.core.jit import HOT_KERNEL
 from planner.core.timed_path import TimedPath
 from planner.core.types import Separation
-from planner.geometry.primitives import closest_approach
+from planner.geometry.primitives import box_gap, closest_approach
 from planner.moving.tracks import Track
 
 __all__ = [
@@ -243,14 +242,6 @@ _BOX_SLACK_M = 1e-6  # a box this much farther than the separation cannot round 
 
 
 @numba.njit(**HOT_KERNEL)
-def _box_gap(x0, y0, x1, y1, boxes, k):
-    """Distance between the box of ``(x0, y0)``-``(x1, y1)`` and ``boxes[k]`` (0 if they meet)."""
-    gx = max(boxes[k, 0] - max(x0, x1), min(x0, x1) - boxes[k, 2], 0.0)
-    gy = max(boxes[k, 1] - max(y0, y1), min(y0, y1) - boxes[k, 3], 0.0)
-    return math.sqrt(gx * gx + gy * gy)
-
-
-@numba.njit(**HOT_KERNEL)
 def _keeps(times, positions, offsets, velocities, required, boxes, path_t, path_xy):
     """Whether no segment of the path comes within any track's separation (see keeps)."""
     last = path_t.shape[0] - 1
@@ -260,12 +251,13 @@ def _keeps(times, positions, offsets, velocities, required, boxes, path_t, path_
         py0, py1 = min(py0, path_xy[i, 1]), max(py1, path_xy[i, 1])
     for k in range(offsets.shape[0] - 1):
         enough = required[k] + _BOX_SLACK_M
-        if _box_gap(px0, py0, px1, py1, boxes, k) > enough:
+        x0, y0, x1, y1 = boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3]
+        if box_gap(px0, py0, px1, py1, x0, y0, x1, y1) > enough:
             continue
         for i in range(max(last, 1)):
             j = min(i + 1, last)
             ax, ay, bx, by = path_xy[i, 0], path_xy[i, 1], path_xy[j, 0], path_xy[j, 1]
-            if _box_gap(ax, ay, bx, by, boxes, k) > enough:
+            if box_gap(ax, ay, bx, by, x0, y0, x1, y1) > enough:
                 continue
             margin, _ = segment_margin(
                 times, positions, offsets, velocities, required, k, ax, ay, path_t[i], bx, by,

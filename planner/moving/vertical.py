@@ -70,16 +70,11 @@ def meeting_span(
 
     None where none does (or only the band's edge, at one instant).
     """
-    times, heights = flight.path.times_s, flight.heights_m
-    ta, tb = float(times[segment]), float(times[segment + 1])
-    za, zb = float(heights[segment]), float(heights[segment + 1])
+    times = np.ascontiguousarray(flight.path.times_s, dtype=float)
+    heights = np.ascontiguousarray(flight.heights_m, dtype=float)
     low, high = track.z_min_m - clearance_m, track.z_max_m + clearance_m
-    if tb <= ta or za == zb:
-        return (ta, tb) if low < za < high else None
-    rate = (zb - za) / (tb - ta)
-    crossings = sorted((ta + (low - za) / rate, ta + (high - za) / rate))
-    begin, end = max(crossings[0], ta), min(crossings[1], tb)
-    return (begin, end) if begin < end else None
+    met, begin, end = _meeting(times, heights, segment, low, high)
+    return (float(begin), float(end)) if met else None
 
 
 def _height_margins(flight: FlightHeights, pack: MoverPack, clearance_m: float) -> np.ndarray:
