@@ -17,8 +17,8 @@ the store read as a process that never read them does, sifting them as the accep
 instead, the accept's sieve of them again, the same neighbours decoded from the read cache,
 the exact 4D check), the answer; what
 a refusal's suggestion adds before it plans (reading the whole airspace, then only its window);
-and what a ``PUT`` or ``DELETE`` reads before it writes (its intent found in the whole airspace,
-then read alone by id). Prints a Markdown table of milliseconds per part.
+and what a ``PUT`` or ``DELETE`` reads before it writes (its intent read alone by id).
+Prints a Markdown table of milliseconds per part.
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
+import orjson
 
 from bench.common.markdown import num, table
 from bench.common.redis_server import start_redis
@@ -104,6 +105,7 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
     from service.flows import airspace, intent_conflicts, intent_making, intent_updates
     from service.flows.airspace_reads import readable_intents, readable_near
     from service.flows.intent_documents import StoredIntent, record_of
+    from service.flows.intent_views import response_json
     from service.flows.suggestions import reach_of
     from service.flows.utm_wire import volume_settings
     from service.schemas.airspace import IntentRequest
@@ -174,15 +176,11 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
             walls.setdefault("neighbours read (count)", []).append(float(len(seen[0])))
             walls.setdefault("  of which the sieve keeps (count)", []).append(float(kept))
             answer = timed(
-                "the answer (response_of)", airspace.response_of, entry, map_id, candidate, []
+                "the answer (response_json)", response_json, entry, map_id, candidate, []
             )
-            timed("the answer's JSON", answer.model_dump_json)
+            timed("the answer's JSON", orjson.dumps, answer)
         reach = reach_of(runtime, base + WINDOW_S / 2)  # a refusal departing mid-airspace
         one = candidate.intent_id  # the last one accepted: a change or release of it reads it
-
-        def _whole(intent_id: str) -> StoredIntent:
-            view = airspace.airspace_view(runtime, entry, "anonymous")
-            return airspace.owned_intent(view, map_id, intent_id)
 
         def _by_id(intent_id: str) -> StoredIntent:
             return intent_updates.owned_by_id(runtime, entry, map_id, intent_id, "anonymous")
@@ -190,7 +188,6 @@ def measure(store: str, active: int, repeats: int, seed: int = 20) -> dict[str, 
         for _ in range(max(1, repeats // 5)):
             # by id first: right after a whole read it pays for that read's garbage
             timed("a PUT or DELETE: read its one intent by id", _by_id, one)
-            timed("a PUT or DELETE: find its intent in the whole airspace (before)", _whole, one)
             timed(
                 "a suggestion: read the whole airspace (before)",
                 airspace.airspace_view,

@@ -10,8 +10,8 @@ each other, then ``--checks`` new flights, ``--share`` of them a seed sent again
 ``--rate``, 0: back to back). Around the timed checks it reads each process's CPU seconds
 (``/proc``, Linux; a server's workers included) and, on Redis, the server's command counts, and
 prints per check: the milliseconds of CPU of each server, of redis-server and of this load
-generator, and the script calls (EVAL) and transactions (EXEC) an accept cost. ``--tree``
-serves another checkout's code on the same load, so two revisions are compared side by side.
+generator, and the script calls (EVALSHA, and EVAL) and transactions (EXEC) an accept cost.
+``--tree`` serves another checkout's code on the same load: two revisions side by side.
 """
 
 from __future__ import annotations
@@ -56,7 +56,8 @@ def _calls(url: str | None) -> dict[str, int]:
     with redis.Redis.from_url(url) as client:
         stats = client.info("commandstats")
     return {
-        name: int(stats.get(f"cmdstat_{name}", {}).get("calls", 0)) for name in ("eval", "exec")
+        name: int(stats.get(f"cmdstat_{name}", {}).get("calls", 0))
+        for name in ("eval", "evalsha", "exec")
     }
 
 
@@ -97,7 +98,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(f"; redis-server {spent[-1]:.2f}" if url else "")
     if url:
         per = {name: (after[name] - calls[name]) / a.checks for name in after}
-        print(f"  a check: {per['eval']:.2f} script calls, {per['exec']:.2f} transactions")
+        scripts = per["eval"] + per["evalsha"]  # the scripts go by SHA1, EVAL after NOSCRIPT only
+        print(f"  a check: {scripts:.2f} script calls, {per['exec']:.2f} transactions")
 
 
 if __name__ == "__main__":

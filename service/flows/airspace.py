@@ -19,6 +19,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Sequence
+from typing import Any
 
 from service.app.registry import lookup_map
 from service.app.runtime import Runtime
@@ -32,7 +33,7 @@ from service.flows.airspace_reads import (
 from service.flows.intent_conflicts import Met, conflict_error, conflicts_of, volume_check
 from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.intent_making import SentFlight, flight_of
-from service.flows.intent_views import airspace_of, response_of
+from service.flows.intent_views import airspace_of, response_json, response_of
 from service.flows.suggestions import PendingSuggestion, Refusal
 from service.flows.utm_wire import area_of_interest
 from service.maps.cache import MapEntry
@@ -62,13 +63,14 @@ def sent_flight(body: FlightBody) -> SentFlight:
 
 def accept_intent(
     runtime: Runtime, map_id: str, body: IntentRequest, tenant: str, arrived_at: float
-) -> IntentResponse:
+) -> dict[str, Any]:
     """Store the tenant's intent unless it meets an active one that outranks it (then say which).
 
     The check runs in the store's transaction over the intents whose extent overlaps the new
     one's (the store's index). A refusal carries what its way out is planned from, by the
     deadline counted from ``arrived_at`` (``time.monotonic``): the caller awaits that through
-    :func:`service.flows.suggestions.answered`, with this thread given back.
+    :func:`service.flows.suggestions.answered`, with this thread given back. The answer is
+    the accepted intent's JSON (:func:`~service.flows.intent_views.response_json`).
     """
     entry = lookup_map(runtime, map_id)
     now = runtime.clock.unix_s()
@@ -88,7 +90,7 @@ def accept_intent(
     remember(runtime, entry, record, intent)
     runtime.metrics.intents.labels(tenant=tenant, outcome="accepted").inc()
     _log.info("tenant %s reserved intent %s on map %s", tenant, intent.intent_id, entry.map_id)
-    return response_of(entry, map_id, intent, [])
+    return response_json(entry, map_id, intent, [])
 
 
 def _list(

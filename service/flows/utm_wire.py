@@ -36,9 +36,10 @@ __all__ = [
     "MAX_VERTICES",
     "ExtentLimits",
     "area_of_interest",
-    "rfc3339",
+    "time_json",
     "volume_settings",
     "volumes_from_wire",
+    "wire_volume_json",
     "wire_volumes",
 ]
 
@@ -65,13 +66,13 @@ def volume_settings(settings: Settings) -> VolumeSettings:
     )
 
 
-def rfc3339(unix_s: float) -> wire.Time:
-    """A UNIX time as F3548's Time (microseconds, ``Z``).
+def time_json(unix_s: float) -> dict[str, object]:
+    """A UNIX time as the JSON of F3548's Time (microseconds, ``Z``).
 
-    >>> rfc3339(1_800_001_800.25).value
-    '2027-01-15T08:30:00.250000Z'
+    >>> time_json(1_800_001_800.25)
+    {'value': '2027-01-15T08:30:00.250000Z', 'format': 'RFC3339'}
     """
-    return wire.Time(value=_rfc3339_text(unix_s))
+    return {"value": _rfc3339_text(unix_s), "format": "RFC3339"}
 
 
 def _rfc3339_text(unix_s: float) -> str:
@@ -225,23 +226,33 @@ def area_of_interest(
     return Volume(outline, circle, lower, upper, start, end)
 
 
+def _altitude(value_m: float) -> dict[str, object]:
+    return {"value": value_m, "reference": "W84", "units": "M"}
+
+
 def _wire_volume(
     volume: Volume, ground_m: float, lonlat: list[tuple[float, float]]
 ) -> dict[str, object]:
-    """One volume's wire JSON; ``lonlat`` are its vertices (or its centre), already unprojected."""
-    shape: dict[str, object] = {
-        "altitude_lower": {"value": volume.lower_m + ground_m},
-        "altitude_upper": {"value": volume.upper_m + ground_m},
-    }
+    """One volume's wire JSON; ``lonlat`` are its vertices (or its centre), already unprojected.
+
+    Every field the model writes is here, defaults too: the JSON is the model's dump.
+    """
+    circle = polygon = None
     if volume.circle is not None:
         (lng, lat), radius = lonlat[0], volume.circle.radius_m
-        shape["outline_circle"] = {"center": {"lng": lng, "lat": lat}, "radius": {"value": radius}}
+        circle = {"center": {"lng": lng, "lat": lat}, "radius": {"value": radius, "units": "M"}}
     else:
-        shape["outline_polygon"] = {"vertices": [{"lng": lng, "lat": lat} for lng, lat in lonlat]}
+        polygon = {"vertices": [{"lng": lng, "lat": lat} for lng, lat in lonlat]}
+    shape = {
+        "outline_circle": circle,
+        "outline_polygon": polygon,
+        "altitude_lower": _altitude(volume.lower_m + ground_m),
+        "altitude_upper": _altitude(volume.upper_m + ground_m),
+    }
     return {
         "volume": shape,
-        "time_start": {"value": _rfc3339_text(volume.start_s)},
-        "time_end": {"value": _rfc3339_text(volume.end_s)},
+        "time_start": time_json(volume.start_s),
+        "time_end": time_json(volume.end_s),
     }
 
 
@@ -251,10 +262,11 @@ def _local_points(volume: Volume) -> list[tuple[float, float]]:
     )
 
 
-def wire_volumes(entry: MapEntry, volumes: Sequence[Volume]) -> list[wire.Volume4D] | None:
-    """Local volumes as F3548 Volume4D (None on a map without a georeference).
+def wire_volume_json(entry: MapEntry, volumes: Sequence[Volume]) -> list[dict[str, object]] | None:
+    """Local volumes as the JSON of F3548 Volume4D, unvalidated (None without a georeference).
 
-    Every vertex is unprojected in one call.
+    Every vertex is unprojected in one call. The answers that write their JSON themselves use
+    this; :func:`wire_volumes` gives the models.
     """
     if entry.frame is None:
         return None
@@ -266,9 +278,14 @@ def wire_volumes(entry: MapEntry, volumes: Sequence[Volume]) -> list[wire.Volume
     lonlat = list(zip(np.asarray(lon).tolist(), np.asarray(lat).tolist(), strict=True))
     ends = np.cumsum([len(some) for some in points]).tolist()
     ground = entry.ground_altitude_w84_m
-    return _WIRE_VOLUMES.validate_python(
-        [
-            _wire_volume(volume, ground, lonlat[end - len(some) : end])
-            for volume, some, end in zip(volumes, points, ends, strict=True)
-        ]
-    )  # one validation of them all: a model built at a time costs pydantic's call each
+    return [
+        _wire_volume(volume, ground, lonlat[end - len(some) : end])
+        for volume, some, end in zip(volumes, points, ends, strict=True)
+    ]
+
+
+def wire_volumes(entry: MapEntry, volumes: Sequence[Volume]) -> list[wire.Volume4D] | None:
+    """Local volumes as F3548 Volume4D (None on a map without a georeference)."""
+    wired = wire_volume_json(entry, volumes)
+    # one validation of them all: a model built at a time costs pydantic's call each
+    return None if wired is None else _WIRE_VOLUMES.validate_python(wired)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from typing import Annotated
 
+import orjson
 from fastapi import APIRouter, Path, Query, Response
 
 from service.app.runtime import ApiKey, RuntimeDep, Tenant
@@ -93,17 +94,19 @@ async def accept_intent(
 ) -> Response:
     """Accept the intent, or refuse it (409 ``intent_conflict``, with a ``suggestion``).
 
-    The answer is written straight from its model: FastAPI would dump it, validate the dump
-    and dump it again (about 1.3 ms of an 18 kB answer, measured in-process).
+    The answer is written straight from its JSON (:func:`service.flows.intent_views.
+    response_json`), which is the model's dump: building the model would validate an 18 kB
+    answer's hundreds of vertices, and FastAPI would dump it, validate the dump and dump it
+    again.
     """
     arrived_at = time.monotonic()  # the suggestion's deadline counts from here
     accept = airspace.accept_intent
     accepted = await answered(runtime, accept, runtime, map_id, body, tenant, arrived_at)
     return Response(
-        accepted.model_dump_json(by_alias=True),
+        orjson.dumps(accepted),
         status_code=201,
         media_type="application/json",
-        headers={"Location": f"/v1/airspace/{map_id}/intents/{accepted.intent_id}"},
+        headers={"Location": f"/v1/airspace/{map_id}/intents/{accepted['intent_id']}"},
     )
 
 

@@ -19,7 +19,7 @@ from uas_standards.astm.f3548.v21.api import OperationalIntent, Volume4D
 from planner import LocalFrame
 from service.app.settings import Settings
 from service.flows.intent_documents import V1_OVN
-from service.flows.utm_wire import rfc3339
+from service.flows.utm_wire import time_json
 from service.store import IntentRecord
 
 ORIGIN = {"lon": 9.9937, "lat": 53.5511}
@@ -59,8 +59,8 @@ def _box(now, x0, y0, x1, y1, start_s=60.0, end_s=120.0, lower=50.0, upper=80.0)
             "altitude_lower": {"value": lower, "reference": "W84", "units": "M"},
             "altitude_upper": {"value": upper, "reference": "W84", "units": "M"},
         },
-        "time_start": {"value": rfc3339(now + start_s).value, "format": "RFC3339"},
-        "time_end": {"value": rfc3339(now + end_s).value, "format": "RFC3339"},
+        "time_start": time_json(now + start_s),
+        "time_end": time_json(now + end_s),
     }
 
 

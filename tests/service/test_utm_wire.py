@@ -12,7 +12,7 @@ from planner import LocalFrame, build_map
 from service.flows.utm_wire import (
     ExtentLimits,
     area_of_interest,
-    rfc3339,
+    time_json,
     volumes_from_wire,
     wire_volumes,
 )
@@ -97,7 +97,7 @@ def test_volumes_go_out_as_they_came_in():
 
 
 def test_rfc3339_is_utc_with_a_z():
-    assert rfc3339(NOW).value == "2027-01-15T08:00:00.000000Z"
+    assert time_json(NOW)["value"] == "2027-01-15T08:00:00.000000Z"
     with pytest.raises(ValidationError):
         _volume(SQUARE, start="08:01:00+01:00")  # not 'Z'
 
