@@ -13,22 +13,26 @@ answers that embed them. A test holds every JSON equal to its model's dump.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from service.flows import convert
 from service.flows.intent_documents import StoredIntent
-from service.flows.utm_wire import time_json, wire_volume_json
+from service.flows.utm_wire import time_json, wire_volume_json, wire_volumes
 from service.http.public_url import airspace_url
 from service.maps.cache import MapEntry
 from service.schemas.intent_answers import IntentConflictOut, IntentResponse, ReservedAirspace
 from service.schemas.utm import OperationalIntentState
+from service.utm import Volume
 
 __all__ = ["airspace_json", "airspace_of", "response_json", "response_of"]
 
 Json = dict[str, Any]
+Wire = Callable[[MapEntry, Sequence[Volume]], list[Any] | None]
+"""How volumes go on the wire: as JSON (:func:`wire_volume_json`) or as models (validated once:
+a model given to a model is taken as it is)."""
 _NO_SUBSCRIPTION = "00000000-0000-0000-0000-000000000000"
 
 
@@ -43,7 +47,7 @@ def _waypoints(entry: MapEntry, intent: StoredIntent) -> list[Json] | None:
     ]
 
 
-def _reserved(entry: MapEntry, intent: StoredIntent, volumes: list[Json] | None) -> Json:
+def _reserved(entry: MapEntry, intent: StoredIntent, volumes: list[Any] | None) -> Json:
     path = intent.path
     return {
         "departure_at": intent.departure_at,
@@ -65,11 +69,13 @@ def airspace_json(entry: MapEntry, intent: StoredIntent) -> Json:
 
 def airspace_of(entry: MapEntry, intent: StoredIntent) -> ReservedAirspace:
     """:func:`airspace_json` as its model."""
-    return ReservedAirspace.model_validate(airspace_json(entry, intent))
+    return ReservedAirspace.model_validate(
+        _reserved(entry, intent, wire_volumes(entry, intent.airspace))
+    )
 
 
 def _operational_intent(
-    map_id: str, intent: StoredIntent, nominal: list[Json], off_nominal: list[Json]
+    map_id: str, intent: StoredIntent, nominal: list[Any], off_nominal: list[Any]
 ) -> Json:
     airspace = intent.airspace
     reference = {
@@ -88,15 +94,19 @@ def _operational_intent(
     return {"reference": reference, "details": details}
 
 
-def response_json(
-    entry: MapEntry, map_id: str, intent: StoredIntent, conflicts: Sequence[IntentConflictOut]
+def _response(
+    entry: MapEntry,
+    map_id: str,
+    intent: StoredIntent,
+    conflicts: Sequence[IntentConflictOut],
+    wire: Wire,
 ) -> Json:
-    """The intent as its owner sees it, with the ``conflicts`` it is in, as JSON.
+    """The owner's answer; its volumes go on the wire once (JSON or models, by ``wire``).
 
-    Its volumes go on the wire once: the airspace it takes is its nominal volumes (none when
-    Contingent) and then its off-nominal ones.
+    The airspace it takes is its nominal volumes (none when Contingent), then its off-nominal
+    ones.
     """
-    wired = wire_volume_json(entry, intent.volumes + intent.off_nominal_volumes)
+    wired = wire(entry, intent.volumes + intent.off_nominal_volumes)
     operational = None
     airspace = wired
     if wired is not None:
@@ -117,8 +127,15 @@ def response_json(
     }
 
 
+def response_json(
+    entry: MapEntry, map_id: str, intent: StoredIntent, conflicts: Sequence[IntentConflictOut]
+) -> Json:
+    """The intent as its owner sees it, with the ``conflicts`` it is in, as JSON."""
+    return _response(entry, map_id, intent, conflicts, wire_volume_json)
+
+
 def response_of(
     entry: MapEntry, map_id: str, intent: StoredIntent, conflicts: Sequence[IntentConflictOut]
 ) -> IntentResponse:
-    """:func:`response_json` as its model."""
-    return IntentResponse.model_validate(response_json(entry, map_id, intent, conflicts))
+    """:func:`response_json` as its model (its volumes validated once)."""
+    return IntentResponse.model_validate(_response(entry, map_id, intent, conflicts, wire_volumes))
