@@ -2,7 +2,8 @@
 
 The bodies are flights of :mod:`bench.suites.utm_flights`.
 :func:`send_load` sends checks at a fixed offered rate from a pool of sender threads,
-each with a kept-alive connection to every replica (check ``i`` goes to replica ``i % n``), and
+each with a kept-alive lean connection (:mod:`bench.common.lean_http`: the generator shares the
+servers' cores) to every replica (check ``i`` goes to replica ``i % n``), and
 times each from the moment it was due (so a server that falls behind pays for the queue: no
 coordinated omission); with no rate, the senders send back to back (closed loop). Each check
 also records how late its own sender wrote it (:attr:`Check.sender_late_s`): a generator that
@@ -23,6 +24,7 @@ from typing import Any
 
 import orjson
 
+from bench.common.lean_http import LeanConnection
 from bench.common.service_process import Server
 
 __all__ = [
@@ -113,12 +115,11 @@ _PLANNED_IN_VAIN = "no suggestion ("
 
 
 class _Sender:
-    """One sender thread's connections (one per replica), reopened after a failure."""
+    """One sender thread's lean connections (one per replica), reopened after a failure."""
 
     def __init__(self, replicas: Sequence[Server], path: str) -> None:
-        self._replicas = replicas
         self._path = path
-        self._conns = [_connection(server) for server in replicas]
+        self._conns = [LeanConnection(server.host, server.port, TIMEOUT_S) for server in replicas]
 
     def post(self, replica: int, body: bytes) -> tuple[int, dict[str, Any] | None]:
         """The answer's status and JSON (status 0: no answer, after one more try).
@@ -127,10 +128,12 @@ class _Sender:
         """
         for _ in range(2):
             try:
-                return _post(self._conns[replica], self._path, body)
-            except (OSError, http.client.HTTPException):
+                status, content = self._conns[replica].post(self._path, body)
+            except (OSError, ValueError):  # ValueError: a status line it cannot read
                 self._conns[replica].close()
-                self._conns[replica] = _connection(self._replicas[replica])
+                continue
+            data = orjson.loads(content) if content else None
+            return status, data if isinstance(data, dict) else None
         return 0, None
 
     def close(self) -> None:
