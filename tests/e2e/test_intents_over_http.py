@@ -15,7 +15,7 @@ from implicitdict import ImplicitDict
 from uas_standards.astm.f3548.v21.api import OperationalIntent
 
 from planner import LocalFrame
-from service.flows.utm_wire import rfc3339
+from service.flows.utm_wire import time_json
 
 ORIGIN = {"lon": 10.0, "lat": 53.0}
 
@@ -34,8 +34,8 @@ def _extent(start_unix_s: float) -> dict:
             "altitude_lower": {"value": 20.0, "reference": "W84", "units": "M"},
             "altitude_upper": {"value": 60.0, "reference": "W84", "units": "M"},
         },
-        "time_start": {"value": rfc3339(start_unix_s).value, "format": "RFC3339"},
-        "time_end": {"value": rfc3339(start_unix_s + 600.0).value, "format": "RFC3339"},
+        "time_start": time_json(start_unix_s),
+        "time_end": time_json(start_unix_s + 600.0),
     }
 
 
