@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import threading
+from bisect import bisect_left
 from collections import OrderedDict
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass, replace
@@ -182,8 +183,12 @@ class TenantView:
         """
         if intent.owner == self.tenant:
             return intent.intent_id
-        before = sum(1 for other in self.others if _listed(other) < _listed(intent))
-        return _RESERVED.format(before + 1)
+        return _RESERVED.format(bisect_left(self._others_listed, _listed(intent)) + 1)
+
+    @cached_property
+    def _others_listed(self) -> list[tuple[float, float, str]]:
+        """The others' places, in order (a label is one search, not a count over them all)."""
+        return sorted(_listed(other) for other in self.others)
 
     def without(self, intent_id: str) -> TenantView:
         """The same airspace but for the tenant's own intent ``intent_id`` (being replaced)."""
