@@ -61,8 +61,13 @@ def running(*, clock: Clock | None = None, **settings: Any) -> Iterator[TestClie
 
 
 @pytest.fixture(scope="module")
-def client() -> Iterator[TestClient]:
-    with running() as ready:
+def client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient]:
+    """A module's app, on a store of its own: what another module left there never meets it.
+
+    (On the run's shared state folder, an intent another module had posted on the demo map
+    refused the same intent here, whenever the two modules ran in one worker.)
+    """
+    with running(state_dir=tmp_path_factory.mktemp("module-state")) as ready:
         yield ready
 
 
