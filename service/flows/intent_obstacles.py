@@ -30,6 +30,7 @@ A fleet's motions carry their heights (:func:`extents_motions`: each disc in its
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping
 
 import numpy as np
@@ -41,6 +42,7 @@ from service.utm import Circle, Volume, VolumeSettings, discs_covering
 
 __all__ = [
     "ENTRY_SPEED_MPS",
+    "IntentObstacles",
     "extents_motions",
     "in_band",
     "intent_obstacles",
@@ -209,6 +211,79 @@ def in_band(intent: StoredIntent, band_m: tuple[float, float]) -> bool:
     return any(v.lower_m < upper and lower < v.upper_m for v in intent.airspace)
 
 
+class IntentObstacles:
+    """A view's intents as moving obstacles, for every departure a mission tries.
+
+    A mission's clearing plans departing at one time after another (a suggestion tries its
+    levels and later departures), and each plan needs the intents on its own clock. Each path
+    is made a motion once, on the clock of ``epoch_s`` (UNIX), and its track the first time a
+    departure's window takes it; another departure gets those tracks shifted in time
+    (:meth:`at`). Only the intents with a volume in ``band_m`` when given.
+    """
+
+    def __init__(
+        self,
+        view: TenantView,
+        bounds: Bounds,
+        epoch_s: float,
+        safety_distance_m: float,
+        settings: VolumeSettings,
+        band_m: tuple[float, float] | None = None,
+    ) -> None:
+        self._view, self._bounds, self._epoch_s = view, bounds, epoch_s
+        self._safety_distance_m, self._settings = safety_distance_m, settings
+        self._pad_s = padding_of(settings) + settings.time_uncertainty_s
+        self._intents = [
+            intent
+            for intent in (*view.own, *view.others)
+            if band_m is None or in_band(intent, band_m)
+        ]
+        self._labels = [view.label(intent) for intent in self._intents]
+        self._motions = [
+            intent.motion(epoch_s, label)
+            for intent, label in zip(self._intents, self._labels, strict=True)
+        ]
+        self._tracks: dict[int, Track] = {}
+        self._lock = threading.Lock()
+
+    def _track(self, index: int, motion: Motion) -> Track:
+        """The path's track on the epoch's clock, made on first use."""
+        with self._lock:
+            track = self._tracks.get(index)
+            if track is None:
+                track = path_track(motion, self._safety_distance_m, self._pad_s, self._bounds)
+                self._tracks[index] = track
+            return track
+
+    def at(
+        self,
+        departure_at: float,
+        horizon_s: float,
+        as_volumes: Mapping[str, frozenset[int]] | None = None,
+    ) -> tuple[Track, ...]:
+        """Every intent between ``departure_at`` (UNIX) and ``horizon_s`` later, on its clock.
+
+        Paths as their tracks (on the map only while their volumes may meet the flight's:
+        :func:`path_track`), with the discs of the volumes ``as_volumes`` names for the intent
+        (indices into its airspace); intents without a path as the discs of all their volumes.
+        """
+        shift, chosen = self._epoch_s - departure_at, as_volumes or {}
+        window, pad = (0.0, horizon_s), self._pad_s
+        tracks: list[Track] = []
+        for index, (intent, motion) in enumerate(zip(self._intents, self._motions, strict=True)):
+            volumes = intent.airspace
+            if motion is not None:
+                volumes = tuple(volumes[i] for i in sorted(chosen.get(intent.intent_id, ())))
+                if motion.end_s + shift + pad >= 0.0 and motion.start_s + shift - pad <= horizon_s:
+                    track = self._track(index, motion)
+                    tracks.append(track.shifted(shift) if shift else track)
+            label = self._labels[index]
+            tracks += volume_tracks(
+                label, volumes, departure_at, window, self._bounds, self._settings
+            )
+        return tuple(tracks)
+
+
 def intent_obstacles(
     view: TenantView,
     bounds: Bounds,
@@ -226,20 +301,7 @@ def intent_obstacles(
     :func:`path_track`), with the discs of the volumes ``as_volumes`` names for the intent
     (indices into its airspace); intents without a path as the discs of all their volumes.
     With ``band_m`` (the heights a flat flight's volumes take, metres above ground) only the
-    intents with a volume in that band.
+    intents with a volume in that band. One departure's :meth:`IntentObstacles.at`.
     """
-    window, chosen = (0.0, horizon_s), as_volumes or {}
-    pad_s = padding_of(settings) + settings.time_uncertainty_s  # its volumes' and the flight's
-    tracks: list[Track] = []
-    for intent in (*view.own, *view.others):
-        if band_m is not None and not in_band(intent, band_m):
-            continue
-        label = view.label(intent)
-        motion = intent.motion(departure_at, label)
-        volumes = intent.airspace
-        if motion is not None:
-            volumes = tuple(volumes[i] for i in sorted(chosen.get(intent.intent_id, ())))
-            if motion.end_s + pad_s >= 0.0 and motion.start_s - pad_s <= horizon_s:
-                tracks.append(path_track(motion, safety_distance_m, pad_s, bounds))
-        tracks += volume_tracks(label, volumes, departure_at, window, bounds, settings)
-    return tuple(tracks)
+    obstacles = IntentObstacles(view, bounds, departure_at, safety_distance_m, settings, band_m)
+    return obstacles.at(departure_at, horizon_s, as_volumes)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 from planner import (
     Deadline,
@@ -26,7 +27,7 @@ from service.app.registry import resolve_map
 from service.app.runtime import Runtime
 from service.flows import clearing, convert
 from service.flows.airspace_reads import TenantView, airspace_view
-from service.flows.intent_obstacles import intent_obstacles
+from service.flows.intent_obstacles import IntentObstacles
 from service.flows.plan_job import Job
 from service.flows.reach import mission_horizon_s, window_of
 from service.flows.tracks import tracks_in
@@ -75,21 +76,25 @@ class Departing:
 
         ``as_volumes`` names the volumes (by intent id) it sees as discs too.
         """
-        job, settings = self.job, self.job.runtime.settings
+        job = self.job
         moved = tuple(t.shifted(self.departure_at - departure_at) for t in job.tracks)
-        intents = intent_obstacles(
-            self.view,
-            job.entry.bounds,
-            departure_at,
-            self.horizon_s,
-            job.uav.safety_distance_m,
-            volume_settings(settings),
-            as_volumes,
-            self.band_m,
-        )
+        intents = self._intents.at(departure_at, self.horizon_s, as_volumes)
         zones = job.zones if job.zones is not None else ZoneTerms()
         return replace(
             job, tracks=moved + intents, zones=replace(zones, departure_unix_s=departure_at)
+        )
+
+    @cached_property
+    def _intents(self) -> IntentObstacles:
+        """The view's intents as obstacles, made once for every departure tried."""
+        job = self.job
+        return IntentObstacles(
+            self.view,
+            job.entry.bounds,
+            self.departure_at,
+            job.uav.safety_distance_m,
+            volume_settings(job.runtime.settings),
+            self.band_m,
         )
 
     def plan(

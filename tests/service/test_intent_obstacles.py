@@ -11,7 +11,7 @@ from __future__ import annotations
 import pytest
 
 from service.flows.airspace_reads import airspace_view
-from service.flows.intent_obstacles import intent_obstacles, padding_of
+from service.flows.intent_obstacles import IntentObstacles, intent_obstacles, padding_of
 from service.flows.utm_wire import volume_settings
 
 NOW = 1_800_000_000.0  # the manual clock's UNIX time
@@ -50,6 +50,27 @@ def test_an_intents_path_is_on_the_map_only_while_its_volumes_may_be(airspace):
     assert not _on_map(track.position_at(-pad_s - 1.0))
     assert not _on_map(track.position_at(expires_s + pad_s + 1.0))
     assert not _on_map(track.position_at(expires_s + 3600.0))
+
+
+@pytest.mark.parametrize("later_s", [0.0, 30.0, 300.0, 900.0])
+def test_one_departures_obstacles_shifted_are_another_departures(airspace, later_s):
+    # a clearing tries departure after departure: the tracks made once for the first and
+    # shifted are those made for each (the same movers, at the same places at the same times)
+    client, map_id = airspace
+    runtime = client.app.state.runtime
+    entry = runtime.cache.get(map_id)
+    view = airspace_view(runtime, entry, "anonymous")
+    settings = volume_settings(runtime.settings)
+    once = IntentObstacles(view, entry.bounds, NOW - 60.0, 0.6, settings)
+    departure = NOW - 60.0 + later_s
+    shifted = once.at(departure, 600.0)
+    fresh = intent_obstacles(view, entry.bounds, departure, 600.0, 0.6, settings)
+    assert [t.id for t in shifted] == [t.id for t in fresh]
+    for made, made_now in zip(shifted, fresh, strict=True):
+        assert made.radius_m == made_now.radius_m
+        assert made.times_s == pytest.approx(made_now.times_s, abs=1e-9)
+        assert (made.positions_m == made_now.positions_m).all()
+    assert len(shifted) == (1 if later_s <= 30.0 else 0)  # later, it has expired before
 
 
 def test_a_flight_sent_again_gets_a_suggestion_that_is_accepted(airspace):
