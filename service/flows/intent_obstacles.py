@@ -230,9 +230,9 @@ class IntentObstacles:
         settings: VolumeSettings,
         band_m: tuple[float, float] | None = None,
     ) -> None:
-        self._view, self._bounds, self._epoch_s = view, bounds, epoch_s
+        self._bounds, self._epoch_s = bounds, epoch_s
         self._safety_distance_m, self._settings = safety_distance_m, settings
-        self._pad_s = padding_of(settings) + settings.time_uncertainty_s
+        self._pad_s = padding_of(settings) + settings.time_uncertainty_s  # its and the flight's
         self._intents = [
             intent
             for intent in (*view.own, *view.others)

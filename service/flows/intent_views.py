@@ -7,8 +7,9 @@ owner's answer carries the F3548 ``operational_intent`` ({reference, details}).
 Each answer is first made as its JSON (:func:`response_json`, :func:`airspace_json`): a route
 that answers one intent writes that JSON as it is, without building and dumping the models
 (pydantic's validation of an answer's hundreds of vertices is a good part of a check's time);
-:func:`response_of` and :func:`airspace_of` validate the same JSON into the models, for the
-answers that embed them. A test holds every JSON equal to its model's dump.
+:func:`response_of` and :func:`airspace_of` make the same JSON into the models (the volumes
+validated once), for the answers that embed them. A test holds every JSON equal to its
+model's dump.
 """
 
 from __future__ import annotations

@@ -94,10 +94,9 @@ async def accept_intent(
 ) -> Response:
     """Accept the intent, or refuse it (409 ``intent_conflict``, with a ``suggestion``).
 
-    The answer is written straight from its JSON (:func:`service.flows.intent_views.
-    response_json`), which is the model's dump: building the model would validate an 18 kB
-    answer's hundreds of vertices, and FastAPI would dump it, validate the dump and dump it
-    again.
+    The answer is written straight from its JSON (``intent_views.response_json``), which is
+    the model's dump: building the model would validate an 18 kB answer's hundreds of
+    vertices, and FastAPI would dump it, validate the dump and dump it again.
     """
     arrived_at = time.monotonic()  # the suggestion's deadline counts from here
     accept = airspace.accept_intent
