@@ -45,7 +45,6 @@ __all__ = [
     "IntentObstacles",
     "extents_motions",
     "in_band",
-    "intent_obstacles",
     "padding_of",
     "path_track",
     "volume_tracks",
@@ -188,7 +187,7 @@ def extents_motions(
 
     Each disc of a volume open within ``window_s`` comes in from off the map, stands while the
     volume is open (padded as for a plan) and goes out again, in the volume's height band: a
-    fleet keeps its separation from it there (in 3D), as :func:`intent_obstacles` makes a
+    fleet keeps its separation from it there (in 3D), as :class:`IntentObstacles` makes a
     plan keep it.
     """
     motions = []
@@ -282,26 +281,3 @@ class IntentObstacles:
                 label, volumes, departure_at, window, self._bounds, self._settings
             )
         return tuple(tracks)
-
-
-def intent_obstacles(
-    view: TenantView,
-    bounds: Bounds,
-    departure_at: float,
-    horizon_s: float,
-    safety_distance_m: float,
-    settings: VolumeSettings,
-    as_volumes: Mapping[str, frozenset[int]] | None = None,
-    band_m: tuple[float, float] | None = None,
-) -> tuple[Track, ...]:
-    """Every intent in the airspace between ``departure_at`` (UNIX) and ``horizon_s`` later.
-
-    On the clock of that departure: paths as motions (for a UAV keeping
-    ``safety_distance_m``; on the map only while their volumes may meet the flight's:
-    :func:`path_track`), with the discs of the volumes ``as_volumes`` names for the intent
-    (indices into its airspace); intents without a path as the discs of all their volumes.
-    With ``band_m`` (the heights a flat flight's volumes take, metres above ground) only the
-    intents with a volume in that band. One departure's :meth:`IntentObstacles.at`.
-    """
-    obstacles = IntentObstacles(view, bounds, departure_at, safety_distance_m, settings, band_m)
-    return obstacles.at(departure_at, horizon_s, as_volumes)

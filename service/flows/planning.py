@@ -56,7 +56,7 @@ class Departing:
 
     ``job`` holds the request's own movers on the clock of ``departure_at`` (UNIX); a plan
     departing later sees them that much earlier, and the intents of ``view`` where they are
-    then (:func:`service.flows.intent_obstacles.intent_obstacles`, within ``horizon_s``; only
+    then (:class:`service.flows.intent_obstacles.IntentObstacles`, within ``horizon_s``; only
     those with a volume in ``band_m``, the heights of a flat flight's volumes, when given), and
     the zones that hold then.
     """

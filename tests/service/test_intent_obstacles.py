@@ -11,7 +11,7 @@ from __future__ import annotations
 import pytest
 
 from service.flows.airspace_reads import airspace_view
-from service.flows.intent_obstacles import IntentObstacles, intent_obstacles, padding_of
+from service.flows.intent_obstacles import IntentObstacles, padding_of
 from service.flows.utm_wire import volume_settings
 
 NOW = 1_800_000_000.0  # the manual clock's UNIX time
@@ -40,7 +40,7 @@ def test_an_intents_path_is_on_the_map_only_while_its_volumes_may_be(airspace):
     entry = runtime.cache.get(map_id)
     view = airspace_view(runtime, entry, "anonymous")
     settings = volume_settings(runtime.settings)
-    (track,) = intent_obstacles(view, entry.bounds, NOW, 600.0, 0.6, settings)
+    (track,) = IntentObstacles(view, entry.bounds, NOW, 0.6, settings).at(NOW, 600.0)
     pad_s = padding_of(settings) + settings.time_uncertainty_s
     expires_s = view.own[0].expires_at - NOW
     assert track.position_at(20.0).tolist() == pytest.approx([85.0, 100.0])  # on its path
@@ -64,7 +64,7 @@ def test_one_departures_obstacles_shifted_are_another_departures(airspace, later
     once = IntentObstacles(view, entry.bounds, NOW - 60.0, 0.6, settings)
     departure = NOW - 60.0 + later_s
     shifted = once.at(departure, 600.0)
-    fresh = intent_obstacles(view, entry.bounds, departure, 600.0, 0.6, settings)
+    fresh = IntentObstacles(view, entry.bounds, departure, 0.6, settings).at(departure, 600.0)
     assert [t.id for t in shifted] == [t.id for t in fresh]
     for made, made_now in zip(shifted, fresh, strict=True):
         assert made.radius_m == made_now.radius_m
