@@ -62,14 +62,15 @@ def _log_beside_uvicorn() -> None:
 
     uvicorn sets up its own loggers only: without this, INFO lines would go nowhere. Where
     logging is set up (by an application, a test) or uvicorn's is not (the CLI's in-process
-    app), nothing changes.
+    app), nothing changes. The level is the one ``--log-level`` gives: uvicorn sets it on
+    ``uvicorn.error``, while its ``uvicorn`` logger stays at INFO whatever was asked.
     """
     ours, server = logging.getLogger("skyroute"), logging.getLogger("uvicorn")
     if ours.hasHandlers() or not server.handlers:
         return
     for handler in server.handlers:
         ours.addHandler(handler)
-    ours.setLevel(server.level)
+    ours.setLevel(logging.getLogger("uvicorn.error").getEffectiveLevel())
 
 
 def _told(runtime: Runtime, step: planner.WarmUpProgress) -> None:
