@@ -13,12 +13,14 @@ cannot keep its schedule on a loaded machine shows it there, apart from the serv
 
 from __future__ import annotations
 
+import gc
 import http.client
 import queue
 import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -141,6 +143,24 @@ class _Sender:
             conn.close()
 
 
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """No cyclic garbage collection in this process meanwhile (the senders' timing).
+
+    The generator keeps every flight it drew and every answer it read; a full collection over
+    them stopped all its senders at once for tens of milliseconds, and each check due then was
+    written late and timed from its due time, as if the servers had been slow. The answers are
+    freed by reference counting; what cycles they leave is collected after the run.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[list[Check], float]:
     """Send the plan's checks; every check, and the seconds from the first due to the last done."""
     due: queue.Queue[tuple[int, float] | None] = queue.Queue()
@@ -182,16 +202,17 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
             sender.close()
 
     threads = [threading.Thread(target=work, daemon=True) for _ in range(plan.senders)]
-    for thread in threads:
-        thread.start()
-    started = time.perf_counter() + 0.05
-    for index in range(len(plan.bodies)):
-        offset = 0.0 if plan.rate_per_s is None else index / plan.rate_per_s
-        due.put((index, started + offset))
-    for _ in threads:
-        due.put(None)
-    for thread in threads:
-        thread.join()
+    with _collector_paused():
+        for thread in threads:
+            thread.start()
+        started = time.perf_counter() + 0.05
+        for index in range(len(plan.bodies)):
+            offset = 0.0 if plan.rate_per_s is None else index / plan.rate_per_s
+            due.put((index, started + offset))
+        for _ in threads:
+            due.put(None)
+        for thread in threads:
+            thread.join()
     wall = max(check.done_s for check in checks) - started if checks else float("nan")
     return sorted(checks, key=lambda check: check.index), wall
 
