@@ -64,7 +64,7 @@ from service.flows.intent_documents import StoredIntent
 from service.flows.intent_making import Flight
 from service.problems.intent_errors import AirspaceNotClearError
 from service.schemas.airspace import TimedPoint
-from service.utm import first_conflict, shape_of
+from service.utm import first_conflict, primed, shape_of
 
 __all__ = [
     "ClearedPlan",
@@ -93,6 +93,7 @@ def _near(
     for intent in met:
         if intent.path is None:  # already all discs
             continue
+        primed(intent.airspace)  # shapes in one call (a read intent's are made when needed)
         close = (
             i for i, v in enumerate(intent.airspace) if shape_of(v).distance(corridor) <= CORRIDOR_M
         )

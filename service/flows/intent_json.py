@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from service.utm import Circle, Volume, prime
+from service.utm import Circle, Volume, prime_boxes
 
 __all__ = [
     "UnreadableIntentError",
@@ -160,7 +160,7 @@ def volumes_of(values: object, what: str) -> tuple[Volume, ...]:
         outline = tuple(points[end - count : end])
         volumes.append(Volume(outline, circle, lower, upper, start, finish))
     polygons = [v for v in volumes if v.circle is None]
-    if polygons:  # their shapes and boxes from the vertices read, in one call
+    if polygons:  # their boxes from the vertices read, in one call; shapes when needed
         owners = np.repeat(np.arange(len(polygons)), [len(v.outline) for v in polygons])
-        prime(polygons, vertices, owners)
+        prime_boxes(polygons, vertices, owners)
     return tuple(volumes)

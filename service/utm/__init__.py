@@ -17,7 +17,7 @@ from service.utm.conflicts import (
     volumes_meet,
 )
 from service.utm.cover import discs_covering
-from service.utm.volume_types import Circle, Volume, prime, primed, shape_of
+from service.utm.volume_types import Circle, Volume, prime, prime_boxes, primed, shape_of
 from service.utm.volumes import FlownPath, VolumeLimitError, VolumeSettings, volumes_of_path
 
 __all__ = [
@@ -34,6 +34,7 @@ __all__ = [
     "extent_of",
     "first_conflict",
     "prime",
+    "prime_boxes",
     "primed",
     "reserved_area_time",
     "shape_of",

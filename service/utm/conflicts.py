@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from service.utm.volume_types import Volume
+from service.utm.volume_types import Volume, primed
 
 __all__ = [
     "PRECISION_M",
@@ -98,7 +98,11 @@ def first_conflict(
     if not mine or not theirs:
         return None
     ours = spans_of(mine) if my_spans is None else my_spans
-    for i, j in _candidate_pairs(ours, spans_of(theirs)):
+    pairs = _candidate_pairs(ours, spans_of(theirs))
+    if pairs:  # the shapes they need, made in one call each side (a read intent has none yet)
+        primed([mine[i] for i in dict.fromkeys(i for i, _ in pairs)])
+        primed([theirs[j] for j in dict.fromkeys(j for _, j in pairs)])
+    for i, j in pairs:
         a, b = mine[i], theirs[j]
         if _outlines_meet(a, b):
             return VolumeConflict(

@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-__all__ = ["CIRCLE_QUAD_SEGMENTS", "Circle", "Volume", "prime", "primed", "shape_of"]
+__all__ = ["CIRCLE_QUAD_SEGMENTS", "Circle", "Volume", "prime", "prime_boxes", "primed", "shape_of"]
 
 CIRCLE_QUAD_SEGMENTS = 64
 """Segments per quarter of the polygon that stands for a circle in an area (0.03 % short)."""
@@ -41,8 +41,8 @@ class Volume:
     upper_m: float
     start_s: float
     end_s: float
-    # made once, on first use or by :func:`prime` (slots, not a __dict__: the collector scans
-    # one object fewer per volume kept)
+    # made once, on first use or by :func:`prime` / :func:`prime_boxes` (slots, not a __dict__: the
+    # collector scans one object fewer per volume kept)
     _box: tuple[float, float, float, float] | None = field(
         default=None, init=False, repr=False, compare=False
     )
@@ -121,12 +121,24 @@ def prime(
     volumes: Sequence[Volume], vertices: npt.NDArray[np.float64], owners: npt.NDArray[np.intp]
 ) -> None:
     """Store each volume's shape and box, from its vertices (unclosed rows of ``vertices``)."""
-    starts = np.flatnonzero(np.r_[True, owners[1:] != owners[:-1]])
+    prime_boxes(volumes, vertices, owners)
     shapes = shapely.polygons(shapely.linearrings(vertices, indices=owners))  # closes each ring
+    for volume, shape in zip(volumes, shapes, strict=True):
+        object.__setattr__(volume, "_shape", shape)
+
+
+def prime_boxes(
+    volumes: Sequence[Volume], vertices: npt.NDArray[np.float64], owners: npt.NDArray[np.intp]
+) -> None:
+    """Store each volume's box only, from its vertices: its shape is made when first needed.
+
+    A stored intent read back keeps its volumes' boxes, which every check sifts by; its shapes
+    are made only for the few volumes whose boxes meet another's (:func:`primed`).
+    """
+    starts = np.flatnonzero(np.r_[True, owners[1:] != owners[:-1]])
     lows = np.minimum.reduceat(vertices, starts).tolist()
     highs = np.maximum.reduceat(vertices, starts).tolist()
-    for volume, shape, low, high in zip(volumes, shapes, lows, highs, strict=True):
-        object.__setattr__(volume, "_shape", shape)
+    for volume, low, high in zip(volumes, lows, highs, strict=True):
         object.__setattr__(volume, "_box", (low[0], low[1], high[0], high[1]))
 
 
