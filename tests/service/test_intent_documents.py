@@ -18,7 +18,7 @@ from service.flows.intent_documents import (
 )
 from service.flows.intent_states import allowed, next_version
 from service.problems.intent_errors import InvalidStateTransitionError
-from service.utm import Circle, Volume, VolumeSettings
+from service.utm import Circle, Volume, VolumeSettings, first_conflict
 
 SETTINGS = VolumeSettings()
 DISC = Volume((), Circle(50.0, 50.0, 10.0), 20.0, 40.0, 100.0, 200.0)
@@ -187,3 +187,17 @@ def test_states_change_as_f3548_allows_and_each_change_is_a_new_version():
         ("Nonconforming", "Contingent"),
         ("Contingent", "Contingent"),
     }
+
+
+def test_a_read_intent_makes_its_shapes_only_when_a_check_needs_them():
+    """Decoding keeps boxes, not shapes (memory and time); a check makes them, same answer."""
+    apart = Volume(((40.0, 0.0), (50.0, 0.0), (50.0, 10.0)), None, 0.0, 30.0, 150.0, 250.0)
+    read = decode(encode(_intent(volumes=(BOX, apart, DISC))), SETTINGS)
+    polygons = [v for v in read.volumes if v.circle is None]
+    assert [v._shape for v in polygons] == [None, None]
+    assert [v.box for v in polygons] == [BOX.box, apart.box]
+    touching = Volume(((10.0, 2.0), (20.0, 2.0), (20.0, 8.0)), None, 10.0, 20.0, 160.0, 170.0)
+    hit = first_conflict((touching,), read.volumes)
+    assert hit == first_conflict((touching,), (BOX, apart, DISC))
+    assert hit is not None and (hit.mine, hit.theirs) == (0, 0)
+    assert read.volumes[0]._shape is not None and read.volumes[1]._shape is None  # apart: unmet
