@@ -16,13 +16,13 @@ from typing import Any
 
 import numpy as np
 import shapely
-from pydantic import TypeAdapter
+from pydantic import ConfigDict, TypeAdapter
 
 from planner import DEMO_BOUNDS, Deadline, demo_city
 from service.app import map_uses
 from service.app.runtime import Runtime
 from service.app.settings import Settings
-from service.maps.build import build_entry
+from service.maps.build import build_entry, prepare
 from service.maps.cache import MapEntry
 from service.maps.city import CityLimits
 from service.maps.limits import BuildLimits, MapModel, check_limits
@@ -46,7 +46,10 @@ __all__ = [
     "resolve_map",
 ]
 
-_MAP_ADAPTER: TypeAdapter[MapModel] = TypeAdapter(MapIn)
+# Only keys are cached while a stored map is parsed: its values' strings (a city's 71,568
+# building ids) would stay in pydantic's string cache, and each would hold a block of the model's
+# memory, which could then not be given back (service.maps.obstacle_columns).
+_MAP_ADAPTER: TypeAdapter[MapModel] = TypeAdapter(MapIn, config=ConfigDict(cache_strings="keys"))
 _CONTENT_ID = re.compile(r"[0-9a-f]{64}")
 
 
@@ -185,8 +188,10 @@ def lookup_map(
     map_in = _MAP_ADAPTER.validate_json(document)
     limits = _limits(runtime, deadline)
     check_limits(map_in, limits)
+    prepared = prepare(map_in)
+    del map_in  # the model's memory is free before the map's objects are made
     entry, _ = runtime.cache.get_or_build(
-        map_id, lambda: build_entry(map_in, map_id, document, limits)
+        map_id, lambda: build_entry(prepared, map_id, document, limits)
     )
     map_uses.still_kept(runtime, map_id)  # used now
     return entry

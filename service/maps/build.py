@@ -8,13 +8,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import shapely
 
 from planner import (
-    ActivePeriod,
     CityMap,
     HeightRule,
     InvalidMapError,
@@ -22,12 +22,10 @@ from planner import (
     MapTooComplexError,
     MapTooLargeError,
     Obstacle,
-    ObstacleKind,
     PlanningMap,
     as_bounds,
     build_map,
     obstacles_from_geojson,
-    read_periods,
 )
 from service.maps.cache import MapEntry
 from service.maps.limits import (
@@ -38,6 +36,7 @@ from service.maps.limits import (
     map_counts,
     obstacle_features,
 )
+from service.maps.obstacle_columns import ObstacleColumns, obstacle_columns, obstacles_of
 from service.maps.zone_files import read_zone_files
 from service.problems.callers_terms import extent_text, lonlat_text, restate_build
 from service.schemas import (
@@ -45,60 +44,10 @@ from service.schemas import (
     GeoJSONMap,
     LocalMap,
     MultiPolygonGeometry,
-    ObstacleIn,
     PolygonGeometry,
 )
 
-__all__ = ["build_entry"]
-
-
-def _local_obstacles(map_in: LocalMap) -> list[Obstacle]:
-    """The map's obstacles as polygons; those without holes are made in one vectorised call."""
-    items = map_in.obstacles
-    names = [item.id or str(index) for index, item in enumerate(items)]
-    plain = [index for index, item in enumerate(items) if not item.holes]
-    polygons: list[Any] = [None] * len(items)
-    if plain:  # one array of every vertex: no per-obstacle array
-        coords = np.array([point for i in plain for point in items[i].polygon], dtype=float)
-        owner = np.repeat(np.arange(len(plain)), [len(items[i].polygon) for i in plain])
-        rings = shapely.linearrings(coords, indices=owner)
-        for index, polygon in zip(plain, shapely.polygons(rings), strict=True):
-            polygons[index] = polygon
-    for index, item in enumerate(items):
-        if polygons[index] is not None:
-            continue
-        try:
-            polygons[index] = shapely.Polygon(item.polygon, item.holes)
-        except (ValueError, shapely.errors.GEOSException) as error:
-            raise InvalidMapError(
-                f"obstacle {names[index]!r} is not a valid polygon", obstacle_id=names[index]
-            ) from error
-    default_top = map_in.default_height_m or math.inf
-    return [
-        Obstacle(
-            name,
-            polygon,
-            ObstacleKind(item.kind),
-            *_local_heights(item, default_top),
-            _local_periods(item, name),
-            weight=item.weight or 0.0,
-        )
-        for name, polygon, item in zip(names, polygons, items, strict=True)
-    ]
-
-
-def _local_periods(item: ObstacleIn, name: str) -> tuple[ActivePeriod, ...]:
-    """A zone's active periods, read by the planner's one rule (none: always)."""
-    if item.active is None:
-        return ()
-    return read_periods([period.model_dump() for period in item.active], name)
-
-
-def _local_heights(item: ObstacleIn, default_top_m: float) -> tuple[float, float]:
-    """``(base_m, top_m)`` of a local obstacle: a building's or a zone's (floor, ceiling)."""
-    if item.kind != "building":
-        return item.floor_m or 0.0, item.ceiling_m or math.inf
-    return item.min_height_m or 0.0, item.height_m or default_top_m
+__all__ = ["PreparedLocalMap", "PreparedMap", "build_entry", "prepare"]
 
 
 def _build(
@@ -129,17 +78,46 @@ def _build(
     )
 
 
-def _build_local(map_in: LocalMap, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
+@dataclass(frozen=True)
+class PreparedLocalMap:
+    """A local map ready to build: its model without obstacles, and its obstacles as columns.
+
+    :func:`prepare` makes it; the caller may then drop the model (see
+    :mod:`service.maps.obstacle_columns`).
+    """
+
+    shell: LocalMap
+    columns: ObstacleColumns
+
+
+PreparedMap = PreparedLocalMap | GeoJSONMap
+
+
+def prepare(map_in: MapModel) -> PreparedMap:
+    """The map as :func:`build_entry` reads it; a GeoJSON map as it is."""
+    if isinstance(map_in, LocalMap):
+        return PreparedLocalMap(
+            map_in.model_copy(update={"obstacles": []}), obstacle_columns(map_in)
+        )
+    return map_in
+
+
+def _build_local(
+    prepared: PreparedLocalMap, map_id: str, document: bytes, limits: BuildLimits
+) -> MapEntry:
+    map_in, columns = prepared.shell, prepared.columns
     is_city = check_cells(map_in.bounds, map_in.resolution_m, limits)
     frame = LocalFrame(map_in.origin.lon, map_in.origin.lat) if map_in.origin else None
     zones = read_zone_files(
         map_in.zone_files or (), frame, map_in.ground_amsl_m, limits.zone_weights
     )
     zones = zones.without_soft() if is_city else zones
-    obstacles = _local_obstacles(map_in) + list(zones.obstacles)
+    default_top = map_in.default_height_m or math.inf
+    obstacles = obstacles_of(columns, default_top) + list(zones.obstacles)
     if limits.deadline is not None:
         limits.deadline.check("map polygons")
-    counts = map_counts(map_in)
+    zone_count, zone_vertices = map_counts(map_in)  # the shell's: its zone files' only
+    counts = (len(columns.counts) + zone_count, columns.vertex_count + zone_vertices)
     city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits, counts)
     ground = map_in.ground_altitude_w84_m or 0.0
     return MapEntry(
@@ -265,11 +243,16 @@ def _build_geojson(
     )
 
 
-def build_entry(map_in: MapModel, map_id: str, document: bytes, limits: BuildLimits) -> MapEntry:
+def build_entry(
+    map_in: MapModel | PreparedMap, map_id: str, document: bytes, limits: BuildLimits
+) -> MapEntry:
     """Build the grid and fields of a map (the expensive step the cache saves).
 
+    ``map_in`` is the request's model, or what :func:`prepare` made of it (the model dropped).
     The grid size is checked before any polygon is touched, the edges' work before any cell.
     """
     if isinstance(map_in, LocalMap):
+        map_in = prepare(map_in)
+    if isinstance(map_in, PreparedLocalMap):
         return _build_local(map_in, map_id, document, limits)
     return _build_geojson(map_in, map_id, document, limits)
