@@ -38,7 +38,7 @@ import numpy as np
 from planner import Bounds, Motion, TimedPath, Track
 from service.flows.airspace_reads import TenantView
 from service.flows.intent_documents import StoredIntent
-from service.utm import Circle, Volume, VolumeSettings, discs_covering
+from service.utm import Circle, Volume, VolumeSettings, discs_covering, primed
 
 __all__ = [
     "ENTRY_SPEED_MPS",
@@ -147,13 +147,15 @@ def _open_discs(
     pad = padding_of(settings)
     grow = settings.position_uncertainty_m + _SLACK_M
     first, last = window_s
+    windows = [(v.start_s - epoch_s - pad, v.end_s - epoch_s + pad) for v in volumes]
+    open_ones = [
+        (v, w) for v, w in zip(volumes, windows, strict=True) if w[1] >= first and w[0] <= last
+    ]
+    primed([volume for volume, _ in open_ones])  # their shapes in one call (a read intent has none)
     discs = []
-    for volume in volumes:
-        opens, closes = volume.start_s - epoch_s - pad, volume.end_s - epoch_s + pad
-        if closes < first or opens > last:
-            continue
+    for volume, window in open_ones:
         for disc in discs_covering(volume):
-            discs.append((Circle(disc.x, disc.y, disc.radius_m + grow), (opens, closes)))
+            discs.append((Circle(disc.x, disc.y, disc.radius_m + grow), window))
     return discs
 
 
