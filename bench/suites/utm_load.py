@@ -148,7 +148,7 @@ def _collector_paused() -> Iterator[None]:
     """No cyclic garbage collection in this process meanwhile (the senders' timing).
 
     The generator keeps every flight it drew and every answer it read; a full collection over
-    them stopped all its senders at once for tens of milliseconds, and each check due then was
+    them stopped all its senders at once, for as long as it ran, and each check due then was
     written late and timed from its due time, as if the servers had been slow. The answers are
     freed by reference counting; what cycles they leave is collected after the run.
     """

@@ -37,7 +37,7 @@ from service.maps.limits import (
     obstacle_features,
 )
 from service.maps.obstacle_columns import ObstacleColumns, obstacle_columns, obstacles_of
-from service.maps.zone_files import read_zone_files
+from service.maps.zone_files import read_zone_files, zone_file_counts
 from service.problems.callers_terms import extent_text, lonlat_text, restate_build
 from service.schemas import (
     Feature,
@@ -116,7 +116,7 @@ def _build_local(
     obstacles = obstacles_of(columns, default_top) + list(zones.obstacles)
     if limits.deadline is not None:
         limits.deadline.check("map polygons")
-    zone_count, zone_vertices = map_counts(map_in)  # the shell's: its zone files' only
+    zone_count, zone_vertices = zone_file_counts(map_in.zone_files)
     counts = (len(columns.counts) + zone_count, columns.vertex_count + zone_vertices)
     city = _build(obstacles, map_in.bounds, map_in.resolution_m, limits, counts)
     ground = map_in.ground_altitude_w84_m or 0.0
