@@ -13,7 +13,8 @@ Every exception the client raises on purpose derives from :class:`SkyrouteError`
         │                         non_finite_number, session_not_started, session_started,
         │                         invalid_volume
         ├── AuthError             unauthorized
-        ├── UnknownResourceError  unknown_map, unknown_intent, not_found, method_not_allowed
+        ├── UnknownResourceError  unknown_map, unknown_intent, unknown_suggestion, not_found,
+        │                         method_not_allowed
         ├── PointError            start_/goal_ out_of_bounds, in_obstacle, in_margin; invalid_;
         │                         position_out_of_range, position_outside_map
         ├── LimitError            body_too_large, map_too_large, map_too_complex,
@@ -125,6 +126,7 @@ __all__ = [
     "TransportError",
     "UnauthorizedError",
     "UnknownIntentError",
+    "UnknownSuggestionError",
     "UnknownMapError",
     "UnknownResourceError",
     "UnplannableError",
@@ -236,6 +238,7 @@ UnauthorizedError = _problem("unauthorized", AuthError)
 UnknownMapError = _problem("unknown_map", UnknownResourceError)
 NotFoundError = _problem("not_found", UnknownResourceError)
 UnknownIntentError = _problem("unknown_intent", UnknownResourceError)
+UnknownSuggestionError = _problem("unknown_suggestion", UnknownResourceError)
 MethodNotAllowedError = _problem("method_not_allowed", UnknownResourceError)
 StartOutOfBoundsError = _problem("start_out_of_bounds", PointError)
 GoalOutOfBoundsError = _problem("goal_out_of_bounds", PointError)

@@ -25,6 +25,7 @@ from clients.results import Plan, Problem, Suggestion, Waypoint
 from clients.utm import State, Volume4D
 
 __all__ = [
+    "SUGGESTION_POLL_S",
     "Extents",
     "Flight",
     "Refusal",
@@ -33,8 +34,10 @@ __all__ = [
     "create_intent_call",
     "delete_intent_call",
     "get_intent_call",
+    "handed_out_url",
     "intent_body",
     "json_copy",
+    "kept_suggestion_call",
     "list_intents_call",
     "post_suggestion_call",
     "query_intents_call",
@@ -42,6 +45,7 @@ __all__ = [
     "update_intent_call",
 ]
 
+SUGGESTION_POLL_S = 0.25  # how often a client reads a suggestion still planning
 Flight = Plan | Iterable[Waypoint | Mapping[str, Any]]
 Extents = Iterable[Volume4D | Mapping[str, Any]]
 
@@ -137,6 +141,32 @@ def suggestion_of(refusal: Refusal) -> Suggestion:
         why = problem.suggestion_reason or f"a {problem.code} problem carries none"
         raise ValueError(f"no suggestion to post: {why}")
     return problem.suggestion
+
+
+def handed_out_url(refusal: Refusal) -> str | None:
+    """Where a refusal answered while its suggestion still planned says to read it, or None."""
+    if isinstance(refusal, Suggestion):
+        return None
+    problem = refusal.problem if isinstance(refusal, ProblemError) else refusal
+    return problem.suggestion_url if problem.suggestion is None else None
+
+
+def kept_suggestion_call(url: str) -> Call[Suggestion | None]:
+    """``GET`` a 409's ``suggestion_url``: the suggestion, or None while it plans (202).
+
+    ``ValueError`` when it was planned in vain (the service's reason); 404
+    ``unknown_suggestion`` once the service no longer keeps it.
+    """
+    return Call("GET", url, _read_kept, also_ok=(202,))
+
+
+def _read_kept(response: Any) -> Suggestion | None:
+    kept = answer_json(response)
+    if kept.get("state") == "planning":
+        return None
+    if kept.get("suggestion") is None:
+        raise ValueError(f"no suggestion to post: {kept.get('suggestion_reason')}")
+    return Suggestion.from_json(kept["suggestion"])
 
 
 def post_suggestion_call(map_id: str, refusal: Refusal) -> Call[Intent]:

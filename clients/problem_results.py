@@ -95,7 +95,8 @@ class Problem:
     """A problem answer (RFC 9457) with the service's stable ``code``.
 
     The airspace's problems carry more: ``intent_conflict`` the UNIX time the two intents meet
-    (``conflict_at``) and a ``suggestion`` (or, when there is none, ``suggestion_reason``);
+    (``conflict_at``) and a ``suggestion`` (or, when there is none, ``suggestion_reason``, and
+    ``suggestion_url`` when it was still planning as the refusal was answered);
     ``stale_ovn`` the intent's ``current_version``.
     """
 
@@ -113,6 +114,7 @@ class Problem:
     current_version: int | None = None
     suggestion: Suggestion | None = None
     suggestion_reason: str | None = None
+    suggestion_url: str | None = None
     errors: tuple[FieldError, ...] = ()
     extra: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     raw: Mapping[str, Any] = dataclasses.field(default_factory=dict, repr=False)
@@ -142,6 +144,7 @@ class Problem:
             current_version=None if version is None else int(version),
             suggestion=None if suggestion is None else Suggestion.from_json(suggestion),
             suggestion_reason=data.get("suggestion_reason"),
+            suggestion_url=data.get("suggestion_url"),
             errors=errors,
             extra=frozen({k: v for k, v in data.items() if k not in known}),
             raw=frozen(data),

@@ -21,21 +21,25 @@ from clients.exports import Export
 from clients.fleet_calls import Mission, fleet_plan_call
 from clients.fleet_results import FleetResult
 from clients.intent_calls import (
+    SUGGESTION_POLL_S,
     Flight,
     Refusal,
     airspace_call,
     create_intent_call,
     delete_intent_call,
     get_intent_call,
+    handed_out_url,
+    kept_suggestion_call,
     list_intents_call,
     post_suggestion_call,
     query_intents_call,
+    suggestion_of,
     update_intent_call,
 )
 from clients.intent_results import Airspace, Intent
 from clients.map_results import MapDocument, MapSummary
 from clients.replan_stream import STREAM_PATH, StreamState, session_start, session_url, stream_body
-from clients.results import BatchResult, Plan
+from clients.results import BatchResult, Plan, Suggestion
 from clients.session import ReplanSession
 from clients.subscriptions import (
     SubscriptionEvent,
@@ -170,14 +174,36 @@ class SkyrouteClient(BaseClient):
         """
         return self.send(create_intent_call(map_id, waypoints, **options))
 
-    def post_suggestion(self, map_id: str, refusal: Refusal) -> Intent:
+    def post_suggestion(self, map_id: str, refusal: Refusal, timeout_s: float = 30.0) -> Intent:
         """Send the suggestion of a refusal (an ``IntentConflictError``, its problem, or it).
 
         A refused creation's is posted as a new intent; a refused update's is PUT to the same
         intent (``suggestion.intent_id``) with the ovn the update presented, still current.
-        ``ValueError`` when the refusal has none (``problem.suggestion_reason`` says why).
+        A refusal answered while its suggestion still planned has it read first
+        (:meth:`wait_suggestion`). ``ValueError`` when the refusal has none
+        (``problem.suggestion_reason`` says why).
         """
-        return self.send(post_suggestion_call(map_id, refusal))
+        suggestion = self.wait_suggestion(refusal, timeout_s)
+        return self.send(post_suggestion_call(map_id, suggestion))
+
+    def wait_suggestion(self, refusal: Refusal, timeout_s: float = 30.0) -> Suggestion:
+        """The refusal's suggestion: the one it carries, or the one at its ``suggestion_url``.
+
+        A refusal answered while its suggestion still planned names where to read it; it is
+        read until planned, at most ``timeout_s`` (then ``TimeoutError``). ``ValueError``
+        when there is none (the reason says why).
+        """
+        url = handed_out_url(refusal)
+        if url is None:
+            return suggestion_of(refusal)
+        deadline = time.monotonic() + timeout_s
+        while True:
+            found = self.send(kept_suggestion_call(url))
+            if found is not None:
+                return found
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"the suggestion at {url} still plans after {timeout_s} s")
+            time.sleep(SUGGESTION_POLL_S)
 
     def get_intent(self, map_id: str, intent_id: str) -> Intent:
         """One of the caller's intents, whole, with the ``conflicts`` it is in now."""

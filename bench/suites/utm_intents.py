@@ -50,7 +50,14 @@ from bench.common.service_process import (
 )
 from bench.suites.utm_audit import audit
 from bench.suites.utm_flights import ClearSky, FlightMaker, hamburg_airspace
-from bench.suites.utm_load import Check, LoadPlan, intents_path, post_at_once, send_load
+from bench.suites.utm_load import (
+    Check,
+    LoadPlan,
+    handed_out_states,
+    intents_path,
+    post_at_once,
+    send_load,
+)
 from bench.suites.utm_rows import (
     TARGET_RATE_PER_S,
     LoadRow,
@@ -235,10 +242,13 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
             if url:
                 redis_ms = (redis_cpu_s(url) - redis_before) * 1e3 / len(checks)
                 row = replace(row, redis_cpu_ms=redis_ms)
+            handed = handed_out_states(servers, checks)
+            row = replace(row, handed_out=(sum(handed.values()), handed["planned"]))
             rows.append(row)
             accepted |= {c.intent_id for c in checks if c.intent_id is not None}
             log(" | ".join(load_line(rows[-1])))
             log(f"{store} {share:.0%}: the lane's plans: {_lane_outcomes(checks) or 'none'}")
+            log(f"{store} {share:.0%}: handed out later: {dict(handed) or 'none'}")
         answers = _race(servers, map_id, sky.maker, base + o.window_s + 1800.0, o.race)
         race_ids = {data["intent_id"] for status, data in answers if status == 201 and data}
         found = audit(servers, map_id, accepted | race_ids, sky.maker.frame, base)

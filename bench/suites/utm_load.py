@@ -18,6 +18,7 @@ import http.client
 import queue
 import threading
 import time
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
@@ -62,7 +63,8 @@ class Check:
     ``suggested``: a 409 that carried a suggestion (a refusal may come without one, busy).
     ``lane``: a 409 whose suggestion was planned (in its process's suggestion lane), carried or
     not: such a check's answer waited for a plan, up to the suggestion deadline;
-    ``lane_outcome`` what that plan gave.
+    ``lane_outcome`` what that plan gave. ``handed_out``: a 409 answered while its suggestion
+    still planned (another check had arrived), the ``suggestion_url`` to read it from later.
     ``sender_late_s``: how long after the later of its due time and the moment a free sender
     took it its request was written (the load generator's own lateness: a sender that woke
     late, or waited for a core or the GIL); the time it waited for a free sender is the
@@ -80,6 +82,7 @@ class Check:
     sender_late_s: float = 0.0
     lane: bool = False
     lane_outcome: str = ""  # a lane check's: "suggested", or the failure's problem code
+    handed_out: str | None = None
 
 
 def _connection(server: Server) -> http.client.HTTPConnection:
@@ -183,6 +186,7 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
                 done = time.perf_counter()
                 intent_id = (data or {}).get("intent_id") if status == 201 else None
                 outcome = _lane_outcome(status, data or {})
+                handed = (data or {}).get("suggestion_url") if status == 409 else None
                 check = Check(
                     index,
                     plan.kinds[index],
@@ -195,6 +199,7 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
                     late_s,
                     bool(outcome),
                     outcome,
+                    handed,
                 )
                 with lock:
                     checks.append(check)
@@ -215,6 +220,38 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
             thread.join()
     wall = max(check.done_s for check in checks) - started if checks else float("nan")
     return sorted(checks, key=lambda check: check.index), wall
+
+
+def handed_out_states(replicas: Sequence[Server], checks: Sequence[Check]) -> Counter[str]:
+    """What each suggestion handed out later became, read once it no longer plans.
+
+    ``planned``, ``failed``, or the status of an answer without one; read for at most
+    :data:`TIMEOUT_S` in all.
+    """
+    states: Counter[str] = Counter()
+    deadline = time.monotonic() + TIMEOUT_S
+    for check in checks:
+        if check.handed_out is None:
+            continue
+        conn = _connection(replicas[check.replica])
+        try:
+            states[_kept_state(conn, check.handed_out, deadline)] += 1
+        finally:
+            conn.close()
+    return states
+
+
+def _kept_state(conn: http.client.HTTPConnection, url: str, deadline: float) -> str:
+    while True:
+        conn.request("GET", url)
+        answer = conn.getresponse()
+        content = answer.read()
+        if answer.status != 202 or time.monotonic() > deadline:
+            break
+        time.sleep(0.1)
+    if answer.status != 200:
+        return str(answer.status)
+    return str(orjson.loads(content)["state"])
 
 
 def post_at_once(

@@ -1,14 +1,15 @@
 """The rows of ``python -m bench.suites.utm_intents``: a load run's and a race's, as tables.
 
-The load table gives each run's rate, latencies and answers against the target (at least
-200 checks/s with a p99 of at most 100 ms; beside it the p99 of the checks whose answer did
-not wait for a suggestion planned in the lane), how late the load generator itself sent (its
-p99: a generator starved of the cores says so there, the verdict still counts every check),
-the servers' full collections in the run, and on Redis how fast the machine ran during it
-(redis-server's CPU milliseconds a check: its work per command is fixed, and a shared machine
-runs every process slower at times, redis-server's too). The race table gives each store's
-conflicting creations at once and the audit of what was kept (nothing lost, no phantom, no
-conflicting pair).
+The load table gives each run's rate, latencies and answers against the target (at least 200
+checks/s with a p99 of at most 100 ms; beside it the p99 of the checks whose answer did not
+wait for a suggestion planned in the lane, and the refusals answered while their suggestion
+still planned, with how many of those were then planned), how late the load generator itself
+sent (its p99: a generator starved of the cores says so there, the verdict still counts every
+check), the servers' full collections in the run, and on Redis how fast the machine ran during
+it (redis-server's CPU milliseconds a check: its work per command is fixed, and a shared
+machine runs every process slower at times, redis-server's too). The race table gives each
+store's conflicting creations at once and the audit of what was kept (nothing lost, no phantom,
+no conflicting pair).
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ class LoadRow:
     full_collections: tuple[int, float] | None = None  # the servers' in the run: count, ms
     redis_cpu_ms: float | None = None  # redis-server's CPU ms a check in the run (Redis only)
     others_ms: tuple[float, ...] = ()  # the latencies of the checks not planned in the lane
+    handed_out: tuple[int, int] = (0, 0)  # refusals answered before their suggestion; planned
 
     @property
     def rate_per_s(self) -> float:
@@ -72,7 +74,8 @@ class RaceRow:
 
 _LOAD_HEADERS = (
     "store | sent again | active before | checks | checks/s | p50 ms | p90 ms | p99 ms | 201"
-    " | 409 | of which suggested | planned in the lane | p99 ms of the others | other"
+    " | 409 | of which suggested | planned in the lane | handed out (planned later)"
+    " | p99 ms of the others | other"
     " | sender late p99 ms | full collections (ms) | redis-server CPU ms a check"
     " | >= 200/s, p99 <= 100 ms"
 ).split(" | ")
@@ -109,6 +112,7 @@ def load_line(row: LoadRow) -> list[str]:
         str(row.refused),
         str(row.suggested),
         str(len(row.latencies_ms) - len(row.others_ms)),
+        f"{row.handed_out[0]} ({row.handed_out[1]})",
         num(percentile(row.others_ms, 99), 1) if row.others_ms else "-",
         row.other,
         num(percentile(row.sender_late_ms, 99), 1) if row.sender_late_ms else "-",

@@ -171,16 +171,20 @@ def _or_suggestion(
     try:
         return send()
     except IntentConflictError as refused:
-        suggestion = refused.problem.suggestion
-        if not args.take_suggestion or suggestion is None:
+        problem = refused.problem
+        if not args.take_suggestion or (problem.suggestion is None and not problem.suggestion_url):
             raise
+        try:
+            suggestion = client.wait_suggestion(refused)  # handed out later: read it first
+        except (ValueError, TimeoutError) as none:
+            raise CliError(f"refused ({problem.detail}); {none}", 1) from none
         how = "posting" if suggestion.intent_id is None else "making the change of"
         print(
             f"skyroute: refused ({refused.problem.detail}); {how} the suggestion, "
             f"arriving {suggestion.later_s:+.1f} s",
             file=sys.stderr,
         )
-        return client.post_suggestion(map_id, refused)
+        return client.post_suggestion(map_id, suggestion)
 
 
 def _create(args: argparse.Namespace) -> int:

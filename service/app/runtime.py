@@ -25,7 +25,7 @@ from service.app.map_uses import MapUses
 from service.app.settings import Settings
 from service.app.store_check import StoreCheck
 from service.app.subscription_slots import SubscriptionSlots
-from service.app.suggestion_lane import SuggestionLane
+from service.app.suggestion_lane import CheckArrivals, SuggestionLane
 from service.app.work import WorkGate
 from service.http.bodies import BodyLimits, PendingBodies
 from service.http.metrics import ServiceMetrics
@@ -96,6 +96,7 @@ class Runtime:
         self.map_uses = MapUses()
         self.work = WorkGate(settings)
         self.suggestion_lane = SuggestionLane(settings.intent_suggestion_share)
+        self.check_arrivals = CheckArrivals()
         self.subscriptions = SubscriptionSlots(settings.max_subscriptions, self.work.stopped)
         self.bodies = PendingBodies(_body_limits(settings))
         self.metrics = ServiceMetrics(

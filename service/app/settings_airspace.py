@@ -104,6 +104,14 @@ class AirspaceSettings(BaseModel):
         "only if it is found by then, else suggestion null with the reason (the default is "
         "planning_deadline_s's).",
     )
+    intent_suggestion_keep_s: float = Field(
+        300.0,
+        ge=1,
+        le=86_400,
+        description="A refusal answered while its suggestion still planned (another intent "
+        "check arrived meanwhile) says where to GET it (suggestion_url); the suggestion is "
+        "kept in the state store this long after it is planned, for any replica to hand out.",
+    )
     geofence_near_m: float = Field(
         100.0,
         ge=0,

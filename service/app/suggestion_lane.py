@@ -40,7 +40,7 @@ from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import TypeVar
 
-__all__ = ["NICER", "SuggestionLane"]
+__all__ = ["NICER", "CheckArrivals", "SuggestionLane"]
 
 T = TypeVar("T")
 NICER = 10
@@ -100,6 +100,39 @@ class SuggestionLane:
         it holds no thread: the refusal's request waits on the event loop, not on a check
         thread, and a caller that goes away leaves the work to end by its own deadline.
         """
+        return await self.submit(work)
+
+    def submit(self, work: Callable[[], T]) -> asyncio.Future[T]:
+        """:meth:`run`'s work started, as a future of this event loop (awaited or not)."""
         future = self._thread.submit(work)
         future.add_done_callback(lambda _: self.leave())
-        return await asyncio.wrap_future(future)
+        return asyncio.wrap_future(future)
+
+
+class CheckArrivals:
+    """Tells a refusal waiting for its suggestion that another intent check has arrived.
+
+    Used on the event loop only: :meth:`arrived` at each check's start resolves the futures
+    that :meth:`watch` gave out, so the refusal stops waiting (its suggestion is handed out
+    later, :mod:`service.flows.suggestion_hand_off`) instead of holding up the checks' answers.
+    """
+
+    def __init__(self) -> None:
+        self._watching: set[asyncio.Future[None]] = set()
+
+    def arrived(self) -> None:
+        """A check has arrived: every watcher is told."""
+        for watcher in self._watching:
+            if not watcher.done():
+                watcher.set_result(None)
+        self._watching.clear()
+
+    def watch(self) -> asyncio.Future[None]:
+        """A future resolved at the next check's arrival (:meth:`forget` it when done)."""
+        watcher: asyncio.Future[None] = asyncio.get_running_loop().create_future()
+        self._watching.add(watcher)
+        return watcher
+
+    def forget(self, watcher: asyncio.Future[None]) -> None:
+        """Stop telling ``watcher``."""
+        self._watching.discard(watcher)

@@ -10,7 +10,9 @@ refusal leaves as it was. Sent at once it is accepted unless the airspace change
 It never takes longer than the request's deadline: ``intent_suggestion_deadline_s`` from the
 request's arrival. It is planned in the process's suggestion lane
 (:class:`~service.app.suggestion_lane.SuggestionLane`: one at a time, at most
-``intent_suggestion_share`` of a thread while refusals crowd it; else null at once, busy). The
+``intent_suggestion_share`` of a thread while refusals crowd it; else null at once, busy); a
+refusal still waiting for it when another check arrives is answered with where to read it
+later (:mod:`service.flows.suggestion_hand_off`). The
 planning takes a place in the planning queue like any plan (a full
 queue, a service stopping or still warming up gives no suggestion), and every way it fails
 still answers the 409, with ``suggestion`` null and the reason. An intent sent as extents has
@@ -32,11 +34,11 @@ from service.app.runtime import Runtime
 from service.flows import convert
 from service.flows.airspace_reads import TenantView, airspace_view
 from service.flows.reach import mission_horizon_s, window_of
+from service.flows.suggestion_hand_off import Handed, Suggested, waited
 from service.flows.suggestion_search import Refusal, planned
 from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
 from service.problems.errors import IntentConflictError, ServiceError
-from service.schemas.suggestions import IntentSuggestion
 
 __all__ = [
     "BUSY_REASON",
@@ -62,8 +64,6 @@ BUSY_REASON = (
     "no suggestion: refusals come faster than suggestions are planned here, so this one was "
     "answered at once (post it again later for one)"
 )
-
-Suggested = tuple[IntentSuggestion | None, str | None]
 
 
 def _why_not(error: Exception) -> str:
@@ -100,31 +100,36 @@ async def answered(runtime: Runtime, work: Callable[..., T], *args: object) -> T
     """``work(*args)`` on a check thread; a conflict it raises gets its way out, then is raised.
 
     The suggestion is planned in the lane after the check's thread is free again, so a refusal
-    whose suggestion plans for seconds holds none of the threads the other checks need.
+    whose suggestion plans for seconds holds none of the threads the other checks need; its
+    arrival tells a refusal that waits for its suggestion to stop waiting
+    (:mod:`service.flows.suggestion_hand_off`).
     """
+    runtime.check_arrivals.arrived()
     try:
         return await runtime.run(work, *args)
     except IntentConflictError as error:
         if isinstance(error.pending, PendingSuggestion):
-            error.suggestion, error.suggestion_reason = await suggestion_for(runtime, error.pending)
+            handed = await suggestion_for(runtime, error.pending)
+            error.suggestion, error.suggestion_reason, error.suggestion_url = handed
         raise
 
 
-async def suggestion_for(runtime: Runtime, pending: PendingSuggestion) -> Suggested:
-    """The way out of ``pending.refusal``, or None and why not.
+async def suggestion_for(runtime: Runtime, pending: PendingSuggestion) -> Handed:
+    """The way out of ``pending.refusal``, or None, why not and where it will be (or None).
 
     The airspace is read as the refusal's tenant sees it, in the lane: only the intents that
     can refuse its way out (:func:`reach_of`).
     """
     why = _none_why(pending.refusal) or _unusable_ends(pending)
     if why is not None:
-        return None, why
+        return None, why, None
     warming = runtime.warming()
     if warming is not None:
-        return None, f"no suggestion: {warming}"
+        return None, f"no suggestion: {warming}", None
     if not runtime.suggestion_lane.enter():
-        return None, BUSY_REASON
-    return await runtime.suggestion_lane.run(lambda: _in_lane(runtime, pending))
+        return None, BUSY_REASON, None
+    tenant, map_id = pending.refusal.tenant, pending.entry.map_id
+    return await waited(runtime, map_id, tenant, lambda: _in_lane(runtime, pending))
 
 
 def _unusable_ends(pending: PendingSuggestion) -> str | None:

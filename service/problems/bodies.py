@@ -56,6 +56,7 @@ def problem_for(
         current_version=getattr(error, "current_version", None),
         suggestion=getattr(error, "suggestion", None),
         suggestion_reason=getattr(error, "suggestion_reason", None),
+        suggestion_url=getattr(error, "suggestion_url", None),
     )
 
 

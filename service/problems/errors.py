@@ -35,6 +35,7 @@
     ├── IntentConflictError        an airspace intent meets an accepted one (named if yours)
     ├── DepartureTooFarError       an intent departing later than intent_max_ahead_s from now
     ├── UnknownIntentError         no active intent of that id on the map is yours
+    ├── UnknownSuggestionError     no suggestion of that id on the map is yours
     └── (versions, states, volumes: :mod:`service.problems.intent_errors`)
 
 The body errors raised as HTTP exceptions are :mod:`service.problems.http_errors`.
@@ -78,6 +79,7 @@ __all__ = [
     "TooManyVerticesError",
     "UnauthorizedError",
     "UnknownIntentError",
+    "UnknownSuggestionError",
     "UnknownMapError",
 ]
 
@@ -258,7 +260,8 @@ class IntentConflictError(ServiceError):
     refused intent's departure (its waypoints' clock), and ``conflict_at`` the same moment in
     UNIX seconds (the clock of ``departure_at``). ``field`` is what was sent: ``waypoints`` or
     ``extents``. ``suggestion`` is the way out (:mod:`service.flows.suggestions`), or None
-    with ``suggestion_reason`` saying why there is none; ``pending`` what that module needs to
+    with ``suggestion_reason`` saying why there is none (and ``suggestion_url`` where it will be,
+    when it was still planning); ``pending`` what that module needs to
     plan it after the check (its ``PendingSuggestion``), None once planned or when none is due.
     """
 
@@ -277,6 +280,7 @@ class IntentConflictError(ServiceError):
         self.conflict_at = conflict_at
         self.suggestion: IntentSuggestion | None = None
         self.suggestion_reason: str | None = None
+        self.suggestion_url: str | None = None
         self.pending: object | None = None
 
 
@@ -289,3 +293,7 @@ class UnknownIntentError(ServiceError):
 
     It was never accepted, was released, has expired, or is another tenant's.
     """
+
+
+class UnknownSuggestionError(ServiceError):
+    """No suggestion of that id on the map is the caller's (never handed out, or no longer kept)."""

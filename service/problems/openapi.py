@@ -17,8 +17,9 @@ __all__ = ["document_problems", "problem_responses"]
 def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
     """OpenAPI ``responses`` entries for problem answers, listing each status's codes.
 
-    >>> problem_responses(404)[404]["description"]
-    'Problem (application/problem+json) with code: not_found, unknown_map, unknown_intent.'
+    >>> problem_responses(404)[404]["description"]  # doctest: +NORMALIZE_WHITESPACE
+    'Problem (application/problem+json) with code: not_found, unknown_map, unknown_intent,
+    unknown_suggestion.'
     """
     kinds = documented_kinds()
     entries: dict[int | str, dict[str, Any]] = {}

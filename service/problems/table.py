@@ -72,6 +72,7 @@ from service.problems.errors import (
     UnauthorizedError,
     UnknownIntentError,
     UnknownMapError,
+    UnknownSuggestionError,
 )
 from service.problems.http_errors import BodyTooLargeError
 from service.problems.intent_errors import (
@@ -210,6 +211,7 @@ KINDS: tuple[ProblemKind, ...] = (
     ProblemKind("too_many_intents", 507, "Too many intents", TooManyIntentsError),
     ProblemKind("intent_conflict", 409, "Intent in conflict", IntentConflictError),
     ProblemKind("unknown_intent", 404, "Unknown intent", UnknownIntentError),
+    ProblemKind("unknown_suggestion", 404, "Unknown suggestion", UnknownSuggestionError),
     ProblemKind("departure_too_far", 422, "Departure too far ahead", DepartureTooFarError),
     ProblemKind("stale_ovn", 409, "Intent changed meanwhile", StaleOvnError),
     ProblemKind(

@@ -2,7 +2,8 @@
 
 POST creates, GET lists, ``GET/PUT/DELETE .../{intent_id}`` read, change and release one
 (a change and a release present its ``ovn``), ``POST .../intents/query`` finds those that meet
-a 4D volume.
+a 4D volume; ``GET .../suggestions/{suggestion_id}`` hands out a refusal's suggestion that was
+still planning when the refusal was answered.
 """
 
 from __future__ import annotations
@@ -15,10 +16,12 @@ from fastapi import APIRouter, Path, Query, Response
 
 from service.app.runtime import ApiKey, RuntimeDep, Tenant
 from service.flows import airspace, intent_updates
+from service.flows.suggestion_hand_off import kept_suggestion
 from service.flows.suggestions import answered
 from service.problems.openapi import problem_responses
 from service.schemas.airspace import IntentChange, IntentQuery, IntentRequest
 from service.schemas.intent_answers import IntentList, IntentResponse
+from service.schemas.suggestions import KeptSuggestion
 
 __all__ = ["router"]
 
@@ -27,6 +30,9 @@ router = APIRouter(prefix="/v1/airspace", tags=["airspace"], dependencies=[ApiKe
 MapIdPath = Annotated[
     str,
     Path(max_length=100, description="A registered map id, or 'demo'.", examples=["demo"]),
+]
+SuggestionIdPath = Annotated[
+    str, Path(max_length=100, description="From a 409's suggestion_url.", examples=["9b1c..."])
 ]
 IntentIdPath = Annotated[
     str, Path(max_length=100, description="An intent id from POST.", examples=["3f2a..."])
@@ -64,9 +70,10 @@ to its ``intent_id``, with the ``ovn`` the refused PUT presented: a refusal leav
 ovn as it was); sent at once it is accepted unless the airspace changed meanwhile. Without one
 (extents, a change of state or priority alone, no plan by the service's
 ``intent_suggestion_deadline_s``, a busy service) it is null and ``suggestion_reason`` says
-why. Waypoints are made into volumes (each stretch buffered by the radius,
-safety distance and the service's position uncertainty, its heights widened by the vertical
-uncertainty, its window by the time uncertainty); extents are F3548 Volume4D (on a
+why; when another check arrived while it was planning, the refusal is answered at once and
+``suggestion_url`` says where to GET it. Waypoints are made into volumes (each stretch buffered
+by the radius, safety distance and the service's position uncertainty, its heights widened by
+the vertical uncertainty, its window by the time uncertainty); extents are F3548 Volume4D (on a
 georeferenced map: else 422 ``format_needs_georeference``), 422 ``invalid_volume`` when their
 times or altitudes are missing or out of order, a polygon is not simple or a volume has ended,
 ``too_many_vertices`` past 10,000 in all. Every position must be on the map (422
@@ -202,3 +209,31 @@ async def release_intent(
     """
     await runtime.run(intent_updates.release_intent, runtime, map_id, intent_id, ovn, tenant)
     return Response(status_code=204)
+
+
+@router.get(
+    "/{map_id}/suggestions/{suggestion_id}",
+    response_model=KeptSuggestion,
+    summary="A refusal's suggestion, from its 409's suggestion_url",
+    responses={
+        202: {"description": "Still planning (state planning): GET again after Retry-After."},
+        **problem_responses(401, 404, 422, 500, 503),
+    },
+)
+async def read_suggestion(
+    map_id: MapIdPath, suggestion_id: SuggestionIdPath, runtime: RuntimeDep, tenant: Tenant
+) -> Response:
+    """The suggestion a refusal was answered without, once planned, to the caller whose it is.
+
+    200 ``planned`` (``suggestion``: post it as a 409's) or ``failed`` (``suggestion_reason``);
+    202 ``planning`` with ``Retry-After``; 404 ``unknown_suggestion`` once
+    ``intent_suggestion_keep_s`` has passed, or for another API key's.
+    """
+    kept = await runtime.run(kept_suggestion, runtime, map_id, suggestion_id, tenant)
+    planning = kept.state == "planning"
+    return Response(
+        orjson.dumps(kept.model_dump(mode="json")),
+        status_code=202 if planning else 200,
+        media_type="application/json",
+        headers={"Retry-After": "1"} if planning else None,
+    )

@@ -57,4 +57,9 @@ class Problem(BaseModel):
     suggestion_reason: str | None = Field(
         None, description="intent_conflict: why there is no suggestion (suggestion is null)."
     )
+    suggestion_url: str | None = Field(
+        None,
+        description="intent_conflict: where to GET the suggestion when it was still planning "
+        "as another check arrived (the refusal was answered at once; suggestion is null).",
+    )
     errors: list[FieldError] | None = Field(None, description="All validation failures.")

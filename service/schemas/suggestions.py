@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import BaseModel, Field
 
 from service.schemas.airspace import IntentChange, IntentRequest
 from service.schemas.utm import Volume4D
 
-__all__ = ["IntentSuggestion"]
+__all__ = ["IntentSuggestion", "KeptSuggestion"]
 
 
 class IntentSuggestion(BaseModel):
@@ -37,3 +39,17 @@ class IntentSuggestion(BaseModel):
         "earlier)."
     )
     planning_ms: float = Field(description="How long making the suggestion took, milliseconds.")
+
+
+class KeptSuggestion(BaseModel):
+    """A suggestion handed out after its refusal was answered (the 409's ``suggestion_url``)."""
+
+    suggestion_id: str = Field(description="Its id, from the suggestion_url.")
+    state: Literal["planning", "planned", "failed"] = Field(
+        description="planning: not done yet (202, GET again after Retry-After); planned: "
+        "suggestion holds it; failed: there is none, suggestion_reason says why."
+    )
+    suggestion: IntentSuggestion | None = Field(
+        None, description="The way out, as a 409's suggestion (planned), else null."
+    )
+    suggestion_reason: str | None = Field(None, description="failed: why there is none.")

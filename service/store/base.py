@@ -12,6 +12,9 @@ own transaction, over the intents active at that moment whose extent overlaps th
 (its neighbours: the others cannot conflict with it, and are not read), so two processes that
 race to accept conflicting intents cannot both win.
 
+A refusal's suggestion planned after its 409 was answered is kept for a while
+(:meth:`StateStore.keep_suggestion`), so that any replica can hand it out.
+
 Every intent carries an opaque version number (its ``ovn``, kept beside the document): an
 update or a release may require the one the caller read (compare-and-set), and every accept,
 update and release is logged, in the same transaction, as an :class:`IntentChange` of its map
@@ -269,6 +272,17 @@ class StateStore(Protocol):
 
     def latest_change(self, map_id: str) -> int:
         """The number of the map's latest logged change (0 when none)."""
+
+    def keep_suggestion(
+        self, suggestion_id: str, document: bytes, expires_at_s: float, now_s: float
+    ) -> None:
+        """Keep a suggestion (opaque JSON) until ``expires_at_s``, replacing any of that id.
+
+        The suggestions expired at ``now_s`` may go.
+        """
+
+    def read_suggestion(self, suggestion_id: str, now_s: float) -> bytes | None:
+        """A kept suggestion's document, or None (never kept, or expired at ``now_s``)."""
 
     def ping(self) -> None:
         """Raise :class:`StoreUnavailableError` when the store cannot be reached."""

@@ -95,6 +95,10 @@ class RedisKeys:
             self.change_seq(map_id),
         )
 
+    def suggestion(self, suggestion_id: str) -> str:
+        """A refusal's suggestion planned after its answer (a string, expiring by itself)."""
+        return f"{self.prefix}suggestion:{suggestion_id}"
+
     def claims(self, tenant: str) -> str:
         """The set of maps the tenant registered."""
         return f"{self.prefix}claims:{tenant}"

@@ -138,6 +138,20 @@ class RedisStore(SingleAccept):
         found = self._call(lambda: intents.read_records(self._redis, one))
         return found[0] if found else None
 
+    def keep_suggestion(
+        self, suggestion_id: str, document: bytes, expires_at_s: float, now_s: float
+    ) -> None:
+        """One string that Redis expires by itself (its own clock counts the time left)."""
+        left_ms = max(1, round((expires_at_s - now_s) * 1e3))
+        key = self._keys.suggestion(suggestion_id)
+        self._call(lambda: self._redis.set(key, document, px=left_ms))
+
+    def read_suggestion(self, suggestion_id: str, now_s: float) -> bytes | None:
+        """The string, while Redis keeps it."""
+        key = self._keys.suggestion(suggestion_id)
+        found: bytes | None = cast(Any, self._call(lambda: self._redis.get(key)))
+        return found
+
     def ping(self) -> None:
         """Raise when the server does not answer within half a second."""
         self._call(self._probe.ping)

@@ -24,6 +24,8 @@ _SCHEMA = (
     " map_id TEXT NOT NULL, intent_id TEXT NOT NULL, expires_at_s REAL NOT NULL,"
     " document BLOB NOT NULL, PRIMARY KEY (map_id, intent_id))",
     "CREATE INDEX IF NOT EXISTS intents_by_expiry ON intents (map_id, expires_at_s)",
+    "CREATE TABLE IF NOT EXISTS suggestions (suggestion_id TEXT PRIMARY KEY,"
+    " document BLOB NOT NULL, expires_at_s REAL NOT NULL)",
 )
 _NOT_A_DATABASE = {"SQLITE_NOTADB", "SQLITE_CORRUPT"}
 

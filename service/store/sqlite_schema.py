@@ -24,6 +24,7 @@ _FIRST_COLUMNS = {
     "intents": ("map_id", "intent_id", "expires_at_s", "document"),
     "map_claims": ("tenant", "map_id"),
     "intent_changes": ("map_id", "seq", "entry"),
+    "suggestions": ("suggestion_id", "document", "expires_at_s"),
 }
 
 _MAP_SCHEMA = (

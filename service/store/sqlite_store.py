@@ -249,6 +249,26 @@ class SQLiteStore(SingleAccept):
         with self._using() as db:
             return IntentRows(db).stored(map_id, intent_id, now_s)
 
+    def keep_suggestion(
+        self, suggestion_id: str, document: bytes, expires_at_s: float, now_s: float
+    ) -> None:
+        """Write the row (replacing one of that id), dropping the expired ones."""
+        with self._writing() as db:
+            db.execute("DELETE FROM suggestions WHERE expires_at_s <= ?", (now_s,))
+            db.execute(
+                "INSERT OR REPLACE INTO suggestions VALUES (?, ?, ?)",
+                (suggestion_id, document, expires_at_s),
+            )
+
+    def read_suggestion(self, suggestion_id: str, now_s: float) -> bytes | None:
+        """The row's document unless it has expired."""
+        with self._using() as db:
+            rows = db.execute(
+                "SELECT document FROM suggestions WHERE suggestion_id = ? AND expires_at_s > ?",
+                (suggestion_id, now_s),
+            ).fetchall()
+        return bytes(cast(bytes, rows[0][0])) if rows else None
+
     def ping(self) -> None:
         """Raise when the path no longer names the store's file, or the file cannot be read."""
         with self._using() as db:

@@ -117,6 +117,16 @@ class UnavailableStore:
         """Refuse."""
         raise StoreUnavailableError(self.reason)
 
+    def keep_suggestion(
+        self, suggestion_id: str, document: bytes, expires_at_s: float, now_s: float
+    ) -> None:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
+    def read_suggestion(self, suggestion_id: str, now_s: float) -> bytes | None:
+        """Refuse."""
+        raise StoreUnavailableError(self.reason)
+
     def ping(self) -> None:
         """Refuse: the store is never reachable."""
         raise StoreUnavailableError(self.reason)

@@ -90,5 +90,7 @@ def test_a_load_row_gives_the_p99_of_the_checks_the_lane_did_not_hold():
     fast, slow = (5.0,) * 98, (3000.0, 3000.0)
     row = LoadRow("redis", 0.5, 1000, 100, 0.5, fast + slow, 50, 50, 0, "-", others_ms=fast)
     line = load_line(row)
-    assert line[11:13] == ["2", "5.0"]  # two waited for their suggestion; the others' p99
+    assert line[11:14] == ["2", "0 (0)", "5.0"]  # two waited for their suggestion; the others'
+    handed = load_line(replace(row, handed_out=(3, 2)))
+    assert handed[12] == "3 (2)"  # answered before their suggestion, and of those planned
     assert line[-1] == "**missed**"  # the verdict still counts every check

@@ -7,6 +7,7 @@ stale ovn refused with the current version, F3548's state transitions).
 
 from __future__ import annotations
 
+import threading
 import time
 import uuid
 from collections.abc import Iterator
@@ -21,6 +22,7 @@ from clients.cli.inprocess import INPROCESS_URL, InProcessService
 from clients.intent_calls import post_suggestion_call
 from clients.results import Problem
 from clients.utm import Circle, LatLng, State, Volume4D
+from service.flows import suggestions
 
 ORIGIN = {"lon": 9.9937, "lat": 53.5511}
 GROUND_W84_M = 40.0
@@ -267,3 +269,37 @@ def test_a_reserved_fleet_keeps_every_plan_as_an_intent(client):
     assert all(item.departure_at is not None for item in fleet.plans)
     plain = client.fleet_plan(crossing, map_id=map_id, avoid_intents=False)
     assert plain.reservation is None and all(item.intent is None for item in plain.plans)
+
+
+def test_a_suggestion_handed_out_after_its_refusal_is_read_and_posted(client, monkeypatch):
+    # The service answers a refusal at once when another check arrives while its suggestion
+    # plans (held here until the clear intent is accepted); post_suggestion reads it first
+    entered, release = threading.Event(), threading.Event()
+    real = suggestions.planned
+
+    def held(*args, **kwargs):
+        entered.set()
+        release.wait(60)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(suggestions, "planned", held)
+    map_id = client.register_map(_map()).map_id
+    route = client.plan((10, 60), (190, 60), map_id=map_id, algorithm="astar")
+    first = client.create_intent(map_id, route)
+    refusals: list[e.IntentConflictError] = []
+
+    def refuse() -> None:
+        with pytest.raises(e.IntentConflictError) as refused:
+            client.create_intent(map_id, route, departure_at=first.departure_at)
+        refusals.append(refused.value)
+
+    refusing = threading.Thread(target=refuse)
+    refusing.start()
+    assert entered.wait(30)
+    client.create_intent(map_id, route, departure_at=first.departure_at + 3_000)  # clear
+    refusing.join(30)
+    problem = refusals[0].problem
+    assert problem.suggestion is None and problem.suggestion_url is not None
+    release.set()
+    taken = client.post_suggestion(map_id, refusals[0])
+    assert taken.intent_id in {i.intent_id for i in client.list_intents(map_id)}

@@ -157,6 +157,7 @@ PLACELESS = {
     "intent_conflict": "distances in metres between two intents, and the other intent's id",
     "departure_too_far": "a time",
     "unknown_intent": "an intent id",
+    "unknown_suggestion": "a suggestion id",
     "position_out_of_range": "the intent's waypoint as sent: it is no lon/lat to restate",
     "position_outside_map": "an intent's waypoint: test_intent_inputs checks its lon/lat extent",
     "stale_ovn": "a version",

@@ -7,8 +7,6 @@ are :mod:`tests.service.test_deconflict_intents`; what each reads, ``test_intent
 
 from __future__ import annotations
 
-import threading
-
 import implicitdict
 import numpy as np
 import pytest
@@ -16,12 +14,9 @@ from uas_standards.astm.f3548.v21.api import Volume4D as StandardVolume4D
 
 from planner import LocalFrame
 from service.app.suggestion_lane import SuggestionLane
-from service.flows import suggestions
 from service.flows.suggestions import BUSY_REASON, EXTENTS_REASON
 from service.schemas.utm import Volume4D
 from tests.service.intent_airspace import (
-    LAT0,
-    LON0,
     NOW,
     post,
     square_extent,
@@ -115,51 +110,6 @@ def test_a_refusal_that_finds_the_suggestion_lane_taken_is_answered_at_once(empt
     assert busy.json()["suggestion_reason"] == BUSY_REASON
     again = post(client, map_id, north)  # the lane is free again
     assert again.status_code == 409 and again.json()["suggestion"] is not None
-
-
-def test_a_refusal_planning_its_suggestion_holds_no_check_thread(
-    make_client, manual_clock, tmp_path, monkeypatch
-):
-    # One check thread. While a refusal's suggestion is being planned (held here on an event),
-    # a new clear intent is still checked and accepted: before, the refusal kept the thread
-    # until its suggestion was planned, so every check on the process waited for it
-    entered, release = threading.Event(), threading.Event()
-    real = suggestions.planned
-
-    def held(*args, **kwargs):
-        entered.set()
-        release.wait(60)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(suggestions, "planned", held)
-    clock = manual_clock.clock()
-    with make_client(state_dir=tmp_path, clock=clock, planning_threads=1) as client:
-        body = {"bounds": [0, 0, 200, 200], "obstacles": [], "origin": {"lon": LON0, "lat": LAT0}}
-        map_id = client.post("/v1/maps", json=body).json()["map_id"]
-        east = post(client, map_id, {"waypoints": waypoints([(5, 100, 0), (195, 100, 19)])})
-        assert east.status_code == 201, east.text
-        north = {"waypoints": waypoints([(100, 5, 0), (100, 195, 19)]), "departure_at": NOW}
-        answers = {}
-
-        def send(name, sent):
-            answers[name] = post(client, map_id, sent)
-
-        refusal = threading.Thread(target=send, args=("refused", north))
-        refusal.start()
-        try:
-            assert entered.wait(30)  # the suggestion is being planned
-            later = {"waypoints": waypoints([(5, 50, 0), (195, 50, 19)]), "departure_at": NOW}
-            clear = threading.Thread(target=send, args=("clear", later))
-            clear.start()
-            clear.join(30)
-            assert not clear.is_alive()  # answered while the suggestion still plans
-            assert answers["clear"].status_code == 201, answers["clear"].text
-            assert "refused" not in answers
-        finally:
-            release.set()
-            refusal.join(60)
-        refused = answers["refused"]
-        assert refused.status_code == 409 and refused.json()["suggestion"] is not None
 
 
 def test_a_refusal_that_ends_in_a_building_is_answered_before_the_lane(

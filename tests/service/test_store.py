@@ -238,3 +238,17 @@ def test_redis_entries_written_by_hand_are_read_without_failing(redis_url):
     assert [r.document for r in records] == [record_of("good").document, b"\x00garbage"]
     raw.close()
     store.close()
+
+
+def test_a_kept_suggestion_is_read_by_every_connection_until_it_expires(new_store):
+    store, other = new_store(), new_store()
+    now = time.time()  # Redis expires a suggestion by its own clock
+    assert store.read_suggestion("s1", now) is None  # never kept
+    store.keep_suggestion("s1", b'{"state": "planning"}', now + 60.0, now)
+    assert other.read_suggestion("s1", now) == b'{"state": "planning"}'
+    store.keep_suggestion("s1", b'{"state": "planned"}', now + 60.0, now)  # replaced
+    assert other.read_suggestion("s1", now + 1.0) == b'{"state": "planned"}'
+    store.keep_suggestion("s2", b"{}", now + 0.2, now)
+    time.sleep(0.3)
+    assert other.read_suggestion("s2", time.time()) is None  # expired
+    assert other.read_suggestion("s1", time.time()) == b'{"state": "planned"}'
