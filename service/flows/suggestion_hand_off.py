@@ -171,6 +171,9 @@ async def waited(
     except StoreUnavailableError as error:
         hand_off.abandon()
         return None, f"no suggestion ({problem_for(error).code}): {error}", None
+    except BaseException:  # the request went away: nobody learns where it would be
+        hand_off.abandon()
+        raise
     hand_off.marked()
     return None, HANDED_OUT_REASON, suggestion_path(map_id, keeping.suggestion_id)
 
