@@ -169,6 +169,11 @@ def _lane_outcomes(checks: Sequence[Check]) -> str:
     return ", ".join(f"{c.lane_outcome} ({1e3 * c.latency_s:.0f} ms)" for c in checks if c.lane)
 
 
+def _handed_out(kept: Sequence[tuple[str, float | None]]) -> str:
+    """Each suggestion handed out later: what it became, and how long a planned one took."""
+    return ", ".join(state if ms is None else f"{state} ({ms:.0f} ms)" for state, ms in kept)
+
+
 def _load_row(
     store: str,
     share: float,
@@ -243,12 +248,13 @@ def measure_store(store: str, o: Options, log=_stderr) -> tuple[list[LoadRow], R
                 redis_ms = (redis_cpu_s(url) - redis_before) * 1e3 / len(checks)
                 row = replace(row, redis_cpu_ms=redis_ms)
             handed = handed_out_states(servers, checks)
-            row = replace(row, handed_out=(sum(handed.values()), handed["planned"]))
+            planned = sum(state == "planned" for state, _ in handed)
+            row = replace(row, handed_out=(len(handed), planned))
             rows.append(row)
             accepted |= {c.intent_id for c in checks if c.intent_id is not None}
             log(" | ".join(load_line(rows[-1])))
             log(f"{store} {share:.0%}: the lane's plans: {_lane_outcomes(checks) or 'none'}")
-            log(f"{store} {share:.0%}: handed out later: {dict(handed) or 'none'}")
+            log(f"{store} {share:.0%}: handed out later: {_handed_out(handed) or 'none'}")
         answers = _race(servers, map_id, sky.maker, base + o.window_s + 1800.0, o.race)
         race_ids = {data["intent_id"] for status, data in answers if status == 201 and data}
         found = audit(servers, map_id, accepted | race_ids, sky.maker.frame, base)

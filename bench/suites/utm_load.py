@@ -18,7 +18,6 @@ import http.client
 import queue
 import threading
 import time
-from collections import Counter
 from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
@@ -222,26 +221,30 @@ def send_load(replicas: Sequence[Server], map_id: str, plan: LoadPlan) -> tuple[
     return sorted(checks, key=lambda check: check.index), wall
 
 
-def handed_out_states(replicas: Sequence[Server], checks: Sequence[Check]) -> Counter[str]:
+def handed_out_states(
+    replicas: Sequence[Server], checks: Sequence[Check]
+) -> list[tuple[str, float | None]]:
     """What each suggestion handed out later became, read once it no longer plans.
 
-    ``planned``, ``failed``, or the status of an answer without one; read for at most
-    :data:`TIMEOUT_S` in all.
+    Its state (``planned``, ``failed``, or the status of an answer without one) and, planned,
+    its ``planning_ms``; read for at most :data:`TIMEOUT_S` in all.
     """
-    states: Counter[str] = Counter()
+    kept = []
     deadline = time.monotonic() + TIMEOUT_S
     for check in checks:
         if check.handed_out is None:
             continue
         conn = _connection(replicas[check.replica])
         try:
-            states[_kept_state(conn, check.handed_out, deadline)] += 1
+            kept.append(_kept_state(conn, check.handed_out, deadline))
         finally:
             conn.close()
-    return states
+    return kept
 
 
-def _kept_state(conn: http.client.HTTPConnection, url: str, deadline: float) -> str:
+def _kept_state(
+    conn: http.client.HTTPConnection, url: str, deadline: float
+) -> tuple[str, float | None]:
     while True:
         conn.request("GET", url)
         answer = conn.getresponse()
@@ -250,8 +253,10 @@ def _kept_state(conn: http.client.HTTPConnection, url: str, deadline: float) -> 
             break
         time.sleep(0.1)
     if answer.status != 200:
-        return str(answer.status)
-    return str(orjson.loads(content)["state"])
+        return str(answer.status), None
+    kept = orjson.loads(content)
+    planned = kept["suggestion"]
+    return str(kept["state"]), None if planned is None else float(planned["planning_ms"])
 
 
 def post_at_once(
