@@ -25,6 +25,7 @@ from __future__ import annotations
 import gc
 import logging
 import signal
+import sys
 import threading
 import time
 from collections.abc import AsyncIterator, Callable
@@ -207,8 +208,9 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     runtime: Runtime = app.state.runtime
     _log_beside_uvicorn()
     restore, let_server_stop = _stop_on_signals(runtime)
-    thresholds = gc.get_threshold()
+    thresholds, switch_s = gc.get_threshold(), sys.getswitchinterval()
     gc.set_threshold(*collector_thresholds(runtime.settings.gc_full_collection_every))
+    sys.setswitchinterval(runtime.settings.gil_switch_interval_ms / 1e3)
     runtime.collector.start()
     try:
         async with anyio.create_task_group() as group:
@@ -221,4 +223,5 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         # lifespan per request (schemathesis, test clients) must find it open the next time.
         runtime.collector.stop()
         gc.set_threshold(*thresholds)
+        sys.setswitchinterval(switch_s)
         restore()

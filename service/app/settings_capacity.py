@@ -49,6 +49,15 @@ class WorkCapacity(BaseModel):
         "apart (CPython's threshold2; its default is 10): each scans every long-lived object, "
         "the airspace a replica keeps among them, and pauses every request meanwhile.",
     )
+    gil_switch_interval_ms: float = Field(
+        0.5,
+        gt=0,
+        le=100,
+        description="How long a thread of the service's process may keep Python's interpreter "
+        "lock while another waits for it (sys.setswitchinterval; CPython's default is 5 ms): "
+        "a suggestion planned in the background held each check of its process up by about "
+        "that at every hand-over of the lock.",
+    )
     shutdown_grace_s: float = Field(
         5.0,
         ge=0,

@@ -6,6 +6,9 @@ The oracles are CPython's own: ``gc.get_threshold`` and collections made by hand
 from __future__ import annotations
 
 import gc
+import sys
+
+import pytest
 
 from service.app.collector import CollectorPauses, collector_thresholds
 
@@ -56,3 +59,10 @@ def test_the_app_spaces_full_collections_while_it_runs_and_gives_them_back(make_
         )
         assert float(line.split()[-1]) >= 1
     assert gc.get_threshold() == before
+
+
+def test_the_app_shortens_the_interpreters_switch_interval_while_it_runs(make_client):
+    before = sys.getswitchinterval()
+    with make_client(gil_switch_interval_ms=0.25):
+        assert sys.getswitchinterval() == pytest.approx(0.00025)
+    assert sys.getswitchinterval() == before
