@@ -7,7 +7,6 @@
 
 from __future__ import annotations
 
-import time
 from collections.abc import AsyncIterator, Iterable, Mapping
 from types import TracebackType
 from typing import Any, TypeVar
@@ -21,15 +20,14 @@ from clients.exports import Export
 from clients.fleet_calls import Mission, fleet_plan_call
 from clients.fleet_results import FleetResult
 from clients.intent_calls import (
-    SUGGESTION_POLL_S,
     Flight,
     Refusal,
+    SuggestionWait,
     airspace_call,
     create_intent_call,
     delete_intent_call,
     get_intent_call,
     handed_out_url,
-    kept_suggestion_call,
     list_intents_call,
     post_suggestion_call,
     query_intents_call,
@@ -168,23 +166,17 @@ class AsyncSkyrouteClient(BaseClient):
         return await self.send(post_suggestion_call(map_id, suggestion))
 
     async def wait_suggestion(self, refusal: Refusal, timeout_s: float = 30.0) -> Suggestion:
-        """The refusal's suggestion: the one it carries, or the one at its ``suggestion_url``.
+        """The suggestion the refusal carries, or the one read from its ``suggestion_url``.
 
-        A refusal answered while its suggestion still planned names where to read it; it is
-        read until planned, at most ``timeout_s`` (then ``TimeoutError``). ``ValueError``
-        when there is none (the reason says why).
+        As :meth:`SkyrouteClient.wait_suggestion <clients.SkyrouteClient.wait_suggestion>`.
         """
         url = handed_out_url(refusal)
         if url is None:
             return suggestion_of(refusal)
-        deadline = time.monotonic() + timeout_s
-        while True:
-            found = await self.send(kept_suggestion_call(url))
-            if found is not None:
-                return found
-            if time.monotonic() > deadline:
-                raise TimeoutError(f"the suggestion at {url} still plans after {timeout_s} s")
-            await anyio.sleep(SUGGESTION_POLL_S)
+        wait = SuggestionWait(url, timeout_s)
+        while (found := await self.send(wait.call)) is None:
+            await anyio.sleep(wait.pause())
+        return found
 
     async def get_intent(self, map_id: str, intent_id: str) -> Intent:
         """One of the caller's intents, whole, with the ``conflicts`` it is in now."""

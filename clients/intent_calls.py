@@ -14,6 +14,7 @@ never both. A change (``PUT``) and a deletion present the intent's current ``ovn
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable, Mapping
 from typing import Any
 from urllib.parse import quote
@@ -29,6 +30,7 @@ __all__ = [
     "Extents",
     "Flight",
     "Refusal",
+    "SuggestionWait",
     "airspace_call",
     "change_body",
     "create_intent_call",
@@ -158,6 +160,25 @@ def kept_suggestion_call(url: str) -> Call[Suggestion | None]:
     ``unknown_suggestion`` once the service no longer keeps it.
     """
     return Call("GET", url, _read_kept, also_ok=(202,))
+
+
+class SuggestionWait:
+    """Reading a suggestion handed out later until it is planned, for at most ``timeout_s``.
+
+    ``call`` reads it (None while it plans); :meth:`pause` is how long to wait before reading
+    again, or ``TimeoutError`` once the time is up.
+    """
+
+    def __init__(self, url: str, timeout_s: float) -> None:
+        self.url, self.timeout_s = url, timeout_s
+        self.call = kept_suggestion_call(url)
+        self._deadline = time.monotonic() + timeout_s
+
+    def pause(self) -> float:
+        """Seconds to wait before reading again (``TimeoutError`` past ``timeout_s``)."""
+        if time.monotonic() > self._deadline:
+            raise TimeoutError(f"the suggestion at {self.url} still plans after {self.timeout_s} s")
+        return SUGGESTION_POLL_S
 
 
 def _read_kept(response: Any) -> Suggestion | None:

@@ -21,15 +21,14 @@ from clients.exports import Export
 from clients.fleet_calls import Mission, fleet_plan_call
 from clients.fleet_results import FleetResult
 from clients.intent_calls import (
-    SUGGESTION_POLL_S,
     Flight,
     Refusal,
+    SuggestionWait,
     airspace_call,
     create_intent_call,
     delete_intent_call,
     get_intent_call,
     handed_out_url,
-    kept_suggestion_call,
     list_intents_call,
     post_suggestion_call,
     query_intents_call,
@@ -196,14 +195,10 @@ class SkyrouteClient(BaseClient):
         url = handed_out_url(refusal)
         if url is None:
             return suggestion_of(refusal)
-        deadline = time.monotonic() + timeout_s
-        while True:
-            found = self.send(kept_suggestion_call(url))
-            if found is not None:
-                return found
-            if time.monotonic() > deadline:
-                raise TimeoutError(f"the suggestion at {url} still plans after {timeout_s} s")
-            time.sleep(SUGGESTION_POLL_S)
+        wait = SuggestionWait(url, timeout_s)
+        while (found := self.send(wait.call)) is None:
+            time.sleep(wait.pause())
+        return found
 
     def get_intent(self, map_id: str, intent_id: str) -> Intent:
         """One of the caller's intents, whole, with the ``conflicts`` it is in now."""

@@ -20,9 +20,9 @@ from clients import AsyncSkyrouteClient, Intent, Mission, SkyrouteClient
 from clients import errors as e
 from clients.cli.inprocess import INPROCESS_URL, InProcessService
 from clients.intent_calls import post_suggestion_call
-from clients.results import Problem
+from clients.results import Problem, Suggestion
 from clients.utm import Circle, LatLng, State, Volume4D
-from service.flows import suggestions
+from tests.service.intent_airspace import held_planner
 
 ORIGIN = {"lon": 9.9937, "lat": 53.5511}
 GROUND_W84_M = 40.0
@@ -271,18 +271,10 @@ def test_a_reserved_fleet_keeps_every_plan_as_an_intent(client):
     assert plain.reservation is None and all(item.intent is None for item in plain.plans)
 
 
-def test_a_suggestion_handed_out_after_its_refusal_is_read_and_posted(client, monkeypatch):
+def test_a_suggestion_handed_out_after_its_refusal_is_read_and_posted(client, service, monkeypatch):
     # The service answers a refusal at once when another check arrives while its suggestion
     # plans (held here until the clear intent is accepted); post_suggestion reads it first
-    entered, release = threading.Event(), threading.Event()
-    real = suggestions.planned
-
-    def held(*args, **kwargs):
-        entered.set()
-        release.wait(60)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(suggestions, "planned", held)
+    entered, release = held_planner(monkeypatch)
     map_id = client.register_map(_map()).map_id
     route = client.plan((10, 60), (190, 60), map_id=map_id, algorithm="astar")
     first = client.create_intent(map_id, route)
@@ -301,5 +293,14 @@ def test_a_suggestion_handed_out_after_its_refusal_is_read_and_posted(client, mo
     problem = refusals[0].problem
     assert problem.suggestion is None and problem.suggestion_url is not None
     release.set()
+
+    async def read_async() -> Suggestion:
+        transport = httpx.ASGITransport(app=service.app)
+        async with AsyncSkyrouteClient(INPROCESS_URL, transport=transport) as reader:
+            return await reader.wait_suggestion(refusals[0], timeout_s=30)
+
+    assert service.portal is not None
+    read = service.portal.call(read_async)  # the async client reads it as the sync one does
     taken = client.post_suggestion(map_id, refusals[0])
+    assert taken.waypoints == read.waypoints
     assert taken.intent_id in {i.intent_id for i in client.list_intents(map_id)}

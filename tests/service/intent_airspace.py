@@ -8,6 +8,7 @@ a path stays from the square).
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -73,3 +74,19 @@ def distance_to_square(waypoints):
     """How far a path of waypoints stays from :data:`SQUARE` (0: it crosses it)."""
     line = shapely.LineString([(point["x"], point["y"]) for point in waypoints])
     return line.distance(shapely.Polygon(SQUARE))
+
+
+def held_planner(monkeypatch) -> tuple[threading.Event, threading.Event]:
+    """Suggestions wait for ``release`` once their planning has begun (``entered``)."""
+    from service.flows import suggestions
+
+    entered, release = threading.Event(), threading.Event()
+    real = suggestions.planned
+
+    def held(*args, **kwargs):
+        entered.set()
+        release.wait(60)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(suggestions, "planned", held)
+    return entered, release

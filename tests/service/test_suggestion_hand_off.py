@@ -11,9 +11,8 @@ import threading
 import time
 import uuid
 
-from service.flows import suggestions
 from service.flows.suggestion_hand_off import HANDED_OUT_REASON
-from tests.service.intent_airspace import LAT0, LON0, NOW, post, waypoints
+from tests.service.intent_airspace import LAT0, LON0, NOW, held_planner, post, waypoints
 
 FIRST, SECOND = {"X-API-Key": "key1"}, {"X-API-Key": "key2"}
 _EAST = {"waypoints": waypoints([(5, 100, 0), (195, 100, 19)]), "departure_at": NOW}
@@ -25,20 +24,6 @@ def _map() -> dict:
     """The 200 m map with a post of a fresh id in a corner: a fresh airspace on shared Redis."""
     post_ = {"id": uuid.uuid4().hex, "polygon": [[2, 2], [4, 2], [4, 4], [2, 4]]}
     return {"bounds": [0, 0, 200, 200], "obstacles": [post_], "origin": {"lon": LON0, "lat": LAT0}}
-
-
-def _held_planner(monkeypatch) -> tuple[threading.Event, threading.Event]:
-    """Suggestions wait for ``release`` once planning has begun (``entered``)."""
-    entered, release = threading.Event(), threading.Event()
-    real = suggestions.planned
-
-    def held(*args, **kwargs):
-        entered.set()
-        release.wait(60)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(suggestions, "planned", held)
-    return entered, release
 
 
 def _read_until_done(client, url, headers):
@@ -58,7 +43,7 @@ def test_a_check_arriving_while_a_suggestion_plans_has_the_refusal_answered_at_o
     # One check thread. While a refusal's suggestion is planned (held here), a clear intent
     # is checked and accepted, and its arrival has the refusal answered at once: before, the
     # refusal waited for its plan, so a check behind it on the process waited as long
-    entered, release = _held_planner(monkeypatch)
+    entered, release = held_planner(monkeypatch)
     clock = manual_clock.clock()
     settings = {"api_keys": "key1,key2", "planning_threads": 1, **store_settings}
     with make_client(clock=clock, **settings) as client:
@@ -103,7 +88,7 @@ def test_a_check_arriving_while_a_suggestion_plans_has_the_refusal_answered_at_o
 def test_a_suggestion_handed_out_later_is_kept_only_for_its_time(
     make_client, manual_clock, tmp_path, monkeypatch
 ):
-    entered, release = _held_planner(monkeypatch)
+    entered, release = held_planner(monkeypatch)
     settings = {"state_dir": tmp_path, "intent_suggestion_keep_s": 60.0}
     with make_client(clock=manual_clock.clock(), **settings) as client:
         map_id = client.post("/v1/maps", json=_map()).json()["map_id"]
