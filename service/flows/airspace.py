@@ -33,13 +33,13 @@ from service.flows.airspace_reads import (
 from service.flows.intent_conflicts import Met, conflict_error, conflicts_of, volume_check
 from service.flows.intent_documents import StoredIntent, record_of
 from service.flows.intent_making import SentFlight, flight_of
-from service.flows.intent_views import airspace_of, response_json, response_of
+from service.flows.intent_views import airspace_json, response_json, response_of
 from service.flows.suggestions import PendingSuggestion, Refusal
 from service.flows.utm_wire import area_of_interest
 from service.maps.cache import MapEntry
 from service.problems.errors import UnknownIntentError
 from service.schemas.airspace import FlightBody, IntentQuery, IntentRequest
-from service.schemas.intent_answers import IntentList, IntentResponse
+from service.schemas.intent_answers import IntentResponse
 from service.utm import first_conflict
 
 __all__ = [
@@ -99,15 +99,16 @@ def _list(
     view: TenantView,
     own: Sequence[StoredIntent],
     others: Sequence[StoredIntent],
-) -> IntentList:
-    return IntentList(
-        map_id=map_id,
-        intents=[response_of(entry, map_id, i, conflicts_of(i, view)) for i in own],
-        others=[airspace_of(entry, intent) for intent in others],
-    )
+) -> dict[str, Any]:
+    """The list answer (:class:`IntentList`) as its JSON: written as it is, as the 201 is."""
+    return {
+        "map_id": map_id,
+        "intents": [response_json(entry, map_id, i, conflicts_of(i, view)) for i in own],
+        "others": [airspace_json(entry, intent) for intent in others],
+    }
 
 
-def list_intents(runtime: Runtime, map_id: str, tenant: str) -> IntentList:
+def list_intents(runtime: Runtime, map_id: str, tenant: str) -> dict[str, Any]:
     """The tenant's active intents in full, and the airspace the others' take."""
     entry = lookup_map(runtime, map_id)
     view = airspace_view(runtime, entry, tenant)
@@ -148,7 +149,7 @@ def unknown_intent(map_id: str, intent_id: str) -> UnknownIntentError:
     )
 
 
-def query_intents(runtime: Runtime, map_id: str, body: IntentQuery, tenant: str) -> IntentList:
+def query_intents(runtime: Runtime, map_id: str, body: IntentQuery, tenant: str) -> dict[str, Any]:
     """The active intents whose volumes meet the area of interest, as the tenant sees them.
 
     An area bounded in time reads only the intents active in its window (the store's index).

@@ -4,12 +4,12 @@ Positions go back to the map's frame (:func:`service.flows.convert.from_local`),
 F3548 Volume4D (:mod:`service.flows.utm_wire`, none on a map without a georeference), and the
 owner's answer carries the F3548 ``operational_intent`` ({reference, details}).
 
-Each answer is first made as its JSON (:func:`response_json`, :func:`airspace_json`): a route
-that answers one intent writes that JSON as it is, without building and dumping the models
-(pydantic's validation of an answer's hundreds of vertices is a good part of a check's time);
-:func:`response_of` and :func:`airspace_of` make the same JSON into the models (the volumes
-validated once), for the answers that embed them. A test holds every JSON equal to its
-model's dump.
+Each answer is first made as its JSON (:func:`response_json`, :func:`airspace_json`): the
+routes that answer a new intent or a list of them write that JSON as it is, without building
+and dumping the models (pydantic's validation of an answer's hundreds of vertices is a good
+part of a check's time, and most of a listing's); :func:`response_of` and
+:func:`airspace_of` make the same JSON into the models (the volumes validated once), for the
+answers that embed them. Tests hold every JSON equal to its model's dump.
 """
 
 from __future__ import annotations

@@ -82,6 +82,15 @@ times or altitudes are missing or out of order, a polygon is not simple or a vol
 replica that shares the state store."""
 
 
+def _json(answer: object) -> Response:
+    """An answer written from its JSON as it is (the model's dump: a test holds them equal).
+
+    Building the model would validate every intent's hundreds of vertices, and FastAPI would
+    dump it, validate the dump and dump it again.
+    """
+    return Response(orjson.dumps(answer), media_type="application/json")
+
+
 @router.post(
     "/{map_id}/intents",
     status_code=201,
@@ -122,14 +131,14 @@ async def accept_intent(
     summary="The active intents of a map",
     responses=problem_responses(401, 404, 422, 500, 503),
 )
-async def list_intents(map_id: MapIdPath, runtime: RuntimeDep, tenant: Tenant) -> IntentList:
+async def list_intents(map_id: MapIdPath, runtime: RuntimeDep, tenant: Tenant) -> Response:
     """Every intent not yet expired, as the caller's API key may see it.
 
     Its own are in full under ``intents`` (ordered by id, with their ``ovn`` and
     ``conflicts``); under ``others`` is the airspace other API keys' intents take (volumes,
     path and times; ordered by departure), without id, owner, version or ovn.
     """
-    return await runtime.run(airspace.list_intents, runtime, map_id, tenant)
+    return _json(await runtime.run(airspace.list_intents, runtime, map_id, tenant))
 
 
 @router.post(
@@ -140,13 +149,13 @@ async def list_intents(map_id: MapIdPath, runtime: RuntimeDep, tenant: Tenant) -
 )
 async def query_intents(
     map_id: MapIdPath, body: IntentQuery, runtime: RuntimeDep, tenant: Tenant
-) -> IntentList:
+) -> Response:
     """The intents whose volumes meet ``area_of_interest`` (an F3548 Volume4D), as the list.
 
     The caller's own in full, the others' airspace only. Without altitudes or times the area
     is unbounded there; it needs a georeferenced map.
     """
-    return await runtime.run(airspace.query_intents, runtime, map_id, body, tenant)
+    return _json(await runtime.run(airspace.query_intents, runtime, map_id, body, tenant))
 
 
 @router.get(

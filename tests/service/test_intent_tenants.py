@@ -17,6 +17,7 @@ import uuid
 import pytest
 from prometheus_client.parser import text_string_to_metric_families
 
+from service.schemas.intent_answers import IntentList
 from service.store import IntentRecord
 
 EAST = [(5, 20, 0), (95, 20, 22.5)]  # 4 m/s along y = 20
@@ -217,3 +218,38 @@ def test_plans_and_fleets_read_the_same_intents(make_client, store_settings):
         )
         assert fleet.status_code == 200, fleet.text
         assert fleet.json()["intents_avoided"] == 1 and fleet.json()["planned"] == 1
+
+
+def test_a_listing_is_written_as_its_model_would_write_it(make_client, tmp_path):
+    # the list and query answers are written from their JSON, not from the model: the JSON
+    # must be what IntentList makes of itself, on a map with and without a georeference
+    local = _map()
+    geo = {**_map(), "origin": {"lon": 9.9937, "lat": 53.5511}}
+    with make_client(api_keys="key1,key2", state_dir=tmp_path) as client:
+        for body in (local, geo):
+            map_id = client.post("/v1/maps", json=body, headers=FIRST).json()["map_id"]
+            url = f"/v1/airspace/{map_id}/intents"
+            departure = time.time() + 120
+            assert client.post(url, json=_intent(NORTH, departure), headers=FIRST).is_success
+            assert client.post(url, json=_intent(EAST, departure + 600), headers=SECOND).is_success
+            for headers in (FIRST, SECOND):
+                listing = client.get(url, headers=headers).json()
+                assert len(listing["intents"]) == len(listing["others"]) == 1
+                model = IntentList.model_validate(listing)
+                assert model.model_dump(mode="json", by_alias=True) == listing
+            if body is geo:
+                circle = {
+                    "outline_circle": {
+                        "center": {"lng": 9.9937, "lat": 53.5511},
+                        "radius": {"value": 500, "units": "M"},
+                    }
+                }
+                found = client.post(
+                    f"{url}/query", json={"area_of_interest": {"volume": circle}}, headers=FIRST
+                )
+                assert found.status_code == 200, found.text
+                assert len(found.json()["intents"]) == len(found.json()["others"]) == 1
+                assert (
+                    IntentList.model_validate(found.json()).model_dump(mode="json", by_alias=True)
+                    == found.json()
+                )
