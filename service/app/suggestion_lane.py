@@ -13,11 +13,12 @@ faster than suggestions can be planned must not turn the service into a suggesti
 A dispatcher that posts one intent at a time always gets its suggestion; a flood of refusals
 gets suggestions for at most ``share`` of one thread, and plain checks for the rest.
 
-A suggestion is planned on the lane's own thread (:meth:`SuggestionLane.run`), at a lower CPU
+A suggestion is planned on the lane's own thread (:meth:`SuggestionLane.submit`), at a lower CPU
 priority (``nice`` + :data:`NICER`, where the system allows it), so that while it plans, the
 checks and plans of the same machine keep the cores they need. The refusal waits for it on
-the event loop (:meth:`SuggestionLane.run` is awaited): it holds none of the threads that the
-checks run on, so a suggestion planned for seconds leaves the process's checks their threads.
+the event loop (the future :meth:`SuggestionLane.submit` gives): it holds none of the threads
+that the checks run on, so a suggestion planned for seconds leaves the process's checks their
+threads; and once another check arrives (:class:`CheckArrivals`) it stops waiting.
 
 >>> now = [0.0]
 >>> lane = SuggestionLane(0.25, clock=lambda: now[0])
@@ -93,17 +94,14 @@ class SuggestionLane:
                 self._rest_until = now + (now - self._started) * (1 / self._share - 1)
             self._started = None
 
-    async def run(self, work: Callable[[], T]) -> T:
+    def submit(self, work: Callable[[], T]) -> asyncio.Future[T]:
         """``work()`` on the lane's own, nicer thread, after :meth:`enter` returned True.
 
-        The lane is left when the work ends (:meth:`leave` is not the caller's then). Awaiting
-        it holds no thread: the refusal's request waits on the event loop, not on a check
-        thread, and a caller that goes away leaves the work to end by its own deadline.
+        The lane is left when the work ends (:meth:`leave` is not the caller's then). The
+        future is this event loop's: awaiting it holds no thread (the refusal's request waits
+        on the event loop, not on a check thread), and a caller that goes away, or stops
+        waiting, leaves the work to end by its own deadline.
         """
-        return await self.submit(work)
-
-    def submit(self, work: Callable[[], T]) -> asyncio.Future[T]:
-        """:meth:`run`'s work started, as a future of this event loop (awaited or not)."""
         future = self._thread.submit(work)
         future.add_done_callback(lambda _: self.leave())
         return asyncio.wrap_future(future)

@@ -62,7 +62,10 @@ def test_a_suggestion_is_planned_on_the_lanes_own_nicer_thread():
     lane = SuggestionLane(0.25)
     caller = threading.get_native_id()
     assert lane.enter()
-    thread = asyncio.run(lane.run(threading.get_native_id))
+    async def planned() -> int:
+        return await lane.submit(threading.get_native_id)
+
+    thread = asyncio.run(planned())
     assert thread != caller
     assert lane.enter()  # the run left the lane when it ended
     nice = os.getpriority(os.PRIO_PROCESS, thread)  # the lane's thread is still there
