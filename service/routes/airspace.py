@@ -9,12 +9,13 @@ still planning when the refusal was answered.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import Annotated
 
 import orjson
 from fastapi import APIRouter, Path, Query, Response
 
-from service.app.runtime import ApiKey, RuntimeDep, Tenant
+from service.app.runtime import ApiKey, Runtime, RuntimeDep, Tenant
 from service.flows import airspace, intent_updates
 from service.flows.suggestion_hand_off import kept_suggestion
 from service.flows.suggestions import answered
@@ -82,13 +83,15 @@ times or altitudes are missing or out of order, a polygon is not simple or a vol
 replica that shares the state store."""
 
 
-def _json(answer: object) -> Response:
-    """An answer written from its JSON as it is (the model's dump: a test holds them equal).
+async def _written(runtime: Runtime, work: Callable[..., object], *args: object) -> Response:
+    """``work(*args)``'s answer written from its JSON as it is, both on a worker thread.
 
-    Building the model would validate every intent's hundreds of vertices, and FastAPI would
-    dump it, validate the dump and dump it again.
+    The JSON is the model's dump (a test holds them equal): building the model would validate
+    every intent's hundreds of vertices, and FastAPI would dump it, validate the dump and dump
+    it again; a listing's megabytes are not written on the event loop either.
     """
-    return Response(orjson.dumps(answer), media_type="application/json")
+    content = await runtime.run(lambda: orjson.dumps(work(*args)))
+    return Response(content, media_type="application/json")
 
 
 @router.post(
@@ -138,7 +141,7 @@ async def list_intents(map_id: MapIdPath, runtime: RuntimeDep, tenant: Tenant) -
     ``conflicts``); under ``others`` is the airspace other API keys' intents take (volumes,
     path and times; ordered by departure), without id, owner, version or ovn.
     """
-    return _json(await runtime.run(airspace.list_intents, runtime, map_id, tenant))
+    return await _written(runtime, airspace.list_intents, runtime, map_id, tenant)
 
 
 @router.post(
@@ -155,7 +158,7 @@ async def query_intents(
     The caller's own in full, the others' airspace only. Without altitudes or times the area
     is unbounded there; it needs a georeferenced map.
     """
-    return _json(await runtime.run(airspace.query_intents, runtime, map_id, body, tenant))
+    return await _written(runtime, airspace.query_intents, runtime, map_id, body, tenant)
 
 
 @router.get(
