@@ -116,13 +116,20 @@ class _HandOff:
                 return result
         self._marked.wait(_MARK_WAIT_S)
         if not self._abandoned:
-            state: State = "planned" if result[0] is not None else "failed"
-            settings = self._keeping.runtime.settings
-            try:
-                self._keeping.keep(state, result, settings.intent_suggestion_keep_s)
-            except StoreUnavailableError as error:
-                _log.warning("a suggestion handed out later was lost: %s", error)
+            self._keep(result)
         return result
+
+    def _keep(self, result: Suggested) -> None:
+        """Keep a detached refusal's result for its ``suggestion_url``, counted by outcome."""
+        runtime, planned = self._keeping.runtime, result[0] is not None
+        try:
+            keep_s = runtime.settings.intent_suggestion_keep_s
+            self._keeping.keep("planned" if planned else "failed", result, keep_s)
+            outcome = "planned_later" if planned else "failed_later"
+        except StoreUnavailableError as error:
+            _log.warning("a suggestion handed out later was lost: %s", error)
+            outcome = "lost"
+        runtime.metrics.suggestions.labels(outcome=outcome).inc()
 
     def detach(self) -> Suggested | None:
         """The result if the lane has given it already, else None (the store takes it)."""

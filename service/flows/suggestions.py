@@ -111,7 +111,18 @@ async def answered(runtime: Runtime, work: Callable[..., T], *args: object) -> T
         if isinstance(error.pending, PendingSuggestion):
             handed = await suggestion_for(runtime, error.pending)
             error.suggestion, error.suggestion_reason, error.suggestion_url = handed
+            runtime.metrics.suggestions.labels(outcome=_outcome(handed)).inc()
         raise
+
+
+def _outcome(handed: Handed) -> str:
+    """What a refusal's suggestion became, as ``skyroute_intent_suggestions`` counts it."""
+    suggestion, reason, url = handed
+    if suggestion is not None:
+        return "carried"
+    if url is not None:
+        return "handed_out"
+    return "busy" if reason == BUSY_REASON else "none"
 
 
 async def suggestion_for(runtime: Runtime, pending: PendingSuggestion) -> Handed:

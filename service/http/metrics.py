@@ -88,6 +88,15 @@ class ServiceMetrics:
             ["tenant", "outcome"],
             registry=self.registry,
         )
+        self.suggestions = Counter(
+            "skyroute_intent_suggestions",
+            "Refusals of intents by what their suggestion became: carried (in the 409), "
+            "handed_out (the 409 gave a suggestion_url), busy (the lane was taken or resting), "
+            "none (nothing to plan, or planned in vain); and, of those handed out, "
+            "planned_later, failed_later or lost (not kept: the store failed).",
+            ["outcome"],
+            registry=self.registry,
+        )
         self.unreadable_intents = Counter(
             "skyroute_unreadable_intents",
             "Stored airspace intents skipped because they could not be read (each read counts).",

@@ -26,6 +26,16 @@ def _map() -> dict:
     return {"bounds": [0, 0, 200, 200], "obstacles": [post_], "origin": {"lon": LON0, "lat": LAT0}}
 
 
+def _suggestions_counted(client) -> dict[str, float]:
+    """``skyroute_intent_suggestions`` by outcome, from ``/metrics``."""
+    counted = {}
+    for line in client.get("/metrics").text.splitlines():
+        if line.startswith("skyroute_intent_suggestions_total{"):
+            outcome = line.split('outcome="', 1)[1].split('"', 1)[0]
+            counted[outcome] = float(line.split()[-1])
+    return counted
+
+
 def _read_until_done(client, url, headers):
     """GET the suggestion until it is no longer planning (at most 30 s)."""
     deadline = time.monotonic() + 30
@@ -81,6 +91,7 @@ def test_a_check_arriving_while_a_suggestion_plans_has_the_refusal_answered_at_o
         posted = client.post(intents, json=suggestion["body"], headers=FIRST)
         assert posted.status_code == 201, posted.text  # posted at once: accepted
         assert client.get(url, headers=SECOND).status_code == 404  # not another key's
+        assert _suggestions_counted(client) == {"handed_out": 1.0, "planned_later": 1.0}
         other_map = url.replace(map_id, "another-map")
         assert client.get(other_map, headers=FIRST).json()["code"] == "unknown_suggestion"
 
@@ -114,3 +125,4 @@ def test_a_refusal_alone_still_carries_its_suggestion(empty_airspace):
     assert post(client, map_id, _EAST).status_code == 201
     refused = post(client, map_id, _NORTH).json()
     assert refused["suggestion"] is not None and "suggestion_url" not in refused
+    assert _suggestions_counted(client) == {"carried": 1.0}
