@@ -62,6 +62,7 @@ def test_a_suggestion_is_planned_on_the_lanes_own_nicer_thread():
     lane = SuggestionLane(0.25)
     caller = threading.get_native_id()
     assert lane.enter()
+
     async def planned() -> int:
         return await lane.submit(threading.get_native_id)
 
