@@ -9,7 +9,9 @@ it plans is kept in the state store (``intent_suggestion_keep_s``), where every 
 it: ``GET /v1/airspace/{map_id}/suggestions/{suggestion_id}`` (:func:`kept_suggestion`) hands
 it to the tenant whose refusal it is, ``"planning"`` until then.
 
-So a check never waits behind another's plan, and a suggestion that was started is not lost.
+So while checks come in, no refusal's answer waits for its plan (the plan still shares the
+process's cores and interpreter lock with them), and a suggestion that was started is not lost.
+The URL is a path from the service's root, as the 201's ``Location`` is.
 """
 
 from __future__ import annotations
