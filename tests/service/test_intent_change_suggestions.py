@@ -8,6 +8,8 @@ hand (a level 15 m above: the bands 25-35 m and 40-50 m do not meet).
 
 from __future__ import annotations
 
+import threading
+import time
 import uuid
 
 import pytest
@@ -15,6 +17,7 @@ import pytest
 from service.app.suggestion_lane import SuggestionLane
 from service.flows.suggestions import BUSY_REASON, EXTENTS_REASON, NO_WAYPOINTS_REASON
 from service.schemas.utm import Volume4D
+from tests.service.intent_airspace import held_planner
 
 NOW = 1_800_000_000.0  # the manual clock's UNIX time
 EAST = [(5, 100, 0), (195, 100, 19)]  # 10 m/s along y = 100
@@ -143,3 +146,32 @@ def test_a_refused_changes_suggestion_keeps_to_the_deadline(make_client, manual_
         refused = _put(client, map_id, mine["intent_id"], {"ovn": mine["ovn"], **_flight(NORTH)})
     assert refused.status_code == 409 and refused.json()["suggestion"] is None
     assert refused.json()["suggestion_reason"].startswith("no suggestion (planning_timeout)")
+
+
+def test_a_refused_changes_suggestion_handed_out_later_is_put_at_once(crossing, monkeypatch):
+    # a check arriving while the change's suggestion plans has the refusal answered at once;
+    # the suggestion read from its URL is PUT to the same intent with the same ovn, and taken
+    client, map_id, mine = crossing
+    entered, release = held_planner(monkeypatch)
+    answers = {}
+    change = {"ovn": mine["ovn"], **_flight(NORTH)}
+    refusal = threading.Thread(
+        target=lambda: answers.update(refused=_put(client, map_id, mine["intent_id"], change))
+    )
+    refusal.start()
+    try:
+        assert entered.wait(30)
+        _post(client, map_id, {**_flight([(5, 50, 0), (195, 50, 19)]), "departure_at": NOW + 3e3})
+        refusal.join(30)
+        assert not refusal.is_alive()
+    finally:
+        release.set()
+        refusal.join(60)
+    url = answers["refused"].json()["suggestion_url"]
+    deadline = time.monotonic() + 30
+    while (kept := client.get(url)).status_code == 202 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    suggestion = kept.json()["suggestion"]
+    assert suggestion["intent_id"] == mine["intent_id"] and suggestion["body"]["ovn"] == mine["ovn"]
+    changed = _put(client, map_id, mine["intent_id"], suggestion["body"])
+    assert changed.status_code == 200, changed.text
