@@ -134,11 +134,15 @@ def create_intent_call(
 Refusal = Suggestion | Problem | ProblemError
 
 
+def _problem_of(refusal: Problem | ProblemError) -> Problem:
+    return refusal.problem if isinstance(refusal, ProblemError) else refusal
+
+
 def suggestion_of(refusal: Refusal) -> Suggestion:
     """The suggestion a refusal carries (``ValueError`` when it has none, and why)."""
     if isinstance(refusal, Suggestion):
         return refusal
-    problem = refusal.problem if isinstance(refusal, ProblemError) else refusal
+    problem = _problem_of(refusal)
     if problem.suggestion is None:
         why = problem.suggestion_reason or f"a {problem.code} problem carries none"
         raise ValueError(f"no suggestion to post: {why}")
@@ -149,7 +153,7 @@ def handed_out_url(refusal: Refusal) -> str | None:
     """Where a refusal answered while its suggestion still planned says to read it, or None."""
     if isinstance(refusal, Suggestion):
         return None
-    problem = refusal.problem if isinstance(refusal, ProblemError) else refusal
+    problem = _problem_of(refusal)
     return problem.suggestion_url if problem.suggestion is None else None
 
 

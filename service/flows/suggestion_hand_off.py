@@ -38,6 +38,7 @@ __all__ = [
     "kept_suggestion",
     "suggestion_path",
     "waited",
+    "why_not",
 ]
 
 Suggested = tuple[IntentSuggestion | None, str | None]
@@ -54,6 +55,11 @@ _MARK_WAIT_S = 10.0  # the most the lane waits for the refusal's "planning" mark
 _log = logging.getLogger("skyroute.service")
 
 State = Literal["planning", "planned", "failed"]
+
+
+def why_not(error: Exception) -> str:
+    """Why a refusal has no suggestion: the problem code and message of what failed."""
+    return f"no suggestion ({problem_for(error).code}): {error}"
 
 
 def suggestion_path(map_id: str, suggestion_id: str) -> str:
@@ -173,13 +179,13 @@ async def waited(
     if result is not None:
         return (*result, None)
     keep_s = settings.intent_suggestion_deadline_s + settings.intent_suggestion_keep_s
-    try:
+    try:  # on the loop's default executor: not behind the checks' threads (runtime.run)
         await asyncio.get_running_loop().run_in_executor(
             None, keeping.keep, "planning", (None, None), keep_s
         )
     except StoreUnavailableError as error:
         hand_off.abandon()
-        return None, f"no suggestion ({problem_for(error).code}): {error}", None
+        return None, why_not(error), None
     except BaseException:  # the request went away: nobody learns where it would be
         hand_off.abandon()
         raise

@@ -34,7 +34,7 @@ from service.app.runtime import Runtime
 from service.flows import convert
 from service.flows.airspace_reads import TenantView, airspace_view
 from service.flows.reach import mission_horizon_s, window_of
-from service.flows.suggestion_hand_off import Handed, Suggested, waited
+from service.flows.suggestion_hand_off import Handed, Suggested, waited, why_not
 from service.flows.suggestion_search import Refusal, planned
 from service.maps.cache import MapEntry
 from service.problems.bodies import problem_for
@@ -64,10 +64,6 @@ BUSY_REASON = (
     "no suggestion: refusals come faster than suggestions are planned here, so this one was "
     "answered at once (post it again later for one)"
 )
-
-
-def _why_not(error: Exception) -> str:
-    return f"no suggestion ({problem_for(error).code}): {error}"
 
 
 def _unusable_why(error: Exception) -> str:
@@ -206,11 +202,11 @@ def _admitted(runtime: Runtime, entry: MapEntry, asked: _Asked) -> Suggested:
     try:
         place = runtime.work.admit(asked.arrived_at)
     except ServiceError as refused:  # the queue is full, or the service is stopping
-        return None, _why_not(refused)
+        return None, why_not(refused)
     try:
         deadline = place.deadline(runtime.settings.intent_suggestion_deadline_s)
         return planned(runtime, entry, asked.refusal, asked.view, deadline), None
     except (PlanningError, ServiceError) as error:  # the 409 still comes, saying why
-        return None, _why_not(error)
+        return None, why_not(error)
     finally:
         runtime.work.release(place)
